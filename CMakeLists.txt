@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.25)
+project(hubot VERSION 0.1.0 DESCRIPTION "Human-robot collaboration for robotic surgery" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+find_program(HUBOT_CCACHE ccache)
+if(HUBOT_CCACHE)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${HUBOT_CCACHE})
+endif()
+
+option(HUBOT_WERROR "Treat warnings as errors" OFF)
+option(HUBOT_BUILD_TESTS "Build the tests" ON)
+option(HUBOT_BUILD_BENCHMARKS "Build the benchmarks" ON)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(HUBOT_COMPONENT_DIR ${CMAKE_BINARY_DIR}/lib/hubot/components)
+set(CMAKE_BUILD_RPATH ${CMAKE_BINARY_DIR}/lib)
+
+find_package(fastcdr REQUIRED)
+find_package(fastrtps 2.9 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_program(FASTDDSGEN fastddsgen REQUIRED)
+
+# Warnings for Hubot's own code (generated code is built without them).
+add_library(hubot_warnings INTERFACE)
+target_compile_options(hubot_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+if(HUBOT_WERROR)
+  target_compile_options(hubot_warnings INTERFACE -Werror)
+endif()
+
+include(cmake/HubotComponent.cmake)
+
+add_subdirectory(idl)
+add_subdirectory(runtime)
+add_subdirectory(components)
+
+if(HUBOT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(HUBOT_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,2 @@
+add_subdirectory(motion_generator)
+add_subdirectory(motion_monitor)

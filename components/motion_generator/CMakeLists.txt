@@ -1,0 +1,1 @@
+hubot_add_component(motion_generator SOURCES motion_generator.cpp)

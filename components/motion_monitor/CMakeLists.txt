@@ -1,0 +1,1 @@
+hubot_add_component(motion_monitor SOURCES motion_monitor.cpp)

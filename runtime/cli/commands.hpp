@@ -1,0 +1,49 @@
+// The `hubot` command line: one function per command; each returns the exit status
+// (0 success, 1 failure, 2 bad usage or bad input).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hubot/runtime/graph.hpp"
+
+namespace hubot::cli {
+
+int component_list();
+int component_describe(const std::string& type);
+
+int graph_check(const std::string& file, const GraphArgs& args);
+int graph_show(const std::string& file, const GraphArgs& args, const std::string& out);
+
+struct LaunchOptions {
+  std::string file;
+  GraphArgs args;
+  std::vector<std::string> raw_args;  // as given, for child processes
+  std::string host;
+  std::vector<std::string> only;
+  std::vector<std::string> except;
+  std::optional<double> duration_s;
+  std::string process;  // run only this process group (set for child processes)
+};
+int launch(const LaunchOptions& options);
+
+struct TopicOptions {
+  int domain = 0;
+  double wait_s = 2.0;
+};
+int topic_list(const TopicOptions& o, bool show_types, bool verbose);
+int topic_echo(const TopicOptions& o, const std::string& topic, const std::string& type,
+               std::optional<int> count, std::optional<double> timeout_s);
+int topic_hz(const TopicOptions& o, const std::string& topic, int window,
+             std::optional<double> duration_s);
+int topic_pub(const TopicOptions& o, const std::string& topic, const std::string& type,
+              const std::string& yaml, std::optional<double> rate_hz, std::optional<int> count,
+              const std::string& qos);
+int type_list();
+int type_show(const std::string& type);
+
+/// Parses "k=v" strings; on a malformed one prints why and returns nullopt.
+std::optional<GraphArgs> parse_args(const std::vector<std::string>& raw);
+
+}  // namespace hubot::cli

@@ -1,0 +1,134 @@
+// hubot component ..., hubot graph ..., hubot type ...
+#include <fstream>
+#include <iostream>
+#include <set>
+#include <sstream>
+
+#include "commands.hpp"
+#include "hubot/idl.hpp"
+#include "hubot/runtime/catalog.hpp"
+#include "hubot/types.hpp"
+
+namespace hubot::cli {
+
+std::optional<GraphArgs> parse_args(const std::vector<std::string>& raw) {
+  GraphArgs out;
+  for (const auto& a : raw) {
+    const auto eq = a.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      std::cerr << "hubot: --arg '" << a << "' is not NAME=VALUE\n";
+      return std::nullopt;
+    }
+    out[a.substr(0, eq)] = a.substr(eq + 1);
+  }
+  return out;
+}
+
+namespace {
+void print_plugin_errors(const Catalog& c) {
+  for (const auto& e : c.errors()) std::cerr << "error: " << e.path << ": " << e.why << "\n";
+}
+}  // namespace
+
+int component_list() {
+  const Catalog c = Catalog::load();
+  for (const auto& p : c.plugins()) std::printf("%-20s %s\n", p.spec.type.c_str(), p.spec.description.c_str());
+  print_plugin_errors(c);
+  if (c.plugins().empty() && c.errors().empty()) {
+    std::cerr << "no components found on the search path:";
+    for (const auto& d : Catalog::default_search_path()) std::cerr << " " << d;
+    std::cerr << " (set HUBOT_COMPONENT_PATH)\n";
+    return 1;
+  }
+  return c.errors().empty() ? 0 : 1;
+}
+
+int component_describe(const std::string& type) {
+  const Catalog c = Catalog::load();
+  const PluginInfo* p = c.find(type);
+  if (!p) {
+    std::cerr << "hubot: unknown component type '" << type << "' (available: " << c.type_list()
+              << ")\n";
+    print_plugin_errors(c);
+    return 1;
+  }
+  const auto& s = p->spec;
+  std::printf("%s: %s\n  plugin: %s\n", s.type.c_str(), s.description.c_str(), p->path.c_str());
+  if (s.own_thread) std::printf("  runs on its own thread\n");
+  std::printf("\nports:\n");
+  for (const auto& port : s.ports)
+    std::printf("  %-6s %-28s %-28s qos %-8s%s  %s\n",
+                port.direction == PortDirection::kInput ? "in" : "out", port.topic.c_str(),
+                port.type.c_str(), port.qos.c_str(), port.optional ? " (optional)" : "",
+                port.description.c_str());
+  std::printf("\nparameters:\n");
+  for (const auto& q : s.params) {
+    std::string range;
+    if (q.min || q.max) {
+      std::ostringstream r;
+      r << " [";
+      if (q.min) r << *q.min; else r << "-inf";
+      r << ", ";
+      if (q.max) r << *q.max; else r << "inf";
+      r << "]";
+      range = r.str();
+    }
+    std::string choices;
+    for (const auto& ch : q.choices) choices += (choices.empty() ? " {" : ", ") + ch;
+    if (!choices.empty()) choices += "}";
+    std::printf("  %-20s %-11s default %-10s%s%s%s  %s\n", q.name.c_str(),
+                std::string(param_type_name(q.type)).c_str(), format_param(q.default_value).c_str(),
+                q.unit.empty() ? "" : (" [" + q.unit + "]").c_str(), range.c_str(), choices.c_str(),
+                q.description.c_str());
+  }
+  return 0;
+}
+
+int graph_check(const std::string& file, const GraphArgs& args) {
+  const Catalog c = Catalog::load();
+  const CheckedGraph g = check_graph_file(file, args, c);
+  for (const auto& p : g.problems) std::cout << p.str() << "\n";
+  if (!g.ok()) return 1;
+  std::set<std::string> topics;
+  for (const auto& rc : g.components)
+    for (const auto& p : rc.ports) topics.insert(p.topic);
+  std::cout << file << ": ok: graph '" << g.graph.name << "', " << g.components.size()
+            << " components, " << topics.size() << " topics, "
+            << (g.graph.clock == ClockKind::kSimulated ? "simulated" : "wall") << " clock\n";
+  return 0;
+}
+
+int graph_show(const std::string& file, const GraphArgs& args, const std::string& out) {
+  const Catalog c = Catalog::load();
+  const CheckedGraph g = check_graph_file(file, args, c);
+  for (const auto& p : g.problems) std::cerr << p.str() << "\n";
+  if (!g.ok()) return 1;
+  const auto dot = to_dot(g);
+  if (out.empty()) {
+    std::cout << dot;
+    return 0;
+  }
+  std::ofstream f(out);
+  if (!(f << dot)) {
+    std::cerr << "hubot: cannot write " << out << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+int type_list() {
+  for (const auto& t : registered_types()) std::cout << t.name << "\n";
+  return 0;
+}
+
+int type_show(const std::string& type) {
+  const TypeInfo* t = find_type(type);
+  if (!t) {
+    std::cerr << "hubot: unknown type '" << type << "' (see 'hubot type list')\n";
+    return 1;
+  }
+  std::cout << t->idl;
+  return 0;
+}
+
+}  // namespace hubot::cli

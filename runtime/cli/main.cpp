@@ -1,0 +1,153 @@
+// hubot: the command line of the Hubot framework.
+#include <cstdlib>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+
+namespace {
+int default_domain() {
+  if (const char* d = std::getenv("HUBOT_DOMAIN")) return std::atoi(d);
+  return 0;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace hubot::cli;
+  CLI::App app{"Hubot: human-robot collaboration for bimanual robotic surgery"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string(HUBOT_VERSION));
+  int status = 0;
+
+  // component
+  auto* component = app.add_subcommand("component", "Component types (plugins)");
+  component->require_subcommand(1);
+  component->add_subcommand("list", "List the component types on the search path")
+      ->callback([&] { status = component_list(); });
+  auto* describe = component->add_subcommand("describe", "Show a type's ports and parameters");
+  std::string type_arg;
+  describe->add_option("TYPE", type_arg, "component type")->required();
+  describe->callback([&] { status = component_describe(type_arg); });
+
+  // graph
+  auto* graph = app.add_subcommand("graph", "Graph files");
+  graph->require_subcommand(1);
+  std::string graph_file;
+  std::vector<std::string> graph_args;
+  auto* check = graph->add_subcommand("check", "Validate a graph file; one line per problem");
+  check->add_option("FILE", graph_file, "graph file")->required();
+  check->add_option("--arg", graph_args, "graph argument NAME=VALUE (repeatable)");
+  check->callback([&] {
+    auto a = parse_args(graph_args);
+    status = a ? graph_check(graph_file, *a) : 2;
+  });
+  auto* show = graph->add_subcommand("show", "Print a graph as Graphviz dot");
+  std::string dot_out;
+  show->add_option("FILE", graph_file, "graph file")->required();
+  show->add_option("--arg", graph_args, "graph argument NAME=VALUE (repeatable)");
+  show->add_option("-o,--output", dot_out, "write the dot text to this file");
+  show->callback([&] {
+    auto a = parse_args(graph_args);
+    status = a ? graph_show(graph_file, *a, dot_out) : 2;
+  });
+
+  // launch
+  auto* launch_cmd = app.add_subcommand("launch", "Check a graph, then run it (or this host's part)");
+  LaunchOptions lo;
+  double duration = 0;
+  launch_cmd->add_option("FILE", lo.file, "graph file")->required();
+  launch_cmd->add_option("--arg", lo.raw_args, "graph argument NAME=VALUE (repeatable)");
+  launch_cmd->add_option("--host", lo.host, "launch only the components placed on this host");
+  launch_cmd->add_option("--only", lo.only, "launch only these components")->delimiter(',');
+  launch_cmd->add_option("--except", lo.except, "launch all but these components")->delimiter(',');
+  auto* dur = launch_cmd->add_option("--duration", duration, "stop after this many seconds (graph clock)")
+                  ->check(CLI::PositiveNumber);
+  launch_cmd->add_option("--process", lo.process, "run only this process group (used by launch itself)");
+  launch_cmd->callback([&] {
+    if (dur->count()) lo.duration_s = duration;
+    auto a = parse_args(lo.raw_args);
+    if (!a) {
+      status = 2;
+      return;
+    }
+    lo.args = *a;
+    status = launch(lo);
+  });
+
+  // topic
+  auto* topic = app.add_subcommand("topic", "Live topics on a DDS domain");
+  topic->require_subcommand(1);
+  TopicOptions to;
+  to.domain = default_domain();
+  topic->add_option("--domain", to.domain, "DDS domain id (default $HUBOT_DOMAIN or 0)")
+      ->check(CLI::Range(0, 232));
+  std::string topic_name, topic_type, yaml_text, qos_name = "auto";
+  bool show_types = false, verbose = false;
+  int count = 0, window = 10000;
+  double timeout = 0, rate = 0, hz_duration = 0;
+
+  auto* list = topic->add_subcommand("list", "List the topics seen by discovery");
+  list->add_flag("-t,--show-types", show_types, "show each topic's type");
+  list->add_flag("-v,--verbose", verbose, "show publisher and subscriber counts");
+  list->add_option("--wait", to.wait_s, "discovery time [s]")->check(CLI::NonNegativeNumber);
+  list->callback([&] { status = topic_list(to, show_types, verbose); });
+
+  auto* echo = topic->add_subcommand("echo", "Print a topic's samples as YAML");
+  echo->add_option("TOPIC", topic_name)->required();
+  echo->add_option("--type", topic_type, "type, if discovery cannot tell");
+  auto* echo_count = echo->add_option("--count", count, "stop after N samples")->check(CLI::PositiveNumber);
+  auto* echo_timeout = echo->add_option("--timeout", timeout, "give up after S seconds")->check(CLI::PositiveNumber);
+  echo->callback([&] {
+    status = topic_echo(to, topic_name, topic_type,
+                        echo_count->count() ? std::optional<int>(count) : std::nullopt,
+                        echo_timeout->count() ? std::optional<double>(timeout) : std::nullopt);
+  });
+
+  auto* hz = topic->add_subcommand("hz", "Measure a topic's publication rate");
+  hz->add_option("TOPIC", topic_name)->required();
+  hz->add_option("--window", window, "samples in the statistics window")->check(CLI::PositiveNumber);
+  auto* hz_dur = hz->add_option("--duration", hz_duration, "stop after S seconds")->check(CLI::PositiveNumber);
+  hz->callback([&] {
+    status = topic_hz(to, topic_name, window,
+                      hz_dur->count() ? std::optional<double>(hz_duration) : std::nullopt);
+  });
+
+  auto* pub = topic->add_subcommand("pub", "Publish a sample given as YAML");
+  pub->add_option("TOPIC", topic_name)->required();
+  pub->add_option("TYPE", topic_type, "message type, e.g. hubot::msg::Pedals")->required();
+  pub->add_option("VALUES", yaml_text, "the sample as YAML; missing fields are zero")->default_val("{}");
+  auto* pub_rate = pub->add_option("--rate", rate, "publish repeatedly at this rate [Hz]")->check(CLI::PositiveNumber);
+  auto* pub_count = pub->add_option("--count", count, "publish N samples")->check(CLI::PositiveNumber);
+  pub->add_option("--qos", qos_name, "QoS profile (default: adapt to the subscribers)");
+  pub->callback([&] {
+    status = topic_pub(to, topic_name, topic_type, yaml_text,
+                       pub_rate->count() ? std::optional<double>(rate) : std::nullopt,
+                       pub_count->count() ? std::optional<int>(count) : std::nullopt, qos_name);
+  });
+
+  // type
+  auto* type = app.add_subcommand("type", "Registered message types");
+  type->require_subcommand(1);
+  type->add_subcommand("list", "List the registered types")->callback([&] { status = type_list(); });
+  auto* type_show_cmd = type->add_subcommand("show", "Print a type's self-contained IDL");
+  type_show_cmd->add_option("TYPE", topic_type)->required();
+  type_show_cmd->callback([&] { status = type_show(topic_type); });
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "hubot: " << e.what() << "\n";
+    return 1;
+  }
+  return status;
+}

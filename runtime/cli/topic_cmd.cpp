@@ -1,0 +1,289 @@
+// hubot topic list | echo | hz | pub: any registered type, through the type-driven codec.
+#include <algorithm>
+#include <cmath>
+#include <condition_variable>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "commands.hpp"
+#include "hubot/cdr.hpp"
+#include "hubot/runtime/dds.hpp"
+#include "hubot/runtime/process.hpp"
+#include "hubot/types.hpp"
+
+namespace hubot::cli {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::chrono::nanoseconds seconds(double s) {
+  return std::chrono::nanoseconds(static_cast<std::int64_t>(s * 1e9));
+}
+
+/// A reader whose samples are handed to the main thread.
+struct Inbox {
+  std::mutex mutex;
+  std::condition_variable cv;
+  bool ready = false;
+  void notify() {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      ready = true;
+    }
+    cv.notify_one();
+  }
+  /// Waits until data may be there or `until`; false on timeout.
+  bool wait(Clock::time_point until) {
+    std::unique_lock<std::mutex> lock(mutex);
+    const bool ok = cv.wait_until(lock, std::min(until, Clock::now() + std::chrono::milliseconds(100)),
+                                  [&] { return ready; });
+    ready = false;
+    return ok;
+  }
+};
+
+/// Reader QoS that matches every discovered writer of the topic and gets latched samples.
+QosProfile reader_qos_for(const DdsSession& s, const std::string& topic) {
+  QosProfile q;
+  q.reliability = QosProfile::Reliability::kReliable;
+  q.durability = QosProfile::Durability::kTransientLocal;
+  q.depth = 1000;
+  for (const auto& e : s.discovered()) {
+    if (!e.writer || e.topic != topic) continue;
+    if (e.qos.reliability == QosProfile::Reliability::kBestEffort)
+      q.reliability = QosProfile::Reliability::kBestEffort;
+    if (e.qos.durability == QosProfile::Durability::kVolatile)
+      q.durability = QosProfile::Durability::kVolatile;
+  }
+  return q;
+}
+
+struct Subscribed {
+  std::unique_ptr<DdsSession> session;
+  std::unique_ptr<DdsReader> reader;
+  std::shared_ptr<Inbox> inbox = std::make_shared<Inbox>();
+  std::string type;
+};
+
+/// Finds the topic's type by discovery (unless given) and subscribes to it raw.
+std::optional<Subscribed> subscribe(const TopicOptions& o, const std::string& topic,
+                                    std::string type, double discovery_s) {
+  Subscribed s;
+  s.session = std::make_unique<DdsSession>(o.domain, "hubot-cli");
+  const auto w = s.session->wait_for_writer(topic, seconds(discovery_s));
+  if (type.empty()) {
+    if (!w) {
+      std::cerr << "hubot: no publisher of topic '" << topic << "' on domain " << o.domain
+                << " within " << discovery_s << " s (give --type to wait for one)\n";
+      return std::nullopt;
+    }
+    type = w->type;
+  }
+  if (!find_type(type)) {
+    std::cerr << "hubot: topic '" << topic << "' has type '" << type
+              << "', which is not a registered Hubot type (see 'hubot type list')\n";
+    return std::nullopt;
+  }
+  s.type = type;
+  auto inbox = s.inbox;
+  s.reader = s.session->create_reader(topic, type, reader_qos_for(*s.session, topic),
+                                      [inbox] { inbox->notify(); });
+  return s;
+}
+
+}  // namespace
+
+int topic_list(const TopicOptions& o, bool show_types, bool verbose) {
+  DdsSession session(o.domain, "hubot-cli");
+  std::this_thread::sleep_for(seconds(o.wait_s));
+  struct Info {
+    std::set<std::string> types;
+    int writers = 0, readers = 0;
+  };
+  std::map<std::string, Info> topics;
+  for (const auto& e : session.discovered()) {
+    auto& i = topics[e.topic];
+    i.types.insert(e.type);
+    (e.writer ? i.writers : i.readers)++;
+  }
+  for (const auto& [name, i] : topics) {
+    std::cout << name;
+    if (show_types || verbose) {
+      std::string t;
+      for (const auto& x : i.types) t += (t.empty() ? "" : ", ") + x;
+      std::cout << " [" << t << "]";
+    }
+    if (verbose) std::cout << " publishers: " << i.writers << " subscribers: " << i.readers;
+    std::cout << "\n";
+  }
+  return 0;
+}
+
+int topic_echo(const TopicOptions& o, const std::string& topic, const std::string& type,
+               std::optional<int> count, std::optional<double> timeout_s) {
+  if (!type.empty() && !find_type(type)) {
+    std::cerr << "hubot: unknown type '" << type << "' (see 'hubot type list')\n";
+    return 2;
+  }
+  install_stop_signals();
+  const auto start = Clock::now();
+  const auto until = timeout_s ? start + seconds(*timeout_s) : Clock::time_point::max();
+  auto s = subscribe(o, topic, type, timeout_s.value_or(5.0));
+  if (!s) return 1;
+  const auto& lib = type_library();
+  int received = 0;
+  std::vector<std::uint8_t> payload;
+  SampleInfo info;
+  while (!stop_signal().load() && Clock::now() < until && (!count || received < *count)) {
+    s->inbox->wait(until);
+    while (s->reader->take_raw(payload, info) && (!count || received < *count)) {
+      try {
+        const YAML::Node v = cdr::decode(lib, s->type, payload.data(), payload.size());
+        YAML::Emitter out;
+        out << v;
+        std::cout << out.c_str() << "\n---\n" << std::flush;
+      } catch (const cdr::CodecError& e) {
+        std::cerr << "hubot: undecodable sample on '" << topic << "': " << e.what() << "\n";
+      }
+      ++received;
+    }
+  }
+  if (count && received < *count) {
+    std::cerr << "hubot: received " << received << " of " << *count << " samples on '" << topic << "'\n";
+    return 1;
+  }
+  if (received == 0) {
+    std::cerr << "hubot: no sample on '" << topic << "'\n";
+    return 1;
+  }
+  return 0;
+}
+
+int topic_hz(const TopicOptions& o, const std::string& topic, int window,
+             std::optional<double> duration_s) {
+  install_stop_signals();
+  const auto start = Clock::now();
+  const auto until = duration_s ? start + seconds(*duration_s) : Clock::time_point::max();
+  auto s = subscribe(o, topic, "", duration_s.value_or(5.0));
+  if (!s) return 1;
+  std::vector<double> arrivals;  // seconds since start, last `window`
+  std::vector<std::uint8_t> payload;
+  SampleInfo info;
+  auto next_print = Clock::now() + std::chrono::seconds(1);
+  std::uint64_t total = 0;
+  auto print = [&] {
+    if (arrivals.size() < 2) {
+      std::cout << "no new samples\n" << std::flush;
+      return;
+    }
+    std::vector<double> d;
+    for (std::size_t i = 1; i < arrivals.size(); ++i) d.push_back(arrivals[i] - arrivals[i - 1]);
+    double mean = 0;
+    for (double x : d) mean += x;
+    mean /= static_cast<double>(d.size());
+    double var = 0;
+    for (double x : d) var += (x - mean) * (x - mean);
+    var /= static_cast<double>(d.size());
+    std::printf("average rate: %.3f\n\tmin: %.6fs max: %.6fs std dev: %.6fs window: %zu\n",
+                1.0 / mean, *std::min_element(d.begin(), d.end()),
+                *std::max_element(d.begin(), d.end()), std::sqrt(var), arrivals.size());
+    std::fflush(stdout);
+  };
+  while (!stop_signal().load() && Clock::now() < until) {
+    s->inbox->wait(std::min(until, next_print));
+    while (s->reader->take_raw(payload, info)) {
+      arrivals.push_back(std::chrono::duration<double>(Clock::now() - start).count());
+      if (arrivals.size() > static_cast<std::size_t>(window)) arrivals.erase(arrivals.begin());
+      ++total;
+    }
+    if (Clock::now() >= next_print) {
+      print();
+      next_print += std::chrono::seconds(1);
+    }
+  }
+  if (total == 0) {
+    std::cerr << "hubot: no sample on '" << topic << "'\n";
+    return 1;
+  }
+  return 0;
+}
+
+int topic_pub(const TopicOptions& o, const std::string& topic, const std::string& type,
+              const std::string& yaml, std::optional<double> rate_hz, std::optional<int> count,
+              const std::string& qos_name) {
+  if (!find_type(type)) {
+    std::cerr << "hubot: unknown type '" << type << "' (see 'hubot type list')\n";
+    return 2;
+  }
+  YAML::Node value;
+  try {
+    value = YAML::Load(yaml);
+  } catch (const YAML::ParserException& e) {
+    std::cerr << "hubot: VALUES: YAML syntax error at line " << e.mark.line + 1 << ", column "
+              << e.mark.column + 1 << ": " << e.msg << "\n";
+    return 2;
+  }
+  std::vector<std::uint8_t> payload;
+  try {
+    payload = cdr::encode(type_library(), type, value);
+  } catch (const cdr::CodecError& e) {
+    std::cerr << "hubot: VALUES: " << e.what() << "\n";
+    return 2;
+  }
+  QosProfile qos;
+  DdsSession session(o.domain, "hubot-cli");
+  if (qos_name == "auto") {
+    // Strong enough for any reader: reliable, latched, and the tightest deadline asked for.
+    qos.durability = QosProfile::Durability::kTransientLocal;
+    qos.depth = 1;
+    const auto wait_until = Clock::now() + std::chrono::milliseconds(1500);
+    while (Clock::now() < wait_until) {
+      bool any = false;
+      for (const auto& e : session.discovered()) any = any || (!e.writer && e.topic == topic);
+      if (any) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    for (const auto& e : session.discovered())
+      if (!e.writer && e.topic == topic && e.qos.deadline.count() > 0 &&
+          (qos.deadline.count() == 0 || e.qos.deadline < qos.deadline))
+        qos.deadline = e.qos.deadline;
+  } else {
+    const auto& profiles = builtin_qos_profiles();
+    auto it = profiles.find(qos_name);
+    if (it == profiles.end()) {
+      std::cerr << "hubot: unknown QoS profile '" << qos_name
+                << "' (auto, sensor, command, latched, default)\n";
+      return 2;
+    }
+    qos = it->second;
+  }
+  auto writer = session.create_writer(topic, type, qos);
+  const auto match_until = Clock::now() + std::chrono::seconds(2);
+  while (writer->matched_readers() == 0 && Clock::now() < match_until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  install_stop_signals();
+  const int n = count.value_or(rate_hz ? -1 : 1);
+  const auto period = rate_hz ? seconds(1.0 / *rate_hz) : std::chrono::nanoseconds(0);
+  auto next = Clock::now();
+  int sent = 0;
+  while (!stop_signal().load() && (n < 0 || sent < n)) {
+    if (!writer->write_raw(payload)) {
+      std::cerr << "hubot: DDS refused the sample on '" << topic << "'\n";
+      return 1;
+    }
+    ++sent;
+    if (n >= 0 && sent >= n) break;
+    next += period;
+    std::this_thread::sleep_until(next);
+  }
+  writer->wait_for_acknowledgments(std::chrono::seconds(2));
+  std::cerr << "hubot: published " << sent << " sample" << (sent == 1 ? "" : "s") << " on '"
+            << topic << "' (" << writer->matched_readers() << " subscribers)\n";
+  return 0;
+}
+
+}  // namespace hubot::cli

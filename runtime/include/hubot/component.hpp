@@ -1,0 +1,254 @@
+// The component API: what a Hubot component declares (ports, parameters) and the one
+// context through which it reaches the world (publishers, subscriptions, timers,
+// parameters, logger, clock). Components never see DDS.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <type_traits>
+#include <variant>
+#include <vector>
+
+#include "hubot/types.hpp"
+
+namespace spdlog {
+class logger;
+}
+
+namespace hubot {
+
+// ---------------------------------------------------------------------------------------
+// Declarations: listed by `hubot component describe` without running the component.
+
+enum class PortDirection { kInput, kOutput };
+
+struct PortSpec {
+  std::string topic;        ///< default topic name; graph files remap it
+  std::string type;         ///< DDS type name, "hubot::msg::RobotState"
+  PortDirection direction = PortDirection::kInput;
+  std::string qos;          ///< QoS profile name ("sensor", "command", "latched", ...)
+  bool optional = false;    ///< an input that may have no publisher in the graph
+  std::string description;
+};
+
+enum class ParamType { kBool, kInt, kDouble, kString, kDoubleList, kStringList };
+std::string_view param_type_name(ParamType t);
+
+using ParamValue = std::variant<bool, std::int64_t, double, std::string, std::vector<double>,
+                                std::vector<std::string>>;
+
+struct ParamSpec {
+  std::string name;
+  ParamType type = ParamType::kDouble;
+  ParamValue default_value;
+  std::string unit;                  ///< "Hz", "m", "N", "mm" ...; empty if none
+  std::optional<double> min;         ///< inclusive bounds for numbers (each element of lists)
+  std::optional<double> max;
+  std::vector<std::string> choices;  ///< allowed values of a string; empty = any
+  std::string description;
+};
+
+/// Inclusive range of a numeric parameter.
+struct Range {
+  std::optional<double> min;
+  std::optional<double> max;
+};
+
+/// What a component type is: built by its static `spec()`.
+struct ComponentSpec {
+  std::string type;
+  std::string description;
+  std::vector<PortSpec> ports;
+  std::vector<ParamSpec> params;
+  /// Runs all its callbacks on a thread of its own (control loops, slow I/O), so that
+  /// neither slows the other components. Under the simulated clock everything runs on one thread.
+  bool own_thread = false;
+
+  ComponentSpec(std::string type_name, std::string what)
+      : type(std::move(type_name)), description(std::move(what)) {}
+
+  template <class T>
+  ComponentSpec& input(std::string topic, std::string qos, std::string what) {
+    return port(std::move(topic), std::string(type_name_of<T>), PortDirection::kInput,
+                std::move(qos), false, std::move(what));
+  }
+  template <class T>
+  ComponentSpec& optional_input(std::string topic, std::string qos, std::string what) {
+    return port(std::move(topic), std::string(type_name_of<T>), PortDirection::kInput,
+                std::move(qos), true, std::move(what));
+  }
+  template <class T>
+  ComponentSpec& output(std::string topic, std::string qos, std::string what) {
+    return port(std::move(topic), std::string(type_name_of<T>), PortDirection::kOutput,
+                std::move(qos), false, std::move(what));
+  }
+  ComponentSpec& port(std::string topic, std::string type_name, PortDirection dir,
+                      std::string qos, bool optional, std::string what);
+
+  ComponentSpec& param_bool(std::string name, bool def, std::string what);
+  ComponentSpec& param_int(std::string name, std::int64_t def, std::string unit, Range range,
+                           std::string what);
+  ComponentSpec& param_double(std::string name, double def, std::string unit, Range range,
+                              std::string what);
+  ComponentSpec& param_string(std::string name, std::string def, std::string what,
+                              std::vector<std::string> choices = {});
+  ComponentSpec& param_doubles(std::string name, std::vector<double> def, std::string unit,
+                               Range range, std::string what);
+  ComponentSpec& param_strings(std::string name, std::vector<std::string> def, std::string what);
+  ComponentSpec& run_on_own_thread() {
+    own_thread = true;
+    return *this;
+  }
+
+  const PortSpec* find_port(std::string_view topic) const;
+  const ParamSpec* find_param(std::string_view name) const;
+};
+
+// ---------------------------------------------------------------------------------------
+// Run time.
+
+/// What the runtime knows about a delivered sample.
+struct SampleInfo {
+  std::chrono::nanoseconds source_time{0};   ///< when the writer wrote it (writer's clock)
+  std::chrono::nanoseconds receive_time{0};  ///< graph clock when it was delivered
+  std::uint64_t writer_id = 0;               ///< stable hash of the writer's identity
+  std::uint64_t sequence = 0;                ///< the writer's sequence number (1, 2, ...)
+};
+
+namespace detail {
+/// Type-erased writer implemented by the runtime.
+class Writer {
+ public:
+  virtual ~Writer() = default;
+  /// `sample` points to the message class of the port's type.
+  virtual bool write(const void* sample) = 0;
+  virtual int matched_readers() const = 0;
+};
+using Delivery = std::function<void(const void* sample, const SampleInfo&)>;
+}  // namespace detail
+
+/// Publishes samples of one output port. Cheap to copy; publishing does not allocate
+/// for fixed-size messages.
+template <class T>
+class Publisher {
+ public:
+  Publisher() = default;
+  explicit Publisher(std::shared_ptr<detail::Writer> w) : writer_(std::move(w)) {}
+  /// Returns false if DDS refused the sample (counted in the launch summary).
+  bool publish(const T& sample) const { return writer_ && writer_->write(&sample); }
+  int subscribers() const { return writer_ ? writer_->matched_readers() : 0; }
+  explicit operator bool() const { return static_cast<bool>(writer_); }
+
+ private:
+  std::shared_ptr<detail::Writer> writer_;
+};
+
+class ComponentHost;  // the runtime's side of a context
+
+/// A component's window on the world. Valid for the component's whole life.
+class Context {
+ public:
+  explicit Context(ComponentHost& host) : host_(host) {}
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  /// Instance name from the graph file.
+  const std::string& name() const;
+  spdlog::logger& log() const;
+  /// Graph clock: Unix time under the wall clock, time since start under the simulated clock.
+  std::chrono::nanoseconds now() const;
+  bool simulated_clock() const;
+
+  /// A publisher on a declared output port (by its default topic name).
+  template <class T>
+  Publisher<T> publisher(std::string_view port) {
+    return Publisher<T>(make_writer(port, type_name_of<T>));
+  }
+
+  /// Calls `callback(const T&)` or `callback(const T&, const SampleInfo&)` for each sample
+  /// on a declared input port. Callbacks of one component never run concurrently.
+  template <class T, class F>
+  void subscribe(std::string_view port, F&& callback) {
+    if constexpr (std::is_invocable_v<F&, const T&, const SampleInfo&>) {
+      make_reader(port, type_name_of<T>,
+                  [cb = std::forward<F>(callback)](const void* s, const SampleInfo& i) mutable {
+                    cb(*static_cast<const T*>(s), i);
+                  });
+    } else {
+      static_assert(std::is_invocable_v<F&, const T&>,
+                    "callback must take (const T&) or (const T&, const SampleInfo&)");
+      make_reader(port, type_name_of<T>,
+                  [cb = std::forward<F>(callback)](const void* s, const SampleInfo&) mutable {
+                    cb(*static_cast<const T*>(s));
+                  });
+    }
+  }
+
+  /// Calls `callback` every `period` (graph clock), first after one period. Statistics of
+  /// its period (lateness, overruns) appear in the launch summary under `name`.
+  void timer(std::chrono::nanoseconds period, std::function<void()> callback,
+             std::string name = "timer");
+
+  /// The value of a declared parameter, already checked against its type and range.
+  template <class T>
+  T param(std::string_view name) const {
+    const ParamValue& v = param_value(name);
+    if (const T* p = std::get_if<T>(&v)) return *p;
+    throw std::logic_error("parameter '" + std::string(name) + "' of component '" + this->name() +
+                           "' is read with the wrong C++ type");
+  }
+
+  /// Ends the launch cleanly (a simulated trial is over, a replay has finished...).
+  void request_shutdown(const std::string& reason);
+
+ private:
+  std::shared_ptr<detail::Writer> make_writer(std::string_view port, std::string_view type);
+  void make_reader(std::string_view port, std::string_view type, detail::Delivery delivery);
+  const ParamValue& param_value(std::string_view name) const;
+
+  ComponentHost& host_;
+};
+
+/// Base of every component. The constructor (taking a Context&) creates the ports and
+/// timers; nothing is delivered before every component of the process is constructed.
+class Component {
+ public:
+  virtual ~Component() = default;
+  /// After every component of the process is constructed, before any callback.
+  virtual void on_start() {}
+  /// After the last callback, before destruction: flush, print a summary.
+  virtual void on_stop() {}
+};
+
+// ---------------------------------------------------------------------------------------
+// Registration: one macro per plugin library.
+
+inline constexpr int kComponentAbiVersion = 1;
+
+struct ComponentFactory {
+  int abi_version;
+  ComponentSpec (*spec)();
+  std::unique_ptr<Component> (*create)(Context&);
+};
+
+}  // namespace hubot
+
+#define HUBOT_COMPONENT_EXPORT extern "C" __attribute__((visibility("default")))
+
+/// Registers `Class` (with `static hubot::ComponentSpec spec()` and a constructor taking
+/// `hubot::Context&`) as the component of this shared library.
+#define HUBOT_REGISTER_COMPONENT(Class)                                                 \
+  HUBOT_COMPONENT_EXPORT const ::hubot::ComponentFactory* hubot_component_factory() {  \
+    static const ::hubot::ComponentFactory factory{                                     \
+        ::hubot::kComponentAbiVersion, &Class::spec,                                    \
+        [](::hubot::Context& ctx) -> std::unique_ptr<::hubot::Component> {              \
+          return std::make_unique<Class>(ctx);                                          \
+        }};                                                                             \
+    return &factory;                                                                    \
+  }

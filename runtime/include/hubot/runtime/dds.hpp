@@ -1,0 +1,75 @@
+// The process's one DDS participant, and readers/writers that carry either a generated
+// message class or the raw serialized payload (for the recorder and the CLI).
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hubot/component.hpp"
+#include "hubot/qos.hpp"
+
+namespace hubot {
+
+/// A writer's or reader's view of a topic, as seen by discovery.
+struct DiscoveredEndpoint {
+  std::string topic;
+  std::string type;
+  bool writer = false;
+  QosProfile qos;
+  std::uint64_t participant = 0;
+};
+
+class DdsReader {
+ public:
+  virtual ~DdsReader() = default;
+  /// Takes the next sample into a message object of the reader's type; false if none.
+  virtual bool take(void* sample, SampleInfo& info) = 0;
+  /// Takes the next sample as its serialized payload (with encapsulation header).
+  virtual bool take_raw(std::vector<std::uint8_t>& payload, SampleInfo& info) = 0;
+  virtual int matched_writers() const = 0;
+  /// Samples DDS reported lost (best-effort gaps, history overflow).
+  virtual std::uint64_t lost_samples() const = 0;
+};
+
+class DdsWriter : public detail::Writer {
+ public:
+  virtual bool write_raw(const std::vector<std::uint8_t>& payload) = 0;
+  /// Waits until reliable readers have every sample; false on timeout.
+  virtual bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) = 0;
+};
+
+class DdsSession {
+ public:
+  DdsSession(int domain, const std::string& participant_name);
+  ~DdsSession();
+  DdsSession(const DdsSession&) = delete;
+  DdsSession& operator=(const DdsSession&) = delete;
+
+  int domain() const;
+
+  /// Type names need not be registered types for raw use; typed use needs the registry.
+  std::shared_ptr<DdsWriter> create_writer(const std::string& topic, const std::string& type,
+                                           const QosProfile& qos);
+  /// `on_data` is called from DDS threads (or inside write() for local writers).
+  std::unique_ptr<DdsReader> create_reader(const std::string& topic, const std::string& type,
+                                           const QosProfile& qos, std::function<void()> on_data);
+
+  /// Endpoints of other participants seen so far.
+  std::vector<DiscoveredEndpoint> discovered() const;
+  /// Waits up to `timeout` for a writer on `topic`; returns its endpoint.
+  std::optional<DiscoveredEndpoint> wait_for_writer(const std::string& topic,
+                                                    std::chrono::nanoseconds timeout) const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hubot

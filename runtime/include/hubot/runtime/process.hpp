@@ -1,0 +1,76 @@
+// One OS process's share of a graph: one DDS participant, the components in it, the
+// executor that runs their callbacks under the wall clock or the simulated clock.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hubot/runtime/graph.hpp"
+
+namespace hubot {
+
+class DdsSession;
+
+/// A component that failed to start, by name.
+class StartError : public std::runtime_error {
+ public:
+  StartError(const std::string& component, const std::string& why)
+      : std::runtime_error("component '" + component + "' failed to start: " + why) {}
+};
+
+struct ProcessOptions {
+  int domain = 0;
+  ClockKind clock = ClockKind::kWall;
+  std::string name = "hubot";
+};
+
+class Process {
+ public:
+  explicit Process(const ProcessOptions& options);
+  ~Process();
+  Process(const Process&) = delete;
+  Process& operator=(const Process&) = delete;
+
+  /// Constructs a component; throws StartError naming it on failure.
+  void add(const ResolvedComponent& component);
+  /// Calls on_start, then lets callbacks and timers run.
+  void start();
+  /// Runs until `duration` (graph clock) has passed, shutdown was requested or a component
+  /// failed. Under the simulated clock time advances as fast as the CPU allows.
+  void run(std::optional<std::chrono::nanoseconds> duration);
+  /// Simulated clock only: advances time by `dt`, running everything due, in order.
+  void advance(std::chrono::nanoseconds dt);
+  /// Stops timers and deliveries, then calls on_stop. Idempotent.
+  void stop();
+
+  std::chrono::nanoseconds now() const;
+  bool simulated() const;
+  DdsSession& dds();
+  /// Simulated clock only: runs `action` at graph time `t` (for fault injection).
+  void at(std::chrono::nanoseconds t, std::function<void()> action);
+
+  /// A stop was requested by a component, a signal or a failure.
+  bool stop_requested() const;
+  void request_stop(const std::string& reason);
+  /// A component threw or failed; the launch must exit non-zero.
+  bool failed() const;
+  std::vector<std::string> failures() const;
+
+  /// Per component: callbacks, errors, publications, timers with period statistics.
+  std::string summary() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Set by SIGINT/SIGTERM handlers installed by `install_stop_signals()`.
+std::atomic<bool>& stop_signal();
+void install_stop_signals();
+
+}  // namespace hubot

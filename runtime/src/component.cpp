@@ -1,0 +1,77 @@
+// ComponentSpec builders.
+#include "hubot/component.hpp"
+
+namespace hubot {
+
+std::string_view param_type_name(ParamType t) {
+  switch (t) {
+    case ParamType::kBool: return "bool";
+    case ParamType::kInt: return "int";
+    case ParamType::kDouble: return "double";
+    case ParamType::kString: return "string";
+    case ParamType::kDoubleList: return "double list";
+    case ParamType::kStringList: return "string list";
+  }
+  return "?";
+}
+
+ComponentSpec& ComponentSpec::port(std::string topic, std::string type_name, PortDirection dir,
+                                   std::string qos, bool optional, std::string what) {
+  ports.push_back(PortSpec{std::move(topic), std::move(type_name), dir, std::move(qos), optional,
+                           std::move(what)});
+  return *this;
+}
+
+ComponentSpec& ComponentSpec::param_bool(std::string name, bool def, std::string what) {
+  params.push_back(ParamSpec{std::move(name), ParamType::kBool, def, "", {}, {}, {}, std::move(what)});
+  return *this;
+}
+
+ComponentSpec& ComponentSpec::param_int(std::string name, std::int64_t def, std::string unit,
+                                        Range range, std::string what) {
+  params.push_back(ParamSpec{std::move(name), ParamType::kInt, def, std::move(unit), range.min,
+                             range.max, {}, std::move(what)});
+  return *this;
+}
+
+ComponentSpec& ComponentSpec::param_double(std::string name, double def, std::string unit,
+                                           Range range, std::string what) {
+  params.push_back(ParamSpec{std::move(name), ParamType::kDouble, def, std::move(unit), range.min,
+                             range.max, {}, std::move(what)});
+  return *this;
+}
+
+ComponentSpec& ComponentSpec::param_string(std::string name, std::string def, std::string what,
+                                           std::vector<std::string> choices) {
+  params.push_back(ParamSpec{std::move(name), ParamType::kString, std::move(def), "", {}, {},
+                             std::move(choices), std::move(what)});
+  return *this;
+}
+
+ComponentSpec& ComponentSpec::param_doubles(std::string name, std::vector<double> def,
+                                            std::string unit, Range range, std::string what) {
+  params.push_back(ParamSpec{std::move(name), ParamType::kDoubleList, std::move(def),
+                             std::move(unit), range.min, range.max, {}, std::move(what)});
+  return *this;
+}
+
+ComponentSpec& ComponentSpec::param_strings(std::string name, std::vector<std::string> def,
+                                            std::string what) {
+  params.push_back(ParamSpec{std::move(name), ParamType::kStringList, std::move(def), "", {}, {},
+                             {}, std::move(what)});
+  return *this;
+}
+
+const PortSpec* ComponentSpec::find_port(std::string_view topic) const {
+  for (const auto& p : ports)
+    if (p.topic == topic) return &p;
+  return nullptr;
+}
+
+const ParamSpec* ComponentSpec::find_param(std::string_view name) const {
+  for (const auto& p : params)
+    if (p.name == name) return &p;
+  return nullptr;
+}
+
+}  // namespace hubot

@@ -1,0 +1,392 @@
+// The process's DDS participant. Every reader and writer uses one type support per type
+// name that carries either a generated message object or a raw payload, so typed
+// components and generic tools (recorder, CLI) can share the participant.
+#include "hubot/runtime/dds.hpp"
+
+#include <condition_variable>
+#include <cstring>
+#include <map>
+#include <stdexcept>
+#include <thread>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TopicDataType.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/common/SerializedPayload.h>
+
+#include "hubot/types.hpp"
+
+namespace fdds = eprosima::fastdds::dds;
+namespace frtps = eprosima::fastrtps::rtps;
+
+namespace hubot {
+namespace {
+
+/// What a runtime reader or writer hands to the type support.
+struct Envelope {
+  const void* typed_in = nullptr;
+  void* typed_out = nullptr;
+  const std::vector<std::uint8_t>* raw_in = nullptr;
+  std::vector<std::uint8_t>* raw_out = nullptr;
+};
+
+class EnvelopeType : public fdds::TopicDataType {
+ public:
+  EnvelopeType(const std::string& name, fdds::TopicDataType* generated) : generated_(generated) {
+    setName(name.c_str());
+    m_typeSize = generated_ ? generated_->m_typeSize : 4096;
+    m_isGetKeyDefined = false;
+  }
+  ~EnvelopeType() override { delete generated_; }
+
+  bool serialize(void* data, frtps::SerializedPayload_t* payload) override {
+    auto* e = static_cast<Envelope*>(data);
+    if (e->typed_in) {
+      if (!generated_) return false;
+      return generated_->serialize(const_cast<void*>(e->typed_in), payload);
+    }
+    if (!e->raw_in || e->raw_in->size() > payload->max_size) return false;
+    std::memcpy(payload->data, e->raw_in->data(), e->raw_in->size());
+    payload->length = static_cast<std::uint32_t>(e->raw_in->size());
+    return true;
+  }
+
+  bool deserialize(frtps::SerializedPayload_t* payload, void* data) override {
+    auto* e = static_cast<Envelope*>(data);
+    if (e->typed_out) {
+      if (!generated_) return false;
+      try {
+        return generated_->deserialize(payload, e->typed_out);
+      } catch (...) {
+        return false;  // a malformed payload from the network
+      }
+    }
+    if (!e->raw_out) return false;
+    e->raw_out->assign(payload->data, payload->data + payload->length);
+    return true;
+  }
+
+  std::function<std::uint32_t()> getSerializedSizeProvider(void* data) override {
+    auto* e = static_cast<Envelope*>(data);
+    if (e->typed_in && generated_) return generated_->getSerializedSizeProvider(const_cast<void*>(e->typed_in));
+    const auto n = e->raw_in ? static_cast<std::uint32_t>(e->raw_in->size()) : 0u;
+    return [n] { return n; };
+  }
+
+  void* createData() override { return new Envelope(); }
+  void deleteData(void* data) override { delete static_cast<Envelope*>(data); }
+  bool getKey(void*, frtps::InstanceHandle_t*, bool) override { return false; }
+
+  bool typed() const { return generated_ != nullptr; }
+
+ private:
+  fdds::TopicDataType* generated_;
+};
+
+fdds::ReliabilityQosPolicyKind reliability(const QosProfile& q) {
+  return q.reliability == QosProfile::Reliability::kReliable ? fdds::RELIABLE_RELIABILITY_QOS
+                                                             : fdds::BEST_EFFORT_RELIABILITY_QOS;
+}
+fdds::DurabilityQosPolicyKind durability(const QosProfile& q) {
+  return q.durability == QosProfile::Durability::kTransientLocal
+             ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS
+             : fdds::VOLATILE_DURABILITY_QOS;
+}
+eprosima::fastrtps::Duration_t duration(std::chrono::nanoseconds d) {
+  eprosima::fastrtps::Duration_t out;
+  out.seconds = static_cast<std::int32_t>(d.count() / 1000000000);
+  out.nanosec = static_cast<std::uint32_t>(d.count() % 1000000000);
+  return out;
+}
+
+template <class Q>
+void apply(Q& qos, const QosProfile& p) {
+  qos.reliability().kind = reliability(p);
+  qos.durability().kind = durability(p);
+  if (p.history == QosProfile::History::kKeepAll) {
+    qos.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+  } else {
+    qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+    qos.history().depth = p.depth;
+  }
+  if (p.deadline.count() > 0) qos.deadline().period = duration(p.deadline);
+  // Large samples (stereo images) must not be cut by a default resource limit.
+  qos.resource_limits().max_samples = 5000;
+  qos.resource_limits().max_instances = 1;
+  qos.resource_limits().max_samples_per_instance = 5000;
+  qos.data_sharing().off();
+}
+
+std::uint64_t hash_guid(const frtps::GUID_t& g) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (auto b : g.guidPrefix.value) h = (h ^ b) * 1099511628211ULL;
+  for (auto b : g.entityId.value) h = (h ^ b) * 1099511628211ULL;
+  return h;
+}
+
+std::uint64_t hash_prefix(const frtps::GuidPrefix_t& p) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (auto b : p.value) h = (h ^ b) * 1099511628211ULL;
+  return h;
+}
+
+template <class QosT>
+QosProfile profile_from(const QosT& q) {
+  QosProfile p;
+  p.reliability = q.m_reliability.kind == fdds::RELIABLE_RELIABILITY_QOS
+                      ? QosProfile::Reliability::kReliable
+                      : QosProfile::Reliability::kBestEffort;
+  p.durability = q.m_durability.kind == fdds::VOLATILE_DURABILITY_QOS
+                     ? QosProfile::Durability::kVolatile
+                     : QosProfile::Durability::kTransientLocal;
+  const auto& d = q.m_deadline.period;
+  if (d != eprosima::fastrtps::c_TimeInfinite)
+    p.deadline = std::chrono::nanoseconds(static_cast<std::int64_t>(d.seconds) * 1000000000 +
+                                          d.nanosec);
+  return p;
+}
+
+void fill_info(const fdds::SampleInfo& si, SampleInfo& info) {
+  info.source_time = std::chrono::nanoseconds(
+      static_cast<std::int64_t>(si.source_timestamp.seconds()) * 1000000000 +
+      si.source_timestamp.nanosec());
+  info.writer_id = hash_guid(si.sample_identity.writer_guid());
+  info.sequence = static_cast<std::uint64_t>(si.sample_identity.sequence_number().to64long());
+}
+
+}  // namespace
+
+struct DdsSession::Impl : public fdds::DomainParticipantListener {
+  fdds::DomainParticipant* participant = nullptr;
+  fdds::Publisher* publisher = nullptr;
+  fdds::Subscriber* subscriber = nullptr;
+  std::mutex mutex;  // topics, types, discovery
+  mutable std::mutex discovery_mutex;
+  mutable std::condition_variable discovery_cv;
+  std::map<std::string, fdds::Topic*> topics;
+  std::map<std::string, fdds::TypeSupport> types;
+  std::map<std::uint64_t, DiscoveredEndpoint> endpoints;  // by endpoint guid
+
+  void on_publisher_discovery(fdds::DomainParticipant*, frtps::WriterDiscoveryInfo&& info) override {
+    update(info.status == frtps::WriterDiscoveryInfo::DISCOVERED_WRITER ||
+               info.status == frtps::WriterDiscoveryInfo::CHANGED_QOS_WRITER,
+           hash_guid(info.info.guid()), info.info.topicName().to_string(),
+           info.info.typeName().to_string(), true, profile_from(info.info.m_qos),
+           hash_prefix(info.info.guid().guidPrefix));
+  }
+  void on_subscriber_discovery(fdds::DomainParticipant*, frtps::ReaderDiscoveryInfo&& info) override {
+    update(info.status == frtps::ReaderDiscoveryInfo::DISCOVERED_READER ||
+               info.status == frtps::ReaderDiscoveryInfo::CHANGED_QOS_READER,
+           hash_guid(info.info.guid()), info.info.topicName().to_string(),
+           info.info.typeName().to_string(), false, profile_from(info.info.m_qos),
+           hash_prefix(info.info.guid().guidPrefix));
+  }
+  void update(bool alive, std::uint64_t id, std::string topic, std::string type, bool writer,
+              QosProfile qos, std::uint64_t participant_id) {
+    {
+      std::lock_guard<std::mutex> lock(discovery_mutex);
+      if (alive)
+        endpoints[id] = DiscoveredEndpoint{std::move(topic), std::move(type), writer, qos,
+                                           participant_id};
+      else
+        endpoints.erase(id);
+    }
+    discovery_cv.notify_all();
+  }
+
+  fdds::Topic* topic(const std::string& name, const std::string& type_name) {
+    std::lock_guard<std::mutex> lock(mutex);
+    auto it = topics.find(name);
+    if (it != topics.end()) {
+      if (it->second->get_type_name() != type_name)
+        throw std::runtime_error("topic '" + name + "' is already used with type " +
+                                 it->second->get_type_name() + ", not " + type_name);
+      return it->second;
+    }
+    if (!types.count(type_name)) {
+      const TypeInfo* info = find_type(type_name);
+      fdds::TypeSupport support(new EnvelopeType(type_name, info ? info->create_support() : nullptr));
+      if (support.register_type(participant) != ReturnCode_t::RETCODE_OK)
+        throw std::runtime_error("cannot register type " + type_name);
+      types.emplace(type_name, support);
+    }
+    fdds::Topic* t = participant->create_topic(name, type_name, fdds::TOPIC_QOS_DEFAULT);
+    if (!t) throw std::runtime_error("cannot create topic '" + name + "'");
+    topics.emplace(name, t);
+    return t;
+  }
+
+  bool typed(const std::string& type_name) {
+    std::lock_guard<std::mutex> lock(mutex);
+    auto it = types.find(type_name);
+    return it != types.end() && static_cast<EnvelopeType*>(it->second.get())->typed();
+  }
+};
+
+namespace {
+
+class WriterImpl : public DdsWriter {
+ public:
+  WriterImpl(fdds::Publisher* pub, fdds::DataWriter* w) : pub_(pub), writer_(w) {}
+  ~WriterImpl() override { pub_->delete_datawriter(writer_); }
+  bool write(const void* sample) override {
+    Envelope e;
+    e.typed_in = sample;
+    return writer_->write(&e);
+  }
+  bool write_raw(const std::vector<std::uint8_t>& payload) override {
+    Envelope e;
+    e.raw_in = &payload;
+    return writer_->write(&e);
+  }
+  int matched_readers() const override {
+    fdds::PublicationMatchedStatus s;
+    writer_->get_publication_matched_status(s);
+    return s.current_count;
+  }
+  bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) override {
+    return writer_->wait_for_acknowledgments(duration(timeout)) == ReturnCode_t::RETCODE_OK;
+  }
+
+ private:
+  fdds::Publisher* pub_;
+  fdds::DataWriter* writer_;
+};
+
+class ReaderImpl : public DdsReader, public fdds::DataReaderListener {
+ public:
+  ReaderImpl(fdds::Subscriber* sub, std::function<void()> on_data)
+      : sub_(sub), on_data_(std::move(on_data)) {}
+  ~ReaderImpl() override {
+    if (reader_) {
+      reader_->set_listener(nullptr);
+      sub_->delete_datareader(reader_);
+    }
+  }
+  void attach(fdds::DataReader* r) { reader_ = r; }
+
+  bool take(void* sample, SampleInfo& info) override {
+    Envelope e;
+    e.typed_out = sample;
+    return take_into(&e, info);
+  }
+  bool take_raw(std::vector<std::uint8_t>& payload, SampleInfo& info) override {
+    Envelope e;
+    e.raw_out = &payload;
+    return take_into(&e, info);
+  }
+  int matched_writers() const override {
+    fdds::SubscriptionMatchedStatus s;
+    reader_->get_subscription_matched_status(s);
+    return s.current_count;
+  }
+  std::uint64_t lost_samples() const override { return lost_.load(); }
+
+  void on_data_available(fdds::DataReader*) override {
+    if (on_data_) on_data_();
+  }
+  void on_sample_lost(fdds::DataReader*, const fdds::SampleLostStatus& s) override {
+    lost_.store(static_cast<std::uint64_t>(s.total_count));
+  }
+
+ private:
+  bool take_into(Envelope* e, SampleInfo& info) {
+    fdds::SampleInfo si;
+    while (reader_->take_next_sample(e, &si) == ReturnCode_t::RETCODE_OK) {
+      if (!si.valid_data) continue;  // instance state changes carry no sample
+      fill_info(si, info);
+      return true;
+    }
+    return false;
+  }
+
+  fdds::Subscriber* sub_;
+  fdds::DataReader* reader_ = nullptr;
+  std::function<void()> on_data_;
+  std::atomic<std::uint64_t> lost_{0};
+};
+
+}  // namespace
+
+DdsSession::DdsSession(int domain, const std::string& participant_name)
+    : impl_(std::make_unique<Impl>()) {
+  fdds::DomainParticipantQos pqos;
+  pqos.name(participant_name);
+  impl_->participant = fdds::DomainParticipantFactory::get_instance()->create_participant(
+      static_cast<fdds::DomainId_t>(domain), pqos, impl_.get(), fdds::StatusMask::none());
+  if (!impl_->participant)
+    throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(domain));
+  impl_->publisher = impl_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  impl_->subscriber = impl_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (!impl_->publisher || !impl_->subscriber)
+    throw std::runtime_error("cannot create the DDS publisher and subscriber");
+}
+
+DdsSession::~DdsSession() {
+  if (impl_->participant) {
+    impl_->participant->set_listener(nullptr);
+    impl_->participant->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(impl_->participant);
+  }
+}
+
+int DdsSession::domain() const { return static_cast<int>(impl_->participant->get_domain_id()); }
+
+std::shared_ptr<DdsWriter> DdsSession::create_writer(const std::string& topic,
+                                                     const std::string& type,
+                                                     const QosProfile& qos) {
+  fdds::Topic* t = impl_->topic(topic, type);
+  fdds::DataWriterQos wqos = impl_->publisher->get_default_datawriter_qos();
+  apply(wqos, qos);
+  fdds::DataWriter* w = impl_->publisher->create_datawriter(t, wqos, nullptr);
+  if (!w) throw std::runtime_error("cannot create a writer on topic '" + topic + "'");
+  return std::make_shared<WriterImpl>(impl_->publisher, w);
+}
+
+std::unique_ptr<DdsReader> DdsSession::create_reader(const std::string& topic,
+                                                     const std::string& type,
+                                                     const QosProfile& qos,
+                                                     std::function<void()> on_data) {
+  fdds::Topic* t = impl_->topic(topic, type);
+  fdds::DataReaderQos rqos = impl_->subscriber->get_default_datareader_qos();
+  apply(rqos, qos);
+  auto reader = std::make_unique<ReaderImpl>(impl_->subscriber, std::move(on_data));
+  fdds::StatusMask mask = fdds::StatusMask::data_available() << fdds::StatusMask::sample_lost();
+  fdds::DataReader* r = impl_->subscriber->create_datareader(t, rqos, reader.get(), mask);
+  if (!r) throw std::runtime_error("cannot create a reader on topic '" + topic + "'");
+  reader->attach(r);
+  return reader;
+}
+
+std::vector<DiscoveredEndpoint> DdsSession::discovered() const {
+  std::lock_guard<std::mutex> lock(impl_->discovery_mutex);
+  std::vector<DiscoveredEndpoint> out;
+  for (const auto& [id, e] : impl_->endpoints) out.push_back(e);
+  return out;
+}
+
+std::optional<DiscoveredEndpoint> DdsSession::wait_for_writer(const std::string& topic,
+                                                              std::chrono::nanoseconds timeout) const {
+  std::unique_lock<std::mutex> lock(impl_->discovery_mutex);
+  std::optional<DiscoveredEndpoint> found;
+  impl_->discovery_cv.wait_for(lock, timeout, [&] {
+    for (const auto& [id, e] : impl_->endpoints)
+      if (e.writer && e.topic == topic) {
+        found = e;
+        return true;
+      }
+    return false;
+  });
+  return found;
+}
+
+}  // namespace hubot

@@ -1,0 +1,754 @@
+// The executor. Each component has a strand: its callbacks never run concurrently, and
+// a delivery runs at once on the delivering thread when the strand is free (no hand-off
+// latency), or is left to the thread already running the strand. A component with its
+// own thread has every callback run there instead. Under the simulated clock one thread
+// advances time, fires timers in time order, and each sample is delivered inside the
+// write that published it, so a run is a deterministic function of the graph.
+#include "hubot/runtime/process.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cinttypes>
+#include <condition_variable>
+#include <csignal>
+#include <cstdio>
+#include <map>
+#include <mutex>
+#include <queue>
+#include <sstream>
+#include <thread>
+
+#include <pthread.h>
+#include <sys/prctl.h>
+#include <sched.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <fastdds/dds/topic/TopicDataType.hpp>
+
+#include "hubot/runtime/catalog.hpp"
+#include "hubot/runtime/dds.hpp"
+
+namespace hubot {
+
+using Clock = std::chrono::steady_clock;
+using std::chrono::nanoseconds;
+
+namespace {
+
+std::int64_t steady_ns() {
+  return std::chrono::duration_cast<nanoseconds>(Clock::now().time_since_epoch()).count();
+}
+
+std::shared_ptr<spdlog::logger> make_logger(const std::string& name) {
+  static auto sink = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
+  auto logger = std::make_shared<spdlog::logger>(name, sink);
+  logger->set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
+  static const spdlog::level::level_enum level = [] {
+    const char* env = std::getenv("HUBOT_LOG_LEVEL");
+    return env ? spdlog::level::from_str(env) : spdlog::level::info;
+  }();
+  logger->set_level(level);
+  return logger;
+}
+
+/// Lateness histogram with 1 µs bins up to 5 ms, over the whole run, allocation-free.
+class LatenessHistogram {
+ public:
+  void add(std::int64_t ns) {
+    if (ns < 0) ns = 0;
+    const auto us = static_cast<std::size_t>(ns / 1000);
+    ++bins_[std::min(us, bins_.size() - 1)];
+    max_ns_ = std::max(max_ns_, ns);
+    ++count_;
+  }
+  std::uint64_t count() const { return count_; }
+  std::int64_t max_ns() const { return max_ns_; }
+  /// Upper edge of the bin holding quantile q [µs].
+  double quantile_us(double q) const {
+    if (count_ == 0) return 0;
+    const auto target = static_cast<std::uint64_t>(q * static_cast<double>(count_ - 1)) + 1;
+    std::uint64_t seen = 0;
+    for (std::size_t i = 0; i < bins_.size(); ++i) {
+      seen += bins_[i];
+      if (seen >= target) return static_cast<double>(i + 1);
+    }
+    return static_cast<double>(bins_.size());
+  }
+
+ private:
+  std::array<std::uint32_t, 5001> bins_{};
+  std::int64_t max_ns_ = 0;
+  std::uint64_t count_ = 0;
+};
+
+}  // namespace
+
+class Strand;
+class ComponentHost;
+
+/// Something that makes a component's callback run: a subscription or a timer.
+struct Source {
+  explicit Source(std::string n) : name(std::move(n)) {}
+  virtual ~Source() = default;
+  virtual void process() = 0;
+  std::string name;
+  std::atomic<std::uint32_t> pending{0};
+  std::uint64_t callbacks = 0;
+  std::uint64_t errors = 0;
+  std::int64_t busy_max_ns = 0;
+  std::int64_t busy_total_ns = 0;
+};
+
+/// Serializes the callbacks of one component. See the file comment.
+class Strand {
+ public:
+  explicit Strand(ComponentHost& host, bool own_thread) : host_(host), own_thread_(own_thread) {}
+  ~Strand() { disable(); }
+
+  void add(Source* s) { sources_.push_back(s); }
+
+  void notify(Source* s) {
+    s->pending.fetch_add(1, std::memory_order_acq_rel);
+    if (requests_.fetch_add(1, std::memory_order_acq_rel) == 0) {
+      if (own_thread_)
+        wake();
+      else
+        run();
+    }
+  }
+
+  void enable(std::function<void()> thread_body) {
+    if (own_thread_) {
+      thread_ = std::thread(std::move(thread_body));
+    } else {
+      run();  // releases the hold taken at construction
+    }
+  }
+
+  /// After this returns no callback of this component runs again.
+  void disable() {
+    if (disabled_.exchange(true)) return;
+    if (own_thread_) {
+      {
+        std::lock_guard<std::mutex> lock(wake_mutex_);
+        stop_thread_ = true;
+      }
+      wake_cv_.notify_all();
+      if (thread_.joinable()) thread_.join();
+      return;
+    }
+    std::uint32_t expected = 0;
+    while (!requests_.compare_exchange_weak(expected, 1, std::memory_order_acq_rel)) {
+      expected = 0;
+      std::this_thread::yield();
+    }
+  }
+
+  /// The runner loop: processes pending sources until no request is left.
+  void run() {
+    std::uint32_t seen;
+    do {
+      seen = requests_.load(std::memory_order_acquire);
+      for (Source* s : sources_) {
+        if (s->pending.load(std::memory_order_acquire) == 0) continue;
+        if (disabled_.load(std::memory_order_acquire)) {
+          s->pending.store(0);
+          continue;
+        }
+        s->process();
+      }
+    } while (requests_.fetch_sub(seen, std::memory_order_acq_rel) != seen);
+  }
+
+  // Own-thread waiting.
+  void wake() {
+    {
+      std::lock_guard<std::mutex> lock(wake_mutex_);
+      woken_ = true;
+    }
+    wake_cv_.notify_one();
+  }
+  /// Waits until woken, stopped or `deadline` (steady ns, 0 = none); false when stopping.
+  bool wait(std::int64_t deadline) {
+    std::unique_lock<std::mutex> lock(wake_mutex_);
+    auto ready = [&] { return woken_ || stop_thread_; };
+    if (deadline > 0)
+      wake_cv_.wait_until(lock, Clock::time_point(nanoseconds(deadline)), ready);
+    else
+      wake_cv_.wait(lock, ready);
+    woken_ = false;
+    return !stop_thread_;
+  }
+  /// Own thread: marks `s` pending without waking (we are the thread).
+  void post_local(Source* s) {
+    s->pending.fetch_add(1, std::memory_order_acq_rel);
+    requests_.fetch_add(1, std::memory_order_acq_rel);
+  }
+  bool has_requests() const { return requests_.load(std::memory_order_acquire) > 0; }
+  bool own_thread() const { return own_thread_; }
+  ComponentHost& host() { return host_; }
+
+ private:
+  ComponentHost& host_;
+  bool own_thread_;
+  std::vector<Source*> sources_;
+  // Starts held (1): nothing runs before enable().
+  std::atomic<std::uint32_t> requests_{1};
+  std::atomic<bool> disabled_{false};
+  std::thread thread_;
+  std::mutex wake_mutex_;
+  std::condition_variable wake_cv_;
+  bool woken_ = false;
+  bool stop_thread_ = false;
+};
+
+struct TimerSource;
+
+/// Timers ordered by due time, ties by creation order (deterministic).
+class TimerQueue {
+ public:
+  struct Entry {
+    std::int64_t due;
+    std::uint64_t seq;
+    TimerSource* timer;
+    std::function<void()> action;  // one-shot actions (fault injection) when timer is null
+    bool operator>(const Entry& o) const { return due != o.due ? due > o.due : seq > o.seq; }
+  };
+  void push(std::int64_t due, TimerSource* t, std::function<void()> action = nullptr) {
+    heap_.push(Entry{due, next_seq_++, t, std::move(action)});
+  }
+  bool empty() const { return heap_.empty(); }
+  std::int64_t next_due() const { return heap_.top().due; }
+  Entry pop() {
+    Entry e = heap_.top();
+    heap_.pop();
+    return e;
+  }
+
+ private:
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> heap_;
+  std::uint64_t next_seq_ = 0;
+};
+
+struct Process::Impl {
+  ProcessOptions options;
+  std::unique_ptr<DdsSession> session;
+  std::vector<std::unique_ptr<ComponentHost>> hosts;
+  bool started = false;
+  bool stopped = false;
+  std::atomic<std::int64_t> sim_now{0};
+
+  // Wall clock: one timer thread for the components without a thread of their own.
+  std::thread timer_thread;
+  std::mutex timer_mutex;
+  std::condition_variable timer_cv;
+  TimerQueue wall_timers;
+  bool timers_stop = false;
+  // Simulated clock: every timer and scheduled action.
+  TimerQueue sim_queue;
+
+  std::atomic<bool> stop_flag{false};
+  mutable std::mutex failure_mutex;
+  std::string stop_reason;
+  std::vector<std::string> failure_list;
+
+  std::int64_t now_ns() const {
+    if (options.clock == ClockKind::kSimulated) return sim_now.load();
+    return std::chrono::duration_cast<nanoseconds>(
+               std::chrono::system_clock::now().time_since_epoch())
+        .count();
+  }
+  void request_stop(const std::string& reason) {
+    {
+      std::lock_guard<std::mutex> lock(failure_mutex);
+      if (stop_reason.empty()) stop_reason = reason;
+    }
+    stop_flag.store(true);
+  }
+  void fail(const std::string& what) {
+    {
+      std::lock_guard<std::mutex> lock(failure_mutex);
+      failure_list.push_back(what);
+    }
+    request_stop(what);
+  }
+  void wall_timer_loop();
+};
+
+struct TimerSource : Source {
+  TimerSource(std::string n, std::int64_t p, std::function<void()> cb, Process::Impl& proc)
+      : Source(std::move(n)), period(p), callback(std::move(cb)), process_(proc) {}
+
+  void process() override;
+
+  std::int64_t period;
+  std::function<void()> callback;
+  std::int64_t next_due = 0;             // clock of the queue that holds it
+  std::atomic<std::int64_t> scheduled{0};  // steady ns of the tick being served (wall)
+  std::uint64_t missed = 0;              // ticks skipped because the previous was late
+  std::uint64_t overruns = 0;            // callbacks longer than the period
+  LatenessHistogram lateness;
+  Strand* strand = nullptr;
+  Process::Impl& process_;
+};
+
+class ComponentHost {
+ public:
+  ComponentHost(Process::Impl& proc, const ResolvedComponent& rc)
+      : proc_(proc),
+        name_(rc.entry->full_name()),
+        type_(rc.plugin->spec.type),
+        ports_(rc.ports),
+        params_(rc.params),
+        logger_(make_logger(name_)),
+        strand_(*this, rc.own_thread && proc.options.clock == ClockKind::kWall),
+        context_(*this) {}
+
+  ~ComponentHost() {
+    // Readers hold callbacks into the strand: the component and its sources go first.
+    strand_.disable();
+    component_.reset();
+    sources.clear();
+    writers.clear();
+  }
+
+  void construct(const ComponentFactory& f) { component_ = f.create(context_); }
+
+  const ResolvedPort& port(std::string_view topic, PortDirection dir, std::string_view type) const {
+    std::string declared;
+    for (const auto& p : ports_) {
+      if (p.spec.direction != dir) continue;
+      if (p.spec.topic == topic) {
+        if (p.spec.type != type)
+          throw std::logic_error("component '" + name_ + "': port '" + std::string(topic) +
+                                 "' is declared as " + p.spec.type + " but used as " +
+                                 std::string(type));
+        return p;
+      }
+      declared += (declared.empty() ? "" : ", ") + p.spec.topic;
+    }
+    throw std::logic_error("component '" + name_ + "' has no " +
+                           (dir == PortDirection::kInput ? "input" : "output") + " port '" +
+                           std::string(topic) + "' (declared: " +
+                           (declared.empty() ? "none" : declared) + ")");
+  }
+
+  Process::Impl& proc() { return proc_; }
+  const std::string& name() const { return name_; }
+  const std::string& type() const { return type_; }
+  spdlog::logger& logger() { return *logger_; }
+  Strand& strand() { return strand_; }
+  Component* component() { return component_.get(); }
+  const std::map<std::string, ParamValue, std::less<>>& params() const { return params_; }
+
+  struct CountingWriter : detail::Writer {
+    explicit CountingWriter(std::shared_ptr<DdsWriter> w, std::string t)
+        : writer(std::move(w)), topic(std::move(t)) {}
+    bool write(const void* sample) override {
+      const bool ok = writer->write(sample);
+      (ok ? written : failed).fetch_add(1, std::memory_order_relaxed);
+      return ok;
+    }
+    int matched_readers() const override { return writer->matched_readers(); }
+    std::shared_ptr<DdsWriter> writer;
+    std::string topic;
+    std::atomic<std::uint64_t> written{0};
+    std::atomic<std::uint64_t> failed{0};
+  };
+
+  std::vector<std::unique_ptr<Source>> sources;
+  std::vector<std::shared_ptr<CountingWriter>> writers;
+  std::vector<TimerSource*> timers;
+  TimerQueue own_timers;  // own thread only
+
+  /// Runs `f` as a callback of `source`: timing, errors, failure policy.
+  template <class F>
+  void guarded(Source& source, F&& f) {
+    const std::int64_t t0 = steady_ns();
+    try {
+      f();
+    } catch (const std::exception& e) {
+      ++source.errors;
+      logger_->error("{} threw: {}", source.name, e.what());
+      proc_.fail("component '" + name_ + "' threw in " + source.name + ": " + e.what());
+    } catch (...) {
+      ++source.errors;
+      logger_->error("{} threw an unknown exception", source.name);
+      proc_.fail("component '" + name_ + "' threw in " + source.name);
+    }
+    const std::int64_t dt = steady_ns() - t0;
+    ++source.callbacks;
+    source.busy_total_ns += dt;
+    source.busy_max_ns = std::max(source.busy_max_ns, dt);
+  }
+
+  void own_thread_loop() {
+    // A control loop deserves the CPU when it is due: try real-time scheduling, quietly
+    // stay at normal priority when the process may not.
+    sched_param sp{};
+    sp.sched_priority = 10;
+    if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0) realtime = true;
+    prctl(PR_SET_TIMERSLACK, 1UL);
+    strand_.run();  // releases the hold taken at construction
+    while (true) {
+      const std::int64_t deadline = own_timers.empty() ? 0 : own_timers.next_due();
+      if (deadline == 0 || deadline > steady_ns()) {
+        if (!strand_.wait(deadline)) break;
+      }
+      const std::int64_t now = steady_ns();
+      while (!own_timers.empty() && own_timers.next_due() <= now) {
+        auto e = own_timers.pop();
+        TimerSource* t = e.timer;
+        t->scheduled.store(e.due);
+        std::int64_t next = e.due + t->period;
+        while (next <= now) {
+          next += t->period;
+          ++t->missed;
+        }
+        own_timers.push(next, t);
+        strand_.post_local(t);
+      }
+      if (strand_.has_requests()) strand_.run();
+    }
+  }
+
+  bool realtime = false;
+
+ private:
+  Process::Impl& proc_;
+  std::string name_;
+  std::string type_;
+  std::vector<ResolvedPort> ports_;
+  std::map<std::string, ParamValue, std::less<>> params_;
+  std::shared_ptr<spdlog::logger> logger_;
+  Strand strand_;
+  Context context_;
+  std::unique_ptr<Component> component_;
+};
+
+void TimerSource::process() {
+  const std::uint32_t n = pending.exchange(0, std::memory_order_acq_rel);
+  if (n == 0) return;
+  if (n > 1) missed += n - 1;
+  if (process_.options.clock == ClockKind::kWall) lateness.add(steady_ns() - scheduled.load());
+  const std::int64_t t0 = steady_ns();
+  strand->host().guarded(*this, callback);
+  if (steady_ns() - t0 > period) ++overruns;
+}
+
+namespace {
+
+struct SubscriptionSource : Source {
+  SubscriptionSource(std::string n, detail::Delivery d, const TypeInfo* t, Process::Impl& proc)
+      : Source(std::move(n)),
+        delivery(std::move(d)),
+        support(t->create_support()),
+        sample(support->createData()),
+        process_(proc) {}
+  ~SubscriptionSource() override {
+    reader.reset();  // no more listener calls
+    support->deleteData(sample);
+  }
+
+  void process() override {
+    pending.store(0, std::memory_order_release);
+    SampleInfo info;
+    while (reader->take(sample, info)) {
+      info.receive_time = nanoseconds(process_.now_ns());
+      strand->host().guarded(*this, [&] { delivery(sample, info); });
+    }
+  }
+
+  detail::Delivery delivery;
+  std::unique_ptr<eprosima::fastdds::dds::TopicDataType> support;
+  void* sample;
+  std::unique_ptr<DdsReader> reader;
+  Strand* strand = nullptr;
+  Process::Impl& process_;
+};
+
+}  // namespace
+
+void Process::Impl::wall_timer_loop() {
+  prctl(PR_SET_TIMERSLACK, 1UL);  // wake on time, not up to 50 us late
+  std::unique_lock<std::mutex> lock(timer_mutex);
+  while (!timers_stop) {
+    if (wall_timers.empty()) {
+      timer_cv.wait(lock);
+      continue;
+    }
+    const std::int64_t due = wall_timers.next_due();
+    if (steady_ns() < due) {
+      timer_cv.wait_until(lock, Clock::time_point(nanoseconds(due)));
+      continue;
+    }
+    auto e = wall_timers.pop();
+    TimerSource* t = e.timer;
+    const std::int64_t now = steady_ns();
+    std::int64_t next = e.due + t->period;
+    while (next <= now) {
+      next += t->period;
+      ++t->missed;
+    }
+    wall_timers.push(next, t);
+    t->scheduled.store(e.due);
+    lock.unlock();
+    t->strand->notify(t);
+    lock.lock();
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// Context
+
+const std::string& Context::name() const { return host_.name(); }
+spdlog::logger& Context::log() const { return host_.logger(); }
+nanoseconds Context::now() const { return nanoseconds(host_.proc().now_ns()); }
+bool Context::simulated_clock() const {
+  return host_.proc().options.clock == ClockKind::kSimulated;
+}
+
+std::shared_ptr<detail::Writer> Context::make_writer(std::string_view port_topic,
+                                                     std::string_view type) {
+  const ResolvedPort& p = host_.port(port_topic, PortDirection::kOutput, type);
+  auto w = host_.proc().session->create_writer(p.topic, p.spec.type, p.qos);
+  auto counting = std::make_shared<ComponentHost::CountingWriter>(std::move(w), p.topic);
+  host_.writers.push_back(counting);
+  return counting;
+}
+
+void Context::make_reader(std::string_view port_topic, std::string_view type,
+                          detail::Delivery delivery) {
+  const ResolvedPort& p = host_.port(port_topic, PortDirection::kInput, type);
+  const TypeInfo* info = find_type(p.spec.type);
+  if (!info) throw std::logic_error("type " + p.spec.type + " is not registered");
+  auto source = std::make_unique<SubscriptionSource>("subscription " + p.topic,
+                                                     std::move(delivery), info, host_.proc());
+  SubscriptionSource* s = source.get();
+  s->strand = &host_.strand();
+  host_.strand().add(s);
+  host_.sources.push_back(std::move(source));
+  Strand* strand = &host_.strand();
+  s->reader = host_.proc().session->create_reader(p.topic, p.spec.type, p.qos,
+                                                  [strand, s] { strand->notify(s); });
+}
+
+void Context::timer(nanoseconds period, std::function<void()> callback, std::string name) {
+  if (period.count() <= 0)
+    throw std::invalid_argument("component '" + host_.name() + "': timer '" + name +
+                                "' needs a positive period");
+  if (host_.proc().started)
+    throw std::logic_error("component '" + host_.name() +
+                           "': timers are created in the constructor or on_start");
+  auto source = std::make_unique<TimerSource>("timer " + name, period.count(), std::move(callback),
+                                              host_.proc());
+  source->strand = &host_.strand();
+  host_.strand().add(source.get());
+  host_.timers.push_back(source.get());
+  host_.sources.push_back(std::move(source));
+}
+
+const ParamValue& Context::param_value(std::string_view name) const {
+  auto it = host_.params().find(name);
+  if (it == host_.params().end())
+    throw std::logic_error("component '" + host_.name() + "' reads undeclared parameter '" +
+                           std::string(name) + "'");
+  return it->second;
+}
+
+void Context::request_shutdown(const std::string& reason) {
+  host_.proc().request_stop("component '" + host_.name() + "': " + reason);
+}
+
+// ---------------------------------------------------------------------------------------
+// Process
+
+Process::Process(const ProcessOptions& options) : impl_(std::make_unique<Impl>()) {
+  impl_->options = options;
+  impl_->session = std::make_unique<DdsSession>(options.domain, options.name);
+}
+
+Process::~Process() { stop(); }
+
+void Process::add(const ResolvedComponent& rc) {
+  if (impl_->started) throw std::logic_error("components are added before start()");
+  auto host = std::make_unique<ComponentHost>(*impl_, rc);
+  try {
+    host->construct(*rc.plugin->factory);
+  } catch (const std::exception& e) {
+    throw StartError(rc.entry->full_name(), e.what());
+  } catch (...) {
+    throw StartError(rc.entry->full_name(), "unknown exception");
+  }
+  impl_->hosts.push_back(std::move(host));
+}
+
+void Process::start() {
+  if (impl_->started) return;
+  for (auto& h : impl_->hosts) {
+    try {
+      h->component()->on_start();
+    } catch (const std::exception& e) {
+      throw StartError(h->name(), e.what());
+    }
+  }
+  impl_->started = true;
+  const bool sim = impl_->options.clock == ClockKind::kSimulated;
+  const std::int64_t t0 = sim ? impl_->sim_now.load() : steady_ns();
+  for (auto& h : impl_->hosts) {
+    for (TimerSource* t : h->timers) {
+      t->next_due = t0 + t->period;
+      if (sim)
+        impl_->sim_queue.push(t->next_due, t);
+      else if (h->strand().own_thread())
+        h->own_timers.push(t->next_due, t);
+      else
+        impl_->wall_timers.push(t->next_due, t);
+    }
+  }
+  if (!sim) impl_->timer_thread = std::thread([this] { impl_->wall_timer_loop(); });
+  for (auto& h : impl_->hosts) {
+    ComponentHost* hp = h.get();
+    h->strand().enable([hp] { hp->own_thread_loop(); });
+  }
+}
+
+void Process::advance(nanoseconds dt) {
+  if (impl_->options.clock != ClockKind::kSimulated)
+    throw std::logic_error("advance() needs the simulated clock");
+  if (!impl_->started) start();
+  const std::int64_t target = impl_->sim_now.load() + dt.count();
+  auto& q = impl_->sim_queue;
+  while (!q.empty() && q.next_due() <= target && !impl_->stop_flag.load()) {
+    auto e = q.pop();
+    impl_->sim_now.store(e.due);
+    if (e.timer) {
+      q.push(e.due + e.timer->period, e.timer);
+      e.timer->strand->notify(e.timer);
+    } else if (e.action) {
+      e.action();
+    }
+  }
+  if (!impl_->stop_flag.load()) impl_->sim_now.store(target);
+}
+
+void Process::at(nanoseconds t, std::function<void()> action) {
+  if (impl_->options.clock != ClockKind::kSimulated)
+    throw std::logic_error("at() needs the simulated clock");
+  impl_->sim_queue.push(std::max(t.count(), impl_->sim_now.load()), nullptr, std::move(action));
+}
+
+void Process::run(std::optional<nanoseconds> duration) {
+  if (!impl_->started) start();
+  if (impl_->options.clock == ClockKind::kSimulated) {
+    const std::int64_t end = duration ? impl_->sim_now.load() + duration->count()
+                                      : std::numeric_limits<std::int64_t>::max();
+    while (!stop_requested() && impl_->sim_now.load() < end) {
+      const std::int64_t step = std::min<std::int64_t>(end - impl_->sim_now.load(), 100'000'000);
+      advance(nanoseconds(step));
+      if (stop_signal().load()) request_stop("signal");
+    }
+    return;
+  }
+  const auto end = duration ? Clock::now() + *duration : Clock::time_point::max();
+  while (!stop_requested() && Clock::now() < end) {
+    if (stop_signal().load()) {
+      request_stop("signal");
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+void Process::stop() {
+  if (impl_->stopped) return;
+  impl_->stopped = true;
+  {
+    std::lock_guard<std::mutex> lock(impl_->timer_mutex);
+    impl_->timers_stop = true;
+  }
+  impl_->timer_cv.notify_all();
+  if (impl_->timer_thread.joinable()) impl_->timer_thread.join();
+  for (auto& h : impl_->hosts) h->strand().disable();
+  for (auto& h : impl_->hosts) {
+    if (!impl_->started) break;
+    try {
+      h->component()->on_stop();
+    } catch (const std::exception& e) {
+      impl_->fail("component '" + h->name() + "' threw in on_stop: " + e.what());
+    }
+  }
+}
+
+nanoseconds Process::now() const { return nanoseconds(impl_->now_ns()); }
+bool Process::simulated() const { return impl_->options.clock == ClockKind::kSimulated; }
+DdsSession& Process::dds() { return *impl_->session; }
+bool Process::stop_requested() const { return impl_->stop_flag.load(); }
+void Process::request_stop(const std::string& reason) { impl_->request_stop(reason); }
+bool Process::failed() const {
+  std::lock_guard<std::mutex> lock(impl_->failure_mutex);
+  return !impl_->failure_list.empty();
+}
+std::vector<std::string> Process::failures() const {
+  std::lock_guard<std::mutex> lock(impl_->failure_mutex);
+  return impl_->failure_list;
+}
+
+std::string Process::summary() const {
+  std::ostringstream out;
+  char line[512];
+  for (const auto& h : impl_->hosts) {
+    std::uint64_t callbacks = 0, errors = 0, written = 0, failed = 0;
+    for (const auto& s : h->sources) {
+      callbacks += s->callbacks;
+      errors += s->errors;
+    }
+    for (const auto& w : h->writers) {
+      written += w->written;
+      failed += w->failed;
+    }
+    std::snprintf(line, sizeof line,
+                  "%-24s %-18s callbacks %-9" PRIu64 " errors %-4" PRIu64 " published %-9" PRIu64
+                  " publish failures %" PRIu64 "%s\n",
+                  h->name().c_str(), h->type().c_str(), callbacks, errors, written, failed,
+                  h->strand().own_thread() ? (h->realtime ? "  [own thread, SCHED_FIFO]"
+                                                          : "  [own thread]")
+                                           : "");
+    out << line;
+    for (const TimerSource* t : h->timers) {
+      if (impl_->options.clock == ClockKind::kWall) {
+        std::snprintf(line, sizeof line,
+                      "    %-20s period %.3f ms  ticks %" PRIu64 "  missed %" PRIu64
+                      "  overruns %" PRIu64 "  lateness p50 %.0f us  p99 %.0f us  max %.0f us  "
+                      "busy max %.0f us\n",
+                      t->name.c_str(), static_cast<double>(t->period) / 1e6, t->callbacks,
+                      t->missed, t->overruns, t->lateness.quantile_us(0.5),
+                      t->lateness.quantile_us(0.99), static_cast<double>(t->lateness.max_ns()) / 1e3,
+                      static_cast<double>(t->busy_max_ns) / 1e3);
+      } else {
+        std::snprintf(line, sizeof line,
+                      "    %-20s period %.3f ms  ticks %" PRIu64 "  busy max %.0f us\n",
+                      t->name.c_str(), static_cast<double>(t->period) / 1e6, t->callbacks,
+                      static_cast<double>(t->busy_max_ns) / 1e3);
+      }
+      out << line;
+    }
+  }
+  return out.str();
+}
+
+std::atomic<bool>& stop_signal() {
+  static std::atomic<bool> flag{false};
+  return flag;
+}
+
+void install_stop_signals() {
+  struct sigaction sa {};
+  sa.sa_handler = [](int) { stop_signal().store(true); };
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+}  // namespace hubot
