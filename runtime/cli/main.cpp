@@ -80,8 +80,10 @@ int main(int argc, char** argv) {
   topic->require_subcommand(1);
   TopicOptions to;
   to.domain = default_domain();
-  topic->add_option("--domain", to.domain, "DDS domain id (default $HUBOT_DOMAIN or 0)")
-      ->check(CLI::Range(0, 232));
+  auto add_domain = [&](CLI::App* cmd) {
+    cmd->add_option("--domain", to.domain, "DDS domain id (default $HUBOT_DOMAIN or 0)")
+        ->check(CLI::Range(0, 232));
+  };
   std::string topic_name, topic_type, yaml_text, qos_name = "auto";
   bool show_types = false, verbose = false;
   int count = 0, window = 10000;
@@ -91,6 +93,7 @@ int main(int argc, char** argv) {
   list->add_flag("-t,--show-types", show_types, "show each topic's type");
   list->add_flag("-v,--verbose", verbose, "show publisher and subscriber counts");
   list->add_option("--wait", to.wait_s, "discovery time [s]")->check(CLI::NonNegativeNumber);
+  add_domain(list);
   list->callback([&] { status = topic_list(to, show_types, verbose); });
 
   auto* echo = topic->add_subcommand("echo", "Print a topic's samples as YAML");
@@ -98,6 +101,7 @@ int main(int argc, char** argv) {
   echo->add_option("--type", topic_type, "type, if discovery cannot tell");
   auto* echo_count = echo->add_option("--count", count, "stop after N samples")->check(CLI::PositiveNumber);
   auto* echo_timeout = echo->add_option("--timeout", timeout, "give up after S seconds")->check(CLI::PositiveNumber);
+  add_domain(echo);
   echo->callback([&] {
     status = topic_echo(to, topic_name, topic_type,
                         echo_count->count() ? std::optional<int>(count) : std::nullopt,
@@ -108,6 +112,7 @@ int main(int argc, char** argv) {
   hz->add_option("TOPIC", topic_name)->required();
   hz->add_option("--window", window, "samples in the statistics window")->check(CLI::PositiveNumber);
   auto* hz_dur = hz->add_option("--duration", hz_duration, "stop after S seconds")->check(CLI::PositiveNumber);
+  add_domain(hz);
   hz->callback([&] {
     status = topic_hz(to, topic_name, window,
                       hz_dur->count() ? std::optional<double>(hz_duration) : std::nullopt);
@@ -120,6 +125,7 @@ int main(int argc, char** argv) {
   auto* pub_rate = pub->add_option("--rate", rate, "publish repeatedly at this rate [Hz]")->check(CLI::PositiveNumber);
   auto* pub_count = pub->add_option("--count", count, "publish N samples")->check(CLI::PositiveNumber);
   pub->add_option("--qos", qos_name, "QoS profile (default: adapt to the subscribers)");
+  add_domain(pub);
   pub->callback([&] {
     status = topic_pub(to, topic_name, topic_type, yaml_text,
                        pub_rate->count() ? std::optional<double>(rate) : std::nullopt,

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <limits>
 #include <set>
+#include <type_traits>
 
 namespace hubot::cdr {
 namespace {
@@ -310,7 +311,8 @@ class Writer {
     const std::string s = v.Scalar();
     I out{};
     const auto r = std::from_chars(s.data(), s.data() + s.size(), out);
-    if (r.ec == std::errc::result_out_of_range)
+    const bool negative_unsigned = std::is_unsigned_v<I> && !s.empty() && s[0] == '-';
+    if (r.ec == std::errc::result_out_of_range || negative_unsigned)
       fail(path, "'" + s + "' is out of range [" + std::to_string(std::numeric_limits<I>::min()) +
                      ", " + std::to_string(std::numeric_limits<I>::max()) + "]");
     if (r.ec != std::errc() || r.ptr != s.data() + s.size())

@@ -119,6 +119,7 @@ class Strand {
   }
 
   void enable(std::function<void()> thread_body) {
+    enabled_ = true;
     if (own_thread_) {
       thread_ = std::thread(std::move(thread_body));
     } else {
@@ -129,6 +130,7 @@ class Strand {
   /// After this returns no callback of this component runs again.
   void disable() {
     if (disabled_.exchange(true)) return;
+    if (!enabled_) return;  // never released its initial hold: nothing can run
     if (own_thread_) {
       {
         std::lock_guard<std::mutex> lock(wake_mutex_);
@@ -196,6 +198,7 @@ class Strand {
   // Starts held (1): nothing runs before enable().
   std::atomic<std::uint32_t> requests_{1};
   std::atomic<bool> disabled_{false};
+  bool enabled_ = false;
   std::thread thread_;
   std::mutex wake_mutex_;
   std::condition_variable wake_cv_;

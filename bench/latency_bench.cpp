@@ -1,0 +1,317 @@
+// Publish -> callback latency through the Hubot runtime and through the raw Fast DDS API,
+// side by side in one run, in one process and between two processes.
+//
+//   hubot_latency_bench [--samples N] [--rate HZ] [--markdown]
+//
+// Each configuration publishes N samples of hubot::msg::PoseStamped at the rate and
+// measures, per sample, monotonic time at the callback minus time at publication.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <thread>
+#include <vector>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include "hubot/msg/commonPubSubTypes.h"
+#include "hubot/runtime/catalog.hpp"
+#include "hubot/runtime/process.hpp"
+
+namespace fdds = eprosima::fastdds::dds;
+using hubot::msg::PoseStamped;
+
+namespace {
+
+std::uint64_t mono_ns() {
+  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                        std::chrono::steady_clock::now().time_since_epoch())
+                                        .count());
+}
+
+int g_samples = 5000;
+double g_rate = 1000.0;
+const int kWarmup = 200;
+const char* kTopic = "bench/ping";
+
+// ---------------------------------------------------------------------------- raw Fast DDS
+struct RawSink : fdds::DataReaderListener {
+  std::vector<std::uint64_t> latencies;
+  std::atomic<int> count{0};
+  void on_data_available(fdds::DataReader* r) override {
+    PoseStamped s;
+    fdds::SampleInfo info;
+    while (r->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      latencies.push_back(mono_ns() - s.header().stamp_ns());
+      count++;
+    }
+  }
+};
+
+struct RawNode {
+  fdds::DomainParticipant* p = nullptr;
+  fdds::Topic* topic = nullptr;
+  explicit RawNode(int domain) {
+    p = fdds::DomainParticipantFactory::get_instance()->create_participant(
+        domain, fdds::PARTICIPANT_QOS_DEFAULT);
+    fdds::TypeSupport type(new hubot::msg::PoseStampedPubSubType());
+    type.register_type(p);
+    topic = p->create_topic(kTopic, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  }
+  ~RawNode() {
+    p->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(p);
+  }
+  // The same QoS as the runtime's "sensor" profile.
+  template <class Q>
+  static void sensor(Q& q) {
+    q.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+    q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+    q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+    q.history().depth = 10;
+  }
+  fdds::DataWriter* writer() {
+    auto* pub = p->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    auto q = pub->get_default_datawriter_qos();
+    sensor(q);
+    return pub->create_datawriter(topic, q);
+  }
+  fdds::DataReader* reader(RawSink* sink) {
+    auto* sub = p->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+    auto q = sub->get_default_datareader_qos();
+    sensor(q);
+    return sub->create_datareader(topic, q, sink, fdds::StatusMask::data_available());
+  }
+};
+
+void raw_publish(fdds::DataWriter* w, int n) {
+  PoseStamped s;
+  const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / g_rate));
+  auto next = std::chrono::steady_clock::now();
+  for (int i = 0; i < n; ++i) {
+    next += period;
+    std::this_thread::sleep_until(next);
+    s.header().seq(static_cast<std::uint32_t>(i + 1));
+    s.header().stamp_ns(mono_ns());
+    w->write(&s);
+  }
+}
+
+void wait_matched(fdds::DataWriter* w) {
+  fdds::PublicationMatchedStatus st;
+  for (int i = 0; i < 1000; ++i) {
+    w->get_publication_matched_status(st);
+    if (st.current_count > 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+}
+
+std::vector<std::uint64_t> raw_in_process(int domain) {
+  RawNode node(domain);
+  RawSink sink;
+  sink.latencies.reserve(static_cast<std::size_t>(g_samples) + kWarmup);
+  node.reader(&sink);
+  auto* w = node.writer();
+  wait_matched(w);
+  raw_publish(w, g_samples + kWarmup);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  return sink.latencies;
+}
+
+int raw_sink_process(int domain, const std::string& file, int expect) {
+  RawNode node(domain);
+  RawSink sink;
+  sink.latencies.reserve(static_cast<std::size_t>(expect));
+  node.reader(&sink);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (sink.count.load() < expect && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  std::ofstream out(file);
+  for (auto l : sink.latencies) out << l << "\n";
+  return 0;
+}
+
+// ---------------------------------------------------------------------------- Hubot runtime
+std::string graph_yaml(bool source, bool sink, const std::string& file) {
+  std::string g = "graph: bench\n";
+  if (!source) g += "external: [bench/ping]\n";
+  g += "components:\n";
+  if (source)
+    g += "  - {name: source, type: bench_source, params: {rate: " + std::to_string(g_rate) + "}}\n";
+  if (sink) g += "  - {name: sink, type: bench_sink, params: {report_file: " + file + "}}\n";
+  return g;
+}
+
+std::vector<std::uint64_t> read_file(const std::string& f) {
+  std::vector<std::uint64_t> v;
+  std::ifstream in(f);
+  std::uint64_t x;
+  while (in >> x) v.push_back(x);
+  return v;
+}
+
+/// Runs the part of the bench graph named by source/sink for `seconds` of wall time.
+void run_runtime(int domain, bool source, bool sink, const std::string& file, double seconds) {
+  const auto catalog = hubot::Catalog::load();
+  const auto g = hubot::check_graph_text(graph_yaml(source, sink, file), "bench.yaml", {}, catalog);
+  if (!g.ok()) {
+    for (const auto& p : g.problems) std::fprintf(stderr, "%s\n", p.str().c_str());
+    std::exit(1);
+  }
+  hubot::Process p({domain, hubot::ClockKind::kWall, "bench"});
+  for (const auto& c : g.components) p.add(c);
+  p.start();
+  p.run(std::chrono::nanoseconds(static_cast<std::int64_t>(seconds * 1e9)));
+  p.stop();
+}
+
+double run_seconds() { return (g_samples + kWarmup) / g_rate + 0.4; }
+
+std::vector<std::uint64_t> runtime_in_process(int domain) {
+  const std::string file = "/tmp/hubot_bench_rt_" + std::to_string(getpid()) + ".txt";
+  run_runtime(domain, true, true, file, run_seconds());
+  return read_file(file);
+}
+
+// ---------------------------------------------------------------------------- two processes
+std::string self() {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  buf[n > 0 ? n : 0] = 0;
+  return buf;
+}
+
+pid_t spawn(const std::vector<std::string>& args) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+std::vector<std::uint64_t> raw_two_processes(int domain) {
+  const std::string file = "/tmp/hubot_bench_raw2_" + std::to_string(getpid()) + ".txt";
+  const pid_t child = spawn({self(), "--role", "raw-sink", "--domain", std::to_string(domain),
+                             "--file", file, "--expect", std::to_string(g_samples + kWarmup)});
+  {
+    RawNode node(domain);
+    auto* w = node.writer();
+    wait_matched(w);
+    raw_publish(w, g_samples + kWarmup);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  int st;
+  waitpid(child, &st, 0);
+  return read_file(file);
+}
+
+std::vector<std::uint64_t> runtime_two_processes(int domain) {
+  const std::string file = "/tmp/hubot_bench_rt2_" + std::to_string(getpid()) + ".txt";
+  // The sink runs a little longer than the source, to see its last samples.
+  const pid_t child = spawn({self(), "--role", "runtime-sink", "--domain", std::to_string(domain),
+                             "--file", file, "--seconds", std::to_string(run_seconds() + 2.0)});
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));  // discovery before the first ping
+  run_runtime(domain, true, false, file, run_seconds());
+  int st;
+  waitpid(child, &st, 0);
+  return read_file(file);
+}
+
+struct Stats {
+  double p50_us = 0, p99_us = 0, max_us = 0;
+  std::size_t n = 0;
+};
+
+Stats stats(std::vector<std::uint64_t> v) {
+  Stats s;
+  if (v.size() > static_cast<std::size_t>(kWarmup)) v.erase(v.begin(), v.begin() + kWarmup);
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  s.n = v.size();
+  s.p50_us = static_cast<double>(v[v.size() / 2]) / 1e3;
+  s.p99_us = static_cast<double>(v[std::min(v.size() - 1, v.size() * 99 / 100)]) / 1e3;
+  s.max_us = static_cast<double>(v.back()) / 1e3;
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  setenv("HUBOT_COMPONENT_PATH", HUBOT_BENCH_COMPONENT_DIR, 0);
+  setenv("HUBOT_LOG_LEVEL", "warn", 0);
+  std::string role, file;
+  int domain = 42, expect = 0;
+  double seconds = 0;
+  bool markdown = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
+    if (a == "--role") role = next();
+    else if (a == "--domain") domain = std::stoi(next());
+    else if (a == "--file") file = next();
+    else if (a == "--expect") expect = std::stoi(next());
+    else if (a == "--seconds") seconds = std::stod(next());
+    else if (a == "--samples") g_samples = std::stoi(next());
+    else if (a == "--rate") g_rate = std::stod(next());
+    else if (a == "--markdown") markdown = true;
+    else {
+      std::fprintf(stderr, "usage: hubot_latency_bench [--samples N] [--rate HZ] [--domain D] [--markdown]\n");
+      return 2;
+    }
+  }
+  if (role == "raw-sink") return raw_sink_process(domain, file, expect);
+  if (role == "runtime-sink") {
+    run_runtime(domain, false, true, file, seconds);
+    return 0;
+  }
+
+  std::printf("publish -> callback latency, %d samples at %.0f Hz per row (after %d warm-up), "
+              "hubot::msg::PoseStamped, best effort\n\n", g_samples, g_rate, kWarmup);
+  struct Row {
+    const char* where;
+    Stats raw, hubot;
+  };
+  std::vector<Row> rows;
+  rows.push_back({"one process", stats(raw_in_process(domain)), stats(runtime_in_process(domain + 1))});
+  rows.push_back({"two processes", stats(raw_two_processes(domain + 2)),
+                  stats(runtime_two_processes(domain + 3))});
+  if (markdown) {
+    std::printf("| path | raw Fast DDS p50 / p99 [us] | Hubot runtime p50 / p99 [us] | ratio p50 | ratio p99 | samples raw / hubot |\n");
+    std::printf("|---|---|---|---|---|---|\n");
+  }
+  for (const auto& r : rows) {
+    const double q50 = r.raw.p50_us > 0 ? r.hubot.p50_us / r.raw.p50_us : 0;
+    const double q99 = r.raw.p99_us > 0 ? r.hubot.p99_us / r.raw.p99_us : 0;
+    if (markdown)
+      std::printf("| %s | %.1f / %.1f | %.1f / %.1f | %.2f | %.2f | %zu / %zu |\n", r.where,
+                  r.raw.p50_us, r.raw.p99_us, r.hubot.p50_us, r.hubot.p99_us, q50, q99, r.raw.n,
+                  r.hubot.n);
+    else
+      std::printf("%-14s raw Fast DDS p50 %7.1f us p99 %7.1f us max %8.1f us (n=%zu)\n"
+                  "%-14s Hubot runtime p50 %7.1f us p99 %7.1f us max %8.1f us (n=%zu)   "
+                  "ratio p50 %.2f p99 %.2f\n",
+                  r.where, r.raw.p50_us, r.raw.p99_us, r.raw.max_us, r.raw.n, "", r.hubot.p50_us,
+                  r.hubot.p99_us, r.hubot.max_us, r.hubot.n, q50, q99);
+  }
+  return 0;
+}

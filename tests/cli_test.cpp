@@ -1,0 +1,249 @@
+// The hubot command line, run as a user runs it: exit codes, messages, and real DDS
+// between separate processes (launch with two process groups, topic echo/pub/hz/list).
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "hubot/testing/harness.hpp"
+
+using ::testing::HasSubstr;
+using ::testing::MatchesRegex;
+
+namespace {
+
+const std::string kHubot = HUBOT_BIN;
+const std::string kGraphs = HUBOT_TEST_GRAPHS;
+
+struct Result {
+  int status;
+  std::string out;
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = "timeout 120 " + kHubot + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  const int st = pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+/// A hubot command running in the background; stopped with SIGINT at the end.
+class Background {
+ public:
+  explicit Background(const std::string& args) : file_(std::tmpnam(nullptr)) {
+    pid_ = fork();
+    if (pid_ == 0) {
+      setpgid(0, 0);
+      const std::string cmd = "exec " + kHubot + " " + args + " > " + file_ + " 2>&1";
+      execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
+      _exit(127);
+    }
+  }
+  ~Background() { stop(); }
+  int stop() {
+    if (pid_ > 0) {
+      kill(pid_, SIGINT);
+      int st = 0;
+      waitpid(pid_, &st, 0);
+      status_ = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+      pid_ = -1;
+    }
+    return status_;
+  }
+  int wait() {
+    if (pid_ > 0) {
+      int st = 0;
+      waitpid(pid_, &st, 0);
+      status_ = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+      pid_ = -1;
+    }
+    return status_;
+  }
+  std::string output() const {
+    std::ifstream in(file_);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+
+ private:
+  std::string file_;
+  pid_t pid_ = -1;
+  int status_ = -1;
+};
+
+std::string domain() { return std::to_string(hubot::testing::isolated_domain()); }
+
+TEST(Cli, HelpOnEveryCommand) {
+  for (const char* c :
+       {"", "component", "component list", "component describe", "graph", "graph check",
+        "graph show", "launch", "topic", "topic list", "topic echo", "topic hz", "topic pub",
+        "type", "type list", "type show"}) {
+    const auto r = run(std::string(c) + " --help");
+    EXPECT_EQ(r.status, 0) << c;
+    EXPECT_THAT(r.out, HasSubstr("Usage")) << c;
+  }
+}
+
+TEST(Cli, BadUsageExitsWithTwo) {
+  EXPECT_EQ(run("frobnicate").status, 2);
+  EXPECT_EQ(run("launch").status, 2);
+  EXPECT_EQ(run("graph check x.yaml --arg novalue").status, 2);
+}
+
+TEST(Cli, ComponentListAndDescribe) {
+  const auto list = run("component list");
+  EXPECT_EQ(list.status, 0);
+  EXPECT_THAT(list.out, HasSubstr("motion_generator"));
+  EXPECT_THAT(list.out, HasSubstr("test_talker"));
+  const auto d = run("component describe motion_monitor");
+  EXPECT_EQ(d.status, 0);
+  EXPECT_THAT(d.out, HasSubstr("in     robot/measured_cp"));
+  EXPECT_THAT(d.out, HasSubstr("report_rate"));
+  EXPECT_THAT(d.out, HasSubstr("[Hz] [0.1, 1000]"));
+  const auto bad = run("component describe motion_monitr");
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_THAT(bad.out, HasSubstr("unknown component type 'motion_monitr' (available: "));
+}
+
+TEST(Cli, GraphCheckPrintsOneLinePerProblem) {
+  const auto ok = run("graph check " + kGraphs + "/good_include.yaml");
+  EXPECT_EQ(ok.status, 0) << ok.out;
+  EXPECT_THAT(ok.out, HasSubstr("ok: graph 'good_include', 5 components"));
+  const auto bad = run("graph check " + kGraphs + "/mistyped_param.yaml");
+  EXPECT_EQ(bad.status, 1);
+  std::istringstream lines(bad.out);
+  std::string line;
+  int n = 0;
+  while (std::getline(lines, line)) {
+    EXPECT_THAT(line, MatchesRegex(".*mistyped_param\\.yaml:[0-9]+:[0-9]+: parameter .*"));
+    ++n;
+  }
+  EXPECT_EQ(n, 3);
+  EXPECT_EQ(run("graph check /no/such/graph.yaml").status, 1);
+}
+
+TEST(Cli, GraphShowIsValidDot) {
+  const std::string dot = std::string(std::tmpnam(nullptr)) + ".dot";
+  ASSERT_EQ(run("graph show " + kGraphs + "/good_include.yaml -o " + dot).status, 0);
+  EXPECT_EQ(std::system(("dot -Tsvg " + dot + " -o /dev/null").c_str()), 0);
+}
+
+TEST(Cli, LaunchRunsTheDemoOnTheSimulatedClock) {
+  const auto r = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/demo_motion.yaml --duration 10");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("simulated clock, 10 s graph time"));
+  EXPECT_THAT(r.out, MatchesRegex("(.|\n)*monitor +motion_monitor +callbacks 10100 +errors 0 +published 100 (.|\n)*"));
+}
+
+TEST(Cli, LaunchStopsAllOrNothingAndNamesTheFailure) {
+  const auto dir = std::string(std::tmpnam(nullptr));
+  std::ofstream(dir + ".yaml") << "graph: f\nclock: sim\nduration: 1\ncomponents:\n"
+                                  "  - {name: ok, type: test_talker}\n"
+                                  "  - {name: broken, type: test_faulty, params: {fail_in: constructor}}\n";
+  const auto r = run("launch " + dir + ".yaml");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.out, HasSubstr("launch stopped: component 'broken' failed to start: the "
+                               "constructor was told to fail"));
+  std::ofstream(dir + "2.yaml") << "graph: f\nclock: sim\nduration: 1\ncomponents:\n"
+                                   "  - {name: thrower, type: test_faulty, params: {fail_in: timer}}\n";
+  const auto t = run("launch " + dir + "2.yaml");
+  EXPECT_EQ(t.status, 1);
+  EXPECT_THAT(t.out, HasSubstr("FAILED: component 'thrower' threw in timer tick"));
+  EXPECT_EQ(run("launch " + dir + "2.yaml --only nobody").status, 2);
+  EXPECT_EQ(run("launch " + dir + "2.yaml --host nowhere").status, 2);
+}
+
+TEST(Cli, TwoProcessGroupsExchangeSamplesOverDds) {
+  const auto r = run("launch " + kGraphs + "/two_processes.yaml --duration 3 --arg TEST_DOMAIN=" +
+                     domain());
+  EXPECT_EQ(r.status, 0) << r.out;
+  // Each process prints its summary; the listener got the talker's samples from the other process.
+  EXPECT_THAT(r.out, HasSubstr("process 'talker_proc'"));
+  EXPECT_THAT(r.out, HasSubstr("process 'listener_proc'"));
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("listener +test_listener +callbacks [0-9]+ +errors 0 +published ([0-9]+)")))
+      << r.out;
+  EXPECT_GT(std::stoi(m[1]), 100) << r.out;  // 200 Hz for ~3 s, minus discovery
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("monitor +test_listener +callbacks [0-9]+ +errors 0 +published ([0-9]+)")));
+  EXPECT_GT(std::stoi(m[1]), 100) << r.out;
+}
+
+TEST(Cli, TwoLaunchesOfOneGraphSplitByOnly) {
+  const std::string g = kGraphs + "/two_processes.yaml --arg TEST_DOMAIN=" + domain();
+  Background listener("launch " + g + " --only listener --duration 4");
+  const auto talker = run("launch " + g + " --only talker --duration 2");
+  EXPECT_EQ(talker.status, 0) << talker.out;
+  EXPECT_EQ(listener.wait(), 0);
+  std::smatch m;
+  const auto out = listener.output();
+  ASSERT_TRUE(std::regex_search(out, m, std::regex("listener +test_listener +callbacks [0-9]+ +errors 0 +published ([0-9]+)"))) << out;
+  EXPECT_GT(std::stoi(m[1]), 50) << out;
+}
+
+TEST(Cli, TopicEchoHzListOnALiveGraph) {
+  const std::string d = domain();
+  Background graph("launch " + kGraphs + "/two_processes.yaml --only talker,listener --duration 20 --arg TEST_DOMAIN=" + d);
+  const auto echo = run("topic echo chatter --count 3 --timeout 10 --domain " + d);
+  EXPECT_EQ(echo.status, 0) << echo.out;
+  EXPECT_THAT(echo.out, HasSubstr("seq: "));
+  EXPECT_THAT(echo.out, HasSubstr("---"));
+  const auto hz = run("topic hz echo --duration 3 --domain " + d);
+  EXPECT_EQ(hz.status, 0) << hz.out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(hz.out, m, std::regex("average rate: ([0-9.]+)"))) << hz.out;
+  EXPECT_NEAR(std::stod(m[1]), 200.0, 60.0);
+  const auto list = run("topic list -t --domain " + d);
+  EXPECT_EQ(list.status, 0);
+  EXPECT_THAT(list.out, HasSubstr("chatter [hubot::msg::PoseStamped]"));
+  EXPECT_THAT(list.out, HasSubstr("echo [hubot::msg::PoseStamped]"));
+  const auto none = run("topic echo nobody_publishes_this --timeout 1 --domain " + d);
+  EXPECT_EQ(none.status, 1);
+  EXPECT_THAT(none.out, HasSubstr("no publisher of topic 'nobody_publishes_this'"));
+}
+
+TEST(Cli, TopicPubReachesTopicEcho) {
+  const std::string d = domain();
+  Background echo("topic echo cli/pedals --type hubot::msg::Pedals --count 1 --timeout 20 --domain " + d);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const auto pub = run("topic pub cli/pedals hubot::msg::Pedals '{takeover: true, header: {seq: 42}}' --domain " + d);
+  EXPECT_EQ(pub.status, 0) << pub.out;
+  EXPECT_EQ(echo.wait(), 0);
+  const auto out = echo.output();
+  EXPECT_THAT(out, HasSubstr("takeover: true"));
+  EXPECT_THAT(out, HasSubstr("seq: 42"));
+  EXPECT_THAT(out, HasSubstr("collaborate: false"));
+}
+
+TEST(Cli, TopicPubRejectsBadValues) {
+  const auto bad = run("topic pub x hubot::msg::Pedals '{takeover: maybe}'");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_THAT(bad.out, HasSubstr("'maybe' is not a boolean (true or false) (field 'takeover')"));
+  const auto syntax = run("topic pub x hubot::msg::Pedals '{takeover: [}'");
+  EXPECT_EQ(syntax.status, 2);
+  EXPECT_THAT(syntax.out, HasSubstr("YAML syntax error"));
+  const auto type = run("topic pub x hubot::msg::Pedal '{}'");
+  EXPECT_EQ(type.status, 2);
+  EXPECT_THAT(type.out, HasSubstr("unknown type 'hubot::msg::Pedal'"));
+}
+
+TEST(Cli, TypeShowPrintsSelfContainedIdl) {
+  const auto r = run("type show hubot::msg::RobotState");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_THAT(r.out, HasSubstr("struct MessageHeader {"));
+  EXPECT_THAT(r.out, HasSubstr("struct RobotState {"));
+  EXPECT_EQ(r.out.find("#include"), std::string::npos);
+}
+
+}  // namespace

@@ -1,0 +1,134 @@
+// Components used only by the tests: a talker, a listener that echoes with its receive
+// time, a commander (single-writer topic), and one that fails where it is told to.
+#include <atomic>
+#include <stdexcept>
+#include <thread>
+
+#include <hubot/component.hpp>
+#include <hubot/msgs.hpp>
+
+namespace hubot::test_components {
+
+#ifndef HUBOT_TEST_COMPONENT
+#error "build with -DHUBOT_TEST_COMPONENT=<n>"
+#endif
+
+#if HUBOT_TEST_COMPONENT == 1
+class Talker : public Component {
+ public:
+  static ComponentSpec spec() {
+    return ComponentSpec("test_talker", "Publishes a numbered pose at a rate")
+        .output<msg::PoseStamped>("chatter", "default", "numbered poses")
+        .param_double("rate", 100.0, "Hz", {0.1, 100000.0}, "publication rate")
+        .param_int("count", 0, "", {0, 1e9}, "stop publishing after this many (0 = never)")
+        .param_bool("own_thread_hint", false, "unused; a bool parameter for tests");
+  }
+  explicit Talker(Context& ctx)
+      : ctx_(ctx), out_(ctx.publisher<msg::PoseStamped>("chatter")),
+        count_(ctx.param<std::int64_t>("count")) {
+    ctx.timer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / ctx.param<double>("rate"))),
+              [this] { tick(); }, "talk");
+  }
+
+ private:
+  void tick() {
+    if (count_ > 0 && seq_ >= count_) return;
+    msg::PoseStamped p;
+    p.header().seq(static_cast<std::uint32_t>(++seq_));
+    p.header().stamp_ns(static_cast<std::uint64_t>(ctx_.now().count()));
+    p.value().position().x(static_cast<double>(seq_) * 0.001);
+    out_.publish(p);
+  }
+  Context& ctx_;
+  Publisher<msg::PoseStamped> out_;
+  std::int64_t count_;
+  std::int64_t seq_ = 0;
+};
+HUBOT_REGISTER_COMPONENT(Talker)
+
+#elif HUBOT_TEST_COMPONENT == 2
+// Echoes each sample on `echo` with header.frame_id = "t=<receive time ns>", and checks
+// that its callbacks never overlap (two inputs, a timer, possibly its own thread).
+class Listener : public Component {
+ public:
+  static ComponentSpec spec() {
+    return ComponentSpec("test_listener", "Echoes what it hears, with the receive time")
+        .input<msg::PoseStamped>("chatter", "default", "poses to echo")
+        .optional_input<msg::PoseStamped>("chatter2", "default", "a second input")
+        .output<msg::PoseStamped>("echo", "default", "the same poses")
+        .param_double("work", 0.0, "ms", {0.0, 100.0}, "time spent in each callback");
+  }
+  explicit Listener(Context& ctx)
+      : ctx_(ctx), out_(ctx.publisher<msg::PoseStamped>("echo")), work_ms_(ctx.param<double>("work")) {
+    ctx.subscribe<msg::PoseStamped>("chatter", [this](const msg::PoseStamped& p) { on(p); });
+    ctx.subscribe<msg::PoseStamped>("chatter2", [this](const msg::PoseStamped& p) { on(p); });
+    ctx.timer(std::chrono::milliseconds(1), [this] { enter(); leave(); }, "check");
+  }
+
+ private:
+  void enter() {
+    if (busy_.exchange(true)) throw std::logic_error("two callbacks of one component overlapped");
+    if (work_ms_ > 0)
+      std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int>(work_ms_ * 1000)));
+  }
+  void leave() { busy_.store(false); }
+  void on(const msg::PoseStamped& p) {
+    enter();
+    msg::PoseStamped e = p;
+    e.header().frame_id("t=" + std::to_string(ctx_.now().count()));
+    out_.publish(e);
+    leave();
+  }
+  Context& ctx_;
+  Publisher<msg::PoseStamped> out_;
+  double work_ms_;
+  std::atomic<bool> busy_{false};
+};
+HUBOT_REGISTER_COMPONENT(Listener)
+
+#elif HUBOT_TEST_COMPONENT == 3
+class Commander : public Component {
+ public:
+  static ComponentSpec spec() {
+    return ComponentSpec("test_commander", "Sends robot commands")
+        .output<msg::RobotCommand>("robot/command", "command", "absolute targets");
+  }
+  explicit Commander(Context& ctx) : out_(ctx.publisher<msg::RobotCommand>("robot/command")) {
+    ctx.timer(std::chrono::milliseconds(10), [this] { out_.publish(msg::RobotCommand()); }, "send");
+  }
+
+ private:
+  Publisher<msg::RobotCommand> out_;
+};
+HUBOT_REGISTER_COMPONENT(Commander)
+
+#elif HUBOT_TEST_COMPONENT == 4
+class Faulty : public Component {
+ public:
+  static ComponentSpec spec() {
+    return ComponentSpec("test_faulty", "Fails where it is told to")
+        .optional_input<msg::PoseStamped>("chatter", "default", "a callback that may throw")
+        .param_string("fail_in", "none", "where to throw",
+                      {"none", "constructor", "start", "timer", "callback", "undeclared_port"});
+  }
+  explicit Faulty(Context& ctx) : where_(ctx.param<std::string>("fail_in")) {
+    if (where_ == "constructor") throw std::runtime_error("the constructor was told to fail");
+    if (where_ == "undeclared_port") ctx.publisher<msg::PoseStamped>("nowhere");
+    ctx.subscribe<msg::PoseStamped>("chatter", [this](const msg::PoseStamped&) {
+      if (where_ == "callback") throw std::runtime_error("the callback was told to fail");
+    });
+    ctx.timer(std::chrono::milliseconds(5), [this] {
+      if (where_ == "timer") throw std::runtime_error("the timer was told to fail");
+    }, "tick");
+  }
+  void on_start() override {
+    if (where_ == "start") throw std::runtime_error("on_start was told to fail");
+  }
+
+ private:
+  std::string where_;
+};
+HUBOT_REGISTER_COMPONENT(Faulty)
+#endif
+
+}  // namespace hubot::test_components

@@ -1,0 +1,219 @@
+// Graph files: every validation error class (a faulty graph each, asserting the message
+// and its FILE:LINE:COL), and the features: includes, arguments, namespaces, QoS.
+#include <cstdlib>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "hubot/runtime/catalog.hpp"
+#include "hubot/runtime/graph.hpp"
+
+using namespace hubot;
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+namespace {
+
+const Catalog& catalog() {
+  static const Catalog c = Catalog::load();
+  return c;
+}
+
+const std::string kDir = HUBOT_TEST_GRAPHS;
+
+std::vector<std::string> problems(const std::string& name, const GraphArgs& args = {}) {
+  const auto g = check_graph_file(kDir + "/" + name, args, catalog());
+  std::vector<std::string> out;
+  for (const auto& p : g.problems) {
+    auto s = p.str();
+    // Relative to the graphs folder, so expectations read like what a user sees.
+    const auto pos = s.find(kDir + "/");
+    if (pos == 0) s.erase(0, kDir.size() + 1);
+    out.push_back(s);
+  }
+  return out;
+}
+
+TEST(GraphCheck, YamlSyntax) {
+  EXPECT_THAT(problems("bad_yaml.yaml"),
+              ElementsAre("bad_yaml.yaml:5:1: YAML syntax error: end of sequence flow not found"));
+}
+
+TEST(GraphCheck, UnknownComponentTypeListsTheAvailableOnes) {
+  const auto p = problems("unknown_type.yaml");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_THAT(p[0], StartsWith("unknown_type.yaml:4:11: unknown component type 'ravn_bridge' (available: "));
+  EXPECT_THAT(p[0], HasSubstr("motion_generator"));
+  EXPECT_THAT(p[0], HasSubstr("test_talker"));
+}
+
+TEST(GraphCheck, UnknownParameter) {
+  EXPECT_THAT(problems("unknown_param.yaml"),
+              ElementsAre("unknown_param.yaml:5:24: component 'talker' (test_talker) has no "
+                          "parameter 'sped' (parameters: count, own_thread_hint, rate)"));
+}
+
+TEST(GraphCheck, MistypedParameters) {
+  EXPECT_THAT(problems("mistyped_param.yaml"),
+              ElementsAre("mistyped_param.yaml:6:7: parameter 'rate' of component 'talker' "
+                          "(test_talker) must be a number, got 'fast'",
+                          "mistyped_param.yaml:7:7: parameter 'count' of component 'talker' "
+                          "(test_talker) must be an integer, got '2.5'",
+                          "mistyped_param.yaml:8:7: parameter 'own_thread_hint' of component "
+                          "'talker' (test_talker) must be true or false, got 'perhaps'"));
+}
+
+TEST(GraphCheck, OutOfRangeParameter) {
+  EXPECT_THAT(problems("out_of_range_param.yaml"),
+              ElementsAre("out_of_range_param.yaml:6:7: parameter 'rate' of component 'talker' "
+                          "(test_talker) is 0, outside the allowed range [0.1, 100000] Hz"));
+}
+
+TEST(GraphCheck, DuplicateInstanceNames) {
+  EXPECT_THAT(problems("duplicate_names.yaml"),
+              ElementsAre("duplicate_names.yaml:5:5: duplicate component name 'talker' (first "
+                          "defined at " + kDir + "/duplicate_names.yaml:3:5)"));
+}
+
+TEST(GraphCheck, SubscriptionWithoutPublisher) {
+  // chatter2 is optional: only chatter is reported.
+  EXPECT_THAT(problems("no_publisher.yaml"),
+              ElementsAre("no_publisher.yaml:3:5: topic 'chatter' subscribed by 'listener' has "
+                          "no publisher in the graph (declare it under 'external:' if it comes "
+                          "from outside)"));
+}
+
+TEST(GraphCheck, PublisherAndSubscriberTypesDiffer) {
+  EXPECT_THAT(problems("type_mismatch.yaml"),
+              ElementsAre("type_mismatch.yaml:8:7: topic 'chatter' is published by 'talker' as "
+                          "hubot::msg::PoseStamped but subscribed by 'monitor' as "
+                          "hubot::msg::RobotState"));
+}
+
+TEST(GraphCheck, IncompatibleQos) {
+  EXPECT_THAT(problems("incompatible_qos.yaml"),
+              ElementsAre("incompatible_qos.yaml:6:5: incompatible QoS on topic 'chatter': "
+                          "'talker' offers best_effort but the reader requests reliable "
+                          "'listener'"));
+}
+
+TEST(GraphCheck, MoreThanOneWriterOfACommandTopic) {
+  EXPECT_THAT(problems("two_command_writers.yaml"),
+              ElementsAre("two_command_writers.yaml:6:5: topic 'robot/command' is a command "
+                          "topic (single writer) but has 2 writers: 'left_hand', 'right_hand'"));
+}
+
+TEST(GraphCheck, UnknownKeysAreTypos) {
+  const auto p = problems("unknown_key.yaml");
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_THAT(p[0], StartsWith("unknown_key.yaml:2:1: unknown key 'domian' (expected one of: "));
+  EXPECT_THAT(p[1], StartsWith("unknown_key.yaml:6:5: unknown key 'parms' in a component entry"));
+}
+
+TEST(GraphCheck, IncludeProblems) {
+  EXPECT_THAT(problems("include_missing.yaml"),
+              ElementsAre("include_missing.yaml:3:14: cannot read included file '" + kDir +
+                          "/no_such_part.yaml'"));
+  EXPECT_THAT(problems("include_cycle.yaml"),
+              ElementsAre("include_cycle_b.yaml:2:14: include cycle: '" + kDir +
+                          "/include_cycle_b.yaml' includes itself"));
+}
+
+TEST(GraphCheck, UnresolvedSubstitution) {
+  unsetenv("TALK_RATE_NOT_SET_ANYWHERE");
+  const auto p = problems("unresolved_arg.yaml");
+  ASSERT_GE(p.size(), 1u);
+  EXPECT_THAT(p[0], StartsWith("unresolved_arg.yaml:5:20: '${TALK_RATE_NOT_SET_ANYWHERE}' is not set"));
+  // Given on the command line, it resolves.
+  EXPECT_TRUE(problems("unresolved_arg.yaml", {{"TALK_RATE_NOT_SET_ANYWHERE", "20"}}).empty());
+  // And from the environment.
+  setenv("TALK_RATE_NOT_SET_ANYWHERE", "30", 1);
+  EXPECT_TRUE(problems("unresolved_arg.yaml").empty());
+  unsetenv("TALK_RATE_NOT_SET_ANYWHERE");
+}
+
+TEST(GraphCheck, UndeclaredCommandLineArgument) {
+  EXPECT_THAT(problems("good_include.yaml", {{"rtae", "3"}}),
+              ElementsAre(StartsWith("good_include.yaml: argument 'rtae' given with --arg is not "
+                                     "declared under 'args:' (declared: rate)")));
+}
+
+TEST(GraphCheck, SimulatedClockNeedsOneProcess) {
+  EXPECT_THAT(problems("sim_two_processes.yaml"),
+              ElementsAre("sim_two_processes.yaml: a graph on the simulated clock runs in one "
+                          "process, but its components are placed in 2 (host/process): local/a, "
+                          "local/b"));
+}
+
+TEST(GraphLoad, IncludesNamespacesArgumentsAndQos) {
+  unsetenv("TEST_DOMAIN");
+  const auto g = check_graph_file(kDir + "/good_include.yaml", {}, catalog());
+  ASSERT_TRUE(g.ok()) << g.problems.front().str();
+  EXPECT_EQ(g.graph.domain, 7);  // ${TEST_DOMAIN:-7}
+  std::map<std::string, const ResolvedComponent*> by;
+  for (const auto& c : g.components) by[c.entry->full_name()] = &c;
+  ASSERT_EQ(by.size(), 5u);
+  // Include args override the part's defaults; the part's default applies otherwise.
+  EXPECT_EQ(std::get<double>(by.at("left/talker")->params.at("rate")), 200.0);
+  EXPECT_EQ(std::get<double>(by.at("right/talker")->params.at("rate")), 50.0);
+  // Namespaces prefix relative topics; a leading '/' is absolute.
+  EXPECT_EQ(by.at("left/talker")->ports[0].topic, "left/chatter");
+  EXPECT_EQ(by.at("right/listener")->ports[0].topic, "right/chatter");
+  EXPECT_EQ(by.at("commander")->ports[0].topic, "rig/robot/command");
+  // Placement from the include; default host otherwise.
+  EXPECT_EQ(by.at("right/talker")->entry->host, "arm_pc");
+  EXPECT_EQ(by.at("left/talker")->entry->host, "local");
+  // Per-topic QoS override with a graph-defined profile.
+  const auto& echo = by.at("left/listener")->ports[2];
+  EXPECT_EQ(echo.topic, "left/echo");
+  EXPECT_EQ(echo.qos.reliability, QosProfile::Reliability::kBestEffort);
+  EXPECT_EQ(echo.qos.depth, 1);
+  EXPECT_EQ(by.at("right/listener")->ports[2].qos.reliability, QosProfile::Reliability::kReliable);
+  // The environment beats the default.
+  setenv("TEST_DOMAIN", "9", 1);
+  EXPECT_EQ(check_graph_file(kDir + "/good_include.yaml", {}, catalog()).graph.domain, 9);
+  unsetenv("TEST_DOMAIN");
+}
+
+TEST(GraphLoad, QosProfilesParse) {
+  std::string err;
+  auto q = parse_qos(YAML::Load("{base: latched, deadline_ms: 20, single_writer: true}"),
+                     builtin_qos_profiles(), err);
+  ASSERT_TRUE(q) << err;
+  EXPECT_EQ(q->durability, QosProfile::Durability::kTransientLocal);
+  EXPECT_EQ(q->deadline, std::chrono::milliseconds(20));
+  EXPECT_TRUE(q->single_writer);
+  EXPECT_FALSE(parse_qos(YAML::Load("{reliability: sometimes}"), builtin_qos_profiles(), err));
+  EXPECT_EQ(err, "reliability must be reliable or best_effort, got 'sometimes'");
+  EXPECT_FALSE(parse_qos(YAML::Load("turbo"), builtin_qos_profiles(), err));
+  EXPECT_EQ(err, "unknown QoS profile 'turbo' (known: command, default, latched, sensor)");
+}
+
+TEST(GraphLoad, QosRequestOfferedRules) {
+  const auto& p = builtin_qos_profiles();
+  EXPECT_FALSE(qos_incompatibility(p.at("default"), p.at("sensor")));
+  EXPECT_TRUE(qos_incompatibility(p.at("sensor"), p.at("default")));
+  EXPECT_TRUE(qos_incompatibility(p.at("default"), p.at("latched")));
+  EXPECT_FALSE(qos_incompatibility(p.at("latched"), p.at("default")));
+  // A reader asking for a deadline needs a writer promising one at least as tight.
+  EXPECT_TRUE(qos_incompatibility(p.at("default"), p.at("command")));
+  EXPECT_FALSE(qos_incompatibility(p.at("command"), p.at("command")));
+}
+
+TEST(GraphLoad, ShowsAsDot) {
+  const auto g = check_graph_file(kDir + "/good_include.yaml", {}, catalog());
+  const auto dot = to_dot(g);
+  EXPECT_THAT(dot, HasSubstr("digraph \"good_include\""));
+  EXPECT_THAT(dot, HasSubstr("\"c:left/talker\" -> \"t:left/chatter\""));
+  EXPECT_THAT(dot, HasSubstr("label=\"host: arm_pc\""));
+}
+
+TEST(GraphLoad, ShippedLaunchConfigsAreValid) {
+  for (const char* f : {"demo_motion.yaml"}) {
+    const auto g = check_graph_file(std::string(HUBOT_LAUNCH_CONFIGS) + "/" + f, {}, catalog());
+    EXPECT_TRUE(g.ok()) << f << ": " << (g.ok() ? "" : g.problems.front().str());
+  }
+}
+
+}  // namespace

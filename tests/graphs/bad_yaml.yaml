@@ -1,0 +1,4 @@
+graph: bad_yaml
+components:
+  - name: talker
+    type: [test_talker

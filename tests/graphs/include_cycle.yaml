@@ -1,0 +1,3 @@
+graph: include_cycle
+components:
+  - include: include_cycle_b.yaml

@@ -1,0 +1,2 @@
+components:
+  - include: include_cycle_b.yaml

@@ -1,0 +1,3 @@
+graph: include_missing
+components:
+  - include: no_such_part.yaml

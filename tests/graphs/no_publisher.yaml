@@ -1,0 +1,4 @@
+graph: no_publisher
+components:
+  - name: listener
+    type: test_listener

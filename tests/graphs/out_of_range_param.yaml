@@ -1,0 +1,6 @@
+graph: out_of_range_param
+components:
+  - name: talker
+    type: test_talker
+    params:
+      rate: 0

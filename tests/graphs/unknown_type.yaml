@@ -1,0 +1,4 @@
+graph: unknown_type
+components:
+  - name: bridge
+    type: ravn_bridge

@@ -1,0 +1,224 @@
+// The component runtime: both clocks, delivery, determinism, serialized callbacks,
+// failures reported by name, the component API's checks.
+#include <thread>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "hubot/msgs.hpp"
+#include "hubot/runtime/catalog.hpp"
+#include "hubot/runtime/dds.hpp"
+#include "hubot/runtime/process.hpp"
+#include "hubot/testing/harness.hpp"
+
+using namespace hubot;
+using namespace std::chrono_literals;
+using ::testing::HasSubstr;
+
+namespace {
+
+const Catalog& catalog() {
+  static const Catalog c = Catalog::load();
+  return c;
+}
+
+const char* kPair = R"(
+graph: pair
+components:
+  - name: talker
+    type: test_talker
+    params: {rate: 1000}
+  - name: listener
+    type: test_listener
+)";
+
+std::int64_t receive_time(const msg::PoseStamped& echo) {
+  return std::stoll(echo.header().frame_id().substr(2));
+}
+
+TEST(SimulatedClock, TwoComponentsExchangeEverySampleAtTheTimeItIsPublished) {
+  auto h = hubot::testing::Harness::from_graph(kPair);
+  auto& echo = h->probe<msg::PoseStamped>("echo");
+  h->advance(100ms);
+  ASSERT_EQ(echo.count(), 100u);
+  for (std::size_t i = 0; i < echo.count(); ++i) {
+    const auto& e = echo.samples()[i];
+    EXPECT_EQ(e.header().seq(), i + 1);
+    // Published at t = (i+1) ms; the listener saw it at that same t.
+    EXPECT_EQ(e.header().stamp_ns(), (i + 1) * 1000000u);
+    EXPECT_EQ(receive_time(e), static_cast<std::int64_t>(e.header().stamp_ns()));
+  }
+  EXPECT_EQ(h->now(), 100ms);
+  EXPECT_TRUE(h->failures().empty());
+}
+
+TEST(SimulatedClock, TimersFireInTimeOrder) {
+  auto h = hubot::testing::Harness::from_graph(R"(
+graph: two_rates
+components:
+  - {name: fast, type: test_talker, params: {rate: 300}}
+  - {name: slow, type: test_talker, params: {rate: 70}, remap: {chatter: chatter2}}
+  - {name: listener, type: test_listener}
+)");
+  auto& echo = h->probe<msg::PoseStamped>("echo");
+  h->advance(1s);
+  EXPECT_EQ(echo.count(), 300u + 70u);
+  for (std::size_t i = 1; i < echo.count(); ++i)
+    EXPECT_LE(echo.samples()[i - 1].header().stamp_ns(), echo.samples()[i].header().stamp_ns()) << i;
+}
+
+std::vector<std::vector<std::uint8_t>> run_demo() {
+  auto h = hubot::testing::Harness::from_graph(R"(
+graph: demo
+components:
+  - {name: robot, type: motion_generator, params: {rate: 500}}
+  - {name: monitor, type: motion_monitor, params: {report_rate: 50}}
+)");
+  auto& state = h->probe<msg::RobotState>("robot/measured_cp");
+  auto& stats = h->probe<msg::MotionStats>("monitor/motion_stats");
+  h->advance(2s);
+  std::vector<std::vector<std::uint8_t>> out;
+  for (const auto& s : state.samples()) out.push_back(hubot::testing::detail::serialize("hubot::msg::RobotState", &s));
+  for (const auto& s : stats.samples()) out.push_back(hubot::testing::detail::serialize("hubot::msg::MotionStats", &s));
+  return out;
+}
+
+TEST(SimulatedClock, TwoRunsGiveBitIdenticalOutputs) {
+  const auto a = run_demo();
+  const auto b = run_demo();
+  EXPECT_EQ(a.size(), 1000u + 100u);
+  EXPECT_EQ(a, b);
+}
+
+struct WallRun {
+  std::unique_ptr<Process> process;
+  std::unique_ptr<DdsReader> reader;
+  std::atomic<int> received{0};
+};
+
+std::unique_ptr<WallRun> start_wall(const std::string& yaml) {
+  const auto g = check_graph_text(yaml, "wall.yaml", {}, catalog());
+  EXPECT_TRUE(g.ok()) << (g.ok() ? "" : g.problems[0].str());
+  auto run = std::make_unique<WallRun>();
+  run->process = std::make_unique<Process>(
+      ProcessOptions{hubot::testing::isolated_domain(), ClockKind::kWall, "wall-test"});
+  WallRun* r = run.get();
+  QosProfile q;
+  q.depth = 10000;
+  run->reader = run->process->dds().create_reader("echo", "hubot::msg::PoseStamped", q, [r] {
+    msg::PoseStamped s;
+    SampleInfo i;
+    while (r->reader && r->reader->take(&s, i)) r->received++;
+  });
+  for (const auto& c : g.components) run->process->add(c);
+  run->process->start();
+  return run;
+}
+
+TEST(WallClock, TwoComponentsExchangeSamples) {
+  auto run = start_wall(R"(
+graph: pair
+components:
+  - {name: talker, type: test_talker, params: {rate: 200}}
+  - {name: listener, type: test_listener}
+)");
+  run->process->run(500ms);
+  run->process->stop();
+  // 200 Hz for 0.5 s: about 100; a loaded machine may lose a few ticks, never gain.
+  EXPECT_GT(run->received.load(), 50);
+  EXPECT_LE(run->received.load(), 101);
+  const auto summary = run->process->summary();
+  EXPECT_THAT(summary, HasSubstr("timer talk"));
+  EXPECT_THAT(summary, HasSubstr("lateness p50"));
+  EXPECT_TRUE(run->process->failures().empty());
+}
+
+void expect_no_overlap(bool own_thread) {
+  auto run = start_wall(std::string(R"(
+graph: overlap
+components:
+  - {name: a, type: test_talker, params: {rate: 2000}}
+  - {name: b, type: test_talker, params: {rate: 1500}, remap: {chatter: chatter2}}
+  - {name: listener, type: test_listener, params: {work: 0.2}, own_thread: )") +
+                        (own_thread ? "true" : "false") + "}\n");
+  run->process->run(700ms);
+  run->process->stop();
+  // The listener throws if two of its callbacks ever run at once.
+  EXPECT_TRUE(run->process->failures().empty())
+      << (run->process->failures().empty() ? "" : run->process->failures()[0]);
+  EXPECT_GT(run->received.load(), 100);
+}
+
+TEST(WallClock, CallbacksOfOneComponentNeverOverlap) { expect_no_overlap(false); }
+TEST(WallClock, CallbacksOnAnOwnThreadNeverOverlap) { expect_no_overlap(true); }
+
+TEST(WallClock, OwnThreadComponentReportsIt) {
+  auto run = start_wall(R"(
+graph: own
+components:
+  - {name: talker, type: test_talker, params: {rate: 1000}, own_thread: true}
+  - {name: listener, type: test_listener}
+)");
+  run->process->run(200ms);
+  run->process->stop();
+  EXPECT_THAT(run->process->summary(), HasSubstr("[own thread"));
+}
+
+std::string start_error(const std::string& fail_in) {
+  try {
+    hubot::testing::Harness h("test_faulty", "{fail_in: " + fail_in + "}", "faulty");
+    h.advance(1ms);
+  } catch (const StartError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(Failures, ConstructorAndStartFailuresNameTheComponent) {
+  EXPECT_EQ(start_error("constructor"),
+            "component 'faulty' failed to start: the constructor was told to fail");
+  EXPECT_EQ(start_error("start"), "component 'faulty' failed to start: on_start was told to fail");
+  EXPECT_EQ(start_error("undeclared_port"),
+            "component 'faulty' failed to start: component 'faulty' has no output port 'nowhere' "
+            "(declared: none)");
+}
+
+TEST(Failures, AThrowingCallbackIsReportedByNameAndStopsTheRun) {
+  hubot::testing::Harness h("test_faulty", "{fail_in: timer}", "faulty");
+  h.advance(100ms);
+  ASSERT_EQ(h.failures().size(), 1u);
+  EXPECT_EQ(h.failures()[0], "component 'faulty' threw in timer tick: the timer was told to fail");
+  EXPECT_TRUE(h.process().stop_requested());
+  EXPECT_EQ(h.now(), 5ms);  // time stopped at the failure
+  EXPECT_THAT(h.process().summary(), HasSubstr("errors 1"));
+
+  hubot::testing::Harness s("test_faulty", "{fail_in: callback}", "faulty");
+  auto in = s.publisher<msg::PoseStamped>("chatter");
+  s.advance(1ms);
+  in.publish(msg::PoseStamped());
+  ASSERT_EQ(s.failures().size(), 1u);
+  EXPECT_EQ(s.failures()[0],
+            "component 'faulty' threw in subscription chatter: the callback was told to fail");
+}
+
+TEST(Failures, BadParametersAreRejectedBeforeAnythingRuns) {
+  try {
+    hubot::testing::Harness h("test_talker", "{rate: -5}");
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("parameter 'rate' of component 'under_test' (test_talker) is "
+                                    "-5, outside the allowed range [0.1, 100000] Hz"));
+  }
+}
+
+TEST(Startup, NothingIsDeliveredBeforeStart) {
+  hubot::testing::Harness h("test_listener");
+  auto in = h.publisher<msg::PoseStamped>("chatter");
+  auto& echo = h.probe<msg::PoseStamped>("echo");
+  in.publish(msg::PoseStamped());
+  EXPECT_EQ(echo.count(), 0u);  // held until the components have all started
+  h.advance(0ms);
+  EXPECT_EQ(echo.count(), 1u);
+}
+
+}  // namespace
