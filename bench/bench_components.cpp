@@ -20,19 +20,41 @@ class Source : public Component {
   static ComponentSpec spec() {
     return ComponentSpec("bench_source", "Publishes stamped poses for latency measurements")
         .output<msg::PoseStamped>("bench/ping", "sensor", "stamped with the monotonic clock")
-        .param_double("rate", 1000.0, "Hz", {1.0, 100000.0}, "publication rate");
+        .param_double("rate", 1000.0, "Hz", {1.0, 100000.0}, "publication rate")
+        .param_int("count", 0, "", {0, 1e9}, "publish this many, then end the launch (0 = never)")
+        .param_double("settle", 0.3, "s", {0.0, 10.0}, "wait after the first subscriber matches");
   }
-  explicit Source(Context& ctx) : out_(ctx.publisher<msg::PoseStamped>("bench/ping")) {
+  explicit Source(Context& ctx)
+      : ctx_(ctx), out_(ctx.publisher<msg::PoseStamped>("bench/ping")),
+        count_(static_cast<std::uint32_t>(ctx.param<std::int64_t>("count"))),
+        settle_(std::chrono::nanoseconds(static_cast<std::int64_t>(ctx.param<double>("settle") * 1e9))) {
     ctx.timer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / ctx.param<double>("rate"))),
-              [this] {
-                sample_.header().seq(sample_.header().seq() + 1);
-                sample_.header().stamp_ns(mono_ns());
-                out_.publish(sample_);
-              }, "ping");
+              [this] { tick(); }, "ping");
   }
 
  private:
+  // Like the raw reference: wait until a subscriber has matched, let discovery settle, then
+  // publish exactly `count`.
+  void tick() {
+    if (matched_at_.count() == 0) {
+      if (out_.subscribers() > 0) matched_at_ = ctx_.now();
+      return;
+    }
+    if (ctx_.now() - matched_at_ < settle_) return;
+    if (count_ > 0 && sample_.header().seq() >= count_) {
+      ctx_.request_shutdown("all samples published");
+      return;
+    }
+    sample_.header().seq(sample_.header().seq() + 1);
+    sample_.header().stamp_ns(mono_ns());
+    out_.publish(sample_);
+  }
+
+  Context& ctx_;
   Publisher<msg::PoseStamped> out_;
+  std::uint32_t count_;
+  std::chrono::nanoseconds settle_;
+  std::chrono::nanoseconds matched_at_{0};
   msg::PoseStamped sample_;
 };
 HUBOT_REGISTER_COMPONENT(Source)
@@ -43,12 +65,16 @@ class Sink : public Component {
   static ComponentSpec spec() {
     return ComponentSpec("bench_sink", "Records the latency of each sample")
         .input<msg::PoseStamped>("bench/ping", "sensor", "stamped samples")
-        .param_string("report_file", "/tmp/hubot_bench_sink.txt", "one latency [ns] per line");
+        .param_string("report_file", "/tmp/hubot_bench_sink.txt", "one latency [ns] per line")
+        .param_int("expect", 0, "", {0, 1e9}, "end the launch after this many samples (0 = never)");
   }
-  explicit Sink(Context& ctx) : file_(ctx.param<std::string>("report_file")) {
+  explicit Sink(Context& ctx)
+      : ctx_(ctx), file_(ctx.param<std::string>("report_file")),
+        expect_(static_cast<std::size_t>(ctx.param<std::int64_t>("expect"))) {
     latencies_.reserve(1 << 20);
     ctx.subscribe<msg::PoseStamped>("bench/ping", [this](const msg::PoseStamped& s) {
       latencies_.push_back(mono_ns() - s.header().stamp_ns());
+      if (expect_ > 0 && latencies_.size() == expect_) ctx_.request_shutdown("all samples seen");
     });
   }
   void on_stop() override {
@@ -57,7 +83,9 @@ class Sink : public Component {
   }
 
  private:
+  Context& ctx_;
   std::string file_;
+  std::size_t expect_;
   std::vector<std::uint64_t> latencies_;
 };
 HUBOT_REGISTER_COMPONENT(Sink)

@@ -1,7 +1,7 @@
 // Publish -> callback latency through the Hubot runtime and through the raw Fast DDS API,
 // side by side in one run, in one process and between two processes.
 //
-//   hubot_latency_bench [--samples N] [--rate HZ] [--markdown]
+//   hubot_latency_bench [--samples N] [--rounds R] [--rate HZ] [--markdown]
 //
 // Each configuration publishes N samples of hubot::msg::PoseStamped at the rate and
 // measures, per sample, monotonic time at the callback minus time at publication.
@@ -42,7 +42,8 @@ std::uint64_t mono_ns() {
                                         .count());
 }
 
-int g_samples = 5000;
+int g_samples = 1000;
+int g_rounds = 10;
 double g_rate = 1000.0;
 const int kWarmup = 200;
 const char* kTopic = "bench/ping";
@@ -148,13 +149,16 @@ int raw_sink_process(int domain, const std::string& file, int expect) {
 }
 
 // ---------------------------------------------------------------------------- Hubot runtime
-std::string graph_yaml(bool source, bool sink, const std::string& file) {
+std::string graph_yaml(bool source, bool sink, const std::string& file, int expect) {
   std::string g = "graph: bench\n";
   if (!source) g += "external: [bench/ping]\n";
   g += "components:\n";
   if (source)
-    g += "  - {name: source, type: bench_source, params: {rate: " + std::to_string(g_rate) + "}}\n";
-  if (sink) g += "  - {name: sink, type: bench_sink, params: {report_file: " + file + "}}\n";
+    g += "  - {name: source, type: bench_source, params: {rate: " + std::to_string(g_rate) +
+         ", count: " + std::to_string(g_samples + kWarmup) + "}}\n";
+  if (sink)
+    g += "  - {name: sink, type: bench_sink, params: {report_file: " + file +
+         ", expect: " + std::to_string(expect) + "}}\n";
   return g;
 }
 
@@ -167,9 +171,11 @@ std::vector<std::uint64_t> read_file(const std::string& f) {
 }
 
 /// Runs the part of the bench graph named by source/sink for `seconds` of wall time.
-void run_runtime(int domain, bool source, bool sink, const std::string& file, double seconds) {
+void run_runtime(int domain, bool source, bool sink, const std::string& file, double seconds,
+                 int expect = 0) {
   const auto catalog = hubot::Catalog::load();
-  const auto g = hubot::check_graph_text(graph_yaml(source, sink, file), "bench.yaml", {}, catalog);
+  const auto g =
+      hubot::check_graph_text(graph_yaml(source, sink, file, expect), "bench.yaml", {}, catalog);
   if (!g.ok()) {
     for (const auto& p : g.problems) std::fprintf(stderr, "%s\n", p.str().c_str());
     std::exit(1);
@@ -181,11 +187,11 @@ void run_runtime(int domain, bool source, bool sink, const std::string& file, do
   p.stop();
 }
 
-double run_seconds() { return (g_samples + kWarmup) / g_rate + 0.4; }
+double run_seconds() { return (g_samples + kWarmup) / g_rate; }
 
 std::vector<std::uint64_t> runtime_in_process(int domain) {
   const std::string file = "/tmp/hubot_bench_rt_" + std::to_string(getpid()) + ".txt";
-  run_runtime(domain, true, true, file, run_seconds());
+  run_runtime(domain, true, true, file, run_seconds() + 20.0, g_samples + kWarmup);
   return read_file(file);
 }
 
@@ -229,9 +235,8 @@ std::vector<std::uint64_t> runtime_two_processes(int domain) {
   const std::string file = "/tmp/hubot_bench_rt2_" + std::to_string(getpid()) + ".txt";
   // The sink runs a little longer than the source, to see its last samples.
   const pid_t child = spawn({self(), "--role", "runtime-sink", "--domain", std::to_string(domain),
-                             "--file", file, "--seconds", std::to_string(run_seconds() + 2.0)});
-  std::this_thread::sleep_for(std::chrono::milliseconds(1000));  // discovery before the first ping
-  run_runtime(domain, true, false, file, run_seconds());
+                             "--file", file, "--expect", std::to_string(g_samples + kWarmup)});
+  run_runtime(domain, true, false, file, run_seconds() + 20.0);
   int st;
   waitpid(child, &st, 0);
   return read_file(file);
@@ -261,8 +266,8 @@ int main(int argc, char** argv) {
   setenv("HUBOT_LOG_LEVEL", "warn", 0);
   std::string role, file;
   int domain = 42, expect = 0;
-  double seconds = 0;
   bool markdown = false;
+  bool one_process_only = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
@@ -270,48 +275,82 @@ int main(int argc, char** argv) {
     else if (a == "--domain") domain = std::stoi(next());
     else if (a == "--file") file = next();
     else if (a == "--expect") expect = std::stoi(next());
-    else if (a == "--seconds") seconds = std::stod(next());
     else if (a == "--samples") g_samples = std::stoi(next());
     else if (a == "--rate") g_rate = std::stod(next());
+    else if (a == "--rounds") g_rounds = std::stoi(next());
     else if (a == "--markdown") markdown = true;
+    else if (a == "--one-process") one_process_only = true;
     else {
-      std::fprintf(stderr, "usage: hubot_latency_bench [--samples N] [--rate HZ] [--domain D] [--markdown]\n");
+      std::fprintf(stderr, "usage: hubot_latency_bench [--samples N] [--rounds R] [--rate HZ] [--domain D] [--one-process] [--markdown]\n");
       return 2;
     }
   }
   if (role == "raw-sink") return raw_sink_process(domain, file, expect);
   if (role == "runtime-sink") {
-    run_runtime(domain, false, true, file, seconds);
+    run_runtime(domain, false, true, file, (expect / g_rate) + 15.0, expect);
     return 0;
   }
 
-  std::printf("publish -> callback latency, %d samples at %.0f Hz per row (after %d warm-up), "
-              "hubot::msg::PoseStamped, best effort\n\n", g_samples, g_rate, kWarmup);
+  std::printf("publish -> callback latency of hubot::msg::PoseStamped (best effort) at %.0f Hz; "
+              "%d rounds of %d samples (after %d warm-up) per path, raw and runtime alternating; "
+              "figures are medians over the rounds\n\n", g_rate, g_rounds, g_samples, kWarmup);
+  struct Acc {
+    std::vector<double> p50, p99;
+    std::size_t n = 0;
+    void add(const Stats& s) {
+      p50.push_back(s.p50_us);
+      p99.push_back(s.p99_us);
+      n += s.n;
+    }
+    static double median(std::vector<double> v) {
+      if (v.empty()) return 0;
+      std::sort(v.begin(), v.end());
+      return v[v.size() / 2];
+    }
+  };
+  Acc raw1, rt1, raw2, rt2;
+  int d = domain;
+  for (int r = 0; r < g_rounds; ++r) {
+    // Alternate which goes first, so neither always meets a warmer machine.
+    if (r % 2 == 0) {
+      raw1.add(stats(raw_in_process(d++)));
+      rt1.add(stats(runtime_in_process(d++)));
+      if (!one_process_only) {
+        raw2.add(stats(raw_two_processes(d++)));
+        rt2.add(stats(runtime_two_processes(d++)));
+      }
+    } else {
+      rt1.add(stats(runtime_in_process(d++)));
+      raw1.add(stats(raw_in_process(d++)));
+      if (!one_process_only) {
+        rt2.add(stats(runtime_two_processes(d++)));
+        raw2.add(stats(raw_two_processes(d++)));
+      }
+    }
+    std::fprintf(stderr, "round %d/%d done\n", r + 1, g_rounds);
+    if (d > 228) d = domain;
+  }
   struct Row {
     const char* where;
-    Stats raw, hubot;
+    Acc* raw;
+    Acc* hubot;
   };
-  std::vector<Row> rows;
-  rows.push_back({"one process", stats(raw_in_process(domain)), stats(runtime_in_process(domain + 1))});
-  rows.push_back({"two processes", stats(raw_two_processes(domain + 2)),
-                  stats(runtime_two_processes(domain + 3))});
+  const Row rows[] = {{"one process", &raw1, &rt1}, {"two processes", &raw2, &rt2}};
   if (markdown) {
     std::printf("| path | raw Fast DDS p50 / p99 [us] | Hubot runtime p50 / p99 [us] | ratio p50 | ratio p99 | samples raw / hubot |\n");
     std::printf("|---|---|---|---|---|---|\n");
   }
   for (const auto& r : rows) {
-    const double q50 = r.raw.p50_us > 0 ? r.hubot.p50_us / r.raw.p50_us : 0;
-    const double q99 = r.raw.p99_us > 0 ? r.hubot.p99_us / r.raw.p99_us : 0;
+    if (r.raw->p50.empty()) continue;
+    const double a50 = Acc::median(r.raw->p50), a99 = Acc::median(r.raw->p99);
+    const double b50 = Acc::median(r.hubot->p50), b99 = Acc::median(r.hubot->p99);
     if (markdown)
-      std::printf("| %s | %.1f / %.1f | %.1f / %.1f | %.2f | %.2f | %zu / %zu |\n", r.where,
-                  r.raw.p50_us, r.raw.p99_us, r.hubot.p50_us, r.hubot.p99_us, q50, q99, r.raw.n,
-                  r.hubot.n);
+      std::printf("| %s | %.1f / %.1f | %.1f / %.1f | %.2f | %.2f | %zu / %zu |\n", r.where, a50,
+                  a99, b50, b99, b50 / a50, b99 / a99, r.raw->n, r.hubot->n);
     else
-      std::printf("%-14s raw Fast DDS p50 %7.1f us p99 %7.1f us max %8.1f us (n=%zu)\n"
-                  "%-14s Hubot runtime p50 %7.1f us p99 %7.1f us max %8.1f us (n=%zu)   "
-                  "ratio p50 %.2f p99 %.2f\n",
-                  r.where, r.raw.p50_us, r.raw.p99_us, r.raw.max_us, r.raw.n, "", r.hubot.p50_us,
-                  r.hubot.p99_us, r.hubot.max_us, r.hubot.n, q50, q99);
+      std::printf("%-14s raw Fast DDS   p50 %7.1f us  p99 %7.1f us  (n=%zu)\n"
+                  "%-14s Hubot runtime  p50 %7.1f us  p99 %7.1f us  (n=%zu)  ratio p50 %.2f  p99 %.2f\n",
+                  r.where, a50, a99, r.raw->n, "", b50, b99, r.hubot->n, b50 / a50, b99 / a99);
   }
   return 0;
 }

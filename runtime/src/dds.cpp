@@ -77,8 +77,12 @@ class EnvelopeType : public fdds::TopicDataType {
 
   std::function<std::uint32_t()> getSerializedSizeProvider(void* data) override {
     auto* e = static_cast<Envelope*>(data);
-    if (e->typed_in && generated_) return generated_->getSerializedSizeProvider(const_cast<void*>(e->typed_in));
-    const auto n = e->raw_in ? static_cast<std::uint32_t>(e->raw_in->size()) : 0u;
+    // Sized now, so the returned function holds four bytes and never allocates.
+    std::uint32_t n = 0;
+    if (e->typed_in && generated_)
+      n = generated_->getSerializedSizeProvider(const_cast<void*>(e->typed_in))();
+    else if (e->raw_in)
+      n = static_cast<std::uint32_t>(e->raw_in->size());
     return [n] { return n; };
   }
 
@@ -119,11 +123,6 @@ void apply(Q& qos, const QosProfile& p) {
     qos.history().depth = p.depth;
   }
   if (p.deadline.count() > 0) qos.deadline().period = duration(p.deadline);
-  // Large samples (stereo images) must not be cut by a default resource limit.
-  qos.resource_limits().max_samples = 5000;
-  qos.resource_limits().max_instances = 1;
-  qos.resource_limits().max_samples_per_instance = 5000;
-  qos.data_sharing().off();
 }
 
 std::uint64_t hash_guid(const frtps::GUID_t& g) {

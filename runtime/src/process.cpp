@@ -96,8 +96,6 @@ struct Source {
   std::atomic<std::uint32_t> pending{0};
   std::uint64_t callbacks = 0;
   std::uint64_t errors = 0;
-  std::int64_t busy_max_ns = 0;
-  std::int64_t busy_total_ns = 0;
 };
 
 /// Serializes the callbacks of one component. See the file comment.
@@ -291,6 +289,7 @@ struct TimerSource : Source {
   std::atomic<std::int64_t> scheduled{0};  // steady ns of the tick being served (wall)
   std::uint64_t missed = 0;              // ticks skipped because the previous was late
   std::uint64_t overruns = 0;            // callbacks longer than the period
+  std::int64_t busy_max_ns = 0;          // longest callback
   LatenessHistogram lateness;
   Strand* strand = nullptr;
   Process::Impl& process_;
@@ -365,10 +364,9 @@ class ComponentHost {
   std::vector<TimerSource*> timers;
   TimerQueue own_timers;  // own thread only
 
-  /// Runs `f` as a callback of `source`: timing, errors, failure policy.
+  /// Runs `f` as a callback of `source`: counts, errors, failure policy.
   template <class F>
   void guarded(Source& source, F&& f) {
-    const std::int64_t t0 = steady_ns();
     try {
       f();
     } catch (const std::exception& e) {
@@ -380,10 +378,7 @@ class ComponentHost {
       logger_->error("{} threw an unknown exception", source.name);
       proc_.fail("component '" + name_ + "' threw in " + source.name);
     }
-    const std::int64_t dt = steady_ns() - t0;
     ++source.callbacks;
-    source.busy_total_ns += dt;
-    source.busy_max_ns = std::max(source.busy_max_ns, dt);
   }
 
   void own_thread_loop() {
@@ -437,7 +432,9 @@ void TimerSource::process() {
   if (process_.options.clock == ClockKind::kWall) lateness.add(steady_ns() - scheduled.load());
   const std::int64_t t0 = steady_ns();
   strand->host().guarded(*this, callback);
-  if (steady_ns() - t0 > period) ++overruns;
+  const std::int64_t busy = steady_ns() - t0;
+  busy_max_ns = std::max(busy_max_ns, busy);
+  if (busy > period) ++overruns;
 }
 
 namespace {
