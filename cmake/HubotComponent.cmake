@@ -12,3 +12,25 @@ function(hubot_add_component name)
     VISIBILITY_INLINES_HIDDEN ON)
   set_property(GLOBAL APPEND PROPERTY HUBOT_COMPONENTS ${target})
 endfunction()
+
+# hubot_add_component_variants(SOURCE file DEFINE MACRO DIR folder VARIANTS n:name... [OUT var]):
+# one source built as several plugins, each with MACRO=n, into a folder of their own
+# (components for tests and benchmarks, kept off the normal search path).
+function(hubot_add_component_variants)
+  cmake_parse_arguments(ARG "" "SOURCE;DEFINE;DIR;OUT" "VARIANTS" ${ARGN})
+  set(targets "")
+  foreach(entry ${ARG_VARIANTS})
+    string(REPLACE ":" ";" parts ${entry})
+    list(GET parts 0 n)
+    list(GET parts 1 name)
+    add_library(hubot_component_${name} MODULE ${ARG_SOURCE})
+    target_compile_definitions(hubot_component_${name} PRIVATE ${ARG_DEFINE}=${n})
+    target_link_libraries(hubot_component_${name} PRIVATE hubot::runtime hubot_warnings)
+    set_target_properties(hubot_component_${name} PROPERTIES
+      LIBRARY_OUTPUT_DIRECTORY ${ARG_DIR} CXX_VISIBILITY_PRESET hidden)
+    list(APPEND targets hubot_component_${name})
+  endforeach()
+  if(ARG_OUT)
+    set(${ARG_OUT} ${targets} PARENT_SCOPE)
+  endif()
+endfunction()

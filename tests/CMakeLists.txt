@@ -4,30 +4,13 @@ include(GoogleTest)
 # Components for tests only, kept out of the normal search path.
 set(HUBOT_TEST_COMPONENT_DIR ${CMAKE_CURRENT_BINARY_DIR}/test_components)
 set(HUBOT_BROKEN_COMPONENT_DIR ${CMAKE_CURRENT_BINARY_DIR}/broken_components)
-set(test_components 1:test_talker 2:test_listener 3:test_commander 4:test_faulty)
-foreach(entry ${test_components})
-  string(REPLACE ":" ";" parts ${entry})
-  list(GET parts 0 n)
-  list(GET parts 1 name)
-  add_library(hubot_component_${name} MODULE components/test_components.cpp)
-  target_compile_definitions(hubot_component_${name} PRIVATE HUBOT_TEST_COMPONENT=${n})
-  target_link_libraries(hubot_component_${name} PRIVATE hubot::runtime hubot_warnings)
-  set_target_properties(hubot_component_${name} PROPERTIES
-    LIBRARY_OUTPUT_DIRECTORY ${HUBOT_TEST_COMPONENT_DIR} CXX_VISIBILITY_PRESET hidden)
-  list(APPEND test_component_targets hubot_component_${name})
-endforeach()
-set(broken 1:broken_nosymbol 2:broken_misnamed 3:broken_abi 4:broken_undefined)
-foreach(entry ${broken})
-  string(REPLACE ":" ";" parts ${entry})
-  list(GET parts 0 n)
-  list(GET parts 1 name)
-  add_library(hubot_component_${name} MODULE broken/broken_plugins.cpp)
-  target_compile_definitions(hubot_component_${name} PRIVATE BROKEN_KIND=${n})
-  target_link_libraries(hubot_component_${name} PRIVATE hubot::runtime)
-  set_target_properties(hubot_component_${name} PROPERTIES
-    LIBRARY_OUTPUT_DIRECTORY ${HUBOT_BROKEN_COMPONENT_DIR})
-  list(APPEND test_component_targets hubot_component_${name})
-endforeach()
+hubot_add_component_variants(SOURCE components/test_components.cpp DEFINE HUBOT_TEST_COMPONENT
+  DIR ${HUBOT_TEST_COMPONENT_DIR} OUT good_targets
+  VARIANTS 1:test_talker 2:test_listener 3:test_commander 4:test_faulty)
+hubot_add_component_variants(SOURCE broken/broken_plugins.cpp DEFINE BROKEN_KIND
+  DIR ${HUBOT_BROKEN_COMPONENT_DIR} OUT broken_targets
+  VARIANTS 1:broken_nosymbol 2:broken_misnamed 3:broken_abi 4:broken_undefined)
+set(test_component_targets ${good_targets} ${broken_targets})
 
 add_library(hubot_test_main STATIC test_main.cpp)
 target_link_libraries(hubot_test_main PUBLIC GTest::gtest GTest::gmock hubot::testing)

@@ -23,6 +23,16 @@ namespace {
 const std::string kHubot = HUBOT_BIN;
 const std::string kGraphs = HUBOT_TEST_GRAPHS;
 
+/// A fresh file name in this test run's own temporary folder.
+std::string temp_path(const std::string& suffix) {
+  static const std::string dir = [] {
+    char tmpl[] = "/tmp/hubot_cli_test.XXXXXX";
+    return std::string(mkdtemp(tmpl));
+  }();
+  static int n = 0;
+  return dir + "/" + std::to_string(++n) + suffix;
+}
+
 struct Result {
   int status;
   std::string out;
@@ -41,7 +51,7 @@ Result run(const std::string& args) {
 /// A hubot command running in the background; stopped with SIGINT at the end.
 class Background {
  public:
-  explicit Background(const std::string& args) : file_(std::tmpnam(nullptr)) {
+  explicit Background(const std::string& args) : file_(temp_path(".log")) {
     pid_ = fork();
     if (pid_ == 0) {
       setpgid(0, 0);
@@ -135,7 +145,7 @@ TEST(Cli, GraphCheckPrintsOneLinePerProblem) {
 }
 
 TEST(Cli, GraphShowIsValidDot) {
-  const std::string dot = std::string(std::tmpnam(nullptr)) + ".dot";
+  const std::string dot = temp_path(".dot");
   ASSERT_EQ(run("graph show " + kGraphs + "/good_include.yaml -o " + dot).status, 0);
   EXPECT_EQ(std::system(("dot -Tsvg " + dot + " -o /dev/null").c_str()), 0);
 }
@@ -148,7 +158,7 @@ TEST(Cli, LaunchRunsTheDemoOnTheSimulatedClock) {
 }
 
 TEST(Cli, LaunchStopsAllOrNothingAndNamesTheFailure) {
-  const auto dir = std::string(std::tmpnam(nullptr));
+  const auto dir = temp_path("");
   std::ofstream(dir + ".yaml") << "graph: f\nclock: sim\nduration: 1\ncomponents:\n"
                                   "  - {name: ok, type: test_talker}\n"
                                   "  - {name: broken, type: test_faulty, params: {fail_in: constructor}}\n";
@@ -217,13 +227,16 @@ TEST(Cli, TopicPubReachesTopicEcho) {
   const std::string d = domain();
   Background echo("topic echo cli/pedals --type hubot::msg::Pedals --count 1 --timeout 20 --domain " + d);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  const auto pub = run("topic pub cli/pedals hubot::msg::Pedals '{takeover: true, header: {seq: 42}}' --domain " + d);
+  const auto pub = run("topic pub cli/pedals hubot::msg::Pedals '{takeover: true, header: {seq: 42, stamp_ns: now}}' --domain " + d);
   EXPECT_EQ(pub.status, 0) << pub.out;
   EXPECT_EQ(echo.wait(), 0);
   const auto out = echo.output();
   EXPECT_THAT(out, HasSubstr("takeover: true"));
   EXPECT_THAT(out, HasSubstr("seq: 42"));
   EXPECT_THAT(out, HasSubstr("collaborate: false"));
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(out, m, std::regex("stamp_ns: ([0-9]+)")));
+  EXPECT_GT(std::stoull(m[1]), 1700000000000000000ULL);  // a real time, not 0
 }
 
 TEST(Cli, TopicPubRejectsBadValues) {

@@ -95,6 +95,23 @@ std::optional<Subscribed> subscribe(const TopicOptions& o, const std::string& to
   return s;
 }
 
+/// `stamp_ns: now` anywhere in the value becomes the current time, as `ros2 topic pub` does.
+void stamp_now(YAML::Node node) {
+  if (node.IsMap()) {
+    for (auto kv : node) {
+      if (kv.first.as<std::string>() == "stamp_ns" && kv.second.IsScalar() &&
+          kv.second.Scalar() == "now")
+        kv.second = std::to_string(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                       std::chrono::system_clock::now().time_since_epoch())
+                                       .count());
+      else
+        stamp_now(kv.second);
+    }
+  } else if (node.IsSequence()) {
+    for (auto e : node) stamp_now(e);
+  }
+}
+
 }  // namespace
 
 int topic_list(const TopicOptions& o, bool show_types, bool verbose) {
@@ -227,6 +244,7 @@ int topic_pub(const TopicOptions& o, const std::string& topic, const std::string
               << e.mark.column + 1 << ": " << e.msg << "\n";
     return 2;
   }
+  stamp_now(value);
   std::vector<std::uint8_t> payload;
   try {
     payload = cdr::encode(type_library(), type, value);
