@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <condition_variable>
+#include <deque>
 #include <iostream>
 #include <map>
 #include <mutex>
@@ -46,12 +47,19 @@ struct Inbox {
   }
 };
 
-/// Reader QoS that matches every discovered writer of the topic and gets latched samples.
+/// Reader QoS that matches every discovered writer of the topic and gets latched samples;
+/// with no writer known yet, the weakest request, which every writer serves.
 QosProfile reader_qos_for(const DdsSession& s, const std::string& topic) {
   QosProfile q;
   q.reliability = QosProfile::Reliability::kReliable;
   q.durability = QosProfile::Durability::kTransientLocal;
   q.depth = 1000;
+  bool any = false;
+  for (const auto& e : s.discovered()) any = any || (e.writer && e.topic == topic);
+  if (!any) {
+    q.reliability = QosProfile::Reliability::kBestEffort;
+    q.durability = QosProfile::Durability::kVolatile;
+  }
   for (const auto& e : s.discovered()) {
     if (!e.writer || e.topic != topic) continue;
     if (e.qos.reliability == QosProfile::Reliability::kBestEffort)
@@ -74,6 +82,7 @@ std::optional<Subscribed> subscribe(const TopicOptions& o, const std::string& to
                                     std::string type, double discovery_s) {
   Subscribed s;
   s.session = std::make_unique<DdsSession>(o.domain, "hubot-cli");
+  // Wait for a writer even when the type is given, so the reader's QoS can match it.
   const auto w = s.session->wait_for_writer(topic, seconds(discovery_s));
   if (type.empty()) {
     if (!w) {
@@ -187,7 +196,7 @@ int topic_hz(const TopicOptions& o, const std::string& topic, int window,
   const auto until = duration_s ? start + seconds(*duration_s) : Clock::time_point::max();
   auto s = subscribe(o, topic, "", duration_s.value_or(5.0));
   if (!s) return 1;
-  std::vector<double> arrivals;  // seconds since start, last `window`
+  std::deque<double> arrivals;  // seconds since start, last `window`
   std::vector<std::uint8_t> payload;
   SampleInfo info;
   auto next_print = Clock::now() + std::chrono::seconds(1);
@@ -214,7 +223,7 @@ int topic_hz(const TopicOptions& o, const std::string& topic, int window,
     s->inbox->wait(std::min(until, next_print));
     while (s->reader->take_raw(payload, info)) {
       arrivals.push_back(std::chrono::duration<double>(Clock::now() - start).count());
-      if (arrivals.size() > static_cast<std::size_t>(window)) arrivals.erase(arrivals.begin());
+      if (arrivals.size() > static_cast<std::size_t>(window)) arrivals.pop_front();
       ++total;
     }
     if (Clock::now() >= next_print) {

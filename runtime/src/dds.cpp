@@ -288,13 +288,16 @@ class ReaderImpl : public DdsReader, public fdds::DataReaderListener {
     reader_->get_subscription_matched_status(s);
     return s.current_count;
   }
-  std::uint64_t lost_samples() const override { return lost_.load(); }
+  std::uint64_t lost_samples() const override {
+    // Polled, not a listener callback: nothing extra on the receive path.
+    fdds::SampleLostStatus s;
+    reader_->get_sample_lost_status(s);
+    lost_ += static_cast<std::uint64_t>(s.total_count_change);
+    return lost_;
+  }
 
   void on_data_available(fdds::DataReader*) override {
     if (on_data_) on_data_();
-  }
-  void on_sample_lost(fdds::DataReader*, const fdds::SampleLostStatus& s) override {
-    lost_.store(static_cast<std::uint64_t>(s.total_count));
   }
 
  private:
@@ -311,7 +314,7 @@ class ReaderImpl : public DdsReader, public fdds::DataReaderListener {
   fdds::Subscriber* sub_;
   fdds::DataReader* reader_ = nullptr;
   std::function<void()> on_data_;
-  std::atomic<std::uint64_t> lost_{0};
+  mutable std::uint64_t lost_ = 0;
 };
 
 }  // namespace
@@ -359,8 +362,8 @@ std::unique_ptr<DdsReader> DdsSession::create_reader(const std::string& topic,
   fdds::DataReaderQos rqos = impl_->subscriber->get_default_datareader_qos();
   apply(rqos, qos);
   auto reader = std::make_unique<ReaderImpl>(impl_->subscriber, std::move(on_data));
-  fdds::StatusMask mask = fdds::StatusMask::data_available() << fdds::StatusMask::sample_lost();
-  fdds::DataReader* r = impl_->subscriber->create_datareader(t, rqos, reader.get(), mask);
+  fdds::DataReader* r = impl_->subscriber->create_datareader(t, rqos, reader.get(),
+                                                             fdds::StatusMask::data_available());
   if (!r) throw std::runtime_error("cannot create a reader on topic '" + topic + "'");
   reader->attach(r);
   return reader;
