@@ -286,6 +286,18 @@ int main(int argc, char** argv) {
     }
   }
   if (role == "raw-sink") return raw_sink_process(domain, file, expect);
+  if (role == "raw-source") {
+    RawNode node(domain);
+    auto* w = node.writer();
+    wait_matched(w);
+    raw_publish(w, g_samples + kWarmup);
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    return 0;
+  }
+  if (role == "runtime-source") {
+    run_runtime(domain, true, false, "", run_seconds() + 60.0);
+    return 0;
+  }
   if (role == "runtime-sink") {
     run_runtime(domain, false, true, file, (expect / g_rate) + 15.0, expect);
     return 0;
