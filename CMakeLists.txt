@@ -40,12 +40,17 @@ endif()
 
 include(cmake/HubotComponent.cmake)
 
+if(HUBOT_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
 add_subdirectory(idl)
 add_subdirectory(runtime)
 add_subdirectory(components)
 
 if(HUBOT_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 if(HUBOT_BUILD_BENCHMARKS)

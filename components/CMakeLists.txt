@@ -1,2 +1,3 @@
 add_subdirectory(motion_generator)
 add_subdirectory(motion_monitor)
+add_subdirectory(learner)

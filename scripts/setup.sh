@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   cmake ninja-build g++ ccache pkg-config
   libfastrtps-dev libfastcdr-dev fastddsgen
-  libyaml-cpp-dev libspdlog-dev libfmt-dev libcli11-dev
+  libyaml-cpp-dev libspdlog-dev libfmt-dev libcli11-dev libeigen3-dev
   libgtest-dev libgmock-dev
   graphviz
 )

@@ -1,0 +1,18 @@
+# The learning phase as a plain C++/Eigen library (no DDS): demonstrations, the synthetic
+# generator, segmentation, DTW. The learner component is a thin layer on top.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+add_library(hubot_learning SHARED
+  src/demonstration.cpp
+  src/generator.cpp
+  src/segmentation.cpp
+  src/dtw.cpp)
+add_library(hubot::learning ALIAS hubot_learning)
+target_include_directories(hubot_learning PUBLIC include)
+target_link_libraries(hubot_learning PUBLIC Eigen3::Eigen PRIVATE hubot_warnings)
+
+if(HUBOT_BUILD_TESTS)
+  add_executable(learning_test test/learning_test.cpp)
+  target_link_libraries(learning_test PRIVATE hubot_learning GTest::gtest_main GTest::gmock hubot_warnings)
+  gtest_discover_tests(learning_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endif()

@@ -1,0 +1,44 @@
+// Synthetic peg-transfer demonstrations with human-like variability, deterministic from a
+// seed: the left tool picks an object at site landmark 2, hands it over to the right tool,
+// which places it at site landmark 3. For tests, benchmarks and the demo.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "hubot/learning/demonstration.hpp"
+
+namespace hubot::learning {
+
+struct PegTransferOptions {
+  std::uint64_t seed = 1;
+  double rate = 50.0;             ///< sampling rate [Hz]
+  double speed_spread = 0.15;     ///< relative spread of each phase's duration
+  double via_spread = 0.004;      ///< spread of intermediate via points [m]
+  double landmark_spread = 0.01;  ///< spread of the site landmarks around their nominal place [m]
+  double robot_noise = 0.0002;    ///< measurement noise of the robot positions [m]
+  double vision_noise = 0.0005;   ///< measurement noise of the markers [m]
+  double duration_scale = 1.0;    ///< stretches every phase (1 = a ~17 s demonstration)
+  /// Nominal site landmarks [m] (robot frame); the spread is added around them.
+  Eigen::Vector3d site2{0.05, 0.06, -0.12};
+  Eigen::Vector3d site3{0.05, -0.04, -0.12};
+};
+
+/// The generator's truth about one demonstration.
+struct GeneratedDemonstration {
+  Demonstration measured;  ///< with noise: what a recording would hold
+  Demonstration noiseless; ///< the same motion without measurement noise
+  Eigen::Vector3d site2, site3;  ///< the landmarks of this demonstration [m]
+};
+
+/// One demonstration; different seeds give different speeds, paths and landmarks.
+GeneratedDemonstration generate_peg_transfer(const PegTransferOptions& options);
+
+/// The noiseless motion for given site landmarks, at nominal speed and via points:
+/// the reference a learned path is compared against.
+Demonstration nominal_peg_transfer(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3,
+                                   double rate = 50.0);
+
+}  // namespace hubot::learning

@@ -1,0 +1,171 @@
+// Demonstration CSV reading and writing, with errors that name file, line and column.
+#include "hubot/learning/demonstration.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <vector>
+
+namespace hubot::learning {
+
+const std::array<std::string_view, 1 + kRobotDims + kVisionDims>& csv_columns() {
+  static const std::array<std::string_view, 1 + kRobotDims + kVisionDims> cols = {
+      "t",      "l_x",    "l_y",    "l_z",    "l_qx",   "l_qy",   "l_qz",   "l_qw",
+      "l_grasp", "r_x",   "r_y",    "r_z",    "r_qx",   "r_qy",   "r_qz",   "r_qw",
+      "r_grasp", "lm0_x", "lm0_y",  "lm0_z",  "lm1_x",  "lm1_y",  "lm1_z",  "lm2_x",
+      "lm2_y",  "lm2_z",  "lm3_x",  "lm3_y",  "lm3_z"};
+  return cols;
+}
+
+namespace {
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : line) {
+    if (c == ',') {
+      out.push_back(cur);
+      cur.clear();
+    } else if (c != '\r') {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  for (auto& s : out) {
+    const auto b = s.find_first_not_of(" \t");
+    const auto e = s.find_last_not_of(" \t");
+    s = b == std::string::npos ? "" : s.substr(b, e - b + 1);
+  }
+  return out;
+}
+
+}  // namespace
+
+Demonstration parse_csv(const std::string& text, const std::string& name) {
+  std::istringstream in(text);
+  std::string line;
+  int line_no = 0;
+  auto fail = [&](int line_at, int col, const std::string& msg) -> DataError {
+    std::string where = name + ":" + std::to_string(line_at);
+    if (col > 0) where += ":" + std::to_string(col);
+    return DataError(where + ": " + msg);
+  };
+  // Header.
+  std::vector<std::string> header;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    header = split(line);
+    break;
+  }
+  if (header.empty()) throw DataError(name + ": empty file; expected a header row starting with 't'");
+  std::map<std::string, int> index;
+  for (std::size_t i = 0; i < header.size(); ++i) index.emplace(header[i], static_cast<int>(i));
+  std::array<int, 1 + kRobotDims + kVisionDims> col_of{};
+  std::string missing;
+  for (std::size_t c = 0; c < csv_columns().size(); ++c) {
+    auto it = index.find(std::string(csv_columns()[c]));
+    if (it == index.end())
+      missing += (missing.empty() ? "" : ", ") + std::string(csv_columns()[c]);
+    else
+      col_of[c] = it->second;
+  }
+  if (!missing.empty()) throw fail(line_no, 0, "missing column(s): " + missing);
+
+  std::vector<std::array<double, 1 + kRobotDims + kVisionDims>> rows;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const auto fields = split(line);
+    if (fields.size() != header.size())
+      throw fail(line_no, 0, std::to_string(fields.size()) + " fields, but the header has " +
+                                 std::to_string(header.size()));
+    std::array<double, 1 + kRobotDims + kVisionDims> row{};
+    for (std::size_t c = 0; c < col_of.size(); ++c) {
+      const std::string& f = fields[static_cast<std::size_t>(col_of[c])];
+      const int col = col_of[c] + 1;
+      double v = 0;
+      const char* b = f.data();
+      const char* e = f.data() + f.size();
+      if (!f.empty() && *b == '+') ++b;
+      const auto r = std::from_chars(b, e, v);
+      const std::string colname(csv_columns()[c]);
+      if (f.empty() || r.ec != std::errc() || r.ptr != e)
+        throw fail(line_no, col, "'" + f + "' is not a number (column '" + colname + "')");
+      if (!std::isfinite(v))
+        throw fail(line_no, col, "non-finite value '" + f + "' (column '" + colname + "')");
+      row[c] = v;
+    }
+    if (!rows.empty() && !(row[0] > rows.back()[0]))
+      throw fail(line_no, col_of[0] + 1,
+                 "time " + fields[static_cast<std::size_t>(col_of[0])] +
+                     " s is not after the previous sample's");
+    rows.push_back(row);
+  }
+  if (static_cast<Eigen::Index>(rows.size()) < kMinSamples)
+    throw DataError(name + ": only " + std::to_string(rows.size()) +
+                    " samples; a demonstration needs at least " + std::to_string(kMinSamples));
+  Demonstration d;
+  d.name = name;
+  const auto n = static_cast<Eigen::Index>(rows.size());
+  d.t.resize(n);
+  d.robot.resize(n, kRobotDims);
+  d.vision.resize(n, kVisionDims);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto& r = rows[static_cast<std::size_t>(i)];
+    d.t(i) = r[0];
+    for (int c = 0; c < kRobotDims; ++c) d.robot(i, c) = r[static_cast<std::size_t>(1 + c)];
+    for (int c = 0; c < kVisionDims; ++c)
+      d.vision(i, c) = r[static_cast<std::size_t>(1 + kRobotDims + c)];
+  }
+  return d;
+}
+
+Demonstration read_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw DataError(path + ": cannot read the file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_csv(ss.str(), path);
+}
+
+std::string to_csv(const Demonstration& d) {
+  std::ostringstream out;
+  out.precision(17);
+  for (std::size_t c = 0; c < csv_columns().size(); ++c)
+    out << (c ? "," : "") << csv_columns()[c];
+  out << "\n";
+  for (Eigen::Index i = 0; i < d.size(); ++i) {
+    out << d.t(i);
+    for (int c = 0; c < kRobotDims; ++c) out << "," << d.robot(i, c);
+    for (int c = 0; c < kVisionDims; ++c) out << "," << d.vision(i, c);
+    out << "\n";
+  }
+  return out.str();
+}
+
+void write_csv(const Demonstration& d, const std::string& path) {
+  std::ofstream out(path);
+  if (!(out << to_csv(d))) throw DataError(path + ": cannot write the file");
+}
+
+void validate(const Demonstration& d) {
+  if (d.robot.rows() != d.size() || d.vision.rows() != d.size() || d.robot.cols() != kRobotDims ||
+      d.vision.cols() != kVisionDims)
+    throw DataError(d.name + ": expected " + std::to_string(d.size()) + " x " +
+                    std::to_string(kRobotDims) + " robot and x " + std::to_string(kVisionDims) +
+                    " vision data");
+  if (d.size() < kMinSamples)
+    throw DataError(d.name + ": only " + std::to_string(d.size()) +
+                    " samples; a demonstration needs at least " + std::to_string(kMinSamples));
+  for (Eigen::Index i = 0; i < d.size(); ++i) {
+    if (!std::isfinite(d.t(i)) || !d.robot.row(i).allFinite() || !d.vision.row(i).allFinite())
+      throw DataError(d.name + ": sample " + std::to_string(i) + " has a non-finite value");
+    if (i > 0 && !(d.t(i) > d.t(i - 1)))
+      throw DataError(d.name + ": sample " + std::to_string(i) + ": time does not increase");
+  }
+}
+
+}  // namespace hubot::learning

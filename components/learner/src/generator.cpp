@@ -1,0 +1,155 @@
+// Peg-transfer generator: keyframes per arm joined by minimum-jerk segments.
+#include "hubot/learning/generator.hpp"
+
+#include <cmath>
+#include <random>
+
+#include <Eigen/Geometry>
+
+namespace hubot::learning {
+namespace {
+
+struct Key {
+  double t;              // [s]
+  Eigen::Vector3d p;     // [m]
+  double grasp;          // [rad]
+  double yaw;            // tool roll about z [rad]
+};
+
+constexpr double kOpen = 0.8;
+constexpr double kClosed = 0.1;
+
+double min_jerk(double s) { return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s); }
+
+/// Samples a keyframe track at time t.
+Key sample(const std::vector<Key>& keys, double t) {
+  if (t <= keys.front().t) return keys.front();
+  if (t >= keys.back().t) return keys.back();
+  std::size_t k = 1;
+  while (keys[k].t < t) ++k;
+  const Key& a = keys[k - 1];
+  const Key& b = keys[k];
+  const double s = min_jerk((t - a.t) / (b.t - a.t));
+  return Key{t, a.p + s * (b.p - a.p), a.grasp + s * (b.grasp - a.grasp), a.yaw + s * (b.yaw - a.yaw)};
+}
+
+struct Tracks {
+  std::vector<Key> left, right;
+  double end;
+};
+
+/// The task as keyframes. `dur` scales each phase; `via` offsets the intermediate points.
+Tracks task(const Eigen::Vector3d& s2, const Eigen::Vector3d& s3, const std::vector<double>& dur,
+            const std::vector<Eigen::Vector3d>& via) {
+  const Eigen::Vector3d up(0, 0, 0.03);
+  const Eigen::Vector3d touch(0, 0, 0.003);
+  const Eigen::Vector3d home_l(0.02, 0.09, -0.06), home_r(0.02, -0.07, -0.06);
+  const Eigen::Vector3d handover = 0.5 * (s2 + s3) + Eigen::Vector3d(0, 0, 0.045);
+  const Eigen::Vector3d gap(0, 0.005, 0);  // the tools meet 10 mm apart
+  double t = 0;
+  auto next = [&](std::size_t phase) { return t += dur[phase]; };
+  Tracks tr;
+  // Left: approach site 2, pick, carry to the hand-over, release, go home.
+  tr.left.push_back({0, home_l, kOpen, 0});
+  tr.left.push_back({next(0), s2 + up + via[0], kOpen, 0.2});
+  tr.left.push_back({next(1), s2 + touch, kOpen, 0.2});
+  tr.left.push_back({next(2), s2 + touch, kClosed, 0.2});
+  tr.left.push_back({next(3), s2 + up, kClosed, 0.2});
+  const double lift = t;
+  tr.left.push_back({next(4), handover + gap + via[1], kClosed, 0.0});
+  tr.left.push_back({next(5), handover + gap, kClosed, 0.0});
+  const double meet = t;
+  tr.left.push_back({next(6), handover + gap, kClosed, 0.0});  // right closes meanwhile
+  tr.left.push_back({next(7), handover + gap, kOpen, 0.0});
+  const double released = t;
+  tr.left.push_back({next(8), handover + 6.0 * gap + up, kOpen, 0.0});
+  tr.left.push_back({next(9), home_l, kOpen, 0.0});
+  // Right: wait, come to the hand-over, take, carry to site 3, place, go home.
+  tr.right.push_back({0, home_r, kOpen, 0});
+  tr.right.push_back({lift, home_r, kOpen, 0});
+  tr.right.push_back({lift + dur[4], handover - gap + via[2], kOpen, -0.1});
+  tr.right.push_back({meet, handover - gap, kOpen, -0.1});
+  tr.right.push_back({meet + dur[6], handover - gap, kClosed, -0.1});
+  tr.right.push_back({released, handover - gap, kClosed, -0.1});
+  double tr_t = released + dur[8];
+  tr.right.push_back({tr_t, handover - 6.0 * gap + up, kClosed, -0.2});
+  tr.right.push_back({tr_t += dur[10], s3 + up + via[3], kClosed, -0.2});
+  tr.right.push_back({tr_t += dur[11], s3 + touch, kClosed, -0.2});
+  tr.right.push_back({tr_t += dur[12], s3 + touch, kOpen, -0.2});
+  tr.right.push_back({tr_t += dur[13], s3 + up, kOpen, -0.2});
+  tr.right.push_back({tr_t += dur[14], home_r, kOpen, 0.0});
+  tr.end = std::max(tr.left.back().t, tr_t) + 0.5;
+  tr.left.push_back({tr.end, home_l, kOpen, 0.0});
+  return tr;
+}
+
+// Nominal phase durations [s].
+const std::vector<double> kDurations = {2.0, 1.0, 0.8, 0.8, 2.2, 0.6, 0.8, 0.8,
+                                        1.2, 1.5, 1.2, 1.6, 1.0, 0.8, 0.8, 2.0};
+
+Demonstration render(const Tracks& tr, const Eigen::Vector3d& s2, const Eigen::Vector3d& s3,
+                     double rate, std::mt19937_64* rng, double robot_noise, double vision_noise,
+                     const std::string& name) {
+  const auto n = static_cast<Eigen::Index>(std::floor(tr.end * rate)) + 1;
+  Demonstration d;
+  d.name = name;
+  d.t.resize(n);
+  d.robot.resize(n, kRobotDims);
+  d.vision.resize(n, kVisionDims);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  auto noise = [&](double sigma) { return rng ? sigma * gauss(*rng) : 0.0; };
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) / rate;
+    d.t(i) = t;
+    const Key keys[2] = {sample(tr.left, t), sample(tr.right, t)};
+    for (int arm = 0; arm < 2; ++arm) {
+      const Key& k = keys[arm];
+      // Tool pointing down, rolled by yaw: a smooth orientation that changes with the task.
+      const Eigen::Quaterniond q(Eigen::AngleAxisd(k.yaw, Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+      const int c = arm * kArmDims;
+      for (int j = 0; j < 3; ++j) d.robot(i, c + j) = k.p(j) + noise(robot_noise);
+      d.robot(i, c + 3) = q.x();
+      d.robot(i, c + 4) = q.y();
+      d.robot(i, c + 5) = q.z();
+      d.robot(i, c + 6) = q.w();
+      d.robot(i, c + 7) = k.grasp;
+      for (int j = 0; j < 3; ++j) d.vision(i, arm * 3 + j) = k.p(j) + noise(vision_noise);
+    }
+    for (int j = 0; j < 3; ++j) {
+      d.vision(i, 6 + j) = s2(j) + noise(vision_noise);
+      d.vision(i, 9 + j) = s3(j) + noise(vision_noise);
+    }
+  }
+  return d;
+}
+
+}  // namespace
+
+GeneratedDemonstration generate_peg_transfer(const PegTransferOptions& o) {
+  std::mt19937_64 rng(o.seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  auto vec = [&](double sigma) {
+    return Eigen::Vector3d(sigma * gauss(rng), sigma * gauss(rng), sigma * gauss(rng));
+  };
+  GeneratedDemonstration g;
+  g.site2 = o.site2 + vec(o.landmark_spread);
+  g.site3 = o.site3 + vec(o.landmark_spread);
+  std::vector<double> dur = kDurations;
+  for (auto& d : dur) d *= o.duration_scale * std::max(0.3, 1.0 + o.speed_spread * gauss(rng));
+  std::vector<Eigen::Vector3d> via;
+  for (int i = 0; i < 4; ++i) via.push_back(vec(o.via_spread));
+  const Tracks tr = task(g.site2, g.site3, dur, via);
+  const std::string name = "peg_transfer_seed" + std::to_string(o.seed);
+  g.measured = render(tr, g.site2, g.site3, o.rate, &rng, o.robot_noise, o.vision_noise, name);
+  g.noiseless = render(tr, g.site2, g.site3, o.rate, nullptr, 0, 0, name + "_noiseless");
+  return g;
+}
+
+Demonstration nominal_peg_transfer(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3,
+                                   double rate) {
+  const std::vector<Eigen::Vector3d> via(4, Eigen::Vector3d::Zero());
+  return render(task(site2, site3, kDurations, via), site2, site3, rate, nullptr, 0, 0, "nominal");
+}
+
+}  // namespace hubot::learning
