@@ -6,13 +6,16 @@ add_library(hubot_learning SHARED
   src/demonstration.cpp
   src/generator.cpp
   src/segmentation.cpp
-  src/dtw.cpp)
+  src/dtw.cpp
+  src/hmm.cpp)
 add_library(hubot::learning ALIAS hubot_learning)
 target_include_directories(hubot_learning PUBLIC include)
 target_link_libraries(hubot_learning PUBLIC Eigen3::Eigen PRIVATE hubot_warnings)
 
 if(HUBOT_BUILD_TESTS)
-  add_executable(learning_test test/learning_test.cpp)
-  target_link_libraries(learning_test PRIVATE hubot_learning GTest::gtest_main GTest::gmock hubot_warnings)
-  gtest_discover_tests(learning_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  foreach(name learning hmm)
+    add_executable(${name}_test test/${name}_test.cpp)
+    target_link_libraries(${name}_test PRIVATE hubot_learning GTest::gtest_main GTest::gmock hubot_warnings)
+    gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  endforeach()
 endif()
