@@ -7,7 +7,8 @@ add_library(hubot_learning SHARED
   src/generator.cpp
   src/segmentation.cpp
   src/dtw.cpp
-  src/hmm.cpp)
+  src/hmm.cpp
+  src/gmr.cpp)
 add_library(hubot::learning ALIAS hubot_learning)
 target_include_directories(hubot_learning PUBLIC include)
 target_link_libraries(hubot_learning PUBLIC Eigen3::Eigen PRIVATE hubot_warnings)

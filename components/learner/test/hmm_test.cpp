@@ -130,3 +130,47 @@ TEST(Hmm, BadInputIsAnError) {
 }
 
 }  // namespace
+
+#include "hubot/learning/gmr.hpp"
+
+namespace {
+
+TEST(Gmr, OneComponentIsTheGaussianConditional) {
+  GaussianMixture g;
+  g.weights = Eigen::VectorXd::Ones(1);
+  Eigen::VectorXd mu(3);
+  mu << 2.0, 1.0, -1.0;
+  Eigen::MatrixXd c(3, 3);
+  c << 4.0, 1.0, -0.5, 1.0, 2.0, 0.3, -0.5, 0.3, 1.0;
+  g.mean = {mu};
+  g.covariance = {c};
+  const Eigen::VectorXd t = Eigen::Vector3d(0.0, 2.0, 5.0);
+  const auto r = gmr(g, t);
+  for (int q = 0; q < 3; ++q) {
+    const Eigen::Vector2d expected_mean = mu.tail(2) + c.block(1, 0, 2, 1) / c(0, 0) * (t(q) - mu(0));
+    const Eigen::Matrix2d expected_cov =
+        c.block(1, 1, 2, 2) - c.block(1, 0, 2, 1) * c.block(0, 1, 1, 2) / c(0, 0);
+    EXPECT_TRUE(r.mean.row(q).transpose().isApprox(expected_mean, 1e-12));
+    EXPECT_TRUE(r.covariance[static_cast<std::size_t>(q)].isApprox(expected_cov, 1e-12));
+  }
+}
+
+TEST(Gmr, MixesComponentsByTheirResponsibility) {
+  GaussianMixture g;
+  g.weights = Eigen::Vector2d(0.5, 0.5);
+  for (int k = 0; k < 2; ++k) {
+    Eigen::Vector2d m(k * 10.0, k * 3.0);
+    Eigen::Matrix2d c;
+    c << 1.0, 0.0, 0.0, 0.01;
+    g.mean.push_back(m);
+    g.covariance.push_back(c);
+  }
+  const auto r = gmr(g, Eigen::Vector3d(0.0, 5.0, 1e6));
+  EXPECT_NEAR(r.mean(0, 0), 0.0, 1e-9);   // at the first component
+  EXPECT_NEAR(r.mean(1, 0), 1.5, 1e-9);   // half way: the average, with the spread between
+  EXPECT_NEAR(r.covariance[1](0, 0), 0.01 + 2.25, 1e-9);
+  EXPECT_NEAR(r.mean(2, 0), 3.0, 1e-9);   // far away: the nearest component, no NaN
+  EXPECT_TRUE(r.mean.allFinite());
+}
+
+}  // namespace
