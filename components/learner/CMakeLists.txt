@@ -8,13 +8,14 @@ add_library(hubot_learning SHARED
   src/segmentation.cpp
   src/dtw.cpp
   src/hmm.cpp
-  src/gmr.cpp)
+  src/gmr.cpp
+  src/task_model.cpp)
 add_library(hubot::learning ALIAS hubot_learning)
 target_include_directories(hubot_learning PUBLIC include)
 target_link_libraries(hubot_learning PUBLIC Eigen3::Eigen PRIVATE hubot_warnings)
 
 if(HUBOT_BUILD_TESTS)
-  foreach(name learning hmm)
+  foreach(name learning hmm task_model)
     add_executable(${name}_test test/${name}_test.cpp)
     target_link_libraries(${name}_test PRIVATE hubot_learning GTest::gtest_main GTest::gmock hubot_warnings)
     gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

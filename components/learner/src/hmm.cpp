@@ -200,6 +200,12 @@ HmmFit baum_welch(const GaussianHmm& start, const std::vector<Sequence>& seqs, c
   return fit;
 }
 
+Eigen::VectorXd state_occupancy(const GaussianHmm& model, const std::vector<Sequence>& seqs) {
+  Eigen::VectorXd n = Eigen::VectorXd::Zero(model.states());
+  for (const auto& x : seqs) n += forward_backward(model, x).gamma.colwise().sum().transpose();
+  return n;
+}
+
 int free_parameters(int K, int D, bool left_to_right) {
   const int emissions = K * (D + D * (D + 1) / 2);
   const int transitions = left_to_right ? (K - 1) : K * (K - 1);

@@ -57,6 +57,9 @@ HmmFit baum_welch(const GaussianHmm& start, const std::vector<Sequence>& sequenc
 GaussianHmm em_step(const GaussianHmm& model, const std::vector<Sequence>& sequences,
                     const HmmOptions& options, double* log_likelihood_before);
 
+/// Expected number of samples in each state over the sequences (Σ_t γ_t(k)).
+Eigen::VectorXd state_occupancy(const GaussianHmm& model, const std::vector<Sequence>& sequences);
+
 /// Free parameters of a model (for BIC).
 int free_parameters(int states, int dims, bool left_to_right);
 

@@ -1,0 +1,79 @@
+// The learning pipeline: demonstrations -> surgemes -> landmark-relative, time-aligned data ->
+// one CHMM per surgeme (state count by BIC) -> GMR guiding path with covariances.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "hubot/learning/demonstration.hpp"
+#include "hubot/learning/hmm.hpp"
+#include "hubot/learning/segmentation.hpp"
+
+namespace hubot::learning {
+
+struct LearnOptions {
+  SegmentationOptions segmentation;
+  int min_states = 2;
+  int max_states = 8;
+  Eigen::Index dtw_radius = 10;  ///< multiscale DTW window widening [samples]
+  HmmOptions hmm;
+};
+
+/// One surgeme of the task, as learned.
+struct SurgemeModel {
+  Label label = Label::kAutomated;
+  int target[2] = {kNoLandmark, kNoLandmark};
+  GaussianHmm hmm;             ///< over [time [s], 16-D relative robot data]
+  double log_likelihood = 0;   ///< of the aligned demonstrations under the CHMM
+  double seconds = 0;          ///< time spent learning it [s]
+  Eigen::VectorXd time;        ///< regression times [s] from the surgeme's start
+  Eigen::MatrixXd path;        ///< T × 16 relative path (positions relative to each arm's anchor)
+  std::vector<Eigen::MatrixXd> covariance;  ///< T of 16 × 16
+  /// Where each arm comes from: the previous surgeme's target (none for the first), and the
+  /// mean aligned positions relative to it (T × 6: left xyz, right xyz). The guiding path blends
+  /// from this frame at the start to the target's frame at the end, so a moved landmark moves
+  /// the parts of the path that leave it or approach it, and nothing else.
+  int start_target[2] = {kNoLandmark, kNoLandmark};
+  Eigen::MatrixXd start_path;
+};
+
+/// The site landmarks a path is anchored on [m], robot frame.
+struct SiteLandmarks {
+  Eigen::Vector3d lm2 = Eigen::Vector3d::Zero();
+  Eigen::Vector3d lm3 = Eigen::Vector3d::Zero();
+};
+
+struct TaskModel {
+  LearnOptions options;
+  std::vector<SurgemeModel> surgemes;
+  SiteLandmarks demonstrated;  ///< mean site landmarks of the demonstrations
+};
+
+/// The point an arm's motion in a surgeme is stored relative to: a site landmark; for the
+/// other tool (hand-over), the task frame between the two sites; none: the robot frame.
+Eigen::Vector3d anchor(int target, const SiteLandmarks& sites);
+
+/// Learns the task. Throws DataError for unusable or inconsistent demonstrations.
+TaskModel learn(const std::vector<Demonstration>& demos, const LearnOptions& options = {});
+
+/// One point of the guiding path in the robot frame.
+struct GuidingPoint {
+  int surgeme = 0;
+  Label label = Label::kAutomated;
+  Eigen::Matrix<double, 16, 1> x;  ///< l_x..l_grasp, r_x..r_grasp
+  Eigen::Matrix3d position_covariance[2];
+};
+
+/// The guiding path of both arms anchored on `sites`.
+std::vector<GuidingPoint> guiding_path(const TaskModel& model, const SiteLandmarks& sites);
+
+/// Mean site landmarks of a demonstration (markers 2 and 3 over all samples).
+SiteLandmarks site_landmarks(const Demonstration& d);
+
+/// Makes each arm's quaternion continuous in sign (q and −q are one rotation).
+void make_quaternions_continuous(Demonstration& d);
+
+}  // namespace hubot::learning

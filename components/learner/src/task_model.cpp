@@ -1,0 +1,167 @@
+// The learning pipeline.
+#include "hubot/learning/task_model.hpp"
+
+#include <chrono>
+#include <limits>
+
+#include "hubot/learning/dtw.hpp"
+#include "hubot/learning/gmr.hpp"
+
+namespace hubot::learning {
+
+Eigen::Vector3d anchor(int target, const SiteLandmarks& s) {
+  switch (target) {
+    case 2: return s.lm2;
+    case 3: return s.lm3;
+    case 0:
+    case 1: return 0.5 * (s.lm2 + s.lm3);
+    default: return Eigen::Vector3d::Zero();
+  }
+}
+
+SiteLandmarks site_landmarks(const Demonstration& d) {
+  SiteLandmarks s;
+  s.lm2 = d.vision.middleCols(6, 3).colwise().mean().transpose();
+  s.lm3 = d.vision.middleCols(9, 3).colwise().mean().transpose();
+  return s;
+}
+
+void make_quaternions_continuous(Demonstration& d) {
+  for (int arm = 0; arm < 2; ++arm) {
+    const int c = arm * kArmDims + 3;
+    for (Eigen::Index i = 1; i < d.size(); ++i)
+      if (d.robot.row(i).segment<4>(c).dot(d.robot.row(i - 1).segment<4>(c)) < 0)
+        d.robot.row(i).segment<4>(c) *= -1.0;
+  }
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// A surgeme's robot data with positions relative to each arm's anchor.
+Eigen::MatrixXd relative(const Demonstration& d, const Segment& s, const SiteLandmarks& sites) {
+  Eigen::MatrixXd x = d.robot.middleRows(s.begin, s.end - s.begin);
+  for (int arm = 0; arm < 2; ++arm)
+    x.middleCols(arm * kArmDims, 3).rowwise() -= anchor(s.target[arm], sites).transpose();
+  return x;
+}
+
+/// The sequence whose summed DTW cost to the others is least.
+std::size_t medoid(const std::vector<Eigen::MatrixXd>& xs, Eigen::Index radius) {
+  std::vector<double> total(xs.size(), 0.0);
+  for (std::size_t i = 0; i < xs.size(); ++i)
+    for (std::size_t j = i + 1; j < xs.size(); ++j) {
+      const double c = dtw_multiscale(xs[i], xs[j], radius).cost;
+      total[i] += c;
+      total[j] += c;
+    }
+  return static_cast<std::size_t>(std::min_element(total.begin(), total.end()) - total.begin());
+}
+
+}  // namespace
+
+TaskModel learn(const std::vector<Demonstration>& input, const LearnOptions& o) {
+  std::vector<Demonstration> demos = input;
+  for (auto& d : demos) {
+    validate(d);
+    make_quaternions_continuous(d);
+  }
+  // One sign for all demonstrations: the first sample of each arm near the first demo's.
+  for (auto& d : demos)
+    for (int arm = 0; arm < 2; ++arm) {
+      const int c = arm * kArmDims + 3;
+      if (d.robot.row(0).segment<4>(c).dot(demos[0].robot.row(0).segment<4>(c)) < 0)
+        d.robot.middleCols(c, 4) *= -1.0;
+    }
+  const auto segments = segment_all(demos, o.segmentation);
+  TaskModel model;
+  model.options = o;
+  std::vector<SiteLandmarks> sites;
+  for (const auto& d : demos) sites.push_back(site_landmarks(d));
+  for (const auto& s : sites) {
+    model.demonstrated.lm2 += s.lm2 / static_cast<double>(sites.size());
+    model.demonstrated.lm3 += s.lm3 / static_cast<double>(sites.size());
+  }
+  const double rate = static_cast<double>(demos[0].size() - 1) / (demos[0].t(demos[0].size() - 1) - demos[0].t(0));
+  for (std::size_t k = 0; k < segments[0].size(); ++k) {
+    const auto t0 = Clock::now();
+    SurgemeModel sm;
+    sm.label = segments[0][k].label;
+    sm.target[0] = segments[0][k].target[0];
+    sm.target[1] = segments[0][k].target[1];
+    std::vector<Eigen::MatrixXd> xs;
+    for (std::size_t d = 0; d < demos.size(); ++d) {
+      const auto& seg = segments[d][k];
+      if (seg.end - seg.begin < 4)
+        throw DataError(demos[d].name + ": surgeme " + std::to_string(k + 1) + " has only " +
+                        std::to_string(seg.end - seg.begin) + " samples");
+      xs.push_back(relative(demos[d], seg, sites[d]));
+    }
+    const std::size_t ref = medoid(xs, o.dtw_radius);
+    const Eigen::Index T = xs[ref].rows();
+    sm.time = Eigen::VectorXd::LinSpaced(T, 0.0, static_cast<double>(T - 1) / rate);
+    std::vector<Sequence> aligned;
+    for (int arm = 0; arm < 2; ++arm)
+      sm.start_target[arm] = k == 0 ? kNoLandmark : segments[0][k - 1].target[arm];
+    sm.start_path = Eigen::MatrixXd::Zero(T, 6);
+    for (std::size_t d = 0; d < xs.size(); ++d) {
+      const auto r = dtw_multiscale(xs[ref], xs[d], o.dtw_radius);
+      Sequence s(T, 1 + kRobotDims);
+      s.col(0) = sm.time;
+      s.rightCols(kRobotDims) = warp_to(r, xs[d], T);
+      for (int arm = 0; arm < 2; ++arm) {
+        const Eigen::Vector3d shift = anchor(sm.target[arm], sites[d]) - anchor(sm.start_target[arm], sites[d]);
+        sm.start_path.middleCols(3 * arm, 3) +=
+            (s.middleCols(1 + arm * kArmDims, 3).rowwise() + shift.transpose()) / static_cast<double>(xs.size());
+      }
+      aligned.push_back(s);
+    }
+    const int max_states = std::min<int>(o.max_states, static_cast<int>(T / 2));
+    const int min_states = std::min(o.min_states, max_states);
+    auto sel = select_states(aligned, min_states, max_states, o.hmm);
+    sm.hmm = sel.fit.model;
+    sm.log_likelihood = sel.fit.log_likelihood;
+    // GMR on time with the states as mixture components, weighted by their occupancy.
+    GaussianMixture g;
+    g.mean = sm.hmm.mean;
+    g.covariance = sm.hmm.covariance;
+    g.weights = state_occupancy(sm.hmm, aligned);
+    g.weights = (g.weights.array() + 1e-12).matrix() / (g.weights.sum() + 1e-12 * g.weights.size());
+    const auto reg = gmr(g, sm.time);
+    sm.path = reg.mean;
+    sm.covariance = reg.covariance;
+    sm.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    model.surgemes.push_back(std::move(sm));
+  }
+  return model;
+}
+
+std::vector<GuidingPoint> guiding_path(const TaskModel& model, const SiteLandmarks& sites) {
+  std::vector<GuidingPoint> out;
+  for (std::size_t k = 0; k < model.surgemes.size(); ++k) {
+    const auto& sm = model.surgemes[k];
+    for (Eigen::Index i = 0; i < sm.path.rows(); ++i) {
+      GuidingPoint p;
+      p.surgeme = static_cast<int>(k);
+      p.label = sm.label;
+      p.x = sm.path.row(i).transpose();
+      // Blend from the frame the arm leaves to the frame it approaches (minimum-jerk weight).
+      const double u = sm.path.rows() > 1 ? static_cast<double>(i) / static_cast<double>(sm.path.rows() - 1) : 1.0;
+      const double w = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
+      for (int arm = 0; arm < 2; ++arm) {
+        const Eigen::Vector3d to_end = p.x.segment<3>(arm * kArmDims) + anchor(sm.target[arm], sites);
+        const Eigen::Vector3d from_start =
+            sm.start_path.row(i).segment<3>(3 * arm).transpose() + anchor(sm.start_target[arm], sites);
+        p.x.segment<3>(arm * kArmDims) = (1.0 - w) * from_start + w * to_end;
+        p.x.segment<4>(arm * kArmDims + 3).normalize();
+        p.position_covariance[arm] =
+            sm.covariance[static_cast<std::size_t>(i)].block<3, 3>(arm * kArmDims, arm * kArmDims);
+      }
+      out.push_back(p);
+    }
+  }
+  return out;
+}
+
+}  // namespace hubot::learning
