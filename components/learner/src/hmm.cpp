@@ -161,7 +161,8 @@ GaussianHmm em_step(const GaussianHmm& h, const std::vector<Sequence>& seqs, con
   }
   if (ll_before) *ll_before = ll;
   GaussianHmm next = h;
-  next.initial = pi / pi.sum();
+  // Left to right: every sequence starts in the first state.
+  if (!o.left_to_right) next.initial = pi / pi.sum();
   for (int i = 0; i < K; ++i) {
     if (from(i) > 0) next.transition.row(i) = trans.row(i) / from(i);
     const double row = next.transition.row(i).sum();

@@ -130,7 +130,17 @@ TaskModel learn(const std::vector<Demonstration>& input, const LearnOptions& o) 
     g.weights = (g.weights.array() + 1e-12).matrix() / (g.weights.sum() + 1e-12 * g.weights.size());
     const auto reg = gmr(g, sm.time);
     sm.path = reg.mean;
-    sm.covariance = reg.covariance;
+    sm.grasp_variance.resize(T, 2);
+    for (Eigen::Index i = 0; i < T; ++i) {
+      const auto& c = reg.covariance[static_cast<std::size_t>(i)];
+      std::array<Eigen::Matrix3d, 2> pc;
+      for (int arm = 0; arm < 2; ++arm) {
+        const Eigen::Matrix3d b = c.block<3, 3>(arm * kArmDims, arm * kArmDims);
+        pc[static_cast<std::size_t>(arm)] = 0.5 * (b + b.transpose());
+        sm.grasp_variance(i, arm) = c(arm * kArmDims + 7, arm * kArmDims + 7);
+      }
+      sm.position_covariance.push_back(pc);
+    }
     sm.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     model.surgemes.push_back(std::move(sm));
   }
@@ -156,7 +166,7 @@ std::vector<GuidingPoint> guiding_path(const TaskModel& model, const SiteLandmar
         p.x.segment<3>(arm * kArmDims) = (1.0 - w) * from_start + w * to_end;
         p.x.segment<4>(arm * kArmDims + 3).normalize();
         p.position_covariance[arm] =
-            sm.covariance[static_cast<std::size_t>(i)].block<3, 3>(arm * kArmDims, arm * kArmDims);
+            sm.position_covariance[static_cast<std::size_t>(i)][static_cast<std::size_t>(arm)];
       }
       out.push_back(p);
     }

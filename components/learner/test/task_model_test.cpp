@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <chrono>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "hubot/learning/generator.hpp"
@@ -64,6 +65,73 @@ TEST(TaskModel, LearnsThePegTransferAndFollowsMovedLandmarks) {
     EXPECT_LT(p95, 0.005) << "arm " << arm;
   }
   std::printf("learned %zu surgemes from 6 demonstrations in %.2f s\n", model.surgemes.size(), secs);
+}
+
+}  // namespace
+
+namespace {
+
+const TaskModel& learned() {
+  static const TaskModel m = learn(demos(4));
+  return m;
+}
+
+TEST(ModelFile, RoundTripsEveryNumber) {
+  const auto& m = learned();
+  const auto back = parse_task_model(task_model_yaml(m), "task.yaml");
+  ASSERT_EQ(back.surgemes.size(), m.surgemes.size());
+  for (std::size_t k = 0; k < m.surgemes.size(); ++k) {
+    const auto& a = m.surgemes[k];
+    const auto& b = back.surgemes[k];
+    EXPECT_EQ(a.label, b.label);
+    EXPECT_EQ(a.target[0], b.target[0]);
+    EXPECT_EQ(a.start_target[1], b.start_target[1]);
+    EXPECT_EQ(a.path, b.path);
+    EXPECT_EQ(a.hmm.transition, b.hmm.transition);
+    EXPECT_EQ(a.hmm.covariance.back(), b.hmm.covariance.back());
+    EXPECT_EQ(a.position_covariance.back()[1], b.position_covariance.back()[1]);
+  }
+  const auto pa = guiding_path(m, m.demonstrated);
+  const auto pb = guiding_path(back, back.demonstrated);
+  ASSERT_EQ(pa.size(), pb.size());
+  EXPECT_EQ(pa[10].x, pb[10].x);
+}
+
+std::string load_error(std::string text, const std::string& from, const std::string& to) {
+  const auto pos = text.find(from);
+  if (pos == std::string::npos) return "pattern not found: " + from;
+  text.replace(pos, from.size(), to);
+  try {
+    parse_task_model(text, "task.yaml");
+  } catch (const DataError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(ModelFile, LoadingNamesTheOffendingEntry) {
+  const auto text = task_model_yaml(learned());
+  EXPECT_THAT(load_error(text, "hubot_task_model: 1", "hubot_task_model: 7"),
+              ::testing::HasSubstr("hubot_task_model: version 7 is not supported"));
+  EXPECT_THAT(load_error(text, "label: MANUAL", "label: SOMETIMES"),
+              ::testing::MatchesRegex("task.yaml:[0-9]+:[0-9]+: surgemes\\[1\\]\\.label: must be MANUAL or AUTOMATED, not 'SOMETIMES'"));
+  EXPECT_THAT(load_error(text, "target: [lm2, none]", "target: [lm9, none]"),
+              ::testing::HasSubstr("surgemes[0].target: 'lm9' is not a landmark"));
+  EXPECT_THAT(load_error(text, "initial: [1,", "initial: [.nan,"),
+              ::testing::HasSubstr("surgemes[0].hmm.initial: is not finite"));
+  EXPECT_THAT(load_error("hubot_task_model: 1\n", "", ""), ::testing::HasSubstr("task.yaml:1:1: segmentation: missing 'segmentation'"));
+  EXPECT_THAT(load_error("a: [", "", ""), ::testing::HasSubstr("YAML syntax error"));
+}
+
+TEST(ModelFile, NonPositiveDefiniteCovarianceIsRejected) {
+  auto m = learned();
+  m.surgemes[2].hmm.covariance[0](3, 3) = -1.0;
+  try {
+    parse_task_model(task_model_yaml(m), "task.yaml");
+    FAIL() << "no error";
+  } catch (const DataError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("surgemes[2].hmm.states[0].covariance: is not positive definite"));
+  }
 }
 
 }  // namespace

@@ -31,7 +31,9 @@ struct SurgemeModel {
   double seconds = 0;          ///< time spent learning it [s]
   Eigen::VectorXd time;        ///< regression times [s] from the surgeme's start
   Eigen::MatrixXd path;        ///< T × 16 relative path (positions relative to each arm's anchor)
-  std::vector<Eigen::MatrixXd> covariance;  ///< T of 16 × 16
+  /// Per point and arm: the GMR covariance of the position [m²] (it shapes the guidance tube).
+  std::vector<std::array<Eigen::Matrix3d, 2>> position_covariance;
+  Eigen::MatrixXd grasp_variance;  ///< T × 2 [rad²]
   /// Where each arm comes from: the previous surgeme's target (none for the first), and the
   /// mean aligned positions relative to it (T × 6: left xyz, right xyz). The guiding path blends
   /// from this frame at the start to the target's frame at the end, so a moved landmark moves
@@ -75,5 +77,13 @@ SiteLandmarks site_landmarks(const Demonstration& d);
 
 /// Makes each arm's quaternion continuous in sign (q and −q are one rotation).
 void make_quaternions_continuous(Demonstration& d);
+
+/// The model file: versioned YAML (`hubot_task_model: 1`).
+void save_task_model(const TaskModel& model, const std::string& path);
+std::string task_model_yaml(const TaskModel& model);
+/// Loads and checks shapes, finiteness and positive-definiteness; a DataError names the file,
+/// line and column and the entry ("surgemes[2].hmm.states[1].covariance").
+TaskModel load_task_model(const std::string& path);
+TaskModel parse_task_model(const std::string& text, const std::string& name);
 
 }  // namespace hubot::learning
