@@ -260,3 +260,51 @@ TEST(Cli, TypeShowPrintsSelfContainedIdl) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(CliLearn, GenerateLearnExport) {
+  const std::string dir = temp_path("_demos");
+  const auto gen = run("demo generate --count 4 --seed 3 -o " + dir);
+  ASSERT_EQ(gen.status, 0) << gen.out;
+  const std::string model = temp_path("_task.yaml");
+  const auto learned = run("learn " + dir + "/peg_transfer_3.csv " + dir + "/peg_transfer_4.csv " +
+                           dir + "/peg_transfer_5.csv " + dir + "/peg_transfer_6.csv -o " + model +
+                           " --states 2..5");
+  ASSERT_EQ(learned.status, 0) << learned.out;
+  EXPECT_THAT(learned.out, HasSubstr("surgeme  label      targets      states    log-likelihood  time [s]"));
+  EXPECT_THAT(learned.out, HasSubstr("MANUAL     lm2,-"));
+  EXPECT_THAT(learned.out, HasSubstr("4 demonstrations -> " + model));
+  const std::string lm = temp_path("_lm.yaml");
+  std::ofstream(lm) << "lm2: [0.07, 0.05, -0.115]\nlm3: [0.04, -0.03, -0.12]\n";
+  const std::string csv = temp_path("_path.csv");
+  const auto exported = run("path export " + model + " --landmarks " + lm + " -o " + csv);
+  ASSERT_EQ(exported.status, 0) << exported.out;
+  std::ifstream in(csv);
+  std::string header, line;
+  std::getline(in, header);
+  EXPECT_THAT(header, ::testing::StartsWith("i,surgeme,label,l_x,l_y,l_z,l_qx,l_qy,l_qz,l_qw,l_grasp,"
+                                            "r_x,r_y,r_z,r_qx,r_qy,r_qz,r_qw,r_grasp"));
+  int rows = 0, manual = 0;
+  while (std::getline(in, line)) {
+    ++rows;
+    manual += line.find(",MANUAL,") != std::string::npos;
+  }
+  EXPECT_GT(rows, 200);
+  EXPECT_GT(manual, 20);
+}
+
+TEST(CliLearn, BadInputIsNamed) {
+  const std::string bad = temp_path("_bad.csv");
+  std::ofstream(bad) << "t,l_x\n0,1\n";
+  const auto r = run("learn " + bad + " -o " + temp_path(".yaml"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.out, HasSubstr(bad + ":1: missing column(s): l_y"));
+  EXPECT_EQ(run("learn " + bad + " -o x.yaml --states 5").status, 2);
+  EXPECT_EQ(run("learn " + bad + " -o x.yaml --states 4..2").status, 2);
+  const auto nomodel = run("path export /no/task.yaml -o " + temp_path(".csv"));
+  EXPECT_EQ(nomodel.status, 1);
+  EXPECT_THAT(nomodel.out, HasSubstr("/no/task.yaml: cannot read the model file"));
+}
+
+}  // namespace

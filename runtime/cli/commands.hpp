@@ -2,6 +2,7 @@
 // (0 success, 1 failure, 2 bad usage or bad input).
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -42,6 +43,11 @@ int topic_pub(const TopicOptions& o, const std::string& topic, const std::string
               const std::string& qos);
 int type_list();
 int type_show(const std::string& type);
+
+int learn(const std::vector<std::string>& demos, const std::string& out, double safety_mm,
+          double hysteresis_mm, const std::string& states);
+int path_export(const std::string& model_file, const std::string& landmarks_file, const std::string& out);
+int demo_generate(int count, std::uint64_t seed, const std::string& dir);
 
 /// Parses "k=v" strings; on a malformed one prints why and returns nullopt.
 std::optional<GraphArgs> parse_args(const std::vector<std::string>& raw);

@@ -140,6 +140,38 @@ int main(int argc, char** argv) {
   type_show_cmd->add_option("TYPE", topic_type)->required();
   type_show_cmd->callback([&] { status = type_show(topic_type); });
 
+  // learn, path, demo
+  auto* learn_cmd = app.add_subcommand("learn", "Learn a task model from demonstrations");
+  std::vector<std::string> demo_files;
+  std::string model_out, states_range = "2..8";
+  double safety_mm = 20.0, hysteresis_mm = 5.0;
+  learn_cmd->add_option("DEMO", demo_files, "demonstration CSV files")->required();
+  learn_cmd->add_option("-o,--output", model_out, "the task model file to write (YAML)")->required();
+  learn_cmd->add_option("--safety-mm", safety_mm, "safety distance [mm]")->check(CLI::PositiveNumber);
+  learn_cmd->add_option("--hysteresis-mm", hysteresis_mm, "hysteresis [mm]")->check(CLI::NonNegativeNumber);
+  learn_cmd->add_option("--states", states_range, "range of CHMM state counts, MIN..MAX");
+  learn_cmd->callback([&] { status = learn(demo_files, model_out, safety_mm, hysteresis_mm, states_range); });
+
+  auto* path = app.add_subcommand("path", "Guiding paths of a task model");
+  path->require_subcommand(1);
+  auto* path_export_cmd = path->add_subcommand("export", "Write the guiding path as CSV");
+  std::string model_in, landmarks_in, path_out;
+  path_export_cmd->add_option("TASK", model_in, "task model file")->required();
+  path_export_cmd->add_option("--landmarks", landmarks_in, "YAML with lm2: [x, y, z] and lm3: [x, y, z] [m]");
+  path_export_cmd->add_option("-o,--output", path_out, "CSV file to write")->required();
+  path_export_cmd->callback([&] { status = path_export(model_in, landmarks_in, path_out); });
+
+  auto* demo = app.add_subcommand("demo", "Synthetic demonstrations");
+  demo->require_subcommand(1);
+  auto* demo_gen = demo->add_subcommand("generate", "Write generated peg-transfer demonstrations as CSV");
+  int demo_count = 6;
+  std::uint64_t demo_seed = 1;
+  std::string demo_dir;
+  demo_gen->add_option("--count", demo_count, "how many")->check(CLI::Range(1, 1000));
+  demo_gen->add_option("--seed", demo_seed, "seed of the first; the others follow");
+  demo_gen->add_option("-o,--output", demo_dir, "folder to write into")->required();
+  demo_gen->callback([&] { status = demo_generate(demo_count, demo_seed, demo_dir); });
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

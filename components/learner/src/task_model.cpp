@@ -85,6 +85,7 @@ TaskModel learn(const std::vector<Demonstration>& input, const LearnOptions& o) 
   }
   const double rate = static_cast<double>(demos[0].size() - 1) / (demos[0].t(demos[0].size() - 1) - demos[0].t(0));
   for (std::size_t k = 0; k < segments[0].size(); ++k) {
+    if (o.progress) o.progress(k, segments[0].size());
     const auto t0 = Clock::now();
     SurgemeModel sm;
     sm.label = segments[0][k].label;
@@ -144,6 +145,7 @@ TaskModel learn(const std::vector<Demonstration>& input, const LearnOptions& o) 
     sm.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     model.surgemes.push_back(std::move(sm));
   }
+  if (o.progress) o.progress(segments[0].size(), segments[0].size());
   return model;
 }
 

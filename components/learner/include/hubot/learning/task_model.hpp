@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,8 @@ struct LearnOptions {
   int max_states = 8;
   Eigen::Index dtw_radius = 10;  ///< multiscale DTW window widening [samples]
   HmmOptions hmm;
+  /// Called before each surgeme is modelled (index, count) and once at the end (count, count).
+  std::function<void(std::size_t done, std::size_t total)> progress;
 };
 
 /// One surgeme of the task, as learned.

@@ -1,0 +1,167 @@
+// hubot learn, hubot path export, hubot demo generate: the learning library on the command line.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "commands.hpp"
+#include "hubot/learning/generator.hpp"
+#include "hubot/learning/task_model.hpp"
+
+namespace hubot::cli {
+
+using namespace hubot::learning;
+
+namespace {
+
+void progress_bar(std::size_t done, std::size_t total) {
+  const int width = 30;
+  const int filled = total ? static_cast<int>(width * done / total) : width;
+  std::fprintf(stderr, "\r[%s%s] %zu/%zu surgemes", std::string(static_cast<std::size_t>(filled), '#').c_str(),
+               std::string(static_cast<std::size_t>(width - filled), '.').c_str(), done, total);
+  if (done == total) std::fprintf(stderr, "\n");
+  std::fflush(stderr);
+}
+
+std::string target_name(int t) { return t == kNoLandmark ? "-" : "lm" + std::to_string(t); }
+
+}  // namespace
+
+int learn(const std::vector<std::string>& demos, const std::string& out, double safety_mm,
+          double hysteresis_mm, const std::string& states) {
+  LearnOptions o;
+  o.segmentation.safety_mm = safety_mm;
+  o.segmentation.hysteresis_mm = hysteresis_mm;
+  const auto dots = states.find("..");
+  try {
+    if (dots == std::string::npos) throw std::invalid_argument("");
+    o.min_states = std::stoi(states.substr(0, dots));
+    o.max_states = std::stoi(states.substr(dots + 2));
+  } catch (const std::exception&) {
+    std::cerr << "hubot: --states '" << states << "' is not MIN..MAX (e.g. 2..8)\n";
+    return 2;
+  }
+  if (o.min_states < 1 || o.max_states < o.min_states || o.max_states > 50) {
+    std::cerr << "hubot: --states " << states << ": need 1 <= MIN <= MAX <= 50\n";
+    return 2;
+  }
+  try {
+    std::vector<Demonstration> data;
+    for (const auto& d : demos) {
+      if (std::filesystem::path(d).extension() == ".mcap") {
+        std::cerr << "hubot: " << d << ": reading demonstrations from recordings is not available yet; "
+                  << "export them to CSV\n";
+        return 2;
+      }
+      data.push_back(read_csv(d));
+    }
+    o.progress = progress_bar;
+    const TaskModel m = learning::learn(data, o);
+    save_task_model(m, out);
+    std::printf("%-8s %-10s %-12s %-7s %16s %9s\n", "surgeme", "label", "targets", "states",
+                "log-likelihood", "time [s]");
+    for (std::size_t k = 0; k < m.surgemes.size(); ++k) {
+      const auto& s = m.surgemes[k];
+      std::printf("%-8zu %-10s %-12s %-7d %16.1f %9.3f\n", k, label_name(s.label),
+                  (target_name(s.target[0]) + "," + target_name(s.target[1])).c_str(), s.hmm.states(),
+                  s.log_likelihood, s.seconds);
+    }
+    std::printf("%zu demonstrations -> %s\n", data.size(), out.c_str());
+    return 0;
+  } catch (const DataError& e) {
+    std::cerr << "hubot: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+namespace {
+Eigen::Vector3d landmark(const YAML::Node& root, const char* key, const std::string& file) {
+  const YAML::Node n = root[key];
+  auto where = [&](const YAML::Node& x) {
+    return file + (x.Mark().line >= 0 ? ":" + std::to_string(x.Mark().line + 1) + ":" +
+                                            std::to_string(x.Mark().column + 1)
+                                      : std::string());
+  };
+  if (!n) throw DataError(where(root) + ": missing '" + key + ": [x, y, z]' (metres)");
+  if (!n.IsSequence() || n.size() != 3) throw DataError(where(n) + ": " + key + " must be [x, y, z] in metres");
+  Eigen::Vector3d v;
+  for (std::size_t i = 0; i < 3; ++i) {
+    try {
+      v(static_cast<Eigen::Index>(i)) = n[i].as<double>();
+    } catch (const YAML::Exception&) {
+      throw DataError(where(n[i]) + ": " + key + "[" + std::to_string(i) + "] is not a number");
+    }
+    if (!std::isfinite(v(static_cast<Eigen::Index>(i))))
+      throw DataError(where(n[i]) + ": " + key + "[" + std::to_string(i) + "] is not finite");
+  }
+  return v;
+}
+}  // namespace
+
+int path_export(const std::string& model_file, const std::string& landmarks_file, const std::string& out) {
+  try {
+    const TaskModel m = load_task_model(model_file);
+    SiteLandmarks sites = m.demonstrated;
+    if (!landmarks_file.empty()) {
+      YAML::Node root;
+      try {
+        root = YAML::LoadFile(landmarks_file);
+      } catch (const YAML::BadFile&) {
+        throw DataError(landmarks_file + ": cannot read the file");
+      } catch (const YAML::ParserException& e) {
+        throw DataError(landmarks_file + ":" + std::to_string(e.mark.line + 1) + ":" +
+                        std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
+      }
+      sites.lm2 = landmark(root, "lm2", landmarks_file);
+      sites.lm3 = landmark(root, "lm3", landmarks_file);
+    }
+    const auto path = guiding_path(m, sites);
+    std::ofstream f(out);
+    if (!f) throw DataError(out + ": cannot write the file");
+    f.precision(10);
+    f << "i,surgeme,label,l_x,l_y,l_z,l_qx,l_qy,l_qz,l_qw,l_grasp,r_x,r_y,r_z,r_qx,r_qy,r_qz,r_qw,r_grasp";
+    for (const char* arm : {"l", "r"})
+      for (const char* c : {"xx", "xy", "xz", "yy", "yz", "zz"}) f << "," << arm << "_cov_" << c;
+    f << "\n";
+    for (std::size_t i = 0; i < path.size(); ++i) {
+      const auto& p = path[i];
+      f << i << "," << p.surgeme << "," << label_name(p.label);
+      for (int c = 0; c < 16; ++c) f << "," << p.x(c);
+      for (int arm = 0; arm < 2; ++arm) {
+        const auto& c = p.position_covariance[arm];
+        f << "," << c(0, 0) << "," << c(0, 1) << "," << c(0, 2) << "," << c(1, 1) << "," << c(1, 2) << "," << c(2, 2);
+      }
+      f << "\n";
+    }
+    if (!f) throw DataError(out + ": cannot write the file");
+    std::printf("%zu path points -> %s\n", path.size(), out.c_str());
+    return 0;
+  } catch (const DataError& e) {
+    std::cerr << "hubot: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+int demo_generate(int count, std::uint64_t seed, const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  try {
+    for (int i = 0; i < count; ++i) {
+      PegTransferOptions o;
+      o.seed = seed + static_cast<std::uint64_t>(i);
+      const auto g = generate_peg_transfer(o);
+      const std::string file = dir + "/peg_transfer_" + std::to_string(o.seed) + ".csv";
+      write_csv(g.measured, file);
+      std::printf("%s: %ld samples, %.1f s\n", file.c_str(), static_cast<long>(g.measured.size()),
+                  g.measured.t(g.measured.size() - 1));
+    }
+    return 0;
+  } catch (const DataError& e) {
+    std::cerr << "hubot: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace hubot::cli
