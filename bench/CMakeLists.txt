@@ -8,3 +8,8 @@ target_link_libraries(hubot_latency_bench PRIVATE hubot::runtime fastrtps hubot_
 target_compile_definitions(hubot_latency_bench PRIVATE
   HUBOT_BENCH_COMPONENT_DIR="${HUBOT_BENCH_COMPONENT_DIR}")
 add_dependencies(hubot_latency_bench hubot_component_bench_source hubot_component_bench_sink)
+
+add_executable(hubot_learning_bench learning_bench.cpp)
+target_link_libraries(hubot_learning_bench PRIVATE hubot_learning hubot_warnings)
+target_compile_definitions(hubot_learning_bench PRIVATE
+  HUBOT_POMEGRANATE_SCRIPT="${PROJECT_SOURCE_DIR}/components/learner/test/reference/pomegranate_em.py")
