@@ -14,12 +14,6 @@ namespace {
 
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
 
-double logsumexp(const Eigen::VectorXd& v) {
-  const double m = v.maxCoeff();
-  if (!std::isfinite(m)) return m;
-  return m + std::log((v.array() - m).exp().sum());
-}
-
 /// log N(x_t; μ_k, Σ_k) for every t and k.
 Eigen::MatrixXd log_emissions(const GaussianHmm& h, const Sequence& x) {
   const int K = h.states();
@@ -46,37 +40,50 @@ struct Expectations {
   double log_likelihood = 0;
 };
 
+// Emissions are computed in log space and shifted by their maximum at each step before they
+// are exponentiated; the recursions are then scaled to sum to one at each step (Rabiner's
+// scaling), and the log-likelihood is accumulated in logs. This is the log-space algorithm
+// without a logsumexp per cell: nothing under- or overflows, and the inner loops are matrix
+// products.
 Expectations forward_backward(const GaussianHmm& h, const Sequence& x) {
   const int K = h.states();
   const Eigen::Index T = x.rows();
   const Eigen::MatrixXd logb = log_emissions(h, x);
-  const Eigen::MatrixXd logA = h.transition.array().log();
-  const Eigen::VectorXd logpi = h.initial.array().log();
-  Eigen::MatrixXd la(T, K), lb(T, K);
-  la.row(0) = (logpi + logb.row(0).transpose()).transpose();
-  Eigen::VectorXd tmp(K);
-  for (Eigen::Index t = 1; t < T; ++t)
-    for (int j = 0; j < K; ++j) {
-      for (int i = 0; i < K; ++i) tmp(i) = la(t - 1, i) + logA(i, j);
-      la(t, j) = logsumexp(tmp) + logb(t, j);
-    }
-  lb.row(T - 1).setZero();
-  for (Eigen::Index t = T - 1; t-- > 0;)
-    for (int i = 0; i < K; ++i) {
-      for (int j = 0; j < K; ++j) tmp(j) = logA(i, j) + logb(t + 1, j) + lb(t + 1, j);
-      lb(t, i) = logsumexp(tmp);
-    }
+  const Eigen::VectorXd shift = logb.rowwise().maxCoeff();
+  const Eigen::MatrixXd B = (logb.colwise() - shift).array().exp();
+  const Eigen::MatrixXd& A = h.transition;
+  Eigen::MatrixXd alpha(T, K), beta(T, K);
+  Eigen::VectorXd scale(T);
   Expectations e;
-  e.log_likelihood = logsumexp(la.row(T - 1).transpose());
-  e.gamma = (la + lb).array() - e.log_likelihood;
-  e.gamma = e.gamma.array().exp();
-  e.xi_sum = Eigen::MatrixXd::Zero(K, K);
-  for (Eigen::Index t = 0; t + 1 < T; ++t)
-    for (int i = 0; i < K; ++i)
-      for (int j = 0; j < K; ++j) {
-        const double l = la(t, i) + logA(i, j) + logb(t + 1, j) + lb(t + 1, j) - e.log_likelihood;
-        if (l > kNegInf) e.xi_sum(i, j) += std::exp(l);
-      }
+  e.log_likelihood = 0;
+  for (Eigen::Index t = 0; t < T; ++t) {
+    if (t == 0)
+      alpha.row(0) = h.initial.transpose().cwiseProduct(B.row(0));
+    else
+      alpha.row(t) = (alpha.row(t - 1) * A).cwiseProduct(B.row(t));
+    scale(t) = alpha.row(t).sum();
+    if (!(scale(t) > 0)) {
+      // No state can explain this sample from where the chain can be.
+      e.log_likelihood = kNegInf;
+      e.gamma = Eigen::MatrixXd::Zero(T, K);
+      e.xi_sum = Eigen::MatrixXd::Zero(K, K);
+      return e;
+    }
+    alpha.row(t) /= scale(t);
+    e.log_likelihood += std::log(scale(t)) + shift(t);
+  }
+  beta.row(T - 1).setOnes();
+  for (Eigen::Index t = T - 1; t-- > 0;)
+    beta.row(t) = (A * B.row(t + 1).cwiseProduct(beta.row(t + 1)).transpose()).transpose() / scale(t + 1);
+  e.gamma = alpha.cwiseProduct(beta);
+  if (T > 1) {
+    const Eigen::MatrixXd next =
+        (B.bottomRows(T - 1).cwiseProduct(beta.bottomRows(T - 1))).array().colwise() /
+        scale.tail(T - 1).array();
+    e.xi_sum = A.cwiseProduct(alpha.topRows(T - 1).transpose() * next);
+  } else {
+    e.xi_sum = Eigen::MatrixXd::Zero(K, K);
+  }
   return e;
 }
 
@@ -143,21 +150,19 @@ GaussianHmm em_step(const GaussianHmm& h, const std::vector<Sequence>& seqs, con
   Eigen::MatrixXd trans = Eigen::MatrixXd::Zero(K, K);
   Eigen::VectorXd from = Eigen::VectorXd::Zero(K);
   Eigen::VectorXd weight = Eigen::VectorXd::Zero(K);
-  std::vector<Eigen::VectorXd> sum(static_cast<std::size_t>(K), Eigen::VectorXd::Zero(D));
-  std::vector<Eigen::MatrixXd> outer(static_cast<std::size_t>(K), Eigen::MatrixXd::Zero(D, D));
+  Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(D, K);
+  std::vector<Eigen::MatrixXd> gammas;
+  gammas.reserve(seqs.size());
   double ll = 0;
   for (const auto& x : seqs) {
-    const auto e = forward_backward(h, x);
+    auto e = forward_backward(h, x);
     ll += e.log_likelihood;
     pi += e.gamma.row(0).transpose();
     trans += e.xi_sum;
     from += e.gamma.topRows(x.rows() - 1).colwise().sum().transpose();
-    for (int k = 0; k < K; ++k) {
-      const auto uk = static_cast<std::size_t>(k);
-      weight(k) += e.gamma.col(k).sum();
-      sum[uk] += x.transpose() * e.gamma.col(k);
-      outer[uk] += x.transpose() * e.gamma.col(k).asDiagonal() * x;
-    }
+    weight += e.gamma.colwise().sum().transpose();
+    sum.noalias() += x.transpose() * e.gamma;
+    gammas.push_back(std::move(e.gamma));
   }
   if (ll_before) *ll_before = ll;
   GaussianHmm next = h;
@@ -172,9 +177,19 @@ GaussianHmm em_step(const GaussianHmm& h, const std::vector<Sequence>& seqs, con
     const auto uk = static_cast<std::size_t>(k);
     // A state no sample visits keeps its parameters instead of dividing by zero.
     if (weight(k) < 1e-10) continue;
-    const Eigen::VectorXd mu = sum[uk] / weight(k);
-    Eigen::MatrixXd cov = outer[uk] / weight(k) - mu * mu.transpose();
-    cov = 0.5 * (cov + cov.transpose()) + o.covariance_floor * Eigen::MatrixXd::Identity(D, D);
+    const Eigen::VectorXd mu = sum.col(k) / weight(k);
+    // Σ = Σ_t γ_t (x_t − μ)(x_t − μ)ᵀ / Σ_t γ_t, from centred data: no cancellation, and a
+    // symmetric rank update (half the work of a general product).
+    Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(D, D);
+    for (std::size_t s = 0; s < seqs.size(); ++s) {
+      const Eigen::MatrixXd w =
+          ((seqs[s].rowwise() - mu.transpose()).array().colwise() * gammas[s].col(k).array().sqrt())
+              .matrix();
+      cov.selfadjointView<Eigen::Lower>().rankUpdate(w.transpose());
+    }
+    cov = cov.selfadjointView<Eigen::Lower>();
+    cov /= weight(k);
+    cov.diagonal().array() += o.covariance_floor;
     next.mean[uk] = mu;
     next.covariance[uk] = cov;
   }
@@ -224,7 +239,8 @@ HmmSelection select_states(const std::vector<Sequence>& seqs, int min_states, in
   for (const auto& s : seqs) n += static_cast<double>(s.rows());
   HmmSelection sel;
   double best = std::numeric_limits<double>::infinity();
-  for (int K = min_states; K <= max_states; ++K) {
+  int worse = 0;  // consecutive counts whose BIC did not beat the best
+  for (int K = min_states; K <= max_states && worse < 2; ++K) {
     HmmFit fit = baum_welch(initialize_left_to_right(seqs, K, o), seqs, o);
     const double bic = -2.0 * fit.log_likelihood +
                        free_parameters(K, static_cast<int>(seqs[0].cols()), o.left_to_right) * std::log(n);
@@ -232,6 +248,9 @@ HmmSelection select_states(const std::vector<Sequence>& seqs, int min_states, in
     if (bic < best) {
       best = bic;
       sel.fit = std::move(fit);
+      worse = 0;
+    } else {
+      ++worse;
     }
   }
   return sel;

@@ -104,7 +104,9 @@ TEST(Hmm, BicChoosesTheTrueNumberOfStates) {
   const auto seqs = sample_chain(3, 2, 6, 90, 3);
   const auto sel = select_states(seqs, 1, 6);
   EXPECT_EQ(sel.fit.model.states(), 3);
-  ASSERT_EQ(sel.candidates.size(), 6u);
+  // 1, 2, 3 improve; 4 and 5 do not: the search stops there.
+  ASSERT_EQ(sel.candidates.size(), 5u);
+  EXPECT_GT(sel.candidates[3].bic, sel.candidates[2].bic);
 }
 
 TEST(Hmm, ConstantDimensionsStayFiniteAndPositiveDefinite) {

@@ -74,7 +74,9 @@ struct HmmSelection {
   std::vector<StateChoice> candidates;
 };
 
-/// Fits every state count in [min_states, max_states] and keeps the lowest BIC.
+/// Fits state counts from min_states up and keeps the lowest BIC. The compromise between few
+/// states and likelihood is BIC's; the search stops once two counts in a row have not improved
+/// on the best (BIC over K is close to convex here), or at max_states.
 HmmSelection select_states(const std::vector<Sequence>& sequences, int min_states, int max_states,
                            const HmmOptions& options = {});
 
