@@ -2,7 +2,7 @@
 // pipeline on 10 demonstrations x 60 s x 50 Hz, and the same EM run with pomegranate side by
 // side (through its Python API, timed inside Python around fit()).
 //
-//   hubot_learning_bench [--repeat N]
+//   hubot_learning_bench [--repeat N] [--pipeline-only]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -54,12 +54,16 @@ std::string json_matrix(const Eigen::MatrixXd& m) {
 int main(int argc, char** argv) {
   setvbuf(stdout, nullptr, _IOLBF, 0);
   int repeat = 3;
-  for (int i = 1; i < argc; ++i)
+  bool pipeline_only = false;
+  for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--repeat" && i + 1 < argc) repeat = std::atoi(argv[++i]);
+    else if (std::string(argv[i]) == "--pipeline-only") pipeline_only = true;
+  }
 
   std::printf("learning benchmark, median of %d runs, one thread\n\n", repeat);
-  // DTW on two 60 s demonstrations' robot data (16-D), cut to 3000 samples each.
   PegTransferOptions o;
+  if (!pipeline_only) {
+  // DTW on two 60 s demonstrations' robot data (16-D), cut to 3000 samples each.
   o.duration_scale = 3.6;
   o.seed = 1;
   Eigen::MatrixXd a = generate_peg_transfer(o).measured.robot;
@@ -138,6 +142,7 @@ int main(int argc, char** argv) {
     std::printf("pomegranate: not run (install python3-pomegranate)\n");
   std::remove(in.c_str());
   std::remove((in + ".out").c_str());
+  }
 
   // The whole pipeline: 10 demonstrations of about 60 s at 50 Hz.
   std::vector<Demonstration> demos;
@@ -150,6 +155,9 @@ int main(int argc, char** argv) {
   for (const auto& d : demos) samples += d.size();
   TaskModel model;
   const double t_learn = median_seconds(repeat, [&] { model = learn(demos); });
+  for (const auto& s : model.surgemes)
+    std::printf("  surgeme: %ld points, %d states, %d EM iterations, %.3f s\n",
+                static_cast<long>(s.path.rows()), s.hmm.states(), s.em_iterations, s.seconds);
   std::printf("pipeline, 10 demonstrations, %ld samples (%.0f s each): %.2f s for %zu surgemes\n",
               static_cast<long>(samples), static_cast<double>(samples) / 10.0 / 50.0, t_learn,
               model.surgemes.size());

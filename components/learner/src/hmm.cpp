@@ -245,6 +245,7 @@ HmmSelection select_states(const std::vector<Sequence>& seqs, int min_states, in
     const double bic = -2.0 * fit.log_likelihood +
                        free_parameters(K, static_cast<int>(seqs[0].cols()), o.left_to_right) * std::log(n);
     sel.candidates.push_back({K, fit.log_likelihood, bic});
+    sel.iterations += fit.iterations;
     if (bic < best) {
       best = bic;
       sel.fit = std::move(fit);

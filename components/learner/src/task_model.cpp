@@ -123,6 +123,7 @@ TaskModel learn(const std::vector<Demonstration>& input, const LearnOptions& o) 
     auto sel = select_states(aligned, min_states, max_states, o.hmm);
     sm.hmm = sel.fit.model;
     sm.log_likelihood = sel.fit.log_likelihood;
+    sm.em_iterations = sel.iterations;
     // GMR on time with the states as mixture components, weighted by their occupancy.
     GaussianMixture g;
     g.mean = sm.hmm.mean;

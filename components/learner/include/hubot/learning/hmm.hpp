@@ -72,6 +72,7 @@ struct StateChoice {
 struct HmmSelection {
   HmmFit fit;
   std::vector<StateChoice> candidates;
+  int iterations = 0;  ///< EM iterations over all candidates
 };
 
 /// Fits state counts from min_states up and keeps the lowest BIC. The compromise between few

@@ -32,6 +32,7 @@ struct SurgemeModel {
   GaussianHmm hmm;             ///< over [time [s], 16-D relative robot data]
   double log_likelihood = 0;   ///< of the aligned demonstrations under the CHMM
   double seconds = 0;          ///< time spent learning it [s]
+  int em_iterations = 0;       ///< EM iterations of the state-count search
   Eigen::VectorXd time;        ///< regression times [s] from the surgeme's start
   Eigen::MatrixXd path;        ///< T × 16 relative path (positions relative to each arm's anchor)
   /// Per point and arm: the GMR covariance of the position [m²] (it shapes the guidance tube).
