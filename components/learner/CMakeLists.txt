@@ -24,7 +24,7 @@ if(HUBOT_BUILD_TESTS)
 
   # Cross-checks against independent implementations packaged by Debian; the fixture installs them.
   add_test(NAME install_python_references
-    COMMAND sh -c "dpkg-query -W -f='\${Status}' python3-pomegranate python3-sklearn 2>/dev/null | grep -c 'install ok installed' | grep -q 2 || DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends python3-pomegranate python3-sklearn")
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test/reference/install.sh)
   set_tests_properties(install_python_references PROPERTIES FIXTURES_SETUP python_references TIMEOUT 900)
   add_executable(hmm_reference_test test/hmm_reference_test.cpp)
   target_link_libraries(hmm_reference_test PRIVATE hubot_learning yaml-cpp GTest::gtest_main hubot_warnings)
