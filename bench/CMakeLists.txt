@@ -13,3 +13,6 @@ add_executable(hubot_learning_bench learning_bench.cpp)
 target_link_libraries(hubot_learning_bench PRIVATE hubot_learning hubot_warnings)
 target_compile_definitions(hubot_learning_bench PRIVATE
   HUBOT_POMEGRANATE_SCRIPT="${PROJECT_SOURCE_DIR}/components/learner/test/reference/pomegranate_em.py")
+
+add_executable(hubot_generalization_bench generalization_bench.cpp)
+target_link_libraries(hubot_generalization_bench PRIVATE hubot_learning hubot_warnings)

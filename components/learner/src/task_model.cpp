@@ -150,7 +150,8 @@ TaskModel learn(const std::vector<Demonstration>& input, const LearnOptions& o) 
   return model;
 }
 
-std::vector<GuidingPoint> guiding_path(const TaskModel& model, const SiteLandmarks& sites) {
+std::vector<GuidingPoint> guiding_path(const TaskModel& model, const SiteLandmarks& sites,
+                                       bool blend) {
   std::vector<GuidingPoint> out;
   for (std::size_t k = 0; k < model.surgemes.size(); ++k) {
     const auto& sm = model.surgemes[k];
@@ -161,7 +162,7 @@ std::vector<GuidingPoint> guiding_path(const TaskModel& model, const SiteLandmar
       p.x = sm.path.row(i).transpose();
       // Blend from the frame the arm leaves to the frame it approaches (minimum-jerk weight).
       const double u = sm.path.rows() > 1 ? static_cast<double>(i) / static_cast<double>(sm.path.rows() - 1) : 1.0;
-      const double w = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
+      const double w = blend ? u * u * u * (10.0 - 15.0 * u + 6.0 * u * u) : 1.0;
       for (int arm = 0; arm < 2; ++arm) {
         const Eigen::Vector3d to_end = p.x.segment<3>(arm * kArmDims) + anchor(sm.target[arm], sites);
         const Eigen::Vector3d from_start =

@@ -73,8 +73,10 @@ struct GuidingPoint {
   Eigen::Matrix3d position_covariance[2];
 };
 
-/// The guiding path of both arms anchored on `sites`.
-std::vector<GuidingPoint> guiding_path(const TaskModel& model, const SiteLandmarks& sites);
+/// The guiding path of both arms anchored on `sites`. With `blend` false each surgeme is
+/// anchored on its target landmark alone (the seed paper's generalization), for comparison.
+std::vector<GuidingPoint> guiding_path(const TaskModel& model, const SiteLandmarks& sites,
+                                       bool blend = true);
 
 /// Mean site landmarks of a demonstration (markers 2 and 3 over all samples).
 SiteLandmarks site_landmarks(const Demonstration& d);
