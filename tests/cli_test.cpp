@@ -308,3 +308,18 @@ TEST(CliLearn, BadInputIsNamed) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Cli, SimulatedGraphsOnOneDomainDoNotHearEachOther) {
+  // Two simulated graphs at once on the same domain: each is a closed world, so each still
+  // gives exactly its own counts (a bug once let one monitor count the other's samples).
+  const std::string d = "--arg DURATION=100 --duration 100";
+  Background other("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/demo_motion.yaml " + d);
+  const auto r = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/demo_motion.yaml " + d);
+  EXPECT_EQ(other.wait(), 0);
+  for (const auto& out : {r.out, other.output()})
+    EXPECT_THAT(out, MatchesRegex("(.|\n)*monitor +motion_monitor +callbacks 101000 +errors 0 +published 1000 (.|\n)*")) << out;
+}
+
+}  // namespace

@@ -174,6 +174,8 @@ struct DdsSession::Impl : public fdds::DomainParticipantListener {
   std::map<std::string, fdds::Topic*> topics;
   std::map<std::string, fdds::TypeSupport> types;
   std::map<std::uint64_t, DiscoveredEndpoint> endpoints;  // by endpoint guid
+  frtps::GuidPrefix_t own_prefix;
+  bool local_only = false;
 
   void on_publisher_discovery(fdds::DomainParticipant*, frtps::WriterDiscoveryInfo&& info) override {
     update(info.status == frtps::WriterDiscoveryInfo::DISCOVERED_WRITER ||
@@ -263,8 +265,8 @@ class WriterImpl : public DdsWriter {
 
 class ReaderImpl : public DdsReader, public fdds::DataReaderListener {
  public:
-  ReaderImpl(fdds::Subscriber* sub, std::function<void()> on_data)
-      : sub_(sub), on_data_(std::move(on_data)) {}
+  ReaderImpl(fdds::Subscriber* sub, std::function<void()> on_data, const frtps::GuidPrefix_t* local)
+      : sub_(sub), on_data_(std::move(on_data)), local_(local) {}
   ~ReaderImpl() override {
     if (reader_) {
       reader_->set_listener(nullptr);
@@ -305,6 +307,7 @@ class ReaderImpl : public DdsReader, public fdds::DataReaderListener {
     fdds::SampleInfo si;
     while (reader_->take_next_sample(e, &si) == ReturnCode_t::RETCODE_OK) {
       if (!si.valid_data) continue;  // instance state changes carry no sample
+      if (local_ && si.sample_identity.writer_guid().guidPrefix != *local_) continue;
       fill_info(si, info);
       return true;
     }
@@ -314,12 +317,13 @@ class ReaderImpl : public DdsReader, public fdds::DataReaderListener {
   fdds::Subscriber* sub_;
   fdds::DataReader* reader_ = nullptr;
   std::function<void()> on_data_;
+  const frtps::GuidPrefix_t* local_;  // deliver only samples of this participant, if set
   mutable std::uint64_t lost_ = 0;
 };
 
 }  // namespace
 
-DdsSession::DdsSession(int domain, const std::string& participant_name)
+DdsSession::DdsSession(int domain, const std::string& participant_name, bool local_only)
     : impl_(std::make_unique<Impl>()) {
   fdds::DomainParticipantQos pqos;
   pqos.name(participant_name);
@@ -331,6 +335,8 @@ DdsSession::DdsSession(int domain, const std::string& participant_name)
   impl_->subscriber = impl_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (!impl_->publisher || !impl_->subscriber)
     throw std::runtime_error("cannot create the DDS publisher and subscriber");
+  impl_->own_prefix = impl_->participant->guid().guidPrefix;
+  impl_->local_only = local_only;
 }
 
 DdsSession::~DdsSession() {
@@ -361,7 +367,8 @@ std::unique_ptr<DdsReader> DdsSession::create_reader(const std::string& topic,
   fdds::Topic* t = impl_->topic(topic, type);
   fdds::DataReaderQos rqos = impl_->subscriber->get_default_datareader_qos();
   apply(rqos, qos);
-  auto reader = std::make_unique<ReaderImpl>(impl_->subscriber, std::move(on_data));
+  auto reader = std::make_unique<ReaderImpl>(impl_->subscriber, std::move(on_data),
+                                             impl_->local_only ? &impl_->own_prefix : nullptr);
   fdds::DataReader* r = impl_->subscriber->create_datareader(t, rqos, reader.get(),
                                                              fdds::StatusMask::data_available());
   if (!r) throw std::runtime_error("cannot create a reader on topic '" + topic + "'");

@@ -566,7 +566,8 @@ void Context::request_shutdown(const std::string& reason) {
 
 Process::Process(const ProcessOptions& options) : impl_(std::make_unique<Impl>()) {
   impl_->options = options;
-  impl_->session = std::make_unique<DdsSession>(options.domain, options.name);
+  impl_->session = std::make_unique<DdsSession>(options.domain, options.name,
+                                                options.clock == ClockKind::kSimulated);
 }
 
 Process::~Process() { stop(); }

@@ -46,7 +46,9 @@ class DdsWriter : public detail::Writer {
 
 class DdsSession {
  public:
-  DdsSession(int domain, const std::string& participant_name);
+  /// `local_only`: readers deliver only samples written in this process (a graph on the
+  /// simulated clock is a closed world: another process on the domain must not reach it).
+  DdsSession(int domain, const std::string& participant_name, bool local_only = false);
   ~DdsSession();
   DdsSession(const DdsSession&) = delete;
   DdsSession& operator=(const DdsSession&) = delete;
