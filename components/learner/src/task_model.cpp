@@ -116,9 +116,16 @@ TaskModel learn(const std::vector<Demonstration>& input, const LearnOptions& o) 
         sm.start_path.middleCols(3 * arm, 3) +=
             (s.middleCols(1 + arm * kArmDims, 3).rowwise() + shift.transpose()) / static_cast<double>(xs.size());
       }
-      aligned.push_back(s);
+      if (o.model_stride > 1) {
+        const Eigen::Index rows = (T + o.model_stride - 1) / o.model_stride;
+        Sequence thin(rows, s.cols());
+        for (Eigen::Index i = 0; i < rows; ++i) thin.row(i) = s.row(i * o.model_stride);
+        aligned.push_back(thin);
+      } else {
+        aligned.push_back(s);
+      }
     }
-    const int max_states = std::min<int>(o.max_states, static_cast<int>(T / 2));
+    const int max_states = std::min<int>(o.max_states, static_cast<int>(aligned[0].rows() / 2));
     const int min_states = std::min(o.min_states, max_states);
     auto sel = select_states(aligned, min_states, max_states, o.hmm);
     sm.hmm = sel.fit.model;

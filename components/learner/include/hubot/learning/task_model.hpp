@@ -20,6 +20,9 @@ struct LearnOptions {
   int min_states = 2;
   int max_states = 8;
   Eigen::Index dtw_radius = 10;  ///< multiscale DTW window widening [samples]
+  /// The CHMM is fitted on every n-th aligned sample (the path is still regressed at every
+  /// step): a 50 Hz demonstration of a smooth motion holds little more at 50 Hz than at 25 Hz.
+  int model_stride = 2;
   HmmOptions hmm;
   /// Called before each surgeme is modelled (index, count) and once at the end (count, count).
   std::function<void(std::size_t done, std::size_t total)> progress;
