@@ -29,7 +29,8 @@ if(HUBOT_BUILD_TESTS)
   add_executable(hmm_reference_test test/hmm_reference_test.cpp)
   target_link_libraries(hmm_reference_test PRIVATE hubot_learning yaml-cpp GTest::gtest_main hubot_warnings)
   target_compile_definitions(hmm_reference_test PRIVATE
-    HUBOT_POMEGRANATE_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/test/reference/pomegranate_em.py")
+    HUBOT_POMEGRANATE_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/test/reference/pomegranate_em.py"
+    HUBOT_SKLEARN_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/test/reference/sklearn_gmr.py")
   gtest_discover_tests(hmm_reference_test DISCOVERY_TIMEOUT 60
     PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED python_references)
 endif()

@@ -114,3 +114,52 @@ TEST(HmmReference, OneEmStepMatchesPomegranate) {
 }
 
 }  // namespace
+
+#include "hubot/learning/gmr.hpp"
+
+namespace {
+
+TEST(GmrReference, MatchesRegressionOnAScikitLearnMixture) {
+  // A noisy 2-D curve over time.
+  std::mt19937 rng(4);
+  std::normal_distribution<double> g(0, 0.05);
+  std::ostringstream data;
+  data.precision(17);
+  data << "[";
+  for (int i = 0; i < 400; ++i) {
+    const double t = 0.01 * i;
+    data << (i ? "," : "") << "[" << t << "," << std::sin(t) + g(rng) << "," << 0.5 * t * t + g(rng) << "]";
+  }
+  data << "]";
+  const std::string in = "/tmp/hubot_sklearn_in_" + std::to_string(getpid()) + ".json";
+  const std::string out = in + ".out";
+  std::ofstream(in) << "{\"components\": 4, \"queries\": [0.0, 0.5, 1.3, 2.2, 3.9, 5.0], \"data\": "
+                    << data.str() << "}";
+  const std::string cmd = std::string("/usr/bin/python3 ") + HUBOT_SKLEARN_SCRIPT + " " + in + " " + out;
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const YAML::Node ref = YAML::LoadFile(out);
+  GaussianMixture mix;
+  mix.weights = read_matrix(YAML::Load("[" + YAML::Dump(ref["weights"]) + "]")).row(0).transpose();
+  for (std::size_t k = 0; k < 4; ++k) {
+    mix.mean.push_back(read_matrix(ref["means"]).row(static_cast<Eigen::Index>(k)).transpose());
+    mix.covariance.push_back(read_matrix(ref["covariances"][k]));
+  }
+  Eigen::VectorXd queries(6);
+  queries << 0.0, 0.5, 1.3, 2.2, 3.9, 5.0;
+  const auto r = gmr(mix, queries);
+  const Eigen::MatrixXd mean = read_matrix(ref["mean"]);
+  EXPECT_LT((r.mean - mean).cwiseAbs().maxCoeff(), 1e-9) << r.mean << "\nvs\n" << mean;
+  for (std::size_t q = 0; q < 6; ++q) {
+    const Eigen::MatrixXd cov = read_matrix(ref["covariance"][q]);
+    EXPECT_LT((r.covariance[q] - cov).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + cov.cwiseAbs().maxCoeff())) << q;
+  }
+  // The regression follows the curve it was fitted on.
+  EXPECT_NEAR(r.mean(2, 0), std::sin(1.3), 0.1);  // four linear pieces of a sine
+  EXPECT_NEAR(r.mean(3, 1), 0.5 * 2.2 * 2.2, 0.1);
+  if (!std::getenv("HUBOT_KEEP_REFERENCE_FILES")) {
+    std::remove(in.c_str());
+    std::remove(out.c_str());
+  }
+}
+
+}  // namespace
