@@ -18,6 +18,10 @@
 #include "hubot/learning/generator.hpp"
 #include "hubot/learning/hmm.hpp"
 #include "hubot/learning/task_model.hpp"
+#include "reference/json_io.hpp"
+
+using hubot::learning::reference::json_matrix;
+using hubot::learning::reference::json_vector;
 
 using namespace hubot::learning;
 using Clock = std::chrono::steady_clock;
@@ -35,19 +39,6 @@ double median_seconds(int repeat, F&& f) {
   std::sort(t.begin(), t.end());
   return t[t.size() / 2];
 }
-
-std::string json_matrix(const Eigen::MatrixXd& m) {
-  std::ostringstream s;
-  s.precision(17);
-  s << "[";
-  for (Eigen::Index i = 0; i < m.rows(); ++i) {
-    s << (i ? "," : "") << "[";
-    for (Eigen::Index j = 0; j < m.cols(); ++j) s << (j ? "," : "") << m(i, j);
-    s << "]";
-  }
-  return s.str() + "]";
-}
-
 
 }  // namespace
 
@@ -114,12 +105,9 @@ int main(int argc, char** argv) {
   {
     std::ofstream f(in);
     f << "{\"iterations\": " << ho0.max_iterations << ", \"initial\": "
-      << json_matrix(start0.initial.transpose()).substr(1, json_matrix(start0.initial.transpose()).size() - 2)
+      << json_vector(start0.initial)
       << ", \"transition\": " << json_matrix(start0.transition) << ", \"means\": [";
-    for (int k = 0; k < 6; ++k) {
-      const auto row = json_matrix(start0.mean[static_cast<std::size_t>(k)].transpose());
-      f << (k ? "," : "") << row.substr(1, row.size() - 2);
-    }
+    for (int k = 0; k < 6; ++k) f << (k ? "," : "") << json_vector(start0.mean[static_cast<std::size_t>(k)]);
     f << "], \"covariances\": [";
     for (int k = 0; k < 6; ++k) f << (k ? "," : "") << json_matrix(start0.covariance[static_cast<std::size_t>(k)]);
     f << "], \"sequences\": [";

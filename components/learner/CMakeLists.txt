@@ -28,6 +28,7 @@ if(HUBOT_BUILD_TESTS)
   set_tests_properties(install_python_references PROPERTIES FIXTURES_SETUP python_references TIMEOUT 900)
   add_executable(hmm_reference_test test/hmm_reference_test.cpp)
   target_link_libraries(hmm_reference_test PRIVATE hubot_learning yaml-cpp GTest::gtest_main hubot_warnings)
+  target_include_directories(hmm_reference_test PRIVATE test)
   target_compile_definitions(hmm_reference_test PRIVATE
     HUBOT_POMEGRANATE_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/test/reference/pomegranate_em.py"
     HUBOT_SKLEARN_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/test/reference/sklearn_gmr.py")

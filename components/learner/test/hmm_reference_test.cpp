@@ -12,32 +12,14 @@
 #include <yaml-cpp/yaml.h>
 
 #include "hubot/learning/hmm.hpp"
+#include "reference/json_io.hpp"
 
 using namespace hubot::learning;
 
 namespace {
 
-std::string json_matrix(const Eigen::MatrixXd& m) {
-  std::ostringstream s;
-  s.precision(17);
-  s << "[";
-  for (Eigen::Index i = 0; i < m.rows(); ++i) {
-    s << (i ? "," : "") << "[";
-    for (Eigen::Index j = 0; j < m.cols(); ++j) s << (j ? "," : "") << m(i, j);
-    s << "]";
-  }
-  s << "]";
-  return s.str();
-}
-
-std::string json_vector(const Eigen::VectorXd& v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) s << (i ? "," : "") << v(i);
-  s << "]";
-  return s.str();
-}
+using reference::json_matrix;
+using reference::json_vector;
 
 Eigen::MatrixXd read_matrix(const YAML::Node& n) {
   Eigen::MatrixXd m(static_cast<Eigen::Index>(n.size()), static_cast<Eigen::Index>(n[0].size()));
