@@ -35,3 +35,13 @@ if(HUBOT_BUILD_TESTS)
   gtest_discover_tests(hmm_reference_test DISCOVERY_TIMEOUT 60
     PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED python_references)
 endif()
+
+# The learner component: a thin adapter on the library.
+hubot_add_component(learner SOURCES learner_component.cpp LIBS hubot_learning)
+
+if(HUBOT_BUILD_TESTS)
+  add_executable(learner_component_test test/learner_component_test.cpp)
+  target_link_libraries(learner_component_test PRIVATE hubot_learning hubot::testing GTest::gtest_main GTest::gmock hubot_warnings)
+  add_dependencies(learner_component_test hubot_component_learner)
+  gtest_discover_tests(learner_component_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endif()

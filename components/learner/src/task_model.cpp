@@ -166,6 +166,7 @@ std::vector<GuidingPoint> guiding_path(const TaskModel& model, const SiteLandmar
       GuidingPoint p;
       p.surgeme = static_cast<int>(k);
       p.label = sm.label;
+      p.t = sm.time(i);
       p.x = sm.path.row(i).transpose();
       // Blend from the frame the arm leaves to the frame it approaches (minimum-jerk weight).
       const double u = sm.path.rows() > 1 ? static_cast<double>(i) / static_cast<double>(sm.path.rows() - 1) : 1.0;
@@ -178,6 +179,7 @@ std::vector<GuidingPoint> guiding_path(const TaskModel& model, const SiteLandmar
         p.x.segment<4>(arm * kArmDims + 3).normalize();
         p.position_covariance[arm] =
             sm.position_covariance[static_cast<std::size_t>(i)][static_cast<std::size_t>(arm)];
+        p.grasp_variance[arm] = sm.grasp_variance(i, arm);
       }
       out.push_back(p);
     }

@@ -72,8 +72,10 @@ TaskModel learn(const std::vector<Demonstration>& demos, const LearnOptions& opt
 struct GuidingPoint {
   int surgeme = 0;
   Label label = Label::kAutomated;
+  double t = 0;  ///< time from the start of the surgeme [s]
   Eigen::Matrix<double, 16, 1> x;  ///< l_x..l_grasp, r_x..r_grasp
   Eigen::Matrix3d position_covariance[2];
+  double grasp_variance[2] = {0, 0};  ///< [rad²]
 };
 
 /// The guiding path of both arms anchored on `sites`. With `blend` false each surgeme is

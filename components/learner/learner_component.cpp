@@ -1,0 +1,200 @@
+// learner: records demonstrations in-situ from the robot and landmark topics, learns the task
+// on request, writes the model file and publishes the guiding path (latched, so a late joiner
+// gets it). A thin adapter around libhubot_learning; learning runs on the component's own thread.
+#include <filesystem>
+
+#include <spdlog/spdlog.h>
+
+#include <hubot/component.hpp>
+#include <hubot/msgs.hpp>
+
+#include "hubot/learning/task_model.hpp"
+
+namespace hubot::components {
+
+using namespace hubot::learning;
+
+class Learner : public Component {
+ public:
+  static ComponentSpec spec() {
+    return ComponentSpec("learner", "Records demonstrations, learns the task, publishes the guiding path")
+        .input<msg::RobotState>("robot/measured_cp", "sensor", "both arms, for demonstrations")
+        .input<msg::Landmarks>("vision/landmarks", "sensor", "markers 0-3 in the robot frame")
+        .optional_input<msg::LearnerCommand>("learner/command", "default",
+                                             "start/stop/discard a demonstration, learn")
+        .output<msg::GuidingPath>("learner/guiding_path", "latched", "the learned path, anchored")
+        .param_string("model", "", "task model file: loaded at start if it exists, written after learning")
+        .param_double("sample_rate", 50.0, "Hz", {1.0, 1000.0}, "demonstration sampling rate")
+        .param_double("safety_mm", 20.0, "mm", {0.1, 1000.0}, "segmentation safety distance")
+        .param_double("hysteresis_mm", 5.0, "mm", {0.0, 1000.0}, "segmentation hysteresis")
+        .param_int("min_states", 2, "", {1, 50}, "fewest CHMM states per surgeme")
+        .param_int("max_states", 8, "", {1, 50}, "most CHMM states per surgeme")
+        .run_on_own_thread();
+  }
+
+  explicit Learner(Context& ctx)
+      : ctx_(ctx),
+        out_(ctx.publisher<msg::GuidingPath>("learner/guiding_path")),
+        model_file_(ctx.param<std::string>("model")),
+        rate_(ctx.param<double>("sample_rate")) {
+    options_.segmentation.safety_mm = ctx.param<double>("safety_mm");
+    options_.segmentation.hysteresis_mm = ctx.param<double>("hysteresis_mm");
+    options_.min_states = static_cast<int>(ctx.param<std::int64_t>("min_states"));
+    options_.max_states = static_cast<int>(ctx.param<std::int64_t>("max_states"));
+    if (options_.max_states < options_.min_states)
+      throw std::invalid_argument("max_states is below min_states");
+    ctx.subscribe<msg::RobotState>("robot/measured_cp", [this](const msg::RobotState& s) { robot_ = s; });
+    ctx.subscribe<msg::Landmarks>("vision/landmarks", [this](const msg::Landmarks& l) { on_landmarks(l); });
+    ctx.subscribe<msg::LearnerCommand>("learner/command",
+                                       [this](const msg::LearnerCommand& c) { on_command(c); });
+    ctx.timer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / rate_)), [this] { sample(); }, "sample");
+  }
+
+  void on_start() override {
+    if (model_file_.empty() || !std::filesystem::exists(model_file_)) return;
+    model_ = load_task_model(model_file_);  // a bad file stops the launch, with its place
+    ctx_.log().info("loaded {} ({} surgemes)", model_file_, model_->surgemes.size());
+    publish();
+  }
+
+ private:
+  void on_landmarks(const msg::Landmarks& l) {
+    for (const auto& m : l.items()) {
+      if (m.id() >= kMarkers || !(m.confidence() > 0.0f)) continue;
+      marker_[m.id()] = Eigen::Vector3d(m.position().x(), m.position().y(), m.position().z());
+      seen_[m.id()] = true;
+    }
+  }
+
+  void on_command(const msg::LearnerCommand& c) {
+    switch (c.action()) {
+      case msg::LEARNER_START_DEMONSTRATION:
+        rows_.clear();
+        recording_ = true;
+        ctx_.log().info("recording demonstration {}", demos_.size() + 1);
+        break;
+      case msg::LEARNER_STOP_DEMONSTRATION:
+        recording_ = false;
+        keep();
+        break;
+      case msg::LEARNER_DISCARD_DEMONSTRATION:
+        recording_ = false;
+        rows_.clear();
+        break;
+      case msg::LEARNER_LEARN:
+        learn_now();
+        break;
+    }
+  }
+
+  void sample() {
+    if (!recording_ || !robot_.valid()) return;
+    for (bool s : seen_)
+      if (!s) return;  // every marker is needed for segmentation
+    Eigen::Matrix<double, 1, 1 + kRobotDims + kVisionDims> row;
+    row(0) = static_cast<double>(ctx_.now().count()) * 1e-9;
+    for (int arm = 0; arm < 2; ++arm) {
+      const auto& a = robot_.arms()[static_cast<std::size_t>(arm)];
+      const int c = 1 + arm * kArmDims;
+      row(c + 0) = a.tip().position().x();
+      row(c + 1) = a.tip().position().y();
+      row(c + 2) = a.tip().position().z();
+      row(c + 3) = a.tip().orientation().x();
+      row(c + 4) = a.tip().orientation().y();
+      row(c + 5) = a.tip().orientation().z();
+      row(c + 6) = a.tip().orientation().w();
+      row(c + 7) = a.grasp();
+    }
+    for (int m = 0; m < kMarkers; ++m) row.segment<3>(1 + kRobotDims + 3 * m) = marker_[m].transpose();
+    if (row.allFinite()) rows_.push_back(row);
+  }
+
+  void keep() {
+    Demonstration d;
+    d.name = "in-situ demonstration " + std::to_string(demos_.size() + 1);
+    const auto n = static_cast<Eigen::Index>(rows_.size());
+    d.t.resize(n);
+    d.robot.resize(n, kRobotDims);
+    d.vision.resize(n, kVisionDims);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const auto& r = rows_[static_cast<std::size_t>(i)];
+      d.t(i) = r(0);
+      d.robot.row(i) = r.segment<kRobotDims>(1);
+      d.vision.row(i) = r.segment<kVisionDims>(1 + kRobotDims);
+    }
+    rows_.clear();
+    try {
+      validate(d);
+    } catch (const DataError& e) {
+      ctx_.log().warn("demonstration not kept: {}", e.what());
+      return;
+    }
+    demos_.push_back(std::move(d));
+    ctx_.log().info("kept {} ({} samples)", demos_.back().name, demos_.back().size());
+  }
+
+  void learn_now() {
+    if (demos_.empty()) {
+      ctx_.log().warn("nothing to learn from: record demonstrations first");
+      return;
+    }
+    try {
+      model_ = learn(demos_, options_);
+    } catch (const std::exception& e) {
+      // Inconsistent demonstrations are the surgeon's to redo, not a reason to stop the rig.
+      ctx_.log().error("learning failed: {}", e.what());
+      return;
+    }
+    if (!model_file_.empty()) save_task_model(*model_, model_file_);
+    ctx_.log().info("learned {} surgemes from {} demonstrations", model_->surgemes.size(), demos_.size());
+    publish();
+  }
+
+  void publish() {
+    SiteLandmarks sites = model_->demonstrated;
+    if (seen_[2]) sites.lm2 = marker_[2];
+    if (seen_[3]) sites.lm3 = marker_[3];
+    msg::GuidingPath path;
+    path.header().stamp_ns(static_cast<std::uint64_t>(ctx_.now().count()));
+    path.header().frame_id("raven_base");
+    for (const auto& p : guiding_path(*model_, sites)) {
+      for (int arm = 0; arm < 2; ++arm) {
+        msg::PathPoint q;
+        q.t(p.t);
+        const int c = arm * kArmDims;
+        q.position().x(p.x(c));
+        q.position().y(p.x(c + 1));
+        q.position().z(p.x(c + 2));
+        q.orientation().x(p.x(c + 3));
+        q.orientation().y(p.x(c + 4));
+        q.orientation().z(p.x(c + 5));
+        q.orientation().w(p.x(c + 6));
+        q.grasp(p.x(c + 7));
+        q.surgeme(static_cast<std::uint32_t>(p.surgeme));
+        q.label(p.label == Label::kManual ? msg::LABEL_MANUAL : msg::LABEL_AUTOMATED);
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j) q.position_covariance()[static_cast<std::size_t>(3 * i + j)] = p.position_covariance[arm](i, j);
+        q.grasp_variance(p.grasp_variance[arm]);
+        path.arms()[static_cast<std::size_t>(arm)].points().push_back(q);
+      }
+    }
+    out_.publish(path);
+  }
+
+  Context& ctx_;
+  Publisher<msg::GuidingPath> out_;
+  std::string model_file_;
+  double rate_;
+  LearnOptions options_;
+  msg::RobotState robot_;
+  Eigen::Vector3d marker_[kMarkers];
+  bool seen_[kMarkers] = {false, false, false, false};
+  bool recording_ = false;
+  std::vector<Eigen::Matrix<double, 1, 1 + kRobotDims + kVisionDims>> rows_;
+  std::vector<Demonstration> demos_;
+  std::optional<TaskModel> model_;
+};
+
+}  // namespace hubot::components
+
+HUBOT_REGISTER_COMPONENT(hubot::components::Learner)

@@ -1,0 +1,132 @@
+// The learner component with the fake-publisher harness: in-situ demonstrations, learning on
+// request, the latched guiding path, loading a model at start.
+#include <filesystem>
+#include <fstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "hubot/learning/generator.hpp"
+#include "hubot/learning/task_model.hpp"
+#include "hubot/msgs.hpp"
+#include "hubot/testing/harness.hpp"
+
+using namespace hubot;
+using namespace hubot::learning;
+using namespace std::chrono_literals;
+
+namespace {
+
+msg::RobotState state_of(const Demonstration& d, Eigen::Index i) {
+  msg::RobotState s;
+  s.valid(true);
+  s.run_level(msg::RUN_LEVEL_PEDAL_DOWN);
+  for (int arm = 0; arm < 2; ++arm) {
+    auto& a = s.arms()[static_cast<std::size_t>(arm)];
+    const int c = arm * kArmDims;
+    a.tip().position().x(d.robot(i, c));
+    a.tip().position().y(d.robot(i, c + 1));
+    a.tip().position().z(d.robot(i, c + 2));
+    a.tip().orientation().x(d.robot(i, c + 3));
+    a.tip().orientation().y(d.robot(i, c + 4));
+    a.tip().orientation().z(d.robot(i, c + 5));
+    a.tip().orientation().w(d.robot(i, c + 6));
+    a.grasp(d.robot(i, c + 7));
+  }
+  return s;
+}
+
+msg::Landmarks landmarks_of(const Demonstration& d, Eigen::Index i) {
+  msg::Landmarks l;
+  for (std::uint32_t m = 0; m < 4; ++m) {
+    msg::Landmark x;
+    x.id(m);
+    x.confidence(1.0f);
+    x.position().x(d.vision(i, 3 * m));
+    x.position().y(d.vision(i, 3 * m + 1));
+    x.position().z(d.vision(i, 3 * m + 2));
+    l.items().push_back(x);
+  }
+  return l;
+}
+
+msg::LearnerCommand command(msg::LearnerAction a) {
+  msg::LearnerCommand c;
+  c.action(a);
+  return c;
+}
+
+TEST(LearnerComponent, LearnsFromInSituDemonstrationsAndPublishesThePath) {
+  const std::string model = (std::filesystem::temp_directory_path() /
+                             ("hubot_learner_" + std::to_string(getpid()) + ".yaml")).string();
+  std::filesystem::remove(model);
+  hubot::testing::Harness h("learner", "{model: " + model + ", max_states: 5}");
+  auto robot = h.publisher<msg::RobotState>("robot/measured_cp");
+  auto vision = h.publisher<msg::Landmarks>("vision/landmarks");
+  auto cmd = h.publisher<msg::LearnerCommand>("learner/command");
+  auto& path = h.probe<msg::GuidingPath>("learner/guiding_path");
+  h.advance(1ms);
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    PegTransferOptions o;
+    o.seed = seed;
+    const auto d = generate_peg_transfer(o).measured;
+    cmd.publish(command(msg::LEARNER_START_DEMONSTRATION));
+    for (Eigen::Index i = 0; i < d.size(); ++i) {
+      robot.publish(state_of(d, i));
+      vision.publish(landmarks_of(d, i));
+      h.advance(20ms);
+    }
+    cmd.publish(command(msg::LEARNER_STOP_DEMONSTRATION));
+  }
+  EXPECT_TRUE(path.empty());
+  cmd.publish(command(msg::LEARNER_LEARN));
+  h.advance(1ms);
+  ASSERT_EQ(path.count(), 1u);
+  const auto& p = path.last();
+  ASSERT_GT(p.arms()[0].points().size(), 300u);
+  EXPECT_EQ(p.arms()[0].points().size(), p.arms()[1].points().size());
+  bool manual = false;
+  for (const auto& q : p.arms()[0].points()) manual = manual || q.label() == msg::LABEL_MANUAL;
+  EXPECT_TRUE(manual);
+  EXPECT_EQ(p.arms()[0].points().back().surgeme(), 6u);  // seven surgemes
+  EXPECT_TRUE(h.failures().empty());
+  ASSERT_TRUE(std::filesystem::exists(model));
+
+  // A new learner loads the model at start and publishes the path at once.
+  hubot::testing::Harness again("learner", "{model: " + model + "}");
+  auto& loaded = again.probe<msg::GuidingPath>("learner/guiding_path");
+  again.advance(1ms);
+  ASSERT_EQ(loaded.count(), 1u);
+  EXPECT_EQ(loaded.last().arms()[1].points().size(), p.arms()[1].points().size());
+  std::filesystem::remove(model);
+}
+
+TEST(LearnerComponent, ShortOrMissingDemonstrationsAreNotLearned) {
+  hubot::testing::Harness h("learner");
+  auto cmd = h.publisher<msg::LearnerCommand>("learner/command");
+  auto& path = h.probe<msg::GuidingPath>("learner/guiding_path");
+  cmd.publish(command(msg::LEARNER_START_DEMONSTRATION));
+  h.advance(100ms);  // no robot state, no landmarks: nothing recorded
+  cmd.publish(command(msg::LEARNER_STOP_DEMONSTRATION));
+  cmd.publish(command(msg::LEARNER_LEARN));
+  h.advance(10ms);
+  EXPECT_TRUE(path.empty());
+  EXPECT_TRUE(h.failures().empty());
+}
+
+TEST(LearnerComponent, ABadModelFileStopsTheStartWithItsPlace) {
+  const std::string model = (std::filesystem::temp_directory_path() /
+                             ("hubot_bad_model_" + std::to_string(getpid()) + ".yaml")).string();
+  std::ofstream(model) << "hubot_task_model: 9\n";
+  try {
+    hubot::testing::Harness h("learner", "{model: " + model + "}", "learner");
+    h.advance(1ms);
+    FAIL() << "no error";
+  } catch (const StartError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("component 'learner' failed to start: " + model +
+                                               ":1:19: hubot_task_model: version 9 is not supported"));
+  }
+  std::filesystem::remove(model);
+}
+
+}  // namespace
