@@ -22,6 +22,8 @@ class Learner : public Component {
         .input<msg::Landmarks>("vision/landmarks", "sensor", "markers 0-3 in the robot frame")
         .optional_input<msg::LearnerCommand>("learner/command", "default",
                                              "start/stop/discard a demonstration, learn")
+        .optional_input<msg::ArbiterState>("arbiter/state", "sensor",
+                                           "demonstrations are recorded only while fully manual")
         .output<msg::GuidingPath>("learner/guiding_path", "latched", "the learned path, anchored")
         .param_string("model", "", "task model file: loaded at start if it exists, written after learning")
         .param_double("sample_rate", 50.0, "Hz", {1.0, 1000.0}, "demonstration sampling rate")
@@ -45,6 +47,9 @@ class Learner : public Component {
       throw std::invalid_argument("max_states is below min_states");
     ctx.subscribe<msg::RobotState>("robot/measured_cp", [this](const msg::RobotState& s) { robot_ = s; });
     ctx.subscribe<msg::Landmarks>("vision/landmarks", [this](const msg::Landmarks& l) { on_landmarks(l); });
+    ctx.subscribe<msg::ArbiterState>("arbiter/state", [this](const msg::ArbiterState& a) {
+      fully_manual_ = a.mode() == msg::MODE_FULLY_MANUAL;
+    });
     ctx.subscribe<msg::LearnerCommand>("learner/command",
                                        [this](const msg::LearnerCommand& c) { on_command(c); });
     ctx.timer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / rate_)), [this] { sample(); }, "sample");
@@ -88,7 +93,8 @@ class Learner : public Component {
   }
 
   void sample() {
-    if (!recording_ || !robot_.valid()) return;
+    // A demonstration is the surgeon's motion: nothing is recorded while Hubot guides or moves.
+    if (!recording_ || !robot_.valid() || !fully_manual_) return;
     for (bool s : seen_)
       if (!s) return;  // every marker is needed for segmentation
     Eigen::Matrix<double, 1, 1 + kRobotDims + kVisionDims> row;
@@ -190,6 +196,7 @@ class Learner : public Component {
   Eigen::Vector3d marker_[kMarkers];
   bool seen_[kMarkers] = {false, false, false, false};
   bool recording_ = false;
+  bool fully_manual_ = true;  // until an arbiter says otherwise (no arbiter: always manual)
   std::vector<Eigen::Matrix<double, 1, 1 + kRobotDims + kVisionDims>> rows_;
   std::vector<Demonstration> demos_;
   std::optional<TaskModel> model_;

@@ -114,6 +114,44 @@ TEST(LearnerComponent, ShortOrMissingDemonstrationsAreNotLearned) {
   EXPECT_TRUE(h.failures().empty());
 }
 
+TEST(LearnerComponent, RecordsOnlyWhileFullyManual) {
+  hubot::testing::Harness h("learner", "{max_states: 4}");
+  auto robot = h.publisher<msg::RobotState>("robot/measured_cp");
+  auto vision = h.publisher<msg::Landmarks>("vision/landmarks");
+  auto arbiter = h.publisher<msg::ArbiterState>("arbiter/state");
+  auto cmd = h.publisher<msg::LearnerCommand>("learner/command");
+  auto& path = h.probe<msg::GuidingPath>("learner/guiding_path");
+  PegTransferOptions o;
+  const auto d = generate_peg_transfer(o).measured;
+  msg::ArbiterState automated;
+  automated.mode(msg::MODE_AUTOMATED);
+  arbiter.publish(automated);
+  cmd.publish(command(msg::LEARNER_START_DEMONSTRATION));
+  for (Eigen::Index i = 0; i < d.size(); ++i) {
+    robot.publish(state_of(d, i));
+    vision.publish(landmarks_of(d, i));
+    h.advance(20ms);
+  }
+  cmd.publish(command(msg::LEARNER_STOP_DEMONSTRATION));
+  cmd.publish(command(msg::LEARNER_LEARN));
+  h.advance(1ms);
+  EXPECT_TRUE(path.empty());  // the whole demonstration ran under automation: not kept
+  // The same motion while fully manual is recorded and learned.
+  msg::ArbiterState manual;
+  manual.mode(msg::MODE_FULLY_MANUAL);
+  arbiter.publish(manual);
+  cmd.publish(command(msg::LEARNER_START_DEMONSTRATION));
+  for (Eigen::Index i = 0; i < d.size(); ++i) {
+    robot.publish(state_of(d, i));
+    vision.publish(landmarks_of(d, i));
+    h.advance(20ms);
+  }
+  cmd.publish(command(msg::LEARNER_STOP_DEMONSTRATION));
+  cmd.publish(command(msg::LEARNER_LEARN));
+  h.advance(1ms);
+  EXPECT_EQ(path.count(), 1u);
+}
+
 TEST(LearnerComponent, ABadModelFileStopsTheStartWithItsPlace) {
   const std::string model = (std::filesystem::temp_directory_path() /
                              ("hubot_bad_model_" + std::to_string(getpid()) + ".yaml")).string();
