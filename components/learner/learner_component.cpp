@@ -2,6 +2,7 @@
 // on request, writes the model file and publishes the guiding path (latched, so a late joiner
 // gets it). A thin adapter around libhubot_learning; learning runs on the component's own thread.
 #include <filesystem>
+#include <optional>
 
 #include <spdlog/spdlog.h>
 
@@ -151,7 +152,14 @@ class Learner : public Component {
       ctx_.log().error("learning failed: {}", e.what());
       return;
     }
-    if (!model_file_.empty()) save_task_model(*model_, model_file_);
+    if (!model_file_.empty()) {
+      try {
+        save_task_model(*model_, model_file_);
+      } catch (const DataError& e) {
+        // The path is still good to guide with; the surgeon must know the file is missing.
+        ctx_.log().error("{}", e.what());
+      }
+    }
     ctx_.log().info("learned {} surgemes from {} demonstrations", model_->surgemes.size(), demos_.size());
     publish();
   }

@@ -148,7 +148,9 @@ int launch(const LaunchOptions& o) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     std::cout << "launch summary: graph '" << g.graph.name << "', process '" << group << "', "
               << (sim ? "simulated" : "wall") << " clock, " << graph_s << " s graph time, "
-              << wall_s << " s wall time\n"
+              << wall_s << " s wall time"
+              << (p.stop_reason().empty() ? std::string() : "; stopped by " + p.stop_reason())
+              << "\n"
               << p.summary();
     for (const auto& f : p.failures()) std::cout << "FAILED: " << f << "\n";
     return p.failed() ? 1 : 0;

@@ -90,7 +90,6 @@ class EnvelopeType : public fdds::TopicDataType {
   void deleteData(void* data) override { delete static_cast<Envelope*>(data); }
   bool getKey(void*, frtps::InstanceHandle_t*, bool) override { return false; }
 
-  bool typed() const { return generated_ != nullptr; }
 
  private:
   fdds::TopicDataType* generated_;
@@ -224,12 +223,6 @@ struct DdsSession::Impl : public fdds::DomainParticipantListener {
     if (!t) throw std::runtime_error("cannot create topic '" + name + "'");
     topics.emplace(name, t);
     return t;
-  }
-
-  bool typed(const std::string& type_name) {
-    std::lock_guard<std::mutex> lock(mutex);
-    auto it = types.find(type_name);
-    return it != types.end() && static_cast<EnvelopeType*>(it->second.get())->typed();
   }
 };
 

@@ -687,6 +687,10 @@ bool Process::simulated() const { return impl_->options.clock == ClockKind::kSim
 DdsSession& Process::dds() { return *impl_->session; }
 bool Process::stop_requested() const { return impl_->stop_flag.load(); }
 void Process::request_stop(const std::string& reason) { impl_->request_stop(reason); }
+std::string Process::stop_reason() const {
+  std::lock_guard<std::mutex> lock(impl_->failure_mutex);
+  return impl_->stop_reason;
+}
 bool Process::failed() const {
   std::lock_guard<std::mutex> lock(impl_->failure_mutex);
   return !impl_->failure_list.empty();

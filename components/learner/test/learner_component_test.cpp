@@ -56,6 +56,19 @@ msg::LearnerCommand command(msg::LearnerAction a) {
   return c;
 }
 
+/// One demonstration at 50 Hz between START and STOP.
+void demonstrate(hubot::testing::Harness& h, hubot::testing::FakePublisher<msg::LearnerCommand>& cmd,
+                 hubot::testing::FakePublisher<msg::RobotState>& robot,
+                 hubot::testing::FakePublisher<msg::Landmarks>& vision, const Demonstration& d) {
+  cmd.publish(command(msg::LEARNER_START_DEMONSTRATION));
+  for (Eigen::Index i = 0; i < d.size(); ++i) {
+    robot.publish(state_of(d, i));
+    vision.publish(landmarks_of(d, i));
+    h.advance(20ms);
+  }
+  cmd.publish(command(msg::LEARNER_STOP_DEMONSTRATION));
+}
+
 TEST(LearnerComponent, LearnsFromInSituDemonstrationsAndPublishesThePath) {
   const std::string model = (std::filesystem::temp_directory_path() /
                              ("hubot_learner_" + std::to_string(getpid()) + ".yaml")).string();
@@ -69,14 +82,7 @@ TEST(LearnerComponent, LearnsFromInSituDemonstrationsAndPublishesThePath) {
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
     PegTransferOptions o;
     o.seed = seed;
-    const auto d = generate_peg_transfer(o).measured;
-    cmd.publish(command(msg::LEARNER_START_DEMONSTRATION));
-    for (Eigen::Index i = 0; i < d.size(); ++i) {
-      robot.publish(state_of(d, i));
-      vision.publish(landmarks_of(d, i));
-      h.advance(20ms);
-    }
-    cmd.publish(command(msg::LEARNER_STOP_DEMONSTRATION));
+    demonstrate(h, cmd, robot, vision, generate_peg_transfer(o).measured);
   }
   EXPECT_TRUE(path.empty());
   cmd.publish(command(msg::LEARNER_LEARN));
@@ -126,13 +132,7 @@ TEST(LearnerComponent, RecordsOnlyWhileFullyManual) {
   msg::ArbiterState automated;
   automated.mode(msg::MODE_AUTOMATED);
   arbiter.publish(automated);
-  cmd.publish(command(msg::LEARNER_START_DEMONSTRATION));
-  for (Eigen::Index i = 0; i < d.size(); ++i) {
-    robot.publish(state_of(d, i));
-    vision.publish(landmarks_of(d, i));
-    h.advance(20ms);
-  }
-  cmd.publish(command(msg::LEARNER_STOP_DEMONSTRATION));
+  demonstrate(h, cmd, robot, vision, d);
   cmd.publish(command(msg::LEARNER_LEARN));
   h.advance(1ms);
   EXPECT_TRUE(path.empty());  // the whole demonstration ran under automation: not kept
@@ -140,16 +140,24 @@ TEST(LearnerComponent, RecordsOnlyWhileFullyManual) {
   msg::ArbiterState manual;
   manual.mode(msg::MODE_FULLY_MANUAL);
   arbiter.publish(manual);
-  cmd.publish(command(msg::LEARNER_START_DEMONSTRATION));
-  for (Eigen::Index i = 0; i < d.size(); ++i) {
-    robot.publish(state_of(d, i));
-    vision.publish(landmarks_of(d, i));
-    h.advance(20ms);
-  }
-  cmd.publish(command(msg::LEARNER_STOP_DEMONSTRATION));
+  demonstrate(h, cmd, robot, vision, d);
   cmd.publish(command(msg::LEARNER_LEARN));
   h.advance(1ms);
   EXPECT_EQ(path.count(), 1u);
+}
+
+TEST(LearnerComponent, AnUnwritableModelFileDoesNotStopTheRig) {
+  // Writing the model once threw out of the callback and ended the launch.
+  hubot::testing::Harness h("learner", "{model: /proc/no/such/dir/task.yaml, max_states: 3}");
+  auto robot = h.publisher<msg::RobotState>("robot/measured_cp");
+  auto vision = h.publisher<msg::Landmarks>("vision/landmarks");
+  auto cmd = h.publisher<msg::LearnerCommand>("learner/command");
+  auto& path = h.probe<msg::GuidingPath>("learner/guiding_path");
+  demonstrate(h, cmd, robot, vision, generate_peg_transfer({}).measured);
+  cmd.publish(command(msg::LEARNER_LEARN));
+  h.advance(1ms);
+  EXPECT_TRUE(h.failures().empty()) << h.failures().front();
+  EXPECT_EQ(path.count(), 1u);  // the learned path still guides
 }
 
 TEST(LearnerComponent, ABadModelFileStopsTheStartWithItsPlace) {

@@ -56,6 +56,8 @@ class Process {
   /// A stop was requested by a component, a signal or a failure.
   bool stop_requested() const;
   void request_stop(const std::string& reason);
+  /// Why the run stopped first ("signal", "component 'x': ...", a failure); empty if running.
+  std::string stop_reason() const;
   /// A component threw or failed; the launch must exit non-zero.
   bool failed() const;
   std::vector<std::string> failures() const;
