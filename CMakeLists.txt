@@ -18,6 +18,22 @@ endif()
 option(HUBOT_WERROR "Treat warnings as errors" OFF)
 option(HUBOT_BUILD_TESTS "Build the tests" ON)
 option(HUBOT_BUILD_BENCHMARKS "Build the benchmarks" ON)
+# The learning algorithms are dense linear algebra: with AVX2 and FMA Eigen runs them about
+# 1.5x faster than with the x86-64 baseline (SSE2). HUBOT_ARCH is the -march for every Hubot
+# target: x86-64-v3 (AVX2, FMA; Intel since 2013, AMD since 2015) when this machine has it.
+# Every target gets the same flag because Eigen's alignment, and so its ABI, follows it: code
+# that links Hubot's libraries and passes Eigen objects must be built with the same -march.
+include(CheckCXXSourceRuns)
+check_cxx_source_runs("int main() { return __builtin_cpu_supports(\"avx2\") && __builtin_cpu_supports(\"fma\") ? 0 : 1; }"
+                      HUBOT_HOST_HAS_X86_64_V3)
+if(HUBOT_HOST_HAS_X86_64_V3)
+  set(HUBOT_ARCH "x86-64-v3" CACHE STRING "-march for Hubot's code (empty: the compiler's default)")
+else()
+  set(HUBOT_ARCH "" CACHE STRING "-march for Hubot's code (empty: the compiler's default)")
+endif()
+if(HUBOT_ARCH)
+  add_compile_options(-march=${HUBOT_ARCH})
+endif()
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)

@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
   PegTransferOptions o;
   if (!pipeline_only) {
   // DTW on two 60 s demonstrations' robot data (16-D), cut to 3000 samples each.
-  o.duration_scale = 3.6;
+  o.duration_scale = 4.5;
   o.seed = 1;
   Eigen::MatrixXd a = generate_peg_transfer(o).measured.robot;
   o.seed = 2;
@@ -99,12 +99,18 @@ int main(int argc, char** argv) {
   HmmOptions ho0 = ho;
   ho0.covariance_floor = 0;
   const GaussianHmm start0 = initialize_left_to_right(seqs, 6, ho0);
-  HmmFit fit0;
-  const double t_em0 = median_seconds(repeat, [&] { fit0 = baum_welch(start0, seqs, ho0); });
+  // Timed like pomegranate's side: the 10 E- and M-steps, no scoring after the last.
+  GaussianHmm end0;
+  const double t_em0 = median_seconds(repeat, [&] {
+    end0 = start0;
+    for (int i = 0; i < ho0.max_iterations; ++i) end0 = em_step(end0, seqs, ho0, nullptr);
+  });
+  double ll0 = 0;
+  for (const auto& x : seqs) ll0 += log_likelihood(end0, x);
   const std::string in = "/tmp/hubot_bench_pom_" + std::to_string(getpid()) + ".json";
   {
     std::ofstream f(in);
-    f << "{\"iterations\": " << ho0.max_iterations << ", \"initial\": "
+    f << "{\"iterations\": " << ho0.max_iterations << ", \"repeat\": " << repeat << ", \"initial\": "
       << json_vector(start0.initial)
       << ", \"transition\": " << json_matrix(start0.transition) << ", \"means\": [";
     for (int k = 0; k < 6; ++k) f << (k ? "," : "") << json_vector(start0.mean[static_cast<std::size_t>(k)]);
@@ -124,8 +130,7 @@ int main(int argc, char** argv) {
   if (got == 2)
     std::printf("same 10 EM iterations, floor 0: Hubot %.3f s, pomegranate %.3f s (%.1fx); "
                 "log-likelihood %.6f vs %.6f (relative difference %.1e)\n", t_em0, pom_seconds,
-                pom_seconds / t_em0, fit0.log_likelihood, pom_ll,
-                std::abs(fit0.log_likelihood - pom_ll) / std::abs(pom_ll));
+                pom_seconds / t_em0, ll0, pom_ll, std::abs(ll0 - pom_ll) / std::abs(pom_ll));
   else
     std::printf("pomegranate: not run (install python3-pomegranate)\n");
   std::remove(in.c_str());

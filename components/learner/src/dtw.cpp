@@ -31,12 +31,28 @@ DtwResult solve(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const Window
     if (j < w.lo[r] || j > w.hi[r]) return kInf;
     return acc[offset[r] + static_cast<std::size_t>(j - w.lo[r])];
   };
+  // Samples as contiguous columns, so the local cost reads memory in order.
+  const Eigen::MatrixXd as = a.transpose(), bs = b.transpose();
   for (Index i = 0; i < n; ++i) {
     const auto r = static_cast<std::size_t>(i);
-    for (Index j = w.lo[r]; j <= w.hi[r]; ++j) {
-      const double c = (a.row(i) - b.row(j)).norm();
-      double best = (i == 0 && j == 0) ? 0.0 : std::min({at(i - 1, j), at(i, j - 1), at(i - 1, j - 1)});
-      acc[offset[r] + static_cast<std::size_t>(j - w.lo[r])] = c + best;
+    const Index lo = w.lo[r], hi = w.hi[r];
+    double* row = acc.data() + offset[r];
+    // The previous row's cells, reachable from this one as up (j) and diagonal (j − 1).
+    const double* prev = i > 0 ? acc.data() + offset[r - 1] : nullptr;
+    const Index plo = i > 0 ? w.lo[r - 1] : 0, phi = i > 0 ? w.hi[r - 1] : -1;
+    const auto ai = as.col(i);
+    for (Index j = lo; j <= hi; ++j) {
+      const double c = (ai - bs.col(j)).norm();
+      double best;
+      if (i == 0 && j == 0) {
+        best = 0.0;
+      } else {
+        const double left = j > lo ? row[j - 1 - lo] : kInf;
+        const double up = (j >= plo && j <= phi) ? prev[j - plo] : kInf;
+        const double diag = (j - 1 >= plo && j - 1 <= phi) ? prev[j - 1 - plo] : kInf;
+        best = std::min({left, up, diag});
+      }
+      row[j - lo] = c + best;
     }
   }
   DtwResult out;

@@ -13,29 +13,54 @@ namespace hubot::learning {
 namespace {
 
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+/// State posteriors below this take no part in the covariance update.
+constexpr double kNegligibleWeight = 1e-15;
 
-/// log N(x_t; μ_k, Σ_k) for every t and k.
-Eigen::MatrixXd log_emissions(const GaussianHmm& h, const Sequence& x) {
-  const int K = h.states();
-  const auto D = static_cast<double>(h.dims());
-  Eigen::MatrixXd out(x.rows(), K);
-  for (int k = 0; k < K; ++k) {
-    const Eigen::LLT<Eigen::MatrixXd> llt(h.covariance[static_cast<std::size_t>(k)]);
-    if (llt.info() != Eigen::Success)
-      throw std::runtime_error("covariance of state " + std::to_string(k) + " is not positive definite");
-    const Eigen::MatrixXd L = llt.matrixL();
-    const double log_det = 2.0 * L.diagonal().array().log().sum();
-    const Eigen::MatrixXd centred =
-        (x.rowwise() - h.mean[static_cast<std::size_t>(k)].transpose()).transpose();
-    const Eigen::MatrixXd z = L.triangularView<Eigen::Lower>().solve(centred);
-    out.col(k) = -0.5 * (D * std::log(2.0 * std::numbers::pi) + log_det +
-                         z.colwise().squaredNorm().array()).transpose();
+/// The emission densities of a model, factored once for all the sequences it scores: with
+/// Σ_k = L_k L_kᵀ, log N(x; μ_k, Σ_k) = c_k − ½ |L_k⁻¹ x − L_k⁻¹ μ_k|². The whitening maps
+/// [L_k⁻¹, −L_k⁻¹ μ_k] of all states are stacked into one (K·D) × (D + 1) matrix, so a
+/// sequence's whole table is one matrix product (far faster than K triangular solves) plus a
+/// squared norm per block.
+struct Emissions {
+  Eigen::MatrixXd whiten;
+  Eigen::VectorXd constant;  // c_k = −½ (D log 2π + log |Σ_k|)
+
+  explicit Emissions(const GaussianHmm& h) {
+    const int K = h.states();
+    const Eigen::Index D = h.dims();
+    whiten.resize(K * D, D + 1);
+    constant.resize(K);
+    for (int k = 0; k < K; ++k) {
+      const auto uk = static_cast<std::size_t>(k);
+      const Eigen::LLT<Eigen::MatrixXd> llt(h.covariance[uk]);
+      if (llt.info() != Eigen::Success)
+        throw std::runtime_error("covariance of state " + std::to_string(k) + " is not positive definite");
+      Eigen::MatrixXd Linv = Eigen::MatrixXd::Identity(D, D);
+      llt.matrixL().solveInPlace(Linv);
+      whiten.block(k * D, 0, D, D) = Linv;
+      whiten.block(k * D, D, D, 1) = -(Linv * h.mean[uk]);
+      const double log_det = 2.0 * llt.matrixLLT().diagonal().array().log().sum();
+      constant(k) = -0.5 * (static_cast<double>(D) * std::log(2.0 * std::numbers::pi) + log_det);
+    }
   }
-  return out;
-}
+
+  /// log N(x_t; μ_k, Σ_k) for every state k (rows) and step t (columns).
+  Eigen::MatrixXd log_density(const Sequence& x) const {
+    const Eigen::Index K = constant.size(), D = whiten.cols() - 1, T = x.rows();
+    Eigen::MatrixXd z(K * D, T);
+    z.noalias() = whiten.leftCols(D) * x.transpose();
+    z.colwise() += whiten.col(D);
+    // z holds, per step, K blocks of D: as a D × (K·T) matrix its column norms are the table.
+    const Eigen::Map<const Eigen::MatrixXd> blocks(z.data(), D, K * T);
+    Eigen::MatrixXd out(K, T);
+    Eigen::Map<Eigen::RowVectorXd>(out.data(), K * T) = -0.5 * blocks.colwise().squaredNorm();
+    out.colwise() += constant;
+    return out;
+  }
+};
 
 struct Expectations {
-  Eigen::MatrixXd gamma;     // T x K posterior of the states
+  Eigen::MatrixXd gamma;     // K x T posterior of the states
   Eigen::MatrixXd xi_sum;    // K x K expected transitions
   double log_likelihood = 0;
 };
@@ -43,47 +68,70 @@ struct Expectations {
 // Emissions are computed in log space and shifted by their maximum at each step before they
 // are exponentiated; the recursions are then scaled to sum to one at each step (Rabiner's
 // scaling), and the log-likelihood is accumulated in logs. This is the log-space algorithm
-// without a logsumexp per cell: nothing under- or overflows, and the inner loops are matrix
-// products.
-Expectations forward_backward(const GaussianHmm& h, const Sequence& x) {
-  const int K = h.states();
-  const Eigen::Index T = x.rows();
-  const Eigen::MatrixXd logb = log_emissions(h, x);
-  const Eigen::VectorXd shift = logb.rowwise().maxCoeff();
-  const Eigen::MatrixXd B = (logb.colwise() - shift).array().exp();
+// without a logsumexp per cell: nothing under- or overflows. Everything is stored state ×
+// time, so each step reads one contiguous column; with a handful of states, plain loops beat
+// matrix-vector calls.
+Expectations forward_backward(const GaussianHmm& h, const Emissions& emissions, const Sequence& x) {
+  const Eigen::Index K = h.states(), T = x.rows();
+  Eigen::MatrixXd B = emissions.log_density(x);
+  const Eigen::RowVectorXd shift = B.colwise().maxCoeff();
+  B.rowwise() -= shift;
+  B = B.array().exp();  // a plain array expression, so Eigen's vector exp runs
   const Eigen::MatrixXd& A = h.transition;
-  Eigen::MatrixXd alpha(T, K), beta(T, K);
+  const double* a = A.data();  // column-major: A(i, j) = a[i + j K]
+  Eigen::MatrixXd alpha(K, T), beta(K, T);
   Eigen::VectorXd scale(T);
   Expectations e;
   e.log_likelihood = 0;
   for (Eigen::Index t = 0; t < T; ++t) {
-    if (t == 0)
-      alpha.row(0) = h.initial.transpose().cwiseProduct(B.row(0));
-    else
-      alpha.row(t) = (alpha.row(t - 1) * A).cwiseProduct(B.row(t));
-    scale(t) = alpha.row(t).sum();
-    if (!(scale(t) > 0)) {
+    double* at = alpha.col(t).data();
+    const double* bt = B.col(t).data();
+    double total = 0;
+    if (t == 0) {
+      for (Eigen::Index j = 0; j < K; ++j) total += (at[j] = h.initial(j) * bt[j]);
+    } else {
+      const double* prev = alpha.col(t - 1).data();
+      for (Eigen::Index j = 0; j < K; ++j) {  // α_t(j) = b_t(j) Σ_i α_{t−1}(i) A(i, j)
+        double sum = 0;
+        for (Eigen::Index i = 0; i < K; ++i) sum += prev[i] * a[i + j * K];
+        total += (at[j] = sum * bt[j]);
+      }
+    }
+    if (!(total > 0)) {
       // No state can explain this sample from where the chain can be.
       e.log_likelihood = kNegInf;
-      e.gamma = Eigen::MatrixXd::Zero(T, K);
+      e.gamma = Eigen::MatrixXd::Zero(K, T);
       e.xi_sum = Eigen::MatrixXd::Zero(K, K);
       return e;
     }
-    alpha.row(t) /= scale(t);
-    e.log_likelihood += std::log(scale(t)) + shift(t);
+    scale(t) = total;
+    const double inv = 1.0 / total;
+    for (Eigen::Index j = 0; j < K; ++j) at[j] *= inv;
+    e.log_likelihood += std::log(total) + shift(t);
   }
-  beta.row(T - 1).setOnes();
-  for (Eigen::Index t = T - 1; t-- > 0;)
-    beta.row(t) = (A * B.row(t + 1).cwiseProduct(beta.row(t + 1)).transpose()).transpose() / scale(t + 1);
+  // next(:, t) = b_t ∘ β_t / c_t: what both the backward step and ξ need. ξ is accumulated
+  // as the recursion goes: Σ_t α_t(i) A(i, j) next_{t+1}(j).
+  Eigen::VectorXd next(K), next_prev(K);
+  Eigen::MatrixXd outer = Eigen::MatrixXd::Zero(K, K);  // Σ_t α_t next_{t+1}ᵀ
+  beta.col(T - 1).setOnes();
+  next = B.col(T - 1) / scale(T - 1);
+  for (Eigen::Index t = T - 1; t-- > 0;) {
+    double* bt = beta.col(t).data();
+    const double* at = alpha.col(t).data();
+    for (Eigen::Index j = 0; j < K; ++j)
+      for (Eigen::Index i = 0; i < K; ++i) outer(i, j) += at[i] * next(j);
+    for (Eigen::Index i = 0; i < K; ++i) {  // β_t(i) = Σ_j A(i, j) next_{t+1}(j)
+      double sum = 0;
+      for (Eigen::Index j = 0; j < K; ++j) sum += a[i + j * K] * next(j);
+      bt[i] = sum;
+    }
+    const double inv = 1.0 / scale(t);
+    const double* b = B.col(t).data();
+    for (Eigen::Index i = 0; i < K; ++i) next_prev(i) = b[i] * bt[i] * inv;
+    std::swap(next, next_prev);
+  }
   e.gamma = alpha.cwiseProduct(beta);
-  if (T > 1) {
-    const Eigen::MatrixXd next =
-        (B.bottomRows(T - 1).cwiseProduct(beta.bottomRows(T - 1))).array().colwise() /
-        scale.tail(T - 1).array();
-    e.xi_sum = A.cwiseProduct(alpha.topRows(T - 1).transpose() * next);
-  } else {
-    e.xi_sum = Eigen::MatrixXd::Zero(K, K);
-  }
+  e.xi_sum = A.cwiseProduct(outer);
   return e;
 }
 
@@ -99,7 +147,7 @@ void check_sequences(const std::vector<Sequence>& s) {
 }  // namespace
 
 double log_likelihood(const GaussianHmm& model, const Sequence& x) {
-  return forward_backward(model, x).log_likelihood;
+  return forward_backward(model, Emissions(model), x).log_likelihood;
 }
 
 GaussianHmm initialize_left_to_right(const std::vector<Sequence>& seqs, int K, const HmmOptions& o) {
@@ -154,14 +202,15 @@ GaussianHmm em_step(const GaussianHmm& h, const std::vector<Sequence>& seqs, con
   std::vector<Eigen::MatrixXd> gammas;
   gammas.reserve(seqs.size());
   double ll = 0;
+  const Emissions emissions(h);
   for (const auto& x : seqs) {
-    auto e = forward_backward(h, x);
+    auto e = forward_backward(h, emissions, x);
     ll += e.log_likelihood;
-    pi += e.gamma.row(0).transpose();
+    pi += e.gamma.col(0);
     trans += e.xi_sum;
-    from += e.gamma.topRows(x.rows() - 1).colwise().sum().transpose();
-    weight += e.gamma.colwise().sum().transpose();
-    sum.noalias() += x.transpose() * e.gamma;
+    from += e.gamma.leftCols(x.rows() - 1).rowwise().sum();
+    weight += e.gamma.rowwise().sum();
+    sum.noalias() += x.transpose() * e.gamma.transpose();
     gammas.push_back(std::move(e.gamma));
   }
   if (ll_before) *ll_before = ll;
@@ -178,15 +227,22 @@ GaussianHmm em_step(const GaussianHmm& h, const std::vector<Sequence>& seqs, con
     // A state no sample visits keeps its parameters instead of dividing by zero.
     if (weight(k) < 1e-10) continue;
     const Eigen::VectorXd mu = sum.col(k) / weight(k);
-    // Σ = Σ_t γ_t (x_t − μ)(x_t − μ)ᵀ / Σ_t γ_t, from centred data: no cancellation, and a
-    // symmetric rank update (half the work of a general product).
-    Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(D, D);
+    // Σ = Σ_t γ_t (x_t − μ)(x_t − μ)ᵀ / Σ_t γ_t, from centred data (no cancellation), as one
+    // symmetric rank update over the samples the state explains. In a left-to-right chain
+    // each sample belongs to one or two states; samples with γ below kNegligibleWeight are
+    // left out, which changes Σ by less than T·1e-15 of its scale and saves most of the work.
+    Eigen::Index rows = 0;
+    for (const auto& g : gammas) rows += (g.row(k).array() > kNegligibleWeight).count();
+    Eigen::MatrixXd w(D, rows);  // one weighted, centred sample per column
+    Eigen::Index r = 0;
     for (std::size_t s = 0; s < seqs.size(); ++s) {
-      const Eigen::MatrixXd w =
-          ((seqs[s].rowwise() - mu.transpose()).array().colwise() * gammas[s].col(k).array().sqrt())
-              .matrix();
-      cov.selfadjointView<Eigen::Lower>().rankUpdate(w.transpose());
+      const auto& g = gammas[s];
+      for (Eigen::Index t = 0; t < g.cols(); ++t)
+        if (g(k, t) > kNegligibleWeight)
+          w.col(r++) = (seqs[s].row(t).transpose() - mu) * std::sqrt(g(k, t));
     }
+    Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(D, D);
+    cov.selfadjointView<Eigen::Lower>().rankUpdate(w);
     cov = cov.selfadjointView<Eigen::Lower>();
     cov /= weight(k);
     cov.diagonal().array() += o.covariance_floor;
@@ -211,14 +267,16 @@ HmmFit baum_welch(const GaussianHmm& start, const std::vector<Sequence>& seqs, c
     prev = ll;
   }
   fit.log_likelihood = 0;
-  for (const auto& x : seqs) fit.log_likelihood += log_likelihood(fit.model, x);
+  const Emissions emissions(fit.model);
+  for (const auto& x : seqs) fit.log_likelihood += forward_backward(fit.model, emissions, x).log_likelihood;
   fit.history.push_back(fit.log_likelihood);
   return fit;
 }
 
 Eigen::VectorXd state_occupancy(const GaussianHmm& model, const std::vector<Sequence>& seqs) {
   Eigen::VectorXd n = Eigen::VectorXd::Zero(model.states());
-  for (const auto& x : seqs) n += forward_backward(model, x).gamma.colwise().sum().transpose();
+  const Emissions emissions(model);
+  for (const auto& x : seqs) n += forward_backward(model, emissions, x).gamma.rowwise().sum();
   return n;
 }
 
@@ -238,10 +296,12 @@ HmmSelection select_states(const std::vector<Sequence>& seqs, int min_states, in
   double n = 0;
   for (const auto& s : seqs) n += static_cast<double>(s.rows());
   HmmSelection sel;
+  HmmOptions screening = o;
+  screening.tolerance = std::max(o.tolerance, o.screening_tolerance);
   double best = std::numeric_limits<double>::infinity();
   int worse = 0;  // consecutive counts whose BIC did not beat the best
   for (int K = min_states; K <= max_states && worse < 2; ++K) {
-    HmmFit fit = baum_welch(initialize_left_to_right(seqs, K, o), seqs, o);
+    HmmFit fit = baum_welch(initialize_left_to_right(seqs, K, screening), seqs, screening);
     const double bic = -2.0 * fit.log_likelihood +
                        free_parameters(K, static_cast<int>(seqs[0].cols()), o.left_to_right) * std::log(n);
     sel.candidates.push_back({K, fit.log_likelihood, bic});
@@ -253,6 +313,12 @@ HmmSelection select_states(const std::vector<Sequence>& seqs, int min_states, in
     } else {
       ++worse;
     }
+  }
+  if (screening.tolerance > o.tolerance) {
+    const int screened = sel.fit.iterations;
+    sel.fit = baum_welch(sel.fit.model, seqs, o);
+    sel.iterations += sel.fit.iterations;
+    sel.fit.iterations += screened;
   }
   return sel;
 }

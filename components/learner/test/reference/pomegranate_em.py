@@ -71,10 +71,19 @@ def main(inp, out):
     model = build(p)
     before = sum(model.log_probability(s) for s in seqs)
     iterations = int(p.get("iterations", 1))
-    start = time.perf_counter()
-    model.fit(seqs, algorithm="baum-welch", max_iterations=iterations, min_iterations=iterations,
-              stop_threshold=-1e300, use_pseudocount=False, verbose=False, n_jobs=1)
-    seconds = time.perf_counter() - start
+    # Each EM step is pomegranate's own E-step (summarize) and M-step (from_summaries), the
+    # calls its fit() makes; fit() itself cannot run exactly N steps (it runs N + 1 for
+    # max_iterations=N, and fails for 0).
+    # Timed: the median over `repeat` runs of the steps, each run from the start model.
+    times = []
+    for _ in range(int(p.get("repeat", 1))):
+        model = build(p)
+        start = time.perf_counter()
+        for _ in range(iterations):
+            model.summarize(seqs, algorithm="baum-welch", check_input=True)
+            model.from_summaries(use_pseudocount=False)
+        times.append(time.perf_counter() - start)
+    seconds = sorted(times)[len(times) // 2]
     after = sum(model.log_probability(s) for s in seqs)
     k = len(p["means"])
     dense = model.dense_transition_matrix()

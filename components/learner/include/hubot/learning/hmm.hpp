@@ -25,6 +25,10 @@ struct HmmOptions {
   int max_iterations = 100;
   /// Stop when the log-likelihood gains less than this, relative to its magnitude.
   double tolerance = 1e-6;
+  /// The state-count search fits every candidate to this looser tolerance, then refines only
+  /// the winner to `tolerance`: the last gains of EM are far below the BIC step between
+  /// counts (about (D + D(D+1)/2)·log N per state), so they never change the choice.
+  double screening_tolerance = 1e-4;
   /// Covariance regularisation: ε added to the diagonal of every Σ_k after each M-step, in the
   /// data's units squared. 1e-6 is (1 mm)² for positions: it keeps Σ positive definite for
   /// constant or collinear dimensions without blurring real variation.
@@ -77,7 +81,8 @@ struct HmmSelection {
 
 /// Fits state counts from min_states up and keeps the lowest BIC. The compromise between few
 /// states and likelihood is BIC's; the search stops once two counts in a row have not improved
-/// on the best (BIC over K is close to convex here), or at max_states.
+/// on the best (BIC over K is close to convex here), or at max_states. Candidates are fitted to
+/// `screening_tolerance`, the winner is then refined to `tolerance`.
 HmmSelection select_states(const std::vector<Sequence>& sequences, int min_states, int max_states,
                            const HmmOptions& options = {});
 
