@@ -1,6 +1,7 @@
 // The learning pipeline.
 #include "hubot/learning/task_model.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <limits>
 
@@ -57,6 +58,23 @@ std::size_t medoid(const std::vector<Eigen::MatrixXd>& xs, Eigen::Index radius) 
       total[j] += c;
     }
   return static_cast<std::size_t>(std::min_element(total.begin(), total.end()) - total.begin());
+}
+
+/// How far along its surgeme an arm is at step i, from 0 to 1: the projection of its
+/// displacement so far on the whole displacement of the surgeme. A moved landmark moves each
+/// point of a motion toward it in this proportion (halfway there, half the shift). For an arm
+/// that moves less than 1 cm in the surgeme, the minimum-jerk profile of the time instead.
+double progress(const Eigen::MatrixXd& path, Eigen::Index i, int arm) {
+  const Eigen::Index last = path.rows() - 1;
+  if (last <= 0) return 1.0;
+  const auto at = [&](Eigen::Index r) -> Eigen::Vector3d {
+    return path.row(r).segment<3>(arm * kArmDims).transpose();
+  };
+  const Eigen::Vector3d whole = at(last) - at(0);
+  if (whole.squaredNorm() > 0.01 * 0.01)
+    return std::clamp((at(i) - at(0)).dot(whole) / whole.squaredNorm(), 0.0, 1.0);
+  const double u = static_cast<double>(i) / static_cast<double>(last);
+  return u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
 }
 
 }  // namespace
@@ -168,10 +186,9 @@ std::vector<GuidingPoint> guiding_path(const TaskModel& model, const SiteLandmar
       p.label = sm.label;
       p.t = sm.time(i);
       p.x = sm.path.row(i).transpose();
-      // Blend from the frame the arm leaves to the frame it approaches (minimum-jerk weight).
-      const double u = sm.path.rows() > 1 ? static_cast<double>(i) / static_cast<double>(sm.path.rows() - 1) : 1.0;
-      const double w = blend ? u * u * u * (10.0 - 15.0 * u + 6.0 * u * u) : 1.0;
       for (int arm = 0; arm < 2; ++arm) {
+        // Blend from the frame the arm leaves to the frame it approaches.
+        const double w = blend ? progress(sm.path, i, arm) : 1.0;
         const Eigen::Vector3d to_end = p.x.segment<3>(arm * kArmDims) + anchor(sm.target[arm], sites);
         const Eigen::Vector3d from_start =
             sm.start_path.row(i).segment<3>(3 * arm).transpose() + anchor(sm.start_target[arm], sites);

@@ -63,6 +63,9 @@ TEST(TaskModel, LearnsThePegTransferAndFollowsMovedLandmarks) {
                 arm, p50 * 1e3, p95 * 1e3, quantile(d, 1.0) * 1e3);
     EXPECT_LT(p50, 0.002) << "arm " << arm;
     EXPECT_LT(p95, 0.005) << "arm " << arm;
+    // The blend follows each arm's progress toward its target: no point of a transfer
+    // lags behind a moved landmark by much.
+    EXPECT_LT(quantile(d, 1.0), 0.007) << "arm " << arm;
   }
   std::printf("learned %zu surgemes from 6 demonstrations in %.2f s\n", model.surgemes.size(), secs);
 }
