@@ -64,6 +64,7 @@ endif()
 
 add_subdirectory(idl)
 add_subdirectory(runtime)
+add_subdirectory(bag)
 add_subdirectory(components)
 
 if(HUBOT_BUILD_TESTS)

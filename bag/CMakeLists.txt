@@ -1,0 +1,19 @@
+# MCAP recordings as a plain C++ library (no DDS): writer, checking reader, recovery.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+find_package(ZLIB REQUIRED)
+
+add_library(hubot_bag SHARED
+  src/compression.cpp
+  src/mcap_writer.cpp
+  src/mcap_reader.cpp)
+add_library(hubot::bag ALIAS hubot_bag)
+target_include_directories(hubot_bag PUBLIC include)
+target_link_libraries(hubot_bag PRIVATE PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB hubot_warnings)
+
+if(HUBOT_BUILD_TESTS)
+  add_executable(mcap_test test/mcap_test.cpp)
+  target_link_libraries(mcap_test PRIVATE hubot_bag GTest::gtest_main GTest::gmock hubot_warnings)
+  gtest_discover_tests(mcap_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endif()

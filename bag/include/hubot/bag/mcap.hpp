@@ -1,0 +1,142 @@
+// MCAP recordings (https://mcap.dev/spec): a chunked, indexed writer that stays readable up to
+// its last complete chunk if the process dies, and a reader that checks every length and CRC
+// and names the byte offset of anything wrong. Plain C++, no DDS: the recorder, the player,
+// `hubot bag` and the learner's demonstration reader share it.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace hubot::bag {
+
+/// A file that cannot be written or read; what() names the file and, for reading, the offset.
+class McapError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class Compression { kNone, kZstd, kLz4 };
+/// "" (none), "zstd" or "lz4": the names MCAP uses in chunk records.
+std::string_view compression_name(Compression c);
+/// Accepts "none" or "" for no compression; nullopt for anything else.
+std::optional<Compression> parse_compression(std::string_view name);
+
+using KeyValues = std::map<std::string, std::string>;
+
+struct Schema {
+  std::uint16_t id = 0;
+  std::string name;
+  std::string encoding;  ///< e.g. "omgidl"
+  std::string data;      ///< e.g. the type's self-contained IDL text
+};
+
+struct Channel {
+  std::uint16_t id = 0;
+  std::uint16_t schema_id = 0;
+  std::string topic;
+  std::string message_encoding;  ///< e.g. "cdr"
+  KeyValues metadata;
+};
+
+struct Message {
+  std::uint16_t channel_id = 0;
+  std::uint32_t sequence = 0;
+  std::uint64_t log_time = 0;      ///< [ns] when the recorder received it
+  std::uint64_t publish_time = 0;  ///< [ns] when its writer wrote it
+  std::span<const std::uint8_t> data;
+};
+
+struct Statistics {
+  std::uint64_t message_count = 0;
+  std::uint16_t schema_count = 0;
+  std::uint32_t channel_count = 0;
+  std::uint32_t attachment_count = 0;
+  std::uint32_t metadata_count = 0;
+  std::uint32_t chunk_count = 0;
+  std::uint64_t message_start_time = 0;
+  std::uint64_t message_end_time = 0;
+  std::map<std::uint16_t, std::uint64_t> channel_message_counts;
+};
+
+struct WriterOptions {
+  Compression compression = Compression::kZstd;
+  /// A chunk is closed and written once its records reach this many bytes (uncompressed).
+  std::size_t chunk_size = 1 << 20;
+  int zstd_level = 1;
+  std::string profile;  ///< MCAP profile ("" for none: Hubot's topics are not ROS messages)
+  std::string library = "hubot";
+};
+
+/// Writes one MCAP file. Schema and Channel records go into the chunk where they are added,
+/// before any message that uses them, and again into the summary; each chunk is written with
+/// its message indexes as soon as it is closed, so a killed process leaves a file that reads up
+/// to its last complete chunk (and `recover` completes). Errors (a full disk...) throw
+/// McapError naming the file and the reason; the bytes already written stay.
+class McapWriter {
+ public:
+  McapWriter(const std::string& path, const WriterOptions& options = {});
+  /// Closes the file if close() was not called (errors are then swallowed).
+  ~McapWriter();
+  McapWriter(const McapWriter&) = delete;
+  McapWriter& operator=(const McapWriter&) = delete;
+
+  std::uint16_t add_schema(const std::string& name, const std::string& encoding, const std::string& data);
+  std::uint16_t add_channel(std::uint16_t schema_id, const std::string& topic,
+                            const std::string& message_encoding, const KeyValues& metadata = {});
+  void write(const Message& message);
+  /// A Metadata record (written at once, outside chunks).
+  void add_metadata(const std::string& name, const KeyValues& values);
+  /// Closes the current chunk and writes it (call periodically to bound what a crash loses).
+  void flush();
+  /// Writes the last chunk, the summary, the footer and the closing magic.
+  void close();
+
+  const std::string& path() const;
+  /// Bytes in the file so far (chunks not yet flushed not counted).
+  std::uint64_t bytes_written() const;
+  const Statistics& statistics() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// What a scan found, beyond the records it handed over.
+struct ScanResult {
+  bool complete = false;         ///< footer and closing magic found, every CRC right
+  std::uint64_t end_offset = 0;  ///< where the data that could be read ends
+  /// Empty if complete; otherwise why reading stopped ("offset 1234: chunk CRC ...").
+  std::string problem;
+  bool has_summary = false;
+  std::optional<Statistics> statistics;  ///< the file's own Statistics record, if any
+  std::vector<std::pair<std::string, KeyValues>> metadata;
+};
+
+struct ScanHandlers {
+  std::function<void(const Schema&)> schema;
+  std::function<void(const Channel&)> channel;
+  /// Called for every message in file order; `data` is valid during the call only.
+  std::function<void(const Message&)> message;
+};
+
+/// Reads every record of the data section in order, decompressing chunks and checking CRCs.
+/// strict: any malformed or truncated content throws McapError "PATH: offset N: what".
+/// lenient (for recovery and `bag info` on a crashed file): stops at the first problem,
+/// having handed over everything before it, and says what and where in ScanResult.
+ScanResult scan(const std::string& path, const ScanHandlers& handlers, bool strict = true);
+
+/// Rebuilds a complete file from what can be read of `in` (a recording whose writer died):
+/// every schema, channel, metadata and message up to the first problem. Returns the scan
+/// of `in` (where it ended and why).
+ScanResult recover(const std::string& in, const std::string& out, const WriterOptions& options = {});
+
+}  // namespace hubot::bag

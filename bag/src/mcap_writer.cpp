@@ -1,0 +1,362 @@
+// The MCAP writer: records accumulate in the current chunk; a closed chunk is compressed and
+// written at once with its message indexes, so the file on disk always ends at a record
+// boundary that a reader can use (up to the chunk being written when a crash comes).
+#include <fcntl.h>
+#include <sys/uio.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "hubot/bag/mcap.hpp"
+#include "mcap_format.hpp"
+
+namespace hubot::bag {
+
+using format::Out;
+
+struct ChunkIndexEntry {
+  std::uint64_t start_time = 0, end_time = 0, offset = 0, length = 0;
+  std::map<std::uint16_t, std::uint64_t> message_index_offsets;
+  std::uint64_t message_index_length = 0;
+  std::string compression;
+  std::uint64_t compressed_size = 0, uncompressed_size = 0;
+};
+
+struct MetadataIndexEntry {
+  std::uint64_t offset = 0, length = 0;
+  std::string name;
+};
+
+struct McapWriter::Impl {
+  std::string path;
+  WriterOptions options;
+  int fd = -1;
+  bool closed = false;
+  std::string failure;  // set once a write failed: every later call reports it
+  std::uint64_t offset = 0;
+  std::uint32_t data_crc = 0;
+
+  std::vector<std::uint8_t> chunk;  // uncompressed records of the open chunk
+  bool chunk_has_messages = false;
+  std::uint64_t chunk_start = 0, chunk_end = 0;
+  std::map<std::uint16_t, std::vector<std::pair<std::uint64_t, std::uint64_t>>> chunk_index;
+  std::vector<std::uint8_t> compressed, scratch;
+
+  std::vector<Schema> schemas;
+  std::vector<Channel> channels;
+  std::vector<ChunkIndexEntry> chunk_indexes;
+  std::vector<MetadataIndexEntry> metadata_indexes;
+  Statistics stats;
+
+  void check_usable() const {
+    if (!failure.empty()) throw McapError(failure);
+    if (closed) throw McapError(path + ": the recording is already closed");
+  }
+
+  /// Writes all of `parts` at the end of the file; on failure the file keeps what was
+  /// written before, and the writer refuses to go on.
+  void write_all(std::initializer_list<std::span<const std::uint8_t>> parts, bool data_section = true) {
+    for (const auto& part : parts) {
+      if (data_section) data_crc = format::crc32(data_crc, part.data(), part.size());
+      std::size_t done = 0;
+      while (done < part.size()) {
+        const ssize_t n = ::write(fd, part.data() + done, part.size() - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) {
+          failure = path + ": cannot write at offset " + std::to_string(offset) + ": " +
+                    (n < 0 ? std::strerror(errno) : "no progress");
+          throw McapError(failure);
+        }
+        done += static_cast<std::size_t>(n);
+        offset += static_cast<std::uint64_t>(n);
+      }
+    }
+  }
+
+  void write_schema_record(Out o, const Schema& s) {
+    const auto at = o.begin_record(format::kSchema);
+    o.put(s.id);
+    o.str(s.name);
+    o.str(s.encoding);
+    o.str(s.data);
+    o.end_record(at);
+  }
+
+  void write_channel_record(Out o, const Channel& c) {
+    const auto at = o.begin_record(format::kChannel);
+    o.put(c.id);
+    o.put(c.schema_id);
+    o.str(c.topic);
+    o.str(c.message_encoding);
+    o.map(c.metadata);
+    o.end_record(at);
+  }
+
+  void flush_chunk() {
+    if (chunk.empty()) return;
+    const std::uint32_t crc = format::crc32(0, chunk.data(), chunk.size());
+    const bool raw = options.compression == Compression::kNone;
+    if (!raw) format::compress(options.compression, options.zstd_level, chunk, compressed);
+    const std::span<const std::uint8_t> records = raw ? std::span<const std::uint8_t>(chunk) : compressed;
+    const std::string_view compression = compression_name(options.compression);
+
+    ChunkIndexEntry e;
+    e.start_time = chunk_start;
+    e.end_time = chunk_end;
+    e.offset = offset;
+    e.compression = compression;
+    e.compressed_size = records.size();
+    e.uncompressed_size = chunk.size();
+
+    scratch.clear();
+    Out h{scratch};
+    const std::uint64_t body = 8 + 8 + 8 + 4 + 4 + compression.size() + 8 + records.size();
+    h.put<std::uint8_t>(format::kChunk);
+    h.put(body);
+    h.put(chunk_start);
+    h.put(chunk_end);
+    h.put<std::uint64_t>(chunk.size());
+    h.put(crc);
+    h.str(compression);
+    h.put<std::uint64_t>(records.size());
+    const std::size_t header_size = scratch.size();
+    e.length = header_size + records.size();
+    // The message indexes follow the chunk.
+    std::uint64_t at = offset + e.length;
+    for (const auto& [channel, entries] : chunk_index) {
+      const std::size_t before = scratch.size();
+      const auto r = h.begin_record(format::kMessageIndex);
+      h.put(channel);
+      h.put<std::uint32_t>(static_cast<std::uint32_t>(entries.size() * 16));
+      for (const auto& [log_time, where] : entries) {
+        h.put(log_time);
+        h.put(where);
+      }
+      h.end_record(r);
+      e.message_index_offsets[channel] = at;
+      at += scratch.size() - before;
+      e.message_index_length += scratch.size() - before;
+    }
+    const std::span<const std::uint8_t> all(scratch);
+    write_all({all.first(header_size), records, all.subspan(header_size)});
+    chunk_indexes.push_back(std::move(e));
+    ++stats.chunk_count;
+    chunk.clear();
+    chunk_index.clear();
+    chunk_has_messages = false;
+  }
+};
+
+McapWriter::McapWriter(const std::string& path, const WriterOptions& options) : impl_(std::make_unique<Impl>()) {
+  auto& m = *impl_;
+  m.path = path;
+  m.options = options;
+  if (options.chunk_size == 0) throw McapError(path + ": chunk size must be positive");
+  m.fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (m.fd < 0) throw McapError("cannot create " + path + ": " + std::strerror(errno));
+  m.chunk.reserve(options.chunk_size + (options.chunk_size >> 3));
+  std::vector<std::uint8_t> b;
+  Out o{b};
+  o.bytes(format::kMagic, sizeof(format::kMagic));
+  const auto at = o.begin_record(format::kHeader);
+  o.str(options.profile);
+  o.str(options.library);
+  o.end_record(at);
+  try {
+    m.write_all({b});
+  } catch (...) {
+    ::close(m.fd);
+    throw;
+  }
+}
+
+McapWriter::~McapWriter() {
+  if (!impl_) return;
+  try {
+    if (!impl_->closed && impl_->failure.empty()) close();
+  } catch (...) {
+    // A destructor cannot report; close() explicitly to see errors.
+  }
+  if (impl_->fd >= 0) ::close(impl_->fd);
+}
+
+std::uint16_t McapWriter::add_schema(const std::string& name, const std::string& encoding, const std::string& data) {
+  auto& m = *impl_;
+  m.check_usable();
+  if (m.schemas.size() >= 0xFFFF) throw McapError(m.path + ": too many schemas");
+  Schema s{static_cast<std::uint16_t>(m.schemas.size() + 1), name, encoding, data};  // 0 = no schema
+  m.write_schema_record(Out{m.chunk}, s);
+  m.schemas.push_back(s);
+  ++m.stats.schema_count;
+  return s.id;
+}
+
+std::uint16_t McapWriter::add_channel(std::uint16_t schema_id, const std::string& topic,
+                                      const std::string& message_encoding, const KeyValues& metadata) {
+  auto& m = *impl_;
+  m.check_usable();
+  if (schema_id > m.schemas.size()) throw McapError(m.path + ": channel '" + topic + "' names unknown schema " + std::to_string(schema_id));
+  if (m.channels.size() >= 0xFFFF) throw McapError(m.path + ": too many channels");
+  Channel c{static_cast<std::uint16_t>(m.channels.size()), schema_id, topic, message_encoding, metadata};
+  m.write_channel_record(Out{m.chunk}, c);
+  m.channels.push_back(c);
+  ++m.stats.channel_count;
+  m.stats.channel_message_counts[c.id] = 0;
+  return c.id;
+}
+
+void McapWriter::write(const Message& msg) {
+  auto& m = *impl_;
+  m.check_usable();
+  if (msg.channel_id >= m.channels.size())
+    throw McapError(m.path + ": message on unknown channel " + std::to_string(msg.channel_id));
+  const std::uint64_t where = m.chunk.size();
+  Out o{m.chunk};
+  o.put<std::uint8_t>(format::kMessage);
+  o.put<std::uint64_t>(2 + 4 + 8 + 8 + msg.data.size());
+  o.put(msg.channel_id);
+  o.put(msg.sequence);
+  o.put(msg.log_time);
+  o.put(msg.publish_time);
+  o.bytes(msg.data.data(), msg.data.size());
+  m.chunk_index[msg.channel_id].emplace_back(msg.log_time, where);
+  if (!m.chunk_has_messages) {
+    m.chunk_start = m.chunk_end = msg.log_time;
+    m.chunk_has_messages = true;
+  }
+  m.chunk_start = std::min(m.chunk_start, msg.log_time);
+  m.chunk_end = std::max(m.chunk_end, msg.log_time);
+  auto& s = m.stats;
+  if (s.message_count == 0) s.message_start_time = s.message_end_time = msg.log_time;
+  s.message_start_time = std::min(s.message_start_time, msg.log_time);
+  s.message_end_time = std::max(s.message_end_time, msg.log_time);
+  ++s.message_count;
+  ++s.channel_message_counts[msg.channel_id];
+  if (m.chunk.size() >= m.options.chunk_size) m.flush_chunk();
+}
+
+void McapWriter::add_metadata(const std::string& name, const KeyValues& values) {
+  auto& m = *impl_;
+  m.check_usable();
+  std::vector<std::uint8_t> b;
+  Out o{b};
+  const auto at = o.begin_record(format::kMetadata);
+  o.str(name);
+  o.map(values);
+  o.end_record(at);
+  m.metadata_indexes.push_back({m.offset, b.size(), name});
+  m.write_all({b});
+  ++m.stats.metadata_count;
+}
+
+void McapWriter::flush() {
+  impl_->check_usable();
+  impl_->flush_chunk();
+}
+
+void McapWriter::close() {
+  auto& m = *impl_;
+  m.check_usable();
+  m.flush_chunk();
+  std::vector<std::uint8_t> b;
+  Out o{b};
+  {
+    const auto at = o.begin_record(format::kDataEnd);
+    o.put(m.data_crc);
+    o.end_record(at);
+  }
+  m.write_all({b}, true);
+  b.clear();
+
+  // Summary: one group per record type, then the offsets of the groups, then the footer.
+  const std::uint64_t summary_start = m.offset;
+  std::vector<std::tuple<std::uint8_t, std::uint64_t, std::uint64_t>> groups;
+  auto group = [&](std::uint8_t op, auto&& body) {
+    const std::size_t before = b.size();
+    body();
+    if (b.size() > before) groups.emplace_back(op, summary_start + before, b.size() - before);
+  };
+  group(format::kSchema, [&] {
+    for (const auto& s : m.schemas) m.write_schema_record(o, s);
+  });
+  group(format::kChannel, [&] {
+    for (const auto& c : m.channels) m.write_channel_record(o, c);
+  });
+  group(format::kStatistics, [&] {
+    const auto& s = m.stats;
+    const auto at = o.begin_record(format::kStatistics);
+    o.put(s.message_count);
+    o.put(s.schema_count);
+    o.put(s.channel_count);
+    o.put(s.attachment_count);
+    o.put(s.metadata_count);
+    o.put(s.chunk_count);
+    o.put(s.message_start_time);
+    o.put(s.message_end_time);
+    o.put<std::uint32_t>(static_cast<std::uint32_t>(s.channel_message_counts.size() * 10));
+    for (const auto& [id, n] : s.channel_message_counts) {
+      o.put(id);
+      o.put(n);
+    }
+    o.end_record(at);
+  });
+  group(format::kChunkIndex, [&] {
+    for (const auto& e : m.chunk_indexes) {
+      const auto at = o.begin_record(format::kChunkIndex);
+      o.put(e.start_time);
+      o.put(e.end_time);
+      o.put(e.offset);
+      o.put(e.length);
+      o.put<std::uint32_t>(static_cast<std::uint32_t>(e.message_index_offsets.size() * 10));
+      for (const auto& [id, where] : e.message_index_offsets) {
+        o.put(id);
+        o.put(where);
+      }
+      o.put(e.message_index_length);
+      o.str(e.compression);
+      o.put(e.compressed_size);
+      o.put(e.uncompressed_size);
+      o.end_record(at);
+    }
+  });
+  group(format::kMetadataIndex, [&] {
+    for (const auto& e : m.metadata_indexes) {
+      const auto at = o.begin_record(format::kMetadataIndex);
+      o.put(e.offset);
+      o.put(e.length);
+      o.str(e.name);
+      o.end_record(at);
+    }
+  });
+  const std::uint64_t summary_offset_start = summary_start + b.size();
+  for (const auto& [op, start, length] : groups) {
+    const auto at = o.begin_record(format::kSummaryOffset);
+    o.put(op);
+    o.put(start);
+    o.put(length);
+    o.end_record(at);
+  }
+  // The summary CRC covers everything from the summary start through the footer's
+  // summary_offset_start field.
+  o.put<std::uint8_t>(format::kFooter);
+  o.put<std::uint64_t>(8 + 8 + 4);
+  o.put(summary_start);
+  o.put(summary_offset_start);
+  o.put(format::crc32(0, b.data(), b.size()));
+  o.bytes(format::kMagic, sizeof(format::kMagic));
+  m.write_all({b}, false);
+  m.closed = true;
+  if (::close(m.fd) != 0) {
+    m.fd = -1;
+    m.failure = m.path + ": cannot close: " + std::strerror(errno);
+    throw McapError(m.failure);
+  }
+  m.fd = -1;
+}
+
+const std::string& McapWriter::path() const { return impl_->path; }
+std::uint64_t McapWriter::bytes_written() const { return impl_->offset; }
+const Statistics& McapWriter::statistics() const { return impl_->stats; }
+
+}  // namespace hubot::bag

@@ -1,0 +1,271 @@
+// The MCAP writer and reader: round trips with every compression, every truncation and every
+// single-byte corruption of a file detected with its offset, recovery after the writer is
+// killed, and write errors (unwritable path, full disk).
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "hubot/bag/mcap.hpp"
+
+namespace {
+
+using namespace hubot::bag;
+using ::testing::HasSubstr;
+
+struct Sent {
+  std::string topic;
+  std::uint32_t sequence;
+  std::uint64_t log_time, publish_time;
+  std::vector<std::uint8_t> data;
+};
+
+struct Got {
+  std::vector<Sent> messages;
+  std::map<std::uint16_t, Channel> channels;
+  std::map<std::uint16_t, Schema> schemas;
+};
+
+std::string temp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("hubot_mcap_" + std::to_string(getpid()) + "_" + name)).string();
+}
+
+std::vector<std::uint8_t> read_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), {}};
+}
+
+void write_file(const std::string& path, std::span<const std::uint8_t> b) {
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  f.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+}
+
+/// Writes `n` messages on two topics (sizes 0..300 bytes), flushing a chunk every `per_chunk`.
+std::vector<Sent> write_recording(const std::string& path, const WriterOptions& o, int n, int per_chunk) {
+  McapWriter w(path, o);
+  const auto s1 = w.add_schema("hubot::msg::RobotState", "omgidl", "module hubot { struct RobotState { long x; }; };");
+  const auto s2 = w.add_schema("hubot::msg::Pedals", "omgidl", "struct Pedals { boolean engage; };");
+  const std::uint16_t c[2] = {w.add_channel(s1, "robot/measured_cp", "cdr", {{"qos", "sensor"}}),
+                              w.add_channel(s2, "master/pedals", "cdr", {})};
+  const std::string names[2] = {"robot/measured_cp", "master/pedals"};
+  w.add_metadata("graph", {{"file", "rig.yaml"}, {"text", "components: []"}});
+  std::mt19937 rng(3);
+  std::vector<Sent> sent;
+  for (int i = 0; i < n; ++i) {
+    Sent s{names[i % 2], static_cast<std::uint32_t>(i / 2 + 1), 1000u + 10u * static_cast<std::uint64_t>(i),
+           990u + 10u * static_cast<std::uint64_t>(i), std::vector<std::uint8_t>(static_cast<std::size_t>(rng() % 300))};
+    for (auto& b : s.data) b = static_cast<std::uint8_t>(rng());
+    w.write({c[i % 2], s.sequence, s.log_time, s.publish_time, s.data});
+    sent.push_back(std::move(s));
+    if (per_chunk > 0 && (i + 1) % per_chunk == 0) w.flush();
+  }
+  w.close();
+  return sent;
+}
+
+ScanHandlers collect(Got& g) {
+  ScanHandlers h;
+  h.schema = [&](const Schema& s) { g.schemas[s.id] = s; };
+  h.channel = [&](const Channel& c) { g.channels[c.id] = c; };
+  h.message = [&](const Message& m) {
+    g.messages.push_back({g.channels.at(m.channel_id).topic, m.sequence, m.log_time, m.publish_time,
+                          std::vector<std::uint8_t>(m.data.begin(), m.data.end())});
+  };
+  return h;
+}
+
+void expect_same(const std::vector<Sent>& a, const std::vector<Sent>& b, std::size_t n) {
+  ASSERT_GE(a.size(), n);
+  ASSERT_GE(b.size(), n);
+  for (std::size_t i = 0; i < n; ++i) {
+    EXPECT_EQ(a[i].topic, b[i].topic) << i;
+    EXPECT_EQ(a[i].sequence, b[i].sequence) << i;
+    EXPECT_EQ(a[i].log_time, b[i].log_time) << i;
+    EXPECT_EQ(a[i].publish_time, b[i].publish_time) << i;
+    EXPECT_EQ(a[i].data, b[i].data) << i;
+  }
+}
+
+class McapRoundTrip : public ::testing::TestWithParam<Compression> {};
+
+TEST_P(McapRoundTrip, EveryMessageComesBackWithItsSummary) {
+  const std::string path = temp_path("roundtrip.mcap");
+  WriterOptions o;
+  o.compression = GetParam();
+  o.chunk_size = 4096;  // several chunks
+  const auto sent = write_recording(path, o, 500, 0);
+  Got got;
+  const ScanResult r = scan(path, collect(got));
+  EXPECT_TRUE(r.complete) << r.problem;
+  EXPECT_TRUE(r.has_summary);
+  ASSERT_EQ(got.messages.size(), sent.size());
+  expect_same(got.messages, sent, sent.size());
+  ASSERT_EQ(got.schemas.size(), 2u);
+  EXPECT_EQ(got.schemas.at(1).encoding, "omgidl");
+  EXPECT_EQ(got.channels.at(0).metadata.at("qos"), "sensor");
+  ASSERT_TRUE(r.statistics);
+  EXPECT_EQ(r.statistics->message_count, 500u);
+  EXPECT_EQ(r.statistics->channel_count, 2u);
+  EXPECT_EQ(r.statistics->schema_count, 2u);
+  EXPECT_GT(r.statistics->chunk_count, 5u);
+  EXPECT_EQ(r.statistics->channel_message_counts.at(1), 250u);
+  EXPECT_EQ(r.statistics->message_start_time, 1000u);
+  EXPECT_EQ(r.statistics->message_end_time, 1000u + 10u * 499u);
+  ASSERT_EQ(r.metadata.size(), 1u);
+  EXPECT_EQ(r.metadata[0].first, "graph");
+  EXPECT_EQ(r.metadata[0].second.at("file"), "rig.yaml");
+  std::remove(path.c_str());
+}
+
+INSTANTIATE_TEST_SUITE_P(Compressions, McapRoundTrip,
+                         ::testing::Values(Compression::kNone, Compression::kZstd, Compression::kLz4),
+                         [](const auto& p) {
+                           const auto n = compression_name(p.param);
+                           return n.empty() ? std::string("none") : std::string(n);
+                         });
+
+TEST(Mcap, CompressionNamesParse) {
+  EXPECT_EQ(parse_compression("zstd"), Compression::kZstd);
+  EXPECT_EQ(parse_compression("lz4"), Compression::kLz4);
+  EXPECT_EQ(parse_compression("none"), Compression::kNone);
+  EXPECT_EQ(parse_compression("gzip"), std::nullopt);
+}
+
+TEST(Mcap, EveryTruncationIsReportedWithItsOffsetAndKeepsWholeChunks) {
+  const std::string path = temp_path("whole.mcap"), cut = temp_path("cut.mcap");
+  WriterOptions o;
+  o.compression = Compression::kZstd;
+  const auto sent = write_recording(path, o, 40, 8);  // 5 chunks of 8 messages
+  const auto bytes = read_file(path);
+  std::size_t previous = 0;
+  for (std::size_t n = 0; n < bytes.size(); ++n) {
+    write_file(cut, std::span(bytes).first(n));
+    Got got;
+    const ScanResult r = scan(cut, collect(got), false);
+    ASSERT_FALSE(r.complete) << "cut at " << n;
+    ASSERT_THAT(r.problem, HasSubstr("offset ")) << "cut at " << n;
+    ASSERT_EQ(got.messages.size() % 8, 0u) << "a partial chunk was handed over, cut at " << n;
+    ASSERT_GE(got.messages.size(), previous) << "cut at " << n;  // more file, never fewer messages
+    previous = got.messages.size();
+    expect_same(got.messages, sent, got.messages.size());
+    EXPECT_THROW(scan(cut, {}, true), McapError);
+  }
+  EXPECT_EQ(previous, sent.size());  // cut just before the end: every chunk is there
+  std::remove(path.c_str());
+  std::remove(cut.c_str());
+}
+
+TEST(Mcap, EverySingleByteCorruptionIsDetected) {
+  for (const Compression c : {Compression::kNone, Compression::kLz4}) {
+    const std::string path = temp_path("clean.mcap"), bad = temp_path("bad.mcap");
+    WriterOptions o;
+    o.compression = c;
+    write_recording(path, o, 6, 2);
+    const auto bytes = read_file(path);
+    for (std::size_t i = 0; i < bytes.size(); ++i) {
+      auto b = bytes;
+      b[i] ^= 0x5A;
+      write_file(bad, b);
+      try {
+        scan(bad, {}, true);
+        ADD_FAILURE() << "byte " << i << " of " << bytes.size() << " changed and nothing noticed";
+      } catch (const McapError& e) {
+        EXPECT_THAT(e.what(), HasSubstr(bad + ": offset ")) << i;
+      }
+    }
+    std::remove(path.c_str());
+    std::remove(bad.c_str());
+  }
+}
+
+TEST(Mcap, NotAnMcapFileAndMissingFilesAreNamed) {
+  const std::string path = temp_path("text.mcap");
+  write_file(path, std::vector<std::uint8_t>{'h', 'e', 'l', 'l', 'o'});
+  try {
+    scan(path, {});
+    FAIL();
+  } catch (const McapError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("offset 0: not an MCAP file"));
+  }
+  std::remove(path.c_str());
+  EXPECT_THAT([] { scan("/nonexistent/x.mcap", {}); }, ::testing::ThrowsMessage<McapError>(HasSubstr("cannot open /nonexistent/x.mcap")));
+}
+
+TEST(Mcap, RecoverAfterTheWriterIsKilledKeepsEveryFlushedChunk) {
+  const std::string path = temp_path("killed.mcap"), out = temp_path("recovered.mcap");
+  int ready[2];
+  ASSERT_EQ(pipe(ready), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    // The child records 10 messages per chunk, says how many chunks are on disk, and
+    // goes on writing into an open chunk until it is killed.
+    close(ready[0]);
+    WriterOptions o;
+    McapWriter w(path, o);
+    const auto s = w.add_schema("T", "omgidl", "struct T { long x; };");
+    const auto c = w.add_channel(s, "t", "cdr");
+    std::uint8_t payload[16] = {};
+    for (std::uint32_t i = 0;; ++i) {
+      payload[0] = static_cast<std::uint8_t>(i);
+      w.write({c, i, i, i, payload});
+      if (i % 10 == 9) {
+        w.flush();
+        if (i == 49) {
+          const char b = 'x';
+          if (::write(ready[1], &b, 1) != 1) _exit(2);
+        }
+      }
+      if (i > 49) usleep(100);
+    }
+  }
+  close(ready[1]);
+  char b;
+  ASSERT_EQ(read(ready[0], &b, 1), 1);
+  usleep(20000);
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+
+  Got before;
+  const ScanResult r0 = scan(path, collect(before), false);
+  EXPECT_FALSE(r0.complete);
+  EXPECT_GE(before.messages.size(), 50u);
+  EXPECT_EQ(before.messages.size() % 10, 0u);
+
+  const ScanResult r = recover(path, out);
+  EXPECT_FALSE(r.complete);
+  Got after;
+  const ScanResult r2 = scan(out, collect(after));
+  EXPECT_TRUE(r2.complete);
+  ASSERT_EQ(after.messages.size(), before.messages.size());
+  for (std::size_t i = 0; i < after.messages.size(); ++i) {
+    EXPECT_EQ(after.messages[i].sequence, i);
+    EXPECT_EQ(after.messages[i].data[0], static_cast<std::uint8_t>(i));
+  }
+  std::remove(path.c_str());
+  std::remove(out.c_str());
+}
+
+TEST(Mcap, WriteErrorsNameTheFileAndTheReason) {
+  EXPECT_THAT([] { McapWriter w("/nonexistent/dir/x.mcap"); },
+              ::testing::ThrowsMessage<McapError>(HasSubstr("cannot create /nonexistent/dir/x.mcap: No such file or directory")));
+  // /dev/full accepts the open and fails every write with ENOSPC.
+  try {
+    McapWriter w("/dev/full");
+    FAIL() << "the header write should fail";
+  } catch (const McapError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("/dev/full: cannot write at offset 0: No space left on device"));
+  }
+}
+
+}  // namespace
