@@ -101,7 +101,7 @@ std::unique_ptr<WallRun> start_wall(const std::string& yaml) {
   EXPECT_TRUE(g.ok()) << (g.ok() ? "" : g.problems[0].str());
   auto run = std::make_unique<WallRun>();
   run->process = std::make_unique<Process>(
-      ProcessOptions{hubot::testing::isolated_domain(), ClockKind::kWall, "wall-test"});
+      ProcessOptions{hubot::testing::isolated_domain(), ClockKind::kWall, "wall-test", {}, {}, {}});
   WallRun* r = run.get();
   QosProfile q;
   q.depth = 10000;

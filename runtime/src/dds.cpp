@@ -6,6 +6,7 @@
 #include <condition_variable>
 #include <cstring>
 #include <map>
+#include <set>
 #include <stdexcept>
 #include <thread>
 
@@ -175,6 +176,13 @@ struct DdsSession::Impl : public fdds::DomainParticipantListener {
   std::map<std::uint64_t, DiscoveredEndpoint> endpoints;  // by endpoint guid
   frtps::GuidPrefix_t own_prefix;
   bool local_only = false;
+  // Samples written to be lost (fault injection): writer id and sequence number.
+  std::mutex lost_mutex;
+  std::set<std::pair<std::uint64_t, std::uint64_t>> lost;
+  bool is_lost(std::uint64_t writer, std::uint64_t seq) {
+    std::lock_guard<std::mutex> lock(lost_mutex);
+    return lost.erase({writer, seq}) > 0;
+  }
 
   void on_publisher_discovery(fdds::DomainParticipant*, frtps::WriterDiscoveryInfo&& info) override {
     update(info.status == frtps::WriterDiscoveryInfo::DISCOVERED_WRITER ||
@@ -230,17 +238,26 @@ namespace {
 
 class WriterImpl : public DdsWriter {
  public:
-  WriterImpl(fdds::Publisher* pub, fdds::DataWriter* w) : pub_(pub), writer_(w) {}
+  WriterImpl(fdds::Publisher* pub, fdds::DataWriter* w, DdsSession::Impl& session)
+      : pub_(pub), writer_(w), session_(session) {}
   ~WriterImpl() override { pub_->delete_datawriter(writer_); }
   bool write(const void* sample) override {
     Envelope e;
     e.typed_in = sample;
-    return writer_->write(&e);
+    return count(writer_->write(&e));
   }
   bool write_raw(const std::vector<std::uint8_t>& payload) override {
     Envelope e;
     e.raw_in = &payload;
-    return writer_->write(&e);
+    return count(writer_->write(&e));
+  }
+  bool write_raw_lost(const std::vector<std::uint8_t>& payload) override {
+    // A writer numbers its samples 1, 2, ...: the next one is written + 1.
+    {
+      std::lock_guard<std::mutex> lock(session_.lost_mutex);
+      session_.lost.insert({hash_guid(writer_->guid()), written_ + 1});
+    }
+    return write_raw(payload);
   }
   int matched_readers() const override {
     fdds::PublicationMatchedStatus s;
@@ -252,14 +269,21 @@ class WriterImpl : public DdsWriter {
   }
 
  private:
+  bool count(bool ok) {
+    if (ok) ++written_;
+    return ok;
+  }
   fdds::Publisher* pub_;
   fdds::DataWriter* writer_;
+  DdsSession::Impl& session_;
+  std::uint64_t written_ = 0;
 };
 
 class ReaderImpl : public DdsReader, public fdds::DataReaderListener {
  public:
-  ReaderImpl(fdds::Subscriber* sub, std::function<void()> on_data, const frtps::GuidPrefix_t* local)
-      : sub_(sub), on_data_(std::move(on_data)), local_(local) {}
+  ReaderImpl(fdds::Subscriber* sub, std::function<void()> on_data, const frtps::GuidPrefix_t* local,
+             DdsSession::Impl& session)
+      : sub_(sub), on_data_(std::move(on_data)), local_(local), session_(session) {}
   ~ReaderImpl() override {
     if (reader_) {
       reader_->set_listener(nullptr);
@@ -302,6 +326,7 @@ class ReaderImpl : public DdsReader, public fdds::DataReaderListener {
       if (!si.valid_data) continue;  // instance state changes carry no sample
       if (local_ && si.sample_identity.writer_guid().guidPrefix != *local_) continue;
       fill_info(si, info);
+      if (session_.is_lost(info.writer_id, info.sequence)) continue;
       return true;
     }
     return false;
@@ -311,6 +336,7 @@ class ReaderImpl : public DdsReader, public fdds::DataReaderListener {
   fdds::DataReader* reader_ = nullptr;
   std::function<void()> on_data_;
   const frtps::GuidPrefix_t* local_;  // deliver only samples of this participant, if set
+  DdsSession::Impl& session_;
   mutable std::uint64_t lost_ = 0;
 };
 
@@ -350,7 +376,7 @@ std::shared_ptr<DdsWriter> DdsSession::create_writer(const std::string& topic,
   apply(wqos, qos);
   fdds::DataWriter* w = impl_->publisher->create_datawriter(t, wqos, nullptr);
   if (!w) throw std::runtime_error("cannot create a writer on topic '" + topic + "'");
-  return std::make_shared<WriterImpl>(impl_->publisher, w);
+  return std::make_shared<WriterImpl>(impl_->publisher, w, *impl_);
 }
 
 std::unique_ptr<DdsReader> DdsSession::create_reader(const std::string& topic,
@@ -361,7 +387,7 @@ std::unique_ptr<DdsReader> DdsSession::create_reader(const std::string& topic,
   fdds::DataReaderQos rqos = impl_->subscriber->get_default_datareader_qos();
   apply(rqos, qos);
   auto reader = std::make_unique<ReaderImpl>(impl_->subscriber, std::move(on_data),
-                                             impl_->local_only ? &impl_->own_prefix : nullptr);
+                                             impl_->local_only ? &impl_->own_prefix : nullptr, *impl_);
   fdds::DataReader* r = impl_->subscriber->create_datareader(t, rqos, reader.get(),
                                                              fdds::StatusMask::data_available());
   if (!r) throw std::runtime_error("cannot create a reader on topic '" + topic + "'");

@@ -150,7 +150,9 @@ class Strand {
     std::uint32_t seen;
     do {
       seen = requests_.load(std::memory_order_acquire);
-      for (Source* s : sources_) {
+      // By index: a callback may add a source (a raw subscription) while this runs.
+      for (std::size_t i = 0; i < sources_.size(); ++i) {
+        Source* s = sources_[i];
         if (s->pending.load(std::memory_order_acquire) == 0) continue;
         if (disabled_.load(std::memory_order_acquire)) {
           s->pending.store(0);
@@ -268,11 +270,12 @@ struct Process::Impl {
     stop_flag.store(true);
   }
   void fail(const std::string& what) {
-    {
-      std::lock_guard<std::mutex> lock(failure_mutex);
-      failure_list.push_back(what);
-    }
+    record_failure(what);
     request_stop(what);
+  }
+  void record_failure(const std::string& what) {
+    std::lock_guard<std::mutex> lock(failure_mutex);
+    failure_list.push_back(what);
   }
   void wall_timer_loop();
 };
@@ -468,7 +471,56 @@ struct SubscriptionSource : Source {
   Process::Impl& process_;
 };
 
+struct RawSubscriptionSource : Source, RawSubscription {
+  RawSubscriptionSource(TopicInfo t, RawDelivery d, Process::Impl& proc)
+      : Source("subscription " + t.topic), info_(std::move(t)), delivery(std::move(d)), process_(proc) {}
+  ~RawSubscriptionSource() override { reader.reset(); }
+
+  void process() override {
+    pending.store(0, std::memory_order_release);
+    SampleInfo info;
+    while (reader->take_raw(payload, info)) {
+      info.receive_time = nanoseconds(process_.now_ns());
+      strand->host().guarded(*this, [&] { delivery(payload, info); });
+    }
+  }
+  const TopicInfo& topic() const override { return info_; }
+  std::uint64_t lost_samples() const override { return reader->lost_samples(); }
+  int matched_writers() const override { return reader->matched_writers(); }
+
+  TopicInfo info_;
+  RawDelivery delivery;
+  std::vector<std::uint8_t> payload;
+  std::unique_ptr<DdsReader> reader;
+  Strand* strand = nullptr;
+  Process::Impl& process_;
+};
+
+struct RawWriter : RawPublisher {
+  explicit RawWriter(std::shared_ptr<DdsWriter> w) : writer(std::move(w)) {}
+  bool publish(std::span<const std::uint8_t> p) override {
+    buffer.assign(p.begin(), p.end());
+    return writer->write_raw(buffer);
+  }
+  int subscribers() const override { return writer->matched_readers(); }
+  std::shared_ptr<DdsWriter> writer;
+  std::vector<std::uint8_t> buffer;
+};
+
 }  // namespace
+
+std::vector<TopicInfo> graph_topics(const CheckedGraph& g) {
+  std::map<std::string, TopicInfo> out;
+  for (const bool outputs : {true, false})
+    for (const auto& rc : g.components)
+      for (const auto& p : rc.ports) {
+        if ((p.spec.direction == PortDirection::kOutput) != outputs || out.count(p.topic)) continue;
+        out[p.topic] = TopicInfo{p.topic, p.spec.type, p.qos};
+      }
+  std::vector<TopicInfo> v;
+  for (auto& [k, t] : out) v.push_back(std::move(t));
+  return v;
+}
 
 void Process::Impl::wall_timer_loop() {
   prctl(PR_SET_TIMERSLACK, 1UL);  // wake on time, not up to 50 us late
@@ -559,6 +611,44 @@ const ParamValue& Context::param_value(std::string_view name) const {
 
 void Context::request_shutdown(const std::string& reason) {
   host_.proc().request_stop("component '" + host_.name() + "': " + reason);
+}
+
+void Context::report_failure(const std::string& what) {
+  host_.logger().error("{}", what);
+  host_.proc().record_failure("component '" + host_.name() + "': " + what);
+}
+
+std::vector<TopicInfo> Context::topics() const {
+  auto& proc = host_.proc();
+  std::vector<TopicInfo> out = proc.options.topics;
+  if (proc.options.clock == ClockKind::kWall) {
+    for (const auto& e : proc.session->discovered()) {
+      if (!e.writer) continue;
+      const bool known = std::any_of(out.begin(), out.end(), [&](const TopicInfo& t) { return t.topic == e.topic; });
+      if (!known) out.push_back({e.topic, e.type, e.qos});
+    }
+  }
+  return out;
+}
+
+const std::string& Context::graph_file() const { return host_.proc().options.graph_file; }
+const std::string& Context::graph_text() const { return host_.proc().options.graph_text; }
+
+std::shared_ptr<const RawSubscription> Context::subscribe_raw(const TopicInfo& topic, RawDelivery callback) {
+  auto source = std::make_unique<RawSubscriptionSource>(topic, std::move(callback), host_.proc());
+  RawSubscriptionSource* s = source.get();
+  s->strand = &host_.strand();
+  host_.strand().add(s);
+  host_.sources.push_back(std::move(source));
+  Strand* strand = &host_.strand();
+  s->reader = host_.proc().session->create_reader(topic.topic, topic.type, topic.qos,
+                                                  [strand, s] { strand->notify(s); });
+  // The source lives as long as the host; the handle does not own it.
+  return std::shared_ptr<const RawSubscription>(std::shared_ptr<void>(), s);
+}
+
+std::shared_ptr<RawPublisher> Context::publisher_raw(const TopicInfo& topic) {
+  return std::make_shared<RawWriter>(host_.proc().session->create_writer(topic.topic, topic.type, topic.qos));
 }
 
 // ---------------------------------------------------------------------------------------

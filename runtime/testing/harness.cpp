@@ -132,8 +132,9 @@ void Harness::load(const std::string& graph_yaml) {
     for (const auto& p : graph_.problems) all += p.str() + "\n";
     throw std::invalid_argument(all);
   }
-  process_ = std::make_unique<Process>(
-      ProcessOptions{isolated_domain(), ClockKind::kSimulated, "hubot-harness"});
+  ProcessOptions o{isolated_domain(), ClockKind::kSimulated, "hubot-harness", graph_topics(graph_), "<harness graph>",
+                   graph_yaml};
+  process_ = std::make_unique<Process>(o);
   for (const auto& rc : graph_.components) process_->add(rc);
 }
 

@@ -8,6 +8,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -15,6 +16,7 @@
 #include <variant>
 #include <vector>
 
+#include "hubot/qos.hpp"
 #include "hubot/types.hpp"
 
 namespace spdlog {
@@ -121,6 +123,34 @@ struct SampleInfo {
   std::uint64_t sequence = 0;                ///< the writer's sequence number (1, 2, ...)
 };
 
+/// A topic as the runtime knows it: from the launched graph, or discovered on the domain.
+struct TopicInfo {
+  std::string topic;
+  std::string type;  ///< DDS type name
+  QosProfile qos;    ///< what its writers offer (the graph's profile for graph topics)
+};
+
+/// Serialized samples (CDR with its 4-byte encapsulation header) of a topic of any type.
+using RawDelivery = std::function<void(std::span<const std::uint8_t> payload, const SampleInfo&)>;
+
+/// What a raw subscription can tell about itself.
+class RawSubscription {
+ public:
+  virtual ~RawSubscription() = default;
+  virtual const TopicInfo& topic() const = 0;
+  /// Samples DDS reported lost (best-effort gaps, history overflow).
+  virtual std::uint64_t lost_samples() const = 0;
+  virtual int matched_writers() const = 0;
+};
+
+/// Publishes serialized samples on a topic of any type.
+class RawPublisher {
+ public:
+  virtual ~RawPublisher() = default;
+  virtual bool publish(std::span<const std::uint8_t> payload) = 0;
+  virtual int subscribers() const = 0;
+};
+
 namespace detail {
 /// Type-erased writer implemented by the runtime.
 class Writer {
@@ -206,6 +236,24 @@ class Context {
 
   /// Ends the launch cleanly (a simulated trial is over, a replay has finished...).
   void request_shutdown(const std::string& reason);
+  /// Marks the launch failed (exit status 1) without stopping it: for what is found at the
+  /// end, like a recorder that lost samples.
+  void report_failure(const std::string& what);
+
+  // For components that handle topics of any type (recorder, player): topics outside the
+  // declared ports, as serialized payloads.
+
+  /// The topics of the launched graph and, under the wall clock, those that other
+  /// participants on the domain write.
+  std::vector<TopicInfo> topics() const;
+  /// The graph file this process was launched from, and its text (empty without one).
+  const std::string& graph_file() const;
+  const std::string& graph_text() const;
+  /// Subscribes to `topic` as serialized payloads. Callable from the constructor, on_start
+  /// and the component's own callbacks; deliveries run on the component's strand like every
+  /// other callback.
+  std::shared_ptr<const RawSubscription> subscribe_raw(const TopicInfo& topic, RawDelivery callback);
+  std::shared_ptr<RawPublisher> publisher_raw(const TopicInfo& topic);
 
  private:
   std::shared_ptr<detail::Writer> make_writer(std::string_view port, std::string_view type);

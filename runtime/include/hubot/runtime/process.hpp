@@ -26,7 +26,15 @@ struct ProcessOptions {
   int domain = 0;
   ClockKind clock = ClockKind::kWall;
   std::string name = "hubot";
+  /// The graph's topics and where it came from, for components that record or replay.
+  std::vector<TopicInfo> topics;
+  std::string graph_file;
+  std::string graph_text;
 };
+
+/// Every topic of a checked graph with its type and the QoS its writers offer (a topic only
+/// read takes its reader's profile).
+std::vector<TopicInfo> graph_topics(const CheckedGraph& graph);
 
 class Process {
  public:

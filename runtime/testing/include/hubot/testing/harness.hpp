@@ -50,10 +50,23 @@ class FakePublisher {
       bytes = detail::with_field(type_, bytes, field_path_, field_value_);
       if (--field_count_ <= 0) field_path_.clear();
     }
+    if (lose_ > 0) {
+      --lose_;
+      ++lost_;
+      writer_->write_raw_lost(bytes);
+      return;
+    }
     const int copies = 1 + (duplicate_ > 0 ? 1 : 0);
     if (duplicate_ > 0) --duplicate_;
     for (int i = 0; i < copies; ++i) send(bytes);
   }
+  /// The next `n` samples are written but lost on the way: readers see a gap in the
+  /// writer's sequence numbers (drop_next never writes them).
+  FakePublisher& lose_next(int n = 1) {
+    lose_ += n;
+    return *this;
+  }
+  std::uint64_t lost() const { return lost_; }
   /// The next `n` samples are lost.
   FakePublisher& drop_next(int n = 1) {
     drop_ += n;
@@ -100,6 +113,8 @@ class FakePublisher {
   std::shared_ptr<DdsWriter> writer_;
   std::string type_;
   int drop_ = 0;
+  int lose_ = 0;
+  std::uint64_t lost_ = 0;
   int duplicate_ = 0;
   std::chrono::nanoseconds delay_{0};
   std::string field_path_;
