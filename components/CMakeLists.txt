@@ -1,3 +1,4 @@
 add_subdirectory(motion_generator)
 add_subdirectory(motion_monitor)
 add_subdirectory(learner)
+add_subdirectory(recorder)

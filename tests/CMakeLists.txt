@@ -23,7 +23,7 @@ function(hubot_test name)
   add_executable(${name}_test ${name}_test.cpp)
   target_link_libraries(${name}_test PRIVATE hubot_test_main hubot_warnings ${ARGN})
   add_dependencies(${name}_test hubot ${test_component_targets} hubot_component_motion_generator
-                   hubot_component_motion_monitor)
+                   hubot_component_motion_monitor hubot_component_recorder)
   gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
@@ -34,3 +34,4 @@ hubot_test(plugin)
 hubot_test(runtime)
 hubot_test(harness)
 hubot_test(cli)
+hubot_test(recorder hubot_bag)

@@ -1,0 +1,256 @@
+// recorder: writes the serialized samples of any set of topics (a list, a regex, or all) into
+// MCAP, for every type in the IDL registry and without per-type code. A thin adapter around
+// libhubot_bag: one channel per topic (cdr, with its QoS), one omgidl schema per type, log
+// time = receive time, publish time = source time. Counts per topic what arrived, what was
+// written and what the publishers sent that never arrived (sequence gaps, DDS sample-lost),
+// prints it at stop, stores it in the file, and fails the launch when anything was lost.
+#include <filesystem>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include <spdlog/spdlog.h>
+
+#include <hubot/component.hpp>
+
+#include "hubot/bag/mcap.hpp"
+
+#ifndef HUBOT_VERSION
+#define HUBOT_VERSION "unknown"
+#endif
+
+namespace hubot::components {
+
+class Recorder : public Component {
+ public:
+  static ComponentSpec spec() {
+    return ComponentSpec("recorder", "Records topics of any type into an MCAP file")
+        .param_string("output", "", "MCAP file to write (with splits: NAME_0.mcap, NAME_1.mcap, ...)")
+        .param_strings("topics", {}, "topics to record, by name")
+        .param_string("regex", "", "record the topics whose whole name matches this regular expression")
+        .param_string("exclude", "", "never record the topics whose whole name matches this")
+        .param_bool("all", false, "record every topic")
+        .param_string("compression", "zstd", "chunk compression", {"zstd", "lz4", "none"})
+        .param_int("chunk_size", 1024, "KiB", {1, 1 << 20}, "a chunk is written once it holds this much")
+        .param_double("flush_period", 1.0, "s", {0.001, 3600.0},
+                      "an open chunk is written at least this often (bounds what a crash loses)")
+        .param_double("split_size", 0.0, "MB", {0.0, 1e9}, "start a new file after this many MB (0: never)")
+        .param_double("split_duration", 0.0, "s", {0.0, 1e9}, "start a new file after this long (0: never)")
+        .param_int("queue_depth", 1000, "samples", {1, 1000000}, "reader history per topic")
+        .param_double("discovery_period", 0.2, "s", {0.01, 60.0},
+                      "how often to look for new topics on the domain (wall clock)")
+        .run_on_own_thread();
+  }
+
+  explicit Recorder(Context& ctx) : ctx_(ctx) {
+    output_ = ctx.param<std::string>("output");
+    if (output_.empty()) throw std::invalid_argument("parameter 'output' is empty: give the MCAP file to write");
+    listed_ = ctx.param<std::vector<std::string>>("topics");
+    all_ = ctx.param<bool>("all");
+    regex_text_ = ctx.param<std::string>("regex");
+    const std::string exclude = ctx.param<std::string>("exclude");
+    if (listed_.empty() && regex_text_.empty() && !all_)
+      throw std::invalid_argument("nothing to record: give 'topics', 'regex' or 'all: true'");
+    regex_ = compile("regex", regex_text_);
+    exclude_ = compile("exclude", exclude);
+    options_.compression = *bag::parse_compression(ctx.param<std::string>("compression"));
+    options_.chunk_size = static_cast<std::size_t>(ctx.param<std::int64_t>("chunk_size")) * 1024;
+    options_.library = std::string("hubot ") + HUBOT_VERSION;
+    split_bytes_ = static_cast<std::uint64_t>(ctx.param<double>("split_size") * 1e6);
+    split_ns_ = static_cast<std::int64_t>(ctx.param<double>("split_duration") * 1e9);
+    depth_ = static_cast<int>(ctx.param<std::int64_t>("queue_depth"));
+    open_file();
+    subscribe_new_topics();
+    ctx.timer(seconds(ctx.param<double>("flush_period")), [this] { flush(); }, "flush");
+    if (!ctx.simulated_clock())
+      ctx.timer(seconds(ctx.param<double>("discovery_period")), [this] { subscribe_new_topics(); }, "discovery");
+  }
+
+  void on_stop() override {
+    std::ostringstream table;
+    table << "recorder '" << ctx_.name() << "': " << file_count_ << " file(s), last " << current_path_ << "\n";
+    table << "  topic | type | received | written | lost\n";
+    bag::KeyValues stats;
+    std::uint64_t lost_total = 0;
+    for (auto& [name, t] : topics_) {
+      const std::uint64_t lost = t.gaps + (t.subscription ? t.subscription->lost_samples() : 0);
+      lost_total += lost + (t.received - t.written);
+      table << "  " << name << " | " << t.type << " | " << t.received << " | " << t.written << " | " << lost << "\n";
+      stats[name] = "received=" + std::to_string(t.received) + " written=" + std::to_string(t.written) +
+                    " lost=" + std::to_string(lost);
+    }
+    std::vector<std::string> missing;
+    for (const auto& l : listed_)
+      if (!topics_.count(l)) missing.push_back(l);
+    for (const auto& m : missing) table << "  " << m << " | never seen\n";
+    ctx_.log().info("{}", table.str());
+    std::fputs(table.str().c_str(), stdout);
+    if (writer_) {
+      try {
+        writer_->add_metadata("hubot.recording", stats);
+        writer_->close();
+      } catch (const bag::McapError& e) {
+        ctx_.report_failure(e.what());
+      }
+      writer_.reset();
+    }
+    if (lost_total > 0)
+      ctx_.report_failure(std::to_string(lost_total) + " samples were sent but not recorded (see the table)");
+    for (const auto& m : missing) ctx_.report_failure("topic '" + m + "' was never seen: nothing recorded from it");
+  }
+
+ private:
+  struct Topic {
+    std::string type;
+    std::shared_ptr<const RawSubscription> subscription;
+    std::uint16_t channel = 0;
+    bool has_channel = false;
+    QosProfile qos;
+    std::uint64_t received = 0, written = 0, gaps = 0;
+    std::map<std::uint64_t, std::uint64_t> last_sequence;  // per writer
+  };
+
+  static std::chrono::nanoseconds seconds(double s) {
+    return std::chrono::nanoseconds(static_cast<std::int64_t>(s * 1e9));
+  }
+
+  static std::optional<std::regex> compile(const char* param, const std::string& text) {
+    if (text.empty()) return std::nullopt;
+    try {
+      return std::regex(text, std::regex::ECMAScript);
+    } catch (const std::regex_error& e) {
+      throw std::invalid_argument(std::string("parameter '") + param + "': '" + text +
+                                  "' is not a regular expression (" + e.what() + ")");
+    }
+  }
+
+  bool wanted(const std::string& topic) const {
+    if (exclude_ && std::regex_match(topic, *exclude_)) return false;
+    if (all_) return true;
+    if (std::find(listed_.begin(), listed_.end(), topic) != listed_.end()) return true;
+    return regex_ && std::regex_match(topic, *regex_);
+  }
+
+  void subscribe_new_topics() {
+    for (const auto& info : ctx_.topics()) {
+      if (topics_.count(info.topic) || !wanted(info.topic)) continue;
+      // Take what the writers offer, with a deep history: the recorder must not be the one
+      // that loses samples while it writes a chunk.
+      TopicInfo mine = info;
+      mine.qos.history = QosProfile::History::kKeepLast;
+      mine.qos.depth = depth_;
+      mine.qos.deadline = std::chrono::nanoseconds(0);
+      mine.qos.single_writer = false;
+      Topic& t = topics_[info.topic];
+      t.type = info.type;
+      t.qos = info.qos;
+      const std::string name = info.topic;
+      t.subscription = ctx_.subscribe_raw(mine, [this, name](std::span<const std::uint8_t> p, const SampleInfo& i) {
+        on_sample(name, p, i);
+      });
+      ctx_.log().info("recording '{}' ({})", info.topic, info.type);
+    }
+  }
+
+  void add_channel(const std::string& name, Topic& t) {
+    auto s = schemas_.find(t.type);
+    if (s == schemas_.end()) {
+      const TypeInfo* type = find_type(t.type);
+      if (!type) ctx_.log().warn("type {} of '{}' is not in the IDL registry: recorded without a schema", t.type, name);
+      const std::uint16_t id = type ? writer_->add_schema(t.type, "omgidl", type->idl) : 0;
+      s = schemas_.emplace(t.type, id).first;
+    }
+    t.channel = writer_->add_channel(s->second, name, "cdr", {{"type", t.type}, {"qos", describe(t.qos)}});
+    t.has_channel = true;
+  }
+
+  void on_sample(const std::string& name, std::span<const std::uint8_t> payload, const SampleInfo& info) {
+    Topic& t = topics_.at(name);
+    ++t.received;
+    auto [last, first] = t.last_sequence.try_emplace(info.writer_id, info.sequence);
+    if (!first) {
+      if (info.sequence > last->second + 1) t.gaps += info.sequence - last->second - 1;
+      last->second = std::max(last->second, info.sequence);
+    }
+    if (!writer_) return;  // the disk failed: counted as received, not written
+    try {
+      if (split_due(info.receive_time.count())) rotate();
+      if (!t.has_channel) add_channel(name, t);
+      writer_->write({t.channel, static_cast<std::uint32_t>(info.sequence),
+                      static_cast<std::uint64_t>(info.receive_time.count()),
+                      static_cast<std::uint64_t>(info.source_time.count()), payload});
+      ++t.written;
+    } catch (const bag::McapError& e) {
+      disk_failed(e);
+    }
+  }
+
+  bool split_due(std::int64_t now) {
+    if (split_bytes_ > 0 && writer_->bytes_written() >= split_bytes_) return true;
+    if (split_ns_ > 0) {
+      if (file_start_ < 0) file_start_ = now;
+      return now - file_start_ >= split_ns_;
+    }
+    return false;
+  }
+
+  std::string path_of(int index) const {
+    if (split_bytes_ == 0 && split_ns_ == 0) return output_;
+    const std::filesystem::path p(output_);
+    const std::string stem = p.extension() == ".mcap" ? p.stem().string() : p.filename().string();
+    return (p.parent_path() / (stem + "_" + std::to_string(index) + ".mcap")).string();
+  }
+
+  void open_file() {
+    current_path_ = path_of(file_count_);
+    writer_ = std::make_unique<bag::McapWriter>(current_path_, options_);
+    ++file_count_;
+    file_start_ = -1;
+    schemas_.clear();
+    for (auto& [name, t] : topics_) t.has_channel = false;
+    writer_->add_metadata("hubot", {{"version", HUBOT_VERSION}, {"recorder", ctx_.name()}});
+    if (!ctx_.graph_file().empty() || !ctx_.graph_text().empty())
+      writer_->add_metadata("hubot.graph", {{"file", ctx_.graph_file()}, {"text", ctx_.graph_text()}});
+  }
+
+  void rotate() {
+    writer_->close();
+    ctx_.log().info("recorder: {} complete, next file", current_path_);
+    open_file();
+  }
+
+  void flush() {
+    if (!writer_) return;
+    try {
+      writer_->flush();
+    } catch (const bag::McapError& e) {
+      disk_failed(e);
+    }
+  }
+
+  void disk_failed(const bag::McapError& e) {
+    // What is on disk stays readable up to its last complete chunk (`hubot bag recover`).
+    ctx_.report_failure(std::string("recording stopped: ") + e.what());
+    writer_.reset();
+    ctx_.request_shutdown("the recording failed");
+  }
+
+  Context& ctx_;
+  std::string output_, current_path_, regex_text_;
+  std::vector<std::string> listed_;
+  bool all_ = false;
+  std::optional<std::regex> regex_, exclude_;
+  bag::WriterOptions options_;
+  std::uint64_t split_bytes_ = 0;
+  std::int64_t split_ns_ = 0, file_start_ = -1;
+  int depth_ = 1000;
+  int file_count_ = 0;
+  std::unique_ptr<bag::McapWriter> writer_;
+  std::map<std::string, std::uint16_t> schemas_;
+  std::map<std::string, Topic> topics_;
+};
+
+}  // namespace hubot::components
+
+HUBOT_REGISTER_COMPONENT(hubot::components::Recorder)

@@ -1,0 +1,170 @@
+// The recorder component in the harness: what it writes (schemas, channels, times, the
+// graph), what it counts (received, written, lost on the way), and its errors.
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <hubot/msgs.hpp>
+#include <hubot/testing/harness.hpp>
+
+#include "hubot/bag/mcap.hpp"
+
+namespace {
+
+using namespace hubot;
+using namespace std::chrono_literals;
+using ::testing::HasSubstr;
+
+std::string temp_mcap(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("hubot_rec_" + std::to_string(getpid()) + "_" + name + ".mcap")).string();
+}
+
+struct Read {
+  std::vector<bag::Message> messages;  // data not kept
+  std::vector<std::vector<std::uint8_t>> payloads;
+  std::map<std::uint16_t, bag::Channel> channels;
+  std::map<std::uint16_t, bag::Schema> schemas;
+  bag::ScanResult result;
+  std::string meta(const std::string& record, const std::string& key) const {
+    for (const auto& [name, kv] : result.metadata)
+      if (name == record && kv.count(key)) return kv.at(key);
+    return "";
+  }
+};
+
+Read read(const std::string& path) {
+  Read r;
+  bag::ScanHandlers h;
+  h.schema = [&](const bag::Schema& s) { r.schemas[s.id] = s; };
+  h.channel = [&](const bag::Channel& c) { r.channels[c.id] = c; };
+  h.message = [&](const bag::Message& m) {
+    r.messages.push_back(m);
+    r.payloads.emplace_back(m.data.begin(), m.data.end());
+  };
+  r.result = bag::scan(path, h);
+  return r;
+}
+
+TEST(Recorder, RecordsATopicWithItsSchemaTimesAndTheGraph) {
+  const std::string out = temp_mcap("talker");
+  const std::string graph = "graph: rec\nclock: simulated\ncomponents:\n"
+                            "  - {name: talker, type: test_talker, params: {rate: 100, count: 50}}\n"
+                            "  - {name: rec, type: recorder, params: {output: " + out + ", topics: [chatter], compression: lz4}}\n";
+  auto h = hubot::testing::Harness::from_graph(graph);
+  h->advance(1s);
+  h->process().stop();
+  EXPECT_THAT(h->failures(), ::testing::IsEmpty());
+  const Read r = read(out);
+  EXPECT_TRUE(r.result.complete) << r.result.problem;
+  ASSERT_EQ(r.messages.size(), 50u);
+  ASSERT_EQ(r.channels.size(), 1u);
+  const auto& c = r.channels.begin()->second;
+  EXPECT_EQ(c.topic, "chatter");
+  EXPECT_EQ(c.message_encoding, "cdr");
+  EXPECT_EQ(c.metadata.at("type"), "hubot::msg::PoseStamped");
+  EXPECT_THAT(c.metadata.at("qos"), HasSubstr("reliable"));
+  const auto& s = r.schemas.at(c.schema_id);
+  EXPECT_EQ(s.name, "hubot::msg::PoseStamped");
+  EXPECT_EQ(s.encoding, "omgidl");
+  EXPECT_THAT(s.data, HasSubstr("struct PoseStamped"));
+  for (std::size_t i = 0; i < r.messages.size(); ++i) {
+    EXPECT_EQ(r.messages[i].sequence, i + 1);
+    EXPECT_EQ(r.messages[i].log_time, (i + 1) * 10'000'000u);  // 100 Hz on the simulated clock
+    if (i > 0) {
+      EXPECT_GE(r.messages[i].publish_time, r.messages[i - 1].publish_time);
+    }
+    EXPECT_EQ(r.payloads[i][1], 1);  // CDR little-endian encapsulation
+  }
+  EXPECT_EQ(r.meta("hubot.recording", "chatter"), "received=50 written=50 lost=0");
+  EXPECT_THAT(r.meta("hubot.graph", "text"), HasSubstr("type: recorder"));
+  std::remove(out.c_str());
+}
+
+TEST(Recorder, SamplesLostOnTheWayAreCountedAndFailTheLaunch) {
+  const std::string out = temp_mcap("lost");
+  const std::string graph = "graph: rec\nclock: simulated\nexternal: [chatter]\ncomponents:\n"
+                            "  - {name: listener, type: test_listener}\n"
+                            "  - {name: rec, type: recorder, params: {output: " + out + ", regex: 'chat.*'}}\n";
+  auto h = hubot::testing::Harness::from_graph(graph);
+  auto pub = h->publisher<msg::PoseStamped>("chatter");
+  msg::PoseStamped p;
+  h->advance(1ms);
+  for (int i = 0; i < 20; ++i) {
+    if (i == 10) pub.lose_next(3);
+    p.header().seq(static_cast<std::uint32_t>(i));
+    pub.publish(p);
+    h->advance(1ms);
+  }
+  h->process().stop();
+  EXPECT_EQ(pub.lost(), 3u);
+  ASSERT_EQ(h->failures().size(), 1u);
+  EXPECT_THAT(h->failures()[0], HasSubstr("3 samples were sent but not recorded"));
+  const Read r = read(out);
+  EXPECT_EQ(r.messages.size(), 17u);
+  EXPECT_EQ(r.meta("hubot.recording", "chatter"), "received=17 written=17 lost=3");
+  std::remove(out.c_str());
+}
+
+TEST(Recorder, ATopicNeverSeenFailsTheLaunch) {
+  const std::string out = temp_mcap("never");
+  auto h = hubot::testing::Harness::from_graph("graph: rec\nclock: simulated\ncomponents:\n"
+                                        "  - {name: rec, type: recorder, params: {output: " + out + ", topics: [nope]}}\n");
+  h->advance(100ms);
+  h->process().stop();
+  ASSERT_EQ(h->failures().size(), 1u);
+  EXPECT_THAT(h->failures()[0], HasSubstr("topic 'nope' was never seen"));
+  EXPECT_TRUE(read(out).result.complete);
+  std::remove(out.c_str());
+}
+
+std::string start_error(const std::string& params) {
+  try {
+    hubot::testing::Harness h("recorder", params, "rec");
+    h.advance(1ms);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(Recorder, BadParametersAndPathsAreNamed) {
+  EXPECT_THAT(start_error("{output: /tmp/x.mcap}"), HasSubstr("nothing to record: give 'topics', 'regex' or 'all: true'"));
+  EXPECT_THAT(start_error("{}"), HasSubstr("parameter 'output' is empty"));
+  EXPECT_THAT(start_error("{output: /tmp/x.mcap, regex: '(unclosed'}"),
+              HasSubstr("parameter 'regex': '(unclosed' is not a regular expression"));
+  EXPECT_THAT(start_error("{output: /nonexistent/dir/x.mcap, all: true}"),
+              HasSubstr("cannot create /nonexistent/dir/x.mcap: No such file or directory"));
+  EXPECT_THAT(start_error("{output: /dev/full, all: true}"), HasSubstr("No space left on device"));
+  std::remove("/tmp/x.mcap");
+}
+
+TEST(Recorder, SplitsBySizeIntoNumberedFiles) {
+  const std::string out = temp_mcap("split");
+  const std::string graph = "graph: rec\nclock: simulated\ncomponents:\n"
+                            "  - {name: talker, type: test_talker, params: {rate: 1000, count: 3000}}\n"
+                            "  - {name: rec, type: recorder, params: {output: " + out +
+                            ", all: true, compression: none, chunk_size: 16, split_size: 0.05}}\n";
+  auto h = hubot::testing::Harness::from_graph(graph);
+  h->advance(4s);
+  h->process().stop();
+  EXPECT_THAT(h->failures(), ::testing::IsEmpty());
+  const std::string stem = out.substr(0, out.size() - 5);
+  std::size_t total = 0, files = 0;
+  for (int i = 0; std::filesystem::exists(stem + "_" + std::to_string(i) + ".mcap"); ++i) {
+    const std::string f = stem + "_" + std::to_string(i) + ".mcap";
+    const Read r = read(f);
+    EXPECT_TRUE(r.result.complete) << f;
+    EXPECT_EQ(r.channels.size(), 1u) << f;  // every file stands alone
+    total += r.messages.size();
+    ++files;
+    std::remove(f.c_str());
+  }
+  EXPECT_EQ(total, 3000u);
+  EXPECT_GE(files, 3u);
+}
+
+}  // namespace
