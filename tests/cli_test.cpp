@@ -13,6 +13,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "hubot/bag/mcap.hpp"
 #include "hubot/testing/harness.hpp"
 
 using ::testing::HasSubstr;
@@ -70,6 +71,14 @@ class Background {
       pid_ = -1;
     }
     return status_;
+  }
+  /// As a crash or `kill -9` would: no chance to clean up.
+  void kill_hard() {
+    if (pid_ > 0) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+      pid_ = -1;
+    }
   }
   int wait() {
     if (pid_ > 0) {
@@ -320,6 +329,88 @@ TEST(Cli, SimulatedGraphsOnOneDomainDoNotHearEachOther) {
   EXPECT_EQ(other.wait(), 0);
   for (const auto& out : {r.out, other.output()})
     EXPECT_THAT(out, MatchesRegex("(.|\n)*monitor +motion_monitor +callbacks 101000 +errors 0 +published 1000 (.|\n)*")) << out;
+}
+
+}  // namespace
+
+namespace {
+
+/// Sequence numbers of every message in a recording (the file must be complete).
+std::vector<std::uint32_t> sequences(const std::string& file) {
+  std::vector<std::uint32_t> seq;
+  hubot::bag::scan(file, {nullptr, nullptr, [&](const hubot::bag::Message& m) { seq.push_back(m.sequence); }});
+  return seq;
+}
+
+TEST(CliBag, RecordFromAnotherProcessThenInfo) {
+  const std::string d = domain(), out = temp_path(".mcap");
+  Background graph("launch " + kGraphs + "/two_processes.yaml --only talker --duration 20 --arg TEST_DOMAIN=" + d);
+  const auto rec = run("bag record chatter -o " + out + " --duration 2 --domain " + d);
+  EXPECT_EQ(rec.status, 0) << rec.out;
+  EXPECT_THAT(rec.out, MatchesRegex("(.|\n)*chatter \\| hubot::msg::PoseStamped \\| [0-9]+ \\| [0-9]+ \\| 0\n(.|\n)*"));
+  const auto info = run("bag info " + out);
+  EXPECT_EQ(info.status, 0) << info.out;
+  EXPECT_THAT(info.out, HasSubstr("status:    complete"));
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(info.out, m, std::regex("chatter \\| hubot::msg::PoseStamped \\| ([0-9]+) \\| ([0-9.]+)"))) << info.out;
+  EXPECT_GT(std::stoi(m[1]), 100);
+  EXPECT_NEAR(std::stod(m[2]), 200.0, 40.0);
+  // What the talker sent while the recorder listened, every one of them.
+  const auto seq = sequences(out);
+  ASSERT_FALSE(seq.empty());
+  for (std::size_t i = 1; i < seq.size(); ++i) ASSERT_EQ(seq[i], seq[i - 1] + 1) << i;
+}
+
+TEST(CliBag, KilledRecorderLeavesAFileThatRecoverCompletes) {
+  const std::string d = domain(), out = temp_path(".mcap"), fixed = temp_path(".mcap");
+  Background graph("launch " + kGraphs + "/two_processes.yaml --only talker --duration 20 --arg TEST_DOMAIN=" + d);
+  Background rec("bag record -a -o " + out + " --domain " + d);
+  std::this_thread::sleep_for(std::chrono::milliseconds(3500));  // flushes a chunk every second
+  rec.kill_hard();
+  const auto info = run("bag info " + out);
+  EXPECT_EQ(info.status, 1) << info.out;
+  EXPECT_THAT(info.out, HasSubstr("status:    DAMAGED: offset "));
+  std::uint64_t readable = 0;
+  const auto scan = hubot::bag::scan(out, {nullptr, nullptr, [&](const hubot::bag::Message&) { ++readable; }}, false);
+  EXPECT_FALSE(scan.complete);
+  EXPECT_GT(readable, 200u);  // at least two seconds of 200 Hz in complete chunks
+
+  const auto r = run("bag recover " + out + " -o " + fixed);
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("recovered " + std::to_string(readable) + " messages"));
+  const auto info2 = run("bag info " + fixed);
+  EXPECT_EQ(info2.status, 0) << info2.out;
+  // Every message before the last complete chunk, in order, none missing.
+  const auto seq = sequences(fixed);
+  ASSERT_EQ(seq.size(), readable);
+  for (std::size_t i = 1; i < seq.size(); ++i) ASSERT_EQ(seq[i], seq[i - 1] + 1) << i;
+}
+
+TEST(CliBag, BadInputIsNamed) {
+  auto r = run("bag record -o " + temp_path(".mcap"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("give the topics to record, -a for all, or -e REGEX"));
+  r = run("bag record -e '(' -o " + temp_path(".mcap"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("'(' is not a regular expression"));
+  r = run("bag record -a -o /nonexistent/dir/x.mcap --duration 0.2");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("cannot create /nonexistent/dir/x.mcap: No such file or directory"));
+  r = run("bag info " + kGraphs + "/two_processes.yaml");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.out, HasSubstr("offset 0: not an MCAP file"));
+  r = run("bag info /nonexistent.mcap");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.out, HasSubstr("cannot open /nonexistent.mcap"));
+  const std::string t = temp_path(".txt");
+  std::ofstream(t) << "not a recording";
+  r = run("bag recover " + t + " -o " + temp_path(".mcap"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.out, HasSubstr("not an MCAP file"));
+  // A topic nobody publishes: recorded as nothing, and said.
+  r = run("bag record nobody_publishes -o " + temp_path(".mcap") + " --duration 0.5 --domain " + domain());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.out, HasSubstr("topic 'nobody_publishes' was never seen"));
 }
 
 }  // namespace

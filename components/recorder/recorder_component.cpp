@@ -84,8 +84,9 @@ class Recorder : public Component {
     for (const auto& l : listed_)
       if (!topics_.count(l)) missing.push_back(l);
     for (const auto& m : missing) table << "  " << m << " | never seen\n";
-    ctx_.log().info("{}", table.str());
+    ctx_.log().info("recorded {} topic(s) into {} file(s)", topics_.size(), file_count_);
     std::fputs(table.str().c_str(), stdout);
+    std::fflush(stdout);
     if (writer_) {
       try {
         writer_->add_metadata("hubot.recording", stats);

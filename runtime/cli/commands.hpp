@@ -49,6 +49,20 @@ int learn(const std::vector<std::string>& demos, const std::string& out, double 
 int path_export(const std::string& model_file, const std::string& landmarks_file, const std::string& out);
 int demo_generate(int count, std::uint64_t seed, const std::string& dir);
 
+struct BagRecordOptions {
+  std::vector<std::string> topics;
+  bool all = false;
+  std::string regex, exclude;
+  std::string output;
+  std::string compression = "zstd";
+  std::optional<double> duration_s;
+  double split_size_mb = 0, split_duration_s = 0;
+  int domain = 0;
+};
+int bag_record(const BagRecordOptions& o);
+int bag_info(const std::string& file);
+int bag_recover(const std::string& in, const std::string& out);
+
 /// Parses "k=v" strings; on a malformed one prints why and returns nullopt.
 std::optional<GraphArgs> parse_args(const std::vector<std::string>& raw);
 

@@ -172,6 +172,36 @@ int main(int argc, char** argv) {
   demo_gen->add_option("-o,--output", demo_dir, "folder to write into")->required();
   demo_gen->callback([&] { status = demo_generate(demo_count, demo_seed, demo_dir); });
 
+  // bag
+  auto* bag = app.add_subcommand("bag", "MCAP recordings");
+  bag->require_subcommand(1);
+  BagRecordOptions bo;
+  bo.domain = default_domain();
+  auto* bag_rec = bag->add_subcommand("record", "Record topics of a DDS domain into MCAP");
+  bag_rec->add_option("TOPICS", bo.topics, "topics to record");
+  bag_rec->add_flag("-a,--all", bo.all, "record every topic");
+  bag_rec->add_option("-e,--regex", bo.regex, "record the topics whose name matches");
+  bag_rec->add_option("-x,--exclude", bo.exclude, "never record the topics whose name matches");
+  bag_rec->add_option("-o,--output", bo.output, "MCAP file to write")->required();
+  bag_rec->add_option("--compression", bo.compression, "zstd, lz4 or none")->default_val("zstd");
+  double rec_duration = 0;
+  auto* rec_dur = bag_rec->add_option("--duration", rec_duration, "stop after S seconds")->check(CLI::PositiveNumber);
+  bag_rec->add_option("--split-size", bo.split_size_mb, "new file every N MB")->check(CLI::NonNegativeNumber);
+  bag_rec->add_option("--split-duration", bo.split_duration_s, "new file every S seconds")->check(CLI::NonNegativeNumber);
+  bag_rec->add_option("--domain", bo.domain, "DDS domain id (default $HUBOT_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  bag_rec->callback([&] {
+    if (rec_dur->count()) bo.duration_s = rec_duration;
+    status = bag_record(bo);
+  });
+  std::string bag_file, bag_out;
+  auto* bag_info_cmd = bag->add_subcommand("info", "Topics, counts, rates, times and losses of a recording");
+  bag_info_cmd->add_option("FILE", bag_file)->required();
+  bag_info_cmd->callback([&] { status = bag_info(bag_file); });
+  auto* bag_recover_cmd = bag->add_subcommand("recover", "Rebuild a complete file from a damaged recording");
+  bag_recover_cmd->add_option("IN", bag_file)->required();
+  bag_recover_cmd->add_option("-o,--output", bag_out, "the complete MCAP file to write")->required();
+  bag_recover_cmd->callback([&] { status = bag_recover(bag_file, bag_out); });
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

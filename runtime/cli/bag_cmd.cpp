@@ -1,0 +1,182 @@
+// hubot bag: record (a recorder component on the wall clock), info, recover.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <regex>
+#include <sstream>
+
+#include "commands.hpp"
+#include "hubot/bag/mcap.hpp"
+#include "hubot/runtime/catalog.hpp"
+#include "hubot/runtime/process.hpp"
+
+namespace hubot::cli {
+
+int bag_record(const BagRecordOptions& o) {
+  if (o.topics.empty() && !o.all && o.regex.empty()) {
+    std::cerr << "hubot bag record: give the topics to record, -a for all, or -e REGEX\n";
+    return 2;
+  }
+  for (const auto* r : {&o.regex, &o.exclude}) {
+    if (r->empty()) continue;
+    try {
+      std::regex check(*r);
+    } catch (const std::regex_error& e) {
+      std::cerr << "hubot bag record: '" << *r << "' is not a regular expression (" << e.what() << ")\n";
+      return 2;
+    }
+  }
+  if (!bag::parse_compression(o.compression)) {
+    std::cerr << "hubot bag record: unknown compression '" << o.compression << "' (zstd, lz4 or none)\n";
+    return 2;
+  }
+  // The recorder as a one-component graph on the wall clock.
+  YAML::Emitter g;
+  g << YAML::BeginMap << YAML::Key << "graph" << YAML::Value << "bag_record";
+  g << YAML::Key << "domain" << YAML::Value << o.domain;
+  g << YAML::Key << "components" << YAML::Value << YAML::BeginSeq << YAML::BeginMap;
+  g << YAML::Key << "name" << YAML::Value << "recorder" << YAML::Key << "type" << YAML::Value << "recorder";
+  g << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
+  g << YAML::Key << "output" << YAML::Value << o.output;
+  g << YAML::Key << "topics" << YAML::Value << YAML::Flow << o.topics;
+  g << YAML::Key << "all" << YAML::Value << o.all;
+  g << YAML::Key << "regex" << YAML::Value << o.regex;
+  g << YAML::Key << "exclude" << YAML::Value << o.exclude;
+  g << YAML::Key << "compression" << YAML::Value << o.compression;
+  g << YAML::Key << "split_size" << YAML::Value << o.split_size_mb;
+  g << YAML::Key << "split_duration" << YAML::Value << o.split_duration_s;
+  g << YAML::EndMap << YAML::EndMap << YAML::EndSeq << YAML::EndMap;
+  const Catalog catalog = Catalog::load();
+  const CheckedGraph checked = check_graph_text(g.c_str(), "<hubot bag record>", {}, catalog);
+  if (!checked.ok()) {
+    for (const auto& p : checked.problems) std::cerr << "hubot bag record: " << p.message << "\n";
+    return 2;
+  }
+  install_stop_signals();
+  try {
+    Process p({o.domain, ClockKind::kWall, "hubot-bag-record", {}, "", ""});
+    p.add(checked.components.front());
+    p.start();
+    std::cerr << "hubot bag record: recording into " << o.output << " (Ctrl-C to stop)\n";
+    std::optional<std::chrono::nanoseconds> d;
+    if (o.duration_s) d = std::chrono::nanoseconds(static_cast<std::int64_t>(*o.duration_s * 1e9));
+    p.run(d);
+    p.stop();
+    for (const auto& f : p.failures()) std::cerr << "FAILED: " << f << "\n";
+    return p.failed() ? 1 : 0;
+  } catch (const StartError& e) {
+    std::cerr << "hubot bag record: " << e.what() << "\n";
+    return 2;
+  }
+}
+
+namespace {
+
+struct TopicStats {
+  std::string topic, type;
+  std::uint64_t count = 0, first = 0, last = 0;
+};
+
+std::string seconds(std::uint64_t ns) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(3) << static_cast<double>(ns) * 1e-9;
+  return s.str();
+}
+
+}  // namespace
+
+int bag_info(const std::string& file) {
+  std::map<std::uint16_t, std::string> schema_names;
+  std::map<std::uint16_t, TopicStats> channels;
+  bag::ScanHandlers h;
+  h.schema = [&](const bag::Schema& s) { schema_names[s.id] = s.name; };
+  h.channel = [&](const bag::Channel& c) {
+    channels[c.id] = {c.topic, c.schema_id ? schema_names[c.schema_id] : "(no schema)", 0, 0, 0};
+  };
+  h.message = [&](const bag::Message& m) {
+    auto& t = channels[m.channel_id];
+    if (t.count == 0 || m.log_time < t.first) t.first = m.log_time;
+    t.last = std::max(t.last, m.log_time);
+    ++t.count;
+  };
+  bag::ScanResult r;
+  try {
+    r = bag::scan(file, h, false);
+  } catch (const bag::McapError& e) {
+    std::cerr << "hubot bag info: " << e.what() << "\n";
+    return 1;
+  }
+  if (!r.complete && r.end_offset <= 8 && channels.empty()) {
+    std::cerr << "hubot bag info: " << file << ": " << r.problem << "\n";
+    return 1;
+  }
+  bag::KeyValues losses;
+  for (const auto& [name, kv] : r.metadata)
+    if (name == "hubot.recording") losses = kv;
+  std::uint64_t total = 0, start = UINT64_MAX, end = 0;
+  for (const auto& [id, t] : channels) {
+    total += t.count;
+    if (t.count) {
+      start = std::min(start, t.first);
+      end = std::max(end, t.last);
+    }
+  }
+  if (total == 0) start = end = 0;
+  std::cout << "file:      " << file << " (" << std::filesystem::file_size(file) << " bytes)\n";
+  if (r.complete)
+    std::cout << "status:    complete\n";
+  else
+    std::cout << "status:    DAMAGED: " << r.problem << "\n           readable up to byte " << r.end_offset
+              << "; `hubot bag recover " << file << " -o FILE` rebuilds a complete file from it\n";
+  std::cout << "messages:  " << total << "\n";
+  std::cout << "start:     " << start << " ns\n";
+  std::cout << "duration:  " << seconds(end - start) << " s\n";
+  if (r.statistics) std::cout << "chunks:    " << r.statistics->chunk_count << "\n";
+  std::cout << "topics:\n";
+  std::cout << "  topic | type | count | rate [Hz] | first [s] | last [s] | recorder's count\n";
+  for (const auto& [id, t] : channels) {
+    const double span = static_cast<double>(t.last - t.first) * 1e-9;
+    const double rate = t.count > 1 && span > 0 ? static_cast<double>(t.count - 1) / span : 0.0;
+    std::ostringstream rs;
+    rs << std::fixed << std::setprecision(1) << rate;
+    std::cout << "  " << t.topic << " | " << t.type << " | " << t.count << " | " << rs.str() << " | "
+              << seconds(t.first - start) << " | " << seconds(t.last - start) << " | "
+              << (losses.count(t.topic) ? losses.at(t.topic) : "-") << "\n";
+  }
+  for (const auto& [name, kv] : r.metadata) {
+    if (name == "hubot.recording") continue;
+    std::cout << "metadata '" << name << "':";
+    for (const auto& [k, v] : kv) std::cout << " " << k << (v.size() > 60 ? " (" + std::to_string(v.size()) + " bytes)" : "=" + v);
+    std::cout << "\n";
+  }
+  return r.complete ? 0 : 1;
+}
+
+int bag_recover(const std::string& in, const std::string& out) {
+  if (std::filesystem::exists(out) && std::filesystem::equivalent(in, out)) {
+    std::cerr << "hubot bag recover: the output must be another file than " << in << "\n";
+    return 2;
+  }
+  try {
+    std::uint64_t messages = 0;
+    const bag::ScanResult probe = bag::scan(in, {nullptr, nullptr, [&](const bag::Message&) { ++messages; }}, false);
+    if (!probe.complete && probe.end_offset <= 8) {
+      std::cerr << "hubot bag recover: " << in << ": " << probe.problem << "\n";
+      return 1;
+    }
+    const bag::ScanResult r = bag::recover(in, out);
+    if (r.complete)
+      std::cout << in << " is complete; " << messages << " messages copied into " << out << "\n";
+    else
+      std::cout << "recovered " << messages << " messages into " << out << "; " << in << " is readable up to byte "
+                << r.end_offset << " of " << std::filesystem::file_size(in) << " (" << r.problem << ")\n";
+    return 0;
+  } catch (const bag::McapError& e) {
+    std::cerr << "hubot bag recover: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace hubot::cli
