@@ -37,6 +37,10 @@ std::uint32_t crc32(std::uint32_t crc, const std::uint8_t* p, std::size_t n) {
   return crc;
 }
 
+std::uint32_t crc32_combine(std::uint32_t a, std::uint32_t b, std::size_t b_length) {
+  return static_cast<std::uint32_t>(::crc32_combine(a, b, static_cast<z_off_t>(b_length)));
+}
+
 void compress(Compression c, int zstd_level, std::span<const std::uint8_t> in, std::vector<std::uint8_t>& out) {
   switch (c) {
     case Compression::kNone:

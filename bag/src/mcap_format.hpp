@@ -72,6 +72,8 @@ struct Out {
 };
 
 std::uint32_t crc32(std::uint32_t crc, const std::uint8_t* p, std::size_t n);
+/// The CRC of A followed by B, from CRC(A), CRC(B) and B's length.
+std::uint32_t crc32_combine(std::uint32_t a, std::uint32_t b, std::size_t b_length);
 
 /// Compresses `in` into `out` (replacing its contents) with MCAP's framing for `c`.
 void compress(Compression c, int zstd_level, std::span<const std::uint8_t> in, std::vector<std::uint8_t>& out);

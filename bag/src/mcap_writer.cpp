@@ -57,19 +57,32 @@ struct McapWriter::Impl {
   /// Writes all of `parts` at the end of the file; on failure the file keeps what was
   /// written before, and the writer refuses to go on.
   void write_all(std::initializer_list<std::span<const std::uint8_t>> parts, bool data_section = true) {
+    // One system call for all the parts (a chunk's header, records and indexes).
+    std::vector<iovec> iov;
     for (const auto& part : parts) {
       if (data_section) data_crc = format::crc32(data_crc, part.data(), part.size());
-      std::size_t done = 0;
-      while (done < part.size()) {
-        const ssize_t n = ::write(fd, part.data() + done, part.size() - done);
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) {
-          failure = path + ": cannot write at offset " + std::to_string(offset) + ": " +
-                    (n < 0 ? std::strerror(errno) : "no progress");
-          throw McapError(failure);
+      if (!part.empty()) iov.push_back({const_cast<std::uint8_t*>(part.data()), part.size()});
+    }
+    std::size_t first = 0;
+    while (first < iov.size()) {
+      const ssize_t n = ::writev(fd, iov.data() + first, static_cast<int>(iov.size() - first));
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        failure = path + ": cannot write at offset " + std::to_string(offset) + ": " +
+                  (n < 0 ? std::strerror(errno) : "no progress");
+        throw McapError(failure);
+      }
+      offset += static_cast<std::uint64_t>(n);
+      // Skip what was written: whole parts, then the front of a partly written one.
+      for (auto left = static_cast<std::size_t>(n); left > 0;) {
+        if (left >= iov[first].iov_len) {
+          left -= iov[first].iov_len;
+          ++first;
+        } else {
+          iov[first].iov_base = static_cast<std::uint8_t*>(iov[first].iov_base) + left;
+          iov[first].iov_len -= left;
+          left = 0;
         }
-        done += static_cast<std::size_t>(n);
-        offset += static_cast<std::uint64_t>(n);
       }
     }
   }
@@ -139,7 +152,13 @@ struct McapWriter::Impl {
       e.message_index_length += scratch.size() - before;
     }
     const std::span<const std::uint8_t> all(scratch);
-    write_all({all.first(header_size), records, all.subspan(header_size)});
+    // The data-section CRC over the chunk: an uncompressed chunk's records were just
+    // checksummed, so their CRC is combined in rather than computed a second time.
+    data_crc = format::crc32(data_crc, scratch.data(), header_size);
+    data_crc = raw ? format::crc32_combine(data_crc, crc, records.size())
+                   : format::crc32(data_crc, records.data(), records.size());
+    data_crc = format::crc32(data_crc, scratch.data() + header_size, scratch.size() - header_size);
+    write_all({all.first(header_size), records, all.subspan(header_size)}, false);
     chunk_indexes.push_back(std::move(e));
     ++stats.chunk_count;
     chunk.clear();
