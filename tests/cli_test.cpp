@@ -414,3 +414,99 @@ TEST(CliBag, BadInputIsNamed) {
 }
 
 }  // namespace
+
+#include "hubot/cdr.hpp"
+#include "hubot/learning/generator.hpp"
+#include "hubot/types.hpp"
+
+namespace {
+
+/// Writes a generated demonstration as the rig records it: robot/measured_cp and
+/// vision/landmarks at each sample time (log time = the sample's time).
+hubot::learning::Demonstration write_demo_recording(const std::string& path, std::uint64_t seed) {
+  using namespace hubot;
+  learning::PegTransferOptions o;
+  o.seed = seed;
+  const learning::Demonstration d = learning::generate_peg_transfer(o).measured;
+  bag::WriterOptions wo;
+  bag::McapWriter w(path, wo);
+  const char* types[2] = {"hubot::msg::RobotState", "hubot::msg::Landmarks"};
+  const std::uint16_t robot = w.add_channel(w.add_schema(types[0], "omgidl", find_type(types[0])->idl), "robot/measured_cp", "cdr");
+  const std::uint16_t marks = w.add_channel(w.add_schema(types[1], "omgidl", find_type(types[1])->idl), "vision/landmarks", "cdr");
+  for (Eigen::Index i = 0; i < d.size(); ++i) {
+    YAML::Node r;
+    for (int arm = 0; arm < 2; ++arm) {
+      const auto x = d.robot.row(i).segment<8>(arm * learning::kArmDims);
+      YAML::Node a;
+      a["tip"]["position"]["x"] = x(0);
+      a["tip"]["position"]["y"] = x(1);
+      a["tip"]["position"]["z"] = x(2);
+      a["tip"]["orientation"]["x"] = x(3);
+      a["tip"]["orientation"]["y"] = x(4);
+      a["tip"]["orientation"]["z"] = x(5);
+      a["tip"]["orientation"]["w"] = x(6);
+      a["grasp"] = x(7);
+      r["arms"].push_back(a);
+    }
+    r["valid"] = true;
+    YAML::Node l;
+    for (int m = 0; m < 4; ++m) {
+      YAML::Node item;
+      item["id"] = m;
+      item["position"]["x"] = d.vision(i, 3 * m);
+      item["position"]["y"] = d.vision(i, 3 * m + 1);
+      item["position"]["z"] = d.vision(i, 3 * m + 2);
+      item["confidence"] = 1.0;
+      l["items"].push_back(item);
+    }
+    const auto t = static_cast<std::uint64_t>(std::llround(d.t(i) * 1e9)) + 1'000'000'000u;
+    const auto rb = cdr::encode(type_library(), types[0], r), lb = cdr::encode(type_library(), types[1], l);
+    w.write({robot, static_cast<std::uint32_t>(i + 1), t, t, rb});
+    w.write({marks, static_cast<std::uint32_t>(i + 1), t, t, lb});
+  }
+  w.close();
+  return d;
+}
+
+TEST(CliBag, ExportsTheDemonstrationOfARecordingAndLearnsFromRecordings) {
+  const std::string rec = temp_path(".mcap"), csv = temp_path(".csv");
+  const auto d = write_demo_recording(rec, 3);
+  const auto r = run("bag export " + rec + " --demo " + csv);
+  ASSERT_EQ(r.status, 0) << r.out;
+  // Each 20 ms tick sees the state as it was just before it: sample k holds demonstration
+  // sample k - 1, and the first tick (nothing seen yet) makes none.
+  const auto back = hubot::learning::read_csv(csv);
+  ASSERT_EQ(back.size(), d.size() - 1);
+  for (Eigen::Index i = 0; i < back.size(); ++i) {
+    ASSERT_NEAR(back.t(i), 0.02 * static_cast<double>(i + 1), 1e-9) << i;
+    ASSERT_LT((back.robot.row(i) - d.robot.row(i)).cwiseAbs().maxCoeff(), 1e-12) << i;
+    ASSERT_LT((back.vision.row(i) - d.vision.row(i)).cwiseAbs().maxCoeff(), 1e-12) << i;
+  }
+  // hubot learn takes recordings as they are.
+  std::vector<std::string> recs = {rec};
+  for (std::uint64_t s = 4; s <= 6; ++s) {
+    recs.push_back(temp_path(".mcap"));
+    write_demo_recording(recs.back(), s);
+  }
+  std::string args;
+  for (const auto& f : recs) args += " " + f;
+  const std::string model = temp_path(".yaml");
+  const auto l = run("learn" + args + " -o " + model);
+  EXPECT_EQ(l.status, 0) << l.out;
+  EXPECT_THAT(l.out, HasSubstr("4 demonstrations -> " + model));
+  // The CSV export: one file per topic, flattened names.
+  const std::string dir = temp_path("_csv");
+  const auto e = run("bag export " + rec + " --csv " + dir);
+  ASSERT_EQ(e.status, 0) << e.out;
+  std::ifstream f(dir + "/robot.measured_cp.csv");
+  std::string header;
+  std::getline(f, header);
+  EXPECT_THAT(header, HasSubstr("log_time_ns,publish_time_ns,sequence,header.stamp_ns"));
+  EXPECT_THAT(header, HasSubstr("arms[1].tip.orientation.w,arms[1].grasp,run_level,valid"));
+  // Bad input: a recording without the topics.
+  const auto bad = run("bag export " + rec + " --demo " + csv + " --robot-topic nope");
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_THAT(bad.out, HasSubstr("no topic 'nope' in the recording (topics: robot/measured_cp, vision/landmarks)"));
+}
+
+}  // namespace

@@ -46,7 +46,7 @@ class Learner : public Component {
     options_.max_states = static_cast<int>(ctx.param<std::int64_t>("max_states"));
     if (options_.max_states < options_.min_states)
       throw std::invalid_argument("max_states is below min_states");
-    ctx.subscribe<msg::RobotState>("robot/measured_cp", [this](const msg::RobotState& s) { robot_ = s; });
+    ctx.subscribe<msg::RobotState>("robot/measured_cp", [this](const msg::RobotState& s) { on_robot(s); });
     ctx.subscribe<msg::Landmarks>("vision/landmarks", [this](const msg::Landmarks& l) { on_landmarks(l); });
     ctx.subscribe<msg::ArbiterState>("arbiter/state", [this](const msg::ArbiterState& a) {
       fully_manual_ = a.mode() == msg::MODE_FULLY_MANUAL;
@@ -66,16 +66,25 @@ class Learner : public Component {
  private:
   void on_landmarks(const msg::Landmarks& l) {
     for (const auto& m : l.items()) {
-      if (m.id() >= kMarkers || !(m.confidence() > 0.0f)) continue;
-      marker_[m.id()] = Eigen::Vector3d(m.position().x(), m.position().y(), m.position().z());
-      seen_[m.id()] = true;
+      if (!(m.confidence() > 0.0f)) continue;
+      builder_.marker(static_cast<int>(m.id()), Eigen::Vector3d(m.position().x(), m.position().y(), m.position().z()));
     }
   }
-
+  void on_robot(const msg::RobotState& s) {
+    DemonstrationBuilder::RobotRow x;
+    for (int arm = 0; arm < 2; ++arm) {
+      const auto& a = s.arms()[static_cast<std::size_t>(arm)];
+      const int c = arm * kArmDims;
+      x.segment<8>(c) << a.tip().position().x(), a.tip().position().y(), a.tip().position().z(),
+          a.tip().orientation().x(), a.tip().orientation().y(), a.tip().orientation().z(),
+          a.tip().orientation().w(), a.grasp();
+    }
+    builder_.robot(x, s.valid());
+  }
   void on_command(const msg::LearnerCommand& c) {
     switch (c.action()) {
       case msg::LEARNER_START_DEMONSTRATION:
-        rows_.clear();
+        builder_.clear();
         recording_ = true;
         ctx_.log().info("recording demonstration {}", demos_.size() + 1);
         break;
@@ -85,7 +94,7 @@ class Learner : public Component {
         break;
       case msg::LEARNER_DISCARD_DEMONSTRATION:
         recording_ = false;
-        rows_.clear();
+        builder_.clear();
         break;
       case msg::LEARNER_LEARN:
         learn_now();
@@ -95,51 +104,20 @@ class Learner : public Component {
 
   void sample() {
     // A demonstration is the surgeon's motion: nothing is recorded while Hubot guides or moves.
-    if (!recording_ || !robot_.valid() || !fully_manual_) return;
-    for (bool s : seen_)
-      if (!s) return;  // every marker is needed for segmentation
-    Eigen::Matrix<double, 1, 1 + kRobotDims + kVisionDims> row;
-    row(0) = static_cast<double>(ctx_.now().count()) * 1e-9;
-    for (int arm = 0; arm < 2; ++arm) {
-      const auto& a = robot_.arms()[static_cast<std::size_t>(arm)];
-      const int c = 1 + arm * kArmDims;
-      row(c + 0) = a.tip().position().x();
-      row(c + 1) = a.tip().position().y();
-      row(c + 2) = a.tip().position().z();
-      row(c + 3) = a.tip().orientation().x();
-      row(c + 4) = a.tip().orientation().y();
-      row(c + 5) = a.tip().orientation().z();
-      row(c + 6) = a.tip().orientation().w();
-      row(c + 7) = a.grasp();
-    }
-    for (int m = 0; m < kMarkers; ++m) row.segment<3>(1 + kRobotDims + 3 * m) = marker_[m].transpose();
-    if (row.allFinite()) rows_.push_back(row);
+    if (recording_ && fully_manual_) builder_.sample(static_cast<double>(ctx_.now().count()) * 1e-9);
   }
-
   void keep() {
-    Demonstration d;
-    d.name = "in-situ demonstration " + std::to_string(demos_.size() + 1);
-    const auto n = static_cast<Eigen::Index>(rows_.size());
-    d.t.resize(n);
-    d.robot.resize(n, kRobotDims);
-    d.vision.resize(n, kVisionDims);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const auto& r = rows_[static_cast<std::size_t>(i)];
-      d.t(i) = r(0);
-      d.robot.row(i) = r.segment<kRobotDims>(1);
-      d.vision.row(i) = r.segment<kVisionDims>(1 + kRobotDims);
-    }
-    rows_.clear();
+    const std::string name = "in-situ demonstration " + std::to_string(demos_.size() + 1);
     try {
-      validate(d);
+      demos_.push_back(builder_.finish(name));
     } catch (const DataError& e) {
+      builder_.clear();
       ctx_.log().warn("demonstration not kept: {}", e.what());
       return;
     }
-    demos_.push_back(std::move(d));
+    builder_.clear();
     ctx_.log().info("kept {} ({} samples)", demos_.back().name, demos_.back().size());
   }
-
   void learn_now() {
     if (demos_.empty()) {
       ctx_.log().warn("nothing to learn from: record demonstrations first");
@@ -166,8 +144,8 @@ class Learner : public Component {
 
   void publish() {
     SiteLandmarks sites = model_->demonstrated;
-    if (seen_[2]) sites.lm2 = marker_[2];
-    if (seen_[3]) sites.lm3 = marker_[3];
+    if (builder_.marker_seen(2)) sites.lm2 = builder_.marker_position(2);
+    if (builder_.marker_seen(3)) sites.lm3 = builder_.marker_position(3);
     msg::GuidingPath path;
     path.header().stamp_ns(static_cast<std::uint64_t>(ctx_.now().count()));
     path.header().frame_id("raven_base");
@@ -200,12 +178,9 @@ class Learner : public Component {
   std::string model_file_;
   double rate_;
   LearnOptions options_;
-  msg::RobotState robot_;
-  Eigen::Vector3d marker_[kMarkers];
-  bool seen_[kMarkers] = {false, false, false, false};
+  DemonstrationBuilder builder_;
   bool recording_ = false;
   bool fully_manual_ = true;  // until an arbiter says otherwise (no arbiter: always manual)
-  std::vector<Eigen::Matrix<double, 1, 1 + kRobotDims + kVisionDims>> rows_;
   std::vector<Demonstration> demos_;
   std::optional<TaskModel> model_;
 };

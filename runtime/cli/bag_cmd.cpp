@@ -1,5 +1,7 @@
 // hubot bag: record (a recorder component on the wall clock), info, recover.
+#include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
@@ -9,6 +11,8 @@
 
 #include "commands.hpp"
 #include "hubot/bag/mcap.hpp"
+#include "hubot/cdr.hpp"
+#include "hubot/types.hpp"
 #include "hubot/runtime/catalog.hpp"
 #include "hubot/runtime/process.hpp"
 
@@ -175,6 +179,125 @@ int bag_recover(const std::string& in, const std::string& out) {
     return 0;
   } catch (const bag::McapError& e) {
     std::cerr << "hubot bag recover: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+namespace {
+
+/// Sequences of numbers longer than this are exported as their length (images, blobs).
+constexpr std::size_t kMaxExpandedSequence = 16;
+
+void flatten(const YAML::Node& v, const std::string& name, std::vector<std::pair<std::string, std::string>>& out) {
+  if (v.IsMap()) {
+    for (const auto& kv : v) flatten(kv.second, name.empty() ? kv.first.as<std::string>() : name + "." + kv.first.as<std::string>(), out);
+  } else if (v.IsSequence()) {
+    if (v.size() > kMaxExpandedSequence && (v.size() == 0 || v[0].IsScalar())) {
+      out.emplace_back(name + ".size", std::to_string(v.size()));
+      return;
+    }
+    for (std::size_t i = 0; i < v.size(); ++i) flatten(v[i], name + "[" + std::to_string(i) + "]", out);
+  } else {
+    out.emplace_back(name, v.as<std::string>());
+  }
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+}  // namespace
+
+int bag_export_csv(const std::string& file, const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) {
+    std::cerr << "hubot bag export: cannot create " << dir << ": " << ec.message() << "\n";
+    return 1;
+  }
+  struct Table {
+    std::string topic, type;
+    std::vector<std::string> columns;
+    std::map<std::string, std::size_t> index;
+    std::unique_ptr<std::ofstream> out;
+    std::uint64_t rows = 0;
+  };
+  std::map<std::uint16_t, std::string> schema_names;
+  std::map<std::uint16_t, Table> tables;
+  const auto& lib = type_library();
+  std::vector<std::pair<std::string, std::string>> fields;
+  auto decode = [&](const bag::Message& m, Table& t) {
+    fields.clear();
+    flatten(cdr::decode(lib, t.type, m.data.data(), m.data.size()), "", fields);
+  };
+  bag::ScanHandlers h;
+  h.schema = [&](const bag::Schema& s) { schema_names[s.id] = s.name; };
+  h.channel = [&](const bag::Channel& c) {
+    Table& t = tables[c.id];
+    t.topic = c.topic;
+    t.type = c.schema_id ? schema_names[c.schema_id] : "";
+  };
+  try {
+    // First pass: the columns of every topic (sequences may grow from message to message).
+    h.message = [&](const bag::Message& m) {
+      Table& t = tables[m.channel_id];
+      if (!find_type(t.type)) return;
+      decode(m, t);
+      for (const auto& [k, v] : fields)
+        if (t.index.emplace(k, t.columns.size()).second) t.columns.push_back(k);
+    };
+    bag::scan(file, h);
+    for (auto& [id, t] : tables) {
+      if (!find_type(t.type)) {
+        std::cerr << "hubot bag export: '" << t.topic << "' has type '" << t.type << "', not in the IDL registry: skipped\n";
+        continue;
+      }
+      std::string name = t.topic;
+      std::replace(name.begin(), name.end(), '/', '.');
+      const std::string path = (std::filesystem::path(dir) / (name + ".csv")).string();
+      t.out = std::make_unique<std::ofstream>(path);
+      if (!*t.out) {
+        std::cerr << "hubot bag export: cannot write " << path << "\n";
+        return 1;
+      }
+      *t.out << "log_time_ns,publish_time_ns,sequence";
+      for (const auto& c : t.columns) *t.out << "," << csv_field(c);
+      *t.out << "\n";
+    }
+    // Second pass: one row per message, empty cells for fields a message does not have.
+    std::vector<std::string> row;
+    h.message = [&](const bag::Message& m) {
+      Table& t = tables[m.channel_id];
+      if (!t.out) return;
+      decode(m, t);
+      row.assign(t.columns.size(), "");
+      for (const auto& [k, v] : fields) row[t.index.at(k)] = v;
+      *t.out << m.log_time << "," << m.publish_time << "," << m.sequence;
+      for (const auto& c : row) *t.out << "," << csv_field(c);
+      *t.out << "\n";
+      ++t.rows;
+    };
+    bag::scan(file, h);
+  } catch (const std::exception& e) {
+    std::cerr << "hubot bag export: " << e.what() << "\n";
+    return 1;
+  }
+  for (const auto& [id, t] : tables)
+    if (t.out) std::cout << t.topic << ": " << t.rows << " rows, " << t.columns.size() + 3 << " columns\n";
+  return 0;
+}
+
+int bag_export_demo(const std::string& file, const DemoTopics& topics, double rate, const std::string& out) {
+  try {
+    const learning::Demonstration d = demonstration_from_recording(file, topics, rate);
+    learning::write_csv(d, out);
+    std::cout << out << ": " << d.size() << " samples at " << rate << " Hz (" << d.t(d.size() - 1) << " s)\n";
+    return 0;
+  } catch (const learning::DataError& e) {
+    std::cerr << "hubot bag export: " << e.what() << "\n";
     return 1;
   }
 }

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "hubot/learning/demonstration.hpp"
 #include "hubot/runtime/graph.hpp"
 
 namespace hubot::cli {
@@ -62,6 +63,18 @@ struct BagRecordOptions {
 int bag_record(const BagRecordOptions& o);
 int bag_info(const std::string& file);
 int bag_recover(const std::string& in, const std::string& out);
+int bag_export_csv(const std::string& file, const std::string& dir);
+
+/// Where a recording's demonstration data is.
+struct DemoTopics {
+  std::string robot = "robot/measured_cp";
+  std::string landmarks = "vision/landmarks";
+  std::string arbiter = "arbiter/state";  ///< if recorded: samples only while fully manual
+};
+/// The demonstration in a recording, sampled at `rate` [Hz] by the learner's rule; throws
+/// learning::DataError naming the file and the message.
+learning::Demonstration demonstration_from_recording(const std::string& file, const DemoTopics& topics, double rate);
+int bag_export_demo(const std::string& file, const DemoTopics& topics, double rate, const std::string& out);
 
 /// Parses "k=v" strings; on a malformed one prints why and returns nullopt.
 std::optional<GraphArgs> parse_args(const std::vector<std::string>& raw);

@@ -50,12 +50,10 @@ int learn(const std::vector<std::string>& demos, const std::string& out, double 
   try {
     std::vector<Demonstration> data;
     for (const auto& d : demos) {
-      if (std::filesystem::path(d).extension() == ".mcap") {
-        std::cerr << "hubot: " << d << ": reading demonstrations from recordings is not available yet; "
-                  << "export them to CSV\n";
-        return 2;
-      }
-      data.push_back(read_csv(d));
+      if (std::filesystem::path(d).extension() == ".mcap")
+        data.push_back(demonstration_from_recording(d, DemoTopics{}, 50.0));
+      else
+        data.push_back(read_csv(d));
     }
     o.progress = progress_bar;
     const TaskModel m = learning::learn(data, o);

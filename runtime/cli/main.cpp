@@ -145,7 +145,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> demo_files;
   std::string model_out, states_range = "2..8";
   double safety_mm = 20.0, hysteresis_mm = 5.0;
-  learn_cmd->add_option("DEMO", demo_files, "demonstration CSV files")->required();
+  learn_cmd->add_option("DEMO", demo_files, "demonstrations: CSV files or MCAP recordings")->required();
   learn_cmd->add_option("-o,--output", model_out, "the task model file to write (YAML)")->required();
   learn_cmd->add_option("--safety-mm", safety_mm, "safety distance [mm]")->check(CLI::PositiveNumber);
   learn_cmd->add_option("--hysteresis-mm", hysteresis_mm, "hysteresis [mm]")->check(CLI::NonNegativeNumber);
@@ -201,6 +201,26 @@ int main(int argc, char** argv) {
   bag_recover_cmd->add_option("IN", bag_file)->required();
   bag_recover_cmd->add_option("-o,--output", bag_out, "the complete MCAP file to write")->required();
   bag_recover_cmd->callback([&] { status = bag_recover(bag_file, bag_out); });
+
+  auto* bag_export_cmd = bag->add_subcommand("export", "Write a recording as CSV: one file per topic, or a demonstration");
+  std::string csv_dir, demo_out;
+  DemoTopics demo_topics;
+  double demo_rate = 50.0;
+  bag_export_cmd->add_option("FILE", bag_file)->required();
+  auto* csv_opt = bag_export_cmd->add_option("--csv", csv_dir, "folder: one CSV per topic, flattened field names");
+  auto* demo_opt = bag_export_cmd->add_option("--demo", demo_out, "the demonstration CSV of the learning phase");
+  csv_opt->excludes(demo_opt);
+  bag_export_cmd->add_option("--rate", demo_rate, "demonstration sampling rate [Hz]")->check(CLI::Range(1.0, 1000.0));
+  bag_export_cmd->add_option("--robot-topic", demo_topics.robot, "RobotState topic")->default_val(demo_topics.robot);
+  bag_export_cmd->add_option("--landmarks-topic", demo_topics.landmarks, "Landmarks topic")->default_val(demo_topics.landmarks);
+  bag_export_cmd->callback([&] {
+    if (csv_opt->count()) status = bag_export_csv(bag_file, csv_dir);
+    else if (demo_opt->count()) status = bag_export_demo(bag_file, demo_topics, demo_rate, demo_out);
+    else {
+      std::cerr << "hubot bag export: give --csv DIR or --demo FILE.csv\n";
+      status = 2;
+    }
+  });
 
   try {
     app.parse(argc, argv);

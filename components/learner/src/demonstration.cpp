@@ -168,4 +168,45 @@ void validate(const Demonstration& d) {
   }
 }
 
+void DemonstrationBuilder::robot(const RobotRow& x, bool valid) {
+  robot_ = x;
+  robot_valid_ = valid;
+}
+
+void DemonstrationBuilder::marker(int id, const Eigen::Vector3d& p) {
+  if (id < 0 || id >= kMarkers) return;
+  markers_[static_cast<std::size_t>(id)] = p;
+  seen_[static_cast<std::size_t>(id)] = true;
+}
+
+bool DemonstrationBuilder::sample(double t) {
+  if (!robot_valid_) return false;
+  for (bool s : seen_)
+    if (!s) return false;  // every marker is needed for segmentation
+  Eigen::Matrix<double, 1, 1 + kRobotDims + kVisionDims> row;
+  row(0) = t;
+  row.segment<kRobotDims>(1) = robot_.transpose();
+  for (int m = 0; m < kMarkers; ++m) row.segment<3>(1 + kRobotDims + 3 * m) = markers_[static_cast<std::size_t>(m)].transpose();
+  if (!row.allFinite()) return false;
+  rows_.push_back(row);
+  return true;
+}
+
+Demonstration DemonstrationBuilder::finish(const std::string& name) const {
+  Demonstration d;
+  d.name = name;
+  const auto n = static_cast<Eigen::Index>(rows_.size());
+  d.t.resize(n);
+  d.robot.resize(n, kRobotDims);
+  d.vision.resize(n, kVisionDims);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto& r = rows_[static_cast<std::size_t>(i)];
+    d.t(i) = r(0);
+    d.robot.row(i) = r.segment<kRobotDims>(1);
+    d.vision.row(i) = r.segment<kVisionDims>(1 + kRobotDims);
+  }
+  validate(d);
+  return d;
+}
+
 }  // namespace hubot::learning

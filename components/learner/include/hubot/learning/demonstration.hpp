@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -60,5 +61,34 @@ std::string to_csv(const Demonstration& d);
 
 /// Checks sizes, finiteness and increasing time; throws DataError naming the sample.
 void validate(const Demonstration& d);
+
+/// Builds a demonstration from a stream of observations, sampled at ticks: the latest robot
+/// state and the latest position of each marker. A tick makes a sample only when the robot
+/// state is valid, every marker has been seen and everything is finite. The rule of both the
+/// learner's in-situ recording and demonstrations read back from recordings.
+class DemonstrationBuilder {
+ public:
+  using RobotRow = Eigen::Matrix<double, kRobotDims, 1>;
+  /// The latest robot state (both arms, as in the CSV columns); `valid` false: link lost.
+  void robot(const RobotRow& x, bool valid);
+  /// Marker `id` (0..3) seen at `p` [m]; other ids are ignored.
+  void marker(int id, const Eigen::Vector3d& p);
+  bool marker_seen(int id) const { return id >= 0 && id < kMarkers && seen_[static_cast<std::size_t>(id)]; }
+  const Eigen::Vector3d& marker_position(int id) const { return markers_[static_cast<std::size_t>(id)]; }
+  /// A tick at time t [s]: appends a sample if the rule allows; returns whether it did.
+  bool sample(double t);
+  std::size_t samples() const { return rows_.size(); }
+  /// Forgets the samples (not the latest observations).
+  void clear() { rows_.clear(); }
+  /// The samples as a demonstration named `name`, validated (throws DataError).
+  Demonstration finish(const std::string& name) const;
+
+ private:
+  RobotRow robot_ = RobotRow::Zero();
+  bool robot_valid_ = false;
+  std::array<Eigen::Vector3d, kMarkers> markers_{};
+  std::array<bool, kMarkers> seen_{};
+  std::vector<Eigen::Matrix<double, 1, 1 + kRobotDims + kVisionDims>> rows_;
+};
 
 }  // namespace hubot::learning

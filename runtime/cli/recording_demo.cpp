@@ -1,0 +1,86 @@
+// A demonstration read back from a recording: the robot and landmark topics replayed in log
+// time and sampled at the demonstration rate by the learner's own rule (DemonstrationBuilder).
+#include <map>
+
+#include "commands.hpp"
+#include "hubot/bag/mcap.hpp"
+#include "hubot/cdr.hpp"
+#include "hubot/types.hpp"
+
+namespace hubot::cli {
+
+using namespace hubot::learning;
+
+Demonstration demonstration_from_recording(const std::string& file, const DemoTopics& topics, double rate) {
+  std::map<std::uint16_t, std::string> schema_names;
+  std::map<std::uint16_t, std::pair<std::string, std::string>> channels;  // topic, type
+  DemonstrationBuilder b;
+  bool manual = true;  // until an arbiter state says otherwise
+  bool have_robot = false, have_landmarks = false;
+  const auto period = static_cast<std::uint64_t>(1e9 / rate);
+  std::uint64_t t0 = 0, next_tick = 0;
+  bool started = false;
+  const auto& lib = type_library();
+  auto where = [&](const bag::Message& m) {
+    return file + ": message at log time " + std::to_string(m.log_time) + " on '" + channels[m.channel_id].first + "'";
+  };
+  bag::ScanHandlers h;
+  h.schema = [&](const bag::Schema& s) { schema_names[s.id] = s.name; };
+  h.channel = [&](const bag::Channel& c) {
+    channels[c.id] = {c.topic, c.schema_id ? schema_names[c.schema_id] : ""};
+    if (c.topic == topics.robot) have_robot = true;
+    if (c.topic == topics.landmarks) have_landmarks = true;
+  };
+  h.message = [&](const bag::Message& m) {
+    const auto& [topic, type] = channels[m.channel_id];
+    const bool robot = topic == topics.robot, marks = topic == topics.landmarks, arbiter = topic == topics.arbiter;
+    if (!robot && !marks && !arbiter) return;
+    if (!started) {
+      started = true;
+      t0 = next_tick = m.log_time;
+    }
+    // The ticks due before this message see the state as it was.
+    for (; next_tick <= m.log_time; next_tick += period)
+      if (manual) b.sample(static_cast<double>(next_tick - t0) * 1e-9);
+    YAML::Node v;
+    try {
+      v = cdr::decode(lib, type, m.data.data(), m.data.size());
+      if (robot) {
+        DemonstrationBuilder::RobotRow x;
+        for (std::size_t arm = 0; arm < 2; ++arm) {
+          const YAML::Node a = v["arms"][arm], p = a["tip"]["position"], q = a["tip"]["orientation"];
+          x.segment<8>(static_cast<Eigen::Index>(arm) * kArmDims) << p["x"].as<double>(), p["y"].as<double>(),
+              p["z"].as<double>(), q["x"].as<double>(), q["y"].as<double>(), q["z"].as<double>(), q["w"].as<double>(),
+              a["grasp"].as<double>();
+        }
+        b.robot(x, v["valid"].as<bool>());
+      } else if (marks) {
+        for (const auto& item : v["items"]) {
+          if (!(item["confidence"].as<double>() > 0.0)) continue;
+          const YAML::Node p = item["position"];
+          b.marker(item["id"].as<int>(), {p["x"].as<double>(), p["y"].as<double>(), p["z"].as<double>()});
+        }
+      } else {
+        manual = v["mode"].as<std::string>() == "MODE_FULLY_MANUAL";
+      }
+    } catch (const cdr::CodecError& e) {
+      throw DataError(where(m) + ": " + e.what());
+    } catch (const YAML::Exception& e) {
+      throw DataError(where(m) + ": not a " + type + " with the expected fields (" + e.what() + ")");
+    }
+  };
+  try {
+    bag::scan(file, h);
+  } catch (const bag::McapError& e) {
+    throw DataError(e.what());
+  }
+  for (const auto& [present, name] : {std::pair{have_robot, topics.robot}, std::pair{have_landmarks, topics.landmarks}})
+    if (!present) {
+      std::string all;
+      for (const auto& [id, c] : channels) all += (all.empty() ? "" : ", ") + c.first;
+      throw DataError(file + ": no topic '" + name + "' in the recording (topics: " + (all.empty() ? "none" : all) + ")");
+    }
+  return b.finish(file);
+}
+
+}  // namespace hubot::cli
