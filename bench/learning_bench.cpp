@@ -120,7 +120,8 @@ int main(int argc, char** argv) {
     for (std::size_t s = 0; s < seqs.size(); ++s) f << (s ? "," : "") << json_matrix(seqs[s]);
     f << "]}";
   }
-  const std::string cmd = std::string("/usr/bin/python3 ") + HUBOT_POMEGRANATE_SCRIPT + " " + in + " " +
+  // One thread on both sides: no BLAS threads for numpy either.
+  const std::string cmd = std::string("OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 /usr/bin/python3 ") + HUBOT_POMEGRANATE_SCRIPT + " " + in + " " +
                           in + ".out 2>/dev/null && /usr/bin/python3 -c \"import json; r = json.load(open('" +
                           in + ".out')); print(r['seconds'], r['log_likelihood_after'])\"";
   FILE* p = popen(cmd.c_str(), "r");
@@ -128,8 +129,8 @@ int main(int argc, char** argv) {
   const int got = p ? std::fscanf(p, "%lf %lf", &pom_seconds, &pom_ll) : 0;
   if (p) pclose(p);
   if (got == 2)
-    std::printf("same 10 EM iterations, floor 0: Hubot %.3f s, pomegranate %.3f s (%.1fx); "
-                "log-likelihood %.6f vs %.6f (relative difference %.1e)\n", t_em0, pom_seconds,
+    std::printf("same 10 EM iterations, floor 0: Hubot %.1f ms, pomegranate %.1f ms (%.1fx); "
+                "log-likelihood %.6f vs %.6f (relative difference %.1e)\n", 1e3 * t_em0, 1e3 * pom_seconds,
                 pom_seconds / t_em0, ll0, pom_ll, std::abs(ll0 - pom_ll) / std::abs(pom_ll));
   else
     std::printf("pomegranate: not run (install python3-pomegranate)\n");

@@ -78,7 +78,17 @@ Expectations forward_backward(const GaussianHmm& h, const Emissions& emissions, 
   B.rowwise() -= shift;
   B = B.array().exp();  // a plain array expression, so Eigen's vector exp runs
   const Eigen::MatrixXd& A = h.transition;
-  const double* a = A.data();  // column-major: A(i, j) = a[i + j K]
+  // The transitions that can happen. A zero stays zero under Baum-Welch, and a left-to-right
+  // chain has about 2K of them instead of K²: the recursions visit only these (exactly the
+  // same sums, since the skipped terms are 0 times a finite number).
+  struct Arc {
+    Eigen::Index from, to;
+    double p;
+  };
+  std::vector<Arc> arcs;  // by destination, for the forward step
+  for (Eigen::Index j = 0; j < K; ++j)
+    for (Eigen::Index i = 0; i < K; ++i)
+      if (A(i, j) != 0.0) arcs.push_back({i, j, A(i, j)});
   Eigen::MatrixXd alpha(K, T), beta(K, T);
   Eigen::VectorXd scale(T);
   Expectations e;
@@ -91,11 +101,9 @@ Expectations forward_backward(const GaussianHmm& h, const Emissions& emissions, 
       for (Eigen::Index j = 0; j < K; ++j) total += (at[j] = h.initial(j) * bt[j]);
     } else {
       const double* prev = alpha.col(t - 1).data();
-      for (Eigen::Index j = 0; j < K; ++j) {  // α_t(j) = b_t(j) Σ_i α_{t−1}(i) A(i, j)
-        double sum = 0;
-        for (Eigen::Index i = 0; i < K; ++i) sum += prev[i] * a[i + j * K];
-        total += (at[j] = sum * bt[j]);
-      }
+      for (Eigen::Index j = 0; j < K; ++j) at[j] = 0;
+      for (const Arc& r : arcs) at[r.to] += prev[r.from] * r.p;  // α_t(j) = b_t(j) Σ_i α_{t−1}(i) A(i, j)
+      for (Eigen::Index j = 0; j < K; ++j) total += (at[j] *= bt[j]);
     }
     if (!(total > 0)) {
       // No state can explain this sample from where the chain can be.
@@ -112,18 +120,17 @@ Expectations forward_backward(const GaussianHmm& h, const Emissions& emissions, 
   // next(:, t) = b_t ∘ β_t / c_t: what both the backward step and ξ need. ξ is accumulated
   // as the recursion goes: Σ_t α_t(i) A(i, j) next_{t+1}(j).
   Eigen::VectorXd next(K), next_prev(K);
-  Eigen::MatrixXd outer = Eigen::MatrixXd::Zero(K, K);  // Σ_t α_t next_{t+1}ᵀ
+  std::vector<double> outer_arc(arcs.size(), 0.0);  // Σ_t α_t(i) next_{t+1}(j), per arc
   beta.col(T - 1).setOnes();
   next = B.col(T - 1) / scale(T - 1);
   for (Eigen::Index t = T - 1; t-- > 0;) {
     double* bt = beta.col(t).data();
     const double* at = alpha.col(t).data();
-    for (Eigen::Index j = 0; j < K; ++j)
-      for (Eigen::Index i = 0; i < K; ++i) outer(i, j) += at[i] * next(j);
-    for (Eigen::Index i = 0; i < K; ++i) {  // β_t(i) = Σ_j A(i, j) next_{t+1}(j)
-      double sum = 0;
-      for (Eigen::Index j = 0; j < K; ++j) sum += a[i + j * K] * next(j);
-      bt[i] = sum;
+    for (Eigen::Index i = 0; i < K; ++i) bt[i] = 0;
+    for (std::size_t n = 0; n < arcs.size(); ++n) {
+      const Arc& r = arcs[n];
+      outer_arc[n] += at[r.from] * next(r.to);
+      bt[r.from] += r.p * next(r.to);  // β_t(i) = Σ_j A(i, j) next_{t+1}(j)
     }
     const double inv = 1.0 / scale(t);
     const double* b = B.col(t).data();
@@ -131,7 +138,8 @@ Expectations forward_backward(const GaussianHmm& h, const Emissions& emissions, 
     std::swap(next, next_prev);
   }
   e.gamma = alpha.cwiseProduct(beta);
-  e.xi_sum = A.cwiseProduct(outer);
+  e.xi_sum = Eigen::MatrixXd::Zero(K, K);
+  for (std::size_t n = 0; n < arcs.size(); ++n) e.xi_sum(arcs[n].from, arcs[n].to) = arcs[n].p * outer_arc[n];
   return e;
 }
 
