@@ -23,7 +23,7 @@ function(hubot_test name)
   add_executable(${name}_test ${name}_test.cpp)
   target_link_libraries(${name}_test PRIVATE hubot_test_main hubot_warnings ${ARGN})
   add_dependencies(${name}_test hubot ${test_component_targets} hubot_component_motion_generator
-                   hubot_component_motion_monitor hubot_component_recorder)
+                   hubot_component_motion_monitor hubot_component_recorder hubot_component_player)
   gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
@@ -35,3 +35,4 @@ hubot_test(runtime)
 hubot_test(harness)
 hubot_test(cli hubot_bag hubot_learning)
 hubot_test(recorder hubot_bag)
+hubot_test(player)

@@ -510,3 +510,25 @@ TEST(CliBag, ExportsTheDemonstrationOfARecordingAndLearnsFromRecordings) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(CliBag, PlayReplaysARecordingOntoTheDomain) {
+  const std::string d = domain(), rec = temp_path(".mcap");
+  {
+    Background graph("launch " + kGraphs + "/two_processes.yaml --only talker --duration 20 --arg TEST_DOMAIN=" + d);
+    ASSERT_EQ(run("bag record chatter -o " + rec + " --duration 1.5 --domain " + d).status, 0);
+  }
+  Background echo("topic echo replayed --type hubot::msg::PoseStamped --count 20 --timeout 20 --domain " + d);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  // Looping, so that the echo hears it whatever discovery takes; stopped by the test.
+  Background play("bag play " + rec + " --loop --remap chatter:=replayed --domain " + d);
+  EXPECT_EQ(echo.wait(), 0) << echo.output();
+  EXPECT_THAT(echo.output(), HasSubstr("position:"));
+  EXPECT_EQ(play.stop(), 0) << play.output();
+  const auto bad = run("bag play /nonexistent.mcap");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_THAT(bad.out, HasSubstr("cannot open /nonexistent.mcap"));
+}
+
+}  // namespace

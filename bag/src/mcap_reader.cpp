@@ -198,54 +198,64 @@ class Scanner {
   Scanner(std::span<const std::uint8_t> file, const ScanHandlers& h) : file_(file), h_(h) {}
 
   void run(ScanResult& r) {
-    if (file_.size() < 8 || std::memcmp(file_.data(), format::kMagic, 8) != 0)
-      throw FormatError{0, "not an MCAP file (no MCAP magic at the start)"};
-    std::size_t pos = 8;
-    bool header = false;
-    r.end_offset = pos;
-    for (;;) {
-      if (pos == file_.size()) throw FormatError{pos, "file ends without a DataEnd record and footer (writer did not close it)"};
-      Record rec = next_record(file_, pos, 0);
-      const std::size_t end = pos + 9 + rec.body.b.size();
-      if (!header && rec.op != format::kHeader) throw FormatError{pos, "first record is " + std::string(record_name(rec.op)) + ", not a Header"};
-      switch (rec.op) {
-        case format::kHeader:
-          if (header) throw FormatError{pos, "second Header record"};
-          header = true;
-          rec.body.str("profile");
-          rec.body.str("library");
-          break;
-        case format::kSchema: schema(parse_schema(rec.body)); break;
-        case format::kChannel: channel(parse_channel(rec.body), rec.offset); break;
-        case format::kMessage: {
-          const Message m = parse_message(rec.body);
-          check_channel(m, rec.offset);
-          if (h_.message) h_.message(m);
-          break;
-        }
-        case format::kChunk: chunk(rec); break;
-        case format::kMetadata: {
-          std::string name = rec.body.str("name");
-          r.metadata.emplace_back(std::move(name), rec.body.map("metadata"));
-          break;
-        }
-        case format::kDataEnd: {
-          const auto crc = rec.body.get<std::uint32_t>("data_section_crc");
-          if (crc != 0) {
-            const std::uint32_t actual = format::crc32(0, file_.data(), pos);
-            if (actual != crc)
-              throw FormatError{pos, "data section CRC is " + std::to_string(actual) + ", DataEnd says " + std::to_string(crc)};
-          }
-          r.end_offset = end;
-          summary(end, r);
-          return;
-        }
-        case format::kFooter: throw FormatError{pos, "Footer before DataEnd"};
-        default: break;  // indexes in the data section, attachments, unknown opcodes: skipped
-      }
-      pos = end;
-      r.end_offset = pos;
+    while (step(r)) {
     }
+  }
+
+  /// Reads one record of the data section (a chunk with all its messages); false once the
+  /// summary and footer have been checked.
+  bool step(ScanResult& r) {
+    if (done_) return false;
+    if (pos_ == 0) {
+      if (file_.size() < 8 || std::memcmp(file_.data(), format::kMagic, 8) != 0)
+        throw FormatError{0, "not an MCAP file (no MCAP magic at the start)"};
+      pos_ = 8;
+      r.end_offset = pos_;
+    }
+    const std::size_t pos = pos_;
+    if (pos == file_.size()) throw FormatError{pos, "file ends without a DataEnd record and footer (writer did not close it)"};
+    Record rec = next_record(file_, pos, 0);
+    const std::size_t end = pos + 9 + rec.body.b.size();
+    if (!header_ && rec.op != format::kHeader) throw FormatError{pos, "first record is " + std::string(record_name(rec.op)) + ", not a Header"};
+    switch (rec.op) {
+      case format::kHeader:
+        if (header_) throw FormatError{pos, "second Header record"};
+        header_ = true;
+        rec.body.str("profile");
+        rec.body.str("library");
+        break;
+      case format::kSchema: schema(parse_schema(rec.body)); break;
+      case format::kChannel: channel(parse_channel(rec.body), rec.offset); break;
+      case format::kMessage: {
+        const Message m = parse_message(rec.body);
+        check_channel(m, rec.offset);
+        if (h_.message) h_.message(m);
+        break;
+      }
+      case format::kChunk: chunk(rec); break;
+      case format::kMetadata: {
+        std::string name = rec.body.str("name");
+        r.metadata.emplace_back(std::move(name), rec.body.map("metadata"));
+        break;
+      }
+      case format::kDataEnd: {
+        const auto crc = rec.body.get<std::uint32_t>("data_section_crc");
+        if (crc != 0) {
+          const std::uint32_t actual = format::crc32(0, file_.data(), pos);
+          if (actual != crc)
+            throw FormatError{pos, "data section CRC is " + std::to_string(actual) + ", DataEnd says " + std::to_string(crc)};
+        }
+        r.end_offset = end;
+        summary(end, r);
+        done_ = true;
+        return false;
+      }
+      case format::kFooter: throw FormatError{pos, "Footer before DataEnd"};
+      default: break;  // indexes in the data section, attachments, unknown opcodes: skipped
+    }
+    pos_ = end;
+    r.end_offset = end;
+    return true;
   }
 
  private:
@@ -372,6 +382,8 @@ class Scanner {
 
   std::span<const std::uint8_t> file_;
   const ScanHandlers& h_;
+  std::size_t pos_ = 0;
+  bool header_ = false, done_ = false;
   std::set<std::uint16_t> seen_schemas_, channels_;
   std::vector<std::uint8_t> buffer_;
 };
@@ -390,6 +402,45 @@ ScanResult scan(const std::string& path, const ScanHandlers& handlers, bool stri
   }
   return r;
 }
+
+struct McapReader::Impl {
+  explicit Impl(const std::string& p) : path(p), file(p), scanner(file.bytes(), handlers) {
+    handlers.schema = [this](const Schema& s) { schemas[s.id] = s; };
+    handlers.channel = [this](const Channel& c) { channels[c.id] = c; };
+    handlers.message = [this](const Message& m) { pending.push_back(m); };
+  }
+  std::string path;
+  Mapped file;
+  ScanHandlers handlers;
+  Scanner scanner;
+  ScanResult result;
+  std::map<std::uint16_t, Schema> schemas;
+  std::map<std::uint16_t, Channel> channels;
+  std::vector<Message> pending;  // the current chunk's messages
+  std::size_t next = 0;
+  Message current;
+};
+
+McapReader::McapReader(const std::string& path) : impl_(std::make_unique<Impl>(path)) {}
+McapReader::~McapReader() = default;
+
+const Message* McapReader::next() {
+  auto& m = *impl_;
+  try {
+    while (m.next >= m.pending.size()) {
+      m.pending.clear();
+      m.next = 0;
+      if (!m.scanner.step(m.result)) return nullptr;
+    }
+  } catch (const FormatError& e) {
+    throw McapError(m.path + ": offset " + std::to_string(e.offset) + ": " + e.what);
+  }
+  m.current = m.pending[m.next++];
+  return &m.current;
+}
+
+const std::map<std::uint16_t, Schema>& McapReader::schemas() const { return impl_->schemas; }
+const std::map<std::uint16_t, Channel>& McapReader::channels() const { return impl_->channels; }
 
 ScanResult recover(const std::string& in, const std::string& out, const WriterOptions& options) {
   McapWriter w(out, options);

@@ -132,6 +132,39 @@ INSTANTIATE_TEST_SUITE_P(Compressions, McapRoundTrip,
                            return n.empty() ? std::string("none") : std::string(n);
                          });
 
+TEST(Mcap, TheReaderGivesMessageAfterMessageAndStopsAtADamagedChunk) {
+  const std::string path = temp_path("pull.mcap"), cut = temp_path("pullcut.mcap");
+  WriterOptions o;
+  o.chunk_size = 2048;
+  const auto sent = write_recording(path, o, 300, 0);
+  {
+    McapReader r(path);
+    std::size_t n = 0;
+    while (const Message* m = r.next()) {
+      ASSERT_LT(n, sent.size());
+      EXPECT_EQ(r.channels().at(m->channel_id).topic, sent[n].topic);
+      EXPECT_EQ(std::vector<std::uint8_t>(m->data.begin(), m->data.end()), sent[n].data);
+      ++n;
+    }
+    EXPECT_EQ(n, sent.size());
+    EXPECT_EQ(r.next(), nullptr);
+  }
+  const auto bytes = read_file(path);
+  write_file(cut, std::span(bytes).first(bytes.size() / 2));
+  McapReader r(cut);
+  std::size_t n = 0;
+  try {
+    while (r.next()) ++n;
+    ADD_FAILURE() << "a file cut in half read to its end";
+  } catch (const McapError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(cut + ": offset "));
+  }
+  EXPECT_GT(n, 0u);
+  EXPECT_LT(n, sent.size());
+  std::remove(path.c_str());
+  std::remove(cut.c_str());
+}
+
 TEST(Mcap, CompressionNamesParse) {
   EXPECT_EQ(parse_compression("zstd"), Compression::kZstd);
   EXPECT_EQ(parse_compression("lz4"), Compression::kLz4);

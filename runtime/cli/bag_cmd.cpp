@@ -76,6 +76,43 @@ int bag_record(const BagRecordOptions& o) {
   }
 }
 
+int bag_play(const BagPlayOptions& o) {
+  // The player as a one-component graph on the wall clock; it ends the run when done.
+  YAML::Emitter g;
+  g << YAML::BeginMap << YAML::Key << "graph" << YAML::Value << "bag_play";
+  g << YAML::Key << "domain" << YAML::Value << o.domain;
+  g << YAML::Key << "components" << YAML::Value << YAML::BeginSeq << YAML::BeginMap;
+  g << YAML::Key << "name" << YAML::Value << "player" << YAML::Key << "type" << YAML::Value << "player";
+  g << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
+  g << YAML::Key << "input" << YAML::Value << o.file;
+  g << YAML::Key << "rate" << YAML::Value << o.rate;
+  g << YAML::Key << "start_offset" << YAML::Value << o.start_offset_s;
+  g << YAML::Key << "loop" << YAML::Value << o.loop;
+  g << YAML::Key << "topics" << YAML::Value << YAML::Flow << o.topics;
+  g << YAML::Key << "remap" << YAML::Value << YAML::Flow << o.remap;
+  g << YAML::EndMap << YAML::EndMap << YAML::EndSeq << YAML::EndMap;
+  const Catalog catalog = Catalog::load();
+  const CheckedGraph checked = check_graph_text(g.c_str(), "<hubot bag play>", {}, catalog);
+  if (!checked.ok()) {
+    for (const auto& p : checked.problems) std::cerr << "hubot bag play: " << p.message << "\n";
+    return 2;
+  }
+  install_stop_signals();
+  try {
+    Process p({o.domain, ClockKind::kWall, "hubot-bag-play", {}, "", ""});
+    p.add(checked.components.front());
+    p.start();
+    std::cerr << "hubot bag play: replaying " << o.file << " (Ctrl-C to stop)\n";
+    p.run(std::nullopt);
+    p.stop();
+    for (const auto& f : p.failures()) std::cerr << "FAILED: " << f << "\n";
+    return p.failed() ? 1 : 0;
+  } catch (const StartError& e) {
+    std::cerr << "hubot bag play: " << e.what() << "\n";
+    return 2;
+  }
+}
+
 namespace {
 
 struct TopicStats {

@@ -64,6 +64,14 @@ int bag_record(const BagRecordOptions& o);
 int bag_info(const std::string& file);
 int bag_recover(const std::string& in, const std::string& out);
 int bag_export_csv(const std::string& file, const std::string& dir);
+struct BagPlayOptions {
+  std::string file;
+  double rate = 1.0, start_offset_s = 0;
+  bool loop = false;
+  std::vector<std::string> topics, remap;
+  int domain = 0;
+};
+int bag_play(const BagPlayOptions& o);
 
 /// Where a recording's demonstration data is.
 struct DemoTopics {

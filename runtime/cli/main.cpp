@@ -202,6 +202,18 @@ int main(int argc, char** argv) {
   bag_recover_cmd->add_option("-o,--output", bag_out, "the complete MCAP file to write")->required();
   bag_recover_cmd->callback([&] { status = bag_recover(bag_file, bag_out); });
 
+  BagPlayOptions po;
+  po.domain = default_domain();
+  auto* bag_play_cmd = bag->add_subcommand("play", "Replay a recording onto a DDS domain");
+  bag_play_cmd->add_option("FILE", po.file)->required();
+  bag_play_cmd->add_option("-r,--rate", po.rate, "playback speed")->check(CLI::Range(0.001, 1000.0));
+  bag_play_cmd->add_option("--start-offset", po.start_offset_s, "skip the first S seconds")->check(CLI::NonNegativeNumber);
+  bag_play_cmd->add_flag("-l,--loop", po.loop, "start again at the end (Ctrl-C to stop)");
+  bag_play_cmd->add_option("--topics", po.topics, "replay only these topics");
+  bag_play_cmd->add_option("--remap", po.remap, "publish a topic under another name: recorded:=new");
+  bag_play_cmd->add_option("--domain", po.domain, "DDS domain id (default $HUBOT_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  bag_play_cmd->callback([&] { status = bag_play(po); });
+
   auto* bag_export_cmd = bag->add_subcommand("export", "Write a recording as CSV: one file per topic, or a demonstration");
   std::string csv_dir, demo_out;
   DemoTopics demo_topics;

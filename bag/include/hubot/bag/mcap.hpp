@@ -134,6 +134,26 @@ struct ScanHandlers {
 /// having handed over everything before it, and says what and where in ScanResult.
 ScanResult scan(const std::string& path, const ScanHandlers& handlers, bool strict = true);
 
+/// Reads a recording message by message, one chunk in memory at a time (for replay), with the
+/// checks of a strict scan(): a problem throws McapError "PATH: offset N: what" when reached.
+class McapReader {
+ public:
+  explicit McapReader(const std::string& path);
+  ~McapReader();
+  McapReader(const McapReader&) = delete;
+  McapReader& operator=(const McapReader&) = delete;
+  /// The next message in file order, or null after the last; valid until the next call.
+  const Message* next();
+  /// The schemas and channels read so far (a message's channel is always among them).
+  const std::map<std::uint16_t, Schema>& schemas() const;
+  const std::map<std::uint16_t, Channel>& channels() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
 /// Rebuilds a complete file from what can be read of `in` (a recording whose writer died):
 /// every schema, channel, metadata and message up to the first problem. Returns the scan
 /// of `in` (where it ended and why).

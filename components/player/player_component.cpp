@@ -1,0 +1,129 @@
+// player: replays an MCAP recording into a graph, at the recorded pace times `rate`, from a
+// start offset, optionally looping, with a topic filter and remapping. Under the simulated
+// clock a replay is deterministic, so a component re-run on a recording gives the same outputs
+// every time. Reads one chunk at a time (a recording of any size).
+#include <map>
+#include <optional>
+
+#include <spdlog/spdlog.h>
+
+#include <hubot/component.hpp>
+
+#include "hubot/bag/mcap.hpp"
+
+namespace hubot::components {
+
+class Player : public Component {
+ public:
+  static ComponentSpec spec() {
+    return ComponentSpec("player", "Replays an MCAP recording into the graph")
+        .param_string("input", "", "the MCAP file to replay")
+        .param_double("rate", 1.0, "", {0.001, 1000.0}, "playback speed: 2 replays twice as fast")
+        .param_double("start_offset", 0.0, "s", {0.0, 1e9}, "skip this much of the recording's start")
+        .param_bool("loop", false, "start again at the end")
+        .param_strings("topics", {}, "replay only these topics (empty: all)")
+        .param_strings("remap", {}, "publish a topic under another name: 'recorded:=new'")
+        .param_double("tick", 0.001, "s", {1e-5, 1.0}, "how often due messages are published")
+        .param_bool("stop_at_end", true, "end the launch when the replay is over");
+  }
+
+  explicit Player(Context& ctx) : ctx_(ctx) {
+    input_ = ctx.param<std::string>("input");
+    if (input_.empty()) throw std::invalid_argument("parameter 'input' is empty: give the MCAP file to replay");
+    rate_ = ctx.param<double>("rate");
+    offset_ns_ = static_cast<std::uint64_t>(ctx.param<double>("start_offset") * 1e9);
+    loop_ = ctx.param<bool>("loop");
+    stop_at_end_ = ctx.param<bool>("stop_at_end");
+    for (const auto& t : ctx.param<std::vector<std::string>>("topics")) only_[t] = true;
+    for (const auto& r : ctx.param<std::vector<std::string>>("remap")) {
+      const auto at = r.find(":=");
+      if (at == std::string::npos || at == 0 || at + 2 == r.size())
+        throw std::invalid_argument("parameter 'remap': '" + r + "' is not 'recorded:=new'");
+      remap_[r.substr(0, at)] = r.substr(at + 2);
+    }
+    open();  // a missing or damaged file stops the launch here, with its place
+    ctx.timer(std::chrono::nanoseconds(static_cast<std::int64_t>(ctx.param<double>("tick") * 1e9)), [this] { tick(); },
+              "replay");
+  }
+
+  void on_stop() override {
+    ctx_.log().info("replayed {} messages from {} ({} pass(es))", published_, input_, passes_);
+  }
+
+ private:
+  struct Output {
+    std::shared_ptr<RawPublisher> publisher;  // null: filtered out
+  };
+
+  void open() {
+    reader_ = std::make_unique<bag::McapReader>(input_);
+    pending_ = reader_->next();
+    // Skip to the start offset (times relative to the first message).
+    if (pending_) first_log_ = pending_->log_time;
+    while (pending_ && pending_->log_time < first_log_ + offset_ns_) pending_ = reader_->next();
+    ++passes_;
+    started_ = false;
+  }
+
+  Output& output(std::uint16_t channel) {
+    auto it = outputs_.find(channel);
+    if (it != outputs_.end()) return it->second;
+    const auto& c = reader_->channels().at(channel);
+    Output o;
+    if (only_.empty() || only_.count(c.topic)) {
+      const auto r = remap_.find(c.topic);
+      TopicInfo t{r == remap_.end() ? c.topic : r->second, c.schema_id ? reader_->schemas().at(c.schema_id).name : "", {}};
+      if (t.type.empty()) throw std::runtime_error(input_ + ": topic '" + c.topic + "' has no schema: its type is unknown");
+      // Publish with the QoS the graph uses for the topic, so that its readers match.
+      for (const auto& g : ctx_.topics())
+        if (g.topic == t.topic) t.qos = g.qos;
+      t.qos.single_writer = false;
+      o.publisher = ctx_.publisher_raw(t);
+    }
+    return outputs_.emplace(channel, std::move(o)).first->second;
+  }
+
+  void tick() {
+    const auto now = static_cast<std::uint64_t>(ctx_.now().count());
+    if (!started_) {
+      started_ = true;
+      start_graph_ = now;
+      start_log_ = pending_ ? pending_->log_time : 0;
+    }
+    // A message is due when the graph has advanced as far as the recording, scaled by rate.
+    while (pending_) {
+      const double due = static_cast<double>(start_graph_) +
+                         static_cast<double>(pending_->log_time - start_log_) / rate_;
+      if (due > static_cast<double>(now)) break;
+      Output& o = output(pending_->channel_id);
+      if (o.publisher) {
+        o.publisher->publish(pending_->data);
+        ++published_;
+      }
+      pending_ = reader_->next();
+    }
+    if (pending_) return;
+    if (loop_) {
+      open();  // the same channels: the publishers stay
+    } else if (stop_at_end_ && !ended_) {
+      ended_ = true;
+      ctx_.request_shutdown("replay of " + input_ + " finished");
+    }
+  }
+
+  Context& ctx_;
+  std::string input_;
+  double rate_ = 1.0;
+  std::uint64_t offset_ns_ = 0, first_log_ = 0, start_graph_ = 0, start_log_ = 0, published_ = 0;
+  bool loop_ = false, stop_at_end_ = true, started_ = false, ended_ = false;
+  int passes_ = 0;
+  std::map<std::string, bool> only_;
+  std::map<std::string, std::string> remap_;
+  std::unique_ptr<bag::McapReader> reader_;
+  const bag::Message* pending_ = nullptr;
+  std::map<std::uint16_t, Output> outputs_;
+};
+
+}  // namespace hubot::components
+
+HUBOT_REGISTER_COMPONENT(hubot::components::Player)

@@ -1,0 +1,101 @@
+// The player component in the harness: a recording replayed into a graph gives the same
+// samples, at the recorded pace times the rate, the same way every time; filters, remaps,
+// offsets, loops and bad parameters.
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <hubot/msgs.hpp>
+#include <hubot/testing/harness.hpp>
+
+namespace {
+
+using namespace hubot;
+using namespace std::chrono_literals;
+using ::testing::HasSubstr;
+
+/// 100 numbered poses at 100 Hz on 'chatter', recorded by the recorder.
+std::string recording() {
+  static const std::string path = [] {
+    const std::string p = (std::filesystem::temp_directory_path() / ("hubot_play_" + std::to_string(getpid()) + ".mcap")).string();
+    auto h = hubot::testing::Harness::from_graph(
+        "graph: rec\nclock: simulated\ncomponents:\n"
+        "  - {name: talker, type: test_talker, params: {rate: 100, count: 100}}\n"
+        "  - {name: rec, type: recorder, params: {output: " + p + ", topics: [chatter]}}\n");
+    h->advance(2s);
+    h->process().stop();
+    return p;
+  }();
+  return path;
+}
+
+struct Replay {
+  std::vector<double> x;        // value.position.x of each echoed pose
+  std::vector<std::int64_t> t;  // receive times [ns]
+  std::string stop_reason;
+};
+
+Replay replay(const std::string& params, const std::string& listen = "chatter") {
+  auto h = hubot::testing::Harness::from_graph(
+      "graph: play\nclock: simulated\nexternal: [" + listen + "]\ncomponents:\n"
+      "  - {name: player, type: player, params: {input: " + recording() + (params.empty() ? "" : ", " + params) + "}}\n"
+      "  - {name: listener, type: test_listener, remap: {chatter: " + listen + "}}\n");
+  auto& echo = h->probe<msg::PoseStamped>("echo");
+  for (int i = 0; i < 400 && !h->process().stop_requested(); ++i) h->advance(10ms);
+  Replay r;
+  for (std::size_t i = 0; i < echo.samples().size(); ++i) {
+    r.x.push_back(echo.samples()[i].value().position().x());
+    r.t.push_back(echo.infos()[i].receive_time.count());
+  }
+  r.stop_reason = h->process().stop_reason();
+  return r;
+}
+
+TEST(Player, ReplaysEverySampleAtTheRecordedPaceTheSameWayEveryTime) {
+  const Replay a = replay("");
+  ASSERT_EQ(a.x.size(), 100u);
+  for (std::size_t i = 0; i < a.x.size(); ++i) EXPECT_DOUBLE_EQ(a.x[i], 0.001 * static_cast<double>(i + 1)) << i;
+  for (std::size_t i = 1; i < a.t.size(); ++i) EXPECT_NEAR(a.t[i] - a.t[i - 1], 10'000'000, 1'000'000) << i;
+  EXPECT_THAT(a.stop_reason, HasSubstr("replay of " + recording() + " finished"));
+  const Replay b = replay("");
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.t, b.t);
+}
+
+TEST(Player, RateOffsetLoopFilterAndRemap) {
+  const Replay fast = replay("rate: 2");
+  ASSERT_EQ(fast.x.size(), 100u);
+  EXPECT_NEAR(static_cast<double>(fast.t.back() - fast.t.front()), 0.5 * 0.99e9, 2e6);
+  const Replay late = replay("start_offset: 0.5");
+  ASSERT_EQ(late.x.size(), 50u);
+  EXPECT_DOUBLE_EQ(late.x.front(), 0.051);
+  const Replay twice = replay("loop: true, start_offset: 0.8");  // 20 per pass, for 4 s
+  EXPECT_GE(twice.x.size(), 60u);
+  EXPECT_DOUBLE_EQ(twice.x[20], twice.x[0]);
+  EXPECT_TRUE(replay("topics: [other]").x.empty());
+  const Replay moved = replay("remap: ['chatter:=replayed']", "replayed");
+  EXPECT_EQ(moved.x.size(), 100u);
+}
+
+std::string start_error(const std::string& params) {
+  try {
+    hubot::testing::Harness h("player", params, "player");
+    h.advance(1ms);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(Player, BadParametersAndFilesAreNamed) {
+  EXPECT_THAT(start_error("{}"), HasSubstr("parameter 'input' is empty"));
+  EXPECT_THAT(start_error("{input: /nonexistent.mcap}"), HasSubstr("cannot open /nonexistent.mcap"));
+  EXPECT_THAT(start_error("{input: " + recording() + ", remap: [nonsense]}"),
+              HasSubstr("parameter 'remap': 'nonsense' is not 'recorded:=new'"));
+}
+
+}  // namespace
