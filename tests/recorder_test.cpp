@@ -168,3 +168,51 @@ TEST(Recorder, SplitsBySizeIntoNumberedFiles) {
 }
 
 }  // namespace
+
+namespace {
+
+/// A small file system of its own (tmpfs), so that a disk can fill up during a test.
+class SmallDisk {
+ public:
+  explicit SmallDisk(const std::string& size) {
+    char tmpl[] = "/tmp/hubot_small_disk.XXXXXX";
+    dir_ = mkdtemp(tmpl);
+    const std::string cmd = "mount -t tmpfs -o size=" + size + " hubot_test " + dir_ + " 2>&1";
+    mounted_ = std::system(cmd.c_str()) == 0;
+  }
+  ~SmallDisk() {
+    if (mounted_) std::system(("umount " + dir_).c_str());
+    std::filesystem::remove_all(dir_);
+  }
+  bool mounted() const { return mounted_; }
+  const std::string& dir() const { return dir_; }
+
+ private:
+  std::string dir_;
+  bool mounted_ = false;
+};
+
+TEST(Recorder, ADiskThatFillsUpStopsTheRecordingCleanlyAndKeepsWhatWasWritten) {
+  SmallDisk disk("256k");
+  ASSERT_TRUE(disk.mounted()) << "this test mounts a tmpfs and must run as root (CI does)";
+  const std::string out = disk.dir() + "/full.mcap";
+  auto h = hubot::testing::Harness::from_graph(
+      "graph: rec\nclock: simulated\ncomponents:\n"
+      "  - {name: talker, type: test_talker, params: {rate: 1000}}\n"
+      "  - {name: rec, type: recorder, params: {output: " + out + ", all: true, compression: none, chunk_size: 16}}\n");
+  for (int i = 0; i < 600 && !h->process().stop_requested(); ++i) h->advance(100ms);
+  ASSERT_TRUE(h->process().stop_requested()) << "the disk never filled up";
+  EXPECT_THAT(h->process().stop_reason(), HasSubstr("the recording failed"));
+  h->process().stop();
+  const auto failures = h->failures();
+  ASSERT_GE(failures.size(), 1u);
+  EXPECT_THAT(failures[0], HasSubstr("recording stopped: " + out + ": cannot write at offset "));
+  EXPECT_THAT(failures[0], HasSubstr("No space left on device"));
+  // What reached the disk reads up to its last complete chunk.
+  std::size_t n = 0;
+  const auto r = bag::scan(out, {nullptr, nullptr, [&](const bag::Message& m) { EXPECT_EQ(m.sequence, ++n); }}, false);
+  EXPECT_FALSE(r.complete);
+  EXPECT_GT(n, 1000u);
+}
+
+}  // namespace
