@@ -20,3 +20,8 @@ target_link_libraries(hubot_generalization_bench PRIVATE hubot_learning hubot_wa
 
 add_executable(hubot_bag_bench bag_bench.cpp)
 target_link_libraries(hubot_bag_bench PRIVATE hubot_bag hubot_warnings)
+
+add_executable(hubot_rig_load_bench rig_load_bench.cpp)
+target_link_libraries(hubot_rig_load_bench PRIVATE hubot::runtime hubot_bag hubot_warnings)
+target_compile_definitions(hubot_rig_load_bench PRIVATE HUBOT_BIN="$<TARGET_FILE:hubot>")
+add_dependencies(hubot_rig_load_bench hubot hubot_component_recorder)

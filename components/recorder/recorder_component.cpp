@@ -4,6 +4,7 @@
 // time = receive time, publish time = source time. Counts per topic what arrived, what was
 // written and what the publishers sent that never arrived (sequence gaps, DDS sample-lost),
 // prints it at stop, stores it in the file, and fails the launch when anything was lost.
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <regex>
@@ -74,7 +75,9 @@ class Recorder : public Component {
     bag::KeyValues stats;
     std::uint64_t lost_total = 0;
     for (auto& [name, t] : topics_) {
-      const std::uint64_t lost = t.gaps + (t.subscription ? t.subscription->lost_samples() : 0);
+      // A best-effort gap is seen twice, as a sequence gap and as DDS's sample-lost status:
+      // count it once (DDS may also know of losses after the last sample received).
+      const std::uint64_t lost = std::max(t.gaps, t.subscription ? t.subscription->lost_samples() : 0);
       lost_total += lost + (t.received - t.written);
       table << "  " << name << " | " << t.type << " | " << t.received << " | " << t.written << " | " << lost << "\n";
       stats[name] = "received=" + std::to_string(t.received) + " written=" + std::to_string(t.written) +

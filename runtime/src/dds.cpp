@@ -11,6 +11,8 @@
 #include <thread>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -346,8 +348,29 @@ DdsSession::DdsSession(int domain, const std::string& participant_name, bool loc
     : impl_(std::make_unique<Impl>()) {
   fdds::DomainParticipantQos pqos;
   pqos.name(participant_name);
-  impl_->participant = fdds::DomainParticipantFactory::get_instance()->create_participant(
-      static_cast<fdds::DomainId_t>(domain), pqos, impl_.get(), fdds::StatusMask::none());
+  // Rig load (1 kHz state topics next to 1.8 MB stereo images at 30 Hz) overflows the default
+  // buffers, and small best-effort samples are then dropped: shared memory between processes
+  // of one host with a segment that holds several images and a deep port queue, and UDP (other
+  // hosts) with socket buffers of 4 MiB (the kernel caps them at net.core.rmem_max).
+  pqos.transport().use_builtin_transports = false;
+  auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
+  shm->segment_size(16 * 1024 * 1024);
+  shm->port_queue_capacity(4096);
+  pqos.transport().user_transports.push_back(shm);
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->sendBufferSize = 4 * 1024 * 1024;
+  udp->receiveBufferSize = 4 * 1024 * 1024;
+  pqos.transport().user_transports.push_back(udp);
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  impl_->participant = factory->create_participant(static_cast<fdds::DomainId_t>(domain), pqos, impl_.get(),
+                                                   fdds::StatusMask::none());
+  if (!impl_->participant) {
+    // A small /dev/shm (containers) cannot hold the segment: Fast DDS's own transports then.
+    fdds::DomainParticipantQos fallback;
+    fallback.name(participant_name);
+    impl_->participant = factory->create_participant(static_cast<fdds::DomainId_t>(domain), fallback, impl_.get(),
+                                                     fdds::StatusMask::none());
+  }
   if (!impl_->participant)
     throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(domain));
   impl_->publisher = impl_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
