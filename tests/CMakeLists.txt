@@ -18,13 +18,19 @@ target_compile_definitions(hubot_test_main PUBLIC
   HUBOT_LAUNCH_CONFIGS="${PROJECT_SOURCE_DIR}/launch_configs"
   HUBOT_BIN="$<TARGET_FILE:hubot>")
 
-# hubot_test(NAME): tests/NAME_test.cpp, discovered by CTest one test case at a time.
+# hubot_test(NAME [LIBS...] [FIXTURES fixture...]): tests/NAME_test.cpp, discovered by CTest
+# one test case at a time; FIXTURES are the CTest fixtures its cases need (installed packages).
 function(hubot_test name)
+  cmake_parse_arguments(ARG "" "" "FIXTURES" ${ARGN})
   add_executable(${name}_test ${name}_test.cpp)
-  target_link_libraries(${name}_test PRIVATE hubot_test_main hubot_warnings ${ARGN})
+  target_link_libraries(${name}_test PRIVATE hubot_test_main hubot_warnings ${ARG_UNPARSED_ARGUMENTS})
   add_dependencies(${name}_test hubot ${test_component_targets} hubot_component_motion_generator
                    hubot_component_motion_monitor hubot_component_recorder hubot_component_player)
-  gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  if(ARG_FIXTURES)
+    gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED "${ARG_FIXTURES}")
+  else()
+    gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  endif()
 endfunction()
 
 hubot_test(idl fastrtps)
@@ -34,5 +40,6 @@ hubot_test(plugin)
 hubot_test(runtime)
 hubot_test(harness)
 hubot_test(cli hubot_bag hubot_learning)
-hubot_test(recorder hubot_bag)
+hubot_test(recorder hubot_bag FIXTURES mcap_reader)
+target_compile_definitions(recorder_test PRIVATE HUBOT_MCAP_READER_SCRIPT="${CMAKE_BINARY_DIR}/npm/mcap_reader/read_mcap.mjs")
 hubot_test(player)

@@ -8,6 +8,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <yaml-cpp/yaml.h>
+
 #include <hubot/msgs.hpp>
 #include <hubot/testing/harness.hpp>
 
@@ -213,6 +215,72 @@ TEST(Recorder, ADiskThatFillsUpStopsTheRecordingCleanlyAndKeepsWhatWasWritten) {
   const auto r = bag::scan(out, {nullptr, nullptr, [&](const bag::Message& m) { EXPECT_EQ(m.sequence, ++n); }}, false);
   EXPECT_FALSE(r.complete);
   EXPECT_GT(n, 1000u);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Recorder, SplitsByDurationIntoNumberedFiles) {
+  const std::string out = temp_mcap("splitd");
+  auto h = hubot::testing::Harness::from_graph(
+      "graph: rec\nclock: simulated\ncomponents:\n"
+      "  - {name: talker, type: test_talker, params: {rate: 100, count: 350}}\n"
+      "  - {name: rec, type: recorder, params: {output: " + out + ", topics: [chatter], split_duration: 1.0}}\n");
+  h->advance(4s);
+  h->process().stop();
+  EXPECT_THAT(h->failures(), ::testing::IsEmpty());
+  const std::string stem = out.substr(0, out.size() - 5);
+  std::vector<std::size_t> counts;
+  for (int i = 0; std::filesystem::exists(stem + "_" + std::to_string(i) + ".mcap"); ++i) {
+    const std::string f = stem + "_" + std::to_string(i) + ".mcap";
+    counts.push_back(read(f).messages.size());
+    std::remove(f.c_str());
+  }
+  // 3.5 s of samples: three full seconds and a half.
+  EXPECT_EQ(counts, (std::vector<std::size_t>{100, 100, 100, 50}));
+}
+
+TEST(Recorder, WhatItRecordsOpensInTheOfficialReaderWithThePublishedValues) {
+  const std::string out = temp_mcap("official");
+  auto h = hubot::testing::Harness::from_graph(
+      "graph: rec\nclock: simulated\nexternal: [chatter]\ncomponents:\n"
+      "  - {name: listener, type: test_listener}\n"
+      "  - {name: rec, type: recorder, params: {output: " + out + ", all: true, compression: zstd}}\n");
+  auto pub = h->publisher<msg::PoseStamped>("chatter");
+  h->advance(1ms);
+  for (int i = 0; i < 50; ++i) {
+    msg::PoseStamped p;
+    p.header().seq(static_cast<std::uint32_t>(i));
+    p.header().frame_id("tool_" + std::to_string(i % 3));
+    p.value().position().x(0.001 * i);
+    p.value().orientation().w(1.0);
+    pub.publish(p);
+    h->advance(2ms);
+  }
+  h->process().stop();
+  const std::string cmd = "node " HUBOT_MCAP_READER_SCRIPT " " + out;
+  FILE* f = popen(cmd.c_str(), "r");
+  ASSERT_NE(f, nullptr);
+  std::string text;
+  char buf[65536];
+  for (std::size_t n; (n = fread(buf, 1, sizeof buf, f)) > 0;) text.append(buf, n);
+  ASSERT_EQ(pclose(f), 0) << text.substr(0, 2000);
+  const YAML::Node doc = YAML::Load(text);
+  // Both topics of the graph: the published one and the listener's echo.
+  std::map<std::string, std::vector<YAML::Node>> by_topic;
+  for (const auto& m : doc["messages"]) by_topic[m["topic"].as<std::string>()].push_back(m);
+  ASSERT_EQ(by_topic["chatter"].size(), 50u);
+  ASSERT_EQ(by_topic["echo"].size(), 50u);
+  for (int i = 0; i < 50; ++i) {
+    const auto& v = by_topic["chatter"][static_cast<std::size_t>(i)]["value"];
+    EXPECT_EQ(v["header"]["seq"].as<int>(), i);
+    EXPECT_EQ(v["header"]["frame_id"].as<std::string>(), "tool_" + std::to_string(i % 3));
+    EXPECT_DOUBLE_EQ(v["value"]["position"]["x"].as<double>(), 0.001 * i);
+    EXPECT_DOUBLE_EQ(v["value"]["orientation"]["w"].as<double>(), 1.0);
+  }
+  EXPECT_EQ(doc["stream_messages"].as<int>(), 100);
+  std::remove(out.c_str());
 }
 
 }  // namespace

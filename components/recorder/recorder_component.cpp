@@ -179,7 +179,10 @@ class Recorder : public Component {
     }
     if (!writer_) return;  // the disk failed: counted as received, not written
     try {
-      if (split_due(info.receive_time.count())) rotate();
+      if (split_due(info.receive_time.count())) {
+        rotate();
+        file_start_ = info.receive_time.count();  // the new file starts with this sample
+      }
       if (!t.has_channel) add_channel(name, t);
       writer_->write({t.channel, static_cast<std::uint32_t>(info.sequence),
                       static_cast<std::uint64_t>(info.receive_time.count()),
