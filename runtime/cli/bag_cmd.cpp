@@ -18,6 +18,57 @@
 
 namespace hubot::cli {
 
+namespace {
+
+/// Runs one component (`type`, with `params`) as a graph of its own on the wall clock, until
+/// `duration`, a shutdown it asks for, or Ctrl-C. Exit status: 0, 1 (a failure), 2 (it could
+/// not start: bad parameters or files).
+int run_alone(const std::string& command, const std::string& type, const YAML::Node& params, int domain,
+              std::optional<double> duration_s, const std::string& what) {
+  YAML::Node graph;
+  std::string name = command;
+  std::replace(name.begin(), name.end(), ' ', '_');
+  graph["graph"] = name;
+  graph["domain"] = domain;
+  YAML::Node c;
+  c["name"] = type;
+  c["type"] = type;
+  c["params"] = params;
+  graph["components"].push_back(c);
+  YAML::Emitter text;
+  text << graph;
+  const Catalog catalog = Catalog::load();
+  const CheckedGraph checked = check_graph_text(text.c_str(), "<hubot " + command + ">", {}, catalog);
+  if (!checked.ok()) {
+    for (const auto& p : checked.problems) std::cerr << "hubot " << command << ": " << p.message << "\n";
+    return 2;
+  }
+  install_stop_signals();
+  try {
+    Process p({domain, ClockKind::kWall, "hubot-" + name, {}, "", ""});
+    p.add(checked.components.front());
+    p.start();
+    std::cerr << "hubot " << command << ": " << what << " (Ctrl-C to stop)\n";
+    std::optional<std::chrono::nanoseconds> d;
+    if (duration_s) d = std::chrono::nanoseconds(static_cast<std::int64_t>(*duration_s * 1e9));
+    p.run(d);
+    p.stop();
+    for (const auto& f : p.failures()) std::cerr << "FAILED: " << f << "\n";
+    return p.failed() ? 1 : 0;
+  } catch (const StartError& e) {
+    std::cerr << "hubot " << command << ": " << e.what() << "\n";
+    return 2;
+  }
+}
+
+YAML::Node sequence(const std::vector<std::string>& v) {
+  YAML::Node n(YAML::NodeType::Sequence);
+  for (const auto& s : v) n.push_back(s);
+  return n;
+}
+
+}  // namespace
+
 int bag_record(const BagRecordOptions& o) {
   if (o.topics.empty() && !o.all && o.regex.empty()) {
     std::cerr << "hubot bag record: give the topics to record, -a for all, or -e REGEX\n";
@@ -36,81 +87,28 @@ int bag_record(const BagRecordOptions& o) {
     std::cerr << "hubot bag record: unknown compression '" << o.compression << "' (zstd, lz4 or none)\n";
     return 2;
   }
-  // The recorder as a one-component graph on the wall clock.
-  YAML::Emitter g;
-  g << YAML::BeginMap << YAML::Key << "graph" << YAML::Value << "bag_record";
-  g << YAML::Key << "domain" << YAML::Value << o.domain;
-  g << YAML::Key << "components" << YAML::Value << YAML::BeginSeq << YAML::BeginMap;
-  g << YAML::Key << "name" << YAML::Value << "recorder" << YAML::Key << "type" << YAML::Value << "recorder";
-  g << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
-  g << YAML::Key << "output" << YAML::Value << o.output;
-  g << YAML::Key << "topics" << YAML::Value << YAML::Flow << o.topics;
-  g << YAML::Key << "all" << YAML::Value << o.all;
-  g << YAML::Key << "regex" << YAML::Value << o.regex;
-  g << YAML::Key << "exclude" << YAML::Value << o.exclude;
-  g << YAML::Key << "compression" << YAML::Value << o.compression;
-  g << YAML::Key << "split_size" << YAML::Value << o.split_size_mb;
-  g << YAML::Key << "split_duration" << YAML::Value << o.split_duration_s;
-  g << YAML::EndMap << YAML::EndMap << YAML::EndSeq << YAML::EndMap;
-  const Catalog catalog = Catalog::load();
-  const CheckedGraph checked = check_graph_text(g.c_str(), "<hubot bag record>", {}, catalog);
-  if (!checked.ok()) {
-    for (const auto& p : checked.problems) std::cerr << "hubot bag record: " << p.message << "\n";
-    return 2;
-  }
-  install_stop_signals();
-  try {
-    Process p({o.domain, ClockKind::kWall, "hubot-bag-record", {}, "", ""});
-    p.add(checked.components.front());
-    p.start();
-    std::cerr << "hubot bag record: recording into " << o.output << " (Ctrl-C to stop)\n";
-    std::optional<std::chrono::nanoseconds> d;
-    if (o.duration_s) d = std::chrono::nanoseconds(static_cast<std::int64_t>(*o.duration_s * 1e9));
-    p.run(d);
-    p.stop();
-    for (const auto& f : p.failures()) std::cerr << "FAILED: " << f << "\n";
-    return p.failed() ? 1 : 0;
-  } catch (const StartError& e) {
-    std::cerr << "hubot bag record: " << e.what() << "\n";
-    return 2;
-  }
+  YAML::Node params;
+  params["output"] = o.output;
+  params["topics"] = sequence(o.topics);
+  params["all"] = o.all;
+  params["regex"] = o.regex;
+  params["exclude"] = o.exclude;
+  params["compression"] = o.compression;
+  params["split_size"] = o.split_size_mb;
+  params["split_duration"] = o.split_duration_s;
+  return run_alone("bag record", "recorder", params, o.domain, o.duration_s, "recording into " + o.output);
 }
 
 int bag_play(const BagPlayOptions& o) {
-  // The player as a one-component graph on the wall clock; it ends the run when done.
-  YAML::Emitter g;
-  g << YAML::BeginMap << YAML::Key << "graph" << YAML::Value << "bag_play";
-  g << YAML::Key << "domain" << YAML::Value << o.domain;
-  g << YAML::Key << "components" << YAML::Value << YAML::BeginSeq << YAML::BeginMap;
-  g << YAML::Key << "name" << YAML::Value << "player" << YAML::Key << "type" << YAML::Value << "player";
-  g << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
-  g << YAML::Key << "input" << YAML::Value << o.file;
-  g << YAML::Key << "rate" << YAML::Value << o.rate;
-  g << YAML::Key << "start_offset" << YAML::Value << o.start_offset_s;
-  g << YAML::Key << "loop" << YAML::Value << o.loop;
-  g << YAML::Key << "topics" << YAML::Value << YAML::Flow << o.topics;
-  g << YAML::Key << "remap" << YAML::Value << YAML::Flow << o.remap;
-  g << YAML::EndMap << YAML::EndMap << YAML::EndSeq << YAML::EndMap;
-  const Catalog catalog = Catalog::load();
-  const CheckedGraph checked = check_graph_text(g.c_str(), "<hubot bag play>", {}, catalog);
-  if (!checked.ok()) {
-    for (const auto& p : checked.problems) std::cerr << "hubot bag play: " << p.message << "\n";
-    return 2;
-  }
-  install_stop_signals();
-  try {
-    Process p({o.domain, ClockKind::kWall, "hubot-bag-play", {}, "", ""});
-    p.add(checked.components.front());
-    p.start();
-    std::cerr << "hubot bag play: replaying " << o.file << " (Ctrl-C to stop)\n";
-    p.run(std::nullopt);
-    p.stop();
-    for (const auto& f : p.failures()) std::cerr << "FAILED: " << f << "\n";
-    return p.failed() ? 1 : 0;
-  } catch (const StartError& e) {
-    std::cerr << "hubot bag play: " << e.what() << "\n";
-    return 2;
-  }
+  // The player ends the run when the replay is over.
+  YAML::Node params;
+  params["input"] = o.file;
+  params["rate"] = o.rate;
+  params["start_offset"] = o.start_offset_s;
+  params["loop"] = o.loop;
+  params["topics"] = sequence(o.topics);
+  params["remap"] = sequence(o.remap);
+  return run_alone("bag play", "player", params, o.domain, std::nullopt, "replaying " + o.file);
 }
 
 namespace {

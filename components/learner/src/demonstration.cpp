@@ -41,6 +41,25 @@ std::vector<std::string> split(const std::string& line) {
   return out;
 }
 
+
+/// A demonstration from rows of t, robot data and vision data (the CSV's column order).
+using Row = std::array<double, 1 + kRobotDims + kVisionDims>;
+Demonstration from_rows(const std::string& name, const std::vector<Row>& rows) {
+  Demonstration d;
+  d.name = name;
+  const auto n = static_cast<Eigen::Index>(rows.size());
+  d.t.resize(n);
+  d.robot.resize(n, kRobotDims);
+  d.vision.resize(n, kVisionDims);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto& r = rows[static_cast<std::size_t>(i)];
+    d.t(i) = r[0];
+    for (int c = 0; c < kRobotDims; ++c) d.robot(i, c) = r[static_cast<std::size_t>(1 + c)];
+    for (int c = 0; c < kVisionDims; ++c) d.vision(i, c) = r[static_cast<std::size_t>(1 + kRobotDims + c)];
+  }
+  return d;
+}
+
 }  // namespace
 
 Demonstration parse_csv(const std::string& text, const std::string& name) {
@@ -107,20 +126,7 @@ Demonstration parse_csv(const std::string& text, const std::string& name) {
   if (static_cast<Eigen::Index>(rows.size()) < kMinSamples)
     throw DataError(name + ": only " + std::to_string(rows.size()) +
                     " samples; a demonstration needs at least " + std::to_string(kMinSamples));
-  Demonstration d;
-  d.name = name;
-  const auto n = static_cast<Eigen::Index>(rows.size());
-  d.t.resize(n);
-  d.robot.resize(n, kRobotDims);
-  d.vision.resize(n, kVisionDims);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const auto& r = rows[static_cast<std::size_t>(i)];
-    d.t(i) = r[0];
-    for (int c = 0; c < kRobotDims; ++c) d.robot(i, c) = r[static_cast<std::size_t>(1 + c)];
-    for (int c = 0; c < kVisionDims; ++c)
-      d.vision(i, c) = r[static_cast<std::size_t>(1 + kRobotDims + c)];
-  }
-  return d;
+  return from_rows(name, rows);
 }
 
 Demonstration read_csv(const std::string& path) {
@@ -183,28 +189,20 @@ bool DemonstrationBuilder::sample(double t) {
   if (!robot_valid_) return false;
   for (bool s : seen_)
     if (!s) return false;  // every marker is needed for segmentation
-  Eigen::Matrix<double, 1, 1 + kRobotDims + kVisionDims> row;
-  row(0) = t;
-  row.segment<kRobotDims>(1) = robot_.transpose();
-  for (int m = 0; m < kMarkers; ++m) row.segment<3>(1 + kRobotDims + 3 * m) = markers_[static_cast<std::size_t>(m)].transpose();
-  if (!row.allFinite()) return false;
+  std::array<double, 1 + kRobotDims + kVisionDims> row;
+  row[0] = t;
+  for (int c = 0; c < kRobotDims; ++c) row[static_cast<std::size_t>(1 + c)] = robot_(c);
+  for (int m = 0; m < kMarkers; ++m)
+    for (int c = 0; c < 3; ++c)
+      row[static_cast<std::size_t>(1 + kRobotDims + 3 * m + c)] = markers_[static_cast<std::size_t>(m)](c);
+  for (double v : row)
+    if (!std::isfinite(v)) return false;
   rows_.push_back(row);
   return true;
 }
 
 Demonstration DemonstrationBuilder::finish(const std::string& name) const {
-  Demonstration d;
-  d.name = name;
-  const auto n = static_cast<Eigen::Index>(rows_.size());
-  d.t.resize(n);
-  d.robot.resize(n, kRobotDims);
-  d.vision.resize(n, kVisionDims);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const auto& r = rows_[static_cast<std::size_t>(i)];
-    d.t(i) = r(0);
-    d.robot.row(i) = r.segment<kRobotDims>(1);
-    d.vision.row(i) = r.segment<kVisionDims>(1 + kRobotDims);
-  }
+  Demonstration d = from_rows(name, rows_);
   validate(d);
   return d;
 }

@@ -88,7 +88,7 @@ class DemonstrationBuilder {
   bool robot_valid_ = false;
   std::array<Eigen::Vector3d, kMarkers> markers_{};
   std::array<bool, kMarkers> seen_{};
-  std::vector<Eigen::Matrix<double, 1, 1 + kRobotDims + kVisionDims>> rows_;
+  std::vector<std::array<double, 1 + kRobotDims + kVisionDims>> rows_;
 };
 
 }  // namespace hubot::learning
