@@ -149,9 +149,11 @@ class Recorder : public Component {
       Topic& t = topics_[info.topic];
       t.type = info.type;
       t.qos = info.qos;
+      // Map nodes do not move: the callback keeps its topic's entry.
+      Topic* entry = &t;
       const std::string name = info.topic;
-      t.subscription = ctx_.subscribe_raw(mine, [this, name](std::span<const std::uint8_t> p, const SampleInfo& i) {
-        on_sample(name, p, i);
+      t.subscription = ctx_.subscribe_raw(mine, [this, entry, name](std::span<const std::uint8_t> p, const SampleInfo& i) {
+        on_sample(name, *entry, p, i);
       });
       ctx_.log().info("recording '{}' ({})", info.topic, info.type);
     }
@@ -169,8 +171,7 @@ class Recorder : public Component {
     t.has_channel = true;
   }
 
-  void on_sample(const std::string& name, std::span<const std::uint8_t> payload, const SampleInfo& info) {
-    Topic& t = topics_.at(name);
+  void on_sample(const std::string& name, Topic& t, std::span<const std::uint8_t> payload, const SampleInfo& info) {
     ++t.received;
     auto [last, first] = t.last_sequence.try_emplace(info.writer_id, info.sequence);
     if (!first) {
