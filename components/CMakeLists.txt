@@ -1,5 +1,6 @@
 add_subdirectory(motion_generator)
 add_subdirectory(motion_monitor)
 add_subdirectory(learner)
+add_subdirectory(raven_bridge)
 add_subdirectory(recorder)
 add_subdirectory(player)
