@@ -2,7 +2,7 @@
 # rules, frames, capped steps. The raven_bridge and sim_raven components go on top.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
-add_library(hubot_raven SHARED src/itp.cpp src/sim.cpp)
+add_library(hubot_raven SHARED src/itp.cpp src/sim.cpp src/udp.cpp)
 add_library(hubot::raven ALIAS hubot_raven)
 target_include_directories(hubot_raven PUBLIC include)
 target_link_libraries(hubot_raven PUBLIC Eigen3::Eigen PRIVATE hubot_warnings)
@@ -13,4 +13,14 @@ if(HUBOT_BUILD_TESTS)
     target_link_libraries(${name}_test PRIVATE hubot_raven GTest::gtest_main hubot_warnings)
     gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
   endforeach()
+endif()
+
+# The simulated Raven behind UDP.
+hubot_add_component(sim_raven SOURCES sim_raven_component.cpp LIBS hubot_raven)
+
+if(HUBOT_BUILD_TESTS)
+  add_executable(sim_raven_component_test test/sim_raven_component_test.cpp)
+  target_link_libraries(sim_raven_component_test PRIVATE hubot_raven hubot::testing GTest::gtest_main hubot_warnings)
+  add_dependencies(sim_raven_component_test hubot_component_sim_raven)
+  gtest_discover_tests(sim_raven_component_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endif()

@@ -1,0 +1,59 @@
+#include "hubot/raven/udp.hpp"
+
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netdb.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+namespace hubot::raven {
+
+UdpSocket::UdpSocket(std::uint16_t port) {
+  fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (fd_ < 0) throw UdpError(std::string("cannot open a UDP socket: ") + std::strerror(errno));
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_ANY);
+  a.sin_port = htons(port);
+  if (::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+    const std::string why = std::strerror(errno);
+    ::close(fd_);
+    throw UdpError("cannot bind UDP port " + std::to_string(port) + ": " + why);
+  }
+  socklen_t len = sizeof a;
+  ::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len);
+  port_ = ntohs(a.sin_port);
+}
+
+UdpSocket::~UdpSocket() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+bool UdpSocket::send_to(const std::string& host, std::uint16_t port, std::span<const std::uint8_t> data) {
+  if (host != cached_host_ || port != cached_port_) {
+    addrinfo hints{}, *res = nullptr;
+    hints.ai_family = AF_INET;
+    hints.ai_socktype = SOCK_DGRAM;
+    if (::getaddrinfo(host.c_str(), nullptr, &hints, &res) != 0 || !res)
+      throw UdpError("cannot resolve host '" + host + "'");
+    cached_ = *reinterpret_cast<sockaddr_in*>(res->ai_addr);
+    cached_.sin_port = htons(port);
+    ::freeaddrinfo(res);
+    cached_host_ = host;
+    cached_port_ = port;
+  }
+  const ssize_t n = ::sendto(fd_, data.data(), data.size(), 0, reinterpret_cast<const sockaddr*>(&cached_), sizeof cached_);
+  return n == static_cast<ssize_t>(data.size());
+}
+
+long UdpSocket::receive(std::vector<std::uint8_t>& buffer) {
+  // MSG_TRUNC: the datagram's real size, so that an oversized one is seen as such.
+  const ssize_t n = ::recv(fd_, buffer.data(), buffer.size(), MSG_TRUNC);
+  if (n < 0) return -1;
+  return static_cast<long>(n);
+}
+
+}  // namespace hubot::raven
