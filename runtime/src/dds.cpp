@@ -3,10 +3,12 @@
 // components and generic tools (recorder, CLI) can share the participant.
 #include "hubot/runtime/dds.hpp"
 
+#include <atomic>
 #include <condition_variable>
 #include <cstring>
 #include <map>
 #include <set>
+#include <span>
 #include <stdexcept>
 #include <thread>
 
@@ -38,7 +40,7 @@ namespace {
 struct Envelope {
   const void* typed_in = nullptr;
   void* typed_out = nullptr;
-  const std::vector<std::uint8_t>* raw_in = nullptr;
+  const std::span<const std::uint8_t>* raw_in = nullptr;
   std::vector<std::uint8_t>* raw_out = nullptr;
 };
 
@@ -178,10 +180,18 @@ struct DdsSession::Impl : public fdds::DomainParticipantListener {
   std::map<std::uint64_t, DiscoveredEndpoint> endpoints;  // by endpoint guid
   frtps::GuidPrefix_t own_prefix;
   bool local_only = false;
-  // Samples written to be lost (fault injection): writer id and sequence number.
+  // Samples written to be lost (fault injection): writer id and sequence number. Every take
+  // asks; without fault injection the answer is one relaxed load, no lock.
   std::mutex lost_mutex;
   std::set<std::pair<std::uint64_t, std::uint64_t>> lost;
+  std::atomic<bool> any_lost{false};
+  void mark_lost(std::uint64_t writer, std::uint64_t seq) {
+    std::lock_guard<std::mutex> lock(lost_mutex);
+    lost.insert({writer, seq});
+    any_lost.store(true, std::memory_order_release);
+  }
   bool is_lost(std::uint64_t writer, std::uint64_t seq) {
+    if (!any_lost.load(std::memory_order_acquire)) return false;
     std::lock_guard<std::mutex> lock(lost_mutex);
     return lost.erase({writer, seq}) > 0;
   }
@@ -248,17 +258,14 @@ class WriterImpl : public DdsWriter {
     e.typed_in = sample;
     return count(writer_->write(&e));
   }
-  bool write_raw(const std::vector<std::uint8_t>& payload) override {
+  bool write_raw(std::span<const std::uint8_t> payload) override {
     Envelope e;
     e.raw_in = &payload;
     return count(writer_->write(&e));
   }
-  bool write_raw_lost(const std::vector<std::uint8_t>& payload) override {
+  bool write_raw_lost(std::span<const std::uint8_t> payload) override {
     // A writer numbers its samples 1, 2, ...: the next one is written + 1.
-    {
-      std::lock_guard<std::mutex> lock(session_.lost_mutex);
-      session_.lost.insert({hash_guid(writer_->guid()), written_ + 1});
-    }
+    session_.mark_lost(hash_guid(writer_->guid()), written_ + 1);
     return write_raw(payload);
   }
   int matched_readers() const override {

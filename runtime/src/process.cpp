@@ -498,13 +498,9 @@ struct RawSubscriptionSource : Source, RawSubscription {
 
 struct RawWriter : RawPublisher {
   explicit RawWriter(std::shared_ptr<DdsWriter> w) : writer(std::move(w)) {}
-  bool publish(std::span<const std::uint8_t> p) override {
-    buffer.assign(p.begin(), p.end());
-    return writer->write_raw(buffer);
-  }
+  bool publish(std::span<const std::uint8_t> p) override { return writer->write_raw(p); }
   int subscribers() const override { return writer->matched_readers(); }
   std::shared_ptr<DdsWriter> writer;
-  std::vector<std::uint8_t> buffer;
 };
 
 }  // namespace

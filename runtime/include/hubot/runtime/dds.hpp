@@ -8,6 +8,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -39,10 +40,10 @@ class DdsReader {
 
 class DdsWriter : public detail::Writer {
  public:
-  virtual bool write_raw(const std::vector<std::uint8_t>& payload) = 0;
+  virtual bool write_raw(std::span<const std::uint8_t> payload) = 0;
   /// Fault injection: writes a sample that the readers of this process never take, as if
   /// lost on the way; they see a gap in this writer's sequence numbers.
-  virtual bool write_raw_lost(const std::vector<std::uint8_t>& payload) = 0;
+  virtual bool write_raw_lost(std::span<const std::uint8_t> payload) = 0;
   /// Waits until reliable readers have every sample; false on timeout.
   virtual bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) = 0;
 };
