@@ -2,21 +2,22 @@
 # rules, frames, capped steps. The raven_bridge and sim_raven components go on top.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
-add_library(hubot_raven SHARED src/itp.cpp src/sim.cpp src/udp.cpp)
+add_library(hubot_raven SHARED src/itp.cpp src/sim.cpp src/bridge.cpp src/udp.cpp src/local_socket.cpp)
 add_library(hubot::raven ALIAS hubot_raven)
 target_include_directories(hubot_raven PUBLIC include)
 target_link_libraries(hubot_raven PUBLIC Eigen3::Eigen PRIVATE hubot_warnings)
 
 if(HUBOT_BUILD_TESTS)
-  foreach(name itp sim)
+  foreach(name itp sim bridge)
     add_executable(${name}_test test/${name}_test.cpp)
     target_link_libraries(${name}_test PRIVATE hubot_raven GTest::gtest_main hubot_warnings)
     gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
   endforeach()
 endif()
 
-# The simulated Raven behind UDP.
+# The simulated Raven and the bridge, each behind UDP or an in-process link.
 hubot_add_component(sim_raven SOURCES sim_raven_component.cpp LIBS hubot_raven)
+hubot_add_component(raven_bridge SOURCES raven_bridge_component.cpp LIBS hubot_raven)
 
 if(HUBOT_BUILD_TESTS)
   add_executable(sim_raven_component_test test/sim_raven_component_test.cpp)

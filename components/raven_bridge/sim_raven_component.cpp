@@ -1,6 +1,11 @@
-// sim_raven: the Raven side of the ITP link over UDP — the SimulatedRaven behind a socket.
-// Under the wall clock it listens on command_port at 1 kHz and sends its absolute state to
-// state_host:state_port. (The in-process link for the simulated clock comes next.)
+// sim_raven: the Raven side of the ITP link — the SimulatedRaven behind a datagram socket.
+// Under the wall clock the socket is UDP (command_port in, state to state_host:state_port)
+// and each command is handled the moment it arrives; under the simulated clock it is an
+// in-process link on the same port numbers, so a simulated trial is deterministic.
+// Control cycle 1 kHz. The state goes back after every command datagram (a reply, so the
+// master sees the effect of its packet at once) and, while no command comes, at state_rate.
+#include <map>
+
 #include <spdlog/spdlog.h>
 
 #include <hubot/component.hpp>
@@ -15,24 +20,36 @@ using namespace hubot::raven;
 class SimRaven : public Component {
  public:
   static ComponentSpec spec() {
-    return ComponentSpec("sim_raven", "A simulated Raven II speaking the ITP link over UDP")
-        .param_int("command_port", kCommandPort, "", {1, 65535}, "UDP port the masters' packets arrive on")
-        .param_string("state_host", "127.0.0.1", "where the absolute state is sent")
-        .param_int("state_port", kStatePort, "", {1, 65535}, "UDP port of the state packets")
-        .param_double("state_rate", 1000.0, "Hz", {1.0, 1000.0}, "state packets per second")
+    return ComponentSpec("sim_raven", "A simulated Raven II speaking the ITP link (UDP, or in-process on the simulated clock)")
+        .param_int("command_port", kCommandPort, "", {1, 65535}, "port the masters' packets arrive on")
+        .param_string("state_host", "127.0.0.1", "where the absolute state is sent (UDP)")
+        .param_int("state_port", kStatePort, "", {1, 65535}, "port of the state packets")
+        .param_double("state_rate", 1000.0, "Hz", {1.0, 1000.0}, "state packets per second while no command arrives")
         .param_double("lag", 0.005, "s", {1e-4, 1.0}, "time constant of the arms following their commands")
+        .param_bool("estop", false, "start with the emergency stop pressed")
         .run_on_own_thread();
   }
 
-  explicit SimRaven(Context& ctx) : ctx_(ctx) {
-    if (ctx.simulated_clock())
-      throw std::invalid_argument("sim_raven runs over UDP under the wall clock only, for now");
+  explicit SimRaven(Context& ctx)
+      : ctx_(ctx),
+        state_host_(ctx.param<std::string>("state_host")),
+        state_port_(static_cast<std::uint16_t>(ctx.param<std::int64_t>("state_port"))),
+        received_(ctx.counter("received")),
+        applied_(ctx.counter("applied")) {
     SimOptions o;
     o.lag_s = ctx.param<double>("lag");
     raven_ = SimulatedRaven(o);
-    socket_ = std::make_unique<UdpSocket>(static_cast<std::uint16_t>(ctx.param<std::int64_t>("command_port")));
-    state_host_ = ctx.param<std::string>("state_host");
-    state_port_ = static_cast<std::uint16_t>(ctx.param<std::int64_t>("state_port"));
+    raven_.set_estop(ctx.param<bool>("estop"));
+    const auto port = static_cast<std::uint16_t>(ctx.param<std::int64_t>("command_port"));
+    if (ctx.simulated_clock()) {
+      auto local = std::make_unique<LocalSocket>(port);
+      local->on_arrival([t = ctx.trigger([this] { on_commands(); }, "commands")] { t.notify(); });
+      socket_ = std::move(local);
+    } else {
+      auto udp = std::make_unique<UdpSocket>(port);
+      ctx.on_readable(udp->fd(), [this] { on_commands(); }, "commands");
+      socket_ = std::move(udp);
+    }
     state_every_ = std::max(1, static_cast<int>(std::lround(1000.0 / ctx.param<double>("state_rate"))));
     buffer_.resize(2048);
     ctx.timer(std::chrono::milliseconds(1), [this] { cycle(); }, "control");
@@ -46,22 +63,45 @@ class SimRaven : public Component {
   }
 
  private:
-  void cycle() {
-    const double now = static_cast<double>(ctx_.now().count()) * 1e-9;
-    for (long n; (n = socket_->receive(buffer_)) >= 0;)
+  double now_s() const { return static_cast<double>(ctx_.now().count()) * 1e-9; }
+
+  void on_commands() {
+    const double now = now_s();
+    bool any = false;
+    for (long n; (n = socket_->receive(buffer_)) >= 0; any = true)
       raven_.receive(std::span(buffer_).first(std::min<std::size_t>(static_cast<std::size_t>(n), buffer_.size())), now);
-    raven_.step(0.001, now);
-    if (++cycles_ % state_every_ == 0) socket_->send_to(state_host_, state_port_, encode(raven_.state_packet()));
+    if (!any) return;
+    const auto& c = raven_.counters();
+    received_.set(c.received);
+    applied_.set(c.applied);
+    for (const auto& [why, n] : c.rejected) {
+      auto it = rejected_.find(why);
+      if (it == rejected_.end()) it = rejected_.emplace(why, ctx_.counter("rejected " + why)).first;
+      it->second.set(n);
+    }
+    send_state();
+    replied_ = true;
   }
+
+  void cycle() {
+    raven_.step(0.001, now_s());
+    if (!replied_ && ++quiet_cycles_ % state_every_ == 0) send_state();
+    replied_ = false;
+  }
+
+  void send_state() { socket_->send_to(state_host_, state_port_, encode(raven_.state_packet())); }
 
   Context& ctx_;
   SimulatedRaven raven_;
-  std::unique_ptr<UdpSocket> socket_;
+  std::unique_ptr<DatagramSocket> socket_;
   std::string state_host_;
-  std::uint16_t state_port_ = kStatePort;
+  std::uint16_t state_port_;
   int state_every_ = 1;
-  std::uint64_t cycles_ = 0;
+  std::uint64_t quiet_cycles_ = 0;
+  bool replied_ = false;
   std::vector<std::uint8_t> buffer_;
+  Counter received_, applied_;
+  std::map<std::string, Counter> rejected_;
 };
 
 }  // namespace hubot::components

@@ -18,8 +18,14 @@
 #include <sstream>
 #include <thread>
 
+#include <cerrno>
+#include <cstring>
+
+#include <poll.h>
 #include <pthread.h>
+#include <sys/eventfd.h>
 #include <sys/prctl.h>
+#include <unistd.h>
 #include <sched.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -101,8 +107,16 @@ struct Source {
 /// Serializes the callbacks of one component. See the file comment.
 class Strand {
  public:
-  explicit Strand(ComponentHost& host, bool own_thread) : host_(host), own_thread_(own_thread) {}
-  ~Strand() { disable(); }
+  explicit Strand(ComponentHost& host, bool own_thread) : host_(host), own_thread_(own_thread) {
+    if (own_thread_) {
+      event_fd_ = ::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
+      if (event_fd_ < 0) throw std::runtime_error(std::string("eventfd: ") + std::strerror(errno));
+    }
+  }
+  ~Strand() {
+    disable();
+    if (event_fd_ >= 0) ::close(event_fd_);
+  }
 
   void add(Source* s) { sources_.push_back(s); }
 
@@ -130,11 +144,7 @@ class Strand {
     if (disabled_.exchange(true)) return;
     if (!enabled_) return;  // never released its initial hold: nothing can run
     if (own_thread_) {
-      {
-        std::lock_guard<std::mutex> lock(wake_mutex_);
-        stop_thread_ = true;
-      }
-      wake_cv_.notify_all();
+      stop_thread();
       if (thread_.joinable()) thread_.join();
       return;
     }
@@ -163,24 +173,40 @@ class Strand {
     } while (requests_.fetch_sub(seen, std::memory_order_acq_rel) != seen);
   }
 
-  // Own-thread waiting.
+  // Own-thread waiting: notifications write an eventfd that the thread polls together with
+  // the file descriptors its component watches.
   void wake() {
-    {
-      std::lock_guard<std::mutex> lock(wake_mutex_);
-      woken_ = true;
+    const std::uint64_t one = 1;
+    while (::write(event_fd_, &one, sizeof one) < 0 && errno == EINTR) {
     }
-    wake_cv_.notify_one();
   }
-  /// Waits until woken, stopped or `deadline` (steady ns, 0 = none); false when stopping.
-  bool wait(std::int64_t deadline) {
-    std::unique_lock<std::mutex> lock(wake_mutex_);
-    auto ready = [&] { return woken_ || stop_thread_; };
-    if (deadline > 0)
-      wake_cv_.wait_until(lock, Clock::time_point(nanoseconds(deadline)), ready);
-    else
-      wake_cv_.wait(lock, ready);
-    woken_ = false;
-    return !stop_thread_;
+  void stop_thread() {
+    stop_thread_.store(true);
+    wake();
+  }
+  bool stopping() const { return stop_thread_.load(); }
+  /// Waits until woken, a watched descriptor is readable, stopped or `deadline` (steady ns,
+  /// 0 = none); posts the sources whose descriptors are readable; false when stopping.
+  bool wait(std::int64_t deadline, std::vector<pollfd>& fds, const std::vector<Source*>& fd_sources) {
+    fds[0] = pollfd{event_fd_, POLLIN, 0};
+    timespec ts{};
+    timespec* timeout = nullptr;
+    if (deadline > 0) {
+      const std::int64_t left = std::max<std::int64_t>(0, deadline - steady_ns());
+      ts.tv_sec = static_cast<time_t>(left / 1'000'000'000);
+      ts.tv_nsec = static_cast<long>(left % 1'000'000'000);
+      timeout = &ts;
+    }
+    const int n = ::ppoll(fds.data(), fds.size(), timeout, nullptr);
+    if (n > 0) {
+      if (fds[0].revents & POLLIN) {
+        std::uint64_t count;
+        (void)!::read(event_fd_, &count, sizeof count);
+      }
+      for (std::size_t i = 1; i < fds.size(); ++i)
+        if (fds[i].revents & (POLLIN | POLLERR | POLLHUP)) post_local(fd_sources[i - 1]);
+    }
+    return !stop_thread_.load();
   }
   /// Own thread: marks `s` pending without waking (we are the thread).
   void post_local(Source* s) {
@@ -200,10 +226,8 @@ class Strand {
   std::atomic<bool> disabled_{false};
   bool enabled_ = false;
   std::thread thread_;
-  std::mutex wake_mutex_;
-  std::condition_variable wake_cv_;
-  bool woken_ = false;
-  bool stop_thread_ = false;
+  int event_fd_ = -1;
+  std::atomic<bool> stop_thread_{false};
 };
 
 struct TimerSource;
@@ -298,6 +322,25 @@ struct TimerSource : Source {
   Process::Impl& process_;
 };
 
+/// A file descriptor the own thread polls; its callback runs when it is readable.
+struct FdSource : Source {
+  FdSource(std::string n, int f, std::function<void()> cb) : Source(std::move(n)), fd(f), callback(std::move(cb)) {}
+  void process() override;
+  int fd;
+  std::function<void()> callback;
+  Strand* strand = nullptr;
+};
+
+namespace detail {
+/// A callback that anything may set off (Trigger).
+struct TriggerTarget : Source {
+  TriggerTarget(std::string n, std::function<void()> cb) : Source(std::move(n)), callback(std::move(cb)) {}
+  void process() override;
+  std::function<void()> callback;
+  Strand* strand = nullptr;
+};
+}  // namespace detail
+
 class ComponentHost {
  public:
   ComponentHost(Process::Impl& proc, const ResolvedComponent& rc)
@@ -365,7 +408,10 @@ class ComponentHost {
   std::vector<std::unique_ptr<Source>> sources;
   std::vector<std::shared_ptr<CountingWriter>> writers;
   std::vector<TimerSource*> timers;
+  std::vector<FdSource*> fd_sources;  // own thread only
   TimerQueue own_timers;  // own thread only
+  std::vector<std::pair<std::string, std::shared_ptr<std::atomic<std::uint64_t>>>> counters;
+  mutable std::mutex counters_mutex;  // counters may be created while the summary is read
 
   /// Runs `f` as a callback of `source`: counts, errors, failure policy.
   template <class F>
@@ -392,10 +438,13 @@ class ComponentHost {
     if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0) realtime = true;
     prctl(PR_SET_TIMERSLACK, 1UL);
     strand_.run();  // releases the hold taken at construction
-    while (true) {
+    std::vector<pollfd> fds(1 + fd_sources.size());
+    for (std::size_t i = 0; i < fd_sources.size(); ++i) fds[i + 1] = pollfd{fd_sources[i]->fd, POLLIN, 0};
+    std::vector<Source*> watched(fd_sources.begin(), fd_sources.end());
+    while (!strand_.stopping()) {
       const std::int64_t deadline = own_timers.empty() ? 0 : own_timers.next_due();
-      if (deadline == 0 || deadline > steady_ns()) {
-        if (!strand_.wait(deadline)) break;
+      if (!strand_.has_requests() && (deadline == 0 || deadline > steady_ns())) {
+        if (!strand_.wait(deadline, fds, watched)) break;
       }
       const std::int64_t now = steady_ns();
       while (!own_timers.empty() && own_timers.next_due() <= now) {
@@ -438,6 +487,20 @@ void TimerSource::process() {
   const std::int64_t busy = steady_ns() - t0;
   busy_max_ns = std::max(busy_max_ns, busy);
   if (busy > period) ++overruns;
+}
+
+void FdSource::process() {
+  pending.store(0, std::memory_order_release);
+  strand->host().guarded(*this, callback);
+}
+
+void detail::TriggerTarget::process() {
+  if (pending.exchange(0, std::memory_order_acq_rel) == 0) return;
+  strand->host().guarded(*this, callback);
+}
+
+void Trigger::notify() const {
+  if (target_) target_->strand->notify(target_);
 }
 
 namespace {
@@ -595,6 +658,38 @@ void Context::timer(nanoseconds period, std::function<void()> callback, std::str
   host_.strand().add(source.get());
   host_.timers.push_back(source.get());
   host_.sources.push_back(std::move(source));
+}
+
+Trigger Context::trigger(std::function<void()> callback, std::string name) {
+  auto source = std::make_unique<detail::TriggerTarget>("trigger " + name, std::move(callback));
+  source->strand = &host_.strand();
+  host_.strand().add(source.get());
+  Trigger t(source.get());
+  host_.sources.push_back(std::move(source));
+  return t;
+}
+
+void Context::on_readable(int fd, std::function<void()> callback, std::string name) {
+  if (host_.proc().started)
+    throw std::logic_error("component '" + host_.name() + "': descriptors are watched from the constructor or on_start");
+  if (fd < 0) throw std::invalid_argument("component '" + host_.name() + "': '" + name + "' watches no descriptor");
+  if (!host_.strand().own_thread())
+    throw std::logic_error("component '" + host_.name() + "' watches a file descriptor ('" + name + "'), which needs " +
+                           (simulated_clock() ? "the wall clock (under the simulated clock use an in-process link)"
+                                              : "its own thread (own_thread: true)"));
+  auto source = std::make_unique<FdSource>("readable " + name, fd, std::move(callback));
+  source->strand = &host_.strand();
+  host_.strand().add(source.get());
+  host_.fd_sources.push_back(source.get());
+  host_.sources.push_back(std::move(source));
+}
+
+Counter Context::counter(const std::string& name) {
+  std::lock_guard<std::mutex> lock(host_.counters_mutex);
+  for (const auto& [n, v] : host_.counters)
+    if (n == name) return Counter(v);
+  host_.counters.emplace_back(name, std::make_shared<std::atomic<std::uint64_t>>(0));
+  return Counter(host_.counters.back().second);
 }
 
 const ParamValue& Context::param_value(std::string_view name) const {
@@ -825,8 +920,24 @@ std::string Process::summary() const {
       }
       out << line;
     }
+    std::lock_guard<std::mutex> lock(h->counters_mutex);
+    if (!h->counters.empty()) {
+      std::string counts = "    counters:";
+      for (const auto& [n, v] : h->counters) counts += " " + n + " " + std::to_string(v->load()) + ",";
+      counts.back() = '\n';
+      out << counts;
+    }
   }
   return out.str();
+}
+
+std::vector<ComponentCount> Process::counters() const {
+  std::vector<ComponentCount> out;
+  for (const auto& h : impl_->hosts) {
+    std::lock_guard<std::mutex> lock(h->counters_mutex);
+    for (const auto& [n, v] : h->counters) out.push_back({h->name(), n, v->load()});
+  }
+  return out;
 }
 
 std::atomic<bool>& stop_signal() {

@@ -89,6 +89,7 @@ Packet SimulatedRaven::state_packet() {
     s.qw[a] = q.w() == 0 ? 1e-12 : q.w();
     s.grasp[a] = static_cast<std::int32_t>(std::lround(p.grasp * 1e3));
   }
+  s.version = sequence_.last();  // Hubot's state packets echo the last command sequence
   s.surgeon_mode = static_cast<std::int32_t>(estop_ ? RunLevel::kEStop : level_);
   return sealed(s);
 }

@@ -13,7 +13,7 @@ namespace hubot::raven {
 
 UdpSocket::UdpSocket(std::uint16_t port) {
   fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-  if (fd_ < 0) throw UdpError(std::string("cannot open a UDP socket: ") + std::strerror(errno));
+  if (fd_ < 0) throw LinkError(std::string("cannot open a UDP socket: ") + std::strerror(errno));
   sockaddr_in a{};
   a.sin_family = AF_INET;
   a.sin_addr.s_addr = htonl(INADDR_ANY);
@@ -21,7 +21,7 @@ UdpSocket::UdpSocket(std::uint16_t port) {
   if (::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
     const std::string why = std::strerror(errno);
     ::close(fd_);
-    throw UdpError("cannot bind UDP port " + std::to_string(port) + ": " + why);
+    throw LinkError("cannot bind UDP port " + std::to_string(port) + ": " + why);
   }
   socklen_t len = sizeof a;
   ::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len);
@@ -38,7 +38,7 @@ bool UdpSocket::send_to(const std::string& host, std::uint16_t port, std::span<c
     hints.ai_family = AF_INET;
     hints.ai_socktype = SOCK_DGRAM;
     if (::getaddrinfo(host.c_str(), nullptr, &hints, &res) != 0 || !res)
-      throw UdpError("cannot resolve host '" + host + "'");
+      throw LinkError("cannot resolve host '" + host + "'");
     cached_ = *reinterpret_cast<sockaddr_in*>(res->ai_addr);
     cached_.sin_port = htons(port);
     ::freeaddrinfo(res);

@@ -3,6 +3,7 @@
 // parameters, logger, clock). Components never see DDS.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -151,6 +152,44 @@ class RawPublisher {
   virtual int subscribers() const = 0;
 };
 
+/// A named count of a component, shown in the launch summary under it (packets rejected by
+/// reason, link drops...). Cheap to copy; add() and set() are lock-free and callable from
+/// any thread.
+class Counter {
+ public:
+  Counter() = default;
+  explicit Counter(std::shared_ptr<std::atomic<std::uint64_t>> v) : value_(std::move(v)) {}
+  void add(std::uint64_t n = 1) const {
+    if (value_) value_->fetch_add(n, std::memory_order_relaxed);
+  }
+  void set(std::uint64_t v) const {
+    if (value_) value_->store(v, std::memory_order_relaxed);
+  }
+  std::uint64_t value() const { return value_ ? value_->load(std::memory_order_relaxed) : 0; }
+
+ private:
+  std::shared_ptr<std::atomic<std::uint64_t>> value_;
+};
+
+namespace detail {
+struct TriggerTarget;
+}
+
+/// Runs a callback of its component on the component's strand when notified, from any thread
+/// or any other component's callback: the way to hand the component an event that is neither
+/// a sample nor a timer (a datagram on an in-process link). Under the simulated clock the
+/// callback runs inside notify() when the component is idle, or as soon as its running
+/// callback returns, so runs stay deterministic. Valid while its component lives.
+class Trigger {
+ public:
+  Trigger() = default;
+  explicit Trigger(detail::TriggerTarget* t) : target_(t) {}
+  void notify() const;
+
+ private:
+  detail::TriggerTarget* target_ = nullptr;
+};
+
 namespace detail {
 /// Type-erased writer implemented by the runtime.
 class Writer {
@@ -224,6 +263,18 @@ class Context {
   /// its period (lateness, overruns) appear in the launch summary under `name`.
   void timer(std::chrono::nanoseconds period, std::function<void()> callback,
              std::string name = "timer");
+
+  /// A callback on this component's strand that anything may set off (see Trigger).
+  Trigger trigger(std::function<void()> callback, std::string name = "trigger");
+
+  /// Calls `callback` on the component's own thread whenever `fd` is readable (level
+  /// triggered: read until it would block). Wall clock and own thread only; the component
+  /// keeps `fd` open for its whole life. Created in the constructor or on_start.
+  void on_readable(int fd, std::function<void()> callback, std::string name = "readable");
+
+  /// A count shown under this component in the launch summary, by name (the same name gives
+  /// the same counter).
+  Counter counter(const std::string& name);
 
   /// The value of a declared parameter, already checked against its type and range.
   template <class T>

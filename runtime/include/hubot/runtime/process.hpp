@@ -36,6 +36,13 @@ struct ProcessOptions {
 /// read takes its reader's profile).
 std::vector<TopicInfo> graph_topics(const CheckedGraph& graph);
 
+/// One named count of one component (Context::counter).
+struct ComponentCount {
+  std::string component;
+  std::string name;
+  std::uint64_t value = 0;
+};
+
 class Process {
  public:
   explicit Process(const ProcessOptions& options);
@@ -72,6 +79,8 @@ class Process {
 
   /// Per component: callbacks, errors, publications, timers with period statistics.
   std::string summary() const;
+  /// Every component's counters, in creation order.
+  std::vector<ComponentCount> counters() const;
 
   struct Impl;
 

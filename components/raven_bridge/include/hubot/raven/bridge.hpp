@@ -1,0 +1,120 @@
+// The master side of the ITP link as plain C++/Eigen (no DDS, no sockets): what the
+// raven_bridge component does each control cycle. It reads the Raven's absolute state
+// packets, keeps an estimate of the pose the Raven is commanded to (its desired pose), and
+// turns absolute targets (interpolated from where the arm is: linear on position, slerp on
+// orientation) or teleoperation increments into capped ITP increments, one packet per cycle.
+// Without a fresh link, a fresh command, the pedal down and the Raven pedal-down it sends
+// keep-alive packets that move nothing.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <span>
+#include <string>
+
+#include "hubot/raven/itp.hpp"
+
+namespace hubot::raven {
+
+struct BridgeOptions {
+  Caps caps;                       ///< most one packet may move an arm (never exceeded)
+  double link_timeout_s = 0.05;    ///< no state for longer: the link is lost
+  double command_timeout_s = 0.1;  ///< no command for longer: hold, surgeon disengaged
+  double settle_s = 0.05;          ///< target still and reached this long: the arm is at rest
+  double drift_time_s = 0.2;       ///< at rest, the estimate follows the measured pose with this time constant
+};
+
+/// The robot as the last state packet told it.
+struct Measured {
+  std::array<ArmPose, 2> arms;
+  RunLevel level = RunLevel::kEStop;
+  double time_s = -1;          ///< when it arrived (bridge clock); < 0: never
+  std::uint32_t echoed = 0;    ///< the Raven's last command sequence, if it reports it (else 0)
+};
+
+/// Round trips of the link: command packet sent → state packet echoing its sequence, in µs.
+class RoundTrips {
+ public:
+  void add(double seconds);
+  std::uint64_t count() const { return count_; }
+  /// Upper edge of the 1 µs bin holding quantile q [µs] (0 without samples).
+  double quantile_us(double q) const;
+  double max_us() const { return max_us_; }
+
+ private:
+  std::array<std::uint32_t, 20001> bins_{};  // 1 µs bins up to 20 ms, then one overflow bin
+  std::uint64_t count_ = 0;
+  double max_us_ = 0;
+};
+
+class RavenCommander {
+ public:
+  explicit RavenCommander(const BridgeOptions& options = {});
+
+  /// A datagram from the state port at `now_s`. True if it was a state packet and taken;
+  /// otherwise it is counted under its reason.
+  bool receive_state(std::span<const std::uint8_t> datagram, double now_s);
+
+  /// Absolute targets per arm in its base frame (nullopt: hold that arm), at `now_s`.
+  void command_absolute(const std::array<std::optional<ArmPose>, 2>& targets, double now_s);
+  /// Teleoperation increments per arm in its base frame (nullopt: hold that arm).
+  void command_increment(const std::array<std::optional<Step>, 2>& steps, double now_s);
+  /// The surgeon's engage pedal (down: the robot may move).
+  void set_pedal(bool down) { pedal_down_ = down; }
+
+  /// The packet of this control cycle (call once per cycle, 1 kHz), sequence from 1.
+  Packet next_packet(double now_s);
+
+  /// A state packet has arrived within the link timeout.
+  bool link_up(double now_s) const;
+  const Measured& measured() const { return measured_; }
+  /// The pose the Raven is commanded to, as the bridge tracks it.
+  const std::array<ArmPose, 2>& estimate() const { return estimate_; }
+  /// The last packet moved the robot (engaged, non-zero increments allowed).
+  bool engaged() const { return engaged_; }
+
+  std::uint64_t sent() const { return sequence_; }
+  std::uint64_t states() const { return states_; }
+  std::uint64_t link_losses() const { return link_losses_; }
+  const std::map<std::string, std::uint64_t>& rejected() const { return rejected_; }
+  const RoundTrips& round_trips() const { return round_trips_; }
+
+ private:
+  struct ArmGoal {
+    bool active = false;
+    // Absolute: the segment the arm is interpolated along.
+    ArmPose from, to;
+    double start_s = 0, duration_s = 0;
+    double moved_s = -1;    ///< when the goal last moved
+    double reached_s = -1;  ///< since when the estimate has been at the goal (< 0: it is not)
+  };
+  ArmPose goal_at(int arm, double now_s) const;
+  void resync();
+  void hold_all();
+  void reject(std::string_view why) { ++rejected_[std::string(why)]; }
+
+  BridgeOptions o_;
+  Caps inner_caps_;  ///< the caps less one quantum, so that the rounded increments stay within them
+  Measured measured_;
+  std::array<ArmPose, 2> estimate_;
+  std::array<ArmGoal, 2> goal_;
+  bool incremental_ = false;
+  double last_command_s_ = -1;
+  double last_packet_s_ = -1;
+  double command_period_s_ = 0;
+  bool pedal_down_ = false;
+  bool engaged_ = false;
+  bool was_up_ = false;
+  bool estimate_valid_ = false;
+  std::uint32_t sequence_ = 0;
+  std::array<double, 1024> sent_at_{};
+  std::uint32_t last_echo_ = 0;
+  std::uint32_t last_state_sequence_ = 0;
+  std::uint64_t states_ = 0, link_losses_ = 0;
+  std::map<std::string, std::uint64_t> rejected_;
+  RoundTrips round_trips_;
+};
+
+}  // namespace hubot::raven

@@ -1,0 +1,201 @@
+// raven_bridge: Hubot's side of the Raven II ITP link. Robot commands in (absolute targets or
+// teleoperation increments, robot/servo_cp), one 124-byte u_struct per millisecond out to the
+// Raven, its absolute state in on state_port and out as the robot state (robot/measured_cp) at
+// the rate it arrives. The link logic is RavenCommander; this is the adapter to topics and
+// sockets (UDP under the wall clock, an in-process link under the simulated clock).
+#include <cmath>
+#include <map>
+
+#include <spdlog/spdlog.h>
+
+#include <hubot/component.hpp>
+#include <hubot/msgs.hpp>
+
+#include "hubot/raven/bridge.hpp"
+#include "hubot/raven/udp.hpp"
+
+namespace hubot::components {
+
+using namespace hubot::raven;
+
+class RavenBridge : public Component {
+ public:
+  static ComponentSpec spec() {
+    return ComponentSpec("raven_bridge", "The Raven II ITP link: robot commands to UDP packets, the Raven's state to the robot state")
+        .optional_input<msg::RobotCommand>("robot/servo_cp", "command", "absolute targets or increments per arm")
+        .optional_input<msg::Pedals>("console/pedals", "default", "the surgeon's engage pedal")
+        .output<msg::RobotState>("robot/measured_cp", "sensor", "state of both arms as the Raven reports it")
+        .param_string("raven_host", "127.0.0.1", "the Raven control computer (UDP)")
+        .param_int("raven_port", kCommandPort, "", {1, 65535}, "its command port")
+        .param_int("state_port", kStatePort, "", {1, 65535}, "port the Raven's state packets arrive on")
+        .param_double("max_step", 0.003, "m", {1e-6, 0.015}, "most one packet moves a tool tip")
+        .param_double("max_rotation", 5.0, "deg", {0.01, 30.0}, "most one packet turns a tool")
+        .param_double("max_grasp_step", 0.05, "rad", {0.002, 0.5}, "most one packet opens or closes a jaw")
+        .param_double("link_timeout", 0.05, "s", {0.002, 5.0}, "no state for longer: the link is lost")
+        .param_double("command_timeout", 0.1, "s", {0.002, 5.0}, "no command for longer: hold")
+        .param_bool("use_pedal", true, "move only while the engage pedal (console/pedals) is down")
+        .param_string("frame", "raven_base", "frame id of the published poses (each arm in its base frame)")
+        .run_on_own_thread();
+  }
+
+  explicit RavenBridge(Context& ctx)
+      : ctx_(ctx),
+        out_(ctx.publisher<msg::RobotState>("robot/measured_cp")),
+        raven_host_(ctx.param<std::string>("raven_host")),
+        raven_port_(static_cast<std::uint16_t>(ctx.param<std::int64_t>("raven_port"))),
+        sent_(ctx.counter("sent")),
+        states_(ctx.counter("states")),
+        losses_(ctx.counter("link losses")),
+        rtt_p50_(ctx.counter("round trip p50 us")),
+        rtt_p99_(ctx.counter("round trip p99 us")),
+        rtt_max_(ctx.counter("round trip max us")) {
+    BridgeOptions o;
+    o.caps.position_m = ctx.param<double>("max_step");
+    o.caps.rotation_rad = ctx.param<double>("max_rotation") * M_PI / 180.0;
+    o.caps.grasp_rad = ctx.param<double>("max_grasp_step");
+    o.link_timeout_s = ctx.param<double>("link_timeout");
+    o.command_timeout_s = ctx.param<double>("command_timeout");
+    link_ = RavenCommander(o);
+    link_.set_pedal(!ctx.param<bool>("use_pedal"));
+    state_.header().frame_id(ctx.param<std::string>("frame"));
+
+    const auto state_port = static_cast<std::uint16_t>(ctx.param<std::int64_t>("state_port"));
+    if (ctx.simulated_clock()) {
+      auto local = std::make_unique<LocalSocket>(state_port);
+      local->on_arrival([t = ctx.trigger([this] { on_states(); }, "states")] { t.notify(); });
+      socket_ = std::move(local);
+    } else {
+      auto udp = std::make_unique<UdpSocket>(state_port);
+      ctx.on_readable(udp->fd(), [this] { on_states(); }, "states");
+      socket_ = std::move(udp);
+    }
+    buffer_.resize(2048);
+    ctx.subscribe<msg::RobotCommand>("robot/servo_cp", [this](const msg::RobotCommand& c) { on_command(c); });
+    if (ctx.param<bool>("use_pedal"))
+      ctx.subscribe<msg::Pedals>("console/pedals", [this](const msg::Pedals& p) { link_.set_pedal(p.engage()); });
+    ctx.timer(std::chrono::milliseconds(1), [this] { cycle(); }, "link");
+  }
+
+  void on_stop() override {
+    update_counters();
+    ctx_.log().info("packets sent {}, states {}, link losses {}, round trip p50 {:.0f} us p99 {:.0f} us max {:.0f} us",
+                    link_.sent(), link_.states(), link_.link_losses(), link_.round_trips().quantile_us(0.5),
+                    link_.round_trips().quantile_us(0.99), link_.round_trips().max_us());
+  }
+
+ private:
+  double now_s() const { return static_cast<double>(ctx_.now().count()) * 1e-9; }
+
+  static Eigen::Quaterniond quaternion(const msg::Quaternion& q) { return {q.w(), q.x(), q.y(), q.z()}; }
+
+  void on_command(const msg::RobotCommand& c) {
+    const double now = now_s();
+    if (c.kind() == msg::COMMAND_ABSOLUTE) {
+      std::array<std::optional<ArmPose>, 2> targets;
+      for (std::size_t a = 0; a < 2; ++a) {
+        const auto& arm = c.arms()[a];
+        if (!arm.active()) continue;
+        const auto& p = arm.target().position();
+        ArmPose pose;
+        pose.position = Eigen::Vector3d(p.x(), p.y(), p.z());
+        pose.orientation = quaternion(arm.target().orientation());
+        pose.grasp = arm.grasp();
+        targets[a] = pose;
+      }
+      link_.command_absolute(targets, now);
+    } else {
+      std::array<std::optional<Step>, 2> steps;
+      for (std::size_t a = 0; a < 2; ++a) {
+        const auto& arm = c.arms()[a];
+        if (!arm.active()) continue;
+        const auto& p = arm.target().position();
+        Step s;
+        s.dp = Eigen::Vector3d(p.x(), p.y(), p.z());
+        s.dq = quaternion(arm.target().orientation());
+        if (s.dq.coeffs().squaredNorm() == 0) s.dq = Eigen::Quaterniond::Identity();  // no rotation given
+        s.dgrasp = arm.grasp();
+        steps[a] = s;
+      }
+      link_.command_increment(steps, now);
+    }
+  }
+
+  void on_states() {
+    const double now = now_s();
+    for (long n; (n = socket_->receive(buffer_)) >= 0;) {
+      const auto datagram = std::span(buffer_).first(std::min<std::size_t>(static_cast<std::size_t>(n), buffer_.size()));
+      if (link_.receive_state(datagram, now)) publish(true);
+    }
+  }
+
+  void cycle() {
+    const double now = now_s();
+    const bool up = link_.link_up(now);
+    if (up != was_up_) {
+      if (up)
+        ctx_.log().info("link to the Raven up");
+      else if (link_.states() > 0)
+        ctx_.log().warn("link to the Raven lost: no state for over {} ms; holding, surgeon disengaged",
+                        ctx_.param<double>("link_timeout") * 1e3);
+      was_up_ = up;
+    }
+    if (!up) publish(false);
+    if (!socket_->send_to(raven_host_, raven_port_, encode(link_.next_packet(now)))) ++send_failures_;
+    if (++cycles_ % 1000 == 0) update_counters();
+  }
+
+  void publish(bool valid) {
+    const Measured& m = link_.measured();
+    state_.header().stamp_ns(static_cast<std::uint64_t>(ctx_.now().count()));
+    state_.header().seq(++seq_);
+    for (std::size_t a = 0; a < 2; ++a) {
+      auto& arm = state_.arms()[a];
+      const ArmPose& p = m.arms[a];
+      arm.tip().position().x(p.position.x());
+      arm.tip().position().y(p.position.y());
+      arm.tip().position().z(p.position.z());
+      arm.tip().orientation().x(p.orientation.x());
+      arm.tip().orientation().y(p.orientation.y());
+      arm.tip().orientation().z(p.orientation.z());
+      arm.tip().orientation().w(p.orientation.w());
+      arm.grasp(p.grasp);
+    }
+    state_.run_level(static_cast<msg::RunLevel>(static_cast<int>(m.level)));
+    state_.valid(valid);
+    out_.publish(state_);
+  }
+
+  void update_counters() {
+    sent_.set(link_.sent());
+    states_.set(link_.states());
+    losses_.set(link_.link_losses());
+    const RoundTrips& r = link_.round_trips();
+    rtt_p50_.set(static_cast<std::uint64_t>(r.quantile_us(0.5)));
+    rtt_p99_.set(static_cast<std::uint64_t>(r.quantile_us(0.99)));
+    rtt_max_.set(static_cast<std::uint64_t>(std::ceil(r.max_us())));
+    for (const auto& [why, n] : link_.rejected()) {
+      auto it = rejected_.find(why);
+      if (it == rejected_.end()) it = rejected_.emplace(why, ctx_.counter("rejected " + why)).first;
+      it->second.set(n);
+    }
+    if (send_failures_ > 0) ctx_.counter("send failures").set(send_failures_);
+  }
+
+  Context& ctx_;
+  Publisher<msg::RobotState> out_;
+  RavenCommander link_;
+  std::unique_ptr<DatagramSocket> socket_;
+  std::string raven_host_;
+  std::uint16_t raven_port_;
+  std::vector<std::uint8_t> buffer_;
+  msg::RobotState state_;
+  std::uint32_t seq_ = 0;
+  bool was_up_ = false;
+  std::uint64_t cycles_ = 0, send_failures_ = 0;
+  Counter sent_, states_, losses_, rtt_p50_, rtt_p99_, rtt_max_;
+  std::map<std::string, Counter> rejected_;
+};
+
+}  // namespace hubot::components
+
+HUBOT_REGISTER_COMPONENT(hubot::components::RavenBridge)

@@ -1,0 +1,277 @@
+// The master side of the ITP link: state packets in, one capped increment packet per cycle out.
+#include "hubot/raven/bridge.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace hubot::raven {
+
+namespace {
+
+bool finite(const ArmPose& p) {
+  return p.position.allFinite() && p.orientation.coeffs().allFinite() && std::isfinite(p.grasp) &&
+         p.orientation.coeffs().norm() > 0.5;
+}
+
+bool finite(const Step& s) {
+  return s.dp.allFinite() && s.dq.coeffs().allFinite() && std::isfinite(s.dgrasp) && s.dq.coeffs().norm() > 0.5;
+}
+
+bool differs(const ArmPose& a, const ArmPose& b) {
+  return (a.position - b.position).norm() > 1e-6 || a.orientation.angularDistance(b.orientation) > 1e-5 ||
+         std::abs(a.grasp - b.grasp) > 1e-5;
+}
+
+ArmPose interpolate(const ArmPose& a, const ArmPose& b, double f) {
+  ArmPose p;
+  p.position = a.position + f * (b.position - a.position);
+  p.orientation = a.orientation.slerp(f, b.orientation).normalized();
+  p.grasp = a.grasp + f * (b.grasp - a.grasp);
+  return p;
+}
+
+}  // namespace
+
+void RoundTrips::add(double seconds) {
+  const double us = std::max(0.0, seconds * 1e6);
+  const auto bin = static_cast<std::size_t>(std::min(us, static_cast<double>(bins_.size() - 1)));
+  ++bins_[bin];
+  ++count_;
+  max_us_ = std::max(max_us_, us);
+}
+
+double RoundTrips::quantile_us(double q) const {
+  if (count_ == 0) return 0;
+  const auto target = static_cast<std::uint64_t>(q * static_cast<double>(count_ - 1)) + 1;
+  std::uint64_t seen = 0;
+  for (std::size_t i = 0; i < bins_.size(); ++i) {
+    seen += bins_[i];
+    if (seen >= target) return static_cast<double>(i + 1);
+  }
+  return static_cast<double>(bins_.size());
+}
+
+RavenCommander::RavenCommander(const BridgeOptions& o) : o_(o), inner_caps_(o.caps) {
+  // Rounding to whole µm moves each axis by at most 0.5 µm (0.87 µm in all), and the grasp by
+  // at most 0.5 mrad: one quantum less keeps the sent integers within the caps.
+  inner_caps_.position_m = std::max(0.0, o.caps.position_m - 1e-6);
+  inner_caps_.grasp_rad = std::max(0.0, o.caps.grasp_rad - 1e-3);
+}
+
+bool RavenCommander::receive_state(std::span<const std::uint8_t> datagram, double now_s) {
+  const Decoded d = decode(datagram);
+  if (!d.packet) {
+    reject(reject_name(d.reason));
+    return false;
+  }
+  const Packet& p = *d.packet;
+  if (p.sequence == 0) {
+    reject("sequence 0");
+    return false;
+  }
+  // While the link is up, a state not newer than the last is a duplicate or came late;
+  // after a loss the Raven side may have restarted, so any sequence starts the count again.
+  if (link_up(now_s) && p.sequence <= last_state_sequence_) {
+    reject("stale sequence");
+    return false;
+  }
+  if (p.surgeon_mode < 0 || p.surgeon_mode > 3) {
+    reject("bad run level");
+    return false;
+  }
+  Measured m;
+  for (int arm = 0; arm < 2; ++arm) {
+    const auto a = static_cast<std::size_t>(arm);
+    if (p.qw[a] == 0) {  // the absolute controller's "no valid state yet"
+      reject("no state yet");
+      return false;
+    }
+    const Eigen::Quaterniond q(p.qw[a], p.qx[a], p.qy[a], p.qz[a]);
+    if (std::abs(q.norm() - 1.0) > 1e-3) {
+      reject("not a unit quaternion");
+      return false;
+    }
+    m.arms[a].position = Eigen::Vector3d(p.delx[a], p.dely[a], p.delz[a]) * 1e-6;
+    m.arms[a].orientation = q.normalized();
+    m.arms[a].grasp = p.grasp[a] * 1e-3;
+  }
+  m.level = static_cast<RunLevel>(p.surgeon_mode);
+  m.time_s = now_s;
+  m.echoed = p.version;
+  measured_ = m;
+  last_state_sequence_ = p.sequence;
+  ++states_;
+  // Hubot's state packets echo the Raven's last command sequence in `version`.
+  if (p.version != last_echo_ && p.version != 0 && p.version <= sequence_ && sequence_ - p.version < sent_at_.size())
+    round_trips_.add(now_s - sent_at_[p.version % sent_at_.size()]);
+  last_echo_ = p.version;
+  return true;
+}
+
+bool RavenCommander::link_up(double now_s) const {
+  return measured_.time_s >= 0 && now_s - measured_.time_s <= o_.link_timeout_s;
+}
+
+void RavenCommander::hold_all() {
+  for (auto& g : goal_) {
+    g.active = false;
+    g.reached_s = -1;
+  }
+}
+
+void RavenCommander::resync() {
+  estimate_ = measured_.arms;
+  for (std::size_t a = 0; a < 2; ++a) {
+    auto& g = goal_[a];
+    g.reached_s = -1;
+    if (incremental_) {
+      g.to = estimate_[a];  // increments made while disengaged are not applied (a clutch)
+    } else {
+      g.from = estimate_[a];
+      g.start_s = measured_.time_s;
+    }
+  }
+  estimate_valid_ = true;
+}
+
+ArmPose RavenCommander::goal_at(int arm, double now_s) const {
+  const ArmGoal& g = goal_[static_cast<std::size_t>(arm)];
+  if (incremental_) return g.to;
+  const double f = g.duration_s > 0 ? std::clamp((now_s - g.start_s) / g.duration_s, 0.0, 1.0) : 1.0;
+  return interpolate(g.from, g.to, f);
+}
+
+void RavenCommander::command_absolute(const std::array<std::optional<ArmPose>, 2>& targets, double now_s) {
+  if (incremental_) {
+    incremental_ = false;
+    hold_all();
+  }
+  const double gap = last_command_s_ >= 0 ? now_s - last_command_s_ : 0;
+  command_period_s_ = std::clamp(command_period_s_ == 0 ? gap : 0.8 * command_period_s_ + 0.2 * gap, 0.0,
+                                 o_.command_timeout_s);
+  last_command_s_ = now_s;
+  for (int arm = 0; arm < 2; ++arm) {
+    auto& g = goal_[static_cast<std::size_t>(arm)];
+    const auto& t = targets[static_cast<std::size_t>(arm)];
+    if (!t || !finite(*t)) {
+      if (t) reject("non-finite command");
+      g.active = false;
+      continue;
+    }
+    ArmPose target = *t;
+    target.orientation.normalize();
+    const ArmPose from = g.active ? goal_at(arm, now_s) : estimate_[static_cast<std::size_t>(arm)];
+    if (!g.active || differs(target, g.to)) g.moved_s = now_s;
+    g.from = estimate_valid_ ? from : target;
+    g.to = target;
+    g.start_s = now_s;
+    g.duration_s = command_period_s_;
+    g.active = true;
+  }
+}
+
+void RavenCommander::command_increment(const std::array<std::optional<Step>, 2>& steps, double now_s) {
+  if (!incremental_) {
+    incremental_ = true;
+    hold_all();
+  }
+  last_command_s_ = now_s;
+  for (int arm = 0; arm < 2; ++arm) {
+    const auto a = static_cast<std::size_t>(arm);
+    auto& g = goal_[a];
+    const auto& s = steps[a];
+    if (!s || !finite(*s)) {
+      if (s) reject("non-finite command");
+      g.active = false;
+      continue;
+    }
+    if (!g.active) {
+      g.to = estimate_[a];
+      g.moved_s = now_s;
+      g.active = true;
+    }
+    Step step = *s;
+    step.dq.normalize();
+    const ArmPose before = g.to;
+    g.to = apply(g.to, step);
+    // The goal never leads the arm by more than a few packets' worth: a burst of master
+    // motion is not stored up to be played out later.
+    const double lead_max = 5 * o_.caps.position_m;
+    const Eigen::Vector3d lead = g.to.position - estimate_[a].position;
+    if (lead.norm() > lead_max) g.to.position = estimate_[a].position + lead * (lead_max / lead.norm());
+    if (differs(before, g.to)) g.moved_s = now_s;
+  }
+}
+
+Packet RavenCommander::next_packet(double now_s) {
+  const double dt = last_packet_s_ >= 0 ? now_s - last_packet_s_ : 0;
+  last_packet_s_ = now_s;
+  Packet p;
+  p.sequence = ++sequence_;
+  sent_at_[p.sequence % sent_at_.size()] = now_s;
+  for (std::size_t a = 0; a < 2; ++a) p.qw[a] = 1.0;  // no rotation
+  const bool up = link_up(now_s);
+  if (was_up_ && !up) ++link_losses_;
+  was_up_ = up;
+  engaged_ = false;
+  if (!up) {
+    // Keep-alive: nothing moves, the surgeon is disengaged. When the link is back the
+    // estimate starts again from the measured pose.
+    estimate_valid_ = false;
+    hold_all();
+    return sealed(p);
+  }
+  if (!estimate_valid_) resync();
+  const bool fresh = last_command_s_ >= 0 && now_s - last_command_s_ <= o_.command_timeout_s;
+  if (!fresh) hold_all();
+  const RunLevel level = measured_.level;
+  const bool want = fresh && pedal_down_ && (level == RunLevel::kPedalUp || level == RunLevel::kPedalDown);
+  p.surgeon_mode = want ? 1 : 0;
+  if (!want || level != RunLevel::kPedalDown) {
+    // Not moving: the Raven's desired pose is where the arm is (pedal-up is a clutch).
+    resync();
+    return sealed(p);
+  }
+  engaged_ = true;
+  const double drift = o_.drift_time_s > 0 ? std::min(1.0, dt / o_.drift_time_s) : 1.0;
+  for (int arm = 0; arm < 2; ++arm) {
+    const auto a = static_cast<std::size_t>(arm);
+    const ArmGoal& g = goal_[a];
+    if (!g.active) continue;
+    ArmPose& e = estimate_[a];
+    const ArmPose goal = goal_at(arm, now_s);
+    if (g.moved_s >= 0 && now_s - g.moved_s > o_.settle_s && g.reached_s >= 0 && now_s - g.reached_s > o_.settle_s) {
+      // At rest (the target still, the estimate on it for a while, so the arm has caught up
+      // with its desired pose): what is left between the estimate and the measurement is a
+      // packet the Raven did not apply, or a clamp, and the estimate follows the measurement.
+      e = interpolate(e, measured_.arms[a], drift);
+    }
+    const Step s = step_toward(e, goal, inner_caps_);
+    const Eigen::Vector3d dp_itp = to_itp(arm, s.dp);
+    const Eigen::Quaterniond dq_itp = to_itp(arm, s.dq);
+    p.delx[a] = static_cast<std::int32_t>(std::lround(dp_itp.x() * 1e6));
+    p.dely[a] = static_cast<std::int32_t>(std::lround(dp_itp.y() * 1e6));
+    p.delz[a] = static_cast<std::int32_t>(std::lround(dp_itp.z() * 1e6));
+    p.qx[a] = dq_itp.x();
+    p.qy[a] = dq_itp.y();
+    p.qz[a] = dq_itp.z();
+    p.qw[a] = dq_itp.w();
+    p.grasp[a] = static_cast<std::int32_t>(std::lround(s.dgrasp * 1e3));
+    // The estimate moves by exactly what the Raven will do with these numbers.
+    Step sent;
+    sent.dp = to_arm(arm, Eigen::Vector3d(p.delx[a], p.dely[a], p.delz[a]) * 1e-6);
+    sent.dq = to_arm(arm, dq_itp);
+    sent.dgrasp = p.grasp[a] * 1e-3;
+    e = apply(e, sent);
+    ArmGoal& gm = goal_[a];
+    const bool on_goal = (e.position - goal.position).norm() < 2e-6 && e.orientation.angularDistance(goal.orientation) < 1e-4 &&
+                         std::abs(e.grasp - goal.grasp) < 1e-3;
+    if (!on_goal)
+      gm.reached_s = -1;
+    else if (gm.reached_s < 0)
+      gm.reached_s = now_s;
+  }
+  return sealed(p);
+}
+
+}  // namespace hubot::raven

@@ -1,0 +1,341 @@
+// The master side of the link (RavenCommander) in a closed loop with the simulated Raven,
+// packet by packet, no sockets: sequence numbers, caps under large jumps, interpolation,
+// teleoperation increments, link loss and return, pedal-up and E-STOP, bad state packets,
+// a packet the Raven did not apply.
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "hubot/raven/bridge.hpp"
+#include "hubot/raven/sim.hpp"
+
+namespace {
+
+using namespace hubot::raven;
+
+constexpr double kDegree = M_PI / 180.0;
+
+/// The bridge and the simulated Raven, one millisecond per cycle.
+struct Loop {
+  SimulatedRaven raven;
+  RavenCommander bridge;
+  double t = 0;
+  bool deliver = true;  ///< master → Raven direction works
+  bool reply = true;    ///< Raven → master direction works
+  std::vector<Packet> sent;
+
+  Loop() { bridge.set_pedal(true); }
+  void cycle() {
+    const Packet p = bridge.next_packet(t);
+    sent.push_back(p);
+    if (deliver) raven.receive(encode(p), t);
+    raven.step(0.001, t);
+    if (reply) bridge.receive_state(encode(raven.state_packet()), t);
+    t += 0.001;
+  }
+  void run(double seconds) {
+    for (int i = 0; i < static_cast<int>(std::lround(seconds * 1000)); ++i) cycle();
+  }
+  /// Holds the arms where they are for `seconds`, commanding at 1 kHz.
+  void hold_at(const std::array<ArmPose, 2>& poses, double seconds) {
+    for (int i = 0; i < static_cast<int>(std::lround(seconds * 1000)); ++i) {
+      bridge.command_absolute({poses[0], poses[1]}, t);
+      cycle();
+    }
+  }
+};
+
+double step_um(const Packet& p, std::size_t a) {
+  return std::sqrt(double(p.delx[a]) * p.delx[a] + double(p.dely[a]) * p.dely[a] + double(p.delz[a]) * p.delz[a]);
+}
+double step_angle(const Packet& p, std::size_t a) {
+  return Eigen::Quaterniond(p.qw[a], p.qx[a], p.qy[a], p.qz[a]).angularDistance(Eigen::Quaterniond::Identity());
+}
+bool moves(const Packet& p) {
+  for (std::size_t a = 0; a < 2; ++a)
+    if (p.delx[a] || p.dely[a] || p.delz[a] || p.grasp[a] || step_angle(p, a) > 1e-12) return true;
+  return false;
+}
+
+TEST(RavenBridge, SequenceStartsAtOneAndCountsUpWithTheChecksum) {
+  Loop l;
+  l.run(0.05);
+  for (std::size_t i = 0; i < l.sent.size(); ++i) {
+    EXPECT_EQ(l.sent[i].sequence, i + 1);
+    EXPECT_EQ(l.sent[i].checksum, checksum(l.sent[i]));
+  }
+  EXPECT_EQ(l.raven.counters().rejected.size(), 0u) << "the Raven rejected a packet";
+}
+
+TEST(RavenBridge, WithoutCommandsItHoldsStillAndDisengaged) {
+  Loop l;
+  const auto home = l.raven.pose();
+  l.run(1.0);
+  for (const Packet& p : l.sent) {
+    EXPECT_FALSE(moves(p));
+    EXPECT_EQ(p.surgeon_mode, 0);
+  }
+  EXPECT_EQ(l.raven.run_level(), RunLevel::kPedalUp);
+  EXPECT_LT((l.raven.pose()[kGold].position - home[kGold].position).norm(), 1e-9);
+}
+
+TEST(RavenBridge, LargeJumpsNeverExceedTheCapsAndArrive) {
+  Loop l;
+  l.run(0.01);
+  std::array<ArmPose, 2> target = l.raven.pose();
+  target[kGold].position += Eigen::Vector3d(0.06, -0.08, 0.05);  // 11 cm away
+  target[kGold].orientation = Eigen::Quaterniond(Eigen::AngleAxisd(150 * kDegree, Eigen::Vector3d(1, 2, 3).normalized()));
+  target[kGold].grasp = 1.4;
+  target[kGreen].position += Eigen::Vector3d(-0.07, 0.0, 0.06);
+  target[kGreen].grasp = -0.1;
+  l.hold_at(target, 0.5);
+  const Caps caps;
+  std::size_t moving = 0;
+  for (const Packet& p : l.sent)
+    for (std::size_t a = 0; a < 2; ++a) {
+      EXPECT_LE(step_um(p, a), caps.position_m * 1e6);
+      EXPECT_LE(step_angle(p, a), caps.rotation_rad + 1e-12);
+      EXPECT_LE(std::abs(p.grasp[a]), caps.grasp_rad * 1e3);
+      moving += step_um(p, a) > 2990 ? 1 : 0;
+    }
+  EXPECT_GT(moving, 30u) << "it should move at the cap while far";
+  for (int a = 0; a < 2; ++a) {
+    const auto& got = l.raven.pose()[static_cast<std::size_t>(a)];
+    EXPECT_LT((got.position - target[static_cast<std::size_t>(a)].position).norm(), 1e-5) << "arm " << a;
+    EXPECT_LT(got.orientation.angularDistance(target[static_cast<std::size_t>(a)].orientation), 1e-4);
+    EXPECT_NEAR(got.grasp, target[static_cast<std::size_t>(a)].grasp, 1e-3);
+  }
+}
+
+TEST(RavenBridge, SparseTargetsAreInterpolatedNotStaircased) {
+  // Targets at 50 Hz along a circle (a replayed demonstration): the 1 kHz increments
+  // change smoothly instead of one big step every 20 ms.
+  Loop l;
+  l.run(0.01);
+  const auto start = l.raven.pose();
+  double worst_change = 0, max_step = 0;
+  Eigen::Vector3d previous_dp = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 2000; ++i) {
+    if (i % 20 == 0) {
+      std::array<ArmPose, 2> t = start;
+      const double phase = 2 * M_PI * (l.t - 0.01) / 2.0;
+      t[kGold].position += 0.02 * Eigen::Vector3d(std::sin(phase), 1 - std::cos(phase), 0);
+      l.bridge.command_absolute({t[0], t[1]}, l.t);
+    }
+    l.cycle();
+    const Packet& p = l.sent.back();
+    const Eigen::Vector3d dp(p.delx[0], p.dely[0], p.delz[0]);
+    if (i > 40) worst_change = std::max(worst_change, (dp - previous_dp).norm());
+    max_step = std::max(max_step, dp.norm());
+    previous_dp = dp;
+  }
+  // 2 cm radius, one turn in 2 s: 63 µm per ms; per-ms changes stay a few µm, not 1.2 mm.
+  EXPECT_LT(max_step, 150.0);
+  EXPECT_LT(worst_change, 30.0);
+}
+
+TEST(RavenBridge, TeleoperationIncrementsAddUpAndPedalUpIsAClutch) {
+  Loop l;
+  l.run(0.01);
+  // The first commands engage the Raven (pedal-down); increments count from then on.
+  for (int i = 0; i < 5; ++i) {
+    l.bridge.command_increment({std::nullopt, Step{}}, l.t);
+    l.cycle();
+  }
+  ASSERT_EQ(l.raven.run_level(), RunLevel::kPedalDown);
+  const Eigen::Vector3d p0 = l.raven.pose()[kGreen].position;
+  Step s;
+  s.dp = Eigen::Vector3d(0, 0, 20e-6);
+  s.dgrasp = 0.001;
+  for (int i = 0; i < 500; ++i) {  // 1 cm up, 0.5 rad of jaw
+    l.bridge.command_increment({std::nullopt, s}, l.t);
+    l.cycle();
+  }
+  for (int i = 0; i < 100; ++i) {
+    l.bridge.command_increment({std::nullopt, std::nullopt}, l.t);
+    l.cycle();
+  }
+  EXPECT_LT((l.raven.pose()[kGreen].position - (p0 + Eigen::Vector3d(0, 0, 0.01))).norm(), 2e-6);
+  // Pedal up: increments are not applied, and nothing is stored up for later.
+  l.bridge.set_pedal(false);
+  for (int i = 0; i < 200; ++i) {
+    l.bridge.command_increment({std::nullopt, s}, l.t);
+    l.cycle();
+    EXPECT_FALSE(moves(l.sent.back()));
+  }
+  EXPECT_EQ(l.raven.run_level(), RunLevel::kPedalUp);
+  l.bridge.set_pedal(true);
+  for (int i = 0; i < 100; ++i) {
+    l.bridge.command_increment({std::nullopt, Step{}}, l.t);
+    l.cycle();
+  }
+  EXPECT_LT((l.raven.pose()[kGreen].position - (p0 + Eigen::Vector3d(0, 0, 0.01))).norm(), 2e-6);
+}
+
+TEST(RavenBridge, LinkLossStopsMotionWithinTheTimeoutAndResumesWithoutAJump) {
+  Loop l;
+  l.run(0.01);
+  auto target = l.raven.pose();
+  const auto home = target;
+  // Moving along +x at 50 mm/s.
+  auto drive = [&](double seconds) {
+    for (int i = 0; i < static_cast<int>(std::lround(seconds * 1000)); ++i) {
+      target[kGold].position.x() += 50e-6;
+      l.bridge.command_absolute({target[0], target[1]}, l.t);
+      l.cycle();
+    }
+  };
+  drive(0.3);
+  ASSERT_TRUE(l.bridge.link_up(l.t));
+  // The Raven stops answering (its computer stalls): motion stops within the timeout.
+  l.reply = false;
+  l.deliver = false;
+  const double lost_at = l.t;
+  const std::size_t before = l.sent.size();
+  drive(0.2);
+  bool stopped = false;
+  for (std::size_t i = before; i < l.sent.size(); ++i) {
+    const double t = lost_at + 0.001 * static_cast<double>(i - before);
+    if (t > lost_at + 0.05 + 0.0011) {
+      EXPECT_FALSE(moves(l.sent[i])) << "motion sent " << (t - lost_at) * 1e3 << " ms after the last state";
+      EXPECT_EQ(l.sent[i].surgeon_mode, 0);
+      stopped = true;
+    }
+  }
+  EXPECT_TRUE(stopped);
+  EXPECT_FALSE(l.bridge.link_up(l.t));
+  EXPECT_EQ(l.bridge.link_losses(), 1u);
+  // It comes back: the first steps start from where the arm is; every step stays capped and
+  // the arm goes on toward the (moved) target.
+  l.reply = true;
+  l.deliver = true;
+  const auto where = l.raven.pose()[kGold].position;
+  const std::size_t back = l.sent.size();
+  drive(0.5);
+  for (std::size_t i = back; i < l.sent.size(); ++i) EXPECT_LE(step_um(l.sent[i], 0), 3000.0);
+  EXPECT_LE(step_um(l.sent[back], 0), 1e-9) << "the first packet after the return moved the arm";
+  EXPECT_GT(l.raven.pose()[kGold].position.x(), where.x());
+  EXPECT_LT((l.raven.pose()[kGold].position - target[kGold].position).norm(), 1e-3);
+  EXPECT_LT((l.raven.pose()[kGreen].position - home[kGreen].position).norm(), 1e-6);
+}
+
+TEST(RavenBridge, EStopAndPedalUpOnTheRavenAreRespected) {
+  Loop l;
+  l.run(0.01);
+  auto target = l.raven.pose();
+  target[kGold].position.x() += 0.02;
+  l.raven.set_estop(true);
+  l.hold_at(target, 0.2);
+  EXPECT_EQ(l.bridge.measured().level, RunLevel::kEStop);
+  for (std::size_t i = 11; i < l.sent.size(); ++i) {  // from the first state that says E-STOP
+    EXPECT_FALSE(moves(l.sent[i]));
+    EXPECT_EQ(l.sent[i].surgeon_mode, 0);
+  }
+  // Released: the Raven is pedal-up; the bridge engages, waits for PEDAL_DN, then moves from
+  // where the arm is.
+  l.raven.set_estop(false);
+  l.hold_at(target, 0.3);
+  EXPECT_EQ(l.bridge.measured().level, RunLevel::kPedalDown);
+  EXPECT_LT((l.raven.pose()[kGold].position - target[kGold].position).norm(), 1e-5);
+}
+
+TEST(RavenBridge, BadStatePacketsAreDroppedAndCountedByReason) {
+  RavenCommander b;
+  SimulatedRaven r;
+  const Bytes good = encode(r.state_packet());
+  EXPECT_TRUE(b.receive_state(good, 0));
+  EXPECT_FALSE(b.receive_state(std::span(good).first(123), 0));
+  std::vector<std::uint8_t> longer(good.begin(), good.end());
+  longer.push_back(0);
+  EXPECT_FALSE(b.receive_state(longer, 0));
+  EXPECT_FALSE(b.receive_state(good, 0));  // the same sequence again
+  auto with = [&](auto edit) {
+    Packet p = r.state_packet();
+    edit(p);
+    return encode(p);
+  };
+  EXPECT_FALSE(b.receive_state(with([](Packet& p) { p.qx[1] = std::nan(""); }), 0));
+  EXPECT_FALSE(b.receive_state(with([](Packet& p) { p.qw[0] = 0; }), 0));
+  EXPECT_FALSE(b.receive_state(with([](Packet& p) { p.qw[0] = 3; }), 0));
+  EXPECT_FALSE(b.receive_state(with([](Packet& p) { p.surgeon_mode = 7; }), 0));
+  EXPECT_FALSE(b.receive_state(with([](Packet& p) { p.sequence = 0; }), 0));
+  const auto& why = b.rejected();
+  EXPECT_EQ(why.at("wrong size"), 2u);
+  EXPECT_EQ(why.at("stale sequence"), 1u);
+  EXPECT_EQ(why.at("non-finite quaternion"), 1u);
+  EXPECT_EQ(why.at("no state yet"), 1u);
+  EXPECT_EQ(why.at("not a unit quaternion"), 1u);
+  EXPECT_EQ(why.at("bad run level"), 1u);
+  EXPECT_EQ(why.at("sequence 0"), 1u);
+  EXPECT_EQ(b.states(), 1u);
+  // After a loss the Raven side may have restarted: its count starts again.
+  SimulatedRaven restarted;
+  EXPECT_TRUE(b.receive_state(encode(restarted.state_packet()), 1.0));
+}
+
+TEST(RavenBridge, APacketTheRavenDidNotApplyIsMadeUpAtRest) {
+  Loop l;
+  l.run(0.01);
+  auto target = l.raven.pose();
+  target[kGold].position.y() += 0.01;
+  for (int i = 0; i < 300; ++i) {
+    // One packet in the middle of the motion is lost on the way, and the next one is then
+    // dropped by the Raven as a sequence gap: two increments never applied.
+    l.deliver = i != 3;
+    l.bridge.command_absolute({target[0], target[1]}, l.t);
+    l.cycle();
+  }
+  l.deliver = true;
+  ASSERT_EQ(l.raven.counters().rejected.at("sequence gap"), 1u);
+  l.hold_at(target, 1.5);
+  EXPECT_LT((l.raven.pose()[kGold].position - target[kGold].position).norm(), 2e-6);
+}
+
+TEST(RavenBridge, RoundTripsAreTimedFromTheEchoedSequence) {
+  Loop l;
+  l.run(0.2);
+  // In this loop the state comes back in the same cycle: a zero round trip, once per packet.
+  EXPECT_GE(l.bridge.round_trips().count(), 190u);
+  EXPECT_LE(l.bridge.round_trips().quantile_us(0.99), 1.0);
+}
+
+TEST(RavenBridge, NonFiniteCommandsHoldTheArm) {
+  Loop l;
+  l.run(0.01);
+  auto target = l.raven.pose();
+  target[kGold].position.x() = std::nan("");
+  l.hold_at(target, 0.05);
+  for (const Packet& p : l.sent) EXPECT_EQ(step_um(p, 0), 0.0);
+  EXPECT_GE(l.bridge.rejected().at("non-finite command"), 50u);
+}
+
+TEST(RavenBridge, RandomStateDatagramsNeverCrashAndAreAllAccountedFor) {
+  RavenCommander b;
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> byte(0, 255), size(0, 300);
+  const int n = 200000;
+  int taken = 0;
+  SimulatedRaven r;
+  for (int i = 0; i < n; ++i) {
+    std::vector<std::uint8_t> d;
+    if (i % 3 == 0) {  // a real packet with a few bytes flipped
+      const Bytes good = encode(r.state_packet());
+      d.assign(good.begin(), good.end());
+      for (int k = 0; k < 3; ++k) d[static_cast<std::size_t>(byte(rng)) % d.size()] = static_cast<std::uint8_t>(byte(rng));
+    } else {
+      d.resize(static_cast<std::size_t>(i % 2 ? 124 : size(rng)));
+      for (auto& c : d) c = static_cast<std::uint8_t>(byte(rng));
+    }
+    taken += b.receive_state(d, 0.001 * i) ? 1 : 0;
+    const Packet p = b.next_packet(0.001 * i);
+    for (std::size_t a = 0; a < 2; ++a) EXPECT_LE(step_um(p, a), 3000.0);
+  }
+  std::uint64_t rejected = 0;
+  for (const auto& [why, count] : b.rejected()) rejected += count;
+  EXPECT_EQ(rejected + static_cast<std::uint64_t>(taken), static_cast<std::uint64_t>(n));
+  EXPECT_GT(taken, 0);
+}
+
+}  // namespace
