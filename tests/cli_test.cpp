@@ -532,3 +532,20 @@ TEST(CliBag, PlayReplaysARecordingOntoTheDomain) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(CliRaven, TheShippedBridgeAndSimulatedRavenGraphsTalkOverUdp) {
+  // The two graphs as a user launches them, in two processes, on free ports; the launch
+  // summaries show the link's counters.
+  const std::string ports = "--arg command_port=36110 --arg state_port=36111";
+  Background raven("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_raven.yaml " + ports + " --duration 3");
+  const auto bridge = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) +
+                          "/raven_bridge.yaml --arg raven_port=36110 --arg state_port=36111 --duration 2");
+  EXPECT_EQ(raven.wait(), 0) << raven.output();
+  EXPECT_EQ(bridge.status, 0) << bridge.out;
+  EXPECT_THAT(bridge.out, MatchesRegex("(.|\n)*counters: sent [0-9]{4}, states [0-9]{3,4}, link losses 0,(.|\n)*")) << bridge.out;
+  EXPECT_THAT(raven.output(), MatchesRegex("(.|\n)*counters: received [0-9]{4}, applied [0-9]{4}(.|\n)*")) << raven.output();
+}
+
+}  // namespace

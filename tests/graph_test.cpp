@@ -210,7 +210,7 @@ TEST(GraphLoad, ShowsAsDot) {
 }
 
 TEST(GraphLoad, ShippedLaunchConfigsAreValid) {
-  for (const char* f : {"demo_motion.yaml"}) {
+  for (const char* f : {"demo_motion.yaml", "raven_bridge.yaml", "sim_raven.yaml"}) {
     const auto g = check_graph_file(std::string(HUBOT_LAUNCH_CONFIGS) + "/" + f, {}, catalog());
     EXPECT_TRUE(g.ok()) << f << ": " << (g.ok() ? "" : g.problems.front().str());
   }
