@@ -25,3 +25,7 @@ add_executable(hubot_rig_load_bench rig_load_bench.cpp)
 target_link_libraries(hubot_rig_load_bench PRIVATE hubot::runtime hubot_bag hubot_warnings)
 target_compile_definitions(hubot_rig_load_bench PRIVATE HUBOT_BIN="$<TARGET_FILE:hubot>")
 add_dependencies(hubot_rig_load_bench hubot hubot_component_recorder)
+
+add_executable(hubot_raven_link_bench raven_link_bench.cpp)
+target_link_libraries(hubot_raven_link_bench PRIVATE hubot::runtime hubot_raven hubot_warnings)
+add_dependencies(hubot_raven_link_bench hubot_component_sim_raven hubot_component_raven_bridge)

@@ -46,6 +46,7 @@ class RavenBridge : public Component {
         sent_(ctx.counter("sent")),
         states_(ctx.counter("states")),
         losses_(ctx.counter("link losses")),
+        missed_(ctx.counter("states missed")),
         rtt_p50_(ctx.counter("round trip p50 us")),
         rtt_p99_(ctx.counter("round trip p99 us")),
         rtt_max_(ctx.counter("round trip max us")) {
@@ -169,6 +170,7 @@ class RavenBridge : public Component {
     sent_.set(link_.sent());
     states_.set(link_.states());
     losses_.set(link_.link_losses());
+    missed_.set(link_.states_missed());
     const RoundTrips& r = link_.round_trips();
     rtt_p50_.set(static_cast<std::uint64_t>(r.quantile_us(0.5)));
     rtt_p99_.set(static_cast<std::uint64_t>(r.quantile_us(0.99)));
@@ -192,7 +194,7 @@ class RavenBridge : public Component {
   std::uint32_t seq_ = 0;
   bool was_up_ = false;
   std::uint64_t cycles_ = 0, send_failures_ = 0;
-  Counter sent_, states_, losses_, rtt_p50_, rtt_p99_, rtt_max_;
+  Counter sent_, states_, losses_, missed_, rtt_p50_, rtt_p99_, rtt_max_;
   std::map<std::string, Counter> rejected_;
 };
 

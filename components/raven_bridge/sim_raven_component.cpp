@@ -35,7 +35,8 @@ class SimRaven : public Component {
         state_host_(ctx.param<std::string>("state_host")),
         state_port_(static_cast<std::uint16_t>(ctx.param<std::int64_t>("state_port"))),
         received_(ctx.counter("received")),
-        applied_(ctx.counter("applied")) {
+        applied_(ctx.counter("applied")),
+        states_sent_(ctx.counter("states sent")) {
     SimOptions o;
     o.lag_s = ctx.param<double>("lag");
     raven_ = SimulatedRaven(o);
@@ -89,7 +90,10 @@ class SimRaven : public Component {
     replied_ = false;
   }
 
-  void send_state() { socket_->send_to(state_host_, state_port_, encode(raven_.state_packet())); }
+  void send_state() {
+    socket_->send_to(state_host_, state_port_, encode(raven_.state_packet()));
+    states_sent_.add();
+  }
 
   Context& ctx_;
   SimulatedRaven raven_;
@@ -100,7 +104,7 @@ class SimRaven : public Component {
   std::uint64_t quiet_cycles_ = 0;
   bool replied_ = false;
   std::vector<std::uint8_t> buffer_;
-  Counter received_, applied_;
+  Counter received_, applied_, states_sent_;
   std::map<std::string, Counter> rejected_;
 };
 

@@ -98,6 +98,7 @@ bool RavenCommander::receive_state(std::span<const std::uint8_t> datagram, doubl
   m.level = static_cast<RunLevel>(p.surgeon_mode);
   m.time_s = now_s;
   m.echoed = p.version;
+  if (link_up(now_s)) states_missed_ += p.sequence - last_state_sequence_ - 1;
   measured_ = m;
   last_state_sequence_ = p.sequence;
   ++states_;

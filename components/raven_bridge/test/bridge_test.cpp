@@ -32,7 +32,8 @@ struct Loop {
     sent.push_back(p);
     if (deliver) raven.receive(encode(p), t);
     raven.step(0.001, t);
-    if (reply) bridge.receive_state(encode(raven.state_packet()), t);
+    const Packet state = raven.state_packet();  // sent, and lost on the way unless `reply`
+    if (reply) bridge.receive_state(encode(state), t);
     t += 0.001;
   }
   void run(double seconds) {
@@ -336,6 +337,21 @@ TEST(RavenBridge, RandomStateDatagramsNeverCrashAndAreAllAccountedFor) {
   for (const auto& [why, count] : b.rejected()) rejected += count;
   EXPECT_EQ(rejected + static_cast<std::uint64_t>(taken), static_cast<std::uint64_t>(n));
   EXPECT_GT(taken, 0);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(RavenBridge, StatePacketsLostWhileTheLinkIsUpAreCounted) {
+  Loop l;
+  l.run(0.1);
+  l.reply = false;
+  l.run(0.003);  // three state packets lost: shorter than the link timeout
+  l.reply = true;
+  l.run(0.1);
+  EXPECT_EQ(l.bridge.states_missed(), 3u);
+  EXPECT_EQ(l.bridge.link_losses(), 0u);
 }
 
 }  // namespace

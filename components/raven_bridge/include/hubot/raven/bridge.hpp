@@ -78,6 +78,8 @@ class RavenCommander {
   std::uint64_t sent() const { return sequence_; }
   std::uint64_t states() const { return states_; }
   std::uint64_t link_losses() const { return link_losses_; }
+  /// State packets that never arrived while the link was up (gaps in their sequence).
+  std::uint64_t states_missed() const { return states_missed_; }
   const std::map<std::string, std::uint64_t>& rejected() const { return rejected_; }
   const RoundTrips& round_trips() const { return round_trips_; }
 
@@ -112,7 +114,7 @@ class RavenCommander {
   std::array<double, 1024> sent_at_{};
   std::uint32_t last_echo_ = 0;
   std::uint32_t last_state_sequence_ = 0;
-  std::uint64_t states_ = 0, link_losses_ = 0;
+  std::uint64_t states_ = 0, link_losses_ = 0, states_missed_ = 0;
   std::map<std::string, std::uint64_t> rejected_;
   RoundTrips round_trips_;
 };
