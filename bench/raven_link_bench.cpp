@@ -2,9 +2,14 @@
 // every millisecond to sim_raven, which answers each with its state (echoing the command's
 // sequence); the bridge times send → echo. Both are the real components, each in its own
 // Process (own thread, its own sockets). Side by side with the reference: a raw UDP ping-pong
-// of 124-byte datagrams at 1 kHz between two threads blocking in poll(), no framework.
+// of 124-byte datagrams at 1 kHz with the same shape and no framework — a master thread that
+// sends every millisecond and waits in ppoll() for the answers, an echo thread that answers
+// each datagram at once.
 //
-//   hubot_raven_link_bench [--duration S]   (default 60)
+// Each pair runs twice: with normal scheduling and with SCHED_FIFO (HUBOT_REALTIME=1, the
+// runtime's default for own threads), because on some machines the real-time class is slower.
+//
+//   hubot_raven_link_bench [--duration S]   (default 60, per row)
 #include <poll.h>
 #include <pthread.h>
 #include <sched.h>
@@ -14,6 +19,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <thread>
@@ -30,7 +36,10 @@ using hubot::raven::UdpSocket;
 
 namespace {
 
+bool g_fifo = true;  // this run's scheduling, for the reference's threads and (HUBOT_REALTIME) the components'
+
 void realtime() {
+  if (!g_fifo) return;
   sched_param sp{};
   sp.sched_priority = 10;
   pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
@@ -66,38 +75,42 @@ Figures raw_udp(double seconds) {
       }
     }
   });
+  // The master: one thread, like the bridge, sending every millisecond and waiting in ppoll()
+  // for answers until the next send is due.
+  realtime();
   const std::size_t count = static_cast<std::size_t>(seconds * 1000);
-  std::vector<std::atomic<std::int64_t>> sent_at(count);
+  std::vector<std::int64_t> sent_at(count);
   std::vector<double> rtt;
   rtt.reserve(count);
   auto ns = [] { return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count(); };
-  std::thread answers([&] {  // the master's receiving side, timing each answer on arrival
-    realtime();
-    std::vector<std::uint8_t> buf(2048);
-    pollfd pfd{master.fd(), POLLIN, 0};
-    while (!stop.load()) {
-      if (::poll(&pfd, 1, 10) <= 0) continue;
-      const std::int64_t now = ns();
-      for (long n; (n = master.receive(buf)) >= 0;) {
-        std::uint32_t seq;
-        std::memcpy(&seq, buf.data(), 4);
-        if (seq >= 1 && seq <= count) rtt.push_back(static_cast<double>(now - sent_at[seq - 1].load()) * 1e-3);
-      }
-    }
-  });
-  realtime();
-  auto next = Clock::now();
+  std::vector<std::uint8_t> buf(2048);
+  pollfd pfd{master.fd(), POLLIN, 0};
   hubot::raven::Packet p;
-  for (std::uint32_t s = 1; s <= count; ++s) {
-    std::this_thread::sleep_until(next += 1ms);
-    p.sequence = s;
-    sent_at[s - 1].store(ns());
-    master.send_to("127.0.0.1", raven.port(), hubot::raven::encode(p));
+  std::int64_t next = ns();
+  const std::int64_t end = next + static_cast<std::int64_t>(count + 50) * 1'000'000;
+  std::uint32_t s = 0;
+  while (true) {
+    const std::int64_t now = ns();
+    if (s < count && now >= next) {
+      p.sequence = ++s;
+      sent_at[s - 1] = ns();
+      master.send_to("127.0.0.1", raven.port(), hubot::raven::encode(p));
+      next += 1'000'000;
+      continue;
+    }
+    if (now >= end) break;
+    const std::int64_t wait = (s < count ? next : end) - now;
+    const timespec ts{static_cast<time_t>(wait / 1'000'000'000), static_cast<long>(wait % 1'000'000'000)};
+    if (::ppoll(&pfd, 1, &ts, nullptr) <= 0) continue;
+    const std::int64_t arrived = ns();
+    for (long n; (n = master.receive(buf)) >= 0;) {
+      std::uint32_t seq;
+      std::memcpy(&seq, buf.data(), 4);
+      if (seq >= 1 && seq <= s) rtt.push_back(static_cast<double>(arrived - sent_at[seq - 1]) * 1e-3);
+    }
   }
-  std::this_thread::sleep_for(50ms);
   stop.store(true);
   echo.join();
-  answers.join();
   Figures f;
   f.sent = count;
   f.answered = rtt.size();
@@ -169,17 +182,28 @@ int main(int argc, char** argv) {
     }
   }
   try {
-    const Figures ref = raw_udp(seconds);
-    const Figures hub = components(seconds);
+    struct Row {
+      std::string name;
+      Figures f;
+    };
+    std::vector<Row> rows;
+    for (const bool fifo : {false, true}) {
+      g_fifo = fifo;
+      ::setenv("HUBOT_REALTIME", fifo ? "1" : "0", 1);
+      const std::string sched = fifo ? ", SCHED_FIFO" : ", normal";
+      rows.push_back({"raw UDP ping-pong" + sched, raw_udp(seconds)});
+      rows.push_back({"raven_bridge <-> sim_raven" + sched, components(seconds)});
+    }
     std::printf("Raven link round trip at 1 kHz over loopback UDP, %.0f s each\n", seconds);
-    std::printf("%-34s %9s %9s %9s %9s %14s %12s\n", "", "p50 [us]", "p99 [us]", "max [us]", "packets", "lost commands",
+    std::printf("%-38s %9s %9s %9s %9s %14s %12s\n", "", "p50 [us]", "p99 [us]", "max [us]", "packets", "lost commands",
                 "lost states");
-    for (const auto& [name, f] : {std::pair{"raw UDP ping-pong (reference)", ref}, std::pair{"raven_bridge <-> sim_raven", hub}})
-      std::printf("%-34s %9.0f %9.0f %9.0f %9llu %14llu %12llu\n", name, f.p50, f.p99, f.max,
-                  static_cast<unsigned long long>(f.sent), static_cast<unsigned long long>(f.lost_commands),
-                  static_cast<unsigned long long>(f.lost_states));
-    std::printf("ratio p50 %.2f, p99 %.2f (components / raw)\n", hub.p50 / std::max(1.0, ref.p50),
-                hub.p99 / std::max(1.0, ref.p99));
+    for (const auto& r : rows)
+      std::printf("%-38s %9.0f %9.0f %9.0f %9llu %14llu %12llu\n", r.name.c_str(), r.f.p50, r.f.p99, r.f.max,
+                  static_cast<unsigned long long>(r.f.sent), static_cast<unsigned long long>(r.f.lost_commands),
+                  static_cast<unsigned long long>(r.f.lost_states));
+    for (std::size_t i = 0; i + 1 < rows.size(); i += 2)
+      std::printf("ratio components / raw%s: p50 %.2f, p99 %.2f\n", i == 0 ? " (normal)" : " (SCHED_FIFO)",
+                  rows[i + 1].f.p50 / std::max(1.0, rows[i].f.p50), rows[i + 1].f.p99 / std::max(1.0, rows[i].f.p99));
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hubot_raven_link_bench: %s\n", e.what());

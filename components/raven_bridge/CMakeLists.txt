@@ -27,3 +27,26 @@ if(HUBOT_BUILD_TESTS)
     gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
   endforeach()
 endif()
+
+# A libFuzzer target built with clang (the rest of the build may use another compiler), run by
+# CTest for a fixed number of inputs.
+if(HUBOT_BUILD_TESTS)
+  find_program(HUBOT_CLANGXX NAMES clang++ clang++-14)
+  if(HUBOT_CLANGXX)
+    set(fuzzer ${CMAKE_BINARY_DIR}/fuzz/raven_packet_fuzzer)
+    set(srcs ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/packet_fuzzer.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/itp.cpp
+             ${CMAKE_CURRENT_SOURCE_DIR}/src/sim.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/bridge.cpp)
+    get_target_property(eigen_includes Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+    add_custom_command(OUTPUT ${fuzzer}
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/fuzz
+      COMMAND ${HUBOT_CLANGXX} -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+              -I${CMAKE_CURRENT_SOURCE_DIR}/include -isystem ${eigen_includes} ${srcs} -o ${fuzzer}
+      DEPENDS ${srcs} COMMENT "Building the ITP packet fuzzer with clang" VERBATIM)
+    add_custom_target(raven_packet_fuzzer ALL DEPENDS ${fuzzer})
+    add_test(NAME RavenLink.FuzzedDatagramsKeepEveryInvariant
+             COMMAND ${fuzzer} -runs=300000 -max_len=256 -seed=1)
+    set_tests_properties(RavenLink.FuzzedDatagramsKeepEveryInvariant PROPERTIES TIMEOUT 600)
+  else()
+    message(WARNING "clang++ not found: the ITP packet fuzzer is not built (scripts/setup.sh installs it)")
+  endif()
+endif()

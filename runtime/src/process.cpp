@@ -46,6 +46,13 @@ std::int64_t steady_ns() {
   return std::chrono::duration_cast<nanoseconds>(Clock::now().time_since_epoch()).count();
 }
 
+/// Own threads try SCHED_FIFO unless HUBOT_REALTIME=0: on a real-time kernel it bounds their
+/// lateness; on some virtual machines it makes every wake-up slower (docs/performance.md).
+bool realtime_wanted() {
+  const char* env = std::getenv("HUBOT_REALTIME");
+  return !(env && std::string_view(env) == "0");
+}
+
 std::shared_ptr<spdlog::logger> make_logger(const std::string& name) {
   static auto sink = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
   auto logger = std::make_shared<spdlog::logger>(name, sink);
@@ -435,7 +442,7 @@ class ComponentHost {
     // stay at normal priority when the process may not.
     sched_param sp{};
     sp.sched_priority = 10;
-    if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0) realtime = true;
+    if (realtime_wanted() && pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0) realtime = true;
     prctl(PR_SET_TIMERSLACK, 1UL);
     strand_.run();  // releases the hold taken at construction
     std::vector<pollfd> fds(1 + fd_sources.size());

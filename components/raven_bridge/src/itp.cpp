@@ -172,20 +172,4 @@ ArmPose apply(const ArmPose& p, const Step& s) {
   return out;
 }
 
-std::int32_t Quantizer::micrometres(int arm, int axis, double metres) {
-  double& rest = position_rest_[static_cast<std::size_t>(arm)][static_cast<std::size_t>(axis)];
-  const double want = metres * 1e6 + rest;
-  const double sent = std::round(want);
-  rest = want - sent;
-  return static_cast<std::int32_t>(sent);
-}
-
-std::int32_t Quantizer::milliradians(int arm, double radians) {
-  double& rest = grasp_rest_[static_cast<std::size_t>(arm)];
-  const double want = radians * 1e3 + rest;
-  const double sent = std::round(want);
-  rest = want - sent;
-  return static_cast<std::int32_t>(sent);
-}
-
 }  // namespace hubot::raven

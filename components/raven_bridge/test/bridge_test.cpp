@@ -137,6 +137,35 @@ TEST(RavenBridge, SparseTargetsAreInterpolatedNotStaircased) {
   EXPECT_LT(worst_change, 30.0);
 }
 
+TEST(RavenBridge, AMovingPathWithOrientationAndGraspIsFollowed) {
+  // Targets at 1 kHz: both arms on a 2 cm circle at 0.5 Hz, turning ±0.3 rad, jaws opening.
+  Loop l;
+  l.run(0.01);
+  const SimOptions o;
+  double worst = 0;
+  std::array<ArmPose, 2> target;
+  for (int i = 0; i < 3000; ++i) {
+    const double s = 0.001 * i;
+    target = o.home;
+    for (auto& p : target) {
+      p.position += 0.02 * Eigen::Vector3d(std::cos(M_PI * s) - 1, std::sin(M_PI * s), 0);
+      p.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.3 * std::sin(M_PI * s), Eigen::Vector3d::UnitZ()));
+      p.grasp = 0.2 + 0.2 * std::sin(M_PI * s);
+    }
+    l.bridge.command_absolute({target[0], target[1]}, l.t);
+    l.cycle();
+    if (i > 100)
+      for (std::size_t a = 0; a < 2; ++a) worst = std::max(worst, (l.raven.pose()[a].position - target[a].position).norm());
+  }
+  EXPECT_EQ(l.raven.counters().rejected.size(), 0u);
+  // The lag (5 ms) at the circle's speed (63 mm/s) and a cycle of interpolation: under 1 mm.
+  EXPECT_LT(worst, 1e-3);
+  for (std::size_t a = 0; a < 2; ++a) {
+    EXPECT_LT(l.raven.pose()[a].orientation.angularDistance(target[a].orientation), 0.01);
+    EXPECT_NEAR(l.raven.pose()[a].grasp, target[a].grasp, 0.01);
+  }
+}
+
 TEST(RavenBridge, TeleoperationIncrementsAddUpAndPedalUpIsAClutch) {
   Loop l;
   l.run(0.01);

@@ -178,14 +178,4 @@ TEST(ItpSteps, LargeJumpsAreCappedAndTheTargetIsReachedContinuously) {
   EXPECT_TRUE(apply(from, step_toward(from, near, caps)).position.isApprox(near.position));
 }
 
-TEST(ItpQuantizer, ManySmallStepsDoNotDrift) {
-  Quantizer q;
-  long total = 0;
-  for (int i = 0; i < 10000; ++i) total += q.micrometres(kGold, 0, 0.3e-6);  // 0.3 µm each
-  EXPECT_EQ(total, 3000);
-  long mrad = 0;
-  for (int i = 0; i < 1000; ++i) mrad += q.milliradians(kGreen, 0.0004);
-  EXPECT_EQ(mrad, 400);
-}
-
 }  // namespace

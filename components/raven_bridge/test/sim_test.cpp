@@ -1,6 +1,5 @@
 // The simulated Raven: receive rules counted by reason, the pedal as a clutch, clamps, the
-// lag, the 5 s disengage, the state packet, and a closed loop of capped increments toward
-// absolute targets.
+// lag, the 5 s disengage, the state packet. (The closed loop with the bridge: bridge_test.)
 #include <cmath>
 #include <cstring>
 
@@ -110,54 +109,6 @@ TEST(SimRaven, TheStatePacketCarriesTheAbsolutePoseAndRunLevel) {
   EXPECT_EQ(a.checksum, checksum(a));
   r.set_estop(true);
   EXPECT_EQ(r.state_packet().surgeon_mode, static_cast<int>(RunLevel::kEStop));
-}
-
-TEST(SimRaven, CappedIncrementsTowardAbsoluteTargetsFollowThePath) {
-  // What the bridge does: from the commanded pose, one capped step a millisecond toward the
-  // target, mapped into the ITP frame, quantized; the Raven integrates it.
-  SimOptions o;
-  SimulatedRaven r(o);
-  const Caps caps;
-  Quantizer quant;
-  std::array<ArmPose, 2> commanded = o.home;
-  double t = 0, worst = 0;
-  std::uint32_t seq = 0;
-  for (int i = 0; i < 3000; ++i) {
-    const double s = static_cast<double>(i) * 0.001;
-    std::array<ArmPose, 2> target = o.home;  // a 2 cm circle at 0.5 Hz, jaws opening and closing
-    for (auto& p : target) {
-      p.position += 0.02 * Eigen::Vector3d(std::cos(M_PI * s) - 1, std::sin(M_PI * s), 0);
-      p.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.3 * std::sin(M_PI * s), Eigen::Vector3d::UnitZ()));
-      p.grasp = 0.2 + 0.2 * std::sin(M_PI * s);
-    }
-    Packet p;
-    p.sequence = ++seq;
-    p.surgeon_mode = 1;
-    for (int arm = 0; arm < 2; ++arm) {
-      const auto a = static_cast<std::size_t>(arm);
-      const Step st = step_toward(commanded[a], target[a], caps);
-      commanded[a] = apply(commanded[a], st);
-      const Eigen::Vector3d d = to_itp(arm, st.dp);
-      p.delx[a] = quant.micrometres(arm, 0, d.x());
-      p.dely[a] = quant.micrometres(arm, 1, d.y());
-      p.delz[a] = quant.micrometres(arm, 2, d.z());
-      const Eigen::Quaterniond q = to_itp(arm, st.dq);
-      p.qx[a] = q.x();
-      p.qy[a] = q.y();
-      p.qz[a] = q.z();
-      p.qw[a] = q.w();
-      p.grasp[a] = quant.milliradians(arm, st.dgrasp);
-    }
-    r.receive(encode(sealed(p)), t);
-    r.step(0.001, t += 0.001);
-    if (i > 100)
-      for (int arm = 0; arm < 2; ++arm)
-        worst = std::max(worst, (r.pose()[static_cast<std::size_t>(arm)].position - target[static_cast<std::size_t>(arm)].position).norm());
-  }
-  EXPECT_EQ(r.counters().applied, 3000u);
-  // The lag (5 ms) at the circle's speed (63 mm/s) plus µm rounding: well under a millimetre.
-  EXPECT_LT(worst, 0.001) << worst;
-  EXPECT_LT(r.pose()[kGold].orientation.angularDistance(Eigen::Quaterniond(Eigen::AngleAxisd(0.3 * std::sin(M_PI * 2.999), Eigen::Vector3d::UnitZ()))), 0.01);
 }
 
 }  // namespace

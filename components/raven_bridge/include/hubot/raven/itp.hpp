@@ -117,17 +117,4 @@ Step step_toward(const ArmPose& from, const ArmPose& to, const Caps& caps);
 /// `pose` after `step` (what the Raven does with an applied increment).
 ArmPose apply(const ArmPose& pose, const Step& step);
 
-/// Turns steps in metres and radians into the integer µm and mrad of the packet, carrying the
-/// rounding remainder to the next packet so that many small steps do not drift.
-class Quantizer {
- public:
-  std::int32_t micrometres(int arm, int axis, double metres);
-  std::int32_t milliradians(int arm, double radians);
-  void reset() { *this = Quantizer(); }
-
- private:
-  std::array<std::array<double, 3>, 2> position_rest_{};
-  std::array<double, 2> grasp_rest_{};
-};
-
 }  // namespace hubot::raven

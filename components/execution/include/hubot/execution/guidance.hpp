@@ -1,0 +1,90 @@
+// The execution phase's geometry as plain C++/Eigen (no DDS): the guiding path of one arm,
+// the windowed nearest-point search along it, and the forbidden-region force law with its
+// safety limits. The arbiter and haptic_renderer components are thin adapters on it.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace hubot::execution {
+
+/// One point of one arm's guiding path, robot frame.
+struct PathPoint {
+  double t = 0;                                  ///< time from the start of its surgeme [s]
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< [m]
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+  double grasp = 0;                              ///< [rad]
+  unsigned surgeme = 0;
+  bool automated = false;                        ///< AUTOMATED surgeme (else MANUAL)
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  ///< of the position [m²]
+};
+using ArmPath = std::vector<PathPoint>;
+
+struct SearchOptions {
+  std::size_t window = 30;    ///< points searched ahead of the current one (w)
+  double grasp_weight = 2.0;  ///< weight of the grasp in the distance (x, y, z, grasp)
+};
+
+/// The seed paper's windowed search: the path point closest to the tool among the current
+/// one and the `window` after it; the index never moves backward.
+class PathTracker {
+ public:
+  explicit PathTracker(const SearchOptions& options = {}) : o_(options) {}
+  /// Moves on to the closest point in the window and returns its index (0 on an empty path).
+  std::size_t update(const ArmPath& path, const Eigen::Vector3d& tool, double grasp);
+  std::size_t index() const { return index_; }
+  /// Sets the index (start of a surgeme when stepping back, a new path).
+  void reset(std::size_t index = 0) { index_ = index; }
+
+ private:
+  SearchOptions o_;
+  std::size_t index_ = 0;
+};
+
+/// Weighted distance of the search, on (x, y, z, grasp).
+double search_distance(const PathPoint& p, const Eigen::Vector3d& tool, double grasp, double grasp_weight);
+
+struct ForceLaw {
+  double radius_m = 0.005;   ///< S_rd: free motion within this distance of the path point
+  double k = 60.0;           ///< profile coefficient: the larger, the softer the wall
+  double max_force_n = 2.0;  ///< the force is never larger
+  /// Beyond the paper: an ellipsoid shaped by the path's position covariance instead of the
+  /// sphere, `sigmas` standard deviations wide along each principal axis (never narrower
+  /// than `radius_m`'s sphere).
+  bool ellipsoid = false;
+  double sigmas = 2.0;
+};
+
+/// The forbidden-region force (equation 8, as we read it; docs/execution.md).
+///   delta: path point − tool [m], in the ITP frame;
+///   to_target_mm: from the stylus to the haptic target, in the touch frame [mm]
+///                 (tch_T_ITP · Δ / U_scl);
+///   covariance: the path point's position covariance in the ITP frame (ellipsoid only).
+/// Zero inside the region; outside, (‖Δ‖ − S_rd) / (k · S_rd) · to_target_mm, with the
+/// normalized distance in place of ‖Δ‖ / S_rd for the ellipsoid; then limited to the maximum.
+/// Always finite: any non-finite input gives zero.
+Eigen::Vector3d region_force(const Eigen::Vector3d& delta, const Eigen::Vector3d& to_target_mm, const ForceLaw& law,
+                             const Eigen::Matrix3d& covariance = Eigen::Matrix3d::Zero());
+
+/// How far outside the region `delta` is, as (‖Δ‖ − S_rd) / S_rd for the sphere, or the
+/// matching normalized distance for the ellipsoid; ≤ 0 inside.
+double region_excess(const Eigen::Vector3d& delta, const ForceLaw& law, const Eigen::Matrix3d& covariance);
+
+/// Limits how fast a force may change (no kick when guidance starts or stops) and clamps its
+/// magnitude; a non-finite request counts as zero.
+class ForceRamp {
+ public:
+  ForceRamp(double max_force_n, double max_rate_n_per_s) : max_(max_force_n), rate_(max_rate_n_per_s) {}
+  Eigen::Vector3d next(const Eigen::Vector3d& wanted, double dt);
+  void reset() { last_.setZero(); }
+  const Eigen::Vector3d& last() const { return last_; }
+
+ private:
+  double max_, rate_;
+  Eigen::Vector3d last_ = Eigen::Vector3d::Zero();
+};
+
+}  // namespace hubot::execution

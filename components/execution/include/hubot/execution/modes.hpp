@@ -1,0 +1,46 @@
+// The three collaboration modes as a plain state machine, one update per 1 kHz cycle.
+// FULLY_MANUAL: plain teleoperation; HAPTIC_GUIDANCE: teleoperation with forbidden-region
+// forces; AUTOMATED: the robot follows the path. The label of the current path point decides
+// between the last two; the takeover pedal, or any input that is stale, invalid or not
+// finite, goes to FULLY_MANUAL at once; the collaborate pedal returns to collaboration.
+#pragma once
+
+#include <string>
+
+namespace hubot::execution {
+
+enum class Mode { kFullyManual, kHapticGuidance, kAutomated };
+const char* mode_name(Mode m);  // "FULLY_MANUAL", ...
+
+/// What one cycle knows.
+struct ModeInputs {
+  bool robot_ok = false;      ///< robot state fresh and valid, link up, finite
+  bool masters_ok = false;    ///< master state fresh and valid, finite
+  bool path_ok = false;       ///< a guiding path is loaded
+  bool takeover = false;      ///< takeover pedal pressed (this cycle or held)
+  bool collaborate = false;   ///< collaborate pedal pressed
+  bool automated = false;     ///< the current path point belongs to an AUTOMATED surgeme
+  bool segment_end = false;   ///< the automated segment is finished (its last point reached)
+  bool tool_near = false;     ///< a tool is within the safety distance (of the other or a site)
+};
+
+class ModeMachine {
+ public:
+  Mode mode() const { return mode_; }
+  /// Why the mode last changed (published with the arbiter state).
+  const std::string& reason() const { return reason_; }
+  bool collaborating() const { return collaborating_; }
+  /// One cycle; true if the mode changed.
+  bool update(const ModeInputs& in);
+  /// The surgeon stepped back to the previous phase: the mode follows its label again.
+  void stepped_back() { reason_ = "stepped back to the previous phase"; }
+
+ private:
+  bool set(Mode m, std::string why);
+
+  Mode mode_ = Mode::kFullyManual;
+  std::string reason_ = "start: fully manual until the collaborate pedal";
+  bool collaborating_ = false;
+};
+
+}  // namespace hubot::execution

@@ -1,0 +1,63 @@
+// Master → robot motion for the manual modes (plain C++/Eigen): the stylus motion of each
+// Geomagic Touch, from its touch frame into the surgeon's ITP frame and then the arm's robot
+// frame, scaled; the clutch (while held, the master moves alone); and the frames the haptic
+// renderer needs for the way back (a robot-side error into the touch frame).
+#pragma once
+
+#include <array>
+#include <optional>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace hubot::execution {
+
+/// Touch frame (Geomagic Touch): X to the user's right, Y up, Z toward the user.
+/// ITP frame: X away from the surgeon, Y to the right, Z down. ITP = touch_to_itp() · touch.
+const Eigen::Matrix3d& touch_to_itp();
+
+/// Per arm: the rotation from the ITP frame into the arm's robot frame (ITP_T_rvn⁻¹).
+struct ArmFrames {
+  Eigen::Matrix3d itp_to_robot = Eigen::Matrix3d::Identity();
+  /// A vector of the robot frame seen in the touch frame.
+  Eigen::Vector3d robot_to_touch(const Eigen::Vector3d& v) const;
+  /// And the other way.
+  Eigen::Vector3d touch_to_robot(const Eigen::Vector3d& v) const;
+};
+
+/// One arm's motion step for the robot: position [m], rotation (applied as q = dq · q), jaw [rad].
+struct ArmStep {
+  Eigen::Vector3d dp = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond dq = Eigen::Quaterniond::Identity();
+  double dgrasp = 0;
+};
+
+/// One master's stylus as the device reports it.
+struct Stylus {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< [m], touch frame
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+  double grasp = 0;       ///< handle opening [rad]
+  bool clutch = false;    ///< held: the master moves without the robot
+};
+
+/// Turns successive stylus readings into robot steps: motion × scale, rotations 1:1, the jaw
+/// following the handle. The first reading, a clutch release, or a reset start a new
+/// reference (no step); a non-finite reading gives no step and restarts.
+class Teleoperation {
+ public:
+  Teleoperation(const ArmFrames& frames, double scale) : frames_(frames), scale_(scale) {}
+  std::optional<ArmStep> step(const Stylus& s);
+  void reset() { last_.reset(); }
+  /// Where the stylus was when the clutch was last released (the haptic target's origin).
+  const Eigen::Vector3d& clutch_origin() const { return clutch_origin_; }
+  double scale() const { return scale_; }
+  const ArmFrames& frames() const { return frames_; }
+
+ private:
+  ArmFrames frames_;
+  double scale_;
+  std::optional<Stylus> last_;
+  Eigen::Vector3d clutch_origin_ = Eigen::Vector3d::Zero();
+};
+
+}  // namespace hubot::execution

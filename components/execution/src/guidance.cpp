@@ -1,0 +1,78 @@
+#include "hubot/execution/guidance.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Eigenvalues>
+
+namespace hubot::execution {
+
+double search_distance(const PathPoint& p, const Eigen::Vector3d& tool, double grasp, double w) {
+  const double dg = w * (p.grasp - grasp);
+  return std::sqrt((p.position - tool).squaredNorm() + dg * dg);
+}
+
+std::size_t PathTracker::update(const ArmPath& path, const Eigen::Vector3d& tool, double grasp) {
+  if (path.empty()) return index_ = 0;
+  index_ = std::min(index_, path.size() - 1);
+  if (!tool.allFinite() || !std::isfinite(grasp)) return index_;
+  const std::size_t last = std::min(path.size() - 1, index_ + o_.window);
+  std::size_t best = index_;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (std::size_t i = index_; i <= last; ++i) {
+    const double d = search_distance(path[i], tool, grasp, o_.grasp_weight);
+    if (d < best_d) {  // the first of equals: no needless skipping ahead
+      best_d = d;
+      best = i;
+    }
+  }
+  return index_ = best;
+}
+
+double region_excess(const Eigen::Vector3d& delta, const ForceLaw& law, const Eigen::Matrix3d& covariance) {
+  const double r = law.radius_m;
+  if (!law.ellipsoid) return (delta.norm() - r) / r;
+  // Principal axes of the covariance; half-axis along each = max(sigmas·σ, S_rd).
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(covariance);
+  if (eig.info() != Eigen::Success || !eig.eigenvalues().allFinite()) return (delta.norm() - r) / r;
+  const Eigen::Vector3d local = eig.eigenvectors().transpose() * delta;
+  double s = 0;
+  for (int i = 0; i < 3; ++i) {
+    const double half = std::max(law.sigmas * std::sqrt(std::max(0.0, eig.eigenvalues()[i])), r);
+    s += (local[i] / half) * (local[i] / half);
+  }
+  return std::sqrt(s) - 1.0;  // as (‖Δ‖ − S_rd)/S_rd for a sphere of radius S_rd
+}
+
+Eigen::Vector3d region_force(const Eigen::Vector3d& delta, const Eigen::Vector3d& to_target_mm, const ForceLaw& law,
+                             const Eigen::Matrix3d& covariance) {
+  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+  if (!delta.allFinite() || !to_target_mm.allFinite() || !covariance.allFinite()) return zero;
+  // A law that is not a finite, positive configuration renders nothing.
+  if (!(law.radius_m > 0) || !(law.k > 0) || !(law.max_force_n >= 0) || !std::isfinite(law.radius_m) ||
+      !std::isfinite(law.k) || !std::isfinite(law.max_force_n) || (law.ellipsoid && !std::isfinite(law.sigmas)))
+    return zero;
+  const double excess = region_excess(delta, law, covariance);
+  if (!(excess > 0)) return zero;
+  Eigen::Vector3d f = (excess / law.k) * to_target_mm;
+  const double n = f.norm();
+  if (!std::isfinite(n)) return zero;
+  if (n > law.max_force_n) f *= law.max_force_n / n;
+  return f;
+}
+
+Eigen::Vector3d ForceRamp::next(const Eigen::Vector3d& wanted_in, double dt) {
+  if (!(max_ >= 0) || !std::isfinite(max_) || !(rate_ >= 0) || !std::isfinite(rate_)) return last_.setZero();
+  Eigen::Vector3d wanted = wanted_in.allFinite() ? wanted_in : Eigen::Vector3d::Zero();
+  const double n = wanted.norm();
+  if (n > max_) wanted *= max_ / n;
+  const Eigen::Vector3d change = wanted - last_;
+  const double most = rate_ * std::max(0.0, dt);
+  const double c = change.norm();
+  last_ += c > most ? change * (most / c) : change;
+  if (!last_.allFinite()) last_.setZero();
+  return last_;
+}
+
+}  // namespace hubot::execution

@@ -1,0 +1,61 @@
+#include "hubot/execution/modes.hpp"
+
+namespace hubot::execution {
+
+const char* mode_name(Mode m) {
+  switch (m) {
+    case Mode::kFullyManual: return "FULLY_MANUAL";
+    case Mode::kHapticGuidance: return "HAPTIC_GUIDANCE";
+    case Mode::kAutomated: return "AUTOMATED";
+  }
+  return "?";
+}
+
+bool ModeMachine::set(Mode m, std::string why) {
+  if (m == mode_) return false;
+  mode_ = m;
+  reason_ = std::move(why);
+  return true;
+}
+
+bool ModeMachine::update(const ModeInputs& in) {
+  // Safety first: these win over everything, in this order, every cycle.
+  if (!in.robot_ok) {
+    collaborating_ = false;
+    return set(Mode::kFullyManual, "robot state stale, invalid or link lost: robot held");
+  }
+  if (!in.masters_ok) {
+    collaborating_ = false;
+    return set(Mode::kFullyManual, "master state stale or invalid: robot held");
+  }
+  if (in.takeover) {
+    collaborating_ = false;
+    return set(Mode::kFullyManual, "takeover pedal");
+  }
+  if (!collaborating_) {
+    if (!in.collaborate) return false;
+    if (!in.path_ok) {
+      reason_ = "collaborate pedal: no guiding path loaded, staying fully manual";
+      return false;
+    }
+    collaborating_ = true;
+    if (in.automated && !in.segment_end && !in.tool_near) return set(Mode::kAutomated, "collaborate pedal: automated surgeme");
+    const bool changed = set(Mode::kHapticGuidance, "collaborate pedal: manual surgeme");
+    if (!changed) reason_ = "collaborate pedal";
+    return changed;
+  }
+  if (!in.path_ok) {
+    collaborating_ = false;
+    return set(Mode::kFullyManual, "guiding path lost");
+  }
+  if (mode_ == Mode::kAutomated) {
+    if (in.segment_end) return set(Mode::kHapticGuidance, "end of the automated segment");
+    if (!in.automated) return set(Mode::kHapticGuidance, "manual surgeme");
+    return false;
+  }
+  // HAPTIC_GUIDANCE: an automated surgeme starts only while no tool is near anything.
+  if (in.automated && !in.segment_end && !in.tool_near) return set(Mode::kAutomated, "automated surgeme");
+  return false;
+}
+
+}  // namespace hubot::execution

@@ -1,0 +1,46 @@
+#include "hubot/execution/teleop.hpp"
+
+#include <cmath>
+
+namespace hubot::execution {
+
+const Eigen::Matrix3d& touch_to_itp() {
+  // ITP x (away) = −touch z, ITP y (right) = touch x, ITP z (down) = −touch y.
+  static const Eigen::Matrix3d m = (Eigen::Matrix3d() << 0, 0, -1, 1, 0, 0, 0, -1, 0).finished();
+  return m;
+}
+
+Eigen::Vector3d ArmFrames::robot_to_touch(const Eigen::Vector3d& v) const {
+  return touch_to_itp().transpose() * (itp_to_robot.transpose() * v);
+}
+
+Eigen::Vector3d ArmFrames::touch_to_robot(const Eigen::Vector3d& v) const { return itp_to_robot * (touch_to_itp() * v); }
+
+std::optional<ArmStep> Teleoperation::step(const Stylus& s) {
+  const bool finite = s.position.allFinite() && s.orientation.coeffs().allFinite() && std::isfinite(s.grasp) &&
+                      s.orientation.coeffs().norm() > 0.5;
+  if (!finite) {
+    last_.reset();
+    return std::nullopt;
+  }
+  if (s.clutch) {
+    last_.reset();
+    return std::nullopt;
+  }
+  if (!last_) {
+    last_ = s;
+    clutch_origin_ = s.position;
+    return std::nullopt;
+  }
+  ArmStep out;
+  out.dp = scale_ * frames_.touch_to_robot(s.position - last_->position);
+  // The stylus rotation since the last reading, expressed in the robot frame.
+  const Eigen::Quaterniond d_touch = (s.orientation.normalized() * last_->orientation.normalized().conjugate()).normalized();
+  const Eigen::Matrix3d m = frames_.itp_to_robot * touch_to_itp();
+  out.dq = Eigen::Quaterniond(m * d_touch.toRotationMatrix() * m.transpose()).normalized();
+  out.dgrasp = s.grasp - last_->grasp;
+  last_ = s;
+  return out;
+}
+
+}  // namespace hubot::execution

@@ -1,0 +1,91 @@
+// Frames and clutch: known transforms give known robot steps.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "hubot/execution/teleop.hpp"
+
+namespace {
+
+using namespace hubot::execution;
+
+TEST(Frames, TouchToItpIsTheGeomagicConvention) {
+  // Stylus to the user's right = ITP +Y; up = ITP −Z (Z is down); toward the user = ITP −X.
+  EXPECT_TRUE((touch_to_itp() * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitY()));
+  EXPECT_TRUE((touch_to_itp() * Eigen::Vector3d::UnitY()).isApprox(-Eigen::Vector3d::UnitZ()));
+  EXPECT_TRUE((touch_to_itp() * Eigen::Vector3d::UnitZ()).isApprox(-Eigen::Vector3d::UnitX()));
+  EXPECT_NEAR(touch_to_itp().determinant(), 1.0, 1e-12);
+}
+
+TEST(Frames, RoundTripThroughEachArmsFrames) {
+  ArmFrames f;
+  f.itp_to_robot = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Vector3d v(0.01, -0.02, 0.03);
+  EXPECT_TRUE(f.robot_to_touch(f.touch_to_robot(v)).isApprox(v, 1e-12));
+}
+
+TEST(Teleoperation, StylusMotionBecomesScaledRobotSteps) {
+  ArmFrames f;  // ITP = robot frame
+  Teleoperation t(f, 0.25);
+  Stylus s;
+  EXPECT_FALSE(t.step(s)) << "the first reading is the reference";
+  s.position = Eigen::Vector3d(0.04, 0, 0);  // 4 cm to the user's right
+  s.grasp = 0.3;
+  const auto step = t.step(s);
+  ASSERT_TRUE(step);
+  EXPECT_TRUE(step->dp.isApprox(Eigen::Vector3d(0, 0.01, 0), 1e-12));  // 1 cm along ITP Y
+  EXPECT_NEAR(step->dgrasp, 0.3, 1e-12);
+  // With a rotated robot frame the same motion lands along its image.
+  ArmFrames g;
+  g.itp_to_robot << 0, 0, -1, -1, 0, 0, 0, 1, 0;  // the Raven's ITP → gold
+  Teleoperation u(g, 0.25);
+  Stylus a;
+  u.step(a);
+  a.position = Eigen::Vector3d(0, 0, -0.04);  // 4 cm away from the user: ITP +X
+  EXPECT_TRUE(u.step(a)->dp.isApprox(Eigen::Vector3d(0, -0.01, 0), 1e-12));
+}
+
+TEST(Teleoperation, RotationsMapThroughTheSameFrames) {
+  ArmFrames f;
+  Teleoperation t(f, 0.5);
+  Stylus s;
+  t.step(s);
+  // A turn about the touch Y axis (up) is a turn about ITP −Z, one to one.
+  s.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY()));
+  const auto step = t.step(s);
+  ASSERT_TRUE(step);
+  EXPECT_LT(step->dq.angularDistance(Eigen::Quaterniond(Eigen::AngleAxisd(0.2, -Eigen::Vector3d::UnitZ()))), 1e-12);
+}
+
+TEST(Teleoperation, TheClutchLetsTheMasterMoveAlone) {
+  ArmFrames f;
+  Teleoperation t(f, 1.0);
+  Stylus s;
+  t.step(s);
+  s.position.x() = 0.01;
+  EXPECT_TRUE(t.step(s)->dp.isApprox(Eigen::Vector3d(0, 0.01, 0)));
+  s.clutch = true;
+  for (int i = 0; i < 10; ++i) {
+    s.position.x() -= 0.005;  // back to the centre of the workspace, clutched
+    EXPECT_FALSE(t.step(s));
+  }
+  s.clutch = false;
+  EXPECT_FALSE(t.step(s)) << "releasing the clutch is a new reference, no jump";
+  EXPECT_TRUE(t.clutch_origin().isApprox(s.position));
+  s.position.x() += 0.002;
+  EXPECT_TRUE(t.step(s)->dp.isApprox(Eigen::Vector3d(0, 0.002, 0)));
+}
+
+TEST(Teleoperation, ANonFiniteReadingMovesNothingAndRestarts) {
+  Teleoperation t(ArmFrames{}, 1.0);
+  Stylus s;
+  t.step(s);
+  s.position.x() = std::nan("");
+  EXPECT_FALSE(t.step(s));
+  s.position.x() = 0.05;
+  EXPECT_FALSE(t.step(s)) << "a new reference after the bad reading";
+  s.position.x() = 0.051;
+  EXPECT_TRUE(t.step(s)->dp.isApprox(Eigen::Vector3d(0, 0.001, 0)));
+}
+
+}  // namespace
