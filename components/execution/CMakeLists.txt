@@ -3,13 +3,13 @@
 # arbiter and haptic_renderer components are thin layers on it.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
-add_library(hubot_execution SHARED src/guidance.cpp src/modes.cpp src/teleop.cpp)
+add_library(hubot_execution SHARED src/guidance.cpp src/modes.cpp src/teleop.cpp src/arbiter.cpp)
 add_library(hubot::execution ALIAS hubot_execution)
 target_include_directories(hubot_execution PUBLIC include)
 target_link_libraries(hubot_execution PUBLIC Eigen3::Eigen PRIVATE hubot_warnings)
 
 if(HUBOT_BUILD_TESTS)
-  foreach(name guidance modes teleop)
+  foreach(name guidance modes teleop arbiter)
     add_executable(${name}_test test/${name}_test.cpp)
     target_link_libraries(${name}_test PRIVATE hubot_execution GTest::gtest_main GTest::gmock hubot_warnings)
     gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -1,0 +1,99 @@
+// The arbiter's cycle as plain C++/Eigen (no DDS): from the latest robot state, master
+// state, pedals and guiding path to the mode and the robot command of this millisecond.
+// Manual modes send the surgeon's motion as increments (teleoperation); AUTOMATED sends
+// absolute targets: first from where the robot is onto the path at the approach speed
+// (no jump), then along the path in its own time, to the end of the automated segment.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+
+#include "hubot/execution/guidance.hpp"
+#include "hubot/execution/modes.hpp"
+#include "hubot/execution/teleop.hpp"
+
+namespace hubot::execution {
+
+struct ArmPose {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+  double grasp = 0;
+};
+
+struct ArbiterOptions {
+  SearchOptions search;
+  double scale = 0.3;                  ///< robot motion per master motion
+  std::array<ArmFrames, 2> frames;     ///< per arm, ITP → robot frame
+  double stale_s = 0.02;               ///< robot or master state older than this: stale
+  double safety_m = 0.02;              ///< no automated start with a tool this close to the other or a site
+  double approach_speed = 0.02;        ///< [m/s] entering AUTOMATED, onto the path
+  double approach_rotation = 0.5;      ///< [rad/s]
+  double approach_grasp = 0.5;         ///< [rad/s]
+};
+
+/// What the arbiter wants the robot to do this cycle.
+struct ArbiterCommand {
+  enum class Kind { kHold, kIncrement, kAbsolute } kind = Kind::kHold;
+  std::array<std::optional<ArmStep>, 2> steps;    ///< kIncrement: per arm (nullopt: hold it)
+  std::array<std::optional<ArmPose>, 2> targets;  ///< kAbsolute: per arm
+};
+
+class Arbiter {
+ public:
+  explicit Arbiter(const ArbiterOptions& options = {});
+
+  /// A new guiding path (both arms, same length); the search starts again at its beginning.
+  void set_path(const std::array<ArmPath, 2>& path);
+  bool has_path() const { return !path_[0].empty(); }
+  /// The site landmarks (robot frame) the safety distance is measured to.
+  void set_sites(const std::vector<Eigen::Vector3d>& sites) { sites_ = sites; }
+
+  void robot(const std::array<ArmPose, 2>& arms, bool valid, double time_s);
+  void masters(const std::array<Stylus, 2>& styluses, bool valid, double time_s);
+  void pedals(bool takeover, bool collaborate, bool step_back);
+
+  /// One cycle at `now_s`.
+  ArbiterCommand cycle(double now_s);
+
+  Mode mode() const { return machine_.mode(); }
+  const std::string& reason() const { return machine_.reason(); }
+  /// Per arm: the current path index and the point the arm is guided to or driven along.
+  std::size_t index(int arm) const { return trackers_[static_cast<std::size_t>(arm)].index(); }
+  const PathPoint* guide_point(int arm) const;
+  const ArmPath& path(int arm) const { return path_[static_cast<std::size_t>(arm)]; }
+
+ private:
+  bool robot_ok(double now_s) const;
+  bool masters_ok(double now_s) const;
+  bool tool_near() const;
+  /// Last index of the automated segment that holds `i`.
+  std::size_t segment_last(std::size_t i) const;
+  void start_automated(double now_s);
+  ArbiterCommand automated(double now_s);
+  void step_back();
+
+  ArbiterOptions o_;
+  std::array<ArmPath, 2> path_;
+  std::vector<Eigen::Vector3d> sites_;
+  std::array<PathTracker, 2> trackers_;
+  ModeMachine machine_;
+  std::array<Teleoperation, 2> teleop_;
+  std::array<ArmPose, 2> robot_;
+  bool robot_valid_ = false;
+  double robot_time_ = -1;
+  std::array<Stylus, 2> styluses_;
+  bool masters_valid_ = false;
+  double masters_time_ = -1;
+  bool takeover_ = false, collaborate_ = false, step_back_ = false;
+  bool collaborate_was_ = false, step_back_was_ = false;
+  // AUTOMATED: approach, then along the path from `follow_start_` in path time.
+  std::array<ArmPose, 2> approach_;
+  bool approaching_ = false;
+  double last_cycle_ = -1;
+  double follow_time_ = 0;     ///< path time reached along the automated segment [s]
+  std::size_t follow_index_ = 0;
+  bool segment_done_ = false;
+};
+
+}  // namespace hubot::execution

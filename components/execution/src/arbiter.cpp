@@ -1,0 +1,218 @@
+#include "hubot/execution/arbiter.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace hubot::execution {
+
+namespace {
+
+bool finite(const ArmPose& p) {
+  return p.position.allFinite() && p.orientation.coeffs().allFinite() && std::isfinite(p.grasp);
+}
+
+bool finite(const Stylus& s) {
+  return s.position.allFinite() && s.orientation.coeffs().allFinite() && std::isfinite(s.grasp);
+}
+
+ArmPose pose_of(const PathPoint& p) { return {p.position, p.orientation, p.grasp}; }
+
+/// `from` moved toward `to` by at most the given amounts.
+ArmPose toward(const ArmPose& from, const ArmPose& to, double dp, double dr, double dg) {
+  ArmPose out = to;
+  const Eigen::Vector3d d = to.position - from.position;
+  if (d.norm() > dp) out.position = from.position + d * (dp / d.norm());
+  const double angle = from.orientation.angularDistance(to.orientation);
+  if (angle > dr) out.orientation = from.orientation.slerp(dr / angle, to.orientation);
+  out.grasp = from.grasp + std::clamp(to.grasp - from.grasp, -dg, dg);
+  return out;
+}
+
+bool reached(const ArmPose& a, const ArmPose& b) {
+  return (a.position - b.position).norm() < 1e-6 && a.orientation.angularDistance(b.orientation) < 1e-5 &&
+         std::abs(a.grasp - b.grasp) < 1e-5;
+}
+
+}  // namespace
+
+Arbiter::Arbiter(const ArbiterOptions& o)
+    : o_(o),
+      trackers_{PathTracker(o.search), PathTracker(o.search)},
+      teleop_{Teleoperation(o.frames[0], o.scale), Teleoperation(o.frames[1], o.scale)} {}
+
+void Arbiter::set_path(const std::array<ArmPath, 2>& path) {
+  if (path[0].size() != path[1].size())
+    throw std::invalid_argument("guiding path: the arms have " + std::to_string(path[0].size()) + " and " +
+                                std::to_string(path[1].size()) + " points");
+  for (const auto& arm : path)
+    for (std::size_t i = 0; i < arm.size(); ++i)
+      if (!arm[i].position.allFinite() || !arm[i].orientation.coeffs().allFinite() || !std::isfinite(arm[i].grasp) ||
+          !std::isfinite(arm[i].t))
+        throw std::invalid_argument("guiding path: point " + std::to_string(i) + " is not finite");
+  path_ = path;
+  for (auto& t : trackers_) t.reset(0);
+  segment_done_ = false;
+}
+
+void Arbiter::robot(const std::array<ArmPose, 2>& arms, bool valid, double time_s) {
+  robot_ = arms;
+  robot_valid_ = valid && finite(arms[0]) && finite(arms[1]);
+  robot_time_ = time_s;
+}
+
+void Arbiter::masters(const std::array<Stylus, 2>& styluses, bool valid, double time_s) {
+  styluses_ = styluses;
+  masters_valid_ = valid && finite(styluses[0]) && finite(styluses[1]);
+  masters_time_ = time_s;
+}
+
+void Arbiter::pedals(bool takeover, bool collaborate, bool step_back) {
+  takeover_ = takeover;
+  collaborate_ = collaborate;
+  step_back_ = step_back;
+}
+
+bool Arbiter::robot_ok(double now_s) const {
+  return robot_valid_ && robot_time_ >= 0 && now_s - robot_time_ <= o_.stale_s;
+}
+
+bool Arbiter::masters_ok(double now_s) const {
+  return masters_valid_ && masters_time_ >= 0 && now_s - masters_time_ <= o_.stale_s;
+}
+
+bool Arbiter::tool_near() const {
+  if ((robot_[0].position - robot_[1].position).norm() < o_.safety_m) return true;
+  for (const auto& site : sites_)
+    for (const auto& arm : robot_)
+      if ((arm.position - site).norm() < o_.safety_m) return true;
+  return false;
+}
+
+std::size_t Arbiter::segment_last(std::size_t i) const {
+  const ArmPath& p = path_[0];
+  std::size_t j = i;
+  while (j + 1 < p.size() && p[j + 1].automated && p[j + 1].surgeme == p[i].surgeme) ++j;
+  return j;
+}
+
+const PathPoint* Arbiter::guide_point(int arm) const {
+  const ArmPath& p = path_[static_cast<std::size_t>(arm)];
+  if (p.empty()) return nullptr;
+  const std::size_t i = machine_.mode() == Mode::kAutomated ? follow_index_ : index(arm);
+  return &p[std::min(i, p.size() - 1)];
+}
+
+void Arbiter::start_automated(double) {
+  follow_index_ = std::min(index(0), index(1));
+  follow_time_ = path_[0][follow_index_].t;
+  approach_ = robot_;
+  approaching_ = true;
+  segment_done_ = false;
+}
+
+ArbiterCommand Arbiter::automated(double now_s) {
+  const double dt = std::clamp(now_s - last_cycle_, 0.0, 0.01);
+  ArbiterCommand c;
+  c.kind = ArbiterCommand::Kind::kAbsolute;
+  if (approaching_) {
+    // From where the robot was onto the path's current point, at the approach speeds.
+    bool all = true;
+    for (std::size_t a = 0; a < 2; ++a) {
+      const ArmPose goal = pose_of(path_[a][follow_index_]);
+      approach_[a] = toward(approach_[a], goal, o_.approach_speed * dt, o_.approach_rotation * dt, o_.approach_grasp * dt);
+      all = all && reached(approach_[a], goal);
+      c.targets[a] = approach_[a];
+    }
+    approaching_ = !all;
+    return c;
+  }
+  // Along the automated segment in the path's own time.
+  const std::size_t last = segment_last(follow_index_);
+  follow_time_ += dt;
+  while (follow_index_ < last && path_[0][follow_index_ + 1].t <= follow_time_) ++follow_index_;
+  for (std::size_t a = 0; a < 2; ++a) {
+    const PathPoint& p = path_[a][follow_index_];
+    ArmPose target = pose_of(p);
+    if (follow_index_ < last) {
+      const PathPoint& q = path_[a][follow_index_ + 1];
+      const double span = q.t - p.t;
+      const double f = span > 0 ? std::clamp((follow_time_ - p.t) / span, 0.0, 1.0) : 1.0;
+      target.position = p.position + f * (q.position - p.position);
+      target.orientation = p.orientation.slerp(f, q.orientation);
+      target.grasp = p.grasp + f * (q.grasp - p.grasp);
+    }
+    c.targets[a] = target;
+  }
+  if (follow_index_ == last) {
+    segment_done_ = true;
+    for (auto& t : trackers_) t.reset(last);
+  }
+  return c;
+}
+
+void Arbiter::step_back() {
+  if (!has_path()) return;
+  const ArmPath& p = path_[0];
+  const std::size_t here = std::min(index(0), index(1));
+  const unsigned s = p[here].surgeme;
+  std::size_t start = here;
+  while (start > 0 && p[start - 1].surgeme == s) --start;
+  // Back to the start of the previous surgeme (the first one restarts).
+  if (start > 0) {
+    const unsigned prev = p[start - 1].surgeme;
+    while (start > 0 && p[start - 1].surgeme == prev) --start;
+  }
+  for (auto& t : trackers_) t.reset(start);
+  segment_done_ = false;
+  machine_.stepped_back();
+}
+
+ArbiterCommand Arbiter::cycle(double now_s) {
+  if (last_cycle_ < 0) last_cycle_ = now_s;
+  const bool rok = robot_ok(now_s), mok = masters_ok(now_s);
+  const Mode before = machine_.mode();
+  if (rok && has_path() && before != Mode::kAutomated)
+    for (std::size_t a = 0; a < 2; ++a) trackers_[a].update(path_[a], robot_[a].position, robot_[a].grasp);
+  const bool collaborate_edge = collaborate_ && !collaborate_was_;
+  const bool step_back_edge = step_back_ && !step_back_was_;
+  collaborate_was_ = collaborate_;
+  step_back_was_ = step_back_;
+  if (step_back_edge && machine_.collaborating() && rok) step_back();
+  // A finished automated segment stays finished until the search has left it.
+  if (segment_done_ && has_path() && std::min(index(0), index(1)) > segment_last(follow_index_)) segment_done_ = false;
+
+  ModeInputs in;
+  in.robot_ok = rok;
+  in.masters_ok = mok;
+  in.path_ok = has_path();
+  in.takeover = takeover_;
+  in.collaborate = collaborate_edge;
+  if (has_path()) {
+    const std::size_t i0 = std::min(index(0), path_[0].size() - 1), i1 = std::min(index(1), path_[1].size() - 1);
+    in.automated = path_[0][i0].automated && path_[1][i1].automated;
+  }
+  in.segment_end = segment_done_;
+  in.tool_near = rok && tool_near();
+  machine_.update(in);
+  const Mode now_mode = machine_.mode();
+  if (now_mode == Mode::kAutomated && (before != Mode::kAutomated || step_back_edge)) start_automated(now_s);
+  if (now_mode != Mode::kAutomated && before == Mode::kAutomated)
+    for (auto& t : teleop_) t.reset();  // the master's position now is the new reference
+
+  ArbiterCommand c;
+  if (!rok) {
+    for (auto& t : teleop_) t.reset();
+  } else if (now_mode == Mode::kAutomated) {
+    c = automated(now_s);
+  } else if (mok) {
+    c.kind = ArbiterCommand::Kind::kIncrement;
+    for (std::size_t a = 0; a < 2; ++a) c.steps[a] = teleop_[a].step(styluses_[a]);
+  } else {
+    for (auto& t : teleop_) t.reset();
+  }
+  last_cycle_ = now_s;
+  return c;
+}
+
+}  // namespace hubot::execution

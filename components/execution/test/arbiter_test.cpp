@@ -1,0 +1,199 @@
+// The arbiter's cycle with an ideal robot (it is where it is commanded): manual teleoperation,
+// entering AUTOMATED from off the path without a jump, the end of the automated segment,
+// takeover within one cycle, stale input, stepping back.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "hubot/execution/arbiter.hpp"
+
+namespace {
+
+using namespace hubot::execution;
+
+/// Three surgemes along x, a point every millimetre, 20 ms apart: MANUAL (0–49), AUTOMATED
+/// (50–149), MANUAL (150–199). The right arm runs 5 cm to the side.
+std::array<ArmPath, 2> three_surgemes() {
+  std::array<ArmPath, 2> path;
+  for (std::size_t a = 0; a < 2; ++a)
+    for (int i = 0; i < 200; ++i) {
+      PathPoint p;
+      p.surgeme = i < 50 ? 0 : i < 150 ? 1 : 2;
+      p.automated = p.surgeme == 1;
+      const int first = p.surgeme == 0 ? 0 : p.surgeme == 1 ? 50 : 150;
+      p.t = 0.02 * (i - first);
+      p.position = Eigen::Vector3d(0.001 * i, a == 0 ? 0.0 : 0.05, -0.1);
+      p.grasp = 0.3;
+      path[a].push_back(p);
+    }
+  return path;
+}
+
+struct Rig {
+  Arbiter arbiter;
+  std::array<ArmPose, 2> robot;
+  std::array<Stylus, 2> masters;
+  double t = 0;
+  bool robot_fresh = true, masters_fresh = true;
+  ArbiterCommand last;
+
+  explicit Rig(const ArbiterOptions& o = {}) : arbiter(o) {
+    arbiter.set_path(three_surgemes());
+    for (std::size_t a = 0; a < 2; ++a) {
+      robot[a].position = arbiter.path(static_cast<int>(a))[0].position;
+      robot[a].grasp = 0.3;
+    }
+  }
+  void cycle(bool takeover = false, bool collaborate = false, bool step_back = false) {
+    if (robot_fresh) arbiter.robot(robot, true, t);
+    if (masters_fresh) arbiter.masters(masters, true, t);
+    arbiter.pedals(takeover, collaborate, step_back);
+    last = arbiter.cycle(t);
+    for (std::size_t a = 0; a < 2; ++a) {  // an ideal robot
+      if (last.kind == ArbiterCommand::Kind::kAbsolute && last.targets[a]) robot[a] = *last.targets[a];
+      if (last.kind == ArbiterCommand::Kind::kIncrement && last.steps[a]) {
+        robot[a].position += last.steps[a]->dp;
+        robot[a].grasp += last.steps[a]->dgrasp;
+      }
+    }
+    t += 0.001;
+  }
+  /// The surgeon moves both masters by `d` (touch frame) per cycle for `n` cycles.
+  void move_masters(const Eigen::Vector3d& d, int n) {
+    for (int i = 0; i < n; ++i) {
+      for (auto& m : masters) m.position += d;
+      cycle();
+    }
+  }
+};
+
+TEST(Arbiter, ManualModesSendTheSurgeonsMotion) {
+  Rig r;
+  r.cycle();
+  EXPECT_EQ(r.arbiter.mode(), Mode::kFullyManual);
+  // 1 mm per cycle to the user's right (ITP +Y; robot frame = ITP here), scale 0.3.
+  r.move_masters(Eigen::Vector3d(0.001, 0, 0), 10);
+  EXPECT_EQ(r.last.kind, ArbiterCommand::Kind::kIncrement);
+  EXPECT_NEAR(r.robot[0].position.y(), 0.003, 1e-12);
+  EXPECT_NEAR(r.robot[1].position.y(), 0.053, 1e-12);
+}
+
+TEST(Arbiter, EntersAutomatedFromOffThePathWithoutAJumpAndEndsTheSegment) {
+  ArbiterOptions o;
+  o.safety_m = 0.01;
+  Rig r(o);
+  r.cycle(false, true);  // collaborate: a manual surgeme, guidance
+  EXPECT_EQ(r.arbiter.mode(), Mode::kHapticGuidance);
+  // The surgeon brings the tools along the first surgeme, 2 cm off to the side (ITP −Z: up).
+  r.move_masters(Eigen::Vector3d(0, 0.002, 0), 33);  // 0.3 · 66 mm ≈ 2 cm
+  for (int i = 0; i < 170 && r.arbiter.mode() != Mode::kAutomated; ++i)
+    r.move_masters(Eigen::Vector3d(0, 0, -0.001), 1);  // toward ITP +X, 0.3 mm a cycle
+  ASSERT_EQ(r.arbiter.mode(), Mode::kAutomated) << r.arbiter.reason();
+  EXPECT_EQ(r.arbiter.reason(), "automated surgeme");
+  // The first target is where the robot is; then at most the approach speed per cycle.
+  std::array<ArmPose, 2> before = r.robot;
+  const Eigen::Vector3d first_target = r.last.targets[0]->position;
+  EXPECT_LT((first_target - before[0].position).norm(), 0.02 * 0.001 + 1e-12);
+  double worst = 0;
+  int cycles = 0;
+  while (r.arbiter.mode() == Mode::kAutomated && cycles < 20000) {
+    before = r.robot;
+    r.cycle();
+    ++cycles;
+    if (r.last.kind == ArbiterCommand::Kind::kAbsolute)
+      for (std::size_t a = 0; a < 2; ++a) worst = std::max(worst, (r.last.targets[a]->position - before[a].position).norm());
+  }
+  EXPECT_EQ(r.arbiter.mode(), Mode::kHapticGuidance);
+  EXPECT_EQ(r.arbiter.reason(), "end of the automated segment");
+  // The path runs at 1 mm per 20 ms (50 mm/s): no step above that or the approach speed.
+  EXPECT_LE(worst, 0.05 * 0.001 + 1e-9);
+  EXPECT_NEAR(r.robot[0].position.x(), 0.149, 1e-9);
+  EXPECT_NEAR(r.robot[0].position.z(), -0.1, 1e-9) << "it came onto the path";
+  EXPECT_GE(r.arbiter.index(0), 149u);
+  // Back in guidance the surgeon's motion counts again, from where the master is now.
+  r.move_masters(Eigen::Vector3d(0, 0, -0.001), 3);
+  EXPECT_EQ(r.last.kind, ArbiterCommand::Kind::kIncrement);
+  EXPECT_NEAR(r.robot[0].position.x(), 0.149 + 0.0009, 1e-9);
+}
+
+TEST(Arbiter, TakeoverFromEachModeWithinOneCycle) {
+  Rig r;
+  r.cycle(false, true);
+  ASSERT_EQ(r.arbiter.mode(), Mode::kHapticGuidance);
+  r.cycle(true);
+  EXPECT_EQ(r.arbiter.mode(), Mode::kFullyManual);
+  EXPECT_EQ(r.last.kind, ArbiterCommand::Kind::kIncrement);
+  // Into AUTOMATED: the robot on the automated surgeme.
+  Rig a;
+  for (auto& p : a.robot) p.position.x() = 0.06;
+  a.cycle(false, true);
+  a.cycle();  // the window walks on to point 60 in two steps
+  a.cycle();
+  ASSERT_EQ(a.arbiter.mode(), Mode::kAutomated) << a.arbiter.reason();
+  for (int i = 0; i < 100; ++i) a.cycle();
+  a.cycle(true);
+  EXPECT_EQ(a.arbiter.mode(), Mode::kFullyManual);
+  EXPECT_EQ(a.last.kind, ArbiterCommand::Kind::kIncrement) << "the same cycle already sends the surgeon's motion";
+  EXPECT_EQ(a.arbiter.reason(), "takeover pedal");
+}
+
+TEST(Arbiter, StaleInputHoldsTheRobotFullyManual) {
+  Rig r;
+  for (auto& p : r.robot) p.position.x() = 0.06;
+  r.cycle(false, true);
+  r.cycle();
+  r.cycle();
+  ASSERT_EQ(r.arbiter.mode(), Mode::kAutomated);
+  r.robot_fresh = false;
+  for (int i = 0; i < 25; ++i) r.cycle();  // 20 ms stale limit
+  EXPECT_EQ(r.arbiter.mode(), Mode::kFullyManual);
+  EXPECT_EQ(r.last.kind, ArbiterCommand::Kind::kHold);
+  EXPECT_NE(r.arbiter.reason().find("robot state"), std::string::npos);
+  // Masters stale: the same.
+  Rig m;
+  m.cycle(false, true);
+  m.masters_fresh = false;
+  for (int i = 0; i < 25; ++i) m.cycle();
+  EXPECT_EQ(m.arbiter.mode(), Mode::kFullyManual);
+  EXPECT_EQ(m.last.kind, ArbiterCommand::Kind::kHold);
+  // A NaN robot state is invalid at once.
+  Rig n;
+  n.cycle(false, true);
+  n.robot[0].position.x() = std::nan("");
+  n.cycle();
+  EXPECT_EQ(n.arbiter.mode(), Mode::kFullyManual);
+  EXPECT_EQ(n.last.kind, ArbiterCommand::Kind::kHold);
+}
+
+TEST(Arbiter, AutomatedNeverStartsWithAToolNearASite) {
+  ArbiterOptions o;
+  o.safety_m = 0.01;
+  Rig r(o);
+  r.arbiter.set_sites({Eigen::Vector3d(0.06, 0.0, -0.1)});
+  for (auto& p : r.robot) p.position.x() = 0.055;  // the left tool 5 mm from the site
+  r.cycle(false, true);
+  for (int i = 0; i < 5; ++i) r.cycle();
+  EXPECT_EQ(r.arbiter.mode(), Mode::kHapticGuidance);
+}
+
+TEST(Arbiter, StepBackReturnsToThePreviousPhase) {
+  Rig r;
+  for (auto& p : r.robot) p.position.x() = 0.16;  // in the last (manual) surgeme
+  // A site next to the tool keeps the search from starting the automated surgeme it walks
+  // through on its way there.
+  r.arbiter.set_sites({r.robot[0].position});
+  r.cycle(false, true);
+  for (int i = 0; i < 10; ++i) r.cycle();
+  r.arbiter.set_sites({});
+  ASSERT_EQ(r.arbiter.mode(), Mode::kHapticGuidance);
+  ASSERT_GE(r.arbiter.index(0), 150u);
+  // Back: the start of the previous surgeme, automated: the robot is driven back onto it.
+  r.cycle(false, false, true);
+  EXPECT_EQ(r.arbiter.index(0), 50u);
+  EXPECT_EQ(r.arbiter.mode(), Mode::kAutomated);
+  EXPECT_EQ(r.arbiter.reason(), "automated surgeme");
+  for (int i = 0; i < 20000 && r.arbiter.mode() == Mode::kAutomated; ++i) r.cycle();
+  EXPECT_EQ(r.arbiter.mode(), Mode::kHapticGuidance);
+}
+
+}  // namespace
