@@ -1,0 +1,248 @@
+// arbiter: the execution phase's 1 kHz loop — the three collaboration modes. Robot state,
+// master state, pedals, the guiding path (from the learner's topic, or a model file anchored
+// on the site landmarks) and the landmarks in; robot commands (increments in the manual modes,
+// absolute targets in AUTOMATED) and the arbiter state (mode, path index and target per arm,
+// why the mode last changed) out. The logic is hubot::execution::Arbiter.
+#include <cmath>
+#include <optional>
+
+#include <spdlog/spdlog.h>
+
+#include <hubot/component.hpp>
+#include <hubot/msgs.hpp>
+
+#include "hubot/execution/arbiter.hpp"
+#include "hubot/learning/task_model.hpp"
+
+namespace hubot::components {
+
+using namespace hubot::execution;
+
+class ArbiterComponent : public Component {
+ public:
+  static ComponentSpec spec() {
+    return ComponentSpec("arbiter", "The three collaboration modes: fully manual, haptic guidance, automated")
+        .input<msg::RobotState>("robot/measured_cp", "sensor", "state of both arms")
+        .input<msg::MasterState>("masters/measured_cp", "sensor", "both haptic masters")
+        .input<msg::Pedals>("console/pedals", "default", "takeover, collaborate, step back")
+        .optional_input<msg::GuidingPath>("learner/guiding_path", "latched", "the learned path, anchored")
+        .optional_input<msg::Landmarks>("vision/landmarks", "sensor", "site landmarks (ids 2 and 3)")
+        .output<msg::RobotCommand>("robot/servo_cp", "command", "increments (manual) or absolute targets (automated)")
+        .output<msg::ArbiterState>("arbiter/state", "sensor", "mode, path index and target per arm")
+        .param_string("model", "", "task model file to anchor on the site landmarks (else the learner's path)")
+        .param_int("window", 30, "", {1, 10000}, "points searched ahead on the path (w)")
+        .param_double("grasp_weight", 2.0, "", {0.0, 100.0}, "weight of the grasp in the search distance")
+        .param_double("scale", 0.3, "", {0.01, 10.0}, "robot motion per master motion")
+        .param_doubles("left_itp_to_robot", {0, 0, -1, -1, 0, 0, 0, 1, 0}, "", {-1.0, 1.0},
+                       "left arm: rotation ITP → robot frame, row-major (default the Raven's gold arm)")
+        .param_doubles("right_itp_to_robot", {0, 0, -1, 1, 0, 0, 0, -1, 0}, "", {-1.0, 1.0},
+                       "right arm: rotation ITP → robot frame, row-major (default the Raven's green arm)")
+        .param_double("stale", 0.02, "s", {0.002, 1.0}, "robot or master state older than this: fully manual")
+        .param_double("safety_distance", 0.02, "m", {0.0, 0.2}, "no automated start with a tool this close")
+        .param_double("approach_speed", 0.02, "m/s", {0.001, 0.2}, "entering automated: onto the path at this speed")
+        .run_on_own_thread();
+  }
+
+  explicit ArbiterComponent(Context& ctx)
+      : ctx_(ctx),
+        commands_(ctx.publisher<msg::RobotCommand>("robot/servo_cp")),
+        states_(ctx.publisher<msg::ArbiterState>("arbiter/state")),
+        arbiter_(options(ctx)) {
+    if (const std::string file = ctx.param<std::string>("model"); !file.empty()) model_ = learning::load_task_model(file);
+    ctx.subscribe<msg::RobotState>("robot/measured_cp", [this](const msg::RobotState& s) { on_robot(s); });
+    ctx.subscribe<msg::MasterState>("masters/measured_cp", [this](const msg::MasterState& s) { on_masters(s); });
+    ctx.subscribe<msg::Pedals>("console/pedals", [this](const msg::Pedals& p) {
+      arbiter_.pedals(p.takeover(), p.collaborate(), p.step_back());
+    });
+    ctx.subscribe<msg::GuidingPath>("learner/guiding_path", [this](const msg::GuidingPath& p) { on_path(p); });
+    ctx.subscribe<msg::Landmarks>("vision/landmarks", [this](const msg::Landmarks& l) { on_landmarks(l); });
+    if (model_) anchor();
+    ctx.timer(std::chrono::milliseconds(1), [this] { cycle(); }, "arbiter");
+  }
+
+ private:
+  static ArbiterOptions options(Context& ctx) {
+    ArbiterOptions o;
+    o.search.window = static_cast<std::size_t>(ctx.param<std::int64_t>("window"));
+    o.search.grasp_weight = ctx.param<double>("grasp_weight");
+    o.scale = ctx.param<double>("scale");
+    const char* names[2] = {"left_itp_to_robot", "right_itp_to_robot"};
+    for (std::size_t a = 0; a < 2; ++a) {
+      const auto v = ctx.param<std::vector<double>>(names[a]);
+      if (v.size() != 9) throw std::invalid_argument(std::string(names[a]) + " needs 9 numbers (a 3×3 rotation, row-major)");
+      Eigen::Matrix3d m;
+      for (int i = 0; i < 9; ++i) m(i / 3, i % 3) = v[static_cast<std::size_t>(i)];
+      if ((m * m.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 || m.determinant() < 0)
+        throw std::invalid_argument(std::string(names[a]) + " is not a rotation");
+      o.frames[a].itp_to_robot = m;
+    }
+    o.stale_s = ctx.param<double>("stale");
+    o.safety_m = ctx.param<double>("safety_distance");
+    o.approach_speed = ctx.param<double>("approach_speed");
+    return o;
+  }
+
+  double now_s() const { return static_cast<double>(ctx_.now().count()) * 1e-9; }
+
+  static Eigen::Vector3d vec(const msg::Vector3& v) { return {v.x(), v.y(), v.z()}; }
+  static Eigen::Quaterniond quat(const msg::Quaternion& q) { return Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()); }
+
+  void on_robot(const msg::RobotState& s) {
+    std::array<ArmPose, 2> arms;
+    for (std::size_t a = 0; a < 2; ++a) {
+      arms[a].position = vec(s.arms()[a].tip().position());
+      arms[a].orientation = quat(s.arms()[a].tip().orientation());
+      arms[a].grasp = s.arms()[a].grasp();
+    }
+    arbiter_.robot(arms, s.valid(), now_s());
+  }
+
+  void on_masters(const msg::MasterState& s) {
+    std::array<Stylus, 2> m;
+    for (std::size_t a = 0; a < 2; ++a) {
+      const auto& in = s.masters()[a];
+      m[a].position = vec(in.stylus().position());
+      m[a].orientation = quat(in.stylus().orientation());
+      m[a].grasp = in.grasp();
+      m[a].clutch = in.clutch();
+    }
+    arbiter_.masters(m, s.valid(), now_s());
+  }
+
+  void on_path(const msg::GuidingPath& g) {
+    if (model_) return;  // a model file was given: it wins
+    std::array<ArmPath, 2> path;
+    for (std::size_t a = 0; a < 2; ++a)
+      for (const auto& q : g.arms()[a].points()) {
+        PathPoint p;
+        p.t = q.t();
+        p.position = vec(q.position());
+        p.orientation = quat(q.orientation()).normalized();
+        p.grasp = q.grasp();
+        p.surgeme = q.surgeme();
+        p.automated = q.label() == msg::LABEL_AUTOMATED;
+        for (int i = 0; i < 9; ++i) p.covariance(i / 3, i % 3) = q.position_covariance()[static_cast<std::size_t>(i)];
+        path[a].push_back(p);
+      }
+    set_path(path, "the learner's path");
+  }
+
+  void on_landmarks(const msg::Landmarks& l) {
+    bool changed = false;
+    for (const auto& item : l.items()) {
+      if (item.confidence() <= 0.0f || (item.id() != 2 && item.id() != 3)) continue;
+      const Eigen::Vector3d p = vec(item.position());
+      if (!p.allFinite()) continue;
+      auto& slot = sites_[item.id() - 2];
+      if (!slot || (*slot - p).norm() > 1e-3) changed = true;
+      slot = p;
+    }
+    std::vector<Eigen::Vector3d> sites;
+    for (const auto& s : sites_)
+      if (s) sites.push_back(*s);
+    arbiter_.set_sites(sites);
+    // A model is anchored once both sites are seen, and again only while fully manual.
+    if (changed && model_ && sites.size() == 2 && (!anchored_ || arbiter_.mode() == Mode::kFullyManual)) anchor();
+  }
+
+  void anchor() {
+    learning::SiteLandmarks s = model_->demonstrated;
+    if (sites_[0]) s.lm2 = *sites_[0];
+    if (sites_[1]) s.lm3 = *sites_[1];
+    std::array<ArmPath, 2> path;
+    for (const auto& g : learning::guiding_path(*model_, s))
+      for (std::size_t a = 0; a < 2; ++a) {
+        PathPoint p;
+        const int c = static_cast<int>(a) * 8;
+        p.t = g.t;
+        p.position = g.x.segment<3>(c);
+        p.orientation = Eigen::Quaterniond(g.x(c + 6), g.x(c + 3), g.x(c + 4), g.x(c + 5)).normalized();
+        p.grasp = g.x(c + 7);
+        p.surgeme = static_cast<unsigned>(g.surgeme);
+        p.automated = g.label == learning::Label::kAutomated;
+        p.covariance = g.position_covariance[a];
+        path[a].push_back(p);
+      }
+    anchored_ = sites_[0] && sites_[1];
+    set_path(path, anchored_ ? "the model anchored on the site landmarks" : "the model on its demonstrated sites");
+  }
+
+  void set_path(const std::array<ArmPath, 2>& path, const std::string& what) {
+    try {
+      arbiter_.set_path(path);
+      ctx_.log().info("guiding path: {} ({} points)", what, path[0].size());
+    } catch (const std::invalid_argument& e) {
+      ctx_.log().error("{} refused: {}", what, e.what());
+    }
+  }
+
+  void cycle() {
+    const ArbiterCommand c = arbiter_.cycle(now_s());
+    const auto stamp = static_cast<std::uint64_t>(ctx_.now().count());
+    command_.header().stamp_ns(stamp);
+    command_.header().seq(++command_seq_);
+    command_.kind(c.kind == ArbiterCommand::Kind::kAbsolute ? msg::COMMAND_ABSOLUTE : msg::COMMAND_INCREMENT);
+    for (std::size_t a = 0; a < 2; ++a) {
+      auto& arm = command_.arms()[a];
+      arm.active(false);
+      if (c.kind == ArbiterCommand::Kind::kAbsolute && c.targets[a]) {
+        set(arm.target(), c.targets[a]->position, c.targets[a]->orientation);
+        arm.grasp(c.targets[a]->grasp);
+        arm.active(true);
+      } else if (c.kind == ArbiterCommand::Kind::kIncrement && c.steps[a]) {
+        set(arm.target(), c.steps[a]->dp, c.steps[a]->dq);
+        arm.grasp(c.steps[a]->dgrasp);
+        arm.active(true);
+      }
+    }
+    commands_.publish(command_);
+
+    if (arbiter_.mode() != last_mode_ || arbiter_.reason() != last_reason_) {
+      ctx_.log().info("{}: {}", mode_name(arbiter_.mode()), arbiter_.reason());
+      last_mode_ = arbiter_.mode();
+      last_reason_ = arbiter_.reason();
+    }
+    state_.header().stamp_ns(stamp);
+    state_.header().seq(++state_seq_);
+    state_.mode(static_cast<msg::CollaborationMode>(static_cast<int>(arbiter_.mode())));
+    state_.reason(arbiter_.reason());
+    for (int a = 0; a < 2; ++a) {
+      auto& arm = state_.arms()[static_cast<std::size_t>(a)];
+      arm.path_index(static_cast<std::uint32_t>(arbiter_.index(a)));
+      if (const PathPoint* p = arbiter_.guide_point(a)) {
+        arm.target().x(p->position.x());
+        arm.target().y(p->position.y());
+        arm.target().z(p->position.z());
+        arm.target_grasp(p->grasp);
+      }
+    }
+    states_.publish(state_);
+  }
+
+  static void set(msg::Pose& pose, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+    pose.position().x(p.x());
+    pose.position().y(p.y());
+    pose.position().z(p.z());
+    pose.orientation().x(q.x());
+    pose.orientation().y(q.y());
+    pose.orientation().z(q.z());
+    pose.orientation().w(q.w());
+  }
+
+  Context& ctx_;
+  Publisher<msg::RobotCommand> commands_;
+  Publisher<msg::ArbiterState> states_;
+  Arbiter arbiter_;
+  std::optional<learning::TaskModel> model_;
+  std::array<std::optional<Eigen::Vector3d>, 2> sites_;
+  bool anchored_ = false;
+  msg::RobotCommand command_;
+  msg::ArbiterState state_;
+  std::uint32_t command_seq_ = 0, state_seq_ = 0;
+  Mode last_mode_ = Mode::kFullyManual;
+  std::string last_reason_;
+};
+
+}  // namespace hubot::components
+
+HUBOT_REGISTER_COMPONENT(hubot::components::ArbiterComponent)

@@ -1,0 +1,156 @@
+// The arbiter component with the fake-publisher harness: teleoperation increments, the path
+// from the learner's topic, collaboration and takeover within one cycle, stale and NaN input
+// going fully manual with the robot held, bad parameters.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "hubot/msgs.hpp"
+#include "hubot/testing/harness.hpp"
+
+using namespace hubot;
+using namespace std::chrono_literals;
+
+namespace {
+
+struct Bench {
+  explicit Bench(const std::string& params = "{left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1]}")
+      : h("arbiter", params, "arbiter"),
+        robot(h.publisher<msg::RobotState>("robot/measured_cp")),
+        masters(h.publisher<msg::MasterState>("masters/measured_cp")),
+        pedals(h.publisher<msg::Pedals>("console/pedals")),
+        path(h.publisher<msg::GuidingPath>("learner/guiding_path")),
+        commands(h.probe<msg::RobotCommand>("robot/servo_cp")),
+        states(h.probe<msg::ArbiterState>("arbiter/state")) {
+    r.valid(true);
+    m.valid(true);
+    for (std::size_t a = 0; a < 2; ++a) {
+      r.arms()[a].tip().position().x(a == 0 ? 0.0 : 0.0);
+      r.arms()[a].tip().position().y(a == 0 ? 0.0 : 0.05);
+      r.arms()[a].tip().position().z(-0.1);
+      r.arms()[a].tip().orientation().w(1);
+      r.arms()[a].grasp(0.3);
+      m.masters()[a].stylus().orientation().w(1);
+    }
+  }
+  /// One millisecond: the robot and masters as they are now.
+  void tick(bool send_robot = true) {
+    if (send_robot) robot.publish(r);
+    masters.publish(m);
+    h.advance(1ms);
+  }
+  void press(bool takeover, bool collaborate) {
+    msg::Pedals p;
+    p.takeover(takeover);
+    p.collaborate(collaborate);
+    pedals.publish(p);
+  }
+  /// Three surgemes along x, a point per millimetre, 20 ms apart; the middle one automated.
+  void send_path() {
+    msg::GuidingPath g;
+    for (std::size_t a = 0; a < 2; ++a)
+      for (int i = 0; i < 200; ++i) {
+        msg::PathPoint p;
+        const unsigned s = i < 50 ? 0 : i < 150 ? 1 : 2;
+        p.surgeme(s);
+        p.label(s == 1 ? msg::LABEL_AUTOMATED : msg::LABEL_MANUAL);
+        p.t(0.02 * (i - (s == 0 ? 0 : s == 1 ? 50 : 150)));
+        p.position().x(0.001 * i);
+        p.position().y(a == 0 ? 0.0 : 0.05);
+        p.position().z(-0.1);
+        p.orientation().w(1);
+        p.grasp(0.3);
+        g.arms()[a].points().push_back(p);
+      }
+    path.publish(g);
+  }
+
+  hubot::testing::Harness h;
+  hubot::testing::FakePublisher<msg::RobotState> robot;
+  hubot::testing::FakePublisher<msg::MasterState> masters;
+  hubot::testing::FakePublisher<msg::Pedals> pedals;
+  hubot::testing::FakePublisher<msg::GuidingPath> path;
+  hubot::testing::Probe<msg::RobotCommand>& commands;
+  hubot::testing::Probe<msg::ArbiterState>& states;
+  msg::RobotState r;
+  msg::MasterState m;
+};
+
+TEST(ArbiterComponent, FullyManualSendsTheMastersMotionAsIncrements) {
+  Bench b;
+  b.tick();
+  b.tick();
+  ASSERT_FALSE(b.states.empty());
+  EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL);
+  b.m.masters()[0].stylus().position().x(0.01);  // 1 cm to the right: 3 mm along ITP Y = robot Y
+  b.tick();
+  b.tick();
+  const auto& c = b.commands.samples()[b.commands.count() - 2];
+  EXPECT_EQ(c.kind(), msg::COMMAND_INCREMENT);
+  EXPECT_TRUE(c.arms()[0].active());
+  EXPECT_NEAR(c.arms()[0].target().position().y(), 0.003, 1e-12);
+  EXPECT_NEAR(c.arms()[1].target().position().y(), 0.0, 1e-12);
+  EXPECT_GE(b.commands.count(), 3u);
+}
+
+TEST(ArbiterComponent, CollaborationFollowsTheLabelsAndTakeoverIsImmediate) {
+  Bench b;
+  b.send_path();
+  b.tick();
+  b.press(false, true);
+  b.tick();
+  b.tick();
+  EXPECT_EQ(b.states.last().mode(), msg::MODE_HAPTIC_GUIDANCE) << b.states.last().reason();
+  EXPECT_EQ(b.states.last().reason(), "collaborate pedal: manual surgeme");
+  // The robot is moved by the surgeon into the automated surgeme.
+  for (int i = 0; i < 5; ++i) {
+    b.r.arms()[0].tip().position().x(0.06);
+    b.r.arms()[1].tip().position().x(0.06);
+    b.tick();
+  }
+  EXPECT_EQ(b.states.last().mode(), msg::MODE_AUTOMATED) << b.states.last().reason();
+  EXPECT_EQ(b.commands.last().kind(), msg::COMMAND_ABSOLUTE);
+  EXPECT_GE(b.states.last().arms()[0].path_index(), 50u);
+  // Takeover: the very next cycle is fully manual and sends increments again.
+  b.press(true, false);
+  b.tick();
+  EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL);
+  EXPECT_EQ(b.states.last().reason(), "takeover pedal");
+  EXPECT_EQ(b.commands.last().kind(), msg::COMMAND_INCREMENT);
+}
+
+TEST(ArbiterComponent, StaleOrNanRobotStateHoldsTheRobotFullyManual) {
+  Bench b;
+  b.send_path();
+  b.tick();
+  b.press(false, true);
+  b.tick();
+  ASSERT_EQ(b.states.last().mode(), msg::MODE_HAPTIC_GUIDANCE);
+  for (int i = 0; i < 30; ++i) b.tick(false);  // 20 ms without a robot state
+  EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL);
+  EXPECT_THAT(b.states.last().reason(), ::testing::HasSubstr("robot state"));
+  EXPECT_FALSE(b.commands.last().arms()[0].active());
+  EXPECT_FALSE(b.commands.last().arms()[1].active());
+  // NaN: at once.
+  Bench n;
+  n.send_path();
+  n.tick();
+  n.press(false, true);
+  n.tick();
+  ASSERT_EQ(n.states.last().mode(), msg::MODE_HAPTIC_GUIDANCE);
+  n.robot.nan_next("arms[1].tip.position.y");
+  n.tick();
+  EXPECT_EQ(n.states.last().mode(), msg::MODE_FULLY_MANUAL);
+  EXPECT_FALSE(n.commands.last().arms()[0].active());
+}
+
+TEST(ArbiterComponent, AFrameThatIsNotARotationIsAClearStartError) {
+  try {
+    hubot::testing::Harness h("arbiter", "{left_itp_to_robot: [1,0,0, 0,1,0, 0,0,0.5]}", "arbiter");
+    h.advance(1ms);
+    FAIL() << "no error";
+  } catch (const StartError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("component 'arbiter' failed to start: left_itp_to_robot is not a rotation"));
+  }
+}
+
+}  // namespace
