@@ -1,4 +1,5 @@
 #include "hubot/execution/guidance.hpp"
+#include "hubot/execution/teleop.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -73,6 +74,30 @@ Eigen::Vector3d ForceRamp::next(const Eigen::Vector3d& wanted_in, double dt) {
   last_ += c > most ? change * (most / c) : change;
   if (!last_.allFinite()) last_.setZero();
   return last_;
+}
+
+}  // namespace hubot::execution
+
+namespace hubot::execution {
+
+HapticGuide::HapticGuide(const Options& o, const std::array<Eigen::Matrix3d, 2>& itp_to_robot)
+    : o_(o),
+      itp_to_robot_(itp_to_robot),
+      ramps_{ForceRamp(o.law.max_force_n, o.max_rate_n_per_s), ForceRamp(o.law.max_force_n, o.max_rate_n_per_s)} {}
+
+const std::array<Eigen::Vector3d, 2>& HapticGuide::cycle(bool guide, const std::array<ArmInput, 2>& in, double dt) {
+  for (std::size_t a = 0; a < 2; ++a) {
+    Eigen::Vector3d wanted = Eigen::Vector3d::Zero();
+    if (guide && o_.scale > 0) {
+      // Δ in the ITP frame; the stylus-to-target vector in the touch frame, in mm.
+      const Eigen::Vector3d delta_itp = itp_to_robot_[a].transpose() * (in[a].target - in[a].tool);
+      const Eigen::Vector3d to_target_mm = touch_to_itp().transpose() * delta_itp * (1000.0 / o_.scale);
+      const Eigen::Matrix3d cov_itp = itp_to_robot_[a].transpose() * in[a].covariance * itp_to_robot_[a];
+      wanted = region_force(delta_itp, to_target_mm, o_.law, cov_itp);
+    }
+    out_[a] = ramps_[a].next(wanted, dt);
+  }
+  return out_;
 }
 
 }  // namespace hubot::execution

@@ -144,3 +144,4 @@ TEST(ForceRamp, LimitsTheRateOfChangeAndTheMagnitude) {
 }
 
 }  // namespace
+

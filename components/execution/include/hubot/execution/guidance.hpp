@@ -3,6 +3,7 @@
 // safety limits. The arbiter and haptic_renderer components are thin adapters on it.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <vector>
 
@@ -85,6 +86,40 @@ class ForceRamp {
  private:
   double max_, rate_;
   Eigen::Vector3d last_ = Eigen::Vector3d::Zero();
+};
+
+}  // namespace hubot::execution
+
+namespace hubot::execution {
+
+/// The renderer's per-cycle force for both masters: in HAPTIC_GUIDANCE with fresh, finite
+/// inputs, the forbidden-region force of each arm toward its path point, in the touch frame;
+/// otherwise zero. Ramped either way, so guidance never starts or stops with a kick.
+/// Allocates nothing after construction.
+class HapticGuide {
+ public:
+  struct Options {
+    ForceLaw law;
+    double scale = 0.3;              ///< U_scl: robot motion per master motion
+    double max_rate_n_per_s = 40.0;  ///< how fast a force may change
+  };
+  HapticGuide(const Options& options, const std::array<Eigen::Matrix3d, 2>& itp_to_robot);
+
+  /// One arm's inputs this cycle, robot frame.
+  struct ArmInput {
+    Eigen::Vector3d target = Eigen::Vector3d::Zero();  ///< path point
+    Eigen::Vector3d tool = Eigen::Vector3d::Zero();    ///< robot tool tip
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  };
+  /// `guide`: in HAPTIC_GUIDANCE with every input fresh and valid. Returns the forces [N].
+  const std::array<Eigen::Vector3d, 2>& cycle(bool guide, const std::array<ArmInput, 2>& in, double dt);
+  const std::array<Eigen::Vector3d, 2>& forces() const { return out_; }
+
+ private:
+  Options o_;
+  std::array<Eigen::Matrix3d, 2> itp_to_robot_;
+  std::array<ForceRamp, 2> ramps_;
+  std::array<Eigen::Vector3d, 2> out_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
 };
 
 }  // namespace hubot::execution

@@ -1,0 +1,81 @@
+// The renderer's per-cycle guide: direction and size of the force, the ramp, and that a cycle
+// allocates nothing (operator new is counted in this test program).
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "hubot/execution/guidance.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace {
+
+using namespace hubot::execution;
+
+HapticGuide guide(double rate = 1e9) {
+  HapticGuide::Options o;
+  o.max_rate_n_per_s = rate;
+  return HapticGuide(o, {Eigen::Matrix3d::Identity(), Eigen::Matrix3d::Identity()});
+}
+
+TEST(HapticGuide, PushesTheStylusTowardThePathInTheTouchFrame) {
+  HapticGuide g = guide();
+  std::array<HapticGuide::ArmInput, 2> in;
+  in[0].target = Eigen::Vector3d(0, 0.010, 0);  // the path 10 mm along ITP +Y (= robot Y here): the user's right
+  const auto& f = g.cycle(true, in, 0.001);
+  // (10 − 5) / (60 · 5) · (10 mm / 0.3) along touch +X.
+  EXPECT_NEAR(f[0].x(), 5.0 / 300.0 * 10.0 / 0.3, 1e-9);
+  EXPECT_NEAR(f[0].y(), 0, 1e-12);
+  EXPECT_NEAR(f[0].z(), 0, 1e-12);
+  EXPECT_EQ(f[1], Eigen::Vector3d::Zero());
+  // Not guiding: zero (ramped, here at once).
+  EXPECT_EQ(g.cycle(false, in, 0.001)[0], Eigen::Vector3d::Zero());
+}
+
+TEST(HapticGuide, NoKickWhenGuidanceStartsAndNeverAboveTheMaximum) {
+  HapticGuide g = guide(40.0);  // 40 N/s: 0.04 N a millisecond
+  std::array<HapticGuide::ArmInput, 2> in;
+  in[0].target = Eigen::Vector3d(0.1, 0, 0);  // far: saturated at 2 N
+  double previous = 0;
+  for (int i = 0; i < 100; ++i) {
+    const double n = g.cycle(true, in, 0.001)[0].norm();
+    EXPECT_LE(n - previous, 0.04 + 1e-12);
+    EXPECT_LE(n, 2.0 + 1e-12);
+    previous = n;
+  }
+  EXPECT_NEAR(previous, 2.0, 1e-9);
+  in[0].tool.x() = std::nan("");
+  EXPECT_NEAR(g.cycle(true, in, 0.001)[0].norm(), 1.96, 1e-9) << "a NaN input ramps down, never jumps";
+}
+
+TEST(HapticGuide, TheCycleAllocatesNothing) {
+  HapticGuide g = guide(40.0);
+  std::array<HapticGuide::ArmInput, 2> in;
+  in[0].target = Eigen::Vector3d(0.02, 0.01, 0);
+  in[1].covariance = Eigen::Vector3d(1e-4, 1e-5, 1e-6).asDiagonal();
+  g.cycle(true, in, 0.001);
+  const long before = g_allocations.load();
+  double sum = 0;
+  for (int i = 0; i < 10000; ++i) sum += g.cycle(i % 3 != 0, in, 0.001)[0].norm();
+  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_GT(sum, 0);
+  // The counter works: a vector allocates.
+  std::vector<int> v(10);
+  EXPECT_GT(g_allocations.load(), before);
+}
+
+}  // namespace
