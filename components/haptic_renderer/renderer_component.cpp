@@ -1,0 +1,208 @@
+// haptic_renderer: owns the two haptic masters through a device driver (parameter `device`,
+// a plugin: sim_touch here, OpenHaptics on the rig), publishes the master state at 1 kHz and,
+// in HAPTIC_GUIDANCE with fresh inputs, renders the forbidden-region force of each arm toward
+// its path point (HapticGuide); zero force otherwise, ramped so it never kicks.
+#include <cmath>
+
+#include <spdlog/spdlog.h>
+
+#include <hubot/component.hpp>
+#include <hubot/msgs.hpp>
+
+#include "device_loader.hpp"
+#include "hubot/execution/guidance.hpp"
+#include "hubot/runtime/catalog.hpp"
+
+namespace hubot::components {
+
+using namespace hubot::execution;
+using namespace hubot::haptics;
+
+class HapticRenderer : public Component {
+ public:
+  static ComponentSpec spec() {
+    return ComponentSpec("haptic_renderer", "The two haptic masters: their state, and forbidden-region guidance forces")
+        .input<msg::ArbiterState>("arbiter/state", "sensor", "mode and path target per arm")
+        .input<msg::RobotState>("robot/measured_cp", "sensor", "where the tools are")
+        .optional_input<msg::GuidingPath>("learner/guiding_path", "latched", "path covariances (ellipsoid regions)")
+        .optional_input<msg::SimulatedHands>("sim/hands", "sensor", "a simulated surgeon's hands (simulated devices)")
+        .output<msg::MasterState>("masters/measured_cp", "sensor", "both masters: stylus, handle, buttons, clutch")
+        .output<msg::HapticForce>("masters/servo_cf", "command", "the force rendered on each master")
+        .param_string("device", "sim_touch", "haptic device driver (libhubot_haptic_<device>.so)")
+        .param_strings("device_params", {}, "driver parameters as key=value")
+        .param_double("scale", 0.3, "", {0.01, 10.0}, "robot motion per master motion (as the arbiter's)")
+        .param_doubles("left_itp_to_robot", {0, 0, -1, -1, 0, 0, 0, 1, 0}, "", {-1.0, 1.0}, "left arm: ITP → robot (as the arbiter's)")
+        .param_doubles("right_itp_to_robot", {0, 0, -1, 1, 0, 0, 0, -1, 0}, "", {-1.0, 1.0}, "right arm: ITP → robot (as the arbiter's)")
+        .param_double("radius", 0.005, "m", {1e-4, 0.1}, "S_rd: free motion this close to the path")
+        .param_double("k", 60.0, "", {1.0, 1000.0}, "profile coefficient of the wall")
+        .param_double("max_force", 2.0, "N", {0.0, 3.3}, "the force is never larger")
+        .param_double("max_force_rate", 40.0, "N/s", {1.0, 10000.0}, "how fast the force may change")
+        .param_bool("ellipsoid", false, "regions shaped by the path covariance instead of spheres")
+        .param_double("sigmas", 2.0, "", {0.5, 10.0}, "ellipsoid half-axes in standard deviations")
+        .param_double("stale", 0.02, "s", {0.002, 1.0}, "inputs older than this: no force")
+        .run_on_own_thread();
+  }
+
+  explicit HapticRenderer(Context& ctx)
+      : ctx_(ctx),
+        state_out_(ctx.publisher<msg::MasterState>("masters/measured_cp")),
+        force_out_(ctx.publisher<msg::HapticForce>("masters/servo_cf")),
+        device_(ctx.param<std::string>("device"), device_params(ctx), Catalog::default_search_path()),
+        guide_(options(ctx), frames(ctx)),
+        stale_(ctx.param<double>("stale")),
+        ellipsoid_(ctx.param<bool>("ellipsoid")) {
+    ctx.log().info("haptic device {}", device_.path());
+    ctx.subscribe<msg::ArbiterState>("arbiter/state", [this](const msg::ArbiterState& s) {
+      mode_ = s.mode();
+      for (std::size_t a = 0; a < 2; ++a) {
+        const auto& t = s.arms()[a].target();
+        target_[a] = Eigen::Vector3d(t.x(), t.y(), t.z());
+        index_[a] = s.arms()[a].path_index();
+      }
+      arbiter_time_ = now_s();
+    });
+    ctx.subscribe<msg::RobotState>("robot/measured_cp", [this](const msg::RobotState& s) {
+      for (std::size_t a = 0; a < 2; ++a) {
+        const auto& p = s.arms()[a].tip().position();
+        tool_[a] = Eigen::Vector3d(p.x(), p.y(), p.z());
+      }
+      robot_valid_ = s.valid();
+      robot_time_ = now_s();
+    });
+    ctx.subscribe<msg::GuidingPath>("learner/guiding_path", [this](const msg::GuidingPath& g) {
+      for (std::size_t a = 0; a < 2; ++a) {
+        covariances_[a].clear();
+        for (const auto& p : g.arms()[a].points()) {
+          Eigen::Matrix3d c;
+          for (int i = 0; i < 9; ++i) c(i / 3, i % 3) = p.position_covariance()[static_cast<std::size_t>(i)];
+          covariances_[a].push_back(c);
+        }
+      }
+    });
+    ctx.subscribe<msg::SimulatedHands>("sim/hands", [this](const msg::SimulatedHands& h) {
+      HandInput in;
+      for (std::size_t a = 0; a < 2; ++a) {
+        const auto& src = h.hands()[a];
+        auto& d = in.hands[a];
+        d.position = Eigen::Vector3d(src.stylus().position().x(), src.stylus().position().y(), src.stylus().position().z());
+        d.orientation = Eigen::Quaterniond(src.stylus().orientation().w(), src.stylus().orientation().x(),
+                                           src.stylus().orientation().y(), src.stylus().orientation().z());
+        d.grasp = src.grasp();
+        d.button1 = src.button1();
+        d.button2 = src.button2();
+      }
+      device_->hands(in);
+    });
+    ctx.timer(std::chrono::milliseconds(1), [this] { cycle(); }, "servo");
+  }
+
+ private:
+  static DeviceParams device_params(Context& ctx) {
+    DeviceParams out;
+    for (const auto& kv : ctx.param<std::vector<std::string>>("device_params")) {
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0)
+        throw std::invalid_argument("device_params: '" + kv + "' is not key=value");
+      out.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
+    }
+    return out;
+  }
+
+  static HapticGuide::Options options(Context& ctx) {
+    HapticGuide::Options o;
+    o.law.radius_m = ctx.param<double>("radius");
+    o.law.k = ctx.param<double>("k");
+    o.law.max_force_n = ctx.param<double>("max_force");
+    o.law.ellipsoid = ctx.param<bool>("ellipsoid");
+    o.law.sigmas = ctx.param<double>("sigmas");
+    o.scale = ctx.param<double>("scale");
+    o.max_rate_n_per_s = ctx.param<double>("max_force_rate");
+    return o;
+  }
+
+  static std::array<Eigen::Matrix3d, 2> frames(Context& ctx) {
+    std::array<Eigen::Matrix3d, 2> out;
+    const char* names[2] = {"left_itp_to_robot", "right_itp_to_robot"};
+    for (std::size_t a = 0; a < 2; ++a) {
+      const auto v = ctx.param<std::vector<double>>(names[a]);
+      if (v.size() != 9) throw std::invalid_argument(std::string(names[a]) + " needs 9 numbers (a 3×3 rotation, row-major)");
+      for (int i = 0; i < 9; ++i) out[a](i / 3, i % 3) = v[static_cast<std::size_t>(i)];
+      if ((out[a] * out[a].transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 || out[a].determinant() < 0)
+        throw std::invalid_argument(std::string(names[a]) + " is not a rotation");
+    }
+    return out;
+  }
+
+  double now_s() const { return static_cast<double>(ctx_.now().count()) * 1e-9; }
+
+  void cycle() {
+    const double now = now_s();
+    const double dt = last_ < 0 ? 0.001 : std::clamp(now - last_, 0.0, 0.01);
+    last_ = now;
+    device_->step(dt);
+    const DeviceReading r = device_->read();
+
+    const auto stamp = static_cast<std::uint64_t>(ctx_.now().count());
+    masters_.header().stamp_ns(stamp);
+    masters_.header().seq(++seq_);
+    masters_.valid(r.valid);
+    for (std::size_t a = 0; a < 2; ++a) {
+      auto& m = masters_.masters()[a];
+      const MasterReading& d = r.masters[a];
+      m.stylus().position().x(d.position.x());
+      m.stylus().position().y(d.position.y());
+      m.stylus().position().z(d.position.z());
+      m.stylus().orientation().x(d.orientation.x());
+      m.stylus().orientation().y(d.orientation.y());
+      m.stylus().orientation().z(d.orientation.z());
+      m.stylus().orientation().w(d.orientation.w());
+      m.grasp(d.grasp);
+      m.button1(d.button1);
+      m.button2(d.button2);
+      m.clutch(d.button1);
+    }
+    state_out_.publish(masters_);
+
+    const bool fresh = arbiter_time_ >= 0 && now - arbiter_time_ <= stale_ && robot_time_ >= 0 &&
+                       now - robot_time_ <= stale_ && robot_valid_ && r.valid;
+    const bool guide = fresh && mode_ == msg::MODE_HAPTIC_GUIDANCE;
+    std::array<HapticGuide::ArmInput, 2> in;
+    for (std::size_t a = 0; a < 2; ++a) {
+      in[a].target = target_[a];
+      in[a].tool = tool_[a];
+      if (ellipsoid_ && index_[a] < covariances_[a].size()) in[a].covariance = covariances_[a][index_[a]];
+    }
+    const auto& f = guide_.cycle(guide, in, dt);
+    device_->write_forces(f);
+    force_.header().stamp_ns(stamp);
+    force_.header().seq(seq_);
+    for (std::size_t a = 0; a < 2; ++a) {
+      force_.force()[a].x(f[a].x());
+      force_.force()[a].y(f[a].y());
+      force_.force()[a].z(f[a].z());
+    }
+    force_out_.publish(force_);
+  }
+
+  Context& ctx_;
+  Publisher<msg::MasterState> state_out_;
+  Publisher<msg::HapticForce> force_out_;
+  LoadedDevice device_;
+  HapticGuide guide_;
+  double stale_;
+  bool ellipsoid_;
+  msg::CollaborationMode mode_ = msg::MODE_FULLY_MANUAL;
+  std::array<Eigen::Vector3d, 2> target_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<Eigen::Vector3d, 2> tool_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<std::size_t, 2> index_{0, 0};
+  std::array<std::vector<Eigen::Matrix3d>, 2> covariances_;
+  bool robot_valid_ = false;
+  double arbiter_time_ = -1, robot_time_ = -1, last_ = -1;
+  msg::MasterState masters_;
+  msg::HapticForce force_;
+  std::uint32_t seq_ = 0;
+};
+
+}  // namespace hubot::components
+
+HUBOT_REGISTER_COMPONENT(hubot::components::HapticRenderer)

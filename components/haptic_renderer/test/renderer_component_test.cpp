@@ -1,0 +1,152 @@
+// The haptic renderer with the fake-publisher harness and the sim_touch driver: master state
+// at 1 kHz, guidance forces only in HAPTIC_GUIDANCE with fresh inputs, the simulated hand
+// yielding to them, bounded forces under random input, clear errors for bad drivers.
+#include <cmath>
+#include <random>
+
+#include <Eigen/Core>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "hubot/msgs.hpp"
+#include "hubot/testing/harness.hpp"
+
+using namespace hubot;
+using namespace std::chrono_literals;
+
+namespace {
+
+constexpr const char* kIdentity =
+    "{left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1]";
+
+struct Bench {
+  explicit Bench(const std::string& extra = "")
+      : h("haptic_renderer", std::string(kIdentity) + extra + "}", "renderer"),
+        arbiter(h.publisher<msg::ArbiterState>("arbiter/state")),
+        robot(h.publisher<msg::RobotState>("robot/measured_cp")),
+        hands(h.publisher<msg::SimulatedHands>("sim/hands")),
+        masters(h.probe<msg::MasterState>("masters/measured_cp")),
+        forces(h.probe<msg::HapticForce>("masters/servo_cf")) {
+    r.valid(true);
+    for (auto& arm : r.arms()) arm.tip().orientation().w(1);
+    for (auto& hand : hd.hands()) hand.stylus().orientation().w(1);
+    a.mode(msg::MODE_HAPTIC_GUIDANCE);
+  }
+  void tick(bool send_arbiter = true, bool send_robot = true) {
+    if (send_arbiter) arbiter.publish(a);
+    if (send_robot) robot.publish(r);
+    hands.publish(hd);
+    h.advance(1ms);
+  }
+  Eigen::Vector3d force(std::size_t arm) const {
+    const auto& f = forces.last().force()[arm];
+    return {f.x(), f.y(), f.z()};
+  }
+  Eigen::Vector3d stylus(std::size_t arm) const {
+    const auto& p = masters.last().masters()[arm].stylus().position();
+    return {p.x(), p.y(), p.z()};
+  }
+
+  hubot::testing::Harness h;
+  hubot::testing::FakePublisher<msg::ArbiterState> arbiter;
+  hubot::testing::FakePublisher<msg::RobotState> robot;
+  hubot::testing::FakePublisher<msg::SimulatedHands> hands;
+  hubot::testing::Probe<msg::MasterState>& masters;
+  hubot::testing::Probe<msg::HapticForce>& forces;
+  msg::ArbiterState a;
+  msg::RobotState r;
+  msg::SimulatedHands hd;
+};
+
+TEST(HapticRenderer, PublishesTheMastersAtOneKilohertzAndTheHandsMoveThem) {
+  Bench b;
+  b.a.mode(msg::MODE_FULLY_MANUAL);
+  b.hd.hands()[1].stylus().position().x(0.02);
+  b.hd.hands()[1].button1(true);
+  for (int i = 0; i < 200; ++i) b.tick();
+  EXPECT_GE(b.masters.count(), 199u);
+  EXPECT_TRUE(b.masters.last().valid());
+  EXPECT_NEAR(b.stylus(1).x(), 0.02, 1e-6);
+  EXPECT_TRUE(b.masters.last().masters()[1].clutch()) << "button 1 is the clutch";
+  EXPECT_EQ(b.force(0), Eigen::Vector3d::Zero()) << "no force outside HAPTIC_GUIDANCE";
+}
+
+TEST(HapticRenderer, GuidesTowardThePathAndTheHandYields) {
+  Bench b;
+  // The path point 15 mm to the robot's +Y (ITP +Y here: the surgeon's right).
+  b.a.arms()[0].target().y(0.015);
+  for (int i = 0; i < 500; ++i) b.tick();
+  const Eigen::Vector3d f = b.force(0);
+  // (15 − 5)/(60·5) · 15 mm / 0.3 = 1.67 N along touch +X.
+  EXPECT_NEAR(f.x(), 10.0 / 300.0 * 50.0, 1e-6);
+  EXPECT_NEAR(f.y(), 0, 1e-9);
+  EXPECT_EQ(b.force(1), Eigen::Vector3d::Zero()) << "the right arm is on its path";
+  // The simulated hand (150 N/m) gives way by F/k toward the path.
+  EXPECT_NEAR(b.stylus(0).x(), f.x() / 150.0, 1e-4);
+  // Mode changes: the force ramps down (40 N/s), no kick.
+  b.a.mode(msg::MODE_AUTOMATED);
+  b.tick();
+  EXPECT_NEAR(b.force(0).norm(), f.norm() - 0.04, 1e-6);
+  for (int i = 0; i < 100; ++i) b.tick();
+  EXPECT_EQ(b.force(0), Eigen::Vector3d::Zero());
+}
+
+TEST(HapticRenderer, StaleOrInvalidInputsGiveZeroForce) {
+  for (int fault = 0; fault < 3; ++fault) {
+    Bench b;
+    b.a.arms()[0].target().y(0.015);
+    for (int i = 0; i < 200; ++i) b.tick();
+    ASSERT_GT(b.force(0).norm(), 1.0);
+    if (fault == 2) b.r.valid(false);
+    for (int i = 0; i < 100; ++i) b.tick(fault != 0, fault != 1);  // arbiter stale, robot stale, robot invalid
+    EXPECT_EQ(b.force(0), Eigen::Vector3d::Zero()) << "fault " << fault;
+  }
+  Bench n;
+  n.a.arms()[0].target().y(0.015);
+  for (int i = 0; i < 200; ++i) n.tick();
+  for (int i = 0; i < 100; ++i) {
+    n.robot.nan_next("arms[0].tip.position.x");
+    n.tick();
+    EXPECT_TRUE(n.force(0).allFinite());
+  }
+  EXPECT_LT(n.force(0).norm(), 2.0);
+}
+
+TEST(HapticRenderer, ForcesStayFiniteAndBoundedUnderRandomInput) {
+  Bench b;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  std::uniform_int_distribution<int> pick(0, 20);
+  for (int i = 0; i < 3000; ++i) {
+    b.a.mode(pick(rng) == 0 ? msg::MODE_AUTOMATED : msg::MODE_HAPTIC_GUIDANCE);
+    for (std::size_t arm = 0; arm < 2; ++arm) {
+      b.a.arms()[arm].target().x(u(rng));
+      b.a.arms()[arm].target().y(u(rng));
+      b.r.arms()[arm].tip().position().z(u(rng));
+      b.hd.hands()[arm].stylus().position().x(u(rng));
+    }
+    if (pick(rng) == 0) b.arbiter.set_field_next("arms[1].target.z", pick(rng) % 2 ? ".inf" : ".nan");
+    b.tick();
+    for (std::size_t arm = 0; arm < 2; ++arm) {
+      ASSERT_TRUE(b.force(arm).allFinite()) << i;
+      ASSERT_LE(b.force(arm).norm(), 2.0 + 1e-9) << i;
+    }
+  }
+}
+
+TEST(HapticRenderer, AMissingOrRefusingDriverIsAClearStartError) {
+  try {
+    hubot::testing::Harness h("haptic_renderer", "{device: phantom}", "renderer");
+    FAIL() << "no error";
+  } catch (const StartError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("haptic device 'phantom': no libhubot_haptic_phantom.so in "));
+  }
+  try {
+    hubot::testing::Harness h("haptic_renderer", "{device_params: [grip=3]}", "renderer");
+    FAIL() << "no error";
+  } catch (const StartError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("sim_touch: unknown parameter 'grip'"));
+  }
+}
+
+}  // namespace
