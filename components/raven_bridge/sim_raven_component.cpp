@@ -27,6 +27,8 @@ class SimRaven : public Component {
         .param_double("state_rate", 1000.0, "Hz", {1.0, 1000.0}, "state packets per second while no command arrives")
         .param_double("lag", 0.005, "s", {1e-4, 1.0}, "time constant of the arms following their commands")
         .param_bool("estop", false, "start with the emergency stop pressed")
+        .param_doubles("left_home", {0.05, 0.0, -0.10}, "m", {-1.0, 1.0}, "where the gold arm's tool starts [x, y, z]")
+        .param_doubles("right_home", {0.05, 0.05, -0.10}, "m", {-1.0, 1.0}, "where the green arm's tool starts [x, y, z]")
         .run_on_own_thread();
   }
 
@@ -39,6 +41,12 @@ class SimRaven : public Component {
         states_sent_(ctx.counter("states sent")) {
     SimOptions o;
     o.lag_s = ctx.param<double>("lag");
+    const char* homes[2] = {"left_home", "right_home"};
+    for (std::size_t a = 0; a < 2; ++a) {
+      const auto h = ctx.param<std::vector<double>>(homes[a]);
+      if (h.size() != 3) throw std::invalid_argument(std::string(homes[a]) + " needs 3 coordinates [x, y, z]");
+      o.home[a].position = Eigen::Vector3d(h[0], h[1], h[2]);
+    }
     raven_ = SimulatedRaven(o);
     raven_.set_estop(ctx.param<bool>("estop"));
     const auto port = static_cast<std::uint16_t>(ctx.param<std::int64_t>("command_port"));

@@ -1,0 +1,1 @@
+hubot_add_component(sim_operator SOURCES sim_operator.cpp LIBS hubot_execution hubot_learning)

@@ -1,0 +1,291 @@
+// sim_operator: a simulated surgeon for the simulated rig. It intends a peg transfer (a
+// generated, seeded motion with human-like variability: its own speeds and via points), watches
+// the tools (robot/measured_cp, as through the endoscope) and moves its hands on the two
+// masters (sim/hands, read by the sim_touch driver) so that the tools follow its intent a
+// moment ahead of where they are. It feels the rendered force through the springy hold of the
+// simulated Touch (it yields), clutches when a master runs out of workspace, keeps the engage
+// pedal down, presses collaborate at the start when Hubot is on, and rests its hands while the
+// robot moves on its own. When the tools reach the end of the task it reports the trial —
+// completion time, master and robot path lengths, efficiency, the mode timeline — and ends
+// the launch.
+#include <cmath>
+#include <fstream>
+#include <random>
+
+#include <spdlog/spdlog.h>
+
+#include <hubot/component.hpp>
+#include <hubot/msgs.hpp>
+
+#include "hubot/execution/guidance.hpp"
+#include "hubot/execution/teleop.hpp"
+#include "hubot/learning/generator.hpp"
+
+namespace hubot::components {
+
+using namespace hubot::execution;
+
+class SimOperator : public Component {
+ public:
+  static ComponentSpec spec() {
+    return ComponentSpec("sim_operator", "A simulated surgeon doing a peg transfer on the masters")
+        .input<msg::RobotState>("robot/measured_cp", "sensor", "the tools, as seen on the screen")
+        .input<msg::MasterState>("masters/measured_cp", "sensor", "the masters in its hands")
+        .optional_input<msg::ArbiterState>("arbiter/state", "sensor", "the collaboration mode")
+        .output<msg::SimulatedHands>("sim/hands", "sensor", "where its hands hold the styluses")
+        .output<msg::Pedals>("console/pedals", "default", "engage, collaborate")
+        .param_bool("hubot", true, "press collaborate at the start (Hubot on); off: fully manual throughout")
+        .param_int("seed", 100, "", {0, 1000000}, "its way of doing the task this trial")
+        .param_double("scale", 0.3, "", {0.01, 10.0}, "robot motion per master motion (as the arbiter's)")
+        .param_doubles("left_itp_to_robot", {0, 0, -1, -1, 0, 0, 0, 1, 0}, "", {-1.0, 1.0}, "as the arbiter's")
+        .param_doubles("right_itp_to_robot", {0, 0, -1, 1, 0, 0, 0, -1, 0}, "", {-1.0, 1.0}, "as the arbiter's")
+        .param_double("gain", 6.0, "1/s", {0.1, 100.0}, "how quickly it corrects the tool toward its aim")
+        .param_double("lookahead", 0.3, "s", {0.0, 5.0}, "how far ahead on its intended motion it aims")
+        .param_double("hand_speed", 0.25, "m/s", {0.01, 2.0}, "fastest hand motion")
+        .param_double("tremor", 0.0001, "m", {0.0, 0.01}, "hand tremor (standard deviation of a 50 ms random offset)")
+        .param_double("catch_up", 0.01, "m", {0.001, 0.1}, "it waits while a tool is this far behind its intended motion")
+        .param_doubles("workspace", {0.08, 0.06, 0.035}, "m", {0.01, 1.0}, "master workspace half-extents: it clutches near the edge")
+        .param_double("finish_tolerance", 0.004, "m", {0.0005, 0.05}, "the task is done with both tools this close to their end")
+        .param_double("timeout", 180.0, "s", {1.0, 3600.0}, "the trial fails if not done by then")
+        .param_string("report", "", "also write the trial's measures to this YAML file");
+  }
+
+  explicit SimOperator(Context& ctx)
+      : ctx_(ctx),
+        hands_out_(ctx.publisher<msg::SimulatedHands>("sim/hands")),
+        pedals_out_(ctx.publisher<msg::Pedals>("console/pedals")),
+        hubot_(ctx.param<bool>("hubot")),
+        scale_(ctx.param<double>("scale")),
+        gain_(ctx.param<double>("gain")),
+        lookahead_(ctx.param<double>("lookahead")),
+        hand_speed_(ctx.param<double>("hand_speed")),
+        tremor_(ctx.param<double>("tremor")),
+        catch_up_(ctx.param<double>("catch_up")),
+        finish_(ctx.param<double>("finish_tolerance")),
+        timeout_(ctx.param<double>("timeout")),
+        report_(ctx.param<std::string>("report")),
+        rng_(static_cast<std::uint64_t>(ctx.param<std::int64_t>("seed"))) {
+    const char* names[2] = {"left_itp_to_robot", "right_itp_to_robot"};
+    for (std::size_t a = 0; a < 2; ++a) {
+      const auto v = ctx.param<std::vector<double>>(names[a]);
+      if (v.size() != 9) throw std::invalid_argument(std::string(names[a]) + " needs 9 numbers");
+      for (int i = 0; i < 9; ++i) frames_[a].itp_to_robot(i / 3, i % 3) = v[static_cast<std::size_t>(i)];
+    }
+    const auto w = ctx.param<std::vector<double>>("workspace");
+    if (w.size() != 3) throw std::invalid_argument("workspace needs 3 half-extents [x, y, z]");
+    half_ = Eigen::Vector3d(w[0], w[1], w[2]);
+    // The intended motion: a generated peg transfer, its own speeds and via points, no noise.
+    learning::PegTransferOptions o;
+    o.seed = static_cast<std::uint64_t>(ctx.param<std::int64_t>("seed"));
+    o.landmark_spread = 0;
+    const learning::Demonstration d = learning::generate_peg_transfer(o).noiseless;
+    for (std::size_t a = 0; a < 2; ++a)
+      for (Eigen::Index i = 0; i < d.size(); ++i) {
+        PathPoint p;
+        p.t = d.t(i);
+        p.position = d.tool(i, static_cast<int>(a));
+        p.grasp = d.robot(i, static_cast<int>(a) * learning::kArmDims + 7);
+        intent_[a].push_back(p);
+      }
+    end_t_ = intent_[0].back().t;
+    for (auto& h : hands_.hands()) h.stylus().orientation().w(1);
+    ctx.subscribe<msg::RobotState>("robot/measured_cp", [this](const msg::RobotState& s) { on_robot(s); });
+    ctx.subscribe<msg::MasterState>("masters/measured_cp", [this](const msg::MasterState& m) { on_masters(m); });
+    ctx.subscribe<msg::ArbiterState>("arbiter/state", [this](const msg::ArbiterState& s) { on_mode(s); });
+    ctx.timer(std::chrono::milliseconds(1), [this] { cycle(); }, "hands");
+  }
+
+  void on_stop() override {
+    const double t = (done_s_ >= 0 ? done_s_ : now_s()) - start_s_;
+    std::string timeline;
+    for (const auto& [when, mode] : modes_) timeline += (timeline.empty() ? "" : ", ") + fmt::format("{:.2f} s {}", when, mode);
+    auto eff = [&](std::size_t a) { return master_[a] > 0 ? robot_[a] / master_[a] : 0.0; };
+    ctx_.log().info("trial (Hubot {}): {} in {:.2f} s; master distance left {:.3f} m right {:.3f} m; robot distance left "
+                    "{:.3f} m right {:.3f} m; efficiency left {:.3f} right {:.3f}; clutches {}; modes: {}",
+                    hubot_ ? "on" : "off", done_s_ >= 0 ? "completed" : "NOT completed", t, master_[0], master_[1],
+                    robot_[0], robot_[1], eff(0), eff(1), clutches_, timeline.empty() ? "none seen" : timeline);
+    if (!report_.empty()) {
+      std::ofstream f(report_);
+      f << "hubot: " << (hubot_ ? "true" : "false") << "\ncompleted: " << (done_s_ >= 0 ? "true" : "false")
+        << "\ntime_s: " << t << "\nmaster_distance_m: [" << master_[0] << ", " << master_[1] << "]\nrobot_distance_m: ["
+        << robot_[0] << ", " << robot_[1] << "]\nefficiency: [" << eff(0) << ", " << eff(1) << "]\nclutches: " << clutches_
+        << "\nmodes:\n";
+      for (const auto& [when, mode] : modes_) f << "  - {t: " << when << ", mode: " << mode << "}\n";
+      if (!f) ctx_.report_failure("cannot write the trial report " + report_);
+    }
+    if (done_s_ < 0) ctx_.report_failure("the simulated surgeon did not complete the task");
+  }
+
+ private:
+  double now_s() const { return static_cast<double>(ctx_.now().count()) * 1e-9; }
+
+  void on_robot(const msg::RobotState& s) {
+    if (!s.valid()) return;
+    for (std::size_t a = 0; a < 2; ++a) {
+      const auto& p = s.arms()[a].tip().position();
+      const Eigen::Vector3d tool(p.x(), p.y(), p.z());
+      if (!tool.allFinite()) return;
+      if (seen_robot_ && started_) robot_[a] += (tool - tool_[a]).norm();
+      tool_[a] = tool;
+      jaw_[a] = s.arms()[a].grasp();
+    }
+    seen_robot_ = true;
+  }
+
+  void on_masters(const msg::MasterState& m) {
+    if (!m.valid()) return;
+    for (std::size_t a = 0; a < 2; ++a) {
+      const auto& p = m.masters()[a].stylus().position();
+      const Eigen::Vector3d s(p.x(), p.y(), p.z());
+      if (seen_masters_ && started_) master_[a] += (s - stylus_[a]).norm();
+      stylus_[a] = s;
+    }
+    seen_masters_ = true;
+  }
+
+  void on_mode(const msg::ArbiterState& s) {
+    automated_ = s.mode() == msg::MODE_AUTOMATED;
+    const char* names[] = {"FULLY_MANUAL", "HAPTIC_GUIDANCE", "AUTOMATED"};
+    const std::string name = names[std::min<int>(static_cast<int>(s.mode()), 2)];
+    if (modes_.empty() || modes_.back().second != name) modes_.emplace_back(started_ ? now_s() - start_s_ : 0.0, name);
+  }
+
+  void cycle() {
+    const double now = now_s();
+    const double dt = 0.001;
+    if (!seen_robot_ || !seen_masters_) {
+      publish(now);
+      return;
+    }
+    if (!started_) {
+      started_ = true;
+      start_s_ = now;
+    }
+    if (done_s_ >= 0) return;
+    if (now - start_s_ > timeout_) {
+      ctx_.request_shutdown("trial timed out");
+      done_s_ = -1;
+      return;
+    }
+    // The task clock: it runs while both tools keep up with the intended motion (a surgeon
+    // waits for a lagging tool); while the robot moves on its own it jumps to where the
+    // tools have got to.
+    if (automated_) {
+      double reached = end_t_;
+      for (std::size_t a = 0; a < 2; ++a) {
+        progress_[a].reset(index_at(task_t_));
+        reached = std::min(reached, intent_[a][progress_[a].update(intent_[a], tool_[a], jaw_[a])].t);
+      }
+      task_t_ = std::max(task_t_, reached);
+    } else {
+      // A tool keeps up when it is no farther from its aim than the intended motion itself
+      // (plus catch_up): it may be ahead of the task clock, never too far behind it.
+      bool keeping_up = true;
+      for (std::size_t a = 0; a < 2; ++a) {
+        const Eigen::Vector3d aim = intended(a, task_t_ + lookahead_).position;
+        keeping_up = keeping_up && (aim - tool_[a]).norm() < catch_up_ + (aim - intended(a, task_t_).position).norm();
+      }
+      if (keeping_up) task_t_ = std::min(task_t_ + dt, end_t_);
+    }
+    bool finished = task_t_ >= end_t_;
+    for (std::size_t a = 0; a < 2; ++a) {
+      const PathPoint aim = intended(a, task_t_ + lookahead_);
+      finished = finished && (tool_[a] - intent_[a].back().position).norm() < finish_;
+      auto& hand = hands_.hands()[a];
+      Eigen::Vector3d h = hand_[a];
+      if (clutching_[a]) {
+        // Clutched: bring the hand back toward the middle of the workspace, then let go.
+        const Eigen::Vector3d back = -h;
+        h += back.norm() > hand_speed_ * dt ? back * (hand_speed_ * dt / back.norm()) : back;
+        if (h.cwiseAbs().cwiseQuotient(half_).maxCoeff() < 0.2) clutching_[a] = false;
+      } else if (!automated_) {
+        // The tool's error seen on the screen, as a hand motion on the master.
+        Eigen::Vector3d v = gain_ * frames_[a].robot_to_touch(aim.position - tool_[a]) / scale_;
+        if (v.norm() > hand_speed_) v *= hand_speed_ / v.norm();
+        h += v * dt;
+        hand.grasp(hand.grasp() + std::clamp(gain_ * (aim.grasp - jaw_[a]) * dt, -0.01, 0.01));
+        if (h.cwiseAbs().cwiseQuotient(half_).maxCoeff() > 0.8) {
+          clutching_[a] = true;
+          ++clutches_;
+        }
+      }
+      hand_[a] = h;
+      // Physiological tremor on top of the intended hand position (a slow random offset).
+      for (int i = 0; i < 3; ++i) tremor_offset_[a][i] += -tremor_offset_[a][i] * dt / 0.05 + tremor_ * std::sqrt(2 * dt / 0.05) * normal_(rng_);
+      const Eigen::Vector3d held = h + tremor_offset_[a];
+      hand.button1(clutching_[a]);
+      hand.stylus().position().x(held.x());
+      hand.stylus().position().y(held.y());
+      hand.stylus().position().z(held.z());
+    }
+    if (finished) {
+      done_s_ = now;
+      ctx_.request_shutdown("the simulated surgeon completed the task");
+    }
+    publish(now);
+  }
+
+  /// Index of the intended motion at task time t (50 Hz samples from 0).
+  std::size_t index_at(double t) const {
+    const auto& p = intent_[0];
+    std::size_t i = 0;
+    while (i + 1 < p.size() && p[i + 1].t <= t) ++i;
+    return i;
+  }
+  /// The intended tool point of `arm` at task time t, interpolated.
+  PathPoint intended(std::size_t arm, double t) const {
+    const ArmPath& p = intent_[arm];
+    const std::size_t i = index_at(t);
+    if (i + 1 >= p.size()) return p.back();
+    PathPoint out = p[i];
+    const double f = std::clamp((t - p[i].t) / (p[i + 1].t - p[i].t), 0.0, 1.0);
+    out.position += f * (p[i + 1].position - p[i].position);
+    out.grasp += f * (p[i + 1].grasp - p[i].grasp);
+    return out;
+  }
+
+  void publish(double now) {
+    const auto stamp = static_cast<std::uint64_t>(ctx_.now().count());
+    hands_.header().stamp_ns(stamp);
+    hands_out_.publish(hands_);
+    // The pedals every 10 ms: engage held; collaborate pressed for the first 50 ms with Hubot on.
+    if (++ticks_ % 10 == 1) {
+      msg::Pedals p;
+      p.header().stamp_ns(stamp);
+      p.engage(true);
+      p.collaborate(hubot_ && started_ && now - start_s_ < 0.05);
+      pedals_out_.publish(p);
+    }
+  }
+
+  Context& ctx_;
+  Publisher<msg::SimulatedHands> hands_out_;
+  Publisher<msg::Pedals> pedals_out_;
+  bool hubot_;
+  double scale_, gain_, lookahead_, hand_speed_, tremor_, catch_up_, finish_, timeout_;
+  std::string report_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  std::array<ArmFrames, 2> frames_;
+  Eigen::Vector3d half_;
+  std::array<ArmPath, 2> intent_;
+  std::array<PathTracker, 2> progress_{PathTracker(SearchOptions{50, 2.0}), PathTracker(SearchOptions{50, 2.0})};
+  msg::SimulatedHands hands_;
+  std::array<Eigen::Vector3d, 2> tool_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<Eigen::Vector3d, 2> stylus_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<double, 2> jaw_{0, 0};
+  std::array<double, 2> master_{0, 0}, robot_{0, 0};
+  std::array<bool, 2> clutching_{false, false};
+  std::array<Eigen::Vector3d, 2> hand_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<Eigen::Vector3d, 2> tremor_offset_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  double task_t_ = 0, end_t_ = 0;
+  int clutches_ = 0;
+  bool automated_ = false, seen_robot_ = false, seen_masters_ = false, started_ = false;
+  double start_s_ = 0, done_s_ = -1;
+  std::uint64_t ticks_ = 0;
+  std::vector<std::pair<double, std::string>> modes_;
+};
+
+}  // namespace hubot::components
+
+HUBOT_REGISTER_COMPONENT(hubot::components::SimOperator)

@@ -1,0 +1,48 @@
+# The simulated Hubot rig: a simulated surgeon does a peg transfer on two simulated Geomagic
+# Touch masters; the arbiter, haptic renderer and Raven bridge run as on the rig, against a
+# simulated Raven II over the ITP link; the learner serves the guiding path from a task model
+# learned beforehand (scripts/demo.sh learns one from generated demonstrations); the recorder
+# keeps the trial. On the deterministic simulated clock by default (CLOCK=wall: real time).
+#   hubot launch launch_configs/sim_peg_transfer.yaml --arg model=task.yaml --arg hubot=false
+graph: sim_peg_transfer
+domain: ${HUBOT_DOMAIN:-0}
+clock: ${CLOCK:-sim}
+duration: ${DURATION:-180}
+external: [vision/landmarks]   # no camera in this graph: the path is anchored on the demonstrated sites
+args:
+  model: {default: task.yaml, description: the task model file}
+  hubot: {default: true, description: "true: the surgeon collaborates with Hubot; false: fully manual throughout"}
+  seed: {default: 100, description: the simulated surgeon's way of doing this trial}
+  report: {default: "", description: write the trial's measures to this YAML file}
+  record: {default: sim_peg_transfer.mcap, description: the recording of the trial}
+components:
+  - name: raven
+    type: sim_raven
+    params: {left_home: [0.02, 0.09, -0.06], right_home: [0.02, -0.07, -0.06]}
+  - name: bridge
+    type: raven_bridge
+  - name: learner
+    type: learner
+    params: {model: "${model}"}
+  - name: arbiter
+    type: arbiter
+    params:
+      left_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
+      right_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
+  - name: masters
+    type: haptic_renderer
+    params:
+      device: sim_touch
+      left_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
+      right_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
+  - name: surgeon
+    type: sim_operator
+    params:
+      hubot: "${hubot}"
+      seed: "${seed}"
+      report: "${report}"
+      left_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
+      right_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
+  - name: recorder
+    type: recorder
+    params: {output: "${record}", all: true}
