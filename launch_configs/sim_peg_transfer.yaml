@@ -18,7 +18,7 @@ args:
 components:
   - name: raven
     type: sim_raven
-    params: {left_home: [0.02, 0.09, -0.06], right_home: [0.02, -0.07, -0.06]}
+    params: {left_home: [0.02, 0.09, -0.06], right_home: [0.02, -0.07, -0.06], home_orientation: [1, 0, 0, 0]}
   - name: bridge
     type: raven_bridge
   - name: learner

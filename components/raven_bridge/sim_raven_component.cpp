@@ -29,6 +29,7 @@ class SimRaven : public Component {
         .param_bool("estop", false, "start with the emergency stop pressed")
         .param_doubles("left_home", {0.05, 0.0, -0.10}, "m", {-1.0, 1.0}, "where the gold arm's tool starts [x, y, z]")
         .param_doubles("right_home", {0.05, 0.05, -0.10}, "m", {-1.0, 1.0}, "where the green arm's tool starts [x, y, z]")
+        .param_doubles("home_orientation", {0, 0, 0, 1}, "", {-1.0, 1.0}, "both tools' starting orientation [qx, qy, qz, qw]")
         .run_on_own_thread();
   }
 
@@ -47,6 +48,10 @@ class SimRaven : public Component {
       if (h.size() != 3) throw std::invalid_argument(std::string(homes[a]) + " needs 3 coordinates [x, y, z]");
       o.home[a].position = Eigen::Vector3d(h[0], h[1], h[2]);
     }
+    const auto q = ctx.param<std::vector<double>>("home_orientation");
+    if (q.size() != 4 || Eigen::Vector4d(q[0], q[1], q[2], q[3]).norm() < 0.5)
+      throw std::invalid_argument("home_orientation needs a quaternion [qx, qy, qz, qw]");
+    for (auto& h : o.home) h.orientation = Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized();
     raven_ = SimulatedRaven(o);
     raven_.set_estop(ctx.param<bool>("estop"));
     const auto port = static_cast<std::uint16_t>(ctx.param<std::int64_t>("command_port"));

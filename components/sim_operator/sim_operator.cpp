@@ -171,12 +171,8 @@ class SimOperator : public Component {
     // waits for a lagging tool); while the robot moves on its own it jumps to where the
     // tools have got to.
     if (automated_) {
-      double reached = end_t_;
-      for (std::size_t a = 0; a < 2; ++a) {
-        progress_[a].reset(index_at(task_t_));
-        reached = std::min(reached, intent_[a][progress_[a].update(intent_[a], tool_[a], jaw_[a])].t);
-      }
-      task_t_ = std::max(task_t_, reached);
+      const std::size_t k = track_both(intent_, index_at(task_t_), tool_, jaw_, SearchOptions{50, 2.0});
+      task_t_ = std::max(task_t_, intent_[0][k].t);
     } else {
       // A tool keeps up when it is no farther from its aim than the intended motion itself
       // (plus catch_up): it may be ahead of the task clock, never too far behind it.
@@ -269,7 +265,6 @@ class SimOperator : public Component {
   std::array<ArmFrames, 2> frames_;
   Eigen::Vector3d half_;
   std::array<ArmPath, 2> intent_;
-  std::array<PathTracker, 2> progress_{PathTracker(SearchOptions{50, 2.0}), PathTracker(SearchOptions{50, 2.0})};
   msg::SimulatedHands hands_;
   std::array<Eigen::Vector3d, 2> tool_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   std::array<Eigen::Vector3d, 2> stylus_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};

@@ -151,6 +151,12 @@ ArbiterCommand Arbiter::automated(double now_s) {
   return c;
 }
 
+void Arbiter::track() {
+  const std::size_t next = track_both(path_, std::min(index(0), index(1)), {robot_[0].position, robot_[1].position},
+                                      {robot_[0].grasp, robot_[1].grasp}, o_.search);
+  for (auto& t : trackers_) t.reset(next);
+}
+
 void Arbiter::step_back() {
   if (!has_path()) return;
   const ArmPath& p = path_[0];
@@ -172,8 +178,7 @@ ArbiterCommand Arbiter::cycle(double now_s) {
   if (last_cycle_ < 0) last_cycle_ = now_s;
   const bool rok = robot_ok(now_s), mok = masters_ok(now_s);
   const Mode before = machine_.mode();
-  if (rok && has_path() && before != Mode::kAutomated)
-    for (std::size_t a = 0; a < 2; ++a) trackers_[a].update(path_[a], robot_[a].position, robot_[a].grasp);
+  if (rok && has_path() && before != Mode::kAutomated) track();
   const bool collaborate_edge = collaborate_ && !collaborate_was_;
   const bool step_back_edge = step_back_ && !step_back_was_;
   collaborate_was_ = collaborate_;

@@ -31,6 +31,31 @@ std::size_t PathTracker::update(const ArmPath& path, const Eigen::Vector3d& tool
   return index_ = best;
 }
 
+std::size_t track_both(const std::array<ArmPath, 2>& paths, std::size_t here, const std::array<Eigen::Vector3d, 2>& tools,
+                       const std::array<double, 2>& grasps, const SearchOptions& o, double still_m, double leave_m) {
+  if (paths[0].empty() || paths[1].empty()) return 0;
+  here = std::min({here, paths[0].size() - 1, paths[1].size() - 1});
+  std::array<std::size_t, 2> proposed{}, window_end{};
+  std::array<bool, 2> moving{}, left{};
+  for (std::size_t a = 0; a < 2; ++a) {
+    const ArmPath& p = paths[a];
+    PathTracker t(o);
+    t.reset(here);
+    proposed[a] = t.update(p, tools[a], grasps[a]);
+    window_end[a] = std::min(p.size() - 1, here + o.window);
+    double span = 0;  // how far the tool's path goes within the window (a jaw alone does not say where the task is)
+    for (std::size_t i = here; i <= window_end[a]; ++i) span = std::max(span, (p[i].position - p[here].position).norm());
+    // A moving path tells where the task is only while its tool is near it.
+    moving[a] = span > still_m && (p[proposed[a]].position - tools[a]).norm() < 2 * leave_m;
+    left[a] = tools[a].allFinite() && (tools[a] - p[here].position).norm() > leave_m;
+  }
+  if (moving[0] && moving[1]) return std::min(proposed[0], proposed[1]);
+  if (moving[0]) return proposed[0];
+  if (moving[1]) return proposed[1];
+  if (left[0] && left[1]) return std::min(window_end[0], window_end[1]);
+  return here;
+}
+
 double region_excess(const Eigen::Vector3d& delta, const ForceLaw& law, const Eigen::Matrix3d& covariance) {
   const double r = law.radius_m;
   if (!law.ellipsoid) return (delta.norm() - r) / r;

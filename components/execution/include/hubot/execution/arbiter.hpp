@@ -58,7 +58,7 @@ class Arbiter {
 
   Mode mode() const { return machine_.mode(); }
   const std::string& reason() const { return machine_.reason(); }
-  /// Per arm: the current path index and the point the arm is guided to or driven along.
+  /// The current path index (one for both arms), and per arm the point it is guided to or driven along.
   std::size_t index(int arm) const { return trackers_[static_cast<std::size_t>(arm)].index(); }
   const PathPoint* guide_point(int arm) const;
   const ArmPath& path(int arm) const { return path_[static_cast<std::size_t>(arm)]; }
@@ -72,6 +72,7 @@ class Arbiter {
   void start_automated(double now_s);
   ArbiterCommand automated(double now_s);
   void step_back();
+  void track();
 
   ArbiterOptions o_;
   std::array<ArmPath, 2> path_;

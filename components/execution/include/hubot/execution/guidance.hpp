@@ -45,6 +45,17 @@ class PathTracker {
   std::size_t index_ = 0;
 };
 
+/// One index along both arms' paths (their surgemes and labels are the task's), from the
+/// index `here`. Each arm's windowed search proposes an index. An arm whose path stands still
+/// over the window (it waits while the other works), or whose tool is more than 2·`leave_m`
+/// off its path, cannot tell where the task is, so the other arms decide, the one behind
+/// first. If no arm can, the task is waiting: the index stays while a tool is still at its
+/// point, and once both tools have left their points by `leave_m` the wait is over and the
+/// index moves to the end of the window.
+std::size_t track_both(const std::array<ArmPath, 2>& paths, std::size_t here, const std::array<Eigen::Vector3d, 2>& tools,
+                       const std::array<double, 2>& grasps, const SearchOptions& options, double still_m = 0.002,
+                       double leave_m = 0.01);
+
 /// Weighted distance of the search, on (x, y, z, grasp).
 double search_distance(const PathPoint& p, const Eigen::Vector3d& tool, double grasp, double grasp_weight);
 
