@@ -1,8 +1,34 @@
 #!/usr/bin/env bash
-# One command for a new user: set up, build, and run the main job (the simulated graph).
+# The main job: set up, build, then the simulated Hubot rig — learn a peg-transfer model from
+# generated demonstrations, run trials fully manual and with Hubot (the same simulated surgeon,
+# the same seeds), and print per trial the completion time, master and robot path lengths,
+# operation efficiency and the mode timeline. Extra arguments go to every `hubot launch`
+# (e.g. CLOCK=wall bash scripts/demo.sh for real time).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh
-./build/bin/hubot graph check launch_configs/demo_motion.yaml
-./build/bin/hubot launch launch_configs/demo_motion.yaml "$@"
+hubot=./build/bin/hubot
+work=${HUBOT_DEMO_DIR:-build/demo}
+seeds=${HUBOT_DEMO_SEEDS:-"100 101"}
+rm -rf "$work"
+mkdir -p "$work"
+echo "== learning: 6 generated demonstrations"
+$hubot demo generate --count 6 --seed 1 -o "$work/demos" >/dev/null
+$hubot learn "$work"/demos/*.csv -o "$work/task.yaml"
+$hubot graph check launch_configs/sim_peg_transfer.yaml --arg model="$work/task.yaml" >/dev/null
+reports=()
+for seed in $seeds; do
+  for mode in manual hubot; do
+    on=false
+    [ "$mode" = hubot ] && on=true
+    echo "== trial: seed $seed, $mode"
+    $hubot launch launch_configs/sim_peg_transfer.yaml --arg model="$work/task.yaml" --arg hubot=$on \
+      --arg seed="$seed" --arg report="$work/$mode-$seed.yaml" --arg record="$work/$mode-$seed.mcap" "$@" \
+      > "$work/$mode-$seed.log" 2>&1 || { tail -20 "$work/$mode-$seed.log"; exit 1; }
+    grep -E "launch summary:" "$work/$mode-$seed.log"
+    reports+=("$work/$mode-$seed.yaml")
+  done
+done
+echo
+$hubot trial compare "${reports[@]}"

@@ -4,7 +4,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
+#include <map>
+#include <set>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -546,6 +549,59 @@ TEST(CliRaven, TheShippedBridgeAndSimulatedRavenGraphsTalkOverUdp) {
   EXPECT_EQ(bridge.status, 0) << bridge.out;
   EXPECT_THAT(bridge.out, MatchesRegex("(.|\n)*counters: sent [0-9]{4}, states [0-9]{3,4}, link losses 0, states missed 0,(.|\n)*")) << bridge.out;
   EXPECT_THAT(raven.output(), MatchesRegex("(.|\n)*counters: received [0-9]{4}, applied [0-9]{4}, states sent [0-9]{4}(.|\n)*")) << raven.output();
+}
+
+}  // namespace
+
+namespace {
+
+TEST(CliRig, ManualVersusHubotOnTheSimulatedRig) {
+  // The main job end to end on the simulated clock: learn from generated demonstrations, then
+  // the same simulated surgeon fully manual and with Hubot.
+  const std::string dir = temp_path("_rig");
+  ASSERT_EQ(run("demo generate --count 6 --seed 1 -o " + dir + "/demos").status, 0);
+  const auto learned = run("learn " + dir + "/demos/*.csv -o " + dir + "/task.yaml");
+  ASSERT_EQ(learned.status, 0) << learned.out;
+  YAML::Node trial[2];
+  for (int on = 0; on < 2; ++on) {
+    const std::string name = dir + (on ? "/hubot" : "/manual");
+    const auto r = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg model=" + dir +
+                       "/task.yaml --arg hubot=" + (on ? "true" : "false") + " --arg report=" + name +
+                       ".yaml --arg record=" + name + ".mcap");
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_THAT(r.out, HasSubstr("stopped by component 'surgeon': the simulated surgeon completed the task"));
+    trial[on] = YAML::LoadFile(name + ".yaml");
+    EXPECT_TRUE(trial[on]["completed"].as<bool>());
+  }
+  // With Hubot the surgeon's hands travel less, on both masters.
+  for (int arm = 0; arm < 2; ++arm)
+    EXPECT_LT(trial[1]["master_distance_m"][arm].as<double>(), trial[0]["master_distance_m"][arm].as<double>()) << arm;
+  // All three modes occur with Hubot; only FULLY_MANUAL without.
+  std::set<std::string> modes[2];
+  for (int on = 0; on < 2; ++on)
+    for (const auto& m : trial[on]["modes"]) modes[on].insert(m["mode"].as<std::string>());
+  EXPECT_EQ(modes[1], (std::set<std::string>{"FULLY_MANUAL", "HAPTIC_GUIDANCE", "AUTOMATED"}));
+  EXPECT_EQ(modes[0], (std::set<std::string>{"FULLY_MANUAL"}));
+  // The guidance was felt: the recorded forces, never above the maximum.
+  double most = 0;
+  std::map<std::uint16_t, std::string> topics;
+  hubot::bag::scan(dir + "/hubot.mcap",
+                   {nullptr, [&](const hubot::bag::Channel& c) { topics[c.id] = c.topic; },
+                    [&](const hubot::bag::Message& m) {
+                      if (topics[m.channel_id] != "masters/servo_cf") return;
+                      const YAML::Node f = hubot::cdr::decode(hubot::type_library(), "hubot::msg::HapticForce", m.data.data(), m.data.size());
+                      for (int a = 0; a < 2; ++a) {
+                        const double n = std::sqrt(std::pow(f["force"][a]["x"].as<double>(), 2) +
+                                                   std::pow(f["force"][a]["y"].as<double>(), 2) +
+                                                   std::pow(f["force"][a]["z"].as<double>(), 2));
+                        most = std::max(most, n);
+                      }
+                    }});
+  EXPECT_GT(most, 0.05) << "no guidance force was rendered";
+  EXPECT_LE(most, 2.0 + 1e-9);
+  const auto cmp = run("trial compare " + dir + "/manual.yaml " + dir + "/hubot.yaml");
+  EXPECT_EQ(cmp.status, 0) << cmp.out;
+  EXPECT_THAT(cmp.out, HasSubstr("mode timeline"));
 }
 
 }  // namespace

@@ -49,6 +49,8 @@ int learn(const std::vector<std::string>& demos, const std::string& out, double 
           double hysteresis_mm, const std::string& states);
 int path_export(const std::string& model_file, const std::string& landmarks_file, const std::string& out);
 int demo_generate(int count, std::uint64_t seed, const std::string& dir);
+/// The measures of simulated trials side by side; 1 if one was not completed.
+int trial_compare(const std::vector<std::string>& reports);
 
 struct BagRecordOptions {
   std::vector<std::string> topics;

@@ -172,6 +172,14 @@ int main(int argc, char** argv) {
   demo_gen->add_option("-o,--output", demo_dir, "folder to write into")->required();
   demo_gen->callback([&] { status = demo_generate(demo_count, demo_seed, demo_dir); });
 
+  // trial
+  auto* trial = app.add_subcommand("trial", "Simulated trials");
+  trial->require_subcommand(1);
+  auto* trial_cmp = trial->add_subcommand("compare", "The measures of trial reports side by side (sim_operator's report)");
+  std::vector<std::string> trial_reports;
+  trial_cmp->add_option("REPORTS", trial_reports, "trial report files (YAML)")->required();
+  trial_cmp->callback([&] { status = trial_compare(trial_reports); });
+
   // bag
   auto* bag = app.add_subcommand("bag", "MCAP recordings");
   bag->require_subcommand(1);
