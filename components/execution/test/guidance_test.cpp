@@ -145,3 +145,52 @@ TEST(ForceRamp, LimitsTheRateOfChangeAndTheMagnitude) {
 
 }  // namespace
 
+
+namespace {
+
+using namespace hubot::execution;
+
+/// Left moves along x for 100 points; right waits at one place for the first 60, then moves.
+std::array<ArmPath, 2> bimanual() {
+  std::array<ArmPath, 2> p;
+  for (int i = 0; i < 100; ++i) {
+    PathPoint l, r;
+    l.position = Eigen::Vector3d(0.001 * i, 0, 0);
+    r.position = Eigen::Vector3d(0, 0.05 + (i < 60 ? 0.0 : 0.001 * (i - 60)), 0);
+    p[0].push_back(l);
+    p[1].push_back(r);
+  }
+  return p;
+}
+
+TEST(TrackBoth, AnArmWaitingOnAStillPathDoesNotDecide) {
+  const auto p = bimanual();
+  // The left tool at point 20, the right one waiting: the left decides (the right's window is
+  // all equal points and would keep it at 0 — or race ahead).
+  EXPECT_EQ(track_both(p, 0, {Eigen::Vector3d(0.020, 0, 0), Eigen::Vector3d(0, 0.05, 0)}, {0, 0}, SearchOptions{}), 20u);
+  // Both paths move: the one behind decides.
+  EXPECT_EQ(track_both(p, 60, {Eigen::Vector3d(0.080, 0, 0), Eigen::Vector3d(0, 0.055, 0)}, {0, 0}, SearchOptions{}), 65u);
+}
+
+TEST(TrackBoth, AToolOffItsPathDoesNotDecide) {
+  const auto p = bimanual();
+  // The left tool 5 cm off its path: only the right one (moving from 60) can tell.
+  EXPECT_EQ(track_both(p, 60, {Eigen::Vector3d(0.070, 0.05, 0.05), Eigen::Vector3d(0, 0.058, 0)}, {0, 0}, SearchOptions{}), 68u);
+}
+
+TEST(TrackBoth, AWaitEndsWhenBothToolsLeave) {
+  std::array<ArmPath, 2> p;
+  for (int i = 0; i < 100; ++i) {  // both wait at their places for the whole window
+    PathPoint l, r;
+    r.position = Eigen::Vector3d(0, 0.05, 0);
+    p[0].push_back(l);
+    p[1].push_back(r);
+  }
+  const SearchOptions o;
+  EXPECT_EQ(track_both(p, 10, {Eigen::Vector3d(0.002, 0, 0), Eigen::Vector3d(0, 0.05, 0)}, {0, 0}, o), 10u) << "still at the spot";
+  EXPECT_EQ(track_both(p, 10, {Eigen::Vector3d(0.03, 0, 0), Eigen::Vector3d(0, 0.05, 0)}, {0, 0}, o), 10u) << "one left";
+  EXPECT_EQ(track_both(p, 10, {Eigen::Vector3d(0.03, 0, 0), Eigen::Vector3d(0, 0.08, 0)}, {0, 0}, o), 40u) << "both left";
+  EXPECT_EQ(track_both(p, 90, {Eigen::Vector3d(0.03, 0, 0), Eigen::Vector3d(0, 0.08, 0)}, {0, 0}, o), 99u);
+}
+
+}  // namespace
