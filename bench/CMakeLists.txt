@@ -29,3 +29,11 @@ add_dependencies(hubot_rig_load_bench hubot hubot_component_recorder)
 add_executable(hubot_raven_link_bench raven_link_bench.cpp)
 target_link_libraries(hubot_raven_link_bench PRIVATE hubot::runtime hubot_raven hubot_warnings)
 add_dependencies(hubot_raven_link_bench hubot_component_sim_raven hubot_component_raven_bridge)
+
+add_executable(hubot_execution_chain_bench execution_chain_bench.cpp)
+target_link_libraries(hubot_execution_chain_bench PRIVATE hubot::runtime fastrtps hubot_warnings)
+target_compile_definitions(hubot_execution_chain_bench PRIVATE HUBOT_BIN="$<TARGET_FILE:hubot>"
+  HUBOT_LAUNCH_CONFIGS="${PROJECT_SOURCE_DIR}/launch_configs")
+add_dependencies(hubot_execution_chain_bench hubot hubot_component_arbiter hubot_component_haptic_renderer
+  hubot_component_sim_operator hubot_component_raven_bridge hubot_component_sim_raven hubot_component_recorder
+  hubot_component_learner hubot_haptic_sim_touch)

@@ -15,6 +15,7 @@ args:
   seed: {default: 100, description: the simulated surgeon's way of doing this trial}
   report: {default: "", description: write the trial's measures to this YAML file}
   record: {default: sim_peg_transfer.mcap, description: the recording of the trial}
+  stop_when_done: {default: true, description: "end when the task is done (false: the graph runs on)"}
 components:
   - name: raven
     type: sim_raven
@@ -41,6 +42,7 @@ components:
       hubot: "${hubot}"
       seed: "${seed}"
       report: "${report}"
+      stop_when_done: "${stop_when_done}"
       left_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
       right_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
   - name: recorder

@@ -2,7 +2,8 @@
 // master state, pedals, the guiding path (from the learner's topic, or a model file anchored
 // on the site landmarks) and the landmarks in; robot commands (increments in the manual modes,
 // absolute targets in AUTOMATED) and the arbiter state (mode, path index and target per arm,
-// why the mode last changed) out. The logic is hubot::execution::Arbiter.
+// why the mode last changed) out, each stamped with the robot state it was made from. The
+// logic is hubot::execution::Arbiter.
 #include <cmath>
 #include <optional>
 
@@ -57,7 +58,12 @@ class ArbiterComponent : public Component {
     ctx.subscribe<msg::GuidingPath>("learner/guiding_path", [this](const msg::GuidingPath& p) { on_path(p); });
     ctx.subscribe<msg::Landmarks>("vision/landmarks", [this](const msg::Landmarks& l) { on_landmarks(l); });
     if (model_) anchor();
-    ctx.timer(std::chrono::milliseconds(1), [this] { cycle(); }, "arbiter");
+    // The cycle runs on each robot state (the robot's own rate, 1 kHz on the rig: no timer phase
+    // between a state and the command made from it); a 1 kHz watchdog runs it when no state
+    // comes, so a lost robot is noticed and the robot held.
+    ctx.timer(std::chrono::milliseconds(1), [this] {
+      if (now_s() - last_cycle_s_ > 0.0015) cycle(static_cast<std::uint64_t>(ctx_.now().count()));
+    }, "watchdog");
   }
 
  private:
@@ -95,6 +101,7 @@ class ArbiterComponent : public Component {
       arms[a].grasp = s.arms()[a].grasp();
     }
     arbiter_.robot(arms, s.valid(), now_s());
+    cycle(s.header().stamp_ns());
   }
 
   void on_masters(const msg::MasterState& s) {
@@ -176,9 +183,10 @@ class ArbiterComponent : public Component {
     }
   }
 
-  void cycle() {
-    const ArbiterCommand c = arbiter_.cycle(now_s());
-    const auto stamp = static_cast<std::uint64_t>(ctx_.now().count());
+  /// One cycle; the command and state carry `stamp`, the time of the robot state they come from.
+  void cycle(std::uint64_t stamp) {
+    last_cycle_s_ = now_s();
+    const ArbiterCommand c = arbiter_.cycle(last_cycle_s_);
     command_.header().stamp_ns(stamp);
     command_.header().seq(++command_seq_);
     command_.kind(c.kind == ArbiterCommand::Kind::kAbsolute ? msg::COMMAND_ABSOLUTE : msg::COMMAND_INCREMENT);
@@ -240,6 +248,7 @@ class ArbiterComponent : public Component {
   msg::ArbiterState state_;
   std::uint32_t command_seq_ = 0, state_seq_ = 0;
   Mode last_mode_ = Mode::kFullyManual;
+  double last_cycle_s_ = -1;
   std::string last_reason_;
 };
 

@@ -1,7 +1,8 @@
 // haptic_renderer: owns the two haptic masters through a device driver (parameter `device`,
-// a plugin: sim_touch here, OpenHaptics on the rig), publishes the master state at 1 kHz and,
-// in HAPTIC_GUIDANCE with fresh inputs, renders the forbidden-region force of each arm toward
-// its path point (HapticGuide); zero force otherwise, ramped so it never kicks.
+// a plugin: sim_touch here, OpenHaptics on the rig), publishes the master state at its 1 kHz
+// servo rate and, in HAPTIC_GUIDANCE with fresh inputs, renders the forbidden-region force of
+// each arm toward its path point (HapticGuide) as each arbiter state arrives; zero force
+// otherwise, ramped so it never kicks.
 #include <cmath>
 
 #include <spdlog/spdlog.h>
@@ -60,6 +61,7 @@ class HapticRenderer : public Component {
         index_[a] = s.arms()[a].path_index();
       }
       arbiter_time_ = now_s();
+      render(s.header().stamp_ns());
     });
     ctx.subscribe<msg::RobotState>("robot/measured_cp", [this](const msg::RobotState& s) {
       for (std::size_t a = 0; a < 2; ++a) {
@@ -141,6 +143,7 @@ class HapticRenderer : public Component {
     last_ = now;
     device_->step(dt);
     const DeviceReading r = device_->read();
+    reading_valid_ = r.valid;
 
     const auto stamp = static_cast<std::uint64_t>(ctx_.now().count());
     masters_.header().stamp_ns(stamp);
@@ -163,8 +166,19 @@ class HapticRenderer : public Component {
     }
     state_out_.publish(masters_);
 
+    // The arbiter has gone quiet: the force ramps down at the servo rate.
+    if (arbiter_time_ < 0 || now - arbiter_time_ > stale_) render(stamp);
+  }
+
+  /// The guidance force from the latest inputs, to the device and the topic, stamped with the
+  /// time of the robot state it comes from. Runs on each arbiter state (no servo phase between
+  /// the arbiter and the force) and from the servo tick when the arbiter is silent.
+  void render(std::uint64_t stamp) {
+    const double now = now_s();
+    const double dt = force_time_ < 0 ? 0.001 : std::clamp(now - force_time_, 0.0, 0.01);
+    force_time_ = now;
     const bool fresh = arbiter_time_ >= 0 && now - arbiter_time_ <= stale_ && robot_time_ >= 0 &&
-                       now - robot_time_ <= stale_ && robot_valid_ && r.valid;
+                       now - robot_time_ <= stale_ && robot_valid_ && reading_valid_;
     const bool guide = fresh && mode_ == msg::MODE_HAPTIC_GUIDANCE;
     std::array<HapticGuide::ArmInput, 2> in;
     for (std::size_t a = 0; a < 2; ++a) {
@@ -175,7 +189,7 @@ class HapticRenderer : public Component {
     const auto& f = guide_.cycle(guide, in, dt);
     device_->write_forces(f);
     force_.header().stamp_ns(stamp);
-    force_.header().seq(seq_);
+    force_.header().seq(++force_seq_);
     for (std::size_t a = 0; a < 2; ++a) {
       force_.force()[a].x(f[a].x());
       force_.force()[a].y(f[a].y());
@@ -196,8 +210,9 @@ class HapticRenderer : public Component {
   std::array<Eigen::Vector3d, 2> tool_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   std::array<std::size_t, 2> index_{0, 0};
   std::array<std::vector<Eigen::Matrix3d>, 2> covariances_;
-  bool robot_valid_ = false;
-  double arbiter_time_ = -1, robot_time_ = -1, last_ = -1;
+  bool robot_valid_ = false, reading_valid_ = false;
+  double arbiter_time_ = -1, robot_time_ = -1, last_ = -1, force_time_ = -1;
+  std::uint32_t force_seq_ = 0;
   msg::MasterState masters_;
   msg::HapticForce force_;
   std::uint32_t seq_ = 0;

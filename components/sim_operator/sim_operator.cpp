@@ -47,7 +47,8 @@ class SimOperator : public Component {
         .param_doubles("workspace", {0.08, 0.06, 0.035}, "m", {0.01, 1.0}, "master workspace half-extents: it clutches near the edge")
         .param_double("finish_tolerance", 0.004, "m", {0.0005, 0.05}, "the task is done with both tools this close to their end")
         .param_double("timeout", 180.0, "s", {1.0, 3600.0}, "the trial fails if not done by then")
-        .param_string("report", "", "also write the trial's measures to this YAML file");
+        .param_string("report", "", "also write the trial's measures to this YAML file")
+        .param_bool("stop_when_done", true, "end the launch when the task is done (false: rest, the graph runs on)");
   }
 
   explicit SimOperator(Context& ctx)
@@ -216,7 +217,8 @@ class SimOperator : public Component {
     }
     if (finished) {
       done_s_ = now;
-      ctx_.request_shutdown("the simulated surgeon completed the task");
+      ctx_.log().info("the simulated surgeon completed the task in {:.2f} s", now - start_s_);
+      if (ctx_.param<bool>("stop_when_done")) ctx_.request_shutdown("the simulated surgeon completed the task");
     }
     publish(now);
   }

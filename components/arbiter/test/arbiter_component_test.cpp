@@ -33,9 +33,10 @@ struct Bench {
     }
   }
   /// One millisecond: the robot and masters as they are now.
+  /// One millisecond: the masters, then the robot state (each robot state runs a cycle).
   void tick(bool send_robot = true) {
-    if (send_robot) robot.publish(r);
     masters.publish(m);
+    if (send_robot) robot.publish(r);
     h.advance(1ms);
   }
   void press(bool takeover, bool collaborate) {
@@ -83,8 +84,7 @@ TEST(ArbiterComponent, FullyManualSendsTheMastersMotionAsIncrements) {
   EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL);
   b.m.masters()[0].stylus().position().x(0.01);  // 1 cm to the right: 3 mm along ITP Y = robot Y
   b.tick();
-  b.tick();
-  const auto& c = b.commands.samples()[b.commands.count() - 2];
+  const auto& c = b.commands.last();
   EXPECT_EQ(c.kind(), msg::COMMAND_INCREMENT);
   EXPECT_TRUE(c.arms()[0].active());
   EXPECT_NEAR(c.arms()[0].target().position().y(), 0.003, 1e-12);

@@ -1,0 +1,159 @@
+// The 1 kHz execution chain on the wall clock: the whole simulated rig (sim_raven, raven_bridge,
+// learner, arbiter, haptic_renderer with sim_touch, sim_operator, and the recorder) runs in a
+// `hubot launch` process with Hubot on, while this process listens on DDS to
+//   robot/measured_cp  (the bridge's robot state: one DDS hop — the reference),
+//   robot/servo_cp     (the arbiter's command, made from a robot state: stamped with it),
+//   arbiter/state      (the same),
+//   masters/servo_cf   (the renderer's force, made from an arbiter state: stamped with its robot state),
+// and measures each one's latency from the robot state it comes from (arrival here − stamp),
+// and the loop's jitter (intervals between commands). Medians, p99, max.
+//
+//   hubot_execution_chain_bench [--duration S] [--domain D]   (default 60 s, domain 57)
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <hubot/msgs.hpp>
+
+#include "hubot/qos.hpp"
+#include "hubot/runtime/dds.hpp"
+
+namespace {
+
+std::int64_t wall_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+struct Series {
+  std::string name;
+  std::vector<double> us;
+  std::mutex m;
+  void add(double v) {
+    std::lock_guard<std::mutex> lock(m);
+    us.push_back(v);
+  }
+};
+
+double q(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
+}
+
+int sh(const std::string& cmd) { return std::system(cmd.c_str()); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  double seconds = 60;
+  int domain = 57;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--duration" && i + 1 < argc)
+      seconds = std::atof(argv[++i]);
+    else if (a == "--domain" && i + 1 < argc)
+      domain = std::atoi(argv[++i]);
+    else {
+      std::fprintf(stderr, "usage: hubot_execution_chain_bench [--duration S] [--domain D]\n");
+      return 2;
+    }
+  }
+  if (!(seconds > 0) || domain < 0 || domain > 232) {
+    std::fprintf(stderr, "hubot_execution_chain_bench: --duration must be positive and --domain in 0..232\n");
+    return 2;
+  }
+  const std::string hubot = HUBOT_BIN;
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("hubot_chain_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string d = dir.string();
+  if (sh(hubot + " demo generate --count 6 --seed 1 -o " + d + "/demos > /dev/null") != 0 ||
+      sh(hubot + " learn " + d + "/demos/*.csv -o " + d + "/task.yaml > /dev/null 2>&1") != 0) {
+    std::fprintf(stderr, "hubot_execution_chain_bench: learning the task model failed\n");
+    return 1;
+  }
+
+  Series state{"robot state (1 DDS hop, reference)", {}, {}}, command{"robot state -> command", {}, {}},
+      arbiter{"robot state -> arbiter state", {}, {}}, force{"robot state -> haptic force", {}, {}};
+  std::vector<double> intervals;
+  std::int64_t last_command = 0;
+  std::mutex interval_mutex;
+  hubot::DdsSession session(domain, "chain-bench");
+  const auto& profiles = hubot::builtin_qos_profiles();
+  auto listen = [&]<class T>(const char* topic, const char* type, const char* qos, Series& s, bool is_command) {
+    auto reader = std::make_shared<std::unique_ptr<hubot::DdsReader>>();
+    *reader = session.create_reader(topic, type, profiles.at(qos), [reader, &s, is_command, &intervals, &last_command, &interval_mutex] {
+      T sample;
+      hubot::SampleInfo info;
+      while (*reader && (*reader)->take(&sample, info)) {
+        const std::int64_t now = wall_ns();
+        s.add(static_cast<double>(now - static_cast<std::int64_t>(sample.header().stamp_ns())) * 1e-3);
+        if (is_command) {
+          std::lock_guard<std::mutex> lock(interval_mutex);
+          if (last_command) intervals.push_back(static_cast<double>(now - last_command) * 1e-3);
+          last_command = now;
+        }
+      }
+    });
+    return reader;
+  };
+  auto r1 = listen.operator()<hubot::msg::RobotState>("robot/measured_cp", "hubot::msg::RobotState", "sensor", state, false);
+  auto r2 = listen.operator()<hubot::msg::RobotCommand>("robot/servo_cp", "hubot::msg::RobotCommand", "command", command, true);
+  auto r3 = listen.operator()<hubot::msg::ArbiterState>("arbiter/state", "hubot::msg::ArbiterState", "sensor", arbiter, false);
+  auto r4 = listen.operator()<hubot::msg::HapticForce>("masters/servo_cf", "hubot::msg::HapticForce", "command", force, false);
+
+  const std::string log = d + "/launch.log";
+  const std::string launch = "HUBOT_DOMAIN=" + std::to_string(domain) + " CLOCK=wall exec " + hubot +
+                             " launch " HUBOT_LAUNCH_CONFIGS "/sim_peg_transfer.yaml --arg model=" + d + "/task.yaml --arg record=" + d +
+                             "/chain.mcap --arg stop_when_done=false --duration " + std::to_string(seconds + 2) + " > " + log +
+                             " 2>&1";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", launch.c_str(), nullptr);
+    _exit(127);
+  }
+  // Measure the steady part: skip the first two seconds (start-up, discovery).
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  for (Series* s : {&state, &command, &arbiter, &force}) {
+    std::lock_guard<std::mutex> lock(s->m);
+    s->us.clear();
+  }
+  {
+    std::lock_guard<std::mutex> lock(interval_mutex);
+    intervals.clear();
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  r1->reset();
+  r2->reset();
+  r3->reset();
+  r4->reset();
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::printf("1 kHz execution chain on the wall clock, %.0f s (the simulated rig with the recorder; launch exit %d)\n",
+              seconds, code);
+  std::printf("%-38s %9s %9s %9s %9s %9s\n", "latency from the robot state [us]", "samples", "p50", "p99", "max", "vs hop p99");
+  const double hop99 = q(state.us, 0.99);
+  for (Series* s : {&state, &command, &arbiter, &force})
+    std::printf("%-38s %9zu %9.0f %9.0f %9.0f %9.2f\n", s->name.c_str(), s->us.size(), q(s->us, 0.5), q(s->us, 0.99),
+                s->us.empty() ? 0.0 : *std::max_element(s->us.begin(), s->us.end()), hop99 > 0 ? q(s->us, 0.99) / hop99 : 0.0);
+  std::vector<double> jitter;
+  std::size_t late = 0;
+  for (double v : intervals) {
+    jitter.push_back(std::abs(v - 1000.0));
+    late += v > 2000.0 ? 1 : 0;
+  }
+  std::printf("command intervals: %zu, |interval - 1 ms| p50 %.0f us, p99 %.0f us, max %.0f us; gaps over 2 ms: %zu\n",
+              intervals.size(), q(jitter, 0.5), q(jitter, 0.99), jitter.empty() ? 0.0 : *std::max_element(jitter.begin(), jitter.end()),
+              late);
+  std::printf("launch output: %s\n", log.c_str());
+  return code == 0 ? 0 : 1;
+}
