@@ -27,11 +27,13 @@ components:
     params: {model: "${model}"}
   - name: arbiter
     type: arbiter
+    own_thread: false   # runs on the thread that delivers the robot state: no hand-off (docs/performance.md)
     params:
       left_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
       right_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
   - name: masters
     type: haptic_renderer
+    own_thread: false   # the force is made on the thread that delivers the arbiter state
     params:
       device: sim_touch
       left_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
