@@ -73,15 +73,8 @@ class ArbiterComponent : public Component {
     o.search.grasp_weight = ctx.param<double>("grasp_weight");
     o.scale = ctx.param<double>("scale");
     const char* names[2] = {"left_itp_to_robot", "right_itp_to_robot"};
-    for (std::size_t a = 0; a < 2; ++a) {
-      const auto v = ctx.param<std::vector<double>>(names[a]);
-      if (v.size() != 9) throw std::invalid_argument(std::string(names[a]) + " needs 9 numbers (a 3×3 rotation, row-major)");
-      Eigen::Matrix3d m;
-      for (int i = 0; i < 9; ++i) m(i / 3, i % 3) = v[static_cast<std::size_t>(i)];
-      if ((m * m.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 || m.determinant() < 0)
-        throw std::invalid_argument(std::string(names[a]) + " is not a rotation");
-      o.frames[a].itp_to_robot = m;
-    }
+    for (std::size_t a = 0; a < 2; ++a)
+      o.frames[a].itp_to_robot = rotation_from_row_major(ctx.param<std::vector<double>>(names[a]), names[a]);
     o.stale_s = ctx.param<double>("stale");
     o.safety_m = ctx.param<double>("safety_distance");
     o.approach_speed = ctx.param<double>("approach_speed");

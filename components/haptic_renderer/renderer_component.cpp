@@ -12,6 +12,7 @@
 
 #include "device_loader.hpp"
 #include "hubot/execution/guidance.hpp"
+#include "hubot/execution/teleop.hpp"
 #include "hubot/runtime/catalog.hpp"
 
 namespace hubot::components {
@@ -125,13 +126,7 @@ class HapticRenderer : public Component {
   static std::array<Eigen::Matrix3d, 2> frames(Context& ctx) {
     std::array<Eigen::Matrix3d, 2> out;
     const char* names[2] = {"left_itp_to_robot", "right_itp_to_robot"};
-    for (std::size_t a = 0; a < 2; ++a) {
-      const auto v = ctx.param<std::vector<double>>(names[a]);
-      if (v.size() != 9) throw std::invalid_argument(std::string(names[a]) + " needs 9 numbers (a 3×3 rotation, row-major)");
-      for (int i = 0; i < 9; ++i) out[a](i / 3, i % 3) = v[static_cast<std::size_t>(i)];
-      if ((out[a] * out[a].transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 || out[a].determinant() < 0)
-        throw std::invalid_argument(std::string(names[a]) + " is not a rotation");
-    }
+    for (std::size_t a = 0; a < 2; ++a) out[a] = rotation_from_row_major(ctx.param<std::vector<double>>(names[a]), names[a]);
     return out;
   }
 

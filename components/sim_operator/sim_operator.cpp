@@ -67,11 +67,8 @@ class SimOperator : public Component {
         report_(ctx.param<std::string>("report")),
         rng_(static_cast<std::uint64_t>(ctx.param<std::int64_t>("seed"))) {
     const char* names[2] = {"left_itp_to_robot", "right_itp_to_robot"};
-    for (std::size_t a = 0; a < 2; ++a) {
-      const auto v = ctx.param<std::vector<double>>(names[a]);
-      if (v.size() != 9) throw std::invalid_argument(std::string(names[a]) + " needs 9 numbers");
-      for (int i = 0; i < 9; ++i) frames_[a].itp_to_robot(i / 3, i % 3) = v[static_cast<std::size_t>(i)];
-    }
+    for (std::size_t a = 0; a < 2; ++a)
+      frames_[a].itp_to_robot = rotation_from_row_major(ctx.param<std::vector<double>>(names[a]), names[a]);
     const auto w = ctx.param<std::vector<double>>("workspace");
     if (w.size() != 3) throw std::invalid_argument("workspace needs 3 half-extents [x, y, z]");
     half_ = Eigen::Vector3d(w[0], w[1], w[2]);

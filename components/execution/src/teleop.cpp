@@ -1,12 +1,22 @@
 #include "hubot/execution/teleop.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 namespace hubot::execution {
 
 const Eigen::Matrix3d& touch_to_itp() {
   // ITP x (away) = −touch z, ITP y (right) = touch x, ITP z (down) = −touch y.
   static const Eigen::Matrix3d m = (Eigen::Matrix3d() << 0, 0, -1, 1, 0, 0, 0, -1, 0).finished();
+  return m;
+}
+
+Eigen::Matrix3d rotation_from_row_major(const std::vector<double>& v, const std::string& what) {
+  if (v.size() != 9) throw std::invalid_argument(what + " needs 9 numbers (a 3×3 rotation, row-major)");
+  Eigen::Matrix3d m;
+  for (int i = 0; i < 9; ++i) m(i / 3, i % 3) = v[static_cast<std::size_t>(i)];
+  if (!m.allFinite() || (m * m.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 || m.determinant() < 0)
+    throw std::invalid_argument(what + " is not a rotation");
   return m;
 }
 

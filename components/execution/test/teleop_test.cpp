@@ -89,3 +89,20 @@ TEST(Teleoperation, ANonFiniteReadingMovesNothingAndRestarts) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Frames, RotationParametersAreChecked) {
+  using hubot::execution::rotation_from_row_major;
+  EXPECT_TRUE(rotation_from_row_major({1, 0, 0, 0, -1, 0, 0, 0, -1}, "f").isApprox(Eigen::Vector3d(1, -1, -1).asDiagonal().toDenseMatrix()));
+  EXPECT_THROW(rotation_from_row_major({1, 0, 0}, "f"), std::invalid_argument);
+  EXPECT_THROW(rotation_from_row_major({1, 0, 0, 0, 1, 0, 0, 0, 0.5}, "f"), std::invalid_argument);
+  EXPECT_THROW(rotation_from_row_major({1, 0, 0, 0, 1, 0, 0, 0, -1}, "f"), std::invalid_argument) << "a reflection";
+  try {
+    rotation_from_row_major({1, 0, 0, 0, 1, 0, 0, 0, -1}, "left_itp_to_robot");
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "left_itp_to_robot is not a rotation");
+  }
+}
+
+}  // namespace

@@ -6,6 +6,8 @@
 
 #include <array>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -24,6 +26,10 @@ struct ArmFrames {
   /// And the other way.
   Eigen::Vector3d touch_to_robot(const Eigen::Vector3d& v) const;
 };
+
+/// A rotation given as 9 numbers, row-major (a parameter); throws std::invalid_argument naming
+/// `what` unless it is a proper rotation.
+Eigen::Matrix3d rotation_from_row_major(const std::vector<double>& v, const std::string& what);
 
 /// One arm's motion step for the robot: position [m], rotation (applied as q = dq · q), jaw [rad].
 struct ArmStep {
