@@ -8,6 +8,7 @@
 // robot moves on its own. When the tools reach the end of the task it reports the trial —
 // completion time, master and robot path lengths, efficiency, the mode timeline — and ends
 // the launch.
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <random>
@@ -223,9 +224,8 @@ class SimOperator : public Component {
   /// Index of the intended motion at task time t (50 Hz samples from 0).
   std::size_t index_at(double t) const {
     const auto& p = intent_[0];
-    std::size_t i = 0;
-    while (i + 1 < p.size() && p[i + 1].t <= t) ++i;
-    return i;
+    const auto after = std::upper_bound(p.begin(), p.end(), t, [](double v, const PathPoint& q) { return v < q.t; });
+    return after == p.begin() ? 0 : static_cast<std::size_t>(after - p.begin()) - 1;
   }
   /// The intended tool point of `arm` at task time t, interpolated.
   PathPoint intended(std::size_t arm, double t) const {
