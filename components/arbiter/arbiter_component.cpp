@@ -28,6 +28,7 @@ class ArbiterComponent : public Component {
         .input<msg::Pedals>("console/pedals", "default", "takeover, collaborate, step back")
         .optional_input<msg::GuidingPath>("learner/guiding_path", "latched", "the learned path, anchored")
         .optional_input<msg::Landmarks>("vision/landmarks", "sensor", "site landmarks (ids 2 and 3)")
+        .optional_input<msg::ArbiterRequest>("arbiter/request", "default", "record the motion in situ, replay it (fully manual)")
         .output<msg::RobotCommand>("robot/servo_cp", "command", "increments (manual) or absolute targets (automated)")
         .output<msg::ArbiterState>("arbiter/state", "sensor", "mode, path index and target per arm")
         .param_string("model", "", "task model file to anchor on the site landmarks (else the learner's path)")
@@ -57,6 +58,7 @@ class ArbiterComponent : public Component {
     });
     ctx.subscribe<msg::GuidingPath>("learner/guiding_path", [this](const msg::GuidingPath& p) { on_path(p); });
     ctx.subscribe<msg::Landmarks>("vision/landmarks", [this](const msg::Landmarks& l) { on_landmarks(l); });
+    ctx.subscribe<msg::ArbiterRequest>("arbiter/request", [this](const msg::ArbiterRequest& r) { on_request(r); });
     if (model_) anchor();
     // The cycle runs on each robot state (the robot's own rate, 1 kHz on the rig: no timer phase
     // between a state and the command made from it); a 1 kHz watchdog runs it when no state
@@ -125,6 +127,21 @@ class ArbiterComponent : public Component {
         path[a].push_back(p);
       }
     set_path(path, "the learner's path");
+  }
+
+  void on_request(const msg::ArbiterRequest& r) {
+    static const Request requests[] = {Request::kRecordStart, Request::kRecordStop, Request::kReplay, Request::kReplayStop};
+    static const char* names[] = {"record start", "record stop", "replay", "replay stop"};
+    const auto i = static_cast<std::size_t>(r.action());
+    if (i >= 4) {
+      ctx_.log().warn("arbiter request {} is not known; ignored", i);
+      return;
+    }
+    std::string why;
+    if (arbiter_.request(requests[i], now_s(), why))
+      ctx_.log().info("{} ({} samples recorded)", names[i], arbiter_.recorded());
+    else
+      ctx_.log().warn("{} refused: {}", names[i], why);
   }
 
   void on_landmarks(const msg::Landmarks& l) {

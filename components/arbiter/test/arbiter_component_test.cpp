@@ -154,3 +154,34 @@ TEST(ArbiterComponent, AFrameThatIsNotARotationIsAClearStartError) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(ArbiterComponent, RecordsAndReplaysOnRequestInFullyManual) {
+  Bench b;
+  auto requests = b.h.publisher<msg::ArbiterRequest>("arbiter/request");
+  auto ask = [&](msg::ArbiterAction a) {
+    msg::ArbiterRequest r;
+    r.action(a);
+    requests.publish(r);
+  };
+  b.tick();
+  ask(msg::ARBITER_RECORD_START);
+  for (int i = 0; i < 50; ++i) {
+    b.m.masters()[0].stylus().position().x(0.0002 * i);
+    b.r.arms()[0].tip().position().y(0.3 * 0.0002 * i);  // the robot follows
+    b.tick();
+  }
+  ask(msg::ARBITER_RECORD_STOP);
+  b.tick();
+  ask(msg::ARBITER_REPLAY);
+  b.tick();
+  b.tick();
+  EXPECT_EQ(b.commands.last().kind(), msg::COMMAND_ABSOLUTE) << "replaying";
+  EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL);
+  ask(msg::ARBITER_REPLAY_STOP);
+  b.tick();
+  EXPECT_EQ(b.commands.last().kind(), msg::COMMAND_INCREMENT);
+}
+
+}  // namespace

@@ -174,6 +174,88 @@ void Arbiter::step_back() {
   machine_.stepped_back();
 }
 
+bool Arbiter::request(Request r, double now_s, std::string& why) {
+  if (machine_.mode() != Mode::kFullyManual) {
+    why = "recording and replay are for FULLY_MANUAL";
+    return false;
+  }
+  switch (r) {
+    case Request::kRecordStart:
+      replaying_ = false;
+      recording_.clear();
+      recording_.reserve(static_cast<std::size_t>(std::min(o_.max_recording_s, 600.0) * 1000));
+      recording_on_ = true;
+      record_start_ = now_s;
+      return true;
+    case Request::kRecordStop:
+      recording_on_ = false;
+      return true;
+    case Request::kReplay:
+      if (recording_.empty()) {
+        why = "nothing recorded";
+        return false;
+      }
+      if (!robot_ok(now_s)) {
+        why = "robot state stale or invalid";
+        return false;
+      }
+      recording_on_ = false;
+      replaying_ = true;
+      approaching_ = true;
+      approach_ = robot_;
+      return true;
+    case Request::kReplayStop:
+      if (replaying_) {
+        replaying_ = false;
+        for (auto& t : teleop_) t.reset();
+      }
+      return true;
+  }
+  return false;
+}
+
+ArbiterCommand Arbiter::replay(double now_s) {
+  const double dt = std::clamp(now_s - last_cycle_, 0.0, 0.01);
+  ArbiterCommand c;
+  c.kind = ArbiterCommand::Kind::kAbsolute;
+  if (approaching_) {
+    // Onto the recording's first pose from where the robot is, at the approach speeds.
+    bool all = true;
+    for (std::size_t a = 0; a < 2; ++a) {
+      const ArmPose& goal = recording_.front().second[a];
+      approach_[a] = toward(approach_[a], goal, o_.approach_speed * dt, o_.approach_rotation * dt, o_.approach_grasp * dt);
+      all = all && reached(approach_[a], goal);
+      c.targets[a] = approach_[a];
+    }
+    if (all) {
+      approaching_ = false;
+      replay_start_ = now_s;
+    }
+    return c;
+  }
+  const double t = now_s - replay_start_;
+  const auto after = std::upper_bound(recording_.begin(), recording_.end(), t,
+                                      [](double v, const auto& sample) { return v < sample.first; });
+  if (after == recording_.end()) {
+    for (std::size_t a = 0; a < 2; ++a) c.targets[a] = recording_.back().second[a];
+    replaying_ = false;  // done: the surgeon's motion counts again from the next cycle
+    for (auto& tl : teleop_) tl.reset();
+    return c;
+  }
+  const auto& q = *after;
+  const auto& p = after == recording_.begin() ? q : *(after - 1);
+  const double span = q.first - p.first;
+  const double f = span > 0 ? std::clamp((t - p.first) / span, 0.0, 1.0) : 1.0;
+  for (std::size_t a = 0; a < 2; ++a) {
+    ArmPose x = p.second[a];
+    x.position += f * (q.second[a].position - p.second[a].position);
+    x.orientation = p.second[a].orientation.slerp(f, q.second[a].orientation);
+    x.grasp += f * (q.second[a].grasp - p.second[a].grasp);
+    c.targets[a] = x;
+  }
+  return c;
+}
+
 ArbiterCommand Arbiter::cycle(double now_s) {
   if (last_cycle_ < 0) last_cycle_ = now_s;
   const bool rok = robot_ok(now_s), mok = masters_ok(now_s);
@@ -205,9 +287,24 @@ ArbiterCommand Arbiter::cycle(double now_s) {
   if (now_mode != Mode::kAutomated && before == Mode::kAutomated)
     for (auto& t : teleop_) t.reset();  // the master's position now is the new reference
 
+  // Recording and replay live in FULLY_MANUAL; a takeover or a lost robot ends a replay.
+  if (now_mode != Mode::kFullyManual) recording_on_ = replaying_ = false;
+  if (replaying_ && (!rok || takeover_)) {
+    replaying_ = false;
+    for (auto& t : teleop_) t.reset();
+  }
+  if (recording_on_ && rok) {
+    if (now_s - record_start_ > o_.max_recording_s)
+      recording_on_ = false;
+    else
+      recording_.emplace_back(now_s - record_start_, robot_);
+  }
+
   ArbiterCommand c;
   if (!rok) {
     for (auto& t : teleop_) t.reset();
+  } else if (replaying_) {
+    c = replay(now_s);
   } else if (now_mode == Mode::kAutomated) {
     c = automated(now_s);
   } else if (mok) {

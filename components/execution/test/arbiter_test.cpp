@@ -197,3 +197,64 @@ TEST(Arbiter, StepBackReturnsToThePreviousPhase) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Arbiter, RecordsTheSurgeonsMotionInSituAndReplaysIt) {
+  Rig r;
+  r.cycle();
+  std::string why;
+  ASSERT_TRUE(r.arbiter.request(Request::kRecordStart, r.t, why)) << why;
+  const ArmPose start = r.robot[0];
+  r.move_masters(Eigen::Vector3d(0.0005, 0, 0), 400);  // a 6 cm pass along robot Y (0.15 mm a cycle)
+  r.cycle();  // the robot state after the last step is recorded too
+  ASSERT_TRUE(r.arbiter.request(Request::kRecordStop, r.t, why));
+  const ArmPose end = r.robot[0];
+  EXPECT_GT(r.arbiter.recorded(), 390u);
+  // The surgeon moves away; then asks for the replay.
+  r.move_masters(Eigen::Vector3d(0, 0, -0.001), 100);  // 3 cm along ITP X
+  r.cycle();  // the arbiter has seen where the robot is now
+  ASSERT_TRUE(r.arbiter.request(Request::kReplay, r.t, why)) << why;
+  double worst = 0;
+  int cycles = 0;
+  while (r.arbiter.replaying() && cycles++ < 20000) {
+    const ArmPose before = r.robot[0];
+    r.cycle();
+    ASSERT_EQ(r.last.kind, ArbiterCommand::Kind::kAbsolute);
+    worst = std::max(worst, (r.robot[0].position - before.position).norm());
+    EXPECT_EQ(r.arbiter.mode(), Mode::kFullyManual);
+  }
+  EXPECT_FALSE(r.arbiter.replaying());
+  EXPECT_LT((r.robot[0].position - end.position).norm(), 1e-9) << "it ends where the recording ended";
+  // No jump: the approach at 20 mm/s, the pass at the surgeon's 0.15 mm per cycle.
+  EXPECT_LE(worst, 0.15e-3 + 1e-9);
+  EXPECT_GT((end.position - start.position).norm(), 0.05);
+  // Afterwards the surgeon's motion counts again.
+  r.move_masters(Eigen::Vector3d(0.001, 0, 0), 2);
+  EXPECT_EQ(r.last.kind, ArbiterCommand::Kind::kIncrement);
+}
+
+TEST(Arbiter, TakeoverStopsAReplayAndRequestsNeedFullyManual) {
+  Rig r;
+  r.cycle();
+  std::string why;
+  EXPECT_FALSE(r.arbiter.request(Request::kReplay, r.t, why));
+  EXPECT_EQ(why, "nothing recorded");
+  r.arbiter.request(Request::kRecordStart, r.t, why);
+  r.move_masters(Eigen::Vector3d(0.001, 0, 0), 50);
+  r.arbiter.request(Request::kRecordStop, r.t, why);
+  r.move_masters(Eigen::Vector3d(-0.001, 0, 0), 50);
+  ASSERT_TRUE(r.arbiter.request(Request::kReplay, r.t, why));
+  for (int i = 0; i < 10; ++i) r.cycle();
+  ASSERT_TRUE(r.arbiter.replaying());
+  r.cycle(true);  // takeover
+  EXPECT_FALSE(r.arbiter.replaying());
+  EXPECT_EQ(r.last.kind, ArbiterCommand::Kind::kIncrement) << "the surgeon's motion from this very cycle";
+  // In collaboration, refused.
+  r.cycle(false, true);
+  ASSERT_NE(r.arbiter.mode(), Mode::kFullyManual);
+  EXPECT_FALSE(r.arbiter.request(Request::kRecordStart, r.t, why));
+  EXPECT_EQ(why, "recording and replay are for FULLY_MANUAL");
+}
+
+}  // namespace

@@ -8,6 +8,8 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "hubot/execution/guidance.hpp"
 #include "hubot/execution/modes.hpp"
@@ -30,7 +32,11 @@ struct ArbiterOptions {
   double approach_speed = 0.02;        ///< [m/s] entering AUTOMATED, onto the path
   double approach_rotation = 0.5;      ///< [rad/s]
   double approach_grasp = 0.5;         ///< [rad/s]
+  double max_recording_s = 300;        ///< an in-situ recording stops by itself after this long
 };
+
+/// In-situ recording and replay of the surgeon's motion, in FULLY_MANUAL.
+enum class Request { kRecordStart, kRecordStop, kReplay, kReplayStop };
 
 /// What the arbiter wants the robot to do this cycle.
 struct ArbiterCommand {
@@ -56,6 +62,14 @@ class Arbiter {
   /// One cycle at `now_s`.
   ArbiterCommand cycle(double now_s);
 
+  /// A recording or replay request; refused (false, `why` says so) outside FULLY_MANUAL, or to
+  /// replay with nothing recorded or a robot that is not fresh.
+  bool request(Request r, double now_s, std::string& why);
+  bool recording() const { return recording_on_; }
+  bool replaying() const { return replaying_; }
+  /// Samples in the recording (1 per cycle).
+  std::size_t recorded() const { return recording_.size(); }
+
   Mode mode() const { return machine_.mode(); }
   const std::string& reason() const { return machine_.reason(); }
   /// The current path index (one for both arms), and per arm the point it is guided to or driven along.
@@ -73,6 +87,7 @@ class Arbiter {
   ArbiterCommand automated(double now_s);
   void step_back();
   void track();
+  ArbiterCommand replay(double now_s);
 
   ArbiterOptions o_;
   std::array<ArmPath, 2> path_;
@@ -95,6 +110,10 @@ class Arbiter {
   double follow_time_ = 0;     ///< path time reached along the automated segment [s]
   std::size_t follow_index_ = 0;
   bool segment_done_ = false;
+  // In-situ recording (time since its start, both arms) and its replay.
+  std::vector<std::pair<double, std::array<ArmPose, 2>>> recording_;
+  bool recording_on_ = false, replaying_ = false;
+  double record_start_ = 0, replay_start_ = 0;
 };
 
 }  // namespace hubot::execution
