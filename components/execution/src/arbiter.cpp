@@ -29,6 +29,18 @@ ArmPose toward(const ArmPose& from, const ArmPose& to, double dp, double dr, dou
   return out;
 }
 
+/// The pose a fraction `f` of the way from `a` to `b` (linear, slerp, linear).
+ArmPose between(const ArmPose& a, const ArmPose& b, double f) {
+  ArmPose x;
+  x.position = a.position + f * (b.position - a.position);
+  x.orientation = a.orientation.slerp(f, b.orientation);
+  x.grasp = a.grasp + f * (b.grasp - a.grasp);
+  return x;
+}
+
+/// How far `t` is between `t0` and `t1`, in [0, 1].
+double fraction(double t, double t0, double t1) { return t1 > t0 ? std::clamp((t - t0) / (t1 - t0), 0.0, 1.0) : 1.0; }
+
 bool reached(const ArmPose& a, const ArmPose& b) {
   return (a.position - b.position).norm() < 1e-6 && a.orientation.angularDistance(b.orientation) < 1e-5 &&
          std::abs(a.grasp - b.grasp) < 1e-5;
@@ -111,20 +123,23 @@ void Arbiter::start_automated(double) {
   segment_done_ = false;
 }
 
+bool Arbiter::approach(const std::array<ArmPose, 2>& goals, double dt, ArbiterCommand& c) {
+  bool all = true;
+  for (std::size_t a = 0; a < 2; ++a) {
+    approach_[a] = toward(approach_[a], goals[a], o_.approach_speed * dt, o_.approach_rotation * dt, o_.approach_grasp * dt);
+    all = all && reached(approach_[a], goals[a]);
+    c.targets[a] = approach_[a];
+  }
+  return all;
+}
+
 ArbiterCommand Arbiter::automated(double now_s) {
   const double dt = std::clamp(now_s - last_cycle_, 0.0, 0.01);
   ArbiterCommand c;
   c.kind = ArbiterCommand::Kind::kAbsolute;
   if (approaching_) {
-    // From where the robot was onto the path's current point, at the approach speeds.
-    bool all = true;
-    for (std::size_t a = 0; a < 2; ++a) {
-      const ArmPose goal = pose_of(path_[a][follow_index_]);
-      approach_[a] = toward(approach_[a], goal, o_.approach_speed * dt, o_.approach_rotation * dt, o_.approach_grasp * dt);
-      all = all && reached(approach_[a], goal);
-      c.targets[a] = approach_[a];
-    }
-    approaching_ = !all;
+    // From where the robot was onto the path's current point.
+    approaching_ = !approach({pose_of(path_[0][follow_index_]), pose_of(path_[1][follow_index_])}, dt, c);
     return c;
   }
   // Along the automated segment in the path's own time.
@@ -133,16 +148,8 @@ ArbiterCommand Arbiter::automated(double now_s) {
   while (follow_index_ < last && path_[0][follow_index_ + 1].t <= follow_time_) ++follow_index_;
   for (std::size_t a = 0; a < 2; ++a) {
     const PathPoint& p = path_[a][follow_index_];
-    ArmPose target = pose_of(p);
-    if (follow_index_ < last) {
-      const PathPoint& q = path_[a][follow_index_ + 1];
-      const double span = q.t - p.t;
-      const double f = span > 0 ? std::clamp((follow_time_ - p.t) / span, 0.0, 1.0) : 1.0;
-      target.position = p.position + f * (q.position - p.position);
-      target.orientation = p.orientation.slerp(f, q.orientation);
-      target.grasp = p.grasp + f * (q.grasp - p.grasp);
-    }
-    c.targets[a] = target;
+    const PathPoint& q = path_[a][std::min(follow_index_ + 1, last)];
+    c.targets[a] = between(pose_of(p), pose_of(q), fraction(follow_time_, p.t, q.t));
   }
   if (follow_index_ == last) {
     segment_done_ = true;
@@ -219,15 +226,8 @@ ArbiterCommand Arbiter::replay(double now_s) {
   ArbiterCommand c;
   c.kind = ArbiterCommand::Kind::kAbsolute;
   if (approaching_) {
-    // Onto the recording's first pose from where the robot is, at the approach speeds.
-    bool all = true;
-    for (std::size_t a = 0; a < 2; ++a) {
-      const ArmPose& goal = recording_.front().second[a];
-      approach_[a] = toward(approach_[a], goal, o_.approach_speed * dt, o_.approach_rotation * dt, o_.approach_grasp * dt);
-      all = all && reached(approach_[a], goal);
-      c.targets[a] = approach_[a];
-    }
-    if (all) {
+    // Onto the recording's first pose from where the robot is.
+    if (approach(recording_.front().second, dt, c)) {
       approaching_ = false;
       replay_start_ = now_s;
     }
@@ -244,15 +244,7 @@ ArbiterCommand Arbiter::replay(double now_s) {
   }
   const auto& q = *after;
   const auto& p = after == recording_.begin() ? q : *(after - 1);
-  const double span = q.first - p.first;
-  const double f = span > 0 ? std::clamp((t - p.first) / span, 0.0, 1.0) : 1.0;
-  for (std::size_t a = 0; a < 2; ++a) {
-    ArmPose x = p.second[a];
-    x.position += f * (q.second[a].position - p.second[a].position);
-    x.orientation = p.second[a].orientation.slerp(f, q.second[a].orientation);
-    x.grasp += f * (q.second[a].grasp - p.second[a].grasp);
-    c.targets[a] = x;
-  }
+  for (std::size_t a = 0; a < 2; ++a) c.targets[a] = between(p.second[a], q.second[a], fraction(t, p.first, q.first));
   return c;
 }
 

@@ -88,6 +88,8 @@ class Arbiter {
   void step_back();
   void track();
   ArbiterCommand replay(double now_s);
+  /// One step of `approach_` toward `goals` at the approach speeds, into `c`; true once both arrive.
+  bool approach(const std::array<ArmPose, 2>& goals, double dt, ArbiterCommand& c);
 
   ArbiterOptions o_;
   std::array<ArmPath, 2> path_;
