@@ -92,7 +92,11 @@ int main(int argc, char** argv) {
   auto* list = topic->add_subcommand("list", "List the topics seen by discovery");
   list->add_flag("-t,--show-types", show_types, "show each topic's type");
   list->add_flag("-v,--verbose", verbose, "show publisher and subscriber counts");
-  list->add_option("--wait", to.wait_s, "discovery time [s]")->check(CLI::NonNegativeNumber);
+  list->add_option("--wait", to.wait_s,
+                   "discovery time [s] before listing (then until nothing new appears for 1 s); the default, "
+                   "3.5 s, outlasts a participant's 3 s announcement period")
+      ->check(CLI::NonNegativeNumber);
+  list->preparse_callback([&](std::size_t) { to.wait_s = 3.5; });
   add_domain(list);
   list->callback([&] { status = topic_list(to, show_types, verbose); });
 

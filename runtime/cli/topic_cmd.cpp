@@ -126,6 +126,20 @@ void stamp_now(YAML::Node node) {
 int topic_list(const TopicOptions& o, bool show_types, bool verbose) {
   DdsSession session(o.domain, "hubot-cli");
   std::this_thread::sleep_for(seconds(o.wait_s));
+  // Then until discovery settles: a participant whose first announcements this one missed is
+  // heard again only at its next periodic announcement (3 s by default), and its endpoints come
+  // after it. Wait while the picture still changes (no change for 1 s: done; 4 s more at most).
+  std::size_t seen = session.discovered().size();
+  const auto settle_until = Clock::now() + seconds(4.0);
+  auto quiet_since = Clock::now();
+  while (Clock::now() < settle_until && Clock::now() - quiet_since < seconds(1.0)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    const std::size_t now_seen = session.discovered().size();
+    if (now_seen != seen) {
+      seen = now_seen;
+      quiet_since = Clock::now();
+    }
+  }
   struct Info {
     std::set<std::string> types;
     int writers = 0, readers = 0;
