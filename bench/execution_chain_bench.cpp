@@ -6,7 +6,10 @@
 //   arbiter/state      (the same),
 //   masters/servo_cf   (the renderer's force, made from an arbiter state: stamped with its robot state),
 // and measures each one's latency from the robot state it comes from (arrival here − stamp),
-// and the loop's jitter (intervals between commands). Medians, p99, max.
+// and the loop's jitter (intervals between commands). Medians, p99, max. The rig's own
+// figures come from its launch summary: the renderer's "robot state to force" histogram (the
+// robot state's stamp → the force handed to the device, in the rig: the chain without the
+// hop into this process) and each 1 kHz timer's missed ticks.
 //
 //   hubot_execution_chain_bench [--duration S] [--domain D]   (default 60 s, domain 57)
 #include <signal.h>
@@ -18,6 +21,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -154,6 +158,22 @@ int main(int argc, char** argv) {
   std::printf("command intervals: %zu, |interval - 1 ms| p50 %.0f us, p99 %.0f us, max %.0f us; gaps over 2 ms: %zu\n",
               intervals.size(), q(jitter, 0.5), q(jitter, 0.99), jitter.empty() ? 0.0 : *std::max_element(jitter.begin(), jitter.end()),
               late);
+  // The rig's own figures, from its launch summary.
+  std::ifstream summary(log);
+  std::string line, timer_owner;
+  while (std::getline(summary, line)) {
+    if (line.find("robot state to force") != std::string::npos)
+      std::printf("in the rig (renderer): %s\n", line.c_str() + line.find_first_not_of(' '));
+    if (line.find("[own thread") != std::string::npos || line.find("callbacks ") != std::string::npos)
+      timer_owner = line.substr(0, line.find(' '));
+    if (line.find("period 1.000 ms") != std::string::npos) {
+      const auto at = line.find("missed ");
+      std::printf("1 kHz timer %s %s: missed %s of %s ticks\n", timer_owner.c_str(),
+                  line.substr(line.find_first_not_of(' '), line.find(" period") - line.find_first_not_of(' ')).c_str(),
+                  line.substr(at + 7, line.find(' ', at + 7) - at - 7).c_str(),
+                  line.substr(line.find("ticks ") + 6, line.find(' ', line.find("ticks ") + 6) - line.find("ticks ") - 6).c_str());
+    }
+  }
   std::printf("launch output: %s\n", log.c_str());
   return code == 0 ? 0 : 1;
 }

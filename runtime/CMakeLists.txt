@@ -1,3 +1,7 @@
+# Header-only pieces that plain libraries (no DDS) share with the runtime.
+add_library(hubot_core INTERFACE)
+target_include_directories(hubot_core INTERFACE core/include)
+
 add_library(hubot_runtime SHARED
   src/component.cpp
   src/qos.cpp
@@ -8,7 +12,7 @@ add_library(hubot_runtime SHARED
 add_library(hubot::runtime ALIAS hubot_runtime)
 target_include_directories(hubot_runtime PUBLIC include)
 target_link_libraries(hubot_runtime
-  PUBLIC hubot_msgs hubot_idl yaml-cpp
+  PUBLIC hubot_core hubot_msgs hubot_idl yaml-cpp
   PRIVATE hubot_warnings fastrtps spdlog::spdlog ${CMAKE_DL_LIBS} Threads::Threads)
 target_compile_definitions(hubot_runtime PRIVATE HUBOT_BUILD_COMPONENT_DIR="${HUBOT_COMPONENT_DIR}")
 find_package(Threads REQUIRED)

@@ -51,7 +51,7 @@ TEST(GraphCheck, UnknownComponentTypeListsTheAvailableOnes) {
 TEST(GraphCheck, UnknownParameter) {
   EXPECT_THAT(problems("unknown_param.yaml"),
               ElementsAre("unknown_param.yaml:5:24: component 'talker' (test_talker) has no "
-                          "parameter 'sped' (parameters: count, own_thread_hint, rate)"));
+                          "parameter 'sped' (parameters: burst, count, own_thread_hint, queue, rate, realtime)"));
 }
 
 TEST(GraphCheck, MistypedParameters) {

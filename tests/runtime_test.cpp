@@ -1,6 +1,8 @@
 // The component runtime: both clocks, delivery, determinism, serialized callbacks,
 // failures reported by name, the component API's checks.
+#include <mutex>
 #include <thread>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -162,6 +164,97 @@ components:
   run->process->run(200ms);
   run->process->stop();
   EXPECT_THAT(run->process->summary(), HasSubstr("[own thread"));
+}
+
+// Real-time publishers: queued on the loop's thread, written in order by the runtime's
+// publishing thread; a full ring drops and counts.
+struct Heard {
+  std::mutex mutex;
+  std::vector<std::uint32_t> seqs;
+  std::atomic<DdsReader*> ready{nullptr};
+};
+
+std::unique_ptr<Process> start_talker(const std::string& params, Heard& heard, std::unique_ptr<DdsReader>& reader) {
+  const auto g = check_graph_text("graph: rt\ncomponents:\n  - {name: talker, type: test_talker, own_thread: true, params: " +
+                                      params + "}\n",
+                                  "rt.yaml", {}, catalog());
+  EXPECT_TRUE(g.ok()) << (g.ok() ? "" : g.problems[0].str());
+  auto p = std::make_unique<Process>(
+      ProcessOptions{hubot::testing::isolated_domain(), ClockKind::kWall, "rt-test", {}, {}, {}});
+  QosProfile q;
+  q.depth = 100000;
+  reader = p->dds().create_reader("chatter", "hubot::msg::PoseStamped", q, [&heard] {
+    msg::PoseStamped s;
+    SampleInfo i;
+    if (DdsReader* r = heard.ready.load())
+      while (r->take(&s, i)) {
+        std::lock_guard<std::mutex> lock(heard.mutex);
+        heard.seqs.push_back(s.header().seq());
+      }
+  });
+  heard.ready.store(reader.get());
+  for (const auto& c : g.components) p->add(c);
+  p->start();
+  return p;
+}
+
+TEST(WallClock, ARealtimePublisherWritesEverySampleInOrder) {
+  Heard heard;
+  std::unique_ptr<DdsReader> reader;
+  auto p = start_talker("{rate: 1000, count: 300, realtime: true}", heard, reader);
+  p->run(400ms);
+  p->stop();
+  std::this_thread::sleep_for(100ms);  // the reader's own delivery
+  std::lock_guard<std::mutex> lock(heard.mutex);
+  ASSERT_EQ(heard.seqs.size(), 300u) << p->summary();
+  for (std::size_t i = 0; i < heard.seqs.size(); ++i) ASSERT_EQ(heard.seqs[i], i + 1);
+  EXPECT_THAT(p->summary(), HasSubstr("published 300 "));
+}
+
+TEST(WallClock, AFullRealtimeRingDropsTheSampleAndCountsIt) {
+  Heard heard;
+  std::unique_ptr<DdsReader> reader;
+  // 400 samples at once into a ring of 4: most cannot wait.
+  auto p = start_talker("{rate: 10, count: 400, burst: 400, queue: 4, realtime: true}", heard, reader);
+  p->run(300ms);
+  p->stop();
+  std::uint64_t dropped = 0;
+  for (const auto& c : p->counters())
+    if (c.component == "talker" && c.name == "chatter dropped") dropped = c.value;
+  EXPECT_GT(dropped, 0u) << p->summary();
+  EXPECT_THAT(p->summary(), HasSubstr("chatter dropped"));
+  std::this_thread::sleep_for(100ms);
+  std::lock_guard<std::mutex> lock(heard.mutex);
+  EXPECT_EQ(heard.seqs.size() + dropped, 400u) << "every sample is either written or counted as dropped";
+}
+
+TEST(SimulatedClock, ARealtimePublisherWritesAtOnce) {
+  auto h = hubot::testing::Harness::from_graph(R"(
+graph: rt
+components:
+  - {name: talker, type: test_talker, params: {rate: 1000, realtime: true}}
+  - {name: listener, type: test_listener}
+)");
+  auto& echoes = h->probe<msg::PoseStamped>("echo");
+  h->advance(10ms);
+  ASSERT_EQ(echoes.count(), 10u);
+  for (std::size_t i = 0; i < 10; ++i)
+    EXPECT_EQ(receive_time(echoes.samples()[i]), static_cast<std::int64_t>(i + 1) * 1000000) << "heard at the tick";
+}
+
+TEST(Histogram, QuantilesAreUpperBinEdgesAndTheOverflowBinHoldsTheRest) {
+  Histogram h(std::chrono::microseconds(100));
+  EXPECT_EQ(h.quantile_us(0.5), 0);
+  for (int us = 0; us < 100; ++us) h.add(std::chrono::microseconds(us) + 500ns);
+  EXPECT_EQ(h.count(), 100u);
+  EXPECT_EQ(h.quantile_us(0.5), 50);   // the 50th value (49.5 us) lies in bin [49, 50)
+  EXPECT_EQ(h.quantile_us(0.99), 99);
+  EXPECT_NEAR(h.max_us(), 99.5, 1e-9);
+  h.add(std::chrono::milliseconds(5));
+  h.add(-1ms);  // negative durations count as zero
+  EXPECT_EQ(h.quantile_us(1.0), 101) << "beyond the range: the overflow bin";
+  EXPECT_NEAR(h.max_us(), 5000, 1e-9);
+  EXPECT_EQ(h.count(), 102u);
 }
 
 std::string start_error(const std::string& fail_in) {

@@ -18,6 +18,11 @@ if(HUBOT_BUILD_TESTS)
   target_link_libraries(renderer_component_test PRIVATE hubot::testing GTest::gtest_main GTest::gmock Eigen3::Eigen hubot_warnings)
   add_dependencies(renderer_component_test hubot_component_haptic_renderer hubot_haptic_sim_touch)
   gtest_discover_tests(renderer_component_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  add_executable(renderer_allocation_test test/renderer_allocation_test.cpp)
+  target_link_libraries(renderer_allocation_test PRIVATE hubot::testing GTest::gtest_main hubot_warnings)
+  target_compile_options(renderer_allocation_test PRIVATE -Wno-mismatched-new-delete)  # operator new is replaced with malloc
+  add_dependencies(renderer_allocation_test hubot_component_haptic_renderer hubot_haptic_sim_touch)
+  gtest_discover_tests(renderer_allocation_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endif()
 
 if(HUBOT_BUILD_TESTS)

@@ -2,7 +2,9 @@
 // a plugin: sim_touch here, OpenHaptics on the rig), publishes the master state at its 1 kHz
 // servo rate and, in HAPTIC_GUIDANCE with fresh inputs, renders the forbidden-region force of
 // each arm toward its path point (HapticGuide) as each arbiter state arrives; zero force
-// otherwise, ramped so it never kicks.
+// otherwise, ramped so it never kicks. Its loop does not allocate after start-up: DDS writes
+// go through real-time publishers, and the histogram "robot state to force" times the chain
+// from the robot state to the force handed to the device.
 #include <cmath>
 
 #include <spdlog/spdlog.h>
@@ -47,8 +49,9 @@ class HapticRenderer : public Component {
 
   explicit HapticRenderer(Context& ctx)
       : ctx_(ctx),
-        state_out_(ctx.publisher<msg::MasterState>("masters/measured_cp")),
-        force_out_(ctx.publisher<msg::HapticForce>("masters/servo_cf")),
+        state_out_(ctx.realtime_publisher<msg::MasterState>("masters/measured_cp")),
+        force_out_(ctx.realtime_publisher<msg::HapticForce>("masters/servo_cf")),
+        chain_(ctx.histogram("robot state to force")),
         device_(ctx.param<std::string>("device"), device_params(ctx), Catalog::default_search_path()),
         guide_(options(ctx), frames(ctx)),
         stale_(ctx.param<double>("stale")),
@@ -63,6 +66,8 @@ class HapticRenderer : public Component {
       }
       arbiter_time_ = now_s();
       render(s.header().stamp_ns());
+      // The arbiter state carries the stamp of the robot state it was computed from.
+      chain_.add(ctx_.now() - std::chrono::nanoseconds(s.header().stamp_ns()));
     });
     ctx.subscribe<msg::RobotState>("robot/measured_cp", [this](const msg::RobotState& s) {
       for (std::size_t a = 0; a < 2; ++a) {
@@ -194,8 +199,9 @@ class HapticRenderer : public Component {
   }
 
   Context& ctx_;
-  Publisher<msg::MasterState> state_out_;
-  Publisher<msg::HapticForce> force_out_;
+  RealtimePublisher<msg::MasterState> state_out_;
+  RealtimePublisher<msg::HapticForce> force_out_;
+  Histogram& chain_;
   LoadedDevice device_;
   HapticGuide guide_;
   double stale_;

@@ -5,7 +5,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 add_library(hubot_raven SHARED src/itp.cpp src/sim.cpp src/bridge.cpp src/udp.cpp src/local_socket.cpp)
 add_library(hubot::raven ALIAS hubot_raven)
 target_include_directories(hubot_raven PUBLIC include)
-target_link_libraries(hubot_raven PUBLIC Eigen3::Eigen PRIVATE hubot_warnings)
+target_link_libraries(hubot_raven PUBLIC Eigen3::Eigen hubot_core PRIVATE hubot_warnings)
 
 if(HUBOT_BUILD_TESTS)
   foreach(name itp sim bridge)
@@ -40,7 +40,7 @@ if(HUBOT_BUILD_TESTS)
     add_custom_command(OUTPUT ${fuzzer}
       COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/fuzz
       COMMAND ${HUBOT_CLANGXX} -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
-              -I${CMAKE_CURRENT_SOURCE_DIR}/include -isystem ${eigen_includes} ${srcs} -o ${fuzzer}
+              -I${CMAKE_CURRENT_SOURCE_DIR}/include -I${PROJECT_SOURCE_DIR}/runtime/core/include -isystem ${eigen_includes} ${srcs} -o ${fuzzer}
       DEPENDS ${srcs} COMMENT "Building the ITP packet fuzzer with clang" VERBATIM)
     add_custom_target(raven_packet_fuzzer ALL DEPENDS ${fuzzer})
     add_test(NAME RavenLink.FuzzedDatagramsKeepEveryInvariant

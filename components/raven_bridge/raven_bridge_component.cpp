@@ -41,6 +41,7 @@ class RavenBridge : public Component {
   explicit RavenBridge(Context& ctx)
       : ctx_(ctx),
         out_(ctx.publisher<msg::RobotState>("robot/measured_cp")),
+        link_(options(ctx)),
         raven_host_(ctx.param<std::string>("raven_host")),
         raven_port_(static_cast<std::uint16_t>(ctx.param<std::int64_t>("raven_port"))),
         sent_(ctx.counter("sent")),
@@ -50,13 +51,6 @@ class RavenBridge : public Component {
         rtt_p50_(ctx.counter("round trip p50 us")),
         rtt_p99_(ctx.counter("round trip p99 us")),
         rtt_max_(ctx.counter("round trip max us")) {
-    BridgeOptions o;
-    o.caps.position_m = ctx.param<double>("max_step");
-    o.caps.rotation_rad = ctx.param<double>("max_rotation") * M_PI / 180.0;
-    o.caps.grasp_rad = ctx.param<double>("max_grasp_step");
-    o.link_timeout_s = ctx.param<double>("link_timeout");
-    o.command_timeout_s = ctx.param<double>("command_timeout");
-    link_ = RavenCommander(o);
     link_.set_pedal(!ctx.param<bool>("use_pedal"));
     state_.header().frame_id(ctx.param<std::string>("frame"));
 
@@ -85,6 +79,16 @@ class RavenBridge : public Component {
   }
 
  private:
+  static BridgeOptions options(Context& ctx) {
+    BridgeOptions o;
+    o.caps.position_m = ctx.param<double>("max_step");
+    o.caps.rotation_rad = ctx.param<double>("max_rotation") * M_PI / 180.0;
+    o.caps.grasp_rad = ctx.param<double>("max_grasp_step");
+    o.link_timeout_s = ctx.param<double>("link_timeout");
+    o.command_timeout_s = ctx.param<double>("command_timeout");
+    return o;
+  }
+
   double now_s() const { return static_cast<double>(ctx_.now().count()) * 1e-9; }
 
   static Eigen::Quaterniond quaternion(const msg::Quaternion& q) { return {q.w(), q.x(), q.y(), q.z()}; }
@@ -171,7 +175,7 @@ class RavenBridge : public Component {
     states_.set(link_.states());
     losses_.set(link_.link_losses());
     missed_.set(link_.states_missed());
-    const RoundTrips& r = link_.round_trips();
+    const Histogram& r = link_.round_trips();
     rtt_p50_.set(static_cast<std::uint64_t>(r.quantile_us(0.5)));
     rtt_p99_.set(static_cast<std::uint64_t>(r.quantile_us(0.99)));
     rtt_max_.set(static_cast<std::uint64_t>(std::ceil(r.max_us())));

@@ -32,6 +32,7 @@
 
 #include <fastdds/dds/topic/TopicDataType.hpp>
 
+#include "hubot/histogram.hpp"
 #include "hubot/runtime/catalog.hpp"
 #include "hubot/runtime/dds.hpp"
 
@@ -44,6 +45,11 @@ namespace {
 
 std::int64_t steady_ns() {
   return std::chrono::duration_cast<nanoseconds>(Clock::now().time_since_epoch()).count();
+}
+
+/// Names the calling thread as `top -H`, gdb and the tests see it (15 characters at most).
+void name_this_thread(const std::string& name) {
+  pthread_setname_np(pthread_self(), name.substr(0, 15).c_str());
 }
 
 /// Own threads try SCHED_FIFO unless HUBOT_REALTIME=0: on a real-time kernel it bounds their
@@ -64,36 +70,6 @@ std::shared_ptr<spdlog::logger> make_logger(const std::string& name) {
   logger->set_level(level);
   return logger;
 }
-
-/// Lateness histogram with 1 µs bins up to 5 ms, over the whole run, allocation-free.
-class LatenessHistogram {
- public:
-  void add(std::int64_t ns) {
-    if (ns < 0) ns = 0;
-    const auto us = static_cast<std::size_t>(ns / 1000);
-    ++bins_[std::min(us, bins_.size() - 1)];
-    max_ns_ = std::max(max_ns_, ns);
-    ++count_;
-  }
-  std::uint64_t count() const { return count_; }
-  std::int64_t max_ns() const { return max_ns_; }
-  /// Upper edge of the bin holding quantile q [µs].
-  double quantile_us(double q) const {
-    if (count_ == 0) return 0;
-    const auto target = static_cast<std::uint64_t>(q * static_cast<double>(count_ - 1)) + 1;
-    std::uint64_t seen = 0;
-    for (std::size_t i = 0; i < bins_.size(); ++i) {
-      seen += bins_[i];
-      if (seen >= target) return static_cast<double>(i + 1);
-    }
-    return static_cast<double>(bins_.size());
-  }
-
- private:
-  std::array<std::uint32_t, 5001> bins_{};
-  std::int64_t max_ns_ = 0;
-  std::uint64_t count_ = 0;
-};
 
 }  // namespace
 
@@ -282,6 +258,34 @@ struct Process::Impl {
   // Simulated clock: every timer and scheduled action.
   TimerQueue sim_queue;
 
+  // Wall clock: the thread that writes what real-time publishers queued.
+  detail::DeferredWake deferred_wake;
+  std::mutex deferred_mutex;
+  std::vector<std::shared_ptr<detail::Deferred>> deferred;
+  std::thread deferred_thread;
+  std::atomic<bool> deferred_stop{false};
+  void deferred_loop() {
+    name_this_thread("hubot publish");
+    while (true) {
+      deferred_wake.pending.wait(0, std::memory_order_acquire);
+      deferred_wake.pending.store(0, std::memory_order_release);
+      const bool last = deferred_stop.load();
+      drain_deferred();
+      if (last) return;
+    }
+  }
+  void drain_deferred() {
+    std::lock_guard<std::mutex> lock(deferred_mutex);
+    for (auto& q : deferred) q->drain();
+  }
+  void stop_deferred() {
+    if (!deferred_thread.joinable()) return;
+    deferred_stop.store(true);
+    deferred_wake.pending.store(1, std::memory_order_release);
+    deferred_wake.pending.notify_one();
+    deferred_thread.join();  // its last round drained every queue
+  }
+
   std::atomic<bool> stop_flag{false};
   mutable std::mutex failure_mutex;
   std::string stop_reason;
@@ -324,7 +328,7 @@ struct TimerSource : Source {
   std::uint64_t missed = 0;              // ticks skipped because the previous was late
   std::uint64_t overruns = 0;            // callbacks longer than the period
   std::int64_t busy_max_ns = 0;          // longest callback
-  LatenessHistogram lateness;
+  Histogram lateness{std::chrono::milliseconds(5)};
   Strand* strand = nullptr;
   Process::Impl& process_;
 };
@@ -418,7 +422,8 @@ class ComponentHost {
   std::vector<FdSource*> fd_sources;  // own thread only
   TimerQueue own_timers;  // own thread only
   std::vector<std::pair<std::string, std::shared_ptr<std::atomic<std::uint64_t>>>> counters;
-  mutable std::mutex counters_mutex;  // counters may be created while the summary is read
+  std::vector<std::pair<std::string, std::unique_ptr<Histogram>>> histograms;
+  mutable std::mutex counters_mutex;  // counters and histograms may be created while the summary is read
 
   /// Runs `f` as a callback of `source`: counts, errors, failure policy.
   template <class F>
@@ -444,6 +449,7 @@ class ComponentHost {
     sp.sched_priority = 10;
     if (realtime_wanted() && pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0) realtime = true;
     prctl(PR_SET_TIMERSLACK, 1UL);
+    name_this_thread(name_);
     strand_.run();  // releases the hold taken at construction
     std::vector<pollfd> fds(1 + fd_sources.size());
     for (std::size_t i = 0; i < fd_sources.size(); ++i) fds[i + 1] = pollfd{fd_sources[i]->fd, POLLIN, 0};
@@ -488,7 +494,7 @@ void TimerSource::process() {
   const std::uint32_t n = pending.exchange(0, std::memory_order_acq_rel);
   if (n == 0) return;
   if (n > 1) missed += n - 1;
-  if (process_.options.clock == ClockKind::kWall) lateness.add(steady_ns() - scheduled.load());
+  if (process_.options.clock == ClockKind::kWall) lateness.add(nanoseconds(steady_ns() - scheduled.load()));
   const std::int64_t t0 = steady_ns();
   strand->host().guarded(*this, callback);
   const std::int64_t busy = steady_ns() - t0;
@@ -590,6 +596,7 @@ std::vector<TopicInfo> graph_topics(const CheckedGraph& g) {
 
 void Process::Impl::wall_timer_loop() {
   prctl(PR_SET_TIMERSLACK, 1UL);  // wake on time, not up to 50 us late
+  name_this_thread("hubot timers");
   std::unique_lock<std::mutex> lock(timer_mutex);
   while (!timers_stop) {
     if (wall_timers.empty()) {
@@ -699,6 +706,23 @@ Counter Context::counter(const std::string& name) {
   return Counter(host_.counters.back().second);
 }
 
+Histogram& Context::histogram(const std::string& name, std::chrono::microseconds range) {
+  std::lock_guard<std::mutex> lock(host_.counters_mutex);
+  for (const auto& [n, h] : host_.histograms)
+    if (n == name) return *h;
+  host_.histograms.emplace_back(name, std::make_unique<Histogram>(range));
+  return *host_.histograms.back().second;
+}
+
+detail::DeferredWake& Context::deferred_wake() { return host_.proc().deferred_wake; }
+
+void Context::add_deferred(std::shared_ptr<detail::Deferred> queue) {
+  if (host_.proc().started)
+    throw std::logic_error("component '" + host_.name() + "': real-time publishers are created in the constructor or on_start");
+  std::lock_guard<std::mutex> lock(host_.proc().deferred_mutex);
+  host_.proc().deferred.push_back(std::move(queue));
+}
+
 const ParamValue& Context::param_value(std::string_view name) const {
   auto it = host_.params().find(name);
   if (it == host_.params().end())
@@ -797,6 +821,7 @@ void Process::start() {
     }
   }
   if (!sim) impl_->timer_thread = std::thread([this] { impl_->wall_timer_loop(); });
+  if (!impl_->deferred.empty()) impl_->deferred_thread = std::thread([this] { impl_->deferred_loop(); });
   for (auto& h : impl_->hosts) {
     ComponentHost* hp = h.get();
     h->strand().enable([hp] { hp->own_thread_loop(); });
@@ -868,6 +893,7 @@ void Process::stop() {
       impl_->fail("component '" + h->name() + "' threw in on_stop: " + e.what());
     }
   }
+  impl_->stop_deferred();
 }
 
 nanoseconds Process::now() const { return nanoseconds(impl_->now_ns()); }
@@ -917,7 +943,7 @@ std::string Process::summary() const {
                       "busy max %.0f us\n",
                       t->name.c_str(), static_cast<double>(t->period) / 1e6, t->callbacks,
                       t->missed, t->overruns, t->lateness.quantile_us(0.5),
-                      t->lateness.quantile_us(0.99), static_cast<double>(t->lateness.max_ns()) / 1e3,
+                      t->lateness.quantile_us(0.99), t->lateness.max_us(),
                       static_cast<double>(t->busy_max_ns) / 1e3);
       } else {
         std::snprintf(line, sizeof line,
@@ -928,6 +954,11 @@ std::string Process::summary() const {
       out << line;
     }
     std::lock_guard<std::mutex> lock(h->counters_mutex);
+    for (const auto& [n, hist] : h->histograms) {
+      std::snprintf(line, sizeof line, "    %-20s n %" PRIu64 "  p50 %.0f us  p99 %.0f us  max %.0f us\n",
+                    n.c_str(), hist->count(), hist->quantile_us(0.5), hist->quantile_us(0.99), hist->max_us());
+      out << line;
+    }
     if (!h->counters.empty()) {
       std::string counts = "    counters:";
       for (const auto& [n, v] : h->counters) counts += " " + n + " " + std::to_string(v->load()) + ",";
@@ -943,6 +974,16 @@ std::vector<ComponentCount> Process::counters() const {
   for (const auto& h : impl_->hosts) {
     std::lock_guard<std::mutex> lock(h->counters_mutex);
     for (const auto& [n, v] : h->counters) out.push_back({h->name(), n, v->load()});
+  }
+  return out;
+}
+
+std::vector<ComponentHistogram> Process::histograms() const {
+  std::vector<ComponentHistogram> out;
+  for (const auto& h : impl_->hosts) {
+    std::lock_guard<std::mutex> lock(h->counters_mutex);
+    for (const auto& [n, hist] : h->histograms)
+      out.push_back({h->name(), n, hist->count(), hist->quantile_us(0.5), hist->quantile_us(0.99), hist->max_us()});
   }
   return out;
 }

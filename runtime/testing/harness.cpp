@@ -92,12 +92,12 @@ std::vector<std::uint8_t> with_field(const std::string& type, const std::vector<
 
 }  // namespace detail
 
-Harness::Harness(const std::string& type, const std::string& params_yaml, const std::string& name) {
-  catalog_ = std::make_unique<Catalog>(Catalog::load());
-  const PluginInfo* plugin = catalog_->find(type);
+std::string Harness::single_component_graph(const Catalog& catalog, const std::string& type,
+                                            const std::string& params_yaml, const std::string& name) {
+  const PluginInfo* plugin = catalog.find(type);
   if (!plugin)
     throw std::invalid_argument("unknown component type '" + type + "' (available: " +
-                                catalog_->type_list() + ")");
+                                catalog.type_list() + ")");
   YAML::Node params = YAML::Load(params_yaml);
   YAML::Emitter out;
   out << YAML::BeginMap << YAML::Key << "graph" << YAML::Value << "harness";
@@ -110,7 +110,20 @@ Harness::Harness(const std::string& type, const std::string& params_yaml, const 
   out << YAML::Key << "type" << YAML::Value << type;
   out << YAML::Key << "params" << YAML::Value << params;
   out << YAML::EndMap << YAML::EndSeq << YAML::EndMap;
-  load(out.c_str());
+  return out.c_str();
+}
+
+Harness::Harness(const std::string& type, const std::string& params_yaml, const std::string& name) {
+  catalog_ = std::make_unique<Catalog>(Catalog::load());
+  load(single_component_graph(*catalog_, type, params_yaml, name));
+}
+
+std::unique_ptr<Harness> Harness::on_wall_clock(const std::string& type, const std::string& params_yaml,
+                                                const std::string& name) {
+  std::unique_ptr<Harness> h(new Harness());
+  h->catalog_ = std::make_unique<Catalog>(Catalog::load());
+  h->load(single_component_graph(*h->catalog_, type, params_yaml, name), ClockKind::kWall);
+  return h;
 }
 
 std::unique_ptr<Harness> Harness::from_graph(const std::string& graph_yaml) {
@@ -125,14 +138,14 @@ Harness::~Harness() {
   keep_.clear();
 }
 
-void Harness::load(const std::string& graph_yaml) {
+void Harness::load(const std::string& graph_yaml, ClockKind clock) {
   graph_ = check_graph_text(graph_yaml, "<harness graph>", {}, *catalog_);
   if (!graph_.ok()) {
     std::string all;
     for (const auto& p : graph_.problems) all += p.str() + "\n";
     throw std::invalid_argument(all);
   }
-  ProcessOptions o{isolated_domain(), ClockKind::kSimulated, "hubot-harness", graph_topics(graph_), "<harness graph>",
+  ProcessOptions o{isolated_domain(), clock, "hubot-harness", graph_topics(graph_), "<harness graph>",
                    graph_yaml};
   process_ = std::make_unique<Process>(o);
   for (const auto& rc : graph_.components) process_->add(rc);
@@ -167,7 +180,12 @@ std::unique_ptr<DdsReader> Harness::make_reader(const std::string& topic, const 
   return process_->dds().create_reader(topic, type, q, std::move(on_data));
 }
 
-void Harness::advance(std::chrono::nanoseconds dt) { process_->advance(dt); }
+void Harness::advance(std::chrono::nanoseconds dt) {
+  if (process_->simulated())
+    process_->advance(dt);
+  else
+    process_->run(dt);
+}
 std::chrono::nanoseconds Harness::now() const { return process_->now(); }
 
 }  // namespace hubot::testing

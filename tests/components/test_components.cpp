@@ -21,27 +21,39 @@ class Talker : public Component {
         .output<msg::PoseStamped>("chatter", "default", "numbered poses")
         .param_double("rate", 100.0, "Hz", {0.1, 100000.0}, "publication rate")
         .param_int("count", 0, "", {0, 1e9}, "stop publishing after this many (0 = never)")
-        .param_bool("own_thread_hint", false, "unused; a bool parameter for tests");
+        .param_bool("own_thread_hint", false, "unused; a bool parameter for tests")
+        .param_bool("realtime", false, "publish through a real-time publisher")
+        .param_int("queue", 16, "", {1, 100000}, "the real-time publisher's ring")
+        .param_int("burst", 1, "", {1, 100000}, "samples published per tick");
   }
   explicit Talker(Context& ctx)
-      : ctx_(ctx), out_(ctx.publisher<msg::PoseStamped>("chatter")),
-        count_(ctx.param<std::int64_t>("count")) {
+      : ctx_(ctx), count_(ctx.param<std::int64_t>("count")), burst_(ctx.param<std::int64_t>("burst")) {
+    if (ctx.param<bool>("realtime"))
+      realtime_out_ = ctx.realtime_publisher<msg::PoseStamped>("chatter", static_cast<std::size_t>(ctx.param<std::int64_t>("queue")));
+    else
+      out_ = ctx.publisher<msg::PoseStamped>("chatter");
     ctx.timer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / ctx.param<double>("rate"))),
               [this] { tick(); }, "talk");
   }
 
  private:
   void tick() {
-    if (count_ > 0 && seq_ >= count_) return;
-    msg::PoseStamped p;
-    p.header().seq(static_cast<std::uint32_t>(++seq_));
-    p.header().stamp_ns(static_cast<std::uint64_t>(ctx_.now().count()));
-    p.value().position().x(static_cast<double>(seq_) * 0.001);
-    out_.publish(p);
+    for (std::int64_t i = 0; i < burst_; ++i) {
+      if (count_ > 0 && seq_ >= count_) return;
+      msg::PoseStamped p;
+      p.header().seq(static_cast<std::uint32_t>(++seq_));
+      p.header().stamp_ns(static_cast<std::uint64_t>(ctx_.now().count()));
+      p.value().position().x(static_cast<double>(seq_) * 0.001);
+      if (out_)
+        out_.publish(p);
+      else
+        realtime_out_.publish(p);
+    }
   }
   Context& ctx_;
   Publisher<msg::PoseStamped> out_;
-  std::int64_t count_;
+  RealtimePublisher<msg::PoseStamped> realtime_out_;
+  std::int64_t count_, burst_;
   std::int64_t seq_ = 0;
 };
 HUBOT_REGISTER_COMPONENT(Talker)

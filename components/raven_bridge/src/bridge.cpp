@@ -32,25 +32,6 @@ ArmPose interpolate(const ArmPose& a, const ArmPose& b, double f) {
 
 }  // namespace
 
-void RoundTrips::add(double seconds) {
-  const double us = std::max(0.0, seconds * 1e6);
-  const auto bin = static_cast<std::size_t>(std::min(us, static_cast<double>(bins_.size() - 1)));
-  ++bins_[bin];
-  ++count_;
-  max_us_ = std::max(max_us_, us);
-}
-
-double RoundTrips::quantile_us(double q) const {
-  if (count_ == 0) return 0;
-  const auto target = static_cast<std::uint64_t>(q * static_cast<double>(count_ - 1)) + 1;
-  std::uint64_t seen = 0;
-  for (std::size_t i = 0; i < bins_.size(); ++i) {
-    seen += bins_[i];
-    if (seen >= target) return static_cast<double>(i + 1);
-  }
-  return static_cast<double>(bins_.size());
-}
-
 RavenCommander::RavenCommander(const BridgeOptions& o) : o_(o), inner_caps_(o.caps) {
   // Rounding to whole µm moves each axis by at most 0.5 µm (0.87 µm in all), and the grasp by
   // at most 0.5 mrad: one quantum less keeps the sent integers within the caps.
@@ -104,7 +85,7 @@ bool RavenCommander::receive_state(std::span<const std::uint8_t> datagram, doubl
   ++states_;
   // Hubot's state packets echo the Raven's last command sequence in `version`.
   if (p.version != last_echo_ && p.version != 0 && p.version <= sequence_ && sequence_ - p.version < sent_at_.size())
-    round_trips_.add(now_s - sent_at_[p.version % sent_at_.size()]);
+    round_trips_.add_seconds(now_s - sent_at_[p.version % sent_at_.size()]);
   last_echo_ = p.version;
   return true;
 }

@@ -17,6 +17,7 @@
 #include <variant>
 #include <vector>
 
+#include "hubot/histogram.hpp"
 #include "hubot/qos.hpp"
 #include "hubot/types.hpp"
 
@@ -218,6 +219,77 @@ class Publisher {
   std::shared_ptr<detail::Writer> writer_;
 };
 
+namespace detail {
+/// Samples a real-time publisher has queued, written to DDS by the runtime's publishing thread.
+class Deferred {
+ public:
+  virtual ~Deferred() = default;
+  /// Publishing thread: writes every queued sample, oldest first.
+  virtual void drain() = 0;
+};
+/// Wakes the publishing thread: no lock, no allocation, no system call when it is awake.
+struct DeferredWake {
+  std::atomic<std::uint32_t> pending{0};
+  void wake() {
+    if (pending.exchange(1, std::memory_order_acq_rel) == 0) pending.notify_one();
+  }
+};
+}  // namespace detail
+
+/// Publishes from a control loop without allocating or blocking in it (ros2_control's
+/// RealtimePublisher, without its lock): publish() copies the sample into a preallocated
+/// ring and a thread of the runtime writes it to DDS, so DDS's own allocations and locks stay
+/// off the loop. For fixed-size messages (a sample with sequences or strings may allocate in
+/// the copy). When the ring is full the sample is dropped and counted ("<port> dropped").
+/// Under the simulated clock it writes at once, like Publisher (runs stay deterministic).
+template <class T>
+class RealtimePublisher {
+  struct Ring final : detail::Deferred {
+    Ring(std::shared_ptr<detail::Writer> w, std::size_t n, detail::DeferredWake* k, Counter d)
+        : writer(std::move(w)), slots(n), wake(k), dropped(std::move(d)) {}
+    bool push(const T& sample) {
+      const std::size_t t = tail.load(std::memory_order_relaxed);
+      if (t - head.load(std::memory_order_acquire) == slots.size()) {
+        dropped.add();
+        return false;
+      }
+      slots[t % slots.size()] = sample;
+      tail.store(t + 1, std::memory_order_release);
+      wake->wake();
+      return true;
+    }
+    void drain() override {
+      std::size_t h = head.load(std::memory_order_relaxed);
+      const std::size_t t = tail.load(std::memory_order_acquire);
+      for (; h != t; ++h) {
+        writer->write(&slots[h % slots.size()]);
+        head.store(h + 1, std::memory_order_release);
+      }
+    }
+    std::shared_ptr<detail::Writer> writer;
+    std::vector<T> slots;
+    std::atomic<std::size_t> head{0}, tail{0};
+    detail::DeferredWake* wake;
+    Counter dropped;
+  };
+
+ public:
+  RealtimePublisher() = default;
+  /// Publishes `sample` now, or queues it; false if the queue was full (the sample dropped).
+  bool publish(const T& sample) const {
+    if (ring_) return ring_->push(sample);
+    return writer_ && writer_->write(&sample);
+  }
+  int subscribers() const { return writer_ ? writer_->matched_readers() : 0; }
+
+ private:
+  friend class Context;
+  RealtimePublisher(std::shared_ptr<detail::Writer> w, std::shared_ptr<Ring> r)
+      : writer_(std::move(w)), ring_(std::move(r)) {}
+  std::shared_ptr<detail::Writer> writer_;
+  std::shared_ptr<Ring> ring_;
+};
+
 class ComponentHost;  // the runtime's side of a context
 
 /// A component's window on the world. Valid for the component's whole life.
@@ -272,6 +344,22 @@ class Context {
   /// keeps `fd` open for its whole life. Created in the constructor or on_start.
   void on_readable(int fd, std::function<void()> callback, std::string name = "readable");
 
+  /// A publisher for a control loop (see RealtimePublisher): a ring of `depth` samples.
+  template <class T>
+  RealtimePublisher<T> realtime_publisher(std::string_view port, std::size_t depth = 16) {
+    auto w = make_writer(port, type_name_of<T>);
+    if (simulated_clock()) return RealtimePublisher<T>(w, nullptr);
+    auto ring = std::make_shared<typename RealtimePublisher<T>::Ring>(
+        w, depth == 0 ? 1 : depth, &deferred_wake(), counter(std::string(port) + " dropped"));
+    add_deferred(ring);
+    return RealtimePublisher<T>(std::move(w), std::move(ring));
+  }
+
+  /// Durations shown under this component in the launch summary (count, p50, p99, max), by
+  /// name; 1 µs bins up to `range`. Valid for the component's life; add() from any thread.
+  Histogram& histogram(const std::string& name,
+                       std::chrono::microseconds range = std::chrono::milliseconds(20));
+
   /// A count shown under this component in the launch summary, by name (the same name gives
   /// the same counter).
   Counter counter(const std::string& name);
@@ -308,6 +396,8 @@ class Context {
 
  private:
   std::shared_ptr<detail::Writer> make_writer(std::string_view port, std::string_view type);
+  detail::DeferredWake& deferred_wake();
+  void add_deferred(std::shared_ptr<detail::Deferred> queue);
   void make_reader(std::string_view port, std::string_view type, detail::Delivery delivery);
   const ParamValue& param_value(std::string_view name) const;
 

@@ -43,6 +43,14 @@ struct ComponentCount {
   std::uint64_t value = 0;
 };
 
+/// A component's histogram (Context::histogram), read at the moment of the call.
+struct ComponentHistogram {
+  std::string component;
+  std::string name;
+  std::uint64_t count = 0;
+  double p50_us = 0, p99_us = 0, max_us = 0;
+};
+
 class Process {
  public:
   explicit Process(const ProcessOptions& options);
@@ -81,6 +89,8 @@ class Process {
   std::string summary() const;
   /// Every component's counters, in creation order.
   std::vector<ComponentCount> counters() const;
+  /// Every component's histograms, in creation order.
+  std::vector<ComponentHistogram> histograms() const;
 
   struct Impl;
 

@@ -14,6 +14,7 @@
 #include <span>
 #include <string>
 
+#include "hubot/histogram.hpp"
 #include "hubot/raven/itp.hpp"
 
 namespace hubot::raven {
@@ -34,20 +35,6 @@ struct Measured {
   std::uint32_t echoed = 0;    ///< the Raven's last command sequence, if it reports it (else 0)
 };
 
-/// Round trips of the link: command packet sent → state packet echoing its sequence, in µs.
-class RoundTrips {
- public:
-  void add(double seconds);
-  std::uint64_t count() const { return count_; }
-  /// Upper edge of the 1 µs bin holding quantile q [µs] (0 without samples).
-  double quantile_us(double q) const;
-  double max_us() const { return max_us_; }
-
- private:
-  std::array<std::uint32_t, 20001> bins_{};  // 1 µs bins up to 20 ms, then one overflow bin
-  std::uint64_t count_ = 0;
-  double max_us_ = 0;
-};
 
 class RavenCommander {
  public:
@@ -81,7 +68,8 @@ class RavenCommander {
   /// State packets that never arrived while the link was up (gaps in their sequence).
   std::uint64_t states_missed() const { return states_missed_; }
   const std::map<std::string, std::uint64_t>& rejected() const { return rejected_; }
-  const RoundTrips& round_trips() const { return round_trips_; }
+  /// Round trips of the link: command packet sent → state packet echoing its sequence.
+  const Histogram& round_trips() const { return round_trips_; }
 
  private:
   struct ArmGoal {
@@ -116,7 +104,7 @@ class RavenCommander {
   std::uint32_t last_state_sequence_ = 0;
   std::uint64_t states_ = 0, link_losses_ = 0, states_missed_ = 0;
   std::map<std::string, std::uint64_t> rejected_;
-  RoundTrips round_trips_;
+  Histogram round_trips_;
 };
 
 }  // namespace hubot::raven

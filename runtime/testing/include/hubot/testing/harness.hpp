@@ -160,6 +160,11 @@ class Harness {
   /// Its inputs are declared external, so the fake publishers feed them.
   explicit Harness(const std::string& type, const std::string& params_yaml = "{}",
                    const std::string& name = "under_test");
+  /// The same on the wall clock: own threads, real time, real-time publishers queueing, for
+  /// what only the running threads show (a control loop that must not allocate). advance()
+  /// then runs for `dt` of real time; probes need the simulated clock.
+  static std::unique_ptr<Harness> on_wall_clock(const std::string& type, const std::string& params_yaml = "{}",
+                                                const std::string& name = "under_test");
   /// A whole graph (its clock is forced to the simulated one).
   static std::unique_ptr<Harness> from_graph(const std::string& graph_yaml);
 
@@ -172,6 +177,7 @@ class Harness {
   }
   template <class T>
   Probe<T>& probe(const std::string& topic) {
+    if (!process_->simulated()) throw std::logic_error("Harness: probes need the simulated clock");
     auto p = std::make_shared<Probe<T>>();
     p->process_ = process_.get();
     Probe<T>* raw = p.get();
@@ -180,7 +186,8 @@ class Harness {
     return *raw;
   }
 
-  /// Starts the components (once), then advances the simulated clock by `dt`.
+  /// Starts the components (once), then advances the simulated clock by `dt` (on the wall
+  /// clock: lets them run for `dt`).
   void advance(std::chrono::nanoseconds dt);
   std::chrono::nanoseconds now() const;
   Process& process() { return *process_; }
@@ -190,7 +197,9 @@ class Harness {
 
  private:
   Harness() = default;
-  void load(const std::string& graph_yaml);
+  void load(const std::string& graph_yaml, ClockKind clock = ClockKind::kSimulated);
+  static std::string single_component_graph(const Catalog& catalog, const std::string& type,
+                                            const std::string& params_yaml, const std::string& name);
   std::shared_ptr<DdsWriter> make_writer(const std::string& topic, const std::string& type);
   std::unique_ptr<DdsReader> make_reader(const std::string& topic, const std::string& type,
                                          std::function<void()> on_data);

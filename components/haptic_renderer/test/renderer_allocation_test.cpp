@@ -1,0 +1,130 @@
+// The renderer's 1 kHz loop does not allocate after start-up: on the wall clock, with its own
+// thread, real-time publishers and readers of both outputs in another participant, the
+// allocations made on the renderer's thread are counted (operator new is replaced in this
+// program) while it guides both masters for a second.
+#include <pthread.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <cmath>
+#include <cstring>
+#include <new>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "hubot/msgs.hpp"
+#include "hubot/runtime/dds.hpp"
+#include "hubot/testing/harness.hpp"
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_on_loop{0};
+constexpr const char* kLoopThread = "renderer";  // own threads carry their component's name
+
+bool on_loop_thread() {
+  char name[16] = {};
+  pthread_getname_np(pthread_self(), name, sizeof name);
+  return std::strcmp(name, kLoopThread) == 0;
+}
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed) && on_loop_thread())
+    g_on_loop.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace {
+
+using namespace hubot;
+using namespace std::chrono_literals;
+
+std::uint64_t published(const std::string& summary, const std::string& component) {
+  const auto at = summary.find(component);
+  if (at == std::string::npos) return 0;
+  const auto p = summary.find("published", at);
+  return std::strtoull(summary.c_str() + p + std::strlen("published"), nullptr, 10);
+}
+
+TEST(HapticRenderer, ItsLoopDoesNotAllocateAfterStartUp) {
+  auto h = hubot::testing::Harness::on_wall_clock(
+      "haptic_renderer", "{left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1]}",
+      "renderer");
+  auto arbiter = h->publisher<msg::ArbiterState>("arbiter/state");
+  auto robot = h->publisher<msg::RobotState>("robot/measured_cp");
+  auto hands = h->publisher<msg::SimulatedHands>("sim/hands");
+  // The arbiter and the recorder read the outputs from other processes on the rig.
+  DdsSession other(h->process().dds().domain(), "readers");
+  std::atomic<int> masters{0}, forces{0};
+  msg::MasterState m;
+  msg::HapticForce f;
+  double strongest = 0;
+  SampleInfo mi, fi;
+  std::atomic<DdsReader*> rm_ready{nullptr}, rf_ready{nullptr};
+  auto rm = other.create_reader("masters/measured_cp", "hubot::msg::MasterState", builtin_qos_profiles().at("sensor"), [&] {
+    if (DdsReader* r = rm_ready.load())
+      while (r->take(&m, mi)) ++masters;
+  });
+  auto rf = other.create_reader("masters/servo_cf", "hubot::msg::HapticForce", builtin_qos_profiles().at("command"), [&] {
+    if (DdsReader* r = rf_ready.load())
+      while (r->take(&f, fi)) {
+        ++forces;
+        strongest = std::max(strongest, std::hypot(f.force()[0].x(), f.force()[0].y(), f.force()[0].z()));
+      }
+  });
+  rm_ready = rm.get();
+  rf_ready = rf.get();
+
+  msg::ArbiterState a;
+  a.mode(msg::MODE_HAPTIC_GUIDANCE);
+  a.arms()[0].target().y(0.015);  // 15 mm off the path: a force on the left master
+  a.arms()[1].target().x(0.008);
+  msg::RobotState r;
+  r.valid(true);
+  for (auto& arm : r.arms()) arm.tip().orientation().w(1);
+  msg::SimulatedHands hd;
+  for (auto& hand : hd.hands()) hand.stylus().orientation().w(1);
+
+  // One input per millisecond from this thread while the renderer runs on its own.
+  auto feed = [&](std::chrono::milliseconds d) {
+    const auto end = std::chrono::steady_clock::now() + d;
+    auto next = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() < end) {
+      const auto stamp = static_cast<std::uint64_t>(h->now().count());
+      r.header().stamp_ns(stamp);
+      a.header().stamp_ns(stamp);
+      robot.publish(r);
+      arbiter.publish(a);
+      hands.publish(hd);
+      next += 1ms;
+      std::this_thread::sleep_until(next);
+    }
+  };
+  h->process().start();
+  feed(1500ms);  // start-up: discovery, first deliveries, the rings and histories warm
+  const int masters_before = masters, forces_before = forces;
+  g_counting = true;
+  feed(1000ms);
+  g_counting = false;
+  const long allocations = g_on_loop.load();
+  const int masters_seen = masters - masters_before, forces_seen = forces - forces_before;
+  const std::string summary = h->process().summary();
+  h->process().stop();
+  rm_ready = nullptr;
+  rf_ready = nullptr;
+  rm.reset();
+  rf.reset();
+
+  // The loop ran and guided: master states at ~1 kHz and forces reached the other participant.
+  EXPECT_GT(masters_seen, 500) << summary;
+  EXPECT_GT(forces_seen, 500) << summary;
+  EXPECT_GT(strongest, 1.0) << "the left master was guided";
+  EXPECT_GT(published(summary, "renderer"), 4000u) << summary;
+  EXPECT_EQ(allocations, 0) << "operator new on the renderer's thread during 1 s of guidance\n" << summary;
+}
+
+}  // namespace
