@@ -9,14 +9,21 @@
 // and the loop's jitter (intervals between commands). Medians, p99, max. The rig's own
 // figures come from its launch summary: the renderer's "robot state to force" histogram (the
 // robot state's stamp → the force handed to the device, in the rig: the chain without the
-// hop into this process) and each 1 kHz timer's missed ticks.
+// hop into this process) and each 1 kHz timer's missed ticks. The reference for those: a raw
+// 1 kHz loop (clock_nanosleep to absolute deadlines, SCHED_FIFO unless HUBOT_REALTIME=0) run
+// by this process at the same time, its ticks missed and lateness.
 //
 //   hubot_execution_chain_bench [--duration S] [--domain D]   (default 60 s, domain 57)
+#include <pthread.h>
+#include <sched.h>
 #include <signal.h>
+#include <sys/prctl.h>
+#include <time.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -55,6 +62,47 @@ double q(std::vector<double> v, double p) {
 }
 
 int sh(const std::string& cmd) { return std::system(cmd.c_str()); }
+
+std::string trimmed(std::string s) {
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  return s;
+}
+
+/// A raw 1 kHz loop on this machine while the rig runs: ticks, missed ticks, lateness [us].
+struct RawLoop {
+  std::atomic<bool> stop{false}, measuring{false};
+  std::vector<double> lateness;
+  std::uint64_t ticks = 0, missed = 0;
+  bool fifo = false;
+  void run() {
+    const char* env = std::getenv("HUBOT_REALTIME");
+    sched_param sp{};
+    sp.sched_priority = 10;
+    if (!(env && std::string(env) == "0")) fifo = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
+    prctl(PR_SET_TIMERSLACK, 1UL);
+    lateness.reserve(200000);
+    timespec next{};
+    clock_gettime(CLOCK_MONOTONIC, &next);
+    auto ns = [](const timespec& t) { return static_cast<std::int64_t>(t.tv_sec) * 1000000000 + t.tv_nsec; };
+    std::int64_t due = ns(next);
+    while (!stop) {
+      due += 1000000;
+      next.tv_sec = static_cast<time_t>(due / 1000000000);
+      next.tv_nsec = static_cast<long>(due % 1000000000);
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+      timespec now{};
+      clock_gettime(CLOCK_MONOTONIC, &now);
+      const std::int64_t late = ns(now) - due;
+      if (!measuring) continue;
+      ++ticks;
+      lateness.push_back(static_cast<double>(late) * 1e-3);
+      while (due + 1000000 <= ns(now)) {  // the same rule as the runtime's timers
+        due += 1000000;
+        ++missed;
+      }
+    }
+  }
+};
 
 }  // namespace
 
@@ -120,6 +168,8 @@ int main(int argc, char** argv) {
                              " launch " HUBOT_LAUNCH_CONFIGS "/sim_peg_transfer.yaml --arg model=" + d + "/task.yaml --arg record=" + d +
                              "/chain.mcap --arg stop_when_done=false --duration " + std::to_string(seconds + 2) + " > " + log +
                              " 2>&1";
+  RawLoop raw;
+  std::thread raw_thread([&raw] { raw.run(); });
   const pid_t pid = fork();
   if (pid == 0) {
     execl("/bin/sh", "sh", "-c", launch.c_str(), nullptr);
@@ -135,6 +185,11 @@ int main(int argc, char** argv) {
     std::lock_guard<std::mutex> lock(interval_mutex);
     intervals.clear();
   }
+  raw.measuring = true;
+  std::this_thread::sleep_for(std::chrono::duration<double>(seconds - 2));
+  raw.measuring = false;
+  raw.stop = true;
+  raw_thread.join();
   int status = 0;
   waitpid(pid, &status, 0);
   r1->reset();
@@ -169,11 +224,15 @@ int main(int argc, char** argv) {
     if (line.find("period 1.000 ms") != std::string::npos) {
       const auto at = line.find("missed ");
       std::printf("1 kHz timer %s %s: missed %s of %s ticks\n", timer_owner.c_str(),
-                  line.substr(line.find_first_not_of(' '), line.find(" period") - line.find_first_not_of(' ')).c_str(),
+                  trimmed(line.substr(line.find_first_not_of(' '), line.find(" period") - line.find_first_not_of(' '))).c_str(),
                   line.substr(at + 7, line.find(' ', at + 7) - at - 7).c_str(),
                   line.substr(line.find("ticks ") + 6, line.find(' ', line.find("ticks ") + 6) - line.find("ticks ") - 6).c_str());
     }
   }
+  std::printf("reference: a raw 1 kHz loop in this process (%s) over %.0f s: missed %llu of %llu ticks; lateness p50 %.0f us, p99 %.0f us, max %.0f us\n",
+              raw.fifo ? "SCHED_FIFO" : "normal scheduling", seconds - 2, static_cast<unsigned long long>(raw.missed),
+              static_cast<unsigned long long>(raw.ticks), q(raw.lateness, 0.5), q(raw.lateness, 0.99),
+              raw.lateness.empty() ? 0.0 : *std::max_element(raw.lateness.begin(), raw.lateness.end()));
   std::printf("launch output: %s\n", log.c_str());
   return code == 0 ? 0 : 1;
 }

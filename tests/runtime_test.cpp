@@ -16,6 +16,7 @@
 using namespace hubot;
 using namespace std::chrono_literals;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 namespace {
 
@@ -163,7 +164,9 @@ components:
 )");
   run->process->run(200ms);
   run->process->stop();
-  EXPECT_THAT(run->process->summary(), HasSubstr("[own thread"));
+  // The talker does not declare itself a control loop: its own thread stays at normal priority.
+  EXPECT_THAT(run->process->summary(), HasSubstr("[own thread]"));
+  EXPECT_THAT(run->process->summary(), Not(HasSubstr("SCHED_FIFO")));
 }
 
 // Real-time publishers: queued on the loop's thread, written in order by the runtime's

@@ -42,7 +42,7 @@ class ArbiterComponent : public Component {
         .param_double("stale", 0.02, "s", {0.002, 1.0}, "robot or master state older than this: fully manual")
         .param_double("safety_distance", 0.02, "m", {0.0, 0.2}, "no automated start with a tool this close")
         .param_double("approach_speed", 0.02, "m/s", {0.001, 0.2}, "entering automated: onto the path at this speed")
-        .run_on_own_thread();
+        .run_on_own_thread(ThreadPriority::kRealtime);
   }
 
   explicit ArbiterComponent(Context& ctx)

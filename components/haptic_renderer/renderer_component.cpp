@@ -44,7 +44,7 @@ class HapticRenderer : public Component {
         .param_bool("ellipsoid", false, "regions shaped by the path covariance instead of spheres")
         .param_double("sigmas", 2.0, "", {0.5, 10.0}, "ellipsoid half-axes in standard deviations")
         .param_double("stale", 0.02, "s", {0.002, 1.0}, "inputs older than this: no force")
-        .run_on_own_thread();
+        .run_on_own_thread(ThreadPriority::kRealtime);
   }
 
   explicit HapticRenderer(Context& ctx)

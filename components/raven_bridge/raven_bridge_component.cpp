@@ -35,7 +35,7 @@ class RavenBridge : public Component {
         .param_double("command_timeout", 0.1, "s", {0.002, 5.0}, "no command for longer: hold")
         .param_bool("use_pedal", true, "move only while the engage pedal (console/pedals) is down")
         .param_string("frame", "raven_base", "frame id of the published poses (each arm in its base frame)")
-        .run_on_own_thread();
+        .run_on_own_thread(ThreadPriority::kRealtime);
   }
 
   explicit RavenBridge(Context& ctx)

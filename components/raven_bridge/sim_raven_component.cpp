@@ -30,7 +30,7 @@ class SimRaven : public Component {
         .param_doubles("left_home", {0.05, 0.0, -0.10}, "m", {-1.0, 1.0}, "where the gold arm's tool starts [x, y, z]")
         .param_doubles("right_home", {0.05, 0.05, -0.10}, "m", {-1.0, 1.0}, "where the green arm's tool starts [x, y, z]")
         .param_doubles("home_orientation", {0, 0, 0, 1}, "", {-1.0, 1.0}, "both tools' starting orientation [qx, qy, qz, qw]")
-        .run_on_own_thread();
+        .run_on_own_thread(ThreadPriority::kRealtime);
   }
 
   explicit SimRaven(Context& ctx)

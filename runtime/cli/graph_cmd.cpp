@@ -54,7 +54,8 @@ int component_describe(const std::string& type) {
   }
   const auto& s = p->spec;
   std::printf("%s: %s\n  plugin: %s\n", s.type.c_str(), s.description.c_str(), p->path.c_str());
-  if (s.own_thread) std::printf("  runs on its own thread\n");
+  if (s.own_thread)
+    std::printf("  runs on its own thread%s\n", s.priority == ThreadPriority::kRealtime ? " (a control loop: SCHED_FIFO when allowed)" : "");
   std::printf("\nports:\n");
   for (const auto& port : s.ports)
     std::printf("  %-6s %-28s %-28s qos %-8s%s  %s\n",

@@ -52,7 +52,7 @@ void name_this_thread(const std::string& name) {
   pthread_setname_np(pthread_self(), name.substr(0, 15).c_str());
 }
 
-/// Own threads try SCHED_FIFO unless HUBOT_REALTIME=0: on a real-time kernel it bounds their
+/// Control-loop threads (ThreadPriority::kRealtime) try SCHED_FIFO unless HUBOT_REALTIME=0: on a real-time kernel it bounds their
 /// lateness; on some virtual machines it makes every wake-up slower (docs/performance.md).
 bool realtime_wanted() {
   const char* env = std::getenv("HUBOT_REALTIME");
@@ -359,6 +359,7 @@ class ComponentHost {
         name_(rc.entry->full_name()),
         type_(rc.plugin->spec.type),
         ports_(rc.ports),
+        priority_(rc.plugin->spec.priority),
         params_(rc.params),
         logger_(make_logger(name_)),
         strand_(*this, rc.own_thread && proc.options.clock == ClockKind::kWall),
@@ -447,7 +448,7 @@ class ComponentHost {
     // stay at normal priority when the process may not.
     sched_param sp{};
     sp.sched_priority = 10;
-    if (realtime_wanted() && pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0) realtime = true;
+    if (priority_ == ThreadPriority::kRealtime && realtime_wanted() && pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0) realtime = true;
     prctl(PR_SET_TIMERSLACK, 1UL);
     name_this_thread(name_);
     strand_.run();  // releases the hold taken at construction
@@ -483,6 +484,7 @@ class ComponentHost {
   std::string name_;
   std::string type_;
   std::vector<ResolvedPort> ports_;
+  ThreadPriority priority_;
   std::map<std::string, ParamValue, std::less<>> params_;
   std::shared_ptr<spdlog::logger> logger_;
   Strand strand_;

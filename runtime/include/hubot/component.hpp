@@ -64,6 +64,10 @@ struct Range {
   std::optional<double> max;
 };
 
+/// How an own thread is scheduled: control loops ask for real-time scheduling; slow work
+/// (disk, learning) stays at normal priority so that it never starves them.
+enum class ThreadPriority { kNormal, kRealtime };
+
 /// What a component type is: built by its static `spec()`.
 struct ComponentSpec {
   std::string type;
@@ -73,6 +77,8 @@ struct ComponentSpec {
   /// Runs all its callbacks on a thread of its own (control loops, slow I/O), so that
   /// neither slows the other components. Under the simulated clock everything runs on one thread.
   bool own_thread = false;
+  /// Its own thread asks for SCHED_FIFO (control loops), unless HUBOT_REALTIME=0.
+  ThreadPriority priority = ThreadPriority::kNormal;
 
   ComponentSpec(std::string type_name, std::string what)
       : type(std::move(type_name)), description(std::move(what)) {}
@@ -105,8 +111,9 @@ struct ComponentSpec {
   ComponentSpec& param_doubles(std::string name, std::vector<double> def, std::string unit,
                                Range range, std::string what);
   ComponentSpec& param_strings(std::string name, std::vector<std::string> def, std::string what);
-  ComponentSpec& run_on_own_thread() {
+  ComponentSpec& run_on_own_thread(ThreadPriority p = ThreadPriority::kNormal) {
     own_thread = true;
+    priority = p;
     return *this;
   }
 
