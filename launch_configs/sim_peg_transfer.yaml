@@ -16,6 +16,7 @@ args:
   report: {default: "", description: write the trial's measures to this YAML file}
   record: {default: sim_peg_transfer.mcap, description: the recording of the trial}
   stop_when_done: {default: true, description: "end when the task is done (false: the graph runs on)"}
+  takeover_at: {default: 0, description: "the surgeon takes over this many seconds into the trial (0: never), works manually 3 s, then collaborates again"}
 components:
   - name: raven
     type: sim_raven
@@ -45,6 +46,7 @@ components:
       seed: "${seed}"
       report: "${report}"
       stop_when_done: "${stop_when_done}"
+      takeover_at: "${takeover_at}"
       left_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
       right_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
   - name: recorder

@@ -604,4 +604,50 @@ TEST(CliRig, ManualVersusHubotOnTheSimulatedRig) {
   EXPECT_THAT(cmp.out, HasSubstr("mode timeline"));
 }
 
+TEST(CliRig, TheSurgeonTakesOverMidTrialAndHandsBack) {
+  // The surgeon can always take over: a takeover pedal 6 s into a trial with Hubot gives
+  // FULLY_MANUAL at once and no force while it lasts; collaborate 3 s later hands back to
+  // Hubot, and the task is still completed.
+  const std::string dir = temp_path("_takeover");
+  ASSERT_EQ(run("demo generate --count 6 --seed 1 -o " + dir + "/demos").status, 0);
+  ASSERT_EQ(run("learn " + dir + "/demos/*.csv -o " + dir + "/task.yaml").status, 0);
+  const auto r = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg model=" + dir +
+                     "/task.yaml --arg takeover_at=6 --arg report=" + dir + "/trial.yaml --arg record=" + dir + "/trial.mcap");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const YAML::Node trial = YAML::LoadFile(dir + "/trial.yaml");
+  EXPECT_TRUE(trial["completed"].as<bool>());
+  double manual_from = -1, manual_to = -1;
+  for (const auto& m : trial["modes"]) {
+    const double t = m["t"].as<double>();
+    if (manual_from < 0 && t > 1 && m["mode"].as<std::string>() == "FULLY_MANUAL") manual_from = t;
+    else if (manual_from > 0 && manual_to < 0) manual_to = t;
+  }
+  EXPECT_NEAR(manual_from, 6.0, 0.012) << "takeover within a pedal sample (10 ms) and one cycle";
+  EXPECT_NEAR(manual_to, 9.0, 0.012) << "collaboration again when the surgeon asks";
+  // In the recording: once the arbiter has been FULLY_MANUAL for longer than the force ramp
+  // takes (2 N at 40 N/s: 50 ms), every force on the masters is zero.
+  std::map<std::uint16_t, std::string> topics;
+  std::uint64_t manual_since = 0;
+  bool manual = true;
+  int checked = 0, nonzero = 0;
+  hubot::bag::scan(dir + "/trial.mcap",
+                   {nullptr, [&](const hubot::bag::Channel& c) { topics[c.id] = c.topic; },
+                    [&](const hubot::bag::Message& m) {
+                      const std::string& topic = topics[m.channel_id];
+                      if (topic == "arbiter/state") {
+                        const YAML::Node s = hubot::cdr::decode(hubot::type_library(), "hubot::msg::ArbiterState", m.data.data(), m.data.size());
+                        const bool now_manual = s["mode"].as<std::string>() == "MODE_FULLY_MANUAL";
+                        if (now_manual && !manual) manual_since = m.log_time;
+                        manual = now_manual;
+                      } else if (topic == "masters/servo_cf" && manual && manual_since > 0 && m.log_time > manual_since + 60000000) {
+                        const YAML::Node f = hubot::cdr::decode(hubot::type_library(), "hubot::msg::HapticForce", m.data.data(), m.data.size());
+                        ++checked;
+                        for (int a = 0; a < 2; ++a)
+                          for (const char* c : {"x", "y", "z"}) nonzero += f["force"][a][c].as<double>() != 0.0;
+                      }
+                    }});
+  EXPECT_GT(checked, 2000) << "about 3 s of fully manual work at 1 kHz";
+  EXPECT_EQ(nonzero, 0);
+}
+
 }  // namespace

@@ -5,7 +5,8 @@
 // moment ahead of where they are. It feels the rendered force through the springy hold of the
 // simulated Touch (it yields), clutches when a master runs out of workspace, keeps the engage
 // pedal down, presses collaborate at the start when Hubot is on, and rests its hands while the
-// robot moves on its own. When the tools reach the end of the task it reports the trial —
+// robot moves on its own; told to (takeover_at), it takes over mid-trial, works fully manually
+// for a while and hands back to Hubot. When the tools reach the end of the task it reports the trial —
 // completion time, master and robot path lengths, efficiency, the mode timeline — and ends
 // the launch.
 #include <algorithm>
@@ -49,7 +50,9 @@ class SimOperator : public Component {
         .param_double("finish_tolerance", 0.004, "m", {0.0005, 0.05}, "the task is done with both tools this close to their end")
         .param_double("timeout", 180.0, "s", {1.0, 3600.0}, "the trial fails if not done by then")
         .param_string("report", "", "also write the trial's measures to this YAML file")
-        .param_bool("stop_when_done", true, "end the launch when the task is done (false: rest, the graph runs on)");
+        .param_bool("stop_when_done", true, "end the launch when the task is done (false: rest, the graph runs on)")
+        .param_double("takeover_at", 0.0, "s", {0.0, 3600.0}, "with Hubot on: press takeover this long into the trial (0: never)")
+        .param_double("takeover_for", 3.0, "s", {0.1, 3600.0}, "then work fully manually this long and press collaborate");
   }
 
   explicit SimOperator(Context& ctx)
@@ -66,6 +69,8 @@ class SimOperator : public Component {
         finish_(ctx.param<double>("finish_tolerance")),
         timeout_(ctx.param<double>("timeout")),
         report_(ctx.param<std::string>("report")),
+        takeover_at_(ctx.param<double>("takeover_at")),
+        takeover_for_(ctx.param<double>("takeover_for")),
         rng_(static_cast<std::uint64_t>(ctx.param<std::int64_t>("seed"))) {
     const char* names[2] = {"left_itp_to_robot", "right_itp_to_robot"};
     for (std::size_t a = 0; a < 2; ++a)
@@ -243,12 +248,17 @@ class SimOperator : public Component {
     const auto stamp = static_cast<std::uint64_t>(ctx_.now().count());
     hands_.header().stamp_ns(stamp);
     hands_out_.publish(hands_);
-    // The pedals every 10 ms: engage held; collaborate pressed for the first 50 ms with Hubot on.
+    // The pedals every 10 ms: engage held; collaborate pressed for the first 50 ms with Hubot
+    // on; if told to, takeover pressed for 50 ms at takeover_at and collaborate again after
+    // takeover_for of fully manual work.
     if (++ticks_ % 10 == 1) {
+      const double t = now - start_s_;
+      auto pressed = [&](double at) { return hubot_ && started_ && t >= at && t < at + 0.05; };
       msg::Pedals p;
       p.header().stamp_ns(stamp);
       p.engage(true);
-      p.collaborate(hubot_ && started_ && now - start_s_ < 0.05);
+      p.collaborate(pressed(0.0) || (takeover_at_ > 0 && pressed(takeover_at_ + takeover_for_)));
+      p.takeover(takeover_at_ > 0 && pressed(takeover_at_));
       pedals_out_.publish(p);
     }
   }
@@ -259,6 +269,7 @@ class SimOperator : public Component {
   bool hubot_;
   double scale_, gain_, lookahead_, hand_speed_, tremor_, catch_up_, finish_, timeout_;
   std::string report_;
+  double takeover_at_, takeover_for_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
   std::array<ArmFrames, 2> frames_;
