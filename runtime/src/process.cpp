@@ -268,7 +268,9 @@ struct Process::Impl {
     name_this_thread("hubot publish");
     while (true) {
       deferred_wake.pending.wait(0, std::memory_order_acquire);
-      deferred_wake.pending.store(0, std::memory_order_release);
+      // An exchange, not a store: it reads the producers' last wake, so everything they
+      // queued before it is seen by the drain below.
+      deferred_wake.pending.exchange(0, std::memory_order_acq_rel);
       const bool last = deferred_stop.load();
       drain_deferred();
       if (last) return;
