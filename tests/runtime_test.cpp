@@ -177,7 +177,9 @@ struct Heard {
   std::atomic<DdsReader*> ready{nullptr};
 };
 
-std::unique_ptr<Process> start_talker(const std::string& params, Heard& heard, std::unique_ptr<DdsReader>& reader) {
+/// Runs a talker with `params` on its own thread for `d`, stopped, its samples heard.
+std::unique_ptr<Process> run_talker(const std::string& params, std::chrono::milliseconds d, Heard& heard,
+                                    std::unique_ptr<DdsReader>& reader) {
   const auto g = check_graph_text("graph: rt\ncomponents:\n  - {name: talker, type: test_talker, own_thread: true, params: " +
                                       params + "}\n",
                                   "rt.yaml", {}, catalog());
@@ -198,16 +200,16 @@ std::unique_ptr<Process> start_talker(const std::string& params, Heard& heard, s
   heard.ready.store(reader.get());
   for (const auto& c : g.components) p->add(c);
   p->start();
+  p->run(d);
+  p->stop();
+  std::this_thread::sleep_for(100ms);  // the reader's own delivery
   return p;
 }
 
 TEST(WallClock, ARealtimePublisherWritesEverySampleInOrder) {
   Heard heard;
   std::unique_ptr<DdsReader> reader;
-  auto p = start_talker("{rate: 1000, count: 300, realtime: true}", heard, reader);
-  p->run(400ms);
-  p->stop();
-  std::this_thread::sleep_for(100ms);  // the reader's own delivery
+  auto p = run_talker("{rate: 1000, count: 300, realtime: true}", 400ms, heard, reader);
   std::lock_guard<std::mutex> lock(heard.mutex);
   ASSERT_EQ(heard.seqs.size(), 300u) << p->summary();
   for (std::size_t i = 0; i < heard.seqs.size(); ++i) ASSERT_EQ(heard.seqs[i], i + 1);
@@ -218,15 +220,12 @@ TEST(WallClock, AFullRealtimeRingDropsTheSampleAndCountsIt) {
   Heard heard;
   std::unique_ptr<DdsReader> reader;
   // 400 samples at once into a ring of 4: most cannot wait.
-  auto p = start_talker("{rate: 10, count: 400, burst: 400, queue: 4, realtime: true}", heard, reader);
-  p->run(300ms);
-  p->stop();
+  auto p = run_talker("{rate: 10, count: 400, burst: 400, queue: 4, realtime: true}", 300ms, heard, reader);
   std::uint64_t dropped = 0;
   for (const auto& c : p->counters())
     if (c.component == "talker" && c.name == "chatter dropped") dropped = c.value;
   EXPECT_GT(dropped, 0u) << p->summary();
   EXPECT_THAT(p->summary(), HasSubstr("chatter dropped"));
-  std::this_thread::sleep_for(100ms);
   std::lock_guard<std::mutex> lock(heard.mutex);
   EXPECT_EQ(heard.seqs.size() + dropped, 400u) << "every sample is either written or counted as dropped";
 }
