@@ -223,10 +223,12 @@ int main(int argc, char** argv) {
       timer_owner = line.substr(0, line.find(' '));
     if (line.find("period 1.000 ms") != std::string::npos) {
       const auto at = line.find("missed ");
-      std::printf("1 kHz timer %s %s: missed %s of %s ticks\n", timer_owner.c_str(),
+      const auto lateness = line.find("lateness"), busy = line.find("  busy");
+      std::printf("1 kHz timer %s %s: missed %s of %s ticks; %s\n", timer_owner.c_str(),
                   trimmed(line.substr(line.find_first_not_of(' '), line.find(" period") - line.find_first_not_of(' '))).c_str(),
                   line.substr(at + 7, line.find(' ', at + 7) - at - 7).c_str(),
-                  line.substr(line.find("ticks ") + 6, line.find(' ', line.find("ticks ") + 6) - line.find("ticks ") - 6).c_str());
+                  line.substr(line.find("ticks ") + 6, line.find(' ', line.find("ticks ") + 6) - line.find("ticks ") - 6).c_str(),
+                  lateness == std::string::npos ? "" : line.substr(lateness, busy - lateness).c_str());
     }
   }
   std::printf("reference: a raw 1 kHz loop in this process (%s) over %.0f s: missed %llu of %llu ticks; lateness p50 %.0f us, p99 %.0f us, max %.0f us\n",
