@@ -55,6 +55,41 @@ TEST(SimulatedClock, TwoComponentsExchangeEverySampleAtTheTimeItIsPublished) {
   EXPECT_TRUE(h->failures().empty());
 }
 
+TEST(SimulatedClock, AnotherProcessOnTheSameDomainCannotReachTheGraph) {
+  // Two simulated rigs launched at once on one domain (two CI tests) must not see each other:
+  // a flood of the same topic from another participant changes nothing in this run.
+  auto h = hubot::testing::Harness::from_graph(kPair);
+  auto& echo = h->probe<msg::PoseStamped>("echo");
+  DdsSession other(h->process().dds().domain(), "another-process");
+  auto writer = other.create_writer("chatter", "hubot::msg::PoseStamped", QosProfile{});
+  auto echo_writer = other.create_writer("echo", "hubot::msg::PoseStamped", QosProfile{});
+  std::atomic<bool> stop{false};
+  std::thread flood([&] {
+    msg::PoseStamped p;
+    p.header().seq(999999);
+    while (!stop) {
+      writer->write(&p);
+      echo_writer->write(&p);
+      std::this_thread::sleep_for(50us);
+    }
+  });
+  std::this_thread::sleep_for(300ms);  // discovery: the flood would be matched by now
+  for (int i = 0; i < 20; ++i) {
+    h->advance(50ms);
+    std::this_thread::sleep_for(5ms);  // room for the other participant's samples to arrive
+  }
+  stop = true;
+  flood.join();
+  ASSERT_EQ(echo.count(), 1000u);
+  for (std::size_t i = 0; i < echo.count(); ++i) {
+    const auto& e = echo.samples()[i];
+    ASSERT_EQ(e.header().seq(), i + 1);
+    ASSERT_EQ(receive_time(e), static_cast<std::int64_t>(e.header().stamp_ns())) << i;
+  }
+  EXPECT_EQ(writer->matched_readers(), 0) << "the graph's readers are not matched by another participant's writers";
+  EXPECT_EQ(echo_writer->matched_readers(), 0);
+}
+
 TEST(SimulatedClock, TimersFireInTimeOrder) {
   auto h = hubot::testing::Harness::from_graph(R"(
 graph: two_rates

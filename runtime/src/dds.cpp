@@ -9,6 +9,7 @@
 #include <map>
 #include <set>
 #include <span>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -178,8 +179,6 @@ struct DdsSession::Impl : public fdds::DomainParticipantListener {
   std::map<std::string, fdds::Topic*> topics;
   std::map<std::string, fdds::TypeSupport> types;
   std::map<std::uint64_t, DiscoveredEndpoint> endpoints;  // by endpoint guid
-  frtps::GuidPrefix_t own_prefix;
-  bool local_only = false;
   // Samples written to be lost (fault injection): writer id and sequence number. Every take
   // asks; without fault injection the answer is one relaxed load, no lock.
   std::mutex lost_mutex;
@@ -290,9 +289,8 @@ class WriterImpl : public DdsWriter {
 
 class ReaderImpl : public DdsReader, public fdds::DataReaderListener {
  public:
-  ReaderImpl(fdds::Subscriber* sub, std::function<void()> on_data, const frtps::GuidPrefix_t* local,
-             DdsSession::Impl& session)
-      : sub_(sub), on_data_(std::move(on_data)), local_(local), session_(session) {}
+  ReaderImpl(fdds::Subscriber* sub, std::function<void()> on_data, DdsSession::Impl& session)
+      : sub_(sub), on_data_(std::move(on_data)), session_(session) {}
   ~ReaderImpl() override {
     if (reader_) {
       reader_->set_listener(nullptr);
@@ -333,7 +331,6 @@ class ReaderImpl : public DdsReader, public fdds::DataReaderListener {
     fdds::SampleInfo si;
     while (reader_->take_next_sample(e, &si) == ReturnCode_t::RETCODE_OK) {
       if (!si.valid_data) continue;  // instance state changes carry no sample
-      if (local_ && si.sample_identity.writer_guid().guidPrefix != *local_) continue;
       fill_info(si, info);
       if (session_.is_lost(info.writer_id, info.sequence)) continue;
       return true;
@@ -344,7 +341,6 @@ class ReaderImpl : public DdsReader, public fdds::DataReaderListener {
   fdds::Subscriber* sub_;
   fdds::DataReader* reader_ = nullptr;
   std::function<void()> on_data_;
-  const frtps::GuidPrefix_t* local_;  // deliver only samples of this participant, if set
   DdsSession::Impl& session_;
   mutable std::uint64_t lost_ = 0;
 };
@@ -380,12 +376,21 @@ DdsSession::DdsSession(int domain, const std::string& participant_name, bool loc
   }
   if (!impl_->participant)
     throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(domain));
-  impl_->publisher = impl_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-  impl_->subscriber = impl_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  // A closed world (a graph on the simulated clock): its endpoints are in a partition named
+  // after this participant, which no other participant's endpoints are in, so nothing is
+  // matched across processes — no sample arrives from elsewhere, on no thread.
+  fdds::PublisherQos pub_qos = fdds::PUBLISHER_QOS_DEFAULT;
+  fdds::SubscriberQos sub_qos = fdds::SUBSCRIBER_QOS_DEFAULT;
+  if (local_only) {
+    std::ostringstream name;
+    name << "hubot-private-" << impl_->participant->guid().guidPrefix;
+    pub_qos.partition().push_back(name.str().c_str());
+    sub_qos.partition().push_back(name.str().c_str());
+  }
+  impl_->publisher = impl_->participant->create_publisher(pub_qos);
+  impl_->subscriber = impl_->participant->create_subscriber(sub_qos);
   if (!impl_->publisher || !impl_->subscriber)
     throw std::runtime_error("cannot create the DDS publisher and subscriber");
-  impl_->own_prefix = impl_->participant->guid().guidPrefix;
-  impl_->local_only = local_only;
 }
 
 DdsSession::~DdsSession() {
@@ -416,8 +421,7 @@ std::unique_ptr<DdsReader> DdsSession::create_reader(const std::string& topic,
   fdds::Topic* t = impl_->topic(topic, type);
   fdds::DataReaderQos rqos = impl_->subscriber->get_default_datareader_qos();
   apply(rqos, qos);
-  auto reader = std::make_unique<ReaderImpl>(impl_->subscriber, std::move(on_data),
-                                             impl_->local_only ? &impl_->own_prefix : nullptr, *impl_);
+  auto reader = std::make_unique<ReaderImpl>(impl_->subscriber, std::move(on_data), *impl_);
   fdds::DataReader* r = impl_->subscriber->create_datareader(t, rqos, reader.get(),
                                                              fdds::StatusMask::data_available());
   if (!r) throw std::runtime_error("cannot create a reader on topic '" + topic + "'");

@@ -50,8 +50,8 @@ class DdsWriter : public detail::Writer {
 
 class DdsSession {
  public:
-  /// `local_only`: readers deliver only samples written in this process (a graph on the
-  /// simulated clock is a closed world: another process on the domain must not reach it).
+  /// `local_only`: its endpoints match only each other (a graph on the simulated clock is a
+  /// closed world: another process on the domain neither reaches it nor hears it).
   DdsSession(int domain, const std::string& participant_name, bool local_only = false);
   ~DdsSession();
   DdsSession(const DdsSession&) = delete;
