@@ -1,5 +1,8 @@
 // The component runtime: both clocks, delivery, determinism, serialized callbacks,
 // failures reported by name, the component API's checks.
+#include <pthread.h>
+#include <sched.h>
+
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -292,6 +295,47 @@ TEST(Histogram, QuantilesAreUpperBinEdgesAndTheOverflowBinHoldsTheRest) {
   EXPECT_EQ(h.quantile_us(1.0), 101) << "beyond the range: the overflow bin";
   EXPECT_NEAR(h.max_us(), 5000, 1e-9);
   EXPECT_EQ(h.count(), 102u);
+}
+
+bool fifo_allowed() {
+  const char* env = std::getenv("HUBOT_REALTIME");
+  if (env && std::string(env) == "0") return false;
+  bool ok = false;
+  std::thread([&ok] {
+    sched_param sp{};
+    sp.sched_priority = 10;
+    ok = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
+  }).join();
+  return ok;
+}
+
+TEST(WallClock, TheTimerThreadIsRealTimeOnlyWhenItServesAControlLoop) {
+  // A control loop placed on the process timer thread (own_thread: false) keeps its
+  // real-time ticks; a graph of ordinary components leaves the thread at normal priority.
+  auto loop = start_wall(R"(
+graph: loop
+external: [arbiter/state, robot/measured_cp]
+components:
+  - {name: talker, type: test_talker, params: {rate: 100}}
+  - {name: masters, type: haptic_renderer, own_thread: false}
+)");
+  loop->process->run(100ms);
+  loop->process->stop();
+  auto plain = start_wall(R"(
+graph: plain
+components:
+  - {name: talker, type: test_talker, params: {rate: 100}}
+  - {name: listener, type: test_listener}
+)");
+  plain->process->run(100ms);
+  plain->process->stop();
+  EXPECT_THAT(plain->process->summary(), Not(HasSubstr("SCHED_FIFO")));
+  if (fifo_allowed()) {
+    const std::string s = loop->process->summary();
+    const auto at = s.find("masters ");
+    ASSERT_NE(at, std::string::npos) << s;
+    EXPECT_THAT(s.substr(at, s.find('\n', at) - at), HasSubstr("[timers on the process timer thread, SCHED_FIFO]")) << s;
+  }
 }
 
 std::string start_error(const std::string& fail_in) {

@@ -255,6 +255,8 @@ struct Process::Impl {
   std::condition_variable timer_cv;
   TimerQueue wall_timers;
   bool timers_stop = false;
+  bool timers_realtime_wanted = false;    // a control loop's timer is on this thread
+  std::atomic<bool> timers_realtime{false};  // and it got SCHED_FIFO
   // Simulated clock: every timer and scheduled action.
   TimerQueue sim_queue;
 
@@ -399,6 +401,7 @@ class ComponentHost {
   Process::Impl& proc() { return proc_; }
   const std::string& name() const { return name_; }
   const std::string& type() const { return type_; }
+  ThreadPriority priority() const { return priority_; }
   spdlog::logger& logger() { return *logger_; }
   Strand& strand() { return strand_; }
   Component* component() { return component_.get(); }
@@ -601,6 +604,12 @@ std::vector<TopicInfo> graph_topics(const CheckedGraph& g) {
 void Process::Impl::wall_timer_loop() {
   prctl(PR_SET_TIMERSLACK, 1UL);  // wake on time, not up to 50 us late
   name_this_thread("hubot timers");
+  // It runs the ticks of control loops without a thread of their own (a graph's
+  // own_thread: false): then it asks for the real-time class they would have had.
+  sched_param sp{};
+  sp.sched_priority = 10;
+  if (timers_realtime_wanted && realtime_wanted() && pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0)
+    timers_realtime = true;
   std::unique_lock<std::mutex> lock(timer_mutex);
   while (!timers_stop) {
     if (wall_timers.empty()) {
@@ -820,8 +829,10 @@ void Process::start() {
         impl_->sim_queue.push(t->next_due, t);
       else if (h->strand().own_thread())
         h->own_timers.push(t->next_due, t);
-      else
+      else {
         impl_->wall_timers.push(t->next_due, t);
+        impl_->timers_realtime_wanted = impl_->timers_realtime_wanted || h->priority() == ThreadPriority::kRealtime;
+      }
     }
   }
   if (!sim) impl_->timer_thread = std::thread([this] { impl_->wall_timer_loop(); });
@@ -935,9 +946,9 @@ std::string Process::summary() const {
                   "%-24s %-18s callbacks %-9" PRIu64 " errors %-4" PRIu64 " published %-9" PRIu64
                   " publish failures %" PRIu64 "%s\n",
                   h->name().c_str(), h->type().c_str(), callbacks, errors, written, failed,
-                  h->strand().own_thread() ? (h->realtime ? "  [own thread, SCHED_FIFO]"
-                                                          : "  [own thread]")
-                                           : "");
+                  h->strand().own_thread()
+                      ? (h->realtime ? "  [own thread, SCHED_FIFO]" : "  [own thread]")
+                      : (!h->timers.empty() && impl_->timers_realtime ? "  [timers on the process timer thread, SCHED_FIFO]" : ""));
     out << line;
     for (const TimerSource* t : h->timers) {
       if (impl_->options.clock == ClockKind::kWall) {
