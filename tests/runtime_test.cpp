@@ -1,8 +1,5 @@
 // The component runtime: both clocks, delivery, determinism, serialized callbacks,
 // failures reported by name, the component API's checks.
-#include <pthread.h>
-#include <sched.h>
-
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -297,18 +294,6 @@ TEST(Histogram, QuantilesAreUpperBinEdgesAndTheOverflowBinHoldsTheRest) {
   EXPECT_EQ(h.count(), 102u);
 }
 
-bool fifo_allowed() {
-  const char* env = std::getenv("HUBOT_REALTIME");
-  if (env && std::string(env) == "0") return false;
-  bool ok = false;
-  std::thread([&ok] {
-    sched_param sp{};
-    sp.sched_priority = 10;
-    ok = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
-  }).join();
-  return ok;
-}
-
 TEST(WallClock, TheTimerThreadIsRealTimeOnlyWhenItServesAControlLoop) {
   // A control loop placed on the process timer thread (own_thread: false) keeps its
   // real-time ticks; a graph of ordinary components leaves the thread at normal priority.
@@ -330,7 +315,7 @@ components:
   plain->process->run(100ms);
   plain->process->stop();
   EXPECT_THAT(plain->process->summary(), Not(HasSubstr("SCHED_FIFO")));
-  if (fifo_allowed()) {
+  if (hubot::testing::realtime_scheduling_allowed()) {
     const std::string s = loop->process->summary();
     const auto at = s.find("masters ");
     ASSERT_NE(at, std::string::npos) << s;

@@ -2,11 +2,15 @@
 #include "hubot/testing/harness.hpp"
 
 #include <fcntl.h>
+#include <pthread.h>
+#include <sched.h>
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include <fastdds/dds/topic/TopicDataType.hpp>
 #include <fastdds/rtps/common/SerializedPayload.h>
@@ -111,6 +115,18 @@ std::string Harness::single_component_graph(const Catalog& catalog, const std::s
   out << YAML::Key << "params" << YAML::Value << params;
   out << YAML::EndMap << YAML::EndSeq << YAML::EndMap;
   return out.c_str();
+}
+
+bool realtime_scheduling_allowed() {
+  const char* env = std::getenv("HUBOT_REALTIME");
+  if (env && std::string(env) == "0") return false;
+  bool ok = false;
+  std::thread([&ok] {
+    sched_param sp{};
+    sp.sched_priority = 10;
+    ok = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
+  }).join();
+  return ok;
 }
 
 Harness::Harness(const std::string& type, const std::string& params_yaml, const std::string& name) {

@@ -3,7 +3,6 @@
 // allocations made on the renderer's thread are counted (operator new is replaced in this
 // program) while it guides both masters for a second.
 #include <pthread.h>
-#include <sched.h>
 
 #include <atomic>
 #include <cstdlib>
@@ -49,18 +48,6 @@ std::uint64_t published(const std::string& summary, const std::string& component
   if (at == std::string::npos) return 0;
   const auto p = summary.find("published", at);
   return std::strtoull(summary.c_str() + p + std::strlen("published"), nullptr, 10);
-}
-
-bool fifo_allowed() {
-  const char* env = std::getenv("HUBOT_REALTIME");
-  if (env && std::string(env) == "0") return false;
-  bool ok = false;
-  std::thread([&ok] {
-    sched_param sp{};
-    sp.sched_priority = 10;
-    ok = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
-  }).join();
-  return ok;
 }
 
 TEST(HapticRenderer, ItsLoopDoesNotAllocateAfterStartUp) {
@@ -139,7 +126,7 @@ TEST(HapticRenderer, ItsLoopDoesNotAllocateAfterStartUp) {
   EXPECT_GT(published(summary, "renderer"), 4000u) << summary;
   EXPECT_EQ(allocations, 0) << "operator new on the renderer's thread during 1 s of guidance\n" << summary;
   // A control loop: its thread is real-time whenever this process may have one.
-  if (fifo_allowed()) {
+  if (hubot::testing::realtime_scheduling_allowed()) {
     EXPECT_NE(summary.find("[own thread, SCHED_FIFO]"), std::string::npos) << summary;
   }
 }

@@ -23,6 +23,10 @@ using namespace std::chrono_literals;
 /// A DDS domain no other process on this machine uses while this process lives.
 int isolated_domain();
 
+/// Whether this process's control-loop threads get SCHED_FIFO (the permission is there and
+/// HUBOT_REALTIME is not 0): what a test of their scheduling may expect.
+bool realtime_scheduling_allowed();
+
 namespace detail {
 /// Serialized form of a typed sample, and the way back (through the type support).
 std::vector<std::uint8_t> serialize(const std::string& type, const void* sample);
