@@ -52,11 +52,16 @@ void name_this_thread(const std::string& name) {
   pthread_setname_np(pthread_self(), name.substr(0, 15).c_str());
 }
 
-/// Control-loop threads (ThreadPriority::kRealtime) try SCHED_FIFO unless HUBOT_REALTIME=0: on a real-time kernel it bounds their
-/// lateness; on some virtual machines it makes every wake-up slower (docs/performance.md).
-bool realtime_wanted() {
+/// Control-loop threads (ThreadPriority::kRealtime, and the timer thread when it ticks one)
+/// try SCHED_FIFO unless HUBOT_REALTIME=0: on a real-time kernel it bounds their lateness; on
+/// some virtual machines it makes every wake-up slower (docs/performance.md). Quietly stays at
+/// normal priority when the process may not; true if the calling thread got it.
+bool become_realtime() {
   const char* env = std::getenv("HUBOT_REALTIME");
-  return !(env && std::string_view(env) == "0");
+  if (env && std::string_view(env) == "0") return false;
+  sched_param sp{};
+  sp.sched_priority = 10;
+  return pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
 }
 
 std::shared_ptr<spdlog::logger> make_logger(const std::string& name) {
@@ -449,11 +454,8 @@ class ComponentHost {
   }
 
   void own_thread_loop() {
-    // A control loop deserves the CPU when it is due: try real-time scheduling, quietly
-    // stay at normal priority when the process may not.
-    sched_param sp{};
-    sp.sched_priority = 10;
-    if (priority_ == ThreadPriority::kRealtime && realtime_wanted() && pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0) realtime = true;
+    // A control loop deserves the CPU when it is due.
+    realtime = priority_ == ThreadPriority::kRealtime && become_realtime();
     prctl(PR_SET_TIMERSLACK, 1UL);
     name_this_thread(name_);
     strand_.run();  // releases the hold taken at construction
@@ -606,10 +608,7 @@ void Process::Impl::wall_timer_loop() {
   name_this_thread("hubot timers");
   // It runs the ticks of control loops without a thread of their own (a graph's
   // own_thread: false): then it asks for the real-time class they would have had.
-  sched_param sp{};
-  sp.sched_priority = 10;
-  if (timers_realtime_wanted && realtime_wanted() && pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0)
-    timers_realtime = true;
+  timers_realtime = timers_realtime_wanted && become_realtime();
   std::unique_lock<std::mutex> lock(timer_mutex);
   while (!timers_stop) {
     if (wall_timers.empty()) {
