@@ -55,12 +55,26 @@ TEST(SimulatedClock, TwoComponentsExchangeEverySampleAtTheTimeItIsPublished) {
   EXPECT_TRUE(h->failures().empty());
 }
 
-TEST(SimulatedClock, AnotherProcessOnTheSameDomainCannotReachTheGraph) {
+TEST(SimulatedClock, AnotherProcessOnTheSameDomainNeitherReachesNorHearsTheGraph) {
   // Two simulated rigs launched at once on one domain (two CI tests) must not see each other:
-  // a flood of the same topic from another participant changes nothing in this run.
+  // a flood of the same topic from another participant changes nothing in this run. Nor does
+  // anything the graph publishes leave it: a simulation on the rig's domain must never
+  // command the rig.
   auto h = hubot::testing::Harness::from_graph(kPair);
   auto& echo = h->probe<msg::PoseStamped>("echo");
   DdsSession other(h->process().dds().domain(), "another-process");
+  std::atomic<int> heard{0};
+  std::atomic<DdsReader*> ready{nullptr};
+  QosProfile deep;
+  deep.depth = 10000;
+  auto listener = other.create_reader("echo", "hubot::msg::PoseStamped", deep, [&] {
+    msg::PoseStamped s;
+    SampleInfo i;
+    if (DdsReader* r = ready.load())
+      while (r->take(&s, i))
+        if (s.header().seq() != 999999) ++heard;  // not the other participant's own flood
+  });
+  ready = listener.get();
   auto writer = other.create_writer("chatter", "hubot::msg::PoseStamped", QosProfile{});
   auto echo_writer = other.create_writer("echo", "hubot::msg::PoseStamped", QosProfile{});
   std::atomic<bool> stop{false};
@@ -87,7 +101,9 @@ TEST(SimulatedClock, AnotherProcessOnTheSameDomainCannotReachTheGraph) {
     ASSERT_EQ(receive_time(e), static_cast<std::int64_t>(e.header().stamp_ns())) << i;
   }
   EXPECT_EQ(writer->matched_readers(), 0) << "the graph's readers are not matched by another participant's writers";
-  EXPECT_EQ(echo_writer->matched_readers(), 0);
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(heard.load(), 0) << "the graph's echoes reached another participant";
+  ready = nullptr;
 }
 
 TEST(SimulatedClock, TimersFireInTimeOrder) {

@@ -376,9 +376,11 @@ DdsSession::DdsSession(int domain, const std::string& participant_name, bool loc
   }
   if (!impl_->participant)
     throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(domain));
-  // A closed world (a graph on the simulated clock): its endpoints are in a partition named
-  // after this participant, which no other participant's endpoints are in, so nothing is
-  // matched across processes — no sample arrives from elsewhere, on no thread.
+  // A closed world (a graph on the simulated clock): its endpoints are only in a partition
+  // named after this participant, which no other participant's endpoints are in. No sample
+  // arrives from elsewhere, on no thread; and none of its samples leaves: a simulation
+  // started on the rig's domain must never reach the rig (a simulated arbiter's commands
+  // heard by the real Raven bridge).
   fdds::PublisherQos pub_qos = fdds::PUBLISHER_QOS_DEFAULT;
   fdds::SubscriberQos sub_qos = fdds::SUBSCRIBER_QOS_DEFAULT;
   if (local_only) {
