@@ -17,6 +17,7 @@ args:
   record: {default: sim_peg_transfer.mcap, description: the recording of the trial}
   stop_when_done: {default: true, description: "end when the task is done (false: the graph runs on)"}
   takeover_at: {default: 0, description: "the surgeon takes over this many seconds into the trial (0: never), works manually 3 s, then collaborates again"}
+  step_back_at: {default: 0, description: "the surgeon steps back to the previous phase this many seconds into the trial (0: never)"}
 components:
   - name: raven
     type: sim_raven
@@ -47,6 +48,7 @@ components:
       report: "${report}"
       stop_when_done: "${stop_when_done}"
       takeover_at: "${takeover_at}"
+      step_back_at: "${step_back_at}"
       left_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
       right_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
   - name: recorder

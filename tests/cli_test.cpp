@@ -604,7 +604,7 @@ TEST(CliRig, ManualVersusHubotOnTheSimulatedRig) {
   EXPECT_THAT(cmp.out, HasSubstr("mode timeline"));
 }
 
-TEST(CliRig, TheSurgeonTakesOverMidTrialAndHandsBack) {
+TEST(CliRig, TheSurgeonTakesOverMidTrialAndStepsBack) {
   // The surgeon can always take over: a takeover pedal 6 s into a trial with Hubot gives
   // FULLY_MANUAL at once and no force while it lasts; collaborate 3 s later hands back to
   // Hubot, and the task is still completed.
@@ -648,6 +648,40 @@ TEST(CliRig, TheSurgeonTakesOverMidTrialAndHandsBack) {
                     }});
   EXPECT_GT(checked, 2000) << "about 3 s of fully manual work at 1 kHz";
   EXPECT_EQ(nonzero, 0);
+
+  // Beyond the paper: stepping back. Pressed 5 s in (haptic guidance in the second surgeme),
+  // the arbiter goes back to the previous phase — automated — at once, the path index goes
+  // back, and the task is still completed.
+  const auto b = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg model=" + dir +
+                     "/task.yaml --arg step_back_at=5 --arg report=" + dir + "/back.yaml --arg record=" + dir + "/back.mcap");
+  ASSERT_EQ(b.status, 0) << b.out;
+  const YAML::Node back = YAML::LoadFile(dir + "/back.yaml");
+  EXPECT_TRUE(back["completed"].as<bool>());
+  double stepped = -1;
+  std::string before;
+  for (const auto& m : back["modes"]) {
+    const double t = m["t"].as<double>();
+    if (stepped < 0 && t > 4 && before == "HAPTIC_GUIDANCE" && m["mode"].as<std::string>() == "AUTOMATED") stepped = t;
+    before = m["mode"].as<std::string>();
+  }
+  EXPECT_NEAR(stepped, 5.0, 0.012) << "automated again within a pedal sample and one cycle";
+  std::uint32_t highest = 0, lowest_after = 0;
+  bool went_back = false;
+  std::map<std::uint16_t, std::string> channels;
+  hubot::bag::scan(dir + "/back.mcap",
+                   {nullptr, [&](const hubot::bag::Channel& c) { channels[c.id] = c.topic; },
+                    [&](const hubot::bag::Message& m) {
+                      if (channels[m.channel_id] != "arbiter/state") return;
+                      const YAML::Node st = hubot::cdr::decode(hubot::type_library(), "hubot::msg::ArbiterState", m.data.data(), m.data.size());
+                      const auto i = st["arms"][0]["path_index"].as<std::uint32_t>();
+                      if (!went_back && i + 10 < highest) {
+                        went_back = true;
+                        lowest_after = i;
+                      }
+                      highest = std::max(highest, i);
+                    }});
+  EXPECT_TRUE(went_back) << "the path index never went back (highest " << highest << ")";
+  EXPECT_LT(lowest_after, 10u) << "back to the start of the first surgeme";
 }
 
 }  // namespace

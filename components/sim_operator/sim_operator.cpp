@@ -52,7 +52,8 @@ class SimOperator : public Component {
         .param_string("report", "", "also write the trial's measures to this YAML file")
         .param_bool("stop_when_done", true, "end the launch when the task is done (false: rest, the graph runs on)")
         .param_double("takeover_at", 0.0, "s", {0.0, 3600.0}, "with Hubot on: press takeover this long into the trial (0: never)")
-        .param_double("takeover_for", 3.0, "s", {0.1, 3600.0}, "then work fully manually this long and press collaborate");
+        .param_double("takeover_for", 3.0, "s", {0.1, 3600.0}, "then work fully manually this long and press collaborate")
+        .param_double("step_back_at", 0.0, "s", {0.0, 3600.0}, "with Hubot on: press step back this long into the trial (0: never)");
   }
 
   explicit SimOperator(Context& ctx)
@@ -71,6 +72,7 @@ class SimOperator : public Component {
         report_(ctx.param<std::string>("report")),
         takeover_at_(ctx.param<double>("takeover_at")),
         takeover_for_(ctx.param<double>("takeover_for")),
+        step_back_at_(ctx.param<double>("step_back_at")),
         rng_(static_cast<std::uint64_t>(ctx.param<std::int64_t>("seed"))) {
     const char* names[2] = {"left_itp_to_robot", "right_itp_to_robot"};
     for (std::size_t a = 0; a < 2; ++a)
@@ -250,7 +252,7 @@ class SimOperator : public Component {
     hands_out_.publish(hands_);
     // The pedals every 10 ms: engage held; collaborate pressed for the first 50 ms with Hubot
     // on; if told to, takeover pressed for 50 ms at takeover_at and collaborate again after
-    // takeover_for of fully manual work.
+    // takeover_for of fully manual work, and step back pressed for 50 ms at step_back_at.
     if (++ticks_ % 10 == 1) {
       const double t = now - start_s_;
       auto pressed = [&](double at) { return hubot_ && started_ && t >= at && t < at + 0.05; };
@@ -259,6 +261,7 @@ class SimOperator : public Component {
       p.engage(true);
       p.collaborate(pressed(0.0) || (takeover_at_ > 0 && pressed(takeover_at_ + takeover_for_)));
       p.takeover(takeover_at_ > 0 && pressed(takeover_at_));
+      p.step_back(step_back_at_ > 0 && pressed(step_back_at_));
       pedals_out_.publish(p);
     }
   }
@@ -269,7 +272,7 @@ class SimOperator : public Component {
   bool hubot_;
   double scale_, gain_, lookahead_, hand_speed_, tremor_, catch_up_, finish_, timeout_;
   std::string report_;
-  double takeover_at_, takeover_for_;
+  double takeover_at_, takeover_for_, step_back_at_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
   std::array<ArmFrames, 2> frames_;
