@@ -52,18 +52,6 @@ void name_this_thread(const std::string& name) {
   pthread_setname_np(pthread_self(), name.substr(0, 15).c_str());
 }
 
-/// Control-loop threads (ThreadPriority::kRealtime, and the timer thread when it ticks one)
-/// try SCHED_FIFO unless HUBOT_REALTIME=0: on a real-time kernel it bounds their lateness; on
-/// some virtual machines it makes every wake-up slower (docs/performance.md). Quietly stays at
-/// normal priority when the process may not; true if the calling thread got it.
-bool become_realtime() {
-  const char* env = std::getenv("HUBOT_REALTIME");
-  if (env && std::string_view(env) == "0") return false;
-  sched_param sp{};
-  sp.sched_priority = 10;
-  return pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
-}
-
 std::shared_ptr<spdlog::logger> make_logger(const std::string& name) {
   static auto sink = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
   auto logger = std::make_shared<spdlog::logger>(name, sink);
@@ -1000,6 +988,14 @@ std::vector<ComponentHistogram> Process::histograms() const {
       out.push_back({h->name(), n, hist->count(), hist->quantile_us(0.5), hist->quantile_us(0.99), hist->max_us()});
   }
   return out;
+}
+
+bool become_realtime() {
+  const char* env = std::getenv("HUBOT_REALTIME");
+  if (env && std::string_view(env) == "0") return false;
+  sched_param sp{};
+  sp.sched_priority = 10;
+  return pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
 }
 
 std::atomic<bool>& stop_signal() {

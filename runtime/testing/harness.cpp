@@ -2,12 +2,9 @@
 #include "hubot/testing/harness.hpp"
 
 #include <fcntl.h>
-#include <pthread.h>
-#include <sched.h>
 #include <sys/file.h>
 #include <unistd.h>
 
-#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -118,14 +115,8 @@ std::string Harness::single_component_graph(const Catalog& catalog, const std::s
 }
 
 bool realtime_scheduling_allowed() {
-  const char* env = std::getenv("HUBOT_REALTIME");
-  if (env && std::string(env) == "0") return false;
   bool ok = false;
-  std::thread([&ok] {
-    sched_param sp{};
-    sp.sched_priority = 10;
-    ok = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
-  }).join();
+  std::thread([&ok] { ok = become_realtime(); }).join();  // a thread of its own: asking changes it
   return ok;
 }
 

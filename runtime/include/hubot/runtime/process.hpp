@@ -98,6 +98,12 @@ class Process {
   std::unique_ptr<Impl> impl_;
 };
 
+/// What control-loop threads do (ThreadPriority::kRealtime, and the timer thread when it ticks
+/// one): ask for SCHED_FIFO unless HUBOT_REALTIME=0. On a real-time kernel it bounds their
+/// lateness; on some virtual machines it makes every wake-up slower (docs/performance.md).
+/// Quietly stays at normal priority when the process may not; true if the calling thread got it.
+bool become_realtime();
+
 /// Set by SIGINT/SIGTERM handlers installed by `install_stop_signals()`.
 std::atomic<bool>& stop_signal();
 void install_stop_signals();
