@@ -180,7 +180,7 @@ void run_runtime(int domain, bool source, bool sink, const std::string& file, do
     for (const auto& p : g.problems) std::fprintf(stderr, "%s\n", p.str().c_str());
     std::exit(1);
   }
-  hubot::Process p({domain, hubot::ClockKind::kWall, "bench", {}, {}, {}});
+  hubot::Process p({domain, hubot::ClockKind::kWall, "bench", {}, {}, {}, {}});
   for (const auto& c : g.components) p.add(c);
   p.start();
   p.run(std::chrono::nanoseconds(static_cast<std::int64_t>(seconds * 1e9)));

@@ -125,7 +125,7 @@ Figures raw_udp(double seconds) {
 std::unique_ptr<hubot::Process> launch(const hubot::Catalog& catalog, const std::string& yaml, const std::string& name) {
   const auto g = hubot::check_graph_text(yaml, name + ".yaml", {}, catalog);
   if (!g.ok()) throw std::runtime_error(g.problems[0].str());
-  auto p = std::make_unique<hubot::Process>(hubot::ProcessOptions{97, hubot::ClockKind::kWall, name, {}, {}, {}});
+  auto p = std::make_unique<hubot::Process>(hubot::ProcessOptions{97, hubot::ClockKind::kWall, name, {}, {}, {}, {}});
   for (const auto& c : g.components) p->add(c);
   p->start();
   return p;

@@ -155,7 +155,7 @@ std::unique_ptr<WallRun> start_wall(const std::string& yaml) {
   EXPECT_TRUE(g.ok()) << (g.ok() ? "" : g.problems[0].str());
   auto run = std::make_unique<WallRun>();
   run->process = std::make_unique<Process>(
-      ProcessOptions{hubot::testing::isolated_domain(), ClockKind::kWall, "wall-test", {}, {}, {}});
+      ProcessOptions{hubot::testing::isolated_domain(), ClockKind::kWall, "wall-test", {}, {}, {}, {}});
   WallRun* r = run.get();
   QosProfile q;
   q.depth = 10000;
@@ -236,7 +236,7 @@ std::unique_ptr<Process> run_talker(const std::string& params, std::chrono::mill
                                   "rt.yaml", {}, catalog());
   EXPECT_TRUE(g.ok()) << (g.ok() ? "" : g.problems[0].str());
   auto p = std::make_unique<Process>(
-      ProcessOptions{hubot::testing::isolated_domain(), ClockKind::kWall, "rt-test", {}, {}, {}});
+      ProcessOptions{hubot::testing::isolated_domain(), ClockKind::kWall, "rt-test", {}, {}, {}, {}});
   QosProfile q;
   q.depth = 100000;
   reader = p->dds().create_reader("chatter", "hubot::msg::PoseStamped", q, [&heard] {

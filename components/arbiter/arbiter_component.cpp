@@ -59,6 +59,17 @@ class ArbiterComponent : public Component {
     ctx.subscribe<msg::GuidingPath>("learner/guiding_path", [this](const msg::GuidingPath& p) { on_path(p); });
     ctx.subscribe<msg::Landmarks>("vision/landmarks", [this](const msg::Landmarks& l) { on_landmarks(l); });
     ctx.subscribe<msg::ArbiterRequest>("arbiter/request", [this](const msg::ArbiterRequest& r) { on_request(r); });
+    // Only this arbiter commands the robot: another writer of robot/servo_cp (refused by the
+    // robot's side) is an alarm, and the arbiter stays fully manual while it is there.
+    ctx.on_writer_alarm([this](const WriterAlarm& a) {
+      if (!a.alarm()) {
+        arbiter_.alarm({});
+        return;
+      }
+      std::string others;
+      for (const auto& o : a.others) others += (others.empty() ? "'" : ", '") + o + "'";
+      arbiter_.alarm("second writer of " + a.topic + ": " + others + " (its commands are refused)");
+    });
     if (model_) anchor();
     // The cycle runs on each robot state (the robot's own rate, 1 kHz on the rig: no timer phase
     // between a state and the command made from it); a 1 kHz watchdog runs it when no state

@@ -72,7 +72,7 @@ class Player : public Component {
     Output o;
     if (only_.empty() || only_.count(c.topic)) {
       const auto r = remap_.find(c.topic);
-      TopicInfo t{r == remap_.end() ? c.topic : r->second, c.schema_id ? reader_->schemas().at(c.schema_id).name : "", {}};
+      TopicInfo t{r == remap_.end() ? c.topic : r->second, c.schema_id ? reader_->schemas().at(c.schema_id).name : "", {}, {}};
       if (t.type.empty()) throw std::runtime_error(input_ + ": topic '" + c.topic + "' has no schema: its type is unknown");
       // Publish with the QoS the graph uses for the topic, so that its readers match.
       for (const auto& g : ctx_.topics())

@@ -28,6 +28,8 @@ class RavenBridge : public Component {
         .param_string("raven_host", "127.0.0.1", "the Raven control computer (UDP)")
         .param_int("raven_port", kCommandPort, "", {1, 65535}, "its command port")
         .param_int("state_port", kStatePort, "", {1, 65535}, "port the Raven's state packets arrive on")
+        .param_int("state_source_port", -1, "", {-1, 65535},
+                   "port the Raven sends its state from (-1: raven_port, as the Raven II does; 0: any port of raven_host)")
         .param_double("max_step", 0.003, "m", {1e-6, 0.015}, "most one packet moves a tool tip")
         .param_double("max_rotation", 5.0, "deg", {0.01, 30.0}, "most one packet turns a tool")
         .param_double("max_grasp_step", 0.05, "rad", {0.002, 0.5}, "most one packet opens or closes a jaw")
@@ -55,6 +57,10 @@ class RavenBridge : public Component {
     state_.header().frame_id(ctx.param<std::string>("frame"));
 
     const auto state_port = static_cast<std::uint16_t>(ctx.param<std::int64_t>("state_port"));
+    // State datagrams are taken from the Raven alone: its address and port.
+    raven_ = Sender{resolve_ipv4(raven_host_), 0};
+    const std::int64_t source_port = ctx.param<std::int64_t>("state_source_port");
+    raven_.port = static_cast<std::uint16_t>(source_port < 0 ? raven_port_ : source_port);
     if (ctx.simulated_clock()) {
       auto local = std::make_unique<LocalSocket>(state_port);
       local->on_arrival([t = ctx.trigger([this] { on_states(); }, "states")] { t.notify(); });
@@ -127,7 +133,17 @@ class RavenBridge : public Component {
 
   void on_states() {
     const double now = now_s();
-    for (long n; (n = socket_->receive(buffer_)) >= 0;) {
+    Sender from;
+    for (long n; (n = socket_->receive(buffer_, &from)) >= 0;) {
+      if (from.address != raven_.address || (raven_.port != 0 && from.port != raven_.port)) {
+        link_.refuse_sender();
+        if (!stranger_logged_) {
+          ctx_.log().warn("a state datagram from {} refused: the Raven is {}{}", to_string(from), to_string(raven_),
+                          raven_.port == 0 ? " (any port)" : "");
+          stranger_logged_ = true;
+        }
+        continue;
+      }
       const auto datagram = std::span(buffer_).first(std::min<std::size_t>(static_cast<std::size_t>(n), buffer_.size()));
       if (link_.receive_state(datagram, now)) publish(true);
     }
@@ -193,6 +209,8 @@ class RavenBridge : public Component {
   std::unique_ptr<DatagramSocket> socket_;
   std::string raven_host_;
   std::uint16_t raven_port_;
+  Sender raven_;
+  bool stranger_logged_ = false;
   std::vector<std::uint8_t> buffer_;
   msg::RobotState state_;
   std::uint32_t seq_ = 0;

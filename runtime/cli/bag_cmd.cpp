@@ -45,7 +45,7 @@ int run_alone(const std::string& command, const std::string& type, const YAML::N
   }
   install_stop_signals();
   try {
-    Process p({domain, ClockKind::kWall, "hubot-" + name, {}, "", ""});
+    Process p({domain, ClockKind::kWall, "hubot-" + name, {}, "", "", ""});
     p.add(checked.components.front());
     p.start();
     std::cerr << "hubot " << command << ": " << what << " (Ctrl-C to stop)\n";

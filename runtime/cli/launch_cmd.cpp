@@ -134,7 +134,8 @@ int launch(const LaunchOptions& o) {
   install_stop_signals();
   const auto wall0 = std::chrono::steady_clock::now();
   try {
-    Process p({g.graph.domain, g.graph.clock, g.graph.name + "/" + group, graph_topics(g), o.file, g.graph.text});
+    Process p({g.graph.domain, g.graph.clock, g.graph.name + "/" + group, graph_topics(g), o.file, g.graph.text,
+               g.graph.name});
     for (const auto* rc : selected) p.add(*rc);
     p.start();
     std::cerr << "hubot: graph '" << g.graph.name << "' process '" << group << "': "

@@ -1,4 +1,5 @@
 // hubot topic list | echo | hz | pub: any registered type, through the type-driven codec.
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <condition_variable>
@@ -302,7 +303,7 @@ int topic_pub(const TopicOptions& o, const std::string& topic, const std::string
     }
     qos = it->second;
   }
-  auto writer = session.create_writer(topic, type, qos);
+  auto writer = session.create_writer(topic, type, qos, "hubot topic pub (pid " + std::to_string(getpid()) + ")");
   const auto match_until = Clock::now() + std::chrono::seconds(2);
   while (writer->matched_readers() == 0 && Clock::now() < match_until)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));

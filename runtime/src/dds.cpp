@@ -3,6 +3,7 @@
 // components and generic tools (recorder, CLI) can share the participant.
 #include "hubot/runtime/dds.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <cstring>
@@ -143,6 +144,18 @@ std::uint64_t hash_prefix(const frtps::GuidPrefix_t& p) {
   return h;
 }
 
+constexpr std::string_view kIdentityTag = "hubot-writer:";
+
+/// The identity a writer announced in its user data, or its participant for a writer that
+/// announces none (another DDS application).
+std::string announced_identity(const std::vector<frtps::octet>& data, const frtps::GUID_t& guid) {
+  const std::string s(data.begin(), data.end());
+  if (s.rfind(kIdentityTag, 0) == 0 && s.size() > kIdentityTag.size()) return s.substr(kIdentityTag.size());
+  std::ostringstream o;
+  o << "a writer of participant " << guid.guidPrefix << " (no Hubot identity)";
+  return o.str();
+}
+
 template <class QosT>
 QosProfile profile_from(const QosT& q) {
   QosProfile p;
@@ -195,7 +208,47 @@ struct DdsSession::Impl : public fdds::DomainParticipantListener {
     return lost.erase({writer, seq}) > 0;
   }
 
+  // Writers by id, local and remote, with the identity they announce.
+  struct KnownWriter {
+    std::string topic;
+    std::string identity;
+    bool local = false;
+    std::uint64_t order = 0;
+  };
+  std::map<std::uint64_t, KnownWriter> writers;  // under discovery_mutex
+  bool local_only = false;
+  std::uint64_t writer_order = 0;
+  std::mutex changed_mutex;  // held while the callback runs, so removing it waits for it
+  std::function<void(const std::string&)> writers_changed;
+
+  void writer_seen(std::uint64_t id, const std::string& topic, std::string identity, bool local, bool alive) {
+    {
+      std::lock_guard<std::mutex> lock(discovery_mutex);
+      auto it = writers.find(id);
+      if (!alive) {
+        if (it == writers.end() || (it->second.local && !local)) return;
+        writers.erase(it);
+      } else if (it == writers.end()) {
+        writers.emplace(id, KnownWriter{topic, std::move(identity), local, ++writer_order});
+      } else {
+        if (!it->second.local) it->second.identity = std::move(identity);
+        return;  // already known (a QoS change, or the announcement of a local writer)
+      }
+    }
+    std::lock_guard<std::mutex> lock(changed_mutex);
+    if (writers_changed) writers_changed(topic);
+  }
+
   void on_publisher_discovery(fdds::DomainParticipant*, frtps::WriterDiscoveryInfo&& info) override {
+    const bool alive = info.status == frtps::WriterDiscoveryInfo::DISCOVERED_WRITER ||
+                       info.status == frtps::WriterDiscoveryInfo::CHANGED_QOS_WRITER;
+    // Only writers that can reach this participant's readers: none for a closed world (a
+    // simulated graph), those in the default partition otherwise (not another simulated graph's).
+    const auto parts = info.info.m_qos.m_partition.names();
+    const bool reaches = !local_only && (parts.empty() || std::find(parts.begin(), parts.end(), "") != parts.end());
+    if (reaches)
+      writer_seen(hash_guid(info.info.guid()), info.info.topicName().to_string(),
+                  announced_identity(info.info.m_qos.m_userData.data_vec(), info.info.guid()), false, alive);
     update(info.status == frtps::WriterDiscoveryInfo::DISCOVERED_WRITER ||
                info.status == frtps::WriterDiscoveryInfo::CHANGED_QOS_WRITER,
            hash_guid(info.info.guid()), info.info.topicName().to_string(),
@@ -249,9 +302,13 @@ namespace {
 
 class WriterImpl : public DdsWriter {
  public:
-  WriterImpl(fdds::Publisher* pub, fdds::DataWriter* w, DdsSession::Impl& session)
-      : pub_(pub), writer_(w), session_(session) {}
-  ~WriterImpl() override { pub_->delete_datawriter(writer_); }
+  WriterImpl(fdds::Publisher* pub, fdds::DataWriter* w, DdsSession::Impl& session, std::string topic)
+      : pub_(pub), writer_(w), session_(session), topic_(std::move(topic)) {}
+  ~WriterImpl() override {
+    const std::uint64_t id = hash_guid(writer_->guid());
+    pub_->delete_datawriter(writer_);
+    session_.writer_seen(id, topic_, {}, true, false);
+  }
   bool write(const void* sample) override {
     Envelope e;
     e.typed_in = sample;
@@ -284,6 +341,7 @@ class WriterImpl : public DdsWriter {
   fdds::Publisher* pub_;
   fdds::DataWriter* writer_;
   DdsSession::Impl& session_;
+  std::string topic_;
   std::uint64_t written_ = 0;
 };
 
@@ -365,6 +423,7 @@ DdsSession::DdsSession(int domain, const std::string& participant_name, bool loc
   udp->receiveBufferSize = 4 * 1024 * 1024;
   pqos.transport().user_transports.push_back(udp);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
+  impl_->local_only = local_only;
   impl_->participant = factory->create_participant(static_cast<fdds::DomainId_t>(domain), pqos, impl_.get(),
                                                    fdds::StatusMask::none());
   if (!impl_->participant) {
@@ -396,6 +455,7 @@ DdsSession::DdsSession(int domain, const std::string& participant_name, bool loc
 }
 
 DdsSession::~DdsSession() {
+  on_writers_changed(nullptr);
   if (impl_->participant) {
     impl_->participant->set_listener(nullptr);
     impl_->participant->delete_contained_entities();
@@ -407,13 +467,37 @@ int DdsSession::domain() const { return static_cast<int>(impl_->participant->get
 
 std::shared_ptr<DdsWriter> DdsSession::create_writer(const std::string& topic,
                                                      const std::string& type,
-                                                     const QosProfile& qos) {
+                                                     const QosProfile& qos,
+                                                     const std::string& identity) {
   fdds::Topic* t = impl_->topic(topic, type);
   fdds::DataWriterQos wqos = impl_->publisher->get_default_datawriter_qos();
   apply(wqos, qos);
+  const std::string who = identity.empty() ? impl_->participant->get_qos().name().to_string() : identity;
+  const std::string announced = std::string(kIdentityTag) + who;
+  wqos.user_data().data_vec(std::vector<frtps::octet>(announced.begin(), announced.end()));
   fdds::DataWriter* w = impl_->publisher->create_datawriter(t, wqos, nullptr);
   if (!w) throw std::runtime_error("cannot create a writer on topic '" + topic + "'");
-  return std::make_shared<WriterImpl>(impl_->publisher, w, *impl_);
+  auto writer = std::make_shared<WriterImpl>(impl_->publisher, w, *impl_, topic);
+  impl_->writer_seen(hash_guid(w->guid()), topic, who, true, true);
+  return writer;
+}
+
+std::vector<WriterIdentity> DdsSession::writers_of(const std::string& topic) const {
+  std::vector<std::pair<std::uint64_t, WriterIdentity>> found;
+  {
+    std::lock_guard<std::mutex> lock(impl_->discovery_mutex);
+    for (const auto& [id, w] : impl_->writers)
+      if (w.topic == topic) found.push_back({w.order, WriterIdentity{id, w.identity, w.local}});
+  }
+  std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<WriterIdentity> out;
+  for (auto& [order, w] : found) out.push_back(std::move(w));
+  return out;
+}
+
+void DdsSession::on_writers_changed(std::function<void(const std::string&)> callback) {
+  std::lock_guard<std::mutex> lock(impl_->changed_mutex);
+  impl_->writers_changed = std::move(callback);
 }
 
 std::unique_ptr<DdsReader> DdsSession::create_reader(const std::string& topic,

@@ -15,6 +15,7 @@
 #include <map>
 #include <mutex>
 #include <queue>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -67,7 +68,88 @@ std::shared_ptr<spdlog::logger> make_logger(const std::string& name) {
 }  // namespace
 
 class Strand;
+
 class ComponentHost;
+
+/// A single-writer topic's rule in this process (commands to the robot): its readers obey one
+/// writer, the one whose identity the graph names (or, when the graph names none, the one
+/// writer there is), and refuse every other. Two writers with the graph's identity are a
+/// contest: both refused. Every change of the topic's writers goes to the components that
+/// asked (Context::on_writer_alarm).
+class WriterGuard {
+ public:
+  WriterGuard(std::string topic, std::string expected, DdsSession& session)
+      : topic_(std::move(topic)), expected_(std::move(expected)), session_(session) {}
+
+  const std::string& topic() const { return topic_; }
+  /// Reader's fast path: one relaxed load, no lock.
+  bool accepts(std::uint64_t writer) const { return writer != 0 && owner_.load(std::memory_order_acquire) == writer; }
+
+  /// Recomputes the owner from the writers alive now; true if the alarm state changed.
+  bool refresh() {
+    const auto writers = session_.writers_of(topic_);
+    std::uint64_t owner = 0;
+    if (!expected_.empty()) {
+      int candidates = 0;
+      for (const auto& w : writers)
+        if (w.identity == expected_) {
+          ++candidates;
+          owner = w.id;
+        }
+      if (candidates != 1) owner = 0;  // none yet, or a contest
+    } else {
+      const std::uint64_t current = owner_.load();
+      const bool alive = std::any_of(writers.begin(), writers.end(), [&](const auto& w) { return w.id == current; });
+      owner = alive ? current : (writers.size() == 1 ? writers.front().id : 0);
+    }
+    WriterAlarm a;
+    a.topic = topic_;
+    for (const auto& w : writers) {
+      if (w.id == owner)
+        a.owner = w.identity;
+      else
+        a.others.push_back(w.identity);
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    owner_.store(owner, std::memory_order_release);
+    const bool changed = a.others != state_.others || a.owner != state_.owner;
+    state_ = std::move(a);
+    return changed;
+  }
+
+  WriterAlarm state() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return state_;
+  }
+
+  /// A sample refused: the first from each writer is logged.
+  void refused(std::uint64_t writer, spdlog::logger& log) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (logged_.count(writer)) return;  // the refusal path of a flood: no allocation
+    }
+    std::string who = "an unidentified writer (not yet discovered)";
+    for (const auto& w : session_.writers_of(topic_))
+      if (w.id == writer) who = "'" + w.identity + "'";
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!logged_.insert(writer).second) return;
+    log.warn("{}: refused a sample from {}: {}", topic_, who,
+             state_.owner.empty() ? std::string("no writer is obeyed (") +
+                                        (expected_.empty() ? "more than one writer" : "the graph's writer '" + expected_ + "' is not there alone") + ")"
+                                  : "only '" + state_.owner + "' is obeyed");
+  }
+
+  std::vector<ComponentHost*> watchers;  // under the process's guard mutex
+
+ private:
+  std::string topic_;
+  std::string expected_;
+  DdsSession& session_;
+  std::atomic<std::uint64_t> owner_{0};
+  mutable std::mutex mutex_;
+  WriterAlarm state_;
+  std::set<std::uint64_t> logged_;
+};
 
 /// Something that makes a component's callback run: a subscription or a timer.
 struct Source {
@@ -235,8 +317,18 @@ class TimerQueue {
 };
 
 struct Process::Impl {
+  ~Impl() {
+    if (session) session->on_writers_changed(nullptr);
+  }
   ProcessOptions options;
   std::unique_ptr<DdsSession> session;
+  // Single-writer topics this process reads or writes (they outlive the hosts that watch them).
+  std::mutex guard_mutex;
+  std::map<std::string, std::unique_ptr<WriterGuard>> guards;
+  WriterGuard& guard(const std::string& topic, ComponentHost& watcher);
+  void unwatch(ComponentHost& watcher);
+  void writers_changed(const std::string& topic);
+  const std::string& graph_name() const { return options.graph_name.empty() ? options.name : options.graph_name; }
   std::vector<std::unique_ptr<ComponentHost>> hosts;
   bool started = false;
   bool stopped = false;
@@ -349,6 +441,25 @@ struct TriggerTarget : Source {
 };
 }  // namespace detail
 
+/// Delivers the changes of single-writer topics (WriterGuard) to a component: logged, and
+/// handed to its on_writer_alarm callback if it has one.
+struct AlarmSource : Source {
+  AlarmSource() : Source("writer alarm") {}
+  void process() override;
+  void post(const std::string& topic) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      topics.insert(topic);
+    }
+    strand->notify(this);
+  }
+  std::mutex mutex;
+  std::set<std::string> topics;
+  std::function<void(const WriterAlarm&)> callback;
+  Process::Impl* proc = nullptr;
+  Strand* strand = nullptr;
+};
+
 class ComponentHost {
  public:
   ComponentHost(Process::Impl& proc, const ResolvedComponent& rc)
@@ -363,6 +474,7 @@ class ComponentHost {
         context_(*this) {}
 
   ~ComponentHost() {
+    proc_.unwatch(*this);  // no more writer alarms to this host
     // Readers hold callbacks into the strand: the component and its sources go first.
     strand_.disable();
     component_.reset();
@@ -419,6 +531,7 @@ class ComponentHost {
   std::vector<std::shared_ptr<CountingWriter>> writers;
   std::vector<TimerSource*> timers;
   std::vector<FdSource*> fd_sources;  // own thread only
+  AlarmSource* alarms = nullptr;       // when it reads or writes a single-writer topic
   TimerQueue own_timers;  // own thread only
   std::vector<std::pair<std::string, std::shared_ptr<std::atomic<std::uint64_t>>>> counters;
   std::vector<std::pair<std::string, std::unique_ptr<Histogram>>> histograms;
@@ -513,6 +626,78 @@ void Trigger::notify() const {
   if (target_) target_->strand->notify(target_);
 }
 
+void AlarmSource::process() {
+  pending.store(0, std::memory_order_release);
+  std::set<std::string> changed;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    changed.swap(topics);
+  }
+  for (const auto& topic : changed) {
+    WriterAlarm a;
+    {
+      std::lock_guard<std::mutex> lock(proc->guard_mutex);
+      auto it = proc->guards.find(topic);
+      if (it == proc->guards.end()) continue;
+      a = it->second->state();
+    }
+    auto& log = strand->host().logger();
+    if (a.alarm()) {
+      std::string others;
+      for (const auto& o : a.others) others += (others.empty() ? "'" : ", '") + o + "'";
+      log.warn("{}: another writer: {}; refused{}", a.topic, others,
+               a.owner.empty() ? ", and no writer is obeyed" : ", obeying '" + a.owner + "'");
+    } else if (!a.owner.empty()) {
+      log.info("{}: one writer, '{}'", a.topic, a.owner);
+    }
+    if (callback) strand->host().guarded(*this, [&] { callback(a); });
+  }
+}
+
+WriterGuard& Process::Impl::guard(const std::string& topic, ComponentHost& watcher) {
+  if (!watcher.alarms) {
+    auto source = std::make_unique<AlarmSource>();
+    source->proc = this;
+    source->strand = &watcher.strand();
+    watcher.strand().add(source.get());
+    watcher.alarms = source.get();
+    watcher.sources.push_back(std::move(source));
+  }
+  WriterGuard* g = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(guard_mutex);
+    auto& slot = guards[topic];
+    if (!slot) {
+      std::string expected;
+      for (const auto& t : options.topics)
+        if (t.topic == topic && !t.writer.empty()) expected = writer_identity(graph_name(), t.writer);
+      slot = std::make_unique<WriterGuard>(topic, expected, *session);
+    }
+    g = slot.get();
+    if (std::find(g->watchers.begin(), g->watchers.end(), &watcher) == g->watchers.end()) g->watchers.push_back(&watcher);
+  }
+  return *g;
+}
+
+void Process::Impl::unwatch(ComponentHost& watcher) {
+  std::lock_guard<std::mutex> lock(guard_mutex);
+  for (auto& [topic, g] : guards) std::erase(g->watchers, &watcher);
+}
+
+void Process::Impl::writers_changed(const std::string& topic) {
+  std::vector<ComponentHost*> watchers;
+  {
+    std::lock_guard<std::mutex> lock(guard_mutex);
+    auto it = guards.find(topic);
+    if (it == guards.end() || !it->second->refresh()) return;
+    watchers = it->second->watchers;
+  }
+  // Outside the lock: a post may run the component's strand on this thread at once.
+  for (ComponentHost* h : watchers) h->alarms->post(topic);
+}
+
+std::string writer_identity(const std::string& graph, const std::string& component) { return graph + "/" + component; }
+
 namespace {
 
 struct SubscriptionSource : Source {
@@ -531,6 +716,11 @@ struct SubscriptionSource : Source {
     pending.store(0, std::memory_order_release);
     SampleInfo info;
     while (reader->take(sample, info)) {
+      if (guard && !guard->accepts(info.writer_id)) {
+        refused.add();
+        guard->refused(info.writer_id, strand->host().logger());
+        continue;
+      }
       info.receive_time = nanoseconds(process_.now_ns());
       strand->host().guarded(*this, [&] { delivery(sample, info); });
     }
@@ -539,6 +729,8 @@ struct SubscriptionSource : Source {
   detail::Delivery delivery;
   std::unique_ptr<eprosima::fastdds::dds::TopicDataType> support;
   void* sample;
+  WriterGuard* guard = nullptr;  // a single-writer topic: samples of other writers are refused
+  Counter refused;
   std::unique_ptr<DdsReader> reader;
   Strand* strand = nullptr;
   Process::Impl& process_;
@@ -584,7 +776,7 @@ std::vector<TopicInfo> graph_topics(const CheckedGraph& g) {
     for (const auto& rc : g.components)
       for (const auto& p : rc.ports) {
         if ((p.spec.direction == PortDirection::kOutput) != outputs || out.count(p.topic)) continue;
-        out[p.topic] = TopicInfo{p.topic, p.spec.type, p.qos};
+        out[p.topic] = TopicInfo{p.topic, p.spec.type, p.qos, outputs ? rc.entry->full_name() : std::string()};
       }
   std::vector<TopicInfo> v;
   for (auto& [k, t] : out) v.push_back(std::move(t));
@@ -637,7 +829,10 @@ bool Context::simulated_clock() const {
 std::shared_ptr<detail::Writer> Context::make_writer(std::string_view port_topic,
                                                      std::string_view type) {
   const ResolvedPort& p = host_.port(port_topic, PortDirection::kOutput, type);
-  auto w = host_.proc().session->create_writer(p.topic, p.spec.type, p.qos);
+  auto& proc = host_.proc();
+  if (p.qos.single_writer) proc.guard(p.topic, host_);
+  auto w = proc.session->create_writer(p.topic, p.spec.type, p.qos, writer_identity(proc.graph_name(), host_.name()));
+  if (p.qos.single_writer) proc.writers_changed(p.topic);
   auto counting = std::make_shared<ComponentHost::CountingWriter>(std::move(w), p.topic);
   host_.writers.push_back(counting);
   return counting;
@@ -654,9 +849,22 @@ void Context::make_reader(std::string_view port_topic, std::string_view type,
   s->strand = &host_.strand();
   host_.strand().add(s);
   host_.sources.push_back(std::move(source));
+  if (p.qos.single_writer) {
+    s->guard = &host_.proc().guard(p.topic, host_);
+    s->refused = counter(p.topic + " refused (not its writer)");
+    host_.proc().writers_changed(p.topic);
+  }
   Strand* strand = &host_.strand();
   s->reader = host_.proc().session->create_reader(p.topic, p.spec.type, p.qos,
                                                   [strand, s] { strand->notify(s); });
+}
+
+void Context::on_writer_alarm(std::function<void(const WriterAlarm&)> callback) {
+  if (host_.proc().started)
+    throw std::logic_error("component '" + host_.name() + "': on_writer_alarm is set in the constructor or on_start");
+  if (!host_.alarms)
+    throw std::logic_error("component '" + host_.name() + "' asks for writer alarms but reads or writes no single-writer topic (create its port first)");
+  host_.alarms->callback = std::move(callback);
 }
 
 void Context::timer(nanoseconds period, std::function<void()> callback, std::string name) {
@@ -747,7 +955,7 @@ std::vector<TopicInfo> Context::topics() const {
     for (const auto& e : proc.session->discovered()) {
       if (!e.writer) continue;
       const bool known = std::any_of(out.begin(), out.end(), [&](const TopicInfo& t) { return t.topic == e.topic; });
-      if (!known) out.push_back({e.topic, e.type, e.qos});
+      if (!known) out.push_back({e.topic, e.type, e.qos, {}});
     }
   }
   return out;
@@ -770,7 +978,9 @@ std::shared_ptr<const RawSubscription> Context::subscribe_raw(const TopicInfo& t
 }
 
 std::shared_ptr<RawPublisher> Context::publisher_raw(const TopicInfo& topic) {
-  return std::make_shared<RawWriter>(host_.proc().session->create_writer(topic.topic, topic.type, topic.qos));
+  auto& proc = host_.proc();
+  return std::make_shared<RawWriter>(
+      proc.session->create_writer(topic.topic, topic.type, topic.qos, writer_identity(proc.graph_name(), host_.name())));
 }
 
 // ---------------------------------------------------------------------------------------
@@ -780,6 +990,8 @@ Process::Process(const ProcessOptions& options) : impl_(std::make_unique<Impl>()
   impl_->options = options;
   impl_->session = std::make_unique<DdsSession>(options.domain, options.name,
                                                 options.clock == ClockKind::kSimulated);
+  Impl* impl = impl_.get();
+  impl_->session->on_writers_changed([impl](const std::string& topic) { impl->writers_changed(topic); });
 }
 
 Process::~Process() { stop(); }

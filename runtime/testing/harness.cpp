@@ -153,7 +153,7 @@ void Harness::load(const std::string& graph_yaml, ClockKind clock) {
     throw std::invalid_argument(all);
   }
   ProcessOptions o{isolated_domain(), clock, "hubot-harness", graph_topics(graph_), "<harness graph>",
-                   graph_yaml};
+                   graph_yaml, "hubot-harness"};
   process_ = std::make_unique<Process>(o);
   for (const auto& rc : graph_.components) process_->add(rc);
 }
@@ -173,6 +173,16 @@ std::shared_ptr<DdsWriter> Harness::make_writer(const std::string& topic, const 
   QosProfile q = port->qos;
   q.single_writer = false;
   return process_->dds().create_writer(topic, type, q);
+}
+
+std::shared_ptr<DdsWriter> Harness::make_foreign_writer(const std::string& topic, const std::string& type,
+                                                      const std::string& identity) {
+  const ResolvedPort* port = find_port(topic, PortDirection::kInput);
+  if (!port) port = find_port(topic, PortDirection::kOutput);
+  if (!port) throw std::invalid_argument("no component reads or writes '" + topic + "'");
+  if (port->spec.type != type)
+    throw std::invalid_argument("topic '" + topic + "' carries " + port->spec.type + ", not " + type);
+  return process_->dds().create_writer(topic, type, port->qos, identity);
 }
 
 std::unique_ptr<DdsReader> Harness::make_reader(const std::string& topic, const std::string& type,

@@ -185,3 +185,39 @@ TEST(ArbiterComponent, RecordsAndReplaysOnRequestInFullyManual) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(ArbiterComponent, ASecondWriterOfTheRobotsCommandsIsAnAlarmThatHoldsFullyManual) {
+  Bench b;
+  b.send_path();
+  b.tick();
+  b.press(false, true);
+  b.tick();
+  ASSERT_EQ(b.states.last().mode(), msg::MODE_HAPTIC_GUIDANCE);
+  {
+    auto intruder = b.h.foreign_publisher<msg::RobotCommand>("robot/servo_cp", "hubot topic pub (pid 1)");
+    b.tick();
+    EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL);
+    EXPECT_EQ(b.states.last().reason(),
+              "second writer of robot/servo_cp: 'hubot topic pub (pid 1)' (its commands are refused)");
+    // The surgeon keeps the robot (teleoperation goes on) but cannot hand it to Hubot.
+    EXPECT_EQ(b.commands.last().kind(), msg::COMMAND_INCREMENT);
+    b.press(false, false);
+    b.tick();
+    b.press(false, true);
+    b.tick();
+    EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL);
+    EXPECT_THAT(b.states.last().reason(), ::testing::HasSubstr("second writer"));
+  }
+  // The other writer gone: collaboration when the surgeon asks again.
+  b.tick();
+  b.press(false, false);
+  b.tick();
+  b.press(false, true);
+  b.tick();
+  EXPECT_EQ(b.states.last().mode(), msg::MODE_HAPTIC_GUIDANCE) << b.states.last().reason();
+  EXPECT_TRUE(b.h.failures().empty());
+}
+
+}  // namespace

@@ -273,6 +273,7 @@ ArbiterCommand Arbiter::cycle(double now_s) {
   }
   in.segment_end = segment_done_;
   in.tool_near = rok && tool_near();
+  in.alarm = alarm_;
   machine_.update(in);
   const Mode now_mode = machine_.mode();
   if (now_mode == Mode::kAutomated && (before != Mode::kAutomated || step_back_edge)) start_automated(now_s);

@@ -28,6 +28,12 @@ bool ModeMachine::update(const ModeInputs& in) {
     collaborating_ = false;
     return set(Mode::kFullyManual, "master state stale or invalid: robot held");
   }
+  if (!in.alarm.empty()) {
+    collaborating_ = false;
+    const bool changed = set(Mode::kFullyManual, std::string(in.alarm));
+    if (reason_ != in.alarm) reason_ = in.alarm;
+    return changed;
+  }
   if (in.takeover) {
     collaborating_ = false;
     return set(Mode::kFullyManual, "takeover pedal");

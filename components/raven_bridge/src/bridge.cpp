@@ -60,7 +60,15 @@ bool RavenCommander::receive_state(std::span<const std::uint8_t> datagram, doubl
     reject("bad run level");
     return false;
   }
+  const bool up = link_up(now_s);
+  // A jump forward beyond what the link timeout allows is not adopted: one spoofed packet
+  // with a high sequence would otherwise make every real state "stale".
+  if (up && p.sequence - last_state_sequence_ > o_.envelope.sequence_jump) {
+    reject("sequence jump");
+    return false;
+  }
   Measured m;
+  const RigEnvelope& env = o_.envelope;
   for (int arm = 0; arm < 2; ++arm) {
     const auto a = static_cast<std::size_t>(arm);
     if (p.qw[a] == 0) {  // the absolute controller's "no valid state yet"
@@ -75,11 +83,25 @@ bool RavenCommander::receive_state(std::span<const std::uint8_t> datagram, doubl
     m.arms[a].position = Eigen::Vector3d(p.delx[a], p.dely[a], p.delz[a]) * 1e-6;
     m.arms[a].orientation = q.normalized();
     m.arms[a].grasp = p.grasp[a] * 1e-3;
+    const Eigen::Vector3d& x = m.arms[a].position;
+    if (!env.tool_inside(x.x(), x.y(), x.z())) {
+      reject("outside the workspace");
+      return false;
+    }
+    if (!env.jaw_inside(m.arms[a].grasp)) {
+      reject("jaw out of range");
+      return false;
+    }
+    // No faster than a tool can move since the last state taken.
+    if (up && (x - measured_.arms[a].position).norm() > env.tool_speed * (now_s - measured_.time_s) + env.tool_jitter) {
+      reject("faster than a tool moves");
+      return false;
+    }
   }
   m.level = static_cast<RunLevel>(p.surgeon_mode);
   m.time_s = now_s;
   m.echoed = p.version;
-  if (link_up(now_s)) states_missed_ += p.sequence - last_state_sequence_ - 1;
+  if (up) states_missed_ += p.sequence - last_state_sequence_ - 1;  // at most sequence_jump - 1: never wraps
   measured_ = m;
   last_state_sequence_ = p.sequence;
   ++states_;

@@ -8,7 +8,7 @@ namespace hubot::raven {
 
 struct LocalSocket::Impl {
   std::mutex mutex;
-  std::deque<std::vector<std::uint8_t>> queue;
+  std::deque<std::pair<std::uint16_t, std::vector<std::uint8_t>>> queue;  // sender's port, datagram
   std::function<void()> on_arrival;
 };
 
@@ -48,17 +48,18 @@ bool LocalSocket::send_to(const std::string&, std::uint16_t port, std::span<cons
     Impl* peer = it->second;
     std::lock_guard<std::mutex> peer_lock(peer->mutex);
     if (peer->queue.size() >= kQueueLimit) return false;
-    peer->queue.emplace_back(data.begin(), data.end());
+    peer->queue.emplace_back(port_, std::vector<std::uint8_t>(data.begin(), data.end()));
     tell = peer->on_arrival;
   }
   if (tell) tell();
   return true;
 }
 
-long LocalSocket::receive(std::vector<std::uint8_t>& buffer) {
+long LocalSocket::receive(std::vector<std::uint8_t>& buffer, Sender* from) {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   if (impl_->queue.empty()) return -1;
-  const std::vector<std::uint8_t>& d = impl_->queue.front();
+  const std::vector<std::uint8_t>& d = impl_->queue.front().second;
+  if (from) *from = Sender{0x7f000001u, impl_->queue.front().first};
   const std::size_t n = std::min(d.size(), buffer.size());
   std::copy_n(d.begin(), n, buffer.begin());
   const long size = static_cast<long>(d.size());

@@ -384,3 +384,39 @@ TEST(RavenBridge, StatePacketsLostWhileTheLinkIsUpAreCounted) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(RavenBridge, ASpoofedStateOutsideTheEnvelopeIsRefusedAndTheRealStatesGoOn) {
+  // One spoofed datagram: position 2 147 m, grasp 2 147 483 rad, sequence far above the last.
+  // It is refused, the real states after it are taken, and nothing wraps.
+  Loop l;
+  l.run(0.1);
+  const std::uint64_t taken = l.bridge.states();
+  auto spoof = [&](auto edit) {
+    Packet p = l.raven.state_packet();
+    edit(p);
+    return encode(p);
+  };
+  EXPECT_FALSE(l.bridge.receive_state(spoof([](Packet& p) {
+    p.sequence += 1000000;
+    p.delx[0] = 2147000000;
+    p.grasp[0] = 2147483647;
+  }), l.t));
+  EXPECT_FALSE(l.bridge.receive_state(spoof([](Packet& p) { p.sequence += 1; p.delx[0] = 2147000000; }), l.t));
+  EXPECT_FALSE(l.bridge.receive_state(spoof([](Packet& p) { p.sequence += 1; p.grasp[1] = 3000; }), l.t));
+  // Inside the box, but 5 cm from where the tool was a millisecond ago.
+  EXPECT_FALSE(l.bridge.receive_state(spoof([](Packet& p) { p.sequence += 1; p.dely[0] += 50000; }), l.t));
+  l.run(0.1);
+  EXPECT_EQ(l.bridge.states(), taken + 100) << "the real states were refused after the spoof";
+  EXPECT_EQ(l.bridge.link_losses(), 0u);
+  EXPECT_EQ(l.bridge.states_missed(), 4u) << "the four numbers the spoofs took from the Raven's count";
+  const auto& why = l.bridge.rejected();
+  EXPECT_EQ(why.at("sequence jump"), 1u);
+  EXPECT_EQ(why.at("outside the workspace"), 1u);
+  EXPECT_EQ(why.at("jaw out of range"), 1u);
+  EXPECT_EQ(why.at("faster than a tool moves"), 1u);
+  EXPECT_LT((l.bridge.measured().arms[0].position - l.raven.pose()[0].position).norm(), 1e-5);
+}
+
+}  // namespace

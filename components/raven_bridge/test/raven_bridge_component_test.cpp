@@ -130,8 +130,35 @@ components:
     (c.component == "raven" ? raven_wrong : bridge_wrong) = c.value;
   }
   EXPECT_EQ(raven_wrong, 1u);
-  EXPECT_EQ(bridge_wrong, 1u);
+  EXPECT_EQ(bridge_wrong, 0u) << "the bridge takes state datagrams from the Raven alone";
   EXPECT_THAT(h->process().summary(), HasSubstr("rejected wrong size 1"));
+  EXPECT_THAT(h->process().summary(), HasSubstr("rejected not from the Raven 1"));
+}
+
+TEST(RavenLink, OnlyOneWriterCommandsTheRobotAndEveryOtherIsRefusedAndCounted) {
+  auto h = hubot::testing::Harness::from_graph(R"(
+graph: raven_loop
+components:
+  - {name: raven, type: sim_raven}
+  - {name: bridge, type: raven_bridge, params: {use_pedal: false}}
+)");
+  // The graph names no writer of robot/servo_cp: the one there is, is obeyed; a second is not.
+  auto console = h->publisher<msg::RobotCommand>("robot/servo_cp");
+  auto intruder = h->foreign_publisher<msg::RobotCommand>("robot/servo_cp", "hubot topic pub (pid 7)");
+  auto& states = h->probe<msg::RobotState>("robot/measured_cp");
+  h->advance(20ms);
+  for (int i = 0; i < 1000; ++i) {
+    console.publish(circle(0));   // hold at home
+    intruder.publish(circle(1));  // 2.8 cm away
+    h->advance(1ms);
+  }
+  ASSERT_FALSE(states.empty());
+  EXPECT_LT((tip(states.last(), 0) - tip(circle(0), 0)).norm(), 1e-4) << "the robot obeyed the second writer";
+  h->process().stop();
+  std::uint64_t refused = 0;
+  for (const auto& c : h->process().counters())
+    if (c.component == "bridge" && c.name == "robot/servo_cp refused (not its writer)") refused = c.value;
+  EXPECT_EQ(refused, 1000u) << h->process().summary();
 }
 
 // ---------------------------------------------------------------------------------------
@@ -145,7 +172,7 @@ std::unique_ptr<Process> launch(const std::string& yaml, const std::string& name
   static const Catalog catalog = Catalog::load();
   const auto g = check_graph_text(yaml, name + ".yaml", {}, catalog);
   if (!g.ok()) throw std::runtime_error(g.problems[0].str());
-  auto p = std::make_unique<Process>(ProcessOptions{hubot::testing::isolated_domain(), ClockKind::kWall, name, {}, {}, {}});
+  auto p = std::make_unique<Process>(ProcessOptions{hubot::testing::isolated_domain(), ClockKind::kWall, name, {}, {}, {}, {}});
   for (const auto& c : g.components) p->add(c);
   p->start();
   return p;
@@ -308,6 +335,11 @@ TEST(RavenLink, MalformedDatagramsAreCountedByBothSides) {
     intruder.send_to("127.0.0.1", ports.command, small);
     intruder.send_to("127.0.0.1", ports.state, small);
   }
+  // A well-formed state packet from another port: refused all the same.
+  Packet spoof = SimulatedRaven().state_packet();
+  spoof.sequence = 4000000000u;
+  spoof.checksum = checksum(spoof);
+  intruder.send_to("127.0.0.1", ports.state, encode(spoof));
   std::this_thread::sleep_for(100ms);
   bridge->stop();
   raven->stop();
@@ -318,8 +350,10 @@ TEST(RavenLink, MalformedDatagramsAreCountedByBothSides) {
   };
   EXPECT_EQ(count(*raven, "rejected wrong size"), 3u) << raven->summary();
   EXPECT_EQ(count(*raven, "rejected non-finite quaternion"), 3u) << raven->summary();
-  EXPECT_EQ(count(*bridge, "rejected wrong size"), 3u) << bridge->summary();
-  EXPECT_EQ(count(*bridge, "rejected non-finite quaternion"), 3u) << bridge->summary();
+  // The bridge takes state datagrams from the Raven's address and port alone: the intruder's
+  // are refused before they are read, however well formed.
+  EXPECT_EQ(count(*bridge, "rejected not from the Raven"), 7u) << bridge->summary();
+  EXPECT_EQ(count(*bridge, "rejected wrong size"), 0u) << bridge->summary();
   EXPECT_GT(count(*bridge, "states"), 50u);
 }
 

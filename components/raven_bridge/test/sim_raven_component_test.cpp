@@ -26,7 +26,7 @@ TEST(SimRavenComponent, FollowsPacketsOverUdpAndSendsItsState) {
   const Catalog catalog = Catalog::load();
   const auto g = check_graph_text(yaml, "raven.yaml", {}, catalog);
   ASSERT_TRUE(g.ok()) << g.problems[0].str();
-  Process p(ProcessOptions{hubot::testing::isolated_domain(), ClockKind::kWall, "raven-test", {}, {}, {}});
+  Process p(ProcessOptions{hubot::testing::isolated_domain(), ClockKind::kWall, "raven-test", {}, {}, {}, {}});
   p.add(g.components.front());
   p.start();
   std::vector<std::uint8_t> buf(2048);
@@ -69,7 +69,7 @@ TEST(SimRavenComponent, ABusyPortIsAClearStartError) {
   const Catalog catalog = Catalog::load();
   const auto g = check_graph_text(yaml, "raven.yaml", {}, catalog);
   ASSERT_TRUE(g.ok());
-  Process p(ProcessOptions{hubot::testing::isolated_domain(), ClockKind::kWall, "raven-test", {}, {}, {}});
+  Process p(ProcessOptions{hubot::testing::isolated_domain(), ClockKind::kWall, "raven-test", {}, {}, {}, {}});
   try {
     p.add(g.components.front());
     FAIL() << "a taken port was bound again";

@@ -137,6 +137,17 @@ struct TopicInfo {
   std::string topic;
   std::string type;  ///< DDS type name
   QosProfile qos;    ///< what its writers offer (the graph's profile for graph topics)
+  std::string writer;  ///< the component of the graph that writes it; empty if none does
+};
+
+/// The state of a single-writer topic (a command to the robot) that this component reads or
+/// writes: who is obeyed and who is refused. Its readers take samples only from the writer the
+/// graph names (the first to appear when the graph names none) and refuse every other.
+struct WriterAlarm {
+  std::string topic;
+  std::string owner;                ///< identity of the writer obeyed; empty when none is
+  std::vector<std::string> others;  ///< identities of the other writers; empty: all is well
+  bool alarm() const { return !others.empty(); }
 };
 
 /// Serialized samples (CDR with its 4-byte encapsulation header) of a topic of any type.
@@ -342,6 +353,10 @@ class Context {
   /// its period (lateness, overruns) appear in the launch summary under `name`.
   void timer(std::chrono::nanoseconds period, std::function<void()> callback,
              std::string name = "timer");
+
+  /// Calls `callback` on the strand whenever the writers of a single-writer topic this
+  /// component reads or writes change: a second writer appears (an alarm) or goes.
+  void on_writer_alarm(std::function<void(const WriterAlarm&)> callback);
 
   /// A callback on this component's strand that anything may set off (see Trigger).
   Trigger trigger(std::function<void()> callback, std::string name = "trigger");

@@ -26,6 +26,15 @@ struct DiscoveredEndpoint {
   std::uint64_t participant = 0;
 };
 
+/// A writer of a topic and who it says it is: the identity a Hubot writer announces in its
+/// DDS user data ("<graph>/<component>", "hubot topic pub (pid 12)"), or, for a writer of
+/// another DDS application, its participant.
+struct WriterIdentity {
+  std::uint64_t id = 0;  ///< SampleInfo::writer_id of its samples
+  std::string identity;
+  bool local = false;    ///< a writer of this participant
+};
+
 class DdsReader {
  public:
   virtual ~DdsReader() = default;
@@ -60,8 +69,9 @@ class DdsSession {
   int domain() const;
 
   /// Type names need not be registered types for raw use; typed use needs the registry.
+  /// `identity` is announced with the writer (its DDS user data); empty: the participant's name.
   std::shared_ptr<DdsWriter> create_writer(const std::string& topic, const std::string& type,
-                                           const QosProfile& qos);
+                                           const QosProfile& qos, const std::string& identity = {});
   /// `on_data` is called from DDS threads (or inside write() for local writers).
   std::unique_ptr<DdsReader> create_reader(const std::string& topic, const std::string& type,
                                            const QosProfile& qos, std::function<void()> on_data);
@@ -71,6 +81,12 @@ class DdsSession {
   /// Waits up to `timeout` for a writer on `topic`; returns its endpoint.
   std::optional<DiscoveredEndpoint> wait_for_writer(const std::string& topic,
                                                     std::chrono::nanoseconds timeout) const;
+
+  /// The writers of `topic` now alive, this participant's and others', in the order they appeared.
+  std::vector<WriterIdentity> writers_of(const std::string& topic) const;
+  /// Called (from a DDS thread, or the thread creating or deleting a local writer) with the
+  /// topic whenever a writer of it appears or goes. One callback; nullptr removes it.
+  void on_writers_changed(std::function<void(const std::string& topic)> callback);
 
   struct Impl;
 

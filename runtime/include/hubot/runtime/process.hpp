@@ -30,7 +30,13 @@ struct ProcessOptions {
   std::vector<TopicInfo> topics;
   std::string graph_file;
   std::string graph_text;
+  /// The graph's name: a component's writers announce "<graph name>/<component>" (empty: `name`).
+  std::string graph_name;
 };
+
+/// The identity a component's writers announce, and the one a reader of a single-writer topic
+/// obeys: "<graph>/<component>".
+std::string writer_identity(const std::string& graph, const std::string& component);
 
 /// Every topic of a checked graph with its type and the QoS its writers offer (a topic only
 /// read takes its reader's profile).

@@ -58,6 +58,9 @@ class Arbiter {
   void robot(const std::array<ArmPose, 2>& arms, bool valid, double time_s);
   void masters(const std::array<Stylus, 2>& styluses, bool valid, double time_s);
   void pedals(bool takeover, bool collaborate, bool step_back);
+  /// Something outside the states is wrong (a second writer of the robot's commands): fully
+  /// manual with `why` as the reason while it is set; empty clears it.
+  void alarm(std::string why) { alarm_ = std::move(why); }
 
   /// One cycle at `now_s`.
   ArbiterCommand cycle(double now_s);
@@ -104,6 +107,7 @@ class Arbiter {
   bool masters_valid_ = false;
   double masters_time_ = -1;
   bool takeover_ = false, collaborate_ = false, step_back_ = false;
+  std::string alarm_;
   bool collaborate_was_ = false, step_back_was_ = false;
   // AUTOMATED: approach, then along the path from `follow_start_` in path time.
   std::array<ArmPose, 2> approach_;

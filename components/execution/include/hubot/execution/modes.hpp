@@ -6,6 +6,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 namespace hubot::execution {
 
@@ -22,6 +23,9 @@ struct ModeInputs {
   bool automated = false;     ///< the current path point belongs to an AUTOMATED surgeme
   bool segment_end = false;   ///< the automated segment is finished (its last point reached)
   bool tool_near = false;     ///< a tool is within the safety distance (of the other or a site)
+  /// Not empty: something is wrong that is not the robot's or the masters' state (a second
+  /// writer of the robot's commands): fully manual, saying this, until it is over.
+  std::string_view alarm;
 };
 
 class ModeMachine {

@@ -14,6 +14,7 @@
 #include <span>
 #include <string>
 
+#include "hubot/envelope.hpp"
 #include "hubot/histogram.hpp"
 #include "hubot/raven/itp.hpp"
 
@@ -25,6 +26,7 @@ struct BridgeOptions {
   double command_timeout_s = 0.1;  ///< no command for longer: hold, surgeon disengaged
   double settle_s = 0.05;          ///< target still and reached this long: the arm is at rest
   double drift_time_s = 0.2;       ///< at rest, the estimate follows the measured pose with this time constant
+  RigEnvelope envelope = raven_ii_envelope();  ///< a state outside it is refused
 };
 
 /// The robot as the last state packet told it.
@@ -48,6 +50,8 @@ class RavenCommander {
   void command_absolute(const std::array<std::optional<ArmPose>, 2>& targets, double now_s);
   /// Teleoperation increments per arm in its base frame (nullopt: hold that arm).
   void command_increment(const std::array<std::optional<Step>, 2>& steps, double now_s);
+  /// A datagram on the state port that did not come from the Raven's address and port.
+  void refuse_sender() { reject("not from the Raven"); }
   /// The surgeon's engage pedal (down: the robot may move).
   void set_pedal(bool down) { pedal_down_ = down; }
 

@@ -18,14 +18,25 @@ class LinkError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Where a datagram came from: an IPv4 address (host byte order) and a port.
+struct Sender {
+  std::uint32_t address = 0;
+  std::uint16_t port = 0;
+  bool operator==(const Sender&) const = default;
+};
+
+/// "10.0.0.5:36000"
+std::string to_string(const Sender& s);
+
 class DatagramSocket {
  public:
   virtual ~DatagramSocket() = default;
   virtual std::uint16_t port() const = 0;
   /// Sends one datagram to host:port; false if it could not be sent (no receiver, full queue).
   virtual bool send_to(const std::string& host, std::uint16_t port, std::span<const std::uint8_t> data) = 0;
-  /// The next waiting datagram (its true size, even if larger than the buffer), or -1 if none.
-  virtual long receive(std::vector<std::uint8_t>& buffer) = 0;
+  /// The next waiting datagram (its true size, even if larger than the buffer), or -1 if none;
+  /// `from` (if given) is where it came from.
+  virtual long receive(std::vector<std::uint8_t>& buffer, Sender* from = nullptr) = 0;
 };
 
 /// An endpoint bound to a port number inside this process. A datagram sent to a port that no
@@ -40,7 +51,8 @@ class LocalSocket final : public DatagramSocket {
 
   std::uint16_t port() const override { return port_; }
   bool send_to(const std::string& host, std::uint16_t port, std::span<const std::uint8_t> data) override;
-  long receive(std::vector<std::uint8_t>& buffer) override;
+  /// In-process datagrams come from 127.0.0.1 and the sending LocalSocket's port.
+  long receive(std::vector<std::uint8_t>& buffer, Sender* from = nullptr) override;
   /// Called after each datagram is queued for this socket (on the sender's thread).
   void on_arrival(std::function<void()> callback);
 

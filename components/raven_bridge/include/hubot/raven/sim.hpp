@@ -4,6 +4,8 @@
 // component puts it behind UDP or an in-process link.
 #pragma once
 
+#include "hubot/envelope.hpp"
+
 #include <array>
 #include <cstdint>
 #include <map>
@@ -17,9 +19,10 @@ namespace hubot::raven {
 struct SimOptions {
   double lag_s = 0.005;                ///< time constant of the arms following their desired pose
   double disengage_after_s = 5.0;      ///< no packet for this long: surgeon forced disengaged
-  Eigen::Vector3d workspace_min{-0.03, -0.10, -0.20};  ///< Cartesian box [m], arm frame
-  Eigen::Vector3d workspace_max{0.13, 0.15, -0.015};
-  double grasp_min = -0.175, grasp_max = 1.571;        ///< jaw [rad]
+  /// Cartesian box [m], arm frame, and jaw range [rad]: the rig's envelope, which the bridge checks.
+  Eigen::Vector3d workspace_min{Eigen::Vector3d::Map(raven_ii_envelope().tool.min.data())};
+  Eigen::Vector3d workspace_max{Eigen::Vector3d::Map(raven_ii_envelope().tool.max.data())};
+  double grasp_min = raven_ii_envelope().jaw_min, grasp_max = raven_ii_envelope().jaw_max;
   std::array<ArmPose, 2> home;         ///< where the arms start (INIT ends there)
   SimOptions();
 };

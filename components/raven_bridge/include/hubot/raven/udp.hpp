@@ -7,6 +7,9 @@
 
 namespace hubot::raven {
 
+/// The IPv4 address of `host` (a name or dotted quad), host byte order; throws LinkError naming it.
+std::uint32_t resolve_ipv4(const std::string& host);
+
 class UdpSocket final : public DatagramSocket {
  public:
   /// Bound to `port` on all interfaces (0: any free port); throws LinkError naming the port.
@@ -17,7 +20,7 @@ class UdpSocket final : public DatagramSocket {
 
   std::uint16_t port() const override { return port_; }
   bool send_to(const std::string& host, std::uint16_t port, std::span<const std::uint8_t> data) override;
-  long receive(std::vector<std::uint8_t>& buffer) override;
+  long receive(std::vector<std::uint8_t>& buffer, Sender* from = nullptr) override;
   /// The descriptor, to wait on (non-blocking).
   int fd() const { return fd_; }
 

@@ -179,6 +179,13 @@ class Harness {
     const std::string type(type_name_of<T>);
     return FakePublisher<T>(*process_, make_writer(topic, type), type);
   }
+  /// A writer on any topic of the graph (one a component reads or writes) that announces
+  /// `identity`, as another program on the domain would: a second writer of a command topic.
+  template <class T>
+  FakePublisher<T> foreign_publisher(const std::string& topic, const std::string& identity) {
+    const std::string type(type_name_of<T>);
+    return FakePublisher<T>(*process_, make_foreign_writer(topic, type, identity), type);
+  }
   template <class T>
   Probe<T>& probe(const std::string& topic) {
     if (!process_->simulated()) throw std::logic_error("Harness: probes need the simulated clock");
@@ -205,6 +212,8 @@ class Harness {
   static std::string single_component_graph(const Catalog& catalog, const std::string& type,
                                             const std::string& params_yaml, const std::string& name);
   std::shared_ptr<DdsWriter> make_writer(const std::string& topic, const std::string& type);
+  std::shared_ptr<DdsWriter> make_foreign_writer(const std::string& topic, const std::string& type,
+                                                 const std::string& identity);
   std::unique_ptr<DdsReader> make_reader(const std::string& topic, const std::string& type,
                                          std::function<void()> on_data);
   const ResolvedPort* find_port(const std::string& topic, PortDirection dir) const;
