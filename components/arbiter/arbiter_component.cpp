@@ -160,7 +160,10 @@ class ArbiterComponent : public Component {
     for (const auto& item : l.items()) {
       if (item.confidence() <= 0.0f || (item.id() != 2 && item.id() != 3)) continue;
       const Eigen::Vector3d p = vec(item.position());
-      if (!p.allFinite()) continue;
+      if (!arbiter_.plausible_site(p)) {  // not finite, or where no tool can reach
+        refused_sites_.add();
+        continue;
+      }
       auto& slot = sites_[item.id() - 2];
       if (!slot || (*slot - p).norm() > 1e-3) changed = true;
       slot = p;
@@ -246,6 +249,16 @@ class ArbiterComponent : public Component {
       }
     }
     states_.publish(state_);
+    if (++cycles_ % 1000 == 0) count_refusals();
+  }
+
+  void on_stop() override { count_refusals(); }
+
+  void count_refusals() {
+    const Refusals& r = arbiter_.refusals();
+    refused_robot_.set(r.robot);
+    refused_masters_.set(r.masters);
+    refused_targets_.set(r.targets);
   }
 
   static void set(msg::Pose& pose, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
@@ -268,6 +281,12 @@ class ArbiterComponent : public Component {
   msg::RobotCommand command_;
   msg::ArbiterState state_;
   std::uint32_t command_seq_ = 0, state_seq_ = 0;
+  std::uint64_t cycles_ = 0;
+  // Finite but implausible inputs, refused (outside the rig's envelope).
+  Counter refused_robot_ = ctx_.counter("robot states refused (outside the envelope)");
+  Counter refused_masters_ = ctx_.counter("master states refused (outside their reach)");
+  Counter refused_sites_ = ctx_.counter("landmarks refused (outside the workspace)");
+  Counter refused_targets_ = ctx_.counter("targets refused (outside the workspace)");
   Mode last_mode_ = Mode::kFullyManual;
   double last_cycle_s_ = -1;
   std::string last_reason_;

@@ -6,7 +6,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 add_library(hubot_execution SHARED src/guidance.cpp src/modes.cpp src/teleop.cpp src/arbiter.cpp)
 add_library(hubot::execution ALIAS hubot_execution)
 target_include_directories(hubot_execution PUBLIC include)
-target_link_libraries(hubot_execution PUBLIC Eigen3::Eigen PRIVATE hubot_warnings)
+target_link_libraries(hubot_execution PUBLIC Eigen3::Eigen hubot_core PRIVATE hubot_warnings)
 
 if(HUBOT_BUILD_TESTS)
   foreach(name guidance modes teleop arbiter)

@@ -17,6 +17,7 @@
 #include <spdlog/spdlog.h>
 
 #include <hubot/component.hpp>
+#include <hubot/envelope.hpp>
 #include <hubot/msgs.hpp>
 
 #include "hubot/execution/guidance.hpp"
@@ -105,17 +106,22 @@ class SimOperator : public Component {
     const double t = (done_s_ >= 0 ? done_s_ : now_s()) - start_s_;
     std::string timeline;
     for (const auto& [when, mode] : modes_) timeline += (timeline.empty() ? "" : ", ") + fmt::format("{:.2f} s {}", when, mode);
-    auto eff = [&](std::size_t a) { return master_[a] > 0 ? robot_[a] / master_[a] : 0.0; };
-    ctx_.log().info("trial (Hubot {}): {} in {:.2f} s; master distance left {:.3f} m right {:.3f} m; robot distance left "
-                    "{:.3f} m right {:.3f} m; efficiency left {:.3f} right {:.3f}; clutches {}; modes: {}",
-                    hubot_ ? "on" : "off", done_s_ >= 0 ? "completed" : "NOT completed", t, master_[0], master_[1],
-                    robot_[0], robot_[1], eff(0), eff(1), clutches_, timeline.empty() ? "none seen" : timeline);
+    // The efficiency of an arm whose master did not move cannot be computed: it says so.
+    auto eff = [&](std::size_t a) { return master_[a] > 0 ? robot_[a] / master_[a] : std::nan(""); };
+    // A measure that cannot be computed is "not measured" (log) or null (report), never nan or inf.
+    auto text = [](double v, const char* unit) { return std::isfinite(v) ? fmt::format("{:.3f}{}", v, unit) : std::string("not measured"); };
+    auto yaml = [](double v) { return std::isfinite(v) ? fmt::format("{}", v) : std::string("null"); };
+    ctx_.log().info("trial (Hubot {}): {} in {:.2f} s; master distance left {} right {}; robot distance left "
+                    "{} right {}; efficiency left {} right {}; clutches {}; modes: {}",
+                    hubot_ ? "on" : "off", done_s_ >= 0 ? "completed" : "NOT completed", t, text(master_[0], " m"),
+                    text(master_[1], " m"), text(robot_[0], " m"), text(robot_[1], " m"), text(eff(0), ""), text(eff(1), ""),
+                    clutches_, timeline.empty() ? "none seen" : timeline);
     if (!report_.empty()) {
       std::ofstream f(report_);
       f << "hubot: " << (hubot_ ? "true" : "false") << "\ncompleted: " << (done_s_ >= 0 ? "true" : "false")
-        << "\ntime_s: " << t << "\nmaster_distance_m: [" << master_[0] << ", " << master_[1] << "]\nrobot_distance_m: ["
-        << robot_[0] << ", " << robot_[1] << "]\nefficiency: [" << eff(0) << ", " << eff(1) << "]\nclutches: " << clutches_
-        << "\nmodes:\n";
+        << "\ntime_s: " << t << "\nmaster_distance_m: [" << yaml(master_[0]) << ", " << yaml(master_[1])
+        << "]\nrobot_distance_m: [" << yaml(robot_[0]) << ", " << yaml(robot_[1]) << "]\nefficiency: [" << yaml(eff(0))
+        << ", " << yaml(eff(1)) << "]\nclutches: " << clutches_ << "\nmodes:\n";
       for (const auto& [when, mode] : modes_) f << "  - {t: " << when << ", mode: " << mode << "}\n";
       if (!f) ctx_.report_failure("cannot write the trial report " + report_);
     }
@@ -130,7 +136,7 @@ class SimOperator : public Component {
     for (std::size_t a = 0; a < 2; ++a) {
       const auto& p = s.arms()[a].tip().position();
       const Eigen::Vector3d tool(p.x(), p.y(), p.z());
-      if (!tool.allFinite()) return;
+      if (!raven_ii_envelope().tool_inside(tool.x(), tool.y(), tool.z())) return;  // not finite, or nowhere a tool can be
       if (seen_robot_ && started_) robot_[a] += (tool - tool_[a]).norm();
       tool_[a] = tool;
       jaw_[a] = s.arms()[a].grasp();
@@ -140,11 +146,16 @@ class SimOperator : public Component {
 
   void on_masters(const msg::MasterState& m) {
     if (!m.valid()) return;
+    std::array<Eigen::Vector3d, 2> styluses;
     for (std::size_t a = 0; a < 2; ++a) {
       const auto& p = m.masters()[a].stylus().position();
-      const Eigen::Vector3d s(p.x(), p.y(), p.z());
-      if (seen_masters_ && started_) master_[a] += (s - stylus_[a]).norm();
-      stylus_[a] = s;
+      styluses[a] = Eigen::Vector3d(p.x(), p.y(), p.z());
+      // A stylus reading that is not finite, or nowhere a stylus can be, is not measured.
+      if (!raven_ii_envelope().master.contains(styluses[a].x(), styluses[a].y(), styluses[a].z())) return;
+    }
+    for (std::size_t a = 0; a < 2; ++a) {
+      if (seen_masters_ && started_) master_[a] += (styluses[a] - stylus_[a]).norm();
+      stylus_[a] = styluses[a];
     }
     seen_masters_ = true;
   }

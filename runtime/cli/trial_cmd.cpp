@@ -33,10 +33,15 @@ int trial_compare(const std::vector<std::string>& reports) {
               "robot dist. L/R [m]", "efficiency L/R");
   for (const auto& [name, r] : rows) {
     const auto m = r["master_distance_m"], s = r["robot_distance_m"], e = r["efficiency"];
-    std::printf("%-28s %-6s %-9s %9.2f %10.3f / %-8.3f %10.3f / %-8.3f %8.3f / %-8.3f\n", name.c_str(),
+    // A measure the trial could not compute is null in its report: "n/a" here, never nan.
+    auto v = [](const YAML::Node& n) {
+      char b[32] = "n/a";
+      if (n && !n.IsNull()) std::snprintf(b, sizeof b, "%.3f", n.as<double>());
+      return std::string(b);
+    };
+    std::printf("%-28s %-6s %-9s %9.2f %10s / %-8s %10s / %-8s %8s / %-8s\n", name.c_str(),
                 r["hubot"].as<bool>() ? "on" : "off", r["completed"].as<bool>() ? "yes" : "NO", r["time_s"].as<double>(),
-                m[0].as<double>(), m[1].as<double>(), s[0].as<double>(), s[1].as<double>(), e[0].as<double>(),
-                e[1].as<double>());
+                v(m[0]).c_str(), v(m[1]).c_str(), v(s[0]).c_str(), v(s[1]).c_str(), v(e[0]).c_str(), v(e[1]).c_str());
   }
   std::printf("\nmode timeline [s]\n");
   for (const auto& [name, r] : rows) {

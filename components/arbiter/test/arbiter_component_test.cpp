@@ -45,7 +45,7 @@ struct Bench {
     p.collaborate(collaborate);
     pedals.publish(p);
   }
-  /// Three surgemes along x, a point per millimetre, 20 ms apart; the middle one automated.
+  /// Three surgemes along x, a point per half millimetre, 20 ms apart; the middle one automated.
   void send_path() {
     msg::GuidingPath g;
     for (std::size_t a = 0; a < 2; ++a)
@@ -55,7 +55,7 @@ struct Bench {
         p.surgeme(s);
         p.label(s == 1 ? msg::LABEL_AUTOMATED : msg::LABEL_MANUAL);
         p.t(0.02 * (i - (s == 0 ? 0 : s == 1 ? 50 : 150)));
-        p.position().x(0.001 * i);
+        p.position().x(0.0005 * i);
         p.position().y(a == 0 ? 0.0 : 0.05);
         p.position().z(-0.1);
         p.orientation().w(1);

@@ -53,30 +53,78 @@ Arbiter::Arbiter(const ArbiterOptions& o)
       trackers_{PathTracker(o.search), PathTracker(o.search)},
       teleop_{Teleoperation(o.frames[0], o.scale), Teleoperation(o.frames[1], o.scale)} {}
 
+bool Arbiter::inside(const ArmPose& p) const {
+  const RigEnvelope& e = o_.envelope;
+  return e.tool_inside(p.position.x(), p.position.y(), p.position.z()) && e.jaw_inside(p.grasp);
+}
+
+bool Arbiter::plausible_site(const Eigen::Vector3d& p) const {
+  return o_.envelope.tool_inside(p.x(), p.y(), p.z());
+}
+
 void Arbiter::set_path(const std::array<ArmPath, 2>& path) {
   if (path[0].size() != path[1].size())
     throw std::invalid_argument("guiding path: the arms have " + std::to_string(path[0].size()) + " and " +
                                 std::to_string(path[1].size()) + " points");
-  for (const auto& arm : path)
-    for (std::size_t i = 0; i < arm.size(); ++i)
-      if (!arm[i].position.allFinite() || !arm[i].orientation.coeffs().allFinite() || !std::isfinite(arm[i].grasp) ||
-          !std::isfinite(arm[i].t))
-        throw std::invalid_argument("guiding path: point " + std::to_string(i) + " is not finite");
+  for (std::size_t a = 0; a < 2; ++a) {
+    const ArmPath& arm = path[a];
+    const std::string where = std::string(a == 0 ? "left" : "right") + " arm, point ";
+    for (std::size_t i = 0; i < arm.size(); ++i) {
+      const PathPoint& p = arm[i];
+      if (!p.position.allFinite() || !p.orientation.coeffs().allFinite() || !std::isfinite(p.grasp) || !std::isfinite(p.t))
+        throw std::invalid_argument("guiding path: " + where + std::to_string(i) + " is not finite");
+      if (!inside(pose_of(p)))
+        throw std::invalid_argument("guiding path: " + where + std::to_string(i) + " is outside the rig's envelope");
+      if (std::abs(p.orientation.norm() - 1.0) > 1e-3)
+        throw std::invalid_argument("guiding path: " + where + std::to_string(i) + " has no unit orientation");
+      if (i == 0) continue;
+      const PathPoint& q = arm[i - 1];
+      if (p.surgeme == q.surgeme && p.t < q.t)
+        throw std::invalid_argument("guiding path: " + where + std::to_string(i) + " goes back in time");
+      if ((p.position - q.position).norm() > o_.envelope.path_step)
+        throw std::invalid_argument("guiding path: " + where + std::to_string(i) + " is " +
+                                    std::to_string((p.position - q.position).norm() * 1e3) + " mm from the point before (most " +
+                                    std::to_string(o_.envelope.path_step * 1e3) + " mm)");
+    }
+  }
   path_ = path;
   for (auto& t : trackers_) t.reset(0);
   segment_done_ = false;
 }
 
-void Arbiter::robot(const std::array<ArmPose, 2>& arms, bool valid, double time_s) {
+bool Arbiter::robot(const std::array<ArmPose, 2>& arms, bool valid, double time_s) {
+  if (!valid || !finite(arms[0]) || !finite(arms[1])) {
+    robot_valid_ = false;  // the robot's side says so, or nonsense: held at once
+    robot_time_ = time_s;
+    return false;
+  }
+  // (How fast a tool may move is checked where the state enters, in the Raven bridge.)
+  for (std::size_t a = 0; a < 2; ++a)
+    if (!inside(arms[a])) {
+      ++refusals_.robot;  // not taken: the last state ages, and goes stale
+      return false;
+    }
   robot_ = arms;
-  robot_valid_ = valid && finite(arms[0]) && finite(arms[1]);
+  robot_valid_ = true;
   robot_time_ = time_s;
+  return true;
 }
 
-void Arbiter::masters(const std::array<Stylus, 2>& styluses, bool valid, double time_s) {
+bool Arbiter::masters(const std::array<Stylus, 2>& styluses, bool valid, double time_s) {
+  if (!valid || !finite(styluses[0]) || !finite(styluses[1])) {
+    masters_valid_ = false;
+    masters_time_ = time_s;
+    return false;
+  }
+  for (const auto& s : styluses)
+    if (!o_.envelope.master.contains(s.position.x(), s.position.y(), s.position.z())) {
+      ++refusals_.masters;
+      return false;
+    }
   styluses_ = styluses;
-  masters_valid_ = valid && finite(styluses[0]) && finite(styluses[1]);
+  masters_valid_ = true;
   masters_time_ = time_s;
+  return true;
 }
 
 void Arbiter::pedals(bool takeover, bool collaborate, bool step_back) {
@@ -306,6 +354,15 @@ ArbiterCommand Arbiter::cycle(double now_s) {
   } else {
     for (auto& t : teleop_) t.reset();
   }
+  // The last word: nothing outside the envelope is ever commanded (the path, the approach and a
+  // replay are inside it by construction; this holds should any of them not be).
+  if (c.kind == ArbiterCommand::Kind::kAbsolute)
+    for (const auto& t : c.targets)
+      if (t && !inside(*t)) {
+        ++refusals_.targets;
+        c = ArbiterCommand{};
+        break;
+      }
   last_cycle_ = now_s;
   return c;
 }

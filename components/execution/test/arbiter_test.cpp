@@ -29,6 +29,14 @@ std::array<ArmPath, 2> three_surgemes() {
   return path;
 }
 
+/// The test path is a 20 cm line, longer than the Raven's reach along x: the tests of the
+/// cycle's logic use a roomier envelope (the envelope's own tests use the Raven's).
+ArbiterOptions roomy() {
+  ArbiterOptions o;
+  o.envelope.tool = hubot::Box{{-1, -1, -1}, {1, 1, 1}};
+  return o;
+}
+
 struct Rig {
   Arbiter arbiter;
   std::array<ArmPose, 2> robot;
@@ -37,7 +45,7 @@ struct Rig {
   bool robot_fresh = true, masters_fresh = true;
   ArbiterCommand last;
 
-  explicit Rig(const ArbiterOptions& o = {}) : arbiter(o) {
+  explicit Rig(const ArbiterOptions& o = roomy()) : arbiter(o) {
     arbiter.set_path(three_surgemes());
     for (std::size_t a = 0; a < 2; ++a) {
       robot[a].position = arbiter.path(static_cast<int>(a))[0].position;
@@ -79,7 +87,7 @@ TEST(Arbiter, ManualModesSendTheSurgeonsMotion) {
 }
 
 TEST(Arbiter, EntersAutomatedFromOffThePathWithoutAJumpAndEndsTheSegment) {
-  ArbiterOptions o;
+  ArbiterOptions o = roomy();
   o.safety_m = 0.01;
   Rig r(o);
   r.cycle(false, true);  // collaborate: a manual surgeme, guidance
@@ -166,7 +174,7 @@ TEST(Arbiter, StaleInputHoldsTheRobotFullyManual) {
 }
 
 TEST(Arbiter, AutomatedNeverStartsWithAToolNearASite) {
-  ArbiterOptions o;
+  ArbiterOptions o = roomy();
   o.safety_m = 0.01;
   Rig r(o);
   r.arbiter.set_sites({Eigen::Vector3d(0.06, 0.0, -0.1)});
@@ -255,6 +263,95 @@ TEST(Arbiter, TakeoverStopsAReplayAndRequestsNeedFullyManual) {
   ASSERT_NE(r.arbiter.mode(), Mode::kFullyManual);
   EXPECT_FALSE(r.arbiter.request(Request::kRecordStart, r.t, why));
   EXPECT_EQ(why, "recording and replay are for FULLY_MANUAL");
+}
+
+}  // namespace
+
+namespace {
+
+/// Three surgemes inside the Raven's workspace: the same line at half a millimetre a point.
+std::array<ArmPath, 2> short_path() {
+  auto path = three_surgemes();
+  for (auto& arm : path)
+    for (auto& p : arm) p.position.x() *= 0.5;
+  return path;
+}
+
+TEST(Arbiter, AFiniteButImplausibleRobotStateIsRefusedAndGoesStale) {
+  // A robot state of 1e300 m with valid: true once made the path index jump 118 → 219 and skip
+  // a manual surgeme into AUTOMATED. Now it is refused: the index does not move, and with no
+  // state taken for the stale limit the arbiter is fully manual with the robot held.
+  Arbiter a;
+  a.set_path(short_path());
+  std::array<ArmPose, 2> robot;
+  for (std::size_t k = 0; k < 2; ++k) {
+    robot[k].position = a.path(static_cast<int>(k))[10].position;
+    robot[k].grasp = 0.3;
+  }
+  std::array<Stylus, 2> masters;
+  double t = 0;
+  auto cycle = [&](const std::array<ArmPose, 2>& r, bool collaborate = false) {
+    const bool taken = a.robot(r, true, t);
+    a.masters(masters, true, t);
+    a.pedals(false, collaborate, false);
+    a.cycle(t);
+    t += 0.001;
+    return taken;
+  };
+  EXPECT_TRUE(cycle(robot));
+  EXPECT_TRUE(cycle(robot, true));
+  ASSERT_EQ(a.mode(), Mode::kHapticGuidance);
+  const std::size_t before = a.index(0);
+  auto far = robot;
+  far[0].position.x() = 1e300;
+  EXPECT_FALSE(cycle(far));
+  EXPECT_EQ(a.index(0), before);
+  EXPECT_EQ(a.mode(), Mode::kHapticGuidance) << "one refused sample is not yet a fault";
+  auto jaw = robot;
+  jaw[1].grasp = 2147483.0;
+  ArbiterCommand last;
+  for (int i = 0; i < 25; ++i) {
+    EXPECT_FALSE(a.robot(i % 2 ? far : jaw, true, t));
+    a.masters(masters, true, t);
+    last = a.cycle(t);
+    t += 0.001;
+  }
+  EXPECT_EQ(a.mode(), Mode::kFullyManual);
+  EXPECT_NE(a.reason().find("robot held"), std::string::npos) << a.reason();
+  EXPECT_EQ(last.kind, ArbiterCommand::Kind::kHold);
+  EXPECT_EQ(a.index(0), before);
+  EXPECT_EQ(a.refusals().robot, 26u);
+  // A stylus 1e6 m from its device is refused the same way.
+  auto wild = masters;
+  wild[0].position.z() = 1e6;
+  EXPECT_FALSE(a.masters(wild, true, t));
+  EXPECT_EQ(a.refusals().masters, 1u);
+  EXPECT_FALSE(a.plausible_site(Eigen::Vector3d(1e6, 0, 0)));
+  EXPECT_TRUE(a.plausible_site(robot[0].position));
+}
+
+TEST(Arbiter, APathThatLeavesTheEnvelopeJumpsOrGoesBackInTimeIsRefused) {
+  Arbiter a;
+  auto expect_refused = [&](const std::string& why, auto edit) {
+    auto p = short_path();
+    edit(p);
+    try {
+      a.set_path(p);
+      ADD_FAILURE() << "accepted: " << why;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+    }
+  };
+  expect_refused("left arm, point 7 is outside the rig's envelope", [](auto& p) { p[0][7].position.y() = 1e300; });
+  expect_refused("right arm, point 3 is outside the rig's envelope", [](auto& p) { p[1][3].grasp = 9; });
+  expect_refused("left arm, point 20 goes back in time", [](auto& p) { p[0][20].t = -1; });
+  expect_refused("left arm, point 30 is 50.0", [](auto& p) {  // a 5 cm step, all of it inside the workspace
+    for (std::size_t i = 30; i < p[0].size(); ++i) p[0][i].position.y() += 0.05;
+  });
+  expect_refused("has no unit orientation", [](auto& p) { p[0][5].orientation.coeffs() *= 5; });
+  EXPECT_FALSE(a.has_path()) << "a refused path is not loaded";
+  a.set_path(short_path());
+  EXPECT_TRUE(a.has_path());
 }
 
 }  // namespace

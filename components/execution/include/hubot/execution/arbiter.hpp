@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "hubot/envelope.hpp"
 #include "hubot/execution/guidance.hpp"
 #include "hubot/execution/modes.hpp"
 #include "hubot/execution/teleop.hpp"
@@ -33,6 +34,14 @@ struct ArbiterOptions {
   double approach_rotation = 0.5;      ///< [rad/s]
   double approach_grasp = 0.5;         ///< [rad/s]
   double max_recording_s = 300;        ///< an in-situ recording stops by itself after this long
+  RigEnvelope envelope = raven_ii_envelope();  ///< states, paths and targets outside it are refused
+};
+
+/// Inputs the arbiter refused as implausible (finite, but outside the rig's envelope).
+struct Refusals {
+  std::uint64_t robot = 0;    ///< robot states: a tool outside the workspace, a jaw out of range
+  std::uint64_t masters = 0;  ///< master states: a stylus outside the master's reach
+  std::uint64_t targets = 0;  ///< commands it would have sent outside the workspace (held instead)
 };
 
 /// In-situ recording and replay of the surgeon's motion, in FULLY_MANUAL.
@@ -50,13 +59,22 @@ class Arbiter {
   explicit Arbiter(const ArbiterOptions& options = {});
 
   /// A new guiding path (both arms, same length); the search starts again at its beginning.
+  /// Throws std::invalid_argument naming the point if it is not finite, leaves the envelope,
+  /// goes back in time within a surgeme, or jumps more than the envelope's path step.
   void set_path(const std::array<ArmPath, 2>& path);
   bool has_path() const { return !path_[0].empty(); }
   /// The site landmarks (robot frame) the safety distance is measured to.
   void set_sites(const std::vector<Eigen::Vector3d>& sites) { sites_ = sites; }
 
-  void robot(const std::array<ArmPose, 2>& arms, bool valid, double time_s);
-  void masters(const std::array<Stylus, 2>& styluses, bool valid, double time_s);
+  /// A robot state. `valid: false` or non-finite: fully manual at once, the robot held. Finite
+  /// but outside the envelope: refused and counted, and with no
+  /// state taken for `stale_s` the mode falls back to fully manual, the robot held. True if taken.
+  bool robot(const std::array<ArmPose, 2>& arms, bool valid, double time_s);
+  /// A master state; outside the masters' reach it is refused like a robot state. True if taken.
+  bool masters(const std::array<Stylus, 2>& styluses, bool valid, double time_s);
+  /// A site landmark (robot frame) the tools can reach: inside the workspace.
+  bool plausible_site(const Eigen::Vector3d& p) const;
+  const Refusals& refusals() const { return refusals_; }
   void pedals(bool takeover, bool collaborate, bool step_back);
   /// Something outside the states is wrong (a second writer of the robot's commands): fully
   /// manual with `why` as the reason while it is set; empty clears it.
@@ -108,6 +126,8 @@ class Arbiter {
   double masters_time_ = -1;
   bool takeover_ = false, collaborate_ = false, step_back_ = false;
   std::string alarm_;
+  Refusals refusals_;
+  bool inside(const ArmPose& p) const;
   bool collaborate_was_ = false, step_back_was_ = false;
   // AUTOMATED: approach, then along the path from `follow_start_` in path time.
   std::array<ArmPose, 2> approach_;
