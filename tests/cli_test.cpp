@@ -714,7 +714,7 @@ RigRecording read_rig_recording(const std::string& file) {
   return r;
 }
 
-TEST(CliRig, OnTheLiveRigASecondWriterOfTheRobotsCommandsIsRefusedAndAnAlarm) {
+TEST(CliRig, OnTheLiveRigASecondWriterAndAnImpossibleRobotStateAreRefused) {
   // The simulated rig on the wall clock, as on the rig; another process publishes absolute
   // targets on robot/servo_cp at 1 kHz for 1.5 s, toward a corner of the workspace. The
   // bridge refuses every one of them and counts them, the arbiter goes fully manual saying
@@ -732,6 +732,13 @@ TEST(CliRig, OnTheLiveRigASecondWriterOfTheRobotsCommandsIsRefusedAndAnAlarm) {
                        "orientation: {w: 1}}, grasp: 0}, {active: true, target: {position: {x: 0.12, y: -0.09, z: -0.19}, "
                        "orientation: {w: 1}}, grasp: 0}]}'");
   EXPECT_EQ(pub.status, 0) << pub.out;
+  // Then a finite but impossible robot state (1e300 m, valid) from another process: refused by
+  // the arbiter, counted, and never used.
+  const auto state = run("topic pub robot/measured_cp hubot::msg::RobotState --domain " + d +
+                         " --qos sensor --rate 1000 --count 500 "
+                         "'{valid: true, arms: [{tip: {position: {x: 1e300, y: 0, z: -0.1}, orientation: {w: 1}}}, "
+                         "{tip: {position: {x: 0, y: 0, z: -0.1}, orientation: {w: 1}}}]}'");
+  EXPECT_EQ(state.status, 0) << state.out;
   // 9 s are too short to finish the task (the launch reports it, exit 1); nothing else fails.
   EXPECT_EQ(rig.wait(), 1) << rig.output();
   const std::string out = rig.output();
@@ -742,6 +749,9 @@ TEST(CliRig, OnTheLiveRigASecondWriterOfTheRobotsCommandsIsRefusedAndAnAlarm) {
   ASSERT_TRUE(std::regex_search(out, refused, std::regex("robot/servo_cp refused \\(not its writer\\) ([0-9]+)"))) << out;
   EXPECT_GT(std::stoul(refused[1]), 1000u) << out;
   EXPECT_THAT(out, HasSubstr("robot/servo_cp: another writer: 'hubot topic pub (pid")) << out;
+  std::smatch implausible;
+  ASSERT_TRUE(std::regex_search(out, implausible, std::regex("robot states refused \\(outside the envelope\\) ([0-9]+)"))) << out;
+  EXPECT_GT(std::stoul(implausible[1]), 400u) << out;
 
   const RigRecording rec = read_rig_recording(dir + "/rig.mcap");
   bool alarmed = false;
