@@ -59,6 +59,16 @@ Eigen::Vector3d tip(const msg::RobotCommand& c, std::size_t a) {
 // ---------------------------------------------------------------------------------------
 // Simulated clock: the in-process link.
 
+/// The simulated Raven and the bridge on the in-process link, no pedal.
+std::unique_ptr<hubot::testing::Harness> raven_loop() {
+  return hubot::testing::Harness::from_graph(R"(
+graph: raven_loop
+components:
+  - {name: raven, type: sim_raven}
+  - {name: bridge, type: raven_bridge, params: {use_pedal: false}}
+)");
+}
+
 struct SimRun {
   std::vector<double> trace;  ///< every published coordinate, in order
   double worst_error = 0;     ///< gold tip vs its target over the last 3 s [m]
@@ -67,12 +77,7 @@ struct SimRun {
 };
 
 SimRun run_simulated() {
-  auto h = hubot::testing::Harness::from_graph(R"(
-graph: raven_loop
-components:
-  - {name: raven, type: sim_raven}
-  - {name: bridge, type: raven_bridge, params: {use_pedal: false}}
-)");
+  auto h = raven_loop();
   auto commands = h->publisher<msg::RobotCommand>("robot/servo_cp");
   auto& states = h->probe<msg::RobotState>("robot/measured_cp");
   SimRun r;
@@ -111,12 +116,7 @@ TEST(RavenLink, OnTheSimulatedClockTheRavenFollowsAPathBitForBitTwice) {
 }
 
 TEST(RavenLink, InProcessBadDatagramsAreCountedByBothSidesInTheSummary) {
-  auto h = hubot::testing::Harness::from_graph(R"(
-graph: raven_loop
-components:
-  - {name: raven, type: sim_raven}
-  - {name: bridge, type: raven_bridge, params: {use_pedal: false}}
-)");
+  auto h = raven_loop();
   h->advance(10ms);
   LocalSocket intruder(40000);
   const std::vector<std::uint8_t> junk(60, 0xAB);
@@ -136,12 +136,7 @@ components:
 }
 
 TEST(RavenLink, OnlyOneWriterCommandsTheRobotAndEveryOtherIsRefusedAndCounted) {
-  auto h = hubot::testing::Harness::from_graph(R"(
-graph: raven_loop
-components:
-  - {name: raven, type: sim_raven}
-  - {name: bridge, type: raven_bridge, params: {use_pedal: false}}
-)");
+  auto h = raven_loop();
   // The graph names no writer of robot/servo_cp: the one there is, is obeyed; a second is not.
   auto console = h->publisher<msg::RobotCommand>("robot/servo_cp");
   auto intruder = h->foreign_publisher<msg::RobotCommand>("robot/servo_cp", "hubot topic pub (pid 7)");
