@@ -15,6 +15,7 @@ args:
   seed: {default: 100, description: the simulated surgeon's way of doing this trial}
   report: {default: "", description: write the trial's measures to this YAML file}
   record: {default: sim_peg_transfer.mcap, description: the recording of the trial}
+  overwrite: {default: false, description: "true: replace an existing recording (false: an existing one stops the launch)"}
   stop_when_done: {default: true, description: "end when the task is done (false: the graph runs on)"}
   takeover_at: {default: 0, description: "the surgeon takes over this many seconds into the trial (0: never), works manually 3 s, then collaborates again"}
   step_back_at: {default: 0, description: "the surgeon steps back to the previous phase this many seconds into the trial (0: never)"}
@@ -53,4 +54,4 @@ components:
       right_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
   - name: recorder
     type: recorder
-    params: {output: "${record}", all: true}
+    params: {output: "${record}", all: true, overwrite: "${overwrite}"}

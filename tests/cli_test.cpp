@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <map>
 #include <set>
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -310,12 +311,12 @@ TEST(CliLearn, BadInputIsNamed) {
   const std::string bad = temp_path("_bad.csv");
   std::ofstream(bad) << "t,l_x\n0,1\n";
   const auto r = run("learn " + bad + " -o " + temp_path(".yaml"));
-  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.status, 2) << "bad input";
   EXPECT_THAT(r.out, HasSubstr(bad + ":1: missing column(s): l_y"));
   EXPECT_EQ(run("learn " + bad + " -o x.yaml --states 5").status, 2);
   EXPECT_EQ(run("learn " + bad + " -o x.yaml --states 4..2").status, 2);
   const auto nomodel = run("path export /no/task.yaml -o " + temp_path(".csv"));
-  EXPECT_EQ(nomodel.status, 1);
+  EXPECT_EQ(nomodel.status, 2);
   EXPECT_THAT(nomodel.out, HasSubstr("/no/task.yaml: cannot read the model file"));
 }
 
@@ -400,15 +401,15 @@ TEST(CliBag, BadInputIsNamed) {
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.out, HasSubstr("cannot create /nonexistent/dir/x.mcap: No such file or directory"));
   r = run("bag info " + kGraphs + "/two_processes.yaml");
-  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.status, 2) << "bad input";
   EXPECT_THAT(r.out, HasSubstr("offset 0: not an MCAP file"));
   r = run("bag info /nonexistent.mcap");
-  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.out, HasSubstr("cannot open /nonexistent.mcap"));
   const std::string t = temp_path(".txt");
   std::ofstream(t) << "not a recording";
   r = run("bag recover " + t + " -o " + temp_path(".mcap"));
-  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.out, HasSubstr("not an MCAP file"));
   // A topic nobody publishes: recorded as nothing, and said.
   r = run("bag record nobody_publishes -o " + temp_path(".mcap") + " --duration 0.5 --domain " + domain());
@@ -507,8 +508,8 @@ TEST(CliBag, ExportsTheDemonstrationOfARecordingAndLearnsFromRecordings) {
   EXPECT_THAT(header, HasSubstr("log_time_ns,publish_time_ns,sequence,header.stamp_ns"));
   EXPECT_THAT(header, HasSubstr("arms[1].tip.orientation.w,arms[1].grasp,run_level,valid"));
   // Bad input: a recording without the topics.
-  const auto bad = run("bag export " + rec + " --demo " + csv + " --robot-topic nope");
-  EXPECT_EQ(bad.status, 1);
+  const auto bad = run("bag export " + rec + " --demo " + temp_path(".csv") + " --robot-topic nope");
+  EXPECT_EQ(bad.status, 2) << "bad input";
   EXPECT_THAT(bad.out, HasSubstr("no topic 'nope' in the recording (topics: robot/measured_cp, vision/landmarks)"));
 }
 
@@ -763,6 +764,70 @@ TEST(CliRig, OnTheLiveRigASecondWriterAndAnImpossibleRobotStateAreRefused) {
   for (const auto& [t, p] : rec.left_tip)
     nearest = std::min(nearest, std::sqrt(std::pow(p[0] - 0.12, 2) + std::pow(p[1] + 0.09, 2) + std::pow(p[2] + 0.19, 2)));
   EXPECT_GT(nearest, 0.05) << "the left tool went toward the second writer's target";
+}
+
+}  // namespace
+
+namespace {
+
+std::string file_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(CliFiles, NoCommandDestroysAFile) {
+  // Once: `learn demo1.csv -o demo1.csv` replaced the demonstration with the model, `path export
+  // t.yaml -o t.yaml` replaced the model, `bag record -a -o existing.mcap` replaced a recording
+  // with an empty file; all exited 0.
+  const std::string dir = temp_path("_files");
+  ASSERT_EQ(run("demo generate --count 3 --seed 1 -o " + dir).status, 0);
+  const std::string demo = dir + "/peg_transfer_1.csv", model = dir + "/task.yaml";
+  const std::string demo_text = file_text(demo);
+  auto r = run("learn " + dir + "/peg_transfer_*.csv -o " + demo);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr(demo + ": is also an input"));
+  EXPECT_EQ(file_text(demo), demo_text);
+  ASSERT_EQ(run("learn " + dir + "/peg_transfer_*.csv -o " + model).status, 0);
+  const std::string model_text = file_text(model);
+  r = run("learn " + dir + "/peg_transfer_*.csv -o " + model);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr(model + ": exists; give --overwrite to replace it"));
+  r = run("path export " + model + " -o " + model + " --overwrite");
+  EXPECT_EQ(r.status, 2) << "an input is refused even with --overwrite: " << r.out;
+  EXPECT_EQ(file_text(model), model_text);
+  // --overwrite replaces; what was there stays until the new file is complete.
+  ASSERT_EQ(run("path export " + model + " -o " + dir + "/path.csv").status, 0);
+  EXPECT_EQ(run("path export " + model + " -o " + dir + "/path.csv").status, 2);
+  EXPECT_EQ(run("path export " + model + " -o " + dir + "/path.csv --overwrite").status, 0);
+  r = run("demo generate --count 3 --seed 1 -o " + dir);
+  EXPECT_EQ(r.status, 2) << r.out;
+
+  // A recording: refused, recover into itself refused, export into an existing file refused.
+  const std::string bag = dir + "/existing.mcap";
+  {
+    std::ofstream(bag) << "not empty";
+  }
+  r = run("bag record -a -o " + bag + " --duration 1 --domain " + domain());
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr(bag + ": exists; give --overwrite to replace it"));
+  EXPECT_EQ(file_text(bag), "not empty");
+  r = run("bag recover " + bag + " -o " + bag + " --overwrite");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_EQ(file_text(bag), "not empty");
+  r = run("bag export " + bag + " --demo " + demo);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_EQ(file_text(demo), demo_text);
+  // The recorder of a launched graph refuses an existing output the same way.
+  r = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg model=" + model +
+          " --arg record=" + bag + " --duration 1");
+  EXPECT_NE(r.status, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr(bag + ": exists; give overwrite: true"));
+  EXPECT_EQ(file_text(bag), "not empty");
+  // No temporary file is left behind.
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
 }
 
 }  // namespace

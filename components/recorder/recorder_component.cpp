@@ -13,6 +13,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "hubot/files.hpp"
 #include <hubot/component.hpp>
 
 #include "hubot/bag/mcap.hpp"
@@ -28,6 +29,8 @@ class Recorder : public Component {
   static ComponentSpec spec() {
     return ComponentSpec("recorder", "Records topics of any type into an MCAP file")
         .param_string("output", "", "MCAP file to write (with splits: NAME_0.mcap, NAME_1.mcap, ...)")
+        .param_bool("overwrite", false,
+                    "replace an existing output (written beside it, renamed over it once complete); false: refuse it")
         .param_strings("topics", {}, "topics to record, by name")
         .param_string("regex", "", "record the topics whose whole name matches this regular expression")
         .param_string("exclude", "", "never record the topics whose whole name matches this")
@@ -47,6 +50,7 @@ class Recorder : public Component {
   explicit Recorder(Context& ctx) : ctx_(ctx) {
     output_ = ctx.param<std::string>("output");
     if (output_.empty()) throw std::invalid_argument("parameter 'output' is empty: give the MCAP file to write");
+    overwrite_ = ctx.param<bool>("overwrite");
     listed_ = ctx.param<std::vector<std::string>>("topics");
     all_ = ctx.param<bool>("all");
     regex_text_ = ctx.param<std::string>("regex");
@@ -93,7 +97,7 @@ class Recorder : public Component {
     if (writer_) {
       try {
         writer_->add_metadata("hubot.recording", stats);
-        writer_->close();
+        close_file();
       } catch (const bag::McapError& e) {
         ctx_.report_failure(e.what());
       }
@@ -212,7 +216,13 @@ class Recorder : public Component {
 
   void open_file() {
     current_path_ = path_of(file_count_);
-    writer_ = std::make_unique<bag::McapWriter>(current_path_, options_);
+    // An existing recording is never destroyed: refused, or (overwrite) replaced only once the
+    // new one is complete; until then the new one is written beside it.
+    if (const std::string why = files::refuse_output(current_path_, {}, overwrite_, "overwrite: true (bag record --overwrite)");
+        !why.empty())
+      throw std::invalid_argument(why);
+    writing_path_ = std::filesystem::exists(current_path_) ? files::temporary_beside(current_path_) : current_path_;
+    writer_ = std::make_unique<bag::McapWriter>(writing_path_, options_);
     ++file_count_;
     file_start_ = -1;
     schemas_.clear();
@@ -222,8 +232,14 @@ class Recorder : public Component {
       writer_->add_metadata("hubot.graph", {{"file", ctx_.graph_file()}, {"text", ctx_.graph_text()}});
   }
 
-  void rotate() {
+  void close_file() {
     writer_->close();
+    std::string why;
+    if (writing_path_ != current_path_ && !files::put_in_place(writing_path_, current_path_, &why)) ctx_.report_failure(why);
+  }
+
+  void rotate() {
+    close_file();
     ctx_.log().info("recorder: {} complete, next file", current_path_);
     open_file();
   }
@@ -245,7 +261,8 @@ class Recorder : public Component {
   }
 
   Context& ctx_;
-  std::string output_, current_path_, regex_text_;
+  std::string output_, current_path_, writing_path_, regex_text_;
+  bool overwrite_ = false;
   std::vector<std::string> listed_;
   bool all_ = false;
   std::optional<std::regex> regex_, exclude_;

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "hubot/files.hpp"
 #include "hubot/bag/mcap.hpp"
 #include "hubot/cdr.hpp"
 #include "hubot/types.hpp"
@@ -87,8 +88,13 @@ int bag_record(const BagRecordOptions& o) {
     std::cerr << "hubot bag record: unknown compression '" << o.compression << "' (zstd, lz4 or none)\n";
     return 2;
   }
+  if (const std::string why = files::refuse_output(o.output, {}, o.overwrite); !why.empty()) {
+    std::cerr << "hubot bag record: " << why << "\n";
+    return 2;
+  }
   YAML::Node params;
   params["output"] = o.output;
+  params["overwrite"] = o.overwrite;
   params["topics"] = sequence(o.topics);
   params["all"] = o.all;
   params["regex"] = o.regex;
@@ -145,11 +151,11 @@ int bag_info(const std::string& file) {
     r = bag::scan(file, h, false);
   } catch (const bag::McapError& e) {
     std::cerr << "hubot bag info: " << e.what() << "\n";
-    return 1;
+    return 2;  // bad input: not there, not readable
   }
   if (!r.complete && r.end_offset <= 8 && channels.empty()) {
     std::cerr << "hubot bag info: " << file << ": " << r.problem << "\n";
-    return 1;
+    return 2;  // bad input: not an MCAP file
   }
   bag::KeyValues losses;
   for (const auto& [name, kv] : r.metadata)
@@ -193,9 +199,9 @@ int bag_info(const std::string& file) {
   return r.complete ? 0 : 1;
 }
 
-int bag_recover(const std::string& in, const std::string& out) {
-  if (std::filesystem::exists(out) && std::filesystem::equivalent(in, out)) {
-    std::cerr << "hubot bag recover: the output must be another file than " << in << "\n";
+int bag_recover(const std::string& in, const std::string& out, bool overwrite) {
+  if (const std::string why = files::refuse_output(out, {in}, overwrite); !why.empty()) {
+    std::cerr << "hubot bag recover: " << why << "\n";
     return 2;
   }
   try {
@@ -203,9 +209,20 @@ int bag_recover(const std::string& in, const std::string& out) {
     const bag::ScanResult probe = bag::scan(in, {nullptr, nullptr, [&](const bag::Message&) { ++messages; }}, false);
     if (!probe.complete && probe.end_offset <= 8) {
       std::cerr << "hubot bag recover: " << in << ": " << probe.problem << "\n";
+      return 2;  // bad input: nothing of an MCAP file in it
+    }
+    const std::string temporary = files::temporary_beside(out);  // the output only once it is complete
+    bag::ScanResult r;
+    try {
+      r = bag::recover(in, temporary);
+    } catch (...) {
+      std::remove(temporary.c_str());
+      throw;
+    }
+    if (std::string why; !files::put_in_place(temporary, out, &why)) {
+      std::cerr << "hubot bag recover: " << why << "\n";
       return 1;
     }
-    const bag::ScanResult r = bag::recover(in, out);
     if (r.complete)
       std::cout << in << " is complete; " << messages << " messages copied into " << out << "\n";
     else
@@ -246,7 +263,7 @@ std::string csv_field(const std::string& s) {
 
 }  // namespace
 
-int bag_export_csv(const std::string& file, const std::string& dir) {
+int bag_export_csv(const std::string& file, const std::string& dir, bool overwrite) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) {
@@ -257,7 +274,7 @@ int bag_export_csv(const std::string& file, const std::string& dir) {
     std::string topic, type;
     std::vector<std::string> columns;
     std::map<std::string, std::size_t> index;
-    std::unique_ptr<std::ofstream> out;
+    std::unique_ptr<files::AtomicFile> out;
     std::uint64_t rows = 0;
   };
   std::map<std::uint16_t, std::string> schema_names;
@@ -293,14 +310,18 @@ int bag_export_csv(const std::string& file, const std::string& dir) {
       std::string name = t.topic;
       std::replace(name.begin(), name.end(), '/', '.');
       const std::string path = (std::filesystem::path(dir) / (name + ".csv")).string();
-      t.out = std::make_unique<std::ofstream>(path);
-      if (!*t.out) {
+      if (const std::string why = files::refuse_output(path, {file}, overwrite); !why.empty()) {
+        std::cerr << "hubot bag export: " << why << "\n";
+        return 2;
+      }
+      t.out = std::make_unique<files::AtomicFile>(path);
+      if (!t.out->is_open()) {
         std::cerr << "hubot bag export: cannot write " << path << "\n";
         return 1;
       }
-      *t.out << "log_time_ns,publish_time_ns,sequence";
-      for (const auto& c : t.columns) *t.out << "," << csv_field(c);
-      *t.out << "\n";
+      t.out->stream() << "log_time_ns,publish_time_ns,sequence";
+      for (const auto& c : t.columns) t.out->stream() << "," << csv_field(c);
+      t.out->stream() << "\n";
     }
     // Second pass: one row per message, empty cells for fields a message does not have.
     std::vector<std::string> row;
@@ -310,9 +331,10 @@ int bag_export_csv(const std::string& file, const std::string& dir) {
       decode(m, t);
       row.assign(t.columns.size(), "");
       for (const auto& [k, v] : fields) row[t.index.at(k)] = v;
-      *t.out << m.log_time << "," << m.publish_time << "," << m.sequence;
-      for (const auto& c : row) *t.out << "," << csv_field(c);
-      *t.out << "\n";
+      auto& f = t.out->stream();
+      f << m.log_time << "," << m.publish_time << "," << m.sequence;
+      for (const auto& c : row) f << "," << csv_field(c);
+      f << "\n";
       ++t.rows;
     };
     bag::scan(file, h);
@@ -320,12 +342,23 @@ int bag_export_csv(const std::string& file, const std::string& dir) {
     std::cerr << "hubot bag export: " << e.what() << "\n";
     return 1;
   }
-  for (const auto& [id, t] : tables)
-    if (t.out) std::cout << t.topic << ": " << t.rows << " rows, " << t.columns.size() + 3 << " columns\n";
+  for (auto& [id, t] : tables) {
+    if (!t.out) continue;
+    if (std::string why; !t.out->commit(&why)) {
+      std::cerr << "hubot bag export: " << why << "\n";
+      return 1;
+    }
+    std::cout << t.topic << ": " << t.rows << " rows, " << t.columns.size() + 3 << " columns\n";
+  }
   return 0;
 }
 
-int bag_export_demo(const std::string& file, const DemoTopics& topics, double rate, const std::string& out) {
+int bag_export_demo(const std::string& file, const DemoTopics& topics, double rate, const std::string& out,
+                    bool overwrite) {
+  if (const std::string why = files::refuse_output(out, {file}, overwrite); !why.empty()) {
+    std::cerr << "hubot bag export: " << why << "\n";
+    return 2;
+  }
   try {
     const learning::Demonstration d = demonstration_from_recording(file, topics, rate);
     learning::write_csv(d, out);
@@ -333,7 +366,7 @@ int bag_export_demo(const std::string& file, const DemoTopics& topics, double ra
     return 0;
   } catch (const learning::DataError& e) {
     std::cerr << "hubot bag export: " << e.what() << "\n";
-    return 1;
+    return 2;  // bad input
   }
 }
 

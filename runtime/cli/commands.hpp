@@ -16,7 +16,7 @@ int component_list();
 int component_describe(const std::string& type);
 
 int graph_check(const std::string& file, const GraphArgs& args);
-int graph_show(const std::string& file, const GraphArgs& args, const std::string& out);
+int graph_show(const std::string& file, const GraphArgs& args, const std::string& out, bool overwrite);
 
 struct LaunchOptions {
   std::string file;
@@ -45,10 +45,12 @@ int topic_pub(const TopicOptions& o, const std::string& topic, const std::string
 int type_list();
 int type_show(const std::string& type);
 
+/// Outputs are refused when they are an input, or exist without `overwrite` (exit 2), and are
+/// written under a temporary name and renamed into place (hubot/files.hpp).
 int learn(const std::vector<std::string>& demos, const std::string& out, double safety_mm,
-          double hysteresis_mm, const std::string& states);
-int path_export(const std::string& model_file, const std::string& landmarks_file, const std::string& out);
-int demo_generate(int count, std::uint64_t seed, const std::string& dir);
+          double hysteresis_mm, const std::string& states, bool overwrite);
+int path_export(const std::string& model_file, const std::string& landmarks_file, const std::string& out, bool overwrite);
+int demo_generate(int count, std::uint64_t seed, const std::string& dir, bool overwrite);
 /// The measures of simulated trials side by side; 1 if one was not completed.
 int trial_compare(const std::vector<std::string>& reports);
 
@@ -61,11 +63,12 @@ struct BagRecordOptions {
   std::optional<double> duration_s;
   double split_size_mb = 0, split_duration_s = 0;
   int domain = 0;
+  bool overwrite = false;
 };
 int bag_record(const BagRecordOptions& o);
 int bag_info(const std::string& file);
-int bag_recover(const std::string& in, const std::string& out);
-int bag_export_csv(const std::string& file, const std::string& dir);
+int bag_recover(const std::string& in, const std::string& out, bool overwrite);
+int bag_export_csv(const std::string& file, const std::string& dir, bool overwrite);
 struct BagPlayOptions {
   std::string file;
   double rate = 1.0, start_offset_s = 0;
@@ -84,7 +87,8 @@ struct DemoTopics {
 /// The demonstration in a recording, sampled at `rate` [Hz] by the learner's rule; throws
 /// learning::DataError naming the file and the message.
 learning::Demonstration demonstration_from_recording(const std::string& file, const DemoTopics& topics, double rate);
-int bag_export_demo(const std::string& file, const DemoTopics& topics, double rate, const std::string& out);
+int bag_export_demo(const std::string& file, const DemoTopics& topics, double rate, const std::string& out,
+                    bool overwrite);
 
 /// Parses "k=v" strings; on a malformed one prints why and returns nullopt.
 std::optional<GraphArgs> parse_args(const std::vector<std::string>& raw);

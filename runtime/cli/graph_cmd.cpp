@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "hubot/files.hpp"
 #include "hubot/idl.hpp"
 #include "hubot/runtime/catalog.hpp"
 #include "hubot/types.hpp"
@@ -99,7 +100,7 @@ int graph_check(const std::string& file, const GraphArgs& args) {
   return 0;
 }
 
-int graph_show(const std::string& file, const GraphArgs& args, const std::string& out) {
+int graph_show(const std::string& file, const GraphArgs& args, const std::string& out, bool overwrite) {
   const Catalog c = Catalog::load();
   const CheckedGraph g = check_graph_file(file, args, c);
   for (const auto& p : g.problems) std::cerr << p.str() << "\n";
@@ -109,9 +110,14 @@ int graph_show(const std::string& file, const GraphArgs& args, const std::string
     std::cout << dot;
     return 0;
   }
-  std::ofstream f(out);
-  if (!(f << dot)) {
-    std::cerr << "hubot: cannot write " << out << "\n";
+  if (const std::string why = files::refuse_output(out, {file}, overwrite); !why.empty()) {
+    std::cerr << "hubot: " << why << "\n";
+    return 2;
+  }
+  files::AtomicFile f(out);
+  std::string why;
+  if (!(f.stream() << dot) || !f.commit(&why)) {
+    std::cerr << "hubot: " << (why.empty() ? "cannot write " + out : why) << "\n";
     return 1;
   }
   return 0;

@@ -7,6 +7,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "commands.hpp"
+#include "hubot/files.hpp"
 #include "hubot/learning/generator.hpp"
 #include "hubot/learning/task_model.hpp"
 
@@ -15,6 +16,11 @@ namespace hubot::cli {
 using namespace hubot::learning;
 
 namespace {
+
+/// An output that could not be written (exit 1), as opposed to bad input (exit 2).
+struct WriteError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 void progress_bar(std::size_t done, std::size_t total) {
   const int width = 30;
@@ -30,7 +36,11 @@ std::string target_name(int t) { return t == kNoLandmark ? "-" : "lm" + std::to_
 }  // namespace
 
 int learn(const std::vector<std::string>& demos, const std::string& out, double safety_mm,
-          double hysteresis_mm, const std::string& states) {
+          double hysteresis_mm, const std::string& states, bool overwrite) {
+  if (const std::string why = files::refuse_output(out, demos, overwrite); !why.empty()) {
+    std::cerr << "hubot: " << why << "\n";
+    return 2;
+  }
   LearnOptions o;
   o.segmentation.safety_mm = safety_mm;
   o.segmentation.hysteresis_mm = hysteresis_mm;
@@ -70,7 +80,7 @@ int learn(const std::vector<std::string>& demos, const std::string& out, double 
     return 0;
   } catch (const DataError& e) {
     std::cerr << "hubot: " << e.what() << "\n";
-    return 1;
+    return 2;  // bad input
   }
 }
 
@@ -98,7 +108,13 @@ Eigen::Vector3d landmark(const YAML::Node& root, const char* key, const std::str
 }
 }  // namespace
 
-int path_export(const std::string& model_file, const std::string& landmarks_file, const std::string& out) {
+int path_export(const std::string& model_file, const std::string& landmarks_file, const std::string& out, bool overwrite) {
+  std::vector<std::string> inputs = {model_file};
+  if (!landmarks_file.empty()) inputs.push_back(landmarks_file);
+  if (const std::string why = files::refuse_output(out, inputs, overwrite); !why.empty()) {
+    std::cerr << "hubot: " << why << "\n";
+    return 2;
+  }
   try {
     const TaskModel m = load_task_model(model_file);
     SiteLandmarks sites = m.demonstrated;
@@ -116,8 +132,9 @@ int path_export(const std::string& model_file, const std::string& landmarks_file
       sites.lm3 = landmark(root, "lm3", landmarks_file);
     }
     const auto path = guiding_path(m, sites);
-    std::ofstream f(out);
-    if (!f) throw DataError(out + ": cannot write the file");
+    files::AtomicFile file(out);
+    std::ofstream& f = file.stream();
+    if (!file.is_open()) throw WriteError(out + ": cannot write the file");
     f.precision(10);
     f << "i,surgeme,label,l_x,l_y,l_z,l_qx,l_qy,l_qz,l_qw,l_grasp,r_x,r_y,r_z,r_qx,r_qy,r_qz,r_qw,r_grasp";
     for (const char* arm : {"l", "r"})
@@ -133,24 +150,33 @@ int path_export(const std::string& model_file, const std::string& landmarks_file
       }
       f << "\n";
     }
-    if (!f) throw DataError(out + ": cannot write the file");
+    if (std::string why; !f || !file.commit(&why)) throw WriteError(why.empty() ? out + ": cannot write the file" : why);
     std::printf("%zu path points -> %s\n", path.size(), out.c_str());
     return 0;
-  } catch (const DataError& e) {
+  } catch (const WriteError& e) {
     std::cerr << "hubot: " << e.what() << "\n";
     return 1;
+  } catch (const DataError& e) {
+    std::cerr << "hubot: " << e.what() << "\n";
+    return 2;  // bad input
   }
 }
 
-int demo_generate(int count, std::uint64_t seed, const std::string& dir) {
+int demo_generate(int count, std::uint64_t seed, const std::string& dir, bool overwrite) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
+  auto file_of = [&](int i) { return dir + "/peg_transfer_" + std::to_string(seed + static_cast<std::uint64_t>(i)) + ".csv"; };
+  for (int i = 0; i < count; ++i)
+    if (const std::string why = files::refuse_output(file_of(i), {}, overwrite); !why.empty()) {
+      std::cerr << "hubot: " << why << "\n";
+      return 2;
+    }
   try {
     for (int i = 0; i < count; ++i) {
       PegTransferOptions o;
       o.seed = seed + static_cast<std::uint64_t>(i);
       const auto g = generate_peg_transfer(o);
-      const std::string file = dir + "/peg_transfer_" + std::to_string(o.seed) + ".csv";
+      const std::string file = file_of(i);
       write_csv(g.measured, file);
       std::printf("%s: %ld samples, %.1f s\n", file.c_str(), static_cast<long>(g.measured.size()),
                   g.measured.t(g.measured.size() - 1));

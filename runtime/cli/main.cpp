@@ -47,9 +47,11 @@ int main(int argc, char** argv) {
   show->add_option("FILE", graph_file, "graph file")->required();
   show->add_option("--arg", graph_args, "graph argument NAME=VALUE (repeatable)");
   show->add_option("-o,--output", dot_out, "write the dot text to this file");
+  bool show_overwrite = false;
+  show->add_flag("--overwrite", show_overwrite, "replace the output file if it exists");
   show->callback([&] {
     auto a = parse_args(graph_args);
-    status = a ? graph_show(graph_file, *a, dot_out) : 2;
+    status = a ? graph_show(graph_file, *a, dot_out, show_overwrite) : 2;
   });
 
   // launch
@@ -154,7 +156,9 @@ int main(int argc, char** argv) {
   learn_cmd->add_option("--safety-mm", safety_mm, "safety distance [mm]")->check(CLI::PositiveNumber);
   learn_cmd->add_option("--hysteresis-mm", hysteresis_mm, "hysteresis [mm]")->check(CLI::NonNegativeNumber);
   learn_cmd->add_option("--states", states_range, "range of CHMM state counts, MIN..MAX");
-  learn_cmd->callback([&] { status = learn(demo_files, model_out, safety_mm, hysteresis_mm, states_range); });
+  bool overwrite = false;
+  learn_cmd->add_flag("--overwrite", overwrite, "replace the output file if it exists");
+  learn_cmd->callback([&] { status = learn(demo_files, model_out, safety_mm, hysteresis_mm, states_range, overwrite); });
 
   auto* path = app.add_subcommand("path", "Guiding paths of a task model");
   path->require_subcommand(1);
@@ -163,7 +167,8 @@ int main(int argc, char** argv) {
   path_export_cmd->add_option("TASK", model_in, "task model file")->required();
   path_export_cmd->add_option("--landmarks", landmarks_in, "YAML with lm2: [x, y, z] and lm3: [x, y, z] [m]");
   path_export_cmd->add_option("-o,--output", path_out, "CSV file to write")->required();
-  path_export_cmd->callback([&] { status = path_export(model_in, landmarks_in, path_out); });
+  path_export_cmd->add_flag("--overwrite", overwrite, "replace the output file if it exists");
+  path_export_cmd->callback([&] { status = path_export(model_in, landmarks_in, path_out, overwrite); });
 
   auto* demo = app.add_subcommand("demo", "Synthetic demonstrations");
   demo->require_subcommand(1);
@@ -174,7 +179,8 @@ int main(int argc, char** argv) {
   demo_gen->add_option("--count", demo_count, "how many")->check(CLI::Range(1, 1000));
   demo_gen->add_option("--seed", demo_seed, "seed of the first; the others follow");
   demo_gen->add_option("-o,--output", demo_dir, "folder to write into")->required();
-  demo_gen->callback([&] { status = demo_generate(demo_count, demo_seed, demo_dir); });
+  demo_gen->add_flag("--overwrite", overwrite, "replace demonstration files that exist");
+  demo_gen->callback([&] { status = demo_generate(demo_count, demo_seed, demo_dir, overwrite); });
 
   // trial
   auto* trial = app.add_subcommand("trial", "Simulated trials");
@@ -196,6 +202,7 @@ int main(int argc, char** argv) {
   bag_rec->add_option("-x,--exclude", bo.exclude, "never record the topics whose name matches");
   bag_rec->add_option("-o,--output", bo.output, "MCAP file to write")->required();
   bag_rec->add_option("--compression", bo.compression, "zstd, lz4 or none")->default_val("zstd");
+  bag_rec->add_flag("--overwrite", bo.overwrite, "replace the output file if it exists (the old one stays until the new one is complete)");
   double rec_duration = 0;
   auto* rec_dur = bag_rec->add_option("--duration", rec_duration, "stop after S seconds")->check(CLI::PositiveNumber);
   bag_rec->add_option("--split-size", bo.split_size_mb, "new file every N MB")->check(CLI::NonNegativeNumber);
@@ -212,7 +219,8 @@ int main(int argc, char** argv) {
   auto* bag_recover_cmd = bag->add_subcommand("recover", "Rebuild a complete file from a damaged recording");
   bag_recover_cmd->add_option("IN", bag_file)->required();
   bag_recover_cmd->add_option("-o,--output", bag_out, "the complete MCAP file to write")->required();
-  bag_recover_cmd->callback([&] { status = bag_recover(bag_file, bag_out); });
+  bag_recover_cmd->add_flag("--overwrite", overwrite, "replace the output file if it exists");
+  bag_recover_cmd->callback([&] { status = bag_recover(bag_file, bag_out, overwrite); });
 
   BagPlayOptions po;
   po.domain = default_domain();
@@ -237,9 +245,10 @@ int main(int argc, char** argv) {
   bag_export_cmd->add_option("--rate", demo_rate, "demonstration sampling rate [Hz]")->check(CLI::Range(1.0, 1000.0));
   bag_export_cmd->add_option("--robot-topic", demo_topics.robot, "RobotState topic")->default_val(demo_topics.robot);
   bag_export_cmd->add_option("--landmarks-topic", demo_topics.landmarks, "Landmarks topic")->default_val(demo_topics.landmarks);
+  bag_export_cmd->add_flag("--overwrite", overwrite, "replace output files that exist");
   bag_export_cmd->callback([&] {
-    if (csv_opt->count()) status = bag_export_csv(bag_file, csv_dir);
-    else if (demo_opt->count()) status = bag_export_demo(bag_file, demo_topics, demo_rate, demo_out);
+    if (csv_opt->count()) status = bag_export_csv(bag_file, csv_dir, overwrite);
+    else if (demo_opt->count()) status = bag_export_demo(bag_file, demo_topics, demo_rate, demo_out, overwrite);
     else {
       std::cerr << "hubot bag export: give --csv DIR or --demo FILE.csv\n";
       status = 2;

@@ -4,6 +4,8 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+
+#include "hubot/files.hpp"
 #include <map>
 #include <sstream>
 #include <vector>
@@ -153,8 +155,9 @@ std::string to_csv(const Demonstration& d) {
 }
 
 void write_csv(const Demonstration& d, const std::string& path) {
-  std::ofstream out(path);
-  if (!(out << to_csv(d))) throw DataError(path + ": cannot write the file");
+  files::AtomicFile out(path);  // never half a file where a good one was
+  std::string why;
+  if (!(out.stream() << to_csv(d)) || !out.commit(&why)) throw DataError(why.empty() ? path + ": cannot write the file" : why);
 }
 
 void validate(const Demonstration& d) {

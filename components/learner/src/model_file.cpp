@@ -1,6 +1,8 @@
 // The task model file: versioned, human-readable YAML, checked on load.
 #include <cmath>
 #include <fstream>
+
+#include "hubot/files.hpp"
 #include <sstream>
 
 #include <Eigen/Cholesky>
@@ -152,8 +154,10 @@ std::string task_model_yaml(const TaskModel& m) {
 }
 
 void save_task_model(const TaskModel& m, const std::string& path) {
-  std::ofstream f(path);
-  if (!(f << task_model_yaml(m))) throw DataError(path + ": cannot write the model file");
+  files::AtomicFile f(path);  // never half a model where a good one was
+  std::string why;
+  if (!(f.stream() << task_model_yaml(m)) || !f.commit(&why))
+    throw DataError(why.empty() ? path + ": cannot write the model file" : why);
 }
 
 TaskModel parse_task_model(const std::string& text, const std::string& name) {
