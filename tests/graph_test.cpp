@@ -113,8 +113,8 @@ TEST(GraphCheck, UnknownKeysAreTypos) {
 
 TEST(GraphCheck, IncludeProblems) {
   EXPECT_THAT(problems("include_missing.yaml"),
-              ElementsAre("include_missing.yaml:3:14: cannot read included file '" + kDir +
-                          "/no_such_part.yaml'"));
+              ElementsAre("include_missing.yaml:3:14: cannot include: " + kDir +
+                          "/no_such_part.yaml: cannot read: No such file or directory"));
   EXPECT_THAT(problems("include_cycle.yaml"),
               ElementsAre("include_cycle_b.yaml:2:14: include cycle: '" + kDir +
                           "/include_cycle_b.yaml' includes itself"));

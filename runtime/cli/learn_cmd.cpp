@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "hubot/files.hpp"
+#include "hubot/yaml_check.hpp"
 #include "hubot/learning/generator.hpp"
 #include "hubot/learning/task_model.hpp"
 
@@ -121,9 +122,15 @@ int path_export(const std::string& model_file, const std::string& landmarks_file
     if (!landmarks_file.empty()) {
       YAML::Node root;
       try {
-        root = YAML::LoadFile(landmarks_file);
-      } catch (const YAML::BadFile&) {
-        throw DataError(landmarks_file + ": cannot read the file");
+        std::string text;
+        try {
+          text = files::read_text(landmarks_file, files::kMaxYamlBytes);
+        } catch (const std::runtime_error& e) {
+          throw DataError(e.what());
+        }
+        if (const auto issue = load_checked_yaml(text, root))
+          throw DataError(landmarks_file + ":" + std::to_string(issue->line) + ":" + std::to_string(issue->column) + ": " +
+                          issue->message);
       } catch (const YAML::ParserException& e) {
         throw DataError(landmarks_file + ":" + std::to_string(e.mark.line + 1) + ":" +
                         std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);

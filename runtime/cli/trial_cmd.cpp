@@ -5,6 +5,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "hubot/files.hpp"
+#include "hubot/yaml_check.hpp"
 #include "commands.hpp"
 
 namespace hubot::cli {
@@ -17,7 +19,11 @@ int trial_compare(const std::vector<std::string>& reports) {
   std::vector<Row> rows;
   for (const auto& file : reports) {
     try {
-      YAML::Node r = YAML::LoadFile(file);
+      YAML::Node r;
+      if (const auto issue = load_checked_yaml(files::read_text(file, files::kMaxYamlBytes), r)) {
+        std::fprintf(stderr, "hubot trial compare: %s:%d:%d: %s\n", file.c_str(), issue->line, issue->column, issue->message.c_str());
+        return 2;
+      }
       for (const char* key : {"hubot", "completed", "time_s", "master_distance_m", "robot_distance_m", "efficiency", "modes"})
         if (!r[key]) {
           std::fprintf(stderr, "hubot trial compare: %s: no '%s' (not a trial report)\n", file.c_str(), key);

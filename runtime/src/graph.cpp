@@ -1,6 +1,8 @@
 // Graph files: loading with includes, ${NAME:-default} substitution, namespaces and QoS
 // profiles; checking against the catalog. Problems are collected, not thrown, so that
 // `hubot graph check` can print them all.
+#include "hubot/files.hpp"
+#include "hubot/yaml_check.hpp"
 #include "hubot/runtime/graph.hpp"
 
 #include <algorithm>
@@ -79,6 +81,8 @@ std::optional<double> to_number(const std::string& s) {
 
 using Vars = std::map<std::string, std::string>;
 
+constexpr std::size_t kMaxIncludeDepth = 16;
+
 class Loader {
  public:
   Loader(const GraphArgs& cli, Graph& graph, std::vector<Problem>& problems)
@@ -91,7 +95,10 @@ class Loader {
             const Vars& given, const std::string& host, const std::string& process, bool top) {
     YAML::Node root;
     try {
-      root = YAML::Load(text);
+      if (const auto issue = load_checked_yaml(text, root)) {
+        problem(Mark{file, issue->line, issue->column}, issue->message);
+        return;
+      }
     } catch (const YAML::ParserException& e) {
       problem(Mark{file, e.mark.line + 1, e.mark.column + 1}, "YAML syntax error: " + e.msg);
       return;
@@ -233,9 +240,11 @@ class Loader {
     const auto rel = subst(c["include"]);
     fs::path path = fs::path(rel).is_absolute() ? fs::path(rel) : fs::path(file).parent_path() / rel;
     const Mark m = mark_of(c["include"], file);
-    std::ifstream in(path);
-    if (!in) {
-      problem(m, "cannot read included file '" + path.string() + "'");
+    std::string text;
+    try {
+      text = files::read_text(path.string(), files::kMaxYamlBytes);  // regular files of graph size only
+    } catch (const std::exception& e) {
+      problem(m, std::string("cannot include: ") + e.what());
       return;
     }
     const auto canonical = fs::weakly_canonical(path).string();
@@ -244,8 +253,12 @@ class Loader {
         problem(m, "include cycle: '" + path.string() + "' includes itself");
         return;
       }
+    if (stack_.size() >= kMaxIncludeDepth) {
+      problem(m, "includes nested deeper than " + std::to_string(kMaxIncludeDepth));
+      return;
+    }
     std::stringstream ss;
-    ss << in.rdbuf();
+    ss << text;
     Vars given;
     if (const auto a = c["args"]) {
       if (!a.IsMap())
@@ -798,17 +811,17 @@ CheckedGraph check_graph_text(const std::string& text, const std::string& file,
 
 CheckedGraph check_graph_file(const std::string& file, const GraphArgs& args,
                               const Catalog& catalog) {
-  std::ifstream in(file);
-  if (!in) {
+  std::string text;
+  try {
+    text = files::read_text(file, files::kMaxYamlBytes);  // a regular file of graph size
+  } catch (const std::exception& e) {
     CheckedGraph cg;
     cg.graph.file = file;
-    cg.problems.push_back({Mark{file, 0, 0}, std::string("cannot read the graph file: ") +
-                                                 std::strerror(errno)});
+    const std::string why = e.what();
+    cg.problems.push_back({Mark{file, 0, 0}, "cannot read the graph file: " + why.substr(why.find(": ") + 2)});
     return cg;
   }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return check_impl(ss.str(), file, args, catalog);
+  return check_impl(text, file, args, catalog);
 }
 
 std::string to_dot(const CheckedGraph& cg) {

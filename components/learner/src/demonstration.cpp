@@ -132,11 +132,17 @@ Demonstration parse_csv(const std::string& text, const std::string& name) {
 }
 
 Demonstration read_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw DataError(path + ": cannot read the file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_csv(ss.str(), path);
+  if (const std::string why = files::refuse_input(path, files::kMaxCsvBytes); !why.empty()) {
+    if (why.find("cannot read") != std::string::npos) throw DataError(path + ": cannot read the file");
+    throw DataError(why);
+  }
+  std::string text;
+  try {
+    text = files::read_text(path, files::kMaxCsvBytes);
+  } catch (const std::exception& e) {
+    throw DataError(e.what());
+  }
+  return parse_csv(text, path);
 }
 
 std::string to_csv(const Demonstration& d) {

@@ -3,6 +3,7 @@
 #include <fstream>
 
 #include "hubot/files.hpp"
+#include "hubot/yaml_check.hpp"
 #include <sstream>
 
 #include <Eigen/Cholesky>
@@ -163,7 +164,8 @@ void save_task_model(const TaskModel& m, const std::string& path) {
 TaskModel parse_task_model(const std::string& text, const std::string& name) {
   YAML::Node root;
   try {
-    root = YAML::Load(text);
+    if (const auto issue = load_checked_yaml(text, root))
+      throw DataError(name + ":" + std::to_string(issue->line) + ":" + std::to_string(issue->column) + ": " + issue->message);
   } catch (const YAML::ParserException& e) {
     throw DataError(name + ":" + std::to_string(e.mark.line + 1) + ":" +
                     std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
@@ -251,11 +253,17 @@ TaskModel parse_task_model(const std::string& text, const std::string& name) {
 }
 
 TaskModel load_task_model(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw DataError(path + ": cannot read the model file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_task_model(ss.str(), path);
+  if (const std::string why = files::refuse_input(path, files::kMaxModelBytes); !why.empty()) {
+    if (why.find("cannot read") != std::string::npos) throw DataError(path + ": cannot read the model file");
+    throw DataError(why);
+  }
+  std::string text;
+  try {
+    text = files::read_text(path, files::kMaxModelBytes);
+  } catch (const std::exception& e) {
+    throw DataError(e.what());
+  }
+  return parse_task_model(text, path);
 }
 
 }  // namespace hubot::learning

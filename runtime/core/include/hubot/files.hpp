@@ -8,6 +8,8 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cstdint>
+#include <stdexcept>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -83,5 +85,40 @@ class AtomicFile {
   std::ofstream out_;
   bool committed_ = false;
 };
+
+}  // namespace hubot::files
+
+namespace hubot::files {
+
+/// Limits on what Hubot reads: a graph, a landmarks file or a trial report is small text; a
+/// model a few MB; a demonstration a few tens of MB (50 Hz, 29 columns, an hour is ~60 MB).
+inline constexpr std::size_t kMaxYamlBytes = 4u << 20;
+inline constexpr std::size_t kMaxModelBytes = 64u << 20;
+inline constexpr std::size_t kMaxCsvBytes = 512u << 20;
+
+/// Why `path` cannot be read as an input of at most `max_bytes` (empty if it can): it is not
+/// there, not a regular file (a device such as /dev/zero, a pipe, a folder), or too large.
+inline std::string refuse_input(const std::string& path, std::size_t max_bytes) {
+  struct stat s {};
+  if (::stat(path.c_str(), &s) != 0) return path + ": cannot read: " + std::strerror(errno);
+  if (S_ISDIR(s.st_mode)) return path + ": is a folder, not a file";
+  if (!S_ISREG(s.st_mode)) return path + ": is not a regular file (a device, a pipe or a socket)";
+  if (static_cast<std::uint64_t>(s.st_size) > max_bytes)
+    return path + ": is " + std::to_string(s.st_size) + " bytes; at most " + std::to_string(max_bytes) + " are read";
+  return {};
+}
+
+/// The whole text of an input checked by refuse_input; throws std::runtime_error with its reason.
+inline std::string read_text(const std::string& path, std::size_t max_bytes) {
+  if (const std::string why = refuse_input(path, max_bytes); !why.empty()) throw std::runtime_error(why);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot read: " + std::strerror(errno));
+  std::string text;
+  text.resize(max_bytes + 1);
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > max_bytes) throw std::runtime_error(path + ": grew beyond " + std::to_string(max_bytes) + " bytes while read");
+  return text;
+}
 
 }  // namespace hubot::files
