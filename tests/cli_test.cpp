@@ -93,6 +93,7 @@ class Background {
     }
     return status_;
   }
+  pid_t pid() const { return pid_; }
   std::string output() const {
     std::ifstream in(file_);
     std::stringstream ss;
@@ -889,6 +890,46 @@ TEST(CliFiles, InputsAreRegularFilesOfBoundedSizeAndYamlIsPlain) {
   EXPECT_THAT(r.out, HasSubstr("YAML tag 'tag:yaml.org,2002:python/object:os.system' is not allowed")) << r.out;
   r = run("graph check " + write("binary.yaml", base + "    params: {rate: !!binary aGVsbG8=}\n"));
   EXPECT_THAT(r.out, HasSubstr("is not allowed")) << r.out;
+}
+
+}  // namespace
+
+namespace {
+
+std::vector<pid_t> children_of(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/task/" + std::to_string(pid) + "/children");
+  std::vector<pid_t> out;
+  for (pid_t c; in >> c;) out.push_back(c);
+  return out;
+}
+
+bool gone(pid_t pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  if (!stat) return true;
+  std::string line;
+  std::getline(stat, line);
+  const auto close = line.rfind(')');
+  return close != std::string::npos && close + 2 < line.size() && line[close + 2] == 'Z';  // a zombie has ended
+}
+
+TEST(CliLaunch, ProcessGroupsDieWithTheirLaunchEvenAfterKillNine) {
+  // Once: after `kill -9` of a multi-process launch its groups ran on, adopted by init.
+  Background launch("launch " + kGraphs + "/two_processes.yaml --duration 60 --arg TEST_DOMAIN=" + domain());
+  std::vector<pid_t> children;
+  for (int i = 0; i < 100 && children.size() < 2; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    children = children_of(launch.pid());
+  }
+  ASSERT_EQ(children.size(), 2u) << "two process groups expected";
+  launch.kill_hard();
+  bool all_gone = false;
+  for (int i = 0; i < 100 && !all_gone; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    all_gone = std::all_of(children.begin(), children.end(), gone);
+  }
+  EXPECT_TRUE(all_gone) << "a process group outlived its launch";
+  for (pid_t c : children)
+    if (!gone(c)) kill(c, SIGKILL);
 }
 
 }  // namespace

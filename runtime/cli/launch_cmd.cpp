@@ -1,4 +1,5 @@
 // hubot launch: check, select this host's part, run process groups, summarize.
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -36,6 +37,7 @@ int run_children(const LaunchOptions& o, const std::set<std::string>& groups) {
     for (const auto& c : o.only) argv.insert(argv.end(), {"--only", c});
     for (const auto& c : o.except) argv.insert(argv.end(), {"--except", c});
     if (o.duration_s) argv.insert(argv.end(), {"--duration", std::to_string(*o.duration_s)});
+    const pid_t parent = getpid();
     const pid_t pid = fork();
     if (pid < 0) {
       std::cerr << "hubot: cannot start process group '" << g << "': " << std::strerror(errno) << "\n";
@@ -43,6 +45,10 @@ int run_children(const LaunchOptions& o, const std::set<std::string>& groups) {
       return 1;
     }
     if (pid == 0) {
+      // A group dies with its launch, even one killed with SIGKILL: never a graph running on,
+      // adopted by init, that no one supervises.
+      prctl(PR_SET_PDEATHSIG, SIGTERM);
+      if (getppid() != parent) _exit(1);  // the launch died before the line above
       std::vector<char*> cargv;
       for (auto& s : argv) cargv.push_back(s.data());
       cargv.push_back(nullptr);
