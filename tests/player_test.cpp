@@ -5,6 +5,8 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <map>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -76,7 +78,7 @@ TEST(Player, RateOffsetLoopFilterAndRemap) {
   const Replay twice = replay("loop: true, start_offset: 0.8");  // 20 per pass, for 4 s
   EXPECT_GE(twice.x.size(), 60u);
   EXPECT_DOUBLE_EQ(twice.x[20], twice.x[0]);
-  EXPECT_TRUE(replay("topics: [other]").x.empty());
+  EXPECT_EQ(replay("topics: [chatter]").x.size(), 100u);
   const Replay moved = replay("remap: ['chatter:=replayed']", "replayed");
   EXPECT_EQ(moved.x.size(), 100u);
 }
@@ -96,6 +98,59 @@ TEST(Player, BadParametersAndFilesAreNamed) {
   EXPECT_THAT(start_error("{input: /nonexistent.mcap}"), HasSubstr("cannot open /nonexistent.mcap"));
   EXPECT_THAT(start_error("{input: " + recording() + ", remap: [nonsense]}"),
               HasSubstr("parameter 'remap': 'nonsense' is not 'recorded:=new'"));
+}
+
+}  // namespace
+
+#include "hubot/bag/mcap.hpp"
+
+namespace {
+
+/// A copy of the test recording with every message's log time taken from `times` in turn.
+std::string retimed(const std::vector<std::uint64_t>& times) {
+  const std::string p = (std::filesystem::temp_directory_path() / ("hubot_retimed_" + std::to_string(getpid()) + ".mcap")).string();
+  std::filesystem::remove(p);
+  hubot::bag::McapWriter w(p);
+  std::map<std::uint16_t, std::uint16_t> schemas, channels;
+  std::size_t i = 0;
+  hubot::bag::scan(recording(), {[&](const hubot::bag::Schema& s) { schemas[s.id] = w.add_schema(s.name, s.encoding, s.data); },
+                                 [&](const hubot::bag::Channel& c) {
+                                   channels[c.id] = w.add_channel(schemas[c.schema_id], c.topic, c.message_encoding);
+                                 },
+                                 [&](const hubot::bag::Message& m) {
+                                   if (i >= times.size()) return;
+                                   hubot::bag::Message copy = m;
+                                   copy.channel_id = channels[m.channel_id];
+                                   copy.log_time = times[i++];
+                                   w.write(copy);
+                                 }});
+  w.close();
+  return p;
+}
+
+TEST(Player, ARecordingThatIsDamagedOrImplausibleIsRefusedBeforeAnythingIsPublished) {
+  // Log times 1, 2^63, 2^64 - 1: once a replay that waited forever.
+  EXPECT_THAT(start_error("{input: " + retimed({1, std::uint64_t{1} << 63, ~std::uint64_t{0}}) + "}"),
+              HasSubstr("message 2 (chatter): log time jumps forward from 1 to 9223372036854775808 ns, more than max_gap"));
+  EXPECT_THAT(start_error("{input: " + retimed({~std::uint64_t{0}, 1}) + "}"), HasSubstr("log time jumps back"));
+  // A topic filter that matches nothing: an error, not 18 s of nothing.
+  EXPECT_THAT(start_error("{input: " + recording() + ", topics: [nosuch]}"),
+              HasSubstr("topic 'nosuch' is not in " + recording() + " (topics: chatter)"));
+  // One flipped byte inside a chunk: nothing is published, and the error says where.
+  const std::string damaged = recording() + ".damaged.mcap";
+  std::filesystem::copy_file(recording(), damaged, std::filesystem::copy_options::overwrite_existing);
+  {
+    std::fstream f(damaged, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(std::filesystem::file_size(damaged) / 3));
+    f.put('\x5a');
+  }
+  auto h = hubot::testing::Harness::from_graph(
+      "graph: play\nclock: simulated\nexternal: [chatter]\ncomponents:\n"
+      "  - {name: listener, type: test_listener}\n");
+  auto& echo = h->probe<msg::PoseStamped>("echo");
+  EXPECT_THAT(start_error("{input: " + damaged + "}"), HasSubstr("nothing replayed"));
+  h->advance(10ms);
+  EXPECT_TRUE(echo.empty());
 }
 
 }  // namespace

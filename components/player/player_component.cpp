@@ -2,6 +2,8 @@
 // start offset, optionally looping, with a topic filter and remapping. Under the simulated
 // clock a replay is deterministic, so a component re-run on a recording gives the same outputs
 // every time. Reads one chunk at a time (a recording of any size).
+#include <algorithm>
+#include <cstdint>
 #include <map>
 #include <optional>
 
@@ -24,6 +26,8 @@ class Player : public Component {
         .param_strings("topics", {}, "replay only these topics (empty: all)")
         .param_strings("remap", {}, "publish a topic under another name: 'recorded:=new'")
         .param_double("tick", 0.001, "s", {1e-5, 1.0}, "how often due messages are published")
+        .param_double("max_gap", 3600.0, "s", {0.001, 1e7},
+                      "refuse a recording whose log time jumps (forward or back) by more than this between messages")
         .param_bool("stop_at_end", true, "end the launch when the replay is over");
   }
 
@@ -41,7 +45,8 @@ class Player : public Component {
         throw std::invalid_argument("parameter 'remap': '" + r + "' is not 'recorded:=new'");
       remap_[r.substr(0, at)] = r.substr(at + 2);
     }
-    open();  // a missing or damaged file stops the launch here, with its place
+    check(ctx.param<double>("max_gap"));  // a missing, damaged or implausible file stops the launch here, with its place
+    open();
     ctx.timer(std::chrono::nanoseconds(static_cast<std::int64_t>(ctx.param<double>("tick") * 1e9)), [this] { tick(); },
               "replay");
   }
@@ -55,12 +60,49 @@ class Player : public Component {
     std::shared_ptr<RawPublisher> publisher;  // null: filtered out
   };
 
+  /// Before anything is published: every chunk of the file is read and checked (a damaged file
+  /// replays nothing), the topics asked for are in it, and its log times are plausible (no
+  /// jump beyond `max_gap_s`: a replay must never wait for years).
+  void check(double max_gap_s) {
+    std::map<std::uint16_t, std::string> topics;
+    std::uint64_t previous = 0, index = 0;
+    const auto max_gap = static_cast<std::uint64_t>(max_gap_s * 1e9);
+    bag::ScanHandlers h;
+    h.channel = [&](const bag::Channel& c) { topics[c.id] = c.topic; };
+    h.message = [&](const bag::Message& m) {
+      if (index++ > 0) {
+        const std::uint64_t jump = m.log_time > previous ? m.log_time - previous : previous - m.log_time;
+        if (jump > max_gap)
+          throw std::invalid_argument(input_ + ": message " + std::to_string(index) + " (" + topics[m.channel_id] +
+                                      "): log time jumps " + (m.log_time > previous ? "forward" : "back") + " from " +
+                                      std::to_string(previous) + " to " + std::to_string(m.log_time) +
+                                      " ns, more than max_gap (" + std::to_string(max_gap_s) + " s)");
+      }
+      previous = m.log_time;
+    };
+    try {
+      bag::scan(input_, h);
+    } catch (const bag::McapError& e) {
+      throw std::invalid_argument(std::string(e.what()) + " (nothing replayed; `hubot bag recover` keeps what is intact)");
+    }
+    for (const auto& [t, on] : only_) {
+      bool found = false;
+      for (const auto& [id, name] : topics) found = found || name == t;
+      if (!found) {
+        std::string all;
+        for (const auto& [id, name] : topics) all += (all.empty() ? "" : ", ") + name;
+        throw std::invalid_argument("topic '" + t + "' is not in " + input_ + " (topics: " + (all.empty() ? "none" : all) + ")");
+      }
+    }
+  }
+
   void open() {
     reader_ = std::make_unique<bag::McapReader>(input_);
     pending_ = reader_->next();
     // Skip to the start offset (times relative to the first message).
     if (pending_) first_log_ = pending_->log_time;
-    while (pending_ && pending_->log_time < first_log_ + offset_ns_) pending_ = reader_->next();
+    const std::uint64_t from = first_log_ + std::min(offset_ns_, UINT64_MAX - first_log_);  // no wrap
+    while (pending_ && pending_->log_time < from) pending_ = reader_->next();
     ++passes_;
     started_ = false;
   }
@@ -92,8 +134,9 @@ class Player : public Component {
     }
     // A message is due when the graph has advanced as far as the recording, scaled by rate.
     while (pending_) {
-      const double due = static_cast<double>(start_graph_) +
-                         static_cast<double>(pending_->log_time - start_log_) / rate_;
+      // A message logged before the first is due at once (no unsigned wrap into years).
+      const std::uint64_t since = pending_->log_time > start_log_ ? pending_->log_time - start_log_ : 0;
+      const double due = static_cast<double>(start_graph_) + static_cast<double>(since) / rate_;
       if (due > static_cast<double>(now)) break;
       Output& o = output(pending_->channel_id);
       if (o.publisher) {

@@ -221,7 +221,7 @@ class Recorder : public Component {
     if (const std::string why = files::refuse_output(current_path_, {}, overwrite_, "overwrite: true (bag record --overwrite)");
         !why.empty())
       throw std::invalid_argument(why);
-    writing_path_ = std::filesystem::exists(current_path_) ? files::temporary_beside(current_path_) : current_path_;
+    writing_path_ = files::regular_file(current_path_) ? files::temporary_beside(current_path_) : current_path_;
     writer_ = std::make_unique<bag::McapWriter>(writing_path_, options_);
     ++file_count_;
     file_start_ = -1;

@@ -211,15 +211,15 @@ int bag_recover(const std::string& in, const std::string& out, bool overwrite) {
       std::cerr << "hubot bag recover: " << in << ": " << probe.problem << "\n";
       return 2;  // bad input: nothing of an MCAP file in it
     }
-    const std::string temporary = files::temporary_beside(out);  // the output only once it is complete
+    const std::string temporary = files::writing_path(out);  // the output only once it is complete
     bag::ScanResult r;
     try {
       r = bag::recover(in, temporary);
     } catch (...) {
-      std::remove(temporary.c_str());
+      if (temporary != out) std::remove(temporary.c_str());
       throw;
     }
-    if (std::string why; !files::put_in_place(temporary, out, &why)) {
+    if (std::string why; temporary != out && !files::put_in_place(temporary, out, &why)) {
       std::cerr << "hubot bag recover: " << why << "\n";
       return 1;
     }

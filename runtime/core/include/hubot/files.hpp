@@ -31,14 +31,31 @@ inline std::string refuse_output(const std::string& output, const std::vector<st
       return output + ": is also an input (" + in + "); write the output elsewhere";
   }
   if (S_ISDIR(out.st_mode)) return output + ": is a folder";
+  if (!S_ISREG(out.st_mode)) return {};  // a device (/dev/null): nothing there to destroy
   if (!overwrite) return output + ": exists; give " + flag + " to replace it";
   return {};
 }
+
+/// Whether `path` is a regular file that exists (a replacement of it is written beside it).
+inline bool regular_file(const std::string& path) {
+  struct stat s {};
+  return ::stat(path.c_str(), &s) == 0 && S_ISREG(s.st_mode);
+}
+
+/// Where to write `path`: beside it under a temporary name unless it is a device (or a
+/// pipe), which is written directly.
+inline std::string writing_path(const std::string& path);
 
 /// A name beside `path` that no one else uses: "path.tmp-PID-N".
 inline std::string temporary_beside(const std::string& path) {
   static std::atomic<unsigned> n{0};
   return path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(n.fetch_add(1));
+}
+
+inline std::string writing_path(const std::string& path) {
+  struct stat s {};
+  if (::stat(path.c_str(), &s) == 0 && !S_ISREG(s.st_mode) && !S_ISDIR(s.st_mode)) return path;
+  return temporary_beside(path);
 }
 
 /// Moves a finished temporary file into place; false (and `why`) if it cannot.
@@ -53,11 +70,11 @@ inline bool put_in_place(const std::string& temporary, const std::string& path, 
 /// without commit(), it leaves nothing behind (and whatever was at `path` untouched).
 class AtomicFile {
  public:
-  explicit AtomicFile(std::string path) : path_(std::move(path)), temporary_(temporary_beside(path_)), out_(temporary_) {}
+  explicit AtomicFile(std::string path) : path_(std::move(path)), temporary_(writing_path(path_)), out_(temporary_) {}
   ~AtomicFile() {
     if (!committed_) {
       out_.close();
-      std::remove(temporary_.c_str());
+      if (temporary_ != path_) std::remove(temporary_.c_str());
     }
   }
   AtomicFile(const AtomicFile&) = delete;
@@ -77,7 +94,7 @@ class AtomicFile {
       return false;
     }
     committed_ = true;
-    return put_in_place(temporary_, path_, why);
+    return temporary_ == path_ || put_in_place(temporary_, path_, why);
   }
 
  private:
