@@ -22,6 +22,7 @@
 
 using ::testing::HasSubstr;
 using ::testing::MatchesRegex;
+using ::testing::Not;
 
 namespace {
 
@@ -930,6 +931,210 @@ TEST(CliLaunch, ProcessGroupsDieWithTheirLaunchEvenAfterKillNine) {
   EXPECT_TRUE(all_gone) << "a process group outlived its launch";
   for (pid_t c : children)
     if (!gone(c)) kill(c, SIGKILL);
+}
+
+}  // namespace
+
+namespace {
+
+/// `text` with its `line`-th line (1-based) passed through `edit`.
+std::string with_line(const std::string& text, int line, const std::function<std::string(std::string)>& edit) {
+  std::istringstream in(text);
+  std::string out, l;
+  for (int i = 1; std::getline(in, l); ++i) out += (i == line ? edit(l) : l) + "\n";
+  return out;
+}
+
+/// Replaces the `column`-th comma-separated field (0-based) of a CSV line.
+std::string field(std::string line, int column, const std::string& value) {
+  std::size_t b = 0;
+  for (int c = 0; c < column; ++c) b = line.find(',', b) + 1;
+  const std::size_t e = line.find(',', b);
+  return line.replace(b, e == std::string::npos ? std::string::npos : e - b, value);
+}
+
+TEST(CliLearn, ModelsAndDemonstrationsThatMakeNoPhysicalSenseAreRefused) {
+  const std::string dir = temp_path("_physics");
+  ASSERT_EQ(run("demo generate --count 4 --seed 1 -o " + dir).status, 0);
+  const std::string demo = file_text(dir + "/peg_transfer_1.csv");
+  auto learn_from = [&](const std::string& text) {
+    const std::string f = temp_path(".csv");
+    std::ofstream(f) << text;
+    return run("learn " + f + " " + dir + "/peg_transfer_2.csv -o " + temp_path(".yaml"));
+  };
+  // Columns: t, l_x, l_y, l_z, l_qx, l_qy, l_qz, l_qw, l_grasp, r_...
+  struct Case {
+    std::string what, expect;
+    std::function<std::string(std::string)> edit;
+    int line;
+  };
+  const std::vector<Case> cases = {
+      {"a 1e6 s gap", "s after the previous sample (at most 1.000000 s)", [](std::string l) { return field(l, 0, "1000001"); }, 0},
+      {"qw = 5", "not a unit quaternion", [](std::string l) { return field(l, 7, "5"); }, 30},
+      {"all-zero quaternion", "not a unit quaternion",
+       [](std::string l) { return field(field(field(field(l, 4, "0"), 5, "0"), 6, "0"), 7, "0"); }, 30},
+      {"grasp 1e30", "the jaw angle is out of range (-0.175000 to 1.571000 rad) (column 'l_grasp')", [](std::string l) { return field(l, 8, "1e30"); }, 30},
+      {"a tool at 1e30 m", "outside the robot's workspace (column 'r_x')", [](std::string l) { return field(l, 9, "1e30"); }, 30},
+  };
+  const int lines = static_cast<int>(std::count(demo.begin(), demo.end(), '\n'));
+  for (const auto& c : cases) {
+    const int line = c.line ? c.line : lines;  // the gap: the last sample
+    const auto r = learn_from(with_line(demo, line, c.edit));
+    EXPECT_EQ(r.status, 2) << c.what << ": " << r.out;
+    EXPECT_THAT(r.out, HasSubstr(":" + std::to_string(line) + ":")) << c.what << ": " << r.out;
+    EXPECT_THAT(r.out, HasSubstr(c.expect)) << c.what << ": " << r.out;
+  }
+  // A byte-order mark is not part of the header.
+  EXPECT_EQ(learn_from("\xEF\xBB\xBF" + demo).status, 0);
+  for (const char* bad : {"--safety-mm nan", "--hysteresis-mm nan", "--safety-mm 5 --hysteresis-mm 7"}) {
+    const auto r = run("learn " + dir + "/peg_transfer_1.csv " + dir + "/peg_transfer_2.csv -o " + temp_path(".yaml") + " " + bad);
+    EXPECT_EQ(r.status, 2) << bad << ": " << r.out;
+  }
+
+  // Models: each edit of a good model is refused by `path export` with the entry named.
+  const std::string model = dir + "/task.yaml";
+  ASSERT_EQ(run("learn " + dir + "/peg_transfer_*.csv -o " + model).status, 0);
+  struct ModelCase {
+    std::string what, expect;
+    std::function<void(YAML::Node&)> edit;
+  };
+  const std::vector<ModelCase> models = {
+      {"safety_mm: -20", "segmentation.safety_mm: must be positive", [](YAML::Node& m) { m["segmentation"]["safety_mm"] = -20; }},
+      {"times going back", "surgemes[0].path.time[3]: times must be at least 0 and increasing",
+       [](YAML::Node& m) { m["surgemes"][0]["path"]["time"][3] = -1.0; }},
+      {"a negative grasp variance", "surgemes[1].path.grasp_variance[2]: a variance is negative",
+       [](YAML::Node& m) { m["surgemes"][1]["path"]["grasp_variance"][2][0] = -0.1; }},
+      {"a zero quaternion", "surgemes[0].path.mean[4]: the orientation is not a unit quaternion", [](YAML::Node& m) {
+         for (int k = 3; k < 7; ++k) m["surgemes"][0]["path"]["mean"][4][k] = 0.0;
+       }},
+      {"a 50 cm jump", "surgemes[2].path.mean[5]: a position is further than", [](YAML::Node& m) {
+         m["surgemes"][2]["path"]["mean"][5][1] = m["surgemes"][2]["path"]["mean"][5][1].as<double>() + 0.5;
+       }},
+      {"a 5 cm jump", "surgemes[2].path.mean[5]: a step of", [](YAML::Node& m) {
+         m["surgemes"][2]["path"]["mean"][5][1] = m["surgemes"][2]["path"]["mean"][5][1].as<double>() + 0.05;
+       }},
+      {"a coordinate of 1e300", "is further than", [](YAML::Node& m) { m["surgemes"][0]["path"]["mean"][0][0] = 1e300; }},
+      {"a demonstrated landmark at 1e6 m", "demonstrated_landmarks.lm2: is outside the robot's workspace",
+       [](YAML::Node& m) { m["demonstrated_landmarks"]["lm2"][0] = 1e6; }},
+  };
+  for (const auto& c : models) {
+    YAML::Node m = YAML::LoadFile(model);
+    c.edit(m);
+    const std::string f = temp_path(".yaml");
+    YAML::Emitter e;
+    e.SetDoublePrecision(17);
+    e << m;
+    std::ofstream(f) << e.c_str();
+    const auto r = run("path export " + f + " -o " + temp_path(".csv"));
+    EXPECT_EQ(r.status, 2) << c.what << ": " << r.out;
+    EXPECT_THAT(r.out, HasSubstr(f + ":")) << c.what;
+    EXPECT_THAT(r.out, HasSubstr(c.expect)) << c.what << ": " << r.out;
+  }
+  // Anchored on a landmark at 1e6 m: refused, naming the landmarks file.
+  const std::string lm = temp_path(".yaml");
+  std::ofstream(lm) << "lm2: [1e6, 0, -0.1]\nlm3: [0.05, 0.0, -0.1]\n";
+  const auto r = run("path export " + model + " --landmarks " + lm + " -o " + temp_path(".csv"));
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr(lm + ": lm2 (1000000.000000, 0.000000, -0.100000) m is where no tool can reach"));
+}
+
+}  // namespace
+
+namespace {
+
+TEST(CliBag, ExportSkipsAndNamesMessagesThatDoNotDecodeAndExportsTheRest) {
+  // Once: a truncated payload gave an error without its topic, and one bad boolean byte made
+  // `bag export --csv` write nothing for every topic.
+  const std::string file = temp_path("_bad_payloads.mcap");
+  {
+    hubot::bag::McapWriter w(file);
+    const auto* pedals = hubot::find_type("hubot::msg::Pedals");
+    const auto* state = hubot::find_type("hubot::msg::RobotState");
+    const auto cp = w.add_channel(w.add_schema(pedals->name, "omgidl", pedals->idl), "console/pedals", "cdr");
+    const auto cs = w.add_channel(w.add_schema(state->name, "omgidl", state->idl), "robot/measured_cp", "cdr");
+    YAML::Node p = hubot::cdr::zero_value(hubot::type_library(), pedals->name);
+    p["engage"] = true;
+    const auto good = hubot::cdr::encode(hubot::type_library(), pedals->name, p);
+    auto bad_bool = good;
+    bad_bool[good.size() - 4] = 7;  // the engage byte: neither 0 nor 1
+    const std::vector<std::uint8_t> truncated(good.begin(), good.begin() + 6);
+    const auto robot = hubot::cdr::encode(hubot::type_library(), state->name, hubot::cdr::zero_value(hubot::type_library(), state->name));
+    std::uint32_t seq = 0;
+    const std::vector<const std::vector<std::uint8_t>*> payloads = {&good, &bad_bool, &truncated, &good};
+    for (const auto* payload : payloads) {
+      hubot::bag::Message m;
+      m.channel_id = cp;
+      m.sequence = ++seq;
+      m.log_time = m.publish_time = 1000 * seq;
+      m.data = *payload;
+      w.write(m);
+      m.channel_id = cs;
+      m.data = robot;
+      w.write(m);
+    }
+    w.close();
+  }
+  const std::string dir = temp_path("_export");
+  const auto r = run("bag export " + file + " --csv " + dir);
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("console/pedals at log time 2000 ns: "));
+  EXPECT_THAT(r.out, HasSubstr("boolean byte 7 is neither 0 nor 1"));
+  EXPECT_THAT(r.out, HasSubstr("console/pedals at log time 3000 ns: "));
+  EXPECT_THAT(r.out, HasSubstr("2 message(s) could not be decoded and were skipped"));
+  EXPECT_THAT(r.out, HasSubstr("console/pedals: 2 rows"));
+  EXPECT_THAT(r.out, HasSubstr("robot/measured_cp: 4 rows"));
+}
+
+}  // namespace
+
+namespace {
+
+TEST(CliGraph, WhatWasSilentlyAcceptedOrVagueIsAClearError) {
+  const std::string dir = temp_path("_silent");
+  std::filesystem::create_directories(dir);
+  auto graph = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir + "/" + name) << text;
+    return run("graph check " + dir + "/" + name);
+  };
+  const std::string talker = "  - {name: m, type: motion_generator}\n";
+  auto r = graph("empty_type.yaml", "graph: g\ncomponents:\n  - {name: m, type: ''}\n");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.out, HasSubstr("empty_type.yaml:3:21: component 'm' has an empty 'type:'")) << r.out;
+  r = graph("dash.yaml", "graph: g\ncomponents:\n  - {name: m, type: motion_generator, params: {rate: '${:-5}'}}\n");
+  EXPECT_THAT(r.out, HasSubstr("'${:-5}' names no argument")) << r.out;
+  r = graph("braces.yaml", "graph: g\ncomponents:\n  - {name: m, type: motion_generator, params: {rate: '${}'}}\n");
+  EXPECT_THAT(r.out, HasSubstr("'${}' names no argument")) << r.out;
+  EXPECT_THAT(r.out, Not(HasSubstr("--arg =VALUE")));
+  r = graph("override.yaml", "graph: g\nqos_overrides: {no/such_topic: sensor}\ncomponents:\n" + talker);
+  EXPECT_THAT(r.out, HasSubstr("override.yaml:2:17: qos override of 'no/such_topic': no component of the graph reads or writes it")) << r.out;
+  r = graph("external.yaml", "graph: g\nexternal: [robot/measured_cp]\ncomponents:\n" + talker);
+  EXPECT_THAT(r.out, HasSubstr("external.yaml:2:12: 'robot/measured_cp' is declared external, but 'm' of the graph publishes it")) << r.out;
+  r = graph("cycle.yaml", "graph: g\nqos_profiles:\n  a: {base: b}\n  b: {base: a}\ncomponents:\n" + talker);
+  EXPECT_THAT(r.out, HasSubstr("QoS profile 'a': its base 'b' is defined after it (a cycle?)")) << r.out;
+  r = graph("home.yaml", "graph: g\ncomponents:\n  - {name: r, type: sim_raven, params: {left_home: [0.02, 0.09]}}\n");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.out, HasSubstr("home.yaml:3:41: parameter 'left_home' of component 'r' (sim_raven) must hold 3 numbers, not 2")) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("must hold 3 numbers, not 2")) << r.out;
+
+  // The command line.
+  const std::string demo = std::string(HUBOT_LAUNCH_CONFIGS) + "/demo_motion.yaml";
+  for (const char* d : {"nan", "1e300", "0", "-1"}) {
+    r = run("launch " + demo + " --duration " + d);
+    EXPECT_EQ(r.status, 2) << d << ": " << r.out;
+    EXPECT_THAT(r.out, HasSubstr("seconds: a number above 0 to 1e+07, not '" + std::string(d) + "'")) << r.out;
+    EXPECT_THAT(r.out, Not(HasSubstr("1.79769")));
+  }
+  r = run("launch " + demo + " --duration 1 --arg rate=10 --arg rate=20");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("--arg rate is given twice"));
+  r = run("demo generate --seed -1 -o " + dir + "/d");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("a whole number from 0"));
+  r = run("learn x.csv -o y.yaml --safety-mm nan");
+  EXPECT_EQ(r.status, 2);
+  r = run("topic pub vision/landmarks hubot::msg::Landmarks '{items: [{id: 2, confidence: 1e300}]}' --domain " + domain());
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("1e300 does not fit a float32")) << r.out;
 }
 
 }  // namespace

@@ -36,9 +36,9 @@ class ArbiterComponent : public Component {
         .param_double("grasp_weight", 2.0, "", {0.0, 100.0}, "weight of the grasp in the search distance")
         .param_double("scale", 0.3, "", {0.01, 10.0}, "robot motion per master motion")
         .param_doubles("left_itp_to_robot", {0, 0, -1, -1, 0, 0, 0, 1, 0}, "", {-1.0, 1.0},
-                       "left arm: rotation ITP → robot frame, row-major (default the Raven's gold arm)")
+                       "left arm: rotation ITP → robot frame, row-major (default the Raven's gold arm)", 9)
         .param_doubles("right_itp_to_robot", {0, 0, -1, 1, 0, 0, 0, -1, 0}, "", {-1.0, 1.0},
-                       "right arm: rotation ITP → robot frame, row-major (default the Raven's green arm)")
+                       "right arm: rotation ITP → robot frame, row-major (default the Raven's green arm)", 9)
         .param_double("stale", 0.02, "s", {0.002, 1.0}, "robot or master state older than this: fully manual")
         .param_double("safety_distance", 0.02, "m", {0.0, 0.2}, "no automated start with a tool this close")
         .param_double("approach_speed", 0.02, "m/s", {0.001, 0.2}, "entering automated: onto the path at this speed")

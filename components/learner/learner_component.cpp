@@ -146,10 +146,19 @@ class Learner : public Component {
     SiteLandmarks sites = model_->demonstrated;
     if (builder_.marker_seen(2)) sites.lm2 = builder_.marker_position(2);
     if (builder_.marker_seen(3)) sites.lm3 = builder_.marker_position(3);
+    std::vector<GuidingPoint> points;
+    try {
+      check_site_landmarks(sites, "the landmarks seen");
+      points = guiding_path(*model_, sites);
+      check_guiding_path(points);
+    } catch (const DataError& e) {
+      ctx_.log().error("no guiding path published: {}", e.what());  // the arbiter stays fully manual
+      return;
+    }
     msg::GuidingPath path;
     path.header().stamp_ns(static_cast<std::uint64_t>(ctx_.now().count()));
     path.header().frame_id("raven_base");
-    for (const auto& p : guiding_path(*model_, sites)) {
+    for (const auto& p : points) {
       for (int arm = 0; arm < 2; ++arm) {
         msg::PathPoint q;
         q.t(p.t);

@@ -18,8 +18,8 @@ class MotionGenerator : public Component {
         .param_double("rate", 1000.0, "Hz", {1.0, 10000.0}, "publication rate")
         .param_double("amplitude", 0.02, "m", {0.0, 0.1}, "half-width of the figure-eight")
         .param_double("cycle", 4.0, "s", {0.1, 600.0}, "time for one figure-eight")
-        .param_doubles("left_home", {0.05, 0.02, -0.10}, "m", {-1.0, 1.0}, "left tip centre [x, y, z]")
-        .param_doubles("right_home", {0.05, -0.02, -0.10}, "m", {-1.0, 1.0}, "right tip centre [x, y, z]")
+        .param_doubles("left_home", {0.05, 0.02, -0.10}, "m", {-1.0, 1.0}, "left tip centre [x, y, z]", 3)
+        .param_doubles("right_home", {0.05, -0.02, -0.10}, "m", {-1.0, 1.0}, "right tip centre [x, y, z]", 3)
         .param_string("frame", "raven_base", "frame id of the published poses");
   }
 

@@ -27,9 +27,9 @@ class SimRaven : public Component {
         .param_double("state_rate", 1000.0, "Hz", {1.0, 1000.0}, "state packets per second while no command arrives")
         .param_double("lag", 0.005, "s", {1e-4, 1.0}, "time constant of the arms following their commands")
         .param_bool("estop", false, "start with the emergency stop pressed")
-        .param_doubles("left_home", {0.05, 0.0, -0.10}, "m", {-1.0, 1.0}, "where the gold arm's tool starts [x, y, z]")
-        .param_doubles("right_home", {0.05, 0.05, -0.10}, "m", {-1.0, 1.0}, "where the green arm's tool starts [x, y, z]")
-        .param_doubles("home_orientation", {0, 0, 0, 1}, "", {-1.0, 1.0}, "both tools' starting orientation [qx, qy, qz, qw]")
+        .param_doubles("left_home", {0.05, 0.0, -0.10}, "m", {-1.0, 1.0}, "where the gold arm's tool starts [x, y, z]", 3)
+        .param_doubles("right_home", {0.05, 0.05, -0.10}, "m", {-1.0, 1.0}, "where the green arm's tool starts [x, y, z]", 3)
+        .param_doubles("home_orientation", {0, 0, 0, 1}, "", {-1.0, 1.0}, "both tools' starting orientation [qx, qy, qz, qw]", 4)
         .run_on_own_thread(ThreadPriority::kRealtime);
   }
 

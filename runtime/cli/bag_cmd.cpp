@@ -281,9 +281,22 @@ int bag_export_csv(const std::string& file, const std::string& dir, bool overwri
   std::map<std::uint16_t, Table> tables;
   const auto& lib = type_library();
   std::vector<std::pair<std::string, std::string>> fields;
+  // A message that does not decode is reported (topic, log time, why) and skipped; the rest
+  // of the recording is exported and the command exits 1.
+  std::uint64_t skipped = 0;
+  bool second_pass = false;
   auto decode = [&](const bag::Message& m, Table& t) {
     fields.clear();
-    flatten(cdr::decode(lib, t.type, m.data.data(), m.data.size()), "", fields);
+    try {
+      flatten(cdr::decode(lib, t.type, m.data.data(), m.data.size()), "", fields);
+      return true;
+    } catch (const std::exception& e) {
+      if (second_pass) {
+        ++skipped;
+        std::cerr << "hubot bag export: " << t.topic << " at log time " << m.log_time << " ns: " << e.what() << ": skipped\n";
+      }
+      return false;
+    }
   };
   bag::ScanHandlers h;
   h.schema = [&](const bag::Schema& s) { schema_names[s.id] = s.name; };
@@ -296,8 +309,7 @@ int bag_export_csv(const std::string& file, const std::string& dir, bool overwri
     // First pass: the columns of every topic (sequences may grow from message to message).
     h.message = [&](const bag::Message& m) {
       Table& t = tables[m.channel_id];
-      if (!find_type(t.type)) return;
-      decode(m, t);
+      if (!find_type(t.type) || !decode(m, t)) return;
       for (const auto& [k, v] : fields)
         if (t.index.emplace(k, t.columns.size()).second) t.columns.push_back(k);
     };
@@ -325,10 +337,10 @@ int bag_export_csv(const std::string& file, const std::string& dir, bool overwri
     }
     // Second pass: one row per message, empty cells for fields a message does not have.
     std::vector<std::string> row;
+    second_pass = true;
     h.message = [&](const bag::Message& m) {
       Table& t = tables[m.channel_id];
-      if (!t.out) return;
-      decode(m, t);
+      if (!t.out || !decode(m, t)) return;
       row.assign(t.columns.size(), "");
       for (const auto& [k, v] : fields) row[t.index.at(k)] = v;
       auto& f = t.out->stream();
@@ -349,6 +361,10 @@ int bag_export_csv(const std::string& file, const std::string& dir, bool overwri
       return 1;
     }
     std::cout << t.topic << ": " << t.rows << " rows, " << t.columns.size() + 3 << " columns\n";
+  }
+  if (skipped > 0) {
+    std::cerr << "hubot bag export: " << skipped << " message(s) could not be decoded and were skipped\n";
+    return 1;
   }
   return 0;
 }

@@ -20,7 +20,10 @@ std::optional<GraphArgs> parse_args(const std::vector<std::string>& raw) {
       std::cerr << "hubot: --arg '" << a << "' is not NAME=VALUE\n";
       return std::nullopt;
     }
-    out[a.substr(0, eq)] = a.substr(eq + 1);
+    if (!out.emplace(a.substr(0, eq), a.substr(eq + 1)).second) {
+      std::cerr << "hubot: --arg " << a.substr(0, eq) << " is given twice\n";
+      return std::nullopt;
+    }
   }
   return out;
 }

@@ -1,4 +1,5 @@
 // hubot learn, hubot path export, hubot demo generate: the learning library on the command line.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -40,6 +41,12 @@ int learn(const std::vector<std::string>& demos, const std::string& out, double 
           double hysteresis_mm, const std::string& states, bool overwrite) {
   if (const std::string why = files::refuse_output(out, demos, overwrite); !why.empty()) {
     std::cerr << "hubot: " << why << "\n";
+    return 2;
+  }
+  if (!std::isfinite(safety_mm) || !(safety_mm > 0) || !std::isfinite(hysteresis_mm) || hysteresis_mm < 0 ||
+      !(hysteresis_mm < safety_mm)) {
+    std::cerr << "hubot: --safety-mm " << safety_mm << " --hysteresis-mm " << hysteresis_mm
+              << ": need 0 < safety and 0 <= hysteresis < safety (finite, in mm)\n";
     return 2;
   }
   LearnOptions o;
@@ -137,8 +144,10 @@ int path_export(const std::string& model_file, const std::string& landmarks_file
       }
       sites.lm2 = landmark(root, "lm2", landmarks_file);
       sites.lm3 = landmark(root, "lm3", landmarks_file);
+      check_site_landmarks(sites, landmarks_file);
     }
     const auto path = guiding_path(m, sites);
+    check_guiding_path(path);  // everything inside the rig's envelope once anchored
     files::AtomicFile file(out);
     std::ofstream& f = file.stream();
     if (!file.is_open()) throw WriteError(out + ": cannot write the file");

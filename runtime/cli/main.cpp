@@ -1,5 +1,7 @@
 // hubot: the command line of the Hubot framework.
+#include <cmath>
 #include <cstdlib>
+#include <sstream>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -7,6 +9,37 @@
 #include "commands.hpp"
 
 namespace {
+
+/// A finite number in (min, max] (or [min, max] with `closed`): CLI11's PositiveNumber lets
+/// NaN through, and prints the largest double in full as its bound.
+CLI::Validator finite(double min, double max, const std::string& what, bool closed = false) {
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (end == text.c_str() || *end != 0 || !std::isfinite(v) || v < min || (!closed && v == min) || v > max) {
+          std::ostringstream o;
+          o << what << ": a number " << (closed ? "from " : "above ") << min << " to " << max << ", not '" << text << "'";
+          return o.str();
+        }
+        return {};
+      },
+      what);
+}
+
+const CLI::Validator kSeconds = finite(0, 1e7, "seconds");            // up to about 116 days
+const CLI::Validator kSecondsOrZero = finite(0, 1e7, "seconds", true);
+const CLI::Validator kHertz = finite(0, 1e6, "Hz");
+
+/// A whole number written as digits only (a seed of -1 must not wrap to 2^64 - 1).
+const CLI::Validator kDigits(
+    [](std::string& text) -> std::string {
+      if (text.empty() || text.size() > 18 || text.find_first_not_of("0123456789") != std::string::npos)
+        return "a whole number from 0 to 999999999999999999, not '" + text + "'";
+      return {};
+    },
+    "N");
+
 int default_domain() {
   if (const char* d = std::getenv("HUBOT_DOMAIN")) return std::atoi(d);
   return 0;
@@ -64,7 +97,7 @@ int main(int argc, char** argv) {
   launch_cmd->add_option("--only", lo.only, "launch only these components")->delimiter(',');
   launch_cmd->add_option("--except", lo.except, "launch all but these components")->delimiter(',');
   auto* dur = launch_cmd->add_option("--duration", duration, "stop after this many seconds (graph clock)")
-                  ->check(CLI::PositiveNumber);
+                  ->check(kSeconds);
   launch_cmd->add_option("--process", lo.process, "run only this process group (used by launch itself)");
   launch_cmd->callback([&] {
     if (dur->count()) lo.duration_s = duration;
@@ -97,7 +130,7 @@ int main(int argc, char** argv) {
   list->add_option("--wait", to.wait_s,
                    "discovery time [s] before listing (then until nothing new appears for 1 s); the default, "
                    "3.5 s, outlasts a participant's 3 s announcement period")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kSecondsOrZero);
   list->preparse_callback([&](std::size_t) { to.wait_s = 3.5; });
   add_domain(list);
   list->callback([&] { status = topic_list(to, show_types, verbose); });
@@ -106,7 +139,7 @@ int main(int argc, char** argv) {
   echo->add_option("TOPIC", topic_name)->required();
   echo->add_option("--type", topic_type, "type, if discovery cannot tell");
   auto* echo_count = echo->add_option("--count", count, "stop after N samples")->check(CLI::PositiveNumber);
-  auto* echo_timeout = echo->add_option("--timeout", timeout, "give up after S seconds")->check(CLI::PositiveNumber);
+  auto* echo_timeout = echo->add_option("--timeout", timeout, "give up after S seconds")->check(kSeconds);
   add_domain(echo);
   echo->callback([&] {
     status = topic_echo(to, topic_name, topic_type,
@@ -117,7 +150,7 @@ int main(int argc, char** argv) {
   auto* hz = topic->add_subcommand("hz", "Measure a topic's publication rate");
   hz->add_option("TOPIC", topic_name)->required();
   hz->add_option("--window", window, "samples in the statistics window")->check(CLI::PositiveNumber);
-  auto* hz_dur = hz->add_option("--duration", hz_duration, "stop after S seconds")->check(CLI::PositiveNumber);
+  auto* hz_dur = hz->add_option("--duration", hz_duration, "stop after S seconds")->check(kSeconds);
   add_domain(hz);
   hz->callback([&] {
     status = topic_hz(to, topic_name, window,
@@ -128,7 +161,7 @@ int main(int argc, char** argv) {
   pub->add_option("TOPIC", topic_name)->required();
   pub->add_option("TYPE", topic_type, "message type, e.g. hubot::msg::Pedals")->required();
   pub->add_option("VALUES", yaml_text, "the sample as YAML; missing fields are zero")->default_val("{}");
-  auto* pub_rate = pub->add_option("--rate", rate, "publish repeatedly at this rate [Hz]")->check(CLI::PositiveNumber);
+  auto* pub_rate = pub->add_option("--rate", rate, "publish repeatedly at this rate [Hz]")->check(kHertz);
   auto* pub_count = pub->add_option("--count", count, "publish N samples")->check(CLI::PositiveNumber);
   pub->add_option("--qos", qos_name, "QoS profile (default: adapt to the subscribers)");
   add_domain(pub);
@@ -153,8 +186,8 @@ int main(int argc, char** argv) {
   double safety_mm = 20.0, hysteresis_mm = 5.0;
   learn_cmd->add_option("DEMO", demo_files, "demonstrations: CSV files or MCAP recordings")->required();
   learn_cmd->add_option("-o,--output", model_out, "the task model file to write (YAML)")->required();
-  learn_cmd->add_option("--safety-mm", safety_mm, "safety distance [mm]")->check(CLI::PositiveNumber);
-  learn_cmd->add_option("--hysteresis-mm", hysteresis_mm, "hysteresis [mm]")->check(CLI::NonNegativeNumber);
+  learn_cmd->add_option("--safety-mm", safety_mm, "safety distance [mm]")->check(finite(0, 1000, "mm"));
+  learn_cmd->add_option("--hysteresis-mm", hysteresis_mm, "hysteresis [mm]")->check(finite(0, 1000, "mm", true));
   learn_cmd->add_option("--states", states_range, "range of CHMM state counts, MIN..MAX");
   bool overwrite = false;
   learn_cmd->add_flag("--overwrite", overwrite, "replace the output file if it exists");
@@ -177,7 +210,7 @@ int main(int argc, char** argv) {
   std::uint64_t demo_seed = 1;
   std::string demo_dir;
   demo_gen->add_option("--count", demo_count, "how many")->check(CLI::Range(1, 1000));
-  demo_gen->add_option("--seed", demo_seed, "seed of the first; the others follow");
+  demo_gen->add_option("--seed", demo_seed, "seed of the first; the others follow")->check(kDigits);
   demo_gen->add_option("-o,--output", demo_dir, "folder to write into")->required();
   demo_gen->add_flag("--overwrite", overwrite, "replace demonstration files that exist");
   demo_gen->callback([&] { status = demo_generate(demo_count, demo_seed, demo_dir, overwrite); });
@@ -204,9 +237,9 @@ int main(int argc, char** argv) {
   bag_rec->add_option("--compression", bo.compression, "zstd, lz4 or none")->default_val("zstd");
   bag_rec->add_flag("--overwrite", bo.overwrite, "replace the output file if it exists (the old one stays until the new one is complete)");
   double rec_duration = 0;
-  auto* rec_dur = bag_rec->add_option("--duration", rec_duration, "stop after S seconds")->check(CLI::PositiveNumber);
-  bag_rec->add_option("--split-size", bo.split_size_mb, "new file every N MB")->check(CLI::NonNegativeNumber);
-  bag_rec->add_option("--split-duration", bo.split_duration_s, "new file every S seconds")->check(CLI::NonNegativeNumber);
+  auto* rec_dur = bag_rec->add_option("--duration", rec_duration, "stop after S seconds")->check(kSeconds);
+  bag_rec->add_option("--split-size", bo.split_size_mb, "new file every N MB")->check(finite(0, 1e9, "MB", true));
+  bag_rec->add_option("--split-duration", bo.split_duration_s, "new file every S seconds")->check(kSecondsOrZero);
   bag_rec->add_option("--domain", bo.domain, "DDS domain id (default $HUBOT_DOMAIN or 0)")->check(CLI::Range(0, 232));
   bag_rec->callback([&] {
     if (rec_dur->count()) bo.duration_s = rec_duration;
@@ -227,7 +260,7 @@ int main(int argc, char** argv) {
   auto* bag_play_cmd = bag->add_subcommand("play", "Replay a recording onto a DDS domain");
   bag_play_cmd->add_option("FILE", po.file)->required();
   bag_play_cmd->add_option("-r,--rate", po.rate, "playback speed")->check(CLI::Range(0.001, 1000.0));
-  bag_play_cmd->add_option("--start-offset", po.start_offset_s, "skip the first S seconds")->check(CLI::NonNegativeNumber);
+  bag_play_cmd->add_option("--start-offset", po.start_offset_s, "skip the first S seconds")->check(kSecondsOrZero);
   bag_play_cmd->add_flag("-l,--loop", po.loop, "start again at the end (Ctrl-C to stop)");
   bag_play_cmd->add_option("--topics", po.topics, "replay only these topics");
   bag_play_cmd->add_option("--remap", po.remap, "publish a topic under another name: recorded:=new");

@@ -375,7 +375,11 @@ class Writer {
         return;
       case Primitive::kUInt64: put_uint<std::uint64_t>(integer<std::uint64_t>(v, path)); return;
       case Primitive::kFloat: {
-        const float f = static_cast<float>(real(v, path));
+        const double d = real(v, path);
+        // A finite value a float32 cannot hold is an error, not infinity (NaN and inf given as such stay).
+        if (std::isfinite(d) && std::abs(d) > std::numeric_limits<float>::max())
+          fail(path, v.Scalar() + " does not fit a float32 (at most " + format_double(std::numeric_limits<float>::max()) + ")");
+        const float f = static_cast<float>(d);
         std::uint32_t bits;
         std::memcpy(&bits, &f, sizeof bits);
         put_uint<std::uint32_t>(bits);

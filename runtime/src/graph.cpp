@@ -171,8 +171,19 @@ class Loader {
       if (!profiles.IsMap()) {
         problem(mark_of(profiles, file), "'qos_profiles' is a map of profile names to profiles");
       } else {
+        std::set<std::string> here;
+        for (const auto& kv : profiles) here.insert(kv.first.as<std::string>());
         for (const auto& kv : profiles) {
           const auto name = kv.first.as<std::string>();
+          if (kv.second.IsMap() && kv.second["base"] && kv.second["base"].IsScalar()) {
+            const std::string base = kv.second["base"].Scalar();
+            if (here.count(base) && !graph_.profiles.count(base)) {
+              problem(mark_of(kv.second["base"], file),
+                      "QoS profile '" + name + "': its base '" + base + "' is " +
+                          (base == name ? "itself" : "defined after it") + " (a cycle?): a base is defined before the profiles built on it");
+              continue;
+            }
+          }
           std::string err;
           auto q = parse_qos(substituted(kv.second), graph_.profiles, err);
           if (!q)
@@ -293,7 +304,10 @@ class Loader {
                                             "' may hold only letters, digits, '_' and '-'");
     e.type = subst(c["type"]);
     e.type_mark = c["type"] ? mark_of(c["type"], file) : e.mark;
-    if (!c["type"]) problem(e.mark, "component '" + e.name + "' has no 'type:'");
+    if (!c["type"])
+      problem(e.mark, "component '" + e.name + "' has no 'type:'");
+    else if (e.type.empty())
+      problem(e.type_mark, "component '" + e.name + "' has an empty 'type:'");
     e.ns = join_ns(ns, c["namespace"] ? subst(c["namespace"]) : "");
     e.host = c["host"] ? subst(c["host"]) : (host.empty() ? graph_.default_host : host);
     e.process = c["process"] ? subst(c["process"]) : (process.empty() ? "main" : process);
@@ -366,6 +380,11 @@ class Loader {
       const std::string body = s.substr(start + 2, end - start - 2);
       const auto sep = body.find(":-");
       const std::string name = body.substr(0, sep);
+      if (!valid_identifier(name) || name.find('-') != std::string::npos) {
+        problem(m, "'${" + body + "}' names no argument: write ${NAME} or ${NAME:-default}, NAME of letters, digits and '_'");
+        i = end + 1;
+        continue;
+      }
       used_vars_.insert(name);
       if (auto it = vars_->find(name); it != vars_->end()) {
         out += it->second;
@@ -599,6 +618,10 @@ std::optional<ParamValue> parse_param(const ParamSpec& spec, const YAML::Node& v
         }
         out.push_back(v);
       }
+      if (spec.size != 0 && out.size() != spec.size) {
+        error = "must hold " + std::to_string(spec.size) + " numbers, not " + std::to_string(out.size());
+        return std::nullopt;
+      }
       return ParamValue(out);
     }
     case ParamType::kStringList: {
@@ -741,7 +764,15 @@ void check(CheckedGraph& cg, const Catalog& catalog) {
     for (const auto& p : rc.ports)
       (p.spec.direction == PortDirection::kOutput ? writers : readers)[p.topic].push_back({&rc, &p});
   std::set<std::string> external;
-  for (const auto& x : g.external) external.insert(x.key);
+  for (const auto& x : g.external) {
+    external.insert(x.key);
+    if (auto w = writers.find(x.key); w != writers.end())
+      problem(x.mark, "'" + x.key + "' is declared external, but '" + w->second.front().component->entry->full_name() +
+                          "' of the graph publishes it");
+  }
+  for (const auto& o : g.qos_overrides)
+    if (!writers.count(o.key) && !readers.count(o.key))
+      problem(o.mark, "qos override of '" + o.key + "': no component of the graph reads or writes it");
 
   auto who = [](const Endpoint& e) { return "'" + e.component->entry->full_name() + "'"; };
   for (const auto& [topic, rs] : readers) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "hubot/envelope.hpp"
 #include "hubot/files.hpp"
 #include <map>
 #include <sstream>
@@ -64,7 +65,48 @@ Demonstration from_rows(const std::string& name, const std::vector<Row>& rows) {
 
 }  // namespace
 
-Demonstration parse_csv(const std::string& text, const std::string& name) {
+namespace {
+
+/// What is physically wrong with a sample, as a message and the index (in csv_columns()) of
+/// the column at fault; empty if nothing. Quaternions within the tolerance are normalised.
+std::string implausible(std::array<double, 1 + kRobotDims + kVisionDims>& row, const double* previous_t, std::size_t& column) {
+  const RigEnvelope& env = raven_ii_envelope();
+  if (previous_t && row[0] - *previous_t > kMaxSampleGap) {
+    column = 0;
+    return "a gap of " + std::to_string(row[0] - *previous_t) + " s after the previous sample (at most " +
+           std::to_string(kMaxSampleGap) + " s)";
+  }
+  for (std::size_t a = 0; a < 2; ++a) {
+    const std::size_t c = 1 + 8 * a;
+    if (!env.tool_inside(row[c], row[c + 1], row[c + 2])) {
+      column = c;
+      return "the tool is outside the robot's workspace";
+    }
+    const double norm = std::sqrt(row[c + 3] * row[c + 3] + row[c + 4] * row[c + 4] + row[c + 5] * row[c + 5] + row[c + 6] * row[c + 6]);
+    if (std::abs(norm - 1.0) > kQuaternionTolerance) {
+      column = c + 6;
+      return "the orientation is not a unit quaternion (norm " + std::to_string(norm) + ", tolerance " +
+             std::to_string(kQuaternionTolerance) + ")";
+    }
+    for (std::size_t k = 3; k < 7; ++k) row[c + k] /= norm;
+    if (!env.jaw_inside(row[c + 7])) {
+      column = c + 7;
+      return "the jaw angle is out of range (" + std::to_string(env.jaw_min) + " to " + std::to_string(env.jaw_max) + " rad)";
+    }
+  }
+  for (std::size_t k = 1 + kRobotDims; k < row.size(); ++k)
+    if (std::abs(row[k]) > kMaxMarkerDistance) {
+      column = k;
+      return "a marker further than " + std::to_string(kMaxMarkerDistance) + " m";
+    }
+  return {};
+}
+
+}  // namespace
+
+Demonstration parse_csv(const std::string& text_in, const std::string& name) {
+  // A byte-order mark (spreadsheets write one) is not part of the first column's name.
+  const std::string text = text_in.rfind("\xEF\xBB\xBF", 0) == 0 ? text_in.substr(3) : text_in;
   std::istringstream in(text);
   std::string line;
   int line_no = 0;
@@ -123,6 +165,9 @@ Demonstration parse_csv(const std::string& text, const std::string& name) {
       throw fail(line_no, col_of[0] + 1,
                  "time " + fields[static_cast<std::size_t>(col_of[0])] +
                      " s is not after the previous sample's");
+    std::size_t bad = 0;
+    if (const std::string why = implausible(row, rows.empty() ? nullptr : &rows.back()[0], bad); !why.empty())
+      throw fail(line_no, col_of[bad] + 1, why + " (column '" + std::string(csv_columns()[bad]) + "')");
     rows.push_back(row);
   }
   if (static_cast<Eigen::Index>(rows.size()) < kMinSamples)
@@ -180,6 +225,7 @@ void validate(const Demonstration& d) {
       throw DataError(d.name + ": sample " + std::to_string(i) + " has a non-finite value");
     if (i > 0 && !(d.t(i) > d.t(i - 1)))
       throw DataError(d.name + ": sample " + std::to_string(i) + ": time does not increase");
+
   }
 }
 
@@ -210,9 +256,23 @@ bool DemonstrationBuilder::sample(double t) {
   return true;
 }
 
+void check_physics(const Demonstration& d) {
+  for (Eigen::Index i = 0; i < d.size(); ++i) {
+    std::array<double, 1 + kRobotDims + kVisionDims> row{};
+    row[0] = d.t(i);
+    for (Eigen::Index c = 0; c < kRobotDims; ++c) row[static_cast<std::size_t>(1 + c)] = d.robot(i, c);
+    for (Eigen::Index c = 0; c < kVisionDims; ++c) row[static_cast<std::size_t>(1 + kRobotDims + c)] = d.vision(i, c);
+    const double previous = i > 0 ? d.t(i - 1) : 0;
+    std::size_t bad = 0;
+    if (const std::string why = implausible(row, i > 0 ? &previous : nullptr, bad); !why.empty())
+      throw DataError(d.name + ": sample " + std::to_string(i) + ": " + why + " (" + std::string(csv_columns()[bad]) + ")");
+  }
+}
+
 Demonstration DemonstrationBuilder::finish(const std::string& name) const {
   Demonstration d = from_rows(name, rows_);
   validate(d);
+  check_physics(d);
   return d;
 }
 

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "hubot/envelope.hpp"
 #include "hubot/files.hpp"
 #include "hubot/yaml_check.hpp"
 #include <sstream>
@@ -15,6 +16,8 @@ namespace hubot::learning {
 namespace {
 
 constexpr int kVersion = 1;
+/// A path position relative to its anchor is never further than the workspace is wide [m].
+constexpr double kMaxRelativePosition = 0.5;
 
 std::string target_name(int t) { return t == kNoLandmark ? "none" : "lm" + std::to_string(t); }
 
@@ -182,9 +185,21 @@ TaskModel parse_task_model(const std::string& text, const std::string& name) {
   m.options.segmentation.safety_mm = r.number(r.need(seg, "safety_mm", "segmentation"), "segmentation.safety_mm");
   m.options.segmentation.hysteresis_mm =
       r.number(r.need(seg, "hysteresis_mm", "segmentation"), "segmentation.hysteresis_mm");
+  // The physics as well as the shapes: a safety distance is positive, the hysteresis smaller.
+  if (!(m.options.segmentation.safety_mm > 0))
+    r.fail(seg["safety_mm"], "segmentation.safety_mm", "must be positive");
+  if (!(m.options.segmentation.hysteresis_mm >= 0) ||
+      !(m.options.segmentation.hysteresis_mm < m.options.segmentation.safety_mm))
+    r.fail(seg["hysteresis_mm"], "segmentation.hysteresis_mm", "must be at least 0 and less than safety_mm");
+  const RigEnvelope& env = raven_ii_envelope();
   const auto lms = r.need(root, "demonstrated_landmarks", "demonstrated_landmarks");
   m.demonstrated.lm2 = r.vector(r.need(lms, "lm2", "demonstrated_landmarks"), 3, "demonstrated_landmarks.lm2");
   m.demonstrated.lm3 = r.vector(r.need(lms, "lm3", "demonstrated_landmarks"), 3, "demonstrated_landmarks.lm3");
+  for (const char* k : {"lm2", "lm3"}) {
+    const Eigen::Vector3d& v = std::string(k) == "lm2" ? m.demonstrated.lm2 : m.demonstrated.lm3;
+    if (!env.tool_inside(v.x(), v.y(), v.z()))
+      r.fail(lms[k], std::string("demonstrated_landmarks.") + k, "is outside the robot's workspace");
+  }
   const auto surgemes = r.need(root, "surgemes", "surgemes");
   if (!surgemes.IsSequence() || surgemes.size() == 0) r.fail(surgemes, "surgemes", "expected a non-empty list");
   for (std::size_t k = 0; k < surgemes.size(); ++k) {
@@ -232,6 +247,27 @@ TaskModel parse_task_model(const std::string& text, const std::string& name) {
     s.path = r.matrix(r.need(path, "mean", e + ".path"), T, kRobotDims, e + ".path.mean");
     s.start_path = r.matrix(r.need(path, "start_mean", e + ".path"), T, 6, e + ".path.start_mean");
     s.grasp_variance = r.matrix(r.need(path, "grasp_variance", e + ".path"), T, 2, e + ".path.grasp_variance");
+    for (Eigen::Index i = 0; i < T; ++i) {
+      const std::string at = "[" + std::to_string(i) + "]";
+      if (s.time(i) < 0 || (i > 0 && !(s.time(i) > s.time(i - 1))))
+        r.fail(path["time"][static_cast<std::size_t>(i)], e + ".path.time" + at, "times must be at least 0 and increasing");
+      if ((s.grasp_variance.row(i).array() < 0).any())
+        r.fail(path["grasp_variance"][static_cast<std::size_t>(i)], e + ".path.grasp_variance" + at, "a variance is negative");
+      const YAML::Node where = path["mean"][static_cast<std::size_t>(i)];
+      for (int arm = 0; arm < 2; ++arm) {
+        const int c = 8 * arm;
+        // Positions are relative to the arm's anchor: within the workspace's extent of it.
+        if (s.path.row(i).segment(c, 3).cwiseAbs().maxCoeff() > kMaxRelativePosition)
+          r.fail(where, e + ".path.mean" + at, "a position is further than " + std::to_string(kMaxRelativePosition) + " m from its anchor");
+        const double norm = s.path.row(i).segment(c + 3, 4).norm();
+        if (std::abs(norm - 1.0) > kQuaternionTolerance)
+          r.fail(where, e + ".path.mean" + at, "the orientation is not a unit quaternion (norm " + std::to_string(norm) + ")");
+        if (!env.jaw_inside(s.path(i, c + 7))) r.fail(where, e + ".path.mean" + at, "a jaw angle is out of range");
+        if (i > 0 && (s.path.row(i).segment(c, 3) - s.path.row(i - 1).segment(c, 3)).norm() > env.path_step)
+          r.fail(where, e + ".path.mean" + at, "a step of " + std::to_string((s.path.row(i).segment(c, 3) - s.path.row(i - 1).segment(c, 3)).norm() * 1e3) +
+                                               " mm from the point before (at most " + std::to_string(env.path_step * 1e3) + " mm)");
+      }
+    }
     const auto pc = r.need(path, "position_covariance", e + ".path");
     if (!pc.IsSequence() || static_cast<Eigen::Index>(pc.size()) != T)
       r.fail(pc, e + ".path.position_covariance", "expected " + std::to_string(T) + " entries");

@@ -1,4 +1,5 @@
 // The learning pipeline.
+#include "hubot/envelope.hpp"
 #include "hubot/learning/task_model.hpp"
 
 #include <algorithm>
@@ -173,6 +174,31 @@ TaskModel learn(const std::vector<Demonstration>& input, const LearnOptions& o) 
   }
   if (o.progress) o.progress(segments[0].size(), segments[0].size());
   return model;
+}
+
+void check_guiding_path(const std::vector<GuidingPoint>& path) {
+  const RigEnvelope& env = raven_ii_envelope();
+  for (std::size_t i = 0; i < path.size(); ++i)
+    for (int arm = 0; arm < 2; ++arm) {
+      const int c = arm * 8;
+      const auto& x = path[i].x;
+      const std::string where = "the guiding path, surgeme " + std::to_string(path[i].surgeme) + ", point " + std::to_string(i) +
+                                ", " + (arm == 0 ? "left" : "right") + " arm";
+      if (!env.tool_inside(x(c), x(c + 1), x(c + 2)))
+        throw DataError(where + ": (" + std::to_string(x(c)) + ", " + std::to_string(x(c + 1)) + ", " + std::to_string(x(c + 2)) +
+                        ") m is outside the robot's workspace");
+      if (!env.jaw_inside(x(c + 7))) throw DataError(where + ": the jaw angle is out of range");
+      if (i > 0 && (x.segment<3>(c) - path[i - 1].x.segment<3>(c)).norm() > env.path_step)
+        throw DataError(where + ": a step of more than " + std::to_string(env.path_step * 1e3) + " mm from the point before");
+    }
+}
+
+void check_site_landmarks(const SiteLandmarks& sites, const std::string& what) {
+  const RigEnvelope& env = raven_ii_envelope();
+  for (const auto& [name, p] : {std::pair{"lm2", sites.lm2}, std::pair{"lm3", sites.lm3}})
+    if (!env.tool_inside(p.x(), p.y(), p.z()))
+      throw DataError(what + ": " + name + " (" + std::to_string(p.x()) + ", " + std::to_string(p.y()) + ", " +
+                      std::to_string(p.z()) + ") m is where no tool can reach");
 }
 
 std::vector<GuidingPoint> guiding_path(const TaskModel& model, const SiteLandmarks& sites,

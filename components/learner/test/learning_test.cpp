@@ -30,11 +30,16 @@ std::string header() {
   return h + "\n";
 }
 
+/// Plausible samples: both tools at (0.01, 0.01, -0.1) m, no rotation, jaws at 0.3 rad.
 std::string rows(int n, int bad_row = -1, const std::string& bad = "") {
   std::string s;
   for (int i = 0; i < n; ++i) {
     s += std::to_string(0.02 * i);
-    for (int c = 1; c < 29; ++c) s += "," + (i == bad_row && c == 3 ? bad : std::string("0.01"));
+    for (int c = 1; c < 29; ++c) {
+      const int k = (c - 1) % 8;  // within an arm: x y z qx qy qz qw grasp
+      const std::string v = c > 16 ? "0.01" : k == 2 ? "-0.1" : k == 6 ? "1" : k == 7 ? "0.3" : k >= 3 ? "0" : "0.01";
+      s += "," + (i == bad_row && c == 3 ? bad : v);
+    }
     s += "\n";
   }
   return s;

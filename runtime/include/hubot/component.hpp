@@ -56,6 +56,7 @@ struct ParamSpec {
   std::optional<double> max;
   std::vector<std::string> choices;  ///< allowed values of a string; empty = any
   std::string description;
+  std::size_t size = 0;              ///< elements a list must have (a point, a rotation); 0 = any
 };
 
 /// Inclusive range of a numeric parameter.
@@ -108,8 +109,9 @@ struct ComponentSpec {
                               std::string what);
   ComponentSpec& param_string(std::string name, std::string def, std::string what,
                               std::vector<std::string> choices = {});
+  /// A list of numbers; `size` (if not 0) is how many it must hold, checked with the graph.
   ComponentSpec& param_doubles(std::string name, std::vector<double> def, std::string unit,
-                               Range range, std::string what);
+                               Range range, std::string what, std::size_t size = 0);
   ComponentSpec& param_strings(std::string name, std::vector<std::string> def, std::string what);
   ComponentSpec& run_on_own_thread(ThreadPriority p = ThreadPriority::kNormal) {
     own_thread = true;

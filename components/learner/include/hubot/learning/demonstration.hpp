@@ -59,8 +59,19 @@ Demonstration parse_csv(const std::string& text, const std::string& name);
 void write_csv(const Demonstration& d, const std::string& path);
 std::string to_csv(const Demonstration& d);
 
+/// What a demonstration's samples may be (with the rig's envelope: tools in the workspace, jaws
+/// in range): at most this far apart in time [s], quaternions this close to unit norm (then
+/// normalised), markers this far from the origin [m].
+inline constexpr double kMaxSampleGap = 1.0;
+inline constexpr double kQuaternionTolerance = 0.05;
+inline constexpr double kMaxMarkerDistance = 2.0;
+
 /// Checks sizes, finiteness and increasing time; throws DataError naming the sample.
 void validate(const Demonstration& d);
+/// Checks what a demonstration of the rig can be (the limits above; tools in the rig's
+/// workspace, jaws in range); throws DataError naming the sample. Files (parse_csv) and
+/// recordings are checked so on load; demonstrations made in memory need not be.
+void check_physics(const Demonstration& d);
 
 /// Builds a demonstration from a stream of observations, sampled at ticks: the latest robot
 /// state and the latest position of each marker. A tick makes a sample only when the robot

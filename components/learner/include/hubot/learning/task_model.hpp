@@ -83,6 +83,13 @@ struct GuidingPoint {
 std::vector<GuidingPoint> guiding_path(const TaskModel& model, const SiteLandmarks& sites,
                                        bool blend = true);
 
+/// Throws DataError naming the surgeme, point and arm if the anchored path leaves the rig's
+/// workspace or jaw range, or steps further than the envelope's path step between points.
+void check_guiding_path(const std::vector<GuidingPoint>& path);
+
+/// Throws DataError naming `what` if a site landmark is where no tool can reach.
+void check_site_landmarks(const SiteLandmarks& sites, const std::string& what);
+
 /// Mean site landmarks of a demonstration (markers 2 and 3 over all samples).
 SiteLandmarks site_landmarks(const Demonstration& d);
 
