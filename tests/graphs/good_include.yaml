@@ -15,4 +15,3 @@ components:
     type: test_commander
     namespace: /
     remap: {robot/command: /rig/robot/command}
-external: [rig/robot/command]
