@@ -7,7 +7,9 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <algorithm>
 #include <cstring>
+#include <optional>
 #include <set>
 
 #include "hubot/bag/mcap.hpp"
@@ -202,6 +204,35 @@ class Scanner {
     }
   }
 
+  /// Recovery: schemas and channels known from the summary, handed over before anything else.
+  void preload(const std::vector<Schema>& schemas, const std::vector<Channel>& channels) {
+    for (const auto& s : schemas) schema(s);
+    for (const auto& c : channels)
+      if (c.schema_id == 0 || seen_schemas_.count(c.schema_id)) channel(c, 0);
+  }
+
+  /// Recovery, after a problem at `at`: goes on from the next record that checks, a chunk
+  /// (from `chunk_starts`, else searched byte by byte) or the DataEnd. False if none is left.
+  bool resync(ScanResult& r, std::uint64_t at, const std::vector<std::uint64_t>& chunk_starts) {
+    header_ = true;
+    auto attempt = [&](std::uint64_t q) {
+      pos_ = static_cast<std::size_t>(q);
+      resumed_ = q;
+      try {
+        return step(r) || done_;
+      } catch (const FormatError&) {
+        return false;
+      }
+    };
+    for (const std::uint64_t q : chunk_starts)
+      if (q > at && q < file_.size() && attempt(q)) return true;
+    for (std::uint64_t q = at + 1; q + 9 <= file_.size(); ++q)
+      if ((file_[q] == format::kChunk || file_[q] == format::kDataEnd) && attempt(q)) return true;
+    return false;
+  }
+  std::uint64_t resumed() const { return resumed_; }
+  bool done() const { return done_; }
+
   /// Reads one record of the data section (a chunk with all its messages); false once the
   /// summary and footer have been checked.
   bool step(ScanResult& r) {
@@ -384,6 +415,7 @@ class Scanner {
   const ScanHandlers& h_;
   std::size_t pos_ = 0;
   bool header_ = false, done_ = false;
+  std::uint64_t resumed_ = 0;
   std::set<std::uint16_t> seen_schemas_, channels_;
   std::vector<std::uint8_t> buffer_;
 };
@@ -442,6 +474,79 @@ const Message* McapReader::next() {
 const std::map<std::uint16_t, Schema>& McapReader::schemas() const { return impl_->schemas; }
 const std::map<std::uint16_t, Channel>& McapReader::channels() const { return impl_->channels; }
 
+namespace {
+
+/// What an intact summary says: schemas, channels, and each chunk's place and messages.
+struct SummaryIndex {
+  std::vector<Schema> schemas;
+  std::vector<Channel> channels;
+  struct Chunk {
+    std::uint64_t start = 0, length = 0;
+    std::map<std::uint16_t, std::uint64_t> message_index;  // channel → MessageIndex offset
+  };
+  std::vector<Chunk> chunks;
+};
+
+std::optional<SummaryIndex> read_summary(std::span<const std::uint8_t> file) {
+  try {
+    const std::size_t size = file.size();
+    if (size < 8 + 8 + 29 || std::memcmp(file.data() + size - 8, format::kMagic, 8) != 0) return std::nullopt;
+    const std::size_t footer_at = size - 8 - 29;
+    Record footer = next_record(file.first(size - 8), footer_at, 0);
+    if (footer.op != format::kFooter) return std::nullopt;
+    const auto start = footer.body.get<std::uint64_t>("summary_start");
+    if (start == 0 || start >= footer_at) return std::nullopt;
+    SummaryIndex s;
+    for (std::size_t p = static_cast<std::size_t>(start); p < footer_at;) {
+      Record rec = next_record(file.first(footer_at), p, 0);
+      if (rec.op == format::kSchema) s.schemas.push_back(parse_schema(rec.body));
+      if (rec.op == format::kChannel) s.channels.push_back(parse_channel(rec.body));
+      if (rec.op == format::kChunkIndex) {
+        Cursor& c = rec.body;
+        SummaryIndex::Chunk k;
+        c.get<std::uint64_t>("message_start_time");
+        c.get<std::uint64_t>("message_end_time");
+        k.start = c.get<std::uint64_t>("chunk_start_offset");
+        k.length = c.get<std::uint64_t>("chunk_length");
+        const auto n = c.get<std::uint32_t>("message_index_offsets");
+        Cursor m{c.take(n, "message_index_offsets"), c.base + c.pos - n, 0, c.record};
+        while (m.left() > 0) {
+          const auto id = m.get<std::uint16_t>("channel id");
+          k.message_index[id] = m.get<std::uint64_t>("offset");
+        }
+        s.chunks.push_back(k);
+      }
+      p += 9 + rec.body.b.size();
+    }
+    return s;
+  } catch (const FormatError&) {
+    return std::nullopt;
+  }
+}
+
+/// The messages per topic of the chunks that start in [begin, end), from their message indexes.
+void count_lost(std::span<const std::uint8_t> file, const SummaryIndex& s, Damage& d) {
+  std::map<std::uint16_t, std::string> topics;
+  for (const auto& c : s.channels) topics[c.id] = c.topic;
+  d.counted = true;
+  for (const auto& k : s.chunks) {
+    if (k.start >= d.end || k.start + k.length <= d.begin) continue;  // no overlap with the damage
+    for (const auto& [channel, offset] : k.message_index) {
+      try {
+        Record rec = next_record(file, static_cast<std::size_t>(offset), 0);
+        if (rec.op != format::kMessageIndex) throw FormatError{offset, "not a MessageIndex"};
+        rec.body.get<std::uint16_t>("channel_id");
+        const auto n = rec.body.get<std::uint32_t>("records");
+        d.messages[topics.count(channel) ? topics[channel] : "channel " + std::to_string(channel)] += n / 16;
+      } catch (const FormatError&) {
+        d.counted = false;  // that chunk's index is damaged too
+      }
+    }
+  }
+}
+
+}  // namespace
+
 ScanResult recover(const std::string& in, const std::string& out, const WriterOptions& options) {
   McapWriter w(out, options);
   std::map<std::uint16_t, std::uint16_t> schema_ids, channel_ids;
@@ -456,7 +561,45 @@ ScanResult recover(const std::string& in, const std::string& out, const WriterOp
     copy.channel_id = channel_ids.at(m.channel_id);
     w.write(copy);
   };
-  ScanResult r = scan(in, h, false);
+  const Mapped file(in);
+  const auto summary = read_summary(file.bytes());
+  std::vector<std::uint64_t> chunk_starts;
+  if (summary)
+    for (const auto& k : summary->chunks) chunk_starts.push_back(k.start);
+  std::sort(chunk_starts.begin(), chunk_starts.end());
+  ScanResult r;
+  Scanner scanner(file.bytes(), h);
+  bool preloaded = false;
+  while (true) {
+    try {
+      scanner.run(r);
+      break;
+    } catch (const FormatError& e) {
+      if (r.problem.empty()) r.problem = "offset " + std::to_string(e.offset) + ": " + e.what;
+      r.complete = false;
+      const bool not_mcap = e.offset == 0 && r.end_offset == 0;
+      // Past the damage, the summary's schemas and channels stand in for any that were in it.
+      if (summary && !preloaded && !not_mcap) {
+        scanner.preload(summary->schemas, summary->channels);
+        preloaded = true;
+      }
+      // The DataEnd after skipped damage cannot check the data section's CRC: that is no news.
+      if (!r.skipped.empty() && e.offset < file.bytes().size() && file.bytes()[e.offset] == format::kDataEnd) break;
+      Damage d;
+      d.begin = e.offset;
+      d.problem = e.what;
+      if (not_mcap || !scanner.resync(r, e.offset, chunk_starts)) {
+        d.end = file.bytes().size();
+        if (summary) count_lost(file.bytes(), *summary, d);
+        r.skipped.push_back(d);
+        break;
+      }
+      d.end = scanner.resumed();  // where the record it resynchronised on starts
+      if (summary) count_lost(file.bytes(), *summary, d);
+      r.skipped.push_back(d);
+      if (scanner.done()) break;
+    }
+  }
   for (const auto& [name, values] : r.metadata) w.add_metadata(name, values);
   w.close();
   return r;

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -298,6 +299,71 @@ TEST(Mcap, WriteErrorsNameTheFileAndTheReason) {
     FAIL() << "the header write should fail";
   } catch (const McapError& e) {
     EXPECT_THAT(e.what(), HasSubstr("/dev/full: cannot write at offset 0: No space left on device"));
+  }
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Mcap, RecoverGoesPastDamageAndKeepsEveryIntactChunkSayingWhatWasLost) {
+  // Once: one flipped byte in chunk 0's opcode recovered 0 of 140 385 messages, although the
+  // summary still held every schema and channel. Now every intact chunk is kept and the
+  // damaged ranges are reported with the messages lost there per topic. Without a summary
+  // (the writer died) it resynchronises by searching; then the messages of a lost chunk are
+  // not known, and channels defined only in a lost chunk cannot be recovered.
+  for (const bool with_summary : {true, false}) {
+    const std::string path = temp_path("damaged.mcap"), out = temp_path("damaged_recovered.mcap");
+    WriterOptions o;
+    o.compression = Compression::kZstd;
+    const auto sent = write_recording(path, o, 200, 20);  // 10 chunks of 20 messages
+    auto bytes = read_file(path);
+    std::vector<std::size_t> chunks;
+    for (std::size_t p = 8; p + 9 <= bytes.size();) {
+      std::uint64_t len;
+      std::memcpy(&len, bytes.data() + p + 1, 8);
+      if (bytes[p] == 0x06) chunks.push_back(p);
+      if (bytes[p] == 0x0F) {
+        if (!with_summary) bytes.resize(p);  // as if the writer died before the summary
+        break;
+      }
+      p += 9 + static_cast<std::size_t>(len);
+    }
+    ASSERT_EQ(chunks.size(), 10u);
+    if (with_summary) bytes[chunks[0]] = 0x01;  // chunk 0's opcode
+    bytes[chunks[4] + 60] ^= 0x5a;              // a byte inside chunk 4's compressed records
+    write_file(path, bytes);
+
+    const ScanResult r = recover(path, out);
+    EXPECT_FALSE(r.complete);
+    Got got;
+    ASSERT_TRUE(scan(out, collect(got)).complete);
+    const std::size_t first = with_summary ? 20 : 0;  // chunk 0 lost, or kept
+    ASSERT_EQ(got.messages.size(), 180u - first) << with_summary;
+    expect_same(std::vector<Sent>(sent.begin() + static_cast<long>(first), sent.begin() + 80),
+                std::vector<Sent>(got.messages.begin(), got.messages.begin() + static_cast<long>(80 - first)), 80 - first);
+    expect_same(std::vector<Sent>(sent.begin() + 100, sent.end()),
+                std::vector<Sent>(got.messages.begin() + static_cast<long>(80 - first), got.messages.end()), 100);
+    std::size_t k = 0;
+    if (with_summary) {
+      EXPECT_EQ(r.skipped[k].begin, chunks[0]);
+      EXPECT_EQ(r.skipped[k].end, chunks[1]);
+      ++k;
+    }
+    ASSERT_GT(r.skipped.size(), k);
+    EXPECT_GE(r.skipped[k].begin, chunks[4]);
+    EXPECT_LE(r.skipped[k].begin, chunks[4] + 60);
+    EXPECT_EQ(r.skipped[k].end, chunks[5]);
+    EXPECT_EQ(r.skipped.size(), with_summary ? 2u : 2u) << "without a summary the unfinished end is the last";
+    for (std::size_t i = 0; i < (with_summary ? 2u : 1u); ++i) {
+      EXPECT_EQ(r.skipped[i].counted, with_summary);
+      if (with_summary) {
+        EXPECT_EQ(r.skipped[i].messages.at("robot/measured_cp"), 10u);
+        EXPECT_EQ(r.skipped[i].messages.at("master/pedals"), 10u);
+      }
+    }
+    std::remove(path.c_str());
+    std::remove(out.c_str());
   }
 }
 

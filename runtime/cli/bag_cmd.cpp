@@ -223,11 +223,29 @@ int bag_recover(const std::string& in, const std::string& out, bool overwrite) {
       std::cerr << "hubot bag recover: " << why << "\n";
       return 1;
     }
-    if (r.complete)
+    if (r.complete) {
       std::cout << in << " is complete; " << messages << " messages copied into " << out << "\n";
-    else
-      std::cout << "recovered " << messages << " messages into " << out << "; " << in << " is readable up to byte "
-                << r.end_offset << " of " << std::filesystem::file_size(in) << " (" << r.problem << ")\n";
+      return 0;
+    }
+    std::uint64_t kept = 0;
+    bag::scan(out, {nullptr, nullptr, [&](const bag::Message&) { ++kept; }});
+    std::cout << "recovered " << kept << " messages into " << out << "; " << in << " (" << std::filesystem::file_size(in)
+              << " bytes) is damaged:\n";
+    for (const auto& d : r.skipped) {
+      std::cout << "  skipped bytes " << d.begin << " to " << d.end << " (" << d.problem << ")";
+      if (d.counted) {
+        std::uint64_t lost = 0;
+        std::string per_topic;
+        for (const auto& [topic, n] : d.messages) {
+          lost += n;
+          per_topic += (per_topic.empty() ? "" : ", ") + topic + " " + std::to_string(n);
+        }
+        std::cout << ": " << lost << " messages lost" << (per_topic.empty() ? "" : " (" + per_topic + ")");
+      } else {
+        std::cout << ": the messages lost there are not known (no intact index)";
+      }
+      std::cout << "\n";
+    }
     return 0;
   } catch (const bag::McapError& e) {
     std::cerr << "hubot bag recover: " << e.what() << "\n";

@@ -111,6 +111,15 @@ class McapWriter {
 };
 
 /// What a scan found, beyond the records it handed over.
+/// A damaged byte range that a recovery skipped, and the messages it held per topic (when the
+/// file's own indexes could tell: `counted`).
+struct Damage {
+  std::uint64_t begin = 0, end = 0;
+  std::string problem;
+  std::map<std::string, std::uint64_t> messages;
+  bool counted = false;
+};
+
 struct ScanResult {
   bool complete = false;         ///< footer and closing magic found, every CRC right
   std::uint64_t end_offset = 0;  ///< where the data that could be read ends
@@ -119,6 +128,7 @@ struct ScanResult {
   bool has_summary = false;
   std::optional<Statistics> statistics;  ///< the file's own Statistics record, if any
   std::vector<std::pair<std::string, KeyValues>> metadata;
+  std::vector<Damage> skipped;  ///< recover() only: what it stepped over to reach the intact rest
 };
 
 struct ScanHandlers {
@@ -154,9 +164,12 @@ class McapReader {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Rebuilds a complete file from what can be read of `in` (a recording whose writer died):
-/// every schema, channel, metadata and message up to the first problem. Returns the scan
-/// of `in` (where it ended and why).
+/// Rebuilds a complete file from what can be read of `in` (a recording whose writer died, or a
+/// damaged one): every schema, channel, metadata and message that is intact. Past a damaged
+/// record it resynchronises on the next chunk that checks (found through the summary's chunk
+/// indexes when the summary is intact, else by searching), and the summary's schemas and
+/// channels stand in for those lost. Returns the scan of `in`: where it ended, why, and every
+/// range it skipped with the messages lost there per topic.
 ScanResult recover(const std::string& in, const std::string& out, const WriterOptions& options = {});
 
 }  // namespace hubot::bag
