@@ -883,6 +883,9 @@ TEST(CliFiles, InputsAreRegularFilesOfBoundedSizeAndYamlIsPlain) {
 
   // Plain YAML only: a key twice, a second document, a tag.
   const std::string base = "graph: g\ncomponents:\n  - name: m\n    type: motion_generator\n";
+  // Deep nesting: said so, not "bad file".
+  r = run("graph check " + write("deep.yaml", "graph: g\ncomponents: " + std::string(5000, '[') + std::string(5000, ']') + "\n"));
+  EXPECT_THAT(r.out, HasSubstr("deep.yaml:2:77: YAML nested deeper than 64 levels")) << r.out;
   r = run("graph check " + write("twice.yaml", base + "    params: {rate: 10, rate: 20}\n"));
   EXPECT_THAT(r.out, HasSubstr("twice.yaml:5:24: key 'rate' is given twice")) << r.out;
   r = run("graph check " + write("docs.yaml", base + "---\ngraph: other\n"));

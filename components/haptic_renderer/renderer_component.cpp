@@ -10,6 +10,7 @@
 #include <spdlog/spdlog.h>
 
 #include <hubot/component.hpp>
+#include <hubot/envelope.hpp>
 #include <hubot/msgs.hpp>
 
 #include "device_loader.hpp"
@@ -59,22 +60,29 @@ class HapticRenderer : public Component {
     ctx.log().info("haptic device {}", device_.path());
     ctx.subscribe<msg::ArbiterState>("arbiter/state", [this](const msg::ArbiterState& s) {
       mode_ = s.mode();
+      targets_ok_ = true;
       for (std::size_t a = 0; a < 2; ++a) {
         const auto& t = s.arms()[a].target();
         target_[a] = Eigen::Vector3d(t.x(), t.y(), t.z());
         index_[a] = s.arms()[a].path_index();
+        // A guide point where no tool can be guides nothing (zero force), and is counted.
+        if (mode_ == msg::MODE_HAPTIC_GUIDANCE && !envelope_.tool_inside(t.x(), t.y(), t.z())) targets_ok_ = false;
       }
+      if (!targets_ok_) refused_targets_.add();
       arbiter_time_ = now_s();
       render(s.header().stamp_ns());
       // The arbiter state carries the stamp of the robot state it was computed from.
       chain_.add(ctx_.now() - std::chrono::nanoseconds(s.header().stamp_ns()));
     });
     ctx.subscribe<msg::RobotState>("robot/measured_cp", [this](const msg::RobotState& s) {
+      bool inside = true;
       for (std::size_t a = 0; a < 2; ++a) {
         const auto& p = s.arms()[a].tip().position();
         tool_[a] = Eigen::Vector3d(p.x(), p.y(), p.z());
+        inside = inside && envelope_.tool_inside(p.x(), p.y(), p.z());
       }
-      robot_valid_ = s.valid();
+      if (!inside) refused_robot_.add();
+      robot_valid_ = s.valid() && inside;  // an implausible robot state: no force
       robot_time_ = now_s();
     });
     ctx.subscribe<msg::GuidingPath>("learner/guiding_path", [this](const msg::GuidingPath& g) {
@@ -143,12 +151,17 @@ class HapticRenderer : public Component {
     last_ = now;
     device_->step(dt);
     const DeviceReading r = device_->read();
-    reading_valid_ = r.valid;
+    // A stylus reading where no stylus can be (or not finite) is not a reading: the master
+    // state goes out invalid (the arbiter goes fully manual) and no force is rendered.
+    bool reach = true;
+    for (const auto& m : r.masters) reach = reach && envelope_.master.contains(m.position.x(), m.position.y(), m.position.z());
+    if (r.valid && !reach) refused_readings_.add();
+    reading_valid_ = r.valid && reach;
 
     const auto stamp = static_cast<std::uint64_t>(ctx_.now().count());
     masters_.header().stamp_ns(stamp);
     masters_.header().seq(++seq_);
-    masters_.valid(r.valid);
+    masters_.valid(reading_valid_);
     for (std::size_t a = 0; a < 2; ++a) {
       auto& m = masters_.masters()[a];
       const MasterReading& d = r.masters[a];
@@ -178,7 +191,7 @@ class HapticRenderer : public Component {
     const double dt = force_time_ < 0 ? 0.001 : std::clamp(now - force_time_, 0.0, 0.01);
     force_time_ = now;
     const bool fresh = arbiter_time_ >= 0 && now - arbiter_time_ <= stale_ && robot_time_ >= 0 &&
-                       now - robot_time_ <= stale_ && robot_valid_ && reading_valid_;
+                       now - robot_time_ <= stale_ && robot_valid_ && reading_valid_ && targets_ok_;
     const bool guide = fresh && mode_ == msg::MODE_HAPTIC_GUIDANCE;
     std::array<HapticGuide::ArmInput, 2> in;
     for (std::size_t a = 0; a < 2; ++a) {
@@ -211,7 +224,12 @@ class HapticRenderer : public Component {
   std::array<Eigen::Vector3d, 2> tool_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   std::array<std::size_t, 2> index_{0, 0};
   std::array<std::vector<Eigen::Matrix3d>, 2> covariances_;
-  bool robot_valid_ = false, reading_valid_ = false;
+  bool robot_valid_ = false, reading_valid_ = false, targets_ok_ = false;
+  const RigEnvelope& envelope_ = raven_ii_envelope();
+  // Inputs refused as implausible (outside the rig's envelope); counting allocates nothing.
+  Counter refused_robot_ = ctx_.counter("robot states refused (outside the envelope)");
+  Counter refused_targets_ = ctx_.counter("guide points refused (outside the workspace)");
+  Counter refused_readings_ = ctx_.counter("device readings refused (outside the reach)");
   double arbiter_time_ = -1, robot_time_ = -1, last_ = -1, force_time_ = -1;
   std::uint32_t force_seq_ = 0;
   msg::MasterState masters_;

@@ -85,7 +85,11 @@ TEST(HapticRenderer, ItsLoopDoesNotAllocateAfterStartUp) {
   a.arms()[1].target().x(0.008);
   msg::RobotState r;
   r.valid(true);
-  for (auto& arm : r.arms()) arm.tip().orientation().w(1);
+  for (std::size_t k = 0; k < 2; ++k) {  // tools and path inside the Raven's workspace
+    r.arms()[k].tip().orientation().w(1);
+    r.arms()[k].tip().position().z(-0.1);
+    a.arms()[k].target().z(-0.1);
+  }
   msg::SimulatedHands hd;
   for (auto& hand : hd.hands()) hand.stylus().orientation().w(1);
 

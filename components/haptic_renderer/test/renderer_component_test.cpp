@@ -28,7 +28,11 @@ struct Bench {
         masters(h.probe<msg::MasterState>("masters/measured_cp")),
         forces(h.probe<msg::HapticForce>("masters/servo_cf")) {
     r.valid(true);
-    for (auto& arm : r.arms()) arm.tip().orientation().w(1);
+    for (auto& arm : r.arms()) {
+      arm.tip().orientation().w(1);
+      arm.tip().position().z(-0.1);  // inside the Raven's workspace
+    }
+    for (auto& arm : a.arms()) arm.target().z(-0.1);
     for (auto& hand : hd.hands()) hand.stylus().orientation().w(1);
     a.mode(msg::MODE_HAPTIC_GUIDANCE);
   }
@@ -147,6 +151,38 @@ TEST(HapticRenderer, AMissingOrRefusingDriverIsAClearStartError) {
   } catch (const StartError& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("sim_touch: unknown parameter 'grip'"));
   }
+}
+
+}  // namespace
+
+namespace {
+
+std::uint64_t counter(hubot::testing::Harness& h, const std::string& name) {
+  for (const auto& c : h.process().counters())
+    if (c.name == name) return c.value;
+  return 0;
+}
+
+TEST(HapticRenderer, AFiniteButImplausibleRobotStateOrGuidePointGivesNoForceAndIsCounted) {
+  Bench b;
+  b.a.arms()[0].target().y(0.015);  // 15 mm off: a real guidance force
+  for (int i = 0; i < 300; ++i) b.tick();
+  ASSERT_GT(b.force(0).norm(), 0.5);
+  // The robot state says a tool is 1e300 m away (valid: true): no force, within the ramp.
+  b.r.arms()[1].tip().position().x(1e300);
+  for (int i = 0; i < 100; ++i) b.tick();
+  EXPECT_EQ(b.force(0), Eigen::Vector3d::Zero());
+  EXPECT_EQ(counter(b.h, "robot states refused (outside the envelope)"), 100u);
+  // A plausible robot again, but the arbiter's guide point at 1e6 m: no force either.
+  b.r.arms()[1].tip().position().x(0);
+  b.a.arms()[1].target().x(1e6);
+  for (int i = 0; i < 100; ++i) b.tick();
+  EXPECT_EQ(b.force(0), Eigen::Vector3d::Zero());
+  EXPECT_EQ(counter(b.h, "guide points refused (outside the workspace)"), 100u);
+  // Both plausible: the guidance comes back.
+  b.a.arms()[1].target().x(0);
+  for (int i = 0; i < 300; ++i) b.tick();
+  EXPECT_GT(b.force(0).norm(), 0.5);
 }
 
 }  // namespace

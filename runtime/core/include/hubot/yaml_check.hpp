@@ -53,15 +53,38 @@ inline std::optional<YamlIssue> check_yaml_node(const YAML::Node& n, std::size_t
 /// Parses `text` (one document) and checks it; throws YAML::ParserException on a syntax error.
 /// `root` is the document; the issue, if any, is returned.
 inline std::optional<YamlIssue> load_checked_yaml(const std::string& text, YAML::Node& root) {
+  // Flow nesting ([ and {) is counted before parsing: the parser's own limit says only "bad file".
+  int depth = 0, line = 1, column = 0;
+  char quote = 0;
+  bool comment = false;
+  for (const char c : text) {
+    ++column;
+    if (c == '\n') {
+      ++line;
+      column = 0;
+      comment = false;
+      continue;
+    }
+    if (comment) continue;
+    if (quote) {
+      if (c == quote) quote = 0;
+      continue;
+    }
+    if (c == '#') comment = true;
+    else if (c == '"' || c == '\'') quote = c;
+    else if (c == '[' || c == '{') {
+      if (++depth > 64) return YamlIssue{line, column, "YAML nested deeper than 64 levels"};
+    } else if ((c == ']' || c == '}') && depth > 0) --depth;
+  }
   const std::vector<YAML::Node> docs = YAML::LoadAll(text);
   if (docs.size() > 1) {
     // The second document starts at its "---": find it for the mark.
-    int line = 1;
+    int at_line = 1;
     std::size_t seen = 0;
     for (std::size_t i = 0; i < text.size(); ++i) {
       if ((i == 0 || text[i - 1] == '\n') && text.compare(i, 3, "---") == 0 && ++seen == (text.compare(0, 3, "---") == 0 ? 2u : 1u))
-        return YamlIssue{line, 1, "a second YAML document: one document per file"};
-      if (text[i] == '\n') ++line;
+        return YamlIssue{at_line, 1, "a second YAML document: one document per file"};
+      if (text[i] == '\n') ++at_line;
     }
     return YamlIssue{0, 0, "a second YAML document: one document per file"};
   }
