@@ -175,6 +175,18 @@ Message parse_message(Cursor c) {
   return m;
 }
 
+/// A map from channel id to a u64 (counts, offsets), prefixed by its length in bytes.
+std::map<std::uint16_t, std::uint64_t> channel_map(Cursor& c, const char* name) {
+  const auto n = c.get<std::uint32_t>(name);
+  Cursor m{c.take(n, name), c.base + c.pos - n, 0, c.record};
+  std::map<std::uint16_t, std::uint64_t> out;
+  while (m.left() > 0) {
+    const auto id = m.get<std::uint16_t>("channel id");
+    out[id] = m.get<std::uint64_t>("value");
+  }
+  return out;
+}
+
 Statistics parse_statistics(Cursor c) {
   Statistics s;
   s.message_count = c.get<std::uint64_t>("message_count");
@@ -185,12 +197,7 @@ Statistics parse_statistics(Cursor c) {
   s.chunk_count = c.get<std::uint32_t>("chunk_count");
   s.message_start_time = c.get<std::uint64_t>("message_start_time");
   s.message_end_time = c.get<std::uint64_t>("message_end_time");
-  const auto n = c.get<std::uint32_t>("channel_message_counts");
-  Cursor m{c.take(n, "channel_message_counts"), c.base + c.pos - n, 0, c.record};
-  while (m.left() > 0) {
-    const auto id = m.get<std::uint16_t>("channel id");
-    s.channel_message_counts[id] = m.get<std::uint64_t>("count");
-  }
+  s.channel_message_counts = channel_map(c, "channel_message_counts");
   return s;
 }
 
@@ -508,12 +515,7 @@ std::optional<SummaryIndex> read_summary(std::span<const std::uint8_t> file) {
         c.get<std::uint64_t>("message_end_time");
         k.start = c.get<std::uint64_t>("chunk_start_offset");
         k.length = c.get<std::uint64_t>("chunk_length");
-        const auto n = c.get<std::uint32_t>("message_index_offsets");
-        Cursor m{c.take(n, "message_index_offsets"), c.base + c.pos - n, 0, c.record};
-        while (m.left() > 0) {
-          const auto id = m.get<std::uint16_t>("channel id");
-          k.message_index[id] = m.get<std::uint64_t>("offset");
-        }
+        k.message_index = channel_map(c, "message_index_offsets");
         s.chunks.push_back(k);
       }
       p += 9 + rec.body.b.size();

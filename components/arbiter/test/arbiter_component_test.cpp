@@ -45,6 +45,14 @@ struct Bench {
     p.collaborate(collaborate);
     pedals.publish(p);
   }
+  /// The path sent, the collaborate pedal pressed: true once in HAPTIC_GUIDANCE (the first surgeme).
+  bool guided() {
+    send_path();
+    tick();
+    press(false, true);
+    tick();
+    return states.last().mode() == msg::MODE_HAPTIC_GUIDANCE;
+  }
   /// Three surgemes along x, a point per half millimetre, 20 ms apart; the middle one automated.
   void send_path() {
     msg::GuidingPath g;
@@ -120,11 +128,7 @@ TEST(ArbiterComponent, CollaborationFollowsTheLabelsAndTakeoverIsImmediate) {
 
 TEST(ArbiterComponent, StaleOrNanRobotStateHoldsTheRobotFullyManual) {
   Bench b;
-  b.send_path();
-  b.tick();
-  b.press(false, true);
-  b.tick();
-  ASSERT_EQ(b.states.last().mode(), msg::MODE_HAPTIC_GUIDANCE);
+  ASSERT_TRUE(b.guided());
   for (int i = 0; i < 30; ++i) b.tick(false);  // 20 ms without a robot state
   EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL);
   EXPECT_THAT(b.states.last().reason(), ::testing::HasSubstr("robot state"));
@@ -132,11 +136,7 @@ TEST(ArbiterComponent, StaleOrNanRobotStateHoldsTheRobotFullyManual) {
   EXPECT_FALSE(b.commands.last().arms()[1].active());
   // NaN: at once.
   Bench n;
-  n.send_path();
-  n.tick();
-  n.press(false, true);
-  n.tick();
-  ASSERT_EQ(n.states.last().mode(), msg::MODE_HAPTIC_GUIDANCE);
+  ASSERT_TRUE(n.guided());
   n.robot.nan_next("arms[1].tip.position.y");
   n.tick();
   EXPECT_EQ(n.states.last().mode(), msg::MODE_FULLY_MANUAL);
@@ -190,11 +190,7 @@ namespace {
 
 TEST(ArbiterComponent, ASecondWriterOfTheRobotsCommandsIsAnAlarmThatHoldsFullyManual) {
   Bench b;
-  b.send_path();
-  b.tick();
-  b.press(false, true);
-  b.tick();
-  ASSERT_EQ(b.states.last().mode(), msg::MODE_HAPTIC_GUIDANCE);
+  ASSERT_TRUE(b.guided());
   {
     auto intruder = b.h.foreign_publisher<msg::RobotCommand>("robot/servo_cp", "hubot topic pub (pid 1)");
     b.tick();

@@ -176,19 +176,19 @@ Demonstration parse_csv(const std::string& text_in, const std::string& name) {
   return from_rows(name, rows);
 }
 
-Demonstration read_csv(const std::string& path) {
-  if (const std::string why = files::refuse_input(path, files::kMaxCsvBytes); !why.empty()) {
-    if (why.find("cannot read") != std::string::npos) throw DataError(path + ": cannot read the file");
+std::string read_input(const std::string& path, std::size_t max_bytes, const std::string& what) {
+  if (const std::string why = files::refuse_input(path, max_bytes); !why.empty()) {
+    if (why.find("cannot read") != std::string::npos) throw DataError(path + ": cannot read the " + what);
     throw DataError(why);
   }
-  std::string text;
   try {
-    text = files::read_text(path, files::kMaxCsvBytes);
+    return files::read_text(path, max_bytes);
   } catch (const std::exception& e) {
     throw DataError(e.what());
   }
-  return parse_csv(text, path);
 }
+
+Demonstration read_csv(const std::string& path) { return parse_csv(read_input(path, files::kMaxCsvBytes, "file"), path); }
 
 std::string to_csv(const Demonstration& d) {
   std::ostringstream out;

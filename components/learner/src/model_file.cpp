@@ -289,17 +289,7 @@ TaskModel parse_task_model(const std::string& text, const std::string& name) {
 }
 
 TaskModel load_task_model(const std::string& path) {
-  if (const std::string why = files::refuse_input(path, files::kMaxModelBytes); !why.empty()) {
-    if (why.find("cannot read") != std::string::npos) throw DataError(path + ": cannot read the model file");
-    throw DataError(why);
-  }
-  std::string text;
-  try {
-    text = files::read_text(path, files::kMaxModelBytes);
-  } catch (const std::exception& e) {
-    throw DataError(e.what());
-  }
-  return parse_task_model(text, path);
+  return parse_task_model(read_input(path, files::kMaxModelBytes, "model file"), path);
 }
 
 }  // namespace hubot::learning

@@ -53,6 +53,9 @@ inline constexpr Eigen::Index kMinSamples = 10;
 /// Reads a demonstration CSV (header row with the columns of csv_columns(), in any order;
 /// further columns are ignored). Throws DataError naming file, line and column.
 Demonstration read_csv(const std::string& path);
+/// The whole text of an input of the learning phase: a regular file of at most `max_bytes`;
+/// DataError otherwise ("PATH: cannot read the WHAT", "PATH: is not a regular file ...").
+std::string read_input(const std::string& path, std::size_t max_bytes, const std::string& what);
 /// Parses CSV text; `name` stands for the file in messages.
 Demonstration parse_csv(const std::string& text, const std::string& name);
 /// Writes a demonstration as CSV with the standard header.
