@@ -774,6 +774,12 @@ TEST(CliRig, OnTheLiveRigASecondWriterAndAnImpossibleRobotStateAreRefused) {
 
 namespace {
 
+/// Writes `text` to `dir/name` and returns the path.
+std::string write_text(const std::string& dir, const std::string& name, const std::string& text) {
+  std::ofstream(dir + "/" + name) << text;
+  return dir + "/" + name;
+}
+
 std::string file_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::stringstream s;
@@ -843,10 +849,7 @@ TEST(CliFiles, InputsAreRegularFilesOfBoundedSizeAndYamlIsPlain) {
   // `include: /dev/zero`, `graph check /dev/zero` and `learn /dev/zero` read without limit.
   const std::string dir = temp_path("_inputs");
   std::filesystem::create_directories(dir);
-  auto write = [&](const std::string& name, const std::string& text) {
-    std::ofstream(dir + "/" + name) << text;
-    return dir + "/" + name;
-  };
+  auto write = [&](const std::string& name, const std::string& text) { return write_text(dir, name, text); };
   std::string bomb = "graph: bomb\ncomponents:\n  - name: m\n    type: motion_generator\n    params:\n      a0: &a0 [1, 1, 1, 1, 1, 1, 1, 1, 1]\n";
   for (int i = 1; i < 9; ++i) {
     bomb += "      a" + std::to_string(i) + ": &a" + std::to_string(i) + " [";
@@ -1095,10 +1098,7 @@ namespace {
 TEST(CliGraph, WhatWasSilentlyAcceptedOrVagueIsAClearError) {
   const std::string dir = temp_path("_silent");
   std::filesystem::create_directories(dir);
-  auto graph = [&](const std::string& name, const std::string& text) {
-    std::ofstream(dir + "/" + name) << text;
-    return run("graph check " + dir + "/" + name);
-  };
+  auto graph = [&](const std::string& name, const std::string& text) { return run("graph check " + write_text(dir, name, text)); };
   const std::string talker = "  - {name: m, type: motion_generator}\n";
   auto r = graph("empty_type.yaml", "graph: g\ncomponents:\n  - {name: m, type: ''}\n");
   EXPECT_EQ(r.status, 1);

@@ -249,9 +249,7 @@ struct DdsSession::Impl : public fdds::DomainParticipantListener {
     if (reaches)
       writer_seen(hash_guid(info.info.guid()), info.info.topicName().to_string(),
                   announced_identity(info.info.m_qos.m_userData.data_vec(), info.info.guid()), false, alive);
-    update(info.status == frtps::WriterDiscoveryInfo::DISCOVERED_WRITER ||
-               info.status == frtps::WriterDiscoveryInfo::CHANGED_QOS_WRITER,
-           hash_guid(info.info.guid()), info.info.topicName().to_string(),
+    update(alive, hash_guid(info.info.guid()), info.info.topicName().to_string(),
            info.info.typeName().to_string(), true, profile_from(info.info.m_qos),
            hash_prefix(info.info.guid().guidPrefix));
   }
@@ -487,7 +485,7 @@ std::vector<WriterIdentity> DdsSession::writers_of(const std::string& topic) con
   {
     std::lock_guard<std::mutex> lock(impl_->discovery_mutex);
     for (const auto& [id, w] : impl_->writers)
-      if (w.topic == topic) found.push_back({w.order, WriterIdentity{id, w.identity, w.local}});
+      if (w.topic == topic) found.push_back({w.order, WriterIdentity{id, w.identity}});
   }
   std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<WriterIdentity> out;

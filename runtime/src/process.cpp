@@ -81,7 +81,6 @@ class WriterGuard {
   WriterGuard(std::string topic, std::string expected, DdsSession& session)
       : topic_(std::move(topic)), expected_(std::move(expected)), session_(session) {}
 
-  const std::string& topic() const { return topic_; }
   /// Reader's fast path: one relaxed load, no lock.
   bool accepts(std::uint64_t writer) const { return writer != 0 && owner_.load(std::memory_order_acquire) == writer; }
 
@@ -676,6 +675,7 @@ WriterGuard& Process::Impl::guard(const std::string& topic, ComponentHost& watch
     g = slot.get();
     if (std::find(g->watchers.begin(), g->watchers.end(), &watcher) == g->watchers.end()) g->watchers.push_back(&watcher);
   }
+  writers_changed(topic);  // the writers already there (refresh posts only when the state changes)
   return *g;
 }
 
@@ -830,9 +830,8 @@ std::shared_ptr<detail::Writer> Context::make_writer(std::string_view port_topic
                                                      std::string_view type) {
   const ResolvedPort& p = host_.port(port_topic, PortDirection::kOutput, type);
   auto& proc = host_.proc();
-  if (p.qos.single_writer) proc.guard(p.topic, host_);
+  if (p.qos.single_writer) proc.guard(p.topic, host_);  // then the writer's creation updates it
   auto w = proc.session->create_writer(p.topic, p.spec.type, p.qos, writer_identity(proc.graph_name(), host_.name()));
-  if (p.qos.single_writer) proc.writers_changed(p.topic);
   auto counting = std::make_shared<ComponentHost::CountingWriter>(std::move(w), p.topic);
   host_.writers.push_back(counting);
   return counting;
@@ -852,7 +851,6 @@ void Context::make_reader(std::string_view port_topic, std::string_view type,
   if (p.qos.single_writer) {
     s->guard = &host_.proc().guard(p.topic, host_);
     s->refused = counter(p.topic + " refused (not its writer)");
-    host_.proc().writers_changed(p.topic);
   }
   Strand* strand = &host_.strand();
   s->reader = host_.proc().session->create_reader(p.topic, p.spec.type, p.qos,

@@ -30,8 +30,10 @@ bool ModeMachine::update(const ModeInputs& in) {
   }
   if (!in.alarm.empty()) {
     collaborating_ = false;
-    const bool changed = set(Mode::kFullyManual, std::string(in.alarm));
-    if (reason_ != in.alarm) reason_ = in.alarm;
+    // Every cycle while it lasts: the reason is copied only when it changes (no allocation).
+    const bool changed = mode_ != Mode::kFullyManual;
+    mode_ = Mode::kFullyManual;
+    if (reason_ != in.alarm) reason_.assign(in.alarm);
     return changed;
   }
   if (in.takeover) {

@@ -38,9 +38,6 @@ struct RigEnvelope {
   Box master{{-0.2, -0.2, -0.2}, {0.2, 0.2, 0.2}};
   /// The most between two consecutive points of a guiding path [m] (its points are 20 ms apart).
   double path_step = 0.02;
-  /// Inputs refused for this long [s]: fully manual with the robot held (the robot state's
-  /// own staleness limit is the arbiter's `stale`).
-  double refuse_for_s = 0.02;
   /// The most a state packet's sequence may jump forward while the link is up (at 1 kHz the
   /// link timeout of 50 ms is 50 packets): beyond it the packet is refused, not adopted.
   std::uint32_t sequence_jump = 200;

@@ -32,7 +32,6 @@ struct DiscoveredEndpoint {
 struct WriterIdentity {
   std::uint64_t id = 0;  ///< SampleInfo::writer_id of its samples
   std::string identity;
-  bool local = false;    ///< a writer of this participant
 };
 
 class DdsReader {
