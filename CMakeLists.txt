@@ -54,7 +54,7 @@ if(HUBOT_WERROR)
   target_compile_options(hubot_warnings INTERFACE -Werror)
 endif()
 
-include(cmake/HubotComponent.cmake)
+include(cmake/Hubot.cmake)
 
 if(HUBOT_BUILD_TESTS)
   enable_testing()
@@ -62,13 +62,17 @@ if(HUBOT_BUILD_TESTS)
   include(GoogleTest)
 endif()
 
-add_subdirectory(idl)
-add_subdirectory(runtime)
-add_subdirectory(bag)
-add_subdirectory(components)
+# The layers, bottom up (docs/architecture.md): no folder includes a header of a folder
+# above it (checked by the layer_order test).
+add_subdirectory(core)        # header-only basics every layer may use
+add_subdirectory(idl)         # message types and their machinery
+add_subdirectory(runtime)     # the component runtime (DDS) and its test harness
+add_subdirectory(libs)        # pure C++/Eigen libraries (no DDS)
+add_subdirectory(components)  # the plugins: thin adapters on the libraries
+add_subdirectory(cli)         # the hubot application
 
 if(HUBOT_BUILD_TESTS)
-  add_subdirectory(tests)
+  add_subdirectory(tests)     # the whole system through the hubot application
 endif()
 if(HUBOT_BUILD_BENCHMARKS)
   add_subdirectory(bench)

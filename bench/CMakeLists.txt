@@ -11,9 +11,9 @@ add_dependencies(hubot_latency_bench hubot_component_bench_source hubot_componen
 
 add_executable(hubot_learning_bench learning_bench.cpp)
 target_link_libraries(hubot_learning_bench PRIVATE hubot_learning hubot_warnings)
-target_include_directories(hubot_learning_bench PRIVATE ${PROJECT_SOURCE_DIR}/components/learner/test)
+target_include_directories(hubot_learning_bench PRIVATE ${PROJECT_SOURCE_DIR}/libs/learning/test)
 target_compile_definitions(hubot_learning_bench PRIVATE
-  HUBOT_POMEGRANATE_SCRIPT="${PROJECT_SOURCE_DIR}/components/learner/test/reference/pomegranate_em.py")
+  HUBOT_POMEGRANATE_SCRIPT="${PROJECT_SOURCE_DIR}/libs/learning/test/reference/pomegranate_em.py")
 
 add_executable(hubot_generalization_bench generalization_bench.cpp)
 target_link_libraries(hubot_generalization_bench PRIVATE hubot_learning hubot_warnings)

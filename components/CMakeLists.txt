@@ -1,8 +1,9 @@
+# The plugins, one folder each: the thin adapter and its tests.
 add_subdirectory(motion_generator)
 add_subdirectory(motion_monitor)
 add_subdirectory(learner)
 add_subdirectory(raven_bridge)
-add_subdirectory(execution)
+add_subdirectory(sim_raven)
 add_subdirectory(arbiter)
 add_subdirectory(haptic_renderer)
 add_subdirectory(sim_operator)

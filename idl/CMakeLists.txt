@@ -20,14 +20,12 @@ add_custom_command(
   VERBATIM)
 
 # The IDL parser and the type-driven CDR codec (no DDS).
-add_library(hubot_idl SHARED
-  ${PROJECT_SOURCE_DIR}/runtime/src/idl.cpp
-  ${PROJECT_SOURCE_DIR}/runtime/src/cdr.cpp)
+add_library(hubot_idl SHARED src/idl.cpp src/cdr.cpp)
 add_library(hubot::idl ALIAS hubot_idl)
-target_include_directories(hubot_idl PUBLIC ${PROJECT_SOURCE_DIR}/runtime/include)
+target_include_directories(hubot_idl PUBLIC include)
 target_link_libraries(hubot_idl PUBLIC yaml-cpp PRIVATE hubot_warnings)
 
-add_executable(hubot_idl_registry_gen ${PROJECT_SOURCE_DIR}/runtime/tools/idl_registry_gen.cpp)
+add_executable(hubot_idl_registry_gen tools/idl_registry_gen.cpp)
 target_link_libraries(hubot_idl_registry_gen PRIVATE hubot_idl hubot_warnings)
 
 add_custom_command(
@@ -37,8 +35,12 @@ add_custom_command(
   COMMENT "Writing the Hubot type registry"
   VERBATIM)
 
-add_library(hubot_msgs SHARED ${gen_sources} ${gen_dir}/hubot_type_table.cpp
-  ${PROJECT_SOURCE_DIR}/runtime/src/types.cpp)
+add_library(hubot_msgs SHARED ${gen_sources} ${gen_dir}/hubot_type_table.cpp src/types.cpp)
 add_library(hubot::msgs ALIAS hubot_msgs)
-target_include_directories(hubot_msgs PUBLIC ${gen_dir} ${msg_dir} ${PROJECT_SOURCE_DIR}/runtime/include)
+target_include_directories(hubot_msgs PUBLIC ${gen_dir} ${msg_dir} include)
 target_link_libraries(hubot_msgs PUBLIC fastcdr fastrtps hubot_idl)
+
+if(HUBOT_BUILD_TESTS)
+  hubot_test(idl_test LIBS hubot_msgs fastrtps GTest::gtest_main GTest::gmock LABELS unit)
+  hubot_test(cdr_test LIBS hubot_msgs fastrtps GTest::gtest_main GTest::gmock LABELS unit)
+endif()

@@ -1,6 +1,9 @@
-# Header-only pieces that plain libraries (no DDS) share with the runtime.
-add_library(hubot_core INTERFACE)
-target_include_directories(hubot_core INTERFACE core/include)
+# The component runtime: plugins, graphs, the DDS session, the executor and process.
+find_package(Threads REQUIRED)
+
+# The executor's core (strand, timers) with no DDS, unit-tested alone.
+add_library(hubot_executor OBJECT src/strand.cpp src/timers.cpp)
+target_link_libraries(hubot_executor PUBLIC hubot_core PRIVATE hubot_warnings)
 
 add_library(hubot_runtime SHARED
   src/component.cpp
@@ -8,14 +11,18 @@ add_library(hubot_runtime SHARED
   src/catalog.cpp
   src/graph.cpp
   src/dds.cpp
-  src/process.cpp)
+  src/process.cpp
+  src/host.cpp
+  src/context.cpp
+  src/summary.cpp)
 add_library(hubot::runtime ALIAS hubot_runtime)
 target_include_directories(hubot_runtime PUBLIC include)
 target_link_libraries(hubot_runtime
   PUBLIC hubot_core hubot_msgs hubot_idl yaml-cpp
-  PRIVATE hubot_warnings fastrtps spdlog::spdlog ${CMAKE_DL_LIBS} Threads::Threads)
+  PRIVATE hubot_executor hubot_warnings fastrtps spdlog::spdlog ${CMAKE_DL_LIBS} Threads::Threads)
 target_compile_definitions(hubot_runtime PRIVATE HUBOT_BUILD_COMPONENT_DIR="${HUBOT_COMPONENT_DIR}")
-find_package(Threads REQUIRED)
 
 add_subdirectory(testing)
-add_subdirectory(cli)
+if(HUBOT_BUILD_TESTS)
+  add_subdirectory(test)
+endif()

@@ -9,7 +9,7 @@ packages=(
   libyaml-cpp-dev libspdlog-dev libfmt-dev libcli11-dev libeigen3-dev
   libzstd-dev liblz4-dev zlib1g-dev
   libgtest-dev libgmock-dev clang libclang-rt-14-dev
-  graphviz
+  graphviz python3
 )
 
 missing=()

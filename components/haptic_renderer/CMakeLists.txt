@@ -14,22 +14,12 @@ set_target_properties(hubot_haptic_sim_touch PROPERTIES
 add_dependencies(hubot_component_haptic_renderer hubot_haptic_sim_touch)
 
 if(HUBOT_BUILD_TESTS)
-  add_executable(renderer_component_test test/renderer_component_test.cpp)
-  target_link_libraries(renderer_component_test PRIVATE hubot::testing GTest::gtest_main GTest::gmock Eigen3::Eigen hubot_warnings)
-  add_dependencies(renderer_component_test hubot_component_haptic_renderer hubot_haptic_sim_touch)
-  gtest_discover_tests(renderer_component_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
-  add_executable(renderer_allocation_test test/renderer_allocation_test.cpp)
-  target_link_libraries(renderer_allocation_test PRIVATE hubot::testing GTest::gtest_main hubot_warnings)
-  target_compile_options(renderer_allocation_test PRIVATE -Wno-mismatched-new-delete)  # operator new is replaced with malloc
-  add_dependencies(renderer_allocation_test hubot_component_haptic_renderer hubot_haptic_sim_touch)
-  gtest_discover_tests(renderer_allocation_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
-endif()
-
-if(HUBOT_BUILD_TESTS)
-  add_executable(sim_touch_test test/sim_touch_test.cpp device_loader.cpp)
+  hubot_test(renderer_component_test LIBS hubot::testing GTest::gtest_main GTest::gmock Eigen3::Eigen
+             DEPENDS hubot_component_haptic_renderer hubot_haptic_sim_touch LABELS realtime)
+  hubot_test(renderer_allocation_test LIBS hubot::testing GTest::gtest_main COUNTS_ALLOCATIONS
+             DEPENDS hubot_component_haptic_renderer hubot_haptic_sim_touch)
+  hubot_test(sim_touch_test SOURCES test/sim_touch_test.cpp device_loader.cpp
+             LIBS GTest::gtest_main GTest::gmock Eigen3::Eigen ${CMAKE_DL_LIBS}
+             DEFINES HUBOT_DRIVER_DIR="${HUBOT_COMPONENT_DIR}" DEPENDS hubot_haptic_sim_touch)
   target_include_directories(sim_touch_test PRIVATE include)
-  target_link_libraries(sim_touch_test PRIVATE GTest::gtest_main GTest::gmock Eigen3::Eigen ${CMAKE_DL_LIBS} hubot_warnings)
-  target_compile_definitions(sim_touch_test PRIVATE HUBOT_DRIVER_DIR="${HUBOT_COMPONENT_DIR}")
-  add_dependencies(sim_touch_test hubot_haptic_sim_touch)
-  gtest_discover_tests(sim_touch_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endif()

@@ -13,19 +13,11 @@ target_include_directories(hubot_bag PUBLIC include)
 target_link_libraries(hubot_bag PRIVATE PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB hubot_warnings)
 
 if(HUBOT_BUILD_TESTS)
-  add_executable(mcap_test test/mcap_test.cpp)
-  target_link_libraries(mcap_test PRIVATE hubot_bag GTest::gtest_main GTest::gmock hubot_warnings)
-  gtest_discover_tests(mcap_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
-endif()
-
-if(HUBOT_BUILD_TESTS)
+  hubot_test(mcap_test LIBS hubot_bag GTest::gtest_main GTest::gmock LABELS unit)
   # The official TypeScript MCAP reader and omgidl decoder from npm; the fixture installs them.
   set(reader_dir ${CMAKE_BINARY_DIR}/npm/mcap_reader)
   add_test(NAME install_mcap_reader COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test/official_reader/install.sh ${reader_dir})
   set_tests_properties(install_mcap_reader PROPERTIES FIXTURES_SETUP mcap_reader TIMEOUT 900)
-  add_executable(official_reader_test test/official_reader_test.cpp)
-  target_link_libraries(official_reader_test PRIVATE hubot_bag hubot_msgs GTest::gtest_main hubot_warnings)
-  target_compile_definitions(official_reader_test PRIVATE HUBOT_MCAP_READER_SCRIPT="${reader_dir}/read_mcap.mjs")
-  gtest_discover_tests(official_reader_test DISCOVERY_TIMEOUT 60
-    PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED mcap_reader)
+  hubot_test(official_reader_test LIBS hubot_bag hubot_msgs GTest::gtest_main FIXTURES mcap_reader
+             DEFINES HUBOT_MCAP_READER_SCRIPT="${reader_dir}/read_mcap.mjs")
 endif()

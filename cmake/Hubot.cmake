@@ -1,4 +1,6 @@
-# hubot_add_component(NAME SOURCES...): one component = one plugin library named
+# Build helpers: one way to add a component, a test or a fixture.
+
+# hubot_add_component(NAME SOURCES... [LIBS...]): one component = one plugin library named
 # libhubot_component_NAME.so in the build tree's components/ folder, where the runtime
 # finds it. Only the registration symbol is exported.
 function(hubot_add_component name)
@@ -33,4 +35,37 @@ function(hubot_add_component_variants)
   if(ARG_OUT)
     set(${ARG_OUT} ${targets} PARENT_SCOPE)
   endif()
+endfunction()
+
+# hubot_test(NAME [SOURCES...] [LIBS...] [DEPENDS targets...] [FIXTURES fixture...]
+#            [DEFINES...] [LABELS...] [COUNTS_ALLOCATIONS]):
+# a GoogleTest executable (default source: test/NAME.cpp) whose cases CTest discovers one at a
+# time. DEPENDS are targets it needs built (components it loads); FIXTURES the CTest fixtures its
+# cases need (installed packages); LABELS select it for the sanitizer runs (see scripts/test.sh).
+# COUNTS_ALLOCATIONS: the test replaces operator new with malloc, which GCC's
+# mismatched-new-delete check cannot follow.
+function(hubot_test name)
+  cmake_parse_arguments(ARG "COUNTS_ALLOCATIONS" "" "SOURCES;LIBS;DEPENDS;FIXTURES;DEFINES;LABELS" ${ARGN})
+  if(NOT ARG_SOURCES)
+    set(ARG_SOURCES test/${name}.cpp)
+  endif()
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE hubot_warnings ${ARG_LIBS})
+  if(ARG_DEFINES)
+    target_compile_definitions(${name} PRIVATE ${ARG_DEFINES})
+  endif()
+  if(ARG_DEPENDS)
+    add_dependencies(${name} ${ARG_DEPENDS})
+  endif()
+  if(ARG_COUNTS_ALLOCATIONS)
+    target_compile_options(${name} PRIVATE -Wno-mismatched-new-delete)
+  endif()
+  set(props TIMEOUT 300)
+  if(ARG_FIXTURES)
+    list(APPEND props FIXTURES_REQUIRED "${ARG_FIXTURES}")
+  endif()
+  if(ARG_LABELS)
+    list(APPEND props LABELS "${ARG_LABELS}")
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()

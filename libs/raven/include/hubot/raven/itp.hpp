@@ -1,7 +1,8 @@
 // The Raven II teleoperation link (ITP) as plain C++/Eigen, no DDS: the 124-byte packed
 // `u_struct` byte for byte, the Raven's sequence rules, the ITP ↔ arm frame mapping, and the
 // step from a pose toward an absolute target under per-packet caps. The raven_bridge and
-// sim_raven components are thin adapters on it. Facts: shared/reference/raven-ii-itp.md.
+// sim_raven components are thin adapters on it. It follows the Raven II control software's own
+// receive code (its network layer; not part of this repository): docs/architecture.md, "The Raven link".
 #pragma once
 
 #include <array>
@@ -69,7 +70,7 @@ Decoded decode(std::span<const std::uint8_t> datagram);
 enum class Verdict { kApply, kZero, kGap, kDuplicate, kReset, kOutOfOrder };
 std::string_view verdict_name(Verdict v);
 
-/// The Raven's sequence rules (network_layer.cpp): 0 is never applied; last + 1 is applied;
+/// The Raven's sequence rules (the Raven II network layer's receive code): 0 is never applied; last + 1 is applied;
 /// a jump ahead advances `last` without applying; a repeat is ignored; far behind a large `last`
 /// is a reset (`last` = it, not applied); anything else is out of order.
 class SequenceFilter {

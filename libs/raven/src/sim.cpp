@@ -1,4 +1,4 @@
-// The simulated Raven: the receive rules of network_layer.cpp, the pedal as a clutch, the
+// The simulated Raven: the receive rules of the Raven II network layer, the pedal as a clutch, the
 // clamps, a first-order lag, the 5 s disengage.
 #include "hubot/raven/sim.hpp"
 

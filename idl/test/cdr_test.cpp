@@ -1,6 +1,8 @@
 // The type-driven CDR codec against the code fastddsgen generates: same bytes both ways.
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <memory>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -10,7 +12,6 @@
 
 #include "hubot/cdr.hpp"
 #include "hubot/msgs.hpp"
-#include "hubot/testing/harness.hpp"
 
 using namespace hubot;
 using ::testing::HasSubstr;
@@ -19,7 +20,12 @@ namespace {
 
 template <class T>
 std::vector<std::uint8_t> generated_bytes(const T& sample) {
-  return hubot::testing::detail::serialize(std::string(type_name_of<T>), &sample);
+  std::unique_ptr<eprosima::fastdds::dds::TopicDataType> support(
+      find_type(type_name_of<T>)->create_support());
+  auto* data = const_cast<T*>(&sample);
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(support->getSerializedSizeProvider(data)());
+  EXPECT_TRUE(support->serialize(data, &payload));
+  return {payload.data, payload.data + payload.length};
 }
 
 template <class T>

@@ -10,13 +10,7 @@ target_link_libraries(hubot_execution PUBLIC Eigen3::Eigen hubot_core PRIVATE hu
 
 if(HUBOT_BUILD_TESTS)
   foreach(name guidance modes teleop arbiter)
-    add_executable(${name}_test test/${name}_test.cpp)
-    target_link_libraries(${name}_test PRIVATE hubot_execution GTest::gtest_main GTest::gmock hubot_warnings)
-    gtest_discover_tests(${name}_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+    hubot_test(${name}_test LIBS hubot_execution GTest::gtest_main GTest::gmock LABELS unit)
   endforeach()
-  # Counts operator new, which GCC's mismatched-new-delete check cannot follow.
-  add_executable(haptic_guide_test test/haptic_guide_test.cpp)
-  target_link_libraries(haptic_guide_test PRIVATE hubot_execution GTest::gtest_main hubot_warnings)
-  target_compile_options(haptic_guide_test PRIVATE -Wno-mismatched-new-delete)
-  gtest_discover_tests(haptic_guide_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  hubot_test(haptic_guide_test LIBS hubot_execution GTest::gtest_main COUNTS_ALLOCATIONS LABELS unit)
 endif()

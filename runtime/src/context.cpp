@@ -1,0 +1,226 @@
+// The Context: a component's one handle on the runtime (ports, timers, triggers, counters,
+// parameters), and the sources of callbacks it creates.
+#include <algorithm>
+
+#include <fastdds/dds/topic/TopicDataType.hpp>
+
+#include "host.hpp"
+
+namespace hubot {
+
+namespace {
+
+struct SubscriptionSource : Source {
+  SubscriptionSource(std::string n, detail::Delivery d, const TypeInfo* t, Process::Impl& proc)
+      : Source(std::move(n)),
+        delivery(std::move(d)),
+        support(t->create_support()),
+        sample(support->createData()),
+        process_(proc) {}
+  ~SubscriptionSource() override {
+    reader.reset();  // no more listener calls
+    support->deleteData(sample);
+  }
+
+  void process() override {
+    pending.store(0, std::memory_order_release);
+    SampleInfo info;
+    while (reader->take(sample, info)) {
+      if (guard && !guard->accepts(info.writer_id)) {
+        refused.add();
+        guard->refused(info.writer_id, host->logger());
+        continue;
+      }
+      info.receive_time = nanoseconds(process_.now_ns());
+      run_callback([&] { delivery(sample, info); });
+    }
+  }
+
+  detail::Delivery delivery;
+  std::unique_ptr<eprosima::fastdds::dds::TopicDataType> support;
+  void* sample;
+  WriterGuard* guard = nullptr;  // a single-writer topic: samples of other writers are refused
+  Counter refused;
+  std::unique_ptr<DdsReader> reader;
+  Strand* strand = nullptr;
+  ComponentHost* host = nullptr;
+  Process::Impl& process_;
+};
+
+struct RawSubscriptionSource : Source, RawSubscription {
+  RawSubscriptionSource(TopicInfo t, RawDelivery d, Process::Impl& proc)
+      : Source("subscription " + t.topic), info_(std::move(t)), delivery(std::move(d)), process_(proc) {}
+  ~RawSubscriptionSource() override { reader.reset(); }
+
+  void process() override {
+    pending.store(0, std::memory_order_release);
+    SampleInfo info;
+    while (reader->take_raw(payload, info)) {
+      info.receive_time = nanoseconds(process_.now_ns());
+      run_callback([&] { delivery(payload, info); });
+    }
+  }
+  const TopicInfo& topic() const override { return info_; }
+  std::uint64_t lost_samples() const override { return reader->lost_samples(); }
+  int matched_writers() const override { return reader->matched_writers(); }
+
+  TopicInfo info_;
+  RawDelivery delivery;
+  std::vector<std::uint8_t> payload;
+  std::unique_ptr<DdsReader> reader;
+  Strand* strand = nullptr;
+  ComponentHost* host = nullptr;
+  Process::Impl& process_;
+};
+
+struct RawWriter : RawPublisher {
+  explicit RawWriter(std::shared_ptr<DdsWriter> w) : writer(std::move(w)) {}
+  bool publish(std::span<const std::uint8_t> p) override { return writer->write_raw(p); }
+  int subscribers() const override { return writer->matched_readers(); }
+  std::shared_ptr<DdsWriter> writer;
+};
+
+}  // namespace
+
+const std::string& Context::name() const { return host_.name(); }
+spdlog::logger& Context::log() const { return host_.logger(); }
+nanoseconds Context::now() const { return nanoseconds(host_.proc().now_ns()); }
+bool Context::simulated_clock() const {
+  return host_.proc().options.clock == ClockKind::kSimulated;
+}
+
+std::shared_ptr<detail::Writer> Context::make_writer(std::string_view port_topic,
+                                                     std::string_view type) {
+  const ResolvedPort& p = host_.port(port_topic, PortDirection::kOutput, type);
+  auto& proc = host_.proc();
+  if (p.qos.single_writer) proc.guard(p.topic, host_);  // then the writer's creation updates it
+  auto w = proc.session->create_writer(p.topic, p.spec.type, p.qos, writer_identity(proc.graph_name(), host_.name()));
+  auto counting = std::make_shared<ComponentHost::CountingWriter>(std::move(w), p.topic);
+  host_.writers.push_back(counting);
+  return counting;
+}
+
+void Context::make_reader(std::string_view port_topic, std::string_view type,
+                          detail::Delivery delivery) {
+  const ResolvedPort& p = host_.port(port_topic, PortDirection::kInput, type);
+  const TypeInfo* info = find_type(p.spec.type);
+  if (!info) throw std::logic_error("type " + p.spec.type + " is not registered");
+  SubscriptionSource* s = host_.adopt(std::make_unique<SubscriptionSource>(
+      "subscription " + p.topic, std::move(delivery), info, host_.proc()));
+  if (p.qos.single_writer) {
+    s->guard = &host_.proc().guard(p.topic, host_);
+    s->refused = counter(p.topic + " refused (not its writer)");
+  }
+  Strand* strand = &host_.strand();
+  s->reader = host_.proc().session->create_reader(p.topic, p.spec.type, p.qos,
+                                                  [strand, s] { strand->notify(s); });
+}
+
+void Context::on_writer_alarm(std::function<void(const WriterAlarm&)> callback) {
+  if (host_.proc().started)
+    throw std::logic_error("component '" + host_.name() + "': on_writer_alarm is set in the constructor or on_start");
+  if (!host_.alarms)
+    throw std::logic_error("component '" + host_.name() + "' asks for writer alarms but reads or writes no single-writer topic (create its port first)");
+  host_.alarms->callback = std::move(callback);
+}
+
+void Context::timer(nanoseconds period, std::function<void()> callback, std::string name) {
+  if (period.count() <= 0)
+    throw std::invalid_argument("component '" + host_.name() + "': timer '" + name +
+                                "' needs a positive period");
+  if (host_.proc().started)
+    throw std::logic_error("component '" + host_.name() +
+                           "': timers are created in the constructor or on_start");
+  host_.timers.push_back(host_.adopt(std::make_unique<TimerSource>(
+      "timer " + name, period.count(), std::move(callback), !simulated_clock())));
+}
+
+Trigger Context::trigger(std::function<void()> callback, std::string name) {
+  return Trigger(host_.adopt(std::make_unique<detail::TriggerTarget>("trigger " + name, std::move(callback))));
+}
+
+void Context::on_readable(int fd, std::function<void()> callback, std::string name) {
+  if (host_.proc().started)
+    throw std::logic_error("component '" + host_.name() + "': descriptors are watched from the constructor or on_start");
+  if (fd < 0) throw std::invalid_argument("component '" + host_.name() + "': '" + name + "' watches no descriptor");
+  if (!host_.strand().own_thread())
+    throw std::logic_error("component '" + host_.name() + "' watches a file descriptor ('" + name + "'), which needs " +
+                           (simulated_clock() ? "the wall clock (under the simulated clock use an in-process link)"
+                                              : "its own thread (own_thread: true)"));
+  host_.fd_sources.push_back(host_.adopt(std::make_unique<FdSource>("readable " + name, fd, std::move(callback))));
+}
+
+Counter Context::counter(const std::string& name) {
+  std::lock_guard<std::mutex> lock(host_.counters_mutex);
+  for (const auto& [n, v] : host_.counters)
+    if (n == name) return Counter(v);
+  host_.counters.emplace_back(name, std::make_shared<std::atomic<std::uint64_t>>(0));
+  return Counter(host_.counters.back().second);
+}
+
+Histogram& Context::histogram(const std::string& name, std::chrono::microseconds range) {
+  std::lock_guard<std::mutex> lock(host_.counters_mutex);
+  for (const auto& [n, h] : host_.histograms)
+    if (n == name) return *h;
+  host_.histograms.emplace_back(name, std::make_unique<Histogram>(range));
+  return *host_.histograms.back().second;
+}
+
+detail::DeferredWake& Context::deferred_wake() { return host_.proc().deferred_wake; }
+
+void Context::add_deferred(std::shared_ptr<detail::Deferred> queue) {
+  if (host_.proc().started)
+    throw std::logic_error("component '" + host_.name() + "': real-time publishers are created in the constructor or on_start");
+  std::lock_guard<std::mutex> lock(host_.proc().deferred_mutex);
+  host_.proc().deferred.push_back(std::move(queue));
+}
+
+const ParamValue& Context::param_value(std::string_view name) const {
+  auto it = host_.params().find(name);
+  if (it == host_.params().end())
+    throw std::logic_error("component '" + host_.name() + "' reads undeclared parameter '" +
+                           std::string(name) + "'");
+  return it->second;
+}
+
+void Context::request_shutdown(const std::string& reason) {
+  host_.proc().request_stop("component '" + host_.name() + "': " + reason);
+}
+
+void Context::report_failure(const std::string& what) {
+  host_.logger().error("{}", what);
+  host_.proc().record_failure("component '" + host_.name() + "': " + what);
+}
+
+std::vector<TopicInfo> Context::topics() const {
+  auto& proc = host_.proc();
+  std::vector<TopicInfo> out = proc.options.topics;
+  if (proc.options.clock == ClockKind::kWall) {
+    for (const auto& e : proc.session->discovered()) {
+      if (!e.writer) continue;
+      const bool known = std::any_of(out.begin(), out.end(), [&](const TopicInfo& t) { return t.topic == e.topic; });
+      if (!known) out.push_back({e.topic, e.type, e.qos, {}});
+    }
+  }
+  return out;
+}
+
+const std::string& Context::graph_file() const { return host_.proc().options.graph_file; }
+const std::string& Context::graph_text() const { return host_.proc().options.graph_text; }
+
+std::shared_ptr<const RawSubscription> Context::subscribe_raw(const TopicInfo& topic, RawDelivery callback) {
+  RawSubscriptionSource* s = host_.adopt(std::make_unique<RawSubscriptionSource>(topic, std::move(callback), host_.proc()));
+  Strand* strand = &host_.strand();
+  s->reader = host_.proc().session->create_reader(topic.topic, topic.type, topic.qos,
+                                                  [strand, s] { strand->notify(s); });
+  // The source lives as long as the host; the handle does not own it.
+  return std::shared_ptr<const RawSubscription>(std::shared_ptr<void>(), s);
+}
+
+std::shared_ptr<RawPublisher> Context::publisher_raw(const TopicInfo& topic) {
+  auto& proc = host_.proc();
+  return std::make_shared<RawWriter>(
+      proc.session->create_writer(topic.topic, topic.type, topic.qos, writer_identity(proc.graph_name(), host_.name())));
+}
+
+}  // namespace hubot

@@ -1,0 +1,275 @@
+// The runtime's side of one process: the process's shared state (Process::Impl) and, per
+// component, its host: the strand, the sources of its callbacks, its counters, its context.
+// Internal to the runtime.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <spdlog/spdlog.h>
+
+#include "hubot/histogram.hpp"
+#include "hubot/runtime/catalog.hpp"
+#include "hubot/runtime/dds.hpp"
+#include "hubot/runtime/process.hpp"
+#include "strand.hpp"
+#include "timers.hpp"
+#include "writer_guard.hpp"
+
+namespace hubot {
+
+using std::chrono::nanoseconds;
+
+/// Names the calling thread as `top -H`, gdb and the tests see it (15 characters at most).
+void name_this_thread(const std::string& name);
+/// One logger per component instance, on the process's stderr sink.
+std::shared_ptr<spdlog::logger> make_logger(const std::string& name);
+
+class ComponentHost;
+struct AlarmSource;
+
+struct Process::Impl {
+  ~Impl() {
+    if (session) session->on_writers_changed(nullptr);
+  }
+  ProcessOptions options;
+  std::unique_ptr<DdsSession> session;
+  // Single-writer topics this process reads or writes (they outlive the hosts that watch them).
+  std::mutex guard_mutex;
+  std::map<std::string, std::unique_ptr<WriterGuard>> guards;
+  WriterGuard& guard(const std::string& topic, ComponentHost& watcher);
+  void unwatch(ComponentHost& watcher);
+  void writers_changed(const std::string& topic);
+  const std::string& graph_name() const { return options.graph_name.empty() ? options.name : options.graph_name; }
+  std::vector<std::unique_ptr<ComponentHost>> hosts;
+  bool started = false;
+  bool stopped = false;
+  std::atomic<std::int64_t> sim_now{0};
+
+  // Wall clock: one timer thread for the components without a thread of their own.
+  std::thread timer_thread;
+  std::mutex timer_mutex;
+  std::condition_variable timer_cv;
+  TimerQueue<TimerSource> wall_timers;
+  bool timers_stop = false;
+  bool timers_realtime_wanted = false;    // a control loop's timer is on this thread
+  std::atomic<bool> timers_realtime{false};  // and it got SCHED_FIFO
+  // Simulated clock: every timer and scheduled action.
+  TimerQueue<TimerSource> sim_queue;
+
+  // Wall clock: the thread that writes what real-time publishers queued.
+  detail::DeferredWake deferred_wake;
+  std::mutex deferred_mutex;
+  std::vector<std::shared_ptr<detail::Deferred>> deferred;
+  std::thread deferred_thread;
+  std::atomic<bool> deferred_stop{false};
+  void deferred_loop() {
+    name_this_thread("hubot publish");
+    while (true) {
+      deferred_wake.pending.wait(0, std::memory_order_acquire);
+      // An exchange, not a store: it reads the producers' last wake, so everything they
+      // queued before it is seen by the drain below.
+      deferred_wake.pending.exchange(0, std::memory_order_acq_rel);
+      const bool last = deferred_stop.load();
+      drain_deferred();
+      if (last) return;
+    }
+  }
+  void drain_deferred() {
+    std::lock_guard<std::mutex> lock(deferred_mutex);
+    for (auto& q : deferred) q->drain();
+  }
+  void stop_deferred() {
+    if (!deferred_thread.joinable()) return;
+    deferred_stop.store(true);
+    deferred_wake.pending.store(1, std::memory_order_release);
+    deferred_wake.pending.notify_one();
+    deferred_thread.join();  // its last round drained every queue
+  }
+
+  std::atomic<bool> stop_flag{false};
+  mutable std::mutex failure_mutex;
+  std::string stop_reason;
+  std::vector<std::string> failure_list;
+
+  std::int64_t now_ns() const {
+    if (options.clock == ClockKind::kSimulated) return sim_now.load();
+    return std::chrono::duration_cast<nanoseconds>(
+               std::chrono::system_clock::now().time_since_epoch())
+        .count();
+  }
+  void request_stop(const std::string& reason) {
+    {
+      std::lock_guard<std::mutex> lock(failure_mutex);
+      if (stop_reason.empty()) stop_reason = reason;
+    }
+    stop_flag.store(true);
+  }
+  void fail(const std::string& what) {
+    record_failure(what);
+    request_stop(what);
+  }
+  void record_failure(const std::string& what) {
+    std::lock_guard<std::mutex> lock(failure_mutex);
+    failure_list.push_back(what);
+  }
+  void wall_timer_loop();
+};
+
+/// A file descriptor the own thread polls; its callback runs when it is readable.
+struct FdSource : Source {
+  FdSource(std::string n, int f, std::function<void()> cb) : Source(std::move(n)), fd(f), callback(std::move(cb)) {}
+  void process() override;
+  int fd;
+  std::function<void()> callback;
+  Strand* strand = nullptr;
+};
+
+namespace detail {
+/// A callback that anything may set off (Trigger).
+struct TriggerTarget : Source {
+  TriggerTarget(std::string n, std::function<void()> cb) : Source(std::move(n)), callback(std::move(cb)) {}
+  void process() override;
+  std::function<void()> callback;
+  Strand* strand = nullptr;
+};
+}  // namespace detail
+
+/// Delivers the changes of single-writer topics (WriterGuard) to a component: logged, and
+/// handed to its on_writer_alarm callback if it has one.
+struct AlarmSource : Source {
+  AlarmSource() : Source("writer alarm") {}
+  void process() override;
+  void post(const std::string& topic) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      topics.insert(topic);
+    }
+    strand->notify(this);
+  }
+  std::mutex mutex;
+  std::set<std::string> topics;
+  std::function<void(const WriterAlarm&)> callback;
+  Process::Impl* proc = nullptr;
+  Strand* strand = nullptr;
+  ComponentHost* host = nullptr;
+};
+
+class ComponentHost final : public CallbackRunner {
+ public:
+  ComponentHost(Process::Impl& proc, const ResolvedComponent& rc)
+      : proc_(proc),
+        name_(rc.entry->full_name()),
+        type_(rc.plugin->spec.type),
+        ports_(rc.ports),
+        priority_(rc.plugin->spec.priority),
+        params_(rc.params),
+        logger_(make_logger(name_)),
+        strand_(rc.own_thread && proc.options.clock == ClockKind::kWall),
+        context_(*this) {}
+
+  ~ComponentHost() override {
+    proc_.unwatch(*this);  // no more writer alarms to this host
+    // Readers hold callbacks into the strand: the component and its sources go first.
+    strand_.disable();
+    component_.reset();
+    sources.clear();
+    writers.clear();
+  }
+
+  void construct(const ComponentFactory& f) { component_ = f.create(context_); }
+
+  const ResolvedPort& port(std::string_view topic, PortDirection dir, std::string_view type) const {
+    std::string declared;
+    for (const auto& p : ports_) {
+      if (p.spec.direction != dir) continue;
+      if (p.spec.topic == topic) {
+        if (p.spec.type != type)
+          throw std::logic_error("component '" + name_ + "': port '" + std::string(topic) +
+                                 "' is declared as " + p.spec.type + " but used as " +
+                                 std::string(type));
+        return p;
+      }
+      declared += (declared.empty() ? "" : ", ") + p.spec.topic;
+    }
+    throw std::logic_error("component '" + name_ + "' has no " +
+                           (dir == PortDirection::kInput ? "input" : "output") + " port '" +
+                           std::string(topic) + "' (declared: " +
+                           (declared.empty() ? "none" : declared) + ")");
+  }
+
+  Process::Impl& proc() { return proc_; }
+  const std::string& name() const { return name_; }
+  const std::string& type() const { return type_; }
+  ThreadPriority priority() const { return priority_; }
+  spdlog::logger& logger() { return *logger_; }
+  Strand& strand() { return strand_; }
+  Component* component() { return component_.get(); }
+  const std::map<std::string, ParamValue, std::less<>>& params() const { return params_; }
+
+  struct CountingWriter : detail::Writer {
+    explicit CountingWriter(std::shared_ptr<DdsWriter> w, std::string t)
+        : writer(std::move(w)), topic(std::move(t)) {}
+    bool write(const void* sample) override {
+      const bool ok = writer->write(sample);
+      (ok ? written : failed).fetch_add(1, std::memory_order_relaxed);
+      return ok;
+    }
+    int matched_readers() const override { return writer->matched_readers(); }
+    std::shared_ptr<DdsWriter> writer;
+    std::string topic;
+    std::atomic<std::uint64_t> written{0};
+    std::atomic<std::uint64_t> failed{0};
+  };
+
+  std::vector<std::unique_ptr<Source>> sources;
+  std::vector<std::shared_ptr<CountingWriter>> writers;
+  std::vector<TimerSource*> timers;
+  std::vector<FdSource*> fd_sources;  // own thread only
+  AlarmSource* alarms = nullptr;       // when it reads or writes a single-writer topic
+  TimerQueue<TimerSource> own_timers;  // own thread only
+  std::vector<std::pair<std::string, std::shared_ptr<std::atomic<std::uint64_t>>>> counters;
+  std::vector<std::pair<std::string, std::unique_ptr<Histogram>>> histograms;
+  mutable std::mutex counters_mutex;  // counters and histograms may be created while the summary is read
+
+  /// Runs a callback of one of this component's sources: counts, errors, failure policy.
+  void run(Source& source, CallbackRef callback) override;
+
+  /// The own thread's loop: timers, watched descriptors and deliveries, until stopped.
+  void own_thread_loop();
+
+  /// Takes a new source of callbacks: runs on this component's strand, under its policy.
+  template <class S>
+  S* adopt(std::unique_ptr<S> source) {
+    S* s = source.get();
+    s->runner = this;
+    if constexpr (requires { s->host; }) s->host = this;
+    if constexpr (requires { s->strand; }) s->strand = &strand_;
+    strand_.add(s);
+    sources.push_back(std::move(source));
+    return s;
+  }
+
+  bool realtime = false;
+
+ private:
+  Process::Impl& proc_;
+  std::string name_;
+  std::string type_;
+  std::vector<ResolvedPort> ports_;
+  ThreadPriority priority_;
+  std::map<std::string, ParamValue, std::less<>> params_;
+  std::shared_ptr<spdlog::logger> logger_;
+  Strand strand_;
+  Context context_;
+  std::unique_ptr<Component> component_;
+};
+
+}  // namespace hubot

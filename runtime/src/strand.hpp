@@ -1,0 +1,125 @@
+// The executor's core, with no DDS in it: a source of callbacks and the strand that runs the
+// callbacks of one component, never two at once. A delivery runs at once on the delivering
+// thread when the strand is free (no hand-off latency), or is left to the thread already
+// running the strand. A component with its own thread has every callback run there instead.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <thread>
+#include <vector>
+
+struct pollfd;
+
+namespace hubot {
+
+/// The monotonic clock in nanoseconds.
+inline std::int64_t steady_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+/// A call of a callable that does not own it and never allocates.
+class CallbackRef {
+ public:
+  template <class F>
+  CallbackRef(F& f) noexcept : object_(&f), call_([](void* o) { (*static_cast<F*>(o))(); }) {}  // NOLINT
+  void operator()() const { call_(object_); }
+
+ private:
+  void* object_;
+  void (*call_)(void*);
+};
+
+class Source;
+
+/// Runs a source's callback under the host's failure policy (counts, logs, stops the launch).
+class CallbackRunner {
+ public:
+  virtual ~CallbackRunner() = default;
+  virtual void run(Source& source, CallbackRef callback) = 0;
+};
+
+/// Something that makes a component's callback run: a subscription, a timer, a trigger.
+class Source {
+ public:
+  explicit Source(std::string n) : name(std::move(n)) {}
+  virtual ~Source() = default;
+  /// On the strand: takes what is pending and runs the callback(s).
+  virtual void process() = 0;
+
+  /// Runs `f` as this source's callback through its runner (directly when it has none).
+  template <class F>
+  void run_callback(F&& f) {
+    if (runner) {
+      runner->run(*this, CallbackRef(f));
+    } else {
+      f();
+      callbacks.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+
+  std::string name;
+  std::atomic<std::uint32_t> pending{0};
+  std::atomic<std::uint64_t> callbacks{0};
+  std::atomic<std::uint64_t> errors{0};
+  CallbackRunner* runner = nullptr;
+};
+
+/// Serializes the callbacks of one component. See the file comment.
+class Strand {
+ public:
+  explicit Strand(bool own_thread);
+  ~Strand();
+  Strand(const Strand&) = delete;
+  Strand& operator=(const Strand&) = delete;
+
+  /// Before enable(): a source whose callbacks this strand runs, in the order added.
+  void add(Source* s) { sources_.push_back(s); }
+
+  /// Any thread: `s` has work. Runs the strand here when it is free, else leaves it to the
+  /// thread running it (own thread: wakes that thread).
+  void notify(Source* s);
+
+  /// Releases the hold the strand starts with: nothing runs before. An own-thread strand
+  /// starts its thread with `thread_body`.
+  void enable(std::function<void()> thread_body);
+
+  /// After this returns no callback of this strand runs again (a running one is finished).
+  void disable();
+
+  /// The runner loop: processes pending sources until no request is left.
+  void run();
+
+  // Own thread only.
+  /// Waits until woken, a watched descriptor is readable, stopped or `deadline` (steady ns,
+  /// 0 = none); posts the sources whose descriptors are readable; false when stopping.
+  bool wait(std::int64_t deadline, std::vector<pollfd>& fds, const std::vector<Source*>& fd_sources);
+  /// Marks `s` pending without waking (the caller is the strand's thread).
+  void post_local(Source* s);
+  bool stopping() const { return stop_thread_.load(); }
+  bool has_requests() const { return requests_.load(std::memory_order_acquire) > 0; }
+  bool own_thread() const { return own_thread_; }
+  /// The strand's wake-up descriptor (own thread), polled first by wait().
+  int event_fd() const { return event_fd_; }
+
+ private:
+  void wake();
+  void stop_thread();
+
+  bool own_thread_;
+  std::vector<Source*> sources_;
+  // Starts held (1): nothing runs before enable().
+  std::atomic<std::uint32_t> requests_{1};
+  std::atomic<bool> disabled_{false};
+  bool enabled_ = false;
+  std::thread thread_;
+  int event_fd_ = -1;
+  std::atomic<bool> stop_thread_{false};
+};
+
+}  // namespace hubot

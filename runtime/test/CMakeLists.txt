@@ -1,0 +1,31 @@
+# The runtime's tests and the fixtures every component-hosting test shares: test components,
+# broken plugins, test graphs and the entry point that puts the test components on the path.
+set(HUBOT_TEST_COMPONENT_DIR ${CMAKE_CURRENT_BINARY_DIR}/test_components)
+set(HUBOT_BROKEN_COMPONENT_DIR ${CMAKE_CURRENT_BINARY_DIR}/broken_components)
+hubot_add_component_variants(SOURCE components/test_components.cpp DEFINE HUBOT_TEST_COMPONENT
+  DIR ${HUBOT_TEST_COMPONENT_DIR} OUT good_targets
+  VARIANTS 1:test_talker 2:test_listener 3:test_commander 4:test_faulty)
+hubot_add_component_variants(SOURCE broken/broken_plugins.cpp DEFINE BROKEN_KIND
+  DIR ${HUBOT_BROKEN_COMPONENT_DIR} OUT broken_targets
+  VARIANTS 1:broken_nosymbol 2:broken_misnamed 3:broken_abi 4:broken_undefined)
+
+# hubot_test_main: link it (instead of gtest_main) and depend on hubot_test_fixtures.
+add_library(hubot_test_main STATIC test_main.cpp)
+target_link_libraries(hubot_test_main PUBLIC GTest::gtest GTest::gmock hubot::testing)
+target_compile_definitions(hubot_test_main PUBLIC
+  HUBOT_TEST_COMPONENT_DIR="${HUBOT_TEST_COMPONENT_DIR}"
+  HUBOT_BROKEN_COMPONENT_DIR="${HUBOT_BROKEN_COMPONENT_DIR}"
+  HUBOT_TEST_GRAPHS="${CMAKE_CURRENT_SOURCE_DIR}/graphs"
+  HUBOT_LAUNCH_CONFIGS="${PROJECT_SOURCE_DIR}/launch_configs"
+  HUBOT_BIN="$<TARGET_FILE:hubot>")
+add_custom_target(hubot_test_fixtures)
+add_dependencies(hubot_test_fixtures hubot ${good_targets} ${broken_targets} hubot_component_motion_generator
+                 hubot_component_motion_monitor hubot_component_recorder hubot_component_player)
+
+foreach(name graph plugin runtime harness)
+  hubot_test(${name}_test SOURCES ${name}_test.cpp LIBS hubot_test_main
+             DEPENDS hubot_test_fixtures LABELS runtime)
+endforeach()
+
+# The executor's core alone: no DDS, no runtime library.
+hubot_test(executor_test SOURCES executor_test.cpp LIBS hubot_executor GTest::gtest_main Threads::Threads LABELS runtime)
