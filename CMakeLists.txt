@@ -35,6 +35,17 @@ if(HUBOT_ARCH)
   add_compile_options(-march=${HUBOT_ARCH})
 endif()
 
+# Sanitizer builds (scripts/sanitize.sh): "thread", or "address,undefined"; each in a build
+# folder of its own.
+set(HUBOT_SANITIZE "" CACHE STRING "Sanitizers for Hubot's code: thread, or address,undefined (empty: none)")
+if(HUBOT_SANITIZE)
+  add_compile_options(-fsanitize=${HUBOT_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${HUBOT_SANITIZE})
+  if(HUBOT_SANITIZE MATCHES "undefined")
+    add_compile_options(-fno-sanitize-recover=undefined)
+  endif()
+endif()
+
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(HUBOT_COMPONENT_DIR ${CMAKE_BINARY_DIR}/lib/hubot/components)

@@ -10,6 +10,9 @@ add_library(hubot_runtime SHARED
   src/qos.cpp
   src/catalog.cpp
   src/graph.cpp
+  src/graph_load.cpp
+  src/graph_resolve.cpp
+  src/graph_check.cpp
   src/dds.cpp
   src/process.cpp
   src/host.cpp

@@ -1,0 +1,86 @@
+// Step 3, check: the topics across the resolved graph — a writer for every reader (or the
+// topic declared external), the same type and compatible QoS at both ends, one writer of a
+// command topic, one process under the simulated clock (graph_steps.hpp).
+#include "graph_steps.hpp"
+
+namespace hubot::graph_steps {
+
+namespace {
+struct Endpoint {
+  const ResolvedComponent* component;
+  const ResolvedPort* port;
+};
+}  // namespace
+
+void check(CheckedGraph& cg) {
+  const Graph& g = cg.graph;
+  auto problem = [&](const Mark& m, const std::string& msg) { cg.problems.push_back({m, msg}); };
+
+  std::set<std::string> processes;
+  for (const auto& e : g.components) processes.insert(e.host + "/" + e.process);
+  if (g.clock == ClockKind::kSimulated && processes.size() > 1)
+    problem(Mark{g.file, 0, 0},
+            "a graph on the simulated clock runs in one process, but its components are placed "
+            "in " + std::to_string(processes.size()) + " (host/process): " + join_names(processes));
+
+  // Topics: writers and readers.
+  std::map<std::string, std::vector<Endpoint>> writers, readers;
+  for (const auto& rc : cg.components)
+    for (const auto& p : rc.ports)
+      (p.spec.direction == PortDirection::kOutput ? writers : readers)[p.topic].push_back({&rc, &p});
+  std::set<std::string> external;
+  for (const auto& x : g.external) {
+    external.insert(x.key);
+    if (auto w = writers.find(x.key); w != writers.end())
+      problem(x.mark, "'" + x.key + "' is declared external, but '" + w->second.front().component->entry->full_name() +
+                          "' of the graph publishes it");
+  }
+  for (const auto& o : g.qos_overrides)
+    if (!writers.count(o.key) && !readers.count(o.key))
+      problem(o.mark, "qos override of '" + o.key + "': no component of the graph reads or writes it");
+
+  auto who = [](const Endpoint& e) { return "'" + e.component->entry->full_name() + "'"; };
+  for (const auto& [topic, rs] : readers) {
+    const auto wit = writers.find(topic);
+    for (const auto& r : rs) {
+      if (wit == writers.end()) {
+        if (!r.port->spec.optional && !external.count(topic))
+          problem(r.port->mark, "topic '" + topic + "' subscribed by " + who(r) +
+                                    " has no publisher in the graph (declare it under 'external:' "
+                                    "if it comes from outside)");
+        continue;
+      }
+      for (const auto& w : wit->second) {
+        if (w.port->spec.type != r.port->spec.type) {
+          problem(r.port->mark, "topic '" + topic + "' is published by " + who(w) + " as " +
+                                    w.port->spec.type + " but subscribed by " + who(r) + " as " +
+                                    r.port->spec.type);
+          continue;
+        }
+        if (auto why = qos_incompatibility(w.port->qos, r.port->qos))
+          problem(r.port->mark, "incompatible QoS on topic '" + topic + "': " + who(w) + " " +
+                                    *why + " " + who(r));
+      }
+    }
+  }
+  for (const auto& [topic, ws] : writers) {
+    for (std::size_t i = 1; i < ws.size(); ++i)
+      if (ws[i].port->spec.type != ws[0].port->spec.type)
+        problem(ws[i].port->mark, "topic '" + topic + "' is published by " + who(ws[0]) + " as " +
+                                      ws[0].port->spec.type + " and by " + who(ws[i]) + " as " +
+                                      ws[i].port->spec.type);
+    bool single = false;
+    for (const auto& w : ws) single = single || w.port->qos.single_writer;
+    if (auto rit = readers.find(topic); rit != readers.end())
+      for (const auto& r : rit->second) single = single || r.port->qos.single_writer;
+    if (single && ws.size() > 1) {
+      std::string names;
+      for (const auto& w : ws) names += (names.empty() ? "" : ", ") + who(w);
+      problem(ws[1].port->mark, "topic '" + topic +
+                                    "' is a command topic (single writer) but has " +
+                                    std::to_string(ws.size()) + " writers: " + names);
+    }
+  }
+}
+
+}  // namespace hubot::graph_steps

@@ -1,0 +1,115 @@
+// Step 2, resolve: each component of the graph model against the catalog — its plugin, its
+// parameters checked against their specs, its remaps, each port's topic and QoS profile with
+// the graph's overrides (graph_steps.hpp).
+#include "graph_steps.hpp"
+
+namespace hubot::graph_steps {
+
+void resolve(CheckedGraph& cg, const Catalog& catalog) {
+  Graph& g = cg.graph;
+  auto problem = [&](const Mark& m, const std::string& msg) { cg.problems.push_back({m, msg}); };
+
+  std::map<std::string, const ComponentEntry*> by_name;
+  for (const auto& e : g.components) {
+    if (!e.name.empty()) {
+      auto [it, fresh] = by_name.emplace(e.full_name(), &e);
+      if (!fresh)
+        problem(e.mark, "duplicate component name '" + e.full_name() + "' (first defined at " +
+                            it->second->mark.str() + ")");
+    }
+    if (e.type.empty()) continue;
+    const PluginInfo* plugin = catalog.find(e.type);
+    if (!plugin) {
+      problem(e.type_mark, "unknown component type '" + e.type + "' (available: " +
+                               catalog.type_list() + ")");
+      continue;
+    }
+    const ComponentSpec& spec = plugin->spec;
+    const std::string who = "component '" + e.full_name() + "' (" + e.type + ")";
+    ResolvedComponent rc;
+    rc.entry = &e;
+    rc.plugin = plugin;
+    rc.own_thread = e.own_thread.value_or(spec.own_thread);
+    for (const auto& p : spec.params) rc.params[p.name] = p.default_value;
+    for (const auto& s : e.params) {
+      const ParamSpec* ps = spec.find_param(s.key);
+      if (!ps) {
+        std::set<std::string> names;
+        for (const auto& p : spec.params) names.insert(p.name);
+        problem(s.mark, who + " has no parameter '" + s.key + "' (parameters: " +
+                            (names.empty() ? std::string("none") : join_names(names)) + ")");
+        continue;
+      }
+      std::string err;
+      auto v = parse_param(*ps, s.value, err);
+      if (!v)
+        problem(s.mark, "parameter '" + s.key + "' of " + who + " " + err);
+      else
+        rc.params[s.key] = *v;
+    }
+    std::map<std::string, std::string> remap;
+    for (const auto& r : e.remaps) {
+      if (!spec.find_port(r.key)) {
+        std::set<std::string> names;
+        for (const auto& p : spec.ports) names.insert(p.topic);
+        problem(r.mark, "remap of '" + r.key + "': " + who + " has no port '" + r.key +
+                            "' (ports: " + join_names(names) + ")");
+        continue;
+      }
+      remap[r.key] = r.value.IsScalar() ? r.value.Scalar() : "";
+    }
+    std::map<std::string, QosProfile> port_qos;
+    for (const auto& q : e.qos) {
+      if (!spec.find_port(q.key)) {
+        problem(q.mark, "qos of '" + q.key + "': " + who + " has no port '" + q.key + "'");
+        continue;
+      }
+      std::string err;
+      auto profile = parse_qos(q.value, g.profiles, err);
+      if (!profile)
+        problem(q.mark, "qos of '" + q.key + "' of " + who + ": " + err);
+      else
+        port_qos[q.key] = *profile;
+    }
+    for (const auto& p : spec.ports) {
+      ResolvedPort rp;
+      rp.spec = p;
+      rp.mark = e.mark;
+      for (const auto& r : e.remaps)
+        if (r.key == p.topic) rp.mark = r.mark;
+      const auto it = remap.find(p.topic);
+      rp.topic = resolve_topic(it != remap.end() ? it->second : p.topic, e.ns);
+      if (!valid_topic(rp.topic)) {
+        problem(rp.mark, "topic '" + rp.topic + "' of " + who +
+                             " is not a valid topic name (letters, digits, '_', '/')");
+        continue;
+      }
+      rp.qos_name = p.qos;
+      auto profile_it = g.profiles.find(p.qos);
+      if (profile_it == g.profiles.end()) {
+        problem(e.type_mark, who + " port '" + p.topic + "' uses unknown QoS profile '" + p.qos + "'");
+        continue;
+      }
+      rp.qos = profile_it->second;
+      for (const auto& o : g.qos_overrides) {
+        if (o.key != rp.topic) continue;
+        std::string err;
+        auto q = parse_qos(o.value, g.profiles, err);
+        if (!q) {
+          problem(o.mark, "qos override of '" + o.key + "': " + err);
+        } else {
+          rp.qos = *q;
+          rp.qos_name = o.value.IsScalar() ? o.value.Scalar() : "override";
+        }
+      }
+      if (auto q = port_qos.find(p.topic); q != port_qos.end()) {
+        rp.qos = q->second;
+        rp.qos_name = "component override";
+      }
+      rc.ports.push_back(std::move(rp));
+    }
+    cg.components.push_back(std::move(rc));
+  }
+}
+
+}  // namespace hubot::graph_steps
