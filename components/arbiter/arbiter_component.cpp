@@ -4,12 +4,20 @@
 // absolute targets in AUTOMATED) and the arbiter state (mode, path index and target per arm,
 // why the mode last changed) out, each stamped with the robot state it was made from. The
 // logic is hubot::execution::Arbiter.
+//
+// Real-time: the cycle runs on the control thread and neither allocates nor locks. What
+// allocates — a path from the learner, landmarks that re-anchor the model — is handled on the
+// component's slow side (Context::subscribe_slow), and the result handed to the cycle through
+// mailboxes: the cycle swaps the new path in and gives the old one back to be freed there.
+#include <atomic>
 #include <cmath>
+#include <memory>
 #include <optional>
 
 #include <spdlog/spdlog.h>
 
 #include <hubot/component.hpp>
+#include <hubot/mailbox.hpp>
 #include <hubot/msgs.hpp>
 
 #include "hubot/execution/arbiter.hpp"
@@ -56,8 +64,8 @@ class ArbiterComponent : public Component {
     ctx.subscribe<msg::Pedals>("console/pedals", [this](const msg::Pedals& p) {
       arbiter_.pedals(p.takeover(), p.collaborate(), p.step_back());
     });
-    ctx.subscribe<msg::GuidingPath>("learner/guiding_path", [this](const msg::GuidingPath& p) { on_path(p); });
-    ctx.subscribe<msg::Landmarks>("vision/landmarks", [this](const msg::Landmarks& l) { on_landmarks(l); });
+    ctx.subscribe_slow<msg::GuidingPath>("learner/guiding_path", [this](const msg::GuidingPath& p) { on_path(p); });
+    ctx.subscribe_slow<msg::Landmarks>("vision/landmarks", [this](const msg::Landmarks& l) { on_landmarks(l); });
     ctx.subscribe<msg::ArbiterRequest>("arbiter/request", [this](const msg::ArbiterRequest& r) { on_request(r); });
     // Only this arbiter commands the robot: another writer of robot/servo_cp (refused by the
     // robot's side) is an alarm, and the arbiter stays fully manual while it is there.
@@ -70,7 +78,10 @@ class ArbiterComponent : public Component {
       for (const auto& o : a.others) others += (others.empty() ? "'" : ", '") + o + "'";
       arbiter_.alarm("second writer of " + a.topic + ": " + others + " (its commands are refused)");
     });
-    if (model_) anchor();
+    if (model_) {  // before anything runs: in place at once
+      anchor();
+      take_handovers();
+    }
     // The cycle runs on each robot state (the robot's own rate, 1 kHz on the rig: no timer phase
     // between a state and the command made from it); a 1 kHz watchdog runs it when no state
     // comes, so a lost robot is noticed and the robot held.
@@ -122,9 +133,14 @@ class ArbiterComponent : public Component {
     arbiter_.masters(m, s.valid(), now_s());
   }
 
+  // Slow side. A path for the cycle: both arms, checked, and what it is (for the log).
+  struct PathUpdate {
+    std::array<ArmPath, 2> paths;
+  };
+
   void on_path(const msg::GuidingPath& g) {
     if (model_) return;  // a model file was given: it wins
-    std::array<ArmPath, 2> path;
+    auto u = std::make_unique<PathUpdate>();
     for (std::size_t a = 0; a < 2; ++a)
       for (const auto& q : g.arms()[a].points()) {
         PathPoint p;
@@ -135,9 +151,21 @@ class ArbiterComponent : public Component {
         p.surgeme = q.surgeme();
         p.automated = q.label() == msg::LABEL_AUTOMATED;
         for (int i = 0; i < 9; ++i) p.covariance(i / 3, i % 3) = q.position_covariance()[static_cast<std::size_t>(i)];
-        path[a].push_back(p);
+        u->paths[a].push_back(p);
       }
-    set_path(path, "the learner's path");
+    hand_over(std::move(u), "the learner's path");
+  }
+
+  /// Slow side: a checked path goes to the cycle; a refused one is logged and dropped.
+  void hand_over(std::unique_ptr<PathUpdate> u, const std::string& what) {
+    try {
+      arbiter_.check_path(u->paths);
+    } catch (const std::invalid_argument& e) {
+      ctx_.log().error("{} refused: {}", what, e.what());
+      return;
+    }
+    ctx_.log().info("guiding path: {} ({} points)", what, u->paths[0].size());
+    paths_.put(std::move(u));
   }
 
   void on_request(const msg::ArbiterRequest& r) {
@@ -155,12 +183,13 @@ class ArbiterComponent : public Component {
       ctx_.log().warn("{} refused: {}", names[i], why);
   }
 
+  /// Slow side: the task sites for the safety distance, and the model re-anchored on them.
   void on_landmarks(const msg::Landmarks& l) {
     bool changed = false;
     for (const auto& item : l.items()) {
       if (item.confidence() <= 0.0f || (item.id() != 2 && item.id() != 3)) continue;
       const Eigen::Vector3d p = vec(item.position());
-      if (!arbiter_.plausible_site(p)) {  // not finite, or where no tool can reach
+      if (!arbiter_.plausible_site(p)) {  // not finite, or where no tool can reach (reads options only)
         refused_sites_.add();
         continue;
       }
@@ -168,19 +197,20 @@ class ArbiterComponent : public Component {
       if (!slot || (*slot - p).norm() > 1e-3) changed = true;
       slot = p;
     }
-    std::vector<Eigen::Vector3d> sites;
-    for (const auto& s : sites_)
-      if (s) sites.push_back(*s);
-    arbiter_.set_sites(sites);
+    sites_box_.put(std::make_unique<Arbiter::Sites>(sites_));
     // A model is anchored once both sites are seen, and again only while fully manual.
-    if (changed && model_ && sites.size() == 2 && (!anchored_ || arbiter_.mode() == Mode::kFullyManual)) anchor();
+    const bool both = sites_[0] && sites_[1];
+    if (changed && model_ && both && (!anchored_ || mode_.load(std::memory_order_acquire) == Mode::kFullyManual))
+      anchor();
   }
 
+  /// The model's path on the sites seen so far (the demonstrated ones for those not seen),
+  /// handed over.
   void anchor() {
     learning::SiteLandmarks s = model_->demonstrated;
     if (sites_[0]) s.lm2 = *sites_[0];
     if (sites_[1]) s.lm3 = *sites_[1];
-    std::array<ArmPath, 2> path;
+    auto u = std::make_unique<PathUpdate>();
     for (const auto& g : learning::guiding_path(*model_, s))
       for (std::size_t a = 0; a < 2; ++a) {
         PathPoint p;
@@ -192,23 +222,28 @@ class ArbiterComponent : public Component {
         p.surgeme = static_cast<unsigned>(g.surgeme);
         p.automated = g.label == learning::Label::kAutomated;
         p.covariance = g.position_covariance[a];
-        path[a].push_back(p);
+        u->paths[a].push_back(p);
       }
     anchored_ = sites_[0] && sites_[1];
-    set_path(path, anchored_ ? "the model anchored on the site landmarks" : "the model on its demonstrated sites");
+    hand_over(std::move(u), anchored_ ? "the model anchored on the site landmarks" : "the model on its demonstrated sites");
   }
 
-  void set_path(const std::array<ArmPath, 2>& path, const std::string& what) {
-    try {
-      arbiter_.set_path(path);
-      ctx_.log().info("guiding path: {} ({} points)", what, path[0].size());
-    } catch (const std::invalid_argument& e) {
-      ctx_.log().error("{} refused: {}", what, e.what());
+  /// Control side: what the slow side has handed over, swapped in (the old path goes back).
+  void take_handovers() {
+    if (auto s = sites_box_.take()) {
+      arbiter_.set_sites(*s);
+      sites_box_.retire(std::move(s));
+    }
+    if (auto u = paths_.take()) {
+      arbiter_.adopt_path(u->paths);  // u now holds the old path
+      paths_.retire(std::move(u));
+      paths_taken_.add();
     }
   }
 
   /// One cycle; the command and state carry `stamp`, the time of the robot state they come from.
   void cycle(std::uint64_t stamp) {
+    take_handovers();
     last_cycle_s_ = now_s();
     const ArbiterCommand c = arbiter_.cycle(last_cycle_s_);
     command_.header().stamp_ns(stamp);
@@ -229,6 +264,7 @@ class ArbiterComponent : public Component {
     }
     commands_.publish(command_);
 
+    mode_.store(arbiter_.mode(), std::memory_order_release);
     if (arbiter_.mode() != last_mode_ || arbiter_.reason() != last_reason_) {
       ctx_.log().info("{}: {}", mode_name(arbiter_.mode()), arbiter_.reason());
       last_mode_ = arbiter_.mode();
@@ -276,8 +312,13 @@ class ArbiterComponent : public Component {
   Publisher<msg::ArbiterState> states_;
   Arbiter arbiter_;
   std::optional<learning::TaskModel> model_;
-  std::array<std::optional<Eigen::Vector3d>, 2> sites_;
+  // Slow side: the sites seen, and whether the model is anchored on both.
+  Arbiter::Sites sites_;
   bool anchored_ = false;
+  // Slow side → control side.
+  Mailbox<PathUpdate> paths_;
+  Mailbox<Arbiter::Sites> sites_box_;
+  std::atomic<Mode> mode_{Mode::kFullyManual};  // control side → slow side
   msg::RobotCommand command_;
   msg::ArbiterState state_;
   std::uint32_t command_seq_ = 0, state_seq_ = 0;
@@ -287,6 +328,7 @@ class ArbiterComponent : public Component {
   Counter refused_masters_ = ctx_.counter("master states refused (outside their reach)");
   Counter refused_sites_ = ctx_.counter("landmarks refused (outside the workspace)");
   Counter refused_targets_ = ctx_.counter("targets refused (outside the workspace)");
+  Counter paths_taken_ = ctx_.counter("guiding paths taken");
   Mode last_mode_ = Mode::kFullyManual;
   double last_cycle_s_ = -1;
   std::string last_reason_;

@@ -50,8 +50,8 @@ class HapticRenderer : public Component {
 
   explicit HapticRenderer(Context& ctx)
       : ctx_(ctx),
-        state_out_(ctx.realtime_publisher<msg::MasterState>("masters/measured_cp")),
-        force_out_(ctx.realtime_publisher<msg::HapticForce>("masters/servo_cf")),
+        state_out_(ctx.publisher<msg::MasterState>("masters/measured_cp")),
+        force_out_(ctx.publisher<msg::HapticForce>("masters/servo_cf")),
         chain_(ctx.histogram("robot state to force")),
         device_(ctx.param<std::string>("device"), device_params(ctx), Catalog::default_search_path()),
         guide_(options(ctx), frames(ctx)),
@@ -212,8 +212,8 @@ class HapticRenderer : public Component {
   }
 
   Context& ctx_;
-  RealtimePublisher<msg::MasterState> state_out_;
-  RealtimePublisher<msg::HapticForce> force_out_;
+  Publisher<msg::MasterState> state_out_;
+  Publisher<msg::HapticForce> force_out_;
   Histogram& chain_;
   LoadedDevice device_;
   HapticGuide guide_;

@@ -4,7 +4,7 @@
 // the rate it arrives. The link logic is RavenCommander; this is the adapter to topics and
 // sockets (UDP under the wall clock, an in-process link under the simulated clock).
 #include <cmath>
-#include <map>
+#include <array>
 
 #include <spdlog/spdlog.h>
 
@@ -52,7 +52,12 @@ class RavenBridge : public Component {
         missed_(ctx.counter("states missed")),
         rtt_p50_(ctx.counter("round trip p50 us")),
         rtt_p99_(ctx.counter("round trip p99 us")),
-        rtt_max_(ctx.counter("round trip max us")) {
+        rtt_max_(ctx.counter("round trip max us")),
+        send_failures_counter_(ctx.counter("send failures")) {
+    // Every reason the bridge may refuse a datagram for has its counter from the start: the
+    // loop only sets them.
+    for (const Refusal r : kBridgeRefusals)
+      rejected_[static_cast<std::size_t>(r)] = ctx.counter("rejected " + std::string(refusal_name(r)));
     link_.set_pedal(!ctx.param<bool>("use_pedal"));
     state_.header().frame_id(ctx.param<std::string>("frame"));
 
@@ -195,12 +200,8 @@ class RavenBridge : public Component {
     rtt_p50_.set(static_cast<std::uint64_t>(r.quantile_us(0.5)));
     rtt_p99_.set(static_cast<std::uint64_t>(r.quantile_us(0.99)));
     rtt_max_.set(static_cast<std::uint64_t>(std::ceil(r.max_us())));
-    for (const auto& [why, n] : link_.rejected()) {
-      auto it = rejected_.find(why);
-      if (it == rejected_.end()) it = rejected_.emplace(why, ctx_.counter("rejected " + why)).first;
-      it->second.set(n);
-    }
-    if (send_failures_ > 0) ctx_.counter("send failures").set(send_failures_);
+    for (const Refusal why : kBridgeRefusals) rejected_[static_cast<std::size_t>(why)].set(link_.rejected()[why]);
+    send_failures_counter_.set(send_failures_);
   }
 
   Context& ctx_;
@@ -216,8 +217,8 @@ class RavenBridge : public Component {
   std::uint32_t seq_ = 0;
   bool was_up_ = false;
   std::uint64_t cycles_ = 0, send_failures_ = 0;
-  Counter sent_, states_, losses_, missed_, rtt_p50_, rtt_p99_, rtt_max_;
-  std::map<std::string, Counter> rejected_;
+  Counter sent_, states_, losses_, missed_, rtt_p50_, rtt_p99_, rtt_max_, send_failures_counter_;
+  std::array<Counter, kRefusals> rejected_;  // by Refusal
 };
 
 }  // namespace hubot::components

@@ -4,7 +4,7 @@
 // in-process link on the same port numbers, so a simulated trial is deterministic.
 // Control cycle 1 kHz. The state goes back after every command datagram (a reply, so the
 // master sees the effect of its packet at once) and, while no command comes, at state_rate.
-#include <map>
+#include <array>
 
 #include <spdlog/spdlog.h>
 
@@ -40,6 +40,8 @@ class SimRaven : public Component {
         received_(ctx.counter("received")),
         applied_(ctx.counter("applied")),
         states_sent_(ctx.counter("states sent")) {
+    for (const Refusal r : kRavenRefusals)
+      rejected_[static_cast<std::size_t>(r)] = ctx.counter("rejected " + std::string(refusal_name(r)));
     SimOptions o;
     o.lag_s = ctx.param<double>("lag");
     const char* homes[2] = {"left_home", "right_home"};
@@ -72,7 +74,8 @@ class SimRaven : public Component {
   void on_stop() override {
     const auto& c = raven_.counters();
     std::string rejected;
-    for (const auto& [why, n] : c.rejected) rejected += ", " + why + " " + std::to_string(n);
+    for (const Refusal r : kRavenRefusals)
+      if (c.rejected[r] > 0) rejected += ", " + std::string(refusal_name(r)) + " " + std::to_string(c.rejected[r]);
     ctx_.log().info("datagrams received {}, applied {}{}", c.received, c.applied, rejected);
   }
 
@@ -88,11 +91,7 @@ class SimRaven : public Component {
     const auto& c = raven_.counters();
     received_.set(c.received);
     applied_.set(c.applied);
-    for (const auto& [why, n] : c.rejected) {
-      auto it = rejected_.find(why);
-      if (it == rejected_.end()) it = rejected_.emplace(why, ctx_.counter("rejected " + why)).first;
-      it->second.set(n);
-    }
+    for (const Refusal r : kRavenRefusals) rejected_[static_cast<std::size_t>(r)].set(c.rejected[r]);
     send_state();
     replied_ = true;
   }
@@ -118,7 +117,7 @@ class SimRaven : public Component {
   bool replied_ = false;
   std::vector<std::uint8_t> buffer_;
   Counter received_, applied_, states_sent_;
-  std::map<std::string, Counter> rejected_;
+  std::array<Counter, kRefusals> rejected_;  // by Refusal
 };
 
 }  // namespace hubot::components

@@ -101,17 +101,19 @@ std::shared_ptr<detail::Writer> Context::make_writer(std::string_view port_topic
 }
 
 void Context::make_reader(std::string_view port_topic, std::string_view type,
-                          detail::Delivery delivery) {
+                          detail::Delivery delivery, bool slow) {
   const ResolvedPort& p = host_.port(port_topic, PortDirection::kInput, type);
   const TypeInfo* info = find_type(p.spec.type);
   if (!info) throw std::logic_error("type " + p.spec.type + " is not registered");
+  if (slow && host_.proc().started)
+    throw std::logic_error("component '" + host_.name() + "': slow subscriptions are made in the constructor or on_start");
+  Strand* strand = slow ? &host_.slow_strand() : &host_.strand();
   SubscriptionSource* s = host_.adopt(std::make_unique<SubscriptionSource>(
-      "subscription " + p.topic, std::move(delivery), info, host_.proc()));
+      (slow ? "slow subscription " : "subscription ") + p.topic, std::move(delivery), info, host_.proc()), *strand);
   if (p.qos.single_writer) {
     s->guard = &host_.proc().guard(p.topic, host_);
     s->refused = counter(p.topic + " refused (not its writer)");
   }
-  Strand* strand = &host_.strand();
   s->reader = host_.proc().session->create_reader(p.topic, p.spec.type, p.qos,
                                                   [strand, s] { strand->notify(s); });
 }
@@ -165,6 +167,8 @@ Histogram& Context::histogram(const std::string& name, std::chrono::microseconds
   host_.histograms.emplace_back(name, std::make_unique<Histogram>(range));
   return *host_.histograms.back().second;
 }
+
+bool Context::realtime() const { return host_.priority() == ThreadPriority::kRealtime; }
 
 detail::DeferredWake& Context::deferred_wake() { return host_.proc().deferred_wake; }
 

@@ -42,6 +42,22 @@ void ComponentHost::run(Source& source, CallbackRef callback) {
   source.callbacks.fetch_add(1, std::memory_order_relaxed);
 }
 
+Strand& ComponentHost::slow_strand() {
+  if (!slow_strand_) slow_strand_ = std::make_unique<Strand>(proc_.options.clock == ClockKind::kWall);
+  return *slow_strand_;
+}
+
+void ComponentHost::slow_thread_loop() {
+  name_this_thread(name_ + " slow");
+  Strand& strand = *slow_strand_;
+  strand.run();  // releases the hold taken at construction
+  std::vector<pollfd> fds(1);
+  while (!strand.stopping()) {
+    if (!strand.has_requests() && !strand.wait(0, fds, {})) break;
+    if (strand.has_requests()) strand.run();
+  }
+}
+
 void ComponentHost::own_thread_loop() {
   // A control loop deserves the CPU when it is due.
   realtime = priority_ == ThreadPriority::kRealtime && become_realtime();

@@ -179,6 +179,7 @@ class ComponentHost final : public CallbackRunner {
     proc_.unwatch(*this);  // no more writer alarms to this host
     // Readers hold callbacks into the strand: the component and its sources go first.
     strand_.disable();
+    if (slow_strand_) slow_strand_->disable();
     component_.reset();
     sources.clear();
     writers.clear();
@@ -211,6 +212,12 @@ class ComponentHost final : public CallbackRunner {
   ThreadPriority priority() const { return priority_; }
   spdlog::logger& logger() { return *logger_; }
   Strand& strand() { return strand_; }
+  /// The strand of the component's slow side (Context::subscribe_slow), made on first use:
+  /// under the wall clock a thread of its own at normal priority.
+  Strand& slow_strand();
+  Strand* slow_strand_if_any() { return slow_strand_.get(); }
+  /// The slow side's thread: deliveries until stopped.
+  void slow_thread_loop();
   Component* component() { return component_.get(); }
   const std::map<std::string, ParamValue, std::less<>>& params() const { return params_; }
 
@@ -247,12 +254,14 @@ class ComponentHost final : public CallbackRunner {
 
   /// Takes a new source of callbacks: runs on this component's strand, under its policy.
   template <class S>
-  S* adopt(std::unique_ptr<S> source) {
+  S* adopt(std::unique_ptr<S> source) { return adopt(std::move(source), strand_); }
+  template <class S>
+  S* adopt(std::unique_ptr<S> source, Strand& strand) {
     S* s = source.get();
     s->runner = this;
     if constexpr (requires { s->host; }) s->host = this;
-    if constexpr (requires { s->strand; }) s->strand = &strand_;
-    strand_.add(s);
+    if constexpr (requires { s->strand; }) s->strand = &strand;
+    strand.add(s);
     sources.push_back(std::move(source));
     return s;
   }
@@ -268,6 +277,7 @@ class ComponentHost final : public CallbackRunner {
   std::map<std::string, ParamValue, std::less<>> params_;
   std::shared_ptr<spdlog::logger> logger_;
   Strand strand_;
+  std::unique_ptr<Strand> slow_strand_;
   Context context_;
   std::unique_ptr<Component> component_;
 };

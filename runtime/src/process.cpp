@@ -81,6 +81,7 @@ void Process::start() {
   for (auto& h : impl_->hosts) {
     ComponentHost* hp = h.get();
     h->strand().enable([hp] { hp->own_thread_loop(); });
+    if (Strand* slow = h->slow_strand_if_any()) slow->enable([hp] { hp->slow_thread_loop(); });
   }
 }
 
@@ -141,7 +142,10 @@ void Process::stop() {
   }
   impl_->timer_cv.notify_all();
   if (impl_->timer_thread.joinable()) impl_->timer_thread.join();
-  for (auto& h : impl_->hosts) h->strand().disable();
+  for (auto& h : impl_->hosts) {
+    h->strand().disable();
+    if (Strand* slow = h->slow_strand_if_any()) slow->disable();
+  }
   for (auto& h : impl_->hosts) {
     if (!impl_->started) break;
     try {

@@ -4,7 +4,7 @@ set(HUBOT_TEST_COMPONENT_DIR ${CMAKE_CURRENT_BINARY_DIR}/test_components)
 set(HUBOT_BROKEN_COMPONENT_DIR ${CMAKE_CURRENT_BINARY_DIR}/broken_components)
 hubot_add_component_variants(SOURCE components/test_components.cpp DEFINE HUBOT_TEST_COMPONENT
   DIR ${HUBOT_TEST_COMPONENT_DIR} OUT good_targets
-  VARIANTS 1:test_talker 2:test_listener 3:test_commander 4:test_faulty)
+  VARIANTS 1:test_talker 2:test_listener 3:test_commander 4:test_faulty 5:test_rt_talker)
 hubot_add_component_variants(SOURCE broken/broken_plugins.cpp DEFINE BROKEN_KIND
   DIR ${HUBOT_BROKEN_COMPONENT_DIR} OUT broken_targets
   VARIANTS 1:broken_nosymbol 2:broken_misnamed 3:broken_abi 4:broken_undefined)

@@ -229,9 +229,10 @@ struct Heard {
 };
 
 /// Runs a talker with `params` on its own thread for `d`, stopped, its samples heard.
+/// The reader goes before the process whose participant made it.
 std::unique_ptr<Process> run_talker(const std::string& params, std::chrono::milliseconds d, Heard& heard,
-                                    std::unique_ptr<DdsReader>& reader) {
-  const auto g = check_graph_text("graph: rt\ncomponents:\n  - {name: talker, type: test_talker, own_thread: true, params: " +
+                                    const std::string& type = "test_talker") {
+  const auto g = check_graph_text("graph: rt\ncomponents:\n  - {name: talker, type: " + type + ", own_thread: true, params: " +
                                       params + "}\n",
                                   "rt.yaml", {}, catalog());
   EXPECT_TRUE(g.ok()) << (g.ok() ? "" : g.problems[0].str());
@@ -239,7 +240,7 @@ std::unique_ptr<Process> run_talker(const std::string& params, std::chrono::mill
       ProcessOptions{hubot::testing::isolated_domain(), ClockKind::kWall, "rt-test", {}, {}, {}, {}});
   QosProfile q;
   q.depth = 100000;
-  reader = p->dds().create_reader("chatter", "hubot::msg::PoseStamped", q, [&heard] {
+  std::unique_ptr<DdsReader> reader = p->dds().create_reader("chatter", "hubot::msg::PoseStamped", q, [&heard] {
     msg::PoseStamped s;
     SampleInfo i;
     if (DdsReader* r = heard.ready.load())
@@ -254,24 +255,42 @@ std::unique_ptr<Process> run_talker(const std::string& params, std::chrono::mill
   p->run(d);
   p->stop();
   std::this_thread::sleep_for(100ms);  // the reader's own delivery
+  heard.ready.store(nullptr);
+  reader.reset();
   return p;
 }
 
 TEST(WallClock, ARealtimePublisherWritesEverySampleInOrder) {
   Heard heard;
-  std::unique_ptr<DdsReader> reader;
-  auto p = run_talker("{rate: 1000, count: 300, realtime: true}", 400ms, heard, reader);
+  auto p = run_talker("{rate: 1000, count: 300, realtime: true}", 400ms, heard);
   std::lock_guard<std::mutex> lock(heard.mutex);
   ASSERT_EQ(heard.seqs.size(), 300u) << p->summary();
   for (std::size_t i = 0; i < heard.seqs.size(); ++i) ASSERT_EQ(heard.seqs[i], i + 1);
   EXPECT_THAT(p->summary(), HasSubstr("published 300 "));
 }
 
+TEST(WallClock, ARealtimeComponentsOutputsAreRingBackedByDefault) {
+  Heard heard;
+  // Declared real-time, no ring asked for: its publisher has the default ring all the same.
+  auto p = run_talker("{rate: 1000, count: 200}", 400ms, heard, "test_rt_talker");
+  EXPECT_THAT(p->summary(), HasSubstr("chatter dropped 0")) << "the ring's drop counter exists";
+  std::lock_guard<std::mutex> lock(heard.mutex);
+  ASSERT_EQ(heard.seqs.size(), 200u) << p->summary();
+  for (std::size_t i = 0; i < heard.seqs.size(); ++i) ASSERT_EQ(heard.seqs[i], i + 1);
+}
+
+TEST(WallClock, AComponentNotDeclaredRealtimeWritesAtOnce) {
+  Heard heard;
+  auto p = run_talker("{rate: 1000, count: 50}", 200ms, heard);
+  EXPECT_THAT(p->summary(), Not(HasSubstr("dropped"))) << "no ring";
+  std::lock_guard<std::mutex> lock(heard.mutex);
+  EXPECT_EQ(heard.seqs.size(), 50u) << p->summary();
+}
+
 TEST(WallClock, AFullRealtimeRingDropsTheSampleAndCountsIt) {
   Heard heard;
-  std::unique_ptr<DdsReader> reader;
   // 400 samples at once into a ring of 4: most cannot wait.
-  auto p = run_talker("{rate: 10, count: 400, burst: 400, queue: 4, realtime: true}", 300ms, heard, reader);
+  auto p = run_talker("{rate: 10, count: 400, burst: 400, queue: 4, realtime: true}", 300ms, heard);
   std::uint64_t dropped = 0;
   for (const auto& c : p->counters())
     if (c.component == "talker" && c.name == "chatter dropped") dropped = c.value;

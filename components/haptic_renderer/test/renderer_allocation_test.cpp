@@ -2,41 +2,18 @@
 // thread, real-time publishers and readers of both outputs in another participant, the
 // allocations made on the renderer's thread are counted (operator new is replaced in this
 // program) while it guides both masters for a second.
-#include <pthread.h>
-
 #include <atomic>
-#include <cstdlib>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
-#include <new>
 #include <thread>
 
 #include <gtest/gtest.h>
 
 #include "hubot/msgs.hpp"
 #include "hubot/runtime/dds.hpp"
+#include "hubot/testing/allocations.hpp"
 #include "hubot/testing/harness.hpp"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_on_loop{0};
-constexpr const char* kLoopThread = "renderer";  // own threads carry their component's name
-
-bool on_loop_thread() {
-  char name[16] = {};
-  pthread_getname_np(pthread_self(), name, sizeof name);
-  return std::strcmp(name, kLoopThread) == 0;
-}
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed) && on_loop_thread())
-    g_on_loop.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -111,10 +88,11 @@ TEST(HapticRenderer, ItsLoopDoesNotAllocateAfterStartUp) {
   h->process().start();
   feed(1500ms);  // start-up: discovery, first deliveries, the rings and histories warm
   const int masters_before = masters, forces_before = forces;
-  g_counting = true;
+  hubot::testing::AllocationCounter counter("renderer");  // own threads carry their component's name
+  counter.start();
   feed(1000ms);
-  g_counting = false;
-  const long allocations = g_on_loop.load();
+  const long allocations = counter.stop();
+  EXPECT_GT(counter.anywhere(), 0) << "counting works: the DDS writes of this thread allocate";
   const int masters_seen = masters - masters_before, forces_seen = forces - forces_before;
   const std::string summary = h->process().summary();
   h->process().stop();

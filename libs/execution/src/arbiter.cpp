@@ -62,7 +62,7 @@ bool Arbiter::plausible_site(const Eigen::Vector3d& p) const {
   return o_.envelope.tool_inside(p.x(), p.y(), p.z());
 }
 
-void Arbiter::set_path(const std::array<ArmPath, 2>& path) {
+void Arbiter::check_path(const std::array<ArmPath, 2>& path) const {
   if (path[0].size() != path[1].size())
     throw std::invalid_argument("guiding path: the arms have " + std::to_string(path[0].size()) + " and " +
                                 std::to_string(path[1].size()) + " points");
@@ -87,7 +87,16 @@ void Arbiter::set_path(const std::array<ArmPath, 2>& path) {
                                     std::to_string(o_.envelope.path_step * 1e3) + " mm)");
     }
   }
-  path_ = path;
+}
+
+void Arbiter::set_path(const std::array<ArmPath, 2>& path) {
+  check_path(path);
+  std::array<ArmPath, 2> copy = path;
+  adopt_path(copy);
+}
+
+void Arbiter::adopt_path(std::array<ArmPath, 2>& path) noexcept {
+  std::swap(path_, path);
   for (auto& t : trackers_) t.reset(0);
   segment_done_ = false;
 }
@@ -144,8 +153,9 @@ bool Arbiter::masters_ok(double now_s) const {
 bool Arbiter::tool_near() const {
   if ((robot_[0].position - robot_[1].position).norm() < o_.safety_m) return true;
   for (const auto& site : sites_)
-    for (const auto& arm : robot_)
-      if ((arm.position - site).norm() < o_.safety_m) return true;
+    if (site)
+      for (const auto& arm : robot_)
+        if ((arm.position - *site).norm() < o_.safety_m) return true;
   return false;
 }
 

@@ -42,29 +42,29 @@ RavenCommander::RavenCommander(const BridgeOptions& o) : o_(o), inner_caps_(o.ca
 bool RavenCommander::receive_state(std::span<const std::uint8_t> datagram, double now_s) {
   const Decoded d = decode(datagram);
   if (!d.packet) {
-    reject(reject_name(d.reason));
+    reject(refusal_of(d.reason));
     return false;
   }
   const Packet& p = *d.packet;
   if (p.sequence == 0) {
-    reject("sequence 0");
+    reject(Refusal::kSequence0);
     return false;
   }
   // While the link is up, a state not newer than the last is a duplicate or came late;
   // after a loss the Raven side may have restarted, so any sequence starts the count again.
   if (link_up(now_s) && p.sequence <= last_state_sequence_) {
-    reject("stale sequence");
+    reject(Refusal::kStaleSequence);
     return false;
   }
   if (p.surgeon_mode < 0 || p.surgeon_mode > 3) {
-    reject("bad run level");
+    reject(Refusal::kBadRunLevel);
     return false;
   }
   const bool up = link_up(now_s);
   // A jump forward beyond what the link timeout allows is not adopted: one spoofed packet
   // with a high sequence would otherwise make every real state "stale".
   if (up && p.sequence - last_state_sequence_ > o_.envelope.sequence_jump) {
-    reject("sequence jump");
+    reject(Refusal::kSequenceJump);
     return false;
   }
   Measured m;
@@ -72,12 +72,12 @@ bool RavenCommander::receive_state(std::span<const std::uint8_t> datagram, doubl
   for (int arm = 0; arm < 2; ++arm) {
     const auto a = static_cast<std::size_t>(arm);
     if (p.qw[a] == 0) {  // the absolute controller's "no valid state yet"
-      reject("no state yet");
+      reject(Refusal::kNoStateYet);
       return false;
     }
     const Eigen::Quaterniond q(p.qw[a], p.qx[a], p.qy[a], p.qz[a]);
     if (std::abs(q.norm() - 1.0) > 1e-3) {
-      reject("not a unit quaternion");
+      reject(Refusal::kNotUnitQuaternion);
       return false;
     }
     m.arms[a].position = Eigen::Vector3d(p.delx[a], p.dely[a], p.delz[a]) * 1e-6;
@@ -85,16 +85,16 @@ bool RavenCommander::receive_state(std::span<const std::uint8_t> datagram, doubl
     m.arms[a].grasp = p.grasp[a] * 1e-3;
     const Eigen::Vector3d& x = m.arms[a].position;
     if (!env.tool_inside(x.x(), x.y(), x.z())) {
-      reject("outside the workspace");
+      reject(Refusal::kOutsideWorkspace);
       return false;
     }
     if (!env.jaw_inside(m.arms[a].grasp)) {
-      reject("jaw out of range");
+      reject(Refusal::kJawOutOfRange);
       return false;
     }
     // No faster than a tool can move since the last state taken.
     if (up && (x - measured_.arms[a].position).norm() > env.tool_speed * (now_s - measured_.time_s) + env.tool_jitter) {
-      reject("faster than a tool moves");
+      reject(Refusal::kTooFast);
       return false;
     }
   }
@@ -158,7 +158,7 @@ void RavenCommander::command_absolute(const std::array<std::optional<ArmPose>, 2
     auto& g = goal_[static_cast<std::size_t>(arm)];
     const auto& t = targets[static_cast<std::size_t>(arm)];
     if (!t || !finite(*t)) {
-      if (t) reject("non-finite command");
+      if (t) reject(Refusal::kNonFiniteCommand);
       g.active = false;
       continue;
     }
@@ -185,7 +185,7 @@ void RavenCommander::command_increment(const std::array<std::optional<Step>, 2>&
     auto& g = goal_[a];
     const auto& s = steps[a];
     if (!s || !finite(*s)) {
-      if (s) reject("non-finite command");
+      if (s) reject(Refusal::kNonFiniteCommand);
       g.active = false;
       continue;
     }

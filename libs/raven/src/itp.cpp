@@ -63,14 +63,6 @@ Bytes encode(const Packet& p) {
   return b;
 }
 
-std::string_view reject_name(Reject r) {
-  switch (r) {
-    case Reject::kSize: return "wrong size";
-    case Reject::kNotFinite: return "non-finite quaternion";
-  }
-  return "?";
-}
-
 Decoded decode(std::span<const std::uint8_t> b) {
   Decoded d;
   if (b.size() != kPacketSize) {
@@ -100,18 +92,6 @@ Decoded decode(std::span<const std::uint8_t> b) {
       }
   d.packet = p;
   return d;
-}
-
-std::string_view verdict_name(Verdict v) {
-  switch (v) {
-    case Verdict::kApply: return "applied";
-    case Verdict::kZero: return "sequence 0";
-    case Verdict::kGap: return "sequence gap";
-    case Verdict::kDuplicate: return "duplicate";
-    case Verdict::kReset: return "sequence reset";
-    case Verdict::kOutOfOrder: return "out of order";
-  }
-  return "?";
 }
 
 Verdict SequenceFilter::accept(std::uint32_t s) {

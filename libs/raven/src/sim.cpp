@@ -24,12 +24,12 @@ void SimulatedRaven::clamp(ArmPose& p) const {
 void SimulatedRaven::receive(std::span<const std::uint8_t> datagram, double now_s) {
   ++counters_.received;
   const Decoded d = decode(datagram);
-  if (!d.packet) return reject(reject_name(d.reason));
+  if (!d.packet) return reject(refusal_of(d.reason));
   const Packet& p = *d.packet;
   last_packet_s_ = now_s;
   const Verdict v = sequence_.accept(p.sequence);
-  if (v != Verdict::kApply) return reject(verdict_name(v));
-  if (estop_) return reject("e-stop");
+  if (v != Verdict::kApply) return reject(refusal_of(v));
+  if (estop_) return reject(Refusal::kEStop);
   // The master's pedal: down engages, up is a clutch (the desired pose stays where the arm is).
   const bool engaged = p.surgeon_mode == 1;
   if (!engaged) {

@@ -67,7 +67,7 @@ TEST(RavenBridge, SequenceStartsAtOneAndCountsUpWithTheChecksum) {
     EXPECT_EQ(l.sent[i].sequence, i + 1);
     EXPECT_EQ(l.sent[i].checksum, checksum(l.sent[i]));
   }
-  EXPECT_EQ(l.raven.counters().rejected.size(), 0u) << "the Raven rejected a packet";
+  EXPECT_EQ(l.raven.counters().rejected.total(), 0u) << "the Raven rejected a packet";
 }
 
 TEST(RavenBridge, WithoutCommandsItHoldsStillAndDisengaged) {
@@ -157,7 +157,7 @@ TEST(RavenBridge, AMovingPathWithOrientationAndGraspIsFollowed) {
     if (i > 100)
       for (std::size_t a = 0; a < 2; ++a) worst = std::max(worst, (l.raven.pose()[a].position - target[a].position).norm());
   }
-  EXPECT_EQ(l.raven.counters().rejected.size(), 0u);
+  EXPECT_EQ(l.raven.counters().rejected.total(), 0u);
   // The lag (5 ms) at the circle's speed (63 mm/s) and a cycle of interpolation: under 1 mm.
   EXPECT_LT(worst, 1e-3);
   for (std::size_t a = 0; a < 2; ++a) {
@@ -362,8 +362,7 @@ TEST(RavenBridge, RandomStateDatagramsNeverCrashAndAreAllAccountedFor) {
     const Packet p = b.next_packet(0.001 * i);
     for (std::size_t a = 0; a < 2; ++a) EXPECT_LE(step_um(p, a), 3000.0);
   }
-  std::uint64_t rejected = 0;
-  for (const auto& [why, count] : b.rejected()) rejected += count;
+  const std::uint64_t rejected = b.rejected().total();
   EXPECT_EQ(rejected + static_cast<std::uint64_t>(taken), static_cast<std::uint64_t>(n));
   EXPECT_GT(taken, 0);
 }

@@ -223,24 +223,8 @@ class Writer {
 using Delivery = std::function<void(const void* sample, const SampleInfo&)>;
 }  // namespace detail
 
-/// Publishes samples of one output port. Cheap to copy; publishing does not allocate
-/// for fixed-size messages.
-template <class T>
-class Publisher {
- public:
-  Publisher() = default;
-  explicit Publisher(std::shared_ptr<detail::Writer> w) : writer_(std::move(w)) {}
-  /// Returns false if DDS refused the sample (counted in the launch summary).
-  bool publish(const T& sample) const { return writer_ && writer_->write(&sample); }
-  int subscribers() const { return writer_ ? writer_->matched_readers() : 0; }
-  explicit operator bool() const { return static_cast<bool>(writer_); }
-
- private:
-  std::shared_ptr<detail::Writer> writer_;
-};
-
 namespace detail {
-/// Samples a real-time publisher has queued, written to DDS by the runtime's publishing thread.
+/// Samples a ring-backed publisher has queued, written to DDS by the runtime's publishing thread.
 class Deferred {
  public:
   virtual ~Deferred() = default;
@@ -256,14 +240,18 @@ struct DeferredWake {
 };
 }  // namespace detail
 
-/// Publishes from a control loop without allocating or blocking in it (ros2_control's
-/// RealtimePublisher, without its lock): publish() copies the sample into a preallocated
-/// ring and a thread of the runtime writes it to DDS, so DDS's own allocations and locks stay
-/// off the loop. For fixed-size messages (a sample with sequences or strings may allocate in
-/// the copy). When the ring is full the sample is dropped and counted ("<port> dropped").
-/// Under the simulated clock it writes at once, like Publisher (runs stay deterministic).
+/// Publishes samples of one output port. Cheap to copy.
+///
+/// The outputs of a real-time component (ThreadPriority::kRealtime) on the wall clock are
+/// ring-backed, so that its control loop neither allocates nor blocks in DDS (ros2_control's
+/// RealtimePublisher, without its lock): publish() copies the sample into a preallocated ring
+/// and a thread of the runtime writes it to DDS. A full ring drops the sample and counts it
+/// ("<port> dropped"); publish() then returns false. A copy reuses the slot's memory, so a
+/// sample with strings or sequences allocates only while a slot first grows to its size.
+/// Otherwise (and always under the simulated clock, so runs stay deterministic) publish()
+/// writes at once and returns false if DDS refused the sample.
 template <class T>
-class RealtimePublisher {
+class Publisher {
   struct Ring final : detail::Deferred {
     Ring(std::shared_ptr<detail::Writer> w, std::size_t n, detail::DeferredWake* k, Counter d)
         : writer(std::move(w)), slots(n), wake(k), dropped(std::move(d)) {}
@@ -294,17 +282,19 @@ class RealtimePublisher {
   };
 
  public:
-  RealtimePublisher() = default;
-  /// Publishes `sample` now, or queues it; false if the queue was full (the sample dropped).
+  Publisher() = default;
   bool publish(const T& sample) const {
     if (ring_) return ring_->push(sample);
     return writer_ && writer_->write(&sample);
   }
   int subscribers() const { return writer_ ? writer_->matched_readers() : 0; }
+  explicit operator bool() const { return static_cast<bool>(writer_); }
+  /// Ring-backed: samples are written by the runtime's publishing thread.
+  bool ring_backed() const { return static_cast<bool>(ring_); }
 
  private:
   friend class Context;
-  RealtimePublisher(std::shared_ptr<detail::Writer> w, std::shared_ptr<Ring> r)
+  Publisher(std::shared_ptr<detail::Writer> w, std::shared_ptr<Ring> r)
       : writer_(std::move(w)), ring_(std::move(r)) {}
   std::shared_ptr<detail::Writer> writer_;
   std::shared_ptr<Ring> ring_;
@@ -326,11 +316,23 @@ class Context {
   std::chrono::nanoseconds now() const;
   bool simulated_clock() const;
 
-  /// A publisher on a declared output port (by its default topic name).
+  /// A publisher on a declared output port (by its default topic name). `ring`: the depth of
+  /// its ring (see Publisher); 0 gives a real-time component's outputs a ring of
+  /// kRealtimeRingDepth and every other component's none.
   template <class T>
-  Publisher<T> publisher(std::string_view port) {
-    return Publisher<T>(make_writer(port, type_name_of<T>));
+  Publisher<T> publisher(std::string_view port, std::size_t ring = 0) {
+    auto w = make_writer(port, type_name_of<T>);
+    const std::size_t depth = ring != 0 ? ring : (realtime() ? kRealtimeRingDepth : 0);
+    if (depth == 0 || simulated_clock()) return Publisher<T>(std::move(w), nullptr);
+    auto r = std::make_shared<typename Publisher<T>::Ring>(w, depth, &deferred_wake(),
+                                                            counter(std::string(port) + " dropped"));
+    add_deferred(r);
+    return Publisher<T>(std::move(w), std::move(r));
   }
+  /// The ring of a real-time component's outputs: 64 samples, 64 ms of a 1 kHz loop.
+  static constexpr std::size_t kRealtimeRingDepth = 64;
+  /// This component was declared real-time (run_on_own_thread(ThreadPriority::kRealtime)).
+  bool realtime() const;
 
   /// Calls `callback(const T&)` or `callback(const T&, const SampleInfo&)` for each sample
   /// on a declared input port. Callbacks of one component never run concurrently.
@@ -351,6 +353,24 @@ class Context {
     }
   }
 
+  /// Slow work, off the control thread: like subscribe(), but `callback` runs on the
+  /// component's slow side — under the wall clock a thread of its own at normal priority,
+  /// named "<component> slow" — one callback at a time, and at the same time as the
+  /// component's other callbacks. What it makes reaches them through a Mailbox
+  /// (hubot/mailbox.hpp), which needs no lock. For inputs whose handling allocates (a path to
+  /// re-anchor, a model to load) in a real-time component. Under the simulated clock the
+  /// callback runs at once on the delivering thread, so runs stay deterministic. Made in the
+  /// constructor or on_start.
+  template <class T, class F>
+  void subscribe_slow(std::string_view port, F&& callback) {
+    static_assert(std::is_invocable_v<F&, const T&>, "callback must take (const T&)");
+    make_reader(port, type_name_of<T>,
+                [cb = std::forward<F>(callback)](const void* s, const SampleInfo&) mutable {
+                  cb(*static_cast<const T*>(s));
+                },
+                true);
+  }
+
   /// Calls `callback` every `period` (graph clock), first after one period. Statistics of
   /// its period (lateness, overruns) appear in the launch summary under `name`.
   void timer(std::chrono::nanoseconds period, std::function<void()> callback,
@@ -367,17 +387,6 @@ class Context {
   /// triggered: read until it would block). Wall clock and own thread only; the component
   /// keeps `fd` open for its whole life. Created in the constructor or on_start.
   void on_readable(int fd, std::function<void()> callback, std::string name = "readable");
-
-  /// A publisher for a control loop (see RealtimePublisher): a ring of `depth` samples.
-  template <class T>
-  RealtimePublisher<T> realtime_publisher(std::string_view port, std::size_t depth = 16) {
-    auto w = make_writer(port, type_name_of<T>);
-    if (simulated_clock()) return RealtimePublisher<T>(w, nullptr);
-    auto ring = std::make_shared<typename RealtimePublisher<T>::Ring>(
-        w, depth == 0 ? 1 : depth, &deferred_wake(), counter(std::string(port) + " dropped"));
-    add_deferred(ring);
-    return RealtimePublisher<T>(std::move(w), std::move(ring));
-  }
 
   /// Durations shown under this component in the launch summary (count, p50, p99, max), by
   /// name; 1 µs bins up to `range`. Valid for the component's life; add() from any thread.
@@ -422,7 +431,7 @@ class Context {
   std::shared_ptr<detail::Writer> make_writer(std::string_view port, std::string_view type);
   detail::DeferredWake& deferred_wake();
   void add_deferred(std::shared_ptr<detail::Deferred> queue);
-  void make_reader(std::string_view port, std::string_view type, detail::Delivery delivery);
+  void make_reader(std::string_view port, std::string_view type, detail::Delivery delivery, bool slow = false);
   const ParamValue& param_value(std::string_view name) const;
 
   ComponentHost& host_;

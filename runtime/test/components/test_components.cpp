@@ -13,25 +13,27 @@ namespace hubot::test_components {
 #error "build with -DHUBOT_TEST_COMPONENT=<n>"
 #endif
 
-#if HUBOT_TEST_COMPONENT == 1
+#if HUBOT_TEST_COMPONENT == 1 || HUBOT_TEST_COMPONENT == 5
+// 5: the same talker declared real-time (its outputs ring-backed by default).
 class Talker : public Component {
  public:
   static ComponentSpec spec() {
-    return ComponentSpec("test_talker", "Publishes a numbered pose at a rate")
+    ComponentSpec s = HUBOT_TEST_COMPONENT == 5 ? ComponentSpec("test_rt_talker", "A talker declared real-time")
+                                                : ComponentSpec("test_talker", "Publishes a numbered pose at a rate");
+    if (HUBOT_TEST_COMPONENT == 5) s.run_on_own_thread(ThreadPriority::kRealtime);
+    return s
         .output<msg::PoseStamped>("chatter", "default", "numbered poses")
         .param_double("rate", 100.0, "Hz", {0.1, 100000.0}, "publication rate")
         .param_int("count", 0, "", {0, 1e9}, "stop publishing after this many (0 = never)")
         .param_bool("own_thread_hint", false, "unused; a bool parameter for tests")
-        .param_bool("realtime", false, "publish through a real-time publisher")
-        .param_int("queue", 16, "", {1, 100000}, "the real-time publisher's ring")
+        .param_bool("realtime", false, "publish through a ring (its depth: queue)")
+        .param_int("queue", 16, "", {1, 100000}, "the ring's depth with realtime: true")
         .param_int("burst", 1, "", {1, 100000}, "samples published per tick");
   }
   explicit Talker(Context& ctx)
       : ctx_(ctx), count_(ctx.param<std::int64_t>("count")), burst_(ctx.param<std::int64_t>("burst")) {
-    if (ctx.param<bool>("realtime"))
-      realtime_out_ = ctx.realtime_publisher<msg::PoseStamped>("chatter", static_cast<std::size_t>(ctx.param<std::int64_t>("queue")));
-    else
-      out_ = ctx.publisher<msg::PoseStamped>("chatter");
+    out_ = ctx.publisher<msg::PoseStamped>(
+        "chatter", ctx.param<bool>("realtime") ? static_cast<std::size_t>(ctx.param<std::int64_t>("queue")) : 0);
     ctx.timer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / ctx.param<double>("rate"))),
               [this] { tick(); }, "talk");
   }
@@ -44,15 +46,11 @@ class Talker : public Component {
       p.header().seq(static_cast<std::uint32_t>(++seq_));
       p.header().stamp_ns(static_cast<std::uint64_t>(ctx_.now().count()));
       p.value().position().x(static_cast<double>(seq_) * 0.001);
-      if (out_)
-        out_.publish(p);
-      else
-        realtime_out_.publish(p);
+      out_.publish(p);
     }
   }
   Context& ctx_;
   Publisher<msg::PoseStamped> out_;
-  RealtimePublisher<msg::PoseStamped> realtime_out_;
   std::int64_t count_, burst_;
   std::int64_t seq_ = 0;
 };

@@ -58,13 +58,19 @@ class Arbiter {
  public:
   explicit Arbiter(const ArbiterOptions& options = {});
 
-  /// A new guiding path (both arms, same length); the search starts again at its beginning.
-  /// Throws std::invalid_argument naming the point if it is not finite, leaves the envelope,
-  /// goes back in time within a surgeme, or jumps more than the envelope's path step.
+  /// Throws std::invalid_argument naming the point if a guiding path (both arms, same length)
+  /// is not finite, leaves the envelope, goes back in time within a surgeme, or jumps more
+  /// than the envelope's path step. Reads only the options: callable from any thread.
+  void check_path(const std::array<ArmPath, 2>& path) const;
+  /// A new guiding path, checked (check_path); the search starts again at its beginning.
   void set_path(const std::array<ArmPath, 2>& path);
+  /// The control loop's way: a path already checked with check_path() is swapped in, and
+  /// `path` gets the old one (to be freed off the loop). Neither allocates nor throws.
+  void adopt_path(std::array<ArmPath, 2>& path) noexcept;
   bool has_path() const { return !path_[0].empty(); }
-  /// The site landmarks (robot frame) the safety distance is measured to.
-  void set_sites(const std::vector<Eigen::Vector3d>& sites) { sites_ = sites; }
+  /// The task sites (landmarks 2 and 3, robot frame) the safety distance is measured to.
+  using Sites = std::array<std::optional<Eigen::Vector3d>, 2>;
+  void set_sites(const Sites& sites) { sites_ = sites; }
 
   /// A robot state. `valid: false` or non-finite: fully manual at once, the robot held. Finite
   /// but outside the envelope: refused and counted, and with no
@@ -114,7 +120,7 @@ class Arbiter {
 
   ArbiterOptions o_;
   std::array<ArmPath, 2> path_;
-  std::vector<Eigen::Vector3d> sites_;
+  Sites sites_;
   std::array<PathTracker, 2> trackers_;
   ModeMachine machine_;
   std::array<Teleoperation, 2> teleop_;

@@ -9,7 +9,6 @@
 
 #include <array>
 #include <cstdint>
-#include <map>
 #include <optional>
 #include <span>
 #include <string>
@@ -17,6 +16,7 @@
 #include "hubot/envelope.hpp"
 #include "hubot/histogram.hpp"
 #include "hubot/raven/itp.hpp"
+#include "hubot/raven/refusal.hpp"
 
 namespace hubot::raven {
 
@@ -51,7 +51,7 @@ class RavenCommander {
   /// Teleoperation increments per arm in its base frame (nullopt: hold that arm).
   void command_increment(const std::array<std::optional<Step>, 2>& steps, double now_s);
   /// A datagram on the state port that did not come from the Raven's address and port.
-  void refuse_sender() { reject("not from the Raven"); }
+  void refuse_sender() { reject(Refusal::kNotFromRaven); }
   /// The surgeon's engage pedal (down: the robot may move).
   void set_pedal(bool down) { pedal_down_ = down; }
 
@@ -71,7 +71,7 @@ class RavenCommander {
   std::uint64_t link_losses() const { return link_losses_; }
   /// State packets that never arrived while the link was up (gaps in their sequence).
   std::uint64_t states_missed() const { return states_missed_; }
-  const std::map<std::string, std::uint64_t>& rejected() const { return rejected_; }
+  const RefusalCounts& rejected() const { return rejected_; }
   /// Round trips of the link: command packet sent → state packet echoing its sequence.
   const Histogram& round_trips() const { return round_trips_; }
 
@@ -87,7 +87,7 @@ class RavenCommander {
   ArmPose goal_at(int arm, double now_s) const;
   void resync();
   void hold_all();
-  void reject(std::string_view why) { ++rejected_[std::string(why)]; }
+  void reject(Refusal why) { rejected_.add(why); }
 
   BridgeOptions o_;
   Caps inner_caps_;  ///< the caps less one quantum, so that the rounded increments stay within them
@@ -107,7 +107,7 @@ class RavenCommander {
   std::uint32_t last_echo_ = 0;
   std::uint32_t last_state_sequence_ = 0;
   std::uint64_t states_ = 0, link_losses_ = 0, states_missed_ = 0;
-  std::map<std::string, std::uint64_t> rejected_;
+  RefusalCounts rejected_;
   Histogram round_trips_;
 };
 

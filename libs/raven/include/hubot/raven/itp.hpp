@@ -56,8 +56,7 @@ using Bytes = std::array<std::uint8_t, kPacketSize>;
 Bytes encode(const Packet& p);
 
 /// Why a datagram was not taken.
-enum class Reject { kSize, kNotFinite };
-std::string_view reject_name(Reject r);
+enum class Reject { kSize, kNotFinite };  // named in refusal.hpp
 
 struct Decoded {
   std::optional<Packet> packet;  ///< set if the datagram is a packet
@@ -67,8 +66,7 @@ struct Decoded {
 Decoded decode(std::span<const std::uint8_t> datagram);
 
 /// What the Raven does with a packet's sequence number.
-enum class Verdict { kApply, kZero, kGap, kDuplicate, kReset, kOutOfOrder };
-std::string_view verdict_name(Verdict v);
+enum class Verdict { kApply, kZero, kGap, kDuplicate, kReset, kOutOfOrder };  // named in refusal.hpp
 
 /// The Raven's sequence rules (the Raven II network layer's receive code): 0 is never applied; last + 1 is applied;
 /// a jump ahead advances `last` without applying; a repeat is ignored; far behind a large `last`

@@ -8,11 +8,11 @@
 
 #include <array>
 #include <cstdint>
-#include <map>
 #include <span>
 #include <string>
 
 #include "hubot/raven/itp.hpp"
+#include "hubot/raven/refusal.hpp"
 
 namespace hubot::raven {
 
@@ -30,7 +30,7 @@ struct SimOptions {
 /// Why datagrams were not applied, counted.
 struct SimCounters {
   std::uint64_t received = 0, applied = 0;
-  std::map<std::string, std::uint64_t> rejected;  ///< by reason: "wrong size", "sequence gap", ...
+  RefusalCounts rejected;  ///< by reason
 };
 
 class SimulatedRaven {
@@ -52,7 +52,7 @@ class SimulatedRaven {
   const SimCounters& counters() const { return counters_; }
 
  private:
-  void reject(std::string_view why) { ++counters_.rejected[std::string(why)]; }
+  void reject(Refusal why) { counters_.rejected.add(why); }
   void clamp(ArmPose& p) const;
 
   SimOptions o_;

@@ -1,0 +1,135 @@
+// The arbiter's 1 kHz cycle does not allocate after start-up: on the wall clock, on its own
+// thread, with robot and master states at 1 kHz, the collaborate pedal, and landmarks at 30 Hz
+// that move the task sites and so re-anchor the model's path (on the arbiter's slow side, the
+// new path handed to the cycle) — operator new counted on the arbiter's thread for a second.
+#include <cmath>
+#include <filesystem>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "hubot/learning/generator.hpp"
+#include "hubot/learning/task_model.hpp"
+#include "hubot/msgs.hpp"
+#include "hubot/runtime/dds.hpp"
+#include "hubot/testing/allocations.hpp"
+#include "hubot/testing/harness.hpp"
+
+namespace {
+
+using namespace hubot;
+using namespace std::chrono_literals;
+
+std::string model_file() {
+  std::vector<learning::Demonstration> demos;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    learning::PegTransferOptions o;
+    o.seed = seed;
+    demos.push_back(learning::generate_peg_transfer(o).measured);
+  }
+  const auto path = std::filesystem::temp_directory_path() / ("hubot_arbiter_alloc_" + std::to_string(::getpid()) + ".yaml");
+  learning::save_task_model(learning::learn(demos), path.string());
+  return path.string();
+}
+
+std::uint64_t counter(const Process& p, const std::string& name) {
+  for (const auto& c : p.counters())
+    if (c.name == name) return c.value;
+  return 0;
+}
+
+TEST(Arbiter, ItsCycleDoesNotAllocateWhileLandmarksReAnchorThePath) {
+  const std::string model = model_file();
+  auto h = hubot::testing::Harness::on_wall_clock(
+      "arbiter", "{model: '" + model + "', left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1]}",
+      "arbiter");
+  auto robot = h->publisher<msg::RobotState>("robot/measured_cp");
+  auto masters = h->publisher<msg::MasterState>("masters/measured_cp");
+  auto pedals = h->publisher<msg::Pedals>("console/pedals");
+  auto landmarks = h->publisher<msg::Landmarks>("vision/landmarks");
+  // The robot's bridge reads the commands from another process on the rig.
+  DdsSession other(h->process().dds().domain(), "readers");
+  std::atomic<int> commands{0};
+  std::atomic<DdsReader*> ready{nullptr};
+  msg::RobotCommand c;
+  SampleInfo ci;
+  auto reader = other.create_reader("robot/servo_cp", "hubot::msg::RobotCommand", builtin_qos_profiles().at("command"), [&] {
+    if (DdsReader* r = ready.load())
+      while (r->take(&c, ci)) ++commands;
+  });
+  ready = reader.get();
+
+  msg::RobotState r;
+  r.valid(true);
+  msg::MasterState m;
+  m.valid(true);
+  for (std::size_t a = 0; a < 2; ++a) {
+    r.arms()[a].tip().orientation().w(1);
+    r.arms()[a].tip().position().y(a == 0 ? 0.0 : 0.05);
+    r.arms()[a].tip().position().z(-0.1);
+    r.arms()[a].grasp(0.3);
+    m.masters()[a].stylus().orientation().w(1);
+  }
+  msg::Landmarks l;
+  l.items().resize(2);
+  for (std::size_t i = 0; i < 2; ++i) {
+    l.items()[i].id(static_cast<std::uint32_t>(2 + i));
+    l.items()[i].confidence(1.0f);
+  }
+  int k = 0;
+  auto feed = [&](std::chrono::milliseconds d) {
+    const auto end = std::chrono::steady_clock::now() + d;
+    auto next = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() < end) {
+      ++k;
+      const auto stamp = static_cast<std::uint64_t>(h->now().count());
+      for (std::size_t a = 0; a < 2; ++a)  // the surgeon's hands draw small circles
+        m.masters()[a].stylus().position().x(0.01 * std::sin(0.002 * k + static_cast<double>(a)));
+      m.header().stamp_ns(stamp);
+      r.header().stamp_ns(stamp);
+      masters.publish(m);
+      robot.publish(r);
+      if (k % 33 == 0) {  // 30 Hz, the sites 2 mm apart from one message to the next
+        const double jitter = (k / 33) % 2 ? 0.002 : 0.0;
+        l.items()[0].position().x(0.05 + jitter);
+        l.items()[0].position().y(0.06);
+        l.items()[0].position().z(-0.12);
+        l.items()[1].position().x(0.05 - jitter);
+        l.items()[1].position().y(-0.04);
+        l.items()[1].position().z(-0.12);
+        l.header().stamp_ns(stamp);
+        landmarks.publish(l);
+      }
+      if (k % 500 == 0) {
+        msg::Pedals p;
+        p.collaborate(k % 1000 == 0);  // pressed and released: the pedal path of the cycle runs
+        pedals.publish(p);
+      }
+      next += 1ms;
+      std::this_thread::sleep_until(next);
+    }
+  };
+  h->process().start();
+  feed(1500ms);  // start-up: discovery, the rings, histories and the first paths warm
+  const int commands_before = commands;
+  const std::uint64_t paths_before = counter(h->process(), "guiding paths taken");
+  hubot::testing::AllocationCounter allocations("arbiter");
+  allocations.start();
+  feed(1000ms);
+  const long on_cycle = allocations.stop();
+  const long anywhere = allocations.anywhere();
+  const int commands_seen = commands - commands_before;
+  const std::uint64_t paths_taken = counter(h->process(), "guiding paths taken") - paths_before;
+  const std::string summary = h->process().summary();
+  h->process().stop();
+  ready = nullptr;
+  reader.reset();
+  std::filesystem::remove(model);
+
+  EXPECT_GT(commands_seen, 500) << summary;
+  EXPECT_GE(paths_taken, 20u) << "landmarks re-anchored the path while counting\n" << summary;
+  EXPECT_GT(anywhere, 0) << "counting works: the slow side's re-anchoring allocates";
+  EXPECT_EQ(on_cycle, 0) << "operator new on the arbiter's thread during 1 s of cycles\n" << summary;
+}
+
+}  // namespace

@@ -1,0 +1,100 @@
+// The bridge's 1 kHz work does not allocate after start-up: on the wall clock, on its own
+// thread, over real UDP to a Raven played by this test (the simulated Raven's library on the
+// test's thread), with commands at 1 kHz, and refused datagrams among the states — too short,
+// from a stranger's port, with a non-unit quaternion — operator new counted on the bridge's
+// thread for a second.
+#include <cmath>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "hubot/msgs.hpp"
+#include "hubot/raven/sim.hpp"
+#include "hubot/raven/udp.hpp"
+#include "hubot/testing/allocations.hpp"
+#include "hubot/testing/harness.hpp"
+
+namespace {
+
+using namespace hubot;
+using namespace hubot::raven;
+using namespace std::chrono_literals;
+
+std::uint64_t counted(const Process& p, const std::string& name) {
+  for (const auto& c : p.counters())
+    if (c.name == name) return c.value;
+  return 0;
+}
+
+TEST(RavenBridge, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
+  UdpSocket raven_socket(0);  // the Raven: commands in, its state out from the same port
+  UdpSocket stranger(0);      // someone else on the network
+  const std::uint16_t state_port = UdpSocket(0).port();
+  auto h = hubot::testing::Harness::on_wall_clock(
+      "raven_bridge",
+      "{raven_host: 127.0.0.1, raven_port: " + std::to_string(raven_socket.port()) +
+          ", state_port: " + std::to_string(state_port) + ", use_pedal: false}",
+      "bridge");
+  auto commands = h->publisher<msg::RobotCommand>("robot/servo_cp");
+  SimulatedRaven raven;
+  std::vector<std::uint8_t> buffer(2048);
+  msg::RobotCommand c;
+  c.kind(msg::COMMAND_ABSOLUTE);
+  int k = 0;
+  auto feed = [&](std::chrono::milliseconds d) {
+    const auto end = std::chrono::steady_clock::now() + d;
+    auto next = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() < end) {
+      ++k;
+      const double t = 0.001 * k;
+      for (long n; (n = raven_socket.receive(buffer)) >= 0;)
+        raven.receive(std::span(buffer).first(std::min<std::size_t>(static_cast<std::size_t>(n), buffer.size())), t);
+      raven.step(0.001, t);
+      const Packet state = raven.state_packet();
+      raven_socket.send_to("127.0.0.1", state_port, encode(state));
+      if (k % 10 == 0) {  // refused: too short, from a stranger, not a unit quaternion
+        const std::vector<std::uint8_t> junk(60, 0xAB);
+        raven_socket.send_to("127.0.0.1", state_port, junk);
+        stranger.send_to("127.0.0.1", state_port, encode(state));
+        Packet bad = state;
+        bad.sequence += 1;
+        bad.qw[0] = 0.5;
+        raven_socket.send_to("127.0.0.1", state_port, encode(sealed(bad)));
+      }
+      // The gold arm on a 1 cm circle around its home, the green one still.
+      const SimOptions home;
+      for (std::size_t a = 0; a < 2; ++a) {
+        auto& arm = c.arms()[a];
+        arm.active(true);
+        const Eigen::Vector3d p = home.home[a].position + (a == 0 ? 0.01 : 0.0) * Eigen::Vector3d(std::cos(t), std::sin(t), 0);
+        arm.target().position().x(p.x());
+        arm.target().position().y(p.y());
+        arm.target().position().z(p.z());
+        arm.target().orientation().w(1);
+        arm.grasp(0.3);
+      }
+      c.header().stamp_ns(static_cast<std::uint64_t>(h->now().count()));
+      commands.publish(c);
+      next += 1ms;
+      std::this_thread::sleep_until(next);
+    }
+  };
+  h->process().start();
+  feed(1500ms);  // start-up: the link comes up, rings and histories warm
+  const std::uint64_t states_before = counted(h->process(), "states");
+  hubot::testing::AllocationCounter allocations("bridge");
+  allocations.start();
+  feed(1000ms);
+  const long on_loop = allocations.stop();
+  h->process().stop();
+  const std::string summary = h->process().summary();
+
+  EXPECT_GT(raven.counters().applied, 1000u) << "the Raven applied the bridge's packets\n" << summary;
+  EXPECT_GT(counted(h->process(), "states") - states_before, 0u) << summary;
+  EXPECT_GT(counted(h->process(), "rejected wrong size"), 100u) << summary;
+  EXPECT_GT(counted(h->process(), "rejected not from the Raven"), 100u) << summary;
+  EXPECT_GT(counted(h->process(), "rejected not a unit quaternion"), 100u) << summary;
+  EXPECT_EQ(on_loop, 0) << "operator new on the bridge's thread during 1 s of the link\n" << summary;
+}
+
+}  // namespace
