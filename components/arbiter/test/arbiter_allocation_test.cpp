@@ -1,5 +1,5 @@
 // The arbiter's 1 kHz cycle does not allocate after start-up: on the wall clock, on its own
-// thread, with robot and master states at 1 kHz, the collaborate pedal, and landmarks at 30 Hz
+// thread, with robot and master states at 1 kHz, the pedals, and landmarks at 30 Hz
 // that move the task sites and so re-anchor the model's path (on the arbiter's slow side, the
 // new path handed to the cycle) — operator new counted on the arbiter's thread for a second.
 #include <cmath>
@@ -40,8 +40,9 @@ std::uint64_t counter(const Process& p, const std::string& name) {
 
 TEST(Arbiter, ItsCycleDoesNotAllocateWhileLandmarksReAnchorThePath) {
   const std::string model = model_file();
+  // stale: 0.5 s: a stall of this loaded machine is no stale robot (a mode change, whose log allocates).
   auto h = hubot::testing::Harness::on_wall_clock(
-      "arbiter", "{model: '" + model + "', left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1]}",
+      "arbiter", "{model: '" + model + "', stale: 0.5, left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1]}",
       "arbiter");
   auto robot = h->publisher<msg::RobotState>("robot/measured_cp");
   auto masters = h->publisher<msg::MasterState>("masters/measured_cp");
@@ -100,9 +101,9 @@ TEST(Arbiter, ItsCycleDoesNotAllocateWhileLandmarksReAnchorThePath) {
         l.header().stamp_ns(stamp);
         landmarks.publish(l);
       }
-      if (k % 500 == 0) {
+      if (k % 100 == 0) {  // the pedals (none pressed: the model re-anchors only while fully manual)
         msg::Pedals p;
-        p.collaborate(k % 1000 == 0);  // pressed and released: the pedal path of the cycle runs
+        p.header().stamp_ns(stamp);
         pedals.publish(p);
       }
       next += 1ms;

@@ -10,6 +10,7 @@
 
 #include "hubot/msgs.hpp"
 #include "hubot/raven/sim.hpp"
+#include "hubot/runtime/dds.hpp"
 #include "hubot/raven/udp.hpp"
 #include "hubot/testing/allocations.hpp"
 #include "hubot/testing/harness.hpp"
@@ -30,12 +31,24 @@ TEST(RavenBridge, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
   UdpSocket raven_socket(0);  // the Raven: commands in, its state out from the same port
   UdpSocket stranger(0);      // someone else on the network
   const std::uint16_t state_port = UdpSocket(0).port();
+  // Timeouts of 0.5 s: a stall of this loaded machine is no link loss (whose log allocates).
   auto h = hubot::testing::Harness::on_wall_clock(
       "raven_bridge",
       "{raven_host: 127.0.0.1, raven_port: " + std::to_string(raven_socket.port()) +
-          ", state_port: " + std::to_string(state_port) + ", use_pedal: false}",
+          ", state_port: " + std::to_string(state_port) + ", use_pedal: false, link_timeout: 0.5, command_timeout: 0.5}",
       "bridge");
   auto commands = h->publisher<msg::RobotCommand>("robot/servo_cp");
+  // The arbiter and the recorder read the robot state from other processes on the rig.
+  DdsSession other(h->process().dds().domain(), "readers");
+  std::atomic<int> states_heard{0};
+  std::atomic<DdsReader*> ready{nullptr};
+  msg::RobotState rs;
+  SampleInfo ri;
+  auto reader = other.create_reader("robot/measured_cp", "hubot::msg::RobotState", builtin_qos_profiles().at("sensor"), [&] {
+    if (DdsReader* r = ready.load())
+      while (r->take(&rs, ri)) ++states_heard;
+  });
+  ready = reader.get();
   SimulatedRaven raven;
   std::vector<std::uint8_t> buffer(2048);
   msg::RobotCommand c;
@@ -82,15 +95,20 @@ TEST(RavenBridge, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
   h->process().start();
   feed(1500ms);  // start-up: the link comes up, rings and histories warm
   const std::uint64_t states_before = counted(h->process(), "states");
+  const int heard_before = states_heard;
   hubot::testing::AllocationCounter allocations("bridge");
   allocations.start();
   feed(1000ms);
   const long on_loop = allocations.stop();
+  const int heard = states_heard - heard_before;
   h->process().stop();
   const std::string summary = h->process().summary();
+  ready = nullptr;
+  reader.reset();
 
   EXPECT_GT(raven.counters().applied, 1000u) << "the Raven applied the bridge's packets\n" << summary;
-  EXPECT_GT(counted(h->process(), "states") - states_before, 0u) << summary;
+  EXPECT_GT(counted(h->process(), "states") - states_before, 500u) << summary;
+  EXPECT_GT(heard, 500) << "the robot state reached the other process\n" << summary;
   EXPECT_GT(counted(h->process(), "rejected wrong size"), 100u) << summary;
   EXPECT_GT(counted(h->process(), "rejected not from the Raven"), 100u) << summary;
   EXPECT_GT(counted(h->process(), "rejected not a unit quaternion"), 100u) << summary;

@@ -45,16 +45,19 @@ TEST(SimulatedRaven, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
         bridge.receive_state(std::span(buffer).first(std::min<std::size_t>(static_cast<std::size_t>(n), buffer.size())), t);
       std::array<std::optional<ArmPose>, 2> targets;
       if (bridge.link_up(t)) {
-        targets = bridge.measured().arms;
-        targets[0]->position.x() += 0.01 * std::sin(t);
+        for (std::size_t a = 0; a < 2; ++a) targets[a] = bridge.measured().arms[a];
+        targets[0]->position.x() += 0.001 * std::sin(t);
       }
       bridge.command_absolute(targets, t);
       const Packet p = bridge.next_packet(t);
       bridge_socket.send_to("127.0.0.1", command_port, encode(p));
-      if (k % 10 == 0) {  // refused: too short, and the packet again (a duplicate)
+      if (k % 10 == 0) {  // refused: too short, the packet again (a duplicate), a NaN in it
         const std::vector<std::uint8_t> junk(60, 0xAB);
         bridge_socket.send_to("127.0.0.1", command_port, junk);
         bridge_socket.send_to("127.0.0.1", command_port, encode(p));
+        Packet nan = p;
+        nan.qx[1] = std::nan("");
+        bridge_socket.send_to("127.0.0.1", command_port, encode(nan));
       }
       next += 1ms;
       std::this_thread::sleep_until(next);
@@ -73,6 +76,7 @@ TEST(SimulatedRaven, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
   EXPECT_GT(counted(h->process(), "applied"), 1000u) << summary;
   EXPECT_GT(counted(h->process(), "rejected wrong size"), 100u) << summary;
   EXPECT_GT(counted(h->process(), "rejected duplicate"), 100u) << summary;
+  EXPECT_GT(counted(h->process(), "rejected non-finite quaternion"), 100u) << summary;
   EXPECT_EQ(on_loop, 0) << "operator new on the simulated Raven's thread during 1 s\n" << summary;
 }
 
