@@ -56,6 +56,7 @@ find_package(fastrtps 2.9 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
 # Warnings for Hubot's own code (generated code is built without them).

@@ -1,5 +1,4 @@
 # The component runtime: plugins, graphs, the DDS session, the executor and process.
-find_package(Threads REQUIRED)
 
 # The executor's core (strand, timers) with no DDS, unit-tested alone.
 add_library(hubot_executor OBJECT src/strand.cpp src/timers.cpp)

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The sanitizer runs of scripts/test.sh, each in a build folder of its own:
-#   ThreadSanitizer over the runtime's tests and the real-time components' tests (labels
-#   runtime, realtime), AddressSanitizer + UndefinedBehaviorSanitizer over the unit tests of the
-#   message types and the pure libraries (label unit). A report fails the test that made it.
+#   ThreadSanitizer over the runtime's tests, the real-time components' tests and the lock-free
+#   hand-over (labels runtime, realtime, threads); AddressSanitizer + UndefinedBehaviorSanitizer
+#   over the unit tests of the message types, the pure libraries, the executor's core and the
+#   hand-over (labels unit, threads). A report fails the test that made it.
 # Fast DDS itself is not built with the sanitizers (Debian's library); the only reports
 # suppressed are the ones inside it, each named in scripts/sanitizers/tsan.supp.
 # Usage: scripts/sanitize.sh [thread|address]   (default: both)
@@ -11,9 +12,9 @@ cd "$(dirname "$0")/.."
 jobs=${HUBOT_JOBS:-2}
 which=${1:-both}
 
-tsan_tests=(executor_test graph_test plugin_test runtime_test harness_test
+tsan_tests=(mailbox_test executor_test graph_test plugin_test runtime_test harness_test
             arbiter_component_test raven_bridge_component_test sim_raven_component_test renderer_component_test)
-asan_tests=(idl_test cdr_test mcap_test guidance_test modes_test teleop_test arbiter_test haptic_guide_test
+asan_tests=(mailbox_test executor_test idl_test cdr_test mcap_test guidance_test modes_test teleop_test arbiter_test haptic_guide_test
             learning_test hmm_test task_model_test itp_test sim_test bridge_test)
 
 configure() {
@@ -25,7 +26,7 @@ if [ "$which" = both ] || [ "$which" = thread ]; then
   configure build-tsan thread
   cmake --build build-tsan -j"$jobs" --target "${tsan_tests[@]}"
   TSAN_OPTIONS="suppressions=$PWD/scripts/sanitizers/tsan.supp halt_on_error=1 second_deadlock_stack=1 history_size=4" \
-    ctest --test-dir build-tsan -L 'runtime|realtime' --output-on-failure -j"$jobs" --timeout 900
+    ctest --test-dir build-tsan -L 'runtime|realtime|threads' --output-on-failure -j"$jobs" --timeout 900
 fi
 
 if [ "$which" = both ] || [ "$which" = address ]; then
@@ -34,5 +35,5 @@ if [ "$which" = both ] || [ "$which" = address ]; then
   cmake --build build-asan -j"$jobs" --target "${asan_tests[@]}"
   ASAN_OPTIONS="detect_leaks=1 strict_string_checks=1 check_initialization_order=1" \
   UBSAN_OPTIONS="print_stacktrace=1 halt_on_error=1" \
-    ctest --test-dir build-asan -L unit --output-on-failure -j"$jobs" --timeout 900
+    ctest --test-dir build-asan -L 'unit|threads' --output-on-failure -j"$jobs" --timeout 900
 fi

@@ -28,4 +28,4 @@ foreach(name graph plugin runtime harness)
 endforeach()
 
 # The executor's core alone: no DDS, no runtime library.
-hubot_test(executor_test SOURCES executor_test.cpp LIBS hubot_executor GTest::gtest_main Threads::Threads LABELS runtime)
+hubot_test(executor_test SOURCES executor_test.cpp LIBS hubot_executor GTest::gtest_main Threads::Threads LABELS threads)
