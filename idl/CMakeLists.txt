@@ -38,7 +38,7 @@ add_custom_command(
 add_library(hubot_msgs SHARED ${gen_sources} ${gen_dir}/hubot_type_table.cpp src/types.cpp)
 add_library(hubot::msgs ALIAS hubot_msgs)
 target_include_directories(hubot_msgs PUBLIC ${gen_dir} ${msg_dir} include)
-target_link_libraries(hubot_msgs PUBLIC fastcdr fastrtps hubot_idl)
+target_link_libraries(hubot_msgs PUBLIC fastcdr fastrtps hubot_idl hubot_core)
 
 if(HUBOT_BUILD_TESTS)
   hubot_test(idl_test LIBS hubot_msgs fastrtps GTest::gtest_main GTest::gmock LABELS unit)

@@ -9,6 +9,11 @@ domain: ${HUBOT_DOMAIN:-0}
 clock: ${CLOCK:-sim}
 duration: ${DURATION:-180}
 external: [vision/landmarks]   # no camera in this graph: the path is anchored on the demonstrated sites
+# The teleoperation geometry, one for the whole rig (the arbiter, the haptic renderer and the
+# simulated surgeon all map master motion to robot motion with it).
+teleoperation:
+  left_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
+  right_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
 args:
   model: {default: task.yaml, description: the task model file}
   hubot: {default: true, description: "true: the surgeon collaborates with Hubot; false: fully manual throughout"}
@@ -31,16 +36,11 @@ components:
   - name: arbiter
     type: arbiter
     own_thread: false   # runs on the thread that delivers the robot state: no hand-off (docs/performance.md)
-    params:
-      left_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
-      right_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
   - name: masters
     type: haptic_renderer
     own_thread: false   # the force is made on the thread that delivers the arbiter state
     params:
       device: sim_touch
-      left_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
-      right_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
   - name: surgeon
     type: sim_operator
     params:
@@ -50,8 +50,6 @@ components:
       stop_when_done: "${stop_when_done}"
       takeover_at: "${takeover_at}"
       step_back_at: "${step_back_at}"
-      left_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
-      right_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
   - name: recorder
     type: recorder
     params: {output: "${record}", all: true, overwrite: "${overwrite}"}

@@ -21,12 +21,17 @@ configure() {
   cmake -S . -B "$1" -G Ninja -DHUBOT_WERROR=ON -DHUBOT_BUILD_BENCHMARKS=OFF -DHUBOT_SANITIZE="$2" >/dev/null
 }
 
+# Under ThreadSanitizer everything runs 5 to 15 times slower. These tests assert wall-clock
+# timing (a sample count per second, one link loss in a second, every keep-alive of the first
+# 300 ms) that such a build cannot keep; they run in the normal build, and are left out here.
+tsan_timing_bound='WallClock.TwoComponentsExchangeSamples|RavenLink.ABridgeAloneSendsKeepAlivesAtOneKilohertzAndHoldsStill|RavenLink.LinkLossTurnsTheStateInvalidWithinTheTimeoutAndARestartResumesCleanly'
+
 if [ "$which" = both ] || [ "$which" = thread ]; then
   echo "== ThreadSanitizer: the runtime's and the real-time components' tests"
   configure build-tsan thread
   cmake --build build-tsan -j"$jobs" --target "${tsan_tests[@]}"
   TSAN_OPTIONS="suppressions=$PWD/scripts/sanitizers/tsan.supp halt_on_error=1 second_deadlock_stack=1 history_size=4" \
-    ctest --test-dir build-tsan -L 'runtime|realtime|threads' --output-on-failure -j"$jobs" --timeout 900
+    ctest --test-dir build-tsan -L 'runtime|realtime|threads' -E "$tsan_timing_bound" --output-on-failure -j"$jobs" --timeout 900
 fi
 
 if [ "$which" = both ] || [ "$which" = address ]; then

@@ -18,6 +18,7 @@
 
 #include <hubot/component.hpp>
 #include <hubot/mailbox.hpp>
+#include <hubot/msg_eigen.hpp>
 #include <hubot/msgs.hpp>
 
 #include "hubot/execution/arbiter.hpp"
@@ -26,6 +27,28 @@
 namespace hubot::components {
 
 using namespace hubot::execution;
+
+// The library's enums and the messages' enums: each conversion is a switch over every
+// enumerator (no default), so a value added to one list and not the other does not compile.
+constexpr msg::CollaborationMode msg_mode(Mode m) {
+  switch (m) {
+    case Mode::kFullyManual: return msg::MODE_FULLY_MANUAL;
+    case Mode::kHapticGuidance: return msg::MODE_HAPTIC_GUIDANCE;
+    case Mode::kAutomated: return msg::MODE_AUTOMATED;
+  }
+  return msg::MODE_FULLY_MANUAL;
+}
+
+/// The request and its name; nullopt for a value no enumerator has (a malformed sample).
+constexpr std::optional<std::pair<Request, const char*>> request_of(msg::ArbiterAction a) {
+  switch (a) {
+    case msg::ARBITER_RECORD_START: return std::pair{Request::kRecordStart, "record start"};
+    case msg::ARBITER_RECORD_STOP: return std::pair{Request::kRecordStop, "record stop"};
+    case msg::ARBITER_REPLAY: return std::pair{Request::kReplay, "replay"};
+    case msg::ARBITER_REPLAY_STOP: return std::pair{Request::kReplayStop, "replay stop"};
+  }
+  return std::nullopt;
+}
 
 class ArbiterComponent : public Component {
  public:
@@ -42,11 +65,7 @@ class ArbiterComponent : public Component {
         .param_string("model", "", "task model file to anchor on the site landmarks (else the learner's path)")
         .param_int("window", 30, "", {1, 10000}, "points searched ahead on the path (w)")
         .param_double("grasp_weight", 2.0, "", {0.0, 100.0}, "weight of the grasp in the search distance")
-        .param_double("scale", 0.3, "", {0.01, 10.0}, "robot motion per master motion")
-        .param_doubles("left_itp_to_robot", {0, 0, -1, -1, 0, 0, 0, 1, 0}, "", {-1.0, 1.0},
-                       "left arm: rotation ITP → robot frame, row-major (default the Raven's gold arm)", 9)
-        .param_doubles("right_itp_to_robot", {0, 0, -1, 1, 0, 0, 0, -1, 0}, "", {-1.0, 1.0},
-                       "right arm: rotation ITP → robot frame, row-major (default the Raven's green arm)", 9)
+        .teleoperation_geometry()
         .param_double("stale", 0.02, "s", {0.002, 1.0}, "robot or master state older than this: fully manual")
         .param_double("safety_distance", 0.02, "m", {0.0, 0.2}, "no automated start with a tool this close")
         .param_double("approach_speed", 0.02, "m/s", {0.001, 0.2}, "entering automated: onto the path at this speed")
@@ -107,16 +126,9 @@ class ArbiterComponent : public Component {
 
   double now_s() const { return static_cast<double>(ctx_.now().count()) * 1e-9; }
 
-  static Eigen::Vector3d vec(const msg::Vector3& v) { return {v.x(), v.y(), v.z()}; }
-  static Eigen::Quaterniond quat(const msg::Quaternion& q) { return Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()); }
-
   void on_robot(const msg::RobotState& s) {
     std::array<ArmPose, 2> arms;
-    for (std::size_t a = 0; a < 2; ++a) {
-      arms[a].position = vec(s.arms()[a].tip().position());
-      arms[a].orientation = quat(s.arms()[a].tip().orientation());
-      arms[a].grasp = s.arms()[a].grasp();
-    }
+    for (std::size_t a = 0; a < 2; ++a) arms[a] = from_msg(s.arms()[a].tip(), s.arms()[a].grasp());
     arbiter_.robot(arms, s.valid(), now_s());
     cycle(s.header().stamp_ns());
   }
@@ -125,8 +137,8 @@ class ArbiterComponent : public Component {
     std::array<Stylus, 2> m;
     for (std::size_t a = 0; a < 2; ++a) {
       const auto& in = s.masters()[a];
-      m[a].position = vec(in.stylus().position());
-      m[a].orientation = quat(in.stylus().orientation());
+      m[a].position = from_msg(in.stylus().position());
+      m[a].orientation = from_msg(in.stylus().orientation());
       m[a].grasp = in.grasp();
       m[a].clutch = in.clutch();
     }
@@ -145,8 +157,8 @@ class ArbiterComponent : public Component {
       for (const auto& q : g.arms()[a].points()) {
         PathPoint p;
         p.t = q.t();
-        p.position = vec(q.position());
-        p.orientation = quat(q.orientation()).normalized();
+        p.position = from_msg(q.position());
+        p.orientation = from_msg(q.orientation()).normalized();
         p.grasp = q.grasp();
         p.surgeme = q.surgeme();
         p.automated = q.label() == msg::LABEL_AUTOMATED;
@@ -169,18 +181,17 @@ class ArbiterComponent : public Component {
   }
 
   void on_request(const msg::ArbiterRequest& r) {
-    static const Request requests[] = {Request::kRecordStart, Request::kRecordStop, Request::kReplay, Request::kReplayStop};
-    static const char* names[] = {"record start", "record stop", "replay", "replay stop"};
-    const auto i = static_cast<std::size_t>(r.action());
-    if (i >= 4) {
-      ctx_.log().warn("arbiter request {} is not known; ignored", i);
+    const auto request = request_of(r.action());
+    if (!request) {
+      ctx_.log().warn("arbiter request {} is not known; ignored", static_cast<int>(r.action()));
       return;
     }
+    const auto [what, name] = *request;
     std::string why;
-    if (arbiter_.request(requests[i], now_s(), why))
-      ctx_.log().info("{} ({} samples recorded)", names[i], arbiter_.recorded());
+    if (arbiter_.request(what, now_s(), why))
+      ctx_.log().info("{} ({} samples recorded)", name, arbiter_.recorded());
     else
-      ctx_.log().warn("{} refused: {}", names[i], why);
+      ctx_.log().warn("{} refused: {}", name, why);
   }
 
   /// Slow side: the task sites for the safety distance, and the model re-anchored on them.
@@ -188,7 +199,7 @@ class ArbiterComponent : public Component {
     bool changed = false;
     for (const auto& item : l.items()) {
       if (item.confidence() <= 0.0f || (item.id() != 2 && item.id() != 3)) continue;
-      const Eigen::Vector3d p = vec(item.position());
+      const Eigen::Vector3d p = from_msg(item.position());
       if (!arbiter_.plausible_site(p)) {  // not finite, or where no tool can reach (reads options only)
         refused_sites_.add();
         continue;
@@ -214,11 +225,11 @@ class ArbiterComponent : public Component {
     for (const auto& g : learning::guiding_path(*model_, s))
       for (std::size_t a = 0; a < 2; ++a) {
         PathPoint p;
-        const int c = static_cast<int>(a) * 8;
+        const ArmPose pose = learning::arm_pose(g.x, static_cast<int>(a));
         p.t = g.t;
-        p.position = g.x.segment<3>(c);
-        p.orientation = Eigen::Quaterniond(g.x(c + 6), g.x(c + 3), g.x(c + 4), g.x(c + 5)).normalized();
-        p.grasp = g.x(c + 7);
+        p.position = pose.position;
+        p.orientation = pose.orientation.normalized();
+        p.grasp = pose.grasp;
         p.surgeme = static_cast<unsigned>(g.surgeme);
         p.automated = g.label == learning::Label::kAutomated;
         p.covariance = g.position_covariance[a];
@@ -253,11 +264,11 @@ class ArbiterComponent : public Component {
       auto& arm = command_.arms()[a];
       arm.active(false);
       if (c.kind == ArbiterCommand::Kind::kAbsolute && c.targets[a]) {
-        set(arm.target(), c.targets[a]->position, c.targets[a]->orientation);
+        to_msg(*c.targets[a], arm.target());
         arm.grasp(c.targets[a]->grasp);
         arm.active(true);
       } else if (c.kind == ArbiterCommand::Kind::kIncrement && c.steps[a]) {
-        set(arm.target(), c.steps[a]->dp, c.steps[a]->dq);
+        to_msg(c.steps[a]->dp, c.steps[a]->dq, arm.target());
         arm.grasp(c.steps[a]->dgrasp);
         arm.active(true);
       }
@@ -272,15 +283,13 @@ class ArbiterComponent : public Component {
     }
     state_.header().stamp_ns(stamp);
     state_.header().seq(++state_seq_);
-    state_.mode(static_cast<msg::CollaborationMode>(static_cast<int>(arbiter_.mode())));
+    state_.mode(msg_mode(arbiter_.mode()));
     state_.reason(arbiter_.reason());
     for (int a = 0; a < 2; ++a) {
       auto& arm = state_.arms()[static_cast<std::size_t>(a)];
       arm.path_index(static_cast<std::uint32_t>(arbiter_.index(a)));
       if (const PathPoint* p = arbiter_.guide_point(a)) {
-        arm.target().x(p->position.x());
-        arm.target().y(p->position.y());
-        arm.target().z(p->position.z());
+        to_msg(p->position, arm.target());
         arm.target_grasp(p->grasp);
       }
     }
@@ -295,16 +304,6 @@ class ArbiterComponent : public Component {
     refused_robot_.set(r.robot);
     refused_masters_.set(r.masters);
     refused_targets_.set(r.targets);
-  }
-
-  static void set(msg::Pose& pose, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
-    pose.position().x(p.x());
-    pose.position().y(p.y());
-    pose.position().z(p.z());
-    pose.orientation().x(q.x());
-    pose.orientation().y(q.y());
-    pose.orientation().z(q.z());
-    pose.orientation().w(q.w());
   }
 
   Context& ctx_;

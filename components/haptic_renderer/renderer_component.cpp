@@ -11,6 +11,7 @@
 
 #include <hubot/component.hpp>
 #include <hubot/envelope.hpp>
+#include <hubot/msg_eigen.hpp>
 #include <hubot/msgs.hpp>
 
 #include "device_loader.hpp"
@@ -35,9 +36,7 @@ class HapticRenderer : public Component {
         .output<msg::HapticForce>("masters/servo_cf", "command", "the force rendered on each master")
         .param_string("device", "sim_touch", "haptic device driver (libhubot_haptic_<device>.so)")
         .param_strings("device_params", {}, "driver parameters as key=value")
-        .param_double("scale", 0.3, "", {0.01, 10.0}, "robot motion per master motion (as the arbiter's)")
-        .param_doubles("left_itp_to_robot", {0, 0, -1, -1, 0, 0, 0, 1, 0}, "", {-1.0, 1.0}, "left arm: ITP → robot (as the arbiter's)", 9)
-        .param_doubles("right_itp_to_robot", {0, 0, -1, 1, 0, 0, 0, -1, 0}, "", {-1.0, 1.0}, "right arm: ITP → robot (as the arbiter's)", 9)
+        .teleoperation_geometry()
         .param_double("radius", 0.005, "m", {1e-4, 0.1}, "S_rd: free motion this close to the path")
         .param_double("k", 60.0, "", {1.0, 1000.0}, "profile coefficient of the wall")
         .param_double("max_force", 2.0, "N", {0.0, 3.3}, "the force is never larger")
@@ -63,7 +62,7 @@ class HapticRenderer : public Component {
       targets_ok_ = true;
       for (std::size_t a = 0; a < 2; ++a) {
         const auto& t = s.arms()[a].target();
-        target_[a] = Eigen::Vector3d(t.x(), t.y(), t.z());
+        target_[a] = from_msg(t);
         index_[a] = s.arms()[a].path_index();
         // A guide point where no tool can be guides nothing (zero force), and is counted.
         if (mode_ == msg::MODE_HAPTIC_GUIDANCE && !envelope_.tool_inside(t.x(), t.y(), t.z())) targets_ok_ = false;
@@ -78,7 +77,7 @@ class HapticRenderer : public Component {
       bool inside = true;
       for (std::size_t a = 0; a < 2; ++a) {
         const auto& p = s.arms()[a].tip().position();
-        tool_[a] = Eigen::Vector3d(p.x(), p.y(), p.z());
+        tool_[a] = from_msg(p);
         inside = inside && envelope_.tool_inside(p.x(), p.y(), p.z());
       }
       if (!inside) refused_robot_.add();
@@ -100,9 +99,8 @@ class HapticRenderer : public Component {
       for (std::size_t a = 0; a < 2; ++a) {
         const auto& src = h.hands()[a];
         auto& d = in.hands[a];
-        d.position = Eigen::Vector3d(src.stylus().position().x(), src.stylus().position().y(), src.stylus().position().z());
-        d.orientation = Eigen::Quaterniond(src.stylus().orientation().w(), src.stylus().orientation().x(),
-                                           src.stylus().orientation().y(), src.stylus().orientation().z());
+        d.position = from_msg(src.stylus().position());
+        d.orientation = from_msg(src.stylus().orientation());
         d.grasp = src.grasp();
         d.button1 = src.button1();
         d.button2 = src.button2();
@@ -165,13 +163,7 @@ class HapticRenderer : public Component {
     for (std::size_t a = 0; a < 2; ++a) {
       auto& m = masters_.masters()[a];
       const MasterReading& d = r.masters[a];
-      m.stylus().position().x(d.position.x());
-      m.stylus().position().y(d.position.y());
-      m.stylus().position().z(d.position.z());
-      m.stylus().orientation().x(d.orientation.x());
-      m.stylus().orientation().y(d.orientation.y());
-      m.stylus().orientation().z(d.orientation.z());
-      m.stylus().orientation().w(d.orientation.w());
+      to_msg(d.position, d.orientation, m.stylus());
       m.grasp(d.grasp);
       m.button1(d.button1);
       m.button2(d.button2);
@@ -204,9 +196,7 @@ class HapticRenderer : public Component {
     force_.header().stamp_ns(stamp);
     force_.header().seq(++force_seq_);
     for (std::size_t a = 0; a < 2; ++a) {
-      force_.force()[a].x(f[a].x());
-      force_.force()[a].y(f[a].y());
-      force_.force()[a].z(f[a].z());
+      to_msg(f[a], force_.force()[a]);
     }
     force_out_.publish(force_);
   }

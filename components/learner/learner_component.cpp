@@ -7,6 +7,7 @@
 #include <spdlog/spdlog.h>
 
 #include <hubot/component.hpp>
+#include <hubot/msg_eigen.hpp>
 #include <hubot/msgs.hpp>
 
 #include "hubot/learning/task_model.hpp"
@@ -67,17 +68,14 @@ class Learner : public Component {
   void on_landmarks(const msg::Landmarks& l) {
     for (const auto& m : l.items()) {
       if (!(m.confidence() > 0.0f)) continue;
-      builder_.marker(static_cast<int>(m.id()), Eigen::Vector3d(m.position().x(), m.position().y(), m.position().z()));
+      builder_.marker(static_cast<int>(m.id()), from_msg(m.position()));
     }
   }
   void on_robot(const msg::RobotState& s) {
     DemonstrationBuilder::RobotRow x;
     for (int arm = 0; arm < 2; ++arm) {
       const auto& a = s.arms()[static_cast<std::size_t>(arm)];
-      const int c = arm * kArmDims;
-      x.segment<8>(c) << a.tip().position().x(), a.tip().position().y(), a.tip().position().z(),
-          a.tip().orientation().x(), a.tip().orientation().y(), a.tip().orientation().z(),
-          a.tip().orientation().w(), a.grasp();
+      put_arm_pose(x, arm, from_msg(a.tip(), a.grasp()));
     }
     builder_.robot(x, s.valid());
   }
@@ -162,15 +160,10 @@ class Learner : public Component {
       for (int arm = 0; arm < 2; ++arm) {
         msg::PathPoint q;
         q.t(p.t);
-        const int c = arm * kArmDims;
-        q.position().x(p.x(c));
-        q.position().y(p.x(c + 1));
-        q.position().z(p.x(c + 2));
-        q.orientation().x(p.x(c + 3));
-        q.orientation().y(p.x(c + 4));
-        q.orientation().z(p.x(c + 5));
-        q.orientation().w(p.x(c + 6));
-        q.grasp(p.x(c + 7));
+        const ArmPose pose = arm_pose(p.x, arm);
+        to_msg(pose.position, q.position());
+        to_msg(pose.orientation, q.orientation());
+        q.grasp(pose.grasp);
         q.surgeme(static_cast<std::uint32_t>(p.surgeme));
         q.label(p.label == Label::kManual ? msg::LABEL_MANUAL : msg::LABEL_AUTOMATED);
         for (int i = 0; i < 3; ++i)

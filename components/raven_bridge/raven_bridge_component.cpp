@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 
 #include <hubot/component.hpp>
+#include <hubot/msg_eigen.hpp>
 #include <hubot/msgs.hpp>
 
 #include "hubot/raven/bridge.hpp"
@@ -17,6 +18,18 @@
 namespace hubot::components {
 
 using namespace hubot::raven;
+
+// A switch over every enumerator (no default): a run level added to one list and not the
+// other does not compile.
+constexpr msg::RunLevel msg_run_level(RunLevel l) {
+  switch (l) {
+    case RunLevel::kEStop: return msg::RUN_LEVEL_E_STOP;
+    case RunLevel::kInit: return msg::RUN_LEVEL_INIT;
+    case RunLevel::kPedalUp: return msg::RUN_LEVEL_PEDAL_UP;
+    case RunLevel::kPedalDown: return msg::RUN_LEVEL_PEDAL_DOWN;
+  }
+  return msg::RUN_LEVEL_E_STOP;
+}
 
 class RavenBridge : public Component {
  public:
@@ -102,8 +115,6 @@ class RavenBridge : public Component {
 
   double now_s() const { return static_cast<double>(ctx_.now().count()) * 1e-9; }
 
-  static Eigen::Quaterniond quaternion(const msg::Quaternion& q) { return {q.w(), q.x(), q.y(), q.z()}; }
-
   void on_command(const msg::RobotCommand& c) {
     const double now = now_s();
     if (c.kind() == msg::COMMAND_ABSOLUTE) {
@@ -111,23 +122,17 @@ class RavenBridge : public Component {
       for (std::size_t a = 0; a < 2; ++a) {
         const auto& arm = c.arms()[a];
         if (!arm.active()) continue;
-        const auto& p = arm.target().position();
-        ArmPose pose;
-        pose.position = Eigen::Vector3d(p.x(), p.y(), p.z());
-        pose.orientation = quaternion(arm.target().orientation());
-        pose.grasp = arm.grasp();
-        targets[a] = pose;
+        targets[a] = from_msg(arm.target(), arm.grasp());
       }
       link_.command_absolute(targets, now);
     } else {
-      std::array<std::optional<Step>, 2> steps;
+      std::array<std::optional<ArmStep>, 2> steps;
       for (std::size_t a = 0; a < 2; ++a) {
         const auto& arm = c.arms()[a];
         if (!arm.active()) continue;
-        const auto& p = arm.target().position();
-        Step s;
-        s.dp = Eigen::Vector3d(p.x(), p.y(), p.z());
-        s.dq = quaternion(arm.target().orientation());
+        ArmStep s;
+        s.dp = from_msg(arm.target().position());
+        s.dq = from_msg(arm.target().orientation());
         if (s.dq.coeffs().squaredNorm() == 0) s.dq = Eigen::Quaterniond::Identity();  // no rotation given
         s.dgrasp = arm.grasp();
         steps[a] = s;
@@ -176,17 +181,10 @@ class RavenBridge : public Component {
     state_.header().seq(++seq_);
     for (std::size_t a = 0; a < 2; ++a) {
       auto& arm = state_.arms()[a];
-      const ArmPose& p = m.arms[a];
-      arm.tip().position().x(p.position.x());
-      arm.tip().position().y(p.position.y());
-      arm.tip().position().z(p.position.z());
-      arm.tip().orientation().x(p.orientation.x());
-      arm.tip().orientation().y(p.orientation.y());
-      arm.tip().orientation().z(p.orientation.z());
-      arm.tip().orientation().w(p.orientation.w());
-      arm.grasp(p.grasp);
+      to_msg(m.arms[a], arm.tip());
+      arm.grasp(m.arms[a].grasp);
     }
-    state_.run_level(static_cast<msg::RunLevel>(static_cast<int>(m.level)));
+    state_.run_level(msg_run_level(m.level));
     state_.valid(valid);
     out_.publish(state_);
   }

@@ -18,6 +18,7 @@
 
 #include <hubot/component.hpp>
 #include <hubot/envelope.hpp>
+#include <hubot/msg_eigen.hpp>
 #include <hubot/msgs.hpp>
 
 #include "hubot/execution/guidance.hpp"
@@ -39,9 +40,7 @@ class SimOperator : public Component {
         .output<msg::Pedals>("console/pedals", "default", "engage, collaborate")
         .param_bool("hubot", true, "press collaborate at the start (Hubot on); off: fully manual throughout")
         .param_int("seed", 100, "", {0, 1000000}, "its way of doing the task this trial")
-        .param_double("scale", 0.3, "", {0.01, 10.0}, "robot motion per master motion (as the arbiter's)")
-        .param_doubles("left_itp_to_robot", {0, 0, -1, -1, 0, 0, 0, 1, 0}, "", {-1.0, 1.0}, "as the arbiter's", 9)
-        .param_doubles("right_itp_to_robot", {0, 0, -1, 1, 0, 0, 0, -1, 0}, "", {-1.0, 1.0}, "as the arbiter's", 9)
+        .teleoperation_geometry()
         .param_double("gain", 6.0, "1/s", {0.1, 100.0}, "how quickly it corrects the tool toward its aim")
         .param_double("lookahead", 0.3, "s", {0.0, 5.0}, "how far ahead on its intended motion it aims")
         .param_double("hand_speed", 0.25, "m/s", {0.01, 2.0}, "fastest hand motion")
@@ -91,7 +90,7 @@ class SimOperator : public Component {
         PathPoint p;
         p.t = d.t(i);
         p.position = d.tool(i, static_cast<int>(a));
-        p.grasp = d.robot(i, static_cast<int>(a) * learning::kArmDims + 7);
+        p.grasp = learning::arm_pose(d.robot.row(i), static_cast<int>(a)).grasp;
         intent_[a].push_back(p);
       }
     end_t_ = intent_[0].back().t;
@@ -134,8 +133,7 @@ class SimOperator : public Component {
   void on_robot(const msg::RobotState& s) {
     if (!s.valid()) return;
     for (std::size_t a = 0; a < 2; ++a) {
-      const auto& p = s.arms()[a].tip().position();
-      const Eigen::Vector3d tool(p.x(), p.y(), p.z());
+      const Eigen::Vector3d tool = from_msg(s.arms()[a].tip().position());
       if (!raven_ii_envelope().tool_inside(tool.x(), tool.y(), tool.z())) return;  // not finite, or nowhere a tool can be
       if (seen_robot_ && started_) robot_[a] += (tool - tool_[a]).norm();
       tool_[a] = tool;
@@ -148,8 +146,7 @@ class SimOperator : public Component {
     if (!m.valid()) return;
     std::array<Eigen::Vector3d, 2> styluses;
     for (std::size_t a = 0; a < 2; ++a) {
-      const auto& p = m.masters()[a].stylus().position();
-      styluses[a] = Eigen::Vector3d(p.x(), p.y(), p.z());
+      styluses[a] = from_msg(m.masters()[a].stylus().position());
       // A stylus reading that is not finite, or nowhere a stylus can be, is not measured.
       if (!raven_ii_envelope().master.contains(styluses[a].x(), styluses[a].y(), styluses[a].z())) return;
     }
@@ -227,9 +224,7 @@ class SimOperator : public Component {
       for (int i = 0; i < 3; ++i) tremor_offset_[a][i] += -tremor_offset_[a][i] * dt / 0.05 + tremor_ * std::sqrt(2 * dt / 0.05) * normal_(rng_);
       const Eigen::Vector3d held = h + tremor_offset_[a];
       hand.button1(clutching_[a]);
-      hand.stylus().position().x(held.x());
-      hand.stylus().position().y(held.y());
-      hand.stylus().position().z(held.z());
+      to_msg(held, hand.stylus().position());
     }
     if (finished) {
       done_s_ = now;

@@ -13,7 +13,7 @@ add_library(hubot_learning SHARED
   src/model_file.cpp)
 add_library(hubot::learning ALIAS hubot_learning)
 target_include_directories(hubot_learning PUBLIC include)
-target_link_libraries(hubot_learning PUBLIC Eigen3::Eigen PRIVATE yaml-cpp hubot_core hubot_warnings)
+target_link_libraries(hubot_learning PUBLIC Eigen3::Eigen hubot_core PRIVATE yaml-cpp hubot_warnings)
 
 if(HUBOT_BUILD_TESTS)
   foreach(name learning hmm task_model)

@@ -22,43 +22,53 @@ ComponentSpec& ComponentSpec::port(std::string topic, std::string type_name, Por
   return *this;
 }
 
+ComponentSpec& ComponentSpec::teleoperation_geometry() {
+  param_double("scale", 0.3, "", {0.01, 10.0}, "robot motion per master motion");
+  param_doubles("left_itp_to_robot", {0, 0, -1, -1, 0, 0, 0, 1, 0}, "", {-1.0, 1.0},
+                "left arm: rotation ITP → robot frame, row-major (default the Raven's gold arm)", 9);
+  param_doubles("right_itp_to_robot", {0, 0, -1, 1, 0, 0, 0, -1, 0}, "", {-1.0, 1.0},
+                "right arm: rotation ITP → robot frame, row-major (default the Raven's green arm)", 9);
+  for (std::size_t i = params.size() - 3; i < params.size(); ++i) params[i].section = kTeleoperationSection;
+  return *this;
+}
+
 ComponentSpec& ComponentSpec::param_bool(std::string name, bool def, std::string what) {
-  params.push_back(ParamSpec{std::move(name), ParamType::kBool, def, "", {}, {}, {}, std::move(what), 0});
+  params.push_back(ParamSpec{std::move(name), ParamType::kBool, def, "", {}, {}, {}, std::move(what), 0, {}});
   return *this;
 }
 
 ComponentSpec& ComponentSpec::param_int(std::string name, std::int64_t def, std::string unit,
                                         Range range, std::string what) {
   params.push_back(ParamSpec{std::move(name), ParamType::kInt, def, std::move(unit), range.min,
-                             range.max, {}, std::move(what), 0});
+                             range.max, {}, std::move(what), 0, {}});
   return *this;
 }
 
 ComponentSpec& ComponentSpec::param_double(std::string name, double def, std::string unit,
                                            Range range, std::string what) {
   params.push_back(ParamSpec{std::move(name), ParamType::kDouble, def, std::move(unit), range.min,
-                             range.max, {}, std::move(what), 0});
+                             range.max, {}, std::move(what), 0, {}});
   return *this;
 }
 
 ComponentSpec& ComponentSpec::param_string(std::string name, std::string def, std::string what,
                                            std::vector<std::string> choices) {
   params.push_back(ParamSpec{std::move(name), ParamType::kString, std::move(def), "", {}, {},
-                             std::move(choices), std::move(what), 0});
+                             std::move(choices), std::move(what), 0, {}});
   return *this;
 }
 
 ComponentSpec& ComponentSpec::param_doubles(std::string name, std::vector<double> def,
                                             std::string unit, Range range, std::string what, std::size_t size) {
   params.push_back(ParamSpec{std::move(name), ParamType::kDoubleList, std::move(def),
-                             std::move(unit), range.min, range.max, {}, std::move(what), size});
+                             std::move(unit), range.min, range.max, {}, std::move(what), size, {}});
   return *this;
 }
 
 ComponentSpec& ComponentSpec::param_strings(std::string name, std::vector<std::string> def,
                                             std::string what) {
   params.push_back(ParamSpec{std::move(name), ParamType::kStringList, std::move(def), "", {}, {},
-                             {}, std::move(what), 0});
+                             {}, std::move(what), 0, {}});
   return *this;
 }
 

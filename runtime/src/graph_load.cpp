@@ -55,7 +55,7 @@ class Loader {
     }
     static const std::set<std::string> keys = {
         "graph", "description", "domain", "clock", "duration", "default_host", "args",
-        "qos_profiles", "qos_overrides", "external", "components"};
+        "qos_profiles", "qos_overrides", "external", "teleoperation", "components"};
     for (const auto& kv : root) {
       const auto key = kv.first.as<std::string>();
       if (!keys.count(key))
@@ -146,6 +146,16 @@ class Loader {
         for (const auto& kv : overrides)
           graph_.qos_overrides.push_back({resolve_topic(subst(kv.first), ns),
                                           substituted(kv.second), mark_of(kv.first, file)});
+      }
+    }
+    if (const auto geometry = root["teleoperation"]) {
+      if (!top) {
+        problem(mark_of(geometry, file), "'teleoperation' is the whole rig's: it goes in the graph file itself, not in an include");
+      } else if (!geometry.IsMap()) {
+        problem(mark_of(geometry, file), "'teleoperation' is a map of the rig's teleoperation parameters (scale, left_itp_to_robot, right_itp_to_robot)");
+      } else {
+        for (const auto& kv : geometry)
+          graph_.teleoperation.push_back({kv.first.as<std::string>(), substituted(kv.second), mark_of(kv.first, file)});
       }
     }
     if (const auto ext = root["external"]) {

@@ -9,6 +9,24 @@ void resolve(CheckedGraph& cg, const Catalog& catalog) {
   Graph& g = cg.graph;
   auto problem = [&](const Mark& m, const std::string& msg) { cg.problems.push_back({m, msg}); };
 
+  // The rig's teleoperation geometry, checked once against its one declaration.
+  static const ComponentSpec geometry = ComponentSpec(kTeleoperationSection, "").teleoperation_geometry();
+  std::map<std::string, ParamValue> shared;
+  for (const auto& s : g.teleoperation) {
+    const ParamSpec* ps = geometry.find_param(s.key);
+    if (!ps) {
+      std::set<std::string> names;
+      for (const auto& p : geometry.params) names.insert(p.name);
+      problem(s.mark, "'teleoperation' has no parameter '" + s.key + "' (it holds: " + join_names(names) + ")");
+      continue;
+    }
+    std::string err;
+    if (auto v = parse_param(*ps, s.value, err))
+      shared[s.key] = *v;
+    else
+      problem(s.mark, "teleoperation parameter '" + s.key + "' " + err);
+  }
+
   std::map<std::string, const ComponentEntry*> by_name;
   for (const auto& e : g.components) {
     if (!e.name.empty()) {
@@ -30,7 +48,10 @@ void resolve(CheckedGraph& cg, const Catalog& catalog) {
     rc.entry = &e;
     rc.plugin = plugin;
     rc.own_thread = e.own_thread.value_or(spec.own_thread);
-    for (const auto& p : spec.params) rc.params[p.name] = p.default_value;
+    for (const auto& p : spec.params) {
+      rc.params[p.name] = p.default_value;
+      if (auto it = shared.find(p.name); !p.section.empty() && it != shared.end()) rc.params[p.name] = it->second;
+    }
     for (const auto& s : e.params) {
       const ParamSpec* ps = spec.find_param(s.key);
       if (!ps) {
@@ -38,6 +59,11 @@ void resolve(CheckedGraph& cg, const Catalog& catalog) {
         for (const auto& p : spec.params) names.insert(p.name);
         problem(s.mark, who + " has no parameter '" + s.key + "' (parameters: " +
                             (names.empty() ? std::string("none") : join_names(names)) + ")");
+        continue;
+      }
+      if (!ps->section.empty()) {
+        problem(s.mark, "parameter '" + s.key + "' of " + who + " is the rig's " + ps->section +
+                            " geometry, one for every component: set it once under '" + ps->section + ":'");
         continue;
       }
       std::string err;

@@ -216,4 +216,44 @@ TEST(GraphLoad, ShippedLaunchConfigsAreValid) {
   }
 }
 
+// The teleoperation geometry: one section for the whole graph, read by every component that
+// declares it; a component entry that sets it (where the rig could disagree with itself) is
+// refused, as are a key the section does not hold and a value its declaration refuses.
+CheckedGraph commanders(const std::string& extra, const std::string& first_params = "{}") {
+  return check_graph_text("graph: g\n" + extra +
+                              "components:\n"
+                              "  - {name: a, type: test_commander, params: " + first_params + "}\n"
+                              "  - {name: b, type: test_commander, namespace: other}\n",
+                          "g.yaml", {}, catalog());
+}
+
+TEST(GraphCheck, TheTeleoperationGeometryIsSetOnceForEveryComponentThatDeclaresIt) {
+  const auto g = commanders("teleoperation:\n  scale: 0.5\n  left_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]\n");
+  ASSERT_TRUE(g.ok()) << g.problems[0].str();
+  ASSERT_EQ(g.components.size(), 2u);
+  for (const auto& c : g.components) {
+    EXPECT_EQ(std::get<double>(c.params.at("scale")), 0.5);
+    EXPECT_EQ(std::get<std::vector<double>>(c.params.at("left_itp_to_robot")),
+              (std::vector<double>{1, 0, 0, 0, -1, 0, 0, 0, -1}));
+    EXPECT_EQ(std::get<std::vector<double>>(c.params.at("right_itp_to_robot")),
+              (std::vector<double>{0, 0, -1, 1, 0, 0, 0, -1, 0})) << "the declaration's default";
+  }
+}
+
+TEST(GraphCheck, AComponentThatSetsTheTeleoperationGeometryItselfIsRefused) {
+  const auto g = commanders("", "{scale: 0.4}");
+  ASSERT_EQ(g.problems.size(), 1u);
+  EXPECT_EQ(g.problems[0].str(), "g.yaml:3:46: parameter 'scale' of component 'a' (test_commander) is the rig's "
+                                 "teleoperation geometry, one for every component: set it once under 'teleoperation:'");
+}
+
+TEST(GraphCheck, TheTeleoperationSectionHoldsOnlyItsParametersWithinTheirRanges) {
+  const auto g = commanders("teleoperation:\n  scaling: 0.5\n  scale: 50\n  right_itp_to_robot: [1, 0, 0]\n");
+  ASSERT_EQ(g.problems.size(), 3u);
+  EXPECT_THAT(g.problems[0].str(), StartsWith("g.yaml:3:3: 'teleoperation' has no parameter 'scaling' (it holds: "
+                                              "left_itp_to_robot, right_itp_to_robot, scale)"));
+  EXPECT_THAT(g.problems[1].str(), StartsWith("g.yaml:4:3: teleoperation parameter 'scale' "));
+  EXPECT_THAT(g.problems[2].str(), StartsWith("g.yaml:5:3: teleoperation parameter 'right_itp_to_robot' "));
+}
+
 }  // namespace

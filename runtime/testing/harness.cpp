@@ -99,9 +99,23 @@ std::string Harness::single_component_graph(const Catalog& catalog, const std::s
   if (!plugin)
     throw std::invalid_argument("unknown component type '" + type + "' (available: " +
                                 catalog.type_list() + ")");
-  YAML::Node params = YAML::Load(params_yaml);
+  // The component's own parameters, and those of a graph-level section (the teleoperation
+  // geometry), which go there.
+  const YAML::Node given = YAML::Load(params_yaml);
+  YAML::Node params(YAML::NodeType::Map);
+  std::map<std::string, YAML::Node> sections;
+  if (given.IsMap())
+    for (const auto& kv : given) {
+      const auto key = kv.first.as<std::string>();
+      const ParamSpec* ps = plugin->spec.find_param(key);
+      if (ps && !ps->section.empty())
+        sections[ps->section][key] = kv.second;
+      else
+        params[key] = kv.second;
+    }
   YAML::Emitter out;
   out << YAML::BeginMap << YAML::Key << "graph" << YAML::Value << "harness";
+  for (const auto& [section, values] : sections) out << YAML::Key << section << YAML::Value << values;
   out << YAML::Key << "external" << YAML::Value << YAML::BeginSeq;
   for (const auto& p : plugin->spec.ports)
     if (p.direction == PortDirection::kInput) out << p.topic;

@@ -111,7 +111,10 @@ TEST(Arbiter, ItsCycleDoesNotAllocateWhileLandmarksReAnchorThePath) {
     }
   };
   h->process().start();
-  feed(1500ms);  // start-up: discovery, the rings, histories and the first paths warm
+  // Start-up: until the other process hears the outputs (discovery may be slow on a loaded
+  // machine), then a second more for the rings, histories and first paths to warm.
+  for (int i = 0; i < 100 && !(commands > 0); ++i) feed(100ms);
+  feed(1000ms);
   const int commands_before = commands;
   const std::uint64_t paths_before = counter(h->process(), "guiding paths taken");
   hubot::testing::AllocationCounter allocations("arbiter");

@@ -86,7 +86,10 @@ TEST(HapticRenderer, ItsLoopDoesNotAllocateAfterStartUp) {
     }
   };
   h->process().start();
-  feed(1500ms);  // start-up: discovery, first deliveries, the rings and histories warm
+  // Start-up: until the other process hears the outputs (discovery may be slow on a loaded
+  // machine), then a second more for the rings, histories and first paths to warm.
+  for (int i = 0; i < 100 && !(masters > 0 && forces > 0); ++i) feed(100ms);
+  feed(1000ms);
   const int masters_before = masters, forces_before = forces;
   hubot::testing::AllocationCounter counter("renderer");  // own threads carry their component's name
   counter.start();

@@ -8,6 +8,7 @@
 
 #include "hubot/learning/generator.hpp"
 #include "hubot/learning/task_model.hpp"
+#include "hubot/msg_eigen.hpp"
 #include "hubot/msgs.hpp"
 #include "hubot/testing/harness.hpp"
 
@@ -23,15 +24,9 @@ msg::RobotState state_of(const Demonstration& d, Eigen::Index i) {
   s.run_level(msg::RUN_LEVEL_PEDAL_DOWN);
   for (int arm = 0; arm < 2; ++arm) {
     auto& a = s.arms()[static_cast<std::size_t>(arm)];
-    const int c = arm * kArmDims;
-    a.tip().position().x(d.robot(i, c));
-    a.tip().position().y(d.robot(i, c + 1));
-    a.tip().position().z(d.robot(i, c + 2));
-    a.tip().orientation().x(d.robot(i, c + 3));
-    a.tip().orientation().y(d.robot(i, c + 4));
-    a.tip().orientation().z(d.robot(i, c + 5));
-    a.tip().orientation().w(d.robot(i, c + 6));
-    a.grasp(d.robot(i, c + 7));
+    const ArmPose p = arm_pose(d.robot.row(i), arm);
+    to_msg(p, a.tip());
+    a.grasp(p.grasp);
   }
   return s;
 }

@@ -93,7 +93,10 @@ TEST(RavenBridge, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
     }
   };
   h->process().start();
-  feed(1500ms);  // start-up: the link comes up, rings and histories warm
+  // Start-up: until the other process hears the outputs (discovery may be slow on a loaded
+  // machine), then a second more for the rings, histories and first paths to warm.
+  for (int i = 0; i < 100 && !(states_heard > 0); ++i) feed(100ms);
+  feed(1000ms);
   const std::uint64_t states_before = counted(h->process(), "states");
   const int heard_before = states_heard;
   hubot::testing::AllocationCounter allocations("bridge");

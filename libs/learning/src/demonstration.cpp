@@ -77,20 +77,21 @@ std::string implausible(std::array<double, 1 + kRobotDims + kVisionDims>& row, c
            std::to_string(kMaxSampleGap) + " s)";
   }
   for (std::size_t a = 0; a < 2; ++a) {
-    const std::size_t c = 1 + 8 * a;
+    const auto c = static_cast<std::size_t>(1 + arm_column(static_cast<int>(a)));  // after t
     if (!env.tool_inside(row[c], row[c + 1], row[c + 2])) {
       column = c;
       return "the tool is outside the robot's workspace";
     }
-    const double norm = std::sqrt(row[c + 3] * row[c + 3] + row[c + 4] * row[c + 4] + row[c + 5] * row[c + 5] + row[c + 6] * row[c + 6]);
+    const std::size_t q = c + ArmColumns::kOrientation;
+    const double norm = std::sqrt(row[q] * row[q] + row[q + 1] * row[q + 1] + row[q + 2] * row[q + 2] + row[q + 3] * row[q + 3]);
     if (std::abs(norm - 1.0) > kQuaternionTolerance) {
-      column = c + 6;
+      column = c + ArmColumns::kQw;
       return "the orientation is not a unit quaternion (norm " + std::to_string(norm) + ", tolerance " +
              std::to_string(kQuaternionTolerance) + ")";
     }
-    for (std::size_t k = 3; k < 7; ++k) row[c + k] /= norm;
-    if (!env.jaw_inside(row[c + 7])) {
-      column = c + 7;
+    for (std::size_t k = 0; k < 4; ++k) row[q + k] /= norm;
+    if (!env.jaw_inside(row[c + ArmColumns::kGrasp])) {
+      column = c + ArmColumns::kGrasp;
       return "the jaw angle is out of range (" + std::to_string(env.jaw_min) + " to " + std::to_string(env.jaw_max) + " rad)";
     }
   }

@@ -107,13 +107,9 @@ Demonstration render(const Tracks& tr, const Eigen::Vector3d& s2, const Eigen::V
       // Tool pointing down, rolled by yaw: a smooth orientation that changes with the task.
       const Eigen::Quaterniond q(Eigen::AngleAxisd(k.yaw, Eigen::Vector3d::UnitZ()) *
                                  Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
-      const int c = arm * kArmDims;
-      for (int j = 0; j < 3; ++j) d.robot(i, c + j) = k.p(j) + noise(robot_noise);
-      d.robot(i, c + 3) = q.x();
-      d.robot(i, c + 4) = q.y();
-      d.robot(i, c + 5) = q.z();
-      d.robot(i, c + 6) = q.w();
-      d.robot(i, c + 7) = k.grasp;
+      ArmPose measured{k.p, q, k.grasp};
+      for (int j = 0; j < 3; ++j) measured.position(j) += noise(robot_noise);
+      put_arm_pose(d.robot.row(i), arm, measured);
       for (int j = 0; j < 3; ++j) d.vision(i, arm * 3 + j) = k.p(j) + noise(vision_noise);
     }
     for (int j = 0; j < 3; ++j) {

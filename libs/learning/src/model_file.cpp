@@ -255,14 +255,14 @@ TaskModel parse_task_model(const std::string& text, const std::string& name) {
         r.fail(path["grasp_variance"][static_cast<std::size_t>(i)], e + ".path.grasp_variance" + at, "a variance is negative");
       const YAML::Node where = path["mean"][static_cast<std::size_t>(i)];
       for (int arm = 0; arm < 2; ++arm) {
-        const int c = 8 * arm;
+        const int c = arm_column(arm) + ArmColumns::kPosition;
         // Positions are relative to the arm's anchor: within the workspace's extent of it.
         if (s.path.row(i).segment(c, 3).cwiseAbs().maxCoeff() > kMaxRelativePosition)
           r.fail(where, e + ".path.mean" + at, "a position is further than " + std::to_string(kMaxRelativePosition) + " m from its anchor");
-        const double norm = s.path.row(i).segment(c + 3, 4).norm();
+        const double norm = s.path.row(i).segment(arm_column(arm) + ArmColumns::kOrientation, 4).norm();
         if (std::abs(norm - 1.0) > kQuaternionTolerance)
           r.fail(where, e + ".path.mean" + at, "the orientation is not a unit quaternion (norm " + std::to_string(norm) + ")");
-        if (!env.jaw_inside(s.path(i, c + 7))) r.fail(where, e + ".path.mean" + at, "a jaw angle is out of range");
+        if (!env.jaw_inside(s.path(i, arm_column(arm) + ArmColumns::kGrasp))) r.fail(where, e + ".path.mean" + at, "a jaw angle is out of range");
         if (i > 0 && (s.path.row(i).segment(c, 3) - s.path.row(i - 1).segment(c, 3)).norm() > env.path_step)
           r.fail(where, e + ".path.mean" + at, "a step of " + std::to_string((s.path.row(i).segment(c, 3) - s.path.row(i - 1).segment(c, 3)).norm() * 1e3) +
                                                " mm from the point before (at most " + std::to_string(env.path_step * 1e3) + " mm)");

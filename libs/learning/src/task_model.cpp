@@ -163,9 +163,10 @@ TaskModel learn(const std::vector<Demonstration>& input, const LearnOptions& o) 
       const auto& c = reg.covariance[static_cast<std::size_t>(i)];
       std::array<Eigen::Matrix3d, 2> pc;
       for (int arm = 0; arm < 2; ++arm) {
-        const Eigen::Matrix3d b = c.block<3, 3>(arm * kArmDims, arm * kArmDims);
+        const int at = arm_column(arm) + ArmColumns::kPosition, grasp = arm_column(arm) + ArmColumns::kGrasp;
+        const Eigen::Matrix3d b = c.block<3, 3>(at, at);
         pc[static_cast<std::size_t>(arm)] = 0.5 * (b + b.transpose());
-        sm.grasp_variance(i, arm) = c(arm * kArmDims + 7, arm * kArmDims + 7);
+        sm.grasp_variance(i, arm) = c(grasp, grasp);
       }
       sm.position_covariance.push_back(pc);
     }
@@ -180,15 +181,15 @@ void check_guiding_path(const std::vector<GuidingPoint>& path) {
   const RigEnvelope& env = raven_ii_envelope();
   for (std::size_t i = 0; i < path.size(); ++i)
     for (int arm = 0; arm < 2; ++arm) {
-      const int c = arm * 8;
-      const auto& x = path[i].x;
+      const ArmPose p = arm_pose(path[i].x, arm);
       const std::string where = "the guiding path, surgeme " + std::to_string(path[i].surgeme) + ", point " + std::to_string(i) +
                                 ", " + (arm == 0 ? "left" : "right") + " arm";
-      if (!env.tool_inside(x(c), x(c + 1), x(c + 2)))
-        throw DataError(where + ": (" + std::to_string(x(c)) + ", " + std::to_string(x(c + 1)) + ", " + std::to_string(x(c + 2)) +
+      const Eigen::Vector3d& x = p.position;
+      if (!env.tool_inside(x.x(), x.y(), x.z()))
+        throw DataError(where + ": (" + std::to_string(x.x()) + ", " + std::to_string(x.y()) + ", " + std::to_string(x.z()) +
                         ") m is outside the robot's workspace");
-      if (!env.jaw_inside(x(c + 7))) throw DataError(where + ": the jaw angle is out of range");
-      if (i > 0 && (x.segment<3>(c) - path[i - 1].x.segment<3>(c)).norm() > env.path_step)
+      if (!env.jaw_inside(p.grasp)) throw DataError(where + ": the jaw angle is out of range");
+      if (i > 0 && (x - arm_pose(path[i - 1].x, arm).position).norm() > env.path_step)
         throw DataError(where + ": a step of more than " + std::to_string(env.path_step * 1e3) + " mm from the point before");
     }
 }

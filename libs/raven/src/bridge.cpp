@@ -13,7 +13,7 @@ bool finite(const ArmPose& p) {
          p.orientation.coeffs().norm() > 0.5;
 }
 
-bool finite(const Step& s) {
+bool finite(const ArmStep& s) {
   return s.dp.allFinite() && s.dq.coeffs().allFinite() && std::isfinite(s.dgrasp) && s.dq.coeffs().norm() > 0.5;
 }
 
@@ -174,7 +174,7 @@ void RavenCommander::command_absolute(const std::array<std::optional<ArmPose>, 2
   }
 }
 
-void RavenCommander::command_increment(const std::array<std::optional<Step>, 2>& steps, double now_s) {
+void RavenCommander::command_increment(const std::array<std::optional<ArmStep>, 2>& steps, double now_s) {
   if (!incremental_) {
     incremental_ = true;
     hold_all();
@@ -194,7 +194,7 @@ void RavenCommander::command_increment(const std::array<std::optional<Step>, 2>&
       g.moved_s = now_s;
       g.active = true;
     }
-    Step step = *s;
+    ArmStep step = *s;
     step.dq.normalize();
     const ArmPose before = g.to;
     g.to = apply(g.to, step);
@@ -250,7 +250,7 @@ Packet RavenCommander::next_packet(double now_s) {
       // packet the Raven did not apply, or a clamp, and the estimate follows the measurement.
       e = interpolate(e, measured_.arms[a], drift);
     }
-    const Step s = step_toward(e, goal, inner_caps_);
+    const ArmStep s = step_toward(e, goal, inner_caps_);
     const Eigen::Vector3d dp_itp = to_itp(arm, s.dp);
     const Eigen::Quaterniond dq_itp = to_itp(arm, s.dq);
     p.delx[a] = static_cast<std::int32_t>(std::lround(dp_itp.x() * 1e6));
@@ -262,7 +262,7 @@ Packet RavenCommander::next_packet(double now_s) {
     p.qw[a] = dq_itp.w();
     p.grasp[a] = static_cast<std::int32_t>(std::lround(s.dgrasp * 1e3));
     // The estimate moves by exactly what the Raven will do with these numbers.
-    Step sent;
+    ArmStep sent;
     sent.dp = to_arm(arm, Eigen::Vector3d(p.delx[a], p.dely[a], p.delz[a]) * 1e-6);
     sent.dq = to_arm(arm, dq_itp);
     sent.dgrasp = p.grasp[a] * 1e-3;

@@ -129,8 +129,8 @@ Eigen::Quaterniond to_itp(int arm, const Eigen::Quaterniond& q) {
   return Eigen::Quaterniond(m.transpose() * q.toRotationMatrix() * m).normalized();
 }
 
-Step step_toward(const ArmPose& from, const ArmPose& to, const Caps& caps) {
-  Step s;
+ArmStep step_toward(const ArmPose& from, const ArmPose& to, const Caps& caps) {
+  ArmStep s;
   const Eigen::Vector3d d = to.position - from.position;
   const double n = d.norm();
   s.dp = n > caps.position_m ? d * (caps.position_m / n) : d;
@@ -144,7 +144,7 @@ Step step_toward(const ArmPose& from, const ArmPose& to, const Caps& caps) {
   return s;
 }
 
-ArmPose apply(const ArmPose& p, const Step& s) {
+ArmPose apply(const ArmPose& p, const ArmStep& s) {
   ArmPose out;
   out.position = p.position + s.dp;
   out.orientation = (s.dq * p.orientation).normalized();

@@ -45,7 +45,7 @@ void SimulatedRaven::receive(std::span<const std::uint8_t> datagram, double now_
     Eigen::Quaterniond dq_itp(p.qw[a], p.qx[a], p.qy[a], p.qz[a]);
     // An all-zero quaternion is "no rotation" (keep-alive packets).
     if (dq_itp.coeffs().squaredNorm() < 1e-24) dq_itp = Eigen::Quaterniond::Identity();
-    Step s;
+    ArmStep s;
     s.dp = to_arm(arm, dp_itp);
     s.dq = to_arm(arm, dq_itp.normalized());
     s.dgrasp = p.grasp[a] * 1e-3;

@@ -171,12 +171,12 @@ TEST(RavenBridge, TeleoperationIncrementsAddUpAndPedalUpIsAClutch) {
   l.run(0.01);
   // The first commands engage the Raven (pedal-down); increments count from then on.
   for (int i = 0; i < 5; ++i) {
-    l.bridge.command_increment({std::nullopt, Step{}}, l.t);
+    l.bridge.command_increment({std::nullopt, ArmStep{}}, l.t);
     l.cycle();
   }
   ASSERT_EQ(l.raven.run_level(), RunLevel::kPedalDown);
   const Eigen::Vector3d p0 = l.raven.pose()[kGreen].position;
-  Step s;
+  ArmStep s;
   s.dp = Eigen::Vector3d(0, 0, 20e-6);
   s.dgrasp = 0.001;
   for (int i = 0; i < 500; ++i) {  // 1 cm up, 0.5 rad of jaw
@@ -198,7 +198,7 @@ TEST(RavenBridge, TeleoperationIncrementsAddUpAndPedalUpIsAClutch) {
   EXPECT_EQ(l.raven.run_level(), RunLevel::kPedalUp);
   l.bridge.set_pedal(true);
   for (int i = 0; i < 100; ++i) {
-    l.bridge.command_increment({std::nullopt, Step{}}, l.t);
+    l.bridge.command_increment({std::nullopt, ArmStep{}}, l.t);
     l.cycle();
   }
   EXPECT_LT((l.raven.pose()[kGreen].position - (p0 + Eigen::Vector3d(0, 0, 0.01))).norm(), 2e-6);

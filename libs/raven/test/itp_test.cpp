@@ -159,7 +159,7 @@ TEST(ItpSteps, LargeJumpsAreCappedAndTheTargetIsReachedContinuously) {
   double previous_distance = 1e9;
   while ((p.position - to.position).norm() > 1e-12 || p.orientation.angularDistance(to.orientation) > 1e-9 ||
          std::abs(p.grasp - to.grasp) > 1e-12) {
-    const Step s = step_toward(p, to, caps);
+    const ArmStep s = step_toward(p, to, caps);
     ASSERT_LE(s.dp.norm(), caps.position_m * (1 + 1e-12));
     ASSERT_LE(Eigen::AngleAxisd(s.dq).angle(), caps.rotation_rad * (1 + 1e-12));
     ASSERT_LE(std::abs(s.dgrasp), caps.grasp_rad * (1 + 1e-12));

@@ -57,7 +57,13 @@ struct ParamSpec {
   std::vector<std::string> choices;  ///< allowed values of a string; empty = any
   std::string description;
   std::size_t size = 0;              ///< elements a list must have (a point, a rotation); 0 = any
+  /// Set once for the whole graph, under this graph-level section (e.g. "teleoperation"),
+  /// never by a component entry; empty: the component entry's own parameter.
+  std::string section;
 };
+
+/// The graph-level section of the rig's teleoperation geometry, and what it holds.
+inline constexpr const char* kTeleoperationSection = "teleoperation";
 
 /// Inclusive range of a numeric parameter.
 struct Range {
@@ -113,6 +119,12 @@ struct ComponentSpec {
   ComponentSpec& param_doubles(std::string name, std::vector<double> def, std::string unit,
                                Range range, std::string what, std::size_t size = 0);
   ComponentSpec& param_strings(std::string name, std::vector<std::string> def, std::string what);
+  /// The rig's teleoperation geometry, for a component that maps master motion to robot
+  /// motion: `scale` (robot motion per master motion) and each arm's rotation from the ITP
+  /// frame to the robot's (`left_itp_to_robot`, `right_itp_to_robot`, row-major, the Raven's
+  /// gold and green arms by default). Declared here once for every such component, and set
+  /// once per graph under `teleoperation:`, so the rig cannot disagree with itself.
+  ComponentSpec& teleoperation_geometry();
   ComponentSpec& run_on_own_thread(ThreadPriority p = ThreadPriority::kNormal) {
     own_thread = true;
     priority = p;

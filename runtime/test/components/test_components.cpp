@@ -101,7 +101,8 @@ class Commander : public Component {
  public:
   static ComponentSpec spec() {
     return ComponentSpec("test_commander", "Sends robot commands")
-        .output<msg::RobotCommand>("robot/command", "command", "absolute targets");
+        .output<msg::RobotCommand>("robot/command", "command", "absolute targets")
+        .teleoperation_geometry();  // as a component that maps masters to the robot
   }
   explicit Commander(Context& ctx) : out_(ctx.publisher<msg::RobotCommand>("robot/command")) {
     ctx.timer(std::chrono::milliseconds(10), [this] { out_.publish(msg::RobotCommand()); }, "send");

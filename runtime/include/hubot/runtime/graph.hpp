@@ -64,6 +64,8 @@ struct Graph {
   std::map<std::string, QosProfile> profiles;  ///< built-in and graph-defined
   std::vector<ComponentEntry::Setting> qos_overrides;  ///< key: topic
   std::vector<ComponentEntry::Setting> external;       ///< key: topic
+  /// The rig's teleoperation geometry (`teleoperation:`), for every component that declares it.
+  std::vector<ComponentEntry::Setting> teleoperation;  ///< key: parameter
   std::vector<ComponentEntry> components;
 };
 

@@ -18,12 +18,6 @@
 
 namespace hubot::execution {
 
-struct ArmPose {
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
-  double grasp = 0;
-};
-
 struct ArbiterOptions {
   SearchOptions search;
   double scale = 0.3;                  ///< robot motion per master motion

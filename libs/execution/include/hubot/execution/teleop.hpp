@@ -12,7 +12,12 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "hubot/pose.hpp"
+
 namespace hubot::execution {
+
+using hubot::ArmPose;  // hubot/pose.hpp: one pose and one step for every library
+using hubot::ArmStep;
 
 /// Touch frame (Geomagic Touch): X to the user's right, Y up, Z toward the user.
 /// ITP frame: X away from the surgeon, Y to the right, Z down. ITP = touch_to_itp() · touch.
@@ -30,13 +35,6 @@ struct ArmFrames {
 /// A rotation given as 9 numbers, row-major (a parameter); throws std::invalid_argument naming
 /// `what` unless it is a proper rotation.
 Eigen::Matrix3d rotation_from_row_major(const std::vector<double>& v, const std::string& what);
-
-/// One arm's motion step for the robot: position [m], rotation (applied as q = dq · q), jaw [rad].
-struct ArmStep {
-  Eigen::Vector3d dp = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond dq = Eigen::Quaterniond::Identity();
-  double dgrasp = 0;
-};
 
 /// One master's stylus as the device reports it.
 struct Stylus {

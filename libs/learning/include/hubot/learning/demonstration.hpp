@@ -10,6 +10,8 @@
 
 #include <Eigen/Core>
 
+#include "hubot/pose.hpp"
+
 namespace hubot::learning {
 
 /// Column layout of a demonstration, as in the CSV header (after `t`).
@@ -18,6 +20,45 @@ inline constexpr int kVisionDims = 12;
 inline constexpr int kArmDims = 8;  // x, y, z, qx, qy, qz, qw, grasp
 inline constexpr int kLeft = 0;
 inline constexpr int kRight = 1;
+
+/// Where an arm's values sit among its kArmDims columns of a robot row (the left arm's
+/// columns first, then the right arm's): position x, y, z; orientation qx, qy, qz, qw; jaw.
+struct ArmColumns {
+  static constexpr int kPosition = 0;
+  static constexpr int kOrientation = 3;
+  static constexpr int kQw = 6;
+  static constexpr int kGrasp = 7;
+};
+static_assert(ArmColumns::kGrasp + 1 == kArmDims && 2 * kArmDims == kRobotDims, "the 16-D robot row");
+
+/// The first column of `arm` (kLeft or kRight) in a robot row.
+constexpr int arm_column(int arm) { return arm * kArmDims; }
+
+/// `arm`'s pose in a robot row — of a demonstration, a path, a regression mean — with its
+/// orientation as stored (not normalised).
+template <class Row>
+ArmPose arm_pose(const Row& row, int arm) {
+  const int c = arm_column(arm);
+  ArmPose p;
+  p.position = Eigen::Vector3d(row(c + ArmColumns::kPosition), row(c + ArmColumns::kPosition + 1),
+                               row(c + ArmColumns::kPosition + 2));
+  p.orientation = Eigen::Quaterniond(row(c + ArmColumns::kQw), row(c + ArmColumns::kOrientation),
+                                     row(c + ArmColumns::kOrientation + 1), row(c + ArmColumns::kOrientation + 2));
+  p.grasp = row(c + ArmColumns::kGrasp);
+  return p;
+}
+
+/// Writes `arm`'s pose into a robot row.
+template <class Row>
+void put_arm_pose(Row&& row, int arm, const ArmPose& p) {
+  const int c = arm_column(arm);
+  for (int j = 0; j < 3; ++j) row(c + ArmColumns::kPosition + j) = p.position(j);
+  row(c + ArmColumns::kOrientation) = p.orientation.x();
+  row(c + ArmColumns::kOrientation + 1) = p.orientation.y();
+  row(c + ArmColumns::kOrientation + 2) = p.orientation.z();
+  row(c + ArmColumns::kQw) = p.orientation.w();
+  row(c + ArmColumns::kGrasp) = p.grasp;
+}
 /// Vision markers: 0 left tool, 1 right tool, 2 and 3 the site landmarks.
 inline constexpr int kMarkers = 4;
 
@@ -33,7 +74,7 @@ struct Demonstration {
   Eigen::Index size() const { return t.size(); }
   /// Tool tip position of `arm` at sample i [m] (robot data).
   Eigen::Vector3d tool(Eigen::Index i, int arm) const {
-    return robot.row(i).segment<3>(arm * kArmDims).transpose();
+    return robot.row(i).segment<3>(arm_column(arm) + ArmColumns::kPosition).transpose();
   }
   /// Marker m at sample i [m] (vision data).
   Eigen::Vector3d marker(Eigen::Index i, int m) const {

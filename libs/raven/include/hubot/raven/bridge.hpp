@@ -49,7 +49,7 @@ class RavenCommander {
   /// Absolute targets per arm in its base frame (nullopt: hold that arm), at `now_s`.
   void command_absolute(const std::array<std::optional<ArmPose>, 2>& targets, double now_s);
   /// Teleoperation increments per arm in its base frame (nullopt: hold that arm).
-  void command_increment(const std::array<std::optional<Step>, 2>& steps, double now_s);
+  void command_increment(const std::array<std::optional<ArmStep>, 2>& steps, double now_s);
   /// A datagram on the state port that did not come from the Raven's address and port.
   void refuse_sender() { reject(Refusal::kNotFromRaven); }
   /// The surgeon's engage pedal (down: the robot may move).

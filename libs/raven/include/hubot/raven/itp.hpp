@@ -14,7 +14,12 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "hubot/pose.hpp"
+
 namespace hubot::raven {
+
+using hubot::ArmPose;  // hubot/pose.hpp: one pose and one step for every library
+using hubot::ArmStep;
 
 inline constexpr std::size_t kPacketSize = 124;
 inline constexpr std::uint16_t kCommandPort = 36000;  ///< master → Raven
@@ -95,25 +100,10 @@ struct Caps {
   double grasp_rad = 0.05;
 };
 
-/// One arm's pose in its base frame.
-struct ArmPose {
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();        ///< [m]
-  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
-  double grasp = 0;                                          ///< [rad]
-};
-
-/// One packet's motion of one arm, in its base frame: position step, rotation step applied as
-/// `Q = dq · Q`, grasp step.
-struct Step {
-  Eigen::Vector3d dp = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond dq = Eigen::Quaterniond::Identity();
-  double dgrasp = 0;
-};
-
 /// The step from `from` toward `to`: straight on position, along the slerp arc on orientation,
 /// each part scaled down to its cap (never above it), reaching `to` when it is within the caps.
-Step step_toward(const ArmPose& from, const ArmPose& to, const Caps& caps);
+ArmStep step_toward(const ArmPose& from, const ArmPose& to, const Caps& caps);
 /// `pose` after `step` (what the Raven does with an applied increment).
-ArmPose apply(const ArmPose& pose, const Step& step);
+ArmPose apply(const ArmPose& pose, const ArmStep& step);
 
 }  // namespace hubot::raven

@@ -1,0 +1,40 @@
+// Messages ↔ Eigen in one place: the vectors, quaternions and poses of hubot::msg and the
+// Eigen types and arm poses (hubot/pose.hpp) the libraries use. Header-only; include it where
+// a component turns samples into library calls and back.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "hubot/msgs.hpp"
+#include "hubot/pose.hpp"
+
+namespace hubot {
+
+inline Eigen::Vector3d from_msg(const msg::Vector3& v) { return {v.x(), v.y(), v.z()}; }
+/// As sent (not normalised).
+inline Eigen::Quaterniond from_msg(const msg::Quaternion& q) { return {q.w(), q.x(), q.y(), q.z()}; }
+/// A tool's pose and its jaw.
+inline ArmPose from_msg(const msg::Pose& p, double grasp) {
+  return ArmPose{from_msg(p.position()), from_msg(p.orientation()), grasp};
+}
+
+inline void to_msg(const Eigen::Vector3d& v, msg::Vector3& out) {
+  out.x(v.x());
+  out.y(v.y());
+  out.z(v.z());
+}
+inline void to_msg(const Eigen::Quaterniond& q, msg::Quaternion& out) {
+  out.x(q.x());
+  out.y(q.y());
+  out.z(q.z());
+  out.w(q.w());
+}
+inline void to_msg(const Eigen::Vector3d& position, const Eigen::Quaterniond& orientation, msg::Pose& out) {
+  to_msg(position, out.position());
+  to_msg(orientation, out.orientation());
+}
+/// The pose part of an arm pose (the jaw goes in a field of its own).
+inline void to_msg(const ArmPose& a, msg::Pose& out) { to_msg(a.position, a.orientation, out); }
+
+}  // namespace hubot
