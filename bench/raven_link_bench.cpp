@@ -71,7 +71,7 @@ Figures raw_udp(double seconds) {
       if (::poll(&pfd, 1, 10) <= 0) continue;
       for (long n; (n = raven.receive(buf)) >= 0;) {
         received.fetch_add(1);
-        raven.send_to("127.0.0.1", master.port(), std::span(buf).first(static_cast<std::size_t>(n)));
+        raven.send_to(hubot::raven::Sender{hubot::raven::kLoopback, master.port()}, std::span(buf).first(static_cast<std::size_t>(n)));
       }
     }
   });
@@ -94,7 +94,7 @@ Figures raw_udp(double seconds) {
     if (s < count && now >= next) {
       p.sequence = ++s;
       sent_at[s - 1] = ns();
-      master.send_to("127.0.0.1", raven.port(), hubot::raven::encode(p));
+      master.send_to(hubot::raven::Sender{hubot::raven::kLoopback, raven.port()}, hubot::raven::encode(p));
       next += 1'000'000;
       continue;
     }

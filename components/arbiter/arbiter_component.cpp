@@ -50,18 +50,31 @@ constexpr std::optional<std::pair<Request, const char*>> request_of(msg::Arbiter
   return std::nullopt;
 }
 
+// The ports, each declared once: spec() and the Context use the same descriptor, so a
+// port's topic and type cannot disagree.
+namespace port {
+constexpr Input<msg::ArbiterRequest> arbiter_request{"arbiter/request"};
+constexpr Output<msg::ArbiterState> arbiter_state{"arbiter/state"};
+constexpr Input<msg::Pedals> console_pedals{"console/pedals"};
+constexpr Input<msg::GuidingPath> learner_guiding_path{"learner/guiding_path"};
+constexpr Input<msg::MasterState> masters_measured_cp{"masters/measured_cp"};
+constexpr Input<msg::RobotState> robot_measured_cp{"robot/measured_cp"};
+constexpr Output<msg::RobotCommand> robot_servo_cp{"robot/servo_cp"};
+constexpr Input<msg::Landmarks> vision_landmarks{"vision/landmarks"};
+}  // namespace port
+
 class ArbiterComponent : public Component {
  public:
   static ComponentSpec spec() {
     return ComponentSpec("arbiter", "The three collaboration modes: fully manual, haptic guidance, automated")
-        .input<msg::RobotState>("robot/measured_cp", "sensor", "state of both arms")
-        .input<msg::MasterState>("masters/measured_cp", "sensor", "both haptic masters")
-        .input<msg::Pedals>("console/pedals", "default", "takeover, collaborate, step back")
-        .optional_input<msg::GuidingPath>("learner/guiding_path", "latched", "the learned path, anchored")
-        .optional_input<msg::Landmarks>("vision/landmarks", "sensor", "site landmarks (ids 2 and 3)")
-        .optional_input<msg::ArbiterRequest>("arbiter/request", "default", "record the motion in situ, replay it (fully manual)")
-        .output<msg::RobotCommand>("robot/servo_cp", "command", "increments (manual) or absolute targets (automated)")
-        .output<msg::ArbiterState>("arbiter/state", "sensor", "mode, path index and target per arm")
+        .input(port::robot_measured_cp, "sensor", "state of both arms")
+        .input(port::masters_measured_cp, "sensor", "both haptic masters")
+        .input(port::console_pedals, "default", "takeover, collaborate, step back")
+        .optional_input(port::learner_guiding_path, "latched", "the learned path, anchored")
+        .optional_input(port::vision_landmarks, "sensor", "site landmarks (ids 2 and 3)")
+        .optional_input(port::arbiter_request, "default", "record the motion in situ, replay it (fully manual)")
+        .output(port::robot_servo_cp, "command", "increments (manual) or absolute targets (automated)")
+        .output(port::arbiter_state, "sensor", "mode, path index and target per arm")
         .param_string("model", "", "task model file to anchor on the site landmarks (else the learner's path)")
         .param_int("window", 30, "", {1, 10000}, "points searched ahead on the path (w)")
         .param_double("grasp_weight", 2.0, "", {0.0, 100.0}, "weight of the grasp in the search distance")
@@ -74,18 +87,18 @@ class ArbiterComponent : public Component {
 
   explicit ArbiterComponent(Context& ctx)
       : ctx_(ctx),
-        commands_(ctx.publisher<msg::RobotCommand>("robot/servo_cp")),
-        states_(ctx.publisher<msg::ArbiterState>("arbiter/state")),
+        commands_(ctx.publisher(port::robot_servo_cp)),
+        states_(ctx.publisher(port::arbiter_state)),
         arbiter_(options(ctx)) {
     if (const std::string file = ctx.param<std::string>("model"); !file.empty()) model_ = learning::load_task_model(file);
-    ctx.subscribe<msg::RobotState>("robot/measured_cp", [this](const msg::RobotState& s) { on_robot(s); });
-    ctx.subscribe<msg::MasterState>("masters/measured_cp", [this](const msg::MasterState& s) { on_masters(s); });
-    ctx.subscribe<msg::Pedals>("console/pedals", [this](const msg::Pedals& p) {
+    ctx.subscribe(port::robot_measured_cp, [this](const msg::RobotState& s) { on_robot(s); });
+    ctx.subscribe(port::masters_measured_cp, [this](const msg::MasterState& s) { on_masters(s); });
+    ctx.subscribe(port::console_pedals, [this](const msg::Pedals& p) {
       arbiter_.pedals(p.takeover(), p.collaborate(), p.step_back());
     });
-    ctx.subscribe_slow<msg::GuidingPath>("learner/guiding_path", [this](const msg::GuidingPath& p) { on_path(p); });
-    ctx.subscribe_slow<msg::Landmarks>("vision/landmarks", [this](const msg::Landmarks& l) { on_landmarks(l); });
-    ctx.subscribe<msg::ArbiterRequest>("arbiter/request", [this](const msg::ArbiterRequest& r) { on_request(r); });
+    ctx.subscribe_slow(port::learner_guiding_path, [this](const msg::GuidingPath& p) { on_path(p); });
+    ctx.subscribe_slow(port::vision_landmarks, [this](const msg::Landmarks& l) { on_landmarks(l); });
+    ctx.subscribe(port::arbiter_request, [this](const msg::ArbiterRequest& r) { on_request(r); });
     // Only this arbiter commands the robot: another writer of robot/servo_cp (refused by the
     // robot's side) is an alarm, and the arbiter stays fully manual while it is there.
     ctx.on_writer_alarm([this](const WriterAlarm& a) {
@@ -126,14 +139,14 @@ class ArbiterComponent : public Component {
 
   double now_s() const { return static_cast<double>(ctx_.now().count()) * 1e-9; }
 
-  void on_robot(const msg::RobotState& s) {
+  void on_robot(const msg::RobotState& s) noexcept {
     std::array<ArmPose, 2> arms;
     for (std::size_t a = 0; a < 2; ++a) arms[a] = from_msg(s.arms()[a].tip(), s.arms()[a].grasp());
     arbiter_.robot(arms, s.valid(), now_s());
     cycle(s.header().stamp_ns());
   }
 
-  void on_masters(const msg::MasterState& s) {
+  void on_masters(const msg::MasterState& s) noexcept {
     std::array<Stylus, 2> m;
     for (std::size_t a = 0; a < 2; ++a) {
       const auto& in = s.masters()[a];
@@ -240,7 +253,7 @@ class ArbiterComponent : public Component {
   }
 
   /// Control side: what the slow side has handed over, swapped in (the old path goes back).
-  void take_handovers() {
+  void take_handovers() noexcept {
     if (auto s = sites_box_.take()) {
       arbiter_.set_sites(*s);
       sites_box_.retire(std::move(s));
@@ -253,7 +266,7 @@ class ArbiterComponent : public Component {
   }
 
   /// One cycle; the command and state carry `stamp`, the time of the robot state they come from.
-  void cycle(std::uint64_t stamp) {
+  void cycle(std::uint64_t stamp) noexcept {
     take_handovers();
     last_cycle_s_ = now_s();
     const ArbiterCommand c = arbiter_.cycle(last_cycle_s_);

@@ -50,7 +50,7 @@ class SimTouch final : public HapticDevice {
     }
   }
 
-  DeviceReading read() override {
+  DeviceReading read() noexcept override {
     DeviceReading r;
     r.valid = true;
     for (std::size_t a = 0; a < 2; ++a) {
@@ -61,7 +61,7 @@ class SimTouch final : public HapticDevice {
     return r;
   }
 
-  void write_forces(const std::array<Eigen::Vector3d, 2>& f) override {
+  void write_forces(const std::array<Eigen::Vector3d, 2>& f) noexcept override {
     for (std::size_t a = 0; a < 2; ++a) {
       Eigen::Vector3d v = f[a].allFinite() ? f[a] : Eigen::Vector3d::Zero();
       if (v.norm() > max_force_) v *= max_force_ / v.norm();
@@ -69,7 +69,7 @@ class SimTouch final : public HapticDevice {
     }
   }
 
-  void step(double dt) override {
+  void step(double dt) noexcept override {
     const double k = 1.0 - std::exp(-std::max(0.0, dt) / lag_);
     for (std::size_t a = 0; a < 2; ++a) {
       const Eigen::Vector3d aim = hand_.hands[a].position + force_[a] / stiffness_;

@@ -31,13 +31,21 @@ constexpr msg::RunLevel msg_run_level(RunLevel l) {
   return msg::RUN_LEVEL_E_STOP;
 }
 
+// The ports, each declared once: spec() and the Context use the same descriptor, so a
+// port's topic and type cannot disagree.
+namespace port {
+constexpr Input<msg::Pedals> console_pedals{"console/pedals"};
+constexpr Output<msg::RobotState> robot_measured_cp{"robot/measured_cp"};
+constexpr Input<msg::RobotCommand> robot_servo_cp{"robot/servo_cp"};
+}  // namespace port
+
 class RavenBridge : public Component {
  public:
   static ComponentSpec spec() {
     return ComponentSpec("raven_bridge", "The Raven II ITP link: robot commands to UDP packets, the Raven's state to the robot state")
-        .optional_input<msg::RobotCommand>("robot/servo_cp", "command", "absolute targets or increments per arm")
-        .optional_input<msg::Pedals>("console/pedals", "default", "the surgeon's engage pedal")
-        .output<msg::RobotState>("robot/measured_cp", "sensor", "state of both arms as the Raven reports it")
+        .optional_input(port::robot_servo_cp, "command", "absolute targets or increments per arm")
+        .optional_input(port::console_pedals, "default", "the surgeon's engage pedal")
+        .output(port::robot_measured_cp, "sensor", "state of both arms as the Raven reports it")
         .param_string("raven_host", "127.0.0.1", "the Raven control computer (UDP)")
         .param_int("raven_port", kCommandPort, "", {1, 65535}, "its command port")
         .param_int("state_port", kStatePort, "", {1, 65535}, "port the Raven's state packets arrive on")
@@ -55,7 +63,7 @@ class RavenBridge : public Component {
 
   explicit RavenBridge(Context& ctx)
       : ctx_(ctx),
-        out_(ctx.publisher<msg::RobotState>("robot/measured_cp")),
+        out_(ctx.publisher(port::robot_measured_cp)),
         link_(options(ctx)),
         raven_host_(ctx.param<std::string>("raven_host")),
         raven_port_(static_cast<std::uint16_t>(ctx.param<std::int64_t>("raven_port"))),
@@ -77,6 +85,7 @@ class RavenBridge : public Component {
     const auto state_port = static_cast<std::uint16_t>(ctx.param<std::int64_t>("state_port"));
     // State datagrams are taken from the Raven alone: its address and port.
     raven_ = Sender{resolve_ipv4(raven_host_), 0};
+    commands_to_ = Sender{raven_.address, raven_port_};  // resolved here: the loop never resolves
     const std::int64_t source_port = ctx.param<std::int64_t>("state_source_port");
     raven_.port = static_cast<std::uint16_t>(source_port < 0 ? raven_port_ : source_port);
     if (ctx.simulated_clock()) {
@@ -89,9 +98,9 @@ class RavenBridge : public Component {
       socket_ = std::move(udp);
     }
     buffer_.resize(2048);
-    ctx.subscribe<msg::RobotCommand>("robot/servo_cp", [this](const msg::RobotCommand& c) { on_command(c); });
+    ctx.subscribe(port::robot_servo_cp, [this](const msg::RobotCommand& c) { on_command(c); });
     if (ctx.param<bool>("use_pedal"))
-      ctx.subscribe<msg::Pedals>("console/pedals", [this](const msg::Pedals& p) { link_.set_pedal(p.engage()); });
+      ctx.subscribe(port::console_pedals, [this](const msg::Pedals& p) { link_.set_pedal(p.engage()); });
     ctx.timer(std::chrono::milliseconds(1), [this] { cycle(); }, "link");
   }
 
@@ -115,7 +124,7 @@ class RavenBridge : public Component {
 
   double now_s() const { return static_cast<double>(ctx_.now().count()) * 1e-9; }
 
-  void on_command(const msg::RobotCommand& c) {
+  void on_command(const msg::RobotCommand& c) noexcept {
     const double now = now_s();
     if (c.kind() == msg::COMMAND_ABSOLUTE) {
       std::array<std::optional<ArmPose>, 2> targets;
@@ -141,7 +150,7 @@ class RavenBridge : public Component {
     }
   }
 
-  void on_states() {
+  void on_states() noexcept {
     const double now = now_s();
     Sender from;
     for (long n; (n = socket_->receive(buffer_, &from)) >= 0;) {
@@ -159,7 +168,7 @@ class RavenBridge : public Component {
     }
   }
 
-  void cycle() {
+  void cycle() noexcept {
     const double now = now_s();
     const bool up = link_.link_up(now);
     if (up != was_up_) {
@@ -171,11 +180,11 @@ class RavenBridge : public Component {
       was_up_ = up;
     }
     if (!up) publish(false);
-    if (!socket_->send_to(raven_host_, raven_port_, encode(link_.next_packet(now)))) ++send_failures_;
+    if (!socket_->send_to(commands_to_, encode(link_.next_packet(now)))) ++send_failures_;
     if (++cycles_ % 1000 == 0) update_counters();
   }
 
-  void publish(bool valid) {
+  void publish(bool valid) noexcept {
     const Measured& m = link_.measured();
     state_.header().stamp_ns(static_cast<std::uint64_t>(ctx_.now().count()));
     state_.header().seq(++seq_);
@@ -189,7 +198,7 @@ class RavenBridge : public Component {
     out_.publish(state_);
   }
 
-  void update_counters() {
+  void update_counters() noexcept {
     sent_.set(link_.sent());
     states_.set(link_.states());
     losses_.set(link_.link_losses());
@@ -208,7 +217,8 @@ class RavenBridge : public Component {
   std::unique_ptr<DatagramSocket> socket_;
   std::string raven_host_;
   std::uint16_t raven_port_;
-  Sender raven_;
+  Sender raven_;        // where states must come from (port 0: any)
+  Sender commands_to_;  // where the command packets go
   bool stranger_logged_ = false;
   std::vector<std::uint8_t> buffer_;
   msg::RobotState state_;

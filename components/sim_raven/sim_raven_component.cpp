@@ -35,8 +35,9 @@ class SimRaven : public Component {
 
   explicit SimRaven(Context& ctx)
       : ctx_(ctx),
-        state_host_(ctx.param<std::string>("state_host")),
-        state_port_(static_cast<std::uint16_t>(ctx.param<std::int64_t>("state_port"))),
+        // Resolved here (the in-process link has no addresses): the loop never resolves.
+        state_to_{ctx.simulated_clock() ? kLoopback : resolve_ipv4(ctx.param<std::string>("state_host")),
+                  static_cast<std::uint16_t>(ctx.param<std::int64_t>("state_port"))},
         received_(ctx.counter("received")),
         applied_(ctx.counter("applied")),
         states_sent_(ctx.counter("states sent")) {
@@ -82,7 +83,7 @@ class SimRaven : public Component {
  private:
   double now_s() const { return static_cast<double>(ctx_.now().count()) * 1e-9; }
 
-  void on_commands() {
+  void on_commands() noexcept {
     const double now = now_s();
     bool any = false;
     for (long n; (n = socket_->receive(buffer_)) >= 0; any = true)
@@ -96,22 +97,21 @@ class SimRaven : public Component {
     replied_ = true;
   }
 
-  void cycle() {
+  void cycle() noexcept {
     raven_.step(0.001, now_s());
     if (!replied_ && ++quiet_cycles_ % state_every_ == 0) send_state();
     replied_ = false;
   }
 
-  void send_state() {
-    socket_->send_to(state_host_, state_port_, encode(raven_.state_packet()));
+  void send_state() noexcept {
+    socket_->send_to(state_to_, encode(raven_.state_packet()));
     states_sent_.add();
   }
 
   Context& ctx_;
   SimulatedRaven raven_;
   std::unique_ptr<DatagramSocket> socket_;
-  std::string state_host_;
-  std::uint16_t state_port_;
+  Sender state_to_;
   int state_every_ = 1;
   std::uint64_t quiet_cycles_ = 0;
   bool replied_ = false;

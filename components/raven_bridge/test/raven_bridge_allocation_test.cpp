@@ -64,15 +64,15 @@ TEST(RavenBridge, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
         raven.receive(std::span(buffer).first(std::min<std::size_t>(static_cast<std::size_t>(n), buffer.size())), t);
       raven.step(0.001, t);
       const Packet state = raven.state_packet();
-      raven_socket.send_to("127.0.0.1", state_port, encode(state));
+      raven_socket.send_to(Sender{kLoopback, state_port}, encode(state));
       if (k % 10 == 0) {  // refused: too short, from a stranger, not a unit quaternion
         const std::vector<std::uint8_t> junk(60, 0xAB);
-        raven_socket.send_to("127.0.0.1", state_port, junk);
-        stranger.send_to("127.0.0.1", state_port, encode(state));
+        raven_socket.send_to(Sender{kLoopback, state_port}, junk);
+        stranger.send_to(Sender{kLoopback, state_port}, encode(state));
         Packet bad = state;
         bad.sequence += 1;
         bad.qw[0] = 0.5;
-        raven_socket.send_to("127.0.0.1", state_port, encode(sealed(bad)));
+        raven_socket.send_to(Sender{kLoopback, state_port}, encode(sealed(bad)));
       }
       // The gold arm on a 1 cm circle around its home, the green one still.
       const SimOptions home;

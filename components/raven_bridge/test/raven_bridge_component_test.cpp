@@ -120,8 +120,8 @@ TEST(RavenLink, InProcessBadDatagramsAreCountedByBothSidesInTheSummary) {
   h->advance(10ms);
   LocalSocket intruder(40000);
   const std::vector<std::uint8_t> junk(60, 0xAB);
-  EXPECT_TRUE(intruder.send_to("", kCommandPort, junk));
-  EXPECT_TRUE(intruder.send_to("", kStatePort, junk));
+  EXPECT_TRUE(intruder.send_to(Sender{kLoopback, kCommandPort}, junk));
+  EXPECT_TRUE(intruder.send_to(Sender{kLoopback, kStatePort}, junk));
   h->advance(10ms);
   h->process().stop();
   std::uint64_t raven_wrong = 0, bridge_wrong = 0;
@@ -325,16 +325,16 @@ TEST(RavenLink, MalformedDatagramsAreCountedByBothSides) {
   const std::vector<std::uint8_t> small(7, 1);
   std::this_thread::sleep_for(50ms);
   for (int i = 0; i < 3; ++i) {
-    intruder.send_to("127.0.0.1", ports.command, junk);
-    intruder.send_to("127.0.0.1", ports.state, junk);
-    intruder.send_to("127.0.0.1", ports.command, small);
-    intruder.send_to("127.0.0.1", ports.state, small);
+    intruder.send_to(Sender{kLoopback, ports.command}, junk);
+    intruder.send_to(Sender{kLoopback, ports.state}, junk);
+    intruder.send_to(Sender{kLoopback, ports.command}, small);
+    intruder.send_to(Sender{kLoopback, ports.state}, small);
   }
   // A well-formed state packet from another port: refused all the same.
   Packet spoof = SimulatedRaven().state_packet();
   spoof.sequence = 4000000000u;
   spoof.checksum = checksum(spoof);
-  intruder.send_to("127.0.0.1", ports.state, encode(spoof));
+  intruder.send_to(Sender{kLoopback, ports.state}, encode(spoof));
   std::this_thread::sleep_for(100ms);
   bridge->stop();
   raven->stop();

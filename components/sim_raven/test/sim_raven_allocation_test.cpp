@@ -50,14 +50,14 @@ TEST(SimulatedRaven, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
       }
       bridge.command_absolute(targets, t);
       const Packet p = bridge.next_packet(t);
-      bridge_socket.send_to("127.0.0.1", command_port, encode(p));
+      bridge_socket.send_to(Sender{kLoopback, command_port}, encode(p));
       if (k % 10 == 0) {  // refused: too short, the packet again (a duplicate), a NaN in it
         const std::vector<std::uint8_t> junk(60, 0xAB);
-        bridge_socket.send_to("127.0.0.1", command_port, junk);
-        bridge_socket.send_to("127.0.0.1", command_port, encode(p));
+        bridge_socket.send_to(Sender{kLoopback, command_port}, junk);
+        bridge_socket.send_to(Sender{kLoopback, command_port}, encode(p));
         Packet nan = p;
         nan.qx[1] = std::nan("");
-        bridge_socket.send_to("127.0.0.1", command_port, encode(nan));
+        bridge_socket.send_to(Sender{kLoopback, command_port}, encode(nan));
       }
       next += 1ms;
       std::this_thread::sleep_until(next);

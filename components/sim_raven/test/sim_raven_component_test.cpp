@@ -43,14 +43,14 @@ TEST(SimRavenComponent, FollowsPacketsOverUdpAndSendsItsState) {
   const std::int32_t y0 = first->dely[kGold];
   // 20 packets of 1 mm along ITP X, pedal down; and a datagram of the wrong size, ignored.
   const std::vector<std::uint8_t> junk(100, 7);
-  master.send_to("127.0.0.1", command, junk);
+  master.send_to(Sender{kLoopback, command}, junk);
   for (std::uint32_t s = 1; s <= 20; ++s) {
     Packet m;
     m.sequence = s;
     m.surgeon_mode = 1;
     m.delx = {1000, 1000};
     m.qw = {1, 1};
-    ASSERT_TRUE(master.send_to("127.0.0.1", command, encode(sealed(m))));
+    ASSERT_TRUE(master.send_to(Sender{kLoopback, command}, encode(sealed(m))));
     std::this_thread::sleep_for(1ms);
   }
   std::this_thread::sleep_for(100ms);

@@ -306,7 +306,7 @@ ArbiterCommand Arbiter::replay(double now_s) {
   return c;
 }
 
-ArbiterCommand Arbiter::cycle(double now_s) {
+ArbiterCommand Arbiter::cycle(double now_s) noexcept {
   if (last_cycle_ < 0) last_cycle_ = now_s;
   const bool rok = robot_ok(now_s), mok = masters_ok(now_s);
   const Mode before = machine_.mode();

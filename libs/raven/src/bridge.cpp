@@ -39,7 +39,7 @@ RavenCommander::RavenCommander(const BridgeOptions& o) : o_(o), inner_caps_(o.ca
   inner_caps_.grasp_rad = std::max(0.0, o.caps.grasp_rad - 1e-3);
 }
 
-bool RavenCommander::receive_state(std::span<const std::uint8_t> datagram, double now_s) {
+bool RavenCommander::receive_state(std::span<const std::uint8_t> datagram, double now_s) noexcept {
   const Decoded d = decode(datagram);
   if (!d.packet) {
     reject(refusal_of(d.reason));
@@ -145,7 +145,7 @@ ArmPose RavenCommander::goal_at(int arm, double now_s) const {
   return interpolate(g.from, g.to, f);
 }
 
-void RavenCommander::command_absolute(const std::array<std::optional<ArmPose>, 2>& targets, double now_s) {
+void RavenCommander::command_absolute(const std::array<std::optional<ArmPose>, 2>& targets, double now_s) noexcept {
   if (incremental_) {
     incremental_ = false;
     hold_all();
@@ -174,7 +174,7 @@ void RavenCommander::command_absolute(const std::array<std::optional<ArmPose>, 2
   }
 }
 
-void RavenCommander::command_increment(const std::array<std::optional<ArmStep>, 2>& steps, double now_s) {
+void RavenCommander::command_increment(const std::array<std::optional<ArmStep>, 2>& steps, double now_s) noexcept {
   if (!incremental_) {
     incremental_ = true;
     hold_all();
@@ -207,7 +207,7 @@ void RavenCommander::command_increment(const std::array<std::optional<ArmStep>, 
   }
 }
 
-Packet RavenCommander::next_packet(double now_s) {
+Packet RavenCommander::next_packet(double now_s) noexcept {
   const double dt = last_packet_s_ >= 0 ? now_s - last_packet_s_ : 0;
   last_packet_s_ = now_s;
   Packet p;

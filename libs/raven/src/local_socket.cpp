@@ -39,7 +39,8 @@ LocalSocket::~LocalSocket() {
   delete impl_;
 }
 
-bool LocalSocket::send_to(const std::string&, std::uint16_t port, std::span<const std::uint8_t> data) {
+bool LocalSocket::send_to(const Sender& to, std::span<const std::uint8_t> data) noexcept {
+  const std::uint16_t port = to.port;
   std::function<void()> tell;
   {
     std::lock_guard<std::mutex> lock(registry_mutex());

@@ -21,7 +21,7 @@ void SimulatedRaven::clamp(ArmPose& p) const {
   p.grasp = std::clamp(p.grasp, o_.grasp_min, o_.grasp_max);
 }
 
-void SimulatedRaven::receive(std::span<const std::uint8_t> datagram, double now_s) {
+void SimulatedRaven::receive(std::span<const std::uint8_t> datagram, double now_s) noexcept {
   ++counters_.received;
   const Decoded d = decode(datagram);
   if (!d.packet) return reject(refusal_of(d.reason));
@@ -55,7 +55,7 @@ void SimulatedRaven::receive(std::span<const std::uint8_t> datagram, double now_
   ++counters_.applied;
 }
 
-void SimulatedRaven::step(double dt, double now_s) {
+void SimulatedRaven::step(double dt, double now_s) noexcept {
   if (level_ == RunLevel::kPedalDown && last_packet_s_ >= 0 && now_s - last_packet_s_ > o_.disengage_after_s) {
     desired_ = pose_;
     level_ = RunLevel::kPedalUp;

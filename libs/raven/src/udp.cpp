@@ -32,20 +32,12 @@ UdpSocket::~UdpSocket() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-bool UdpSocket::send_to(const std::string& host, std::uint16_t port, std::span<const std::uint8_t> data) {
-  if (host != cached_host_ || port != cached_port_) {
-    addrinfo hints{}, *res = nullptr;
-    hints.ai_family = AF_INET;
-    hints.ai_socktype = SOCK_DGRAM;
-    if (::getaddrinfo(host.c_str(), nullptr, &hints, &res) != 0 || !res)
-      throw LinkError("cannot resolve host '" + host + "'");
-    cached_ = *reinterpret_cast<sockaddr_in*>(res->ai_addr);
-    cached_.sin_port = htons(port);
-    ::freeaddrinfo(res);
-    cached_host_ = host;
-    cached_port_ = port;
-  }
-  const ssize_t n = ::sendto(fd_, data.data(), data.size(), 0, reinterpret_cast<const sockaddr*>(&cached_), sizeof cached_);
+bool UdpSocket::send_to(const Sender& to, std::span<const std::uint8_t> data) noexcept {
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(to.address);
+  a.sin_port = htons(to.port);
+  const ssize_t n = ::sendto(fd_, data.data(), data.size(), 0, reinterpret_cast<const sockaddr*>(&a), sizeof a);
   return n == static_cast<ssize_t>(data.size());
 }
 

@@ -13,6 +13,16 @@ namespace hubot::test_components {
 #error "build with -DHUBOT_TEST_COMPONENT=<n>"
 #endif
 
+// The ports of the test components, each declared once.
+namespace port {
+constexpr Output<msg::PoseStamped> chatter_out{"chatter"};
+constexpr Input<msg::PoseStamped> chatter{"chatter"};
+constexpr Input<msg::PoseStamped> chatter2{"chatter2"};
+constexpr Output<msg::PoseStamped> echo{"echo"};
+constexpr Output<msg::RobotCommand> robot_command{"robot/command"};
+constexpr Output<msg::PoseStamped> nowhere{"nowhere"};  // declared by no spec: using it is an error
+}  // namespace port
+
 #if HUBOT_TEST_COMPONENT == 1 || HUBOT_TEST_COMPONENT == 5
 // 5: the same talker declared real-time (its outputs ring-backed by default).
 class Talker : public Component {
@@ -22,7 +32,7 @@ class Talker : public Component {
                                                 : ComponentSpec("test_talker", "Publishes a numbered pose at a rate");
     if (HUBOT_TEST_COMPONENT == 5) s.run_on_own_thread(ThreadPriority::kRealtime);
     return s
-        .output<msg::PoseStamped>("chatter", "default", "numbered poses")
+        .output(port::chatter_out, "default", "numbered poses")
         .param_double("rate", 100.0, "Hz", {0.1, 100000.0}, "publication rate")
         .param_int("count", 0, "", {0, 1e9}, "stop publishing after this many (0 = never)")
         .param_bool("own_thread_hint", false, "unused; a bool parameter for tests")
@@ -32,8 +42,8 @@ class Talker : public Component {
   }
   explicit Talker(Context& ctx)
       : ctx_(ctx), count_(ctx.param<std::int64_t>("count")), burst_(ctx.param<std::int64_t>("burst")) {
-    out_ = ctx.publisher<msg::PoseStamped>(
-        "chatter", ctx.param<bool>("realtime") ? static_cast<std::size_t>(ctx.param<std::int64_t>("queue")) : 0);
+    out_ = ctx.publisher(
+        port::chatter_out, ctx.param<bool>("realtime") ? static_cast<std::size_t>(ctx.param<std::int64_t>("queue")) : 0);
     ctx.timer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / ctx.param<double>("rate"))),
               [this] { tick(); }, "talk");
   }
@@ -63,15 +73,15 @@ class Listener : public Component {
  public:
   static ComponentSpec spec() {
     return ComponentSpec("test_listener", "Echoes what it hears, with the receive time")
-        .input<msg::PoseStamped>("chatter", "default", "poses to echo")
-        .optional_input<msg::PoseStamped>("chatter2", "default", "a second input")
-        .output<msg::PoseStamped>("echo", "default", "the same poses")
+        .input(port::chatter, "default", "poses to echo")
+        .optional_input(port::chatter2, "default", "a second input")
+        .output(port::echo, "default", "the same poses")
         .param_double("work", 0.0, "ms", {0.0, 100.0}, "time spent in each callback");
   }
   explicit Listener(Context& ctx)
-      : ctx_(ctx), out_(ctx.publisher<msg::PoseStamped>("echo")), work_ms_(ctx.param<double>("work")) {
-    ctx.subscribe<msg::PoseStamped>("chatter", [this](const msg::PoseStamped& p) { on(p); });
-    ctx.subscribe<msg::PoseStamped>("chatter2", [this](const msg::PoseStamped& p) { on(p); });
+      : ctx_(ctx), out_(ctx.publisher(port::echo)), work_ms_(ctx.param<double>("work")) {
+    ctx.subscribe(port::chatter, [this](const msg::PoseStamped& p) { on(p); });
+    ctx.subscribe(port::chatter2, [this](const msg::PoseStamped& p) { on(p); });
     ctx.timer(std::chrono::milliseconds(1), [this] { enter(); leave(); }, "check");
   }
 
@@ -101,10 +111,10 @@ class Commander : public Component {
  public:
   static ComponentSpec spec() {
     return ComponentSpec("test_commander", "Sends robot commands")
-        .output<msg::RobotCommand>("robot/command", "command", "absolute targets")
+        .output(port::robot_command, "command", "absolute targets")
         .teleoperation_geometry();  // as a component that maps masters to the robot
   }
-  explicit Commander(Context& ctx) : out_(ctx.publisher<msg::RobotCommand>("robot/command")) {
+  explicit Commander(Context& ctx) : out_(ctx.publisher(port::robot_command)) {
     ctx.timer(std::chrono::milliseconds(10), [this] { out_.publish(msg::RobotCommand()); }, "send");
   }
 
@@ -118,14 +128,14 @@ class Faulty : public Component {
  public:
   static ComponentSpec spec() {
     return ComponentSpec("test_faulty", "Fails where it is told to")
-        .optional_input<msg::PoseStamped>("chatter", "default", "a callback that may throw")
+        .optional_input(port::chatter, "default", "a callback that may throw")
         .param_string("fail_in", "none", "where to throw",
                       {"none", "constructor", "start", "timer", "callback", "undeclared_port"});
   }
   explicit Faulty(Context& ctx) : where_(ctx.param<std::string>("fail_in")) {
     if (where_ == "constructor") throw std::runtime_error("the constructor was told to fail");
-    if (where_ == "undeclared_port") ctx.publisher<msg::PoseStamped>("nowhere");
-    ctx.subscribe<msg::PoseStamped>("chatter", [this](const msg::PoseStamped&) {
+    if (where_ == "undeclared_port") ctx.publisher(port::nowhere);
+    ctx.subscribe(port::chatter, [this](const msg::PoseStamped&) {
       if (where_ == "callback") throw std::runtime_error("the callback was told to fail");
     });
     ctx.timer(std::chrono::milliseconds(5), [this] {

@@ -43,11 +43,11 @@ struct HandInput {
 class HapticDevice {
  public:
   virtual ~HapticDevice() = default;
-  virtual DeviceReading read() = 0;
+  virtual DeviceReading read() noexcept = 0;
   /// Forces [N] in the touch frame, per master.
-  virtual void write_forces(const std::array<Eigen::Vector3d, 2>& forces) = 0;
+  virtual void write_forces(const std::array<Eigen::Vector3d, 2>& forces) noexcept = 0;
   /// A simulated device advances by `dt` [s]; a real one runs on its own and ignores this.
-  virtual void step(double /*dt*/) {}
+  virtual void step(double /*dt*/) noexcept {}
   virtual void hands(const HandInput& /*in*/) {}
 };
 

@@ -81,7 +81,7 @@ class Arbiter {
   void alarm(std::string why) { alarm_ = std::move(why); }
 
   /// One cycle at `now_s`.
-  ArbiterCommand cycle(double now_s);
+  ArbiterCommand cycle(double now_s) noexcept;
 
   /// A recording or replay request; refused (false, `why` says so) outside FULLY_MANUAL, or to
   /// replay with nothing recorded or a robot that is not fresh.

@@ -44,19 +44,19 @@ class RavenCommander {
 
   /// A datagram from the state port at `now_s`. True if it was a state packet and taken;
   /// otherwise it is counted under its reason.
-  bool receive_state(std::span<const std::uint8_t> datagram, double now_s);
+  bool receive_state(std::span<const std::uint8_t> datagram, double now_s) noexcept;
 
   /// Absolute targets per arm in its base frame (nullopt: hold that arm), at `now_s`.
-  void command_absolute(const std::array<std::optional<ArmPose>, 2>& targets, double now_s);
+  void command_absolute(const std::array<std::optional<ArmPose>, 2>& targets, double now_s) noexcept;
   /// Teleoperation increments per arm in its base frame (nullopt: hold that arm).
-  void command_increment(const std::array<std::optional<ArmStep>, 2>& steps, double now_s);
+  void command_increment(const std::array<std::optional<ArmStep>, 2>& steps, double now_s) noexcept;
   /// A datagram on the state port that did not come from the Raven's address and port.
   void refuse_sender() { reject(Refusal::kNotFromRaven); }
   /// The surgeon's engage pedal (down: the robot may move).
   void set_pedal(bool down) { pedal_down_ = down; }
 
   /// The packet of this control cycle (call once per cycle, 1 kHz), sequence from 1.
-  Packet next_packet(double now_s);
+  Packet next_packet(double now_s) noexcept;
 
   /// A state packet has arrived within the link timeout.
   bool link_up(double now_s) const;

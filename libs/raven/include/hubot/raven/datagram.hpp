@@ -28,19 +28,23 @@ struct Sender {
 /// "10.0.0.5:36000"
 std::string to_string(const Sender& s);
 
+/// 127.0.0.1, host byte order.
+inline constexpr std::uint32_t kLoopback = 0x7F000001;
+
 class DatagramSocket {
  public:
   virtual ~DatagramSocket() = default;
   virtual std::uint16_t port() const = 0;
-  /// Sends one datagram to host:port; false if it could not be sent (no receiver, full queue).
-  virtual bool send_to(const std::string& host, std::uint16_t port, std::span<const std::uint8_t> data) = 0;
+  /// Sends one datagram to `to` (resolved beforehand: resolve_ipv4); false if it could not be
+  /// sent (no receiver, full queue). Never throws: the control loop's way out.
+  virtual bool send_to(const Sender& to, std::span<const std::uint8_t> data) noexcept = 0;
   /// The next waiting datagram (its true size, even if larger than the buffer), or -1 if none;
   /// `from` (if given) is where it came from.
   virtual long receive(std::vector<std::uint8_t>& buffer, Sender* from = nullptr) = 0;
 };
 
 /// An endpoint bound to a port number inside this process. A datagram sent to a port that no
-/// LocalSocket holds is dropped (send_to returns false), as UDP would; the host is ignored.
+/// LocalSocket holds is dropped (send_to returns false), as UDP would; the address is ignored.
 class LocalSocket final : public DatagramSocket {
  public:
   /// Throws LinkError if another LocalSocket holds `port` (0 is refused: no free-port search).
@@ -50,7 +54,7 @@ class LocalSocket final : public DatagramSocket {
   LocalSocket& operator=(const LocalSocket&) = delete;
 
   std::uint16_t port() const override { return port_; }
-  bool send_to(const std::string& host, std::uint16_t port, std::span<const std::uint8_t> data) override;
+  bool send_to(const Sender& to, std::span<const std::uint8_t> data) noexcept override;
   /// In-process datagrams come from 127.0.0.1 and the sending LocalSocket's port.
   long receive(std::vector<std::uint8_t>& buffer, Sender* from = nullptr) override;
   /// Called after each datagram is queued for this socket (on the sender's thread).

@@ -38,9 +38,9 @@ class SimulatedRaven {
   explicit SimulatedRaven(const SimOptions& options = {});
 
   /// A datagram from the master at time `now_s`.
-  void receive(std::span<const std::uint8_t> datagram, double now_s);
+  void receive(std::span<const std::uint8_t> datagram, double now_s) noexcept;
   /// One control cycle of `dt` seconds at time `now_s`.
-  void step(double dt, double now_s);
+  void step(double dt, double now_s) noexcept;
   /// The absolute state as sent on the state port (sequence counts up from 1).
   Packet state_packet();
 

@@ -1,8 +1,6 @@
 // A non-blocking UDP endpoint for the ITP link (plain POSIX sockets).
 #pragma once
 
-#include <netinet/in.h>
-
 #include "hubot/raven/datagram.hpp"
 
 namespace hubot::raven {
@@ -19,7 +17,7 @@ class UdpSocket final : public DatagramSocket {
   UdpSocket& operator=(const UdpSocket&) = delete;
 
   std::uint16_t port() const override { return port_; }
-  bool send_to(const std::string& host, std::uint16_t port, std::span<const std::uint8_t> data) override;
+  bool send_to(const Sender& to, std::span<const std::uint8_t> data) noexcept override;
   long receive(std::vector<std::uint8_t>& buffer, Sender* from = nullptr) override;
   /// The descriptor, to wait on (non-blocking).
   int fd() const { return fd_; }
@@ -27,9 +25,6 @@ class UdpSocket final : public DatagramSocket {
  private:
   int fd_ = -1;
   std::uint16_t port_ = 0;
-  std::string cached_host_;
-  std::uint16_t cached_port_ = 0;
-  sockaddr_in cached_{};
 };
 
 }  // namespace hubot::raven
