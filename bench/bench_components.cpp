@@ -14,11 +14,10 @@ inline std::uint64_t mono_ns() {
                                         .count());
 }
 
-// The ports, each declared once: spec() and the Context use the same descriptor, so a
-// port's topic and type cannot disagree.
+// The topic, declared once: spec() and the Context use the same descriptor, so its
+// name and type cannot disagree.
 namespace port {
-constexpr Output<msg::PoseStamped> ping_out{"bench/ping"};
-constexpr Input<msg::PoseStamped> ping_in{"bench/ping"};
+constexpr Topic<msg::PoseStamped> ping{"bench/ping"};
 }  // namespace port
 
 #if HUBOT_BENCH_COMPONENT == 1
@@ -26,13 +25,13 @@ class Source : public Component {
  public:
   static ComponentSpec spec() {
     return ComponentSpec("bench_source", "Publishes stamped poses for latency measurements")
-        .output(port::ping_out, "sensor", "stamped with the monotonic clock")
+        .output(port::ping, "sensor", "stamped with the monotonic clock")
         .param_double("rate", 1000.0, "Hz", {1.0, 100000.0}, "publication rate")
         .param_int("count", 0, "", {0, 1e9}, "publish this many, then end the launch (0 = never)")
         .param_double("settle", 0.3, "s", {0.0, 10.0}, "wait after the first subscriber matches");
   }
   explicit Source(Context& ctx)
-      : ctx_(ctx), out_(ctx.publisher(port::ping_out)),
+      : ctx_(ctx), out_(ctx.publisher(port::ping)),
         count_(static_cast<std::uint32_t>(ctx.param<std::int64_t>("count"))),
         settle_(std::chrono::nanoseconds(static_cast<std::int64_t>(ctx.param<double>("settle") * 1e9))) {
     ctx.timer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / ctx.param<double>("rate"))),
@@ -71,7 +70,7 @@ class Sink : public Component {
  public:
   static ComponentSpec spec() {
     return ComponentSpec("bench_sink", "Records the latency of each sample")
-        .input(port::ping_in, "sensor", "stamped samples")
+        .input(port::ping, "sensor", "stamped samples")
         .param_string("report_file", "/tmp/hubot_bench_sink.txt", "one latency [ns] per line")
         .param_int("expect", 0, "", {0, 1e9}, "end the launch after this many samples (0 = never)");
   }
@@ -79,7 +78,7 @@ class Sink : public Component {
       : ctx_(ctx), file_(ctx.param<std::string>("report_file")),
         expect_(static_cast<std::size_t>(ctx.param<std::int64_t>("expect"))) {
     latencies_.reserve(1 << 20);
-    ctx.subscribe(port::ping_in, [this](const msg::PoseStamped& s) {
+    ctx.subscribe(port::ping, [this](const msg::PoseStamped& s) {
       latencies_.push_back(mono_ns() - s.header().stamp_ns());
       if (expect_ > 0 && latencies_.size() == expect_) ctx_.request_shutdown("all samples seen");
     });

@@ -20,6 +20,7 @@
 #include <hubot/mailbox.hpp>
 #include <hubot/msg_eigen.hpp>
 #include <hubot/msgs.hpp>
+#include <hubot/topics.hpp>
 
 #include "hubot/execution/arbiter.hpp"
 #include "hubot/learning/task_model.hpp"
@@ -50,31 +51,18 @@ constexpr std::optional<std::pair<Request, const char*>> request_of(msg::Arbiter
   return std::nullopt;
 }
 
-// The ports, each declared once: spec() and the Context use the same descriptor, so a
-// port's topic and type cannot disagree.
-namespace port {
-constexpr Input<msg::ArbiterRequest> arbiter_request{"arbiter/request"};
-constexpr Output<msg::ArbiterState> arbiter_state{"arbiter/state"};
-constexpr Input<msg::Pedals> console_pedals{"console/pedals"};
-constexpr Input<msg::GuidingPath> learner_guiding_path{"learner/guiding_path"};
-constexpr Input<msg::MasterState> masters_measured_cp{"masters/measured_cp"};
-constexpr Input<msg::RobotState> robot_measured_cp{"robot/measured_cp"};
-constexpr Output<msg::RobotCommand> robot_servo_cp{"robot/servo_cp"};
-constexpr Input<msg::Landmarks> vision_landmarks{"vision/landmarks"};
-}  // namespace port
-
 class ArbiterComponent : public Component {
  public:
   static ComponentSpec spec() {
     return ComponentSpec("arbiter", "The three collaboration modes: fully manual, haptic guidance, automated")
-        .input(port::robot_measured_cp, "sensor", "state of both arms")
-        .input(port::masters_measured_cp, "sensor", "both haptic masters")
-        .input(port::console_pedals, "default", "takeover, collaborate, step back")
-        .optional_input(port::learner_guiding_path, "latched", "the learned path, anchored")
-        .optional_input(port::vision_landmarks, "sensor", "site landmarks (ids 2 and 3)")
-        .optional_input(port::arbiter_request, "default", "record the motion in situ, replay it (fully manual)")
-        .output(port::robot_servo_cp, "command", "increments (manual) or absolute targets (automated)")
-        .output(port::arbiter_state, "sensor", "mode, path index and target per arm")
+        .input(topics::robot_measured_cp, "sensor", "state of both arms")
+        .input(topics::masters_measured_cp, "sensor", "both haptic masters")
+        .input(topics::console_pedals, "default", "takeover, collaborate, step back")
+        .optional_input(topics::learner_guiding_path, "latched", "the learned path, anchored")
+        .optional_input(topics::vision_landmarks, "sensor", "site landmarks (ids 2 and 3)")
+        .optional_input(topics::arbiter_request, "default", "record the motion in situ, replay it (fully manual)")
+        .output(topics::robot_servo_cp, "command", "increments (manual) or absolute targets (automated)")
+        .output(topics::arbiter_state, "sensor", "mode, path index and target per arm")
         .param_string("model", "", "task model file to anchor on the site landmarks (else the learner's path)")
         .param_int("window", 30, "", {1, 10000}, "points searched ahead on the path (w)")
         .param_double("grasp_weight", 2.0, "", {0.0, 100.0}, "weight of the grasp in the search distance")
@@ -87,18 +75,18 @@ class ArbiterComponent : public Component {
 
   explicit ArbiterComponent(Context& ctx)
       : ctx_(ctx),
-        commands_(ctx.publisher(port::robot_servo_cp)),
-        states_(ctx.publisher(port::arbiter_state)),
+        commands_(ctx.publisher(topics::robot_servo_cp)),
+        states_(ctx.publisher(topics::arbiter_state)),
         arbiter_(options(ctx)) {
     if (const std::string file = ctx.param<std::string>("model"); !file.empty()) model_ = learning::load_task_model(file);
-    ctx.subscribe(port::robot_measured_cp, [this](const msg::RobotState& s) { on_robot(s); });
-    ctx.subscribe(port::masters_measured_cp, [this](const msg::MasterState& s) { on_masters(s); });
-    ctx.subscribe(port::console_pedals, [this](const msg::Pedals& p) {
+    ctx.subscribe(topics::robot_measured_cp, [this](const msg::RobotState& s) { on_robot(s); });
+    ctx.subscribe(topics::masters_measured_cp, [this](const msg::MasterState& s) { on_masters(s); });
+    ctx.subscribe(topics::console_pedals, [this](const msg::Pedals& p) {
       arbiter_.pedals(p.takeover(), p.collaborate(), p.step_back());
     });
-    ctx.subscribe_slow(port::learner_guiding_path, [this](const msg::GuidingPath& p) { on_path(p); });
-    ctx.subscribe_slow(port::vision_landmarks, [this](const msg::Landmarks& l) { on_landmarks(l); });
-    ctx.subscribe(port::arbiter_request, [this](const msg::ArbiterRequest& r) { on_request(r); });
+    ctx.subscribe_slow(topics::learner_guiding_path, [this](const msg::GuidingPath& p) { on_path(p); });
+    ctx.subscribe_slow(topics::vision_landmarks, [this](const msg::Landmarks& l) { on_landmarks(l); });
+    ctx.subscribe(topics::arbiter_request, [this](const msg::ArbiterRequest& r) { on_request(r); });
     // Only this arbiter commands the robot: another writer of robot/servo_cp (refused by the
     // robot's side) is an alarm, and the arbiter stays fully manual while it is there.
     ctx.on_writer_alarm([this](const WriterAlarm& a) {

@@ -13,6 +13,7 @@
 #include <hubot/envelope.hpp>
 #include <hubot/msg_eigen.hpp>
 #include <hubot/msgs.hpp>
+#include <hubot/topics.hpp>
 
 #include "device_loader.hpp"
 #include "hubot/execution/guidance.hpp"
@@ -24,27 +25,16 @@ namespace hubot::components {
 using namespace hubot::execution;
 using namespace hubot::haptics;
 
-// The ports, each declared once: spec() and the Context use the same descriptor, so a
-// port's topic and type cannot disagree.
-namespace port {
-constexpr Input<msg::ArbiterState> arbiter_state{"arbiter/state"};
-constexpr Input<msg::GuidingPath> learner_guiding_path{"learner/guiding_path"};
-constexpr Output<msg::MasterState> masters_measured_cp{"masters/measured_cp"};
-constexpr Output<msg::HapticForce> masters_servo_cf{"masters/servo_cf"};
-constexpr Input<msg::RobotState> robot_measured_cp{"robot/measured_cp"};
-constexpr Input<msg::SimulatedHands> sim_hands{"sim/hands"};
-}  // namespace port
-
 class HapticRenderer : public Component {
  public:
   static ComponentSpec spec() {
     return ComponentSpec("haptic_renderer", "The two haptic masters: their state, and forbidden-region guidance forces")
-        .input(port::arbiter_state, "sensor", "mode and path target per arm")
-        .input(port::robot_measured_cp, "sensor", "where the tools are")
-        .optional_input(port::learner_guiding_path, "latched", "path covariances (ellipsoid regions)")
-        .optional_input(port::sim_hands, "sensor", "a simulated surgeon's hands (simulated devices)")
-        .output(port::masters_measured_cp, "sensor", "both masters: stylus, handle, buttons, clutch")
-        .output(port::masters_servo_cf, "command", "the force rendered on each master")
+        .input(topics::arbiter_state, "sensor", "mode and path target per arm")
+        .input(topics::robot_measured_cp, "sensor", "where the tools are")
+        .optional_input(topics::learner_guiding_path, "latched", "path covariances (ellipsoid regions)")
+        .optional_input(topics::sim_hands, "sensor", "a simulated surgeon's hands (simulated devices)")
+        .output(topics::masters_measured_cp, "sensor", "both masters: stylus, handle, buttons, clutch")
+        .output(topics::masters_servo_cf, "command", "the force rendered on each master")
         .param_string("device", "sim_touch", "haptic device driver (libhubot_haptic_<device>.so)")
         .param_strings("device_params", {}, "driver parameters as key=value")
         .teleoperation_geometry()
@@ -60,15 +50,15 @@ class HapticRenderer : public Component {
 
   explicit HapticRenderer(Context& ctx)
       : ctx_(ctx),
-        state_out_(ctx.publisher(port::masters_measured_cp)),
-        force_out_(ctx.publisher(port::masters_servo_cf)),
+        state_out_(ctx.publisher(topics::masters_measured_cp)),
+        force_out_(ctx.publisher(topics::masters_servo_cf)),
         chain_(ctx.histogram("robot state to force")),
         device_(ctx.param<std::string>("device"), device_params(ctx), Catalog::default_search_path()),
         guide_(options(ctx), frames(ctx)),
         stale_(ctx.param<double>("stale")),
         ellipsoid_(ctx.param<bool>("ellipsoid")) {
     ctx.log().info("haptic device {}", device_.path());
-    ctx.subscribe(port::arbiter_state, [this](const msg::ArbiterState& s) {
+    ctx.subscribe(topics::arbiter_state, [this](const msg::ArbiterState& s) {
       mode_ = s.mode();
       targets_ok_ = true;
       for (std::size_t a = 0; a < 2; ++a) {
@@ -84,7 +74,7 @@ class HapticRenderer : public Component {
       // The arbiter state carries the stamp of the robot state it was computed from.
       chain_.add(ctx_.now() - std::chrono::nanoseconds(s.header().stamp_ns()));
     });
-    ctx.subscribe(port::robot_measured_cp, [this](const msg::RobotState& s) {
+    ctx.subscribe(topics::robot_measured_cp, [this](const msg::RobotState& s) {
       bool inside = true;
       for (std::size_t a = 0; a < 2; ++a) {
         const auto& p = s.arms()[a].tip().position();
@@ -95,7 +85,7 @@ class HapticRenderer : public Component {
       robot_valid_ = s.valid() && inside;  // an implausible robot state: no force
       robot_time_ = now_s();
     });
-    ctx.subscribe(port::learner_guiding_path, [this](const msg::GuidingPath& g) {
+    ctx.subscribe(topics::learner_guiding_path, [this](const msg::GuidingPath& g) {
       for (std::size_t a = 0; a < 2; ++a) {
         covariances_[a].clear();
         for (const auto& p : g.arms()[a].points()) {
@@ -105,7 +95,7 @@ class HapticRenderer : public Component {
         }
       }
     });
-    ctx.subscribe(port::sim_hands, [this](const msg::SimulatedHands& h) {
+    ctx.subscribe(topics::sim_hands, [this](const msg::SimulatedHands& h) {
       HandInput in;
       for (std::size_t a = 0; a < 2; ++a) {
         const auto& src = h.hands()[a];

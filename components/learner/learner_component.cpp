@@ -9,6 +9,7 @@
 #include <hubot/component.hpp>
 #include <hubot/msg_eigen.hpp>
 #include <hubot/msgs.hpp>
+#include <hubot/topics.hpp>
 
 #include "hubot/learning/task_model.hpp"
 
@@ -16,27 +17,17 @@ namespace hubot::components {
 
 using namespace hubot::learning;
 
-// The ports, each declared once: spec() and the Context use the same descriptor, so a
-// port's topic and type cannot disagree.
-namespace port {
-constexpr Input<msg::ArbiterState> arbiter_state{"arbiter/state"};
-constexpr Input<msg::LearnerCommand> learner_command{"learner/command"};
-constexpr Output<msg::GuidingPath> learner_guiding_path{"learner/guiding_path"};
-constexpr Input<msg::RobotState> robot_measured_cp{"robot/measured_cp"};
-constexpr Input<msg::Landmarks> vision_landmarks{"vision/landmarks"};
-}  // namespace port
-
 class Learner : public Component {
  public:
   static ComponentSpec spec() {
     return ComponentSpec("learner", "Records demonstrations, learns the task, publishes the guiding path")
-        .input(port::robot_measured_cp, "sensor", "both arms, for demonstrations")
-        .input(port::vision_landmarks, "sensor", "markers 0-3 in the robot frame")
-        .optional_input(port::learner_command, "default",
+        .input(topics::robot_measured_cp, "sensor", "both arms, for demonstrations")
+        .input(topics::vision_landmarks, "sensor", "markers 0-3 in the robot frame")
+        .optional_input(topics::learner_command, "default",
                                              "start/stop/discard a demonstration, learn")
-        .optional_input(port::arbiter_state, "sensor",
+        .optional_input(topics::arbiter_state, "sensor",
                                            "demonstrations are recorded only while fully manual")
-        .output(port::learner_guiding_path, "latched", "the learned path, anchored")
+        .output(topics::learner_guiding_path, "latched", "the learned path, anchored")
         .param_string("model", "", "task model file: loaded at start if it exists, written after learning")
         .param_double("sample_rate", 50.0, "Hz", {1.0, 1000.0}, "demonstration sampling rate")
         .param_double("safety_mm", 20.0, "mm", {0.1, 1000.0}, "segmentation safety distance")
@@ -48,7 +39,7 @@ class Learner : public Component {
 
   explicit Learner(Context& ctx)
       : ctx_(ctx),
-        out_(ctx.publisher(port::learner_guiding_path)),
+        out_(ctx.publisher(topics::learner_guiding_path)),
         model_file_(ctx.param<std::string>("model")),
         rate_(ctx.param<double>("sample_rate")) {
     options_.segmentation.safety_mm = ctx.param<double>("safety_mm");
@@ -57,12 +48,12 @@ class Learner : public Component {
     options_.max_states = static_cast<int>(ctx.param<std::int64_t>("max_states"));
     if (options_.max_states < options_.min_states)
       throw std::invalid_argument("max_states is below min_states");
-    ctx.subscribe(port::robot_measured_cp, [this](const msg::RobotState& s) { on_robot(s); });
-    ctx.subscribe(port::vision_landmarks, [this](const msg::Landmarks& l) { on_landmarks(l); });
-    ctx.subscribe(port::arbiter_state, [this](const msg::ArbiterState& a) {
+    ctx.subscribe(topics::robot_measured_cp, [this](const msg::RobotState& s) { on_robot(s); });
+    ctx.subscribe(topics::vision_landmarks, [this](const msg::Landmarks& l) { on_landmarks(l); });
+    ctx.subscribe(topics::arbiter_state, [this](const msg::ArbiterState& a) {
       fully_manual_ = a.mode() == msg::MODE_FULLY_MANUAL;
     });
-    ctx.subscribe(port::learner_command,
+    ctx.subscribe(topics::learner_command,
                                        [this](const msg::LearnerCommand& c) { on_command(c); });
     ctx.timer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / rate_)), [this] { sample(); }, "sample");
   }

@@ -6,21 +6,16 @@
 
 #include <hubot/component.hpp>
 #include <hubot/msgs.hpp>
+#include <hubot/topics.hpp>
 
 namespace hubot::components {
-
-// The ports, each declared once: spec() and the Context use the same descriptor, so a
-// port's topic and type cannot disagree.
-namespace port {
-constexpr Output<msg::RobotState> robot_measured_cp{"robot/measured_cp"};
-}  // namespace port
 
 class MotionGenerator : public Component {
  public:
   static ComponentSpec spec() {
     return ComponentSpec("motion_generator",
                          "Both tool tips trace a figure-eight; publishes the robot state")
-        .output(port::robot_measured_cp, "sensor", "state of both arms")
+        .output(topics::robot_measured_cp, "sensor", "state of both arms")
         .param_double("rate", 1000.0, "Hz", {1.0, 10000.0}, "publication rate")
         .param_double("amplitude", 0.02, "m", {0.0, 0.1}, "half-width of the figure-eight")
         .param_double("cycle", 4.0, "s", {0.1, 600.0}, "time for one figure-eight")
@@ -31,7 +26,7 @@ class MotionGenerator : public Component {
 
   explicit MotionGenerator(Context& ctx)
       : ctx_(ctx),
-        out_(ctx.publisher(port::robot_measured_cp)),
+        out_(ctx.publisher(topics::robot_measured_cp)),
         amplitude_(ctx.param<double>("amplitude")),
         cycle_(ctx.param<double>("cycle")) {
     homes_[0] = ctx.param<std::vector<double>>("left_home");

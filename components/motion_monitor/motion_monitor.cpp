@@ -7,22 +7,16 @@
 
 #include <hubot/component.hpp>
 #include <hubot/msgs.hpp>
+#include <hubot/topics.hpp>
 
 namespace hubot::components {
-
-// The ports, each declared once: spec() and the Context use the same descriptor, so a
-// port's topic and type cannot disagree.
-namespace port {
-constexpr Output<msg::MotionStats> monitor_motion_stats{"monitor/motion_stats"};
-constexpr Input<msg::RobotState> robot_measured_cp{"robot/measured_cp"};
-}  // namespace port
 
 class MotionMonitor : public Component {
  public:
   static ComponentSpec spec() {
     return ComponentSpec("motion_monitor", "Measures the path length of both tool tips")
-        .input(port::robot_measured_cp, "sensor", "state of both arms")
-        .output(port::monitor_motion_stats, "sensor", "path lengths and sample counts")
+        .input(topics::robot_measured_cp, "sensor", "state of both arms")
+        .output(topics::monitor_motion_stats, "sensor", "path lengths and sample counts")
         .param_double("report_rate", 10.0, "Hz", {0.1, 1000.0}, "rate of the statistics topic")
         .param_double("max_step", 0.05, "m", {1e-6, 1.0},
                       "a tip step longer than this is treated as a glitch and not added");
@@ -30,9 +24,9 @@ class MotionMonitor : public Component {
 
   explicit MotionMonitor(Context& ctx)
       : ctx_(ctx),
-        out_(ctx.publisher(port::monitor_motion_stats)),
+        out_(ctx.publisher(topics::monitor_motion_stats)),
         max_step_(ctx.param<double>("max_step")) {
-    ctx.subscribe(port::robot_measured_cp,
+    ctx.subscribe(topics::robot_measured_cp,
                                    [this](const msg::RobotState& s) { on_state(s); });
     const auto period = std::chrono::nanoseconds(
         static_cast<std::int64_t>(1e9 / ctx.param<double>("report_rate")));

@@ -11,6 +11,7 @@
 #include <hubot/component.hpp>
 #include <hubot/msg_eigen.hpp>
 #include <hubot/msgs.hpp>
+#include <hubot/topics.hpp>
 
 #include "hubot/raven/bridge.hpp"
 #include "hubot/raven/udp.hpp"
@@ -31,21 +32,13 @@ constexpr msg::RunLevel msg_run_level(RunLevel l) {
   return msg::RUN_LEVEL_E_STOP;
 }
 
-// The ports, each declared once: spec() and the Context use the same descriptor, so a
-// port's topic and type cannot disagree.
-namespace port {
-constexpr Input<msg::Pedals> console_pedals{"console/pedals"};
-constexpr Output<msg::RobotState> robot_measured_cp{"robot/measured_cp"};
-constexpr Input<msg::RobotCommand> robot_servo_cp{"robot/servo_cp"};
-}  // namespace port
-
 class RavenBridge : public Component {
  public:
   static ComponentSpec spec() {
     return ComponentSpec("raven_bridge", "The Raven II ITP link: robot commands to UDP packets, the Raven's state to the robot state")
-        .optional_input(port::robot_servo_cp, "command", "absolute targets or increments per arm")
-        .optional_input(port::console_pedals, "default", "the surgeon's engage pedal")
-        .output(port::robot_measured_cp, "sensor", "state of both arms as the Raven reports it")
+        .optional_input(topics::robot_servo_cp, "command", "absolute targets or increments per arm")
+        .optional_input(topics::console_pedals, "default", "the surgeon's engage pedal")
+        .output(topics::robot_measured_cp, "sensor", "state of both arms as the Raven reports it")
         .param_string("raven_host", "127.0.0.1", "the Raven control computer (UDP)")
         .param_int("raven_port", kCommandPort, "", {1, 65535}, "its command port")
         .param_int("state_port", kStatePort, "", {1, 65535}, "port the Raven's state packets arrive on")
@@ -63,7 +56,7 @@ class RavenBridge : public Component {
 
   explicit RavenBridge(Context& ctx)
       : ctx_(ctx),
-        out_(ctx.publisher(port::robot_measured_cp)),
+        out_(ctx.publisher(topics::robot_measured_cp)),
         link_(options(ctx)),
         raven_host_(ctx.param<std::string>("raven_host")),
         raven_port_(static_cast<std::uint16_t>(ctx.param<std::int64_t>("raven_port"))),
@@ -88,19 +81,13 @@ class RavenBridge : public Component {
     commands_to_ = Sender{raven_.address, raven_port_};  // resolved here: the loop never resolves
     const std::int64_t source_port = ctx.param<std::int64_t>("state_source_port");
     raven_.port = static_cast<std::uint16_t>(source_port < 0 ? raven_port_ : source_port);
-    if (ctx.simulated_clock()) {
-      auto local = std::make_unique<LocalSocket>(state_port);
-      local->on_arrival([t = ctx.trigger([this] { on_states(); }, "states")] { t.notify(); });
-      socket_ = std::move(local);
-    } else {
-      auto udp = std::make_unique<UdpSocket>(state_port);
-      ctx.on_readable(udp->fd(), [this] { on_states(); }, "states");
-      socket_ = std::move(udp);
-    }
+    socket_ = open_datagram_socket(
+        state_port, ctx.simulated_clock(), [t = ctx.trigger([this] { on_states(); }, "states")] { t.notify(); },
+        [&](int fd) { ctx.on_readable(fd, [this] { on_states(); }, "states"); });
     buffer_.resize(2048);
-    ctx.subscribe(port::robot_servo_cp, [this](const msg::RobotCommand& c) { on_command(c); });
+    ctx.subscribe(topics::robot_servo_cp, [this](const msg::RobotCommand& c) { on_command(c); });
     if (ctx.param<bool>("use_pedal"))
-      ctx.subscribe(port::console_pedals, [this](const msg::Pedals& p) { link_.set_pedal(p.engage()); });
+      ctx.subscribe(topics::console_pedals, [this](const msg::Pedals& p) { link_.set_pedal(p.engage()); });
     ctx.timer(std::chrono::milliseconds(1), [this] { cycle(); }, "link");
   }
 

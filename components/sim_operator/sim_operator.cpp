@@ -20,6 +20,7 @@
 #include <hubot/envelope.hpp>
 #include <hubot/msg_eigen.hpp>
 #include <hubot/msgs.hpp>
+#include <hubot/topics.hpp>
 
 #include "hubot/execution/guidance.hpp"
 #include "hubot/execution/teleop.hpp"
@@ -29,25 +30,15 @@ namespace hubot::components {
 
 using namespace hubot::execution;
 
-// The ports, each declared once: spec() and the Context use the same descriptor, so a
-// port's topic and type cannot disagree.
-namespace port {
-constexpr Input<msg::ArbiterState> arbiter_state{"arbiter/state"};
-constexpr Output<msg::Pedals> console_pedals{"console/pedals"};
-constexpr Input<msg::MasterState> masters_measured_cp{"masters/measured_cp"};
-constexpr Input<msg::RobotState> robot_measured_cp{"robot/measured_cp"};
-constexpr Output<msg::SimulatedHands> sim_hands{"sim/hands"};
-}  // namespace port
-
 class SimOperator : public Component {
  public:
   static ComponentSpec spec() {
     return ComponentSpec("sim_operator", "A simulated surgeon doing a peg transfer on the masters")
-        .input(port::robot_measured_cp, "sensor", "the tools, as seen on the screen")
-        .input(port::masters_measured_cp, "sensor", "the masters in its hands")
-        .optional_input(port::arbiter_state, "sensor", "the collaboration mode")
-        .output(port::sim_hands, "sensor", "where its hands hold the styluses")
-        .output(port::console_pedals, "default", "engage, collaborate")
+        .input(topics::robot_measured_cp, "sensor", "the tools, as seen on the screen")
+        .input(topics::masters_measured_cp, "sensor", "the masters in its hands")
+        .optional_input(topics::arbiter_state, "sensor", "the collaboration mode")
+        .output(topics::sim_hands, "sensor", "where its hands hold the styluses")
+        .output(topics::console_pedals, "default", "engage, collaborate")
         .param_bool("hubot", true, "press collaborate at the start (Hubot on); off: fully manual throughout")
         .param_int("seed", 100, "", {0, 1000000}, "its way of doing the task this trial")
         .teleoperation_geometry()
@@ -68,8 +59,8 @@ class SimOperator : public Component {
 
   explicit SimOperator(Context& ctx)
       : ctx_(ctx),
-        hands_out_(ctx.publisher(port::sim_hands)),
-        pedals_out_(ctx.publisher(port::console_pedals)),
+        hands_out_(ctx.publisher(topics::sim_hands)),
+        pedals_out_(ctx.publisher(topics::console_pedals)),
         hubot_(ctx.param<bool>("hubot")),
         scale_(ctx.param<double>("scale")),
         gain_(ctx.param<double>("gain")),
@@ -105,9 +96,9 @@ class SimOperator : public Component {
       }
     end_t_ = intent_[0].back().t;
     for (auto& h : hands_.hands()) h.stylus().orientation().w(1);
-    ctx.subscribe(port::robot_measured_cp, [this](const msg::RobotState& s) { on_robot(s); });
-    ctx.subscribe(port::masters_measured_cp, [this](const msg::MasterState& m) { on_masters(m); });
-    ctx.subscribe(port::arbiter_state, [this](const msg::ArbiterState& s) { on_mode(s); });
+    ctx.subscribe(topics::robot_measured_cp, [this](const msg::RobotState& s) { on_robot(s); });
+    ctx.subscribe(topics::masters_measured_cp, [this](const msg::MasterState& m) { on_masters(m); });
+    ctx.subscribe(topics::arbiter_state, [this](const msg::ArbiterState& s) { on_mode(s); });
     ctx.timer(std::chrono::milliseconds(1), [this] { cycle(); }, "hands");
   }
 

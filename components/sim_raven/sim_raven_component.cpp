@@ -58,15 +58,9 @@ class SimRaven : public Component {
     raven_ = SimulatedRaven(o);
     raven_.set_estop(ctx.param<bool>("estop"));
     const auto port = static_cast<std::uint16_t>(ctx.param<std::int64_t>("command_port"));
-    if (ctx.simulated_clock()) {
-      auto local = std::make_unique<LocalSocket>(port);
-      local->on_arrival([t = ctx.trigger([this] { on_commands(); }, "commands")] { t.notify(); });
-      socket_ = std::move(local);
-    } else {
-      auto udp = std::make_unique<UdpSocket>(port);
-      ctx.on_readable(udp->fd(), [this] { on_commands(); }, "commands");
-      socket_ = std::move(udp);
-    }
+    socket_ = open_datagram_socket(
+        port, ctx.simulated_clock(), [t = ctx.trigger([this] { on_commands(); }, "commands")] { t.notify(); },
+        [&](int fd) { ctx.on_readable(fd, [this] { on_commands(); }, "commands"); });
     state_every_ = std::max(1, static_cast<int>(std::lround(1000.0 / ctx.param<double>("state_rate"))));
     buffer_.resize(2048);
     ctx.timer(std::chrono::milliseconds(1), [this] { cycle(); }, "control");

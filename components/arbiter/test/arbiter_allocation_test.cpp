@@ -11,9 +11,10 @@
 #include "hubot/learning/generator.hpp"
 #include "hubot/learning/task_model.hpp"
 #include "hubot/msgs.hpp"
-#include "hubot/runtime/dds.hpp"
 #include "hubot/testing/allocations.hpp"
 #include "hubot/testing/harness.hpp"
+#include "hubot/testing/wall_clock.hpp"
+#include "hubot/topics.hpp"
 
 namespace {
 
@@ -32,12 +33,6 @@ std::string model_file() {
   return path.string();
 }
 
-std::uint64_t counter(const Process& p, const std::string& name) {
-  for (const auto& c : p.counters())
-    if (c.name == name) return c.value;
-  return 0;
-}
-
 TEST(Arbiter, ItsCycleDoesNotAllocateWhileLandmarksReAnchorThePath) {
   const std::string model = model_file();
   // stale: 0.5 s: a stall of this loaded machine is no stale robot (a mode change, whose log allocates).
@@ -49,16 +44,8 @@ TEST(Arbiter, ItsCycleDoesNotAllocateWhileLandmarksReAnchorThePath) {
   auto pedals = h->publisher<msg::Pedals>("console/pedals");
   auto landmarks = h->publisher<msg::Landmarks>("vision/landmarks");
   // The robot's bridge reads the commands from another process on the rig.
-  DdsSession other(h->process().dds().domain(), "readers");
-  std::atomic<int> commands{0};
-  std::atomic<DdsReader*> ready{nullptr};
-  msg::RobotCommand c;
-  SampleInfo ci;
-  auto reader = other.create_reader("robot/servo_cp", "hubot::msg::RobotCommand", builtin_qos_profiles().at("command"), [&] {
-    if (DdsReader* r = ready.load())
-      while (r->take(&c, ci)) ++commands;
-  });
-  ready = reader.get();
+  hubot::testing::RemoteReader commands(h->process().dds().domain(), topics::robot_servo_cp,
+                                        builtin_qos_profiles().at("command"));
 
   msg::RobotState r;
   r.valid(true);
@@ -79,9 +66,7 @@ TEST(Arbiter, ItsCycleDoesNotAllocateWhileLandmarksReAnchorThePath) {
   }
   int k = 0;
   auto feed = [&](std::chrono::milliseconds d) {
-    const auto end = std::chrono::steady_clock::now() + d;
-    auto next = std::chrono::steady_clock::now();
-    while (std::chrono::steady_clock::now() < end) {
+    hubot::testing::every_millisecond(d, [&] {
       ++k;
       const auto stamp = static_cast<std::uint64_t>(h->now().count());
       for (std::size_t a = 0; a < 2; ++a)  // the surgeon's hands draw small circles
@@ -106,28 +91,24 @@ TEST(Arbiter, ItsCycleDoesNotAllocateWhileLandmarksReAnchorThePath) {
         p.header().stamp_ns(stamp);
         pedals.publish(p);
       }
-      next += 1ms;
-      std::this_thread::sleep_until(next);
-    }
+    });
   };
   h->process().start();
   // Start-up: until the other process hears the outputs (discovery may be slow on a loaded
   // machine), then a second more for the rings, histories and first paths to warm.
-  for (int i = 0; i < 100 && !(commands > 0); ++i) feed(100ms);
+  for (int i = 0; i < 100 && !(commands.count() > 0); ++i) feed(100ms);
   feed(1000ms);
-  const int commands_before = commands;
-  const std::uint64_t paths_before = counter(h->process(), "guiding paths taken");
+  const int commands_before = commands.count();
+  const std::uint64_t paths_before = hubot::testing::counter_value(h->process(), "guiding paths taken");
   hubot::testing::AllocationCounter allocations("arbiter");
   allocations.start();
   feed(1000ms);
   const long on_cycle = allocations.stop();
   const long anywhere = allocations.anywhere();
-  const int commands_seen = commands - commands_before;
-  const std::uint64_t paths_taken = counter(h->process(), "guiding paths taken") - paths_before;
+  const int commands_seen = commands.count() - commands_before;
+  const std::uint64_t paths_taken = hubot::testing::counter_value(h->process(), "guiding paths taken") - paths_before;
   const std::string summary = h->process().summary();
   h->process().stop();
-  ready = nullptr;
-  reader.reset();
   std::filesystem::remove(model);
 
   EXPECT_GT(commands_seen, 500) << summary;

@@ -124,20 +124,18 @@ TEST(LearnerComponent, RecordsOnlyWhileFullyManual) {
   auto& path = h.probe<msg::GuidingPath>("learner/guiding_path");
   PegTransferOptions o;
   const auto d = generate_peg_transfer(o).measured;
-  msg::ArbiterState automated;
-  automated.mode(msg::MODE_AUTOMATED);
-  arbiter.publish(automated);
-  demonstrate(h, cmd, robot, vision, d);
-  cmd.publish(command(msg::LEARNER_LEARN));
-  h.advance(1ms);
+  // The demonstration with the arbiter in `mode`, then learn.
+  auto demonstrate_in = [&](msg::CollaborationMode mode) {
+    msg::ArbiterState state;
+    state.mode(mode);
+    arbiter.publish(state);
+    demonstrate(h, cmd, robot, vision, d);
+    cmd.publish(command(msg::LEARNER_LEARN));
+    h.advance(1ms);
+  };
+  demonstrate_in(msg::MODE_AUTOMATED);
   EXPECT_TRUE(path.empty());  // the whole demonstration ran under automation: not kept
-  // The same motion while fully manual is recorded and learned.
-  msg::ArbiterState manual;
-  manual.mode(msg::MODE_FULLY_MANUAL);
-  arbiter.publish(manual);
-  demonstrate(h, cmd, robot, vision, d);
-  cmd.publish(command(msg::LEARNER_LEARN));
-  h.advance(1ms);
+  demonstrate_in(msg::MODE_FULLY_MANUAL);  // the same motion while fully manual is learned
   EXPECT_EQ(path.count(), 1u);
 }
 

@@ -10,10 +10,11 @@
 
 #include "hubot/msgs.hpp"
 #include "hubot/raven/sim.hpp"
-#include "hubot/runtime/dds.hpp"
 #include "hubot/raven/udp.hpp"
 #include "hubot/testing/allocations.hpp"
 #include "hubot/testing/harness.hpp"
+#include "hubot/testing/wall_clock.hpp"
+#include "hubot/topics.hpp"
 
 namespace {
 
@@ -21,11 +22,7 @@ using namespace hubot;
 using namespace hubot::raven;
 using namespace std::chrono_literals;
 
-std::uint64_t counted(const Process& p, const std::string& name) {
-  for (const auto& c : p.counters())
-    if (c.name == name) return c.value;
-  return 0;
-}
+using hubot::testing::counter_value;
 
 TEST(RavenBridge, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
   UdpSocket raven_socket(0);  // the Raven: commands in, its state out from the same port
@@ -39,25 +36,15 @@ TEST(RavenBridge, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
       "bridge");
   auto commands = h->publisher<msg::RobotCommand>("robot/servo_cp");
   // The arbiter and the recorder read the robot state from other processes on the rig.
-  DdsSession other(h->process().dds().domain(), "readers");
-  std::atomic<int> states_heard{0};
-  std::atomic<DdsReader*> ready{nullptr};
-  msg::RobotState rs;
-  SampleInfo ri;
-  auto reader = other.create_reader("robot/measured_cp", "hubot::msg::RobotState", builtin_qos_profiles().at("sensor"), [&] {
-    if (DdsReader* r = ready.load())
-      while (r->take(&rs, ri)) ++states_heard;
-  });
-  ready = reader.get();
+  hubot::testing::RemoteReader states_heard(h->process().dds().domain(), topics::robot_measured_cp,
+                                            builtin_qos_profiles().at("sensor"));
   SimulatedRaven raven;
   std::vector<std::uint8_t> buffer(2048);
   msg::RobotCommand c;
   c.kind(msg::COMMAND_ABSOLUTE);
   int k = 0;
   auto feed = [&](std::chrono::milliseconds d) {
-    const auto end = std::chrono::steady_clock::now() + d;
-    auto next = std::chrono::steady_clock::now();
-    while (std::chrono::steady_clock::now() < end) {
+    hubot::testing::every_millisecond(d, [&] {
       ++k;
       const double t = 0.001 * k;
       for (long n; (n = raven_socket.receive(buffer)) >= 0;)
@@ -88,33 +75,29 @@ TEST(RavenBridge, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
       }
       c.header().stamp_ns(static_cast<std::uint64_t>(h->now().count()));
       commands.publish(c);
-      next += 1ms;
-      std::this_thread::sleep_until(next);
-    }
+    });
   };
   h->process().start();
   // Start-up: until the other process hears the outputs (discovery may be slow on a loaded
   // machine), then a second more for the rings, histories and first paths to warm.
-  for (int i = 0; i < 100 && !(states_heard > 0); ++i) feed(100ms);
+  for (int i = 0; i < 100 && !(states_heard.count() > 0); ++i) feed(100ms);
   feed(1000ms);
-  const std::uint64_t states_before = counted(h->process(), "states");
-  const int heard_before = states_heard;
+  const std::uint64_t states_before = counter_value(h->process(), "states");
+  const int heard_before = states_heard.count();
   hubot::testing::AllocationCounter allocations("bridge");
   allocations.start();
   feed(1000ms);
   const long on_loop = allocations.stop();
-  const int heard = states_heard - heard_before;
+  const int heard = states_heard.count() - heard_before;
   h->process().stop();
   const std::string summary = h->process().summary();
-  ready = nullptr;
-  reader.reset();
 
   EXPECT_GT(raven.counters().applied, 1000u) << "the Raven applied the bridge's packets\n" << summary;
-  EXPECT_GT(counted(h->process(), "states") - states_before, 500u) << summary;
+  EXPECT_GT(counter_value(h->process(), "states") - states_before, 500u) << summary;
   EXPECT_GT(heard, 500) << "the robot state reached the other process\n" << summary;
-  EXPECT_GT(counted(h->process(), "rejected wrong size"), 100u) << summary;
-  EXPECT_GT(counted(h->process(), "rejected not from the Raven"), 100u) << summary;
-  EXPECT_GT(counted(h->process(), "rejected not a unit quaternion"), 100u) << summary;
+  EXPECT_GT(counter_value(h->process(), "rejected wrong size"), 100u) << summary;
+  EXPECT_GT(counter_value(h->process(), "rejected not from the Raven"), 100u) << summary;
+  EXPECT_GT(counter_value(h->process(), "rejected not a unit quaternion"), 100u) << summary;
   EXPECT_EQ(on_loop, 0) << "operator new on the bridge's thread during 1 s of the link\n" << summary;
 }
 

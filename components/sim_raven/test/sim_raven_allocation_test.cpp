@@ -11,6 +11,7 @@
 #include "hubot/raven/udp.hpp"
 #include "hubot/testing/allocations.hpp"
 #include "hubot/testing/harness.hpp"
+#include "hubot/testing/wall_clock.hpp"
 
 namespace {
 
@@ -18,11 +19,7 @@ using namespace hubot;
 using namespace hubot::raven;
 using namespace std::chrono_literals;
 
-std::uint64_t counted(const Process& p, const std::string& name) {
-  for (const auto& c : p.counters())
-    if (c.name == name) return c.value;
-  return 0;
-}
+using hubot::testing::counter_value;
 
 TEST(SimulatedRaven, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
   UdpSocket bridge_socket(0);  // the bridge: states in, commands out
@@ -36,9 +33,7 @@ TEST(SimulatedRaven, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
   std::vector<std::uint8_t> buffer(2048);
   int k = 0;
   auto feed = [&](std::chrono::milliseconds d) {
-    const auto end = std::chrono::steady_clock::now() + d;
-    auto next = std::chrono::steady_clock::now();
-    while (std::chrono::steady_clock::now() < end) {
+    hubot::testing::every_millisecond(d, [&] {
       ++k;
       const double t = 0.001 * k;
       for (long n; (n = bridge_socket.receive(buffer)) >= 0;)
@@ -59,9 +54,7 @@ TEST(SimulatedRaven, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
         nan.qx[1] = std::nan("");
         bridge_socket.send_to(Sender{kLoopback, command_port}, encode(nan));
       }
-      next += 1ms;
-      std::this_thread::sleep_until(next);
-    }
+    });
   };
   h->process().start();
   feed(1500ms);  // start-up
@@ -73,10 +66,10 @@ TEST(SimulatedRaven, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
   const std::string summary = h->process().summary();
 
   EXPECT_GT(bridge.states(), 1000u) << summary;
-  EXPECT_GT(counted(h->process(), "applied"), 1000u) << summary;
-  EXPECT_GT(counted(h->process(), "rejected wrong size"), 100u) << summary;
-  EXPECT_GT(counted(h->process(), "rejected duplicate"), 100u) << summary;
-  EXPECT_GT(counted(h->process(), "rejected non-finite quaternion"), 100u) << summary;
+  EXPECT_GT(counter_value(h->process(), "applied"), 1000u) << summary;
+  EXPECT_GT(counter_value(h->process(), "rejected wrong size"), 100u) << summary;
+  EXPECT_GT(counter_value(h->process(), "rejected duplicate"), 100u) << summary;
+  EXPECT_GT(counter_value(h->process(), "rejected non-finite quaternion"), 100u) << summary;
   EXPECT_EQ(on_loop, 0) << "operator new on the simulated Raven's thread during 1 s\n" << summary;
 }
 

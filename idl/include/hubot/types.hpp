@@ -35,4 +35,12 @@ struct MessageType;
 template <class T>
 inline constexpr std::string_view type_name_of = MessageType<T>::name;
 
+/// A topic: its default name and its message type, declared once (hubot/topics.hpp holds the
+/// rig's) and given both to a component's spec() and to its Context, so the two cannot
+/// disagree: a topic used with another type does not compile.
+template <class T>
+struct Topic {
+  std::string_view name;
+};
+
 }  // namespace hubot

@@ -51,6 +51,19 @@ long UdpSocket::receive(std::vector<std::uint8_t>& buffer, Sender* from) {
   return static_cast<long>(n);
 }
 
+std::unique_ptr<DatagramSocket> open_datagram_socket(std::uint16_t port, bool in_process,
+                                                     std::function<void()> arrived,
+                                                     const std::function<void(int fd)>& watch) {
+  if (in_process) {
+    auto local = std::make_unique<LocalSocket>(port);
+    local->on_arrival(std::move(arrived));
+    return local;
+  }
+  auto udp = std::make_unique<UdpSocket>(port);
+  watch(udp->fd());
+  return udp;
+}
+
 std::uint32_t resolve_ipv4(const std::string& host) {
   addrinfo hints{}, *res = nullptr;
   hints.ai_family = AF_INET;

@@ -75,19 +75,6 @@ struct Range {
 /// (disk, learning) stays at normal priority so that it never starves them.
 enum class ThreadPriority { kNormal, kRealtime };
 
-/// A port, declared once: its default topic and its message type. The same descriptor goes
-/// to spec() and to the Context, so the two cannot disagree: a port used with another type,
-/// or an output subscribed to, does not compile.
-///   constexpr hubot::Input<msg::RobotState> robot_state{"robot/measured_cp"};
-template <class T>
-struct Input {
-  std::string_view topic;
-};
-template <class T>
-struct Output {
-  std::string_view topic;
-};
-
 /// What a component type is: built by its static `spec()`.
 struct ComponentSpec {
   std::string type;
@@ -104,18 +91,18 @@ struct ComponentSpec {
       : type(std::move(type_name)), description(std::move(what)) {}
 
   template <class T>
-  ComponentSpec& input(Input<T> p, std::string qos, std::string what) {
-    return port(std::string(p.topic), std::string(type_name_of<T>), PortDirection::kInput,
+  ComponentSpec& input(Topic<T> t, std::string qos, std::string what) {
+    return port(std::string(t.name), std::string(type_name_of<T>), PortDirection::kInput,
                 std::move(qos), false, std::move(what));
   }
   template <class T>
-  ComponentSpec& optional_input(Input<T> p, std::string qos, std::string what) {
-    return port(std::string(p.topic), std::string(type_name_of<T>), PortDirection::kInput,
+  ComponentSpec& optional_input(Topic<T> t, std::string qos, std::string what) {
+    return port(std::string(t.name), std::string(type_name_of<T>), PortDirection::kInput,
                 std::move(qos), true, std::move(what));
   }
   template <class T>
-  ComponentSpec& output(Output<T> p, std::string qos, std::string what) {
-    return port(std::string(p.topic), std::string(type_name_of<T>), PortDirection::kOutput,
+  ComponentSpec& output(Topic<T> t, std::string qos, std::string what) {
+    return port(std::string(t.name), std::string(type_name_of<T>), PortDirection::kOutput,
                 std::move(qos), false, std::move(what));
   }
   ComponentSpec& port(std::string topic, std::string type_name, PortDirection dir,
@@ -345,12 +332,12 @@ class Context {
   /// its ring (see Publisher); 0 gives a real-time component's outputs a ring of
   /// kRealtimeRingDepth and every other component's none.
   template <class T>
-  Publisher<T> publisher(Output<T> port, std::size_t ring = 0) {
-    auto w = make_writer(port.topic, type_name_of<T>);
+  Publisher<T> publisher(Topic<T> port, std::size_t ring = 0) {
+    auto w = make_writer(port.name, type_name_of<T>);
     const std::size_t depth = ring != 0 ? ring : (realtime() ? kRealtimeRingDepth : 0);
     if (depth == 0 || simulated_clock()) return Publisher<T>(std::move(w), nullptr);
     auto r = std::make_shared<typename Publisher<T>::Ring>(w, depth, &deferred_wake(),
-                                                            counter(std::string(port.topic) + " dropped"));
+                                                            counter(std::string(port.name) + " dropped"));
     add_deferred(r);
     return Publisher<T>(std::move(w), std::move(r));
   }
@@ -362,16 +349,16 @@ class Context {
   /// Calls `callback(const T&)` or `callback(const T&, const SampleInfo&)` for each sample
   /// on a declared input port. Callbacks of one component never run concurrently.
   template <class T, class F>
-  void subscribe(Input<T> port, F&& callback) {
+  void subscribe(Topic<T> port, F&& callback) {
     if constexpr (std::is_invocable_v<F&, const T&, const SampleInfo&>) {
-      make_reader(port.topic, type_name_of<T>,
+      make_reader(port.name, type_name_of<T>,
                   [cb = std::forward<F>(callback)](const void* s, const SampleInfo& i) mutable {
                     cb(*static_cast<const T*>(s), i);
                   });
     } else {
       static_assert(std::is_invocable_v<F&, const T&>,
                     "callback must take (const T&) or (const T&, const SampleInfo&)");
-      make_reader(port.topic, type_name_of<T>,
+      make_reader(port.name, type_name_of<T>,
                   [cb = std::forward<F>(callback)](const void* s, const SampleInfo&) mutable {
                     cb(*static_cast<const T*>(s));
                   });
@@ -387,9 +374,9 @@ class Context {
   /// callback runs at once on the delivering thread, so runs stay deterministic. Made in the
   /// constructor or on_start.
   template <class T, class F>
-  void subscribe_slow(Input<T> port, F&& callback) {
+  void subscribe_slow(Topic<T> port, F&& callback) {
     static_assert(std::is_invocable_v<F&, const T&>, "callback must take (const T&)");
-    make_reader(port.topic, type_name_of<T>,
+    make_reader(port.name, type_name_of<T>,
                 [cb = std::forward<F>(callback)](const void* s, const SampleInfo&) mutable {
                   cb(*static_cast<const T*>(s));
                 },

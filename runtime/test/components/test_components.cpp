@@ -13,14 +13,13 @@ namespace hubot::test_components {
 #error "build with -DHUBOT_TEST_COMPONENT=<n>"
 #endif
 
-// The ports of the test components, each declared once.
+// The topics of the test components, each declared once.
 namespace port {
-constexpr Output<msg::PoseStamped> chatter_out{"chatter"};
-constexpr Input<msg::PoseStamped> chatter{"chatter"};
-constexpr Input<msg::PoseStamped> chatter2{"chatter2"};
-constexpr Output<msg::PoseStamped> echo{"echo"};
-constexpr Output<msg::RobotCommand> robot_command{"robot/command"};
-constexpr Output<msg::PoseStamped> nowhere{"nowhere"};  // declared by no spec: using it is an error
+constexpr Topic<msg::PoseStamped> chatter{"chatter"};
+constexpr Topic<msg::PoseStamped> chatter2{"chatter2"};
+constexpr Topic<msg::PoseStamped> echo{"echo"};
+constexpr Topic<msg::RobotCommand> robot_command{"robot/command"};
+constexpr Topic<msg::PoseStamped> nowhere{"nowhere"};  // declared by no spec: using it is an error
 }  // namespace port
 
 #if HUBOT_TEST_COMPONENT == 1 || HUBOT_TEST_COMPONENT == 5
@@ -32,7 +31,7 @@ class Talker : public Component {
                                                 : ComponentSpec("test_talker", "Publishes a numbered pose at a rate");
     if (HUBOT_TEST_COMPONENT == 5) s.run_on_own_thread(ThreadPriority::kRealtime);
     return s
-        .output(port::chatter_out, "default", "numbered poses")
+        .output(port::chatter, "default", "numbered poses")
         .param_double("rate", 100.0, "Hz", {0.1, 100000.0}, "publication rate")
         .param_int("count", 0, "", {0, 1e9}, "stop publishing after this many (0 = never)")
         .param_bool("own_thread_hint", false, "unused; a bool parameter for tests")
@@ -43,7 +42,7 @@ class Talker : public Component {
   explicit Talker(Context& ctx)
       : ctx_(ctx), count_(ctx.param<std::int64_t>("count")), burst_(ctx.param<std::int64_t>("burst")) {
     out_ = ctx.publisher(
-        port::chatter_out, ctx.param<bool>("realtime") ? static_cast<std::size_t>(ctx.param<std::int64_t>("queue")) : 0);
+        port::chatter, ctx.param<bool>("realtime") ? static_cast<std::size_t>(ctx.param<std::int64_t>("queue")) : 0);
     ctx.timer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / ctx.param<double>("rate"))),
               [this] { tick(); }, "talk");
   }
