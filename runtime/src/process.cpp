@@ -77,6 +77,8 @@ void Process::start() {
     }
   }
   if (!sim) impl_->timer_thread = std::thread([this] { impl_->wall_timer_loop(); });
+  for (auto& h : impl_->hosts)
+    impl_->deferred_realtime_wanted = impl_->deferred_realtime_wanted || h->priority() == ThreadPriority::kRealtime;
   if (!impl_->deferred.empty()) impl_->deferred_thread = std::thread([this] { impl_->deferred_loop(); });
   for (auto& h : impl_->hosts) {
     ComponentHost* hp = h.get();
