@@ -2,6 +2,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <mutex>
@@ -69,14 +70,14 @@ class WriterGuard {
 
   /// A sample refused: the first from each writer is logged.
   void refused(std::uint64_t writer, spdlog::logger& log) {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (logged_.count(writer)) return;  // the refusal path of a flood: no allocation
-    }
+    // The refusal path of a flood: the writers already logged are found without a lock.
+    for (const auto& w : recent_)
+      if (w.load(std::memory_order_relaxed) == writer + 1) return;  // +1: 0 is an empty slot
     std::string who = "an unidentified writer (not yet discovered)";
     for (const auto& w : session_.writers_of(topic_))
       if (w.id == writer) who = "'" + w.identity + "'";
     std::lock_guard<std::mutex> lock(mutex_);
+    recent_[next_recent_++ % recent_.size()].store(writer + 1, std::memory_order_relaxed);
     if (!logged_.insert(writer).second) return;
     log.warn("{}: refused a sample from {}: {}", topic_, who,
              state_.owner.empty() ? std::string("no writer is obeyed (") +
@@ -94,6 +95,8 @@ class WriterGuard {
   mutable std::mutex mutex_;
   WriterAlarm state_;
   std::set<std::uint64_t> logged_;
+  std::array<std::atomic<std::uint64_t>, 8> recent_{};  // the last writers logged, read without the lock
+  std::size_t next_recent_ = 0;
 };
 
 }  // namespace hubot
