@@ -32,7 +32,7 @@ def layer_of(rel):
     if parts[0] in ("core", "idl", "runtime"):
         return parts[0]
     if parts[0] in ("libs", "components") and len(parts) > 2:
-        return parts[0][:-1 if parts[0] == "libs" else -1] + ":" + parts[1]
+        return parts[0][:-1] + ":" + parts[1]  # "lib:raven", "component:arbiter"
     if parts[0] in APPLICATIONS:
         return "application"
     return None

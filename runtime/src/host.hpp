@@ -70,12 +70,11 @@ struct Process::Impl {
   std::vector<std::shared_ptr<detail::Deferred>> deferred;
   std::thread deferred_thread;
   std::atomic<bool> deferred_stop{false};
-  bool deferred_realtime_wanted = false;     // it writes a control loop's outputs
-  std::atomic<bool> deferred_realtime{false};  // and it got SCHED_FIFO
+  bool deferred_realtime_wanted = false;  // it writes a control loop's outputs
   void deferred_loop() {
     name_this_thread("hubot publish");
     // The rings of control loops drain here: their samples deserve the CPU when they come.
-    deferred_realtime = deferred_realtime_wanted && become_realtime();
+    if (deferred_realtime_wanted) become_realtime();
     while (true) {
       deferred_wake.pending.wait(0, std::memory_order_acquire);
       // An exchange, not a store: it reads the producers' last wake, so everything they

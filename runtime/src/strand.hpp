@@ -104,8 +104,6 @@ class Strand {
   bool stopping() const { return stop_thread_.load(); }
   bool has_requests() const { return requests_.load(std::memory_order_acquire) > 0; }
   bool own_thread() const { return own_thread_; }
-  /// The strand's wake-up descriptor (own thread), polled first by wait().
-  int event_fd() const { return event_fd_; }
 
  private:
   void wake();

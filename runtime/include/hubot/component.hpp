@@ -301,8 +301,6 @@ class Publisher {
   }
   int subscribers() const { return writer_ ? writer_->matched_readers() : 0; }
   explicit operator bool() const { return static_cast<bool>(writer_); }
-  /// Ring-backed: samples are written by the runtime's publishing thread.
-  bool ring_backed() const { return static_cast<bool>(ring_); }
 
  private:
   friend class Context;
