@@ -10,6 +10,7 @@ packages=(
   libzstd-dev liblz4-dev zlib1g-dev
   libgtest-dev libgmock-dev clang libclang-rt-14-dev
   graphviz python3
+  libopencv-dev
 )
 
 missing=()

@@ -1,0 +1,52 @@
+// The surgeon's visual cues on the left endoscope image (the paper's overlay): the guiding
+// path of each arm projected onto the image — automated parts in the arm's colour (left green,
+// right yellow, as their markers), parts with haptic guidance in red —, the current path point
+// of each arm, the collaboration mode as a word on a band of its own colour, and a bar per arm
+// for the force rendered on its master.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
+
+#include "hubot/vision/calibration.hpp"
+#include "hubot/vision/stereo.hpp"
+
+namespace hubot::vision {
+
+enum class OverlayMode { kUnknown, kFullyManual, kHapticGuidance, kAutomated };
+
+const char* overlay_word(OverlayMode m);
+
+struct OverlayState {
+  OverlayMode mode = OverlayMode::kUnknown;
+  std::array<std::optional<Eigen::Vector3d>, 2> current;  ///< the path point each arm is at [m], robot frame
+  std::array<double, 2> force{0, 0};                      ///< rendered force per master [N]
+  double max_force = 3.0;                                 ///< the bar's full length [N]
+};
+
+class OverlayPainter {
+ public:
+  /// Without hand–eye transforms nothing in the robot frame can be placed on the image: the
+  /// path and points are left out (the mode and forces are drawn).
+  OverlayPainter(const StereoGeometry& geometry, std::optional<HandEye> hand_eye);
+
+  /// The path of each arm [m, robot frame] and which of its points are automated.
+  void set_path(const std::array<std::vector<Eigen::Vector3d>, 2>& points, const std::array<std::vector<bool>, 2>& automated);
+
+  /// Draws onto `image` (8-bit BGR, the left image).
+  void draw(cv::Mat& image, const OverlayState& s) const;
+
+ private:
+  std::optional<Eigen::Vector2d> to_image(int arm, const Eigen::Vector3d& robot) const;
+
+  const StereoGeometry& geometry_;
+  std::optional<HandEye> hand_eye_;
+  std::array<std::vector<Eigen::Vector2d>, 2> pixels_;  // NaN where not visible
+  std::array<std::vector<bool>, 2> automated_;
+};
+
+}  // namespace hubot::vision

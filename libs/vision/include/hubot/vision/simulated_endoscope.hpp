@@ -1,0 +1,18 @@
+// The simulated rig's endoscope, as built: its true stereo calibration (a wide-angle stereo
+// endoscope, 640 × 480, 6 mm baseline, barrel distortion) and where it looks from (the true
+// hand–eye transforms: 2.4 cm above the tools' home height, looking down over the peg board).
+// The sim_camera component renders through them; `hubot vision simulated-endoscope` writes them
+// as calibration files; tests measure what calibration recovers against them.
+#pragma once
+
+#include "hubot/vision/calibration.hpp"
+
+namespace hubot::vision {
+
+StereoCalibration simulated_stereo_calibration();
+HandEye simulated_hand_eye();
+
+/// The radius of the simulated markers [m].
+inline constexpr double kSimulatedMarkerRadius = 0.003;
+
+}  // namespace hubot::vision

@@ -1,0 +1,69 @@
+// Markers → landmarks: the markers found in both images of a stereo pair, matched along the
+// epipolar lines of the rectified pair, triangulated, given a confidence, optionally smoothed,
+// and brought into the robot frame by the hand–eye transforms (or left in the left camera
+// frame when there are none). A marker not found in both images, or whose two images do not
+// agree, is lost: confidence 0 and a NaN position — never its last place presented as fresh.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
+
+#include "hubot/vision/calibration.hpp"
+#include "hubot/vision/markers.hpp"
+#include "hubot/vision/stereo.hpp"
+
+namespace hubot::vision {
+
+/// The frame of landmarks with hand–eye transforms, and without.
+inline constexpr const char* kRobotFrame = "raven_base";
+inline constexpr const char* kCameraFrame = "left_camera";
+
+struct Landmark {
+  int id = 0;
+  Eigen::Vector3d position;  ///< [m] in the tracker's frame(); NaN when lost
+  Eigen::Vector3d camera;    ///< [m] the same in the left camera frame; NaN when lost
+  double confidence = 0;     ///< 0 lost .. 1
+  Blob left, right;          ///< the blobs it was seen as (valid when confidence > 0)
+};
+
+struct TrackerOptions {
+  double min_depth = 0.02, max_depth = 0.30;  ///< where markers may be along the view [m]
+  double max_epipolar_px = 3.0;  ///< two blobs more rows apart than this (rectified) do not match
+  double min_confidence = 0.1;   ///< below it a landmark is lost
+  /// Per-id smoothing time constant [s]; 0 none. An exponential filter: it follows a step by
+  /// 63 % after this time and lags a steady motion by this time (speed × smoothing).
+  std::array<double, 4> smoothing_s{0, 0, 0, 0};
+  DetectOptions detect;
+};
+
+class LandmarkTracker {
+ public:
+  LandmarkTracker(const StereoCalibration& calibration, std::vector<MarkerColour> colours, TrackerOptions options = {},
+                  std::optional<HandEye> hand_eye = std::nullopt);
+
+  /// The landmarks of one pair taken at `t` [s], one per marker colour, ordered by id. Throws
+  /// VisionError for images that are not 8-bit BGR of the calibration's size.
+  const std::vector<Landmark>& track(const cv::Mat& left, const cv::Mat& right, double t);
+
+  const char* frame() const { return hand_eye_ ? kRobotFrame : kCameraFrame; }
+  const StereoGeometry& geometry() const { return geometry_; }
+  const std::optional<HandEye>& hand_eye() const { return hand_eye_; }
+
+ private:
+  StereoGeometry geometry_;
+  MarkerDetector detectors_[2];
+  TrackerOptions o_;
+  std::optional<HandEye> hand_eye_;
+  std::vector<Landmark> out_;
+  std::vector<double> last_t_;  // per colour: when last seen (smoothing), NaN when lost
+};
+
+/// Throws VisionError naming `what` and `side` unless `image` is 8-bit BGR of the calibration's size.
+void check_image(const cv::Mat& image, const StereoCalibration& c, const std::string& what);
+
+}  // namespace hubot::vision

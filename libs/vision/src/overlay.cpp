@@ -1,0 +1,95 @@
+#include "hubot/vision/overlay.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+namespace hubot::vision {
+
+const char* overlay_word(OverlayMode m) {
+  switch (m) {
+    case OverlayMode::kUnknown: return "NO ARBITER";
+    case OverlayMode::kFullyManual: return "FULLY MANUAL";
+    case OverlayMode::kHapticGuidance: return "HAPTIC GUIDANCE";
+    case OverlayMode::kAutomated: return "AUTOMATED";
+  }
+  return "?";
+}
+
+namespace {
+cv::Scalar band_colour(OverlayMode m) {
+  switch (m) {
+    case OverlayMode::kUnknown: return {60, 60, 60};
+    case OverlayMode::kFullyManual: return {150, 150, 150};   // grey: the surgeon alone
+    case OverlayMode::kHapticGuidance: return {0, 140, 255};  // orange: guided
+    case OverlayMode::kAutomated: return {60, 180, 0};        // green: the robot moves
+  }
+  return {0, 0, 0};
+}
+const cv::Scalar kArm[2] = {{40, 200, 40}, {0, 220, 230}};  // green, yellow (the tool markers)
+const cv::Scalar kManual{40, 40, 230};                      // red: haptic guidance
+}  // namespace
+
+OverlayPainter::OverlayPainter(const StereoGeometry& geometry, std::optional<HandEye> hand_eye)
+    : geometry_(geometry), hand_eye_(std::move(hand_eye)) {}
+
+std::optional<Eigen::Vector2d> OverlayPainter::to_image(int arm, const Eigen::Vector3d& robot) const {
+  if (!hand_eye_) return std::nullopt;
+  const Eigen::Vector3d camera = hand_eye_->camera_to_arm[arm].inverse() * robot;
+  return geometry_.project(Side::kLeft, camera);
+}
+
+void OverlayPainter::set_path(const std::array<std::vector<Eigen::Vector3d>, 2>& points,
+                              const std::array<std::vector<bool>, 2>& automated) {
+  for (int a = 0; a < 2; ++a) {
+    automated_[a] = automated[a];
+    pixels_[a].clear();
+    if (!hand_eye_) continue;
+    std::vector<Eigen::Vector3d> camera;
+    camera.reserve(points[a].size());
+    const Eigen::Isometry3d robot_to_camera = hand_eye_->camera_to_arm[a].inverse();
+    for (const auto& p : points[a]) camera.push_back(robot_to_camera * p);
+    pixels_[a] = geometry_.project(Side::kLeft, camera);
+  }
+}
+
+void OverlayPainter::draw(cv::Mat& image, const OverlayState& s) const {
+  const cv::Rect frame(0, 0, image.cols, image.rows);
+  for (int a = 0; a < 2; ++a) {
+    const auto& px = pixels_[a];
+    for (std::size_t i = 1; i < px.size(); ++i) {
+      if (!px[i - 1].allFinite() || !px[i].allFinite()) continue;
+      const cv::Point2d p(px[i - 1].x(), px[i - 1].y()), q(px[i].x(), px[i].y());
+      if (!frame.contains(p) && !frame.contains(q)) continue;
+      const bool automated = i < automated_[a].size() && automated_[a][i];
+      cv::line(image, p, q, automated ? kArm[a] : kManual, 2, cv::LINE_AA);
+    }
+    if (s.current[a])
+      if (const auto c = to_image(a, *s.current[a])) {
+        cv::circle(image, cv::Point2d(c->x(), c->y()), 7, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
+        cv::circle(image, cv::Point2d(c->x(), c->y()), 3, kArm[a], cv::FILLED, cv::LINE_AA);
+      }
+  }
+  // The mode: a band across the top, its word in the middle.
+  const int band = std::max(18, image.rows / 16);
+  cv::rectangle(image, cv::Rect(0, 0, image.cols, band), band_colour(s.mode), cv::FILLED);
+  const double scale = band / 30.0;
+  int base = 0;
+  const cv::Size text = cv::getTextSize(overlay_word(s.mode), cv::FONT_HERSHEY_SIMPLEX, scale, 2, &base);
+  cv::putText(image, overlay_word(s.mode), cv::Point((image.cols - text.width) / 2, (band + text.height) / 2),
+              cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
+  // A force bar per arm along the bottom: left from the left edge, right from the right edge.
+  const int h = std::max(8, image.rows / 40), half = image.cols / 2 - 20;
+  for (int a = 0; a < 2; ++a) {
+    const double f = std::isfinite(s.force[a]) ? std::clamp(s.force[a] / s.max_force, 0.0, 1.0) : 0.0;
+    const int len = static_cast<int>(f * half);
+    const int y = image.rows - h - 6;
+    const cv::Rect outline = a == 0 ? cv::Rect(10, y, half, h) : cv::Rect(image.cols - 10 - half, y, half, h);
+    const cv::Rect fill = a == 0 ? cv::Rect(10, y, len, h) : cv::Rect(image.cols - 10 - len, y, len, h);
+    cv::rectangle(image, fill, kArm[a], cv::FILLED);
+    cv::rectangle(image, outline, cv::Scalar(255, 255, 255), 1);
+  }
+}
+
+}  // namespace hubot::vision

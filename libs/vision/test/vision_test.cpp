@@ -1,0 +1,382 @@
+// The vision library on the simulated endoscope: calibration files, stereo geometry, marker
+// detection and tracking against the renderer's ground truth, hand–eye and stereo calibration
+// recovered against the simulator's true ones, the overlay.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <random>
+#include <unistd.h>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+
+#include "hubot/vision/calibration.hpp"
+#include "hubot/vision/hand_eye_fit.hpp"
+#include "hubot/vision/markers.hpp"
+#include "hubot/vision/overlay.hpp"
+#include "hubot/vision/render.hpp"
+#include "hubot/vision/simulated_endoscope.hpp"
+#include "hubot/vision/stereo.hpp"
+#include "hubot/vision/stereo_calibrate.hpp"
+#include "hubot/vision/tracker.hpp"
+
+namespace hubot::vision {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string scratch(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("hubot_vision_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return (dir / name).string();
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const VisionError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+void write_text(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+std::string read_text(const std::string& path) {
+  std::ifstream f(path);
+  return {std::istreambuf_iterator<char>(f), {}};
+}
+
+/// The markers' spheres at places of the left camera frame.
+std::vector<Sphere> markers(const std::vector<std::pair<int, Eigen::Vector3d>>& at) {
+  std::vector<Sphere> s;
+  for (const auto& [id, p] : at) s.push_back({p, kSimulatedMarkerRadius, marker_paint(id)});
+  return s;
+}
+
+TEST(Calibration, TheFileRoundTripsWithOpenCvsNodeNames) {
+  const StereoCalibration c = simulated_stereo_calibration();
+  const std::string path = scratch("stereo.yaml");
+  std::filesystem::remove(path);
+  save_stereo_calibration(c, path);
+  const StereoCalibration back = load_stereo_calibration(path);
+  EXPECT_EQ(back.width, 640);
+  EXPECT_EQ(back.height, 480);
+  EXPECT_TRUE(back.left.K.isApprox(c.left.K));
+  EXPECT_TRUE(back.right.D.isApprox(c.right.D));
+  EXPECT_TRUE(back.R.isApprox(c.R));
+  EXPECT_TRUE(back.T.isApprox(c.T));
+  // OpenCV users' tools read it: cv::FileStorage, the node names the issue names.
+  cv::FileStorage fs(path, cv::FileStorage::READ);
+  cv::Mat K2, T;
+  fs["K2"] >> K2;
+  fs["T"] >> T;
+  EXPECT_EQ(K2.rows, 3);
+  EXPECT_DOUBLE_EQ(T.at<double>(0), -0.006);
+  EXPECT_EQ(static_cast<int>(fs["image_width"]), 640);
+}
+
+TEST(Calibration, AMissingNodeAWrongShapeAndMillimetresAreRefusedByName) {
+  const std::string good = scratch("good.yaml");
+  std::filesystem::remove(good);
+  save_stereo_calibration(simulated_stereo_calibration(), good);
+  const std::string text = read_text(good);
+  // K2 removed.
+  std::string missing = text;
+  const auto k2 = missing.find("K2:");
+  const auto d2 = missing.find("D2:");
+  missing.erase(k2, d2 - k2);
+  write_text(scratch("missing.yaml"), missing);
+  EXPECT_THAT(error_of([&] { load_stereo_calibration(scratch("missing.yaml")); }), HasSubstr("node 'K2' is missing"));
+  // K1 as 3x2.
+  write_text(scratch("shape.yaml"), "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n"
+                                    "K1: !!opencv-matrix\n   rows: 3\n   cols: 2\n   dt: d\n   data: [1, 0, 0, 1, 0, 0]\n");
+  EXPECT_THAT(error_of([&] { load_stereo_calibration(scratch("shape.yaml")); }), HasSubstr("node 'K1' is 3x2, must be 3x3"));
+  // T in millimetres.
+  StereoCalibration mm = simulated_stereo_calibration();
+  mm.T *= 1000;
+  EXPECT_THAT(error_of([&] { save_stereo_calibration(mm, scratch("mm.yaml")); }), HasSubstr("must be 0.5 mm to 1 m"));
+  EXPECT_THAT(error_of([&] { load_stereo_calibration(scratch("nothere.yaml")); }), HasSubstr("nothere.yaml"));
+  write_text(scratch("garbage.yaml"), "this: [is not\n");
+  EXPECT_THAT(error_of([&] { load_stereo_calibration(scratch("garbage.yaml")); }), HasSubstr("garbage.yaml"));
+  EXPECT_THAT(error_of([&] { load_stereo_calibration("/dev/zero"); }), HasSubstr("/dev/zero"));
+}
+
+TEST(Calibration, HandEyeRoundTripsAndABadTransformIsRefused) {
+  const HandEye h = simulated_hand_eye();
+  const std::string path = scratch("he.yaml");
+  std::filesystem::remove(path);
+  save_hand_eye(h, path);
+  const HandEye back = load_hand_eye(path);
+  EXPECT_TRUE(back.camera_to_arm[1].matrix().isApprox(h.camera_to_arm[1].matrix()));
+  write_text(scratch("he_bad.yaml"), "%YAML:1.0\n---\nT_left_camera: !!opencv-matrix\n   rows: 4\n   cols: 4\n   dt: d\n"
+                                     "   data: [2, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\n");
+  EXPECT_THAT(error_of([&] { load_hand_eye(scratch("he_bad.yaml")); }), HasSubstr("'T_left_camera' has a top-left 3x3 that is not a rotation"));
+}
+
+TEST(Stereo, ATriangulatedPairIsThePointProjected) {
+  const StereoGeometry g(simulated_stereo_calibration());
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.01, -0.02, 0.06), Eigen::Vector3d(-0.04, 0.03, 0.14), Eigen::Vector3d(0, 0, 0.1)}) {
+    const auto l = g.project(Side::kLeft, p), r = g.project(Side::kRight, p);
+    ASSERT_TRUE(l && r);
+    const auto t = g.triangulate(*l, *r);
+    ASSERT_TRUE(t);
+    EXPECT_LT((t->position - p).norm(), 1e-6) << p.transpose();
+    EXPECT_LT(t->epipolar_px, 1e-3);
+  }
+  EXPECT_FALSE(g.project(Side::kLeft, Eigen::Vector3d(0, 0, -0.1)));
+}
+
+TEST(Markers, ARenderedSphereIsFoundAtItsProjectedCentreWithinAFractionOfAPixel) {
+  const StereoCalibration c = simulated_stereo_calibration();
+  EndoscopeRenderer r(c, 3);
+  MarkerDetector d(default_marker_colours());
+  const StereoGeometry g(c);
+  cv::Mat left, right;
+  const Eigen::Vector3d p(0.012, -0.008, 0.1);
+  r.render(markers({{2, p}}), {}, left, right);
+  const auto& blobs = d.detect(left);
+  ASSERT_EQ(blobs[2].size(), 1u);
+  EXPECT_TRUE(blobs[0].empty() && blobs[1].empty() && blobs[3].empty()) << "the background is no marker";
+  const Eigen::Vector2d truth = *g.project(Side::kLeft, p);
+  EXPECT_LT((blobs[2][0].centre - truth).norm(), 0.5);
+  EXPECT_GT(blobs[2][0].roundness, 0.8);
+}
+
+/// Random marker places in the view at 60–140 mm, each id apart from the others.
+std::vector<std::pair<int, Eigen::Vector3d>> random_scene(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> depth(0.06, 0.14), across(-0.5, 0.5);
+  std::vector<std::pair<int, Eigen::Vector3d>> s;
+  while (s.size() < 4) {
+    const double z = depth(rng);
+    const Eigen::Vector3d p(across(rng) * z * 1.4, across(rng) * z * 1.0, z);
+    bool apart = true;
+    for (const auto& [id, q] : s) apart = apart && (q - p).norm() > 0.02;
+    if (apart) s.emplace_back(static_cast<int>(s.size()), p);
+  }
+  return s;
+}
+
+TEST(Tracker, MarkersAt60To140MillimetresAreTrackedWithinAMillimetre) {
+  const StereoCalibration c = simulated_stereo_calibration();
+  EndoscopeRenderer r(c, 5);
+  LandmarkTracker t(c, default_marker_colours());
+  std::mt19937_64 rng(11);
+  std::vector<double> errors;
+  int lost = 0;
+  for (int frame = 0; frame < 40; ++frame) {
+    const auto scene = random_scene(rng);
+    cv::Mat left, right;
+    RenderOptions o;
+    o.light = 0.8 + 0.4 * (frame % 5) / 4.0;  // lighting variation
+    r.render(markers(scene), o, left, right);
+    const auto& out = t.track(left, right, frame / 30.0);
+    ASSERT_EQ(out.size(), 4u);
+    for (const auto& [id, p] : scene) {
+      const Landmark& l = out[static_cast<std::size_t>(id)];
+      EXPECT_EQ(l.id, id);
+      if (l.confidence == 0) {
+        ++lost;
+        continue;
+      }
+      errors.push_back((l.position - p).norm());
+    }
+  }
+  std::sort(errors.begin(), errors.end());
+  double mean = 0;
+  for (double e : errors) mean += e / static_cast<double>(errors.size());
+  EXPECT_LE(lost, 4) << "of 160";
+  EXPECT_LT(mean, 0.001);
+  EXPECT_LT(errors[errors.size() * 95 / 100], 0.002);
+}
+
+TEST(Tracker, ALostMarkerHasConfidenceZeroAndNoPosition) {
+  const StereoCalibration c = simulated_stereo_calibration();
+  EndoscopeRenderer r(c, 5);
+  LandmarkTracker t(c, default_marker_colours());
+  cv::Mat left, right;
+  r.render(markers({{0, {0.0, 0.0, 0.08}}, {3, {0.02, 0.01, 0.12}}}), {}, left, right);
+  auto out = t.track(left, right, 0);
+  EXPECT_GT(out[0].confidence, 0.5);
+  EXPECT_GT(out[3].confidence, 0.5);
+  // Marker 3 leaves the view: lost at once, not its last place.
+  r.render(markers({{0, {0.0, 0.0, 0.08}}}), {}, left, right);
+  out = t.track(left, right, 0.033);
+  EXPECT_EQ(out[3].confidence, 0);
+  EXPECT_FALSE(out[3].position.allFinite());
+  EXPECT_EQ(out[1].confidence, 0);
+  // Seen in one image only: lost too.
+  cv::Mat blank_right;
+  r.render({}, {}, blank_right, blank_right);
+  r.render(markers({{0, {0.0, 0.0, 0.08}}}), {}, left, right);
+  out = t.track(left, blank_right, 0.066);
+  EXPECT_EQ(out[0].confidence, 0);
+}
+
+TEST(Tracker, APartlyHiddenMarkerIsStillFoundWithLowerConfidence) {
+  const StereoCalibration c = simulated_stereo_calibration();
+  EndoscopeRenderer r(c, 5);
+  LandmarkTracker t(c, default_marker_colours());
+  cv::Mat left, right;
+  const Eigen::Vector3d site(0.01, 0.0, 0.12);
+  r.render(markers({{2, site}}), {}, left, right);
+  const double whole = t.track(left, right, 0)[2].confidence;
+  // The left tool's marker passes in front of the site, hiding about a third of it.
+  r.render(markers({{2, site}, {0, {0.01 + 0.0045 * 0.08 / 0.12, 0.0, 0.08}}}), {}, left, right);
+  const auto& out = t.track(left, right, 0.033);
+  EXPECT_GT(out[2].confidence, 0.1);
+  EXPECT_LT(out[2].confidence, whole);
+  EXPECT_LT((out[2].position - site).norm(), 0.004);
+  EXPECT_GT(out[0].confidence, 0.5);
+}
+
+TEST(Tracker, ImagesOfTheWrongSizeAreRefused) {
+  const StereoCalibration c = simulated_stereo_calibration();
+  LandmarkTracker t(c, default_marker_colours());
+  cv::Mat small(240, 320, CV_8UC3, cv::Scalar(0, 0, 0)), ok(480, 640, CV_8UC3, cv::Scalar(0, 0, 0));
+  EXPECT_THAT(error_of([&] { t.track(small, ok, 0); }), HasSubstr("the left image: 320x240 px, the stereo calibration is for 640x480"));
+  cv::Mat grey(480, 640, CV_8UC1);
+  EXPECT_THAT(error_of([&] { t.track(ok, grey, 0); }), HasSubstr("the right image: not an 8-bit, 3-channel"));
+}
+
+TEST(Tracker, SmoothingLagsASteadyMotionByItsTimeConstant) {
+  const StereoCalibration c = simulated_stereo_calibration();
+  EndoscopeRenderer r(c, 5);
+  TrackerOptions o;
+  o.smoothing_s = {0.1, 0, 0, 0};
+  LandmarkTracker t(c, default_marker_colours(), o);
+  const double v = 0.02;  // m/s along x
+  double x_seen = 0, x_true = 0;
+  for (int frame = 0; frame < 60; ++frame) {
+    const double time = frame / 60.0;
+    x_true = -0.01 + v * time;
+    cv::Mat left, right;
+    RenderOptions ro;
+    ro.noise = 0;
+    r.render(markers({{0, {x_true, 0.0, 0.08}}}), ro, left, right);
+    x_seen = t.track(left, right, time)[0].camera.x();
+  }
+  // The discrete filter's steady lag: v·dt·(1-α)/α, ≈ v·τ for dt ≪ τ.
+  const double dt = 1 / 60.0, alpha = 1 - std::exp(-dt / 0.1);
+  EXPECT_NEAR(x_true - x_seen, v * dt * (1 - alpha) / alpha, 0.0004);
+}
+
+TEST(Tracker, WithHandEyeTheLandmarksAreInTheRobotFrame) {
+  const StereoCalibration c = simulated_stereo_calibration();
+  const HandEye he = simulated_hand_eye();
+  EndoscopeRenderer r(c, 5);
+  LandmarkTracker t(c, default_marker_colours(), {}, he);
+  EXPECT_STREQ(t.frame(), kRobotFrame);
+  const Eigen::Vector3d site_robot(0.05, 0.06, -0.12);
+  const Eigen::Vector3d site_camera = he.camera_to_arm[0].inverse() * site_robot;
+  cv::Mat left, right;
+  r.render(markers({{2, site_camera}}), {}, left, right);
+  const auto& out = t.track(left, right, 0);
+  EXPECT_LT((out[2].position - site_robot).norm(), 0.0015);
+}
+
+TEST(HandEyeFit, RecoversTheTransformPastNoiseAndOutliers) {
+  const HandEye truth = simulated_hand_eye();
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0, 0.0003);
+  std::uniform_real_distribution<double> u(-0.04, 0.04);
+  std::vector<PointPair> pairs;
+  for (int i = 0; i < 60; ++i) {
+    const Eigen::Vector3d cam(u(rng), u(rng), 0.1 + u(rng));
+    Eigen::Vector3d rob = truth.camera_to_arm[0] * cam + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    if (i % 6 == 0) rob += Eigen::Vector3d(0.02, -0.01, 0.015);  // a mismatched pair
+    pairs.push_back({rob, cam});
+  }
+  const RigidFit f = fit_rigid(pairs);
+  EXPECT_EQ(f.inliers, 50);
+  EXPECT_LT(f.rms, 0.0007);
+  EXPECT_LT((f.camera_to_robot.translation() - truth.camera_to_arm[0].translation()).norm(), 0.0005);
+  const Eigen::AngleAxisd err(f.camera_to_robot.linear().transpose() * truth.camera_to_arm[0].linear());
+  EXPECT_LT(err.angle(), 0.01);
+  for (int i = 0; i < 60; ++i) EXPECT_EQ(f.inlier[static_cast<std::size_t>(i)], i % 6 != 0) << i;
+}
+
+TEST(HandEyeFit, TooFewPairsAndALineOfPointsAreRefused) {
+  std::vector<PointPair> three(3, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
+  EXPECT_THAT(error_of([&] { fit_rigid(three); }), HasSubstr("at least 4 are needed"));
+  std::vector<PointPair> line;
+  for (int i = 0; i < 10; ++i) line.push_back({Eigen::Vector3d(i * 0.01, 0, 0), Eigen::Vector3d(i * 0.01, 0, 0.1)});
+  EXPECT_THAT(error_of([&] { fit_rigid(line); }), HasSubstr("lie on one line"));
+}
+
+/// Chessboard poses over the view: tilted both ways, at 70–130 mm.
+std::vector<Eigen::Isometry3d> board_poses(int n, int cols, int rows, double square) {
+  std::vector<Eigen::Isometry3d> poses;
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> tilt(-0.5, 0.5), depth(0.07, 0.12), shift(-0.25, 0.25);
+  for (int i = 0; i < n; ++i) {
+    Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+    p.linear() = (Eigen::AngleAxisd(tilt(rng), Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(tilt(rng), Eigen::Vector3d::UnitY()) *
+                  Eigen::AngleAxisd(0.3 * tilt(rng), Eigen::Vector3d::UnitZ()))
+                     .toRotationMatrix();
+    const double z = depth(rng);
+    const Eigen::Vector3d centre(shift(rng) * z, shift(rng) * z, z);
+    p.translation() = centre - p.linear() * Eigen::Vector3d((cols - 1) * square / 2, (rows - 1) * square / 2, 0);
+    poses.push_back(p);
+  }
+  return poses;
+}
+
+TEST(StereoCalibrate, RecoversTheSimulatorsCalibrationFromRenderedBoards) {
+  const StereoCalibration truth = simulated_stereo_calibration();
+  EndoscopeRenderer r(truth, 7);
+  ChessboardOptions o;
+  o.cols = 9, o.rows = 6, o.square = 0.005;
+  std::vector<StereoView> views;
+  int i = 0;
+  for (const auto& pose : board_poses(16, o.cols, o.rows, o.square)) {
+    StereoView v{"view" + std::to_string(++i), {}, {}};
+    r.render_chessboard(pose, o.cols, o.rows, o.square, {}, v.left, v.right);
+    views.push_back(v);
+  }
+  StereoView empty{"no_board", {}, {}};
+  r.render({}, {}, empty.left, empty.right);
+  views.push_back(empty);
+  const StereoCalibrationResult res = calibrate_stereo(views, o);
+  EXPECT_LT(res.calibration.rms, 0.5);
+  bool named = false;
+  for (const auto& [name, why] : res.left_out) named = named || (name == "no_board" && why.find("no 9x6 chessboard") != std::string::npos);
+  EXPECT_TRUE(named);
+  EXPECT_GE(res.used.size(), 12u);
+  EXPECT_NEAR(res.calibration.left.K(0, 0), truth.left.K(0, 0), 0.01 * truth.left.K(0, 0));
+  EXPECT_NEAR(res.calibration.right.K(1, 2), truth.right.K(1, 2), 3.0);
+  EXPECT_NEAR(res.calibration.baseline(), truth.baseline(), 0.02 * truth.baseline());
+}
+
+TEST(Overlay, ThePathIsDrawnWhereItIsSeenAndTheModeSaysItself) {
+  const StereoCalibration c = simulated_stereo_calibration();
+  const HandEye he = simulated_hand_eye();
+  const StereoGeometry g(c);
+  OverlayPainter p(g, he);
+  std::array<std::vector<Eigen::Vector3d>, 2> path;
+  std::array<std::vector<bool>, 2> automated;
+  for (int i = 0; i <= 20; ++i) {
+    path[0].push_back(Eigen::Vector3d(0.03 + 0.001 * i, 0.03, -0.09));
+    automated[0].push_back(true);
+  }
+  p.set_path(path, automated);
+  cv::Mat image(480, 640, CV_8UC3, cv::Scalar(0, 0, 0));
+  OverlayState s;
+  s.mode = OverlayMode::kAutomated;
+  s.force = {1.5, 0};
+  p.draw(image, s);
+  const Eigen::Vector3d mid_camera = he.camera_to_arm[0].inverse() * path[0][10];
+  const Eigen::Vector2d mid = *g.project(Side::kLeft, mid_camera);
+  const cv::Vec3b at = image.at<cv::Vec3b>(static_cast<int>(std::lround(mid.y())), static_cast<int>(std::lround(mid.x())));
+  EXPECT_GT(at[1], 150) << "the left arm's automated path is green";
+  EXPECT_EQ(image.at<cv::Vec3b>(2, 2), cv::Vec3b(60, 180, 0)) << "the automated band";
+  // The left force bar: half full.
+  const int y = 480 - std::max(8, 480 / 40) / 2 - 6;
+  EXPECT_GT(image.at<cv::Vec3b>(y, 100)[1], 150);
+  EXPECT_EQ(image.at<cv::Vec3b>(y, 250), cv::Vec3b(0, 0, 0));
+}
+
+}  // namespace
+}  // namespace hubot::vision
