@@ -13,10 +13,11 @@ add_library(hubot_vision SHARED
   src/stereo_calibrate.cpp
   src/overlay.cpp
   src/render.cpp
-  src/simulated_endoscope.cpp)
+  src/simulated_endoscope.cpp
+  src/image_codec.cpp)
 add_library(hubot::vision ALIAS hubot_vision)
 target_include_directories(hubot_vision PUBLIC include)
-target_link_libraries(hubot_vision PUBLIC Eigen3::Eigen hubot_core opencv_core PRIVATE opencv_imgproc opencv_calib3d hubot_warnings)
+target_link_libraries(hubot_vision PUBLIC Eigen3::Eigen hubot_core opencv_core PRIVATE opencv_imgproc opencv_calib3d opencv_imgcodecs hubot_warnings)
 
 if(HUBOT_BUILD_TESTS)
   hubot_test(vision_test LIBS hubot_vision opencv_imgproc GTest::gtest_main GTest::gmock LABELS unit)

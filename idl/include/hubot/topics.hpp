@@ -15,6 +15,8 @@ inline constexpr Topic<msg::HapticForce> masters_servo_cf{"masters/servo_cf"};
 inline constexpr Topic<msg::Pedals> console_pedals{"console/pedals"};
 inline constexpr Topic<msg::SimulatedHands> sim_hands{"sim/hands"};
 inline constexpr Topic<msg::Landmarks> vision_landmarks{"vision/landmarks"};
+inline constexpr Topic<msg::StereoImage> camera_stereo{"camera/stereo"};
+inline constexpr Topic<msg::CompressedImage> vision_overlay{"vision/overlay/compressed"};
 inline constexpr Topic<msg::GuidingPath> learner_guiding_path{"learner/guiding_path"};
 inline constexpr Topic<msg::LearnerCommand> learner_command{"learner/command"};
 inline constexpr Topic<msg::ArbiterRequest> arbiter_request{"arbiter/request"};

@@ -19,6 +19,23 @@ cv::Vec3b marker_paint(int id) {
   }
 }
 
+std::vector<Eigen::Isometry3d> chessboard_views(int n, int cols, int rows, double square, std::uint64_t seed) {
+  std::vector<Eigen::Isometry3d> poses;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> tilt(-0.5, 0.5), depth(0.07, 0.12), shift(-0.25, 0.25);
+  for (int i = 0; i < n; ++i) {
+    Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+    p.linear() = (Eigen::AngleAxisd(tilt(rng), Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(tilt(rng), Eigen::Vector3d::UnitY()) *
+                  Eigen::AngleAxisd(0.3 * tilt(rng), Eigen::Vector3d::UnitZ()))
+                     .toRotationMatrix();
+    const double z = depth(rng);
+    const Eigen::Vector3d centre(shift(rng) * z, shift(rng) * z, z);
+    p.translation() = centre - p.linear() * Eigen::Vector3d((cols - 1) * square / 2, (rows - 1) * square / 2, 0);
+    poses.push_back(p);
+  }
+  return poses;
+}
+
 EndoscopeRenderer::EndoscopeRenderer(const StereoCalibration& truth, std::uint64_t seed) : c_(truth), rng_(seed) {
   check_stereo_calibration(c_, "the simulated endoscope's calibration");
   const int w = c_.width, h = c_.height;

@@ -306,24 +306,6 @@ TEST(HandEyeFit, TooFewPairsAndALineOfPointsAreRefused) {
   EXPECT_THAT(error_of([&] { fit_rigid(line); }), HasSubstr("lie on one line"));
 }
 
-/// Chessboard poses over the view: tilted both ways, at 70–130 mm.
-std::vector<Eigen::Isometry3d> board_poses(int n, int cols, int rows, double square) {
-  std::vector<Eigen::Isometry3d> poses;
-  std::mt19937_64 rng(9);
-  std::uniform_real_distribution<double> tilt(-0.5, 0.5), depth(0.07, 0.12), shift(-0.25, 0.25);
-  for (int i = 0; i < n; ++i) {
-    Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
-    p.linear() = (Eigen::AngleAxisd(tilt(rng), Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(tilt(rng), Eigen::Vector3d::UnitY()) *
-                  Eigen::AngleAxisd(0.3 * tilt(rng), Eigen::Vector3d::UnitZ()))
-                     .toRotationMatrix();
-    const double z = depth(rng);
-    const Eigen::Vector3d centre(shift(rng) * z, shift(rng) * z, z);
-    p.translation() = centre - p.linear() * Eigen::Vector3d((cols - 1) * square / 2, (rows - 1) * square / 2, 0);
-    poses.push_back(p);
-  }
-  return poses;
-}
-
 TEST(StereoCalibrate, RecoversTheSimulatorsCalibrationFromRenderedBoards) {
   const StereoCalibration truth = simulated_stereo_calibration();
   EndoscopeRenderer r(truth, 7);
@@ -331,7 +313,7 @@ TEST(StereoCalibrate, RecoversTheSimulatorsCalibrationFromRenderedBoards) {
   o.cols = 9, o.rows = 6, o.square = 0.005;
   std::vector<StereoView> views;
   int i = 0;
-  for (const auto& pose : board_poses(16, o.cols, o.rows, o.square)) {
+  for (const auto& pose : chessboard_views(16, o.cols, o.rows, o.square)) {
     StereoView v{"view" + std::to_string(++i), {}, {}};
     r.render_chessboard(pose, o.cols, o.rows, o.square, {}, v.left, v.right);
     views.push_back(v);

@@ -34,6 +34,10 @@ struct RenderOptions {
   double specular = 0.8;     ///< strength of the highlight
 };
 
+/// `n` chessboard poses (left camera frame) for calibrating: the board tilted up to ±29° both
+/// ways and turned a little, its centre anywhere in the middle half of the view at 70–120 mm.
+std::vector<Eigen::Isometry3d> chessboard_views(int n, int cols, int rows, double square, std::uint64_t seed = 9);
+
 class EndoscopeRenderer {
  public:
   /// `seed` fixes the background texture and the noise sequence.

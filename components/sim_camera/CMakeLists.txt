@@ -1,0 +1,1 @@
+hubot_add_component(sim_camera SOURCES sim_camera.cpp LIBS hubot_vision opencv_imgcodecs)

@@ -1,0 +1,47 @@
+// Images as they travel: raw BGR ("bgr8": rows of `step` bytes) or JPEG ("jpeg": the file's
+// bytes). The conversions to and from an image message are templates over the message class
+// (anything with width(), height(), encoding(), step() and data() as fastddsgen makes them),
+// so that this library stays free of the message types.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+namespace hubot::vision {
+
+/// Encodes `bgr` (8-bit, 3 channels) as JPEG of `quality` (1–100) into `out`.
+void encode_jpeg(const cv::Mat& bgr, int quality, std::vector<std::uint8_t>& out);
+
+/// Decodes an image of `encoding` into 8-bit BGR; throws VisionError naming `what` for an
+/// unknown encoding, a size that disagrees with the bytes, or a JPEG that does not decode.
+cv::Mat decode_image(const std::string& encoding, std::uint32_t width, std::uint32_t height, std::uint32_t step,
+                     std::span<const std::uint8_t> data, const std::string& what);
+
+/// Fills an image message from `bgr`: raw when `jpeg_quality` is 0, else JPEG.
+template <class ImageMsg>
+void to_image_msg(const cv::Mat& bgr, int jpeg_quality, ImageMsg& m) {
+  m.width(static_cast<std::uint32_t>(bgr.cols));
+  m.height(static_cast<std::uint32_t>(bgr.rows));
+  if (jpeg_quality > 0) {
+    m.encoding("jpeg");
+    m.step(0);
+    encode_jpeg(bgr, jpeg_quality, m.data());
+    return;
+  }
+  m.encoding("bgr8");
+  const std::size_t row = static_cast<std::size_t>(bgr.cols) * 3;
+  m.step(static_cast<std::uint32_t>(row));
+  m.data().resize(row * static_cast<std::size_t>(bgr.rows));
+  for (int y = 0; y < bgr.rows; ++y) std::copy_n(bgr.ptr<std::uint8_t>(y), row, m.data().data() + row * static_cast<std::size_t>(y));
+}
+
+template <class ImageMsg>
+cv::Mat from_image_msg(const ImageMsg& m, const std::string& what) {
+  return decode_image(m.encoding(), m.width(), m.height(), m.step(), m.data(), what);
+}
+
+}  // namespace hubot::vision
