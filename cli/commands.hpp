@@ -90,6 +90,15 @@ learning::Demonstration demonstration_from_recording(const std::string& file, co
 int bag_export_demo(const std::string& file, const DemoTopics& topics, double rate, const std::string& out,
                     bool overwrite);
 
+/// Vision on files (exit 2 for bad input, naming the file and what is wrong).
+int vision_detect(const std::string& stereo, const std::string& left, const std::string& right, const std::string& hand_eye,
+                  bool json);
+int vision_simulated_endoscope(const std::string& dir, bool overwrite);
+int calibrate_stereo_cmd(const std::string& board, double square_mm, const std::string& left_dir, const std::string& right_dir,
+                         const std::string& out, bool overwrite);
+/// From a CSV of pairs (`pairs_csv`) or a recording (`recording`), one of them.
+int calibrate_hand_eye_cmd(const std::string& pairs_csv, const std::string& recording, const std::string& out, bool overwrite);
+
 /// Parses "k=v" strings; on a malformed one prints why and returns nullopt.
 std::optional<GraphArgs> parse_args(const std::vector<std::string>& raw);
 

@@ -288,6 +288,52 @@ int main(int argc, char** argv) {
     }
   });
 
+  // vision, calibrate
+  auto* vision = app.add_subcommand("vision", "The stereo endoscope's markers, on files");
+  vision->require_subcommand(1);
+  auto* detect = vision->add_subcommand("detect", "Print the landmarks found in a stereo pair");
+  std::string stereo_file, hand_eye_file, left_img, right_img;
+  bool json = false;
+  detect->add_option("--stereo", stereo_file, "the stereo calibration (OpenCV FileStorage YAML)")->required();
+  detect->add_option("LEFT", left_img, "left image")->required();
+  detect->add_option("RIGHT", right_img, "right image")->required();
+  detect->add_option("--hand-eye", hand_eye_file, "hand-eye file: landmarks in the robot frame (else the left camera frame)");
+  detect->add_flag("--json", json, "one JSON array of {id, position, confidence}");
+  detect->callback([&] { status = vision_detect(stereo_file, left_img, right_img, hand_eye_file, json); });
+  auto* sim_endo = vision->add_subcommand("simulated-endoscope", "Write the simulated endoscope's true calibration files");
+  std::string sim_dir;
+  sim_endo->add_option("-o,--output", sim_dir, "folder for stereo.yaml and hand_eye.yaml")->required();
+  sim_endo->add_flag("--overwrite", overwrite, "replace files that exist");
+  sim_endo->callback([&] { status = vision_simulated_endoscope(sim_dir, overwrite); });
+
+  auto* calibrate = app.add_subcommand("calibrate", "Stereo and hand-eye calibration");
+  calibrate->require_subcommand(1);
+  auto* cal_stereo = calibrate->add_subcommand("stereo", "Calibrate the stereo endoscope from chessboard views");
+  std::string board, left_dir, right_dir, cal_out;
+  double square_mm = 0;
+  cal_stereo->add_option("--board", board, "inner corners, COLSxROWS (e.g. 9x6)")->required();
+  cal_stereo->add_option("--square-mm", square_mm, "square side [mm]")->required();
+  cal_stereo->add_option("LEFT_DIR", left_dir, "left images")->required();
+  cal_stereo->add_option("RIGHT_DIR", right_dir, "right images (the same file names)")->required();
+  cal_stereo->add_option("-o,--output", cal_out, "calibration file to write")->required();
+  cal_stereo->add_flag("--overwrite", overwrite, "replace the output file if it exists");
+  cal_stereo->callback([&] { status = calibrate_stereo_cmd(board, square_mm, left_dir, right_dir, cal_out, overwrite); });
+  auto* cal_he = calibrate->add_subcommand("hand-eye", "The camera to each arm's robot frame, from tool positions and tool markers");
+  std::string pairs_csv, he_recording;
+  auto* pairs_opt = cal_he->add_option("--pairs", pairs_csv, "CSV: arm,robot_x,robot_y,robot_z,camera_x,camera_y,camera_z [m]");
+  auto* rec_opt = cal_he->add_option("--recording", he_recording, "MCAP with robot/measured_cp and vision/landmarks (left camera frame)");
+  pairs_opt->excludes(rec_opt);
+  cal_he->add_option("-o,--output", cal_out, "hand-eye file to write")->required();
+  cal_he->add_flag("--overwrite", overwrite, "replace the output file if it exists");
+  cal_he->callback([&] {
+    if (!pairs_opt->count() && !rec_opt->count()) {
+      std::cerr << "hubot calibrate hand-eye: give --pairs FILE.csv or --recording FILE.mcap\n";
+      status = 2;
+      return;
+    }
+    status = calibrate_hand_eye_cmd(pairs_csv, he_recording, cal_out, overwrite);
+  });
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

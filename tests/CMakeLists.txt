@@ -10,3 +10,7 @@ add_test(NAME LayerOrder.NoIncludeRunsUpALayer
 add_test(NAME LayerOrder.PlantedViolationsAreReported
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_layers.py --self-test)
 set_tests_properties(LayerOrder.NoIncludeRunsUpALayer LayerOrder.PlantedViolationsAreReported PROPERTIES TIMEOUT 60)
+
+# Vision and calibration through the hubot application, end to end in simulation.
+hubot_test(vision_cli_test SOURCES vision_cli_test.cpp LIBS hubot_test_main hubot_vision opencv_imgcodecs opencv_imgproc
+           DEPENDS hubot_test_fixtures hubot_component_sim_camera hubot_component_vision)

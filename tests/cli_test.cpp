@@ -19,6 +19,7 @@
 
 #include "hubot/bag/mcap.hpp"
 #include "hubot/testing/harness.hpp"
+#include "cli_run.hpp"
 
 using ::testing::HasSubstr;
 using ::testing::MatchesRegex;
@@ -26,33 +27,7 @@ using ::testing::Not;
 
 namespace {
 
-const std::string kHubot = HUBOT_BIN;
 const std::string kGraphs = HUBOT_TEST_GRAPHS;
-
-/// A fresh file name in this test run's own temporary folder.
-std::string temp_path(const std::string& suffix) {
-  static const std::string dir = [] {
-    char tmpl[] = "/tmp/hubot_cli_test.XXXXXX";
-    return std::string(mkdtemp(tmpl));
-  }();
-  static int n = 0;
-  return dir + "/" + std::to_string(++n) + suffix;
-}
-
-struct Result {
-  int status;
-  std::string out;
-};
-
-Result run(const std::string& args) {
-  const std::string cmd = "timeout 120 " + kHubot + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
 
 /// A hubot command running in the background; stopped with SIGINT at the end.
 class Background {

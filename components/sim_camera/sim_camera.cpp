@@ -47,7 +47,7 @@ class SimCamera : public Component {
         .param_int("chessboard_rows", 6, "", {2, 40}, "chessboard mode: inner corners down")
         .param_double("square_mm", 5.0, "mm", {0.5, 100.0}, "chessboard mode: square size")
         .param_int("views", 20, "", {1, 1000}, "chessboard mode: poses shown, one per frame, then the launch ends")
-        .param_string("write_images", "", "chessboard mode: also write each view as DIR/left/NNN.png, DIR/right/NNN.png")
+        .param_string("write_images", "", "also write each frame as DIR/left/NNN.png and DIR/right/NNN.png")
         .run_on_own_thread();
   }
 
@@ -75,10 +75,10 @@ class SimCamera : public Component {
     if (cols_ > 0) {
       if (cols_ == rows_) throw std::invalid_argument("chessboard_cols and chessboard_rows must differ (the board's turn must be seen)");
       views_ = chessboard_views(static_cast<int>(ctx.param<std::int64_t>("views")), cols_, rows_, square_);
-      if (!write_.empty()) {
-        std::filesystem::create_directories(std::filesystem::path(write_) / "left");
-        std::filesystem::create_directories(std::filesystem::path(write_) / "right");
-      }
+    }
+    if (!write_.empty()) {
+      std::filesystem::create_directories(std::filesystem::path(write_) / "left");
+      std::filesystem::create_directories(std::filesystem::path(write_) / "right");
     }
     frame_.header().frame_id("left_camera");
     ctx.subscribe(topics::robot_measured_cp, [this](const msg::RobotState& s) {
@@ -104,13 +104,6 @@ class SimCamera : public Component {
     if (cols_ > 0) {
       if (next_view_ >= views_.size()) return;
       renderer_.render_chessboard(views_[next_view_], cols_, rows_, square_, options_, left_, right_);
-      if (!write_.empty()) {
-        char name[32];
-        std::snprintf(name, sizeof name, "%03zu.png", next_view_ + 1);
-        const auto dir = std::filesystem::path(write_);
-        if (!cv::imwrite((dir / "left" / name).string(), left_) || !cv::imwrite((dir / "right" / name).string(), right_))
-          ctx_.report_failure("cannot write the chessboard views into " + write_);
-      }
       if (++next_view_ == views_.size()) ctx_.request_shutdown(std::to_string(views_.size()) + " chessboard views shown");
     } else {
       spheres_.clear();
@@ -120,8 +113,16 @@ class SimCamera : public Component {
         if (tools_[a]) spheres_.push_back({hand_eye_.camera_to_arm[a].inverse() * *tools_[a], radius_, marker_paint(a)});
       renderer_.render(spheres_, options_, left_, right_);
     }
+    ++seq_;
+    if (!write_.empty()) {
+      char name[32];
+      std::snprintf(name, sizeof name, "%03u.png", seq_);
+      const auto dir = std::filesystem::path(write_);
+      if (!cv::imwrite((dir / "left" / name).string(), left_) || !cv::imwrite((dir / "right" / name).string(), right_))
+        ctx_.report_failure("cannot write the images into " + write_);
+    }
     frame_.header().stamp_ns(stamp);
-    frame_.header().seq(++seq_);
+    frame_.header().seq(seq_);
     to_image_msg(left_, jpeg_, frame_.left());
     to_image_msg(right_, jpeg_, frame_.right());
     out_.publish(frame_);

@@ -1,0 +1,162 @@
+// Vision and calibration on the command line, end to end in simulation: the simulated endoscope
+// shows a chessboard, `hubot calibrate stereo` recovers its true calibration; it shows the
+// markers, `hubot vision detect` finds them where they are; `hubot calibrate hand-eye` recovers
+// the true hand-eye transform from pairs; bad input exits 2 naming the file and the fault.
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <regex>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "cli_run.hpp"
+#include "hubot/vision/calibration.hpp"
+#include "hubot/vision/simulated_endoscope.hpp"
+
+using ::testing::HasSubstr;
+using namespace hubot::vision;
+
+namespace {
+
+void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+/// The simulated endoscope run for `seconds` with these parameters, each frame written to DIR.
+std::string frames(const std::string& params, double seconds) {
+  const std::string dir = temp_path("_frames");
+  const std::string graph = temp_path(".yaml");
+  write(graph, "graph: eyes\nclock: sim\nduration: " + std::to_string(seconds) +
+                   "\ncomponents:\n  - name: camera\n    type: sim_camera\n    params: {write_images: " + dir +
+                   (params.empty() ? "" : ", " + params) + "}\n");
+  const Result r = run("launch " + graph);
+  EXPECT_EQ(r.status, 0) << r.out;
+  return dir;
+}
+
+std::string truth_files() {
+  static const std::string dir = [] {
+    const std::string d = temp_path("_truth");
+    const Result r = run("vision simulated-endoscope -o " + d);
+    EXPECT_EQ(r.status, 0) << r.out;
+    return d;
+  }();
+  return dir;
+}
+
+TEST(CliCalibrate, StereoRecoversTheSimulatedEndoscopeFromItsChessboardViews) {
+  const std::string dir = frames("chessboard_cols: 9, chessboard_rows: 6, square_mm: 5, views: 18", 10);
+  // A view in one folder only is named and left out.
+  std::filesystem::copy_file(dir + "/left/001.png", dir + "/left/999.png");
+  const std::string out = temp_path("_stereo.yaml");
+  const Result r = run("calibrate stereo --board 9x6 --square-mm 5 " + dir + "/left " + dir + "/right -o " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("left out 999.png: no image of that name in"));
+  EXPECT_THAT(r.out, HasSubstr("RMS reprojection error"));
+  const StereoCalibration c = load_stereo_calibration(out), truth = simulated_stereo_calibration();
+  EXPECT_LT(c.rms, 0.5);
+  EXPECT_NEAR(c.left.K(0, 0), truth.left.K(0, 0), 0.01 * truth.left.K(0, 0));
+  EXPECT_NEAR(c.right.K(1, 1), truth.right.K(1, 1), 0.01 * truth.right.K(1, 1));
+  EXPECT_NEAR(c.baseline(), truth.baseline(), 0.01 * truth.baseline());
+  // Refused: a board given as one number, an existing output without --overwrite.
+  EXPECT_EQ(run("calibrate stereo --board 9 --square-mm 5 " + dir + "/left " + dir + "/right -o " + temp_path(".yaml")).status, 2);
+  const Result again = run("calibrate stereo --board 9x6 --square-mm 5 " + dir + "/left " + dir + "/right -o " + out);
+  EXPECT_EQ(again.status, 2);
+  EXPECT_THAT(again.out, HasSubstr("exists; give --overwrite"));
+}
+
+TEST(CliVision, DetectPrintsEachLandmarkAndJson) {
+  const std::string dir = frames("site2: [0.045, 0.055, -0.118], site3: [0.06, -0.035, -0.125]", 0.05);
+  const std::string t = truth_files();
+  const std::string pair = dir + "/left/001.png " + dir + "/right/001.png";
+  const Result text = run("vision detect --stereo " + t + "/stereo.yaml " + pair + " --hand-eye " + t + "/hand_eye.yaml");
+  ASSERT_EQ(text.status, 0) << text.out;
+  EXPECT_THAT(text.out, HasSubstr("frame: raven_base"));
+  EXPECT_THAT(text.out, HasSubstr("marker 0 (green): lost (confidence 0)")) << "no robot: no tools in view";
+  const Result json = run("vision detect --stereo " + t + "/stereo.yaml " + pair + " --hand-eye " + t + "/hand_eye.yaml --json");
+  ASSERT_EQ(json.status, 0) << json.out;
+  const std::regex item(R"re(\{"id": (\d), "position": \[([-0-9.]+), ([-0-9.]+), ([-0-9.]+)\], "confidence": ([0-9.]+)\})re");
+  const Eigen::Vector3d truth[2] = {{0.045, 0.055, -0.118}, {0.06, -0.035, -0.125}};
+  int seen = 0;
+  for (std::sregex_iterator i(json.out.begin(), json.out.end(), item), end; i != end; ++i) {
+    const int id = std::stoi((*i)[1]);
+    ASSERT_TRUE(id == 2 || id == 3) << json.out;
+    const Eigen::Vector3d p(std::stod((*i)[2]), std::stod((*i)[3]), std::stod((*i)[4]));
+    EXPECT_LT((p - truth[id - 2]).norm(), 0.002) << json.out;
+    EXPECT_GT(std::stod((*i)[5]), 0.3);
+    ++seen;
+  }
+  EXPECT_EQ(seen, 2) << json.out;
+  EXPECT_THAT(json.out, HasSubstr("{\"id\": 0, \"position\": null, \"confidence\": 0.000000}"));
+  EXPECT_EQ(json.out.front(), '[');
+}
+
+TEST(CliVision, BadCalibrationsAndImagesExitTwoNamingTheFault) {
+  const std::string dir = frames("", 0.05);
+  const std::string t = truth_files();
+  const std::string pair = dir + "/left/001.png " + dir + "/right/001.png";
+  Result r = run("vision detect --stereo " + t + "/hand_eye.yaml " + pair);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("hand_eye.yaml: node 'image_width' is missing"));
+  const std::string shape = temp_path(".yaml");
+  std::ifstream in(t + "/stereo.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  text.replace(text.find("rows: 3\n   cols: 3"), 18, "rows: 1\n   cols: 3");  // K1 as 1x3
+  write(shape, text);
+  r = run("vision detect --stereo " + shape + " " + pair);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("node 'K1'"));
+  cv::Mat small;
+  cv::resize(cv::imread(dir + "/left/001.png"), small, cv::Size(320, 240));
+  cv::imwrite(dir + "/small.png", small);
+  r = run("vision detect --stereo " + t + "/stereo.yaml " + dir + "/small.png " + dir + "/right/001.png");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("small.png: 320x240 px, the stereo calibration is for 640x480"));
+  r = run("vision detect --stereo " + t + "/stereo.yaml " + dir + "/nothere.png " + dir + "/right/001.png");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("nothere.png"));
+}
+
+TEST(CliCalibrate, HandEyeFromPairsRecoversTheTransformPastOutliers) {
+  const HandEye truth = simulated_hand_eye();
+  std::mt19937_64 rng(4);
+  std::normal_distribution<double> noise(0, 0.0004);
+  std::uniform_real_distribution<double> u(-0.03, 0.03);
+  std::ostringstream csv;
+  csv << "arm,robot_x,robot_y,robot_z,camera_x,camera_y,camera_z\n";
+  for (int arm = 0; arm < 2; ++arm)
+    for (int i = 0; i < 40; ++i) {
+      const Eigen::Vector3d cam(u(rng), u(rng), 0.1 + u(rng));
+      Eigen::Vector3d rob = truth.camera_to_arm[arm] * cam + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+      if (i % 10 == 3) rob.z() += 0.01;  // a marker taken for another
+      csv << arm << "," << rob.x() << "," << rob.y() << "," << rob.z() << "," << cam.x() << "," << cam.y() << "," << cam.z() << "\n";
+    }
+  const std::string pairs = temp_path(".csv"), out = temp_path("_he.yaml");
+  write(pairs, csv.str());
+  const Result r = run("calibrate hand-eye --pairs " + pairs + " -o " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("left arm: 36 of 40 pairs kept (4 outliers), residual RMS"));
+  const HandEye h = load_hand_eye(out);
+  for (int arm = 0; arm < 2; ++arm) {
+    EXPECT_LT((h.camera_to_arm[arm].translation() - truth.camera_to_arm[arm].translation()).norm(), 0.0005);
+    EXPECT_LT(Eigen::AngleAxisd(h.camera_to_arm[arm].linear().transpose() * truth.camera_to_arm[arm].linear()).angle(), 0.01);
+    EXPECT_LT(h.residual_rms[arm], 0.001);
+  }
+  // Bad pairs files.
+  write(pairs, "arm,robot_x,robot_y,camera_x,camera_y,camera_z\n0,1,2,3,4,5\n");
+  Result bad = run("calibrate hand-eye --pairs " + pairs + " -o " + temp_path(".yaml"));
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_THAT(bad.out, HasSubstr("line 1: no column 'robot_z'"));
+  write(pairs, "arm,robot_x,robot_y,robot_z,camera_x,camera_y,camera_z\n0,30,40,-80,1,2,100\n");
+  bad = run("calibrate hand-eye --pairs " + pairs + " -o " + temp_path(".yaml"));
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_THAT(bad.out, HasSubstr("line 2: a position over 2 m away: is it in millimetres?"));
+  write(pairs, "arm,robot_x,robot_y,robot_z,camera_x,camera_y,camera_z\n2,0,0,0,0,0,0.1\n");
+  bad = run("calibrate hand-eye --pairs " + pairs + " -o " + temp_path(".yaml"));
+  EXPECT_THAT(bad.out, HasSubstr("line 2, column 'arm': 0 (left) or 1 (right)"));
+  EXPECT_EQ(run("calibrate hand-eye -o " + temp_path(".yaml")).status, 2);
+}
+
+}  // namespace
