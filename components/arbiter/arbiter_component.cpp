@@ -70,6 +70,7 @@ class ArbiterComponent : public Component {
         .param_double("stale", 0.02, "s", {0.002, 1.0}, "robot or master state older than this: fully manual")
         .param_double("safety_distance", 0.02, "m", {0.0, 0.2}, "no automated start with a tool this close")
         .param_double("approach_speed", 0.02, "m/s", {0.001, 0.2}, "entering automated: onto the path at this speed")
+        .param_double("site_timeout", 3.0, "s", {0.0, 60.0}, "a site landmark seen, then not for this long: fully manual (0: never)")
         .run_on_own_thread(ThreadPriority::kRealtime);
   }
 
@@ -122,6 +123,7 @@ class ArbiterComponent : public Component {
     o.stale_s = ctx.param<double>("stale");
     o.safety_m = ctx.param<double>("safety_distance");
     o.approach_speed = ctx.param<double>("approach_speed");
+    o.site_timeout_s = ctx.param<double>("site_timeout");
     return o;
   }
 
@@ -205,13 +207,14 @@ class ArbiterComponent : public Component {
         refused_sites_.add();
         continue;
       }
-      auto& slot = sites_[item.id() - 2];
+      auto& slot = sites_.place[item.id() - 2];
       if (!slot || (*slot - p).norm() > 1e-3) changed = true;
       slot = p;
+      sites_.seen_s[item.id() - 2] = now_s();  // when it arrived: the vision host's clock may differ
     }
     sites_box_.put(std::make_unique<Arbiter::Sites>(sites_));
     // A model is anchored once both sites are seen, and again only while fully manual.
-    const bool both = sites_[0] && sites_[1];
+    const bool both = sites_.place[0] && sites_.place[1];
     if (changed && model_ && both && (!anchored_ || mode_.load(std::memory_order_acquire) == Mode::kFullyManual))
       anchor();
   }
@@ -220,8 +223,8 @@ class ArbiterComponent : public Component {
   /// handed over.
   void anchor() {
     learning::SiteLandmarks s = model_->demonstrated;
-    if (sites_[0]) s.lm2 = *sites_[0];
-    if (sites_[1]) s.lm3 = *sites_[1];
+    if (sites_.place[0]) s.lm2 = *sites_.place[0];
+    if (sites_.place[1]) s.lm3 = *sites_.place[1];
     auto u = std::make_unique<PathUpdate>();
     for (const auto& g : learning::guiding_path(*model_, s))
       for (std::size_t a = 0; a < 2; ++a) {
@@ -236,7 +239,7 @@ class ArbiterComponent : public Component {
         p.covariance = g.position_covariance[a];
         u->paths[a].push_back(p);
       }
-    anchored_ = sites_[0] && sites_[1];
+    anchored_ = sites_.place[0] && sites_.place[1];
     hand_over(std::move(u), anchored_ ? "the model anchored on the site landmarks" : "the model on its demonstrated sites");
   }
 

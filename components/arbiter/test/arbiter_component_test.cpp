@@ -126,6 +126,49 @@ TEST(ArbiterComponent, CollaborationFollowsTheLabelsAndTakeoverIsImmediate) {
   EXPECT_EQ(b.commands.last().kind(), msg::COMMAND_INCREMENT);
 }
 
+msg::Landmarks sites(float confidence) {
+  msg::Landmarks l;
+  for (std::uint32_t id = 2; id < 4; ++id) {
+    msg::Landmark m;
+    m.id(id);
+    m.position().x(0.05);
+    m.position().y(id == 2 ? 0.06 : -0.04);
+    m.position().z(-0.12);
+    m.confidence(confidence);
+    l.items().push_back(m);
+  }
+  return l;
+}
+
+TEST(ArbiterComponent, ASiteLostLongerThanItsTimeoutMakesItFullyManual) {
+  Bench b("{left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], site_timeout: 0.5}");
+  auto landmarks = b.h.publisher<msg::Landmarks>("vision/landmarks");
+  landmarks.publish(sites(0.9f));
+  ASSERT_TRUE(b.guided()) << b.states.last().reason();
+  // The vision goes on publishing, the sites lost (confidence 0): guided until the timeout.
+  for (int i = 0; i < 400; ++i) {
+    if (i % 33 == 0) landmarks.publish(sites(0.0f));
+    b.tick();
+  }
+  EXPECT_EQ(b.states.last().mode(), msg::MODE_HAPTIC_GUIDANCE) << b.states.last().reason();
+  for (int i = 0; i < 150; ++i) b.tick();
+  EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL);
+  EXPECT_EQ(b.states.last().reason(), "site landmark 2 not seen for 0.5 s (the path is anchored on it)");
+  // Seen again: still fully manual until the surgeon collaborates again.
+  landmarks.publish(sites(0.9f));
+  for (int i = 0; i < 10; ++i) b.tick();
+  EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL);
+  b.press(false, false);
+  b.tick();
+  b.press(false, true);
+  b.tick();
+  b.tick();
+  EXPECT_EQ(b.states.last().mode(), msg::MODE_HAPTIC_GUIDANCE) << b.states.last().reason();
+  // No vision at all any more (the vision machine is gone): the same.
+  for (int i = 0; i < 600; ++i) b.tick();
+  EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL);
+}
+
 TEST(ArbiterComponent, StaleOrNanRobotStateHoldsTheRobotFullyManual) {
   Bench b;
   ASSERT_TRUE(b.guided());

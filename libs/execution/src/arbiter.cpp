@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace hubot::execution {
@@ -51,7 +52,20 @@ bool reached(const ArmPose& a, const ArmPose& b) {
 Arbiter::Arbiter(const ArbiterOptions& o)
     : o_(o),
       trackers_{PathTracker(o.search), PathTracker(o.search)},
-      teleop_{Teleoperation(o.frames[0], o.scale), Teleoperation(o.frames[1], o.scale)} {}
+      teleop_{Teleoperation(o.frames[0], o.scale), Teleoperation(o.frames[1], o.scale)} {
+  for (int k = 0; k < 2; ++k) {
+    char why[120];
+    std::snprintf(why, sizeof why, "site landmark %d not seen for %.1f s (the path is anchored on it)", k + 2, o.site_timeout_s);
+    site_lost_reason_[static_cast<std::size_t>(k)] = why;
+  }
+}
+
+std::string_view Arbiter::site_lost(double now_s) const {
+  if (!(o_.site_timeout_s > 0)) return {};
+  for (std::size_t k = 0; k < 2; ++k)
+    if (sites_.place[k] && now_s - sites_.seen_s[k] > o_.site_timeout_s) return site_lost_reason_[k];
+  return {};
+}
 
 bool Arbiter::inside(const ArmPose& p) const {
   const RigEnvelope& e = o_.envelope;
@@ -152,7 +166,7 @@ bool Arbiter::masters_ok(double now_s) const {
 
 bool Arbiter::tool_near() const {
   if ((robot_[0].position - robot_[1].position).norm() < o_.safety_m) return true;
-  for (const auto& site : sites_)
+  for (const auto& site : sites_.place)
     if (site)
       for (const auto& arm : robot_)
         if ((arm.position - *site).norm() < o_.safety_m) return true;
@@ -331,7 +345,7 @@ ArbiterCommand Arbiter::cycle(double now_s) noexcept {
   }
   in.segment_end = segment_done_;
   in.tool_near = rok && tool_near();
-  in.alarm = alarm_;
+  in.alarm = alarm_.empty() ? site_lost(now_s) : std::string_view(alarm_);
   machine_.update(in);
   const Mode now_mode = machine_.mode();
   if (now_mode == Mode::kAutomated && (before != Mode::kAutomated || step_back_edge)) start_automated(now_s);

@@ -177,7 +177,7 @@ TEST(Arbiter, AutomatedNeverStartsWithAToolNearASite) {
   ArbiterOptions o = roomy();
   o.safety_m = 0.01;
   Rig r(o);
-  r.arbiter.set_sites({Eigen::Vector3d(0.06, 0.0, -0.1)});
+  r.arbiter.set_sites({{Eigen::Vector3d(0.06, 0.0, -0.1)}});
   for (auto& p : r.robot) p.position.x() = 0.055;  // the left tool 5 mm from the site
   r.cycle(false, true);
   for (int i = 0; i < 5; ++i) r.cycle();
@@ -189,7 +189,7 @@ TEST(Arbiter, StepBackReturnsToThePreviousPhase) {
   for (auto& p : r.robot) p.position.x() = 0.16;  // in the last (manual) surgeme
   // A site next to the tool keeps the search from starting the automated surgeme it walks
   // through on its way there.
-  r.arbiter.set_sites({r.robot[0].position});
+  r.arbiter.set_sites({{r.robot[0].position}});
   r.cycle(false, true);
   for (int i = 0; i < 10; ++i) r.cycle();
   r.arbiter.set_sites({});

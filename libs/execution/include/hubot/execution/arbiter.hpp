@@ -28,6 +28,10 @@ struct ArbiterOptions {
   double approach_rotation = 0.5;      ///< [rad/s]
   double approach_grasp = 0.5;         ///< [rad/s]
   double max_recording_s = 300;        ///< an in-situ recording stops by itself after this long
+  /// A site seen once and then not for this long [s]: fully manual (the path is anchored on a
+  /// site no longer seen). Long enough for a tool resting on a site, hiding it from the camera;
+  /// 0: never.
+  double site_timeout_s = 3.0;
   RigEnvelope envelope = raven_ii_envelope();  ///< states, paths and targets outside it are refused
 };
 
@@ -62,8 +66,13 @@ class Arbiter {
   /// `path` gets the old one (to be freed off the loop). Neither allocates nor throws.
   void adopt_path(std::array<ArmPath, 2>& path) noexcept;
   bool has_path() const { return !path_[0].empty(); }
-  /// The task sites (landmarks 2 and 3, robot frame) the safety distance is measured to.
-  using Sites = std::array<std::optional<Eigen::Vector3d>, 2>;
+  /// The task sites (landmarks 2 and 3, robot frame) the safety distance is measured to, and
+  /// when each was last seen [s]: a site seen once and then not for site_timeout_s makes the
+  /// mode fully manual (collaborate again once it is back).
+  struct Sites {
+    std::array<std::optional<Eigen::Vector3d>, 2> place;
+    std::array<double, 2> seen_s{0, 0};
+  };
   void set_sites(const Sites& sites) { sites_ = sites; }
 
   /// A robot state. `valid: false` or non-finite: fully manual at once, the robot held. Finite
@@ -102,6 +111,8 @@ class Arbiter {
   bool robot_ok(double now_s) const;
   bool masters_ok(double now_s) const;
   bool tool_near() const;
+  /// The reason for a site lost too long, or empty.
+  std::string_view site_lost(double now_s) const;
   /// Last index of the automated segment that holds `i`.
   std::size_t segment_last(std::size_t i) const;
   void start_automated(double now_s);
@@ -126,6 +137,7 @@ class Arbiter {
   double masters_time_ = -1;
   bool takeover_ = false, collaborate_ = false, step_back_ = false;
   std::string alarm_;
+  std::array<std::string, 2> site_lost_reason_;  // made once: the cycle does not allocate
   Refusals refusals_;
   bool inside(const ArmPose& p) const;
   bool collaborate_was_ = false, step_back_was_ = false;
