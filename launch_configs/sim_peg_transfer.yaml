@@ -1,14 +1,17 @@
 # The simulated Hubot rig: a simulated surgeon does a peg transfer on two simulated Geomagic
 # Touch masters; the arbiter, haptic renderer and Raven bridge run as on the rig, against a
 # simulated Raven II over the ITP link; the learner serves the guiding path from a task model
-# learned beforehand (scripts/demo.sh learns one from generated demonstrations); the recorder
+# learned beforehand (scripts/demo.sh learns one from generated demonstrations); the simulated
+# stereo endoscope and vision track the tools and the sites (camera=true), so the path is
+# anchored on the sites where they are (move them with --arg site2=[x,y,z]); the recorder
 # keeps the trial. On the deterministic simulated clock by default (CLOCK=wall: real time).
 #   hubot launch launch_configs/sim_peg_transfer.yaml --arg model=task.yaml --arg hubot=false
+#   hubot launch launch_configs/sim_peg_transfer.yaml --arg model=task.yaml --arg 'site2=[0.05, 0.08, -0.12]'
+#   hubot launch launch_configs/sim_peg_transfer.yaml --arg model=task.yaml --arg camera=false
 graph: sim_peg_transfer
 domain: ${HUBOT_DOMAIN:-0}
 clock: ${CLOCK:-sim}
 duration: ${DURATION:-180}
-external: [vision/landmarks]   # no camera in this graph: the path is anchored on the demonstrated sites
 # The teleoperation geometry, one for the whole rig (the arbiter, the haptic renderer and the
 # simulated surgeon all map master motion to robot motion with it).
 teleoperation:
@@ -24,6 +27,9 @@ args:
   stop_when_done: {default: true, description: "end when the task is done (false: the graph runs on)"}
   takeover_at: {default: 0, description: "the surgeon takes over this many seconds into the trial (0: never), works manually 3 s, then collaborates again"}
   step_back_at: {default: 0, description: "the surgeon steps back to the previous phase this many seconds into the trial (0: never)"}
+  camera: {default: true, description: "true: the simulated endoscope and vision track the sites (the path follows them); false: no camera, the path on the demonstrated sites"}
+  site2: {default: "[0.05, 0.06, -0.12]", description: "where site landmark 2 (red, the pick) is, robot frame [m]"}
+  site3: {default: "[0.05, -0.04, -0.12]", description: "where site landmark 3 (blue, the place) is, robot frame [m]"}
 components:
   - name: raven
     type: sim_raven
@@ -32,7 +38,7 @@ components:
     type: raven_bridge
   - name: learner
     type: learner
-    params: {model: "${model}"}
+    params: {model: "${model}", wait_for_sites: "${camera}"}   # with a camera: the path on the sites seen
   - name: arbiter
     type: arbiter
     own_thread: false   # runs on the thread that delivers the robot state: no hand-off (docs/performance.md)
@@ -50,6 +56,10 @@ components:
       stop_when_done: "${stop_when_done}"
       takeover_at: "${takeover_at}"
       step_back_at: "${step_back_at}"
+      site2: "${site2}"
+      site3: "${site3}"
+  - include: sim_peg_transfer/camera_${camera}.yaml
+    args: {site2: "${site2}", site3: "${site3}"}
   - name: recorder
     type: recorder
     params: {output: "${record}", all: true, overwrite: "${overwrite}"}

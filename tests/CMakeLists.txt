@@ -14,3 +14,10 @@ set_tests_properties(LayerOrder.NoIncludeRunsUpALayer LayerOrder.PlantedViolatio
 # Vision and calibration through the hubot application, end to end in simulation.
 hubot_test(vision_cli_test SOURCES vision_cli_test.cpp LIBS hubot_test_main hubot_vision opencv_imgcodecs opencv_imgproc
            DEPENDS hubot_test_fixtures hubot_component_sim_camera hubot_component_vision)
+
+# The loop closed on the simulated rig: demonstrations seen by the endoscope, learned, then a
+# trial with the sites moved.
+hubot_test(vision_loop_test SOURCES vision_loop_test.cpp LIBS hubot_test_main hubot_bag hubot_learning yaml-cpp
+           DEPENDS hubot_test_fixtures hubot_component_sim_camera hubot_component_vision hubot_component_sim_operator
+                   hubot_component_sim_raven hubot_component_raven_bridge hubot_component_arbiter hubot_component_learner
+                   hubot_component_haptic_renderer)

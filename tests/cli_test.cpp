@@ -1093,6 +1093,15 @@ TEST(CliGraph, WhatWasSilentlyAcceptedOrVagueIsAClearError) {
   EXPECT_EQ(r.status, 1);
   EXPECT_THAT(r.out, HasSubstr("home.yaml:3:41: parameter 'left_home' of component 'r' (sim_raven) must hold 3 numbers, not 2")) << r.out;
   EXPECT_THAT(r.out, HasSubstr("must hold 3 numbers, not 2")) << r.out;
+  // A list through an argument: `--arg home=[x, y, z]` gives the list, checked like one.
+  const std::string listed = write_text(dir, "listed.yaml", "graph: g\nargs: {home: '[0.02, 0.09, -0.06]'}\ncomponents:\n"
+                                                            "  - {name: r, type: sim_raven, params: {left_home: '${home}'}}\n");
+  EXPECT_EQ(run("graph check " + listed).status, 0);
+  EXPECT_EQ(run("graph check " + listed + " --arg 'home=[0.03, 0.08, -0.07]'").status, 0);
+  r = run("graph check " + listed + " --arg 'home=[0.03, 0.08]'");
+  EXPECT_THAT(r.out, HasSubstr("must hold 3 numbers, not 2")) << r.out;
+  r = run("graph check " + listed + " --arg 'home=[0.03, 0.08'");
+  EXPECT_THAT(r.out, HasSubstr("must be a list of numbers, got '[0.03, 0.08'")) << r.out;
 
   // The command line.
   const std::string demo = std::string(HUBOT_LAUNCH_CONFIGS) + "/demo_motion.yaml";

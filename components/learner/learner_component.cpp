@@ -1,6 +1,7 @@
 // learner: records demonstrations in-situ from the robot and landmark topics, learns the task
 // on request, writes the model file and publishes the guiding path (latched, so a late joiner
 // gets it). A thin adapter around libhubot_learning; learning runs on the component's own thread.
+#include <array>
 #include <filesystem>
 #include <optional>
 
@@ -34,6 +35,8 @@ class Learner : public Component {
         .param_double("hysteresis_mm", 5.0, "mm", {0.0, 1000.0}, "segmentation hysteresis")
         .param_int("min_states", 2, "", {1, 50}, "fewest CHMM states per surgeme")
         .param_int("max_states", 8, "", {1, 50}, "most CHMM states per surgeme")
+        .param_bool("wait_for_sites", false, "publish the path only once both site landmarks are seen, and again, re-anchored, "
+                                             "when one moves by more than 2 mm while the arbiter is fully manual (vision in the graph)")
         .run_on_own_thread();
   }
 
@@ -41,7 +44,8 @@ class Learner : public Component {
       : ctx_(ctx),
         out_(ctx.publisher(topics::learner_guiding_path)),
         model_file_(ctx.param<std::string>("model")),
-        rate_(ctx.param<double>("sample_rate")) {
+        rate_(ctx.param<double>("sample_rate")),
+        wait_for_sites_(ctx.param<bool>("wait_for_sites")) {
     options_.segmentation.safety_mm = ctx.param<double>("safety_mm");
     options_.segmentation.hysteresis_mm = ctx.param<double>("hysteresis_mm");
     options_.min_states = static_cast<int>(ctx.param<std::int64_t>("min_states"));
@@ -52,6 +56,7 @@ class Learner : public Component {
     ctx.subscribe(topics::vision_landmarks, [this](const msg::Landmarks& l) { on_landmarks(l); });
     ctx.subscribe(topics::arbiter_state, [this](const msg::ArbiterState& a) {
       fully_manual_ = a.mode() == msg::MODE_FULLY_MANUAL;
+      if (wait_for_sites_ && fully_manual_) anchor_on_sites();
     });
     ctx.subscribe(topics::learner_command,
                                        [this](const msg::LearnerCommand& c) { on_command(c); });
@@ -62,7 +67,10 @@ class Learner : public Component {
     if (model_file_.empty() || !std::filesystem::exists(model_file_)) return;
     model_ = load_task_model(model_file_);  // a bad file stops the launch, with its place
     ctx_.log().info("loaded {} ({} surgemes)", model_file_, model_->surgemes.size());
-    publish();
+    if (wait_for_sites_)
+      ctx_.log().info("waiting for both site landmarks before publishing the path");
+    else
+      publish();
   }
 
  private:
@@ -71,6 +79,20 @@ class Learner : public Component {
       if (!(m.confidence() > 0.0f)) continue;
       builder_.marker(static_cast<int>(m.id()), from_msg(m.position()));
     }
+    if (wait_for_sites_ && (!anchored_ || fully_manual_)) anchor_on_sites();
+  }
+
+  /// wait_for_sites: the path on the sites seen, first once both are, then whenever one has
+  /// moved by more than 2 mm (called only while the arbiter is fully manual, or before the first).
+  void anchor_on_sites() {
+    if (!model_ || !builder_.marker_seen(2) || !builder_.marker_seen(3)) return;
+    const Eigen::Vector3d s2 = builder_.marker_position(2), s3 = builder_.marker_position(3);
+    if (anchored_ && (s2 - anchored_on_[0]).norm() <= 0.002 && (s3 - anchored_on_[1]).norm() <= 0.002) return;
+    anchored_ = true;
+    anchored_on_ = {s2, s3};
+    ctx_.log().info("path anchored on the sites seen: [{:.4f}, {:.4f}, {:.4f}] and [{:.4f}, {:.4f}, {:.4f}]", s2.x(), s2.y(),
+                    s2.z(), s3.x(), s3.y(), s3.z());
+    publish();
   }
   void on_robot(const msg::RobotState& s) {
     DemonstrationBuilder::RobotRow x;
@@ -180,6 +202,9 @@ class Learner : public Component {
   Publisher<msg::GuidingPath> out_;
   std::string model_file_;
   double rate_;
+  bool wait_for_sites_;
+  bool anchored_ = false;                   // wait_for_sites: published on sites seen
+  std::array<Eigen::Vector3d, 2> anchored_on_;
   LearnOptions options_;
   DemonstrationBuilder builder_;
   bool recording_ = false;

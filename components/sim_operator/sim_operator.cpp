@@ -41,6 +41,8 @@ class SimOperator : public Component {
         .output(topics::console_pedals, "default", "engage, collaborate")
         .param_bool("hubot", true, "press collaborate at the start (Hubot on); off: fully manual throughout")
         .param_int("seed", 100, "", {0, 1000000}, "its way of doing the task this trial")
+        .param_doubles("site2", {0.05, 0.06, -0.12}, "m", {-1.0, 1.0}, "where it picks the object (site landmark 2), robot frame", 3)
+        .param_doubles("site3", {0.05, -0.04, -0.12}, "m", {-1.0, 1.0}, "where it places it (site landmark 3), robot frame", 3)
         .teleoperation_geometry()
         .param_double("gain", 6.0, "1/s", {0.1, 100.0}, "how quickly it corrects the tool toward its aim")
         .param_double("lookahead", 0.3, "s", {0.0, 5.0}, "how far ahead on its intended motion it aims")
@@ -85,6 +87,9 @@ class SimOperator : public Component {
     learning::PegTransferOptions o;
     o.seed = static_cast<std::uint64_t>(ctx.param<std::int64_t>("seed"));
     o.landmark_spread = 0;
+    const auto s2 = ctx.param<std::vector<double>>("site2"), s3 = ctx.param<std::vector<double>>("site3");
+    o.site2 = Eigen::Vector3d(s2[0], s2[1], s2[2]);
+    o.site3 = Eigen::Vector3d(s3[0], s3[1], s3[2]);
     const learning::Demonstration d = learning::generate_peg_transfer(o).noiseless;
     for (std::size_t a = 0; a < 2; ++a)
       for (Eigen::Index i = 0; i < d.size(); ++i) {
@@ -160,6 +165,7 @@ class SimOperator : public Component {
 
   void on_mode(const msg::ArbiterState& s) {
     automated_ = s.mode() == msg::MODE_AUTOMATED;
+    fully_manual_ = s.mode() == msg::MODE_FULLY_MANUAL;
     const char* names[] = {"FULLY_MANUAL", "HAPTIC_GUIDANCE", "AUTOMATED"};
     const std::string name = names[std::min<int>(static_cast<int>(s.mode()), 2)];
     if (modes_.empty() || modes_.back().second != name) modes_.emplace_back(started_ ? now_s() - start_s_ : 0.0, name);
@@ -258,15 +264,19 @@ class SimOperator : public Component {
     hands_.header().stamp_ns(stamp);
     hands_out_.publish(hands_);
     // The pedals every 10 ms: engage held; collaborate pressed for the first 50 ms with Hubot
-    // on; if told to, takeover pressed for 50 ms at takeover_at and collaborate again after
-    // takeover_for of fully manual work, and step back pressed for 50 ms at step_back_at.
+    // on, and again for 50 ms every 0.5 s while Hubot leaves it fully manual (no path yet, a
+    // site lost: it collaborates once it can); if told to, takeover pressed for 50 ms at
+    // takeover_at and collaborate again after takeover_for of fully manual work, and step back
+    // pressed for 50 ms at step_back_at.
     if (++ticks_ % 10 == 1) {
       const double t = now - start_s_;
       auto pressed = [&](double at) { return hubot_ && started_ && t >= at && t < at + 0.05; };
       msg::Pedals p;
       p.header().stamp_ns(stamp);
       p.engage(true);
-      p.collaborate(pressed(0.0) || (takeover_at_ > 0 && pressed(takeover_at_ + takeover_for_)));
+      const bool taking_over = takeover_at_ > 0 && t >= takeover_at_ && t < takeover_at_ + takeover_for_;
+      const bool again = hubot_ && started_ && fully_manual_ && !taking_over && std::fmod(t, 0.5) < 0.05;
+      p.collaborate(pressed(0.0) || again || (takeover_at_ > 0 && pressed(takeover_at_ + takeover_for_)));
       p.takeover(takeover_at_ > 0 && pressed(takeover_at_));
       p.step_back(step_back_at_ > 0 && pressed(step_back_at_));
       pedals_out_.publish(p);
@@ -282,6 +292,7 @@ class SimOperator : public Component {
   double takeover_at_, takeover_for_, step_back_at_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
+  bool fully_manual_ = true;  // as the arbiter last said
   std::array<ArmFrames, 2> frames_;
   Eigen::Vector3d half_;
   std::array<ArmPath, 2> intent_;

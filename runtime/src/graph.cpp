@@ -189,12 +189,22 @@ std::optional<ParamValue> parse_param(const ParamSpec& spec, const YAML::Node& v
       return ParamValue(s);
     }
     case ParamType::kDoubleList: {
-      if (!value.IsSequence()) {
+      // A list given as one text, "[0.05, 0.07, -0.12]" (what `--arg site=[...]` substitutes).
+      YAML::Node list = value;
+      if (value.IsScalar() && !value.Scalar().empty() && value.Scalar().front() == '[') {
+        try {
+          list = YAML::Load(value.Scalar());
+        } catch (const YAML::Exception&) {
+          error = "must be a list of numbers, got '" + value.Scalar() + "'";
+          return std::nullopt;
+        }
+      }
+      if (!list.IsSequence()) {
         error = "must be a list of numbers";
         return std::nullopt;
       }
       std::vector<double> out;
-      for (const auto& e : value) {
+      for (const auto& e : list) {
         double v = 0;
         if (!number(e, v)) {
           error = "element " + std::to_string(out.size()) + " " + error;

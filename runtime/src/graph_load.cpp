@@ -320,7 +320,8 @@ class Loader {
     return subst_text(n.Scalar(), mark_of(n, file_));
   }
 
-  /// ${NAME} and ${NAME:-default}: include args, --arg, args: defaults, then the environment.
+  /// ${NAME} and ${NAME:-default}: include args, --arg, args: defaults, then the environment;
+  /// ${FILE_DIR} is the folder of the file being read (files beside a graph).
   std::string subst_text(const std::string& s, const Mark& m) {
     std::string out;
     std::size_t i = 0;
@@ -341,6 +342,11 @@ class Loader {
       const std::string name = body.substr(0, sep);
       if (!valid_identifier(name) || name.find('-') != std::string::npos) {
         problem(m, "'${" + body + "}' names no argument: write ${NAME} or ${NAME:-default}, NAME of letters, digits and '_'");
+        i = end + 1;
+        continue;
+      }
+      if (name == "FILE_DIR") {  // built in: the folder of the file this value is written in
+        out += fs::absolute(fs::path(file_)).parent_path().string();
         i = end + 1;
         continue;
       }
