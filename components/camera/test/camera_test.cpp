@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -162,7 +163,8 @@ TEST(Camera, AMissingDeviceOrFileStopsItBeforeAnythingRuns) {
   EXPECT_THAT(error("{left: /dev/video97, right: /dev/video98}"), HasSubstr("cannot open the V4L2 device /dev/video97"));
   EXPECT_THAT(error("{left: " + dir() + "/nothere.avi, right: x.avi}"), HasSubstr("nothere.avi does not exist"));
   EXPECT_THAT(error("{left: " + dir() + "/left.avi}"), HasSubstr("parameter 'right'"));
-  EXPECT_THAT(error("{left: " + dir() + "/stereo.yaml, right: " + dir() + "/stereo.yaml}"), HasSubstr("cannot be opened as a video"));
+  std::ofstream(dir() + "/notes.txt") << "not a video\n";
+  EXPECT_THAT(error("{left: " + dir() + "/notes.txt, right: " + dir() + "/notes.txt}"), HasSubstr("cannot be opened as a video"));
 }
 
 }  // namespace
