@@ -37,3 +37,6 @@ target_compile_definitions(hubot_execution_chain_bench PRIVATE HUBOT_BIN="$<TARG
 add_dependencies(hubot_execution_chain_bench hubot hubot_component_arbiter hubot_component_haptic_renderer
   hubot_component_sim_operator hubot_component_raven_bridge hubot_component_sim_raven hubot_component_recorder
   hubot_component_learner hubot_haptic_sim_touch)
+
+add_executable(hubot_vision_bench vision_bench.cpp)
+target_link_libraries(hubot_vision_bench PRIVATE hubot_vision opencv_imgproc opencv_calib3d opencv_imgcodecs hubot_warnings)

@@ -51,7 +51,7 @@ class Vision : public Component {
         .param_double("max_epipolar_px", 3.0, "px", {0.1, 50.0}, "two blobs more rows apart (rectified) do not match")
         .param_double("min_depth", 0.02, "m", {0.001, 10.0}, "nearest a marker can be")
         .param_double("max_depth", 0.30, "m", {0.002, 10.0}, "farthest a marker can be")
-        .param_double("min_confidence", 0.1, "", {0.0, 1.0}, "below it a marker is lost")
+        .param_double("min_confidence", 0.3, "", {0.0, 1.0}, "below it a marker is lost (a sliver of a hidden marker)")
         .param_bool("overlay", true, "publish the overlay")
         .param_double("overlay_rate", 15.0, "Hz", {0.1, 120.0}, "overlay images per second at most")
         .param_int("overlay_jpeg_quality", 80, "", {1, 100}, "JPEG quality of the overlay")

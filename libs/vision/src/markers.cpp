@@ -5,6 +5,7 @@
 #include <numbers>
 #include <set>
 
+#include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
 
 #include "hubot/vision/calibration.hpp"
@@ -228,11 +229,12 @@ void MarkerDetector::refine(std::uint8_t label, const cv::Mat& bgr, int min_x, i
   double w_sum = 0, sx = 0, sy = 0;
   for (int y = 0; y < box.height; ++y) {
     const std::uint8_t* p = bgr.ptr<std::uint8_t>(y + box.y) + 3 * box.x;
+    const std::uint8_t* l = labels_.data() + static_cast<std::size_t>(y + box.y) * static_cast<std::size_t>(width_) + box.x;
     for (int x = 0; x < box.width; ++x) {
       double w = 0;
       if (inner_.at<std::uint8_t>(y, x))
         w = 1;
-      else if (outer_.at<std::uint8_t>(y, x))
+      else if (outer_.at<std::uint8_t>(y, x) && (l[x] == 0 || l[x] == label))  // not another marker's
         w = std::clamp((saturation(p + 3 * x) - s_bg) / (s_in - s_bg), 0.0f, 1.0f);
       w_sum += w;
       sx += w * (x + box.x);
@@ -241,6 +243,64 @@ void MarkerDetector::refine(std::uint8_t label, const cv::Mat& bgr, int min_x, i
   }
   if (w_sum < o_.min_area / 2) return;
   b.centre = {sx / w_sum, sy / w_sum};
+  if (b.roundness < 0.9) fit_visible_edge(label, box, b);
+}
+
+void MarkerDetector::fit_visible_edge(std::uint8_t label, const cv::Rect& box, Blob& b) {
+  // A marker partly hidden by another (or cut by the image's edge): the centre of its visible
+  // part is not its centre. Its outline where it meets the background is still the sphere's:
+  // a circle fitted to that part of the outline (least squares, Kåsa) gives the centre.
+  double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, sxz = 0, syz = 0, sz = 0;
+  int n = 0, hidden_edge = 0;
+  for (int y = 0; y < box.height; ++y)
+    for (int x = 0; x < box.width; ++x) {
+      if (!filled_.at<std::uint8_t>(y, x)) continue;
+      const int gx = x + box.x, gy = y + box.y;
+      bool edge = false, hidden = false;
+      const int dx[4] = {1, -1, 0, 0}, dy[4] = {0, 0, 1, -1};
+      for (int k = 0; k < 4 && !hidden; ++k) {
+        const int qx = gx + dx[k], qy = gy + dy[k];
+        if (qx < 0 || qy < 0 || qx >= width_ || qy >= height_) {
+          hidden = true;  // the image ends here
+          continue;
+        }
+        const int lx = x + dx[k], ly = y + dy[k];
+        const bool inside = lx >= 0 && ly >= 0 && lx < box.width && ly < box.height && filled_.at<std::uint8_t>(ly, lx);
+        if (inside) continue;
+        edge = true;
+      }
+      // Another marker within 2 px: in front of it (mixed colours between them are neither's).
+      if (edge)
+        for (int qy = std::max(0, gy - 2); qy <= std::min(height_ - 1, gy + 2) && !hidden; ++qy)
+          for (int qx = std::max(0, gx - 2); qx <= std::min(width_ - 1, gx + 2); ++qx) {
+            const std::uint8_t other = labels_[static_cast<std::size_t>(qy) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(qx)];
+            if (other != 0 && other != label) {
+              hidden = true;
+              break;
+            }
+          }
+      if (hidden) ++hidden_edge;
+      if (!edge || hidden) continue;
+      const double X = gx, Y = gy, Z = X * X + Y * Y;
+      sx += X, sy += Y, sxx += X * X, syy += Y * Y, sxy += X * Y, sxz += X * Z, syz += Y * Z, sz += Z;
+      ++n;
+    }
+  b.visible_edge = n + hidden_edge > 0 ? static_cast<double>(n) / (n + hidden_edge) : 0.0;
+  // Nothing in front of it (a small marker is simply not round on the pixel grid): the
+  // weighted centre stands.
+  if (n < 12 || hidden_edge * 10 < n + hidden_edge) return;
+  // x² + y² + D x + E y + F = 0, least squares: the normal equations.
+  Eigen::Matrix3d A;
+  A << sxx, sxy, sx, sxy, syy, sy, sx, sy, n;
+  const Eigen::Vector3d rhs(-sxz, -syz, -sz);
+  const Eigen::Vector3d def = A.colPivHouseholderQr().solve(rhs);
+  const Eigen::Vector2d centre(-def(0) / 2, -def(1) / 2);
+  const double r2 = centre.squaredNorm() - def(2);
+  if (!centre.allFinite() || !(r2 > 0)) return;
+  const double r = std::sqrt(r2);
+  // A fit that does not describe the blob (too few, too straight an arc) is not used.
+  if (r < 0.6 * b.radius || r > 1.6 * b.radius || (centre - b.centre).norm() > b.radius) return;
+  b.centre = centre;
 }
 
 }  // namespace hubot::vision

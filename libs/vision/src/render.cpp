@@ -22,7 +22,7 @@ cv::Vec3b marker_paint(int id) {
 std::vector<Eigen::Isometry3d> chessboard_views(int n, int cols, int rows, double square, std::uint64_t seed) {
   std::vector<Eigen::Isometry3d> poses;
   std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> tilt(-0.5, 0.5), depth(0.07, 0.12), shift(-0.25, 0.25);
+  std::uniform_real_distribution<double> tilt(-0.5, 0.5), depth(0.06, 0.12), shift(-0.45, 0.45);
   for (int i = 0; i < n; ++i) {
     Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
     p.linear() = (Eigen::AngleAxisd(tilt(rng), Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(tilt(rng), Eigen::Vector3d::UnitY()) *

@@ -64,7 +64,8 @@ const std::vector<Landmark>& LandmarkTracker::track(const cv::Mat& left, const c
     double confidence = 0;
     if (best) {
       const double size = std::min(bl->radius, br->radius) / std::max(bl->radius, br->radius);
-      confidence = std::min(bl->roundness, br->roundness) * size * (1 - 0.5 * best->epipolar_px / o_.max_epipolar_px);
+      confidence = std::min(bl->roundness, br->roundness) * std::min(bl->visible_edge, br->visible_edge) * size *
+                   (1 - 0.5 * best->epipolar_px / o_.max_epipolar_px);
       confidence = std::clamp(confidence, 0.0, 1.0);
     }
     if (!best || confidence < o_.min_confidence) {

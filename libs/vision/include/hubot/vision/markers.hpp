@@ -3,7 +3,8 @@
 // grid, and each blob's sub-pixel centre taken from its filled row spans — a specular highlight
 // (white, so unclassified) inside a marker does not move the centre, and shading does not
 // either as long as the dark side keeps its hue. Partly hidden markers are found too; their
-// roundness (filled area over the disc their extent spans) says how much is missing.
+// roundness (filled area over the disc their extent spans) says how much is missing, and their
+// centre is that of a circle fitted to the part of their outline that meets the background.
 #pragma once
 
 #include <cstdint>
@@ -52,6 +53,7 @@ struct Blob {
   double area = 0;         ///< filled area [px²]
   double radius = 0;       ///< half the larger extent [px]
   double roundness = 0;    ///< area over the disc of that radius: 1 whole, lower when partly hidden
+  double visible_edge = 1; ///< part of its outline that meets the background (not another marker, not the image's edge)
 };
 
 class MarkerDetector {
@@ -70,6 +72,7 @@ class MarkerDetector {
  private:
   void blobs_of(int colour, const cv::Mat& bgr);
   void refine(std::uint8_t label, const cv::Mat& bgr, int min_x, int max_x, int min_y, int max_y, Blob& b);
+  void fit_visible_edge(std::uint8_t label, const cv::Rect& box, Blob& b);
 
   std::vector<MarkerColour> colours_;
   DetectOptions o_;

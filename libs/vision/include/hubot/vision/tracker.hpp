@@ -1,7 +1,10 @@
 // Markers → landmarks: the markers found in both images of a stereo pair, matched along the
 // epipolar lines of the rectified pair, triangulated, given a confidence, optionally smoothed,
 // and brought into the robot frame by the hand–eye transforms (or left in the left camera
-// frame when there are none). A marker not found in both images, or whose two images do not
+// frame when there are none). The confidence is the product of how whole each image of it is
+// (roundness, and the part of its outline that is not against another marker or the image's
+// edge), how alike its two images are in size, and how well they share a row. A marker not
+// found in both images, or whose two images do not
 // agree, is lost: confidence 0 and a NaN position — never its last place presented as fresh.
 #pragma once
 
@@ -34,7 +37,7 @@ struct Landmark {
 struct TrackerOptions {
   double min_depth = 0.02, max_depth = 0.30;  ///< where markers may be along the view [m]
   double max_epipolar_px = 3.0;  ///< two blobs more rows apart than this (rectified) do not match
-  double min_confidence = 0.1;   ///< below it a landmark is lost
+  double min_confidence = 0.3;   ///< below it a landmark is lost (a sliver of a hidden marker)
   /// Per-id smoothing time constant [s]; 0 none. An exponential filter: it follows a step by
   /// 63 % after this time and lags a steady motion by this time (speed × smoothing).
   std::array<double, 4> smoothing_s{0, 0, 0, 0};
