@@ -146,19 +146,25 @@ class Camera : public Component {
   }
 
  private:
+  /// The next pair; false at the end of a source.
+  bool read(cv::Mat (&images)[2]) {
+    bool grabbed = true;
+    for (auto& s : sources_) grabbed = s.grab() && grabbed;
+    if (grabbed)
+      for (std::size_t i = 0; i < sources_.size(); ++i) images[i] = sources_[i].retrieve();
+    return grabbed && !images[0].empty() && (side_by_side_ || !images[1].empty());
+  }
+
   void capture() {
     if (ended_) return;
     const auto stamp = static_cast<std::uint64_t>(ctx_.now().count());
-    bool grabbed = true;
-    for (auto& s : sources_) grabbed = s.grab() && grabbed;
     cv::Mat images[2];
-    if (grabbed)
-      for (std::size_t i = 0; i < sources_.size(); ++i) images[i] = sources_[i].retrieve();
-    if (!grabbed || images[0].empty() || (!side_by_side_ && images[1].empty())) {
-      if (!sources_[0].device() && loop_ && frames_ > 0) {
-        for (auto& s : sources_) s.rewind();
-        return;
-      }
+    bool got = read(images);
+    if (!got && !sources_[0].device() && loop_ && frames_ > 0) {
+      for (auto& s : sources_) s.rewind();
+      got = read(images);
+    }
+    if (!got) {
       ended_ = true;
       if (sources_[0].device()) {
         ctx_.report_failure("the camera stopped delivering frames after " + std::to_string(frames_));

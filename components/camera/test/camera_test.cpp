@@ -131,6 +131,12 @@ TEST(Camera, TwoFoldersOfImagesAreReadInNameOrder) {
   h->advance(500ms);
   ASSERT_EQ(landmarks.count(), 3u);
   expect_tracked(landmarks.last());
+  // With loop, the end starts it again without losing a frame's time.
+  auto looped = camera_graph("{left: " + dir() + "/l, right: " + dir() + "/r, loop: true, rate: 30}");
+  auto& frames = looped->probe<msg::StereoImage>("camera/stereo");
+  looped->advance(1s);
+  EXPECT_EQ(frames.count(), 30u);
+  EXPECT_FALSE(looped->process().stop_requested());
 }
 
 TEST(Camera, FramesOfTheWrongSizeEndTheLaunchWithTheReason) {
