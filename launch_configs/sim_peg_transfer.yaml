@@ -30,6 +30,7 @@ args:
   camera: {default: true, description: "true: the simulated endoscope and vision track the sites (the path follows them); false: no camera, the path on the demonstrated sites"}
   site2: {default: "[0.05, 0.06, -0.12]", description: "where site landmark 2 (red, the pick) is, robot frame [m]"}
   site3: {default: "[0.05, -0.04, -0.12]", description: "where site landmark 3 (blue, the place) is, robot frame [m]"}
+  hand_eye: {default: "${FILE_DIR}/sim_endoscope/hand_eye.yaml", description: "the hand-eye file vision uses (empty: landmarks in the left camera frame, to record a hand-eye calibration)"}
 components:
   - name: raven
     type: sim_raven
@@ -59,7 +60,7 @@ components:
       site2: "${site2}"
       site3: "${site3}"
   - include: sim_peg_transfer/camera_${camera}.yaml
-    args: {site2: "${site2}", site3: "${site3}"}
+    args: {site2: "${site2}", site3: "${site3}", hand_eye: "${hand_eye}"}
   - name: recorder
     type: recorder
     params: {output: "${record}", all: true, overwrite: "${overwrite}"}

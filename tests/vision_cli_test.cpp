@@ -159,4 +159,33 @@ TEST(CliCalibrate, HandEyeFromPairsRecoversTheTransformPastOutliers) {
   EXPECT_EQ(run("calibrate hand-eye -o " + temp_path(".yaml")).status, 2);
 }
 
+TEST(CliCalibrate, HandEyeFromARecordingOfTheSimulatedRigRecoversTheTrueTransform) {
+  // The simulated surgeon does the task, vision without a hand-eye file (the camera frame).
+  const std::string rec = temp_path(".mcap"), out = temp_path("_he.yaml");
+  Result r = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg model=" + temp_path("_none.yaml") +
+                 " --arg hubot=false --arg hand_eye= --arg record=" + rec);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("landmarks refused (not in the robot frame)")) << "the arbiter and learner do not use them";
+  r = run("calibrate hand-eye --recording " + rec + " -o " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const HandEye h = load_hand_eye(out), truth = simulated_hand_eye();
+  for (int arm = 0; arm < 2; ++arm) {
+    EXPECT_GE(h.pairs[arm], 50);
+    EXPECT_LT((h.camera_to_arm[arm].translation() - truth.camera_to_arm[arm].translation()).norm(), 0.001) << arm;
+    EXPECT_LT(Eigen::AngleAxisd(h.camera_to_arm[arm].linear().transpose() * truth.camera_to_arm[arm].linear()).angle(), 0.005) << arm;
+    EXPECT_LT(h.residual_rms[arm], 0.001);
+  }
+  // Such a recording makes no demonstration: its landmarks are not in the robot frame.
+  r = run("bag export " + rec + " --demo " + temp_path(".csv"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("landmarks in frame 'left_camera', not the robot's"));
+  // And a recording calibrated already (robot-frame landmarks) makes no hand-eye calibration.
+  const std::string rec2 = temp_path(".mcap");
+  ASSERT_EQ(run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg model=" + temp_path("_none.yaml") +
+                " --arg hubot=false --duration 1 --arg stop_when_done=false --arg record=" + rec2).status, 1);
+  r = run("calibrate hand-eye --recording " + rec2 + " -o " + temp_path(".yaml"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("its landmarks are in 'raven_base', not 'left_camera'"));
+}
+
 }  // namespace

@@ -199,6 +199,12 @@ class ArbiterComponent : public Component {
 
   /// Slow side: the task sites for the safety distance, and the model re-anchored on them.
   void on_landmarks(const msg::Landmarks& l) {
+    // Landmarks in another frame (a camera's, before hand-eye calibration) are not robot positions.
+    if (!l.header().frame_id().empty() && l.header().frame_id() != "raven_base") {
+      if (refused_frame_.value() == 0) ctx_.log().error("landmarks in frame '{}' refused: the path is anchored in 'raven_base'", l.header().frame_id());
+      refused_frame_.add();
+      return;
+    }
     bool changed = false;
     for (const auto& item : l.items()) {
       if (item.confidence() <= 0.0f || (item.id() != 2 && item.id() != 3)) continue;
@@ -330,6 +336,7 @@ class ArbiterComponent : public Component {
   Counter refused_robot_ = ctx_.counter("robot states refused (outside the envelope)");
   Counter refused_masters_ = ctx_.counter("master states refused (outside their reach)");
   Counter refused_sites_ = ctx_.counter("landmarks refused (outside the workspace)");
+  Counter refused_frame_ = ctx_.counter("landmarks refused (not in the robot frame)");
   Counter refused_targets_ = ctx_.counter("targets refused (outside the workspace)");
   Counter paths_taken_ = ctx_.counter("guiding paths taken");
   Mode last_mode_ = Mode::kFullyManual;

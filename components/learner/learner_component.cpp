@@ -75,6 +75,12 @@ class Learner : public Component {
 
  private:
   void on_landmarks(const msg::Landmarks& l) {
+    // Landmarks in another frame (a camera's, before hand-eye calibration) are not robot positions.
+    if (!l.header().frame_id().empty() && l.header().frame_id() != "raven_base") {
+      if (refused_frame_.value() == 0) ctx_.log().error("landmarks in frame '{}' refused: demonstrations are in 'raven_base'", l.header().frame_id());
+      refused_frame_.add();
+      return;
+    }
     for (const auto& m : l.items()) {
       if (!(m.confidence() > 0.0f)) continue;
       builder_.marker(static_cast<int>(m.id()), from_msg(m.position()));
@@ -211,6 +217,7 @@ class Learner : public Component {
   bool fully_manual_ = true;  // until an arbiter says otherwise (no arbiter: always manual)
   std::vector<Demonstration> demos_;
   std::optional<TaskModel> model_;
+  Counter refused_frame_ = ctx_.counter("landmarks refused (not in the robot frame)");
 };
 
 }  // namespace hubot::components

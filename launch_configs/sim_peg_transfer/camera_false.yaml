@@ -3,5 +3,6 @@
 args:
   site2: {default: "[0.05, 0.06, -0.12]", description: "unused without a camera"}
   site3: {default: "[0.05, -0.04, -0.12]", description: "unused without a camera"}
+  hand_eye: {default: "", description: "unused without a camera"}
 external: [vision/landmarks]
 components: []

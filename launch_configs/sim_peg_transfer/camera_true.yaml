@@ -4,6 +4,7 @@
 args:
   site2: {default: "[0.05, 0.06, -0.12]", description: "site landmark 2 (red), robot frame [m]"}
   site3: {default: "[0.05, -0.04, -0.12]", description: "site landmark 3 (blue), robot frame [m]"}
+  hand_eye: {default: "${FILE_DIR}/../sim_endoscope/hand_eye.yaml", description: "the hand-eye file vision uses (empty: landmarks in the left camera frame, to record a hand-eye calibration)"}
 components:
   - name: endoscope
     type: sim_camera
@@ -12,4 +13,4 @@ components:
     type: vision
     params:
       calibration: "${FILE_DIR}/../sim_endoscope/stereo.yaml"
-      hand_eye: "${FILE_DIR}/../sim_endoscope/hand_eye.yaml"
+      hand_eye: "${hand_eye}"

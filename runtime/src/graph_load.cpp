@@ -74,7 +74,7 @@ class Loader {
           const auto name = kv.first.as<std::string>();
           declared_args_.insert(name);
           const YAML::Node def = kv.second.IsMap() ? kv.second["default"] : kv.second;
-          if (def && def.IsScalar()) vars.emplace(name, def.Scalar());
+          if (def && def.IsScalar()) vars.emplace(name, with_file_dir(def.Scalar(), file));
         }
       }
     }
@@ -320,6 +320,13 @@ class Loader {
     return subst_text(n.Scalar(), mark_of(n, file_));
   }
 
+  /// `${FILE_DIR}` in an argument's default is the folder of the file that declares it.
+  static std::string with_file_dir(std::string text, const std::string& file) {
+    const std::string key = "${FILE_DIR}", dir = fs::absolute(fs::path(file)).parent_path().string();
+    for (auto at = text.find(key); at != std::string::npos; at = text.find(key, at + dir.size())) text.replace(at, key.size(), dir);
+    return text;
+  }
+
   /// ${NAME} and ${NAME:-default}: include args, --arg, args: defaults, then the environment;
   /// ${FILE_DIR} is the folder of the file being read (files beside a graph).
   std::string subst_text(const std::string& s, const Mark& m) {
@@ -346,7 +353,7 @@ class Loader {
         continue;
       }
       if (name == "FILE_DIR") {  // built in: the folder of the file this value is written in
-        out += fs::absolute(fs::path(file_)).parent_path().string();
+        out += with_file_dir("${FILE_DIR}", file_);
         i = end + 1;
         continue;
       }

@@ -169,6 +169,20 @@ TEST(ArbiterComponent, ASiteLostLongerThanItsTimeoutMakesItFullyManual) {
   EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL);
 }
 
+TEST(ArbiterComponent, LandmarksInTheCamerasFrameAreRefused) {
+  Bench b("{left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], site_timeout: 0.5}");
+  auto landmarks = b.h.publisher<msg::Landmarks>("vision/landmarks");
+  msg::Landmarks l = sites(0.9f);
+  l.header().frame_id("left_camera");
+  landmarks.publish(l);
+  ASSERT_TRUE(b.guided()) << b.states.last().reason();
+  // Not taken as sites: no site to lose, guided on.
+  for (int i = 0; i < 700; ++i) b.tick();
+  EXPECT_EQ(b.states.last().mode(), msg::MODE_HAPTIC_GUIDANCE) << b.states.last().reason();
+  b.h.process().stop();
+  EXPECT_THAT(b.h.process().summary(), ::testing::HasSubstr("landmarks refused (not in the robot frame) 1"));
+}
+
 TEST(ArbiterComponent, StaleOrNanRobotStateHoldsTheRobotFullyManual) {
   Bench b;
   ASSERT_TRUE(b.guided());
