@@ -159,6 +159,15 @@ TEST(CliCalibrate, HandEyeFromPairsRecoversTheTransformPastOutliers) {
   EXPECT_EQ(run("calibrate hand-eye -o " + temp_path(".yaml")).status, 2);
 }
 
+TEST(CliVision, TheShippedSimulatedEndoscopeFilesAreItsTruth) {
+  const std::string dir = std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_endoscope";
+  const StereoCalibration c = load_stereo_calibration(dir + "/stereo.yaml"), t = simulated_stereo_calibration();
+  EXPECT_TRUE(c.left.K.isApprox(t.left.K) && c.right.K.isApprox(t.right.K) && c.left.D.isApprox(t.left.D) &&
+              c.right.D.isApprox(t.right.D) && c.R.isApprox(t.R) && c.T.isApprox(t.T));
+  const HandEye h = load_hand_eye(dir + "/hand_eye.yaml"), th = simulated_hand_eye();
+  for (int arm = 0; arm < 2; ++arm) EXPECT_TRUE(h.camera_to_arm[arm].matrix().isApprox(th.camera_to_arm[arm].matrix()));
+}
+
 TEST(CliCalibrate, HandEyeFromARecordingOfTheSimulatedRigRecoversTheTrueTransform) {
   // The simulated surgeon does the task, vision without a hand-eye file (the camera frame).
   const std::string rec = temp_path(".mcap"), out = temp_path("_he.yaml");
