@@ -200,13 +200,7 @@ void accuracy(const std::vector<Scene>& s, const StereoCalibration& c, int jpeg_
 void calibration(EndoscopeRenderer& r, const StereoCalibration& truth) {
   ChessboardOptions o;
   o.cols = 9, o.rows = 6, o.square = 0.005;
-  std::vector<StereoView> views;
-  int i = 0;
-  for (const auto& pose : chessboard_views(20, o.cols, o.rows, o.square)) {
-    StereoView v{"view" + std::to_string(++i), {}, {}};
-    r.render_chessboard(pose, o.cols, o.rows, o.square, {}, v.left, v.right);
-    views.push_back(v);
-  }
+  std::vector<StereoView> views = render_chessboard_views(r, 20, o);
   const auto res = calibrate_stereo(views, o);
   const auto& c = res.calibration;
   std::printf("stereo calibration from %zu of 20 rendered chessboard views (9x6, 5 mm):\n", res.used.size());

@@ -205,4 +205,15 @@ void EndoscopeRenderer::render_chessboard(const Eigen::Isometry3d& board, int co
   }
 }
 
+std::vector<StereoView> render_chessboard_views(EndoscopeRenderer& r, int n, const ChessboardOptions& board) {
+  std::vector<StereoView> views;
+  int i = 0;
+  for (const auto& pose : chessboard_views(n, board.cols, board.rows, board.square)) {
+    StereoView v{"view" + std::to_string(++i), {}, {}};
+    r.render_chessboard(pose, board.cols, board.rows, board.square, {}, v.left, v.right);
+    views.push_back(std::move(v));
+  }
+  return views;
+}
+
 }  // namespace hubot::vision

@@ -311,13 +311,7 @@ TEST(StereoCalibrate, RecoversTheSimulatorsCalibrationFromRenderedBoards) {
   EndoscopeRenderer r(truth, 7);
   ChessboardOptions o;
   o.cols = 9, o.rows = 6, o.square = 0.005;
-  std::vector<StereoView> views;
-  int i = 0;
-  for (const auto& pose : chessboard_views(16, o.cols, o.rows, o.square)) {
-    StereoView v{"view" + std::to_string(++i), {}, {}};
-    r.render_chessboard(pose, o.cols, o.rows, o.square, {}, v.left, v.right);
-    views.push_back(v);
-  }
+  std::vector<StereoView> views = render_chessboard_views(r, 16, o);
   StereoView empty{"no_board", {}, {}};
   r.render({}, {}, empty.left, empty.right);
   views.push_back(empty);

@@ -15,6 +15,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "hubot/vision/calibration.hpp"
+#include "hubot/vision/stereo_calibrate.hpp"
 
 namespace hubot::vision {
 
@@ -69,5 +70,8 @@ class EndoscopeRenderer {
   std::mt19937_64 rng_;
   cv::Mat canvas_;  // CV_32FC3 scratch
 };
+
+/// The renderer's views of a chessboard at chessboard_views(n, ...), named "view1", "view2", ...
+std::vector<StereoView> render_chessboard_views(EndoscopeRenderer& r, int n, const ChessboardOptions& board);
 
 }  // namespace hubot::vision
