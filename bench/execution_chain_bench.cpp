@@ -13,7 +13,10 @@
 // 1 kHz loop (clock_nanosleep to absolute deadlines, SCHED_FIFO unless HUBOT_REALTIME=0) run
 // by this process at the same time, its ticks missed and lateness.
 //
-//   hubot_execution_chain_bench [--duration S] [--domain D]   (default 60 s, domain 57)
+// The rig's simulated endoscope and vision are left out unless --camera (they render and track
+// 30 stereo pairs a second on the same two cores: what they cost the chain is the difference).
+//
+//   hubot_execution_chain_bench [--duration S] [--domain D] [--camera]   (default 60 s, domain 57)
 #include <pthread.h>
 #include <sched.h>
 #include <signal.h>
@@ -108,6 +111,7 @@ struct RawLoop {
 
 int main(int argc, char** argv) {
   double seconds = 60;
+  bool camera = false;
   int domain = 57;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -115,8 +119,10 @@ int main(int argc, char** argv) {
       seconds = std::atof(argv[++i]);
     else if (a == "--domain" && i + 1 < argc)
       domain = std::atoi(argv[++i]);
+    else if (a == "--camera")
+      camera = true;
     else {
-      std::fprintf(stderr, "usage: hubot_execution_chain_bench [--duration S] [--domain D]\n");
+      std::fprintf(stderr, "usage: hubot_execution_chain_bench [--duration S] [--domain D] [--camera]\n");
       return 2;
     }
   }
@@ -166,7 +172,7 @@ int main(int argc, char** argv) {
   const std::string log = d + "/launch.log";
   const std::string launch = "HUBOT_DOMAIN=" + std::to_string(domain) + " CLOCK=wall exec " + hubot +
                              " launch " HUBOT_LAUNCH_CONFIGS "/sim_peg_transfer.yaml --arg model=" + d + "/task.yaml --arg record=" + d +
-                             "/chain.mcap --arg stop_when_done=false --duration " + std::to_string(seconds + 2) + " > " + log +
+                             "/chain.mcap --arg stop_when_done=false --arg camera=" + (camera ? "true" : "false") + " --duration " + std::to_string(seconds + 2) + " > " + log +
                              " 2>&1";
   RawLoop raw;
   std::thread raw_thread([&raw] { raw.run(); });

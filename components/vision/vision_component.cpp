@@ -117,11 +117,12 @@ class Vision : public Component {
     landmarks_.header().seq(++seq_);
     landmarks_.items().resize(4);
     const auto start = std::chrono::steady_clock::now();
-    cv::Mat left;
+    bool tracked = false;
     try {
-      left = from_image_msg(s.left(), "the left image");
-      const cv::Mat right = from_image_msg(s.right(), "the right image");
-      const auto& found = tracker_.track(left, right, static_cast<double>(s.header().stamp_ns()) * 1e-9);
+      from_image_msg(s.left(), "the left image", left_);
+      from_image_msg(s.right(), "the right image", right_);
+      const auto& found = tracker_.track(left_, right_, static_cast<double>(s.header().stamp_ns()) * 1e-9);
+      tracked = true;
       landmarks_.items().resize(found.size());
       for (std::size_t i = 0; i < found.size(); ++i) {
         auto& item = landmarks_.items()[i];
@@ -139,18 +140,17 @@ class Vision : public Component {
         to_msg(Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()), item.position());
         item.confidence(0);
       }
-      left.release();
     }
     landmarks_out_.publish(landmarks_);
     track_time_.add(std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - start));
-    if (overlay_ && !left.empty() && static_cast<std::int64_t>(s.header().stamp_ns()) - last_overlay_ns_ >= overlay_period_ns_) {
+    if (overlay_ && tracked && static_cast<std::int64_t>(s.header().stamp_ns()) - last_overlay_ns_ >= overlay_period_ns_) {
       last_overlay_ns_ = static_cast<std::int64_t>(s.header().stamp_ns());
-      painter_.draw(left, state_);
+      painter_.draw(left_, state_);
       overlay_msg_.header().stamp_ns(s.header().stamp_ns());
       overlay_msg_.header().seq(++overlay_seq_);
       overlay_msg_.header().frame_id(kCameraFrame);
       overlay_msg_.format("jpeg");
-      encode_jpeg(left, jpeg_, overlay_msg_.data());
+      encode_jpeg(left_, jpeg_, overlay_msg_.data());
       overlay_out_.publish(overlay_msg_);
     }
   }
@@ -189,6 +189,7 @@ class Vision : public Component {
   OverlayState state_;
   msg::Landmarks landmarks_;
   msg::CompressedImage overlay_msg_;
+  cv::Mat left_, right_;  // decoded into, frame after frame
   std::uint32_t seq_ = 0, overlay_seq_ = 0;
   std::int64_t last_overlay_ns_ = std::numeric_limits<std::int64_t>::min() / 2;
   Counter refused_ = ctx_.counter("frames refused (size, encoding)");

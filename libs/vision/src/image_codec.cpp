@@ -14,8 +14,8 @@ void encode_jpeg(const cv::Mat& bgr, int quality, std::vector<std::uint8_t>& out
   if (!cv::imencode(".jpg", bgr, out, params)) throw VisionError("JPEG: the image could not be encoded");
 }
 
-cv::Mat decode_image(const std::string& encoding, std::uint32_t width, std::uint32_t height, std::uint32_t step,
-                     std::span<const std::uint8_t> data, const std::string& what) {
+void decode_image(const std::string& encoding, std::uint32_t width, std::uint32_t height, std::uint32_t step,
+                  std::span<const std::uint8_t> data, const std::string& what, cv::Mat& out) {
   if (width == 0 || height == 0 || width > 16384 || height > 16384)
     throw VisionError(what + ": an image of " + std::to_string(width) + "x" + std::to_string(height) + " px");
   if (encoding == "bgr8") {
@@ -23,19 +23,19 @@ cv::Mat decode_image(const std::string& encoding, std::uint32_t width, std::uint
     if (step < row || data.size() < static_cast<std::size_t>(step) * (height - 1) + row)
       throw VisionError(what + ": bgr8 " + std::to_string(width) + "x" + std::to_string(height) + " with step " +
                         std::to_string(step) + " needs more than the " + std::to_string(data.size()) + " bytes it holds");
-    cv::Mat out(static_cast<int>(height), static_cast<int>(width), CV_8UC3);
+    out.create(static_cast<int>(height), static_cast<int>(width), CV_8UC3);
     for (std::uint32_t y = 0; y < height; ++y)
       std::copy_n(data.data() + static_cast<std::size_t>(step) * y, row, out.ptr<std::uint8_t>(static_cast<int>(y)));
-    return out;
+    return;
   }
   if (encoding == "jpeg") {
     const cv::Mat buffer(1, static_cast<int>(data.size()), CV_8U, const_cast<std::uint8_t*>(data.data()));
-    cv::Mat out = cv::imdecode(buffer, cv::IMREAD_COLOR);
+    cv::imdecode(buffer, cv::IMREAD_COLOR, &out);
     if (out.empty()) throw VisionError(what + ": the JPEG data does not decode");
     if (out.cols != static_cast<int>(width) || out.rows != static_cast<int>(height))
       throw VisionError(what + ": the JPEG is " + std::to_string(out.cols) + "x" + std::to_string(out.rows) +
                         " px, the message says " + std::to_string(width) + "x" + std::to_string(height));
-    return out;
+    return;
   }
   throw VisionError(what + ": encoding '" + encoding + "' (Hubot's images are bgr8 or jpeg)");
 }

@@ -108,10 +108,10 @@ cv::Point2d project_raw(const Camera& cam, const Eigen::Vector3d& p) {
 
 void EndoscopeRenderer::noise(const RenderOptions& o, cv::Mat& image) {
   if (o.noise <= 0) return;
-  cv::Mat n(image.size(), CV_16SC3);
+  noise_.create(image.size(), CV_16SC3);  // made once, refilled each frame
   cv::RNG r(rng_());
-  r.fill(n, cv::RNG::NORMAL, 0, o.noise);
-  cv::add(image, n, image, cv::noArray(), CV_8U);
+  r.fill(noise_, cv::RNG::NORMAL, 0, o.noise);
+  cv::add(image, noise_, image, cv::noArray(), CV_8U);
 }
 
 void EndoscopeRenderer::render(const std::vector<Sphere>& spheres, const RenderOptions& o, cv::Mat& left, cv::Mat& right) {

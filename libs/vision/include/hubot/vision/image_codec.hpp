@@ -16,10 +16,11 @@ namespace hubot::vision {
 /// Encodes `bgr` (8-bit, 3 channels) as JPEG of `quality` (1–100) into `out`.
 void encode_jpeg(const cv::Mat& bgr, int quality, std::vector<std::uint8_t>& out);
 
-/// Decodes an image of `encoding` into 8-bit BGR; throws VisionError naming `what` for an
-/// unknown encoding, a size that disagrees with the bytes, or a JPEG that does not decode.
-cv::Mat decode_image(const std::string& encoding, std::uint32_t width, std::uint32_t height, std::uint32_t step,
-                     std::span<const std::uint8_t> data, const std::string& what);
+/// Decodes an image of `encoding` into `out` (8-bit BGR; its memory reused when it has the
+/// size); throws VisionError naming `what` for an unknown encoding, a size that disagrees with
+/// the bytes, or a JPEG that does not decode.
+void decode_image(const std::string& encoding, std::uint32_t width, std::uint32_t height, std::uint32_t step,
+                  std::span<const std::uint8_t> data, const std::string& what, cv::Mat& out);
 
 /// Fills an image message from `bgr`: raw when `jpeg_quality` is 0, else JPEG.
 template <class ImageMsg>
@@ -40,8 +41,8 @@ void to_image_msg(const cv::Mat& bgr, int jpeg_quality, ImageMsg& m) {
 }
 
 template <class ImageMsg>
-cv::Mat from_image_msg(const ImageMsg& m, const std::string& what) {
-  return decode_image(m.encoding(), m.width(), m.height(), m.step(), m.data(), what);
+void from_image_msg(const ImageMsg& m, const std::string& what, cv::Mat& out) {
+  decode_image(m.encoding(), m.width(), m.height(), m.step(), m.data(), what, out);
 }
 
 }  // namespace hubot::vision

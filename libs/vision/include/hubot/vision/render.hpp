@@ -68,7 +68,7 @@ class EndoscopeRenderer {
   StereoCalibration c_;
   View views_[2];
   std::mt19937_64 rng_;
-  cv::Mat canvas_;  // CV_32FC3 scratch
+  cv::Mat canvas_, noise_;  // scratch, reused frame after frame
 };
 
 /// The renderer's views of a chessboard at chessboard_views(n, ...), named "view1", "view2", ...
