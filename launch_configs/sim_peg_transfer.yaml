@@ -63,4 +63,5 @@ components:
     args: {site2: "${site2}", site3: "${site3}", hand_eye: "${hand_eye}"}
   - name: recorder
     type: recorder
-    params: {output: "${record}", all: true, overwrite: "${overwrite}"}
+    # Everything but the raw stereo pairs (55 MB/s: the landmarks and the JPEG overlay are kept).
+    params: {output: "${record}", all: true, exclude: camera/stereo, overwrite: "${overwrite}"}

@@ -8,7 +8,7 @@ args:
 components:
   - name: endoscope
     type: sim_camera
-    params: {site2: "${site2}", site3: "${site3}", jpeg_quality: 90}
+    params: {site2: "${site2}", site3: "${site3}"}
   - name: vision
     type: vision
     params:
