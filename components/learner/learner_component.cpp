@@ -35,8 +35,9 @@ class Learner : public Component {
         .param_double("hysteresis_mm", 5.0, "mm", {0.0, 1000.0}, "segmentation hysteresis")
         .param_int("min_states", 2, "", {1, 50}, "fewest CHMM states per surgeme")
         .param_int("max_states", 8, "", {1, 50}, "most CHMM states per surgeme")
-        .param_bool("wait_for_sites", false, "publish the path only once both site landmarks are seen, and again, re-anchored, "
-                                             "when one moves by more than 2 mm while the arbiter is fully manual (vision in the graph)")
+        .param_bool("wait_for_sites", false, "publish the path only once both site landmarks are seen whole (confidence >= 0.6), and "
+                                             "again, re-anchored, when one moves by more than 2 mm while the arbiter is fully manual, "
+                                             "at most once a second (vision in the graph)")
         .run_on_own_thread();
   }
 
@@ -84,22 +85,29 @@ class Learner : public Component {
     for (const auto& m : l.items()) {
       if (!(m.confidence() > 0.0f)) continue;
       builder_.marker(static_cast<int>(m.id()), from_msg(m.position()));
+      // A site is anchored on only when seen whole (a partly hidden one is less certain).
+      if ((m.id() == 2 || m.id() == 3) && m.confidence() >= kAnchorConfidence) whole_site_[m.id() - 2] = from_msg(m.position());
     }
     if (wait_for_sites_ && (!anchored_ || fully_manual_)) anchor_on_sites();
   }
 
-  /// wait_for_sites: the path on the sites seen, first once both are, then whenever one has
-  /// moved by more than 2 mm (called only while the arbiter is fully manual, or before the first).
+  /// wait_for_sites: the path on the sites seen whole, first once both are, then whenever one
+  /// has moved by more than 2 mm, at most once a second (called only while the arbiter is fully
+  /// manual, or before the first).
   void anchor_on_sites() {
-    if (!model_ || !builder_.marker_seen(2) || !builder_.marker_seen(3)) return;
-    const Eigen::Vector3d s2 = builder_.marker_position(2), s3 = builder_.marker_position(3);
-    if (anchored_ && (s2 - anchored_on_[0]).norm() <= 0.002 && (s3 - anchored_on_[1]).norm() <= 0.002) return;
+    if (!model_ || !whole_site_[0] || !whole_site_[1]) return;
+    const Eigen::Vector3d s2 = *whole_site_[0], s3 = *whole_site_[1];
+    const double now = static_cast<double>(ctx_.now().count()) * 1e-9;
+    if (anchored_ && ((s2 - anchored_on_[0]).norm() <= 0.002 && (s3 - anchored_on_[1]).norm() <= 0.002)) return;
+    if (anchored_ && now - anchored_at_ < 1.0) return;
     anchored_ = true;
+    anchored_at_ = now;
     anchored_on_ = {s2, s3};
     ctx_.log().info("path anchored on the sites seen: [{:.4f}, {:.4f}, {:.4f}] and [{:.4f}, {:.4f}, {:.4f}]", s2.x(), s2.y(),
                     s2.z(), s3.x(), s3.y(), s3.z());
     publish();
   }
+
   void on_robot(const msg::RobotState& s) {
     DemonstrationBuilder::RobotRow x;
     for (int arm = 0; arm < 2; ++arm) {
@@ -171,8 +179,13 @@ class Learner : public Component {
 
   void publish() {
     SiteLandmarks sites = model_->demonstrated;
-    if (builder_.marker_seen(2)) sites.lm2 = builder_.marker_position(2);
-    if (builder_.marker_seen(3)) sites.lm3 = builder_.marker_position(3);
+    if (wait_for_sites_ && anchored_) {
+      sites.lm2 = anchored_on_[0];
+      sites.lm3 = anchored_on_[1];
+    } else {
+      if (builder_.marker_seen(2)) sites.lm2 = builder_.marker_position(2);
+      if (builder_.marker_seen(3)) sites.lm3 = builder_.marker_position(3);
+    }
     std::vector<GuidingPoint> points;
     try {
       check_site_landmarks(sites, "the landmarks seen");
@@ -209,8 +222,11 @@ class Learner : public Component {
   std::string model_file_;
   double rate_;
   bool wait_for_sites_;
+  static constexpr float kAnchorConfidence = 0.6f;
   bool anchored_ = false;                   // wait_for_sites: published on sites seen
+  double anchored_at_ = 0;
   std::array<Eigen::Vector3d, 2> anchored_on_;
+  std::array<std::optional<Eigen::Vector3d>, 2> whole_site_;
   LearnOptions options_;
   DemonstrationBuilder builder_;
   bool recording_ = false;

@@ -168,4 +168,72 @@ TEST(LearnerComponent, ABadModelFileStopsTheStartWithItsPlace) {
   std::filesystem::remove(model);
 }
 
+msg::Landmarks sites_at(const Eigen::Vector3d& s2, const Eigen::Vector3d& s3, float confidence) {
+  msg::Landmarks l;
+  l.header().frame_id("raven_base");
+  const Eigen::Vector3d at[2] = {s2, s3};
+  for (std::uint32_t k = 0; k < 2; ++k) {
+    msg::Landmark x;
+    x.id(2 + k);
+    x.confidence(confidence);
+    to_msg(at[k], x.position());
+    l.items().push_back(x);
+  }
+  return l;
+}
+
+TEST(LearnerComponent, WithVisionThePathWaitsForTheSitesSeenWholeAndIsReAnchoredAtMostOnceASecond) {
+  std::vector<Demonstration> demos;
+  for (std::uint64_t seed : {1, 2, 3}) {
+    PegTransferOptions o;
+    o.seed = seed;
+    demos.push_back(generate_peg_transfer(o).measured);
+  }
+  LearnOptions lo;
+  lo.max_states = 4;
+  const std::string model = (std::filesystem::temp_directory_path() / ("hubot_wait_model_" + std::to_string(getpid()) + ".yaml")).string();
+  std::filesystem::remove(model);
+  save_task_model(learn(demos, lo), model);
+  hubot::testing::Harness h("learner", "{model: " + model + ", wait_for_sites: true}", "learner");
+  auto vision = h.publisher<msg::Landmarks>("vision/landmarks");
+  auto arbiter = h.publisher<msg::ArbiterState>("arbiter/state");
+  auto& paths = h.probe<msg::GuidingPath>("learner/guiding_path");
+  msg::ArbiterState manual;
+  manual.mode(msg::MODE_FULLY_MANUAL);
+  const Eigen::Vector3d s2(0.05, 0.07, -0.12), s3(0.05, -0.03, -0.12);
+  h.advance(100ms);
+  EXPECT_TRUE(paths.empty()) << "no path before the sites are seen";
+  for (int i = 0; i < 10; ++i) {  // seen only partly hidden
+    vision.publish(sites_at(s2, s3, 0.4f));
+    h.advance(33ms);
+  }
+  EXPECT_TRUE(paths.empty()) << "no path on sites seen only partly hidden";
+  vision.publish(sites_at(s2, s3, 0.9f));
+  h.advance(33ms);
+  ASSERT_EQ(paths.count(), 1u);
+  // Anchored on them: the path is the model's on these sites.
+  const auto expected = guiding_path(load_task_model(model), {s2, s3});
+  const auto& first = paths.last().arms()[0].points()[0].position();
+  EXPECT_LT((Eigen::Vector3d(first.x(), first.y(), first.z()) - expected[0].x.head<3>()).norm(), 1e-9);
+  // A site flickering by 3 mm at 30 Hz for 2 s while fully manual: at most once a second.
+  for (int i = 0; i < 60; ++i) {
+    arbiter.publish(manual);
+    vision.publish(sites_at(s2 + Eigen::Vector3d(0, i % 2 ? 0.003 : 0.0, 0), s3, 0.9f));
+    h.advance(33ms);
+  }
+  EXPECT_GE(paths.count(), 2u);
+  EXPECT_LE(paths.count(), 3u);
+  // Moved while Hubot guides: not re-anchored under the surgeon's hands.
+  const std::size_t before = paths.count();
+  msg::ArbiterState guided;
+  guided.mode(msg::MODE_HAPTIC_GUIDANCE);
+  for (int i = 0; i < 60; ++i) {
+    arbiter.publish(guided);
+    vision.publish(sites_at(s2 + Eigen::Vector3d(0, 0.01, 0), s3, 0.9f));
+    h.advance(33ms);
+  }
+  EXPECT_EQ(paths.count(), before);
+  std::filesystem::remove(model);
+}
+
 }  // namespace
