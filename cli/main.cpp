@@ -150,7 +150,7 @@ int main(int argc, char** argv) {
   auto* hz = topic->add_subcommand("hz", "Measure a topic's publication rate");
   hz->add_option("TOPIC", topic_name)->required();
   hz->add_option("--window", window, "samples in the statistics window")->check(CLI::PositiveNumber);
-  auto* hz_dur = hz->add_option("--duration", hz_duration, "stop after S seconds")->check(kSeconds);
+  auto* hz_dur = hz->add_option("--duration", hz_duration, "measure for S seconds once a writer is found (found within 10 s)")->check(kSeconds);
   add_domain(hz);
   hz->callback([&] {
     status = topic_hz(to, topic_name, window,

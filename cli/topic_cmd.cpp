@@ -207,10 +207,12 @@ int topic_echo(const TopicOptions& o, const std::string& topic, const std::strin
 int topic_hz(const TopicOptions& o, const std::string& topic, int window,
              std::optional<double> duration_s) {
   install_stop_signals();
+  // Discovery first (up to 10 s; it ends as soon as the writer is seen), then `duration` of
+  // measuring: a short --duration is not eaten by a slow discovery.
+  auto s = subscribe(o, topic, "", 10.0);
+  if (!s) return 1;
   const auto start = Clock::now();
   const auto until = duration_s ? start + seconds(*duration_s) : Clock::time_point::max();
-  auto s = subscribe(o, topic, "", duration_s.value_or(5.0));
-  if (!s) return 1;
   std::deque<double> arrivals;  // seconds since start, last `window`
   std::vector<std::uint8_t> payload;
   SampleInfo info;
