@@ -5,6 +5,7 @@
 #include "commands.hpp"
 #include "hubot/bag/mcap.hpp"
 #include "hubot/cdr.hpp"
+#include "hubot/pose.hpp"
 #include "hubot/types.hpp"
 
 namespace hubot::cli {
@@ -56,9 +57,9 @@ Demonstration demonstration_from_recording(const std::string& file, const DemoTo
         b.robot(x, v["valid"].as<bool>());
       } else if (marks) {
         const std::string frame = v["header"]["frame_id"].as<std::string>();
-        if (!frame.empty() && frame != "raven_base")
-          throw DataError(where(m) + ": landmarks in frame '" + frame +
-                          "', not the robot's ('raven_base'): record them from a vision component with a hand_eye file");
+        if (!in_robot_frame(frame))
+          throw DataError(where(m) + ": landmarks in frame '" + frame + "', not the robot's ('" + std::string(kRobotFrame) +
+                          "'): record them from a vision component with a hand_eye file");
         for (const auto& item : v["items"]) {
           if (!(item["confidence"].as<double>() > 0.0)) continue;
           const YAML::Node p = item["position"];

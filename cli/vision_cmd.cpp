@@ -19,6 +19,7 @@
 #include "hubot/files.hpp"
 #include "hubot/types.hpp"
 #include "hubot/vision/hand_eye_fit.hpp"
+#include "hubot/vision/image_codec.hpp"
 #include "hubot/vision/simulated_endoscope.hpp"
 #include "hubot/vision/stereo_calibrate.hpp"
 #include "hubot/vision/tracker.hpp"
@@ -40,11 +41,6 @@ std::string number(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.6f", v);
   return b;
-}
-
-bool is_image(const std::filesystem::path& p) {
-  const std::string e = p.extension().string();
-  return e == ".png" || e == ".jpg" || e == ".jpeg" || e == ".bmp" || e == ".tif" || e == ".tiff" || e == ".ppm";
 }
 
 }  // namespace
@@ -140,9 +136,9 @@ int calibrate_stereo_cmd(const std::string& board, double square_mm, const std::
   // Views pair by file name: LEFT_DIR/NAME with RIGHT_DIR/NAME.
   std::set<std::string> left, right;
   for (const auto& e : std::filesystem::directory_iterator(left_dir))
-    if (is_image(e.path())) left.insert(e.path().filename().string());
+    if (is_image_file(e.path().string())) left.insert(e.path().filename().string());
   for (const auto& e : std::filesystem::directory_iterator(right_dir))
-    if (is_image(e.path())) right.insert(e.path().filename().string());
+    if (is_image_file(e.path().string())) right.insert(e.path().filename().string());
   std::vector<StereoView> views;
   for (const auto& name : left) {
     if (!right.count(name)) {
@@ -236,7 +232,8 @@ std::array<std::vector<PointPair>, 2> pairs_from_recording(const std::string& pa
   h.channel = [&](const bag::Channel& c) { channels[c.id] = {c.topic, c.schema_id ? schemas[c.schema_id] : ""}; };
   h.message = [&](const bag::Message& m) {
     const auto& [topic, type] = channels[m.channel_id];
-    if (topic != "robot/measured_cp" && topic != "vision/landmarks") return;
+    const DemoTopics names;  // the rig's topic names, as a demonstration is read from them
+    if (topic != names.robot && topic != names.landmarks) return;
     YAML::Node v;
     try {
       v = cdr::decode(lib, type, m.data.data(), m.data.size());
@@ -244,7 +241,7 @@ std::array<std::vector<PointPair>, 2> pairs_from_recording(const std::string& pa
       throw VisionError(path + ": message at log time " + std::to_string(m.log_time) + " on '" + topic + "': " + e.what());
     }
     const auto stamp = v["header"]["stamp_ns"].as<std::uint64_t>();
-    if (topic == "robot/measured_cp") {
+    if (topic == names.robot) {
       if (!v["valid"].as<bool>()) return;
       std::array<Eigen::Vector3d, 2> tips;
       for (std::size_t a = 0; a < 2; ++a) {

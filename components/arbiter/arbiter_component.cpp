@@ -20,6 +20,7 @@
 #include <hubot/mailbox.hpp>
 #include <hubot/msg_eigen.hpp>
 #include <hubot/msgs.hpp>
+#include <hubot/pose.hpp>
 #include <hubot/topics.hpp>
 
 #include "hubot/execution/arbiter.hpp"
@@ -200,8 +201,9 @@ class ArbiterComponent : public Component {
   /// Slow side: the task sites for the safety distance, and the model re-anchored on them.
   void on_landmarks(const msg::Landmarks& l) {
     // Landmarks in another frame (a camera's, before hand-eye calibration) are not robot positions.
-    if (!l.header().frame_id().empty() && l.header().frame_id() != "raven_base") {
-      if (refused_frame_.value() == 0) ctx_.log().error("landmarks in frame '{}' refused: the path is anchored in 'raven_base'", l.header().frame_id());
+    if (!in_robot_frame(l.header().frame_id())) {
+      if (refused_frame_.value() == 0)
+        ctx_.log().error("landmarks in frame '{}' refused: the path is anchored in '{}'", l.header().frame_id(), kRobotFrame);
       refused_frame_.add();
       return;
     }

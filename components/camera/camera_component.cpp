@@ -20,6 +20,7 @@
 #include <hubot/msgs.hpp>
 #include <hubot/topics.hpp>
 
+#include "hubot/vision/calibration.hpp"
 #include "hubot/vision/image_codec.hpp"
 
 namespace hubot::components {
@@ -45,11 +46,8 @@ class Source {
   Source(const std::string& what, const std::string& where, int width, int height, double fps, double exposure)
       : what_(what), where_(where) {
     if (is_folder(where)) {
-      for (const auto& e : std::filesystem::directory_iterator(where)) {
-        const std::string ext = e.path().extension().string();
-        if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".tif" || ext == ".tiff" || ext == ".ppm")
-          files_.push_back(e.path().string());
-      }
+      for (const auto& e : std::filesystem::directory_iterator(where))
+        if (vision::is_image_file(e.path().string())) files_.push_back(e.path().string());
       std::sort(files_.begin(), files_.end());
       if (files_.empty()) throw std::invalid_argument(what + ": the folder " + where + " holds no images (.png, .jpg, .bmp, .tif, .ppm)");
       return;
@@ -141,7 +139,7 @@ class Camera : public Component {
     if (!side_by_side_) sources_.emplace_back("right", right, width_, height_, rate, exposure);
     if (!side_by_side_ && sources_[0].device() != sources_[1].device())
       throw std::invalid_argument("parameters 'left' and 'right': one is a device, the other not");
-    frame_.header().frame_id("left_camera");
+    frame_.header().frame_id(vision::kCameraFrame);
     ctx.timer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / rate)), [this] { capture(); }, "frame");
   }
 

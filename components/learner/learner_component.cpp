@@ -10,6 +10,7 @@
 #include <hubot/component.hpp>
 #include <hubot/msg_eigen.hpp>
 #include <hubot/msgs.hpp>
+#include <hubot/pose.hpp>
 #include <hubot/topics.hpp>
 
 #include "hubot/learning/task_model.hpp"
@@ -77,8 +78,9 @@ class Learner : public Component {
  private:
   void on_landmarks(const msg::Landmarks& l) {
     // Landmarks in another frame (a camera's, before hand-eye calibration) are not robot positions.
-    if (!l.header().frame_id().empty() && l.header().frame_id() != "raven_base") {
-      if (refused_frame_.value() == 0) ctx_.log().error("landmarks in frame '{}' refused: demonstrations are in 'raven_base'", l.header().frame_id());
+    if (!in_robot_frame(l.header().frame_id())) {
+      if (refused_frame_.value() == 0)
+        ctx_.log().error("landmarks in frame '{}' refused: demonstrations are in '{}'", l.header().frame_id(), kRobotFrame);
       refused_frame_.add();
       return;
     }
@@ -197,7 +199,7 @@ class Learner : public Component {
     }
     msg::GuidingPath path;
     path.header().stamp_ns(static_cast<std::uint64_t>(ctx_.now().count()));
-    path.header().frame_id("raven_base");
+    path.header().frame_id(std::string(kRobotFrame));
     for (const auto& p : points) {
       for (int arm = 0; arm < 2; ++arm) {
         msg::PathPoint q;

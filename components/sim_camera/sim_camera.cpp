@@ -80,7 +80,7 @@ class SimCamera : public Component {
       std::filesystem::create_directories(std::filesystem::path(write_) / "left");
       std::filesystem::create_directories(std::filesystem::path(write_) / "right");
     }
-    frame_.header().frame_id("left_camera");
+    frame_.header().frame_id(kCameraFrame);
     ctx.subscribe(topics::robot_measured_cp, [this](const msg::RobotState& s) {
       if (!s.valid()) return;
       for (std::size_t a = 0; a < 2; ++a) tools_[a] = from_msg(s.arms()[a].tip().position());

@@ -69,7 +69,7 @@ class Vision : public Component {
         overlay_period_ns_(static_cast<std::int64_t>(1e9 / ctx.param<double>("overlay_rate"))),
         jpeg_(static_cast<int>(ctx.param<std::int64_t>("overlay_jpeg_quality"))) {
     state_.max_force = ctx.param<double>("max_force");
-    landmarks_.header().frame_id(tracker_.frame());
+    landmarks_.header().frame_id(std::string(tracker_.frame()));
     ctx.subscribe(topics::camera_stereo, [this](const msg::StereoImage& s) { on_frame(s); });
     ctx.subscribe(topics::arbiter_state, [this](const msg::ArbiterState& a) { on_arbiter(a); });
     ctx.subscribe(topics::learner_guiding_path, [this](const msg::GuidingPath& p) { on_path(p); });

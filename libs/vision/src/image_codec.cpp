@@ -8,6 +8,13 @@
 
 namespace hubot::vision {
 
+bool is_image_file(const std::string& path) {
+  const auto dot = path.rfind('.');
+  if (dot == std::string::npos || path.find('/', dot) != std::string::npos) return false;
+  const std::string e = path.substr(dot);
+  return e == ".png" || e == ".jpg" || e == ".jpeg" || e == ".bmp" || e == ".tif" || e == ".tiff" || e == ".ppm";
+}
+
 void encode_jpeg(const cv::Mat& bgr, int quality, std::vector<std::uint8_t>& out) {
   if (bgr.type() != CV_8UC3) throw VisionError("JPEG: the image is not 8-bit BGR");
   std::vector<int> params{cv::IMWRITE_JPEG_QUALITY, std::clamp(quality, 1, 100)};

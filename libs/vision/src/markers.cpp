@@ -65,9 +65,25 @@ MarkerDetector::MarkerDetector(std::vector<MarkerColour> colours, DetectOptions 
   blobs_.resize(colours_.size());
 }
 
-int MarkerDetector::classify(std::uint8_t b, std::uint8_t g, std::uint8_t r) const {
-  return lut_[static_cast<std::size_t>(((b >> 3) << 10) | ((g >> 3) << 5) | (r >> 3))] - 1;
+namespace {
+/// The span of `label` in a row of labels between x0 and x1 (inclusive): from the first to the
+/// last pair of neighbouring pixels of it (a lone noisy pixel neither starts nor ends one).
+bool row_span(const std::uint8_t* l, std::uint8_t label, int x0, int x1, int& first, int& last) {
+  first = last = -1;
+  for (int x = x0; x < x1; ++x)
+    if (l[x] == label && l[x + 1] == label) {
+      first = x;
+      break;
+    }
+  if (first < 0) return false;
+  for (int x = x1; x > first; --x)
+    if (l[x] == label && l[x - 1] == label) {
+      last = x;
+      break;
+    }
+  return last >= 0;
 }
+}  // namespace
 
 const std::vector<std::vector<Blob>>& MarkerDetector::detect(const cv::Mat& bgr) {
   if (bgr.type() != CV_8UC3 || bgr.empty()) throw VisionError("the marker detector takes 8-bit BGR images");
@@ -143,18 +159,8 @@ void MarkerDetector::blobs_of(int colour, const cv::Mat& bgr) {
     int min_x = width_, max_x = -1, min_y = height_, max_y = -1;
     for (int y = y0; y <= y1; ++y) {
       const std::uint8_t* l = labels_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(width_);
-      int first = -1, last = -1;
-      for (int x = x0; x < x1; ++x)
-        if (l[x] == label && l[x + 1] == label) {
-          first = x;
-          break;
-        }
-      if (first < 0) continue;
-      for (int x = x1; x > first; --x)
-        if (l[x] == label && l[x - 1] == label) {
-          last = x;
-          break;
-        }
+      int first = 0, last = 0;
+      if (!row_span(l, label, x0, x1, first, last)) continue;
       const double len = last - first + 1;
       area += len;
       sx += 0.5 * (first + last) * len;
@@ -196,18 +202,8 @@ void MarkerDetector::refine(std::uint8_t label, const cv::Mat& bgr, int min_x, i
   filled_.setTo(0);
   for (int y = box.y; y < box.y + box.height; ++y) {
     const std::uint8_t* l = labels_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(width_);
-    int first = -1, last = -1;
-    for (int x = box.x; x < box.x + box.width - 1; ++x)
-      if (l[x] == label && l[x + 1] == label) {
-        first = x;
-        break;
-      }
-    if (first < 0) continue;
-    for (int x = box.x + box.width - 1; x > first; --x)
-      if (l[x] == label && l[x - 1] == label) {
-        last = x;
-        break;
-      }
+    int first = 0, last = 0;
+    if (!row_span(l, label, box.x, box.x + box.width - 1, first, last)) continue;
     std::uint8_t* f = filled_.ptr<std::uint8_t>(y - box.y);
     for (int x = first; x <= last; ++x) f[x - box.x] = 1;
   }

@@ -118,7 +118,6 @@ StereoCalibrationResult calibrate_stereo(const std::vector<StereoView>& views, c
     c.T = t;
     c.rms = rms;
     for (const auto& f : found) result.used.push_back(f.name);
-    result.view_rms = per_view;
     check_stereo_calibration(c, "the calibration found");
     return result;
   }

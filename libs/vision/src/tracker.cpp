@@ -83,8 +83,6 @@ const std::vector<Landmark>& LandmarkTracker::track(const cv::Mat& left, const c
     last_t_[k] = t;
     out.camera = p;
     out.confidence = confidence;
-    out.left = *bl;
-    out.right = *br;
     if (!hand_eye_)
       out.position = p;
     else if (id == 0 || id == 1)

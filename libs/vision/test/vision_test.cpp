@@ -268,7 +268,7 @@ TEST(Tracker, WithHandEyeTheLandmarksAreInTheRobotFrame) {
   const HandEye he = simulated_hand_eye();
   EndoscopeRenderer r(c, 5);
   LandmarkTracker t(c, default_marker_colours(), {}, he);
-  EXPECT_STREQ(t.frame(), kRobotFrame);
+  EXPECT_EQ(t.frame(), kRobotFrame);
   const Eigen::Vector3d site_robot(0.05, 0.06, -0.12);
   const Eigen::Vector3d site_camera = he.camera_to_arm[0].inverse() * site_robot;
   cv::Mat left, right;

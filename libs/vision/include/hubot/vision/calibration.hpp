@@ -20,6 +20,10 @@
 
 namespace hubot::vision {
 
+/// The left camera's frame (x right, y down, z along the view): images, and landmarks without
+/// hand–eye transforms (with them, hubot::kRobotFrame).
+inline constexpr const char* kCameraFrame = "left_camera";
+
 /// A calibration or image that cannot be used; the message names the file and the node.
 class VisionError : public std::runtime_error {
  public:

@@ -13,6 +13,10 @@
 
 namespace hubot::vision {
 
+/// Whether a file's name says it is an image OpenCV reads (.png, .jpg, .jpeg, .bmp, .tif,
+/// .tiff, .ppm): what a folder of camera images or chessboard views holds.
+bool is_image_file(const std::string& path);
+
 /// Encodes `bgr` (8-bit, 3 channels) as JPEG of `quality` (1–100) into `out`.
 void encode_jpeg(const cv::Mat& bgr, int quality, std::vector<std::uint8_t>& out);
 

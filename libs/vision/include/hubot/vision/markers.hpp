@@ -66,9 +66,6 @@ class MarkerDetector {
   /// 3 channels; the scratch buffers are reused (one detector per thread).
   const std::vector<std::vector<Blob>>& detect(const cv::Mat& bgr);
 
-  /// The colour index (0-based into colours(), or -1) a BGR pixel is classified as.
-  int classify(std::uint8_t b, std::uint8_t g, std::uint8_t r) const;
-
  private:
   void blobs_of(int colour, const cv::Mat& bgr);
   void refine(std::uint8_t label, const cv::Mat& bgr, int min_x, int max_x, int min_y, int max_y, Blob& b);

@@ -29,7 +29,6 @@ struct StereoCalibrationResult {
   StereoCalibration calibration;
   std::vector<std::string> used;                      ///< the views calibrated on
   std::vector<std::pair<std::string, std::string>> left_out;  ///< view, why
-  std::vector<double> view_rms;                       ///< per used view [px]
 };
 
 /// Throws VisionError when fewer than 3 views are usable, or the images differ in size.

@@ -16,22 +16,18 @@
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
 
+#include "hubot/pose.hpp"
 #include "hubot/vision/calibration.hpp"
 #include "hubot/vision/markers.hpp"
 #include "hubot/vision/stereo.hpp"
 
 namespace hubot::vision {
 
-/// The frame of landmarks with hand–eye transforms, and without.
-inline constexpr const char* kRobotFrame = "raven_base";
-inline constexpr const char* kCameraFrame = "left_camera";
-
 struct Landmark {
   int id = 0;
   Eigen::Vector3d position;  ///< [m] in the tracker's frame(); NaN when lost
   Eigen::Vector3d camera;    ///< [m] the same in the left camera frame; NaN when lost
   double confidence = 0;     ///< 0 lost .. 1
-  Blob left, right;          ///< the blobs it was seen as (valid when confidence > 0)
 };
 
 struct TrackerOptions {
@@ -53,7 +49,7 @@ class LandmarkTracker {
   /// VisionError for images that are not 8-bit BGR of the calibration's size.
   const std::vector<Landmark>& track(const cv::Mat& left, const cv::Mat& right, double t);
 
-  const char* frame() const { return hand_eye_ ? kRobotFrame : kCameraFrame; }
+  std::string_view frame() const { return hand_eye_ ? kRobotFrame : std::string_view(kCameraFrame); }
   const StereoGeometry& geometry() const { return geometry_; }
   const std::optional<HandEye>& hand_eye() const { return hand_eye_; }
 
