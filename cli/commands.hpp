@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -15,7 +16,7 @@ namespace hubot::cli {
 int component_list();
 int component_describe(const std::string& type);
 
-int graph_check(const std::string& file, const GraphArgs& args);
+int graph_check(const std::string& file, const GraphArgs& args, const std::map<std::string, std::string>& host_addresses = {});
 int graph_show(const std::string& file, const GraphArgs& args, const std::string& out, bool overwrite);
 
 struct LaunchOptions {
@@ -23,12 +24,24 @@ struct LaunchOptions {
   GraphArgs args;
   std::vector<std::string> raw_args;  // as given, for child processes
   std::string host;
+  std::vector<std::string> raw_host_addresses;  // as given, for child processes
+  std::map<std::string, std::string> host_addresses;
   std::vector<std::string> only;
   std::vector<std::string> except;
   std::optional<double> duration_s;
   std::string process;  // run only this process group (set for child processes)
 };
 int launch(const LaunchOptions& options);
+/// NAME=ADDR pairs of --host-address; nullopt (and a message) when one is malformed.
+std::optional<std::map<std::string, std::string>> parse_host_addresses(const std::vector<std::string>& raw);
+
+struct DiscoveryServerOptions {
+  std::string address;
+  int port = 11811;
+  int id = 0;
+  int domain = 0;
+};
+int discovery_server(const DiscoveryServerOptions& o);
 
 struct TopicOptions {
   int domain = 0;

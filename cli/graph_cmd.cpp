@@ -1,5 +1,7 @@
 // hubot component ..., hubot graph ..., hubot type ...
+#include <cstdio>
 #include <fstream>
+#include <map>
 #include <iostream>
 #include <set>
 #include <sstream>
@@ -89,17 +91,85 @@ int component_describe(const std::string& type) {
   return 0;
 }
 
-int graph_check(const std::string& file, const GraphArgs& args) {
+namespace {
+
+std::string rate_text(double bytes_per_second) {
+  char buf[64];
+  if (bytes_per_second >= 1e6)
+    std::snprintf(buf, sizeof buf, "%.1f MB/s", bytes_per_second / 1e6);
+  else if (bytes_per_second >= 1e3)
+    std::snprintf(buf, sizeof buf, "%.1f kB/s", bytes_per_second / 1e3);
+  else
+    std::snprintf(buf, sizeof buf, "%.0f B/s", bytes_per_second);
+  return buf;
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+/// The hosts, discovery and the topics that cross between hosts with their bandwidth.
+void print_placement(const CheckedGraph& g) {
+  std::map<std::string, int> per_host;
+  for (const auto& rc : g.components) ++per_host[rc.entry->host];
+  if (g.graph.hosts.empty() && per_host.size() <= 1) return;
+  std::cout << "hosts:\n";
+  for (const auto& h : g.graph.hosts)
+    std::printf("  %-12s %-16s %d components\n", h.name.c_str(), h.address.empty() ? "(any address)" : h.address.c_str(),
+                per_host[h.name]);
+  if (g.graph.hosts.empty())
+    for (const auto& [h, n] : per_host) std::printf("  %-12s %-16s %d components\n", h.c_str(), "(no address)", n);
+  const auto& d = g.graph.discovery;
+  if (d.server_host.empty())
+    std::cout << "discovery: multicast (simple discovery)\n";
+  else
+    std::cout << "discovery: server " << d.id << " on host '" << d.server_host << "' at "
+              << host_address(g.graph, d.server_host) << ":" << d.port << ", run by "
+              << (d.external ? "'fastdds discovery -i " + std::to_string(d.id) + " -l " +
+                                   host_address(g.graph, d.server_host) + " -p " + std::to_string(d.port) + "'"
+                             : "'hubot launch --host " + d.server_host + "'")
+              << "\n";
+  const auto cs = crossings(g);
+  if (cs.empty()) {
+    std::cout << "no topic crosses between hosts\n";
+    return;
+  }
+  std::cout << "topics crossing between hosts (at their declared rates):\n";
+  std::map<std::string, double> per_link;
+  for (const auto& c : cs) {
+    const std::string link = joined(c.from) + " -> " + joined(c.to);
+    std::string rate = c.hz > 0 ? rate_text(c.bytes_per_second()) : "on change";
+    char hz[32] = "";
+    if (c.hz > 0) std::snprintf(hz, sizeof hz, "%g Hz x %.0f B", c.hz, c.bytes);
+    std::printf("  %-28s %-20s %-8s %-22s %s\n", c.topic.c_str(), link.c_str(), c.qos_name.c_str(), hz, rate.c_str());
+    per_link[link] += c.bytes_per_second() * static_cast<double>(c.to.size());
+    if (c.bytes_per_second() > 10e6)
+      std::cout << "    warning: " << c.topic << " takes " << rate_text(c.bytes_per_second())
+                << " across the link: send images compressed (jpeg_quality) or keep their readers on one host\n";
+  }
+  for (const auto& [link, bps] : per_link) std::cout << "  total " << link << ": " << rate_text(bps) << "\n";
+}
+
+}  // namespace
+
+int graph_check(const std::string& file, const GraphArgs& args, const std::map<std::string, std::string>& host_addresses) {
   const Catalog c = Catalog::load();
-  const CheckedGraph g = check_graph_file(file, args, c);
+  CheckedGraph g = check_graph_file(file, args, c);
   for (const auto& p : g.problems) std::cout << p.str() << "\n";
   if (!g.ok()) return 1;
+  if (const auto problems = set_host_addresses(g, host_addresses); !problems.empty()) {
+    for (const auto& p : problems) std::cout << p.str() << "\n";
+    return 2;
+  }
   std::set<std::string> topics;
   for (const auto& rc : g.components)
     for (const auto& p : rc.ports) topics.insert(p.topic);
   std::cout << file << ": ok: graph '" << g.graph.name << "', " << g.components.size()
             << " components, " << topics.size() << " topics, "
             << (g.graph.clock == ClockKind::kSimulated ? "simulated" : "wall") << " clock\n";
+  print_placement(g);
   return 0;
 }
 

@@ -1,16 +1,21 @@
 // hubot launch: check, select this host's part, run process groups, summarize.
+#include <ifaddrs.h>
+#include <netinet/in.h>
+#include <arpa/inet.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <csignal>
 #include <cstring>
+#include <algorithm>
 #include <iostream>
 #include <set>
 #include <thread>
 
 #include "commands.hpp"
 #include "hubot/runtime/catalog.hpp"
+#include "hubot/runtime/dds.hpp"
 #include "hubot/runtime/process.hpp"
 
 namespace hubot::cli {
@@ -25,6 +30,44 @@ std::string self_path() {
   return buf;
 }
 
+/// Starts `argv` as a child of this launch; -1 (errno set) if it cannot.
+pid_t spawn(std::vector<std::string> argv) {
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid != 0) return pid;
+  // A child dies with its launch, even one killed with SIGKILL: never a graph running on,
+  // adopted by init, that no one supervises.
+  prctl(PR_SET_PDEATHSIG, SIGTERM);
+  if (getppid() != parent) _exit(1);  // the launch died before the line above
+  std::vector<char*> cargv;
+  for (auto& s : argv) cargv.push_back(s.data());
+  cargv.push_back(nullptr);
+  execv(cargv[0], cargv.data());
+  std::perror("hubot: exec");
+  _exit(127);
+}
+
+/// The IPv4 addresses of this machine's interfaces.
+std::set<std::string> local_addresses() {
+  std::set<std::string> out;
+  ifaddrs* list = nullptr;
+  if (getifaddrs(&list) != 0) return out;
+  for (ifaddrs* i = list; i; i = i->ifa_next)
+    if (i->ifa_addr && i->ifa_addr->sa_family == AF_INET) {
+      char buf[INET_ADDRSTRLEN];
+      const auto* a = reinterpret_cast<const sockaddr_in*>(i->ifa_addr);
+      if (inet_ntop(AF_INET, &a->sin_addr, buf, sizeof buf)) out.insert(buf);
+    }
+  freeifaddrs(list);
+  return out;
+}
+
+std::string join(const std::set<std::string>& s) {
+  std::string out;
+  for (const auto& x : s) out += (out.empty() ? "" : ", ") + x;
+  return out.empty() ? "none" : out;
+}
+
 int run_children(const LaunchOptions& o, const std::set<std::string>& groups) {
   std::vector<pid_t> children;
   for (const auto& g : groups) {
@@ -34,27 +77,15 @@ int run_children(const LaunchOptions& o, const std::set<std::string>& groups) {
       argv.push_back(a);
     }
     if (!o.host.empty()) argv.insert(argv.end(), {"--host", o.host});
+    for (const auto& a : o.raw_host_addresses) argv.insert(argv.end(), {"--host-address", a});
     for (const auto& c : o.only) argv.insert(argv.end(), {"--only", c});
     for (const auto& c : o.except) argv.insert(argv.end(), {"--except", c});
     if (o.duration_s) argv.insert(argv.end(), {"--duration", std::to_string(*o.duration_s)});
-    const pid_t parent = getpid();
-    const pid_t pid = fork();
+    const pid_t pid = spawn(argv);
     if (pid < 0) {
       std::cerr << "hubot: cannot start process group '" << g << "': " << std::strerror(errno) << "\n";
       for (pid_t c : children) kill(c, SIGTERM);
       return 1;
-    }
-    if (pid == 0) {
-      // A group dies with its launch, even one killed with SIGKILL: never a graph running on,
-      // adopted by init, that no one supervises.
-      prctl(PR_SET_PDEATHSIG, SIGTERM);
-      if (getppid() != parent) _exit(1);  // the launch died before the line above
-      std::vector<char*> cargv;
-      for (auto& s : argv) cargv.push_back(s.data());
-      cargv.push_back(nullptr);
-      execv(cargv[0], cargv.data());
-      std::perror("hubot: exec");
-      _exit(127);
     }
     children.push_back(pid);
   }
@@ -64,19 +95,23 @@ int run_children(const LaunchOptions& o, const std::set<std::string>& groups) {
   bool forwarded = false;
   while (alive > 0) {
     if (stop_signal().load() && !forwarded) {
-      for (pid_t c : children) kill(c, SIGTERM);
+      for (pid_t c : children)
+        if (c > 0) kill(c, SIGTERM);
       forwarded = true;
     }
     int st = 0;
-    const pid_t done = waitpid(-1, &st, WNOHANG);
+    pid_t done = 0;
+    for (pid_t c : children)
+      if (c > 0 && (done = waitpid(c, &st, WNOHANG)) > 0) break;
     if (done > 0) {
+      std::replace(children.begin(), children.end(), done, pid_t{-1});
       --alive;
       const int code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
       worst = std::max(worst, code);
       if (code != 0 && !forwarded) {
         // All or nothing: one group failing ends the others.
         for (pid_t c : children)
-          if (c != done) kill(c, SIGTERM);
+          if (c > 0) kill(c, SIGTERM);
         forwarded = true;
       }
       continue;
@@ -88,60 +123,60 @@ int run_children(const LaunchOptions& o, const std::set<std::string>& groups) {
 
 }  // namespace
 
-int launch(const LaunchOptions& o) {
-  const Catalog catalog = Catalog::load();
-  CheckedGraph g = check_graph_file(o.file, o.args, catalog);
-  for (const auto& p : g.problems) std::cerr << p.str() << "\n";
-  if (!g.ok()) return 1;
-
-  std::set<std::string> names;
-  for (const auto& rc : g.components) names.insert(rc.entry->full_name());
-  for (const auto* list : {&o.only, &o.except})
-    for (const auto& n : *list)
-      if (!names.count(n)) {
-        std::cerr << "hubot: no component '" << n << "' in " << o.file << "\n";
-        return 2;
-      }
-  std::vector<const ResolvedComponent*> selected;
-  std::set<std::string> groups;
-  std::set<std::string> hosts;
-  for (const auto& rc : g.components) {
-    const auto& e = *rc.entry;
-    hosts.insert(e.host);
-    if (!o.host.empty() && e.host != o.host) continue;
-    if (!o.only.empty() && std::find(o.only.begin(), o.only.end(), e.full_name()) == o.only.end())
-      continue;
-    if (std::find(o.except.begin(), o.except.end(), e.full_name()) != o.except.end()) continue;
-    groups.insert(e.process);
-    if (!o.process.empty() && e.process != o.process) continue;
-    selected.push_back(&rc);
+std::optional<std::map<std::string, std::string>> parse_host_addresses(const std::vector<std::string>& raw) {
+  std::map<std::string, std::string> out;
+  for (const auto& a : raw) {
+    const auto eq = a.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == a.size()) {
+      std::cerr << "hubot: --host-address '" << a << "' is not NAME=ADDR\n";
+      return std::nullopt;
+    }
+    if (!out.emplace(a.substr(0, eq), a.substr(eq + 1)).second) {
+      std::cerr << "hubot: --host-address " << a.substr(0, eq) << " is given twice\n";
+      return std::nullopt;
+    }
   }
-  if (!o.host.empty() && !hosts.count(o.host)) {
-    std::string h;
-    for (const auto& x : hosts) h += (h.empty() ? "" : ", ") + x;
-    std::cerr << "hubot: no component is placed on host '" << o.host << "' (hosts: " << h << ")\n";
+  return out;
+}
+
+int discovery_server(const DiscoveryServerOptions& o) {
+  if (!local_addresses().count(o.address)) {
+    std::cerr << "hubot: discovery server: this machine has no address " << o.address
+              << " (its addresses: " << join(local_addresses()) << ")\n";
     return 2;
   }
-  if (selected.empty()) {
-    std::cerr << "hubot: nothing to launch\n";
-    return 2;
+  NetworkOptions n;
+  n.serve = true;
+  n.discovery_server = NetworkOptions::Server{o.address, o.port, o.id};
+  install_stop_signals();
+  try {
+    DdsSession server(o.domain, "hubot discovery server " + std::to_string(o.id), false, n);
+    std::cerr << "hubot: discovery server " << o.id << " listening on " << o.address << ":" << o.port
+              << " (domain " << o.domain << ")\n";
+    while (!stop_signal().load()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  } catch (const std::exception& e) {
+    std::cerr << "hubot: discovery server on " << o.address << ":" << o.port << ": " << e.what() << "\n";
+    return 1;
   }
-  if (o.process.empty() && groups.size() > 1) return run_children(o, groups);
+  return 0;
+}
 
+namespace {
+
+/// Runs this launch's one process group here.
+int run_here(const LaunchOptions& o, const CheckedGraph& g, const std::vector<const ResolvedComponent*>& selected,
+             const NetworkOptions& network) {
   std::optional<std::chrono::nanoseconds> duration = g.graph.duration;
   if (o.duration_s) duration = std::chrono::nanoseconds(static_cast<std::int64_t>(*o.duration_s * 1e9));
   const bool sim = g.graph.clock == ClockKind::kSimulated;
-  if (sim && !duration) {
-    std::cerr << o.file << ": a graph on the simulated clock needs a duration: --duration S or "
-              << "'duration:' in the graph\n";
-    return 2;
-  }
   const std::string group = selected.front()->entry->process;
   install_stop_signals();
   const auto wall0 = std::chrono::steady_clock::now();
   try {
-    Process p({g.graph.domain, g.graph.clock, g.graph.name + "/" + group, graph_topics(g), o.file, g.graph.text,
-               g.graph.name});
+    ProcessOptions po{g.graph.domain, g.graph.clock, g.graph.name + "/" + group, graph_topics(g), o.file, g.graph.text,
+                      g.graph.name};
+    po.network = network;
+    Process p(po);
     for (const auto* rc : selected) p.add(*rc);
     p.start();
     std::cerr << "hubot: graph '" << g.graph.name << "' process '" << group << "': "
@@ -168,6 +203,112 @@ int launch(const LaunchOptions& o) {
     std::cerr << "hubot: launch stopped: " << e.what() << "\n";
     return 1;
   }
+}
+
+}  // namespace
+
+int launch(const LaunchOptions& o) {
+  const Catalog catalog = Catalog::load();
+  CheckedGraph g = check_graph_file(o.file, o.args, catalog);
+  for (const auto& p : g.problems) std::cerr << p.str() << "\n";
+  if (!g.ok()) return 1;
+  if (const auto problems = set_host_addresses(g, o.host_addresses); !problems.empty()) {
+    for (const auto& p : problems) std::cerr << p.str() << "\n";
+    return 2;
+  }
+
+  std::set<std::string> names;
+  for (const auto& rc : g.components) names.insert(rc.entry->full_name());
+  for (const auto* list : {&o.only, &o.except})
+    for (const auto& n : *list)
+      if (!names.count(n)) {
+        std::cerr << "hubot: no component '" << n << "' in " << o.file << "\n";
+        return 2;
+      }
+  std::vector<const ResolvedComponent*> selected;
+  std::set<std::string> groups;
+  std::set<std::string> hosts;
+  for (const auto& rc : g.components) {
+    const auto& e = *rc.entry;
+    hosts.insert(e.host);
+    if (!o.host.empty() && e.host != o.host) continue;
+    if (!o.only.empty() && std::find(o.only.begin(), o.only.end(), e.full_name()) == o.only.end())
+      continue;
+    if (std::find(o.except.begin(), o.except.end(), e.full_name()) != o.except.end()) continue;
+    groups.insert(e.process);
+    if (!o.process.empty() && e.process != o.process) continue;
+    selected.push_back(&rc);
+  }
+  for (const auto& h : g.graph.hosts) hosts.insert(h.name);
+  if (!o.host.empty() && !hosts.count(o.host)) {
+    std::cerr << "hubot: no component is placed on host '" << o.host << "' (hosts: " << join(hosts) << ")\n";
+    return 2;
+  }
+  const bool sim = g.graph.clock == ClockKind::kSimulated;
+  if (sim && !g.graph.duration && !o.duration_s) {
+    std::cerr << o.file << ": a graph on the simulated clock needs a duration: --duration S or "
+              << "'duration:' in the graph\n";
+    return 2;
+  }
+
+  // The network: this host's address, and the graph's discovery server if it names one.
+  NetworkOptions network;
+  bool run_server = false;
+  if (!o.host.empty() && !sim) {
+    network.address = host_address(g.graph, o.host);
+    if (!network.address.empty() && !local_addresses().count(network.address)) {
+      std::cerr << "hubot: host '" << o.host << "' is at " << network.address << " in " << o.file
+                << ", but this machine has no such address (its addresses: " << join(local_addresses())
+                << "): give --host-address " << o.host << "=ADDR\n";
+      return 2;
+    }
+  }
+  if (const auto& d = g.graph.discovery; !d.server_host.empty() && !sim) {
+    // The whole graph on this machine (no --host): a server of its own on the loopback.
+    const bool here = o.host.empty() && !d.external;
+    network.discovery_server = NetworkOptions::Server{here ? "127.0.0.1" : host_address(g.graph, d.server_host), d.port, d.id};
+    run_server = !d.external && o.process.empty() && (here || o.host == d.server_host);
+  }
+  if (selected.empty() && !run_server) {
+    std::cerr << "hubot: nothing to launch\n";
+    return 2;
+  }
+
+  pid_t server = -1;
+  if (run_server) {
+    const auto& s = *network.discovery_server;
+    server = spawn({self_path(), "discovery", "server", "--address", s.address, "--port", std::to_string(s.port),
+                    "--id", std::to_string(s.id), "--domain", std::to_string(g.graph.domain)});
+    if (server < 0) {
+      std::cerr << "hubot: cannot start the discovery server: " << std::strerror(errno) << "\n";
+      return 1;
+    }
+  }
+  int status = 0;
+  if (selected.empty()) {  // a host with only the discovery server
+    install_stop_signals();
+    std::optional<std::chrono::nanoseconds> duration;
+    if (o.duration_s) duration = std::chrono::nanoseconds(static_cast<std::int64_t>(*o.duration_s * 1e9));
+    const auto t0 = std::chrono::steady_clock::now();
+    while (!stop_signal().load() && (!duration || std::chrono::steady_clock::now() - t0 < *duration) &&
+           waitpid(server, nullptr, WNOHANG) == 0)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  } else if (o.process.empty() && groups.size() > 1) {
+    status = run_children(o, groups);
+  } else {
+    status = run_here(o, g, selected, network);
+  }
+  if (server > 0) {
+    kill(server, SIGTERM);
+    int st = 0;
+    if (waitpid(server, &st, 0) == server && !(WIFEXITED(st) && WEXITSTATUS(st) == 0) &&
+        !(WIFSIGNALED(st) && WTERMSIG(st) == SIGTERM)) {
+      std::cerr << "hubot: the discovery server ended with status "
+                << (WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st)) << "\n";
+      status = std::max(status, 1);
+    }
+  }
+  return status;
 }
 
 }  // namespace hubot::cli

@@ -71,9 +71,12 @@ int main(int argc, char** argv) {
   auto* check = graph->add_subcommand("check", "Validate a graph file; one line per problem");
   check->add_option("FILE", graph_file, "graph file")->required();
   check->add_option("--arg", graph_args, "graph argument NAME=VALUE (repeatable)");
+  std::vector<std::string> check_hosts;
+  check->add_option("--host-address", check_hosts, "a host's address NAME=ADDR, instead of the graph's (repeatable)");
   check->callback([&] {
     auto a = parse_args(graph_args);
-    status = a ? graph_check(graph_file, *a) : 2;
+    auto h = parse_host_addresses(check_hosts);
+    status = a && h ? graph_check(graph_file, *a, *h) : 2;
   });
   auto* show = graph->add_subcommand("show", "Print a graph as Graphviz dot");
   std::string dot_out;
@@ -94,6 +97,8 @@ int main(int argc, char** argv) {
   launch_cmd->add_option("FILE", lo.file, "graph file")->required();
   launch_cmd->add_option("--arg", lo.raw_args, "graph argument NAME=VALUE (repeatable)");
   launch_cmd->add_option("--host", lo.host, "launch only the components placed on this host");
+  launch_cmd->add_option("--host-address", lo.raw_host_addresses,
+                         "a host's address NAME=ADDR, instead of the graph's (repeatable)");
   launch_cmd->add_option("--only", lo.only, "launch only these components")->delimiter(',');
   launch_cmd->add_option("--except", lo.except, "launch all but these components")->delimiter(',');
   auto* dur = launch_cmd->add_option("--duration", duration, "stop after this many seconds (graph clock)")
@@ -107,8 +112,26 @@ int main(int argc, char** argv) {
       return;
     }
     lo.args = *a;
+    auto h = parse_host_addresses(lo.raw_host_addresses);
+    if (!h) {
+      status = 2;
+      return;
+    }
+    lo.host_addresses = *h;
     status = launch(lo);
   });
+
+  // discovery
+  auto* discovery = app.add_subcommand("discovery", "Fast DDS discovery server, for networks without multicast");
+  discovery->require_subcommand(1);
+  auto* serve = discovery->add_subcommand("server", "Run a discovery server until SIGINT/SIGTERM (as 'fastdds discovery' does)");
+  DiscoveryServerOptions dso;
+  dso.domain = default_domain();
+  serve->add_option("--address", dso.address, "IPv4 address to listen on")->required();
+  serve->add_option("--port", dso.port, "UDP port")->check(CLI::Range(1, 65535));
+  serve->add_option("--id", dso.id, "server id (its GUID prefix, as 'fastdds discovery -i')")->check(CLI::Range(0, 255));
+  serve->add_option("--domain", dso.domain, "DDS domain id (default $HUBOT_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  serve->callback([&] { status = discovery_server(dso); });
 
   // topic
   auto* topic = app.add_subcommand("topic", "Live topics on a DDS domain");

@@ -18,47 +18,16 @@ teleoperation:
   left_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
   right_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
 args:
-  model: {default: task.yaml, description: the task model file}
-  hubot: {default: true, description: "true: the surgeon collaborates with Hubot; false: fully manual throughout"}
-  seed: {default: 100, description: the simulated surgeon's way of doing this trial}
-  report: {default: "", description: write the trial's measures to this YAML file}
-  record: {default: sim_peg_transfer.mcap, description: the recording of the trial}
-  overwrite: {default: false, description: "true: replace an existing recording (false: an existing one stops the launch)"}
-  stop_when_done: {default: true, description: "end when the task is done (false: the graph runs on)"}
-  takeover_at: {default: 0, description: "the surgeon takes over this many seconds into the trial (0: never), works manually 3 s, then collaborates again"}
-  step_back_at: {default: 0, description: "the surgeon steps back to the previous phase this many seconds into the trial (0: never)"}
   camera: {default: true, description: "true: the simulated endoscope and vision track the sites (the path follows them); false: no camera, the path on the demonstrated sites"}
   site2: {default: "[0.05, 0.06, -0.12]", description: "where site landmark 2 (red, the pick) is, robot frame [m]"}
   site3: {default: "[0.05, -0.04, -0.12]", description: "where site landmark 3 (blue, the place) is, robot frame [m]"}
   hand_eye: {default: "${FILE_DIR}/sim_endoscope/hand_eye.yaml", description: "the hand-eye file vision uses (empty: landmarks in the left camera frame, to record a hand-eye calibration)"}
+  record: {default: sim_peg_transfer.mcap, description: the recording of the trial}
+  overwrite: {default: false, description: "true: replace an existing recording (false: an existing one stops the launch)"}
 components:
-  - name: raven
-    type: sim_raven
-    params: {left_home: [0.02, 0.09, -0.06], right_home: [0.02, -0.07, -0.06], home_orientation: [1, 0, 0, 0]}
-  - name: bridge
-    type: raven_bridge
-  - name: learner
-    type: learner
-    params: {model: "${model}", wait_for_sites: "${camera}"}   # with a camera: the path on the sites seen
-  - name: arbiter
-    type: arbiter
-    own_thread: false   # runs on the thread that delivers the robot state: no hand-off (docs/performance.md)
-  - name: masters
-    type: haptic_renderer
-    own_thread: false   # the force is made on the thread that delivers the arbiter state
-    params:
-      device: sim_touch
-  - name: surgeon
-    type: sim_operator
-    params:
-      hubot: "${hubot}"
-      seed: "${seed}"
-      report: "${report}"
-      stop_when_done: "${stop_when_done}"
-      takeover_at: "${takeover_at}"
-      step_back_at: "${step_back_at}"
-      site2: "${site2}"
-      site3: "${site3}"
+  # The console's part: the simulated Raven and surgeon, bridge, learner, arbiter, masters.
+  - include: sim_peg_transfer/console.yaml
+    args: {camera: "${camera}", site2: "${site2}", site3: "${site3}"}
   - include: sim_peg_transfer/camera_${camera}.yaml
     args: {site2: "${site2}", site3: "${site3}", hand_eye: "${hand_eye}"}
   - name: recorder

@@ -12,6 +12,7 @@ add_library(hubot_runtime SHARED
   src/graph_load.cpp
   src/graph_resolve.cpp
   src/graph_check.cpp
+  src/graph_hosts.cpp
   src/dds.cpp
   src/process.cpp
   src/host.cpp

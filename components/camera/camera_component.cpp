@@ -118,6 +118,13 @@ class Camera : public Component {
         .param_int("height", 0, "px", {0, 16384}, "image height (likewise)")
         .param_double("exposure", -1.0, "", {-1.0, 100000.0}, "a device's exposure (V4L2 units); -1 automatic")
         .param_int("jpeg_quality", 0, "", {0, 100}, "0: raw bgr8 images; else JPEG of this quality")
+        // Bandwidth: a size of 0 (the first frame's) is taken as 640 x 480 for planning.
+        .rate(topics::camera_stereo, [](const ParamMap& p) {
+          const auto w = std::get<std::int64_t>(p.at("width")), h = std::get<std::int64_t>(p.at("height"));
+          return PortRate{std::get<double>(p.at("rate")), {},
+                          2 * vision::image_bytes(w ? static_cast<int>(w) : 640, h ? static_cast<int>(h) : 480,
+                                                  static_cast<int>(std::get<std::int64_t>(p.at("jpeg_quality"))))};
+        })
         .param_bool("loop", false, "files and folders: start again at the end (else the launch ends there)")
         .run_on_own_thread();
   }

@@ -30,6 +30,7 @@ class Learner : public Component {
         .optional_input(topics::arbiter_state, "sensor",
                                            "demonstrations are recorded only while fully manual")
         .output(topics::learner_guiding_path, "latched", "the learned path, anchored")
+        .rate(topics::learner_guiding_path, [](const ParamMap&) { return PortRate{0, {}, 0}; })  // when anchored anew
         .param_string("model", "", "task model file: loaded at start if it exists, written after learning")
         .param_double("sample_rate", 50.0, "Hz", {1.0, 1000.0}, "demonstration sampling rate")
         .param_double("safety_mm", 20.0, "mm", {0.1, 1000.0}, "segmentation safety distance")

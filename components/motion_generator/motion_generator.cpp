@@ -17,6 +17,7 @@ class MotionGenerator : public Component {
                          "Both tool tips trace a figure-eight; publishes the robot state")
         .output(topics::robot_measured_cp, "sensor", "state of both arms")
         .param_double("rate", 1000.0, "Hz", {1.0, 10000.0}, "publication rate")
+        .rate(topics::robot_measured_cp, [](const ParamMap& p) { return PortRate{std::get<double>(p.at("rate")), {}, 0}; })
         .param_double("amplitude", 0.02, "m", {0.0, 0.1}, "half-width of the figure-eight")
         .param_double("cycle", 4.0, "s", {0.1, 600.0}, "time for one figure-eight")
         .param_doubles("left_home", {0.05, 0.02, -0.10}, "m", {-1.0, 1.0}, "left tip centre [x, y, z]", 3)

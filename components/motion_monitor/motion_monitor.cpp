@@ -18,6 +18,7 @@ class MotionMonitor : public Component {
         .input(topics::robot_measured_cp, "sensor", "state of both arms")
         .output(topics::monitor_motion_stats, "sensor", "path lengths and sample counts")
         .param_double("report_rate", 10.0, "Hz", {0.1, 1000.0}, "rate of the statistics topic")
+        .rate(topics::monitor_motion_stats, [](const ParamMap& p) { return PortRate{std::get<double>(p.at("report_rate")), {}, 0}; })
         .param_double("max_step", 0.05, "m", {1e-6, 1.0},
                       "a tip step longer than this is treated as a glitch and not added");
   }

@@ -44,21 +44,28 @@ class Recorder : public Component {
         .param_int("queue_depth", 1000, "samples", {1, 1000000}, "reader history per topic")
         .param_double("discovery_period", 0.2, "s", {0.01, 60.0},
                       "how often to look for new topics on the domain (wall clock)")
+        // For the bandwidth across hosts (`hubot graph check`): the graph's topics it records.
+        .reads_chosen_topics([](const ParamMap& p, const std::string& topic) {
+          try {
+            return Selection(std::get<bool>(p.at("all")), std::get<std::vector<std::string>>(p.at("topics")),
+                             std::get<std::string>(p.at("regex")), std::get<std::string>(p.at("exclude")))
+                .wanted(topic);
+          } catch (const std::invalid_argument&) {
+            return false;  // a bad regex: the launch refuses it with the reason
+          }
+        })
         .run_on_own_thread();
   }
 
-  explicit Recorder(Context& ctx) : ctx_(ctx) {
+  explicit Recorder(Context& ctx)
+      : ctx_(ctx),
+        selection_(ctx.param<bool>("all"), ctx.param<std::vector<std::string>>("topics"),
+                   ctx.param<std::string>("regex"), ctx.param<std::string>("exclude")) {
     output_ = ctx.param<std::string>("output");
     if (output_.empty()) throw std::invalid_argument("parameter 'output' is empty: give the MCAP file to write");
     overwrite_ = ctx.param<bool>("overwrite");
-    listed_ = ctx.param<std::vector<std::string>>("topics");
-    all_ = ctx.param<bool>("all");
-    regex_text_ = ctx.param<std::string>("regex");
-    const std::string exclude = ctx.param<std::string>("exclude");
-    if (listed_.empty() && regex_text_.empty() && !all_)
+    if (selection_.listed.empty() && !selection_.regex && !selection_.all)
       throw std::invalid_argument("nothing to record: give 'topics', 'regex' or 'all: true'");
-    regex_ = compile("regex", regex_text_);
-    exclude_ = compile("exclude", exclude);
     options_.compression = *bag::parse_compression(ctx.param<std::string>("compression"));
     options_.chunk_size = static_cast<std::size_t>(ctx.param<std::int64_t>("chunk_size")) * 1024;
     options_.library = std::string("hubot ") + HUBOT_VERSION;
@@ -88,7 +95,7 @@ class Recorder : public Component {
                     " lost=" + std::to_string(lost);
     }
     std::vector<std::string> missing;
-    for (const auto& l : listed_)
+    for (const auto& l : selection_.listed)
       if (!topics_.count(l)) missing.push_back(l);
     for (const auto& m : missing) table << "  " << m << " | never seen\n";
     ctx_.log().info("recorded {} topic(s) into {} file(s)", topics_.size(), file_count_);
@@ -123,22 +130,33 @@ class Recorder : public Component {
     return std::chrono::nanoseconds(static_cast<std::int64_t>(s * 1e9));
   }
 
-  static std::optional<std::regex> compile(const char* param, const std::string& text) {
-    if (text.empty()) return std::nullopt;
-    try {
-      return std::regex(text, std::regex::ECMAScript);
-    } catch (const std::regex_error& e) {
-      throw std::invalid_argument(std::string("parameter '") + param + "': '" + text +
-                                  "' is not a regular expression (" + e.what() + ")");
-    }
-  }
+  /// Which topics it records: all, listed, or matching a regex, less those excluded.
+  struct Selection {
+    bool all = false;
+    std::vector<std::string> listed;
+    std::optional<std::regex> regex, exclude;
+    Selection(bool all_topics, std::vector<std::string> topics, const std::string& regex_text,
+              const std::string& exclude_text)
+        : all(all_topics), listed(std::move(topics)), regex(compile("regex", regex_text)),
+          exclude(compile("exclude", exclude_text)) {}
 
-  bool wanted(const std::string& topic) const {
-    if (exclude_ && std::regex_match(topic, *exclude_)) return false;
-    if (all_) return true;
-    if (std::find(listed_.begin(), listed_.end(), topic) != listed_.end()) return true;
-    return regex_ && std::regex_match(topic, *regex_);
-  }
+    static std::optional<std::regex> compile(const char* param, const std::string& text) {
+      if (text.empty()) return std::nullopt;
+      try {
+        return std::regex(text, std::regex::ECMAScript);
+      } catch (const std::regex_error& e) {
+        throw std::invalid_argument(std::string("parameter '") + param + "': '" + text +
+                                    "' is not a regular expression (" + e.what() + ")");
+      }
+    }
+    bool wanted(const std::string& topic) const {
+      if (exclude && std::regex_match(topic, *exclude)) return false;
+      if (all) return true;
+      if (std::find(listed.begin(), listed.end(), topic) != listed.end()) return true;
+      return regex && std::regex_match(topic, *regex);
+    }
+  };
+  bool wanted(const std::string& topic) const { return selection_.wanted(topic); }
 
   void subscribe_new_topics() {
     for (const auto& info : ctx_.topics()) {
@@ -261,11 +279,9 @@ class Recorder : public Component {
   }
 
   Context& ctx_;
-  std::string output_, current_path_, writing_path_, regex_text_;
+  Selection selection_;
+  std::string output_, current_path_, writing_path_;
   bool overwrite_ = false;
-  std::vector<std::string> listed_;
-  bool all_ = false;
-  std::optional<std::regex> regex_, exclude_;
   bag::WriterOptions options_;
   std::uint64_t split_bytes_ = 0;
   std::int64_t split_ns_ = 0, file_start_ = -1;

@@ -42,6 +42,11 @@ class SimCamera : public Component {
         .param_double("noise", 2.0, "", {0.0, 50.0}, "sensor noise, standard deviation [grey levels]")
         .param_double("light_variation", 0.1, "", {0.0, 0.5}, "relative swing of the light (slow, plus flicker)")
         .param_int("jpeg_quality", 0, "", {0, 100}, "0: raw bgr8 images; else JPEG of this quality")
+        .rate(topics::camera_stereo, [](const ParamMap& p) {
+          return PortRate{std::get<double>(p.at("rate")), {},
+                          2 * vision::image_bytes(vision::kSimulatedWidth, vision::kSimulatedHeight,
+                                                  static_cast<int>(std::get<std::int64_t>(p.at("jpeg_quality"))))};
+        })
         .param_int("seed", 1, "", {0, 1000000}, "background texture and noise")
         .param_int("chessboard_cols", 0, "", {0, 40}, "chessboard mode: inner corners across (0: the rig)")
         .param_int("chessboard_rows", 6, "", {2, 40}, "chessboard mode: inner corners down")

@@ -55,6 +55,13 @@ class Vision : public Component {
         .param_bool("overlay", true, "publish the overlay")
         .param_double("overlay_rate", 15.0, "Hz", {0.1, 120.0}, "overlay images per second at most")
         .param_int("overlay_jpeg_quality", 80, "", {1, 100}, "JPEG quality of the overlay")
+        // One per stereo pair; four markers in raven_base take 200 bytes.
+        .rate(topics::vision_landmarks, [](const ParamMap&) { return PortRate{0, std::string(topics::camera_stereo.name), 200}; })
+        // The overlay at its rate, of a 640 x 480 left image (a camera's size for planning).
+        .rate(topics::vision_overlay, [](const ParamMap& p) {
+          return PortRate{std::get<bool>(p.at("overlay")) ? std::get<double>(p.at("overlay_rate")) : 0.0, {},
+                          vision::image_bytes(640, 480, static_cast<int>(std::get<std::int64_t>(p.at("overlay_jpeg_quality"))))};
+        })
         .param_double("max_force", 3.0, "N", {0.1, 100.0}, "the force a full bar shows")
         .run_on_own_thread();
   }

@@ -18,8 +18,18 @@ std::string_view param_type_name(ParamType t) {
 ComponentSpec& ComponentSpec::port(std::string topic, std::string type_name, PortDirection dir,
                                    std::string qos, bool optional, std::string what) {
   ports.push_back(PortSpec{std::move(topic), std::move(type_name), dir, std::move(qos), optional,
-                           std::move(what)});
+                           std::move(what), {}});
   return *this;
+}
+
+ComponentSpec& ComponentSpec::port_rate(std::string_view topic, PortRateFn f) {
+  for (auto& p : ports)
+    if (p.topic == topic && p.direction == PortDirection::kOutput) {
+      p.rate = std::move(f);
+      return *this;
+    }
+  throw std::logic_error("component '" + type + "': rate() of '" + std::string(topic) +
+                         "', which is not an output declared before it");
 }
 
 ComponentSpec& ComponentSpec::teleoperation_geometry() {

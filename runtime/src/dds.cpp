@@ -28,7 +28,11 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TopicDataType.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/common/SerializedPayload.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include <arpa/inet.h>
 
 #include "hubot/types.hpp"
 
@@ -403,7 +407,79 @@ class ReaderImpl : public DdsReader, public fdds::DataReaderListener {
 
 }  // namespace
 
-DdsSession::DdsSession(int domain, const std::string& participant_name, bool local_only)
+namespace {
+
+frtps::Locator_t udp_locator(const std::string& address, int port) {
+  frtps::Locator_t l;
+  if (!frtps::IPLocator::setIPv4(l, address))
+    throw std::invalid_argument("'" + address + "' is not an IPv4 address");
+  l.port = static_cast<std::uint32_t>(port);
+  return l;
+}
+
+frtps::GuidPrefix_t server_prefix(int id) {
+  frtps::GuidPrefix_t p;
+  if (!eprosima::fastdds::rtps::get_server_client_default_guidPrefix(id, p))
+    throw std::invalid_argument("discovery server id " + std::to_string(id) + " has no default GUID prefix");
+  return p;
+}
+
+/// Discovery by the graph's server, or as this participant's server.
+void apply_discovery(fdds::DomainParticipantQos& pqos, const NetworkOptions& n) {
+  if (!n.discovery_server) return;
+  auto& d = pqos.wire_protocol().builtin.discovery_config;
+  const auto& s = *n.discovery_server;
+  if (n.serve) {
+    d.discoveryProtocol = frtps::DiscoveryProtocol_t::SERVER;
+    pqos.wire_protocol().prefix = server_prefix(s.id);
+    pqos.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(udp_locator(s.address, s.port));
+    return;
+  }
+  d.discoveryProtocol = n.observer ? frtps::DiscoveryProtocol_t::SUPER_CLIENT : frtps::DiscoveryProtocol_t::CLIENT;
+  frtps::RemoteServerAttributes server;
+  server.guidPrefix = server_prefix(s.id);
+  server.metatrafficUnicastLocatorList.push_back(udp_locator(s.address, s.port));
+  d.m_DiscoveryServers.push_back(server);
+}
+
+}  // namespace
+
+NetworkOptions NetworkOptions::from_environment() {
+  NetworkOptions n;
+  const char* env = std::getenv("ROS_DISCOVERY_SERVER");
+  if (!env || !*env) return n;
+  std::string v = env;
+  // ROS 2 lists servers by id, ';'-separated; the first non-empty one is the server's id.
+  int id = 0;
+  std::string entry;
+  for (std::size_t start = 0;; ++id) {
+    const auto end = v.find(';', start);
+    entry = v.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    if (!entry.empty() || end == std::string::npos) break;
+    start = end + 1;
+  }
+  NetworkOptions::Server s;
+  s.id = id;
+  const auto colon = entry.find(':');
+  s.address = entry.substr(0, colon);
+  if (colon != std::string::npos) {
+    const std::string port = entry.substr(colon + 1);
+    char* end = nullptr;
+    const long p = std::strtol(port.c_str(), &end, 10);
+    if (port.empty() || *end || p < 1 || p > 65535)
+      throw std::invalid_argument("ROS_DISCOVERY_SERVER='" + v + "': port '" + port + "' is not in [1, 65535]");
+    s.port = static_cast<int>(p);
+  }
+  in_addr a{};
+  if (inet_pton(AF_INET, s.address.c_str(), &a) != 1)
+    throw std::invalid_argument("ROS_DISCOVERY_SERVER='" + v + "': '" + s.address + "' is not an IPv4 address (ADDRESS[:PORT])");
+  n.discovery_server = s;
+  n.observer = true;
+  return n;
+}
+
+DdsSession::DdsSession(int domain, const std::string& participant_name, bool local_only,
+                       const NetworkOptions& network)
     : impl_(std::make_unique<Impl>()) {
   fdds::DomainParticipantQos pqos;
   pqos.name(participant_name);
@@ -419,7 +495,9 @@ DdsSession::DdsSession(int domain, const std::string& participant_name, bool loc
   auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
   udp->sendBufferSize = 4 * 1024 * 1024;
   udp->receiveBufferSize = 4 * 1024 * 1024;
+  if (!network.address.empty()) udp->interfaceWhiteList.push_back(network.address);
   pqos.transport().user_transports.push_back(udp);
+  apply_discovery(pqos, network);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   impl_->local_only = local_only;
   impl_->participant = factory->create_participant(static_cast<fdds::DomainId_t>(domain), pqos, impl_.get(),
@@ -428,6 +506,13 @@ DdsSession::DdsSession(int domain, const std::string& participant_name, bool loc
     // A small /dev/shm (containers) cannot hold the segment: Fast DDS's own transports then.
     fdds::DomainParticipantQos fallback;
     fallback.name(participant_name);
+    if (!network.address.empty()) {
+      fallback.transport().use_builtin_transports = false;
+      auto udp_only = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+      udp_only->interfaceWhiteList.push_back(network.address);
+      fallback.transport().user_transports.push_back(udp_only);
+    }
+    apply_discovery(fallback, network);
     impl_->participant = factory->create_participant(static_cast<fdds::DomainId_t>(domain), fallback, impl_.get(),
                                                      fdds::StatusMask::none());
   }

@@ -1,6 +1,8 @@
 // Step 3, check: the topics across the resolved graph — a writer for every reader (or the
 // topic declared external), the same type and compatible QoS at both ends, one writer of a
 // command topic, one process under the simulated clock (graph_steps.hpp).
+#include <algorithm>
+
 #include "graph_steps.hpp"
 
 namespace hubot::graph_steps {
@@ -22,6 +24,28 @@ void check(CheckedGraph& cg) {
     problem(Mark{g.file, 0, 0},
             "a graph on the simulated clock runs in one process, but its components are placed "
             "in " + std::to_string(processes.size()) + " (host/process): " + join_names(processes));
+
+  // Hosts: where a graph names its machines, every component is on one of them, and the
+  // discovery server is on one with an address.
+  std::set<std::string> host_names;
+  for (const auto& h : g.hosts) {
+    if (!host_names.insert(h.name).second) problem(h.mark, "host '" + h.name + "' is named twice");
+  }
+  if (!g.hosts.empty())
+    for (const auto& e : g.components)
+      if (!host_names.count(e.host))
+        problem(e.mark, "component '" + e.full_name() + "' is placed on host '" + e.host +
+                            "', which 'hosts:' does not name (hosts: " + join_names(host_names) + ")");
+  if (const auto& d = g.discovery; !d.server_host.empty()) {
+    const auto h = std::find_if(g.hosts.begin(), g.hosts.end(), [&](const HostEntry& x) { return x.name == d.server_host; });
+    if (h == g.hosts.end())
+      problem(d.mark, "discovery: the server's host '" + d.server_host + "' is not named under 'hosts:'" +
+                          (host_names.empty() ? std::string() : " (hosts: " + join_names(host_names) + ")"));
+    else if (h->address.empty())
+      problem(d.mark, "discovery: the server's host '" + d.server_host + "' has no address (every participant must reach it)");
+    if (g.clock == ClockKind::kSimulated)
+      problem(d.mark, "discovery: a graph on the simulated clock is one closed process: it has no discovery server");
+  }
 
   // Topics: writers and readers.
   std::map<std::string, std::vector<Endpoint>> writers, readers;

@@ -54,8 +54,8 @@ class Loader {
       return;
     }
     static const std::set<std::string> keys = {
-        "graph", "description", "domain", "clock", "duration", "default_host", "args",
-        "qos_profiles", "qos_overrides", "external", "teleoperation", "components"};
+        "graph", "description", "domain", "clock", "duration", "default_host", "hosts",
+        "discovery", "args", "qos_profiles", "qos_overrides", "external", "teleoperation", "components"};
     for (const auto& kv : root) {
       const auto key = kv.first.as<std::string>();
       if (!keys.count(key))
@@ -111,6 +111,13 @@ class Loader {
           graph_.duration = std::chrono::nanoseconds(static_cast<std::int64_t>(*v * 1e9));
       }
       graph_.default_host = scalar(root["default_host"], "local");
+    }
+    for (const char* key : {"hosts", "discovery"})
+      if (root[key] && !top)
+        problem(mark_of(root[key], file), std::string("'") + key + "' is the whole rig's: it goes in the graph file itself, not in an include");
+    if (top) {
+      hosts(root["hosts"]);
+      discovery(root["discovery"]);
     }
 
     if (const auto profiles = root["qos_profiles"]) {
@@ -291,6 +298,62 @@ class Loader {
     settings("remap", e.remaps);
     settings("qos", e.qos);
     graph_.components.push_back(std::move(e));
+  }
+
+  /// `hosts: {NAME: ADDRESS}` or `hosts: {NAME: {address: ADDRESS, description: ...}}`.
+  void hosts(const YAML::Node& n) {
+    if (!n) return;
+    if (!n.IsMap()) {
+      problem(mark_of(n, file_), "'hosts' is a map of host names to their addresses (console: 10.0.0.1)");
+      return;
+    }
+    for (const auto& kv : n) {
+      HostEntry h;
+      h.name = kv.first.as<std::string>();
+      h.mark = mark_of(kv.first, file_);
+      if (!valid_identifier(h.name))
+        problem(h.mark, "host name '" + h.name + "' may hold only letters, digits, '_' and '-'");
+      YAML::Node address = kv.second;
+      if (kv.second.IsMap()) {
+        check_keys(kv.second, {"address", "description"}, "host '" + h.name + "'");
+        address = kv.second["address"];
+      }
+      h.address = address && !address.IsNull() ? subst(address) : "";
+      if (!h.address.empty() && !valid_ipv4(h.address))
+        problem(mark_of(address, file_), "host '" + h.name + "': address '" + h.address + "' is not an IPv4 address (a.b.c.d)");
+      graph_.hosts.push_back(std::move(h));
+    }
+  }
+
+  /// `discovery: {server: HOST, port: 11811, id: 0, external: false}`.
+  void discovery(const YAML::Node& n) {
+    if (!n) return;
+    if (!n.IsMap()) {
+      problem(mark_of(n, file_), "'discovery' is a map: server (a host of 'hosts:'), port, id, external");
+      return;
+    }
+    check_keys(n, {"server", "port", "id", "external"}, "'discovery'");
+    auto& d = graph_.discovery;
+    d.mark = mark_of(n, file_);
+    d.server_host = scalar(n["server"], "");  // empty (an argument left empty): multicast
+    auto integer = [&](const char* key, int lo, int hi, int& out) {
+      if (!n[key]) return;
+      const auto s = scalar(n[key], "");
+      const auto v = to_number(s);
+      if (!v || *v != std::floor(*v) || *v < lo || *v > hi)
+        problem(mark_of(n[key], file_), std::string("discovery: '") + key + "' must be an integer in [" +
+                                            std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + s + "'");
+      else
+        out = static_cast<int>(*v);
+    };
+    integer("port", 1, 65535, d.port);
+    integer("id", 0, 255, d.id);
+    if (n["external"]) {
+      const auto s = scalar(n["external"], "false");
+      if (s != "true" && s != "false")
+        problem(mark_of(n["external"], file_), "discovery: 'external' must be true or false, got '" + s + "'");
+      d.external = s == "true";
+    }
   }
 
   void check_keys(const YAML::Node& c, const std::set<std::string>& keys, const std::string& what) {

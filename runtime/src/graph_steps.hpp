@@ -8,6 +8,8 @@
 // Each step adds problems (FILE:LINE:COL and a message) instead of throwing.
 #pragma once
 
+#include <arpa/inet.h>
+
 #include <charconv>
 #include <map>
 #include <optional>
@@ -50,6 +52,11 @@ inline bool valid_topic(const std::string& s) {
   for (char c : s)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '/')) return false;
   return true;
+}
+
+inline bool valid_ipv4(const std::string& s) {
+  in_addr a{};
+  return inet_pton(AF_INET, s.c_str(), &a) == 1;
 }
 
 inline std::string join_ns(const std::string& outer, const std::string& inner) {

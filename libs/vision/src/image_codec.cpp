@@ -15,6 +15,21 @@ bool is_image_file(const std::string& path) {
   return e == ".png" || e == ".jpg" || e == ".jpeg" || e == ".bmp" || e == ".tif" || e == ".tiff" || e == ".ppm";
 }
 
+double image_bytes(int width, int height, int jpeg_quality) {
+  const double pixels = static_cast<double>(width) * height;
+  if (jpeg_quality <= 0) return 3.0 * pixels;
+  // Bits per pixel of JPEG at each quality, the simulated endoscope's 640x480 frames.
+  static constexpr std::pair<double, double> kBitsPerPixel[] = {
+      {1, 0.10}, {50, 0.26}, {70, 0.39}, {80, 0.53}, {90, 0.91}, {95, 1.53}, {100, 3.0}};
+  const double q = std::clamp(static_cast<double>(jpeg_quality), 1.0, 100.0);
+  for (std::size_t i = 1; i < std::size(kBitsPerPixel); ++i) {
+    const auto [q0, b0] = kBitsPerPixel[i - 1];
+    const auto [q1, b1] = kBitsPerPixel[i];
+    if (q <= q1) return pixels * (b0 + (b1 - b0) * (q - q0) / (q1 - q0)) / 8.0;
+  }
+  return pixels * 3.0 / 8.0;
+}
+
 void encode_jpeg(const cv::Mat& bgr, int quality, std::vector<std::uint8_t>& out) {
   if (bgr.type() != CV_8UC3) throw VisionError("JPEG: the image is not 8-bit BGR");
   std::vector<int> params{cv::IMWRITE_JPEG_QUALITY, std::clamp(quality, 1, 100)};

@@ -7,8 +7,8 @@ namespace hubot::vision {
 
 StereoCalibration simulated_stereo_calibration() {
   StereoCalibration c;
-  c.width = 640;
-  c.height = 480;
+  c.width = kSimulatedWidth;
+  c.height = kSimulatedHeight;
   c.left.K << 310, 0, 321.5, 0, 310.5, 238.0, 0, 0, 1;
   c.right.K << 311.5, 0, 318.0, 0, 311.5, 241.5, 0, 0, 1;
   c.left.D.resize(5);

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <span>
@@ -32,6 +33,24 @@ namespace hubot {
 
 enum class PortDirection { kInput, kOutput };
 
+enum class ParamType { kBool, kInt, kDouble, kString, kDoubleList, kStringList };
+std::string_view param_type_name(ParamType t);
+
+using ParamValue = std::variant<bool, std::int64_t, double, std::string, std::vector<double>,
+                                std::vector<std::string>>;
+/// A component's parameters by name, as the graph resolved them.
+using ParamMap = std::map<std::string, ParamValue, std::less<>>;
+
+/// How much an output port sends, for the bandwidth of the topics that cross between hosts
+/// (`hubot graph check`): samples per second, or one per sample of an input, and bytes per sample.
+struct PortRate {
+  double hz = 0;          ///< samples per second (0 with `per_input`, or unknown)
+  std::string per_input;  ///< or: one sample per sample of this input port (its default topic)
+  double bytes = 0;       ///< typical serialized size of a sample; 0: the type's fixed part
+};
+/// A port's rate from its component's parameters (they arrive checked).
+using PortRateFn = std::function<PortRate(const ParamMap&)>;
+
 struct PortSpec {
   std::string topic;        ///< default topic name; graph files remap it
   std::string type;         ///< DDS type name, "hubot::msg::RobotState"
@@ -39,13 +58,8 @@ struct PortSpec {
   std::string qos;          ///< QoS profile name ("sensor", "command", "latched", ...)
   bool optional = false;    ///< an input that may have no publisher in the graph
   std::string description;
+  PortRateFn rate;          ///< outputs: declared with ComponentSpec::rate; empty: not declared
 };
-
-enum class ParamType { kBool, kInt, kDouble, kString, kDoubleList, kStringList };
-std::string_view param_type_name(ParamType t);
-
-using ParamValue = std::variant<bool, std::int64_t, double, std::string, std::vector<double>,
-                                std::vector<std::string>>;
 
 struct ParamSpec {
   std::string name;
@@ -86,6 +100,9 @@ struct ComponentSpec {
   bool own_thread = false;
   /// Its own thread asks for SCHED_FIFO (control loops), unless HUBOT_REALTIME=0.
   ThreadPriority priority = ThreadPriority::kNormal;
+  /// A component that reads graph topics its parameters choose, beyond its ports (the
+  /// recorder): which ones, for the bandwidth across hosts. Empty: its ports only.
+  std::function<bool(const ParamMap&, const std::string& topic)> reads_topics;
 
   ComponentSpec(std::string type_name, std::string what)
       : type(std::move(type_name)), description(std::move(what)) {}
@@ -107,6 +124,12 @@ struct ComponentSpec {
   }
   ComponentSpec& port(std::string topic, std::string type_name, PortDirection dir,
                       std::string qos, bool optional, std::string what);
+  /// Declares how much an output sends (see PortRate); the port must be declared before.
+  template <class T>
+  ComponentSpec& rate(Topic<T> t, PortRateFn f) {
+    return port_rate(t.name, std::move(f));
+  }
+  ComponentSpec& port_rate(std::string_view topic, PortRateFn f);
 
   ComponentSpec& param_bool(std::string name, bool def, std::string what);
   ComponentSpec& param_int(std::string name, std::int64_t def, std::string unit, Range range,
@@ -125,6 +148,10 @@ struct ComponentSpec {
   /// gold and green arms by default). Declared here once for every such component, and set
   /// once per graph under `teleoperation:`, so the rig cannot disagree with itself.
   ComponentSpec& teleoperation_geometry();
+  ComponentSpec& reads_chosen_topics(std::function<bool(const ParamMap&, const std::string& topic)> f) {
+    reads_topics = std::move(f);
+    return *this;
+  }
   ComponentSpec& run_on_own_thread(ThreadPriority p = ThreadPriority::kNormal) {
     own_thread = true;
     priority = p;

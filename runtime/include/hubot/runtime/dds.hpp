@@ -56,11 +56,35 @@ class DdsWriter : public detail::Writer {
   virtual bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) = 0;
 };
 
+/// Where a participant's traffic goes and how it finds the others. The default: every
+/// interface, multicast discovery. Shared memory between processes of one host either way.
+struct NetworkOptions {
+  /// This host's IPv4 address: UDP only through its interface (the rig's network); empty: every interface.
+  std::string address;
+  struct Server {
+    std::string address;
+    int port = 11811;
+    int id = 0;  ///< `fastdds discovery -i ID`: the server's GUID prefix
+  };
+  /// Discovery through this Fast DDS discovery server instead of multicast.
+  std::optional<Server> discovery_server;
+  /// A tool (topic list, echo): told of every endpoint the server knows (a super client),
+  /// not only of those matching its own.
+  bool observer = false;
+  /// This participant is the discovery server (at `discovery_server`).
+  bool serve = false;
+
+  /// `ROS_DISCOVERY_SERVER` (ADDRESS[:PORT], the ROS 2 convention), for tools; empty options
+  /// when unset. Throws std::invalid_argument naming the variable on a malformed value.
+  static NetworkOptions from_environment();
+};
+
 class DdsSession {
  public:
   /// `local_only`: its endpoints match only each other (a graph on the simulated clock is a
   /// closed world: another process on the domain neither reaches it nor hears it).
-  DdsSession(int domain, const std::string& participant_name, bool local_only = false);
+  DdsSession(int domain, const std::string& participant_name, bool local_only = false,
+             const NetworkOptions& network = {});
   ~DdsSession();
   DdsSession(const DdsSession&) = delete;
   DdsSession& operator=(const DdsSession&) = delete;

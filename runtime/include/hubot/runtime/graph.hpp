@@ -53,6 +53,24 @@ struct ComponentEntry {
   std::string full_name() const;  ///< "ns/name" or "name"
 };
 
+/// A machine of the rig (`hosts:`), and the address its DDS traffic uses.
+struct HostEntry {
+  std::string name;
+  std::string address;  ///< IPv4; empty: every interface of the machine
+  Mark mark;
+};
+
+/// How the graph's participants find each other (`discovery:`). No server: multicast (the DDS
+/// default, simple discovery). With one: every participant is a client of Fast DDS's discovery
+/// server at `server_host`'s address and `port` (hospital networks often block multicast).
+struct DiscoverySpec {
+  std::string server_host;  ///< empty: multicast
+  int port = 11811;
+  int id = 0;               ///< the server's id (`fastdds discovery -i ID`): its GUID prefix
+  bool external = false;    ///< run by `fastdds discovery`, not by `hubot launch --host SERVER_HOST`
+  Mark mark;
+};
+
 struct Graph {
   std::string name;
   std::string file;
@@ -61,6 +79,8 @@ struct Graph {
   ClockKind clock = ClockKind::kWall;
   std::optional<std::chrono::nanoseconds> duration;
   std::string default_host = "local";
+  std::vector<HostEntry> hosts;  ///< empty: the graph names no machines
+  DiscoverySpec discovery;
   std::map<std::string, QosProfile> profiles;  ///< built-in and graph-defined
   std::vector<ComponentEntry::Setting> qos_overrides;  ///< key: topic
   std::vector<ComponentEntry::Setting> external;       ///< key: topic
@@ -110,6 +130,26 @@ std::optional<QosProfile> parse_qos(const YAML::Node& node,
 std::optional<ParamValue> parse_param(const ParamSpec& spec, const YAML::Node& value,
                                       std::string& error);
 std::string format_param(const ParamValue& v);
+
+/// A topic whose writers and readers are on different hosts, and what it carries across.
+struct Crossing {
+  std::string topic;
+  std::string type;
+  std::string qos_name;
+  std::vector<std::string> from;  ///< hosts of its writers
+  std::vector<std::string> to;    ///< hosts of its readers on another host than a writer's
+  double hz = 0;                  ///< declared rate (the sum over writers); 0: not declared
+  double bytes = 0;               ///< bytes per sample
+  double bytes_per_second() const { return hz * bytes; }
+};
+/// Topics that cross between hosts, with the bandwidth the ports' declared rates imply.
+std::vector<Crossing> crossings(const CheckedGraph& g);
+
+/// Applies `--host-address NAME=ADDR` to a checked graph; problems name the host.
+std::vector<Problem> set_host_addresses(CheckedGraph& g, const std::map<std::string, std::string>& addresses);
+
+/// The address of a host of the graph ("" if it has none or is not named).
+std::string host_address(const Graph& g, const std::string& host);
 
 /// Graphviz dot of a checked graph: components, topics, hosts as clusters.
 std::string to_dot(const CheckedGraph& g);

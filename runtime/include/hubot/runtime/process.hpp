@@ -9,11 +9,10 @@
 #include <string>
 #include <vector>
 
+#include "hubot/runtime/dds.hpp"
 #include "hubot/runtime/graph.hpp"
 
 namespace hubot {
-
-class DdsSession;
 
 /// A component that failed to start, by name.
 class StartError : public std::runtime_error {
@@ -32,6 +31,8 @@ struct ProcessOptions {
   std::string graph_text;
   /// The graph's name: a component's writers announce "<graph name>/<component>" (empty: `name`).
   std::string graph_name;
+  /// This host's address and the graph's discovery (dds.hpp).
+  NetworkOptions network{};
 };
 
 /// The identity a component's writers announce, and the one a reader of a single-writer topic

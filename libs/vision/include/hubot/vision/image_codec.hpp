@@ -17,6 +17,12 @@ namespace hubot::vision {
 /// .tiff, .ppm): what a folder of camera images or chessboard views holds.
 bool is_image_file(const std::string& path);
 
+/// The bytes an image of `width` × `height` takes on the wire: 3 per pixel raw (`jpeg_quality`
+/// 0), else a JPEG's typical size at that quality, interpolated from the bits per pixel measured
+/// on the simulated endoscope's frames (0.26 at 50, 0.53 at 80, 1.53 at 95; docs/deployment.md).
+/// Real tissue is busier than the simulator's: an estimate for planning a link, not a bound.
+double image_bytes(int width, int height, int jpeg_quality);
+
 /// Encodes `bgr` (8-bit, 3 channels) as JPEG of `quality` (1–100) into `out`.
 void encode_jpeg(const cv::Mat& bgr, int quality, std::vector<std::uint8_t>& out);
 

@@ -12,6 +12,10 @@ namespace hubot::vision {
 StereoCalibration simulated_stereo_calibration();
 HandEye simulated_hand_eye();
 
+/// The simulated endoscope's image size [px].
+inline constexpr int kSimulatedWidth = 640;
+inline constexpr int kSimulatedHeight = 480;
+
 /// The radius of the simulated markers [m].
 inline constexpr double kSimulatedMarkerRadius = 0.003;
 

@@ -1,0 +1,44 @@
+# The simulated rig's console part: the simulated Raven II behind the ITP link, the Raven
+# bridge, the learner, the arbiter, the two simulated Touch masters with the haptic renderer,
+# and the simulated surgeon. Included by sim_peg_transfer.yaml (one machine) and
+# sim_two_hosts.yaml (host console); the camera and vision come from camera_true.yaml,
+# the recorder from the graph file itself.
+args:
+  model: {default: task.yaml, description: the task model file}
+  hubot: {default: true, description: "true: the surgeon collaborates with Hubot; false: fully manual throughout"}
+  seed: {default: 100, description: the simulated surgeon's way of doing this trial}
+  report: {default: "", description: write the trial's measures to this YAML file}
+  stop_when_done: {default: true, description: "end when the task is done (false: the graph runs on)"}
+  takeover_at: {default: 0, description: "the surgeon takes over this many seconds into the trial (0: never), works manually 3 s, then collaborates again"}
+  step_back_at: {default: 0, description: "the surgeon steps back to the previous phase this many seconds into the trial (0: never)"}
+  camera: {default: true, description: "true: the learner anchors the path on the sites vision sees"}
+  site2: {default: "[0.05, 0.06, -0.12]", description: "where the simulated surgeon finds site 2, robot frame [m]"}
+  site3: {default: "[0.05, -0.04, -0.12]", description: "where the simulated surgeon finds site 3, robot frame [m]"}
+components:
+  - name: raven
+    type: sim_raven
+    params: {left_home: [0.02, 0.09, -0.06], right_home: [0.02, -0.07, -0.06], home_orientation: [1, 0, 0, 0]}
+  - name: bridge
+    type: raven_bridge
+  - name: learner
+    type: learner
+    params: {model: "${model}", wait_for_sites: "${camera}"}   # with a camera: the path on the sites seen
+  - name: arbiter
+    type: arbiter
+    own_thread: false   # runs on the thread that delivers the robot state: no hand-off (docs/performance.md)
+  - name: masters
+    type: haptic_renderer
+    own_thread: false   # the force is made on the thread that delivers the arbiter state
+    params:
+      device: sim_touch
+  - name: surgeon
+    type: sim_operator
+    params:
+      hubot: "${hubot}"
+      seed: "${seed}"
+      report: "${report}"
+      stop_when_done: "${stop_when_done}"
+      takeover_at: "${takeover_at}"
+      step_back_at: "${step_back_at}"
+      site2: "${site2}"
+      site3: "${site3}"
