@@ -21,3 +21,15 @@ hubot_test(vision_loop_test SOURCES vision_loop_test.cpp LIBS hubot_test_main hu
            DEPENDS hubot_test_fixtures hubot_component_sim_camera hubot_component_vision hubot_component_sim_operator
                    hubot_component_sim_raven hubot_component_raven_bridge hubot_component_arbiter hubot_component_learner
                    hubot_component_haptic_renderer)
+
+# The rig on two machines: two network namespaces joined by a link of the test's own (faults:
+# delay, loss, cuts), the vision host's part in one and the console's in the other. Skipped,
+# with the reason, where namespaces cannot be made (needs root).
+add_executable(hubot_test_link netns/link.cpp)
+target_link_libraries(hubot_test_link PRIVATE hubot_warnings)
+hubot_test(two_hosts_test SOURCES netns/two_hosts_test.cpp LIBS hubot_test_main hubot_bag hubot_learning yaml-cpp
+           DEFINES HUBOT_TEST_LINK="$<TARGET_FILE:hubot_test_link>" LABELS netns
+           DEPENDS hubot_test_link hubot_test_fixtures hubot_component_sim_camera hubot_component_vision
+                   hubot_component_sim_operator hubot_component_sim_raven hubot_component_raven_bridge
+                   hubot_component_arbiter hubot_component_learner hubot_component_haptic_renderer
+                   hubot_component_recorder)

@@ -1,10 +1,14 @@
 // Running the hubot application from a test, as a user runs it.
 #pragma once
 
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 namespace {
@@ -26,9 +30,10 @@ struct Result {
   std::string out;
 };
 
-/// `hubot ARGS`, its exit status and everything it printed (stdout and stderr).
-inline Result run(const std::string& args) {
-  const std::string cmd = "timeout 120 " + kHubot + " " + args + " 2>&1";
+/// `hubot ARGS`, its exit status and everything it printed (stdout and stderr); `prefix` runs
+/// it through another command (`ip netns exec NS`).
+inline Result run(const std::string& args, const std::string& prefix = "") {
+  const std::string cmd = "timeout 120 " + prefix + (prefix.empty() ? "" : " ") + kHubot + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];
@@ -36,5 +41,60 @@ inline Result run(const std::string& args) {
   const int st = pclose(p);
   return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
 }
+
+/// `hubot ARGS` running in the background, its output in a file; stopped with SIGINT.
+class Background {
+ public:
+  /// `prefix` runs it through another command (`ip netns exec NS`).
+  explicit Background(const std::string& args, const std::string& prefix = "") : file_(temp_path(".log")) {
+    pid_ = fork();
+    if (pid_ == 0) {
+      setpgid(0, 0);
+      const std::string cmd = "exec " + prefix + (prefix.empty() ? "" : " ") + kHubot + " " + args + " > " + file_ + " 2>&1";
+      execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
+      _exit(127);
+    }
+  }
+  ~Background() { stop(); }
+  int stop() {
+    if (pid_ > 0) {
+      kill(pid_, SIGINT);
+      int st = 0;
+      waitpid(pid_, &st, 0);
+      status_ = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+      pid_ = -1;
+    }
+    return status_;
+  }
+  /// As a crash or `kill -9` would: no chance to clean up.
+  void kill_hard() {
+    if (pid_ > 0) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+      pid_ = -1;
+    }
+  }
+  int wait() {
+    if (pid_ > 0) {
+      int st = 0;
+      waitpid(pid_, &st, 0);
+      status_ = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+      pid_ = -1;
+    }
+    return status_;
+  }
+  pid_t pid() const { return pid_; }
+  std::string output() const {
+    std::ifstream in(file_);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+
+ private:
+  std::string file_;
+  pid_t pid_ = -1;
+  int status_ = -1;
+};
 
 }  // namespace

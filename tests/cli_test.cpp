@@ -30,59 +30,6 @@ namespace {
 const std::string kGraphs = HUBOT_TEST_GRAPHS;
 
 /// A hubot command running in the background; stopped with SIGINT at the end.
-class Background {
- public:
-  explicit Background(const std::string& args) : file_(temp_path(".log")) {
-    pid_ = fork();
-    if (pid_ == 0) {
-      setpgid(0, 0);
-      const std::string cmd = "exec " + kHubot + " " + args + " > " + file_ + " 2>&1";
-      execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
-      _exit(127);
-    }
-  }
-  ~Background() { stop(); }
-  int stop() {
-    if (pid_ > 0) {
-      kill(pid_, SIGINT);
-      int st = 0;
-      waitpid(pid_, &st, 0);
-      status_ = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-      pid_ = -1;
-    }
-    return status_;
-  }
-  /// As a crash or `kill -9` would: no chance to clean up.
-  void kill_hard() {
-    if (pid_ > 0) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-      pid_ = -1;
-    }
-  }
-  int wait() {
-    if (pid_ > 0) {
-      int st = 0;
-      waitpid(pid_, &st, 0);
-      status_ = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-      pid_ = -1;
-    }
-    return status_;
-  }
-  pid_t pid() const { return pid_; }
-  std::string output() const {
-    std::ifstream in(file_);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
-
- private:
-  std::string file_;
-  pid_t pid_ = -1;
-  int status_ = -1;
-};
-
 std::string domain() { return std::to_string(hubot::testing::isolated_domain()); }
 
 TEST(Cli, HelpOnEveryCommand) {

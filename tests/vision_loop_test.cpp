@@ -10,37 +10,14 @@
 #include <yaml-cpp/yaml.h>
 
 #include "cli_run.hpp"
-#include "hubot/bag/mcap.hpp"
-#include "hubot/cdr.hpp"
+#include "recorded.hpp"
 #include "hubot/learning/task_model.hpp"
-#include "hubot/types.hpp"
 
 using ::testing::HasSubstr;
 
 namespace {
 
 const std::string kGraph = std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml";
-
-/// The last guiding path published in a recording: per arm, its point positions.
-std::array<std::vector<Eigen::Vector3d>, 2> recorded_path(const std::string& file) {
-  std::map<std::uint16_t, std::string> schemas;
-  std::map<std::uint16_t, std::pair<std::string, std::string>> channels;
-  std::array<std::vector<Eigen::Vector3d>, 2> path;
-  hubot::bag::ScanHandlers h;
-  h.schema = [&](const hubot::bag::Schema& s) { schemas[s.id] = s.name; };
-  h.channel = [&](const hubot::bag::Channel& c) { channels[c.id] = {c.topic, schemas[c.schema_id]}; };
-  h.message = [&](const hubot::bag::Message& m) {
-    if (channels[m.channel_id].first != "learner/guiding_path") return;
-    const YAML::Node v = hubot::cdr::decode(hubot::type_library(), channels[m.channel_id].second, m.data.data(), m.data.size());
-    for (std::size_t a = 0; a < 2; ++a) {
-      path[a].clear();
-      for (const auto& p : v["arms"][a]["points"])
-        path[a].emplace_back(p["position"]["x"].as<double>(), p["position"]["y"].as<double>(), p["position"]["z"].as<double>());
-    }
-  };
-  hubot::bag::scan(file, h);
-  return path;
-}
 
 TEST(VisionLoop, DemonstrationsSeenByTheEndoscopeTeachAPathThatFollowsMovedSites) {
   // Demonstrations: the simulated surgeon alone (Hubot off), three ways, the camera on.

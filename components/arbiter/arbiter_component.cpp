@@ -24,6 +24,7 @@
 #include <hubot/topics.hpp>
 
 #include "hubot/execution/arbiter.hpp"
+#include "hubot/execution/arrival.hpp"
 #include "hubot/learning/task_model.hpp"
 
 namespace hubot::components {
@@ -74,6 +75,8 @@ class ArbiterComponent : public Component {
         .param_double("safety_distance", 0.02, "m", {0.0, 0.2}, "no automated start with a tool this close")
         .param_double("approach_speed", 0.02, "m/s", {0.001, 0.2}, "entering automated: onto the path at this speed")
         .param_double("site_timeout", 3.0, "s", {0.0, 60.0}, "a site landmark seen, then not for this long: fully manual (0: never)")
+        .param_double("landmark_lateness", 0.5, "s", {0.0, 60.0},
+                      "landmarks that took this much longer to arrive than the fastest are stale: refused (0: all taken)")
         .run_on_own_thread(ThreadPriority::kRealtime);
   }
 
@@ -209,6 +212,13 @@ class ArbiterComponent : public Component {
       refused_frame_.add();
       return;
     }
+    // Stale landmarks (a backlog after a stall, a link holding packets) are never taken as fresh.
+    if (!arrival_.fresh(static_cast<double>(l.header().stamp_ns()) * 1e-9, now_s())) {
+      if (refused_late_.value() == 0)
+        ctx_.log().warn("landmarks refused: they arrived {:.3f} s later than the fastest (stale)", arrival_.lateness_s());
+      refused_late_.add();
+      return;
+    }
     bool changed = false;
     for (const auto& item : l.items()) {
       if (item.confidence() <= 0.0f || (item.id() != 2 && item.id() != 3)) continue;
@@ -341,6 +351,8 @@ class ArbiterComponent : public Component {
   Counter refused_masters_ = ctx_.counter("master states refused (outside their reach)");
   Counter refused_sites_ = ctx_.counter("landmarks refused (outside the workspace)");
   Counter refused_frame_ = ctx_.counter("landmarks refused (not in the robot frame)");
+  Counter refused_late_ = ctx_.counter("landmarks refused (stale: arrived late)");
+  execution::ArrivalCheck arrival_{ctx_.param<double>("landmark_lateness")};  // slow side
   Counter refused_targets_ = ctx_.counter("targets refused (outside the workspace)");
   Counter paths_taken_ = ctx_.counter("guiding paths taken");
   Mode last_mode_ = Mode::kFullyManual;

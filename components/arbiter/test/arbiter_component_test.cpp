@@ -126,8 +126,10 @@ TEST(ArbiterComponent, CollaborationFollowsTheLabelsAndTakeoverIsImmediate) {
   EXPECT_EQ(b.commands.last().kind(), msg::COMMAND_INCREMENT);
 }
 
-msg::Landmarks sites(float confidence) {
+/// Both sites as vision publishes them, stamped at capture (`stamp`).
+msg::Landmarks sites(float confidence, std::chrono::nanoseconds stamp) {
   msg::Landmarks l;
+  l.header().stamp_ns(static_cast<std::uint64_t>(stamp.count()));
   for (std::uint32_t id = 2; id < 4; ++id) {
     msg::Landmark m;
     m.id(id);
@@ -143,11 +145,11 @@ msg::Landmarks sites(float confidence) {
 TEST(ArbiterComponent, ASiteLostLongerThanItsTimeoutMakesItFullyManual) {
   Bench b("{left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], site_timeout: 0.5}");
   auto landmarks = b.h.publisher<msg::Landmarks>("vision/landmarks");
-  landmarks.publish(sites(0.9f));
+  landmarks.publish(sites(0.9f, b.h.now()));
   ASSERT_TRUE(b.guided()) << b.states.last().reason();
   // The vision goes on publishing, the sites lost (confidence 0): guided until the timeout.
   for (int i = 0; i < 400; ++i) {
-    if (i % 33 == 0) landmarks.publish(sites(0.0f));
+    if (i % 33 == 0) landmarks.publish(sites(0.0f, b.h.now()));
     b.tick();
   }
   EXPECT_EQ(b.states.last().mode(), msg::MODE_HAPTIC_GUIDANCE) << b.states.last().reason();
@@ -155,7 +157,7 @@ TEST(ArbiterComponent, ASiteLostLongerThanItsTimeoutMakesItFullyManual) {
   EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL);
   EXPECT_EQ(b.states.last().reason(), "site landmark 2 not seen for 0.5 s (the path is anchored on it)");
   // Seen again: still fully manual until the surgeon collaborates again.
-  landmarks.publish(sites(0.9f));
+  landmarks.publish(sites(0.9f, b.h.now()));
   for (int i = 0; i < 10; ++i) b.tick();
   EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL);
   b.press(false, false);
@@ -169,10 +171,33 @@ TEST(ArbiterComponent, ASiteLostLongerThanItsTimeoutMakesItFullyManual) {
   EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL);
 }
 
+TEST(ArbiterComponent, LandmarksThatArriveLateAreStaleAndRefused) {
+  // The vision host's clock 20 minutes ahead of the console's: only delays matter, not stamps.
+  Bench b("{left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], site_timeout: 0.5}");
+  auto landmarks = b.h.publisher<msg::Landmarks>("vision/landmarks");
+  const auto ahead = 1200s;
+  landmarks.publish(sites(0.9f, b.h.now() + ahead));
+  ASSERT_TRUE(b.guided()) << b.states.last().reason();
+  for (int i = 0; i < 400; ++i) {
+    if (i % 33 == 0) landmarks.publish(sites(0.9f, b.h.now() + ahead - (i == 99 ? 50ms : 0ms)));
+    b.tick();
+  }
+  EXPECT_EQ(b.states.last().mode(), msg::MODE_HAPTIC_GUIDANCE) << "fresh, one 50 ms late: " << b.states.last().reason();
+  // A backlog: samples captured a second before they arrive, as a stalled link delivers them.
+  for (int i = 0; i < 700; ++i) {
+    if (i % 33 == 0) landmarks.publish(sites(0.9f, b.h.now() + ahead - 1s));
+    b.tick();
+  }
+  EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL) << "stale landmarks are not sites seen";
+  EXPECT_EQ(b.states.last().reason(), "site landmark 2 not seen for 0.5 s (the path is anchored on it)");
+  b.h.process().stop();
+  EXPECT_THAT(b.h.process().summary(), ::testing::HasSubstr("landmarks refused (stale: arrived late) 22"));
+}
+
 TEST(ArbiterComponent, LandmarksInTheCamerasFrameAreRefused) {
   Bench b("{left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], site_timeout: 0.5}");
   auto landmarks = b.h.publisher<msg::Landmarks>("vision/landmarks");
-  msg::Landmarks l = sites(0.9f);
+  msg::Landmarks l = sites(0.9f, b.h.now());
   l.header().frame_id("left_camera");
   landmarks.publish(l);
   ASSERT_TRUE(b.guided()) << b.states.last().reason();

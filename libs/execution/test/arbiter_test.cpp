@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "hubot/execution/arbiter.hpp"
+#include "hubot/execution/arrival.hpp"
 
 namespace {
 
@@ -355,3 +356,34 @@ TEST(Arbiter, APathThatLeavesTheEnvelopeJumpsOrGoesBackInTimeIsRefused) {
 }
 
 }  // namespace
+
+// Landmarks from the vision host: fresh by their delay against the fastest seen, whatever the
+// offset between the two machines' clocks.
+TEST(ArrivalCheck, ALateSampleIsRefusedWhateverTheClockOffset) {
+  for (double offset : {0.0, -3600.0, 12.5}) {  // the vision host's clock behind, ahead
+    hubot::execution::ArrivalCheck check(0.5);
+    double t = 100.0;
+    for (int i = 0; i < 30; ++i, t += 1.0 / 30) EXPECT_TRUE(check.fresh(t + offset - 0.002, t)) << offset;  // 2 ms link
+    EXPECT_TRUE(check.fresh(t + offset - 0.052, t)) << "50 ms more: still fresh";
+    EXPECT_NEAR(check.lateness_s(), 0.050, 1e-4) << "less the floor's creep (1 ms per s)";
+    EXPECT_FALSE(check.fresh(t + offset - 1.002, t)) << "a second late: a backlog, not fresh";
+    EXPECT_TRUE(check.fresh(t + 0.1 + offset - 0.002, t + 0.1)) << "the link caught up";
+  }
+}
+
+TEST(ArrivalCheck, ClocksDriftingApartNeverMakeEverySampleLate) {
+  hubot::execution::ArrivalCheck check(0.5);
+  // The vision clock loses 100 ppm against this one: over 4 h the delay grows by 1.44 s.
+  for (double t = 0; t < 4 * 3600; t += 0.5) ASSERT_TRUE(check.fresh(t * (1 - 100e-6) - 0.002, t)) << t;
+  // Gaining 100 ppm: the delay falls, the floor follows at once.
+  hubot::execution::ArrivalCheck gaining(0.5);
+  for (double t = 0; t < 4 * 3600; t += 0.5) ASSERT_TRUE(gaining.fresh(t * (1 + 100e-6) - 0.002, t)) << t;
+}
+
+TEST(ArrivalCheck, NotFiniteIsNeverFresh) {
+  hubot::execution::ArrivalCheck check(0.5);
+  EXPECT_FALSE(check.fresh(std::nan(""), 1.0));
+  EXPECT_FALSE(check.fresh(1.0, INFINITY));
+  hubot::execution::ArrivalCheck off(0);
+  EXPECT_TRUE(off.fresh(0.0, 100.0)) << "0: every sample taken";
+}
