@@ -11,6 +11,7 @@ packages=(
   libgtest-dev libgmock-dev clang libclang-rt-14-dev
   graphviz python3
   libopencv-dev
+  cyclonedds-dev cyclonedds-tools fastdds-tools iproute2
 )
 
 missing=()

@@ -33,3 +33,14 @@ hubot_test(two_hosts_test SOURCES netns/two_hosts_test.cpp LIBS hubot_test_main 
                    hubot_component_sim_operator hubot_component_sim_raven hubot_component_raven_bridge
                    hubot_component_arbiter hubot_component_learner hubot_component_haptic_renderer
                    hubot_component_recorder)
+
+# A second DDS vendor on the far host: Cyclone DDS's own idlc on Hubot's IDL files, and a
+# subscriber built with it (Debian's cyclonedds-dev and cyclonedds-tools).
+enable_language(C)
+find_package(CycloneDDS REQUIRED)
+idlc_generate(TARGET hubot_cyclone_types FILES ${PROJECT_SOURCE_DIR}/idl/common.idl ${PROJECT_SOURCE_DIR}/idl/robot.idl
+              ${PROJECT_SOURCE_DIR}/idl/vision.idl)
+add_executable(hubot_cyclone_listener netns/cyclone_listener.c)
+target_link_libraries(hubot_cyclone_listener PRIVATE hubot_cyclone_types CycloneDDS::ddsc)
+add_dependencies(two_hosts_test hubot_cyclone_listener)
+target_compile_definitions(two_hosts_test PRIVATE HUBOT_CYCLONE_LISTENER="$<TARGET_FILE:hubot_cyclone_listener>")

@@ -16,6 +16,7 @@
 
 #include "../cli_run.hpp"
 #include "hubot/learning/task_model.hpp"
+#include "hubot/testing/harness.hpp"
 #include "../recorded.hpp"
 #include "two_hosts.hpp"
 
@@ -66,7 +67,8 @@ class TwoHostsTest : public ::testing::Test {
 
   /// What every launch of either part is given: the test's addresses and its own domain.
   std::string common(const std::string& extra = "") const {
-    return kGraph + " --host-address console=" + hosts_->address(0) + " --host-address vision=" + hosts_->address(1) + extra;
+    return kGraph + " --host-address console=" + hosts_->address(0) + " --host-address vision=" + hosts_->address(1) +
+           " --arg HUBOT_DOMAIN=" + std::to_string(domain_) + extra;
   }
   std::unique_ptr<Background> vision(const std::string& extra = "") const {
     return std::make_unique<Background>("launch " + common(extra) + " --host vision --duration 100", hosts_->on(1));
@@ -77,6 +79,7 @@ class TwoHostsTest : public ::testing::Test {
 
   static std::string* model_;
   std::unique_ptr<TwoHosts> hosts_;
+  int domain_ = hubot::testing::isolated_domain();
 };
 std::string* TwoHostsTest::model_ = nullptr;
 
@@ -230,6 +233,35 @@ TEST_F(TwoHostsTest, ALinkThatHoldsPacketsDeliversStaleLandmarksThatAreNeverUsed
                               s.value["reason"].as<std::string>().find("not seen for 1.5 s") != std::string::npos);
   EXPECT_TRUE(fell_back) << "landmarks a second old are not sites seen: fully manual";
   EXPECT_TRUE(YAML::LoadFile(report)["completed"].as<bool>());
+}
+
+TEST_F(TwoHostsTest, ACycloneDdsSubscriberOnTheFarHostReceivesTheLandmarksAndTheRobotState) {
+  auto v = vision();
+  Background console(console_args(" --arg stop_when_done=false --arg record=" + temp_path(".mcap")) + " --duration 14", hosts_->on(0));
+  std::this_thread::sleep_for(4s);
+  // On the vision host: the landmarks from beside it, the robot state from across the link.
+  FILE* p = popen((hosts_->on(1) + " " HUBOT_CYCLONE_LISTENER " " + std::to_string(domain_) + " 6 2>&1").c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string out;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  ASSERT_EQ(pclose(p), 0) << out;
+  console.wait();
+  v->stop();
+  std::printf("%s", out.c_str());
+  unsigned long robot = 0, landmarks = 0;
+  int valid = 0;
+  char robot_frame[64] = "", vision_frame[64] = "";
+  unsigned items = 0;
+  ASSERT_EQ(std::sscanf(out.c_str(), "robot/measured_cp %lu valid %d frame %63s", &robot, &valid, robot_frame), 3) << out;
+  ASSERT_EQ(std::sscanf(out.c_str() + out.find("vision/landmarks"), "vision/landmarks %lu frame %63s items %u", &landmarks,
+                        vision_frame, &items), 3) << out;
+  EXPECT_GT(robot, 3000u) << "1 kHz for 6 s, decoded by Cyclone DDS's own types";
+  EXPECT_EQ(valid, 1);
+  EXPECT_STREQ(robot_frame, "raven_base");
+  EXPECT_GT(landmarks, 100u) << "30 Hz for 6 s";
+  EXPECT_STREQ(vision_frame, "raven_base");
+  EXPECT_EQ(items, 4u) << "the four markers";
 }
 
 }  // namespace
