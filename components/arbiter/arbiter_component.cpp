@@ -75,6 +75,8 @@ class ArbiterComponent : public Component {
         .param_double("safety_distance", 0.02, "m", {0.0, 0.2}, "no automated start with a tool this close")
         .param_double("approach_speed", 0.02, "m/s", {0.001, 0.2}, "entering automated: onto the path at this speed")
         .param_double("site_timeout", 3.0, "s", {0.0, 60.0}, "a site landmark seen, then not for this long: fully manual (0: never)")
+        .param_double("pedals_timeout", 0.0, "s", {0.0, 60.0},
+                      "the pedals heard, then not for this long: fully manual (0: never; the pedals component repeats at 20 Hz)")
         .param_double("landmark_lateness", 0.5, "s", {0.0, 60.0},
                       "landmarks that took this much longer to arrive than the fastest are stale: refused (0: all taken)")
         .run_on_own_thread(ThreadPriority::kRealtime);
@@ -89,7 +91,7 @@ class ArbiterComponent : public Component {
     ctx.subscribe(topics::robot_measured_cp, [this](const msg::RobotState& s) { on_robot(s); });
     ctx.subscribe(topics::masters_measured_cp, [this](const msg::MasterState& s) { on_masters(s); });
     ctx.subscribe(topics::console_pedals, [this](const msg::Pedals& p) {
-      arbiter_.pedals(p.takeover(), p.collaborate(), p.step_back());
+      arbiter_.pedals(p.takeover(), p.collaborate(), p.step_back(), now_s());
     });
     ctx.subscribe_slow(topics::learner_guiding_path, [this](const msg::GuidingPath& p) { on_path(p); });
     ctx.subscribe_slow(topics::vision_landmarks, [this](const msg::Landmarks& l) { on_landmarks(l); });
@@ -129,6 +131,7 @@ class ArbiterComponent : public Component {
     o.stale_s = ctx.param<double>("stale");
     o.safety_m = ctx.param<double>("safety_distance");
     o.approach_speed = ctx.param<double>("approach_speed");
+    o.pedals_timeout_s = ctx.param<double>("pedals_timeout");
     o.site_timeout_s = ctx.param<double>("site_timeout");
     return o;
   }

@@ -58,6 +58,14 @@ Arbiter::Arbiter(const ArbiterOptions& o)
     std::snprintf(why, sizeof why, "site landmark %d not seen for %.1f s (the path is anchored on it)", k + 2, o.site_timeout_s);
     site_lost_reason_[static_cast<std::size_t>(k)] = why;
   }
+  char why[120];
+  std::snprintf(why, sizeof why, "the pedals not heard for %.1f s (their device unplugged?)", o.pedals_timeout_s);
+  pedals_lost_reason_ = why;
+}
+
+std::string_view Arbiter::pedals_lost(double now_s) const {
+  if (!(o_.pedals_timeout_s > 0) || pedals_time_ < 0 || now_s - pedals_time_ <= o_.pedals_timeout_s) return {};
+  return pedals_lost_reason_;
 }
 
 std::string_view Arbiter::site_lost(double now_s) const {
@@ -150,7 +158,8 @@ bool Arbiter::masters(const std::array<Stylus, 2>& styluses, bool valid, double 
   return true;
 }
 
-void Arbiter::pedals(bool takeover, bool collaborate, bool step_back) {
+void Arbiter::pedals(bool takeover, bool collaborate, bool step_back, double time_s) {
+  pedals_time_ = time_s;
   takeover_ = takeover;
   collaborate_ = collaborate;
   step_back_ = step_back;
@@ -345,7 +354,7 @@ ArbiterCommand Arbiter::cycle(double now_s) noexcept {
   }
   in.segment_end = segment_done_;
   in.tool_near = rok && tool_near();
-  in.alarm = alarm_.empty() ? site_lost(now_s) : std::string_view(alarm_);
+  in.alarm = !alarm_.empty() ? std::string_view(alarm_) : !pedals_lost(now_s).empty() ? pedals_lost(now_s) : site_lost(now_s);
   machine_.update(in);
   const Mode now_mode = machine_.mode();
   if (now_mode == Mode::kAutomated && (before != Mode::kAutomated || step_back_edge)) start_automated(now_s);

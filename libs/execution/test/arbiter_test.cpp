@@ -43,7 +43,7 @@ struct Rig {
   std::array<ArmPose, 2> robot;
   std::array<Stylus, 2> masters;
   double t = 0;
-  bool robot_fresh = true, masters_fresh = true;
+  bool robot_fresh = true, masters_fresh = true, pedals_heard = true;
   ArbiterCommand last;
 
   explicit Rig(const ArbiterOptions& o = roomy()) : arbiter(o) {
@@ -56,7 +56,7 @@ struct Rig {
   void cycle(bool takeover = false, bool collaborate = false, bool step_back = false) {
     if (robot_fresh) arbiter.robot(robot, true, t);
     if (masters_fresh) arbiter.masters(masters, true, t);
-    arbiter.pedals(takeover, collaborate, step_back);
+    if (pedals_heard) arbiter.pedals(takeover, collaborate, step_back, t);
     last = arbiter.cycle(t);
     for (std::size_t a = 0; a < 2; ++a) {  // an ideal robot
       if (last.kind == ArbiterCommand::Kind::kAbsolute && last.targets[a]) robot[a] = *last.targets[a];
@@ -356,6 +356,26 @@ TEST(Arbiter, APathThatLeavesTheEnvelopeJumpsOrGoesBackInTimeIsRefused) {
 }
 
 }  // namespace
+
+TEST(Arbiter, PedalsNotHeardForTheirTimeoutMakeItFullyManualUntilHeardAndPressedAgain) {
+  ArbiterOptions o = roomy();
+  o.pedals_timeout_s = 0.2;
+  Rig r(o);
+  r.cycle();
+  r.cycle(false, true);
+  ASSERT_EQ(r.arbiter.mode(), Mode::kHapticGuidance) << r.arbiter.reason();
+  r.pedals_heard = false;  // the device unplugged, the pedals process gone
+  for (int i = 0; i < 190; ++i) r.cycle();
+  EXPECT_EQ(r.arbiter.mode(), Mode::kHapticGuidance) << "within the timeout";
+  for (int i = 0; i < 20; ++i) r.cycle();
+  EXPECT_EQ(r.arbiter.mode(), Mode::kFullyManual);
+  EXPECT_EQ(r.arbiter.reason(), "the pedals not heard for 0.2 s (their device unplugged?)");
+  r.pedals_heard = true;
+  r.cycle();
+  EXPECT_EQ(r.arbiter.mode(), Mode::kFullyManual) << "heard again: still the surgeon's choice";
+  r.cycle(false, true);
+  EXPECT_EQ(r.arbiter.mode(), Mode::kHapticGuidance) << r.arbiter.reason();
+}
 
 // Landmarks from the vision host: fresh by their delay against the fastest seen, whatever the
 // offset between the two machines' clocks.

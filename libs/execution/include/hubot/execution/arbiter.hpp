@@ -32,6 +32,10 @@ struct ArbiterOptions {
   /// site no longer seen). Long enough for a tool resting on a site, hiding it from the camera;
   /// 0: never.
   double site_timeout_s = 3.0;
+  /// Pedals heard, then not for this long [s] (their device unplugged, their process gone):
+  /// fully manual until they are heard again. The pedals component repeats its state at a
+  /// steady rate for it; 0: never (a console whose pedals speak only on change).
+  double pedals_timeout_s = 0;
   RigEnvelope envelope = raven_ii_envelope();  ///< states, paths and targets outside it are refused
 };
 
@@ -84,7 +88,8 @@ class Arbiter {
   /// A site landmark (robot frame) the tools can reach: inside the workspace.
   bool plausible_site(const Eigen::Vector3d& p) const;
   const Refusals& refusals() const { return refusals_; }
-  void pedals(bool takeover, bool collaborate, bool step_back);
+  /// The pedals, heard at `time_s`.
+  void pedals(bool takeover, bool collaborate, bool step_back, double time_s = 0);
   /// Something outside the states is wrong (a second writer of the robot's commands): fully
   /// manual with `why` as the reason while it is set; empty clears it.
   void alarm(std::string why) { alarm_ = std::move(why); }
@@ -138,6 +143,9 @@ class Arbiter {
   bool takeover_ = false, collaborate_ = false, step_back_ = false;
   std::string alarm_;
   std::array<std::string, 2> site_lost_reason_;  // made once: the cycle does not allocate
+  std::string pedals_lost_reason_;
+  double pedals_time_ = -1;
+  std::string_view pedals_lost(double now_s) const;
   Refusals refusals_;
   bool inside(const ArmPose& p) const;
   bool collaborate_was_ = false, step_back_was_ = false;

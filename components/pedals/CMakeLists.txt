@@ -1,0 +1,5 @@
+hubot_add_component(pedals SOURCES pedals_component.cpp)
+
+if(HUBOT_BUILD_TESTS)
+  hubot_test(pedals_test LIBS hubot::testing GTest::gmock GTest::gtest_main DEPENDS hubot_component_pedals)
+endif()
