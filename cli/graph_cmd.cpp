@@ -136,20 +136,22 @@ void print_placement(const CheckedGraph& g) {
     std::cout << "no topic crosses between hosts\n";
     return;
   }
-  std::cout << "topics crossing between hosts (at their declared rates):\n";
-  std::map<std::string, double> per_link;
+  std::cout << "topics crossing between hosts (at their declared rates; payload, and on the wire with headers):\n";
+  std::map<std::string, double> per_link, wire_per_link;
   for (const auto& c : cs) {
     const std::string link = joined(c.from) + " -> " + joined(c.to);
-    std::string rate = c.hz > 0 ? rate_text(c.bytes_per_second()) : "on change";
+    std::string rate = c.hz > 0 ? rate_text(c.bytes_per_second()) + ", wire " + rate_text(c.wire_bytes_per_second()) : "on change";
     char hz[32] = "";
     if (c.hz > 0) std::snprintf(hz, sizeof hz, "%g Hz x %.0f B", c.hz, c.bytes);
     std::printf("  %-28s %-20s %-8s %-22s %s\n", c.topic.c_str(), link.c_str(), c.qos_name.c_str(), hz, rate.c_str());
     per_link[link] += c.bytes_per_second() * static_cast<double>(c.to.size());
+    wire_per_link[link] += c.wire_bytes_per_second() * static_cast<double>(c.to.size());
     if (c.bytes_per_second() > 10e6)
       std::cout << "    warning: " << c.topic << " takes " << rate_text(c.bytes_per_second())
                 << " across the link: send images compressed (jpeg_quality) or keep their readers on one host\n";
   }
-  for (const auto& [link, bps] : per_link) std::cout << "  total " << link << ": " << rate_text(bps) << "\n";
+  for (const auto& [link, bps] : per_link)
+    std::cout << "  total " << link << ": " << rate_text(bps) << ", wire " << rate_text(wire_per_link[link]) << "\n";
 }
 
 }  // namespace

@@ -22,6 +22,7 @@
 #include "cli_run.hpp"
 
 using ::testing::HasSubstr;
+using ::testing::ContainsRegex;
 using ::testing::MatchesRegex;
 using ::testing::Not;
 
@@ -1072,3 +1073,62 @@ TEST(CliGraph, WhatWasSilentlyAcceptedOrVagueIsAClearError) {
 }
 
 }  // namespace
+
+// The rig on two machines, as a user checks and starts it (the namespace tests run it).
+TEST(CliHosts, GraphCheckSaysWhatCrossesBetweenHostsAndAtWhatRate) {
+  const auto rig = run("graph check " + std::string(HUBOT_LAUNCH_CONFIGS) + "/rig.yaml");
+  ASSERT_EQ(rig.status, 0) << rig.out;
+  EXPECT_THAT(rig.out, HasSubstr("console      192.168.50.1     6 components"));
+  EXPECT_THAT(rig.out, HasSubstr("discovery: server 0 on host 'console' at 192.168.50.1:11811, run by 'hubot launch --host console'"));
+  EXPECT_THAT(rig.out, MatchesRegex("(.|\n)*vision/landmarks +vision -> console +sensor +30 Hz x 200 B +6.0 kB/s(.|\n)*"));
+  EXPECT_THAT(rig.out, Not(HasSubstr("camera/stereo"))) << "the raw images stay on the vision machine";
+  const auto moved = run("graph check " + std::string(HUBOT_LAUNCH_CONFIGS) + "/rig.yaml --host-address console=10.1.2.3 --arg discovery_server=");
+  ASSERT_EQ(moved.status, 0) << moved.out;
+  EXPECT_THAT(moved.out, HasSubstr("console      10.1.2.3"));
+  EXPECT_THAT(moved.out, HasSubstr("discovery: multicast"));
+  // Raw stereo pairs recorded on the other machine: said, with the remedy.
+  const std::string g = temp_path(".yaml");
+  std::ofstream(g) << "graph: g\nhosts: {a: 10.0.0.1, b: 10.0.0.2}\ncomponents:\n"
+                      "  - {name: cam, type: sim_camera, host: a}\n"
+                      "  - {name: rec, type: recorder, host: b, params: {output: x.mcap, all: true}}\n";
+  const auto raw = run("graph check " + g);
+  ASSERT_EQ(raw.status, 0) << raw.out;
+  EXPECT_THAT(raw.out, HasSubstr("warning: camera/stereo takes 55.3 MB/s across the link: send images compressed (jpeg_quality)"));
+}
+
+TEST(CliHosts, AHostsAddressThatThisMachineLacksOrAMalformedOneIsAClearError) {
+  const std::string graph = std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_two_hosts.yaml";
+  auto r = run("launch " + graph + " --host vision --duration 1");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("host 'vision' is at 10.77.0.2 in " + graph + ", but this machine has no such address"));
+  EXPECT_THAT(r.out, HasSubstr("give --host-address vision=ADDR"));
+  r = run("launch " + graph + " --host vision --host-address vision");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("--host-address 'vision' is not NAME=ADDR"));
+  r = run("launch " + graph + " --host vision --host-address visoin=127.0.0.1");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("--host-address visoin=127.0.0.1: the graph names no host 'visoin' (hosts: console, vision)"));
+  r = run("launch " + graph + " --host lab");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("no component is placed on host 'lab' (hosts: console, vision)"));
+  r = run("discovery server --address 10.255.255.254 --port 11899");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("discovery server: this machine has no address 10.255.255.254"));
+}
+
+TEST(CliHosts, TheVisionHostOnThisMachineThroughLoopbackFindsTheConsoleThroughTheDiscoveryServer) {
+  // Both parts on one machine, each told its host is at 127.0.0.1: the console's launch runs the
+  // discovery server, and vision finds it there (no multicast: only through the server).
+  const std::string graph = std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_two_hosts.yaml";
+  const std::string common = " --host-address console=127.0.0.1 --host-address vision=127.0.0.1 --arg discovery_server=console "
+                             "--arg HUBOT_DOMAIN=" + domain();
+  const std::string rec = temp_path(".mcap");
+  Background console("launch " + graph + common + " --host console --only recorder --arg record=" + rec + " --duration 8");
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const auto v = run("launch " + graph + common + " --host vision --duration 6");
+  EXPECT_EQ(v.status, 0) << v.out;
+  EXPECT_EQ(console.wait(), 0) << console.output();
+  EXPECT_THAT(console.output(), HasSubstr("discovery server 0 listening on 127.0.0.1:11811"));
+  EXPECT_THAT(console.output(), ContainsRegex("vision/landmarks \\| hubot::msg::Landmarks \\| [1-9][0-9]+ \\|"))
+      << "the console's recorder heard vision's landmarks";
+}

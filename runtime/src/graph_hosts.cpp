@@ -39,6 +39,16 @@ std::vector<Problem> set_host_addresses(CheckedGraph& cg, const std::map<std::st
   return problems;
 }
 
+// Measured on the two-host link (tcpdump on the test's link, sim_two_hosts.yaml): a sample of
+// 161 B goes as a 304 B UDP datagram (RTPS header, INFO_DST, INFO_TS, DATA), plus 42 B of UDP,
+// IP and Ethernet; a reliable writer adds a heartbeat of 112 B (+42) per sample.
+constexpr double kSampleOverheadBytes = 143 + 42;
+constexpr double kHeartbeatBytes = 112 + 42;
+
+double Crossing::wire_bytes_per_second() const {
+  return hz * (bytes + kSampleOverheadBytes + (reliable ? kHeartbeatBytes : 0.0));
+}
+
 namespace {
 
 /// The serialized size of a sample with every field zero and every sequence empty.
@@ -97,6 +107,7 @@ std::vector<Crossing> crossings(const CheckedGraph& cg) {
     c.topic = topic;
     c.type = ws.front().port->spec.type;
     c.qos_name = ws.front().port->qos_name;
+    c.reliable = ws.front().port->qos.reliability == QosProfile::Reliability::kReliable;
     c.from.assign(from.begin(), from.end());
     c.to.assign(elsewhere.begin(), elsewhere.end());
     double bytes = 0;

@@ -210,7 +210,8 @@ TEST(GraphLoad, ShowsAsDot) {
 }
 
 TEST(GraphLoad, ShippedLaunchConfigsAreValid) {
-  for (const char* f : {"demo_motion.yaml", "raven_bridge.yaml", "sim_raven.yaml"}) {
+  for (const char* f : {"demo_motion.yaml", "raven_bridge.yaml", "sim_raven.yaml", "sim_peg_transfer.yaml",
+                        "sim_two_hosts.yaml", "rig.yaml"}) {
     const auto g = check_graph_file(std::string(HUBOT_LAUNCH_CONFIGS) + "/" + f, {}, catalog());
     EXPECT_TRUE(g.ok()) << f << ": " << (g.ok() ? "" : g.problems.front().str());
   }
@@ -256,4 +257,90 @@ TEST(GraphCheck, TheTeleoperationSectionHoldsOnlyItsParametersWithinTheirRanges)
   EXPECT_THAT(g.problems[2].str(), StartsWith("g.yaml:5:3: teleoperation parameter 'right_itp_to_robot' "));
 }
 
+
+// Graphs across machines: hosts with addresses, discovery, and what crosses between hosts.
+std::vector<std::string> text_problems(const std::string& text, CheckedGraph* out = nullptr) {
+  auto g = check_graph_text(text, "g.yaml", {}, catalog());
+  std::vector<std::string> p;
+  for (const auto& x : g.problems) p.push_back(x.str());
+  if (out) *out = std::move(g);
+  return p;
+}
+
+const std::string kTwoHosts =
+    "graph: g\n"
+    "hosts:\n  rig: 10.0.0.1\n  lab: {address: 10.0.0.2, description: the other machine}\n"
+    "components:\n"
+    "  - {name: gen, type: motion_generator, host: rig, params: {rate: 500}}\n"
+    "  - {name: monitor, type: motion_monitor, host: lab}\n";
+
+TEST(GraphHosts, HostsAndTheirAddressesAreChecked) {
+  EXPECT_THAT(text_problems("graph: g\nhosts: {rig: 10.0.0.300}\ncomponents:\n  - {name: gen, type: motion_generator, host: rig}\n"),
+              ElementsAre("g.yaml:2:14: host 'rig': address '10.0.0.300' is not an IPv4 address (a.b.c.d)"));
+  EXPECT_THAT(text_problems("graph: g\nhosts: {rig: 10.0.0.1}\ncomponents:\n  - {name: gen, type: motion_generator, host: rgi}\n"),
+              ElementsAre("g.yaml:4:5: component 'gen' is placed on host 'rgi', which 'hosts:' does not name (hosts: rig)"));
+  EXPECT_THAT(text_problems("graph: g\nhosts: {rig: {address: 10.0.0.1, adress: x}}\ncomponents: []\n"),
+              ElementsAre("g.yaml:2:34: unknown key 'adress' in host 'rig' (expected one of: address, description)"));
+}
+
+TEST(GraphHosts, TheDiscoveryServerIsOnANamedHostWithAnAddress) {
+  EXPECT_THAT(text_problems(kTwoHosts + "discovery: {server: console}\n"),
+              ElementsAre(HasSubstr("g.yaml:8:12: discovery: the server's host 'console' is not named under 'hosts:' (hosts: lab, rig)")));
+  EXPECT_THAT(text_problems("graph: g\nhosts: {rig: ~}\ndiscovery: {server: rig}\ncomponents:\n  - {name: gen, type: motion_generator, host: rig}\n"),
+              ElementsAre("g.yaml:3:12: discovery: the server's host 'rig' has no address (every participant must reach it)"));
+  EXPECT_THAT(text_problems(kTwoHosts + "discovery: {server: rig, port: 0}\n"),
+              ElementsAre("g.yaml:8:32: discovery: 'port' must be an integer in [1, 65535], got '0'"));
+  CheckedGraph g;
+  EXPECT_TRUE(text_problems(kTwoHosts + "discovery: {server: rig, port: 11812, id: 2, external: true}\n", &g).empty());
+  EXPECT_EQ(g.graph.discovery.server_host, "rig");
+  EXPECT_EQ(g.graph.discovery.port, 11812);
+  EXPECT_EQ(g.graph.discovery.id, 2);
+  EXPECT_TRUE(g.graph.discovery.external);
+  EXPECT_TRUE(text_problems(kTwoHosts + "discovery: {server: ''}\n", &g).empty()) << "empty: multicast";
+  EXPECT_TRUE(g.graph.discovery.server_host.empty());
+}
+
+TEST(GraphHosts, HostAddressesGivenAtLaunchReplaceTheGraphs) {
+  CheckedGraph g;
+  ASSERT_TRUE(text_problems(kTwoHosts, &g).empty());
+  EXPECT_TRUE(set_host_addresses(g, {{"lab", "192.168.7.2"}}).empty());
+  EXPECT_EQ(host_address(g.graph, "lab"), "192.168.7.2");
+  EXPECT_EQ(host_address(g.graph, "rig"), "10.0.0.1");
+  auto p = set_host_addresses(g, {{"labb", "192.168.7.2"}, {"rig", "localhost"}});
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_EQ(p[0].message, "--host-address labb=192.168.7.2: the graph names no host 'labb' (hosts: lab, rig)");
+  EXPECT_EQ(p[1].message, "--host-address rig=localhost: 'localhost' is not an IPv4 address (a.b.c.d)");
+}
+
+TEST(GraphHosts, TopicsThatCrossBetweenHostsAndTheirDeclaredBandwidth) {
+  CheckedGraph g;
+  ASSERT_TRUE(text_problems(kTwoHosts, &g).empty());
+  const auto c = crossings(g);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0].topic, "robot/measured_cp");
+  EXPECT_THAT(c[0].from, ElementsAre("rig"));
+  EXPECT_THAT(c[0].to, ElementsAre("lab"));
+  EXPECT_EQ(c[0].hz, 500.0) << "the generator's rate parameter";
+  EXPECT_GT(c[0].bytes, 100.0) << "a robot state's fixed part";
+  EXPECT_DOUBLE_EQ(c[0].bytes_per_second(), 500.0 * c[0].bytes);
+  EXPECT_GT(c[0].wire_bytes_per_second(), c[0].bytes_per_second()) << "headers on the wire";
+  // The same host: nothing crosses.
+  ASSERT_TRUE(text_problems("graph: g\ncomponents:\n  - {name: gen, type: motion_generator}\n  - {name: monitor, type: motion_monitor}\n", &g).empty());
+  EXPECT_TRUE(crossings(g).empty());
+}
+
+TEST(GraphHosts, ARecorderOnAnotherHostReadsWhatItsParametersChoose) {
+  CheckedGraph g;
+  ASSERT_TRUE(text_problems("graph: g\nhosts: {rig: 10.0.0.1, lab: 10.0.0.2}\ncomponents:\n"
+                            "  - {name: gen, type: motion_generator, host: rig}\n"
+                            "  - {name: rec, type: recorder, host: lab, params: {output: x.mcap, all: true}}\n", &g)
+                  .empty());
+  ASSERT_EQ(crossings(g).size(), 1u);
+  EXPECT_EQ(crossings(g)[0].topic, "robot/measured_cp");
+  ASSERT_TRUE(text_problems("graph: g\nhosts: {rig: 10.0.0.1, lab: 10.0.0.2}\ncomponents:\n"
+                            "  - {name: gen, type: motion_generator, host: rig}\n"
+                            "  - {name: rec, type: recorder, host: lab, params: {output: x.mcap, all: true, exclude: 'robot/.*'}}\n", &g)
+                  .empty());
+  EXPECT_TRUE(crossings(g).empty()) << "excluded";
+}
 }  // namespace

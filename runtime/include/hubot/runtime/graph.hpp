@@ -140,7 +140,11 @@ struct Crossing {
   std::vector<std::string> to;    ///< hosts of its readers on another host than a writer's
   double hz = 0;                  ///< declared rate (the sum over writers); 0: not declared
   double bytes = 0;               ///< bytes per sample
+  bool reliable = false;
   double bytes_per_second() const { return hz * bytes; }
+  /// On the wire, per reading host: each sample's RTPS, UDP, IP and Ethernet headers, and a
+  /// reliable writer's heartbeat per sample (measured on the two-host link, docs/deployment.md).
+  double wire_bytes_per_second() const;
 };
 /// Topics that cross between hosts, with the bandwidth the ports' declared rates imply.
 std::vector<Crossing> crossings(const CheckedGraph& g);
