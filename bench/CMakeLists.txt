@@ -40,3 +40,15 @@ add_dependencies(hubot_execution_chain_bench hubot hubot_component_arbiter hubot
 
 add_executable(hubot_vision_bench vision_bench.cpp)
 target_link_libraries(hubot_vision_bench PRIVATE hubot_vision opencv_imgproc opencv_calib3d opencv_imgcodecs hubot_warnings)
+
+# The rig on two machines (network namespaces and the test link of tests/; needs root).
+if(HUBOT_BUILD_TESTS)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+add_executable(hubot_two_hosts_bench two_hosts_bench.cpp)
+target_link_libraries(hubot_two_hosts_bench PRIVATE hubot_bag hubot_idl hubot_msgs yaml-cpp Eigen3::Eigen hubot_warnings)
+target_compile_definitions(hubot_two_hosts_bench PRIVATE HUBOT_BIN="$<TARGET_FILE:hubot>" HUBOT_TEST_LINK="$<TARGET_FILE:hubot_test_link>"
+  HUBOT_LAUNCH_CONFIGS="${PROJECT_SOURCE_DIR}/launch_configs" HUBOT_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+add_dependencies(hubot_two_hosts_bench hubot hubot_test_link hubot_component_sim_camera hubot_component_vision
+  hubot_component_recorder hubot_component_arbiter hubot_component_haptic_renderer hubot_component_sim_operator
+  hubot_component_raven_bridge hubot_component_sim_raven hubot_component_learner)
+endif()

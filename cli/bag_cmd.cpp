@@ -46,7 +46,9 @@ int run_alone(const std::string& command, const std::string& type, const YAML::N
   }
   install_stop_signals();
   try {
-    Process p({domain, ClockKind::kWall, "hubot-" + name, {}, "", "", ""});
+    ProcessOptions po{domain, ClockKind::kWall, "hubot-" + name, {}, "", "", ""};
+    po.network = NetworkOptions::from_environment();  // ROS_DISCOVERY_SERVER: a server-discovered graph
+    Process p(po);
     p.add(checked.components.front());
     p.start();
     std::cerr << "hubot " << command << ": " << what << " (Ctrl-C to stop)\n";

@@ -82,7 +82,7 @@ struct Subscribed {
 std::optional<Subscribed> subscribe(const TopicOptions& o, const std::string& topic,
                                     std::string type, double discovery_s) {
   Subscribed s;
-  s.session = std::make_unique<DdsSession>(o.domain, "hubot-cli");
+  s.session = std::make_unique<DdsSession>(o.domain, "hubot-cli", false, NetworkOptions::from_environment());
   // Wait for a writer even when the type is given, so the reader's QoS can match it.
   const auto w = s.session->wait_for_writer(topic, seconds(discovery_s));
   if (type.empty()) {
@@ -125,7 +125,7 @@ void stamp_now(YAML::Node node) {
 }  // namespace
 
 int topic_list(const TopicOptions& o, bool show_types, bool verbose) {
-  DdsSession session(o.domain, "hubot-cli");
+  DdsSession session(o.domain, "hubot-cli", false, NetworkOptions::from_environment());
   std::this_thread::sleep_for(seconds(o.wait_s));
   // Then until discovery settles: a participant whose first announcements this one missed is
   // heard again only at its next periodic announcement (3 s by default), and its endpoints come
@@ -279,7 +279,7 @@ int topic_pub(const TopicOptions& o, const std::string& topic, const std::string
     return 2;
   }
   QosProfile qos;
-  DdsSession session(o.domain, "hubot-cli");
+  DdsSession session(o.domain, "hubot-cli", false, NetworkOptions::from_environment());
   if (qos_name == "auto") {
     // Strong enough for any reader: reliable, latched, and the tightest deadline asked for.
     qos.durability = QosProfile::Durability::kTransientLocal;

@@ -1125,8 +1125,12 @@ TEST(CliHosts, TheVisionHostOnThisMachineThroughLoopbackFindsTheConsoleThroughTh
   const std::string rec = temp_path(".mcap");
   Background console("launch " + graph + common + " --host console --only recorder --arg record=" + rec + " --duration 8");
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  const auto v = run("launch " + graph + common + " --host vision --duration 6");
-  EXPECT_EQ(v.status, 0) << v.out;
+  Background v("launch " + graph + common + " --host vision --duration 6");
+  // A tool finds the graph through the same server (ROS_DISCOVERY_SERVER, as ROS 2 tools do).
+  const auto echo = run("topic echo vision/landmarks --count 1 --timeout 5 --domain " + domain(), "env ROS_DISCOVERY_SERVER=127.0.0.1:11811");
+  EXPECT_EQ(echo.status, 0) << echo.out;
+  EXPECT_THAT(echo.out, HasSubstr("frame_id: raven_base"));
+  EXPECT_EQ(v.wait(), 0) << v.output();
   EXPECT_EQ(console.wait(), 0) << console.output();
   EXPECT_THAT(console.output(), HasSubstr("discovery server 0 listening on 127.0.0.1:11811"));
   EXPECT_THAT(console.output(), ContainsRegex("vision/landmarks \\| hubot::msg::Landmarks \\| [1-9][0-9]+ \\|"))

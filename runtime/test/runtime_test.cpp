@@ -39,6 +39,34 @@ std::int64_t receive_time(const msg::PoseStamped& echo) {
   return std::stoll(echo.header().frame_id().substr(2));
 }
 
+// The CLI's tools find a server-discovered graph as ROS 2 tools do: ROS_DISCOVERY_SERVER.
+TEST(Network, RosDiscoveryServerNamesTheServerForTools) {
+  unsetenv("ROS_DISCOVERY_SERVER");
+  EXPECT_FALSE(NetworkOptions::from_environment().discovery_server) << "unset: multicast";
+  setenv("ROS_DISCOVERY_SERVER", "10.0.0.1:11888", 1);
+  auto n = NetworkOptions::from_environment();
+  ASSERT_TRUE(n.discovery_server);
+  EXPECT_EQ(n.discovery_server->address, "10.0.0.1");
+  EXPECT_EQ(n.discovery_server->port, 11888);
+  EXPECT_EQ(n.discovery_server->id, 0);
+  EXPECT_TRUE(n.observer) << "a tool hears every endpoint";
+  setenv("ROS_DISCOVERY_SERVER", ";10.0.0.2", 1);  // the server of id 1, default port
+  n = NetworkOptions::from_environment();
+  ASSERT_TRUE(n.discovery_server);
+  EXPECT_EQ(n.discovery_server->id, 1);
+  EXPECT_EQ(n.discovery_server->port, 11811);
+  for (const char* bad : {"console:11811", "10.0.0.1:0", "10.0.0.1:port"}) {
+    setenv("ROS_DISCOVERY_SERVER", bad, 1);
+    try {
+      NetworkOptions::from_environment();
+      ADD_FAILURE() << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr(std::string("ROS_DISCOVERY_SERVER='") + bad + "'"));
+    }
+  }
+  unsetenv("ROS_DISCOVERY_SERVER");
+}
+
 TEST(SimulatedClock, TwoComponentsExchangeEverySampleAtTheTimeItIsPublished) {
   auto h = hubot::testing::Harness::from_graph(kPair);
   auto& echo = h->probe<msg::PoseStamped>("echo");
