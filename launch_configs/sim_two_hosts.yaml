@@ -20,6 +20,7 @@ args:
   console_address: {default: 10.77.0.1, description: the console machine's address on the rig network}
   vision_address: {default: 10.77.0.2, description: the vision machine's address on the rig network}
   discovery_server: {default: "", description: "the host whose launch runs the discovery server (console); empty: multicast discovery"}
+  camera: {default: true, description: "true: the path is anchored on the sites vision sees; false: on the demonstrated sites (the console alone)"}
   site2: {default: "[0.05, 0.06, -0.12]", description: "where site landmark 2 (red, the pick) is, robot frame [m]"}
   site3: {default: "[0.05, -0.04, -0.12]", description: "where site landmark 3 (blue, the place) is, robot frame [m]"}
   record: {default: sim_two_hosts.mcap, description: the recording of the trial (on the console)}
@@ -27,7 +28,7 @@ args:
 components:
   - include: sim_peg_transfer/console.yaml
     host: console
-    args: {camera: true, site2: "${site2}", site3: "${site3}"}
+    args: {camera: "${camera}", site2: "${site2}", site3: "${site3}"}
   - include: sim_peg_transfer/camera_true.yaml
     host: vision
     args: {site2: "${site2}", site3: "${site3}", hand_eye: "${FILE_DIR}/sim_endoscope/hand_eye.yaml"}

@@ -22,8 +22,10 @@ struct RecordedSample {
   YAML::Node value;
 };
 
-/// The samples of `topics` in a recording, in file order.
-inline std::map<std::string, std::vector<RecordedSample>> recorded(const std::string& file, const std::set<std::string>& topics) {
+/// The samples of `topics` in a recording, in file order; with `decode` false, their times only
+/// (images decoded to YAML take a hundred times their size).
+inline std::map<std::string, std::vector<RecordedSample>> recorded(const std::string& file, const std::set<std::string>& topics,
+                                                                   bool decode = true) {
   std::map<std::uint16_t, std::string> schemas;
   std::map<std::uint16_t, std::pair<std::string, std::string>> channels;
   std::map<std::string, std::vector<RecordedSample>> out;
@@ -33,7 +35,8 @@ inline std::map<std::string, std::vector<RecordedSample>> recorded(const std::st
   h.message = [&](const hubot::bag::Message& m) {
     const auto& [topic, type] = channels[m.channel_id];
     if (!topics.count(topic)) return;
-    out[topic].push_back({m.log_time, m.publish_time, hubot::cdr::decode(hubot::type_library(), type, m.data.data(), m.data.size())});
+    out[topic].push_back({m.log_time, m.publish_time,
+                          decode ? hubot::cdr::decode(hubot::type_library(), type, m.data.data(), m.data.size()) : YAML::Node()});
   };
   hubot::bag::scan(file, h);
   return out;

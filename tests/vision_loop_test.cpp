@@ -10,8 +10,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "cli_run.hpp"
-#include "recorded.hpp"
-#include "hubot/learning/task_model.hpp"
+#include "trial_checks.hpp"
 
 using ::testing::HasSubstr;
 
@@ -43,25 +42,13 @@ TEST(VisionLoop, DemonstrationsSeenByTheEndoscopeTeachAPathThatFollowsMovedSites
   ASSERT_EQ(r.status, 0) << r.out;
   const YAML::Node trial = YAML::LoadFile(report);
   EXPECT_TRUE(trial["completed"].as<bool>());
-  bool automated = false;
-  for (const auto& m : trial["modes"]) automated = automated || m["mode"].as<std::string>() == "AUTOMATED";
-  EXPECT_TRUE(automated) << "Hubot guided and moved the tools";
+  EXPECT_TRUE(was_automated(trial)) << "Hubot guided and moved the tools";
   // The path published is the model's path on the true sites, within the tracking error.
-  const auto seen = recorded_path(rec);
-  const auto truth = hubot::learning::guiding_path(hubot::learning::load_task_model(model), {site2, site3});
-  ASSERT_EQ(seen[0].size(), truth.size());
-  double worst = 0, sum = 0;
-  for (std::size_t i = 0; i < truth.size(); ++i)
-    for (int a = 0; a < 2; ++a) {
-      const Eigen::Vector3d p = truth[i].x.segment<3>(a * hubot::learning::kArmDims);
-      const double e = (seen[static_cast<std::size_t>(a)][i] - p).norm();
-      worst = std::max(worst, e);
-      sum += e;
-    }
-  const double mean = sum / static_cast<double>(2 * truth.size());
-  std::printf("path on the tracked sites vs on the true sites: mean %.2f mm, max %.2f mm (%zu points per arm)\n", mean * 1000,
-              worst * 1000, truth.size());
-  EXPECT_LT(worst, 0.003);
+  const PathError e = path_error(rec, model, site2, site3);
+  ASSERT_GT(e.points, 0u) << "a path of the model's length";
+  std::printf("path on the tracked sites vs on the true sites: mean %.2f mm, max %.2f mm (%zu points per arm)\n", e.mean * 1000,
+              e.worst * 1000, e.points);
+  EXPECT_LT(e.worst, 0.003);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -36,7 +37,7 @@ class TwoHosts {
     return "";
   }
 
-  TwoHosts() : tag_(std::to_string(getpid() % 100000)) {
+  TwoHosts() : tag_(std::to_string(getpid())) {
     remove_leftovers();
     // 10.X.Y.0/24 from the process id: the test's own addresses, inside its namespaces only.
     const int x = 100 + (getpid() / 250) % 150, y = getpid() % 250;
@@ -73,6 +74,8 @@ class TwoHosts {
 
   std::string ns(int host) const { return "hubot_" + tag_ + (host == 0 ? "_a" : "_b"); }
   std::string address(int host) const { return subnet_ + (host == 0 ? ".1" : ".2"); }
+  /// The link's process (to pin it to a CPU in a benchmark, as a real link takes none).
+  pid_t link_pid() const { return link_pid_; }
   /// The prefix that runs a command on a host.
   std::string on(int host) const { return "ip netns exec " + ns(host); }
 
@@ -101,8 +104,20 @@ class TwoHosts {
     if (std::system((cmd + " 2>&1").c_str()) != 0) throw std::runtime_error("failed: " + cmd);
   }
 
+  /// Namespaces of this name, and those of test processes that are gone (killed before they
+  /// could remove theirs).
   void remove_leftovers() {
     for (int h = 0; h < 2; ++h) std::system(("ip netns del " + ns(h) + " >/dev/null 2>&1").c_str());
+    FILE* p = popen("ip netns list 2>/dev/null", "r");
+    if (!p) return;
+    char line[256];
+    while (std::fgets(line, sizeof line, p)) {
+      int pid = 0;
+      char side = 0;
+      if (std::sscanf(line, "hubot_%d_%c", &pid, &side) == 2 && pid > 0 && kill(pid, 0) != 0 && errno == ESRCH)
+        std::system(("ip netns del hubot_" + std::to_string(pid) + "_" + side + " >/dev/null 2>&1").c_str());
+    }
+    pclose(p);
   }
 
   void start_link() {

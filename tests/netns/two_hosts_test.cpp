@@ -15,9 +15,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include "../cli_run.hpp"
-#include "hubot/learning/task_model.hpp"
 #include "hubot/testing/harness.hpp"
-#include "../recorded.hpp"
+#include "../trial_checks.hpp"
 #include "two_hosts.hpp"
 
 using ::testing::HasSubstr;
@@ -97,19 +96,11 @@ TEST_F(TwoHostsTest, ATrialAcrossTheLinkAnchorsThePathOnTheLandmarksThatCross) {
   EXPECT_EQ(v->stop(), 0) << v->output();
   const YAML::Node trial = YAML::LoadFile(report);
   EXPECT_TRUE(trial["completed"].as<bool>());
-  bool automated = false;
-  for (const auto& m : trial["modes"]) automated = automated || m["mode"].as<std::string>() == "AUTOMATED";
-  EXPECT_TRUE(automated) << "Hubot guided and moved the tools";
-
+  EXPECT_TRUE(was_automated(trial)) << "Hubot guided and moved the tools";
   // The path is the model's on the sites vision saw across the link.
-  const auto seen = recorded_path(rec);
-  const auto truth = hubot::learning::guiding_path(hubot::learning::load_task_model(*model_), {site2, site3});
-  ASSERT_EQ(seen[0].size(), truth.size());
-  double worst = 0;
-  for (std::size_t i = 0; i < truth.size(); ++i)
-    for (int a = 0; a < 2; ++a)
-      worst = std::max(worst, (seen[static_cast<std::size_t>(a)][i] - truth[i].x.segment<3>(a * hubot::learning::kArmDims)).norm());
-  EXPECT_LT(worst, 0.003) << "the path follows the sites seen on the vision host";
+  const PathError e = path_error(rec, *model_, site2, site3);
+  ASSERT_GT(e.points, 0u) << "a path of the model's length";
+  EXPECT_LT(e.worst, 0.003) << "the path follows the sites seen on the vision host";
 
   // What crossed: the landmarks (their latency from the vision host's write to the console's
   // recorder), the overlay images, and the link's bytes each way.
