@@ -45,7 +45,7 @@ endfunction()
 # COUNTS_ALLOCATIONS: the test replaces operator new with malloc, which GCC's
 # mismatched-new-delete check cannot follow.
 function(hubot_test name)
-  cmake_parse_arguments(ARG "COUNTS_ALLOCATIONS" "" "SOURCES;LIBS;DEPENDS;FIXTURES;DEFINES;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "COUNTS_ALLOCATIONS" "RESOURCE_LOCK" "SOURCES;LIBS;DEPENDS;FIXTURES;DEFINES;LABELS" ${ARGN})
   if(NOT ARG_SOURCES)
     set(ARG_SOURCES test/${name}.cpp)
   endif()
@@ -67,6 +67,9 @@ function(hubot_test name)
   endif()
   if(ARG_LABELS)
     list(APPEND props LABELS "${ARG_LABELS}")
+  endif()
+  if(ARG_RESOURCE_LOCK)  # tests that must not run at the same time as each other
+    list(APPEND props RESOURCE_LOCK "${ARG_RESOURCE_LOCK}")
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()

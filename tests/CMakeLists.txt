@@ -29,6 +29,7 @@ add_executable(hubot_test_link netns/link.cpp)
 target_link_libraries(hubot_test_link PRIVATE hubot_warnings)
 hubot_test(two_hosts_test SOURCES netns/two_hosts_test.cpp LIBS hubot_test_main hubot_bag hubot_learning yaml-cpp
            DEFINES HUBOT_TEST_LINK="$<TARGET_FILE:hubot_test_link>" LABELS netns
+           RESOURCE_LOCK two_hosts  # each is a whole rig in real time: one at a time on two cores
            DEPENDS hubot_test_link hubot_test_fixtures hubot_component_sim_camera hubot_component_vision
                    hubot_component_sim_operator hubot_component_sim_raven hubot_component_raven_bridge
                    hubot_component_arbiter hubot_component_learner hubot_component_haptic_renderer
