@@ -1076,6 +1076,10 @@ TEST(CliGraph, WhatWasSilentlyAcceptedOrVagueIsAClearError) {
 
 // The rig on two machines, as a user checks and starts it (the namespace tests run it).
 TEST(CliHosts, GraphCheckSaysWhatCrossesBetweenHostsAndAtWhatRate) {
+  for (const char* f : {"sim_peg_transfer.yaml", "sim_two_hosts.yaml"}) {
+    const auto r = run("graph check " + std::string(HUBOT_LAUNCH_CONFIGS) + "/" + f);
+    EXPECT_EQ(r.status, 0) << f << ": " << r.out;
+  }
   const auto rig = run("graph check " + std::string(HUBOT_LAUNCH_CONFIGS) + "/rig.yaml");
   ASSERT_EQ(rig.status, 0) << rig.out;
   EXPECT_THAT(rig.out, HasSubstr("console      192.168.50.1     6 components"));

@@ -210,8 +210,8 @@ TEST(GraphLoad, ShowsAsDot) {
 }
 
 TEST(GraphLoad, ShippedLaunchConfigsAreValid) {
-  for (const char* f : {"demo_motion.yaml", "raven_bridge.yaml", "sim_raven.yaml", "sim_peg_transfer.yaml",
-                        "sim_two_hosts.yaml", "rig.yaml"}) {
+  // (The rig's graphs, whose components this test does not build: CliHosts.GraphCheck...)
+  for (const char* f : {"demo_motion.yaml", "raven_bridge.yaml", "sim_raven.yaml"}) {
     const auto g = check_graph_file(std::string(HUBOT_LAUNCH_CONFIGS) + "/" + f, {}, catalog());
     EXPECT_TRUE(g.ok()) << f << ": " << (g.ok() ? "" : g.problems.front().str());
   }
