@@ -14,20 +14,33 @@
 
 namespace hubot::cli {
 
-std::optional<GraphArgs> parse_args(const std::vector<std::string>& raw) {
-  GraphArgs out;
+namespace {
+
+/// NAME=VALUE pairs of a repeatable option; nullopt (and a message naming `option`) when one is
+/// malformed or a name is given twice. `value_needed`: an empty value is malformed too.
+std::optional<std::map<std::string, std::string>> parse_pairs(const std::vector<std::string>& raw, const std::string& option,
+                                                              const std::string& form, bool value_needed) {
+  std::map<std::string, std::string> out;
   for (const auto& a : raw) {
     const auto eq = a.find('=');
-    if (eq == std::string::npos || eq == 0) {
-      std::cerr << "hubot: --arg '" << a << "' is not NAME=VALUE\n";
+    if (eq == std::string::npos || eq == 0 || (value_needed && eq + 1 == a.size())) {
+      std::cerr << "hubot: " << option << " '" << a << "' is not " << form << "\n";
       return std::nullopt;
     }
     if (!out.emplace(a.substr(0, eq), a.substr(eq + 1)).second) {
-      std::cerr << "hubot: --arg " << a.substr(0, eq) << " is given twice\n";
+      std::cerr << "hubot: " << option << " " << a.substr(0, eq) << " is given twice\n";
       return std::nullopt;
     }
   }
   return out;
+}
+
+}  // namespace
+
+std::optional<GraphArgs> parse_args(const std::vector<std::string>& raw) { return parse_pairs(raw, "--arg", "NAME=VALUE", false); }
+
+std::optional<std::map<std::string, std::string>> parse_host_addresses(const std::vector<std::string>& raw) {
+  return parse_pairs(raw, "--host-address", "NAME=ADDR", true);
 }
 
 namespace {

@@ -123,22 +123,6 @@ int run_children(const LaunchOptions& o, const std::set<std::string>& groups) {
 
 }  // namespace
 
-std::optional<std::map<std::string, std::string>> parse_host_addresses(const std::vector<std::string>& raw) {
-  std::map<std::string, std::string> out;
-  for (const auto& a : raw) {
-    const auto eq = a.find('=');
-    if (eq == std::string::npos || eq == 0 || eq + 1 == a.size()) {
-      std::cerr << "hubot: --host-address '" << a << "' is not NAME=ADDR\n";
-      return std::nullopt;
-    }
-    if (!out.emplace(a.substr(0, eq), a.substr(eq + 1)).second) {
-      std::cerr << "hubot: --host-address " << a.substr(0, eq) << " is given twice\n";
-      return std::nullopt;
-    }
-  }
-  return out;
-}
-
 int discovery_server(const DiscoveryServerOptions& o) {
   if (!local_addresses().count(o.address)) {
     std::cerr << "hubot: discovery server: this machine has no address " << o.address
