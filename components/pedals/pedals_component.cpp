@@ -56,7 +56,6 @@ class Pedals : public Component {
     // One descriptor watched for the component's life; the device comes and goes inside it.
     epoll_ = epoll_create1(EPOLL_CLOEXEC);
     if (epoll_ < 0) throw std::runtime_error(std::string("epoll: ") + std::strerror(errno));
-    open_device();
     ctx.on_readable(epoll_, [this] { read_events(); }, "device");
     ctx.timer(nanoseconds(static_cast<std::int64_t>(1e9 / ctx.param<double>("rate"))), [this] { publish(); }, "repeat");
     ctx.timer(milliseconds(5), [this] { settle(); }, "debounce");
@@ -69,7 +68,11 @@ class Pedals : public Component {
     if (epoll_ >= 0) close(epoll_);
   }
 
-  void on_start() override { publish(); }
+  /// The device opened once everything runs (opening it publishes its state).
+  void on_start() override {
+    open_device();
+    if (fd_ < 0) publish();  // missing: the safe state at once
+  }
 
  private:
   static constexpr const char* kNames[kCount] = {"takeover", "collaborate", "step_back", "engage"};

@@ -39,9 +39,12 @@ std::vector<Problem> set_host_addresses(CheckedGraph& cg, const std::map<std::st
   return problems;
 }
 
-// Measured on the two-host link (tcpdump on the test's link, sim_two_hosts.yaml): a sample of
-// 161 B goes as a 304 B UDP datagram (RTPS header, INFO_DST, INFO_TS, DATA), plus 42 B of UDP,
-// IP and Ethernet; a reliable writer adds a heartbeat of 112 B (+42) per sample.
+// From tcpdump on the test's link during a trial of sim_two_hosts.yaml: the three 1 kHz topics
+// crossing went as UDP datagrams of 304, 276 and 208 B for samples of about 161, 113 (plus the
+// reason's text) and 76 B — 130 to 165 B of RTPS header, INFO_DST, INFO_TS and DATA, taken here
+// as 143 — each with 42 B of UDP, IP and Ethernet; and a fourth 1 kHz stream of 112 B
+// datagrams, the reliable writer's heartbeats. Which datagram is which topic is read from the
+// sizes, not from a decode.
 constexpr double kSampleOverheadBytes = 143 + 42;
 constexpr double kHeartbeatBytes = 112 + 42;
 

@@ -354,7 +354,8 @@ ArbiterCommand Arbiter::cycle(double now_s) noexcept {
   }
   in.segment_end = segment_done_;
   in.tool_near = rok && tool_near();
-  in.alarm = !alarm_.empty() ? std::string_view(alarm_) : !pedals_lost(now_s).empty() ? pedals_lost(now_s) : site_lost(now_s);
+  const std::string_view pedals_gone = pedals_lost(now_s);
+  in.alarm = !alarm_.empty() ? std::string_view(alarm_) : !pedals_gone.empty() ? pedals_gone : site_lost(now_s);
   machine_.update(in);
   const Mode now_mode = machine_.mode();
   if (now_mode == Mode::kAutomated && (before != Mode::kAutomated || step_back_edge)) start_automated(now_s);

@@ -143,7 +143,7 @@ struct Crossing {
   bool reliable = false;
   double bytes_per_second() const { return hz * bytes; }
   /// On the wire, per reading host: each sample's RTPS, UDP, IP and Ethernet headers, and a
-  /// reliable writer's heartbeat per sample (measured on the two-host link, docs/deployment.md).
+  /// reliable writer's heartbeat per sample (read from tcpdump on the two-host link, docs/deployment.md).
   double wire_bytes_per_second() const;
 };
 /// Topics that cross between hosts, with the bandwidth the ports' declared rates imply.
