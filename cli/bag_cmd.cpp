@@ -25,7 +25,9 @@ namespace {
 /// `duration`, a shutdown it asks for, or Ctrl-C. Exit status: 0, 1 (a failure), 2 (it could
 /// not start: bad parameters or files).
 int run_alone(const std::string& command, const std::string& type, const YAML::Node& params, int domain,
-              std::optional<double> duration_s, const std::string& what) {
+              std::optional<double> duration_s, const std::string& what, const ToolSecurity& security) {
+  const auto secured = tool_security(security.keys, security.identity, domain);
+  if (!secured) return 2;
   YAML::Node graph;
   std::string name = command;
   std::replace(name.begin(), name.end(), ' ', '_');
@@ -48,6 +50,7 @@ int run_alone(const std::string& command, const std::string& type, const YAML::N
   try {
     ProcessOptions po{domain, ClockKind::kWall, "hubot-" + name, {}, "", "", ""};
     po.network = NetworkOptions::from_environment();  // ROS_DISCOVERY_SERVER: a server-discovered graph
+    po.security = *secured;
     Process p(po);
     p.add(checked.components.front());
     p.start();
@@ -104,7 +107,7 @@ int bag_record(const BagRecordOptions& o) {
   params["compression"] = o.compression;
   params["split_size"] = o.split_size_mb;
   params["split_duration"] = o.split_duration_s;
-  return run_alone("bag record", "recorder", params, o.domain, o.duration_s, "recording into " + o.output);
+  return run_alone("bag record", "recorder", params, o.domain, o.duration_s, "recording into " + o.output, o.security);
 }
 
 int bag_play(const BagPlayOptions& o) {
@@ -116,7 +119,7 @@ int bag_play(const BagPlayOptions& o) {
   params["loop"] = o.loop;
   params["topics"] = sequence(o.topics);
   params["remap"] = sequence(o.remap);
-  return run_alone("bag play", "player", params, o.domain, std::nullopt, "replaying " + o.file);
+  return run_alone("bag play", "player", params, o.domain, std::nullopt, "replaying " + o.file, o.security);
 }
 
 namespace {

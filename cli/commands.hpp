@@ -9,7 +9,12 @@
 #include <vector>
 
 #include "hubot/learning/demonstration.hpp"
+#include "hubot/runtime/dds.hpp"
 #include "hubot/runtime/graph.hpp"
+
+namespace hubot::security {
+struct Plan;
+}
 
 namespace hubot::cli {
 
@@ -29,7 +34,8 @@ struct LaunchOptions {
   std::vector<std::string> only;
   std::vector<std::string> except;
   std::optional<double> duration_s;
-  std::string process;  // run only this process group (set for child processes)
+  std::string process;  // run only this process group, HOST/PROCESS (set for child processes)
+  std::string security;  // the keys folder (DDS Security); empty: the graph's
 };
 int launch(const LaunchOptions& options);
 /// NAME=ADDR pairs of --host-address; nullopt (and a message) when one is malformed.
@@ -40,12 +46,20 @@ struct DiscoveryServerOptions {
   int port = 11811;
   int id = 0;
   int domain = 0;
+  std::string security;  // the keys folder: joins as identity "discovery"
 };
 int discovery_server(const DiscoveryServerOptions& o);
+
+/// A tool's DDS Security: `--security KEYS --identity NAME` (docs/security.md).
+struct ToolSecurity {
+  std::string keys;  ///< empty: $HUBOT_SECURITY_KEYS, else unsecured
+  std::string identity = "monitor";
+};
 
 struct TopicOptions {
   int domain = 0;
   double wait_s = 2.0;
+  ToolSecurity security;
 };
 int topic_list(const TopicOptions& o, bool show_types, bool verbose);
 int topic_echo(const TopicOptions& o, const std::string& topic, const std::string& type,
@@ -77,6 +91,7 @@ struct BagRecordOptions {
   double split_size_mb = 0, split_duration_s = 0;
   int domain = 0;
   bool overwrite = false;
+  ToolSecurity security;
 };
 int bag_record(const BagRecordOptions& o);
 int bag_info(const std::string& file);
@@ -88,6 +103,7 @@ struct BagPlayOptions {
   bool loop = false;
   std::vector<std::string> topics, remap;
   int domain = 0;
+  ToolSecurity security;
 };
 int bag_play(const BagPlayOptions& o);
 
@@ -111,6 +127,19 @@ int calibrate_stereo_cmd(const std::string& board, double square_mm, const std::
                          const std::string& out, bool overwrite);
 /// From a CSV of pairs (`pairs_csv`) or a recording (`recording`), one of them.
 int calibrate_hand_eye_cmd(const std::string& pairs_csv, const std::string& recording, const std::string& out, bool overwrite);
+
+/// DDS Security (docs/security.md): the identity of a graph's process, the identities of a
+/// graph and what each may do (`problems`: components whose topics cannot be named), the
+/// files of one identity, and their check before a participant uses them (false and a message).
+std::string identity_of(const std::string& host, const std::string& process);
+security::Plan security_plan(const CheckedGraph& g, std::vector<std::string>& problems);
+SecurityOptions security_options(const std::string& keys, const std::string& identity);
+bool verify_security(const std::string& keys, const std::string& identity, int domain);
+int security_init(const std::string& file, const GraphArgs& args, const std::string& keys, const std::string& ca, int days);
+/// A tool's identity `identity` in `keys` ($HUBOT_SECURITY_KEYS when empty): not enabled
+/// without keys; nullopt (and a message) when its files fail the check.
+std::optional<SecurityOptions> tool_security(const std::string& keys, const std::string& identity, int domain);
+int security_check(const std::string& file, const GraphArgs& args, const std::string& keys, int warn_days);
 
 /// Parses "k=v" strings; on a malformed one prints why and returns nullopt.
 std::optional<GraphArgs> parse_args(const std::vector<std::string>& raw);

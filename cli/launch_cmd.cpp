@@ -68,10 +68,11 @@ std::string join(const std::set<std::string>& s) {
   return out.empty() ? "none" : out;
 }
 
-int run_children(const LaunchOptions& o, const std::set<std::string>& groups) {
+int run_children(const LaunchOptions& o, const std::set<std::string>& groups, const std::string& keys) {
   std::vector<pid_t> children;
   for (const auto& g : groups) {
     std::vector<std::string> argv = {self_path(), "launch", o.file, "--process", g};
+    if (!keys.empty()) argv.insert(argv.end(), {"--security", keys});
     for (const auto& a : o.raw_args) {
       argv.push_back("--arg");
       argv.push_back(a);
@@ -132,9 +133,14 @@ int discovery_server(const DiscoveryServerOptions& o) {
   NetworkOptions n;
   n.serve = true;
   n.discovery_server = NetworkOptions::Server{o.address, o.port, o.id};
+  SecurityOptions security;
+  if (!o.security.empty()) {
+    if (!verify_security(o.security, "discovery", o.domain)) return 2;
+    security = security_options(o.security, "discovery");
+  }
   install_stop_signals();
   try {
-    DdsSession server(o.domain, "hubot discovery server " + std::to_string(o.id), false, n);
+    DdsSession server(o.domain, "hubot discovery server " + std::to_string(o.id), false, n, security);
     std::cerr << "hubot: discovery server " << o.id << " listening on " << o.address << ":" << o.port
               << " (domain " << o.domain << ")\n";
     while (!stop_signal().load()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -149,7 +155,7 @@ namespace {
 
 /// Runs this launch's one process group here.
 int run_here(const LaunchOptions& o, const CheckedGraph& g, const std::vector<const ResolvedComponent*>& selected,
-             const NetworkOptions& network) {
+             const NetworkOptions& network, const std::string& keys) {
   std::optional<std::chrono::nanoseconds> duration = g.graph.duration;
   if (o.duration_s) duration = std::chrono::nanoseconds(static_cast<std::int64_t>(*o.duration_s * 1e9));
   const bool sim = g.graph.clock == ClockKind::kSimulated;
@@ -160,6 +166,7 @@ int run_here(const LaunchOptions& o, const CheckedGraph& g, const std::vector<co
     ProcessOptions po{g.graph.domain, g.graph.clock, g.graph.name + "/" + group, graph_topics(g), o.file, g.graph.text,
                       g.graph.name};
     po.network = network;
+    if (!keys.empty()) po.security = security_options(keys, identity_of(selected.front()->entry->host, group));
     Process p(po);
     for (const auto* rc : selected) p.add(*rc);
     p.start();
@@ -219,8 +226,10 @@ int launch(const LaunchOptions& o) {
     if (!o.only.empty() && std::find(o.only.begin(), o.only.end(), e.full_name()) == o.only.end())
       continue;
     if (std::find(o.except.begin(), o.except.end(), e.full_name()) != o.except.end()) continue;
-    groups.insert(e.process);
-    if (!o.process.empty() && e.process != o.process) continue;
+    // A process per host and group: each is one identity of a secured graph.
+    const std::string group = e.host + "/" + e.process;
+    groups.insert(group);
+    if (!o.process.empty() && group != o.process && e.process != o.process) continue;
     selected.push_back(&rc);
   }
   for (const auto& h : g.graph.hosts) hosts.insert(h.name);
@@ -258,11 +267,33 @@ int launch(const LaunchOptions& o) {
     return 2;
   }
 
+  // DDS Security: every identity this launch will use is checked before anything starts;
+  // never an unsecured participant in its place.
+  const std::string keys = o.security.empty() ? g.graph.security.keys : o.security;
+  if (!keys.empty()) {
+    if (sim) {
+      std::cerr << o.file << ": a graph on the simulated clock is one closed process that no other participant reaches; "
+                << "DDS Security is for graphs on the wall clock\n";
+      return 2;
+    }
+    std::set<std::string> identities;
+    for (const auto* rc : selected) identities.insert(identity_of(rc->entry->host, rc->entry->process));
+    if (run_server) identities.insert("discovery");
+    for (const auto& id : identities)
+      if (!verify_security(keys, id, g.graph.domain)) {
+        std::cerr << "hubot: launch stopped before anything started; 'hubot security check " << o.file << " " << keys
+                  << "' checks the whole folder\n";
+        return 2;
+      }
+  }
+
   pid_t server = -1;
   if (run_server) {
     const auto& s = *network.discovery_server;
-    server = spawn({self_path(), "discovery", "server", "--address", s.address, "--port", std::to_string(s.port),
-                    "--id", std::to_string(s.id), "--domain", std::to_string(g.graph.domain)});
+    std::vector<std::string> argv = {self_path(), "discovery", "server", "--address", s.address, "--port", std::to_string(s.port),
+                                     "--id", std::to_string(s.id), "--domain", std::to_string(g.graph.domain)};
+    if (!keys.empty()) argv.insert(argv.end(), {"--security", keys});
+    server = spawn(argv);
     if (server < 0) {
       std::cerr << "hubot: cannot start the discovery server: " << std::strerror(errno) << "\n";
       return 1;
@@ -278,9 +309,9 @@ int launch(const LaunchOptions& o) {
            waitpid(server, nullptr, WNOHANG) == 0)
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
   } else if (o.process.empty() && groups.size() > 1) {
-    status = run_children(o, groups);
+    status = run_children(o, groups, keys);
   } else {
-    status = run_here(o, g, selected, network);
+    status = run_here(o, g, selected, network, keys);
   }
   if (server > 0) {
     kill(server, SIGTERM);

@@ -40,6 +40,15 @@ const CLI::Validator kDigits(
     },
     "N");
 
+/// --security KEYS and --identity NAME, for a tool (docs/security.md).
+void add_security(CLI::App* cmd, hubot::cli::ToolSecurity& s, const std::string& default_identity = "monitor") {
+  s.identity = default_identity;
+  if (const char* id = std::getenv("HUBOT_SECURITY_IDENTITY")) s.identity = id;
+  cmd->add_option("--security", s.keys, "DDS Security: the keys folder of 'hubot security init' (default $HUBOT_SECURITY_KEYS)");
+  cmd->add_option("--identity", s.identity, "the identity in the keys folder to join as (default $HUBOT_SECURITY_IDENTITY or " +
+                                                default_identity + ")");
+}
+
 int default_domain() {
   if (const char* d = std::getenv("HUBOT_DOMAIN")) return std::atoi(d);
   return 0;
@@ -103,7 +112,8 @@ int main(int argc, char** argv) {
   launch_cmd->add_option("--except", lo.except, "launch all but these components")->delimiter(',');
   auto* dur = launch_cmd->add_option("--duration", duration, "stop after this many seconds (graph clock)")
                   ->check(kSeconds);
-  launch_cmd->add_option("--process", lo.process, "run only this process group (used by launch itself)");
+  launch_cmd->add_option("--process", lo.process, "run only this process group, HOST/PROCESS (used by launch itself)");
+  launch_cmd->add_option("--security", lo.security, "DDS Security: the keys folder of 'hubot security init' (instead of the graph's security: keys)");
   launch_cmd->callback([&] {
     if (dur->count()) lo.duration_s = duration;
     auto a = parse_args(lo.raw_args);
@@ -131,7 +141,34 @@ int main(int argc, char** argv) {
   serve->add_option("--port", dso.port, "UDP port")->check(CLI::Range(1, 65535));
   serve->add_option("--id", dso.id, "server id (its GUID prefix, as 'fastdds discovery -i')")->check(CLI::Range(0, 255));
   serve->add_option("--domain", dso.domain, "DDS domain id (default $HUBOT_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  serve->add_option("--security", dso.security, "DDS Security: the keys folder; the server joins as identity 'discovery'");
   serve->callback([&] { status = discovery_server(dso); });
+
+  // security
+  auto* security = app.add_subcommand("security", "DDS Security: keys, governance and permissions from the graph");
+  security->require_subcommand(1);
+  std::string sec_graph, sec_keys, sec_ca;
+  std::vector<std::string> sec_args;
+  int sec_days = 365, sec_warn = 30;
+  auto* sec_init = security->add_subcommand("init", "Make or update the keys folder of a graph (idempotent)");
+  sec_init->add_option("GRAPH", sec_graph, "graph file")->required();
+  sec_init->add_option("-o,--output", sec_keys, "the keys folder")->required();
+  sec_init->add_option("--arg", sec_args, "graph argument NAME=VALUE (repeatable)");
+  sec_init->add_option("--ca", sec_ca, "an existing authority's folder (ca.cert.pem, ca.key.pem); default: the keys folder's own");
+  sec_init->add_option("--days", sec_days, "validity of new identity certificates [days]")->check(CLI::Range(1, 3650));
+  sec_init->callback([&] {
+    auto a = parse_args(sec_args);
+    status = a ? security_init(sec_graph, *a, sec_keys, sec_ca, sec_days) : 2;
+  });
+  auto* sec_check = security->add_subcommand("check", "Check a keys folder against a graph: expiry, permissions, file modes, governance");
+  sec_check->add_option("GRAPH", sec_graph, "graph file")->required();
+  sec_check->add_option("KEYS", sec_keys, "the keys folder")->required();
+  sec_check->add_option("--arg", sec_args, "graph argument NAME=VALUE (repeatable)");
+  sec_check->add_option("--warn-days", sec_warn, "warn of certificates expiring within this many days")->check(CLI::Range(0, 3650));
+  sec_check->callback([&] {
+    auto a = parse_args(sec_args);
+    status = a ? security_check(sec_graph, *a, sec_keys, sec_warn) : 2;
+  });
 
   // topic
   auto* topic = app.add_subcommand("topic", "Live topics on a DDS domain");
@@ -141,6 +178,7 @@ int main(int argc, char** argv) {
   auto add_domain = [&](CLI::App* cmd) {
     cmd->add_option("--domain", to.domain, "DDS domain id (default $HUBOT_DOMAIN or 0)")
         ->check(CLI::Range(0, 232));
+    add_security(cmd, to.security);
   };
   std::string topic_name, topic_type, yaml_text, qos_name = "auto";
   bool show_types = false, verbose = false;
@@ -264,6 +302,7 @@ int main(int argc, char** argv) {
   bag_rec->add_option("--split-size", bo.split_size_mb, "new file every N MB")->check(finite(0, 1e9, "MB", true));
   bag_rec->add_option("--split-duration", bo.split_duration_s, "new file every S seconds")->check(kSecondsOrZero);
   bag_rec->add_option("--domain", bo.domain, "DDS domain id (default $HUBOT_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  add_security(bag_rec, bo.security);
   bag_rec->callback([&] {
     if (rec_dur->count()) bo.duration_s = rec_duration;
     status = bag_record(bo);
@@ -288,6 +327,7 @@ int main(int argc, char** argv) {
   bag_play_cmd->add_option("--topics", po.topics, "replay only these topics");
   bag_play_cmd->add_option("--remap", po.remap, "publish a topic under another name: recorded:=new");
   bag_play_cmd->add_option("--domain", po.domain, "DDS domain id (default $HUBOT_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  add_security(bag_play_cmd, po.security);
   bag_play_cmd->callback([&] { status = bag_play(po); });
 
   auto* bag_export_cmd = bag->add_subcommand("export", "Write a recording as CSV: one file per topic, or a demonstration");

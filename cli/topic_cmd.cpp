@@ -71,6 +71,14 @@ QosProfile reader_qos_for(const DdsSession& s, const std::string& topic) {
   return q;
 }
 
+/// The tool's participant: through $ROS_DISCOVERY_SERVER when set, secured as --identity
+/// with --security; null (and a message) when its identity's files fail the check.
+std::unique_ptr<DdsSession> tool_session(const TopicOptions& o) {
+  const auto security = tool_security(o.security.keys, o.security.identity, o.domain);
+  if (!security) return nullptr;
+  return std::make_unique<DdsSession>(o.domain, "hubot-cli", false, NetworkOptions::from_environment(), *security);
+}
+
 struct Subscribed {
   std::unique_ptr<DdsSession> session;
   std::unique_ptr<DdsReader> reader;
@@ -82,7 +90,8 @@ struct Subscribed {
 std::optional<Subscribed> subscribe(const TopicOptions& o, const std::string& topic,
                                     std::string type, double discovery_s) {
   Subscribed s;
-  s.session = std::make_unique<DdsSession>(o.domain, "hubot-cli", false, NetworkOptions::from_environment());
+  s.session = tool_session(o);
+  if (!s.session) return std::nullopt;
   // Wait for a writer even when the type is given, so the reader's QoS can match it.
   const auto w = s.session->wait_for_writer(topic, seconds(discovery_s));
   if (type.empty()) {
@@ -125,7 +134,9 @@ void stamp_now(YAML::Node node) {
 }  // namespace
 
 int topic_list(const TopicOptions& o, bool show_types, bool verbose) {
-  DdsSession session(o.domain, "hubot-cli", false, NetworkOptions::from_environment());
+  const auto tool = tool_session(o);
+  if (!tool) return 2;
+  DdsSession& session = *tool;
   std::this_thread::sleep_for(seconds(o.wait_s));
   // Then until discovery settles: a participant whose first announcements this one missed is
   // heard again only at its next periodic announcement (3 s by default), and its endpoints come
@@ -279,7 +290,9 @@ int topic_pub(const TopicOptions& o, const std::string& topic, const std::string
     return 2;
   }
   QosProfile qos;
-  DdsSession session(o.domain, "hubot-cli", false, NetworkOptions::from_environment());
+  const auto tool = tool_session(o);
+  if (!tool) return 2;
+  DdsSession& session = *tool;
   if (qos_name == "auto") {
     // Strong enough for any reader: reliable, latched, and the tightest deadline asked for.
     qos.durability = QosProfile::Durability::kTransientLocal;

@@ -28,7 +28,20 @@ class Player : public Component {
         .param_double("tick", 0.001, "s", {1e-5, 1.0}, "how often due messages are published")
         .param_double("max_gap", 3600.0, "s", {0.001, 1e7},
                       "refuse a recording whose log time jumps (forward or back) by more than this between messages")
-        .param_bool("stop_at_end", true, "end the launch when the replay is over");
+        .param_bool("stop_at_end", true, "end the launch when the replay is over")
+        // For the permissions of a secured graph: the topics it publishes, when listed.
+        .writes_chosen_topics([](const ParamMap& p) -> std::optional<std::vector<std::string>> {
+          const auto& topics = std::get<std::vector<std::string>>(p.at("topics"));
+          if (topics.empty()) return std::nullopt;  // the whole recording: known only at run time
+          std::vector<std::string> out;
+          for (const auto& t : topics) {
+            std::string name = t;
+            for (const auto& r : std::get<std::vector<std::string>>(p.at("remap")))
+              if (const auto at = r.find(":="); at != std::string::npos && r.substr(0, at) == t) name = r.substr(at + 2);
+            out.push_back(name);
+          }
+          return out;
+        });
   }
 
   explicit Player(Context& ctx) : ctx_(ctx) {

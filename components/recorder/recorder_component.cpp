@@ -168,15 +168,26 @@ class Recorder : public Component {
       mine.qos.depth = depth_;
       mine.qos.deadline = std::chrono::nanoseconds(0);
       mine.qos.single_writer = false;
+      if (refused_.count(info.topic)) continue;
       Topic& t = topics_[info.topic];
       t.type = info.type;
       t.qos = info.qos;
       // Map nodes do not move: the callback keeps its topic's entry.
       Topic* entry = &t;
       const std::string name = info.topic;
-      t.subscription = ctx_.subscribe_raw(mine, [this, entry, name](std::span<const std::uint8_t> p, const SampleInfo& i) {
-        on_sample(name, *entry, p, i);
-      });
+      try {
+        t.subscription = ctx_.subscribe_raw(mine, [this, entry, name](std::span<const std::uint8_t> p, const SampleInfo& i) {
+          on_sample(name, *entry, p, i);
+        });
+      } catch (const std::runtime_error& e) {
+        // A secured graph: a topic outside the recorder's permissions (a tool's, seen by
+        // discovery) is refused by access control; said once, and the rest recorded.
+        ctx_.log().warn("not recording '{}': {}", info.topic, e.what());
+        ctx_.counter("topics not recorded (refused by access control)").add(1);
+        topics_.erase(info.topic);
+        refused_.insert(info.topic);
+        continue;
+      }
       ctx_.log().info("recording '{}' ({})", info.topic, info.type);
     }
   }
@@ -290,6 +301,7 @@ class Recorder : public Component {
   std::unique_ptr<bag::McapWriter> writer_;
   std::map<std::string, std::uint16_t> schemas_;
   std::map<std::string, Topic> topics_;
+  std::set<std::string> refused_;  // topics access control would not let it read
 };
 
 }  // namespace hubot::components

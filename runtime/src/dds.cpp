@@ -221,6 +221,7 @@ struct DdsSession::Impl : public fdds::DomainParticipantListener {
   };
   std::map<std::uint64_t, KnownWriter> writers;  // under discovery_mutex
   bool local_only = false;
+  std::string secured_as;  // the identity, when secured
   std::uint64_t writer_order = 0;
   std::mutex changed_mutex;  // held while the callback runs, so removing it waits for it
   std::function<void(const std::string&)> writers_changed;
@@ -442,6 +443,22 @@ void apply_discovery(fdds::DomainParticipantQos& pqos, const NetworkOptions& n) 
   d.m_DiscoveryServers.push_back(server);
 }
 
+/// The builtin plugins of DDS Security on `security`'s files.
+void apply_security(fdds::DomainParticipantQos& pqos, const SecurityOptions& s) {
+  if (!s.enabled()) return;
+  auto& p = pqos.properties().properties();
+  auto file = [](const std::string& path) { return "file://" + path; };
+  p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", file(s.ca_certificate));
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", file(s.certificate));
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", file(s.private_key));
+  p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", file(s.ca_certificate));
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", file(s.governance));
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", file(s.permissions));
+  p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 }  // namespace
 
 NetworkOptions NetworkOptions::from_environment() {
@@ -479,7 +496,7 @@ NetworkOptions NetworkOptions::from_environment() {
 }
 
 DdsSession::DdsSession(int domain, const std::string& participant_name, bool local_only,
-                       const NetworkOptions& network)
+                       const NetworkOptions& network, const SecurityOptions& security)
     : impl_(std::make_unique<Impl>()) {
   fdds::DomainParticipantQos pqos;
   pqos.name(participant_name);
@@ -498,8 +515,10 @@ DdsSession::DdsSession(int domain, const std::string& participant_name, bool loc
   if (!network.address.empty()) udp->interfaceWhiteList.push_back(network.address);
   pqos.transport().user_transports.push_back(udp);
   apply_discovery(pqos, network);
+  apply_security(pqos, security);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   impl_->local_only = local_only;
+  if (security.enabled()) impl_->secured_as = security.identity;
   impl_->participant = factory->create_participant(static_cast<fdds::DomainId_t>(domain), pqos, impl_.get(),
                                                    fdds::StatusMask::none());
   if (!impl_->participant) {
@@ -513,9 +532,14 @@ DdsSession::DdsSession(int domain, const std::string& participant_name, bool loc
       fallback.transport().user_transports.push_back(udp_only);
     }
     apply_discovery(fallback, network);
+    apply_security(fallback, security);
     impl_->participant = factory->create_participant(static_cast<fdds::DomainId_t>(domain), fallback, impl_.get(),
                                                      fdds::StatusMask::none());
   }
+  if (!impl_->participant && security.enabled())
+    throw std::runtime_error("cannot create a secured DDS participant on domain " + std::to_string(domain) +
+                             ": DDS Security refused the files of identity '" + security.identity + "' (" +
+                             security.permissions + " and its neighbours); 'hubot security check' says why");
   if (!impl_->participant)
     throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(domain));
   // A closed world (a graph on the simulated clock): its endpoints are only in a partition
@@ -559,6 +583,9 @@ std::shared_ptr<DdsWriter> DdsSession::create_writer(const std::string& topic,
   const std::string announced = std::string(kIdentityTag) + who;
   wqos.user_data().data_vec(std::vector<frtps::octet>(announced.begin(), announced.end()));
   fdds::DataWriter* w = impl_->publisher->create_datawriter(t, wqos, nullptr);
+  if (!w && !impl_->secured_as.empty())
+    throw std::runtime_error("access control refused a writer of topic '" + topic + "': identity '" +
+                             impl_->secured_as + "' may not publish it (its permissions.xml)");
   if (!w) throw std::runtime_error("cannot create a writer on topic '" + topic + "'");
   auto writer = std::make_shared<WriterImpl>(impl_->publisher, w, *impl_, topic);
   impl_->writer_seen(hash_guid(w->guid()), topic, who, true, true);
@@ -593,6 +620,9 @@ std::unique_ptr<DdsReader> DdsSession::create_reader(const std::string& topic,
   auto reader = std::make_unique<ReaderImpl>(impl_->subscriber, std::move(on_data), *impl_);
   fdds::DataReader* r = impl_->subscriber->create_datareader(t, rqos, reader.get(),
                                                              fdds::StatusMask::data_available());
+  if (!r && !impl_->secured_as.empty())
+    throw std::runtime_error("access control refused a reader of topic '" + topic + "': identity '" +
+                             impl_->secured_as + "' may not subscribe to it (its permissions.xml)");
   if (!r) throw std::runtime_error("cannot create a reader on topic '" + topic + "'");
   reader->attach(r);
   return reader;

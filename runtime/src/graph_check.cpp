@@ -46,6 +46,9 @@ void check(CheckedGraph& cg) {
     if (g.clock == ClockKind::kSimulated)
       problem(d.mark, "discovery: a graph on the simulated clock is one closed process: it has no discovery server");
   }
+  if (!g.security.keys.empty() && g.clock == ClockKind::kSimulated)
+    problem(g.security.mark, "security: a graph on the simulated clock is one closed process that no other participant "
+                             "reaches; DDS Security is for graphs on the wall clock");
 
   // Topics: writers and readers.
   std::map<std::string, std::vector<Endpoint>> writers, readers;

@@ -55,7 +55,7 @@ class Loader {
     }
     static const std::set<std::string> keys = {
         "graph", "description", "domain", "clock", "duration", "default_host", "hosts",
-        "discovery", "args", "qos_profiles", "qos_overrides", "external", "teleoperation", "components"};
+        "discovery", "security", "args", "qos_profiles", "qos_overrides", "external", "teleoperation", "components"};
     for (const auto& kv : root) {
       const auto key = kv.first.as<std::string>();
       if (!keys.count(key))
@@ -112,12 +112,13 @@ class Loader {
       }
       graph_.default_host = scalar(root["default_host"], "local");
     }
-    for (const char* key : {"hosts", "discovery"})
+    for (const char* key : {"hosts", "discovery", "security"})
       if (root[key] && !top)
         problem(mark_of(root[key], file), std::string("'") + key + "' is the whole rig's: it goes in the graph file itself, not in an include");
     if (top) {
       hosts(root["hosts"]);
       discovery(root["discovery"]);
+      security(root["security"]);
     }
 
     if (const auto profiles = root["qos_profiles"]) {
@@ -354,6 +355,17 @@ class Loader {
         problem(mark_of(n["external"], file_), "discovery: 'external' must be true or false, got '" + s + "'");
       d.external = s == "true";
     }
+  }
+
+  void security(const YAML::Node& n) {
+    if (!n) return;
+    if (!n.IsMap()) {
+      problem(mark_of(n, file_), "'security' is a map: keys (the folder 'hubot security init' wrote)");
+      return;
+    }
+    check_keys(n, {"keys"}, "'security'");
+    graph_.security.mark = mark_of(n, file_);
+    graph_.security.keys = scalar(n["keys"], "");  // empty (an argument left empty): not secured
   }
 
   void check_keys(const YAML::Node& c, const std::set<std::string>& keys, const std::string& what) {

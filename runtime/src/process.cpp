@@ -31,7 +31,8 @@ std::vector<TopicInfo> graph_topics(const CheckedGraph& g) {
 Process::Process(const ProcessOptions& options) : impl_(std::make_unique<Impl>()) {
   impl_->options = options;
   impl_->session = std::make_unique<DdsSession>(options.domain, options.name,
-                                                options.clock == ClockKind::kSimulated, options.network);
+                                                options.clock == ClockKind::kSimulated, options.network,
+                                                options.security);
   Impl* impl = impl_.get();
   impl_->session->on_writers_changed([impl](const std::string& topic) { impl->writers_changed(topic); });
 }

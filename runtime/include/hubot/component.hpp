@@ -103,6 +103,10 @@ struct ComponentSpec {
   /// A component that reads graph topics its parameters choose, beyond its ports (the
   /// recorder): which ones, for the bandwidth across hosts. Empty: its ports only.
   std::function<bool(const ParamMap&, const std::string& topic)> reads_topics;
+  /// A component that writes topics its parameters choose, beyond its ports (the player):
+  /// which ones, for the permissions of a secured graph; nullopt when only the run knows
+  /// (every topic of a recording).
+  std::function<std::optional<std::vector<std::string>>(const ParamMap&)> writes_topics;
 
   ComponentSpec(std::string type_name, std::string what)
       : type(std::move(type_name)), description(std::move(what)) {}
@@ -150,6 +154,10 @@ struct ComponentSpec {
   ComponentSpec& teleoperation_geometry();
   ComponentSpec& reads_chosen_topics(std::function<bool(const ParamMap&, const std::string& topic)> f) {
     reads_topics = std::move(f);
+    return *this;
+  }
+  ComponentSpec& writes_chosen_topics(std::function<std::optional<std::vector<std::string>>(const ParamMap&)> f) {
+    writes_topics = std::move(f);
     return *this;
   }
   ComponentSpec& run_on_own_thread(ThreadPriority p = ThreadPriority::kNormal) {

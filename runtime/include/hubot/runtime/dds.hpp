@@ -79,12 +79,25 @@ struct NetworkOptions {
   static NetworkOptions from_environment();
 };
 
+/// DDS Security for a participant (docs/security.md): the files of one identity, as
+/// `hubot security init` writes them. Empty: an unsecured participant.
+struct SecurityOptions {
+  std::string identity;        ///< its name ("console.control"), for messages
+  std::string ca_certificate;  ///< the identity and permissions authority
+  std::string certificate, private_key;
+  std::string governance, permissions;  ///< signed (.p7s)
+  bool enabled() const { return !certificate.empty(); }
+};
+
 class DdsSession {
  public:
   /// `local_only`: its endpoints match only each other (a graph on the simulated clock is a
   /// closed world: another process on the domain neither reaches it nor hears it).
+  /// With `security` enabled the participant authenticates, is access-controlled and
+  /// encrypts; if Fast DDS refuses its files the constructor throws, never falling back to
+  /// an unsecured participant.
   DdsSession(int domain, const std::string& participant_name, bool local_only = false,
-             const NetworkOptions& network = {});
+             const NetworkOptions& network = {}, const SecurityOptions& security = {});
   ~DdsSession();
   DdsSession(const DdsSession&) = delete;
   DdsSession& operator=(const DdsSession&) = delete;

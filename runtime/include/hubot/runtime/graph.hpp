@@ -71,6 +71,12 @@ struct DiscoverySpec {
   Mark mark;
 };
 
+/// DDS Security for the graph's participants (`security:`, docs/security.md).
+struct SecuritySpec {
+  std::string keys;  ///< the keys folder of `hubot security init`; empty: not secured
+  Mark mark;
+};
+
 struct Graph {
   std::string name;
   std::string file;
@@ -81,6 +87,7 @@ struct Graph {
   std::string default_host = "local";
   std::vector<HostEntry> hosts;  ///< empty: the graph names no machines
   DiscoverySpec discovery;
+  SecuritySpec security;
   std::map<std::string, QosProfile> profiles;  ///< built-in and graph-defined
   std::vector<ComponentEntry::Setting> qos_overrides;  ///< key: topic
   std::vector<ComponentEntry::Setting> external;       ///< key: topic

@@ -33,6 +33,8 @@ struct ProcessOptions {
   std::string graph_name;
   /// This host's address and the graph's discovery (dds.hpp).
   NetworkOptions network{};
+  /// DDS Security: the process's identity (dds.hpp); not enabled: unsecured.
+  SecurityOptions security{};
 };
 
 /// The identity a component's writers announce, and the one a reader of a single-writer topic
