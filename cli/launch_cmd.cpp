@@ -109,8 +109,9 @@ int run_children(const LaunchOptions& o, const std::set<std::string>& groups, co
       --alive;
       const int code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
       worst = std::max(worst, code);
-      if (code != 0 && !forwarded) {
-        // All or nothing: one group failing ends the others.
+      if (!forwarded) {
+        // All or nothing: one group ending ends the others, whether it failed or the graph is
+        // done (a component asked to stop: the trial is over, the replay ended).
         for (pid_t c : children)
           if (c > 0) kill(c, SIGTERM);
         forwarded = true;
@@ -170,7 +171,9 @@ int run_here(const LaunchOptions& o, const CheckedGraph& g, const std::vector<co
     Process p(po);
     for (const auto* rc : selected) p.add(*rc);
     p.start();
-    std::cerr << "hubot: graph '" << g.graph.name << "' process '" << group << "': "
+    const std::string& host = selected.front()->entry->host;
+    const std::string where = g.graph.hosts.empty() ? std::string() : " on host '" + host + "'";
+    std::cerr << "hubot: graph '" << g.graph.name << "' process '" << group << "'" << where << ": "
               << selected.size() << " components running on the " << (sim ? "simulated" : "wall")
               << " clock\n";
     const auto t0 = p.now();
@@ -179,7 +182,7 @@ int run_here(const LaunchOptions& o, const CheckedGraph& g, const std::vector<co
     const double graph_s = std::chrono::duration<double>(p.now() - t0).count();
     const double wall_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-    std::cout << "launch summary: graph '" << g.graph.name << "', process '" << group << "', "
+    std::cout << "launch summary: graph '" << g.graph.name << "', process '" << group << "'" << where << ", "
               << (sim ? "simulated" : "wall") << " clock, " << graph_s << " s graph time, "
               << wall_s << " s wall time"
               << (p.stop_reason().empty() ? std::string() : "; stopped by " + p.stop_reason())
@@ -276,6 +279,12 @@ int launch(const LaunchOptions& o) {
                 << "DDS Security is for graphs on the wall clock\n";
       return 2;
     }
+    if (network.discovery_server)
+      if (const auto why = secure_discovery_server_unsupported(); !why.empty()) {
+        std::cerr << o.file << ": " << why << "; this graph's discovery server is host '" << g.graph.discovery.server_host
+                  << "'\n";
+        return 2;
+      }
     std::set<std::string> identities;
     for (const auto* rc : selected) identities.insert(identity_of(rc->entry->host, rc->entry->process));
     if (run_server) identities.insert("discovery");

@@ -49,7 +49,7 @@ security::Plan security_plan(const CheckedGraph& g, std::vector<std::string>& pr
 
 SecurityOptions security_options(const std::string& keys, const std::string& identity) {
   const auto f = security::identity_files(keys, identity);
-  return {identity, f.ca_certificate, f.certificate, f.private_key, f.governance, f.permissions};
+  return {identity, f.ca_certificate, f.certificate, f.private_key, f.governance, f.permissions, ""};
 }
 
 bool verify_security(const std::string& keys, const std::string& identity, int domain) {
@@ -78,6 +78,10 @@ std::optional<CheckedGraph> wall_clock_graph(const std::string& file, const Grap
   CheckedGraph g = check_graph_file(file, args, Catalog::load());
   for (const auto& p : g.problems) std::cerr << p.str() << "\n";
   if (!g.ok()) return std::nullopt;
+  if (!g.graph.discovery.server_host.empty())
+    if (const auto why = secure_discovery_server_unsupported(); !why.empty())
+      std::cerr << file << ": warning: " << why << "; this graph names discovery server '" << g.graph.discovery.server_host
+                << "', so its secured launch will be refused\n";
   if (g.graph.clock == ClockKind::kSimulated) {
     std::cerr << file << ": the graph is on the simulated clock, a closed process no other participant reaches; "
               << "secure the wall-clock graph (e.g. --arg CLOCK=wall)\n";

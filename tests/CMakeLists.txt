@@ -45,3 +45,10 @@ add_executable(hubot_cyclone_listener netns/cyclone_listener.c)
 target_link_libraries(hubot_cyclone_listener PRIVATE hubot_cyclone_types CycloneDDS::ddsc)
 add_dependencies(two_hosts_test hubot_cyclone_listener)
 target_compile_definitions(two_hosts_test PRIVATE HUBOT_CYCLONE_LISTENER="$<TARGET_FILE:hubot_cyclone_listener>")
+
+# DDS Security on the simulated rig: keys from the graph, intruders refused by Fast DDS itself.
+hubot_test(security_test SOURCES security_test.cpp LIBS hubot_test_main hubot_security yaml-cpp
+           RESOURCE_LOCK two_hosts  # a whole rig in real time
+           DEPENDS hubot_test_fixtures hubot_component_sim_camera hubot_component_vision hubot_component_sim_operator
+                   hubot_component_sim_raven hubot_component_raven_bridge hubot_component_arbiter hubot_component_learner
+                   hubot_component_haptic_renderer hubot_component_recorder)

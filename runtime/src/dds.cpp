@@ -30,6 +30,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/common/SerializedPayload.h>
+#include <fastrtps/config.h>
 #include <fastrtps/utils/IPLocator.h>
 
 #include <arpa/inet.h>
@@ -453,13 +454,21 @@ void apply_security(fdds::DomainParticipantQos& pqos, const SecurityOptions& s) 
   p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", file(s.certificate));
   p.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", file(s.private_key));
   p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
-  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", file(s.ca_certificate));
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca",
+                 file(s.permissions_ca.empty() ? s.ca_certificate : s.permissions_ca));
   p.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", file(s.governance));
   p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", file(s.permissions));
   p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
 }
 
 }  // namespace
+
+std::string secure_discovery_server_unsupported() {
+  if (FASTRTPS_VERSION_MAJOR > 2 || (FASTRTPS_VERSION_MAJOR == 2 && FASTRTPS_VERSION_MINOR >= 10)) return {};
+  return "Fast DDS " + std::to_string(FASTRTPS_VERSION_MAJOR) + "." + std::to_string(FASTRTPS_VERSION_MINOR) +
+         " cannot secure discovery through a discovery server (that came with Fast DDS 2.10): a secured graph "
+         "discovers by multicast (no discovery server)";
+}
 
 NetworkOptions NetworkOptions::from_environment() {
   NetworkOptions n;
@@ -514,6 +523,8 @@ DdsSession::DdsSession(int domain, const std::string& participant_name, bool loc
   udp->receiveBufferSize = 4 * 1024 * 1024;
   if (!network.address.empty()) udp->interfaceWhiteList.push_back(network.address);
   pqos.transport().user_transports.push_back(udp);
+  if (security.enabled() && network.discovery_server)
+    if (const auto why = secure_discovery_server_unsupported(); !why.empty()) throw std::runtime_error(why);
   apply_discovery(pqos, network);
   apply_security(pqos, security);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
@@ -569,6 +580,8 @@ DdsSession::~DdsSession() {
     fdds::DomainParticipantFactory::get_instance()->delete_participant(impl_->participant);
   }
 }
+
+std::uint64_t DdsSession::participant_id() const { return hash_prefix(impl_->participant->guid().guidPrefix); }
 
 int DdsSession::domain() const { return static_cast<int>(impl_->participant->get_domain_id()); }
 

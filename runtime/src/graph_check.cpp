@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "graph_steps.hpp"
+#include "hubot/runtime/dds.hpp"
 
 namespace hubot::graph_steps {
 
@@ -46,6 +47,9 @@ void check(CheckedGraph& cg) {
     if (g.clock == ClockKind::kSimulated)
       problem(d.mark, "discovery: a graph on the simulated clock is one closed process: it has no discovery server");
   }
+  if (!g.security.keys.empty() && !g.discovery.server_host.empty())
+    if (const auto why = secure_discovery_server_unsupported(); !why.empty())
+      problem(g.security.mark, "security: " + why + "; this graph names discovery server '" + g.discovery.server_host + "'");
   if (!g.security.keys.empty() && g.clock == ClockKind::kSimulated)
     problem(g.security.mark, "security: a graph on the simulated clock is one closed process that no other participant "
                              "reaches; DDS Security is for graphs on the wall clock");

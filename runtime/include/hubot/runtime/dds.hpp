@@ -83,11 +83,16 @@ struct NetworkOptions {
 /// `hubot security init` writes them. Empty: an unsecured participant.
 struct SecurityOptions {
   std::string identity;        ///< its name ("console.control"), for messages
-  std::string ca_certificate;  ///< the identity and permissions authority
+  std::string ca_certificate;  ///< the identity authority (and the permissions', unless given)
   std::string certificate, private_key;
   std::string governance, permissions;  ///< signed (.p7s)
+  std::string permissions_ca;  ///< the authority that signs the documents; empty: ca_certificate
   bool enabled() const { return !certificate.empty(); }
 };
+
+/// Why this build's Fast DDS cannot secure discovery through a discovery server (empty if it
+/// can): secure discovery servers came with Fast DDS 2.10; 2.9 asserts, or its clients never meet.
+std::string secure_discovery_server_unsupported();
 
 class DdsSession {
  public:
@@ -103,6 +108,8 @@ class DdsSession {
   DdsSession& operator=(const DdsSession&) = delete;
 
   int domain() const;
+  /// This participant, as DiscoveredEndpoint::participant names it.
+  std::uint64_t participant_id() const;
 
   /// Type names need not be registered types for raw use; typed use needs the registry.
   /// `identity` is announced with the writer (its DDS user data); empty: the participant's name.
@@ -112,7 +119,7 @@ class DdsSession {
   std::unique_ptr<DdsReader> create_reader(const std::string& topic, const std::string& type,
                                            const QosProfile& qos, std::function<void()> on_data);
 
-  /// Endpoints of other participants seen so far.
+  /// Endpoints seen so far (Fast DDS reports this participant's own too: see participant_id()).
   std::vector<DiscoveredEndpoint> discovered() const;
   /// Waits up to `timeout` for a writer on `topic`; returns its endpoint.
   std::optional<DiscoveredEndpoint> wait_for_writer(const std::string& topic,
