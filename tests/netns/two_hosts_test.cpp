@@ -121,6 +121,31 @@ TEST_F(TwoHostsTest, ATrialAcrossTheLinkAnchorsThePathOnTheLandmarksThatCross) {
   EXPECT_GT(after.bytes[1] - before.bytes[1], 1000000u) << "the overlay images crossed";
 }
 
+TEST_F(TwoHostsTest, SecuredTheRigRunsAcrossTheLinkAndAToolOnTheLinkWithoutKeysHearsNothing) {
+  // DDS Security (hubot security init): both hosts authenticate, their traffic across the link
+  // is encrypted, and a participant without credentials on the vision host's side hears nothing.
+  const std::string keys = temp_path("_keys");
+  const Result init = run("security init " + kGraph + " --arg HUBOT_DOMAIN=" + std::to_string(domain_) + " -o " + keys);
+  ASSERT_EQ(init.status, 0) << init.out;
+  auto v = vision(" --security " + keys);
+  const std::string rec = temp_path(".mcap"), report = temp_path("_report.yaml");
+  Background console(console_args(" --security " + keys + " --arg record=" + rec + " --arg report=" + report), hosts_->on(0));
+  std::this_thread::sleep_for(5s);
+  const std::string d = " --domain " + std::to_string(domain_);
+  const Result outsider = run("topic echo robot/measured_cp --type hubot::msg::RobotState --count 1 --timeout 4" + d, hosts_->on(1));
+  EXPECT_THAT(outsider.out, HasSubstr("received 0 of 1 samples")) << outsider.out;
+  const Result monitor = run("topic echo robot/measured_cp --count 1 --timeout 5 --security " + keys + d, hosts_->on(1));
+  EXPECT_EQ(monitor.status, 0) << monitor.out;
+  EXPECT_THAT(monitor.out, HasSubstr("frame_id: raven_base")) << "the monitor identity hears the console across the link";
+  ASSERT_EQ(console.wait(), 0) << console.output() << "\nvision host:\n" << v->output();
+  EXPECT_EQ(v->stop(), 0) << v->output();
+  const YAML::Node trial = YAML::LoadFile(report);
+  EXPECT_TRUE(trial["completed"].as<bool>());
+  EXPECT_TRUE(was_automated(trial)) << "the path came from the landmarks that crossed";
+  const auto lm = recorded(rec, {"vision/landmarks"})["vision/landmarks"];
+  EXPECT_GT(lm.size(), 150u) << "landmarks crossed the link, encrypted";
+}
+
 TEST_F(TwoHostsTest, ThroughTheDiscoveryServerALateHostAndARestartedOneJoinTheRunningGraph) {
   // The console starts alone (and runs the discovery server); vision joins 4 s later.
   const std::string rec = temp_path(".mcap"), report = temp_path("_report.yaml");
