@@ -4,7 +4,7 @@ hubot_add_component_variants(SOURCE bench_components.cpp DEFINE HUBOT_BENCH_COMP
   DIR ${HUBOT_BENCH_COMPONENT_DIR} VARIANTS 1:bench_source 2:bench_sink)
 
 add_executable(hubot_latency_bench latency_bench.cpp)
-target_link_libraries(hubot_latency_bench PRIVATE hubot::runtime fastrtps hubot_warnings)
+target_link_libraries(hubot_latency_bench PRIVATE hubot::runtime hubot_security fastrtps hubot_warnings)
 target_compile_definitions(hubot_latency_bench PRIVATE
   HUBOT_BENCH_COMPONENT_DIR="${HUBOT_BENCH_COMPONENT_DIR}")
 add_dependencies(hubot_latency_bench hubot_component_bench_source hubot_component_bench_sink)
@@ -31,7 +31,7 @@ target_link_libraries(hubot_raven_link_bench PRIVATE hubot::runtime hubot_raven 
 add_dependencies(hubot_raven_link_bench hubot_component_sim_raven hubot_component_raven_bridge)
 
 add_executable(hubot_execution_chain_bench execution_chain_bench.cpp)
-target_link_libraries(hubot_execution_chain_bench PRIVATE hubot::runtime fastrtps hubot_warnings)
+target_link_libraries(hubot_execution_chain_bench PRIVATE hubot::runtime hubot_security fastrtps hubot_warnings)
 target_compile_definitions(hubot_execution_chain_bench PRIVATE HUBOT_BIN="$<TARGET_FILE:hubot>"
   HUBOT_LAUNCH_CONFIGS="${PROJECT_SOURCE_DIR}/launch_configs")
 add_dependencies(hubot_execution_chain_bench hubot hubot_component_arbiter hubot_component_haptic_renderer

@@ -16,7 +16,10 @@
 // The rig's simulated endoscope and vision are left out unless --camera (they render and track
 // 30 stereo pairs a second on the same two cores: what they cost the chain is the difference).
 //
-//   hubot_execution_chain_bench [--duration S] [--domain D] [--camera]   (default 60 s, domain 57)
+//   hubot_execution_chain_bench [--duration S] [--domain D] [--camera] [--compare-security]   (default 60 s, domain 57)
+//
+// --compare-security: then the same rig secured (hubot security init; this process as the monitor
+// identity), and the ratios secured / not secured.
 #include <pthread.h>
 #include <sched.h>
 #include <signal.h>
@@ -41,6 +44,7 @@
 
 #include "hubot/qos.hpp"
 #include "hubot/runtime/dds.hpp"
+#include "hubot/security/keystore.hpp"
 
 namespace {
 
@@ -107,45 +111,28 @@ struct RawLoop {
   }
 };
 
-}  // namespace
+/// What one run of the chain gives, for the comparison of --compare-security.
+struct ChainFigures {
+  double p50[4] = {}, p99[4] = {};
+  double rig_p50 = 0, rig_p99 = 0;  ///< the renderer's "robot state to force"
+  int code = -1;
+};
 
-int main(int argc, char** argv) {
-  double seconds = 60;
-  bool camera = false;
-  int domain = 57;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--duration" && i + 1 < argc)
-      seconds = std::atof(argv[++i]);
-    else if (a == "--domain" && i + 1 < argc)
-      domain = std::atoi(argv[++i]);
-    else if (a == "--camera")
-      camera = true;
-    else {
-      std::fprintf(stderr, "usage: hubot_execution_chain_bench [--duration S] [--domain D] [--camera]\n");
-      return 2;
-    }
-  }
-  if (!(seconds > 0) || domain < 0 || domain > 232) {
-    std::fprintf(stderr, "hubot_execution_chain_bench: --duration must be positive and --domain in 0..232\n");
-    return 2;
-  }
+/// Runs the rig for `seconds` on `domain` (secured with the keys in `keys` if not empty) and
+/// prints its figures.
+ChainFigures run_chain(const std::string& d, double seconds, int domain, bool camera, const std::string& keys) {
   const std::string hubot = HUBOT_BIN;
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("hubot_chain_" + std::to_string(getpid()));
-  std::filesystem::create_directories(dir);
-  const std::string d = dir.string();
-  if (sh(hubot + " demo generate --count 6 --seed 1 -o " + d + "/demos > /dev/null") != 0 ||
-      sh(hubot + " learn " + d + "/demos/*.csv -o " + d + "/task.yaml > /dev/null 2>&1") != 0) {
-    std::fprintf(stderr, "hubot_execution_chain_bench: learning the task model failed\n");
-    return 1;
+  hubot::SecurityOptions security;
+  if (!keys.empty()) {
+    const auto f = hubot::security::identity_files(keys, "monitor");
+    security = {"monitor", f.ca_certificate, f.certificate, f.private_key, f.governance, f.permissions, ""};
   }
-
   Series state{"robot state (1 DDS hop, reference)", {}, {}}, command{"robot state -> command", {}, {}},
       arbiter{"robot state -> arbiter state", {}, {}}, force{"robot state -> haptic force", {}, {}};
   std::vector<double> intervals;
   std::int64_t last_command = 0;
   std::mutex interval_mutex;
-  hubot::DdsSession session(domain, "chain-bench");
+  hubot::DdsSession session(domain, "chain-bench", false, {}, security);
   const auto& profiles = hubot::builtin_qos_profiles();
   auto listen = [&]<class T>(const char* topic, const char* type, const char* qos, Series& s, bool is_command) {
     auto reader = std::make_shared<std::unique_ptr<hubot::DdsReader>>();
@@ -169,10 +156,11 @@ int main(int argc, char** argv) {
   auto r3 = listen.operator()<hubot::msg::ArbiterState>("arbiter/state", "hubot::msg::ArbiterState", "sensor", arbiter, false);
   auto r4 = listen.operator()<hubot::msg::HapticForce>("masters/servo_cf", "hubot::msg::HapticForce", "command", force, false);
 
-  const std::string log = d + "/launch.log";
+  const std::string log = d + (keys.empty() ? "/launch.log" : "/launch_secured.log");
   const std::string launch = "HUBOT_DOMAIN=" + std::to_string(domain) + " CLOCK=wall exec " + hubot +
                              " launch " HUBOT_LAUNCH_CONFIGS "/sim_peg_transfer.yaml --arg model=" + d + "/task.yaml --arg record=" + d +
-                             "/chain.mcap --arg stop_when_done=false --arg camera=" + (camera ? "true" : "false") + " --duration " + std::to_string(seconds + 2) + " > " + log +
+                             "/chain.mcap --arg stop_when_done=false --arg camera=" + (camera ? "true" : "false") + " --duration " + std::to_string(seconds + 2) +
+                             (keys.empty() ? std::string() : " --security " + keys) + " > " + log +
                              " 2>&1";
   RawLoop raw;
   std::thread raw_thread([&raw] { raw.run(); });
@@ -203,8 +191,17 @@ int main(int argc, char** argv) {
   r3->reset();
   r4->reset();
   const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::printf("1 kHz execution chain on the wall clock, %.0f s (the simulated rig with the recorder; launch exit %d)\n",
-              seconds, code);
+  std::printf("1 kHz execution chain on the wall clock, %.0f s (the simulated rig with the recorder%s; launch exit %d)\n",
+              seconds, keys.empty() ? "" : ", secured: DDS Security", code);
+  ChainFigures figures;
+  figures.code = code;
+  {
+    int k = 0;
+    for (Series* s : {&state, &command, &arbiter, &force}) {
+      figures.p50[k] = q(s->us, 0.5);
+      figures.p99[k++] = q(s->us, 0.99);
+    }
+  }
   std::printf("%-38s %9s %9s %9s %9s %9s\n", "latency from the robot state [us]", "samples", "p50", "p99", "max", "vs hop p99");
   const double hop99 = q(state.us, 0.99);
   for (Series* s : {&state, &command, &arbiter, &force})
@@ -223,8 +220,10 @@ int main(int argc, char** argv) {
   std::ifstream summary(log);
   std::string line, timer_owner;
   while (std::getline(summary, line)) {
-    if (line.find("robot state to force") != std::string::npos)
+    if (line.find("robot state to force") != std::string::npos) {
       std::printf("in the rig (renderer): %s\n", line.c_str() + line.find_first_not_of(' '));
+      std::sscanf(line.c_str() + line.find("p50"), "p50 %lf us  p99 %lf", &figures.rig_p50, &figures.rig_p99);
+    }
     if (line.find("[own thread") != std::string::npos || line.find("callbacks ") != std::string::npos)
       timer_owner = line.substr(0, line.find(' '));
     if (line.find("period 1.000 ms") != std::string::npos) {
@@ -242,5 +241,63 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(raw.ticks), q(raw.lateness, 0.5), q(raw.lateness, 0.99),
               raw.lateness.empty() ? 0.0 : *std::max_element(raw.lateness.begin(), raw.lateness.end()));
   std::printf("launch output: %s\n", log.c_str());
-  return code == 0 ? 0 : 1;
+  return figures;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  double seconds = 60;
+  bool camera = false, compare_security = false;
+  int domain = 57;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--duration" && i + 1 < argc)
+      seconds = std::atof(argv[++i]);
+    else if (a == "--domain" && i + 1 < argc)
+      domain = std::atoi(argv[++i]);
+    else if (a == "--camera")
+      camera = true;
+    else if (a == "--compare-security")
+      compare_security = true;
+    else {
+      std::fprintf(stderr, "usage: hubot_execution_chain_bench [--duration S] [--domain D] [--camera] [--compare-security]\n");
+      return 2;
+    }
+  }
+  if (!(seconds > 0) || domain < 0 || domain > 232) {
+    std::fprintf(stderr, "hubot_execution_chain_bench: --duration must be positive and --domain in 0..232\n");
+    return 2;
+  }
+  const std::string hubot = HUBOT_BIN;
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("hubot_chain_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string d = dir.string();
+  if (sh(hubot + " demo generate --count 6 --seed 1 -o " + d + "/demos > /dev/null") != 0 ||
+      sh(hubot + " learn " + d + "/demos/*.csv -o " + d + "/task.yaml > /dev/null 2>&1") != 0) {
+    std::fprintf(stderr, "hubot_execution_chain_bench: learning the task model failed\n");
+    return 1;
+  }
+  const ChainFigures plain = run_chain(d, seconds, domain, camera, "");
+  if (!compare_security) return plain.code == 0 ? 0 : 1;
+  // The same rig secured (hubot security init: its processes and this one authenticated, every
+  // topic encrypted), right after, on the next domain.
+  const std::string keys = d + "/keys";
+  if (sh(hubot + " security init " HUBOT_LAUNCH_CONFIGS "/sim_peg_transfer.yaml --arg CLOCK=wall --arg HUBOT_DOMAIN=" +
+         std::to_string(domain + 1) + " --arg camera=" + (camera ? "true" : "false") + " -o " + keys + " > /dev/null") != 0) {
+    std::fprintf(stderr, "hubot_execution_chain_bench: hubot security init failed\n");
+    return 1;
+  }
+  std::printf("\n");
+  const ChainFigures secured = run_chain(d, seconds, domain + 1, camera, keys);
+  std::printf("\nsecured / not secured, latency from the robot state:\n");
+  const char* names[] = {"robot state (1 DDS hop)", "robot state -> command", "robot state -> arbiter state",
+                         "robot state -> haptic force"};
+  std::printf("%-38s %21s %21s %9s %9s\n", "", "not secured p50/p99", "secured p50/p99", "p50", "p99");
+  for (int k = 0; k < 4; ++k)
+    std::printf("%-38s %10.0f %10.0f %10.0f %10.0f %9.2f %9.2f\n", names[k], plain.p50[k], plain.p99[k], secured.p50[k],
+                secured.p99[k], secured.p50[k] / plain.p50[k], secured.p99[k] / plain.p99[k]);
+  std::printf("%-38s %10.0f %10.0f %10.0f %10.0f %9.2f %9.2f\n", "in the rig: robot state -> force", plain.rig_p50,
+              plain.rig_p99, secured.rig_p50, secured.rig_p99, secured.rig_p50 / plain.rig_p50, secured.rig_p99 / plain.rig_p99);
+  return plain.code == 0 && secured.code == 0 ? 0 : 1;
 }

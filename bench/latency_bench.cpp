@@ -1,10 +1,12 @@
 // Publish -> callback latency through the Hubot runtime and through the raw Fast DDS API,
 // side by side in one run, in one process and between two processes.
 //
-//   hubot_latency_bench [--samples N] [--rounds R] [--rate HZ] [--markdown]
+//   hubot_latency_bench [--samples N] [--rounds R] [--rate HZ] [--markdown] [--security]
 //
 // Each configuration publishes N samples of hubot::msg::PoseStamped at the rate and
 // measures, per sample, monotonic time at the callback minus time at publication.
+// With --security the runtime runs unsecured and secured (DDS Security with the governance of
+// `hubot security init`: authentication, access control, AES-GCM encryption) side by side instead.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -12,6 +14,7 @@
 #include <atomic>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <thread>
 #include <vector>
@@ -30,6 +33,7 @@
 #include "hubot/msg/commonPubSubTypes.h"
 #include "hubot/runtime/catalog.hpp"
 #include "hubot/runtime/process.hpp"
+#include "hubot/security/keystore.hpp"
 
 namespace fdds = eprosima::fastdds::dds;
 using hubot::msg::PoseStamped;
@@ -47,6 +51,21 @@ int g_rounds = 10;
 double g_rate = 1000.0;
 const int kWarmup = 200;
 const char* kTopic = "bench/ping";
+
+// ---------------------------------------------------------------------------- DDS Security
+// Keys per domain (permissions name their domain): made by the parent before any round.
+std::string g_keys_root;
+std::string keys_path(int domain) { return g_keys_root + "/domain_" + std::to_string(domain); }
+void make_keys(int domain) {
+  hubot::security::Plan plan;
+  plan.domain = domain;
+  plan.grants = {{"both", {kTopic}, {kTopic}}, {"source", {kTopic}, {}}, {"sink", {}, {kTopic}}};
+  hubot::security::init(keys_path(domain), plan);
+}
+hubot::SecurityOptions secured_as(int domain, const std::string& identity) {
+  const auto f = hubot::security::identity_files(keys_path(domain), identity);
+  return {identity, f.ca_certificate, f.certificate, f.private_key, f.governance, f.permissions, ""};
+}
 
 // ---------------------------------------------------------------------------- raw Fast DDS
 struct RawSink : fdds::DataReaderListener {
@@ -172,7 +191,7 @@ std::vector<std::uint64_t> read_file(const std::string& f) {
 
 /// Runs the part of the bench graph named by source/sink for `seconds` of wall time.
 void run_runtime(int domain, bool source, bool sink, const std::string& file, double seconds,
-                 int expect = 0) {
+                 int expect = 0, bool secured = false) {
   const auto catalog = hubot::Catalog::load();
   const auto g =
       hubot::check_graph_text(graph_yaml(source, sink, file, expect), "bench.yaml", {}, catalog);
@@ -180,7 +199,9 @@ void run_runtime(int domain, bool source, bool sink, const std::string& file, do
     for (const auto& p : g.problems) std::fprintf(stderr, "%s\n", p.str().c_str());
     std::exit(1);
   }
-  hubot::Process p({domain, hubot::ClockKind::kWall, "bench", {}, {}, {}, {}});
+  hubot::ProcessOptions o{domain, hubot::ClockKind::kWall, "bench", {}, {}, {}, {}};
+  if (secured) o.security = secured_as(domain, source && sink ? "both" : source ? "source" : "sink");
+  hubot::Process p(o);
   for (const auto& c : g.components) p.add(c);
   p.start();
   p.run(std::chrono::nanoseconds(static_cast<std::int64_t>(seconds * 1e9)));
@@ -189,9 +210,10 @@ void run_runtime(int domain, bool source, bool sink, const std::string& file, do
 
 double run_seconds() { return (g_samples + kWarmup) / g_rate; }
 
-std::vector<std::uint64_t> runtime_in_process(int domain) {
+std::vector<std::uint64_t> runtime_in_process(int domain, bool secured = false) {
   const std::string file = "/tmp/hubot_bench_rt_" + std::to_string(getpid()) + ".txt";
-  run_runtime(domain, true, true, file, run_seconds() + 20.0, g_samples + kWarmup);
+  if (secured) make_keys(domain);
+  run_runtime(domain, true, true, file, run_seconds() + 20.0, g_samples + kWarmup, secured);
   return read_file(file);
 }
 
@@ -231,12 +253,17 @@ std::vector<std::uint64_t> raw_two_processes(int domain) {
   return read_file(file);
 }
 
-std::vector<std::uint64_t> runtime_two_processes(int domain) {
+std::vector<std::uint64_t> runtime_two_processes(int domain, bool secured = false) {
   const std::string file = "/tmp/hubot_bench_rt2_" + std::to_string(getpid()) + ".txt";
+  std::vector<std::string> args = {self(), "--role", "runtime-sink", "--domain", std::to_string(domain),
+                                   "--file", file, "--expect", std::to_string(g_samples + kWarmup)};
+  if (secured) {
+    make_keys(domain);
+    args.insert(args.end(), {"--secured", g_keys_root});
+  }
   // The sink runs a little longer than the source, to see its last samples.
-  const pid_t child = spawn({self(), "--role", "runtime-sink", "--domain", std::to_string(domain),
-                             "--file", file, "--expect", std::to_string(g_samples + kWarmup)});
-  run_runtime(domain, true, false, file, run_seconds() + 20.0);
+  const pid_t child = spawn(args);
+  run_runtime(domain, true, false, file, run_seconds() + 20.0, 0, secured);
   int st;
   waitpid(child, &st, 0);
   return read_file(file);
@@ -259,6 +286,63 @@ Stats stats(std::vector<std::uint64_t> v) {
   return s;
 }
 
+struct Acc {
+  std::vector<double> p50, p99;
+  std::size_t n = 0;
+  void add(const Stats& s) {
+    p50.push_back(s.p50_us);
+    p99.push_back(s.p99_us);
+    n += s.n;
+  }
+  static double median(std::vector<double> v) {
+    if (v.empty()) return 0;
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  }
+};
+
+/// The runtime unsecured and secured, alternating, in one process and between two.
+int compare_security(int domain, bool one_process_only, bool markdown) {
+  g_keys_root = "/tmp/hubot_bench_keys_" + std::to_string(getpid());
+  std::printf("publish -> callback latency of hubot::msg::PoseStamped (best effort) at %.0f Hz through the Hubot runtime, "
+              "not secured and secured (DDS Security: PKI-DH, access control, AES-GCM; the governance of 'hubot security "
+              "init'); %d rounds of %d samples (after %d warm-up) per path, alternating; medians over the rounds\n\n",
+              g_rate, g_rounds, g_samples, kWarmup);
+  Acc plain1, sec1, plain2, sec2;
+  int d = domain;
+  for (int r = 0; r < g_rounds; ++r) {
+    const bool first = r % 2 == 0;
+    for (int k = 0; k < 2; ++k) {
+      const bool secured = (k == 0) != first;
+      (secured ? sec1 : plain1).add(stats(runtime_in_process(d++, secured)));
+      if (!one_process_only) (secured ? sec2 : plain2).add(stats(runtime_two_processes(d++, secured)));
+    }
+    std::fprintf(stderr, "round %d/%d done\n", r + 1, g_rounds);
+    if (d > 228) d = domain;
+  }
+  std::error_code ignored;
+  std::filesystem::remove_all(g_keys_root, ignored);
+  if (markdown) {
+    std::printf("| path | not secured p50 / p99 [us] | secured p50 / p99 [us] | ratio p50 | ratio p99 | samples |\n");
+    std::printf("|---|---|---|---|---|---|\n");
+  }
+  const std::pair<const char*, std::pair<Acc*, Acc*>> rows[] = {{"one process", {&plain1, &sec1}},
+                                                                 {"two processes", {&plain2, &sec2}}};
+  for (const auto& [where, accs] : rows) {
+    const auto& [a, b] = accs;
+    if (a->p50.empty()) continue;
+    const double a50 = Acc::median(a->p50), a99 = Acc::median(a->p99), b50 = Acc::median(b->p50), b99 = Acc::median(b->p99);
+    if (markdown)
+      std::printf("| %s | %.1f / %.1f | %.1f / %.1f | %.2f | %.2f | %zu / %zu |\n", where, a50, a99, b50, b99, b50 / a50,
+                  b99 / a99, a->n, b->n);
+    else
+      std::printf("%-14s not secured  p50 %7.1f us  p99 %7.1f us  (n=%zu)\n"
+                  "%-14s secured      p50 %7.1f us  p99 %7.1f us  (n=%zu)  ratio p50 %.2f  p99 %.2f\n",
+                  where, a50, a99, a->n, "", b50, b99, b->n, b50 / a50, b99 / a99);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -268,6 +352,7 @@ int main(int argc, char** argv) {
   int domain = 42, expect = 0;
   bool markdown = false;
   bool one_process_only = false;
+  bool security = false, secured_child = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
@@ -280,8 +365,13 @@ int main(int argc, char** argv) {
     else if (a == "--rounds") g_rounds = std::stoi(next());
     else if (a == "--markdown") markdown = true;
     else if (a == "--one-process") one_process_only = true;
+    else if (a == "--security") security = true;
+    else if (a == "--secured") {  // a child of a --security run: its keys' root
+      secured_child = true;
+      g_keys_root = next();
+    }
     else {
-      std::fprintf(stderr, "usage: hubot_latency_bench [--samples N] [--rounds R] [--rate HZ] [--domain D] [--one-process] [--markdown]\n");
+      std::fprintf(stderr, "usage: hubot_latency_bench [--samples N] [--rounds R] [--rate HZ] [--domain D] [--one-process] [--markdown] [--security]\n");
       return 2;
     }
   }
@@ -299,27 +389,14 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (role == "runtime-sink") {
-    run_runtime(domain, false, true, file, (expect / g_rate) + 15.0, expect);
+    run_runtime(domain, false, true, file, (expect / g_rate) + 15.0, expect, secured_child);
     return 0;
   }
+  if (security) return compare_security(domain, one_process_only, markdown);
 
   std::printf("publish -> callback latency of hubot::msg::PoseStamped (best effort) at %.0f Hz; "
               "%d rounds of %d samples (after %d warm-up) per path, raw and runtime alternating; "
               "figures are medians over the rounds\n\n", g_rate, g_rounds, g_samples, kWarmup);
-  struct Acc {
-    std::vector<double> p50, p99;
-    std::size_t n = 0;
-    void add(const Stats& s) {
-      p50.push_back(s.p50_us);
-      p99.push_back(s.p99_us);
-      n += s.n;
-    }
-    static double median(std::vector<double> v) {
-      if (v.empty()) return 0;
-      std::sort(v.begin(), v.end());
-      return v[v.size() / 2];
-    }
-  };
   Acc raw1, rt1, raw2, rt2;
   int d = domain;
   for (int r = 0; r < g_rounds; ++r) {

@@ -7,7 +7,7 @@ packages=(
   cmake ninja-build g++ ccache pkg-config
   libfastrtps-dev libfastcdr-dev fastddsgen
   libyaml-cpp-dev libspdlog-dev libfmt-dev libcli11-dev libeigen3-dev
-  libzstd-dev liblz4-dev zlib1g-dev
+  libzstd-dev liblz4-dev zlib1g-dev libssl-dev
   libgtest-dev libgmock-dev clang libclang-rt-14-dev
   graphviz python3
   libopencv-dev
