@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <optional>
 #include <sstream>
@@ -276,6 +277,10 @@ InitReport init(const std::string& keys, const Plan& plan, const InitOptions& op
   auto note = [&](bool changed, bool existed, const std::string& file) {
     (changed ? (existed ? report.updated : report.created) : report.kept).push_back(file);
   };
+  if (const auto parent = std::filesystem::path(keys).parent_path(); !parent.empty()) {
+    std::error_code e;
+    std::filesystem::create_directories(parent, e);  // a failure shows below, naming the folder
+  }
   make_folder(keys);
   make_folder(join_path(keys, "identities"));
   const auto now = std::chrono::system_clock::now();

@@ -256,6 +256,11 @@ TEST_F(Keystore, AnExistingAuthorityIsUsedAndItsKeyNotCopied) {
   fs::remove_all(ca_dir);
 }
 
+TEST_F(Keystore, InitMakesTheFoldersAboveTheKeys) {
+  EXPECT_NO_THROW(init(dir + "/rig/keys", rig_plan()));
+  EXPECT_EQ(mode_of(dir + "/rig/keys"), 0700u);
+}
+
 TEST_F(Keystore, BadIdentityNamesAreRefused) {
   Plan p;
   p.grants = {{"../escape", {}, {}}};
