@@ -159,7 +159,7 @@ ChainFigures run_chain(const std::string& d, double seconds, int domain, bool ca
   const std::string log = d + (keys.empty() ? "/launch.log" : "/launch_secured.log");
   const std::string launch = "HUBOT_DOMAIN=" + std::to_string(domain) + " CLOCK=wall exec " + hubot +
                              " launch " HUBOT_LAUNCH_CONFIGS "/sim_peg_transfer.yaml --arg model=" + d + "/task.yaml --arg record=" + d +
-                             "/chain.mcap --arg stop_when_done=false --arg camera=" + (camera ? "true" : "false") + " --duration " + std::to_string(seconds + 2) +
+                             "/chain" + (keys.empty() ? "" : "_secured") + ".mcap --arg stop_when_done=false --arg camera=" + (camera ? "true" : "false") + " --duration " + std::to_string(seconds + 2) +
                              (keys.empty() ? std::string() : " --security " + keys) + " > " + log +
                              " 2>&1";
   RawLoop raw;

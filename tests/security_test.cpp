@@ -25,6 +25,7 @@
 #include "hubot/testing/harness.hpp"
 #include "hubot/types.hpp"
 
+using ::testing::ContainsRegex;
 using ::testing::HasSubstr;
 using ::testing::Not;
 using namespace std::chrono_literals;
@@ -118,6 +119,11 @@ TEST_F(SecuredRig, TheSecuredRigCompletesATrialAndEachToolMayDoOnlyWhatItsIdenti
   const Result echo = run("topic echo robot/measured_cp --count 1 --timeout 5" + tool);
   EXPECT_EQ(echo.status, 0) << echo.out;
   EXPECT_THAT(echo.out, HasSubstr("frame_id: raven_base"));
+  // The monitor records: bag record with the monitor's identity.
+  const std::string bag = temp_path(".mcap");
+  const Result rec = run("bag record robot/measured_cp --duration 5 -o " + bag + tool);
+  EXPECT_EQ(rec.status, 0) << rec.out;
+  EXPECT_THAT(rec.out, ContainsRegex("robot/measured_cp \\| hubot::msg::RobotState \\| [1-9][0-9]+ \\|")) << rec.out;
   // But may not command: Fast DDS's access control refuses the writer.
   const std::string command = " robot/servo_cp hubot::msg::RobotCommand '{kind: COMMAND_ABSOLUTE}' --count 100 --rate 1000";
   const Result monitor_pub = run("topic pub" + command + tool);

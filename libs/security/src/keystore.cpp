@@ -215,8 +215,11 @@ std::string governance_xml(int domain) {
           <enable_liveliness_protection>true</enable_liveliness_protection>
           <enable_read_access_control>true</enable_read_access_control>
           <enable_write_access_control>true</enable_write_access_control>
+          <!-- Each sample's submessage, its payload inside, is encrypted and authenticated once;
+               the payload is not encrypted a second time on its own (that is for samples relayed
+               through services the rig does not have, and it tripled the cost: performance.md). -->
           <metadata_protection_kind>ENCRYPT</metadata_protection_kind>
-          <data_protection_kind>ENCRYPT</data_protection_kind>
+          <data_protection_kind>NONE</data_protection_kind>
         </topic_rule>
       </topic_access_rules>
     </domain_rule>
@@ -425,10 +428,17 @@ std::vector<Finding> check(const std::string& keys, const Plan& plan, TimePoint 
         error(gov_file, "allows unauthenticated participants: anyone on the network joins the domain");
       if (value("enable_join_access_control") != "true")
         error(gov_file, "join access control is off: any authenticated participant joins, whatever its permissions");
-      for (const char* tag : {"discovery_protection_kind", "liveliness_protection_kind", "rtps_protection_kind",
-                              "metadata_protection_kind", "data_protection_kind"})
+      for (const char* tag : {"discovery_protection_kind", "liveliness_protection_kind", "rtps_protection_kind"})
         for (const auto& v : elements(*text, tag))
           if (v == "NONE") warning(gov_file, std::string(tag) + " is NONE: that traffic is neither signed nor encrypted");
+      // A topic rule leaves samples in clear only if neither the submessage nor the payload is protected.
+      for (const auto& rule : elements(*text, "topic_rule")) {
+        const auto meta = elements(rule, "metadata_protection_kind"), data = elements(rule, "data_protection_kind");
+        const auto expr = elements(rule, "topic_expression");
+        if ((meta.empty() || meta.front() == "NONE") && (data.empty() || data.front() == "NONE"))
+          warning(gov_file, "topics '" + (expr.empty() ? std::string("?") : expr.front()) +
+                                "': neither metadata nor data protected: their samples go in clear");
+      }
       for (const char* tag : {"enable_read_access_control", "enable_write_access_control"})
         for (const auto& v : elements(*text, tag))
           if (v != "true") error(gov_file, std::string(tag) + " is off: the permissions are not enforced");

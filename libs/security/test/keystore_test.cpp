@@ -115,7 +115,8 @@ TEST(Documents, TheGovernanceRefusesTheUnauthenticatedAndEncrypts) {
   EXPECT_NE(g.find("<allow_unauthenticated_participants>false<"), std::string::npos);
   EXPECT_NE(g.find("<enable_join_access_control>true<"), std::string::npos);
   EXPECT_NE(g.find("<discovery_protection_kind>ENCRYPT<"), std::string::npos);
-  EXPECT_NE(g.find("<data_protection_kind>ENCRYPT<"), std::string::npos);
+  EXPECT_NE(g.find("<metadata_protection_kind>ENCRYPT<"), std::string::npos);  // the sample inside
+  EXPECT_NE(g.find("<rtps_protection_kind>SIGN<"), std::string::npos);
 }
 
 TEST(Documents, PermissionsListExactlyTheTopicsAndDenyTheRest) {
@@ -207,6 +208,13 @@ TEST_F(Keystore, CheckNamesExpiryLooseKeysTamperingAndAnOpenGovernance) {
   open.replace(open.find("<allow_unauthenticated_participants>false"), 41, "<allow_unauthenticated_participants>true");
   spill(dir + "/governance.p7s", sign(open, ca));
   EXPECT_TRUE(any_error(check(dir, rig_plan(), now), "governance.p7s", "allows unauthenticated participants"));
+  // One whose samples go in clear: a warning that says so.
+  std::string clear = governance_xml(7);
+  clear.replace(clear.find("<metadata_protection_kind>ENCRYPT"), 33, "<metadata_protection_kind>NONE");
+  spill(dir + "/governance.p7s", sign(clear, ca));
+  bool said = false;
+  for (const auto& x : check(dir, rig_plan(), now)) said = said || x.message.find("their samples go in clear") != std::string::npos;
+  EXPECT_TRUE(said);
 }
 
 TEST_F(Keystore, VerifyRefusesAnotherDomainAnotherIdentitysPermissionsAndMissingFiles) {

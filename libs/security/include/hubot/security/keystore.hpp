@@ -38,8 +38,8 @@ struct IdentityFiles {
 IdentityFiles identity_files(const std::string& keys, const std::string& name);
 
 /// The governance of a secured domain: authentication required (unauthenticated participants
-/// refused), join access control, discovery, liveliness, metadata and data encrypted, every
-/// message signed.
+/// refused), join access control, discovery and liveliness encrypted, every sample's submessage
+/// (its payload inside) encrypted, every message signed.
 std::string governance_xml(int domain);
 /// The permissions of `grant` for the certificate subject "CN=name", valid between the dates;
 /// everything not allowed is denied.
