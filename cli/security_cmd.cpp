@@ -90,6 +90,17 @@ std::optional<CheckedGraph> wall_clock_graph(const std::string& file, const Grap
   return g;
 }
 
+/// The graph's plan, or nullopt (and why) when the graph is not one to secure.
+std::optional<std::pair<CheckedGraph, security::Plan>> graph_plan(const std::string& file, const GraphArgs& args) {
+  auto g = wall_clock_graph(file, args);
+  if (!g) return std::nullopt;
+  std::vector<std::string> problems;
+  auto plan = security_plan(*g, problems);
+  for (const auto& p : problems) std::cerr << p << "\n";
+  if (!problems.empty()) return std::nullopt;
+  return std::make_pair(std::move(*g), std::move(plan));
+}
+
 void print_plan(const security::Plan& plan) {
   std::cout << "identities (domain " << plan.domain << "):\n";
   auto list = [](const std::set<std::string>& s) {
@@ -104,12 +115,9 @@ void print_plan(const security::Plan& plan) {
 }  // namespace
 
 int security_init(const std::string& file, const GraphArgs& args, const std::string& keys, const std::string& ca, int days) {
-  const auto g = wall_clock_graph(file, args);
-  if (!g) return 2;
-  std::vector<std::string> problems;
-  const auto plan = security_plan(*g, problems);
-  for (const auto& p : problems) std::cerr << p << "\n";
-  if (!problems.empty()) return 2;
+  const auto gp = graph_plan(file, args);
+  if (!gp) return 2;
+  const auto& plan = gp->second;
   security::InitOptions o;
   o.ca = ca;
   o.days = days;
@@ -133,19 +141,16 @@ int security_init(const std::string& file, const GraphArgs& args, const std::str
 }
 
 int security_check(const std::string& file, const GraphArgs& args, const std::string& keys, int warn_days) {
-  const auto g = wall_clock_graph(file, args);
-  if (!g) return 2;
-  std::vector<std::string> problems;
-  const auto plan = security_plan(*g, problems);
-  for (const auto& p : problems) std::cerr << p << "\n";
-  if (!problems.empty()) return 2;
+  const auto gp = graph_plan(file, args);
+  if (!gp) return 2;
+  const auto& [g, plan] = *gp;
   const auto findings = security::check(keys, plan, std::chrono::system_clock::now(), warn_days);
   int errors = 0, warnings = 0;
   for (const auto& f : findings) {
     std::cout << f.str() << "\n";
     ++(f.error ? errors : warnings);
   }
-  std::cout << keys << ": " << (errors ? "NOT ready" : "ready") << " for graph '" << g->graph.name << "' ("
+  std::cout << keys << ": " << (errors ? "NOT ready" : "ready") << " for graph '" << g.graph.name << "' ("
             << plan.grants.size() << " identities): " << errors << " errors, " << warnings << " warnings\n";
   return errors ? 1 : 0;
 }
