@@ -51,4 +51,4 @@ hubot_test(security_test SOURCES security_test.cpp LIBS hubot_test_main hubot_se
            RESOURCE_LOCK two_hosts  # a whole rig in real time
            DEPENDS hubot_test_fixtures hubot_component_sim_camera hubot_component_vision hubot_component_sim_operator
                    hubot_component_sim_raven hubot_component_raven_bridge hubot_component_arbiter hubot_component_learner
-                   hubot_component_haptic_renderer hubot_component_recorder)
+                   hubot_component_haptic_renderer hubot_component_recorder hubot_component_motion_generator)

@@ -230,6 +230,13 @@ TEST_F(SecuredRig, TamperedOrMissingKeysStopTheLaunchBeforeAnythingStarts) {
   const Result missing = run("launch " + kTwoHosts + domain_arg() + " --security " + keys + "-nowhere --duration 5");
   EXPECT_EQ(missing.status, 2) << missing.out;
   EXPECT_THAT(missing.out, HasSubstr(keys + "-nowhere/ca.cert.pem: the authority's certificate cannot be read"));
+  // The graph's own `security: {keys:}` is as binding as --security.
+  const std::string graph = temp_path("_graph.yaml");
+  std::ofstream(graph) << "graph: g\ndomain: " << domain_ << "\nsecurity: {keys: " << keys
+                       << "-elsewhere}\ncomponents:\n  - {name: gen, type: motion_generator}\n";
+  const Result from_graph = run("launch " + graph + " --duration 2");
+  EXPECT_EQ(from_graph.status, 2) << from_graph.out;
+  EXPECT_THAT(from_graph.out, HasSubstr(keys + "-elsewhere/ca.cert.pem: the authority's certificate cannot be read"));
   const Result tool = run("topic list --domain " + std::to_string(domain_) + " --security " + keys + " --identity nobody");
   EXPECT_EQ(tool.status, 2) << tool.out;
   EXPECT_THAT(tool.out, HasSubstr("identities/nobody/cert.pem: the certificate of identity 'nobody' cannot be read"));

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "hubot/runtime/catalog.hpp"
+#include "hubot/runtime/dds.hpp"
 #include "hubot/runtime/graph.hpp"
 
 using namespace hubot;
@@ -298,6 +299,24 @@ TEST(GraphHosts, TheDiscoveryServerIsOnANamedHostWithAnAddress) {
   EXPECT_TRUE(g.graph.discovery.external);
   EXPECT_TRUE(text_problems(kTwoHosts + "discovery: {server: ''}\n", &g).empty()) << "empty: multicast";
   EXPECT_TRUE(g.graph.discovery.server_host.empty());
+}
+
+TEST(GraphSecurity, TheKeysFolderIsReadAndRefusedWhereItCannotApply) {
+  CheckedGraph g;
+  EXPECT_TRUE(text_problems("graph: g\nsecurity: {keys: /etc/hubot/keys}\ncomponents:\n  - {name: gen, type: motion_generator}\n", &g).empty());
+  EXPECT_EQ(g.graph.security.keys, "/etc/hubot/keys");
+  EXPECT_TRUE(text_problems("graph: g\nsecurity: {keys: ''}\ncomponents: []\n", &g).empty()) << "empty: not secured";
+  EXPECT_TRUE(g.graph.security.keys.empty());
+  EXPECT_THAT(text_problems("graph: g\nsecurity: {key: k}\ncomponents: []\n"),
+              ElementsAre("g.yaml:2:12: unknown key 'key' in 'security' (expected one of: keys)"));
+  EXPECT_THAT(text_problems("graph: g\nsecurity: k\ncomponents: []\n"),
+              ElementsAre(HasSubstr("g.yaml:2:11: 'security' is a map: keys")));
+  EXPECT_THAT(text_problems("graph: g\nclock: sim\nduration: 1\nsecurity: {keys: k}\ncomponents: []\n"),
+              ElementsAre(HasSubstr("g.yaml:4:11: security: a graph on the simulated clock is one closed process")));
+  if (!secure_discovery_server_unsupported().empty()) {
+    EXPECT_THAT(text_problems(kTwoHosts + "discovery: {server: rig}\nsecurity: {keys: k}\n"),
+                ElementsAre(HasSubstr("security: Fast DDS 2.9 cannot secure discovery through a discovery server")));
+  }
 }
 
 TEST(GraphHosts, HostAddressesGivenAtLaunchReplaceTheGraphs) {
