@@ -2,7 +2,7 @@
 # Test set-up: installs the independent reference implementations (Debian packages) the
 # cross-check tests run against; does nothing when they are there.
 set -e
-pkgs="python3-pomegranate python3-sklearn"
+pkgs="python3-pomegranate python3-sklearn python3-scipy"
 missing=""
 for p in $pkgs; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing="$missing $p"
