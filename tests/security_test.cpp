@@ -91,7 +91,11 @@ class SecuredRig : public ::testing::Test {
     const Result learned = run("learn " + *dir_ + "/demos/*.csv -o " + *dir_ + "/task.yaml");
     ASSERT_EQ(learned.status, 0) << learned.out;
   }
-  std::string domain_arg() const { return " --arg HUBOT_DOMAIN=" + std::to_string(domain_); }
+  /// Its own domain, and Raven ports of its own: the CLI's live-rig test may run a wall-clock
+  /// rig on this machine (ports 36000/36001) at the same time.
+  std::string domain_arg() const {
+    return " --arg HUBOT_DOMAIN=" + std::to_string(domain_) + " --arg raven_port=36130 --arg state_port=36131";
+  }
   /// `hubot security init` of the two-host rig into `keys`.
   void init(const std::string& keys) const {
     const Result r = run("security init " + kTwoHosts + domain_arg() + " -o " + keys);

@@ -15,12 +15,16 @@ args:
   camera: {default: true, description: "true: the learner anchors the path on the sites vision sees"}
   site2: {default: "[0.05, 0.06, -0.12]", description: "where the simulated surgeon finds site 2, robot frame [m]"}
   site3: {default: "[0.05, -0.04, -0.12]", description: "where the simulated surgeon finds site 3, robot frame [m]"}
+  raven_port: {default: 36000, description: "the simulated Raven's ITP command port (wall clock: a second rig on one machine needs others)"}
+  state_port: {default: 36001, description: the port the bridge takes the Raven's state on}
 components:
   - name: raven
     type: sim_raven
-    params: {left_home: [0.02, 0.09, -0.06], right_home: [0.02, -0.07, -0.06], home_orientation: [1, 0, 0, 0]}
+    params: {left_home: [0.02, 0.09, -0.06], right_home: [0.02, -0.07, -0.06], home_orientation: [1, 0, 0, 0],
+             command_port: "${raven_port}", state_port: "${state_port}"}
   - name: bridge
     type: raven_bridge
+    params: {raven_port: "${raven_port}", state_port: "${state_port}"}
   - name: learner
     type: learner
     params: {model: "${model}", wait_for_sites: "${camera}"}   # with a camera: the path on the sites seen
