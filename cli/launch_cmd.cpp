@@ -232,7 +232,7 @@ int launch(const LaunchOptions& o) {
     // A process per host and group: each is one identity of a secured graph.
     const std::string group = e.host + "/" + e.process;
     groups.insert(group);
-    if (!o.process.empty() && group != o.process && e.process != o.process) continue;
+    if (!o.process.empty() && group != o.process) continue;
     selected.push_back(&rc);
   }
   for (const auto& h : g.graph.hosts) hosts.insert(h.name);

@@ -180,10 +180,10 @@ class Recorder : public Component {
           on_sample(name, *entry, p, i);
         });
       } catch (const std::runtime_error& e) {
-        // A secured graph: a topic outside the recorder's permissions (a tool's, seen by
-        // discovery) is refused by access control; said once, and the rest recorded.
+        // A reader DDS refuses (in a secured graph, a topic outside the recorder's permissions,
+        // seen by discovery): said once with the reason, and the rest recorded.
         ctx_.log().warn("not recording '{}': {}", info.topic, e.what());
-        ctx_.counter("topics not recorded (refused by access control)").add(1);
+        ctx_.counter("topics not recorded (reader refused)").add(1);
         topics_.erase(info.topic);
         refused_.insert(info.topic);
         continue;
