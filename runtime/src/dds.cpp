@@ -36,6 +36,7 @@
 #include <arpa/inet.h>
 
 #include "hubot/types.hpp"
+#include "local_bus.hpp"
 
 namespace fdds = eprosima::fastdds::dds;
 namespace frtps = eprosima::fastrtps::rtps;
@@ -222,6 +223,8 @@ struct DdsSession::Impl : public fdds::DomainParticipantListener {
   };
   std::map<std::uint64_t, KnownWriter> writers;  // under discovery_mutex
   bool local_only = false;
+  std::unique_ptr<local::Bus> bus;  // a closed world's endpoints (local_only)
+  int domain = 0;
   std::string secured_as;  // the identity, when secured
   std::uint64_t writer_order = 0;
   std::mutex changed_mutex;  // held while the callback runs, so removing it waits for it
@@ -523,6 +526,8 @@ DdsSession::DdsSession(int domain, const std::string& participant_name, bool loc
   udp->receiveBufferSize = 4 * 1024 * 1024;
   if (!network.address.empty()) udp->interfaceWhiteList.push_back(network.address);
   pqos.transport().user_transports.push_back(udp);
+  if (local_only && security.enabled())
+    throw std::invalid_argument("a closed world (a graph on the simulated clock) is one process and is not secured");
   if (security.enabled() && network.discovery_server)
     if (const auto why = secure_discovery_server_unsupported(); !why.empty()) throw std::runtime_error(why);
   apply_discovery(pqos, network);
@@ -553,19 +558,18 @@ DdsSession::DdsSession(int domain, const std::string& participant_name, bool loc
                              security.permissions + " and its neighbours); 'hubot security check' says why");
   if (!impl_->participant)
     throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(domain));
-  // A closed world (a graph on the simulated clock): its endpoints are only in a partition
-  // named after this participant, which no other participant's endpoints are in. No sample
-  // arrives from elsewhere, on no thread; and none of its samples leaves: a simulation
-  // started on the rig's domain must never reach the rig (a simulated arbiter's commands
-  // heard by the real Raven bridge).
+  impl_->domain = domain;
+  // A closed world (a graph on the simulated clock): its endpoints are on the in-process bus
+  // (local_bus.hpp), never DDS endpoints. No sample arrives from elsewhere, on no thread; and
+  // none of its samples leaves: a simulation started on the rig's domain must never reach the
+  // rig (a simulated arbiter's commands heard by the real Raven bridge). The participant stays,
+  // with no endpoint, so the process is seen on the domain.
+  if (local_only) {
+    impl_->bus = std::make_unique<local::Bus>(participant_id());
+    return;
+  }
   fdds::PublisherQos pub_qos = fdds::PUBLISHER_QOS_DEFAULT;
   fdds::SubscriberQos sub_qos = fdds::SUBSCRIBER_QOS_DEFAULT;
-  if (local_only) {
-    std::ostringstream name;
-    name << "hubot-private-" << impl_->participant->guid().guidPrefix;
-    pub_qos.partition().push_back(name.str().c_str());
-    sub_qos.partition().push_back(name.str().c_str());
-  }
   impl_->publisher = impl_->participant->create_publisher(pub_qos);
   impl_->subscriber = impl_->participant->create_subscriber(sub_qos);
   if (!impl_->publisher || !impl_->subscriber)
@@ -574,6 +578,7 @@ DdsSession::DdsSession(int domain, const std::string& participant_name, bool loc
 
 DdsSession::~DdsSession() {
   on_writers_changed(nullptr);
+  impl_->bus.reset();
   if (impl_->participant) {
     impl_->participant->set_listener(nullptr);
     impl_->participant->delete_contained_entities();
@@ -583,12 +588,27 @@ DdsSession::~DdsSession() {
 
 std::uint64_t DdsSession::participant_id() const { return hash_prefix(impl_->participant->guid().guidPrefix); }
 
-int DdsSession::domain() const { return static_cast<int>(impl_->participant->get_domain_id()); }
+int DdsSession::domain() const { return impl_->domain; }
+
+void DdsSession::use_clock(std::function<std::int64_t()> now_ns) {
+  if (impl_->bus) impl_->bus->use_clock(std::move(now_ns));
+}
 
 std::shared_ptr<DdsWriter> DdsSession::create_writer(const std::string& topic,
                                                      const std::string& type,
                                                      const QosProfile& qos,
                                                      const std::string& identity) {
+  if (impl_->bus) {
+    Impl* impl = impl_.get();
+    auto changed = [impl](const std::string& t) {
+      std::lock_guard<std::mutex> lock(impl->changed_mutex);
+      if (impl->writers_changed) impl->writers_changed(t);
+    };
+    const std::string who = identity.empty() ? impl_->participant->get_qos().name().to_string() : identity;
+    auto w = impl_->bus->create_writer(topic, type, qos, who, changed);
+    changed(topic);
+    return w;
+  }
   fdds::Topic* t = impl_->topic(topic, type);
   fdds::DataWriterQos wqos = impl_->publisher->get_default_datawriter_qos();
   apply(wqos, qos);
@@ -606,6 +626,7 @@ std::shared_ptr<DdsWriter> DdsSession::create_writer(const std::string& topic,
 }
 
 std::vector<WriterIdentity> DdsSession::writers_of(const std::string& topic) const {
+  if (impl_->bus) return impl_->bus->writers_of(topic);
   std::vector<std::pair<std::uint64_t, WriterIdentity>> found;
   {
     std::lock_guard<std::mutex> lock(impl_->discovery_mutex);
@@ -627,6 +648,7 @@ std::unique_ptr<DdsReader> DdsSession::create_reader(const std::string& topic,
                                                      const std::string& type,
                                                      const QosProfile& qos,
                                                      std::function<void()> on_data) {
+  if (impl_->bus) return impl_->bus->create_reader(topic, type, qos, std::move(on_data));
   fdds::Topic* t = impl_->topic(topic, type);
   fdds::DataReaderQos rqos = impl_->subscriber->get_default_datareader_qos();
   apply(rqos, qos);
@@ -642,6 +664,7 @@ std::unique_ptr<DdsReader> DdsSession::create_reader(const std::string& topic,
 }
 
 std::vector<DiscoveredEndpoint> DdsSession::discovered() const {
+  if (impl_->bus) return impl_->bus->endpoints();
   std::lock_guard<std::mutex> lock(impl_->discovery_mutex);
   std::vector<DiscoveredEndpoint> out;
   for (const auto& [id, e] : impl_->endpoints) out.push_back(e);
@@ -650,6 +673,7 @@ std::vector<DiscoveredEndpoint> DdsSession::discovered() const {
 
 std::optional<DiscoveredEndpoint> DdsSession::wait_for_writer(const std::string& topic,
                                                               std::chrono::nanoseconds timeout) const {
+  if (impl_->bus) return impl_->bus->wait_for_writer(topic, timeout);
   std::unique_lock<std::mutex> lock(impl_->discovery_mutex);
   std::optional<DiscoveredEndpoint> found;
   impl_->discovery_cv.wait_for(lock, timeout, [&] {

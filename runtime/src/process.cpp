@@ -35,6 +35,7 @@ Process::Process(const ProcessOptions& options) : impl_(std::make_unique<Impl>()
                                                 options.security);
   Impl* impl = impl_.get();
   impl_->session->on_writers_changed([impl](const std::string& topic) { impl->writers_changed(topic); });
+  impl_->session->use_clock([impl] { return impl->now_ns(); });
 }
 
 Process::~Process() { stop(); }

@@ -130,10 +130,10 @@ inline std::string read_text(const std::string& path, std::size_t max_bytes) {
   if (const std::string why = refuse_input(path, max_bytes); !why.empty()) throw std::runtime_error(why);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot read: " + std::strerror(errno));
+  // In chunks, as much as the file holds: a buffer of max_bytes would be zeroed for nothing.
   std::string text;
-  text.resize(max_bytes + 1);
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  text.resize(static_cast<std::size_t>(in.gcount()));
+  char chunk[65536];
+  while (text.size() <= max_bytes && in.read(chunk, sizeof chunk).gcount() > 0) text.append(chunk, static_cast<std::size_t>(in.gcount()));
   if (text.size() > max_bytes) throw std::runtime_error(path + ": grew beyond " + std::to_string(max_bytes) + " bytes while read");
   return text;
 }

@@ -16,8 +16,8 @@ struct Key {
   double yaw;            // tool roll about z [rad]
 };
 
-constexpr double kOpen = 0.8;
-constexpr double kClosed = 0.1;
+constexpr double kOpen = kJawOpen;
+constexpr double kClosed = kJawClosed;
 
 double min_jerk(double s) { return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s); }
 
@@ -38,48 +38,67 @@ struct Tracks {
   double end;
 };
 
+}  // namespace
+
+PegTransferPlaces peg_transfer_places(const Eigen::Vector3d& s2, const Eigen::Vector3d& s3) {
+  const Eigen::Vector3d up(0, 0, 0.03);
+  const Eigen::Vector3d touch(0, 0, 0.003);
+  const Eigen::Vector3d handover = 0.5 * (s2 + s3) + Eigen::Vector3d(0, 0, 0.045);
+  const Eigen::Vector3d gap(0, 0.005, 0);  // the tools meet 10 mm apart
+  PegTransferPlaces p;
+  p.home_left = Eigen::Vector3d(0.02, 0.09, -0.06);
+  p.home_right = Eigen::Vector3d(0.02, -0.07, -0.06);
+  p.above_pick = s2 + up;
+  p.pick = s2 + touch;
+  p.handover_left = handover + gap;
+  p.handover_right = handover - gap;
+  p.retreat_left = handover + 6.0 * gap + up;
+  p.retreat_right = handover - 6.0 * gap + up;
+  p.above_place = s3 + up;
+  p.place = s3 + touch;
+  return p;
+}
+
+namespace {
+
 /// The task as keyframes. `dur` scales each phase; `via` offsets the intermediate points.
 Tracks task(const Eigen::Vector3d& s2, const Eigen::Vector3d& s3, const std::vector<double>& dur,
             const std::vector<Eigen::Vector3d>& via) {
-  const Eigen::Vector3d up(0, 0, 0.03);
-  const Eigen::Vector3d touch(0, 0, 0.003);
-  const Eigen::Vector3d home_l(0.02, 0.09, -0.06), home_r(0.02, -0.07, -0.06);
-  const Eigen::Vector3d handover = 0.5 * (s2 + s3) + Eigen::Vector3d(0, 0, 0.045);
-  const Eigen::Vector3d gap(0, 0.005, 0);  // the tools meet 10 mm apart
+  const PegTransferPlaces at = peg_transfer_places(s2, s3);
   double t = 0;
   auto next = [&](std::size_t phase) { return t += dur[phase]; };
   Tracks tr;
   // Left: approach site 2, pick, carry to the hand-over, release, go home.
-  tr.left.push_back({0, home_l, kOpen, 0});
-  tr.left.push_back({next(0), s2 + up + via[0], kOpen, 0.2});
-  tr.left.push_back({next(1), s2 + touch, kOpen, 0.2});
-  tr.left.push_back({next(2), s2 + touch, kClosed, 0.2});
-  tr.left.push_back({next(3), s2 + up, kClosed, 0.2});
+  tr.left.push_back({0, at.home_left, kOpen, 0});
+  tr.left.push_back({next(0), at.above_pick + via[0], kOpen, 0.2});
+  tr.left.push_back({next(1), at.pick, kOpen, 0.2});
+  tr.left.push_back({next(2), at.pick, kClosed, 0.2});
+  tr.left.push_back({next(3), at.above_pick, kClosed, 0.2});
   const double lift = t;
-  tr.left.push_back({next(4), handover + gap + via[1], kClosed, 0.0});
-  tr.left.push_back({next(5), handover + gap, kClosed, 0.0});
+  tr.left.push_back({next(4), at.handover_left + via[1], kClosed, 0.0});
+  tr.left.push_back({next(5), at.handover_left, kClosed, 0.0});
   const double meet = t;
-  tr.left.push_back({next(6), handover + gap, kClosed, 0.0});  // right closes meanwhile
-  tr.left.push_back({next(7), handover + gap, kOpen, 0.0});
+  tr.left.push_back({next(6), at.handover_left, kClosed, 0.0});  // right closes meanwhile
+  tr.left.push_back({next(7), at.handover_left, kOpen, 0.0});
   const double released = t;
-  tr.left.push_back({next(8), handover + 6.0 * gap + up, kOpen, 0.0});
-  tr.left.push_back({next(9), home_l, kOpen, 0.0});
+  tr.left.push_back({next(8), at.retreat_left, kOpen, 0.0});
+  tr.left.push_back({next(9), at.home_left, kOpen, 0.0});
   // Right: wait, come to the hand-over, take, carry to site 3, place, go home.
-  tr.right.push_back({0, home_r, kOpen, 0});
-  tr.right.push_back({lift, home_r, kOpen, 0});
-  tr.right.push_back({lift + dur[4], handover - gap + via[2], kOpen, -0.1});
-  tr.right.push_back({meet, handover - gap, kOpen, -0.1});
-  tr.right.push_back({meet + dur[6], handover - gap, kClosed, -0.1});
-  tr.right.push_back({released, handover - gap, kClosed, -0.1});
+  tr.right.push_back({0, at.home_right, kOpen, 0});
+  tr.right.push_back({lift, at.home_right, kOpen, 0});
+  tr.right.push_back({lift + dur[4], at.handover_right + via[2], kOpen, -0.1});
+  tr.right.push_back({meet, at.handover_right, kOpen, -0.1});
+  tr.right.push_back({meet + dur[6], at.handover_right, kClosed, -0.1});
+  tr.right.push_back({released, at.handover_right, kClosed, -0.1});
   double tr_t = released + dur[8];
-  tr.right.push_back({tr_t, handover - 6.0 * gap + up, kClosed, -0.2});
-  tr.right.push_back({tr_t += dur[10], s3 + up + via[3], kClosed, -0.2});
-  tr.right.push_back({tr_t += dur[11], s3 + touch, kClosed, -0.2});
-  tr.right.push_back({tr_t += dur[12], s3 + touch, kOpen, -0.2});
-  tr.right.push_back({tr_t += dur[13], s3 + up, kOpen, -0.2});
-  tr.right.push_back({tr_t += dur[14], home_r, kOpen, 0.0});
+  tr.right.push_back({tr_t, at.retreat_right, kClosed, -0.2});
+  tr.right.push_back({tr_t += dur[10], at.above_place + via[3], kClosed, -0.2});
+  tr.right.push_back({tr_t += dur[11], at.place, kClosed, -0.2});
+  tr.right.push_back({tr_t += dur[12], at.place, kOpen, -0.2});
+  tr.right.push_back({tr_t += dur[13], at.above_place, kOpen, -0.2});
+  tr.right.push_back({tr_t += dur[14], at.home_right, kOpen, 0.0});
   tr.end = std::max(tr.left.back().t, tr_t) + 0.5;
-  tr.left.push_back({tr.end, home_l, kOpen, 0.0});
+  tr.left.push_back({tr.end, at.home_left, kOpen, 0.0});
   return tr;
 }
 

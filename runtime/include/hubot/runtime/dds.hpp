@@ -96,8 +96,9 @@ std::string secure_discovery_server_unsupported();
 
 class DdsSession {
  public:
-  /// `local_only`: its endpoints match only each other (a graph on the simulated clock is a
-  /// closed world: another process on the domain neither reaches it nor hears it).
+  /// `local_only`: its endpoints match only each other, through an in-process bus that hands
+  /// each sample to the readers inside write() (a graph on the simulated clock is a closed
+  /// world: another process on the domain neither reaches it nor hears it).
   /// With `security` enabled the participant authenticates, is access-controlled and
   /// encrypts; if Fast DDS refuses its files the constructor throws, never falling back to
   /// an unsecured participant.
@@ -108,6 +109,8 @@ class DdsSession {
   DdsSession& operator=(const DdsSession&) = delete;
 
   int domain() const;
+  /// A local_only session stamps its samples' source_time with this clock (the graph's).
+  void use_clock(std::function<std::int64_t()> now_ns);
   /// This participant, as DiscoveredEndpoint::participant names it.
   std::uint64_t participant_id() const;
 

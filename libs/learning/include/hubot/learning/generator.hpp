@@ -26,6 +26,21 @@ struct PegTransferOptions {
   Eigen::Vector3d site3{0.05, -0.04, -0.12};
 };
 
+/// The jaw angles of the task [rad].
+inline constexpr double kJawOpen = 0.8;
+inline constexpr double kJawClosed = 0.1;
+
+/// Where the tools go in a peg transfer, robot frame [m]: the generator's keyframes and the
+/// simulated surgeon's script are made from these.
+struct PegTransferPlaces {
+  Eigen::Vector3d home_left, home_right;
+  Eigen::Vector3d above_pick, pick;          ///< above site 2, and where the left jaws take the object
+  Eigen::Vector3d handover_left, handover_right;  ///< where the tools meet (10 mm apart)
+  Eigen::Vector3d retreat_left, retreat_right;    ///< where each goes after the hand-over
+  Eigen::Vector3d above_place, place;        ///< above site 3, and where the right jaws leave it
+};
+PegTransferPlaces peg_transfer_places(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3);
+
 /// The generator's truth about one demonstration.
 struct GeneratedDemonstration {
   Demonstration measured;  ///< with noise: what a recording would hold

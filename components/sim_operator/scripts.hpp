@@ -1,0 +1,17 @@
+// The simulated surgeon's scripts of the study's tasks (study::Operator): the steps a person takes, one tool at a
+// time, over the same places the demonstrations are generated on.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "hubot/study/operator.hpp"
+
+namespace hubot::components {
+
+/// Peg transfer: the left tool takes the object from site 2, hands it to the right tool, which
+/// places it on site 3; both go home.
+std::vector<study::Step> peg_transfer_script(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3);
+
+}  // namespace hubot::components

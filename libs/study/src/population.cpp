@@ -1,0 +1,115 @@
+#include "hubot/study/population.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+
+namespace hubot::study {
+namespace {
+
+/// A log-normal factor of median 1 and coefficient of variation cv.
+double factor(std::mt19937_64& rng, double cv) {
+  if (!(cv > 0)) return 1.0;
+  std::normal_distribution<double> n(0.0, std::sqrt(std::log(1.0 + cv * cv)));
+  return std::exp(n(rng));
+}
+
+/// k of n indices, chosen by a seeded shuffle.
+std::vector<bool> choose(std::uint64_t seed, int n, int k) {
+  std::vector<int> order(static_cast<std::size_t>(n));
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 rng(seed);
+  std::shuffle(order.begin(), order.end(), rng);
+  std::vector<bool> chosen(static_cast<std::size_t>(n), false);
+  for (int i = 0; i < std::min(k, n); ++i) chosen[static_cast<std::size_t>(order[static_cast<std::size_t>(i)])] = true;
+  return chosen;
+}
+
+}  // namespace
+
+Population Population::calibrated() {
+  Population p;
+  OperatorParams& n = p.novice;
+  n.fitts_a = 0.30;
+  n.fitts_b = 0.35;
+  n.motor_noise = 0.06;
+  n.depth_factor = 2.5;
+  n.depth_perception = 0.004;
+  n.feedback = 0.35;
+  n.plan_pause = 2.0;
+  n.search_pause = 5.0;
+  n.jaw_time = 0.6;
+  n.clutch_at = 0.7;
+  n.practice = 0.2;
+  OperatorParams& e = p.experienced;
+  e = n;
+  e.experienced = true;
+  e.fitts_a = 0.2;
+  e.fitts_b = 0.15;
+  e.motor_noise = 0.04;
+  e.depth_factor = 2.0;
+  e.depth_perception = 0.002;
+  e.feedback = 0.25;
+  e.plan_pause = 0.6;
+  e.search_pause = 1.5;
+  e.jaw_time = 0.3;
+  e.clutch_at = 0.8;
+  e.practice = 0.1;
+  return p;
+}
+
+std::vector<Subject> draw_subjects(const Population& population, std::uint64_t seed, int count, int experienced,
+                                   int myomectomy) {
+  if (count < 1) throw std::invalid_argument("a study needs at least one subject");
+  if (experienced < 0 || experienced > count || myomectomy < 0 || myomectomy > count)
+    throw std::invalid_argument("experienced and myomectomy subjects must be between 0 and the number of subjects");
+  // Who is a surgeon and who goes on to the myomectomy: seeded, independent of the parameters.
+  const std::vector<bool> surgeon = choose(seed ^ 0x5eedULL, count, experienced);
+  const std::vector<bool> second = choose(seed ^ 0x3a7aULL, count, myomectomy);
+  std::vector<Subject> out;
+  for (int i = 0; i < count; ++i) {
+    Subject s;
+    s.id = i + 1;
+    s.experienced = surgeon[static_cast<std::size_t>(i)];
+    s.myomectomy = second[static_cast<std::size_t>(i)];
+    s.params = s.experienced ? population.experienced : population.novice;
+    std::mt19937_64 rng(seed * 1000003ULL + static_cast<std::uint64_t>(i));
+    const double pace = factor(rng, population.pace_spread);
+    const double cv = population.parameter_spread;
+    OperatorParams& q = s.params;
+    q.fitts_a *= factor(rng, cv);
+    q.fitts_b *= pace * factor(rng, cv);
+    q.plan_pause *= pace * factor(rng, cv);
+    q.search_pause *= pace * factor(rng, cv);
+    q.feedback *= factor(rng, cv);
+    q.jaw_time *= factor(rng, cv);
+    q.motor_noise *= factor(rng, cv);
+    q.depth_perception *= factor(rng, cv);
+    q.depth_factor = 1.0 + (q.depth_factor - 1.0) * factor(rng, cv);
+    q.clutch_at = std::clamp(q.clutch_at * factor(rng, cv / 2), 0.4, 0.95);
+    q.practice *= factor(rng, cv);
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::string task_name(Task t) { return t == Task::kPegTransfer ? "peg_transfer" : "myomectomy"; }
+
+std::vector<Trial> protocol(const std::vector<Subject>& subjects, Design design) {
+  std::vector<Trial> out;
+  for (std::size_t i = 0; i < subjects.size(); ++i) {
+    const Subject& s = subjects[i];
+    // Between groups: subjects alternate between the groups in the order they come.
+    const bool hubot_group = i % 2 == 1;
+    for (int n = 1; n <= 4; ++n)
+      out.push_back({s.id, Task::kPegTransfer, n, design == Design::kWithin ? n % 2 == 0 : hubot_group});
+    if (s.myomectomy)
+      for (int n = 1; n <= 2; ++n)
+        out.push_back({s.id, Task::kMyomectomy, n, design == Design::kWithin ? n == 2 : hubot_group});
+  }
+  return out;
+}
+
+}  // namespace hubot::study
