@@ -52,3 +52,11 @@ add_dependencies(hubot_two_hosts_bench hubot hubot_test_link hubot_component_sim
   hubot_component_recorder hubot_component_arbiter hubot_component_haptic_renderer hubot_component_sim_operator
   hubot_component_raven_bridge hubot_component_sim_raven hubot_component_learner)
 endif()
+
+add_executable(hubot_study_bench study_bench.cpp)
+target_link_libraries(hubot_study_bench PRIVATE hubot_warnings)
+target_compile_definitions(hubot_study_bench PRIVATE HUBOT_BIN="$<TARGET_FILE:hubot>"
+  HUBOT_LAUNCH_CONFIGS="${PROJECT_SOURCE_DIR}/launch_configs")
+add_dependencies(hubot_study_bench hubot hubot_component_arbiter hubot_component_haptic_renderer
+  hubot_component_sim_operator hubot_component_raven_bridge hubot_component_sim_raven hubot_component_recorder
+  hubot_component_learner hubot_haptic_sim_touch)

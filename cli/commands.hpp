@@ -2,6 +2,8 @@
 // (0 success, 1 failure, 2 bad usage or bad input).
 #pragma once
 
+#include <sys/types.h>
+
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -77,7 +79,8 @@ int type_show(const std::string& type);
 int learn(const std::vector<std::string>& demos, const std::string& out, double safety_mm,
           double hysteresis_mm, const std::string& states, bool overwrite);
 int path_export(const std::string& model_file, const std::string& landmarks_file, const std::string& out, bool overwrite);
-int demo_generate(int count, std::uint64_t seed, const std::string& dir, bool overwrite);
+/// `fixed_board`: every demonstration on the same board (no spread of the sites).
+int demo_generate(int count, std::uint64_t seed, const std::string& dir, bool overwrite, bool fixed_board = false);
 /// The measures of simulated trials side by side; 1 if one was not completed.
 int trial_compare(const std::vector<std::string>& reports);
 
@@ -140,6 +143,25 @@ int security_init(const std::string& file, const GraphArgs& args, const std::str
 /// without keys; nullopt (and a message) when its files fail the check.
 std::optional<SecurityOptions> tool_security(const std::string& keys, const std::string& identity, int domain);
 int security_check(const std::string& file, const GraphArgs& args, const std::string& keys, int warn_days);
+
+/// This executable's path, to start more of itself.
+std::string self_path();
+/// Starts `argv` as a child that dies with this process; its output to `log` if given. -1
+/// (errno set) if it cannot.
+pid_t spawn(std::vector<std::string> argv, const std::string& log = {});
+
+/// `hubot study run` (docs/study.md).
+struct StudyOptions {
+  int subjects = 20;
+  std::uint64_t seed = 1;
+  int jobs = 0;  ///< 0: one per core
+  std::string design = "within";
+  std::string graph;  ///< the trial graph (default: the source tree's launch_configs/sim_study.yaml)
+  std::string out;
+  bool overwrite = false;
+  bool figures = true;
+};
+int study_run(const StudyOptions& o);
 
 /// Parses "k=v" strings; on a malformed one prints why and returns nullopt.
 std::optional<GraphArgs> parse_args(const std::vector<std::string>& raw);

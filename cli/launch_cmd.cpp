@@ -13,14 +13,14 @@
 #include <set>
 #include <thread>
 
+#include <fcntl.h>
+
 #include "commands.hpp"
 #include "hubot/runtime/catalog.hpp"
 #include "hubot/runtime/dds.hpp"
 #include "hubot/runtime/process.hpp"
 
 namespace hubot::cli {
-
-namespace {
 
 std::string self_path() {
   char buf[4096];
@@ -30,8 +30,7 @@ std::string self_path() {
   return buf;
 }
 
-/// Starts `argv` as a child of this launch; -1 (errno set) if it cannot.
-pid_t spawn(std::vector<std::string> argv) {
+pid_t spawn(std::vector<std::string> argv, const std::string& log) {
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid != 0) return pid;
@@ -39,6 +38,13 @@ pid_t spawn(std::vector<std::string> argv) {
   // adopted by init, that no one supervises.
   prctl(PR_SET_PDEATHSIG, SIGTERM);
   if (getppid() != parent) _exit(1);  // the launch died before the line above
+  if (!log.empty()) {
+    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0 || dup2(fd, 1) < 0 || dup2(fd, 2) < 0) {
+      std::perror(("hubot: " + log).c_str());
+      _exit(127);
+    }
+  }
   std::vector<char*> cargv;
   for (auto& s : argv) cargv.push_back(s.data());
   cargv.push_back(nullptr);
@@ -46,6 +52,8 @@ pid_t spawn(std::vector<std::string> argv) {
   std::perror("hubot: exec");
   _exit(127);
 }
+
+namespace {
 
 /// The IPv4 addresses of this machine's interfaces.
 std::set<std::string> local_addresses() {

@@ -178,7 +178,7 @@ int path_export(const std::string& model_file, const std::string& landmarks_file
   }
 }
 
-int demo_generate(int count, std::uint64_t seed, const std::string& dir, bool overwrite) {
+int demo_generate(int count, std::uint64_t seed, const std::string& dir, bool overwrite, bool fixed_board) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   auto file_of = [&](int i) { return dir + "/peg_transfer_" + std::to_string(seed + static_cast<std::uint64_t>(i)) + ".csv"; };
@@ -191,6 +191,7 @@ int demo_generate(int count, std::uint64_t seed, const std::string& dir, bool ov
     for (int i = 0; i < count; ++i) {
       PegTransferOptions o;
       o.seed = seed + static_cast<std::uint64_t>(i);
+      if (fixed_board) o.landmark_spread = 0;  // the sites where they nominally are, every time
       const auto g = generate_peg_transfer(o);
       const std::string file = file_of(i);
       write_csv(g.measured, file);

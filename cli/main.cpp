@@ -274,7 +274,25 @@ int main(int argc, char** argv) {
   demo_gen->add_option("--seed", demo_seed, "seed of the first; the others follow")->check(kDigits);
   demo_gen->add_option("-o,--output", demo_dir, "folder to write into")->required();
   demo_gen->add_flag("--overwrite", overwrite, "replace demonstration files that exist");
-  demo_gen->callback([&] { status = demo_generate(demo_count, demo_seed, demo_dir, overwrite); });
+  bool fixed_board = false;
+  demo_gen->add_flag("--fixed-board", fixed_board, "every demonstration on the same board: the sites where they nominally are");
+  demo_gen->callback([&] { status = demo_generate(demo_count, demo_seed, demo_dir, overwrite, fixed_board); });
+
+  // study
+  auto* study = app.add_subcommand("study", "The paper's user study, simulated (docs/study.md)");
+  study->require_subcommand(1);
+  auto* study_run_cmd = study->add_subcommand("run", "Run the simulated user study and write its tables, figures and report");
+  StudyOptions study_o;
+  study_run_cmd->add_option("-o,--output", study_o.out, "the study's folder (trials.csv, summary.json, report.md, figures/)")->required();
+  study_run_cmd->add_option("--subjects", study_o.subjects, "subjects (the paper: 20)")->check(CLI::Range(1, 1000));
+  study_run_cmd->add_option("--seed", study_o.seed, "the study's seed: the same seed gives the same numbers")->check(kDigits);
+  study_run_cmd->add_option("--jobs", study_o.jobs, "trials run at once (default: one per core)")->check(CLI::Range(1, 64));
+  study_run_cmd->add_option("--design", study_o.design, "within: the paper's protocol; between: half manual, half Hubot")
+      ->check(CLI::IsMember({"within", "between"}));
+  study_run_cmd->add_option("--graph", study_o.graph, "the trial graph (default: launch_configs/sim_study.yaml)");
+  study_run_cmd->add_flag("--overwrite", study_o.overwrite, "replace an existing study folder");
+  study_run_cmd->add_flag("!--no-figures", study_o.figures, "do not draw the figures");
+  study_run_cmd->callback([&] { status = study_run(study_o); });
 
   // trial
   auto* trial = app.add_subcommand("trial", "Simulated trials");

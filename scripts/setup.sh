@@ -12,6 +12,7 @@ packages=(
   graphviz python3
   libopencv-dev
   cyclonedds-dev cyclonedds-tools fastdds-tools iproute2
+  nlohmann-json3-dev python3-matplotlib
 )
 
 missing=()

@@ -15,6 +15,11 @@ args:
   camera: {default: true, description: "true: the learner anchors the path on the sites vision sees"}
   site2: {default: "[0.05, 0.06, -0.12]", description: "where the simulated surgeon finds site 2, robot frame [m]"}
   site3: {default: "[0.05, -0.04, -0.12]", description: "where the simulated surgeon finds site 3, robot frame [m]"}
+  subject: {default: 0, description: "who the simulated surgeon is: subject N of the study's population (0: the demonstrator)"}
+  subjects: {default: 20, description: the study population's size}
+  population_seed: {default: 1, description: the study population the subject is drawn from}
+  trial: {default: 1, description: "the surgeon's trial of this task (its practice)"}
+  tool_path: {default: "", description: "write the tools' path (20 Hz) to this CSV file"}
   raven_port: {default: 36000, description: "the simulated Raven's ITP command port (wall clock: a second rig on one machine needs others)"}
   state_port: {default: 36001, description: the port the bridge takes the Raven's state on}
 components:
@@ -48,3 +53,8 @@ components:
       step_back_at: "${step_back_at}"
       site2: "${site2}"
       site3: "${site3}"
+      subject: "${subject}"
+      subjects: "${subjects}"
+      population_seed: "${population_seed}"
+      trial: "${trial}"
+      tool_path: "${tool_path}"

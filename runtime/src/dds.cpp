@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <set>
@@ -564,12 +565,22 @@ DdsSession::DdsSession(int domain, const std::string& participant_name, bool loc
   // none of its samples leaves: a simulation started on the rig's domain must never reach the
   // rig (a simulated arbiter's commands heard by the real Raven bridge). The participant stays,
   // with no endpoint, so the process is seen on the domain.
-  if (local_only) {
+  // HUBOT_SIM_THROUGH_DDS=1: the closed world through Fast DDS instead, its endpoints in a
+  // partition named after this participant, which no other participant's endpoints are in —
+  // the reference the benchmark measures the bus against (docs/performance.md).
+  const char* through_dds = std::getenv("HUBOT_SIM_THROUGH_DDS");
+  if (local_only && !(through_dds && std::string(through_dds) == "1")) {
     impl_->bus = std::make_unique<local::Bus>(participant_id());
     return;
   }
   fdds::PublisherQos pub_qos = fdds::PUBLISHER_QOS_DEFAULT;
   fdds::SubscriberQos sub_qos = fdds::SUBSCRIBER_QOS_DEFAULT;
+  if (local_only) {
+    std::ostringstream name;
+    name << "hubot-private-" << impl_->participant->guid().guidPrefix;
+    pub_qos.partition().push_back(name.str().c_str());
+    sub_qos.partition().push_back(name.str().c_str());
+  }
   impl_->publisher = impl_->participant->create_publisher(pub_qos);
   impl_->subscriber = impl_->participant->create_subscriber(sub_qos);
   if (!impl_->publisher || !impl_->subscriber)

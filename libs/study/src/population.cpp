@@ -9,6 +9,9 @@
 namespace hubot::study {
 namespace {
 
+/// Fitted to the first manual peg transfer's mean time (docs/study.md, "Calibration").
+constexpr double kFittedPace = 1.75;
+
 /// A log-normal factor of median 1 and coefficient of variation cv.
 double factor(std::mt19937_64& rng, double cv) {
   if (!(cv > 0)) return 1.0;
@@ -30,19 +33,23 @@ std::vector<bool> choose(std::uint64_t seed, int n, int k) {
 }  // namespace
 
 Population Population::calibrated() {
+  // Priors from the literature on each mechanism (docs/study.md gives the sources and ranges);
+  // then one pace factor on the novices' pauses and Fitts slope, and the study's teleoperation
+  // scale (sim_study.yaml), fitted to the paper's first manual peg transfer.
   Population p;
   OperatorParams& n = p.novice;
   n.fitts_a = 0.30;
-  n.fitts_b = 0.35;
+  n.fitts_b = 0.30;
   n.motor_noise = 0.06;
   n.depth_factor = 2.5;
-  n.depth_perception = 0.004;
-  n.feedback = 0.35;
-  n.plan_pause = 2.0;
-  n.search_pause = 5.0;
+  n.depth_perception = 0.003;
+  n.feedback = 0.30;
+  n.plan_pause = 1.0;
+  n.search_pause = 3.0;
   n.jaw_time = 0.6;
   n.clutch_at = 0.7;
-  n.practice = 0.2;
+  n.clutch_pause = 0.8;
+  n.practice = 0.25;
   OperatorParams& e = p.experienced;
   e = n;
   e.experienced = true;
@@ -50,14 +57,39 @@ Population Population::calibrated() {
   e.fitts_b = 0.15;
   e.motor_noise = 0.04;
   e.depth_factor = 2.0;
-  e.depth_perception = 0.002;
+  e.depth_perception = 0.0015;
   e.feedback = 0.25;
-  e.plan_pause = 0.6;
-  e.search_pause = 1.5;
+  e.plan_pause = 0.4;
+  e.search_pause = 1.0;
   e.jaw_time = 0.3;
   e.clutch_at = 0.8;
+  e.clutch_pause = 0.3;
   e.practice = 0.1;
+  const double pace = kFittedPace;
+  for (OperatorParams* q : {&n}) {
+    q->fitts_b *= pace;
+    q->plan_pause *= pace;
+    q->search_pause *= pace;
+    q->clutch_pause *= pace;
+  }
   return p;
+}
+
+OperatorParams Population::demonstrator() {
+  OperatorParams d;
+  d.experienced = true;
+  d.fitts_a = 0.15;
+  d.fitts_b = 0.12;
+  d.motor_noise = 0.03;
+  d.depth_factor = 1.5;
+  d.depth_perception = 0.001;
+  d.feedback = 0.2;
+  d.plan_pause = 0.15;
+  d.search_pause = 0.3;
+  d.jaw_time = 0.25;
+  d.clutch_at = 0.8;
+  d.practice = 0.0;
+  return d;
 }
 
 std::vector<Subject> draw_subjects(const Population& population, std::uint64_t seed, int count, int experienced,
@@ -83,6 +115,7 @@ std::vector<Subject> draw_subjects(const Population& population, std::uint64_t s
     q.fitts_b *= pace * factor(rng, cv);
     q.plan_pause *= pace * factor(rng, cv);
     q.search_pause *= pace * factor(rng, cv);
+    q.clutch_pause *= pace * factor(rng, cv);
     q.feedback *= factor(rng, cv);
     q.jaw_time *= factor(rng, cv);
     q.motor_noise *= factor(rng, cv);
@@ -94,6 +127,9 @@ std::vector<Subject> draw_subjects(const Population& population, std::uint64_t s
   }
   return out;
 }
+
+int experienced_of(int count) { return static_cast<int>(std::lround(3.0 * count / 20.0)); }
+int myomectomy_of(int count) { return static_cast<int>(std::lround(13.0 * count / 20.0)); }
 
 std::string task_name(Task t) { return t == Task::kPegTransfer ? "peg_transfer" : "myomectomy"; }
 

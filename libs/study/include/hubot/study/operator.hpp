@@ -109,6 +109,8 @@ class Operator {
 
   bool done() const { return next_ >= script_.size(); }
   std::size_t step_index() const { return next_; }
+  /// The step under way (not done()).
+  const Step& current() const { return script_[next_]; }
   const OperatorCounts& counts() const { return counts_; }
   /// The effective parameters of this trial (practice applied).
   const OperatorParams& params() const { return p_; }

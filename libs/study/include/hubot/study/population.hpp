@@ -23,6 +23,9 @@ struct Population {
   double parameter_spread = 0.15;
   /// The calibrated population (novices as the paper's volunteers, surgeons with console experience).
   static Population calibrated();
+  /// The practised surgeon who gave the demonstrations: brief pauses, steady hands. The
+  /// simulated rig's default surgeon (sim_operator subject 0).
+  static OperatorParams demonstrator();
 };
 
 struct Subject {
@@ -36,6 +39,11 @@ struct Subject {
 /// task (the paper: 20, 3, 13).
 std::vector<Subject> draw_subjects(const Population& population, std::uint64_t seed, int count = 20,
                                    int experienced = 3, int myomectomy = 13);
+
+/// The paper's proportions for a study of `count` subjects: 3 of 20 experienced surgeons, 13
+/// of 20 on to the myomectomy (rounded).
+int experienced_of(int count);
+int myomectomy_of(int count);
 
 enum class Task { kPegTransfer, kMyomectomy };
 std::string task_name(Task t);

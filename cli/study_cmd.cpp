@@ -1,0 +1,584 @@
+// hubot study run: the paper's user study, simulated (docs/study.md). It learns the task model
+// from generated demonstrations, draws the population, runs every trial of the protocol as a
+// simulated-clock launch of launch_configs/sim_study.yaml (in parallel processes), and writes
+// trials.csv, summary.json and report.md with the figures (scripts/study_figures.py).
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "commands.hpp"
+#include "hubot/files.hpp"
+#include "hubot/study/population.hpp"
+#include "hubot/study/statistics.hpp"
+
+namespace hubot::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using study::Design;
+using study::Task;
+using study::Trial;
+
+/// The measures of a trial, in the order of trials.csv.
+const std::vector<std::string> kMeasures = {"time_s",          "master_left_m",    "master_right_m", "robot_left_m",
+                                            "robot_right_m",   "efficiency_left",  "efficiency_right", "clutches",
+                                            "corrections",     "missed_grasps",    "takeovers"};
+
+struct Result {
+  Trial trial;
+  bool experienced = false;
+  bool completed = false;
+  std::string failure;  ///< why not completed
+  std::map<std::string, std::optional<double>> measures;
+  std::string name;  ///< s01_peg_transfer_1
+};
+
+std::string trial_name(const Trial& t) { return fmt::format("s{:02d}_{}_{}", t.subject, study::task_name(t.task), t.number); }
+
+/// Reads a trial's report (sim_operator's YAML) into `r`; false with r.failure set if it cannot.
+bool read_report(const std::string& file, Result& r) {
+  try {
+    const YAML::Node y = YAML::LoadFile(file);
+    auto num = [](const YAML::Node& n) -> std::optional<double> {
+      if (!n || n.IsNull()) return std::nullopt;
+      return n.as<double>();
+    };
+    r.completed = y["completed"].as<bool>();
+    r.measures["time_s"] = num(y["time_s"]);
+    r.measures["master_left_m"] = num(y["master_distance_m"][0]);
+    r.measures["master_right_m"] = num(y["master_distance_m"][1]);
+    r.measures["robot_left_m"] = num(y["robot_distance_m"][0]);
+    r.measures["robot_right_m"] = num(y["robot_distance_m"][1]);
+    r.measures["efficiency_left"] = num(y["efficiency"][0]);
+    r.measures["efficiency_right"] = num(y["efficiency"][1]);
+    for (const char* k : {"clutches", "corrections", "missed_grasps", "takeovers"}) r.measures[k] = num(y[k]);
+    if (!r.completed) r.failure = "the task was not completed";
+    return true;
+  } catch (const std::exception& e) {
+    r.failure = file + ": " + e.what();
+    return false;
+  }
+}
+
+/// Runs `argv` to its end, its output to `log`; its exit status (127: could not start).
+int run_to_end(const std::vector<std::string>& argv, const std::string& log) {
+  const pid_t pid = spawn(argv, log);
+  if (pid < 0) return 127;
+  int st = 0;
+  while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {
+  }
+  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+
+/// The progress of the trials: a bar on a terminal, a line per trial otherwise.
+class Progress {
+ public:
+  explicit Progress(std::size_t total) : total_(total), tty_(isatty(2)), start_(std::chrono::steady_clock::now()) {}
+  void finished(const Result& r) {
+    ++done_;
+    failed_ += !r.completed;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    if (tty_) {
+      const int width = 30;
+      const int filled = static_cast<int>(width * done_ / total_);
+      const double eta = done_ ? elapsed / static_cast<double>(done_) * static_cast<double>(total_ - done_) : 0;
+      std::fprintf(stderr, "\r[%s%s] %zu/%zu trials, %zu failed, %.0f s, about %.0f s left ", std::string(filled, '#').c_str(),
+                   std::string(width - filled, '.').c_str(), done_, total_, failed_, elapsed, eta);
+      if (done_ == total_) std::fprintf(stderr, "\n");
+    } else {
+      std::fprintf(stderr, "trial %zu/%zu %s (%s): %s\n", done_, total_, r.name.c_str(), r.trial.hubot ? "Hubot" : "manual",
+                   r.completed ? fmt::format("completed in {:.1f} s", *r.measures.at("time_s")).c_str()
+                               : ("FAILED: " + r.failure).c_str());
+    }
+  }
+
+ private:
+  std::size_t total_, done_ = 0, failed_ = 0;
+  bool tty_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+std::vector<double> values(const std::vector<Result>& rs, Task task, int number, const std::string& m) {
+  std::vector<double> out;
+  for (const Result& r : rs)
+    if (r.trial.task == task && r.trial.number == number && r.completed && r.measures.at(m)) out.push_back(*r.measures.at(m));
+  return out;
+}
+
+/// The paired values of measure m between trials a and b of a task, over the subjects who completed both.
+std::pair<std::vector<double>, std::vector<double>> paired(const std::vector<Result>& rs, Task task, int a, int b,
+                                                           const std::string& m) {
+  std::map<int, std::pair<std::optional<double>, std::optional<double>>> by;
+  for (const Result& r : rs) {
+    if (r.trial.task != task || !r.completed) continue;
+    if (r.trial.number == a) by[r.trial.subject].first = r.measures.at(m);
+    if (r.trial.number == b) by[r.trial.subject].second = r.measures.at(m);
+  }
+  std::pair<std::vector<double>, std::vector<double>> out;
+  for (const auto& [s, v] : by)
+    if (v.first && v.second) {
+      out.first.push_back(*v.first);
+      out.second.push_back(*v.second);
+    }
+  return out;
+}
+
+nlohmann::json summary_json(const std::vector<double>& v) {
+  if (v.empty()) return nullptr;
+  const study::Summary s = study::summarize(v);
+  return {{"n", s.n}, {"mean", s.mean}, {"sd", s.sd}, {"median", s.median}, {"q1", s.q1}, {"q3", s.q3}, {"min", s.min}, {"max", s.max}};
+}
+
+struct Comparison {
+  Task task;
+  int a, b;
+  std::string what;
+};
+
+const std::vector<std::string> kCompared = {"time_s", "master_left_m", "master_right_m", "efficiency_left", "efficiency_right"};
+
+nlohmann::json compare(const std::vector<Result>& rs, const Comparison& c, const std::string& m, std::uint64_t seed) {
+  const auto [x, y] = paired(rs, c.task, c.a, c.b, m);
+  nlohmann::json j = {{"n", x.size()}};
+  if (x.size() < 2) return j;
+  const study::Summary sx = study::summarize(x), sy = study::summarize(y);
+  j["mean_a"] = sx.mean;
+  j["mean_b"] = sy.mean;
+  j["change_percent"] = sx.mean != 0 ? 100.0 * (sy.mean - sx.mean) / sx.mean : 0.0;
+  try {
+    const study::SignedRankTest w = study::wilcoxon_signed_rank(y, x);
+    j["wilcoxon"] = {{"n", w.n}, {"statistic", w.statistic}, {"p", w.p}, {"exact", w.exact}, {"rank_biserial", w.rank_biserial}};
+  } catch (const std::invalid_argument&) {
+    j["wilcoxon"] = nullptr;  // every difference zero
+  }
+  // Cohen's d_z of b − a, with its percentile-bootstrap 95 % interval (the pairs resampled).
+  double dz = std::nan("");
+  try {
+    dz = study::cohens_dz(y, x);
+  } catch (const std::invalid_argument&) {
+    // the differences do not vary: no standardized effect
+  }
+  if (std::isfinite(dz)) {
+    const study::Interval ci = study::bootstrap_interval(
+        y, x,
+        [](const std::vector<double>& p, const std::vector<double>& q) {
+          try {
+            return study::cohens_dz(p, q);
+          } catch (const std::invalid_argument&) {
+            return std::nan("");  // a resample whose differences do not vary: left out
+          }
+        },
+        0.95, 2000, seed);
+    j["cohens_dz"] = {{"value", dz}, {"ci95", {ci.low, ci.high}}};
+  }
+  return j;
+}
+
+/// A figure the paper states, beside the simulated one.
+struct PaperFigure {
+  std::string what;
+  Task task;
+  std::string measure;
+  int trial;      ///< the trial whose mean it is
+  int reference;  ///< 0: a level; else the trial it is compared with (the direction is checked)
+  double paper;   ///< the paper's value (a mean, in the measure's unit), or a change in % when `change`
+  bool change = false;
+};
+
+const std::vector<PaperFigure>& paper_figures() {
+  static const std::vector<PaperFigure> f = {
+      {"peg transfer time, trial 1 (manual) [s]", Task::kPegTransfer, "time_s", 1, 0, 100.0},
+      {"peg transfer time, trial 2 (Hubot) [s]", Task::kPegTransfer, "time_s", 2, 1, 56.0},
+      {"peg transfer time, trial 3 (manual) [s]", Task::kPegTransfer, "time_s", 3, 1, 75.0},
+      {"peg transfer time, trial 4 (Hubot) [s]", Task::kPegTransfer, "time_s", 4, 3, 42.5},
+      {"peg transfer time, trial 3 vs 1 [%]", Task::kPegTransfer, "time_s", 3, 1, -25.0, true},
+      {"master distance left, trial 1 [m]", Task::kPegTransfer, "master_left_m", 1, 0, 0.58},
+      {"master distance left, trial 2 [m]", Task::kPegTransfer, "master_left_m", 2, 1, 0.200},
+      {"master distance left, trial 3 [m]", Task::kPegTransfer, "master_left_m", 3, 1, 0.576},
+      {"master distance left, trial 4 [m]", Task::kPegTransfer, "master_left_m", 4, 3, 0.174},
+      {"master distance right, trial 1 [m]", Task::kPegTransfer, "master_right_m", 1, 0, 0.49},
+      {"master distance right, trial 2 [m]", Task::kPegTransfer, "master_right_m", 2, 1, 0.146},
+      {"master distance right, trial 3 [m]", Task::kPegTransfer, "master_right_m", 3, 1, 0.432},
+      {"master distance right, trial 4 [m]", Task::kPegTransfer, "master_right_m", 4, 3, 0.128},
+      {"master distance left, trial 2 vs 1 [%]", Task::kPegTransfer, "master_left_m", 2, 1, -65.0, true},
+      {"master distance right, trial 2 vs 1 [%]", Task::kPegTransfer, "master_right_m", 2, 1, -70.0, true},
+      {"master distance left, trial 4 vs 1 [%]", Task::kPegTransfer, "master_left_m", 4, 1, -70.0, true},
+      {"master distance right, trial 4 vs 1 [%]", Task::kPegTransfer, "master_right_m", 4, 1, -74.0, true},
+      {"efficiency left higher with Hubot (trial 2 vs 1)", Task::kPegTransfer, "efficiency_left", 2, 1, +1, true},
+      {"efficiency right higher with Hubot (trial 2 vs 1)", Task::kPegTransfer, "efficiency_right", 2, 1, +1, true},
+      {"efficiency left higher with Hubot (trial 4 vs 3)", Task::kPegTransfer, "efficiency_left", 4, 3, +1, true},
+      {"efficiency right higher with Hubot (trial 4 vs 3)", Task::kPegTransfer, "efficiency_right", 4, 3, +1, true},
+      {"myomectomy time, manual [s]", Task::kMyomectomy, "time_s", 1, 0, 240.6},
+      {"myomectomy time, Hubot [s]", Task::kMyomectomy, "time_s", 2, 1, 186.2},
+      {"myomectomy time, Hubot vs manual [%]", Task::kMyomectomy, "time_s", 2, 1, -22.6, true},
+      {"myomectomy master distance left, manual [m]", Task::kMyomectomy, "master_left_m", 1, 0, 1.164},
+      {"myomectomy master distance left, Hubot [m]", Task::kMyomectomy, "master_left_m", 2, 1, 0.555},
+      {"myomectomy master distance right, manual [m]", Task::kMyomectomy, "master_right_m", 1, 0, 1.362},
+      {"myomectomy master distance right, Hubot [m]", Task::kMyomectomy, "master_right_m", 2, 1, 0.623},
+      {"myomectomy efficiency left higher with Hubot", Task::kMyomectomy, "efficiency_left", 2, 1, +1, true},
+      {"myomectomy efficiency right higher with Hubot", Task::kMyomectomy, "efficiency_right", 2, 1, +1, true},
+  };
+  return f;
+}
+
+double mean_of(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? std::nan("") : s / static_cast<double>(v.size());
+}
+
+std::string number(double v) {
+  if (!std::isfinite(v)) return "n/a";
+  return std::abs(v) >= 10 ? fmt::format("{:.1f}", v) : fmt::format("{:.3g}", v);
+}
+
+}  // namespace
+
+int study_run(const StudyOptions& o) {
+  Design design;
+  if (o.design == "within")
+    design = Design::kWithin;
+  else if (o.design == "between")
+    design = Design::kBetween;
+  else {
+    std::cerr << "hubot study run: --design: 'within' or 'between', not '" << o.design << "'\n";
+    return 2;
+  }
+  if (o.subjects < 1 || o.subjects > 1000) {
+    std::cerr << "hubot study run: --subjects: from 1 to 1000, not " << o.subjects << "\n";
+    return 2;
+  }
+  const std::string graph = o.graph.empty() ? std::string(HUBOT_SOURCE_DIR) + "/launch_configs/sim_study.yaml" : o.graph;
+  if (!fs::is_regular_file(graph)) {
+    std::cerr << "hubot study run: the trial graph " << graph << " does not exist (--graph)\n";
+    return 2;
+  }
+  const fs::path out(o.out);
+  std::error_code ec;
+  if (fs::exists(out) && !fs::is_empty(out, ec)) {
+    if (!o.overwrite) {
+      std::cerr << "hubot study run: " << o.out << " exists and is not empty (--overwrite replaces it)\n";
+      return 2;
+    }
+    fs::remove_all(out, ec);
+  }
+  for (const char* d : {"", "logs", "trials", "paths", "figures"}) {
+    fs::create_directories(out / d, ec);
+    if (ec) {
+      std::cerr << "hubot study run: cannot create " << (out / d).string() << ": " << ec.message() << "\n";
+      return 2;
+    }
+  }
+  const int jobs = o.jobs > 0 ? o.jobs : std::max(1, static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN)));
+  const auto started = std::chrono::steady_clock::now();
+
+  // The model: learned from the demonstrator's generated peg transfers, as scripts/demo.sh does.
+  const std::string self = self_path();
+  const std::string model = (out / "peg_transfer_model.yaml").string();
+  std::cerr << "hubot study: learning the peg-transfer model from 6 generated demonstrations\n";
+  // As in the paper's study: the board fixed, the model absolute (no camera).
+  if (run_to_end({self, "demo", "generate", "--count", "6", "--seed", std::to_string(o.seed), "--fixed-board", "-o",
+                  (out / "demos").string()},
+                 (out / "logs" / "demos.log").string()) != 0) {
+    std::cerr << "hubot study run: generating the demonstrations failed (" << (out / "logs" / "demos.log").string() << ")\n";
+    return 1;
+  }
+  std::vector<std::string> learn = {self, "learn"};
+  std::vector<std::string> demos;
+  for (const auto& e : fs::directory_iterator(out / "demos"))
+    if (e.path().extension() == ".csv") demos.push_back(e.path().string());
+  std::sort(demos.begin(), demos.end());
+  learn.insert(learn.end(), demos.begin(), demos.end());
+  learn.insert(learn.end(), {"-o", model});
+  if (run_to_end(learn, (out / "logs" / "learn.log").string()) != 0) {
+    std::cerr << "hubot study run: learning the model failed (" << (out / "logs" / "learn.log").string() << ")\n";
+    return 1;
+  }
+
+  const study::Population population = study::Population::calibrated();
+  const int experienced = study::experienced_of(o.subjects), second = study::myomectomy_of(o.subjects);
+  const std::vector<study::Subject> subjects = study::draw_subjects(population, o.seed, o.subjects, experienced, second);
+  std::vector<Trial> trials;
+  for (const Trial& t : study::protocol(subjects, design))
+    if (t.task == Task::kPegTransfer) trials.push_back(t);  // the myomectomy: not simulated yet (docs/study.md)
+  std::vector<Result> results(trials.size());
+  std::cerr << "hubot study: " << subjects.size() << " subjects (" << experienced << " experienced), " << trials.size()
+            << " trials, " << jobs << " at a time\n";
+
+  Progress progress(trials.size());
+  std::map<pid_t, std::size_t> running;
+  std::size_t next = 0;
+  auto start_trial = [&](std::size_t i) {
+    Result& r = results[i];
+    r.trial = trials[i];
+    r.name = trial_name(r.trial);
+    r.experienced = subjects[static_cast<std::size_t>(r.trial.subject - 1)].experienced;
+    const std::uint64_t trial_seed = o.seed * 100000 + static_cast<std::uint64_t>(r.trial.subject) * 100 +
+                                     (r.trial.task == Task::kMyomectomy ? 50 : 0) + static_cast<std::uint64_t>(r.trial.number);
+    std::vector<std::string> argv = {self, "launch", graph};
+    auto arg = [&](const std::string& k, const std::string& v) { argv.insert(argv.end(), {"--arg", k + "=" + v}); };
+    arg("model", model);
+    arg("hubot", r.trial.hubot ? "true" : "false");
+    arg("subject", std::to_string(r.trial.subject));
+    arg("subjects", std::to_string(o.subjects));
+    arg("population_seed", std::to_string(o.seed));
+    arg("trial", std::to_string(r.trial.number));
+    arg("seed", std::to_string(trial_seed % 1000000));
+    arg("report", (out / "trials" / (r.name + ".yaml")).string());
+    arg("tool_path", (out / "paths" / (r.name + ".csv")).string());
+    const pid_t pid = spawn(argv, (out / "logs" / (r.name + ".log")).string());
+    if (pid < 0) {
+      r.failure = std::string("cannot start the trial: ") + std::strerror(errno);
+      progress.finished(r);
+      return;
+    }
+    running[pid] = i;
+  };
+  while (next < trials.size() || !running.empty()) {
+    while (next < trials.size() && static_cast<int>(running.size()) < jobs) start_trial(next++);
+    if (running.empty()) continue;
+    int st = 0;
+    const pid_t pid = waitpid(-1, &st, 0);
+    if (pid < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    auto it = running.find(pid);
+    if (it == running.end()) continue;
+    Result& r = results[it->second];
+    running.erase(it);
+    const int code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    const std::string report = (out / "trials" / (r.name + ".yaml")).string();
+    const bool read = read_report(report, r);
+    if (code != 0 && r.failure.empty()) r.failure = fmt::format("the launch exited with {} (logs/{}.log)", code, r.name);
+    if (!read || code != 0) r.completed = false;
+    progress.finished(r);
+  }
+
+  // trials.csv: every trial, failed ones too (their measures empty, the reason given).
+  {
+    files::AtomicFile csv((out / "trials.csv").string());
+    auto& f = csv.stream();
+    f << "subject,experienced,task,trial,hubot,completed";
+    for (const auto& m : kMeasures) f << "," << m;
+    f << ",failure\n";
+    for (const Result& r : results) {
+      f << r.trial.subject << "," << (r.experienced ? 1 : 0) << "," << study::task_name(r.trial.task) << "," << r.trial.number << ","
+        << (r.trial.hubot ? 1 : 0) << "," << (r.completed ? 1 : 0);
+      for (const auto& m : kMeasures) {
+        f << ",";
+        const auto it = r.measures.find(m);
+        if (r.completed && it != r.measures.end() && it->second) f << fmt::format("{}", *it->second);
+      }
+      std::string why = r.failure;
+      std::replace(why.begin(), why.end(), ',', ';');
+      f << "," << why << "\n";
+    }
+    std::string why;
+    if (!csv.commit(&why)) {
+      std::cerr << "hubot study run: " << why << "\n";
+      return 1;
+    }
+  }
+
+  // summary.json: the subjects, each trial's summaries, the comparisons, the paper's figures.
+  nlohmann::json j;
+  j["seed"] = o.seed;
+  j["design"] = o.design;
+  j["subjects"] = nlohmann::json::array();
+  for (const auto& s : subjects)
+    j["subjects"].push_back({{"id", s.id},
+                             {"experienced", s.experienced},
+                             {"myomectomy", s.myomectomy},
+                             {"fitts_a_s", s.params.fitts_a},
+                             {"fitts_b_s_per_bit", s.params.fitts_b},
+                             {"motor_noise_s", s.params.motor_noise},
+                             {"depth_perception_m", s.params.depth_perception},
+                             {"plan_pause_s", s.params.plan_pause},
+                             {"search_pause_s", s.params.search_pause},
+                             {"clutch_at", s.params.clutch_at},
+                             {"practice", s.params.practice}});
+  std::size_t failed = 0;
+  for (const Result& r : results) failed += !r.completed;
+  j["trials"] = {{"run", results.size()}, {"failed", failed}};
+  const std::vector<Task> tasks = {Task::kPegTransfer};
+  for (Task task : tasks) {
+    const std::string tn = study::task_name(task);
+    const int count = task == Task::kPegTransfer ? 4 : 2;
+    for (int n = 1; n <= count; ++n) {
+      nlohmann::json t;
+      std::size_t run = 0, done = 0;
+      for (const Result& r : results)
+        if (r.trial.task == task && r.trial.number == n) ++run, done += r.completed;
+      t["run"] = run;
+      t["completed"] = done;
+      for (const auto& m : kMeasures) t[m] = summary_json(values(results, task, n, m));
+      j["tasks"][tn]["trial"][std::to_string(n)] = t;
+    }
+    if (design == Design::kWithin) {
+      std::vector<Comparison> cs = task == Task::kPegTransfer
+                                       ? std::vector<Comparison>{{task, 1, 2, "manual 1 vs Hubot 2"},
+                                                                 {task, 3, 4, "manual 3 vs Hubot 4"},
+                                                                 {task, 1, 3, "manual 1 vs manual 3 (practice)"},
+                                                                 {task, 2, 4, "Hubot 2 vs Hubot 4 (practice)"},
+                                                                 {task, 1, 4, "manual 1 vs Hubot 4"}}
+                                       : std::vector<Comparison>{{task, 1, 2, "manual vs Hubot"}};
+      for (const auto& c : cs) {
+        nlohmann::json cj = {{"a", c.a}, {"b", c.b}, {"what", c.what}};
+        for (const auto& m : kCompared) cj[m] = compare(results, c, m, o.seed);
+        j["tasks"][tn]["comparisons"].push_back(cj);
+      }
+    }
+  }
+  // The paper's figures beside the simulated ones (within design: the paper's).
+  nlohmann::json paper = nlohmann::json::array();
+  for (const PaperFigure& p : paper_figures()) {
+    if (std::find(tasks.begin(), tasks.end(), p.task) == tasks.end()) continue;
+    const double sim = mean_of(values(results, p.task, p.trial, p.measure));
+    const double ref = p.reference ? mean_of(values(results, p.task, p.reference, p.measure)) : std::nan("");
+    nlohmann::json row = {{"what", p.what}, {"paper", p.paper}};
+    double simulated = sim;
+    std::string direction = "fitted";  // trial 1's levels are what the population was fitted to
+    if (p.change) {
+      simulated = 100.0 * (sim - ref) / ref;
+      direction = (p.paper < 0) == (simulated < 0) ? "yes" : "no";
+    } else if (p.reference) {
+      // The direction of the change from the reference trial, the paper's against the simulation's.
+      direction = "";
+    }
+    row["simulated"] = std::isfinite(simulated) ? nlohmann::json(simulated) : nlohmann::json(nullptr);
+    row["direction_reproduced"] = direction;
+    paper.push_back(row);
+  }
+  // A level compared with its reference trial: the paper's change against the simulation's.
+  for (std::size_t i = 0; i < paper.size(); ++i) {
+    if (paper[i]["direction_reproduced"] != "") continue;
+    const PaperFigure* p = nullptr;
+    for (const auto& f : paper_figures())
+      if (f.what == paper[i]["what"]) p = &f;
+    double paper_ref = std::nan("");
+    for (const auto& f : paper_figures())
+      if (f.task == p->task && f.measure == p->measure && f.trial == p->reference && !f.change) paper_ref = f.paper;
+    const double sim_ref = mean_of(values(results, p->task, p->reference, p->measure));
+    const bool sim_ok = !paper[i]["simulated"].is_null();
+    paper[i]["direction_reproduced"] =
+        sim_ok && std::isfinite(paper_ref) && ((p->paper < paper_ref) == (paper[i]["simulated"].get<double>() < sim_ref)) ? "yes" : "no";
+  }
+  j["paper"] = paper;
+  j["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  {
+    files::AtomicFile f((out / "summary.json").string());
+    f.stream() << j.dump(2) << "\n";
+    std::string why;
+    if (!f.commit(&why)) {
+      std::cerr << "hubot study run: " << why << "\n";
+      return 1;
+    }
+  }
+
+  // The figures, drawn by matplotlib from trials.csv and the tool paths.
+  bool figures = false;
+  if (o.figures) {
+    const std::string script = std::string(HUBOT_SOURCE_DIR) + "/scripts/study_figures.py";
+    const int rc = run_to_end({"/usr/bin/python3", script, out.string()}, (out / "logs" / "figures.log").string());
+    figures = rc == 0;
+    if (!figures)
+      std::cerr << "hubot study run: the figures were not drawn (" << (out / "logs" / "figures.log").string()
+                << "; they need python3-matplotlib)\n";
+  }
+
+  // report.md
+  {
+    files::AtomicFile f((out / "report.md").string());
+    auto& r = f.stream();
+    r << "# The simulated user study\n\n";
+    r << fmt::format("Seed {}, {} subjects ({} experienced), design {}, {} trials of which {} failed; wall time {:.0f} s.\n\n",
+                     o.seed, subjects.size(), experienced, o.design, results.size(), failed, j["wall_time_s"].get<double>());
+    r << "The population was fitted to the paper's first manual peg transfer only (time and master distances); every "
+         "other figure is the simulation's prediction (docs/study.md).\n\n";
+    for (Task task : tasks) {
+      const std::string tn = study::task_name(task);
+      const int count = task == Task::kPegTransfer ? 4 : 2;
+      r << "## " << (task == Task::kPegTransfer ? "Peg transfer" : "Myomectomy") << "\n\n";
+      r << "| trial | condition | completed | time [s] | master left [m] | master right [m] | efficiency left | efficiency right |\n";
+      r << "|---|---|---|---|---|---|---|---|\n";
+      for (int n = 1; n <= count; ++n) {
+        const auto& t = j["tasks"][tn]["trial"][std::to_string(n)];
+        bool on = false;
+        for (const Result& x : results)
+          if (x.trial.task == task && x.trial.number == n) on = x.trial.hubot;
+        r << "| " << n << " | " << (design == Design::kBetween ? "both groups" : (on ? "Hubot" : "manual")) << " | "
+          << t["completed"].get<std::size_t>() << "/" << t["run"].get<std::size_t>();
+        for (const char* m : {"time_s", "master_left_m", "master_right_m", "efficiency_left", "efficiency_right"}) {
+          const auto& s = t[m];
+          r << " | " << (s.is_null() ? std::string("n/a")
+                                     : number(s["mean"].get<double>()) + " ± " + number(s["sd"].get<double>()) + " (median " +
+                                           number(s["median"].get<double>()) + ")");
+        }
+        r << " |\n";
+      }
+      r << "\n";
+      if (j["tasks"][tn].contains("comparisons")) {
+        r << "Paired comparisons (subjects who completed both trials): change of the means, the two-sided Wilcoxon "
+             "signed-rank test, the rank-biserial correlation and Cohen's d_z with its bootstrap 95 % interval.\n\n";
+        r << "| comparison | measure | n | change | p | r | d_z [95 % CI] |\n|---|---|---|---|---|---|---|\n";
+        for (const auto& c : j["tasks"][tn]["comparisons"])
+          for (const auto& m : kCompared) {
+            const auto& x = c[m];
+            if (!x.contains("mean_a")) continue;
+            r << "| " << c["what"].get<std::string>() << " | " << m << " | " << x["n"].get<std::size_t>() << " | "
+              << fmt::format("{:+.0f} %", x["change_percent"].get<double>()) << " | "
+              << (x["wilcoxon"].is_null() ? std::string("n/a") : fmt::format("{:.3g}", x["wilcoxon"]["p"].get<double>())) << " | "
+              << (x["wilcoxon"].is_null() ? std::string("n/a") : fmt::format("{:+.2f}", x["wilcoxon"]["rank_biserial"].get<double>()))
+              << " | "
+              << (x.contains("cohens_dz") ? fmt::format("{:+.2f} [{:+.2f}, {:+.2f}]", x["cohens_dz"]["value"].get<double>(),
+                                                        x["cohens_dz"]["ci95"][0].get<double>(), x["cohens_dz"]["ci95"][1].get<double>())
+                                          : std::string("n/a"))
+              << " |\n";
+          }
+        r << "\n";
+      }
+    }
+    r << "## Beside the paper\n\nEvery figure the paper states, the simulated one, and whether the simulation reproduces "
+         "its direction (the change from the trial it is compared with; \"fitted\": what the population was fitted to).\n\n";
+    r << "| figure | paper | simulated | direction reproduced |\n|---|---|---|---|\n";
+    for (const auto& p : paper)
+      r << "| " << p["what"].get<std::string>() << " | " << number(p["paper"].get<double>()) << " | "
+        << (p["simulated"].is_null() ? std::string("n/a") : number(p["simulated"].get<double>())) << " | "
+        << p["direction_reproduced"].get<std::string>() << " |\n";
+    r << "\n";
+    if (figures) {
+      r << "## Figures\n\n![Tool paths, first manual and fourth Hubot peg transfer](figures/tool_paths.png)\n\n"
+           "![Peg transfer](figures/peg_transfer.png)\n\n";
+    }
+    if (failed) {
+      r << "## Failed trials\n\n";
+      for (const Result& x : results)
+        if (!x.completed) r << "- " << x.name << ": " << x.failure << "\n";
+      r << "\n";
+    }
+    std::string why;
+    if (!f.commit(&why)) {
+      std::cerr << "hubot study run: " << why << "\n";
+      return 1;
+    }
+  }
+  std::cerr << "hubot study: " << results.size() << " trials (" << failed << " failed) -> " << (out / "report.md").string() << "\n";
+  return failed ? 1 : 0;
+}
+
+}  // namespace hubot::cli

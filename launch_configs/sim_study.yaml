@@ -1,0 +1,31 @@
+# One trial of the simulated user study (docs/study.md; `hubot study run` launches it once per
+# trial): the simulated rig of sim_peg_transfer.yaml with a subject of the study's population
+# as the surgeon. As in the paper's study the board is fixed and the model absolute: no camera,
+# the path on the demonstrated sites; no recorder (record a trial with sim_peg_transfer.yaml and
+# the same arguments).
+#   hubot launch launch_configs/sim_study.yaml --arg model=task.yaml --arg subject=3 --arg trial=2
+graph: sim_study
+domain: ${HUBOT_DOMAIN:-0}
+clock: sim
+duration: ${DURATION:-1000}
+teleoperation:
+  left_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
+  right_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]
+  scale: ${scale}
+args:
+  model: {default: task.yaml, description: the task model file}
+  hubot: {default: false, description: "true: the subject collaborates with Hubot; false: fully manual"}
+  subject: {default: 1, description: "the subject (1, 2, ...; 0: the demonstrator)"}
+  subjects: {default: 20, description: the population's size}
+  population_seed: {default: 1, description: the population the subject is drawn from}
+  trial: {default: 1, description: "the subject's trial of the task: its practice"}
+  seed: {default: 100, description: "the trial's own randomness (motor noise, pauses)"}
+  report: {default: "", description: write the trial's measures to this YAML file}
+  tool_path: {default: "", description: "write the tools' path (20 Hz) to this CSV file"}
+  scale: {default: 1.0, description: "the teleoperation scale of the study (robot motion per master motion)"}
+components:
+  - include: sim_peg_transfer/console.yaml
+    args: {model: "${model}", hubot: "${hubot}", subject: "${subject}", subjects: "${subjects}",
+           population_seed: "${population_seed}", trial: "${trial}", seed: "${seed}", report: "${report}",
+           tool_path: "${tool_path}", camera: false}
+  - include: sim_peg_transfer/camera_false.yaml
