@@ -69,7 +69,7 @@ int main(int argc, char** argv) {
   if (!mkdtemp(tmpl)) return 1;
   const std::string dir = tmpl;
   if (std::system((bin + " demo generate --count 6 --seed 1 --fixed-board -o " + dir + "/demos > /dev/null && " + bin + " learn " +
-                   dir + "/demos/*.csv -o " + dir + "/task.yaml > /dev/null")
+                   dir + "/demos/*.csv -o " + dir + "/task.yaml > /dev/null 2>&1")
                       .c_str()) != 0)
     return 1;
   // Subject 1's first manual peg transfer (about 100 s of graph time), the study's teleoperation.

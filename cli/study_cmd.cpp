@@ -444,39 +444,42 @@ int study_run(const StudyOptions& o) {
       }
     }
   }
-  // The paper's figures beside the simulated ones (within design: the paper's).
+  // The paper's figures beside the simulated ones. A direction is reproduced when the simulated
+  // change from the reference trial has the paper's sign and the paired Wilcoxon test finds it
+  // (p < 0.05); the same sign without that is said so.
   nlohmann::json paper = nlohmann::json::array();
   for (const PaperFigure& p : paper_figures()) {
     if (std::find(tasks.begin(), tasks.end(), p.task) == tasks.end()) continue;
     const double sim = mean_of(values(results, p.task, p.trial, p.measure));
-    const double ref = p.reference ? mean_of(values(results, p.task, p.reference, p.measure)) : std::nan("");
     nlohmann::json row = {{"what", p.what}, {"paper", p.paper}};
     double simulated = sim;
     std::string direction = "fitted";  // trial 1's levels are what the population was fitted to
-    if (p.change) {
-      simulated = 100.0 * (sim - ref) / ref;
-      direction = (p.paper < 0) == (simulated < 0) ? "yes" : "no";
-    } else if (p.reference) {
-      // The direction of the change from the reference trial, the paper's against the simulation's.
-      direction = "";
+    if (p.reference) {
+      const double ref = mean_of(values(results, p.task, p.reference, p.measure));
+      if (p.change) simulated = 100.0 * (sim - ref) / ref;
+      // The paper's sign: of the change it states, or of its level against its reference level.
+      double paper_sign = p.paper;
+      if (!p.change)
+        for (const auto& f : paper_figures())
+          if (f.task == p.task && f.measure == p.measure && f.trial == p.reference && !f.change) paper_sign = p.paper - f.paper;
+      const auto [x, y] = paired(results, p.task, p.reference, p.trial, p.measure);
+      const double sim_sign = sim - ref;
+      if (!std::isfinite(sim_sign) || x.size() < 2) {
+        direction = "n/a";
+      } else if ((paper_sign < 0) != (sim_sign < 0)) {
+        direction = "no (the opposite)";
+      } else {
+        double pv = 1;
+        try {
+          pv = study::wilcoxon_signed_rank(y, x).p;
+        } catch (const std::invalid_argument&) {
+        }
+        direction = pv < 0.05 ? fmt::format("yes (p = {:.2g})", pv) : fmt::format("no: the same sign, not significant (p = {:.2g})", pv);
+      }
     }
     row["simulated"] = std::isfinite(simulated) ? nlohmann::json(simulated) : nlohmann::json(nullptr);
     row["direction_reproduced"] = direction;
     paper.push_back(row);
-  }
-  // A level compared with its reference trial: the paper's change against the simulation's.
-  for (std::size_t i = 0; i < paper.size(); ++i) {
-    if (paper[i]["direction_reproduced"] != "") continue;
-    const PaperFigure* p = nullptr;
-    for (const auto& f : paper_figures())
-      if (f.what == paper[i]["what"]) p = &f;
-    double paper_ref = std::nan("");
-    for (const auto& f : paper_figures())
-      if (f.task == p->task && f.measure == p->measure && f.trial == p->reference && !f.change) paper_ref = f.paper;
-    const double sim_ref = mean_of(values(results, p->task, p->reference, p->measure));
-    const bool sim_ok = !paper[i]["simulated"].is_null();
-    paper[i]["direction_reproduced"] =
-        sim_ok && std::isfinite(paper_ref) && ((p->paper < paper_ref) == (paper[i]["simulated"].get<double>() < sim_ref)) ? "yes" : "no";
   }
   j["paper"] = paper;
   j["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -554,7 +557,9 @@ int study_run(const StudyOptions& o) {
       }
     }
     r << "## Beside the paper\n\nEvery figure the paper states, the simulated one, and whether the simulation reproduces "
-         "its direction (the change from the trial it is compared with; \"fitted\": what the population was fitted to).\n\n";
+         "its direction: the change from the trial it is compared with (trial 1 for trials 2 and 3, trial 3 for trial 4) "
+         "has the paper's sign and the paired Wilcoxon signed-rank test finds it (p < 0.05). \"fitted\": what the "
+         "population was fitted to.\n\n";
     r << "| figure | paper | simulated | direction reproduced |\n|---|---|---|---|\n";
     for (const auto& p : paper)
       r << "| " << p["what"].get<std::string>() << " | " << number(p["paper"].get<double>()) << " | "

@@ -2,6 +2,8 @@
 # models learned, trials compared.
 hubot_test(cli_test SOURCES cli_test.cpp LIBS hubot_test_main hubot_bag hubot_learning
            DEPENDS hubot_test_fixtures)
+# The simulated user study through the application (its figures need python3-matplotlib, from setup.sh).
+hubot_test(study_cli_test SOURCES study_cli_test.cpp LIBS hubot_test_main yaml-cpp DEPENDS hubot_test_fixtures)
 
 # No include runs up the layer order (docs/architecture.md); the self-test plants violations
 # in a scratch tree and requires each to be reported.

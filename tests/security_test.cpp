@@ -155,7 +155,7 @@ TEST_F(SecuredRig, OutsidersDiscoverNothingReceiveNothingAndCommandNoOne) {
   const std::string keys = temp_path("_keys"), other = temp_path("_other_keys");
   init(keys);
   init(other);  // the same graph's keys, made by another authority
-  auto r = rig(keys, " --arg stop_when_done=false --duration 20");
+  auto r = rig(keys, " --arg stop_when_done=false --duration 40");  // the demonstrator's trial with Hubot: about 30 s
   std::this_thread::sleep_for(4s);
 
   // 1. No credentials at all.

@@ -22,7 +22,7 @@ add_custom_target(hubot_test_fixtures)
 add_dependencies(hubot_test_fixtures hubot ${good_targets} ${broken_targets} hubot_component_motion_generator
                  hubot_component_motion_monitor hubot_component_recorder hubot_component_player)
 
-foreach(name graph plugin runtime harness)
+foreach(name graph plugin runtime harness local_bus)
   hubot_test(${name}_test SOURCES ${name}_test.cpp LIBS hubot_test_main
              DEPENDS hubot_test_fixtures LABELS runtime)
 endforeach()

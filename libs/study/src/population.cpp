@@ -76,18 +76,22 @@ Population Population::calibrated() {
 }
 
 OperatorParams Population::demonstrator() {
+  // As fast as the generated demonstrations (about 17 s for the peg transfer), at the rig's
+  // default teleoperation scale (0.3): hardly a pause, quick clutching, a fast hand.
   OperatorParams d;
   d.experienced = true;
-  d.fitts_a = 0.15;
-  d.fitts_b = 0.12;
+  d.fitts_a = 0.1;
+  d.fitts_b = 0.08;
   d.motor_noise = 0.03;
   d.depth_factor = 1.5;
   d.depth_perception = 0.001;
-  d.feedback = 0.2;
-  d.plan_pause = 0.15;
-  d.search_pause = 0.3;
-  d.jaw_time = 0.25;
-  d.clutch_at = 0.8;
+  d.feedback = 0.12;
+  d.plan_pause = 0.05;
+  d.search_pause = 0.15;
+  d.jaw_time = 0.2;
+  d.clutch_at = 0.85;
+  d.clutch_pause = 0.1;
+  d.hand_speed = 0.5;
   d.practice = 0.0;
   return d;
 }
