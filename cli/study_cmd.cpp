@@ -197,6 +197,7 @@ struct PaperFigure {
   int reference;  ///< 0: a level; else the trial it is compared with (the direction is checked)
   double paper;   ///< the paper's value (a mean, in the measure's unit), or a change in % when `change`
   bool change = false;
+  bool sign_only = false;  ///< the paper states only the change's sign ("higher")
 };
 
 const std::vector<PaperFigure>& paper_figures() {
@@ -218,10 +219,10 @@ const std::vector<PaperFigure>& paper_figures() {
       {"master distance right, trial 2 vs 1 [%]", Task::kPegTransfer, "master_right_m", 2, 1, -70.0, true},
       {"master distance left, trial 4 vs 1 [%]", Task::kPegTransfer, "master_left_m", 4, 1, -70.0, true},
       {"master distance right, trial 4 vs 1 [%]", Task::kPegTransfer, "master_right_m", 4, 1, -74.0, true},
-      {"efficiency left higher with Hubot (trial 2 vs 1)", Task::kPegTransfer, "efficiency_left", 2, 1, +1, true},
-      {"efficiency right higher with Hubot (trial 2 vs 1)", Task::kPegTransfer, "efficiency_right", 2, 1, +1, true},
-      {"efficiency left higher with Hubot (trial 4 vs 3)", Task::kPegTransfer, "efficiency_left", 4, 3, +1, true},
-      {"efficiency right higher with Hubot (trial 4 vs 3)", Task::kPegTransfer, "efficiency_right", 4, 3, +1, true},
+      {"efficiency left higher with Hubot (trial 2 vs 1)", Task::kPegTransfer, "efficiency_left", 2, 1, +1, true, true},
+      {"efficiency right higher with Hubot (trial 2 vs 1)", Task::kPegTransfer, "efficiency_right", 2, 1, +1, true, true},
+      {"efficiency left higher with Hubot (trial 4 vs 3)", Task::kPegTransfer, "efficiency_left", 4, 3, +1, true, true},
+      {"efficiency right higher with Hubot (trial 4 vs 3)", Task::kPegTransfer, "efficiency_right", 4, 3, +1, true, true},
       {"myomectomy time, manual [s]", Task::kMyomectomy, "time_s", 1, 0, 240.6},
       {"myomectomy time, Hubot [s]", Task::kMyomectomy, "time_s", 2, 1, 186.2},
       {"myomectomy time, Hubot vs manual [%]", Task::kMyomectomy, "time_s", 2, 1, -22.6, true},
@@ -229,8 +230,8 @@ const std::vector<PaperFigure>& paper_figures() {
       {"myomectomy master distance left, Hubot [m]", Task::kMyomectomy, "master_left_m", 2, 1, 0.555},
       {"myomectomy master distance right, manual [m]", Task::kMyomectomy, "master_right_m", 1, 0, 1.362},
       {"myomectomy master distance right, Hubot [m]", Task::kMyomectomy, "master_right_m", 2, 1, 0.623},
-      {"myomectomy efficiency left higher with Hubot", Task::kMyomectomy, "efficiency_left", 2, 1, +1, true},
-      {"myomectomy efficiency right higher with Hubot", Task::kMyomectomy, "efficiency_right", 2, 1, +1, true},
+      {"myomectomy efficiency left higher with Hubot", Task::kMyomectomy, "efficiency_left", 2, 1, +1, true, true},
+      {"myomectomy efficiency right higher with Hubot", Task::kMyomectomy, "efficiency_right", 2, 1, +1, true, true},
   };
   return f;
 }
@@ -451,7 +452,7 @@ int study_run(const StudyOptions& o) {
   for (const PaperFigure& p : paper_figures()) {
     if (std::find(tasks.begin(), tasks.end(), p.task) == tasks.end()) continue;
     const double sim = mean_of(values(results, p.task, p.trial, p.measure));
-    nlohmann::json row = {{"what", p.what}, {"paper", p.paper}};
+    nlohmann::json row = {{"what", p.what}, {"paper", p.paper}, {"sign_only", p.sign_only}};
     double simulated = sim;
     std::string direction = "fitted";  // trial 1's levels are what the population was fitted to
     if (p.reference) {
@@ -562,8 +563,12 @@ int study_run(const StudyOptions& o) {
          "population was fitted to.\n\n";
     r << "| figure | paper | simulated | direction reproduced |\n|---|---|---|---|\n";
     for (const auto& p : paper)
-      r << "| " << p["what"].get<std::string>() << " | " << number(p["paper"].get<double>()) << " | "
-        << (p["simulated"].is_null() ? std::string("n/a") : number(p["simulated"].get<double>())) << " | "
+      r << "| " << p["what"].get<std::string>() << " | "
+        << (p["sign_only"].get<bool>() ? std::string("higher") : number(p["paper"].get<double>())) << " | "
+        << (p["simulated"].is_null() ? std::string("n/a")
+                                     : p["sign_only"].get<bool>() ? fmt::format("{:+.0f} %", p["simulated"].get<double>())
+                                                                  : number(p["simulated"].get<double>()))
+        << " | "
         << p["direction_reproduced"].get<std::string>() << " |\n";
     r << "\n";
     if (figures) {
