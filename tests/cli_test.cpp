@@ -37,7 +37,7 @@ TEST(Cli, HelpOnEveryCommand) {
   for (const char* c :
        {"", "component", "component list", "component describe", "graph", "graph check",
         "graph show", "launch", "topic", "topic list", "topic echo", "topic hz", "topic pub",
-        "type", "type list", "type show", "security", "security init", "security check"}) {
+        "type", "type list", "type show", "security", "security init", "security check", "study", "study run"}) {
     const auto r = run(std::string(c) + " --help");
     EXPECT_EQ(r.status, 0) << c;
     EXPECT_THAT(r.out, HasSubstr("Usage")) << c;
