@@ -178,10 +178,15 @@ int path_export(const std::string& model_file, const std::string& landmarks_file
   }
 }
 
-int demo_generate(int count, std::uint64_t seed, const std::string& dir, bool overwrite, bool fixed_board) {
+int demo_generate(int count, std::uint64_t seed, const std::string& dir, bool overwrite, bool fixed_board,
+                  const std::string& task) {
+  if (task != "peg_transfer" && task != "myomectomy") {
+    std::cerr << "hubot demo generate: --task: peg_transfer or myomectomy, not '" << task << "'\n";
+    return 2;
+  }
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  auto file_of = [&](int i) { return dir + "/peg_transfer_" + std::to_string(seed + static_cast<std::uint64_t>(i)) + ".csv"; };
+  auto file_of = [&](int i) { return dir + "/" + task + "_" + std::to_string(seed + static_cast<std::uint64_t>(i)) + ".csv"; };
   for (int i = 0; i < count; ++i)
     if (const std::string why = files::refuse_output(file_of(i), {}, overwrite); !why.empty()) {
       std::cerr << "hubot: " << why << "\n";
@@ -192,7 +197,11 @@ int demo_generate(int count, std::uint64_t seed, const std::string& dir, bool ov
       PegTransferOptions o;
       o.seed = seed + static_cast<std::uint64_t>(i);
       if (fixed_board) o.landmark_spread = 0;  // the sites where they nominally are, every time
-      const auto g = generate_peg_transfer(o);
+      if (task == "myomectomy") {
+        o.site2 = kOrganSite;
+        o.site3 = kUterusSite;
+      }
+      const auto g = task == "myomectomy" ? generate_myomectomy(o) : generate_peg_transfer(o);
       const std::string file = file_of(i);
       write_csv(g.measured, file);
       std::printf("%s: %ld samples, %.1f s\n", file.c_str(), static_cast<long>(g.measured.size()),

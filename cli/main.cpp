@@ -266,7 +266,7 @@ int main(int argc, char** argv) {
 
   auto* demo = app.add_subcommand("demo", "Synthetic demonstrations");
   demo->require_subcommand(1);
-  auto* demo_gen = demo->add_subcommand("generate", "Write generated peg-transfer demonstrations as CSV");
+  auto* demo_gen = demo->add_subcommand("generate", "Write generated demonstrations (peg transfer, myomectomy) as CSV");
   int demo_count = 6;
   std::uint64_t demo_seed = 1;
   std::string demo_dir;
@@ -276,7 +276,10 @@ int main(int argc, char** argv) {
   demo_gen->add_flag("--overwrite", overwrite, "replace demonstration files that exist");
   bool fixed_board = false;
   demo_gen->add_flag("--fixed-board", fixed_board, "every demonstration on the same board: the sites where they nominally are");
-  demo_gen->callback([&] { status = demo_generate(demo_count, demo_seed, demo_dir, overwrite, fixed_board); });
+  std::string demo_task = "peg_transfer";
+  demo_gen->add_option("--task", demo_task, "peg_transfer, or myomectomy (the paper's second task)")
+      ->check(CLI::IsMember({"peg_transfer", "myomectomy"}));
+  demo_gen->callback([&] { status = demo_generate(demo_count, demo_seed, demo_dir, overwrite, fixed_board, demo_task); });
 
   // study
   auto* study = app.add_subcommand("study", "The paper's user study, simulated (docs/study.md)");

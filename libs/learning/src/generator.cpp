@@ -161,6 +161,142 @@ GeneratedDemonstration generate_peg_transfer(const PegTransferOptions& o) {
   return g;
 }
 
+MyomectomyPlaces myomectomy_places(const Eigen::Vector3d& s2, const Eigen::Vector3d& s3) {
+  const Eigen::Vector3d up(0, 0, 0.03), touch(0, 0, 0.003), along(0.015, 0, 0), above(0, 0, 0.004);
+  MyomectomyPlaces p;
+  p.home_left = Eigen::Vector3d(0.02, 0.09, -0.06);
+  p.home_right = Eigen::Vector3d(0.02, -0.07, -0.06);
+  p.above_organ = s2 + up;
+  p.organ = s2 + touch;
+  p.organ_aside = s2 + Eigen::Vector3d(0, 0.03, 0.003);
+  p.above_aside = p.organ_aside + up;
+  p.above_incision = s3 - along + up;
+  p.incision_start = s3 - along + above;
+  p.incision_end = s3 + along + above;
+  p.above_incision_end = s3 + along + up;
+  p.fibre_rest = s3 + Eigen::Vector3d(-0.03, -0.03, 0.025);  // nearer the uterus than the left tool then is
+  p.over_uterus = s3 + Eigen::Vector3d(0, 0.03, 0.06);
+  p.above_flap = s3 + Eigen::Vector3d(0, 0.03, 0.03);  // from the left side, away from the fibre
+  p.flap = s3 + Eigen::Vector3d(0, 0.008, 0.003);
+  p.flap_lifted = s3 + Eigen::Vector3d(0, 0.008, 0.015);
+  p.above_fibroid = s3 + Eigen::Vector3d(0, -0.004, 0.03);
+  p.fibroid = s3 + Eigen::Vector3d(0, -0.004, 0.002);
+  p.fibroid_out = s3 + Eigen::Vector3d(0, -0.004, 0.045);
+  p.tray = p.home_right + Eigen::Vector3d(0.01, -0.01, 0.0);
+  p.withdrawn_left = s3 + Eigen::Vector3d(-0.02, 0.05, 0.06);
+  return p;
+}
+
+namespace {
+
+/// A choreography one tool at a time: each move adds a key to both tracks (the other holds).
+class Choreography {
+ public:
+  Choreography(const Key& left, const Key& right) {
+    tr_.left.push_back(left);
+    tr_.right.push_back(right);
+  }
+  /// Tool `arm` to `p` with jaw `jaw` in `duration` s (scaled by the demonstration's own pace).
+  void move(int arm, const Eigen::Vector3d& p, double jaw, double duration) {
+    t_ += duration * pace_[std::min<std::size_t>(next_++, pace_.size() - 1)];
+    Key l = tr_.left.back(), r = tr_.right.back();
+    l.t = r.t = t_;
+    Key& k = arm == 0 ? l : r;
+    k.p = p;
+    k.grasp = jaw;
+    tr_.left.push_back(l);
+    tr_.right.push_back(r);
+  }
+  void jaws(int arm, double jaw, double duration) { move(arm, (arm == 0 ? tr_.left : tr_.right).back().p, jaw, duration); }
+  void set_pace(std::vector<double> pace) { pace_ = std::move(pace); }
+  Tracks done() {
+    tr_.end = t_ + 0.5;
+    Key l = tr_.left.back(), r = tr_.right.back();
+    l.t = r.t = tr_.end;
+    tr_.left.push_back(l);
+    tr_.right.push_back(r);
+    return tr_;
+  }
+
+ private:
+  Tracks tr_;
+  double t_ = 0;
+  std::size_t next_ = 0;
+  std::vector<double> pace_{1.0};
+};
+
+Tracks myomectomy(const Eigen::Vector3d& s2, const Eigen::Vector3d& s3, const std::vector<double>& pace,
+                  const std::vector<Eigen::Vector3d>& via) {
+  const MyomectomyPlaces at = myomectomy_places(s2, s3);
+  constexpr int L = 0, R = 1;
+  // The right tool holds the laser fibre from the start (its jaws closed on the holder).
+  Choreography c({0, at.home_left, kOpen, 0.0}, {0, at.home_right, kClosed, 0.0});
+  c.set_pace(pace);
+  // Move the organ aside.
+  c.move(L, at.above_organ + via[0], kOpen, 2.0);
+  c.move(L, at.organ, kOpen, 1.0);
+  c.jaws(L, kClosed, 0.6);
+  c.move(L, at.organ_aside, kClosed, 1.5);
+  c.jaws(L, kOpen, 0.5);
+  c.move(L, at.above_aside, kOpen, 0.8);
+  c.move(L, at.home_left, kOpen, 1.5);
+  // Three laser passes along the incision.
+  c.move(R, at.above_incision + via[1], kClosed, 2.0);
+  for (int pass = 0; pass < kLaserPasses; ++pass) {
+    c.move(R, at.incision_start, kClosed, 0.8);
+    c.move(R, at.incision_end, kClosed, 2.5);
+    c.move(R, at.above_incision_end, kClosed, 0.7);
+    if (pass + 1 < kLaserPasses) c.move(R, at.above_incision, kClosed, 1.0);
+  }
+  // Set the fibre down.
+  c.move(R, at.fibre_rest + via[2], kClosed, 1.8);
+  c.jaws(R, kOpen, 0.5);
+  // Lift the cut tissue; take the fibroid out to the tray.
+  c.move(L, at.over_uterus + via[3], kOpen, 1.6);
+  c.move(L, at.above_flap, kOpen, 0.6);
+  c.move(L, at.flap, kOpen, 0.8);
+  c.jaws(L, kClosed, 0.6);
+  c.move(L, at.flap_lifted, kClosed, 0.8);
+  c.move(R, at.above_fibroid, kOpen, 1.8);
+  c.move(R, at.fibroid, kOpen, 0.8);
+  c.jaws(R, kClosed, 0.6);
+  c.move(R, at.fibroid_out, kClosed, 1.0);
+  c.move(R, at.tray, kClosed, 1.8);
+  c.jaws(R, kOpen, 0.5);
+  // Lay the tissue back; the left withdraws, the right goes home.
+  c.move(L, at.flap, kClosed, 0.8);
+  c.jaws(L, kOpen, 0.5);
+  c.move(L, at.above_flap, kOpen, 0.8);
+  c.move(L, at.withdrawn_left, kOpen, 1.0);
+  c.move(R, at.home_right, kOpen, 1.0);
+  return c.done();
+}
+
+}  // namespace
+
+GeneratedDemonstration generate_myomectomy(const PegTransferOptions& o) {
+  std::mt19937_64 rng(o.seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  auto vec = [&](double sigma) { return Eigen::Vector3d(sigma * gauss(rng), sigma * gauss(rng), sigma * gauss(rng)); };
+  GeneratedDemonstration g;
+  g.site2 = o.site2 + vec(o.landmark_spread);
+  g.site3 = o.site3 + vec(o.landmark_spread);
+  std::vector<double> pace(64);
+  for (auto& d : pace) d = o.duration_scale * std::max(0.3, 1.0 + o.speed_spread * gauss(rng));
+  std::vector<Eigen::Vector3d> via;
+  for (int i = 0; i < 4; ++i) via.push_back(vec(o.via_spread));
+  const Tracks tr = myomectomy(g.site2, g.site3, pace, via);
+  const std::string name = "myomectomy_seed" + std::to_string(o.seed);
+  g.measured = render(tr, g.site2, g.site3, o.rate, &rng, o.robot_noise, o.vision_noise, name);
+  g.noiseless = render(tr, g.site2, g.site3, o.rate, nullptr, 0, 0, name + "_noiseless");
+  return g;
+}
+
+Demonstration nominal_myomectomy(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3, double rate) {
+  const std::vector<Eigen::Vector3d> via(4, Eigen::Vector3d::Zero());
+  return render(myomectomy(site2, site3, {1.0}, via), site2, site3, rate, nullptr, 0, 0, "nominal_myomectomy");
+}
+
 Demonstration nominal_peg_transfer(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3,
                                    double rate) {
   const std::vector<Eigen::Vector3d> via(4, Eigen::Vector3d::Zero());

@@ -68,11 +68,12 @@ std::vector<Segment> segment(const Demonstration& d, const SegmentationOptions& 
         }
         if (best > limit) s.target[arm] = kNoLandmark;
       } else {
-        // The landmark the arm moves toward: nearest at the end, if the arm came closer to it.
+        // The landmark the arm moves toward: nearest at the end, if the arm came closer to it or
+        // ends within reach of it (a move around a landmark, as between two laser passes).
         double at_end;
         const int c = nearest(d, end - 1, arm, &at_end);
         const double at_start = distance_to(d, begin, arm, c);
-        s.target[arm] = (at_start - at_end > limit) ? c : kNoLandmark;
+        s.target[arm] = (at_start - at_end > limit || at_end <= limit) ? c : kNoLandmark;
       }
     }
     out.push_back(s);

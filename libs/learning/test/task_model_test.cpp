@@ -70,6 +70,57 @@ TEST(TaskModel, LearnsThePegTransferAndFollowsMovedLandmarks) {
   std::printf("learned %zu surgemes from 6 demonstrations in %.2f s\n", model.surgemes.size(), secs);
 }
 
+TEST(TaskModel, LearnsTheMyomectomyWithItsThreeLaserPassesAndFollowsMovedLandmarks) {
+  std::vector<Demonstration> myo;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    PegTransferOptions o;
+    o.seed = seed;
+    o.site2 = kOrganSite;
+    o.site3 = kUterusSite;
+    myo.push_back(generate_myomectomy(o).measured);
+  }
+  const auto model = learn(myo);
+  // Automated and manual in turn: to the organ, moving it aside; to the uterus, three laser
+  // passes with the automated returns between them; to the cut tissue, lifting it and taking
+  // the fibroid out; away.
+  ASSERT_EQ(model.surgemes.size(), 11u);
+  for (std::size_t i = 0; i < model.surgemes.size(); ++i)
+    EXPECT_EQ(model.surgemes[i].label, i % 2 ? Label::kManual : Label::kAutomated) << i;
+  EXPECT_EQ(model.surgemes[1].target[0], 2) << "the left tool moves the organ";
+  for (std::size_t pass : {3u, 5u, 7u}) {
+    EXPECT_EQ(model.surgemes[pass].target[0], kNoLandmark) << pass;
+    EXPECT_EQ(model.surgemes[pass].target[1], 3) << "the right tool's laser pass over the uterus";
+  }
+  EXPECT_EQ(model.surgemes[9].target[0], 3);
+  EXPECT_EQ(model.surgemes[9].target[1], 3) << "both tools at the uterus: the tissue lifted, the fibroid taken";
+  // On the demonstrated sites the path is the task's.
+  const auto path = guiding_path(model, model.demonstrated);
+  const auto truth = nominal_myomectomy(model.demonstrated.lm2, model.demonstrated.lm3);
+  for (int arm = 0; arm < 2; ++arm) {
+    const auto d = distances(path, truth, arm);
+    std::printf("myomectomy arm %d: distance to the noiseless path p50 %.2f mm, p95 %.2f mm\n", arm, quantile(d, 0.5) * 1e3,
+                quantile(d, 0.95) * 1e3);
+    EXPECT_LT(quantile(d, 0.5), 0.002) << "arm " << arm;
+    EXPECT_LT(quantile(d, 0.95), 0.005) << "arm " << arm;
+  }
+  // The uterus 1 cm away: every laser pass follows the incision where it now is (4 mm above
+  // the uterus, along x from 15 mm before it to 15 mm after).
+  SiteLandmarks moved = model.demonstrated;
+  moved.lm3 += Eigen::Vector3d(-0.01, 0.01, 0.0);
+  double worst = 0;
+  int on_pass = 0;
+  for (const auto& p : guiding_path(model, moved)) {
+    if (p.surgeme != 3 && p.surgeme != 5 && p.surgeme != 7) continue;
+    const Eigen::Vector3d tip = p.x.segment<3>(kArmDims);
+    const Eigen::Vector3d rel = tip - moved.lm3;
+    if (std::abs(rel.x()) > 0.012) continue;  // the ends of the pass: coming down, lifting off
+    worst = std::max(worst, std::hypot(rel.y(), rel.z() - 0.004));
+    ++on_pass;
+  }
+  EXPECT_GT(on_pass, 100);
+  EXPECT_LT(worst, 0.003) << "the laser passes follow the moved incision";
+}
+
 }  // namespace
 
 namespace {

@@ -56,4 +56,35 @@ GeneratedDemonstration generate_peg_transfer(const PegTransferOptions& options);
 Demonstration nominal_peg_transfer(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3,
                                    double rate = 50.0);
 
+/// The simulated robotic myomectomy with a laser fibre (the paper's second task): the left tool
+/// moves an organ aside (site landmark 2) to reach the uterus (site landmark 3); the right tool,
+/// holding the laser fibre, makes three passes along the incision over site 3, then sets the
+/// fibre down; the left tool lifts the cut tissue and the right takes the fibroid out to the
+/// tray; the right goes home, the left withdraws. Its places, robot frame [m]:
+struct MyomectomyPlaces {
+  Eigen::Vector3d home_left, home_right;
+  Eigen::Vector3d above_organ, organ, organ_aside, above_aside;  ///< the organ grasped at site 2, moved 3 cm aside
+  Eigen::Vector3d above_incision, incision_start, incision_end, above_incision_end;  ///< 3 cm along x over site 3, 4 mm above
+  Eigen::Vector3d fibre_rest;                 ///< where the right tool sets the fibre down
+  Eigen::Vector3d over_uterus;                ///< high above site 3: the left tool's way to and from the flap, clear of the organ
+  Eigen::Vector3d above_flap, flap, flap_lifted;  ///< the cut tissue's edge, beside site 3, lifted 15 mm
+  Eigen::Vector3d above_fibroid, fibroid, fibroid_out, tray;
+  Eigen::Vector3d withdrawn_left;             ///< where the left tool ends, withdrawn above the uterus
+};
+MyomectomyPlaces myomectomy_places(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3);
+
+/// The myomectomy's nominal sites, robot frame [m]: the organ moved aside (site landmark 2) and
+/// the uterus over the fibroid (site landmark 3).
+inline const Eigen::Vector3d kOrganSite{0.06, 0.05, -0.12};
+inline const Eigen::Vector3d kUterusSite{0.05, -0.03, -0.12};
+
+/// The number of laser passes along the incision.
+inline constexpr int kLaserPasses = 3;
+
+/// One myomectomy demonstration (PegTransferOptions: seed, rate, spreads, noise; its sites are
+/// options.site2 and options.site3: set them to kOrganSite and kUterusSite).
+GeneratedDemonstration generate_myomectomy(const PegTransferOptions& options);
+/// The noiseless myomectomy for given sites, at nominal pace and via points.
+Demonstration nominal_myomectomy(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3, double rate = 50.0);
+
 }  // namespace hubot::learning
