@@ -22,6 +22,7 @@
 
 #include "commands.hpp"
 #include "hubot/files.hpp"
+#include "hubot/learning/generator.hpp"
 #include "hubot/study/population.hpp"
 #include "hubot/study/statistics.hpp"
 
@@ -287,35 +288,38 @@ int study_run(const StudyOptions& o) {
   const int jobs = o.jobs > 0 ? o.jobs : std::max(1, static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN)));
   const auto started = std::chrono::steady_clock::now();
 
-  // The model: learned from the demonstrator's generated peg transfers, as scripts/demo.sh does.
+  // The models: learned from the demonstrator's generated demonstrations of each task, as
+  // scripts/demo.sh does; as in the paper's study the board is fixed, the model absolute (no camera).
   const std::string self = self_path();
-  const std::string model = (out / "peg_transfer_model.yaml").string();
-  std::cerr << "hubot study: learning the peg-transfer model from 6 generated demonstrations\n";
-  // As in the paper's study: the board fixed, the model absolute (no camera).
-  if (run_to_end({self, "demo", "generate", "--count", "6", "--seed", std::to_string(o.seed), "--fixed-board", "-o",
-                  (out / "demos").string()},
-                 (out / "logs" / "demos.log").string()) != 0) {
-    std::cerr << "hubot study run: generating the demonstrations failed (" << (out / "logs" / "demos.log").string() << ")\n";
-    return 1;
-  }
-  std::vector<std::string> learn = {self, "learn"};
-  std::vector<std::string> demos;
-  for (const auto& e : fs::directory_iterator(out / "demos"))
-    if (e.path().extension() == ".csv") demos.push_back(e.path().string());
-  std::sort(demos.begin(), demos.end());
-  learn.insert(learn.end(), demos.begin(), demos.end());
-  learn.insert(learn.end(), {"-o", model});
-  if (run_to_end(learn, (out / "logs" / "learn.log").string()) != 0) {
-    std::cerr << "hubot study run: learning the model failed (" << (out / "logs" / "learn.log").string() << ")\n";
-    return 1;
+  std::map<Task, std::string> model;
+  for (Task task : {Task::kPegTransfer, Task::kMyomectomy}) {
+    const std::string tn = study::task_name(task);
+    model[task] = (out / (tn + "_model.yaml")).string();
+    std::cerr << "hubot study: learning the " << tn << " model from 6 generated demonstrations\n";
+    const fs::path demos_dir = out / "demos" / tn;
+    if (run_to_end({self, "demo", "generate", "--task", tn, "--count", "6", "--seed", std::to_string(o.seed), "--fixed-board", "-o",
+                    demos_dir.string()},
+                   (out / "logs" / (tn + "_demos.log")).string()) != 0) {
+      std::cerr << "hubot study run: generating the " << tn << " demonstrations failed (logs/" << tn << "_demos.log)\n";
+      return 1;
+    }
+    std::vector<std::string> learn = {self, "learn"};
+    std::vector<std::string> demos;
+    for (const auto& e : fs::directory_iterator(demos_dir))
+      if (e.path().extension() == ".csv") demos.push_back(e.path().string());
+    std::sort(demos.begin(), demos.end());
+    learn.insert(learn.end(), demos.begin(), demos.end());
+    learn.insert(learn.end(), {"-o", model[task]});
+    if (run_to_end(learn, (out / "logs" / (tn + "_learn.log")).string()) != 0) {
+      std::cerr << "hubot study run: learning the " << tn << " model failed (logs/" << tn << "_learn.log)\n";
+      return 1;
+    }
   }
 
   const study::Population population = study::Population::calibrated();
   const int experienced = study::experienced_of(o.subjects), second = study::myomectomy_of(o.subjects);
   const std::vector<study::Subject> subjects = study::draw_subjects(population, o.seed, o.subjects, experienced, second);
-  std::vector<Trial> trials;
-  for (const Trial& t : study::protocol(subjects, design))
-    if (t.task == Task::kPegTransfer) trials.push_back(t);  // the myomectomy: not simulated yet (docs/study.md)
+  const std::vector<Trial> trials = study::protocol(subjects, design);
   std::vector<Result> results(trials.size());
   std::cerr << "hubot study: " << subjects.size() << " subjects (" << experienced << " experienced), " << trials.size()
             << " trials, " << jobs << " at a time\n";
@@ -332,7 +336,14 @@ int study_run(const StudyOptions& o) {
                                      (r.trial.task == Task::kMyomectomy ? 50 : 0) + static_cast<std::uint64_t>(r.trial.number);
     std::vector<std::string> argv = {self, "launch", graph};
     auto arg = [&](const std::string& k, const std::string& v) { argv.insert(argv.end(), {"--arg", k + "=" + v}); };
-    arg("model", model);
+    arg("model", model[r.trial.task]);
+    arg("task", study::task_name(r.trial.task));
+    if (r.trial.task == Task::kMyomectomy) {
+      // The myomectomy's sites: the organ and the uterus.
+      auto site = [](const Eigen::Vector3d& v) { return fmt::format("[{}, {}, {}]", v.x(), v.y(), v.z()); };
+      arg("site2", site(learning::kOrganSite));
+      arg("site3", site(learning::kUterusSite));
+    }
     arg("hubot", r.trial.hubot ? "true" : "false");
     arg("subject", std::to_string(r.trial.subject));
     arg("subjects", std::to_string(o.subjects));
@@ -416,7 +427,12 @@ int study_run(const StudyOptions& o) {
   std::size_t failed = 0;
   for (const Result& r : results) failed += !r.completed;
   j["trials"] = {{"run", results.size()}, {"failed", failed}};
-  const std::vector<Task> tasks = {Task::kPegTransfer};
+  std::vector<Task> tasks = {Task::kPegTransfer};
+  for (const Trial& t : trials)
+    if (t.task == Task::kMyomectomy) {
+      tasks.push_back(Task::kMyomectomy);
+      break;
+    }
   for (Task task : tasks) {
     const std::string tn = study::task_name(task);
     const int count = task == Task::kPegTransfer ? 4 : 2;
@@ -574,6 +590,7 @@ int study_run(const StudyOptions& o) {
     if (figures) {
       r << "## Figures\n\n![Tool paths, first manual and fourth Hubot peg transfer](figures/tool_paths.png)\n\n"
            "![Peg transfer](figures/peg_transfer.png)\n\n";
+      if (tasks.size() > 1) r << "![Myomectomy](figures/myomectomy.png)\n\n";
     }
     if (failed) {
       r << "## Failed trials\n\n";

@@ -1,4 +1,4 @@
-# One trial of the simulated user study (docs/study.md; `hubot study run` launches it once per
+# One trial of the simulated user study, a peg transfer or a myomectomy (docs/study.md; `hubot study run` launches it once per
 # trial): the simulated rig of sim_peg_transfer.yaml with a subject of the study's population
 # as the surgeon. As in the paper's study the board is fixed and the model absolute: no camera,
 # the path on the demonstrated sites; no recorder (record a trial with sim_peg_transfer.yaml and
@@ -22,10 +22,13 @@ args:
   seed: {default: 100, description: "the trial's own randomness (motor noise, pauses)"}
   report: {default: "", description: write the trial's measures to this YAML file}
   tool_path: {default: "", description: "write the tools' path (20 Hz) to this CSV file"}
+  task: {default: peg_transfer, description: "peg_transfer, or myomectomy"}
+  site2: {default: "[0.05, 0.06, -0.12]", description: "site landmark 2 (the peg; the myomectomy's organ: [0.06, 0.05, -0.12])"}
+  site3: {default: "[0.05, -0.04, -0.12]", description: "site landmark 3 (the peg; the myomectomy's uterus: [0.05, -0.03, -0.12])"}
   scale: {default: 1.0, description: "the teleoperation scale of the study (robot motion per master motion)"}
 components:
   - include: sim_peg_transfer/console.yaml
     args: {model: "${model}", hubot: "${hubot}", subject: "${subject}", subjects: "${subjects}",
            population_seed: "${population_seed}", trial: "${trial}", seed: "${seed}", report: "${report}",
-           tool_path: "${tool_path}", camera: false}
+           tool_path: "${tool_path}", task: "${task}", site2: "${site2}", site3: "${site3}", camera: false}
   - include: sim_peg_transfer/camera_false.yaml

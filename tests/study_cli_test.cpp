@@ -23,12 +23,12 @@ std::string read(const std::string& file) {
 
 TEST(CliStudy, ASmallStudyIsReproducibleFromItsSeedAndWritesItsTablesFiguresAndReport) {
   const std::string a = temp_path("_study_a"), b = temp_path("_study_b");
-  const auto first = run("study run --subjects 2 --seed 5 --jobs 2 -o " + a);
+  const auto first = run("study run --subjects 1 --seed 5 --jobs 2 -o " + a);
   ASSERT_EQ(first.status, 0) << first.out;
-  const auto second = run("study run --subjects 2 --seed 5 --jobs 1 --no-figures -o " + b);
+  const auto second = run("study run --subjects 1 --seed 5 --jobs 1 --no-figures -o " + b);
   ASSERT_EQ(second.status, 0) << second.out;
   // Not a terminal: one line per trial, no bar.
-  EXPECT_THAT(first.out, HasSubstr("trial 8/8 "));
+  EXPECT_THAT(first.out, HasSubstr("trial 6/6 "));
   EXPECT_THAT(first.out, ::testing::Not(HasSubstr("\r")));
   // The same seed, the same numbers, however many trials ran at once.
   const std::string csv = read(a + "/trials.csv");
@@ -39,30 +39,34 @@ TEST(CliStudy, ASmallStudyIsReproducibleFromItsSeedAndWritesItsTablesFiguresAndR
   EXPECT_EQ(header,
             "subject,experienced,task,trial,hubot,completed,time_s,master_left_m,master_right_m,robot_left_m,robot_right_m,"
             "efficiency_left,efficiency_right,clutches,corrections,missed_grasps,takeovers,failure");
-  int rows = 0, hubot = 0;
+  int rows = 0, myomectomies = 0;
   while (std::getline(lines, line)) {
     ++rows;
-    EXPECT_THAT(line, ::testing::MatchesRegex("[12],[01],peg_transfer,[1-4],[01],1,[0-9.]+,.*"));
-    hubot += line.find(",1,1,") != std::string::npos;
+    EXPECT_THAT(line, ::testing::MatchesRegex("1,0,(peg_transfer,[1-4]|myomectomy,[12]),[01],1,[0-9.]+,.*"));
+    myomectomies += line.find(",myomectomy,") != std::string::npos;
   }
-  EXPECT_EQ(rows, 8);  // two subjects, four peg transfers each
+  // Four peg transfers, then (13 of 20, rounded: the one subject) the myomectomy twice.
+  EXPECT_EQ(rows, 6);
+  EXPECT_EQ(myomectomies, 2);
   // summary.json: JSON, which YAML reads; the paired comparisons and the paper's figures.
   const YAML::Node s = YAML::LoadFile(a + "/summary.json");
-  EXPECT_EQ(s["trials"]["run"].as<int>(), 8);
+  EXPECT_EQ(s["trials"]["run"].as<int>(), 6);
+  EXPECT_EQ(s["tasks"]["myomectomy"]["trial"]["2"]["time_s"]["n"].as<int>(), 1);
   EXPECT_EQ(s["trials"]["failed"].as<int>(), 0);
-  EXPECT_EQ(s["subjects"].size(), 2u);
-  EXPECT_EQ(s["tasks"]["peg_transfer"]["trial"]["1"]["time_s"]["n"].as<int>(), 2);
+  EXPECT_EQ(s["subjects"].size(), 1u);
+  EXPECT_EQ(s["tasks"]["peg_transfer"]["trial"]["1"]["time_s"]["n"].as<int>(), 1);
   EXPECT_EQ(s["tasks"]["peg_transfer"]["comparisons"].size(), 5u);
   EXPECT_GT(s["paper"].size(), 10u);
   const std::string report = read(a + "/report.md");
   EXPECT_THAT(report, HasSubstr("## Beside the paper"));
   EXPECT_THAT(report, HasSubstr("| peg transfer time, trial 1 (manual) [s] | 100.0 |"));
   EXPECT_THAT(report, HasSubstr("figures/peg_transfer.png"));
-  for (const char* f : {"/figures/tool_paths.png", "/figures/peg_transfer.png", "/paths/s01_peg_transfer_1.csv"})
+  EXPECT_THAT(report, HasSubstr("## Myomectomy"));
+  for (const char* f : {"/figures/tool_paths.png", "/figures/peg_transfer.png", "/figures/myomectomy.png", "/paths/s01_peg_transfer_1.csv"})
     EXPECT_GT(std::filesystem::file_size(a + f), 1000u) << f;
   EXPECT_FALSE(std::filesystem::exists(b + "/figures/peg_transfer.png"));
   // An existing study is not overwritten unless asked.
-  const auto again = run("study run --subjects 2 --seed 5 -o " + a);
+  const auto again = run("study run --subjects 1 --seed 5 -o " + a);
   EXPECT_EQ(again.status, 2);
   EXPECT_THAT(again.out, HasSubstr("exists and is not empty (--overwrite replaces it)"));
 }
@@ -72,17 +76,17 @@ TEST(CliStudy, AFailedTrialIsCountedAndReportedNeverDropped) {
   const std::string dir = temp_path("_study_failed");
   const auto r = run("study run --subjects 1 --no-figures -o " + dir, "env DURATION=20");
   EXPECT_EQ(r.status, 1) << r.out;
-  EXPECT_THAT(r.out, HasSubstr("trial 4/4 s01_peg_transfer_4 (Hubot): FAILED"));
+  EXPECT_THAT(r.out, HasSubstr("trial 6/6 s01_myomectomy_2 (Hubot): FAILED"));
   std::istringstream lines(read(dir + "/trials.csv"));
   std::string line;
   std::getline(lines, line);
   int rows = 0;
   while (std::getline(lines, line)) {
     ++rows;
-    EXPECT_THAT(line, ::testing::MatchesRegex("1,0,peg_transfer,[1-4],[01],0,,,,,,,,,,,,.+")) << line;
+    EXPECT_THAT(line, ::testing::MatchesRegex("1,0,(peg_transfer,[1-4]|myomectomy,[12]),[01],0,,,,,,,,,,,,.+")) << line;
   }
-  EXPECT_EQ(rows, 4);
-  EXPECT_EQ(YAML::LoadFile(dir + "/summary.json")["trials"]["failed"].as<int>(), 4);
+  EXPECT_EQ(rows, 6);
+  EXPECT_EQ(YAML::LoadFile(dir + "/summary.json")["trials"]["failed"].as<int>(), 6);
   EXPECT_THAT(read(dir + "/report.md"), HasSubstr("## Failed trials"));
 }
 

@@ -38,7 +38,7 @@ using namespace hubot::execution;
 class SimOperator : public Component {
  public:
   static ComponentSpec spec() {
-    return ComponentSpec("sim_operator", "A simulated surgeon doing a peg transfer on the masters")
+    return ComponentSpec("sim_operator", "A simulated surgeon doing a peg transfer or a myomectomy on the masters")
         .input(topics::robot_measured_cp, "sensor", "the tools, as seen on the screen")
         .input(topics::masters_measured_cp, "sensor", "the masters in its hands")
         .optional_input(topics::arbiter_state, "sensor", "the collaboration mode")
@@ -50,6 +50,7 @@ class SimOperator : public Component {
         .param_int("subjects", 20, "", {1, 1000}, "the population's size (who is a surgeon depends on it)")
         .param_int("population_seed", 1, "", {0, 1000000}, "the population the subject is drawn from")
         .param_int("trial", 1, "", {1, 100}, "its trial of this task: the practice it has had")
+        .param_string("task", "peg_transfer", "its task: peg_transfer, or myomectomy (site2: the organ, site3: the uterus)")
         .param_doubles("site2", {0.05, 0.06, -0.12}, "m", {-1.0, 1.0}, "where it picks the object (site landmark 2), robot frame", 3)
         .param_doubles("site3", {0.05, -0.04, -0.12}, "m", {-1.0, 1.0}, "where it places it (site landmark 3), robot frame", 3)
         .param_doubles("view_axis", {0, 0, -1}, "", {-1.0, 1.0}, "the endoscope's viewing direction, robot frame (depth is judged along it)", 3)
@@ -104,7 +105,11 @@ class SimOperator : public Component {
                                               study::experienced_of(count), study::myomectomy_of(count));
       who = drawn[static_cast<std::size_t>(subject_ - 1)].params;
     }
-    operator_ = std::make_unique<study::Operator>(peg_transfer_script(vec("site2"), vec("site3")), who, to_hand, vec("workspace"),
+    const std::string task = ctx.param<std::string>("task");
+    if (task != "peg_transfer" && task != "myomectomy")
+      throw std::invalid_argument("task: peg_transfer or myomectomy, not '" + task + "'");
+    auto script = task == "myomectomy" ? myomectomy_script(vec("site2"), vec("site3")) : peg_transfer_script(vec("site2"), vec("site3"));
+    operator_ = std::make_unique<study::Operator>(std::move(script), who, to_hand, vec("workspace"),
                                                   view, trial_, static_cast<std::uint64_t>(ctx.param<std::int64_t>("seed")));
     for (auto& h : hands_.hands()) {
       h.stylus().orientation().w(1);

@@ -20,6 +20,7 @@ args:
   population_seed: {default: 1, description: the study population the subject is drawn from}
   trial: {default: 1, description: "the surgeon's trial of this task (its practice)"}
   tool_path: {default: "", description: "write the tools' path (20 Hz) to this CSV file"}
+  task: {default: peg_transfer, description: "the surgeon's task: peg_transfer, or myomectomy (site2: the organ, site3: the uterus)"}
   raven_port: {default: 36000, description: "the simulated Raven's ITP command port (wall clock: a second rig on one machine needs others)"}
   state_port: {default: 36001, description: the port the bridge takes the Raven's state on}
 components:
@@ -58,3 +59,4 @@ components:
       population_seed: "${population_seed}"
       trial: "${trial}"
       tool_path: "${tool_path}"
+      task: "${task}"

@@ -25,7 +25,7 @@ Operator::Operator(std::vector<Step> script, const OperatorParams& params, std::
   p_.fitts_b *= f;
   p_.plan_pause *= f;
   p_.search_pause *= f;
-  for (int a = 0; a < 2; ++a) action_.jaw[a] = script_.empty() ? 0.8 : script_.front().jaw;
+  action_.jaw = {0.8, 0.8};  // the handles start open
 }
 
 double Operator::lognormal_pause(double mean) {
