@@ -470,7 +470,9 @@ int study_run(const StudyOptions& o) {
     const double sim = mean_of(values(results, p.task, p.trial, p.measure));
     nlohmann::json row = {{"what", p.what}, {"paper", p.paper}, {"sign_only", p.sign_only}};
     double simulated = sim;
-    std::string direction = "fitted";  // trial 1's levels are what the population was fitted to
+    // The first manual peg transfer's levels are what the population was fitted to; the
+    // myomectomy's manual levels are predictions.
+    std::string direction = p.task == Task::kPegTransfer ? "fitted" : "a level, predicted";
     if (p.reference) {
       const double ref = mean_of(values(results, p.task, p.reference, p.measure));
       if (p.change) simulated = 100.0 * (sim - ref) / ref;
@@ -576,7 +578,7 @@ int study_run(const StudyOptions& o) {
     r << "## Beside the paper\n\nEvery figure the paper states, the simulated one, and whether the simulation reproduces "
          "its direction: the change from the trial it is compared with (trial 1 for trials 2 and 3, trial 3 for trial 4) "
          "has the paper's sign and the paired Wilcoxon signed-rank test finds it (p < 0.05). \"fitted\": what the "
-         "population was fitted to.\n\n";
+         "population was fitted to (the first manual peg transfer only).\n\n";
     r << "| figure | paper | simulated | direction reproduced |\n|---|---|---|---|\n";
     for (const auto& p : paper)
       r << "| " << p["what"].get<std::string>() << " | "
