@@ -120,6 +120,15 @@ std::vector<double> values(const std::vector<Result>& rs, Task task, int number,
   return out;
 }
 
+/// The values of measure m in trial `number` of a task, of the subjects with Hubot on (or off).
+std::vector<double> group_values(const std::vector<Result>& rs, Task task, int number, bool hubot, const std::string& m) {
+  std::vector<double> out;
+  for (const Result& r : rs)
+    if (r.trial.task == task && r.trial.number == number && r.trial.hubot == hubot && r.completed && r.measures.at(m))
+      out.push_back(*r.measures.at(m));
+  return out;
+}
+
 /// The paired values of measure m between trials a and b of a task, over the subjects who completed both.
 std::pair<std::vector<double>, std::vector<double>> paired(const std::vector<Result>& rs, Task task, int a, int b,
                                                            const std::string& m) {
@@ -446,6 +455,26 @@ int study_run(const StudyOptions& o) {
       for (const auto& m : kMeasures) t[m] = summary_json(values(results, task, n, m));
       j["tasks"][tn]["trial"][std::to_string(n)] = t;
     }
+    if (design == Design::kBetween) {
+      // The groups compared at each trial: the Mann-Whitney U test of Hubot against manual.
+      for (int n = 1; n <= count; ++n) {
+        nlohmann::json g = {{"trial", n}};
+        for (const auto& m : kCompared) {
+          const auto manual = group_values(results, task, n, false, m), hubot = group_values(results, task, n, true, m);
+          nlohmann::json x = {{"n_manual", manual.size()}, {"n_hubot", hubot.size()}};
+          if (!manual.empty() && !hubot.empty()) {
+            const double a = mean_of(manual), b = mean_of(hubot);
+            const study::RankSumTest t = study::mann_whitney_u(hubot, manual);
+            x["mean_manual"] = a;
+            x["mean_hubot"] = b;
+            x["change_percent"] = a != 0 ? 100.0 * (b - a) / a : 0.0;
+            x["mann_whitney"] = {{"u", t.u}, {"p", t.p}, {"exact", t.exact}, {"rank_biserial", t.rank_biserial}};
+          }
+          g[m] = x;
+        }
+        j["tasks"][tn]["group_comparisons"].push_back(g);
+      }
+    }
     if (design == Design::kWithin) {
       std::vector<Comparison> cs = task == Task::kPegTransfer
                                        ? std::vector<Comparison>{{task, 1, 2, "manual 1 vs Hubot 2"},
@@ -466,6 +495,8 @@ int study_run(const StudyOptions& o) {
   // (p < 0.05); the same sign without that is said so.
   nlohmann::json paper = nlohmann::json::array();
   for (const PaperFigure& p : paper_figures()) {
+    // The paper's figures come from its within-subject design: a between-groups study is not compared.
+    if (design != Design::kWithin) break;
     if (std::find(tasks.begin(), tasks.end(), p.task) == tasks.end()) continue;
     const double sim = mean_of(values(results, p.task, p.trial, p.measure));
     nlohmann::json row = {{"what", p.what}, {"paper", p.paper}, {"sign_only", p.sign_only}};
@@ -554,6 +585,22 @@ int study_run(const StudyOptions& o) {
         r << " |\n";
       }
       r << "\n";
+      if (j["tasks"][tn].contains("group_comparisons")) {
+        r << "Between the groups at each trial (Hubot against manual): change of the means, the two-sided Mann-Whitney U "
+             "test and the rank-biserial correlation r (positive: higher with Hubot).\n\n";
+        r << "| trial | measure | n manual / Hubot | manual | Hubot | change | p | r |\n|---|---|---|---|---|---|---|---|\n";
+        for (const auto& g : j["tasks"][tn]["group_comparisons"])
+          for (const auto& m : kCompared) {
+            const auto& x = g[m];
+            if (!x.contains("mann_whitney")) continue;
+            r << "| " << g["trial"].get<int>() << " | " << m << " | " << x["n_manual"].get<std::size_t>() << " / "
+              << x["n_hubot"].get<std::size_t>() << " | " << number(x["mean_manual"].get<double>()) << " | "
+              << number(x["mean_hubot"].get<double>()) << " | " << fmt::format("{:+.0f} %", x["change_percent"].get<double>()) << " | "
+              << fmt::format("{:.3g}", x["mann_whitney"]["p"].get<double>()) << " | "
+              << fmt::format("{:+.2f}", x["mann_whitney"]["rank_biserial"].get<double>()) << " |\n";
+          }
+        r << "\n";
+      }
       if (j["tasks"][tn].contains("comparisons")) {
         r << "Paired comparisons (subjects who completed both trials): change of the means, the two-sided Wilcoxon "
              "signed-rank test, the rank-biserial correlation and Cohen's d_z with its bootstrap 95 % interval.\n\n";
@@ -575,11 +622,16 @@ int study_run(const StudyOptions& o) {
         r << "\n";
       }
     }
-    r << "## Beside the paper\n\nEvery figure the paper states, the simulated one, and whether the simulation reproduces "
-         "its direction: the change from the trial it is compared with (trial 1 for trials 2 and 3, trial 3 for trial 4) "
-         "has the paper's sign and the paired Wilcoxon signed-rank test finds it (p < 0.05). \"fitted\": what the "
-         "population was fitted to (the first manual peg transfer only).\n\n";
-    r << "| figure | paper | simulated | direction reproduced |\n|---|---|---|---|\n";
+    r << "## Beside the paper\n\n";
+    if (design != Design::kWithin)
+      r << "The paper's figures come from its within-subject design; run `hubot study run --design within` to set them "
+           "beside the simulation's.\n\n";
+    else
+      r << "Every figure the paper states, the simulated one, and whether the simulation reproduces "
+           "its direction: the change from the trial it is compared with (trial 1 for trials 2 and 3, trial 3 for trial 4) "
+           "has the paper's sign and the paired Wilcoxon signed-rank test finds it (p < 0.05). \"fitted\": what the "
+           "population was fitted to (the first manual peg transfer only).\n\n"
+           "| figure | paper | simulated | direction reproduced |\n|---|---|---|---|\n";
     for (const auto& p : paper)
       r << "| " << p["what"].get<std::string>() << " | "
         << (p["sign_only"].get<bool>() ? std::string("higher") : number(p["paper"].get<double>())) << " | "

@@ -133,6 +133,63 @@ double cohens_dz(const std::vector<double>& x, const std::vector<double>& y) {
   return mean_of(d) / sd;
 }
 
+RankSumTest mann_whitney_u(const std::vector<double>& x, const std::vector<double>& y) {
+  if (x.empty() || y.empty()) throw std::invalid_argument("Mann-Whitney: two non-empty samples");
+  for (const auto* v : {&x, &y})
+    for (double a : *v)
+      if (!std::isfinite(a)) throw std::invalid_argument("Mann-Whitney: a non-finite value");
+  const std::size_t n1 = x.size(), n2 = y.size(), n = n1 + n2;
+  // Mid-ranks of the pooled sample, and the tie groups' sizes.
+  std::vector<std::pair<double, std::size_t>> all;
+  for (std::size_t i = 0; i < n; ++i) all.push_back({i < n1 ? x[i] : y[i - n1], i});
+  std::sort(all.begin(), all.end());
+  std::vector<double> rank(n);
+  double ties = 0;  // Σ (t³ − t)
+  for (std::size_t i = 0; i < n;) {
+    std::size_t j = i;
+    while (j + 1 < n && all[j + 1].first == all[i].first) ++j;
+    const double t = static_cast<double>(j - i + 1);
+    for (std::size_t k = i; k <= j; ++k) rank[all[k].second] = 0.5 * static_cast<double>(i + j) + 1.0;
+    ties += t * t * t - t;
+    i = j + 1;
+  }
+  double r1 = 0;
+  for (std::size_t i = 0; i < n1; ++i) r1 += rank[i];
+  RankSumTest t;
+  t.n1 = n1;
+  t.n2 = n2;
+  const double m1 = static_cast<double>(n1), m2 = static_cast<double>(n2);
+  t.u = r1 - m1 * (m1 + 1) / 2;
+  t.rank_biserial = 2 * t.u / (m1 * m2) - 1;
+  const double big = std::max(t.u, m1 * m2 - t.u);
+  t.exact = n1 <= 8 && n2 <= 8 && ties == 0;
+  if (t.exact) {
+    // The null distribution of U: counts of the arrangements, c(u; a, b) = c(u − b; a − 1, b) + c(u; a, b − 1).
+    const std::size_t umax = n1 * n2;
+    std::vector<std::vector<double>> c(n2 + 1, std::vector<double>(umax + 1, 0));  // c[b][u] for the current a
+    for (std::size_t b = 0; b <= n2; ++b) c[b][0] = 1;  // a = 0
+    for (std::size_t a = 1; a <= n1; ++a) {
+      std::vector<std::vector<double>> next(n2 + 1, std::vector<double>(umax + 1, 0));
+      next[0][0] = 1;
+      for (std::size_t b = 1; b <= n2; ++b)
+        for (std::size_t u = 0; u <= umax; ++u) next[b][u] = (u >= b ? c[b][u - b] : 0) + next[b - 1][u];
+      c.swap(next);
+    }
+    double total = 0, at_least = 0;
+    for (std::size_t u = 0; u <= umax; ++u) {
+      total += c[n2][u];
+      if (static_cast<double>(u) >= big - 1e-9) at_least += c[n2][u];
+    }
+    t.p = std::min(1.0, 2 * at_least / total);
+  } else {
+    const double mu = m1 * m2 / 2;
+    const double sd = std::sqrt(m1 * m2 / 12 * ((static_cast<double>(n) + 1) - ties / (static_cast<double>(n) * (static_cast<double>(n) - 1))));
+    const double z = (big - mu - 0.5) / sd;
+    t.p = sd > 0 ? std::clamp(std::erfc(z / std::sqrt(2.0)), 0.0, 1.0) : 1.0;
+  }
+  return t;
+}
+
 Interval bootstrap_interval(const std::vector<double>& x, const std::vector<double>& y,
                             const std::function<double(const std::vector<double>&, const std::vector<double>&)>& statistic,
                             double level, int resamples, std::uint64_t seed) {

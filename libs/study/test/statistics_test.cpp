@@ -115,8 +115,8 @@ TEST(StatisticsReference, EveryFigureMatchesSciPy) {
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   std::ifstream f(out);
   for (const auto& c : cases) {
-    double w, p, mean, sd, median, q1, q3, rb, dz;
-    ASSERT_TRUE(f >> w >> p >> mean >> sd >> median >> q1 >> q3 >> rb >> dz) << "SciPy gave fewer lines";
+    double w, p, mean, sd, median, q1, q3, rb, dz, u, pu;
+    ASSERT_TRUE(f >> w >> p >> mean >> sd >> median >> q1 >> q3 >> rb >> dz >> u >> pu) << "SciPy gave fewer lines";
     const auto t = wilcoxon_signed_rank(c.x, c.y);
     const auto s = summarize(c.x);
     SCOPED_TRACE("n = " + std::to_string(c.x.size()) + (t.exact ? ", exact" : ", approximation"));
@@ -130,6 +130,11 @@ TEST(StatisticsReference, EveryFigureMatchesSciPy) {
     EXPECT_NEAR(s.q3, q3, 1e-9);
     EXPECT_NEAR(t.rank_biserial, rb, 1e-12);
     EXPECT_NEAR(cohens_dz(c.x, c.y), dz, 1e-9);
+    // The same samples as two independent groups.
+    const auto m = mann_whitney_u(c.x, c.y);
+    EXPECT_EQ(m.exact, c.x.size() <= 8 && c.mode == "auto");
+    EXPECT_DOUBLE_EQ(m.u, u);
+    EXPECT_NEAR(m.p, pu, 1e-12 + 1e-9 * pu);
   }
   std::remove(in.c_str());
   std::remove(out.c_str());

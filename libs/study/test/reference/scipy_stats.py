@@ -2,7 +2,8 @@
 """Reference values for the study's statistics, from Debian's SciPy and NumPy.
 
 Input, one case per line: `x1 x2 ... ; y1 y2 ... ; MODE` (MODE: auto or approx).
-Output, one line per case: W p mean_x sd_x median_x q1_x q3_x rank_biserial d_z
+Output, one line per case: W p mean_x sd_x median_x q1_x q3_x rank_biserial d_z U p_U
+(U, p_U: the Mann-Whitney U test of x against y as independent samples, SciPy's default.)
 """
 import sys
 import warnings
@@ -22,6 +23,7 @@ with open(sys.argv[1]) as f, open(sys.argv[2], "w") as out:
         r = stats.rankdata(np.abs(nz))
         wp, wm = r[nz > 0].sum(), r[nz < 0].sum()
         q1, med, q3 = np.percentile(x, [25, 50, 75])
-        out.write("%.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n" % (
+        u = stats.mannwhitneyu(x, y, alternative="two-sided")
+        out.write("%.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n" % (
             w.statistic, w.pvalue, x.mean(), x.std(ddof=1), med, q1, q3, (wp - wm) / (wp + wm),
-            d.mean() / d.std(ddof=1)))
+            d.mean() / d.std(ddof=1), u.statistic, u.pvalue))

@@ -44,6 +44,21 @@ struct SignedRankTest {
 /// difference is zero.
 SignedRankTest wilcoxon_signed_rank(const std::vector<double>& x, const std::vector<double>& y);
 
+/// The two-sided Mann–Whitney U test of two independent samples (the between-groups design).
+/// The p-value is exact (the null distribution of U) when neither sample has more than 8 values
+/// and there are no ties; otherwise it is the normal approximation with the tie correction and
+/// the continuity correction. That is SciPy's `mannwhitneyu` default.
+struct RankSumTest {
+  std::size_t n1 = 0, n2 = 0;
+  double u = 0;  ///< U of x (SciPy's statistic)
+  double p = 1;
+  bool exact = false;
+  /// The rank-biserial correlation 2U / (n1 n2) − 1, in [−1, 1]: positive when x tends to exceed y.
+  double rank_biserial = 0;
+};
+/// Throws std::invalid_argument for an empty or non-finite sample.
+RankSumTest mann_whitney_u(const std::vector<double>& x, const std::vector<double>& y);
+
 /// Cohen's d for paired samples: the mean difference over the differences' standard deviation.
 double cohens_dz(const std::vector<double>& x, const std::vector<double>& y);
 
