@@ -139,9 +139,10 @@ Demonstration render(const Tracks& tr, const Eigen::Vector3d& s2, const Eigen::V
   return d;
 }
 
-}  // namespace
-
-GeneratedDemonstration generate_peg_transfer(const PegTransferOptions& o) {
+/// One demonstration of a task: the sites with their spread, each phase's duration scaled by
+/// its own factor, four via points, rendered with and without noise (the draws in this order).
+template <class Build>
+GeneratedDemonstration generate(const PegTransferOptions& o, std::vector<double> durations, const std::string& name_of_task, Build build) {
   std::mt19937_64 rng(o.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
   auto vec = [&](double sigma) {
@@ -150,16 +151,19 @@ GeneratedDemonstration generate_peg_transfer(const PegTransferOptions& o) {
   GeneratedDemonstration g;
   g.site2 = o.site2 + vec(o.landmark_spread);
   g.site3 = o.site3 + vec(o.landmark_spread);
-  std::vector<double> dur = kDurations;
-  for (auto& d : dur) d *= o.duration_scale * std::max(0.3, 1.0 + o.speed_spread * gauss(rng));
+  for (auto& d : durations) d *= o.duration_scale * std::max(0.3, 1.0 + o.speed_spread * gauss(rng));
   std::vector<Eigen::Vector3d> via;
   for (int i = 0; i < 4; ++i) via.push_back(vec(o.via_spread));
-  const Tracks tr = task(g.site2, g.site3, dur, via);
-  const std::string name = "peg_transfer_seed" + std::to_string(o.seed);
+  const Tracks tr = build(g.site2, g.site3, durations, via);
+  const std::string name = name_of_task + "_seed" + std::to_string(o.seed);
   g.measured = render(tr, g.site2, g.site3, o.rate, &rng, o.robot_noise, o.vision_noise, name);
   g.noiseless = render(tr, g.site2, g.site3, o.rate, nullptr, 0, 0, name + "_noiseless");
   return g;
 }
+
+}  // namespace
+
+GeneratedDemonstration generate_peg_transfer(const PegTransferOptions& o) { return generate(o, kDurations, "peg_transfer", task); }
 
 MyomectomyPlaces myomectomy_places(const Eigen::Vector3d& s2, const Eigen::Vector3d& s3) {
   const Eigen::Vector3d up(0, 0, 0.03), touch(0, 0, 0.003), along(0.015, 0, 0), above(0, 0, 0.004);
@@ -275,21 +279,7 @@ Tracks myomectomy(const Eigen::Vector3d& s2, const Eigen::Vector3d& s3, const st
 }  // namespace
 
 GeneratedDemonstration generate_myomectomy(const PegTransferOptions& o) {
-  std::mt19937_64 rng(o.seed);
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  auto vec = [&](double sigma) { return Eigen::Vector3d(sigma * gauss(rng), sigma * gauss(rng), sigma * gauss(rng)); };
-  GeneratedDemonstration g;
-  g.site2 = o.site2 + vec(o.landmark_spread);
-  g.site3 = o.site3 + vec(o.landmark_spread);
-  std::vector<double> pace(64);
-  for (auto& d : pace) d = o.duration_scale * std::max(0.3, 1.0 + o.speed_spread * gauss(rng));
-  std::vector<Eigen::Vector3d> via;
-  for (int i = 0; i < 4; ++i) via.push_back(vec(o.via_spread));
-  const Tracks tr = myomectomy(g.site2, g.site3, pace, via);
-  const std::string name = "myomectomy_seed" + std::to_string(o.seed);
-  g.measured = render(tr, g.site2, g.site3, o.rate, &rng, o.robot_noise, o.vision_noise, name);
-  g.noiseless = render(tr, g.site2, g.site3, o.rate, nullptr, 0, 0, name + "_noiseless");
-  return g;
+  return generate(o, std::vector<double>(64, 1.0), "myomectomy", myomectomy);  // one pace factor per move
 }
 
 Demonstration nominal_myomectomy(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3, double rate) {
