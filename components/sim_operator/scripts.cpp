@@ -39,6 +39,14 @@ Step jaws(Step::Kind k, int arm, const Eigen::Vector3d& p, double jaw, const cha
   return s;
 }
 
+/// A request made on the console (recording, replay).
+Step console(Step::Kind k, const char* name) {
+  Step s;
+  s.kind = k;
+  s.name = name;
+  return s;
+}
+
 }  // namespace
 
 std::vector<Step> peg_transfer_script(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3) {
@@ -63,7 +71,7 @@ std::vector<Step> peg_transfer_script(const Eigen::Vector3d& site2, const Eigen:
   };
 }
 
-std::vector<Step> myomectomy_script(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3) {
+std::vector<Step> myomectomy_script(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3, bool replay) {
   const learning::MyomectomyPlaces at = learning::myomectomy_places(site2, site3);
   std::vector<Step> s = {
       jaws(Step::Kind::kGrasp, R, at.home_right, kJawClosed, "right takes the laser fibre", false),
@@ -76,11 +84,24 @@ std::vector<Step> myomectomy_script(const Eigen::Vector3d& site2, const Eigen::V
       move(L, at.home_left, coarse, "left withdraws"),
       move(R, at.above_incision, coarse, "right above the incision"),
   };
-  for (int pass = 0; pass < learning::kLaserPasses; ++pass) {
+  if (replay) {
+    // The first pass by hand, recorded with the way back to its start; the arbiter replays it.
     s.push_back(move(R, at.incision_start, fine, "right to the start of the incision"));
+    s.push_back(console(Step::Kind::kRecordStart, "records the pass"));
     s.push_back(move(R, at.incision_end, fine, "right draws the laser along the incision"));
     s.push_back(move(R, at.above_incision_end, clear, "right lifts the fibre off"));
-    if (pass + 1 < learning::kLaserPasses) s.push_back(move(R, at.above_incision, coarse, "right back over the start"));
+    s.push_back(move(R, at.above_incision, coarse, "right back over the start"));
+    s.push_back(move(R, at.incision_start, fine, "right to the start of the incision"));
+    s.push_back(console(Step::Kind::kRecordStop, "keeps the recording"));
+    for (int pass = 1; pass < learning::kLaserPasses; ++pass) s.push_back(console(Step::Kind::kReplay, "replays the pass"));
+    s.push_back(move(R, at.above_incision, clear, "right lifts the fibre off"));
+  } else {
+    for (int pass = 0; pass < learning::kLaserPasses; ++pass) {
+      s.push_back(move(R, at.incision_start, fine, "right to the start of the incision"));
+      s.push_back(move(R, at.incision_end, fine, "right draws the laser along the incision"));
+      s.push_back(move(R, at.above_incision_end, clear, "right lifts the fibre off"));
+      if (pass + 1 < learning::kLaserPasses) s.push_back(move(R, at.above_incision, coarse, "right back over the start"));
+    }
   }
   for (const Step& x : {
            move(R, at.fibre_rest, coarse, "right takes the fibre to its rest"),

@@ -44,6 +44,7 @@ class SimOperator : public Component {
         .optional_input(topics::arbiter_state, "sensor", "the collaboration mode")
         .output(topics::sim_hands, "sensor", "where its hands hold the styluses")
         .output(topics::console_pedals, "default", "engage, collaborate")
+        .output(topics::arbiter_request, "default", "in-situ recording and replay (the fully manual myomectomy's laser passes)")
         .param_bool("hubot", true, "press collaborate at the start (Hubot on); off: fully manual throughout")
         .param_int("seed", 100, "", {0, 1000000}, "its motor noise and pauses this trial")
         .param_int("subject", 0, "", {0, 1000}, "who it is: subject N of the study's population (0: the demonstrator)")
@@ -70,6 +71,7 @@ class SimOperator : public Component {
       : ctx_(ctx),
         hands_out_(ctx.publisher(topics::sim_hands)),
         pedals_out_(ctx.publisher(topics::console_pedals)),
+        request_out_(ctx.publisher(topics::arbiter_request)),
         hubot_(ctx.param<bool>("hubot")),
         tremor_(ctx.param<double>("tremor")),
         timeout_(ctx.param<double>("timeout")),
@@ -108,7 +110,8 @@ class SimOperator : public Component {
     const std::string task = ctx.param<std::string>("task");
     if (task != "peg_transfer" && task != "myomectomy")
       throw std::invalid_argument("task: peg_transfer or myomectomy, not '" + task + "'");
-    auto script = task == "myomectomy" ? myomectomy_script(vec("site2"), vec("site3")) : peg_transfer_script(vec("site2"), vec("site3"));
+    // Fully manual, it records the first laser pass in situ and has the arbiter replay it.
+    auto script = task == "myomectomy" ? myomectomy_script(vec("site2"), vec("site3"), !hubot_) : peg_transfer_script(vec("site2"), vec("site3"));
     operator_ = std::make_unique<study::Operator>(std::move(script), who, to_hand, vec("workspace"),
                                                   view, trial_, static_cast<std::uint64_t>(ctx.param<std::int64_t>("seed")));
     for (auto& h : hands_.hands()) {
@@ -154,7 +157,7 @@ class SimOperator : public Component {
         << yaml(master[0]) << ", " << yaml(master[1]) << "]\nrobot_distance_m: [" << yaml(robot[0]) << ", " << yaml(robot[1])
         << "]\nefficiency: [" << yaml(eff(0)) << ", " << yaml(eff(1)) << "]\nclutches: " << c.clutches
         << "\nsubmovements: " << c.submovements << "\ncorrections: " << c.corrections << "\nmissed_grasps: " << c.missed_grasps
-        << "\ntakeovers: " << takeovers_ << "\nsteps_done: " << operator_->step_index() << "\nmodes:\n";
+        << "\ntakeovers: " << takeovers_ << "\narbiter_requests: " << requests_ << "\nsteps_done: " << operator_->step_index() << "\nmodes:\n";
       for (const auto& [when, mode] : modes_) f << "  - {t: " << when << ", mode: " << mode << "}\n";
       std::string why;
       if (!out.commit(&why)) ctx_.report_failure("cannot write the trial report " + report_ + (why.empty() ? "" : ": " + why));
@@ -219,6 +222,15 @@ class SimOperator : public Component {
       return;
     }
     const study::Action& act = operator_->step(dt, seen_);
+    if (act.request != study::Action::Request::kNone) {
+      msg::ArbiterRequest r;
+      r.header().stamp_ns(static_cast<std::uint64_t>(ctx_.now().count()));
+      r.action(act.request == study::Action::Request::kRecordStart ? msg::ARBITER_RECORD_START
+               : act.request == study::Action::Request::kRecordStop ? msg::ARBITER_RECORD_STOP
+                                                                     : msg::ARBITER_REPLAY);
+      request_out_.publish(r);
+      ++requests_;
+    }
     if (operator_->step_index() != logged_step_) {
       logged_step_ = operator_->step_index();
       if (!operator_->done()) ctx_.log().debug("{:.3f} s: step {}, {}", now - start_s_, logged_step_ + 1, operator_->current().name);
@@ -273,6 +285,7 @@ class SimOperator : public Component {
   Context& ctx_;
   Publisher<msg::SimulatedHands> hands_out_;
   Publisher<msg::Pedals> pedals_out_;
+  Publisher<msg::ArbiterRequest> request_out_;
   bool hubot_;
   double tremor_, timeout_;
   std::string report_, tool_path_;
@@ -289,7 +302,7 @@ class SimOperator : public Component {
   std::ofstream path_file_;
   std::uint64_t path_ticks_ = 0;
   std::size_t logged_step_ = static_cast<std::size_t>(-1);
-  int takeovers_ = 0;
+  int takeovers_ = 0, requests_ = 0;
   bool pressing_takeover_ = false;
   bool seen_robot_ = false, seen_masters_ = false, started_ = false;
   double start_s_ = 0, done_s_ = -1;

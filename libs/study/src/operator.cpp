@@ -79,7 +79,8 @@ void Operator::begin_step(const Perception& p) {
   // What is already done (the robot took the tools there on its own) is not done again.
   while (next_ < script_.size()) {
     const Step& s = script_[next_];
-    const bool jaw_done = s.kind != Step::Kind::kMove && std::abs(p.jaw[s.arm] - s.jaw) < 0.15;
+    const bool jaws_step = s.kind == Step::Kind::kGrasp || s.kind == Step::Kind::kRelease;
+    const bool jaw_done = jaws_step && std::abs(p.jaw[s.arm] - s.jaw) < 0.15;
     if ((s.kind == Step::Kind::kMove && judged_there(p)) || jaw_done) {
       action_.jaw[s.arm] = s.kind == Step::Kind::kMove ? action_.jaw[s.arm] : s.jaw;
       ++next_;
@@ -92,6 +93,8 @@ void Operator::begin_step(const Perception& p) {
   arm_ = s.arm;
   phase_ = Phase::kPlan;
   timer_ = lognormal_pause(p_.plan_pause) + (s.search ? lognormal_pause(p_.search_pause) : 0.0);
+  if (s.kind == Step::Kind::kRecordStart || s.kind == Step::Kind::kRecordStop || s.kind == Step::Kind::kReplay)
+    timer_ = kButtonTime;  // a press on the console, no planning
 }
 
 bool Operator::needs_clutch(int arm) const {
@@ -107,6 +110,7 @@ bool Operator::needs_clutch(int arm) const {
 }
 
 const Action& Operator::step(double dt, const Perception& p) {
+  action_.request = Action::Request::kNone;  // a request lasts one cycle
   if (!started_) {
     started_ = true;
     begin_step(p);
@@ -129,7 +133,17 @@ const Action& Operator::step(double dt, const Perception& p) {
   switch (phase_) {
     case Phase::kPlan:
       if ((timer_ -= dt) > 0) break;
-      if (s.kind == Step::Kind::kMove && judged_there(p)) {
+      if (s.kind == Step::Kind::kRecordStart || s.kind == Step::Kind::kRecordStop) {
+        action_.request = s.kind == Step::Kind::kRecordStart ? Action::Request::kRecordStart : Action::Request::kRecordStop;
+        ++next_;
+        begin_step(p);
+      } else if (s.kind == Step::Kind::kReplay) {
+        action_.request = Action::Request::kReplay;
+        replay_from_ = last_tool_ = p.tool;
+        replay_moved_ = false;
+        still_for_ = watched_for_ = glance_ = 0;
+        phase_ = Phase::kReplay;
+      } else if (s.kind == Step::Kind::kMove && judged_there(p)) {
         ++next_;
         begin_step(p);
       } else if (s.kind != Step::Kind::kMove && judged_there(p)) {
@@ -197,6 +211,27 @@ const Action& Operator::step(double dt, const Perception& p) {
       if (back.norm() <= step_len && (timer_ -= dt) <= 0) {
         action_.clutch[arm_] = false;
         plan_submovement(p, s.target, s.width);  // the rest of the movement, from here
+      }
+      break;
+    }
+    case Phase::kReplay: {
+      // The robot replays the recording: hands at rest until it has moved and come back to rest.
+      watched_for_ += dt;
+      for (int a = 0; a < 2; ++a) replay_moved_ = replay_moved_ || (p.tool[a] - replay_from_[a]).norm() > 0.005;
+      // Looked at every 0.1 s: less than 0.5 mm since the last look is at rest.
+      if ((glance_ += dt) >= 0.1) {
+        glance_ = 0;
+        double moved = 0;
+        for (int a = 0; a < 2; ++a) moved = std::max(moved, (p.tool[a] - last_tool_[a]).norm());
+        last_tool_ = p.tool;
+        still_for_ = moved < 0.0005 ? still_for_ + 0.1 : 0.0;
+      }
+      // It recorded a loop: the replay is over when the tools are back where they were, at rest.
+      bool back = true;
+      for (int a = 0; a < 2; ++a) back = back && (p.tool[a] - replay_from_[a]).norm() < 0.005;
+      if ((replay_moved_ && back && still_for_ >= 0.3 - 1e-9) || watched_for_ > kReplayPatience) {
+        ++next_;
+        begin_step(p);
       }
       break;
     }

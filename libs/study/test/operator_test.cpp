@@ -239,6 +239,49 @@ TEST(Operator, WhileTheRobotMovesItselfTheHandsRestAndWhatItDidIsNotDoneAgain) {
   EXPECT_EQ(op.counts().submovements, 0);
 }
 
+TEST(Operator, ItRecordsAMotionInSituHasItReplayedAndWatchesUntilTheRobotIsBack) {
+  // Recorded: to B and back to A; then the robot replays it (here: 2 s there and back) and the
+  // operator goes on only once the tool is back and still.
+  const Eigen::Vector3d a(0.01, 0, 0), b(0.03, 0, 0), c(0.01, 0.01, 0);
+  Step start, stop, replay;
+  start.kind = Step::Kind::kRecordStart;
+  stop.kind = Step::Kind::kRecordStop;
+  replay.kind = Step::Kind::kReplay;
+  const std::vector<Step> script = {move(a, 0.004), start, move(b, 0.004), move(a, 0.004), stop, replay, move(c, 0.004)};
+  Operator op(script, quiet(), to_hand(), kWorkspace, kView, 1, 1);
+  Perception seen;
+  seen.jaw = {0.8, 0.8};
+  std::vector<Action::Request> asked;
+  Eigen::Vector3d last_hand = Eigen::Vector3d::Zero(), hand_at_replay = Eigen::Vector3d::Zero();
+  double replay_at = -1, moved_on_at = -1;
+  for (double t = 0; t < 60 && !op.done(); t += 0.001) {
+    const bool replaying = replay_at >= 0 && t <= replay_at + 2.0;
+    if (replaying) {
+      const double s = std::min(1.0, (t - replay_at) / 2.0);  // the replay: a → b → a in 2 s
+      seen.tool[1] = a + (b - a) * (s < 0.5 ? 2 * s : 2 - 2 * s);
+    }
+    const Action& act = op.step(0.001, seen);
+    if (act.request != Action::Request::kNone) {
+      asked.push_back(act.request);
+      if (act.request == Action::Request::kReplay) {
+        replay_at = t;
+        hand_at_replay = act.hand[1];
+      }
+    }
+    if (replay_at >= 0 && moved_on_at < 0) {
+      if (op.step_index() > 5) moved_on_at = t;
+      else EXPECT_EQ(act.hand[1], hand_at_replay) << "hands at rest while the robot replays";
+    }
+    if (!replaying && !act.clutch[1]) seen.tool[1] += kScale * (act.hand[1] - last_hand);
+    last_hand = act.hand[1];
+  }
+  EXPECT_TRUE(op.done());
+  EXPECT_EQ(asked, (std::vector<Action::Request>{Action::Request::kRecordStart, Action::Request::kRecordStop, Action::Request::kReplay}));
+  ASSERT_GE(replay_at, 0);
+  EXPECT_GT(moved_on_at, replay_at + 2.0) << "it waited for the replay to end";
+  EXPECT_LT(moved_on_at, replay_at + 2.6);
+}
+
 TEST(Population, DrawsTheStudysSubjectsReproducibly) {
   const auto a = draw_subjects(Population::calibrated(), 42), b = draw_subjects(Population::calibrated(), 42);
   ASSERT_EQ(a.size(), 20u);

@@ -65,7 +65,10 @@ struct OperatorParams {
 
 /// A step of a task script.
 struct Step {
-  enum class Kind { kMove, kGrasp, kRelease };
+  /// kRecordStart / kRecordStop / kReplay: the arbiter's in-situ recording and replay (fully
+  /// manual), asked from the console; after kReplay it watches the robot until it has moved and
+  /// come back to rest where it was (the recording is a loop).
+  enum class Kind { kMove, kGrasp, kRelease, kRecordStart, kRecordStop, kReplay };
   Kind kind = Kind::kMove;
   int arm = 0;                      ///< 0 left, 1 right
   Eigen::Vector3d target = Eigen::Vector3d::Zero();  ///< [m], robot frame (kMove; where the jaws act otherwise)
@@ -88,6 +91,8 @@ struct Action {
   std::array<Eigen::Vector3d, 2> hand{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  ///< master frame [m]
   std::array<double, 2> jaw{0.8, 0.8};  ///< [rad] the jaw angle its handles ask for
   std::array<bool, 2> clutch{false, false};
+  /// Asked of the arbiter this cycle: none, or the recording or replay request of the step.
+  enum class Request { kNone, kRecordStart, kRecordStop, kReplay } request = Request::kNone;
 };
 
 /// The operator's counts, for the trial's report.
@@ -116,7 +121,9 @@ class Operator {
   const OperatorParams& params() const { return p_; }
 
  private:
-  enum class Phase { kPlan, kMove, kFeedback, kJaw, kClutch, kWatch };
+  enum class Phase { kPlan, kMove, kFeedback, kJaw, kClutch, kWatch, kReplay };
+  static constexpr double kButtonTime = 0.3;      // [s] a press on the console
+  static constexpr double kReplayPatience = 60;   // [s] it stops watching a replay that never ends
   void begin_step(const Perception& p);
   void plan_submovement(const Perception& p, const Eigen::Vector3d& aim, double width);
   /// The tool within the step's target, in truth (a grasp takes the object) and as judged by eye.
@@ -141,6 +148,10 @@ class Operator {
   Eigen::Vector3d hand_from_ = Eigen::Vector3d::Zero(), hand_to_ = Eigen::Vector3d::Zero();
   double elapsed_ = 0, duration_ = 0;
   Eigen::Vector3d clutch_to_ = Eigen::Vector3d::Zero();
+  // Watching a replay: where the tools were when it was asked, whether they have moved, how long still.
+  std::array<Eigen::Vector3d, 2> replay_from_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}, last_tool_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  bool replay_moved_ = false;
+  double still_for_ = 0, watched_for_ = 0, glance_ = 0;
   Action action_;
   OperatorCounts counts_;
 };
