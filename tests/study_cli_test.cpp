@@ -1,6 +1,8 @@
 // The simulated user study through the hubot application: a small study, reproducible from its
 // seed, every trial in its tables, the figures drawn, and a failed trial counted, not dropped.
 #include <filesystem>
+#include <map>
+#include <set>
 #include <fstream>
 #include <sstream>
 
@@ -88,6 +90,25 @@ TEST(CliStudy, AFailedTrialIsCountedAndReportedNeverDropped) {
   EXPECT_EQ(rows, 6);
   EXPECT_EQ(YAML::LoadFile(dir + "/summary.json")["trials"]["failed"].as<int>(), 6);
   EXPECT_THAT(read(dir + "/report.md"), HasSubstr("## Failed trials"));
+}
+
+TEST(CliStudy, BetweenGroupsEachSubjectKeepsOneConditionAndThePaperIsNotSetBeside) {
+  // Launches cut at 20 s of graph time: quick, and enough to see who did what.
+  const std::string dir = temp_path("_study_between");
+  const auto r = run("study run --subjects 2 --design between --no-figures -o " + dir, "env DURATION=20");
+  EXPECT_EQ(r.status, 1) << r.out;  // every trial cut short
+  std::istringstream lines(read(dir + "/trials.csv"));
+  std::string line;
+  std::getline(lines, line);
+  std::map<char, std::set<char>> condition;  // subject -> the hubot column's values
+  while (std::getline(lines, line)) {
+    const auto fields = line.find(',', line.find(',', line.find(',', line.find(',') + 1) + 1) + 1);
+    condition[line[0]].insert(line[fields + 1]);
+  }
+  EXPECT_EQ(condition['1'], std::set<char>{'0'}) << "subject 1: manual throughout";
+  EXPECT_EQ(condition['2'], std::set<char>{'1'}) << "subject 2: Hubot throughout";
+  EXPECT_THAT(read(dir + "/report.md"), HasSubstr("The paper's figures come from its within-subject design"));
+  EXPECT_EQ(YAML::LoadFile(dir + "/summary.json")["design"].as<std::string>(), "between");
 }
 
 TEST(CliStudy, BadArgumentsAreRefusedWithTheReason) {
