@@ -262,8 +262,9 @@ TEST(SecurityCli, InitFromTheGraphIsIdempotentAndCheckNamesWhatNoLongerMatches) 
   Result r = run("security init " + graph + " -o " + keys);
   ASSERT_EQ(r.status, 0) << r.out;
   // Least privilege from the graph: the one process of the simulated rig publishes what its
-  // components write (the bridge's state, the arbiter's commands, ...), nothing else.
-  EXPECT_THAT(r.out, HasSubstr("local.main: publishes arbiter/state, camera/stereo, console/pedals, learner/guiding_path"));
+  // components write (the bridge's state, the arbiter's commands, the simulated surgeon's
+  // replay requests, ...), nothing else.
+  EXPECT_THAT(r.out, HasSubstr("local.main: publishes arbiter/request, arbiter/state, camera/stereo, console/pedals, learner/guiding_path"));
   EXPECT_THAT(r.out, HasSubstr("monitor: publishes nothing; subscribes to *"));
   EXPECT_THAT(r.out, HasSubstr("operator: publishes console/pedals; subscribes to nothing"));
   struct stat s {};
