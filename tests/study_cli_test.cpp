@@ -78,7 +78,10 @@ TEST(CliStudy, AFailedTrialIsCountedAndReportedNeverDropped) {
   const std::string dir = temp_path("_study_failed");
   const auto r = run("study run --subjects 1 --no-figures -o " + dir, "env DURATION=20");
   EXPECT_EQ(r.status, 1) << r.out;
-  EXPECT_THAT(r.out, HasSubstr("trial 6/6 s01_myomectomy_2 (Hubot): FAILED"));
+  // Trials are reported as they end, two at a time: the order of the lines is not fixed.
+  for (const char* trial : {"s01_peg_transfer_1 \\(manual\\)", "s01_peg_transfer_4 \\(Hubot\\)", "s01_myomectomy_2 \\(Hubot\\)"})
+    EXPECT_THAT(r.out, ::testing::ContainsRegex(std::string("trial [1-6]/6 ") + trial + ": FAILED: the task was not completed"));
+  EXPECT_THAT(r.out, HasSubstr("6 trials (6 failed)"));
   std::istringstream lines(read(dir + "/trials.csv"));
   std::string line;
   std::getline(lines, line);
