@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -10,9 +11,11 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "progress.hpp"
 #include "hubot/files.hpp"
 #include "hubot/bag/mcap.hpp"
 #include "hubot/cdr.hpp"
+#include "hubot/idl.hpp"
 #include "hubot/types.hpp"
 #include "hubot/runtime/catalog.hpp"
 #include "hubot/runtime/process.hpp"
@@ -129,6 +132,18 @@ struct TopicStats {
   std::uint64_t count = 0, first = 0, last = 0;
 };
 
+/// A time in ns since the Unix epoch as a UTC date, "2026-12-17 09:31:02.123456789 UTC".
+std::string date_of(std::uint64_t ns) {
+  const std::time_t s = static_cast<std::time_t>(ns / 1000000000u);
+  std::tm tm{};
+  gmtime_r(&s, &tm);
+  char text[64];
+  std::strftime(text, sizeof text, "%Y-%m-%d %H:%M:%S", &tm);
+  char frac[16];
+  std::snprintf(frac, sizeof frac, ".%09llu", static_cast<unsigned long long>(ns % 1000000000u));
+  return std::string(text) + frac + " UTC";
+}
+
 std::string seconds(std::uint64_t ns) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(3) << static_cast<double>(ns) * 1e-9;
@@ -181,7 +196,7 @@ int bag_info(const std::string& file) {
     std::cout << "status:    DAMAGED: " << r.problem << "\n           readable up to byte " << r.end_offset
               << "; `hubot bag recover " << file << " -o FILE` rebuilds a complete file from it\n";
   std::cout << "messages:  " << total << "\n";
-  std::cout << "start:     " << start << " ns\n";
+  std::cout << "start:     " << date_of(start) << " (" << start << " ns)\n";
   std::cout << "duration:  " << seconds(end - start) << " s\n";
   if (r.statistics) std::cout << "chunks:    " << r.statistics->chunk_count << "\n";
   std::cout << "topics:\n";
@@ -277,6 +292,20 @@ void flatten(const YAML::Node& v, const std::string& name, std::vector<std::pair
   }
 }
 
+/// A column's name with its unit from the IDL ("arms[0].tip.position.x_m"), unless the field's
+/// name already ends with it ("header.stamp_ns").
+std::string column_name(const idl::Library& lib, const std::string& type, const std::string& field) {
+  const std::string unit = lib.unit_of(type, field);
+  if (unit.empty()) return field;
+  std::string u;
+  for (char c : unit) {
+    if (c == '/') u += "_per_";
+    else if (c != '^') u += c;
+  }
+  if (field.size() > u.size() && field.ends_with("_" + u)) return field;
+  return field + "_" + u;
+}
+
 std::string csv_field(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
   std::string q = "\"";
@@ -328,9 +357,12 @@ int bag_export_csv(const std::string& file, const std::string& dir, bool overwri
     t.topic = c.topic;
     t.type = c.schema_id ? schema_names[c.schema_id] : "";
   };
+  std::uint64_t messages = 0;
   try {
     // First pass: the columns of every topic (sequences may grow from message to message).
+    std::fprintf(stderr, "hubot bag export: %s: reading the recording for its columns\n", file.c_str());
     h.message = [&](const bag::Message& m) {
+      ++messages;
       Table& t = tables[m.channel_id];
       if (!find_type(t.type) || !decode(m, t)) return;
       for (const auto& [k, v] : fields)
@@ -355,13 +387,16 @@ int bag_export_csv(const std::string& file, const std::string& dir, bool overwri
         return 1;
       }
       t.out->stream() << "log_time_ns,publish_time_ns,sequence";
-      for (const auto& c : t.columns) t.out->stream() << "," << csv_field(c);
+      for (const auto& c : t.columns) t.out->stream() << "," << csv_field(column_name(lib, t.type, c));
       t.out->stream() << "\n";
     }
     // Second pass: one row per message, empty cells for fields a message does not have.
     std::vector<std::string> row;
     second_pass = true;
+    Progress progress("hubot bag export", "messages", messages);
+    std::uint64_t done = 0;
     h.message = [&](const bag::Message& m) {
+      if (++done % 1000 == 0 || done == messages) progress.update(done);
       Table& t = tables[m.channel_id];
       if (!t.out || !decode(m, t)) return;
       row.assign(t.columns.size(), "");

@@ -14,6 +14,12 @@
 #include "hubot/runtime/dds.hpp"
 #include "hubot/runtime/graph.hpp"
 
+namespace CLI {
+class App;
+}
+namespace hubot {
+struct TypeInfo;
+}
 namespace hubot::security {
 struct Plan;
 }
@@ -38,6 +44,7 @@ struct LaunchOptions {
   std::optional<double> duration_s;
   std::string process;  // run only this process group, HOST/PROCESS (set for child processes)
   std::string security;  // the keys folder (DDS Security); empty: the graph's
+  bool show_args = false;  // list the graph's arguments, run nothing
 };
 int launch(const LaunchOptions& options);
 /// NAME=ADDR pairs of --host-address; nullopt (and a message) when one is malformed.
@@ -64,6 +71,8 @@ struct TopicOptions {
   ToolSecurity security;
 };
 int topic_list(const TopicOptions& o, bool show_types, bool verbose);
+/// The topics discovery finds within o.wait_s (for completion).
+std::vector<std::string> live_topics(const TopicOptions& o);
 int topic_echo(const TopicOptions& o, const std::string& topic, const std::string& type,
                std::optional<int> count, std::optional<double> timeout_s);
 int topic_hz(const TopicOptions& o, const std::string& topic, int window,
@@ -72,6 +81,9 @@ int topic_pub(const TopicOptions& o, const std::string& topic, const std::string
               const std::string& yaml, std::optional<double> rate_hz, std::optional<int> count,
               const std::string& qos);
 int type_list();
+/// The registered type of a full name, or of a unique short one ("RobotState"); null, and a
+/// message naming it (unknown, or the types it may be), otherwise.
+const TypeInfo* named_type(const std::string& name);
 int type_show(const std::string& type);
 
 /// Outputs are refused when they are an input, or exist without `overwrite` (exit 2), and are
@@ -163,6 +175,10 @@ struct StudyOptions {
   bool figures = true;
 };
 int study_run(const StudyOptions& o);
+
+/// `hubot __complete WORD...`: the candidates for the last word, one a line; 1 when the shell
+/// should complete a file name instead (scripts/hubot-completion.bash).
+int complete(const CLI::App& app, const std::vector<std::string>& words, int domain);
 
 /// Parses "k=v" strings; on a malformed one prints why and returns nullopt.
 std::optional<GraphArgs> parse_args(const std::vector<std::string>& raw);

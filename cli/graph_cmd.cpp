@@ -216,12 +216,29 @@ int type_list() {
   return 0;
 }
 
-int type_show(const std::string& type) {
-  const TypeInfo* t = find_type(type);
-  if (!t) {
-    std::cerr << "hubot: unknown type '" << type << "' (see 'hubot type list')\n";
-    return 1;
+const TypeInfo* named_type(const std::string& name) {
+  if (const TypeInfo* t = find_type(name)) return t;
+  // A short name: the full name's last parts ("RobotState", "msg::RobotState").
+  std::vector<const TypeInfo*> found;
+  for (const auto& t : registered_types()) {
+    const std::string_view full = t.name;
+    if (full.size() > name.size() + 2 && full.ends_with(name) && full.substr(full.size() - name.size() - 2, 2) == "::")
+      found.push_back(&t);
   }
+  if (found.size() == 1) return found.front();
+  if (found.empty()) {
+    std::cerr << "hubot: unknown type '" << name << "' (see 'hubot type list')\n";
+  } else {
+    std::cerr << "hubot: type '" << name << "' is ambiguous: it may be";
+    for (const auto* t : found) std::cerr << " " << t->name;
+    std::cerr << "\n";
+  }
+  return nullptr;
+}
+
+int type_show(const std::string& type) {
+  const TypeInfo* t = named_type(type);
+  if (!t) return 2;
   std::cout << t->idl;
   return 0;
 }

@@ -6,16 +6,20 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <filesystem>
 #include <csignal>
 #include <cstring>
 #include <algorithm>
 #include <iostream>
 #include <set>
+#include <atomic>
+#include <cmath>
 #include <thread>
 
 #include <fcntl.h>
 
 #include "commands.hpp"
+#include "progress.hpp"
 #include "hubot/runtime/catalog.hpp"
 #include "hubot/runtime/dds.hpp"
 #include "hubot/runtime/process.hpp"
@@ -185,7 +189,30 @@ int run_here(const LaunchOptions& o, const CheckedGraph& g, const std::vector<co
               << selected.size() << " components running on the " << (sim ? "simulated" : "wall")
               << " clock\n";
     const auto t0 = p.now();
+    // On the simulated clock a launch runs faster than real time: its progress in graph time.
+    struct Watcher {
+      std::atomic<bool> running{true};
+      std::thread thread;
+      void stop() {
+        running = false;
+        if (thread.joinable()) thread.join();
+      }
+      ~Watcher() { stop(); }
+    } watcher;
+    if (sim && duration && o.process.empty()) {
+      watcher.thread = std::thread([&p, &watcher, t0, total = std::chrono::duration<double>(*duration).count()] {
+        Progress progress("hubot launch", "s of graph time", static_cast<std::size_t>(std::ceil(total)));
+        const auto graph_s = [&] { return static_cast<std::size_t>(std::chrono::duration<double>(p.now() - t0).count() + 1e-6); };
+        while (watcher.running.load()) {
+          progress.update(graph_s());
+          std::this_thread::sleep_for(std::chrono::milliseconds(200));
+        }
+        progress.update(graph_s());  // where it ended
+        progress.finish();
+      });
+    }
     p.run(duration);
+    watcher.stop();
     p.stop();
     const double graph_s = std::chrono::duration<double>(p.now() - t0).count();
     const double wall_s =
@@ -209,7 +236,30 @@ int run_here(const LaunchOptions& o, const CheckedGraph& g, const std::vector<co
 
 }  // namespace
 
+int launch_show_args(const std::string& file, const GraphArgs& args) {
+  const CheckedGraph g = check_graph_file(file, args, Catalog::load());
+  if (g.graph.name.empty()) {  // not a graph file at all
+    for (const auto& p : g.problems) std::cerr << p.str() << "\n";
+    return 2;
+  }
+  if (g.graph.args.empty()) {
+    std::cout << "Graph '" << g.graph.name << "' takes no arguments.\n";
+    return 0;
+  }
+  std::cout << "Arguments of graph '" << g.graph.name << "' (give them as '--arg NAME=VALUE'):\n";
+  const auto top = std::filesystem::weakly_canonical(file);
+  for (const auto& a : g.graph.args) {
+    std::cout << "\n    '" << a.name << "':\n";
+    if (!a.description.empty()) std::cout << "        " << a.description << "\n";
+    std::cout << "        (default: '" << a.default_value << "'";
+    if (std::filesystem::weakly_canonical(a.file) != top) std::cout << ", from " << std::filesystem::path(a.file).filename().string();
+    std::cout << ")\n";
+  }
+  return 0;
+}
+
 int launch(const LaunchOptions& o) {
+  if (o.show_args) return launch_show_args(o.file, o.args);
   const Catalog catalog = Catalog::load();
   CheckedGraph g = check_graph_file(o.file, o.args, catalog);
   for (const auto& p : g.problems) std::cerr << p.str() << "\n";

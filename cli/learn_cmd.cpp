@@ -4,10 +4,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include <yaml-cpp/yaml.h>
 
 #include "commands.hpp"
+#include "progress.hpp"
 #include "hubot/files.hpp"
 #include "hubot/yaml_check.hpp"
 #include "hubot/learning/generator.hpp"
@@ -23,15 +25,6 @@ namespace {
 struct WriteError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
-
-void progress_bar(std::size_t done, std::size_t total) {
-  const int width = 30;
-  const int filled = total ? static_cast<int>(width * done / total) : width;
-  std::fprintf(stderr, "\r[%s%s] %zu/%zu surgemes", std::string(static_cast<std::size_t>(filled), '#').c_str(),
-               std::string(static_cast<std::size_t>(width - filled), '.').c_str(), done, total);
-  if (done == total) std::fprintf(stderr, "\n");
-  std::fflush(stderr);
-}
 
 std::string target_name(int t) { return t == kNoLandmark ? "-" : "lm" + std::to_string(t); }
 
@@ -73,7 +66,11 @@ int learn(const std::vector<std::string>& demos, const std::string& out, double 
       else
         data.push_back(read_csv(d));
     }
-    o.progress = progress_bar;
+    std::optional<Progress> bar;
+    o.progress = [&bar](std::size_t done, std::size_t total) {
+      if (!bar) bar.emplace("hubot learn", "surgemes", total);
+      bar->update(done);
+    };
     const TaskModel m = learning::learn(data, o);
     save_task_model(m, out);
     std::printf("%-8s %-10s %-12s %-7s %16s %9s\n", "surgeme", "label", "targets", "states",
@@ -152,13 +149,13 @@ int path_export(const std::string& model_file, const std::string& landmarks_file
     std::ofstream& f = file.stream();
     if (!file.is_open()) throw WriteError(out + ": cannot write the file");
     f.precision(10);
-    f << "i,surgeme,label,l_x,l_y,l_z,l_qx,l_qy,l_qz,l_qw,l_grasp,r_x,r_y,r_z,r_qx,r_qy,r_qz,r_qw,r_grasp";
+    f << "i,surgeme,label,t,l_x,l_y,l_z,l_qx,l_qy,l_qz,l_qw,l_grasp,r_x,r_y,r_z,r_qx,r_qy,r_qz,r_qw,r_grasp";
     for (const char* arm : {"l", "r"})
       for (const char* c : {"xx", "xy", "xz", "yy", "yz", "zz"}) f << "," << arm << "_cov_" << c;
     f << "\n";
     for (std::size_t i = 0; i < path.size(); ++i) {
       const auto& p = path[i];
-      f << i << "," << p.surgeme << "," << label_name(p.label);
+      f << i << "," << p.surgeme << "," << label_name(p.label) << "," << p.t;
       for (int c = 0; c < 16; ++c) f << "," << p.x(c);
       for (int arm = 0; arm < 2; ++arm) {
         const auto& c = p.position_covariance[arm];

@@ -49,6 +49,36 @@ void add_security(CLI::App* cmd, hubot::cli::ToolSecurity& s, const std::string&
                                                 default_identity + ")");
 }
 
+/// The deepest command given, and its name path ("hubot topic").
+const CLI::App* given_command(const CLI::App& app, std::string& path) {
+  const CLI::App* at = &app;
+  path = "hubot";
+  for (;;) {
+    const auto given = at->get_subcommands();
+    if (given.empty()) return at;
+    at = given.front();
+    path += " " + at->get_name();
+  }
+}
+
+/// A command that needs a subcommand and was given none, or one it does not know: say which,
+/// and list the valid ones (CLI11 says only "A subcommand is required").
+bool explain_missing_subcommand(const CLI::App& app) {
+  std::string path;
+  const CLI::App* at = given_command(app, path);
+  const auto subs = at->get_subcommands([](const CLI::App*) { return true; });
+  if (subs.empty()) return false;
+  std::string valid;
+  for (const auto* s : subs) valid += (valid.empty() ? "" : ", ") + s->get_name();
+  const auto rest = at->remaining();
+  if (!rest.empty() && rest.front().rfind('-', 0) != 0)
+    std::cerr << path << ": unknown command '" << rest.front() << "' (the commands: " << valid << ")\n";
+  else
+    std::cerr << path << ": give a command: " << valid << "\n";
+  std::cerr << "Run '" << path << " --help' for more information.\n";
+  return true;
+}
+
 int default_domain() {
   if (const char* d = std::getenv("HUBOT_DOMAIN")) return std::atoi(d);
   return 0;
@@ -113,6 +143,7 @@ int main(int argc, char** argv) {
   auto* dur = launch_cmd->add_option("--duration", duration, "stop after this many seconds (graph clock)")
                   ->check(kSeconds);
   launch_cmd->add_option("--process", lo.process, "run only this process group, HOST/PROCESS (used by launch itself)");
+  launch_cmd->add_flag("--show-args", lo.show_args, "list the graph's arguments, their defaults and descriptions; run nothing");
   launch_cmd->add_option("--security", lo.security, "DDS Security: the keys folder of 'hubot security init' (instead of the graph's security: keys)");
   launch_cmd->callback([&] {
     if (dur->count()) lo.duration_s = duration;
@@ -418,6 +449,8 @@ int main(int argc, char** argv) {
     status = calibrate_hand_eye_cmd(pairs_csv, he_recording, cal_out, overwrite);
   });
 
+  // The shell's completion (scripts/hubot-completion.bash): not a command of its own.
+  if (argc > 1 && std::string(argv[1]) == "__complete") return complete(app, {argv + 2, argv + argc}, default_domain());
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -426,6 +459,12 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
+  } catch (const CLI::RequiredError& e) {
+    if (!explain_missing_subcommand(app)) app.exit(e);
+    return 2;
+  } catch (const CLI::ExtrasError& e) {
+    if (!explain_missing_subcommand(app)) app.exit(e);
+    return 2;
   } catch (const CLI::ParseError& e) {
     app.exit(e);
     return 2;

@@ -21,6 +21,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "commands.hpp"
+#include "progress.hpp"
 #include "hubot/files.hpp"
 #include "hubot/learning/generator.hpp"
 #include "hubot/study/population.hpp"
@@ -86,31 +87,23 @@ int run_to_end(const std::vector<std::string>& argv, const std::string& log) {
 }
 
 /// The progress of the trials: a bar on a terminal, a line per trial otherwise.
-class Progress {
+class TrialProgress {
  public:
-  explicit Progress(std::size_t total) : total_(total), tty_(isatty(2)), start_(std::chrono::steady_clock::now()) {}
+  explicit TrialProgress(std::size_t total) : total_(total), bar_("hubot study", "trials", total) {}
   void finished(const Result& r) {
     ++done_;
     failed_ += !r.completed;
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    if (tty_) {
-      const int width = 30;
-      const int filled = static_cast<int>(width * done_ / total_);
-      const double eta = done_ ? elapsed / static_cast<double>(done_) * static_cast<double>(total_ - done_) : 0;
-      std::fprintf(stderr, "\r[%s%s] %zu/%zu trials, %zu failed, %.0f s, about %.0f s left ", std::string(filled, '#').c_str(),
-                   std::string(width - filled, '.').c_str(), done_, total_, failed_, elapsed, eta);
-      if (done_ == total_) std::fprintf(stderr, "\n");
-    } else {
+    if (bar_.on_terminal())
+      bar_.update(done_, ", " + std::to_string(failed_) + " failed");
+    else
       std::fprintf(stderr, "trial %zu/%zu %s (%s): %s\n", done_, total_, r.name.c_str(), r.trial.hubot ? "Hubot" : "manual",
                    r.completed ? fmt::format("completed in {:.1f} s", *r.measures.at("time_s")).c_str()
                                : ("FAILED: " + r.failure).c_str());
-    }
   }
 
  private:
   std::size_t total_, done_ = 0, failed_ = 0;
-  bool tty_;
-  std::chrono::steady_clock::time_point start_;
+  Progress bar_;
 };
 
 std::vector<double> values(const std::vector<Result>& rs, Task task, int number, const std::string& m) {
@@ -333,7 +326,7 @@ int study_run(const StudyOptions& o) {
   std::cerr << "hubot study: " << subjects.size() << " subjects (" << experienced << " experienced), " << trials.size()
             << " trials, " << jobs << " at a time\n";
 
-  Progress progress(trials.size());
+  TrialProgress progress(trials.size());
   std::map<pid_t, std::size_t> running;
   std::size_t next = 0;
   auto start_trial = [&](std::size_t i) {

@@ -133,6 +133,15 @@ void stamp_now(YAML::Node node) {
 
 }  // namespace
 
+std::vector<std::string> live_topics(const TopicOptions& o) {
+  const auto tool = tool_session(o);
+  if (!tool) return {};
+  std::this_thread::sleep_for(seconds(o.wait_s));
+  std::set<std::string> topics;
+  for (const auto& e : tool->discovered()) topics.insert(e.topic);
+  return {topics.begin(), topics.end()};
+}
+
 int topic_list(const TopicOptions& o, bool show_types, bool verbose) {
   const auto tool = tool_session(o);
   if (!tool) return 2;
@@ -175,11 +184,13 @@ int topic_list(const TopicOptions& o, bool show_types, bool verbose) {
   return 0;
 }
 
-int topic_echo(const TopicOptions& o, const std::string& topic, const std::string& type,
+int topic_echo(const TopicOptions& o, const std::string& topic, const std::string& type_name,
                std::optional<int> count, std::optional<double> timeout_s) {
-  if (!type.empty() && !find_type(type)) {
-    std::cerr << "hubot: unknown type '" << type << "' (see 'hubot type list')\n";
-    return 2;
+  std::string type;
+  if (!type_name.empty()) {
+    const TypeInfo* t = named_type(type_name);
+    if (!t) return 2;
+    type = t->name;
   }
   install_stop_signals();
   const auto start = Clock::now();
@@ -266,13 +277,12 @@ int topic_hz(const TopicOptions& o, const std::string& topic, int window,
   return 0;
 }
 
-int topic_pub(const TopicOptions& o, const std::string& topic, const std::string& type,
+int topic_pub(const TopicOptions& o, const std::string& topic, const std::string& type_name,
               const std::string& yaml, std::optional<double> rate_hz, std::optional<int> count,
               const std::string& qos_name) {
-  if (!find_type(type)) {
-    std::cerr << "hubot: unknown type '" << type << "' (see 'hubot type list')\n";
-    return 2;
-  }
+  const TypeInfo* info = named_type(type_name);
+  if (!info) return 2;
+  const std::string type = info->name;
   YAML::Node value;
   try {
     value = YAML::Load(yaml);

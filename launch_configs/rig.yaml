@@ -24,6 +24,7 @@ args:
   discovery_server: {default: console, description: "the host whose launch runs the discovery server; empty: multicast discovery"}
   scale: {default: 0.3, description: robot motion per master motion}
   model: {default: task.yaml, description: the task model the learner anchors on the sites vision sees}
+  learn_new_model: {default: false, description: "true: the model file may not exist yet, in-situ learning writes it"}
   haptic_device: {default: openhaptics, description: "the masters' driver, libhubot_haptic_<name>.so (Geomagic Touch through OpenHaptics: not in Debian, built on the rig)"}
   left_master: {default: Left Device, description: "the left Touch's name in Geomagic Touch Setup"}
   right_master: {default: Right Device, description: "the right Touch's name in Geomagic Touch Setup"}
@@ -59,7 +60,7 @@ components:
     type: learner
     host: console
     process: slow
-    params: {model: "${model}", wait_for_sites: true}
+    params: {model: "${model}", learn_new_model: "${learn_new_model}", wait_for_sites: true}
   - name: recorder
     type: recorder
     host: console

@@ -54,3 +54,8 @@ hubot_test(security_test SOURCES security_test.cpp LIBS hubot_test_main hubot_se
            DEPENDS hubot_test_fixtures hubot_component_sim_camera hubot_component_vision hubot_component_sim_operator
                    hubot_component_sim_raven hubot_component_raven_bridge hubot_component_arbiter hubot_component_learner
                    hubot_component_haptic_renderer hubot_component_recorder hubot_component_motion_generator)
+
+# The friction a new user met, each item as it was tried (issue 18).
+hubot_test(friction_test SOURCES friction_test.cpp LIBS hubot_test_main hubot_bag yaml-cpp DEFINES HUBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+           DEPENDS hubot_test_fixtures hubot_component_sim_operator hubot_component_sim_raven hubot_component_raven_bridge
+                   hubot_component_arbiter hubot_component_learner hubot_component_haptic_renderer)

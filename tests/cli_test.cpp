@@ -156,6 +156,10 @@ TEST(Cli, TopicEchoHzListOnALiveGraph) {
   EXPECT_EQ(list.status, 0);
   EXPECT_THAT(list.out, HasSubstr("chatter [hubot::msg::PoseStamped]"));
   EXPECT_THAT(list.out, HasSubstr("echo [hubot::msg::PoseStamped]"));
+  // The shell's completion of a topic name asks discovery.
+  const auto completed = run("__complete topic echo --domain " + d + " ch");
+  EXPECT_EQ(completed.status, 0);
+  EXPECT_EQ(completed.out, "chatter\nchatter2\n");  // the graph's two topics that begin so
   const auto none = run("topic echo nobody_publishes_this --timeout 1 --domain " + d);
   EXPECT_EQ(none.status, 1);
   EXPECT_THAT(none.out, HasSubstr("no publisher of topic 'nobody_publishes_this'"));
@@ -221,7 +225,7 @@ TEST(CliLearn, GenerateLearnExport) {
   std::ifstream in(csv);
   std::string header, line;
   std::getline(in, header);
-  EXPECT_THAT(header, ::testing::StartsWith("i,surgeme,label,l_x,l_y,l_z,l_qx,l_qy,l_qz,l_qw,l_grasp,"
+  EXPECT_THAT(header, ::testing::StartsWith("i,surgeme,label,t,l_x,l_y,l_z,l_qx,l_qy,l_qz,l_qw,l_grasp,"
                                             "r_x,r_y,r_z,r_qx,r_qy,r_qz,r_qw,r_grasp"));
   int rows = 0, manual = 0;
   while (std::getline(in, line)) {

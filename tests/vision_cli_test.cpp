@@ -171,7 +171,7 @@ TEST(CliVision, TheShippedSimulatedEndoscopeFilesAreItsTruth) {
 TEST(CliCalibrate, HandEyeFromARecordingOfTheSimulatedRigRecoversTheTrueTransform) {
   // The simulated surgeon does the task, vision without a hand-eye file (the camera frame).
   const std::string rec = temp_path(".mcap"), out = temp_path("_he.yaml");
-  Result r = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg model=" + temp_path("_none.yaml") +
+  Result r = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg model="
                  " --arg hubot=false --arg hand_eye= --arg record=" + rec);
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("landmarks refused (not in the robot frame)")) << "the arbiter and learner do not use them";
@@ -190,7 +190,7 @@ TEST(CliCalibrate, HandEyeFromARecordingOfTheSimulatedRigRecoversTheTrueTransfor
   EXPECT_THAT(r.out, HasSubstr("landmarks in frame 'left_camera', not the robot's"));
   // And a recording calibrated already (robot-frame landmarks) makes no hand-eye calibration.
   const std::string rec2 = temp_path(".mcap");
-  ASSERT_EQ(run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg model=" + temp_path("_none.yaml") +
+  ASSERT_EQ(run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg model="
                 " --arg hubot=false --duration 1 --arg stop_when_done=false --arg record=" + rec2).status, 1);
   r = run("calibrate hand-eye --recording " + rec2 + " -o " + temp_path(".yaml"));
   EXPECT_EQ(r.status, 2);

@@ -23,7 +23,7 @@ TEST(VisionLoop, DemonstrationsSeenByTheEndoscopeTeachAPathThatFollowsMovedSites
   std::string demos;
   for (int seed : {11, 12, 13}) {
     const std::string rec = temp_path(".mcap"), csv = temp_path(".csv");
-    Result r = run("launch " + kGraph + " --arg model=" + temp_path("_none.yaml") + " --arg hubot=false --arg seed=" +
+    Result r = run("launch " + kGraph + " --arg model= --arg hubot=false --arg seed=" +
                    std::to_string(seed) + " --arg record=" + rec);
     ASSERT_EQ(r.status, 0) << r.out;
     EXPECT_THAT(r.out, HasSubstr("marker 2 lost (frames)"));

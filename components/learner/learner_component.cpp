@@ -31,7 +31,9 @@ class Learner : public Component {
                                            "demonstrations are recorded only while fully manual")
         .output(topics::learner_guiding_path, "latched", "the learned path, anchored")
         .rate(topics::learner_guiding_path, [](const ParamMap&) { return PortRate{0, {}, 0}; })  // when anchored anew
-        .param_string("model", "", "task model file: loaded at start if it exists, written after learning")
+        .param_string("model", "", "task model file: loaded at start, written after learning")
+        .param_bool("learn_new_model", false, "the model file may not exist yet: it is written by in-situ learning (otherwise a "
+                                              "model file that does not exist stops the launch)")
         .param_double("sample_rate", 50.0, "Hz", {1.0, 1000.0}, "demonstration sampling rate")
         .param_double("safety_mm", 20.0, "mm", {0.1, 1000.0}, "segmentation safety distance")
         .param_double("hysteresis_mm", 5.0, "mm", {0.0, 1000.0}, "segmentation hysteresis")
@@ -55,6 +57,9 @@ class Learner : public Component {
     options_.max_states = static_cast<int>(ctx.param<std::int64_t>("max_states"));
     if (options_.max_states < options_.min_states)
       throw std::invalid_argument("max_states is below min_states");
+    if (!model_file_.empty() && !std::filesystem::exists(model_file_) && !ctx.param<bool>("learn_new_model"))
+      throw std::invalid_argument("model: no file '" + model_file_ +
+                                  "' (learn one with 'hubot learn', or set learn_new_model: true to learn it in situ)");
     ctx.subscribe(topics::robot_measured_cp, [this](const msg::RobotState& s) { on_robot(s); });
     ctx.subscribe(topics::vision_landmarks, [this](const msg::Landmarks& l) { on_landmarks(l); });
     ctx.subscribe(topics::arbiter_state, [this](const msg::ArbiterState& a) {

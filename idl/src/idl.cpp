@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -69,6 +70,9 @@ struct Token {
 class Lexer {
  public:
   Lexer(std::string_view text, std::string file) : text_(text), file_(std::move(file)) {}
+
+  /// The line comments by line, once tokens() has run.
+  const std::map<int, std::string>& comments() const { return comments_; }
 
   std::vector<Token> tokens() {
     std::vector<Token> out;
@@ -150,7 +154,8 @@ class Lexer {
       if (std::isspace(static_cast<unsigned char>(c))) {
         advance();
       } else if (c == '/' && pos_ + 1 < text_.size() && text_[pos_ + 1] == '/') {
-        read_line();
+        const int line = line_;
+        comments_[line] = read_line();
       } else if (c == '/' && pos_ + 1 < text_.size() && text_[pos_ + 1] == '*') {
         const int line = line_;
         const int col = col_;
@@ -171,7 +176,24 @@ class Lexer {
   std::size_t pos_ = 0;
   int line_ = 1;
   int col_ = 1;
+  std::map<int, std::string> comments_;
 };
+
+/// The first bracketed unit of a comment ("tool tip [m], robot frame" → "m"): letters, digits,
+/// '/', '^' and '²' only, so that "arms[i]" or "[0, 1]" are not taken for units.
+std::string unit_of(const std::string& comment) {
+  for (std::size_t open = comment.find('['); open != std::string::npos; open = comment.find('[', open + 1)) {
+    const auto close = comment.find(']', open);
+    if (close == std::string::npos) return {};
+    const std::string u = comment.substr(open + 1, close - open - 1);
+    const bool unit_like = u.size() > 1 || (u.size() == 1 && std::string_view("mNsV").find(u[0]) != std::string_view::npos);
+    if (unit_like && std::all_of(u.begin(), u.end(), [](char c) {
+          return std::isalnum(static_cast<unsigned char>(c)) || c == '/' || c == '^' || static_cast<unsigned char>(c) >= 0x80;
+        }))
+      return u;
+  }
+  return {};
+}
 
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(),
@@ -193,7 +215,9 @@ class Parser {
       : lib_(lib), file_(std::move(file)), resolver_(resolver) {}
 
   void run(std::string_view text) {
-    tokens_ = Lexer(text, file_).tokens();
+    Lexer lexer(text, file_);
+    tokens_ = lexer.tokens();
+    comments_ = lexer.comments();
     while (!at_end()) definition();
   }
 
@@ -324,7 +348,9 @@ class Parser {
       m.type = type_spec();
       m.name = identifier();
       m.array_dims = array_dims();
+      const int end_line = peek().line;
       expect(";");
+      if (const auto c = comments_.find(end_line); c != comments_.end()) m.unit = unit_of(c->second);
       // IDL identifiers collide regardless of case, also with the type they name.
       if (!names.insert(lower(m.name)).second)
         fail(member_at, "member '" + m.name + "' of '" + def.local_name + "' is declared twice");
@@ -472,6 +498,7 @@ class Parser {
   std::string file_;
   const IncludeResolver& resolver_;
   std::vector<Token> tokens_;
+  std::map<int, std::string> comments_;
   std::size_t pos_ = 0;
   std::vector<std::string> scope_;
 };
@@ -494,6 +521,28 @@ const Definition& Library::get(std::string_view full_name) const {
   const Definition* d = find(full_name);
   if (!d) throw std::out_of_range("unknown IDL type '" + std::string(full_name) + "'");
   return *d;
+}
+
+std::string Library::unit_of(std::string_view type, std::string_view path) const {
+  std::string unit;
+  std::string current(type);
+  while (!path.empty()) {
+    const auto dot = path.find('.');
+    std::string_view name = path.substr(0, dot);
+    path = dot == std::string_view::npos ? std::string_view() : path.substr(dot + 1);
+    if (const auto bracket = name.find('['); bracket != std::string_view::npos) name = name.substr(0, bracket);
+    const Definition* d = find(current);
+    while (d && d->kind == Definition::Kind::kTypedef && d->aliased.kind == TypeRef::Kind::kNamed) d = find(d->aliased.name);
+    if (!d || d->kind != Definition::Kind::kStruct) return {};
+    const auto m = std::find_if(d->members.begin(), d->members.end(), [&](const Member& x) { return x.name == name; });
+    if (m == d->members.end()) return {};
+    if (!m->unit.empty()) unit = m->unit;
+    const TypeRef* t = &m->type;
+    while (t->kind == TypeRef::Kind::kSequence && t->element) t = t->element.get();
+    if (t->kind != TypeRef::Kind::kNamed) return path.empty() ? unit : std::string();
+    current = t->name;
+  }
+  return unit;
 }
 
 std::vector<std::string> Library::struct_names() const {
@@ -575,8 +624,8 @@ std::string Library::self_contained_idl(const std::vector<std::string>& roots) c
       case Definition::Kind::kStruct:
         out << "struct " << d->local_name << " {\n";
         for (const auto& m : d->members)
-          out << "    " << type_text(m.type, d->scope) << " " << m.name << dims_text(m.array_dims)
-              << ";\n";
+          out << "    " << type_text(m.type, d->scope) << " " << m.name << dims_text(m.array_dims) << ";"
+              << (m.unit.empty() ? "" : "  // [" + m.unit + "]") << "\n";
         out << "};\n";
         break;
       case Definition::Kind::kEnum:

@@ -51,6 +51,39 @@ TEST(Idl, ParsesModulesStructsEnumsArraysSequences) {
   EXPECT_EQ(lib.get("a::b::Color").enumerators, (std::vector<std::string>{"RED", "GREEN"}));
 }
 
+TEST(Idl, UnitsComeFromTheCommentOnTheMembersLineAndSurviveTheSelfContainedText) {
+  Library lib;
+  lib.parse(R"(
+    module m {
+      struct V { double x; double y; };
+      struct Arm {
+        V position;        // [m], robot frame
+        V velocity;        // [m/s]
+        double angle;      // jaw angle [rad]
+        double area;       // [m^2]
+        V free;            // arms[i] and [0, 1] are not units
+        double stamp_ns;   // [ns]
+      };
+      struct State { Arm arms[2]; sequence<Arm> more; double t; };
+    };)", "t.idl");
+  EXPECT_EQ(lib.unit_of("m::State", "arms[0].position.x"), "m");
+  EXPECT_EQ(lib.unit_of("m::State", "more[3].velocity.y"), "m/s");
+  EXPECT_EQ(lib.unit_of("m::State", "arms[1].angle"), "rad");
+  EXPECT_EQ(lib.unit_of("m::State", "arms[1].area"), "m^2");
+  EXPECT_EQ(lib.unit_of("m::State", "arms[1].free.x"), "");
+  EXPECT_EQ(lib.unit_of("m::State", "t"), "");
+  EXPECT_EQ(lib.unit_of("m::State", "arms[0].nope"), "");
+  EXPECT_EQ(lib.unit_of("m::State", "arms[0].angle.x"), "");
+  // The registry's text keeps them: the parsed registry gives the units of the rig's topics.
+  Library again;
+  again.parse(lib.self_contained_idl("m::State"), "again.idl");
+  EXPECT_EQ(again.unit_of("m::State", "arms[0].position.x"), "m");
+  EXPECT_EQ(again.unit_of("m::State", "arms[0].stamp_ns"), "ns");
+  EXPECT_EQ(hubot::type_library().unit_of("hubot::msg::RobotState", "arms[0].tip.position.z"), "m");
+  EXPECT_EQ(hubot::type_library().unit_of("hubot::msg::RobotState", "arms[0].tip.orientation.w"), "");
+  EXPECT_EQ(hubot::type_library().unit_of("hubot::msg::HapticForce", "force[1].x"), "N");
+}
+
 TEST(Idl, ErrorsNameFileLineAndColumn) {
   EXPECT_EQ(parse_error("module m {\n  struct S { double x };\n};"),
             "t.idl:2:23: expected ';', found '}'");

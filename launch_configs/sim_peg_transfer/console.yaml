@@ -5,6 +5,7 @@
 # the recorder from the graph file itself.
 args:
   model: {default: task.yaml, description: the task model file}
+  learn_new_model: {default: false, description: "true: the model file may not exist yet, in-situ learning writes it"}
   hubot: {default: true, description: "true: the surgeon collaborates with Hubot; false: fully manual throughout"}
   seed: {default: 100, description: the simulated surgeon's way of doing this trial}
   report: {default: "", description: write the trial's measures to this YAML file}
@@ -33,7 +34,7 @@ components:
     params: {raven_port: "${raven_port}", state_port: "${state_port}"}
   - name: learner
     type: learner
-    params: {model: "${model}", wait_for_sites: "${camera}"}   # with a camera: the path on the sites seen
+    params: {model: "${model}", learn_new_model: "${learn_new_model}", wait_for_sites: "${camera}"}   # with a camera: the path on the sites seen
   - name: arbiter
     type: arbiter
     own_thread: false   # runs on the thread that delivers the robot state: no hand-off (docs/performance.md)

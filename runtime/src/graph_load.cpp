@@ -1,5 +1,6 @@
 // Step 1, load: a graph file's text and its includes, args and ${NAME:-default} substituted,
 // namespaces, hosts and processes applied, into the graph model (graph_steps.hpp).
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -75,6 +76,11 @@ class Loader {
           declared_args_.insert(name);
           const YAML::Node def = kv.second.IsMap() ? kv.second["default"] : kv.second;
           if (def && def.IsScalar()) vars.emplace(name, with_file_dir(def.Scalar(), file));
+          const bool listed = std::any_of(graph_.args.begin(), graph_.args.end(), [&](const GraphArg& a) { return a.name == name; });
+          if (!scope.args.count(name) && !listed) {
+            const YAML::Node about = kv.second.IsMap() ? kv.second["description"] : YAML::Node();
+            graph_.args.push_back({name, def && def.IsScalar() ? with_file_dir(def.Scalar(), file) : "", about && about.IsScalar() ? about.Scalar() : "", file});
+          }
         }
       }
     }

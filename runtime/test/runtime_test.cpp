@@ -342,6 +342,20 @@ components:
     EXPECT_EQ(receive_time(echoes.samples()[i]), static_cast<std::int64_t>(i + 1) * 1000000) << "heard at the tick";
 }
 
+TEST(Histogram, NoQuantileIsAboveTheMaximum) {
+  // Under the simulated clock every duration is 0: the summary printed "p50 1 us ... max 0 us".
+  Histogram zero;
+  for (int i = 0; i < 10; ++i) zero.add(0ns);
+  EXPECT_EQ(zero.quantile_us(0.5), 0);
+  EXPECT_EQ(zero.quantile_us(0.99), 0);
+  EXPECT_EQ(zero.max_us(), 0);
+  Histogram small;
+  small.add(300ns);
+  small.add(200ns);
+  EXPECT_NEAR(small.quantile_us(0.5), 0.3, 1e-12);  // bin [0, 1) holds both: bounded by the maximum
+  EXPECT_LE(small.quantile_us(0.99), small.max_us());
+}
+
 TEST(Histogram, QuantilesAreUpperBinEdgesAndTheOverflowBinHoldsTheRest) {
   Histogram h(std::chrono::microseconds(100));
   EXPECT_EQ(h.quantile_us(0.5), 0);

@@ -68,7 +68,7 @@ TEST(LearnerComponent, LearnsFromInSituDemonstrationsAndPublishesThePath) {
   const std::string model = (std::filesystem::temp_directory_path() /
                              ("hubot_learner_" + std::to_string(getpid()) + ".yaml")).string();
   std::filesystem::remove(model);
-  hubot::testing::Harness h("learner", "{model: " + model + ", max_states: 5}");
+  hubot::testing::Harness h("learner", "{model: " + model + ", learn_new_model: true, max_states: 5}");
   auto robot = h.publisher<msg::RobotState>("robot/measured_cp");
   auto vision = h.publisher<msg::Landmarks>("vision/landmarks");
   auto cmd = h.publisher<msg::LearnerCommand>("learner/command");
@@ -141,7 +141,7 @@ TEST(LearnerComponent, RecordsOnlyWhileFullyManual) {
 
 TEST(LearnerComponent, AnUnwritableModelFileDoesNotStopTheRig) {
   // Writing the model once threw out of the callback and ended the launch.
-  hubot::testing::Harness h("learner", "{model: /proc/no/such/dir/task.yaml, max_states: 3}");
+  hubot::testing::Harness h("learner", "{model: /proc/no/such/dir/task.yaml, learn_new_model: true, max_states: 3}");
   auto robot = h.publisher<msg::RobotState>("robot/measured_cp");
   auto vision = h.publisher<msg::Landmarks>("vision/landmarks");
   auto cmd = h.publisher<msg::LearnerCommand>("learner/command");
@@ -151,6 +151,24 @@ TEST(LearnerComponent, AnUnwritableModelFileDoesNotStopTheRig) {
   h.advance(1ms);
   EXPECT_TRUE(h.failures().empty()) << h.failures().front();
   EXPECT_EQ(path.count(), 1u);  // the learned path still guides
+}
+
+TEST(LearnerComponent, AModelFileThatDoesNotExistStopsTheStartUnlessANewModelIsToBeLearned) {
+  // A mistyped model file made a Hubot trial quietly fully manual: the learner waited to learn.
+  const std::string model = (std::filesystem::temp_directory_path() /
+                             ("hubot_no_model_" + std::to_string(getpid()) + ".yaml")).string();
+  std::filesystem::remove(model);
+  try {
+    hubot::testing::Harness h("learner", "{model: " + model + "}", "learner");
+    FAIL() << "no error";
+  } catch (const StartError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("model: no file '" + model + "' (learn one with 'hubot learn', or set "
+                                               "learn_new_model: true to learn it in situ)"));
+  }
+  hubot::testing::Harness h("learner", "{model: " + model + ", learn_new_model: true}", "learner");
+  h.advance(1ms);
+  EXPECT_TRUE(h.failures().empty());
+  EXPECT_FALSE(std::filesystem::exists(model));
 }
 
 TEST(LearnerComponent, ABadModelFileStopsTheStartWithItsPlace) {

@@ -32,18 +32,23 @@ class Histogram {
 
   std::uint64_t count() const { return count_.load(std::memory_order_relaxed); }
   double max_us() const { return static_cast<double>(max_ns_.load(std::memory_order_relaxed)) / 1e3; }
-  /// Upper edge of the bin holding quantile q [µs]: a bound, never an underestimate. 0
-  /// without samples; the range if the quantile lies in the overflow bin.
+  /// Upper edge of the bin holding quantile q [µs], or the maximum if that is lower: a bound,
+  /// never an underestimate, and never above the maximum (durations of 0 under the simulated
+  /// clock: 0, not 1). 0 without samples; the range if the quantile lies in the overflow bin.
   double quantile_us(double q) const {
     const std::uint64_t n = count();
     if (n == 0) return 0;
     const auto target = static_cast<std::uint64_t>(std::clamp(q, 0.0, 1.0) * static_cast<double>(n - 1)) + 1;
     std::uint64_t seen = 0;
+    double edge = static_cast<double>(size_);
     for (std::size_t i = 0; i < size_; ++i) {
       seen += bins_[i].load(std::memory_order_relaxed);
-      if (seen >= target) return static_cast<double>(i + 1);
+      if (seen >= target) {
+        edge = static_cast<double>(i + 1);
+        break;
+      }
     }
-    return static_cast<double>(size_);
+    return std::min(edge, max_us());
   }
 
  private:

@@ -52,6 +52,9 @@ struct Member {
   std::string name;
   TypeRef type;
   std::vector<std::uint32_t> array_dims;  // empty: not an array
+  /// The unit in brackets in the comment on the member's line ("double grasp; // jaw [rad]"):
+  /// "rad"; empty when none. A struct member's unit holds for its fields that have none.
+  std::string unit;
 };
 
 struct Definition {
@@ -85,6 +88,10 @@ class Library {
   /// Follows typedefs to the underlying definition (or null for a primitive alias).
   const Definition& get(std::string_view full_name) const;
   std::vector<std::string> struct_names() const;
+  /// The unit of a field of `type` named by its path ("arms[0].tip.position.x": "m"): the unit
+  /// of the innermost member on the path that has one; empty when none has, or the path is
+  /// not a field.
+  std::string unit_of(std::string_view type, std::string_view path) const;
 
   /// The IDL text of `full_name` and everything it uses, with no #include:
   /// valid input for fastddsgen and for the omgidl parsers of Foxglove / MCAP.

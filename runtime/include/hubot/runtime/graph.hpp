@@ -77,6 +77,15 @@ struct SecuritySpec {
   Mark mark;
 };
 
+/// An argument a user may set with --arg: declared under `args:` of the graph file, or of an
+/// included file whose includer does not set it.
+struct GraphArg {
+  std::string name;
+  std::string default_value;
+  std::string description;
+  std::string file;  ///< where it is declared
+};
+
 struct Graph {
   std::string name;
   std::string file;
@@ -94,6 +103,7 @@ struct Graph {
   /// The rig's teleoperation geometry (`teleoperation:`), for every component that declares it.
   std::vector<ComponentEntry::Setting> teleoperation;  ///< key: parameter
   std::vector<ComponentEntry> components;
+  std::vector<GraphArg> args;  ///< in the order they are declared, the graph file's first
 };
 
 /// A port with everything resolved: the DDS topic, its QoS.

@@ -1,0 +1,222 @@
+// The friction a new user met, coming from ROS 2 (issue 18's list): each item, tried as the
+// user tried it.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <regex>
+#include <vector>
+#include <string>
+
+#include "cli_run.hpp"
+#include "hubot/bag/mcap.hpp"
+#include "hubot/types.hpp"
+
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+/// The count on the last line of a progress report ("hubot learn: 11/11 surgemes") is the total.
+void expect_progress_to_the_end(const std::string& out, const std::string& what, const std::string& unit) {
+  const std::regex line(what + ": ([0-9]+)/([0-9]+) " + unit);
+  std::vector<std::pair<std::string, std::string>> counts;
+  for (auto it = std::sregex_iterator(out.begin(), out.end(), line); it != std::sregex_iterator(); ++it)
+    counts.emplace_back((*it)[1], (*it)[2]);
+  ASSERT_FALSE(counts.empty()) << out;
+  EXPECT_EQ(counts.back().first, counts.back().second) << out;
+  EXPECT_LE(counts.size(), 11u) << "a line at each tenth, at most: " << out;
+  EXPECT_THAT(out, Not(HasSubstr("\r")));  // not a terminal: no carriage return
+}
+
+TEST(CliFriction, AnUnknownOrMissingCommandIsNamedWithTheValidOnes) {
+  // Each answered "A subcommand is required".
+  const auto info = run("topic frobnicate");
+  EXPECT_EQ(info.status, 2);
+  EXPECT_THAT(info.out, HasSubstr("hubot topic: unknown command 'frobnicate' (the commands: list, "));
+  const auto none = run("bag");
+  EXPECT_EQ(none.status, 2);
+  EXPECT_THAT(none.out, HasSubstr("hubot bag: give a command: record, info, recover, play, export"));
+  const auto top = run("frobnicate");
+  EXPECT_EQ(top.status, 2);
+  EXPECT_THAT(top.out, HasSubstr("hubot: unknown command 'frobnicate' (the commands: component, graph, launch"));
+  EXPECT_THAT(top.out + info.out + none.out, Not(HasSubstr("A subcommand is required")));
+  // An unexpected argument of a command without subcommands is still CLI11's own message.
+  EXPECT_THAT(run("type list extra").out, HasSubstr("extra"));
+}
+
+TEST(CliFriction, ATypeIsFoundByAUniqueShortName) {
+  const auto full = run("type show hubot::msg::RobotState");
+  ASSERT_EQ(full.status, 0) << full.out;
+  for (const char* name : {"RobotState", "msg::RobotState"}) {
+    const auto r = run(std::string("type show ") + name);
+    EXPECT_EQ(r.status, 0) << name << ": " << r.out;
+    EXPECT_EQ(r.out, full.out) << name;
+  }
+  const auto unknown = run("type show RobotStat");
+  EXPECT_EQ(unknown.status, 2);
+  EXPECT_THAT(unknown.out, HasSubstr("unknown type 'RobotStat' (see 'hubot type list')"));
+  // Wherever a type is named: topic pub takes the short name too (it checks the values first).
+  const auto pub = run("topic pub pedals/state Pedals '{nope: 1}' --count 1");
+  EXPECT_EQ(pub.status, 2);
+  EXPECT_THAT(pub.out, HasSubstr("nope"));
+  EXPECT_THAT(pub.out, Not(HasSubstr("unknown type")));
+}
+
+TEST(CliFriction, AModelFileThatDoesNotExistStopsTheLaunch) {
+  // It made the Hubot trial quietly fully manual.
+  const std::string missing = temp_path("_nope.yaml");
+  const auto r = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg camera=false --arg model=" +
+                     missing + " --duration 5");
+  EXPECT_NE(r.status, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("model: no file '" + missing + "'"));
+  EXPECT_THAT(r.out, HasSubstr("learn_new_model"));
+  EXPECT_FALSE(std::filesystem::exists(missing));
+  // Learning in situ into a new file stays possible, said explicitly.
+  const auto in_situ = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg camera=false --arg model=" +
+                           missing + " --arg learn_new_model=true --arg hubot=false --arg stop_when_done=false --duration 1 --arg record=" +
+                           temp_path(".mcap"));
+  EXPECT_THAT(in_situ.out, HasSubstr("components running")) << in_situ.out;
+  EXPECT_THAT(in_situ.out, HasSubstr("did not complete the task")) << in_situ.out;  // cut at 1 s, as asked
+  EXPECT_THAT(in_situ.out, Not(HasSubstr("no file")));
+}
+
+/// A short simulated trial, recorded: the recording the export items are tried on.
+const std::string& recording() {
+  static const std::string file = [] {
+    const std::string rec = temp_path("_trial.mcap");
+    const auto r = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg camera=false --arg model= "
+                       "--arg hubot=false --arg stop_when_done=false --duration 4 --arg record=" + rec);
+    EXPECT_THAT(r.out, HasSubstr("did not complete the task")) << r.out;  // cut at 4 s, as asked
+    return rec;
+  }();
+  return file;
+}
+
+TEST(CliFriction, BagExportCsvHeadersCarryTheUnitsOfTheIdlAndItShowsItsProgress) {
+  const std::string dir = temp_path("_csv");
+  const auto r = run("bag export " + recording() + " --csv " + dir);
+  ASSERT_EQ(r.status, 0) << r.out;
+  std::ifstream in(dir + "/robot.measured_cp.csv");
+  std::string header;
+  std::getline(in, header);
+  for (const char* column : {"log_time_ns,publish_time_ns,sequence,header.stamp_ns,header.seq,", ",arms[0].tip.position.x_m,",
+                             ",arms[0].tip.orientation.x,", ",arms[0].grasp_rad,", ",run_level,", ",valid"})
+    EXPECT_THAT(header, HasSubstr(column)) << header;
+  std::ifstream forces(dir + "/masters.servo_cf.csv");
+  std::getline(forces, header);
+  EXPECT_THAT(header, HasSubstr(",force[0].x_N,")) << header;
+  // Not a terminal: plain lines, the last one the whole count; no carriage return.
+  EXPECT_THAT(r.out, HasSubstr("hubot bag export: " + recording() + ": reading the recording for its columns"));
+  expect_progress_to_the_end(r.out, "hubot bag export", "messages");
+}
+
+TEST(CliFriction, ASimulatedLaunchShowsItsProgressInGraphTime) {
+  const auto r = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/demo_motion.yaml --duration 600");
+  ASSERT_EQ(r.status, 0) << r.out;
+  expect_progress_to_the_end(r.out, "hubot launch", "s of graph time");
+  EXPECT_THAT(r.out, HasSubstr("hubot launch: 600/600 s of graph time"));
+}
+
+TEST(CliFriction, ShowArgsListsTheGraphsArgumentsWithDefaultsAndDescriptions) {
+  const auto r = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --show-args");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("Arguments of graph 'sim_peg_transfer' (give them as '--arg NAME=VALUE'):"));
+  EXPECT_THAT(r.out, HasSubstr("    'record':\n        the recording of the trial\n        (default: 'sim_peg_transfer.mcap')\n"));
+  EXPECT_THAT(r.out, HasSubstr("(default: '" + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_endoscope/hand_eye.yaml')"));
+  // An included file's argument that its includer leaves to the user, and where it is from.
+  EXPECT_THAT(r.out, HasSubstr("    'learn_new_model':\n        true: the model file may not exist yet, in-situ learning writes it\n"
+                               "        (default: 'false', from console.yaml)\n"));
+  EXPECT_THAT(r.out, Not(HasSubstr("components running")));  // nothing is run
+  EXPECT_EQ(run("launch /no/such.yaml --show-args").status, 2);
+}
+
+/// What the shell's completion offers after `hubot WORDS`: it runs the script's function in bash.
+std::string completion(const std::string& words) {
+  const std::string script = std::string(HUBOT_SOURCE_DIR) + "/scripts/hubot-completion.bash";
+  const std::string cmd = "bash -c 'source " + script + "; COMP_WORDS=(" + kHubot + " " + words + "); COMP_CWORD=$((${#COMP_WORDS[@]} - 1)); "
+                          "_hubot; printf \"%s\\n\" \"${COMPREPLY[@]}\"' 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  pclose(p);
+  return out;
+}
+
+TEST(CliFriction, BashCompletesCommandsFlagsTypesAndFiles) {
+  EXPECT_EQ(completion("to"), "topic\n");
+  EXPECT_EQ(completion("topic e"), "echo\n");
+  EXPECT_EQ(completion("launch --show"), "--show-args\n");
+  EXPECT_EQ(completion("type show RobotS"), "RobotState\n");
+  EXPECT_EQ(completion("topic echo robot/measured_cp --type Pedal"), "Pedals\n");
+  // A file argument: the shell's own file names.
+  EXPECT_THAT(completion("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg"),
+              HasSubstr(std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml\n"));
+}
+
+TEST(CliFriction, NoSummaryPrintsAMaximumBelowItsMedian) {
+  // On the simulated clock: "p50 1 us  p99 1 us  max 0 us".
+  const auto r = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg camera=false --arg model= "
+                     "--arg hubot=false --arg stop_when_done=false --duration 1 --arg record=" + temp_path(".mcap"));
+  const std::regex line("p50 ([0-9.]+) us  p99 ([0-9.]+) us  max ([0-9.]+) us");
+  int lines = 0;
+  for (auto it = std::sregex_iterator(r.out.begin(), r.out.end(), line); it != std::sregex_iterator(); ++it, ++lines) {
+    const double p50 = std::stod((*it)[1]), p99 = std::stod((*it)[2]), max = std::stod((*it)[3]);
+    EXPECT_LE(p50, p99) << it->str();
+    EXPECT_LE(p99, max) << it->str();
+  }
+  EXPECT_GT(lines, 0) << r.out;
+}
+
+TEST(CliFriction, BagInfoGivesTheStartAsADate) {
+  const std::string file = temp_path("_dated.mcap");
+  {
+    hubot::bag::McapWriter w(file);
+    const auto* pedals = hubot::find_type("hubot::msg::Pedals");
+    const auto ch = w.add_channel(w.add_schema(pedals->name, "omgidl", pedals->idl), "console/pedals", "cdr");
+    hubot::bag::Message m;
+    m.channel_id = ch;
+    m.log_time = m.publish_time = 1765963862123456789ull;  // 2025-12-17 09:31:02.123456789 UTC
+    static const std::uint8_t payload[] = {0, 1, 0, 0};
+    m.data = payload;
+    w.write(m);
+    w.close();
+  }
+  const auto r = run("bag info " + file);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("start:     2025-12-17 09:31:02.123456789 UTC (1765963862123456789 ns)\n")) << r.out;
+}
+
+TEST(CliFriction, PathExportWritesThePointsTime) {
+  const std::string dir = temp_path("_path");
+  ASSERT_EQ(run("demo generate --count 4 --seed 1 -o " + dir).status, 0);
+  const auto learned = run("learn " + dir + "/*.csv -o " + dir + "/task.yaml");
+  ASSERT_EQ(learned.status, 0) << learned.out;
+  expect_progress_to_the_end(learned.out, "hubot learn", "surgemes");
+  ASSERT_EQ(run("path export " + dir + "/task.yaml -o " + dir + "/path.csv").status, 0);
+  std::ifstream in(dir + "/path.csv");
+  std::string line;
+  std::getline(in, line);
+  EXPECT_THAT(line, ::testing::StartsWith("i,surgeme,label,t,l_x,"));
+  double last_t = -1;
+  int surgeme = -1, rows = 0, rising = 0;
+  while (std::getline(in, line)) {
+    std::istringstream cells(line);
+    std::string i, s, label, t;
+    std::getline(cells, i, ',');
+    std::getline(cells, s, ',');
+    std::getline(cells, label, ',');
+    std::getline(cells, t, ',');
+    const double time = std::stod(t);
+    if (std::stoi(s) == surgeme) rising += time > last_t;
+    else EXPECT_LT(time, 0.1) << line;  // each surgeme's time starts at its start
+    surgeme = std::stoi(s);
+    last_t = time;
+    ++rows;
+  }
+  EXPECT_GT(rows, 200);
+  EXPECT_GT(rising, rows - 20);
+}
+
+}  // namespace
