@@ -93,7 +93,24 @@ std::optional<Subscribed> subscribe(const TopicOptions& o, const std::string& to
   s.session = tool_session(o);
   if (!s.session) return std::nullopt;
   // Wait for a writer even when the type is given, so the reader's QoS can match it.
-  const auto w = s.session->wait_for_writer(topic, seconds(discovery_s));
+  // A graph on the simulated clock keeps its topics to itself: once discovery has had a second,
+  // say so rather than time out.
+  const auto closed_world = [&]() -> std::optional<std::string> {
+    for (const auto& world : s.session->closed_worlds())
+      if (std::find(world.topics.begin(), world.topics.end(), topic) != world.topics.end()) return world.graph;
+    return std::nullopt;
+  };
+  const auto give_up = Clock::now() + seconds(discovery_s);
+  std::optional<DiscoveredEndpoint> w;
+  for (int slice = 0; !w && Clock::now() < give_up; ++slice) {
+    w = s.session->wait_for_writer(topic, std::min<Clock::duration>(std::chrono::milliseconds(500), give_up - Clock::now()));
+    if (const auto graph = w || slice < 1 ? std::nullopt : closed_world()) {
+      std::cerr << "hubot: topic '" << topic << "' belongs to graph '" << *graph << "' on domain " << o.domain
+                << ", which runs on the simulated clock: a closed world that other processes cannot hear "
+                   "(launch it with CLOCK=wall, or record it with the graph's recorder)\n";
+      return std::nullopt;
+    }
+  }
   if (type.empty()) {
     if (!w) {
       std::cerr << "hubot: no publisher of topic '" << topic << "' on domain " << o.domain

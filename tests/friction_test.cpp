@@ -5,11 +5,13 @@
 
 #include <filesystem>
 #include <regex>
+#include <thread>
 #include <vector>
 #include <string>
 
 #include "cli_run.hpp"
 #include "hubot/bag/mcap.hpp"
+#include "hubot/testing/harness.hpp"
 #include "hubot/types.hpp"
 
 namespace {
@@ -153,6 +155,26 @@ TEST(CliFriction, BashCompletesCommandsFlagsTypesAndFiles) {
   // A file argument: the shell's own file names.
   EXPECT_THAT(completion("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg"),
               HasSubstr(std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml\n"));
+}
+
+TEST(CliFriction, ToolsPointedAtASimulatedClockGraphSayItIsAClosedWorld) {
+  // They waited out their timeout and said only "no publisher".
+  const std::string d = std::to_string(hubot::testing::isolated_domain());
+  Background graph("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/demo_motion.yaml --duration 1000000",
+                   "env HUBOT_DOMAIN=" + d);
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  const auto start = std::chrono::steady_clock::now();
+  for (const std::string cmd : {"topic echo robot/measured_cp --timeout 20", "topic hz robot/measured_cp --duration 2"}) {
+    const auto r = run(cmd + " --domain " + d);
+    EXPECT_EQ(r.status, 1) << cmd << ": " << r.out;
+    EXPECT_THAT(r.out, HasSubstr("hubot: topic 'robot/measured_cp' belongs to graph 'demo_motion/main' on domain " + d +
+                                 ", which runs on the simulated clock: a closed world that other processes cannot hear"))
+        << cmd;
+  }
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(15)) << "said at once, not after the timeout";
+  // A topic no graph has is still "no publisher".
+  const auto other = run("topic echo nobody/has_this --timeout 2 --domain " + d);
+  EXPECT_THAT(other.out, HasSubstr("no publisher of topic 'nobody/has_this'"));
 }
 
 TEST(CliFriction, NoSummaryPrintsAMaximumBelowItsMedian) {

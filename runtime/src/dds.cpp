@@ -145,6 +145,9 @@ std::uint64_t hash_guid(const frtps::GUID_t& g) {
   return h;
 }
 
+/// What a closed world's participant announces in its user data, before its graph and topics.
+constexpr const char* kClosedWorld = "hubot.closed_world\n";
+
 std::uint64_t hash_prefix(const frtps::GuidPrefix_t& p) {
   std::uint64_t h = 1469598103934665603ULL;
   for (auto b : p.value) h = (h ^ b) * 1099511628211ULL;
@@ -247,6 +250,27 @@ struct DdsSession::Impl : public fdds::DomainParticipantListener {
     }
     std::lock_guard<std::mutex> lock(changed_mutex);
     if (writers_changed) writers_changed(topic);
+  }
+
+  std::map<std::uint64_t, ClosedWorld> closed_worlds;  // by participant, under discovery_mutex
+
+  void on_participant_discovery(fdds::DomainParticipant*, frtps::ParticipantDiscoveryInfo&& info) override {
+    const std::uint64_t id = hash_prefix(info.info.m_guid.guidPrefix);
+    const auto& data = info.info.m_userData.data_vec();
+    const std::string text(data.begin(), data.end());
+    const bool gone = info.status == frtps::ParticipantDiscoveryInfo::REMOVED_PARTICIPANT ||
+                      info.status == frtps::ParticipantDiscoveryInfo::DROPPED_PARTICIPANT;
+    std::lock_guard<std::mutex> lock(discovery_mutex);
+    if (gone || text.rfind(kClosedWorld, 0) != 0) {
+      closed_worlds.erase(id);
+      return;
+    }
+    ClosedWorld w;
+    std::istringstream lines(text.substr(std::strlen(kClosedWorld)));
+    std::getline(lines, w.graph);
+    for (std::string t; std::getline(lines, t);)
+      if (!t.empty()) w.topics.push_back(t);
+    closed_worlds[id] = std::move(w);
   }
 
   void on_publisher_discovery(fdds::DomainParticipant*, frtps::WriterDiscoveryInfo&& info) override {
@@ -595,6 +619,22 @@ DdsSession::~DdsSession() {
     impl_->participant->delete_contained_entities();
     fdds::DomainParticipantFactory::get_instance()->delete_participant(impl_->participant);
   }
+}
+
+void DdsSession::announce_closed_world(const std::string& graph, const std::vector<std::string>& topics) {
+  std::string text = std::string(kClosedWorld) + graph + "\n";
+  for (const auto& t : topics) text += t + "\n";
+  fdds::DomainParticipantQos q;
+  impl_->participant->get_qos(q);
+  q.user_data().data_vec(std::vector<frtps::octet>(text.begin(), text.end()));
+  impl_->participant->set_qos(q);
+}
+
+std::vector<ClosedWorld> DdsSession::closed_worlds() const {
+  std::lock_guard<std::mutex> lock(impl_->discovery_mutex);
+  std::vector<ClosedWorld> out;
+  for (const auto& [id, w] : impl_->closed_worlds) out.push_back(w);
+  return out;
 }
 
 std::uint64_t DdsSession::participant_id() const { return hash_prefix(impl_->participant->guid().guidPrefix); }

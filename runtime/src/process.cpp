@@ -36,6 +36,11 @@ Process::Process(const ProcessOptions& options) : impl_(std::make_unique<Impl>()
   Impl* impl = impl_.get();
   impl_->session->on_writers_changed([impl](const std::string& topic) { impl->writers_changed(topic); });
   impl_->session->use_clock([impl] { return impl->now_ns(); });
+  if (options.clock == ClockKind::kSimulated) {
+    std::vector<std::string> topics;
+    for (const auto& t : options.topics) topics.push_back(t.topic);
+    impl_->session->announce_closed_world(options.name, topics);
+  }
 }
 
 Process::~Process() { stop(); }

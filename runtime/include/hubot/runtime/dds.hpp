@@ -34,6 +34,13 @@ struct WriterIdentity {
   std::string identity;
 };
 
+/// A graph on the simulated clock that another participant on the domain runs: its topics
+/// never leave its process (DdsSession's closed world), but it says that it is there.
+struct ClosedWorld {
+  std::string graph;  ///< "<graph>/<process>"
+  std::vector<std::string> topics;
+};
+
 class DdsReader {
  public:
   virtual ~DdsReader() = default;
@@ -121,6 +128,12 @@ class DdsSession {
   /// `on_data` is called from DDS threads (or inside write() for local writers).
   std::unique_ptr<DdsReader> create_reader(const std::string& topic, const std::string& type,
                                            const QosProfile& qos, std::function<void()> on_data);
+
+  /// A closed world says it is there: its participant announces the graph and its topics (in
+  /// its DDS user data), so that a tool pointed at one of them can say why it hears nothing.
+  void announce_closed_world(const std::string& graph, const std::vector<std::string>& topics);
+  /// The closed worlds other participants on the domain announce.
+  std::vector<ClosedWorld> closed_worlds() const;
 
   /// Endpoints seen so far (Fast DDS reports this participant's own too: see participant_id()).
   std::vector<DiscoveredEndpoint> discovered() const;
