@@ -435,7 +435,7 @@ TEST(CliBag, ExportsTheDemonstrationOfARecordingAndLearnsFromRecordings) {
   std::string header;
   std::getline(f, header);
   EXPECT_THAT(header, HasSubstr("log_time_ns,publish_time_ns,sequence,header.stamp_ns"));
-  EXPECT_THAT(header, HasSubstr("arms[1].tip.orientation.w,arms[1].grasp,run_level,valid"));
+  EXPECT_THAT(header, HasSubstr("arms[1].tip.orientation.w,arms[1].grasp_rad,run_level,valid"));
   // Bad input: a recording without the topics.
   const auto bad = run("bag export " + rec + " --demo " + temp_path(".csv") + " --robot-topic nope");
   EXPECT_EQ(bad.status, 2) << "bad input";
