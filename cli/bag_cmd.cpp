@@ -24,6 +24,14 @@ namespace hubot::cli {
 
 namespace {
 
+YAML::Node sequence(const std::vector<std::string>& v) {
+  YAML::Node n(YAML::NodeType::Sequence);
+  for (const auto& s : v) n.push_back(s);
+  return n;
+}
+
+}  // namespace
+
 /// Runs one component (`type`, with `params`) as a graph of its own on the wall clock, until
 /// `duration`, a shutdown it asks for, or Ctrl-C. Exit status: 0, 1 (a failure), 2 (it could
 /// not start: bad parameters or files).
@@ -69,14 +77,6 @@ int run_alone(const std::string& command, const std::string& type, const YAML::N
     return 2;
   }
 }
-
-YAML::Node sequence(const std::vector<std::string>& v) {
-  YAML::Node n(YAML::NodeType::Sequence);
-  for (const auto& s : v) n.push_back(s);
-  return n;
-}
-
-}  // namespace
 
 int bag_record(const BagRecordOptions& o) {
   if (o.topics.empty() && !o.all && o.regex.empty()) {

@@ -17,6 +17,9 @@
 namespace CLI {
 class App;
 }
+namespace YAML {
+class Node;
+}
 namespace hubot {
 struct TypeInfo;
 }
@@ -179,6 +182,22 @@ int study_run(const StudyOptions& o);
 /// `hubot __complete WORD...`: the candidates for the last word, one a line; 1 when the shell
 /// should complete a file name instead (scripts/hubot-completion.bash).
 int complete(const CLI::App& app, const std::vector<std::string>& words, int domain);
+
+/// Runs one component (`type`, with `params`) as a graph of its own on the wall clock, until
+/// `duration`, a shutdown it asks for, or Ctrl-C: a tool on the domain (bag record, bag play,
+/// view). Exit status: 0, 1 (a failure), 2 (it could not start: bad parameters or files).
+int run_alone(const std::string& command, const std::string& type, const YAML::Node& params, int domain,
+              std::optional<double> duration_s, const std::string& what, const ToolSecurity& security);
+
+/// `hubot view`: the domain's topics, live, over the Foxglove WebSocket protocol (docs/live.md).
+struct ViewOptions {
+  std::string address = "127.0.0.1";
+  int port = 8765;
+  int domain = 0;
+  std::optional<double> duration_s;
+  ToolSecurity security;
+};
+int view(const ViewOptions& o);
 
 /// Parses "k=v" strings; on a malformed one prints why and returns nullopt.
 std::optional<GraphArgs> parse_args(const std::vector<std::string>& raw);

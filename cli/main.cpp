@@ -403,6 +403,21 @@ int main(int argc, char** argv) {
     }
   });
 
+  // view
+  auto* view_cmd = app.add_subcommand("view", "Serve the domain's topics live to Foxglove or Lichtblick (Foxglove WebSocket)");
+  ViewOptions vo;
+  vo.domain = default_domain();
+  view_cmd->add_option("--address", vo.address, "address to listen on (default 127.0.0.1; 0.0.0.0: the network)");
+  view_cmd->add_option("--port", vo.port, "TCP port (default 8765)")->check(CLI::Range(0, 65535));
+  view_cmd->add_option("--domain", vo.domain, "DDS domain id (default $HUBOT_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  double view_duration = 0;
+  auto* view_dur = view_cmd->add_option("--duration", view_duration, "stop after S seconds")->check(kSeconds);
+  add_security(view_cmd, vo.security);
+  view_cmd->callback([&] {
+    if (view_dur->count()) vo.duration_s = view_duration;
+    status = view(vo);
+  });
+
   // vision, calibrate
   auto* vision = app.add_subcommand("vision", "The stereo endoscope's markers, on files");
   vision->require_subcommand(1);

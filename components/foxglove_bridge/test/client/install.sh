@@ -1,0 +1,18 @@
+#!/bin/sh
+# Installs Node.js (from Debian if missing) and the official Foxglove WebSocket client packages from npm
+# into DEST, next to the reading script. Idempotent.
+set -eu
+here=$(cd "$(dirname "$0")" && pwd)
+dest=$1
+if ! command -v npm >/dev/null 2>&1; then
+  sudo=""
+  [ "$(id -u)" -ne 0 ] && sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends nodejs npm
+fi
+mkdir -p "$dest"
+cp "$here/package.json" "$here/watch.mjs" "$dest/"
+if [ ! -f "$dest/node_modules/@foxglove/ws-protocol/package.json" ] || [ "$here/package.json" -nt "$dest/node_modules/.installed" ]; then
+  (cd "$dest" && npm install --no-audit --no-fund --loglevel=error)
+  touch "$dest/node_modules/.installed"
+fi

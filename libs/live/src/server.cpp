@@ -1,0 +1,174 @@
+// The Foxglove WebSocket server's transport: websocketpp on standalone asio, one thread.
+#include "hubot/live/server.hpp"
+
+#include <chrono>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#define ASIO_STANDALONE
+#include <websocketpp/config/asio_no_tls.hpp>
+#include <websocketpp/server.hpp>
+
+namespace hubot::live {
+
+using WsServer = websocketpp::server<websocketpp::config::asio>;
+using Handle = websocketpp::connection_hdl;
+
+struct Server::Impl {
+  ServerOptions options;
+  std::vector<Channel> channels;
+  std::vector<Parameter> parameters;
+  WsServer ws;
+  std::thread thread;
+  std::uint16_t port = 0;
+
+  struct Client {
+    WsServer::connection_ptr connection;
+    Session session;
+    std::string frame;  // reused for each sample
+  };
+  mutable std::mutex mutex;  // clients, and each client's session
+  std::map<Handle, Client, std::owner_less<Handle>> clients;
+  std::uint64_t sent_gone = 0, dropped_gone = 0;  // of clients that have left
+
+  static void send_text(const WsServer::connection_ptr& c, const std::string& text) {
+    c->send(text, websocketpp::frame::opcode::text);  // a connection closing meanwhile: nothing to do
+  }
+
+  void on_open(Handle h) {
+    websocketpp::lib::error_code ec;
+    const auto c = ws.get_con_from_hdl(h, ec);
+    if (ec) return;
+    send_text(c, server_info(options.name, {"time", "parameters"}, options.metadata,
+                             std::to_string(std::chrono::system_clock::now().time_since_epoch().count())));
+    std::lock_guard<std::mutex> lock(mutex);
+    send_text(c, advertise(channels));
+    clients.emplace(h, Client{c, Session(&channels, &parameters), {}});
+  }
+
+  void on_close(Handle h) {
+    std::lock_guard<std::mutex> lock(mutex);
+    const auto it = clients.find(h);
+    if (it == clients.end()) return;
+    sent_gone += it->second.session.sent();
+    dropped_gone += it->second.session.dropped();
+    clients.erase(it);
+  }
+
+  void on_message(Handle h, WsServer::message_ptr m) {
+    std::vector<std::string> replies;
+    WsServer::connection_ptr c;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      const auto it = clients.find(h);
+      if (it == clients.end()) return;
+      c = it->second.connection;
+      const std::string& data = m->get_payload();
+      replies = m->get_opcode() == websocketpp::frame::opcode::text
+                    ? it->second.session.handle(data)
+                    : it->second.session.handle_binary({reinterpret_cast<const std::uint8_t*>(data.data()), data.size()});
+    }
+    for (const auto& r : replies) send_text(c, r);
+  }
+
+  /// Only clients that speak the protocol: the subprotocol is chosen, or the handshake refused.
+  bool validate(Handle h) {
+    websocketpp::lib::error_code ec;
+    const auto c = ws.get_con_from_hdl(h, ec);
+    if (ec) return false;
+    for (const auto& p : c->get_requested_subprotocols())
+      if (p == kSubprotocol) {
+        c->select_subprotocol(kSubprotocol, ec);
+        return !ec;
+      }
+    return false;
+  }
+};
+
+Server::Server(const ServerOptions& options, std::vector<Channel> channels, std::vector<Parameter> parameters)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& s = *impl_;
+  s.options = options;
+  s.channels = std::move(channels);
+  s.parameters = std::move(parameters);
+  s.ws.clear_access_channels(websocketpp::log::alevel::all);
+  s.ws.clear_error_channels(websocketpp::log::elevel::all);
+  websocketpp::lib::error_code ec;
+  s.ws.init_asio(ec);
+  if (ec) throw std::runtime_error("live view: " + ec.message());
+  s.ws.set_reuse_addr(true);
+  s.ws.set_validate_handler([&s](Handle h) { return s.validate(h); });
+  s.ws.set_open_handler([&s](Handle h) { s.on_open(h); });
+  s.ws.set_close_handler([&s](Handle h) { s.on_close(h); });
+  s.ws.set_fail_handler([&s](Handle h) { s.on_close(h); });
+  s.ws.set_message_handler([&s](Handle h, WsServer::message_ptr m) { s.on_message(h, m); });
+  asio::error_code aec;
+  const auto address = asio::ip::make_address(options.address, aec);
+  if (aec) throw std::runtime_error("live view: '" + options.address + "' is not an IP address");
+  s.ws.listen(asio::ip::tcp::endpoint(address, options.port), ec);
+  if (ec)
+    throw std::runtime_error("live view: cannot listen on " + options.address + ":" + std::to_string(options.port) + ": " +
+                             ec.message());
+  s.ws.start_accept(ec);
+  if (ec) throw std::runtime_error("live view: " + ec.message());
+  asio::error_code lec;
+  s.port = s.ws.get_local_endpoint(lec).port();
+  s.thread = std::thread([&s] { s.ws.run(); });
+}
+
+Server::~Server() {
+  Impl& s = *impl_;
+  websocketpp::lib::error_code ec;
+  s.ws.stop_listening(ec);
+  {
+    std::lock_guard<std::mutex> lock(s.mutex);
+    for (auto& [h, c] : s.clients) c.connection->close(websocketpp::close::status::going_away, "the graph stops", ec);
+  }
+  s.ws.stop();
+  if (s.thread.joinable()) s.thread.join();
+}
+
+std::uint16_t Server::port() const { return impl_->port; }
+
+void Server::add_channel(Channel channel) {
+  Impl& s = *impl_;
+  std::lock_guard<std::mutex> lock(s.mutex);
+  const std::string text = advertise({channel});
+  s.channels.push_back(std::move(channel));
+  for (auto& [h, c] : s.clients) Impl::send_text(c.connection, text);
+}
+
+void Server::publish(std::uint32_t channel_id, std::uint64_t receive_time_ns, std::span<const std::uint8_t> payload) {
+  Impl& s = *impl_;
+  std::lock_guard<std::mutex> lock(s.mutex);
+  for (auto& [h, c] : s.clients) {
+    const auto sub = c.session.subscription_of(channel_id);
+    if (!sub || !c.session.admit(c.connection->get_buffered_amount(), s.options.max_buffered_bytes)) continue;
+    message_data(*sub, receive_time_ns, payload, c.frame);
+    c.connection->send(c.frame.data(), c.frame.size(), websocketpp::frame::opcode::binary);
+  }
+}
+
+void Server::publish_time(std::uint64_t time_ns) {
+  Impl& s = *impl_;
+  std::lock_guard<std::mutex> lock(s.mutex);
+  for (auto& [h, c] : s.clients) {
+    time_data(time_ns, c.frame);
+    c.connection->send(c.frame.data(), c.frame.size(), websocketpp::frame::opcode::binary);
+  }
+}
+
+ServerCounts Server::counts() const {
+  const Impl& s = *impl_;
+  std::lock_guard<std::mutex> lock(s.mutex);
+  ServerCounts n{s.clients.size(), s.sent_gone, s.dropped_gone};
+  for (const auto& [h, c] : s.clients) {
+    n.sent += c.session.sent();
+    n.dropped += c.session.dropped();
+  }
+  return n;
+}
+
+}  // namespace hubot::live
