@@ -10,4 +10,6 @@ target_link_libraries(hubot_live PRIVATE nlohmann_json::nlohmann_json Threads::T
 if(HUBOT_BUILD_TESTS)
   hubot_test(live_protocol_test SOURCES test/protocol_test.cpp LIBS hubot_live nlohmann_json::nlohmann_json GTest::gmock
              GTest::gtest_main LABELS unit)
+  hubot_test(live_server_test SOURCES test/server_test.cpp LIBS hubot_live nlohmann_json::nlohmann_json GTest::gmock
+             GTest::gtest_main Threads::Threads LABELS runtime)
 endif()

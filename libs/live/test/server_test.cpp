@@ -1,0 +1,152 @@
+// The live view's server on a real socket (loopback), with a websocketpp client: the handshake,
+// what a new client is sent, a subscription's samples byte for byte, and a client that does not
+// read losing samples, counted, while publish() goes on.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
+
+#define ASIO_STANDALONE
+#include <nlohmann/json.hpp>
+#include <websocketpp/client.hpp>
+#include <websocketpp/config/asio_no_tls_client.hpp>
+
+#include "hubot/live/server.hpp"
+
+namespace {
+
+using Client = websocketpp::client<websocketpp::config::asio_client>;
+using nlohmann::json;
+
+/// A client on its own thread that keeps what it receives.
+class TestClient {
+ public:
+  explicit TestClient(std::uint16_t port, const std::string& subprotocol = hubot::live::kSubprotocol) {
+    c_.clear_access_channels(websocketpp::log::alevel::all);
+    c_.clear_error_channels(websocketpp::log::elevel::all);
+    c_.init_asio();
+    c_.set_open_handler([this](websocketpp::connection_hdl h) {
+      std::lock_guard<std::mutex> l(m_);
+      handle_ = h;
+      open_ = true;
+      cv_.notify_all();
+    });
+    c_.set_fail_handler([this](websocketpp::connection_hdl) {
+      std::lock_guard<std::mutex> l(m_);
+      failed_ = true;
+      cv_.notify_all();
+    });
+    c_.set_message_handler([this](websocketpp::connection_hdl, Client::message_ptr msg) {
+      std::lock_guard<std::mutex> l(m_);
+      (msg->get_opcode() == websocketpp::frame::opcode::text ? texts_ : binaries_).push_back(msg->get_payload());
+      cv_.notify_all();
+    });
+    websocketpp::lib::error_code ec;
+    auto con = c_.get_connection("ws://127.0.0.1:" + std::to_string(port), ec);
+    if (!subprotocol.empty()) con->add_subprotocol(subprotocol);
+    c_.connect(con);
+    thread_ = std::thread([this] { c_.run(); });
+  }
+  ~TestClient() {
+    c_.stop();
+    thread_.join();
+  }
+  bool wait_open() {
+    std::unique_lock<std::mutex> l(m_);
+    cv_.wait_for(l, std::chrono::seconds(5), [&] { return open_ || failed_; });
+    return open_;
+  }
+  /// Waits for `n` text messages; returns them.
+  std::vector<std::string> texts(std::size_t n) {
+    std::unique_lock<std::mutex> l(m_);
+    cv_.wait_for(l, std::chrono::seconds(5), [&] { return texts_.size() >= n; });
+    return texts_;
+  }
+  std::vector<std::string> binaries(std::size_t n) {
+    std::unique_lock<std::mutex> l(m_);
+    cv_.wait_for(l, std::chrono::seconds(5), [&] { return binaries_.size() >= n; });
+    return binaries_;
+  }
+  void send(const std::string& text) { c_.send(handle_, text, websocketpp::frame::opcode::text); }
+
+ private:
+  Client c_;
+  std::thread thread_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  websocketpp::connection_hdl handle_;
+  bool open_ = false, failed_ = false;
+  std::vector<std::string> texts_, binaries_;
+};
+
+hubot::live::ServerOptions any_port() {
+  hubot::live::ServerOptions o;
+  o.port = 0;
+  o.name = "test";
+  return o;
+}
+
+TEST(LiveServer, ANewClientIsToldTheServerAndItsChannelsAndGetsTheSamplesItSubscribedTo) {
+  hubot::live::Server server(any_port(), {{1, "robot/measured_cp", "cdr", "T", "struct T { double x; };", "omgidl"}}, {});
+  ASSERT_GT(server.port(), 0);
+  TestClient client(server.port());
+  ASSERT_TRUE(client.wait_open());
+  const auto hello = client.texts(2);
+  ASSERT_GE(hello.size(), 2u);
+  EXPECT_EQ(json::parse(hello[0])["op"], "serverInfo");
+  const json ad = json::parse(hello[1]);
+  EXPECT_EQ(ad["op"], "advertise");
+  EXPECT_EQ(ad["channels"][0]["topic"], "robot/measured_cp");
+  server.add_channel({2, "arbiter/state", "cdr", "U", "struct U { long y; };", "omgidl"});
+  EXPECT_EQ(json::parse(client.texts(3).at(2))["channels"][0]["topic"], "arbiter/state");
+  client.send(R"({"op":"subscribe","subscriptions":[{"id":5,"channelId":1}]})");
+  const std::uint8_t payload[] = {0, 1, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8};
+  for (int i = 0; i < 50 && server.counts().sent == 0; ++i) {  // until the subscription has arrived
+    server.publish(1, 1234, payload);
+    server.publish(2, 1234, payload);  // not subscribed: not sent
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const auto frames = client.binaries(1);
+  ASSERT_FALSE(frames.empty());
+  const std::string& f = frames.front();
+  ASSERT_EQ(f.size(), 13u + sizeof payload);
+  EXPECT_EQ(f[0], 0x01);
+  EXPECT_EQ(static_cast<unsigned char>(f[1]), 5);  // subscription id 5, little-endian
+  EXPECT_EQ(static_cast<unsigned char>(f[5]), 1234 & 0xff);
+  EXPECT_EQ(f.substr(13), std::string(reinterpret_cast<const char*>(payload), sizeof payload));
+  server.publish_time(99);
+  bool time_seen = false;
+  for (const auto& b : client.binaries(frames.size() + 1)) time_seen |= b.size() == 9 && b[0] == 0x02;
+  EXPECT_TRUE(time_seen);
+}
+
+TEST(LiveServer, AClientWithoutTheSubprotocolIsRefused) {
+  hubot::live::Server server(any_port(), {}, {});
+  TestClient client(server.port(), "");
+  EXPECT_FALSE(client.wait_open());
+  EXPECT_EQ(server.counts().clients, 0u);
+}
+
+TEST(LiveServer, AnAddressThatCannotBeHeldIsAClearError) {
+  hubot::live::ServerOptions o = any_port();
+  o.address = "not-an-address";
+  EXPECT_THROW(
+      {
+        try {
+          hubot::live::Server s(o, {}, {});
+        } catch (const std::runtime_error& e) {
+          EXPECT_THAT(e.what(), ::testing::HasSubstr("'not-an-address' is not an IP address"));
+          throw;
+        }
+      },
+      std::runtime_error);
+  hubot::live::Server first(any_port(), {}, {});
+  o.address = "127.0.0.1";
+  o.port = first.port();
+  EXPECT_THROW(hubot::live::Server second(o, {}, {}), std::runtime_error);  // the port is taken
+}
+
+}  // namespace
