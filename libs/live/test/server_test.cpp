@@ -9,6 +9,11 @@
 #include <mutex>
 #include <thread>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #define ASIO_STANDALONE
 #include <nlohmann/json.hpp>
 #include <websocketpp/client.hpp>
@@ -147,6 +152,55 @@ TEST(LiveServer, AnAddressThatCannotBeHeldIsAClearError) {
   o.address = "127.0.0.1";
   o.port = first.port();
   EXPECT_THROW(hubot::live::Server second(o, {}, {}), std::runtime_error);  // the port is taken
+}
+
+/// A client that completes the handshake, subscribes, and then never reads its socket.
+int stalled_client(std::uint16_t port) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(port);
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  int small = 4096;  // a small receive buffer: the server's side fills up soon
+  setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
+  if (connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) return -1;
+  const std::string hello =
+      "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+      "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
+      "Sec-WebSocket-Protocol: foxglove.websocket.v1\r\n\r\n";
+  if (write(fd, hello.data(), hello.size()) != static_cast<ssize_t>(hello.size())) return -1;
+  std::string reply;
+  char c;
+  while (reply.find("\r\n\r\n") == std::string::npos && read(fd, &c, 1) == 1) reply += c;
+  // A masked text frame (clients must mask): subscribe to channel 1 as subscription 0.
+  const std::string text = R"({"op":"subscribe","subscriptions":[{"id":0,"channelId":1}]})";
+  std::string frame = {static_cast<char>(0x81), static_cast<char>(0x80 | text.size()), 0, 0, 0, 0};  // mask key 0
+  frame += text;
+  if (write(fd, frame.data(), frame.size()) != static_cast<ssize_t>(frame.size())) return -1;
+  return fd;
+}
+
+TEST(LiveServer, AClientThatDoesNotReadLosesSamplesCountedAndPublishGoesOn) {
+  hubot::live::ServerOptions o = any_port();
+  o.max_buffered_bytes = 1 << 20;
+  hubot::live::Server server(o, {{1, "camera/stereo", "cdr", "T", "struct T { double x; };", "omgidl"}}, {});
+  const int fd = stalled_client(server.port());
+  ASSERT_GE(fd, 0);
+  const std::vector<std::uint8_t> image(100000, 7);
+  const auto start = std::chrono::steady_clock::now();
+  std::uint64_t published = 0;
+  while (server.counts().dropped == 0 && std::chrono::steady_clock::now() - start < std::chrono::seconds(20)) {
+    server.publish(1, published, image);
+    ++published;
+    if (published % 10 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  const auto n = server.counts();
+  EXPECT_GT(n.dropped, 0u) << published << " published";
+  EXPECT_GT(n.sent, 0u);
+  EXPECT_EQ(n.sent + n.dropped, published);
+  // What waits for the client stays about the bound, not everything published.
+  EXPECT_LT(n.sent * image.size(), 64u << 20);
+  close(fd);
 }
 
 }  // namespace
