@@ -197,7 +197,7 @@ TEST(LiveServer, AClientThatDoesNotReadLosesSamplesCountedAndPublishGoesOn) {
   const auto n = server.counts();
   EXPECT_GT(n.dropped, 0u) << published << " published";
   EXPECT_GT(n.sent, 0u);
-  EXPECT_EQ(n.sent + n.dropped, published);
+  EXPECT_LE(n.sent + n.dropped, published);  // those before the subscription arrived: neither
   // What waits for the client stays about the bound, not everything published.
   EXPECT_LT(n.sent * image.size(), 64u << 20);
   close(fd);
