@@ -179,6 +179,7 @@ int run_here(const LaunchOptions& o, const CheckedGraph& g, const std::vector<co
     ProcessOptions po{g.graph.domain, g.graph.clock, g.graph.name + "/" + group, graph_topics(g), o.file, g.graph.text,
                       g.graph.name};
     po.network = network;
+    po.parameters = graph_parameters(g);
     if (!keys.empty()) po.security = security_options(keys, identity_of(selected.front()->entry->host, group));
     Process p(po);
     for (const auto* rc : selected) p.add(*rc);

@@ -32,7 +32,11 @@ class FoxgloveBridge : public Component {
     o.max_buffered_bytes = static_cast<std::uint64_t>(ctx.param<double>("max_buffered_mb") * 1e6);
     o.name = "hubot " + ctx.name();
     o.metadata = {{"graph_file", ctx.graph_file()}};
-    server_ = std::make_unique<live::Server>(o, std::vector<live::Channel>{}, std::vector<live::Parameter>{});
+    // The graph's parameters, read-only, as the graph resolved them (text, as `hubot component
+    // describe` and the launch summary show them).
+    std::vector<live::Parameter> parameters;
+    for (const auto& [name, value] : ctx.graph_parameters()) parameters.push_back({name, value});
+    server_ = std::make_unique<live::Server>(o, std::vector<live::Channel>{}, std::move(parameters));
     ctx.log().info("Foxglove WebSocket server on ws://{}:{}", o.address, server_->port());
     advertise_new_topics();
     ctx.timer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / ctx.param<double>("time_rate"))),

@@ -211,6 +211,9 @@ std::vector<TopicInfo> Context::topics() const {
 
 const std::string& Context::graph_file() const { return host_.proc().options.graph_file; }
 const std::string& Context::graph_text() const { return host_.proc().options.graph_text; }
+const std::vector<std::pair<std::string, std::string>>& Context::graph_parameters() const {
+  return host_.proc().options.parameters;
+}
 
 std::shared_ptr<const RawSubscription> Context::subscribe_raw(const TopicInfo& topic, RawDelivery callback) {
   RawSubscriptionSource* s = host_.adopt(std::make_unique<RawSubscriptionSource>(topic, std::move(callback), host_.proc()));

@@ -15,6 +15,13 @@
 
 namespace hubot {
 
+std::vector<std::pair<std::string, std::string>> graph_parameters(const CheckedGraph& g) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& rc : g.components)
+    for (const auto& [name, value] : rc.params) out.emplace_back(rc.entry->full_name() + "." + name, format_param(value));
+  return out;
+}
+
 std::vector<TopicInfo> graph_topics(const CheckedGraph& g) {
   std::map<std::string, TopicInfo> out;
   for (const bool outputs : {true, false})
