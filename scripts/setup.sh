@@ -13,6 +13,7 @@ packages=(
   libopencv-dev
   cyclonedds-dev cyclonedds-tools fastdds-tools iproute2
   nlohmann-json3-dev python3-matplotlib
+  libwebsocketpp-dev libasio-dev
 )
 
 missing=()
