@@ -56,6 +56,7 @@ find_package(fastrtps 2.9 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
@@ -72,6 +73,11 @@ if(HUBOT_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   include(GoogleTest)
+  # The ecosystem's official clients from npm (tests/npm: the MCAP reader, the Foxglove WebSocket
+  # client, the OMG IDL decoder, Foxglove's schemas), installed by one fixture, `npm_clients`.
+  set(HUBOT_NPM_DIR ${CMAKE_BINARY_DIR}/npm)
+  add_test(NAME install_npm_clients COMMAND sh ${PROJECT_SOURCE_DIR}/tests/npm/install.sh ${HUBOT_NPM_DIR})
+  set_tests_properties(install_npm_clients PROPERTIES FIXTURES_SETUP npm_clients TIMEOUT 900)
 endif()
 
 # The layers, bottom up (docs/architecture.md): no folder includes a header of a folder

@@ -33,10 +33,11 @@ add_dependencies(hubot_raven_link_bench hubot_component_sim_raven hubot_componen
 add_executable(hubot_execution_chain_bench execution_chain_bench.cpp)
 target_link_libraries(hubot_execution_chain_bench PRIVATE hubot::runtime hubot_security fastrtps hubot_warnings)
 target_compile_definitions(hubot_execution_chain_bench PRIVATE HUBOT_BIN="$<TARGET_FILE:hubot>"
-  HUBOT_LAUNCH_CONFIGS="${PROJECT_SOURCE_DIR}/launch_configs")
+  HUBOT_LAUNCH_CONFIGS="${PROJECT_SOURCE_DIR}/launch_configs"
+  HUBOT_NPM_INSTALL="${PROJECT_SOURCE_DIR}/tests/npm/install.sh" HUBOT_NPM_DIR="${CMAKE_BINARY_DIR}/npm")
 add_dependencies(hubot_execution_chain_bench hubot hubot_component_arbiter hubot_component_haptic_renderer
   hubot_component_sim_operator hubot_component_raven_bridge hubot_component_sim_raven hubot_component_recorder
-  hubot_component_learner hubot_haptic_sim_touch)
+  hubot_component_learner hubot_haptic_sim_touch hubot_component_foxglove_bridge)
 
 add_executable(hubot_vision_bench vision_bench.cpp)
 target_link_libraries(hubot_vision_bench PRIVATE hubot_vision opencv_imgproc opencv_calib3d opencv_imgcodecs hubot_warnings)

@@ -17,9 +17,14 @@
 // 30 stereo pairs a second on the same two cores: what they cost the chain is the difference).
 //
 //   hubot_execution_chain_bench [--duration S] [--domain D] [--camera] [--compare-security]   (default 60 s, domain 57)
+//   hubot_execution_chain_bench --compare-view [--clients N] [--rounds R] [--duration S]
 //
 // --compare-security: then the same rig secured (hubot security init; this process as the monitor
 // identity), and the ratios secured / not secured.
+// --compare-view: R rounds (default 3), each the rig without the live view and then with it in
+// the graph (view=true) serving N clients (default 3: Foxglove's own client, tests/npm/watch.mjs,
+// each subscribed to every topic and decoding every message); the medians of each condition's
+// runs and their ratios.
 #include <pthread.h>
 #include <sched.h>
 #include <signal.h>
@@ -35,6 +40,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -120,7 +126,8 @@ struct ChainFigures {
 
 /// Runs the rig for `seconds` on `domain` (secured with the keys in `keys` if not empty) and
 /// prints its figures.
-ChainFigures run_chain(const std::string& d, double seconds, int domain, bool camera, const std::string& keys) {
+ChainFigures run_chain(const std::string& d, double seconds, int domain, bool camera, const std::string& keys,
+                       int view_clients = -1) {
   const std::string hubot = HUBOT_BIN;
   hubot::SecurityOptions security;
   if (!keys.empty()) {
@@ -156,7 +163,12 @@ ChainFigures run_chain(const std::string& d, double seconds, int domain, bool ca
   auto r3 = listen.operator()<hubot::msg::ArbiterState>("arbiter/state", "hubot::msg::ArbiterState", "sensor", arbiter, false);
   auto r4 = listen.operator()<hubot::msg::HapticForce>("masters/servo_cf", "hubot::msg::HapticForce", "command", force, false);
 
-  const std::string log = d + (keys.empty() ? "/launch.log" : "/launch_secured.log");
+  const bool view = view_clients >= 0;
+  const double warmup = view ? 4.0 : 2.0;  // with the view: its clients connect and subscribe first
+  const int view_port = 20000 + domain;
+  static int run_number = 0;
+  const std::string tag = std::to_string(++run_number);
+  const std::string log = d + (keys.empty() ? "/launch" : "/launch_secured") + tag + ".log";
   const std::string launch = "HUBOT_DOMAIN=" + std::to_string(domain) + " CLOCK=wall exec " + hubot +
                              " launch " HUBOT_LAUNCH_CONFIGS "/sim_peg_transfer.yaml --arg model=" + d + "/task.yaml --arg record=" + d +
                              "/chain" + (keys.empty() ? "" : "_secured") + ".mcap --arg stop_when_done=false --arg camera=" + (camera ? "true" : "false") + " --duration " + std::to_string(seconds + 2) +
@@ -169,8 +181,21 @@ ChainFigures run_chain(const std::string& d, double seconds, int domain, bool ca
     execl("/bin/sh", "sh", "-c", launch.c_str(), nullptr);
     _exit(127);
   }
-  // Measure the steady part: skip the first two seconds (start-up, discovery).
+  // Measure the steady part: skip the first seconds (start-up, discovery, the viewers connecting).
   std::this_thread::sleep_for(std::chrono::seconds(2));
+  std::vector<pid_t> clients;
+  for (int i = 0; i < view_clients; ++i) {
+    const std::string cmd = "exec node " HUBOT_NPM_DIR "/watch.mjs ws://127.0.0.1:" + std::to_string(view_port) + " '*' 0 --for " +
+                            std::to_string(seconds + warmup - 3) + " > " + d + "/client" + tag + "_" + std::to_string(i) +
+                            ".json 2>&1";
+    const pid_t c = fork();
+    if (c == 0) {
+      execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
+      _exit(127);
+    }
+    clients.push_back(c);
+  }
+  std::this_thread::sleep_for(std::chrono::duration<double>(warmup - 2));
   for (Series* s : {&state, &command, &arbiter, &force}) {
     std::lock_guard<std::mutex> lock(s->m);
     s->us.clear();
@@ -182,6 +207,7 @@ ChainFigures run_chain(const std::string& d, double seconds, int domain, bool ca
   raw.measuring = true;
   std::this_thread::sleep_for(std::chrono::duration<double>(seconds - 2));
   raw.measuring = false;
+  for (const pid_t c : clients) waitpid(c, nullptr, 0);
   raw.stop = true;
   raw_thread.join();
   int status = 0;
@@ -191,8 +217,18 @@ ChainFigures run_chain(const std::string& d, double seconds, int domain, bool ca
   r3->reset();
   r4->reset();
   const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::printf("1 kHz execution chain on the wall clock, %.0f s (the simulated rig with the recorder%s; launch exit %d)\n",
-              seconds, keys.empty() ? "" : ", secured: DDS Security", code);
+  std::printf("1 kHz execution chain on the wall clock, %.0f s (the simulated rig with the recorder%s%s; launch exit %d)\n",
+              seconds, keys.empty() ? "" : ", secured: DDS Security",
+              view ? (", the live view serving " + std::to_string(view_clients) + " clients").c_str() : "", code);
+  for (int i = 0; i < view_clients; ++i) {
+    // Each client's own count of what it decoded (watch.mjs prints one JSON line).
+    std::ifstream in(d + "/client" + tag + "_" + std::to_string(i) + ".json");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto at = text.find("\"decoded\":");
+    std::printf("viewer %d decoded: %s\n", i + 1,
+                at == std::string::npos ? ("(nothing: " + text.substr(0, 200) + ")").c_str()
+                                        : text.substr(at + 10, text.find('}', at) - at - 9).c_str());
+  }
   ChainFigures figures;
   figures.code = code;
   {
@@ -244,12 +280,63 @@ ChainFigures run_chain(const std::string& d, double seconds, int domain, bool ca
   return figures;
 }
 
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
+}
+
+/// --compare-view: rounds of (without the view, with it serving `clients` viewers), alternating.
+int compare_with_view(const std::string& d, double seconds, int domain, bool camera, int clients, int rounds) {
+  if (sh("sh " HUBOT_NPM_INSTALL " " HUBOT_NPM_DIR " > /dev/null") != 0) {
+    std::fprintf(stderr, "hubot_execution_chain_bench: installing the Foxglove client from npm failed\n");
+    return 1;
+  }
+  std::vector<ChainFigures> without, with;
+  for (int r = 0; r < rounds; ++r) {
+    std::printf("\nround %d/%d, without the live view\n", r + 1, rounds);
+    without.push_back(run_chain(d, seconds, domain, camera, ""));
+    std::printf("\nround %d/%d, with the live view and %d clients\n", r + 1, rounds, clients);
+    with.push_back(run_chain(d, seconds, domain, camera, "", clients));
+  }
+  auto med = [](const std::vector<ChainFigures>& runs, auto field) {
+    std::vector<double> v;
+    for (const auto& f : runs) v.push_back(field(f));
+    return median(v);
+  };
+  std::printf("\nthe live view serving %d clients (everything subscribed), medians of %d runs each [us]:\n", clients, rounds);
+  std::printf("%-42s %10s %10s %10s %10s %8s %8s\n", "", "without p50", "p99", "with p50", "p99", "p50", "p99");
+  const char* names[] = {"robot state (1 DDS hop, another process)", "robot state -> command", "robot state -> arbiter state",
+                         "robot state -> force, another process"};
+  for (int k = 0; k < 4; ++k) {
+    const double a50 = med(without, [k](const ChainFigures& f) { return f.p50[k]; });
+    const double a99 = med(without, [k](const ChainFigures& f) { return f.p99[k]; });
+    const double b50 = med(with, [k](const ChainFigures& f) { return f.p50[k]; });
+    const double b99 = med(with, [k](const ChainFigures& f) { return f.p99[k]; });
+    std::printf("%-42s %10.0f %10.0f %10.0f %10.0f %8.2f %8.2f\n", names[k], a50, a99, b50, b99, b50 / a50, b99 / a99);
+  }
+  const double a50 = med(without, [](const ChainFigures& f) { return f.rig_p50; });
+  const double a99 = med(without, [](const ChainFigures& f) { return f.rig_p99; });
+  const double b50 = med(with, [](const ChainFigures& f) { return f.rig_p50; });
+  const double b99 = med(with, [](const ChainFigures& f) { return f.rig_p99; });
+  std::printf("%-42s %10.0f %10.0f %10.0f %10.0f %8.2f %8.2f\n", "in the rig: robot state -> force", a50, a99, b50, b99,
+              b50 / a50, b99 / a99);
+  std::printf("each run's in-the-rig p99 [us], without: ");
+  for (const auto& f : without) std::printf("%.0f ", f.rig_p99);
+  std::printf("; with: ");
+  for (const auto& f : with) std::printf("%.0f ", f.rig_p99);
+  std::printf("\n");
+  bool ok = true;
+  for (const auto* runs : {&without, &with})
+    for (const auto& f : *runs) ok = ok && f.code == 0;
+  return ok ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   double seconds = 60;
-  bool camera = false, compare_security = false;
-  int domain = 57;
+  bool camera = false, compare_security = false, compare_view = false;
+  int domain = 57, view_clients = 3, rounds = 3;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--duration" && i + 1 < argc)
@@ -260,13 +347,23 @@ int main(int argc, char** argv) {
       camera = true;
     else if (a == "--compare-security")
       compare_security = true;
+    else if (a == "--compare-view")
+      compare_view = true;
+    else if (a == "--clients" && i + 1 < argc)
+      view_clients = std::atoi(argv[++i]);
+    else if (a == "--rounds" && i + 1 < argc)
+      rounds = std::atoi(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: hubot_execution_chain_bench [--duration S] [--domain D] [--camera] [--compare-security]\n");
+      std::fprintf(stderr,
+                   "usage: hubot_execution_chain_bench [--duration S] [--domain D] [--camera] [--compare-security]\n"
+                   "       hubot_execution_chain_bench --compare-view [--clients N] [--rounds R] [--duration S] [--camera]\n");
       return 2;
     }
   }
-  if (!(seconds > 0) || domain < 0 || domain > 232) {
-    std::fprintf(stderr, "hubot_execution_chain_bench: --duration must be positive and --domain in 0..232\n");
+  if (!(seconds > 2) || domain < 0 || domain > 232 || view_clients < 0 || view_clients > 32 || rounds < 1) {
+    std::fprintf(stderr,
+                 "hubot_execution_chain_bench: --duration must be over 2 s, --domain in 0..232, --clients in 0..32 and "
+                 "--rounds at least 1\n");
     return 2;
   }
   const std::string hubot = HUBOT_BIN;
@@ -278,6 +375,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "hubot_execution_chain_bench: learning the task model failed\n");
     return 1;
   }
+  if (compare_view) return compare_with_view(d, seconds, domain, camera, view_clients, rounds);
   const ChainFigures plain = run_chain(d, seconds, domain, camera, "");
   if (!compare_security) return plain.code == 0 ? 0 : 1;
   // The same rig secured (hubot security init: its processes and this one authenticated, every

@@ -193,6 +193,7 @@ int run_alone(const std::string& command, const std::string& type, const YAML::N
 struct ViewOptions {
   std::string address = "127.0.0.1";
   int port = 8765;
+  double max_buffered_mb = 4.0;  ///< per client, before it loses samples
   int domain = 0;
   std::optional<double> duration_s;
   ToolSecurity security;

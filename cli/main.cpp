@@ -409,6 +409,9 @@ int main(int argc, char** argv) {
   vo.domain = default_domain();
   view_cmd->add_option("--address", vo.address, "address to listen on (default 127.0.0.1; 0.0.0.0: the network)");
   view_cmd->add_option("--port", vo.port, "TCP port (default 8765)")->check(CLI::Range(0, 65535));
+  view_cmd->add_option("--max-buffered-mb", vo.max_buffered_mb,
+                       "a client with more than this waiting loses samples, counted (default 4)")
+      ->check(CLI::Range(0.001, 1024.0));
   view_cmd->add_option("--domain", vo.domain, "DDS domain id (default $HUBOT_DOMAIN or 0)")->check(CLI::Range(0, 232));
   double view_duration = 0;
   auto* view_dur = view_cmd->add_option("--duration", view_duration, "stop after S seconds")->check(kSeconds);

@@ -8,6 +8,7 @@
 #   hubot launch launch_configs/sim_peg_transfer.yaml --arg model=task.yaml --arg hubot=false
 #   hubot launch launch_configs/sim_peg_transfer.yaml --arg model=task.yaml --arg 'site2=[0.05, 0.08, -0.12]'
 #   hubot launch launch_configs/sim_peg_transfer.yaml --arg model=task.yaml --arg camera=false
+#   CLOCK=wall hubot launch launch_configs/sim_peg_transfer.yaml --arg model=task.yaml --arg view=true
 graph: sim_peg_transfer
 domain: ${HUBOT_DOMAIN:-0}
 clock: ${CLOCK:-sim}
@@ -24,12 +25,17 @@ args:
   hand_eye: {default: "${FILE_DIR}/sim_endoscope/hand_eye.yaml", description: "the hand-eye file vision uses (empty: landmarks in the left camera frame, to record a hand-eye calibration)"}
   record: {default: sim_peg_transfer.mcap, description: the recording of the trial}
   overwrite: {default: false, description: "true: replace an existing recording (false: an existing one stops the launch)"}
+  view: {default: false, description: "true: the live view, every topic to Foxglove or Lichtblick on ws://VIEW_ADDRESS:VIEW_PORT (docs/live.md)"}
+  view_address: {default: 127.0.0.1, description: "the live view's address (0.0.0.0: the network)"}
+  view_port: {default: 8765, description: "the live view's TCP port"}
 components:
   # The console's part: the simulated Raven and surgeon, bridge, learner, arbiter, masters.
   - include: sim_peg_transfer/console.yaml
     args: {camera: "${camera}", site2: "${site2}", site3: "${site3}"}
   - include: sim_peg_transfer/camera_${camera}.yaml
     args: {site2: "${site2}", site3: "${site3}", hand_eye: "${hand_eye}"}
+  - include: live/view_${view}.yaml
+    args: {view_address: "${view_address}", view_port: "${view_port}"}
   - name: recorder
     type: recorder
     # Everything but the raw stereo pairs (55 MB/s: the landmarks and the JPEG overlay are kept).

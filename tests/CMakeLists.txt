@@ -61,10 +61,6 @@ hubot_test(friction_test SOURCES friction_test.cpp LIBS hubot_test_main hubot_ba
                    hubot_component_arbiter hubot_component_learner hubot_component_haptic_renderer)
 
 # The live view read by Foxglove's official WebSocket client and OMG IDL decoder (npm).
-set(foxglove_client_dir ${CMAKE_BINARY_DIR}/npm/foxglove_client)
-add_test(NAME install_foxglove_client
-         COMMAND sh ${PROJECT_SOURCE_DIR}/components/foxglove_bridge/test/client/install.sh ${foxglove_client_dir})
-set_tests_properties(install_foxglove_client PROPERTIES FIXTURES_SETUP foxglove_client TIMEOUT 900)
-hubot_test(live_view_test SOURCES live_view_test.cpp LIBS hubot_test_main nlohmann_json::nlohmann_json FIXTURES foxglove_client
-           DEFINES HUBOT_FOXGLOVE_CLIENT="${foxglove_client_dir}/watch.mjs"
+hubot_test(live_view_test SOURCES live_view_test.cpp LIBS hubot_test_main nlohmann_json::nlohmann_json FIXTURES npm_clients
+           DEFINES HUBOT_FOXGLOVE_CLIENT="${HUBOT_NPM_DIR}/watch.mjs"
            DEPENDS hubot_test_fixtures hubot_component_foxglove_bridge)

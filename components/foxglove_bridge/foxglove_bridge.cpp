@@ -5,6 +5,8 @@
 #include <map>
 #include <set>
 
+#include <spdlog/spdlog.h>
+
 #include <hubot/component.hpp>
 #include <hubot/types.hpp>
 
@@ -32,10 +34,10 @@ class FoxgloveBridge : public Component {
     o.max_buffered_bytes = static_cast<std::uint64_t>(ctx.param<double>("max_buffered_mb") * 1e6);
     o.name = "hubot " + ctx.name();
     o.metadata = {{"graph_file", ctx.graph_file()}};
-    // The graph's parameters, read-only, as the graph resolved them (text, as `hubot component
-    // describe` and the launch summary show them).
+    // The graph's parameters, read-only, typed as the graph resolved them.
     std::vector<live::Parameter> parameters;
-    for (const auto& [name, value] : ctx.graph_parameters()) parameters.push_back({name, value});
+    for (const auto& [name, value] : ctx.graph_parameters())
+      parameters.push_back({name, std::visit([](const auto& v) { return live::ParameterValue(v); }, value)});
     server_ = std::make_unique<live::Server>(o, std::vector<live::Channel>{}, std::move(parameters));
     ctx.log().info("Foxglove WebSocket server on ws://{}:{}", o.address, server_->port());
     advertise_new_topics();
@@ -48,7 +50,7 @@ class FoxgloveBridge : public Component {
 
   void on_stop() override {
     const auto n = server_->counts();
-    ctx_.log().info("served {} clients: {} samples sent, {} dropped for clients reading too slowly", n.clients, n.sent,
+    ctx_.log().info("served {} clients: {} samples sent, {} dropped for clients reading too slowly", n.served, n.sent,
                     n.dropped);
     ctx_.counter("samples dropped (slow clients)").add(n.dropped);
   }
@@ -69,7 +71,7 @@ class FoxgloveBridge : public Component {
       mine.qos.single_writer = false;
       try {
         subscriptions_.push_back(ctx_.subscribe_raw(mine, [this, id](std::span<const std::uint8_t> p, const SampleInfo& i) {
-          server_->publish(id, static_cast<std::uint64_t>(i.receive_time.count()), p);
+          server_->publish(id, static_cast<std::uint64_t>(i.receive_time.count()), p.data(), p.size());
         }));
       } catch (const std::runtime_error& e) {
         ctx_.log().warn("not serving '{}': {}", info.topic, e.what());

@@ -14,10 +14,7 @@ target_link_libraries(hubot_bag PRIVATE PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLI
 
 if(HUBOT_BUILD_TESTS)
   hubot_test(mcap_test LIBS hubot_bag GTest::gtest_main GTest::gmock LABELS unit)
-  # The official TypeScript MCAP reader and omgidl decoder from npm; the fixture installs them.
-  set(reader_dir ${CMAKE_BINARY_DIR}/npm/mcap_reader)
-  add_test(NAME install_mcap_reader COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test/official_reader/install.sh ${reader_dir})
-  set_tests_properties(install_mcap_reader PROPERTIES FIXTURES_SETUP mcap_reader TIMEOUT 900)
-  hubot_test(official_reader_test LIBS hubot_bag hubot_msgs GTest::gtest_main FIXTURES mcap_reader
-             DEFINES HUBOT_MCAP_READER_SCRIPT="${reader_dir}/read_mcap.mjs")
+  # The official TypeScript MCAP reader and omgidl decoder from npm (the npm_clients fixture).
+  hubot_test(official_reader_test LIBS hubot_bag hubot_msgs GTest::gtest_main FIXTURES npm_clients
+             DEFINES HUBOT_MCAP_READER_SCRIPT="${HUBOT_NPM_DIR}/read_mcap.mjs")
 endif()

@@ -1,10 +1,14 @@
 # The live view: the Foxglove WebSocket protocol's server side as plain C++ (no DDS). The
 # foxglove_bridge component and `hubot view` put the graph's topics on it.
-find_package(nlohmann_json REQUIRED)
-add_library(hubot_live SHARED src/protocol.cpp src/server.cpp)
+# Debian's websocketpp (0.8.2) does not parse as C++20 (template-ids on its constructors): the
+# transport, and the test client that includes it, are built as C++17.
+add_library(hubot_live_transport OBJECT src/server.cpp)
+target_include_directories(hubot_live_transport PUBLIC include)
+set_target_properties(hubot_live_transport PROPERTIES CXX_STANDARD 17)
+target_link_libraries(hubot_live_transport PRIVATE hubot_warnings)
+add_library(hubot_live SHARED src/protocol.cpp $<TARGET_OBJECTS:hubot_live_transport>)
 add_library(hubot::live ALIAS hubot_live)
 target_include_directories(hubot_live PUBLIC include)
-find_package(Threads REQUIRED)
 target_link_libraries(hubot_live PRIVATE nlohmann_json::nlohmann_json Threads::Threads hubot_warnings)
 
 if(HUBOT_BUILD_TESTS)
@@ -12,4 +16,5 @@ if(HUBOT_BUILD_TESTS)
              GTest::gtest_main LABELS unit)
   hubot_test(live_server_test SOURCES test/server_test.cpp LIBS hubot_live nlohmann_json::nlohmann_json GTest::gmock
              GTest::gtest_main Threads::Threads LABELS runtime)
+  set_target_properties(live_server_test PROPERTIES CXX_STANDARD 17)
 endif()

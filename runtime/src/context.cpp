@@ -211,7 +211,7 @@ std::vector<TopicInfo> Context::topics() const {
 
 const std::string& Context::graph_file() const { return host_.proc().options.graph_file; }
 const std::string& Context::graph_text() const { return host_.proc().options.graph_text; }
-const std::vector<std::pair<std::string, std::string>>& Context::graph_parameters() const {
+const std::vector<std::pair<std::string, ParamValue>>& Context::graph_parameters() const {
   return host_.proc().options.parameters;
 }
 

@@ -15,10 +15,10 @@
 
 namespace hubot {
 
-std::vector<std::pair<std::string, std::string>> graph_parameters(const CheckedGraph& g) {
-  std::vector<std::pair<std::string, std::string>> out;
+std::vector<std::pair<std::string, ParamValue>> graph_parameters(const CheckedGraph& g) {
+  std::vector<std::pair<std::string, ParamValue>> out;
   for (const auto& rc : g.components)
-    for (const auto& [name, value] : rc.params) out.emplace_back(rc.entry->full_name() + "." + name, format_param(value));
+    for (const auto& [name, value] : rc.params) out.emplace_back(rc.entry->full_name() + "." + name, value);
   return out;
 }
 

@@ -74,13 +74,13 @@ std::string parameter_values(const std::vector<Parameter>& parameters, const std
   return j.dump();
 }
 
-void message_data(std::uint32_t subscription_id, std::uint64_t receive_time_ns, std::span<const std::uint8_t> payload,
-                  std::string& out) {
-  out.resize(1 + 4 + 8 + payload.size());
+void message_data(std::uint32_t subscription_id, std::uint64_t receive_time_ns, const std::uint8_t* payload,
+                  std::size_t size, std::string& out) {
+  out.resize(1 + 4 + 8 + size);
   out[0] = 0x01;
   put_le(out, 1, subscription_id);
   put_le(out, 5, receive_time_ns);
-  if (!payload.empty()) std::memcpy(out.data() + 13, payload.data(), payload.size());
+  if (size) std::memcpy(&out[13], payload, size);
 }
 
 void time_data(std::uint64_t time_ns, std::string& out) {
@@ -151,7 +151,7 @@ std::vector<std::string> Session::handle(std::string_view text) {
   return out;
 }
 
-std::vector<std::string> Session::handle_binary(std::span<const std::uint8_t>) {
+std::vector<std::string> Session::handle_binary(const std::uint8_t*, std::size_t) {
   return {status(StatusLevel::kError, "this server takes no binary messages (no clientPublish)")};
 }
 

@@ -32,6 +32,7 @@ struct Server::Impl {
   mutable std::mutex mutex;  // clients, and each client's session
   std::map<Handle, Client, std::owner_less<Handle>> clients;
   std::uint64_t sent_gone = 0, dropped_gone = 0;  // of clients that have left
+  std::size_t served = 0;
 
   static void send_text(const WsServer::connection_ptr& c, const std::string& text) {
     c->send(text, websocketpp::frame::opcode::text);  // a connection closing meanwhile: nothing to do
@@ -46,6 +47,7 @@ struct Server::Impl {
     std::lock_guard<std::mutex> lock(mutex);
     send_text(c, advertise(channels));
     clients.emplace(h, Client{c, Session(&channels, &parameters), {}});
+    ++served;
   }
 
   void on_close(Handle h) {
@@ -68,7 +70,7 @@ struct Server::Impl {
       const std::string& data = m->get_payload();
       replies = m->get_opcode() == websocketpp::frame::opcode::text
                     ? it->second.session.handle(data)
-                    : it->second.session.handle_binary({reinterpret_cast<const std::uint8_t*>(data.data()), data.size()});
+                    : it->second.session.handle_binary(reinterpret_cast<const std::uint8_t*>(data.data()), data.size());
     }
     for (const auto& r : replies) send_text(c, r);
   }
@@ -140,13 +142,13 @@ void Server::add_channel(Channel channel) {
   for (auto& [h, c] : s.clients) Impl::send_text(c.connection, text);
 }
 
-void Server::publish(std::uint32_t channel_id, std::uint64_t receive_time_ns, std::span<const std::uint8_t> payload) {
+void Server::publish(std::uint32_t channel_id, std::uint64_t receive_time_ns, const std::uint8_t* payload, std::size_t size) {
   Impl& s = *impl_;
   std::lock_guard<std::mutex> lock(s.mutex);
   for (auto& [h, c] : s.clients) {
     const auto sub = c.session.subscription_of(channel_id);
     if (!sub || !c.session.admit(c.connection->get_buffered_amount(), s.options.max_buffered_bytes)) continue;
-    message_data(*sub, receive_time_ns, payload, c.frame);
+    message_data(*sub, receive_time_ns, payload, size, c.frame);
     c.connection->send(c.frame.data(), c.frame.size(), websocketpp::frame::opcode::binary);
   }
 }
@@ -163,7 +165,7 @@ void Server::publish_time(std::uint64_t time_ns) {
 ServerCounts Server::counts() const {
   const Impl& s = *impl_;
   std::lock_guard<std::mutex> lock(s.mutex);
-  ServerCounts n{s.clients.size(), s.sent_gone, s.dropped_gone};
+  ServerCounts n{s.clients.size(), s.served, s.sent_gone, s.dropped_gone};
   for (const auto& [h, c] : s.clients) {
     n.sent += c.session.sent();
     n.dropped += c.session.dropped();

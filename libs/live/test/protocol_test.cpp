@@ -49,7 +49,7 @@ TEST(LiveProtocol, TheServersMessagesAreThoseOfTheSpecification) {
 TEST(LiveProtocol, BinaryFramesAreLittleEndianWithTheirOpcode) {
   std::string frame;
   const std::uint8_t payload[] = {0, 1, 0, 0, 0xaa, 0xbb};
-  hubot::live::message_data(0x01020304u, 0x1122334455667788ull, payload, frame);
+  hubot::live::message_data(0x01020304u, 0x1122334455667788ull, payload, sizeof payload, frame);
   ASSERT_EQ(frame.size(), 13u + sizeof payload);
   EXPECT_EQ(frame[0], 0x01);
   EXPECT_EQ(le(frame, 1, 4), 0x01020304u);
@@ -93,7 +93,7 @@ TEST(LiveProtocol, ASessionSubscribesUnsubscribesAndNamesWhatItRefuses) {
     EXPECT_EQ(json::parse(r.front())["op"], "status") << bad;
   }
   const std::uint8_t bytes[] = {1, 2, 3};
-  EXPECT_THAT(s.handle_binary(bytes).front(), HasSubstr("no binary messages"));
+  EXPECT_THAT(s.handle_binary(bytes, sizeof bytes).front(), HasSubstr("no binary messages"));
 }
 
 TEST(LiveProtocol, ASlowClientLosesSamplesAndTheyAreCounted) {

@@ -110,8 +110,8 @@ TEST(LiveServer, ANewClientIsToldTheServerAndItsChannelsAndGetsTheSamplesItSubsc
   client.send(R"({"op":"subscribe","subscriptions":[{"id":5,"channelId":1}]})");
   const std::uint8_t payload[] = {0, 1, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8};
   for (int i = 0; i < 50 && server.counts().sent == 0; ++i) {  // until the subscription has arrived
-    server.publish(1, 1234, payload);
-    server.publish(2, 1234, payload);  // not subscribed: not sent
+    server.publish(1, 1234, payload, sizeof payload);
+    server.publish(2, 1234, payload, sizeof payload);  // not subscribed: not sent
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   const auto frames = client.binaries(1);
@@ -190,7 +190,7 @@ TEST(LiveServer, AClientThatDoesNotReadLosesSamplesCountedAndPublishGoesOn) {
   const auto start = std::chrono::steady_clock::now();
   std::uint64_t published = 0;
   while (server.counts().dropped == 0 && std::chrono::steady_clock::now() - start < std::chrono::seconds(20)) {
-    server.publish(1, published, image);
+    server.publish(1, published, image.data(), image.size());
     ++published;
     if (published % 10 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }

@@ -467,8 +467,8 @@ class Context {
   const std::string& graph_file() const;
   const std::string& graph_text() const;
   /// Every component's parameters in the launched graph, "<component>.<parameter>" to its
-  /// value as the graph resolved it (read-only; empty for a tool run alone).
-  const std::vector<std::pair<std::string, std::string>>& graph_parameters() const;
+  /// typed value as the graph resolved it (read-only; empty for a tool run alone).
+  const std::vector<std::pair<std::string, ParamValue>>& graph_parameters() const;
   /// Subscribes to `topic` as serialized payloads. Callable from the constructor, on_start
   /// and the component's own callbacks; deliveries run on the component's strand like every
   /// other callback.

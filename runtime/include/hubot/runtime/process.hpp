@@ -37,11 +37,11 @@ struct ProcessOptions {
   SecurityOptions security{};
   /// The graph's parameters, every component's, "<component>.<parameter>" to its value as
   /// the graph resolved it (graph_parameters()), for components that show them (the live view).
-  std::vector<std::pair<std::string, std::string>> parameters;
+  std::vector<std::pair<std::string, ParamValue>> parameters{};
 };
 
 /// Every component's parameters of a checked graph, "<component>.<parameter>" to its value.
-std::vector<std::pair<std::string, std::string>> graph_parameters(const CheckedGraph& graph);
+std::vector<std::pair<std::string, ParamValue>> graph_parameters(const CheckedGraph& graph);
 
 /// The identity a component's writers announce, and the one a reader of a single-writer topic
 /// obeys: "<graph>/<component>".

@@ -1,13 +1,14 @@
 // The Foxglove WebSocket protocol (subprotocol `foxglove.websocket.v1`), the server's side, as
 // plain C++: the messages a server sends, and one client's session — what it subscribed to,
 // what it asked, and the samples dropped when it reads too slowly. No socket here: the
-// transport (server.hpp) moves the texts and frames this makes. JSON stays out of the header.
+// transport (server.hpp) moves the texts and frames this makes. JSON stays out of the header,
+// and so does C++20: the transport is built as C++17 (Debian's websocketpp 0.8 does not parse
+// as C++20), so bytes are a pointer and a size here.
 #pragma once
 
 #include <cstdint>
 #include <map>
 #include <optional>
-#include <span>
 #include <string>
 #include <string_view>
 #include <variant>
@@ -46,8 +47,8 @@ std::string parameter_values(const std::vector<Parameter>& parameters, const std
 
 /// Binary messages of the server, written into `out` (reused: no allocation once it is large
 /// enough). Integers little-endian, as the protocol says.
-void message_data(std::uint32_t subscription_id, std::uint64_t receive_time_ns, std::span<const std::uint8_t> payload,
-                  std::string& out);
+void message_data(std::uint32_t subscription_id, std::uint64_t receive_time_ns, const std::uint8_t* payload,
+                  std::size_t size, std::string& out);
 void time_data(std::uint64_t time_ns, std::string& out);
 
 /// What one client asked, and what the server answers it.
@@ -62,7 +63,7 @@ class Session {
   /// refused, each naming the request and why; parameter values when asked). Never throws.
   std::vector<std::string> handle(std::string_view text);
   /// Binary messages from the client: this server takes none (no clientPublish).
-  std::vector<std::string> handle_binary(std::span<const std::uint8_t> data);
+  std::vector<std::string> handle_binary(const std::uint8_t* data, std::size_t size);
 
   /// The client's subscription to a channel, if it has one.
   std::optional<std::uint32_t> subscription_of(std::uint32_t channel_id) const;

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
-#include <span>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -25,7 +25,8 @@ struct ServerOptions {
 
 /// What the server has done, per client and in all.
 struct ServerCounts {
-  std::size_t clients = 0;
+  std::size_t clients = 0;  ///< connected now
+  std::size_t served = 0;   ///< connected since the start
   std::uint64_t sent = 0, dropped = 0;
 };
 
@@ -41,7 +42,7 @@ class Server {
   /// A channel more (a topic that appeared), advertised to the clients connected now and later.
   void add_channel(Channel channel);
   /// A sample of a channel, to every client subscribed to it.
-  void publish(std::uint32_t channel_id, std::uint64_t receive_time_ns, std::span<const std::uint8_t> payload);
+  void publish(std::uint32_t channel_id, std::uint64_t receive_time_ns, const std::uint8_t* payload, std::size_t size);
   /// The server's time (the graph's clock), to every client.
   void publish_time(std::uint64_t time_ns);
   ServerCounts counts() const;

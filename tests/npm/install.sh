@@ -1,6 +1,6 @@
 #!/bin/sh
-# Installs Node.js (from Debian if missing) and the official MCAP reader packages from npm
-# into DEST, next to the reading script. Idempotent.
+# Installs Node.js (from Debian if missing) and the ecosystem's official clients from npm
+# (package.json) into DEST, next to the scripts that use them. Idempotent.
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 dest=$1
@@ -11,8 +11,8 @@ if ! command -v npm >/dev/null 2>&1; then
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends nodejs npm
 fi
 mkdir -p "$dest"
-cp "$here/package.json" "$here/read_mcap.mjs" "$dest/"
-if [ ! -f "$dest/node_modules/@mcap/core/package.json" ] || [ "$here/package.json" -nt "$dest/node_modules/.installed" ]; then
+cp "$here"/package.json "$here"/*.mjs "$dest/"
+if [ ! -f "$dest/node_modules/.installed" ] || [ "$here/package.json" -nt "$dest/node_modules/.installed" ]; then
   (cd "$dest" && npm install --no-audit --no-fund --loglevel=error)
   touch "$dest/node_modules/.installed"
 fi
