@@ -1,7 +1,9 @@
 // The Foxglove WebSocket server's transport: websocketpp on standalone asio, one thread.
 #include "hubot/live/server.hpp"
 
+#include <atomic>
 #include <chrono>
+#include <deque>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -22,31 +24,68 @@ struct Server::Impl {
   std::vector<Parameter> parameters;
   WsServer ws;
   std::thread thread;
+  std::atomic<bool> stopped{false};
   std::uint16_t port = 0;
 
+  // Every call into websocketpp happens on the server's thread (websocketpp reads its send
+  // queue's size without a lock). Other threads queue frames here and post a drain.
   struct Client {
     WsServer::connection_ptr connection;
     Session session;
-    std::string frame;  // reused for each sample
+    std::deque<std::pair<std::string, websocketpp::frame::opcode::value>> pending;
+    std::uint64_t pending_bytes = 0;
+    std::uint64_t buffered = 0;  // websocketpp's send queue, as last read on the server's thread
   };
-  mutable std::mutex mutex;  // clients, and each client's session
+  mutable std::mutex mutex;  // clients, each client's session and queue, drain_posted
   std::map<Handle, Client, std::owner_less<Handle>> clients;
+  bool drain_posted = false;
   std::uint64_t sent_gone = 0, dropped_gone = 0;  // of clients that have left
   std::size_t served = 0;
 
-  static void send_text(const WsServer::connection_ptr& c, const std::string& text) {
-    c->send(text, websocketpp::frame::opcode::text);  // a connection closing meanwhile: nothing to do
+  static void send_now(const WsServer::connection_ptr& c, const std::string& data, websocketpp::frame::opcode::value op) {
+    c->send(data, op);  // returns an error for a connection closing meanwhile: nothing to do
+  }
+
+  /// Queues a frame for a client (under `mutex`) and makes sure a drain is posted.
+  void queue(Client& c, std::string frame, websocketpp::frame::opcode::value op) {
+    c.pending_bytes += frame.size();
+    c.pending.emplace_back(std::move(frame), op);
+    if (!drain_posted) {
+      drain_posted = true;
+      asio::post(ws.get_io_service(), [this] { drain(); });
+    }
+  }
+
+  /// On the server's thread: hands every queued frame to websocketpp.
+  void drain() {
+    std::vector<std::pair<WsServer::connection_ptr, decltype(Client::pending)>> out;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      drain_posted = false;
+      for (auto& [h, c] : clients) {
+        if (c.pending.empty()) continue;
+        out.emplace_back(c.connection, std::move(c.pending));
+        c.pending.clear();
+        c.pending_bytes = 0;
+      }
+    }
+    for (const auto& [connection, frames] : out)
+      for (const auto& [frame, op] : frames) send_now(connection, frame, op);
+    std::lock_guard<std::mutex> lock(mutex);
+    for (auto& [h, c] : clients) c.buffered = c.connection->get_buffered_amount();
   }
 
   void on_open(Handle h) {
     websocketpp::lib::error_code ec;
     const auto c = ws.get_con_from_hdl(h, ec);
     if (ec) return;
-    send_text(c, server_info(options.name, {"time", "parameters"}, options.metadata,
-                             std::to_string(std::chrono::system_clock::now().time_since_epoch().count())));
+    send_now(c,
+             server_info(options.name, {"time", "parameters"}, options.metadata,
+                         std::to_string(std::chrono::system_clock::now().time_since_epoch().count())),
+             websocketpp::frame::opcode::text);
     std::lock_guard<std::mutex> lock(mutex);
-    send_text(c, advertise(channels));
-    clients.emplace(h, Client{c, Session(&channels, &parameters), {}});
+    send_now(c, advertise(channels), websocketpp::frame::opcode::text);
+    clients.emplace(h, Client{c, Session(&channels, &parameters), {}, 0, 0});
     ++served;
   }
 
@@ -72,7 +111,7 @@ struct Server::Impl {
                     ? it->second.session.handle(data)
                     : it->second.session.handle_binary(reinterpret_cast<const std::uint8_t*>(data.data()), data.size());
     }
-    for (const auto& r : replies) send_text(c, r);
+    for (const auto& r : replies) send_now(c, r, websocketpp::frame::opcode::text);
   }
 
   /// Only clients that speak the protocol: the subprotocol is chosen, or the handshake refused.
@@ -117,17 +156,25 @@ Server::Server(const ServerOptions& options, std::vector<Channel> channels, std:
   if (ec) throw std::runtime_error("live view: " + ec.message());
   asio::error_code lec;
   s.port = s.ws.get_local_endpoint(lec).port();
-  s.thread = std::thread([&s] { s.ws.run(); });
+  s.thread = std::thread([&s] {
+    s.ws.run();
+    s.stopped = true;
+  });
 }
 
 Server::~Server() {
   Impl& s = *impl_;
-  websocketpp::lib::error_code ec;
-  s.ws.stop_listening(ec);
-  {
+  // On the server's thread: no new clients, and each one told the graph stops.
+  asio::post(s.ws.get_io_service(), [&s] {
+    websocketpp::lib::error_code ec;
+    s.ws.stop_listening(ec);
     std::lock_guard<std::mutex> lock(s.mutex);
     for (auto& [h, c] : s.clients) c.connection->close(websocketpp::close::status::going_away, "the graph stops", ec);
-  }
+  });
+  // The thread ends when the last connection has closed; a client that does not answer the
+  // close is not waited for beyond a second.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+  while (!s.stopped && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   s.ws.stop();
   if (s.thread.joinable()) s.thread.join();
 }
@@ -139,7 +186,7 @@ void Server::add_channel(Channel channel) {
   std::lock_guard<std::mutex> lock(s.mutex);
   const std::string text = advertise({channel});
   s.channels.push_back(std::move(channel));
-  for (auto& [h, c] : s.clients) Impl::send_text(c.connection, text);
+  for (auto& [h, c] : s.clients) s.queue(c, text, websocketpp::frame::opcode::text);
 }
 
 void Server::publish(std::uint32_t channel_id, std::uint64_t receive_time_ns, const std::uint8_t* payload, std::size_t size) {
@@ -147,9 +194,10 @@ void Server::publish(std::uint32_t channel_id, std::uint64_t receive_time_ns, co
   std::lock_guard<std::mutex> lock(s.mutex);
   for (auto& [h, c] : s.clients) {
     const auto sub = c.session.subscription_of(channel_id);
-    if (!sub || !c.session.admit(c.connection->get_buffered_amount(), s.options.max_buffered_bytes)) continue;
-    message_data(*sub, receive_time_ns, payload, size, c.frame);
-    c.connection->send(c.frame.data(), c.frame.size(), websocketpp::frame::opcode::binary);
+    if (!sub || !c.session.admit(c.pending_bytes + c.buffered, s.options.max_buffered_bytes)) continue;
+    std::string frame;
+    message_data(*sub, receive_time_ns, payload, size, frame);
+    s.queue(c, std::move(frame), websocketpp::frame::opcode::binary);
   }
 }
 
@@ -157,8 +205,10 @@ void Server::publish_time(std::uint64_t time_ns) {
   Impl& s = *impl_;
   std::lock_guard<std::mutex> lock(s.mutex);
   for (auto& [h, c] : s.clients) {
-    time_data(time_ns, c.frame);
-    c.connection->send(c.frame.data(), c.frame.size(), websocketpp::frame::opcode::binary);
+    if (c.pending_bytes + c.buffered > s.options.max_buffered_bytes) continue;  // a slow client: the next one
+    std::string frame;
+    time_data(time_ns, frame);
+    s.queue(c, std::move(frame), websocketpp::frame::opcode::binary);
   }
 }
 
