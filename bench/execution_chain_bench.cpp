@@ -17,14 +17,14 @@
 // 30 stereo pairs a second on the same two cores: what they cost the chain is the difference).
 //
 //   hubot_execution_chain_bench [--duration S] [--domain D] [--camera] [--compare-security]   (default 60 s, domain 57)
-//   hubot_execution_chain_bench --compare-view [--clients N] [--rounds R] [--duration S]
+//   hubot_execution_chain_bench --compare-view [--clients N] [--rounds R] [--decode] [--view-tool] [--duration S]
 //
 // --compare-security: then the same rig secured (hubot security init; this process as the monitor
 // identity), and the ratios secured / not secured.
 // --compare-view: R rounds (default 3), each the rig without the live view and then with it in
 // the graph (view=true) serving N clients (default 3: Foxglove's own client, tests/npm/watch.mjs,
-// each subscribed to every topic and decoding every message); the medians of each condition's
-// runs and their ratios.
+// each subscribed to every topic, receiving every message, decoding it too with --decode); the
+// medians of each condition's runs and their ratios. The clients run on this machine.
 #include <pthread.h>
 #include <sched.h>
 #include <signal.h>
@@ -117,6 +117,13 @@ struct RawLoop {
   }
 };
 
+/// --decode: the viewers of --compare-view decode every message here (by default they only
+/// receive and count: a viewer's decoding runs on its own machine, not the rig's).
+bool g_viewers_decode = false;
+/// --view-tool: the view of --compare-view as `hubot view`, a process of its own on the domain
+/// (as docs/live.md advises on the rig), rather than a component in the rig's process.
+bool g_view_tool = false;
+
 /// What one run of the chain gives, for the comparison of --compare-security.
 struct ChainFigures {
   double p50[4] = {}, p99[4] = {};
@@ -171,11 +178,24 @@ ChainFigures run_chain(const std::string& d, double seconds, int domain, bool ca
   const std::string log = d + (keys.empty() ? "/launch" : "/launch_secured") + tag + ".log";
   const std::string launch = "HUBOT_DOMAIN=" + std::to_string(domain) + " CLOCK=wall exec " + hubot +
                              " launch " HUBOT_LAUNCH_CONFIGS "/sim_peg_transfer.yaml --arg model=" + d + "/task.yaml --arg record=" + d +
-                             "/chain" + (keys.empty() ? "" : "_secured") + ".mcap --arg stop_when_done=false --arg camera=" + (camera ? "true" : "false") + " --duration " + std::to_string(seconds + 2) +
+                             "/chain" + (keys.empty() ? "" : "_secured") + ".mcap --arg overwrite=true --arg stop_when_done=false --arg camera=" +
+                             (camera ? "true" : "false") +
+                             (view && !g_view_tool ? " --arg view=true --arg view_port=" + std::to_string(view_port) : std::string()) +
+                             " --duration " + std::to_string(seconds + warmup) +
                              (keys.empty() ? std::string() : " --security " + keys) + " > " + log +
                              " 2>&1";
   RawLoop raw;
   std::thread raw_thread([&raw] { raw.run(); });
+  pid_t view_pid = -1;
+  if (view && g_view_tool) {
+    const std::string cmd = "HUBOT_DOMAIN=" + std::to_string(domain) + " exec " + hubot + " view --port " + std::to_string(view_port) +
+                            " --duration " + std::to_string(seconds + warmup) + " > " + d + "/view" + tag + ".log 2>&1";
+    view_pid = fork();
+    if (view_pid == 0) {
+      execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
+      _exit(127);
+    }
+  }
   const pid_t pid = fork();
   if (pid == 0) {
     execl("/bin/sh", "sh", "-c", launch.c_str(), nullptr);
@@ -186,7 +206,7 @@ ChainFigures run_chain(const std::string& d, double seconds, int domain, bool ca
   std::vector<pid_t> clients;
   for (int i = 0; i < view_clients; ++i) {
     const std::string cmd = "exec node " HUBOT_NPM_DIR "/watch.mjs ws://127.0.0.1:" + std::to_string(view_port) + " '*' 0 --for " +
-                            std::to_string(seconds + warmup - 3) + " > " + d + "/client" + tag + "_" + std::to_string(i) +
+                            std::to_string(seconds + warmup - 3) + (g_viewers_decode ? "" : " --no-decode") + " > " + d + "/client" + tag + "_" + std::to_string(i) +
                             ".json 2>&1";
     const pid_t c = fork();
     if (c == 0) {
@@ -208,6 +228,7 @@ ChainFigures run_chain(const std::string& d, double seconds, int domain, bool ca
   std::this_thread::sleep_for(std::chrono::duration<double>(seconds - 2));
   raw.measuring = false;
   for (const pid_t c : clients) waitpid(c, nullptr, 0);
+  if (view_pid > 0) waitpid(view_pid, nullptr, 0);
   raw.stop = true;
   raw_thread.join();
   int status = 0;
@@ -225,7 +246,7 @@ ChainFigures run_chain(const std::string& d, double seconds, int domain, bool ca
     std::ifstream in(d + "/client" + tag + "_" + std::to_string(i) + ".json");
     std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     const auto at = text.find("\"decoded\":");
-    std::printf("viewer %d decoded: %s\n", i + 1,
+    std::printf("viewer %d %s: %s\n", i + 1, g_viewers_decode ? "decoded" : "received",
                 at == std::string::npos ? ("(nothing: " + text.substr(0, 200) + ")").c_str()
                                         : text.substr(at + 10, text.find('}', at) - at - 9).c_str());
   }
@@ -349,6 +370,10 @@ int main(int argc, char** argv) {
       compare_security = true;
     else if (a == "--compare-view")
       compare_view = true;
+    else if (a == "--decode")
+      g_viewers_decode = true;
+    else if (a == "--view-tool")
+      g_view_tool = true;
     else if (a == "--clients" && i + 1 < argc)
       view_clients = std::atoi(argv[++i]);
     else if (a == "--rounds" && i + 1 < argc)
@@ -356,7 +381,7 @@ int main(int argc, char** argv) {
     else {
       std::fprintf(stderr,
                    "usage: hubot_execution_chain_bench [--duration S] [--domain D] [--camera] [--compare-security]\n"
-                   "       hubot_execution_chain_bench --compare-view [--clients N] [--rounds R] [--duration S] [--camera]\n");
+                   "       hubot_execution_chain_bench --compare-view [--clients N] [--rounds R] [--decode] [--view-tool] [--duration S]\n");
       return 2;
     }
   }

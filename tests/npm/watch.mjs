@@ -5,8 +5,10 @@
 // {server: {name, capabilities}, channels: [{topic, encoding, schemaName, schemaEncoding}],
 //  messages: [{receive_time, value}] (TOPIC's first COUNT, not with "*"), decoded: {topic: n},
 //  undecodable: n, times: n, last_time, parameters: [...], statuses: [...]}.
-//   node watch.mjs URL TOPIC COUNT [--stall S] [--for S]
+//   node watch.mjs URL TOPIC COUNT [--stall S] [--for S] [--no-decode]
 // --stall S: after subscribing, stop reading the socket for S seconds (a slow client), then read on.
+// --no-decode: count the messages per topic in `decoded` without decoding them (a viewer whose
+// decoding runs on another machine, for the benchmark).
 import WebSocket from "ws";
 import wsProtocol from "@foxglove/ws-protocol"; // a CommonJS module: no named exports
 
@@ -20,6 +22,7 @@ const option = (name) => (rest.indexOf(name) >= 0 ? Number(rest[rest.indexOf(nam
 const stall = option("--stall");
 const forSeconds = option("--for");
 const all = topic === "*";
+const noDecode = rest.includes("--no-decode");
 const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
 const client = new FoxgloveClient({ ws });
 const out = { server: null, channels: [], messages: [], decoded: {}, undecodable: 0, times: 0, last_time: null,
@@ -59,6 +62,10 @@ client.on("advertise", (channels) => {
 client.on("message", ({ subscriptionId, timestamp, data }) => {
   const r = readers.get(subscriptionId);
   if (!r) return;
+  if (noDecode) {
+    out.decoded[r.topic] = (out.decoded[r.topic] || 0) + 1;
+    return;
+  }
   const bytes = new Uint8Array(data.buffer, data.byteOffset, data.byteLength);
   let value;
   try {
