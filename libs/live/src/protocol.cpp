@@ -143,8 +143,8 @@ std::vector<std::string> Session::handle(std::string_view text) {
     out.push_back(parameter_values(found, id));
   } else if (op == "setParameters") {
     out.push_back(status(StatusLevel::kError,
-                         "setParameters: the parameters are read-only here ('hubot param set' changes those a component "
-                         "declares changeable)"));
+                         "setParameters: the live view shows the graph's parameters read-only; they are set in the "
+                         "graph file or with --arg at launch"));
   } else {
     out.push_back(status(StatusLevel::kWarning, "'" + op + "' is not supported by this server"));
   }
