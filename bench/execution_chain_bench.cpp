@@ -18,6 +18,7 @@
 //
 //   hubot_execution_chain_bench [--duration S] [--domain D] [--camera] [--compare-security]   (default 60 s, domain 57)
 //   hubot_execution_chain_bench --compare-view [--clients N] [--rounds R] [--decode] [--view-tool] [--duration S]
+//   hubot_execution_chain_bench --compare-scene [--rounds R] [--camera] [--duration S]
 //
 // --compare-security: then the same rig secured (hubot security init; this process as the monitor
 // identity), and the ratios secured / not secured.
@@ -25,6 +26,7 @@
 // the graph (view=true) serving N clients (default 3: Foxglove's own client, tests/npm/watch.mjs,
 // each subscribed to every topic, receiving every message, decoding it too with --decode); the
 // medians of each condition's runs and their ratios. The clients run on this machine.
+// --compare-scene: the same, the rig without the 3-D scene (scene=false) and with it.
 #include <pthread.h>
 #include <sched.h>
 #include <signal.h>
@@ -40,6 +42,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <mutex>
 #include <string>
@@ -134,7 +137,7 @@ struct ChainFigures {
 /// Runs the rig for `seconds` on `domain` (secured with the keys in `keys` if not empty) and
 /// prints its figures.
 ChainFigures run_chain(const std::string& d, double seconds, int domain, bool camera, const std::string& keys,
-                       int view_clients = -1) {
+                       int view_clients = -1, const std::string& extra_args = "") {
   const std::string hubot = HUBOT_BIN;
   hubot::SecurityOptions security;
   if (!keys.empty()) {
@@ -181,6 +184,7 @@ ChainFigures run_chain(const std::string& d, double seconds, int domain, bool ca
                              "/chain" + (keys.empty() ? "" : "_secured") + ".mcap --arg overwrite=true --arg stop_when_done=false --arg camera=" +
                              (camera ? "true" : "false") +
                              (view && !g_view_tool ? " --arg view=true --arg view_port=" + std::to_string(view_port) : std::string()) +
+                             extra_args +
                              " --duration " + std::to_string(seconds + warmup) +
                              (keys.empty() ? std::string() : " --security " + keys) + " > " + log +
                              " 2>&1";
@@ -306,25 +310,22 @@ double median(std::vector<double> v) {
   return v.empty() ? 0.0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
 }
 
-/// --compare-view: rounds of (without the view, with it serving `clients` viewers), alternating.
-int compare_with_view(const std::string& d, double seconds, int domain, bool camera, int clients, int rounds) {
-  if (sh("sh " HUBOT_NPM_INSTALL " " HUBOT_NPM_DIR " > /dev/null") != 0) {
-    std::fprintf(stderr, "hubot_execution_chain_bench: installing the Foxglove client from npm failed\n");
-    return 1;
-  }
+/// Rounds of (without, with), alternating; the medians of each condition's runs and their ratios.
+int compare_runs(const char* title, int rounds, const std::function<ChainFigures()>& run_without,
+                 const std::function<ChainFigures()>& run_with) {
   std::vector<ChainFigures> without, with;
   for (int r = 0; r < rounds; ++r) {
-    std::printf("\nround %d/%d, without the live view\n", r + 1, rounds);
-    without.push_back(run_chain(d, seconds, domain, camera, ""));
-    std::printf("\nround %d/%d, with the live view and %d clients\n", r + 1, rounds, clients);
-    with.push_back(run_chain(d, seconds, domain, camera, "", clients));
+    std::printf("\nround %d/%d, without %s\n", r + 1, rounds, title);
+    without.push_back(run_without());
+    std::printf("\nround %d/%d, with %s\n", r + 1, rounds, title);
+    with.push_back(run_with());
   }
   auto med = [](const std::vector<ChainFigures>& runs, auto field) {
     std::vector<double> v;
     for (const auto& f : runs) v.push_back(field(f));
     return median(v);
   };
-  std::printf("\nthe live view serving %d clients (everything subscribed), medians of %d runs each [us]:\n", clients, rounds);
+  std::printf("\n%s, medians of %d runs each [us]:\n", title, rounds);
   std::printf("%-42s %10s %10s %10s %10s %8s %8s\n", "", "without p50", "p99", "with p50", "p99", "p50", "p99");
   const char* names[] = {"robot state (1 DDS hop, another process)", "robot state -> command", "robot state -> arbiter state",
                          "robot state -> force, another process"};
@@ -352,11 +353,28 @@ int compare_with_view(const std::string& d, double seconds, int domain, bool cam
   return ok ? 0 : 1;
 }
 
+/// --compare-view: the rig without the view, and with it serving `clients` viewers (the scene on in both).
+int compare_with_view(const std::string& d, double seconds, int domain, bool camera, int clients, int rounds) {
+  if (sh("sh " HUBOT_NPM_INSTALL " " HUBOT_NPM_DIR " > /dev/null") != 0) {
+    std::fprintf(stderr, "hubot_execution_chain_bench: installing the Foxglove client from npm failed\n");
+    return 1;
+  }
+  const std::string title = "the live view serving " + std::to_string(clients) + " clients (everything subscribed)";
+  return compare_runs(title.c_str(), rounds, [&] { return run_chain(d, seconds, domain, camera, ""); },
+                      [&] { return run_chain(d, seconds, domain, camera, "", clients); });
+}
+
+/// --compare-scene: the rig without the 3-D scene, and with it (no view in either).
+int compare_with_scene(const std::string& d, double seconds, int domain, bool camera, int rounds) {
+  return compare_runs("the 3-D scene", rounds, [&] { return run_chain(d, seconds, domain, camera, "", -1, " --arg scene=false"); },
+                      [&] { return run_chain(d, seconds, domain, camera, "", -1, " --arg scene=true"); });
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   double seconds = 60;
-  bool camera = false, compare_security = false, compare_view = false;
+  bool camera = false, compare_security = false, compare_view = false, compare_scene = false;
   int domain = 57, view_clients = 3, rounds = 3;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -370,6 +388,8 @@ int main(int argc, char** argv) {
       compare_security = true;
     else if (a == "--compare-view")
       compare_view = true;
+    else if (a == "--compare-scene")
+      compare_scene = true;
     else if (a == "--decode")
       g_viewers_decode = true;
     else if (a == "--view-tool")
@@ -381,7 +401,8 @@ int main(int argc, char** argv) {
     else {
       std::fprintf(stderr,
                    "usage: hubot_execution_chain_bench [--duration S] [--domain D] [--camera] [--compare-security]\n"
-                   "       hubot_execution_chain_bench --compare-view [--clients N] [--rounds R] [--decode] [--view-tool] [--duration S]\n");
+                   "       hubot_execution_chain_bench --compare-view [--clients N] [--rounds R] [--decode] [--view-tool] [--duration S]\n"
+                   "       hubot_execution_chain_bench --compare-scene [--rounds R] [--camera] [--duration S]\n");
       return 2;
     }
   }
@@ -401,6 +422,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (compare_view) return compare_with_view(d, seconds, domain, camera, view_clients, rounds);
+  if (compare_scene) return compare_with_scene(d, seconds, domain, camera, rounds);
   const ChainFigures plain = run_chain(d, seconds, domain, camera, "");
   if (!compare_security) return plain.code == 0 ? 0 : 1;
   // The same rig secured (hubot security init: its processes and this one authenticated, every

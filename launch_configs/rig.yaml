@@ -1,7 +1,7 @@
 # The real rig, on its two machines. The console machine runs the Raven II bridge (ITP over UDP
 # to the Raven's control computer), the arbiter, the two Geomagic Touch masters with the haptic
 # renderer, the foot pedals, the learner and the recorder; the vision machine runs the stereo
-# endoscope's two cameras (V4L2) and vision. Each machine launches its own part of this file
+# endoscope's two cameras (V4L2), vision and the 3-D scene. Each machine launches its own part of this file
 # (README: "Bringing up the rig"); the console's launch also runs the discovery server (hospital
 # networks often block multicast):
 #   console$ hubot launch launch_configs/rig.yaml --host console --arg model=task.yaml
@@ -76,3 +76,8 @@ components:
     type: vision
     host: vision
     params: {calibration: "${calibration}", hand_eye: "${hand_eye}"}
+  # The 3-D scene beside the cameras, so their raw images never cross; recorded on the console.
+  - name: scene
+    type: scene
+    host: vision
+    params: {hand_eye: "${hand_eye}"}

@@ -3,8 +3,9 @@
 # simulated Raven II over the ITP link; the learner serves the guiding path from a task model
 # learned beforehand (scripts/demo.sh learns one from generated demonstrations); the simulated
 # stereo endoscope and vision track the tools and the sites (camera=true), so the path is
-# anchored on the sites where they are (move them with --arg site2=[x,y,z]); the recorder
-# keeps the trial. On the deterministic simulated clock by default (CLOCK=wall: real time).
+# anchored on the sites where they are (move them with --arg site2=[x,y,z]); the scene draws the
+# trial in 3-D for Foxglove and Lichtblick; the recorder keeps it all. On the deterministic
+# simulated clock by default (CLOCK=wall: real time).
 #   hubot launch launch_configs/sim_peg_transfer.yaml --arg model=task.yaml --arg hubot=false
 #   hubot launch launch_configs/sim_peg_transfer.yaml --arg model=task.yaml --arg 'site2=[0.05, 0.08, -0.12]'
 #   hubot launch launch_configs/sim_peg_transfer.yaml --arg model=task.yaml --arg camera=false
@@ -25,6 +26,7 @@ args:
   hand_eye: {default: "${FILE_DIR}/sim_endoscope/hand_eye.yaml", description: "the hand-eye file vision uses (empty: landmarks in the left camera frame, to record a hand-eye calibration)"}
   record: {default: sim_peg_transfer.mcap, description: the recording of the trial}
   overwrite: {default: false, description: "true: replace an existing recording (false: an existing one stops the launch)"}
+  scene: {default: true, description: "true: the 3-D scene for Foxglove's and Lichtblick's panels, live and recorded (docs/live.md)"}
   view: {default: false, description: "true: the live view, every topic to Foxglove or Lichtblick on ws://VIEW_ADDRESS:VIEW_PORT (docs/live.md)"}
   view_address: {default: 127.0.0.1, description: "the live view's address (0.0.0.0: the network)"}
   view_port: {default: 8765, description: "the live view's TCP port"}
@@ -34,6 +36,8 @@ components:
     args: {camera: "${camera}", site2: "${site2}", site3: "${site3}"}
   - include: sim_peg_transfer/camera_${camera}.yaml
     args: {site2: "${site2}", site3: "${site3}", hand_eye: "${hand_eye}"}
+  - include: live/scene_${scene}.yaml
+    args: {hand_eye: "${hand_eye}"}
   - include: live/view_${view}.yaml
     args: {view_address: "${view_address}", view_port: "${view_port}"}
   - name: recorder

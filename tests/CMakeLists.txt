@@ -64,3 +64,11 @@ hubot_test(friction_test SOURCES friction_test.cpp LIBS hubot_test_main hubot_ba
 hubot_test(live_view_test SOURCES live_view_test.cpp LIBS hubot_test_main nlohmann_json::nlohmann_json FIXTURES npm_clients
            DEFINES HUBOT_FOXGLOVE_CLIENT="${HUBOT_NPM_DIR}/watch.mjs"
            DEPENDS hubot_test_fixtures hubot_component_foxglove_bridge)
+
+# The 3-D scene of a recorded trial, read with Foxglove's own schema definitions (npm).
+hubot_test(scene_test SOURCES scene_test.cpp LIBS hubot_test_main nlohmann_json::nlohmann_json FIXTURES npm_clients
+           DEFINES HUBOT_READ_SCENE="${HUBOT_NPM_DIR}/read_scene.mjs"
+           DEPENDS hubot_test_fixtures hubot_component_scene hubot_component_sim_camera hubot_component_vision
+                   hubot_component_sim_operator hubot_component_sim_raven hubot_component_raven_bridge
+                   hubot_component_arbiter hubot_component_learner hubot_component_haptic_renderer
+                   hubot_component_recorder)

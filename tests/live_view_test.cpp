@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <future>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <thread>
@@ -93,6 +94,14 @@ TEST(LiveView, AGraphWithTheViewServesEveryTopicItsClockAndItsParameters) {
   EXPECT_THAT(got["server"]["metadata"]["graph_file"].get<std::string>(), HasSubstr("sim_peg_transfer.yaml"));
   for (const char* t : {"robot/measured_cp", "robot/servo_cp", "masters/measured_cp", "arbiter/state", "masters/servo_cf"})
     EXPECT_NE(channel(got, t), nullptr) << t << " not advertised: " << got["channels"].dump();
+  // The scene, under the names Foxglove's 3-D panel knows (docs/scene.md).
+  for (const auto& [t, schema] : std::map<std::string, std::string>{{"scene/transforms", "foxglove::FrameTransforms"},
+                                                                    {"scene/entities", "foxglove::SceneUpdate"}}) {
+    const json* c = channel(got, t);
+    ASSERT_NE(c, nullptr) << t << " not advertised: " << got["channels"].dump();
+    EXPECT_EQ((*c)["schemaName"], schema);
+    EXPECT_EQ((*c)["schemaEncoding"], "omgidl");
+  }
   ASSERT_EQ(got["messages"].size(), 50u) << got.dump().substr(0, 2000);
   for (const auto& m : got["messages"]) {
     const json& v = m["value"];

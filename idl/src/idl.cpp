@@ -354,10 +354,14 @@ class Parser {
       // IDL identifiers collide regardless of case, also with the type they name.
       if (!names.insert(lower(m.name)).second)
         fail(member_at, "member '" + m.name + "' of '" + def.local_name + "' is declared twice");
+      // Like fastddsgen, only a type of the struct's own module collides with a member:
+      // `geometry::Pose pose;` in module foxglove is fine, `Pose pose;` beside Pose is not.
       if (m.type.kind == TypeRef::Kind::kNamed) {
         const auto& tn = m.type.name;
-        const auto local = tn.substr(tn.rfind(':') == std::string::npos ? 0 : tn.rfind(':') + 1);
-        if (lower(local) == lower(m.name))
+        const auto cut = tn.rfind("::");
+        const auto local = tn.substr(cut == std::string::npos ? 0 : cut + 2);
+        const auto type_scope = tn.substr(0, cut == std::string::npos ? 0 : cut + 2);
+        if (type_scope == join_scope(scope_, "") && lower(local) == lower(m.name))
           fail(member_at, "member '" + m.name + "' differs from its type '" + local +
                               "' only in case; IDL identifiers are case-insensitive");
       }
@@ -564,12 +568,13 @@ std::string type_text(const TypeRef& t, const std::vector<std::string>& scope) {
       return "sequence<" + type_text(*t.element, scope) +
              (t.bound ? ", " + std::to_string(t.bound) : std::string()) + ">";
     case TypeRef::Kind::kNamed: {
-      // Write names relative to the current scope when they share it, as people do.
+      // Relative to the current scope when the type is inside it (`Vector3`, `base::Pose`), as
+      // people write; otherwise the full name (`foxglove::Vector3` from module foxglove::base),
+      // which resolves the same from any scope. Never a leading `::`: Foxglove's OMG IDL parser
+      // does not take one.
       const std::string prefix = join_scope(scope, "");
-      if (!prefix.empty() && t.name.rfind(prefix, 0) == 0 &&
-          t.name.find("::", prefix.size()) == std::string::npos)
-        return t.name.substr(prefix.size());
-      return "::" + t.name;
+      if (!prefix.empty() && t.name.rfind(prefix, 0) == 0) return t.name.substr(prefix.size());
+      return t.name;
     }
   }
   return "";

@@ -10,6 +10,7 @@
 using hubot::idl::Library;
 using hubot::idl::ParseError;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 namespace {
 
@@ -101,6 +102,33 @@ TEST(Idl, IdentifiersAreCaseInsensitive) {
             "identifiers are case-insensitive");
   EXPECT_EQ(parse_error("struct S { double x; double X; };"),
             "t.idl:1:22: member 'X' of 'S' is declared twice");
+  EXPECT_EQ(parse_error("module m {\n  struct Pose { double x; };\n  struct S { m::Pose pose; };\n};"),
+            "t.idl:3:14: member 'pose' differs from its type 'Pose' only in case; IDL "
+            "identifiers are case-insensitive");
+}
+
+TEST(Idl, AMemberMayShareTheNameOfATypeInAnotherModule) {
+  // As fastddsgen 2.3 allows: Foxglove's `Pose pose;` compiles with Pose in a module below.
+  Library lib;
+  lib.parse("module m {\n  module base { struct Pose { double x; }; };\n  struct Arrow { base::Pose pose; };\n};",
+            "t.idl");
+  EXPECT_EQ(lib.get("m::Arrow").members.at(0).type.name, "m::base::Pose");
+}
+
+TEST(Idl, NamesOfOtherModulesAreWrittenAsFoxglovesParserReadsThem) {
+  // Foxglove's OMG IDL parser takes no leading `::`: a name inside the current module is
+  // written relative to it, any other in full.
+  Library lib;
+  lib.parse("module m {\n  struct V { double x; };\n  module base { struct P { m::V v; }; };\n"
+            "  struct A { base::P p; };\n};",
+            "t.idl");
+  const std::string text = lib.self_contained_idl("m::A");
+  EXPECT_THAT(text, HasSubstr("m::V v;"));
+  EXPECT_THAT(text, HasSubstr("base::P p;"));
+  EXPECT_THAT(text, Not(HasSubstr("::m::")));
+  Library again;
+  again.parse(text, "again.idl");
+  EXPECT_EQ(again.get("m::base::P").members.at(0).type.name, "m::V");
 }
 
 TEST(Idl, IncludesAreResolvedOnce) {

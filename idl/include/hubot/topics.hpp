@@ -22,5 +22,11 @@ inline constexpr Topic<msg::LearnerCommand> learner_command{"learner/command"};
 inline constexpr Topic<msg::ArbiterRequest> arbiter_request{"arbiter/request"};
 inline constexpr Topic<msg::ArbiterState> arbiter_state{"arbiter/state"};
 inline constexpr Topic<msg::MotionStats> monitor_motion_stats{"monitor/motion_stats"};
+// The scene, in Foxglove's well-known schemas (idl/foxglove.idl, docs/live.md).
+inline constexpr Topic<foxglove::FrameTransforms> scene_transforms{"scene/transforms"};
+inline constexpr Topic<foxglove::SceneUpdate> scene_entities{"scene/entities"};
+inline constexpr Topic<foxglove::SceneUpdate> scene_path{"scene/path"};
+inline constexpr Topic<foxglove::CompressedImage> scene_camera{"scene/camera"};
+inline constexpr Topic<foxglove::CompressedImage> scene_overlay{"scene/overlay"};
 
 }  // namespace hubot::topics

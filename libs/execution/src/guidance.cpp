@@ -56,19 +56,24 @@ std::size_t track_both(const std::array<ArmPath, 2>& paths, std::size_t here, co
   return here;
 }
 
-double region_excess(const Eigen::Vector3d& delta, const ForceLaw& law, const Eigen::Matrix3d& covariance) {
+RegionShape region_shape(const ForceLaw& law, const Eigen::Matrix3d& covariance) {
   const double r = law.radius_m;
-  if (!law.ellipsoid) return (delta.norm() - r) / r;
-  // Principal axes of the covariance; half-axis along each = max(sigmas·σ, S_rd).
+  RegionShape shape;
+  shape.half_axes = Eigen::Vector3d::Constant(r);
+  if (!law.ellipsoid || !covariance.allFinite()) return shape;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(covariance);
-  if (eig.info() != Eigen::Success || !eig.eigenvalues().allFinite()) return (delta.norm() - r) / r;
-  const Eigen::Vector3d local = eig.eigenvectors().transpose() * delta;
-  double s = 0;
-  for (int i = 0; i < 3; ++i) {
-    const double half = std::max(law.sigmas * std::sqrt(std::max(0.0, eig.eigenvalues()[i])), r);
-    s += (local[i] / half) * (local[i] / half);
-  }
-  return std::sqrt(s) - 1.0;  // as (‖Δ‖ − S_rd)/S_rd for a sphere of radius S_rd
+  if (eig.info() != Eigen::Success || !eig.eigenvalues().allFinite()) return shape;
+  shape.axes = eig.eigenvectors();
+  if (shape.axes.determinant() < 0) shape.axes.col(2) = -shape.axes.col(2);  // a rotation, not a reflection
+  for (int i = 0; i < 3; ++i) shape.half_axes[i] = std::max(law.sigmas * std::sqrt(std::max(0.0, eig.eigenvalues()[i])), r);
+  return shape;
+}
+
+double region_excess(const Eigen::Vector3d& delta, const ForceLaw& law, const Eigen::Matrix3d& covariance) {
+  // As (‖Δ‖ − S_rd)/S_rd for a sphere of radius S_rd: the normalized distance to the boundary.
+  const RegionShape shape = region_shape(law, covariance);
+  const Eigen::Vector3d local = shape.axes.transpose() * delta;
+  return local.cwiseQuotient(shape.half_axes).norm() - 1.0;
 }
 
 Eigen::Vector3d region_force(const Eigen::Vector3d& delta, const Eigen::Vector3d& to_target_mm, const ForceLaw& law,

@@ -1,6 +1,8 @@
 // The windowed search and the forbidden-region force law.
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -126,6 +128,33 @@ TEST(ForceLaw, TheEllipsoidFollowsTheCovariance) {
   EXPECT_NEAR(region_excess(Eigen::Vector3d(0.03, 0, 0), law, cov), 0.5, 1e-9);
   // A zero covariance is the sphere.
   EXPECT_NEAR(region_excess(Eigen::Vector3d(0, 0, 0.0075), law, Eigen::Matrix3d::Zero()), 0.5, 1e-9);
+}
+
+TEST(ForceLaw, TheRegionsShapeIsTheBoundaryTheForceStartsAt) {
+  ForceLaw law;
+  law.ellipsoid = true;
+  law.sigmas = 2;
+  // σ of 10, 4 and 1 mm along axes turned 30° about z.
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d cov = turn * Eigen::Vector3d(1e-4, 1.6e-5, 1e-6).asDiagonal() * turn.transpose();
+  const RegionShape shape = region_shape(law, cov);
+  EXPECT_NEAR(shape.axes.determinant(), 1.0, 1e-12);
+  // Half-axes: 2σ, never below S_rd (5 mm): 20, 8 and 5 mm, each along its principal axis.
+  std::vector<std::pair<double, Eigen::Vector3d>> axes;
+  for (int i = 0; i < 3; ++i) axes.emplace_back(shape.half_axes[i], shape.axes.col(i));
+  std::sort(axes.begin(), axes.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  EXPECT_NEAR(axes[0].first, 0.005, 1e-12);
+  EXPECT_NEAR(axes[1].first, 0.008, 1e-12);
+  EXPECT_NEAR(axes[2].first, 0.020, 1e-12);
+  EXPECT_NEAR(std::abs(axes[2].second.dot(turn.col(0))), 1.0, 1e-9);
+  EXPECT_NEAR(std::abs(axes[1].second.dot(turn.col(1))), 1.0, 1e-9);
+  // On the shape's boundary the excess is zero, so the force starts there.
+  for (const auto& [half, axis] : axes) EXPECT_NEAR(region_excess(half * axis, law, cov), 0.0, 1e-9);
+  // The sphere law, or an unusable covariance: S_rd in every direction.
+  law.ellipsoid = false;
+  EXPECT_EQ(region_shape(law, cov).half_axes, Eigen::Vector3d::Constant(0.005));
+  law.ellipsoid = true;
+  EXPECT_EQ(region_shape(law, Eigen::Matrix3d::Constant(std::nan(""))).half_axes, Eigen::Vector3d::Constant(0.005));
 }
 
 TEST(ForceRamp, LimitsTheRateOfChangeAndTheMagnitude) {

@@ -81,6 +81,16 @@ struct ForceLaw {
 Eigen::Vector3d region_force(const Eigen::Vector3d& delta, const Eigen::Vector3d& to_target_mm, const ForceLaw& law,
                              const Eigen::Matrix3d& covariance = Eigen::Matrix3d::Zero());
 
+/// The forbidden region's boundary around its path point: its principal axes (the columns of
+/// a rotation) and its half-axes [m]. The sphere of S_rd, or for the ellipsoid law each
+/// half-axis max(sigmas·σ, S_rd) along the covariance's principal axes. What the force law
+/// measures against, and what the scene draws.
+struct RegionShape {
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d half_axes = Eigen::Vector3d::Zero();
+};
+RegionShape region_shape(const ForceLaw& law, const Eigen::Matrix3d& covariance);
+
 /// How far outside the region `delta` is, as (‖Δ‖ − S_rd) / S_rd for the sphere, or the
 /// matching normalized distance for the ellipsoid; ≤ 0 inside.
 double region_excess(const Eigen::Vector3d& delta, const ForceLaw& law, const Eigen::Matrix3d& covariance);
