@@ -126,8 +126,13 @@ TEST_F(SecuredRig, TheSecuredRigCompletesATrialAndEachToolMayDoOnlyWhatItsIdenti
   // The monitor records: bag record with the monitor's identity.
   const std::string bag = temp_path(".mcap");
   const Result rec = run("bag record robot/measured_cp --duration 5 -o " + bag + tool);
-  EXPECT_EQ(rec.status, 0) << rec.out;
+  // What is checked is access, not throughput: on a loaded machine a best-effort reader of the
+  // encrypted 1 kHz state loses samples, which the recorder reports (exit 1, "sent but not
+  // recorded"); refused, it would record none.
+  EXPECT_TRUE(rec.status == 0 || (rec.status == 1 && rec.out.find("samples were sent but not recorded") != std::string::npos))
+      << rec.out;
   EXPECT_THAT(rec.out, ContainsRegex("robot/measured_cp \\| hubot::msg::RobotState \\| [1-9][0-9]+ \\|")) << rec.out;
+  EXPECT_THAT(rec.out, Not(HasSubstr("not found in allow rule"))) << rec.out;
   // But may not command: Fast DDS's access control refuses the writer.
   const std::string command = " robot/servo_cp hubot::msg::RobotCommand '{kind: COMMAND_ABSOLUTE}' --count 100 --rate 1000";
   const Result monitor_pub = run("topic pub" + command + tool);

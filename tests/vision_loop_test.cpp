@@ -16,7 +16,9 @@ using ::testing::HasSubstr;
 
 namespace {
 
-const std::string kGraph = std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml";
+// Without the 3-D scene, which is not what this test is about: four trials with the endoscope
+// on the simulated clock are long enough on two cores beside the real-time tests.
+const std::string kGraph = std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg scene=false";
 
 TEST(VisionLoop, DemonstrationsSeenByTheEndoscopeTeachAPathThatFollowsMovedSites) {
   // Demonstrations: the simulated surgeon alone (Hubot off), three ways, the camera on.
