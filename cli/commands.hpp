@@ -74,7 +74,7 @@ struct TopicOptions {
   ToolSecurity security;
 };
 int topic_list(const TopicOptions& o, bool show_types, bool verbose);
-/// The topics discovery finds within o.wait_s (for completion).
+/// The topics discovery finds once it settles, within o.wait_s at most (for completion).
 std::vector<std::string> live_topics(const TopicOptions& o);
 int topic_echo(const TopicOptions& o, const std::string& topic, const std::string& type,
                std::optional<int> count, std::optional<double> timeout_s);

@@ -64,7 +64,7 @@ int complete(const CLI::App& app, const std::vector<std::string>& words, int dom
       } else if ((path == "topic echo" || path == "topic hz" || path == "topic pub") && positionals == 0) {
         TopicOptions o;
         o.domain = domain;
-        o.wait_s = 1.0;
+        o.wait_s = 4.0;  // at most, when nothing answers
         candidates = live_topics(o);
       } else {
         return 1;  // files: the shell's own completion

@@ -150,10 +150,36 @@ void stamp_now(YAML::Node node) {
 
 }  // namespace
 
+namespace {
+
+/// Waits until the picture discovery gives stops changing: a participant whose first
+/// announcements this one missed is heard again only at its next periodic announcement (3 s by
+/// default), and its endpoints come after it; a loaded machine takes longer still. After
+/// `first_s`, waits while the picture changes (unchanged for `quiet_s`: done), and while it is
+/// empty if `until_something`, for `at_most_s` more at most.
+void settle_discovery(DdsSession& session, double first_s, double quiet_s, double at_most_s, bool until_something) {
+  std::this_thread::sleep_for(seconds(first_s));
+  std::size_t seen = session.discovered().size();
+  const auto settle_until = Clock::now() + seconds(at_most_s);
+  auto quiet_since = Clock::now();
+  while (Clock::now() < settle_until &&
+         (Clock::now() - quiet_since < seconds(quiet_s) || (until_something && seen == 0))) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    const std::size_t now_seen = session.discovered().size();
+    if (now_seen != seen) {
+      seen = now_seen;
+      quiet_since = Clock::now();
+    }
+  }
+}
+
+}  // namespace
+
 std::vector<std::string> live_topics(const TopicOptions& o) {
   const auto tool = tool_session(o);
   if (!tool) return {};
-  std::this_thread::sleep_for(seconds(o.wait_s));
+  // A shell waits on this: short when the graph answers at once, longer only when it is slow to.
+  settle_discovery(*tool, 0.2, 1.0, o.wait_s, true);
   std::set<std::string> topics;
   for (const auto& e : tool->discovered()) topics.insert(e.topic);
   return {topics.begin(), topics.end()};
@@ -163,21 +189,7 @@ int topic_list(const TopicOptions& o, bool show_types, bool verbose) {
   const auto tool = tool_session(o);
   if (!tool) return 2;
   DdsSession& session = *tool;
-  std::this_thread::sleep_for(seconds(o.wait_s));
-  // Then until discovery settles: a participant whose first announcements this one missed is
-  // heard again only at its next periodic announcement (3 s by default), and its endpoints come
-  // after it. Wait while the picture still changes (no change for 1 s: done; 4 s more at most).
-  std::size_t seen = session.discovered().size();
-  const auto settle_until = Clock::now() + seconds(4.0);
-  auto quiet_since = Clock::now();
-  while (Clock::now() < settle_until && Clock::now() - quiet_since < seconds(1.0)) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    const std::size_t now_seen = session.discovered().size();
-    if (now_seen != seen) {
-      seen = now_seen;
-      quiet_since = Clock::now();
-    }
-  }
+  settle_discovery(session, o.wait_s, 1.0, 4.0, false);
   struct Info {
     std::set<std::string> types;
     int writers = 0, readers = 0;

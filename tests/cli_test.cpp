@@ -165,6 +165,18 @@ TEST(Cli, TopicEchoHzListOnALiveGraph) {
   EXPECT_THAT(none.out, HasSubstr("no publisher of topic 'nobody_publishes_this'"));
 }
 
+// A loaded machine discovers slowly: completion waits for the graph to answer (up to a few
+// seconds) rather than giving up after a fixed second with nothing. Here the graph starts only
+// after the completion has begun to listen.
+TEST(Cli, TopicCompletionWaitsForASlowGraphToAnswer) {
+  const std::string d = domain();
+  Background completion("__complete topic echo --domain " + d + " ch");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+  Background graph("launch " + kGraphs + "/two_processes.yaml --only talker,listener --duration 10 --arg TEST_DOMAIN=" + d);
+  EXPECT_EQ(completion.wait(), 0);
+  EXPECT_EQ(completion.output(), "chatter\nchatter2\n");
+}
+
 TEST(Cli, TopicPubReachesTopicEcho) {
   const std::string d = domain();
   Background echo("topic echo cli/pedals --type hubot::msg::Pedals --count 1 --timeout 20 --domain " + d);
