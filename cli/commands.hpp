@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -73,7 +74,24 @@ struct TopicOptions {
   double wait_s = 2.0;
   ToolSecurity security;
 };
+/// The tool's participant: through $ROS_DISCOVERY_SERVER when set, secured as --identity
+/// with --security; null (and a message) when its identity's files fail the check.
+std::unique_ptr<DdsSession> tool_session(const TopicOptions& o);
 int topic_list(const TopicOptions& o, bool show_types, bool verbose);
+/// A topic's type, publishers and subscribers; `verbose`: each endpoint, its QoS, and which
+/// writers each reader matches or why not.
+int topic_info(const TopicOptions& o, const std::string& topic, bool verbose);
+/// The bandwidth a topic takes, over the last `window` samples, printed each second.
+int topic_bw(const TopicOptions& o, const std::string& topic, int window, std::optional<double> duration_s);
+// A running graph, as its processes tell it (node_cmd.cpp, docs/introspection.md).
+int node_list(const TopicOptions& o, bool verbose);
+int node_info(const TopicOptions& o, const std::string& name);
+int param_list(const TopicOptions& o, const std::string& node);
+int param_get(const TopicOptions& o, const std::string& node, const std::string& name);
+int param_set(const TopicOptions& o, const std::string& node, const std::string& name, const std::string& value,
+              double timeout_s);
+/// The running graphs as Graphviz dot, by host; the topics that cross between hosts in red.
+int graph_show_live(const TopicOptions& o);
 /// The topics discovery finds once it settles, within o.wait_s at most (for completion).
 std::vector<std::string> live_topics(const TopicOptions& o);
 int topic_echo(const TopicOptions& o, const std::string& topic, const std::string& type,

@@ -180,6 +180,9 @@ int run_here(const LaunchOptions& o, const CheckedGraph& g, const std::vector<co
                       g.graph.name};
     po.network = network;
     po.parameters = graph_parameters(g);
+    std::set<std::string> processes;
+    for (const auto& rc : g.components) processes.insert(rc.entry->host + "/" + rc.entry->process);
+    po.graph_processes = static_cast<int>(processes.size());
     if (!keys.empty()) po.security = security_options(keys, identity_of(selected.front()->entry->host, group));
     Process p(po);
     for (const auto* rc : selected) p.add(*rc);

@@ -117,14 +117,34 @@ int main(int argc, char** argv) {
     auto h = parse_host_addresses(check_hosts);
     status = a && h ? graph_check(graph_file, *a, *h) : 2;
   });
-  auto* show = graph->add_subcommand("show", "Print a graph as Graphviz dot");
+  auto* show = graph->add_subcommand("show", "Print a graph as Graphviz dot: a file's, or the running graphs' (--live)");
   std::string dot_out;
-  show->add_option("FILE", graph_file, "graph file")->required();
+  show->add_option("FILE", graph_file, "graph file");
   show->add_option("--arg", graph_args, "graph argument NAME=VALUE (repeatable)");
   show->add_option("-o,--output", dot_out, "write the dot text to this file");
-  bool show_overwrite = false;
+  bool show_overwrite = false, show_live = false;
   show->add_flag("--overwrite", show_overwrite, "replace the output file if it exists");
+  show->add_flag("--live", show_live, "the graphs running on the domain, as their processes tell them, by host");
+  TopicOptions live_options;
+  live_options.domain = default_domain();
+  live_options.wait_s = 5.0;
+  show->add_option("--domain", live_options.domain, "with --live: DDS domain id (default $HUBOT_DOMAIN or 0)")
+      ->check(CLI::Range(0, 232));
   show->callback([&] {
+    if (show_live) {
+      if (!graph_file.empty() || !dot_out.empty()) {
+        std::cerr << "hubot graph show: --live draws the running graphs: give no FILE and no --output\n";
+        status = 2;
+        return;
+      }
+      status = graph_show_live(live_options);
+      return;
+    }
+    if (graph_file.empty()) {
+      std::cerr << "hubot graph show: give a graph FILE, or --live for the running graphs\n";
+      status = 2;
+      return;
+    }
     auto a = parse_args(graph_args);
     status = a ? graph_show(graph_file, *a, dot_out, show_overwrite) : 2;
   });
@@ -262,6 +282,63 @@ int main(int argc, char** argv) {
                        pub_rate->count() ? std::optional<double>(rate) : std::nullopt,
                        pub_count->count() ? std::optional<int>(count) : std::nullopt, qos_name);
   });
+
+  auto* info = topic->add_subcommand("info", "A topic's type, publishers and subscribers (-v: each endpoint, its QoS, what it matches)");
+  info->add_option("TOPIC", topic_name)->required();
+  info->add_flag("-v,--verbose", verbose, "each endpoint, its QoS, and which writers each reader matches or why not");
+  add_domain(info);
+  info->callback([&] { status = topic_info(to, topic_name, verbose); });
+
+  auto* bw = topic->add_subcommand("bw", "Measure the bandwidth a topic takes");
+  bw->add_option("TOPIC", topic_name)->required();
+  int bw_window = 100;
+  bw->add_option("--window", bw_window, "samples in the statistics window")->check(CLI::PositiveNumber);
+  auto* bw_dur = bw->add_option("--duration", hz_duration, "measure for S seconds once a writer is found (found within 10 s)")->check(kSeconds);
+  add_domain(bw);
+  bw->callback([&] {
+    status = topic_bw(to, topic_name, bw_window, bw_dur->count() ? std::optional<double>(hz_duration) : std::nullopt);
+  });
+
+  // node, param: a running graph, as its processes tell it
+  TopicOptions no;
+  no.domain = default_domain();
+  no.wait_s = 5.0;
+  auto add_node_domain = [&](CLI::App* cmd) {
+    cmd->add_option("--domain", no.domain, "DDS domain id (default $HUBOT_DOMAIN or 0)")->check(CLI::Range(0, 232));
+    cmd->add_option("--wait", no.wait_s, "how long to wait for the running graphs to answer [s]")->check(kSeconds);
+  };
+  std::string node_name, param_name, param_value;
+  auto* node = app.add_subcommand("node", "The components of the running graphs (wall clock)");
+  node->require_subcommand(1);
+  bool node_verbose = false;
+  auto* node_list_cmd = node->add_subcommand("list", "List the running components, as <graph>/<component>");
+  node_list_cmd->add_flag("-v,--verbose", node_verbose, "with each one's type, process, pid and host");
+  add_node_domain(node_list_cmd);
+  node_list_cmd->callback([&] { status = node_list(no, node_verbose); });
+  auto* node_info_cmd = node->add_subcommand("info", "A running component: its host, process, ports, parameters, state and counters");
+  node_info_cmd->add_option("NAME", node_name, "component, or <graph>/<component>")->required();
+  add_node_domain(node_info_cmd);
+  node_info_cmd->callback([&] { status = node_info(no, node_name); });
+
+  auto* param = app.add_subcommand("param", "Parameters of running components");
+  param->require_subcommand(1);
+  auto* param_list_cmd = param->add_subcommand("list", "A running component's parameters, and which may change while it runs");
+  param_list_cmd->add_option("NODE", node_name, "component, or <graph>/<component>")->required();
+  add_node_domain(param_list_cmd);
+  param_list_cmd->callback([&] { status = param_list(no, node_name); });
+  auto* param_get_cmd = param->add_subcommand("get", "A running component's parameter, as now in force");
+  param_get_cmd->add_option("NODE", node_name, "component, or <graph>/<component>")->required();
+  param_get_cmd->add_option("NAME", param_name, "parameter")->required();
+  add_node_domain(param_get_cmd);
+  param_get_cmd->callback([&] { status = param_get(no, node_name, param_name); });
+  auto* param_set_cmd = param->add_subcommand("set", "Change a parameter the component declares changeable, checked as at launch");
+  param_set_cmd->add_option("NODE", node_name, "component, or <graph>/<component>")->required();
+  param_set_cmd->add_option("NAME", param_name, "parameter")->required();
+  param_set_cmd->add_option("VALUE", param_value, "the new value, as in a graph file (YAML)")->required();
+  double param_timeout = 5.0;
+  param_set_cmd->add_option("--timeout", param_timeout, "give up after S seconds without an answer")->check(kSeconds);
+  add_node_domain(param_set_cmd);
+  param_set_cmd->callback([&] { status = param_set(no, node_name, param_name, param_value, param_timeout); });
 
   // type
   auto* type = app.add_subcommand("type", "Registered message types");

@@ -2,6 +2,7 @@
 #include <unistd.h>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <condition_variable>
 #include <deque>
 #include <iostream>
@@ -71,13 +72,16 @@ QosProfile reader_qos_for(const DdsSession& s, const std::string& topic) {
   return q;
 }
 
-/// The tool's participant: through $ROS_DISCOVERY_SERVER when set, secured as --identity
-/// with --security; null (and a message) when its identity's files fail the check.
+
+}  // namespace
+
 std::unique_ptr<DdsSession> tool_session(const TopicOptions& o) {
   const auto security = tool_security(o.security.keys, o.security.identity, o.domain);
   if (!security) return nullptr;
   return std::make_unique<DdsSession>(o.domain, "hubot-cli", false, NetworkOptions::from_environment(), *security);
 }
+
+namespace {
 
 struct Subscribed {
   std::unique_ptr<DdsSession> session;
@@ -150,8 +154,6 @@ void stamp_now(YAML::Node node) {
 
 }  // namespace
 
-namespace {
-
 /// Waits until the picture discovery gives stops changing: a participant whose first
 /// announcements this one missed is heard again only at its next periodic announcement (3 s by
 /// default), and its endpoints come after it; a loaded machine takes longer still. After
@@ -172,8 +174,6 @@ void settle_discovery(DdsSession& session, double first_s, double quiet_s, doubl
     }
   }
 }
-
-}  // namespace
 
 std::vector<std::string> live_topics(const TopicOptions& o) {
   const auto tool = tool_session(o);
@@ -291,6 +291,124 @@ int topic_hz(const TopicOptions& o, const std::string& topic, int window,
     s->inbox->wait(std::min(until, next_print));
     while (s->reader->take_raw(payload, info)) {
       arrivals.push_back(std::chrono::duration<double>(Clock::now() - start).count());
+      if (arrivals.size() > static_cast<std::size_t>(window)) arrivals.pop_front();
+      ++total;
+    }
+    if (Clock::now() >= next_print) {
+      print();
+      next_print += std::chrono::seconds(1);
+    }
+  }
+  if (total == 0) {
+    std::cerr << "hubot: no sample on '" << topic << "'\n";
+    return 1;
+  }
+  return 0;
+}
+
+namespace {
+
+/// What discovery tells of an endpoint's QoS (its history is its own affair).
+std::string announced_qos(const QosProfile& q) {
+  std::string s = q.reliability == QosProfile::Reliability::kReliable ? "reliable" : "best_effort";
+  s += q.durability == QosProfile::Durability::kTransientLocal ? ", transient_local" : ", volatile";
+  if (q.deadline.count() > 0) s += ", deadline " + std::to_string(q.deadline.count() / 1000000) + " ms";
+  return s;
+}
+
+std::string participant_text(const DiscoveredEndpoint& e) {
+  char id[32];
+  std::snprintf(id, sizeof id, "%016llx", static_cast<unsigned long long>(e.participant));
+  return (e.participant_name.empty() ? std::string("(unnamed)") : "'" + e.participant_name + "'") + " " + id;
+}
+
+}  // namespace
+
+int topic_info(const TopicOptions& o, const std::string& topic, bool verbose) {
+  const auto tool = tool_session(o);
+  if (!tool) return 2;
+  settle_discovery(*tool, o.wait_s, 1.0, 4.0, false);
+  std::vector<DiscoveredEndpoint> writers, readers;
+  for (auto& e : tool->discovered())
+    if (e.topic == topic && e.participant != tool->participant_id()) (e.writer ? writers : readers).push_back(e);
+  if (writers.empty() && readers.empty()) {
+    for (const auto& world : tool->closed_worlds())
+      if (std::find(world.topics.begin(), world.topics.end(), topic) != world.topics.end()) {
+        std::cerr << "hubot: topic '" << topic << "' belongs to graph '" << world.graph
+                  << "', which runs on the simulated clock: a closed world that other processes cannot hear\n";
+        return 1;
+      }
+    std::cerr << "hubot: no publisher or subscriber of topic '" << topic << "' on domain " << o.domain << "\n";
+    return 1;
+  }
+  std::set<std::string> types;
+  for (const auto* v : {&writers, &readers})
+    for (const auto& e : *v) types.insert(e.type);
+  std::string t;
+  for (const auto& x : types) t += (t.empty() ? "" : ", ") + x;
+  std::cout << "Type: " << t << "\nPublisher count: " << writers.size() << "\nSubscription count: " << readers.size()
+            << "\n";
+  if (!verbose) return 0;
+  for (const auto& w : writers)
+    std::cout << "\nPublisher: " << w.identity << "\n  participant: " << participant_text(w) << "\n  type: " << w.type
+              << "\n  QoS: " << announced_qos(w.qos) << "\n";
+  for (const auto& r : readers) {
+    std::cout << "\nSubscriber:\n  participant: " << participant_text(r) << "\n  type: " << r.type
+              << "\n  QoS: " << announced_qos(r.qos) << "\n";
+    for (const auto& w : writers) {
+      std::optional<std::string> why;
+      if (w.type != r.type) why = "type " + w.type + " is not " + r.type;
+      else why = qos_incompatibility(w.qos, r.qos);
+      std::cout << "  " << (why ? "incompatible with " : "matched with ") << w.identity << (why ? ": " + *why : "") << "\n";
+    }
+  }
+  return 0;
+}
+
+int topic_bw(const TopicOptions& o, const std::string& topic, int window, std::optional<double> duration_s) {
+  install_stop_signals();
+  auto s = subscribe(o, topic, "", 10.0);
+  if (!s) return 1;
+  const auto start = Clock::now();
+  const auto until = duration_s ? start + seconds(*duration_s) : Clock::time_point::max();
+  struct Arrival {
+    double t;
+    std::size_t bytes;
+  };
+  std::deque<Arrival> arrivals;  // the last `window`
+  std::vector<std::uint8_t> payload;
+  SampleInfo info;
+  auto next_print = Clock::now() + std::chrono::seconds(1);
+  std::uint64_t total = 0;
+  auto text = [](double b) {
+    char buf[32];
+    if (b >= 1e6) std::snprintf(buf, sizeof buf, "%.2f MB", b / 1e6);
+    else if (b >= 1e3) std::snprintf(buf, sizeof buf, "%.2f KB", b / 1e3);
+    else std::snprintf(buf, sizeof buf, "%.0f B", b);
+    return std::string(buf);
+  };
+  auto print = [&] {
+    if (arrivals.size() < 2) {
+      std::cout << "no new samples\n" << std::flush;
+      return;
+    }
+    double sum = 0, low = 1e300, high = 0;
+    for (const auto& a : arrivals) {
+      sum += static_cast<double>(a.bytes);
+      low = std::min(low, static_cast<double>(a.bytes));
+      high = std::max(high, static_cast<double>(a.bytes));
+    }
+    // The bytes after the first arrival, over the time they took.
+    const double span = arrivals.back().t - arrivals.front().t;
+    const double rate = span > 0 ? (sum - static_cast<double>(arrivals.front().bytes)) / span : 0;
+    std::printf("%s/s from %zu messages\n\tMessage size mean: %s min: %s max: %s\n", text(rate).c_str(), arrivals.size(),
+                text(sum / static_cast<double>(arrivals.size())).c_str(), text(low).c_str(), text(high).c_str());
+    std::fflush(stdout);
+  };
+  while (!stop_signal().load() && Clock::now() < until) {
+    s->inbox->wait(std::min(until, next_print));
+    while (s->reader->take_raw(payload, info)) {
+      arrivals.push_back({std::chrono::duration<double>(Clock::now() - start).count(), payload.size()});
       if (arrivals.size() > static_cast<std::size_t>(window)) arrivals.pop_front();
       ++total;
     }

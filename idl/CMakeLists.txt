@@ -1,6 +1,6 @@
 # Message types: fastddsgen compiles idl/*.idl at build time; Hubot's own IDL parser
 # checks the same files and writes the type registry (name -> self-contained IDL text).
-set(HUBOT_IDL_FILES common robot master vision execution foxglove)
+set(HUBOT_IDL_FILES common robot master vision execution foxglove introspection)
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)
 set(msg_dir ${gen_dir}/hubot/msg)
 

@@ -18,7 +18,9 @@ add_library(hubot_runtime SHARED
   src/process.cpp
   src/host.cpp
   src/context.cpp
-  src/summary.cpp)
+  src/summary.cpp
+  src/parameters.cpp
+  src/introspection.cpp)
 add_library(hubot::runtime ALIAS hubot_runtime)
 target_include_directories(hubot_runtime PUBLIC include)
 target_link_libraries(hubot_runtime

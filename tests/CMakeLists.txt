@@ -60,6 +60,13 @@ hubot_test(friction_test SOURCES friction_test.cpp LIBS hubot_test_main hubot_ba
            DEPENDS hubot_test_fixtures hubot_component_sim_operator hubot_component_sim_raven hubot_component_raven_bridge
                    hubot_component_arbiter hubot_component_learner hubot_component_haptic_renderer)
 
+# A running graph inspected as a ROS 2 user would: nodes, parameters, topics (issue 18).
+hubot_test(introspection_test SOURCES introspection_test.cpp LIBS hubot_test_main
+           RESOURCE_LOCK two_hosts  # the rig in real time
+           DEPENDS hubot_test_fixtures hubot_component_sim_operator hubot_component_sim_raven hubot_component_raven_bridge
+                   hubot_component_arbiter hubot_component_learner hubot_component_haptic_renderer
+                   hubot_component_recorder hubot_component_motion_generator)
+
 # The live view read by Foxglove's official WebSocket client and OMG IDL decoder (npm).
 hubot_test(live_view_test SOURCES live_view_test.cpp LIBS hubot_test_main nlohmann_json::nlohmann_json FIXTURES npm_clients
            DEFINES HUBOT_FOXGLOVE_CLIENT="${HUBOT_NPM_DIR}/watch.mjs"

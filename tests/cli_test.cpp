@@ -1143,13 +1143,21 @@ TEST(CliHosts, TheVisionHostOnThisMachineThroughLoopbackFindsTheConsoleThroughTh
   const std::string common = " --host-address console=127.0.0.1 --host-address vision=127.0.0.1 --arg discovery_server=console "
                              "--arg HUBOT_DOMAIN=" + domain();
   const std::string rec = temp_path(".mcap");
-  Background console("launch " + graph + common + " --host console --only recorder --arg record=" + rec + " --duration 8");
+  Background console("launch " + graph + common + " --host console --only recorder --arg record=" + rec + " --duration 12");
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  Background v("launch " + graph + common + " --host vision --duration 6");
+  Background v("launch " + graph + common + " --host vision --duration 10");
   // A tool finds the graph through the same server (ROS_DISCOVERY_SERVER, as ROS 2 tools do).
   const auto echo = run("topic echo vision/landmarks --count 1 --timeout 5 --domain " + domain(), "env ROS_DISCOVERY_SERVER=127.0.0.1:11811");
   EXPECT_EQ(echo.status, 0) << echo.out;
   EXPECT_THAT(echo.out, HasSubstr("frame_id: raven_base"));
+  // The running graph drawn as its processes tell it: the landmarks cross from vision to the
+  // console's recorder.
+  const auto dot = run("graph show --live --domain " + domain(), "env ROS_DISCOVERY_SERVER=127.0.0.1:11811");
+  EXPECT_EQ(dot.status, 0) << dot.out;
+  EXPECT_THAT(dot.out, HasSubstr("label=\"host: console\""));
+  EXPECT_THAT(dot.out, HasSubstr("label=\"host: vision\""));
+  EXPECT_THAT(dot.out, HasSubstr("\"t:vision/landmarks\" [shape=ellipse, label=\"vision/landmarks\\nhubot::msg::Landmarks\", color=red"));
+  EXPECT_THAT(dot.out, HasSubstr("\"t:vision/landmarks\" -> \"c:sim_two_hosts/recorder\" [color=red];"));
   EXPECT_EQ(v.wait(), 0) << v.output();
   EXPECT_EQ(console.wait(), 0) << console.output();
   EXPECT_THAT(console.output(), HasSubstr("discovery server 0 listening on 127.0.0.1:11811"));

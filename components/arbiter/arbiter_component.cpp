@@ -69,6 +69,7 @@ class ArbiterComponent : public Component {
         .rate(topics::arbiter_state, [](const ParamMap&) { return PortRate{0, std::string(topics::robot_measured_cp.name), 0}; })
         .param_string("model", "", "task model file to anchor on the site landmarks (else the learner's path)")
         .param_int("window", 30, "", {1, 10000}, "points searched ahead on the path (w)")
+        .changeable("window")
         .param_double("grasp_weight", 2.0, "", {0.0, 100.0}, "weight of the grasp in the search distance")
         .teleoperation_geometry()
         .param_double("stale", 0.02, "s", {0.002, 1.0}, "robot or master state older than this: fully manual")
@@ -96,6 +97,11 @@ class ArbiterComponent : public Component {
     ctx.subscribe_slow(topics::learner_guiding_path, [this](const msg::GuidingPath& p) { on_path(p); });
     ctx.subscribe_slow(topics::vision_landmarks, [this](const msg::Landmarks& l) { on_landmarks(l); });
     ctx.subscribe(topics::arbiter_request, [this](const msg::ArbiterRequest& r) { on_request(r); });
+    ctx.on_parameter_change([this](const std::string& name, const ParamValue& v) -> std::string {
+      if (name != "window") return "not changeable";
+      arbiter_.set_search_window(static_cast<std::size_t>(std::get<std::int64_t>(v)));
+      return {};
+    });
     // Only this arbiter commands the robot: another writer of robot/servo_cp (refused by the
     // robot's side) is an alarm, and the arbiter stays fully manual while it is there.
     ctx.on_writer_alarm([this](const WriterAlarm& a) {

@@ -44,6 +44,7 @@ class HapticRenderer : public Component {
         .param_double("radius", 0.005, "m", {1e-4, 0.1}, "S_rd: free motion this close to the path")
         .param_double("k", 60.0, "", {1.0, 1000.0}, "profile coefficient of the wall")
         .param_double("max_force", 2.0, "N", {0.0, 3.3}, "the force is never larger")
+        .changeable("max_force")
         .param_double("max_force_rate", 40.0, "N/s", {1.0, 10000.0}, "how fast the force may change")
         .param_bool("ellipsoid", false, "regions shaped by the path covariance instead of spheres")
         .param_double("sigmas", 2.0, "", {0.5, 10.0}, "ellipsoid half-axes in standard deviations")
@@ -76,6 +77,11 @@ class HapticRenderer : public Component {
       render(s.header().stamp_ns());
       // The arbiter state carries the stamp of the robot state it was computed from.
       chain_.add(ctx_.now() - std::chrono::nanoseconds(s.header().stamp_ns()));
+    });
+    ctx.on_parameter_change([this](const std::string& name, const ParamValue& v) -> std::string {
+      if (name != "max_force") return "not changeable";
+      guide_.set_max_force(std::get<double>(v));  // within the spec's range: checked already
+      return {};
     });
     ctx.subscribe(topics::robot_measured_cp, [this](const msg::RobotState& s) {
       bool inside = true;

@@ -43,43 +43,53 @@ ComponentSpec& ComponentSpec::teleoperation_geometry() {
 }
 
 ComponentSpec& ComponentSpec::param_bool(std::string name, bool def, std::string what) {
-  params.push_back(ParamSpec{std::move(name), ParamType::kBool, def, "", {}, {}, {}, std::move(what), 0, {}});
+  params.push_back(ParamSpec{std::move(name), ParamType::kBool, def, "", {}, {}, {}, std::move(what), 0, {}, false});
   return *this;
 }
 
 ComponentSpec& ComponentSpec::param_int(std::string name, std::int64_t def, std::string unit,
                                         Range range, std::string what) {
   params.push_back(ParamSpec{std::move(name), ParamType::kInt, def, std::move(unit), range.min,
-                             range.max, {}, std::move(what), 0, {}});
+                             range.max, {}, std::move(what), 0, {}, false});
   return *this;
 }
 
 ComponentSpec& ComponentSpec::param_double(std::string name, double def, std::string unit,
                                            Range range, std::string what) {
   params.push_back(ParamSpec{std::move(name), ParamType::kDouble, def, std::move(unit), range.min,
-                             range.max, {}, std::move(what), 0, {}});
+                             range.max, {}, std::move(what), 0, {}, false});
   return *this;
 }
 
 ComponentSpec& ComponentSpec::param_string(std::string name, std::string def, std::string what,
                                            std::vector<std::string> choices) {
   params.push_back(ParamSpec{std::move(name), ParamType::kString, std::move(def), "", {}, {},
-                             std::move(choices), std::move(what), 0, {}});
+                             std::move(choices), std::move(what), 0, {}, false});
   return *this;
 }
 
 ComponentSpec& ComponentSpec::param_doubles(std::string name, std::vector<double> def,
                                             std::string unit, Range range, std::string what, std::size_t size) {
   params.push_back(ParamSpec{std::move(name), ParamType::kDoubleList, std::move(def),
-                             std::move(unit), range.min, range.max, {}, std::move(what), size, {}});
+                             std::move(unit), range.min, range.max, {}, std::move(what), size, {}, false});
   return *this;
 }
 
 ComponentSpec& ComponentSpec::param_strings(std::string name, std::vector<std::string> def,
                                             std::string what) {
   params.push_back(ParamSpec{std::move(name), ParamType::kStringList, std::move(def), "", {}, {},
-                             {}, std::move(what), 0, {}});
+                             {}, std::move(what), 0, {}, false});
   return *this;
+}
+
+ComponentSpec& ComponentSpec::changeable(std::string_view name) {
+  for (auto& p : params)
+    if (p.name == name && p.section.empty()) {
+      p.changeable = true;
+      return *this;
+    }
+  throw std::logic_error("component type '" + type + "' declares parameter '" + std::string(name) +
+                         "' changeable, but declares no such parameter of its own");
 }
 
 const PortSpec* ComponentSpec::find_port(std::string_view topic) const {

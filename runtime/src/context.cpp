@@ -96,7 +96,10 @@ std::shared_ptr<detail::Writer> Context::make_writer(std::string_view port_topic
   if (p.qos.single_writer) proc.guard(p.topic, host_);  // then the writer's creation updates it
   auto w = proc.session->create_writer(p.topic, p.spec.type, p.qos, writer_identity(proc.graph_name(), host_.name()));
   auto counting = std::make_shared<ComponentHost::CountingWriter>(std::move(w), p.topic);
-  host_.writers.push_back(counting);
+  {
+    std::lock_guard<std::mutex> lock(host_.counters_mutex);
+    host_.writers.push_back(counting);
+  }
   return counting;
 }
 
@@ -201,7 +204,9 @@ std::vector<TopicInfo> Context::topics() const {
   std::vector<TopicInfo> out = proc.options.topics;
   if (proc.options.clock == ClockKind::kWall) {
     for (const auto& e : proc.session->discovered()) {
-      if (!e.writer) continue;
+      // The runtime's own topics (hubot/nodes, parameter requests) are the graphs' business,
+      // not a recording's or a viewer's.
+      if (!e.writer || e.topic.rfind("hubot/", 0) == 0) continue;
       const bool known = std::any_of(out.begin(), out.end(), [&](const TopicInfo& t) { return t.topic == e.topic; });
       if (!known) out.push_back({e.topic, e.type, e.qos, {}});
     }
@@ -216,6 +221,10 @@ const std::vector<std::pair<std::string, ParamValue>>& Context::graph_parameters
 }
 
 std::shared_ptr<const RawSubscription> Context::subscribe_raw(const TopicInfo& topic, RawDelivery callback) {
+  {
+    std::lock_guard<std::mutex> lock(host_.counters_mutex);
+    host_.raw_ports.emplace_back(topic, false);
+  }
   RawSubscriptionSource* s = host_.adopt(std::make_unique<RawSubscriptionSource>(topic, std::move(callback), host_.proc()));
   Strand* strand = &host_.strand();
   s->reader = host_.proc().session->create_reader(topic.topic, topic.type, topic.qos,
@@ -226,6 +235,10 @@ std::shared_ptr<const RawSubscription> Context::subscribe_raw(const TopicInfo& t
 
 std::shared_ptr<RawPublisher> Context::publisher_raw(const TopicInfo& topic) {
   auto& proc = host_.proc();
+  {
+    std::lock_guard<std::mutex> lock(host_.counters_mutex);
+    host_.raw_ports.emplace_back(topic, true);
+  }
   return std::make_shared<RawWriter>(
       proc.session->create_writer(topic.topic, topic.type, topic.qos, writer_identity(proc.graph_name(), host_.name())));
 }

@@ -253,6 +253,7 @@ struct DdsSession::Impl : public fdds::DomainParticipantListener {
   }
 
   std::map<std::uint64_t, ClosedWorld> closed_worlds;  // by participant, under discovery_mutex
+  std::map<std::uint64_t, std::string> participant_names;  // by participant, under discovery_mutex
 
   void on_participant_discovery(fdds::DomainParticipant*, frtps::ParticipantDiscoveryInfo&& info) override {
     const std::uint64_t id = hash_prefix(info.info.m_guid.guidPrefix);
@@ -261,6 +262,10 @@ struct DdsSession::Impl : public fdds::DomainParticipantListener {
     const bool gone = info.status == frtps::ParticipantDiscoveryInfo::REMOVED_PARTICIPANT ||
                       info.status == frtps::ParticipantDiscoveryInfo::DROPPED_PARTICIPANT;
     std::lock_guard<std::mutex> lock(discovery_mutex);
+    if (gone)
+      participant_names.erase(id);
+    else
+      participant_names[id] = info.info.m_participantName.to_string();
     if (gone || text.rfind(kClosedWorld, 0) != 0) {
       closed_worlds.erase(id);
       return;
@@ -285,22 +290,23 @@ struct DdsSession::Impl : public fdds::DomainParticipantListener {
                   announced_identity(info.info.m_qos.m_userData.data_vec(), info.info.guid()), false, alive);
     update(alive, hash_guid(info.info.guid()), info.info.topicName().to_string(),
            info.info.typeName().to_string(), true, profile_from(info.info.m_qos),
-           hash_prefix(info.info.guid().guidPrefix));
+           hash_prefix(info.info.guid().guidPrefix),
+           announced_identity(info.info.m_qos.m_userData.data_vec(), info.info.guid()));
   }
   void on_subscriber_discovery(fdds::DomainParticipant*, frtps::ReaderDiscoveryInfo&& info) override {
     update(info.status == frtps::ReaderDiscoveryInfo::DISCOVERED_READER ||
                info.status == frtps::ReaderDiscoveryInfo::CHANGED_QOS_READER,
            hash_guid(info.info.guid()), info.info.topicName().to_string(),
            info.info.typeName().to_string(), false, profile_from(info.info.m_qos),
-           hash_prefix(info.info.guid().guidPrefix));
+           hash_prefix(info.info.guid().guidPrefix), {});
   }
   void update(bool alive, std::uint64_t id, std::string topic, std::string type, bool writer,
-              QosProfile qos, std::uint64_t participant_id) {
+              QosProfile qos, std::uint64_t participant_id, std::string identity) {
     {
       std::lock_guard<std::mutex> lock(discovery_mutex);
       if (alive)
         endpoints[id] = DiscoveredEndpoint{std::move(topic), std::move(type), writer, qos,
-                                           participant_id};
+                                           participant_id, {}, std::move(identity)};
       else
         endpoints.erase(id);
     }
@@ -718,7 +724,11 @@ std::vector<DiscoveredEndpoint> DdsSession::discovered() const {
   if (impl_->bus) return impl_->bus->endpoints();
   std::lock_guard<std::mutex> lock(impl_->discovery_mutex);
   std::vector<DiscoveredEndpoint> out;
-  for (const auto& [id, e] : impl_->endpoints) out.push_back(e);
+  for (const auto& [id, e] : impl_->endpoints) {
+    out.push_back(e);
+    if (auto n = impl_->participant_names.find(e.participant); n != impl_->participant_names.end())
+      out.back().participant_name = n->second;
+  }
   return out;
 }
 

@@ -19,6 +19,7 @@
 #include "hubot/runtime/catalog.hpp"
 #include "hubot/runtime/dds.hpp"
 #include "hubot/runtime/process.hpp"
+#include "introspection.hpp"
 #include "strand.hpp"
 #include "timers.hpp"
 #include "writer_guard.hpp"
@@ -124,6 +125,9 @@ struct Process::Impl {
     failure_list.push_back(what);
   }
   void wall_timer_loop();
+  // Wall clock, unsecured: what the process tells about itself (introspection.hpp). Last, so
+  // that it goes first; Process::stop ends it once no strand runs.
+  std::unique_ptr<Introspection> introspection;
 };
 
 /// A file descriptor the own thread polls; its callback runs when it is readable.
@@ -165,6 +169,30 @@ struct AlarmSource : Source {
   ComponentHost* host = nullptr;
 };
 
+/// Hands parameter changes (`hubot param set`) to a component's on_parameter_change, on its
+/// strand; each change's outcome goes to its `done`.
+struct ParamChangeSource : Source {
+  ParamChangeSource() : Source("parameter change") {}
+  struct Change {
+    std::string name;
+    ParamValue value;
+    std::function<void(const ParameterChange&)> done;
+  };
+  void process() override;
+  void post(Change c) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      changes.push_back(std::move(c));
+    }
+    strand->notify(this);
+  }
+  std::mutex mutex;
+  std::vector<Change> changes;
+  std::function<std::string(const std::string&, const ParamValue&)> callback;
+  Strand* strand = nullptr;
+  ComponentHost* host = nullptr;
+};
+
 class ComponentHost final : public CallbackRunner {
  public:
   ComponentHost(Process::Impl& proc, const ResolvedComponent& rc)
@@ -174,6 +202,9 @@ class ComponentHost final : public CallbackRunner {
         ports_(rc.ports),
         priority_(rc.plugin->spec.priority),
         params_(rc.params),
+        spec_(&rc.plugin->spec),
+        graph_host_(rc.entry->host),
+        current_params_(rc.params),
         logger_(make_logger(name_)),
         strand_(rc.own_thread && proc.options.clock == ClockKind::kWall),
         context_(*this) {}
@@ -223,6 +254,23 @@ class ComponentHost final : public CallbackRunner {
   void slow_thread_loop();
   Component* component() { return component_.get(); }
   const std::map<std::string, ParamValue, std::less<>>& params() const { return params_; }
+  const ComponentSpec& spec() const { return *spec_; }
+  const std::vector<ResolvedPort>& ports() const { return ports_; }
+  /// The graph's host it is placed on.
+  const std::string& graph_host() const { return graph_host_; }
+  /// Topics beyond its ports that it reads or writes serialized (the recorder, the player, the
+  /// live view), as it subscribes or publishes them; under counters_mutex.
+  std::vector<std::pair<TopicInfo, bool /*output*/>> raw_ports;
+  /// The parameters now in force: those launched with, and the changes the component took.
+  ParamMap current_params() const {
+    std::lock_guard<std::mutex> lock(params_mutex_);
+    return current_params_;
+  }
+  void took_param(const std::string& name, const ParamValue& v) {
+    std::lock_guard<std::mutex> lock(params_mutex_);
+    current_params_[name] = v;
+  }
+  ParamChangeSource* param_changes = nullptr;  // when the component takes parameter changes
 
   struct CountingWriter : detail::Writer {
     explicit CountingWriter(std::shared_ptr<DdsWriter> w, std::string t)
@@ -247,7 +295,7 @@ class ComponentHost final : public CallbackRunner {
   TimerQueue<TimerSource> own_timers;  // own thread only
   std::vector<std::pair<std::string, std::shared_ptr<std::atomic<std::uint64_t>>>> counters;
   std::vector<std::pair<std::string, std::unique_ptr<Histogram>>> histograms;
-  mutable std::mutex counters_mutex;  // counters and histograms may be created while the summary is read
+  mutable std::mutex counters_mutex;  // sources, writers, counters and histograms may be created while they are read
 
   /// Runs a callback of one of this component's sources: counts, errors, failure policy.
   void run(Source& source, CallbackRef callback) override;
@@ -265,6 +313,7 @@ class ComponentHost final : public CallbackRunner {
     if constexpr (requires { s->host; }) s->host = this;
     if constexpr (requires { s->strand; }) s->strand = &strand;
     strand.add(s);
+    std::lock_guard<std::mutex> lock(counters_mutex);  // a recorder subscribes while the process tells its counts
     sources.push_back(std::move(source));
     return s;
   }
@@ -278,6 +327,10 @@ class ComponentHost final : public CallbackRunner {
   std::vector<ResolvedPort> ports_;
   ThreadPriority priority_;
   std::map<std::string, ParamValue, std::less<>> params_;
+  const ComponentSpec* spec_;
+  std::string graph_host_;
+  mutable std::mutex params_mutex_;
+  ParamMap current_params_;
   std::shared_ptr<spdlog::logger> logger_;
   Strand strand_;
   std::unique_ptr<Strand> slow_strand_;

@@ -291,9 +291,9 @@ int Bus::matched_writers(const ReaderState& r) const {
 std::vector<DiscoveredEndpoint> Bus::endpoints() const {
   std::lock_guard<std::mutex> lock(mutex_);
   std::vector<DiscoveredEndpoint> out;
-  for (const WriterState* w : writers_) out.push_back({w->topic, w->type, true, w->qos, participant_});
+  for (const WriterState* w : writers_) out.push_back({w->topic, w->type, true, w->qos, participant_, {}, w->identity});
   for (const auto& weak : readers_)
-    if (auto r = weak.lock()) out.push_back({r->topic, r->type, false, r->qos, participant_});
+    if (auto r = weak.lock()) out.push_back({r->topic, r->type, false, r->qos, participant_, {}, {}});
   return out;
 }
 
@@ -311,7 +311,7 @@ std::optional<DiscoveredEndpoint> Bus::wait_for_writer(const std::string& topic,
   changed_.wait_for(lock, timeout, [&] {
     for (const WriterState* w : writers_)
       if (w->topic == topic) {
-        found = DiscoveredEndpoint{w->topic, w->type, true, w->qos, participant_};
+        found = DiscoveredEndpoint{w->topic, w->type, true, w->qos, participant_, {}, w->identity};
         return true;
       }
     return false;

@@ -99,6 +99,8 @@ void Process::start() {
     h->strand().enable([hp] { hp->own_thread_loop(); });
     if (Strand* slow = h->slow_strand_if_any()) slow->enable([hp] { hp->slow_thread_loop(); });
   }
+  // A secured graph's permissions name only its own topics (docs/introspection.md).
+  if (!sim && !impl_->options.security.enabled()) impl_->introspection = std::make_unique<Introspection>(*this, *impl_);
 }
 
 void Process::advance(nanoseconds dt) {
@@ -162,6 +164,7 @@ void Process::stop() {
     h->strand().disable();
     if (Strand* slow = h->slow_strand_if_any()) slow->disable();
   }
+  impl_->introspection.reset();  // no strand runs now: none of its replies is pending
   for (auto& h : impl_->hosts) {
     if (!impl_->started) break;
     try {

@@ -1,4 +1,5 @@
 // The component test harness.
+#include <optional>
 #include "hubot/testing/harness.hpp"
 
 #include <fcntl.h>
@@ -218,5 +219,15 @@ void Harness::advance(std::chrono::nanoseconds dt) {
     process_->run(dt);
 }
 std::chrono::nanoseconds Harness::now() const { return process_->now(); }
+
+ParameterChange Harness::set_parameter(const std::string& name, const std::string& yaml_value,
+                                       const std::string& component) {
+  if (!process_->simulated()) throw std::logic_error("Harness::set_parameter needs the simulated clock");
+  advance(std::chrono::nanoseconds(0));  // started: the component's strand takes work
+  std::optional<ParameterChange> out;
+  process_->change_parameter(component, name, yaml_value, [&out](const ParameterChange& c) { out = c; });
+  if (!out) throw std::logic_error("Harness::set_parameter: the component's strand did not run the change");
+  return *out;
+}
 
 }  // namespace hubot::testing

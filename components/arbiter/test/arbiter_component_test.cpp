@@ -126,6 +126,31 @@ TEST(ArbiterComponent, CollaborationFollowsTheLabelsAndTakeoverIsImmediate) {
   EXPECT_EQ(b.commands.last().kind(), msg::COMMAND_INCREMENT);
 }
 
+// `hubot param set arbiter window`: the search reaches as far as the new window from the
+// next cycle on; a window outside its range, or the graph's teleoperation geometry, is refused.
+TEST(ArbiterComponent, ItsSearchWindowChangesWhileRunning) {
+  Bench b;
+  ASSERT_TRUE(b.guided());
+  const auto narrow = b.h.set_parameter("window", "5", "arbiter");
+  ASSERT_TRUE(narrow.accepted) << narrow.reason;
+  for (auto& arm : b.r.arms()) arm.tip().position().x(0.01);  // at point 20
+  b.tick();
+  EXPECT_EQ(b.states.last().arms()[0].path_index(), 5u) << "5 points ahead at most";
+  ASSERT_TRUE(b.h.set_parameter("window", "100", "arbiter").accepted);
+  b.tick();
+  EXPECT_EQ(b.states.last().arms()[0].path_index(), 20u);
+  EXPECT_EQ(std::get<std::int64_t>(b.h.process().parameters("arbiter").at("window")), 100);
+  const auto zero = b.h.set_parameter("window", "0", "arbiter");
+  EXPECT_FALSE(zero.accepted);
+  EXPECT_THAT(zero.reason, ::testing::HasSubstr("outside the allowed range [1, 10000]"));
+  const auto text = b.h.set_parameter("window", "wide", "arbiter");
+  EXPECT_FALSE(text.accepted);
+  const auto scale = b.h.set_parameter("scale", "0.5", "arbiter");
+  EXPECT_FALSE(scale.accepted);
+  EXPECT_THAT(scale.reason, ::testing::HasSubstr("the graph's own (its 'teleoperation:' section)"));
+  EXPECT_EQ(b.h.set_parameter("window", "7", "nobody").reason, "no component 'nobody' in this process");
+}
+
 /// Both sites as vision publishes them, stamped at capture (`stamp`).
 msg::Landmarks sites(float confidence, std::chrono::nanoseconds stamp) {
   msg::Landmarks l;

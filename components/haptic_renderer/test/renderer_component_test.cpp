@@ -116,6 +116,36 @@ TEST(HapticRenderer, StaleOrInvalidInputsGiveZeroForce) {
   EXPECT_LT(n.force(0).norm(), 2.0);
 }
 
+// `hubot param set renderer max_force`: while guiding, a lower bound holds from the next
+// force on; a value outside the spec's range, or a parameter set at launch only, is refused.
+TEST(HapticRenderer, ItsMaximumForceChangesWhileRunningWithinItsRange) {
+  Bench b;
+  b.a.arms()[0].target().y(0.1);  // far off the path: saturated at 2 N
+  for (int i = 0; i < 200; ++i) b.tick();
+  ASSERT_NEAR(b.force(0).norm(), 2.0, 1e-9);
+  const auto lowered = b.h.set_parameter("max_force", "0.5", "renderer");
+  EXPECT_TRUE(lowered.accepted) << lowered.reason;
+  EXPECT_EQ(lowered.value, "0.5");
+  b.tick();
+  EXPECT_NEAR(b.force(0).norm(), 0.5, 1e-9);
+  EXPECT_EQ(std::get<double>(b.h.process().parameters("renderer").at("max_force")), 0.5);
+  const auto high = b.h.set_parameter("max_force", "5", "renderer");
+  EXPECT_FALSE(high.accepted);
+  EXPECT_THAT(high.reason, ::testing::HasSubstr("outside the allowed range [0, 3.3] N"));
+  EXPECT_EQ(high.value, "0.5") << "the value in force stays";
+  const auto nan = b.h.set_parameter("max_force", ".nan", "renderer");
+  EXPECT_FALSE(nan.accepted);
+  const auto k = b.h.set_parameter("k", "10", "renderer");
+  EXPECT_FALSE(k.accepted);
+  EXPECT_THAT(k.reason, ::testing::HasSubstr("set at launch only (changeable while running: max_force)"));
+  const auto none = b.h.set_parameter("max_forse", "1", "renderer");
+  EXPECT_THAT(none.reason, ::testing::HasSubstr("has no parameter 'max_forse'"));
+  for (int i = 0; i < 100; ++i) {
+    b.tick();
+    ASSERT_LE(b.force(0).norm(), 0.5 + 1e-12);
+  }
+}
+
 TEST(HapticRenderer, ForcesStayFiniteAndBoundedUnderRandomInput) {
   Bench b;
   std::mt19937 rng(11);

@@ -28,5 +28,9 @@ inline constexpr Topic<foxglove::SceneUpdate> scene_entities{"scene/entities"};
 inline constexpr Topic<foxglove::SceneUpdate> scene_path{"scene/path"};
 inline constexpr Topic<foxglove::CompressedImage> scene_camera{"scene/camera"};
 inline constexpr Topic<foxglove::CompressedImage> scene_overlay{"scene/overlay"};
+// A running graph's own state, kept by the runtime (idl/introspection.idl, docs/introspection.md).
+inline constexpr Topic<msg::ProcessState> graph_nodes{"hubot/nodes"};
+inline constexpr Topic<msg::ParameterRequest> parameter_requests{"hubot/parameter_requests"};
+inline constexpr Topic<msg::ParameterReply> parameter_replies{"hubot/parameter_replies"};
 
 }  // namespace hubot::topics

@@ -103,6 +103,7 @@ Eigen::Vector3d ForceRamp::next(const Eigen::Vector3d& wanted_in, double dt) {
   const double c = change.norm();
   last_ += c > most ? change * (most / c) : change;
   if (!last_.allFinite()) last_.setZero();
+  if (const double l = last_.norm(); l > max_) last_ *= max_ / l;  // the bound was just lowered
   return last_;
 }
 

@@ -146,6 +146,18 @@ TEST(Arbiter, TakeoverFromEachModeWithinOneCycle) {
   EXPECT_EQ(a.arbiter.reason(), "takeover pedal");
 }
 
+// `hubot param set arbiter window`: the search reaches further from the next cycle on.
+TEST(Arbiter, AWiderSearchWindowReachesFurtherFromTheNextCycle) {
+  Rig narrow, wide;
+  for (Rig* r : {&narrow, &wide})
+    for (auto& p : r->robot) p.position.x() = 0.06;
+  wide.arbiter.set_search_window(100);
+  narrow.cycle(false, true);
+  wide.cycle(false, true);
+  EXPECT_EQ(narrow.arbiter.index(0), 30u) << "30 points ahead at most";
+  EXPECT_EQ(wide.arbiter.index(0), 60u) << "the robot's point, in one step";
+}
+
 TEST(Arbiter, StaleInputHoldsTheRobotFullyManual) {
   Rig r;
   for (auto& p : r.robot) p.position.x() = 0.06;

@@ -62,6 +62,20 @@ TEST(HapticGuide, NoKickWhenGuidanceStartsAndNeverAboveTheMaximum) {
   EXPECT_NEAR(g.cycle(true, in, 0.001)[0].norm(), 1.96, 1e-9) << "a NaN input ramps down, never jumps";
 }
 
+// `hubot param set haptic_renderer max_force` while guiding: the new bound holds from the
+// next cycle, even for a force that was ramping down from above it; a higher one is ramped to.
+TEST(HapticGuide, ALoweredMaximumHoldsFromTheNextCycle) {
+  HapticGuide g = guide(40.0);
+  std::array<HapticGuide::ArmInput, 2> in;
+  in[0].target = Eigen::Vector3d(0.1, 0, 0);  // far: saturated
+  for (int i = 0; i < 100; ++i) g.cycle(true, in, 0.001);
+  ASSERT_NEAR(g.forces()[0].norm(), 2.0, 1e-9);
+  g.set_max_force(0.5);
+  EXPECT_NEAR(g.cycle(true, in, 0.001)[0].norm(), 0.5, 1e-9);
+  g.set_max_force(1.0);
+  EXPECT_NEAR(g.cycle(true, in, 0.001)[0].norm(), 0.54, 1e-9) << "raised: ramped up, no kick";
+}
+
 TEST(HapticGuide, TheCycleAllocatesNothing) {
   HapticGuide g = guide(40.0);
   std::array<HapticGuide::ArmInput, 2> in;

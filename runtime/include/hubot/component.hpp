@@ -74,6 +74,9 @@ struct ParamSpec {
   /// Set once for the whole graph, under this graph-level section (e.g. "teleoperation"),
   /// never by a component entry; empty: the component entry's own parameter.
   std::string section;
+  /// `hubot param set` may change it while the graph runs (ComponentSpec::changeable); the
+  /// component takes the new value in Context::on_parameter_change.
+  bool changeable = false;
 };
 
 /// The graph-level section of the rig's teleoperation geometry, and what it holds.
@@ -152,6 +155,10 @@ struct ComponentSpec {
   /// gold and green arms by default). Declared here once for every such component, and set
   /// once per graph under `teleoperation:`, so the rig cannot disagree with itself.
   ComponentSpec& teleoperation_geometry();
+  /// The declared parameter `name` may be changed while the graph runs (`hubot param set`),
+  /// checked as the graph file's value is; the component takes it in
+  /// Context::on_parameter_change, which it must set.
+  ComponentSpec& changeable(std::string_view name);
   ComponentSpec& reads_chosen_topics(std::function<bool(const ParamMap&, const std::string& topic)> f) {
     reads_topics = std::move(f);
     return *this;
@@ -425,6 +432,12 @@ class Context {
   /// component reads or writes change: a second writer appears (an alarm) or goes.
   void on_writer_alarm(std::function<void(const WriterAlarm&)> callback);
 
+  /// Calls `callback(name, value)` on the strand when `hubot param set` changes a parameter
+  /// the spec declares changeable; the value is already checked against its type and range.
+  /// It returns an empty string to take the value, or the reason it refuses it. Keep it short:
+  /// it runs between the component's other callbacks. Set in the constructor or on_start.
+  /// (param() keeps giving the value the graph was launched with.)
+  void on_parameter_change(std::function<std::string(const std::string& name, const ParamValue& value)> callback);
   /// A callback on this component's strand that anything may set off (see Trigger).
   Trigger trigger(std::function<void()> callback, std::string name = "trigger");
 

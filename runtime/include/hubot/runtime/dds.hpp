@@ -24,6 +24,8 @@ struct DiscoveredEndpoint {
   bool writer = false;
   QosProfile qos;
   std::uint64_t participant = 0;
+  std::string participant_name;  ///< as its participant announces it (a Hubot process: its process name); may be empty
+  std::string identity;          ///< a writer's announced identity (WriterIdentity); empty for readers
 };
 
 /// A writer of a topic and who it says it is: the identity a Hubot writer announces in its

@@ -38,6 +38,8 @@ struct ProcessOptions {
   /// The graph's parameters, every component's, "<component>.<parameter>" to its value as
   /// the graph resolved it (graph_parameters()), for components that show them (the live view).
   std::vector<std::pair<std::string, ParamValue>> parameters{};
+  /// How many processes the whole graph has, on every host, for the tools that inspect it (0: not known).
+  int graph_processes = 0;
 };
 
 /// Every component's parameters of a checked graph, "<component>.<parameter>" to its value.
@@ -64,6 +66,13 @@ struct ComponentHistogram {
   std::string name;
   std::uint64_t count = 0;
   double p50_us = 0, p99_us = 0, max_us = 0;
+};
+
+/// The outcome of a request to change a parameter while the graph runs (`hubot param set`).
+struct ParameterChange {
+  bool accepted = false;
+  std::string reason;  ///< why not, when refused
+  std::string value;   ///< the value in force afterwards (format_param)
 };
 
 class Process {
@@ -106,6 +115,16 @@ class Process {
   std::vector<ComponentCount> counters() const;
   /// Every component's histograms, in creation order.
   std::vector<ComponentHistogram> histograms() const;
+  /// Changes parameter `name` of `component` to `yaml_value`: refused at once (with the
+  /// reason) if there is no such component or parameter, if it is not declared changeable, or
+  /// if the value is not one the graph file could give it; otherwise handed to the component
+  /// on its strand, which takes it or says why not. `done` is called once with the outcome:
+  /// here when refused at once, else on the component's strand (under the simulated clock,
+  /// before this returns when the component is idle).
+  void change_parameter(const std::string& component, const std::string& name, const std::string& yaml_value,
+                        std::function<void(const ParameterChange&)> done);
+  /// A component's parameters now in force (empty if there is no such component).
+  ParamMap parameters(const std::string& component) const;
 
   struct Impl;
 

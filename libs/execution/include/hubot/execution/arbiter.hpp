@@ -93,6 +93,11 @@ class Arbiter {
   /// Something outside the states is wrong (a second writer of the robot's commands): fully
   /// manual with `why` as the reason while it is set; empty clears it.
   void alarm(std::string why) { alarm_ = std::move(why); }
+  /// Points searched ahead on the path (w) from the next cycle on.
+  void set_search_window(std::size_t window) {
+    o_.search.window = window;
+    for (auto& t : trackers_) t.set_window(window);
+  }
 
   /// One cycle at `now_s`.
   ArbiterCommand cycle(double now_s) noexcept;

@@ -39,6 +39,8 @@ class PathTracker {
   std::size_t index() const { return index_; }
   /// Sets the index (start of a surgeme when stepping back, a new path).
   void reset(std::size_t index = 0) { index_ = index; }
+  /// Points searched ahead from now on (w).
+  void set_window(std::size_t window) { o_.window = window; }
 
  private:
   SearchOptions o_;
@@ -103,6 +105,8 @@ class ForceRamp {
   Eigen::Vector3d next(const Eigen::Vector3d& wanted, double dt);
   void reset() { last_.setZero(); }
   const Eigen::Vector3d& last() const { return last_; }
+  /// A new bound: from the next step on no force is larger, even one ramping down from above.
+  void set_max(double max_force_n) { max_ = max_force_n; }
 
  private:
   double max_, rate_;
@@ -135,6 +139,11 @@ class HapticGuide {
   /// `guide`: in HAPTIC_GUIDANCE with every input fresh and valid. Returns the forces [N].
   const std::array<Eigen::Vector3d, 2>& cycle(bool guide, const std::array<ArmInput, 2>& in, double dt);
   const std::array<Eigen::Vector3d, 2>& forces() const { return out_; }
+  /// The bound on each force from the next cycle on [N]; a lower bound takes effect at once.
+  void set_max_force(double n) {
+    o_.law.max_force_n = n;
+    for (auto& r : ramps_) r.set_max(n);
+  }
 
  private:
   Options o_;

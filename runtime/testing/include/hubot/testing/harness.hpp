@@ -202,6 +202,10 @@ class Harness {
   void advance(std::chrono::nanoseconds dt);
   std::chrono::nanoseconds now() const;
   Process& process() { return *process_; }
+  /// `hubot param set` on a component of the graph: starts the components if needed and
+  /// returns the outcome, once the component has taken the value or refused it.
+  ParameterChange set_parameter(const std::string& name, const std::string& yaml_value,
+                                const std::string& component = "under_test");
   /// Exceptions thrown by component callbacks, by name.
   std::vector<std::string> failures() const { return process_->failures(); }
   const CheckedGraph& graph() const { return graph_; }
