@@ -12,8 +12,10 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 #include "commands.hpp"
+#include "inbox.hpp"
 #include "hubot/runtime/process.hpp"
 #include "hubot/topics.hpp"
 
@@ -22,24 +24,6 @@ namespace hubot::cli {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-struct Wake {
-  std::mutex mutex;
-  std::condition_variable cv;
-  bool ready = false;
-  void notify() {
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      ready = true;
-    }
-    cv.notify_all();
-  }
-  void wait(Clock::time_point until) {
-    std::unique_lock<std::mutex> lock(mutex);
-    cv.wait_until(lock, std::min(until, Clock::now() + std::chrono::milliseconds(100)), [&] { return ready; });
-    ready = false;
-  }
-};
 
 QosProfile latched_reader() {
   QosProfile q = builtin_qos_profiles().at("latched");
@@ -50,7 +34,7 @@ QosProfile latched_reader() {
 /// What the running graphs on the domain tell: each process's latest state, by graph and process.
 struct RunningGraphs {
   std::unique_ptr<DdsSession> session;
-  std::map<std::pair<std::string, std::string>, msg::ProcessState> processes;
+  std::map<std::tuple<std::string, std::string, std::string>, msg::ProcessState> processes;  // by graph, host, process
   std::vector<ClosedWorld> closed;
 
   struct Found {
@@ -78,7 +62,7 @@ std::optional<RunningGraphs> listen(const TopicOptions& o) {
   RunningGraphs g;
   g.session = tool_session(o);
   if (!g.session) return std::nullopt;
-  auto wake = std::make_shared<Wake>();
+  auto wake = std::make_shared<Inbox>();
   auto reader = g.session->create_reader(std::string(topics::graph_nodes.name),
                                          std::string(type_name_of<msg::ProcessState>), latched_reader(),
                                          [wake] { wake->notify(); });
@@ -91,7 +75,7 @@ std::optional<RunningGraphs> listen(const TopicOptions& o) {
   while (Clock::now() < until) {
     wake->wait(until);
     while (reader->take(&s, info)) {
-      auto key = std::make_pair(s.graph(), s.process());
+      auto key = std::make_tuple(s.graph(), s.host(), s.process());
       if (!g.processes.count(key)) last_new = Clock::now();
       g.processes[key] = s;
     }
@@ -104,7 +88,7 @@ std::optional<RunningGraphs> listen(const TopicOptions& o) {
     // only once every graph seen has told of all its processes.
     std::map<std::string, std::pair<std::size_t, std::size_t>> told;  // graph: processes heard, of how many
     for (const auto& [key, p] : g.processes) {
-      auto& t = told[key.first];
+      auto& t = told[std::get<0>(key)];
       ++t.first;
       t.second = std::max<std::size_t>(t.second, p.processes());
     }
@@ -240,7 +224,7 @@ int param_set(const TopicOptions& o, const std::string& node, const std::string&
   const auto f = find_node(o, *g, node);
   if (!f) return 1;
   DdsSession& dds = *g->session;
-  auto wake = std::make_shared<Wake>();
+  auto wake = std::make_shared<Inbox>();
   const QosProfile q = builtin_qos_profiles().at("default");
   auto replies = dds.create_reader(std::string(topics::parameter_replies.name),
                                    std::string(type_name_of<msg::ParameterReply>), q, [wake] { wake->notify(); });

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <condition_variable>
 #include <deque>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <mutex>
@@ -12,6 +13,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "inbox.hpp"
 #include "hubot/cdr.hpp"
 #include "hubot/runtime/dds.hpp"
 #include "hubot/runtime/process.hpp"
@@ -27,27 +29,6 @@ std::chrono::nanoseconds seconds(double s) {
   return std::chrono::nanoseconds(static_cast<std::int64_t>(s * 1e9));
 }
 
-/// A reader whose samples are handed to the main thread.
-struct Inbox {
-  std::mutex mutex;
-  std::condition_variable cv;
-  bool ready = false;
-  void notify() {
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      ready = true;
-    }
-    cv.notify_one();
-  }
-  /// Waits until data may be there or `until`; false on timeout.
-  bool wait(Clock::time_point until) {
-    std::unique_lock<std::mutex> lock(mutex);
-    const bool ok = cv.wait_until(lock, std::min(until, Clock::now() + std::chrono::milliseconds(100)),
-                                  [&] { return ready; });
-    ready = false;
-    return ok;
-  }
-};
 
 /// Reader QoS that matches every discovered writer of the topic and gets latched samples;
 /// with no writer known yet, the weakest request, which every writer serves.
@@ -255,6 +236,36 @@ int topic_echo(const TopicOptions& o, const std::string& topic, const std::strin
   return 0;
 }
 
+namespace {
+
+/// Takes each sample of `s` as it comes, until `until` or a signal, handing it to `sample`;
+/// calls `print` once a second. 1 (and says so) if no sample came.
+int measure(Subscribed& s, const std::string& topic, Clock::time_point until,
+            const std::function<void(const std::vector<std::uint8_t>&)>& sample, const std::function<void()>& print) {
+  std::vector<std::uint8_t> payload;
+  SampleInfo info;
+  auto next_print = Clock::now() + std::chrono::seconds(1);
+  std::uint64_t total = 0;
+  while (!stop_signal().load() && Clock::now() < until) {
+    s.inbox->wait(std::min(until, next_print));
+    while (s.reader->take_raw(payload, info)) {
+      sample(payload);
+      ++total;
+    }
+    if (Clock::now() >= next_print) {
+      print();
+      next_print += std::chrono::seconds(1);
+    }
+  }
+  if (total == 0) {
+    std::cerr << "hubot: no sample on '" << topic << "'\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
 int topic_hz(const TopicOptions& o, const std::string& topic, int window,
              std::optional<double> duration_s) {
   install_stop_signals();
@@ -265,10 +276,6 @@ int topic_hz(const TopicOptions& o, const std::string& topic, int window,
   const auto start = Clock::now();
   const auto until = duration_s ? start + seconds(*duration_s) : Clock::time_point::max();
   std::deque<double> arrivals;  // seconds since start, last `window`
-  std::vector<std::uint8_t> payload;
-  SampleInfo info;
-  auto next_print = Clock::now() + std::chrono::seconds(1);
-  std::uint64_t total = 0;
   auto print = [&] {
     if (arrivals.size() < 2) {
       std::cout << "no new samples\n" << std::flush;
@@ -287,23 +294,10 @@ int topic_hz(const TopicOptions& o, const std::string& topic, int window,
                 *std::max_element(d.begin(), d.end()), std::sqrt(var), arrivals.size());
     std::fflush(stdout);
   };
-  while (!stop_signal().load() && Clock::now() < until) {
-    s->inbox->wait(std::min(until, next_print));
-    while (s->reader->take_raw(payload, info)) {
-      arrivals.push_back(std::chrono::duration<double>(Clock::now() - start).count());
-      if (arrivals.size() > static_cast<std::size_t>(window)) arrivals.pop_front();
-      ++total;
-    }
-    if (Clock::now() >= next_print) {
-      print();
-      next_print += std::chrono::seconds(1);
-    }
-  }
-  if (total == 0) {
-    std::cerr << "hubot: no sample on '" << topic << "'\n";
-    return 1;
-  }
-  return 0;
+  return measure(*s, topic, until, [&](const std::vector<std::uint8_t>&) {
+    arrivals.push_back(std::chrono::duration<double>(Clock::now() - start).count());
+    if (arrivals.size() > static_cast<std::size_t>(window)) arrivals.pop_front();
+  }, print);
 }
 
 namespace {
@@ -376,10 +370,6 @@ int topic_bw(const TopicOptions& o, const std::string& topic, int window, std::o
     std::size_t bytes;
   };
   std::deque<Arrival> arrivals;  // the last `window`
-  std::vector<std::uint8_t> payload;
-  SampleInfo info;
-  auto next_print = Clock::now() + std::chrono::seconds(1);
-  std::uint64_t total = 0;
   auto text = [](double b) {
     char buf[32];
     if (b >= 1e6) std::snprintf(buf, sizeof buf, "%.2f MB", b / 1e6);
@@ -405,23 +395,10 @@ int topic_bw(const TopicOptions& o, const std::string& topic, int window, std::o
                 text(sum / static_cast<double>(arrivals.size())).c_str(), text(low).c_str(), text(high).c_str());
     std::fflush(stdout);
   };
-  while (!stop_signal().load() && Clock::now() < until) {
-    s->inbox->wait(std::min(until, next_print));
-    while (s->reader->take_raw(payload, info)) {
-      arrivals.push_back({std::chrono::duration<double>(Clock::now() - start).count(), payload.size()});
-      if (arrivals.size() > static_cast<std::size_t>(window)) arrivals.pop_front();
-      ++total;
-    }
-    if (Clock::now() >= next_print) {
-      print();
-      next_print += std::chrono::seconds(1);
-    }
-  }
-  if (total == 0) {
-    std::cerr << "hubot: no sample on '" << topic << "'\n";
-    return 1;
-  }
-  return 0;
+  return measure(*s, topic, until, [&](const std::vector<std::uint8_t>& payload) {
+    arrivals.push_back({std::chrono::duration<double>(Clock::now() - start).count(), payload.size()});
+    if (arrivals.size() > static_cast<std::size_t>(window)) arrivals.pop_front();
+  }, print);
 }
 
 int topic_pub(const TopicOptions& o, const std::string& topic, const std::string& type_name,
