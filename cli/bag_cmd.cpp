@@ -62,6 +62,7 @@ int run_alone(const std::string& command, const std::string& type, const YAML::N
     ProcessOptions po{domain, ClockKind::kWall, "hubot-" + name, {}, "", "", ""};
     po.network = NetworkOptions::from_environment();  // ROS_DISCOVERY_SERVER: a server-discovered graph
     po.security = *secured;
+    po.graph_processes = 1;  // a tool is a graph of one process (`hubot node list` need not wait for more)
     Process p(po);
     p.add(checked.components.front());
     p.start();
