@@ -10,10 +10,7 @@
 
 namespace hubot {
 
-QosProfile node_state_qos() {
-  QosProfile q = builtin_qos_profiles().at("latched");
-  return q;
-}
+QosProfile node_state_qos() { return builtin_qos_profiles().at("latched"); }
 
 QosProfile parameter_qos() { return builtin_qos_profiles().at("default"); }
 
