@@ -52,7 +52,7 @@ class Source : public Component {
       return;
     }
     sample_.header().seq(sample_.header().seq() + 1);
-    sample_.header().stamp_ns(mono_ns());
+    set_stamp(sample_.header(), mono_ns());
     out_.publish(sample_);
   }
 
@@ -79,7 +79,7 @@ class Sink : public Component {
         expect_(static_cast<std::size_t>(ctx.param<std::int64_t>("expect"))) {
     latencies_.reserve(1 << 20);
     ctx.subscribe(port::ping, [this](const msg::PoseStamped& s) {
-      latencies_.push_back(mono_ns() - s.header().stamp_ns());
+      latencies_.push_back(mono_ns() - stamp_ns(s.header()));
       if (expect_ > 0 && latencies_.size() == expect_) ctx_.request_shutdown("all samples seen");
     });
   }

@@ -19,6 +19,7 @@
 //   hubot_execution_chain_bench [--duration S] [--domain D] [--camera] [--compare-security]   (default 60 s, domain 57)
 //   hubot_execution_chain_bench --compare-view [--clients N] [--rounds R] [--decode] [--view-tool] [--duration S]
 //   hubot_execution_chain_bench --compare-scene [--rounds R] [--camera] [--duration S]
+//   hubot_execution_chain_bench --compare-introspection [--rounds R] [--camera] [--duration S]
 //
 // --compare-security: then the same rig secured (hubot security init; this process as the monitor
 // identity), and the ratios secured / not secured.
@@ -27,6 +28,8 @@
 // each subscribed to every topic, receiving every message, decoding it too with --decode); the
 // medians of each condition's runs and their ratios. The clients run on this machine.
 // --compare-scene: the same, the rig without the 3-D scene (scene=false) and with it.
+// --compare-introspection: the same, the rig's processes with introspection off
+// (HUBOT_INTROSPECTION=0) and on, the scene off in both.
 #include <pthread.h>
 #include <sched.h>
 #include <signal.h>
@@ -126,6 +129,8 @@ bool g_viewers_decode = false;
 /// --view-tool: the view of --compare-view as `hubot view`, a process of its own on the domain
 /// (as docs/live.md advises on the rig), rather than a component in the rig's process.
 bool g_view_tool = false;
+/// Environment of the rig's launch (--compare-introspection: HUBOT_INTROSPECTION=0 for the runs without).
+std::string g_launch_env;
 
 /// What one run of the chain gives, for the comparison of --compare-security.
 struct ChainFigures {
@@ -158,7 +163,7 @@ ChainFigures run_chain(const std::string& d, double seconds, int domain, bool ca
       hubot::SampleInfo info;
       while (*reader && (*reader)->take(&sample, info)) {
         const std::int64_t now = wall_ns();
-        s.add(static_cast<double>(now - static_cast<std::int64_t>(sample.header().stamp_ns())) * 1e-3);
+        s.add(static_cast<double>(now - hubot::stamp_ns(sample.header())) * 1e-3);
         if (is_command) {
           std::lock_guard<std::mutex> lock(interval_mutex);
           if (last_command) intervals.push_back(static_cast<double>(now - last_command) * 1e-3);
@@ -179,7 +184,7 @@ ChainFigures run_chain(const std::string& d, double seconds, int domain, bool ca
   static int run_number = 0;
   const std::string tag = std::to_string(++run_number);
   const std::string log = d + (keys.empty() ? "/launch" : "/launch_secured") + tag + ".log";
-  const std::string launch = "HUBOT_DOMAIN=" + std::to_string(domain) + " CLOCK=wall exec " + hubot +
+  const std::string launch = g_launch_env + "HUBOT_DOMAIN=" + std::to_string(domain) + " CLOCK=wall exec " + hubot +
                              " launch " HUBOT_LAUNCH_CONFIGS "/sim_peg_transfer.yaml --arg model=" + d + "/task.yaml --arg record=" + d +
                              "/chain" + (keys.empty() ? "" : "_secured") + ".mcap --arg overwrite=true --arg stop_when_done=false --arg camera=" +
                              (camera ? "true" : "false") +
@@ -370,11 +375,24 @@ int compare_with_scene(const std::string& d, double seconds, int domain, bool ca
                       [&] { return run_chain(d, seconds, domain, camera, "", -1, " --arg scene=true"); });
 }
 
+/// --compare-introspection: the rig with its processes telling nothing (HUBOT_INTROSPECTION=0),
+/// and telling what they run as always (docs/introspection.md; no view, no scene in either).
+int compare_with_introspection(const std::string& d, double seconds, int domain, bool camera, int rounds) {
+  return compare_runs("introspection", rounds,
+                      [&] {
+                        g_launch_env = "HUBOT_INTROSPECTION=0 ";
+                        const ChainFigures f = run_chain(d, seconds, domain, camera, "", -1, " --arg scene=false");
+                        g_launch_env.clear();
+                        return f;
+                      },
+                      [&] { return run_chain(d, seconds, domain, camera, "", -1, " --arg scene=false"); });
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   double seconds = 60;
-  bool camera = false, compare_security = false, compare_view = false, compare_scene = false;
+  bool camera = false, compare_security = false, compare_view = false, compare_scene = false, compare_introspection = false;
   int domain = 57, view_clients = 3, rounds = 3;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -390,6 +408,8 @@ int main(int argc, char** argv) {
       compare_view = true;
     else if (a == "--compare-scene")
       compare_scene = true;
+    else if (a == "--compare-introspection")
+      compare_introspection = true;
     else if (a == "--decode")
       g_viewers_decode = true;
     else if (a == "--view-tool")
@@ -402,7 +422,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr,
                    "usage: hubot_execution_chain_bench [--duration S] [--domain D] [--camera] [--compare-security]\n"
                    "       hubot_execution_chain_bench --compare-view [--clients N] [--rounds R] [--decode] [--view-tool] [--duration S]\n"
-                   "       hubot_execution_chain_bench --compare-scene [--rounds R] [--camera] [--duration S]\n");
+                   "       hubot_execution_chain_bench --compare-scene [--rounds R] [--camera] [--duration S]\n"
+                   "       hubot_execution_chain_bench --compare-introspection [--rounds R] [--camera] [--duration S]\n");
       return 2;
     }
   }
@@ -423,6 +444,7 @@ int main(int argc, char** argv) {
   }
   if (compare_view) return compare_with_view(d, seconds, domain, camera, view_clients, rounds);
   if (compare_scene) return compare_with_scene(d, seconds, domain, camera, rounds);
+  if (compare_introspection) return compare_with_introspection(d, seconds, domain, camera, rounds);
   const ChainFigures plain = run_chain(d, seconds, domain, camera, "");
   if (!compare_security) return plain.code == 0 ? 0 : 1;
   // The same rig secured (hubot security init: its processes and this one authenticated, every

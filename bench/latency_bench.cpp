@@ -34,6 +34,7 @@
 #include "hubot/runtime/catalog.hpp"
 #include "hubot/runtime/process.hpp"
 #include "hubot/security/keystore.hpp"
+#include "hubot/stamp.hpp"
 
 namespace fdds = eprosima::fastdds::dds;
 using hubot::msg::PoseStamped;
@@ -76,7 +77,7 @@ struct RawSink : fdds::DataReaderListener {
     fdds::SampleInfo info;
     while (r->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
-      latencies.push_back(mono_ns() - s.header().stamp_ns());
+      latencies.push_back(mono_ns() - hubot::stamp_ns(s.header()));
       count++;
     }
   }
@@ -126,7 +127,7 @@ void raw_publish(fdds::DataWriter* w, int n) {
     next += period;
     std::this_thread::sleep_until(next);
     s.header().seq(static_cast<std::uint32_t>(i + 1));
-    s.header().stamp_ns(mono_ns());
+    hubot::set_stamp(s.header(), mono_ns());
     w->write(&s);
   }
 }

@@ -16,6 +16,7 @@
 #include "hubot/bag/mcap.hpp"
 #include "hubot/cdr.hpp"
 #include "hubot/idl.hpp"
+#include "hubot/recorded_types.hpp"
 #include "hubot/types.hpp"
 #include "hubot/runtime/catalog.hpp"
 #include "hubot/runtime/process.hpp"
@@ -274,6 +275,72 @@ int bag_recover(const std::string& in, const std::string& out, bool overwrite) {
   }
 }
 
+int bag_migrate(const std::string& in, const std::string& out, bool overwrite) {
+  if (const std::string why = files::refuse_output(out, {in}, overwrite); !why.empty()) {
+    std::cerr << "hubot bag migrate: " << why << "\n";
+    return 2;
+  }
+  const std::string temporary = files::writing_path(out);  // the output only once it is complete
+  try {
+    const auto& lib = type_library();
+    RecordedTypes types(lib);
+    std::map<std::uint16_t, std::uint16_t> schema_out, channel_out;  // recorded id -> written id
+    std::map<std::uint16_t, std::uint16_t> schema_of;                // recorded channel -> its schema
+    std::map<std::string, std::uint64_t> migrated;                   // per type: samples rewritten
+    std::uint64_t messages = 0;
+    bag::ScanResult r;
+    {
+      bag::McapWriter w(temporary);
+      bag::ScanHandlers h;
+      h.schema = [&](const bag::Schema& sc) {
+        if (schema_out.count(sc.id)) return;
+        types.add(sc.id, sc.name, sc.encoding, sc.data);
+        // An outdated type is written with this build's definition, the rest as recorded.
+        schema_out[sc.id] = types.outdated(sc.id) ? w.add_schema(sc.name, "omgidl", lib.self_contained_idl(sc.name))
+                                                  : w.add_schema(sc.name, sc.encoding, sc.data);
+      };
+      h.channel = [&](const bag::Channel& c) {
+        if (channel_out.count(c.id)) return;
+        schema_of[c.id] = c.schema_id;
+        channel_out[c.id] = w.add_channel(c.schema_id ? schema_out.at(c.schema_id) : 0, c.topic, c.message_encoding, c.metadata);
+      };
+      h.message = [&](const bag::Message& m) {
+        ++messages;
+        bag::Message copy = m;
+        copy.channel_id = channel_out.at(m.channel_id);
+        std::vector<std::uint8_t> payload;
+        const std::uint16_t schema = schema_of.at(m.channel_id);
+        if (types.outdated(schema)) {
+          const std::string& type = types.name(schema);
+          YAML::Node v = cdr::decode(*types.library(schema), type, m.data.data(), m.data.size());
+          migrate_sample(v);
+          payload = cdr::encode(lib, type, v);
+          copy.data = payload;
+          ++migrated[type];
+        }
+        w.write(copy);
+      };
+      r = bag::scan(in, h);
+      for (const auto& [name, values] : r.metadata) w.add_metadata(name, values);
+      w.close();
+    }
+    if (std::string why; temporary != out && !files::put_in_place(temporary, out, &why)) {
+      std::cerr << "hubot bag migrate: " << why << "\n";
+      return 1;
+    }
+    std::uint64_t rewritten = 0;
+    for (const auto& [type, n] : migrated) rewritten += n;
+    std::cout << out << ": " << messages << " messages, " << rewritten << " brought to this build's definitions";
+    for (const auto& [type, n] : migrated) std::cout << "\n  " << type << ": " << n;
+    std::cout << "\n";
+    return 0;
+  } catch (const std::exception& e) {
+    if (temporary != out) std::remove(temporary.c_str());
+    std::cerr << "hubot bag migrate: " << e.what() << "\n";
+    return 1;
+  }
+}
+
 namespace {
 
 /// Sequences of numbers longer than this are exported as their length (images, blobs).
@@ -294,7 +361,7 @@ void flatten(const YAML::Node& v, const std::string& name, std::vector<std::pair
 }
 
 /// A column's name with its unit from the IDL ("arms[0].tip.position.x_m"), unless the field's
-/// name already ends with it ("header.stamp_ns").
+/// name already ends with it (an older recording's "header.stamp_ns").
 std::string column_name(const idl::Library& lib, const std::string& type, const std::string& field) {
   const std::string unit = lib.unit_of(type, field);
   if (unit.empty()) return field;
@@ -325,14 +392,15 @@ int bag_export_csv(const std::string& file, const std::string& dir, bool overwri
   }
   struct Table {
     std::string topic, type;
+    std::uint16_t schema_id = 0;
     std::vector<std::string> columns;
     std::map<std::string, std::size_t> index;
     std::unique_ptr<files::AtomicFile> out;
     std::uint64_t rows = 0;
   };
-  std::map<std::uint16_t, std::string> schema_names;
+  // An older recording decodes by its own definitions (recorded_types.hpp).
+  RecordedTypes types(type_library());
   std::map<std::uint16_t, Table> tables;
-  const auto& lib = type_library();
   std::vector<std::pair<std::string, std::string>> fields;
   // A message that does not decode is reported (topic, log time, why) and skipped; the rest
   // of the recording is exported and the command exits 1.
@@ -341,7 +409,7 @@ int bag_export_csv(const std::string& file, const std::string& dir, bool overwri
   auto decode = [&](const bag::Message& m, Table& t) {
     fields.clear();
     try {
-      flatten(cdr::decode(lib, t.type, m.data.data(), m.data.size()), "", fields);
+      flatten(cdr::decode(*types.library(t.schema_id), t.type, m.data.data(), m.data.size()), "", fields);
       return true;
     } catch (const std::exception& e) {
       if (second_pass) {
@@ -352,11 +420,14 @@ int bag_export_csv(const std::string& file, const std::string& dir, bool overwri
     }
   };
   bag::ScanHandlers h;
-  h.schema = [&](const bag::Schema& s) { schema_names[s.id] = s.name; };
+  h.schema = [&](const bag::Schema& s) {
+    if (types.name(s.id).empty()) types.add(s.id, s.name, s.encoding, s.data);
+  };
   h.channel = [&](const bag::Channel& c) {
     Table& t = tables[c.id];
     t.topic = c.topic;
-    t.type = c.schema_id ? schema_names[c.schema_id] : "";
+    t.schema_id = c.schema_id;
+    t.type = types.name(c.schema_id);
   };
   std::uint64_t messages = 0;
   try {
@@ -365,14 +436,14 @@ int bag_export_csv(const std::string& file, const std::string& dir, bool overwri
     h.message = [&](const bag::Message& m) {
       ++messages;
       Table& t = tables[m.channel_id];
-      if (!find_type(t.type) || !decode(m, t)) return;
+      if (!types.library(t.schema_id) || !decode(m, t)) return;
       for (const auto& [k, v] : fields)
         if (t.index.emplace(k, t.columns.size()).second) t.columns.push_back(k);
     };
     bag::scan(file, h);
     for (auto& [id, t] : tables) {
-      if (!find_type(t.type)) {
-        std::cerr << "hubot bag export: '" << t.topic << "' has type '" << t.type << "', not in the IDL registry: skipped\n";
+      if (!types.library(t.schema_id)) {
+        std::cerr << "hubot bag export: '" << t.topic << "' has type '" << t.type << "': " << types.problem(t.schema_id) << ": skipped\n";
         continue;
       }
       std::string name = t.topic;
@@ -388,7 +459,7 @@ int bag_export_csv(const std::string& file, const std::string& dir, bool overwri
         return 1;
       }
       t.out->stream() << "log_time_ns,publish_time_ns,sequence";
-      for (const auto& c : t.columns) t.out->stream() << "," << csv_field(column_name(lib, t.type, c));
+      for (const auto& c : t.columns) t.out->stream() << "," << csv_field(column_name(*types.library(t.schema_id), t.type, c));
       t.out->stream() << "\n";
     }
     // Second pass: one row per message, empty cells for fields a message does not have.

@@ -49,8 +49,12 @@ struct LaunchOptions {
   std::string process;  // run only this process group, HOST/PROCESS (set for child processes)
   std::string security;  // the keys folder (DDS Security); empty: the graph's
   bool show_args = false;  // list the graph's arguments, run nothing
+  std::string clock_origin = "now";  // the simulated clock's start (parse_clock_origin)
 };
 int launch(const LaunchOptions& options);
+/// --clock-origin: "now" (this second), nanoseconds since the Unix epoch, or a UTC date
+/// ("2026-12-20T09:30:00Z", a fraction of a second allowed); nullopt, and `why`, otherwise.
+std::optional<std::int64_t> parse_clock_origin(const std::string& text, std::string* why);
 /// NAME=ADDR pairs of --host-address; nullopt (and a message) when one is malformed.
 std::optional<std::map<std::string, std::string>> parse_host_addresses(const std::vector<std::string>& raw);
 
@@ -133,6 +137,8 @@ struct BagRecordOptions {
 int bag_record(const BagRecordOptions& o);
 int bag_info(const std::string& file);
 int bag_recover(const std::string& in, const std::string& out, bool overwrite);
+/// A recording of an older Hubot rewritten with this build's definitions (recorded_types.hpp).
+int bag_migrate(const std::string& in, const std::string& out, bool overwrite);
 int bag_export_csv(const std::string& file, const std::string& dir, bool overwrite);
 struct BagPlayOptions {
   std::string file;

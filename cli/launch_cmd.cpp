@@ -14,6 +14,7 @@
 #include <set>
 #include <atomic>
 #include <cmath>
+#include <ctime>
 #include <thread>
 
 #include <fcntl.h>
@@ -80,10 +81,13 @@ std::string join(const std::set<std::string>& s) {
   return out.empty() ? "none" : out;
 }
 
-int run_children(const LaunchOptions& o, const std::set<std::string>& groups, const std::string& keys) {
+int run_children(const LaunchOptions& o, const std::set<std::string>& groups, const std::string& keys,
+                 std::int64_t clock_origin_ns) {
   std::vector<pid_t> children;
   for (const auto& g : groups) {
-    std::vector<std::string> argv = {self_path(), "launch", o.file, "--process", g};
+    // One origin for every process of the graph: the one this launch chose.
+    std::vector<std::string> argv = {self_path(), "launch", o.file, "--process", g, "--clock-origin",
+                                     std::to_string(clock_origin_ns)};
     if (!keys.empty()) argv.insert(argv.end(), {"--security", keys});
     for (const auto& a : o.raw_args) {
       argv.push_back("--arg");
@@ -168,7 +172,7 @@ namespace {
 
 /// Runs this launch's one process group here.
 int run_here(const LaunchOptions& o, const CheckedGraph& g, const std::vector<const ResolvedComponent*>& selected,
-             const NetworkOptions& network, const std::string& keys) {
+             const NetworkOptions& network, const std::string& keys, std::int64_t clock_origin_ns) {
   std::optional<std::chrono::nanoseconds> duration = g.graph.duration;
   if (o.duration_s) duration = std::chrono::nanoseconds(static_cast<std::int64_t>(*o.duration_s * 1e9));
   const bool sim = g.graph.clock == ClockKind::kSimulated;
@@ -183,6 +187,7 @@ int run_here(const LaunchOptions& o, const CheckedGraph& g, const std::vector<co
     std::set<std::string> processes;
     for (const auto& rc : g.components) processes.insert(rc.entry->host + "/" + rc.entry->process);
     po.graph_processes = static_cast<int>(processes.size());
+    po.clock_origin_ns = clock_origin_ns;
     if (!keys.empty()) po.security = security_options(keys, identity_of(selected.front()->entry->host, group));
     Process p(po);
     for (const auto* rc : selected) p.add(*rc);
@@ -262,8 +267,48 @@ int launch_show_args(const std::string& file, const GraphArgs& args) {
   return 0;
 }
 
+std::optional<std::int64_t> parse_clock_origin(const std::string& text, std::string* why) {
+  constexpr std::int64_t kSecond = 1'000'000'000;
+  constexpr std::int64_t kLast = 4'294'967'295;  // a stamp's seconds are a uint32 (until 2106)
+  std::int64_t ns = -1;
+  if (text == "now") {
+    const auto wall = std::chrono::system_clock::now().time_since_epoch();
+    ns = std::chrono::duration_cast<std::chrono::seconds>(wall).count() * kSecond;
+  } else if (!text.empty() && text.find_first_not_of("0123456789") == std::string::npos) {
+    if (text.size() <= 19) ns = std::stoll(text);
+  } else {
+    std::tm tm{};
+    int used = 0;
+    double seconds = 0;
+    if (std::sscanf(text.c_str(), "%4d-%2d-%2dT%2d:%2d:%lf%n", &tm.tm_year, &tm.tm_mon, &tm.tm_mday, &tm.tm_hour,
+                    &tm.tm_min, &seconds, &used) == 6 &&
+        text.substr(static_cast<std::size_t>(used)) == "Z" && seconds >= 0 && seconds < 60 && tm.tm_mon >= 1 &&
+        tm.tm_mon <= 12 && tm.tm_mday >= 1 && tm.tm_mday <= 31 && tm.tm_hour < 24 && tm.tm_min < 60 && tm.tm_year >= 1970) {
+      tm.tm_year -= 1900;
+      tm.tm_mon -= 1;
+      tm.tm_sec = static_cast<int>(seconds);
+      const std::time_t t = timegm(&tm);
+      ns = static_cast<std::int64_t>(t) * kSecond + std::llround((seconds - tm.tm_sec) * 1e9);
+    }
+  }
+  if (ns < 0 || ns > kLast * kSecond) {
+    if (why)
+      *why = "--clock-origin '" + text + "' is not 'now', nanoseconds since 1970 or a UTC date such as 2026-12-20T09:30:00Z"
+             " (up to 2106-02-07T06:28:15Z)";
+    return std::nullopt;
+  }
+  return ns;
+}
+
 int launch(const LaunchOptions& o) {
   if (o.show_args) return launch_show_args(o.file, o.args);
+  std::string origin_problem;
+  const auto origin = parse_clock_origin(o.clock_origin, &origin_problem);
+  if (!origin) {
+    std::cerr << "hubot launch: " << origin_problem << "\n";
+    return 2;
+  }
+  const std::int64_t clock_origin = *origin;
   const Catalog catalog = Catalog::load();
   CheckedGraph g = check_graph_file(o.file, o.args, catalog);
   for (const auto& p : g.problems) std::cerr << p.str() << "\n";
@@ -380,9 +425,9 @@ int launch(const LaunchOptions& o) {
            waitpid(server, nullptr, WNOHANG) == 0)
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
   } else if (o.process.empty() && groups.size() > 1) {
-    status = run_children(o, groups, keys);
+    status = run_children(o, groups, keys, clock_origin);
   } else {
-    status = run_here(o, g, selected, network, keys);
+    status = run_here(o, g, selected, network, keys, clock_origin);
   }
   if (server > 0) {
     kill(server, SIGTERM);

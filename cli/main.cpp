@@ -164,6 +164,9 @@ int main(int argc, char** argv) {
                   ->check(kSeconds);
   launch_cmd->add_option("--process", lo.process, "run only this process group, HOST/PROCESS (used by launch itself)");
   launch_cmd->add_flag("--show-args", lo.show_args, "list the graph's arguments, their defaults and descriptions; run nothing");
+  launch_cmd->add_option("--clock-origin", lo.clock_origin,
+                         "where a simulated clock starts: now (the default), a UTC date such as 2026-12-20T09:30:00Z, "
+                         "or nanoseconds since 1970 (0: 1970-01-01, every run alike)");
   launch_cmd->add_option("--security", lo.security, "DDS Security: the keys folder of 'hubot security init' (instead of the graph's security: keys)");
   launch_cmd->callback([&] {
     if (dur->count()) lo.duration_s = duration;
@@ -445,6 +448,11 @@ int main(int argc, char** argv) {
   bag_recover_cmd->add_option("-o,--output", bag_out, "the complete MCAP file to write")->required();
   bag_recover_cmd->add_flag("--overwrite", overwrite, "replace the output file if it exists");
   bag_recover_cmd->callback([&] { status = bag_recover(bag_file, bag_out, overwrite); });
+  auto* bag_migrate_cmd = bag->add_subcommand("migrate", "Rewrite a recording of an older Hubot with this build's message definitions");
+  bag_migrate_cmd->add_option("IN", bag_file)->required();
+  bag_migrate_cmd->add_option("-o,--output", bag_out, "the MCAP file to write")->required();
+  bag_migrate_cmd->add_flag("--overwrite", overwrite, "replace the output file if it exists");
+  bag_migrate_cmd->callback([&] { status = bag_migrate(bag_file, bag_out, overwrite); });
 
   BagPlayOptions po;
   po.domain = default_domain();

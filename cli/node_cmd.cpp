@@ -109,7 +109,8 @@ void say_none(const TopicOptions& o, const RunningGraphs& g) {
     std::cerr << (g.closed.size() == 1 ? " runs" : " run")
               << " on the simulated clock: a closed world that tells nothing outside its process";
   }
-  std::cerr << " (graphs on the wall clock tell what they run; a secured graph does not)\n";
+  std::cerr << " (graphs on the wall clock tell what they run, unless launched with HUBOT_INTROSPECTION=0; a secured graph"
+               " does not)\n";
 }
 
 std::string full_name(const RunningGraphs::Found& f) { return f.process->graph() + "/" + f.node->name(); }
@@ -237,10 +238,9 @@ int param_set(const TopicOptions& o, const std::string& node, const std::string&
   while (Clock::now() < until && (requests->matched_readers() < processes || replies->matched_writers() < processes))
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   msg::ParameterRequest r;
-  r.header().stamp_ns(static_cast<std::uint64_t>(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count()));
+  set_stamp(r.header(), std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()));
   r.header().seq(1);
-  r.request_id(std::to_string(getpid()) + "-" + std::to_string(r.header().stamp_ns()));
+  r.request_id(std::to_string(getpid()) + "-" + std::to_string(stamp_ns(r.header())));
   r.graph(f->process->graph());
   r.node(f->node->name());
   r.name(name);

@@ -6,6 +6,7 @@
 #include "hubot/bag/mcap.hpp"
 #include "hubot/cdr.hpp"
 #include "hubot/pose.hpp"
+#include "hubot/recorded_types.hpp"
 #include "hubot/types.hpp"
 
 namespace hubot::cli {
@@ -13,27 +14,26 @@ namespace hubot::cli {
 using namespace hubot::learning;
 
 Demonstration demonstration_from_recording(const std::string& file, const DemoTopics& topics, double rate) {
-  std::map<std::uint16_t, std::string> schema_names;
-  std::map<std::uint16_t, std::pair<std::string, std::string>> channels;  // topic, type
+  RecordedTypes types(type_library());  // an older recording decodes by its own definitions
+  std::map<std::uint16_t, std::pair<std::string, std::uint16_t>> channels;  // topic, schema
   DemonstrationBuilder b;
   bool manual = true;  // until an arbiter state says otherwise
   bool have_robot = false, have_landmarks = false;
   const auto period = static_cast<std::uint64_t>(1e9 / rate);
   std::uint64_t t0 = 0, next_tick = 0;
   bool started = false;
-  const auto& lib = type_library();
   auto where = [&](const bag::Message& m) {
     return file + ": message at log time " + std::to_string(m.log_time) + " on '" + channels[m.channel_id].first + "'";
   };
   bag::ScanHandlers h;
-  h.schema = [&](const bag::Schema& s) { schema_names[s.id] = s.name; };
+  h.schema = [&](const bag::Schema& s) { types.add(s.id, s.name, s.encoding, s.data); };
   h.channel = [&](const bag::Channel& c) {
-    channels[c.id] = {c.topic, c.schema_id ? schema_names[c.schema_id] : ""};
+    channels[c.id] = {c.topic, c.schema_id};
     if (c.topic == topics.robot) have_robot = true;
     if (c.topic == topics.landmarks) have_landmarks = true;
   };
   h.message = [&](const bag::Message& m) {
-    const auto& [topic, type] = channels[m.channel_id];
+    const auto& [topic, schema] = channels[m.channel_id];
     const bool robot = topic == topics.robot, marks = topic == topics.landmarks, arbiter = topic == topics.arbiter;
     if (!robot && !marks && !arbiter) return;
     if (!started) {
@@ -43,9 +43,12 @@ Demonstration demonstration_from_recording(const std::string& file, const DemoTo
     // The ticks due before this message see the state as it was.
     for (; next_tick <= m.log_time; next_tick += period)
       if (manual) b.sample(static_cast<double>(next_tick - t0) * 1e-9);
+    const std::string& type = types.name(schema);
+    const idl::Library* lib = types.library(schema);
+    if (!lib) throw DataError(where(m) + ": type '" + type + "': " + types.problem(schema));
     YAML::Node v;
     try {
-      v = cdr::decode(lib, type, m.data.data(), m.data.size());
+      v = cdr::decode(*lib, type, m.data.data(), m.data.size());
       if (robot) {
         DemonstrationBuilder::RobotRow x;
         for (std::size_t arm = 0; arm < 2; ++arm) {

@@ -336,7 +336,9 @@ int study_run(const StudyOptions& o) {
     r.experienced = subjects[static_cast<std::size_t>(r.trial.subject - 1)].experienced;
     const std::uint64_t trial_seed = o.seed * 100000 + static_cast<std::uint64_t>(r.trial.subject) * 100 +
                                      (r.trial.task == Task::kMyomectomy ? 50 : 0) + static_cast<std::uint64_t>(r.trial.number);
-    std::vector<std::string> argv = {self, "launch", graph};
+    // Every trial's simulated clock starts at 1970-01-01 whenever it runs, so that the same seed
+    // gives the same numbers to the last bit (a date's larger seconds round time differently).
+    std::vector<std::string> argv = {self, "launch", graph, "--clock-origin", "0"};
     auto arg = [&](const std::string& k, const std::string& v) { argv.insert(argv.end(), {"--arg", k + "=" + v}); };
     arg("model", model[r.trial.task]);
     arg("task", study::task_name(r.trial.task));

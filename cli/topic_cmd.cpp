@@ -17,6 +17,7 @@
 #include "hubot/cdr.hpp"
 #include "hubot/runtime/dds.hpp"
 #include "hubot/runtime/process.hpp"
+#include "hubot/stamp.hpp"
 #include "hubot/types.hpp"
 
 namespace hubot::cli {
@@ -116,17 +117,21 @@ std::optional<Subscribed> subscribe(const TopicOptions& o, const std::string& to
   return s;
 }
 
-/// `stamp_ns: now` anywhere in the value becomes the current time, as `ros2 topic pub` does.
+/// `stamp: now` anywhere in the value becomes the current time, as `ros2 topic pub` does.
 void stamp_now(YAML::Node node) {
   if (node.IsMap()) {
     for (auto kv : node) {
-      if (kv.first.as<std::string>() == "stamp_ns" && kv.second.IsScalar() &&
-          kv.second.Scalar() == "now")
-        kv.second = std::to_string(std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                       std::chrono::system_clock::now().time_since_epoch())
-                                       .count());
-      else
+      if (kv.first.as<std::string>() == "stamp" && kv.second.IsScalar() && kv.second.Scalar() == "now") {
+        const msg::Time t = to_time(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                        std::chrono::system_clock::now().time_since_epoch())
+                                        .count());
+        YAML::Node v;
+        v["sec"] = t.sec();
+        v["nsec"] = t.nsec();
+        kv.second = v;
+      } else {
         stamp_now(kv.second);
+      }
     }
   } else if (node.IsSequence()) {
     for (auto e : node) stamp_now(e);

@@ -17,6 +17,7 @@
 #include "hubot/bag/mcap.hpp"
 #include "hubot/cdr.hpp"
 #include "hubot/files.hpp"
+#include "hubot/recorded_types.hpp"
 #include "hubot/types.hpp"
 #include "hubot/vision/hand_eye_fit.hpp"
 #include "hubot/vision/image_codec.hpp"
@@ -221,26 +222,28 @@ std::array<std::vector<PointPair>, 2> pairs_from_csv(const std::string& path) {
 /// Pairs per arm from a recording: each tool marker seen (vision/landmarks in the left camera
 /// frame) with the robot state nearest in time (robot/measured_cp), one pair per 2 mm of motion.
 std::array<std::vector<PointPair>, 2> pairs_from_recording(const std::string& path) {
-  std::map<std::uint16_t, std::string> schemas;
-  std::map<std::uint16_t, std::pair<std::string, std::string>> channels;
+  RecordedTypes types(type_library());  // an older recording decodes by its own definitions
+  std::map<std::uint16_t, std::pair<std::string, std::uint16_t>> channels;  // topic, schema
   std::deque<std::pair<std::uint64_t, std::array<Eigen::Vector3d, 2>>> robot;  // stamp, tips
   std::array<std::vector<PointPair>, 2> out;
   std::string frame_seen;
-  const auto& lib = type_library();
   bag::ScanHandlers h;
-  h.schema = [&](const bag::Schema& s) { schemas[s.id] = s.name; };
-  h.channel = [&](const bag::Channel& c) { channels[c.id] = {c.topic, c.schema_id ? schemas[c.schema_id] : ""}; };
+  h.schema = [&](const bag::Schema& s) { types.add(s.id, s.name, s.encoding, s.data); };
+  h.channel = [&](const bag::Channel& c) { channels[c.id] = {c.topic, c.schema_id}; };
   h.message = [&](const bag::Message& m) {
-    const auto& [topic, type] = channels[m.channel_id];
+    const auto& [topic, schema] = channels[m.channel_id];
     const DemoTopics names;  // the rig's topic names, as a demonstration is read from them
     if (topic != names.robot && topic != names.landmarks) return;
+    const std::string where = path + ": message at log time " + std::to_string(m.log_time) + " on '" + topic + "': ";
+    const idl::Library* lib = types.library(schema);
+    if (!lib) throw VisionError(where + types.problem(schema));
     YAML::Node v;
     try {
-      v = cdr::decode(lib, type, m.data.data(), m.data.size());
+      v = cdr::decode(*lib, types.name(schema), m.data.data(), m.data.size());
     } catch (const cdr::CodecError& e) {
-      throw VisionError(path + ": message at log time " + std::to_string(m.log_time) + " on '" + topic + "': " + e.what());
+      throw VisionError(where + e.what());
     }
-    const auto stamp = v["header"]["stamp_ns"].as<std::uint64_t>();
+    const auto stamp = static_cast<std::uint64_t>(header_stamp_ns(v["header"]));
     if (topic == names.robot) {
       if (!v["valid"].as<bool>()) return;
       std::array<Eigen::Vector3d, 2> tips;

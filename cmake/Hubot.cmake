@@ -38,14 +38,14 @@ function(hubot_add_component_variants)
 endfunction()
 
 # hubot_test(NAME [SOURCES...] [LIBS...] [DEPENDS targets...] [FIXTURES fixture...]
-#            [DEFINES...] [LABELS...] [COUNTS_ALLOCATIONS]):
+#            [DEFINES...] [LABELS...] [RESOURCE_LOCK name] [PROCESSORS n] [COUNTS_ALLOCATIONS]):
 # a GoogleTest executable (default source: test/NAME.cpp) whose cases CTest discovers one at a
 # time. DEPENDS are targets it needs built (components it loads); FIXTURES the CTest fixtures its
 # cases need (installed packages); LABELS select it for the sanitizer runs (see scripts/test.sh).
 # COUNTS_ALLOCATIONS: the test replaces operator new with malloc, which GCC's
 # mismatched-new-delete check cannot follow.
 function(hubot_test name)
-  cmake_parse_arguments(ARG "COUNTS_ALLOCATIONS" "RESOURCE_LOCK" "SOURCES;LIBS;DEPENDS;FIXTURES;DEFINES;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "COUNTS_ALLOCATIONS" "RESOURCE_LOCK;PROCESSORS" "SOURCES;LIBS;DEPENDS;FIXTURES;DEFINES;LABELS" ${ARGN})
   if(NOT ARG_SOURCES)
     set(ARG_SOURCES test/${name}.cpp)
   endif()
@@ -70,6 +70,9 @@ function(hubot_test name)
   endif()
   if(ARG_RESOURCE_LOCK)  # tests that must not run at the same time as each other
     list(APPEND props RESOURCE_LOCK "${ARG_RESOURCE_LOCK}")
+  endif()
+  if(ARG_PROCESSORS)  # the cores a test needs to itself (ctest -jN runs nothing beside it on them)
+    list(APPEND props PROCESSORS "${ARG_PROCESSORS}")
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()

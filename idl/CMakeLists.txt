@@ -20,7 +20,7 @@ add_custom_command(
   VERBATIM)
 
 # The IDL parser and the type-driven CDR codec (no DDS).
-add_library(hubot_idl SHARED src/idl.cpp src/cdr.cpp)
+add_library(hubot_idl SHARED src/idl.cpp src/cdr.cpp src/recorded_types.cpp)
 add_library(hubot::idl ALIAS hubot_idl)
 target_include_directories(hubot_idl PUBLIC include)
 target_link_libraries(hubot_idl PUBLIC yaml-cpp PRIVATE hubot_warnings)

@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -167,12 +168,14 @@ TEST(Cli, TopicEchoHzListOnALiveGraph) {
 
 // A loaded machine discovers slowly: completion waits for the graph to answer (up to a few
 // seconds) rather than giving up after a fixed second with nothing. Here the graph starts only
-// after the completion has begun to listen.
+// after the completion has begun to listen. One process (the listener reads chatter and
+// chatter2): its endpoints are announced together, where two processes may start more than the
+// completion's quiet second apart on a loaded machine.
 TEST(Cli, TopicCompletionWaitsForASlowGraphToAnswer) {
   const std::string d = domain();
   Background completion("__complete topic echo --domain " + d + " ch");
   std::this_thread::sleep_for(std::chrono::milliseconds(1200));
-  Background graph("launch " + kGraphs + "/two_processes.yaml --only talker,listener --duration 10 --arg TEST_DOMAIN=" + d);
+  Background graph("launch " + kGraphs + "/two_processes.yaml --only listener --duration 10 --arg TEST_DOMAIN=" + d);
   EXPECT_EQ(completion.wait(), 0);
   EXPECT_EQ(completion.output(), "chatter\nchatter2\n");
 }
@@ -181,7 +184,7 @@ TEST(Cli, TopicPubReachesTopicEcho) {
   const std::string d = domain();
   Background echo("topic echo cli/pedals --type hubot::msg::Pedals --count 1 --timeout 20 --domain " + d);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  const auto pub = run("topic pub cli/pedals hubot::msg::Pedals '{takeover: true, header: {seq: 42, stamp_ns: now}}' --domain " + d);
+  const auto pub = run("topic pub cli/pedals hubot::msg::Pedals '{takeover: true, header: {seq: 42, stamp: now}}' --domain " + d);
   EXPECT_EQ(pub.status, 0) << pub.out;
   EXPECT_EQ(echo.wait(), 0);
   const auto out = echo.output();
@@ -189,8 +192,8 @@ TEST(Cli, TopicPubReachesTopicEcho) {
   EXPECT_THAT(out, HasSubstr("seq: 42"));
   EXPECT_THAT(out, HasSubstr("collaborate: false"));
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(out, m, std::regex("stamp_ns: ([0-9]+)")));
-  EXPECT_GT(std::stoull(m[1]), 1700000000000000000ULL);  // a real time, not 0
+  ASSERT_TRUE(std::regex_search(out, m, std::regex("stamp:\\s+sec: ([0-9]+)\\s+nsec: [0-9]+"))) << out;
+  EXPECT_GT(std::stoull(m[1]), 1700000000ULL);  // a real time, not 0
 }
 
 TEST(Cli, TopicPubRejectsBadValues) {
@@ -446,7 +449,7 @@ TEST(CliBag, ExportsTheDemonstrationOfARecordingAndLearnsFromRecordings) {
   std::ifstream f(dir + "/robot.measured_cp.csv");
   std::string header;
   std::getline(f, header);
-  EXPECT_THAT(header, HasSubstr("log_time_ns,publish_time_ns,sequence,header.stamp_ns"));
+  EXPECT_THAT(header, HasSubstr("log_time_ns,publish_time_ns,sequence,header.stamp.sec_s,header.stamp.nsec_ns,header.seq"));
   EXPECT_THAT(header, HasSubstr("arms[1].tip.orientation.w,arms[1].grasp_rad,run_level,valid"));
   // Bad input: a recording without the topics.
   const auto bad = run("bag export " + rec + " --demo " + temp_path(".csv") + " --robot-topic nope");
@@ -457,6 +460,70 @@ TEST(CliBag, ExportsTheDemonstrationOfARecordingAndLearnsFromRecordings) {
 }  // namespace
 
 namespace {
+
+/// A CSV file of `bag export` as rows of cells, the header first.
+std::vector<std::vector<std::string>> read_csv(const std::string& path) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+std::size_t column(const std::vector<std::string>& header, const std::string& name) {
+  const auto it = std::find(header.begin(), header.end(), name);
+  EXPECT_NE(it, header.end()) << name << " not among the columns";
+  return static_cast<std::size_t>(it - header.begin());
+}
+
+TEST(CliBag, ARecordingOfAnOlderHubotDecodesByItsOwnSchemasAndMigrates) {
+  // Recorded before the header stamp became {sec, nsec} (tests/data/README.md): its schemas say
+  // uint64 stamp_ns. Read by this build's definitions, the same 8 bytes would be a wrong stamp.
+  const std::string old = std::string(HUBOT_TEST_DATA) + "/recorded_before_time_stamps.mcap";
+  const std::string before = temp_path("_csv"), after = temp_path("_csv"), migrated = temp_path(".mcap");
+  ASSERT_EQ(run("bag export " + old + " --csv " + before).status, 0);
+  const auto a = read_csv(before + "/robot.measured_cp.csv");
+  ASSERT_GT(a.size(), 200u);
+  const std::size_t stamp = column(a[0], "header.stamp_ns"), log = column(a[0], "log_time_ns");
+  for (std::size_t i = 1; i < a.size(); ++i) ASSERT_EQ(a[i][stamp], a[i][log]) << i;  // the simulated rig stamps at once
+
+  // The player refuses it, naming the remedy: its bytes would reach readers as wrong stamps.
+  const auto play = run("bag play " + old + " --domain " + domain());
+  EXPECT_NE(play.status, 0) << play.out;
+  EXPECT_THAT(play.out, HasSubstr("was recorded with an older definition of hubot::msg::"));
+  EXPECT_THAT(play.out, HasSubstr("hubot bag migrate " + old + " -o NEW.mcap"));
+
+  // Migrated: the same messages in this build's definitions, the stamp split, nothing else changed.
+  const auto m = run("bag migrate " + old + " -o " + migrated);
+  ASSERT_EQ(m.status, 0) << m.out;
+  EXPECT_THAT(m.out, ContainsRegex("1529 messages, 1529 brought to this build's definitions"));
+  EXPECT_THAT(m.out, HasSubstr("hubot::msg::RobotState: 251"));
+  ASSERT_EQ(run("bag export " + migrated + " --csv " + after).status, 0);
+  const auto b = read_csv(after + "/robot.measured_cp.csv");
+  ASSERT_EQ(b.size(), a.size());
+  const std::size_t sec = column(b[0], "header.stamp.sec_s"), nsec = column(b[0], "header.stamp.nsec_ns");
+  std::vector<std::size_t> same(a[0].size());  // each old column's place among the new ones
+  for (std::size_t c = 0; c < a[0].size(); ++c) same[c] = c == stamp ? 0 : column(b[0], a[0][c]);
+  for (std::size_t i = 1; i < b.size(); ++i) {
+    ASSERT_EQ(std::stoull(b[i][sec]) * 1000000000ULL + std::stoull(b[i][nsec]), std::stoull(a[i][stamp])) << i;
+    for (std::size_t c = 0; c < a[0].size(); ++c) {
+      if (c == stamp) continue;
+      ASSERT_EQ(b[i][same[c]], a[i][c]) << a[0][c] << " row " << i;
+    }
+  }
+  const auto info = run("bag info " + migrated);
+  EXPECT_THAT(info.out, HasSubstr("metadata 'hubot.graph'")) << "the recording's metadata is kept";
+  // What is already current is copied as it is.
+  const auto again = run("bag migrate " + migrated + " -o " + temp_path(".mcap"));
+  EXPECT_THAT(again.out, HasSubstr("1529 messages, 0 brought to this build's definitions")) << again.out;
+  // And the migrated recording plays.
+  const auto replay = run("bag play " + migrated + " --domain " + domain());
+  EXPECT_EQ(replay.status, 0) << replay.out;
+}
 
 TEST(CliBag, PlayReplaysARecordingOntoTheDomain) {
   const std::string d = domain(), rec = temp_path(".mcap");

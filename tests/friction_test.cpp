@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 #include <regex>
 #include <thread>
 #include <vector>
@@ -11,6 +12,8 @@
 
 #include "cli_run.hpp"
 #include "hubot/bag/mcap.hpp"
+#include "hubot/cdr.hpp"
+#include "hubot/recorded_types.hpp"
 #include "hubot/testing/harness.hpp"
 #include "hubot/types.hpp"
 
@@ -38,7 +41,7 @@ TEST(CliFriction, AnUnknownOrMissingCommandIsNamedWithTheValidOnes) {
   EXPECT_THAT(info.out, HasSubstr("hubot topic: unknown command 'frobnicate' (the commands: list, "));
   const auto none = run("bag");
   EXPECT_EQ(none.status, 2);
-  EXPECT_THAT(none.out, HasSubstr("hubot bag: give a command: record, info, recover, play, export"));
+  EXPECT_THAT(none.out, HasSubstr("hubot bag: give a command: record, info, recover, migrate, play, export"));
   const auto top = run("frobnicate");
   EXPECT_EQ(top.status, 2);
   EXPECT_THAT(top.out, HasSubstr("hubot: unknown command 'frobnicate' (the commands: component, graph, launch"));
@@ -102,7 +105,7 @@ TEST(CliFriction, BagExportCsvHeadersCarryTheUnitsOfTheIdlAndItShowsItsProgress)
   std::ifstream in(dir + "/robot.measured_cp.csv");
   std::string header;
   std::getline(in, header);
-  for (const char* column : {"log_time_ns,publish_time_ns,sequence,header.stamp_ns,header.seq,", ",arms[0].tip.position.x_m,",
+  for (const char* column : {"log_time_ns,publish_time_ns,sequence,header.stamp.sec_s,header.stamp.nsec_ns,header.seq,", ",arms[0].tip.position.x_m,",
                              ",arms[0].tip.orientation.x,", ",arms[0].grasp_rad,", ",run_level,", ",valid"})
     EXPECT_THAT(header, HasSubstr(column)) << header;
   std::ifstream forces(dir + "/masters.servo_cf.csv");
@@ -208,6 +211,74 @@ TEST(CliFriction, BagInfoGivesTheStartAsADate) {
   const auto r = run("bag info " + file);
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("start:     2025-12-17 09:31:02.123456789 UTC (1765963862123456789 ns)\n")) << r.out;
+}
+
+/// Every message of a recording: topic, log time, publish time, and the header stamp of the
+/// robot state (0 for the rest), in file order.
+struct Logged {
+  std::string topic;
+  std::uint64_t log_time, publish_time;
+  std::int64_t stamp;
+  std::vector<std::uint8_t> data;
+  bool operator==(const Logged&) const = default;
+};
+std::vector<Logged> read_logged(const std::string& file) {
+  std::vector<Logged> out;
+  std::map<std::uint16_t, std::string> topics;
+  hubot::bag::scan(file, {nullptr, [&](const hubot::bag::Channel& c) { topics[c.id] = c.topic; },
+                          [&](const hubot::bag::Message& m) {
+                            const std::string& t = topics[m.channel_id];
+                            std::int64_t stamp = 0;
+                            if (t == "robot/measured_cp")
+                              stamp = hubot::header_stamp_ns(hubot::cdr::decode(hubot::type_library(), "hubot::msg::RobotState",
+                                                                                m.data.data(), m.data.size())["header"]);
+                            out.push_back({t, m.log_time, m.publish_time, stamp, {m.data.begin(), m.data.end()}});
+                          }});
+  return out;
+}
+
+TEST(CliFriction, ASimulatedTrialIsRecordedAtTheDateItRanWithStampsLogAndPublishTimesAlike) {
+  // It was recorded at 1970-01-01 00:00:00.001: Foxglove's timeline and its header-stamp mode
+  // showed 1970.
+  const std::string rig = "launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg camera=false "
+                          "--arg model= --arg hubot=false --arg stop_when_done=false --duration 0.2 --arg record=";
+  const auto wall_s = [] {
+    return std::chrono::duration_cast<std::chrono::seconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  };
+  const std::string now = temp_path(".mcap");
+  const auto before = wall_s();
+  run(rig + now);
+  const auto after = wall_s();
+  const auto dated = read_logged(now);
+  ASSERT_GT(dated.size(), 100u);
+  const auto first_s = static_cast<std::int64_t>(dated.front().log_time / 1000000000);
+  EXPECT_GE(first_s, before);
+  EXPECT_LE(first_s, after + 1);
+  int stamped = 0;
+  for (const auto& m : dated) {
+    EXPECT_EQ(m.publish_time, m.log_time) << m.topic;  // one clock: the simulated one, dated
+    if (m.topic != "robot/measured_cp") continue;
+    EXPECT_EQ(m.stamp, static_cast<std::int64_t>(m.log_time)) << "the simulated rig stamps and delivers at once";
+    ++stamped;
+  }
+  EXPECT_GT(stamped, 100);
+
+  // A date given: the trial starts there, and two runs of it are alike to the byte.
+  const std::string a = temp_path(".mcap"), b = temp_path(".mcap");
+  run(rig + a + " --clock-origin 2026-12-20T09:30:00Z");
+  run(rig + b + " --clock-origin 1797759000000000000");  // the same, in nanoseconds
+  const auto first = read_logged(a);
+  ASSERT_FALSE(first.empty());
+  EXPECT_EQ(first.front().log_time, 1797759000001000000ull);  // the first tick, 1 ms after the origin
+  EXPECT_TRUE(first == read_logged(b)) << "two runs from one origin differ";
+  const auto info = run("bag info " + a);
+  EXPECT_THAT(info.out, HasSubstr("start:     2026-12-20 09:30:00.001000000 UTC")) << info.out;
+
+  for (const char* bad : {"yesterday", "2026-13-01T00:00:00Z", "2026-12-20 09:30:00", "99999999999999999999", "2200-01-01T00:00:00Z"}) {
+    const auto r = run(rig + temp_path(".mcap") + " --clock-origin '" + bad + "'");
+    EXPECT_EQ(r.status, 2) << bad;
+    EXPECT_THAT(r.out, HasSubstr("--clock-origin '" + std::string(bad) + "' is not 'now', nanoseconds since 1970 or a UTC date")) << bad;
+  }
 }
 
 TEST(CliFriction, PathExportWritesThePointsTime) {

@@ -23,7 +23,7 @@ std::string domain() { return std::to_string(hubot::testing::isolated_domain());
 
 TEST(Introspection, TheNodesOfARunningGraphTheirPortsParametersAndTopics) {
   const std::string d = domain();
-  Background graph("launch " + kGraphs + "/two_processes.yaml --duration 30 --arg TEST_DOMAIN=" + d);
+  Background graph("launch " + kGraphs + "/two_processes.yaml --duration 120 --arg TEST_DOMAIN=" + d);
   // Both processes up: the monitor (listener_proc) echoes what the talker (talker_proc) says.
   ASSERT_EQ(run("topic echo echo2 --count 1 --timeout 20 --domain " + d).status, 0) << graph.output();
   const auto list = run("node list --domain " + d);
@@ -77,10 +77,22 @@ TEST(Introspection, TheNodesOfARunningGraphTheirPortsParametersAndTopics) {
   EXPECT_THAT(dot.out, Not(HasSubstr("color=red"))) << "one host: nothing crosses";
 }
 
+TEST(Introspection, AGraphLaunchedWithIntrospectionOffTellsNothing) {
+  // The switch the benchmark uses to measure what introspection costs (docs/performance.md).
+  const std::string d = domain();
+  Background graph("launch " + kGraphs + "/two_processes.yaml --only talker --duration 60 --arg TEST_DOMAIN=" + d,
+                   "env HUBOT_INTROSPECTION=0");
+  ASSERT_EQ(run("topic echo chatter --count 1 --timeout 20 --domain " + d).status, 0) << graph.output();
+  const auto list = run("node list --wait 2 --domain " + d);
+  EXPECT_EQ(list.status, 1) << list.out;
+  EXPECT_THAT(list.out, HasSubstr("no running graph answered on domain " + d));
+  EXPECT_THAT(list.out, HasSubstr("unless launched with HUBOT_INTROSPECTION=0"));
+}
+
 TEST(Introspection, AReaderThatCannotMatchItsWriterIsNamedWithTheReason) {
   const std::string d = domain();
   // The listener asks for reliable samples; a best-effort publisher cannot give them.
-  Background listener("launch " + kGraphs + "/two_processes.yaml --only listener --duration 20 --arg TEST_DOMAIN=" + d);
+  Background listener("launch " + kGraphs + "/two_processes.yaml --only listener --duration 60 --arg TEST_DOMAIN=" + d);
   Background pub("topic pub chatter PoseStamped '{}' --qos sensor --rate 20 --count 400 --domain " + d);
   const auto info = run("topic info -v chatter --domain " + d);
   ASSERT_EQ(info.status, 0) << info.out;
@@ -97,7 +109,7 @@ TEST(Introspection, TheArbitersWindowAndTheRenderersMaximumForceChangeOnTheRunni
                  " --arg camera=false --arg scene=false --arg model= --arg hubot=false --arg stop_when_done=false"
                  " --arg record=" + temp_path(".mcap") +
                  " --arg raven_port=" + std::to_string(31000 + 2 * dom) + " --arg state_port=" +
-                 std::to_string(31001 + 2 * dom) + " --duration 40");
+                 std::to_string(31001 + 2 * dom) + " --duration 120");
   ASSERT_EQ(run("topic echo masters/servo_cf --count 1 --timeout 30 --domain " + d).status, 0) << "the rig runs\n"
                                                                                                << rig.output();
   const auto before = run("param get arbiter window --domain " + d);

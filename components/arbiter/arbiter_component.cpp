@@ -148,7 +148,7 @@ class ArbiterComponent : public Component {
     std::array<ArmPose, 2> arms;
     for (std::size_t a = 0; a < 2; ++a) arms[a] = from_msg(s.arms()[a].tip(), s.arms()[a].grasp());
     arbiter_.robot(arms, s.valid(), now_s());
-    cycle(s.header().stamp_ns());
+    cycle(stamp_ns(s.header()));
   }
 
   void on_masters(const msg::MasterState& s) noexcept {
@@ -222,7 +222,7 @@ class ArbiterComponent : public Component {
       return;
     }
     // Stale landmarks (a backlog after a stall, a link holding packets) are never taken as fresh.
-    if (!arrival_.fresh(static_cast<double>(l.header().stamp_ns()) * 1e-9, now_s())) {
+    if (!arrival_.fresh(static_cast<double>(stamp_ns(l.header())) * 1e-9, now_s())) {
       if (refused_late_.value() == 0)
         ctx_.log().warn("landmarks refused: they arrived {:.3f} s later than the fastest (stale)", arrival_.lateness_s());
       refused_late_.add();
@@ -290,7 +290,7 @@ class ArbiterComponent : public Component {
     take_handovers();
     last_cycle_s_ = now_s();
     const ArbiterCommand c = arbiter_.cycle(last_cycle_s_);
-    command_.header().stamp_ns(stamp);
+    set_stamp(command_.header(), stamp);
     command_.header().seq(++command_seq_);
     command_.kind(c.kind == ArbiterCommand::Kind::kAbsolute ? msg::COMMAND_ABSOLUTE : msg::COMMAND_INCREMENT);
     for (std::size_t a = 0; a < 2; ++a) {
@@ -314,7 +314,7 @@ class ArbiterComponent : public Component {
       last_mode_ = arbiter_.mode();
       last_reason_ = arbiter_.reason();
     }
-    state_.header().stamp_ns(stamp);
+    set_stamp(state_.header(), stamp);
     state_.header().seq(++state_seq_);
     state_.mode(msg_mode(arbiter_.mode()));
     state_.reason(arbiter_.reason());

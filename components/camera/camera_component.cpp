@@ -194,7 +194,7 @@ class Camera : public Component {
                       std::to_string(images[i].cols) + "x" + std::to_string(images[i].rows) + " px, expected " +
                       std::to_string(width_) + "x" + std::to_string(height_));
     ++frames_;
-    frame_.header().stamp_ns(stamp);
+    set_stamp(frame_.header(), stamp);
     frame_.header().seq(frames_);
     vision::to_image_msg(images[0], jpeg_, frame_.left());
     vision::to_image_msg(images[1], jpeg_, frame_.right());

@@ -74,9 +74,9 @@ class HapticRenderer : public Component {
       }
       if (!targets_ok_) refused_targets_.add();
       arbiter_time_ = now_s();
-      render(s.header().stamp_ns());
+      render(stamp_ns(s.header()));
       // The arbiter state carries the stamp of the robot state it was computed from.
-      chain_.add(ctx_.now() - std::chrono::nanoseconds(s.header().stamp_ns()));
+      chain_.add(ctx_.now() - std::chrono::nanoseconds(stamp_ns(s.header())));
     });
     ctx.on_parameter_change([this](const std::string& name, const ParamValue& v) -> std::string {
       if (name != "max_force") return "not changeable";
@@ -167,7 +167,7 @@ class HapticRenderer : public Component {
     reading_valid_ = r.valid && reach;
 
     const auto stamp = static_cast<std::uint64_t>(ctx_.now().count());
-    masters_.header().stamp_ns(stamp);
+    set_stamp(masters_.header(), stamp);
     masters_.header().seq(++seq_);
     masters_.valid(reading_valid_);
     for (std::size_t a = 0; a < 2; ++a) {
@@ -203,7 +203,7 @@ class HapticRenderer : public Component {
     }
     const auto& f = guide_.cycle(guide, in, dt);
     device_->write_forces(f);
-    force_.header().stamp_ns(stamp);
+    set_stamp(force_.header(), stamp);
     force_.header().seq(++force_seq_);
     for (std::size_t a = 0; a < 2; ++a) {
       to_msg(f[a], force_.force()[a]);

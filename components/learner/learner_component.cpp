@@ -204,7 +204,7 @@ class Learner : public Component {
       return;
     }
     msg::GuidingPath path;
-    path.header().stamp_ns(static_cast<std::uint64_t>(ctx_.now().count()));
+    set_stamp(path.header(), ctx_.now());
     path.header().frame_id(std::string(kRobotFrame));
     for (const auto& p : points) {
       for (int arm = 0; arm < 2; ++arm) {

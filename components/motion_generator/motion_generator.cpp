@@ -1,6 +1,7 @@
 // motion_generator: publishes a robot state in which both tool tips trace a smooth
 // figure-eight (a Lissajous 1:2 curve) around their home points, with a slow grasp cycle.
 // Stands in for a robot when exercising a graph; every sample is valid and pedal-down.
+#include <chrono>
 #include <cmath>
 #include <numbers>
 
@@ -41,10 +42,13 @@ class MotionGenerator : public Component {
   }
 
  private:
+  // The figure-eight starts at its home when the graph starts, whatever the clock's origin.
+  void on_start() override { start_ = ctx_.now(); }
+
   void tick() {
-    const double t = static_cast<double>(ctx_.now().count()) * 1e-9;
+    const double t = std::chrono::duration<double>(ctx_.now() - start_).count();
     const double phase = 2.0 * std::numbers::pi * t / cycle_;
-    state_.header().stamp_ns(static_cast<std::uint64_t>(ctx_.now().count()));
+    set_stamp(state_.header(), ctx_.now());
     state_.header().seq(++seq_);
     for (int arm = 0; arm < 2; ++arm) {
       auto& a = state_.arms()[static_cast<std::size_t>(arm)];
@@ -68,6 +72,7 @@ class MotionGenerator : public Component {
   std::vector<double> homes_[2];
   msg::RobotState state_;
   std::uint32_t seq_ = 0;
+  std::chrono::nanoseconds start_{0};
 };
 
 }  // namespace hubot::components

@@ -72,7 +72,7 @@ class MotionMonitor : public Component {
   }
 
   void report() {
-    stats_.header().stamp_ns(static_cast<std::uint64_t>(ctx_.now().count()));
+    set_stamp(stats_.header(), ctx_.now());
     stats_.header().seq(stats_.header().seq() + 1);
     out_.publish(stats_);
   }

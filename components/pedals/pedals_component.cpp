@@ -150,7 +150,7 @@ class Pedals : public Component {
 
   void publish() {
     msg::Pedals m;
-    m.header().stamp_ns(static_cast<std::uint64_t>(ctx_.now().count()));
+    set_stamp(m.header(), ctx_.now());
     m.header().seq(++seq_);
     if (fd_ < 0) {  // no device: the safe state
       m.takeover(true);

@@ -12,6 +12,8 @@
 #include <hubot/component.hpp>
 
 #include "hubot/bag/mcap.hpp"
+#include "hubot/recorded_types.hpp"
+#include "hubot/types.hpp"
 
 namespace hubot::components {
 
@@ -129,6 +131,12 @@ class Player : public Component {
       const auto r = remap_.find(c.topic);
       TopicInfo t{r == remap_.end() ? c.topic : r->second, c.schema_id ? reader_->schemas().at(c.schema_id).name : "", {}, {}};
       if (t.type.empty()) throw std::runtime_error(input_ + ": topic '" + c.topic + "' has no schema: its type is unknown");
+      // Bytes of an older definition would reach this build's readers as wrong values.
+      const auto& schema = reader_->schemas().at(c.schema_id);
+      if (types_.name(schema.id).empty()) types_.add(schema.id, schema.name, schema.encoding, schema.data);
+      if (types_.outdated(schema.id))
+        throw std::runtime_error(input_ + ": topic '" + c.topic + "' was recorded with an older definition of " + schema.name +
+                                 ": `hubot bag migrate " + input_ + " -o NEW.mcap` rewrites it with this build's");
       // Publish with the QoS the graph uses for the topic, so that its readers match.
       for (const auto& g : ctx_.topics())
         if (g.topic == t.topic) t.qos = g.qos;
@@ -168,6 +176,7 @@ class Player : public Component {
   }
 
   Context& ctx_;
+  RecordedTypes types_{type_library()};
   std::string input_;
   double rate_ = 1.0;
   std::uint64_t offset_ns_ = 0, first_log_ = 0, start_graph_ = 0, start_log_ = 0, published_ = 0;

@@ -174,7 +174,7 @@ class RavenBridge : public Component {
 
   void publish(bool valid) noexcept {
     const Measured& m = link_.measured();
-    state_.header().stamp_ns(static_cast<std::uint64_t>(ctx_.now().count()));
+    set_stamp(state_.header(), ctx_.now());
     state_.header().seq(++seq_);
     for (std::size_t a = 0; a < 2; ++a) {
       auto& arm = state_.arms()[a];

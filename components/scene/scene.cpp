@@ -30,10 +30,12 @@ namespace {
 
 constexpr const char* kArm[2] = {"left", "right"};
 
-fg::Time to_time(std::uint64_t ns) {
+/// A time of the graph clock as Foxglove's schemas carry it.
+fg::Time foxglove_time(std::int64_t ns) {
+  const msg::Time m = to_time(ns);
   fg::Time t;
-  t.sec(static_cast<std::uint32_t>(ns / 1000000000ull));
-  t.nsec(static_cast<std::uint32_t>(ns % 1000000000ull));
+  t.sec(m.sec());
+  t.nsec(m.nsec());
   return t;
 }
 
@@ -72,7 +74,7 @@ fg::Vector3 vec(const Eigen::Vector3d& v) {
 fg::FrameTransform transform(std::uint64_t stamp, const std::string& parent, const std::string& child,
                              const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
   fg::FrameTransform t;
-  t.timestamp(to_time(stamp));
+  t.timestamp(foxglove_time(stamp));
   t.parent_frame_id(parent);
   t.child_frame_id(child);
   t.translation(vec(p));
@@ -86,7 +88,7 @@ fg::FrameTransform transform(std::uint64_t stamp, const std::string& parent, con
 
 fg::SceneEntity entity(std::uint64_t stamp, const std::string& frame, const std::string& id, bool frame_locked) {
   fg::SceneEntity e;
-  e.timestamp(to_time(stamp));
+  e.timestamp(foxglove_time(stamp));
   e.frame_id(frame);
   e.id(id);
   e.frame_locked(frame_locked);
@@ -376,7 +378,7 @@ class Scene : public Component {
         paths_[a].push_back(q);
       }
     }
-    path_stamp_ = g.header().stamp_ns();
+    path_stamp_ = stamp_ns(g.header());
     have_path_ = true;
     send_path();
   }
@@ -414,10 +416,10 @@ class Scene : public Component {
   }
 
   void on_camera(const msg::StereoImage& s) {
-    const auto stamp = static_cast<std::int64_t>(s.header().stamp_ns());
+    const auto stamp = stamp_ns(s.header());
     if (last_camera_ns_ >= 0 && stamp - last_camera_ns_ < image_period_ns_) return;
     const auto& left = s.left();
-    camera_msg_.timestamp(to_time(s.header().stamp_ns()));
+    camera_msg_.timestamp(foxglove_time(stamp_ns(s.header())));
     camera_msg_.frame_id(vision::kCameraFrame);
     camera_msg_.format("jpeg");
     try {
@@ -438,7 +440,7 @@ class Scene : public Component {
   }
 
   void on_overlay(const msg::CompressedImage& o) {
-    overlay_msg_.timestamp(to_time(o.header().stamp_ns()));
+    overlay_msg_.timestamp(foxglove_time(stamp_ns(o.header())));
     overlay_msg_.frame_id(o.header().frame_id().empty() ? std::string(vision::kCameraFrame) : o.header().frame_id());
     overlay_msg_.format(o.format());
     overlay_msg_.data().assign(o.data().begin(), o.data().end());

@@ -7,6 +7,7 @@
 // mode it shows a chessboard at a series of poses instead (and can write them as image files),
 // so `hubot calibrate stereo` can be tried end to end in simulation. The rendering is
 // hubot::vision::EndoscopeRenderer.
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
@@ -100,9 +101,12 @@ class SimCamera : public Component {
     return file.empty() ? simulated_stereo_calibration() : load_stereo_calibration(file);
   }
 
+  // The light's swing starts with the graph, whatever the clock's origin.
+  void on_start() override { start_ = ctx_.now(); }
+
   void capture() {
     const auto stamp = static_cast<std::uint64_t>(ctx_.now().count());
-    const double t = static_cast<double>(stamp) * 1e-9;
+    const double t = std::chrono::duration<double>(ctx_.now() - start_).count();
     // The light: a slow swing and a little flicker.
     std::uniform_real_distribution<double> flicker(-0.25, 0.25);
     options_.light = 1.0 + light_variation_ * (std::sin(2 * std::numbers::pi * t / 7.0) + flicker(rng_));
@@ -126,7 +130,7 @@ class SimCamera : public Component {
       if (!cv::imwrite((dir / "left" / name).string(), left_) || !cv::imwrite((dir / "right" / name).string(), right_))
         ctx_.report_failure("cannot write the images into " + write_);
     }
-    frame_.header().stamp_ns(stamp);
+    set_stamp(frame_.header(), stamp);
     frame_.header().seq(seq_);
     to_image_msg(left_, jpeg_, frame_.left());
     to_image_msg(right_, jpeg_, frame_.right());
@@ -143,6 +147,7 @@ class SimCamera : public Component {
   double square_;
   std::string write_;
   std::mt19937_64 rng_;
+  std::chrono::nanoseconds start_{0};
   RenderOptions options_;
   Eigen::Vector3d sites_[2];
   std::optional<Eigen::Vector3d> tools_[2];

@@ -224,7 +224,7 @@ class SimOperator : public Component {
     const study::Action& act = operator_->step(dt, seen_);
     if (act.request != study::Action::Request::kNone) {
       msg::ArbiterRequest r;
-      r.header().stamp_ns(static_cast<std::uint64_t>(ctx_.now().count()));
+      set_stamp(r.header(), ctx_.now());
       r.action(act.request == study::Action::Request::kRecordStart ? msg::ARBITER_RECORD_START
                : act.request == study::Action::Request::kRecordStop ? msg::ARBITER_RECORD_STOP
                                                                      : msg::ARBITER_REPLAY);
@@ -257,7 +257,7 @@ class SimOperator : public Component {
 
   void publish(double now) {
     const auto stamp = static_cast<std::uint64_t>(ctx_.now().count());
-    hands_.header().stamp_ns(stamp);
+    set_stamp(hands_.header(), stamp);
     hands_out_.publish(hands_);
     // The pedals every 10 ms: engage held; collaborate pressed for the first 50 ms with Hubot
     // on, and again for 50 ms every 0.5 s while Hubot leaves it fully manual (no path yet, a
@@ -268,7 +268,7 @@ class SimOperator : public Component {
       const double t = now - start_s_;
       auto pressed = [&](double at) { return hubot_ && started_ && t >= at && t < at + 0.05; };
       msg::Pedals p;
-      p.header().stamp_ns(stamp);
+      set_stamp(p.header(), stamp);
       p.engage(true);
       const bool taking_over = takeover_at_ > 0 && t >= takeover_at_ && t < takeover_at_ + takeover_for_;
       const bool again = hubot_ && started_ && fully_manual_ && !taking_over && std::fmod(t, 0.5) < 0.05;

@@ -120,7 +120,7 @@ class Vision : public Component {
   }
 
   void on_frame(const msg::StereoImage& s) {
-    landmarks_.header().stamp_ns(s.header().stamp_ns());  // the capture time
+    set_stamp(landmarks_.header(), stamp_ns(s.header()));  // the capture time
     landmarks_.header().seq(++seq_);
     landmarks_.items().resize(4);
     const auto start = std::chrono::steady_clock::now();
@@ -128,7 +128,7 @@ class Vision : public Component {
     try {
       from_image_msg(s.left(), "the left image", left_);
       from_image_msg(s.right(), "the right image", right_);
-      const auto& found = tracker_.track(left_, right_, static_cast<double>(s.header().stamp_ns()) * 1e-9);
+      const auto& found = tracker_.track(left_, right_, static_cast<double>(stamp_ns(s.header())) * 1e-9);
       tracked = true;
       landmarks_.items().resize(found.size());
       for (std::size_t i = 0; i < found.size(); ++i) {
@@ -150,10 +150,10 @@ class Vision : public Component {
     }
     landmarks_out_.publish(landmarks_);
     track_time_.add(std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - start));
-    if (overlay_ && tracked && static_cast<std::int64_t>(s.header().stamp_ns()) - last_overlay_ns_ >= overlay_period_ns_) {
-      last_overlay_ns_ = static_cast<std::int64_t>(s.header().stamp_ns());
+    if (overlay_ && tracked && stamp_ns(s.header()) - last_overlay_ns_ >= overlay_period_ns_) {
+      last_overlay_ns_ = stamp_ns(s.header());
       painter_.draw(left_, state_);
-      overlay_msg_.header().stamp_ns(s.header().stamp_ns());
+      set_stamp(overlay_msg_.header(), stamp_ns(s.header()));
       overlay_msg_.header().seq(++overlay_seq_);
       overlay_msg_.header().frame_id(kCameraFrame);
       overlay_msg_.format("jpeg");

@@ -47,7 +47,7 @@ YAML::Node decode(const std::vector<std::uint8_t>& b) {
 
 msg::RobotState robot_state() {
   msg::RobotState s;
-  s.header().stamp_ns(1234567890123ULL);
+  set_stamp(s.header(), 1234567890123ULL);
   s.header().seq(7);
   s.header().frame_id("raven_base");
   s.arms()[0].tip().position().x(0.01);
@@ -61,7 +61,8 @@ msg::RobotState robot_state() {
 
 TEST(Cdr, DecodesWhatFastddsgenWrites) {
   const auto v = decode<msg::RobotState>(generated_bytes(robot_state()));
-  EXPECT_EQ(v["header"]["stamp_ns"].as<std::uint64_t>(), 1234567890123ULL);
+  EXPECT_EQ(v["header"]["stamp"]["sec"].as<std::uint32_t>(), 1234u);
+  EXPECT_EQ(v["header"]["stamp"]["nsec"].as<std::uint32_t>(), 567890123u);
   EXPECT_EQ(v["header"]["seq"].as<int>(), 7);
   EXPECT_EQ(v["header"]["frame_id"].as<std::string>(), "raven_base");
   EXPECT_DOUBLE_EQ(v["arms"][0]["tip"]["position"]["x"].as<double>(), 0.01);

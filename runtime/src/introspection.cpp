@@ -82,7 +82,7 @@ void Introspection::loop() {
 
 void Introspection::publish_state() {
   msg::ProcessState s;
-  s.header().stamp_ns(static_cast<std::uint64_t>(impl_.now_ns()));
+  set_stamp(s.header(), impl_.now_ns());
   s.header().seq(++seq_);
   s.graph(impl_.graph_name());
   s.process(impl_.options.name);
@@ -165,7 +165,7 @@ void Introspection::on_requests() {
     // Runs on the component's strand; this object outlives every strand (Process::stop).
     process_.change_parameter(r.node(), r.name(), r.value(), [this, replies, r, graph](const ParameterChange& c) {
       msg::ParameterReply out;
-      out.header().stamp_ns(r.header().stamp_ns());
+      set_stamp(out.header(), stamp_ns(r.header()));
       out.request_id(r.request_id());
       out.graph(graph);
       out.node(r.node());

@@ -4,6 +4,7 @@
 // deterministic function of the graph. The executor's core is strand.hpp and timers.hpp.
 #include "hubot/runtime/process.hpp"
 
+#include <cstdlib>
 #include <algorithm>
 #include <csignal>
 #include <limits>
@@ -37,6 +38,7 @@ std::vector<TopicInfo> graph_topics(const CheckedGraph& g) {
 
 Process::Process(const ProcessOptions& options) : impl_(std::make_unique<Impl>()) {
   impl_->options = options;
+  impl_->sim_now.store(options.clock == ClockKind::kSimulated ? options.clock_origin_ns : 0);
   impl_->session = std::make_unique<DdsSession>(options.domain, options.name,
                                                 options.clock == ClockKind::kSimulated, options.network,
                                                 options.security);
@@ -99,8 +101,11 @@ void Process::start() {
     h->strand().enable([hp] { hp->own_thread_loop(); });
     if (Strand* slow = h->slow_strand_if_any()) slow->enable([hp] { hp->slow_thread_loop(); });
   }
-  // A secured graph's permissions name only its own topics (docs/introspection.md).
-  if (!sim && !impl_->options.security.enabled()) impl_->introspection = std::make_unique<Introspection>(*this, *impl_);
+  // A secured graph's permissions name only its own topics (docs/introspection.md);
+  // HUBOT_INTROSPECTION=0 leaves it out (to measure what it costs).
+  const char* introspect = std::getenv("HUBOT_INTROSPECTION");
+  if (!sim && !impl_->options.security.enabled() && !(introspect && std::string(introspect) == "0"))
+    impl_->introspection = std::make_unique<Introspection>(*this, *impl_);
 }
 
 void Process::advance(nanoseconds dt) {

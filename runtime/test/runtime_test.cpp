@@ -76,8 +76,8 @@ TEST(SimulatedClock, TwoComponentsExchangeEverySampleAtTheTimeItIsPublished) {
     const auto& e = echo.samples()[i];
     EXPECT_EQ(e.header().seq(), i + 1);
     // Published at t = (i+1) ms; the listener saw it at that same t.
-    EXPECT_EQ(e.header().stamp_ns(), (i + 1) * 1000000u);
-    EXPECT_EQ(receive_time(e), static_cast<std::int64_t>(e.header().stamp_ns()));
+    EXPECT_EQ(stamp_ns(e.header()), static_cast<std::int64_t>(i + 1) * 1000000);
+    EXPECT_EQ(receive_time(e), stamp_ns(e.header()));
   }
   EXPECT_EQ(h->now(), 100ms);
   EXPECT_TRUE(h->failures().empty());
@@ -126,7 +126,7 @@ TEST(SimulatedClock, AnotherProcessOnTheSameDomainNeitherReachesNorHearsTheGraph
   for (std::size_t i = 0; i < echo.count(); ++i) {
     const auto& e = echo.samples()[i];
     ASSERT_EQ(e.header().seq(), i + 1);
-    ASSERT_EQ(receive_time(e), static_cast<std::int64_t>(e.header().stamp_ns())) << i;
+    ASSERT_EQ(receive_time(e), stamp_ns(e.header())) << i;
   }
   EXPECT_EQ(writer->matched_readers(), 0) << "the graph's readers are not matched by another participant's writers";
   std::this_thread::sleep_for(100ms);
@@ -146,7 +146,7 @@ components:
   h->advance(1s);
   EXPECT_EQ(echo.count(), 300u + 70u);
   for (std::size_t i = 1; i < echo.count(); ++i)
-    EXPECT_LE(echo.samples()[i - 1].header().stamp_ns(), echo.samples()[i].header().stamp_ns()) << i;
+    EXPECT_LE(stamp_ns(echo.samples()[i - 1].header()), stamp_ns(echo.samples()[i].header())) << i;
 }
 
 std::vector<std::vector<std::uint8_t>> run_demo() {

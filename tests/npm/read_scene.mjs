@@ -71,7 +71,7 @@ for await (const msg of reader.readMessages()) {
   c.count++;
   if (channel.topic === "robot/measured_cp") {
     const v = d.ours.readMessage(msg.data);
-    if (v.valid) robot.push([Number(v.header.stamp_ns), v.arms[0].tip.position, v.arms[1].tip.position]);
+    if (v.valid) robot.push([stamp(v.header.stamp), v.arms[0].tip.position, v.arms[1].tip.position]);
     continue;
   }
   if (!d.theirs) continue;

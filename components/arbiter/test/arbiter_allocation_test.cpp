@@ -71,8 +71,8 @@ TEST(Arbiter, ItsCycleDoesNotAllocateWhileLandmarksReAnchorThePath) {
       const auto stamp = static_cast<std::uint64_t>(h->now().count());
       for (std::size_t a = 0; a < 2; ++a)  // the surgeon's hands draw small circles
         m.masters()[a].stylus().position().x(0.01 * std::sin(0.002 * k + static_cast<double>(a)));
-      m.header().stamp_ns(stamp);
-      r.header().stamp_ns(stamp);
+      set_stamp(m.header(), stamp);
+      set_stamp(r.header(), stamp);
       masters.publish(m);
       robot.publish(r);
       if (k % 33 == 0) {  // 30 Hz, the sites 2 mm apart from one message to the next
@@ -83,12 +83,12 @@ TEST(Arbiter, ItsCycleDoesNotAllocateWhileLandmarksReAnchorThePath) {
         l.items()[1].position().x(0.05 - jitter);
         l.items()[1].position().y(-0.04);
         l.items()[1].position().z(-0.12);
-        l.header().stamp_ns(stamp);
+        set_stamp(l.header(), stamp);
         landmarks.publish(l);
       }
       if (k % 100 == 0) {  // the pedals (none pressed: the model re-anchors only while fully manual)
         msg::Pedals p;
-        p.header().stamp_ns(stamp);
+        set_stamp(p.header(), stamp);
         pedals.publish(p);
       }
     });

@@ -154,7 +154,7 @@ TEST(ArbiterComponent, ItsSearchWindowChangesWhileRunning) {
 /// Both sites as vision publishes them, stamped at capture (`stamp`).
 msg::Landmarks sites(float confidence, std::chrono::nanoseconds stamp) {
   msg::Landmarks l;
-  l.header().stamp_ns(static_cast<std::uint64_t>(stamp.count()));
+  set_stamp(l.header(), stamp);
   for (std::uint32_t id = 2; id < 4; ++id) {
     msg::Landmark m;
     m.id(id);

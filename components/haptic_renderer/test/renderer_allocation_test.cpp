@@ -58,8 +58,8 @@ TEST(HapticRenderer, ItsLoopDoesNotAllocateAfterStartUp) {
   auto feed = [&](std::chrono::milliseconds d) {
     hubot::testing::every_millisecond(d, [&] {
       const auto stamp = static_cast<std::uint64_t>(h->now().count());
-      r.header().stamp_ns(stamp);
-      a.header().stamp_ns(stamp);
+      set_stamp(r.header(), stamp);
+      set_stamp(a.header(), stamp);
       robot.publish(r);
       arbiter.publish(a);
       hands.publish(hd);

@@ -73,7 +73,7 @@ TEST(RavenBridge, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
         arm.target().orientation().w(1);
         arm.grasp(0.3);
       }
-      c.header().stamp_ns(static_cast<std::uint64_t>(h->now().count()));
+      set_stamp(c.header(), h->now());
       commands.publish(c);
     });
   };

@@ -230,7 +230,7 @@ TEST(SceneComponent, TheOverlayIsPassedOnAndARawCameraImageEncoded) {
   auto& overlays = h.probe<foxglove::CompressedImage>("scene/overlay");
   auto& images = h.probe<foxglove::CompressedImage>("scene/camera");
   msg::CompressedImage o;
-  o.header().stamp_ns(1'500'000'000);
+  set_stamp(o.header(), 1'500'000'000);
   o.format("jpeg");
   o.data({0xff, 0xd8, 0xff, 0xd9});
   overlay.publish(o);
@@ -244,7 +244,7 @@ TEST(SceneComponent, TheOverlayIsPassedOnAndARawCameraImageEncoded) {
   }
   // 30 frames a second for one second: five go on (5 Hz).
   for (int i = 0; i < 30; ++i) {
-    s.header().stamp_ns(static_cast<std::uint64_t>(h.now().count()));
+    set_stamp(s.header(), h.now());
     camera.publish(s);
     h.advance(std::chrono::nanoseconds(33'333'333));
   }
@@ -261,7 +261,7 @@ TEST(SceneComponent, TheOverlayIsPassedOnAndARawCameraImageEncoded) {
   // A frame that is not what it says is not shown, and does not stop the scene.
   s.left().data(std::vector<std::uint8_t>(5, 0));
   h.advance(300ms);
-  s.header().stamp_ns(static_cast<std::uint64_t>(h.now().count()));
+  set_stamp(s.header(), h.now());
   camera.publish(s);
   h.advance(300ms);
   EXPECT_EQ(images.count(), 5u);

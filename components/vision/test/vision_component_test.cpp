@@ -88,7 +88,7 @@ TEST(Vision, TheSimulatedEndoscopesMarkersAreTrackedWhereTheyAre) {
   ASSERT_GE(landmarks.count(), 28u);
   expect_tracked(landmarks.last(), truth, 0.002);
   // Stamped with the capture time of its pair.
-  EXPECT_EQ(landmarks.last().header().stamp_ns(), frames.last().header().stamp_ns());
+  EXPECT_EQ(stamp_ns(landmarks.last().header()), stamp_ns(frames.last().header()));
   EXPECT_TRUE(h->failures().empty());
 }
 

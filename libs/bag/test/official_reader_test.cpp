@@ -61,17 +61,17 @@ struct Sample {
 const std::vector<Sample>& samples() {
   static const std::vector<Sample> s = {
       {"robot/measured_cp", "hubot::msg::RobotState",
-       "{header: {stamp_ns: 1765700000123456789, seq: 7, frame_id: raven}, arms: ["
+       "{header: {stamp: {sec: 1765700000, nsec: 123456789}, seq: 7, frame_id: raven}, arms: ["
        "{tip: {position: {x: 0.01, y: -0.02, z: 0.3}, orientation: {x: 0, y: 0, z: 0.7071067811865476, w: 0.7071067811865476}}, grasp: 0.25},"
        "{tip: {position: {x: -0.05, y: 0.02, z: 0.31}, orientation: {x: 1, y: 0, z: 0, w: 0}}, grasp: -0.1}],"
        " run_level: RUN_LEVEL_PEDAL_DOWN, valid: true}"},
       {"vision/landmarks", "hubot::msg::Landmarks",
-       "{header: {stamp_ns: 42, seq: 1, frame_id: camera}, items: ["
+       "{header: {stamp: {sec: 0, nsec: 42}, seq: 1, frame_id: camera}, items: ["
        "{id: 0, position: {x: 0.1, y: 0.2, z: 0.3}, confidence: 0.5},"
        "{id: 3, position: {x: -1.5e-3, y: 2.25, z: 1e-9}, confidence: 1}]}"},
       {"master/pedals", "hubot::msg::Pedals", "{engage: true, takeover: false, collaborate: true, step_back: false}"},
       {"vision/stereo", "hubot::msg::StereoImage",
-       "{header: {stamp_ns: 5, seq: 2, frame_id: endoscope}, left: {width: 2, height: 1, encoding: bgr8, step: 6,"
+       "{header: {stamp: {sec: 5, nsec: 0}, seq: 2, frame_id: endoscope}, left: {width: 2, height: 1, encoding: bgr8, step: 6,"
        " data: [1, 2, 3, 250, 251, 252]}, right: {width: 1, height: 1, encoding: mono8, step: 1, data: [9]}}"},
   };
   return s;
@@ -130,6 +130,13 @@ TEST_P(OfficialReader, DecodesEveryMessageHubotWrote) {
       expected.remove("run_level");
     }
     expect_subset(expected, m["value"], "value");
+    // What Foxglove's and Lichtblick's "header stamp" time mode reads: header.stamp.sec and .nsec.
+    if (sent[i]["header"]) {
+      const YAML::Node stamp = m["value"]["header"]["stamp"];
+      EXPECT_TRUE(stamp["sec"] && stamp["nsec"]) << YAML::Dump(m["value"]["header"]);
+      EXPECT_EQ(stamp["sec"].as<std::uint64_t>() * 1000000000u + stamp["nsec"].as<std::uint64_t>(),
+                sent[i]["header"]["stamp"]["sec"].as<std::uint64_t>() * 1000000000u + sent[i]["header"]["stamp"]["nsec"].as<std::uint64_t>());
+    }
   }
   std::remove(path.c_str());
 }

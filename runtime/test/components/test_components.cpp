@@ -53,7 +53,7 @@ class Talker : public Component {
       if (count_ > 0 && seq_ >= count_) return;
       msg::PoseStamped p;
       p.header().seq(static_cast<std::uint32_t>(++seq_));
-      p.header().stamp_ns(static_cast<std::uint64_t>(ctx_.now().count()));
+      set_stamp(p.header(), ctx_.now());
       p.value().position().x(static_cast<double>(seq_) * 0.001);
       out_.publish(p);
     }

@@ -40,6 +40,10 @@ struct ProcessOptions {
   std::vector<std::pair<std::string, ParamValue>> parameters{};
   /// How many processes the whole graph has, on every host, for the tools that inspect it (0: not known).
   int graph_processes = 0;
+  /// The simulated clock's reading at start, in nanoseconds since the Unix epoch: `hubot launch`
+  /// gives the launch's wall time, so that the stamps and recordings of a simulated trial carry
+  /// the date it ran (0: 1970-01-01, a bare simulation). Not used on the wall clock.
+  std::int64_t clock_origin_ns = 0;
 };
 
 /// Every component's parameters of a checked graph, "<component>.<parameter>" to its value.
