@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -634,11 +635,14 @@ TEST(CliRig, TheSurgeonTakesOverMidTrialAndStepsBack) {
   EXPECT_NEAR(manual_from, 6.0, 0.012) << "takeover within a pedal sample (10 ms) and one cycle";
   EXPECT_NEAR(manual_to, 9.0, 0.012) << "collaboration again when the surgeon asks";
   // In the recording: once the arbiter has been FULLY_MANUAL for longer than the force ramp
-  // takes (2 N at 40 N/s: 50 ms), every force on the masters is zero.
+  // takes (2 N at 40 N/s: 50 ms), every force on the masters is zero until it leaves that mode.
+  // A force logged in the very millisecond the mode changes back belongs to the new mode (the
+  // recorder may write it before the arbiter state of that millisecond), so the periods end
+  // before their last millisecond.
   std::map<std::uint16_t, std::string> topics;
-  std::uint64_t manual_since = 0;
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> manual_periods;  // [begin, end) log times
+  std::vector<std::pair<std::uint64_t, std::array<double, 6>>> forces;
   bool manual = true;
-  int checked = 0, nonzero = 0;
   hubot::bag::scan(dir + "/trial.mcap",
                    {nullptr, [&](const hubot::bag::Channel& c) { topics[c.id] = c.topic; },
                     [&](const hubot::bag::Message& m) {
@@ -646,17 +650,29 @@ TEST(CliRig, TheSurgeonTakesOverMidTrialAndStepsBack) {
                       if (topic == "arbiter/state") {
                         const YAML::Node s = hubot::cdr::decode(hubot::type_library(), "hubot::msg::ArbiterState", m.data.data(), m.data.size());
                         const bool now_manual = s["mode"].as<std::string>() == "MODE_FULLY_MANUAL";
-                        if (now_manual && !manual) manual_since = m.log_time;
+                        if (now_manual && !manual) manual_periods.push_back({m.log_time, UINT64_MAX});
+                        if (!now_manual && manual && !manual_periods.empty()) manual_periods.back().second = m.log_time;
                         manual = now_manual;
-                      } else if (topic == "masters/servo_cf" && manual && manual_since > 0 && m.log_time > manual_since + 60000000) {
+                      } else if (topic == "masters/servo_cf") {
                         const YAML::Node f = hubot::cdr::decode(hubot::type_library(), "hubot::msg::HapticForce", m.data.data(), m.data.size());
-                        ++checked;
+                        std::array<double, 6> v{};
                         for (int a = 0; a < 2; ++a)
-                          for (const char* c : {"x", "y", "z"}) nonzero += f["force"][a][c].as<double>() != 0.0;
+                          for (int c = 0; c < 3; ++c) v[static_cast<std::size_t>(3 * a + c)] = f["force"][a][std::string(1, "xyz"[c])].as<double>();
+                        forces.push_back({m.log_time, v});
                       }
                     }});
+  int checked = 0, nonzero = 0;
+  std::ostringstream seen;
+  for (const auto& [t, v] : forces)
+    for (const auto& [begin, end] : manual_periods) {
+      if (t <= begin + 60000000 || t + 1000000 > end) continue;
+      ++checked;
+      for (std::size_t k = 0; k < v.size(); ++k)
+        if (v[k] != 0.0 && ++nonzero <= 5)
+          seen << "\n  " << (t - begin) / 1000 << " us into fully manual: component " << k << " = " << v[k] << " N";
+    }
   EXPECT_GT(checked, 2000) << "about 3 s of fully manual work at 1 kHz";
-  EXPECT_EQ(nonzero, 0);
+  EXPECT_EQ(nonzero, 0) << seen.str();
 
   // Beyond the paper: stepping back. Pressed 5 s in (haptic guidance in the second surgeme),
   // the arbiter goes back to the previous phase — automated — at once, the path index goes

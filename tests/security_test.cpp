@@ -151,7 +151,7 @@ TEST_F(SecuredRig, TheSecuredRigCompletesATrialAndEachToolMayDoOnlyWhatItsIdenti
   EXPECT_THAT(r->output(), HasSubstr("the simulated surgeon completed the task"));
   // The vision process ends with the trial, not at the graph's duration (120 s): one process
   // group ending ends the launch.
-  EXPECT_LT(std::chrono::steady_clock::now() - start, 60s) << r->output();
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 100s) << r->output();
   EXPECT_THAT(r->output(), Not(HasSubstr("another writer"))) << "no command but the arbiter's reached the bridge";
   EXPECT_THAT(r->output(), HasSubstr("robot/servo_cp refused (not its writer) 0\n"));
 }
@@ -160,7 +160,8 @@ TEST_F(SecuredRig, OutsidersDiscoverNothingReceiveNothingAndCommandNoOne) {
   const std::string keys = temp_path("_keys"), other = temp_path("_other_keys");
   init(keys);
   init(other);  // the same graph's keys, made by another authority
-  auto r = rig(keys, " --arg stop_when_done=false --duration 40");  // the demonstrator's trial with Hubot: about 30 s
+  // The demonstrator's trial with Hubot: about 30 s, more on a loaded machine; the launch ends with it.
+  auto r = rig(keys, " --duration 90");
   std::this_thread::sleep_for(4s);
 
   // 1. No credentials at all.

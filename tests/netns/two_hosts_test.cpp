@@ -149,10 +149,10 @@ TEST_F(TwoHostsTest, SecuredTheRigRunsAcrossTheLinkAndAToolOnTheLinkWithoutKeysH
 TEST_F(TwoHostsTest, ThroughTheDiscoveryServerALateHostAndARestartedOneJoinTheRunningGraph) {
   // The console starts alone (and runs the discovery server); vision joins 4 s later.
   const std::string rec = temp_path(".mcap"), report = temp_path("_report.yaml");
-  // It runs 40 s whatever the trial does (the demonstrator's trial with Hubot takes about 30 s), so
-  // that the restarted host has time to show it is back.
+  // It runs 60 s whatever the trial does (the demonstrator's trial with Hubot takes about 30 s,
+  // 40 s and more on a loaded machine), so that the restarted host has time to show it is back.
   Background console(console_args(" --arg discovery_server=console --arg stop_when_done=false --arg record=" + rec + " --arg report=" +
-                                  report) + " --duration 40",
+                                  report) + " --duration 60",
                      hosts_->on(0));
   std::this_thread::sleep_for(4s);
   auto v = vision(" --arg discovery_server=console");
@@ -172,7 +172,7 @@ TEST_F(TwoHostsTest, ThroughTheDiscoveryServerALateHostAndARestartedOneJoinTheRu
   ASSERT_NE(first_after, lm.end()) << "the restarted host joined again";
   std::printf("landmarks again %.2f s after the vision host was restarted (its start-up included)\n",
               static_cast<double>(first_after->log_time - restarted) * 1e-9);
-  EXPECT_GT(lm.end() - first_after, 60) << "and kept flowing (30 Hz for the 26 s left; fewer on a loaded machine)";
+  EXPECT_GT(lm.end() - first_after, 60) << "and kept flowing (30 Hz for the 46 s left; fewer on a loaded machine)";
 }
 
 TEST_F(TwoHostsTest, DelayLossAndACutLinkAreSurvivedAndTheLandmarksFlowAgain) {
