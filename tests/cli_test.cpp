@@ -356,6 +356,18 @@ TEST(CliBag, BadInputIsNamed) {
   r = run("bag recover " + t + " -o " + temp_path(".mcap"));
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.out, HasSubstr("not an MCAP file"));
+  // Every command that reads a recording: not there, a folder, not MCAP are bad input (2).
+  for (const std::string command : {"recover", "migrate"}) {
+    r = run("bag " + command + " /nonexistent.mcap -o " + temp_path(".mcap"));
+    EXPECT_EQ(r.status, 2) << command;
+    EXPECT_THAT(r.out, HasSubstr("/nonexistent.mcap: cannot read: No such file or directory")) << command;
+    r = run("bag " + command + " " + kGraphs + " -o " + temp_path(".mcap"));
+    EXPECT_EQ(r.status, 2) << command;
+    EXPECT_THAT(r.out, HasSubstr(kGraphs + ": is a folder, not a file")) << command;
+    r = run("bag " + command + " " + t + " -o " + temp_path(".mcap"));
+    EXPECT_EQ(r.status, 2) << command;
+    EXPECT_THAT(r.out, HasSubstr("not an MCAP file (no MCAP magic at the start)")) << command;
+  }
   // A topic nobody publishes: recorded as nothing, and said.
   r = run("bag record nobody_publishes -o " + temp_path(".mcap") + " --duration 0.5 --domain " + domain());
   EXPECT_EQ(r.status, 1);

@@ -67,20 +67,35 @@ std::string RecordedTypes::problem(std::uint16_t id) const {
   return it->second.problem;
 }
 
+namespace {
+
+/// One change of Hubot's definitions, as a rewrite of any map of a sample that still has the
+/// old shape; true if it rewrote `map`. A later change adds its own function to kMigrations.
+using Migration = bool (*)(YAML::Node& map);
+
+/// The header's uint64 stamp_ns became stamp {uint32 sec; uint32 nsec} (foxglove::Time's shape).
+bool stamp_ns_to_time(YAML::Node& map) {
+  const YAML::Node& read = map;  // looks up without adding keys
+  const YAML::Node stamp = read["stamp_ns"];
+  if (!stamp || !stamp.IsScalar() || !read["frame_id"] || read["stamp"]) return false;  // not an old header
+  const auto ns = stamp.as<std::uint64_t>();
+  YAML::Node t;
+  t["sec"] = ns / 1'000'000'000;
+  t["nsec"] = ns % 1'000'000'000;
+  map.remove("stamp_ns");
+  map["stamp"] = t;
+  return true;
+}
+
+constexpr Migration kMigrations[] = {stamp_ns_to_time};
+
+}  // namespace
+
 bool migrate_sample(YAML::Node& value) {
   bool changed = false;
   if (value.IsMap()) {
-    const YAML::Node& read = value;  // looks up without adding keys
-    const YAML::Node stamp = read["stamp_ns"];
-    if (stamp && stamp.IsScalar() && read["frame_id"] && !read["stamp"]) {  // a header
-      const auto ns = stamp.as<std::uint64_t>();
-      YAML::Node t;
-      t["sec"] = ns / 1'000'000'000;
-      t["nsec"] = ns % 1'000'000'000;
-      value.remove("stamp_ns");
-      value["stamp"] = t;
-      changed = true;
-    }
+    for (const Migration m : kMigrations)
+      if (m(value)) changed = true;
     for (auto kv : value) {
       YAML::Node child = kv.second;
       if (migrate_sample(child)) changed = true;

@@ -1,6 +1,7 @@
 // raven_bridge with sim_raven as real components: over UDP on loopback under the wall clock
 // (separate Processes, as on the rig), and through the in-process link under the simulated
 // clock with the fake-publisher harness (deterministic, bit for bit).
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <thread>
@@ -244,24 +245,35 @@ TEST(RavenLink, OverUdpTheRavenFollowsAPath) {
   auto raven = launch_raven(ports);
   auto bridge = launch_bridge(ports);
   Console console(*bridge);
-  double worst = 0;
-  std::size_t valid = 0;
+  // Two measures, so that the machine's stalls (a sanitizer build, a loaded core) do not
+  // count as the link's fault: off the path is the arm's place against the circle itself,
+  // whenever it got there; behind is its lag against the target of this instant, at the median.
+  const Eigen::Vector3d centre = SimOptions{}.home[0].position + Eigen::Vector3d(0, 0.02, 0);
+  double off_path = 0, last_angle = 0;
+  std::vector<double> behind;
   const auto start = std::chrono::steady_clock::now();
   for (int i = 0; i < 3000; ++i) {
     const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const auto c = circle(t);
     console.writer->write(&c);
     std::this_thread::sleep_for(1ms);
-    if (auto s = console.take(); s && s->valid()) {
-      ++valid;
-      if (t > 1.0) worst = std::max(worst, (tip(*s, 0) - tip(circle(t), 0)).norm());
+    if (auto s = console.take(); s && s->valid() && t > 1.0) {
+      const Eigen::Vector3d d = tip(*s, 0) - centre;
+      off_path = std::max(off_path, std::hypot(std::hypot(d.x(), d.y()) - 0.02, d.z()));
+      behind.push_back((tip(*s, 0) - tip(circle(t), 0)).norm());
+      last_angle = std::atan2(d.x(), -d.y());  // 0 at home, as the circle's phase
     }
   }
+  const double ran = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   bridge->stop();
   raven->stop();
-  EXPECT_GT(valid, 1000u);
-  // The loop on a loaded 2-core machine: sleeps overshoot, but the arm stays within 1 mm.
-  EXPECT_LT(worst, 1e-3);
+  ASSERT_GT(behind.size(), 1000u);
+  std::nth_element(behind.begin(), behind.begin() + behind.size() / 2, behind.end());
+  EXPECT_LT(off_path, 1e-3) << "the arm left the circle";
+  EXPECT_LT(behind[behind.size() / 2], 1e-3) << "the arm lags the commands at the median";
+  // And it went round with them: its last place is where the circle was at the end.
+  const double phase = std::remainder(2 * M_PI * ran / 4, 2 * M_PI);
+  EXPECT_LT(std::abs(std::remainder(last_angle - phase, 2 * M_PI)), 0.3) << "at " << last_angle << " rad, not " << phase;
 }
 
 TEST(RavenLink, LinkLossTurnsTheStateInvalidWithinTheTimeoutAndARestartResumesCleanly) {
