@@ -61,3 +61,6 @@ target_compile_definitions(hubot_study_bench PRIVATE HUBOT_BIN="$<TARGET_FILE:hu
 add_dependencies(hubot_study_bench hubot hubot_component_arbiter hubot_component_haptic_renderer
   hubot_component_sim_operator hubot_component_raven_bridge hubot_component_sim_raven hubot_component_recorder
   hubot_component_learner hubot_haptic_sim_touch)
+
+add_executable(hubot_cdr_bench cdr_bench.cpp)
+target_link_libraries(hubot_cdr_bench PRIVATE hubot_msgs fastrtps hubot_warnings)

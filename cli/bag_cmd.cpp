@@ -367,22 +367,9 @@ int bag_migrate(const std::string& in, const std::string& out, bool overwrite) {
 
 namespace {
 
-/// Sequences of numbers longer than this are exported as their length (images, blobs).
-constexpr std::size_t kMaxExpandedSequence = 16;
-
-void flatten(const YAML::Node& v, const std::string& name, std::vector<std::pair<std::string, std::string>>& out) {
-  if (v.IsMap()) {
-    for (const auto& kv : v) flatten(kv.second, name.empty() ? kv.first.as<std::string>() : name + "." + kv.first.as<std::string>(), out);
-  } else if (v.IsSequence()) {
-    if (v.size() > kMaxExpandedSequence && (v.size() == 0 || v[0].IsScalar())) {
-      out.emplace_back(name + ".size", std::to_string(v.size()));
-      return;
-    }
-    for (std::size_t i = 0; i < v.size(); ++i) flatten(v[i], name + "[" + std::to_string(i) + "]", out);
-  } else {
-    out.emplace_back(name, v.as<std::string>());
-  }
-}
+/// Sequences of numbers longer than this are exported as their length (images, blobs): the
+/// decoder skips their elements and gives one field, `NAME.size`.
+constexpr cdr::DecodeOptions kTable{.longest_sequence = 16};
 
 /// A column's name with its unit from the IDL ("arms[0].tip.position.x_m"), unless the field's
 /// name already ends with it (an older recording's "header.stamp_ns").
@@ -425,7 +412,7 @@ int bag_export_csv(const std::string& file, const std::string& dir, bool overwri
   // An older recording decodes by its own definitions (recorded_types.hpp).
   RecordedTypes types(type_library());
   std::map<std::uint16_t, Table> tables;
-  std::vector<std::pair<std::string, std::string>> fields;
+  cdr::Fields fields;
   // A message that does not decode is reported (topic, log time, why) and skipped; the rest
   // of the recording is exported and the command exits 1.
   std::uint64_t skipped = 0;
@@ -433,7 +420,7 @@ int bag_export_csv(const std::string& file, const std::string& dir, bool overwri
   auto decode = [&](const bag::Message& m, Table& t) {
     fields.clear();
     try {
-      flatten(cdr::decode(*types.library(t.schema_id), t.type, m.data.data(), m.data.size()), "", fields);
+      cdr::decode_fields(*types.library(t.schema_id), t.type, m.data.data(), m.data.size(), fields, kTable);
       return true;
     } catch (const std::exception& e) {
       if (second_pass) {

@@ -1043,6 +1043,40 @@ TEST(CliBag, ExportSkipsAndNamesMessagesThatDoNotDecodeAndExportsTheRest) {
   EXPECT_THAT(r.out, HasSubstr("robot/measured_cp: 4 rows"));
 }
 
+TEST(CliBag, ExportGivesAnImageAsItsSize) {
+  // The export's table holds no image bytes: `data.size`, and every other field spelt out.
+  const std::string file = temp_path("_images.mcap");
+  const auto* type = hubot::find_type("hubot::msg::CompressedImage");
+  {
+    hubot::bag::McapWriter w(file);
+    const auto ch = w.add_channel(w.add_schema(type->name, "omgidl", type->idl), "vision/overlay/compressed", "cdr");
+    YAML::Node image = hubot::cdr::zero_value(hubot::type_library(), type->name);
+    image["format"] = "jpeg";
+    image["header"]["frame_id"] = "camera_left";
+    for (std::uint32_t i = 1; i <= 20; ++i) {
+      image["data"] = YAML::Node(YAML::NodeType::Sequence);
+      for (std::uint32_t b = 0; b < 5000 + i; ++b) image["data"].push_back(b % 251);
+      hubot::bag::Message m;
+      m.channel_id = ch;
+      m.sequence = i;
+      m.log_time = m.publish_time = 1000 * i;
+      m.data = hubot::cdr::encode(hubot::type_library(), type->name, image);
+      w.write(m);
+    }
+    w.close();
+  }
+  const std::string dir = temp_path("_export");
+  ASSERT_EQ(run("bag export " + file + " --csv " + dir).status, 0);
+  const auto rows = read_csv(dir + "/vision.overlay.compressed.csv");
+  ASSERT_EQ(rows.size(), 21u);
+  const std::size_t size = column(rows[0], "data.size"), format = column(rows[0], "format");
+  EXPECT_EQ(rows[0].size(), 3u + 4u + 1u + 1u) << "times, sequence; header (stamp.sec, stamp.nsec, seq, frame_id); format; data.size";
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i][size], std::to_string(5000 + i));
+    EXPECT_EQ(rows[i][format], "jpeg");
+  }
+}
+
 }  // namespace
 
 namespace {

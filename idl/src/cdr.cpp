@@ -22,8 +22,10 @@ constexpr std::uint32_t kMaxElements = 1u << 28;
 
 class Reader {
  public:
-  Reader(const idl::Library& lib, std::string_view root, const std::uint8_t* data, std::size_t size)
-      : lib_(lib), root_(root), data_(data), size_(size) {
+  /// With `flat`, reads into it (and returns null nodes) instead of building a tree.
+  Reader(const idl::Library& lib, std::string_view root, const std::uint8_t* data, std::size_t size,
+         const DecodeOptions& options, Fields* flat = nullptr)
+      : lib_(lib), root_(root), data_(data), size_(size), options_(options), flat_(flat) {
     if (size < kHeader)
       throw CodecError(std::string(root) + ": payload of " + std::to_string(size) +
                        " bytes is shorter than the 4-byte encapsulation header");
@@ -41,19 +43,20 @@ class Reader {
     const Definition& d = lib_.get(type);
     switch (d.kind) {
       case Definition::Kind::kStruct: {
-        YAML::Node node(YAML::NodeType::Map);
+        YAML::Node node = container(YAML::NodeType::Map);
         for (const auto& m : d.members) {
           const auto len = path.size();
-          path += path.empty() ? m.name : "." + m.name;
-          node[m.name] = read_member(m.type, m.array_dims, 0, path);
+          if (!path.empty()) path += '.';
+          path += m.name;
+          YAML::Node value = read_member(m.type, m.array_dims, 0, path);
+          if (!flat_) node[m.name] = value;
           path.resize(len);
         }
         return node;
       }
       case Definition::Kind::kEnum: {
         const auto v = read_uint<std::uint32_t>(path);
-        if (v < d.enumerators.size()) return YAML::Node(d.enumerators[v]);
-        return YAML::Node(v);
+        return scalar(path, v < d.enumerators.size() ? d.enumerators[v] : std::to_string(v));
       }
       case Definition::Kind::kTypedef:
         return read_member(d.aliased, d.alias_dims, 0, path);
@@ -67,11 +70,12 @@ class Reader {
   YAML::Node read_member(const TypeRef& t, const std::vector<std::uint32_t>& dims, std::size_t dim,
                          std::string& path) {
     if (dim < dims.size()) {
-      YAML::Node seq(YAML::NodeType::Sequence);
+      YAML::Node seq = container(YAML::NodeType::Sequence);
       for (std::uint32_t i = 0; i < dims[dim]; ++i) {
         const auto len = path.size();
-        path += "[" + std::to_string(i) + "]";
-        seq.push_back(read_member(t, dims, dim + 1, path));
+        append_index(path, i);
+        YAML::Node element = read_member(t, dims, dim + 1, path);
+        if (!flat_) seq.push_back(element);
         path.resize(len);
       }
       return seq;
@@ -91,17 +95,50 @@ class Reader {
         if (t.bound && n > t.bound)
           fail(path, "sequence length " + std::to_string(n) + " exceeds its bound " +
                          std::to_string(t.bound));
-        YAML::Node seq(YAML::NodeType::Sequence);
+        if (n > options_.longest_sequence && skip_elements(*t.element, n, path)) {
+          if (flat_) return scalar(path + ".size", std::to_string(n));
+          YAML::Node summary(YAML::NodeType::Map);
+          summary["size"] = n;
+          return summary;
+        }
+        YAML::Node seq = container(YAML::NodeType::Sequence);
         for (std::uint32_t i = 0; i < n; ++i) {
           const auto len = path.size();
-          path += "[" + std::to_string(i) + "]";
-          seq.push_back(read_type(*t.element, path));
+          append_index(path, i);
+          YAML::Node element = read_type(*t.element, path);
+          if (!flat_) seq.push_back(element);
           path.resize(len);
         }
         return seq;
       }
     }
     return {};
+  }
+
+  /// Skips `n` elements of type `t` if they are primitives or enumerators (true), checking
+  /// that the payload holds them; false, having read nothing, for any other element.
+  bool skip_elements(const TypeRef& t, std::uint32_t n, const std::string& path) {
+    std::size_t width = 0;
+    if (t.kind == TypeRef::Kind::kNamed) {
+      if (lib_.get(t.name).kind != Definition::Kind::kEnum) return false;
+      width = 4;
+    } else if (t.kind == TypeRef::Kind::kPrimitive) {
+      width = idl::primitive_size(t.primitive);
+    } else {
+      return false;
+    }
+    if (width == 0) {  // strings: each its own length
+      for (std::uint32_t i = 0; i < n; ++i) {
+        const auto len = read_uint<std::uint32_t>(path);
+        need(len, path);
+        pos_ += len;
+      }
+      return true;
+    }
+    align(width);  // the first element's alignment is every element's
+    need(static_cast<std::size_t>(n) * width, path);
+    pos_ += static_cast<std::size_t>(n) * width;
+    return true;
   }
 
   [[noreturn]] void fail(const std::string& path, const std::string& what) const {
@@ -134,48 +171,64 @@ class Reader {
     return v;
   }
 
-  YAML::Node read_primitive(Primitive p, const std::string& path) {
+  YAML::Node read_primitive(Primitive p, const std::string& path) { return scalar(path, primitive_text(p, path)); }
+
+  /// A tree's map or sequence; nothing for the flat form (a node of any type allocates).
+  YAML::Node container(YAML::NodeType::value type) const { return flat_ ? YAML::Node() : YAML::Node(type); }
+
+  /// A value read: a tree's scalar, or a field of the flat form.
+  YAML::Node scalar(const std::string& path, std::string text) {
+    if (!flat_) return YAML::Node(std::move(text));
+    flat_->emplace_back(path, std::move(text));
+    return {};
+  }
+
+  static void append_index(std::string& path, std::uint32_t i) {
+    char buf[16];
+    buf[0] = '[';
+    char* end = std::to_chars(buf + 1, buf + sizeof buf - 1, i).ptr;
+    *end++ = ']';
+    path.append(buf, end);
+  }
+
+  /// A primitive's spelling (what YAML's scalar of it holds): "true", "-5", "0.25", the text.
+  std::string primitive_text(Primitive p, const std::string& path) {
     switch (p) {
       case Primitive::kBool: {
         const auto v = read_uint<std::uint8_t>(path);
         if (v > 1) fail(path, "boolean byte " + std::to_string(v) + " is neither 0 nor 1");
-        return YAML::Node(v == 1);
+        return v == 1 ? "true" : "false";
       }
       case Primitive::kOctet:
-      case Primitive::kUInt8: return YAML::Node(static_cast<unsigned>(read_uint<std::uint8_t>(path)));
-      case Primitive::kInt8:
-        return YAML::Node(static_cast<int>(static_cast<std::int8_t>(read_uint<std::uint8_t>(path))));
-      case Primitive::kChar:
-        return YAML::Node(std::string(1, static_cast<char>(read_uint<std::uint8_t>(path))));
-      case Primitive::kInt16:
-        return YAML::Node(static_cast<std::int16_t>(read_uint<std::uint16_t>(path)));
-      case Primitive::kUInt16: return YAML::Node(read_uint<std::uint16_t>(path));
-      case Primitive::kInt32:
-        return YAML::Node(static_cast<std::int32_t>(read_uint<std::uint32_t>(path)));
-      case Primitive::kUInt32: return YAML::Node(read_uint<std::uint32_t>(path));
-      case Primitive::kInt64:
-        return YAML::Node(static_cast<std::int64_t>(read_uint<std::uint64_t>(path)));
-      case Primitive::kUInt64: return YAML::Node(read_uint<std::uint64_t>(path));
+      case Primitive::kUInt8: return std::to_string(read_uint<std::uint8_t>(path));
+      case Primitive::kInt8: return std::to_string(static_cast<std::int8_t>(read_uint<std::uint8_t>(path)));
+      case Primitive::kChar: return std::string(1, static_cast<char>(read_uint<std::uint8_t>(path)));
+      case Primitive::kInt16: return std::to_string(static_cast<std::int16_t>(read_uint<std::uint16_t>(path)));
+      case Primitive::kUInt16: return std::to_string(read_uint<std::uint16_t>(path));
+      case Primitive::kInt32: return std::to_string(static_cast<std::int32_t>(read_uint<std::uint32_t>(path)));
+      case Primitive::kUInt32: return std::to_string(read_uint<std::uint32_t>(path));
+      case Primitive::kInt64: return std::to_string(static_cast<std::int64_t>(read_uint<std::uint64_t>(path)));
+      case Primitive::kUInt64: return std::to_string(read_uint<std::uint64_t>(path));
       case Primitive::kFloat: {
         const auto bits = read_uint<std::uint32_t>(path);
         float f;
         std::memcpy(&f, &bits, sizeof f);
-        return YAML::Node(format_double(static_cast<double>(f)));
+        return format_double(static_cast<double>(f));
       }
       case Primitive::kDouble: {
         const auto bits = read_uint<std::uint64_t>(path);
         double d;
         std::memcpy(&d, &bits, sizeof d);
-        return YAML::Node(format_double(d));
+        return format_double(d);
       }
       case Primitive::kString: {
         const auto n = read_uint<std::uint32_t>(path);
-        if (n == 0) return YAML::Node(std::string());  // some writers send 0 for ""
+        if (n == 0) return {};  // some writers send 0 for ""
         need(n, path);
         if (data_[pos_ + n - 1] != 0) fail(path, "string is not NUL-terminated");
-        std::string s(reinterpret_cast<const char*>(data_ + pos_), n - 1);
+        std::string text(reinterpret_cast<const char*>(data_ + pos_), n - 1);
         pos_ += n;
-        return YAML::Node(s);
+        return text;
       }
     }
     return {};
@@ -185,6 +238,8 @@ class Reader {
   std::string root_;
   const std::uint8_t* data_;
   std::size_t size_;
+  DecodeOptions options_;
+  Fields* flat_;
   std::size_t pos_ = 0;
   bool little_ = true;
 };
@@ -428,11 +483,21 @@ std::string format_double(double v) {
 }
 
 YAML::Node decode(const idl::Library& lib, std::string_view type, const std::uint8_t* data,
-                  std::size_t size) {
+                  std::size_t size, const DecodeOptions& options) {
   if (!lib.find(type)) throw CodecError("unknown type '" + std::string(type) + "'");
-  Reader r(lib, type, data, size);
+  Reader r(lib, type, data, size, options);
   std::string path;
   return r.read_named(std::string(type), path);
+}
+
+void decode_fields(const idl::Library& lib, std::string_view type, const std::uint8_t* data, std::size_t size,
+                   Fields& fields, const DecodeOptions& options) {
+  if (!lib.find(type)) throw CodecError("unknown type '" + std::string(type) + "'");
+  fields.clear();
+  Reader r(lib, type, data, size, options, &fields);
+  std::string path;
+  path.reserve(64);
+  r.read_named(std::string(type), path);
 }
 
 std::vector<std::uint8_t> encode(const idl::Library& lib, std::string_view type,

@@ -1,4 +1,5 @@
 // The type-driven CDR codec against the code fastddsgen generates: same bytes both ways.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -200,3 +201,125 @@ TEST(Cdr, ZeroValueListsEveryField) {
 }
 
 }  // namespace
+
+namespace {
+
+// Every kind of element a long sequence may have, each followed by a field of another
+// alignment: a skipped sequence must leave the reader exactly where the full decode does.
+constexpr const char* kBlobs = R"(
+module t {
+  enum Side { LEFT, RIGHT };
+  struct Blobs {
+    uint8 before;
+    sequence<double> samples;
+    uint8 mark1;
+    sequence<string> names;
+    uint16 mark2;
+    sequence<octet> jpeg;
+    uint8 mark3;
+    sequence<Side> sides;
+    sequence<uint8> short_one;
+    double after;
+  };
+};
+)";
+
+YAML::Node blobs(std::size_t n) {
+  YAML::Node v;
+  v["before"] = 1;
+  for (std::size_t i = 0; i < n; ++i) {
+    v["samples"].push_back(0.5 * static_cast<double>(i));
+    v["names"].push_back(std::string(i % 5, 'x'));
+    v["jpeg"].push_back(static_cast<unsigned>(i % 256));
+    v["sides"].push_back(i % 2 ? "RIGHT" : "LEFT");
+  }
+  v["mark1"] = 2;
+  v["mark2"] = 3;
+  v["mark3"] = 4;
+  v["short_one"].push_back(9);
+  v["after"] = 2.25;
+  return v;
+}
+
+}  // namespace
+
+TEST(Cdr, LongSequencesOfPrimitivesCanBeSkippedAsTheirSize) {
+  idl::Library lib;
+  lib.parse(kBlobs, "blobs.idl");
+  const auto bytes = cdr::encode(lib, "t::Blobs", blobs(1000));
+  const auto full = cdr::decode(lib, "t::Blobs", bytes.data(), bytes.size());
+  ASSERT_EQ(full["jpeg"].size(), 1000u);
+  const auto summary = cdr::decode(lib, "t::Blobs", bytes.data(), bytes.size(), {.longest_sequence = 16});
+  for (const char* field : {"samples", "names", "jpeg", "sides"}) {
+    ASSERT_TRUE(summary[field].IsMap()) << field;
+    EXPECT_EQ(summary[field]["size"].as<std::size_t>(), 1000u) << field;
+  }
+  EXPECT_TRUE(summary["short_one"].IsSequence()) << "a sequence within the limit is spelt out";
+  for (const char* field : {"before", "mark1", "mark2", "mark3", "after"})
+    EXPECT_EQ(summary[field].as<std::string>(), full[field].as<std::string>()) << field;
+
+  // A short payload is still an error, named as before, at every cut.
+  for (std::size_t n = 4; n < bytes.size(); n += 97) {
+    std::vector<std::uint8_t> cut(bytes.begin(), bytes.begin() + static_cast<long>(n));
+    EXPECT_THROW(cdr::decode(lib, "t::Blobs", cut.data(), cut.size(), {.longest_sequence = 16}), cdr::CodecError) << n;
+  }
+}
+
+namespace {
+
+/// The tree's leaves in order, named by their paths: what decode_fields() must give.
+void leaves(const YAML::Node& v, const std::string& name, cdr::Fields& out) {
+  if (v.IsMap()) {
+    for (const auto& kv : v) leaves(kv.second, name.empty() ? kv.first.as<std::string>() : name + "." + kv.first.as<std::string>(), out);
+  } else if (v.IsSequence()) {
+    for (std::size_t i = 0; i < v.size(); ++i) leaves(v[i], name + "[" + std::to_string(i) + "]", out);
+  } else {
+    out.emplace_back(name, v.as<std::string>());
+  }
+}
+
+void expect_fields_as_tree(const idl::Library& lib, const std::string& type, const std::vector<std::uint8_t>& bytes,
+                           const cdr::DecodeOptions& options = {}) {
+  cdr::Fields tree, flat = {{"left", "over"}};
+  leaves(cdr::decode(lib, type, bytes.data(), bytes.size(), options), "", tree);
+  cdr::decode_fields(lib, type, bytes.data(), bytes.size(), flat, options);
+  EXPECT_EQ(flat, tree) << type;
+  for (std::size_t n = 0; n < bytes.size(); n += 1 + bytes.size() / 50) {  // the same errors, word for word
+    std::string by_tree, by_fields;
+    try {
+      cdr::decode(lib, type, bytes.data(), n, options);
+    } catch (const cdr::CodecError& e) {
+      by_tree = e.what();
+    }
+    try {
+      cdr::decode_fields(lib, type, bytes.data(), n, flat, options);
+    } catch (const cdr::CodecError& e) {
+      by_fields = e.what();
+    }
+    EXPECT_FALSE(by_tree.empty()) << type << " cut at " << n;
+    EXPECT_EQ(by_fields, by_tree) << type << " cut at " << n;
+  }
+}
+
+}  // namespace
+
+TEST(Cdr, FieldsAreTheTreesLeavesWithoutTheTree) {
+  expect_fields_as_tree(type_library(), "hubot::msg::RobotState", generated_bytes(robot_state()));
+  msg::GuidingPath path;
+  for (int i = 0; i < 3; ++i) {
+    msg::PathPoint p;
+    p.t(0.02 * i);
+    p.label(i == 1 ? msg::LABEL_AUTOMATED : msg::LABEL_MANUAL);
+    path.arms()[1].points().push_back(p);
+  }
+  expect_fields_as_tree(type_library(), "hubot::msg::GuidingPath", generated_bytes(path));
+  idl::Library lib;
+  lib.parse(kBlobs, "blobs.idl");
+  const auto bytes = cdr::encode(lib, "t::Blobs", blobs(40));
+  expect_fields_as_tree(lib, "t::Blobs", bytes);
+  cdr::Fields fields;
+  cdr::decode_fields(lib, "t::Blobs", bytes.data(), bytes.size(), fields, {.longest_sequence = 16});
+  const cdr::Fields::value_type jpeg{"jpeg.size", "40"};
+  EXPECT_EQ(std::count(fields.begin(), fields.end(), jpeg), 1) << "a skipped sequence is one field, its size";
+  expect_fields_as_tree(lib, "t::Blobs", bytes, {.longest_sequence = 16});
+}
