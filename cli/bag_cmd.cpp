@@ -227,20 +227,16 @@ namespace {
 /// or not starting with MCAP's magic. A damaged end is for `bag recover`, not this check.
 std::string refuse_recording(const std::string& path) {
   if (std::string why = files::refuse_input(path, SIZE_MAX); !why.empty()) return why;
-  static constexpr char kMagic[8] = {'\x89', 'M', 'C', 'A', 'P', '0', '\r', '\n'};
-  char head[8] = {};
-  std::ifstream f(path, std::ios::binary);
-  if (!f.read(head, 8) || !std::equal(head, head + 8, kMagic))
-    return path + ": not an MCAP file (no MCAP magic at the start)";
+  if (!bag::starts_as_mcap(path)) return path + ": not an MCAP file (no MCAP magic at the start)";
   return {};
 }
 
 }  // namespace
 
 int bag_recover(const std::string& in, const std::string& out, bool overwrite) {
-  if (const std::string why = files::refuse_input(in, SIZE_MAX); !why.empty()) {
+  if (const std::string why = refuse_recording(in); !why.empty()) {
     std::cerr << "hubot bag recover: " << why << "\n";
-    return 2;  // bad input: not there, not a file
+    return 2;  // bad input: not there, not a file, not an MCAP file
   }
   if (const std::string why = files::refuse_output(out, {in}, overwrite); !why.empty()) {
     std::cerr << "hubot bag recover: " << why << "\n";

@@ -607,4 +607,13 @@ ScanResult recover(const std::string& in, const std::string& out, const WriterOp
   return r;
 }
 
+bool starts_as_mcap(const std::string& path) {
+  std::uint8_t head[sizeof format::kMagic] = {};
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const ssize_t n = ::read(fd, head, sizeof head);
+  ::close(fd);
+  return n == static_cast<ssize_t>(sizeof head) && std::memcmp(head, format::kMagic, sizeof head) == 0;
+}
+
 }  // namespace hubot::bag

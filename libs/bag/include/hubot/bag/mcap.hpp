@@ -144,6 +144,10 @@ struct ScanHandlers {
 /// having handed over everything before it, and says what and where in ScanResult.
 ScanResult scan(const std::string& path, const ScanHandlers& handlers, bool strict = true);
 
+/// Whether the file at `path` opens with MCAP's magic (false too if it cannot be read): what a
+/// command checks before it reads a recording it was given.
+bool starts_as_mcap(const std::string& path);
+
 /// Reads a recording message by message, one chunk in memory at a time (for replay), with the
 /// checks of a strict scan(): a problem throws McapError "PATH: offset N: what" when reached.
 class McapReader {
