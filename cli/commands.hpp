@@ -102,9 +102,17 @@ int topic_echo(const TopicOptions& o, const std::string& topic, const std::strin
                std::optional<int> count, std::optional<double> timeout_s);
 int topic_hz(const TopicOptions& o, const std::string& topic, int window,
              std::optional<double> duration_s);
+/// How `topic pub` publishes: once, or at a rate, N times or until stopped.
+struct PublishPlan {
+  std::optional<double> rate_hz;
+  std::optional<int> count;
+  std::string qos = "auto";
+  /// Publish only once this many subscribers match (`-w`, as ROS 2's
+  /// --wait-matching-subscriptions), or fail after 10 s; unset: wait up to 2 s for the first.
+  std::optional<int> wait_matching;
+};
 int topic_pub(const TopicOptions& o, const std::string& topic, const std::string& type,
-              const std::string& yaml, std::optional<double> rate_hz, std::optional<int> count,
-              const std::string& qos);
+              const std::string& yaml, const PublishPlan& plan);
 int type_list();
 /// The registered type of a full name, or of a unique short one ("RobotState"); null, and a
 /// message naming it (unknown, or the types it may be), otherwise.

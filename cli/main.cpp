@@ -279,11 +279,19 @@ int main(int argc, char** argv) {
   auto* pub_rate = pub->add_option("--rate", rate, "publish repeatedly at this rate [Hz]")->check(kHertz);
   auto* pub_count = pub->add_option("--count", count, "publish N samples")->check(CLI::PositiveNumber);
   pub->add_option("--qos", qos_name, "QoS profile (default: adapt to the subscribers)");
+  int wait_matching = 1;
+  auto* pub_wait = pub->add_option("-w,--wait-matching-subscriptions", wait_matching,
+                                   "publish once N subscribers match; fail if they do not within 10 s "
+                                   "(default: up to 2 s for the first)")
+                       ->check(CLI::NonNegativeNumber);
   add_domain(pub);
   pub->callback([&] {
-    status = topic_pub(to, topic_name, topic_type, yaml_text,
-                       pub_rate->count() ? std::optional<double>(rate) : std::nullopt,
-                       pub_count->count() ? std::optional<int>(count) : std::nullopt, qos_name);
+    PublishPlan plan;
+    if (pub_rate->count()) plan.rate_hz = rate;
+    if (pub_count->count()) plan.count = count;
+    if (pub_wait->count()) plan.wait_matching = wait_matching;
+    plan.qos = qos_name;
+    status = topic_pub(to, topic_name, topic_type, yaml_text, plan);
   });
 
   auto* info = topic->add_subcommand("info", "A topic's type, publishers and subscribers (-v: each endpoint, its QoS, what it matches)");

@@ -407,8 +407,8 @@ int topic_bw(const TopicOptions& o, const std::string& topic, int window, std::o
 }
 
 int topic_pub(const TopicOptions& o, const std::string& topic, const std::string& type_name,
-              const std::string& yaml, std::optional<double> rate_hz, std::optional<int> count,
-              const std::string& qos_name) {
+              const std::string& yaml, const PublishPlan& plan) {
+  const std::string& qos_name = plan.qos;
   const TypeInfo* info = named_type(type_name);
   if (!info) return 2;
   const std::string type = info->name;
@@ -458,12 +458,18 @@ int topic_pub(const TopicOptions& o, const std::string& topic, const std::string
     qos = it->second;
   }
   auto writer = session.create_writer(topic, type, qos, "hubot topic pub (pid " + std::to_string(getpid()) + ")");
-  const auto match_until = Clock::now() + std::chrono::seconds(2);
-  while (writer->matched_readers() == 0 && Clock::now() < match_until)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   install_stop_signals();
-  const int n = count.value_or(rate_hz ? -1 : 1);
-  const auto period = rate_hz ? seconds(1.0 / *rate_hz) : std::chrono::nanoseconds(0);
+  const int wanted = plan.wait_matching.value_or(1);
+  const auto match_until = Clock::now() + std::chrono::seconds(plan.wait_matching ? 10 : 2);
+  while (writer->matched_readers() < wanted && Clock::now() < match_until && !stop_signal().load())
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  if (plan.wait_matching && writer->matched_readers() < wanted) {
+    std::cerr << "hubot: '" << topic << "': " << writer->matched_readers() << " of the " << wanted
+              << " subscribers asked for (-w) matched within 10 s; nothing published\n";
+    return 1;
+  }
+  const int n = plan.count.value_or(plan.rate_hz ? -1 : 1);
+  const auto period = plan.rate_hz ? seconds(1.0 / *plan.rate_hz) : std::chrono::nanoseconds(0);
   auto next = Clock::now();
   int sent = 0;
   while (!stop_signal().load() && (n < 0 || sent < n)) {

@@ -197,6 +197,25 @@ TEST(Cli, TopicPubReachesTopicEcho) {
   EXPECT_GT(std::stoull(m[1]), 1700000000ULL);  // a real time, not 0
 }
 
+TEST(Cli, TopicPubWaitsForAsManySubscribersAsItIsTold) {
+  // A volatile best-effort sample reaches only the readers matched when it is written: with
+  // -w 2 the second subscriber, which comes 2 s after the first, hears it too.
+  const std::string d = domain();
+  Background early("topic echo cli/pedals --type hubot::msg::Pedals --count 1 --timeout 20 --domain " + d);
+  Background pub("topic pub cli/pedals hubot::msg::Pedals '{takeover: true}' --qos sensor -w 2 --domain " + d);
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  Background late("topic echo cli/pedals --type hubot::msg::Pedals --count 1 --timeout 20 --domain " + d);
+  EXPECT_EQ(pub.wait(), 0) << pub.output();
+  EXPECT_THAT(pub.output(), HasSubstr("published 1 sample on 'cli/pedals' (2 subscribers)"));
+  EXPECT_EQ(early.wait(), 0) << early.output();
+  EXPECT_EQ(late.wait(), 0) << late.output();
+  EXPECT_THAT(late.output(), HasSubstr("takeover: true"));
+  // Told of more than there are, it publishes nothing and says so.
+  const auto alone = run("topic pub cli/nobody hubot::msg::Pedals '{}' -w 1 --domain " + d);
+  EXPECT_EQ(alone.status, 1);
+  EXPECT_THAT(alone.out, HasSubstr("'cli/nobody': 0 of the 1 subscribers asked for (-w) matched within 10 s; nothing published"));
+}
+
 TEST(Cli, TopicPubRejectsBadValues) {
   const auto bad = run("topic pub x hubot::msg::Pedals '{takeover: maybe}'");
   EXPECT_EQ(bad.status, 2);

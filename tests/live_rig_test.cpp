@@ -71,8 +71,10 @@ TEST(CliRig, OnTheLiveRigASecondWriterAndAnImpossibleRobotStateAreRefused) {
   Background rig("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg CLOCK=wall --arg HUBOT_DOMAIN=" + d +
                  " --arg model=" + dir + "/task.yaml --arg stop_when_done=false --arg record=" + dir + "/rig.mcap --duration 9");
   std::this_thread::sleep_for(std::chrono::seconds(4));
+  // Each publisher waits for every subscriber of its topic in this graph (-w): a sample
+  // written before a subscriber matches never reaches it.
   const auto pub = run("topic pub robot/servo_cp hubot::msg::RobotCommand --domain " + d +
-                       " --qos command --rate 1000 --count 1500 "
+                       " --qos command -w 2 --rate 1000 --count 1500 "
                        "'{kind: COMMAND_ABSOLUTE, arms: [{active: true, target: {position: {x: 0.12, y: -0.09, z: -0.19}, "
                        "orientation: {w: 1}}, grasp: 0}, {active: true, target: {position: {x: 0.12, y: -0.09, z: -0.19}, "
                        "orientation: {w: 1}}, grasp: 0}]}'");
@@ -80,7 +82,7 @@ TEST(CliRig, OnTheLiveRigASecondWriterAndAnImpossibleRobotStateAreRefused) {
   // Then a finite but impossible robot state (1e300 m, valid) from another process: refused by
   // the arbiter, counted, and never used.
   const auto state = run("topic pub robot/measured_cp hubot::msg::RobotState --domain " + d +
-                         " --qos sensor --rate 1000 --count 500 "
+                         " --qos sensor -w 7 --rate 1000 --count 500 "
                          "'{valid: true, arms: [{tip: {position: {x: 1e300, y: 0, z: -0.1}, orientation: {w: 1}}}, "
                          "{tip: {position: {x: 0, y: 0, z: -0.1}, orientation: {w: 1}}}]}'");
   EXPECT_EQ(state.status, 0) << state.out;
