@@ -465,7 +465,8 @@ int topic_pub(const TopicOptions& o, const std::string& topic, const std::string
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   if (plan.wait_matching && writer->matched_readers() < wanted) {
     std::cerr << "hubot: '" << topic << "': " << writer->matched_readers() << " of the " << wanted
-              << " subscribers asked for (-w) matched within 10 s; nothing published\n";
+              << " subscribers asked for (-w) matched" << (stop_signal().load() ? " before the stop" : " within 10 s")
+              << "; nothing published\n";
     return 1;
   }
   const int n = plan.count.value_or(plan.rate_hz ? -1 : 1);
