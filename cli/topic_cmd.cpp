@@ -408,7 +408,6 @@ int topic_bw(const TopicOptions& o, const std::string& topic, int window, std::o
 
 int topic_pub(const TopicOptions& o, const std::string& topic, const std::string& type_name,
               const std::string& yaml, const PublishPlan& plan) {
-  const std::string& qos_name = plan.qos;
   const TypeInfo* info = named_type(type_name);
   if (!info) return 2;
   const std::string type = info->name;
@@ -432,7 +431,7 @@ int topic_pub(const TopicOptions& o, const std::string& topic, const std::string
   const auto tool = tool_session(o);
   if (!tool) return 2;
   DdsSession& session = *tool;
-  if (qos_name == "auto") {
+  if (plan.qos == "auto") {
     // Strong enough for any reader: reliable, latched, and the tightest deadline asked for.
     qos.durability = QosProfile::Durability::kTransientLocal;
     qos.depth = 1;
@@ -449,9 +448,9 @@ int topic_pub(const TopicOptions& o, const std::string& topic, const std::string
         qos.deadline = e.qos.deadline;
   } else {
     const auto& profiles = builtin_qos_profiles();
-    auto it = profiles.find(qos_name);
+    auto it = profiles.find(plan.qos);
     if (it == profiles.end()) {
-      std::cerr << "hubot: unknown QoS profile '" << qos_name
+      std::cerr << "hubot: unknown QoS profile '" << plan.qos
                 << "' (auto, sensor, command, latched, default)\n";
       return 2;
     }
@@ -460,12 +459,13 @@ int topic_pub(const TopicOptions& o, const std::string& topic, const std::string
   auto writer = session.create_writer(topic, type, qos, "hubot topic pub (pid " + std::to_string(getpid()) + ")");
   install_stop_signals();
   const int wanted = plan.wait_matching.value_or(1);
-  const auto match_until = Clock::now() + std::chrono::seconds(plan.wait_matching ? 10 : 2);
+  const int wait_s = plan.wait_matching ? 10 : 2;  // -w fails after 10 s; without it, 2 s for the first
+  const auto match_until = Clock::now() + std::chrono::seconds(wait_s);
   while (writer->matched_readers() < wanted && Clock::now() < match_until && !stop_signal().load())
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   if (plan.wait_matching && writer->matched_readers() < wanted) {
     std::cerr << "hubot: '" << topic << "': " << writer->matched_readers() << " of the " << wanted
-              << " subscribers asked for (-w) matched" << (stop_signal().load() ? " before the stop" : " within 10 s")
+              << " subscribers asked for (-w) matched" << (stop_signal().load() ? " before the stop" : " within " + std::to_string(wait_s) + " s")
               << "; nothing published\n";
     return 1;
   }
