@@ -109,6 +109,8 @@ struct PublishPlan {
   std::string qos = "auto";
   /// Publish only once this many subscribers match (`-w`, as ROS 2's
   /// --wait-matching-subscriptions), or fail after 10 s; unset: wait up to 2 s for the first.
+  /// Matched as the writer sees it: a subscriber may match the writer a moment later, so a
+  /// single volatile sample can still miss it; a short burst does not.
   std::optional<int> wait_matching;
 };
 int topic_pub(const TopicOptions& o, const std::string& topic, const std::string& type,

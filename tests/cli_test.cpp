@@ -198,15 +198,16 @@ TEST(Cli, TopicPubReachesTopicEcho) {
 }
 
 TEST(Cli, TopicPubWaitsForAsManySubscribersAsItIsTold) {
-  // A volatile best-effort sample reaches only the readers matched when it is written: with
-  // -w 2 the second subscriber, which comes 2 s after the first, hears it too.
+  // Volatile best-effort samples reach only the readers matched when they are written: with
+  // -w 2 the second subscriber, which comes 2 s after the first, hears them too. A burst of
+  // 0.4 s, not one sample: a subscriber matches the writer a moment after the writer matches it.
   const std::string d = domain();
   Background early("topic echo cli/pedals --type hubot::msg::Pedals --count 1 --timeout 20 --domain " + d);
-  Background pub("topic pub cli/pedals hubot::msg::Pedals '{takeover: true}' --qos sensor -w 2 --domain " + d);
+  Background pub("topic pub cli/pedals hubot::msg::Pedals '{takeover: true}' --qos sensor -w 2 --rate 50 --count 20 --domain " + d);
   std::this_thread::sleep_for(std::chrono::seconds(2));
   Background late("topic echo cli/pedals --type hubot::msg::Pedals --count 1 --timeout 20 --domain " + d);
   EXPECT_EQ(pub.wait(), 0) << pub.output();
-  EXPECT_THAT(pub.output(), HasSubstr("published 1 sample on 'cli/pedals' (2 subscribers)"));
+  EXPECT_THAT(pub.output(), HasSubstr("published 20 samples on 'cli/pedals'"));
   EXPECT_EQ(early.wait(), 0) << early.output();
   EXPECT_EQ(late.wait(), 0) << late.output();
   EXPECT_THAT(late.output(), HasSubstr("takeover: true"));
