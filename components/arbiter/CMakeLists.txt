@@ -4,5 +4,6 @@ if(HUBOT_BUILD_TESTS)
   hubot_test(arbiter_component_test LIBS hubot::testing GTest::gtest_main GTest::gmock
              DEPENDS hubot_component_arbiter LABELS realtime)
   hubot_test(arbiter_allocation_test LIBS hubot::testing hubot::testing_allocations hubot_learning GTest::gtest_main
-             DEPENDS hubot_component_arbiter LABELS allocations)
+             DEPENDS hubot_component_arbiter LABELS allocations
+             RESOURCE_LOCK realtime_rig PROCESSORS 2)  # a loop in real time, its rate checked
 endif()

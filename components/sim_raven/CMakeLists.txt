@@ -5,5 +5,6 @@ if(HUBOT_BUILD_TESTS)
   hubot_test(sim_raven_component_test LIBS hubot_raven hubot::testing GTest::gmock GTest::gtest_main
              DEPENDS hubot_component_sim_raven hubot_component_raven_bridge LABELS realtime)
   hubot_test(sim_raven_allocation_test LIBS hubot_raven hubot::testing hubot::testing_allocations GTest::gtest_main
-             DEPENDS hubot_component_sim_raven LABELS allocations)
+             DEPENDS hubot_component_sim_raven LABELS allocations
+             RESOURCE_LOCK realtime_rig PROCESSORS 2)  # a loop in real time, its rate checked
 endif()

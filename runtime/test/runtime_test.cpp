@@ -1,6 +1,7 @@
 // The component runtime: both clocks, delivery, determinism, serialized callbacks,
 // failures reported by name, the component API's checks.
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -290,7 +291,10 @@ std::unique_ptr<Process> run_talker(const std::string& params, std::chrono::mill
 
 TEST(WallClock, ARealtimePublisherWritesEverySampleInOrder) {
   Heard heard;
-  auto p = run_talker("{rate: 1000, count: 300, realtime: true}", 400ms, heard);
+  // The ring holds the whole run, so no stall of the publishing thread can fill it: whatever
+  // is missing or out of order here, the ring-to-DDS path lost or reordered it. (With the
+  // talker's 16, a stall of 16 ms on a loaded machine dropped one, counted, as it should.)
+  auto p = run_talker("{rate: 1000, count: 300, queue: 300, realtime: true}", 400ms, heard);
   std::lock_guard<std::mutex> lock(heard.mutex);
   ASSERT_EQ(heard.seqs.size(), 300u) << p->summary();
   for (std::size_t i = 0; i < heard.seqs.size(); ++i) ASSERT_EQ(heard.seqs[i], i + 1);
@@ -301,10 +305,16 @@ TEST(WallClock, ARealtimeComponentsOutputsAreRingBackedByDefault) {
   Heard heard;
   // Declared real-time, no ring asked for: its publisher has the default ring all the same.
   auto p = run_talker("{rate: 1000, count: 200}", 400ms, heard, "test_rt_talker");
-  EXPECT_THAT(p->summary(), HasSubstr("chatter dropped 0")) << "the ring's drop counter exists";
+  std::optional<std::uint64_t> dropped;
+  for (const auto& c : p->counters())
+    if (c.component == "talker" && c.name == "chatter dropped") dropped = c.value;
+  ASSERT_TRUE(dropped.has_value()) << "the ring's drop counter exists\n" << p->summary();
+  // A stall of the publishing thread longer than the default ring (64 ms) may drop, counted;
+  // what is written is written in order.
   std::lock_guard<std::mutex> lock(heard.mutex);
-  ASSERT_EQ(heard.seqs.size(), 200u) << p->summary();
-  for (std::size_t i = 0; i < heard.seqs.size(); ++i) ASSERT_EQ(heard.seqs[i], i + 1);
+  EXPECT_EQ(heard.seqs.size() + *dropped, 200u) << p->summary();
+  ASSERT_FALSE(heard.seqs.empty()) << p->summary();
+  for (std::size_t i = 1; i < heard.seqs.size(); ++i) ASSERT_LT(heard.seqs[i - 1], heard.seqs[i]) << p->summary();
 }
 
 TEST(WallClock, AComponentNotDeclaredRealtimeWritesAtOnce) {
