@@ -291,10 +291,11 @@ std::unique_ptr<Process> run_talker(const std::string& params, std::chrono::mill
 
 TEST(WallClock, ARealtimePublisherWritesEverySampleInOrder) {
   Heard heard;
-  // The ring holds the whole run, so no stall of the publishing thread can fill it: whatever
-  // is missing or out of order here, the ring-to-DDS path lost or reordered it. (With the
-  // talker's 16, a stall of 16 ms on a loaded machine dropped one, counted, as it should.)
-  auto p = run_talker("{rate: 1000, count: 300, queue: 300, realtime: true}", 400ms, heard);
+  // The ring holds the whole run, so no stall of the publishing thread can fill it, and 1 s
+  // leaves the timer room for missed ticks: whatever is missing or out of order here, the
+  // ring-to-DDS path lost or reordered it. (With the talker's 16, a stall of 16 ms on a loaded
+  // machine dropped one, counted, as it should.)
+  auto p = run_talker("{rate: 1000, count: 300, queue: 300, realtime: true}", 1000ms, heard);
   std::lock_guard<std::mutex> lock(heard.mutex);
   ASSERT_EQ(heard.seqs.size(), 300u) << p->summary();
   for (std::size_t i = 0; i < heard.seqs.size(); ++i) ASSERT_EQ(heard.seqs[i], i + 1);
@@ -304,7 +305,7 @@ TEST(WallClock, ARealtimePublisherWritesEverySampleInOrder) {
 TEST(WallClock, ARealtimeComponentsOutputsAreRingBackedByDefault) {
   Heard heard;
   // Declared real-time, no ring asked for: its publisher has the default ring all the same.
-  auto p = run_talker("{rate: 1000, count: 200}", 400ms, heard, "test_rt_talker");
+  auto p = run_talker("{rate: 1000, count: 200}", 1000ms, heard, "test_rt_talker");
   std::optional<std::uint64_t> dropped;
   for (const auto& c : p->counters())
     if (c.component == "talker" && c.name == "chatter dropped") dropped = c.value;
