@@ -199,6 +199,7 @@ std::unique_ptr<WallRun> start_wall(const std::string& yaml) {
 }
 
 TEST(WallClock, TwoComponentsExchangeSamples) {
+  const auto before_start = std::chrono::steady_clock::now();
   auto run = start_wall(R"(
 graph: pair
 components:
@@ -207,9 +208,12 @@ components:
 )");
   run->process->run(500ms);
   run->process->stop();
-  // 200 Hz for 0.5 s: about 100; a loaded machine may lose a few ticks, never gain.
+  const double ran_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - before_start).count();
+  // 200 Hz for 0.5 s: about 100; a loaded machine may lose a few ticks, never gain. The timer
+  // runs from start() to stop(), which is longer than run()'s 0.5 s when start() is slow
+  // (103 heard once, loaded): at most one tick per period of that time, and the first.
   EXPECT_GT(run->received.load(), 50);
-  EXPECT_LE(run->received.load(), 101);
+  EXPECT_LE(run->received.load(), static_cast<int>(ran_s * 200) + 1) << "in " << ran_s << " s";
   const auto summary = run->process->summary();
   EXPECT_THAT(summary, HasSubstr("timer talk"));
   EXPECT_THAT(summary, HasSubstr("lateness p50"));
