@@ -38,14 +38,17 @@ function(hubot_add_component_variants)
 endfunction()
 
 # hubot_test(NAME [SOURCES...] [LIBS...] [DEPENDS targets...] [FIXTURES fixture...]
-#            [DEFINES...] [LABELS...] [RESOURCE_LOCK name] [PROCESSORS n] [COUNTS_ALLOCATIONS]):
+#            [DEFINES...] [LABELS...] [REAL_TIME] [COUNTS_ALLOCATIONS]):
 # a GoogleTest executable (default source: test/NAME.cpp) whose cases CTest discovers one at a
 # time. DEPENDS are targets it needs built (components it loads); FIXTURES the CTest fixtures its
 # cases need (installed packages); LABELS select it for the sanitizer runs (see scripts/test.sh).
+# REAL_TIME: its cases run a loop or a whole rig in real time and check its timing or rate:
+# CTest runs them one at a time (the realtime_rig lock) with nothing beside them on the two cores
+# (PROCESSORS 2), so a loaded machine does not fail them for its own sake.
 # COUNTS_ALLOCATIONS: the test replaces operator new with malloc, which GCC's
 # mismatched-new-delete check cannot follow.
 function(hubot_test name)
-  cmake_parse_arguments(ARG "COUNTS_ALLOCATIONS" "RESOURCE_LOCK;PROCESSORS" "SOURCES;LIBS;DEPENDS;FIXTURES;DEFINES;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "COUNTS_ALLOCATIONS;REAL_TIME" "" "SOURCES;LIBS;DEPENDS;FIXTURES;DEFINES;LABELS" ${ARGN})
   if(NOT ARG_SOURCES)
     set(ARG_SOURCES test/${name}.cpp)
   endif()
@@ -68,11 +71,8 @@ function(hubot_test name)
   if(ARG_LABELS)
     list(APPEND props LABELS "${ARG_LABELS}")
   endif()
-  if(ARG_RESOURCE_LOCK)  # tests that must not run at the same time as each other
-    list(APPEND props RESOURCE_LOCK "${ARG_RESOURCE_LOCK}")
-  endif()
-  if(ARG_PROCESSORS)  # the cores a test needs to itself (ctest -jN runs nothing beside it on them)
-    list(APPEND props PROCESSORS "${ARG_PROCESSORS}")
+  if(ARG_REAL_TIME)
+    list(APPEND props RESOURCE_LOCK realtime_rig PROCESSORS 2)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()

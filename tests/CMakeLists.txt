@@ -5,9 +5,9 @@ hubot_test(cli_test SOURCES cli_test.cpp LIBS hubot_test_main hubot_bag hubot_le
            DEPENDS hubot_test_fixtures)
 # The rig on the wall clock through the application: refusals live, two hosts through the
 # discovery server. A whole graph in real time: one at a time with the others that run one, and
-# nothing else beside it on the two cores (PROCESSORS 2).
+# nothing else beside it on the two cores (REAL_TIME).
 hubot_test(live_rig_test SOURCES live_rig_test.cpp LIBS hubot_test_main hubot_bag yaml-cpp
-           RESOURCE_LOCK realtime_rig PROCESSORS 2
+           REAL_TIME
            DEPENDS hubot_test_fixtures)
 # The simulated user study through the application (its figures need python3-matplotlib, from setup.sh).
 hubot_test(study_cli_test SOURCES study_cli_test.cpp LIBS hubot_test_main yaml-cpp DEPENDS hubot_test_fixtures)
@@ -38,7 +38,7 @@ add_executable(hubot_test_link netns/link.cpp)
 target_link_libraries(hubot_test_link PRIVATE hubot_warnings)
 hubot_test(two_hosts_test SOURCES netns/two_hosts_test.cpp LIBS hubot_test_main hubot_bag hubot_learning yaml-cpp
            DEFINES HUBOT_TEST_LINK="$<TARGET_FILE:hubot_test_link>" LABELS netns
-           RESOURCE_LOCK realtime_rig PROCESSORS 2  # each is a whole rig in real time: one at a time on two cores
+           REAL_TIME
            DEPENDS hubot_test_link hubot_test_fixtures hubot_component_sim_camera hubot_component_vision
                    hubot_component_sim_operator hubot_component_sim_raven hubot_component_raven_bridge
                    hubot_component_arbiter hubot_component_learner hubot_component_haptic_renderer
@@ -57,7 +57,7 @@ target_compile_definitions(two_hosts_test PRIVATE HUBOT_CYCLONE_LISTENER="$<TARG
 
 # DDS Security on the simulated rig: keys from the graph, intruders refused by Fast DDS itself.
 hubot_test(security_test SOURCES security_test.cpp LIBS hubot_test_main hubot_security yaml-cpp
-           RESOURCE_LOCK realtime_rig PROCESSORS 2  # a whole rig in real time
+           REAL_TIME
            DEPENDS hubot_test_fixtures hubot_component_sim_camera hubot_component_vision hubot_component_sim_operator
                    hubot_component_sim_raven hubot_component_raven_bridge hubot_component_arbiter hubot_component_learner
                    hubot_component_haptic_renderer hubot_component_recorder hubot_component_motion_generator)
@@ -69,14 +69,14 @@ hubot_test(friction_test SOURCES friction_test.cpp LIBS hubot_test_main hubot_ba
 
 # A running graph inspected as a ROS 2 user would: nodes, parameters, topics (issue 18).
 hubot_test(introspection_test SOURCES introspection_test.cpp LIBS hubot_test_main
-           RESOURCE_LOCK realtime_rig PROCESSORS 2  # the rig in real time
+           REAL_TIME
            DEPENDS hubot_test_fixtures hubot_component_sim_operator hubot_component_sim_raven hubot_component_raven_bridge
                    hubot_component_arbiter hubot_component_learner hubot_component_haptic_renderer
                    hubot_component_recorder hubot_component_motion_generator)
 
 # The live view read by Foxglove's official WebSocket client and OMG IDL decoder (npm).
 hubot_test(live_view_test SOURCES live_view_test.cpp LIBS hubot_test_main nlohmann_json::nlohmann_json FIXTURES npm_clients
-           RESOURCE_LOCK realtime_rig PROCESSORS 2  # two of its cases run the rig in real time
+           REAL_TIME  # two of its cases run the rig in real time
            DEFINES HUBOT_FOXGLOVE_CLIENT="${HUBOT_NPM_DIR}/watch.mjs"
            DEPENDS hubot_test_fixtures hubot_component_foxglove_bridge)
 

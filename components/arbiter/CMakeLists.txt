@@ -5,5 +5,5 @@ if(HUBOT_BUILD_TESTS)
              DEPENDS hubot_component_arbiter LABELS realtime)
   hubot_test(arbiter_allocation_test LIBS hubot::testing hubot::testing_allocations hubot_learning GTest::gtest_main
              DEPENDS hubot_component_arbiter LABELS allocations
-             RESOURCE_LOCK realtime_rig PROCESSORS 2)  # a loop in real time, its rate checked
+             REAL_TIME)
 endif()

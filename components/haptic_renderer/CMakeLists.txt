@@ -18,7 +18,7 @@ if(HUBOT_BUILD_TESTS)
              DEPENDS hubot_component_haptic_renderer hubot_haptic_sim_touch LABELS realtime)
   hubot_test(renderer_allocation_test LIBS hubot::testing hubot::testing_allocations GTest::gtest_main
              DEPENDS hubot_component_haptic_renderer hubot_haptic_sim_touch LABELS allocations
-             RESOURCE_LOCK realtime_rig PROCESSORS 2)  # a loop in real time, its rate checked
+             REAL_TIME)
   hubot_test(sim_touch_test SOURCES test/sim_touch_test.cpp device_loader.cpp
              LIBS GTest::gtest_main GTest::gmock Eigen3::Eigen ${CMAKE_DL_LIBS}
              DEFINES HUBOT_DRIVER_DIR="${HUBOT_COMPONENT_DIR}" DEPENDS hubot_haptic_sim_touch)

@@ -4,8 +4,8 @@ hubot_add_component(sim_raven SOURCES sim_raven_component.cpp LIBS hubot_raven)
 if(HUBOT_BUILD_TESTS)
   hubot_test(sim_raven_component_test LIBS hubot_raven hubot::testing GTest::gmock GTest::gtest_main
              DEPENDS hubot_component_sim_raven hubot_component_raven_bridge LABELS realtime
-             RESOURCE_LOCK realtime_rig PROCESSORS 2)  # the link over UDP in real time, its timing checked
+             REAL_TIME)
   hubot_test(sim_raven_allocation_test LIBS hubot_raven hubot::testing hubot::testing_allocations GTest::gtest_main
              DEPENDS hubot_component_sim_raven LABELS allocations
-             RESOURCE_LOCK realtime_rig PROCESSORS 2)  # a loop in real time, its rate checked
+             REAL_TIME)
 endif()

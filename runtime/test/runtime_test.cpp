@@ -1,7 +1,6 @@
 // The component runtime: both clocks, delivery, determinism, serialized callbacks,
 // failures reported by name, the component API's checks.
 #include <mutex>
-#include <optional>
 #include <thread>
 #include <vector>
 
@@ -13,6 +12,7 @@
 #include "hubot/runtime/dds.hpp"
 #include "hubot/runtime/process.hpp"
 #include "hubot/testing/harness.hpp"
+#include "hubot/testing/wall_clock.hpp"
 
 using namespace hubot;
 using namespace std::chrono_literals;
@@ -310,14 +310,12 @@ TEST(WallClock, ARealtimeComponentsOutputsAreRingBackedByDefault) {
   Heard heard;
   // Declared real-time, no ring asked for: its publisher has the default ring all the same.
   auto p = run_talker("{rate: 1000, count: 200}", 1000ms, heard, "test_rt_talker");
-  std::optional<std::uint64_t> dropped;
-  for (const auto& c : p->counters())
-    if (c.component == "talker" && c.name == "chatter dropped") dropped = c.value;
-  ASSERT_TRUE(dropped.has_value()) << "the ring's drop counter exists\n" << p->summary();
+  ASSERT_THAT(p->summary(), HasSubstr("chatter dropped")) << "the ring's drop counter exists";
+  const std::uint64_t dropped = hubot::testing::counter_value(*p, "chatter dropped");
   // A stall of the publishing thread longer than the default ring (64 ms) may drop, counted;
   // what is written is written in order.
   std::lock_guard<std::mutex> lock(heard.mutex);
-  EXPECT_EQ(heard.seqs.size() + *dropped, 200u) << p->summary();
+  EXPECT_EQ(heard.seqs.size() + dropped, 200u) << p->summary();
   ASSERT_FALSE(heard.seqs.empty()) << p->summary();
   for (std::size_t i = 1; i < heard.seqs.size(); ++i) ASSERT_LT(heard.seqs[i - 1], heard.seqs[i]) << p->summary();
 }
@@ -334,9 +332,7 @@ TEST(WallClock, AFullRealtimeRingDropsTheSampleAndCountsIt) {
   Heard heard;
   // 400 samples at once into a ring of 4: most cannot wait.
   auto p = run_talker("{rate: 10, count: 400, burst: 400, queue: 4, realtime: true}", 300ms, heard);
-  std::uint64_t dropped = 0;
-  for (const auto& c : p->counters())
-    if (c.component == "talker" && c.name == "chatter dropped") dropped = c.value;
+  const std::uint64_t dropped = hubot::testing::counter_value(*p, "chatter dropped");
   EXPECT_GT(dropped, 0u) << p->summary();
   EXPECT_THAT(p->summary(), HasSubstr("chatter dropped"));
   std::lock_guard<std::mutex> lock(heard.mutex);
