@@ -68,13 +68,15 @@ class ArbiterComponent : public Component {
         .rate(topics::robot_servo_cp, [](const ParamMap&) { return PortRate{0, std::string(topics::robot_measured_cp.name), 0}; })
         .rate(topics::arbiter_state, [](const ParamMap&) { return PortRate{0, std::string(topics::robot_measured_cp.name), 0}; })
         .param_string("model", "", "task model file to anchor on the site landmarks (else the learner's path)")
-        .param_int("window", 30, "", {1, 10000}, "points searched ahead on the path (w)")
+        .param_int("window", 30, "", {1, 10000}, "points searched ahead on each arm's path (w; a pause of the path counts as one)")
         .changeable("window")
         .param_double("grasp_weight", 2.0, "", {0.0, 100.0}, "weight of the grasp in the search distance")
         .teleoperation_geometry()
         .param_double("stale", 0.02, "s", {0.002, 1.0}, "robot or master state older than this: fully manual")
         .param_double("safety_distance", 0.02, "m", {0.0, 0.2}, "no automated start with a tool this close")
-        .param_double("approach_speed", 0.02, "m/s", {0.001, 0.2}, "entering automated: onto the path at this speed")
+        .param_double("approach_speed", 0.02, "m/s", {0.001, 0.2}, "entering automated: a tool off the path joins it at this speed while it moves on")
+        .param_double("automated_speed", 1.0, "", {1.0, 10.0},
+                      "automated surgemes this many times faster than demonstrated (never beyond the envelope's tool speed)")
         .param_double("site_timeout", 3.0, "s", {0.0, 60.0}, "a site landmark seen, then not for this long: fully manual (0: never)")
         .param_double("pedals_timeout", 0.0, "s", {0.0, 60.0},
                       "the pedals heard, then not for this long: fully manual (0: never; the pedals component repeats at 20 Hz)")
@@ -128,8 +130,8 @@ class ArbiterComponent : public Component {
  private:
   static ArbiterOptions options(Context& ctx) {
     ArbiterOptions o;
-    o.search.window = static_cast<std::size_t>(ctx.param<std::int64_t>("window"));
-    o.search.grasp_weight = ctx.param<double>("grasp_weight");
+    o.progress.window = static_cast<std::size_t>(ctx.param<std::int64_t>("window"));
+    o.progress.grasp_weight = ctx.param<double>("grasp_weight");
     o.scale = ctx.param<double>("scale");
     const char* names[2] = {"left_itp_to_robot", "right_itp_to_robot"};
     for (std::size_t a = 0; a < 2; ++a)
@@ -137,6 +139,7 @@ class ArbiterComponent : public Component {
     o.stale_s = ctx.param<double>("stale");
     o.safety_m = ctx.param<double>("safety_distance");
     o.approach_speed = ctx.param<double>("approach_speed");
+    o.automated_speed = ctx.param<double>("automated_speed");
     o.pedals_timeout_s = ctx.param<double>("pedals_timeout");
     o.site_timeout_s = ctx.param<double>("site_timeout");
     return o;
@@ -166,6 +169,7 @@ class ArbiterComponent : public Component {
   // Slow side. A path for the cycle: both arms, checked, and what it is (for the log).
   struct PathUpdate {
     std::array<ArmPath, 2> paths;
+    std::array<Eigen::Vector3d, 2> sites{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  ///< it is anchored on
   };
 
   void on_path(const msg::GuidingPath& g) {
@@ -183,6 +187,7 @@ class ArbiterComponent : public Component {
         for (int i = 0; i < 9; ++i) p.covariance(i / 3, i % 3) = q.position_covariance()[static_cast<std::size_t>(i)];
         u->paths[a].push_back(p);
       }
+    for (std::size_t k = 0; k < 2; ++k) u->sites[k] = from_msg(g.sites()[k]);
     hand_over(std::move(u), "the learner's path");
   }
 
@@ -268,6 +273,7 @@ class ArbiterComponent : public Component {
         p.covariance = g.position_covariance[a];
         u->paths[a].push_back(p);
       }
+    u->sites = {s.lm2, s.lm3};
     anchored_ = sites_.place[0] && sites_.place[1];
     hand_over(std::move(u), anchored_ ? "the model anchored on the site landmarks" : "the model on its demonstrated sites");
   }
@@ -279,6 +285,7 @@ class ArbiterComponent : public Component {
       sites_box_.retire(std::move(s));
     }
     if (auto u = paths_.take()) {
+      arbiter_.set_path_sites(u->sites);
       arbiter_.adopt_path(u->paths);  // u now holds the old path
       paths_.retire(std::move(u));
       paths_taken_.add();

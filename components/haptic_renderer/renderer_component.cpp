@@ -46,6 +46,8 @@ class HapticRenderer : public Component {
         .param_double("max_force", 2.0, "N", {0.0, 3.3}, "the force is never larger")
         .changeable("max_force")
         .param_double("max_force_rate", 40.0, "N/s", {1.0, 10000.0}, "how fast the force may change")
+        .param_double("fade_from", 0.02, "m", {0.0, 1.0}, "a tool this far from its path point: the force fades (the point says little there)")
+        .param_double("fade_to", 0.04, "m", {0.0, 1.0}, "... to zero at this distance and beyond")
         .param_bool("ellipsoid", false, "regions shaped by the path covariance instead of spheres")
         .param_double("sigmas", 2.0, "", {0.5, 10.0}, "ellipsoid half-axes in standard deviations")
         .param_double("stale", 0.02, "s", {0.002, 1.0}, "inputs older than this: no force")
@@ -139,6 +141,11 @@ class HapticRenderer : public Component {
     o.law.max_force_n = ctx.param<double>("max_force");
     o.law.ellipsoid = ctx.param<bool>("ellipsoid");
     o.law.sigmas = ctx.param<double>("sigmas");
+    o.law.fade_from_m = ctx.param<double>("fade_from");
+    o.law.fade_to_m = ctx.param<double>("fade_to");
+    if (!(o.law.fade_to_m > o.law.fade_from_m))
+      throw std::invalid_argument("fade_to (" + std::to_string(o.law.fade_to_m) + " m) must be beyond fade_from (" +
+                                  std::to_string(o.law.fade_from_m) + " m)");
     o.scale = ctx.param<double>("scale");
     o.max_rate_n_per_s = ctx.param<double>("max_force_rate");
     return o;

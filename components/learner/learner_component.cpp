@@ -206,6 +206,8 @@ class Learner : public Component {
     msg::GuidingPath path;
     set_stamp(path.header(), ctx_.now());
     path.header().frame_id(std::string(kRobotFrame));
+    to_msg(sites.lm2, path.sites()[0]);  // the arbiter keeps its tools clear of them, camera or not
+    to_msg(sites.lm3, path.sites()[1]);
     for (const auto& p : points) {
       for (int arm = 0; arm < 2; ++arm) {
         msg::PathPoint q;

@@ -11,10 +11,9 @@ namespace {
 using learning::kJawClosed;
 using learning::kJawOpen;
 constexpr int L = 0, R = 1;
-// Widths: 20 mm to get above something, 6 mm to lift clear of it (a clear 27 mm or more above,
-// beyond the 20 mm + 5 mm at which the task's segmentation leaves a tool-tissue surgeme), 4 mm
-// where jaws take or leave an object, or a tool follows a line.
-constexpr double coarse = 0.02, clear = 0.006, fine = 0.004;
+// Widths, as a person aims: 20 mm to get above something, 10 mm to lift clear of it (the 30 mm
+// above it, give or take 5 mm), 4 mm where jaws take or leave an object, or a tool follows a line.
+constexpr double coarse = 0.02, clear = 0.01, fine = 0.004;
 
 Step move(int arm, const Eigen::Vector3d& p, double w, const char* name) {
   Step s;

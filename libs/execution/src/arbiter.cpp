@@ -51,7 +51,7 @@ bool reached(const ArmPose& a, const ArmPose& b) {
 
 Arbiter::Arbiter(const ArbiterOptions& o)
     : o_(o),
-      trackers_{PathTracker(o.search), PathTracker(o.search)},
+      progress_(o.progress),
       teleop_{Teleoperation(o.frames[0], o.scale), Teleoperation(o.frames[1], o.scale)} {
   for (int k = 0; k < 2; ++k) {
     char why[120];
@@ -119,8 +119,27 @@ void Arbiter::set_path(const std::array<ArmPath, 2>& path) {
 
 void Arbiter::adopt_path(std::array<ArmPath, 2>& path) noexcept {
   std::swap(path_, path);
-  for (auto& t : trackers_) t.reset(0);
+  progress_.reset(0);
   segment_done_ = false;
+  // Automated surgemes at automated_speed, unless that would take a tool along its path faster
+  // than the envelope allows (a factor of 1 is the demonstrations' own speed).
+  double fastest = 0;  // [m/s] along the path as demonstrated
+  for (const ArmPath& arm : path_)
+    for (std::size_t i = 1; i < arm.size(); ++i)
+      if (arm[i].surgeme == arm[i - 1].surgeme && arm[i].t > arm[i - 1].t)
+        fastest = std::max(fastest, (arm[i].position - arm[i - 1].position).norm() / (arm[i].t - arm[i - 1].t));
+  automated_rate_ = std::isfinite(o_.automated_speed) ? std::max(1.0, o_.automated_speed) : 1.0;
+  if (fastest > 0) automated_rate_ = std::min(automated_rate_, std::max(1.0, o_.envelope.tool_speed / fastest));
+}
+
+void Arbiter::set_path_sites(const std::array<Eigen::Vector3d, 2>& sites) noexcept {
+  for (std::size_t k = 0; k < 2; ++k)
+    path_sites_[k] = plausible_site(sites[k]) ? std::optional<Eigen::Vector3d>(sites[k]) : std::nullopt;
+}
+
+std::size_t Arbiter::index(int arm) const {
+  const auto a = static_cast<std::size_t>(arm);
+  return machine_.mode() == Mode::kAutomated ? follow_[a] : progress_.arm(a);
 }
 
 bool Arbiter::robot(const std::array<ArmPose, 2>& arms, bool valid, double time_s) {
@@ -175,10 +194,13 @@ bool Arbiter::masters_ok(double now_s) const {
 
 bool Arbiter::tool_near() const {
   if ((robot_[0].position - robot_[1].position).norm() < o_.safety_m) return true;
-  for (const auto& site : sites_.place)
+  for (std::size_t k = 0; k < 2; ++k) {
+    // Where vision sees the site, else where the path is anchored (a fixed board, no camera).
+    const std::optional<Eigen::Vector3d>& site = sites_.place[k] ? sites_.place[k] : path_sites_[k];
     if (site)
       for (const auto& arm : robot_)
         if ((arm.position - *site).norm() < o_.safety_m) return true;
+  }
   return false;
 }
 
@@ -192,15 +214,32 @@ std::size_t Arbiter::segment_last(std::size_t i) const {
 const PathPoint* Arbiter::guide_point(int arm) const {
   const ArmPath& p = path_[static_cast<std::size_t>(arm)];
   if (p.empty()) return nullptr;
-  const std::size_t i = machine_.mode() == Mode::kAutomated ? follow_index_ : index(arm);
-  return &p[std::min(i, p.size() - 1)];
+  return &p[std::min(index(arm), p.size() - 1)];
 }
 
 void Arbiter::start_automated(double) {
-  follow_index_ = std::min(index(0), index(1));
-  follow_time_ = path_[0][follow_index_].t;
-  approach_ = robot_;
-  approaching_ = true;
+  // Each arm from where it is in the task, along its own path in the path's time: none is
+  // taken back to the other's place, nothing already done is done again. An arm already past
+  // the segment holds where it is until the other has done its part.
+  segment_end_ = segment_last(progress_.task());
+  blend_s_ = blended_s_ = 0;
+  for (std::size_t a = 0; a < 2; ++a) {
+    hold_[a] = progress_.arm(a) > segment_end_;
+    held_[a] = robot_[a];
+    follow_[a] = std::min(progress_.arm(a), segment_end_);
+    const PathPoint& p = path_[a][follow_[a]];
+    follow_t_[a] = p.t;
+    // Off the path by this much: it fades while the arm moves on, at the approach rates.
+    Offset& o = offset_[a];
+    o = Offset{};
+    if (hold_[a]) continue;
+    o.position = robot_[a].position - p.position;
+    o.rotation = (robot_[a].orientation * p.orientation.conjugate()).normalized();
+    o.grasp = robot_[a].grasp - p.grasp;
+    const double angle = Eigen::AngleAxisd(o.rotation).angle();
+    blend_s_ = std::max({blend_s_, o.position.norm() / o_.approach_speed, std::abs(angle) / o_.approach_rotation,
+                         std::abs(o.grasp) / o_.approach_grasp});
+  }
   segment_done_ = false;
 }
 
@@ -218,37 +257,41 @@ ArbiterCommand Arbiter::automated(double now_s) {
   const double dt = std::clamp(now_s - last_cycle_, 0.0, 0.01);
   ArbiterCommand c;
   c.kind = ArbiterCommand::Kind::kAbsolute;
-  if (approaching_) {
-    // From where the robot was onto the path's current point.
-    approaching_ = !approach({pose_of(path_[0][follow_index_]), pose_of(path_[1][follow_index_])}, dt, c);
-    return c;
-  }
-  // Along the automated segment in the path's own time.
-  const std::size_t last = segment_last(follow_index_);
-  follow_time_ += dt;
-  while (follow_index_ < last && path_[0][follow_index_ + 1].t <= follow_time_) ++follow_index_;
+  blended_s_ += dt;
+  const double fade = blend_s_ > 0 ? std::clamp(1.0 - blended_s_ / blend_s_, 0.0, 1.0) : 0.0;
+  bool done = fade == 0.0;
   for (std::size_t a = 0; a < 2; ++a) {
-    const PathPoint& p = path_[a][follow_index_];
-    const PathPoint& q = path_[a][std::min(follow_index_ + 1, last)];
-    c.targets[a] = between(pose_of(p), pose_of(q), fraction(follow_time_, p.t, q.t));
+    if (hold_[a]) {
+      c.targets[a] = held_[a];
+      continue;
+    }
+    // Along the segment in the path's own time (automated_speed times faster).
+    follow_t_[a] += dt * automated_rate_;
+    std::size_t& i = follow_[a];
+    const ArmPath& path = path_[a];
+    while (i < segment_end_ && path[i + 1].t <= follow_t_[a]) ++i;
+    const PathPoint& p = path[i];
+    const PathPoint& q = path[std::min(i + 1, segment_end_)];
+    ArmPose x = between(pose_of(p), pose_of(q), fraction(follow_t_[a], p.t, q.t));
+    // The offset from the path it started with, fading: position, rotation and jaw together.
+    const Offset& o = offset_[a];
+    x.position += fade * o.position;
+    x.orientation = (Eigen::Quaterniond::Identity().slerp(fade, o.rotation) * x.orientation).normalized();
+    x.grasp += fade * o.grasp;
+    c.targets[a] = x;
+    done = done && i == segment_end_;
   }
-  if (follow_index_ == last) {
+  if (done) {
     segment_done_ = true;
-    for (auto& t : trackers_) t.reset(last);
+    progress_.advance_to(segment_end_);
   }
   return c;
-}
-
-void Arbiter::track() {
-  const std::size_t next = track_both(path_, std::min(index(0), index(1)), {robot_[0].position, robot_[1].position},
-                                      {robot_[0].grasp, robot_[1].grasp}, o_.search);
-  for (auto& t : trackers_) t.reset(next);
 }
 
 void Arbiter::step_back() {
   if (!has_path()) return;
   const ArmPath& p = path_[0];
-  const std::size_t here = std::min(index(0), index(1));
+  const std::size_t here = progress_.task();
   const unsigned s = p[here].surgeme;
   std::size_t start = here;
   while (start > 0 && p[start - 1].surgeme == s) --start;
@@ -257,7 +300,7 @@ void Arbiter::step_back() {
     const unsigned prev = p[start - 1].surgeme;
     while (start > 0 && p[start - 1].surgeme == prev) --start;
   }
-  for (auto& t : trackers_) t.reset(start);
+  progress_.reset(start);
   segment_done_ = false;
   machine_.stepped_back();
 }
@@ -333,14 +376,15 @@ ArbiterCommand Arbiter::cycle(double now_s) noexcept {
   if (last_cycle_ < 0) last_cycle_ = now_s;
   const bool rok = robot_ok(now_s), mok = masters_ok(now_s);
   const Mode before = machine_.mode();
-  if (rok && has_path() && before != Mode::kAutomated) track();
+  if (rok && has_path() && before != Mode::kAutomated)
+    progress_.update(path_, {robot_[0].position, robot_[1].position}, {robot_[0].grasp, robot_[1].grasp});
   const bool collaborate_edge = collaborate_ && !collaborate_was_;
   const bool step_back_edge = step_back_ && !step_back_was_;
   collaborate_was_ = collaborate_;
   step_back_was_ = step_back_;
   if (step_back_edge && machine_.collaborating() && rok) step_back();
   // A finished automated segment stays finished until the search has left it.
-  if (segment_done_ && has_path() && std::min(index(0), index(1)) > segment_last(follow_index_)) segment_done_ = false;
+  if (segment_done_ && has_path() && progress_.task() > segment_end_) segment_done_ = false;
 
   ModeInputs in;
   in.robot_ok = rok;
@@ -348,10 +392,8 @@ ArbiterCommand Arbiter::cycle(double now_s) noexcept {
   in.path_ok = has_path();
   in.takeover = takeover_;
   in.collaborate = collaborate_edge;
-  if (has_path()) {
-    const std::size_t i0 = std::min(index(0), path_[0].size() - 1), i1 = std::min(index(1), path_[1].size() - 1);
-    in.automated = path_[0][i0].automated && path_[1][i1].automated;
-  }
+  // The task's surgeme is where the arm behind is (an arm at rest is carried along).
+  if (has_path()) in.automated = path_[0][std::min(progress_.task(), path_[0].size() - 1)].automated;
   in.segment_end = segment_done_;
   in.tool_near = rok && tool_near();
   const std::string_view pedals_gone = pedals_lost(now_s);

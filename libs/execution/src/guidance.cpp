@@ -14,48 +14,6 @@ double search_distance(const PathPoint& p, const Eigen::Vector3d& tool, double g
   return std::sqrt((p.position - tool).squaredNorm() + dg * dg);
 }
 
-std::size_t PathTracker::update(const ArmPath& path, const Eigen::Vector3d& tool, double grasp) {
-  if (path.empty()) return index_ = 0;
-  index_ = std::min(index_, path.size() - 1);
-  if (!tool.allFinite() || !std::isfinite(grasp)) return index_;
-  const std::size_t last = std::min(path.size() - 1, index_ + o_.window);
-  std::size_t best = index_;
-  double best_d = std::numeric_limits<double>::infinity();
-  for (std::size_t i = index_; i <= last; ++i) {
-    const double d = search_distance(path[i], tool, grasp, o_.grasp_weight);
-    if (d < best_d) {  // the first of equals: no needless skipping ahead
-      best_d = d;
-      best = i;
-    }
-  }
-  return index_ = best;
-}
-
-std::size_t track_both(const std::array<ArmPath, 2>& paths, std::size_t here, const std::array<Eigen::Vector3d, 2>& tools,
-                       const std::array<double, 2>& grasps, const SearchOptions& o, double still_m, double leave_m) {
-  if (paths[0].empty() || paths[1].empty()) return 0;
-  here = std::min({here, paths[0].size() - 1, paths[1].size() - 1});
-  std::array<std::size_t, 2> proposed{}, window_end{};
-  std::array<bool, 2> moving{}, left{};
-  for (std::size_t a = 0; a < 2; ++a) {
-    const ArmPath& p = paths[a];
-    PathTracker t(o);
-    t.reset(here);
-    proposed[a] = t.update(p, tools[a], grasps[a]);
-    window_end[a] = std::min(p.size() - 1, here + o.window);
-    double span = 0;  // how far the tool's path goes within the window (a jaw alone does not say where the task is)
-    for (std::size_t i = here; i <= window_end[a]; ++i) span = std::max(span, (p[i].position - p[here].position).norm());
-    // A moving path tells where the task is only while its tool is near it.
-    moving[a] = span > still_m && (p[proposed[a]].position - tools[a]).norm() < 2 * leave_m;
-    left[a] = tools[a].allFinite() && (tools[a] - p[here].position).norm() > leave_m;
-  }
-  if (moving[0] && moving[1]) return std::min(proposed[0], proposed[1]);
-  if (moving[0]) return proposed[0];
-  if (moving[1]) return proposed[1];
-  if (left[0] && left[1]) return std::min(window_end[0], window_end[1]);
-  return here;
-}
-
 RegionShape region_shape(const ForceLaw& law, const Eigen::Matrix3d& covariance) {
   const double r = law.radius_m;
   RegionShape shape;
@@ -90,6 +48,10 @@ Eigen::Vector3d region_force(const Eigen::Vector3d& delta, const Eigen::Vector3d
   const double n = f.norm();
   if (!std::isfinite(n)) return zero;
   if (n > law.max_force_n) f *= law.max_force_n / n;
+  // Far from the point, the pull fades (a law without a finite, ordered fade has none).
+  const double far = delta.norm();
+  if (std::isfinite(law.fade_from_m) && std::isfinite(law.fade_to_m) && law.fade_to_m > law.fade_from_m && far > law.fade_from_m)
+    f *= std::max(0.0, (law.fade_to_m - far) / (law.fade_to_m - law.fade_from_m));
   return f;
 }
 

@@ -114,8 +114,9 @@ TEST(Arbiter, EntersAutomatedFromOffThePathWithoutAJumpAndEndsTheSegment) {
   }
   EXPECT_EQ(r.arbiter.mode(), Mode::kHapticGuidance);
   EXPECT_EQ(r.arbiter.reason(), "end of the automated segment");
-  // The path runs at 1 mm per 20 ms (50 mm/s): no step above that or the approach speed.
-  EXPECT_LE(worst, 0.05 * 0.001 + 1e-9);
+  // The path runs at 1 mm per 20 ms (50 mm/s), and the offset from it fades at the approach
+  // speed (20 mm/s) meanwhile: no step above the two together.
+  EXPECT_LE(worst, (0.05 + 0.02) * 0.001 + 1e-9);
   EXPECT_NEAR(r.robot[0].position.x(), 0.149, 1e-9);
   EXPECT_NEAR(r.robot[0].position.z(), -0.1, 1e-9) << "it came onto the path";
   EXPECT_GE(r.arbiter.index(0), 149u);
@@ -154,7 +155,7 @@ TEST(Arbiter, AWiderSearchWindowReachesFurtherFromTheNextCycle) {
   wide.arbiter.set_search_window(100);
   narrow.cycle(false, true);
   wide.cycle(false, true);
-  EXPECT_EQ(narrow.arbiter.index(0), 30u) << "30 points ahead at most";
+  EXPECT_EQ(narrow.arbiter.index(0), 40u) << "30 points ahead, then through the next 1 cm (still_m) to the point after";
   EXPECT_EQ(wide.arbiter.index(0), 60u) << "the robot's point, in one step";
 }
 

@@ -1,4 +1,4 @@
-// The windowed search and the forbidden-region force law.
+// The forbidden-region force law and its ramp (the search: progress_test.cpp).
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -11,57 +11,6 @@
 namespace {
 
 using namespace hubot::execution;
-
-/// Points along x every millimetre, jaw closed.
-ArmPath line(int n) {
-  ArmPath p(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) p[static_cast<std::size_t>(i)].position = Eigen::Vector3d(0.001 * i, 0, 0);
-  return p;
-}
-
-TEST(WindowedSearch, FindsTheNearestPointInTheWindow) {
-  const ArmPath path = line(100);
-  PathTracker t;
-  EXPECT_EQ(t.update(path, Eigen::Vector3d(0.0121, 0.002, 0), 0), 12u);
-  EXPECT_EQ(t.update(path, Eigen::Vector3d(0.0207, 0, 0), 0), 21u);
-}
-
-TEST(WindowedSearch, NeverLooksBeyondTheWindow) {
-  const ArmPath path = line(100);
-  PathTracker t(SearchOptions{30, 2.0});
-  // The tool is at point 80, but only points 0..30 are searched: it moves to the edge.
-  EXPECT_EQ(t.update(path, Eigen::Vector3d(0.080, 0, 0), 0), 30u);
-  EXPECT_EQ(t.update(path, Eigen::Vector3d(0.080, 0, 0), 0), 60u);
-  EXPECT_EQ(t.update(path, Eigen::Vector3d(0.080, 0, 0), 0), 80u);
-  // And stops at the end of the path.
-  EXPECT_EQ(t.update(path, Eigen::Vector3d(0.5, 0, 0), 0), 99u);
-  EXPECT_EQ(t.update(path, Eigen::Vector3d(0.5, 0, 0), 0), 99u);
-}
-
-TEST(WindowedSearch, NeverMovesBackward) {
-  const ArmPath path = line(100);
-  PathTracker t;
-  EXPECT_EQ(t.update(path, Eigen::Vector3d(0.020, 0, 0), 0), 20u);
-  EXPECT_EQ(t.update(path, Eigen::Vector3d(0.005, 0, 0), 0), 20u);
-  EXPECT_EQ(t.update(path, Eigen::Vector3d(std::nan(""), 0, 0), 0), 20u) << "a NaN tool moves nothing";
-  t.reset(3);
-  EXPECT_EQ(t.update(path, Eigen::Vector3d(0.005, 0, 0), 0), 5u);
-}
-
-TEST(WindowedSearch, WeighsTheGraspTwice) {
-  // Two candidates: point 1 is 3 mm away with the right jaw, point 2 is 1 mm away with the jaw
-  // 2 mrad off. Weight 2: 1 mm vs √(1 + 16) mm → point 2? No: √(1² + (2·2)²) ≈ 4.1 > 3, point 1.
-  ArmPath path(3);
-  path[0].position = Eigen::Vector3d(-1, 0, 0);
-  path[1].position = Eigen::Vector3d(0.003, 0, 0);
-  path[1].grasp = 0.5;
-  path[2].position = Eigen::Vector3d(0.001, 0, 0);
-  path[2].grasp = 0.502;
-  PathTracker weighted(SearchOptions{30, 2.0}), unweighted(SearchOptions{30, 1.0});
-  EXPECT_EQ(weighted.update(path, Eigen::Vector3d::Zero(), 0.5), 1u);
-  EXPECT_EQ(unweighted.update(path, Eigen::Vector3d::Zero(), 0.5), 2u);  // √(1 + 4) ≈ 2.2 < 3
-  EXPECT_NEAR(search_distance(path[2], Eigen::Vector3d::Zero(), 0.5, 2.0), std::sqrt(1e-6 + 16e-6), 1e-12);
-}
 
 TEST(ForceLaw, ZeroInsideTheRegion) {
   const ForceLaw law;  // S_rd 5 mm
@@ -87,10 +36,10 @@ TEST(ForceLaw, ContinuousAtTheBoundaryWithTheSlopeSetByK) {
 
 TEST(ForceLaw, SaturatesAtTheMaximum) {
   const ForceLaw law;  // 2 N
-  EXPECT_NEAR(region_force(Eigen::Vector3d(0.05, 0, 0), Eigen::Vector3d(500, 0, 0), law).norm(), 2.0, 1e-12);
+  EXPECT_NEAR(region_force(Eigen::Vector3d(0.015, 0, 0), Eigen::Vector3d(500, 0, 0), law).norm(), 2.0, 1e-12);
   ForceLaw soft = law;
   soft.max_force_n = 0.5;
-  EXPECT_NEAR(region_force(Eigen::Vector3d(0.05, 0, 0), Eigen::Vector3d(500, 0, 0), soft).norm(), 0.5, 1e-12);
+  EXPECT_NEAR(region_force(Eigen::Vector3d(0.015, 0, 0), Eigen::Vector3d(500, 0, 0), soft).norm(), 0.5, 1e-12);
 }
 
 TEST(ForceLaw, AlwaysFiniteAndBoundedOverRandomInputs) {
@@ -113,6 +62,22 @@ TEST(ForceLaw, AlwaysFiniteAndBoundedOverRandomInputs) {
     ASSERT_TRUE(f.allFinite()) << i;
     ASSERT_LE(f.norm(), std::isfinite(law.max_force_n) ? law.max_force_n * (1 + 1e-12) : 0.0) << i;
   }
+}
+
+TEST(ForceLaw, FarFromItsPointThePullFadesToZero) {
+  ForceLaw law;  // saturates at 2 N from about 16 mm; fades from 20 mm to 0 at 40 mm
+  const auto at = [&](double d) { return region_force(Eigen::Vector3d(d, 0, 0), Eigen::Vector3d(d * 1e3 / 0.3, 0, 0), law).norm(); };
+  EXPECT_NEAR(at(0.018), 2.0, 1e-12);
+  EXPECT_NEAR(at(0.020), 2.0, 1e-12) << "the paper's law up to fade_from";
+  EXPECT_NEAR(at(0.030), 1.0, 1e-12) << "halfway";
+  EXPECT_NEAR(at(0.0399), 0.01, 1e-9);
+  EXPECT_EQ(at(0.040), 0.0);
+  EXPECT_EQ(at(0.2), 0.0);
+  // Continuous on the way: no step larger than the law's own steepest slope (0.3 N/mm near
+  // 16 mm here; the fade's is 0.1 N/mm).
+  double worst = 0;
+  for (double d = 0.0; d < 0.05; d += 1e-5) worst = std::max(worst, std::abs(at(d + 1e-5) - at(d)));
+  EXPECT_LT(worst, 3.5e-3);
 }
 
 TEST(ForceLaw, TheEllipsoidFollowsTheCovariance) {
@@ -170,56 +135,6 @@ TEST(ForceRamp, LimitsTheRateOfChangeAndTheMagnitude) {
   EXPECT_NEAR(f.norm(), 1.8, 1e-12);
   ramp.reset();
   EXPECT_EQ(ramp.last(), Eigen::Vector3d::Zero());
-}
-
-}  // namespace
-
-
-namespace {
-
-using namespace hubot::execution;
-
-/// Left moves along x for 100 points; right waits at one place for the first 60, then moves.
-std::array<ArmPath, 2> bimanual() {
-  std::array<ArmPath, 2> p;
-  for (int i = 0; i < 100; ++i) {
-    PathPoint l, r;
-    l.position = Eigen::Vector3d(0.001 * i, 0, 0);
-    r.position = Eigen::Vector3d(0, 0.05 + (i < 60 ? 0.0 : 0.001 * (i - 60)), 0);
-    p[0].push_back(l);
-    p[1].push_back(r);
-  }
-  return p;
-}
-
-TEST(TrackBoth, AnArmWaitingOnAStillPathDoesNotDecide) {
-  const auto p = bimanual();
-  // The left tool at point 20, the right one waiting: the left decides (the right's window is
-  // all equal points and would keep it at 0 — or race ahead).
-  EXPECT_EQ(track_both(p, 0, {Eigen::Vector3d(0.020, 0, 0), Eigen::Vector3d(0, 0.05, 0)}, {0, 0}, SearchOptions{}), 20u);
-  // Both paths move: the one behind decides.
-  EXPECT_EQ(track_both(p, 60, {Eigen::Vector3d(0.080, 0, 0), Eigen::Vector3d(0, 0.055, 0)}, {0, 0}, SearchOptions{}), 65u);
-}
-
-TEST(TrackBoth, AToolOffItsPathDoesNotDecide) {
-  const auto p = bimanual();
-  // The left tool 5 cm off its path: only the right one (moving from 60) can tell.
-  EXPECT_EQ(track_both(p, 60, {Eigen::Vector3d(0.070, 0.05, 0.05), Eigen::Vector3d(0, 0.058, 0)}, {0, 0}, SearchOptions{}), 68u);
-}
-
-TEST(TrackBoth, AWaitEndsWhenBothToolsLeave) {
-  std::array<ArmPath, 2> p;
-  for (int i = 0; i < 100; ++i) {  // both wait at their places for the whole window
-    PathPoint l, r;
-    r.position = Eigen::Vector3d(0, 0.05, 0);
-    p[0].push_back(l);
-    p[1].push_back(r);
-  }
-  const SearchOptions o;
-  EXPECT_EQ(track_both(p, 10, {Eigen::Vector3d(0.002, 0, 0), Eigen::Vector3d(0, 0.05, 0)}, {0, 0}, o), 10u) << "still at the spot";
-  EXPECT_EQ(track_both(p, 10, {Eigen::Vector3d(0.03, 0, 0), Eigen::Vector3d(0, 0.05, 0)}, {0, 0}, o), 10u) << "one left";
-  EXPECT_EQ(track_both(p, 10, {Eigen::Vector3d(0.03, 0, 0), Eigen::Vector3d(0, 0.08, 0)}, {0, 0}, o), 40u) << "both left";
-  EXPECT_EQ(track_both(p, 90, {Eigen::Vector3d(0.03, 0, 0), Eigen::Vector3d(0, 0.08, 0)}, {0, 0}, o), 99u);
 }
 
 }  // namespace

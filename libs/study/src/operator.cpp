@@ -48,13 +48,19 @@ Eigen::Vector3d endpoint_error(const Eigen::Vector3d& displacement, double durat
   return n + (p.depth_factor - 1.0) * n.dot(v) * v;
 }
 
-void Operator::plan_submovement(const Perception& p, const Eigen::Vector3d& aim, double width) {
-  const Eigen::Vector3d d = aim - p.tool[arm_];
+void Operator::plan_submovement(const Perception& p, const Eigen::Vector3d& aim, double width, bool correction) {
+  // Aimed where the target is seen: the fixation's depth error moves the aim too, so a
+  // correction moves the tool by what the surgeon sees, not by what is true.
+  const Eigen::Vector3d d = seen_offset(p, script_[next_]) + (aim - script_[next_].target);
   const Eigen::Vector3d hand_d = to_hand_[arm_] * d;
-  double mt = fitts_time(d.norm(), width, p_.fitts_a, p_.fitts_b);
+  // Fitts' intercept is the time to initiate and home in on an aimed movement: a correction
+  // follows its feedback pause within the same movement and pays only the slope's share, and
+  // no sub-movement is shorter than a tenth of a second.
+  double mt = correction ? std::max(kShortestSubmovement, fitts_time(d.norm(), width, 0.0, p_.fitts_b))
+                         : fitts_time(d.norm(), width, p_.fitts_a, p_.fitts_b);
   // A minimum-jerk movement peaks at 1.875 times its mean speed: no faster than the hand can.
   mt = std::max(mt, 1.875 * hand_d.norm() / p_.hand_speed);
-  const Eigen::Vector3d endpoint = aim + endpoint_error(d, mt, p_, arm_ == 0, view_, rng_);
+  const Eigen::Vector3d endpoint = p.tool[arm_] + d + endpoint_error(d, mt, p_, arm_ == 0, view_, rng_);
   hand_from_ = action_.hand[arm_];
   hand_to_ = hand_from_ + to_hand_[arm_] * (endpoint - p.tool[arm_]);
   elapsed_ = 0;
@@ -68,11 +74,42 @@ bool Operator::arrived(const Perception& p) const {
   return (s.target - p.tool[s.arm]).norm() <= 0.5 * s.width;
 }
 
+Eigen::Vector3d Operator::seen_offset(const Perception& p, const Step& s) {
+  // Judged by eye: the depth of tool against target is seen poorly, and the same way for as
+  // long as one looks at the same scene.
+  const std::size_t step = static_cast<std::size_t>(&s - script_.data());
+  if (step != fixation_step_ || (p.tool[s.arm] - fixation_tool_).norm() > kSameScene) {
+    fixation_step_ = step;
+    fixation_tool_ = p.tool[s.arm];
+    fixation_depth_ = p_.depth_perception * normal_(rng_);
+  }
+  return (s.target - p.tool[s.arm]) + fixation_depth_ * view_;
+}
+
 bool Operator::judged_there(const Perception& p) {
-  // Judged by eye: the depth of tool against target is seen poorly.
   const Step& s = script_[next_];
-  const Eigen::Vector3d seen = (s.target - p.tool[s.arm]) + p_.depth_perception * normal_(rng_) * view_;
-  return seen.norm() <= 0.5 * s.width;
+  return seen_offset(p, s).norm() <= 0.5 * s.width;
+}
+
+void Operator::resume(const Perception& p) {
+  // The robot has moved the tools on: the surgeon looks at where they are and goes on from the
+  // furthest movement it sees made — up to the first jaw action not done (the robot does not
+  // act with the jaws for it) or request — rather than from where it had stopped.
+  std::size_t furthest = next_;
+  for (std::size_t k = next_; k < script_.size(); ++k) {
+    const Step& s = script_[k];
+    if (s.kind == Step::Kind::kGrasp || s.kind == Step::Kind::kRelease) {
+      if (std::abs(p.jaw[s.arm] - s.jaw) >= 0.15) break;
+      continue;
+    }
+    if (s.kind != Step::Kind::kMove) break;
+    // Near enough to go on from (judged with one look): done, or only a correction away.
+    if (seen_offset(p, s).norm() <= std::max(s.width, kNearEnough)) furthest = k;
+  }
+  for (std::size_t k = next_; k < furthest; ++k)
+    if (script_[k].kind != Step::Kind::kMove) action_.jaw[script_[k].arm] = script_[k].jaw;
+  next_ = furthest;
+  begin_step(p);
 }
 
 void Operator::begin_step(const Perception& p) {
@@ -127,7 +164,7 @@ const Action& Operator::step(double dt, const Perception& p) {
     return action_;
   }
   if (phase_ == Phase::kWatch) {
-    begin_step(p);  // it takes up the task where the robot has left it
+    resume(p);  // it takes up the task where the robot has left it
     return action_;
   }
   switch (phase_) {
@@ -183,7 +220,7 @@ const Action& Operator::step(double dt, const Perception& p) {
         }
       } else {
         ++counts_.corrections;
-        plan_submovement(p, s.target, s.width);
+        plan_submovement(p, s.target, s.width, true);
       }
       break;
     }
@@ -194,6 +231,7 @@ const Action& Operator::step(double dt, const Perception& p) {
       if (s.kind == Step::Kind::kGrasp && !arrived(p)) {
         // The jaws closed beside the object: open, look again, aim again.
         ++counts_.missed_grasps;
+        fixation_step_ = static_cast<std::size_t>(-1);  // it knows now it was not there: it looks again
         action_.jaw[arm_] = s.reopen;
         phase_ = Phase::kPlan;
         timer_ = p_.jaw_time + lognormal_pause(p_.search_pause);

@@ -239,6 +239,77 @@ TEST(Operator, WhileTheRobotMovesItselfTheHandsRestAndWhatItDidIsNotDoneAgain) {
   EXPECT_EQ(op.counts().submovements, 0);
 }
 
+TEST(Operator, AfterTheRobotItGoesOnFromTheFurthestMovementMadeNotPastAJawActionNotDone) {
+  // Four moves of the right tool, then a grasp at the fourth's target and a last move; the
+  // robot takes the tool from the start to the third target on its own.
+  const Eigen::Vector3d a(0.01, 0, 0), b(0.02, 0, 0), c(0.03, 0, 0), d(0.03, 0.01, 0), e(0.0, 0.01, 0);
+  Step grasp;
+  grasp.kind = Step::Kind::kGrasp;
+  grasp.arm = 1;
+  grasp.target = d;
+  grasp.width = 0.004;
+  grasp.jaw = 0.1;
+  const std::vector<Step> script = {move(a, 0.004), move(b, 0.004), move(c, 0.004), move(d, 0.004), grasp, move(e, 0.004)};
+  auto after_robot = [&](const Eigen::Vector3d& to, double jaw) {
+    Operator op(script, quiet(), to_hand(), kWorkspace, kView, 1, 1);
+    Perception seen;
+    seen.jaw = {0.8, 0.8};
+    op.step(0.001, seen);  // it starts: the first step under way
+    seen.robot_moves_itself = true;
+    seen.tool[1] = to;
+    seen.jaw[1] = jaw;
+    op.step(0.001, seen);
+    seen.robot_moves_itself = false;
+    op.step(0.001, seen);
+    return op.step_index();
+  };
+  // At c: a and b are obsolete, c is done: on with d (it used to go back to a).
+  EXPECT_EQ(after_robot(c, 0.8), 3u);
+  // 6 mm from d (near enough to go on from) with the jaws open: d, then its grasp.
+  EXPECT_EQ(after_robot(d + Eigen::Vector3d(0, 0, 0.006), 0.8), 3u);
+  // At e with the jaws still open: the grasp before e is not done, so e is not where it goes
+  // on from; nothing before it is near: on from where it was.
+  EXPECT_EQ(after_robot(e, 0.8), 0u);
+  // With the jaws closed there (the robot's path closed them), the grasp is done: on past e.
+  EXPECT_EQ(after_robot(e, 0.1), 6u);
+}
+
+TEST(Operator, OneDepthEstimatePerFixation) {
+  // A tool already on its 4 mm target, a depth sd of 3 mm: how often does the surgeon see it
+  // there without moving? One estimate for the scene: P(|N(0, 3 mm)| ≤ 2 mm) ≈ 0.50 (a fresh
+  // draw at each glance — at the step's start and again after planning — gave 0.75).
+  OperatorParams p = quiet();
+  p.depth_perception = 0.003;
+  int accepted = 0;
+  const int n = 400;
+  for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(n); ++seed)
+    if (run({move(Eigen::Vector3d::Zero(), 0.004)}, p, seed).counts.submovements == 0) ++accepted;
+  EXPECT_NEAR(static_cast<double>(accepted) / n, 0.50, 0.07) << accepted;
+}
+
+TEST(Operator, ACorrectionPaysNoSecondFittsIntercept) {
+  // The intercept is the time to initiate and home in on the movement: paid once per
+  // movement. With a = 2 s, corrections that paid it again would add 2 s each.
+  OperatorParams p = quiet();
+  p.fitts_a = 2.0;
+  p.motor_noise = 0.06;
+  p.noise_floor = 0.0012;  // corrections needed often, their noise as large as the primary's
+  p.depth_factor = 1.0;
+  const Eigen::Vector3d target(0.012, 0, 0);
+  int checked = 0;
+  for (std::uint64_t seed = 1; seed <= 60; ++seed) {
+    const Outcome r = run({move(target, 0.004)}, p, seed);
+    ASSERT_TRUE(r.done);
+    if (r.counts.corrections == 0 || r.counts.clutches > 0) continue;  // a clutch re-plans a whole movement
+    ++checked;
+    const double primary = fitts_time(target.norm(), 0.004, p.fitts_a, p.fitts_b);
+    const double corrections = r.time - primary - p.feedback * (1 + r.counts.corrections);
+    EXPECT_LT(corrections, 0.5 * r.counts.corrections) << "seed " << seed;
+    EXPECT_GE(corrections, 0.1 * r.counts.corrections - 0.01) << "each at least a tenth of a second";
+  }
+  EXPECT_GT(checked, 5);
+}
+
 TEST(Operator, ItRecordsAMotionInSituHasItReplayedAndWatchesUntilTheRobotIsBack) {
   // Recorded: to B and back to A; then the robot replays it (here: 2 s there and back) and the
   // operator goes on only once the tool is back and still.

@@ -1,8 +1,8 @@
 // The arbiter's cycle as plain C++/Eigen (no DDS): from the latest robot state, master
 // state, pedals and guiding path to the mode and the robot command of this millisecond.
 // Manual modes send the surgeon's motion as increments (teleoperation); AUTOMATED sends
-// absolute targets: first from where the robot is onto the path at the approach speed
-// (no jump), then along the path in its own time, to the end of the automated segment.
+// absolute targets along the path in its own time from where the task is, blending from where
+// the robot is onto the path as it goes (no jump, never backward), to the end of the segment.
 #pragma once
 
 #include <array>
@@ -14,19 +14,26 @@
 #include "hubot/envelope.hpp"
 #include "hubot/execution/guidance.hpp"
 #include "hubot/execution/modes.hpp"
+#include "hubot/execution/progress.hpp"
 #include "hubot/execution/teleop.hpp"
 
 namespace hubot::execution {
 
 struct ArbiterOptions {
-  SearchOptions search;
+  ProgressOptions progress;            ///< the per-arm windowed search (task progress)
   double scale = 0.3;                  ///< robot motion per master motion
   std::array<ArmFrames, 2> frames;     ///< per arm, ITP → robot frame
   double stale_s = 0.02;               ///< robot or master state older than this: stale
   double safety_m = 0.02;              ///< no automated start with a tool this close to the other or a site
-  double approach_speed = 0.02;        ///< [m/s] entering AUTOMATED, onto the path
+  /// Entering AUTOMATED the robot follows the path at once, and where it is off the path the
+  /// offset fades at these rates, position, rotation and jaw together (the slowest sets the
+  /// time); a replay's approach onto its first pose moves at them.
+  double approach_speed = 0.02;        ///< [m/s]
   double approach_rotation = 0.5;      ///< [rad/s]
   double approach_grasp = 0.5;         ///< [rad/s]
+  /// Beyond the paper: automated surgemes run this many times faster than the demonstrations
+  /// (≥ 1), never faster than the envelope's tool speed allows along the path. 1: as demonstrated.
+  double automated_speed = 1.0;
   double max_recording_s = 300;        ///< an in-situ recording stops by itself after this long
   /// A site seen once and then not for this long [s]: fully manual (the path is anchored on a
   /// site no longer seen). Long enough for a tool resting on a site, hiding it from the camera;
@@ -70,14 +77,18 @@ class Arbiter {
   /// `path` gets the old one (to be freed off the loop). Neither allocates nor throws.
   void adopt_path(std::array<ArmPath, 2>& path) noexcept;
   bool has_path() const { return !path_[0].empty(); }
-  /// The task sites (landmarks 2 and 3, robot frame) the safety distance is measured to, and
-  /// when each was last seen [s]: a site seen once and then not for site_timeout_s makes the
-  /// mode fully manual (collaborate again once it is back).
+  /// The task sites (landmarks 2 and 3, robot frame) seen by vision, and when each was last
+  /// seen [s]: a site seen once and then not for site_timeout_s makes the mode fully manual
+  /// (collaborate again once it is back).
   struct Sites {
     std::array<std::optional<Eigen::Vector3d>, 2> place;
     std::array<double, 2> seen_s{0, 0};
   };
   void set_sites(const Sites& sites) { sites_ = sites; }
+  /// The sites the path is anchored on (the model's, or the learner's): the safety distance is
+  /// measured to them wherever vision has not seen a site, so with no camera (a fixed board)
+  /// the tool–site check is still active. A site outside the workspace is not taken.
+  void set_path_sites(const std::array<Eigen::Vector3d, 2>& sites) noexcept;
 
   /// A robot state. `valid: false` or non-finite: fully manual at once, the robot held. Finite
   /// but outside the envelope: refused and counted, and with no
@@ -93,10 +104,10 @@ class Arbiter {
   /// Something outside the states is wrong (a second writer of the robot's commands): fully
   /// manual with `why` as the reason while it is set; empty clears it.
   void alarm(std::string why) { alarm_ = std::move(why); }
-  /// Points searched ahead on the path (w) from the next cycle on.
+  /// Points searched ahead on the path (w, pauses not counted) from the next cycle on.
   void set_search_window(std::size_t window) {
-    o_.search.window = window;
-    for (auto& t : trackers_) t.set_window(window);
+    o_.progress.window = window;
+    progress_.set_window(window);
   }
 
   /// One cycle at `now_s`.
@@ -112,8 +123,11 @@ class Arbiter {
 
   Mode mode() const { return machine_.mode(); }
   const std::string& reason() const { return machine_.reason(); }
-  /// The current path index (one for both arms), and per arm the point it is guided to or driven along.
-  std::size_t index(int arm) const { return trackers_[static_cast<std::size_t>(arm)].index(); }
+  /// Each arm's progress along its path (in AUTOMATED: the point it is driven along), and per
+  /// arm the point it is guided to or driven along.
+  std::size_t index(int arm) const;
+  /// Where the task is (TaskProgress::task()).
+  std::size_t task_index() const { return progress_.task(); }
   const PathPoint* guide_point(int arm) const;
   const ArmPath& path(int arm) const { return path_[static_cast<std::size_t>(arm)]; }
 
@@ -128,7 +142,6 @@ class Arbiter {
   void start_automated(double now_s);
   ArbiterCommand automated(double now_s);
   void step_back();
-  void track();
   ArbiterCommand replay(double now_s);
   /// One step of `approach_` toward `goals` at the approach speeds, into `c`; true once both arrive.
   bool approach(const std::array<ArmPose, 2>& goals, double dt, ArbiterCommand& c);
@@ -136,7 +149,9 @@ class Arbiter {
   ArbiterOptions o_;
   std::array<ArmPath, 2> path_;
   Sites sites_;
-  std::array<PathTracker, 2> trackers_;
+  TaskProgress progress_;
+  std::array<std::optional<Eigen::Vector3d>, 2> path_sites_;
+  double automated_rate_ = 1.0;  ///< path time per second in AUTOMATED (automated_speed, capped)
   ModeMachine machine_;
   std::array<Teleoperation, 2> teleop_;
   std::array<ArmPose, 2> robot_;
@@ -154,12 +169,24 @@ class Arbiter {
   Refusals refusals_;
   bool inside(const ArmPose& p) const;
   bool collaborate_was_ = false, step_back_was_ = false;
-  // AUTOMATED: approach, then along the path from `follow_start_` in path time.
+  // AUTOMATED: along the path from where the task is, in path time, with each arm's offset
+  // from the path when it started fading over `blend_s_`.
+  struct Offset {
+    Eigen::Vector3d position = Eigen::Vector3d::Zero();
+    Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();  ///< robot = rotation · path
+    double grasp = 0;
+  };
+  std::array<Offset, 2> offset_;
+  double blend_s_ = 0, blended_s_ = 0;
+  std::size_t segment_end_ = 0;              ///< last index of the segment under way
+  std::array<std::size_t, 2> follow_{0, 0};  ///< per arm: the point it is driven along
+  std::array<double, 2> follow_t_{0, 0};     ///< per arm: the path time reached [s]
+  std::array<bool, 2> hold_{false, false};   ///< an arm already past the segment holds where it is
+  std::array<ArmPose, 2> held_;
+  // A replay's approach onto its first pose.
   std::array<ArmPose, 2> approach_;
   bool approaching_ = false;
   double last_cycle_ = -1;
-  double follow_time_ = 0;     ///< path time reached along the automated segment [s]
-  std::size_t follow_index_ = 0;
   bool segment_done_ = false;
   // In-situ recording (time since its start, both arms) and its replay.
   std::vector<std::pair<double, std::array<ArmPose, 2>>> recording_;

@@ -1,6 +1,6 @@
 // The execution phase's geometry as plain C++/Eigen (no DDS): the guiding path of one arm,
-// the windowed nearest-point search along it, and the forbidden-region force law with its
-// safety limits. The arbiter and haptic_renderer components are thin adapters on it.
+// the search distance along it (the search itself: progress.hpp), and the forbidden-region
+// force law with its safety limits. The arbiter and haptic_renderer components are thin adapters on it.
 #pragma once
 
 #include <array>
@@ -24,40 +24,6 @@ struct PathPoint {
 };
 using ArmPath = std::vector<PathPoint>;
 
-struct SearchOptions {
-  std::size_t window = 30;    ///< points searched ahead of the current one (w)
-  double grasp_weight = 2.0;  ///< weight of the grasp in the distance (x, y, z, grasp)
-};
-
-/// The seed paper's windowed search: the path point closest to the tool among the current
-/// one and the `window` after it; the index never moves backward.
-class PathTracker {
- public:
-  explicit PathTracker(const SearchOptions& options = {}) : o_(options) {}
-  /// Moves on to the closest point in the window and returns its index (0 on an empty path).
-  std::size_t update(const ArmPath& path, const Eigen::Vector3d& tool, double grasp);
-  std::size_t index() const { return index_; }
-  /// Sets the index (start of a surgeme when stepping back, a new path).
-  void reset(std::size_t index = 0) { index_ = index; }
-  /// Points searched ahead from now on (w).
-  void set_window(std::size_t window) { o_.window = window; }
-
- private:
-  SearchOptions o_;
-  std::size_t index_ = 0;
-};
-
-/// One index along both arms' paths (their surgemes and labels are the task's), from the
-/// index `here`. Each arm's windowed search proposes an index. An arm whose path stands still
-/// over the window (it waits while the other works), or whose tool is more than 2·`leave_m`
-/// off its path, cannot tell where the task is, so the other arms decide, the one behind
-/// first. If no arm can, the task is waiting: the index stays while a tool is still at its
-/// point, and once both tools have left their points by `leave_m` the wait is over and the
-/// index moves to the end of the window.
-std::size_t track_both(const std::array<ArmPath, 2>& paths, std::size_t here, const std::array<Eigen::Vector3d, 2>& tools,
-                       const std::array<double, 2>& grasps, const SearchOptions& options, double still_m = 0.002,
-                       double leave_m = 0.01);
-
 /// Weighted distance of the search, on (x, y, z, grasp).
 double search_distance(const PathPoint& p, const Eigen::Vector3d& tool, double grasp, double grasp_weight);
 
@@ -70,6 +36,12 @@ struct ForceLaw {
   /// than `radius_m`'s sphere).
   bool ellipsoid = false;
   double sigmas = 2.0;
+  /// Beyond the paper: a tool far from its path point is not on its way along the path (the
+  /// surgeon chose another way, or reaches for something else), and a pull at the maximum
+  /// toward the point would fight it. From `fade_from_m` of ‖Δ‖ the force fades linearly to
+  /// zero at `fade_to_m` [m]; nearer, the law is the paper's.
+  double fade_from_m = 0.02;
+  double fade_to_m = 0.04;
 };
 
 /// The forbidden-region force (equation 8, as we read it; docs/execution.md).
@@ -78,8 +50,8 @@ struct ForceLaw {
 ///                 (tch_T_ITP · Δ / U_scl);
 ///   covariance: the path point's position covariance in the ITP frame (ellipsoid only).
 /// Zero inside the region; outside, (‖Δ‖ − S_rd) / (k · S_rd) · to_target_mm, with the
-/// normalized distance in place of ‖Δ‖ / S_rd for the ellipsoid; then limited to the maximum.
-/// Always finite: any non-finite input gives zero.
+/// normalized distance in place of ‖Δ‖ / S_rd for the ellipsoid; then limited to the maximum,
+/// and faded from fade_from_m to zero at fade_to_m. Always finite: any non-finite input gives zero.
 Eigen::Vector3d region_force(const Eigen::Vector3d& delta, const Eigen::Vector3d& to_target_mm, const ForceLaw& law,
                              const Eigen::Matrix3d& covariance = Eigen::Matrix3d::Zero());
 

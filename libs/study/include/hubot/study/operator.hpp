@@ -123,12 +123,21 @@ class Operator {
  private:
   enum class Phase { kPlan, kMove, kFeedback, kJaw, kClutch, kWatch, kReplay };
   static constexpr double kButtonTime = 0.3;      // [s] a press on the console
+  static constexpr double kShortestSubmovement = 0.1;  // [s] (Meyer et al. 1988: sub-movements of 100 ms and more)
+  static constexpr double kSameScene = 0.0005;    // [m] a tool that moved less is seen as before (one fixation)
+  static constexpr double kNearEnough = 0.01;     // [m] after automation: a target this near is where it goes on from
   static constexpr double kReplayPatience = 60;   // [s] it stops watching a replay that never ends
   void begin_step(const Perception& p);
-  void plan_submovement(const Perception& p, const Eigen::Vector3d& aim, double width);
+  /// Back from watching the robot: on from the furthest movement it has already made.
+  void resume(const Perception& p);
+  /// `correction`: a corrective sub-movement, whose initiation Fitts' intercept already paid for.
+  void plan_submovement(const Perception& p, const Eigen::Vector3d& aim, double width, bool correction = false);
   /// The tool within the step's target, in truth (a grasp takes the object) and as judged by eye.
   bool arrived(const Perception& p) const;
   bool judged_there(const Perception& p);
+  /// Where the tool is against the step's target as seen: the true offset, plus one depth
+  /// error per fixation (a new look only once the tool has moved, or at another target).
+  Eigen::Vector3d seen_offset(const Perception& p, const Step& s);
   double lognormal_pause(double mean);
   bool needs_clutch(int arm) const;
 
@@ -152,6 +161,10 @@ class Operator {
   std::array<Eigen::Vector3d, 2> replay_from_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}, last_tool_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   bool replay_moved_ = false;
   double still_for_ = 0, watched_for_ = 0, glance_ = 0;
+  // The current fixation: the step and tool position it was taken at, and its depth error [m].
+  std::size_t fixation_step_ = static_cast<std::size_t>(-1);
+  Eigen::Vector3d fixation_tool_ = Eigen::Vector3d::Zero();
+  double fixation_depth_ = 0;
   Action action_;
   OperatorCounts counts_;
 };

@@ -1,0 +1,70 @@
+#include "hubot/execution/progress.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace hubot::execution {
+
+namespace {
+
+/// Weighted distance between two path points, on (x, y, z, grasp).
+double between(const PathPoint& a, const PathPoint& b, double w) { return search_distance(a, b.position, b.grasp, w); }
+
+}  // namespace
+
+std::size_t window_end(const ArmPath& path, std::size_t from, const ProgressOptions& o) {
+  if (path.empty()) return 0;
+  const std::size_t n = path.size();
+  from = std::min(from, n - 1);
+  std::size_t last = std::min(n - 1, from + o.window);
+  // On through the pause (if any) that holds the window's last point, to the first point after.
+  const PathPoint& end = path[last];
+  while (last + 1 < n && between(path[last + 1], end, o.grasp_weight) <= o.still_m) ++last;
+  return std::min(n - 1, last + 1);
+}
+
+std::size_t windowed_nearest(const ArmPath& path, std::size_t from, std::size_t last, const Eigen::Vector3d& tool,
+                             double grasp, double w) {
+  if (path.empty()) return 0;
+  from = std::min(from, path.size() - 1);
+  last = std::min(last, path.size() - 1);
+  if (!tool.allFinite() || !std::isfinite(grasp)) return from;
+  std::size_t best = from;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (std::size_t i = from; i <= last; ++i) {
+    const double d = search_distance(path[i], tool, grasp, w);
+    if (d < best_d) {  // the first of equals: no needless skipping ahead
+      best_d = d;
+      best = i;
+    }
+  }
+  return best;
+}
+
+void TaskProgress::update(const std::array<ArmPath, 2>& paths, const std::array<Eigen::Vector3d, 2>& tools,
+                          const std::array<double, 2>& grasps) noexcept {
+  for (std::size_t a = 0; a < 2; ++a) {
+    const ArmPath& p = paths[a];
+    if (p.empty()) {
+      index_[a] = 0;
+      continue;
+    }
+    index_[a] = std::min(index_[a], p.size() - 1);
+    index_[a] = windowed_nearest(p, index_[a], window_end(p, index_[a], o_), tools[a], grasps[a], o_.grasp_weight);
+  }
+  // The arm behind follows the other through the points its tool is at.
+  const std::size_t behind = index_[0] <= index_[1] ? 0 : 1;
+  const ArmPath& p = paths[behind];
+  if (p.empty() || !tools[behind].allFinite() || !std::isfinite(grasps[behind])) return;
+  const std::size_t goal = std::min(index_[1 - behind], p.size() - 1);
+  std::size_t i = index_[behind];
+  while (i < goal && search_distance(p[i + 1], tools[behind], grasps[behind], o_.grasp_weight) <= o_.carry_m) ++i;
+  index_[behind] = i;
+}
+
+void TaskProgress::advance_to(std::size_t index) noexcept {
+  for (auto& i : index_) i = std::max(i, index);
+}
+
+}  // namespace hubot::execution

@@ -1,0 +1,307 @@
+// Task progress: the windowed search per arm, the window through the path's pauses, an arm at
+// rest carried along by the other; then its properties on scripted and randomised behaviour of
+// the surgeon (one tool at a time, an arm parked, tools in reverse order, pauses longer than the
+// window), run on this tracker and on the one-index tracker it replaced (which fails them).
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "hubot/execution/progress.hpp"
+#include "peg_like_task.hpp"
+
+namespace {
+
+using namespace hubot::execution;
+using hubot::execution::testing::peg_like_task;
+
+/// Points along x every millimetre, jaw at 0.
+ArmPath line(int n) {
+  ArmPath p(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) p[static_cast<std::size_t>(i)].position = Eigen::Vector3d(0.001 * i, 0, 0);
+  return p;
+}
+
+/// The search from `from` with w = 30 and pauses of 2.5 mm (off the 1 mm grid).
+std::size_t nearest(const ArmPath& p, std::size_t from, const Eigen::Vector3d& tool) {
+  ProgressOptions o;
+  o.still_m = 0.0025;
+  return windowed_nearest(p, from, window_end(p, from, o), tool, 0, o.grasp_weight);
+}
+
+TEST(WindowedSearch, FindsTheNearestPointInTheWindow) {
+  const ArmPath path = line(100);
+  EXPECT_EQ(nearest(path, 0, Eigen::Vector3d(0.0121, 0.002, 0)), 12u);
+  EXPECT_EQ(nearest(path, 12, Eigen::Vector3d(0.0207, 0, 0)), 21u);
+}
+
+TEST(WindowedSearch, NeverLooksBeyondTheWindowOfAMovingPath) {
+  const ArmPath path = line(100);
+  // The tool is at point 80; a path that moves 1 mm a point is searched 30 points ahead, and
+  // on through the next 2.5 mm (still_m: a pause would be passed whole) and the point after.
+  EXPECT_EQ(nearest(path, 0, Eigen::Vector3d(0.080, 0, 0)), 33u);
+  EXPECT_EQ(nearest(path, 33, Eigen::Vector3d(0.080, 0, 0)), 66u);
+  EXPECT_EQ(nearest(path, 66, Eigen::Vector3d(0.080, 0, 0)), 80u);
+  EXPECT_EQ(nearest(path, 80, Eigen::Vector3d(0.5, 0, 0)), 99u) << "and stops at the end";
+  EXPECT_EQ(nearest(path, 99, Eigen::Vector3d(0.5, 0, 0)), 99u);
+  EXPECT_EQ(nearest(path, 20, Eigen::Vector3d(std::nan(""), 0, 0)), 20u) << "a NaN tool moves nothing";
+}
+
+TEST(WindowedSearch, WeighsTheGraspTwice) {
+  // Point 1 is 3 mm away with the right jaw, point 2 1 mm away with the jaw 2 mrad off:
+  // weighted √(1² + (2·2)²) ≈ 4.1 mm > 3 mm, point 1; unweighted √5 ≈ 2.2 mm, point 2.
+  ArmPath path(3);
+  path[0].position = Eigen::Vector3d(-1, 0, 0);
+  path[1].position = Eigen::Vector3d(0.003, 0, 0);
+  path[1].grasp = 0.5;
+  path[2].position = Eigen::Vector3d(0.001, 0, 0);
+  path[2].grasp = 0.502;
+  EXPECT_EQ(windowed_nearest(path, 0, 2, Eigen::Vector3d::Zero(), 0.5, 2.0), 1u);
+  EXPECT_EQ(windowed_nearest(path, 0, 2, Eigen::Vector3d::Zero(), 0.5, 1.0), 2u);
+  EXPECT_NEAR(search_distance(path[2], Eigen::Vector3d::Zero(), 0.5, 2.0), std::sqrt(1e-6 + 16e-6), 1e-12);
+}
+
+TEST(WindowedSearch, AWindowEndingInAPauseReachesThroughItToThePointAfter) {
+  // 10 points of motion, a pause of 80 points (longer than w = 30), then motion again.
+  ArmPath path;
+  for (int i = 0; i < 200; ++i) {
+    PathPoint p;
+    p.position = Eigen::Vector3d(0.001 * (i <= 10 ? i : i <= 90 ? 10 : 10 + (i - 90)), 0, 0);
+    path.push_back(p);
+  }
+  ProgressOptions o;
+  o.still_m = 0.0025;  // within it of the pause's point: 8..92
+  EXPECT_EQ(window_end(path, 0, o), 93u) << "through the pause to its first point after";
+  EXPECT_EQ(window_end(path, 50, o), 93u) << "from inside it too";
+  EXPECT_EQ(window_end(path, 95, o), 128u) << "a moving path: 30 points, 2.5 mm and one";
+  // The tool has left the pause: the search finds it past the pause at once.
+  EXPECT_EQ(nearest(path, 12, Eigen::Vector3d(0.013, 0, 0)), 93u);
+}
+
+TEST(TaskProgress, AnArmAtRestIsCarriedAlongAndNeverHoldsTheOtherBack) {
+  // The left moves along x for 100 points; the right rests for 60 (its path drifting by 3 mm
+  // as a learned rest does), then moves along y.
+  std::array<ArmPath, 2> p;
+  for (int i = 0; i < 100; ++i) {
+    PathPoint l, r;
+    l.position = Eigen::Vector3d(0.001 * i, 0, 0);
+    r.position = Eigen::Vector3d(0.003 * std::sin(i / 20.0), 0.05 + (i < 60 ? 0.0 : 0.001 * (i - 60)), 0);
+    p[0].push_back(l);
+    p[1].push_back(r);
+  }
+  TaskProgress t;
+  for (int i = 0; i <= 55; ++i) t.update(p, {Eigen::Vector3d(0.001 * i, 0, 0), Eigen::Vector3d(0.0, 0.05, 0)}, {0, 0});
+  EXPECT_GE(t.arm(0), 55u);
+  EXPECT_LE(t.arm(0), 60u) << "no more than carry_m (5 mm) ahead of its tool";
+  EXPECT_GE(t.arm(1), 50u) << "carried while its path stays within carry_m of its tool";
+  // The right's path leaves its tool at 60: a tool that stays there is not carried past.
+  for (int i = 56; i <= 99; ++i) t.update(p, {Eigen::Vector3d(0.001 * i, 0, 0), Eigen::Vector3d(0.0, 0.05, 0)}, {0, 0});
+  EXPECT_EQ(t.arm(0), 99u);
+  EXPECT_LE(t.arm(1), 65u);
+  EXPECT_EQ(t.task(), t.arm(1)) << "the task waits for the arm that has its part to do";
+  // It does its part: its own search follows it.
+  for (int i = 60; i <= 99; ++i) t.update(p, {Eigen::Vector3d(0.099, 0, 0), p[1][static_cast<std::size_t>(i)].position}, {0, 0});
+  EXPECT_EQ(t.task(), 99u);
+}
+
+TEST(TaskProgress, AJawThatHasNotActedIsNotCarriedPastTheAction) {
+  // The right rests with its jaw open (0.8) and closes it at point 50, without moving.
+  std::array<ArmPath, 2> p;
+  for (int i = 0; i < 100; ++i) {
+    PathPoint l, r;
+    l.position = Eigen::Vector3d(0.001 * i, 0, 0);
+    r.position = Eigen::Vector3d(0, 0.05, 0);
+    r.grasp = i < 50 ? 0.8 : 0.2;
+    p[0].push_back(l);
+    p[1].push_back(r);
+  }
+  TaskProgress t;
+  for (int i = 0; i < 100; ++i) t.update(p, {Eigen::Vector3d(0.001 * i, 0, 0), Eigen::Vector3d(0, 0.05, 0)}, {0, 0.8});
+  EXPECT_EQ(t.arm(0), 99u);
+  EXPECT_EQ(t.arm(1), 49u) << "the jaw still open holds it before the grasp";
+  for (int k = 0; k < 5; ++k) t.update(p, {Eigen::Vector3d(0.099, 0, 0), Eigen::Vector3d(0, 0.05, 0)}, {0, 0.2});
+  EXPECT_GE(t.arm(1), 50u);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Properties on a bimanual task and a simulated surgeon's ways of doing it.
+
+/// A way of doing the task: each arm's position along its own path over time, as a fractional
+/// index, non-decreasing (a surgeon who does the task, at its own pace, in its own order).
+struct Behaviour {
+  std::string name;
+  std::function<double(std::size_t arm, double t)> index;
+  double duration;
+};
+
+/// The tool at fractional index `x` of the task as done, with noise.
+std::pair<Eigen::Vector3d, double> tool_at(const ArmPath& p, double x, const Eigen::Vector3d& noise) {
+  const std::size_t i = std::min(p.size() - 1, static_cast<std::size_t>(std::floor(x)));
+  const std::size_t j = std::min(p.size() - 1, i + 1);
+  const double f = x - std::floor(x);
+  return {p[i].position + f * (p[j].position - p[i].position) + noise, p[i].grasp + f * (p[j].grasp - p[i].grasp)};
+}
+
+/// Runs a behaviour at 1 kHz through a tracker (`update` returns both arms' indices) and
+/// checks the properties; returns what failed, empty if none.
+using Tracker = std::function<std::array<std::size_t, 2>(const std::array<Eigen::Vector3d, 2>&, const std::array<double, 2>&)>;
+
+const std::array<ArmPath, 2>& learned() {
+  static const auto p = peg_like_task(0.0025);
+  return p;
+}
+
+const std::array<ArmPath, 2>& done() {
+  static const auto p = peg_like_task(0.0);
+  return p;
+}
+
+/// The tools do the task as done; the tracker follows them on the path as learned.
+std::string check_properties(const Behaviour& b, const Tracker& track, std::uint64_t seed) {
+  const std::array<ArmPath, 2>& path = learned();
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n(0.0, 0.0003);
+  std::array<std::size_t, 2> was{0, 0};
+  std::array<double, 2> lag_s{0, 0};  // how long each tool has been off its index's point
+  const std::size_t last = path[0].size() - 1;
+  for (double t = 0; t <= b.duration; t += 0.001) {
+    std::array<Eigen::Vector3d, 2> tools;
+    std::array<double, 2> jaws;
+    std::array<double, 2> truth;
+    for (std::size_t a = 0; a < 2; ++a) {
+      truth[a] = std::clamp(b.index(a, t), 0.0, static_cast<double>(last));
+      const auto [p, g] = tool_at(done()[a], truth[a], Eigen::Vector3d(n(rng), n(rng), n(rng)));
+      tools[a] = p;
+      jaws[a] = g;
+    }
+    const std::array<std::size_t, 2> i = track(tools, jaws);
+    for (std::size_t a = 0; a < 2; ++a) {
+      const std::string arm = a == 0 ? "left" : "right";
+      if (i[a] < was[a])
+        return b.name + ": the " + arm + " index moved back from " + std::to_string(was[a]) + " to " + std::to_string(i[a]) +
+               " at " + std::to_string(t) + " s";
+      was[a] = i[a];
+      // Never frozen while the tool moves along its path: the point it is at stays near the
+      // tool (within 8 mm: the learned rest's drift, the noise, the carrying), and any lag
+      // behind the tool lasts no longer than 0.3 s.
+      const double off = (path[a][i[a]].position - tools[a]).norm();
+      lag_s[a] = off > 0.008 ? lag_s[a] + 0.001 : 0.0;
+      if (lag_s[a] > 0.3)
+        return b.name + ": the " + arm + " index froze at " + std::to_string(i[a]) + " (" + std::to_string(off * 1e3) +
+               " mm from its tool, at point " + std::to_string(truth[a]) + ") at " + std::to_string(t) + " s";
+    }
+  }
+  for (std::size_t a = 0; a < 2; ++a)
+    if (was[a] + 30 < last)
+      return b.name + ": the " + std::string(a == 0 ? "left" : "right") + " arm ended at " + std::to_string(was[a]) + " of " +
+             std::to_string(last);
+  return {};
+}
+
+/// Both arms as the path goes, each stretch of motion at `pace` times its speed and the
+/// arm's own pauses `stretch` times longer: the arms fall out of step with each other.
+double warped(const ArmPath& p, double t, double pace, double stretch, double delay) {
+  // Time to cover each point: pauses stretched, moving points at pace.
+  double clock = delay;
+  if (t < clock) return 0;
+  for (std::size_t i = 1; i < p.size(); ++i) {
+    const bool pause = search_distance(p[i], p[i - 1].position, p[i - 1].grasp, 2.0) < 2e-4;
+    const double d = 0.02 * (pause ? stretch : 1.0 / pace);
+    if (t < clock + d) return static_cast<double>(i - 1) + (t - clock) / d;
+    clock += d;
+  }
+  return static_cast<double>(p.size() - 1);
+}
+
+std::vector<Behaviour> behaviours(const std::array<ArmPath, 2>& path) {
+  std::vector<Behaviour> out;
+  const double n = static_cast<double>(path[0].size() - 1);
+  out.push_back({"as demonstrated", [](std::size_t, double t) { return t / 0.02; }, 19});
+  // One tool at a time: the left does its whole part, then the right.
+  out.push_back({"one tool at a time", [n](std::size_t a, double t) { return a == 0 ? std::min(n, t / 0.02) : std::max(0.0, (t - 19) / 0.02); }, 38});
+  // Tools in reverse order: the right does its part first, the left waits.
+  out.push_back({"tools in reverse order", [n](std::size_t a, double t) { return a == 1 ? std::min(n, t / 0.02) : std::max(0.0, (t - 19) / 0.02); }, 38});
+  // An arm parked at home while the other works, then its part.
+  out.push_back({"the right parked at home", [n](std::size_t a, double t) { return a == 0 ? std::min(n, t / 0.015) : (t < 16 ? 0.0 : (t - 16) / 0.01); }, 26});
+  // A pause longer than the window in the middle of the left's carry, and at its grasp.
+  out.push_back({"pauses longer than the window", [](std::size_t a, double t) {
+                   const double x = t / 0.02;
+                   if (a == 1) return x < 400 ? x : (t < 12 ? 400.0 : (t - 4) / 0.02);
+                   return x < 180 ? x : t < 8.6 ? 180.0 : (t - 5) / 0.02;
+                 },
+                 27});
+  return out;
+}
+
+std::vector<Behaviour> random_behaviours(const std::array<ArmPath, 2>& path, int count, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> pace(0.5, 2.0), stretch(0.2, 3.0), delay(0.0, 6.0);
+  std::vector<Behaviour> out;
+  for (int k = 0; k < count; ++k) {
+    const std::array<double, 2> pc{pace(rng), pace(rng)}, st{stretch(rng), stretch(rng)}, dl{delay(rng), delay(rng)};
+    const ArmPath* l = &path[0];
+    const ArmPath* r = &path[1];
+    out.push_back({"random surgeon " + std::to_string(k),
+                   [=](std::size_t a, double t) { return warped(a == 0 ? *l : *r, t, pc[a], st[a], dl[a]); }, 70});
+  }
+  return out;
+}
+
+Tracker this_tracker(const std::array<ArmPath, 2>& path) {
+  auto t = std::make_shared<TaskProgress>();
+  return [t, &path](const std::array<Eigen::Vector3d, 2>& tools, const std::array<double, 2>& jaws) {
+    t->update(path, tools, jaws);
+    return std::array<std::size_t, 2>{t->arm(0), t->arm(1)};
+  };
+}
+
+/// The tracker this one replaced (one index for both arms, the path's pauses not passed),
+/// kept here to show that the properties catch what it did.
+Tracker one_index_tracker(const std::array<ArmPath, 2>& path) {
+  auto here = std::make_shared<std::size_t>(0);
+  return [here, &path](const std::array<Eigen::Vector3d, 2>& tools, const std::array<double, 2>& jaws) {
+    const std::size_t w = 30;
+    std::array<std::size_t, 2> proposed{}, end{};
+    std::array<bool, 2> moving{}, left{};
+    for (std::size_t a = 0; a < 2; ++a) {
+      const ArmPath& p = path[a];
+      end[a] = std::min(p.size() - 1, *here + w);
+      proposed[a] = windowed_nearest(p, *here, end[a], tools[a], jaws[a], 2.0);
+      double span = 0;
+      for (std::size_t i = *here; i <= end[a]; ++i) span = std::max(span, (p[i].position - p[*here].position).norm());
+      moving[a] = span > 0.002 && (p[proposed[a]].position - tools[a]).norm() < 0.02;
+      left[a] = (tools[a] - p[*here].position).norm() > 0.01;
+    }
+    if (moving[0] && moving[1]) *here = std::min(proposed[0], proposed[1]);
+    else if (moving[0]) *here = proposed[0];
+    else if (moving[1]) *here = proposed[1];
+    else if (left[0] && left[1]) *here = std::min(end[0], end[1]);
+    return std::array<std::size_t, 2>{*here, *here};
+  };
+}
+
+TEST(TaskProgressProperties, NeverFrozenNeverBackAndToTheEndOnScriptedSurgeons) {
+  for (const Behaviour& b : behaviours(done())) EXPECT_EQ(check_properties(b, this_tracker(learned()), 7), "");
+}
+
+TEST(TaskProgressProperties, NeverFrozenNeverBackAndToTheEndOnRandomisedSurgeons) {
+  for (const Behaviour& b : random_behaviours(done(), 12, 2026)) EXPECT_EQ(check_properties(b, this_tracker(learned()), 11), "");
+}
+
+TEST(TaskProgressProperties, TheOneIndexTrackerItReplacedFailsThem) {
+  // The properties can fail: the one-index tracker fails every scripted case but the
+  // demonstrated one.
+  int failed = 0;
+  for (const Behaviour& b : behaviours(done())) {
+    const std::string why = check_properties(b, one_index_tracker(learned()), 7);
+    if (!why.empty()) ++failed;
+    std::printf("one index: %s\n", why.empty() ? (b.name + ": passes").c_str() : why.c_str());
+  }
+  EXPECT_GE(failed, 4);
+}
+
+}  // namespace
