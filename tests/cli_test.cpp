@@ -598,26 +598,39 @@ TEST(CliRaven, TheShippedBridgeAndSimulatedRavenGraphsTalkOverUdp) {
 namespace {
 
 TEST(CliRig, ManualVersusHubotOnTheSimulatedRig) {
-  // The main job end to end on the simulated clock: learn from generated demonstrations, then
-  // the same simulated surgeon fully manual and with Hubot.
+  // The main job end to end on the simulated clock (deterministic), as scripts/demo.sh runs it:
+  // learn from generated demonstrations, then the same simulated surgeon fully manual and with
+  // Hubot, on the demo's two seeds. The paper's effect: with Hubot the task is faster and each
+  // hand travels at least 40 % less; every automated surgeme of the model runs.
   const std::string dir = temp_path("_rig");
   ASSERT_EQ(run("demo generate --count 6 --seed 1 -o " + dir + "/demos").status, 0);
   const auto learned = run("learn " + dir + "/demos/*.csv -o " + dir + "/task.yaml");
   ASSERT_EQ(learned.status, 0) << learned.out;
+  int automated_surgemes = 0;
+  for (const auto& s : YAML::LoadFile(dir + "/task.yaml")["surgemes"]) automated_surgemes += s["label"].as<std::string>() == "AUTOMATED";
+  ASSERT_EQ(automated_surgemes, 4);
   YAML::Node trial[2];
-  for (int on = 0; on < 2; ++on) {
-    const std::string name = dir + (on ? "/hubot" : "/manual");
-    const auto r = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg model=" + dir +
-                       "/task.yaml --arg hubot=" + (on ? "true" : "false") + " --arg report=" + name +
-                       ".yaml --arg record=" + name + ".mcap");
-    ASSERT_EQ(r.status, 0) << r.out;
-    EXPECT_THAT(r.out, HasSubstr("stopped by component 'surgeon': the simulated surgeon completed the task"));
-    trial[on] = YAML::LoadFile(name + ".yaml");
-    EXPECT_TRUE(trial[on]["completed"].as<bool>());
+  for (const std::string seed : {"101", "100"}) {
+    SCOPED_TRACE("seed " + seed);
+    for (int on = 0; on < 2; ++on) {
+      const std::string name = dir + (on ? "/hubot" : "/manual");
+      const auto r = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg model=" + dir +
+                         "/task.yaml --arg hubot=" + (on ? "true" : "false") + " --arg seed=" + seed + " --arg report=" + name +
+                         ".yaml --arg record=" + name + ".mcap --arg overwrite=true");
+      ASSERT_EQ(r.status, 0) << r.out;
+      EXPECT_THAT(r.out, HasSubstr("stopped by component 'surgeon': the simulated surgeon completed the task"));
+      trial[on] = YAML::LoadFile(name + ".yaml");
+      EXPECT_TRUE(trial[on]["completed"].as<bool>());
+    }
+    EXPECT_LT(trial[1]["time_s"].as<double>(), trial[0]["time_s"].as<double>()) << "Hubot is faster";
+    for (int arm = 0; arm < 2; ++arm)
+      EXPECT_LE(trial[1]["master_distance_m"][arm].as<double>(), 0.6 * trial[0]["master_distance_m"][arm].as<double>())
+          << "hand " << arm << ": at least 40 % less master motion";
+    // Every automated surgeme ran: as many AUTOMATED periods as the model has.
+    int automated = 0;
+    for (const auto& m : trial[1]["modes"]) automated += m["mode"].as<std::string>() == "AUTOMATED";
+    EXPECT_EQ(automated, automated_surgemes);
   }
-  // With Hubot the surgeon's hands travel less, on both masters.
-  for (int arm = 0; arm < 2; ++arm)
-    EXPECT_LT(trial[1]["master_distance_m"][arm].as<double>(), trial[0]["master_distance_m"][arm].as<double>()) << arm;
   // All three modes occur with Hubot; only FULLY_MANUAL without.
   std::set<std::string> modes[2];
   for (int on = 0; on < 2; ++on)

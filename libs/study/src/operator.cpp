@@ -55,7 +55,7 @@ void Operator::plan_submovement(const Perception& p, const Eigen::Vector3d& aim,
   const Eigen::Vector3d hand_d = to_hand_[arm_] * d;
   // Fitts' intercept is the time to initiate and home in on an aimed movement: a correction
   // follows its feedback pause within the same movement and pays only the slope's share, and
-  // no sub-movement is shorter than a tenth of a second.
+  // no correction is shorter than kShortestSubmovement.
   double mt = correction ? std::max(kShortestSubmovement, fitts_time(d.norm(), width, 0.0, p_.fitts_b))
                          : fitts_time(d.norm(), width, p_.fitts_a, p_.fitts_b);
   // A minimum-jerk movement peaks at 1.875 times its mean speed: no faster than the hand can.

@@ -305,7 +305,7 @@ TEST(Operator, ACorrectionPaysNoSecondFittsIntercept) {
     const double primary = fitts_time(target.norm(), 0.004, p.fitts_a, p.fitts_b);
     const double corrections = r.time - primary - p.feedback * (1 + r.counts.corrections);
     EXPECT_LT(corrections, 0.5 * r.counts.corrections) << "seed " << seed;
-    EXPECT_GE(corrections, 0.1 * r.counts.corrections - 0.01) << "each at least a tenth of a second";
+    EXPECT_GE(corrections, 0.2 * r.counts.corrections - 0.01) << "each at least 0.2 s";
   }
   EXPECT_GT(checked, 5);
 }

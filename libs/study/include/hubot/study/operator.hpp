@@ -123,7 +123,7 @@ class Operator {
  private:
   enum class Phase { kPlan, kMove, kFeedback, kJaw, kClutch, kWatch, kReplay };
   static constexpr double kButtonTime = 0.3;      // [s] a press on the console
-  static constexpr double kShortestSubmovement = 0.1;  // [s] (Meyer et al. 1988: sub-movements of 100 ms and more)
+  static constexpr double kShortestSubmovement = 0.2;  // [s] a corrective sub-movement (Meyer et al. 1988: 150–250 ms)
   static constexpr double kSameScene = 0.0005;    // [m] a tool that moved less is seen as before (one fixation)
   static constexpr double kNearEnough = 0.01;     // [m] after automation: a target this near is where it goes on from
   static constexpr double kReplayPatience = 60;   // [s] it stops watching a replay that never ends
