@@ -719,30 +719,32 @@ TEST(CliRig, TheSurgeonTakesOverMidTrialAndStepsBack) {
   EXPECT_GT(checked, 2000) << "about 3 s of fully manual work at 1 kHz";
   EXPECT_EQ(nonzero, 0) << seen.str();
 
-  // Beyond the paper: stepping back. Pressed 5 s in (haptic guidance in the second surgeme),
-  // the arbiter goes back to the previous phase — automated — at once, the path index goes
-  // back, and the task is still completed.
+  // Beyond the paper: stepping back. Pressed 5 s in (haptic guidance in the second surgeme, the
+  // left tool at the object), the path index goes back to the start of the first surgeme at
+  // once. That phase is automated, but a tool is within the safety distance of site 2: the
+  // arbiter stays in guidance (automation only while nothing interacts), the tracker finds the
+  // tools again where they are, and the task is still completed, every automated surgeme after.
   const auto b = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg model=" + dir +
                      "/task.yaml --arg step_back_at=5 --arg report=" + dir + "/back.yaml --arg record=" + dir + "/back.mcap");
   ASSERT_EQ(b.status, 0) << b.out;
   const YAML::Node back = YAML::LoadFile(dir + "/back.yaml");
   EXPECT_TRUE(back["completed"].as<bool>());
-  double stepped = -1;
-  std::string before;
-  for (const auto& m : back["modes"]) {
-    const double t = m["t"].as<double>();
-    if (stepped < 0 && t > 4 && before == "HAPTIC_GUIDANCE" && m["mode"].as<std::string>() == "AUTOMATED") stepped = t;
-    before = m["mode"].as<std::string>();
-  }
-  EXPECT_NEAR(stepped, 5.0, 0.012) << "automated again within a pedal sample and one cycle";
+  int automated_after = 0;
+  for (const auto& m : back["modes"]) automated_after += m["t"].as<double>() > 5 && m["mode"].as<std::string>() == "AUTOMATED";
+  EXPECT_EQ(automated_after, 3) << "the hand-over's, the placing's and the way home";
   std::uint32_t highest = 0, lowest_after = 0;
   bool went_back = false;
+  double stepped_s = -1, automated_s = -1, first_s = -1;
   std::map<std::uint16_t, std::string> channels;
   hubot::bag::scan(dir + "/back.mcap",
                    {nullptr, [&](const hubot::bag::Channel& c) { channels[c.id] = c.topic; },
                     [&](const hubot::bag::Message& m) {
                       if (channels[m.channel_id] != "arbiter/state") return;
                       const YAML::Node st = hubot::cdr::decode(hubot::type_library(), "hubot::msg::ArbiterState", m.data.data(), m.data.size());
+                      const double t = static_cast<double>(m.log_time) * 1e-9;
+                      if (first_s < 0) first_s = t;
+                      if (stepped_s < 0 && st["reason"].as<std::string>() == "stepped back to the previous phase") stepped_s = t;
+                      if (stepped_s > 0 && automated_s < 0 && st["mode"].as<std::string>() == "MODE_AUTOMATED") automated_s = t;
                       const auto i = st["arms"][0]["path_index"].as<std::uint32_t>();
                       if (!went_back && i + 10 < highest) {
                         went_back = true;
@@ -750,6 +752,10 @@ TEST(CliRig, TheSurgeonTakesOverMidTrialAndStepsBack) {
                       }
                       highest = std::max(highest, i);
                     }});
+  ASSERT_GT(stepped_s, 0) << "no step back";
+  // (The trial's clock starts with the first states, a few ms after the first arbiter state.)
+  EXPECT_NEAR(stepped_s - first_s, 5.0, 0.05) << "stepped back within a pedal sample and one cycle";
+  EXPECT_GT(automated_s - stepped_s, 0.2) << "not automated with a tool at the object";
   EXPECT_TRUE(went_back) << "the path index never went back (highest " << highest << ")";
   EXPECT_LT(lowest_after, 10u) << "back to the start of the first surgeme";
 }

@@ -120,7 +120,7 @@ TEST(HapticRenderer, StaleOrInvalidInputsGiveZeroForce) {
 // force on; a value outside the spec's range, or a parameter set at launch only, is refused.
 TEST(HapticRenderer, ItsMaximumForceChangesWhileRunningWithinItsRange) {
   Bench b;
-  b.a.arms()[0].target().y(0.1);  // far off the path: saturated at 2 N
+  b.a.arms()[0].target().y(0.018);  // 18 mm off the path: saturated at 2 N, not yet fading
   for (int i = 0; i < 200; ++i) b.tick();
   ASSERT_NEAR(b.force(0).norm(), 2.0, 1e-9);
   const auto lowered = b.h.set_parameter("max_force", "0.5", "renderer");

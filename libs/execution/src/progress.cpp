@@ -51,7 +51,18 @@ void TaskProgress::update(const std::array<ArmPath, 2>& paths, const std::array<
       continue;
     }
     index_[a] = std::min(index_[a], p.size() - 1);
-    index_[a] = windowed_nearest(p, index_[a], window_end(p, index_[a], o_), tools[a], grasps[a], o_.grasp_weight);
+    std::size_t i = windowed_nearest(p, index_[a], window_end(p, index_[a], o_), tools[a], grasps[a], o_.grasp_weight);
+    // A tool far from every point of its window (it went on where the window cannot see: after a
+    // step back, past a stretch that goes away and comes back) is looked for further on, to the
+    // end of the next surgeme, and taken where it is found (within lost_m).
+    if (tools[a].allFinite() && search_distance(p[i], tools[a], grasps[a], o_.grasp_weight) > o_.lost_m) {
+      std::size_t end = i;
+      for (int boundaries = 0; end + 1 < p.size() && boundaries < 2; ++end)
+        if (p[end + 1].surgeme != p[end].surgeme) ++boundaries;
+      const std::size_t j = windowed_nearest(p, i, end, tools[a], grasps[a], o_.grasp_weight);
+      if (search_distance(p[j], tools[a], grasps[a], o_.grasp_weight) <= o_.lost_m) i = j;
+    }
+    index_[a] = i;
   }
   // The arm behind follows the other through the points its tool is at.
   const std::size_t behind = index_[0] <= index_[1] ? 0 : 1;

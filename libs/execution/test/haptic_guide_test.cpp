@@ -49,7 +49,7 @@ TEST(HapticGuide, PushesTheStylusTowardThePathInTheTouchFrame) {
 TEST(HapticGuide, NoKickWhenGuidanceStartsAndNeverAboveTheMaximum) {
   HapticGuide g = guide(40.0);  // 40 N/s: 0.04 N a millisecond
   std::array<HapticGuide::ArmInput, 2> in;
-  in[0].target = Eigen::Vector3d(0.1, 0, 0);  // far: saturated at 2 N
+  in[0].target = Eigen::Vector3d(0.018, 0, 0);  // 18 mm: saturated at 2 N (and not yet fading)
   double previous = 0;
   for (int i = 0; i < 100; ++i) {
     const double n = g.cycle(true, in, 0.001)[0].norm();
@@ -67,7 +67,7 @@ TEST(HapticGuide, NoKickWhenGuidanceStartsAndNeverAboveTheMaximum) {
 TEST(HapticGuide, ALoweredMaximumHoldsFromTheNextCycle) {
   HapticGuide g = guide(40.0);
   std::array<HapticGuide::ArmInput, 2> in;
-  in[0].target = Eigen::Vector3d(0.1, 0, 0);  // far: saturated
+  in[0].target = Eigen::Vector3d(0.018, 0, 0);  // saturated, not yet fading
   for (int i = 0; i < 100; ++i) g.cycle(true, in, 0.001);
   ASSERT_NEAR(g.forces()[0].norm(), 2.0, 1e-9);
   g.set_max_force(0.5);

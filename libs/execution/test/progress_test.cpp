@@ -127,6 +127,33 @@ TEST(TaskProgress, AJawThatHasNotActedIsNotCarriedPastTheAction) {
   EXPECT_GE(t.arm(1), 50u);
 }
 
+TEST(TaskProgress, AToolLostToItsWindowIsFoundFurtherOn) {
+  // Down 30 mm with the jaw open (0..60), a grasp (60..100), up again with it closed (100..160):
+  // from a step back to 0, a tool at the top with the jaw closed is nearest, within any window
+  // of 0, to the top with the jaw open — 1.2 away in the weighted distance. Lost (more than
+  // lost_m): it is looked for to the end of the next surgeme and found at the top, closed.
+  std::array<ArmPath, 2> p;
+  for (int i = 0; i <= 160; ++i) {
+    PathPoint l, r;
+    const double down = i < 60 ? 0.0005 * i : i < 100 ? 0.03 : 0.03 - 0.0005 * (i - 100);
+    l.position = Eigen::Vector3d(0, 0, -down);
+    l.grasp = i < 60 ? 0.8 : i < 100 ? 0.8 - 0.015 * (i - 60) : 0.2;
+    l.surgeme = i < 100 ? 0 : 1;
+    r.position = Eigen::Vector3d(0, 0.05, 0);
+    r.surgeme = l.surgeme;
+    p[0].push_back(l);
+    p[1].push_back(r);
+  }
+  TaskProgress t;
+  t.update(p, {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0.05, 0)}, {0.2, 0});
+  EXPECT_EQ(t.arm(0), 160u);
+  ProgressOptions never_lost;
+  never_lost.lost_m = 1e9;
+  TaskProgress windowed(never_lost);
+  for (int k = 0; k < 10; ++k) windowed.update(p, {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0.05, 0)}, {0.2, 0});
+  EXPECT_LT(windowed.arm(0), 60u) << "the window alone stays where the jaw still differs";
+}
+
 // ---------------------------------------------------------------------------------------------
 // Properties on a bimanual task and a simulated surgeon's ways of doing it.
 

@@ -78,10 +78,17 @@ std::vector<Segment> segment(const Demonstration& d, const SegmentationOptions& 
     }
     out.push_back(s);
   };
-  for (Eigen::Index i = 1; i < d.size(); ++i) {
+  const auto crossed = [&](Eigen::Index i) {
     const double x = interaction_distance(d, i);
-    const bool flip = current == Label::kAutomated ? x < enter : x > leave;
-    if (!flip) continue;
+    return current == Label::kAutomated ? x < enter : x > leave;
+  };
+  for (Eigen::Index i = 1; i < d.size(); ++i) {
+    if (!crossed(i)) continue;
+    // A crossing holds for min_samples samples: one frame of a marker seen wrong (an occlusion,
+    // a mismatch) is not a surgeme.
+    Eigen::Index held = 1;
+    while (held < o.min_samples && i + held < d.size() && crossed(i + held)) ++held;
+    if (held < o.min_samples && i + held < d.size()) continue;
     close(i);
     begin = i;
     current = current == Label::kAutomated ? Label::kManual : Label::kAutomated;

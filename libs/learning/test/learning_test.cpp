@@ -129,12 +129,36 @@ TEST(Segmentation, HysteresisKeepsNoiseFromFlipping) {
     const double x = i < 50 ? 0.1 - i * 0.0016 : (i < 150 ? 0.021 + jitter(rng) : 0.021 + (i - 150) * 0.002);
     d.vision(i, 6) = i == 50 ? 0.019 : x;
   }
-  const auto s = segment(d, {20.0, 5.0});
+  const auto s = segment(d, {20.0, 5.0, 1});
   ASSERT_EQ(s.size(), 3u) << describe(s);
   EXPECT_EQ(s[1].label, Label::kManual);
   EXPECT_EQ(s[1].begin, 50);
   // Without hysteresis the jitter around the threshold flips it many times.
-  EXPECT_GT(segment(d, {20.0, 0.0}).size(), 5u);
+  EXPECT_GT(segment(d, {20.0, 0.0, 1}).size(), 5u);
+}
+
+TEST(Segmentation, AMarkerSeenWrongForAFrameCutsNoSurgeme) {
+  // A tool 30 mm from site 2 throughout, but vision sees it 15 mm away for one frame (at 100),
+  // then for two (at 200), then for three (at 300): only the three-frame crossing counts.
+  Demonstration d;
+  d.name = "glitches";
+  const int n = 400;
+  d.t = Eigen::VectorXd::LinSpaced(n, 0, (n - 1) * 0.02);
+  d.robot = Eigen::MatrixXd::Zero(n, kRobotDims);
+  d.vision = Eigen::MatrixXd::Zero(n, kVisionDims);
+  for (int i = 0; i < n; ++i) {
+    d.vision(i, 3) = 1.0;  // right tool far away
+    d.vision(i, 9) = 1.0;  // site 3 far away
+    d.vision(i, 10) = 1.0;
+    const bool seen_near = i == 100 || (i >= 200 && i < 202) || (i >= 300 && i < 303);
+    d.vision(i, 6) = seen_near ? 0.015 : 0.030;
+  }
+  const auto s = segment(d, {});
+  ASSERT_EQ(s.size(), 3u) << describe(s);
+  EXPECT_EQ(s[1].label, Label::kManual);
+  EXPECT_EQ(s[1].begin, 300);
+  EXPECT_EQ(s[1].end, 303);
+  EXPECT_EQ(segment(d, {20.0, 5.0, 1}).size(), 7u) << "every glitch, one sample at a time";
 }
 
 TEST(Segmentation, InconsistentDemonstrationIsNamed) {

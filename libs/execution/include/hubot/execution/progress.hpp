@@ -28,6 +28,10 @@ struct ProgressOptions {
   /// arm. 5 mm, the forbidden region's default radius: carrying a moving arm a little ahead of
   /// its tool never renders a force.
   double carry_m = 0.005;
+  /// A tool farther than this from every point of its window is lost to the window: it is
+  /// looked for on to the end of the next surgeme, and moved to where it is found within this
+  /// [m] (jaw weighted in); found nowhere, it stays.
+  double lost_m = 0.02;
 };
 
 /// The last point of the window searched from `from` on `path`: `window` points ahead, then on
@@ -41,7 +45,8 @@ std::size_t windowed_nearest(const ArmPath& path, std::size_t from, std::size_t 
 
 /// The task's progress along both arms' paths (the same length: the surgemes and their labels
 /// belong to the task, index by index).
-///  - Each arm moves on by its own windowed search from its own index: never backward.
+///  - Each arm moves on by its own windowed search from its own index: never backward; a tool
+///    lost to its window (lost_m) is looked for on to the end of the next surgeme.
 ///  - An arm behind the other is carried toward the other's index through the points of its
 ///    path its tool is within carry_m of (an arm resting never holds the other back).
 ///  - The task is where the arm behind is (`task()`): an arm that still has its part of a

@@ -15,6 +15,9 @@ const char* label_name(Label l);  // "MANUAL", "AUTOMATED"
 struct SegmentationOptions {
   double safety_mm = 20.0;     ///< enter MANUAL below this distance [mm]
   double hysteresis_mm = 5.0;  ///< leave MANUAL above safety + hysteresis [mm]
+  /// A crossing counts when it holds for this many samples (3: 60 ms at 50 Hz): a marker seen
+  /// wrong for a frame or two by vision does not cut a surgeme.
+  Eigen::Index min_samples = 3;
 };
 
 /// Landmark ids as in the vision data: 0 left tool, 1 right tool, 2 and 3 sites.
