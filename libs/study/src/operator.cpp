@@ -49,9 +49,9 @@ Eigen::Vector3d endpoint_error(const Eigen::Vector3d& displacement, double durat
 }
 
 void Operator::plan_submovement(const Perception& p, const Eigen::Vector3d& aim, double width, bool correction) {
-  // Aimed where the target is seen: the fixation's depth error moves the aim too, so a
-  // correction moves the tool by what the surgeon sees, not by what is true.
-  const Eigen::Vector3d d = seen_offset(p, script_[next_]) + (aim - script_[next_].target);
+  // Aimed by the eye-hand loop that guides the movement on the screen: its endpoint errs by
+  // the motor noise; the depth misjudged at a glance enters where the surgeon judges arrival.
+  const Eigen::Vector3d d = aim - p.tool[arm_];
   const Eigen::Vector3d hand_d = to_hand_[arm_] * d;
   // Fitts' intercept is the time to initiate and home in on an aimed movement: a correction
   // follows its feedback pause within the same movement and pays only the slope's share, and
@@ -60,7 +60,7 @@ void Operator::plan_submovement(const Perception& p, const Eigen::Vector3d& aim,
                          : fitts_time(d.norm(), width, p_.fitts_a, p_.fitts_b);
   // A minimum-jerk movement peaks at 1.875 times its mean speed: no faster than the hand can.
   mt = std::max(mt, 1.875 * hand_d.norm() / p_.hand_speed);
-  const Eigen::Vector3d endpoint = p.tool[arm_] + d + endpoint_error(d, mt, p_, arm_ == 0, view_, rng_);
+  const Eigen::Vector3d endpoint = aim + endpoint_error(d, mt, p_, arm_ == 0, view_, rng_);
   hand_from_ = action_.hand[arm_];
   hand_to_ = hand_from_ + to_hand_[arm_] * (endpoint - p.tool[arm_]);
   elapsed_ = 0;
@@ -78,7 +78,8 @@ Eigen::Vector3d Operator::seen_offset(const Perception& p, const Step& s) {
   // Judged by eye: the depth of tool against target is seen poorly, and the same way for as
   // long as one looks at the same scene.
   const std::size_t step = static_cast<std::size_t>(&s - script_.data());
-  if (step != fixation_step_ || (p.tool[s.arm] - fixation_tool_).norm() > kSameScene) {
+  if (step != fixation_step_ || (p.tool[s.arm] - fixation_tool_).norm() > kSameScene || fixation_look_ != looks_) {
+    fixation_look_ = looks_;
     fixation_step_ = step;
     fixation_tool_ = p.tool[s.arm];
     fixation_depth_ = p_.depth_perception * normal_(rng_);
@@ -203,6 +204,7 @@ const Action& Operator::step(double dt, const Perception& p) {
       elapsed_ += dt;
       action_.hand[arm_] = hand_from_ + min_jerk(elapsed_ / duration_) * (hand_to_ - hand_from_);
       if (elapsed_ >= duration_) {
+        ++looks_;  // the movement ends: a new look at where it landed
         phase_ = Phase::kFeedback;
         timer_ = p_.feedback;
       }

@@ -136,7 +136,8 @@ class Operator {
   bool arrived(const Perception& p) const;
   bool judged_there(const Perception& p);
   /// Where the tool is against the step's target as seen: the true offset, plus one depth
-  /// error per fixation (a new look only once the tool has moved, or at another target).
+  /// error per fixation (a new look after each sub-movement, when the tool was moved, or at
+  /// another target).
   Eigen::Vector3d seen_offset(const Perception& p, const Step& s);
   double lognormal_pause(double mean);
   bool needs_clutch(int arm) const;
@@ -165,6 +166,7 @@ class Operator {
   std::size_t fixation_step_ = static_cast<std::size_t>(-1);
   Eigen::Vector3d fixation_tool_ = Eigen::Vector3d::Zero();
   double fixation_depth_ = 0;
+  int looks_ = 0, fixation_look_ = -1;  // a new look after each sub-movement
   Action action_;
   OperatorCounts counts_;
 };
