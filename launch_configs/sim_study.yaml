@@ -1,8 +1,9 @@
 # One trial of the simulated user study, a peg transfer or a myomectomy (docs/study.md; `hubot study run` launches it once per
 # trial): the simulated rig of sim_peg_transfer.yaml with a subject of the study's population
 # as the surgeon. As in the paper's study the board is fixed and the model absolute: no camera,
-# the path on the demonstrated sites; no recorder (record a trial with sim_peg_transfer.yaml and
-# the same arguments).
+# the path on the demonstrated sites; no recorder. A study trial is reproduced by this graph with
+# the trial's arguments (subject, trial, seed, hubot, task, sites: docs/study.md says how to find them);
+# sim_peg_transfer.yaml is not the same trial (the rig's teleoperation scale, 0.3, and its camera).
 #   hubot launch launch_configs/sim_study.yaml --arg model=task.yaml --arg subject=3 --arg trial=2
 graph: sim_study
 domain: ${HUBOT_DOMAIN:-0}

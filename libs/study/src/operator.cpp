@@ -114,6 +114,7 @@ void Operator::resume(const Perception& p) {
 }
 
 void Operator::begin_step(const Perception& p) {
+  missed_ = false;
   // What is already done (the robot took the tools there on its own) is not done again.
   while (next_ < script_.size()) {
     const Step& s = script_[next_];
@@ -184,12 +185,14 @@ const Action& Operator::step(double dt, const Perception& p) {
       } else if (s.kind == Step::Kind::kMove && judged_there(p)) {
         ++next_;
         begin_step(p);
-      } else if (s.kind != Step::Kind::kMove && judged_there(p)) {
+      } else if (s.kind != Step::Kind::kMove && !missed_ && judged_there(p)) {
         action_.jaw[arm_] = s.jaw;  // at the object: act
         phase_ = Phase::kJaw;
         timer_ = p_.jaw_time;
       } else {
-        plan_submovement(p, s.target, s.width);
+        // After a miss it knows the jaws are not on the object: it aims again before closing.
+        plan_submovement(p, s.target, s.width, missed_);
+        missed_ = false;
       }
       break;
     case Phase::kMove:
@@ -234,6 +237,7 @@ const Action& Operator::step(double dt, const Perception& p) {
         // The jaws closed beside the object: open, look again, aim again.
         ++counts_.missed_grasps;
         fixation_step_ = static_cast<std::size_t>(-1);  // it knows now it was not there: it looks again
+        missed_ = true;                                  // ... and aims again
         action_.jaw[arm_] = s.reopen;
         phase_ = Phase::kPlan;
         timer_ = p_.jaw_time + lognormal_pause(p_.search_pause);

@@ -182,6 +182,46 @@ TEST(Operator, PoorDepthPerceptionMissesGrasps) {
   EXPECT_GT(missed(0.006), 3);
 }
 
+TEST(Operator, AfterAMissedGraspItAimsAgainBeforeClosing) {
+  // A miss tells the surgeon the jaws are not on the object: it moves before it closes again
+  // (it used to close again where it was whenever a new glance judged it there: 12 misses and
+  // 70 s on one grasp of a study subject).
+  Step grasp;
+  grasp.kind = Step::Kind::kGrasp;
+  grasp.arm = 1;
+  grasp.target = {0.02, 0, 0};
+  grasp.width = 0.004;
+  grasp.jaw = 0.1;
+  OperatorParams p = quiet();
+  p.motor_noise = 0.03;
+  p.noise_floor = 0.0012;
+  p.depth_factor = 1.0;
+  p.depth_perception = 0.004;
+  int missed = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    // The plain plant, watching where the tool is each time the jaws start to close.
+    Operator op({move(grasp.target, 0.004), grasp}, p, to_hand(), kWorkspace, kView, 1, seed);
+    Perception seen;
+    seen.jaw = {0.8, 0.8};
+    Eigen::Vector3d last_hand = Eigen::Vector3d::Zero();
+    double asked = 0.8;
+    std::vector<Eigen::Vector3d> closed_at;
+    for (double t = 0; t < 120 && !op.done(); t += 0.001) {
+      const Action& a = op.step(0.001, seen);
+      if (a.jaw[1] < 0.5 && asked >= 0.5) closed_at.push_back(seen.tool[1]);
+      asked = a.jaw[1];
+      if (!a.clutch[1]) seen.tool[1] += kScale * (a.hand[1] - last_hand);
+      last_hand = a.hand[1];
+      seen.jaw[1] += std::clamp(a.jaw[1] - seen.jaw[1], -0.002, 0.002);
+    }
+    ASSERT_TRUE(op.done());
+    missed += op.counts().missed_grasps;
+    for (std::size_t k = 1; k < closed_at.size(); ++k)
+      EXPECT_GT((closed_at[k] - closed_at[k - 1]).norm(), 1e-5) << "seed " << seed << ": closed again where it had missed";
+  }
+  EXPECT_GT(missed, 3);
+}
+
 TEST(Operator, PausesToPlanAndToSearchBeforeAGraspLengthenTheTask) {
   const std::vector<Step> script = task();
   OperatorParams p = quiet();

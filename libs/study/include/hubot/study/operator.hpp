@@ -167,6 +167,7 @@ class Operator {
   Eigen::Vector3d fixation_tool_ = Eigen::Vector3d::Zero();
   double fixation_depth_ = 0;
   int looks_ = 0, fixation_look_ = -1;  // a new look after each sub-movement
+  bool missed_ = false;                  // the jaws just closed beside the object
   Action action_;
   OperatorCounts counts_;
 };
