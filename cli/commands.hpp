@@ -206,6 +206,7 @@ struct StudyOptions {
   std::uint64_t seed = 1;
   int jobs = 0;  ///< 0: one per core
   std::string design = "within";
+  double automated_speed = 1.0;  ///< the arbiter's automated_speed in every Hubot trial (1: the paper's)
   std::string graph;  ///< the trial graph (default: the source tree's launch_configs/sim_study.yaml)
   std::string out;
   bool overwrite = false;
