@@ -719,18 +719,18 @@ TEST(CliRig, TheSurgeonTakesOverMidTrialAndStepsBack) {
   EXPECT_GT(checked, 2000) << "about 3 s of fully manual work at 1 kHz";
   EXPECT_EQ(nonzero, 0) << seen.str();
 
-  // Beyond the paper: stepping back. Pressed 5 s in (haptic guidance in the second surgeme, the
+  // Beyond the paper: stepping back. Pressed 3.5 s in (haptic guidance in the second surgeme, the
   // left tool at the object), the path index goes back to the start of the first surgeme at
   // once. That phase is automated, but a tool is within the safety distance of site 2: the
   // arbiter stays in guidance (automation only while nothing interacts), the tracker finds the
   // tools again where they are, and the task is still completed, every automated surgeme after.
   const auto b = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg model=" + dir +
-                     "/task.yaml --arg step_back_at=5 --arg report=" + dir + "/back.yaml --arg record=" + dir + "/back.mcap");
+                     "/task.yaml --arg step_back_at=3.5 --arg report=" + dir + "/back.yaml --arg record=" + dir + "/back.mcap");
   ASSERT_EQ(b.status, 0) << b.out;
   const YAML::Node back = YAML::LoadFile(dir + "/back.yaml");
   EXPECT_TRUE(back["completed"].as<bool>());
   int automated_after = 0;
-  for (const auto& m : back["modes"]) automated_after += m["t"].as<double>() > 5 && m["mode"].as<std::string>() == "AUTOMATED";
+  for (const auto& m : back["modes"]) automated_after += m["t"].as<double>() > 3.5 && m["mode"].as<std::string>() == "AUTOMATED";
   EXPECT_EQ(automated_after, 3) << "the hand-over's, the placing's and the way home";
   std::uint32_t highest = 0, lowest_after = 0;
   bool went_back = false;
@@ -754,7 +754,7 @@ TEST(CliRig, TheSurgeonTakesOverMidTrialAndStepsBack) {
                     }});
   ASSERT_GT(stepped_s, 0) << "no step back";
   // (The trial's clock starts with the first states, a few ms after the first arbiter state.)
-  EXPECT_NEAR(stepped_s - first_s, 5.0, 0.05) << "stepped back within a pedal sample and one cycle";
+  EXPECT_NEAR(stepped_s - first_s, 3.5, 0.05) << "stepped back within a pedal sample and one cycle";
   EXPECT_GT(automated_s - stepped_s, 0.2) << "not automated with a tool at the object";
   EXPECT_TRUE(went_back) << "the path index never went back (highest " << highest << ")";
   EXPECT_LT(lowest_after, 10u) << "back to the start of the first surgeme";

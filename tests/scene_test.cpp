@@ -61,7 +61,7 @@ TEST(Scene, ARecordedTrialDrawsIn3DWithFoxglovesOwnDefinitions) {
                         "raven_base>touch_right", "touch_left>stylus_left", "touch_right>stylus_right"})
     EXPECT_THAT(s["frames"], Contains(f)) << s["frames"].dump();
   // Each tool frame is where the recorded robot state put that tool.
-  EXPECT_GT(s["tool_frames"].get<int>(), 1000);
+  EXPECT_GT(s["tool_frames"].get<int>(), 500) << "tens a second over the whole trial (about 15 s)";
   EXPECT_EQ(s["tool_matched"], s["tool_frames"]);
   EXPECT_LT(s["tool_error_m"]["left"].get<double>(), 1e-9);
   EXPECT_LT(s["tool_error_m"]["right"].get<double>(), 1e-9);

@@ -133,14 +133,14 @@ TEST(ArbiterComponent, ItsSearchWindowChangesWhileRunning) {
   ASSERT_TRUE(b.guided());
   const auto narrow = b.h.set_parameter("window", "5", "arbiter");
   ASSERT_TRUE(narrow.accepted) << narrow.reason;
-  for (auto& arm : b.r.arms()) arm.tip().position().x(0.04);  // at point 80
+  for (auto& arm : b.r.arms()) arm.tip().position().x(0.02);  // at point 40, 2 cm on (not lost to the window)
   b.tick();
   // 5 points ahead, then through the next 1 cm (still_m, 20 points here) and one.
   EXPECT_GE(b.states.last().arms()[0].path_index(), 25u);
   EXPECT_LE(b.states.last().arms()[0].path_index(), 26u);
   ASSERT_TRUE(b.h.set_parameter("window", "100", "arbiter").accepted);
   b.tick();
-  EXPECT_EQ(b.states.last().arms()[0].path_index(), 80u);
+  EXPECT_EQ(b.states.last().arms()[0].path_index(), 40u);
   EXPECT_EQ(std::get<std::int64_t>(b.h.process().parameters("arbiter").at("window")), 100);
   const auto zero = b.h.set_parameter("window", "0", "arbiter");
   EXPECT_FALSE(zero.accepted);

@@ -84,6 +84,17 @@ Step move(const Eigen::Vector3d& target, double width, int arm = 1) {
   return s;
 }
 
+/// The right tool grasps at `p` (a 4 mm object), jaws to 0.1 rad.
+Step grasp_at(const Eigen::Vector3d& p) {
+  Step s;
+  s.kind = Step::Kind::kGrasp;
+  s.arm = 1;
+  s.target = p;
+  s.width = 0.004;
+  s.jaw = 0.1;
+  return s;
+}
+
 /// A task of 16 steps over both tools: 12 moves and 4 jaw actions, each after a search.
 std::vector<Step> task() {
   std::vector<Step> out;
@@ -158,12 +169,7 @@ TEST(Operator, CorrectiveSubmovementsBringANoisyMovementWithinItsTarget) {
 }
 
 TEST(Operator, PoorDepthPerceptionMissesGrasps) {
-  Step grasp;
-  grasp.kind = Step::Kind::kGrasp;
-  grasp.arm = 1;
-  grasp.target = {0.02, 0, 0};
-  grasp.width = 0.004;
-  grasp.jaw = 0.1;
+  const Step grasp = grasp_at({0.02, 0, 0});
   const std::vector<Step> script = {move(grasp.target, 0.004), grasp};
   OperatorParams p = quiet();
   p.motor_noise = 0.03;
@@ -185,13 +191,8 @@ TEST(Operator, PoorDepthPerceptionMissesGrasps) {
 TEST(Operator, AfterAMissedGraspItAimsAgainBeforeClosing) {
   // A miss tells the surgeon the jaws are not on the object: it moves before it closes again
   // (it used to close again where it was whenever a new glance judged it there: 12 misses and
-  // 70 s on one grasp of a study subject).
-  Step grasp;
-  grasp.kind = Step::Kind::kGrasp;
-  grasp.arm = 1;
-  grasp.target = {0.02, 0, 0};
-  grasp.width = 0.004;
-  grasp.jaw = 0.1;
+  // 71 s on one grasp of a study subject).
+  const Step grasp = grasp_at({0.02, 0, 0});
   OperatorParams p = quiet();
   p.motor_noise = 0.03;
   p.noise_floor = 0.0012;
@@ -283,13 +284,7 @@ TEST(Operator, AfterTheRobotItGoesOnFromTheFurthestMovementMadeNotPastAJawAction
   // Four moves of the right tool, then a grasp at the fourth's target and a last move; the
   // robot takes the tool from the start to the third target on its own.
   const Eigen::Vector3d a(0.01, 0, 0), b(0.02, 0, 0), c(0.03, 0, 0), d(0.03, 0.01, 0), e(0.0, 0.01, 0);
-  Step grasp;
-  grasp.kind = Step::Kind::kGrasp;
-  grasp.arm = 1;
-  grasp.target = d;
-  grasp.width = 0.004;
-  grasp.jaw = 0.1;
-  const std::vector<Step> script = {move(a, 0.004), move(b, 0.004), move(c, 0.004), move(d, 0.004), grasp, move(e, 0.004)};
+  const std::vector<Step> script = {move(a, 0.004), move(b, 0.004), move(c, 0.004), move(d, 0.004), grasp_at(d), move(e, 0.004)};
   auto after_robot = [&](const Eigen::Vector3d& to, double jaw) {
     Operator op(script, quiet(), to_hand(), kWorkspace, kView, 1, 1);
     Perception seen;
