@@ -99,6 +99,13 @@ TEST(LearnerComponent, LearnsFromInSituDemonstrationsAndPublishesThePath) {
   again.advance(1ms);
   ASSERT_EQ(loaded.count(), 1u);
   EXPECT_EQ(loaded.last().arms()[1].points().size(), p.arms()[1].points().size());
+  // The path says which sites it is anchored on (no camera here: the demonstrated ones, where
+  // the generator puts them), so the arbiter keeps the tools clear of them.
+  const auto& sites = loaded.last().sites();
+  EXPECT_NEAR(sites[0].x(), 0.05, 0.01);
+  EXPECT_NEAR(sites[0].y(), 0.06, 0.01);
+  EXPECT_NEAR(sites[1].y(), -0.04, 0.01);
+  EXPECT_NEAR(sites[1].z(), -0.12, 0.01);
   std::filesystem::remove(model);
 }
 

@@ -198,6 +198,22 @@ TEST(Arbiter, AutomatedNeverStartsWithAToolNearASite) {
   EXPECT_EQ(r.arbiter.mode(), Mode::kHapticGuidance);
 }
 
+TEST(Arbiter, WithNoCameraTheSitesThePathIsAnchoredOnKeepTheToolsClear) {
+  // A fixed board: no site seen by vision, the path's own sites (from the model or the learner).
+  ArbiterOptions o = roomy();
+  o.safety_m = 0.01;
+  Rig r(o);
+  r.arbiter.set_path_sites({Eigen::Vector3d(0.06, 0.0, -0.1), Eigen::Vector3d(0.5, 0.5, -0.5)});
+  for (auto& p : r.robot) p.position.x() = 0.055;  // the left tool 5 mm from site 2
+  r.cycle(false, true);
+  for (int i = 0; i < 5; ++i) r.cycle();
+  EXPECT_EQ(r.arbiter.mode(), Mode::kHapticGuidance) << "the tool-site check is active without a camera";
+  // Where vision sees the site, its place wins: seen 10 cm away, nothing is near.
+  r.arbiter.set_sites({{Eigen::Vector3d(0.16, 0.0, -0.1)}, {}});
+  for (int i = 0; i < 5; ++i) r.cycle();
+  EXPECT_EQ(r.arbiter.mode(), Mode::kAutomated);
+}
+
 TEST(Arbiter, StepBackReturnsToThePreviousPhase) {
   Rig r;
   for (auto& p : r.robot) p.position.x() = 0.16;  // in the last (manual) surgeme
