@@ -401,8 +401,11 @@ ArbiterCommand Arbiter::cycle(double now_s) noexcept {
   machine_.update(in);
   const Mode now_mode = machine_.mode();
   if (now_mode == Mode::kAutomated && (before != Mode::kAutomated || step_back_edge)) start_automated(now_s);
-  if (now_mode != Mode::kAutomated && before == Mode::kAutomated)
+  if (now_mode != Mode::kAutomated && before == Mode::kAutomated) {
     for (auto& t : teleop_) t.reset();  // the master's position now is the new reference
+    // Where the robot drove each arm (a takeover mid-segment too) is where the task is.
+    for (std::size_t a = 0; a < 2; ++a) progress_.advance_arm(a, follow_[a]);
+  }
 
   // Recording and replay live in FULLY_MANUAL; a takeover or a lost robot ends a replay.
   if (now_mode != Mode::kFullyManual) recording_on_ = replaying_ = false;

@@ -198,6 +198,21 @@ TEST(Arbiter, AutomatedNeverStartsWithAToolNearASite) {
   EXPECT_EQ(r.arbiter.mode(), Mode::kHapticGuidance);
 }
 
+TEST(Arbiter, ATakeoverMidSegmentKeepsTheTaskWhereTheRobotTookIt) {
+  Rig r;
+  for (auto& p : r.robot) p.position.x() = 0.05;  // at the automated surgeme's start
+  r.cycle(false, true);
+  for (int i = 0; i < 3 && r.arbiter.mode() != Mode::kAutomated; ++i) r.cycle();  // the search reaches it
+  ASSERT_EQ(r.arbiter.mode(), Mode::kAutomated);
+  for (int i = 0; i < 1000; ++i) r.cycle();  // 1 s along the segment: 50 points
+  const std::size_t driven = r.arbiter.index(0);
+  ASSERT_GT(driven, 90u);
+  r.cycle(true);
+  EXPECT_EQ(r.arbiter.mode(), Mode::kFullyManual);
+  EXPECT_GE(r.arbiter.index(0), driven) << "the task is where the robot took the tool, not where automation began";
+  EXPECT_GE(r.arbiter.index(1), driven);
+}
+
 TEST(Arbiter, WithNoCameraTheSitesThePathIsAnchoredOnKeepTheToolsClear) {
   // A fixed board: no site seen by vision, the path's own sites (from the model or the learner).
   ArbiterOptions o = roomy();

@@ -4,6 +4,7 @@
 // allocation-free, for the arbiter's 1 kHz cycle (docs/execution.md, "Task progress").
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 
@@ -63,6 +64,8 @@ class TaskProgress {
               const std::array<double, 2>& grasps) noexcept;
   /// Both arms at least at `index` (the robot drove them there).
   void advance_to(std::size_t index) noexcept;
+  /// One arm at least at `index`.
+  void advance_arm(std::size_t arm, std::size_t index) noexcept { index_[arm] = std::max(index_[arm], index); }
 
   std::size_t arm(std::size_t a) const { return index_[a]; }
   /// Where the task is: the arm behind.
