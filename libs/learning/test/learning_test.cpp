@@ -1,5 +1,6 @@
 // The learning library: demonstration files, the generator, segmentation, DTW.
 #include <cmath>
+#include <functional>
 #include <random>
 
 #include <gmock/gmock.h>
@@ -111,24 +112,31 @@ TEST(Segmentation, FindsThePegTransferSurgemes) {
   }
 }
 
-TEST(Segmentation, HysteresisKeepsNoiseFromFlipping) {
+/// A demonstration of `n` samples at 50 Hz in which only site 2 comes near: the left tool at
+/// the origin, the right tool and site 3 a metre away; site 2 where `site2_x(i)` puts it along x.
+Demonstration site2_only(const std::string& name, int n, const std::function<double(int)>& site2_x) {
   Demonstration d;
-  d.name = "synthetic";
-  const int n = 200;
+  d.name = name;
   d.t = Eigen::VectorXd::LinSpaced(n, 0, (n - 1) * 0.02);
   d.robot = Eigen::MatrixXd::Zero(n, kRobotDims);
   d.vision = Eigen::MatrixXd::Zero(n, kVisionDims);
+  for (int i = 0; i < n; ++i) {
+    d.vision(i, 3) = 1.0;  // right tool far away
+    d.vision(i, 9) = 1.0;  // site 3 far from both tools
+    d.vision(i, 10) = 1.0;
+    d.vision(i, 6) = site2_x(i);
+  }
+  return d;
+}
+
+TEST(Segmentation, HysteresisKeepsNoiseFromFlipping) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> jitter(-0.002, 0.002);
-  for (int i = 0; i < n; ++i) {
-    d.vision(i, 0) = 0.0;    // left tool at the origin
-    d.vision(i, 3) = 1.0;    // right tool far away
-    d.vision(i, 9) = 1.0;    // site 3 far from both tools
-    d.vision(i, 10) = 1.0;
-    // Site 2 approaches to 19 mm, hovers around 21 +- 2 mm, then leaves.
-    const double x = i < 50 ? 0.1 - i * 0.0016 : (i < 150 ? 0.021 + jitter(rng) : 0.021 + (i - 150) * 0.002);
-    d.vision(i, 6) = i == 50 ? 0.019 : x;
-  }
+  // Site 2 approaches to 19 mm, hovers around 21 +- 2 mm, then leaves.
+  const Demonstration d = site2_only("synthetic", 200, [&](int i) {
+    if (i == 50) return 0.019;
+    return i < 50 ? 0.1 - i * 0.0016 : (i < 150 ? 0.021 + jitter(rng) : 0.021 + (i - 150) * 0.002);
+  });
   const auto s = segment(d, {20.0, 5.0, 1});
   ASSERT_EQ(s.size(), 3u) << describe(s);
   EXPECT_EQ(s[1].label, Label::kManual);
@@ -140,19 +148,10 @@ TEST(Segmentation, HysteresisKeepsNoiseFromFlipping) {
 TEST(Segmentation, AMarkerSeenWrongForAFrameCutsNoSurgeme) {
   // A tool 30 mm from site 2 throughout, but vision sees it 15 mm away for one frame (at 100),
   // then for two (at 200), then for three (at 300): only the three-frame crossing counts.
-  Demonstration d;
-  d.name = "glitches";
-  const int n = 400;
-  d.t = Eigen::VectorXd::LinSpaced(n, 0, (n - 1) * 0.02);
-  d.robot = Eigen::MatrixXd::Zero(n, kRobotDims);
-  d.vision = Eigen::MatrixXd::Zero(n, kVisionDims);
-  for (int i = 0; i < n; ++i) {
-    d.vision(i, 3) = 1.0;  // right tool far away
-    d.vision(i, 9) = 1.0;  // site 3 far away
-    d.vision(i, 10) = 1.0;
+  const Demonstration d = site2_only("glitches", 400, [](int i) {
     const bool seen_near = i == 100 || (i >= 200 && i < 202) || (i >= 300 && i < 303);
-    d.vision(i, 6) = seen_near ? 0.015 : 0.030;
-  }
+    return seen_near ? 0.015 : 0.030;
+  });
   const auto s = segment(d, {});
   ASSERT_EQ(s.size(), 3u) << describe(s);
   EXPECT_EQ(s[1].label, Label::kManual);

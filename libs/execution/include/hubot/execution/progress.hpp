@@ -70,11 +70,8 @@ class TaskProgress {
   std::size_t arm(std::size_t a) const { return index_[a]; }
   /// Where the task is: the arm behind.
   std::size_t task() const { return std::min(index_[0], index_[1]); }
-  /// The arm furthest along.
-  std::size_t ahead() const { return std::max(index_[0], index_[1]); }
 
   void set_window(std::size_t window) { o_.window = window; }
-  const ProgressOptions& options() const { return o_; }
 
  private:
   ProgressOptions o_;
