@@ -131,6 +131,8 @@ int demo_generate(int count, std::uint64_t seed, const std::string& dir, bool ov
                   const std::string& task = "peg_transfer");
 /// The measures of simulated trials side by side; 1 if one was not completed.
 int trial_compare(const std::vector<std::string>& reports);
+/// Both estimators of task progress on recorded fully manual trials (exit 2 for bad input).
+int trial_progress(const std::string& model, const std::vector<std::string>& recordings);
 
 struct BagRecordOptions {
   std::vector<std::string> topics;

@@ -426,6 +426,13 @@ int main(int argc, char** argv) {
   std::vector<std::string> trial_reports;
   trial_cmp->add_option("REPORTS", trial_reports, "trial report files (YAML)")->required();
   trial_cmp->callback([&] { status = trial_compare(trial_reports); });
+  auto* trial_prog = trial->add_subcommand(
+      "progress", "Both estimators of task progress on recorded fully manual trials, against their offline alignment");
+  std::string progress_model;
+  std::vector<std::string> progress_recordings;
+  trial_prog->add_option("--model", progress_model, "the task model file")->required();
+  trial_prog->add_option("RECORDINGS", progress_recordings, "recorded fully manual trials (MCAP, with the robot and landmarks)")->required();
+  trial_prog->callback([&] { status = trial_progress(progress_model, progress_recordings); });
 
   // bag
   auto* bag = app.add_subcommand("bag", "MCAP recordings");

@@ -25,6 +25,7 @@
 
 #include "hubot/execution/arbiter.hpp"
 #include "hubot/execution/arrival.hpp"
+#include "hubot/execution/learned_path.hpp"
 #include "hubot/learning/task_model.hpp"
 
 namespace hubot::components {
@@ -68,6 +69,9 @@ class ArbiterComponent : public Component {
         .rate(topics::robot_servo_cp, [](const ParamMap&) { return PortRate{0, std::string(topics::robot_measured_cp.name), 0}; })
         .rate(topics::arbiter_state, [](const ParamMap&) { return PortRate{0, std::string(topics::robot_measured_cp.name), 0}; })
         .param_string("model", "", "task model file to anchor on the site landmarks (else the learner's path)")
+        .param_string("progress", "windowed",
+                      "where the task is: the paper's windowed search per arm, or the forward algorithm over the CHMM states",
+                      {"windowed", "forward"})
         .param_int("window", 30, "", {1, 10000}, "points searched ahead on each arm's path (w; a pause of the path counts as one)")
         .changeable("window")
         .param_double("grasp_weight", 2.0, "", {0.0, 100.0}, "weight of the grasp in the search distance")
@@ -130,6 +134,7 @@ class ArbiterComponent : public Component {
  private:
   static ArbiterOptions options(Context& ctx) {
     ArbiterOptions o;
+    o.estimate = ctx.param<std::string>("progress") == "forward" ? ProgressEstimate::kForward : ProgressEstimate::kWindowed;
     o.progress.window = static_cast<std::size_t>(ctx.param<std::int64_t>("window"));
     o.progress.grasp_weight = ctx.param<double>("grasp_weight");
     o.scale = ctx.param<double>("scale");
@@ -170,7 +175,22 @@ class ArbiterComponent : public Component {
   struct PathUpdate {
     std::array<ArmPath, 2> paths;
     std::array<Eigen::Vector3d, 2> sites{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  ///< it is anchored on
+    ProgressModel states;  ///< the CHMM states on it (none: the windowed search)
   };
+
+  /// One CHMM state for both arms' chains.
+  static void add_state(ProgressModel& m, std::size_t first, std::size_t last, double stay,
+                        const std::array<Eigen::Vector4d, 2>& mean, const std::array<Eigen::Matrix4d, 2>& covariance) {
+    for (std::size_t a = 0; a < 2; ++a) {
+      ProgressState s;
+      s.first = first;
+      s.last = last;
+      s.stay = stay;
+      s.mean = mean[a];
+      s.covariance = covariance[a];
+      m.arms[a].push_back(s);
+    }
+  }
 
   void on_path(const msg::GuidingPath& g) {
     if (model_) return;  // a model file was given: it wins
@@ -188,6 +208,17 @@ class ArbiterComponent : public Component {
         u->paths[a].push_back(p);
       }
     for (std::size_t k = 0; k < 2; ++k) u->sites[k] = from_msg(g.sites()[k]);
+    u->states.step_s = g.state_step();
+    for (const auto& q : g.states()) {
+      std::array<Eigen::Vector4d, 2> mean;
+      std::array<Eigen::Matrix4d, 2> covariance;
+      for (std::size_t a = 0; a < 2; ++a)
+        for (int r = 0; r < 4; ++r) {
+          mean[a](r) = q.arms()[a].mean()[static_cast<std::size_t>(r)];
+          for (int c = 0; c < 4; ++c) covariance[a](r, c) = q.arms()[a].covariance()[static_cast<std::size_t>(4 * r + c)];
+        }
+      add_state(u->states, q.first(), q.last(), q.stay(), mean, covariance);
+    }
     hand_over(std::move(u), "the learner's path");
   }
 
@@ -199,7 +230,14 @@ class ArbiterComponent : public Component {
       ctx_.log().error("{} refused: {}", what, e.what());
       return;
     }
-    ctx_.log().info("guiding path: {} ({} points)", what, u->paths[0].size());
+    // States that do not fit the path are refused alone: the windowed search still finds the task.
+    if (!u->states.empty()) try {
+        arbiter_.prepare_progress(u->states, u->paths[0].size());
+      } catch (const std::invalid_argument& e) {
+        ctx_.log().error("{}: its CHMM states refused ({}); the windowed search finds where the task is", what, e.what());
+        u->states = ProgressModel{};
+      }
+    ctx_.log().info("guiding path: {} ({} points, {} CHMM states)", what, u->paths[0].size(), u->states.arms[0].size());
     paths_.put(std::move(u));
   }
 
@@ -260,19 +298,14 @@ class ArbiterComponent : public Component {
     if (sites_.place[0]) s.lm2 = *sites_.place[0];
     if (sites_.place[1]) s.lm3 = *sites_.place[1];
     auto u = std::make_unique<PathUpdate>();
-    for (const auto& g : learning::guiding_path(*model_, s))
-      for (std::size_t a = 0; a < 2; ++a) {
-        PathPoint p;
-        const ArmPose pose = learning::arm_pose(g.x, static_cast<int>(a));
-        p.t = g.t;
-        p.position = pose.position;
-        p.orientation = pose.orientation.normalized();
-        p.grasp = pose.grasp;
-        p.surgeme = static_cast<unsigned>(g.surgeme);
-        p.automated = g.label == learning::Label::kAutomated;
-        p.covariance = g.position_covariance[a];
-        u->paths[a].push_back(p);
-      }
+    try {
+      LearnedPath learned = learned_path(*model_, s);
+      u->paths = std::move(learned.paths);
+      u->states = std::move(learned.states);
+    } catch (const learning::DataError& e) {
+      ctx_.log().error("the model on the sites: {}", e.what());
+      return;
+    }
     u->sites = {s.lm2, s.lm3};
     anchored_ = sites_.place[0] && sites_.place[1];
     hand_over(std::move(u), anchored_ ? "the model anchored on the site landmarks" : "the model on its demonstrated sites");
@@ -287,6 +320,7 @@ class ArbiterComponent : public Component {
     if (auto u = paths_.take()) {
       arbiter_.set_path_sites(u->sites);
       arbiter_.adopt_path(u->paths);  // u now holds the old path
+      arbiter_.adopt_progress_model(u->states);  // and the old states
       paths_.retire(std::move(u));
       paths_taken_.add();
     }

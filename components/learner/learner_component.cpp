@@ -195,10 +195,12 @@ class Learner : public Component {
       if (builder_.marker_seen(3)) sites.lm3 = builder_.marker_position(3);
     }
     std::vector<GuidingPoint> points;
+    GuidingStates states;
     try {
       check_site_landmarks(sites, "the landmarks seen");
       points = guiding_path(*model_, sites);
       check_guiding_path(points);
+      states = guiding_states(*model_, points);
     } catch (const DataError& e) {
       ctx_.log().error("no guiding path published: {}", e.what());  // the arbiter stays fully manual
       return;
@@ -223,6 +225,21 @@ class Learner : public Component {
         q.grasp_variance(p.grasp_variance[arm]);
         path.arms()[static_cast<std::size_t>(arm)].points().push_back(q);
       }
+    }
+    // The CHMM states on the path, for the arbiter's forward algorithm.
+    path.state_step(states.step_s);
+    for (const auto& g : states.states) {
+      msg::ProgressState q;
+      q.surgeme(static_cast<std::uint32_t>(g.surgeme));
+      q.stay(g.stay);
+      q.first(static_cast<std::uint32_t>(g.first));
+      q.last(static_cast<std::uint32_t>(g.last));
+      for (std::size_t arm = 0; arm < 2; ++arm)
+        for (int r = 0; r < 4; ++r) {
+          q.arms()[arm].mean()[static_cast<std::size_t>(r)] = g.mean[arm](r);
+          for (int c = 0; c < 4; ++c) q.arms()[arm].covariance()[static_cast<std::size_t>(4 * r + c)] = g.covariance[arm](r, c);
+        }
+      path.states().push_back(q);
     }
     out_.publish(path);
   }

@@ -13,6 +13,7 @@ args:
   takeover_at: {default: 0, description: "the surgeon takes over this many seconds into the trial (0: never), works manually 3 s, then collaborates again"}
   step_back_at: {default: 0, description: "the surgeon steps back to the previous phase this many seconds into the trial (0: never)"}
   automated_speed: {default: 1, description: "automated surgemes this many times faster than demonstrated (1: the paper's)"}
+  progress: {default: windowed, description: "where the task is: windowed (the paper's search per arm) or forward (the forward algorithm over the CHMM states)"}
   site_timeout: {default: 3, description: "a site the path is anchored on, not seen for this long [s]: fully manual"}
   camera: {default: true, description: "true: the learner anchors the path on the sites vision sees"}
   site2: {default: "[0.05, 0.06, -0.12]", description: "where the simulated surgeon finds site 2, robot frame [m]"}
@@ -39,7 +40,7 @@ components:
   - name: arbiter
     type: arbiter
     own_thread: false   # runs on the thread that delivers the robot state: no hand-off (docs/performance.md)
-    params: {site_timeout: "${site_timeout}", automated_speed: "${automated_speed}"}
+    params: {site_timeout: "${site_timeout}", automated_speed: "${automated_speed}", progress: "${progress}"}
   - name: masters
     type: haptic_renderer
     own_thread: false   # the force is made on the thread that delivers the arbiter state

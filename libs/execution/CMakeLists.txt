@@ -3,7 +3,7 @@
 # arbiter and haptic_renderer components are thin layers on it.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
-add_library(hubot_execution SHARED src/guidance.cpp src/progress.cpp src/modes.cpp src/teleop.cpp src/arbiter.cpp)
+add_library(hubot_execution SHARED src/guidance.cpp src/progress.cpp src/progress_forward.cpp src/modes.cpp src/teleop.cpp src/arbiter.cpp)
 add_library(hubot::execution ALIAS hubot_execution)
 target_include_directories(hubot_execution PUBLIC include)
 target_link_libraries(hubot_execution PUBLIC Eigen3::Eigen hubot_core PRIVATE hubot_warnings)
@@ -14,3 +14,10 @@ if(HUBOT_BUILD_TESTS)
   endforeach()
   hubot_test(haptic_guide_test LIBS hubot_execution GTest::gtest_main COUNTS_ALLOCATIONS LABELS unit)
 endif()
+
+# The learned model as the execution phase takes it (the one place learning's types become
+# execution's): for the arbiter component and the command line, not the 1 kHz library.
+add_library(hubot_execution_learned SHARED learned/src/learned_path.cpp)
+add_library(hubot::execution_learned ALIAS hubot_execution_learned)
+target_include_directories(hubot_execution_learned PUBLIC learned/include)
+target_link_libraries(hubot_execution_learned PUBLIC hubot_execution hubot_learning PRIVATE hubot_warnings)

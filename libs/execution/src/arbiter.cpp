@@ -51,7 +51,8 @@ bool reached(const ArmPose& a, const ArmPose& b) {
 
 Arbiter::Arbiter(const ArbiterOptions& o)
     : o_(o),
-      progress_(o.progress),
+      windowed_(o.progress),
+      forward_(o.forward),
       teleop_{Teleoperation(o.frames[0], o.scale), Teleoperation(o.frames[1], o.scale)} {
   for (int k = 0; k < 2; ++k) {
     char why[120];
@@ -115,11 +116,26 @@ void Arbiter::set_path(const std::array<ArmPath, 2>& path) {
   check_path(path);
   std::array<ArmPath, 2> copy = path;
   adopt_path(copy);
+  ProgressModel none;  // a path set alone has no CHMM states
+  adopt_progress_model(none);
+}
+
+void Arbiter::prepare_progress(ProgressModel& model, std::size_t points) const {
+  prepare_progress_model(model, points, o_.forward);
+}
+
+void Arbiter::adopt_progress_model(ProgressModel& model) noexcept {
+  forward_.adopt(model);
+  // The forward algorithm only with states for this path.
+  const bool fits = forward_.has_model() && forward_.model().arms[0].back().last + 1 == path_[0].size();
+  use_forward_ = o_.estimate == ProgressEstimate::kForward && fits;
+  windowed_.reset(0);
 }
 
 void Arbiter::adopt_path(std::array<ArmPath, 2>& path) noexcept {
   std::swap(path_, path);
-  progress_.reset(0);
+  windowed_.reset(0);
+  forward_.reset(0);
   segment_done_ = false;
   // Automated surgemes at automated_speed, unless that would take a tool along its path faster
   // than the envelope allows (a factor of 1 is the demonstrations' own speed).
@@ -139,7 +155,7 @@ void Arbiter::set_path_sites(const std::array<Eigen::Vector3d, 2>& sites) noexce
 
 std::size_t Arbiter::index(int arm) const {
   const auto a = static_cast<std::size_t>(arm);
-  return machine_.mode() == Mode::kAutomated ? follow_[a] : progress_.arm(a);
+  return machine_.mode() == Mode::kAutomated ? follow_[a] : progress().arm(a);
 }
 
 bool Arbiter::robot(const std::array<ArmPose, 2>& arms, bool valid, double time_s) {
@@ -221,12 +237,12 @@ void Arbiter::start_automated(double) {
   // Each arm from where it is in the task, along its own path in the path's time: none is
   // taken back to the other's place, nothing already done is done again. An arm already past
   // the segment holds where it is until the other has done its part.
-  segment_end_ = segment_last(progress_.task());
+  segment_end_ = segment_last(progress().task());
   blend_s_ = blended_s_ = 0;
   for (std::size_t a = 0; a < 2; ++a) {
-    hold_[a] = progress_.arm(a) > segment_end_;
+    hold_[a] = progress().arm(a) > segment_end_;
     held_[a] = robot_[a];
-    follow_[a] = std::min(progress_.arm(a), segment_end_);
+    follow_[a] = std::min(progress().arm(a), segment_end_);
     const PathPoint& p = path_[a][follow_[a]];
     follow_t_[a] = p.t;
     // Off the path by this much: it fades while the arm moves on, at the approach rates.
@@ -283,7 +299,7 @@ ArbiterCommand Arbiter::automated(double now_s) {
   }
   if (done) {
     segment_done_ = true;
-    progress_.advance_to(segment_end_);
+    progress().advance_to(segment_end_);
   }
   return c;
 }
@@ -291,7 +307,7 @@ ArbiterCommand Arbiter::automated(double now_s) {
 void Arbiter::step_back() {
   if (!has_path()) return;
   const ArmPath& p = path_[0];
-  const std::size_t here = progress_.task();
+  const std::size_t here = progress().task();
   const unsigned s = p[here].surgeme;
   std::size_t start = here;
   while (start > 0 && p[start - 1].surgeme == s) --start;
@@ -300,7 +316,7 @@ void Arbiter::step_back() {
     const unsigned prev = p[start - 1].surgeme;
     while (start > 0 && p[start - 1].surgeme == prev) --start;
   }
-  progress_.reset(start);
+  progress().reset(start);
   segment_done_ = false;
   machine_.stepped_back();
 }
@@ -377,14 +393,14 @@ ArbiterCommand Arbiter::cycle(double now_s) noexcept {
   const bool rok = robot_ok(now_s), mok = masters_ok(now_s);
   const Mode before = machine_.mode();
   if (rok && has_path() && before != Mode::kAutomated)
-    progress_.update(path_, {robot_[0].position, robot_[1].position}, {robot_[0].grasp, robot_[1].grasp});
+    progress().update(path_, {robot_[0].position, robot_[1].position}, {robot_[0].grasp, robot_[1].grasp}, now_s);
   const bool collaborate_edge = collaborate_ && !collaborate_was_;
   const bool step_back_edge = step_back_ && !step_back_was_;
   collaborate_was_ = collaborate_;
   step_back_was_ = step_back_;
   if (step_back_edge && machine_.collaborating() && rok) step_back();
   // A finished automated segment stays finished until the search has left it.
-  if (segment_done_ && has_path() && progress_.task() > segment_end_) segment_done_ = false;
+  if (segment_done_ && has_path() && progress().task() > segment_end_) segment_done_ = false;
 
   ModeInputs in;
   in.robot_ok = rok;
@@ -393,7 +409,7 @@ ArbiterCommand Arbiter::cycle(double now_s) noexcept {
   in.takeover = takeover_;
   in.collaborate = collaborate_edge;
   // The task's surgeme is where the arm behind is (an arm at rest is carried along).
-  if (has_path()) in.automated = path_[0][std::min(progress_.task(), path_[0].size() - 1)].automated;
+  if (has_path()) in.automated = path_[0][std::min(progress().task(), path_[0].size() - 1)].automated;
   in.segment_end = segment_done_;
   in.tool_near = rok && tool_near();
   const std::string_view pedals_gone = pedals_lost(now_s);
@@ -404,7 +420,7 @@ ArbiterCommand Arbiter::cycle(double now_s) noexcept {
   if (now_mode != Mode::kAutomated && before == Mode::kAutomated) {
     for (auto& t : teleop_) t.reset();  // the master's position now is the new reference
     // Where the robot drove each arm (a takeover mid-segment too) is where the task is.
-    for (std::size_t a = 0; a < 2; ++a) progress_.advance_arm(a, follow_[a]);
+    for (std::size_t a = 0; a < 2; ++a) progress().advance_arm(a, follow_[a]);
   }
 
   // Recording and replay live in FULLY_MANUAL; a takeover or a lost robot ends a replay.

@@ -43,7 +43,7 @@ std::size_t windowed_nearest(const ArmPath& path, std::size_t from, std::size_t 
 }
 
 void TaskProgress::update(const std::array<ArmPath, 2>& paths, const std::array<Eigen::Vector3d, 2>& tools,
-                          const std::array<double, 2>& grasps) noexcept {
+                          const std::array<double, 2>& grasps, double) noexcept {
   for (std::size_t a = 0; a < 2; ++a) {
     const ArmPath& p = paths[a];
     if (p.empty()) {
@@ -64,18 +64,20 @@ void TaskProgress::update(const std::array<ArmPath, 2>& paths, const std::array<
     }
     index_[a] = i;
   }
-  // The arm behind follows the other through the points its tool is at.
-  const std::size_t behind = index_[0] <= index_[1] ? 0 : 1;
-  const ArmPath& p = paths[behind];
-  if (p.empty() || !tools[behind].allFinite() || !std::isfinite(grasps[behind])) return;
-  const std::size_t goal = std::min(index_[1 - behind], p.size() - 1);
-  std::size_t i = index_[behind];
-  while (i < goal && search_distance(p[i + 1], tools[behind], grasps[behind], o_.grasp_weight) <= o_.carry_m) ++i;
-  index_[behind] = i;
+  carry_behind(paths, tools, grasps, index_, o_.carry_m, o_.grasp_weight);
 }
 
-void TaskProgress::advance_to(std::size_t index) noexcept {
-  for (auto& i : index_) i = std::max(i, index);
+std::size_t carry_behind(const std::array<ArmPath, 2>& paths, const std::array<Eigen::Vector3d, 2>& tools,
+                         const std::array<double, 2>& grasps, std::array<std::size_t, 2>& index, double carry_m,
+                         double grasp_weight) noexcept {
+  const std::size_t behind = index[0] <= index[1] ? 0 : 1;
+  const ArmPath& p = paths[behind];
+  if (p.empty() || !tools[behind].allFinite() || !std::isfinite(grasps[behind])) return behind;
+  const std::size_t goal = std::min(index[1 - behind], p.size() - 1);
+  std::size_t i = std::min(index[behind], p.size() - 1);
+  while (i < goal && search_distance(p[i + 1], tools[behind], grasps[behind], grasp_weight) <= carry_m) ++i;
+  index[behind] = i;
+  return behind;
 }
 
 }  // namespace hubot::execution

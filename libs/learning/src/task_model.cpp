@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <limits>
 
 #include "hubot/learning/dtw.hpp"
@@ -228,6 +229,70 @@ std::vector<GuidingPoint> guiding_path(const TaskModel& model, const SiteLandmar
       out.push_back(p);
     }
   }
+  return out;
+}
+
+GuidingStates guiding_states(const TaskModel& model, const std::vector<GuidingPoint>& path) {
+  GuidingStates out;
+  std::size_t base = 0;  // the surgeme's first point on the path
+  for (std::size_t k = 0; k < model.surgemes.size(); ++k) {
+    const SurgemeModel& sm = model.surgemes[k];
+    const Eigen::Index rows = sm.path.rows();
+    if (rows < 2 || base + static_cast<std::size_t>(rows) > path.size() || sm.hmm.states() == 0)
+      throw DataError("surgeme " + std::to_string(k + 1) + ": its path or CHMM does not match the guiding path");
+    const double dt = sm.time(1) - sm.time(0);
+    const int stride = std::max(1, model.options.model_stride);
+    if (k == 0) out.step_s = stride * dt;
+    const int states = sm.hmm.states();
+    // Each state's point on the surgeme's path: its mean time (in order, as left to right).
+    std::vector<Eigen::Index> at(static_cast<std::size_t>(states));
+    for (int j = 0; j < states; ++j) {
+      const Eigen::Index i = std::clamp<Eigen::Index>(std::lround(sm.hmm.mean[static_cast<std::size_t>(j)](0) / dt), 0, rows - 1);
+      at[static_cast<std::size_t>(j)] = j == 0 ? i : std::max(i, at[static_cast<std::size_t>(j) - 1]);
+    }
+    // Expected steps in the surgeme's states but the last; the last stays for the rest.
+    const double steps = std::ceil(static_cast<double>(rows) / stride);
+    double before_last = 0;
+    Eigen::Index first = 0;
+    for (int j = 0; j < states; ++j) {
+      const auto u = static_cast<std::size_t>(j);
+      GuidingState g;
+      g.surgeme = static_cast<int>(k);
+      const bool last_state = j + 1 == states;
+      // At least one point each, from halfway after the previous state's point.
+      Eigen::Index last = rows - 1;
+      if (!last_state) last = std::clamp<Eigen::Index>((at[u] + at[u + 1]) / 2, first, std::max(first, rows - 1 - (states - 1 - j)));
+      g.first = base + static_cast<std::size_t>(first);
+      g.last = base + static_cast<std::size_t>(last);
+      if (last_state) {
+        g.stay = 1.0 - 1.0 / std::max(1.0, steps - before_last);
+      } else {
+        g.stay = std::clamp(sm.hmm.transition(j, j), 0.0, 1.0 - 1e-6);
+        before_last += 1.0 / (1.0 - g.stay);
+      }
+      const Eigen::VectorXd& mu = sm.hmm.mean[u];
+      const Eigen::MatrixXd& sigma = sm.hmm.covariance[u];
+      const GuidingPoint& here = path[base + static_cast<std::size_t>(at[u])];
+      for (int arm = 0; arm < 2; ++arm) {
+        const int c = arm_column(arm);
+        const int cols[4] = {c + ArmColumns::kPosition, c + ArmColumns::kPosition + 1, c + ArmColumns::kPosition + 2,
+                             c + ArmColumns::kGrasp};
+        auto& m = g.mean[static_cast<std::size_t>(arm)];
+        auto& cov = g.covariance[static_cast<std::size_t>(arm)];
+        for (int r = 0; r < 4; ++r) {
+          m(r) = mu(1 + cols[r]);  // the CHMM's column 0 is time
+          for (int q = 0; q < 4; ++q) cov(r, q) = sigma(1 + cols[r], 1 + cols[q]);
+        }
+        // Anchored as the guiding path is at the state's point: the path's robot-frame point
+        // less the relative one.
+        for (int r = 0; r < 3; ++r) m(r) += here.x(cols[r]) - sm.path(at[u], cols[r]);
+      }
+      out.states.push_back(g);
+      first = last + 1;
+    }
+    base += static_cast<std::size_t>(rows);
+  }
+  if (base != path.size()) throw DataError("the guiding path has " + std::to_string(path.size()) + " points, the model " + std::to_string(base));
   return out;
 }
 

@@ -19,8 +19,16 @@
 
 namespace hubot::execution {
 
+/// How the arbiter finds where the task is (docs/execution.md, "Task progress").
+enum class ProgressEstimate {
+  kWindowed,  ///< TaskProgress: the paper's windowed search per arm
+  kForward,   ///< ForwardProgress: the forward algorithm over the CHMM states (with a model; else windowed)
+};
+
 struct ArbiterOptions {
+  ProgressEstimate estimate = ProgressEstimate::kWindowed;
   ProgressOptions progress;            ///< the per-arm windowed search (task progress)
+  ForwardOptions forward;              ///< the forward algorithm's
   double scale = 0.3;                  ///< robot motion per master motion
   std::array<ArmFrames, 2> frames;     ///< per arm, ITP → robot frame
   double stale_s = 0.02;               ///< robot or master state older than this: stale
@@ -77,6 +85,18 @@ class Arbiter {
   /// `path` gets the old one (to be freed off the loop). Neither allocates nor throws.
   void adopt_path(std::array<ArmPath, 2>& path) noexcept;
   bool has_path() const { return !path_[0].empty(); }
+  /// Checks a progress model against a path of `points` points and prepares it
+  /// (prepare_progress_model); throws std::invalid_argument naming the state. Reads only the
+  /// options: callable from any thread.
+  void prepare_progress(ProgressModel& model, std::size_t points) const;
+  /// The control loop's way, right after adopt_path: the path's CHMM states, prepared, swapped
+  /// in (`model` gets the old ones; an empty model: none). With ProgressEstimate::kForward and
+  /// states the forward algorithm finds where the task is; else the windowed search.
+  void adopt_progress_model(ProgressModel& model) noexcept;
+  /// Which estimator finds where the task is now.
+  ProgressEstimate estimate() const {
+    return use_forward_ ? ProgressEstimate::kForward : ProgressEstimate::kWindowed;
+  }
   /// The task sites (landmarks 2 and 3, robot frame) seen by vision, and when each was last
   /// seen [s]: a site seen once and then not for site_timeout_s makes the mode fully manual
   /// (collaborate again once it is back).
@@ -107,7 +127,7 @@ class Arbiter {
   /// Points searched ahead on the path (w, pauses not counted) from the next cycle on.
   void set_search_window(std::size_t window) {
     o_.progress.window = window;
-    progress_.set_window(window);
+    windowed_.set_window(window);
   }
 
   /// One cycle at `now_s`.
@@ -127,7 +147,7 @@ class Arbiter {
   /// arm the point it is guided to or driven along.
   std::size_t index(int arm) const;
   /// Where the task is (TaskProgress::task()).
-  std::size_t task_index() const { return progress_.task(); }
+  std::size_t task_index() const { return progress().task(); }
   const PathPoint* guide_point(int arm) const;
   const ArmPath& path(int arm) const { return path_[static_cast<std::size_t>(arm)]; }
 
@@ -149,7 +169,13 @@ class Arbiter {
   ArbiterOptions o_;
   std::array<ArmPath, 2> path_;
   Sites sites_;
-  TaskProgress progress_;
+  TaskProgress windowed_;
+  ForwardProgress forward_;
+  bool use_forward_ = false;
+  ProgressEstimator& progress() { return use_forward_ ? static_cast<ProgressEstimator&>(forward_) : windowed_; }
+  const ProgressEstimator& progress() const {
+    return use_forward_ ? static_cast<const ProgressEstimator&>(forward_) : windowed_;
+  }
   std::array<std::optional<Eigen::Vector3d>, 2> path_sites_;
   double automated_rate_ = 1.0;  ///< path time per second in AUTOMATED (automated_speed, capped)
   ModeMachine machine_;

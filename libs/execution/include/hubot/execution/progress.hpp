@@ -1,12 +1,17 @@
-// Where the task is along the guiding path, per arm: the seed paper's windowed search run on
-// each arm's own path, a window that passes the path's pauses whole, and the one rule that
-// lets an arm at rest follow the other instead of holding it back. Plain C++/Eigen, no DDS;
-// allocation-free, for the arbiter's 1 kHz cycle (docs/execution.md, "Task progress").
+// Where the task is along the guiding path, per arm, by either of two estimators (plain
+// C++/Eigen, no DDS; allocation-free, for the arbiter's 1 kHz cycle; docs/execution.md, "Task
+// progress"):
+//  - TaskProgress: the seed paper's windowed search run on each arm's own path, a window that
+//    passes the path's pauses whole, and the one rule that lets an arm at rest follow the other
+//    instead of holding it back;
+//  - ForwardProgress: the forward algorithm over the task's surgeme CHMMs, each arm's own chain
+//    of their states, and the nearest point of the most likely state.
 #pragma once
 
 #include <algorithm>
 #include <array>
 #include <cstddef>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -44,7 +49,39 @@ std::size_t window_end(const ArmPath& path, std::size_t from, const ProgressOpti
 std::size_t windowed_nearest(const ArmPath& path, std::size_t from, std::size_t last, const Eigen::Vector3d& tool,
                              double grasp, double grasp_weight);
 
-/// The task's progress along both arms' paths (the same length: the surgemes and their labels
+/// The rule both estimators share: the arm behind the other is carried on toward the other's
+/// index through the points of its own path its tool is within `carry_m` of (search distance):
+/// an arm at rest never holds the other back. Returns the arm behind.
+std::size_t carry_behind(const std::array<ArmPath, 2>& paths, const std::array<Eigen::Vector3d, 2>& tools,
+                         const std::array<double, 2>& grasps, std::array<std::size_t, 2>& index, double carry_m,
+                         double grasp_weight) noexcept;
+
+/// An estimate of where each arm is along its path (both paths the same length: the surgemes and
+/// their labels belong to the task, index by index). No index ever moves backward but by
+/// reset(). Every call is allocation-free and noexcept.
+class ProgressEstimator {
+ public:
+  virtual ~ProgressEstimator() = default;
+  /// Both arms at `index` (a new path, a step back).
+  virtual void reset(std::size_t index = 0) noexcept = 0;
+  /// One update from the tools (robot frame) and jaws at `now_s` [s]; indices clamped to the path.
+  virtual void update(const std::array<ArmPath, 2>& paths, const std::array<Eigen::Vector3d, 2>& tools,
+                      const std::array<double, 2>& grasps, double now_s) noexcept = 0;
+  /// One arm at least at `index` (the robot drove it there).
+  virtual void advance_arm(std::size_t arm, std::size_t index) noexcept = 0;
+  virtual std::size_t arm(std::size_t a) const noexcept = 0;
+
+  /// Both arms at least at `index`.
+  void advance_to(std::size_t index) noexcept {
+    advance_arm(0, index);
+    advance_arm(1, index);
+  }
+  /// Where the task is: the arm behind (an arm that still has its part of a surgeme to do
+  /// holds the task there).
+  std::size_t task() const noexcept { return std::min(arm(0), arm(1)); }
+};
+
+/// The task's progress along both arms' paths by the windowed search (the same length: the surgemes and their labels
 /// belong to the task, index by index).
 ///  - Each arm moves on by its own windowed search from its own index: never backward; a tool
 ///    lost to its window (lost_m) is looked for on to the end of the next surgeme.
@@ -52,30 +89,100 @@ std::size_t windowed_nearest(const ArmPath& path, std::size_t from, std::size_t 
 ///    path its tool is within carry_m of (an arm resting never holds the other back).
 ///  - The task is where the arm behind is (`task()`): an arm that still has its part of a
 ///    surgeme to do holds the task there, one at rest does not.
-/// Every call is allocation-free and noexcept.
-class TaskProgress {
+class TaskProgress final : public ProgressEstimator {
  public:
   explicit TaskProgress(const ProgressOptions& options = {}) : o_(options) {}
 
-  /// Both arms at `index` (a new path, a step back).
-  void reset(std::size_t index = 0) noexcept { index_ = {index, index}; }
-  /// One update from the tools (robot frame) and jaws; indices clamped to the path.
+  void reset(std::size_t index = 0) noexcept override { index_ = {index, index}; }
   void update(const std::array<ArmPath, 2>& paths, const std::array<Eigen::Vector3d, 2>& tools,
-              const std::array<double, 2>& grasps) noexcept;
-  /// Both arms at least at `index` (the robot drove them there).
-  void advance_to(std::size_t index) noexcept;
-  /// One arm at least at `index`.
-  void advance_arm(std::size_t arm, std::size_t index) noexcept { index_[arm] = std::max(index_[arm], index); }
-
-  std::size_t arm(std::size_t a) const { return index_[a]; }
-  /// Where the task is: the arm behind.
-  std::size_t task() const { return std::min(index_[0], index_[1]); }
+              const std::array<double, 2>& grasps, double now_s = 0) noexcept override;
+  void advance_arm(std::size_t arm, std::size_t index) noexcept override { index_[arm] = std::max(index_[arm], index); }
+  std::size_t arm(std::size_t a) const noexcept override { return index_[a]; }
 
   void set_window(std::size_t window) { o_.window = window; }
 
  private:
   ProgressOptions o_;
   std::array<std::size_t, 2> index_{0, 0};
+};
+
+// ---------------------------------------------------------------------------------------------
+// Progress as inference: the forward algorithm over the surgemes' CHMMs.
+
+/// One state of a surgeme's CHMM as one arm sees it: the Gaussian of its tool's position and
+/// jaw (x, y, z [m], robot frame; grasp [rad]) with the time marginalized out, anchored as the
+/// guiding path is, and the stretch of the guiding path it stands for.
+struct ProgressState {
+  Eigen::Vector4d mean = Eigen::Vector4d::Zero();
+  Eigen::Matrix4d covariance = Eigen::Matrix4d::Identity();
+  double stay = 0;             ///< probability of staying in it for one model step, [0, 1)
+  std::size_t first = 0, last = 0;  ///< the path's points it spans (the surgeme's own, in order)
+  // Made by prepare_progress_model (slow side): the whitening of the emission's covariance
+  // and its log normalizer, log stay and log leave.
+  Eigen::Matrix4d whiten = Eigen::Matrix4d::Identity();
+  double log_norm = 0, log_stay = 0, log_leave = 0;
+};
+
+/// The task's states in order, per arm (the same chain for both: every surgeme's states, left
+/// to right), the model's step, and the forward variables' storage.
+struct ProgressModel {
+  double step_s = 0.04;  ///< time between the samples the CHMMs were fitted on [s]
+  std::array<std::vector<ProgressState>, 2> arms;
+  std::array<Eigen::VectorXd, 2> log_alpha;  ///< sized by prepare_progress_model
+  bool empty() const { return arms[0].empty(); }
+};
+
+struct ForwardOptions {
+  /// The surgeon's tool is not the demonstrations' mean: each emission's covariance is the
+  /// state's plus this much isotropic noise [m] (5 mm, the forbidden region's radius: the
+  /// tolerance guidance gives) and of the jaw [rad].
+  double position_noise_m = 0.005;
+  double grasp_noise_rad = 0.1;
+  double grasp_weight = 2.0;  ///< of the grasp in the search distance within a state
+  double carry_m = 0.005;     ///< the arm behind is carried (carry_behind), as by the windowed search
+};
+
+/// Throws std::invalid_argument naming the state if the model does not fit a path of
+/// `points` points (spans out of order or past the path, a stay outside [0, 1), a covariance
+/// not finite or not positive definite); then fills the derived fields. Slow side (allocates).
+void prepare_progress_model(ProgressModel& model, std::size_t points, const ForwardOptions& options = {});
+
+/// Where each arm is by the forward algorithm over its chain of states: every model step the
+/// belief over the states moves on by their transitions and is weighed by how likely the tool
+/// and jaw are in each; the arm's index is then its tool's nearest point (by the search
+/// distance) among the points of its most likely state, from its index on. The chain is left
+/// to right: belief never flows back, and an index never moves back. An arm at rest where the
+/// path rests moves through the rest's states at the pace they were demonstrated (all are
+/// equally likely, the transitions carry it on) and stops where the path leaves the rest.
+class ForwardProgress final : public ProgressEstimator {
+ public:
+  explicit ForwardProgress(const ForwardOptions& options = {}) : o_(options) {}
+
+  /// The control loop's way: a prepared model for the path (prepare_progress_model) swapped
+  /// in, `model` gets the old one; both arms at the start. Neither allocates nor throws.
+  void adopt(ProgressModel& model) noexcept;
+  bool has_model() const { return !m_.empty(); }
+
+  void reset(std::size_t index = 0) noexcept override;
+  void update(const std::array<ArmPath, 2>& paths, const std::array<Eigen::Vector3d, 2>& tools,
+              const std::array<double, 2>& grasps, double now_s) noexcept override;
+  void advance_arm(std::size_t arm, std::size_t index) noexcept override;
+  std::size_t arm(std::size_t a) const noexcept override { return index_[a]; }
+
+  /// The most likely state of an arm's chain.
+  std::size_t state(std::size_t a) const noexcept { return map_[a]; }
+  const ProgressModel& model() const { return m_; }
+
+ private:
+  /// The arm's belief all in the state that holds `index`.
+  void place(std::size_t a, std::size_t index) noexcept;
+  void forward(std::size_t a, const Eigen::Vector4d& x) noexcept;
+
+  ForwardOptions o_;
+  ProgressModel m_;
+  std::array<std::size_t, 2> index_{0, 0};
+  std::array<std::size_t, 2> map_{0, 0};
+  double next_step_s_ = -1;
 };
 
 }  // namespace hubot::execution

@@ -83,6 +83,28 @@ struct GuidingPoint {
 std::vector<GuidingPoint> guiding_path(const TaskModel& model, const SiteLandmarks& sites,
                                        bool blend = true);
 
+/// One state of a surgeme's CHMM as the execution phase sees it (its progress by the forward
+/// algorithm, docs/execution.md): per arm the Gaussian of the tool's position and jaw with the
+/// time marginalized out, anchored as the guiding path is at the state's mean time; the
+/// probability of staying per model step; the guiding path's points it stands for.
+struct GuidingState {
+  int surgeme = 0;
+  double stay = 0;
+  std::size_t first = 0, last = 0;  ///< indices into the guiding path
+  std::array<Eigen::Vector4d, 2> mean;       ///< per arm: x, y, z [m] robot frame, grasp [rad]
+  std::array<Eigen::Matrix4d, 2> covariance;
+};
+
+struct GuidingStates {
+  double step_s = 0;  ///< time between the samples the CHMMs were fitted on [s]
+  std::vector<GuidingState> states;  ///< every surgeme's, left to right: they tile the path
+};
+
+/// The task's CHMM states on `path` (guiding_path of the same model). Each state stands for
+/// the points from halfway after the previous state's mean time to halfway before the next's;
+/// the last state of a surgeme (its CHMM never leaves it) stays for what is left of the surgeme.
+GuidingStates guiding_states(const TaskModel& model, const std::vector<GuidingPoint>& path);
+
 /// Throws DataError naming the surgeme, point and arm if the anchored path leaves the rig's
 /// workspace or jaw range, or steps further than the envelope's path step between points.
 void check_guiding_path(const std::vector<GuidingPoint>& path);
