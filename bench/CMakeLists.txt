@@ -66,4 +66,4 @@ add_executable(hubot_cdr_bench cdr_bench.cpp)
 target_link_libraries(hubot_cdr_bench PRIVATE hubot_msgs fastrtps hubot_warnings)
 
 add_executable(hubot_progress_bench progress_bench.cpp)
-target_link_libraries(hubot_progress_bench PRIVATE hubot_execution hubot_learning hubot_warnings)
+target_link_libraries(hubot_progress_bench PRIVATE hubot_execution_learned hubot_warnings)

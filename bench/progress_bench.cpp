@@ -1,7 +1,8 @@
 // What task progress costs the arbiter's 1 kHz cycle: TaskProgress::update (both arms, the
-// window through pauses, the carry, a lost tool's wider search) against the seed paper's plain
-// windowed search of 30 points per arm, on the same learned peg-transfer path and the same tool
-// motion, in one run. Prints the median and 99th percentile of the time per update [ns] over
+// window through pauses, the carry, a lost tool's wider search) and ForwardProgress::update
+// (the forward algorithm over the CHMM states every model step, the nearest point of the most
+// likely state every cycle, the carry) against the seed paper's plain windowed search of 30
+// points per arm, on the same learned peg-transfer path and the same tool motion, in one run. Prints the median and 99th percentile of the time per update [ns] over
 // rounds, and the ratio. Usage: hubot_progress_bench [--rounds N]
 #include <algorithm>
 #include <chrono>
@@ -10,16 +11,15 @@
 #include <string>
 #include <vector>
 
-#include "hubot/execution/progress.hpp"
+#include "hubot/execution/learned_path.hpp"
 #include "hubot/learning/generator.hpp"
-#include "hubot/learning/task_model.hpp"
 
 namespace {
 
 using namespace hubot;
 using Clock = std::chrono::steady_clock;
 
-std::array<execution::ArmPath, 2> learned_path() {
+execution::LearnedPath learned() {
   std::vector<learning::Demonstration> demos;
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     learning::PegTransferOptions o;
@@ -27,19 +27,9 @@ std::array<execution::ArmPath, 2> learned_path() {
     demos.push_back(learning::generate_peg_transfer(o).measured);
   }
   const learning::TaskModel model = learning::learn(demos);
-  std::array<execution::ArmPath, 2> path;
-  for (const auto& g : learning::guiding_path(model, model.demonstrated))
-    for (int a = 0; a < 2; ++a) {
-      execution::PathPoint p;
-      const ArmPose pose = learning::arm_pose(g.x, a);
-      p.t = g.t;
-      p.position = pose.position;
-      p.grasp = pose.grasp;
-      p.surgeme = static_cast<unsigned>(g.surgeme);
-      p.automated = g.label == learning::Label::kAutomated;
-      path[static_cast<std::size_t>(a)].push_back(p);
-    }
-  return path;
+  execution::LearnedPath l = execution::learned_path(model, model.demonstrated);
+  execution::prepare_progress_model(l.states, l.paths[0].size());
+  return l;
 }
 
 double percentile(std::vector<double> v, double q) {
@@ -59,7 +49,8 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  const auto path = learned_path();
+  execution::LearnedPath l = learned();
+  const auto& path = l.paths;
   const std::size_t n = path[0].size();
   // The tools along the path at 1 kHz (20 cycles a point), as in a trial done as demonstrated.
   std::vector<std::array<Eigen::Vector3d, 2>> tools;
@@ -76,7 +67,7 @@ int main(int argc, char** argv) {
       tools.push_back(t);
       jaws.push_back(g);
     }
-  std::vector<double> ours, paper;
+  std::vector<double> ours, forward, paper;
   std::size_t sink = 0;
   for (int r = 0; r < rounds; ++r) {
     // Task progress, both arms.
@@ -86,6 +77,15 @@ int main(int argc, char** argv) {
     auto t1 = Clock::now();
     ours.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / static_cast<double>(tools.size()));
     sink += progress.task();
+    // The forward algorithm, both arms (a new copy of the states each round).
+    execution::ProgressModel states = l.states;
+    execution::ForwardProgress inference;
+    inference.adopt(states);
+    t0 = Clock::now();
+    for (std::size_t c = 0; c < tools.size(); ++c) inference.update(path, tools[c], jaws[c], 0.001 * static_cast<double>(c));
+    t1 = Clock::now();
+    forward.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / static_cast<double>(tools.size()));
+    sink += inference.task();
     // The paper's search: 30 points ahead, per arm.
     std::array<std::size_t, 2> at{0, 0};
     t0 = Clock::now();
@@ -96,10 +96,14 @@ int main(int argc, char** argv) {
     paper.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / static_cast<double>(tools.size()));
     sink += at[0] + at[1];
   }
-  std::printf("progress per 1 kHz cycle, both arms, %zu-point path, %zu cycles x %d rounds\n", n, tools.size(), rounds);
+  std::printf("progress per 1 kHz cycle, both arms, %zu-point path, %zu CHMM states, %zu cycles x %d rounds\n", n,
+              l.states.arms[0].size(), tools.size(), rounds);
   std::printf("  TaskProgress::update        median %7.0f ns   max of rounds %7.0f ns\n", percentile(ours, 0.5), percentile(ours, 1.0));
+  std::printf("  ForwardProgress::update     median %7.0f ns   max of rounds %7.0f ns\n", percentile(forward, 0.5),
+              percentile(forward, 1.0));
   std::printf("  paper's search (30 points)  median %7.0f ns   max of rounds %7.0f ns\n", percentile(paper, 0.5), percentile(paper, 1.0));
-  std::printf("  ratio (median)              %.2f\n", percentile(ours, 0.5) / percentile(paper, 0.5));
+  std::printf("  ratio to the paper's (median): windowed %.2f, forward %.2f\n", percentile(ours, 0.5) / percentile(paper, 0.5),
+              percentile(forward, 0.5) / percentile(paper, 0.5));
   std::printf("(ended at %zu)\n", sink % 7);
   return 0;
 }

@@ -209,6 +209,7 @@ struct StudyOptions {
   int jobs = 0;  ///< 0: one per core
   std::string design = "within";
   double automated_speed = 1.0;  ///< the arbiter's automated_speed in every Hubot trial (1: the paper's)
+  std::string progress = "forward";  ///< the arbiter's estimator of task progress in every Hubot trial
   std::string graph;  ///< the trial graph (default: the source tree's launch_configs/sim_study.yaml)
   std::string out;
   bool overwrite = false;

@@ -414,6 +414,9 @@ int main(int argc, char** argv) {
   study_run_cmd->add_option("--automated-speed", study_o.automated_speed,
                             "automated surgemes this many times faster than demonstrated (1: the paper's; the envelope caps it)")
       ->check(CLI::Range(1.0, 10.0));
+  study_run_cmd->add_option("--progress", study_o.progress,
+                            "where the task is: windowed (the paper's search per arm) or forward (the forward algorithm over the CHMM states)")
+      ->check(CLI::IsMember({"windowed", "forward"}));
   study_run_cmd->add_option("--graph", study_o.graph, "the trial graph (default: launch_configs/sim_study.yaml)");
   study_run_cmd->add_flag("--overwrite", study_o.overwrite, "replace an existing study folder");
   study_run_cmd->add_flag("!--no-figures", study_o.figures, "do not draw the figures");

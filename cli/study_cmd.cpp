@@ -350,6 +350,7 @@ int study_run(const StudyOptions& o) {
     }
     arg("hubot", r.trial.hubot ? "true" : "false");
     arg("automated_speed", fmt::format("{}", o.automated_speed));
+    arg("progress", o.progress);
     arg("subject", std::to_string(r.trial.subject));
     arg("subjects", std::to_string(o.subjects));
     arg("population_seed", std::to_string(o.seed));
@@ -417,6 +418,7 @@ int study_run(const StudyOptions& o) {
   j["seed"] = o.seed;
   j["design"] = o.design;
   j["automated_speed"] = o.automated_speed;
+  j["progress"] = o.progress;
   j["subjects"] = nlohmann::json::array();
   for (const auto& s : subjects)
     j["subjects"].push_back({{"id", s.id},
@@ -556,8 +558,10 @@ int study_run(const StudyOptions& o) {
     files::AtomicFile f((out / "report.md").string());
     auto& r = f.stream();
     r << "# The simulated user study\n\n";
-    r << fmt::format("Seed {}, {} subjects ({} experienced), design {}, {} trials of which {} failed; wall time {:.0f} s.{}\n\n",
+    r << fmt::format("Seed {}, {} subjects ({} experienced), design {}, {} trials of which {} failed; wall time {:.0f} s; task "
+                     "progress by the {} estimator.{}\n\n",
                      o.seed, subjects.size(), experienced, o.design, results.size(), failed, j["wall_time_s"].get<double>(),
+                     o.progress == "forward" ? "forward (CHMM)" : "windowed",
                      o.automated_speed == 1.0 ? std::string()
                                               : fmt::format(" Automated surgemes at {}× the demonstrations' speed.", o.automated_speed));
     r << "The population was fitted to the paper's first manual peg transfer only (time and master distances); every "

@@ -27,7 +27,7 @@ args:
   site2: {default: "[0.05, 0.06, -0.12]", description: "site landmark 2 (the peg; the myomectomy's organ: [0.06, 0.05, -0.12])"}
   site3: {default: "[0.05, -0.04, -0.12]", description: "site landmark 3 (the peg; the myomectomy's uterus: [0.05, -0.03, -0.12])"}
   automated_speed: {default: 1, description: "automated surgemes this many times faster than demonstrated (1: the paper's)"}
-  progress: {default: windowed, description: "where the task is: windowed (the paper's search per arm) or forward (the forward algorithm over the CHMM states)"}
+  progress: {default: forward, description: "where the task is: forward (the forward algorithm over the CHMM states) or windowed (the paper's search per arm)"}
   scale: {default: 1.0, description: "the teleoperation scale of the study (robot motion per master motion)"}
 components:
   - include: sim_peg_transfer/console.yaml

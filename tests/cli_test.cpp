@@ -657,6 +657,41 @@ TEST(CliRig, ManualVersusHubotOnTheSimulatedRig) {
   const auto cmp = run("trial compare " + dir + "/manual.yaml " + dir + "/hubot.yaml");
   EXPECT_EQ(cmp.status, 0) << cmp.out;
   EXPECT_THAT(cmp.out, HasSubstr("mode timeline"));
+
+  // The second estimator of task progress, the forward algorithm over the CHMM states, on the
+  // same rig (seed 100): the task done, faster than manual, every automated surgeme run.
+  const auto forward = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg model=" + dir +
+                           "/task.yaml --arg hubot=true --arg progress=forward --arg seed=100 --arg report=" + dir +
+                           "/forward.yaml --arg record=" + dir + "/forward.mcap --arg overwrite=true");
+  ASSERT_EQ(forward.status, 0) << forward.out;
+  EXPECT_THAT(forward.out, HasSubstr("guiding paths taken 1, of them followed by the forward algorithm 1"));
+  const YAML::Node f = YAML::LoadFile(dir + "/forward.yaml");
+  EXPECT_TRUE(f["completed"].as<bool>());
+  EXPECT_LT(f["time_s"].as<double>(), trial[0]["time_s"].as<double>()) << "Hubot with the forward algorithm is faster too";
+  int automated = 0;
+  for (const auto& m : f["modes"]) automated += m["mode"].as<std::string>() == "AUTOMATED";
+  EXPECT_EQ(automated, automated_surgemes);
+  // Both estimators side by side on the recorded manual trial.
+  const auto progress = run("trial progress --model " + dir + "/task.yaml " + dir + "/manual.mcap");
+  EXPECT_EQ(progress.status, 0) << progress.out;
+  EXPECT_THAT(progress.out, HasSubstr("manual.mcap                windowed"));
+  EXPECT_THAT(progress.out, HasSubstr("manual.mcap                forward"));
+  EXPECT_THAT(progress.out, HasSubstr("median over 1 trials"));
+}
+
+TEST(Cli, TrialProgressNamesWhatItCannotRead) {
+  const std::string dir = temp_path("_progress");
+  std::filesystem::create_directories(dir);
+  const auto no_model = run("trial progress --model " + dir + "/none.yaml " + dir + "/none.mcap");
+  EXPECT_EQ(no_model.status, 2);
+  EXPECT_THAT(no_model.out, HasSubstr("none.yaml"));
+  ASSERT_EQ(run("demo generate --count 3 --seed 1 -o " + dir + "/demos").status, 0);
+  ASSERT_EQ(run("learn " + dir + "/demos/*.csv -o " + dir + "/task.yaml").status, 0);
+  { std::ofstream(dir + "/not.mcap") << "not a recording"; }
+  const auto bad = run("trial progress --model " + dir + "/task.yaml " + dir + "/not.mcap");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_THAT(bad.out, HasSubstr("not.mcap"));
+  std::filesystem::remove_all(dir);
 }
 
 TEST(CliRig, TheSurgeonTakesOverMidTrialAndStepsBack) {

@@ -69,8 +69,8 @@ class ArbiterComponent : public Component {
         .rate(topics::robot_servo_cp, [](const ParamMap&) { return PortRate{0, std::string(topics::robot_measured_cp.name), 0}; })
         .rate(topics::arbiter_state, [](const ParamMap&) { return PortRate{0, std::string(topics::robot_measured_cp.name), 0}; })
         .param_string("model", "", "task model file to anchor on the site landmarks (else the learner's path)")
-        .param_string("progress", "windowed",
-                      "where the task is: the paper's windowed search per arm, or the forward algorithm over the CHMM states",
+        .param_string("progress", "forward",
+                      "where the task is: the forward algorithm over the path's CHMM states (a path without them: windowed), or the paper's windowed search per arm",
                       {"windowed", "forward"})
         .param_int("window", 30, "", {1, 10000}, "points searched ahead on each arm's path (w; a pause of the path counts as one)")
         .changeable("window")
@@ -321,6 +321,7 @@ class ArbiterComponent : public Component {
       arbiter_.set_path_sites(u->sites);
       arbiter_.adopt_path(u->paths);  // u now holds the old path
       arbiter_.adopt_progress_model(u->states);  // and the old states
+      if (arbiter_.estimate() == ProgressEstimate::kForward) forward_paths_.add();
       paths_.retire(std::move(u));
       paths_taken_.add();
     }
@@ -405,6 +406,7 @@ class ArbiterComponent : public Component {
   execution::ArrivalCheck arrival_{ctx_.param<double>("landmark_lateness")};  // slow side
   Counter refused_targets_ = ctx_.counter("targets refused (outside the workspace)");
   Counter paths_taken_ = ctx_.counter("guiding paths taken");
+  Counter forward_paths_ = ctx_.counter("of them followed by the forward algorithm");
   Mode last_mode_ = Mode::kFullyManual;
   double last_cycle_s_ = -1;
   std::string last_reason_;

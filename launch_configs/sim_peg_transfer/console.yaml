@@ -13,7 +13,7 @@ args:
   takeover_at: {default: 0, description: "the surgeon takes over this many seconds into the trial (0: never), works manually 3 s, then collaborates again"}
   step_back_at: {default: 0, description: "the surgeon steps back to the previous phase this many seconds into the trial (0: never)"}
   automated_speed: {default: 1, description: "automated surgemes this many times faster than demonstrated (1: the paper's)"}
-  progress: {default: windowed, description: "where the task is: windowed (the paper's search per arm) or forward (the forward algorithm over the CHMM states)"}
+  progress: {default: forward, description: "where the task is: forward (the forward algorithm over the CHMM states) or windowed (the paper's search per arm)"}
   site_timeout: {default: 3, description: "a site the path is anchored on, not seen for this long [s]: fully manual"}
   camera: {default: true, description: "true: the learner anchors the path on the sites vision sees"}
   site2: {default: "[0.05, 0.06, -0.12]", description: "where the simulated surgeon finds site 2, robot frame [m]"}

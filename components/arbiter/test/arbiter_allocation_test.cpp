@@ -33,11 +33,12 @@ std::string model_file() {
   return path.string();
 }
 
-TEST(Arbiter, ItsCycleDoesNotAllocateWhileLandmarksReAnchorThePath) {
+/// The arbiter with `progress` (the estimator of task progress) on the model, re-anchored.
+void cycle_allocates_nothing(const std::string& progress) {
   const std::string model = model_file();
   // stale: 0.5 s: a stall of this loaded machine is no stale robot (a mode change, whose log allocates).
   auto h = hubot::testing::Harness::on_wall_clock(
-      "arbiter", "{model: '" + model + "', stale: 0.5, left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1]}",
+      "arbiter", "{model: '" + model + "', progress: " + progress + ", stale: 0.5, left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1]}",
       "arbiter");
   auto robot = h->publisher<msg::RobotState>("robot/measured_cp");
   auto masters = h->publisher<msg::MasterState>("masters/measured_cp");
@@ -115,6 +116,13 @@ TEST(Arbiter, ItsCycleDoesNotAllocateWhileLandmarksReAnchorThePath) {
   EXPECT_GE(paths_taken, 20u) << "landmarks re-anchored the path while counting\n" << summary;
   EXPECT_GT(anywhere, 0) << "counting works: the slow side's re-anchoring allocates";
   EXPECT_EQ(on_cycle, 0) << "operator new on the arbiter's thread during 1 s of cycles\n" << summary;
+}
+
+TEST(Arbiter, ItsCycleDoesNotAllocateWhileLandmarksReAnchorThePath) { cycle_allocates_nothing("windowed"); }
+
+TEST(Arbiter, ItsCycleDoesNotAllocateWithTheForwardAlgorithmEither) {
+  // The CHMM states come with each re-anchored path and are swapped in with it.
+  cycle_allocates_nothing("forward");
 }
 
 }  // namespace

@@ -106,6 +106,13 @@ TEST(LearnerComponent, LearnsFromInSituDemonstrationsAndPublishesThePath) {
   EXPECT_NEAR(sites[0].y(), 0.06, 0.01);
   EXPECT_NEAR(sites[1].y(), -0.04, 0.01);
   EXPECT_NEAR(sites[1].z(), -0.12, 0.01);
+  // And it carries the CHMM states on it, tiling it in order, for the arbiter's forward algorithm.
+  const auto& states = loaded.last().states();
+  ASSERT_FALSE(states.empty());
+  EXPECT_NEAR(loaded.last().state_step(), 0.04, 1e-9) << "every second sample of 50 Hz";
+  EXPECT_EQ(states.front().first(), 0u);
+  EXPECT_EQ(states.back().last() + 1, p.arms()[0].points().size());
+  for (std::size_t j = 1; j < states.size(); ++j) EXPECT_EQ(states[j].first(), states[j - 1].last() + 1);
   std::filesystem::remove(model);
 }
 

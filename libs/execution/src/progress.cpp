@@ -42,6 +42,18 @@ std::size_t windowed_nearest(const ArmPath& path, std::size_t from, std::size_t 
   return best;
 }
 
+std::size_t found_further(const ArmPath& p, std::size_t i, const Eigen::Vector3d& tool, double grasp, double lost_m,
+                          double grasp_weight) noexcept {
+  if (p.empty() || !tool.allFinite() || !std::isfinite(grasp)) return i;
+  i = std::min(i, p.size() - 1);
+  if (search_distance(p[i], tool, grasp, grasp_weight) <= lost_m) return i;
+  std::size_t end = i;
+  for (int boundaries = 0; end + 1 < p.size() && boundaries < 2; ++end)
+    if (p[end + 1].surgeme != p[end].surgeme) ++boundaries;
+  const std::size_t j = windowed_nearest(p, i, end, tool, grasp, grasp_weight);
+  return search_distance(p[j], tool, grasp, grasp_weight) <= lost_m ? j : i;
+}
+
 void TaskProgress::update(const std::array<ArmPath, 2>& paths, const std::array<Eigen::Vector3d, 2>& tools,
                           const std::array<double, 2>& grasps, double) noexcept {
   for (std::size_t a = 0; a < 2; ++a) {
@@ -55,14 +67,7 @@ void TaskProgress::update(const std::array<ArmPath, 2>& paths, const std::array<
     // A tool far from every point of its window (it went on where the window cannot see: after a
     // step back, past a stretch that goes away and comes back) is looked for further on, to the
     // end of the next surgeme, and taken where it is found (within lost_m).
-    if (tools[a].allFinite() && search_distance(p[i], tools[a], grasps[a], o_.grasp_weight) > o_.lost_m) {
-      std::size_t end = i;
-      for (int boundaries = 0; end + 1 < p.size() && boundaries < 2; ++end)
-        if (p[end + 1].surgeme != p[end].surgeme) ++boundaries;
-      const std::size_t j = windowed_nearest(p, i, end, tools[a], grasps[a], o_.grasp_weight);
-      if (search_distance(p[j], tools[a], grasps[a], o_.grasp_weight) <= o_.lost_m) i = j;
-    }
-    index_[a] = i;
+    index_[a] = found_further(p, i, tools[a], grasps[a], o_.lost_m, o_.grasp_weight);
   }
   carry_behind(paths, tools, grasps, index_, o_.carry_m, o_.grasp_weight);
 }

@@ -140,8 +140,18 @@ void ForwardProgress::update(const std::array<ArmPath, 2>& paths, const std::arr
     if (p.size() != states.back().last + 1 || !tools[a].allFinite() || !std::isfinite(grasps[a])) continue;
     if (step) forward(a, Eigen::Vector4d(tools[a].x(), tools[a].y(), tools[a].z(), grasps[a]));
     const ProgressState& s = states[map_[a]];
-    if (s.last < index_[a]) continue;  // the most likely state is behind: the arm stays
-    index_[a] = windowed_nearest(p, std::max(index_[a], s.first), s.last, tools[a], grasps[a], o_.grasp_weight);
+    if (s.last < index_[a]) continue;  // the most likely state is behind: the arm stays (cannot be: advance_arm)
+    // The index follows the belief only where the tool is: the nearest point from the index to
+    // the end of the most likely state, taken if the tool is within lost_m of it (in position:
+    // a jaw a few hundredths of a radian off weighs centimetres in the search distance). A belief that
+    // ran on where the tool is not (a step of the surgeon's the left-to-right chain cannot hold:
+    // a grasp missed and the jaw opened again, which only a state after the release explains)
+    // does not take the index with it.
+    const std::size_t i = windowed_nearest(p, index_[a], s.last, tools[a], grasps[a], o_.grasp_weight);
+    if ((p[i].position - tools[a]).norm() <= o_.lost_m) index_[a] = i;
+    // A tool the belief cannot follow (far from every point of its state) found further on.
+    const std::size_t found = found_further(p, index_[a], tools[a], grasps[a], o_.lost_m, o_.grasp_weight);
+    if (found != index_[a]) advance_arm(a, found);
   }
   // The arm behind carried through the points its tool is at; its belief goes with it.
   if (paths[0].size() != m_.arms[0].back().last + 1 || paths[1].size() != paths[0].size()) return;

@@ -11,7 +11,9 @@
 
 #include <gtest/gtest.h>
 
+#include "chmm_model.hpp"
 #include "hubot/execution/arbiter.hpp"
+#include "hubot/execution/learned_path.hpp"
 #include "peg_like_task.hpp"
 
 namespace {
@@ -19,6 +21,8 @@ namespace {
 using namespace hubot::execution;
 using hubot::execution::testing::peg_like_task;
 using hubot::execution::testing::task_site;
+using hubot::execution::testing::chmm_model;
+namespace learning = hubot::learning;
 
 /// Arc length along an arm's path at each point [m].
 std::vector<double> arc_length(const ArmPath& p) {
@@ -29,13 +33,16 @@ std::vector<double> arc_length(const ArmPath& p) {
 
 /// Where a tool is on the task as done: the point nearest to it (jaw weighted in), and among
 /// points as near within 0.5 mm, the one nearest `was` (a rest, or a place passed twice, is one
-/// place on the task; the tool is where it was on it).
+/// place on the task; the tool is where it was on it). Looked for within 4 s of the task of
+/// `was` (it is measured every 10 ms): the tools start where the task ends (home), and a tool
+/// still at home is at the start, however near the end's points are.
 std::size_t place_on(const ArmPath& p, const ArmPose& tool, std::size_t was) {
+  const std::size_t from = was > 200 ? was - 200 : 0, to = std::min(p.size(), was + 200);
   double best = 1e9;
-  for (const PathPoint& q : p) best = std::min(best, search_distance(q, tool.position, tool.grasp, 2.0));
+  for (std::size_t i = from; i < to; ++i) best = std::min(best, search_distance(p[i], tool.position, tool.grasp, 2.0));
   std::size_t at = was;
   bool found = false;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = from; i < to; ++i) {
     if (search_distance(p[i], tool.position, tool.grasp, 2.0) > best + 0.0005) continue;
     const auto gap = [&](std::size_t k) { return k > was ? k - was : was - k; };
     if (!found || gap(i) < gap(at)) at = i;
@@ -61,7 +68,9 @@ struct Result {
   std::string trace;                      ///< the mode changes
 };
 
-Result run(const Way& way, double limit = 90) {
+/// With `forward`, the arbiter finds where the task is by the forward algorithm over CHMMs
+/// fitted on the path as learned; else by the windowed search.
+Result run(const Way& way, bool forward, double limit = 90) {
   // The path as learned is 2 mm off the task as done (the wander of a learned rest is
   // progress_test's; here the measure of going back along the task must be exact).
   const auto done = peg_like_task(0.0);
@@ -72,7 +81,14 @@ Result run(const Way& way, double limit = 90) {
   o.scale = 1.0;  // the masters' reach holds the whole task without clutching
   Arbiter arbiter(o);
   arbiter.set_path(learned);
+  if (forward) {
+    static const learning::TaskModel model = chmm_model(learned);  // the same path every run
+    LearnedPath l = learned_path(model, learning::SiteLandmarks{});
+    arbiter.prepare_progress(l.states, learned[0].size());
+    arbiter.adopt_progress_model(l.states);
+  }
   arbiter.set_path_sites({task_site(2), task_site(3)});
+  EXPECT_EQ(arbiter.estimate(), forward ? ProgressEstimate::kForward : ProgressEstimate::kWindowed);
   const ArmFrames frames;  // the options' (ITP = robot)
   std::array<ArmPose, 2> robot;
   std::array<Stylus, 2> masters;
@@ -141,12 +157,15 @@ Result run(const Way& way, double limit = 90) {
   return r;
 }
 
+/// By both estimators of task progress.
 void expect_the_task_runs(const Way& way) {
-  const Result r = run(way);
-  SCOPED_TRACE(way.name + ": " + r.trace);
-  EXPECT_EQ(r.automated_surgemes, (std::set<unsigned>{0, 2, 4, 6})) << "every automated surgeme runs, the last one too";
-  EXPECT_LE(r.worst_backward_m, 0.001) << "no tool driven back along its path";
-  EXPECT_LT(r.time, 90.0) << "the task ends";
+  for (const bool forward : {false, true}) {
+    const Result r = run(way, forward);
+    SCOPED_TRACE(way.name + (forward ? " (forward)" : " (windowed)") + ": " + r.trace);
+    EXPECT_EQ(r.automated_surgemes, (std::set<unsigned>{0, 2, 4, 6})) << "every automated surgeme runs, the last one too";
+    EXPECT_LE(r.worst_backward_m, 0.001) << "no tool driven back along its path";
+    EXPECT_LT(r.time, 90.0) << "the task ends";
+  }
 }
 
 TEST(ArbiterOnATask, EveryAutomatedSurgemeRunsAndNoneDrivesAToolBack) {

@@ -26,7 +26,7 @@ enum class ProgressEstimate {
 };
 
 struct ArbiterOptions {
-  ProgressEstimate estimate = ProgressEstimate::kWindowed;
+  ProgressEstimate estimate = ProgressEstimate::kForward;  ///< with CHMM states; else windowed
   ProgressOptions progress;            ///< the per-arm windowed search (task progress)
   ForwardOptions forward;              ///< the forward algorithm's
   double scale = 0.3;                  ///< robot motion per master motion

@@ -49,6 +49,13 @@ std::size_t window_end(const ArmPath& path, std::size_t from, const ProgressOpti
 std::size_t windowed_nearest(const ArmPath& path, std::size_t from, std::size_t last, const Eigen::Vector3d& tool,
                              double grasp, double grasp_weight);
 
+/// A rule both estimators share: a tool farther than `lost_m` from point `i` of its path (it
+/// went on where the estimator cannot see: after a step back, past a stretch that goes away
+/// and comes back) is looked for on to the end of the next surgeme; the point it is found at
+/// within lost_m, else `i`.
+std::size_t found_further(const ArmPath& path, std::size_t i, const Eigen::Vector3d& tool, double grasp, double lost_m,
+                          double grasp_weight) noexcept;
+
 /// The rule both estimators share: the arm behind the other is carried on toward the other's
 /// index through the points of its own path its tool is within `carry_m` of (search distance):
 /// an arm at rest never holds the other back. Returns the arm behind.
@@ -140,6 +147,7 @@ struct ForwardOptions {
   double grasp_noise_rad = 0.1;
   double grasp_weight = 2.0;  ///< of the grasp in the search distance within a state
   double carry_m = 0.005;     ///< the arm behind is carried (carry_behind), as by the windowed search
+  double lost_m = 0.02;       ///< a tool this far from its point is looked for further on (found_further)
 };
 
 /// Throws std::invalid_argument naming the state if the model does not fit a path of
