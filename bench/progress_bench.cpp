@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "hubot/execution/learned_path.hpp"
+#include "hubot/arbiter/learned_path.hpp"
 #include "hubot/learning/generator.hpp"
 
 namespace {

@@ -10,7 +10,7 @@
 #include <filesystem>
 
 #include "commands.hpp"
-#include "hubot/execution/learned_path.hpp"
+#include "hubot/arbiter/learned_path.hpp"
 #include "hubot/learning/dtw.hpp"
 
 namespace hubot::cli {

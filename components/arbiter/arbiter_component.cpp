@@ -25,7 +25,7 @@
 
 #include "hubot/execution/arbiter.hpp"
 #include "hubot/execution/arrival.hpp"
-#include "hubot/execution/learned_path.hpp"
+#include "hubot/arbiter/learned_path.hpp"
 #include "hubot/learning/task_model.hpp"
 
 namespace hubot::components {

@@ -14,15 +14,3 @@ if(HUBOT_BUILD_TESTS)
   endforeach()
   hubot_test(haptic_guide_test LIBS hubot_execution GTest::gtest_main COUNTS_ALLOCATIONS LABELS unit)
 endif()
-
-# The learned model as the execution phase takes it (the one place learning's types become
-# execution's): for the arbiter component and the command line, not the 1 kHz library.
-add_library(hubot_execution_learned SHARED learned/src/learned_path.cpp)
-add_library(hubot::execution_learned ALIAS hubot_execution_learned)
-target_include_directories(hubot_execution_learned PUBLIC learned/include)
-target_link_libraries(hubot_execution_learned PUBLIC hubot_execution hubot_learning PRIVATE hubot_warnings)
-
-if(HUBOT_BUILD_TESTS)
-  hubot_test(progress_forward_test LIBS hubot_execution_learned GTest::gtest_main LABELS unit)
-  hubot_test(arbiter_progress_test LIBS hubot_execution_learned GTest::gtest_main GTest::gmock LABELS unit)
-endif()

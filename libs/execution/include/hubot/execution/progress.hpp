@@ -147,7 +147,9 @@ struct ForwardOptions {
   double grasp_noise_rad = 0.1;
   double grasp_weight = 2.0;  ///< of the grasp in the search distance within a state
   double carry_m = 0.005;     ///< the arm behind is carried (carry_behind), as by the windowed search
-  double lost_m = 0.02;       ///< a tool this far from its point is looked for further on (found_further)
+  /// The index moves only to a point within this of the tool [m, position]; a tool this far
+  /// from its point (jaw weighted in) is looked for further on (found_further).
+  double lost_m = 0.02;
 };
 
 /// Throws std::invalid_argument naming the state if the model does not fit a path of
@@ -157,9 +159,11 @@ void prepare_progress_model(ProgressModel& model, std::size_t points, const Forw
 
 /// Where each arm is by the forward algorithm over its chain of states: every model step the
 /// belief over the states moves on by their transitions and is weighed by how likely the tool
-/// and jaw are in each; the arm's index is then its tool's nearest point (by the search
-/// distance) among the points of its most likely state, from its index on. The chain is left
-/// to right: belief never flows back, and an index never moves back. An arm at rest where the
+/// and jaw are in each; the arm's index then moves to its tool's nearest point (by the search
+/// distance) from its index to the end of its most likely state, if the tool is within lost_m
+/// of that point: the index follows the belief only where the tool is (a missed grasp's jaw,
+/// open again, sends the belief past the release). The chain is left to right: belief never
+/// flows back, and an index never moves back. An arm at rest where the
 /// path rests moves through the rest's states at the pace they were demonstrated (all are
 /// equally likely, the transitions carry it on) and stops where the path leaves the rest.
 class ForwardProgress final : public ProgressEstimator {

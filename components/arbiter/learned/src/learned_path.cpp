@@ -1,4 +1,4 @@
-#include "hubot/execution/learned_path.hpp"
+#include "hubot/arbiter/learned_path.hpp"
 
 namespace hubot::execution {
 

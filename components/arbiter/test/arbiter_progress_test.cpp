@@ -13,7 +13,7 @@
 
 #include "chmm_model.hpp"
 #include "hubot/execution/arbiter.hpp"
-#include "hubot/execution/learned_path.hpp"
+#include "hubot/arbiter/learned_path.hpp"
 #include "peg_like_task.hpp"
 
 namespace {

@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "hubot/execution/learned_path.hpp"
+#include "hubot/arbiter/learned_path.hpp"
 #include "chmm_model.hpp"
 #include "progress_properties.hpp"
 
