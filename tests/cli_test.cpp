@@ -619,6 +619,12 @@ TEST(CliRig, ManualVersusHubotOnTheSimulatedRig) {
                          ".yaml --arg record=" + name + ".mcap --arg overwrite=true");
       ASSERT_EQ(r.status, 0) << r.out;
       EXPECT_THAT(r.out, HasSubstr("stopped by component 'surgeon': the simulated surgeon completed the task"));
+      // The default estimator of task progress: the forward algorithm over the CHMM states, on
+      // every path taken (the camera's sites re-anchor it).
+      std::smatch paths;
+      ASSERT_TRUE(std::regex_search(r.out, paths, std::regex("guiding paths taken ([0-9]+), of them followed by the forward algorithm ([0-9]+)")));
+      EXPECT_GE(std::stoi(paths[1]), 1);
+      EXPECT_EQ(paths[1], paths[2]);
       trial[on] = YAML::LoadFile(name + ".yaml");
       EXPECT_TRUE(trial[on]["completed"].as<bool>());
     }
@@ -658,18 +664,18 @@ TEST(CliRig, ManualVersusHubotOnTheSimulatedRig) {
   EXPECT_EQ(cmp.status, 0) << cmp.out;
   EXPECT_THAT(cmp.out, HasSubstr("mode timeline"));
 
-  // The second estimator of task progress, the forward algorithm over the CHMM states, on the
-  // same rig (seed 100): the task done, faster than manual, every automated surgeme run.
-  const auto forward = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg model=" + dir +
-                           "/task.yaml --arg hubot=true --arg progress=forward --arg seed=100 --arg report=" + dir +
-                           "/forward.yaml --arg record=" + dir + "/forward.mcap --arg overwrite=true");
-  ASSERT_EQ(forward.status, 0) << forward.out;
-  EXPECT_THAT(forward.out, HasSubstr("guiding paths taken 1, of them followed by the forward algorithm 1"));
-  const YAML::Node f = YAML::LoadFile(dir + "/forward.yaml");
-  EXPECT_TRUE(f["completed"].as<bool>());
-  EXPECT_LT(f["time_s"].as<double>(), trial[0]["time_s"].as<double>()) << "Hubot with the forward algorithm is faster too";
+  // The other estimator of task progress, the windowed search, on the same rig (seed 100): the
+  // task done, faster than manual, every automated surgeme run.
+  const auto windowed = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg model=" + dir +
+                            "/task.yaml --arg hubot=true --arg progress=windowed --arg seed=100 --arg report=" + dir +
+                            "/windowed.yaml --arg record=" + dir + "/windowed.mcap --arg overwrite=true");
+  ASSERT_EQ(windowed.status, 0) << windowed.out;
+  EXPECT_THAT(windowed.out, HasSubstr("of them followed by the forward algorithm 0"));
+  const YAML::Node w = YAML::LoadFile(dir + "/windowed.yaml");
+  EXPECT_TRUE(w["completed"].as<bool>());
+  EXPECT_LT(w["time_s"].as<double>(), trial[0]["time_s"].as<double>()) << "Hubot with the windowed search is faster too";
   int automated = 0;
-  for (const auto& m : f["modes"]) automated += m["mode"].as<std::string>() == "AUTOMATED";
+  for (const auto& m : w["modes"]) automated += m["mode"].as<std::string>() == "AUTOMATED";
   EXPECT_EQ(automated, automated_surgemes);
   // Both estimators side by side on the recorded manual trial.
   const auto progress = run("trial progress --model " + dir + "/task.yaml " + dir + "/manual.mcap");
