@@ -143,10 +143,11 @@ void ForwardProgress::update(const std::array<ArmPath, 2>& paths, const std::arr
     if (s.last < index_[a]) continue;  // the most likely state is behind: the arm stays (cannot be: advance_arm)
     // The index follows the belief only where the tool is: the nearest point from the index to
     // the end of the most likely state, taken if the tool is within lost_m of it (in position:
-    // a jaw a few hundredths of a radian off weighs centimetres in the search distance). A belief that
-    // ran on where the tool is not (a step of the surgeon's the left-to-right chain cannot hold:
-    // a grasp missed and the jaw opened again, which only a state after the release explains)
-    // does not take the index with it.
+    // a jaw a few hundredths of a radian off weighs centimetres in the search distance). A
+    // belief that ran on where the tool is not (a step of the surgeon's the left-to-right chain
+    // cannot hold: a grasp missed and the jaw opened again, which only a state after the
+    // release explains) does not take the index with it. The search is as long as the belief
+    // is ahead of the index: at most the path (a few µs), where a belief ran on.
     const std::size_t i = windowed_nearest(p, index_[a], s.last, tools[a], grasps[a], o_.grasp_weight);
     if ((p[i].position - tools[a]).norm() <= o_.lost_m) index_[a] = i;
     // A tool the belief cannot follow (far from every point of its state) found further on.
