@@ -23,6 +23,7 @@
 #include "commands.hpp"
 #include "progress.hpp"
 #include "hubot/files.hpp"
+#include "hubot/output_folder.hpp"
 #include "hubot/learning/generator.hpp"
 #include "hubot/study/population.hpp"
 #include "hubot/study/statistics.hpp"
@@ -278,7 +279,13 @@ int study_run(const StudyOptions& o) {
       std::cerr << "hubot study run: " << o.out << " exists and is not empty (--overwrite replaces it)\n";
       return 2;
     }
-    fs::remove_all(out, ec);
+    // Only a study folder this command made, and never /, a home folder, the source tree or a
+    // folder holding the trial graph.
+    if (const std::string why = files::replace_output_folder(o.out, "hubot study run", {graph}, {HUBOT_SOURCE_DIR});
+        !why.empty()) {
+      std::cerr << "hubot study run: " << why << "\n";
+      return 2;
+    }
   }
   for (const char* d : {"", "logs", "trials", "paths", "figures"}) {
     fs::create_directories(out / d, ec);
@@ -286,6 +293,10 @@ int study_run(const StudyOptions& o) {
       std::cerr << "hubot study run: cannot create " << (out / d).string() << ": " << ec.message() << "\n";
       return 2;
     }
+  }
+  if (const std::string why = files::mark_output_folder(o.out, "hubot study run"); !why.empty()) {
+    std::cerr << "hubot study run: " << why << "\n";
+    return 2;
   }
   const int jobs = o.jobs > 0 ? o.jobs : std::max(1, static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN)));
   const auto started = std::chrono::steady_clock::now();

@@ -7,4 +7,5 @@ target_link_libraries(hubot_core INTERFACE Eigen3::Eigen)
 
 if(HUBOT_BUILD_TESTS)
   hubot_test(mailbox_test LIBS hubot_core GTest::gtest_main Threads::Threads LABELS threads)
+  hubot_test(output_folder_test LIBS hubot_core GTest::gtest_main LABELS unit)
 endif()

@@ -1,9 +1,9 @@
 // The simulated user study through the hubot application: a small study, reproducible from its
 // seed, every trial in its tables, the figures drawn, and a failed trial counted, not dropped.
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
-#include <fstream>
 #include <sstream>
 
 #include <gmock/gmock.h>
@@ -125,6 +125,29 @@ TEST(CliStudy, BadArgumentsAreRefusedWithTheReason) {
   r = run("study run --graph /nonexistent.yaml -o " + dir);
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.out, HasSubstr("/nonexistent.yaml does not exist (--graph)"));
+}
+
+TEST(CliStudy, OverwriteReplacesOnlyAStudyFolderItMade) {
+  // --overwrite once removed whatever folder it was given (-o / took /etc). Now it replaces only
+  // a folder holding its own marker: a folder of someone else's files is left whole.
+  const std::string dir = temp_path("_study_theirs");
+  std::filesystem::create_directories(dir);
+  { std::ofstream(dir + "/thesis.tex") << "years of work"; }
+  const auto r = run("study run --subjects 1 --overwrite -o " + dir);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("was not made by hubot study run"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/thesis.tex"));
+  // Nor a folder holding the trial graph, even one it made.
+  const std::string mine = temp_path("_study_mine");
+  std::filesystem::create_directories(mine);
+  { std::ofstream(mine + "/.hubot-output") << "hubot study run\n"; }
+  std::filesystem::copy_file(std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_study.yaml", mine + "/graph.yaml");
+  const auto g = run("study run --subjects 1 --overwrite --graph " + mine + "/graph.yaml -o " + mine);
+  EXPECT_EQ(g.status, 2) << g.out;
+  EXPECT_THAT(g.out, HasSubstr("holds the input"));
+  EXPECT_TRUE(std::filesystem::exists(mine + "/graph.yaml"));
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(mine);
 }
 
 }  // namespace
