@@ -125,10 +125,6 @@ int calibrate_stereo_cmd(const std::string& board, double square_mm, const std::
     return 2;
   }
   o.square = square_mm * 1e-3;
-  if (const std::string why = files::refuse_output(out, {}, overwrite); !why.empty()) {
-    std::cerr << "hubot: " << why << "\n";
-    return 2;
-  }
   for (const auto& d : {left_dir, right_dir})
     if (!std::filesystem::is_directory(d)) {
       std::cerr << "hubot: " << d << ": not a folder of images\n";
@@ -140,6 +136,14 @@ int calibrate_stereo_cmd(const std::string& board, double square_mm, const std::
     if (is_image_file(e.path().string())) left.insert(e.path().filename().string());
   for (const auto& e : std::filesystem::directory_iterator(right_dir))
     if (is_image_file(e.path().string())) right.insert(e.path().filename().string());
+  // The output is none of the images, --overwrite or not.
+  std::vector<std::string> inputs;
+  for (const auto& name : left) inputs.push_back((std::filesystem::path(left_dir) / name).string());
+  for (const auto& name : right) inputs.push_back((std::filesystem::path(right_dir) / name).string());
+  if (const std::string why = files::refuse_output(out, inputs, overwrite); !why.empty()) {
+    std::cerr << "hubot: " << why << "\n";
+    return 2;
+  }
   std::vector<StereoView> views;
   for (const auto& name : left) {
     if (!right.count(name)) {

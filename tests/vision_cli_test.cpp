@@ -65,6 +65,13 @@ TEST(CliCalibrate, StereoRecoversTheSimulatedEndoscopeFromItsChessboardViews) {
   const Result again = run("calibrate stereo --board 9x6 --square-mm 5 " + dir + "/left " + dir + "/right -o " + out);
   EXPECT_EQ(again.status, 2);
   EXPECT_THAT(again.out, HasSubstr("exists; give --overwrite"));
+  // Never one of its own input images, --overwrite or not (it once replaced L/001.png).
+  const auto before = std::filesystem::file_size(dir + "/left/001.png");
+  const Result input = run("calibrate stereo --board 9x6 --square-mm 5 " + dir + "/left " + dir + "/right -o " + dir +
+                           "/left/001.png --overwrite");
+  EXPECT_EQ(input.status, 2) << input.out;
+  EXPECT_THAT(input.out, HasSubstr("is also an input"));
+  EXPECT_EQ(std::filesystem::file_size(dir + "/left/001.png"), before);
 }
 
 TEST(CliVision, DetectPrintsEachLandmarkAndJson) {
