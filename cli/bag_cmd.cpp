@@ -13,6 +13,7 @@
 #include "commands.hpp"
 #include "progress.hpp"
 #include "hubot/files.hpp"
+#include "hubot/output_folder.hpp"
 #include "hubot/bag/mcap.hpp"
 #include "hubot/cdr.hpp"
 #include "hubot/idl.hpp"
@@ -391,12 +392,18 @@ std::string csv_field(const std::string& s) {
 }  // namespace
 
 int bag_export_csv(const std::string& file, const std::string& dir, bool overwrite) {
+  if (const std::string why = files::refuse_overwrite_in(dir, "hubot bag export", overwrite); !why.empty()) {
+    std::cerr << "hubot bag export: " << why << "\n";
+    return 2;
+  }
+  const bool ours = files::new_or_empty(dir);
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) {
     std::cerr << "hubot bag export: cannot create " << dir << ": " << ec.message() << "\n";
     return 1;
   }
+  if (ours) files::mark_output_folder(dir, "hubot bag export");
   struct Table {
     std::string topic, type;
     std::uint16_t schema_id = 0;

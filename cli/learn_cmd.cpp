@@ -11,6 +11,7 @@
 #include "commands.hpp"
 #include "progress.hpp"
 #include "hubot/files.hpp"
+#include "hubot/output_folder.hpp"
 #include "hubot/yaml_check.hpp"
 #include "hubot/learning/generator.hpp"
 #include "hubot/learning/task_model.hpp"
@@ -181,8 +182,14 @@ int demo_generate(int count, std::uint64_t seed, const std::string& dir, bool ov
     std::cerr << "hubot demo generate: --task: peg_transfer or myomectomy, not '" << task << "'\n";
     return 2;
   }
+  if (const std::string why = files::refuse_overwrite_in(dir, "hubot demo generate", overwrite); !why.empty()) {
+    std::cerr << "hubot demo generate: " << why << "\n";
+    return 2;
+  }
+  const bool ours = files::new_or_empty(dir);
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
+  if (ours) files::mark_output_folder(dir, "hubot demo generate");
   auto file_of = [&](int i) { return dir + "/" + task + "_" + std::to_string(seed + static_cast<std::uint64_t>(i)) + ".csv"; };
   for (int i = 0; i < count; ++i)
     if (const std::string why = files::refuse_output(file_of(i), {}, overwrite); !why.empty()) {

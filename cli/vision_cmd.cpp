@@ -17,6 +17,7 @@
 #include "hubot/bag/mcap.hpp"
 #include "hubot/cdr.hpp"
 #include "hubot/files.hpp"
+#include "hubot/output_folder.hpp"
 #include "hubot/recorded_types.hpp"
 #include "hubot/types.hpp"
 #include "hubot/vision/hand_eye_fit.hpp"
@@ -91,6 +92,11 @@ int vision_detect(const std::string& stereo, const std::string& left, const std:
 int vision_simulated_endoscope(const std::string& dir, bool overwrite) {
   const std::string stereo = (std::filesystem::path(dir) / "stereo.yaml").string();
   const std::string hand_eye = (std::filesystem::path(dir) / "hand_eye.yaml").string();
+  if (const std::string why = files::refuse_overwrite_in(dir, "hubot vision simulated-endoscope", overwrite); !why.empty()) {
+    std::cerr << "hubot: " << why << "\n";
+    return 2;
+  }
+  const bool ours = files::new_or_empty(dir);
   for (const auto& out : {stereo, hand_eye})
     if (const std::string why = files::refuse_output(out, {}, overwrite); !why.empty()) {
       std::cerr << "hubot: " << why << "\n";
@@ -98,6 +104,7 @@ int vision_simulated_endoscope(const std::string& dir, bool overwrite) {
     }
   try {
     std::filesystem::create_directories(dir);
+    if (ours) files::mark_output_folder(dir, "hubot vision simulated-endoscope");
     save_stereo_calibration(simulated_stereo_calibration(), stereo);
     save_hand_eye(simulated_hand_eye(), hand_eye);
   } catch (const std::exception& e) {

@@ -819,6 +819,47 @@ std::string file_text(const std::string& path) {
   return s.str();
 }
 
+TEST(CliFiles, OverwriteReplacesFilesOnlyInAFolderTheCommandMade) {
+  // A command that names the files it writes into a folder (demo generate, bag export --csv,
+  // vision simulated-endoscope) replaces them with --overwrite only in a folder it made itself:
+  // in another folder a file of the same name is someone else's.
+  const std::string dir = temp_path("_folders");
+  const std::string theirs = dir + "/theirs";
+  std::filesystem::create_directories(theirs);
+  for (const char* name : {"peg_transfer_1.csv", "stereo.yaml", "robot.measured_cp.csv"})
+    std::ofstream(theirs + "/" + name) << "someone else's";
+  // demo generate: refused in theirs, replaces in its own.
+  auto r = run("demo generate --count 1 --seed 1 --overwrite -o " + theirs);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("was not made by hubot demo generate"));
+  EXPECT_EQ(file_text(theirs + "/peg_transfer_1.csv"), "someone else's");
+  ASSERT_EQ(run("demo generate --count 1 --seed 1 -o " + dir + "/demos").status, 0);
+  EXPECT_EQ(run("demo generate --count 1 --seed 1 --overwrite -o " + dir + "/demos").status, 0) << "its own folder";
+  // vision simulated-endoscope: the same.
+  r = run("vision simulated-endoscope --overwrite -o " + theirs);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_EQ(file_text(theirs + "/stereo.yaml"), "someone else's");
+  ASSERT_EQ(run("vision simulated-endoscope -o " + dir + "/truth").status, 0);
+  EXPECT_EQ(run("vision simulated-endoscope --overwrite -o " + dir + "/truth").status, 0);
+  // bag export --csv: the same, on a recording of one second of the rig.
+  ASSERT_EQ(run("learn " + dir + "/demos/peg_transfer_1.csv -o " + dir + "/task.yaml").status, 0);
+  const std::string bag = dir + "/rig.mcap";
+  run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg model=" + dir + "/task.yaml --arg record=" + bag +
+      " --arg camera=false --arg scene=false --duration 1");  // cut at 1 s: "did not complete", and recorded
+  ASSERT_TRUE(std::filesystem::exists(bag));
+  r = run("bag export " + bag + " --csv " + theirs + " --overwrite");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("was not made by hubot bag export"));
+  EXPECT_EQ(file_text(theirs + "/robot.measured_cp.csv"), "someone else's");
+  ASSERT_EQ(run("bag export " + bag + " --csv " + dir + "/csv").status, 0);
+  EXPECT_EQ(run("bag export " + bag + " --csv " + dir + "/csv --overwrite").status, 0);
+  // Without --overwrite, new files go into any folder; existing ones are refused one by one.
+  r = run("bag export " + bag + " --csv " + theirs);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("robot.measured_cp.csv: exists"));
+  std::filesystem::remove_all(dir);
+}
+
 TEST(CliFiles, NoCommandDestroysAFile) {
   // Once: `learn demo1.csv -o demo1.csv` replaced the demonstration with the model, `path export
   // t.yaml -o t.yaml` replaced the model, `bag record -a -o existing.mcap` replaced a recording

@@ -76,6 +76,27 @@ inline std::string refuse_folder_replacement(const std::string& folder, const st
   return {};
 }
 
+/// For a command that writes files of its own naming into `folder`: why it may not (empty if it
+/// may). With `overwrite`, it replaces files only in a folder it made itself (holding its own
+/// marker), or an empty or new one; without, each existing file is refused on its own
+/// (refuse_output), and new files may go into any folder.
+inline std::string refuse_overwrite_in(const std::string& folder, const std::string& command, bool overwrite) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!overwrite || !fs::exists(folder, ec) || fs::is_empty(folder, ec)) return {};
+  std::ifstream marker(fs::path(folder) / kOutputMarker);
+  std::string made_by;
+  if (marker && std::getline(marker, made_by) && made_by == command) return {};
+  return folder + ": was not made by " + command + " (no " + kOutputMarker + " of its own in it); --overwrite " +
+         "replaces files only in a folder it made (without it, new files go into any folder)";
+}
+
+/// Whether `folder` is new or empty: a folder a command may mark as its own once it has made it.
+inline bool new_or_empty(const std::string& folder) {
+  std::error_code ec;
+  return !std::filesystem::exists(folder, ec) || std::filesystem::is_empty(folder, ec);
+}
+
 /// Leaves the marker of `command` in `folder` (which exists); empty, or why it could not.
 inline std::string mark_output_folder(const std::string& folder, const std::string& command) {
   std::ofstream out(std::filesystem::path(folder) / kOutputMarker);
