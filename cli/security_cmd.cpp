@@ -2,10 +2,13 @@
 // from the graph (each process may publish what its components write and subscribe to what
 // they read, nothing else), and the checks a launch makes before any participant exists.
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <map>
 
 #include "commands.hpp"
+#include "hubot/files.hpp"
+#include "hubot/output_folder.hpp"
 #include "hubot/runtime/catalog.hpp"
 #include "hubot/runtime/process.hpp"
 #include "hubot/security/keystore.hpp"
@@ -121,8 +124,19 @@ int security_init(const std::string& file, const GraphArgs& args, const std::str
   security::InitOptions o;
   o.ca = ca;
   o.days = days;
+  // Keys are written only into a new or empty folder, one this command made, or a keystore that
+  // is there already (its ca.cert.pem: one made before folders were marked): never into a folder
+  // of someone else's files, where an existing governance or permissions file would be replaced.
+  if (const std::string why = files::refuse_overwrite_in(keys, "hubot security init", true);
+      !why.empty() && !files::regular_file((std::filesystem::path(keys) / "ca.cert.pem").string())) {
+    std::cerr << "hubot: security init: " << keys << ": is not a keystore (no ca.cert.pem) and was not made by hubot "
+              << "security init; give a new or empty folder\n";
+    return 2;
+  }
   try {
     const auto r = security::init(keys, plan, o);
+    if (const std::string why = files::mark_output_folder(keys, "hubot security init"); !why.empty())
+      std::cerr << "hubot: security init: " << why << "\n";
     std::cout << keys << ": " << r.created.size() << " files created, " << r.updated.size() << " updated, "
               << r.kept.size() << " unchanged\n";
     for (const auto& f : r.created) std::cout << "  created " << f << "\n";

@@ -315,4 +315,26 @@ TEST(SecurityCli, InitFromTheGraphIsIdempotentAndCheckNamesWhatNoLongerMatches) 
   EXPECT_THAT(r.out, HasSubstr("no such folder"));
 }
 
+TEST(SecurityCli, InitWritesKeysOnlyIntoANewFolderItsOwnOrAKeystore) {
+  // Into a folder of someone else's files it writes nothing (a governance.xml there would have
+  // been replaced); its own keystore it updates.
+  const std::string theirs = temp_path("_not_keys");
+  std::filesystem::create_directories(theirs);
+  { std::ofstream(theirs + "/governance.xml") << "someone else's"; }
+  const std::string graph = kPegTransfer + " --arg CLOCK=wall";
+  Result r = run("security init " + graph + " -o " + theirs);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("is not a keystore"));
+  EXPECT_FALSE(std::filesystem::exists(theirs + "/ca.key.pem"));
+  const std::string keys = temp_path("_own_keys");
+  ASSERT_EQ(run("security init " + graph + " -o " + keys).status, 0);
+  EXPECT_TRUE(std::filesystem::exists(keys + "/.hubot-output"));
+  EXPECT_EQ(run("security init " + graph + " -o " + keys).status, 0) << "its own keystore, again";
+  // A keystore made before folders were marked (its ca.cert.pem there) is still one.
+  std::filesystem::remove(keys + "/.hubot-output");
+  EXPECT_EQ(run("security init " + graph + " -o " + keys).status, 0);
+  std::filesystem::remove_all(theirs);
+  std::filesystem::remove_all(keys);
+}
+
 }  // namespace
