@@ -44,8 +44,15 @@ client.on("serverInfo", (info) => {
   client.getParameters([], "all");
 });
 client.on("status", (s) => out.statuses.push(s.message));
-client.on("parameterValues", (p) => { out.parameters = p.parameters; });
-client.on("time", ({ timestamp }) => { out.times++; out.last_time = timestamp; });
+// Once COUNT messages are in, the document waits for what the server says it sends besides
+// (its time, its parameters): a burst of messages may come before the first of them.
+let counted = false;
+const has = (capability) => out.server && (out.server.capabilities || []).includes(capability);
+const finishWhenComplete = () => {
+  if (counted && (out.times > 0 || !has("time")) && (out.parameters !== null || !has("parameters"))) finish(0);
+};
+client.on("parameterValues", (p) => { out.parameters = p.parameters; finishWhenComplete(); });
+client.on("time", ({ timestamp }) => { out.times++; out.last_time = timestamp; finishWhenComplete(); });
 client.on("advertise", (channels) => {
   for (const c of channels) {
     out.channels.push({ topic: c.topic, encoding: c.encoding, schemaName: c.schemaName, schemaEncoding: c.schemaEncoding });
@@ -77,6 +84,9 @@ client.on("message", ({ subscriptionId, timestamp, data }) => {
   out.decoded[r.topic] = (out.decoded[r.topic] || 0) + 1;
   if (all || (count > 0 && out.messages.length >= count)) return;
   out.messages.push({ receive_time: timestamp, value });
-  if (count > 0 && out.messages.length >= count) finish(0);
+  if (count > 0 && out.messages.length >= count) {
+    counted = true;
+    finishWhenComplete();
+  }
 });
 client.on("error", (e) => { out.statuses.push(String(e && e.message ? e.message : e)); finish(1); });
