@@ -6,6 +6,7 @@
 
 #include "hubot/msgs.hpp"
 #include "hubot/testing/harness.hpp"
+#include "hubot/testing/wall_clock.hpp"
 
 using namespace hubot;
 using namespace std::chrono_literals;
@@ -54,8 +55,27 @@ struct Bench {
     return states.last().mode() == msg::MODE_HAPTIC_GUIDANCE;
   }
   /// Three surgemes along x, a point per half millimetre, 20 ms apart; the middle one automated.
-  void send_path() {
+  /// With `with_states`, one CHMM state per surgeme; `gap` leaves point 50 out of them.
+  void send_path(bool with_states = false, bool gap = false) {
     msg::GuidingPath g;
+    if (with_states) {
+      g.state_step(0.04);
+      const unsigned spans[3][2] = {{0, 49}, {gap ? 51u : 50u, 149}, {150, 199}};
+      for (const auto& span : spans) {
+        msg::ProgressState q;
+        q.first(span[0]);
+        q.last(span[1]);
+        q.stay(0.9);
+        for (std::size_t a = 0; a < 2; ++a) {
+          q.arms()[a].mean()[0] = 0.0005 * (span[0] + span[1]) / 2.0;
+          q.arms()[a].mean()[1] = a == 0 ? 0.0 : 0.05;
+          q.arms()[a].mean()[2] = -0.1;
+          q.arms()[a].mean()[3] = 0.3;
+          for (int d = 0; d < 4; ++d) q.arms()[a].covariance()[static_cast<std::size_t>(5 * d)] = 1e-4;
+        }
+        g.states().push_back(q);
+      }
+    }
     for (std::size_t a = 0; a < 2; ++a)
       for (int i = 0; i < 200; ++i) {
         msg::PathPoint p;
@@ -128,6 +148,29 @@ TEST(ArbiterComponent, CollaborationFollowsTheLabelsAndTakeoverIsImmediate) {
 
 // `hubot param set arbiter window`: the search reaches as far as the new window from the
 // next cycle on; a window outside its range, or the graph's teleoperation geometry, is refused.
+TEST(ArbiterComponent, ThePathsChmmStatesAreFollowedAndStatesThatDoNotFitAreRefusedAlone) {
+  Bench b;
+  const auto forward = [&] { return hubot::testing::counter_value(b.h.process(), "of them followed by the forward algorithm"); };
+  b.send_path(true);
+  for (int k = 0; k < 3; ++k) b.tick();  // the slow side takes it, the next cycle swaps it in
+  EXPECT_EQ(hubot::testing::counter_value(b.h.process(), "guiding paths taken"), 1u);
+  EXPECT_EQ(forward(), 1u) << "the default: the forward algorithm over the path's states";
+  // States with a gap (point 50 in none): the path is taken, its states refused, the windowed
+  // search follows it.
+  b.send_path(true, true);
+  for (int k = 0; k < 3; ++k) b.tick();
+  EXPECT_EQ(hubot::testing::counter_value(b.h.process(), "guiding paths taken"), 2u);
+  EXPECT_EQ(forward(), 1u);
+  for (auto& arm : b.r.arms()) arm.tip().position().x(0.01);  // at point 20
+  for (int k = 0; k < 5; ++k) b.tick();
+  EXPECT_EQ(b.states.last().arms()[0].path_index(), 20u) << "followed all the same";
+  // A path without states: the windowed search too.
+  b.send_path();
+  for (int k = 0; k < 3; ++k) b.tick();
+  EXPECT_EQ(hubot::testing::counter_value(b.h.process(), "guiding paths taken"), 3u);
+  EXPECT_EQ(forward(), 1u);
+}
+
 TEST(ArbiterComponent, ItsSearchWindowChangesWhileRunning) {
   Bench b;
   ASSERT_TRUE(b.guided());
