@@ -18,23 +18,24 @@ bool ModeMachine::set(Mode m, std::string why) {
   return true;
 }
 
+bool ModeMachine::hold(Hold cause, std::string_view why) {
+  collaborating_ = false;
+  hold_ = cause;
+  const bool changed = mode_ != Mode::kFullyManual;
+  mode_ = Mode::kFullyManual;
+  if (reason_ != why) reason_.assign(why);
+  return changed;
+}
+
 bool ModeMachine::update(const ModeInputs& in) {
-  // Safety first: these win over everything, in this order, every cycle.
-  if (!in.robot_ok) {
-    collaborating_ = false;
-    return set(Mode::kFullyManual, "robot state stale, invalid or link lost: robot held");
-  }
-  if (!in.masters_ok) {
-    collaborating_ = false;
-    return set(Mode::kFullyManual, "master state stale or invalid: robot held");
-  }
-  if (!in.alarm.empty()) {
-    collaborating_ = false;
-    // Every cycle while it lasts: the reason is copied only when it changes (no allocation).
-    const bool changed = mode_ != Mode::kFullyManual;
-    mode_ = Mode::kFullyManual;
-    if (reason_ != in.alarm) reason_.assign(in.alarm);
-    return changed;
+  // Safety first: these win over everything, in this order, every cycle; the reason is the
+  // cause as it is now.
+  if (!in.robot_ok) return hold(Hold::kRobot, "robot state stale, invalid or link lost: robot held");
+  if (!in.masters_ok) return hold(Hold::kMasters, "master state stale or invalid: robot held");
+  if (!in.alarm.empty()) return hold(Hold::kAlarm, in.alarm);
+  if (hold_ != Hold::kNone) {  // what held it is over: it says so, and stays fully manual
+    hold_ = Hold::kNone;
+    if (mode_ == Mode::kFullyManual) reason_ = "what held the robot is over: fully manual until the collaborate pedal";
   }
   if (in.takeover) {
     collaborating_ = false;

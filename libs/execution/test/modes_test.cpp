@@ -120,6 +120,34 @@ TEST(Modes, StaleOrInvalidInputGoesFullyManualAndSaysWhy) {
     }
 }
 
+TEST(Modes, TheReasonFollowsTheCauseAsItIsNow) {
+  // Once: the reason "second writer ..." stayed 41 s after that writer had gone, and a link lost
+  // meanwhile was never shown.
+  ModeMachine s = in_mode(Mode::kHapticGuidance);
+  ModeInputs in = ok();
+  in.alarm = "second writer of robot/servo_cp: 'intruder'";
+  EXPECT_TRUE(s.update(in));
+  EXPECT_EQ(s.reason(), "second writer of robot/servo_cp: 'intruder'");
+  in.alarm = {};
+  in.robot_ok = false;  // the writer gone, the link lost
+  EXPECT_FALSE(s.update(in));
+  EXPECT_NE(s.reason().find("link lost"), std::string::npos) << s.reason();
+  in.robot_ok = true;
+  in.alarm = "the pedals not heard for 0.5 s";
+  s.update(in);
+  EXPECT_EQ(s.reason(), "the pedals not heard for 0.5 s");
+  EXPECT_FALSE(s.update(ok()));
+  EXPECT_EQ(s.mode(), Mode::kFullyManual);
+  EXPECT_NE(s.reason().find("is over: fully manual until the collaborate pedal"), std::string::npos) << s.reason();
+  // The takeover pedal's reason is not a cause that goes by itself: it stays.
+  ModeMachine t = in_mode(Mode::kHapticGuidance);
+  ModeInputs take = ok();
+  take.takeover = true;
+  t.update(take);
+  t.update(ok());
+  EXPECT_EQ(t.reason(), "takeover pedal");
+}
+
 TEST(Modes, StaleInputWinsOverTheCollaboratePedal) {
   ModeMachine s;
   ModeInputs in = ok();

@@ -31,7 +31,9 @@ struct ModeInputs {
 class ModeMachine {
  public:
   Mode mode() const { return mode_; }
-  /// Why the mode last changed (published with the arbiter state).
+  /// Why it is in this mode (published with the arbiter state): why the mode last changed, or,
+  /// while a safety cause holds it fully manual, that cause as it is now (a link lost after a
+  /// second writer left says so), and once none holds it, that.
   const std::string& reason() const { return reason_; }
   bool collaborating() const { return collaborating_; }
   /// One cycle; true if the mode changed.
@@ -41,8 +43,14 @@ class ModeMachine {
 
  private:
   bool set(Mode m, std::string why);
+  /// What holds it fully manual, whatever else happens.
+  enum class Hold { kNone, kRobot, kMasters, kAlarm };
+  /// Fully manual for `cause`, saying `why` (copied only when it changes: no allocation while
+  /// it lasts); true if the mode changed.
+  bool hold(Hold cause, std::string_view why);
 
   Mode mode_ = Mode::kFullyManual;
+  Hold hold_ = Hold::kNone;
   std::string reason_ = "start: fully manual until the collaborate pedal";
   bool collaborating_ = false;
 };
