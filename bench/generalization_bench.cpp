@@ -56,12 +56,7 @@ int main(int argc, char** argv) {
     if (std::string(argv[i]) == "--demos") n_demos = std::atoi(argv[++i]);
     else if (std::string(argv[i]) == "--trials") trials = std::atoi(argv[++i]);
   }
-  std::vector<Demonstration> demos;
-  for (int i = 0; i < n_demos; ++i) {
-    PegTransferOptions o;
-    o.seed = 1 + static_cast<std::uint64_t>(i);
-    demos.push_back(generate_peg_transfer(o).measured);
-  }
+  const std::vector<Demonstration> demos = generate_peg_transfers(n_demos);
   const TaskModel model = learn(demos);
   std::mt19937 rng(2024);
   std::normal_distribution<double> g(0.0, 0.015);  // new landmarks: 1.5 cm spread per axis

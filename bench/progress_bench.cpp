@@ -20,13 +20,7 @@ using namespace hubot;
 using Clock = std::chrono::steady_clock;
 
 execution::LearnedPath learned() {
-  std::vector<learning::Demonstration> demos;
-  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
-    learning::PegTransferOptions o;
-    o.seed = seed;
-    demos.push_back(learning::generate_peg_transfer(o).measured);
-  }
-  const learning::TaskModel model = learning::learn(demos);
+  const learning::TaskModel model = learning::learn(learning::generate_peg_transfers(6));
   execution::LearnedPath l = execution::learned_path(model, model.demonstrated);
   execution::prepare_progress_model(l.states, l.paths[0].size());
   return l;

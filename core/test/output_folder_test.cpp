@@ -19,7 +19,11 @@ using namespace hubot::files;
 struct Scratch {
   fs::path dir = fs::temp_directory_path() / ("hubot_output_folder_" + std::to_string(::getpid()));
   Scratch() { fs::create_directories(dir); }
-  ~Scratch() { fs::remove_all(dir); }
+  ~Scratch() {  // this test's own folder only; a failure to remove it is a failure of the test
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+    EXPECT_FALSE(ec) << dir << ": " << ec.message();
+  }
 };
 
 void touch(const fs::path& p) { std::ofstream(p) << "x"; }

@@ -22,14 +22,8 @@ using namespace hubot;
 using namespace std::chrono_literals;
 
 std::string model_file() {
-  std::vector<learning::Demonstration> demos;
-  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
-    learning::PegTransferOptions o;
-    o.seed = seed;
-    demos.push_back(learning::generate_peg_transfer(o).measured);
-  }
   const auto path = std::filesystem::temp_directory_path() / ("hubot_arbiter_alloc_" + std::to_string(::getpid()) + ".yaml");
-  learning::save_task_model(learning::learn(demos), path.string());
+  learning::save_task_model(learning::learn(learning::generate_peg_transfers(4)), path.string());
   return path.string();
 }
 

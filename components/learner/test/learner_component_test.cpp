@@ -215,12 +215,7 @@ msg::Landmarks sites_at(const Eigen::Vector3d& s2, const Eigen::Vector3d& s3, fl
 }
 
 TEST(LearnerComponent, WithVisionThePathWaitsForTheSitesSeenWholeAndIsReAnchoredAtMostOnceASecond) {
-  std::vector<Demonstration> demos;
-  for (std::uint64_t seed : {1, 2, 3}) {
-    PegTransferOptions o;
-    o.seed = seed;
-    demos.push_back(generate_peg_transfer(o).measured);
-  }
+  const std::vector<Demonstration> demos = generate_peg_transfers(3);
   LearnOptions lo;
   lo.max_states = 4;
   const std::string model = (std::filesystem::temp_directory_path() / ("hubot_wait_model_" + std::to_string(getpid()) + ".yaml")).string();

@@ -165,6 +165,12 @@ GeneratedDemonstration generate(const PegTransferOptions& o, std::vector<double>
 
 GeneratedDemonstration generate_peg_transfer(const PegTransferOptions& o) { return generate(o, kDurations, "peg_transfer", task); }
 
+std::vector<Demonstration> generate_peg_transfers(int count, PegTransferOptions o) {
+  std::vector<Demonstration> out;
+  for (int i = 0; i < count; ++i, ++o.seed) out.push_back(generate_peg_transfer(o).measured);
+  return out;
+}
+
 MyomectomyPlaces myomectomy_places(const Eigen::Vector3d& s2, const Eigen::Vector3d& s3) {
   const Eigen::Vector3d up(0, 0, 0.03), touch(0, 0, 0.003), along(0.015, 0, 0), above(0, 0, 0.004);
   MyomectomyPlaces p;

@@ -161,12 +161,7 @@ TEST(Segmentation, AMarkerSeenWrongForAFrameCutsNoSurgeme) {
 }
 
 TEST(Segmentation, InconsistentDemonstrationIsNamed) {
-  std::vector<Demonstration> demos;
-  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-    PegTransferOptions o;
-    o.seed = seed;
-    demos.push_back(generate_peg_transfer(o).measured);
-  }
+  std::vector<Demonstration> demos = generate_peg_transfers(3);
   EXPECT_EQ(segment_all(demos, {}).size(), 3u);
   // The third stops before the place: it lacks the last surgemes.
   auto& d = demos[2];

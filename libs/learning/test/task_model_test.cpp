@@ -13,13 +13,9 @@ using namespace hubot::learning;
 namespace {
 
 std::vector<Demonstration> demos(int n, std::uint64_t first_seed = 1) {
-  std::vector<Demonstration> out;
-  for (int i = 0; i < n; ++i) {
-    PegTransferOptions o;
-    o.seed = first_seed + static_cast<std::uint64_t>(i);
-    out.push_back(generate_peg_transfer(o).measured);
-  }
-  return out;
+  PegTransferOptions o;
+  o.seed = first_seed;
+  return generate_peg_transfers(n, o);
 }
 
 /// Per arm: distance of each path point to the nearest point of the reference motion [m].

@@ -51,6 +51,10 @@ struct GeneratedDemonstration {
 /// One demonstration; different seeds give different speeds, paths and landmarks.
 GeneratedDemonstration generate_peg_transfer(const PegTransferOptions& options);
 
+/// The measured demonstrations of `count` generated peg transfers, seeds options.seed,
+/// options.seed + 1, … (the other options as given): a demonstrator's set to learn from.
+std::vector<Demonstration> generate_peg_transfers(int count, PegTransferOptions options = {});
+
 /// The noiseless motion for given site landmarks, at nominal speed and via points:
 /// the reference a learned path is compared against.
 Demonstration nominal_peg_transfer(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3,
