@@ -27,6 +27,8 @@ struct Scope {
 };
 
 constexpr std::size_t kMaxIncludeDepth = 16;
+/// The longest graph run, 31 years: well inside the nanosecond clock's 292.
+constexpr double kMaxDurationS = 1e9;
 
 class Loader {
  public:
@@ -67,6 +69,8 @@ class Loader {
     // Arguments: what the includer gave, then the command line, then this file's defaults.
     Vars vars = scope.args;
     for (const auto& [k, v] : cli_) vars.emplace(k, v);
+    file_ = file;
+    vars_ = &vars;
     if (const auto args = root["args"]) {
       if (!args.IsMap()) {
         problem(mark_of(args, file), "'args' is a map of argument names to default values");
@@ -75,7 +79,9 @@ class Loader {
           const auto name = kv.first.as<std::string>();
           declared_args_.insert(name);
           const YAML::Node def = kv.second.IsMap() ? kv.second["default"] : kv.second;
-          if (def && def.IsScalar()) vars.emplace(name, with_file_dir(def.Scalar(), file));
+          // A default is read as any value is (${NAME} of an argument before it or of the
+          // environment), only when no one gave the argument: one left unset is an error.
+          if (def && def.IsScalar() && !vars.count(name)) vars.emplace(name, subst_text(def.Scalar(), mark_of(def, file)));
           const bool listed = std::any_of(graph_.args.begin(), graph_.args.end(), [&](const GraphArg& a) { return a.name == name; });
           if (!scope.args.count(name) && !listed) {
             const YAML::Node about = kv.second.IsMap() ? kv.second["description"] : YAML::Node();
@@ -84,8 +90,6 @@ class Loader {
         }
       }
     }
-    file_ = file;
-    vars_ = &vars;
 
     if (top) {
       graph_.name = scalar(root["graph"], "");
@@ -111,8 +115,9 @@ class Loader {
       if (const auto d = root["duration"]) {
         const auto s = scalar(d, "");
         const auto v = to_number(s);
-        if (!v || !(*v > 0) || !std::isfinite(*v))
-          problem(mark_of(d, file), "duration must be a positive number of seconds, got '" + s + "'");
+        if (!v || !(*v > 0) || !(*v <= kMaxDurationS))
+          problem(mark_of(d, file), "duration must be a positive number of seconds, at most " +
+                                        std::to_string(static_cast<long long>(kMaxDurationS)) + " (the clock's range), got '" + s + "'");
         else
           graph_.duration = std::chrono::nanoseconds(static_cast<std::int64_t>(*v * 1e9));
       }

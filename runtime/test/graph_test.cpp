@@ -363,3 +363,38 @@ TEST(GraphHosts, ARecorderOnAnotherHostReadsWhatItsParametersChoose) {
   EXPECT_TRUE(crossings(g).empty()) << "excluded";
 }
 }  // namespace
+
+TEST(GraphCheck, ADurationBeyondTheClocksRangeIsRefused) {
+  // 1e308 s once became a run of 0 s that exited 0 (the nanosecond count overflowed).
+  for (const std::string d : {"1e308", "1e10", ".inf", "nan", "-1", "0"})
+    EXPECT_THAT(text_problems("graph: g\nclock: sim\nduration: " + d + "\ncomponents: []\n"),
+                ElementsAre(HasSubstr("g.yaml:3:11: duration must be a positive number of seconds, at most 1000000000")))
+        << d;
+  CheckedGraph g;
+  ASSERT_TRUE(text_problems("graph: g\nclock: sim\nduration: 1e9\ncomponents: []\n", &g).empty());
+  EXPECT_EQ(g.graph.duration, std::chrono::seconds(1000000000));
+}
+
+TEST(GraphCheck, AnArgumentsDefaultIsSubstitutedAndOneUnsetIsAnError) {
+  unsetenv("HUBOT_TEST_NOPE_UNSET");
+  // It stayed literal: a recording named rec_${HUBOT_TEST_NOPE_UNSET}.mcap.
+  const std::string text =
+      "graph: g\nargs:\n  out: {default: 'rec_${HUBOT_TEST_NOPE_UNSET}.mcap'}\n"
+      "components:\n  - {name: gen, type: motion_generator, params: {frame: '${out}'}}\n";
+  EXPECT_THAT(text_problems(text), ElementsAre(StartsWith("g.yaml:3:18: '${HUBOT_TEST_NOPE_UNSET}' is not set")));
+  setenv("HUBOT_TEST_NOPE_UNSET", "7", 1);
+  CheckedGraph g;
+  EXPECT_TRUE(text_problems(text, &g).empty());
+  unsetenv("HUBOT_TEST_NOPE_UNSET");
+  ASSERT_EQ(g.graph.components.size(), 1u);
+  EXPECT_EQ(g.graph.components[0].params.at(0).value.Scalar(), "rec_7.mcap");
+  // An argument before it, and a default of its own, resolve it; given on the command line, the
+  // default is not read at all.
+  EXPECT_TRUE(text_problems("graph: g\nargs:\n  n: 7\n  out: {default: 'rec_${n}_${m:-x}.mcap'}\n"
+                            "components:\n  - {name: gen, type: motion_generator, params: {frame: '${out}'}}\n", &g)
+                  .empty());
+  EXPECT_EQ(g.graph.components.at(0).params.at(0).value.Scalar(), "rec_7_x.mcap");
+  auto given = check_graph_text(text, "g.yaml", {{"out", "r.mcap"}}, catalog());
+  EXPECT_TRUE(given.problems.empty());
+  EXPECT_EQ(given.graph.components.at(0).params.at(0).value.Scalar(), "r.mcap");
+}
