@@ -1,5 +1,6 @@
 // A demonstration read back from a recording: the robot and landmark topics replayed in log
 // time and sampled at the demonstration rate by the learner's own rule (DemonstrationBuilder).
+#include <limits>
 #include <map>
 
 #include "commands.hpp"
@@ -21,7 +22,7 @@ Demonstration demonstration_from_recording(const std::string& file, const DemoTo
   bool have_robot = false, have_landmarks = false;
   const auto period = static_cast<std::uint64_t>(1e9 / rate);
   std::uint64_t t0 = 0, next_tick = 0;
-  bool started = false;
+  bool started = false, clock_ended = false;  // ended: no tick fits before the clock's end
   auto where = [&](const bag::Message& m) {
     return file + ": message at log time " + std::to_string(m.log_time) + " on '" + channels[m.channel_id].first + "'";
   };
@@ -40,9 +41,15 @@ Demonstration demonstration_from_recording(const std::string& file, const DemoTo
       started = true;
       t0 = next_tick = m.log_time;
     }
-    // The ticks due before this message see the state as it was.
-    for (; next_tick <= m.log_time; next_tick += period)
+    // The ticks due before this message see the state as it was (the scan refused jumps of
+    // log time beyond an hour; a tick never wraps past the clock's end).
+    for (; !clock_ended && next_tick <= m.log_time; next_tick += period) {
       if (manual) b.sample(static_cast<double>(next_tick - t0) * 1e-9);
+      if (b.full())
+        throw DataError(where(m) + ": the demonstration is longer than " + std::to_string(kMaxDemonstrationSamples) +
+                        " samples (two hours at 50 Hz); a demonstration is one task");
+      if (next_tick > std::numeric_limits<std::uint64_t>::max() - period) clock_ended = true;
+    }
     const std::string& type = types.name(schema);
     const idl::Library* lib = types.library(schema);
     if (!lib) throw DataError(where(m) + ": type '" + type + "': " + types.problem(schema));

@@ -1,5 +1,6 @@
 // The hubot command line, run as a user runs it: exit codes, messages, and real DDS
 // between separate processes (launch with two process groups, topic echo/pub/hz/list).
+#include <functional>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,6 +12,7 @@
 #include <map>
 #include <set>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -404,7 +406,10 @@ namespace {
 
 /// Writes a generated demonstration as the rig records it: robot/measured_cp and
 /// vision/landmarks at each sample time (log time = the sample's time).
-hubot::learning::Demonstration write_demo_recording(const std::string& path, std::uint64_t seed) {
+/// `retime` gives a message of sample i another log time.
+hubot::learning::Demonstration write_demo_recording(
+    const std::string& path, std::uint64_t seed,
+    const std::function<std::uint64_t(Eigen::Index, std::uint64_t)>& retime = nullptr) {
   using namespace hubot;
   learning::PegTransferOptions o;
   o.seed = seed;
@@ -440,7 +445,8 @@ hubot::learning::Demonstration write_demo_recording(const std::string& path, std
       item["confidence"] = 1.0;
       l["items"].push_back(item);
     }
-    const auto t = static_cast<std::uint64_t>(std::llround(d.t(i) * 1e9)) + 1'000'000'000u;
+    auto t = static_cast<std::uint64_t>(std::llround(d.t(i) * 1e9)) + 1'000'000'000u;
+    if (retime) t = retime(i, t);
     const auto rb = cdr::encode(type_library(), types[0], r), lb = cdr::encode(type_library(), types[1], l);
     w.write({robot, static_cast<std::uint32_t>(i + 1), t, t, rb});
     w.write({marks, static_cast<std::uint32_t>(i + 1), t, t, lb});
@@ -488,6 +494,29 @@ TEST(CliBag, ExportsTheDemonstrationOfARecordingAndLearnsFromRecordings) {
   const auto bad = run("bag export " + rec + " --demo " + temp_path(".csv") + " --robot-topic nope");
   EXPECT_EQ(bad.status, 2) << "bad input";
   EXPECT_THAT(bad.out, HasSubstr("no topic 'nope' in the recording (topics: robot/measured_cp, vision/landmarks)"));
+}
+
+TEST(CliBag, EveryReaderOfARecordingRefusesALogTimeThatJumpsAndNoneSpins) {
+  // One message at log time 0 among 2026's: learn and the demo export once sampled through 56
+  // years at 50 Hz, as bag play refused to.
+  const std::string rec = temp_path(".mcap");
+  write_demo_recording(rec, 3, [](Eigen::Index i, std::uint64_t t) { return i == 0 ? 0 : t + 1'798'000'000'000'000'000u; });
+  for (const std::string& command : {"bag export " + rec + " --demo " + temp_path(".csv"), "learn " + rec + " -o " + temp_path(".yaml")}) {
+    const auto r = run(command);
+    EXPECT_EQ(r.status, 2) << command << "\n" << r.out;
+    EXPECT_THAT(r.out, HasSubstr(rec + ": message 3 on 'robot/measured_cp': log time jumps forward from 0 to ")) << command;
+  }
+  // Log times that end at the clock's last nanosecond: the 50 Hz ticks once wrapped to 0 and
+  // went round again for ever. Now the demonstration ends there.
+  const std::string late = temp_path(".mcap"), csv = temp_path(".csv");
+  hubot::learning::PegTransferOptions o;
+  o.seed = 3;
+  const auto same = hubot::learning::generate_peg_transfer(o).measured;
+  const auto last = static_cast<std::uint64_t>(std::llround(same.t(same.size() - 1) * 1e9)) + 1'000'000'000u;
+  const auto d = write_demo_recording(late, 3, [&](Eigen::Index, std::uint64_t t) { return ~std::uint64_t{0} - (last - t); });
+  const auto r = run("bag export " + late + " --demo " + csv);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_GT(hubot::learning::read_csv(csv).size(), d.size() / 2);
 }
 
 }  // namespace

@@ -28,7 +28,7 @@ class Player : public Component {
         .param_strings("topics", {}, "replay only these topics (empty: all)")
         .param_strings("remap", {}, "publish a topic under another name: 'recorded:=new'")
         .param_double("tick", 0.001, "s", {1e-5, 1.0}, "how often due messages are published")
-        .param_double("max_gap", 3600.0, "s", {0.001, 1e7},
+        .param_double("max_gap", bag::kMaxLogTimeJumpS, "s", {0.001, 1e7},
                       "refuse a recording whose log time jumps (forward or back) by more than this between messages")
         .param_bool("stop_at_end", true, "end the launch when the replay is over")
         // For the permissions of a secured graph: the topics it publishes, when listed.
@@ -80,21 +80,9 @@ class Player : public Component {
   /// jump beyond `max_gap_s`: a replay must never wait for years).
   void check(double max_gap_s) {
     std::map<std::uint16_t, std::string> topics;
-    std::uint64_t previous = 0, index = 0;
-    const auto max_gap = static_cast<std::uint64_t>(max_gap_s * 1e9);
     bag::ScanHandlers h;
     h.channel = [&](const bag::Channel& c) { topics[c.id] = c.topic; };
-    h.message = [&](const bag::Message& m) {
-      if (index++ > 0) {
-        const std::uint64_t jump = m.log_time > previous ? m.log_time - previous : previous - m.log_time;
-        if (jump > max_gap)
-          throw std::invalid_argument(input_ + ": message " + std::to_string(index) + " (" + topics[m.channel_id] +
-                                      "): log time jumps " + (m.log_time > previous ? "forward" : "back") + " from " +
-                                      std::to_string(previous) + " to " + std::to_string(m.log_time) +
-                                      " ns, more than max_gap (" + std::to_string(max_gap_s) + " s)");
-      }
-      previous = m.log_time;
-    };
+    h.max_log_time_jump_s = max_gap_s;
     try {
       bag::scan(input_, h);
     } catch (const bag::McapError& e) {

@@ -131,7 +131,7 @@ std::string retimed(const std::vector<std::uint64_t>& times) {
 TEST(Player, ARecordingThatIsDamagedOrImplausibleIsRefusedBeforeAnythingIsPublished) {
   // Log times 1, 2^63, 2^64 - 1: once a replay that waited forever.
   EXPECT_THAT(start_error("{input: " + retimed({1, std::uint64_t{1} << 63, ~std::uint64_t{0}}) + "}"),
-              HasSubstr("message 2 (chatter): log time jumps forward from 1 to 9223372036854775808 ns, more than max_gap"));
+              HasSubstr("message 2 on 'chatter': log time jumps forward from 1 to 9223372036854775808 ns, more than 3600"));
   EXPECT_THAT(start_error("{input: " + retimed({~std::uint64_t{0}, 1}) + "}"), HasSubstr("log time jumps back"));
   // A topic filter that matches nothing: an error, not 18 s of nothing.
   EXPECT_THAT(start_error("{input: " + recording() + ", topics: [nosuch]}"),

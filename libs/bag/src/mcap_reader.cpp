@@ -432,8 +432,30 @@ class Scanner {
 ScanResult scan(const std::string& path, const ScanHandlers& handlers, bool strict) {
   const Mapped file(path);
   ScanResult r;
+  ScanHandlers h = handlers;
+  std::map<std::uint16_t, std::string> topics;
+  std::uint64_t previous = 0, index = 0;
+  if (strict && handlers.max_log_time_jump_s > 0) {
+    const double max_jump_ns = handlers.max_log_time_jump_s * 1e9;
+    h.channel = [&](const Channel& c) {
+      topics[c.id] = c.topic;
+      if (handlers.channel) handlers.channel(c);
+    };
+    h.message = [&](const Message& m) {
+      if (index++ > 0) {
+        const std::uint64_t jump = m.log_time > previous ? m.log_time - previous : previous - m.log_time;
+        if (static_cast<double>(jump) > max_jump_ns)
+          throw McapError(path + ": message " + std::to_string(index) + " on '" + topics[m.channel_id] + "': log time jumps " +
+                          (m.log_time > previous ? "forward" : "back") + " from " + std::to_string(previous) + " to " +
+                          std::to_string(m.log_time) + " ns, more than " + std::to_string(handlers.max_log_time_jump_s) +
+                          " s: not one session's recording");
+      }
+      previous = m.log_time;
+      if (handlers.message) handlers.message(m);
+    };
+  }
   try {
-    Scanner(file.bytes(), handlers).run(r);
+    Scanner(file.bytes(), h).run(r);
   } catch (const FormatError& e) {
     r.complete = false;
     r.problem = "offset " + std::to_string(e.offset) + ": " + e.what;

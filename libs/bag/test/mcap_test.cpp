@@ -368,3 +368,44 @@ TEST(Mcap, RecoverGoesPastDamageAndKeepsEveryIntactChunkSayingWhatWasLost) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Mcap, AStrictScanRefusesALogTimeThatJumpsAndALenientOneJudgesOnlyTheBytes) {
+  const std::string path = temp_path("jump.mcap");
+  {
+    McapWriter w(path);
+    const auto ch = w.add_channel(w.add_schema("T", "omgidl", "struct T { long a; };"), "robot/measured_cp", "cdr");
+    const std::vector<std::uint8_t> data = {0, 1, 0, 0, 1, 0, 0, 0};
+    // Two messages of 2026, then one 3601 s later, then one back at 0.
+    for (const std::uint64_t t : std::vector<std::uint64_t>{1'798'000'000'000'000'000u, 1'798'000'000'020'000'000u,
+                                                            1'798'003'601'020'000'000u, 0u})
+      w.write({ch, 1, t, t, data});
+    w.close();
+  }
+  std::uint64_t seen = 0;
+  ScanHandlers h{nullptr, nullptr, [&](const Message&) { ++seen; }};
+  try {
+    scan(path, h);
+    ADD_FAILURE() << "a jump of 3601 s was read";
+  } catch (const McapError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(path + ": message 3 on 'robot/measured_cp': log time jumps forward from "
+                                           "1798000000020000000 to 1798003601020000000 ns, more than 3600"));
+  }
+  EXPECT_EQ(seen, 2u) << "nothing after the jump is handed over";
+  // A longer jump allowed, the one back to 0 is refused.
+  h.max_log_time_jump_s = 7200;
+  EXPECT_THROW(scan(path, h), McapError);
+  // No check, or lenient: every message.
+  seen = 0;
+  h.max_log_time_jump_s = 0;
+  EXPECT_TRUE(scan(path, h).complete);
+  EXPECT_EQ(seen, 4u);
+  seen = 0;
+  h.max_log_time_jump_s = kMaxLogTimeJumpS;
+  EXPECT_TRUE(scan(path, h, false).complete);
+  EXPECT_EQ(seen, 4u);
+  std::filesystem::remove(path);
+}
+
+}  // namespace

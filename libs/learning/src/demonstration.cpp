@@ -242,7 +242,7 @@ void DemonstrationBuilder::marker(int id, const Eigen::Vector3d& p) {
 }
 
 bool DemonstrationBuilder::sample(double t) {
-  if (!robot_valid_) return false;
+  if (!robot_valid_ || full()) return false;
   for (bool s : seen_)
     if (!s) return false;  // every marker is needed for segmentation
   std::array<double, 1 + kRobotDims + kVisionDims> row;
@@ -271,6 +271,9 @@ void check_physics(const Demonstration& d) {
 }
 
 Demonstration DemonstrationBuilder::finish(const std::string& name) const {
+  if (full())
+    throw DataError(name + ": longer than " + std::to_string(kMaxDemonstrationSamples) +
+                    " samples (two hours at 50 Hz): samples after it were not kept; a demonstration is one task");
   Demonstration d = from_rows(name, rows_);
   validate(d);
   check_physics(d);

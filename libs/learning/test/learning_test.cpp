@@ -254,3 +254,22 @@ TEST(Dtw, BadInputIsAnError) {
 }
 
 }  // namespace
+
+TEST(DemonstrationBuilder, HoldsAtMostTwoHoursAndRefusesToFinishBeyond) {
+  using namespace hubot::learning;
+  DemonstrationBuilder b;
+  DemonstrationBuilder::RobotRow x = DemonstrationBuilder::RobotRow::Zero();
+  x(6) = x(14) = 1;  // unit quaternions
+  b.robot(x, true);
+  for (int m = 0; m < kMarkers; ++m) b.marker(m, Eigen::Vector3d::Zero());
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < kMaxDemonstrationSamples + 10; ++i) kept += b.sample(0.02 * static_cast<double>(i));
+  EXPECT_EQ(kept, kMaxDemonstrationSamples);
+  EXPECT_TRUE(b.full());
+  try {
+    (void)b.finish("long");
+    ADD_FAILURE() << "a demonstration beyond the bound finished";
+  } catch (const DataError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("long: longer than 360000 samples (two hours at 50 Hz)"));
+  }
+}

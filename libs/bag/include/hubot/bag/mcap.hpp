@@ -131,17 +131,27 @@ struct ScanResult {
   std::vector<Damage> skipped;  ///< recover() only: what it stepped over to reach the intact rest
 };
 
+/// The log-time jump every reader of a recording refuses unless told otherwise: an hour.
+inline constexpr double kMaxLogTimeJumpS = 3600.0;
+
 struct ScanHandlers {
   std::function<void(const Schema&)> schema;
   std::function<void(const Channel&)> channel;
   /// Called for every message in file order; `data` is valid during the call only.
   std::function<void(const Message&)> message;
+  /// A strict scan refuses a file whose log time jumps (forward or back) by more than this
+  /// between messages [s]: one session's recording, never years to wait or to sample through.
+  /// 0: no such check.
+  double max_log_time_jump_s = kMaxLogTimeJumpS;
 };
 
 /// Reads every record of the data section in order, decompressing chunks and checking CRCs.
 /// strict: any malformed or truncated content throws McapError "PATH: offset N: what".
+/// It also refuses a jump of log time beyond `max_log_time_jump_s` ("PATH: message N on
+/// 'TOPIC': log time jumps ...").
 /// lenient (for recovery and `bag info` on a crashed file): stops at the first problem,
-/// having handed over everything before it, and says what and where in ScanResult.
+/// having handed over everything before it, and says what and where in ScanResult; it judges
+/// the bytes only, not the log times.
 ScanResult scan(const std::string& path, const ScanHandlers& handlers, bool strict = true);
 
 /// Whether the file at `path` opens with MCAP's magic (false too if it cannot be read): what a

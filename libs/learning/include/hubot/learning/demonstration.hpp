@@ -109,6 +109,9 @@ std::string to_csv(const Demonstration& d);
 inline constexpr double kMaxSampleGap = 1.0;
 inline constexpr double kQuaternionTolerance = 0.05;
 inline constexpr double kMaxMarkerDistance = 2.0;
+/// The longest demonstration: two hours at 50 Hz (a task of the rig takes minutes). What a
+/// demonstration holds is bounded so, whatever its source says of its times.
+inline constexpr std::size_t kMaxDemonstrationSamples = 360000;
 
 /// Checks sizes, finiteness and increasing time; throws DataError naming the sample.
 void validate(const Demonstration& d);
@@ -131,8 +134,10 @@ class DemonstrationBuilder {
   bool marker_seen(int id) const { return id >= 0 && id < kMarkers && seen_[static_cast<std::size_t>(id)]; }
   const Eigen::Vector3d& marker_position(int id) const { return markers_[static_cast<std::size_t>(id)]; }
   /// A tick at time t [s]: appends a sample if the rule allows; returns whether it did.
+  /// Once it holds kMaxDemonstrationSamples it appends no more, and finish() refuses it.
   bool sample(double t);
   std::size_t samples() const { return rows_.size(); }
+  bool full() const { return rows_.size() >= kMaxDemonstrationSamples; }
   /// Forgets the samples (not the latest observations).
   void clear() { rows_.clear(); }
   /// The samples as a demonstration named `name`, validated (throws DataError).
