@@ -32,12 +32,6 @@ using namespace hubot::vision;
 
 namespace {
 
-cv::Mat read_image(const std::string& path) {
-  if (const std::string why = files::refuse_input(path, 256u << 20); !why.empty()) throw VisionError(why);
-  cv::Mat m = cv::imread(path, cv::IMREAD_COLOR);
-  if (m.empty()) throw VisionError(path + ": not an image OpenCV can read");
-  return m;
-}
 
 std::string number(double v) {
   char b[32];
@@ -54,7 +48,7 @@ int vision_detect(const std::string& stereo, const std::string& left, const std:
     std::optional<HandEye> he;
     if (!hand_eye.empty()) he = load_hand_eye(hand_eye);
     LandmarkTracker t(c, default_marker_colours(), {}, he);
-    const cv::Mat l = read_image(left), r = read_image(right);
+    const cv::Mat l = read_image_file(left), r = read_image_file(right);
     check_image(l, c, left);
     check_image(r, c, right);
     const auto& found = t.track(l, r, 0);
@@ -157,9 +151,12 @@ int calibrate_stereo_cmd(const std::string& board, double square_mm, const std::
       std::cout << "left out " << name << ": no image of that name in " << right_dir << "\n";
       continue;
     }
-    StereoView v{name, cv::imread((std::filesystem::path(left_dir) / name).string(), cv::IMREAD_COLOR),
-                 cv::imread((std::filesystem::path(right_dir) / name).string(), cv::IMREAD_COLOR)};
-    views.push_back(std::move(v));
+    try {
+      views.push_back({name, read_image_file((std::filesystem::path(left_dir) / name).string()),
+                       read_image_file((std::filesystem::path(right_dir) / name).string())});
+    } catch (const VisionError& e) {
+      std::cout << "left out " << name << ": " << e.what() << "\n";
+    }
   }
   for (const auto& name : right)
     if (!left.count(name)) std::cout << "left out " << name << ": no image of that name in " << left_dir << "\n";

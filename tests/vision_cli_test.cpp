@@ -50,10 +50,16 @@ TEST(CliCalibrate, StereoRecoversTheSimulatedEndoscopeFromItsChessboardViews) {
   const std::string dir = frames("chessboard_cols: 9, chessboard_rows: 6, square_mm: 5, views: 18", 10);
   // A view in one folder only is named and left out.
   std::filesystem::copy_file(dir + "/left/001.png", dir + "/left/999.png");
+  // An image bomb among the views (a PNG whose header says 65535 x 65535) is left out, named.
+  std::ifstream in(dir + "/left/001.png", std::ios::binary);
+  std::string png((std::istreambuf_iterator<char>(in)), {});
+  for (int i : {16, 20}) png.replace(static_cast<std::size_t>(i), 4, std::string("\0\0\xff\xff", 4));
+  for (const char* side : {"/left/", "/right/"}) std::ofstream(dir + side + "998.png", std::ios::binary) << png;
   const std::string out = temp_path("_stereo.yaml");
   const Result r = run("calibrate stereo --board 9x6 --square-mm 5 " + dir + "/left " + dir + "/right -o " + out);
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("left out 999.png: no image of that name in"));
+  EXPECT_THAT(r.out, HasSubstr("left out 998.png: " + dir + "/left/998.png: an image of 65535x65535 px, more than 16384 px a side, not decoded"));
   EXPECT_THAT(r.out, HasSubstr("RMS reprojection error"));
   const StereoCalibration c = load_stereo_calibration(out), truth = simulated_stereo_calibration();
   EXPECT_LT(c.rms, 0.5);
@@ -124,6 +130,14 @@ TEST(CliVision, BadCalibrationsAndImagesExitTwoNamingTheFault) {
   r = run("vision detect --stereo " + t + "/stereo.yaml " + dir + "/nothere.png " + dir + "/right/001.png");
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.out, HasSubstr("nothere.png"));
+  // An image bomb: a small PNG whose header says 65535 x 65535 (OpenCV's own assertion, once).
+  std::vector<std::uint8_t> png;
+  cv::imencode(".png", small, png);
+  for (int i : {16, 20}) png[i] = 0, png[i + 1] = 0, png[i + 2] = 0xFF, png[i + 3] = 0xFF;
+  std::ofstream(dir + "/bomb.png", std::ios::binary).write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
+  r = run("vision detect --stereo " + t + "/stereo.yaml " + dir + "/bomb.png " + dir + "/right/001.png");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.out, HasSubstr("bomb.png: an image of 65535x65535 px, more than 16384 px a side, not decoded"));
 }
 
 TEST(CliCalibrate, HandEyeFromPairsRecoversTheTransformPastOutliers) {

@@ -83,9 +83,11 @@ class Source {
   cv::Mat retrieve() {
     cv::Mat m;
     if (!files_.empty()) {
-      m = cv::imread(files_[next_++], cv::IMREAD_COLOR);
-      if (m.empty()) throw std::runtime_error(what_ + ": " + files_[next_ - 1] + " is not an image that can be read");
-      return m;
+      try {
+        return vision::read_image_file(files_[next_++]);
+      } catch (const vision::VisionError& e) {
+        throw std::runtime_error(what_ + ": " + e.what());
+      }
     }
     capture_.retrieve(m);
     return m;

@@ -20,5 +20,5 @@ target_include_directories(hubot_vision PUBLIC include)
 target_link_libraries(hubot_vision PUBLIC Eigen3::Eigen hubot_core opencv_core PRIVATE opencv_imgproc opencv_calib3d opencv_imgcodecs hubot_warnings)
 
 if(HUBOT_BUILD_TESTS)
-  hubot_test(vision_test LIBS hubot_vision opencv_imgproc GTest::gtest_main GTest::gmock LABELS unit)
+  hubot_test(vision_test LIBS hubot_vision opencv_imgproc opencv_imgcodecs GTest::gtest_main GTest::gmock LABELS unit)
 endif()

@@ -356,3 +356,86 @@ TEST(Overlay, ThePathIsDrawnWhereItIsSeenAndTheModeSaysItself) {
 
 }  // namespace
 }  // namespace hubot::vision
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "hubot/vision/image_codec.hpp"
+
+namespace hubot::vision {
+namespace {
+
+std::vector<std::uint8_t> encoded(const std::string& ext, int w, int h) {
+  cv::Mat m(h, w, CV_8UC3, cv::Scalar(20, 90, 200));
+  std::vector<std::uint8_t> b;
+  EXPECT_TRUE(cv::imencode(ext, m, b)) << ext;
+  return b;
+}
+
+void write_bytes(const std::string& path, const std::vector<std::uint8_t>& b) {
+  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+}
+
+/// A JPEG whose frame header is made to say w x h (its pixels are still 64 x 48).
+std::vector<std::uint8_t> jpeg_saying(std::uint16_t w, std::uint16_t h) {
+  auto b = encoded(".jpg", 64, 48);
+  for (std::size_t i = 2; i + 9 < b.size(); ++i)
+    if (b[i] == 0xFF && b[i + 1] == 0xC0) {
+      b[i + 5] = static_cast<std::uint8_t>(h >> 8), b[i + 6] = static_cast<std::uint8_t>(h);
+      b[i + 7] = static_cast<std::uint8_t>(w >> 8), b[i + 8] = static_cast<std::uint8_t>(w);
+      return b;
+    }
+  ADD_FAILURE() << "no SOF0 in OpenCV's JPEG";
+  return b;
+}
+
+TEST(ImageCodec, TheHeaderGivesTheSizeOfEveryImageKindWithoutDecoding) {
+  for (const std::string ext : {".png", ".jpg", ".bmp", ".ppm", ".tiff"}) {
+    const auto size = declared_image_size(encoded(ext, 123, 45));
+    ASSERT_TRUE(size) << ext;
+    EXPECT_EQ(size->width, 123u) << ext;
+    EXPECT_EQ(size->height, 45u) << ext;
+  }
+  const std::vector<std::uint8_t> text = {'h', 'e', 'l', 'l', 'o'};
+  EXPECT_FALSE(declared_image_size(text));
+  EXPECT_FALSE(declared_image_size({}));
+  auto cut = encoded(".jpg", 64, 48);
+  cut.resize(20);  // before its frame header
+  EXPECT_FALSE(declared_image_size(cut));
+  EXPECT_EQ(refuse_image_size({640, 480}), "");
+  EXPECT_EQ(refuse_image_size({20000, 20000}), "an image of 20000x20000 px, more than 16384 px a side");
+  EXPECT_EQ(refuse_image_size({16384, 16384}), "an image of 16384x16384 px, more than 32 Mpx");
+  EXPECT_EQ(refuse_image_size({0, 480}), "an image of 0x480 px");
+}
+
+TEST(ImageCodec, AnImageBombIsRefusedBeforeItIsDecoded) {
+  // A 5 KB JPEG that says 20000 x 20000 was decoded to 1.24 GB before any check; a PNG of
+  // 65535 x 65535 gave OpenCV's own assertion.
+  const std::string jpeg = scratch("bomb.jpg"), png = scratch("bomb.png"), good = scratch("good.png"), junk = scratch("junk.png");
+  write_bytes(jpeg, jpeg_saying(20000, 20000));
+  auto p = encoded(".png", 64, 48);
+  for (int i : {16, 20}) p[i] = 0, p[i + 1] = 0, p[i + 2] = 0xFF, p[i + 3] = 0xFF;
+  write_bytes(png, p);
+  write_bytes(good, encoded(".png", 64, 48));
+  write_text(junk, "not an image");
+  EXPECT_EQ(error_of([&] { read_image_file(jpeg); }), jpeg + ": an image of 20000x20000 px, more than 16384 px a side, not decoded");
+  EXPECT_EQ(error_of([&] { read_image_file(png); }), png + ": an image of 65535x65535 px, more than 16384 px a side, not decoded");
+  EXPECT_EQ(error_of([&] { read_image_file(junk); }), junk + ": not a PNG, JPEG, BMP, PPM or TIFF image whose header gives its size");
+  EXPECT_THAT(error_of([&] { read_image_file(scratch("absent.png")); }), HasSubstr("absent.png: cannot read"));
+  EXPECT_EQ(read_image_file(good).size(), cv::Size(64, 48));
+  // A JPEG message: its header is read before the pixels, and must agree with the message.
+  cv::Mat out;
+  const auto bomb = jpeg_saying(12000, 12000);
+  EXPECT_EQ(error_of([&] { decode_image("jpeg", 12000, 12000, 0, bomb, "camera/left", out); }),
+            "camera/left: an image of 12000x12000 px, more than 32 Mpx");
+  EXPECT_EQ(error_of([&] { decode_image("jpeg", 64, 48, 0, bomb, "camera/left", out); }),
+            "camera/left: the JPEG is 12000x12000 px, the message says 64x48");
+  const auto png_bytes = encoded(".png", 64, 48);
+  EXPECT_EQ(error_of([&] { decode_image("jpeg", 64, 48, 0, png_bytes, "camera/left", out); }),
+            "camera/left: the JPEG data has no frame header");
+  const auto fine = encoded(".jpg", 64, 48);
+  decode_image("jpeg", 64, 48, 0, fine, "camera/left", out);
+  EXPECT_EQ(out.size(), cv::Size(64, 48));
+}
+
+}  // namespace
+}  // namespace hubot::vision

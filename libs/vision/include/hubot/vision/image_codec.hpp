@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -16,6 +17,28 @@ namespace hubot::vision {
 /// Whether a file's name says it is an image OpenCV reads (.png, .jpg, .jpeg, .bmp, .tif,
 /// .tiff, .ppm): what a folder of camera images or chessboard views holds.
 bool is_image_file(const std::string& path);
+
+/// The largest image Hubot decodes: 16384 px a side and 32 Mpx in all (96 MB of BGR; a 4K
+/// endoscope frame is 8.3 Mpx). A file or message declaring more is refused before decoding.
+inline constexpr std::uint32_t kMaxImageSide = 16384;
+inline constexpr std::uint64_t kMaxImagePixels = std::uint64_t{32} << 20;
+
+struct ImageSize {
+  std::uint32_t width = 0, height = 0;
+};
+
+/// The size an encoded image's header declares (PNG, JPEG, BMP, PPM, TIFF), read from the
+/// header alone, without decoding; none if the bytes are no such image or say no size.
+std::optional<ImageSize> declared_image_size(std::span<const std::uint8_t> bytes);
+
+/// Why an image of `size` is not decoded (empty if it may be): beyond kMaxImageSide or
+/// kMaxImagePixels.
+std::string refuse_image_size(ImageSize size);
+
+/// Reads the image file at `path` as 8-bit BGR: a regular file of at most 256 MiB whose header
+/// declares a size within the bounds above, checked before any pixel is decoded. Throws
+/// VisionError naming the file and what is wrong.
+cv::Mat read_image_file(const std::string& path);
 
 /// The bytes an image of `width` × `height` takes on the wire: 3 per pixel raw (`jpeg_quality`
 /// 0), else a JPEG's typical size at that quality, interpolated from the bits per pixel measured
