@@ -13,6 +13,8 @@
 #include <optional>
 #include <sstream>
 
+#include "hubot/files.hpp"
+
 namespace hubot::security {
 namespace {
 
@@ -28,13 +30,19 @@ bool exists(const std::string& path) {
   return ::stat(path.c_str(), &s) == 0;
 }
 
+/// The largest file of a keys folder: a certificate, a key or a signed document is a few KB.
+constexpr std::size_t kMaxKeystoreFileBytes = 1u << 20;
+
+/// A file of the keys folder; none if it does not exist. One that is no regular file (a
+/// symlink to /dev/zero, a pipe) or beyond kMaxKeystoreFileBytes throws Error naming it.
 std::optional<std::string> read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return std::nullopt;
-  std::ostringstream o;
-  o << in.rdbuf();
-  if (in.bad()) return std::nullopt;
-  return o.str();
+  struct stat s {};
+  if (::stat(path.c_str(), &s) != 0) return std::nullopt;
+  try {
+    return files::read_text(path, kMaxKeystoreFileBytes);
+  } catch (const std::runtime_error& e) {
+    throw Error(e.what());
+  }
 }
 
 std::string read_or_throw(const std::string& path) {
@@ -365,7 +373,30 @@ InitReport init(const std::string& keys, const Plan& plan, const InitOptions& op
 
 std::string Finding::str() const { return file + (error ? ": error: " : ": warning: ") + message; }
 
+namespace {
+std::vector<Finding> check_files(const std::string& keys, const Plan& plan, TimePoint now, int warn_days);
+
+/// Why a keys folder is not to be trusted (empty if it is): others may write into it.
+std::string refuse_keys_folder(const std::string& keys) {
+  struct stat ks {};
+  if (::stat(keys.c_str(), &ks) == 0 && S_ISDIR(ks.st_mode) && (ks.st_mode & 022))
+    return "a keys folder others may write into (mode " + mode_string(keys) + "): chmod 700 " + keys;
+  return {};
+}
+}  // namespace
+
 std::vector<Finding> check(const std::string& keys, const Plan& plan, TimePoint now, int warn_days) {
+  try {
+    return check_files(keys, plan, now, warn_days);
+  } catch (const Error& e) {  // a file that may not be read: "PATH: why"
+    const std::string what = e.what();
+    const auto colon = what.find(": ");
+    return {{true, colon == std::string::npos ? keys : what.substr(0, colon), colon == std::string::npos ? what : what.substr(colon + 2)}};
+  }
+}
+
+namespace {
+std::vector<Finding> check_files(const std::string& keys, const Plan& plan, TimePoint now, int warn_days) {
   std::vector<Finding> out;
   auto error = [&](const std::string& file, const std::string& m) { out.push_back({true, file, m}); };
   auto warning = [&](const std::string& file, const std::string& m) { out.push_back({false, file, m}); };
@@ -377,6 +408,12 @@ std::vector<Finding> check(const std::string& keys, const Plan& plan, TimePoint 
                         " days: run 'hubot security init' again to renew it");
     if (c.not_before > now) error(file, "not valid before " + utc_date_time(c.not_before) + " UTC (is this machine's clock right?)");
   };
+  // The XML beside a signed document is for reading: an edit of it is not what DDS enforces.
+  auto edited = [&](const std::string& xml, const std::string& signed_text, const std::string& p7s) {
+    if (const auto text = read_text(xml); text && without_cr(*text) != without_cr(signed_text))
+      error(xml, "differs from what " + p7s + " signs, which is what DDS enforces: an edit here changes nothing; "
+                 "change the graph and run 'hubot security init' again");
+  };
   auto key_mode = [&](const std::string& file) {
     if (exists(file) && !owner_only(file))
       error(file, "a private key readable by others (mode " + mode_string(file) + "): chmod 600 " + file);
@@ -387,7 +424,7 @@ std::vector<Finding> check(const std::string& keys, const Plan& plan, TimePoint 
     error(keys, "no such folder: make it with 'hubot security init GRAPH -o " + keys + "'");
     return out;
   }
-  if (ks.st_mode & 022) error(keys, "a keys folder others may write into (mode " + mode_string(keys) + "): chmod 700 " + keys);
+  if (const std::string why = refuse_keys_folder(keys); !why.empty()) error(keys, why);
 
   const std::string ca_cert = join_path(keys, "ca.cert.pem");
   const auto ca = read_text(ca_cert);
@@ -420,6 +457,7 @@ std::vector<Finding> check(const std::string& keys, const Plan& plan, TimePoint 
     if (!text) {
       error(gov_file, why);
     } else {
+      edited(join_path(keys, "governance.xml"), *text, gov_file);
       auto value = [&](const std::string& tag) {
         const auto v = elements(*text, tag);
         return v.empty() ? std::string() : v.front();
@@ -478,6 +516,7 @@ std::vector<Finding> check(const std::string& keys, const Plan& plan, TimePoint 
       error(f.permissions, why);
       continue;
     }
+    edited(join_path(join_path(join_path(keys, "identities"), g.name), "permissions.xml"), *text, f.permissions);
     const Grant has = read_permissions(*text);
     std::vector<std::string> diffs;
     auto compare = [&](const char* verb, const std::set<std::string>& want, const std::set<std::string>& got) {
@@ -503,8 +542,11 @@ std::vector<Finding> check(const std::string& keys, const Plan& plan, TimePoint 
               "(and, to revoke it, make a new authority: docs/security.md)");
   return out;
 }
+}  // namespace
 
 void verify_identity(const IdentityFiles& f, int domain, TimePoint now) {
+  const std::string keys = std::filesystem::path(f.ca_certificate).parent_path().string();
+  if (const std::string why = refuse_keys_folder(keys); !why.empty()) throw Error(keys + ": " + why);
   auto need = [](const std::string& path, const std::string& what) {
     auto t = read_text(path);
     if (!t) throw Error(path + ": " + what + " cannot be read (" + std::strerror(errno) + ")");

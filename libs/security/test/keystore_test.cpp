@@ -275,5 +275,56 @@ TEST_F(Keystore, BadIdentityNamesAreRefused) {
   EXPECT_THROW(init(dir, p), Error);
 }
 
+TEST_F(Keystore, AKeyFileThatIsNoRegularFileOrTooLargeIsRefusedNotRead) {
+  // A key.pem symlinked to /dev/zero: the check and the launch read 2.18 GB before failing.
+  init(dir, rig_plan());
+  const auto f = identity_files(dir, "monitor");
+  fs::remove(f.private_key);
+  fs::create_symlink("/dev/zero", f.private_key);
+  const auto findings = check(dir, rig_plan(), now);
+  EXPECT_TRUE(any_error(findings, "monitor/key.pem", "is not a regular file")) << errors_of(findings);
+  try {
+    verify_identity(f, 7, now);
+    ADD_FAILURE() << "a key that is /dev/zero was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(f.private_key + ": is not a regular file"), std::string::npos) << e.what();
+  }
+  fs::remove(f.private_key);
+  spill(f.private_key, std::string(2u << 20, 'k'));
+  ::chmod(f.private_key.c_str(), 0600);
+  EXPECT_TRUE(any_error(check(dir, rig_plan(), now), "monitor/key.pem", "at most 1048576 are read"));
+  EXPECT_THROW(verify_identity(f, 7, now), Error);
+}
+
+TEST_F(Keystore, TheLaunchRefusesAKeysFolderOthersMayWriteIntoAsTheCheckDoes) {
+  init(dir, rig_plan());
+  ::chmod(dir.c_str(), 0777);
+  EXPECT_TRUE(any_error(check(dir, rig_plan(), now), dir, "others may write into"));
+  try {
+    verify_identity(identity_files(dir, "monitor"), 7, now);
+    ADD_FAILURE() << "a keys folder of mode 0777 was used";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("a keys folder others may write into (mode 0777)"), std::string::npos) << e.what();
+  }
+  ::chmod(dir.c_str(), 0700);
+  EXPECT_NO_THROW(verify_identity(identity_files(dir, "monitor"), 7, now));
+}
+
+TEST_F(Keystore, AnEditedPermissionsOrGovernanceXmlIsNamedForItChangesNothing) {
+  // The check said "ready" after permissions.xml was edited: DDS enforces the signed .p7s.
+  init(dir, rig_plan());
+  const std::string xml = dir + "/identities/monitor/permissions.xml";
+  std::string p = slurp(xml);
+  p.replace(p.find("<default>DENY</default>"), 23, "<default>ALLOW</default>");
+  spill(xml, p);
+  EXPECT_TRUE(any_error(check(dir, rig_plan(), now), "monitor/permissions.xml", "differs from what"));
+  const std::string gov = dir + "/governance.xml";
+  spill(gov, slurp(gov) + "<!-- edited -->");
+  EXPECT_TRUE(any_error(check(dir, rig_plan(), now), "governance.xml", "an edit here changes nothing"));
+  init(dir, rig_plan());  // writes them again from the graph
+  EXPECT_EQ(errors_of(check(dir, rig_plan(), now)), "");
+}
+
+
 }  // namespace
 }  // namespace hubot::security
