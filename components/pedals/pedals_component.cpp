@@ -4,9 +4,16 @@
 // hears a device or a process that is gone). A missing or unplugged device is reported, and the
 // pedals read as the safe state until it is back: takeover down, engage up (the arbiter fully
 // manual, the Raven held); the device is looked for again every second.
+//
+// The device is an evdev input device (a character device that answers EVIOCGVERSION); with
+// `kind: pipe`, a named pipe of the same input_event records (a bridge from another input),
+// which counts as present only once a record has come through it: a pipe no one writes into
+// is no pedal. Anything else is refused by name and reads as takeover.
 #include <fcntl.h>
 #include <linux/input.h>
 #include <sys/epoll.h>
+#include <sys/ioctl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <array>
@@ -32,6 +39,8 @@ class Pedals : public Component {
         .output(topics::console_pedals, "default", "takeover, collaborate, step back, engage")
         .rate(topics::console_pedals, [](const ParamMap& p) { return PortRate{std::get<double>(p.at("rate")), {}, 0}; })
         .param_string("device", "", "the input device: /dev/input/event* (better /dev/input/by-id/...-event-kbd)")
+        .param_string("kind", "evdev", "evdev: an input device; pipe: a named pipe of input_event records",
+                      {"evdev", "pipe"})
         // Key codes of linux/input-event-codes.h; a USB pedal's default keys are often a, b, c.
         .param_int("takeover_key", KEY_A, "", {0, KEY_MAX}, "key code of the takeover pedal (KEY_A = 30)")
         .param_int("collaborate_key", KEY_B, "", {0, KEY_MAX}, "key code of the collaborate pedal (KEY_B = 48)")
@@ -46,6 +55,7 @@ class Pedals : public Component {
     if (ctx.simulated_clock()) throw std::invalid_argument("pedals reads a device: it runs on the wall clock");
     device_ = ctx.param<std::string>("device");
     if (device_.empty()) throw std::invalid_argument("parameter 'device' is empty: give the pedals' /dev/input/event* device");
+    pipe_ = ctx.param<std::string>("kind") == "pipe";
     keys_ = {static_cast<int>(ctx.param<std::int64_t>("takeover_key")), static_cast<int>(ctx.param<std::int64_t>("collaborate_key")),
              static_cast<int>(ctx.param<std::int64_t>("step_back_key")), static_cast<int>(ctx.param<std::int64_t>("engage_key"))};
     for (std::size_t i = 0; i < kCount; ++i)
@@ -86,6 +96,13 @@ class Pedals : public Component {
       reported_missing_ = true;
       return;
     }
+    if (const std::string why = refuse_device(fd); !why.empty()) {
+      if (!reported_missing_)
+        ctx_.log().error("pedals device '{}' {} (the arbiter stays fully manual; looking again every second)", device_, why);
+      reported_missing_ = true;
+      close(fd);
+      return;
+    }
     epoll_event e{};
     e.events = EPOLLIN;
     e.data.fd = fd;
@@ -95,12 +112,27 @@ class Pedals : public Component {
       return;
     }
     fd_ = fd;
+    heard_ = !pipe_;  // a pipe: once a record comes through
     if (reported_missing_ || lost_.value() > 0) ctx_.log().info("pedals device '{}' is back", device_);
     reported_missing_ = false;
     // A pedal's state is what the device says from now on: all up until a key event.
     raw_ = {};
     stable_ = {};
     publish();
+  }
+
+  /// Why the opened `fd` is not the pedals' device (empty if it is).
+  std::string refuse_device(int fd) const {
+    struct stat st {};
+    if (fstat(fd, &st) != 0) return std::string("cannot be examined: ") + std::strerror(errno);
+    const char* is = S_ISREG(st.st_mode) ? "a regular file" : S_ISFIFO(st.st_mode) ? "a named pipe" : S_ISDIR(st.st_mode) ? "a folder"
+                   : S_ISCHR(st.st_mode) ? "a character device" : "a socket or block device";
+    if (pipe_)
+      return S_ISFIFO(st.st_mode) ? "" : std::string("is ") + is + ", not the named pipe 'kind: pipe' reads";
+    int version = 0;
+    if (!S_ISCHR(st.st_mode) || ioctl(fd, EVIOCGVERSION, &version) != 0)
+      return std::string("is ") + is + " that is not an evdev input device: give /dev/input/event* (or kind: pipe for a named pipe of input_event records)";
+    return {};
   }
 
   void device_gone(const char* why) {
@@ -125,6 +157,10 @@ class Pedals : public Component {
         continue;
       }
       const std::int64_t now = ctx_.now().count();
+      if (!heard_) {
+        heard_ = true;
+        publish();
+      }
       for (std::size_t i = 0; i < static_cast<std::size_t>(n) / sizeof(input_event); ++i) {
         if (ev[i].type != EV_KEY || ev[i].value == 2) continue;  // autorepeat: no change
         for (std::size_t p = 0; p < kCount; ++p)
@@ -152,7 +188,7 @@ class Pedals : public Component {
     msg::Pedals m;
     set_stamp(m.header(), ctx_.now());
     m.header().seq(++seq_);
-    if (fd_ < 0) {  // no device: the safe state
+    if (fd_ < 0 || !heard_) {  // no device (or a pipe nothing came through): the safe state
       m.takeover(true);
     } else {
       m.takeover(stable_[kTakeover]);
@@ -169,6 +205,7 @@ class Pedals : public Component {
   std::array<int, kCount> keys_{};
   std::int64_t debounce_ns_ = 0;
   int epoll_ = -1, fd_ = -1;
+  bool pipe_ = false, heard_ = false;
   bool reported_missing_ = false;
   std::array<bool, kCount> raw_{}, stable_{};
   std::array<std::int64_t, kCount> changed_ns_{};

@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <fstream>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -82,10 +83,16 @@ std::string fifo_path() {
   return path;
 }
 
-/// The device's side: writes key events as the kernel does (each followed by a SYN_REPORT).
+/// The device's side: a bridge that writes key events as the kernel gives them (each followed
+/// by a SYN_REPORT) into a named pipe (`kind: pipe`), and announces itself with one SYN_REPORT.
 class Device {
  public:
-  explicit Device(const std::string& path) : fd_(open(path.c_str(), O_WRONLY)) {}
+  explicit Device(const std::string& path) : fd_(open(path.c_str(), O_WRONLY)) {
+    input_event syn{};
+    syn.type = EV_SYN;
+    syn.code = SYN_REPORT;
+    if (fd_ >= 0 && write(fd_, &syn, sizeof syn) != static_cast<ssize_t>(sizeof syn)) unplug();
+  }
   ~Device() { unplug(); }
   void key(int code, int value) {
     input_event ev[2] = {};
@@ -114,7 +121,7 @@ std::uint64_t counter(hubot::Process& p, const std::string& name) {
 
 TEST(Pedals, KeysBecomeDebouncedPedalsAndAnUnpluggedDeviceReadsAsTakeoverUntilItIsBack) {
   const std::string dev = fifo_path();
-  auto h = hubot::testing::Harness::on_wall_clock("pedals", "{device: " + dev + ", debounce: 0.02, rate: 20}", "pedals");
+  auto h = hubot::testing::Harness::on_wall_clock("pedals", "{device: " + dev + ", kind: pipe, debounce: 0.02, rate: 20}", "pedals");
   PedalsHeard heard(h->process().dds().domain());
   std::thread run([&] { h->advance(5s); });
   {
@@ -166,6 +173,36 @@ TEST(Pedals, AMissingDeviceIsReportedAndReadsAsTakeover) {
   const auto s = heard.samples();
   ASSERT_GE(s.size(), 5u) << "repeated while the device is missing";
   for (const auto& p : s) EXPECT_TRUE(p.takeover() && !p.engage());
+}
+
+TEST(Pedals, WhatIsNoInputDeviceReadsAsTakeoverAndIsNamed) {
+  // A named pipe (no one writing), a regular file and /dev/zero as the device: the pipe once
+  // read as "takeover: false", the others gave only "epoll: Operation not permitted".
+  const std::string pipe = fifo_path();
+  const std::string file = pipe + ".file";
+  std::ofstream(file) << "not a device";
+  struct Case {
+    std::string params, says;
+  };
+  for (const Case& c : std::vector<Case>{
+           {"{device: " + pipe + "}", "is a named pipe that is not an evdev input device"},
+           {"{device: " + file + "}", "is a regular file that is not an evdev input device"},
+           {"{device: /dev/zero}", "is a character device that is not an evdev input device"},
+           {"{device: " + file + ", kind: pipe}", "is a regular file, not the named pipe 'kind: pipe' reads"},
+           {"{device: " + pipe + ", kind: pipe}", ""}}) {  // a pipe no one writes into: no pedal
+    ::testing::internal::CaptureStderr();
+    auto h = hubot::testing::Harness::on_wall_clock("pedals", c.params, "pedals");
+    PedalsHeard heard(h->process().dds().domain());
+    h->advance(600ms);
+    h->process().stop();
+    const std::string log = ::testing::internal::GetCapturedStderr();
+    const auto s = heard.samples();
+    ASSERT_GE(s.size(), 5u) << c.params;
+    for (const auto& p : s) EXPECT_TRUE(p.takeover() && !p.engage() && !p.collaborate()) << c.params;
+    if (!c.says.empty()) {
+      EXPECT_THAT(log, ::testing::HasSubstr(c.says)) << c.params;
+    }
+  }
 }
 
 TEST(Pedals, TwoPedalsOnOneKeyAreAClearStartError) {
