@@ -66,6 +66,12 @@ TEST(CliCalibrate, StereoRecoversTheSimulatedEndoscopeFromItsChessboardViews) {
   EXPECT_NEAR(c.left.K(0, 0), truth.left.K(0, 0), 0.01 * truth.left.K(0, 0));
   EXPECT_NEAR(c.right.K(1, 1), truth.right.K(1, 1), 0.01 * truth.right.K(1, 1));
   EXPECT_NEAR(c.baseline(), truth.baseline(), 0.01 * truth.baseline());
+  // The folders given the wrong way round: refused, not a file vision detect then refuses.
+  const std::string swapped = temp_path("_swapped.yaml");
+  const Result sw = run("calibrate stereo --board 9x6 --square-mm 5 " + dir + "/right " + dir + "/left -o " + swapped);
+  EXPECT_EQ(sw.status, 2) << sw.out;
+  EXPECT_THAT(sw.out, HasSubstr("are the left and right views swapped?"));
+  EXPECT_FALSE(std::filesystem::exists(swapped));
   // Refused: a board given as one number, an existing output without --overwrite.
   EXPECT_EQ(run("calibrate stereo --board 9 --square-mm 5 " + dir + "/left " + dir + "/right -o " + temp_path(".yaml")).status, 2);
   const Result again = run("calibrate stereo --board 9x6 --square-mm 5 " + dir + "/left " + dir + "/right -o " + out);

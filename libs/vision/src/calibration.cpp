@@ -64,6 +64,9 @@ class Reader {
       fail(node, "is not an opencv-matrix");
     }
     if (m.empty()) fail(node, "is not an opencv-matrix (give rows, cols, dt and data)");
+    // dt u (8-bit) would truncate 320.5 to 255: a calibration is in floating point.
+    if (m.depth() != CV_64F && m.depth() != CV_32F)
+      fail(node, "has dt '" + n["dt"].string() + "': a calibration's numbers are floating point (dt: d, or f)");
     if (m.channels() != 1) fail(node, "must have one channel");
     if ((rows && m.rows != rows) || (cols && m.cols != cols))
       fail(node, "is " + std::to_string(m.rows) + "x" + std::to_string(m.cols) + ", must be " +
@@ -151,7 +154,14 @@ void check_stereo_calibration(const StereoCalibration& c, const std::string& wha
   if (!is_rotation(c.R)) throw VisionError(what + ": R is not a rotation");
   if (!c.T.allFinite()) throw VisionError(what + ": T is not finite");
   if (c.T.norm() < 5e-4 || c.T.norm() > 1.0)
-    throw VisionError(what + ": T is " + std::to_string(c.T.norm()) + " m long (the baseline, in metres, must be 0.5 mm to 1 m)");
+    throw VisionError(what + ": T is " + std::to_string(c.T.norm()) + " m long (the baseline, in metres, must be 0.5 mm to 1 m" +
+                      (c.T.norm() < 5e-4 ? "; the same views on both sides?)" : ")"));
+  // x_right = R x_left + T: the right camera's centre, in the left camera's frame, is -Rᵀ T,
+  // and lies to the right (+x). Else the views are swapped, and triangulation is refused.
+  const Eigen::Vector3d right_centre = -c.R.transpose() * c.T;
+  if (!(right_centre.x() > 0))
+    throw VisionError(what + ": the right camera is not to the right of the left one (its centre is at x = " +
+                      std::to_string(right_centre.x()) + " m in the left camera's frame): are the left and right views swapped?");
 }
 
 StereoCalibration load_stereo_calibration(const std::string& path) {

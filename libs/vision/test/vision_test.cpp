@@ -102,6 +102,28 @@ TEST(Calibration, AMissingNodeAWrongShapeAndMillimetresAreRefusedByName) {
   write_text(scratch("garbage.yaml"), "this: [is not\n");
   EXPECT_THAT(error_of([&] { load_stereo_calibration(scratch("garbage.yaml")); }), HasSubstr("garbage.yaml"));
   EXPECT_THAT(error_of([&] { load_stereo_calibration("/dev/zero"); }), HasSubstr("/dev/zero"));
+  // K1 of dt u: once read as 8-bit, fx 320 truncated to 255, silently.
+  std::string bytes = text;
+  const auto k1 = bytes.find("dt: d", bytes.find("K1:"));
+  bytes.replace(k1, 5, "dt: u");
+  write_text(scratch("u8.yaml"), bytes);
+  EXPECT_THAT(error_of([&] { load_stereo_calibration(scratch("u8.yaml")); }),
+              HasSubstr("node 'K1' has dt 'u': a calibration's numbers are floating point"));
+}
+
+TEST(Calibration, SwappedOrIdenticalViewsAreRefusedAsTheTrackerWould) {
+  // calibrate stereo wrote a file of swapped views that vision detect then refused.
+  StereoCalibration swapped = simulated_stereo_calibration();
+  swapped.T = -swapped.T;
+  EXPECT_THAT(error_of([&] { save_stereo_calibration(swapped, scratch("swapped.yaml")); }),
+              HasSubstr("the right camera is not to the right of the left one (its centre is at x = -0.006000 m in the "
+                        "left camera's frame): are the left and right views swapped?"));
+  EXPECT_FALSE(std::filesystem::exists(scratch("swapped.yaml")));
+  StereoCalibration same = simulated_stereo_calibration();
+  same.T.setZero();
+  EXPECT_THAT(error_of([&] { save_stereo_calibration(same, scratch("same.yaml")); }), HasSubstr("the same views on both sides?"));
+  // What is saved, the tracker takes.
+  EXPECT_NO_THROW(StereoGeometry{simulated_stereo_calibration()});
 }
 
 TEST(Calibration, HandEyeRoundTripsAndABadTransformIsRefused) {
