@@ -1083,6 +1083,8 @@ TEST(CliLearn, ModelsAndDemonstrationsThatMakeNoPhysicalSenseAreRefused) {
        [](std::string l) { return field(field(field(field(l, 4, "0"), 5, "0"), 6, "0"), 7, "0"); }, 30},
       {"grasp 1e30", "the jaw angle is out of range (-0.175000 to 1.571000 rad) (column 'l_grasp')", [](std::string l) { return field(l, 8, "1e30"); }, 30},
       {"a tool at 1e30 m", "outside the robot's workspace (column 'r_x')", [](std::string l) { return field(l, 9, "1e30"); }, 30},
+      // The column that is out, not its arm's first (l_x was named for a bad l_z).
+      {"l_z at 1 m", "outside the robot's workspace (column 'l_z')", [](std::string l) { return field(l, 3, "1"); }, 30},
   };
   const int lines = static_cast<int>(std::count(demo.begin(), demo.end(), '\n'));
   for (const auto& c : cases) {

@@ -15,11 +15,15 @@ namespace hubot {
 struct Box {
   std::array<double, 3> min{};
   std::array<double, 3> max{};
-  bool contains(double x, double y, double z) const {
+  bool contains(double x, double y, double z) const { return outside_axis(x, y, z) < 0; }
+  /// The first axis (0 x, 1 y, 2 z) whose coordinate is outside the box, or -1 if none is.
+  int outside_axis(double x, double y, double z) const {
     // One micrometre of slack: the ITP link carries positions in whole micrometres.
     constexpr double e = 1e-6;
-    return x >= min[0] - e && x <= max[0] + e && y >= min[1] - e && y <= max[1] + e && z >= min[2] - e &&
-           z <= max[2] + e;  // false for NaN
+    const double p[3] = {x, y, z};
+    for (int k = 0; k < 3; ++k)
+      if (!(p[k] >= min[static_cast<std::size_t>(k)] - e && p[k] <= max[static_cast<std::size_t>(k)] + e)) return k;  // NaN too
+    return -1;
   }
 };
 

@@ -78,8 +78,8 @@ std::string implausible(std::array<double, 1 + kRobotDims + kVisionDims>& row, c
   }
   for (std::size_t a = 0; a < 2; ++a) {
     const auto c = static_cast<std::size_t>(1 + arm_column(static_cast<int>(a)));  // after t
-    if (!env.tool_inside(row[c], row[c + 1], row[c + 2])) {
-      column = c;
+    if (const int axis = env.tool.outside_axis(row[c], row[c + 1], row[c + 2]); axis >= 0) {
+      column = c + static_cast<std::size_t>(axis);  // the coordinate that is out, not the arm's first
       return "the tool is outside the robot's workspace";
     }
     const std::size_t q = c + ArmColumns::kOrientation;
