@@ -65,6 +65,7 @@ class RavenBridge : public Component {
         states_(ctx.counter("states")),
         losses_(ctx.counter("link losses")),
         missed_(ctx.counter("states missed")),
+        distrusted_(ctx.counter("link distrusted (two senders, moved while held)")),
         rtt_p50_(ctx.counter("round trip p50 us")),
         rtt_p99_(ctx.counter("round trip p99 us")),
         rtt_max_(ctx.counter("round trip max us")),
@@ -159,10 +160,18 @@ class RavenBridge : public Component {
   void cycle() noexcept {
     const double now = now_s();
     const bool up = link_.link_up(now);
+    if (const Distrust d = link_.distrust(now); d != distrust_) {
+      if (d != Distrust::kNone)
+        ctx_.log().error("link to the Raven distrusted: {}, from {}; link down, holding, fully manual, until it stops",
+                         distrust_name(d), to_string(raven_));
+      else
+        ctx_.log().info("link to the Raven trusted again");
+      distrust_ = d;
+    }
     if (up != was_up_) {
       if (up)
         ctx_.log().info("link to the Raven up");
-      else if (link_.states() > 0)
+      else if (link_.states() > 0 && distrust_ == Distrust::kNone)
         ctx_.log().warn("link to the Raven lost: no state for over {} ms; holding, surgeon disengaged",
                         ctx_.param<double>("link_timeout") * 1e3);
       was_up_ = up;
@@ -191,6 +200,7 @@ class RavenBridge : public Component {
     states_.set(link_.states());
     losses_.set(link_.link_losses());
     missed_.set(link_.states_missed());
+    distrusted_.set(link_.distrust_findings());
     const Histogram& r = link_.round_trips();
     rtt_p50_.set(static_cast<std::uint64_t>(r.quantile_us(0.5)));
     rtt_p99_.set(static_cast<std::uint64_t>(r.quantile_us(0.99)));
@@ -212,8 +222,9 @@ class RavenBridge : public Component {
   msg::RobotState state_;
   std::uint32_t seq_ = 0;
   bool was_up_ = false;
+  Distrust distrust_ = Distrust::kNone;
   std::uint64_t cycles_ = 0, send_failures_ = 0;
-  Counter sent_, states_, losses_, missed_, rtt_p50_, rtt_p99_, rtt_max_, send_failures_counter_;
+  Counter sent_, states_, losses_, missed_, distrusted_, rtt_p50_, rtt_p99_, rtt_max_, send_failures_counter_;
   std::array<Counter, kRefusals> rejected_;  // by Refusal
 };
 

@@ -50,10 +50,15 @@ bool RavenCommander::receive_state(std::span<const std::uint8_t> datagram, doubl
     reject(Refusal::kSequence0);
     return false;
   }
+  if (distrust(now_s) != Distrust::kNone) {
+    reject(Refusal::kLinkDistrusted);
+    return false;
+  }
   // While the link is up, a state not newer than the last is a duplicate or came late;
   // after a loss the Raven side may have restarted, so any sequence starts the count again.
   if (link_up(now_s) && p.sequence <= last_state_sequence_) {
     reject(Refusal::kStaleSequence);
+    behind(p.sequence, now_s);
     return false;
   }
   if (p.surgeon_mode < 0 || p.surgeon_mode > 3) {
@@ -105,6 +110,7 @@ bool RavenCommander::receive_state(std::span<const std::uint8_t> datagram, doubl
   measured_ = m;
   last_state_sequence_ = p.sequence;
   ++states_;
+  watch_held(now_s);
   // Hubot's state packets echo the Raven's last command sequence in `version`.
   if (p.version != last_echo_ && p.version != 0 && p.version <= sequence_ && sequence_ - p.version < sent_at_.size())
     round_trips_.add_seconds(now_s - sent_at_[p.version % sent_at_.size()]);
@@ -113,7 +119,56 @@ bool RavenCommander::receive_state(std::span<const std::uint8_t> datagram, doubl
 }
 
 bool RavenCommander::link_up(double now_s) const {
-  return measured_.time_s >= 0 && now_s - measured_.time_s <= o_.link_timeout_s;
+  return measured_.time_s >= 0 && now_s - measured_.time_s <= o_.link_timeout_s && distrust(now_s) == Distrust::kNone;
+}
+
+std::string_view distrust_name(Distrust d) {
+  switch (d) {
+    case Distrust::kNone: return "trusted";
+    case Distrust::kTwoSenders: return "two senders of states from the Raven's address (two interleaved sequences)";
+    case Distrust::kMovedWhileHeld: return "a tool reported moving while every packet held it still";
+  }
+  return "trusted";
+}
+
+void RavenCommander::distrust_from(double now_s, Distrust why) {
+  if (distrust(now_s) == Distrust::kNone) ++distrust_findings_;
+  distrust_ = why;
+  distrust_until_s_ = now_s + o_.distrust_s;
+  measured_.time_s = -1;  // the link is down at once; what comes after starts it again
+  held_since_s_ = anchor_s_ = -1;
+}
+
+void RavenCommander::behind(std::uint32_t sequence, double now_s) {
+  // One sender's states come in order, with a late or repeated one now and then. States
+  // behind the last taken that rise among themselves, each within a few packets of the
+  // last, three running: a second sequence interleaved with the one taken, so two senders.
+  constexpr int kRising = 3;
+  constexpr double kWithin_s = 0.005;
+  const bool rising = behind_s_ >= 0 && now_s - behind_s_ <= kWithin_s && sequence > behind_sequence_;
+  behind_rising_ = rising ? behind_rising_ + 1 : 1;
+  behind_sequence_ = sequence;
+  behind_s_ = now_s;
+  if (behind_rising_ >= kRising) distrust_from(now_s, Distrust::kTwoSenders);
+}
+
+void RavenCommander::watch_held(double now_s) {
+  // Held: the last packet moved nothing, and the Raven runs (pedal up or down: during its
+  // homing it moves itself). Settled a while, its tools stay where they came to rest.
+  const bool running = measured_.level == RunLevel::kPedalUp || measured_.level == RunLevel::kPedalDown;
+  if (engaged_ || !running || last_packet_s_ < 0) {
+    held_since_s_ = anchor_s_ = -1;
+    return;
+  }
+  if (held_since_s_ < 0) held_since_s_ = now_s;
+  if (anchor_s_ < 0) {
+    if (now_s - held_since_s_ < 3 * o_.settle_s + o_.drift_time_s) return;  // still coming to rest
+    anchor_s_ = now_s;
+    for (std::size_t a = 0; a < 2; ++a) anchor_[a] = measured_.arms[a].position;
+    return;
+  }
+  for (std::size_t a = 0; a < 2; ++a)
+    if ((measured_.arms[a].position - anchor_[a]).norm() > o_.held_drift_m) return distrust_from(now_s, Distrust::kMovedWhileHeld);
 }
 
 void RavenCommander::hold_all() {

@@ -419,3 +419,80 @@ TEST(RavenBridge, ASpoofedStateOutsideTheEnvelopeIsRefusedAndTheRealStatesGoOn) 
 }
 
 }  // namespace
+
+namespace {
+
+TEST(RavenBridge, TwoInterleavedSequencesFromTheRavensAddressDropTheLinkAtOnce) {
+  // Forged states with the Raven's address and a sequence 100 ahead, adding 20 mm/s on one
+  // arm, were adopted: the tool moved 30 mm while the state said it rested, and the 6 073
+  // real states refused as stale raised no alarm.
+  Loop l;
+  l.run(0.5);
+  const Eigen::Vector3d rest = l.raven.pose()[0].position;
+  ASSERT_TRUE(l.bridge.link_up(l.t));
+  double first_down = -1, worst = 0;
+  for (int i = 0; i < 1000; ++i) {
+    Packet forged = l.raven.state_packet();
+    forged.sequence += 100;
+    forged.dely[0] += static_cast<std::int32_t>(20.0 * 0.001 * i * 1000);  // 20 mm/s, in µm
+    l.bridge.receive_state(encode(forged), l.t);
+    l.cycle();
+    if (!l.bridge.link_up(l.t) && first_down < 0) first_down = l.t;
+    if (first_down >= 0) {
+      EXPECT_FALSE(l.bridge.link_up(l.t)) << "up again at " << l.t << " while the forger sends";
+    }
+    worst = std::max(worst, (l.bridge.measured().arms[0].position - rest).norm());
+  }
+  ASSERT_GE(first_down, 0) << "two senders never noticed";
+  EXPECT_LT(first_down - 0.5, 0.005) << "noticed within a few packets";
+  EXPECT_EQ(l.bridge.distrust(l.t), Distrust::kTwoSenders);
+  EXPECT_LT(worst, 1e-4) << "what the forger said was taken for at most a few packets";
+  EXPECT_GT(l.bridge.rejected().at("link distrusted"), 900u);
+  EXPECT_EQ(l.bridge.distrust_findings(), 1u);
+  for (const Packet& p : std::vector<Packet>(l.sent.end() - 990, l.sent.end())) EXPECT_FALSE(moves(p));
+  // The forger gone: the link is trusted again once the distrust time has passed.
+  l.run(2.1);
+  EXPECT_TRUE(l.bridge.link_up(l.t));
+  EXPECT_EQ(l.bridge.distrust(l.t), Distrust::kNone);
+  EXPECT_LT((l.bridge.measured().arms[0].position - rest).norm(), 1e-5);
+}
+
+TEST(RavenBridge, AToolReportedMovingWhileEveryPacketHoldsItStillIsDistrusted) {
+  // The forger alone (the real states lost), its states in the Raven's own sequence.
+  Loop l;
+  l.run(0.5);
+  const Eigen::Vector3d rest = l.raven.pose()[0].position;
+  l.reply = false;
+  double down = -1, worst = 0;
+  for (int i = 0; i < 600 && down < 0; ++i) {
+    Packet forged = l.raven.state_packet();
+    forged.dely[0] += static_cast<std::int32_t>(20.0 * 0.001 * i * 1000);
+    l.bridge.receive_state(encode(forged), l.t);
+    worst = std::max(worst, (l.bridge.measured().arms[0].position - rest).norm());
+    l.cycle();
+    if (!l.bridge.link_up(l.t)) down = l.t;
+  }
+  ASSERT_GE(down, 0) << "a held tool drifting 20 mm/s never noticed";
+  EXPECT_EQ(l.bridge.distrust(l.t), Distrust::kMovedWhileHeld);
+  EXPECT_LE(worst, 0.005 + 2e-5) << "never more than held_drift_m from where it settled";
+  // The real Raven, held, never trips it (the whole loop so far, and a long hold).
+  Loop quiet;
+  quiet.run(5.0);
+  EXPECT_EQ(quiet.bridge.distrust_findings(), 0u);
+  EXPECT_EQ(quiet.bridge.link_losses(), 0u);
+}
+
+TEST(RavenBridge, ALateOrRepeatedStateNowAndThenIsNoSecondSender) {
+  Loop l;
+  l.run(0.2);
+  for (int i = 0; i < 50; ++i) {
+    Packet again = l.raven.state_packet();  // taken next cycle? no: sent now, then the real one repeats it
+    l.run(0.01);
+    l.bridge.receive_state(encode(again), l.t);  // 10 ms late, every 10 ms
+  }
+  EXPECT_EQ(l.bridge.distrust_findings(), 0u);
+  EXPECT_TRUE(l.bridge.link_up(l.t));
+  EXPECT_EQ(l.bridge.rejected().at("stale sequence"), 50u);
+}
+
+}  // namespace

@@ -12,6 +12,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 
 #include "hubot/envelope.hpp"
 #include "hubot/histogram.hpp"
@@ -27,7 +28,20 @@ struct BridgeOptions {
   double settle_s = 0.05;          ///< target still and reached this long: the arm is at rest
   double drift_time_s = 0.2;       ///< at rest, the estimate follows the measured pose with this time constant
   RigEnvelope envelope = raven_ii_envelope();  ///< a state outside it is refused
+  /// Held (no packet moved it) and settled, a tool reported further than this from where it
+  /// settled is not the Raven's own state: the link is distrusted [m].
+  double held_drift_m = 0.005;
+  /// How long the link stays distrusted after the last sign of another sender [s].
+  double distrust_s = 2.0;
 };
+
+/// Why the link is not trusted, though states arrive.
+enum class Distrust : std::uint8_t {
+  kNone,
+  kTwoSenders,      ///< two interleaved sequences of states from the Raven's address
+  kMovedWhileHeld,  ///< a tool reported moving while every packet held it still
+};
+std::string_view distrust_name(Distrust d);
 
 /// The robot as the last state packet told it.
 struct Measured {
@@ -58,8 +72,13 @@ class RavenCommander {
   /// The packet of this control cycle (call once per cycle, 1 kHz), sequence from 1.
   Packet next_packet(double now_s) noexcept;
 
-  /// A state packet has arrived within the link timeout.
+  /// A state packet has been taken within the link timeout, and the link is trusted.
   bool link_up(double now_s) const;
+  /// Why the link is distrusted at `now_s` (kNone: it is not). While it is, no state is taken
+  /// and the link is down: the robot held, the arbiter fully manual.
+  Distrust distrust(double now_s) const { return now_s < distrust_until_s_ ? distrust_ : Distrust::kNone; }
+  /// How often the link was found distrusted (each finding, not each refused state).
+  std::uint64_t distrust_findings() const { return distrust_findings_; }
   const Measured& measured() const { return measured_; }
   /// The pose the Raven is commanded to, as the bridge tracks it.
   const std::array<ArmPose, 2>& estimate() const { return estimate_; }
@@ -88,6 +107,11 @@ class RavenCommander {
   void resync();
   void hold_all();
   void reject(Refusal why) { rejected_.add(why); }
+  /// A state behind the last taken: a second rising sequence of them is a second sender.
+  void behind(std::uint32_t sequence, double now_s);
+  void distrust_from(double now_s, Distrust why);
+  /// Held and settled: the tools may not wander.
+  void watch_held(double now_s);
 
   BridgeOptions o_;
   Caps inner_caps_;  ///< the caps less one quantum, so that the rounded increments stay within them
@@ -106,6 +130,16 @@ class RavenCommander {
   std::array<double, 1024> sent_at_{};
   std::uint32_t last_echo_ = 0;
   std::uint32_t last_state_sequence_ = 0;
+  // The states behind the last taken, for telling two senders apart.
+  std::uint32_t behind_sequence_ = 0;
+  double behind_s_ = -1;
+  int behind_rising_ = 0;
+  // Held: since when, and where the tools settled (anchor_s_ < 0: not yet).
+  double held_since_s_ = -1, anchor_s_ = -1;
+  std::array<Eigen::Vector3d, 2> anchor_{};
+  Distrust distrust_ = Distrust::kNone;
+  double distrust_until_s_ = -1;
+  std::uint64_t distrust_findings_ = 0;
   std::uint64_t states_ = 0, link_losses_ = 0, states_missed_ = 0;
   RefusalCounts rejected_;
   Histogram round_trips_;

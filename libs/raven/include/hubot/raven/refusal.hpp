@@ -33,7 +33,8 @@ enum class Refusal : std::uint8_t {
   kTooFast,
   kNotFromRaven,
   kNonFiniteCommand,
-  kLast = kNonFiniteCommand,
+  kLinkDistrusted,  ///< a state while the link is not trusted (two senders, moved while held)
+  kLast = kLinkDistrusted,
 };
 inline constexpr std::size_t kRefusals = static_cast<std::size_t>(Refusal::kLast) + 1;
 
@@ -43,8 +44,8 @@ inline constexpr std::array<std::string_view, kRefusals> kRefusalNames = {
     "sequence 0", "sequence gap", "duplicate", "sequence reset", "out of order", "e-stop",
     "stale sequence", "bad run level", "sequence jump", "no state yet", "not a unit quaternion",
     "outside the workspace", "jaw out of range", "faster than a tool moves", "not from the Raven",
-    "non-finite command"};
-static_assert(kRefusalNames.back() == "non-finite command", "one name per refusal, in order");
+    "non-finite command", "link distrusted"};
+static_assert(kRefusalNames.back() == "link distrusted", "one name per refusal, in order");
 
 constexpr std::string_view refusal_name(Refusal r) { return kRefusalNames[static_cast<std::size_t>(r)]; }
 
@@ -79,7 +80,7 @@ inline constexpr std::array kBridgeRefusals = {
     Refusal::kWrongSize, Refusal::kNonFiniteQuaternion, Refusal::kSequence0, Refusal::kStaleSequence,
     Refusal::kBadRunLevel, Refusal::kSequenceJump, Refusal::kNoStateYet, Refusal::kNotUnitQuaternion,
     Refusal::kOutsideWorkspace, Refusal::kJawOutOfRange, Refusal::kTooFast, Refusal::kNotFromRaven,
-    Refusal::kNonFiniteCommand};
+    Refusal::kNonFiniteCommand, Refusal::kLinkDistrusted};
 
 /// Counts by reason.
 class RefusalCounts {
