@@ -66,6 +66,7 @@ class ArbiterComponent : public Component {
         .optional_input(topics::arbiter_request, "default", "record the motion in situ, replay it (fully manual)")
         .output(topics::robot_servo_cp, "command", "increments (manual) or absolute targets (automated)")
         .output(topics::arbiter_state, "sensor", "mode, path index and target per arm")
+        .sole_writer(topics::arbiter_state)
         .rate(topics::robot_servo_cp, [](const ParamMap&) { return PortRate{0, std::string(topics::robot_measured_cp.name), 0}; })
         .rate(topics::arbiter_state, [](const ParamMap&) { return PortRate{0, std::string(topics::robot_measured_cp.name), 0}; })
         .param_string("model", "", "task model file to anchor on the site landmarks (else the learner's path)")

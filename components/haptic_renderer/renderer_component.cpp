@@ -35,6 +35,7 @@ class HapticRenderer : public Component {
         .optional_input(topics::sim_hands, "sensor", "a simulated surgeon's hands (simulated devices)")
         .output(topics::masters_measured_cp, "sensor", "both masters: stylus, handle, buttons, clutch")
         .output(topics::masters_servo_cf, "command", "the force rendered on each master")
+        .sole_writer(topics::masters_servo_cf)
         // The Touch servo loop's rate, as the devices give it.
         .rate(topics::masters_measured_cp, [](const ParamMap&) { return PortRate{1000.0, {}, 0}; })
         .rate(topics::masters_servo_cf, [](const ParamMap&) { return PortRate{1000.0, {}, 0}; })

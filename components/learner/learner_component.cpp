@@ -30,6 +30,7 @@ class Learner : public Component {
         .optional_input(topics::arbiter_state, "sensor",
                                            "demonstrations are recorded only while fully manual")
         .output(topics::learner_guiding_path, "latched", "the learned path, anchored")
+        .sole_writer(topics::learner_guiding_path)
         .rate(topics::learner_guiding_path, [](const ParamMap&) { return PortRate{0, {}, 0}; })  // when anchored anew
         .param_string("model", "", "task model file: loaded at start, written after learning")
         .param_bool("learn_new_model", false, "the model file may not exist yet: it is written by in-situ learning (otherwise a "

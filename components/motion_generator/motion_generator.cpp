@@ -17,6 +17,7 @@ class MotionGenerator : public Component {
     return ComponentSpec("motion_generator",
                          "Both tool tips trace a figure-eight; publishes the robot state")
         .output(topics::robot_measured_cp, "sensor", "state of both arms")
+        .sole_writer(topics::robot_measured_cp)
         .param_double("rate", 1000.0, "Hz", {1.0, 10000.0}, "publication rate")
         .rate(topics::robot_measured_cp, [](const ParamMap& p) { return PortRate{std::get<double>(p.at("rate")), {}, 0}; })
         .param_double("amplitude", 0.02, "m", {0.0, 0.1}, "half-width of the figure-eight")

@@ -39,6 +39,7 @@ class RavenBridge : public Component {
         .optional_input(topics::robot_servo_cp, "command", "absolute targets or increments per arm")
         .optional_input(topics::console_pedals, "default", "the surgeon's engage pedal")
         .output(topics::robot_measured_cp, "sensor", "state of both arms as the Raven reports it")
+        .sole_writer(topics::robot_measured_cp)
         .rate(topics::robot_measured_cp, [](const ParamMap&) { return PortRate{1000.0, {}, 0}; })  // the Raven's ITP rate
         .param_string("raven_host", "127.0.0.1", "the Raven control computer (UDP)")
         .param_int("raven_port", kCommandPort, "", {1, 65535}, "its command port")

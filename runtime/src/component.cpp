@@ -32,6 +32,16 @@ ComponentSpec& ComponentSpec::port_rate(std::string_view topic, PortRateFn f) {
                          "', which is not an output declared before it");
 }
 
+ComponentSpec& ComponentSpec::port_sole_writer(std::string_view topic) {
+  for (auto& p : ports)
+    if (p.topic == topic && p.direction == PortDirection::kOutput) {
+      p.sole_writer = true;
+      return *this;
+    }
+  throw std::logic_error("component '" + type + "': sole_writer() of '" + std::string(topic) +
+                         "', which is not an output declared before it");
+}
+
 ComponentSpec& ComponentSpec::teleoperation_geometry() {
   param_double("scale", 0.3, "", {0.01, 10.0}, "robot motion per master motion");
   param_doubles("left_itp_to_robot", {0, 0, -1, -1, 0, 0, 0, 1, 0}, "", {-1.0, 1.0},

@@ -108,7 +108,7 @@ void check(CheckedGraph& cg) {
       std::string names;
       for (const auto& w : ws) names += (names.empty() ? "" : ", ") + who(w);
       problem(ws[1].port->mark, "topic '" + topic +
-                                    "' is a command topic (single writer) but has " +
+                                    "' takes a single writer (its QoS, or its writer's declaration) but has " +
                                     std::to_string(ws.size()) + " writers: " + names);
     }
   }

@@ -3,6 +3,8 @@
 // the graph's overrides (graph_steps.hpp).
 #include "graph_steps.hpp"
 
+#include <set>
+
 namespace hubot::graph_steps {
 
 void resolve(CheckedGraph& cg, const Catalog& catalog) {
@@ -132,10 +134,26 @@ void resolve(CheckedGraph& cg, const Catalog& catalog) {
         rp.qos = q->second;
         rp.qos_name = "component override";
       }
+      if (p.sole_writer) rp.qos.single_writer = true;  // a declared rule, which no QoS override lifts
       rc.ports.push_back(std::move(rp));
     }
     cg.components.push_back(std::move(rc));
   }
+  // A topic whose writer declares itself its sole writer: every reader of it guards it, in
+  // the graph (the topic as remapped) and wherever its writer is not in the graph (a port of
+  // the name some component of the catalog declares so). A recorder's or a bridge's generic
+  // readers keep every writer's samples.
+  std::set<std::string> sole, sole_ports;
+  for (const auto& c : cg.components)
+    for (const auto& rp : c.ports)
+      if (rp.spec.direction == PortDirection::kOutput && rp.spec.sole_writer) sole.insert(rp.topic);
+  for (const auto& plugin : catalog.plugins())
+    for (const auto& p : plugin.spec.ports)
+      if (p.direction == PortDirection::kOutput && p.sole_writer) sole_ports.insert(p.topic);
+  for (auto& c : cg.components)
+    for (auto& rp : c.ports)
+      if (rp.spec.direction == PortDirection::kInput && (sole.count(rp.topic) || sole_ports.count(rp.spec.topic)))
+        rp.qos.single_writer = true;
 }
 
 }  // namespace hubot::graph_steps

@@ -10,6 +10,7 @@
 #include "hubot/runtime/graph.hpp"
 
 using namespace hubot;
+using ::testing::Contains;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
@@ -101,8 +102,8 @@ TEST(GraphCheck, IncompatibleQos) {
 
 TEST(GraphCheck, MoreThanOneWriterOfACommandTopic) {
   EXPECT_THAT(problems("two_command_writers.yaml"),
-              ElementsAre("two_command_writers.yaml:6:5: topic 'robot/command' is a command "
-                          "topic (single writer) but has 2 writers: 'left_hand', 'right_hand'"));
+              ElementsAre("two_command_writers.yaml:6:5: topic 'robot/command' "
+                          "takes a single writer (its QoS, or its writer's declaration) but has 2 writers: 'left_hand', 'right_hand'"));
 }
 
 TEST(GraphCheck, UnknownKeysAreTypos) {
@@ -397,4 +398,24 @@ TEST(GraphCheck, AnArgumentsDefaultIsSubstitutedAndOneUnsetIsAnError) {
   auto given = check_graph_text(text, "g.yaml", {{"out", "r.mcap"}}, catalog());
   EXPECT_TRUE(given.problems.empty());
   EXPECT_EQ(given.graph.components.at(0).params.at(0).value.Scalar(), "r.mcap");
+}
+
+TEST(GraphCheck, ASoleWriterDeclaredInItsSpecGuardsEveryReaderAndRefusesASecondWriter) {
+  // arbiter/state: the arbiter declares itself its one writer. A second writer in the graph is
+  // refused; every reader of it, in the graph or not, guards it.
+  const std::string two =
+      "graph: g\ncomponents:\n  - {name: arbiter, type: arbiter}\n  - {name: other, type: arbiter}\n";
+  EXPECT_THAT(text_problems(two), Contains(HasSubstr("topic 'arbiter/state' takes a single writer (its QoS, or its "
+                                                     "writer's declaration) but has 2 writers: 'arbiter', 'other'")));
+  CheckedGraph g;
+  EXPECT_THAT(text_problems("graph: g\nexternal: [arbiter/state, robot/measured_cp]\ncomponents:\n  - {name: renderer, type: haptic_renderer}\n", &g),
+              ElementsAre());
+  bool guarded = false, servo_guarded = false;
+  for (const auto& c : g.components)
+    for (const auto& port : c.ports) {
+      if (port.topic == "arbiter/state") guarded = port.qos.single_writer;
+      if (port.topic == "masters/servo_cf") servo_guarded = port.qos.single_writer;
+    }
+  EXPECT_TRUE(guarded) << "the renderer reads arbiter/state guarded, with no arbiter in the graph";
+  EXPECT_TRUE(servo_guarded) << "its own masters/servo_cf, declared sole";
 }

@@ -216,3 +216,29 @@ TEST(HapticRenderer, AFiniteButImplausibleRobotStateOrGuidePointGivesNoForceAndI
 }
 
 }  // namespace
+
+namespace {
+
+TEST(HapticRenderer, ASecondWriterOfTheArbitersStateIsRefusedForItIsDeclaredItsSoleWriter) {
+  // With the arbiter fully manual, an intruder's arbiter/state had the renderer render up to
+  // 0.21 N of guidance. The arbiter declares itself arbiter/state's one writer; every reader
+  // of it in the graph refuses another writer's samples.
+  Bench b;
+  auto intruder = b.h.foreign_publisher<msg::ArbiterState>("arbiter/state", "hubot topic pub (pid 7)");
+  b.a.mode(msg::MODE_FULLY_MANUAL);
+  msg::ArbiterState forged = b.a;
+  forged.mode(msg::MODE_HAPTIC_GUIDANCE);
+  forged.arms()[0].target().y(0.015);
+  for (int i = 0; i < 500; ++i) {
+    intruder.publish(forged);
+    b.tick();
+    ASSERT_EQ(b.force(0), Eigen::Vector3d::Zero()) << "the intruder's guidance rendered, cycle " << i;
+  }
+  b.h.process().stop();
+  std::uint64_t refused = 0;
+  for (const auto& c : b.h.process().counters())
+    if (c.name == "arbiter/state refused (not its writer)") refused = c.value;
+  EXPECT_EQ(refused, 500u) << b.h.process().summary();
+}
+
+}  // namespace

@@ -59,6 +59,10 @@ struct PortSpec {
   bool optional = false;    ///< an input that may have no publisher in the graph
   std::string description;
   PortRateFn rate;          ///< outputs: declared with ComponentSpec::rate; empty: not declared
+  /// Outputs: this component is the topic's one writer (ComponentSpec::sole_writer). Every
+  /// reader of the topic in the graph then refuses another writer's samples, and a second
+  /// writer is an alarm.
+  bool sole_writer = false;
 };
 
 struct ParamSpec {
@@ -137,6 +141,14 @@ struct ComponentSpec {
     return port_rate(t.name, std::move(f));
   }
   ComponentSpec& port_rate(std::string_view topic, PortRateFn f);
+  /// Declares this component the one writer of an output whose writer is safety-relevant (the
+  /// arbiter's state, the masters' forces, the robot's state, the guiding path): the graph
+  /// refuses a second writer, and every reader of it refuses an intruder's samples and alarms.
+  template <class T>
+  ComponentSpec& sole_writer(Topic<T> t) {
+    return port_sole_writer(t.name);
+  }
+  ComponentSpec& port_sole_writer(std::string_view topic);
 
   ComponentSpec& param_bool(std::string name, bool def, std::string what);
   ComponentSpec& param_int(std::string name, std::int64_t def, std::string unit, Range range,
