@@ -262,12 +262,14 @@ int bag_recover(const std::string& in, const std::string& out, bool overwrite) {
       std::cerr << "hubot bag recover: " << why << "\n";
       return 1;
     }
-    if (r.complete) {
+    // One judgement of damage, the scan's (as `info` and `play` judge it).
+    if (r.complete && probe.complete) {
       std::cout << in << " is complete; " << messages << " messages copied into " << out << "\n";
       return 0;
     }
     std::uint64_t kept = 0;
     bag::scan(out, {nullptr, nullptr, [&](const bag::Message&) { ++kept; }});
+    if (r.skipped.empty()) r.skipped.push_back({probe.end_offset, std::filesystem::file_size(in), probe.problem, {}, false});
     std::cout << "recovered " << kept << " messages into " << out << "; " << in << " (" << std::filesystem::file_size(in)
               << " bytes) is damaged:\n";
     for (const auto& d : r.skipped) {

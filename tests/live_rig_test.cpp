@@ -79,8 +79,9 @@ TEST(CliRig, OnTheLiveRigASecondWriterAndAnImpossibleRobotStateAreRefused) {
                        "orientation: {w: 1}}, grasp: 0}, {active: true, target: {position: {x: 0.12, y: -0.09, z: -0.19}, "
                        "orientation: {w: 1}}, grasp: 0}]}'");
   EXPECT_EQ(pub.status, 0) << pub.out;
-  // Then a finite but impossible robot state (1e300 m, valid) from another process: refused by
-  // the arbiter, counted, and never used.
+  // Then a finite but impossible robot state (1e300 m, valid) from another process: the bridge
+  // is robot/measured_cp's sole writer, so every reader refuses it before it is looked at,
+  // counts it, and never uses it (the envelope's own refusal: Arbiter.AFiniteButImplausible...).
   const auto state = run("topic pub robot/measured_cp hubot::msg::RobotState --domain " + d +
                          " --qos sensor -w 7 --rate 1000 --count 500 "
                          "'{valid: true, arms: [{tip: {position: {x: 1e300, y: 0, z: -0.1}, orientation: {w: 1}}}, "
@@ -99,8 +100,9 @@ TEST(CliRig, OnTheLiveRigASecondWriterAndAnImpossibleRobotStateAreRefused) {
   EXPECT_GT(std::stoul(refused[1]), 0u) << out;
   EXPECT_THAT(out, HasSubstr("robot/servo_cp: another writer: 'hubot topic pub (pid")) << out;
   std::smatch implausible;
-  ASSERT_TRUE(std::regex_search(out, implausible, std::regex("robot states refused \\(outside the envelope\\) ([0-9]+)"))) << out;
+  ASSERT_TRUE(std::regex_search(out, implausible, std::regex("robot/measured_cp refused \\(not its writer\\) ([0-9]+)"))) << out;
   EXPECT_GT(std::stoul(implausible[1]), 0u) << out;
+  EXPECT_THAT(out, HasSubstr("robot/measured_cp: another writer: 'hubot topic pub (pid")) << out;
 
   const RigRecording rec = read_rig_recording(dir + "/rig.mcap");
   bool alarmed = false;

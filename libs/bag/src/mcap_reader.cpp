@@ -624,6 +624,9 @@ ScanResult recover(const std::string& in, const std::string& out, const WriterOp
       if (scanner.done()) break;
     }
   }
+  // Complete only if nothing was stepped over: the scan past the damage may end at a good
+  // footer, which says nothing of what was skipped.
+  if (!r.skipped.empty()) r.complete = false;
   for (const auto& [name, values] : r.metadata) w.add_metadata(name, values);
   w.close();
   return r;

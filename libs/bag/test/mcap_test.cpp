@@ -409,3 +409,160 @@ TEST(Mcap, AStrictScanRefusesALogTimeThatJumpsAndALenientOneJudgesOnlyTheBytes) 
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Mcap, RecoverJudgesDamageAsTheScanDoesForEverySingleByteCorruption) {
+  // A chunk with a wrong CRC, an unknown compression, an undefined channel: recover once said
+  // "is complete" and copied 0 of 100 messages, while info and play called the file damaged.
+  for (const Compression c : {Compression::kNone, Compression::kLz4}) {
+    const std::string path = temp_path("whole.mcap"), bad = temp_path("hurt.mcap"), out = temp_path("back.mcap");
+    WriterOptions o;
+    o.compression = c;
+    const auto sent = write_recording(path, o, 6, 2);
+    const auto bytes = read_file(path);
+    for (std::size_t i = 0; i < bytes.size(); ++i) {
+      auto b = bytes;
+      b[i] ^= 0x5A;
+      write_file(bad, b);
+      const ScanResult judged = scan(bad, {}, false);
+      ScanResult r;
+      try {
+        r = recover(bad, out);
+      } catch (const McapError& e) {
+        continue;  // named: nothing of an MCAP file (the magic)
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << "byte " << i << ": " << e.what();
+        continue;
+      }
+      EXPECT_EQ(r.complete, judged.complete) << "byte " << i << " of " << bytes.size() << ": " << judged.problem;
+      if (r.complete) {
+        std::uint64_t kept = 0;
+        scan(out, {nullptr, nullptr, [&](const Message&) { ++kept; }});
+        EXPECT_EQ(kept, sent.size()) << "byte " << i << ": complete, yet messages were dropped";
+      }
+    }
+    for (const auto& p : {path, bad, out}) std::remove(p.c_str());
+  }
+}
+
+}  // namespace
+
+namespace {
+
+/// Raw MCAP records, for files the writer would never make.
+struct Raw {
+  std::vector<std::uint8_t> b;
+  template <class T>
+  Raw& put(T v) {
+    for (std::size_t i = 0; i < sizeof(T); ++i) b.push_back(static_cast<std::uint8_t>(static_cast<std::uint64_t>(v) >> (8 * i)));
+    return *this;
+  }
+  Raw& text(const std::string& s) {
+    put(static_cast<std::uint32_t>(s.size()));
+    b.insert(b.end(), s.begin(), s.end());
+    return *this;
+  }
+  Raw& bytes(const std::vector<std::uint8_t>& x) {
+    b.insert(b.end(), x.begin(), x.end());
+    return *this;
+  }
+};
+std::vector<std::uint8_t> record(std::uint8_t op, const Raw& body) {
+  Raw r;
+  r.put(op).put(static_cast<std::uint64_t>(body.b.size())).bytes(body.b);
+  return r.b;
+}
+/// CRC-32 (IEEE), bit by bit: the test's own, not the reader's.
+std::uint32_t crc_of(const std::vector<std::uint8_t>& d) {
+  std::uint32_t c = 0xFFFFFFFFu;
+  for (const std::uint8_t byte : d) {
+    c ^= byte;
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+  }
+  return ~c;
+}
+std::vector<std::uint8_t> schema_record(std::uint16_t id) {
+  Raw r;
+  r.put(id).text("T").text("omgidl").text("struct T { long a; };");
+  return record(0x03, r);
+}
+std::vector<std::uint8_t> channel_record(std::uint16_t id, std::uint16_t schema) {
+  Raw r;
+  r.put(id).put(schema).text("robot/measured_cp").text("cdr").put(std::uint32_t{0});
+  return record(0x04, r);
+}
+std::vector<std::uint8_t> messages_records(int n) {
+  std::vector<std::uint8_t> out;
+  for (int i = 0; i < n; ++i) {
+    Raw r;
+    r.put(std::uint16_t{1}).put(static_cast<std::uint32_t>(i + 1)).put(std::uint64_t(1000 + i)).put(std::uint64_t(1000 + i));
+    r.bytes({0, 1, 0, 0, 1, 0, 0, 0});
+    const auto m = record(0x05, r);
+    out.insert(out.end(), m.begin(), m.end());
+  }
+  return out;
+}
+std::vector<std::uint8_t> chunk_record(const std::vector<std::uint8_t>& records, const std::string& compression, std::uint32_t crc) {
+  Raw r;
+  r.put(std::uint64_t{1000}).put(std::uint64_t{1100}).put(static_cast<std::uint64_t>(records.size())).put(crc);
+  r.text(compression).put(static_cast<std::uint64_t>(records.size())).bytes(records);
+  return record(0x06, r);
+}
+/// A whole file: header, `records`, DataEnd (its CRC right), a footer without a summary.
+void write_raw(const std::string& path, const std::vector<std::vector<std::uint8_t>>& records) {
+  const std::vector<std::uint8_t> magic = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
+  Raw head;
+  head.text("").text("hubot");
+  std::vector<std::uint8_t> d = magic;
+  const auto h = record(0x01, head);
+  d.insert(d.end(), h.begin(), h.end());
+  for (const auto& r : records) d.insert(d.end(), r.begin(), r.end());
+  Raw end;
+  end.put(crc_of(d));
+  const auto de = record(0x0F, end);
+  d.insert(d.end(), de.begin(), de.end());
+  Raw foot;
+  foot.put(std::uint64_t{0}).put(std::uint64_t{0}).put(std::uint32_t{0});
+  const auto f = record(0x02, foot);
+  d.insert(d.end(), f.begin(), f.end());
+  d.insert(d.end(), magic.begin(), magic.end());
+  write_file(path, d);
+}
+
+TEST(Mcap, RecoverCallsEveryDamagedChunkDamageAsInfoAndPlayDo) {
+  // Each once "is complete; 0 messages copied", 100 messages dropped, exit 0.
+  const auto msgs = messages_records(100);
+  struct Case {
+    std::string name;
+    std::vector<std::vector<std::uint8_t>> records;
+  };
+  const std::vector<Case> cases = {
+      {"a chunk with a wrong CRC", {schema_record(1), channel_record(1, 1), chunk_record(msgs, "", 12345)}},
+      {"an unknown compression", {schema_record(1), channel_record(1, 1), chunk_record(msgs, "brotli", crc_of(msgs))}},
+      {"an undefined channel", {schema_record(1), chunk_record(msgs, "", crc_of(msgs))}},
+      {"an undefined schema", {channel_record(1, 7), chunk_record(msgs, "", crc_of(msgs))}},
+      {"a nested chunk", {schema_record(1), channel_record(1, 1), chunk_record(chunk_record(msgs, "", crc_of(msgs)), "", 0)}},
+  };
+  const std::string path = temp_path("crafted.mcap"), out = temp_path("crafted_out.mcap");
+  for (const auto& c : cases) {
+    write_raw(path, c.records);
+    const ScanResult judged = scan(path, {}, false);
+    EXPECT_FALSE(judged.complete) << c.name;
+    EXPECT_THROW(scan(path, {}), McapError) << c.name;
+    const ScanResult r = recover(path, out);
+    EXPECT_FALSE(r.complete) << c.name << ": recover called it complete";
+    EXPECT_FALSE(r.skipped.empty()) << c.name;
+  }
+  // The same file whole: complete, every message.
+  write_raw(path, {schema_record(1), channel_record(1, 1), chunk_record(msgs, "", crc_of(msgs))});
+  EXPECT_TRUE(scan(path, {}).complete);
+  EXPECT_TRUE(recover(path, out).complete);
+  std::uint64_t kept = 0;
+  scan(out, {nullptr, nullptr, [&](const Message&) { ++kept; }});
+  EXPECT_EQ(kept, 100u);
+  std::remove(path.c_str());
+  std::remove(out.c_str());
+}
+
+}  // namespace
