@@ -6,12 +6,14 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <set>
 
 #include <spdlog/spdlog.h>
 
 #include <hubot/component.hpp>
 
 #include "hubot/bag/mcap.hpp"
+#include "hubot/cdr.hpp"
 #include "hubot/recorded_types.hpp"
 #include "hubot/types.hpp"
 
@@ -67,7 +69,8 @@ class Player : public Component {
   }
 
   void on_stop() override {
-    ctx_.log().info("replayed {} messages from {} ({} pass(es))", published_, input_, passes_);
+    ctx_.log().info("replayed {} messages from {} ({} pass(es)); {} not replayed, for they do not decode", published_, input_,
+                    passes_, undecodable_.value());
   }
 
  private:
@@ -80,8 +83,38 @@ class Player : public Component {
   /// jump beyond `max_gap_s`: a replay must never wait for years).
   void check(double max_gap_s) {
     std::map<std::uint16_t, std::string> topics;
+    std::map<std::uint16_t, std::uint16_t> schema_of;
+    std::map<std::string, std::uint64_t> bad_per_topic;
+    std::uint64_t index = 0;
+    cdr::Fields fields;
+    cdr::DecodeOptions shallow;
+    shallow.longest_sequence = 16;  // an image's bytes are counted against the payload, not spelled out
     bag::ScanHandlers h;
-    h.channel = [&](const bag::Channel& c) { topics[c.id] = c.topic; };
+    h.schema = [&](const bag::Schema& sc) {
+      if (types_.name(sc.id).empty()) types_.add(sc.id, sc.name, sc.encoding, sc.data);
+    };
+    h.channel = [&](const bag::Channel& c) {
+      topics[c.id] = c.topic;
+      schema_of[c.id] = c.schema_id;
+    };
+    // Every payload that will be published decodes by its own schema: a truncated one, a
+    // boolean byte 7, a string length of 2^32 reach no reader.
+    h.message = [&](const bag::Message& m) {
+      const std::uint64_t i = index++;
+      const std::string& topic = topics[m.channel_id];
+      if (!only_.empty() && !only_.count(topic)) return;
+      const std::uint16_t schema = schema_of[m.channel_id];
+      const idl::Library* lib = types_.library(schema);
+      if (!lib) return;  // no schema: refused by name when its topic is opened
+      try {
+        cdr::decode_fields(*lib, types_.name(schema), m.data.data(), m.data.size(), fields, shallow);
+      } catch (const cdr::CodecError& e) {
+        bad_.insert(i);
+        if (bad_per_topic[topic]++ == 0)
+          ctx_.log().warn("{}: message {} on '{}' (log time {} ns) does not decode as {} ({}): not replayed (the first of its topic; all are counted)",
+                          input_, i + 1, topic, m.log_time, types_.name(schema), e.what());
+      }
+    };
     h.max_log_time_jump_s = max_gap_s;
     try {
       bag::scan(input_, h);
@@ -102,10 +135,14 @@ class Player : public Component {
   void open() {
     reader_ = std::make_unique<bag::McapReader>(input_);
     pending_ = reader_->next();
+    index_ = 0;
     // Skip to the start offset (times relative to the first message).
     if (pending_) first_log_ = pending_->log_time;
     const std::uint64_t from = first_log_ + std::min(offset_ns_, UINT64_MAX - first_log_);  // no wrap
-    while (pending_ && pending_->log_time < from) pending_ = reader_->next();
+    while (pending_ && pending_->log_time < from) {
+      pending_ = reader_->next();
+      ++index_;
+    }
     ++passes_;
     started_ = false;
   }
@@ -148,11 +185,14 @@ class Player : public Component {
       const double due = static_cast<double>(start_graph_) + static_cast<double>(since) / rate_;
       if (due > static_cast<double>(now)) break;
       Output& o = output(pending_->channel_id);
-      if (o.publisher) {
+      if (bad_.count(index_)) {
+        undecodable_.add();
+      } else if (o.publisher) {
         o.publisher->publish(pending_->data);
         ++published_;
       }
       pending_ = reader_->next();
+      ++index_;
     }
     if (pending_) return;
     if (loop_) {
@@ -175,6 +215,9 @@ class Player : public Component {
   std::unique_ptr<bag::McapReader> reader_;
   const bag::Message* pending_ = nullptr;
   std::map<std::uint16_t, Output> outputs_;
+  std::set<std::uint64_t> bad_;  // messages (their place in the file) whose payload does not decode
+  std::uint64_t index_ = 0;      // the pending message's place in the file
+  Counter undecodable_ = ctx_.counter("messages not replayed (do not decode)");
 };
 
 }  // namespace hubot::components

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 
 #include <gmock/gmock.h>
@@ -41,10 +42,11 @@ struct Replay {
   std::string stop_reason;
 };
 
-Replay replay(const std::string& params, const std::string& listen = "chatter") {
+Replay replay(const std::string& params, const std::string& listen = "chatter", const std::string& input = recording(),
+              std::uint64_t* not_replayed = nullptr) {
   auto h = hubot::testing::Harness::from_graph(
       "graph: play\nclock: simulated\nexternal: [" + listen + "]\ncomponents:\n"
-      "  - {name: player, type: player, params: {input: " + recording() + (params.empty() ? "" : ", " + params) + "}}\n"
+      "  - {name: player, type: player, params: {input: " + input + (params.empty() ? "" : ", " + params) + "}}\n"
       "  - {name: listener, type: test_listener, remap: {chatter: " + listen + "}}\n");
   auto& echo = h->probe<msg::PoseStamped>("echo");
   for (int i = 0; i < 400 && !h->process().stop_requested(); ++i) h->advance(10ms);
@@ -54,6 +56,11 @@ Replay replay(const std::string& params, const std::string& listen = "chatter") 
     r.t.push_back(echo.infos()[i].receive_time.count());
   }
   r.stop_reason = h->process().stop_reason();
+  if (not_replayed) {
+    h->process().stop();
+    for (const auto& c : h->process().counters())
+      if (c.name == "messages not replayed (do not decode)") *not_replayed = c.value;
+  }
   return r;
 }
 
@@ -151,6 +158,52 @@ TEST(Player, ARecordingThatIsDamagedOrImplausibleIsRefusedBeforeAnythingIsPublis
   EXPECT_THAT(start_error("{input: " + damaged + "}"), HasSubstr("nothing replayed"));
   h->advance(10ms);
   EXPECT_TRUE(echo.empty());
+}
+
+}  // namespace
+
+namespace {
+
+/// A copy of the test recording with the payloads of some messages (by their place) edited.
+std::string with_payloads(const std::map<std::size_t, std::function<void(std::vector<std::uint8_t>&)>>& edits) {
+  const std::string p = (std::filesystem::temp_directory_path() / ("hubot_payloads_" + std::to_string(getpid()) + ".mcap")).string();
+  std::filesystem::remove(p);
+  hubot::bag::McapWriter w(p);
+  std::map<std::uint16_t, std::uint16_t> schemas, channels;
+  std::size_t i = 0;
+  hubot::bag::scan(recording(), {[&](const hubot::bag::Schema& s) { schemas[s.id] = w.add_schema(s.name, s.encoding, s.data); },
+                                 [&](const hubot::bag::Channel& c) {
+                                   channels[c.id] = w.add_channel(schemas[c.schema_id], c.topic, c.message_encoding);
+                                 },
+                                 [&](const hubot::bag::Message& m) {
+                                   std::vector<std::uint8_t> data(m.data.begin(), m.data.end());
+                                   if (const auto e = edits.find(i++); e != edits.end()) e->second(data);
+                                   hubot::bag::Message copy = m;
+                                   copy.channel_id = channels[m.channel_id];
+                                   copy.data = data;
+                                   w.write(copy);
+                                 }});
+  w.close();
+  return p;
+}
+
+TEST(Player, APayloadThatDoesNotDecodeIsNeitherPublishedNorSilentlyDropped) {
+  // bag play published truncated payloads and a string length of 2^32 as they were.
+  const std::string bad = with_payloads({
+      {2, [](std::vector<std::uint8_t>& d) { d.resize(d.size() / 2); }},
+      {5, [](std::vector<std::uint8_t>& d) { d.resize(6); }},
+      {7, [](std::vector<std::uint8_t>& d) { std::fill(d.begin() + 4, d.end(), 0xFF); }},
+  });
+  std::uint64_t not_replayed = 0;
+  const Replay r = replay("", "chatter", bad, &not_replayed);
+  EXPECT_EQ(r.x.size(), 97u) << "the three that do not decode reach no reader";
+  EXPECT_EQ(not_replayed, 3u);
+  for (const double x : r.x) {
+    EXPECT_NE(x, 0.003);
+    EXPECT_NE(x, 0.006);
+    EXPECT_NE(x, 0.008);
+  }
+  std::filesystem::remove(bad);
 }
 
 }  // namespace
