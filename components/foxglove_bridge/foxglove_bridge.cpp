@@ -22,6 +22,8 @@ class FoxgloveBridge : public Component {
         .param_int("port", 8765, "", {0, 65535}, "TCP port (0: any free one, logged)")
         .param_double("max_buffered_mb", 4.0, "MB", {0.001, 1024.0},
                       "a client with more than this waiting to be sent loses samples (counted) rather than slow the graph")
+        .param_int("max_clients", 16, "", {1, 256}, "more clients than this are turned away (HTTP 503)")
+        .param_double("handshake_timeout", 5.0, "s", {0.1, 60.0}, "a connection not a client by then is closed")
         .param_double("time_rate", 20.0, "Hz", {0.1, 1000.0}, "how often the graph's time is sent")
         .param_double("discovery_period", 0.5, "s", {0.01, 60.0}, "how often to look for new topics (wall clock)")
         .run_on_own_thread();
@@ -32,6 +34,8 @@ class FoxgloveBridge : public Component {
     o.address = ctx.param<std::string>("address");
     o.port = static_cast<std::uint16_t>(ctx.param<std::int64_t>("port"));
     o.max_buffered_bytes = static_cast<std::uint64_t>(ctx.param<double>("max_buffered_mb") * 1e6);
+    o.max_clients = static_cast<std::size_t>(ctx.param<std::int64_t>("max_clients"));
+    o.handshake_timeout_ms = static_cast<int>(ctx.param<double>("handshake_timeout") * 1e3);
     o.name = "hubot " + ctx.name();
     o.metadata = {{"graph_file", ctx.graph_file()}};
     // The graph's parameters, read-only, typed as the graph resolved them.
@@ -50,9 +54,10 @@ class FoxgloveBridge : public Component {
 
   void on_stop() override {
     const auto n = server_->counts();
-    ctx_.log().info("served {} clients: {} samples sent, {} dropped for clients reading too slowly", n.served, n.sent,
-                    n.dropped);
+    ctx_.log().info("served {} clients: {} samples sent, {} dropped for clients reading too slowly; {} turned away (max_clients {})",
+                    n.served, n.sent, n.dropped, n.refused, ctx_.param<std::int64_t>("max_clients"));
     ctx_.counter("samples dropped (slow clients)").add(n.dropped);
+    ctx_.counter("clients turned away (max_clients)").add(n.refused);
   }
 
  private:

@@ -40,7 +40,7 @@ struct Server::Impl {
   std::map<Handle, Client, std::owner_less<Handle>> clients;
   bool drain_posted = false;
   std::uint64_t sent_gone = 0, dropped_gone = 0;  // of clients that have left
-  std::size_t served = 0;
+  std::size_t served = 0, refused = 0;
 
   static void send_now(const WsServer::connection_ptr& c, const std::string& data, websocketpp::frame::opcode::value op) {
     c->send(data, op);  // returns an error for a connection closing meanwhile: nothing to do
@@ -63,7 +63,10 @@ struct Server::Impl {
       std::lock_guard<std::mutex> lock(mutex);
       drain_posted = false;
       for (auto& [h, c] : clients) {
-        if (c.pending.empty()) continue;
+        // websocketpp hands its whole queue to one write, whose bytes it no longer counts: a
+        // client whose queue is not empty gets nothing more until it is, and what waits here
+        // stays within the bound (admit).
+        if (c.pending.empty() || c.connection->get_buffered_amount() > 0) continue;
         out.emplace_back(c.connection, std::move(c.pending));
         c.pending.clear();
         c.pending_bytes = 0;
@@ -119,6 +122,14 @@ struct Server::Impl {
     websocketpp::lib::error_code ec;
     const auto c = ws.get_con_from_hdl(h, ec);
     if (ec) return false;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (clients.size() >= options.max_clients) {
+        ++refused;
+        c->set_status(websocketpp::http::status_code::service_unavailable);
+        return false;
+      }
+    }
     for (const auto& p : c->get_requested_subprotocols())
       if (p == kSubprotocol) {
         c->select_subprotocol(kSubprotocol, ec);
@@ -140,6 +151,8 @@ Server::Server(const ServerOptions& options, std::vector<Channel> channels, std:
   s.ws.init_asio(ec);
   if (ec) throw std::runtime_error("live view: " + ec.message());
   s.ws.set_reuse_addr(true);
+  s.ws.set_open_handshake_timeout(options.handshake_timeout_ms);
+  s.ws.set_close_handshake_timeout(options.handshake_timeout_ms);
   s.ws.set_validate_handler([&s](Handle h) { return s.validate(h); });
   s.ws.set_open_handler([&s](Handle h) { s.on_open(h); });
   s.ws.set_close_handler([&s](Handle h) { s.on_close(h); });
@@ -204,6 +217,11 @@ void Server::publish(std::uint32_t channel_id, std::uint64_t receive_time_ns, co
 void Server::publish_time(std::uint64_t time_ns) {
   Impl& s = *impl_;
   std::lock_guard<std::mutex> lock(s.mutex);
+  // What was held back for a client that had not taken the last is handed over once it has.
+  if (!s.drain_posted) {
+    s.drain_posted = true;
+    asio::post(s.ws.get_io_service(), [&s] { s.drain(); });
+  }
   for (auto& [h, c] : s.clients) {
     if (c.pending_bytes + c.buffered > s.options.max_buffered_bytes) continue;  // a slow client: the next one
     std::string frame;
@@ -215,10 +233,11 @@ void Server::publish_time(std::uint64_t time_ns) {
 ServerCounts Server::counts() const {
   const Impl& s = *impl_;
   std::lock_guard<std::mutex> lock(s.mutex);
-  ServerCounts n{s.clients.size(), s.served, s.sent_gone, s.dropped_gone};
+  ServerCounts n{s.clients.size(), s.served, s.refused, s.sent_gone, s.dropped_gone, 0};
   for (const auto& [h, c] : s.clients) {
     n.sent += c.session.sent();
     n.dropped += c.session.dropped();
+    n.buffered += c.pending_bytes + c.buffered;
   }
   return n;
 }

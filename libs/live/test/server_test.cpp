@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <condition_variable>
+#include <fstream>
 #include <mutex>
 #include <thread>
 
@@ -201,6 +202,91 @@ TEST(LiveServer, AClientThatDoesNotReadLosesSamplesCountedAndPublishGoesOn) {
   // What waits for the client stays about the bound, not everything published.
   EXPECT_LT(n.sent * image.size(), 64u << 20);
   close(fd);
+}
+
+
+/// The resident memory of this process [bytes].
+std::uint64_t resident_bytes() {
+  std::ifstream f("/proc/self/statm");
+  std::uint64_t pages = 0, resident = 0;
+  f >> pages >> resident;
+  return resident * static_cast<std::uint64_t>(sysconf(_SC_PAGESIZE));
+}
+
+TEST(LiveServer, ManyClientsThatNeverReadHoldABoundedTotalAndTheRestAreTurnedAway) {
+  // 150 clients that subscribed and never read took the rig's process from 158 MB to 4.1 GB.
+  hubot::live::ServerOptions o = any_port();
+  o.max_buffered_bytes = 1 << 20;
+  o.max_clients = 4;
+  hubot::live::Server server(o, {{1, "camera/stereo", "cdr", "T", "struct T { double x; };", "omgidl"}}, {});
+  std::vector<int> fds;
+  for (int i = 0; i < 4; ++i) {
+    fds.push_back(stalled_client(server.port()));
+    ASSERT_GE(fds.back(), 0);
+  }
+  // The fifth is turned away at its handshake.
+  const int fifth = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(server.port());
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(connect(fifth, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  const std::string hello =
+      "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+      "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
+      "Sec-WebSocket-Protocol: foxglove.websocket.v1\r\n\r\n";
+  ASSERT_EQ(write(fifth, hello.data(), hello.size()), static_cast<ssize_t>(hello.size()));
+  std::string reply;
+  char c;
+  while (reply.find("\r\n") == std::string::npos && read(fifth, &c, 1) == 1) reply += c;
+  EXPECT_THAT(reply, ::testing::HasSubstr("503"));
+  close(fifth);
+  // 400 MB published to them, each frame 100 KB, with the time at 20 Hz's pace.
+  const std::uint64_t before = resident_bytes();
+  const std::vector<std::uint8_t> image(100000, 7);
+  for (int i = 0; i < 4000; ++i) {
+    server.publish(1, static_cast<std::uint64_t>(i), image.data(), image.size());
+    if (i % 50 == 0) {
+      server.publish_time(static_cast<std::uint64_t>(i));
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const auto n = server.counts();
+  const std::uint64_t grown = resident_bytes() > before ? resident_bytes() - before : 0;
+  EXPECT_EQ(n.clients, 4u);
+  EXPECT_EQ(n.refused, 1u);
+  EXPECT_GT(n.dropped, 4u * 3000u) << "most of what was published was dropped";
+  EXPECT_LE(n.buffered, 4u * 2u * o.max_buffered_bytes) << "what waits, counted";
+  // Each client's queue here, websocketpp's, and one write in flight: at most three bounds each.
+  EXPECT_LT(grown, 4u * 3u * o.max_buffered_bytes + (16u << 20)) << grown << " bytes more resident";
+  for (const int fd : fds) close(fd);
+}
+
+TEST(LiveServer, AConnectionThatNeverFinishesItsHandshakeIsClosed) {
+  // A slowloris: connections that say nothing once held the server.
+  hubot::live::ServerOptions o = any_port();
+  o.handshake_timeout_ms = 300;
+  hubot::live::Server server(o, {}, {});
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(server.port());
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  ASSERT_EQ(write(fd, "GET / HTTP/1.1\r\n", 16), 16);  // and nothing more
+  timeval limit{5, 0};
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &limit, sizeof limit);
+  const auto start = std::chrono::steady_clock::now();
+  char buffer[512];
+  while (read(fd, buffer, sizeof buffer) > 0) {
+  }
+  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_LT(waited, 4.0) << "the server never closed a half-made handshake";
+  close(fd);
+  // And a whole client still connects.
+  TestClient client(server.port());
+  EXPECT_TRUE(client.wait_open());
 }
 
 }  // namespace

@@ -1,7 +1,9 @@
 // A Foxglove WebSocket server (protocol.hpp) on a TCP address, serving the channels it is given
 // to every client that connects, on its own thread. publish() may be called from any thread:
 // it never waits for a client — a client that reads too slowly loses samples beyond
-// `max_buffered_bytes`, and they are counted.
+// `max_buffered_bytes`, and they are counted. What a client may hold in the rig's process is
+// bounded (its queue here, websocketpp's, and the one write in flight: three times the bound),
+// so is the number of clients, and a handshake not finished in time is closed.
 #pragma once
 
 #include <cstdint>
@@ -21,13 +23,17 @@ struct ServerOptions {
   std::string name = "hubot";
   std::map<std::string, std::string> metadata;
   std::uint64_t max_buffered_bytes = 4 * 1024 * 1024;  ///< per client, before samples are dropped
+  std::size_t max_clients = 16;                        ///< more are refused (HTTP 503)
+  int handshake_timeout_ms = 5000;                     ///< a connection not a client by then is closed
 };
 
 /// What the server has done, per client and in all.
 struct ServerCounts {
   std::size_t clients = 0;  ///< connected now
   std::size_t served = 0;   ///< connected since the start
+  std::size_t refused = 0;  ///< turned away: max_clients were connected
   std::uint64_t sent = 0, dropped = 0;
+  std::uint64_t buffered = 0;  ///< bytes waiting for the clients connected now (ours and websocketpp's queues)
 };
 
 class Server {
