@@ -127,8 +127,9 @@ int learn(const std::vector<std::string>& demos, const std::string& out, double 
           double hysteresis_mm, const std::string& states, bool overwrite);
 int path_export(const std::string& model_file, const std::string& landmarks_file, const std::string& out, bool overwrite);
 /// `fixed_board`: every demonstration on the same board (no spread of the sites).
+/// `duration_scale`: every phase stretched (1: a peg transfer of ~17 s).
 int demo_generate(int count, std::uint64_t seed, const std::string& dir, bool overwrite, bool fixed_board = false,
-                  const std::string& task = "peg_transfer");
+                  const std::string& task = "peg_transfer", double duration_scale = 1.0);
 /// The measures of simulated trials side by side; 1 if one was not completed.
 int trial_compare(const std::vector<std::string>& reports);
 /// Both estimators of task progress on recorded fully manual trials (exit 2 for bad input).

@@ -177,7 +177,7 @@ int path_export(const std::string& model_file, const std::string& landmarks_file
 }
 
 int demo_generate(int count, std::uint64_t seed, const std::string& dir, bool overwrite, bool fixed_board,
-                  const std::string& task) {
+                  const std::string& task, double duration_scale) {
   if (task != "peg_transfer" && task != "myomectomy") {
     std::cerr << "hubot demo generate: --task: peg_transfer or myomectomy, not '" << task << "'\n";
     return 2;
@@ -201,6 +201,7 @@ int demo_generate(int count, std::uint64_t seed, const std::string& dir, bool ov
       PegTransferOptions o;
       o.seed = seed + static_cast<std::uint64_t>(i);
       if (fixed_board) o.landmark_spread = 0;  // the sites where they nominally are, every time
+      o.duration_scale = duration_scale;
       if (task == "myomectomy") {
         o.site2 = kOrganSite;
         o.site3 = kUterusSite;

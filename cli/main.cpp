@@ -398,7 +398,10 @@ int main(int argc, char** argv) {
   std::string demo_task = "peg_transfer";
   demo_gen->add_option("--task", demo_task, "peg_transfer, or myomectomy (the paper's second task)")
       ->check(CLI::IsMember({"peg_transfer", "myomectomy"}));
-  demo_gen->callback([&] { status = demo_generate(demo_count, demo_seed, demo_dir, overwrite, fixed_board, demo_task); });
+  double demo_slower = 1.0;
+  demo_gen->add_option("--slower", demo_slower, "every phase this many times as long (1: a peg transfer of ~17 s)")
+      ->check(finite(0.2, 50, ""));
+  demo_gen->callback([&] { status = demo_generate(demo_count, demo_seed, demo_dir, overwrite, fixed_board, demo_task, demo_slower); });
 
   // study
   auto* study = app.add_subcommand("study", "The paper's user study, simulated (docs/study.md)");

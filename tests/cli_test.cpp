@@ -274,6 +274,23 @@ TEST(CliLearn, GenerateLearnExport) {
   EXPECT_GT(manual, 20);
 }
 
+TEST(CliLearn, WhatLearnWritesTheRigLoadsEvenFromLongDemonstrations) {
+  // Three 3-minute demonstrations once made a model the launch refused ("more than 200000 YAML
+  // nodes (aliases of aliases?)", though it has none). Three of 108 s: 223 000 nodes.
+  const std::string dir = temp_path("_long");
+  const auto gen = run("demo generate --count 3 --seed 2 --slower 7 -o " + dir);
+  ASSERT_EQ(gen.status, 0) << gen.out;
+  EXPECT_THAT(gen.out, HasSubstr("108.0 s"));
+  const std::string model = temp_path("_long.yaml");
+  const auto learned = run("learn " + dir + "/peg_transfer_2.csv " + dir + "/peg_transfer_3.csv " + dir +
+                           "/peg_transfer_4.csv -o " + model);
+  ASSERT_EQ(learned.status, 0) << learned.out;
+  EXPECT_GT(std::filesystem::file_size(model), 4'000'000u);
+  const auto exported = run("path export " + model + " -o " + temp_path("_long.csv"));
+  EXPECT_EQ(exported.status, 0) << exported.out;
+  EXPECT_THAT(exported.out, HasSubstr("path points ->"));
+}
+
 TEST(CliLearn, BadInputIsNamed) {
   const std::string bad = temp_path("_bad.csv");
   std::ofstream(bad) << "t,l_x\n0,1\n";

@@ -4,6 +4,7 @@
 // exponentially, and would be walked without end. Header-only; the caller includes yaml-cpp.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <optional>
 #include <set>
@@ -19,15 +20,18 @@ struct YamlIssue {
   std::string message;
 };
 
+/// The node budget: this many, or one per byte of the text if that is more. A file of plain
+/// values holds fewer nodes than bytes, so only aliases can exceed it, and whatever walks a
+/// checked file walks at most as many nodes as it has bytes.
 inline constexpr std::size_t kMaxYamlNodes = 200000;
 
 namespace detail {
-inline std::optional<YamlIssue> check_yaml_node(const YAML::Node& n, std::size_t& budget, int depth) {
+inline std::optional<YamlIssue> check_yaml_node(const YAML::Node& n, std::size_t& budget, int depth, std::size_t limit) {
   auto at = [](const YAML::Node& x, std::string m) {
     return YamlIssue{x.Mark().line + 1, x.Mark().column + 1, std::move(m)};
   };
   if (budget == 0 || --budget == 0)
-    return at(n, "the file expands to more than " + std::to_string(kMaxYamlNodes) + " YAML nodes (aliases of aliases?)");
+    return at(n, "the file expands to more than " + std::to_string(limit) + " YAML nodes (aliases of aliases?)");
   if (depth > 64) return at(n, "YAML nested deeper than 64 levels");
   const std::string& tag = n.Tag();
   if (!tag.empty() && tag != "?" && tag != "!" && tag != "tag:yaml.org,2002:str" && tag != "tag:yaml.org,2002:map" &&
@@ -39,12 +43,12 @@ inline std::optional<YamlIssue> check_yaml_node(const YAML::Node& n, std::size_t
     for (const auto& kv : n) {
       if (kv.first.IsScalar() && !keys.insert(kv.first.Scalar()).second)
         return at(kv.first, "key '" + kv.first.Scalar() + "' is given twice");
-      if (auto i = check_yaml_node(kv.first, budget, depth + 1)) return i;
-      if (auto i = check_yaml_node(kv.second, budget, depth + 1)) return i;
+      if (auto i = check_yaml_node(kv.first, budget, depth + 1, limit)) return i;
+      if (auto i = check_yaml_node(kv.second, budget, depth + 1, limit)) return i;
     }
   } else if (n.IsSequence()) {
     for (const auto& e : n)
-      if (auto i = check_yaml_node(e, budget, depth + 1)) return i;
+      if (auto i = check_yaml_node(e, budget, depth + 1, limit)) return i;
   }
   return std::nullopt;
 }
@@ -89,8 +93,9 @@ inline std::optional<YamlIssue> load_checked_yaml(const std::string& text, YAML:
     return YamlIssue{0, 0, "a second YAML document: one document per file"};
   }
   root = docs.empty() ? YAML::Node() : docs.front();
-  std::size_t budget = kMaxYamlNodes;
-  return detail::check_yaml_node(root, budget, 0);
+  const std::size_t limit = std::max(kMaxYamlNodes, text.size());
+  std::size_t budget = limit;
+  return detail::check_yaml_node(root, budget, 0, limit);
 }
 
 }  // namespace hubot

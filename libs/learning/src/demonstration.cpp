@@ -142,6 +142,9 @@ Demonstration parse_csv(const std::string& text_in, const std::string& name) {
   while (std::getline(in, line)) {
     ++line_no;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    if (rows.size() >= kMaxDemonstrationSamples)
+      throw fail(line_no, 0, "more than " + std::to_string(kMaxDemonstrationSamples) +
+                                 " samples (two hours at 50 Hz): a demonstration is one task");
     const auto fields = split(line);
     if (fields.size() != header.size())
       throw fail(line_no, 0, std::to_string(fields.size()) + " fields, but the header has " +

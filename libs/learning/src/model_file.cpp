@@ -158,9 +158,15 @@ std::string task_model_yaml(const TaskModel& m) {
 }
 
 void save_task_model(const TaskModel& m, const std::string& path) {
+  const std::string text = task_model_yaml(m);
+  // What is written, the rig loads: its size and the loader's own checks, before the file is.
+  if (text.size() > files::kMaxModelBytes)
+    throw DataError(path + ": the model would be " + std::to_string(text.size()) + " bytes, more than the " +
+                    std::to_string(files::kMaxModelBytes) + " a model may be: learn from shorter demonstrations");
+  (void)parse_task_model(text, path);
   files::AtomicFile f(path);  // never half a model where a good one was
   std::string why;
-  if (!(f.stream() << task_model_yaml(m)) || !f.commit(&why))
+  if (!(f.stream() << text) || !f.commit(&why))
     throw DataError(why.empty() ? path + ": cannot write the model file" : why);
 }
 

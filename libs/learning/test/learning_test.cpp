@@ -273,3 +273,24 @@ TEST(DemonstrationBuilder, HoldsAtMostTwoHoursAndRefusesToFinishBeyond) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("long: longer than 360000 samples (two hours at 50 Hz)"));
   }
 }
+
+TEST(DemonstrationCsv, MoreSamplesThanTwoHoursAreRefusedAtTheFirstBeyond) {
+  // A 200 MB CSV took 15.8 GB and 207 s to learn: a demonstration is bounded where it is read.
+  using namespace hubot::learning;
+  PegTransferOptions o;
+  const std::string one = to_csv(generate_peg_transfer(o).measured);
+  const auto header_end = one.find('\n');
+  const auto first_row = one.substr(header_end + 1, one.find('\n', header_end + 1) - header_end);  // with its newline
+  const auto comma = first_row.find(',');
+  std::string text = one.substr(0, header_end + 1);
+  text.reserve(text.size() + (kMaxDemonstrationSamples + 2) * first_row.size());
+  for (std::size_t i = 0; i <= kMaxDemonstrationSamples; ++i)
+    text += std::to_string(0.02 * static_cast<double>(i)) + first_row.substr(comma);
+  try {
+    (void)parse_csv(text, "long.csv");
+    ADD_FAILURE() << "a demonstration of more than two hours was read";
+  } catch (const DataError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("long.csv:" + std::to_string(kMaxDemonstrationSamples + 2) +
+                                               ": more than 360000 samples (two hours at 50 Hz)"));
+  }
+}
