@@ -72,6 +72,7 @@ class Recorder : public Component {
     split_bytes_ = static_cast<std::uint64_t>(ctx.param<double>("split_size") * 1e6);
     split_ns_ = static_cast<std::int64_t>(ctx.param<double>("split_duration") * 1e9);
     depth_ = static_cast<int>(ctx.param<std::int64_t>("queue_depth"));
+    refuse_existing_splits();
     open_file();
     subscribe_new_topics();
     ctx.timer(seconds(ctx.param<double>("flush_period")), [this] { flush(); }, "flush");
@@ -241,6 +242,24 @@ class Recorder : public Component {
     const std::filesystem::path p(output_);
     const std::string stem = p.extension() == ".mcap" ? p.stem().string() : p.filename().string();
     return (p.parent_path() / (stem + "_" + std::to_string(index) + ".mcap")).string();
+  }
+
+  /// With splits, every file of the recording's name is looked for at the start: a split met
+  /// later (NAME_3.mcap of an earlier session) would otherwise stop the recording midway.
+  void refuse_existing_splits() const {
+    if ((split_bytes_ == 0 && split_ns_ == 0) || overwrite_) return;
+    const std::filesystem::path p(output_);
+    const std::string stem = p.extension() == ".mcap" ? p.stem().string() : p.filename().string();
+    std::error_code ec;
+    const auto dir = p.parent_path().empty() ? std::filesystem::path(".") : p.parent_path();
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.size() > stem.size() + 6 && name.compare(0, stem.size() + 1, stem + "_") == 0 &&
+          name.compare(name.size() - 5, 5, ".mcap") == 0 &&
+          name.find_first_not_of("0123456789", stem.size() + 1) == name.size() - 5)
+        throw std::invalid_argument(e.path().string() + ": a split of this recording's name exists; give overwrite: true "
+                                    "(bag record --overwrite) to replace the splits, or another output");
+    }
   }
 
   void open_file() {

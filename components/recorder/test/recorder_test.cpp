@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -167,6 +168,28 @@ TEST(Recorder, SplitsBySizeIntoNumberedFiles) {
   }
   EXPECT_EQ(total, 3000u);
   EXPECT_GE(files, 3u);
+}
+
+TEST(Recorder, AnExistingSplitOfTheNameIsRefusedAtTheStartNotMidway) {
+  // NAME_2.mcap left from an earlier session: the recording would have stopped at its second
+  // split, the rest of the session lost.
+  const std::string out = temp_mcap("split_again");
+  const std::string stem = out.substr(0, out.size() - 5);
+  { std::ofstream(stem + "_2.mcap") << "an earlier session's"; }
+  const std::string graph = "graph: rec\nclock: simulated\ncomponents:\n"
+                            "  - {name: talker, type: test_talker, params: {rate: 1000, count: 3000}}\n"
+                            "  - {name: rec, type: recorder, params: {output: " + out +
+                            ", all: true, compression: none, chunk_size: 16, split_size: 0.05}}\n";
+  try {
+    auto h = hubot::testing::Harness::from_graph(graph);
+    ADD_FAILURE() << "started over an existing split";
+  } catch (const std::exception& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr(stem + "_2.mcap: a split of this recording's name exists"));
+  }
+  std::ifstream left(stem + "_2.mcap");
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(left)), {}), "an earlier session's");
+  EXPECT_FALSE(std::filesystem::exists(stem + "_0.mcap"));
+  std::remove((stem + "_2.mcap").c_str());
 }
 
 }  // namespace
