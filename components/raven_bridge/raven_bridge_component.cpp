@@ -50,6 +50,8 @@ class RavenBridge : public Component {
         .param_double("max_rotation", 5.0, "deg", {0.01, 30.0}, "most one packet turns a tool")
         .param_double("max_grasp_step", 0.05, "rad", {0.002, 0.5}, "most one packet opens or closes a jaw")
         .param_double("link_timeout", 0.05, "s", {0.002, 5.0}, "no state for longer: the link is lost")
+        .param_double("follow_bound", 0.01, "m", {0.001, 0.1}, "engaged, a tool this far from where it was sent for...")
+        .param_double("not_following", 0.2, "s", {0.01, 5.0}, "...this long does not follow: an alarm")
         .param_double("command_timeout", 0.1, "s", {0.002, 5.0}, "no command for longer: hold")
         .param_bool("use_pedal", true, "move only while the engage pedal (console/pedals) is down")
         .param_string("frame", "raven_base", "frame id of the published poses (each arm in its base frame)")
@@ -67,6 +69,7 @@ class RavenBridge : public Component {
         losses_(ctx.counter("link losses")),
         missed_(ctx.counter("states missed")),
         distrusted_(ctx.counter("link distrusted (two senders, moved while held)")),
+        not_following_counter_(ctx.counter("alarms: an arm did not follow")),
         rtt_p50_(ctx.counter("round trip p50 us")),
         rtt_p99_(ctx.counter("round trip p99 us")),
         rtt_max_(ctx.counter("round trip max us")),
@@ -108,6 +111,8 @@ class RavenBridge : public Component {
     o.caps.rotation_rad = ctx.param<double>("max_rotation") * M_PI / 180.0;
     o.caps.grasp_rad = ctx.param<double>("max_grasp_step");
     o.link_timeout_s = ctx.param<double>("link_timeout");
+    o.follow_bound_m = ctx.param<double>("follow_bound");
+    o.not_following_s = ctx.param<double>("not_following");
     o.command_timeout_s = ctx.param<double>("command_timeout");
     return o;
   }
@@ -169,6 +174,15 @@ class RavenBridge : public Component {
         ctx_.log().info("link to the Raven trusted again");
       distrust_ = d;
     }
+    if (const int arm = link_.not_following(); arm != not_following_) {
+      if (arm >= 0)
+        ctx_.log().error("alarm: the Raven's {} arm does not follow: reported over {} mm from where the packets sent it for {} ms",
+                         arm == 0 ? "gold (left)" : "green (right)", ctx_.param<double>("follow_bound") * 1e3,
+                         ctx_.param<double>("not_following") * 1e3);
+      else
+        ctx_.log().info("the Raven's arms follow again");
+      not_following_ = arm;
+    }
     if (up != was_up_) {
       if (up)
         ctx_.log().info("link to the Raven up");
@@ -202,6 +216,7 @@ class RavenBridge : public Component {
     losses_.set(link_.link_losses());
     missed_.set(link_.states_missed());
     distrusted_.set(link_.distrust_findings());
+    not_following_counter_.set(link_.not_following_findings());
     const Histogram& r = link_.round_trips();
     rtt_p50_.set(static_cast<std::uint64_t>(r.quantile_us(0.5)));
     rtt_p99_.set(static_cast<std::uint64_t>(r.quantile_us(0.99)));
@@ -224,8 +239,9 @@ class RavenBridge : public Component {
   std::uint32_t seq_ = 0;
   bool was_up_ = false;
   Distrust distrust_ = Distrust::kNone;
+  int not_following_ = -1;
   std::uint64_t cycles_ = 0, send_failures_ = 0;
-  Counter sent_, states_, losses_, missed_, distrusted_, rtt_p50_, rtt_p99_, rtt_max_, send_failures_counter_;
+  Counter sent_, states_, losses_, missed_, distrusted_, not_following_counter_, rtt_p50_, rtt_p99_, rtt_max_, send_failures_counter_;
   std::array<Counter, kRefusals> rejected_;  // by Refusal
 };
 

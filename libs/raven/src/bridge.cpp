@@ -111,6 +111,7 @@ bool RavenCommander::receive_state(std::span<const std::uint8_t> datagram, doubl
   last_state_sequence_ = p.sequence;
   ++states_;
   watch_held(now_s);
+  watch_following(now_s);
   // Hubot's state packets echo the Raven's last command sequence in `version`.
   if (p.version != last_echo_ && p.version != 0 && p.version <= sequence_ && sequence_ - p.version < sent_at_.size())
     round_trips_.add_seconds(now_s - sent_at_[p.version % sent_at_.size()]);
@@ -150,6 +151,21 @@ void RavenCommander::behind(std::uint32_t sequence, double now_s) {
   behind_sequence_ = sequence;
   behind_s_ = now_s;
   if (behind_rising_ >= kRising) distrust_from(now_s, Distrust::kTwoSenders);
+}
+
+void RavenCommander::watch_following(double now_s) {
+  int apart = -1;
+  for (std::size_t a = 0; a < 2; ++a) {
+    const bool beyond = engaged_ && estimate_valid_ && (estimate_[a].position - measured_.arms[a].position).norm() > o_.follow_bound_m;
+    if (!beyond) {
+      apart_since_s_[a] = -1;
+      continue;
+    }
+    if (apart_since_s_[a] < 0) apart_since_s_[a] = now_s;
+    if (now_s - apart_since_s_[a] >= o_.not_following_s && apart < 0) apart = static_cast<int>(a);
+  }
+  if (apart >= 0 && not_following_ < 0) ++not_following_findings_;
+  not_following_ = apart;
 }
 
 void RavenCommander::watch_held(double now_s) {

@@ -496,3 +496,43 @@ TEST(RavenBridge, ALateOrRepeatedStateNowAndThenIsNoSecondSender) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(RavenBridge, AnArmThatDoesNotFollowWhatWasSentIsAnAlarmWhileTheLinkStays) {
+  // The reverse of a tool moving while held: commanded 3 cm away, the state says it stays
+  // (a forger's frozen state in the Raven's own sequence, the real states lost).
+  Loop l;
+  l.hold_at(l.raven.pose(), 0.3);  // engaged, the Raven pedal-down
+  auto target = l.raven.pose();
+  target[0].position.y() += 0.03;
+  const Packet frozen = l.raven.state_packet();
+  l.reply = false;
+  double alarmed = -1;
+  for (int i = 0; i < 1000 && alarmed < 0; ++i) {
+    l.bridge.command_absolute({target[0], target[1]}, l.t);
+    Packet still = frozen;
+    still.sequence = l.raven.state_packet().sequence;
+    l.bridge.receive_state(encode(sealed(still)), l.t);
+    l.cycle();
+    if (l.bridge.not_following() == 0) alarmed = l.t;
+  }
+  ASSERT_GE(alarmed, 0) << "never noticed";
+  EXPECT_EQ(l.bridge.not_following_findings(), 1u);
+  EXPECT_TRUE(l.bridge.link_up(l.t)) << "the surgeon keeps the robot";
+  // The real states again: the arm is where it was sent, and the alarm is over.
+  l.reply = true;
+  l.hold_at(target, 1.0);
+  EXPECT_EQ(l.bridge.not_following(), -1);
+  // A Raven that follows, moved about, never trips it.
+  Loop quiet;
+  quiet.run(0.1);
+  auto to = quiet.raven.pose();
+  for (int k = 0; k < 5; ++k) {
+    to[k % 2].position.x() += (k % 2 ? -1 : 1) * 0.02;
+    quiet.hold_at(to, 0.4);
+  }
+  EXPECT_EQ(quiet.bridge.not_following_findings(), 0u);
+}
+
+}  // namespace

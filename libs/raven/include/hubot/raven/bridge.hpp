@@ -33,6 +33,11 @@ struct BridgeOptions {
   double held_drift_m = 0.005;
   /// How long the link stays distrusted after the last sign of another sender [s].
   double distrust_s = 2.0;
+  /// Engaged, a tool reported further than this from where the packets sent it, for longer
+  /// than `not_following_s`, does not follow: an alarm (the link stays: a joint limit or a
+  /// clamp does it too, and the surgeon keeps the robot) [m].
+  double follow_bound_m = 0.01;
+  double not_following_s = 0.2;
 };
 
 /// Why the link is not trusted, though states arrive.
@@ -79,6 +84,10 @@ class RavenCommander {
   Distrust distrust(double now_s) const { return now_s < distrust_until_s_ ? distrust_ : Distrust::kNone; }
   /// How often the link was found distrusted (each finding, not each refused state).
   std::uint64_t distrust_findings() const { return distrust_findings_; }
+  /// An arm that does not follow what was sent to it now (0 gold, 1 green; -1: both follow),
+  /// and how often one was found so.
+  int not_following() const { return not_following_; }
+  std::uint64_t not_following_findings() const { return not_following_findings_; }
   const Measured& measured() const { return measured_; }
   /// The pose the Raven is commanded to, as the bridge tracks it.
   const std::array<ArmPose, 2>& estimate() const { return estimate_; }
@@ -112,6 +121,8 @@ class RavenCommander {
   void distrust_from(double now_s, Distrust why);
   /// Held and settled: the tools may not wander.
   void watch_held(double now_s);
+  /// Engaged: the tools follow what was sent.
+  void watch_following(double now_s);
 
   BridgeOptions o_;
   Caps inner_caps_;  ///< the caps less one quantum, so that the rounded increments stay within them
@@ -138,6 +149,9 @@ class RavenCommander {
   double held_since_s_ = -1, anchor_s_ = -1;
   std::array<Eigen::Vector3d, 2> anchor_{};
   Distrust distrust_ = Distrust::kNone;
+  std::array<double, 2> apart_since_s_{-1, -1};  ///< since when each arm is beyond follow_bound_m
+  int not_following_ = -1;
+  std::uint64_t not_following_findings_ = 0;
   double distrust_until_s_ = -1;
   std::uint64_t distrust_findings_ = 0;
   std::uint64_t states_ = 0, link_losses_ = 0, states_missed_ = 0;
