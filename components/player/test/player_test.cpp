@@ -113,9 +113,11 @@ TEST(Player, BadParametersAndFilesAreNamed) {
 
 namespace {
 
-/// A copy of the test recording with every message's log time taken from `times` in turn.
-std::string retimed(const std::vector<std::uint64_t>& times) {
-  const std::string p = (std::filesystem::temp_directory_path() / ("hubot_retimed_" + std::to_string(getpid()) + ".mcap")).string();
+/// A copy of the test recording (as `name`), each message passed to `edit` with its place in
+/// the file and its bytes; false from it leaves the message out.
+std::string edited_copy(const std::string& name,
+                        const std::function<bool(std::size_t, hubot::bag::Message&, std::vector<std::uint8_t>&)>& edit) {
+  const std::string p = (std::filesystem::temp_directory_path() / ("hubot_" + name + "_" + std::to_string(getpid()) + ".mcap")).string();
   std::filesystem::remove(p);
   hubot::bag::McapWriter w(p);
   std::map<std::uint16_t, std::uint16_t> schemas, channels;
@@ -125,14 +127,24 @@ std::string retimed(const std::vector<std::uint64_t>& times) {
                                    channels[c.id] = w.add_channel(schemas[c.schema_id], c.topic, c.message_encoding);
                                  },
                                  [&](const hubot::bag::Message& m) {
-                                   if (i >= times.size()) return;
                                    hubot::bag::Message copy = m;
+                                   std::vector<std::uint8_t> data(m.data.begin(), m.data.end());
+                                   if (!edit(i++, copy, data)) return;
                                    copy.channel_id = channels[m.channel_id];
-                                   copy.log_time = times[i++];
+                                   copy.data = data;
                                    w.write(copy);
                                  }});
   w.close();
   return p;
+}
+
+/// A copy of the test recording with every message's log time taken from `times` in turn.
+std::string retimed(const std::vector<std::uint64_t>& times) {
+  return edited_copy("retimed", [&](std::size_t i, hubot::bag::Message& m, std::vector<std::uint8_t>&) {
+    if (i >= times.size()) return false;
+    m.log_time = times[i];
+    return true;
+  });
 }
 
 TEST(Player, ARecordingThatIsDamagedOrImplausibleIsRefusedBeforeAnythingIsPublished) {
@@ -166,25 +178,10 @@ namespace {
 
 /// A copy of the test recording with the payloads of some messages (by their place) edited.
 std::string with_payloads(const std::map<std::size_t, std::function<void(std::vector<std::uint8_t>&)>>& edits) {
-  const std::string p = (std::filesystem::temp_directory_path() / ("hubot_payloads_" + std::to_string(getpid()) + ".mcap")).string();
-  std::filesystem::remove(p);
-  hubot::bag::McapWriter w(p);
-  std::map<std::uint16_t, std::uint16_t> schemas, channels;
-  std::size_t i = 0;
-  hubot::bag::scan(recording(), {[&](const hubot::bag::Schema& s) { schemas[s.id] = w.add_schema(s.name, s.encoding, s.data); },
-                                 [&](const hubot::bag::Channel& c) {
-                                   channels[c.id] = w.add_channel(schemas[c.schema_id], c.topic, c.message_encoding);
-                                 },
-                                 [&](const hubot::bag::Message& m) {
-                                   std::vector<std::uint8_t> data(m.data.begin(), m.data.end());
-                                   if (const auto e = edits.find(i++); e != edits.end()) e->second(data);
-                                   hubot::bag::Message copy = m;
-                                   copy.channel_id = channels[m.channel_id];
-                                   copy.data = data;
-                                   w.write(copy);
-                                 }});
-  w.close();
-  return p;
+  return edited_copy("payloads", [&](std::size_t i, hubot::bag::Message&, std::vector<std::uint8_t>& data) {
+    if (const auto e = edits.find(i); e != edits.end()) e->second(data);
+    return true;
+  });
 }
 
 TEST(Player, APayloadThatDoesNotDecodeIsNeitherPublishedNorSilentlyDropped) {

@@ -155,20 +155,33 @@ TEST(LiveServer, AnAddressThatCannotBeHeldIsAClearError) {
   EXPECT_THROW(hubot::live::Server second(o, {}, {}), std::runtime_error);  // the port is taken
 }
 
-/// A client that completes the handshake, subscribes, and then never reads its socket.
-int stalled_client(std::uint16_t port) {
+/// A client's opening handshake, the Foxglove subprotocol asked for.
+const std::string kHandshake =
+    "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+    "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
+    "Sec-WebSocket-Protocol: foxglove.websocket.v1\r\n\r\n";
+
+/// A TCP connection to the server on loopback (-1 if it cannot be made); `receive_buffer` > 0
+/// sets a small receive buffer first, so that the server's side fills up soon.
+int connect_loopback(std::uint16_t port, int receive_buffer = 0) {
   const int fd = socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in a{};
   a.sin_family = AF_INET;
   a.sin_port = htons(port);
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  int small = 4096;  // a small receive buffer: the server's side fills up soon
-  setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
-  if (connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) return -1;
-  const std::string hello =
-      "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
-      "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
-      "Sec-WebSocket-Protocol: foxglove.websocket.v1\r\n\r\n";
+  if (receive_buffer > 0) setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &receive_buffer, sizeof receive_buffer);
+  if (connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+    close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+/// A client that completes the handshake, subscribes, and then never reads its socket.
+int stalled_client(std::uint16_t port) {
+  const int fd = connect_loopback(port, 4096);
+  if (fd < 0) return -1;
+  const std::string hello = kHandshake;
   if (write(fd, hello.data(), hello.size()) != static_cast<ssize_t>(hello.size())) return -1;
   std::string reply;
   char c;
@@ -225,16 +238,9 @@ TEST(LiveServer, ManyClientsThatNeverReadHoldABoundedTotalAndTheRestAreTurnedAwa
     ASSERT_GE(fds.back(), 0);
   }
   // The fifth is turned away at its handshake.
-  const int fifth = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(server.port());
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(connect(fifth, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-  const std::string hello =
-      "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
-      "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
-      "Sec-WebSocket-Protocol: foxglove.websocket.v1\r\n\r\n";
+  const int fifth = connect_loopback(server.port());
+  ASSERT_GE(fifth, 0);
+  const std::string hello = kHandshake;
   ASSERT_EQ(write(fifth, hello.data(), hello.size()), static_cast<ssize_t>(hello.size()));
   std::string reply;
   char c;
@@ -268,12 +274,8 @@ TEST(LiveServer, AConnectionThatNeverFinishesItsHandshakeIsClosed) {
   hubot::live::ServerOptions o = any_port();
   o.handshake_timeout_ms = 300;
   hubot::live::Server server(o, {}, {});
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(server.port());
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  const int fd = connect_loopback(server.port());
+  ASSERT_GE(fd, 0);
   ASSERT_EQ(write(fd, "GET / HTTP/1.1\r\n", 16), 16);  // and nothing more
   timeval limit{5, 0};
   setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &limit, sizeof limit);
