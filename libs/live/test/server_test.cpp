@@ -218,6 +218,12 @@ TEST(LiveServer, AClientThatDoesNotReadLosesSamplesCountedAndPublishGoesOn) {
 }
 
 
+#if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__)
+constexpr std::uint64_t kShadowFactor = 4;
+#else
+constexpr std::uint64_t kShadowFactor = 1;
+#endif
+
 /// The resident memory of this process [bytes].
 std::uint64_t resident_bytes() {
   std::ifstream f("/proc/self/statm");
@@ -263,9 +269,12 @@ TEST(LiveServer, ManyClientsThatNeverReadHoldABoundedTotalAndTheRestAreTurnedAwa
   EXPECT_EQ(n.clients, 4u);
   EXPECT_EQ(n.refused, 1u);
   EXPECT_GT(n.dropped, 4u * 3000u) << "most of what was published was dropped";
-  EXPECT_LE(n.buffered, 4u * 2u * o.max_buffered_bytes) << "what waits, counted";
-  // Each client's queue here, websocketpp's, and one write in flight: at most three bounds each.
-  EXPECT_LT(grown, 4u * 3u * o.max_buffered_bytes + (16u << 20)) << grown << " bytes more resident";
+  // Counted: ours (the bound and the one message that crossed it) and websocketpp's queue (what
+  // one drain handed it, as much), each client.
+  EXPECT_LE(n.buffered, 4u * 2u * (o.max_buffered_bytes + image.size())) << "what waits, counted";
+  // Each client's queue here, websocketpp's, and one write in flight: at most three bounds each
+  // (a sanitizer's shadow memory grows with them, up to four times: 400 MB were published).
+  EXPECT_LT(grown, kShadowFactor * (4u * 3u * o.max_buffered_bytes + (16u << 20))) << grown << " bytes more resident";
   for (const int fd : fds) close(fd);
 }
 
