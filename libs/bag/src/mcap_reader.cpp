@@ -435,8 +435,8 @@ ScanResult scan(const std::string& path, const ScanHandlers& handlers, bool stri
   ScanHandlers h = handlers;
   std::map<std::uint16_t, std::string> topics;
   std::uint64_t previous = 0, index = 0;
+  const double max_jump_ns = handlers.max_log_time_jump_s * 1e9;  // outlives the handlers below
   if (strict && handlers.max_log_time_jump_s > 0) {
-    const double max_jump_ns = handlers.max_log_time_jump_s * 1e9;
     h.channel = [&](const Channel& c) {
       topics[c.id] = c.topic;
       if (handlers.channel) handlers.channel(c);
