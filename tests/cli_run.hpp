@@ -7,22 +7,40 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 namespace {
 
 const std::string kHubot = HUBOT_BIN;
 
-/// A fresh file name in this test run's own temporary folder.
-inline std::string temp_path(const std::string& suffix) {
+/// This test run's own temporary folder (made once).
+inline const std::string& scratch_dir() {
   static const std::string dir = [] {
     char tmpl[] = "/tmp/hubot_cli_test.XXXXXX";
     return std::string(mkdtemp(tmpl));
   }();
+  return dir;
+}
+
+/// A fresh file name in this test run's own temporary folder.
+inline std::string temp_path(const std::string& suffix) {
   static int n = 0;
-  return dir + "/" + std::to_string(++n) + suffix;
+  return scratch_dir() + "/" + std::to_string(++n) + suffix;
+}
+
+/// Removes `path`, which must lie inside this run's temporary folder (a test never removes
+/// anything else); a refusal or a failed removal throws, so the test fails.
+inline void remove_scratch(const std::string& path) {
+  const std::string root = scratch_dir() + "/";
+  if (path.compare(0, root.size(), root) != 0 || path.find("/..") != std::string::npos)
+    throw std::logic_error("remove_scratch: " + path + " is not inside " + root);
+  std::error_code ec;
+  std::filesystem::remove_all(path, ec);
+  if (ec) throw std::runtime_error("remove_scratch: " + path + ": " + ec.message());
 }
 
 struct Result {

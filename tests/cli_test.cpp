@@ -743,7 +743,7 @@ TEST(Cli, TrialProgressNamesWhatItCannotRead) {
   const auto bad = run("trial progress --model " + dir + "/task.yaml " + dir + "/not.mcap");
   EXPECT_EQ(bad.status, 2);
   EXPECT_THAT(bad.out, HasSubstr("not.mcap"));
-  std::filesystem::remove_all(dir);
+  remove_scratch(dir);
 }
 
 TEST(CliRig, TheSurgeonTakesOverMidTrialAndStepsBack) {
@@ -903,7 +903,7 @@ TEST(CliFiles, OverwriteReplacesFilesOnlyInAFolderTheCommandMade) {
   r = run("bag export " + bag + " --csv " + theirs);
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_THAT(r.out, HasSubstr("robot.measured_cp.csv: exists"));
-  std::filesystem::remove_all(dir);
+  remove_scratch(dir);
 }
 
 TEST(CliFiles, NoCommandDestroysAFile) {

@@ -333,8 +333,8 @@ TEST(SecurityCli, InitWritesKeysOnlyIntoANewFolderItsOwnOrAKeystore) {
   // A keystore made before folders were marked (its ca.cert.pem there) is still one.
   std::filesystem::remove(keys + "/.hubot-output");
   EXPECT_EQ(run("security init " + graph + " -o " + keys).status, 0);
-  std::filesystem::remove_all(theirs);
-  std::filesystem::remove_all(keys);
+  remove_scratch(theirs);
+  remove_scratch(keys);
 }
 
 }  // namespace

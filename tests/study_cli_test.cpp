@@ -146,8 +146,8 @@ TEST(CliStudy, OverwriteReplacesOnlyAStudyFolderItMade) {
   EXPECT_EQ(g.status, 2) << g.out;
   EXPECT_THAT(g.out, HasSubstr("holds the input"));
   EXPECT_TRUE(std::filesystem::exists(mine + "/graph.yaml"));
-  std::filesystem::remove_all(dir);
-  std::filesystem::remove_all(mine);
+  remove_scratch(dir);
+  remove_scratch(mine);
 }
 
 }  // namespace

@@ -237,11 +237,15 @@ class Recorder : public Component {
     return false;
   }
 
+  /// The name before a split's "_N.mcap": the output's, less ".mcap".
+  std::string split_stem() const {
+    const std::filesystem::path p(output_);
+    return p.extension() == ".mcap" ? p.stem().string() : p.filename().string();
+  }
+
   std::string path_of(int index) const {
     if (split_bytes_ == 0 && split_ns_ == 0) return output_;
-    const std::filesystem::path p(output_);
-    const std::string stem = p.extension() == ".mcap" ? p.stem().string() : p.filename().string();
-    return (p.parent_path() / (stem + "_" + std::to_string(index) + ".mcap")).string();
+    return (std::filesystem::path(output_).parent_path() / (split_stem() + "_" + std::to_string(index) + ".mcap")).string();
   }
 
   /// With splits, every file of the recording's name is looked for at the start: a split met
@@ -249,7 +253,7 @@ class Recorder : public Component {
   void refuse_existing_splits() const {
     if ((split_bytes_ == 0 && split_ns_ == 0) || overwrite_) return;
     const std::filesystem::path p(output_);
-    const std::string stem = p.extension() == ".mcap" ? p.stem().string() : p.filename().string();
+    const std::string stem = split_stem();
     std::error_code ec;
     const auto dir = p.parent_path().empty() ? std::filesystem::path(".") : p.parent_path();
     for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
