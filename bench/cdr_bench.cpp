@@ -110,7 +110,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   hubot::msg::RobotState state;
-  state.header().frame_id("raven_base");
+  state.header().frame_id("raven_gold");
   for (auto& arm : state.arms()) arm.tip().position().x(0.0123456789);
   hubot::msg::CompressedImage image;
   image.header().frame_id("camera_left");

@@ -516,13 +516,13 @@ int bag_export_csv(const std::string& file, const std::string& dir, bool overwri
 }
 
 int bag_export_demo(const std::string& file, const DemoTopics& topics, double rate, const std::string& out,
-                    bool overwrite) {
+                    bool overwrite, const Rig& rig) {
   if (const std::string why = files::refuse_output(out, {file}, overwrite); !why.empty()) {
     std::cerr << "hubot bag export: " << why << "\n";
     return 2;
   }
   try {
-    const learning::Demonstration d = demonstration_from_recording(file, topics, rate);
+    const learning::Demonstration d = demonstration_from_recording(file, topics, rate, rig);
     learning::write_csv(d, out);
     std::cout << out << ": " << d.size() << " samples at " << rate << " Hz (" << d.t(d.size() - 1) << " s)\n";
     return 0;

@@ -123,9 +123,11 @@ int type_show(const std::string& type);
 
 /// Outputs are refused when they are an input, or exist without `overwrite` (exit 2), and are
 /// written under a temporary name and renamed into place (hubot/files.hpp).
+/// `rig`: the rig the demonstrations and models are of (--rig FILE; hubot/rig.hpp).
 int learn(const std::vector<std::string>& demos, const std::string& out, double safety_mm,
-          double hysteresis_mm, const std::string& states, bool overwrite);
-int path_export(const std::string& model_file, const std::string& landmarks_file, const std::string& out, bool overwrite);
+          double hysteresis_mm, const std::string& states, bool overwrite, const Rig& rig);
+int path_export(const std::string& model_file, const std::string& landmarks_file, const std::string& out, bool overwrite,
+                const Rig& rig);
 /// `fixed_board`: every demonstration on the same board (no spread of the sites).
 /// `duration_scale`: every phase stretched (1: a peg transfer of ~17 s).
 int demo_generate(int count, std::uint64_t seed, const std::string& dir, bool overwrite, bool fixed_board = false,
@@ -133,7 +135,7 @@ int demo_generate(int count, std::uint64_t seed, const std::string& dir, bool ov
 /// The measures of simulated trials side by side; 1 if one was not completed.
 int trial_compare(const std::vector<std::string>& reports);
 /// Both estimators of task progress on recorded fully manual trials (exit 2 for bad input).
-int trial_progress(const std::string& model, const std::vector<std::string>& recordings);
+int trial_progress(const std::string& model, const std::vector<std::string>& recordings, const Rig& rig);
 
 struct BagRecordOptions {
   std::vector<std::string> topics;
@@ -171,18 +173,22 @@ struct DemoTopics {
 };
 /// The demonstration in a recording, sampled at `rate` [Hz] by the learner's rule; throws
 /// learning::DataError naming the file and the message.
-learning::Demonstration demonstration_from_recording(const std::string& file, const DemoTopics& topics, double rate);
+learning::Demonstration demonstration_from_recording(const std::string& file, const DemoTopics& topics, double rate,
+                                                     const Rig& rig);
 int bag_export_demo(const std::string& file, const DemoTopics& topics, double rate, const std::string& out,
-                    bool overwrite);
+                    bool overwrite, const Rig& rig);
 
 /// Vision on files (exit 2 for bad input, naming the file and what is wrong).
 int vision_detect(const std::string& stereo, const std::string& left, const std::string& right, const std::string& hand_eye,
-                  bool json);
+                  bool json, const Rig& rig);
 int vision_simulated_endoscope(const std::string& dir, bool overwrite);
 int calibrate_stereo_cmd(const std::string& board, double square_mm, const std::string& left_dir, const std::string& right_dir,
                          const std::string& out, bool overwrite);
 /// From a CSV of pairs (`pairs_csv`) or a recording (`recording`), one of them.
-int calibrate_hand_eye_cmd(const std::string& pairs_csv, const std::string& recording, const std::string& out, bool overwrite);
+/// The tools' positions (task frame) go into each arm's frame through `rig`; it prints where the
+/// two fits place the camera and the green base they measure; exit 1 when they disagree.
+int calibrate_hand_eye_cmd(const std::string& pairs_csv, const std::string& recording, const std::string& out, bool overwrite,
+                           const Rig& rig);
 
 /// DDS Security (docs/security.md): the identity of a graph's process, the identities of a
 /// graph and what each may do (`problems`: components whose topics cannot be named), the

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "hubot/rig_file.hpp"
 #include "hubot/files.hpp"
 #include "hubot/idl.hpp"
 #include "hubot/runtime/catalog.hpp"
@@ -184,6 +185,12 @@ int graph_check(const std::string& file, const GraphArgs& args, const std::map<s
   std::cout << file << ": ok: graph '" << g.graph.name << "', " << g.components.size()
             << " components, " << topics.size() << " topics, "
             << (g.graph.clock == ClockKind::kSimulated ? "simulated" : "wall") << " clock\n";
+  // The rig: each arm's frame in the task frame (the file was checked with the graph).
+  const std::string rig_file = g.graph.rig && g.graph.rig->value.IsScalar() ? g.graph.rig->value.Scalar() : "";
+  const Rig rig = rig_of(rig_file);
+  std::cout << "rig: " << rig.name << " (" << (rig_file.empty() ? "none named: the simulated Raven's, built in" : rig_file)
+            << "); arms " << rig.arms[0].name << " in " << rig.arms[0].frame << ", " << rig.arms[1].name << " in "
+            << rig.arms[1].frame << ", tool speed " << rig.tool_speed << " m/s\n";
   print_placement(g);
   return 0;
 }

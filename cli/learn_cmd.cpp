@@ -32,7 +32,7 @@ std::string target_name(int t) { return t == kNoLandmark ? "-" : "lm" + std::to_
 }  // namespace
 
 int learn(const std::vector<std::string>& demos, const std::string& out, double safety_mm,
-          double hysteresis_mm, const std::string& states, bool overwrite) {
+          double hysteresis_mm, const std::string& states, bool overwrite, const Rig& rig) {
   if (const std::string why = files::refuse_output(out, demos, overwrite); !why.empty()) {
     std::cerr << "hubot: " << why << "\n";
     return 2;
@@ -63,9 +63,9 @@ int learn(const std::vector<std::string>& demos, const std::string& out, double 
     std::vector<Demonstration> data;
     for (const auto& d : demos) {
       if (std::filesystem::path(d).extension() == ".mcap")
-        data.push_back(demonstration_from_recording(d, DemoTopics{}, 50.0));
+        data.push_back(demonstration_from_recording(d, DemoTopics{}, 50.0, rig));
       else
-        data.push_back(read_csv(d));
+        data.push_back(read_csv(d, rig));
     }
     std::optional<Progress> bar;
     o.progress = [&bar](std::size_t done, std::size_t total) {
@@ -73,7 +73,7 @@ int learn(const std::vector<std::string>& demos, const std::string& out, double 
       bar->update(done);
     };
     const TaskModel m = learning::learn(data, o);
-    save_task_model(m, out);
+    save_task_model(m, out, rig);
     std::printf("%-8s %-10s %-12s %-7s %16s %9s\n", "surgeme", "label", "targets", "states",
                 "log-likelihood", "time [s]");
     for (std::size_t k = 0; k < m.surgemes.size(); ++k) {
@@ -114,7 +114,8 @@ Eigen::Vector3d landmark(const YAML::Node& root, const char* key, const std::str
 }
 }  // namespace
 
-int path_export(const std::string& model_file, const std::string& landmarks_file, const std::string& out, bool overwrite) {
+int path_export(const std::string& model_file, const std::string& landmarks_file, const std::string& out, bool overwrite,
+                const Rig& rig) {
   std::vector<std::string> inputs = {model_file};
   if (!landmarks_file.empty()) inputs.push_back(landmarks_file);
   if (const std::string why = files::refuse_output(out, inputs, overwrite); !why.empty()) {
@@ -122,7 +123,7 @@ int path_export(const std::string& model_file, const std::string& landmarks_file
     return 2;
   }
   try {
-    const TaskModel m = load_task_model(model_file);
+    const TaskModel m = load_task_model(model_file, rig);
     SiteLandmarks sites = m.demonstrated;
     if (!landmarks_file.empty()) {
       YAML::Node root;
@@ -142,10 +143,10 @@ int path_export(const std::string& model_file, const std::string& landmarks_file
       }
       sites.lm2 = landmark(root, "lm2", landmarks_file);
       sites.lm3 = landmark(root, "lm3", landmarks_file);
-      check_site_landmarks(sites, landmarks_file);
+      check_site_landmarks(sites, landmarks_file, rig);
     }
     const auto path = guiding_path(m, sites);
-    check_guiding_path(path);  // everything inside the rig's envelope once anchored
+    check_guiding_path(path, rig);  // everything inside the rig's envelope once anchored
     files::AtomicFile file(out);
     std::ofstream& f = file.stream();
     if (!file.is_open()) throw WriteError(out + ": cannot write the file");

@@ -7,6 +7,11 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "hubot/rig_file.hpp"
+
+using hubot::Rig;
+using hubot::RigFileError;
+using hubot::rig_of;
 
 namespace {
 
@@ -359,6 +364,21 @@ int main(int argc, char** argv) {
   type_show_cmd->add_option("TYPE", topic_type)->required();
   type_show_cmd->callback([&] { status = type_show(topic_type); });
 
+  // The rig the files are of: its task frame and each arm's reach.
+  std::string rig_file;
+  auto rig_option = [&](CLI::App* c) {
+    c->add_option("--rig", rig_file, "the rig file (launch_configs/rigs/*.yaml; default: the simulated Raven)");
+  };
+  auto with_rig = [&](auto run) {
+    try {
+      const Rig rig = rig_of(rig_file);
+      status = run(rig);
+    } catch (const RigFileError& e) {
+      std::cerr << "hubot: " << e.what() << "\n";
+      status = 2;
+    }
+  };
+
   // learn, path, demo
   auto* learn_cmd = app.add_subcommand("learn", "Learn a task model from demonstrations");
   std::vector<std::string> demo_files;
@@ -371,7 +391,10 @@ int main(int argc, char** argv) {
   learn_cmd->add_option("--states", states_range, "range of CHMM state counts, MIN..MAX");
   bool overwrite = false;
   learn_cmd->add_flag("--overwrite", overwrite, "replace the output file if it exists");
-  learn_cmd->callback([&] { status = learn(demo_files, model_out, safety_mm, hysteresis_mm, states_range, overwrite); });
+  rig_option(learn_cmd);
+  learn_cmd->callback([&] {
+    with_rig([&](const Rig& rig) { return learn(demo_files, model_out, safety_mm, hysteresis_mm, states_range, overwrite, rig); });
+  });
 
   auto* path = app.add_subcommand("path", "Guiding paths of a task model");
   path->require_subcommand(1);
@@ -381,7 +404,8 @@ int main(int argc, char** argv) {
   path_export_cmd->add_option("--landmarks", landmarks_in, "YAML with lm2: [x, y, z] and lm3: [x, y, z] [m]");
   path_export_cmd->add_option("-o,--output", path_out, "CSV file to write")->required();
   path_export_cmd->add_flag("--overwrite", overwrite, "replace the output file if it exists");
-  path_export_cmd->callback([&] { status = path_export(model_in, landmarks_in, path_out, overwrite); });
+  rig_option(path_export_cmd);
+  path_export_cmd->callback([&] { with_rig([&](const Rig& rig) { return path_export(model_in, landmarks_in, path_out, overwrite, rig); }); });
 
   auto* demo = app.add_subcommand("demo", "Synthetic demonstrations");
   demo->require_subcommand(1);
@@ -438,7 +462,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> progress_recordings;
   trial_prog->add_option("--model", progress_model, "the task model file")->required();
   trial_prog->add_option("RECORDINGS", progress_recordings, "recorded fully manual trials (MCAP, with the robot and landmarks)")->required();
-  trial_prog->callback([&] { status = trial_progress(progress_model, progress_recordings); });
+  rig_option(trial_prog);
+  trial_prog->callback([&] { with_rig([&](const Rig& rig) { return trial_progress(progress_model, progress_recordings, rig); }); });
 
   // bag
   auto* bag = app.add_subcommand("bag", "MCAP recordings");
@@ -503,9 +528,11 @@ int main(int argc, char** argv) {
   bag_export_cmd->add_option("--robot-topic", demo_topics.robot, "RobotState topic")->default_val(demo_topics.robot);
   bag_export_cmd->add_option("--landmarks-topic", demo_topics.landmarks, "Landmarks topic")->default_val(demo_topics.landmarks);
   bag_export_cmd->add_flag("--overwrite", overwrite, "replace output files that exist");
+  rig_option(bag_export_cmd);
   bag_export_cmd->callback([&] {
     if (csv_opt->count()) status = bag_export_csv(bag_file, csv_dir, overwrite);
-    else if (demo_opt->count()) status = bag_export_demo(bag_file, demo_topics, demo_rate, demo_out, overwrite);
+    else if (demo_opt->count())
+      with_rig([&](const Rig& rig) { return bag_export_demo(bag_file, demo_topics, demo_rate, demo_out, overwrite, rig); });
     else {
       std::cerr << "hubot bag export: give --csv DIR or --demo FILE.csv\n";
       status = 2;
@@ -539,9 +566,10 @@ int main(int argc, char** argv) {
   detect->add_option("--stereo", stereo_file, "the stereo calibration (OpenCV FileStorage YAML)")->required();
   detect->add_option("LEFT", left_img, "left image")->required();
   detect->add_option("RIGHT", right_img, "right image")->required();
-  detect->add_option("--hand-eye", hand_eye_file, "hand-eye file: landmarks in the robot frame (else the left camera frame)");
+  detect->add_option("--hand-eye", hand_eye_file, "hand-eye file: landmarks in the task frame (else the left camera frame)");
   detect->add_flag("--json", json, "one JSON array of {id, position, confidence}");
-  detect->callback([&] { status = vision_detect(stereo_file, left_img, right_img, hand_eye_file, json); });
+  rig_option(detect);
+  detect->callback([&] { with_rig([&](const Rig& rig) { return vision_detect(stereo_file, left_img, right_img, hand_eye_file, json, rig); }); });
   auto* sim_endo = vision->add_subcommand("simulated-endoscope", "Write the simulated endoscope's true calibration files");
   std::string sim_dir;
   sim_endo->add_option("-o,--output", sim_dir, "folder for stereo.yaml and hand_eye.yaml")->required();
@@ -560,20 +588,21 @@ int main(int argc, char** argv) {
   cal_stereo->add_option("-o,--output", cal_out, "calibration file to write")->required();
   cal_stereo->add_flag("--overwrite", overwrite, "replace the output file if it exists");
   cal_stereo->callback([&] { status = calibrate_stereo_cmd(board, square_mm, left_dir, right_dir, cal_out, overwrite); });
-  auto* cal_he = calibrate->add_subcommand("hand-eye", "The camera to each arm's robot frame, from tool positions and tool markers");
+  auto* cal_he = calibrate->add_subcommand("hand-eye", "The camera to each arm's base frame, from tool positions and tool markers");
   std::string pairs_csv, he_recording;
-  auto* pairs_opt = cal_he->add_option("--pairs", pairs_csv, "CSV: arm,robot_x,robot_y,robot_z,camera_x,camera_y,camera_z [m]");
+  auto* pairs_opt = cal_he->add_option("--pairs", pairs_csv, "CSV: arm,robot_x,robot_y,robot_z (task frame),camera_x,camera_y,camera_z (left camera) [m]");
   auto* rec_opt = cal_he->add_option("--recording", he_recording, "MCAP with robot/measured_cp and vision/landmarks (left camera frame)");
   pairs_opt->excludes(rec_opt);
   cal_he->add_option("-o,--output", cal_out, "hand-eye file to write")->required();
   cal_he->add_flag("--overwrite", overwrite, "replace the output file if it exists");
+  rig_option(cal_he);
   cal_he->callback([&] {
     if (!pairs_opt->count() && !rec_opt->count()) {
       std::cerr << "hubot calibrate hand-eye: give --pairs FILE.csv or --recording FILE.mcap\n";
       status = 2;
       return;
     }
-    status = calibrate_hand_eye_cmd(pairs_csv, he_recording, cal_out, overwrite);
+    with_rig([&](const Rig& rig) { return calibrate_hand_eye_cmd(pairs_csv, he_recording, cal_out, overwrite, rig); });
   });
 
   // The shell's completion (scripts/hubot-completion.bash): not a command of its own.

@@ -114,10 +114,10 @@ Score run(ProgressEstimator& e, const std::array<ArmPath, 2>& path, const learni
 
 }  // namespace
 
-int trial_progress(const std::string& model_file, const std::vector<std::string>& recordings) {
+int trial_progress(const std::string& model_file, const std::vector<std::string>& recordings, const Rig& rig) {
   learning::TaskModel model;
   try {
-    model = learning::load_task_model(model_file);
+    model = learning::load_task_model(model_file, rig);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hubot trial progress: %s\n", e.what());
     return 2;
@@ -134,7 +134,7 @@ int trial_progress(const std::string& model_file, const std::vector<std::string>
     std::array<ArmPath, 2> path;
     ProgressModel states;
     try {
-      d = demonstration_from_recording(file, DemoTopics{}, 1000.0);
+      d = demonstration_from_recording(file, DemoTopics{}, 1000.0, rig);
       learning::SiteLandmarks sites = learning::site_landmarks(d);
       LearnedPath learned = learned_path(model, sites);
       path = std::move(learned.paths);

@@ -14,7 +14,7 @@ namespace hubot::cli {
 
 using namespace hubot::learning;
 
-Demonstration demonstration_from_recording(const std::string& file, const DemoTopics& topics, double rate) {
+Demonstration demonstration_from_recording(const std::string& file, const DemoTopics& topics, double rate, const Rig& rig) {
   RecordedTypes types(type_library());  // an older recording decodes by its own definitions
   std::map<std::uint16_t, std::pair<std::string, std::uint16_t>> channels;  // topic, schema
   DemonstrationBuilder b;
@@ -57,6 +57,10 @@ Demonstration demonstration_from_recording(const std::string& file, const DemoTo
     try {
       v = cdr::decode(*lib, type, m.data.data(), m.data.size());
       if (robot) {
+        // Each arm in its own base frame was never a demonstration: only the task frame is.
+        if (const std::string frame = v["header"]["frame_id"].as<std::string>(); !in_task_frame(frame))
+          throw DataError(where(m) + ": robot states in the frame '" + frame + "', not the task frame ('" + std::string(kTaskFrame) +
+                          "'): recorded before each arm had its own frame, or not from a Raven bridge");
         DemonstrationBuilder::RobotRow x;
         for (std::size_t arm = 0; arm < 2; ++arm) {
           const YAML::Node a = v["arms"][arm], p = a["tip"]["position"], q = a["tip"]["orientation"];
@@ -67,8 +71,8 @@ Demonstration demonstration_from_recording(const std::string& file, const DemoTo
         b.robot(x, v["valid"].as<bool>());
       } else if (marks) {
         const std::string frame = v["header"]["frame_id"].as<std::string>();
-        if (!in_robot_frame(frame))
-          throw DataError(where(m) + ": landmarks in frame '" + frame + "', not the robot's ('" + std::string(kRobotFrame) +
+        if (!in_task_frame(frame))
+          throw DataError(where(m) + ": landmarks in frame '" + frame + "', not the task frame ('" + std::string(kTaskFrame) +
                           "'): record them from a vision component with a hand_eye file");
         for (const auto& item : v["items"]) {
           if (!(item["confidence"].as<double>() > 0.0)) continue;
@@ -95,7 +99,7 @@ Demonstration demonstration_from_recording(const std::string& file, const DemoTo
       for (const auto& [id, c] : channels) all += (all.empty() ? "" : ", ") + c.first;
       throw DataError(file + ": no topic '" + name + "' in the recording (topics: " + (all.empty() ? "none" : all) + ")");
     }
-  return b.finish(file);
+  return b.finish(file, rig);
 }
 
 }  // namespace hubot::cli

@@ -42,11 +42,11 @@ std::string number(double v) {
 }  // namespace
 
 int vision_detect(const std::string& stereo, const std::string& left, const std::string& right, const std::string& hand_eye,
-                  bool json) {
+                  bool json, const Rig& rig) {
   try {
     const StereoCalibration c = load_stereo_calibration(stereo);
-    std::optional<HandEye> he;
-    if (!hand_eye.empty()) he = load_hand_eye(hand_eye);
+    std::optional<Eigen::Isometry3d> he;
+    if (!hand_eye.empty()) he = camera_to_task(load_hand_eye(hand_eye), rig, hand_eye);
     LandmarkTracker t(c, default_marker_colours(), {}, he);
     const cv::Mat l = read_image_file(left), r = read_image_file(right);
     check_image(l, c, left);
@@ -178,7 +178,8 @@ int calibrate_stereo_cmd(const std::string& board, double square_mm, const std::
 
 namespace {
 
-/// Pairs per arm from a CSV: header arm,robot_x,robot_y,robot_z,camera_x,camera_y,camera_z.
+/// Pairs per arm from a CSV: header arm,robot_x,robot_y,robot_z,camera_x,camera_y,camera_z; the
+/// robot's in the task frame (as robot/measured_cp gives it), the camera's in the left camera's.
 std::array<std::vector<PointPair>, 2> pairs_from_csv(const std::string& path) {
   std::string text;
   try {
@@ -293,14 +294,18 @@ std::array<std::vector<PointPair>, 2> pairs_from_recording(const std::string& pa
 
 }  // namespace
 
-int calibrate_hand_eye_cmd(const std::string& pairs_csv, const std::string& recording, const std::string& out, bool overwrite) {
+int calibrate_hand_eye_cmd(const std::string& pairs_csv, const std::string& recording, const std::string& out, bool overwrite,
+                           const Rig& rig) {
   const std::string input = pairs_csv.empty() ? recording : pairs_csv;
   if (const std::string why = files::refuse_output(out, {input}, overwrite); !why.empty()) {
     std::cerr << "hubot: " << why << "\n";
     return 2;
   }
   try {
-    const auto pairs = pairs_csv.empty() ? pairs_from_recording(recording) : pairs_from_csv(pairs_csv);
+    auto pairs = pairs_csv.empty() ? pairs_from_recording(recording) : pairs_from_csv(pairs_csv);
+    // Each arm's tool in its own base frame: a hand-eye transform is camera → that arm.
+    for (int a = 0; a < 2; ++a)
+      for (auto& p : pairs[static_cast<std::size_t>(a)]) p.robot = rig.to_arm(a, p.robot);
     HandEye h;
     const char* names[2] = {"left", "right"};
     for (int a = 0; a < 2; ++a) {
@@ -317,8 +322,23 @@ int calibrate_hand_eye_cmd(const std::string& pairs_csv, const std::string& reco
       std::printf("%s arm: %d of %zu pairs kept (%zu outliers), residual RMS %.3f mm\n", names[a], f.inliers, p.size(),
                   p.size() - static_cast<std::size_t>(f.inliers), f.rms * 1000);
     }
+    // The two fits and the rig's arm frames must put the camera in one place.
+    const CameraPlacement c = place_camera(h, rig);
+    const Eigen::Isometry3d green = green_base_from_fits(h, rig);
+    const Eigen::Matrix3d r = green.linear();
+    const Eigen::Vector3d t = green.translation();
+    std::printf("the arms place the camera %.2f mm and %.2f deg apart on the rig '%s' (at most %.0f mm, %.0f deg)\n", c.apart_m * 1e3,
+                c.apart_rad * 180 / M_PI, rig.name.c_str(), kCameraApart_m * 1e3, kCameraApart_rad * 180 / M_PI);
+    std::printf("the green base the fits measure (rig file, arms.green.base):\n"
+                "  rotation: [%.6f, %.6f, %.6f, %.6f, %.6f, %.6f, %.6f, %.6f, %.6f]\n  translation: [%.6f, %.6f, %.6f]\n",
+                r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0), r(2, 1), r(2, 2), t.x(), t.y(), t.z());
     save_hand_eye(h, out);
     std::cout << "wrote " << out << "\n";
+    if (!(c.apart_m <= kCameraApart_m) || !(c.apart_rad <= kCameraApart_rad)) {
+      std::cerr << "hubot: vision refuses this hand-eye file on the rig '" << rig.name
+                << "' until the rig file's green base is the one above, or the fits are made again\n";
+      return 1;
+    }
     return 0;
   } catch (const VisionError& e) {
     std::cerr << "hubot: " << e.what() << "\n";

@@ -3,6 +3,7 @@
 graph: demo_motion
 domain: ${HUBOT_DOMAIN:-0}
 clock: ${CLOCK:-sim}
+rig: ${FILE_DIR}/rigs/sim_raven.yaml   # the simulated Raven: each arm in its own, mirrored frame
 duration: ${DURATION:-60}
 args:
   rate: 1000

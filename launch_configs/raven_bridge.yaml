@@ -5,7 +5,9 @@
 graph: raven_bridge
 domain: ${HUBOT_DOMAIN:-0}
 clock: wall
+rig: ${rig}
 args:
+  rig: {default: "${FILE_DIR}/rigs/raven_ii.yaml", description: "the rig file: each arm's base frame in the task frame, the envelope"}
   raven_host: {default: 127.0.0.1, description: the Raven control computer}
   raven_port: {default: 36000, description: its ITP command port}
   state_port: {default: 36001, description: where its absolute state arrives}

@@ -10,6 +10,7 @@
 graph: rig
 domain: ${HUBOT_DOMAIN:-0}
 clock: wall
+rig: ${rig}   # each arm's base frame in the task frame, the envelope (docs/deployment.md)
 hosts:
   console: {address: "${console_address}", description: "the surgeon's console: Raven bridge, arbiter, masters, pedals, learner, recorder"}
   vision: {address: "${vision_address}", description: "the stereo endoscope's cameras and vision"}
@@ -18,6 +19,7 @@ discovery:
 teleoperation:
   scale: ${scale}
 args:
+  rig: {default: "${FILE_DIR}/rigs/raven_ii.yaml", description: "the rig file: measure its arms' translations first (docs/deployment.md)"}
   console_address: {default: 192.168.50.1, description: the console machine on the rig network}
   vision_address: {default: 192.168.50.2, description: the vision machine on the rig network}
   raven_address: {default: 192.168.50.10, description: "the Raven II's control computer (ITP over UDP)"}

@@ -13,6 +13,7 @@
 graph: sim_peg_transfer
 domain: ${HUBOT_DOMAIN:-0}
 clock: ${CLOCK:-sim}
+rig: ${FILE_DIR}/rigs/sim_raven.yaml   # the simulated Raven: each arm in its own, mirrored frame
 duration: ${DURATION:-180}
 # The teleoperation geometry, one for the whole rig (the arbiter, the haptic renderer and the
 # simulated surgeon all map master motion to robot motion with it).

@@ -5,6 +5,7 @@
 graph: sim_raven
 domain: ${HUBOT_DOMAIN:-0}
 clock: wall
+rig: ${FILE_DIR}/rigs/sim_raven.yaml   # the simulated Raven: each arm in its own, mirrored frame
 args:
   command_port: {default: 36000, description: port the masters' packets arrive on}
   state_host: {default: 127.0.0.1, description: the machine of the bridge}

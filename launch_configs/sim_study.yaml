@@ -8,6 +8,7 @@
 graph: sim_study
 domain: ${HUBOT_DOMAIN:-0}
 clock: sim
+rig: ${FILE_DIR}/rigs/sim_raven.yaml   # the simulated Raven: each arm in its own, mirrored frame
 duration: ${DURATION:-1000}
 teleoperation:
   left_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]

@@ -7,6 +7,7 @@
 # What crosses the link, and at what rate: hubot graph check launch_configs/sim_two_hosts.yaml
 graph: sim_two_hosts
 domain: ${HUBOT_DOMAIN:-0}
+rig: ${FILE_DIR}/rigs/sim_raven.yaml   # the simulated Raven: each arm in its own, mirrored frame
 duration: ${DURATION:-120}
 hosts:
   console: {address: "${console_address}", description: "the surgeon's console: bridge, arbiter, masters, learner, recorder"}

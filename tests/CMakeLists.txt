@@ -21,7 +21,7 @@ add_test(NAME LayerOrder.PlantedViolationsAreReported
 set_tests_properties(LayerOrder.NoIncludeRunsUpALayer LayerOrder.PlantedViolationsAreReported PROPERTIES TIMEOUT 60)
 
 # Vision and calibration through the hubot application, end to end in simulation.
-hubot_test(vision_cli_test SOURCES vision_cli_test.cpp LIBS hubot_test_main hubot_vision opencv_imgcodecs opencv_imgproc
+hubot_test(vision_cli_test SOURCES vision_cli_test.cpp LIBS hubot_test_main hubot_vision hubot_rig_file opencv_imgcodecs opencv_imgproc
            DEPENDS hubot_test_fixtures hubot_component_sim_camera hubot_component_vision)
 
 # The loop closed on the simulated rig: demonstrations seen by the endoscope, learned, then a

@@ -479,7 +479,7 @@ TEST(CliBag, ExportsTheDemonstrationOfARecordingAndLearnsFromRecordings) {
   ASSERT_EQ(r.status, 0) << r.out;
   // Each 20 ms tick sees the state as it was just before it: sample k holds demonstration
   // sample k - 1, and the first tick (nothing seen yet) makes none.
-  const auto back = hubot::learning::read_csv(csv);
+  const auto back = hubot::learning::read_csv(csv, hubot::default_rig());
   ASSERT_EQ(back.size(), d.size() - 1);
   for (Eigen::Index i = 0; i < back.size(); ++i) {
     ASSERT_NEAR(back.t(i), 0.02 * static_cast<double>(i + 1), 1e-9) << i;
@@ -533,7 +533,7 @@ TEST(CliBag, EveryReaderOfARecordingRefusesALogTimeThatJumpsAndNoneSpins) {
   const auto d = write_demo_recording(late, 3, [&](Eigen::Index, std::uint64_t t) { return ~std::uint64_t{0} - (last - t); });
   const auto r = run("bag export " + late + " --demo " + csv);
   ASSERT_EQ(r.status, 0) << r.out;
-  EXPECT_GT(hubot::learning::read_csv(csv).size(), d.size() / 2);
+  EXPECT_GT(hubot::learning::read_csv(csv, hubot::default_rig()).size(), d.size() / 2);
 }
 
 }  // namespace
@@ -1099,9 +1099,9 @@ TEST(CliLearn, ModelsAndDemonstrationsThatMakeNoPhysicalSenseAreRefused) {
       {"all-zero quaternion", "not a unit quaternion",
        [](std::string l) { return field(field(field(field(l, 4, "0"), 5, "0"), 6, "0"), 7, "0"); }, 30},
       {"grasp 1e30", "the jaw angle is out of range (-0.175000 to 1.571000 rad) (column 'l_grasp')", [](std::string l) { return field(l, 8, "1e30"); }, 30},
-      {"a tool at 1e30 m", "outside the robot's workspace (column 'r_x')", [](std::string l) { return field(l, 9, "1e30"); }, 30},
+      {"a tool at 1e30 m", "outside the green arm's workspace (rig 'sim_raven') (column 'r_x')", [](std::string l) { return field(l, 9, "1e30"); }, 30},
       // The column that is out, not its arm's first (l_x was named for a bad l_z).
-      {"l_z at 1 m", "outside the robot's workspace (column 'l_z')", [](std::string l) { return field(l, 3, "1"); }, 30},
+      {"l_z at 1 m", "outside the gold arm's workspace (rig 'sim_raven') (column 'l_z')", [](std::string l) { return field(l, 3, "1"); }, 30},
   };
   const int lines = static_cast<int>(std::count(demo.begin(), demo.end(), '\n'));
   for (const auto& c : cases) {
@@ -1141,7 +1141,7 @@ TEST(CliLearn, ModelsAndDemonstrationsThatMakeNoPhysicalSenseAreRefused) {
          m["surgemes"][2]["path"]["mean"][5][1] = m["surgemes"][2]["path"]["mean"][5][1].as<double>() + 0.05;
        }},
       {"a coordinate of 1e300", "is further than", [](YAML::Node& m) { m["surgemes"][0]["path"]["mean"][0][0] = 1e300; }},
-      {"a demonstrated landmark at 1e6 m", "demonstrated_landmarks.lm2: is outside the robot's workspace",
+      {"a demonstrated landmark at 1e6 m", "demonstrated_landmarks.lm2: is where no tool of the rig 'sim_raven' can reach",
        [](YAML::Node& m) { m["demonstrated_landmarks"]["lm2"][0] = 1e6; }},
   };
   for (const auto& c : models) {

@@ -131,7 +131,7 @@ TEST(CliHosts, TheVisionHostOnThisMachineThroughLoopbackFindsTheConsoleThroughTh
   // A tool finds the graph through the same server (ROS_DISCOVERY_SERVER, as ROS 2 tools do).
   const auto echo = run("topic echo vision/landmarks --count 1 --timeout 5 --domain " + domain(), "env ROS_DISCOVERY_SERVER=127.0.0.1:11811");
   EXPECT_EQ(echo.status, 0) << echo.out;
-  EXPECT_THAT(echo.out, HasSubstr("frame_id: raven_base"));
+  EXPECT_THAT(echo.out, HasSubstr("frame_id: task"));
   // The running graph drawn as its processes tell it: the landmarks cross from vision to the
   // console's recorder.
   const auto dot = run("graph show --live --domain " + domain(), "env ROS_DISCOVERY_SERVER=127.0.0.1:11811");

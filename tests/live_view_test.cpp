@@ -48,7 +48,7 @@ TEST(LiveView, TheOfficialClientDecodesWhatAPublisherSends) {
   const int port = 21000 + domain;
   const std::string d = std::to_string(domain);
   Background view("view --domain " + d + " --port " + std::to_string(port) + " --duration 40");
-  Background pub("topic pub robot/measured_cp RobotState '{header: {frame_id: raven_base}, arms: [{tip: {position: {x: 0.01, "
+  Background pub("topic pub robot/measured_cp RobotState '{header: {frame_id: task}, arms: [{tip: {position: {x: 0.01, "
                  "y: 0.02, z: -0.03}, orientation: {w: 1}}, grasp: 0.5}, {tip: {position: {x: 0.04, y: -0.05, z: -0.06}, "
                  "orientation: {w: 1}}, grasp: 0.25}], valid: true}' --rate 50 --count 1500 --domain " + d);
   std::this_thread::sleep_for(std::chrono::seconds(3));  // the view discovers the topic
@@ -63,7 +63,7 @@ TEST(LiveView, TheOfficialClientDecodesWhatAPublisherSends) {
   ASSERT_EQ(got["messages"].size(), 5u) << got.dump();
   for (const auto& m : got["messages"]) {
     const json& v = m["value"];
-    EXPECT_EQ(v["header"]["frame_id"], "raven_base");
+    EXPECT_EQ(v["header"]["frame_id"], "task");
     EXPECT_DOUBLE_EQ(v["arms"][0]["tip"]["position"]["x"].get<double>(), 0.01);
     EXPECT_DOUBLE_EQ(v["arms"][0]["tip"]["position"]["z"].get<double>(), -0.03);
     EXPECT_DOUBLE_EQ(v["arms"][1]["tip"]["position"]["y"].get<double>(), -0.05);

@@ -57,8 +57,8 @@ TEST(Scene, ARecordedTrialDrawsIn3DWithFoxglovesOwnDefinitions) {
   EXPECT_EQ(s["foxglove_decoded"].get<int>(), scene_messages);
 
   // The frames: the tools and the camera on the robot, the styluses on their masters.
-  for (const char* f : {"raven_base>tool_left", "raven_base>tool_right", "raven_base>left_camera", "raven_base>touch_left",
-                        "raven_base>touch_right", "touch_left>stylus_left", "touch_right>stylus_right"})
+  for (const char* f : {"task>tool_left", "task>tool_right", "task>left_camera", "task>touch_left",
+                        "task>touch_right", "touch_left>stylus_left", "touch_right>stylus_right"})
     EXPECT_THAT(s["frames"], Contains(f)) << s["frames"].dump();
   // Each tool frame is where the recorded robot state put that tool.
   EXPECT_GT(s["tool_frames"].get<int>(), 500) << "tens a second over the whole trial (about 15 s)";

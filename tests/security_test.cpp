@@ -122,7 +122,7 @@ TEST_F(SecuredRig, TheSecuredRigCompletesATrialAndEachToolMayDoOnlyWhatItsIdenti
   // The monitor watches.
   const Result echo = run("topic echo robot/measured_cp --count 1 --timeout 5" + tool);
   EXPECT_EQ(echo.status, 0) << echo.out;
-  EXPECT_THAT(echo.out, HasSubstr("frame_id: raven_base"));
+  EXPECT_THAT(echo.out, HasSubstr("frame_id: task"));
   // The monitor records: bag record with the monitor's identity.
   const std::string bag = temp_path(".mcap");
   const Result rec = run("bag record robot/measured_cp --duration 5 -o " + bag + tool);

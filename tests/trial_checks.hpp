@@ -28,7 +28,7 @@ struct PathError {
 inline PathError path_error(const std::string& recording, const std::string& model, const Eigen::Vector3d& site2,
                             const Eigen::Vector3d& site3) {
   const auto seen = recorded_path(recording);
-  const auto truth = hubot::learning::guiding_path(hubot::learning::load_task_model(model), {site2, site3});
+  const auto truth = hubot::learning::guiding_path(hubot::learning::load_task_model(model, hubot::default_rig()), {site2, site3});
   PathError e;
   if (seen[0].size() != truth.size() || seen[1].size() != truth.size()) return e;
   e.points = truth.size();

@@ -10,6 +10,8 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include "hubot/rig_file.hpp"
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -92,7 +94,7 @@ TEST(CliVision, DetectPrintsEachLandmarkAndJson) {
   const std::string pair = dir + "/left/001.png " + dir + "/right/001.png";
   const Result text = run("vision detect --stereo " + t + "/stereo.yaml " + pair + " --hand-eye " + t + "/hand_eye.yaml");
   ASSERT_EQ(text.status, 0) << text.out;
-  EXPECT_THAT(text.out, HasSubstr("frame: raven_base"));
+  EXPECT_THAT(text.out, HasSubstr("frame: task"));
   EXPECT_THAT(text.out, HasSubstr("marker 0 (green): lost (confidence 0)")) << "no robot: no tools in view";
   const Result json = run("vision detect --stereo " + t + "/stereo.yaml " + pair + " --hand-eye " + t + "/hand_eye.yaml --json");
   ASSERT_EQ(json.status, 0) << json.out;
@@ -148,20 +150,25 @@ TEST(CliVision, BadCalibrationsAndImagesExitTwoNamingTheFault) {
 
 TEST(CliCalibrate, HandEyeFromPairsRecoversTheTransformPastOutliers) {
   const HandEye truth = simulated_hand_eye();
-  std::mt19937_64 rng(4);
-  std::normal_distribution<double> noise(0, 0.0004);
-  std::uniform_real_distribution<double> u(-0.03, 0.03);
-  std::ostringstream csv;
-  csv << "arm,robot_x,robot_y,robot_z,camera_x,camera_y,camera_z\n";
-  for (int arm = 0; arm < 2; ++arm)
-    for (int i = 0; i < 40; ++i) {
-      const Eigen::Vector3d cam(u(rng), u(rng), 0.1 + u(rng));
-      Eigen::Vector3d rob = truth.camera_to_arm[arm] * cam + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
-      if (i % 10 == 3) rob.z() += 0.01;  // a marker taken for another
-      csv << arm << "," << rob.x() << "," << rob.y() << "," << rob.z() << "," << cam.x() << "," << cam.y() << "," << cam.z() << "\n";
-    }
+  // Pairs as a bridge on `rig` records them: where it says the tool is, in the task frame
+  // through the arm's base frame as that rig file has it.
+  auto pairs_on = [&](const hubot::Rig& rig) {
+    std::mt19937_64 rng(4);
+    std::normal_distribution<double> noise(0, 0.0004);
+    std::uniform_real_distribution<double> u(-0.03, 0.03);
+    std::ostringstream csv;
+    csv << "arm,robot_x,robot_y,robot_z,camera_x,camera_y,camera_z\n";
+    for (int arm = 0; arm < 2; ++arm)
+      for (int i = 0; i < 40; ++i) {
+        const Eigen::Vector3d cam(u(rng), u(rng), 0.1 + u(rng));
+        Eigen::Vector3d rob = rig.to_task(arm, truth.camera_to_arm[arm] * cam) + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+        if (i % 10 == 3) rob.z() += 0.01;  // a marker taken for another
+        csv << arm << "," << rob.x() << "," << rob.y() << "," << rob.z() << "," << cam.x() << "," << cam.y() << "," << cam.z() << "\n";
+      }
+    return csv.str();
+  };
   const std::string pairs = temp_path(".csv"), out = temp_path("_he.yaml");
-  write(pairs, csv.str());
+  write(pairs, pairs_on(hubot::simulated_rig()));
   const Result r = run("calibrate hand-eye --pairs " + pairs + " -o " + out);
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("left arm: 36 of 40 pairs kept (4 outliers), residual RMS"));
@@ -171,6 +178,26 @@ TEST(CliCalibrate, HandEyeFromPairsRecoversTheTransformPastOutliers) {
     EXPECT_LT(Eigen::AngleAxisd(h.camera_to_arm[arm].linear().transpose() * truth.camera_to_arm[arm].linear()).angle(), 0.01);
     EXPECT_LT(h.residual_rms[arm], 0.001);
   }
+  EXPECT_THAT(r.out, HasSubstr("on the rig 'sim_raven' (at most 5 mm, 3 deg)"));
+  EXPECT_THAT(r.out, HasSubstr("the green base the fits measure (rig file, arms.green.base):\n  rotation: [-0.0"));
+  // A rig file whose green arm is 2 cm off, recorded through and calibrated with: the two fits
+  // disagree; the file is written, the exit says vision will refuse it, and the green base
+  // printed is the robot's true one.
+  hubot::Rig off = hubot::simulated_rig();
+  off.name = "off";
+  off.arms[1].base.translation() += Eigen::Vector3d(0, 0.02, 0);
+  const std::string rig_file = temp_path("_rig.yaml"), off_pairs = temp_path("_off.csv");
+  write(rig_file, hubot::rig_text(off));
+  write(off_pairs, pairs_on(off));
+  const Result o = run("calibrate hand-eye --pairs " + off_pairs + " --rig " + rig_file + " -o " + temp_path("_he.yaml"));
+  EXPECT_EQ(o.status, 1) << o.out;
+  EXPECT_THAT(o.out, HasSubstr("vision refuses this hand-eye file on the rig 'off' until the rig file's green base is the one above"));
+  EXPECT_THAT(o.out, HasSubstr("apart on the rig 'off'"));
+  Eigen::Vector3d measured = Eigen::Vector3d::Constant(NAN);
+  const auto at = o.out.find("  translation: [");
+  ASSERT_NE(at, std::string::npos) << o.out;
+  ASSERT_EQ(std::sscanf(o.out.c_str() + at, "  translation: [%lf, %lf, %lf]", &measured.x(), &measured.y(), &measured.z()), 3);
+  EXPECT_LT((measured - hubot::simulated_rig().arms[1].base.translation()).norm(), 0.003) << "the true green base, within the fits' noise";
   // Bad pairs files.
   write(pairs, "arm,robot_x,robot_y,camera_x,camera_y,camera_z\n0,1,2,3,4,5\n");
   Result bad = run("calibrate hand-eye --pairs " + pairs + " -o " + temp_path(".yaml"));
@@ -201,7 +228,7 @@ TEST(CliCalibrate, HandEyeFromARecordingOfTheSimulatedRigRecoversTheTrueTransfor
   Result r = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg model="
                  " --arg hubot=false --arg hand_eye= --arg record=" + rec);
   ASSERT_EQ(r.status, 0) << r.out;
-  EXPECT_THAT(r.out, HasSubstr("landmarks refused (not in the robot frame)")) << "the arbiter and learner do not use them";
+  EXPECT_THAT(r.out, HasSubstr("landmarks refused (not in the task frame)")) << "the arbiter and learner do not use them";
   r = run("calibrate hand-eye --recording " + rec + " -o " + out);
   ASSERT_EQ(r.status, 0) << r.out;
   const HandEye h = load_hand_eye(out), truth = simulated_hand_eye();
@@ -211,17 +238,17 @@ TEST(CliCalibrate, HandEyeFromARecordingOfTheSimulatedRigRecoversTheTrueTransfor
     EXPECT_LT(Eigen::AngleAxisd(h.camera_to_arm[arm].linear().transpose() * truth.camera_to_arm[arm].linear()).angle(), 0.005) << arm;
     EXPECT_LT(h.residual_rms[arm], 0.001);
   }
-  // Such a recording makes no demonstration: its landmarks are not in the robot frame.
+  // Such a recording makes no demonstration: its landmarks are not in the task frame.
   r = run("bag export " + rec + " --demo " + temp_path(".csv"));
   EXPECT_EQ(r.status, 2);
-  EXPECT_THAT(r.out, HasSubstr("landmarks in frame 'left_camera', not the robot's"));
+  EXPECT_THAT(r.out, HasSubstr("landmarks in frame 'left_camera', not the task frame ('task')"));
   // And a recording calibrated already (robot-frame landmarks) makes no hand-eye calibration.
   const std::string rec2 = temp_path(".mcap");
   ASSERT_EQ(run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg model="
                 " --arg hubot=false --duration 1 --arg stop_when_done=false --arg record=" + rec2).status, 1);
   r = run("calibrate hand-eye --recording " + rec2 + " -o " + temp_path(".yaml"));
   EXPECT_EQ(r.status, 2);
-  EXPECT_THAT(r.out, HasSubstr("its landmarks are in 'raven_base', not 'left_camera'"));
+  EXPECT_THAT(r.out, HasSubstr("its landmarks are in 'task', not 'left_camera'"));
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include <spdlog/spdlog.h>
 
 #include <hubot/component.hpp>
+#include <hubot/rig_file.hpp>
 #include <hubot/mailbox.hpp>
 #include <hubot/msg_eigen.hpp>
 #include <hubot/msgs.hpp>
@@ -77,6 +78,7 @@ class ArbiterComponent : public Component {
         .changeable("window")
         .param_double("grasp_weight", 2.0, "", {0.0, 100.0}, "weight of the grasp in the search distance")
         .teleoperation_geometry()
+        .rig()
         .param_double("stale", 0.02, "s", {0.002, 1.0}, "robot or master state older than this: fully manual")
         .param_double("safety_distance", 0.02, "m", {0.0, 0.2}, "no automated start with a tool this close")
         .param_double("approach_speed", 0.02, "m/s", {0.001, 0.2}, "entering automated: a tool off the path joins it at this speed while it moves on")
@@ -95,7 +97,7 @@ class ArbiterComponent : public Component {
         commands_(ctx.publisher(topics::robot_servo_cp)),
         states_(ctx.publisher(topics::arbiter_state)),
         arbiter_(options(ctx)) {
-    if (const std::string file = ctx.param<std::string>("model"); !file.empty()) model_ = learning::load_task_model(file);
+    if (const std::string file = ctx.param<std::string>("model"); !file.empty()) model_ = learning::load_task_model(file, rig_of(ctx.param<std::string>("rig")));
     ctx.subscribe(topics::robot_measured_cp, [this](const msg::RobotState& s) { on_robot(s); });
     ctx.subscribe(topics::masters_measured_cp, [this](const msg::MasterState& s) { on_masters(s); });
     ctx.subscribe(topics::console_pedals, [this](const msg::Pedals& p) {
@@ -135,6 +137,7 @@ class ArbiterComponent : public Component {
  private:
   static ArbiterOptions options(Context& ctx) {
     ArbiterOptions o;
+    o.rig = rig_of(ctx.param<std::string>("rig"));
     o.estimate = ctx.param<std::string>("progress") == "forward" ? ProgressEstimate::kForward : ProgressEstimate::kWindowed;
     o.progress.window = static_cast<std::size_t>(ctx.param<std::int64_t>("window"));
     o.progress.grasp_weight = ctx.param<double>("grasp_weight");
@@ -259,9 +262,9 @@ class ArbiterComponent : public Component {
   /// Slow side: the task sites for the safety distance, and the model re-anchored on them.
   void on_landmarks(const msg::Landmarks& l) {
     // Landmarks in another frame (a camera's, before hand-eye calibration) are not robot positions.
-    if (!in_robot_frame(l.header().frame_id())) {
+    if (!in_task_frame(l.header().frame_id())) {
       if (refused_frame_.value() == 0)
-        ctx_.log().error("landmarks in frame '{}' refused: the path is anchored in '{}'", l.header().frame_id(), kRobotFrame);
+        ctx_.log().error("landmarks in frame '{}' refused: the path is anchored in '{}'", l.header().frame_id(), kTaskFrame);
       refused_frame_.add();
       return;
     }
@@ -402,7 +405,7 @@ class ArbiterComponent : public Component {
   Counter refused_robot_ = ctx_.counter("robot states refused (outside the envelope)");
   Counter refused_masters_ = ctx_.counter("master states refused (outside their reach)");
   Counter refused_sites_ = ctx_.counter("landmarks refused (outside the workspace)");
-  Counter refused_frame_ = ctx_.counter("landmarks refused (not in the robot frame)");
+  Counter refused_frame_ = ctx_.counter("landmarks refused (not in the task frame)");
   Counter refused_late_ = ctx_.counter("landmarks refused (stale: arrived late)");
   execution::ArrivalCheck arrival_{ctx_.param<double>("landmark_lateness")};  // slow side
   Counter refused_targets_ = ctx_.counter("targets refused (outside the workspace)");

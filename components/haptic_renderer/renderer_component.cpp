@@ -10,7 +10,8 @@
 #include <spdlog/spdlog.h>
 
 #include <hubot/component.hpp>
-#include <hubot/envelope.hpp>
+#include <hubot/rig_file.hpp>
+#include <hubot/rig.hpp>
 #include <hubot/msg_eigen.hpp>
 #include <hubot/msgs.hpp>
 #include <hubot/topics.hpp>
@@ -42,6 +43,7 @@ class HapticRenderer : public Component {
         .param_string("device", "sim_touch", "haptic device driver (libhubot_haptic_<device>.so)")
         .param_strings("device_params", {}, "driver parameters as key=value")
         .teleoperation_geometry()
+        .rig()
         .param_double("radius", 0.005, "m", {1e-4, 0.1}, "S_rd: free motion this close to the path")
         .param_double("k", 60.0, "", {1.0, 1000.0}, "profile coefficient of the wall")
         .param_double("max_force", 2.0, "N", {0.0, 3.3}, "the force is never larger")
@@ -73,7 +75,7 @@ class HapticRenderer : public Component {
         target_[a] = from_msg(t);
         index_[a] = s.arms()[a].path_index();
         // A guide point where no tool can be guides nothing (zero force), and is counted.
-        if (mode_ == msg::MODE_HAPTIC_GUIDANCE && !envelope_.tool_inside(t.x(), t.y(), t.z())) targets_ok_ = false;
+        if (mode_ == msg::MODE_HAPTIC_GUIDANCE && !rig_.tool_inside(static_cast<int>(a), from_msg(t))) targets_ok_ = false;
       }
       if (!targets_ok_) refused_targets_.add();
       arbiter_time_ = now_s();
@@ -91,7 +93,7 @@ class HapticRenderer : public Component {
       for (std::size_t a = 0; a < 2; ++a) {
         const auto& p = s.arms()[a].tip().position();
         tool_[a] = from_msg(p);
-        inside = inside && envelope_.tool_inside(p.x(), p.y(), p.z());
+        inside = inside && rig_.tool_inside(static_cast<int>(a), tool_[a]);
       }
       if (!inside) refused_robot_.add();
       robot_valid_ = s.valid() && inside;  // an implausible robot state: no force
@@ -170,7 +172,7 @@ class HapticRenderer : public Component {
     // A stylus reading where no stylus can be (or not finite) is not a reading: the master
     // state goes out invalid (the arbiter goes fully manual) and no force is rendered.
     bool reach = true;
-    for (const auto& m : r.masters) reach = reach && envelope_.master.contains(m.position.x(), m.position.y(), m.position.z());
+    for (const auto& m : r.masters) reach = reach && rig_.master.contains(m.position.x(), m.position.y(), m.position.z());
     if (r.valid && !reach) refused_readings_.add();
     reading_valid_ = r.valid && reach;
 
@@ -233,7 +235,7 @@ class HapticRenderer : public Component {
   std::array<std::size_t, 2> index_{0, 0};
   std::array<std::vector<Eigen::Matrix3d>, 2> covariances_;
   bool robot_valid_ = false, reading_valid_ = false, targets_ok_ = false;
-  const RigEnvelope& envelope_ = raven_ii_envelope();
+  const Rig rig_ = rig_of(ctx_.param<std::string>("rig"));
   // Inputs refused as implausible (outside the rig's envelope); counting allocates nothing.
   Counter refused_robot_ = ctx_.counter("robot states refused (outside the envelope)");
   Counter refused_targets_ = ctx_.counter("guide points refused (outside the workspace)");

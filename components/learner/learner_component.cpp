@@ -8,6 +8,7 @@
 #include <spdlog/spdlog.h>
 
 #include <hubot/component.hpp>
+#include <hubot/rig_file.hpp>
 #include <hubot/msg_eigen.hpp>
 #include <hubot/msgs.hpp>
 #include <hubot/pose.hpp>
@@ -24,7 +25,7 @@ class Learner : public Component {
   static ComponentSpec spec() {
     return ComponentSpec("learner", "Records demonstrations, learns the task, publishes the guiding path")
         .input(topics::robot_measured_cp, "sensor", "both arms, for demonstrations")
-        .input(topics::vision_landmarks, "sensor", "markers 0-3 in the robot frame")
+        .input(topics::vision_landmarks, "sensor", "markers 0-3 in the task frame")
         .optional_input(topics::learner_command, "default",
                                              "start/stop/discard a demonstration, learn")
         .optional_input(topics::arbiter_state, "sensor",
@@ -43,6 +44,7 @@ class Learner : public Component {
         .param_bool("wait_for_sites", false, "publish the path only once both site landmarks are seen whole (confidence >= 0.6), and "
                                              "again, re-anchored, when one moves by more than 2 mm while the arbiter is fully manual, "
                                              "at most once a second (vision in the graph)")
+        .rig()
         .run_on_own_thread();
   }
 
@@ -74,7 +76,7 @@ class Learner : public Component {
 
   void on_start() override {
     if (model_file_.empty() || !std::filesystem::exists(model_file_)) return;
-    model_ = load_task_model(model_file_);  // a bad file stops the launch, with its place
+    model_ = load_task_model(model_file_, rig_);  // a bad file stops the launch, with its place
     ctx_.log().info("loaded {} ({} surgemes)", model_file_, model_->surgemes.size());
     if (wait_for_sites_)
       ctx_.log().info("waiting for both site landmarks before publishing the path");
@@ -85,9 +87,9 @@ class Learner : public Component {
  private:
   void on_landmarks(const msg::Landmarks& l) {
     // Landmarks in another frame (a camera's, before hand-eye calibration) are not robot positions.
-    if (!in_robot_frame(l.header().frame_id())) {
+    if (!in_task_frame(l.header().frame_id())) {
       if (refused_frame_.value() == 0)
-        ctx_.log().error("landmarks in frame '{}' refused: demonstrations are in '{}'", l.header().frame_id(), kRobotFrame);
+        ctx_.log().error("landmarks in frame '{}' refused: demonstrations are in '{}'", l.header().frame_id(), kTaskFrame);
       refused_frame_.add();
       return;
     }
@@ -153,7 +155,7 @@ class Learner : public Component {
   void keep() {
     const std::string name = "in-situ demonstration " + std::to_string(demos_.size() + 1);
     try {
-      demos_.push_back(builder_.finish(name));
+      demos_.push_back(builder_.finish(name, rig_));
     } catch (const DataError& e) {
       builder_.clear();
       ctx_.log().warn("demonstration not kept: {}", e.what());
@@ -176,7 +178,7 @@ class Learner : public Component {
     }
     if (!model_file_.empty()) {
       try {
-        save_task_model(*model_, model_file_);
+        save_task_model(*model_, model_file_, rig_);
       } catch (const DataError& e) {
         // The path is still good to guide with; the surgeon must know the file is missing.
         ctx_.log().error("{}", e.what());
@@ -198,9 +200,9 @@ class Learner : public Component {
     std::vector<GuidingPoint> points;
     GuidingStates states;
     try {
-      check_site_landmarks(sites, "the landmarks seen");
+      check_site_landmarks(sites, "the landmarks seen", rig_);
       points = guiding_path(*model_, sites);
-      check_guiding_path(points);
+      check_guiding_path(points, rig_);
       states = guiding_states(*model_, points);
     } catch (const DataError& e) {
       ctx_.log().error("no guiding path published: {}", e.what());  // the arbiter stays fully manual
@@ -208,7 +210,7 @@ class Learner : public Component {
     }
     msg::GuidingPath path;
     set_stamp(path.header(), ctx_.now());
-    path.header().frame_id(std::string(kRobotFrame));
+    path.header().frame_id(std::string(kTaskFrame));
     to_msg(sites.lm2, path.sites()[0]);  // the arbiter keeps its tools clear of them, camera or not
     to_msg(sites.lm3, path.sites()[1]);
     for (const auto& p : points) {
@@ -246,6 +248,7 @@ class Learner : public Component {
   }
 
   Context& ctx_;
+  const Rig rig_ = rig_of(ctx_.param<std::string>("rig"));  // its task frame, each arm's reach
   Publisher<msg::GuidingPath> out_;
   std::string model_file_;
   double rate_;
@@ -261,7 +264,7 @@ class Learner : public Component {
   bool fully_manual_ = true;  // until an arbiter says otherwise (no arbiter: always manual)
   std::vector<Demonstration> demos_;
   std::optional<TaskModel> model_;
-  Counter refused_frame_ = ctx_.counter("landmarks refused (not in the robot frame)");
+  Counter refused_frame_ = ctx_.counter("landmarks refused (not in the task frame)");
 };
 
 }  // namespace hubot::components

@@ -24,7 +24,7 @@ class MotionGenerator : public Component {
         .param_double("cycle", 4.0, "s", {0.1, 600.0}, "time for one figure-eight")
         .param_doubles("left_home", {0.05, 0.02, -0.10}, "m", {-1.0, 1.0}, "left tip centre [x, y, z]", 3)
         .param_doubles("right_home", {0.05, -0.02, -0.10}, "m", {-1.0, 1.0}, "right tip centre [x, y, z]", 3)
-        .param_string("frame", "raven_base", "frame id of the published poses");
+        .param_string("frame", "task", "frame id of the published poses");
   }
 
   explicit MotionGenerator(Context& ctx)

@@ -14,6 +14,7 @@
 #include <hubot/topics.hpp>
 
 #include "hubot/raven/bridge.hpp"
+#include "hubot/rig_file.hpp"
 #include "hubot/raven/udp.hpp"
 
 namespace hubot::components {
@@ -38,7 +39,7 @@ class RavenBridge : public Component {
     return ComponentSpec("raven_bridge", "The Raven II ITP link: robot commands to UDP packets, the Raven's state to the robot state")
         .optional_input(topics::robot_servo_cp, "command", "absolute targets or increments per arm")
         .optional_input(topics::console_pedals, "default", "the surgeon's engage pedal")
-        .output(topics::robot_measured_cp, "sensor", "state of both arms as the Raven reports it")
+        .output(topics::robot_measured_cp, "sensor", "state of both arms as the Raven reports it, in the task frame")
         .sole_writer(topics::robot_measured_cp)
         .rate(topics::robot_measured_cp, [](const ParamMap&) { return PortRate{1000.0, {}, 0}; })  // the Raven's ITP rate
         .param_string("raven_host", "127.0.0.1", "the Raven control computer (UDP)")
@@ -46,7 +47,7 @@ class RavenBridge : public Component {
         .param_int("state_port", kStatePort, "", {1, 65535}, "port the Raven's state packets arrive on")
         .param_int("state_source_port", -1, "", {-1, 65535},
                    "port the Raven sends its state from (-1: raven_port, as the Raven II does; 0: any port of raven_host)")
-        .param_double("max_step", 0.003, "m", {1e-6, 0.015}, "most one packet moves a tool tip")
+        .param_double("max_step", 0.001, "m", {1e-6, 0.015}, "most one packet moves a tool tip (at most the rig's tool_speed × 1 ms)")
         .param_double("max_rotation", 5.0, "deg", {0.01, 30.0}, "most one packet turns a tool")
         .param_double("max_grasp_step", 0.05, "rad", {0.002, 0.5}, "most one packet opens or closes a jaw")
         .param_double("link_timeout", 0.05, "s", {0.002, 5.0}, "no state for longer: the link is lost")
@@ -54,7 +55,7 @@ class RavenBridge : public Component {
         .param_double("not_following", 0.2, "s", {0.01, 5.0}, "...this long does not follow: an alarm")
         .param_double("command_timeout", 0.1, "s", {0.002, 5.0}, "no command for longer: hold")
         .param_bool("use_pedal", true, "move only while the engage pedal (console/pedals) is down")
-        .param_string("frame", "raven_base", "frame id of the published poses (each arm in its base frame)")
+        .rig()
         .run_on_own_thread(ThreadPriority::kRealtime);
   }
 
@@ -79,7 +80,7 @@ class RavenBridge : public Component {
     for (const Refusal r : kBridgeRefusals)
       rejected_[static_cast<std::size_t>(r)] = ctx.counter("rejected " + std::string(refusal_name(r)));
     link_.set_pedal(!ctx.param<bool>("use_pedal"));
-    state_.header().frame_id(ctx.param<std::string>("frame"));
+    state_.header().frame_id(std::string(kTaskFrame));
 
     const auto state_port = static_cast<std::uint16_t>(ctx.param<std::int64_t>("state_port"));
     // State datagrams are taken from the Raven alone: its address and port.
@@ -107,7 +108,13 @@ class RavenBridge : public Component {
  private:
   static BridgeOptions options(Context& ctx) {
     BridgeOptions o;
+    o.rig = rig_of(ctx.param<std::string>("rig"));
     o.caps.position_m = ctx.param<double>("max_step");
+    // A packet a millisecond: a step beyond the rig's tool speed would be obeyed at more than it.
+    if (o.caps.position_m > o.rig.packet_step() * (1 + 1e-9))
+      throw std::invalid_argument("max_step " + std::to_string(o.caps.position_m * 1e3) + " mm per packet is " +
+                                  std::to_string(o.caps.position_m * 1e3) + " m/s at 1 kHz, beyond the rig's tool_speed of " +
+                                  std::to_string(o.rig.tool_speed) + " m/s (rig '" + o.rig.name + "')");
     o.caps.rotation_rad = ctx.param<double>("max_rotation") * M_PI / 180.0;
     o.caps.grasp_rad = ctx.param<double>("max_grasp_step");
     o.link_timeout_s = ctx.param<double>("link_timeout");
@@ -202,8 +209,9 @@ class RavenBridge : public Component {
     state_.header().seq(++seq_);
     for (std::size_t a = 0; a < 2; ++a) {
       auto& arm = state_.arms()[a];
-      to_msg(m.arms[a], arm.tip());
-      arm.grasp(m.arms[a].grasp);
+      const ArmPose in_task = link_.measured_in_task(static_cast<int>(a));
+      to_msg(in_task, arm.tip());
+      arm.grasp(in_task.grasp);
     }
     state_.run_level(msg_run_level(m.level));
     state_.valid(valid);

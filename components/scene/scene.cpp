@@ -12,6 +12,7 @@
 #include <spdlog/spdlog.h>
 
 #include <hubot/component.hpp>
+#include <hubot/rig_file.hpp>
 #include <hubot/msg_eigen.hpp>
 #include <hubot/msgs.hpp>
 #include <hubot/pose.hpp>
@@ -154,11 +155,12 @@ class Scene : public Component {
         .param_int("jpeg_quality", 80, "", {1, 100}, "JPEG quality of a raw camera image")
         .param_string("hand_eye", "", "the hand-eye file (empty: the camera frame is not placed)")
         .param_doubles("left_master_at", {-0.25, 0.15, -0.10}, "m", {-10.0, 10.0},
-                       "where the left master's touch frame is drawn, robot frame", 3)
+                       "where the left master's touch frame is drawn, task frame", 3)
         .param_doubles("right_master_at", {-0.25, -0.15, -0.10}, "m", {-10.0, 10.0},
-                       "where the right master's touch frame is drawn, robot frame", 3)
+                       "where the right master's touch frame is drawn, task frame", 3)
         .param_double("force_scale", 0.02, "m/N", {1e-4, 1.0}, "length of a force arrow per newton")
         .teleoperation_geometry()
+        .rig()
         // The forbidden region as the haptic renderer shapes it (give both the same values).
         .param_double("radius", 0.005, "m", {1e-4, 0.1}, "S_rd: the region's radius")
         .param_bool("ellipsoid", false, "regions shaped by the path covariance")
@@ -190,8 +192,7 @@ class Scene : public Component {
       master_turn_[a] = Eigen::Quaterniond(r);
     }
     if (const auto file = ctx.param<std::string>("hand_eye"); !file.empty()) {
-      const auto h = vision::load_hand_eye(file);
-      camera_ = h.camera_to_arm[0];
+      camera_ = vision::camera_to_task(vision::load_hand_eye(file), rig_, file);
       have_camera_ = true;
     }
 
@@ -230,7 +231,7 @@ class Scene : public Component {
   void send_transforms(std::uint64_t stamp) {
     fg::FrameTransforms out;
     auto& t = out.transforms();
-    const std::string base(kRobotFrame);
+    const std::string base(kTaskFrame);
     if (have_robot_ && robot_.valid()) {
       for (std::size_t a = 0; a < 2; ++a) {
         const Eigen::Vector3d p = from_msg(robot_.arms()[a].tip().position());
@@ -240,6 +241,9 @@ class Scene : public Component {
     }
     if (have_camera_)
       t.push_back(transform(stamp, base, vision::kCameraFrame, camera_.translation(), Eigen::Quaterniond(camera_.rotation())));
+    // Each arm's base frame, where the rig file puts it.
+    for (const ArmLimits& arm : rig_.arms)
+      t.push_back(transform(stamp, base, arm.frame, arm.base.translation(), Eigen::Quaterniond(arm.base.linear())));
     for (std::size_t a = 0; a < 2; ++a) {
       const std::string touch = std::string("touch_") + kArm[a];
       t.push_back(transform(stamp, base, touch, master_at_[a], master_turn_[a]));
@@ -255,7 +259,7 @@ class Scene : public Component {
   void send_entities(std::uint64_t stamp) {
     fg::SceneUpdate out;
     auto& e = out.entities();
-    const std::string base(kRobotFrame);
+    const std::string base(kTaskFrame);
     for (std::size_t a = 0; a < 2; ++a) {
       e.push_back(tool(stamp, a));
       e.push_back(target(stamp, a));
@@ -308,7 +312,7 @@ class Scene : public Component {
 
   /// The arm's current path point and its forbidden region, in the robot frame, coloured by mode.
   fg::SceneEntity target(std::uint64_t stamp, std::size_t a) const {
-    fg::SceneEntity e = entity(stamp, std::string(kRobotFrame), std::string("region/") + kArm[a], false);
+    fg::SceneEntity e = entity(stamp, std::string(kTaskFrame), std::string("region/") + kArm[a], false);
     if (!have_arbiter_ || !have_path_ || paths_[a].empty()) return e;
     const auto& arm = arbiter_.arms()[a];
     const Eigen::Vector3d p = from_msg(arm.target());
@@ -352,7 +356,7 @@ class Scene : public Component {
   fg::SceneEntity landmarks(std::uint64_t stamp) const {
     const std::string frame = have_landmarks_ && !landmarks_.header().frame_id().empty()
                                   ? landmarks_.header().frame_id()
-                                  : std::string(kRobotFrame);
+                                  : std::string(kTaskFrame);
     fg::SceneEntity e = entity(stamp, frame, "landmarks", false);
     if (!have_landmarks_) return e;
     const char* names[4] = {"left tool", "right tool", "site 2", "site 3"};
@@ -388,7 +392,7 @@ class Scene : public Component {
   void send_path() {
     fg::SceneUpdate out;
     for (std::size_t a = 0; a < 2; ++a) {
-      fg::SceneEntity e = entity(path_stamp_, std::string(kRobotFrame), std::string("path/") + kArm[a], false);
+      fg::SceneEntity e = entity(path_stamp_, std::string(kTaskFrame), std::string("path/") + kArm[a], false);
       fg::LinePrimitive line;
       line.type(fg::LINE_STRIP);
       line.pose(pose(Eigen::Vector3d::Zero()));
@@ -460,6 +464,7 @@ class Scene : public Component {
   Eigen::Quaterniond master_turn_[2];
   Eigen::Isometry3d camera_ = Eigen::Isometry3d::Identity();
   bool have_camera_ = false;
+  const Rig rig_ = rig_of(ctx_.param<std::string>("rig"));
 
   msg::RobotState robot_;
   msg::MasterState masters_;

@@ -16,6 +16,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <hubot/component.hpp>
+#include <hubot/rig_file.hpp>
 #include <hubot/msg_eigen.hpp>
 #include <hubot/msgs.hpp>
 #include <hubot/topics.hpp>
@@ -37,6 +38,7 @@ class SimCamera : public Component {
         .param_double("rate", 30.0, "Hz", {1.0, 120.0}, "frames per second")
         .param_string("calibration", "", "the true stereo calibration file (empty: the simulator's own)")
         .param_string("hand_eye", "", "the true hand-eye file (empty: the simulator's own)")
+        .rig()
         .param_doubles("site2", {0.05, 0.06, -0.12}, "m", {-1.0, 1.0}, "site landmark 2 (red), robot frame", 3)
         .param_doubles("site3", {0.05, -0.04, -0.12}, "m", {-1.0, 1.0}, "site landmark 3 (blue), robot frame", 3)
         .param_double("marker_radius", kSimulatedMarkerRadius, "m", {0.0005, 0.02}, "radius of the marker spheres")
@@ -61,8 +63,10 @@ class SimCamera : public Component {
       : ctx_(ctx),
         out_(ctx.publisher(topics::camera_stereo)),
         truth_(calibration(ctx)),
-        hand_eye_(ctx.param<std::string>("hand_eye").empty() ? simulated_hand_eye()
-                                                             : load_hand_eye(ctx.param<std::string>("hand_eye"))),
+        task_to_camera_(camera_to_task(ctx.param<std::string>("hand_eye").empty() ? simulated_hand_eye()
+                                                                                  : load_hand_eye(ctx.param<std::string>("hand_eye")),
+                                       rig_of(ctx.param<std::string>("rig")), "the true hand-eye")
+                            .inverse()),
         renderer_(truth_, static_cast<std::uint64_t>(ctx.param<std::int64_t>("seed"))),
         radius_(ctx.param<double>("marker_radius")),
         light_variation_(ctx.param<double>("light_variation")),
@@ -117,9 +121,9 @@ class SimCamera : public Component {
     } else {
       spheres_.clear();
       for (int s = 0; s < 2; ++s)
-        spheres_.push_back({hand_eye_.camera_to_arm[0].inverse() * sites_[s], radius_, marker_paint(2 + s)});
+        spheres_.push_back({task_to_camera_ * sites_[s], radius_, marker_paint(2 + s)});
       for (int a = 0; a < 2; ++a)
-        if (tools_[a]) spheres_.push_back({hand_eye_.camera_to_arm[a].inverse() * *tools_[a], radius_, marker_paint(a)});
+        if (tools_[a]) spheres_.push_back({task_to_camera_ * *tools_[a], radius_, marker_paint(a)});
       renderer_.render(spheres_, options_, left_, right_);
     }
     ++seq_;
@@ -140,7 +144,7 @@ class SimCamera : public Component {
   Context& ctx_;
   Publisher<msg::StereoImage> out_;
   StereoCalibration truth_;
-  HandEye hand_eye_;
+  Eigen::Isometry3d task_to_camera_;  // the truth: where the camera is
   EndoscopeRenderer renderer_;
   double radius_, light_variation_;
   int jpeg_, cols_, rows_;

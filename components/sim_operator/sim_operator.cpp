@@ -19,7 +19,8 @@
 #include <spdlog/spdlog.h>
 
 #include <hubot/component.hpp>
-#include <hubot/envelope.hpp>
+#include <hubot/rig_file.hpp>
+#include <hubot/rig.hpp>
 #include <hubot/msg_eigen.hpp>
 #include <hubot/msgs.hpp>
 #include <hubot/topics.hpp>
@@ -56,6 +57,7 @@ class SimOperator : public Component {
         .param_doubles("site3", {0.05, -0.04, -0.12}, "m", {-1.0, 1.0}, "where it places it (site landmark 3), robot frame", 3)
         .param_doubles("view_axis", {0, 0, -1}, "", {-1.0, 1.0}, "the endoscope's viewing direction, robot frame (depth is judged along it)", 3)
         .teleoperation_geometry()
+        .rig()
         .param_double("tremor", 0.0001, "m", {0.0, 0.01}, "hand tremor (standard deviation of a 50 ms random offset)")
         .param_doubles("workspace", {0.08, 0.06, 0.035}, "m", {0.01, 1.0}, "master workspace half-extents: it clutches near the edge", 3)
         .param_double("timeout", 900.0, "s", {1.0, 3600.0}, "the trial fails if not done by then")
@@ -173,7 +175,7 @@ class SimOperator : public Component {
     std::array<Eigen::Vector3d, 2> tools;
     for (std::size_t a = 0; a < 2; ++a) {
       tools[a] = from_msg(s.arms()[a].tip().position());
-      if (!raven_ii_envelope().tool_inside(tools[a].x(), tools[a].y(), tools[a].z())) return;  // not finite, or nowhere a tool can be
+      if (!rig_.tool_inside(static_cast<int>(a), tools[a])) return;  // not finite, or nowhere a tool can be
     }
     for (std::size_t a = 0; a < 2; ++a) {
       seen_.tool[a] = tools[a];
@@ -189,7 +191,7 @@ class SimOperator : public Component {
     for (std::size_t a = 0; a < 2; ++a) {
       styluses[a] = from_msg(m.masters()[a].stylus().position());
       // A stylus reading that is not finite, or nowhere a stylus can be, is not measured.
-      if (!raven_ii_envelope().master.contains(styluses[a].x(), styluses[a].y(), styluses[a].z())) return;
+      if (!rig_.master.contains(styluses[a].x(), styluses[a].y(), styluses[a].z())) return;
     }
     if (started_)
       for (std::size_t a = 0; a < 2; ++a) master_[a].add(now_s(), styluses[a]);
@@ -283,6 +285,7 @@ class SimOperator : public Component {
 
   static constexpr double kJawGain = 6.0;  // [1/s] how quickly the handle corrects the jaws
   Context& ctx_;
+  const Rig rig_ = rig_of(ctx_.param<std::string>("rig"));  // where each arm's tool can be
   Publisher<msg::SimulatedHands> hands_out_;
   Publisher<msg::Pedals> pedals_out_;
   Publisher<msg::ArbiterRequest> request_out_;

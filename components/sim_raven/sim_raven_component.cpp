@@ -12,6 +12,7 @@
 
 #include "hubot/raven/sim.hpp"
 #include "hubot/raven/udp.hpp"
+#include "hubot/rig_file.hpp"
 
 namespace hubot::components {
 
@@ -27,9 +28,10 @@ class SimRaven : public Component {
         .param_double("state_rate", 1000.0, "Hz", {1.0, 1000.0}, "state packets per second while no command arrives")
         .param_double("lag", 0.005, "s", {1e-4, 1.0}, "time constant of the arms following their commands")
         .param_bool("estop", false, "start with the emergency stop pressed")
-        .param_doubles("left_home", {0.05, 0.0, -0.10}, "m", {-1.0, 1.0}, "where the gold arm's tool starts [x, y, z]", 3)
-        .param_doubles("right_home", {0.05, 0.05, -0.10}, "m", {-1.0, 1.0}, "where the green arm's tool starts [x, y, z]", 3)
-        .param_doubles("home_orientation", {0, 0, 0, 1}, "", {-1.0, 1.0}, "both tools' starting orientation [qx, qy, qz, qw]", 4)
+        .param_doubles("left_home", {0.05, 0.0, -0.10}, "m", {-1.0, 1.0}, "where the gold arm's tool starts [x, y, z], task frame", 3)
+        .param_doubles("right_home", {0.05, 0.05, -0.10}, "m", {-1.0, 1.0}, "where the green arm's tool starts [x, y, z], task frame", 3)
+        .param_doubles("home_orientation", {0, 0, 0, 1}, "", {-1.0, 1.0}, "both tools' starting orientation [qx, qy, qz, qw], task frame", 4)
+        .rig()
         .run_on_own_thread(ThreadPriority::kRealtime);
   }
 
@@ -45,11 +47,15 @@ class SimRaven : public Component {
       rejected_[static_cast<std::size_t>(r)] = ctx.counter("rejected " + std::string(refusal_name(r)));
     SimOptions o;
     o.lag_s = ctx.param<double>("lag");
+    // The robot's own arm frames and reach: each arm speaks in its own base frame.
+    o.rig = rig_of(ctx.param<std::string>("rig"));
     const char* homes[2] = {"left_home", "right_home"};
     for (std::size_t a = 0; a < 2; ++a) {
       const auto h = ctx.param<std::vector<double>>(homes[a]);
       if (h.size() != 3) throw std::invalid_argument(std::string(homes[a]) + " needs 3 coordinates [x, y, z]");
       o.home[a].position = Eigen::Vector3d(h[0], h[1], h[2]);
+      if (!o.rig.tool_inside(static_cast<int>(a), o.home[a].position))
+        throw std::invalid_argument(std::string(homes[a]) + " is outside that arm's workspace (rig '" + o.rig.name + "')");
     }
     const auto q = ctx.param<std::vector<double>>("home_orientation");
     if (q.size() != 4 || Eigen::Vector4d(q[0], q[1], q[2], q[3]).norm() < 0.5)

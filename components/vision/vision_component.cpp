@@ -12,6 +12,7 @@
 #include <spdlog/spdlog.h>
 
 #include <hubot/component.hpp>
+#include <hubot/rig_file.hpp>
 #include <hubot/msg_eigen.hpp>
 #include <hubot/msgs.hpp>
 #include <hubot/topics.hpp>
@@ -42,7 +43,8 @@ class Vision : public Component {
                  .output(topics::vision_landmarks, "sensor", "markers 0-3 (confidence 0: lost)")
                  .output(topics::vision_overlay, "sensor", "the left image with the visual cues, JPEG")
                  .param_string("calibration", "", "the stereo calibration file (OpenCV FileStorage: K1 D1 K2 D2 R T)")
-                 .param_string("hand_eye", "", "the hand-eye file (T_left_camera, T_right_camera); empty: landmarks in the left camera frame");
+                 .param_string("hand_eye", "", "the hand-eye file (T_left_camera, T_right_camera); empty: landmarks in the left camera frame")
+                 .rig();
     const auto colours = default_marker_colours();
     for (const auto& c : colours)
       s.param_doubles(kMarkerParams[c.id], as_params(c.ranges[0]), "", {0.0, 255.0},
@@ -55,7 +57,7 @@ class Vision : public Component {
         .param_bool("overlay", true, "publish the overlay")
         .param_double("overlay_rate", 15.0, "Hz", {0.1, 120.0}, "overlay images per second at most")
         .param_int("overlay_jpeg_quality", 80, "", {1, 100}, "JPEG quality of the overlay")
-        // One per stereo pair; four markers in raven_base take 200 bytes.
+        // One per stereo pair; four markers take 200 bytes.
         .rate(topics::vision_landmarks, [](const ParamMap&) { return PortRate{0, std::string(topics::camera_stereo.name), 200}; })
         // The overlay at its rate, of a 640 x 480 left image (a camera's size for planning).
         .rate(topics::vision_overlay, [](const ParamMap& p) {
@@ -70,8 +72,8 @@ class Vision : public Component {
       : ctx_(ctx),
         landmarks_out_(ctx.publisher(topics::vision_landmarks)),
         overlay_out_(ctx.publisher(topics::vision_overlay)),
-        tracker_(calibration(ctx), colours(ctx), options(ctx), hand_eye(ctx)),
-        painter_(tracker_.geometry(), tracker_.hand_eye()),
+        tracker_(calibration(ctx), colours(ctx), options(ctx), camera_in_task(ctx)),
+        painter_(tracker_.geometry(), tracker_.camera_to_task()),
         overlay_(ctx.param<bool>("overlay")),
         overlay_period_ns_(static_cast<std::int64_t>(1e9 / ctx.param<double>("overlay_rate"))),
         jpeg_(static_cast<int>(ctx.param<std::int64_t>("overlay_jpeg_quality"))) {
@@ -83,7 +85,7 @@ class Vision : public Component {
     ctx.subscribe(topics::masters_servo_cf, [this](const msg::HapticForce& f) {
       for (std::size_t a = 0; a < 2; ++a) state_.force[a] = from_msg(f.force()[a]).norm();
     });
-    if (!tracker_.hand_eye()) ctx.log().info("no hand-eye file: landmarks in the left camera frame, no path on the overlay");
+    if (!tracker_.camera_to_task()) ctx.log().info("no hand-eye file: landmarks in the left camera frame, no path on the overlay");
   }
 
  private:
@@ -92,10 +94,11 @@ class Vision : public Component {
     if (file.empty()) throw std::invalid_argument("parameter 'calibration': the stereo calibration file is needed (hubot calibrate stereo writes one)");
     return load_stereo_calibration(file);
   }
-  static std::optional<HandEye> hand_eye(Context& ctx) {
+  /// The camera in the task frame: the hand-eye file through the rig's arm frames, which must agree.
+  static std::optional<Eigen::Isometry3d> camera_in_task(Context& ctx) {
     const std::string file = ctx.param<std::string>("hand_eye");
     if (file.empty()) return std::nullopt;
-    return load_hand_eye(file);
+    return camera_to_task(load_hand_eye(file), rig_of(ctx.param<std::string>("rig")), file);
   }
   static std::vector<MarkerColour> colours(Context& ctx) {
     auto c = default_marker_colours();

@@ -50,7 +50,7 @@ msg::RobotState robot_state() {
   msg::RobotState s;
   set_stamp(s.header(), 1234567890123ULL);
   s.header().seq(7);
-  s.header().frame_id("raven_base");
+  s.header().frame_id("raven_gold");
   s.arms()[0].tip().position().x(0.01);
   s.arms()[0].tip().position().y(-0.02);
   s.arms()[0].tip().orientation().w(1.0);
@@ -65,7 +65,7 @@ TEST(Cdr, DecodesWhatFastddsgenWrites) {
   EXPECT_EQ(v["header"]["stamp"]["sec"].as<std::uint32_t>(), 1234u);
   EXPECT_EQ(v["header"]["stamp"]["nsec"].as<std::uint32_t>(), 567890123u);
   EXPECT_EQ(v["header"]["seq"].as<int>(), 7);
-  EXPECT_EQ(v["header"]["frame_id"].as<std::string>(), "raven_base");
+  EXPECT_EQ(v["header"]["frame_id"].as<std::string>(), "raven_gold");
   EXPECT_DOUBLE_EQ(v["arms"][0]["tip"]["position"]["x"].as<double>(), 0.01);
   EXPECT_DOUBLE_EQ(v["arms"][0]["tip"]["position"]["y"].as<double>(), -0.02);
   EXPECT_DOUBLE_EQ(v["arms"][1]["grasp"].as<double>(), 0.75);

@@ -44,11 +44,17 @@ ComponentSpec& ComponentSpec::port_sole_writer(std::string_view topic) {
 
 ComponentSpec& ComponentSpec::teleoperation_geometry() {
   param_double("scale", 0.3, "", {0.01, 10.0}, "robot motion per master motion");
-  param_doubles("left_itp_to_robot", {0, 0, -1, -1, 0, 0, 0, 1, 0}, "", {-1.0, 1.0},
-                "left arm: rotation ITP → robot frame, row-major (default the Raven's gold arm)", 9);
-  param_doubles("right_itp_to_robot", {0, 0, -1, 1, 0, 0, 0, -1, 0}, "", {-1.0, 1.0},
-                "right arm: rotation ITP → robot frame, row-major (default the Raven's green arm)", 9);
+  param_doubles("left_itp_to_robot", {1, 0, 0, 0, 1, 0, 0, 0, 1}, "", {-1.0, 1.0},
+                "left arm: rotation ITP → task frame, row-major (default: the task frame is the ITP frame)", 9);
+  param_doubles("right_itp_to_robot", {1, 0, 0, 0, 1, 0, 0, 0, 1}, "", {-1.0, 1.0},
+                "right arm: rotation ITP → task frame, row-major (default: the task frame is the ITP frame)", 9);
   for (std::size_t i = params.size() - 3; i < params.size(); ++i) params[i].section = kTeleoperationSection;
+  return *this;
+}
+
+ComponentSpec& ComponentSpec::rig() {
+  param_string("rig", "", "the rig file: each arm's base frame in the task frame, the envelope (empty: the simulated Raven)");
+  params.back().section = kRigSection;
   return *this;
 }
 

@@ -58,7 +58,7 @@ class Loader {
     }
     static const std::set<std::string> keys = {
         "graph", "description", "domain", "clock", "duration", "default_host", "hosts",
-        "discovery", "security", "args", "qos_profiles", "qos_overrides", "external", "teleoperation", "components"};
+        "discovery", "security", "args", "qos_profiles", "qos_overrides", "external", "teleoperation", "rig", "components"};
     for (const auto& kv : root) {
       const auto key = kv.first.as<std::string>();
       if (!keys.count(key))
@@ -176,6 +176,14 @@ class Loader {
         for (const auto& kv : geometry)
           graph_.teleoperation.push_back({kv.first.as<std::string>(), substituted(kv.second), mark_of(kv.first, file)});
       }
+    }
+    if (const auto rig = root["rig"]) {
+      if (!top)
+        problem(mark_of(rig, file), "'rig' is the whole graph's: it goes in the graph file itself, not in an include");
+      else if (!rig.IsScalar())
+        problem(mark_of(rig, file), "'rig' names the rig file (launch_configs/rigs/*.yaml)");
+      else
+        graph_.rig = ComponentEntry::Setting{"rig", substituted(rig), mark_of(rig, file)};
     }
     if (const auto ext = root["external"]) {
       if (!ext.IsSequence()) {

@@ -5,6 +5,8 @@
 
 #include <set>
 
+#include "hubot/rig_file.hpp"
+
 namespace hubot::graph_steps {
 
 void resolve(CheckedGraph& cg, const Catalog& catalog) {
@@ -27,6 +29,21 @@ void resolve(CheckedGraph& cg, const Catalog& catalog) {
       shared[s.key] = *v;
     else
       problem(s.mark, "teleoperation parameter '" + s.key + "' " + err);
+  }
+
+  // The rig file, read and checked once: a bad one stops the graph here, by line and key.
+  if (g.rig) {
+    const std::string file = g.rig->value.IsScalar() ? g.rig->value.Scalar() : "";
+    if (file.empty()) {
+      problem(g.rig->mark, "'rig' names the rig file (launch_configs/rigs/*.yaml)");
+    } else {
+      try {
+        (void)load_rig_file(file);
+        shared[kRigSection] = ParamValue{std::string(file)};
+      } catch (const RigFileError& e) {
+        problem(g.rig->mark, e.what());
+      }
+    }
   }
 
   std::map<std::string, const ComponentEntry*> by_name;
@@ -61,6 +78,10 @@ void resolve(CheckedGraph& cg, const Catalog& catalog) {
         for (const auto& p : spec.params) names.insert(p.name);
         problem(s.mark, who + " has no parameter '" + s.key + "' (parameters: " +
                             (names.empty() ? std::string("none") : join_names(names)) + ")");
+        continue;
+      }
+      if (ps->section == kRigSection) {
+        problem(s.mark, "parameter 'rig' of " + who + " is the graph's rig file, one for every component: name it once as 'rig: FILE'");
         continue;
       }
       if (!ps->section.empty()) {

@@ -239,8 +239,32 @@ TEST(GraphCheck, TheTeleoperationGeometryIsSetOnceForEveryComponentThatDeclaresI
     EXPECT_EQ(std::get<std::vector<double>>(c.params.at("left_itp_to_robot")),
               (std::vector<double>{1, 0, 0, 0, -1, 0, 0, 0, -1}));
     EXPECT_EQ(std::get<std::vector<double>>(c.params.at("right_itp_to_robot")),
-              (std::vector<double>{0, 0, -1, 1, 0, 0, 0, -1, 0})) << "the declaration's default";
+              (std::vector<double>{1, 0, 0, 0, 1, 0, 0, 0, 1})) << "the declaration's default: the task frame is the ITP frame";
   }
+}
+
+TEST(GraphCheck, TheRigFileIsNamedOnceCheckedAndGivenToEveryComponentThatDeclaresIt) {
+  const std::string rig = std::string(HUBOT_LAUNCH_CONFIGS) + "/rigs/raven_ii.yaml";
+  const auto g = commanders("rig: " + rig + "\n");
+  ASSERT_TRUE(g.ok()) << g.problems[0].str();
+  for (const auto& c : g.components) EXPECT_EQ(std::get<std::string>(c.params.at("rig")), rig);
+  // None named: empty, the simulated Raven's.
+  for (const auto& c : commanders("").components) EXPECT_EQ(std::get<std::string>(c.params.at("rig")), "");
+}
+
+TEST(GraphCheck, ABadRigFileOrARigSetByAComponentIsRefusedWhereItIsNamed) {
+  auto g = commanders("rig: /nonexistent/rig.yaml\n");
+  ASSERT_EQ(g.problems.size(), 1u);
+  EXPECT_EQ(g.problems[0].str(), "g.yaml:2:6: rig file /nonexistent/rig.yaml: cannot read: No such file or directory");
+  const std::string bad = std::string(HUBOT_TEST_GRAPHS) + "/bad_rig.yaml";
+  g = commanders("rig: " + bad + "\n");
+  ASSERT_EQ(g.problems.size(), 1u);
+  EXPECT_THAT(g.problems[0].str(), StartsWith("g.yaml:2:6: " + bad + ":2:"));
+  EXPECT_THAT(g.problems[0].str(), HasSubstr(": arms.gold.frame: missing"));
+  g = commanders("", "{rig: x.yaml}");
+  ASSERT_EQ(g.problems.size(), 1u);
+  EXPECT_EQ(g.problems[0].str(), "g.yaml:3:46: parameter 'rig' of component 'a' (test_commander) is the graph's rig file, one for "
+                                 "every component: name it once as 'rig: FILE'");
 }
 
 TEST(GraphCheck, AComponentThatSetsTheTeleoperationGeometryItselfIsRefused) {

@@ -136,7 +136,7 @@ TEST_F(TwoHostsTest, SecuredTheRigRunsAcrossTheLinkAndAToolOnTheLinkWithoutKeysH
   EXPECT_THAT(outsider.out, HasSubstr("received 0 of 1 samples")) << outsider.out;
   const Result monitor = run("topic echo robot/measured_cp --count 1 --timeout 5 --security " + keys + d, hosts_->on(1));
   EXPECT_EQ(monitor.status, 0) << monitor.out;
-  EXPECT_THAT(monitor.out, HasSubstr("frame_id: raven_base")) << "the monitor identity hears the console across the link";
+  EXPECT_THAT(monitor.out, HasSubstr("frame_id: task")) << "the monitor identity hears the console across the link";
   ASSERT_EQ(console.wait(), 0) << console.output() << "\nvision host:\n" << v->output();
   EXPECT_EQ(v->stop(), 0) << v->output();
   const YAML::Node trial = YAML::LoadFile(report);
@@ -278,9 +278,9 @@ TEST_F(TwoHostsTest, ACycloneDdsSubscriberOnTheFarHostReceivesTheLandmarksAndThe
                         vision_frame, &items), 3) << out;
   EXPECT_GT(robot, 1000u) << "1 kHz for 6 s, decoded by Cyclone DDS's own types";
   EXPECT_EQ(valid, 1);
-  EXPECT_STREQ(robot_frame, "raven_base");
+  EXPECT_STREQ(robot_frame, "task");
   EXPECT_GT(landmarks, 30u) << "30 Hz for 6 s (fewer when the machine is loaded: the simulator renders each pair)";
-  EXPECT_STREQ(vision_frame, "raven_base");
+  EXPECT_STREQ(vision_frame, "task");
   EXPECT_EQ(items, 4u) << "the four markers";
 }
 

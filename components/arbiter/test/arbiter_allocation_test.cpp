@@ -23,7 +23,7 @@ using namespace std::chrono_literals;
 
 std::string model_file() {
   const auto path = std::filesystem::temp_directory_path() / ("hubot_arbiter_alloc_" + std::to_string(::getpid()) + ".yaml");
-  learning::save_task_model(learning::learn(learning::generate_peg_transfers(4)), path.string());
+  learning::save_task_model(learning::learn(learning::generate_peg_transfers(4)), path.string(), hubot::default_rig());
   return path.string();
 }
 

@@ -275,7 +275,7 @@ TEST(ArbiterComponent, LandmarksInTheCamerasFrameAreRefused) {
   for (int i = 0; i < 700; ++i) b.tick();
   EXPECT_EQ(b.states.last().mode(), msg::MODE_HAPTIC_GUIDANCE) << b.states.last().reason();
   b.h.process().stop();
-  EXPECT_THAT(b.h.process().summary(), ::testing::HasSubstr("landmarks refused (not in the robot frame) 1"));
+  EXPECT_THAT(b.h.process().summary(), ::testing::HasSubstr("landmarks refused (not in the task frame) 1"));
 }
 
 TEST(ArbiterComponent, StaleOrNanRobotStateHoldsTheRobotFullyManual) {

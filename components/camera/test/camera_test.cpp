@@ -40,9 +40,10 @@ const Eigen::Vector3d kTruth[4] = {{0.03, 0.04, -0.08}, {0.02, -0.03, -0.09}, {0
 /// `n` stereo pairs of the simulated endoscope showing the four markers at kTruth.
 std::vector<std::pair<cv::Mat, cv::Mat>> pairs(int n) {
   vision::EndoscopeRenderer r(vision::simulated_stereo_calibration(), 2);
-  const vision::HandEye he = vision::simulated_hand_eye();
+  const Eigen::Isometry3d task_to_camera =
+      vision::camera_to_task(vision::simulated_hand_eye(), hubot::simulated_rig(), "the simulated endoscope").inverse();
   std::vector<vision::Sphere> s;
-  for (int id = 0; id < 4; ++id) s.push_back({he.camera_to_arm[0].inverse() * kTruth[id], vision::kSimulatedMarkerRadius, vision::marker_paint(id)});
+  for (int id = 0; id < 4; ++id) s.push_back({task_to_camera * kTruth[id], vision::kSimulatedMarkerRadius, vision::marker_paint(id)});
   std::vector<std::pair<cv::Mat, cv::Mat>> out;
   for (int i = 0; i < n; ++i) {
     cv::Mat l, rr;

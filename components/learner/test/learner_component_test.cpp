@@ -202,7 +202,7 @@ TEST(LearnerComponent, ABadModelFileStopsTheStartWithItsPlace) {
 
 msg::Landmarks sites_at(const Eigen::Vector3d& s2, const Eigen::Vector3d& s3, float confidence) {
   msg::Landmarks l;
-  l.header().frame_id("raven_base");
+  l.header().frame_id("task");
   const Eigen::Vector3d at[2] = {s2, s3};
   for (std::uint32_t k = 0; k < 2; ++k) {
     msg::Landmark x;
@@ -220,7 +220,7 @@ TEST(LearnerComponent, WithVisionThePathWaitsForTheSitesSeenWholeAndIsReAnchored
   lo.max_states = 4;
   const std::string model = (std::filesystem::temp_directory_path() / ("hubot_wait_model_" + std::to_string(getpid()) + ".yaml")).string();
   std::filesystem::remove(model);
-  save_task_model(learn(demos, lo), model);
+  save_task_model(learn(demos, lo), model, hubot::default_rig());
   hubot::testing::Harness h("learner", "{model: " + model + ", wait_for_sites: true}", "learner");
   auto vision = h.publisher<msg::Landmarks>("vision/landmarks");
   auto arbiter = h.publisher<msg::ArbiterState>("arbiter/state");
@@ -239,7 +239,7 @@ TEST(LearnerComponent, WithVisionThePathWaitsForTheSitesSeenWholeAndIsReAnchored
   h.advance(33ms);
   ASSERT_EQ(paths.count(), 1u);
   // Anchored on them: the path is the model's on these sites.
-  const auto expected = guiding_path(load_task_model(model), {s2, s3});
+  const auto expected = guiding_path(load_task_model(model, hubot::default_rig()), {s2, s3});
   const auto& first = paths.last().arms()[0].points()[0].position();
   EXPECT_LT((Eigen::Vector3d(first.x(), first.y(), first.z()) - expected[0].x.head<3>()).norm(), 1e-9);
   // A site flickering by 3 mm at 30 Hz for 2 s while fully manual: at most once a second.

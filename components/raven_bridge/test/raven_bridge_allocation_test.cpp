@@ -58,7 +58,7 @@ TEST(RavenBridge, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
         stranger.send_to(Sender{kLoopback, state_port}, encode(state));
         Packet bad = state;
         bad.sequence += 1;
-        bad.qw[0] = 0.5;
+        bad.qw[0] += 0.4;  // off the unit sphere, whatever the arm's orientation
         raven_socket.send_to(Sender{kLoopback, state_port}, encode(sealed(bad)));
       }
       // The gold arm on a 1 cm circle around its home, the green one still.

@@ -104,20 +104,28 @@ TEST(SceneComponent, TheFramesAreWhereTheToolsTheCameraAndTheStylusesAre) {
   const auto& t = frames.last();
   const auto* tool = find_frame(t, "tool_right");
   ASSERT_NE(tool, nullptr);
-  EXPECT_EQ(tool->parent_frame_id(), "raven_base");
+  EXPECT_EQ(tool->parent_frame_id(), "task");
   EXPECT_TRUE(vec(tool->translation()).isApprox(Eigen::Vector3d(0.03, -0.02, -0.11)));
   const auto* camera = find_frame(t, "left_camera");
   ASSERT_NE(camera, nullptr);
-  const auto truth = vision::simulated_hand_eye().camera_to_arm[0];
+  const Eigen::Isometry3d truth = vision::camera_to_task(vision::simulated_hand_eye(), hubot::simulated_rig(), "he");
   EXPECT_TRUE(vec(camera->translation()).isApprox(truth.translation(), 1e-9));
   EXPECT_TRUE(quat(camera->rotation()).toRotationMatrix().isApprox(truth.rotation(), 1e-9));
+  // Each arm's base frame, mirrored, where the rig puts it.
+  for (const hubot::ArmLimits& arm : hubot::simulated_rig().arms) {
+    const auto* base = find_frame(t, arm.frame);
+    ASSERT_NE(base, nullptr) << arm.frame;
+    EXPECT_EQ(base->parent_frame_id(), "task");
+    EXPECT_TRUE(vec(base->translation()).isApprox(arm.base.translation(), 1e-12));
+    EXPECT_TRUE(quat(base->rotation()).toRotationMatrix().isApprox(arm.base.linear(), 1e-12));
+  }
   const auto* stylus = find_frame(t, "stylus_left");
   ASSERT_NE(stylus, nullptr);
   EXPECT_EQ(stylus->parent_frame_id(), "touch_left");
   EXPECT_TRUE(vec(stylus->translation()).isApprox(Eigen::Vector3d(0.02, 0.0, 0.05)));
   const auto* touch = find_frame(t, "touch_left");
   ASSERT_NE(touch, nullptr);
-  EXPECT_EQ(touch->parent_frame_id(), "raven_base");
+  EXPECT_EQ(touch->parent_frame_id(), "task");
   // The stamp is the graph's time, as Foxglove's Time.
   const auto stamp = static_cast<std::uint64_t>(tool->timestamp().sec()) * 1000000000ull + tool->timestamp().nsec();
   EXPECT_GT(stamp, 0u);

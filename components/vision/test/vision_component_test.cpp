@@ -66,7 +66,7 @@ Eigen::Vector3d position(const msg::Landmark& l) { return {l.position().x(), l.p
 
 void expect_tracked(const msg::Landmarks& l, const Eigen::Vector3d truth[4], double tolerance) {
   ASSERT_EQ(l.items().size(), 4u);
-  EXPECT_EQ(l.header().frame_id(), "raven_base");
+  EXPECT_EQ(l.header().frame_id(), "task");
   for (std::size_t i = 0; i < 4; ++i) {
     EXPECT_EQ(l.items()[i].id(), i);
     EXPECT_GT(l.items()[i].confidence(), 0.3f) << "marker " << i;

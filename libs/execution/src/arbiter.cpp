@@ -76,14 +76,12 @@ std::string_view Arbiter::site_lost(double now_s) const {
   return {};
 }
 
-bool Arbiter::inside(const ArmPose& p) const {
-  const RigEnvelope& e = o_.envelope;
-  return e.tool_inside(p.position.x(), p.position.y(), p.position.z()) && e.jaw_inside(p.grasp);
+bool Arbiter::inside(std::size_t arm, const ArmPose& p) const {
+  const int a = static_cast<int>(arm);
+  return o_.rig.tool_inside(a, p.position) && o_.rig.jaw_inside(a, p.grasp);
 }
 
-bool Arbiter::plausible_site(const Eigen::Vector3d& p) const {
-  return o_.envelope.tool_inside(p.x(), p.y(), p.z());
-}
+bool Arbiter::plausible_site(const Eigen::Vector3d& p) const { return o_.rig.reachable(p); }
 
 void Arbiter::check_path(const std::array<ArmPath, 2>& path) const {
   if (path[0].size() != path[1].size())
@@ -96,7 +94,7 @@ void Arbiter::check_path(const std::array<ArmPath, 2>& path) const {
       const PathPoint& p = arm[i];
       if (!p.position.allFinite() || !p.orientation.coeffs().allFinite() || !std::isfinite(p.grasp) || !std::isfinite(p.t))
         throw std::invalid_argument("guiding path: " + where + std::to_string(i) + " is not finite");
-      if (!inside(pose_of(p)))
+      if (!inside(a, pose_of(p)))
         throw std::invalid_argument("guiding path: " + where + std::to_string(i) + " is outside the rig's envelope");
       if (std::abs(p.orientation.norm() - 1.0) > 1e-3)
         throw std::invalid_argument("guiding path: " + where + std::to_string(i) + " has no unit orientation");
@@ -104,10 +102,10 @@ void Arbiter::check_path(const std::array<ArmPath, 2>& path) const {
       const PathPoint& q = arm[i - 1];
       if (p.surgeme == q.surgeme && p.t < q.t)
         throw std::invalid_argument("guiding path: " + where + std::to_string(i) + " goes back in time");
-      if ((p.position - q.position).norm() > o_.envelope.path_step)
+      if ((p.position - q.position).norm() > o_.rig.path_step)
         throw std::invalid_argument("guiding path: " + where + std::to_string(i) + " is " +
                                     std::to_string((p.position - q.position).norm() * 1e3) + " mm from the point before (most " +
-                                    std::to_string(o_.envelope.path_step * 1e3) + " mm)");
+                                    std::to_string(o_.rig.path_step * 1e3) + " mm)");
     }
   }
 }
@@ -145,7 +143,7 @@ void Arbiter::adopt_path(std::array<ArmPath, 2>& path) noexcept {
       if (arm[i].surgeme == arm[i - 1].surgeme && arm[i].t > arm[i - 1].t)
         fastest = std::max(fastest, (arm[i].position - arm[i - 1].position).norm() / (arm[i].t - arm[i - 1].t));
   automated_rate_ = std::isfinite(o_.automated_speed) ? std::max(1.0, o_.automated_speed) : 1.0;
-  if (fastest > 0) automated_rate_ = std::min(automated_rate_, std::max(1.0, o_.envelope.tool_speed / fastest));
+  if (fastest > 0) automated_rate_ = std::min(automated_rate_, std::max(1.0, o_.rig.tool_speed / fastest));
 }
 
 void Arbiter::set_path_sites(const std::array<Eigen::Vector3d, 2>& sites) noexcept {
@@ -166,7 +164,7 @@ bool Arbiter::robot(const std::array<ArmPose, 2>& arms, bool valid, double time_
   }
   // (How fast a tool may move is checked where the state enters, in the Raven bridge.)
   for (std::size_t a = 0; a < 2; ++a)
-    if (!inside(arms[a])) {
+    if (!inside(a, arms[a])) {
       ++refusals_.robot;  // not taken: the last state ages, and goes stale
       return false;
     }
@@ -183,7 +181,7 @@ bool Arbiter::masters(const std::array<Stylus, 2>& styluses, bool valid, double 
     return false;
   }
   for (const auto& s : styluses)
-    if (!o_.envelope.master.contains(s.position.x(), s.position.y(), s.position.z())) {
+    if (!o_.rig.master.contains(s.position.x(), s.position.y(), s.position.z())) {
       ++refusals_.masters;
       return false;
     }
@@ -452,8 +450,8 @@ ArbiterCommand Arbiter::cycle(double now_s) noexcept {
   // The last word: nothing outside the envelope is ever commanded (the path, the approach and a
   // replay are inside it by construction; this holds should any of them not be).
   if (c.kind == ArbiterCommand::Kind::kAbsolute)
-    for (const auto& t : c.targets)
-      if (t && !inside(*t)) {
+    for (std::size_t a = 0; a < 2; ++a)
+      if (const auto& t = c.targets[a]; t && !inside(a, *t)) {
         ++refusals_.targets;
         c = ArbiterCommand{};
         break;

@@ -34,7 +34,7 @@ std::array<ArmPath, 2> three_surgemes() {
 /// cycle's logic use a roomier envelope (the envelope's own tests use the Raven's).
 ArbiterOptions roomy() {
   ArbiterOptions o;
-  o.envelope.tool = hubot::Box{{-1, -1, -1}, {1, 1, 1}};
+  for (auto& arm : o.rig.arms) arm.workspace = hubot::Box{{-1, -1, -1}, {1, 1, 1}};
   return o;
 }
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <fstream>
 
-#include "hubot/envelope.hpp"
+#include "hubot/rig.hpp"
 #include "hubot/files.hpp"
 #include <map>
 #include <sstream>
@@ -69,8 +69,8 @@ namespace {
 
 /// What is physically wrong with a sample, as a message and the index (in csv_columns()) of
 /// the column at fault; empty if nothing. Quaternions within the tolerance are normalised.
-std::string implausible(std::array<double, 1 + kRobotDims + kVisionDims>& row, const double* previous_t, std::size_t& column) {
-  const RigEnvelope& env = raven_ii_envelope();
+std::string implausible(std::array<double, 1 + kRobotDims + kVisionDims>& row, const double* previous_t, std::size_t& column,
+                        const Rig& rig) {
   if (previous_t && row[0] - *previous_t > kMaxSampleGap) {
     column = 0;
     return "a gap of " + std::to_string(row[0] - *previous_t) + " s after the previous sample (at most " +
@@ -78,9 +78,9 @@ std::string implausible(std::array<double, 1 + kRobotDims + kVisionDims>& row, c
   }
   for (std::size_t a = 0; a < 2; ++a) {
     const auto c = static_cast<std::size_t>(1 + arm_column(static_cast<int>(a)));  // after t
-    if (const int axis = env.tool.outside_axis(row[c], row[c + 1], row[c + 2]); axis >= 0) {
+    if (const int axis = rig.outside_axis(static_cast<int>(a), Eigen::Vector3d(row[c], row[c + 1], row[c + 2])); axis >= 0) {
       column = c + static_cast<std::size_t>(axis);  // the coordinate that is out, not the arm's first
-      return "the tool is outside the robot's workspace";
+      return std::string("the tool is outside the ") + rig.arms[a].name + " arm's workspace (rig '" + rig.name + "')";
     }
     const std::size_t q = c + ArmColumns::kOrientation;
     const double norm = std::sqrt(row[q] * row[q] + row[q + 1] * row[q + 1] + row[q + 2] * row[q + 2] + row[q + 3] * row[q + 3]);
@@ -90,9 +90,9 @@ std::string implausible(std::array<double, 1 + kRobotDims + kVisionDims>& row, c
              std::to_string(kQuaternionTolerance) + ")";
     }
     for (std::size_t k = 0; k < 4; ++k) row[q + k] /= norm;
-    if (!env.jaw_inside(row[c + ArmColumns::kGrasp])) {
+    if (!rig.jaw_inside(static_cast<int>(a), row[c + ArmColumns::kGrasp])) {
       column = c + ArmColumns::kGrasp;
-      return "the jaw angle is out of range (" + std::to_string(env.jaw_min) + " to " + std::to_string(env.jaw_max) + " rad)";
+      return "the jaw angle is out of range (" + std::to_string(rig.arms[a].jaw_min) + " to " + std::to_string(rig.arms[a].jaw_max) + " rad)";
     }
   }
   for (std::size_t k = 1 + kRobotDims; k < row.size(); ++k)
@@ -105,7 +105,7 @@ std::string implausible(std::array<double, 1 + kRobotDims + kVisionDims>& row, c
 
 }  // namespace
 
-Demonstration parse_csv(const std::string& text_in, const std::string& name) {
+Demonstration parse_csv(const std::string& text_in, const std::string& name, const Rig& rig) {
   // A byte-order mark (spreadsheets write one) is not part of the first column's name.
   const std::string text = text_in.rfind("\xEF\xBB\xBF", 0) == 0 ? text_in.substr(3) : text_in;
   std::istringstream in(text);
@@ -116,14 +116,28 @@ Demonstration parse_csv(const std::string& text_in, const std::string& name) {
     if (col > 0) where += ":" + std::to_string(col);
     return DataError(where + ": " + msg);
   };
-  // Header.
+  // Header, after what the file says of itself: "# rig: NAME, frame: task" (write_csv's).
   std::vector<std::string> header;
+  std::string recorded_rig;
   while (std::getline(in, line)) {
     ++line_no;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    if (line.rfind("#", 0) == 0) {
+      if (const auto at = line.find("rig: "); at != std::string::npos)
+        recorded_rig = line.substr(at + 5, line.find_first_of(", \t\r", at + 5) - (at + 5));
+      if (const auto at = line.find("frame: "); at != std::string::npos) {
+        const std::string frame = line.substr(at + 7, line.find_first_of(", \t\r", at + 7) - (at + 7));
+        if (frame != kTaskFrame)
+          throw fail(line_no, 0, "in the frame '" + frame + "', not the task frame '" + std::string(kTaskFrame) + "'");
+      }
+      continue;
+    }
     header = split(line);
     break;
   }
+  if (!recorded_rig.empty() && recorded_rig != rig.name)
+    throw fail(line_no, 0, "demonstrated on the rig '" + recorded_rig + "', and this is '" + rig.name +
+                               "': its task frame is another's (give that rig's file, or demonstrate again)");
   if (header.empty()) throw DataError(name + ": empty file; expected a header row starting with 't'");
   std::map<std::string, int> index;
   for (std::size_t i = 0; i < header.size(); ++i) index.emplace(header[i], static_cast<int>(i));
@@ -170,14 +184,16 @@ Demonstration parse_csv(const std::string& text_in, const std::string& name) {
                  "time " + fields[static_cast<std::size_t>(col_of[0])] +
                      " s is not after the previous sample's");
     std::size_t bad = 0;
-    if (const std::string why = implausible(row, rows.empty() ? nullptr : &rows.back()[0], bad); !why.empty())
+    if (const std::string why = implausible(row, rows.empty() ? nullptr : &rows.back()[0], bad, rig); !why.empty())
       throw fail(line_no, col_of[bad] + 1, why + " (column '" + std::string(csv_columns()[bad]) + "')");
     rows.push_back(row);
   }
   if (static_cast<Eigen::Index>(rows.size()) < kMinSamples)
     throw DataError(name + ": only " + std::to_string(rows.size()) +
                     " samples; a demonstration needs at least " + std::to_string(kMinSamples));
-  return from_rows(name, rows);
+  Demonstration d = from_rows(name, rows);
+  d.rig = rig.name;
+  return d;
 }
 
 std::string read_input(const std::string& path, std::size_t max_bytes, const std::string& what) {
@@ -192,11 +208,14 @@ std::string read_input(const std::string& path, std::size_t max_bytes, const std
   }
 }
 
-Demonstration read_csv(const std::string& path) { return parse_csv(read_input(path, files::kMaxCsvBytes, "file"), path); }
+Demonstration read_csv(const std::string& path, const Rig& rig) {
+  return parse_csv(read_input(path, files::kMaxCsvBytes, "file"), path, rig);
+}
 
 std::string to_csv(const Demonstration& d) {
   std::ostringstream out;
   out.precision(17);
+  if (!d.rig.empty()) out << "# rig: " << d.rig << ", frame: " << kTaskFrame << "\n";
   for (std::size_t c = 0; c < csv_columns().size(); ++c)
     out << (c ? "," : "") << csv_columns()[c];
   out << "\n";
@@ -260,7 +279,7 @@ bool DemonstrationBuilder::sample(double t) {
   return true;
 }
 
-void check_physics(const Demonstration& d) {
+void check_physics(const Demonstration& d, const Rig& rig) {
   for (Eigen::Index i = 0; i < d.size(); ++i) {
     std::array<double, 1 + kRobotDims + kVisionDims> row{};
     row[0] = d.t(i);
@@ -268,18 +287,19 @@ void check_physics(const Demonstration& d) {
     for (Eigen::Index c = 0; c < kVisionDims; ++c) row[static_cast<std::size_t>(1 + kRobotDims + c)] = d.vision(i, c);
     const double previous = i > 0 ? d.t(i - 1) : 0;
     std::size_t bad = 0;
-    if (const std::string why = implausible(row, i > 0 ? &previous : nullptr, bad); !why.empty())
+    if (const std::string why = implausible(row, i > 0 ? &previous : nullptr, bad, rig); !why.empty())
       throw DataError(d.name + ": sample " + std::to_string(i) + ": " + why + " (" + std::string(csv_columns()[bad]) + ")");
   }
 }
 
-Demonstration DemonstrationBuilder::finish(const std::string& name) const {
+Demonstration DemonstrationBuilder::finish(const std::string& name, const Rig& rig) const {
   if (full())
     throw DataError(name + ": longer than " + std::to_string(kMaxDemonstrationSamples) +
                     " samples (two hours at 50 Hz): samples after it were not kept; a demonstration is one task");
   Demonstration d = from_rows(name, rows_);
+  d.rig = rig.name;
   validate(d);
-  check_physics(d);
+  check_physics(d, rig);
   return d;
 }
 

@@ -2,7 +2,7 @@
 #include <cmath>
 #include <fstream>
 
-#include "hubot/envelope.hpp"
+#include "hubot/rig.hpp"
 #include "hubot/files.hpp"
 #include "hubot/yaml_check.hpp"
 #include <sstream>
@@ -113,6 +113,7 @@ std::string task_model_yaml(const TaskModel& m) {
   out.SetDoublePrecision(17);
   YAML::Node root;
   root["hubot_task_model"] = kVersion;
+  if (!m.rig.empty()) root["rig"] = m.rig;  // the rig whose task frame it is in
   root["segmentation"]["safety_mm"] = m.options.segmentation.safety_mm;
   root["segmentation"]["hysteresis_mm"] = m.options.segmentation.hysteresis_mm;
   root["demonstrated_landmarks"]["lm2"] = row(m.demonstrated.lm2.transpose());
@@ -157,20 +158,20 @@ std::string task_model_yaml(const TaskModel& m) {
   return std::string(out.c_str()) + "\n";
 }
 
-void save_task_model(const TaskModel& m, const std::string& path) {
+void save_task_model(const TaskModel& m, const std::string& path, const Rig& rig) {
   const std::string text = task_model_yaml(m);
   // What is written, the rig loads: its size and the loader's own checks, before the file is.
   if (text.size() > files::kMaxModelBytes)
     throw DataError(path + ": the model would be " + std::to_string(text.size()) + " bytes, more than the " +
                     std::to_string(files::kMaxModelBytes) + " a model may be: learn from shorter demonstrations");
-  (void)parse_task_model(text, path);
+  (void)parse_task_model(text, path, rig);
   files::AtomicFile f(path);  // never half a model where a good one was
   std::string why;
   if (!(f.stream() << text) || !f.commit(&why))
     throw DataError(why.empty() ? path + ": cannot write the model file" : why);
 }
 
-TaskModel parse_task_model(const std::string& text, const std::string& name) {
+TaskModel parse_task_model(const std::string& text, const std::string& name, const Rig& rig) {
   YAML::Node root;
   try {
     if (const auto issue = load_checked_yaml(text, root))
@@ -187,6 +188,12 @@ TaskModel parse_task_model(const std::string& text, const std::string& name) {
            "version " + root["hubot_task_model"].as<std::string>() + " is not supported (this is version " +
                std::to_string(kVersion) + ")");
   TaskModel m;
+  if (const auto n = root["rig"]) {
+    m.rig = n.IsScalar() ? n.Scalar() : "";
+    if (m.rig != rig.name)
+      r.fail(n, "rig", "learned on the rig '" + m.rig + "', and this is '" + rig.name +
+                           "': its paths are in another rig's task frame (give that rig's file, or learn again)");
+  }
   const auto seg = r.need(root, "segmentation", "segmentation");
   m.options.segmentation.safety_mm = r.number(r.need(seg, "safety_mm", "segmentation"), "segmentation.safety_mm");
   m.options.segmentation.hysteresis_mm =
@@ -197,14 +204,13 @@ TaskModel parse_task_model(const std::string& text, const std::string& name) {
   if (!(m.options.segmentation.hysteresis_mm >= 0) ||
       !(m.options.segmentation.hysteresis_mm < m.options.segmentation.safety_mm))
     r.fail(seg["hysteresis_mm"], "segmentation.hysteresis_mm", "must be at least 0 and less than safety_mm");
-  const RigEnvelope& env = raven_ii_envelope();
   const auto lms = r.need(root, "demonstrated_landmarks", "demonstrated_landmarks");
   m.demonstrated.lm2 = r.vector(r.need(lms, "lm2", "demonstrated_landmarks"), 3, "demonstrated_landmarks.lm2");
   m.demonstrated.lm3 = r.vector(r.need(lms, "lm3", "demonstrated_landmarks"), 3, "demonstrated_landmarks.lm3");
   for (const char* k : {"lm2", "lm3"}) {
     const Eigen::Vector3d& v = std::string(k) == "lm2" ? m.demonstrated.lm2 : m.demonstrated.lm3;
-    if (!env.tool_inside(v.x(), v.y(), v.z()))
-      r.fail(lms[k], std::string("demonstrated_landmarks.") + k, "is outside the robot's workspace");
+    if (!rig.reachable(v))
+      r.fail(lms[k], std::string("demonstrated_landmarks.") + k, "is where no tool of the rig '" + rig.name + "' can reach");
   }
   const auto surgemes = r.need(root, "surgemes", "surgemes");
   if (!surgemes.IsSequence() || surgemes.size() == 0) r.fail(surgemes, "surgemes", "expected a non-empty list");
@@ -268,10 +274,10 @@ TaskModel parse_task_model(const std::string& text, const std::string& name) {
         const double norm = s.path.row(i).segment(arm_column(arm) + ArmColumns::kOrientation, 4).norm();
         if (std::abs(norm - 1.0) > kQuaternionTolerance)
           r.fail(where, e + ".path.mean" + at, "the orientation is not a unit quaternion (norm " + std::to_string(norm) + ")");
-        if (!env.jaw_inside(s.path(i, arm_column(arm) + ArmColumns::kGrasp))) r.fail(where, e + ".path.mean" + at, "a jaw angle is out of range");
-        if (i > 0 && (s.path.row(i).segment(c, 3) - s.path.row(i - 1).segment(c, 3)).norm() > env.path_step)
+        if (!rig.jaw_inside(arm, s.path(i, arm_column(arm) + ArmColumns::kGrasp))) r.fail(where, e + ".path.mean" + at, "a jaw angle is out of range");
+        if (i > 0 && (s.path.row(i).segment(c, 3) - s.path.row(i - 1).segment(c, 3)).norm() > rig.path_step)
           r.fail(where, e + ".path.mean" + at, "a step of " + std::to_string((s.path.row(i).segment(c, 3) - s.path.row(i - 1).segment(c, 3)).norm() * 1e3) +
-                                               " mm from the point before (at most " + std::to_string(env.path_step * 1e3) + " mm)");
+                                               " mm from the point before (at most " + std::to_string(rig.path_step * 1e3) + " mm)");
       }
     }
     const auto pc = r.need(path, "position_covariance", e + ".path");
@@ -294,8 +300,8 @@ TaskModel parse_task_model(const std::string& text, const std::string& name) {
   return m;
 }
 
-TaskModel load_task_model(const std::string& path) {
-  return parse_task_model(read_input(path, files::kMaxModelBytes, "model file"), path);
+TaskModel load_task_model(const std::string& path, const Rig& rig) {
+  return parse_task_model(read_input(path, files::kMaxModelBytes, "model file"), path, rig);
 }
 
 }  // namespace hubot::learning

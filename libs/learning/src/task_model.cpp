@@ -1,5 +1,5 @@
 // The learning pipeline.
-#include "hubot/envelope.hpp"
+#include "hubot/rig.hpp"
 #include "hubot/learning/task_model.hpp"
 
 #include <algorithm>
@@ -86,6 +86,10 @@ TaskModel learn(const std::vector<Demonstration>& input, const LearnOptions& o) 
   for (auto& d : demos) {
     validate(d);
     make_quaternions_continuous(d);
+    // One task frame: demonstrations of two rigs are in two.
+    if (!d.rig.empty() && !demos[0].rig.empty() && d.rig != demos[0].rig)
+      throw DataError(d.name + ": demonstrated on the rig '" + d.rig + "', and " + demos[0].name + " on '" + demos[0].rig +
+                      "': their task frames differ");
   }
   // One sign for all demonstrations: the first sample of each arm near the first demo's.
   for (auto& d : demos)
@@ -97,6 +101,8 @@ TaskModel learn(const std::vector<Demonstration>& input, const LearnOptions& o) 
   const auto segments = segment_all(demos, o.segmentation);
   TaskModel model;
   model.options = o;
+  for (const auto& d : demos)
+    if (!d.rig.empty()) model.rig = d.rig;
   std::vector<SiteLandmarks> sites;
   for (const auto& d : demos) sites.push_back(site_landmarks(d));
   for (const auto& s : sites) {
@@ -178,27 +184,25 @@ TaskModel learn(const std::vector<Demonstration>& input, const LearnOptions& o) 
   return model;
 }
 
-void check_guiding_path(const std::vector<GuidingPoint>& path) {
-  const RigEnvelope& env = raven_ii_envelope();
+void check_guiding_path(const std::vector<GuidingPoint>& path, const Rig& rig) {
   for (std::size_t i = 0; i < path.size(); ++i)
     for (int arm = 0; arm < 2; ++arm) {
       const ArmPose p = arm_pose(path[i].x, arm);
       const std::string where = "the guiding path, surgeme " + std::to_string(path[i].surgeme) + ", point " + std::to_string(i) +
                                 ", " + (arm == 0 ? "left" : "right") + " arm";
       const Eigen::Vector3d& x = p.position;
-      if (!env.tool_inside(x.x(), x.y(), x.z()))
+      if (!rig.tool_inside(arm, x))
         throw DataError(where + ": (" + std::to_string(x.x()) + ", " + std::to_string(x.y()) + ", " + std::to_string(x.z()) +
-                        ") m is outside the robot's workspace");
-      if (!env.jaw_inside(p.grasp)) throw DataError(where + ": the jaw angle is out of range");
-      if (i > 0 && (x - arm_pose(path[i - 1].x, arm).position).norm() > env.path_step)
-        throw DataError(where + ": a step of more than " + std::to_string(env.path_step * 1e3) + " mm from the point before");
+                        ") m is outside that arm's workspace");
+      if (!rig.jaw_inside(arm, p.grasp)) throw DataError(where + ": the jaw angle is out of range");
+      if (i > 0 && (x - arm_pose(path[i - 1].x, arm).position).norm() > rig.path_step)
+        throw DataError(where + ": a step of more than " + std::to_string(rig.path_step * 1e3) + " mm from the point before");
     }
 }
 
-void check_site_landmarks(const SiteLandmarks& sites, const std::string& what) {
-  const RigEnvelope& env = raven_ii_envelope();
+void check_site_landmarks(const SiteLandmarks& sites, const std::string& what, const Rig& rig) {
   for (const auto& [name, p] : {std::pair{"lm2", sites.lm2}, std::pair{"lm3", sites.lm3}})
-    if (!env.tool_inside(p.x(), p.y(), p.z()))
+    if (!rig.reachable(p))
       throw DataError(what + ": " + name + " (" + std::to_string(p.x()) + ", " + std::to_string(p.y()) + ", " +
                       std::to_string(p.z()) + ") m is where no tool can reach");
 }

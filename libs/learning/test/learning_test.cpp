@@ -18,7 +18,7 @@ namespace {
 
 std::string csv_error(const std::string& text) {
   try {
-    parse_csv(text, "demo.csv");
+    parse_csv(text, "demo.csv", hubot::default_rig());
   } catch (const DataError& e) {
     return e.what();
   }
@@ -48,11 +48,37 @@ std::string rows(int n, int bad_row = -1, const std::string& bad = "") {
 
 TEST(DemonstrationCsv, RoundTrips) {
   const auto g = generate_peg_transfer({});
-  const auto back = parse_csv(to_csv(g.measured), "x.csv");
+  const auto back = parse_csv(to_csv(g.measured), "x.csv", hubot::default_rig());
   EXPECT_EQ(back.size(), g.measured.size());
   EXPECT_TRUE(back.robot.isApprox(g.measured.robot, 1e-15));
   EXPECT_TRUE(back.vision.isApprox(g.measured.vision, 1e-15));
   EXPECT_TRUE(back.t.isApprox(g.measured.t, 1e-15));
+}
+
+TEST(DemonstrationCsv, ADemonstrationSaysItsRigAndAnotherRigRefusesIt) {
+  auto d = generate_peg_transfer({}).measured;
+  d.rig = "sim_raven";
+  const std::string text = to_csv(d);
+  EXPECT_EQ(text.substr(0, text.find('\n')), "# rig: sim_raven, frame: task");
+  EXPECT_EQ(parse_csv(text, "x.csv", hubot::default_rig()).rig, "sim_raven");
+  hubot::Rig other = hubot::simulated_rig();
+  other.name = "raven_ii";
+  try {
+    (void)parse_csv(text, "x.csv", other);
+    FAIL() << "taken on another rig";
+  } catch (const DataError& e) {
+    EXPECT_EQ(std::string(e.what()), "x.csv:2: demonstrated on the rig 'sim_raven', and this is 'raven_ii': its task frame is "
+                                     "another's (give that rig's file, or demonstrate again)");
+  }
+  // Each arm against its own reach: the gold tool where only the green one reaches is refused.
+  hubot::Rig narrow = hubot::simulated_rig();
+  narrow.arms[0].workspace.max[0] = 0.10;  // the gold arm reaches less far along its own x: task z below −0.13 m
+  try {
+    (void)parse_csv(to_csv(generate_peg_transfer({}).measured), "x.csv", narrow);
+    FAIL() << "taken outside the gold arm's reach";
+  } catch (const DataError& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("the tool is outside the gold arm's workspace (rig 'sim_raven') (column 'l_z')"));
+  }
 }
 
 TEST(DemonstrationCsv, ErrorsNameFileLineAndColumn) {
@@ -72,7 +98,7 @@ TEST(DemonstrationCsv, ErrorsNameFileLineAndColumn) {
   EXPECT_EQ(csv_error(header() + rows(12) + "0.5,1,2\n"), "demo.csv:14: 3 fields, but the header has 29");
   EXPECT_EQ(csv_error(header() + rows(12) + rows(1)),
             "demo.csv:14:1: time 0.000000 s is not after the previous sample's");
-  EXPECT_THAT([] { try { read_csv("/no/such.csv"); } catch (const DataError& e) { return std::string(e.what()); } return std::string(); }(),
+  EXPECT_THAT([] { try { read_csv("/no/such.csv", hubot::default_rig()); } catch (const DataError& e) { return std::string(e.what()); } return std::string(); }(),
               HasSubstr("/no/such.csv: cannot read the file"));
 }
 
@@ -267,7 +293,7 @@ TEST(DemonstrationBuilder, HoldsAtMostTwoHoursAndRefusesToFinishBeyond) {
   EXPECT_EQ(kept, kMaxDemonstrationSamples);
   EXPECT_TRUE(b.full());
   try {
-    (void)b.finish("long");
+    (void)b.finish("long", hubot::default_rig());
     ADD_FAILURE() << "a demonstration beyond the bound finished";
   } catch (const DataError& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("long: longer than 360000 samples (two hours at 50 Hz)"));
@@ -287,7 +313,7 @@ TEST(DemonstrationCsv, MoreSamplesThanTwoHoursAreRefusedAtTheFirstBeyond) {
   for (std::size_t i = 0; i <= kMaxDemonstrationSamples; ++i)
     text += std::to_string(0.02 * static_cast<double>(i)) + first_row.substr(comma);
   try {
-    (void)parse_csv(text, "long.csv");
+    (void)parse_csv(text, "long.csv", hubot::default_rig());
     ADD_FAILURE() << "a demonstration of more than two hours was read";
   } catch (const DataError& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("long.csv:" + std::to_string(kMaxDemonstrationSamples + 2) +

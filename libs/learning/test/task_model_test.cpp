@@ -128,7 +128,7 @@ const TaskModel& learned() {
 
 TEST(ModelFile, RoundTripsEveryNumber) {
   const auto& m = learned();
-  const auto back = parse_task_model(task_model_yaml(m), "task.yaml");
+  const auto back = parse_task_model(task_model_yaml(m), "task.yaml", hubot::default_rig());
   ASSERT_EQ(back.surgemes.size(), m.surgemes.size());
   for (std::size_t k = 0; k < m.surgemes.size(); ++k) {
     const auto& a = m.surgemes[k];
@@ -152,11 +152,27 @@ std::string load_error(std::string text, const std::string& from, const std::str
   if (pos == std::string::npos) return "pattern not found: " + from;
   text.replace(pos, from.size(), to);
   try {
-    parse_task_model(text, "task.yaml");
+    parse_task_model(text, "task.yaml", hubot::default_rig());
   } catch (const DataError& e) {
     return e.what();
   }
   return "no error";
+}
+
+TEST(ModelFile, AModelSaysItsRigAndAnotherRigRefusesIt) {
+  TaskModel m = learned();
+  m.rig = "sim_raven";
+  const std::string text = task_model_yaml(m);
+  EXPECT_NE(text.find("rig: sim_raven"), std::string::npos);
+  EXPECT_EQ(parse_task_model(text, "task.yaml", hubot::default_rig()).rig, "sim_raven");
+  hubot::Rig other = hubot::simulated_rig();
+  other.name = "raven_ii";
+  try {
+    (void)parse_task_model(text, "task.yaml", other);
+    FAIL() << "taken on another rig";
+  } catch (const DataError& e) {
+    EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("rig: learned on the rig 'sim_raven', and this is 'raven_ii'"));
+  }
 }
 
 TEST(ModelFile, LoadingNamesTheOffendingEntry) {
@@ -177,7 +193,7 @@ TEST(ModelFile, NonPositiveDefiniteCovarianceIsRejected) {
   auto m = learned();
   m.surgemes[2].hmm.covariance[0](3, 3) = -1.0;
   try {
-    parse_task_model(task_model_yaml(m), "task.yaml");
+    parse_task_model(task_model_yaml(m), "task.yaml", hubot::default_rig());
     FAIL() << "no error";
   } catch (const DataError& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("surgemes[2].hmm.states[0].covariance: is not positive definite"));

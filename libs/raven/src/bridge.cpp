@@ -68,12 +68,12 @@ bool RavenCommander::receive_state(std::span<const std::uint8_t> datagram, doubl
   const bool up = link_up(now_s);
   // A jump forward beyond what the link timeout allows is not adopted: one spoofed packet
   // with a high sequence would otherwise make every real state "stale".
-  if (up && p.sequence - last_state_sequence_ > o_.envelope.sequence_jump) {
+  if (up && p.sequence - last_state_sequence_ > o_.rig.sequence_jump) {
     reject(Refusal::kSequenceJump);
     return false;
   }
   Measured m;
-  const RigEnvelope& env = o_.envelope;
+  const Rig& rig = o_.rig;
   for (int arm = 0; arm < 2; ++arm) {
     const auto a = static_cast<std::size_t>(arm);
     if (p.qw[a] == 0) {  // the absolute controller's "no valid state yet"
@@ -88,17 +88,18 @@ bool RavenCommander::receive_state(std::span<const std::uint8_t> datagram, doubl
     m.arms[a].position = Eigen::Vector3d(p.delx[a], p.dely[a], p.delz[a]) * 1e-6;
     m.arms[a].orientation = q.normalized();
     m.arms[a].grasp = p.grasp[a] * 1e-3;
+    // The workspace is the arm's own, in its own frame.
     const Eigen::Vector3d& x = m.arms[a].position;
-    if (!env.tool_inside(x.x(), x.y(), x.z())) {
+    if (!rig.arms[a].workspace.contains(x.x(), x.y(), x.z())) {
       reject(Refusal::kOutsideWorkspace);
       return false;
     }
-    if (!env.jaw_inside(m.arms[a].grasp)) {
+    if (!rig.jaw_inside(arm, m.arms[a].grasp)) {
       reject(Refusal::kJawOutOfRange);
       return false;
     }
     // No faster than a tool can move since the last state taken.
-    if (up && (x - measured_.arms[a].position).norm() > env.tool_speed * (now_s - measured_.time_s) + env.tool_jitter) {
+    if (up && (x - measured_.arms[a].position).norm() > rig.tool_speed * (now_s - measured_.time_s) + rig.tool_jitter) {
       reject(Refusal::kTooFast);
       return false;
     }
@@ -233,8 +234,9 @@ void RavenCommander::command_absolute(const std::array<std::optional<ArmPose>, 2
       g.active = false;
       continue;
     }
-    ArmPose target = *t;
-    target.orientation.normalize();
+    ArmPose in_task = *t;
+    in_task.orientation.normalize();
+    const ArmPose target = o_.rig.to_arm(arm, in_task);
     const ArmPose from = g.active ? goal_at(arm, now_s) : estimate_[static_cast<std::size_t>(arm)];
     if (!g.active || differs(target, g.to)) g.moved_s = now_s;
     g.from = estimate_valid_ ? from : target;
@@ -265,8 +267,9 @@ void RavenCommander::command_increment(const std::array<std::optional<ArmStep>, 
       g.moved_s = now_s;
       g.active = true;
     }
-    ArmStep step = *s;
-    step.dq.normalize();
+    ArmStep in_task = *s;
+    in_task.dq.normalize();
+    const ArmStep step = o_.rig.to_arm(arm, in_task);
     const ArmPose before = g.to;
     g.to = apply(g.to, step);
     // The goal never leads the arm by more than a few packets' worth: a burst of master

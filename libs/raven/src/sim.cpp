@@ -8,17 +8,23 @@
 namespace hubot::raven {
 
 SimOptions::SimOptions() {
-  // Both tools a little in front of the workspace centre, jaws slightly open.
+  // Both tools a little in front of the workspace centre, jaws slightly open (task frame).
   home[kGold].position = Eigen::Vector3d(0.05, 0.0, -0.10);
   home[kGreen].position = Eigen::Vector3d(0.05, 0.05, -0.10);
   for (auto& h : home) h.grasp = 0.2;
 }
 
-SimulatedRaven::SimulatedRaven(const SimOptions& o) : o_(o), pose_(o.home), desired_(o.home) {}
+SimulatedRaven::SimulatedRaven(const SimOptions& o) : o_(o) {
+  for (int arm = 0; arm < 2; ++arm) {
+    const auto a = static_cast<std::size_t>(arm);
+    pose_[a] = desired_[a] = o.rig.to_arm(arm, o.home[a]);
+  }
+}
 
-void SimulatedRaven::clamp(ArmPose& p) const {
-  p.position = p.position.cwiseMax(o_.workspace_min).cwiseMin(o_.workspace_max);
-  p.grasp = std::clamp(p.grasp, o_.grasp_min, o_.grasp_max);
+void SimulatedRaven::clamp(int arm, ArmPose& p) const {
+  const ArmLimits& l = o_.rig.arms[static_cast<std::size_t>(arm)];
+  p.position = p.position.cwiseMax(Eigen::Vector3d::Map(l.workspace.min.data())).cwiseMin(Eigen::Vector3d::Map(l.workspace.max.data()));
+  p.grasp = std::clamp(p.grasp, l.jaw_min, l.jaw_max);
 }
 
 void SimulatedRaven::receive(std::span<const std::uint8_t> datagram, double now_s) noexcept {
@@ -50,7 +56,7 @@ void SimulatedRaven::receive(std::span<const std::uint8_t> datagram, double now_
     s.dq = to_arm(arm, dq_itp.normalized());
     s.dgrasp = p.grasp[a] * 1e-3;
     desired_[a] = apply(desired_[a], s);
-    clamp(desired_[a]);
+    clamp(arm, desired_[a]);
   }
   ++counters_.applied;
 }

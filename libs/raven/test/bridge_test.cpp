@@ -26,7 +26,7 @@ struct Loop {
   bool reply = true;    ///< Raven → master direction works
   std::vector<Packet> sent;
 
-  Loop() { bridge.set_pedal(true); }
+  explicit Loop(const BridgeOptions& o = {}) : bridge(o) { bridge.set_pedal(true); }
   void cycle() {
     const Packet p = bridge.next_packet(t);
     sent.push_back(p);
@@ -72,20 +72,20 @@ TEST(RavenBridge, SequenceStartsAtOneAndCountsUpWithTheChecksum) {
 
 TEST(RavenBridge, WithoutCommandsItHoldsStillAndDisengaged) {
   Loop l;
-  const auto home = l.raven.pose();
+  const auto home = l.raven.poses_in_task();
   l.run(1.0);
   for (const Packet& p : l.sent) {
     EXPECT_FALSE(moves(p));
     EXPECT_EQ(p.surgeon_mode, 0);
   }
   EXPECT_EQ(l.raven.run_level(), RunLevel::kPedalUp);
-  EXPECT_LT((l.raven.pose()[kGold].position - home[kGold].position).norm(), 1e-9);
+  EXPECT_LT((l.raven.poses_in_task()[kGold].position - home[kGold].position).norm(), 1e-9);
 }
 
 TEST(RavenBridge, LargeJumpsNeverExceedTheCapsAndArrive) {
   Loop l;
   l.run(0.01);
-  std::array<ArmPose, 2> target = l.raven.pose();
+  std::array<ArmPose, 2> target = l.raven.poses_in_task();
   target[kGold].position += Eigen::Vector3d(0.06, -0.08, 0.05);  // 11 cm away
   target[kGold].orientation = Eigen::Quaterniond(Eigen::AngleAxisd(150 * kDegree, Eigen::Vector3d(1, 2, 3).normalized()));
   target[kGold].grasp = 1.4;
@@ -103,7 +103,7 @@ TEST(RavenBridge, LargeJumpsNeverExceedTheCapsAndArrive) {
     }
   EXPECT_GT(moving, 30u) << "it should move at the cap while far";
   for (int a = 0; a < 2; ++a) {
-    const auto& got = l.raven.pose()[static_cast<std::size_t>(a)];
+    const ArmPose got = l.raven.pose_in_task(a);
     EXPECT_LT((got.position - target[static_cast<std::size_t>(a)].position).norm(), 1e-5) << "arm " << a;
     EXPECT_LT(got.orientation.angularDistance(target[static_cast<std::size_t>(a)].orientation), 1e-4);
     EXPECT_NEAR(got.grasp, target[static_cast<std::size_t>(a)].grasp, 1e-3);
@@ -115,7 +115,7 @@ TEST(RavenBridge, SparseTargetsAreInterpolatedNotStaircased) {
   // change smoothly instead of one big step every 20 ms.
   Loop l;
   l.run(0.01);
-  const auto start = l.raven.pose();
+  const auto start = l.raven.poses_in_task();
   double worst_change = 0, max_step = 0;
   Eigen::Vector3d previous_dp = Eigen::Vector3d::Zero();
   for (int i = 0; i < 2000; ++i) {
@@ -155,14 +155,14 @@ TEST(RavenBridge, AMovingPathWithOrientationAndGraspIsFollowed) {
     l.bridge.command_absolute({target[0], target[1]}, l.t);
     l.cycle();
     if (i > 100)
-      for (std::size_t a = 0; a < 2; ++a) worst = std::max(worst, (l.raven.pose()[a].position - target[a].position).norm());
+      for (std::size_t a = 0; a < 2; ++a) worst = std::max(worst, (l.raven.poses_in_task()[a].position - target[a].position).norm());
   }
   EXPECT_EQ(l.raven.counters().rejected.total(), 0u);
   // The lag (5 ms) at the circle's speed (63 mm/s) and a cycle of interpolation: under 1 mm.
   EXPECT_LT(worst, 1e-3);
   for (std::size_t a = 0; a < 2; ++a) {
-    EXPECT_LT(l.raven.pose()[a].orientation.angularDistance(target[a].orientation), 0.01);
-    EXPECT_NEAR(l.raven.pose()[a].grasp, target[a].grasp, 0.01);
+    EXPECT_LT(l.raven.poses_in_task()[a].orientation.angularDistance(target[a].orientation), 0.01);
+    EXPECT_NEAR(l.raven.poses_in_task()[a].grasp, target[a].grasp, 0.01);
   }
 }
 
@@ -175,7 +175,7 @@ TEST(RavenBridge, TeleoperationIncrementsAddUpAndPedalUpIsAClutch) {
     l.cycle();
   }
   ASSERT_EQ(l.raven.run_level(), RunLevel::kPedalDown);
-  const Eigen::Vector3d p0 = l.raven.pose()[kGreen].position;
+  const Eigen::Vector3d p0 = l.raven.poses_in_task()[kGreen].position;
   ArmStep s;
   s.dp = Eigen::Vector3d(0, 0, 20e-6);
   s.dgrasp = 0.001;
@@ -187,7 +187,7 @@ TEST(RavenBridge, TeleoperationIncrementsAddUpAndPedalUpIsAClutch) {
     l.bridge.command_increment({std::nullopt, std::nullopt}, l.t);
     l.cycle();
   }
-  EXPECT_LT((l.raven.pose()[kGreen].position - (p0 + Eigen::Vector3d(0, 0, 0.01))).norm(), 2e-6);
+  EXPECT_LT((l.raven.poses_in_task()[kGreen].position - (p0 + Eigen::Vector3d(0, 0, 0.01))).norm(), 2e-6);
   // Pedal up: increments are not applied, and nothing is stored up for later.
   l.bridge.set_pedal(false);
   for (int i = 0; i < 200; ++i) {
@@ -201,13 +201,13 @@ TEST(RavenBridge, TeleoperationIncrementsAddUpAndPedalUpIsAClutch) {
     l.bridge.command_increment({std::nullopt, ArmStep{}}, l.t);
     l.cycle();
   }
-  EXPECT_LT((l.raven.pose()[kGreen].position - (p0 + Eigen::Vector3d(0, 0, 0.01))).norm(), 2e-6);
+  EXPECT_LT((l.raven.poses_in_task()[kGreen].position - (p0 + Eigen::Vector3d(0, 0, 0.01))).norm(), 2e-6);
 }
 
 TEST(RavenBridge, LinkLossStopsMotionWithinTheTimeoutAndResumesWithoutAJump) {
   Loop l;
   l.run(0.01);
-  auto target = l.raven.pose();
+  auto target = l.raven.poses_in_task();
   const auto home = target;
   // Moving along +x at 50 mm/s.
   auto drive = [&](double seconds) {
@@ -241,20 +241,20 @@ TEST(RavenBridge, LinkLossStopsMotionWithinTheTimeoutAndResumesWithoutAJump) {
   // the arm goes on toward the (moved) target.
   l.reply = true;
   l.deliver = true;
-  const auto where = l.raven.pose()[kGold].position;
+  const auto where = l.raven.poses_in_task()[kGold].position;
   const std::size_t back = l.sent.size();
   drive(0.5);
   for (std::size_t i = back; i < l.sent.size(); ++i) EXPECT_LE(step_um(l.sent[i], 0), 3000.0);
   EXPECT_LE(step_um(l.sent[back], 0), 1e-9) << "the first packet after the return moved the arm";
-  EXPECT_GT(l.raven.pose()[kGold].position.x(), where.x());
-  EXPECT_LT((l.raven.pose()[kGold].position - target[kGold].position).norm(), 1e-3);
-  EXPECT_LT((l.raven.pose()[kGreen].position - home[kGreen].position).norm(), 1e-6);
+  EXPECT_GT(l.raven.poses_in_task()[kGold].position.x(), where.x());
+  EXPECT_LT((l.raven.poses_in_task()[kGold].position - target[kGold].position).norm(), 1e-3);
+  EXPECT_LT((l.raven.poses_in_task()[kGreen].position - home[kGreen].position).norm(), 1e-6);
 }
 
 TEST(RavenBridge, EStopAndPedalUpOnTheRavenAreRespected) {
   Loop l;
   l.run(0.01);
-  auto target = l.raven.pose();
+  auto target = l.raven.poses_in_task();
   target[kGold].position.x() += 0.02;
   l.raven.set_estop(true);
   l.hold_at(target, 0.2);
@@ -268,7 +268,7 @@ TEST(RavenBridge, EStopAndPedalUpOnTheRavenAreRespected) {
   l.raven.set_estop(false);
   l.hold_at(target, 0.3);
   EXPECT_EQ(l.bridge.measured().level, RunLevel::kPedalDown);
-  EXPECT_LT((l.raven.pose()[kGold].position - target[kGold].position).norm(), 1e-5);
+  EXPECT_LT((l.raven.poses_in_task()[kGold].position - target[kGold].position).norm(), 1e-5);
 }
 
 TEST(RavenBridge, BadStatePacketsAreDroppedAndCountedByReason) {
@@ -308,7 +308,7 @@ TEST(RavenBridge, BadStatePacketsAreDroppedAndCountedByReason) {
 TEST(RavenBridge, APacketTheRavenDidNotApplyIsMadeUpAtRest) {
   Loop l;
   l.run(0.01);
-  auto target = l.raven.pose();
+  auto target = l.raven.poses_in_task();
   target[kGold].position.y() += 0.01;
   for (int i = 0; i < 300; ++i) {
     // One packet in the middle of the motion is lost on the way, and the next one is then
@@ -320,7 +320,7 @@ TEST(RavenBridge, APacketTheRavenDidNotApplyIsMadeUpAtRest) {
   l.deliver = true;
   ASSERT_EQ(l.raven.counters().rejected.at("sequence gap"), 1u);
   l.hold_at(target, 1.5);
-  EXPECT_LT((l.raven.pose()[kGold].position - target[kGold].position).norm(), 2e-6);
+  EXPECT_LT((l.raven.poses_in_task()[kGold].position - target[kGold].position).norm(), 2e-6);
 }
 
 TEST(RavenBridge, RoundTripsAreTimedFromTheEchoedSequence) {
@@ -334,7 +334,7 @@ TEST(RavenBridge, RoundTripsAreTimedFromTheEchoedSequence) {
 TEST(RavenBridge, NonFiniteCommandsHoldTheArm) {
   Loop l;
   l.run(0.01);
-  auto target = l.raven.pose();
+  auto target = l.raven.poses_in_task();
   target[kGold].position.x() = std::nan("");
   l.hold_at(target, 0.05);
   for (const Packet& p : l.sent) EXPECT_EQ(step_um(p, 0), 0.0);
@@ -415,7 +415,7 @@ TEST(RavenBridge, ASpoofedStateOutsideTheEnvelopeIsRefusedAndTheRealStatesGoOn) 
   EXPECT_EQ(why.at("outside the workspace"), 1u);
   EXPECT_EQ(why.at("jaw out of range"), 1u);
   EXPECT_EQ(why.at("faster than a tool moves"), 1u);
-  EXPECT_LT((l.bridge.measured().arms[0].position - l.raven.pose()[0].position).norm(), 1e-5);
+  EXPECT_LT((l.bridge.measured_in_task(0).position - l.raven.poses_in_task()[0].position).norm(), 1e-5);
 }
 
 }  // namespace
@@ -428,7 +428,7 @@ TEST(RavenBridge, TwoInterleavedSequencesFromTheRavensAddressDropTheLinkAtOnce) 
   // real states refused as stale raised no alarm.
   Loop l;
   l.run(0.5);
-  const Eigen::Vector3d rest = l.raven.pose()[0].position;
+  const Eigen::Vector3d rest = l.raven.poses_in_task()[0].position;
   ASSERT_TRUE(l.bridge.link_up(l.t));
   double first_down = -1, worst = 0;
   for (int i = 0; i < 1000; ++i) {
@@ -441,7 +441,7 @@ TEST(RavenBridge, TwoInterleavedSequencesFromTheRavensAddressDropTheLinkAtOnce) 
     if (first_down >= 0) {
       EXPECT_FALSE(l.bridge.link_up(l.t)) << "up again at " << l.t << " while the forger sends";
     }
-    worst = std::max(worst, (l.bridge.measured().arms[0].position - rest).norm());
+    worst = std::max(worst, (l.bridge.measured_in_task(0).position - rest).norm());
   }
   ASSERT_GE(first_down, 0) << "two senders never noticed";
   EXPECT_LT(first_down - 0.5, 0.005) << "noticed within a few packets";
@@ -454,21 +454,21 @@ TEST(RavenBridge, TwoInterleavedSequencesFromTheRavensAddressDropTheLinkAtOnce) 
   l.run(2.1);
   EXPECT_TRUE(l.bridge.link_up(l.t));
   EXPECT_EQ(l.bridge.distrust(l.t), Distrust::kNone);
-  EXPECT_LT((l.bridge.measured().arms[0].position - rest).norm(), 1e-5);
+  EXPECT_LT((l.bridge.measured_in_task(0).position - rest).norm(), 1e-5);
 }
 
 TEST(RavenBridge, AToolReportedMovingWhileEveryPacketHoldsItStillIsDistrusted) {
   // The forger alone (the real states lost), its states in the Raven's own sequence.
   Loop l;
   l.run(0.5);
-  const Eigen::Vector3d rest = l.raven.pose()[0].position;
+  const Eigen::Vector3d rest = l.raven.poses_in_task()[0].position;
   l.reply = false;
   double down = -1, worst = 0;
   for (int i = 0; i < 600 && down < 0; ++i) {
     Packet forged = l.raven.state_packet();
     forged.dely[0] += static_cast<std::int32_t>(20.0 * 0.001 * i * 1000);
     l.bridge.receive_state(encode(forged), l.t);
-    worst = std::max(worst, (l.bridge.measured().arms[0].position - rest).norm());
+    worst = std::max(worst, (l.bridge.measured_in_task(0).position - rest).norm());
     l.cycle();
     if (!l.bridge.link_up(l.t)) down = l.t;
   }
@@ -503,8 +503,8 @@ TEST(RavenBridge, AnArmThatDoesNotFollowWhatWasSentIsAnAlarmWhileTheLinkStays) {
   // The reverse of a tool moving while held: commanded 3 cm away, the state says it stays
   // (a forger's frozen state in the Raven's own sequence, the real states lost).
   Loop l;
-  l.hold_at(l.raven.pose(), 0.3);  // engaged, the Raven pedal-down
-  auto target = l.raven.pose();
+  l.hold_at(l.raven.poses_in_task(), 0.3);  // engaged, the Raven pedal-down
+  auto target = l.raven.poses_in_task();
   target[0].position.y() += 0.03;
   const Packet frozen = l.raven.state_packet();
   l.reply = false;
@@ -527,7 +527,7 @@ TEST(RavenBridge, AnArmThatDoesNotFollowWhatWasSentIsAnAlarmWhileTheLinkStays) {
   // A Raven that follows, moved about, never trips it.
   Loop quiet;
   quiet.run(0.1);
-  auto to = quiet.raven.pose();
+  auto to = quiet.raven.poses_in_task();
   for (int k = 0; k < 5; ++k) {
     to[k % 2].position.x() += (k % 2 ? -1 : 1) * 0.02;
     quiet.hold_at(to, 0.4);
@@ -536,3 +536,53 @@ TEST(RavenBridge, AnArmThatDoesNotFollowWhatWasSentIsAnAlarmWhileTheLinkStays) {
 }
 
 }  // namespace
+
+namespace {
+
+/// Sums each arm's ITP position increments of `packets` [m].
+std::array<Eigen::Vector3d, 2> itp_sum(const std::vector<Packet>& packets) {
+  std::array<Eigen::Vector3d, 2> sum{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  for (const Packet& p : packets)
+    for (std::size_t a = 0; a < 2; ++a) sum[a] += Eigen::Vector3d(p.delx[a], p.dely[a], p.delz[a]) * 1e-6;
+  return sum;
+}
+
+}  // namespace
+
+TEST(RavenBridge, EachArmIsDrivenThroughItsOwnMirroredFrame) {
+  Loop l;
+  l.hold_at(l.raven.poses_in_task(), 0.1);
+  const auto start = l.raven.poses_in_task();
+  const auto start_arm = l.raven.pose();
+  const std::size_t from = l.sent.size();
+  auto target = start;
+  for (auto& t : target) t.position += Eigen::Vector3d(0.01, 0, 0);  // both tools 1 cm along task x
+  l.hold_at(target, 0.3);
+  for (int a = 0; a < 2; ++a) {
+    const auto i = static_cast<std::size_t>(a);
+    EXPECT_LT((l.raven.pose_in_task(a).position - target[i].position).norm(), 2e-6) << "arm " << a;
+    // The same task motion in mirrored frames: opposite along each arm's own y.
+    EXPECT_NEAR(l.raven.pose()[i].position.y() - start_arm[i].position.y(), a == 0 ? -0.01 : 0.01, 2e-6) << "arm " << a;
+  }
+  // The Raven's ITP matrices mirror the arms back: one ITP motion for both.
+  const auto sum = itp_sum(std::vector<Packet>(l.sent.begin() + static_cast<long>(from), l.sent.end()));
+  EXPECT_LT((sum[0] - sum[1]).norm(), 2e-6);
+  EXPECT_NEAR(sum[0].norm(), 0.01, 2e-6);
+}
+
+TEST(RavenBridge, ABridgeThatTakesBothArmsForOneFrameDrivesTheGreenToolElsewhere) {
+  // The old mistake, one frame for both arms: the bridge believes green's frame is gold's.
+  BridgeOptions wrong;
+  wrong.rig.arms[1].base = wrong.rig.arms[0].base;
+  Loop l(wrong);
+  const auto start = l.raven.poses_in_task();
+  auto target = start;
+  target[1].position += Eigen::Vector3d(0.01, 0, 0);
+  for (int i = 0; i < 300; ++i) {
+    // Told where the green tool is, as the bridge reads it in the frame it believes.
+    l.bridge.command_absolute({std::nullopt, target[1]}, l.t);
+    l.cycle();
+  }
+  // The green tool did not go where it was sent: the frames matter.
+  EXPECT_GT((l.raven.pose_in_task(1).position - target[1].position).norm(), 0.04);
+}

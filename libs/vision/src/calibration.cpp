@@ -214,3 +214,37 @@ void save_hand_eye(const HandEye& h, const std::string& path) {
 }
 
 }  // namespace hubot::vision
+
+namespace hubot::vision {
+
+CameraPlacement place_camera(const HandEye& h, const Rig& rig) {
+  CameraPlacement c;
+  for (std::size_t a = 0; a < 2; ++a) c.through_arm[a] = rig.arms[a].base * h.camera_to_arm[a];
+  const Eigen::Quaterniond q0(c.through_arm[0].linear()), q1(c.through_arm[1].linear());
+  c.camera_to_task = Eigen::Isometry3d::Identity();
+  c.camera_to_task.linear() = q0.slerp(0.5, q1).normalized().toRotationMatrix();
+  c.camera_to_task.translation() = 0.5 * (c.through_arm[0].translation() + c.through_arm[1].translation());
+  const Eigen::Vector3d ahead(0, 0, 0.1);  // where the tools work, 10 cm along the view
+  c.apart_m = (c.through_arm[0] * ahead - c.through_arm[1] * ahead).norm();
+  c.apart_rad = q0.angularDistance(q1);
+  return c;
+}
+
+Eigen::Isometry3d camera_to_task(const HandEye& h, const Rig& rig, const std::string& what) {
+  const CameraPlacement c = place_camera(h, rig);
+  if (!(c.apart_m <= kCameraApart_m) || !(c.apart_rad <= kCameraApart_rad)) {
+    char msg[160];
+    std::snprintf(msg, sizeof msg, "the gold and green arms place the camera %.1f mm and %.1f° apart (at most %.0f mm, %.0f°)",
+                  c.apart_m * 1e3, c.apart_rad * 180 / M_PI, kCameraApart_m * 1e3, kCameraApart_rad * 180 / M_PI);
+    throw VisionError(what + ": " + msg + " on the rig '" + rig.name +
+                      "': the hand-eye file is not of this rig, or the rig file's arm frames are not the robot's "
+                      "(hubot calibrate hand-eye --rig prints the green base the fits measure)");
+  }
+  return c.camera_to_task;
+}
+
+Eigen::Isometry3d green_base_from_fits(const HandEye& h, const Rig& rig) {
+  return rig.arms[0].base * h.camera_to_arm[0] * h.camera_to_arm[1].inverse();
+}
+
+}  // namespace hubot::vision

@@ -31,13 +31,14 @@ const cv::Scalar kArm[2] = {{40, 200, 40}, {0, 220, 230}};  // green, yellow (th
 const cv::Scalar kManual{40, 40, 230};                      // red: haptic guidance
 }  // namespace
 
-OverlayPainter::OverlayPainter(const StereoGeometry& geometry, std::optional<HandEye> hand_eye)
-    : geometry_(geometry), hand_eye_(std::move(hand_eye)) {}
+OverlayPainter::OverlayPainter(const StereoGeometry& geometry, std::optional<Eigen::Isometry3d> camera_to_task)
+    : geometry_(geometry) {
+  if (camera_to_task) task_to_camera_ = camera_to_task->inverse();
+}
 
-std::optional<Eigen::Vector2d> OverlayPainter::to_image(int arm, const Eigen::Vector3d& robot) const {
-  if (!hand_eye_) return std::nullopt;
-  const Eigen::Vector3d camera = hand_eye_->camera_to_arm[arm].inverse() * robot;
-  return geometry_.project(Side::kLeft, camera);
+std::optional<Eigen::Vector2d> OverlayPainter::to_image(const Eigen::Vector3d& task) const {
+  if (!task_to_camera_) return std::nullopt;
+  return geometry_.project(Side::kLeft, *task_to_camera_ * task);
 }
 
 void OverlayPainter::set_path(const std::array<std::vector<Eigen::Vector3d>, 2>& points,
@@ -45,11 +46,10 @@ void OverlayPainter::set_path(const std::array<std::vector<Eigen::Vector3d>, 2>&
   for (int a = 0; a < 2; ++a) {
     automated_[a] = automated[a];
     pixels_[a].clear();
-    if (!hand_eye_) continue;
+    if (!task_to_camera_) continue;
     std::vector<Eigen::Vector3d> camera;
     camera.reserve(points[a].size());
-    const Eigen::Isometry3d robot_to_camera = hand_eye_->camera_to_arm[a].inverse();
-    for (const auto& p : points[a]) camera.push_back(robot_to_camera * p);
+    for (const auto& p : points[a]) camera.push_back(*task_to_camera_ * p);
     pixels_[a] = geometry_.project(Side::kLeft, camera);
   }
 }
@@ -66,7 +66,7 @@ void OverlayPainter::draw(cv::Mat& image, const OverlayState& s) const {
       cv::line(image, p, q, automated ? kArm[a] : kManual, 2, cv::LINE_AA);
     }
     if (s.current[a])
-      if (const auto c = to_image(a, *s.current[a])) {
+      if (const auto c = to_image(*s.current[a])) {
         cv::circle(image, cv::Point2d(c->x(), c->y()), 7, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
         cv::circle(image, cv::Point2d(c->x(), c->y()), 3, kArm[a], cv::FILLED, cv::LINE_AA);
       }

@@ -24,8 +24,8 @@ StereoCalibration simulated_stereo_calibration() {
 }
 
 HandEye simulated_hand_eye() {
-  // The camera's axes in the robot frame: image right along robot +y, image down along robot
-  // +x, the view down (robot -z); tilted 8° about its x axis; its lens at (0.035, 0.01, 0.024).
+  // The camera's axes in the task frame: image right along task +y, image down along task +x,
+  // the view down (task -z); tilted 8° about its x axis; its lens at (0.035, 0.01, 0.024).
   Eigen::Matrix3d axes;
   axes.col(0) = Eigen::Vector3d(0, 1, 0);
   axes.col(1) = Eigen::Vector3d(1, 0, 0);
@@ -34,8 +34,11 @@ HandEye simulated_hand_eye() {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.linear() = axes * tilt;
   t.translation() = Eigen::Vector3d(0.035, 0.01, 0.024);
+  // Each arm's transform is into its own base frame (the simulated Raven's, mirrored): two
+  // different transforms that place the camera at one place of the task frame.
+  const Rig rig = simulated_rig();
   HandEye h;
-  h.camera_to_arm[0] = h.camera_to_arm[1] = t;
+  for (std::size_t a = 0; a < 2; ++a) h.camera_to_arm[a] = rig.arms[a].base.inverse() * t;
   h.residual_rms[0] = h.residual_rms[1] = 0;
   return h;
 }

@@ -24,11 +24,11 @@ void check_image(const cv::Mat& image, const StereoCalibration& c, const std::st
 }
 
 LandmarkTracker::LandmarkTracker(const StereoCalibration& calibration, std::vector<MarkerColour> colours,
-                                 TrackerOptions options, std::optional<HandEye> hand_eye)
+                                 TrackerOptions options, std::optional<Eigen::Isometry3d> camera_to_task)
     : geometry_(calibration),
       detectors_{MarkerDetector(by_id(colours), options.detect), MarkerDetector(by_id(colours), options.detect)},
       o_(options),
-      hand_eye_(std::move(hand_eye)) {
+      camera_to_task_(std::move(camera_to_task)) {
   if (!(o_.min_depth > 0) || !(o_.max_depth > o_.min_depth)) throw VisionError("the tracker's depth range must be 0 < min < max");
   if (!(o_.max_epipolar_px > 0)) throw VisionError("the tracker's max_epipolar_px must be above 0");
   for (double s : o_.smoothing_s)
@@ -83,12 +83,8 @@ const std::vector<Landmark>& LandmarkTracker::track(const cv::Mat& left, const c
     last_t_[k] = t;
     out.camera = p;
     out.confidence = confidence;
-    if (!hand_eye_)
-      out.position = p;
-    else if (id == 0 || id == 1)
-      out.position = hand_eye_->camera_to_arm[id] * p;
-    else
-      out.position = hand_eye_->site_to_robot(p);
+    // Tools and sites alike into the one task frame.
+    out.position = camera_to_task_ ? Eigen::Vector3d(*camera_to_task_ * p) : p;
   }
   return out_;
 }

@@ -285,18 +285,49 @@ TEST(Tracker, SmoothingLagsASteadyMotionByItsTimeConstant) {
   EXPECT_NEAR(x_true - x_seen, v * dt * (1 - alpha) / alpha, 0.0004);
 }
 
-TEST(Tracker, WithHandEyeTheLandmarksAreInTheRobotFrame) {
+TEST(Tracker, WithHandEyeTheLandmarksAreInTheTaskFrame) {
   const StereoCalibration c = simulated_stereo_calibration();
   const HandEye he = simulated_hand_eye();
+  const hubot::Rig rig = hubot::simulated_rig();
   EndoscopeRenderer r(c, 5);
-  LandmarkTracker t(c, default_marker_colours(), {}, he);
-  EXPECT_EQ(t.frame(), kRobotFrame);
-  const Eigen::Vector3d site_robot(0.05, 0.06, -0.12);
-  const Eigen::Vector3d site_camera = he.camera_to_arm[0].inverse() * site_robot;
+  LandmarkTracker t(c, default_marker_colours(), {}, camera_to_task(he, rig, "he"));
+  EXPECT_EQ(t.frame(), kTaskFrame);
+  // A site and the gold tool, seen where they are in the task frame; the tool placed through
+  // its own arm's frame.
+  const Eigen::Vector3d site_task(0.05, 0.06, -0.12), tool_task(0.06, 0.0, -0.10);
+  const Eigen::Vector3d site_camera = (rig.arms[1].base * he.camera_to_arm[1]).inverse() * site_task;
+  const Eigen::Vector3d tool_camera = he.camera_to_arm[0].inverse() * rig.to_arm(0, tool_task);
   cv::Mat left, right;
-  r.render(markers({{2, site_camera}}), {}, left, right);
+  r.render(markers({{2, site_camera}, {0, tool_camera}}), {}, left, right);
   const auto& out = t.track(left, right, 0);
-  EXPECT_LT((out[2].position - site_robot).norm(), 0.0015);
+  EXPECT_LT((out[2].position - site_task).norm(), 0.0015);
+  EXPECT_LT((out[0].position - tool_task).norm(), 0.0015);
+}
+
+TEST(Calibration, TheSimulatedArmsHandEyeTransformsDifferAndPlaceTheCameraInOnePlace) {
+  const HandEye he = simulated_hand_eye();
+  const hubot::Rig rig = hubot::simulated_rig();
+  EXPECT_GT(Eigen::AngleAxisd(he.camera_to_arm[0].linear().transpose() * he.camera_to_arm[1].linear()).angle(), 3.0);  // a half turn
+  const CameraPlacement c = place_camera(he, rig);
+  EXPECT_LT(c.apart_m, 1e-9);
+  EXPECT_LT(c.apart_rad, 1e-9);
+  // The mean of the two arms' transforms, the old way of placing a site, lands nowhere near
+  // the site: a wrong answer the per-arm frames replace.
+  const Eigen::Vector3d site_task(0.05, 0.06, -0.12);
+  const Eigen::Vector3d p = c.camera_to_task.inverse() * site_task;
+  const Eigen::Vector3d mean = 0.5 * (he.camera_to_arm[0] * p + he.camera_to_arm[1] * p);
+  EXPECT_GT((mean - site_task).norm(), 0.05);
+  EXPECT_LT((camera_to_task(he, rig, "he") * p - site_task).norm(), 1e-9);
+  // The green base the two fits measure is the rig's own.
+  EXPECT_TRUE(green_base_from_fits(he, rig).matrix().isApprox(rig.arms[1].base.matrix(), 1e-9));
+}
+
+TEST(Calibration, AHandEyeFileOfAnotherRigIsRefusedByName) {
+  const HandEye he = simulated_hand_eye();
+  hubot::Rig moved = hubot::simulated_rig();
+  moved.arms[1].base.translation() += Eigen::Vector3d(0.01, 0, 0);  // the green arm 1 cm off
+  EXPECT_THAT(error_of([&] { (void)camera_to_task(he, moved, "he.yaml"); }),
+              HasSubstr("he.yaml: the gold and green arms place the camera 10.0 mm and 0.0° apart (at most 5 mm, 3°) on the rig 'sim_raven'"));
 }
 
 TEST(HandEyeFit, RecoversTheTransformPastNoiseAndOutliers) {
@@ -352,7 +383,8 @@ TEST(Overlay, ThePathIsDrawnWhereItIsSeenAndTheModeSaysItself) {
   const StereoCalibration c = simulated_stereo_calibration();
   const HandEye he = simulated_hand_eye();
   const StereoGeometry g(c);
-  OverlayPainter p(g, he);
+  const Eigen::Isometry3d camera = camera_to_task(he, hubot::simulated_rig(), "he");
+  OverlayPainter p(g, camera);
   std::array<std::vector<Eigen::Vector3d>, 2> path;
   std::array<std::vector<bool>, 2> automated;
   for (int i = 0; i <= 20; ++i) {
@@ -365,7 +397,7 @@ TEST(Overlay, ThePathIsDrawnWhereItIsSeenAndTheModeSaysItself) {
   s.mode = OverlayMode::kAutomated;
   s.force = {1.5, 0};
   p.draw(image, s);
-  const Eigen::Vector3d mid_camera = he.camera_to_arm[0].inverse() * path[0][10];
+  const Eigen::Vector3d mid_camera = camera.inverse() * path[0][10];
   const Eigen::Vector2d mid = *g.project(Side::kLeft, mid_camera);
   const cv::Vec3b at = image.at<cv::Vec3b>(static_cast<int>(std::lround(mid.y())), static_cast<int>(std::lround(mid.x())));
   EXPECT_GT(at[1], 150) << "the left arm's automated path is green";

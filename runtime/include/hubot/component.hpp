@@ -85,6 +85,8 @@ struct ParamSpec {
 
 /// The graph-level section of the rig's teleoperation geometry, and what it holds.
 inline constexpr const char* kTeleoperationSection = "teleoperation";
+/// The graph-level key naming the rig file (each arm's frame, the envelope): `rig: FILE`.
+inline constexpr const char* kRigSection = "rig";
 
 /// Inclusive range of a numeric parameter.
 struct Range {
@@ -167,6 +169,10 @@ struct ComponentSpec {
   /// gold and green arms by default). Declared here once for every such component, and set
   /// once per graph under `teleoperation:`, so the rig cannot disagree with itself.
   ComponentSpec& teleoperation_geometry();
+  /// The rig: a component that maps between the arms' frames and the task frame or checks
+  /// the envelope reads the rig file the graph names once (`rig: FILE`, hubot/rig_file.hpp),
+  /// as its parameter `rig` (empty: the simulated Raven, hubot::default_rig()).
+  ComponentSpec& rig();
   /// The declared parameter `name` may be changed while the graph runs (`hubot param set`),
   /// checked as the graph file's value is; the component takes it in
   /// Context::on_parameter_change, which it must set.

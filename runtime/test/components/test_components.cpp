@@ -111,7 +111,8 @@ class Commander : public Component {
   static ComponentSpec spec() {
     return ComponentSpec("test_commander", "Sends robot commands")
         .output(port::robot_command, "command", "absolute targets")
-        .teleoperation_geometry();  // as a component that maps masters to the robot
+        .teleoperation_geometry()  // as a component that maps masters to the robot
+        .rig();
   }
   explicit Commander(Context& ctx) : out_(ctx.publisher(port::robot_command)) {
     ctx.timer(std::chrono::milliseconds(10), [this] { out_.publish(msg::RobotCommand()); }, "send");

@@ -102,6 +102,9 @@ struct Graph {
   std::vector<ComponentEntry::Setting> external;       ///< key: topic
   /// The rig's teleoperation geometry (`teleoperation:`), for every component that declares it.
   std::vector<ComponentEntry::Setting> teleoperation;  ///< key: parameter
+  /// The rig file (`rig:`), for every component that declares the rig; key "rig", empty value:
+  /// none named (the simulated Raven's).
+  std::optional<ComponentEntry::Setting> rig;
   std::vector<ComponentEntry> components;
   std::vector<GraphArg> args;  ///< in the order they are declared, the graph file's first
 };

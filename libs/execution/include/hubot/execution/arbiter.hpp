@@ -11,7 +11,7 @@
 #include <utility>
 #include <vector>
 
-#include "hubot/envelope.hpp"
+#include "hubot/rig.hpp"
 #include "hubot/execution/guidance.hpp"
 #include "hubot/execution/modes.hpp"
 #include "hubot/execution/progress.hpp"
@@ -51,7 +51,7 @@ struct ArbiterOptions {
   /// fully manual until they are heard again. The pedals component repeats its state at a
   /// steady rate for it; 0: never (a console whose pedals speak only on change).
   double pedals_timeout_s = 0;
-  RigEnvelope envelope = raven_ii_envelope();  ///< states, paths and targets outside it are refused
+  Rig rig = default_rig();  ///< each arm's reach: states, paths and targets outside it are refused
 };
 
 /// Inputs the arbiter refused as implausible (finite, but outside the rig's envelope).
@@ -116,7 +116,7 @@ class Arbiter {
   bool robot(const std::array<ArmPose, 2>& arms, bool valid, double time_s);
   /// A master state; outside the masters' reach it is refused like a robot state. True if taken.
   bool masters(const std::array<Stylus, 2>& styluses, bool valid, double time_s);
-  /// A site landmark (robot frame) the tools can reach: inside the workspace.
+  /// A site landmark (task frame) a tool can reach: inside either arm's workspace.
   bool plausible_site(const Eigen::Vector3d& p) const;
   const Refusals& refusals() const { return refusals_; }
   /// The pedals, heard at `time_s`.
@@ -193,7 +193,8 @@ class Arbiter {
   double pedals_time_ = -1;
   std::string_view pedals_lost(double now_s) const;
   Refusals refusals_;
-  bool inside(const ArmPose& p) const;
+  /// Arm `arm`'s tool can be there (task frame), its jaw so open.
+  bool inside(std::size_t arm, const ArmPose& p) const;
   bool collaborate_was_ = false, step_back_was_ = false;
   // AUTOMATED: along the path from where the task is, in path time, with each arm's offset
   // from the path when it started fading over `blend_s_`.

@@ -1,5 +1,6 @@
 // A surgeon's demonstration: 16-D robot data (per arm: position [m], orientation quaternion,
-// grasp [rad]) and 12-D vision (4 markers, 3-D [m]) sampled at 50 Hz in one robot frame.
+// grasp [rad]) and 12-D vision (4 markers, 3-D [m]) sampled at 50 Hz in the task frame of one
+// rig (hubot/rig.hpp): each arm's tool is checked against that arm's reach.
 #pragma once
 
 #include <array>
@@ -11,6 +12,7 @@
 #include <Eigen/Core>
 
 #include "hubot/pose.hpp"
+#include "hubot/rig.hpp"
 
 namespace hubot::learning {
 
@@ -67,6 +69,7 @@ const std::array<std::string_view, 1 + kRobotDims + kVisionDims>& csv_columns();
 
 struct Demonstration {
   std::string name;       ///< where it came from (file name)
+  std::string rig;        ///< the rig it was demonstrated on (its task frame); empty: not known
   Eigen::VectorXd t;      ///< time [s], strictly increasing
   Eigen::MatrixXd robot;  ///< rows: samples; columns: l_x..l_grasp, r_x..r_grasp
   Eigen::MatrixXd vision; ///< rows: samples; columns: lm0_x..lm3_z
@@ -91,15 +94,17 @@ class DataError : public std::runtime_error {
 /// Minimum number of samples of a usable demonstration.
 inline constexpr Eigen::Index kMinSamples = 10;
 
-/// Reads a demonstration CSV (header row with the columns of csv_columns(), in any order;
-/// further columns are ignored). Throws DataError naming file, line and column.
-Demonstration read_csv(const std::string& path);
+/// Reads a demonstration CSV of `rig` (header row with the columns of csv_columns(), in any
+/// order; further columns are ignored; before it, write_csv's "# rig: NAME, frame: task" if the
+/// file says where it was demonstrated, which must be `rig`). Throws DataError naming file,
+/// line and column.
+Demonstration read_csv(const std::string& path, const Rig& rig);
 /// The whole text of an input of the learning phase: a regular file of at most `max_bytes`;
 /// DataError otherwise ("PATH: cannot read the WHAT", "PATH: is not a regular file ...").
 std::string read_input(const std::string& path, std::size_t max_bytes, const std::string& what);
 /// Parses CSV text; `name` stands for the file in messages.
-Demonstration parse_csv(const std::string& text, const std::string& name);
-/// Writes a demonstration as CSV with the standard header.
+Demonstration parse_csv(const std::string& text, const std::string& name, const Rig& rig);
+/// Writes a demonstration as CSV with the standard header (after its rig's line, if known).
 void write_csv(const Demonstration& d, const std::string& path);
 std::string to_csv(const Demonstration& d);
 
@@ -118,7 +123,7 @@ void validate(const Demonstration& d);
 /// Checks what a demonstration of the rig can be (the limits above; tools in the rig's
 /// workspace, jaws in range); throws DataError naming the sample. Files (parse_csv) and
 /// recordings are checked so on load; demonstrations made in memory need not be.
-void check_physics(const Demonstration& d);
+void check_physics(const Demonstration& d, const Rig& rig);
 
 /// Builds a demonstration from a stream of observations, sampled at ticks: the latest robot
 /// state and the latest position of each marker. A tick makes a sample only when the robot
@@ -140,8 +145,8 @@ class DemonstrationBuilder {
   bool full() const { return rows_.size() >= kMaxDemonstrationSamples; }
   /// Forgets the samples (not the latest observations).
   void clear() { rows_.clear(); }
-  /// The samples as a demonstration named `name`, validated (throws DataError).
-  Demonstration finish(const std::string& name) const;
+  /// The samples as a demonstration of `rig` named `name`, validated (throws DataError).
+  Demonstration finish(const std::string& name, const Rig& rig) const;
 
  private:
   RobotRow robot_ = RobotRow::Zero();

@@ -56,6 +56,7 @@ struct SiteLandmarks {
 };
 
 struct TaskModel {
+  std::string rig;  ///< the rig whose task frame it is in (its demonstrations'); empty: not known
   LearnOptions options;
   std::vector<SurgemeModel> surgemes;
   SiteLandmarks demonstrated;  ///< mean site landmarks of the demonstrations
@@ -107,10 +108,10 @@ GuidingStates guiding_states(const TaskModel& model, const std::vector<GuidingPo
 
 /// Throws DataError naming the surgeme, point and arm if the anchored path leaves the rig's
 /// workspace or jaw range, or steps further than the envelope's path step between points.
-void check_guiding_path(const std::vector<GuidingPoint>& path);
+void check_guiding_path(const std::vector<GuidingPoint>& path, const Rig& rig);
 
-/// Throws DataError naming `what` if a site landmark is where no tool can reach.
-void check_site_landmarks(const SiteLandmarks& sites, const std::string& what);
+/// Throws DataError naming `what` if a site landmark is where no tool of `rig` can reach.
+void check_site_landmarks(const SiteLandmarks& sites, const std::string& what, const Rig& rig);
 
 /// Mean site landmarks of a demonstration (markers 2 and 3 over all samples).
 SiteLandmarks site_landmarks(const Demonstration& d);
@@ -119,11 +120,13 @@ SiteLandmarks site_landmarks(const Demonstration& d);
 void make_quaternions_continuous(Demonstration& d);
 
 /// The model file: versioned YAML (`hubot_task_model: 1`).
-void save_task_model(const TaskModel& model, const std::string& path);
+/// It is written only if load_task_model would take it on `rig`.
+void save_task_model(const TaskModel& model, const std::string& path, const Rig& rig);
 std::string task_model_yaml(const TaskModel& model);
 /// Loads and checks shapes, finiteness and positive-definiteness; a DataError names the file,
-/// line and column and the entry ("surgemes[2].hmm.states[1].covariance").
-TaskModel load_task_model(const std::string& path);
-TaskModel parse_task_model(const std::string& text, const std::string& name);
+/// line and column and the entry ("surgemes[2].hmm.states[1].covariance"). A model learned on
+/// another rig (its `rig:`) is refused: its paths are in that rig's task frame.
+TaskModel load_task_model(const std::string& path, const Rig& rig);
+TaskModel parse_task_model(const std::string& text, const std::string& name, const Rig& rig);
 
 }  // namespace hubot::learning

@@ -14,7 +14,7 @@
 #include <string>
 #include <string_view>
 
-#include "hubot/envelope.hpp"
+#include "hubot/rig.hpp"
 #include "hubot/histogram.hpp"
 #include "hubot/raven/itp.hpp"
 #include "hubot/raven/refusal.hpp"
@@ -27,7 +27,8 @@ struct BridgeOptions {
   double command_timeout_s = 0.1;  ///< no command for longer: hold, surgeon disengaged
   double settle_s = 0.05;          ///< target still and reached this long: the arm is at rest
   double drift_time_s = 0.2;       ///< at rest, the estimate follows the measured pose with this time constant
-  RigEnvelope envelope = raven_ii_envelope();  ///< a state outside it is refused
+  /// Each arm's base frame in the task frame, and the envelope: a state outside it is refused.
+  Rig rig = default_rig();
   /// Held (no packet moved it) and settled, a tool reported further than this from where it
   /// settled is not the Raven's own state: the link is distrusted [m].
   double held_drift_m = 0.005;
@@ -48,7 +49,7 @@ enum class Distrust : std::uint8_t {
 };
 std::string_view distrust_name(Distrust d);
 
-/// The robot as the last state packet told it.
+/// The robot as the last state packet told it (each arm in its own base frame).
 struct Measured {
   std::array<ArmPose, 2> arms;
   RunLevel level = RunLevel::kEStop;
@@ -65,9 +66,9 @@ class RavenCommander {
   /// otherwise it is counted under its reason.
   bool receive_state(std::span<const std::uint8_t> datagram, double now_s) noexcept;
 
-  /// Absolute targets per arm in its base frame (nullopt: hold that arm), at `now_s`.
+  /// Absolute targets per arm in the task frame (nullopt: hold that arm), at `now_s`.
   void command_absolute(const std::array<std::optional<ArmPose>, 2>& targets, double now_s) noexcept;
-  /// Teleoperation increments per arm in its base frame (nullopt: hold that arm).
+  /// Teleoperation increments per arm in the task frame (nullopt: hold that arm).
   void command_increment(const std::array<std::optional<ArmStep>, 2>& steps, double now_s) noexcept;
   /// A datagram on the state port that did not come from the Raven's address and port.
   void refuse_sender() { reject(Refusal::kNotFromRaven); }
@@ -88,8 +89,11 @@ class RavenCommander {
   /// and how often one was found so.
   int not_following() const { return not_following_; }
   std::uint64_t not_following_findings() const { return not_following_findings_; }
+  /// The last state taken, each arm in its own base frame, as the Raven sent it.
   const Measured& measured() const { return measured_; }
-  /// The pose the Raven is commanded to, as the bridge tracks it.
+  /// The same arms in the task frame.
+  ArmPose measured_in_task(int arm) const { return o_.rig.to_task(arm, measured_.arms[static_cast<std::size_t>(arm & 1)]); }
+  /// The pose the Raven is commanded to, as the bridge tracks it (arm frames).
   const std::array<ArmPose, 2>& estimate() const { return estimate_; }
   /// The last packet moved the robot (engaged, non-zero increments allowed).
   bool engaged() const { return engaged_; }

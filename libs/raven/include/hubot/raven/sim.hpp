@@ -4,7 +4,7 @@
 // component puts it behind UDP or an in-process link.
 #pragma once
 
-#include "hubot/envelope.hpp"
+#include "hubot/rig.hpp"
 
 #include <array>
 #include <cstdint>
@@ -19,11 +19,10 @@ namespace hubot::raven {
 struct SimOptions {
   double lag_s = 0.005;                ///< time constant of the arms following their desired pose
   double disengage_after_s = 5.0;      ///< no packet for this long: surgeon forced disengaged
-  /// Cartesian box [m], arm frame, and jaw range [rad]: the rig's envelope, which the bridge checks.
-  Eigen::Vector3d workspace_min{Eigen::Vector3d::Map(raven_ii_envelope().tool.min.data())};
-  Eigen::Vector3d workspace_max{Eigen::Vector3d::Map(raven_ii_envelope().tool.max.data())};
-  double grasp_min = raven_ii_envelope().jaw_min, grasp_max = raven_ii_envelope().jaw_max;
-  std::array<ArmPose, 2> home;         ///< where the arms start (INIT ends there)
+  /// The robot itself: each arm's base frame in the task frame, its workspace box in its own
+  /// frame, which it clamps to, and its jaw range. The bridge checks the same rig.
+  Rig rig = default_rig();
+  std::array<ArmPose, 2> home;         ///< where the arms start, in the task frame (INIT ends there)
   SimOptions();
 };
 
@@ -47,13 +46,16 @@ class SimulatedRaven {
   /// Emergency stop (the red button): nothing moves until released.
   void set_estop(bool on);
   RunLevel run_level() const { return level_; }
+  /// Each arm's pose in its own base frame (what its state packets carry), and in the task frame.
   const std::array<ArmPose, 2>& pose() const { return pose_; }
+  ArmPose pose_in_task(int arm) const { return o_.rig.to_task(arm, pose_[static_cast<std::size_t>(arm & 1)]); }
+  std::array<ArmPose, 2> poses_in_task() const { return {pose_in_task(0), pose_in_task(1)}; }
   const std::array<ArmPose, 2>& desired() const { return desired_; }
   const SimCounters& counters() const { return counters_; }
 
  private:
   void reject(Refusal why) { counters_.rejected.add(why); }
-  void clamp(ArmPose& p) const;
+  void clamp(int arm, ArmPose& p) const;
 
   SimOptions o_;
   SequenceFilter sequence_;

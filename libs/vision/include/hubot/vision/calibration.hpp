@@ -8,8 +8,10 @@
 // cv::stereoCalibrate returns.
 //
 // Hand–eye file nodes: T_left_camera and T_right_camera, 4×4 rigid transforms that map a point
-// in the left camera frame into that arm's robot frame [m], and residual_rms_left/right [m],
-// pairs_left/right (the pairs the fit kept) for the record.
+// in the left camera frame into that arm's own base frame [m] (gold, green: mirrored on the
+// Raven, so the two differ), and residual_rms_left/right [m], pairs_left/right (the pairs the
+// fit kept) for the record. Through the rig's arm frames (hubot/rig.hpp) both place the camera
+// in the task frame; camera_in_task checks that they agree.
 #pragma once
 
 #include <stdexcept>
@@ -18,10 +20,12 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "hubot/rig.hpp"
+
 namespace hubot::vision {
 
 /// The left camera's frame (x right, y down, z along the view): images, and landmarks without
-/// hand–eye transforms (with them, hubot::kRobotFrame).
+/// hand–eye transforms (with them, hubot::kTaskFrame).
 inline constexpr const char* kCameraFrame = "left_camera";
 
 /// A calibration or image that cannot be used; the message names the file and the node.
@@ -56,20 +60,35 @@ StereoCalibration load_stereo_calibration(const std::string& path);
 /// Writes it (under a temporary name, renamed into place); throws VisionError.
 void save_stereo_calibration(const StereoCalibration& c, const std::string& path);
 
-/// The camera → robot transforms of both arms (index 0 left, 1 right).
+/// The camera → arm transforms of both arms (index 0 gold/left, 1 green/right), each into the
+/// arm's own base frame.
 struct HandEye {
   Eigen::Isometry3d camera_to_arm[2] = {Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity()};
   double residual_rms[2] = {-1, -1};  ///< [m]; < 0 unknown
   int pairs[2] = {0, 0};              ///< pairs the fit kept
-
-  /// A site (seen by both arms' frames, which Hubot treats as one robot frame): the mean of
-  /// its place through each arm's transform.
-  Eigen::Vector3d site_to_robot(const Eigen::Vector3d& p_camera) const {
-    return 0.5 * (camera_to_arm[0] * p_camera + camera_to_arm[1] * p_camera);
-  }
 };
 
 HandEye load_hand_eye(const std::string& path);
 void save_hand_eye(const HandEye& h, const std::string& path);
+
+/// Where each arm's hand–eye transform and base frame put the camera in the task frame, and
+/// how far the two are apart: at a point 10 cm along the view [m], and in rotation [rad].
+struct CameraPlacement {
+  Eigen::Isometry3d through_arm[2];
+  Eigen::Isometry3d camera_to_task;  ///< the two averaged (position; rotation half-way)
+  double apart_m = 0, apart_rad = 0;
+};
+CameraPlacement place_camera(const HandEye& h, const Rig& rig);
+/// The most two arms may disagree on where the camera is: their hand–eye fits and the rig's
+/// arm frames belong together.
+inline constexpr double kCameraApart_m = 0.005;
+inline constexpr double kCameraApart_rad = 3.0 * 3.14159265358979323846 / 180.0;
+/// The camera → task-frame transform of a hand-eye file on `rig`; throws VisionError naming
+/// `what` when the two arms place the camera further apart than the bounds above (the
+/// hand-eye file is not of this rig, or the rig file's arm frames are not the robot's).
+Eigen::Isometry3d camera_to_task(const HandEye& h, const Rig& rig, const std::string& what);
+/// The green arm's base in the task frame that puts the camera where the gold arm does: the
+/// arm-to-arm transform the two hand–eye fits measure (for the rig file).
+Eigen::Isometry3d green_base_from_fits(const HandEye& h, const Rig& rig);
 
 }  // namespace hubot::vision

@@ -23,28 +23,28 @@ const char* overlay_word(OverlayMode m);
 
 struct OverlayState {
   OverlayMode mode = OverlayMode::kUnknown;
-  std::array<std::optional<Eigen::Vector3d>, 2> current;  ///< the path point each arm is at [m], robot frame
+  std::array<std::optional<Eigen::Vector3d>, 2> current;  ///< the path point each arm is at [m], task frame
   std::array<double, 2> force{0, 0};                      ///< rendered force per master [N]
   double max_force = 3.0;                                 ///< the bar's full length [N]
 };
 
 class OverlayPainter {
  public:
-  /// Without hand–eye transforms nothing in the robot frame can be placed on the image: the
-  /// path and points are left out (the mode and forces are drawn).
-  OverlayPainter(const StereoGeometry& geometry, std::optional<HandEye> hand_eye);
+  /// Without the camera's place in the task frame (camera_to_task) nothing in the task frame
+  /// can be placed on the image: the path and points are left out (the mode and forces are drawn).
+  OverlayPainter(const StereoGeometry& geometry, std::optional<Eigen::Isometry3d> camera_to_task);
 
-  /// The path of each arm [m, robot frame] and which of its points are automated.
+  /// The path of each arm [m, task frame] and which of its points are automated.
   void set_path(const std::array<std::vector<Eigen::Vector3d>, 2>& points, const std::array<std::vector<bool>, 2>& automated);
 
   /// Draws onto `image` (8-bit BGR, the left image).
   void draw(cv::Mat& image, const OverlayState& s) const;
 
  private:
-  std::optional<Eigen::Vector2d> to_image(int arm, const Eigen::Vector3d& robot) const;
+  std::optional<Eigen::Vector2d> to_image(const Eigen::Vector3d& task) const;
 
   const StereoGeometry& geometry_;
-  std::optional<HandEye> hand_eye_;
+  std::optional<Eigen::Isometry3d> task_to_camera_;
   std::array<std::vector<Eigen::Vector2d>, 2> pixels_;  // NaN where not visible
   std::array<std::vector<bool>, 2> automated_;
 };

@@ -1,6 +1,7 @@
 // The simulated rig's endoscope, as built: its true stereo calibration (a wide-angle stereo
 // endoscope, 640 × 480, 6 mm baseline, barrel distortion) and where it looks from (the true
-// hand–eye transforms: 2.4 cm above the tools' home height, looking down over the peg board).
+// hand–eye transforms: 2.4 cm above the tools' home height, looking down over the peg board;
+// each into its arm's base frame of the simulated Raven, hubot::simulated_rig()).
 // The sim_camera component renders through them; `hubot vision simulated-endoscope` writes them
 // as calibration files; tests measure what calibration recovers against them.
 #pragma once

@@ -43,21 +43,22 @@ struct TrackerOptions {
 class LandmarkTracker {
  public:
   LandmarkTracker(const StereoCalibration& calibration, std::vector<MarkerColour> colours, TrackerOptions options = {},
-                  std::optional<HandEye> hand_eye = std::nullopt);
+                  std::optional<Eigen::Isometry3d> camera_to_task = std::nullopt);
 
   /// The landmarks of one pair taken at `t` [s], one per marker colour, ordered by id. Throws
   /// VisionError for images that are not 8-bit BGR of the calibration's size.
   const std::vector<Landmark>& track(const cv::Mat& left, const cv::Mat& right, double t);
 
-  std::string_view frame() const { return hand_eye_ ? kRobotFrame : std::string_view(kCameraFrame); }
+  std::string_view frame() const { return camera_to_task_ ? kTaskFrame : std::string_view(kCameraFrame); }
   const StereoGeometry& geometry() const { return geometry_; }
-  const std::optional<HandEye>& hand_eye() const { return hand_eye_; }
+  /// The camera in the task frame (camera_to_task of a hand-eye file); none: landmarks in the camera's.
+  const std::optional<Eigen::Isometry3d>& camera_to_task() const { return camera_to_task_; }
 
  private:
   StereoGeometry geometry_;
   MarkerDetector detectors_[2];
   TrackerOptions o_;
-  std::optional<HandEye> hand_eye_;
+  std::optional<Eigen::Isometry3d> camera_to_task_;
   std::vector<Landmark> out_;
   std::vector<double> last_t_;  // per colour: when last seen (smoothing), NaN when lost
 };

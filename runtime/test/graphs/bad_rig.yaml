@@ -1,0 +1,2 @@
+rig: bad
+arms: {gold: {}}
