@@ -207,7 +207,12 @@ int security_check(const std::string& file, const GraphArgs& args, const std::st
 std::string self_path();
 /// Starts `argv` as a child that dies with this process; its output to `log` if given. -1
 /// (errno set) if it cannot.
-pid_t spawn(std::vector<std::string> argv, const std::string& log = {});
+/// `ready`: also a pipe whose read end it sets; the child writes to it once it has started
+/// (signal_ready, through the environment variable kReadyFdVariable).
+pid_t spawn(std::vector<std::string> argv, const std::string& log = {}, int* ready = nullptr);
+inline constexpr const char* kReadyFdVariable = "HUBOT_READY_FD";
+/// A process spawned with a ready pipe says it has started (nothing otherwise).
+void signal_ready();
 
 /// `hubot study run` (docs/study.md).
 struct StudyOptions {

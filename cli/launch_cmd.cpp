@@ -18,6 +18,8 @@
 #include <thread>
 
 #include <fcntl.h>
+#include <poll.h>
+#include <cstdlib>
 
 #include "commands.hpp"
 #include "progress.hpp"
@@ -35,10 +37,25 @@ std::string self_path() {
   return buf;
 }
 
-pid_t spawn(std::vector<std::string> argv, const std::string& log) {
+pid_t spawn(std::vector<std::string> argv, const std::string& log, int* ready) {
+  int pipe_fds[2] = {-1, -1};
+  if (ready && pipe2(pipe_fds, O_CLOEXEC) != 0) return -1;
   const pid_t parent = getpid();
   const pid_t pid = fork();
-  if (pid != 0) return pid;
+  if (pid != 0) {
+    if (ready) {
+      close(pipe_fds[1]);
+      if (pid < 0) close(pipe_fds[0]);
+      *ready = pid < 0 ? -1 : pipe_fds[0];
+    }
+    return pid;
+  }
+  if (ready) {
+    // The child says it started by writing to this end (signal_ready), which exec keeps open.
+    close(pipe_fds[0]);
+    fcntl(pipe_fds[1], F_SETFD, 0);
+    setenv(kReadyFdVariable, std::to_string(pipe_fds[1]).c_str(), 1);
+  }
   // A child dies with its launch, even one killed with SIGKILL: never a graph running on,
   // adopted by init, that no one supervises.
   prctl(PR_SET_PDEATHSIG, SIGTERM);
@@ -58,7 +75,43 @@ pid_t spawn(std::vector<std::string> argv, const std::string& log) {
   _exit(127);
 }
 
+void signal_ready() {
+  const char* v = std::getenv(kReadyFdVariable);
+  if (!v) return;
+  const int fd = std::atoi(v);
+  unsetenv(kReadyFdVariable);
+  if (fd <= 2) return;
+  const char byte = 'R';
+  // The launch may be gone: a write to a pipe without a reader is an error here, not a SIGPIPE.
+  struct sigaction ignore {}, before {};
+  ignore.sa_handler = SIG_IGN;
+  sigaction(SIGPIPE, &ignore, &before);
+  (void)!write(fd, &byte, 1);
+  sigaction(SIGPIPE, &before, nullptr);
+  close(fd);
+}
+
 namespace {
+
+/// Whether the child behind `fd` (spawn's ready end) said it started; closes `fd` once it is
+/// known. -1 stays -1.
+bool read_ready(int& fd) {
+  if (fd < 0) return false;
+  pollfd p{fd, POLLIN, 0};
+  if (poll(&p, 1, 0) <= 0) return false;
+  char byte = 0;
+  const ssize_t n = read(fd, &byte, 1);
+  close(fd);
+  fd = -1;
+  return n == 1;
+}
+
+/// "exit 3" or "killed by signal 9 (Killed)".
+std::string status_text(int st) {
+  if (WIFEXITED(st)) return "exit " + std::to_string(WEXITSTATUS(st));
+  if (WIFSIGNALED(st)) return "killed by signal " + std::to_string(WTERMSIG(st)) + " (" + strsignal(WTERMSIG(st)) + ")";
+  return "status " + std::to_string(st);
+}
 
 /// The IPv4 addresses of this machine's interfaces.
 std::set<std::string> local_addresses() {
@@ -81,61 +134,122 @@ std::string join(const std::set<std::string>& s) {
   return out.empty() ? "none" : out;
 }
 
-int run_children(const LaunchOptions& o, const std::set<std::string>& groups, const std::string& keys,
+int run_children(const LaunchOptions& o, const Graph& graph, const std::set<std::string>& groups, const std::string& keys,
                  std::int64_t clock_origin_ns) {
-  std::vector<pid_t> children;
+  struct Child {
+    std::string group;  // HOST/PROCESS
+    std::vector<std::string> argv;
+    ProcessPolicy policy;
+    pid_t pid = -1;
+    int ready_fd = -1;
+    bool ready = false;
+    int deaths = 0, restarts = 0;
+  };
+  std::vector<Child> children;
+  auto stop_all = [&] {
+    for (const Child& c : children)
+      if (c.pid > 0) kill(c.pid, SIGTERM);
+  };
+  auto start = [&](Child& c) {
+    c.ready = false;
+    c.pid = spawn(c.argv, {}, &c.ready_fd);
+    return c.pid > 0;
+  };
   for (const auto& g : groups) {
+    Child c;
+    c.group = g;
     // One origin for every process of the graph: the one this launch chose.
-    std::vector<std::string> argv = {self_path(), "launch", o.file, "--process", g, "--clock-origin",
-                                     std::to_string(clock_origin_ns)};
-    if (!keys.empty()) argv.insert(argv.end(), {"--security", keys});
+    c.argv = {self_path(), "launch", o.file, "--process", g, "--clock-origin", std::to_string(clock_origin_ns)};
+    if (!keys.empty()) c.argv.insert(c.argv.end(), {"--security", keys});
     for (const auto& a : o.raw_args) {
-      argv.push_back("--arg");
-      argv.push_back(a);
+      c.argv.push_back("--arg");
+      c.argv.push_back(a);
     }
-    if (!o.host.empty()) argv.insert(argv.end(), {"--host", o.host});
-    for (const auto& a : o.raw_host_addresses) argv.insert(argv.end(), {"--host-address", a});
-    for (const auto& c : o.only) argv.insert(argv.end(), {"--only", c});
-    for (const auto& c : o.except) argv.insert(argv.end(), {"--except", c});
-    if (o.duration_s) argv.insert(argv.end(), {"--duration", std::to_string(*o.duration_s)});
-    const pid_t pid = spawn(argv);
-    if (pid < 0) {
-      std::cerr << "hubot: cannot start process group '" << g << "': " << std::strerror(errno) << "\n";
-      for (pid_t c : children) kill(c, SIGTERM);
+    if (!o.host.empty()) c.argv.insert(c.argv.end(), {"--host", o.host});
+    for (const auto& a : o.raw_host_addresses) c.argv.insert(c.argv.end(), {"--host-address", a});
+    for (const auto& n : o.only) c.argv.insert(c.argv.end(), {"--only", n});
+    for (const auto& n : o.except) c.argv.insert(c.argv.end(), {"--except", n});
+    if (o.duration_s) c.argv.insert(c.argv.end(), {"--duration", std::to_string(*o.duration_s)});
+    const auto slash = g.find('/');
+    c.policy = graph.policy_of(g.substr(0, slash), g.substr(slash + 1));
+    children.push_back(std::move(c));
+  }
+  for (Child& c : children)
+    if (!start(c)) {
+      std::cerr << "hubot: cannot start process group '" << c.group << "': " << std::strerror(errno) << "\n";
+      stop_all();
       return 1;
     }
-    children.push_back(pid);
-  }
   install_stop_signals();
   int worst = 0;
-  std::size_t alive = children.size();
-  bool forwarded = false;
-  while (alive > 0) {
-    if (stop_signal().load() && !forwarded) {
-      for (pid_t c : children)
-        if (c > 0) kill(c, SIGTERM);
-      forwarded = true;
+  bool stopping = false;
+  auto alive = [&] {
+    for (const Child& c : children)
+      if (c.pid > 0) return true;
+    return false;
+  };
+  while (alive()) {
+    if (stop_signal().load() && !stopping) {
+      stop_all();
+      stopping = true;
     }
+    for (Child& c : children)
+      if (!c.ready && read_ready(c.ready_fd)) c.ready = true;
+    Child* ended = nullptr;
     int st = 0;
-    pid_t done = 0;
-    for (pid_t c : children)
-      if (c > 0 && (done = waitpid(c, &st, WNOHANG)) > 0) break;
-    if (done > 0) {
-      std::replace(children.begin(), children.end(), done, pid_t{-1});
-      --alive;
-      const int code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-      worst = std::max(worst, code);
-      if (!forwarded) {
-        // All or nothing: one group ending ends the others, whether it failed or the graph is
-        // done (a component asked to stop: the trial is over, the replay ended).
-        for (pid_t c : children)
-          if (c > 0) kill(c, SIGTERM);
-        forwarded = true;
+    for (Child& c : children)
+      if (c.pid > 0 && waitpid(c.pid, &st, WNOHANG) == c.pid) {
+        ended = &c;
+        break;
       }
+    if (!ended) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
       continue;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    Child& c = *ended;
+    c.pid = -1;
+    if (!c.ready) c.ready = read_ready(c.ready_fd);
+    if (c.ready_fd >= 0) close(c.ready_fd), c.ready_fd = -1;
+    const int code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    if (stopping) {
+      worst = std::max(worst, code == 128 + SIGTERM ? 0 : code);
+      continue;
+    }
+    if (!c.ready) {
+      // It never started: the graph is not what was asked for.
+      std::cerr << "hubot: process '" << c.group << "' ended before it started (" << status_text(st) << "): launch stopped\n";
+      worst = std::max(worst, std::max(code, 1));
+      stop_all();
+      stopping = true;
+      continue;
+    }
+    if (code == 0) {
+      // It ended by itself: the trial is over, the replay ended. All or nothing.
+      stop_all();
+      stopping = true;
+      continue;
+    }
+    ++c.deaths;
+    worst = std::max(worst, code);
+    if (c.policy.on_exit == OnExit::kStopGraph) {
+      std::cerr << "hubot: ALARM: process '" << c.group << "' died (" << status_text(st) << "); on_exit: stop_graph stops the graph\n";
+      stop_all();
+      stopping = true;
+    } else if (c.policy.on_exit == OnExit::kRestart && c.restarts < c.policy.max_restarts) {
+      ++c.restarts;
+      std::cerr << "hubot: ALARM: process '" << c.group << "' died (" << status_text(st) << "); restarting it (restart " << c.restarts
+                << " of " << c.policy.max_restarts << "); the rest of the graph runs on\n";
+      if (!start(c)) std::cerr << "hubot: ALARM: process '" << c.group << "' cannot be restarted: " << std::strerror(errno) << "\n";
+    } else {
+      std::cerr << "hubot: ALARM: process '" << c.group << "' died (" << status_text(st) << ")"
+                << (c.policy.on_exit == OnExit::kRestart ? " after " + std::to_string(c.restarts) + " restarts" : std::string())
+                << "; the rest of the graph runs on without it\n";
+    }
   }
+  for (const Child& c : children)
+    if (c.deaths > 0)
+      std::cout << "launch processes: '" << c.group << "' died " << c.deaths << " time(s), restarted " << c.restarts
+                << " (on_exit: " << on_exit_name(c.policy.on_exit) << ")\n";
   return worst;
 }
 
@@ -160,6 +274,7 @@ int discovery_server(const DiscoveryServerOptions& o) {
     DdsSession server(o.domain, "hubot discovery server " + std::to_string(o.id), false, n, security);
     std::cerr << "hubot: discovery server " << o.id << " listening on " << o.address << ":" << o.port
               << " (domain " << o.domain << ")\n";
+    signal_ready();
     while (!stop_signal().load()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   } catch (const std::exception& e) {
     std::cerr << "hubot: discovery server on " << o.address << ":" << o.port << ": " << e.what() << "\n";
@@ -197,6 +312,7 @@ int run_here(const LaunchOptions& o, const CheckedGraph& g, const std::vector<co
     std::cerr << "hubot: graph '" << g.graph.name << "' process '" << group << "'" << where << ": "
               << selected.size() << " components running on the " << (sim ? "simulated" : "wall")
               << " clock\n";
+    signal_ready();  // to the launch that started this process, if one did
     const auto t0 = p.now();
     // On the simulated clock a launch runs faster than real time: its progress in graph time.
     struct Watcher {
@@ -409,9 +525,32 @@ int launch(const LaunchOptions& o) {
     std::vector<std::string> argv = {self_path(), "discovery", "server", "--address", s.address, "--port", std::to_string(s.port),
                                      "--id", std::to_string(s.id), "--domain", std::to_string(g.graph.domain)};
     if (!keys.empty()) argv.insert(argv.end(), {"--security", keys});
-    server = spawn(argv);
+    int ready_fd = -1;
+    server = spawn(argv, {}, &ready_fd);
     if (server < 0) {
       std::cerr << "hubot: cannot start the discovery server: " << std::strerror(errno) << "\n";
+      return 1;
+    }
+    // Nothing starts before the server listens: a graph whose participants cannot discover one
+    // another does not run, and the launch says why.
+    const auto t0 = std::chrono::steady_clock::now();
+    bool up = false;
+    int st = 0;
+    bool ended = false;
+    while (!up && !(ended = waitpid(server, &st, WNOHANG) == server) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20)) {
+      up = read_ready(ready_fd);
+      if (!up) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (!up && ended) up = read_ready(ready_fd);  // it said so, then ended
+    if (ready_fd >= 0) close(ready_fd);
+    if (!up || ended) {
+      if (!ended) {
+        kill(server, SIGTERM);
+        waitpid(server, &st, 0);
+      }
+      std::cerr << "hubot: the discovery server on host '" << g.graph.discovery.server_host << "' (" << s.address << ":" << s.port
+                << ") did not start (" << (ended ? status_text(st) : std::string("not listening after 20 s"))
+                << "): launch stopped before any component; its message is above\n";
       return 1;
     }
   }
@@ -425,7 +564,7 @@ int launch(const LaunchOptions& o) {
            waitpid(server, nullptr, WNOHANG) == 0)
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
   } else if (o.process.empty() && groups.size() > 1) {
-    status = run_children(o, groups, keys, clock_origin);
+    status = run_children(o, g.graph, groups, keys, clock_origin);
   } else {
     status = run_here(o, g, selected, network, keys, clock_origin);
   }

@@ -85,6 +85,8 @@ class ArbiterComponent : public Component {
         .param_double("automated_speed", 1.0, "", {1.0, 10.0},
                       "automated surgemes this many times faster than demonstrated (never beyond the envelope's tool speed)")
         .param_double("site_timeout", 3.0, "s", {0.0, 60.0}, "a site landmark seen, then not for this long: fully manual (0: never)")
+        .param_double("landmarks_timeout", 0.5, "s", {0.0, 60.0},
+                      "landmarks heard, then none at all for this long (vision gone): fully manual (0: never)")
         .param_double("pedals_timeout", 0.0, "s", {0.0, 60.0},
                       "the pedals heard, then not for this long: fully manual (0: never; the pedals component repeats at 20 Hz)")
         .param_double("landmark_lateness", 0.5, "s", {0.0, 60.0},
@@ -151,6 +153,7 @@ class ArbiterComponent : public Component {
     o.automated_speed = ctx.param<double>("automated_speed");
     o.pedals_timeout_s = ctx.param<double>("pedals_timeout");
     o.site_timeout_s = ctx.param<double>("site_timeout");
+    o.landmarks_timeout_s = ctx.param<double>("landmarks_timeout");
     return o;
   }
 
@@ -276,6 +279,7 @@ class ArbiterComponent : public Component {
       return;
     }
     bool changed = false;
+    sites_.heard_s = now_s();  // vision is there, whatever it sees
     for (const auto& item : l.items()) {
       if (item.confidence() <= 0.0f || (item.id() != 2 && item.id() != 3)) continue;
       const Eigen::Vector3d p = from_msg(item.position());

@@ -5,6 +5,7 @@
 // written and what the publishers sent that never arrived (sequence gaps, DDS sample-lost),
 // prints it at stop, stores it in the file, and fails the launch when anything was lost.
 #include <algorithm>
+#include <ctime>
 #include <filesystem>
 #include <map>
 #include <regex>
@@ -28,7 +29,8 @@ class Recorder : public Component {
  public:
   static ComponentSpec spec() {
     return ComponentSpec("recorder", "Records topics of any type into an MCAP file")
-        .param_string("output", "", "MCAP file to write (with splits: NAME_0.mcap, NAME_1.mcap, ...)")
+        .param_string("output", "", "MCAP file to write (with splits: NAME_0.mcap, NAME_1.mcap, ...); {stamp}: the session's start, UTC, "
+                                    "so that each session and each restart writes its own")
         .param_bool("overwrite", false,
                     "replace an existing output (written beside it, renamed over it once complete); false: refuse it")
         .param_strings("topics", {}, "topics to record, by name")
@@ -72,6 +74,7 @@ class Recorder : public Component {
     split_bytes_ = static_cast<std::uint64_t>(ctx.param<double>("split_size") * 1e6);
     split_ns_ = static_cast<std::int64_t>(ctx.param<double>("split_duration") * 1e9);
     depth_ = static_cast<int>(ctx.param<std::int64_t>("queue_depth"));
+    output_ = session_name(output_, ctx.now());
     refuse_existing_splits();
     open_file();
     subscribe_new_topics();
@@ -235,6 +238,32 @@ class Recorder : public Component {
       return now - file_start_ >= split_ns_;
     }
     return false;
+  }
+
+  /// `{stamp}` in the output is the session's start, UTC (20261224_193005); if a recording of
+  /// that name exists (a restart within the second), the first free "_2", "_3", ... after it.
+  /// Each session, and each restart of the recorder, then writes a file of its own.
+  std::string session_name(const std::string& pattern, std::chrono::nanoseconds now) const {
+    const auto at = pattern.find("{stamp}");
+    if (at == std::string::npos) return pattern;
+    const std::time_t t = static_cast<std::time_t>(now.count() / 1000000000);
+    std::tm tm{};
+    gmtime_r(&t, &tm);
+    char stamp[32];
+    std::strftime(stamp, sizeof stamp, "%Y%m%d_%H%M%S", &tm);
+    for (int n = 1; n < 1000; ++n) {
+      std::string name = pattern;
+      name.replace(at, 7, std::string(stamp) + (n == 1 ? "" : "_" + std::to_string(n)));
+      const std::string first = (split_bytes_ == 0 && split_ns_ == 0)
+                                    ? name
+                                    : (std::filesystem::path(name).parent_path() /
+                                       ((std::filesystem::path(name).extension() == ".mcap" ? std::filesystem::path(name).stem().string()
+                                                                                            : std::filesystem::path(name).filename().string()) +
+                                        "_0.mcap")).string();
+      std::error_code ec;
+      if (!std::filesystem::exists(first, ec)) return name;
+    }
+    return pattern;  // refused below, by name
   }
 
   /// The name before a split's "_N.mcap": the output's, less ".mcap".

@@ -159,6 +159,7 @@ class Scene : public Component {
         .param_doubles("right_master_at", {-0.25, -0.15, -0.10}, "m", {-10.0, 10.0},
                        "where the right master's touch frame is drawn, task frame", 3)
         .param_double("force_scale", 0.02, "m/N", {1e-4, 1.0}, "length of a force arrow per newton")
+        .param_double("console_timeout", 0.25, "s", {0.01, 10.0}, "no arbiter state for this long: no mode is shown (NO ARBITER)")
         .teleoperation_geometry()
         .rig()
         // The forbidden region as the haptic renderer shapes it (give both the same values).
@@ -199,7 +200,12 @@ class Scene : public Component {
     ctx.subscribe(topics::robot_measured_cp, [this](const msg::RobotState& s) { robot_ = s; have_robot_ = true; });
     ctx.subscribe(topics::masters_measured_cp, [this](const msg::MasterState& s) { masters_ = s; have_masters_ = true; });
     ctx.subscribe(topics::masters_servo_cf, [this](const msg::HapticForce& f) { force_ = f; have_force_ = true; });
-    ctx.subscribe(topics::arbiter_state, [this](const msg::ArbiterState& s) { arbiter_ = s; have_arbiter_ = true; });
+    ctx.subscribe(topics::arbiter_state, [this](const msg::ArbiterState& s) {
+      arbiter_ = s;
+      have_arbiter_ = true;
+      arbiter_heard_ns_ = steady_ns();
+    });
+    console_timeout_ns_ = static_cast<std::int64_t>(ctx.param<double>("console_timeout") * 1e9);
     ctx.subscribe(topics::vision_landmarks, [this](const msg::Landmarks& l) { landmarks_ = l; have_landmarks_ = true; });
     ctx.subscribe(topics::learner_guiding_path, [this](const msg::GuidingPath& g) { on_path(g); });
     ctx.subscribe(topics::camera_stereo, [this](const msg::StereoImage& s) { on_camera(s); });
@@ -267,17 +273,20 @@ class Scene : public Component {
     }
     e.push_back(landmarks(stamp));
     fg::SceneEntity mode = entity(stamp, base, "mode", false);
-    if (have_arbiter_) {
+    if (arbiter_alive()) {
       std::string what = mode_name(arbiter_.mode());
       if (!arbiter_.reason().empty()) what += ": " + arbiter_.reason();
       mode.texts().push_back(text(Eigen::Vector3d(0.05, 0, -0.02), what, mode_color(1.0), 14));
+    } else if (have_arbiter_) {
+      // Never the last mode of an arbiter that is gone.
+      mode.texts().push_back(text(Eigen::Vector3d(0.05, 0, -0.02), "NO ARBITER: its state stopped", mode_color(1.0), 14));
     }
     e.push_back(std::move(mode));
     entities_out_.publish(out);
   }
 
   fg::base::Color mode_color(double alpha) const {
-    if (!have_arbiter_) return rgba(0.6, 0.6, 0.6, alpha);
+    if (!arbiter_alive()) return rgba(0.6, 0.6, 0.6, alpha);
     switch (arbiter_.mode()) {
       case msg::MODE_HAPTIC_GUIDANCE: return rgba(0.2, 0.5, 1.0, alpha);
       case msg::MODE_AUTOMATED: return rgba(1.0, 0.55, 0.1, alpha);
@@ -310,10 +319,10 @@ class Scene : public Component {
     return e;
   }
 
-  /// The arm's current path point and its forbidden region, in the robot frame, coloured by mode.
+  /// The arm's current path point and its forbidden region, in the task frame, coloured by mode.
   fg::SceneEntity target(std::uint64_t stamp, std::size_t a) const {
     fg::SceneEntity e = entity(stamp, std::string(kTaskFrame), std::string("region/") + kArm[a], false);
-    if (!have_arbiter_ || !have_path_ || paths_[a].empty()) return e;
+    if (!arbiter_alive() || !have_path_ || paths_[a].empty()) return e;
     const auto& arm = arbiter_.arms()[a];
     const Eigen::Vector3d p = from_msg(arm.target());
     if (!finite(p)) return e;
@@ -470,6 +479,13 @@ class Scene : public Component {
   msg::MasterState masters_;
   msg::HapticForce force_;
   msg::ArbiterState arbiter_;
+  /// A clock that never jumps: the graph's when simulated, the steady clock otherwise.
+  std::int64_t steady_ns() const {
+    return ctx_.simulated_clock() ? ctx_.now().count()
+                                  : std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  }
+  bool arbiter_alive() const { return have_arbiter_ && steady_ns() - arbiter_heard_ns_ <= console_timeout_ns_; }
+  std::int64_t arbiter_heard_ns_ = 0, console_timeout_ns_ = 0;
   msg::Landmarks landmarks_;
   bool have_robot_ = false, have_masters_ = false, have_force_ = false, have_arbiter_ = false, have_landmarks_ = false;
 

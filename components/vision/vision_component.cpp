@@ -1,5 +1,5 @@
 // vision: the stereo endoscope's images → the four markers as landmarks (vision/landmarks, at
-// the camera's rate, stamped with the capture time, in the robot frame through the hand–eye
+// the camera's rate, stamped with the capture time, in the task frame through the hand–eye
 // transforms or in the left camera frame without them), and the surgeon's overlay
 // (vision/overlay/compressed: the guiding path, the current path points, the mode and the
 // rendered forces on the left image). A thin adapter on hubot::vision::LandmarkTracker and
@@ -65,6 +65,8 @@ class Vision : public Component {
                           vision::image_bytes(640, 480, static_cast<int>(std::get<std::int64_t>(p.at("overlay_jpeg_quality"))))};
         })
         .param_double("max_force", 3.0, "N", {0.1, 100.0}, "the force a full bar shows")
+        .param_double("console_timeout", 0.25, "s", {0.01, 10.0},
+                      "no arbiter state (or no force) for this long: the overlay shows NO ARBITER (no force), never the last mode")
         .run_on_own_thread();
   }
 
@@ -78,12 +80,14 @@ class Vision : public Component {
         overlay_period_ns_(static_cast<std::int64_t>(1e9 / ctx.param<double>("overlay_rate"))),
         jpeg_(static_cast<int>(ctx.param<std::int64_t>("overlay_jpeg_quality"))) {
     state_.max_force = ctx.param<double>("max_force");
+    console_timeout_ns_ = static_cast<std::int64_t>(ctx.param<double>("console_timeout") * 1e9);
     landmarks_.header().frame_id(std::string(tracker_.frame()));
     ctx.subscribe(topics::camera_stereo, [this](const msg::StereoImage& s) { on_frame(s); });
     ctx.subscribe(topics::arbiter_state, [this](const msg::ArbiterState& a) { on_arbiter(a); });
     ctx.subscribe(topics::learner_guiding_path, [this](const msg::GuidingPath& p) { on_path(p); });
     ctx.subscribe(topics::masters_servo_cf, [this](const msg::HapticForce& f) {
       for (std::size_t a = 0; a < 2; ++a) state_.force[a] = from_msg(f.force()[a]).norm();
+      force_heard_ns_ = steady_ns();
     });
     if (!tracker_.camera_to_task()) ctx.log().info("no hand-eye file: landmarks in the left camera frame, no path on the overlay");
   }
@@ -155,7 +159,16 @@ class Vision : public Component {
     track_time_.add(std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - start));
     if (overlay_ && tracked && stamp_ns(s.header()) - last_overlay_ns_ >= overlay_period_ns_) {
       last_overlay_ns_ = stamp_ns(s.header());
-      painter_.draw(left_, state_);
+      // What the console says, only while it says it: its silence (the console, its process or
+      // the link gone) shows as such, on this machine's steady clock.
+      const std::int64_t now = steady_ns();
+      OverlayState shown = state_;
+      if (now - arbiter_heard_ns_ > console_timeout_ns_) {
+        shown.mode = OverlayMode::kUnknown;
+        shown.current = {std::nullopt, std::nullopt};
+      }
+      if (now - force_heard_ns_ > console_timeout_ns_) shown.force = {0, 0};
+      painter_.draw(left_, shown);
       set_stamp(overlay_msg_.header(), stamp_ns(s.header()));
       overlay_msg_.header().seq(++overlay_seq_);
       overlay_msg_.header().frame_id(kCameraFrame);
@@ -166,6 +179,7 @@ class Vision : public Component {
   }
 
   void on_arbiter(const msg::ArbiterState& a) {
+    arbiter_heard_ns_ = steady_ns();
     switch (a.mode()) {
       case msg::MODE_FULLY_MANUAL: state_.mode = OverlayMode::kFullyManual; break;
       case msg::MODE_HAPTIC_GUIDANCE: state_.mode = OverlayMode::kHapticGuidance; break;
@@ -197,6 +211,14 @@ class Vision : public Component {
   std::int64_t overlay_period_ns_;
   int jpeg_;
   OverlayState state_;
+  /// A clock that never jumps: the graph's when simulated, the steady clock otherwise.
+  std::int64_t steady_ns() const {
+    return ctx_.simulated_clock() ? ctx_.now().count()
+                                  : std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  }
+  std::int64_t console_timeout_ns_ = 0;
+  std::int64_t arbiter_heard_ns_ = std::numeric_limits<std::int64_t>::min() / 2;  // never: NO ARBITER
+  std::int64_t force_heard_ns_ = std::numeric_limits<std::int64_t>::min() / 2;
   msg::Landmarks landmarks_;
   msg::CompressedImage overlay_msg_;
   cv::Mat left_, right_;  // decoded into, frame after frame

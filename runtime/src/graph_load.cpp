@@ -58,7 +58,7 @@ class Loader {
     }
     static const std::set<std::string> keys = {
         "graph", "description", "domain", "clock", "duration", "default_host", "hosts",
-        "discovery", "security", "args", "qos_profiles", "qos_overrides", "external", "teleoperation", "rig", "components"};
+        "discovery", "security", "args", "qos_profiles", "qos_overrides", "external", "teleoperation", "rig", "processes", "components"};
     for (const auto& kv : root) {
       const auto key = kv.first.as<std::string>();
       if (!keys.count(key))
@@ -185,6 +185,7 @@ class Loader {
       else
         graph_.rig = ComponentEntry::Setting{"rig", substituted(rig), mark_of(rig, file)};
     }
+    if (const auto procs = root["processes"]) processes(procs, top);
     if (const auto ext = root["external"]) {
       if (!ext.IsSequence()) {
         problem(mark_of(ext, file), "'external' is a list of topics that come from outside the graph");
@@ -373,6 +374,39 @@ class Loader {
       if (s != "true" && s != "false")
         problem(mark_of(n["external"], file_), "discovery: 'external' must be true or false, got '" + s + "'");
       d.external = s == "true";
+    }
+  }
+
+  void processes(const YAML::Node& n, bool top) {
+    if (!top) return problem(mark_of(n, file_), "'processes' is the whole graph's: it goes in the graph file itself, not in an include");
+    if (!n.IsMap())
+      return problem(mark_of(n, file_), "'processes' is a map of process names to {on_exit: restart | alarm | stop_graph, max_restarts: N}");
+    for (const auto& kv : n) {
+      ProcessPolicy p;
+      p.name = subst(kv.first);
+      p.mark = mark_of(kv.first, file_);
+      const YAML::Node& v = kv.second;
+      if (!v.IsMap()) {
+        problem(mark_of(v, file_), "process '" + p.name + "': a map {on_exit: restart | alarm | stop_graph, max_restarts: N}");
+        continue;
+      }
+      check_keys(v, {"on_exit", "max_restarts"}, "process '" + p.name + "'");
+      if (v["on_exit"]) {
+        const std::string e = scalar(v["on_exit"], "");
+        if (e == "alarm") p.on_exit = OnExit::kAlarm;
+        else if (e == "restart") p.on_exit = OnExit::kRestart;
+        else if (e == "stop_graph") p.on_exit = OnExit::kStopGraph;
+        else problem(mark_of(v["on_exit"], file_), "process '" + p.name + "': on_exit must be restart, alarm or stop_graph, got '" + e + "'");
+      }
+      if (v["max_restarts"]) {
+        const std::string s = scalar(v["max_restarts"], "");
+        const auto x = to_number(s);
+        if (!x || *x != std::floor(*x) || *x < 0 || *x > 100)
+          problem(mark_of(v["max_restarts"], file_), "process '" + p.name + "': max_restarts must be an integer in [0, 100], got '" + s + "'");
+        else
+          p.max_restarts = static_cast<int>(*x);
+      }
+      graph_.processes.push_back(p);
     }
   }
 

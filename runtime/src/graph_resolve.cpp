@@ -46,6 +46,21 @@ void resolve(CheckedGraph& cg, const Catalog& catalog) {
     }
   }
 
+  // Process policies name processes of the graph.
+  {
+    std::set<std::string> known;
+    for (const auto& e : g.components) {
+      known.insert(e.process);
+      known.insert(e.host + "/" + e.process);
+    }
+    for (const auto& p : g.processes)
+      if (!known.count(p.name)) {
+        std::set<std::string> names;
+        for (const auto& e : g.components) names.insert(e.process);
+        problem(p.mark, "processes: no process '" + p.name + "' in the graph (its processes: " + join_names(names) + ")");
+      }
+  }
+
   std::map<std::string, const ComponentEntry*> by_name;
   for (const auto& e : g.components) {
     if (!e.name.empty()) {
@@ -178,3 +193,26 @@ void resolve(CheckedGraph& cg, const Catalog& catalog) {
 }
 
 }  // namespace hubot::graph_steps
+
+namespace hubot {
+
+const char* on_exit_name(OnExit e) {
+  switch (e) {
+    case OnExit::kAlarm: return "alarm";
+    case OnExit::kRestart: return "restart";
+    case OnExit::kStopGraph: return "stop_graph";
+  }
+  return "alarm";
+}
+
+ProcessPolicy Graph::policy_of(const std::string& host, const std::string& process) const {
+  for (const auto& p : processes)
+    if (p.name == host + "/" + process) return p;
+  for (const auto& p : processes)
+    if (p.name == process) return p;
+  ProcessPolicy none;
+  none.name = process;
+  return none;
+}
+
+}  // namespace hubot

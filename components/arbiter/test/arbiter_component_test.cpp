@@ -241,6 +241,30 @@ TEST(ArbiterComponent, ASiteLostLongerThanItsTimeoutMakesItFullyManual) {
   EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL);
 }
 
+TEST(ArbiterComponent, AutomatedMotionStopsWithinHalfASecondOfVisionFallingSilent) {
+  // Once, with vision dead an automated surgeme drove the tools on for the 3 s of a site's
+  // timeout. A site hidden still comes in every landmarks message; a dead vision sends none.
+  Bench b;  // site_timeout 3 s, landmarks_timeout 0.5 s: the defaults
+  auto landmarks = b.h.publisher<msg::Landmarks>("vision/landmarks");
+  landmarks.publish(sites(0.9f, b.h.now()));
+  ASSERT_TRUE(b.guided()) << b.states.last().reason();
+  for (int i = 0; i < 5; ++i) {
+    b.r.arms()[0].tip().position().x(0.06);
+    b.r.arms()[1].tip().position().x(0.06);
+    landmarks.publish(sites(0.9f, b.h.now()));
+    b.tick();
+  }
+  ASSERT_EQ(b.states.last().mode(), msg::MODE_AUTOMATED) << b.states.last().reason();
+  // Vision goes silent: automated for at most half a second more, then fully manual.
+  int automated_ms = 0;
+  for (int i = 0; i < 3000 && b.states.last().mode() == msg::MODE_AUTOMATED; ++i, ++automated_ms) b.tick();
+  EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL);
+  EXPECT_LE(automated_ms, 502);
+  EXPECT_GE(automated_ms, 450) << "a few frames missing is no dead vision";
+  EXPECT_EQ(b.states.last().reason(), "no landmarks for 0.5 s (vision gone?): no automated motion without them");
+  EXPECT_EQ(b.commands.last().kind(), msg::COMMAND_INCREMENT) << "the surgeon's again";
+}
+
 TEST(ArbiterComponent, LandmarksThatArriveLateAreStaleAndRefused) {
   // The vision host's clock 20 minutes ahead of the console's: only delays matter, not stamps.
   Bench b("{left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], site_timeout: 0.5}");
@@ -259,7 +283,8 @@ TEST(ArbiterComponent, LandmarksThatArriveLateAreStaleAndRefused) {
     b.tick();
   }
   EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL) << "stale landmarks are not sites seen";
-  EXPECT_EQ(b.states.last().reason(), "site landmark 2 not seen for 0.5 s (the path is anchored on it)");
+  EXPECT_EQ(b.states.last().reason(), "no landmarks for 0.5 s (vision gone?): no automated motion without them")
+      << "stale landmarks are not landmarks heard either";
   b.h.process().stop();
   EXPECT_THAT(b.h.process().summary(), ::testing::HasSubstr("landmarks refused (stale: arrived late) 22"));
 }

@@ -13,7 +13,7 @@
 namespace hubot::execution::testing {
 
 /// A task model of `path` as learned: each surgeme's CHMM fitted (states by BIC) on five noisy
-/// demonstrations of the path, the path as its regression, in the robot frame (no landmark:
+/// demonstrations of the path, the path as its regression, in the task frame (no landmark:
 /// the anchors are zero and the guiding path is `path` itself).
 inline learning::TaskModel chmm_model(const std::array<ArmPath, 2>& path) {
   learning::TaskModel m;

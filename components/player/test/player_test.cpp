@@ -21,10 +21,21 @@ using namespace hubot;
 using namespace std::chrono_literals;
 using ::testing::HasSubstr;
 
+/// This run's own scratch folder: every file the tests write is in it, and nothing outside it
+/// is ever replaced or removed (a file of an earlier run with the same pid once stopped a run).
+const std::string& scratch() {
+  static const std::string dir = [] {
+    std::string t = (std::filesystem::temp_directory_path() / "hubot_player_test.XXXXXX").string();
+    if (!mkdtemp(t.data())) throw std::runtime_error("cannot make a scratch folder in " + std::filesystem::temp_directory_path().string());
+    return t;
+  }();
+  return dir;
+}
+
 /// 100 numbered poses at 100 Hz on 'chatter', recorded by the recorder.
 std::string recording() {
   static const std::string path = [] {
-    const std::string p = (std::filesystem::temp_directory_path() / ("hubot_play_" + std::to_string(getpid()) + ".mcap")).string();
+    const std::string p = scratch() + "/play.mcap";
     auto h = hubot::testing::Harness::from_graph(
         "graph: rec\nclock: simulated\ncomponents:\n"
         "  - {name: talker, type: test_talker, params: {rate: 100, count: 100}}\n"
@@ -117,8 +128,8 @@ namespace {
 /// the file and its bytes; false from it leaves the message out.
 std::string edited_copy(const std::string& name,
                         const std::function<bool(std::size_t, hubot::bag::Message&, std::vector<std::uint8_t>&)>& edit) {
-  const std::string p = (std::filesystem::temp_directory_path() / ("hubot_" + name + "_" + std::to_string(getpid()) + ".mcap")).string();
-  std::filesystem::remove(p);
+  const std::string p = scratch() + "/" + name + ".mcap";
+  std::filesystem::remove(p);  // inside this run's scratch folder
   hubot::bag::McapWriter w(p);
   std::map<std::uint16_t, std::uint16_t> schemas, channels;
   std::size_t i = 0;

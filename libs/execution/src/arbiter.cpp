@@ -62,6 +62,8 @@ Arbiter::Arbiter(const ArbiterOptions& o)
   char why[120];
   std::snprintf(why, sizeof why, "the pedals not heard for %.1f s (their device unplugged?)", o.pedals_timeout_s);
   pedals_lost_reason_ = why;
+  std::snprintf(why, sizeof why, "no landmarks for %.1f s (vision gone?): no automated motion without them", o.landmarks_timeout_s);
+  landmarks_lost_reason_ = why;
 }
 
 std::string_view Arbiter::pedals_lost(double now_s) const {
@@ -70,6 +72,8 @@ std::string_view Arbiter::pedals_lost(double now_s) const {
 }
 
 std::string_view Arbiter::site_lost(double now_s) const {
+  if (o_.landmarks_timeout_s > 0 && sites_.heard_s >= 0 && now_s - sites_.heard_s > o_.landmarks_timeout_s)
+    return landmarks_lost_reason_;
   if (!(o_.site_timeout_s > 0)) return {};
   for (std::size_t k = 0; k < 2; ++k)
     if (sites_.place[k] && now_s - sites_.seen_s[k] > o_.site_timeout_s) return site_lost_reason_[k];

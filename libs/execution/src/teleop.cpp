@@ -44,7 +44,7 @@ std::optional<ArmStep> Teleoperation::step(const Stylus& s) {
   }
   ArmStep out;
   out.dp = scale_ * frames_.touch_to_robot(s.position - last_->position);
-  // The stylus rotation since the last reading, expressed in the robot frame.
+  // The stylus rotation since the last reading, expressed in the task frame.
   const Eigen::Quaterniond d_touch = (s.orientation.normalized() * last_->orientation.normalized().conjugate()).normalized();
   const Eigen::Matrix3d m = frames_.itp_to_robot * touch_to_itp();
   out.dq = Eigen::Quaterniond(m * d_touch.toRotationMatrix() * m.transpose()).normalized();

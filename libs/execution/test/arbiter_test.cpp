@@ -80,7 +80,7 @@ TEST(Arbiter, ManualModesSendTheSurgeonsMotion) {
   Rig r;
   r.cycle();
   EXPECT_EQ(r.arbiter.mode(), Mode::kFullyManual);
-  // 1 mm per cycle to the user's right (ITP +Y; robot frame = ITP here), scale 0.3.
+  // 1 mm per cycle to the user's right (ITP +Y; task frame = ITP here), scale 0.3.
   r.move_masters(Eigen::Vector3d(0.001, 0, 0), 10);
   EXPECT_EQ(r.last.kind, ArbiterCommand::Kind::kIncrement);
   EXPECT_NEAR(r.robot[0].position.y(), 0.003, 1e-12);

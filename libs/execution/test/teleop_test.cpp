@@ -25,7 +25,7 @@ TEST(Frames, RoundTripThroughEachArmsFrames) {
 }
 
 TEST(Teleoperation, StylusMotionBecomesScaledRobotSteps) {
-  ArmFrames f;  // ITP = robot frame
+  ArmFrames f;  // ITP = task frame
   Teleoperation t(f, 0.25);
   Stylus s;
   EXPECT_FALSE(t.step(s)) << "the first reading is the reference";
@@ -35,7 +35,7 @@ TEST(Teleoperation, StylusMotionBecomesScaledRobotSteps) {
   ASSERT_TRUE(step);
   EXPECT_TRUE(step->dp.isApprox(Eigen::Vector3d(0, 0.01, 0), 1e-12));  // 1 cm along ITP Y
   EXPECT_NEAR(step->dgrasp, 0.3, 1e-12);
-  // With a rotated robot frame the same motion lands along its image.
+  // With a rotated task frame the same motion lands along its image.
   ArmFrames g;
   g.itp_to_robot << 0, 0, -1, -1, 0, 0, 0, 1, 0;  // the Raven's ITP → gold
   Teleoperation u(g, 0.25);

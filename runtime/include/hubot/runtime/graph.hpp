@@ -71,6 +71,21 @@ struct DiscoverySpec {
   Mark mark;
 };
 
+/// What `hubot launch` does when a process of the graph dies after it started (`processes:`):
+/// a process that ends by itself (exit 0: the trial is over, the replay ended) ends the graph.
+enum class OnExit {
+  kAlarm,      ///< logged, counted, the rest of the graph runs on (the default)
+  kRestart,    ///< started again, up to max_restarts times; then an alarm
+  kStopGraph,  ///< the whole graph stops
+};
+struct ProcessPolicy {
+  std::string name;  ///< a process (on every host) or HOST/PROCESS
+  OnExit on_exit = OnExit::kAlarm;
+  int max_restarts = 3;
+  Mark mark;
+};
+const char* on_exit_name(OnExit e);
+
 /// DDS Security for the graph's participants (`security:`, docs/security.md).
 struct SecuritySpec {
   std::string keys;  ///< the keys folder of `hubot security init`; empty: not secured
@@ -105,6 +120,10 @@ struct Graph {
   /// The rig file (`rig:`), for every component that declares the rig; key "rig", empty value:
   /// none named (the simulated Raven's).
   std::optional<ComponentEntry::Setting> rig;
+  /// Per process: what its death does (`processes:`); a process not named: OnExit::kAlarm.
+  std::vector<ProcessPolicy> processes;
+  /// The policy of the process `process` on host `host`.
+  ProcessPolicy policy_of(const std::string& host, const std::string& process) const;
   std::vector<ComponentEntry> components;
   std::vector<GraphArg> args;  ///< in the order they are declared, the graph file's first
 };

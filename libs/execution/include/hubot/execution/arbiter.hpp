@@ -30,7 +30,7 @@ struct ArbiterOptions {
   ProgressOptions progress;            ///< the per-arm windowed search (task progress)
   ForwardOptions forward;              ///< the forward algorithm's
   double scale = 0.3;                  ///< robot motion per master motion
-  std::array<ArmFrames, 2> frames;     ///< per arm, ITP → robot frame
+  std::array<ArmFrames, 2> frames;     ///< per arm, ITP → task frame
   double stale_s = 0.02;               ///< robot or master state older than this: stale
   double safety_m = 0.02;              ///< no automated start with a tool this close to the other or a site
   /// Entering AUTOMATED the robot follows the path at once, and where it is off the path the
@@ -47,6 +47,11 @@ struct ArbiterOptions {
   /// site no longer seen). Long enough for a tool resting on a site, hiding it from the camera;
   /// 0: never.
   double site_timeout_s = 3.0;
+  /// Landmarks heard, then none at all for this long [s] (vision or its host gone, its camera
+  /// stopped): fully manual at once, so that automated motion never goes on anchored on sites
+  /// no longer watched. Far below site_timeout_s: a hidden marker still comes in every
+  /// landmarks message (lost), a dead vision sends none. 0: never.
+  double landmarks_timeout_s = 0.5;
   /// Pedals heard, then not for this long [s] (their device unplugged, their process gone):
   /// fully manual until they are heard again. The pedals component repeats its state at a
   /// steady rate for it; 0: never (a console whose pedals speak only on change).
@@ -97,12 +102,13 @@ class Arbiter {
   ProgressEstimate estimate() const {
     return use_forward_ ? ProgressEstimate::kForward : ProgressEstimate::kWindowed;
   }
-  /// The task sites (landmarks 2 and 3, robot frame) seen by vision, and when each was last
+  /// The task sites (landmarks 2 and 3, task frame) seen by vision, and when each was last
   /// seen [s]: a site seen once and then not for site_timeout_s makes the mode fully manual
   /// (collaborate again once it is back).
   struct Sites {
     std::array<std::optional<Eigen::Vector3d>, 2> place;
     std::array<double, 2> seen_s{0, 0};
+    double heard_s = -1;  ///< when the last landmarks message was taken (< 0: never)
   };
   void set_sites(const Sites& sites) { sites_ = sites; }
   /// The sites the path is anchored on (the model's, or the learner's): the safety distance is
@@ -189,6 +195,7 @@ class Arbiter {
   bool takeover_ = false, collaborate_ = false, step_back_ = false;
   std::string alarm_;
   std::array<std::string, 2> site_lost_reason_;  // made once: the cycle does not allocate
+  std::string landmarks_lost_reason_;
   std::string pedals_lost_reason_;
   double pedals_time_ = -1;
   std::string_view pedals_lost(double now_s) const;

@@ -12,7 +12,7 @@
 
 namespace hubot::execution {
 
-/// One point of one arm's guiding path, robot frame.
+/// One point of one arm's guiding path, task frame.
 struct PathPoint {
   double t = 0;                                  ///< time from the start of its surgeme [s]
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< [m]
@@ -102,7 +102,7 @@ class HapticGuide {
   };
   HapticGuide(const Options& options, const std::array<Eigen::Matrix3d, 2>& itp_to_robot);
 
-  /// One arm's inputs this cycle, robot frame.
+  /// One arm's inputs this cycle, task frame.
   struct ArmInput {
     Eigen::Vector3d target = Eigen::Vector3d::Zero();  ///< path point
     Eigen::Vector3d tool = Eigen::Vector3d::Zero();    ///< robot tool tip

@@ -71,7 +71,7 @@ class ProgressEstimator {
   virtual ~ProgressEstimator() = default;
   /// Both arms at `index` (a new path, a step back).
   virtual void reset(std::size_t index = 0) noexcept = 0;
-  /// One update from the tools (robot frame) and jaws at `now_s` [s]; indices clamped to the path.
+  /// One update from the tools (task frame) and jaws at `now_s` [s]; indices clamped to the path.
   virtual void update(const std::array<ArmPath, 2>& paths, const std::array<Eigen::Vector3d, 2>& tools,
                       const std::array<double, 2>& grasps, double now_s) noexcept = 0;
   /// One arm at least at `index` (the robot drove it there).
@@ -117,7 +117,7 @@ class TaskProgress final : public ProgressEstimator {
 // Progress as inference: the forward algorithm over the surgemes' CHMMs.
 
 /// One state of a surgeme's CHMM as one arm sees it: the Gaussian of its tool's position and
-/// jaw (x, y, z [m], robot frame; grasp [rad]) with the time marginalized out, anchored as the
+/// jaw (x, y, z [m], task frame; grasp [rad]) with the time marginalized out, anchored as the
 /// guiding path is, and the stretch of the guiding path it stands for.
 struct ProgressState {
   Eigen::Vector4d mean = Eigen::Vector4d::Zero();

@@ -23,10 +23,10 @@ using hubot::ArmStep;
 /// ITP frame: X away from the surgeon, Y to the right, Z down. ITP = touch_to_itp() · touch.
 const Eigen::Matrix3d& touch_to_itp();
 
-/// Per arm: the rotation from the ITP frame into the arm's robot frame (ITP_T_rvn⁻¹).
+/// Per arm: the rotation from the ITP frame into the task frame (ITP_T_rvn⁻¹).
 struct ArmFrames {
   Eigen::Matrix3d itp_to_robot = Eigen::Matrix3d::Identity();
-  /// A vector of the robot frame seen in the touch frame.
+  /// A vector of the task frame seen in the touch frame.
   Eigen::Vector3d robot_to_touch(const Eigen::Vector3d& v) const;
   /// And the other way.
   Eigen::Vector3d touch_to_robot(const Eigen::Vector3d& v) const;

@@ -21,7 +21,7 @@ struct PegTransferOptions {
   double robot_noise = 0.0002;    ///< measurement noise of the robot positions [m]
   double vision_noise = 0.0005;   ///< measurement noise of the markers [m]
   double duration_scale = 1.0;    ///< stretches every phase (1 = a ~17 s demonstration)
-  /// Nominal site landmarks [m] (robot frame); the spread is added around them.
+  /// Nominal site landmarks [m] (task frame); the spread is added around them.
   Eigen::Vector3d site2{0.05, 0.06, -0.12};
   Eigen::Vector3d site3{0.05, -0.04, -0.12};
 };
@@ -30,7 +30,7 @@ struct PegTransferOptions {
 inline constexpr double kJawOpen = 0.8;
 inline constexpr double kJawClosed = 0.1;
 
-/// Where the tools go in a peg transfer, robot frame [m]: the generator's keyframes and the
+/// Where the tools go in a peg transfer, task frame [m]: the generator's keyframes and the
 /// simulated surgeon's script are made from these.
 struct PegTransferPlaces {
   Eigen::Vector3d home_left, home_right;
@@ -64,7 +64,7 @@ Demonstration nominal_peg_transfer(const Eigen::Vector3d& site2, const Eigen::Ve
 /// moves an organ aside (site landmark 2) to reach the uterus (site landmark 3); the right tool,
 /// holding the laser fibre, makes three passes along the incision over site 3, then sets the
 /// fibre down; the left tool lifts the cut tissue and the right takes the fibroid out to the
-/// tray; the right goes home, the left withdraws. Its places, robot frame [m]:
+/// tray; the right goes home, the left withdraws. Its places, task frame [m]:
 struct MyomectomyPlaces {
   Eigen::Vector3d home_left, home_right;
   Eigen::Vector3d above_organ, organ, organ_aside, above_aside;  ///< the organ grasped at site 2, moved 3 cm aside
@@ -77,7 +77,7 @@ struct MyomectomyPlaces {
 };
 MyomectomyPlaces myomectomy_places(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3);
 
-/// The myomectomy's nominal sites, robot frame [m]: the organ moved aside (site landmark 2) and
+/// The myomectomy's nominal sites, task frame [m]: the organ moved aside (site landmark 2) and
 /// the uterus over the fibroid (site landmark 3).
 inline const Eigen::Vector3d kOrganSite{0.06, 0.05, -0.12};
 inline const Eigen::Vector3d kUterusSite{0.05, -0.03, -0.12};

@@ -21,7 +21,7 @@ struct SegmentationOptions {
 };
 
 /// Landmark ids as in the vision data: 0 left tool, 1 right tool, 2 and 3 sites.
-/// kNoLandmark: the arm's motion is kept in the robot frame.
+/// kNoLandmark: the arm's motion is kept in the task frame.
 inline constexpr int kNoLandmark = -1;
 
 struct Segment {

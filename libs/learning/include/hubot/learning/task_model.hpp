@@ -49,7 +49,7 @@ struct SurgemeModel {
   Eigen::MatrixXd start_path;
 };
 
-/// The site landmarks a path is anchored on [m], robot frame.
+/// The site landmarks a path is anchored on [m], task frame.
 struct SiteLandmarks {
   Eigen::Vector3d lm2 = Eigen::Vector3d::Zero();
   Eigen::Vector3d lm3 = Eigen::Vector3d::Zero();
@@ -63,13 +63,13 @@ struct TaskModel {
 };
 
 /// The point an arm's motion in a surgeme is stored relative to: a site landmark; for the
-/// other tool (hand-over), the task frame between the two sites; none: the robot frame.
+/// other tool (hand-over), the point between the two sites; none: the task frame itself.
 Eigen::Vector3d anchor(int target, const SiteLandmarks& sites);
 
 /// Learns the task. Throws DataError for unusable or inconsistent demonstrations.
 TaskModel learn(const std::vector<Demonstration>& demos, const LearnOptions& options = {});
 
-/// One point of the guiding path in the robot frame.
+/// One point of the guiding path in the task frame.
 struct GuidingPoint {
   int surgeme = 0;
   Label label = Label::kAutomated;
@@ -92,7 +92,7 @@ struct GuidingState {
   int surgeme = 0;
   double stay = 0;
   std::size_t first = 0, last = 0;  ///< indices into the guiding path
-  std::array<Eigen::Vector4d, 2> mean;       ///< per arm: x, y, z [m] robot frame, grasp [rad]
+  std::array<Eigen::Vector4d, 2> mean;       ///< per arm: x, y, z [m] task frame, grasp [rad]
   std::array<Eigen::Matrix4d, 2> covariance;
 };
 

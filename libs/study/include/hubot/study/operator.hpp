@@ -71,7 +71,7 @@ struct Step {
   enum class Kind { kMove, kGrasp, kRelease, kRecordStart, kRecordStop, kReplay };
   Kind kind = Kind::kMove;
   int arm = 0;                      ///< 0 left, 1 right
-  Eigen::Vector3d target = Eigen::Vector3d::Zero();  ///< [m], robot frame (kMove; where the jaws act otherwise)
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();  ///< [m], task frame (kMove; where the jaws act otherwise)
   double width = 0.01;              ///< [m] the target's size: done within width / 2
   double jaw = 0.8;                 ///< [rad] the jaw angle the step leaves (kGrasp closed, kRelease open)
   double reopen = 0.8;              ///< [rad] kGrasp: the jaws opened again after a miss
@@ -81,7 +81,7 @@ struct Step {
 
 /// What the operator perceives each cycle.
 struct Perception {
-  std::array<Eigen::Vector3d, 2> tool{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  ///< robot frame [m]
+  std::array<Eigen::Vector3d, 2> tool{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  ///< task frame [m]
   std::array<double, 2> jaw{0, 0};  ///< [rad]
   bool robot_moves_itself = false;  ///< the screen's mode cue: AUTOMATED
 };
@@ -102,9 +102,9 @@ struct OperatorCounts {
 
 class Operator {
  public:
-  /// `robot_to_hand[a]`: a tool displacement (robot frame) as the hand displacement that makes
+  /// `robot_to_hand[a]`: a tool displacement (task frame) as the hand displacement that makes
   /// it (master frame: the teleoperation's rotation over its scale). `workspace`: the master's
-  /// half-extents [m]. `view_axis`: the endoscope's viewing direction, robot frame. `trial`:
+  /// half-extents [m]. `view_axis`: the endoscope's viewing direction, task frame. `trial`:
   /// 1, 2, ... for practice.
   Operator(std::vector<Step> script, const OperatorParams& params, std::array<Eigen::Matrix3d, 2> robot_to_hand,
            const Eigen::Vector3d& workspace, const Eigen::Vector3d& view_axis, int trial, std::uint64_t seed);

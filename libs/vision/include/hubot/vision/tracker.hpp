@@ -1,6 +1,6 @@
 // Markers → landmarks: the markers found in both images of a stereo pair, matched along the
 // epipolar lines of the rectified pair, triangulated, given a confidence, optionally smoothed,
-// and brought into the robot frame by the hand–eye transforms (or left in the left camera
+// and brought into the task frame by the hand–eye transforms (or left in the left camera
 // frame when there are none). The confidence is the product of how whole each image of it is
 // (roundness, and the part of its outline that is not against another marker or the image's
 // edge), how alike its two images are in size, and how well they share a row. A marker not
