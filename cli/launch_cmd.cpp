@@ -134,6 +134,15 @@ std::string join(const std::set<std::string>& s) {
   return out.empty() ? "none" : out;
 }
 
+/// Whether a policy of `graph` restarts one of `groups` (HOST/PROCESS).
+bool restarts_any(const Graph& graph, const std::set<std::string>& groups) {
+  for (const auto& g : groups) {
+    const auto slash = g.find('/');
+    if (graph.policy_of(g.substr(0, slash), g.substr(slash + 1)).on_exit == OnExit::kRestart) return true;
+  }
+  return false;
+}
+
 int run_children(const LaunchOptions& o, const Graph& graph, const std::set<std::string>& groups, const std::string& keys,
                  std::int64_t clock_origin_ns) {
   struct Child {
@@ -563,7 +572,8 @@ int launch(const LaunchOptions& o) {
     while (!stop_signal().load() && (!duration || std::chrono::steady_clock::now() - t0 < *duration) &&
            waitpid(server, nullptr, WNOHANG) == 0)
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  } else if (o.process.empty() && groups.size() > 1) {
+  } else if (o.process.empty() && (groups.size() > 1 || (!sim && restarts_any(g.graph, groups)))) {
+    // Supervised: more than one process, or one that is restarted when it dies.
     status = run_children(o, g.graph, groups, keys, clock_origin);
   } else {
     status = run_here(o, g, selected, network, keys, clock_origin);

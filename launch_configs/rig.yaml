@@ -18,6 +18,14 @@ discovery:
   server: ${discovery_server}
 teleoperation:
   scale: ${scale}
+# What a process's death does (docs/deployment.md, "When a process dies"). The 1 kHz loop never
+# dies because a helper did: the recorder and the learner restart with a new recording, the
+# vision machine's cameras and vision restart; without the control process nothing drives the
+# robot (the Raven holds), so the rest stops cleanly, closing the recording.
+processes:
+  control: {on_exit: stop_graph}
+  slow: {on_exit: restart, max_restarts: 5}
+  vision/main: {on_exit: restart, max_restarts: 5}
 args:
   rig: {default: "${FILE_DIR}/rigs/raven_ii.yaml", description: "the rig file: measure its arms' translations first (docs/deployment.md)"}
   console_address: {default: 192.168.50.1, description: the console machine on the rig network}
@@ -35,7 +43,7 @@ args:
   right_camera: {default: /dev/video2, description: the endoscope's right camera (V4L2)}
   calibration: {default: calibration/stereo.yaml, description: "the stereo calibration (hubot calibrate stereo)"}
   hand_eye: {default: calibration/hand_eye.yaml, description: "the hand-eye calibration (hubot calibrate hand-eye)"}
-  record: {default: rig.mcap, description: "the session's recording, on the console"}
+  record: {default: "rig_{stamp}.mcap", description: "the session's recording, on the console ({stamp}: its start, UTC: each session and each restart writes its own)"}
 components:
   # The console: the 1 kHz loop in one process, the slow work (disk, learning) in another.
   - name: bridge

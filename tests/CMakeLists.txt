@@ -87,3 +87,9 @@ hubot_test(scene_test SOURCES scene_test.cpp LIBS hubot_test_main nlohmann_json:
                    hubot_component_sim_operator hubot_component_sim_raven hubot_component_raven_bridge
                    hubot_component_arbiter hubot_component_learner hubot_component_haptic_renderer
                    hubot_component_recorder)
+
+# A launch that survives its helpers: process policies, start-up handshakes, session names.
+hubot_test(launch_faults_test SOURCES launch_faults_test.cpp LIBS hubot_test_main DEPENDS hubot_test_fixtures)
+# The fault rehearsal of the rig's process split: each process killed mid-trial (real time).
+hubot_test(fault_rehearsal_test SOURCES fault_rehearsal_test.cpp LIBS hubot_test_main hubot_bag yaml-cpp REAL_TIME
+           DEPENDS hubot_test_fixtures)

@@ -26,28 +26,37 @@ args:
   task: {default: peg_transfer, description: "the surgeon's task: peg_transfer, or myomectomy (site2: the organ, site3: the uterus)"}
   raven_port: {default: 36000, description: "the simulated Raven's ITP command port (wall clock: a second rig on one machine needs others)"}
   state_port: {default: 36001, description: the port the bridge takes the Raven's state on}
+  robot_process: {default: main, description: "the process of the simulated Raven (the robot's own computer on the rig)"}
+  control_process: {default: main, description: "the process of the 1 kHz loop: bridge, arbiter, masters, surgeon"}
+  slow_process: {default: main, description: "the process of the slow work: the learner"}
 components:
   - name: raven
     type: sim_raven
+    process: "${robot_process}"
     params: {left_home: [0.02, 0.09, -0.06], right_home: [0.02, -0.07, -0.06], home_orientation: [1, 0, 0, 0],
              command_port: "${raven_port}", state_port: "${state_port}"}
   - name: bridge
     type: raven_bridge
+    process: "${control_process}"
     params: {raven_port: "${raven_port}", state_port: "${state_port}"}
   - name: learner
     type: learner
+    process: "${slow_process}"
     params: {model: "${model}", learn_new_model: "${learn_new_model}", wait_for_sites: "${camera}"}   # with a camera: the path on the sites seen
   - name: arbiter
     type: arbiter
+    process: "${control_process}"
     own_thread: false   # runs on the thread that delivers the robot state: no hand-off (docs/performance.md)
     params: {site_timeout: "${site_timeout}", automated_speed: "${automated_speed}", progress: "${progress}"}
   - name: masters
     type: haptic_renderer
+    process: "${control_process}"
     own_thread: false   # the force is made on the thread that delivers the arbiter state
     params:
       device: sim_touch
   - name: surgeon
     type: sim_operator
+    process: "${control_process}"
     params:
       hubot: "${hubot}"
       seed: "${seed}"

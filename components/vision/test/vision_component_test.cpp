@@ -174,4 +174,35 @@ TEST(Vision, TheOverlayShowsTheModeOnTheLeftImage) {
   EXPECT_LE(overlay.count(), 5u) << "at most 15 Hz";
 }
 
+TEST(Vision, TheOverlayNeverShowsTheLastModeOfAnArbiterThatIsGone) {
+  // Once, with the console dead the vision host went on showing HAPTIC GUIDANCE and a force
+  // bar for 8.8 s.
+  auto h = camera_and_vision("{}");
+  auto arbiter = h->publisher<msg::ArbiterState>("arbiter/state");
+  auto forces = h->publisher<msg::HapticForce>("masters/servo_cf");
+  auto& overlay = h->probe<msg::CompressedImage>("vision/overlay/compressed");
+  msg::ArbiterState a;
+  a.mode(msg::MODE_HAPTIC_GUIDANCE);
+  msg::HapticForce f;
+  f.force()[0].x(2.0);
+  auto band = [&] {
+    const cv::Mat img = cv::imdecode(overlay.last().data(), cv::IMREAD_COLOR);
+    return img.at<cv::Vec3b>(3, 5);
+  };
+  for (int i = 0; i < 300; ++i) {
+    arbiter.publish(a);
+    forces.publish(f);
+    h->advance(1ms);
+  }
+  ASSERT_FALSE(overlay.empty());
+  EXPECT_NEAR(band()[2], 255, 12) << "orange: guided";
+  // The console falls silent: within the timeout (0.25 s) and a frame, no mode.
+  const std::size_t before = overlay.count();
+  h->advance(400ms);
+  ASSERT_GT(overlay.count(), before);
+  EXPECT_NEAR(band()[0], 60, 12);
+  EXPECT_NEAR(band()[1], 60, 12);
+  EXPECT_NEAR(band()[2], 60, 12) << "dark grey: NO ARBITER";
+}
+
 }  // namespace
