@@ -316,12 +316,12 @@ int run_here(const LaunchOptions& o, const CheckedGraph& g, const std::vector<co
     Process p(po);
     for (const auto* rc : selected) p.add(*rc);
     p.start();
+    signal_ready();  // to the launch that started this process, if one did (before it says so below)
     const std::string& host = selected.front()->entry->host;
     const std::string where = g.graph.hosts.empty() ? std::string() : " on host '" + host + "'";
     std::cerr << "hubot: graph '" << g.graph.name << "' process '" << group << "'" << where << ": "
               << selected.size() << " components running on the " << (sim ? "simulated" : "wall")
               << " clock\n";
-    signal_ready();  // to the launch that started this process, if one did
     const auto t0 = p.now();
     // On the simulated clock a launch runs faster than real time: its progress in graph time.
     struct Watcher {

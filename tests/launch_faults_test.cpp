@@ -38,32 +38,22 @@ std::string helper_graph(const std::string& processes) {
                      "  - {name: listener, type: test_listener, process: helper}\n");
 }
 
-/// The pid of the child of `parent` that runs process group `group` (HOST/PROCESS); -1: none.
-pid_t child_running(pid_t parent, const std::string& group) {
-  for (const auto& e : std::filesystem::directory_iterator("/proc")) {
-    const std::string name = e.path().filename().string();
-    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::ifstream stat(e.path() / "stat");
-    std::string line;
-    std::getline(stat, line);
-    const auto close = line.rfind(')');
-    if (close == std::string::npos) continue;
-    std::istringstream rest(line.substr(close + 2));
-    char state = 0;
-    pid_t ppid = 0;
-    rest >> state >> ppid;
-    if (ppid != parent) continue;
-    std::ifstream cmd(e.path() / "cmdline");
-    std::string args((std::istreambuf_iterator<char>(cmd)), std::istreambuf_iterator<char>());
-    if (args.find(std::string("--process") + '\0' + group + '\0') != std::string::npos) return std::stoi(name);
-  }
-  return -1;
-}
-
 /// Waits (up to 20 s) until the launch's output says `what`.
 bool wait_for(const Background& b, const std::string& what) {
   for (int i = 0; i < 400; ++i) {
     if (b.output().find(what) != std::string::npos) return true;
+    std::this_thread::sleep_for(50ms);
+  }
+  return false;
+}
+
+/// Waits (up to 30 s) until the launch's output says `what` `n` times.
+bool wait_for_count(const Background& b, const std::string& what, int n) {
+  for (int i = 0; i < 600; ++i) {
+    const std::string out = b.output();
+    int seen = 0;
+    for (auto at = out.find(what); at != std::string::npos; at = out.find(what, at + 1)) ++seen;
+    if (seen >= n) return true;
     std::this_thread::sleep_for(50ms);
   }
   return false;
@@ -115,8 +105,8 @@ TEST(LaunchFaults, AHelperThatRestartsIsStartedAgainUpToItsLimit) {
   }
   ASSERT_GT(second, 0);
   ASSERT_NE(second, first);
-  // Give it the time to start (its handshake), then kill it again: no restart is left.
-  std::this_thread::sleep_for(2s);
+  // Once it runs again (it said so after its handshake), kill it again: no restart is left.
+  ASSERT_TRUE(wait_for_count(launch, "process 'helper': 1 components running", 2)) << launch.output();
   ::kill(second, SIGKILL);
   ASSERT_TRUE(wait_for(launch, "died (killed by signal 9 (Killed)) after 1 restarts; the rest of the graph runs on without it"))
       << launch.output();

@@ -218,13 +218,13 @@ TEST_F(TwoHostsTest, DelayLossAndACutLinkAreSurvivedAndTheLandmarksFlowAgain) {
   bool fell_back = false;
   for (const auto& s : samples.at("arbiter/state"))
     if (s.log_time > cut && s.log_time < restored + 500'000'000 && s.value["mode"].as<std::string>() == "MODE_FULLY_MANUAL" &&
-        s.value["reason"].as<std::string>().find("not seen for 1.5 s") != std::string::npos) {
+        s.value["reason"].as<std::string>().find("no landmarks for 0.5 s (vision gone?)") != std::string::npos) {
       fell_back = true;
       std::printf("fully manual %.2f s into the cut: %s\n", static_cast<double>(s.log_time - cut) * 1e-9,
                   s.value["reason"].as<std::string>().c_str());
       break;
     }
-  EXPECT_TRUE(fell_back) << "the sites went stale during the cut: fully manual with the reason";
+  EXPECT_TRUE(fell_back) << "no landmarks during the cut: fully manual with the reason, within 0.5 s";
 }
 
 TEST_F(TwoHostsTest, ALinkThatHoldsPacketsDeliversStaleLandmarksThatAreNeverUsedAsFresh) {
@@ -250,7 +250,7 @@ TEST_F(TwoHostsTest, ALinkThatHoldsPacketsDeliversStaleLandmarksThatAreNeverUsed
   bool fell_back = false;
   for (const auto& s : samples.at("arbiter/state"))
     fell_back = fell_back || (s.log_time > held && s.log_time < released + 500'000'000 &&
-                              s.value["reason"].as<std::string>().find("not seen for 1.5 s") != std::string::npos);
+                              s.value["reason"].as<std::string>().find("no landmarks for 0.5 s (vision gone?)") != std::string::npos);
   EXPECT_TRUE(fell_back) << "landmarks a second old are not sites seen: fully manual";
   EXPECT_TRUE(YAML::LoadFile(report)["completed"].as<bool>());
 }
