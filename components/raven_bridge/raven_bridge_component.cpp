@@ -45,8 +45,9 @@ class RavenBridge : public Component {
         .param_string("raven_host", "127.0.0.1", "the Raven control computer (UDP)")
         .param_int("raven_port", kCommandPort, "", {1, 65535}, "its command port")
         .param_int("state_port", kStatePort, "", {1, 65535}, "port the Raven's state packets arrive on")
-        .param_int("state_source_port", -1, "", {-1, 65535},
-                   "port the Raven sends its state from (-1: raven_port, as the Raven II does; 0: any port of raven_host)")
+        .param_int("state_source_port", 0, "", {-1, 65535},
+                   "port the Raven sends its state from (0: any port of raven_host, as a state sender beside the Raven's control "
+                   "software, which holds raven_port, must; -1: raven_port; else that port)")
         .param_double("max_step", 0.001, "m", {1e-6, 0.015}, "most one packet moves a tool tip (at most the rig's tool_speed × 1 ms)")
         .param_double("max_rotation", 5.0, "deg", {0.01, 30.0}, "most one packet turns a tool")
         .param_double("max_grasp_step", 0.05, "rad", {0.002, 0.5}, "most one packet opens or closes a jaw")

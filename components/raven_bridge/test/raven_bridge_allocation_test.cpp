@@ -32,7 +32,8 @@ TEST(RavenBridge, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
   auto h = hubot::testing::Harness::on_wall_clock(
       "raven_bridge",
       "{raven_host: 127.0.0.1, raven_port: " + std::to_string(raven_socket.port()) +
-          ", state_port: " + std::to_string(state_port) + ", use_pedal: false, link_timeout: 0.5, command_timeout: 0.5}",
+          ", state_port: " + std::to_string(state_port) +
+          ", state_source_port: " + std::to_string(raven_socket.port()) + ", use_pedal: false, link_timeout: 0.5, command_timeout: 0.5}",
       "bridge");
   auto commands = h->publisher<msg::RobotCommand>("robot/servo_cp");
   // The arbiter and the recorder read the robot state from other processes on the rig.

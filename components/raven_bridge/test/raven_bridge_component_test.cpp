@@ -61,13 +61,9 @@ Eigen::Vector3d tip(const msg::RobotCommand& c, std::size_t a) {
 // Simulated clock: the in-process link.
 
 /// The simulated Raven and the bridge on the in-process link, no pedal.
-std::unique_ptr<hubot::testing::Harness> raven_loop() {
-  return hubot::testing::Harness::from_graph(R"(
-graph: raven_loop
-components:
-  - {name: raven, type: sim_raven}
-  - {name: bridge, type: raven_bridge, params: {use_pedal: false}}
-)");
+std::unique_ptr<hubot::testing::Harness> raven_loop(const std::string& bridge_params = "use_pedal: false") {
+  return hubot::testing::Harness::from_graph("graph: raven_loop\ncomponents:\n  - {name: raven, type: sim_raven}\n"
+                                             "  - {name: bridge, type: raven_bridge, params: {" + bridge_params + "}}\n");
 }
 
 struct SimRun {
@@ -117,7 +113,7 @@ TEST(RavenLink, OnTheSimulatedClockTheRavenFollowsAPathBitForBitTwice) {
 }
 
 TEST(RavenLink, InProcessBadDatagramsAreCountedByBothSidesInTheSummary) {
-  auto h = raven_loop();
+  auto h = raven_loop("use_pedal: false, state_source_port: -1");  // states from the Raven's own port alone
   h->advance(10ms);
   LocalSocket intruder(40000);
   const std::vector<std::uint8_t> junk(60, 0xAB);
@@ -328,10 +324,32 @@ TEST(RavenLink, LinkLossTurnsTheStateInvalidWithinTheTimeoutAndARestartResumesCl
   EXPECT_TRUE(counted) << bridge->summary();
 }
 
+TEST(RavenLink, ByDefaultAStateSenderBesideTheRavenOnAnotherPortIsTaken) {
+  // The Raven's control software holds its command port; a state sender beside it on the Raven
+  // computer sends from a port of its own. Once, the default took states from the command port
+  // alone, and such a link never came up.
+  const Ports ports;
+  auto bridge = launch_bridge(ports);
+  UdpSocket sender(0);  // any port of the Raven's address (here the loopback)
+  SimulatedRaven raven;
+  for (int i = 0; i < 300; ++i) {
+    sender.send_to(Sender{kLoopback, ports.state}, encode(raven.state_packet()));
+    std::this_thread::sleep_for(1ms);
+  }
+  bridge->stop();
+  std::uint64_t states = 0, strangers = 0;
+  for (const auto& c : bridge->counters()) {
+    if (c.name == "states") states = c.value;
+    if (c.name == "rejected not from the Raven") strangers = c.value;
+  }
+  EXPECT_GT(states, 250u) << bridge->summary();
+  EXPECT_EQ(strangers, 0u) << bridge->summary();
+}
+
 TEST(RavenLink, MalformedDatagramsAreCountedByBothSides) {
   const Ports ports;
   auto raven = launch_raven(ports);
-  auto bridge = launch_bridge(ports);
+  auto bridge = launch_bridge(ports, "use_pedal: false, state_source_port: -1");  // the Raven's own port alone
   UdpSocket intruder(0);
   std::vector<std::uint8_t> junk(124, 0xFF);  // right size, the doubles NaN
   const std::vector<std::uint8_t> small(7, 1);
