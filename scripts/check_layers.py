@@ -132,10 +132,10 @@ def self_test():
             return 1
         write("libs/raven/src/bridge.cpp", '#include <cmath>\n#include "hubot/runtime/process.hpp"\n')
         write("runtime/src/graph.cpp", '#include "hubot/raven/itp.hpp"\n')
-        write("core/include/hubot/envelope.hpp", '#include "hubot/nowhere.hpp"\n')
+        write("core/include/hubot/rig.hpp", '#include "hubot/nowhere.hpp"\n')
         found = check(root)
         expected = ["libs/raven/src/bridge.cpp:2:", "runtime/src/graph.cpp:1:",
-                    "core/include/hubot/envelope.hpp:1:"]
+                    "core/include/hubot/rig.hpp:1:"]
         missing = [e for e in expected if not any(p.startswith(e) for p in found)]
         if missing or len(found) != len(expected):
             print("self-test: expected violations at", expected, "found", found)
