@@ -34,6 +34,7 @@ class HapticRenderer : public Component {
         .input(topics::robot_measured_cp, "sensor", "where the tools are")
         .optional_input(topics::learner_guiding_path, "latched", "path covariances (ellipsoid regions)")
         .optional_input(topics::sim_hands, "sensor", "a simulated surgeon's hands (simulated devices)")
+        .optional_input(topics::console_pedals, "default", "the engage pedal: the surgeon is at the console")
         .output(topics::masters_measured_cp, "sensor", "both masters: stylus, handle, buttons, clutch")
         .output(topics::masters_servo_cf, "command", "the force rendered on each master")
         .sole_writer(topics::masters_servo_cf)
@@ -54,6 +55,11 @@ class HapticRenderer : public Component {
         .param_bool("ellipsoid", false, "regions shaped by the path covariance instead of spheres")
         .param_double("sigmas", 2.0, "", {0.5, 10.0}, "ellipsoid half-axes in standard deviations")
         .param_double("stale", 0.02, "s", {0.002, 1.0}, "inputs older than this: no force")
+        .param_string("presence", "engage",
+                      "when the surgeon is there to feel a force: engage (the engage pedal held, heard within presence_timeout), "
+                      "or none (always: a bench without pedals)",
+                      {"engage", "none"})
+        .param_double("presence_timeout", 0.25, "s", {0.01, 5.0}, "the pedals not heard for this long: the surgeon is not there")
         .run_on_own_thread(ThreadPriority::kRealtime);
   }
 
@@ -99,6 +105,13 @@ class HapticRenderer : public Component {
       robot_valid_ = s.valid() && inside;  // an implausible robot state: no force
       robot_time_ = now_s();
     });
+    presence_ = ctx.param<std::string>("presence") == "engage";
+    presence_timeout_ = ctx.param<double>("presence_timeout");
+    if (presence_)
+      ctx.subscribe(topics::console_pedals, [this](const msg::Pedals& p) {
+        engaged_ = p.engage();
+        pedals_time_ = now_s();
+      });
     ctx.subscribe(topics::learner_guiding_path, [this](const msg::GuidingPath& g) {
       for (std::size_t a = 0; a < 2; ++a) {
         covariances_[a].clear();
@@ -204,7 +217,10 @@ class HapticRenderer : public Component {
     force_time_ = now;
     const bool fresh = arbiter_time_ >= 0 && now - arbiter_time_ <= stale_ && robot_time_ >= 0 &&
                        now - robot_time_ <= stale_ && robot_valid_ && reading_valid_ && targets_ok_;
-    const bool guide = fresh && mode_ == msg::MODE_HAPTIC_GUIDANCE;
+    // A force only for a surgeon at the console: a released stylus pushed by guidance would
+    // otherwise wander, and with it the robot once the pedal is pressed again.
+    const bool present = !presence_ || (engaged_ && pedals_time_ >= 0 && now - pedals_time_ <= presence_timeout_);
+    const bool guide = fresh && present && mode_ == msg::MODE_HAPTIC_GUIDANCE;
     std::array<HapticGuide::ArmInput, 2> in;
     for (std::size_t a = 0; a < 2; ++a) {
       in[a].target = target_[a];
@@ -241,6 +257,8 @@ class HapticRenderer : public Component {
   Counter refused_targets_ = ctx_.counter("guide points refused (outside the workspace)");
   Counter refused_readings_ = ctx_.counter("device readings refused (outside the reach)");
   double arbiter_time_ = -1, robot_time_ = -1, last_ = -1, force_time_ = -1;
+  bool presence_ = true, engaged_ = false;
+  double presence_timeout_ = 0.25, pedals_time_ = -1;
   std::uint32_t force_seq_ = 0;
   msg::MasterState masters_;
   msg::HapticForce force_;

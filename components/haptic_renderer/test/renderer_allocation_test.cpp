@@ -26,6 +26,9 @@ TEST(HapticRenderer, ItsLoopDoesNotAllocateAfterStartUp) {
   auto arbiter = h->publisher<msg::ArbiterState>("arbiter/state");
   auto robot = h->publisher<msg::RobotState>("robot/measured_cp");
   auto hands = h->publisher<msg::SimulatedHands>("sim/hands");
+  auto pedals = h->publisher<msg::Pedals>("console/pedals");
+  msg::Pedals engaged;
+  engaged.engage(true);  // the surgeon at the console: forces are rendered
   // The arbiter and the recorder read the outputs from other processes on the rig.
   const int domain = h->process().dds().domain();
   hubot::testing::RemoteReader masters(domain, topics::masters_measured_cp, builtin_qos_profiles().at("sensor"));
@@ -54,6 +57,7 @@ TEST(HapticRenderer, ItsLoopDoesNotAllocateAfterStartUp) {
       robot.publish(r);
       arbiter.publish(a);
       hands.publish(hd);
+      pedals.publish(engaged);
     });
   };
   h->process().start();

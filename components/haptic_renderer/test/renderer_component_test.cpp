@@ -25,6 +25,7 @@ struct Bench {
         arbiter(h.publisher<msg::ArbiterState>("arbiter/state")),
         robot(h.publisher<msg::RobotState>("robot/measured_cp")),
         hands(h.publisher<msg::SimulatedHands>("sim/hands")),
+        pedals(h.publisher<msg::Pedals>("console/pedals")),
         masters(h.probe<msg::MasterState>("masters/measured_cp")),
         forces(h.probe<msg::HapticForce>("masters/servo_cf")) {
     r.valid(true);
@@ -40,8 +41,15 @@ struct Bench {
     if (send_arbiter) arbiter.publish(a);
     if (send_robot) robot.publish(r);
     hands.publish(hd);
+    if (send_pedals) {
+      msg::Pedals p;
+      p.engage(engaged);
+      pedals.publish(p);
+    }
     h.advance(1ms);
   }
+  bool engaged = true;      ///< the surgeon's foot on the engage pedal
+  bool send_pedals = true;  ///< the pedals heard
   Eigen::Vector3d force(std::size_t arm) const {
     const auto& f = forces.last().force()[arm];
     return {f.x(), f.y(), f.z()};
@@ -55,6 +63,7 @@ struct Bench {
   hubot::testing::FakePublisher<msg::ArbiterState> arbiter;
   hubot::testing::FakePublisher<msg::RobotState> robot;
   hubot::testing::FakePublisher<msg::SimulatedHands> hands;
+  hubot::testing::FakePublisher<msg::Pedals> pedals;
   hubot::testing::Probe<msg::MasterState>& masters;
   hubot::testing::Probe<msg::HapticForce>& forces;
   msg::ArbiterState a;
@@ -93,6 +102,32 @@ TEST(HapticRenderer, GuidesTowardThePathAndTheHandYields) {
   EXPECT_NEAR(b.force(0).norm(), f.norm() - 0.04, 1e-6);
   for (int i = 0; i < 100; ++i) b.tick();
   EXPECT_EQ(b.force(0), Eigen::Vector3d::Zero());
+}
+
+TEST(HapticRenderer, AForceOnlyWhileTheSurgeonHoldsTheEngagePedal) {
+  // The surgeon's foot off the engage pedal, or the pedals silent: no force, so a released
+  // stylus is never pushed by guidance.
+  Bench b;
+  b.a.arms()[0].target().y(0.015);  // 15 mm off the path: a force on the left master
+  for (int i = 0; i < 200; ++i) b.tick();
+  ASSERT_GT(b.force(0).norm(), 0.1) << "guided, engaged";
+  b.engaged = false;
+  for (int i = 0; i < 100; ++i) b.tick();
+  EXPECT_EQ(b.force(0).norm(), 0.0) << "released: down to zero within 0.1 s (max_force_rate, as any fault)";
+  b.engaged = true;
+  for (int i = 0; i < 200; ++i) b.tick();
+  ASSERT_GT(b.force(0).norm(), 0.1);
+  b.send_pedals = false;
+  for (int i = 0; i < 240; ++i) b.tick();
+  EXPECT_GT(b.force(0).norm(), 0.1) << "within presence_timeout (0.25 s) the last pedal state holds";
+  for (int i = 0; i < 120; ++i) b.tick();
+  EXPECT_EQ(b.force(0).norm(), 0.0) << "the pedals silent: nobody there";
+  // A bench without pedals says so.
+  Bench none(", presence: none");
+  none.send_pedals = false;
+  none.a.arms()[0].target().y(0.015);
+  for (int i = 0; i < 200; ++i) none.tick();
+  EXPECT_GT(none.force(0).norm(), 0.1);
 }
 
 TEST(HapticRenderer, StaleOrInvalidInputsGiveZeroForce) {
