@@ -16,7 +16,8 @@ using ::testing::HasSubstr;
 using nlohmann::json;
 
 json read_scene(const std::string& mcap) {
-  const std::string cmd = "timeout 300 node " HUBOT_READ_SCENE " " + mcap + " 2>&1";
+  // Its own limit well inside the test's (300 s): a reader that hangs fails here, with what it wrote.
+  const std::string cmd = "timeout 120 node " HUBOT_READ_SCENE " " + mcap + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];
