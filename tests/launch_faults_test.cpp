@@ -14,6 +14,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "hubot/testing/harness.hpp"
 #include "cli_run.hpp"
 
 namespace {
@@ -22,7 +23,7 @@ using ::testing::HasSubstr;
 using ::testing::Not;
 using namespace std::chrono_literals;
 
-std::string domain() { return std::to_string(100 + (getpid() % 60)); }
+std::string domain() { return std::to_string(hubot::testing::isolated_domain()); }
 
 std::string write_graph(const std::string& text) {
   const std::string f = temp_path(".yaml");
