@@ -119,6 +119,7 @@ TEST(LaunchFaults, AHelperThatRestartsIsStartedAgainUpToItsLimit) {
 TEST(LaunchFaults, AProcessWhosePolicyIsStopGraphStopsTheGraph) {
   Background launch("launch " + helper_graph("processes:\n  local/control: {on_exit: stop_graph}\n") + " --duration 30");
   ASSERT_TRUE(wait_for(launch, "process 'control': 1 components running")) << launch.output();
+  ASSERT_TRUE(wait_for(launch, "process 'helper': 1 components running")) << "both run before one is killed: " << launch.output();
   const pid_t control = wait_child(launch, "local/control");
   ASSERT_GT(control, 0);
   const auto t0 = std::chrono::steady_clock::now();

@@ -254,27 +254,24 @@ class Recorder : public Component {
     for (int n = 1; n < 1000; ++n) {
       std::string name = pattern;
       name.replace(at, 7, std::string(stamp) + (n == 1 ? "" : "_" + std::to_string(n)));
-      const std::string first = (split_bytes_ == 0 && split_ns_ == 0)
-                                    ? name
-                                    : (std::filesystem::path(name).parent_path() /
-                                       ((std::filesystem::path(name).extension() == ".mcap" ? std::filesystem::path(name).stem().string()
-                                                                                            : std::filesystem::path(name).filename().string()) +
-                                        "_0.mcap")).string();
       std::error_code ec;
-      if (!std::filesystem::exists(first, ec)) return name;
+      if (!std::filesystem::exists(path_of(name, 0), ec)) return name;  // its first file
     }
     return pattern;  // refused below, by name
   }
 
   /// The name before a split's "_N.mcap": the output's, less ".mcap".
-  std::string split_stem() const {
-    const std::filesystem::path p(output_);
+  std::string split_stem() const { return split_stem(output_); }
+  static std::string split_stem(const std::string& output) {
+    const std::filesystem::path p(output);
     return p.extension() == ".mcap" ? p.stem().string() : p.filename().string();
   }
 
-  std::string path_of(int index) const {
-    if (split_bytes_ == 0 && split_ns_ == 0) return output_;
-    return (std::filesystem::path(output_).parent_path() / (split_stem() + "_" + std::to_string(index) + ".mcap")).string();
+  std::string path_of(int index) const { return path_of(output_, index); }
+  /// File `index` of a recording named `output` (itself without splits).
+  std::string path_of(const std::string& output, int index) const {
+    if (split_bytes_ == 0 && split_ns_ == 0) return output;
+    return (std::filesystem::path(output).parent_path() / (split_stem(output) + "_" + std::to_string(index) + ".mcap")).string();
   }
 
   /// With splits, every file of the recording's name is looked for at the start: a split met
