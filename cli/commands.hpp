@@ -4,6 +4,7 @@
 
 #include <sys/types.h>
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -115,6 +116,16 @@ struct PublishPlan {
 };
 int topic_pub(const TopicOptions& o, const std::string& topic, const std::string& type,
               const std::string& yaml, const PublishPlan& plan);
+struct PedalsTestOptions {
+  std::vector<std::string> devices;
+  bool pipe = false;  ///< named pipes of input_event records (the pedals component's kind: pipe)
+  std::array<int, 4> keys{30, 48, 46, 32};  ///< takeover, collaborate, step back, engage (the component's defaults)
+  double debounce_s = 0.02;
+  std::optional<double> duration_s;
+};
+/// Each pedal live (hubot pedals test): 0 at the end, 1 a device that cannot be opened or is lost.
+int pedals_test(const PedalsTestOptions& o);
+
 int type_list();
 /// The registered type of a full name, or of a unique short one ("RobotState"); null, and a
 /// message naming it (unknown, or the types it may be), otherwise.

@@ -11,6 +11,7 @@
 #include "hubot/files.hpp"
 #include "hubot/idl.hpp"
 #include "hubot/runtime/catalog.hpp"
+#include "hubot/runtime/driver.hpp"
 #include "hubot/types.hpp"
 
 namespace hubot::cli {
@@ -45,6 +46,27 @@ std::optional<std::map<std::string, std::string>> parse_host_addresses(const std
 }
 
 namespace {
+void print_params(const std::vector<ParamSpec>& params, const char* indent) {
+  for (const auto& q : params) {
+    std::string range;
+    if (q.min || q.max) {
+      std::ostringstream r;
+      r << " [";
+      if (q.min) r << *q.min; else r << "-inf";
+      r << ", ";
+      if (q.max) r << *q.max; else r << "inf";
+      r << "]";
+      range = r.str();
+    }
+    std::string choices;
+    for (const auto& ch : q.choices) choices += (choices.empty() ? " {" : ", ") + ch;
+    if (!choices.empty()) choices += "}";
+    std::printf("%s%-20s %-11s default %-10s%s%s%s  %s\n", indent, q.name.c_str(),
+                std::string(param_type_name(q.type)).c_str(), format_param(q.default_value).c_str(),
+                q.unit.empty() ? "" : (" [" + q.unit + "]").c_str(), range.c_str(), choices.c_str(),
+                q.description.c_str());
+  }
+}
 void print_plugin_errors(const Catalog& c) {
   for (const auto& e : c.errors()) std::cerr << "error: " << e.path << ": " << e.why << "\n";
 }
@@ -83,24 +105,20 @@ int component_describe(const std::string& type) {
                 port.type.c_str(), port.qos.c_str(), port.optional ? " (optional)" : "",
                 port.description.c_str());
   std::printf("\nparameters:\n");
+  print_params(s.params, "  ");
+  // The drivers it may load, each with its own parameters (set as <param>_params: key=value).
   for (const auto& q : s.params) {
-    std::string range;
-    if (q.min || q.max) {
-      std::ostringstream r;
-      r << " [";
-      if (q.min) r << *q.min; else r << "-inf";
-      r << ", ";
-      if (q.max) r << *q.max; else r << "inf";
-      r << "]";
-      range = r.str();
+    if (q.driver_kind.empty()) continue;
+    std::vector<std::string> errors;
+    const auto drivers = list_drivers(q.driver_kind, c.dirs(), errors);
+    std::printf("\n%s: the drivers on this machine (libhubot_%s_*.so), their parameters set in %s_params:\n", q.name.c_str(),
+                q.driver_kind.c_str(), q.name.c_str());
+    if (drivers.empty()) std::printf("  none found\n");
+    for (const auto& d : drivers) {
+      std::printf("  %s: %s\n    file: %s\n", d.spec.type.c_str(), d.spec.description.c_str(), d.path.c_str());
+      print_params(d.spec.params, "    ");
     }
-    std::string choices;
-    for (const auto& ch : q.choices) choices += (choices.empty() ? " {" : ", ") + ch;
-    if (!choices.empty()) choices += "}";
-    std::printf("  %-20s %-11s default %-10s%s%s%s  %s\n", q.name.c_str(),
-                std::string(param_type_name(q.type)).c_str(), format_param(q.default_value).c_str(),
-                q.unit.empty() ? "" : (" [" + q.unit + "]").c_str(), range.c_str(), choices.c_str(),
-                q.description.c_str());
+    for (const auto& e : errors) std::cerr << "error: " << e << "\n";
   }
   return 0;
 }
@@ -174,6 +192,7 @@ int graph_check(const std::string& file, const GraphArgs& args, const std::map<s
   const Catalog c = Catalog::load();
   CheckedGraph g = check_graph_file(file, args, c);
   for (const auto& p : g.problems) std::cout << p.str() << "\n";
+  for (const auto& w : g.warnings) std::cout << "warning: " << w.str() << "\n";
   if (!g.ok()) return 1;
   if (const auto problems = set_host_addresses(g, host_addresses); !problems.empty()) {
     for (const auto& p : problems) std::cout << p.str() << "\n";

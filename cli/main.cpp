@@ -540,6 +540,27 @@ int main(int argc, char** argv) {
   });
 
   // view
+  // pedals
+  auto* pedals_cmd = app.add_subcommand("pedals", "The console's foot pedals");
+  pedals_cmd->require_subcommand(1);
+  auto* pedals_test_cmd = pedals_cmd->add_subcommand("test", "Show each pedal live: key codes, and the pedals down (as the pedals component reads them)");
+  PedalsTestOptions pedal_opts;
+  double pedals_duration = 0;
+  std::string pedals_kind = "evdev";
+  pedals_test_cmd->add_option("DEVICE", pedal_opts.devices, "the input device(s): /dev/input/by-id/...-event-kbd")->required();
+  pedals_test_cmd->add_option("--kind", pedals_kind, "evdev, or pipe: named pipes of input_event records")->check(CLI::IsMember({"evdev", "pipe"}));
+  pedals_test_cmd->add_option("--takeover-key", pedal_opts.keys[0], "key code of the takeover pedal")->check(CLI::Range(0, 0x2ff));
+  pedals_test_cmd->add_option("--collaborate-key", pedal_opts.keys[1], "key code of the collaborate pedal")->check(CLI::Range(0, 0x2ff));
+  pedals_test_cmd->add_option("--step-back-key", pedal_opts.keys[2], "key code of the step-back pedal")->check(CLI::Range(0, 0x2ff));
+  pedals_test_cmd->add_option("--engage-key", pedal_opts.keys[3], "key code of the engage pedal")->check(CLI::Range(0, 0x2ff));
+  pedals_test_cmd->add_option("--debounce", pedal_opts.debounce_s, "seconds a pedal's new state must hold")->check(finite(0, 1, "seconds", true));
+  auto* pedals_dur = pedals_test_cmd->add_option("--duration", pedals_duration, "stop after this many seconds")->check(kSeconds);
+  pedals_test_cmd->callback([&] {
+    pedal_opts.pipe = pedals_kind == "pipe";
+    if (pedals_dur->count()) pedal_opts.duration_s = pedals_duration;
+    status = pedals_test(pedal_opts);
+  });
+
   auto* view_cmd = app.add_subcommand("view", "Serve the domain's topics live to Foxglove or Lichtblick (Foxglove WebSocket)");
   ViewOptions vo;
   vo.domain = default_domain();

@@ -11,6 +11,7 @@ target_link_libraries(hubot_rig_file PUBLIC hubot_core PRIVATE yaml-cpp hubot_wa
 
 if(HUBOT_BUILD_TESTS)
   hubot_test(mailbox_test LIBS hubot_core GTest::gtest_main Threads::Threads LABELS threads)
+  hubot_test(triple_buffer_test LIBS hubot_core GTest::gtest_main Threads::Threads LABELS threads)
   hubot_test(output_folder_test LIBS hubot_core GTest::gtest_main LABELS unit)
   hubot_test(rig_file_test LIBS hubot_rig_file GTest::gtest_main LABELS unit
              DEFINES HUBOT_RIGS="${PROJECT_SOURCE_DIR}/launch_configs/rigs")

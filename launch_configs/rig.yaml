@@ -39,8 +39,8 @@ args:
   left_master: {default: Left Device, description: "the left Touch's name in Geomagic Touch Setup"}
   right_master: {default: Right Device, description: "the right Touch's name in Geomagic Touch Setup"}
   pedals_device: {default: /dev/input/by-id/usb-foot-pedals-event-kbd, description: "the foot pedals' evdev device (ls /dev/input/by-id)"}
-  left_camera: {default: /dev/video0, description: the endoscope's left camera (V4L2)}
-  right_camera: {default: /dev/video2, description: the endoscope's right camera (V4L2)}
+  left_camera: {default: /dev/video0, description: "the endoscope's left camera (V4L2): better its /dev/v4l/by-id/ name, which follows the camera, not the port"}
+  right_camera: {default: /dev/video2, description: "the endoscope's right camera (likewise)"}
   calibration: {default: calibration/stereo.yaml, description: "the stereo calibration (hubot calibrate stereo)"}
   hand_eye: {default: calibration/hand_eye.yaml, description: "the hand-eye calibration (hubot calibrate hand-eye)"}
   record: {default: "rig_{stamp}.mcap", description: "the session's recording, on the console ({stamp}: its start, UTC: each session and each restart writes its own)"}
@@ -60,12 +60,13 @@ components:
     type: haptic_renderer
     host: console
     process: control
-    params: {device: "${haptic_device}", device_params: ["left=${left_master}", "right=${right_master}"]}
+    # A Touch has no handle: its rear button (2) held closes the jaw, its front one (1) clutches.
+    params: {device: "${haptic_device}", device_params: ["left=${left_master}", "right=${right_master}"], clutch_button: 1, jaw: button2}
   - name: pedals
     type: pedals
     host: console
     process: control
-    params: {device: "${pedals_device}"}
+    params: {devices: ["${pedals_device}"]}   # and the engage pedal's, if it is a device of its own
   - name: learner
     type: learner
     host: console
@@ -81,7 +82,8 @@ components:
   - name: endoscope
     type: camera
     host: vision
-    params: {left: "${left_camera}", right: "${right_camera}", rate: 30, width: 640, height: 480}
+    # Two buffers: the freshest frames; a pair taken more than 15 ms apart is dropped (vision.md).
+    params: {left: "${left_camera}", right: "${right_camera}", rate: 30, width: 640, height: 480, buffers: 2, max_skew: 0.015}
   - name: vision
     type: vision
     host: vision

@@ -20,7 +20,8 @@ add_library(hubot_runtime SHARED
   src/context.cpp
   src/summary.cpp
   src/parameters.cpp
-  src/introspection.cpp)
+  src/introspection.cpp
+  src/driver.cpp)
 add_library(hubot::runtime ALIAS hubot_runtime)
 target_include_directories(hubot_runtime PUBLIC include)
 target_link_libraries(hubot_runtime

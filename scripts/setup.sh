@@ -11,7 +11,7 @@ packages=(
   libgtest-dev libgmock-dev clang libclang-rt-14-dev
   graphviz python3
   libopencv-dev
-  cyclonedds-dev cyclonedds-tools fastdds-tools iproute2
+  cyclonedds-dev cyclonedds-tools fastdds-tools iproute2 faketime
   nlohmann-json3-dev python3-matplotlib
   libwebsocketpp-dev libasio-dev
 )

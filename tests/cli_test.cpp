@@ -1,7 +1,10 @@
 // The hubot command line, run as a user runs it: exit codes, messages, and real DDS
 // between separate processes (launch with two process groups, topic echo/pub/hz/list).
+#include <fcntl.h>
 #include <functional>
+#include <linux/input.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -1332,6 +1335,65 @@ TEST(CliHosts, GraphCheckSaysWhatCrossesBetweenHostsAndAtWhatRate) {
   EXPECT_THAT(raw.out, HasSubstr("warning: camera/stereo takes 55.3 MB/s across the link: send images compressed (jpeg_quality)"));
 }
 
+// The masters' driver is a plugin kind: its parameters declared by the driver, listed by
+// `component describe`, checked by `graph check` where the driver is (the rig's Touch driver
+// here is the one built against the test stand-in for the HD library).
+TEST(CliHosts, TheMastersDriverParametersAreDescribedAndCheckedWhereTheDriverIs) {
+  const std::string rig = std::string(HUBOT_LAUNCH_CONFIGS) + "/rig.yaml";
+  const std::string with_driver = std::string("env HUBOT_COMPONENT_PATH=") + HUBOT_TEST_DRIVER_DIR;
+  auto r = run("graph check " + rig);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_THAT(r.out, ContainsRegex("warning: .*rig.yaml:[0-9]+:[0-9]+: component 'masters' \\(haptic_renderer\\): device 'openhaptics': "
+                                   "no libhubot_haptic_openhaptics.so in .*: its parameters are not checked here"));
+  r = run("graph check " + rig, with_driver);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_THAT(r.out, Not(HasSubstr("warning: "))) << "checked";
+  r = run("graph check " + rig + " --arg 'right_master=Left Device' --arg haptic_device=sim_touch");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("component 'masters' (haptic_renderer): device_params: sim_touch has no parameter 'left' "
+                               "(parameters: hand_stiffness, lag, max_force, workspace)"));
+  const std::string g = temp_path(".yaml");
+  std::ofstream(g) << "graph: g\ncomponents:\n"
+                      "  - {name: m, type: haptic_renderer, params: {device: openhaptics, device_params: [max_force=9]}}\n";
+  r = run("graph check " + g, with_driver);
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_THAT(r.out, HasSubstr(".yaml:3:68: component 'm' (haptic_renderer): device_params: openhaptics parameter 'max_force' is 9, "
+                               "outside the allowed range [0, 3.3] N"));
+  r = run("component describe haptic_renderer", with_driver);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("device: the drivers on this machine (libhubot_haptic_*.so), their parameters set in device_params:"));
+  EXPECT_THAT(r.out, HasSubstr("  openhaptics: two Geomagic Touch masters through the OpenHaptics HD API"));
+  EXPECT_THAT(r.out, ContainsRegex("    left +string +default Left Device +the left Touch's name in Touch Setup"));
+  EXPECT_THAT(r.out, HasSubstr("  sim_touch: two simulated Geomagic Touch masters"));
+}
+
+// Another host's clock set apart (faketime moves the system clock of the one process it runs):
+// its samples arrive "before" they were stamped, and the receiving graph says so, once, with
+// the remedy. The same samples from a clock that agrees: nothing said.
+TEST(CliHosts, AWriterWhoseClockIsAheadIsNamedAtLaunch) {
+  const std::string g = temp_path(".yaml");
+  const std::string d = std::to_string(hubot::testing::isolated_domain());
+  std::ofstream(g) << "graph: g\nclock: wall\ndomain: " << d << "\nexternal: [robot/measured_cp]\ncomponents:\n"
+                      "  - {name: monitor, type: motion_monitor}\n";
+  const std::string sample = "robot/measured_cp hubot::msg::RobotState '{valid: true}' --rate 100 --count 300 --domain " + d;
+  for (const bool apart : {true, false}) {
+    Background graph("launch " + g + " --duration 6");
+    std::this_thread::sleep_for(std::chrono::milliseconds(800));
+    const auto pub = run("topic pub " + sample, apart ? "faketime -f +2s" : "");
+    ASSERT_EQ(pub.status, 0) << pub.out;
+    graph.wait();
+    const std::string log = graph.output();
+    if (apart) {
+      EXPECT_THAT(log, ContainsRegex("clock: the samples of 'robot/measured_cp' arrive (19|20)[0-9][0-9] ms before their writer stamped them: "
+                                     "its host's clock is ahead of this one's by at least that"))
+          << log;
+      EXPECT_THAT(log, HasSubstr("synchronise them, docs/deployment.md, \"Clocks\"")) << log;
+    } else {
+      EXPECT_THAT(log, Not(HasSubstr("clock: the samples"))) << log;
+    }
+  }
+}
+
 TEST(CliHosts, AHostsAddressThatThisMachineLacksOrAMalformedOneIsAClearError) {
   const std::string graph = std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_two_hosts.yaml";
   auto r = run("launch " + graph + " --host vision --duration 1");
@@ -1350,4 +1412,57 @@ TEST(CliHosts, AHostsAddressThatThisMachineLacksOrAMalformedOneIsAClearError) {
   r = run("discovery server --address 10.255.255.254 --port 11899");
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.out, HasSubstr("discovery server: this machine has no address 10.255.255.254"));
+}
+
+// hubot pedals test, on two named pipes of input_event records as the pedals' devices give
+// them: each key event named with its code and pedal, the pedals down after the debounce, a key
+// that is no pedal said to be none, and a device gone ends it with status 1.
+TEST(CliPedals, TheTestShowsEachKeyAndPedalLiveAndADeviceGone) {
+  const std::string unit = temp_path(".pipe"), engage = temp_path(".pipe");
+  ASSERT_EQ(mkfifo(unit.c_str(), 0600), 0);
+  ASSERT_EQ(mkfifo(engage.c_str(), 0600), 0);
+  Background test("pedals test " + unit + " " + engage + " --kind pipe --engage-key 97 --duration 20");
+  // The writers' ends, once the test has opened the readers' (ENXIO until then).
+  auto writer = [](const std::string& path) {
+    for (int i = 0; i < 1000; ++i) {
+      const int fd = open(path.c_str(), O_WRONLY | O_NONBLOCK);
+      if (fd >= 0 || errno != ENXIO) return fd;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return -1;
+  };
+  const int a = writer(unit), b = writer(engage);
+  ASSERT_GE(a, 0);
+  ASSERT_GE(b, 0);
+  auto key = [](int fd, int code, int value) {
+    input_event ev[2] = {};
+    ev[0].type = EV_KEY;
+    ev[0].code = static_cast<std::uint16_t>(code);
+    ev[0].value = value;
+    ev[1].type = EV_SYN;
+    ASSERT_EQ(write(fd, ev, sizeof ev), static_cast<ssize_t>(sizeof ev));
+    std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  };
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  key(a, KEY_B, 1);
+  key(b, KEY_RIGHTCTRL, 1);  // 97: the engage pedal, on the second device
+  key(a, KEY_Q, 1);
+  key(a, KEY_B, 0);
+  close(b);  // the engage pedal unplugged
+  EXPECT_EQ(test.wait(), 1);
+  close(a);
+  const std::string out = test.output();
+  EXPECT_THAT(out, HasSubstr(unit + ": open"));
+  EXPECT_THAT(out, HasSubstr("down: none   (press each pedal; Ctrl-C ends)"));
+  EXPECT_THAT(out, HasSubstr("key 48 down on " + unit + ": collaborate\ndown: collaborate\n"));
+  EXPECT_THAT(out, HasSubstr("key 97 down on " + engage + ": engage\ndown: collaborate, engage\n"));
+  EXPECT_THAT(out, HasSubstr("key 16 down on " + unit + ": no pedal (give it with --takeover-key, ...)"));
+  EXPECT_THAT(out, HasSubstr("key 48 up on " + unit + ": collaborate\ndown: engage\n"));
+  EXPECT_THAT(out, HasSubstr(engage + " lost: end of input\ndown: (a device is gone: takeover)"));
+  const auto bad = run("pedals test " + unit + " --takeover-key 48");
+  EXPECT_EQ(bad.status, 2) << bad.out;
+  EXPECT_THAT(bad.out, HasSubstr("hubot: pedals test: two pedals on key 48: takeover and collaborate"));
+  const auto none = run("pedals test " + unit + ".missing");
+  EXPECT_EQ(none.status, 1) << none.out;
+  EXPECT_THAT(none.out, HasSubstr("'" + unit + ".missing' cannot be opened: No such file or directory"));
 }

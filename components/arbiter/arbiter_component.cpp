@@ -157,7 +157,10 @@ class ArbiterComponent : public Component {
     return o;
   }
 
-  double now_s() const { return static_cast<double>(ctx_.now().count()) * 1e-9; }
+  /// When something arrived, how long ago: the steady clock (a step of the system clock never
+  /// makes a stale input fresh). Stamps set on another host are aged on wall_s().
+  double now_s() const { return static_cast<double>(ctx_.steady_now().count()) * 1e-9; }
+  double wall_s() const { return static_cast<double>(ctx_.now().count()) * 1e-9; }
 
   void on_robot(const msg::RobotState& s) noexcept {
     std::array<ArmPose, 2> arms;
@@ -175,7 +178,13 @@ class ArbiterComponent : public Component {
       m[a].grasp = in.grasp();
       m[a].clutch = in.clutch();
     }
-    arbiter_.masters(m, s.valid(), now_s());
+    // What the surgeon is told: the first master that says what is wrong with it.
+    std::string_view why;
+    for (std::size_t a = 0; a < 2 && why.empty(); ++a) {
+      const auto f = static_cast<std::size_t>(s.masters()[a].fault());
+      if (!s.masters()[a].valid() && f > 0 && f < master_faults_[a].size()) why = master_faults_[a][f];
+    }
+    arbiter_.masters(m, s.valid(), now_s(), why);
   }
 
   // Slow side. A path for the cycle: both arms, checked, and what it is (for the log).
@@ -272,7 +281,7 @@ class ArbiterComponent : public Component {
       return;
     }
     // Stale landmarks (a backlog after a stall, a link holding packets) are never taken as fresh.
-    if (!arrival_.fresh(static_cast<double>(stamp_ns(l.header())) * 1e-9, now_s())) {
+    if (!arrival_.fresh(static_cast<double>(stamp_ns(l.header())) * 1e-9, wall_s())) {
       if (refused_late_.value() == 0)
         ctx_.log().warn("landmarks refused: they arrived {:.3f} s later than the fastest (stale)", arrival_.lateness_s());
       refused_late_.add();
@@ -393,6 +402,15 @@ class ArbiterComponent : public Component {
   Publisher<msg::RobotCommand> commands_;
   Publisher<msg::ArbiterState> states_;
   Arbiter arbiter_;
+  // "left master: not calibrated ...: robot held", per master and fault, made once (the
+  // cycle does not allocate).
+  const std::array<std::array<std::string, 6>, 2> master_faults_ = [] {
+    std::array<std::array<std::string, 6>, 2> t;
+    for (std::size_t a = 0; a < 2; ++a)
+      for (std::size_t f = 1; f < 6; ++f)
+        t[a][f] = std::string(a == 0 ? "left" : "right") + " master: " + std::string(master_fault_text(static_cast<int>(f))) + ": robot held";
+    return t;
+  }();
   std::optional<learning::TaskModel> model_;
   // Slow side: the sites seen, and whether the model is anchored on both.
   Arbiter::Sites sites_;

@@ -2,32 +2,31 @@
 
 #include <dlfcn.h>
 
-#include <filesystem>
 #include <stdexcept>
+
+#include "hubot/runtime/driver.hpp"
 
 namespace hubot::haptics {
 
-LoadedDevice::LoadedDevice(const std::string& name, const DeviceParams& params, const std::vector<std::string>& dirs) {
-  const std::string file = "libhubot_haptic_" + name + ".so";
-  std::string searched;
-  for (const auto& d : dirs) {
-    const std::filesystem::path p = std::filesystem::path(d) / file;
-    searched += (searched.empty() ? "" : ", ") + d;
-    if (std::filesystem::exists(p)) {
-      path_ = p.string();
-      break;
-    }
-  }
-  if (path_.empty()) throw std::runtime_error("haptic device '" + name + "': no " + file + " in " + (searched.empty() ? "(no folders)" : searched));
+LoadedDevice::LoadedDevice(const std::string& name, const std::vector<std::string>& settings,
+                           const std::vector<std::string>& dirs) {
+  const std::string who = "haptic device '" + name + "'";
+  std::string why;
+  path_ = find_driver("haptic", name, dirs, why);
+  if (path_.empty()) throw std::runtime_error(who + ": " + why);
+  const auto driver = describe_driver("haptic", path_, why);
+  if (!driver) throw std::runtime_error(who + " (" + path_ + "): " + why);
+  std::vector<std::string> problems;
+  const ParamMap params = driver_params(driver->spec, settings, problems);
+  if (!problems.empty()) throw std::runtime_error(who + ": device_params: " + problems.front());
   handle_ = dlopen(path_.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!handle_) {
     const char* err = dlerror();
-    throw std::runtime_error("haptic device '" + name + "': cannot load " + path_ + ": " + (err ? err : "?"));
+    throw std::runtime_error(who + ": cannot load " + path_ + ": " + (err ? err : "?"));
   }
   auto version = reinterpret_cast<int (*)()>(dlsym(handle_, "hubot_haptic_abi_version"));
-  auto create = reinterpret_cast<HapticDevice* (*)(const DeviceParams*, char*, std::size_t)>(dlsym(handle_, "hubot_haptic_create"));
+  auto create = reinterpret_cast<HapticDevice* (*)(const ParamMap*, char*, std::size_t)>(dlsym(handle_, "hubot_haptic_create"));
   destroy_ = reinterpret_cast<void (*)(HapticDevice*)>(dlsym(handle_, "hubot_haptic_destroy"));
-  std::string why;
   if (!version || !create || !destroy_)
     why = "it does not export hubot_haptic_abi_version, hubot_haptic_create and hubot_haptic_destroy";
   else if (version() != kDeviceAbiVersion)
@@ -39,7 +38,7 @@ LoadedDevice::LoadedDevice(const std::string& name, const DeviceParams& params, 
   }
   if (!why.empty()) {
     dlclose(handle_);
-    throw std::runtime_error("haptic device '" + name + "' (" + path_ + "): " + why);
+    throw std::runtime_error(who + " (" + path_ + "): " + why);
   }
 }
 

@@ -1,7 +1,7 @@
-// Loads a haptic device driver (libhubot_haptic_<name>.so) from the component search path.
+// Loads a haptic device driver (libhubot_haptic_<name>.so, a driver of kind "haptic") from the
+// component search path, with its settings checked against the driver's own declaration.
 #pragma once
 
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -12,8 +12,9 @@ namespace hubot::haptics {
 /// The device and the library it came from, closed in the right order.
 class LoadedDevice {
  public:
-  /// Throws std::runtime_error naming the driver, the folders searched and what went wrong.
-  LoadedDevice(const std::string& name, const DeviceParams& params, const std::vector<std::string>& dirs);
+  /// `settings`: "key=value" (the renderer's device_params). Throws std::runtime_error naming
+  /// the driver, the folders searched, the setting or what else went wrong.
+  LoadedDevice(const std::string& name, const std::vector<std::string>& settings, const std::vector<std::string>& dirs);
   ~LoadedDevice();
   LoadedDevice(const LoadedDevice&) = delete;
   LoadedDevice& operator=(const LoadedDevice&) = delete;

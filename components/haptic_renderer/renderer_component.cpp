@@ -41,8 +41,14 @@ class HapticRenderer : public Component {
         // The Touch servo loop's rate, as the devices give it.
         .rate(topics::masters_measured_cp, [](const ParamMap&) { return PortRate{1000.0, {}, 0}; })
         .rate(topics::masters_servo_cf, [](const ParamMap&) { return PortRate{1000.0, {}, 0}; })
-        .param_string("device", "sim_touch", "haptic device driver (libhubot_haptic_<device>.so)")
-        .param_strings("device_params", {}, "driver parameters as key=value")
+        .param_driver("device", "haptic", "sim_touch", "the masters' driver: sim_touch (simulated), openhaptics (Geomagic Touch)")
+        .param_int("clutch_button", 1, "", {1, 2}, "the stylus button that clutches (held: the master moves without the robot)")
+        .param_string("jaw", "handle",
+                      "what opens and closes the jaw: the device's handle, or a stylus button held to close it "
+                      "(button2 on a Geomagic Touch, which has no handle)",
+                      {"handle", "button1", "button2"})
+        .param_double("jaw_open", 0.8, "rad", {0.05, 3.0}, "a jaw button: the handle opening with the button released")
+        .param_double("jaw_speed", 2.0, "rad/s", {0.1, 50.0}, "a jaw button: how fast the handle closes and opens")
         .teleoperation_geometry()
         .rig()
         .param_double("radius", 0.005, "m", {1e-4, 0.1}, "S_rd: free motion this close to the path")
@@ -68,7 +74,11 @@ class HapticRenderer : public Component {
         state_out_(ctx.publisher(topics::masters_measured_cp)),
         force_out_(ctx.publisher(topics::masters_servo_cf)),
         chain_(ctx.histogram("robot state to force")),
-        device_(ctx.param<std::string>("device"), device_params(ctx), Catalog::default_search_path()),
+        device_(ctx.param<std::string>("device"), ctx.param<std::vector<std::string>>("device_params"),
+                Catalog::default_search_path()),
+        simulation_(device_->simulation()),
+        clutch_button_(ctx.param<std::int64_t>("clutch_button")),
+        jaw_button_(jaw_button(ctx)),
         guide_(options(ctx), frames(ctx)),
         stale_(ctx.param<double>("stale")),
         ellipsoid_(ctx.param<bool>("ellipsoid")) {
@@ -122,7 +132,8 @@ class HapticRenderer : public Component {
         }
       }
     });
-    ctx.subscribe(topics::sim_hands, [this](const msg::SimulatedHands& h) {
+    // Simulated hands move a simulated device only.
+    if (simulation_) ctx.subscribe(topics::sim_hands, [this](const msg::SimulatedHands& h) {
       HandInput in;
       for (std::size_t a = 0; a < 2; ++a) {
         const auto& src = h.hands()[a];
@@ -133,21 +144,19 @@ class HapticRenderer : public Component {
         d.button1 = src.button1();
         d.button2 = src.button2();
       }
-      device_->hands(in);
+      simulation_->hands(in);
     });
     ctx.timer(std::chrono::milliseconds(1), [this] { cycle(); }, "servo");
   }
 
  private:
-  static DeviceParams device_params(Context& ctx) {
-    DeviceParams out;
-    for (const auto& kv : ctx.param<std::vector<std::string>>("device_params")) {
-      const auto eq = kv.find('=');
-      if (eq == std::string::npos || eq == 0)
-        throw std::invalid_argument("device_params: '" + kv + "' is not key=value");
-      out.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
-    }
-    return out;
+  /// The button that works the jaw (1 or 2), or 0 for the device's handle.
+  static int jaw_button(Context& ctx) {
+    const auto jaw = ctx.param<std::string>("jaw");
+    const int b = jaw == "button1" ? 1 : jaw == "button2" ? 2 : 0;
+    if (b != 0 && b == ctx.param<std::int64_t>("clutch_button"))
+      throw std::invalid_argument("jaw '" + jaw + "' is also the clutch_button: one button cannot clutch and close the jaw");
+    return b;
   }
 
   static HapticGuide::Options options(Context& ctx) {
@@ -174,20 +183,34 @@ class HapticRenderer : public Component {
     return out;
   }
 
-  double now_s() const { return static_cast<double>(ctx_.now().count()) * 1e-9; }
+  /// Freshness on the steady clock (a step of the system clock never makes a stale input fresh).
+  double now_s() const { return static_cast<double>(ctx_.steady_now().count()) * 1e-9; }
 
   void cycle() noexcept {
     const double now = now_s();
     const double dt = last_ < 0 ? 0.001 : std::clamp(now - last_, 0.0, 0.01);
     last_ = now;
-    device_->step(dt);
-    const DeviceReading r = device_->read();
-    // A stylus reading where no stylus can be (or not finite) is not a reading: the master
-    // state goes out invalid (the arbiter goes fully manual) and no force is rendered.
-    bool reach = true;
-    for (const auto& m : r.masters) reach = reach && rig_.master.contains(m.position.x(), m.position.y(), m.position.z());
-    if (r.valid && !reach) refused_readings_.add();
-    reading_valid_ = r.valid && reach;
+    if (simulation_) simulation_->step(dt);
+    DeviceReading r = device_->read();
+    // A stylus reading where no stylus can be (or not finite) is not a reading: that master
+    // goes out invalid (the arbiter holds the robot) and no force is rendered.
+    for (auto& m : r.masters)
+      if (m.valid && !rig_.master.contains(m.position.x(), m.position.y(), m.position.z())) {
+        refused_readings_.add();
+        m.valid = false;
+        m.fault = MasterFault::kOutOfReach;
+      }
+    reading_valid_ = r.valid();
+    for (std::size_t a = 0; a < 2; ++a) {
+      const MasterFault f = r.masters[a].valid ? MasterFault::kNone : r.masters[a].fault;
+      if (f != fault_[a]) {  // a change, not every cycle: the log hears each fault once
+        fault_[a] = f;
+        if (f == MasterFault::kNone)
+          ctx_.log().info("{} master: valid again", a == 0 ? "left" : "right");
+        else
+          ctx_.log().warn("{} master: {}", a == 0 ? "left" : "right", master_fault_text(static_cast<int>(f)));
+      }
+    }
 
     const auto stamp = static_cast<std::uint64_t>(ctx_.now().count());
     set_stamp(masters_.header(), stamp);
@@ -197,10 +220,12 @@ class HapticRenderer : public Component {
       auto& m = masters_.masters()[a];
       const MasterReading& d = r.masters[a];
       to_msg(d.position, d.orientation, m.stylus());
-      m.grasp(d.grasp);
+      m.grasp(jaw_button_ == 0 ? d.grasp : jaws_[a].update(jaw_button_ == 1 ? d.button1 : d.button2, dt));
       m.button1(d.button1);
       m.button2(d.button2);
-      m.clutch(d.button1);
+      m.clutch(clutch_button_ == 1 ? d.button1 : d.button2);
+      m.valid(d.valid);
+      m.fault(d.valid ? msg::MASTER_OK : static_cast<msg::MasterFault>(d.fault));
     }
     state_out_.publish(masters_);
 
@@ -242,6 +267,12 @@ class HapticRenderer : public Component {
   Publisher<msg::HapticForce> force_out_;
   Histogram& chain_;
   LoadedDevice device_;
+  SimulatedDevice* simulation_;  // null for a real device
+  std::int64_t clutch_button_;
+  int jaw_button_;
+  std::array<MasterFault, 2> fault_{MasterFault::kNone, MasterFault::kNone};
+  std::array<ButtonJaw, 2> jaws_{ButtonJaw(ctx_.param<double>("jaw_open"), ctx_.param<double>("jaw_speed")),
+                                 ButtonJaw(ctx_.param<double>("jaw_open"), ctx_.param<double>("jaw_speed"))};
   HapticGuide guide_;
   double stale_;
   bool ellipsoid_;

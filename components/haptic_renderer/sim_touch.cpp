@@ -3,11 +3,9 @@
 // where it is, so the rendered force pushes the stylus off the hand's aim by force/stiffness
 // — the hand feels it and yields. The stylus follows with a small lag, stays inside the
 // device's workspace, and the force is saturated at the device's peak. Buttons and the handle
-// come from the hand. Parameters (key=value): hand_stiffness [N/m], lag [s], max_force [N],
-// workspace [m] (half-extents x,y,z of the box around the device origin).
+// come from the hand. Its parameters are declared in hubot_driver_spec.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -18,49 +16,29 @@ namespace {
 
 using namespace hubot::haptics;
 
-double number(const std::string& key, const std::string& text, double lo, double hi) {
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (end == text.c_str() || *end != '\0' || !std::isfinite(v) || v < lo || v > hi)
-    throw std::invalid_argument("sim_touch: " + key + " must be a number in [" + std::to_string(lo) + ", " +
-                                std::to_string(hi) + "], got '" + text + "'");
-  return v;
-}
-
-class SimTouch final : public HapticDevice {
+class SimTouch final : public HapticDevice, public SimulatedDevice {
  public:
-  explicit SimTouch(const DeviceParams& params) {
-    for (const auto& [key, value] : params) {
-      if (key == "hand_stiffness") {
-        stiffness_ = number(key, value, 10, 5000);
-      } else if (key == "lag") {
-        lag_ = number(key, value, 1e-4, 1);
-      } else if (key == "max_force") {
-        max_force_ = number(key, value, 0, 10);
-      } else if (key == "workspace") {
-        double x, y, z;
-        char tail;
-        if (std::sscanf(value.c_str(), "%lf,%lf,%lf%c", &x, &y, &z, &tail) != 3 || !(x > 0) || !(y > 0) || !(z > 0))
-          throw std::invalid_argument("sim_touch: workspace must be three positive half-extents 'x,y,z' [m], got '" + value + "'");
-        half_ = Eigen::Vector3d(x, y, z);
-      } else {
-        throw std::invalid_argument("sim_touch: unknown parameter '" + key +
-                                    "' (known: hand_stiffness, lag, max_force, workspace)");
-      }
-    }
+  explicit SimTouch(const hubot::ParamMap& p)
+      : stiffness_(std::get<double>(p.at("hand_stiffness"))),
+        lag_(std::get<double>(p.at("lag"))),
+        max_force_(std::get<double>(p.at("max_force"))) {
+    const auto& w = std::get<std::vector<double>>(p.at("workspace"));
+    half_ = Eigen::Vector3d(w.at(0), w.at(1), w.at(2));
   }
+
+  SimulatedDevice* simulation() noexcept override { return this; }
 
   DeviceReading read() noexcept override {
     DeviceReading r;
-    r.valid = true;
     for (std::size_t a = 0; a < 2; ++a) {
       r.masters[a] = hand_.hands[a];
       r.masters[a].position = stylus_[a];
       r.masters[a].orientation = orientation_[a];
+      r.masters[a].valid = true;
+      r.masters[a].fault = MasterFault::kNone;
     }
     return r;
   }
-
   void write_forces(const std::array<Eigen::Vector3d, 2>& f) noexcept override {
     for (std::size_t a = 0; a < 2; ++a) {
       Eigen::Vector3d v = f[a].allFinite() ? f[a] : Eigen::Vector3d::Zero();
@@ -91,9 +69,9 @@ class SimTouch final : public HapticDevice {
   }
 
  private:
-  double stiffness_ = 150.0;  // a relaxed grip: 2 N moves the stylus 13 mm
-  double lag_ = 0.01;
-  double max_force_ = 3.3;    // the Touch's peak
+  double stiffness_;
+  double lag_;
+  double max_force_;
   Eigen::Vector3d half_{0.08, 0.06, 0.035};
   HandInput hand_;
   std::array<Eigen::Vector3d, 2> stylus_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
@@ -103,12 +81,21 @@ class SimTouch final : public HapticDevice {
 
 }  // namespace
 
+extern "C" __attribute__((visibility("default"))) void hubot_driver_spec(hubot::ComponentSpec* spec) {
+  *spec = hubot::ComponentSpec("sim_touch", "two simulated Geomagic Touch masters, each held by a simulated hand (topic sim/hands)");
+  spec->param_double("hand_stiffness", 150.0, "N/m", {10, 5000}, "the hand's grip: 2 N moves a stylus held at 150 N/m by 13 mm")
+      .param_double("lag", 0.01, "s", {1e-4, 1}, "how long the stylus takes to follow the hand")
+      .param_double("max_force", 3.3, "N", {0, 10}, "the device's peak force: larger ones are saturated")
+      .param_doubles("workspace", {0.08, 0.06, 0.035}, "m", {1e-3, 1}, "half-extents x, y, z of the stylus's box around the device origin", 3);
+}
+
 extern "C" __attribute__((visibility("default"))) int hubot_haptic_abi_version() { return kDeviceAbiVersion; }
 
-extern "C" __attribute__((visibility("default"))) HapticDevice* hubot_haptic_create(const DeviceParams* params, char* error,
+extern "C" __attribute__((visibility("default"))) HapticDevice* hubot_haptic_create(const hubot::ParamMap* params, char* error,
                                                                                      std::size_t error_size) {
   try {
-    return new SimTouch(params ? *params : DeviceParams{});
+    if (!params) throw std::invalid_argument("sim_touch: no parameters");
+    return new SimTouch(*params);
   } catch (const std::exception& e) {
     if (error && error_size > 0) {
       std::strncpy(error, e.what(), error_size - 1);

@@ -125,7 +125,8 @@ class RavenBridge : public Component {
     return o;
   }
 
-  double now_s() const { return static_cast<double>(ctx_.now().count()) * 1e-9; }
+  /// Link and command timeouts on the steady clock (a step of the system clock never hides a lost link).
+  double now_s() const { return static_cast<double>(ctx_.steady_now().count()) * 1e-9; }
 
   void on_command(const msg::RobotCommand& c) noexcept {
     const double now = now_s();

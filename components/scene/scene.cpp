@@ -479,11 +479,7 @@ class Scene : public Component {
   msg::MasterState masters_;
   msg::HapticForce force_;
   msg::ArbiterState arbiter_;
-  /// A clock that never jumps: the graph's when simulated, the steady clock otherwise.
-  std::int64_t steady_ns() const {
-    return ctx_.simulated_clock() ? ctx_.now().count()
-                                  : std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
-  }
+  std::int64_t steady_ns() const { return ctx_.steady_now().count(); }
   bool arbiter_alive() const { return have_arbiter_ && steady_ns() - arbiter_heard_ns_ <= console_timeout_ns_; }
   std::int64_t arbiter_heard_ns_ = 0, console_timeout_ns_ = 0;
   msg::Landmarks landmarks_;

@@ -211,11 +211,7 @@ class Vision : public Component {
   std::int64_t overlay_period_ns_;
   int jpeg_;
   OverlayState state_;
-  /// A clock that never jumps: the graph's when simulated, the steady clock otherwise.
-  std::int64_t steady_ns() const {
-    return ctx_.simulated_clock() ? ctx_.now().count()
-                                  : std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
-  }
+  std::int64_t steady_ns() const { return ctx_.steady_now().count(); }
   std::int64_t console_timeout_ns_ = 0;
   std::int64_t arbiter_heard_ns_ = std::numeric_limits<std::int64_t>::min() / 2;  // never: NO ARBITER
   std::int64_t force_heard_ns_ = std::numeric_limits<std::int64_t>::min() / 2;

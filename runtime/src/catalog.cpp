@@ -71,6 +71,7 @@ bool Catalog::load_file(const std::string& path, PluginInfo& out, std::string& w
 
 Catalog Catalog::load(const std::vector<std::string>& dirs) {
   Catalog c;
+  c.dirs_ = dirs;
   for (const auto& dir : dirs) {
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) continue;

@@ -58,43 +58,50 @@ ComponentSpec& ComponentSpec::rig() {
   return *this;
 }
 
+ComponentSpec& ComponentSpec::param_driver(std::string name, std::string kind, std::string def, std::string what) {
+  const std::string list = name + "_params";
+  param_string(std::move(name), std::move(def), what + " (libhubot_" + kind + "_<name>.so)");
+  params.back().driver_kind = kind;
+  return param_strings(list, {}, "the driver's parameters, key=value (hubot component describe lists each driver's)");
+}
+
 ComponentSpec& ComponentSpec::param_bool(std::string name, bool def, std::string what) {
-  params.push_back(ParamSpec{std::move(name), ParamType::kBool, def, "", {}, {}, {}, std::move(what), 0, {}, false});
+  params.push_back(ParamSpec{std::move(name), ParamType::kBool, def, "", {}, {}, {}, std::move(what), 0, {}, false, {}});
   return *this;
 }
 
 ComponentSpec& ComponentSpec::param_int(std::string name, std::int64_t def, std::string unit,
                                         Range range, std::string what) {
   params.push_back(ParamSpec{std::move(name), ParamType::kInt, def, std::move(unit), range.min,
-                             range.max, {}, std::move(what), 0, {}, false});
+                             range.max, {}, std::move(what), 0, {}, false, {}});
   return *this;
 }
 
 ComponentSpec& ComponentSpec::param_double(std::string name, double def, std::string unit,
                                            Range range, std::string what) {
   params.push_back(ParamSpec{std::move(name), ParamType::kDouble, def, std::move(unit), range.min,
-                             range.max, {}, std::move(what), 0, {}, false});
+                             range.max, {}, std::move(what), 0, {}, false, {}});
   return *this;
 }
 
 ComponentSpec& ComponentSpec::param_string(std::string name, std::string def, std::string what,
                                            std::vector<std::string> choices) {
   params.push_back(ParamSpec{std::move(name), ParamType::kString, std::move(def), "", {}, {},
-                             std::move(choices), std::move(what), 0, {}, false});
+                             std::move(choices), std::move(what), 0, {}, false, {}});
   return *this;
 }
 
 ComponentSpec& ComponentSpec::param_doubles(std::string name, std::vector<double> def,
                                             std::string unit, Range range, std::string what, std::size_t size) {
   params.push_back(ParamSpec{std::move(name), ParamType::kDoubleList, std::move(def),
-                             std::move(unit), range.min, range.max, {}, std::move(what), size, {}, false});
+                             std::move(unit), range.min, range.max, {}, std::move(what), size, {}, false, {}});
   return *this;
 }
 
 ComponentSpec& ComponentSpec::param_strings(std::string name, std::vector<std::string> def,
                                             std::string what) {
   params.push_back(ParamSpec{std::move(name), ParamType::kStringList, std::move(def), "", {}, {},
-                             {}, std::move(what), 0, {}, false});
+                             {}, std::move(what), 0, {}, false, {}});
   return *this;
 }
 

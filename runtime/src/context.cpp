@@ -4,11 +4,26 @@
 
 #include <fastdds/dds/topic/TopicDataType.hpp>
 
+#include "clock_skew.hpp"
 #include "host.hpp"
 
 namespace hubot {
 
 namespace {
+
+/// Another host's clock, from the samples of a wall-clock graph (clock_skew.hpp): one warning per
+/// process, naming the topic, the size and the remedy.
+void check_clock(detail::ClockSkewProbe& probe, Process::Impl& proc, ComponentHost* host, const std::string& topic,
+                 const SampleInfo& info) {
+  if (proc.options.clock != ClockKind::kWall) return;
+  const auto skew = probe.add(info.writer_id, (info.receive_time - info.source_time).count());
+  if (!skew || proc.clock_skew_said.exchange(true) || !host) return;
+  const double ms = static_cast<double>(*skew) * 1e-6;
+  host->logger().warn(
+      "clock: the samples of '{}' arrive {:.0f} ms {} their writer stamped them: its host's clock is {} this one's by {} that "
+      "(stamps, freshness across hosts and hand-eye pairing need the clocks within 20 ms: synchronise them, docs/deployment.md, \"Clocks\")",
+      topic, std::abs(ms), ms < 0 ? "before" : "after", ms < 0 ? "ahead of" : "behind", ms < 0 ? "at least" : "up to");
+}
 
 struct SubscriptionSource : Source {
   SubscriptionSource(std::string n, detail::Delivery d, const TypeInfo* t, Process::Impl& proc)
@@ -32,9 +47,13 @@ struct SubscriptionSource : Source {
         continue;
       }
       info.receive_time = nanoseconds(process_.now_ns());
+      check_clock(clock_, process_, host, topic, info);
       run_callback([&] { delivery(sample, info); });
     }
   }
+
+  detail::ClockSkewProbe clock_;
+  std::string topic;
 
   detail::Delivery delivery;
   std::unique_ptr<eprosima::fastdds::dds::TopicDataType> support;
@@ -57,9 +76,11 @@ struct RawSubscriptionSource : Source, RawSubscription {
     SampleInfo info;
     while (reader->take_raw(payload, info)) {
       info.receive_time = nanoseconds(process_.now_ns());
+      check_clock(clock_, process_, host, info_.topic, info);
       run_callback([&] { delivery(payload, info); });
     }
   }
+  detail::ClockSkewProbe clock_;
   const TopicInfo& topic() const override { return info_; }
   std::uint64_t lost_samples() const override { return reader->lost_samples(); }
   int matched_writers() const override { return reader->matched_writers(); }
@@ -85,6 +106,10 @@ struct RawWriter : RawPublisher {
 const std::string& Context::name() const { return host_.name(); }
 spdlog::logger& Context::log() const { return host_.logger(); }
 nanoseconds Context::now() const { return nanoseconds(host_.proc().now_ns()); }
+nanoseconds Context::steady_now() const {
+  if (simulated_clock()) return now();
+  return std::chrono::duration_cast<nanoseconds>(std::chrono::steady_clock::now().time_since_epoch());
+}
 bool Context::simulated_clock() const {
   return host_.proc().options.clock == ClockKind::kSimulated;
 }
@@ -113,6 +138,7 @@ void Context::make_reader(std::string_view port_topic, std::string_view type,
   Strand* strand = slow ? &host_.slow_strand() : &host_.strand();
   SubscriptionSource* s = host_.adopt(std::make_unique<SubscriptionSource>(
       (slow ? "slow subscription " : "subscription ") + p.topic, std::move(delivery), info, host_.proc()), *strand);
+  s->topic = p.topic;
   if (p.qos.single_writer) {
     s->guard = &host_.proc().guard(p.topic, host_);
     s->refused = counter(p.topic + " refused (not its writer)");

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "hubot/rig_file.hpp"
+#include "hubot/runtime/driver.hpp"
 
 namespace hubot::graph_steps {
 
@@ -110,6 +111,31 @@ void resolve(CheckedGraph& cg, const Catalog& catalog) {
         problem(s.mark, "parameter '" + s.key + "' of " + who + " " + err);
       else
         rc.params[s.key] = *v;
+    }
+    // A driver the component loads by name: its settings checked against its own declaration,
+    // when it is on this machine (a graph is often checked away from the host that runs it).
+    for (const auto& p : spec.params) {
+      if (p.driver_kind.empty()) continue;
+      const auto* name = std::get_if<std::string>(&rc.params[p.name]);
+      const auto* settings = std::get_if<std::vector<std::string>>(&rc.params[p.name + "_params"]);
+      if (!name || !settings) continue;
+      Mark at = e.mark;
+      for (const auto& s : e.params)
+        if (s.key == p.name + "_params") at = s.mark;
+      std::string why;
+      const std::string path = find_driver(p.driver_kind, *name, catalog.dirs(), why);
+      if (path.empty()) {
+        cg.warnings.push_back({at, who + ": " + p.name + " '" + *name + "': " + why + ": its parameters are not checked here"});
+        continue;
+      }
+      const auto driver = describe_driver(p.driver_kind, path, why);
+      if (!driver) {
+        cg.warnings.push_back({at, who + ": " + p.name + " '" + *name + "' (" + path + "): " + why + ": its parameters are not checked here"});
+        continue;
+      }
+      std::vector<std::string> faults;
+      (void)driver_params(driver->spec, *settings, faults);
+      for (const auto& f : faults) problem(at, who + ": " + p.name + "_params: " + f);
     }
     std::map<std::string, std::string> remap;
     for (const auto& r : e.remaps) {

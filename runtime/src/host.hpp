@@ -53,6 +53,8 @@ struct Process::Impl {
   bool started = false;
   bool stopped = false;
   std::atomic<std::int64_t> sim_now{0};
+  // Another host's clock found to differ from this one's (clock_skew.hpp): said once.
+  std::atomic<bool> clock_skew_said{false};
 
   // Wall clock: one timer thread for the components without a thread of their own.
   std::thread timer_thread;

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <latch>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -11,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../src/clock_skew.hpp"
 #include "../src/strand.hpp"
 #include "../src/timers.hpp"
 
@@ -278,4 +280,35 @@ TEST(Source, RunsItsCallbackThroughItsRunner) {
   EXPECT_EQ(runner.calls, 1);
   EXPECT_EQ(ran, 1);
   EXPECT_EQ(s.callbacks, 1u);
+}
+
+// The clock check's decision (clock_skew.hpp): a writer whose samples arrive before their stamp
+// is ahead; one whose every sample is late by more than the slow-start bound is behind; a
+// writer whose samples are late by a fair latency with one fast one is neither; and each writer
+// is decided once, after its first kSamples.
+TEST(ClockSkewProbe, NamesAWriterAheadOrBehindOnceAndNotOneWithOrdinaryLatency) {
+  using hubot::detail::ClockSkewProbe;
+  constexpr std::int64_t ms = 1'000'000;
+  ClockSkewProbe probe;
+  std::optional<std::int64_t> ahead, behind, fair;
+  for (int i = 0; i < ClockSkewProbe::kSamples; ++i) {
+    const auto a = probe.add(1, -2000 * ms + i * ms);
+    const auto b = probe.add(2, 500 * ms + i * ms);
+    const auto f = probe.add(3, i == 7 ? 1 * ms : 150 * ms);
+    if (i < ClockSkewProbe::kSamples - 1) {
+      EXPECT_FALSE(a || b || f) << "decided after " << i + 1 << " samples";
+    } else {
+      ahead = a, behind = b, fair = f;
+    }
+  }
+  ASSERT_TRUE(ahead);
+  EXPECT_EQ(*ahead, -2000 * ms);
+  ASSERT_TRUE(behind);
+  EXPECT_EQ(*behind, 500 * ms);
+  EXPECT_FALSE(fair);
+  EXPECT_FALSE(probe.add(1, -5000 * ms)) << "a writer is decided once";
+  ClockSkewProbe near;
+  std::optional<std::int64_t> last;
+  for (int i = 0; i < ClockSkewProbe::kSamples; ++i) last = near.add(9, -19 * ms);
+  EXPECT_FALSE(last) << "inside 20 ms is within what synchronised clocks give";
 }

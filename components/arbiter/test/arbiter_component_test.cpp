@@ -320,6 +320,22 @@ TEST(ArbiterComponent, StaleOrNanRobotStateHoldsTheRobotFullyManual) {
   EXPECT_FALSE(n.commands.last().arms()[0].active());
 }
 
+TEST(ArbiterComponent, AMasterThatSaysWhatIsWrongWithItHoldsTheRobotAndTheSurgeonIsToldWhich) {
+  Bench b;
+  ASSERT_TRUE(b.guided());
+  b.m.valid(false);
+  b.m.masters()[1].valid(false);
+  b.m.masters()[1].fault(msg::MASTER_NOT_CALIBRATED);
+  b.tick();
+  EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL);
+  EXPECT_EQ(b.states.last().reason(), "right master: not calibrated (put its stylus in the inkwell): robot held");
+  EXPECT_FALSE(b.commands.last().arms()[0].active());
+  // A master state that says nothing of why: the general reason.
+  b.m.masters()[1].fault(msg::MASTER_OK);
+  b.tick();
+  EXPECT_EQ(b.states.last().reason(), "master state stale or invalid: robot held");
+}
+
 TEST(ArbiterComponent, AFrameThatIsNotARotationIsAClearStartError) {
   try {
     hubot::testing::Harness h("arbiter", "{left_itp_to_robot: [1,0,0, 0,1,0, 0,0,0.5]}", "arbiter");

@@ -168,6 +168,11 @@ TEST(Camera, AMissingDeviceOrFileStopsItBeforeAnythingRuns) {
     return std::string("started");
   };
   EXPECT_THAT(error("{left: /dev/video97, right: /dev/video98}"), HasSubstr("cannot open the V4L2 device /dev/video97"));
+  // A device by any path to it (as /dev/v4l/by-id/... names are): a character device that is
+  // no camera is one that cannot be opened, not a video file.
+  EXPECT_THAT(error("{left: /dev/null, right: /dev/null}"), HasSubstr("left: cannot open the V4L2 device /dev/null"));
+  EXPECT_THAT(error("{left: " + dir() + "/left.avi, right: " + dir() + "/right.avi, fourcc: MJPEG}"),
+              HasSubstr("parameter 'fourcc': 'MJPEG' is not four characters"));
   EXPECT_THAT(error("{left: " + dir() + "/nothere.avi, right: x.avi}"), HasSubstr("nothere.avi does not exist"));
   EXPECT_THAT(error("{left: " + dir() + "/left.avi}"), HasSubstr("parameter 'right'"));
   std::ofstream(dir() + "/notes.txt") << "not a video\n";

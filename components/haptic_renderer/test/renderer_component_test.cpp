@@ -8,6 +8,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <HD/hd.h>
+
+#include "hd_shim.hpp"
 #include "hubot/msgs.hpp"
 #include "hubot/testing/harness.hpp"
 
@@ -210,12 +213,52 @@ TEST(HapticRenderer, AMissingOrRefusingDriverIsAClearStartError) {
   } catch (const StartError& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("haptic device 'phantom': no libhubot_haptic_phantom.so in "));
   }
-  try {
+  try {  // refused by the graph's check, before anything starts
     hubot::testing::Harness h("haptic_renderer", "{device_params: [grip=3]}", "renderer");
     FAIL() << "no error";
-  } catch (const StartError& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("sim_touch: unknown parameter 'grip'"));
+  } catch (const std::exception& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("device_params: sim_touch has no parameter 'grip' (parameters: hand_stiffness, lag, max_force, workspace)"));
   }
+  try {
+    hubot::testing::Harness h("haptic_renderer", "{jaw: button1, clutch_button: 1}", "renderer");
+    FAIL() << "no error";
+  } catch (const StartError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("jaw 'button1' is also the clutch_button: one button cannot clutch and close the jaw"));
+  }
+}
+
+// The Geomagic Touch driver (against the test stand-in for the HD library, not the vendor's):
+// each master's own validity reaches the master state, the clutch and the jaw come from the
+// stylus buttons as the renderer maps them.
+TEST(HapticRenderer, WithTouchMastersEachSaysWhatIsWrongWithItAndAButtonWorksTheJaw) {
+  ::setenv("HUBOT_COMPONENT_PATH", HUBOT_TEST_DRIVER_DIR, 1);
+  hd_shim::reset();
+  hd_shim::plug("Left Device");
+  hd_shim::plug("Right Device");
+  {
+    hubot::testing::Harness h("haptic_renderer",
+                              std::string(kIdentity) + ", device: openhaptics, device_params: [stale=1], jaw: button2, clutch_button: 1}",
+                              "renderer");
+    auto& masters = h.probe<msg::MasterState>("masters/measured_cp");
+    hd_shim::set_calibration("Left Device", HD_CALIBRATION_NEEDS_MANUAL_INPUT);
+    hd_shim::set_buttons("Right Device", HD_DEVICE_BUTTON_1 | HD_DEVICE_BUTTON_2);
+    for (int i = 0; i < 200; ++i) {
+      hd_shim::tick();
+      h.advance(1ms);
+    }
+    ASSERT_GT(masters.count(), 100u);
+    const auto& m = masters.last();
+    EXPECT_FALSE(m.valid());
+    EXPECT_FALSE(m.masters()[0].valid());
+    EXPECT_EQ(m.masters()[0].fault(), msg::MASTER_NOT_CALIBRATED);
+    EXPECT_TRUE(m.masters()[1].valid());
+    EXPECT_EQ(m.masters()[1].fault(), msg::MASTER_OK);
+    EXPECT_TRUE(m.masters()[1].clutch());
+    EXPECT_NEAR(m.masters()[1].grasp(), 0.8 - 2.0 * 0.2, 0.01) << "held 0.2 s: closing at 2 rad/s from 0.8";
+    EXPECT_NEAR(m.masters()[0].grasp(), 0.8, 1e-9) << "released: open";
+  }
+  hd_shim::reset();
+  ::unsetenv("HUBOT_COMPONENT_PATH");
 }
 
 }  // namespace

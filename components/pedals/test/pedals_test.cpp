@@ -121,7 +121,7 @@ std::uint64_t counter(hubot::Process& p, const std::string& name) {
 
 TEST(Pedals, KeysBecomeDebouncedPedalsAndAnUnpluggedDeviceReadsAsTakeoverUntilItIsBack) {
   const std::string dev = fifo_path();
-  auto h = hubot::testing::Harness::on_wall_clock("pedals", "{device: " + dev + ", kind: pipe, debounce: 0.02, rate: 20}", "pedals");
+  auto h = hubot::testing::Harness::on_wall_clock("pedals", "{devices: [" + dev + "], kind: pipe, debounce: 0.02, rate: 20}", "pedals");
   PedalsHeard heard(h->process().dds().domain());
   std::thread run([&] { h->advance(5s); });
   {
@@ -166,8 +166,50 @@ TEST(Pedals, KeysBecomeDebouncedPedalsAndAnUnpluggedDeviceReadsAsTakeoverUntilIt
   EXPECT_TRUE(h->failures().empty());
 }
 
+// The three-pedal unit and the Raven's engage pedal as two devices: the pedals are the two
+// together, and either gone is the safe state.
+TEST(Pedals, PedalsOnTwoDevicesAreOneBoardAndEitherGoneIsTakeover) {
+  const std::string unit = fifo_path(), engage = fifo_path();
+  auto h = hubot::testing::Harness::on_wall_clock("pedals", "{devices: [" + unit + ", " + engage + "], kind: pipe, debounce: 0.01}",
+                                                  "pedals");
+  PedalsHeard heard(h->process().dds().domain());
+  std::thread run([&] { h->advance(4s); });
+  Device a(unit);
+  ASSERT_TRUE(a.open_ok());
+  std::this_thread::sleep_for(300ms);
+  a.key(KEY_B, 1);
+  std::this_thread::sleep_for(200ms);
+  for (const auto& p : heard.samples()) EXPECT_TRUE(p.takeover() && !p.collaborate()) << "the engage pedal's device is not there yet";
+  {
+    Device b(engage);
+    ASSERT_TRUE(b.open_ok());
+    EXPECT_TRUE(heard.wait_for([](const msg::Pedals& p) { return !p.takeover() && p.collaborate() && !p.engage(); }));
+    b.key(KEY_D, 1);
+    EXPECT_TRUE(heard.wait_for([](const msg::Pedals& p) { return p.collaborate() && p.engage(); }));
+    heard.clear();
+  }  // the engage pedal unplugged
+  EXPECT_TRUE(heard.wait_for([](const msg::Pedals& p) { return p.takeover() && !p.engage() && !p.collaborate(); }));
+  run.join();
+  h->process().stop();
+  EXPECT_EQ(counter(h->process(), "device lost"), 1u) << h->process().summary();
+}
+
+TEST(Pedals, TwiceTheSameDeviceOrNoneIsAClearStartError) {
+  for (const auto& [params, says] : std::vector<std::pair<std::string, std::string>>{
+           {"{devices: [/dev/input/event3, /dev/input/event3]}", "parameter 'devices': /dev/input/event3 is given twice"},
+           {"{devices: []}", "parameter 'devices' is empty"}}) {
+    try {
+      auto h = hubot::testing::Harness::on_wall_clock("pedals", params, "pedals");
+      h->advance(10ms);
+      ADD_FAILURE() << "started: " << params;
+    } catch (const std::exception& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr(says));
+    }
+  }
+}
+
 TEST(Pedals, AMissingDeviceIsReportedAndReadsAsTakeover) {
-  auto h = hubot::testing::Harness::on_wall_clock("pedals", "{device: /nonexistent/event9}", "pedals");
+  auto h = hubot::testing::Harness::on_wall_clock("pedals", "{devices: [/nonexistent/event9]}", "pedals");
   PedalsHeard heard(h->process().dds().domain());
   h->advance(600ms);
   const auto s = heard.samples();
@@ -185,11 +227,11 @@ TEST(Pedals, WhatIsNoInputDeviceReadsAsTakeoverAndIsNamed) {
     std::string params, says;
   };
   for (const Case& c : std::vector<Case>{
-           {"{device: " + pipe + "}", "is a named pipe that is not an evdev input device"},
-           {"{device: " + file + "}", "is a regular file that is not an evdev input device"},
-           {"{device: /dev/zero}", "is a character device that is not an evdev input device"},
-           {"{device: " + file + ", kind: pipe}", "is a regular file, not the named pipe 'kind: pipe' reads"},
-           {"{device: " + pipe + ", kind: pipe}", ""}}) {  // a pipe no one writes into: no pedal
+           {"{devices: [" + pipe + "]}", "is a named pipe that is not an evdev input device"},
+           {"{devices: [" + file + "]}", "is a regular file that is not an evdev input device"},
+           {"{devices: [/dev/zero]}", "is a character device that is not an evdev input device"},
+           {"{devices: [" + file + "], kind: pipe}", "is a regular file, not the named pipe 'kind: pipe' reads"},
+           {"{devices: [" + pipe + "], kind: pipe}", ""}}) {  // a pipe no one writes into: no pedal
     ::testing::internal::CaptureStderr();
     auto h = hubot::testing::Harness::on_wall_clock("pedals", c.params, "pedals");
     PedalsHeard heard(h->process().dds().domain());
@@ -207,7 +249,7 @@ TEST(Pedals, WhatIsNoInputDeviceReadsAsTakeoverAndIsNamed) {
 
 TEST(Pedals, TwoPedalsOnOneKeyAreAClearStartError) {
   try {
-    auto h = hubot::testing::Harness::on_wall_clock("pedals", "{device: /dev/null, takeover_key: 48}", "pedals");
+    auto h = hubot::testing::Harness::on_wall_clock("pedals", "{devices: [/dev/null], takeover_key: 48}", "pedals");
     h->advance(10ms);
     FAIL() << "started";
   } catch (const std::exception& e) {

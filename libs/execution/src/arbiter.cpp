@@ -178,7 +178,8 @@ bool Arbiter::robot(const std::array<ArmPose, 2>& arms, bool valid, double time_
   return true;
 }
 
-bool Arbiter::masters(const std::array<Stylus, 2>& styluses, bool valid, double time_s) {
+bool Arbiter::masters(const std::array<Stylus, 2>& styluses, bool valid, double time_s, std::string_view why) {
+  masters_why_ = valid ? std::string_view() : why;
   if (!valid || !finite(styluses[0]) || !finite(styluses[1])) {
     masters_valid_ = false;
     masters_time_ = time_s;
@@ -407,6 +408,7 @@ ArbiterCommand Arbiter::cycle(double now_s) noexcept {
   ModeInputs in;
   in.robot_ok = rok;
   in.masters_ok = mok;
+  in.masters_why = masters_why_;
   in.path_ok = has_path();
   in.takeover = takeover_;
   in.collaborate = collaborate_edge;

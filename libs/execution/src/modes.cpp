@@ -31,7 +31,8 @@ bool ModeMachine::update(const ModeInputs& in) {
   // Safety first: these win over everything, in this order, every cycle; the reason is the
   // cause as it is now.
   if (!in.robot_ok) return hold(Hold::kRobot, "robot state stale, invalid or link lost: robot held");
-  if (!in.masters_ok) return hold(Hold::kMasters, "master state stale or invalid: robot held");
+  if (!in.masters_ok)
+    return hold(Hold::kMasters, !in.masters_why.empty() ? in.masters_why : "master state stale or invalid: robot held");
   if (!in.alarm.empty()) return hold(Hold::kAlarm, in.alarm);
   if (hold_ != Hold::kNone) {  // what held it is over: it says so, and stays fully manual
     hold_ = Hold::kNone;

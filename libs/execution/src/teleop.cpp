@@ -1,9 +1,27 @@
+#include <algorithm>
 #include "hubot/execution/teleop.hpp"
 
 #include <cmath>
 #include <stdexcept>
 
 namespace hubot::execution {
+
+std::string_view master_fault_text(int fault) {
+  switch (fault) {
+    case 1: return "not answering (unplugged?)";
+    case 2: return "not calibrated (put its stylus in the inkwell)";
+    case 3: return "overheated (no force until it cools)";
+    case 4: return "force cut by the device (too fast or too strong)";
+    case 5: return "a reading out of its reach";
+    default: return "";
+  }
+}
+
+double ButtonJaw::update(bool held, double dt) noexcept {
+  const double step = speed_ * std::clamp(dt, 0.0, 0.1);
+  grasp_ = held ? std::max(0.0, grasp_ - step) : std::min(open_, grasp_ + step);
+  return grasp_;
+}
 
 const Eigen::Matrix3d& touch_to_itp() {
   // ITP x (away) = −touch z, ITP y (right) = touch x, ITP z (down) = −touch y.

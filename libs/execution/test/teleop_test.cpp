@@ -106,3 +106,24 @@ TEST(Frames, RotationParametersAreChecked) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(ButtonJaw, AHeldButtonClosesTheHandleAtItsSpeedAndReleasedItOpensBack) {
+  hubot::execution::ButtonJaw jaw(0.8, 2.0);
+  EXPECT_DOUBLE_EQ(jaw.update(false, 0.001), 0.8) << "open at first";
+  double g = 0.8;
+  for (int i = 0; i < 100; ++i) g = jaw.update(true, 0.001);
+  EXPECT_NEAR(g, 0.6, 1e-9) << "0.1 s held at 2 rad/s";
+  for (int i = 0; i < 1000; ++i) g = jaw.update(true, 0.001);
+  EXPECT_DOUBLE_EQ(g, 0.0) << "shut, and no further";
+  g = jaw.update(false, 0.05);
+  EXPECT_NEAR(g, 0.1, 1e-9);
+  g = jaw.update(false, 10.0);
+  EXPECT_NEAR(g, 0.3, 1e-9) << "a long gap is a step of 0.1 s at most: the jaw never jumps";
+  for (int i = 0; i < 10; ++i) g = jaw.update(false, 0.1);
+  EXPECT_DOUBLE_EQ(g, 0.8) << "open, and no further";
+  EXPECT_DOUBLE_EQ(jaw.update(true, -1.0), 0.8) << "no time, no motion";
+}
+
+}  // namespace

@@ -13,6 +13,7 @@
 #include <opencv2/core.hpp>
 
 #include "hubot/vision/calibration.hpp"
+#include "hubot/vision/capture.hpp"
 #include "hubot/vision/hand_eye_fit.hpp"
 #include "hubot/vision/markers.hpp"
 #include "hubot/vision/overlay.hpp"
@@ -493,3 +494,25 @@ TEST(ImageCodec, AnImageBombIsRefusedBeforeItIsDecoded) {
 
 }  // namespace
 }  // namespace hubot::vision
+
+// A frame's stamp is its buffer's capture time carried to the wall clock, and a pair's the
+// midpoint of its two; a pair further apart than the bound is out of step; a buffer time that
+// is no capture time is refused (the frame is then stamped on arrival).
+TEST(CaptureTime, ABuffersTimeOnTheWallClockAndAPairsSkew) {
+  constexpr std::int64_t ms = 1'000'000;
+  const std::int64_t mono_now = 5'000 * ms, wall_now = 1'800'000'000'000 * ms;
+  const auto left = hubot::vision::wall_of_buffer(mono_now - 40 * ms, mono_now, wall_now);
+  ASSERT_TRUE(left);
+  EXPECT_EQ(*left, wall_now - 40 * ms) << "captured 40 ms before it was read";
+  EXPECT_FALSE(hubot::vision::wall_of_buffer(0, mono_now, wall_now)) << "no time";
+  EXPECT_FALSE(hubot::vision::wall_of_buffer(mono_now + ms, mono_now, wall_now)) << "in the future";
+  EXPECT_FALSE(hubot::vision::wall_of_buffer(mono_now - 2'000 * ms, mono_now, wall_now)) << "two seconds old: another clock";
+  const auto in_step = hubot::vision::pair_time(*left, *left + 6 * ms, 15 * ms);
+  EXPECT_TRUE(in_step.in_step);
+  EXPECT_EQ(in_step.skew_ns, 6 * ms);
+  EXPECT_EQ(in_step.stamp_ns, *left + 3 * ms);
+  const auto apart = hubot::vision::pair_time(*left + 20 * ms, *left, 15 * ms);
+  EXPECT_FALSE(apart.in_step);
+  EXPECT_EQ(apart.skew_ns, 20 * ms);
+  EXPECT_EQ(apart.stamp_ns, *left + 10 * ms);
+}

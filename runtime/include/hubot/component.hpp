@@ -81,6 +81,9 @@ struct ParamSpec {
   /// `hubot param set` may change it while the graph runs (ComponentSpec::changeable); the
   /// component takes the new value in Context::on_parameter_change.
   bool changeable = false;
+  /// A string naming a driver of this kind, `libhubot_<kind>_<value>.so` (hubot/runtime/driver.hpp),
+  /// whose own parameters the list parameter `<name>_params` sets ("key=value"); empty: none.
+  std::string driver_kind;
 };
 
 /// The graph-level section of the rig's teleoperation geometry, and what it holds.
@@ -173,6 +176,10 @@ struct ComponentSpec {
   /// the envelope reads the rig file the graph names once (`rig: FILE`, hubot/rig_file.hpp),
   /// as its parameter `rig` (empty: the simulated Raven, hubot::default_rig()).
   ComponentSpec& rig();
+  /// A driver the component loads by name (hubot/runtime/driver.hpp): the string parameter
+  /// `name` (which driver of `kind`) and the list `<name>_params` ("key=value", checked with the
+  /// graph against the driver's own declaration).
+  ComponentSpec& param_driver(std::string name, std::string kind, std::string def, std::string what);
   /// The declared parameter `name` may be changed while the graph runs (`hubot param set`),
   /// checked as the graph file's value is; the component takes it in
   /// Context::on_parameter_change, which it must set.
@@ -384,6 +391,11 @@ class Context {
   spdlog::logger& log() const;
   /// Graph clock: Unix time under the wall clock, time since start under the simulated clock.
   std::chrono::nanoseconds now() const;
+  /// A clock that never jumps, for how long ago something arrived (freshness, timeouts): the
+  /// graph clock when simulated, the steady clock otherwise. A step of the system clock (NTP,
+  /// a hand set) then never makes a stale input look fresh, or a fresh one stale. Stamps, and
+  /// ages of stamps set on another host, stay on now().
+  std::chrono::nanoseconds steady_now() const;
   bool simulated_clock() const;
 
   /// A publisher on a declared output port (by its default topic name). `ring`: the depth of

@@ -34,10 +34,13 @@ class Catalog {
   const std::vector<PluginInfo>& plugins() const { return plugins_; }
   const std::vector<PluginError>& errors() const { return errors_; }
   std::string type_list() const;  ///< "a, b, c"
+  /// The folders it searched (drivers are found there too, hubot/runtime/driver.hpp).
+  const std::vector<std::string>& dirs() const { return dirs_; }
 
  private:
   std::vector<PluginInfo> plugins_;
   std::vector<PluginError> errors_;
+  std::vector<std::string> dirs_;
 };
 
 }  // namespace hubot

@@ -149,6 +149,8 @@ struct CheckedGraph {
   Graph graph;
   std::vector<ResolvedComponent> components;  ///< valid only if problems is empty
   std::vector<Problem> problems;
+  /// What the check could not check here, and why (a driver not on this machine).
+  std::vector<Problem> warnings;
   bool ok() const { return problems.empty(); }
 };
 

@@ -121,7 +121,9 @@ class Arbiter {
   /// state taken for `stale_s` the mode falls back to fully manual, the robot held. True if taken.
   bool robot(const std::array<ArmPose, 2>& arms, bool valid, double time_s);
   /// A master state; outside the masters' reach it is refused like a robot state. True if taken.
-  bool masters(const std::array<Stylus, 2>& styluses, bool valid, double time_s);
+  /// `why`: what is wrong with an invalid one ("left master: not calibrated ..."), the reason
+  /// the surgeon is shown while it holds the robot; it must outlive the state (a constant).
+  bool masters(const std::array<Stylus, 2>& styluses, bool valid, double time_s, std::string_view why = {});
   /// A site landmark (task frame) a tool can reach: inside either arm's workspace.
   bool plausible_site(const Eigen::Vector3d& p) const;
   const Refusals& refusals() const { return refusals_; }
@@ -191,6 +193,7 @@ class Arbiter {
   double robot_time_ = -1;
   std::array<Stylus, 2> styluses_;
   bool masters_valid_ = false;
+  std::string_view masters_why_;
   double masters_time_ = -1;
   bool takeover_ = false, collaborate_ = false, step_back_ = false;
   std::string alarm_;

@@ -17,6 +17,7 @@ const char* mode_name(Mode m);  // "FULLY_MANUAL", ...
 struct ModeInputs {
   bool robot_ok = false;      ///< robot state fresh and valid, link up, finite
   bool masters_ok = false;    ///< master state fresh and valid, finite
+  std::string_view masters_why;  ///< not ok: what the master state says is wrong, if it says
   bool path_ok = false;       ///< a guiding path is loaded
   bool takeover = false;      ///< takeover pedal pressed (this cycle or held)
   bool collaborate = false;   ///< collaborate pedal pressed

@@ -7,6 +7,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -36,12 +37,31 @@ struct ArmFrames {
 /// `what` unless it is a proper rotation.
 Eigen::Matrix3d rotation_from_row_major(const std::vector<double>& v, const std::string& what);
 
+/// What is wrong with a master, by its fault (hubot::msg::MasterFault's values: 1 not
+/// answering, 2 not calibrated, 3 overheated, 4 force cut by the device, 5 out of reach), as
+/// the surgeon is told; "" for 0 or a value not known.
+std::string_view master_fault_text(int fault);
+
 /// One master's stylus as the device reports it.
 struct Stylus {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< [m], touch frame
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
   double grasp = 0;       ///< handle opening [rad]
   bool clutch = false;    ///< held: the master moves without the robot
+};
+
+/// The handle opening of a master that has no handle (the Geomagic Touch), from a stylus
+/// button: held, the handle closes toward 0 at `speed`; released, it opens back to `open`. So a
+/// held button squeezes the jaw shut as a handle would, and the tool's jaw follows the handle's
+/// motion (Teleoperation), never jumping.
+class ButtonJaw {
+ public:
+  ButtonJaw(double open_rad, double speed_rad_per_s) : open_(open_rad), speed_(speed_rad_per_s), grasp_(open_rad) {}
+  /// The handle opening after `dt` [s] with the button `held`.
+  double update(bool held, double dt) noexcept;
+
+ private:
+  double open_, speed_, grasp_;
 };
 
 /// Turns successive stylus readings into robot steps: motion × scale, rotations 1:1, the jaw
