@@ -220,7 +220,9 @@ std::string self_path();
 /// (errno set) if it cannot.
 /// `ready`: also a pipe whose read end it sets; the child writes to it once it has started
 /// (signal_ready, through the environment variable kReadyFdVariable).
-pid_t spawn(std::vector<std::string> argv, const std::string& log = {}, int* ready = nullptr);
+/// `notice`: also a pipe whose non-blocking write end it sets; the child's runtime reads the
+/// launch's notices of the other processes from its read end (kLaunchNoticeFd, LaunchNotice).
+pid_t spawn(std::vector<std::string> argv, const std::string& log = {}, int* ready = nullptr, int* notice = nullptr);
 inline constexpr const char* kReadyFdVariable = "HUBOT_READY_FD";
 /// A process spawned with a ready pipe says it has started (nothing otherwise).
 void signal_ready();

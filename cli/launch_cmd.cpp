@@ -37,9 +37,13 @@ std::string self_path() {
   return buf;
 }
 
-pid_t spawn(std::vector<std::string> argv, const std::string& log, int* ready) {
-  int pipe_fds[2] = {-1, -1};
+pid_t spawn(std::vector<std::string> argv, const std::string& log, int* ready, int* notice) {
+  int pipe_fds[2] = {-1, -1}, notice_fds[2] = {-1, -1};
   if (ready && pipe2(pipe_fds, O_CLOEXEC) != 0) return -1;
+  if (notice && pipe2(notice_fds, O_CLOEXEC) != 0) {
+    if (ready) close(pipe_fds[0]), close(pipe_fds[1]);
+    return -1;
+  }
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid != 0) {
@@ -48,6 +52,12 @@ pid_t spawn(std::vector<std::string> argv, const std::string& log, int* ready) {
       if (pid < 0) close(pipe_fds[0]);
       *ready = pid < 0 ? -1 : pipe_fds[0];
     }
+    if (notice) {
+      close(notice_fds[0]);
+      if (pid < 0) close(notice_fds[1]);
+      else fcntl(notice_fds[1], F_SETFL, O_NONBLOCK);  // a child that does not read never stalls the launch
+      *notice = pid < 0 ? -1 : notice_fds[1];
+    }
     return pid;
   }
   if (ready) {
@@ -55,6 +65,11 @@ pid_t spawn(std::vector<std::string> argv, const std::string& log, int* ready) {
     close(pipe_fds[0]);
     fcntl(pipe_fds[1], F_SETFD, 0);
     setenv(kReadyFdVariable, std::to_string(pipe_fds[1]).c_str(), 1);
+  }
+  if (notice) {
+    close(notice_fds[1]);
+    fcntl(notice_fds[0], F_SETFD, 0);
+    setenv(kLaunchNoticeFd, std::to_string(notice_fds[0]).c_str(), 1);
   }
   // A child dies with its launch, even one killed with SIGKILL: never a graph running on,
   // adopted by init, that no one supervises.
@@ -151,17 +166,32 @@ int run_children(const LaunchOptions& o, const Graph& graph, const std::set<std:
     ProcessPolicy policy;
     pid_t pid = -1;
     int ready_fd = -1;
+    int notice_fd = -1;  // the launch's notices of the others (LaunchNotice)
     bool ready = false;
     int deaths = 0, restarts = 0;
+    std::string last_death;  // "killed by signal 9 (Killed)"
   };
   std::vector<Child> children;
+  // What the processes on this host are told of each other, and what a restarted one is told
+  // of the ones down for good.
+  std::map<std::string, std::string> down;  // group -> its notice
+  auto tell = [](Child& to, const std::string& line) {
+    if (to.pid <= 0 || to.notice_fd < 0) return;
+    const std::string l = line + "\n";
+    (void)!write(to.notice_fd, l.data(), l.size());  // full (a child that does not read): dropped
+  };
+  auto tell_others = [&](const Child& about, const std::string& line) {
+    for (Child& c : children)
+      if (&c != &about) tell(c, line);
+  };
   auto stop_all = [&] {
     for (const Child& c : children)
       if (c.pid > 0) kill(c.pid, SIGTERM);
   };
   auto start = [&](Child& c) {
     c.ready = false;
-    c.pid = spawn(c.argv, {}, &c.ready_fd);
+    if (c.notice_fd >= 0) close(c.notice_fd), c.notice_fd = -1;
+    c.pid = spawn(c.argv, {}, &c.ready_fd, &c.notice_fd);
     return c.pid > 0;
   };
   for (const auto& g : groups) {
@@ -190,6 +220,7 @@ int run_children(const LaunchOptions& o, const Graph& graph, const std::set<std:
       return 1;
     }
   install_stop_signals();
+  signal(SIGPIPE, SIG_IGN);  // a notice to a child that just died: an error, not the launch's end
   int worst = 0;
   bool stopping = false;
   auto alive = [&] {
@@ -203,7 +234,16 @@ int run_children(const LaunchOptions& o, const Graph& graph, const std::set<std:
       stopping = true;
     }
     for (Child& c : children)
-      if (!c.ready && read_ready(c.ready_fd)) c.ready = true;
+      if (!c.ready && read_ready(c.ready_fd)) {
+        c.ready = true;
+        if (c.restarts > 0) {
+          const std::string back = "back " + c.group + " " + c.group + " runs again (restart " + std::to_string(c.restarts) + " of " +
+                                   std::to_string(c.policy.max_restarts) + ", after it died: " + c.last_death + ")";
+          tell_others(c, back);
+          tell(c, back);
+        }
+        for (const auto& [group, line] : down) tell(c, line);
+      }
     Child* ended = nullptr;
     int st = 0;
     for (Child& c : children)
@@ -239,6 +279,7 @@ int run_children(const LaunchOptions& o, const Graph& graph, const std::set<std:
       continue;
     }
     ++c.deaths;
+    c.last_death = status_text(st);
     worst = std::max(worst, code);
     if (c.policy.on_exit == OnExit::kStopGraph) {
       std::cerr << "hubot: ALARM: process '" << c.group << "' died (" << status_text(st) << "); on_exit: stop_graph stops the graph\n";
@@ -248,11 +289,17 @@ int run_children(const LaunchOptions& o, const Graph& graph, const std::set<std:
       ++c.restarts;
       std::cerr << "hubot: ALARM: process '" << c.group << "' died (" << status_text(st) << "); restarting it (restart " << c.restarts
                 << " of " << c.policy.max_restarts << "); the rest of the graph runs on\n";
+      tell_others(c, "died " + c.group + " " + c.group + " died (" + status_text(st) + "): restarting it (restart " +
+                         std::to_string(c.restarts) + " of " + std::to_string(c.policy.max_restarts) + ")");
       if (!start(c)) std::cerr << "hubot: ALARM: process '" << c.group << "' cannot be restarted: " << std::strerror(errno) << "\n";
     } else {
       std::cerr << "hubot: ALARM: process '" << c.group << "' died (" << status_text(st) << ")"
                 << (c.policy.on_exit == OnExit::kRestart ? " after " + std::to_string(c.restarts) + " restarts" : std::string())
                 << "; the rest of the graph runs on without it\n";
+      down[c.group] = "down " + c.group + " " + c.group + " died (" + status_text(st) + ")" +
+                      (c.policy.on_exit == OnExit::kRestart ? " after " + std::to_string(c.restarts) + " restarts" : std::string()) +
+                      ": not restarted, the rest runs on without it";
+      tell_others(c, down[c.group]);
     }
   }
   for (const Child& c : children)

@@ -20,6 +20,7 @@ add_library(hubot_runtime SHARED
   src/context.cpp
   src/summary.cpp
   src/parameters.cpp
+  src/launch_notices.cpp
   src/introspection.cpp
   src/driver.cpp)
 add_library(hubot::runtime ALIAS hubot_runtime)

@@ -47,6 +47,21 @@ std::vector<std::string> reasons_in(const std::string& file) {
   return out;
 }
 
+/// The alarms the arbiter published (what the launch said of the other processes), as a
+/// recording has them.
+std::vector<std::string> alarms_in(const std::string& file) {
+  std::vector<std::string> out;
+  std::map<std::uint16_t, std::string> topics;
+  hubot::bag::scan(file, {nullptr, [&](const hubot::bag::Channel& c) { topics[c.id] = c.topic; },
+                          [&](const hubot::bag::Message& m) {
+                            if (topics[m.channel_id] != "arbiter/state") return;
+                            const YAML::Node s = hubot::cdr::decode(hubot::type_library(), "hubot::msg::ArbiterState", m.data.data(), m.data.size());
+                            const std::string alarm = s["alarm"].as<std::string>();
+                            if (out.empty() || out.back() != alarm) out.push_back(alarm);
+                          }});
+  return out;
+}
+
 /// The recordings of the session in `dir`, oldest first.
 std::vector<std::string> recordings_in(const std::string& dir) {
   std::vector<std::string> out;
@@ -96,6 +111,12 @@ TEST(FaultRehearsal, TheSlowProcessKilledIsRestartedAndTeleoperationNeverStops) 
   EXPECT_FALSE(reasons_in(r.dir + "/recovered.mcap").empty());
   EXPECT_EQ(run("bag info " + files[1]).status, 0) << "the restarted recorder closed its file";
   EXPECT_FALSE(reasons_in(files[1]).empty());
+  // Shown to the surgeon: the arbiter's state said the slow process died while it was being
+  // restarted (in its log: no recorder ran then), then that it runs again (for 10 s).
+  EXPECT_THAT(out, HasSubstr("[warning] ALARM: console/slow died (killed by signal 9 (Killed)): restarting it (restart 1 of 5)"));
+  const auto alarms = alarms_in(files[1]);
+  EXPECT_THAT(alarms, ::testing::Contains("ALARM: console/slow runs again (restart 1 of 5, after it died: killed by signal 9 (Killed))"))
+      << ::testing::PrintToString(alarms);
 }
 
 TEST(FaultRehearsal, TheVisionProcessKilledStopsAutomationAtOnceAndIsRestarted) {

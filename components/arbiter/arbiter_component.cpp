@@ -26,6 +26,7 @@
 
 #include "hubot/execution/arbiter.hpp"
 #include "hubot/execution/arrival.hpp"
+#include "hubot/execution/process_alarms.hpp"
 #include "hubot/arbiter/learned_path.hpp"
 #include "hubot/learning/task_model.hpp"
 
@@ -124,6 +125,16 @@ class ArbiterComponent : public Component {
       for (const auto& o : a.others) others += (others.empty() ? "'" : ", '") + o + "'";
       arbiter_.alarm("second writer of " + a.topic + ": " + others + " (its commands are refused)");
     });
+    // What the launch says of the other processes (a recorder restarted, a helper down): shown
+    // to the surgeon in the state (the overlay and the scene draw it); the robot goes on.
+    ctx.on_launch_notice([this](const LaunchNotice& n) {
+      alarms_.note(n.kind == LaunchNotice::Kind::kDied   ? execution::ProcessAlarms::Kind::kDied
+                   : n.kind == LaunchNotice::Kind::kBack ? execution::ProcessAlarms::Kind::kBack
+                                                         : execution::ProcessAlarms::Kind::kDown,
+                   n.process, n.text, now_s());
+      if (alarms_.update(now_s())) ctx_.log().warn("{}", alarms_.text().empty() ? "no process alarm" : alarms_.text());
+    });
+    ctx.timer(std::chrono::seconds(1), [this] { alarms_.update(now_s()); }, "process alarms");
     if (model_) {  // before anything runs: in place at once
       anchor();
       take_handovers();
@@ -377,6 +388,7 @@ class ArbiterComponent : public Component {
     state_.header().seq(++state_seq_);
     state_.mode(msg_mode(arbiter_.mode()));
     state_.reason(arbiter_.reason());
+    state_.alarm(alarms_.text());
     for (int a = 0; a < 2; ++a) {
       auto& arm = state_.arms()[static_cast<std::size_t>(a)];
       arm.path_index(static_cast<std::uint32_t>(arbiter_.index(a)));
@@ -402,6 +414,7 @@ class ArbiterComponent : public Component {
   Publisher<msg::RobotCommand> commands_;
   Publisher<msg::ArbiterState> states_;
   Arbiter arbiter_;
+  execution::ProcessAlarms alarms_;
   // "left master: not calibrated ...: robot held", per master and fault, made once (the
   // cycle does not allocate).
   const std::array<std::array<std::string, 6>, 2> master_faults_ = [] {

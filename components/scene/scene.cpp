@@ -277,6 +277,8 @@ class Scene : public Component {
       std::string what = mode_name(arbiter_.mode());
       if (!arbiter_.reason().empty()) what += ": " + arbiter_.reason();
       mode.texts().push_back(text(Eigen::Vector3d(0.05, 0, -0.02), what, mode_color(1.0), 14));
+      if (!arbiter_.alarm().empty())
+        mode.texts().push_back(text(Eigen::Vector3d(0.05, 0, -0.035), arbiter_.alarm(), rgba(0.9, 0.1, 0.1, 1.0), 14));
     } else if (have_arbiter_) {
       // Never the last mode of an arbiter that is gone.
       mode.texts().push_back(text(Eigen::Vector3d(0.05, 0, -0.02), "NO ARBITER: its state stopped", mode_color(1.0), 14));

@@ -166,6 +166,7 @@ class Vision : public Component {
       if (now - arbiter_heard_ns_ > console_timeout_ns_) {
         shown.mode = OverlayMode::kUnknown;
         shown.current = {std::nullopt, std::nullopt};
+        shown.alarm.clear();
       }
       if (now - force_heard_ns_ > console_timeout_ns_) shown.force = {0, 0};
       painter_.draw(left_, shown);
@@ -185,6 +186,7 @@ class Vision : public Component {
       case msg::MODE_HAPTIC_GUIDANCE: state_.mode = OverlayMode::kHapticGuidance; break;
       case msg::MODE_AUTOMATED: state_.mode = OverlayMode::kAutomated; break;
     }
+    state_.alarm = a.alarm();
     for (std::size_t i = 0; i < 2; ++i) {
       const Eigen::Vector3d p = from_msg(a.arms()[i].target());
       state_.current[i] = p.allFinite() && p.norm() > 0 ? std::optional(p) : std::nullopt;

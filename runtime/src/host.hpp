@@ -56,6 +56,14 @@ struct Process::Impl {
   // Another host's clock found to differ from this one's (clock_skew.hpp): said once.
   std::atomic<bool> clock_skew_said{false};
 
+  // The launch's notices of the other processes (launch_notices.cpp): read from the pipe the
+  // launch gave (kLaunchNoticeFd), handed to the components that hear them.
+  int notice_fd = -1;
+  std::thread notice_thread;
+  std::atomic<bool> notice_stop{false};
+  void start_notices();
+  void stop_notices();
+
   // Wall clock: one timer thread for the components without a thread of their own.
   std::thread timer_thread;
   std::mutex timer_mutex;
@@ -171,6 +179,23 @@ struct AlarmSource : Source {
   ComponentHost* host = nullptr;
 };
 
+/// Hands the launch's notices of the other processes (LaunchNotice) to a component, on its strand.
+struct NoticeSource : Source {
+  NoticeSource() : Source("launch notice") {}
+  void process() override;
+  void post(LaunchNotice n) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      notices.push_back(std::move(n));
+    }
+    strand->notify(this);
+  }
+  std::mutex mutex;
+  std::vector<LaunchNotice> notices;
+  std::function<void(const LaunchNotice&)> callback;
+  Strand* strand = nullptr;
+};
+
 /// Hands parameter changes (`hubot param set`) to a component's on_parameter_change, on its
 /// strand; each change's outcome goes to its `done`.
 struct ParamChangeSource : Source {
@@ -273,6 +298,7 @@ class ComponentHost final : public CallbackRunner {
     current_params_[name] = v;
   }
   ParamChangeSource* param_changes = nullptr;  // when the component takes parameter changes
+  NoticeSource* notices = nullptr;             // when the component hears the launch's notices
 
   struct CountingWriter : detail::Writer {
     explicit CountingWriter(std::shared_ptr<DdsWriter> w, std::string t)

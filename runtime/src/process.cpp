@@ -106,6 +106,7 @@ void Process::start() {
   const char* introspect = std::getenv("HUBOT_INTROSPECTION");
   if (!sim && !impl_->options.security.enabled() && !(introspect && std::string(introspect) == "0"))
     impl_->introspection = std::make_unique<Introspection>(*this, *impl_);
+  if (!sim) impl_->start_notices();
 }
 
 void Process::advance(nanoseconds dt) {
@@ -159,6 +160,7 @@ void Process::run(std::optional<nanoseconds> duration) {
 void Process::stop() {
   if (impl_->stopped) return;
   impl_->stopped = true;
+  impl_->stop_notices();  // no notice is posted to a strand after this
   {
     std::lock_guard<std::mutex> lock(impl_->timer_mutex);
     impl_->timers_stop = true;

@@ -469,3 +469,17 @@ TEST(Startup, NothingIsDeliveredBeforeStart) {
 }
 
 }  // namespace
+
+// A launch's notice line: its kind, its process and its text; anything else is none.
+TEST(LaunchNotice, ALineSaysItsKindItsProcessAndItsText) {
+  const auto died = hubot::parse_launch_notice("died console/slow console/slow died (exit 3): restarting it (restart 1 of 5)");
+  ASSERT_TRUE(died);
+  EXPECT_EQ(died->kind, hubot::LaunchNotice::Kind::kDied);
+  EXPECT_EQ(died->process, "console/slow");
+  EXPECT_EQ(died->text, "console/slow died (exit 3): restarting it (restart 1 of 5)");
+  EXPECT_EQ(hubot::parse_launch_notice("back vision/main x")->kind, hubot::LaunchNotice::Kind::kBack);
+  EXPECT_EQ(hubot::parse_launch_notice("down console/slow y")->kind, hubot::LaunchNotice::Kind::kDown);
+  EXPECT_FALSE(hubot::parse_launch_notice("gone console/slow z"));
+  EXPECT_FALSE(hubot::parse_launch_notice("died console/slow"));
+  EXPECT_FALSE(hubot::parse_launch_notice(""));
+}

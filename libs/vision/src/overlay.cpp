@@ -79,6 +79,19 @@ void OverlayPainter::draw(cv::Mat& image, const OverlayState& s) const {
   const cv::Size text = cv::getTextSize(overlay_word(s.mode), cv::FONT_HERSHEY_SIMPLEX, scale, 2, &base);
   cv::putText(image, overlay_word(s.mode), cv::Point((image.cols - text.width) / 2, (band + text.height) / 2),
               cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
+  // An alarm of the console's (a helper process died): a red band under the mode, its text
+  // made to fit the width.
+  if (!s.alarm.empty()) {
+    cv::rectangle(image, cv::Rect(0, band, image.cols, band), cv::Scalar(0, 0, 200), cv::FILLED);
+    double alarm_scale = scale * 0.7;
+    cv::Size size = cv::getTextSize(s.alarm, cv::FONT_HERSHEY_SIMPLEX, alarm_scale, 1, &base);
+    if (size.width > image.cols - 10) {
+      alarm_scale *= static_cast<double>(image.cols - 10) / size.width;
+      size = cv::getTextSize(s.alarm, cv::FONT_HERSHEY_SIMPLEX, alarm_scale, 1, &base);
+    }
+    cv::putText(image, s.alarm, cv::Point(5, band + (band + size.height) / 2), cv::FONT_HERSHEY_SIMPLEX, alarm_scale,
+                cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  }
   // A force bar per arm along the bottom: left from the left edge, right from the right edge.
   const int h = std::max(8, image.rows / 40), half = image.cols / 2 - 20;
   for (int a = 0; a < 2; ++a) {

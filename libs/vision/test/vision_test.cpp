@@ -409,6 +409,28 @@ TEST(Overlay, ThePathIsDrawnWhereItIsSeenAndTheModeSaysItself) {
   EXPECT_EQ(image.at<cv::Vec3b>(y, 250), cv::Vec3b(0, 0, 0));
 }
 
+// An alarm of the console's (a helper process died) is a red band under the mode, its text in
+// it however long; none, no band.
+TEST(Overlay, AnAlarmIsARedBandUnderTheMode) {
+  const StereoGeometry g(simulated_stereo_calibration());
+  OverlayPainter p(g, std::nullopt);
+  OverlayState s;
+  s.mode = OverlayMode::kFullyManual;
+  cv::Mat quiet(480, 640, CV_8UC3, cv::Scalar(0, 0, 0));
+  p.draw(quiet, s);
+  const int band = 480 / 16;
+  EXPECT_EQ(quiet.at<cv::Vec3b>(band + 2, 2), cv::Vec3b(0, 0, 0));
+  s.alarm = "ALARM: console/slow died (killed by signal 9 (Killed)): restarting it (restart 1 of 5); and a second, longer one beside it";
+  cv::Mat shown(480, 640, CV_8UC3, cv::Scalar(0, 0, 0));
+  p.draw(shown, s);
+  EXPECT_EQ(shown.at<cv::Vec3b>(band + 2, 2), cv::Vec3b(0, 0, 200)) << "red";
+  EXPECT_EQ(shown.at<cv::Vec3b>(2, 2), cv::Vec3b(150, 150, 150)) << "the mode's band stays";
+  int white = 0;  // the text, inside the band and the image
+  for (int x = 0; x < 640; ++x)
+    for (int y = band; y < 2 * band; ++y) white += shown.at<cv::Vec3b>(y, x)[1] > 200;
+  EXPECT_GT(white, 300);
+}
+
 }  // namespace
 }  // namespace hubot::vision
 

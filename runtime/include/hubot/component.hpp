@@ -231,6 +231,16 @@ struct WriterAlarm {
   bool alarm() const { return !others.empty(); }
 };
 
+/// What the launch that runs this process says of another of the graph's processes on this
+/// host (docs/deployment.md, "When a process dies"): it died and is being restarted, it runs
+/// again, or it is down for good.
+struct LaunchNotice {
+  enum class Kind { kDied, kBack, kDown };
+  Kind kind = Kind::kDied;
+  std::string process;  ///< HOST/PROCESS
+  std::string text;     ///< what happened and what the launch does, for the surgeon
+};
+
 /// Serialized samples (CDR with its 4-byte encapsulation header) of a topic of any type.
 using RawDelivery = std::function<void(std::span<const std::uint8_t> payload, const SampleInfo&)>;
 
@@ -461,6 +471,11 @@ class Context {
   /// Calls `callback` on the strand whenever the writers of a single-writer topic this
   /// component reads or writes change: a second writer appears (an alarm) or goes.
   void on_writer_alarm(std::function<void(const WriterAlarm&)> callback);
+
+  /// Calls `callback` on the strand when the launch says another process of the graph on this
+  /// host died, runs again or is down (LaunchNotice). Only a process that a launch supervises
+  /// (more than one process, or a restart policy) hears any. Set in the constructor or on_start.
+  void on_launch_notice(std::function<void(const LaunchNotice&)> callback);
 
   /// Calls `callback(name, value)` on the strand when `hubot param set` changes a parameter
   /// the spec declares changeable; the value is already checked against its type and range.

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -141,6 +142,13 @@ class Process {
 /// lateness; on some virtual machines it makes every wake-up slower (docs/performance.md).
 /// Quietly stays at normal priority when the process may not; true if the calling thread got it.
 bool become_realtime();
+
+/// The environment variable by which a launch gives a process the read end of its notices of
+/// the graph's other processes (LaunchNotice; one line each, "<died|back|down> HOST/PROCESS
+/// <text>").
+inline constexpr const char* kLaunchNoticeFd = "HUBOT_NOTICE_FD";
+/// One line of those; nullopt if it is none.
+std::optional<LaunchNotice> parse_launch_notice(const std::string& line);
 
 /// Set by SIGINT/SIGTERM handlers installed by `install_stop_signals()`.
 std::atomic<bool>& stop_signal();

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -26,6 +27,7 @@ struct OverlayState {
   std::array<std::optional<Eigen::Vector3d>, 2> current;  ///< the path point each arm is at [m], task frame
   std::array<double, 2> force{0, 0};                      ///< rendered force per master [N]
   double max_force = 3.0;                                 ///< the bar's full length [N]
+  std::string alarm;  ///< what the console says of its processes ("ALARM: ..."): a red band under the mode; empty: none
 };
 
 class OverlayPainter {
