@@ -4,6 +4,7 @@
 // the recording survives or is recoverable; the arbiter says what happened. Whole graphs in real
 // time: REAL_TIME (tests/CMakeLists.txt).
 #include <chrono>
+#include <functional>
 #include <map>
 #include <regex>
 #include <thread>
@@ -33,33 +34,28 @@ bool wait_for(const Background& b, const std::string& what, std::chrono::seconds
   return false;
 }
 
-/// The modes and reasons the arbiter published, as a recording has them.
-std::vector<std::string> reasons_in(const std::string& file) {
+/// What the arbiter published, as a recording has it: `what` of each state, each change once.
+std::vector<std::string> arbiter_says(const std::string& file, const std::function<std::string(const YAML::Node&)>& what) {
   std::vector<std::string> out;
   std::map<std::uint16_t, std::string> topics;
   hubot::bag::scan(file, {nullptr, [&](const hubot::bag::Channel& c) { topics[c.id] = c.topic; },
                           [&](const hubot::bag::Message& m) {
                             if (topics[m.channel_id] != "arbiter/state") return;
-                            const YAML::Node s = hubot::cdr::decode(hubot::type_library(), "hubot::msg::ArbiterState", m.data.data(), m.data.size());
-                            const std::string what = s["mode"].as<std::string>() + ": " + s["reason"].as<std::string>();
-                            if (out.empty() || out.back() != what) out.push_back(what);
+                            const std::string said = what(
+                                hubot::cdr::decode(hubot::type_library(), "hubot::msg::ArbiterState", m.data.data(), m.data.size()));
+                            if (out.empty() || out.back() != said) out.push_back(said);
                           }});
   return out;
 }
 
-/// The alarms the arbiter published (what the launch said of the other processes), as a
-/// recording has them.
+/// Its modes and reasons.
+std::vector<std::string> reasons_in(const std::string& file) {
+  return arbiter_says(file, [](const YAML::Node& s) { return s["mode"].as<std::string>() + ": " + s["reason"].as<std::string>(); });
+}
+
+/// Its alarms: what the launch said of the other processes.
 std::vector<std::string> alarms_in(const std::string& file) {
-  std::vector<std::string> out;
-  std::map<std::uint16_t, std::string> topics;
-  hubot::bag::scan(file, {nullptr, [&](const hubot::bag::Channel& c) { topics[c.id] = c.topic; },
-                          [&](const hubot::bag::Message& m) {
-                            if (topics[m.channel_id] != "arbiter/state") return;
-                            const YAML::Node s = hubot::cdr::decode(hubot::type_library(), "hubot::msg::ArbiterState", m.data.data(), m.data.size());
-                            const std::string alarm = s["alarm"].as<std::string>();
-                            if (out.empty() || out.back() != alarm) out.push_back(alarm);
-                          }});
-  return out;
+  return arbiter_says(file, [](const YAML::Node& s) { return s["alarm"].as<std::string>(); });
 }
 
 /// The recordings of the session in `dir`, oldest first.

@@ -79,30 +79,14 @@ class SimTouch final : public HapticDevice, public SimulatedDevice {
   std::array<Eigen::Vector3d, 2> force_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
 };
 
-}  // namespace
 
-extern "C" __attribute__((visibility("default"))) void hubot_driver_spec(hubot::ComponentSpec* spec) {
-  *spec = hubot::ComponentSpec("sim_touch", "two simulated Geomagic Touch masters, each held by a simulated hand (topic sim/hands)");
-  spec->param_double("hand_stiffness", 150.0, "N/m", {10, 5000}, "the hand's grip: 2 N moves a stylus held at 150 N/m by 13 mm")
+hubot::ComponentSpec driver_spec() {
+  return hubot::ComponentSpec("sim_touch", "two simulated Geomagic Touch masters, each held by a simulated hand (topic sim/hands)")
+      .param_double("hand_stiffness", 150.0, "N/m", {10, 5000}, "the hand's grip: 2 N moves a stylus held at 150 N/m by 13 mm")
       .param_double("lag", 0.01, "s", {1e-4, 1}, "how long the stylus takes to follow the hand")
       .param_double("max_force", 3.3, "N", {0, 10}, "the device's peak force: larger ones are saturated")
       .param_doubles("workspace", {0.08, 0.06, 0.035}, "m", {1e-3, 1}, "half-extents x, y, z of the stylus's box around the device origin", 3);
 }
+}  // namespace
 
-extern "C" __attribute__((visibility("default"))) int hubot_haptic_abi_version() { return kDeviceAbiVersion; }
-
-extern "C" __attribute__((visibility("default"))) HapticDevice* hubot_haptic_create(const hubot::ParamMap* params, char* error,
-                                                                                     std::size_t error_size) {
-  try {
-    if (!params) throw std::invalid_argument("sim_touch: no parameters");
-    return new SimTouch(*params);
-  } catch (const std::exception& e) {
-    if (error && error_size > 0) {
-      std::strncpy(error, e.what(), error_size - 1);
-      error[error_size - 1] = '\0';
-    }
-    return nullptr;
-  }
-}
-
-extern "C" __attribute__((visibility("default"))) void hubot_haptic_destroy(HapticDevice* device) { delete device; }
+HUBOT_REGISTER_HAPTIC_DEVICE(SimTouch, driver_spec)

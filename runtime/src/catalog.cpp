@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "plugin_files.hpp"
+
 namespace fs = std::filesystem;
 
 namespace hubot {
@@ -73,17 +75,7 @@ Catalog Catalog::load(const std::vector<std::string>& dirs) {
   Catalog c;
   c.dirs_ = dirs;
   for (const auto& dir : dirs) {
-    std::error_code ec;
-    if (!fs::is_directory(dir, ec)) continue;
-    std::vector<std::string> files;
-    for (const auto& entry : fs::directory_iterator(dir, ec)) {
-      const auto name = entry.path().filename().string();
-      if (name.size() > kPrefix.size() + kSuffix.size() && name.rfind(kPrefix, 0) == 0 &&
-          name.substr(name.size() - kSuffix.size()) == kSuffix)
-        files.push_back(entry.path().string());
-    }
-    std::sort(files.begin(), files.end());
-    for (const auto& f : files) {
+    for (const auto& f : detail::plugin_files(dir, std::string(kPrefix), std::string(kSuffix))) {
       PluginInfo info;
       std::string why;
       if (!load_file(f, info, why)) {

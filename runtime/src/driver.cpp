@@ -9,6 +9,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "hubot/runtime/graph.hpp"
+#include "plugin_files.hpp"
 
 namespace fs = std::filesystem;
 
@@ -68,16 +69,7 @@ std::vector<DriverInfo> list_drivers(const std::string& kind, const std::vector<
   std::set<std::string> seen;
   const std::string prefix = file_prefix(kind);
   for (const auto& dir : dirs) {
-    std::error_code ec;
-    if (!fs::is_directory(dir, ec)) continue;
-    std::vector<std::string> files;
-    for (const auto& entry : fs::directory_iterator(dir, ec)) {
-      const auto name = entry.path().filename().string();
-      if (name.size() > prefix.size() + 3 && name.rfind(prefix, 0) == 0 && name.substr(name.size() - 3) == ".so")
-        files.push_back(entry.path().string());
-    }
-    std::sort(files.begin(), files.end());
-    for (const auto& f : files) {
+    for (const auto& f : detail::plugin_files(dir, prefix, ".so")) {
       std::string why;
       auto info = describe_driver(kind, f, why);
       if (!info) {

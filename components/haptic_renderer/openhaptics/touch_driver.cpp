@@ -253,11 +253,10 @@ class TouchPair final : public HapticDevice {
   hubot::TripleBuffer<ForceCommand> forces_;            // renderer -> servo
 };
 
-}  // namespace
 
-extern "C" __attribute__((visibility("default"))) void hubot_driver_spec(hubot::ComponentSpec* spec) {
-  *spec = hubot::ComponentSpec("openhaptics", "two Geomagic Touch masters through the OpenHaptics HD API");
-  spec->param_string("left", "Left Device", "the left Touch's name in Touch Setup")
+hubot::ComponentSpec driver_spec() {
+  return hubot::ComponentSpec("openhaptics", "two Geomagic Touch masters through the OpenHaptics HD API")
+      .param_string("left", "Left Device", "the left Touch's name in Touch Setup")
       .param_string("right", "Right Device", "the right Touch's name in Touch Setup")
       .param_double("max_force", 3.3, "N", {0, 3.3}, "the driver's clamp on each force (and never above the device's nominal peak)")
       .param_double("overheat", 0.9, "", {0.1, 1.0}, "a motor temperature (0 cool, 1 the device's limit) this high: no force until 0.1 below")
@@ -267,21 +266,6 @@ extern "C" __attribute__((visibility("default"))) void hubot_driver_spec(hubot::
                      "how the left Touch is mounted: its frame into the touch frame (row-major; identity: upright, facing the surgeon)", 9)
       .param_doubles("right_rotation", {1, 0, 0, 0, 1, 0, 0, 0, 1}, "", {-1, 1}, "the same for the right Touch", 9);
 }
+}  // namespace
 
-extern "C" __attribute__((visibility("default"))) int hubot_haptic_abi_version() { return kDeviceAbiVersion; }
-
-extern "C" __attribute__((visibility("default"))) HapticDevice* hubot_haptic_create(const hubot::ParamMap* params, char* error,
-                                                                                     std::size_t error_size) {
-  try {
-    if (!params) throw std::invalid_argument("openhaptics: no parameters");
-    return new TouchPair(*params);
-  } catch (const std::exception& e) {
-    if (error && error_size > 0) {
-      std::strncpy(error, e.what(), error_size - 1);
-      error[error_size - 1] = '\0';
-    }
-    return nullptr;
-  }
-}
-
-extern "C" __attribute__((visibility("default"))) void hubot_haptic_destroy(HapticDevice* device) { delete device; }
+HUBOT_REGISTER_HAPTIC_DEVICE(TouchPair, driver_spec)

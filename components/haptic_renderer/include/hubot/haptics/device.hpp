@@ -15,6 +15,8 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <stdexcept>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -85,3 +87,24 @@ int hubot_haptic_abi_version();
 hubot::haptics::HapticDevice* hubot_haptic_create(const hubot::ParamMap* params, char* error, std::size_t error_size);
 void hubot_haptic_destroy(hubot::haptics::HapticDevice* device);
 }
+
+/// Registers `Class` (a constructor taking the checked `const hubot::ParamMap&`, throwing
+/// std::exception to refuse) and `spec_of()` (its name and parameters, a hubot::ComponentSpec)
+/// as the haptic device of this shared library: the four entry points above.
+#define HUBOT_REGISTER_HAPTIC_DEVICE(Class, spec_of)                                                                                \
+  extern "C" __attribute__((visibility("default"))) void hubot_driver_spec(::hubot::ComponentSpec* spec) { *spec = spec_of(); } \
+  extern "C" __attribute__((visibility("default"))) int hubot_haptic_abi_version() { return ::hubot::haptics::kDeviceAbiVersion; } \
+  extern "C" __attribute__((visibility("default"))) ::hubot::haptics::HapticDevice* hubot_haptic_create(                     \
+      const ::hubot::ParamMap* params, char* error, std::size_t error_size) {                                                \
+    try {                                                                                                                   \
+      if (!params) throw std::invalid_argument("no parameters");                                                             \
+      return new Class(*params);                                                                                             \
+    } catch (const std::exception& e) {                                                                                      \
+      if (error && error_size > 0) {                                                                                         \
+        std::strncpy(error, e.what(), error_size - 1);                                                                       \
+        error[error_size - 1] = '\0';                                                                                        \
+      }                                                                                                                      \
+      return nullptr;                                                                                                        \
+    }                                                                                                                        \
+  }                                                                                                                          \
+  extern "C" __attribute__((visibility("default"))) void hubot_haptic_destroy(::hubot::haptics::HapticDevice* device) { delete device; }
