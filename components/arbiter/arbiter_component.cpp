@@ -36,15 +36,6 @@ using namespace hubot::execution;
 
 // The library's enums and the messages' enums: each conversion is a switch over every
 // enumerator (no default), so a value added to one list and not the other does not compile.
-constexpr msg::CollaborationMode msg_mode(Mode m) {
-  switch (m) {
-    case Mode::kFullyManual: return msg::MODE_FULLY_MANUAL;
-    case Mode::kHapticGuidance: return msg::MODE_HAPTIC_GUIDANCE;
-    case Mode::kAutomated: return msg::MODE_AUTOMATED;
-  }
-  return msg::MODE_FULLY_MANUAL;
-}
-
 /// The request and its name; nullopt for a value no enumerator has (a malformed sample).
 constexpr std::optional<std::pair<Request, const char*>> request_of(msg::ArbiterAction a) {
   switch (a) {
@@ -386,7 +377,7 @@ class ArbiterComponent : public Component {
     }
     set_stamp(state_.header(), stamp);
     state_.header().seq(++state_seq_);
-    state_.mode(msg_mode(arbiter_.mode()));
+    state_.mode(to_msg(arbiter_.mode()));
     state_.reason(arbiter_.reason());
     state_.alarm(alarms_.text());
     for (int a = 0; a < 2; ++a) {

@@ -119,13 +119,10 @@ fg::TextPrimitive text(const Eigen::Vector3d& at, const std::string& what, const
 bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
 bool finite(const Eigen::Quaterniond& q) { return q.coeffs().allFinite() && q.norm() > 1e-9; }
 
-const char* mode_name(msg::CollaborationMode m) {
-  switch (m) {
-    case msg::MODE_FULLY_MANUAL: return "FULLY MANUAL";
-    case msg::MODE_HAPTIC_GUIDANCE: return "HAPTIC GUIDANCE";
-    case msg::MODE_AUTOMATED: return "AUTOMATED";
-  }
-  return "?";
+/// The arbiter's mode as the surgeon reads it (hubot/mode.hpp).
+const char* mode_label(msg::CollaborationMode m) {
+  const auto mode = from_msg(m);
+  return mode ? hubot::mode_label(*mode) : "?";
 }
 
 }  // namespace
@@ -274,27 +271,24 @@ class Scene : public Component {
     e.push_back(landmarks(stamp));
     fg::SceneEntity mode = entity(stamp, base, "mode", false);
     if (arbiter_alive()) {
-      std::string what = mode_name(arbiter_.mode());
+      std::string what = mode_label(arbiter_.mode());
       if (!arbiter_.reason().empty()) what += ": " + arbiter_.reason();
       mode.texts().push_back(text(Eigen::Vector3d(0.05, 0, -0.02), what, mode_color(1.0), 14));
       if (!arbiter_.alarm().empty())
         mode.texts().push_back(text(Eigen::Vector3d(0.05, 0, -0.035), arbiter_.alarm(), rgba(0.9, 0.1, 0.1, 1.0), 14));
     } else if (have_arbiter_) {
       // Never the last mode of an arbiter that is gone.
-      mode.texts().push_back(text(Eigen::Vector3d(0.05, 0, -0.02), "NO ARBITER: its state stopped", mode_color(1.0), 14));
+      mode.texts().push_back(text(Eigen::Vector3d(0.05, 0, -0.02), std::string(kNoArbiterLabel) + ": its state stopped", mode_color(1.0), 14));
     }
     e.push_back(std::move(mode));
     entities_out_.publish(out);
   }
 
+  /// The mode's colour, as the overlay's (hubot/mode.hpp).
   fg::base::Color mode_color(double alpha) const {
-    if (!arbiter_alive()) return rgba(0.6, 0.6, 0.6, alpha);
-    switch (arbiter_.mode()) {
-      case msg::MODE_HAPTIC_GUIDANCE: return rgba(0.2, 0.5, 1.0, alpha);
-      case msg::MODE_AUTOMATED: return rgba(1.0, 0.55, 0.1, alpha);
-      case msg::MODE_FULLY_MANUAL: break;
-    }
-    return rgba(0.6, 0.6, 0.6, alpha);
+    const auto mode = arbiter_alive() ? from_msg(arbiter_.mode()) : std::nullopt;
+    const Rgb c = mode ? mode_colour(*mode) : kNoArbiterColour;
+    return rgba(c.r / 255.0, c.g / 255.0, c.b / 255.0, alpha);
   }
 
   /// The instrument, drawn in its tool frame: a shaft along +z behind the tip and two jaws

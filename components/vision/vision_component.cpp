@@ -164,7 +164,7 @@ class Vision : public Component {
       const std::int64_t now = steady_ns();
       OverlayState shown = state_;
       if (now - arbiter_heard_ns_ > console_timeout_ns_) {
-        shown.mode = OverlayMode::kUnknown;
+        shown.mode.reset();
         shown.current = {std::nullopt, std::nullopt};
         shown.alarm.clear();
       }
@@ -181,11 +181,7 @@ class Vision : public Component {
 
   void on_arbiter(const msg::ArbiterState& a) {
     arbiter_heard_ns_ = steady_ns();
-    switch (a.mode()) {
-      case msg::MODE_FULLY_MANUAL: state_.mode = OverlayMode::kFullyManual; break;
-      case msg::MODE_HAPTIC_GUIDANCE: state_.mode = OverlayMode::kHapticGuidance; break;
-      case msg::MODE_AUTOMATED: state_.mode = OverlayMode::kAutomated; break;
-    }
+    state_.mode = from_msg(a.mode());
     state_.alarm = a.alarm();
     for (std::size_t i = 0; i < 2; ++i) {
       const Eigen::Vector3d p = from_msg(a.arms()[i].target());

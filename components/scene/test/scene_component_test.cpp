@@ -170,7 +170,8 @@ TEST(SceneComponent, TheRegionIsDrawnAsTheForceLawShapesIt) {
   EXPECT_NEAR(size[longest], 0.04, 1e-9);
   EXPECT_NEAR(std::abs(drawn.col(longest).x()), 1.0, 1e-9);
   EXPECT_LT(ellipsoid.color().a(), 1.0);   // see-through
-  EXPECT_GT(ellipsoid.color().b(), 0.9);   // blue: haptic guidance
+  EXPECT_GT(ellipsoid.color().r(), 0.9);   // orange: haptic guidance, as the overlay draws it (hubot/mode.hpp)
+  EXPECT_LT(ellipsoid.color().b(), 0.1);
   // Fully manual: grey.
   a.mode(msg::MODE_FULLY_MANUAL);
   arbiter.publish(a);

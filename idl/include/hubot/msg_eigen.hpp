@@ -1,15 +1,39 @@
 // Messages ↔ Eigen in one place: the vectors, quaternions and poses of hubot::msg and the
-// Eigen types and arm poses (hubot/pose.hpp) the libraries use. Header-only; include it where
+// Eigen types and arm poses (hubot/pose.hpp) the libraries use, and the collaboration mode
+// (hubot/mode.hpp). Header-only; include it where
 // a component turns samples into library calls and back.
 #pragma once
+
+#include <optional>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "hubot/mode.hpp"
 #include "hubot/msgs.hpp"
 #include "hubot/pose.hpp"
 
 namespace hubot {
+
+// Each conversion of the mode is a switch over every enumerator (no default), so a value added
+// to one list and not the other does not compile.
+constexpr msg::CollaborationMode to_msg(Mode m) {
+  switch (m) {
+    case Mode::kFullyManual: return msg::MODE_FULLY_MANUAL;
+    case Mode::kHapticGuidance: return msg::MODE_HAPTIC_GUIDANCE;
+    case Mode::kAutomated: return msg::MODE_AUTOMATED;
+  }
+  return msg::MODE_FULLY_MANUAL;
+}
+/// nullopt for a value no enumerator has (a malformed sample).
+constexpr std::optional<Mode> from_msg(msg::CollaborationMode m) {
+  switch (m) {
+    case msg::MODE_FULLY_MANUAL: return Mode::kFullyManual;
+    case msg::MODE_HAPTIC_GUIDANCE: return Mode::kHapticGuidance;
+    case msg::MODE_AUTOMATED: return Mode::kAutomated;
+  }
+  return std::nullopt;
+}
 
 inline Eigen::Vector3d from_msg(const msg::Vector3& v) { return {v.x(), v.y(), v.z()}; }
 /// As sent (not normalised).

@@ -2,15 +2,6 @@
 
 namespace hubot::execution {
 
-const char* mode_name(Mode m) {
-  switch (m) {
-    case Mode::kFullyManual: return "FULLY_MANUAL";
-    case Mode::kHapticGuidance: return "HAPTIC_GUIDANCE";
-    case Mode::kAutomated: return "AUTOMATED";
-  }
-  return "?";
-}
-
 bool ModeMachine::set(Mode m, std::string why) {
   if (m == mode_) return false;
   mode_ = m;

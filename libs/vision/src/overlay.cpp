@@ -7,25 +7,11 @@
 
 namespace hubot::vision {
 
-const char* overlay_word(OverlayMode m) {
-  switch (m) {
-    case OverlayMode::kUnknown: return "NO ARBITER";
-    case OverlayMode::kFullyManual: return "FULLY MANUAL";
-    case OverlayMode::kHapticGuidance: return "HAPTIC GUIDANCE";
-    case OverlayMode::kAutomated: return "AUTOMATED";
-  }
-  return "?";
-}
-
 namespace {
-cv::Scalar band_colour(OverlayMode m) {
-  switch (m) {
-    case OverlayMode::kUnknown: return {60, 60, 60};
-    case OverlayMode::kFullyManual: return {150, 150, 150};   // grey: the surgeon alone
-    case OverlayMode::kHapticGuidance: return {0, 140, 255};  // orange: guided
-    case OverlayMode::kAutomated: return {60, 180, 0};        // green: the robot moves
-  }
-  return {0, 0, 0};
+/// The mode's colour (hubot/mode.hpp) as OpenCV's BGR.
+cv::Scalar band_colour(const std::optional<Mode>& m) {
+  const Rgb c = m ? mode_colour(*m) : kNoArbiterColour;
+  return {static_cast<double>(c.b), static_cast<double>(c.g), static_cast<double>(c.r)};
 }
 const cv::Scalar kArm[2] = {{40, 200, 40}, {0, 220, 230}};  // green, yellow (the tool markers)
 const cv::Scalar kManual{40, 40, 230};                      // red: haptic guidance
@@ -76,8 +62,9 @@ void OverlayPainter::draw(cv::Mat& image, const OverlayState& s) const {
   cv::rectangle(image, cv::Rect(0, 0, image.cols, band), band_colour(s.mode), cv::FILLED);
   const double scale = band / 30.0;
   int base = 0;
-  const cv::Size text = cv::getTextSize(overlay_word(s.mode), cv::FONT_HERSHEY_SIMPLEX, scale, 2, &base);
-  cv::putText(image, overlay_word(s.mode), cv::Point((image.cols - text.width) / 2, (band + text.height) / 2),
+  const char* word = s.mode ? mode_label(*s.mode) : kNoArbiterLabel;
+  const cv::Size text = cv::getTextSize(word, cv::FONT_HERSHEY_SIMPLEX, scale, 2, &base);
+  cv::putText(image, word, cv::Point((image.cols - text.width) / 2, (band + text.height) / 2),
               cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
   // An alarm of the console's (a helper process died): a red band under the mode, its text
   // made to fit the width.

@@ -395,7 +395,7 @@ TEST(Overlay, ThePathIsDrawnWhereItIsSeenAndTheModeSaysItself) {
   p.set_path(path, automated);
   cv::Mat image(480, 640, CV_8UC3, cv::Scalar(0, 0, 0));
   OverlayState s;
-  s.mode = OverlayMode::kAutomated;
+  s.mode = Mode::kAutomated;
   s.force = {1.5, 0};
   p.draw(image, s);
   const Eigen::Vector3d mid_camera = camera.inverse() * path[0][10];
@@ -415,7 +415,7 @@ TEST(Overlay, AnAlarmIsARedBandUnderTheMode) {
   const StereoGeometry g(simulated_stereo_calibration());
   OverlayPainter p(g, std::nullopt);
   OverlayState s;
-  s.mode = OverlayMode::kFullyManual;
+  s.mode = Mode::kFullyManual;
   cv::Mat quiet(480, 640, CV_8UC3, cv::Scalar(0, 0, 0));
   p.draw(quiet, s);
   const int band = 480 / 16;

@@ -8,10 +8,12 @@
 #include <string>
 #include <string_view>
 
+#include "hubot/mode.hpp"
+
 namespace hubot::execution {
 
-enum class Mode { kFullyManual, kHapticGuidance, kAutomated };
-const char* mode_name(Mode m);  // "FULLY_MANUAL", ...
+using hubot::Mode;  // hubot/mode.hpp: one vocabulary for every layer
+using hubot::mode_name;
 
 /// What one cycle knows.
 struct ModeInputs {

@@ -13,17 +13,15 @@
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
 
+#include "hubot/mode.hpp"
 #include "hubot/vision/calibration.hpp"
 #include "hubot/vision/stereo.hpp"
 
 namespace hubot::vision {
 
-enum class OverlayMode { kUnknown, kFullyManual, kHapticGuidance, kAutomated };
-
-const char* overlay_word(OverlayMode m);
 
 struct OverlayState {
-  OverlayMode mode = OverlayMode::kUnknown;
+  std::optional<Mode> mode;  ///< none: no arbiter heard (NO ARBITER), never a mode
   std::array<std::optional<Eigen::Vector3d>, 2> current;  ///< the path point each arm is at [m], task frame
   std::array<double, 2> force{0, 0};                      ///< rendered force per master [N]
   double max_force = 3.0;                                 ///< the bar's full length [N]
