@@ -284,11 +284,14 @@ class Scene : public Component {
     entities_out_.publish(out);
   }
 
-  /// The mode's colour, as the overlay's (hubot/mode.hpp).
-  fg::base::Color mode_color(double alpha) const {
-    const auto mode = arbiter_alive() ? from_msg(arbiter_.mode()) : std::nullopt;
+  /// The mode's colour, as the overlay's (hubot/mode.hpp); none: no arbiter.
+  static fg::base::Color colour(std::optional<Mode> mode, double alpha) {
     const Rgb c = mode ? mode_colour(*mode) : kNoArbiterColour;
     return rgba(c.r / 255.0, c.g / 255.0, c.b / 255.0, alpha);
+  }
+  /// The arbiter's mode's colour now.
+  fg::base::Color mode_color(double alpha) const {
+    return colour(arbiter_alive() ? from_msg(arbiter_.mode()) : std::nullopt, alpha);
   }
 
   /// The instrument, drawn in its tool frame: a shaft along +z behind the tip and two jaws
@@ -411,7 +414,7 @@ class Scene : public Component {
         q.y(p.position.y());
         q.z(p.position.z());
         line.points().push_back(q);
-        line.colors().push_back(p.automated ? rgba(1.0, 0.55, 0.1, 1) : rgba(0.2, 0.5, 1.0, 1));
+        line.colors().push_back(colour(p.automated ? Mode::kAutomated : Mode::kHapticGuidance, 1.0));
       }
       fg::KeyValuePair n;
       n.key("points");

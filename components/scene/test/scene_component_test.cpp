@@ -228,8 +228,11 @@ TEST(SceneComponent, ThePathIsSentAgainForLateViewersColouredByWhoMoves) {
   ASSERT_EQ(line.points().size(), 10u);
   ASSERT_EQ(line.colors().size(), 10u);
   EXPECT_NEAR(line.points()[9].x(), 0.09, 1e-12);
-  EXPECT_GT(line.colors()[0].b(), line.colors()[0].r());  // manual: blue
-  EXPECT_GT(line.colors()[9].r(), line.colors()[9].b());  // automated: orange
+  // Coloured by who will move there, as the mode (hubot/mode.hpp): the surgeon guided, orange;
+  // the robot, green.
+  EXPECT_GT(line.colors()[0].r(), 0.9);
+  EXPECT_LT(line.colors()[0].b(), 0.1);
+  EXPECT_GT(line.colors()[9].g(), line.colors()[9].r());
 }
 
 TEST(SceneComponent, TheOverlayIsPassedOnAndARawCameraImageEncoded) {

@@ -14,7 +14,6 @@ cv::Scalar band_colour(const std::optional<Mode>& m) {
   return {static_cast<double>(c.b), static_cast<double>(c.g), static_cast<double>(c.r)};
 }
 const cv::Scalar kArm[2] = {{40, 200, 40}, {0, 220, 230}};  // green, yellow (the tool markers)
-const cv::Scalar kManual{40, 40, 230};                      // red: haptic guidance
 }  // namespace
 
 OverlayPainter::OverlayPainter(const StereoGeometry& geometry, std::optional<Eigen::Isometry3d> camera_to_task)
@@ -49,7 +48,9 @@ void OverlayPainter::draw(cv::Mat& image, const OverlayState& s) const {
       const cv::Point2d p(px[i - 1].x(), px[i - 1].y()), q(px[i].x(), px[i].y());
       if (!frame.contains(p) && !frame.contains(q)) continue;
       const bool automated = i < automated_[a].size() && automated_[a][i];
-      cv::line(image, p, q, automated ? kArm[a] : kManual, 2, cv::LINE_AA);
+      // Coloured by who will move there, as the mode's band: the robot (automated) or the
+      // surgeon, guided.
+      cv::line(image, p, q, band_colour(automated ? Mode::kAutomated : Mode::kHapticGuidance), 2, cv::LINE_AA);
     }
     if (s.current[a])
       if (const auto c = to_image(*s.current[a])) {
