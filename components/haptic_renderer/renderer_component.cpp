@@ -10,6 +10,7 @@
 #include <spdlog/spdlog.h>
 
 #include <hubot/component.hpp>
+#include <hubot/mailbox.hpp>
 #include <hubot/rig_file.hpp>
 #include <hubot/rig.hpp>
 #include <hubot/msg_eigen.hpp>
@@ -122,15 +123,19 @@ class HapticRenderer : public Component {
         engaged_ = p.engage();
         pedals_time_ = now_s();
       });
-    ctx.subscribe(topics::learner_guiding_path, [this](const msg::GuidingPath& g) {
+    // A new path is read and its covariances made off the loop (the slow side), then handed
+    // over without a lock: the loop never allocates for it.
+    ctx.subscribe_slow(topics::learner_guiding_path, [this](const msg::GuidingPath& g) {
+      auto c = std::make_unique<PathCovariances>();
       for (std::size_t a = 0; a < 2; ++a) {
-        covariances_[a].clear();
+        c->arms[a].reserve(g.arms()[a].points().size());
         for (const auto& p : g.arms()[a].points()) {
-          Eigen::Matrix3d c;
-          for (int i = 0; i < 9; ++i) c(i / 3, i % 3) = p.position_covariance()[static_cast<std::size_t>(i)];
-          covariances_[a].push_back(c);
+          Eigen::Matrix3d m;
+          for (int i = 0; i < 9; ++i) m(i / 3, i % 3) = p.position_covariance()[static_cast<std::size_t>(i)];
+          c->arms[a].push_back(m);
         }
       }
+      covariance_box_.put(std::move(c));
     });
     // Simulated hands move a simulated device only.
     if (simulation_) ctx.subscribe(topics::sim_hands, [this](const msg::SimulatedHands& h) {
@@ -246,11 +251,15 @@ class HapticRenderer : public Component {
     // otherwise wander, and with it the robot once the pedal is pressed again.
     const bool present = !presence_ || (engaged_ && pedals_time_ >= 0 && now - pedals_time_ <= presence_timeout_);
     const bool guide = fresh && present && mode_ == msg::MODE_HAPTIC_GUIDANCE;
+    if (auto fresh_path = covariance_box_.take()) {
+      if (covariances_) covariance_box_.retire(std::move(covariances_));  // freed off the loop
+      covariances_ = std::move(fresh_path);
+    }
     std::array<HapticGuide::ArmInput, 2> in;
     for (std::size_t a = 0; a < 2; ++a) {
       in[a].target = target_[a];
       in[a].tool = tool_[a];
-      if (ellipsoid_ && index_[a] < covariances_[a].size()) in[a].covariance = covariances_[a][index_[a]];
+      if (ellipsoid_ && covariances_ && index_[a] < covariances_->arms[a].size()) in[a].covariance = covariances_->arms[a][index_[a]];
     }
     const auto& f = guide_.cycle(guide, in, dt);
     device_->write_forces(f);
@@ -280,7 +289,11 @@ class HapticRenderer : public Component {
   std::array<Eigen::Vector3d, 2> target_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   std::array<Eigen::Vector3d, 2> tool_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   std::array<std::size_t, 2> index_{0, 0};
-  std::array<std::vector<Eigen::Matrix3d>, 2> covariances_;
+  struct PathCovariances {
+    std::array<std::vector<Eigen::Matrix3d>, 2> arms;
+  };
+  Mailbox<PathCovariances> covariance_box_;         // slow side -> loop
+  std::unique_ptr<PathCovariances> covariances_;    // the loop's
   bool robot_valid_ = false, reading_valid_ = false, targets_ok_ = false;
   const Rig rig_ = rig_of(ctx_.param<std::string>("rig"));
   // Inputs refused as implausible (outside the rig's envelope); counting allocates nothing.

@@ -88,4 +88,70 @@ TEST(HapticRenderer, ItsLoopDoesNotAllocateAfterStartUp) {
   }
 }
 
+// A new guiding path while the renderer guides (the learner re-anchored it on the sites): its
+// covariances are made off the loop and handed over, so the loop still does not allocate.
+// Before, the renderer copied them point by point on its loop thread.
+TEST(HapticRenderer, ANewPathWhileItGuidesIsNotMadeOnItsLoop) {
+  auto h = hubot::testing::Harness::on_wall_clock(
+      "haptic_renderer",
+      "{left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], ellipsoid: true}", "renderer");
+  auto arbiter = h->publisher<msg::ArbiterState>("arbiter/state");
+  auto robot = h->publisher<msg::RobotState>("robot/measured_cp");
+  auto hands = h->publisher<msg::SimulatedHands>("sim/hands");
+  auto pedals = h->publisher<msg::Pedals>("console/pedals");
+  auto paths = h->publisher<msg::GuidingPath>("learner/guiding_path");
+  const int domain = h->process().dds().domain();
+  hubot::testing::RemoteReader forces(domain, topics::masters_servo_cf, builtin_qos_profiles().at("command"));
+  msg::Pedals engaged;
+  engaged.engage(true);
+  msg::ArbiterState a;
+  a.mode(msg::MODE_HAPTIC_GUIDANCE);
+  a.arms()[0].target().y(0.015);
+  msg::RobotState r;
+  r.valid(true);
+  for (std::size_t k = 0; k < 2; ++k) {
+    r.arms()[k].tip().orientation().w(1);
+    r.arms()[k].tip().position().z(-0.1);
+    a.arms()[k].target().z(-0.1);
+  }
+  msg::SimulatedHands hd;
+  for (auto& hand : hd.hands()) hand.stylus().orientation().w(1);
+  msg::GuidingPath path;  // each new path longer than the last (a surgeme added), each point with its covariance
+  auto grow = [&] {
+    for (auto& arm : path.arms()) {
+      arm.points().resize(arm.points().size() + 100);
+      for (auto& p : arm.points())
+        for (int i = 0; i < 3; ++i) p.position_covariance()[static_cast<std::size_t>(4 * i)] = 1e-4;
+    }
+  };
+  int tick = 0;
+  auto feed = [&](std::chrono::milliseconds d, bool new_paths) {
+    hubot::testing::every_millisecond(d, [&] {
+      const auto stamp = static_cast<std::uint64_t>(h->now().count());
+      set_stamp(r.header(), stamp);
+      set_stamp(a.header(), stamp);
+      robot.publish(r);
+      arbiter.publish(a);
+      hands.publish(hd);
+      pedals.publish(engaged);
+      if (new_paths && ++tick % 100 == 0) {  // ten new paths a second
+        grow();
+        paths.publish(path);
+      }
+    });
+  };
+  h->process().start();
+  for (int i = 0; i < 100 && forces.count() == 0; ++i) feed(100ms, false);
+  feed(500ms, true);  // the first paths: the hand-over's memory is made
+  hubot::testing::AllocationCounter counter("renderer");
+  counter.start();
+  feed(1000ms, true);
+  const long allocations = counter.stop();
+  const std::string summary = h->process().summary();
+  h->process().stop();
+  EXPECT_GT(counter.anywhere(), 0) << "counting works";
+  EXPECT_GT(forces.count(), 500) << summary;
+  EXPECT_EQ(allocations, 0) << "operator new on the renderer's thread during 1 s of guidance with ten new paths\n" << summary;
+}
+
 }  // namespace
