@@ -59,6 +59,9 @@ Arbiter::Arbiter(const ArbiterOptions& o)
     std::snprintf(why, sizeof why, "site landmark %d not seen for %.1f s (the path is anchored on it)", k + 2, o.site_timeout_s);
     site_lost_reason_[static_cast<std::size_t>(k)] = why;
   }
+  // An in-situ recording's room, made once here (untouched pages cost no memory until used):
+  // `max_recording_s` at the cycle's 1 kHz, and a tenth more for cycles run between states.
+  recording_.reserve(static_cast<std::size_t>(std::clamp(o.max_recording_s, 0.0, 3600.0) * 1100.0) + 16);
   char why[120];
   std::snprintf(why, sizeof why, "the pedals not heard for %.1f s (their device unplugged?)", o.pedals_timeout_s);
   pedals_lost_reason_ = why;
@@ -332,8 +335,7 @@ bool Arbiter::request(Request r, double now_s, std::string& why) {
   switch (r) {
     case Request::kRecordStart:
       replaying_ = false;
-      recording_.clear();
-      recording_.reserve(static_cast<std::size_t>(std::min(o_.max_recording_s, 600.0) * 1000));
+      recording_.clear();  // keeps the room made at construction: nothing allocated here
       recording_on_ = true;
       record_start_ = now_s;
       return true;
@@ -434,8 +436,8 @@ ArbiterCommand Arbiter::cycle(double now_s) noexcept {
     for (auto& t : teleop_) t.reset();
   }
   if (recording_on_ && rok) {
-    if (now_s - record_start_ > o_.max_recording_s)
-      recording_on_ = false;
+    if (now_s - record_start_ > o_.max_recording_s || recording_.size() == recording_.capacity())
+      recording_on_ = false;  // its time is up, or its room (never grown on the cycle)
     else
       recording_.emplace_back(now_s - record_start_, robot_);
   }
