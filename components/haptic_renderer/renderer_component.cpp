@@ -206,15 +206,12 @@ class HapticRenderer : public Component {
         m.fault = MasterFault::kOutOfReach;
       }
     reading_valid_ = r.valid();
+    // Each master's new fault counted (no log on the loop): the arbiter names it to the surgeon,
+    // as its reason for holding the robot, and logs it.
     for (std::size_t a = 0; a < 2; ++a) {
       const MasterFault f = r.masters[a].valid ? MasterFault::kNone : r.masters[a].fault;
-      if (f != fault_[a]) {  // a change, not every cycle: the log hears each fault once
-        fault_[a] = f;
-        if (f == MasterFault::kNone)
-          ctx_.log().info("{} master: valid again", a == 0 ? "left" : "right");
-        else
-          ctx_.log().warn("{} master: {}", a == 0 ? "left" : "right", master_fault_text(static_cast<int>(f)));
-      }
+      if (f != fault_[a] && f != MasterFault::kNone) master_faults_[a].add();
+      fault_[a] = f;
     }
 
     const auto stamp = static_cast<std::uint64_t>(ctx_.now().count());
@@ -280,6 +277,7 @@ class HapticRenderer : public Component {
   std::int64_t clutch_button_;
   int jaw_button_;
   std::array<MasterFault, 2> fault_{MasterFault::kNone, MasterFault::kNone};
+  std::array<Counter, 2> master_faults_{ctx_.counter("left master faults"), ctx_.counter("right master faults")};
   std::array<ButtonJaw, 2> jaws_{ButtonJaw(ctx_.param<double>("jaw_open"), ctx_.param<double>("jaw_speed")),
                                  ButtonJaw(ctx_.param<double>("jaw_open"), ctx_.param<double>("jaw_speed"))};
   HapticGuide guide_;

@@ -18,7 +18,8 @@ class ProcessAlarms {
   /// The launch's notice of `process` (HOST/PROCESS) at `now_s`.
   void note(Kind kind, const std::string& process, const std::string& text, double now_s);
 
-  /// Drops what no longer holds at `now_s`; true if text() changed since the last call.
+  /// Drops what no longer holds at `now_s`; true if text() changed since the last call. Makes
+  /// the text only when a notice came or an entry went (it runs on the control loop's thread).
   bool update(double now_s);
 
   /// The alarms shown now, oldest process first, "; "-joined ("ALARM: " before); empty: none.
@@ -33,6 +34,7 @@ class ProcessAlarms {
   double back_hold_s_;
   std::map<std::string, Entry> entries_;
   std::string text_;
+  bool noted_ = false;  // a notice since text_ was made
 };
 
 }  // namespace hubot::execution
