@@ -10,17 +10,9 @@
 
 #include "hubot/execution/guidance.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
+#include "count_new.hpp"
 
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+using hubot::testing::g_allocations;
 
 namespace {
 
