@@ -27,7 +27,7 @@ function(hubot_add_component_variants)
     list(GET parts 1 name)
     add_library(hubot_component_${name} MODULE ${ARG_SOURCE})
     target_compile_definitions(hubot_component_${name} PRIVATE ${ARG_DEFINE}=${n})
-    target_link_libraries(hubot_component_${name} PRIVATE hubot::runtime hubot_warnings)
+    target_link_libraries(hubot_component_${name} PRIVATE hubot::runtime hubot_warnings spdlog::spdlog)
     set_target_properties(hubot_component_${name} PROPERTIES
       LIBRARY_OUTPUT_DIRECTORY ${ARG_DIR} CXX_VISIBILITY_PRESET hidden)
     list(APPEND targets hubot_component_${name})

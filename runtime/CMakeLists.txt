@@ -18,6 +18,7 @@ add_library(hubot_runtime SHARED
   src/process.cpp
   src/host.cpp
   src/context.cpp
+  src/loop_log.cpp
   src/summary.cpp
   src/parameters.cpp
   src/launch_notices.cpp
@@ -26,7 +27,7 @@ add_library(hubot_runtime SHARED
 add_library(hubot::runtime ALIAS hubot_runtime)
 target_include_directories(hubot_runtime PUBLIC include)
 target_link_libraries(hubot_runtime
-  PUBLIC hubot_core hubot_rig_file hubot_msgs hubot_idl yaml-cpp
+  PUBLIC hubot_core hubot_rig_file hubot_msgs hubot_idl yaml-cpp fmt::fmt
   PRIVATE hubot_executor hubot_warnings fastrtps spdlog::spdlog ${CMAKE_DL_LIBS} Threads::Threads)
 target_compile_definitions(hubot_runtime PRIVATE HUBOT_BUILD_COMPONENT_DIR="${HUBOT_COMPONENT_DIR}")
 

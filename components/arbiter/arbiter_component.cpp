@@ -5,10 +5,13 @@
 // why the mode last changed) out, each stamped with the robot state it was made from. The
 // logic is hubot::execution::Arbiter.
 //
-// Real-time: the cycle runs on the control thread and neither allocates nor locks. What
-// allocates — a path from the learner, landmarks that re-anchor the model — is handled on the
-// component's slow side (Context::subscribe_slow), and the result handed to the cycle through
-// mailboxes: the cycle swaps the new path in and gives the old one back to be freed there.
+// Real-time: the cycle and the handlers of the 1 kHz inputs are real-time sections
+// (hubot/realtime.hpp): they neither allocate, free nor lock, whatever happens — a mode
+// change, a request, an alarm — and say what happened through the loop log. What allocates —
+// a path from the learner, landmarks that re-anchor the model — is handled on the component's
+// slow side (Context::subscribe_slow), and the result handed to the cycle through mailboxes:
+// the cycle swaps the new path in and gives the old one back to be freed there. The texts it
+// publishes (the reason, the alarm) are copied into room made once, and cut to it.
 #include <atomic>
 #include <cmath>
 #include <memory>
@@ -17,8 +20,10 @@
 #include <spdlog/spdlog.h>
 
 #include <hubot/component.hpp>
+#include <hubot/loop_log.hpp>
 #include <hubot/rig_file.hpp>
 #include <hubot/mailbox.hpp>
+#include <hubot/realtime.hpp>
 #include <hubot/msg_eigen.hpp>
 #include <hubot/msgs.hpp>
 #include <hubot/pose.hpp>
@@ -88,13 +93,18 @@ class ArbiterComponent : public Component {
 
   explicit ArbiterComponent(Context& ctx)
       : ctx_(ctx),
+        loop_log_(ctx.loop_log()),
         commands_(ctx.publisher(topics::robot_servo_cp)),
         states_(ctx.publisher(topics::arbiter_state)),
         arbiter_(options(ctx)) {
+    make_room(state_);
+    states_.reserve_slots(make_room);
+    last_reason_.reserve(kTextBytes);
     if (const std::string file = ctx.param<std::string>("model"); !file.empty()) model_ = learning::load_task_model(file, rig_of(ctx.param<std::string>("rig")));
     ctx.subscribe(topics::robot_measured_cp, [this](const msg::RobotState& s) { on_robot(s); });
     ctx.subscribe(topics::masters_measured_cp, [this](const msg::MasterState& s) { on_masters(s); });
     ctx.subscribe(topics::console_pedals, [this](const msg::Pedals& p) {
+      const RealtimeSection section("arbiter cycle");
       arbiter_.pedals(p.takeover(), p.collaborate(), p.step_back(), now_s());
     });
     ctx.subscribe_slow(topics::learner_guiding_path, [this](const msg::GuidingPath& p) { on_path(p); });
@@ -123,7 +133,7 @@ class ArbiterComponent : public Component {
                    : n.kind == LaunchNotice::Kind::kBack ? execution::ProcessAlarms::Kind::kBack
                                                          : execution::ProcessAlarms::Kind::kDown,
                    n.process, n.text, now_s());
-      if (alarms_.update(now_s())) ctx_.log().warn("{}", alarms_.text().empty() ? "no process alarm" : alarms_.text());
+      if (alarms_.update(now_s())) loop_log_.warn("{}", alarms_.text().empty() ? "no process alarm" : alarms_.text());
     });
     ctx.timer(std::chrono::seconds(1), [this] { alarms_.update(now_s()); }, "process alarms");
     if (model_) {  // before anything runs: in place at once
@@ -165,6 +175,7 @@ class ArbiterComponent : public Component {
   double wall_s() const { return static_cast<double>(ctx_.now().count()) * 1e-9; }
 
   void on_robot(const msg::RobotState& s) noexcept {
+    const RealtimeSection section("arbiter cycle");
     std::array<ArmPose, 2> arms;
     for (std::size_t a = 0; a < 2; ++a) arms[a] = from_msg(s.arms()[a].tip(), s.arms()[a].grasp());
     arbiter_.robot(arms, s.valid(), now_s());
@@ -172,6 +183,7 @@ class ArbiterComponent : public Component {
   }
 
   void on_masters(const msg::MasterState& s) noexcept {
+    const RealtimeSection section("arbiter cycle");
     std::array<Stylus, 2> m;
     for (std::size_t a = 0; a < 2; ++a) {
       const auto& in = s.masters()[a];
@@ -259,18 +271,19 @@ class ArbiterComponent : public Component {
     paths_.put(std::move(u));
   }
 
-  void on_request(const msg::ArbiterRequest& r) {
+  void on_request(const msg::ArbiterRequest& r) noexcept {
+    const RealtimeSection section("arbiter cycle");
     const auto request = request_of(r.action());
     if (!request) {
-      ctx_.log().warn("arbiter request {} is not known; ignored", static_cast<int>(r.action()));
+      loop_log_.warn("arbiter request {} is not known; ignored", static_cast<int>(r.action()));
       return;
     }
     const auto [what, name] = *request;
-    std::string why;
+    std::string_view why;
     if (arbiter_.request(what, now_s(), why))
-      ctx_.log().info("{} ({} samples recorded)", name, arbiter_.recorded());
+      loop_log_.info("{} ({} samples recorded)", name, arbiter_.recorded());
     else
-      ctx_.log().warn("{} refused: {}", name, why);
+      loop_log_.warn("{} refused: {}", name, why);
   }
 
   /// Slow side: the task sites for the safety distance, and the model re-anchored on them.
@@ -348,6 +361,7 @@ class ArbiterComponent : public Component {
 
   /// One cycle; the command and state carry `stamp`, the time of the robot state they come from.
   void cycle(std::uint64_t stamp) noexcept {
+    const RealtimeSection section("arbiter cycle");
     take_handovers();
     last_cycle_s_ = now_s();
     const ArbiterCommand c = arbiter_.cycle(last_cycle_s_);
@@ -371,15 +385,15 @@ class ArbiterComponent : public Component {
 
     mode_.store(arbiter_.mode(), std::memory_order_release);
     if (arbiter_.mode() != last_mode_ || arbiter_.reason() != last_reason_) {
-      ctx_.log().info("{}: {}", mode_name(arbiter_.mode()), arbiter_.reason());
+      loop_log_.info("{}: {}", mode_name(arbiter_.mode()), arbiter_.reason());
       last_mode_ = arbiter_.mode();
-      last_reason_ = arbiter_.reason();
+      copy_cut(arbiter_.reason(), last_reason_);
     }
     set_stamp(state_.header(), stamp);
     state_.header().seq(++state_seq_);
     state_.mode(to_msg(arbiter_.mode()));
-    state_.reason(arbiter_.reason());
-    state_.alarm(alarms_.text());
+    copy_cut(arbiter_.reason(), state_.reason());
+    copy_cut(alarms_.text(), state_.alarm());
     for (int a = 0; a < 2; ++a) {
       auto& arm = state_.arms()[static_cast<std::size_t>(a)];
       arm.path_index(static_cast<std::uint32_t>(arbiter_.index(a)));
@@ -394,6 +408,18 @@ class ArbiterComponent : public Component {
 
   void on_stop() override { count_refusals(); }
 
+  /// The room of a published text (the reason, the alarm): made once, never outgrown.
+  static constexpr std::size_t kTextBytes = 512;
+  static void make_room(msg::ArbiterState& s) {
+    s.reason().reserve(kTextBytes);
+    s.alarm().reserve(kTextBytes);
+  }
+  /// `from` into `to`'s room, cut to it.
+  static void copy_cut(std::string_view from, std::string& to) noexcept {
+    from = from.substr(0, kTextBytes);
+    if (to != from) to.assign(from);
+  }
+
   void count_refusals() {
     const Refusals& r = arbiter_.refusals();
     refused_robot_.set(r.robot);
@@ -402,6 +428,7 @@ class ArbiterComponent : public Component {
   }
 
   Context& ctx_;
+  LoopLog& loop_log_;
   Publisher<msg::RobotCommand> commands_;
   Publisher<msg::ArbiterState> states_;
   Arbiter arbiter_;

@@ -16,6 +16,7 @@
 #include <spdlog/spdlog.h>
 
 #include "hubot/histogram.hpp"
+#include "hubot/loop_log.hpp"
 #include "hubot/runtime/catalog.hpp"
 #include "hubot/runtime/dds.hpp"
 #include "hubot/runtime/process.hpp"
@@ -323,6 +324,7 @@ class ComponentHost final : public CallbackRunner {
   TimerQueue<TimerSource> own_timers;  // own thread only
   std::vector<std::pair<std::string, std::shared_ptr<std::atomic<std::uint64_t>>>> counters;
   std::vector<std::pair<std::string, std::unique_ptr<Histogram>>> histograms;
+  std::shared_ptr<LoopLog> loop_log;  // made by Context::loop_log(), drained with the deferred writes
   mutable std::mutex counters_mutex;  // sources, writers, counters and histograms may be created while they are read
 
   /// Runs a callback of one of this component's sources: counts, errors, failure policy.

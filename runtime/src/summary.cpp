@@ -35,14 +35,14 @@ std::string Process::summary() const {
                       "  overruns %" PRIu64 "  lateness p50 %.0f us  p99 %.0f us  max %.0f us  "
                       "busy max %.0f us\n",
                       t->name.c_str(), static_cast<double>(t->period) / 1e6, t->callbacks.load(),
-                      t->missed.load(), t->overruns, t->lateness.quantile_us(0.5),
+                      t->missed.load(), t->overruns.load(), t->lateness.quantile_us(0.5),
                       t->lateness.quantile_us(0.99), t->lateness.max_us(),
-                      static_cast<double>(t->busy_max_ns) / 1e3);
+                      static_cast<double>(t->busy_max_ns.load()) / 1e3);
       } else {
         std::snprintf(line, sizeof line,
                       "    %-20s period %.3f ms  ticks %" PRIu64 "  busy max %.0f us\n",
                       t->name.c_str(), static_cast<double>(t->period) / 1e6, t->callbacks.load(),
-                      static_cast<double>(t->busy_max_ns) / 1e3);
+                      static_cast<double>(t->busy_max_ns.load()) / 1e3);
       }
       out << line;
     }

@@ -29,8 +29,8 @@ void TimerSource::process() {
   const std::int64_t t0 = steady_ns();
   run_callback(callback);
   const std::int64_t busy = steady_ns() - t0;
-  busy_max_ns = std::max(busy_max_ns, busy);
-  if (busy > period) ++overruns;
+  if (busy > busy_max_ns.load(std::memory_order_relaxed)) busy_max_ns.store(busy, std::memory_order_relaxed);
+  if (busy > period) overruns.fetch_add(1, std::memory_order_relaxed);
 }
 
 }  // namespace hubot

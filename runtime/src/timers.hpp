@@ -68,8 +68,9 @@ class TimerSource : public Source {
   Strand* strand = nullptr;
   std::atomic<std::int64_t> scheduled{0};  // steady ns of the tick being served (wall)
   std::atomic<std::uint64_t> missed{0};    // the timer thread and the strand both count
-  std::uint64_t overruns = 0;              // callbacks longer than the period (strand only)
-  std::int64_t busy_max_ns = 0;            // longest callback (strand only)
+  // Written by the strand, read by summary() while it runs.
+  std::atomic<std::uint64_t> overruns{0};   // callbacks longer than the period
+  std::atomic<std::int64_t> busy_max_ns{0}; // longest callback
   Histogram lateness{std::chrono::milliseconds(5)};
 
  private:

@@ -27,5 +27,9 @@ foreach(name graph plugin runtime harness local_bus)
              DEPENDS hubot_test_fixtures LABELS runtime)
 endforeach()
 
+# A loop's log and the real-time guard on a loop (replaces operator new and the pthread locks).
+hubot_test(loop_log_test SOURCES loop_log_test.cpp LIBS hubot_test_main hubot_testing_allocations
+           DEPENDS hubot_test_fixtures COUNTS_ALLOCATIONS LABELS runtime)
+
 # The executor's core alone: no DDS, no runtime library.
 hubot_test(executor_test SOURCES executor_test.cpp LIBS hubot_executor GTest::gtest_main Threads::Threads LABELS threads)

@@ -2,8 +2,13 @@
 // thread, with robot and master states at 1 kHz, the pedals, and landmarks at 30 Hz
 // that move the task sites and so re-anchor the model's path (on the arbiter's slow side, the
 // new path handed to the cycle) — operator new counted on the arbiter's thread for a second.
+// And its rare events: the real-time guard counts inside the arbiter's real-time sections
+// while a script presses the pedals, records and replays, sends a request it does not know,
+// lets the robot go stale and a master fail — each logged from the cycle, through the loop log.
 #include <cmath>
 #include <filesystem>
+#include <mutex>
+#include <set>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -14,6 +19,7 @@
 #include "hubot/testing/allocations.hpp"
 #include "hubot/testing/harness.hpp"
 #include "hubot/testing/wall_clock.hpp"
+#include "hubot/runtime/dds.hpp"
 #include "hubot/topics.hpp"
 
 namespace {
@@ -113,6 +119,137 @@ void cycle_allocates_nothing(const std::string& progress) {
 }
 
 TEST(Arbiter, ItsCycleDoesNotAllocateWhileLandmarksReAnchorThePath) { cycle_allocates_nothing("windowed"); }
+
+/// The arbiter's published states, as another process hears them: the modes and reasons seen.
+class StateWatch {
+ public:
+  explicit StateWatch(int domain) : session_(domain, "state watch") {
+    reader_ = session_.create_reader(std::string(topics::arbiter_state.name), std::string(type_name_of<msg::ArbiterState>),
+                                     builtin_qos_profiles().at("sensor"), [this] {
+                                       msg::ArbiterState s;
+                                       SampleInfo i;
+                                       if (DdsReader* r = ready_.load())
+                                         while (r->take(&s, i)) {
+                                           std::lock_guard<std::mutex> lock(mutex_);
+                                           modes_.insert(static_cast<int>(s.mode()));
+                                           reasons_.insert(s.reason());
+                                         }
+                                     });
+    ready_ = reader_.get();
+  }
+  ~StateWatch() {
+    ready_ = nullptr;
+    reader_.reset();
+  }
+  bool saw_mode(msg::CollaborationMode m) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return modes_.count(static_cast<int>(m)) > 0;
+  }
+  bool saw_reason_with(const std::string& part) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& r : reasons_)
+      if (r.find(part) != std::string::npos) return true;
+    return false;
+  }
+  std::string reasons() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::string all;
+    for (const auto& r : reasons_) all += "  " + r + "\n";
+    return all;
+  }
+
+ private:
+  DdsSession session_;
+  std::atomic<DdsReader*> ready_{nullptr};
+  std::unique_ptr<DdsReader> reader_;
+  mutable std::mutex mutex_;
+  std::set<int> modes_;
+  std::set<std::string> reasons_;
+};
+
+TEST(Arbiter, NoEventAllocatesFreesOrLocksOnItsCycle) {
+  const std::string model = model_file();
+  auto h = hubot::testing::Harness::on_wall_clock(
+      "arbiter", "{model: '" + model + "', stale: 0.05, left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1]}",
+      "arbiter");
+  auto robot = h->publisher<msg::RobotState>("robot/measured_cp");
+  auto masters = h->publisher<msg::MasterState>("masters/measured_cp");
+  auto pedals = h->publisher<msg::Pedals>("console/pedals");
+  auto requests = h->publisher<msg::ArbiterRequest>("arbiter/request");
+  StateWatch states(h->process().dds().domain());
+
+  msg::RobotState r;
+  r.valid(true);
+  msg::MasterState m;
+  m.valid(true);
+  for (std::size_t a = 0; a < 2; ++a) {
+    r.arms()[a].tip().orientation().w(1);
+    r.arms()[a].tip().position().x(0.05);
+    r.arms()[a].tip().position().y(a == 0 ? 0.0 : 0.05);
+    r.arms()[a].tip().position().z(-0.1);
+    r.arms()[a].grasp(0.3);
+    m.masters()[a].stylus().orientation().w(1);
+  }
+  int k = 0;
+  // The script, by the millisecond: what is pressed, asked, lost.
+  auto at = [&](int from, int to) { return k >= from && k < to; };
+  auto request = [&](msg::ArbiterAction a) {
+    msg::ArbiterRequest q;
+    q.action(a);
+    set_stamp(q.header(), static_cast<std::uint64_t>(h->now().count()));
+    requests.publish(q);
+  };
+  auto feed = [&](std::chrono::milliseconds d) {
+    hubot::testing::every_millisecond(d, [&] {
+      ++k;
+      const auto stamp = static_cast<std::uint64_t>(h->now().count());
+      for (std::size_t a = 0; a < 2; ++a)  // the surgeon's hands draw small circles
+        m.masters()[a].stylus().position().x(0.01 * std::sin(0.002 * k + static_cast<double>(a)));
+      const bool failed = at(2200, 2260);  // the left master loses its calibration
+      m.valid(!failed);
+      m.masters()[0].valid(!failed);
+      m.masters()[0].fault(failed ? msg::MASTER_NOT_CALIBRATED : msg::MASTER_OK);
+      set_stamp(m.header(), stamp);
+      masters.publish(m);
+      if (!at(2000, 2080)) {  // the robot's link silent for 80 ms
+        set_stamp(r.header(), stamp);
+        robot.publish(r);
+      }
+      if (k % 10 == 0) {
+        msg::Pedals p;
+        p.collaborate(at(100, 150) || at(2400, 2450));
+        p.takeover(at(600, 650) || at(2800, 2850));
+        p.step_back(at(2600, 2650));
+        set_stamp(p.header(), stamp);
+        pedals.publish(p);
+      }
+      if (k == 800) request(msg::ARBITER_RECORD_START);
+      if (k == 1200) request(msg::ARBITER_RECORD_STOP);
+      if (k == 1300) request(msg::ARBITER_REPLAY);
+      if (k == 1900) request(msg::ARBITER_REPLAY_STOP);
+      if (k == 1950) request(static_cast<msg::ArbiterAction>(99));  // not known
+    });
+  };
+  h->process().start();
+  for (int i = 0; i < 100 && !states.saw_mode(msg::MODE_FULLY_MANUAL); ++i) feed(100ms);
+  k = 0;
+  hubot::testing::RealtimeGuard guard;
+  feed(3000ms);
+  const long allocations = guard.allocations(), frees = guard.frees(), locks = guard.locks();
+  const std::string report = guard.report();
+  std::this_thread::sleep_for(100ms);  // the last states heard
+  const std::string summary = h->process().summary();
+  h->process().stop();
+  std::filesystem::remove(model);
+
+  EXPECT_TRUE(states.saw_mode(msg::MODE_HAPTIC_GUIDANCE) || states.saw_mode(msg::MODE_AUTOMATED)) << states.reasons();
+  EXPECT_TRUE(states.saw_reason_with("takeover pedal")) << states.reasons();
+  EXPECT_TRUE(states.saw_reason_with("robot state")) << states.reasons();
+  EXPECT_TRUE(states.saw_reason_with("left master: not calibrated")) << states.reasons();
+  EXPECT_EQ(allocations, 0) << report << summary;
+  EXPECT_EQ(frees, 0) << report;
+  EXPECT_EQ(locks, 0) << report;
+}
 
 TEST(Arbiter, ItsCycleDoesNotAllocateWithTheForwardAlgorithmEither) {
   // The CHMM states come with each re-anchored path and are swapped in with it.

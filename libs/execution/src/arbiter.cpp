@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "hubot/realtime.hpp"
+
 namespace hubot::execution {
 
 namespace {
@@ -130,6 +132,7 @@ void Arbiter::prepare_progress(ProgressModel& model, std::size_t points) const {
 }
 
 void Arbiter::adopt_progress_model(ProgressModel& model) noexcept {
+  const RealtimeSection section("arbiter");
   forward_.adopt(model);
   // The forward algorithm only with states for this path.
   const bool fits = forward_.has_model() && forward_.model().arms[0].back().last + 1 == path_[0].size();
@@ -138,6 +141,7 @@ void Arbiter::adopt_progress_model(ProgressModel& model) noexcept {
 }
 
 void Arbiter::adopt_path(std::array<ArmPath, 2>& path) noexcept {
+  const RealtimeSection section("arbiter");
   std::swap(path_, path);
   windowed_.reset(0);
   forward_.reset(0);
@@ -153,7 +157,13 @@ void Arbiter::adopt_path(std::array<ArmPath, 2>& path) noexcept {
   if (fastest > 0) automated_rate_ = std::min(automated_rate_, std::max(1.0, o_.rig.tool_speed / fastest));
 }
 
+void Arbiter::set_sites(const Sites& sites) noexcept {
+  const RealtimeSection section("arbiter");
+  sites_ = sites;
+}
+
 void Arbiter::set_path_sites(const std::array<Eigen::Vector3d, 2>& sites) noexcept {
+  const RealtimeSection section("arbiter");
   for (std::size_t k = 0; k < 2; ++k)
     path_sites_[k] = plausible_site(sites[k]) ? std::optional<Eigen::Vector3d>(sites[k]) : std::nullopt;
 }
@@ -164,6 +174,7 @@ std::size_t Arbiter::index(int arm) const {
 }
 
 bool Arbiter::robot(const std::array<ArmPose, 2>& arms, bool valid, double time_s) {
+  const RealtimeSection section("arbiter");
   if (!valid || !finite(arms[0]) || !finite(arms[1])) {
     robot_valid_ = false;  // the robot's side says so, or nonsense: held at once
     robot_time_ = time_s;
@@ -182,6 +193,7 @@ bool Arbiter::robot(const std::array<ArmPose, 2>& arms, bool valid, double time_
 }
 
 bool Arbiter::masters(const std::array<Stylus, 2>& styluses, bool valid, double time_s, std::string_view why) {
+  const RealtimeSection section("arbiter");
   masters_why_ = valid ? std::string_view() : why;
   if (!valid || !finite(styluses[0]) || !finite(styluses[1])) {
     masters_valid_ = false;
@@ -200,6 +212,7 @@ bool Arbiter::masters(const std::array<Stylus, 2>& styluses, bool valid, double 
 }
 
 void Arbiter::pedals(bool takeover, bool collaborate, bool step_back, double time_s) {
+  const RealtimeSection section("arbiter");
   pedals_time_ = time_s;
   takeover_ = takeover;
   collaborate_ = collaborate;
@@ -327,7 +340,8 @@ void Arbiter::step_back() {
   machine_.stepped_back();
 }
 
-bool Arbiter::request(Request r, double now_s, std::string& why) {
+bool Arbiter::request(Request r, double now_s, std::string_view& why) {
+  const RealtimeSection section("arbiter");
   if (machine_.mode() != Mode::kFullyManual) {
     why = "recording and replay are for FULLY_MANUAL";
     return false;
@@ -394,6 +408,7 @@ ArbiterCommand Arbiter::replay(double now_s) {
 }
 
 ArbiterCommand Arbiter::cycle(double now_s) noexcept {
+  const RealtimeSection section("arbiter");
   if (last_cycle_ < 0) last_cycle_ = now_s;
   const bool rok = robot_ok(now_s), mok = masters_ok(now_s);
   const Mode before = machine_.mode();

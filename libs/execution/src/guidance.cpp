@@ -7,6 +7,8 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "hubot/realtime.hpp"
+
 namespace hubot::execution {
 
 double search_distance(const PathPoint& p, const Eigen::Vector3d& tool, double grasp, double w) {
@@ -79,6 +81,7 @@ HapticGuide::HapticGuide(const Options& o, const std::array<Eigen::Matrix3d, 2>&
       ramps_{ForceRamp(o.law.max_force_n, o.max_rate_n_per_s), ForceRamp(o.law.max_force_n, o.max_rate_n_per_s)} {}
 
 const std::array<Eigen::Vector3d, 2>& HapticGuide::cycle(bool guide, const std::array<ArmInput, 2>& in, double dt) {
+  const RealtimeSection section("haptic guide");
   for (std::size_t a = 0; a < 2; ++a) {
     Eigen::Vector3d wanted = Eigen::Vector3d::Zero();
     if (guide && o_.scale > 0) {

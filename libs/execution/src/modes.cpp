@@ -2,10 +2,20 @@
 
 namespace hubot::execution {
 
-bool ModeMachine::set(Mode m, std::string why) {
+ModeMachine::ModeMachine() {
+  reason_.reserve(kReasonBytes);
+  say("start: fully manual until the collaborate pedal");
+}
+
+void ModeMachine::say(std::string_view why) {
+  why = why.substr(0, kReasonBytes);
+  if (reason_ != why) reason_.assign(why);
+}
+
+bool ModeMachine::set(Mode m, std::string_view why) {
   if (m == mode_) return false;
   mode_ = m;
-  reason_ = std::move(why);
+  say(why);
   return true;
 }
 
@@ -14,7 +24,7 @@ bool ModeMachine::hold(Hold cause, std::string_view why) {
   hold_ = cause;
   const bool changed = mode_ != Mode::kFullyManual;
   mode_ = Mode::kFullyManual;
-  if (reason_ != why) reason_.assign(why);
+  say(why);
   return changed;
 }
 
@@ -27,7 +37,7 @@ bool ModeMachine::update(const ModeInputs& in) {
   if (!in.alarm.empty()) return hold(Hold::kAlarm, in.alarm);
   if (hold_ != Hold::kNone) {  // what held it is over: it says so, and stays fully manual
     hold_ = Hold::kNone;
-    if (mode_ == Mode::kFullyManual) reason_ = "what held the robot is over: fully manual until the collaborate pedal";
+    if (mode_ == Mode::kFullyManual) say("what held the robot is over: fully manual until the collaborate pedal");
   }
   if (in.takeover) {
     collaborating_ = false;
@@ -36,13 +46,13 @@ bool ModeMachine::update(const ModeInputs& in) {
   if (!collaborating_) {
     if (!in.collaborate) return false;
     if (!in.path_ok) {
-      reason_ = "collaborate pedal: no guiding path loaded, staying fully manual";
+      say("collaborate pedal: no guiding path loaded, staying fully manual");
       return false;
     }
     collaborating_ = true;
     if (in.automated && !in.segment_end && !in.tool_near) return set(Mode::kAutomated, "collaborate pedal: automated surgeme");
     const bool changed = set(Mode::kHapticGuidance, "collaborate pedal: manual surgeme");
-    if (!changed) reason_ = "collaborate pedal";
+    if (!changed) say("collaborate pedal");
     return changed;
   }
   if (!in.path_ok) {

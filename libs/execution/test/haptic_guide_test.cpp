@@ -1,18 +1,12 @@
 // The renderer's per-cycle guide: direction and size of the force, the ramp, and that a cycle
-// allocates nothing (operator new is counted in this test program).
-#include <atomic>
+// allocates, frees and locks nothing (the real-time guard).
 #include <cmath>
-#include <cstdlib>
-#include <new>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "hubot/execution/guidance.hpp"
-
-#include "count_new.hpp"
-
-using hubot::testing::g_allocations;
+#include "hubot/testing/allocations.hpp"
 
 namespace {
 
@@ -73,15 +67,11 @@ TEST(HapticGuide, TheCycleAllocatesNothing) {
   std::array<HapticGuide::ArmInput, 2> in;
   in[0].target = Eigen::Vector3d(0.02, 0.01, 0);
   in[1].covariance = Eigen::Vector3d(1e-4, 1e-5, 1e-6).asDiagonal();
-  g.cycle(true, in, 0.001);
-  const long before = g_allocations.load();
+  hubot::testing::RealtimeGuard guard;
   double sum = 0;
-  for (int i = 0; i < 10000; ++i) sum += g.cycle(i % 3 != 0, in, 0.001)[0].norm();
-  EXPECT_EQ(g_allocations.load(), before);
+  for (int i = 0; i < 10000; ++i) sum += g.cycle(i % 3 != 0, in, 0.001)[0].norm();  // from the first
+  EXPECT_EQ(guard.allocations() + guard.frees() + guard.locks(), 0) << guard.report();
   EXPECT_GT(sum, 0);
-  // The counter works: a vector allocates.
-  std::vector<int> v(10);
-  EXPECT_GT(g_allocations.load(), before);
 }
 
 }  // namespace

@@ -378,6 +378,14 @@ class Publisher {
   }
   int subscribers() const { return writer_ ? writer_->matched_readers() : 0; }
   explicit operator bool() const { return static_cast<bool>(writer_); }
+  /// Makes room in every slot of the ring before anything runs: `shape(T&)` reserves a
+  /// sample's strings and sequences, so that no copy into a slot allocates later (a sample
+  /// no larger than the room). Nothing to do without a ring.
+  template <class F>
+  void reserve_slots(F&& shape) {
+    if (ring_)
+      for (auto& slot : ring_->slots) shape(slot);
+  }
 
  private:
   friend class Context;
@@ -388,6 +396,7 @@ class Publisher {
 };
 
 class ComponentHost;  // the runtime's side of a context
+class LoopLog;
 
 /// A component's window on the world. Valid for the component's whole life.
 class Context {
@@ -399,6 +408,10 @@ class Context {
   /// Instance name from the graph file.
   const std::string& name() const;
   spdlog::logger& log() const;
+  /// The log of a control loop's cycle (hubot/loop_log.hpp): no allocation, no lock. Made on
+  /// the first call, in the constructor or on_start; from the component's own callbacks only
+  /// (not its slow side, which uses log()).
+  LoopLog& loop_log();
   /// Graph clock: Unix time under the wall clock, time since start under the simulated clock.
   std::chrono::nanoseconds now() const;
   /// A clock that never jumps, for how long ago something arrived (freshness, timeouts): the

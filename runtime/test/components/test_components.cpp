@@ -4,8 +4,12 @@
 #include <stdexcept>
 #include <thread>
 
+#include <spdlog/spdlog.h>
+
 #include <hubot/component.hpp>
+#include <hubot/loop_log.hpp>
 #include <hubot/msgs.hpp>
+#include <hubot/realtime.hpp>
 
 namespace hubot::test_components {
 
@@ -37,10 +41,17 @@ class Talker : public Component {
         .param_bool("own_thread_hint", false, "unused; a bool parameter for tests")
         .param_bool("realtime", false, "publish through a ring (its depth: queue)")
         .param_int("queue", 16, "", {1, 100000}, "the ring's depth with realtime: true")
-        .param_int("burst", 1, "", {1, 100000}, "samples published per tick");
+        .param_int("burst", 1, "", {1, 100000}, "samples published per tick")
+        .param_int("log_every", 0, "", {0, 1000000}, "log every n-th sample from the loop (0: never)")
+        .param_bool("log_directly", false, "log through the component's logger, not the loop log");
   }
   explicit Talker(Context& ctx)
-      : ctx_(ctx), count_(ctx.param<std::int64_t>("count")), burst_(ctx.param<std::int64_t>("burst")) {
+      : ctx_(ctx),
+        count_(ctx.param<std::int64_t>("count")),
+        burst_(ctx.param<std::int64_t>("burst")),
+        log_every_(ctx.param<std::int64_t>("log_every")),
+        log_directly_(ctx.param<bool>("log_directly")),
+        loop_log_(ctx.loop_log()) {
     out_ = ctx.publisher(
         port::chatter, ctx.param<bool>("realtime") ? static_cast<std::size_t>(ctx.param<std::int64_t>("queue")) : 0);
     ctx.timer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / ctx.param<double>("rate"))),
@@ -49,6 +60,7 @@ class Talker : public Component {
 
  private:
   void tick() {
+    const RealtimeSection section("talker tick");
     for (std::int64_t i = 0; i < burst_; ++i) {
       if (count_ > 0 && seq_ >= count_) return;
       msg::PoseStamped p;
@@ -56,11 +68,19 @@ class Talker : public Component {
       set_stamp(p.header(), ctx_.now());
       p.value().position().x(static_cast<double>(seq_) * 0.001);
       out_.publish(p);
+      if (log_every_ > 0 && seq_ % log_every_ == 0) {
+        if (log_directly_)
+          ctx_.log().info("sample {} of {} (directly)", seq_, count_);
+        else
+          loop_log_.info("sample {} of {}", seq_, count_);
+      }
     }
   }
   Context& ctx_;
   Publisher<msg::PoseStamped> out_;
-  std::int64_t count_, burst_;
+  std::int64_t count_, burst_, log_every_;
+  bool log_directly_;
+  LoopLog& loop_log_;
   std::int64_t seq_ = 0;
 };
 HUBOT_REGISTER_COMPONENT(Talker)

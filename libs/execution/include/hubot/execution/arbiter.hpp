@@ -110,7 +110,7 @@ class Arbiter {
     std::array<double, 2> seen_s{0, 0};
     double heard_s = -1;  ///< when the last landmarks message was taken (< 0: never)
   };
-  void set_sites(const Sites& sites) { sites_ = sites; }
+  void set_sites(const Sites& sites) noexcept;
   /// The sites the path is anchored on (the model's, or the learner's): the safety distance is
   /// measured to them wherever vision has not seen a site, so with no camera (a fixed board)
   /// the tool–site check is still active. A site outside the workspace is not taken.
@@ -143,7 +143,7 @@ class Arbiter {
 
   /// A recording or replay request; refused (false, `why` says so) outside FULLY_MANUAL, or to
   /// replay with nothing recorded or a robot that is not fresh.
-  bool request(Request r, double now_s, std::string& why);
+  bool request(Request r, double now_s, std::string_view& why);
   bool recording() const { return recording_on_; }
   bool replaying() const { return replaying_; }
   /// Samples in the recording (1 per cycle).

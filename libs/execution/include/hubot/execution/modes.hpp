@@ -33,6 +33,9 @@ struct ModeInputs {
 
 class ModeMachine {
  public:
+  /// The reason is cut at this length (its room is made once: the cycle does not allocate).
+  static constexpr std::size_t kReasonBytes = 255;
+  ModeMachine();
   Mode mode() const { return mode_; }
   /// Why it is in this mode (published with the arbiter state): why the mode last changed, or,
   /// while a safety cause holds it fully manual, that cause as it is now (a link lost after a
@@ -42,10 +45,12 @@ class ModeMachine {
   /// One cycle; true if the mode changed.
   bool update(const ModeInputs& in);
   /// The surgeon stepped back to the previous phase: the mode follows its label again.
-  void stepped_back() { reason_ = "stepped back to the previous phase"; }
+  void stepped_back() { say("stepped back to the previous phase"); }
 
  private:
-  bool set(Mode m, std::string why);
+  bool set(Mode m, std::string_view why);
+  /// The reason is now `why` (at most kReasonBytes of it), in the room made once.
+  void say(std::string_view why);
   /// What holds it fully manual, whatever else happens.
   enum class Hold { kNone, kRobot, kMasters, kAlarm };
   /// Fully manual for `cause`, saying `why` (copied only when it changes: no allocation while
@@ -54,7 +59,7 @@ class ModeMachine {
 
   Mode mode_ = Mode::kFullyManual;
   Hold hold_ = Hold::kNone;
-  std::string reason_ = "start: fully manual until the collaborate pedal";
+  std::string reason_;
   bool collaborating_ = false;
 };
 

@@ -1,0 +1,73 @@
+// The real-time guard itself: it sees an allocation, a free and a lock inside a real-time
+// section, on any thread, the first time they happen, and nothing outside one.
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "hubot/realtime.hpp"
+#include "hubot/testing/allocations.hpp"
+
+namespace {
+
+using hubot::RealtimeSection;
+using hubot::testing::RealtimeGuard;
+
+TEST(RealtimeGuard, SeesAnAllocationInASectionTheFirstTimeItHappens) {
+  RealtimeGuard guard;
+  {
+    RealtimeSection s("test loop");
+    auto p = std::make_unique<int>(7);
+    EXPECT_EQ(*p, 7);
+  }  // freed inside the section too, on the way out of the block
+  EXPECT_EQ(guard.allocations(), 1);
+  EXPECT_EQ(guard.frees(), 1);
+  EXPECT_NE(guard.report().find("operator new in the real-time section 'test loop'"), std::string::npos)
+      << guard.report();
+  EXPECT_NE(guard.report().find("(4 bytes)"), std::string::npos) << guard.report();
+}
+
+TEST(RealtimeGuard, SeesNothingOutsideASection) {
+  RealtimeGuard guard;
+  auto p = std::make_unique<int>(7);
+  std::mutex m;
+  { std::lock_guard<std::mutex> l(m); }
+  p.reset();
+  EXPECT_EQ(guard.allocations() + guard.frees() + guard.locks(), 0);
+  EXPECT_EQ(guard.report(), "");
+}
+
+TEST(RealtimeGuard, SeesALockTakenInASection) {
+  if (!RealtimeGuard::counts_locks()) GTEST_SKIP() << "ThreadSanitizer owns the pthread locks";
+  std::mutex m;
+  RealtimeGuard guard;
+  {
+    RealtimeSection s("test loop");
+    std::lock_guard<std::mutex> l(m);
+  }
+  EXPECT_EQ(guard.locks(), 1);
+  EXPECT_EQ(guard.allocations(), 0);
+  EXPECT_NE(guard.report().find("pthread_mutex_lock"), std::string::npos) << guard.report();
+}
+
+TEST(RealtimeGuard, SeesSectionsOnAnyThreadAndNamesTheOutermost) {
+  RealtimeGuard guard;
+  std::thread loop([] {
+    pthread_setname_np(pthread_self(), "test rt");
+    int* volatile p = nullptr;  // volatile: the compiler may not elide the pair
+    {
+      RealtimeSection outer("outer cycle");
+      RealtimeSection inner("inner step");
+      p = new int[3];
+    }
+    delete[] p;  // outside: not counted
+  });
+  loop.join();
+  EXPECT_EQ(guard.allocations(), 1);
+  EXPECT_EQ(guard.frees(), 0);
+  EXPECT_NE(guard.report().find("'outer cycle' on thread 'test rt'"), std::string::npos) << guard.report();
+  EXPECT_EQ(hubot::current_realtime_section(), nullptr);
+}
+
+}  // namespace
