@@ -638,7 +638,7 @@ TEST(CliRaven, TheShippedBridgeAndSimulatedRavenGraphsTalkOverUdp) {
                           "/raven_bridge.yaml --arg raven_port=36110 --arg state_port=36111 --duration 2");
   EXPECT_EQ(raven.wait(), 0) << raven.output();
   EXPECT_EQ(bridge.status, 0) << bridge.out;
-  EXPECT_THAT(bridge.out, MatchesRegex("(.|\n)*counters: robot/measured_cp dropped 0, sent [0-9]{4}, states [0-9]{3,4}, link losses 0, states missed 0,(.|\n)*")) << bridge.out;
+  EXPECT_THAT(bridge.out, MatchesRegex("(.|\n)*counters: log lines dropped 0, robot/measured_cp dropped 0, sent [0-9]{4}, states [0-9]{3,4}, link losses 0, states missed 0,(.|\n)*")) << bridge.out;
   EXPECT_THAT(raven.output(), MatchesRegex("(.|\n)*counters: received [0-9]{4}, applied [0-9]{4}, states sent [0-9]{4}(.|\n)*")) << raven.output();
 }
 

@@ -15,6 +15,7 @@
 #include <hubot/rig.hpp>
 #include <hubot/msg_eigen.hpp>
 #include <hubot/msgs.hpp>
+#include <hubot/realtime.hpp>
 #include <hubot/topics.hpp>
 
 #include "device_loader.hpp"
@@ -85,6 +86,7 @@ class HapticRenderer : public Component {
         ellipsoid_(ctx.param<bool>("ellipsoid")) {
     ctx.log().info("haptic device {}", device_.path());
     ctx.subscribe(topics::arbiter_state, [this](const msg::ArbiterState& s) {
+      const RealtimeSection section("renderer cycle");
       mode_ = s.mode();
       targets_ok_ = true;
       for (std::size_t a = 0; a < 2; ++a) {
@@ -106,6 +108,7 @@ class HapticRenderer : public Component {
       return {};
     });
     ctx.subscribe(topics::robot_measured_cp, [this](const msg::RobotState& s) {
+      const RealtimeSection section("renderer cycle");
       bool inside = true;
       for (std::size_t a = 0; a < 2; ++a) {
         const auto& p = s.arms()[a].tip().position();
@@ -120,6 +123,7 @@ class HapticRenderer : public Component {
     presence_timeout_ = ctx.param<double>("presence_timeout");
     if (presence_)
       ctx.subscribe(topics::console_pedals, [this](const msg::Pedals& p) {
+        const RealtimeSection section("renderer cycle");
         engaged_ = p.engage();
         pedals_time_ = now_s();
       });
@@ -139,6 +143,7 @@ class HapticRenderer : public Component {
     });
     // Simulated hands move a simulated device only.
     if (simulation_) ctx.subscribe(topics::sim_hands, [this](const msg::SimulatedHands& h) {
+      const RealtimeSection section("renderer cycle");
       HandInput in;
       for (std::size_t a = 0; a < 2; ++a) {
         const auto& src = h.hands()[a];
@@ -192,6 +197,7 @@ class HapticRenderer : public Component {
   double now_s() const { return static_cast<double>(ctx_.steady_now().count()) * 1e-9; }
 
   void cycle() noexcept {
+    const RealtimeSection section("renderer cycle");
     const double now = now_s();
     const double dt = last_ < 0 ? 0.001 : std::clamp(now - last_, 0.0, 0.01);
     last_ = now;

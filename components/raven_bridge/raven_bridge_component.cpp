@@ -9,8 +9,10 @@
 #include <spdlog/spdlog.h>
 
 #include <hubot/component.hpp>
+#include <hubot/loop_log.hpp>
 #include <hubot/msg_eigen.hpp>
 #include <hubot/msgs.hpp>
+#include <hubot/realtime.hpp>
 #include <hubot/topics.hpp>
 
 #include "hubot/raven/bridge.hpp"
@@ -62,6 +64,7 @@ class RavenBridge : public Component {
 
   explicit RavenBridge(Context& ctx)
       : ctx_(ctx),
+        loop_log_(ctx.loop_log()),
         out_(ctx.publisher(topics::robot_measured_cp)),
         link_(options(ctx)),
         raven_host_(ctx.param<std::string>("raven_host")),
@@ -89,13 +92,17 @@ class RavenBridge : public Component {
     commands_to_ = Sender{raven_.address, raven_port_};  // resolved here: the loop never resolves
     const std::int64_t source_port = ctx.param<std::int64_t>("state_source_port");
     raven_.port = static_cast<std::uint16_t>(source_port < 0 ? raven_port_ : source_port);
+    raven_text_ = to_string(raven_);
     socket_ = open_datagram_socket(
         state_port, ctx.simulated_clock(), [t = ctx.trigger([this] { on_states(); }, "states")] { t.notify(); },
         [&](int fd) { ctx.on_readable(fd, [this] { on_states(); }, "states"); });
     buffer_.resize(2048);
     ctx.subscribe(topics::robot_servo_cp, [this](const msg::RobotCommand& c) { on_command(c); });
     if (ctx.param<bool>("use_pedal"))
-      ctx.subscribe(topics::console_pedals, [this](const msg::Pedals& p) { link_.set_pedal(p.engage()); });
+      ctx.subscribe(topics::console_pedals, [this](const msg::Pedals& p) {
+        const RealtimeSection section("raven bridge cycle");
+        link_.set_pedal(p.engage());
+      });
     ctx.timer(std::chrono::milliseconds(1), [this] { cycle(); }, "link");
   }
 
@@ -129,6 +136,7 @@ class RavenBridge : public Component {
   double now_s() const { return static_cast<double>(ctx_.steady_now().count()) * 1e-9; }
 
   void on_command(const msg::RobotCommand& c) noexcept {
+    const RealtimeSection section("raven bridge cycle");
     const double now = now_s();
     if (c.kind() == msg::COMMAND_ABSOLUTE) {
       std::array<std::optional<ArmPose>, 2> targets;
@@ -155,14 +163,16 @@ class RavenBridge : public Component {
   }
 
   void on_states() noexcept {
+    const RealtimeSection section("raven bridge cycle");
     const double now = now_s();
     Sender from;
     for (long n; (n = socket_->receive(buffer_, &from)) >= 0;) {
       if (from.address != raven_.address || (raven_.port != 0 && from.port != raven_.port)) {
         link_.refuse_sender();
         if (!stranger_logged_) {
-          ctx_.log().warn("a state datagram from {} refused: the Raven is {}{}", to_string(from), to_string(raven_),
-                          raven_.port == 0 ? " (any port)" : "");
+          loop_log_.warn("a state datagram from {}.{}.{}.{}:{} refused: the Raven is {}{}", from.address >> 24,
+                         (from.address >> 16) & 255, (from.address >> 8) & 255, from.address & 255, from.port, raven_text_,
+                         raven_.port == 0 ? " (any port)" : "");
           stranger_logged_ = true;
         }
         continue;
@@ -173,31 +183,30 @@ class RavenBridge : public Component {
   }
 
   void cycle() noexcept {
+    const RealtimeSection section("raven bridge cycle");
     const double now = now_s();
     const bool up = link_.link_up(now);
     if (const Distrust d = link_.distrust(now); d != distrust_) {
       if (d != Distrust::kNone)
-        ctx_.log().error("link to the Raven distrusted: {}, from {}; link down, holding, fully manual, until it stops",
-                         distrust_name(d), to_string(raven_));
+        loop_log_.error("link to the Raven distrusted: {}, from {}; link down, holding, fully manual, until it stops",
+                        distrust_name(d), raven_text_);
       else
-        ctx_.log().info("link to the Raven trusted again");
+        loop_log_.info("link to the Raven trusted again");
       distrust_ = d;
     }
     if (const int arm = link_.not_following(); arm != not_following_) {
       if (arm >= 0)
-        ctx_.log().error("alarm: the Raven's {} arm does not follow: reported over {} mm from where the packets sent it for {} ms",
-                         arm == 0 ? "gold (left)" : "green (right)", ctx_.param<double>("follow_bound") * 1e3,
-                         ctx_.param<double>("not_following") * 1e3);
+        loop_log_.error("alarm: the Raven's {} arm does not follow: reported over {} mm from where the packets sent it for {} ms",
+                        arm == 0 ? "gold (left)" : "green (right)", follow_bound_mm_, not_following_ms_);
       else
-        ctx_.log().info("the Raven's arms follow again");
+        loop_log_.info("the Raven's arms follow again");
       not_following_ = arm;
     }
     if (up != was_up_) {
       if (up)
-        ctx_.log().info("link to the Raven up");
+        loop_log_.info("link to the Raven up");
       else if (link_.states() > 0 && distrust_ == Distrust::kNone)
-        ctx_.log().warn("link to the Raven lost: no state for over {} ms; holding, surgeon disengaged",
-                        ctx_.param<double>("link_timeout") * 1e3);
+        loop_log_.warn("link to the Raven lost: no state for over {} ms; holding, surgeon disengaged", link_timeout_ms_);
       was_up_ = up;
     }
     if (!up) publish(false);
@@ -236,6 +245,7 @@ class RavenBridge : public Component {
   }
 
   Context& ctx_;
+  LoopLog& loop_log_;
   Publisher<msg::RobotState> out_;
   RavenCommander link_;
   std::unique_ptr<DatagramSocket> socket_;
@@ -243,6 +253,11 @@ class RavenBridge : public Component {
   std::uint16_t raven_port_;
   Sender raven_;        // where states must come from (port 0: any)
   Sender commands_to_;  // where the command packets go
+  std::string raven_text_;  // the Raven's address as the log says it (made once)
+  // What the loop's log lines say, read once.
+  const double follow_bound_mm_ = ctx_.param<double>("follow_bound") * 1e3;
+  const double not_following_ms_ = ctx_.param<double>("not_following") * 1e3;
+  const double link_timeout_ms_ = ctx_.param<double>("link_timeout") * 1e3;
   bool stranger_logged_ = false;
   std::vector<std::uint8_t> buffer_;
   msg::RobotState state_;

@@ -21,7 +21,8 @@ if(HUBOT_BUILD_TESTS)
   if(HUBOT_CLANGXX)
     set(fuzzer ${CMAKE_BINARY_DIR}/fuzz/raven_packet_fuzzer)
     set(srcs ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/packet_fuzzer.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/itp.cpp
-             ${CMAKE_CURRENT_SOURCE_DIR}/src/sim.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/bridge.cpp)
+             ${CMAKE_CURRENT_SOURCE_DIR}/src/sim.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/bridge.cpp
+             ${PROJECT_SOURCE_DIR}/core/src/realtime.cpp)
     get_target_property(eigen_includes Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
     add_custom_command(OUTPUT ${fuzzer}
       COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/fuzz

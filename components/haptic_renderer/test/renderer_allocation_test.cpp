@@ -1,7 +1,10 @@
 // The renderer's 1 kHz loop does not allocate after start-up: on the wall clock, with its own
 // thread, real-time publishers and readers of both outputs in another participant, the
 // allocations made on the renderer's thread are counted (operator new is replaced in this
-// program) while it guides both masters for a second.
+// program) while it guides both masters for a second. And its rare events, under the real-time
+// guard (allocations, frees and locks inside the renderer's real-time sections): the mode
+// changing, the arbiter and the robot going stale, the surgeon leaving the console, a stylus
+// out of reach, the buttons, a new path.
 #include <atomic>
 #include <cmath>
 #include <functional>
@@ -138,6 +141,51 @@ TEST(HapticRenderer, ANewPathWhileItGuidesIsNotMadeOnItsLoop) {
   EXPECT_GT(counter.anywhere(), 0) << "counting works";
   EXPECT_GT(forces.count(), 500) << summary;
   EXPECT_EQ(allocations, 0) << "operator new on the renderer's thread during 1 s of guidance with ten new paths\n" << summary;
+}
+
+TEST(HapticRenderer, NoEventAllocatesFreesOrLocksOnItsLoop) {
+  // A simulated device roomier than any Touch, so that a hand can take a stylus out of reach.
+  Guided g(", ellipsoid: true, device_params: ['workspace=[0.5, 0.5, 0.5]']");
+  auto& h = g.h;
+  auto paths = h->publisher<msg::GuidingPath>("learner/guiding_path");
+  msg::GuidingPath path;
+  for (auto& arm : path.arms()) arm.points().resize(200);
+  h->process().start();
+  for (int i = 0; i < 100 && g.forces.count() == 0; ++i) g.feed(100ms);
+  paths.publish(path);  // the first path: the hand-over's memory is made
+  g.feed(200ms);
+  int k = 0;
+  auto at = [&](int from, int to) { return k >= from && k < to; };
+  // The script, by the millisecond.
+  auto script = [&] {
+    ++k;
+    g.a.mode(at(100, 200) ? msg::MODE_FULLY_MANUAL : at(200, 300) ? msg::MODE_AUTOMATED : msg::MODE_HAPTIC_GUIDANCE);
+    g.engaged.engage(!at(400, 450));                                         // the surgeon looks up
+    g.r.valid(!at(500, 550));                                                 // the robot's state invalid
+    g.hd.hands()[1].stylus().position().x(at(600, 650) ? 0.4 : 0.0);          // a stylus out of reach
+    g.hd.hands()[0].button1(at(700, 750));                                    // clutch
+    g.hd.hands()[0].button2(at(800, 900));                                    // the jaw
+    if (k == 950) paths.publish(path);                                        // a new path
+  };
+  const int forces_before = g.forces.count();
+  hubot::testing::RealtimeGuard guard;
+  g.feed(1000ms, script);
+  // The arbiter silent (stale): the servo tick renders alone, ramping down.
+  hubot::testing::every_millisecond(100ms, [&] {
+    set_stamp(g.r.header(), static_cast<std::uint64_t>(h->now().count()));
+    g.robot.publish(g.r);
+    g.hands.publish(g.hd);
+  });
+  const long allocations = guard.allocations(), frees = guard.frees(), locks = guard.locks();
+  const std::string report = guard.report();
+  const std::string summary = h->process().summary();
+  h->process().stop();
+  EXPECT_GT(hubot::testing::counter_value(h->process(), "device readings refused (outside the reach)"), 0u) << summary;
+  EXPECT_GT(hubot::testing::counter_value(h->process(), "right master faults"), 0u) << summary;
+  EXPECT_GT(g.forces.count() - forces_before, 500) << "it rendered through the events\n" << summary;
+  EXPECT_EQ(allocations, 0) << report << summary;
+  EXPECT_EQ(frees, 0) << report;
+  EXPECT_EQ(locks, 0) << report;
 }
 
 }  // namespace

@@ -2,7 +2,9 @@
 // thread, over real UDP to a Raven played by this test (the simulated Raven's library on the
 // test's thread), with commands at 1 kHz, and refused datagrams among the states — too short,
 // from a stranger's port, with a non-unit quaternion — operator new counted on the bridge's
-// thread for a second.
+// thread for a second. Then its rare events under the real-time guard (allocations, frees and
+// locks inside the bridge's real-time sections, each event logged from the loop): the link
+// lost and back, increments instead of targets, the commands timing out.
 #include <cmath>
 #include <thread>
 
@@ -24,7 +26,7 @@ using namespace std::chrono_literals;
 
 using hubot::testing::counter_value;
 
-TEST(RavenBridge, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
+TEST(RavenBridge, ItsLoopNeitherAllocatesNorLocksThroughRefusalsALinkLossAndATimeout) {
   UdpSocket raven_socket(0);  // the Raven: commands in, its state out from the same port
   UdpSocket stranger(0);      // someone else on the network
   const std::uint16_t state_port = UdpSocket(0).port();
@@ -44,6 +46,7 @@ TEST(RavenBridge, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
   msg::RobotCommand c;
   c.kind(msg::COMMAND_ABSOLUTE);
   int k = 0;
+  bool raven_silent = false, commanding = true;
   auto feed = [&](std::chrono::milliseconds d) {
     hubot::testing::every_millisecond(d, [&] {
       ++k;
@@ -51,6 +54,7 @@ TEST(RavenBridge, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
       for (long n; (n = raven_socket.receive(buffer)) >= 0;)
         raven.receive(std::span(buffer).first(std::min<std::size_t>(static_cast<std::size_t>(n), buffer.size())), t);
       raven.step(0.001, t);
+      if (raven_silent) return;  // the link cut
       const Packet state = raven.state_packet();
       raven_socket.send_to(Sender{kLoopback, state_port}, encode(state));
       if (k % 10 == 0) {  // refused: too short, from a stranger, not a unit quaternion
@@ -75,7 +79,7 @@ TEST(RavenBridge, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
         arm.grasp(0.3);
       }
       set_stamp(c.header(), h->now());
-      commands.publish(c);
+      if (commanding) commands.publish(c);
     });
   };
   h->process().start();
@@ -86,10 +90,25 @@ TEST(RavenBridge, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
   const std::uint64_t states_before = counter_value(h->process(), "states");
   const int heard_before = states_heard.count();
   hubot::testing::AllocationCounter allocations("bridge");
+  hubot::testing::RealtimeGuard guard;
   allocations.start();
   feed(1000ms);
   const long on_loop = allocations.stop();
   const int heard = states_heard.count() - heard_before;
+  // The rare events.
+  const std::uint64_t losses_before = counter_value(h->process(), "link losses");
+  raven_silent = true;
+  feed(700ms);  // beyond the link timeout: lost, held, said
+  raven_silent = false;
+  feed(300ms);  // back
+  c.kind(msg::COMMAND_INCREMENT);
+  feed(300ms);
+  commanding = false;
+  feed(700ms);  // the commands time out: held
+  commanding = true;
+  feed(100ms);
+  const long allocations_in = guard.allocations(), frees_in = guard.frees(), locks_in = guard.locks();
+  const std::string report = guard.report();
   h->process().stop();
   const std::string summary = h->process().summary();
 
@@ -100,6 +119,10 @@ TEST(RavenBridge, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
   EXPECT_GT(counter_value(h->process(), "rejected not from the Raven"), 100u) << summary;
   EXPECT_GT(counter_value(h->process(), "rejected not a unit quaternion"), 100u) << summary;
   EXPECT_EQ(on_loop, 0) << "operator new on the bridge's thread during 1 s of the link\n" << summary;
+  EXPECT_GT(counter_value(h->process(), "link losses"), losses_before) << summary;
+  EXPECT_EQ(allocations_in, 0) << report << summary;
+  EXPECT_EQ(frees_in, 0) << report;
+  EXPECT_EQ(locks_in, 0) << report;
 }
 
 }  // namespace

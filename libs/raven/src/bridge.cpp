@@ -1,6 +1,8 @@
 // The master side of the ITP link: state packets in, one capped increment packet per cycle out.
 #include "hubot/raven/bridge.hpp"
 
+#include "hubot/realtime.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -282,6 +284,7 @@ void RavenCommander::command_increment(const std::array<std::optional<ArmStep>, 
 }
 
 Packet RavenCommander::next_packet(double now_s) noexcept {
+  const RealtimeSection section("raven commander");
   const double dt = last_packet_s_ >= 0 ? now_s - last_packet_s_ : 0;
   last_packet_s_ = now_s;
   Packet p;

@@ -51,7 +51,7 @@ class Talker : public Component {
         burst_(ctx.param<std::int64_t>("burst")),
         log_every_(ctx.param<std::int64_t>("log_every")),
         log_directly_(ctx.param<bool>("log_directly")),
-        loop_log_(ctx.loop_log()) {
+        loop_log_(log_every_ > 0 ? &ctx.loop_log() : nullptr) {
     out_ = ctx.publisher(
         port::chatter, ctx.param<bool>("realtime") ? static_cast<std::size_t>(ctx.param<std::int64_t>("queue")) : 0);
     ctx.timer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / ctx.param<double>("rate"))),
@@ -72,7 +72,7 @@ class Talker : public Component {
         if (log_directly_)
           ctx_.log().info("sample {} of {} (directly)", seq_, count_);
         else
-          loop_log_.info("sample {} of {}", seq_, count_);
+          loop_log_->info("sample {} of {}", seq_, count_);
       }
     }
   }
@@ -80,7 +80,7 @@ class Talker : public Component {
   Publisher<msg::PoseStamped> out_;
   std::int64_t count_, burst_, log_every_;
   bool log_directly_;
-  LoopLog& loop_log_;
+  LoopLog* loop_log_;  // made only for a talker that logs
   std::int64_t seq_ = 0;
 };
 HUBOT_REGISTER_COMPONENT(Talker)
