@@ -14,6 +14,7 @@ add_library(hubot_runtime SHARED
   src/graph_check.cpp
   src/graph_hosts.cpp
   src/dds.cpp
+  src/dds_network.cpp
   src/local_bus.cpp
   src/process.cpp
   src/host.cpp

@@ -1,6 +1,6 @@
 # The whole system through the hubot application: graphs launched, rigs run, recordings made,
 # models learned, trials compared.
-hubot_test(cli_test SOURCES cli_test.cpp LIBS hubot_test_main hubot_bag hubot_learning
+hubot_test(cli_test SOURCES cli_test.cpp cli_bag_test.cpp cli_rig_test.cpp cli_files_test.cpp cli_launch_test.cpp LIBS hubot_test_main hubot_bag hubot_learning
            DEFINES HUBOT_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data" HUBOT_TEST_DRIVER_DIR="${CMAKE_BINARY_DIR}/test_drivers"
            DEPENDS hubot_test_fixtures hubot_haptic_openhaptics_shim)
 # The rig on the wall clock through the application: refusals live, two hosts through the

@@ -17,9 +17,7 @@ using ::testing::ContainsRegex;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-const std::string kGraphs = HUBOT_TEST_GRAPHS;
 
-std::string domain() { return std::to_string(hubot::testing::isolated_domain()); }
 
 TEST(Introspection, TheNodesOfARunningGraphTheirPortsParametersAndTopics) {
   const std::string d = domain();

@@ -23,7 +23,6 @@ using ::testing::HasSubstr;
 using ::testing::Not;
 using namespace std::chrono_literals;
 
-std::string domain() { return std::to_string(hubot::testing::isolated_domain()); }
 
 std::string write_graph(const std::string& text) {
   const std::string f = temp_path(".yaml");

@@ -27,7 +27,6 @@ using ::testing::Not;
 
 namespace {
 
-std::string domain() { return std::to_string(hubot::testing::isolated_domain()); }
 
 }  // namespace
 

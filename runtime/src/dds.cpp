@@ -1,6 +1,6 @@
-// The process's DDS participant. Every reader and writer uses one type support per type
-// name that carries either a generated message object or a raw payload, so typed
-// components and generic tools (recorder, CLI) can share the participant.
+// The process's DDS participant: its topics, writers and readers (each through the one type
+// support, dds_type.hpp), what it discovers and the single-writer rule's identities. QoS mapping:
+// dds_qos.hpp; discovery and security: dds_network.cpp.
 #include "hubot/runtime/dds.hpp"
 
 #include <algorithm>
@@ -36,6 +36,9 @@
 
 #include <arpa/inet.h>
 
+#include "dds_network.hpp"
+#include "dds_qos.hpp"
+#include "dds_type.hpp"
 #include "hubot/types.hpp"
 #include "local_bus.hpp"
 
@@ -43,154 +46,8 @@ namespace fdds = eprosima::fastdds::dds;
 namespace frtps = eprosima::fastrtps::rtps;
 
 namespace hubot {
-namespace {
 
-/// What a runtime reader or writer hands to the type support.
-struct Envelope {
-  const void* typed_in = nullptr;
-  void* typed_out = nullptr;
-  const std::span<const std::uint8_t>* raw_in = nullptr;
-  std::vector<std::uint8_t>* raw_out = nullptr;
-};
-
-class EnvelopeType : public fdds::TopicDataType {
- public:
-  EnvelopeType(const std::string& name, fdds::TopicDataType* generated) : generated_(generated) {
-    setName(name.c_str());
-    m_typeSize = generated_ ? generated_->m_typeSize : 4096;
-    m_isGetKeyDefined = false;
-  }
-  ~EnvelopeType() override { delete generated_; }
-
-  bool serialize(void* data, frtps::SerializedPayload_t* payload) override {
-    auto* e = static_cast<Envelope*>(data);
-    if (e->typed_in) {
-      if (!generated_) return false;
-      return generated_->serialize(const_cast<void*>(e->typed_in), payload);
-    }
-    if (!e->raw_in || e->raw_in->size() > payload->max_size) return false;
-    std::memcpy(payload->data, e->raw_in->data(), e->raw_in->size());
-    payload->length = static_cast<std::uint32_t>(e->raw_in->size());
-    return true;
-  }
-
-  bool deserialize(frtps::SerializedPayload_t* payload, void* data) override {
-    auto* e = static_cast<Envelope*>(data);
-    if (e->typed_out) {
-      if (!generated_) return false;
-      try {
-        return generated_->deserialize(payload, e->typed_out);
-      } catch (...) {
-        return false;  // a malformed payload from the network
-      }
-    }
-    if (!e->raw_out) return false;
-    e->raw_out->assign(payload->data, payload->data + payload->length);
-    return true;
-  }
-
-  std::function<std::uint32_t()> getSerializedSizeProvider(void* data) override {
-    auto* e = static_cast<Envelope*>(data);
-    // Sized now, so the returned function holds four bytes and never allocates.
-    std::uint32_t n = 0;
-    if (e->typed_in && generated_)
-      n = generated_->getSerializedSizeProvider(const_cast<void*>(e->typed_in))();
-    else if (e->raw_in)
-      n = static_cast<std::uint32_t>(e->raw_in->size());
-    return [n] { return n; };
-  }
-
-  void* createData() override { return new Envelope(); }
-  void deleteData(void* data) override { delete static_cast<Envelope*>(data); }
-  bool getKey(void*, frtps::InstanceHandle_t*, bool) override { return false; }
-
-
- private:
-  fdds::TopicDataType* generated_;
-};
-
-fdds::ReliabilityQosPolicyKind reliability(const QosProfile& q) {
-  return q.reliability == QosProfile::Reliability::kReliable ? fdds::RELIABLE_RELIABILITY_QOS
-                                                             : fdds::BEST_EFFORT_RELIABILITY_QOS;
-}
-fdds::DurabilityQosPolicyKind durability(const QosProfile& q) {
-  return q.durability == QosProfile::Durability::kTransientLocal
-             ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS
-             : fdds::VOLATILE_DURABILITY_QOS;
-}
-eprosima::fastrtps::Duration_t duration(std::chrono::nanoseconds d) {
-  eprosima::fastrtps::Duration_t out;
-  out.seconds = static_cast<std::int32_t>(d.count() / 1000000000);
-  out.nanosec = static_cast<std::uint32_t>(d.count() % 1000000000);
-  return out;
-}
-
-template <class Q>
-void apply(Q& qos, const QosProfile& p) {
-  qos.reliability().kind = reliability(p);
-  qos.durability().kind = durability(p);
-  if (p.history == QosProfile::History::kKeepAll) {
-    qos.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
-  } else {
-    qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-    qos.history().depth = p.depth;
-  }
-  if (p.deadline.count() > 0) qos.deadline().period = duration(p.deadline);
-}
-
-std::uint64_t hash_guid(const frtps::GUID_t& g) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (auto b : g.guidPrefix.value) h = (h ^ b) * 1099511628211ULL;
-  for (auto b : g.entityId.value) h = (h ^ b) * 1099511628211ULL;
-  return h;
-}
-
-/// What a closed world's participant announces in its user data, before its graph and topics.
-constexpr const char* kClosedWorld = "hubot.closed_world\n";
-
-std::uint64_t hash_prefix(const frtps::GuidPrefix_t& p) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (auto b : p.value) h = (h ^ b) * 1099511628211ULL;
-  return h;
-}
-
-constexpr std::string_view kIdentityTag = "hubot-writer:";
-
-/// The identity a writer announced in its user data, or its participant for a writer that
-/// announces none (another DDS application).
-std::string announced_identity(const std::vector<frtps::octet>& data, const frtps::GUID_t& guid) {
-  const std::string s(data.begin(), data.end());
-  if (s.rfind(kIdentityTag, 0) == 0 && s.size() > kIdentityTag.size()) return s.substr(kIdentityTag.size());
-  std::ostringstream o;
-  o << "a writer of participant " << guid.guidPrefix << " (no Hubot identity)";
-  return o.str();
-}
-
-template <class QosT>
-QosProfile profile_from(const QosT& q) {
-  QosProfile p;
-  p.reliability = q.m_reliability.kind == fdds::RELIABLE_RELIABILITY_QOS
-                      ? QosProfile::Reliability::kReliable
-                      : QosProfile::Reliability::kBestEffort;
-  p.durability = q.m_durability.kind == fdds::VOLATILE_DURABILITY_QOS
-                     ? QosProfile::Durability::kVolatile
-                     : QosProfile::Durability::kTransientLocal;
-  const auto& d = q.m_deadline.period;
-  if (d != eprosima::fastrtps::c_TimeInfinite)
-    p.deadline = std::chrono::nanoseconds(static_cast<std::int64_t>(d.seconds) * 1000000000 +
-                                          d.nanosec);
-  return p;
-}
-
-void fill_info(const fdds::SampleInfo& si, SampleInfo& info) {
-  info.source_time = std::chrono::nanoseconds(
-      static_cast<std::int64_t>(si.source_timestamp.seconds()) * 1000000000 +
-      si.source_timestamp.nanosec());
-  info.writer_id = hash_guid(si.sample_identity.writer_guid());
-  info.sequence = static_cast<std::uint64_t>(si.sample_identity.sequence_number().to64long());
-}
-
-}  // namespace
+using namespace dds_detail;
 
 struct DdsSession::Impl : public fdds::DomainParticipantListener {
   fdds::DomainParticipant* participant = nullptr;
@@ -442,101 +299,6 @@ class ReaderImpl : public DdsReader, public fdds::DataReaderListener {
 };
 
 }  // namespace
-
-namespace {
-
-frtps::Locator_t udp_locator(const std::string& address, int port) {
-  frtps::Locator_t l;
-  if (!frtps::IPLocator::setIPv4(l, address))
-    throw std::invalid_argument("'" + address + "' is not an IPv4 address");
-  l.port = static_cast<std::uint32_t>(port);
-  return l;
-}
-
-frtps::GuidPrefix_t server_prefix(int id) {
-  frtps::GuidPrefix_t p;
-  if (!eprosima::fastdds::rtps::get_server_client_default_guidPrefix(id, p))
-    throw std::invalid_argument("discovery server id " + std::to_string(id) + " has no default GUID prefix");
-  return p;
-}
-
-/// Discovery by the graph's server, or as this participant's server.
-void apply_discovery(fdds::DomainParticipantQos& pqos, const NetworkOptions& n) {
-  if (!n.discovery_server) return;
-  auto& d = pqos.wire_protocol().builtin.discovery_config;
-  const auto& s = *n.discovery_server;
-  if (n.serve) {
-    d.discoveryProtocol = frtps::DiscoveryProtocol_t::SERVER;
-    pqos.wire_protocol().prefix = server_prefix(s.id);
-    pqos.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(udp_locator(s.address, s.port));
-    return;
-  }
-  d.discoveryProtocol = n.observer ? frtps::DiscoveryProtocol_t::SUPER_CLIENT : frtps::DiscoveryProtocol_t::CLIENT;
-  frtps::RemoteServerAttributes server;
-  server.guidPrefix = server_prefix(s.id);
-  server.metatrafficUnicastLocatorList.push_back(udp_locator(s.address, s.port));
-  d.m_DiscoveryServers.push_back(server);
-}
-
-/// The builtin plugins of DDS Security on `security`'s files.
-void apply_security(fdds::DomainParticipantQos& pqos, const SecurityOptions& s) {
-  if (!s.enabled()) return;
-  auto& p = pqos.properties().properties();
-  auto file = [](const std::string& path) { return "file://" + path; };
-  p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
-  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", file(s.ca_certificate));
-  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", file(s.certificate));
-  p.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", file(s.private_key));
-  p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
-  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca",
-                 file(s.permissions_ca.empty() ? s.ca_certificate : s.permissions_ca));
-  p.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", file(s.governance));
-  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", file(s.permissions));
-  p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
-}
-
-}  // namespace
-
-std::string secure_discovery_server_unsupported() {
-  if (FASTRTPS_VERSION_MAJOR > 2 || (FASTRTPS_VERSION_MAJOR == 2 && FASTRTPS_VERSION_MINOR >= 10)) return {};
-  return "Fast DDS " + std::to_string(FASTRTPS_VERSION_MAJOR) + "." + std::to_string(FASTRTPS_VERSION_MINOR) +
-         " cannot secure discovery through a discovery server (that came with Fast DDS 2.10): a secured graph "
-         "discovers by multicast (no discovery server)";
-}
-
-NetworkOptions NetworkOptions::from_environment() {
-  NetworkOptions n;
-  const char* env = std::getenv("ROS_DISCOVERY_SERVER");
-  if (!env || !*env) return n;
-  std::string v = env;
-  // ROS 2 lists servers by id, ';'-separated; the first non-empty one is the server's id.
-  int id = 0;
-  std::string entry;
-  for (std::size_t start = 0;; ++id) {
-    const auto end = v.find(';', start);
-    entry = v.substr(start, end == std::string::npos ? std::string::npos : end - start);
-    if (!entry.empty() || end == std::string::npos) break;
-    start = end + 1;
-  }
-  NetworkOptions::Server s;
-  s.id = id;
-  const auto colon = entry.find(':');
-  s.address = entry.substr(0, colon);
-  if (colon != std::string::npos) {
-    const std::string port = entry.substr(colon + 1);
-    char* end = nullptr;
-    const long p = std::strtol(port.c_str(), &end, 10);
-    if (port.empty() || *end || p < 1 || p > 65535)
-      throw std::invalid_argument("ROS_DISCOVERY_SERVER='" + v + "': port '" + port + "' is not in [1, 65535]");
-    s.port = static_cast<int>(p);
-  }
-  in_addr a{};
-  if (inet_pton(AF_INET, s.address.c_str(), &a) != 1)
-    throw std::invalid_argument("ROS_DISCOVERY_SERVER='" + v + "': '" + s.address + "' is not an IPv4 address (ADDRESS[:PORT])");
-  n.discovery_server = s;
-  n.observer = true;
-  return n;
-}
 
 DdsSession::DdsSession(int domain, const std::string& participant_name, bool local_only,
                        const NetworkOptions& network, const SecurityOptions& security)
