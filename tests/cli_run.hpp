@@ -12,6 +12,8 @@
 #include <iterator>
 #include <sstream>
 #include <stdexcept>
+
+#include "hubot/testing/harness.hpp"
 #include <string>
 
 namespace {
