@@ -27,7 +27,7 @@
 
 #include "hubot/bag/mcap.hpp"
 #include "hubot/testing/harness.hpp"
-#include "cli_run.hpp"
+#include "cli_support.hpp"
 #include "hubot/cdr.hpp"
 #include "hubot/learning/generator.hpp"
 #include "hubot/types.hpp"

@@ -12,31 +12,12 @@
 #include <iterator>
 #include <sstream>
 #include <stdexcept>
-
-#include "hubot/testing/harness.hpp"
 #include <string>
 
 namespace {
 
 const std::string kHubot = HUBOT_BIN;
-const std::string kGraphs = HUBOT_TEST_GRAPHS;
 
-/// Writes `text` to `dir/name` and returns the path.
-inline std::string write_text(const std::string& dir, const std::string& name, const std::string& text) {
-  std::ofstream(dir + "/" + name) << text;
-  return dir + "/" + name;
-}
-
-/// A file's whole text.
-inline std::string file_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-/// A fresh domain of this test program, as the --domain and graph text want it.
-inline std::string domain() { return std::to_string(hubot::testing::isolated_domain()); }
 
 /// This test run's own temporary folder (made once).
 inline const std::string& scratch_dir() {

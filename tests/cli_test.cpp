@@ -29,7 +29,7 @@
 
 #include "hubot/bag/mcap.hpp"
 #include "hubot/testing/harness.hpp"
-#include "cli_run.hpp"
+#include "cli_support.hpp"
 
 using ::testing::HasSubstr;
 using ::testing::ContainsRegex;

@@ -8,7 +8,7 @@
 #include <regex>
 #include <thread>
 
-#include "cli_run.hpp"
+#include "cli_support.hpp"
 #include "hubot/testing/harness.hpp"
 
 namespace {

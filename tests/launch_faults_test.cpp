@@ -15,7 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "hubot/testing/harness.hpp"
-#include "cli_run.hpp"
+#include "cli_support.hpp"
 
 namespace {
 

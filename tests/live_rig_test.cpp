@@ -19,7 +19,7 @@
 #include "hubot/cdr.hpp"
 #include "hubot/types.hpp"
 #include "hubot/testing/harness.hpp"
-#include "cli_run.hpp"
+#include "cli_support.hpp"
 
 using ::testing::ContainsRegex;
 using ::testing::HasSubstr;
