@@ -2,6 +2,7 @@
 // (the execution phase, the Raven link). Plain Eigen.
 #pragma once
 
+#include <cmath>
 #include <string_view>
 
 #include <Eigen/Core>
@@ -32,5 +33,27 @@ struct ArmStep {
   Eigen::Quaterniond dq = Eigen::Quaterniond::Identity();
   double dgrasp = 0;
 };
+
+/// A pose every number of which is finite, with an orientation that can be one (a quaternion
+/// of about unit length: near zero it is no rotation). An input that is not is invalid.
+inline bool finite(const ArmPose& p) {
+  return p.position.allFinite() && p.orientation.coeffs().allFinite() && std::isfinite(p.grasp) &&
+         p.orientation.coeffs().norm() > 0.5;
+}
+
+/// The same of a step.
+inline bool finite(const ArmStep& s) {
+  return s.dp.allFinite() && s.dq.coeffs().allFinite() && std::isfinite(s.dgrasp) && s.dq.coeffs().norm() > 0.5;
+}
+
+/// The pose a fraction `f` of the way from `a` to `b`: position and jaw linear, orientation by
+/// slerp (of unit length).
+inline ArmPose interpolate(const ArmPose& a, const ArmPose& b, double f) {
+  ArmPose p;
+  p.position = a.position + f * (b.position - a.position);
+  p.orientation = a.orientation.slerp(f, b.orientation).normalized();
+  p.grasp = a.grasp + f * (b.grasp - a.grasp);
+  return p;
+}
 
 }  // namespace hubot

@@ -11,13 +11,8 @@ namespace hubot::execution {
 
 namespace {
 
-bool finite(const ArmPose& p) {
-  return p.position.allFinite() && p.orientation.coeffs().allFinite() && std::isfinite(p.grasp);
-}
-
-bool finite(const Stylus& s) {
-  return s.position.allFinite() && s.orientation.coeffs().allFinite() && std::isfinite(s.grasp);
-}
+/// As a pose (hubot/pose.hpp): every number finite, an orientation of about unit length.
+bool finite(const Stylus& s) { return finite(ArmPose{s.position, s.orientation, s.grasp}); }
 
 ArmPose pose_of(const PathPoint& p) { return {p.position, p.orientation, p.grasp}; }
 
@@ -30,15 +25,6 @@ ArmPose toward(const ArmPose& from, const ArmPose& to, double dp, double dr, dou
   if (angle > dr) out.orientation = from.orientation.slerp(dr / angle, to.orientation);
   out.grasp = from.grasp + std::clamp(to.grasp - from.grasp, -dg, dg);
   return out;
-}
-
-/// The pose a fraction `f` of the way from `a` to `b` (linear, slerp, linear).
-ArmPose between(const ArmPose& a, const ArmPose& b, double f) {
-  ArmPose x;
-  x.position = a.position + f * (b.position - a.position);
-  x.orientation = a.orientation.slerp(f, b.orientation);
-  x.grasp = a.grasp + f * (b.grasp - a.grasp);
-  return x;
 }
 
 /// How far `t` is between `t0` and `t1`, in [0, 1].
@@ -307,7 +293,7 @@ ArbiterCommand Arbiter::automated(double now_s) {
     while (i < segment_end_ && path[i + 1].t <= follow_t_[a]) ++i;
     const PathPoint& p = path[i];
     const PathPoint& q = path[std::min(i + 1, segment_end_)];
-    ArmPose x = between(pose_of(p), pose_of(q), fraction(follow_t_[a], p.t, q.t));
+    ArmPose x = interpolate(pose_of(p), pose_of(q), fraction(follow_t_[a], p.t, q.t));
     // The offset from the path it started with, fading: position, rotation and jaw together.
     const Offset& o = offset_[a];
     x.position += fade * o.position;
@@ -403,7 +389,7 @@ ArbiterCommand Arbiter::replay(double now_s) {
   }
   const auto& q = *after;
   const auto& p = after == recording_.begin() ? q : *(after - 1);
-  for (std::size_t a = 0; a < 2; ++a) c.targets[a] = between(p.second[a], q.second[a], fraction(t, p.first, q.first));
+  for (std::size_t a = 0; a < 2; ++a) c.targets[a] = interpolate(p.second[a], q.second[a], fraction(t, p.first, q.first));
   return c;
 }
 

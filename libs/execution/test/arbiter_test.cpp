@@ -126,6 +126,24 @@ TEST(Arbiter, StaleInputHoldsTheRobotFullyManual) {
   EXPECT_EQ(n.last.kind, ArbiterCommand::Kind::kHold);
 }
 
+// One rule of a finite pose for the arbiter and the Raven link (hubot/pose.hpp): a quaternion
+// near zero is no orientation. Before, the arbiter took a robot state or a stylus with one.
+TEST(Arbiter, AZeroQuaternionFromTheRobotOrAMasterIsInvalid) {
+  Rig r;
+  r.cycle(false, true);
+  ASSERT_EQ(r.arbiter.mode(), Mode::kHapticGuidance);
+  r.robot[0].orientation.coeffs().setZero();
+  r.cycle();
+  EXPECT_EQ(r.arbiter.mode(), Mode::kFullyManual);
+  EXPECT_EQ(r.last.kind, ArbiterCommand::Kind::kHold);
+  Rig m;
+  m.cycle(false, true);
+  m.masters[1].orientation.coeffs().setZero();
+  m.cycle();
+  EXPECT_EQ(m.arbiter.mode(), Mode::kFullyManual);
+  EXPECT_EQ(m.last.kind, ArbiterCommand::Kind::kHold);
+}
+
 TEST(Arbiter, AutomatedNeverStartsWithAToolNearASite) {
   ArbiterOptions o = roomy();
   o.safety_m = 0.01;

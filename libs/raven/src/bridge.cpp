@@ -10,26 +10,9 @@ namespace hubot::raven {
 
 namespace {
 
-bool finite(const ArmPose& p) {
-  return p.position.allFinite() && p.orientation.coeffs().allFinite() && std::isfinite(p.grasp) &&
-         p.orientation.coeffs().norm() > 0.5;
-}
-
-bool finite(const ArmStep& s) {
-  return s.dp.allFinite() && s.dq.coeffs().allFinite() && std::isfinite(s.dgrasp) && s.dq.coeffs().norm() > 0.5;
-}
-
 bool differs(const ArmPose& a, const ArmPose& b) {
   return (a.position - b.position).norm() > 1e-6 || a.orientation.angularDistance(b.orientation) > 1e-5 ||
          std::abs(a.grasp - b.grasp) > 1e-5;
-}
-
-ArmPose interpolate(const ArmPose& a, const ArmPose& b, double f) {
-  ArmPose p;
-  p.position = a.position + f * (b.position - a.position);
-  p.orientation = a.orientation.slerp(f, b.orientation).normalized();
-  p.grasp = a.grasp + f * (b.grasp - a.grasp);
-  return p;
 }
 
 }  // namespace
