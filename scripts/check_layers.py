@@ -5,9 +5,13 @@ The layers, bottom up (docs/architecture.md):
   core/                 header-only basics                     may include: core
   idl/                  message types and their machinery      core
   runtime/              the component runtime and its harness  core, idl
-  libs/NAME/            a pure library (no DDS)                core, itself (its tests also idl)
+  libs/NAME/            a pure library (no DDS)                core, itself, the libraries LIBRARY_USES
+                                                               names for it (its tests also idl)
   components/NAME/      a plugin                               core, idl, runtime, any lib, itself
   cli/, tests/, bench/  applications on top                    anything
+
+Between the pure libraries the order is explicit (LIBRARY_USES): a library uses only those
+named for it, so one that holds shared pure code is used where it is, not copied.
 
 A header belongs to the folder whose include/ directory holds it; the generated message
 headers (hubot/msgs.hpp, fastddsgen's *.h) belong to idl/. An include of a hubot/ header that
@@ -24,6 +28,10 @@ import tempfile
 SOURCE_SUFFIXES = (".cpp", ".hpp", ".h", ".cc")
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]([^>"]+)[>"]')
 APPLICATIONS = ("cli", "tests", "bench")
+# Which pure libraries each may use (none if not named): the dependency order between them.
+LIBRARY_USES = {
+    "study": ("learning",),  # the study's scripts run over the places demonstrations are generated on
+}
 
 
 def layer_of(rel):
@@ -47,7 +55,8 @@ def allowed(layer, is_test):
         return lambda owner: owner in ("core", "idl", "runtime")
     if layer.startswith("lib:"):
         extra = ("idl",) if is_test else ()
-        return lambda owner: owner in ("core", layer) + extra
+        uses = tuple("lib:" + u for u in LIBRARY_USES.get(layer[4:], ()))
+        return lambda owner: owner in ("core", layer) + uses + extra
     if layer.startswith("component:"):
         return lambda owner: owner in ("core", "idl", "runtime", layer) or owner.startswith("lib:")
     return lambda owner: True
@@ -127,20 +136,23 @@ def self_test():
         write("libs/raven/include/hubot/raven/itp.hpp", '#include "hubot/files.hpp"\n')
         write("libs/raven/src/itp.cpp", '#include "hubot/raven/itp.hpp"\n#include <vector>\n')
         write("components/arbiter/arbiter.cpp", '#include "hubot/runtime/process.hpp"\n')
+        write("libs/learning/include/hubot/learning/generator.hpp", '#include "hubot/files.hpp"\n')
+        write("libs/study/src/scripts.cpp", '#include "hubot/learning/generator.hpp"\n')  # named in LIBRARY_USES
         if check(root):
             print("self-test: a clean tree was reported:", check(root))
             return 1
         write("libs/raven/src/bridge.cpp", '#include <cmath>\n#include "hubot/runtime/process.hpp"\n')
         write("runtime/src/graph.cpp", '#include "hubot/raven/itp.hpp"\n')
         write("core/include/hubot/rig.hpp", '#include "hubot/nowhere.hpp"\n')
+        write("libs/raven/src/sim.cpp", '#include "hubot/learning/generator.hpp"\n')  # a library not named for it
         found = check(root)
         expected = ["libs/raven/src/bridge.cpp:2:", "runtime/src/graph.cpp:1:",
-                    "core/include/hubot/rig.hpp:1:"]
+                    "core/include/hubot/rig.hpp:1:", "libs/raven/src/sim.cpp:1:"]
         missing = [e for e in expected if not any(p.startswith(e) for p in found)]
         if missing or len(found) != len(expected):
             print("self-test: expected violations at", expected, "found", found)
             return 1
-        print("self-test: the three planted violations were each reported")
+        print("self-test: the four planted violations were each reported")
         return 0
 
 

@@ -1,4 +1,4 @@
-hubot_add_component(sim_operator SOURCES sim_operator.cpp scripts.cpp LIBS hubot_execution hubot_learning hubot_study)
+hubot_add_component(sim_operator SOURCES sim_operator.cpp LIBS hubot_execution hubot_learning hubot_study)
 
 if(HUBOT_BUILD_TESTS)
   hubot_test(sim_operator_test LIBS hubot::testing GTest::gtest_main GTest::gmock

@@ -30,7 +30,7 @@
 #include "hubot/study/measures.hpp"
 #include "hubot/study/operator.hpp"
 #include "hubot/study/population.hpp"
-#include "scripts.hpp"
+#include "hubot/study/scripts.hpp"
 
 namespace hubot::components {
 
@@ -113,7 +113,8 @@ class SimOperator : public Component {
     if (task != "peg_transfer" && task != "myomectomy")
       throw std::invalid_argument("task: peg_transfer or myomectomy, not '" + task + "'");
     // Fully manual, it records the first laser pass in situ and has the arbiter replay it.
-    auto script = task == "myomectomy" ? myomectomy_script(vec("site2"), vec("site3"), !hubot_) : peg_transfer_script(vec("site2"), vec("site3"));
+    auto script = task == "myomectomy" ? study::myomectomy_script(vec("site2"), vec("site3"), !hubot_)
+                                       : study::peg_transfer_script(vec("site2"), vec("site3"));
     operator_ = std::make_unique<study::Operator>(std::move(script), who, to_hand, vec("workspace"),
                                                   view, trial_, static_cast<std::uint64_t>(ctx.param<std::int64_t>("seed")));
     for (auto& h : hands_.hands()) {

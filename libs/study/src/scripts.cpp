@@ -1,10 +1,10 @@
-#include "scripts.hpp"
+#include "hubot/study/scripts.hpp"
 
 #include "hubot/learning/generator.hpp"
 
-namespace hubot::components {
+namespace hubot::study {
 
-using study::Step;
+
 
 namespace {
 
@@ -126,4 +126,4 @@ std::vector<Step> myomectomy_script(const Eigen::Vector3d& site2, const Eigen::V
   return s;
 }
 
-}  // namespace hubot::components
+}  // namespace hubot::study
