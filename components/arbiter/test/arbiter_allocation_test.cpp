@@ -18,6 +18,7 @@
 #include "hubot/msgs.hpp"
 #include "hubot/testing/allocations.hpp"
 #include "hubot/testing/harness.hpp"
+#include "hubot/testing/messages.hpp"
 #include "hubot/testing/wall_clock.hpp"
 #include "hubot/runtime/dds.hpp"
 #include "hubot/topics.hpp"
@@ -26,6 +27,17 @@ namespace {
 
 using namespace hubot;
 using namespace std::chrono_literals;
+
+/// Both masters valid, their styluses at the origin.
+msg::MasterState masters_at_rest() {
+  msg::MasterState m;
+  m.valid(true);
+  for (auto& master : m.masters()) {
+    master.valid(true);
+    master.stylus().orientation().w(1);
+  }
+  return m;
+}
 
 std::string model_file() {
   const auto path = std::filesystem::temp_directory_path() / ("hubot_arbiter_alloc_" + std::to_string(::getpid()) + ".yaml");
@@ -48,17 +60,8 @@ void cycle_allocates_nothing(const std::string& progress) {
   hubot::testing::RemoteReader commands(h->process().dds().domain(), topics::robot_servo_cp,
                                         builtin_qos_profiles().at("command"));
 
-  msg::RobotState r;
-  r.valid(true);
-  msg::MasterState m;
-  m.valid(true);
-  for (std::size_t a = 0; a < 2; ++a) {
-    r.arms()[a].tip().orientation().w(1);
-    r.arms()[a].tip().position().y(a == 0 ? 0.0 : 0.05);
-    r.arms()[a].tip().position().z(-0.1);
-    r.arms()[a].grasp(0.3);
-    m.masters()[a].stylus().orientation().w(1);
-  }
+  msg::RobotState r = hubot::testing::robot_at({0.0, 0.0, -0.1}, {0.0, 0.05, -0.1}, 0.3);
+  msg::MasterState m = masters_at_rest();
   msg::Landmarks l;
   l.items().resize(2);
   for (std::size_t i = 0; i < 2; ++i) {
@@ -178,18 +181,9 @@ TEST(Arbiter, NoEventAllocatesFreesOrLocksOnItsCycle) {
   auto requests = h->publisher<msg::ArbiterRequest>("arbiter/request");
   StateWatch states(h->process().dds().domain());
 
-  msg::RobotState r;
-  r.valid(true);
-  msg::MasterState m;
-  m.valid(true);
-  for (std::size_t a = 0; a < 2; ++a) {
-    r.arms()[a].tip().orientation().w(1);
-    r.arms()[a].tip().position().x(0.05);
-    r.arms()[a].tip().position().y(a == 0 ? 0.0 : 0.05);
-    r.arms()[a].tip().position().z(-0.1);
-    r.arms()[a].grasp(0.3);
-    m.masters()[a].stylus().orientation().w(1);
-  }
+  // On the model's first automated surgeme: the collaborate pedal starts it.
+  msg::RobotState r = hubot::testing::robot_at({0.05, 0.0, -0.1}, {0.05, 0.05, -0.1}, 0.3);
+  msg::MasterState m = masters_at_rest();
   int k = 0;
   // The script, by the millisecond: what is pressed, asked, lost.
   auto at = [&](int from, int to) { return k >= from && k < to; };

@@ -12,6 +12,7 @@
 #include "hubot/execution/guidance.hpp"
 #include "hubot/msgs.hpp"
 #include "hubot/testing/harness.hpp"
+#include "hubot/testing/messages.hpp"
 #include "hubot/vision/calibration.hpp"
 #include "hubot/vision/simulated_endoscope.hpp"
 
@@ -35,19 +36,6 @@ const foxglove::SceneEntity* find_entity(const foxglove::SceneUpdate& u, const s
 Eigen::Vector3d vec(const foxglove::Vector3& v) { return {v.x(), v.y(), v.z()}; }
 Eigen::Quaterniond quat(const foxglove::Quaternion& q) { return {q.w(), q.x(), q.y(), q.z()}; }
 
-msg::RobotState robot_at(const Eigen::Vector3d& left, const Eigen::Vector3d& right) {
-  msg::RobotState s;
-  s.valid(true);
-  const Eigen::Vector3d at[2] = {left, right};
-  for (std::size_t a = 0; a < 2; ++a) {
-    s.arms()[a].tip().position().x(at[a].x());
-    s.arms()[a].tip().position().y(at[a].y());
-    s.arms()[a].tip().position().z(at[a].z());
-    s.arms()[a].tip().orientation().w(1);
-    s.arms()[a].grasp(0.4);
-  }
-  return s;
-}
 
 msg::MasterState masters_at(const Eigen::Vector3d& p) {
   msg::MasterState m;
@@ -97,7 +85,7 @@ TEST(SceneComponent, TheFramesAreWhereTheToolsTheCameraAndTheStylusesAre) {
   auto robot = h.publisher<msg::RobotState>("robot/measured_cp");
   auto masters = h.publisher<msg::MasterState>("masters/measured_cp");
   auto& frames = h.probe<foxglove::FrameTransforms>("scene/transforms");
-  robot.publish(robot_at({0.01, 0.02, -0.1}, {0.03, -0.02, -0.11}));
+  robot.publish(hubot::testing::robot_at({0.01, 0.02, -0.1}, {0.03, -0.02, -0.11}, 0.4));
   masters.publish(masters_at({0.02, 0.0, 0.05}));
   h.advance(100ms);
   ASSERT_GE(frames.count(), 4u);
@@ -286,7 +274,7 @@ TEST(SceneComponent, NonsenseIsDrawnAsNothing) {
   auto forces = h.publisher<msg::HapticForce>("masters/servo_cf");
   auto& frames = h.probe<foxglove::FrameTransforms>("scene/transforms");
   auto& entities = h.probe<foxglove::SceneUpdate>("scene/entities");
-  auto r = robot_at({0.01, 0.02, -0.1}, {0.03, -0.02, -0.11});
+  auto r = hubot::testing::robot_at({0.01, 0.02, -0.1}, {0.03, -0.02, -0.11}, 0.4);
   r.arms()[0].tip().position().x(std::nan(""));
   robot.publish(r);
   masters.publish(masters_at({0, 0, 0}));
@@ -301,7 +289,7 @@ TEST(SceneComponent, NonsenseIsDrawnAsNothing) {
   ASSERT_NE(arrow, nullptr);
   EXPECT_TRUE(arrow->arrows().empty());
   // An invalid robot state: no tool frame, no tool drawn.
-  r = robot_at({0.01, 0.02, -0.1}, {0.03, -0.02, -0.11});
+  r = hubot::testing::robot_at({0.01, 0.02, -0.1}, {0.03, -0.02, -0.11}, 0.4);
   r.valid(false);
   robot.publish(r);
   h.advance(100ms);

@@ -11,6 +11,7 @@
 
 #include "hubot/msgs.hpp"
 #include "hubot/testing/harness.hpp"
+#include "hubot/testing/messages.hpp"
 #include "hubot/vision/simulated_endoscope.hpp"
 
 using namespace hubot;
@@ -19,18 +20,6 @@ using ::testing::HasSubstr;
 
 namespace {
 
-msg::RobotState tools_at(const Eigen::Vector3d& left, const Eigen::Vector3d& right) {
-  msg::RobotState s;
-  s.valid(true);
-  const Eigen::Vector3d at[2] = {left, right};
-  for (std::size_t a = 0; a < 2; ++a) {
-    s.arms()[a].tip().position().x(at[a].x());
-    s.arms()[a].tip().position().y(at[a].y());
-    s.arms()[a].tip().position().z(at[a].z());
-    s.arms()[a].tip().orientation().w(1);
-  }
-  return s;
-}
 
 TEST(SimCamera, FramesComeAtItsRateStampedAtCaptureRawOrJpeg) {
   for (const int quality : {0, 80}) {
@@ -64,10 +53,10 @@ TEST(SimCamera, AToolsMarkerIsDrawnWhereTheRobotSaysTheToolIs) {
   auto robot = h.publisher<msg::RobotState>("robot/measured_cp");
   auto& frames = h.probe<msg::StereoImage>("camera/stereo");
   const Eigen::Vector3d right(0.05, -0.02, -0.12);
-  robot.publish(tools_at({0.04, 0.03, -0.12}, right));
+  robot.publish(hubot::testing::robot_at({0.04, 0.03, -0.12}, right));
   h.advance(100ms);
   h.advance(100ms);
-  robot.publish(tools_at({0.06, 0.03, -0.12}, right));  // the left tool 2 cm along x
+  robot.publish(hubot::testing::robot_at({0.06, 0.03, -0.12}, right));  // the left tool 2 cm along x
   h.advance(100ms);
   ASSERT_EQ(frames.count(), 3u);
   const auto changed = [&](std::size_t a, std::size_t b) {

@@ -12,6 +12,7 @@
 
 #include "hubot/msgs.hpp"
 #include "hubot/testing/harness.hpp"
+#include "hubot/testing/messages.hpp"
 #include "hubot/vision/calibration.hpp"
 #include "hubot/vision/simulated_endoscope.hpp"
 
@@ -49,18 +50,6 @@ std::unique_ptr<hubot::testing::Harness> camera_and_vision(const std::string& ca
                                       ", hand_eye: " + files().hand_eye + "}}\n");
 }
 
-msg::RobotState tools_at(const Eigen::Vector3d& left, const Eigen::Vector3d& right) {
-  msg::RobotState s;
-  s.valid(true);
-  const Eigen::Vector3d at[2] = {left, right};
-  for (std::size_t a = 0; a < 2; ++a) {
-    s.arms()[a].tip().position().x(at[a].x());
-    s.arms()[a].tip().position().y(at[a].y());
-    s.arms()[a].tip().position().z(at[a].z());
-    s.arms()[a].tip().orientation().w(1);
-  }
-  return s;
-}
 
 Eigen::Vector3d position(const msg::Landmark& l) { return {l.position().x(), l.position().y(), l.position().z()}; }
 
@@ -81,7 +70,7 @@ TEST(Vision, TheSimulatedEndoscopesMarkersAreTrackedWhereTheyAre) {
   auto& frames = h->probe<msg::StereoImage>("camera/stereo");
   const Eigen::Vector3d truth[4] = {{0.03, 0.04, -0.08}, {0.02, -0.03, -0.09}, {0.05, 0.05, -0.12}, {0.06, -0.03, -0.115}};
   for (int i = 0; i < 1000; ++i) {
-    robot.publish(tools_at(truth[0], truth[1]));
+    robot.publish(hubot::testing::robot_at(truth[0], truth[1]));
     h->advance(1ms);
   }
   EXPECT_NEAR(static_cast<double>(frames.count()), 30, 1);
@@ -99,7 +88,7 @@ TEST(Vision, JpegPairsFitTheLinkAndAreTrackedAsWell) {
   auto& frames = h->probe<msg::StereoImage>("camera/stereo");
   const Eigen::Vector3d truth[4] = {{0.03, 0.04, -0.08}, {0.02, -0.03, -0.09}, {0.05, 0.06, -0.12}, {0.05, -0.04, -0.12}};
   for (int i = 0; i < 300; ++i) {
-    robot.publish(tools_at(truth[0], truth[1]));
+    robot.publish(hubot::testing::robot_at(truth[0], truth[1]));
     h->advance(1ms);
   }
   ASSERT_FALSE(frames.empty());
