@@ -28,6 +28,12 @@ namespace {
 using namespace hubot;
 using namespace std::chrono_literals;
 
+/// The surgeon's hands draw small circles: where the styluses are at millisecond `k`.
+void hands_at(msg::MasterState& m, int k) {
+  for (std::size_t a = 0; a < 2; ++a)
+    m.masters()[a].stylus().position().x(0.01 * std::sin(0.002 * k + static_cast<double>(a)));
+}
+
 /// Both masters valid, their styluses at the origin.
 msg::MasterState masters_at_rest() {
   msg::MasterState m;
@@ -73,8 +79,7 @@ void cycle_allocates_nothing(const std::string& progress) {
     hubot::testing::every_millisecond(d, [&] {
       ++k;
       const auto stamp = static_cast<std::uint64_t>(h->now().count());
-      for (std::size_t a = 0; a < 2; ++a)  // the surgeon's hands draw small circles
-        m.masters()[a].stylus().position().x(0.01 * std::sin(0.002 * k + static_cast<double>(a)));
+      hands_at(m, k);
       set_stamp(m.header(), stamp);
       set_stamp(r.header(), stamp);
       masters.publish(m);
@@ -197,8 +202,7 @@ TEST(Arbiter, NoEventAllocatesFreesOrLocksOnItsCycle) {
     hubot::testing::every_millisecond(d, [&] {
       ++k;
       const auto stamp = static_cast<std::uint64_t>(h->now().count());
-      for (std::size_t a = 0; a < 2; ++a)  // the surgeon's hands draw small circles
-        m.masters()[a].stylus().position().x(0.01 * std::sin(0.002 * k + static_cast<double>(a)));
+      hands_at(m, k);
       const bool failed = at(2200, 2260);  // the left master loses its calibration
       m.valid(!failed);
       m.masters()[0].valid(!failed);
