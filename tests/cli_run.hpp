@@ -50,16 +50,20 @@ struct Result {
   std::string out;
 };
 
-/// `hubot ARGS`, its exit status and everything it printed (stdout and stderr); `prefix` runs
-/// it through another command (`ip netns exec NS`).
-inline Result run(const std::string& args, const std::string& prefix = "") {
-  const std::string cmd = "timeout 120 " + prefix + (prefix.empty() ? "" : " ") + kHubot + " " + args + " 2>&1";
+/// A shell command's exit status and what it wrote to stdout (add "2>&1" for stderr too).
+inline Result shell(const std::string& cmd) {
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];
   while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
   const int st = pclose(p);
   return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+/// `hubot ARGS`, its exit status and everything it printed (stdout and stderr); `prefix` runs
+/// it through another command (`ip netns exec NS`).
+inline Result run(const std::string& args, const std::string& prefix = "") {
+  return shell("timeout 120 " + prefix + (prefix.empty() ? "" : " ") + kHubot + " " + args + " 2>&1");
 }
 
 /// `hubot ARGS` running in the background, its output in a file; stopped with SIGINT.

@@ -141,12 +141,7 @@ std::string completion(const std::string& words) {
   const std::string script = std::string(HUBOT_SOURCE_DIR) + "/scripts/hubot-completion.bash";
   const std::string cmd = "bash -c 'source " + script + "; COMP_WORDS=(" + kHubot + " " + words + "); COMP_CWORD=$((${#COMP_WORDS[@]} - 1)); "
                           "_hubot; printf \"%s\\n\" \"${COMPREPLY[@]}\"' 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  pclose(p);
-  return out;
+  return shell(cmd).out;
 }
 
 TEST(CliFriction, BashCompletesCommandsFlagsTypesAndFiles) {

@@ -23,11 +23,7 @@ using nlohmann::json;
 json watch(int port, const std::string& topic, int count, const std::string& extra = "") {
   const std::string cmd = "timeout 60 node " HUBOT_FOXGLOVE_CLIENT " ws://127.0.0.1:" + std::to_string(port) + " '" + topic +
                           "' " + std::to_string(count) + " " + extra + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  pclose(p);
+  const std::string out = shell(cmd).out;
   const json j = json::parse(out, nullptr, false);
   EXPECT_FALSE(j.is_discarded()) << out;
   return j.is_discarded() ? json::object() : j;

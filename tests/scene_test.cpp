@@ -18,11 +18,7 @@ using nlohmann::json;
 json read_scene(const std::string& mcap) {
   // Its own limit well inside the test's (300 s): a reader that hangs fails here, with what it wrote.
   const std::string cmd = "timeout 120 node " HUBOT_READ_SCENE " " + mcap + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  pclose(p);
+  const std::string out = shell(cmd).out;
   const json j = json::parse(out, nullptr, false);
   EXPECT_FALSE(j.is_discarded()) << out.substr(0, 4000);
   return j.is_discarded() ? json::object() : j;
