@@ -91,7 +91,12 @@ TEST(LoopLog, TheGuardSeesALoopThatLogsThroughTheComponentsLogger) {
   hubot::testing::RealtimeGuard guard;
   const TalkerRun r = run_rt_talker("{rate: 1000, count: 20, log_every: 1, log_directly: true}", 200ms, &guard);
   EXPECT_THAT(r.log, HasSubstr("sample 20 of 20 (directly)"));
-  EXPECT_GT(guard.allocations() + guard.locks(), 0) << "spdlog formats into a buffer it grows, and its sink locks";
+  // A line longer than spdlog's stack buffer: it grows onto the heap (and, where the guard
+  // counts locks, its sink locks).
+  EXPECT_GT(guard.allocations(), 0) << guard.report();
+  if (hubot::testing::RealtimeGuard::counts_locks()) {
+    EXPECT_GT(guard.locks(), 0) << guard.report();
+  }
   EXPECT_THAT(guard.report(), HasSubstr("in the real-time section 'talker tick'"));
 }
 

@@ -70,7 +70,7 @@ class Talker : public Component {
       out_.publish(p);
       if (log_every_ > 0 && seq_ % log_every_ == 0) {
         if (log_directly_)
-          ctx_.log().info("sample {} of {} (directly)", seq_, count_);
+          ctx_.log().info("sample {} of {} (directly){:>300}", seq_, count_, "");  // longer than spdlog's stack buffer
         else
           loop_log_->info("sample {} of {}", seq_, count_);
       }
