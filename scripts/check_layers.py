@@ -17,6 +17,11 @@ A header belongs to the folder whose include/ directory holds it; the generated 
 headers (hubot/msgs.hpp, fastddsgen's *.h) belong to idl/. An include of a hubot/ header that
 no folder holds is an error too.
 
+And one naming rule for the components: components/NAME/ holds the component's source
+NAME_component.cpp (beside it, other sources of the plugin: its drivers, its loaders), and its
+tests in test/ are NAME_component_test.cpp (the component through the harness) or
+NAME_ASPECT_test.cpp (one aspect: allocation, progress, a driver).
+
 Usage: check_layers.py SOURCE_DIR       prints each violation as FILE:LINE: message, exit 1 if any
        check_layers.py --self-test      checks that a violation in a scratch tree is caught
 """
@@ -125,6 +130,27 @@ def check(root):
     return problems
 
 
+def check_names(root):
+    """Each component's source and tests named by the rule (see the module's description)."""
+    problems = []
+    top = os.path.join(root, "components")
+    if not os.path.isdir(top):
+        return problems
+    for name in sorted(os.listdir(top)):
+        folder = os.path.join(top, name)
+        if not os.path.isfile(os.path.join(folder, "CMakeLists.txt")):
+            continue
+        if not os.path.isfile(os.path.join(folder, name + "_component.cpp")):
+            problems.append(f"components/{name}: no {name}_component.cpp (a component's source is NAME_component.cpp)")
+        tests = os.path.join(folder, "test")
+        if os.path.isdir(tests):
+            for f in sorted(os.listdir(tests)):
+                if f.endswith("_test.cpp") and not f.startswith(name + "_"):
+                    problems.append(f"components/{name}/test/{f}: a component's test is {name}_component_test.cpp "
+                                    f"or {name}_ASPECT_test.cpp")
+    return problems
+
+
 def self_test():
     with tempfile.TemporaryDirectory() as root:
         def write(rel, text):
@@ -135,24 +161,30 @@ def self_test():
         write("runtime/include/hubot/runtime/process.hpp", '#include "hubot/files.hpp"\n')
         write("libs/raven/include/hubot/raven/itp.hpp", '#include "hubot/files.hpp"\n')
         write("libs/raven/src/itp.cpp", '#include "hubot/raven/itp.hpp"\n#include <vector>\n')
-        write("components/arbiter/arbiter.cpp", '#include "hubot/runtime/process.hpp"\n')
+        write("components/arbiter/arbiter_component.cpp", '#include "hubot/runtime/process.hpp"\n')
+        write("components/arbiter/CMakeLists.txt", "")
+        write("components/arbiter/test/arbiter_component_test.cpp", "")
         write("libs/learning/include/hubot/learning/generator.hpp", '#include "hubot/files.hpp"\n')
         write("libs/study/src/scripts.cpp", '#include "hubot/learning/generator.hpp"\n')  # named in LIBRARY_USES
-        if check(root):
-            print("self-test: a clean tree was reported:", check(root))
+        if check(root) or check_names(root):
+            print("self-test: a clean tree was reported:", check(root) + check_names(root))
             return 1
         write("libs/raven/src/bridge.cpp", '#include <cmath>\n#include "hubot/runtime/process.hpp"\n')
         write("runtime/src/graph.cpp", '#include "hubot/raven/itp.hpp"\n')
         write("core/include/hubot/rig.hpp", '#include "hubot/nowhere.hpp"\n')
         write("libs/raven/src/sim.cpp", '#include "hubot/learning/generator.hpp"\n')  # a library not named for it
-        found = check(root)
+        write("components/arbiter/test/progress_test.cpp", "")  # not named by the rule
+        write("components/scene/CMakeLists.txt", "")
+        write("components/scene/scene.cpp", "")  # not NAME_component.cpp
+        found = check(root) + check_names(root)
         expected = ["libs/raven/src/bridge.cpp:2:", "runtime/src/graph.cpp:1:",
-                    "core/include/hubot/rig.hpp:1:", "libs/raven/src/sim.cpp:1:"]
+                    "core/include/hubot/rig.hpp:1:", "libs/raven/src/sim.cpp:1:",
+                    "components/arbiter/test/progress_test.cpp:", "components/scene: no scene_component.cpp"]
         missing = [e for e in expected if not any(p.startswith(e) for p in found)]
         if missing or len(found) != len(expected):
             print("self-test: expected violations at", expected, "found", found)
             return 1
-        print("self-test: the four planted violations were each reported")
+        print("self-test: the six planted violations were each reported")
         return 0
 
 
@@ -162,13 +194,13 @@ def main(argv):
     if len(argv) != 2:
         print(__doc__.strip().splitlines()[-2], file=sys.stderr)
         return 2
-    problems = check(argv[1])
+    problems = check(argv[1]) + check_names(argv[1])
     for p in problems:
         print(p)
     if problems:
-        print(f"{len(problems)} include(s) run against the layer order", file=sys.stderr)
+        print(f"{len(problems)} include(s) or name(s) against the layer order or the naming rule", file=sys.stderr)
         return 1
-    print("every include follows the layer order")
+    print("every include follows the layer order, every component the naming rule")
     return 0
 
 

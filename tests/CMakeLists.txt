@@ -12,7 +12,8 @@ hubot_test(live_rig_test SOURCES live_rig_test.cpp LIBS hubot_test_main hubot_ba
 # The simulated user study through the application (its figures need python3-matplotlib, from setup.sh).
 hubot_test(study_cli_test SOURCES study_cli_test.cpp LIBS hubot_test_main yaml-cpp DEPENDS hubot_test_fixtures)
 
-# No include runs up the layer order (docs/architecture.md); the self-test plants violations
+# No include runs up the layer order, and every component is named by the rule
+# (docs/architecture.md); the self-test plants violations
 # in a scratch tree and requires each to be reported.
 add_test(NAME LayerOrder.NoIncludeRunsUpALayer
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})

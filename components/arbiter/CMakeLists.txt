@@ -10,7 +10,7 @@ hubot_add_component(arbiter SOURCES arbiter_component.cpp LIBS hubot_execution_l
 if(HUBOT_BUILD_TESTS)
   # The forward algorithm on fitted CHMMs, and the arbiter on a task with either estimator (the
   # task and its properties are the execution library's test fixtures).
-  foreach(name progress_forward arbiter_progress)
+  foreach(name arbiter_progress_forward arbiter_progress)
     hubot_test(${name}_test LIBS hubot_execution_learned GTest::gtest_main GTest::gmock LABELS unit)
     target_include_directories(${name}_test PRIVATE ${PROJECT_SOURCE_DIR}/libs/execution/test)
   endforeach()

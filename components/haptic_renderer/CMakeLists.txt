@@ -2,7 +2,7 @@
 # libhubot_haptic_<name>.so next to the components (see include/hubot/haptics/device.hpp).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
-hubot_add_component(haptic_renderer SOURCES renderer_component.cpp device_loader.cpp LIBS hubot_execution ${CMAKE_DL_LIBS})
+hubot_add_component(haptic_renderer SOURCES haptic_renderer_component.cpp device_loader.cpp LIBS hubot_execution ${CMAKE_DL_LIBS})
 target_include_directories(hubot_component_haptic_renderer PRIVATE include)
 
 # A haptic driver: a MODULE library libhubot_haptic_<name>.so in `dir`.
@@ -44,18 +44,18 @@ if(HUBOT_BUILD_TESTS)
   hubot_haptic_driver(hubot_haptic_openhaptics_shim openhaptics ${HUBOT_TEST_DRIVER_DIR} SOURCES openhaptics/touch_driver.cpp
                       LIBS hubot_hd_shim)
 
-  hubot_test(renderer_component_test LIBS hubot::testing GTest::gtest_main GTest::gmock Eigen3::Eigen hubot_hd_shim
+  hubot_test(haptic_renderer_component_test LIBS hubot::testing GTest::gtest_main GTest::gmock Eigen3::Eigen hubot_hd_shim
              DEFINES HUBOT_TEST_DRIVER_DIR="${HUBOT_TEST_DRIVER_DIR}"
              DEPENDS hubot_component_haptic_renderer hubot_haptic_sim_touch hubot_haptic_openhaptics_shim LABELS realtime)
-  hubot_test(renderer_allocation_test LIBS hubot::testing hubot::testing_allocations GTest::gtest_main
+  hubot_test(haptic_renderer_allocation_test LIBS hubot::testing hubot::testing_allocations GTest::gtest_main
              DEPENDS hubot_component_haptic_renderer hubot_haptic_sim_touch LABELS allocations
              REAL_TIME)
-  hubot_test(sim_touch_test SOURCES test/sim_touch_test.cpp device_loader.cpp
+  hubot_test(haptic_renderer_sim_touch_test SOURCES test/haptic_renderer_sim_touch_test.cpp device_loader.cpp
              LIBS hubot::runtime GTest::gtest_main GTest::gmock Eigen3::Eigen ${CMAKE_DL_LIBS}
              DEFINES HUBOT_DRIVER_DIR="${HUBOT_COMPONENT_DIR}" DEPENDS hubot_haptic_sim_touch LABELS unit)
-  target_include_directories(sim_touch_test PRIVATE include)
-  hubot_test(openhaptics_driver_test SOURCES test/openhaptics_driver_test.cpp device_loader.cpp
+  target_include_directories(haptic_renderer_sim_touch_test PRIVATE include)
+  hubot_test(haptic_renderer_openhaptics_test SOURCES test/haptic_renderer_openhaptics_test.cpp device_loader.cpp
              LIBS hubot::runtime hubot_hd_shim GTest::gtest_main GTest::gmock Eigen3::Eigen ${CMAKE_DL_LIBS}
              DEFINES HUBOT_TEST_DRIVER_DIR="${HUBOT_TEST_DRIVER_DIR}" DEPENDS hubot_haptic_openhaptics_shim LABELS threads)
-  target_include_directories(openhaptics_driver_test PRIVATE include)
+  target_include_directories(haptic_renderer_openhaptics_test PRIVATE include)
 endif()

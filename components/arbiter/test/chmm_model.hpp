@@ -1,5 +1,5 @@
 // A guiding path's task model with fitted CHMMs, for the tests of the forward algorithm
-// (progress_forward_test, arbiter_progress_test).
+// (arbiter_progress_forward_test, arbiter_progress_test).
 #pragma once
 
 #include <array>
