@@ -34,6 +34,7 @@
 #include "hubot/execution/process_alarms.hpp"
 #include "hubot/arbiter/learned_path.hpp"
 #include "hubot/learning/task_model.hpp"
+#include "hubot/execution/teleop_parameters.hpp"
 
 namespace hubot::components {
 
@@ -74,7 +75,7 @@ class ArbiterComponent : public Component {
         .param_int("window", 30, "", {1, 10000}, "points searched ahead on each arm's path (w; a pause of the path counts as one)")
         .changeable("window")
         .param_double("grasp_weight", 2.0, "", {0.0, 100.0}, "weight of the grasp in the search distance")
-        .teleoperation_geometry()
+        .declare(execution::teleoperation_parameters<ComponentSpec>)
         .rig()
         .param_double("stale", 0.02, "s", {0.002, 1.0}, "robot or master state older than this: fully manual")
         .param_double("safety_distance", 0.02, "m", {0.0, 0.2}, "no automated start with a tool this close")

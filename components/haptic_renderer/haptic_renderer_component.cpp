@@ -22,6 +22,7 @@
 #include "hubot/execution/guidance.hpp"
 #include "hubot/execution/teleop.hpp"
 #include "hubot/runtime/catalog.hpp"
+#include "hubot/execution/teleop_parameters.hpp"
 
 namespace hubot::components {
 
@@ -51,7 +52,7 @@ class HapticRenderer : public Component {
                       {"handle", "button1", "button2"})
         .param_double("jaw_open", 0.8, "rad", {0.05, 3.0}, "a jaw button: the handle opening with the button released")
         .param_double("jaw_speed", 2.0, "rad/s", {0.1, 50.0}, "a jaw button: how fast the handle closes and opens")
-        .teleoperation_geometry()
+        .declare(execution::teleoperation_parameters<ComponentSpec>)
         .rig()
         .param_double("radius", 0.005, "m", {1e-4, 0.1}, "S_rd: free motion this close to the path")
         .param_double("k", 60.0, "", {1.0, 1000.0}, "profile coefficient of the wall")

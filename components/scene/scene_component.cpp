@@ -22,6 +22,7 @@
 #include "hubot/execution/teleop.hpp"
 #include "hubot/vision/calibration.hpp"
 #include "hubot/vision/image_codec.hpp"
+#include "hubot/execution/teleop_parameters.hpp"
 
 namespace hubot::components {
 
@@ -157,7 +158,7 @@ class Scene : public Component {
                        "where the right master's touch frame is drawn, task frame", 3)
         .param_double("force_scale", 0.02, "m/N", {1e-4, 1.0}, "length of a force arrow per newton")
         .param_double("console_timeout", 0.25, "s", {0.01, 10.0}, "no arbiter state for this long: no mode is shown (NO ARBITER)")
-        .teleoperation_geometry()
+        .declare(execution::teleoperation_parameters<ComponentSpec>)
         .rig()
         // The forbidden region as the haptic renderer shapes it (give both the same values).
         .param_double("radius", 0.005, "m", {1e-4, 0.1}, "S_rd: the region's radius")

@@ -31,6 +31,7 @@
 #include "hubot/study/operator.hpp"
 #include "hubot/study/population.hpp"
 #include "hubot/study/scripts.hpp"
+#include "hubot/execution/teleop_parameters.hpp"
 
 namespace hubot::components {
 
@@ -56,7 +57,7 @@ class SimOperator : public Component {
         .param_doubles("site2", {0.05, 0.06, -0.12}, "m", {-1.0, 1.0}, "where it picks the object (site landmark 2), task frame", 3)
         .param_doubles("site3", {0.05, -0.04, -0.12}, "m", {-1.0, 1.0}, "where it places it (site landmark 3), task frame", 3)
         .param_doubles("view_axis", {0, 0, -1}, "", {-1.0, 1.0}, "the endoscope's viewing direction, task frame (depth is judged along it)", 3)
-        .teleoperation_geometry()
+        .declare(execution::teleoperation_parameters<ComponentSpec>)
         .rig()
         .param_double("tremor", 0.0001, "m", {0.0, 0.01}, "hand tremor (standard deviation of a 50 ms random offset)")
         .param_doubles("workspace", {0.08, 0.06, 0.035}, "m", {0.01, 1.0}, "master workspace half-extents: it clutches near the edge", 3)

@@ -42,13 +42,11 @@ ComponentSpec& ComponentSpec::port_sole_writer(std::string_view topic) {
                          "', which is not an output declared before it");
 }
 
-ComponentSpec& ComponentSpec::teleoperation_geometry() {
-  param_double("scale", 0.3, "", {0.01, 10.0}, "robot motion per master motion");
-  param_doubles("left_itp_to_robot", {1, 0, 0, 0, 1, 0, 0, 0, 1}, "", {-1.0, 1.0},
-                "left arm: rotation ITP → task frame, row-major (default: the task frame is the ITP frame)", 9);
-  param_doubles("right_itp_to_robot", {1, 0, 0, 0, 1, 0, 0, 0, 1}, "", {-1.0, 1.0},
-                "right arm: rotation ITP → task frame, row-major (default: the task frame is the ITP frame)", 9);
-  for (std::size_t i = params.size() - 3; i < params.size(); ++i) params[i].section = kTeleoperationSection;
+ComponentSpec& ComponentSpec::graph_section(const std::string& section, std::size_t count) {
+  if (count > params.size() || section.empty() || section == kRigSection)
+    throw std::logic_error("component '" + type + "': graph_section('" + section + "', " + std::to_string(count) +
+                           ") names more parameters than it declared, or no section, or the rig's");
+  for (std::size_t i = params.size() - count; i < params.size(); ++i) params[i].section = section;
   return *this;
 }
 

@@ -58,12 +58,18 @@ class Loader {
     }
     static const std::set<std::string> keys = {
         "graph", "description", "domain", "clock", "duration", "default_host", "hosts",
-        "discovery", "security", "args", "qos_profiles", "qos_overrides", "external", "teleoperation", "rig", "processes", "components"};
+        "discovery", "security", "args", "qos_profiles", "qos_overrides", "external", "rig", "processes", "components"};
+    // Any other key holding a map is a parameter section the components may declare
+    // (ComponentSpec::graph_section): which are declared, the resolve step knows.
+    std::vector<std::pair<std::string, YAML::Node>> sections;
     for (const auto& kv : root) {
       const auto key = kv.first.as<std::string>();
-      if (!keys.count(key))
-        problem(mark_of(kv.first, file), "unknown key '" + key + "' (expected one of: " +
-                                             join_names(keys) + ")");
+      if (keys.count(key)) continue;
+      if (kv.second.IsMap())
+        sections.emplace_back(key, kv.first);
+      else
+        problem(mark_of(kv.first, file), "unknown key '" + key + "' (expected one of: " + join_names(keys) +
+                                             ", or a parameter section of the components, a map)");
     }
 
     // Arguments: what the includer gave, then the command line, then this file's defaults.
@@ -167,15 +173,15 @@ class Loader {
                                           substituted(kv.second), mark_of(kv.first, file)});
       }
     }
-    if (const auto geometry = root["teleoperation"]) {
+    for (const auto& [section, key_node] : sections) {
       if (!top) {
-        problem(mark_of(geometry, file), "'teleoperation' is the whole rig's: it goes in the graph file itself, not in an include");
-      } else if (!geometry.IsMap()) {
-        problem(mark_of(geometry, file), "'teleoperation' is a map of the rig's teleoperation parameters (scale, left_itp_to_robot, right_itp_to_robot)");
-      } else {
-        for (const auto& kv : geometry)
-          graph_.teleoperation.push_back({kv.first.as<std::string>(), substituted(kv.second), mark_of(kv.first, file)});
+        problem(mark_of(key_node, file), "'" + section + "' is the whole graph's: it goes in the graph file itself, not in an include");
+        continue;
       }
+      graph_.section_marks[section] = mark_of(key_node, file);
+      auto& settings = graph_.sections[section];
+      for (const auto& kv : root[section])
+        settings.push_back({kv.first.as<std::string>(), substituted(kv.second), mark_of(kv.first, file)});
     }
     if (const auto rig = root["rig"]) {
       if (!top)

@@ -14,22 +14,56 @@ void resolve(CheckedGraph& cg, const Catalog& catalog) {
   Graph& g = cg.graph;
   auto problem = [&](const Mark& m, const std::string& msg) { cg.problems.push_back({m, msg}); };
 
-  // The rig's teleoperation geometry, checked once against its one declaration.
-  static const ComponentSpec geometry = ComponentSpec(kTeleoperationSection, "").teleoperation_geometry();
-  std::map<std::string, ParamValue> shared;
-  for (const auto& s : g.teleoperation) {
-    const ParamSpec* ps = geometry.find_param(s.key);
-    if (!ps) {
-      std::set<std::string> names;
-      for (const auto& p : geometry.params) names.insert(p.name);
-      problem(s.mark, "'teleoperation' has no parameter '" + s.key + "' (it holds: " + join_names(names) + ")");
+  // The graph's parameter sections, each checked once against its declaration: that of the
+  // first type of this graph that declares it (the others must declare it alike), else of the
+  // first type of the catalog that does.
+  std::set<std::string> used;
+  for (const auto& e : g.components) used.insert(e.type);
+  std::map<std::string, std::map<std::string, const ParamSpec*>> declared;  // section, parameter
+  std::map<std::string, std::string> declared_by;
+  for (const bool of_graph : {true, false})
+    for (const auto& plugin : catalog.plugins()) {
+      if (used.count(plugin.spec.type) != static_cast<std::size_t>(of_graph)) continue;
+      for (const auto& p : plugin.spec.params) {
+        if (p.section.empty() || p.section == kRigSection) continue;
+        const auto by = declared_by.emplace(p.section, plugin.spec.type).first->second;
+        if (by != plugin.spec.type) {
+          if (!of_graph) continue;  // declared by a type of this graph already
+          const auto d = declared[p.section].find(p.name);
+          if (d == declared[p.section].end() || d->second->type != p.type || d->second->default_value != p.default_value ||
+              d->second->min != p.min || d->second->max != p.max || d->second->size != p.size)
+            problem(g.section_marks.count(p.section) ? g.section_marks.at(p.section) : Mark{g.file, 1, 1},
+                    "component type '" + plugin.spec.type + "' declares '" + p.section + "." + p.name + "' unlike '" + by +
+                        "': a section has one declaration for every component");
+          continue;
+        }
+        declared[p.section][p.name] = &p;
+      }
+    }
+  std::map<std::string, ParamValue> shared;  // parameter: value (names are unique across sections)
+  for (const auto& [section, settings] : g.sections) {
+    const auto found = declared.find(section);
+    if (found == declared.end()) {
+      std::set<std::string> known;
+      for (const auto& [s, params] : declared) known.insert(s);
+      problem(g.section_marks.at(section), "unknown key '" + section + "': no component declares a section of that name (" +
+                                               (known.empty() ? std::string("none does") : "the sections: " + join_names(known)) + ")");
       continue;
     }
-    std::string err;
-    if (auto v = parse_param(*ps, s.value, err))
-      shared[s.key] = *v;
-    else
-      problem(s.mark, "teleoperation parameter '" + s.key + "' " + err);
+    for (const auto& s : settings) {
+      const auto p = found->second.find(s.key);
+      if (p == found->second.end()) {
+        std::set<std::string> names;
+        for (const auto& [n, spec] : found->second) names.insert(n);
+        problem(s.mark, "'" + section + "' has no parameter '" + s.key + "' (it holds: " + join_names(names) + ")");
+        continue;
+      }
+      std::string err;
+      if (auto v = parse_param(*p->second, s.value, err))
+        shared[s.key] = *v;
+      else
+        problem(s.mark, section + " parameter '" + s.key + "' " + err);
+    }
   }
 
   // The rig file, read and checked once: a bad one stops the graph here, by line and key.
@@ -101,8 +135,8 @@ void resolve(CheckedGraph& cg, const Catalog& catalog) {
         continue;
       }
       if (!ps->section.empty()) {
-        problem(s.mark, "parameter '" + s.key + "' of " + who + " is the rig's " + ps->section +
-                            " geometry, one for every component: set it once under '" + ps->section + ":'");
+        problem(s.mark, "parameter '" + s.key + "' of " + who + " is the graph's '" + ps->section +
+                            "' section's, one for every component: set it once under '" + ps->section + ":'");
         continue;
       }
       std::string err;

@@ -219,9 +219,11 @@ TEST(GraphLoad, ShippedLaunchConfigsAreValid) {
   }
 }
 
-// The teleoperation geometry: one section for the whole graph, read by every component that
-// declares it; a component entry that sets it (where the rig could disagree with itself) is
-// refused, as are a key the section does not hold and a value its declaration refuses.
+// A graph-level parameter section (ComponentSpec::graph_section; the rig's teleoperation
+// geometry is one): set once for the whole graph, read by every component that declares it; a
+// component entry that sets it (where the rig could disagree with itself) is refused, as are a
+// key the section does not hold, a value its declaration refuses, and a section no component
+// declares. The runtime knows no section by name: the test commander declares `geometry:`.
 CheckedGraph commanders(const std::string& extra, const std::string& first_params = "{}") {
   return check_graph_text("graph: g\n" + extra +
                               "components:\n"
@@ -230,16 +232,14 @@ CheckedGraph commanders(const std::string& extra, const std::string& first_param
                           "g.yaml", {}, catalog());
 }
 
-TEST(GraphCheck, TheTeleoperationGeometryIsSetOnceForEveryComponentThatDeclaresIt) {
-  const auto g = commanders("teleoperation:\n  scale: 0.5\n  left_itp_to_robot: [1, 0, 0, 0, -1, 0, 0, 0, -1]\n");
+TEST(GraphCheck, AGraphSectionIsSetOnceForEveryComponentThatDeclaresIt) {
+  const auto g = commanders("geometry:\n  gain: 0.5\n");
   ASSERT_TRUE(g.ok()) << g.problems[0].str();
   ASSERT_EQ(g.components.size(), 2u);
   for (const auto& c : g.components) {
-    EXPECT_EQ(std::get<double>(c.params.at("scale")), 0.5);
-    EXPECT_EQ(std::get<std::vector<double>>(c.params.at("left_itp_to_robot")),
-              (std::vector<double>{1, 0, 0, 0, -1, 0, 0, 0, -1}));
-    EXPECT_EQ(std::get<std::vector<double>>(c.params.at("right_itp_to_robot")),
-              (std::vector<double>{1, 0, 0, 0, 1, 0, 0, 0, 1})) << "the declaration's default: the task frame is the ITP frame";
+    EXPECT_EQ(std::get<double>(c.params.at("gain")), 0.5);
+    EXPECT_EQ(std::get<std::vector<double>>(c.params.at("frame")), (std::vector<double>{1, 0, 0, 0, 1, 0, 0, 0, 1}))
+        << "the declaration's default";
   }
 }
 
@@ -267,22 +267,30 @@ TEST(GraphCheck, ABadRigFileOrARigSetByAComponentIsRefusedWhereItIsNamed) {
                                  "every component: name it once as 'rig: FILE'");
 }
 
-TEST(GraphCheck, AComponentThatSetsTheTeleoperationGeometryItselfIsRefused) {
-  const auto g = commanders("", "{scale: 0.4}");
+TEST(GraphCheck, AComponentThatSetsAGraphSectionsParameterItselfIsRefused) {
+  const auto g = commanders("", "{gain: 0.4}");
   ASSERT_EQ(g.problems.size(), 1u);
-  EXPECT_EQ(g.problems[0].str(), "g.yaml:3:46: parameter 'scale' of component 'a' (test_commander) is the rig's "
-                                 "teleoperation geometry, one for every component: set it once under 'teleoperation:'");
+  EXPECT_EQ(g.problems[0].str(), "g.yaml:3:46: parameter 'gain' of component 'a' (test_commander) is the graph's "
+                                 "'geometry' section's, one for every component: set it once under 'geometry:'");
 }
 
-TEST(GraphCheck, TheTeleoperationSectionHoldsOnlyItsParametersWithinTheirRanges) {
-  const auto g = commanders("teleoperation:\n  scaling: 0.5\n  scale: 50\n  right_itp_to_robot: [1, 0, 0]\n");
+TEST(GraphCheck, AGraphSectionHoldsOnlyItsParametersWithinTheirRanges) {
+  const auto g = commanders("geometry:\n  gains: 0.5\n  gain: 50\n  frame: [1, 0, 0]\n");
   ASSERT_EQ(g.problems.size(), 3u);
-  EXPECT_THAT(g.problems[0].str(), StartsWith("g.yaml:3:3: 'teleoperation' has no parameter 'scaling' (it holds: "
-                                              "left_itp_to_robot, right_itp_to_robot, scale)"));
-  EXPECT_THAT(g.problems[1].str(), StartsWith("g.yaml:4:3: teleoperation parameter 'scale' "));
-  EXPECT_THAT(g.problems[2].str(), StartsWith("g.yaml:5:3: teleoperation parameter 'right_itp_to_robot' "));
+  EXPECT_THAT(g.problems[0].str(), StartsWith("g.yaml:3:3: 'geometry' has no parameter 'gains' (it holds: frame, gain)"));
+  EXPECT_THAT(g.problems[1].str(), StartsWith("g.yaml:4:3: geometry parameter 'gain' "));
+  EXPECT_THAT(g.problems[2].str(), StartsWith("g.yaml:5:3: geometry parameter 'frame' "));
 }
 
+TEST(GraphCheck, ASectionNoComponentDeclaresOrAScalarUnknownKeyIsRefused) {
+  auto g = commanders("geometri:\n  gain: 0.5\n");
+  ASSERT_EQ(g.problems.size(), 1u);
+  EXPECT_THAT(g.problems[0].str(), StartsWith("g.yaml:2:1: unknown key 'geometri': no component declares a section of that "
+                                              "name (the sections: geometry"));
+  g = commanders("geometri: 0.5\n");
+  ASSERT_EQ(g.problems.size(), 1u);
+  EXPECT_THAT(g.problems[0].str(), StartsWith("g.yaml:2:1: unknown key 'geometri' (expected one of: "));
+}
 
 // Graphs across machines: hosts with addresses, discovery, and what crosses between hosts.
 std::vector<std::string> text_problems(const std::string& text, CheckedGraph* out = nullptr) {

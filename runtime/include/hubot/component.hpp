@@ -75,8 +75,8 @@ struct ParamSpec {
   std::vector<std::string> choices;  ///< allowed values of a string; empty = any
   std::string description;
   std::size_t size = 0;              ///< elements a list must have (a point, a rotation); 0 = any
-  /// Set once for the whole graph, under this graph-level section (e.g. "teleoperation"),
-  /// never by a component entry; empty: the component entry's own parameter.
+  /// Set once for the whole graph, under this graph-level section (ComponentSpec::graph_section,
+  /// `rig`), never by a component entry; empty: the component entry's own parameter.
   std::string section;
   /// `hubot param set` may change it while the graph runs (ComponentSpec::changeable); the
   /// component takes the new value in Context::on_parameter_change.
@@ -86,8 +86,6 @@ struct ParamSpec {
   std::string driver_kind;
 };
 
-/// The graph-level section of the rig's teleoperation geometry, and what it holds.
-inline constexpr const char* kTeleoperationSection = "teleoperation";
 /// The graph-level key naming the rig file (each arm's frame, the envelope): `rig: FILE`.
 inline constexpr const char* kRigSection = "rig";
 
@@ -166,12 +164,19 @@ struct ComponentSpec {
   ComponentSpec& param_doubles(std::string name, std::vector<double> def, std::string unit,
                                Range range, std::string what, std::size_t size = 0);
   ComponentSpec& param_strings(std::string name, std::vector<std::string> def, std::string what);
-  /// The rig's teleoperation geometry, for a component that maps master motion to robot
-  /// motion: `scale` (robot motion per master motion) and each arm's rotation from the ITP
-  /// frame to the robot's (`left_itp_to_robot`, `right_itp_to_robot`, row-major, the Raven's
-  /// gold and green arms by default). Declared here once for every such component, and set
-  /// once per graph under `teleoperation:`, so the rig cannot disagree with itself.
-  ComponentSpec& teleoperation_geometry();
+  /// The last `count` parameters declared are the whole graph's: set once under the graph
+  /// file's top-level map `section:`, never by a component entry, so that the components that
+  /// share them cannot disagree (the rig's teleoperation geometry,
+  /// hubot/execution/teleop_parameters.hpp). Every type that declares a section declares it
+  /// alike: the graph check says so otherwise.
+  ComponentSpec& graph_section(const std::string& section, std::size_t count);
+  /// Calls `declaration(*this)`: parameters several components share, declared once where
+  /// they belong (a library's template over the spec type).
+  template <class F>
+  ComponentSpec& declare(F&& declaration) {
+    declaration(*this);
+    return *this;
+  }
   /// The rig: a component that maps between the arms' frames and the task frame or checks
   /// the envelope reads the rig file the graph names once (`rig: FILE`, hubot/rig_file.hpp),
   /// as its parameter `rig` (empty: the simulated Raven, hubot::default_rig()).

@@ -131,7 +131,10 @@ class Commander : public Component {
   static ComponentSpec spec() {
     return ComponentSpec("test_commander", "Sends robot commands")
         .output(port::robot_command, "command", "absolute targets")
-        .teleoperation_geometry()  // as a component that maps masters to the robot
+        // A graph-level section, as the components that map masters to the robot share theirs.
+        .param_double("gain", 0.3, "", {0.01, 10.0}, "a gain every commander shares")
+        .param_doubles("frame", {1, 0, 0, 0, 1, 0, 0, 0, 1}, "", {-1.0, 1.0}, "a rotation every commander shares", 9)
+        .graph_section("geometry", 2)
         .rig();
   }
   explicit Commander(Context& ctx) : out_(ctx.publisher(port::robot_command)) {

@@ -115,8 +115,11 @@ struct Graph {
   std::map<std::string, QosProfile> profiles;  ///< built-in and graph-defined
   std::vector<ComponentEntry::Setting> qos_overrides;  ///< key: topic
   std::vector<ComponentEntry::Setting> external;       ///< key: topic
-  /// The rig's teleoperation geometry (`teleoperation:`), for every component that declares it.
-  std::vector<ComponentEntry::Setting> teleoperation;  ///< key: parameter
+  /// The graph's parameter sections (a top-level map the components declare with
+  /// ComponentSpec::graph_section, as `teleoperation:`), by section: key, parameter.
+  std::map<std::string, std::vector<ComponentEntry::Setting>> sections;
+  /// Where each section's key stands, for what the check says of it.
+  std::map<std::string, Mark> section_marks;
   /// The rig file (`rig:`), for every component that declares the rig; key "rig", empty value:
   /// none named (the simulated Raven's).
   std::optional<ComponentEntry::Setting> rig;
