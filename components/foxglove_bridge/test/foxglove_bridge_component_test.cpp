@@ -178,11 +178,11 @@ TEST(FoxgloveBridge, AViewerIsAdvertisedAnotherParticipantsTopicAndGetsItsPayloa
   ASSERT_TRUE(channel) << "console/pedals advertised";
   EXPECT_THAT(schema, HasSubstr("struct Pedals"));
   viewer.send_text(json{{"op", "subscribe"}, {"subscriptions", json::array({{{"id", 42}, {"channelId", *channel}}})}}.dump());
+  // Binary frames are message data (opcode 1) and the graph's time (opcode 2, 20 Hz).
   std::optional<std::string> data;
-  for (int i = 0; i < 50 && !data; ++i) {
-    writer->write_raw(bytes);
-    std::this_thread::sleep_for(20ms);
-    if (auto f = viewer.next(); f && f->opcode == 2) data = f->payload;
+  for (int i = 0; i < 200 && !data; ++i) {
+    if (i % 10 == 0) writer->write_raw(bytes);
+    if (auto f = viewer.next(); f && f->opcode == 2 && !f->payload.empty() && f->payload[0] == 1) data = f->payload;
   }
   h->process().stop();
   ASSERT_TRUE(data) << "a message data frame";
