@@ -61,10 +61,14 @@ void print_params(const std::vector<ParamSpec>& params, const char* indent) {
     std::string choices;
     for (const auto& ch : q.choices) choices += (choices.empty() ? " {" : ", ") + ch;
     if (!choices.empty()) choices += "}";
-    std::printf("%s%-20s %-11s default %-10s%s%s%s  %s\n", indent, q.name.c_str(),
+    // A graph section's parameter is set once for the graph, not in a component entry.
+    const std::string where = q.section.empty()           ? ""
+                              : q.section == kRigSection ? " (the graph's 'rig: FILE')"
+                                                         : " (the graph's '" + q.section + ":' section)";
+    std::printf("%s%-20s %-11s default %-10s%s%s%s  %s%s\n", indent, q.name.c_str(),
                 std::string(param_type_name(q.type)).c_str(), format_param(q.default_value).c_str(),
                 q.unit.empty() ? "" : (" [" + q.unit + "]").c_str(), range.c_str(), choices.c_str(),
-                q.description.c_str());
+                q.description.c_str(), where.c_str());
   }
 }
 void print_plugin_errors(const Catalog& c) {

@@ -65,6 +65,10 @@ TEST(Cli, ComponentListAndDescribe) {
   EXPECT_THAT(d.out, HasSubstr("in     robot/measured_cp"));
   EXPECT_THAT(d.out, HasSubstr("report_rate"));
   EXPECT_THAT(d.out, HasSubstr("[Hz] [0.1, 1000]"));
+  // Which parameters are the graph's own: set once, under its section.
+  const auto arbiter = run("component describe arbiter");
+  EXPECT_THAT(arbiter.out, HasSubstr("robot motion per master motion (the graph's 'teleoperation:' section)"));
+  EXPECT_THAT(arbiter.out, HasSubstr("(the graph's 'rig: FILE')"));
   const auto bad = run("component describe motion_monitr");
   EXPECT_EQ(bad.status, 1);
   EXPECT_THAT(bad.out, HasSubstr("unknown component type 'motion_monitr' (available: "));
