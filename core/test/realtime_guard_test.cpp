@@ -38,8 +38,11 @@ TEST(RealtimeGuard, SeesNothingOutsideASection) {
   EXPECT_EQ(guard.report(), "");
 }
 
+// ThreadSanitizer owns the pthread locks: there the guard counts none (counts_locks()), and this
+// test is not built; the normal and the ASan+UBSan builds run it.
+#if !defined(__SANITIZE_THREAD__)
 TEST(RealtimeGuard, SeesALockTakenInASection) {
-  if (!RealtimeGuard::counts_locks()) GTEST_SKIP() << "ThreadSanitizer owns the pthread locks";
+  ASSERT_TRUE(RealtimeGuard::counts_locks());
   std::mutex m;
   RealtimeGuard guard;
   {
@@ -50,6 +53,7 @@ TEST(RealtimeGuard, SeesALockTakenInASection) {
   EXPECT_EQ(guard.allocations(), 0);
   EXPECT_NE(guard.report().find("pthread_mutex_lock"), std::string::npos) << guard.report();
 }
+#endif
 
 TEST(RealtimeGuard, SeesSectionsOnAnyThreadAndNamesTheOutermost) {
   RealtimeGuard guard;

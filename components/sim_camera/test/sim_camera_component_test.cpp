@@ -2,6 +2,7 @@
 // capture, raw or JPEG; the tool markers drawn where the robot says the tools are; the
 // chessboard mode's views written and the launch ended after the last. (The vision component's
 // test tracks the markers it draws: components/vision/test.)
+#include <stdlib.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -71,8 +72,11 @@ TEST(SimCamera, AToolsMarkerIsDrawnWhereTheRobotSaysTheToolIs) {
 }
 
 TEST(SimCamera, ChessboardModeWritesItsViewsAndEndsTheLaunchAfterTheLast) {
-  const auto dir = std::filesystem::temp_directory_path() / ("hubot_sim_camera_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
+  // The test's own scratch folder, made new here (mkdtemp), so the removal at the end can only
+  // take what this test made; remove_all throws on an error, which fails the test.
+  std::string pattern = (std::filesystem::temp_directory_path() / "hubot_sim_camera_XXXXXX").string();
+  ASSERT_NE(::mkdtemp(pattern.data()), nullptr) << "cannot make a scratch folder";
+  const std::filesystem::path dir = pattern;
   hubot::testing::Harness h("sim_camera",
                             "{rate: 10, chessboard_cols: 9, chessboard_rows: 6, views: 3, write_images: '" + dir.string() + "'}",
                             "camera");
