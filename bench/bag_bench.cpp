@@ -1,7 +1,7 @@
 // MCAP write throughput against a raw sequential write of the same bytes to the same disk, in
 // one run: small (100 B) and large (1 MB) messages, MB/s of payload and messages/s. Each run
-// ends with fsync, payloads are random bytes, so the figures are the disk's, not the page cache's; runs alternate between
-// the two writers and the medians are reported.
+// ends with fsync, payloads are random bytes, so the figures are the disk's, not the page cache's;
+// runs alternate between the two writers and the medians are reported.
 //
 //   hubot_bag_bench [--dir DIR] [--repeat N] [--small-count N] [--large-count N]
 #include <fcntl.h>
@@ -30,7 +30,8 @@ void sync_file(const std::string& path) {
   }
 }
 
-double raw_write(const std::string& path, const std::vector<std::uint8_t>& payload, std::size_t count) {
+double raw_write(const std::string& path, const std::vector<std::uint8_t>& payload,
+                 std::size_t count) {
   const auto t0 = Clock::now();
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (fd < 0) {
@@ -55,14 +56,15 @@ double raw_write(const std::string& path, const std::vector<std::uint8_t>& paylo
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-double mcap_write(const std::string& path, const std::vector<std::uint8_t>& payload, std::size_t count,
-                  hubot::bag::Compression c) {
+double mcap_write(const std::string& path, const std::vector<std::uint8_t>& payload,
+                  std::size_t count, hubot::bag::Compression c) {
   const auto t0 = Clock::now();
   hubot::bag::WriterOptions o;
   o.compression = c;
   o.chunk_size = std::max<std::size_t>(1 << 20, payload.size() + 64);
   hubot::bag::McapWriter w(path, o);
-  const auto s = w.add_schema("hubot::msg::Image", "omgidl", "struct Image { sequence<octet> data; };");
+  const auto s =
+      w.add_schema("hubot::msg::Image", "omgidl", "struct Image { sequence<octet> data; };");
   const auto ch = w.add_channel(s, "bench", "cdr");
   for (std::size_t i = 0; i < count; ++i) {
     const auto t = static_cast<std::uint64_t>(i) * 1000;
@@ -87,14 +89,22 @@ int main(int argc, char** argv) {
   std::size_t small_count = 2'000'000, large_count = 300;
   for (int i = 1; i + 1 < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--dir") dir = argv[++i];
-    else if (a == "--repeat") repeat = std::atoi(argv[++i]);
-    else if (a == "--small-count") small_count = std::strtoull(argv[++i], nullptr, 10);
-    else if (a == "--large-count") large_count = std::strtoull(argv[++i], nullptr, 10);
+    if (a == "--dir")
+      dir = argv[++i];
+    else if (a == "--repeat")
+      repeat = std::atoi(argv[++i]);
+    else if (a == "--small-count")
+      small_count = std::strtoull(argv[++i], nullptr, 10);
+    else if (a == "--large-count")
+      large_count = std::strtoull(argv[++i], nullptr, 10);
   }
-  const std::string raw_path = dir + "/hubot_bag_bench_raw.bin", mcap_path = dir + "/hubot_bag_bench.mcap";
-  std::printf("MCAP write throughput, %s, median of %d runs each, fsync at the end of every run\n\n", dir.c_str(), repeat);
-  std::printf("| messages | writer | payload MB/s | messages/s | vs raw |\n|---|---|---|---|---|\n");
+  const std::string raw_path = dir + "/hubot_bag_bench_raw.bin",
+                    mcap_path = dir + "/hubot_bag_bench.mcap";
+  std::printf(
+      "MCAP write throughput, %s, median of %d runs each, fsync at the end of every run\n\n",
+      dir.c_str(), repeat);
+  std::printf(
+      "| messages | writer | payload MB/s | messages/s | vs raw |\n|---|---|---|---|---|\n");
   struct Case {
     const char* name;
     std::size_t size, count;
@@ -112,10 +122,11 @@ int main(int argc, char** argv) {
     }
     const double bytes = static_cast<double>(c.size) * static_cast<double>(c.count);
     const double t_raw = median(raw);
-    for (const auto& [name, t] : {std::pair<const char*, double>{"raw write", t_raw}, {"MCAP, no compression", median(none)},
+    for (const auto& [name, t] : {std::pair<const char*, double>{"raw write", t_raw},
+                                  {"MCAP, no compression", median(none)},
                                   {"MCAP, zstd level 1", median(zstd)}})
-      std::printf("| %zu x %s | %s | %.0f | %.0f | %.2f |\n", c.count, c.name, name, bytes / t / 1e6,
-                  static_cast<double>(c.count) / t, t_raw / t);
+      std::printf("| %zu x %s | %s | %.0f | %.0f | %.2f |\n", c.count, c.name, name,
+                  bytes / t / 1e6, static_cast<double>(c.count) / t, t_raw / t);
   }
   std::remove(raw_path.c_str());
   std::remove(mcap_path.c_str());

@@ -2,9 +2,8 @@
 // publication, and a sink writing every sample's latency to a file at stop.
 #include <chrono>
 #include <fstream>
-
-#include <hubot/component.hpp>
-#include <hubot/msgs.hpp>
+#include <hubot/idl/msgs.hpp>
+#include <hubot/runtime/component.hpp>
 
 namespace hubot::bench {
 
@@ -31,11 +30,14 @@ class Source : public Component {
         .param_double("settle", 0.3, "s", {0.0, 10.0}, "wait after the first subscriber matches");
   }
   explicit Source(Context& ctx)
-      : ctx_(ctx), out_(ctx.publisher(port::ping)),
+      : ctx_(ctx),
+        out_(ctx.publisher(port::ping)),
         count_(static_cast<std::uint32_t>(ctx.param<std::int64_t>("count"))),
-        settle_(std::chrono::nanoseconds(static_cast<std::int64_t>(ctx.param<double>("settle") * 1e9))) {
-    ctx.timer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / ctx.param<double>("rate"))),
-              [this] { tick(); }, "ping");
+        settle_(std::chrono::nanoseconds(
+            static_cast<std::int64_t>(ctx.param<double>("settle") * 1e9))) {
+    ctx.timer(
+        std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / ctx.param<double>("rate"))),
+        [this] { tick(); }, "ping");
   }
 
  private:
@@ -75,7 +77,8 @@ class Sink : public Component {
         .param_int("expect", 0, "", {0, 1e9}, "end the launch after this many samples (0 = never)");
   }
   explicit Sink(Context& ctx)
-      : ctx_(ctx), file_(ctx.param<std::string>("report_file")),
+      : ctx_(ctx),
+        file_(ctx.param<std::string>("report_file")),
         expect_(static_cast<std::size_t>(ctx.param<std::int64_t>("expect"))) {
     latencies_.reserve(1 << 20);
     ctx.subscribe(port::ping, [this](const msg::PoseStamped& s) {

@@ -53,8 +53,10 @@ double q(std::vector<double> v, double f) {
 int main(int argc, char** argv) {
   int n_demos = 8, trials = 10;
   for (int i = 1; i + 1 < argc; ++i) {
-    if (std::string(argv[i]) == "--demos") n_demos = std::atoi(argv[++i]);
-    else if (std::string(argv[i]) == "--trials") trials = std::atoi(argv[++i]);
+    if (std::string(argv[i]) == "--demos")
+      n_demos = std::atoi(argv[++i]);
+    else if (std::string(argv[i]) == "--trials")
+      trials = std::atoi(argv[++i]);
   }
   const std::vector<Demonstration> demos = generate_peg_transfers(n_demos);
   const TaskModel model = learn(demos);
@@ -69,14 +71,19 @@ int main(int argc, char** argv) {
     measure(guiding_path(model, s, true), truth, s, blended);
     measure(guiding_path(model, s, false), truth, s, target_only);
   }
-  std::printf("learned from %d generated demonstrations; %d trials with the site landmarks moved "
-              "(sigma 15 mm in x, y; 5 mm in z); distance of each path point to the noiseless "
-              "motion [mm], both arms\n\n", n_demos, trials);
-  std::printf("| anchoring | near a site (< 3 cm) p50 / p95 / max | whole path p50 / p95 / max |\n|---|---|---|\n");
-  for (const auto& [name, e] : {std::pair<const char*, const Errors&>{"blended start -> target (Hubot)", blended},
-                                {"target landmark only (seed paper)", target_only}})
+  std::printf(
+      "learned from %d generated demonstrations; %d trials with the site landmarks moved "
+      "(sigma 15 mm in x, y; 5 mm in z); distance of each path point to the noiseless "
+      "motion [mm], both arms\n\n",
+      n_demos, trials);
+  std::printf(
+      "| anchoring | near a site (< 3 cm) p50 / p95 / max | whole path p50 / p95 / max "
+      "|\n|---|---|---|\n");
+  for (const auto& [name, e] :
+       {std::pair<const char*, const Errors&>{"blended start -> target (Hubot)", blended},
+        {"target landmark only (seed paper)", target_only}})
     std::printf("| %s | %.2f / %.2f / %.2f | %.2f / %.2f / %.2f |\n", name, 1e3 * q(e.near, 0.5),
-                1e3 * q(e.near, 0.95), 1e3 * q(e.near, 1.0), 1e3 * q(e.all, 0.5), 1e3 * q(e.all, 0.95),
-                1e3 * q(e.all, 1.0));
+                1e3 * q(e.near, 0.95), 1e3 * q(e.near, 1.0), 1e3 * q(e.all, 0.5),
+                1e3 * q(e.all, 0.95), 1e3 * q(e.all, 1.0));
   return 0;
 }

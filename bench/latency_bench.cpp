@@ -14,11 +14,6 @@
 #include <atomic>
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <thread>
-#include <vector>
-
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -29,12 +24,16 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+#include <vector>
 
+#include "hubot/idl/stamp.hpp"
 #include "hubot/msg/commonPubSubTypes.h"
 #include "hubot/runtime/catalog.hpp"
 #include "hubot/runtime/process.hpp"
 #include "hubot/security/keystore.hpp"
-#include "hubot/stamp.hpp"
 
 namespace fdds = eprosima::fastdds::dds;
 using hubot::msg::PoseStamped;
@@ -65,7 +64,8 @@ void make_keys(int domain) {
 }
 hubot::SecurityOptions secured_as(int domain, const std::string& identity) {
   const auto f = hubot::security::identity_files(keys_path(domain), identity);
-  return {identity, f.ca_certificate, f.certificate, f.private_key, f.governance, f.permissions, ""};
+  return {identity, f.ca_certificate, f.certificate, f.private_key, f.governance, f.permissions,
+          ""};
 }
 
 // ---------------------------------------------------------------------------- raw Fast DDS
@@ -201,7 +201,8 @@ void run_runtime(int domain, bool source, bool sink, const std::string& file, do
     std::exit(1);
   }
   hubot::ProcessOptions o{domain, hubot::ClockKind::kWall, "bench", {}, {}, {}, {}};
-  if (secured) o.security = secured_as(domain, source && sink ? "both" : source ? "source" : "sink");
+  if (secured)
+    o.security = secured_as(domain, source && sink ? "both" : source ? "source" : "sink");
   hubot::Process p(o);
   for (const auto& c : g.components) p.add(c);
   p.start();
@@ -256,8 +257,15 @@ std::vector<std::uint64_t> raw_two_processes(int domain) {
 
 std::vector<std::uint64_t> runtime_two_processes(int domain, bool secured = false) {
   const std::string file = "/tmp/hubot_bench_rt2_" + std::to_string(getpid()) + ".txt";
-  std::vector<std::string> args = {self(), "--role", "runtime-sink", "--domain", std::to_string(domain),
-                                   "--file", file, "--expect", std::to_string(g_samples + kWarmup)};
+  std::vector<std::string> args = {self(),
+                                   "--role",
+                                   "runtime-sink",
+                                   "--domain",
+                                   std::to_string(domain),
+                                   "--file",
+                                   file,
+                                   "--expect",
+                                   std::to_string(g_samples + kWarmup)};
   if (secured) {
     make_keys(domain);
     args.insert(args.end(), {"--secured", g_keys_root});
@@ -305,10 +313,14 @@ struct Acc {
 /// The runtime unsecured and secured, alternating, in one process and between two.
 int compare_security(int domain, bool one_process_only, bool markdown) {
   g_keys_root = "/tmp/hubot_bench_keys_" + std::to_string(getpid());
-  std::printf("publish -> callback latency of hubot::msg::PoseStamped (best effort) at %.0f Hz through the Hubot runtime, "
-              "not secured and secured (DDS Security: PKI-DH, access control, AES-GCM; the governance of 'hubot security "
-              "init'); %d rounds of %d samples (after %d warm-up) per path, alternating; medians over the rounds\n\n",
-              g_rate, g_rounds, g_samples, kWarmup);
+  std::printf(
+      "publish -> callback latency of hubot::msg::PoseStamped (best effort) at %.0f Hz through the "
+      "Hubot runtime, "
+      "not secured and secured (DDS Security: PKI-DH, access control, AES-GCM; the governance of "
+      "'hubot security "
+      "init'); %d rounds of %d samples (after %d warm-up) per path, alternating; medians over the "
+      "rounds\n\n",
+      g_rate, g_rounds, g_samples, kWarmup);
   Acc plain1, sec1, plain2, sec2;
   int d = domain;
   for (int r = 0; r < g_rounds; ++r) {
@@ -316,7 +328,8 @@ int compare_security(int domain, bool one_process_only, bool markdown) {
     for (int k = 0; k < 2; ++k) {
       const bool secured = (k == 0) != first;
       (secured ? sec1 : plain1).add(stats(runtime_in_process(d++, secured)));
-      if (!one_process_only) (secured ? sec2 : plain2).add(stats(runtime_two_processes(d++, secured)));
+      if (!one_process_only)
+        (secured ? sec2 : plain2).add(stats(runtime_two_processes(d++, secured)));
     }
     std::fprintf(stderr, "round %d/%d done\n", r + 1, g_rounds);
     if (d > 228) d = domain;
@@ -324,22 +337,26 @@ int compare_security(int domain, bool one_process_only, bool markdown) {
   std::error_code ignored;
   std::filesystem::remove_all(g_keys_root, ignored);
   if (markdown) {
-    std::printf("| path | not secured p50 / p99 [us] | secured p50 / p99 [us] | ratio p50 | ratio p99 | samples |\n");
+    std::printf(
+        "| path | not secured p50 / p99 [us] | secured p50 / p99 [us] | ratio p50 | ratio p99 | "
+        "samples |\n");
     std::printf("|---|---|---|---|---|---|\n");
   }
-  const std::pair<const char*, std::pair<Acc*, Acc*>> rows[] = {{"one process", {&plain1, &sec1}},
-                                                                 {"two processes", {&plain2, &sec2}}};
+  const std::pair<const char*, std::pair<Acc*, Acc*>> rows[] = {
+      {"one process", {&plain1, &sec1}}, {"two processes", {&plain2, &sec2}}};
   for (const auto& [where, accs] : rows) {
     const auto& [a, b] = accs;
     if (a->p50.empty()) continue;
-    const double a50 = Acc::median(a->p50), a99 = Acc::median(a->p99), b50 = Acc::median(b->p50), b99 = Acc::median(b->p99);
+    const double a50 = Acc::median(a->p50), a99 = Acc::median(a->p99), b50 = Acc::median(b->p50),
+                 b99 = Acc::median(b->p99);
     if (markdown)
-      std::printf("| %s | %.1f / %.1f | %.1f / %.1f | %.2f | %.2f | %zu / %zu |\n", where, a50, a99, b50, b99, b50 / a50,
-                  b99 / a99, a->n, b->n);
+      std::printf("| %s | %.1f / %.1f | %.1f / %.1f | %.2f | %.2f | %zu / %zu |\n", where, a50, a99,
+                  b50, b99, b50 / a50, b99 / a99, a->n, b->n);
     else
-      std::printf("%-14s not secured  p50 %7.1f us  p99 %7.1f us  (n=%zu)\n"
-                  "%-14s secured      p50 %7.1f us  p99 %7.1f us  (n=%zu)  ratio p50 %.2f  p99 %.2f\n",
-                  where, a50, a99, a->n, "", b50, b99, b->n, b50 / a50, b99 / a99);
+      std::printf(
+          "%-14s not secured  p50 %7.1f us  p99 %7.1f us  (n=%zu)\n"
+          "%-14s secured      p50 %7.1f us  p99 %7.1f us  (n=%zu)  ratio p50 %.2f  p99 %.2f\n",
+          where, a50, a99, a->n, "", b50, b99, b->n, b50 / a50, b99 / a99);
   }
   return 0;
 }
@@ -357,22 +374,33 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
-    if (a == "--role") role = next();
-    else if (a == "--domain") domain = std::stoi(next());
-    else if (a == "--file") file = next();
-    else if (a == "--expect") expect = std::stoi(next());
-    else if (a == "--samples") g_samples = std::stoi(next());
-    else if (a == "--rate") g_rate = std::stod(next());
-    else if (a == "--rounds") g_rounds = std::stoi(next());
-    else if (a == "--markdown") markdown = true;
-    else if (a == "--one-process") one_process_only = true;
-    else if (a == "--security") security = true;
+    if (a == "--role")
+      role = next();
+    else if (a == "--domain")
+      domain = std::stoi(next());
+    else if (a == "--file")
+      file = next();
+    else if (a == "--expect")
+      expect = std::stoi(next());
+    else if (a == "--samples")
+      g_samples = std::stoi(next());
+    else if (a == "--rate")
+      g_rate = std::stod(next());
+    else if (a == "--rounds")
+      g_rounds = std::stoi(next());
+    else if (a == "--markdown")
+      markdown = true;
+    else if (a == "--one-process")
+      one_process_only = true;
+    else if (a == "--security")
+      security = true;
     else if (a == "--secured") {  // a child of a --security run: its keys' root
       secured_child = true;
       g_keys_root = next();
-    }
-    else {
-      std::fprintf(stderr, "usage: hubot_latency_bench [--samples N] [--rounds R] [--rate HZ] [--domain D] [--one-process] [--markdown] [--security]\n");
+    } else {
+      std::fprintf(stderr,
+                   "usage: hubot_latency_bench [--samples N] [--rounds R] [--rate HZ] [--domain D] "
+                   "[--one-process] [--markdown] [--security]\n");
       return 2;
     }
   }
@@ -395,9 +423,11 @@ int main(int argc, char** argv) {
   }
   if (security) return compare_security(domain, one_process_only, markdown);
 
-  std::printf("publish -> callback latency of hubot::msg::PoseStamped (best effort) at %.0f Hz; "
-              "%d rounds of %d samples (after %d warm-up) per path, raw and runtime alternating; "
-              "figures are medians over the rounds\n\n", g_rate, g_rounds, g_samples, kWarmup);
+  std::printf(
+      "publish -> callback latency of hubot::msg::PoseStamped (best effort) at %.0f Hz; "
+      "%d rounds of %d samples (after %d warm-up) per path, raw and runtime alternating; "
+      "figures are medians over the rounds\n\n",
+      g_rate, g_rounds, g_samples, kWarmup);
   Acc raw1, rt1, raw2, rt2;
   int d = domain;
   for (int r = 0; r < g_rounds; ++r) {
@@ -427,7 +457,9 @@ int main(int argc, char** argv) {
   };
   const Row rows[] = {{"one process", &raw1, &rt1}, {"two processes", &raw2, &rt2}};
   if (markdown) {
-    std::printf("| path | raw Fast DDS p50 / p99 [us] | Hubot runtime p50 / p99 [us] | ratio p50 | ratio p99 | samples raw / hubot |\n");
+    std::printf(
+        "| path | raw Fast DDS p50 / p99 [us] | Hubot runtime p50 / p99 [us] | ratio p50 | ratio "
+        "p99 | samples raw / hubot |\n");
     std::printf("|---|---|---|---|---|---|\n");
   }
   for (const auto& r : rows) {
@@ -438,9 +470,10 @@ int main(int argc, char** argv) {
       std::printf("| %s | %.1f / %.1f | %.1f / %.1f | %.2f | %.2f | %zu / %zu |\n", r.where, a50,
                   a99, b50, b99, b50 / a50, b99 / a99, r.raw->n, r.hubot->n);
     else
-      std::printf("%-14s raw Fast DDS   p50 %7.1f us  p99 %7.1f us  (n=%zu)\n"
-                  "%-14s Hubot runtime  p50 %7.1f us  p99 %7.1f us  (n=%zu)  ratio p50 %.2f  p99 %.2f\n",
-                  r.where, a50, a99, r.raw->n, "", b50, b99, r.hubot->n, b50 / a50, b99 / a99);
+      std::printf(
+          "%-14s raw Fast DDS   p50 %7.1f us  p99 %7.1f us  (n=%zu)\n"
+          "%-14s Hubot runtime  p50 %7.1f us  p99 %7.1f us  (n=%zu)  ratio p50 %.2f  p99 %.2f\n",
+          r.where, a50, a99, r.raw->n, "", b50, b99, r.hubot->n, b50 / a50, b99 / a99);
   }
   return 0;
 }

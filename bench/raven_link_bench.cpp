@@ -36,7 +36,8 @@ using hubot::raven::UdpSocket;
 
 namespace {
 
-bool g_fifo = true;  // this run's scheduling, for the reference's threads and (HUBOT_REALTIME) the components'
+bool g_fifo = true;  // this run's scheduling, for the reference's threads and (HUBOT_REALTIME) the
+                     // components'
 
 void realtime() {
   if (!g_fifo) return;
@@ -71,7 +72,8 @@ Figures raw_udp(double seconds) {
       if (::poll(&pfd, 1, 10) <= 0) continue;
       for (long n; (n = raven.receive(buf)) >= 0;) {
         received.fetch_add(1);
-        raven.send_to(hubot::raven::Sender{hubot::raven::kLoopback, master.port()}, std::span(buf).first(static_cast<std::size_t>(n)));
+        raven.send_to(hubot::raven::Sender{hubot::raven::kLoopback, master.port()},
+                      std::span(buf).first(static_cast<std::size_t>(n)));
       }
     }
   });
@@ -82,7 +84,10 @@ Figures raw_udp(double seconds) {
   std::vector<std::int64_t> sent_at(count);
   std::vector<double> rtt;
   rtt.reserve(count);
-  auto ns = [] { return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count(); };
+  auto ns = [] {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
+        .count();
+  };
   std::vector<std::uint8_t> buf(2048);
   pollfd pfd{master.fd(), POLLIN, 0};
   hubot::raven::Packet p;
@@ -94,19 +99,22 @@ Figures raw_udp(double seconds) {
     if (s < count && now >= next) {
       p.sequence = ++s;
       sent_at[s - 1] = ns();
-      master.send_to(hubot::raven::Sender{hubot::raven::kLoopback, raven.port()}, hubot::raven::encode(p));
+      master.send_to(hubot::raven::Sender{hubot::raven::kLoopback, raven.port()},
+                     hubot::raven::encode(p));
       next += 1'000'000;
       continue;
     }
     if (now >= end) break;
     const std::int64_t wait = (s < count ? next : end) - now;
-    const timespec ts{static_cast<time_t>(wait / 1'000'000'000), static_cast<long>(wait % 1'000'000'000)};
+    const timespec ts{static_cast<time_t>(wait / 1'000'000'000),
+                      static_cast<long>(wait % 1'000'000'000)};
     if (::ppoll(&pfd, 1, &ts, nullptr) <= 0) continue;
     const std::int64_t arrived = ns();
     for (long n; (n = master.receive(buf)) >= 0;) {
       std::uint32_t seq;
       std::memcpy(&seq, buf.data(), 4);
-      if (seq >= 1 && seq <= s) rtt.push_back(static_cast<double>(arrived - sent_at[seq - 1]) * 1e-3);
+      if (seq >= 1 && seq <= s)
+        rtt.push_back(static_cast<double>(arrived - sent_at[seq - 1]) * 1e-3);
     }
   }
   stop.store(true);
@@ -122,10 +130,12 @@ Figures raw_udp(double seconds) {
   return f;
 }
 
-std::unique_ptr<hubot::Process> launch(const hubot::Catalog& catalog, const std::string& yaml, const std::string& name) {
+std::unique_ptr<hubot::Process> launch(const hubot::Catalog& catalog, const std::string& yaml,
+                                       const std::string& name) {
   const auto g = hubot::check_graph_text(yaml, name + ".yaml", {}, catalog);
   if (!g.ok()) throw std::runtime_error(g.problems[0].str());
-  auto p = std::make_unique<hubot::Process>(hubot::ProcessOptions{97, hubot::ClockKind::kWall, name, {}, {}, {}, {}});
+  auto p = std::make_unique<hubot::Process>(
+      hubot::ProcessOptions{97, hubot::ClockKind::kWall, name, {}, {}, {}, {}});
   for (const auto& c : g.components) p->add(c);
   p->start();
   return p;
@@ -141,13 +151,17 @@ std::uint64_t counter(const hubot::Process& p, const std::string& name) {
 Figures components(double seconds) {
   const hubot::Catalog catalog = hubot::Catalog::load();
   const std::uint16_t command = UdpSocket(0).port(), state = UdpSocket(0).port();
-  auto raven = launch(catalog, "graph: raven\ncomponents:\n  - {name: raven, type: sim_raven, params: {command_port: " +
-                                   std::to_string(command) + ", state_port: " + std::to_string(state) + "}}\n",
-                      "raven");
+  auto raven = launch(
+      catalog,
+      "graph: raven\ncomponents:\n  - {name: raven, type: sim_raven, params: {command_port: " +
+          std::to_string(command) + ", state_port: " + std::to_string(state) + "}}\n",
+      "raven");
   std::this_thread::sleep_for(100ms);
-  auto bridge = launch(catalog, "graph: bridge\ncomponents:\n  - {name: bridge, type: raven_bridge, params: {raven_port: " +
-                                    std::to_string(command) + ", state_port: " + std::to_string(state) + "}}\n",
-                       "bridge");
+  auto bridge = launch(
+      catalog,
+      "graph: bridge\ncomponents:\n  - {name: bridge, type: raven_bridge, params: {raven_port: " +
+          std::to_string(command) + ", state_port: " + std::to_string(state) + "}}\n",
+      "bridge");
   std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
   bridge->stop();
   std::this_thread::sleep_for(50ms);
@@ -177,7 +191,8 @@ int main(int argc, char** argv) {
       return 2;
     }
     if (!(seconds > 0)) {
-      std::fprintf(stderr, "hubot_raven_link_bench: --duration must be a positive number of seconds\n");
+      std::fprintf(stderr,
+                   "hubot_raven_link_bench: --duration must be a positive number of seconds\n");
       return 2;
     }
   }
@@ -195,15 +210,18 @@ int main(int argc, char** argv) {
       rows.push_back({"raven_bridge <-> sim_raven" + sched, components(seconds)});
     }
     std::printf("Raven link round trip at 1 kHz over loopback UDP, %.0f s each\n", seconds);
-    std::printf("%-38s %9s %9s %9s %9s %14s %12s\n", "", "p50 [us]", "p99 [us]", "max [us]", "packets", "lost commands",
-                "lost states");
+    std::printf("%-38s %9s %9s %9s %9s %14s %12s\n", "", "p50 [us]", "p99 [us]", "max [us]",
+                "packets", "lost commands", "lost states");
     for (const auto& r : rows)
-      std::printf("%-38s %9.0f %9.0f %9.0f %9llu %14llu %12llu\n", r.name.c_str(), r.f.p50, r.f.p99, r.f.max,
-                  static_cast<unsigned long long>(r.f.sent), static_cast<unsigned long long>(r.f.lost_commands),
+      std::printf("%-38s %9.0f %9.0f %9.0f %9llu %14llu %12llu\n", r.name.c_str(), r.f.p50, r.f.p99,
+                  r.f.max, static_cast<unsigned long long>(r.f.sent),
+                  static_cast<unsigned long long>(r.f.lost_commands),
                   static_cast<unsigned long long>(r.f.lost_states));
     for (std::size_t i = 0; i + 1 < rows.size(); i += 2)
-      std::printf("ratio components / raw%s: p50 %.2f, p99 %.2f\n", i == 0 ? " (normal)" : " (SCHED_FIFO)",
-                  rows[i + 1].f.p50 / std::max(1.0, rows[i].f.p50), rows[i + 1].f.p99 / std::max(1.0, rows[i].f.p99));
+      std::printf("ratio components / raw%s: p50 %.2f, p99 %.2f\n",
+                  i == 0 ? " (normal)" : " (SCHED_FIFO)",
+                  rows[i + 1].f.p50 / std::max(1.0, rows[i].f.p50),
+                  rows[i + 1].f.p99 / std::max(1.0, rows[i].f.p99));
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hubot_raven_link_bench: %s\n", e.what());

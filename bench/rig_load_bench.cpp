@@ -8,6 +8,7 @@
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <atomic>
 #include <chrono>
@@ -18,13 +19,11 @@
 #include <string>
 #include <thread>
 
-#include <yaml-cpp/yaml.h>
-
 #include "hubot/bag/mcap.hpp"
-#include "hubot/cdr.hpp"
-#include "hubot/qos.hpp"
+#include "hubot/idl/cdr.hpp"
+#include "hubot/idl/types.hpp"
 #include "hubot/runtime/dds.hpp"
-#include "hubot/types.hpp"
+#include "hubot/runtime/qos.hpp"
 
 using Clock = std::chrono::steady_clock;
 
@@ -70,26 +69,54 @@ int main(int argc, char** argv) {
   std::string dir = "/var/tmp", images_qos = "sensor";
   for (int i = 1; i + 1 < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--duration") duration = std::atof(argv[++i]);
-    else if (a == "--domain") domain = std::atoi(argv[++i]);
-    else if (a == "--dir") dir = argv[++i];
-    else if (a == "--images-qos") images_qos = argv[++i];
+    if (a == "--duration")
+      duration = std::atof(argv[++i]);
+    else if (a == "--domain")
+      domain = std::atoi(argv[++i]);
+    else if (a == "--dir")
+      dir = argv[++i];
+    else if (a == "--images-qos")
+      images_qos = argv[++i];
   }
   const std::string file = dir + "/hubot_rig_load.mcap", log = dir + "/hubot_rig_load.log";
   std::vector<Stream> streams = {
-      {"robot/measured_cp", "hubot::msg::RobotState", "sensor", 1000, encode("hubot::msg::RobotState", "{valid: true}"), {}, 0},
-      {"master/state", "hubot::msg::MasterState", "sensor", 1000, encode("hubot::msg::MasterState", "{valid: true}"), {}, 0},
-      {"arbiter/state", "hubot::msg::ArbiterState", "sensor", 1000,
-       encode("hubot::msg::ArbiterState", "{reason: surgeon in control}"), {}, 0},
-      {"haptic/force", "hubot::msg::HapticForce", "sensor", 1000, encode("hubot::msg::HapticForce", "{}"), {}, 0},
+      {"robot/measured_cp",
+       "hubot::msg::RobotState",
+       "sensor",
+       1000,
+       encode("hubot::msg::RobotState", "{valid: true}"),
+       {},
+       0},
+      {"master/state",
+       "hubot::msg::MasterState",
+       "sensor",
+       1000,
+       encode("hubot::msg::MasterState", "{valid: true}"),
+       {},
+       0},
+      {"arbiter/state",
+       "hubot::msg::ArbiterState",
+       "sensor",
+       1000,
+       encode("hubot::msg::ArbiterState", "{reason: surgeon in control}"),
+       {},
+       0},
+      {"haptic/force",
+       "hubot::msg::HapticForce",
+       "sensor",
+       1000,
+       encode("hubot::msg::HapticForce", "{}"),
+       {},
+       0},
       {"camera/stereo", "hubot::msg::StereoImage", images_qos, 30, stereo_payload(), {}, 0},
   };
 
   // The recorder, in a process of its own, as on the rig.
   const pid_t rec = fork();
   if (rec == 0) {
-    const std::string cmd = "exec " HUBOT_BIN " bag record -a -o " + file + " --compression none --domain " +
-                            std::to_string(domain) + " > " + log + " 2>&1";
+    const std::string cmd = "exec " HUBOT_BIN " bag record -a -o " + file +
+                            " --compression none --domain " + std::to_string(domain) + " > " + log +
+                            " 2>&1";
     execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
     _exit(127);
   }
@@ -101,7 +128,8 @@ int main(int argc, char** argv) {
   // Let discovery match the recorder to every writer before the clock starts.
   const auto wait_until = Clock::now() + std::chrono::seconds(10);
   for (auto& s : streams)
-    while (s.writer->matched_readers() == 0 && Clock::now() < wait_until) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    while (s.writer->matched_readers() == 0 && Clock::now() < wait_until)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
 
   // One publishing thread, at each stream's rate (a tick every millisecond).
@@ -131,19 +159,23 @@ int main(int argc, char** argv) {
   h.channel = [&](const hubot::bag::Channel& c) { topic_of[c.id] = c.topic; };
   h.message = [&](const hubot::bag::Message& m) { ++recorded[topic_of[m.channel_id]]; };
   const auto r = hubot::bag::scan(file, h, false);
-  std::printf("rig load for %.1f s (publishing %.1f s), recorder exit status %d, file %s\n\n", duration, elapsed,
-              WIFEXITED(status) ? WEXITSTATUS(status) : -1, r.complete ? "complete" : r.problem.c_str());
-  std::printf("| topic | QoS | rate [Hz] | sample [B] | published | recorded | missing |\n|---|---|---|---|---|---|---|\n");
+  std::printf("rig load for %.1f s (publishing %.1f s), recorder exit status %d, file %s\n\n",
+              duration, elapsed, WIFEXITED(status) ? WEXITSTATUS(status) : -1,
+              r.complete ? "complete" : r.problem.c_str());
+  std::printf(
+      "| topic | QoS | rate [Hz] | sample [B] | published | recorded | missing "
+      "|\n|---|---|---|---|---|---|---|\n");
   double bytes = 0;
   for (const auto& s : streams) {
     const std::uint64_t got = recorded[s.topic];
     bytes += static_cast<double>(got) * static_cast<double>(s.payload.size());
-    std::printf("| %s | %s | %.0f | %zu | %llu | %llu | %lld |\n", s.topic.c_str(), s.qos.c_str(), s.rate, s.payload.size(),
-                static_cast<unsigned long long>(s.sent), static_cast<unsigned long long>(got),
+    std::printf("| %s | %s | %.0f | %zu | %llu | %llu | %lld |\n", s.topic.c_str(), s.qos.c_str(),
+                s.rate, s.payload.size(), static_cast<unsigned long long>(s.sent),
+                static_cast<unsigned long long>(got),
                 static_cast<long long>(s.sent) - static_cast<long long>(got));
   }
-  std::printf("\nrecorded %.1f MB of payload (%.1f MB/s), file %.1f MB\n", bytes / 1e6, bytes / 1e6 / elapsed,
-              static_cast<double>(std::filesystem::file_size(file)) / 1e6);
+  std::printf("\nrecorded %.1f MB of payload (%.1f MB/s), file %.1f MB\n", bytes / 1e6,
+              bytes / 1e6 / elapsed, static_cast<double>(std::filesystem::file_size(file)) / 1e6);
   std::printf("recorder's table:\n");
   std::fflush(stdout);
   std::system(("grep -F '|' " + log).c_str());

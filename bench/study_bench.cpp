@@ -38,7 +38,8 @@ Run launch(const std::string& command) {
     std::fprintf(stderr, "failed: %s\n%s\n", command.c_str(), out.c_str());
     return r;
   }
-  r.ok = std::sscanf(out.c_str() + at, "simulated clock, %lf s graph time, %lf s wall time", &r.graph_s, &r.run_wall_s) == 2;
+  r.ok = std::sscanf(out.c_str() + at, "simulated clock, %lf s graph time, %lf s wall time",
+                     &r.graph_s, &r.run_wall_s) == 2;
   return r;
 }
 
@@ -56,9 +57,12 @@ int main(int argc, char** argv) {
   bool study = false, markdown = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--rounds" && i + 1 < argc) rounds = std::max(1, std::atoi(argv[++i]));
-    else if (a == "--study") study = true;
-    else if (a == "--markdown") markdown = true;
+    if (a == "--rounds" && i + 1 < argc)
+      rounds = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--study")
+      study = true;
+    else if (a == "--markdown")
+      markdown = true;
     else {
       std::fprintf(stderr, "usage: hubot_study_bench [--rounds N] [--study] [--markdown]\n");
       return 2;
@@ -68,19 +72,24 @@ int main(int argc, char** argv) {
   char tmpl[] = "/tmp/hubot_study_bench.XXXXXX";
   if (!mkdtemp(tmpl)) return 1;
   const std::string dir = tmpl;
-  if (std::system((bin + " demo generate --count 6 --seed 1 --fixed-board -o " + dir + "/demos > /dev/null && " + bin + " learn " +
-                   dir + "/demos/*.csv -o " + dir + "/task.yaml > /dev/null 2>&1")
+  if (std::system((bin + " demo generate --count 6 --seed 1 --fixed-board -o " + dir +
+                   "/demos > /dev/null && " + bin + " learn " + dir + "/demos/*.csv -o " + dir +
+                   "/task.yaml > /dev/null 2>&1")
                       .c_str()) != 0)
     return 1;
   // Subject 1's first manual peg transfer (about 100 s of graph time), the study's teleoperation.
   const std::string trial = " --arg model=" + dir + "/task.yaml --arg subject=1 --arg hubot=false";
   const std::map<std::string, std::string> variants = {
-      {"1 in-process bus, recorder on", bin + " launch " + configs + "/sim_peg_transfer.yaml --arg camera=false --arg overwrite=true" +
-                                            trial + " --arg record=" + dir + "/bus.mcap"},
-      {"2 in-process bus, no recorder", bin + " launch " + configs + "/sim_study.yaml" + trial + " --arg scale=0.3"},
+      {"1 in-process bus, recorder on",
+       bin + " launch " + configs +
+           "/sim_peg_transfer.yaml --arg camera=false --arg overwrite=true" + trial +
+           " --arg record=" + dir + "/bus.mcap"},
+      {"2 in-process bus, no recorder",
+       bin + " launch " + configs + "/sim_study.yaml" + trial + " --arg scale=0.3"},
       {"3 Fast DDS intra-process, recorder on (reference)",
-       "HUBOT_SIM_THROUGH_DDS=1 " + bin + " launch " + configs + "/sim_peg_transfer.yaml --arg camera=false --arg overwrite=true" +
-           trial + " --arg record=" + dir + "/dds.mcap"},
+       "HUBOT_SIM_THROUGH_DDS=1 " + bin + " launch " + configs +
+           "/sim_peg_transfer.yaml --arg camera=false --arg overwrite=true" + trial +
+           " --arg record=" + dir + "/dds.mcap"},
   };
   std::map<std::string, std::vector<double>> run_speed, process_speed, graph;
   for (int r = 0; r < rounds; ++r)
@@ -92,26 +101,35 @@ int main(int argc, char** argv) {
       graph[name].push_back(x.graph_s);
     }
   const double reference = median(run_speed["3 Fast DDS intra-process, recorder on (reference)"]);
-  std::printf(markdown ? "| trial path | graph time [s] | × real time (run) | × real time (whole process) | vs Fast DDS |\n|---|---|---|---|---|\n"
+  std::printf(markdown ? "| trial path | graph time [s] | × real time (run) | × real time (whole "
+                         "process) | vs Fast DDS |\n|---|---|---|---|---|\n"
                        : "%-52s %14s %18s %28s %11s\n",
-              "trial path", "graph time [s]", "x real time (run)", "x real time (whole process)", "vs Fast DDS");
+              "trial path", "graph time [s]", "x real time (run)", "x real time (whole process)",
+              "vs Fast DDS");
   for (const auto& [name, cmd] : variants) {
     const double speed = median(run_speed[name]);
     if (markdown)
-      std::printf("| %s | %.1f | %.1f | %.1f | %.2f |\n", name.c_str() + 2, median(graph[name]), speed, median(process_speed[name]),
-                  speed / reference);
+      std::printf("| %s | %.1f | %.1f | %.1f | %.2f |\n", name.c_str() + 2, median(graph[name]),
+                  speed, median(process_speed[name]), speed / reference);
     else
-      std::printf("%-52s %14.1f %18.1f %28.1f %11.2f\n", name.c_str() + 2, median(graph[name]), speed, median(process_speed[name]),
-                  speed / reference);
+      std::printf("%-52s %14.1f %18.1f %28.1f %11.2f\n", name.c_str() + 2, median(graph[name]),
+                  speed, median(process_speed[name]), speed / reference);
   }
-  std::printf("\nmedians of %d rounds; run: the launch summary's graph time over its wall time; whole process: over the "
-              "wall time of `hubot launch` from start to exit\n", rounds);
+  std::printf(
+      "\nmedians of %d rounds; run: the launch summary's graph time over its wall time; whole "
+      "process: over the "
+      "wall time of `hubot launch` from start to exit\n",
+      rounds);
   if (study) {
     const auto t0 = std::chrono::steady_clock::now();
-    const int rc = std::system((bin + " study run --no-figures -o " + dir + "/study > " + dir + "/study.log 2>&1").c_str());
+    const int rc = std::system(
+        (bin + " study run --no-figures -o " + dir + "/study > " + dir + "/study.log 2>&1")
+            .c_str());
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("\nthe whole study (hubot study run, 20 subjects, every trial of the protocol): %.0f s wall, exit %d\n", s,
-                WIFEXITED(rc) ? WEXITSTATUS(rc) : -1);
+    std::printf(
+        "\nthe whole study (hubot study run, 20 subjects, every trial of the protocol): %.0f s "
+        "wall, exit %d\n",
+        s, WIFEXITED(rc) ? WEXITSTATUS(rc) : -1);
   }
   std::filesystem::remove_all(dir);
   return 0;

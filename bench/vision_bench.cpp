@@ -13,21 +13,20 @@
 //   hubot_vision_bench [--frames N] [--seed S]
 #include <sched.h>
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <random>
-#include <string>
-#include <vector>
-
-#include <Eigen/Core>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <random>
+#include <string>
+#include <vector>
 
 #include "hubot/vision/hand_eye_fit.hpp"
 #include "hubot/vision/render.hpp"
@@ -59,7 +58,8 @@ std::vector<Scene> scenes(int n, std::uint64_t seed, EndoscopeRenderer& r) {
       if (apart) s.markers.emplace_back(static_cast<int>(s.markers.size()), p);
     }
     std::vector<Sphere> spheres;
-    for (const auto& [id, p] : s.markers) spheres.push_back({p, kSimulatedMarkerRadius, marker_paint(id)});
+    for (const auto& [id, p] : s.markers)
+      spheres.push_back({p, kSimulatedMarkerRadius, marker_paint(id)});
     RenderOptions o;
     o.light = light(rng);
     r.render(spheres, o, s.left, s.right);
@@ -93,8 +93,8 @@ class TextbookPipeline {
     cv::Mat R, T, Q;
     cv::eigen2cv(c.R, R);
     cv::eigen2cv(c.T, T);
-    cv::stereoRectify(K_[0], D_[0], K_[1], D_[1], cv::Size(c.width, c.height), R, T, R_[0], R_[1], P_[0], P_[1], Q,
-                      cv::CALIB_ZERO_DISPARITY, 0);
+    cv::stereoRectify(K_[0], D_[0], K_[1], D_[1], cv::Size(c.width, c.height), R, T, R_[0], R_[1],
+                      P_[0], P_[1], Q, cv::CALIB_ZERO_DISPARITY, 0);
   }
   int run(const cv::Mat& left, const cv::Mat& right) {
     std::vector<cv::Point2d> centres[2];
@@ -104,10 +104,13 @@ class TextbookPipeline {
       for (const auto& c : colours_) {
         const HsvRange& r = c.ranges[0];
         if (r.h_min <= r.h_max) {
-          cv::inRange(hsv_, cv::Scalar(r.h_min, r.s_min, r.v_min), cv::Scalar(r.h_max, r.s_max, r.v_max), mask_);
+          cv::inRange(hsv_, cv::Scalar(r.h_min, r.s_min, r.v_min),
+                      cv::Scalar(r.h_max, r.s_max, r.v_max), mask_);
         } else {
-          cv::inRange(hsv_, cv::Scalar(r.h_min, r.s_min, r.v_min), cv::Scalar(179, r.s_max, r.v_max), mask_);
-          cv::inRange(hsv_, cv::Scalar(0, r.s_min, r.v_min), cv::Scalar(r.h_max, r.s_max, r.v_max), mask2_);
+          cv::inRange(hsv_, cv::Scalar(r.h_min, r.s_min, r.v_min),
+                      cv::Scalar(179, r.s_max, r.v_max), mask_);
+          cv::inRange(hsv_, cv::Scalar(0, r.s_min, r.v_min), cv::Scalar(r.h_max, r.s_max, r.v_max),
+                      mask2_);
           mask_ |= mask2_;
         }
         std::vector<std::vector<cv::Point>> contours;
@@ -143,7 +146,8 @@ void speed(const std::vector<Scene>& s, const StereoCalibration& c) {
   for (int round = 0; round < 5; ++round)
     for (std::size_t i = 0; i < s.size(); ++i) {
       auto t0 = Clock::now();
-      sink += static_cast<int>(tracker.track(s[i].left, s[i].right, static_cast<double>(i) / 30)[0].confidence > 0);
+      sink += static_cast<int>(
+          tracker.track(s[i].left, s[i].right, static_cast<double>(i) / 30)[0].confidence > 0);
       auto t1 = Clock::now();
       sink += textbook.run(s[i].left, s[i].right);
       auto t2 = Clock::now();
@@ -151,12 +155,15 @@ void speed(const std::vector<Scene>& s, const StereoCalibration& c) {
       ours.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
       theirs.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
     }
-  std::printf("speed: detect + triangulate one 640x480 stereo pair, one core, %zu runs (%d)\n", ours.size(), sink > 0);
-  std::printf("  %-34s p50 %7.0f us  p90 %7.0f us  max %7.0f us\n", "Hubot LandmarkTracker::track", percentile(ours, 0.5),
-              percentile(ours, 0.9), percentile(ours, 1.0));
-  std::printf("  %-34s p50 %7.0f us  p90 %7.0f us  max %7.0f us\n", "OpenCV HSV+inRange+contours+triangulate",
-              percentile(theirs, 0.5), percentile(theirs, 0.9), percentile(theirs, 1.0));
-  std::printf("  ratio of medians (textbook / Hubot): %.2f\n", percentile(theirs, 0.5) / percentile(ours, 0.5));
+  std::printf("speed: detect + triangulate one 640x480 stereo pair, one core, %zu runs (%d)\n",
+              ours.size(), sink > 0);
+  std::printf("  %-34s p50 %7.0f us  p90 %7.0f us  max %7.0f us\n", "Hubot LandmarkTracker::track",
+              percentile(ours, 0.5), percentile(ours, 0.9), percentile(ours, 1.0));
+  std::printf("  %-34s p50 %7.0f us  p90 %7.0f us  max %7.0f us\n",
+              "OpenCV HSV+inRange+contours+triangulate", percentile(theirs, 0.5),
+              percentile(theirs, 0.9), percentile(theirs, 1.0));
+  std::printf("  ratio of medians (textbook / Hubot): %.2f\n",
+              percentile(theirs, 0.5) / percentile(ours, 0.5));
 }
 
 void accuracy(const std::vector<Scene>& s, const StereoCalibration& c, int jpeg_quality) {
@@ -179,7 +186,8 @@ void accuracy(const std::vector<Scene>& s, const StereoCalibration& c, int jpeg_
     for (const auto& [id, p] : s[i].markers) {
       const Landmark& m = out[static_cast<std::size_t>(id)];
       const double e = (m.camera - p).norm() * 1000;
-      if (m.confidence > 0) (m.confidence >= 0.6 ? sure : m.confidence >= 0.3 ? unsure : sliver).push_back(e);
+      if (m.confidence > 0)
+        (m.confidence >= 0.6 ? sure : m.confidence >= 0.3 ? unsure : sliver).push_back(e);
       if (m.confidence < TrackerOptions{}.min_confidence)
         ++lost[id];  // what the default reports lost
       else
@@ -187,14 +195,16 @@ void accuracy(const std::vector<Scene>& s, const StereoCalibration& c, int jpeg_
     }
   }
   const char* names[4] = {"0 green", "1 yellow", "2 red", "3 blue"};
-  std::printf("accuracy, %s, %zu pairs: 3-D error [mm] (confidence >= 0.3, the default)\n", jpeg_quality ? ("JPEG q" + std::to_string(jpeg_quality)).c_str() : "raw",
-              s.size());
+  std::printf("accuracy, %s, %zu pairs: 3-D error [mm] (confidence >= 0.3, the default)\n",
+              jpeg_quality ? ("JPEG q" + std::to_string(jpeg_quality)).c_str() : "raw", s.size());
   for (int id = 0; id < 4; ++id)
-    std::printf("  marker %-9s mean %.2f  p95 %.2f  max %.2f  lost %d\n", names[id], mean(err[id]), percentile(err[id], 0.95),
-                percentile(err[id], 1.0), lost[id]);
-  std::printf("  by confidence: >= 0.6 %zu, p95 %.2f max %.2f; 0.3-0.6 (partly hidden) %zu, max %.2f; below 0.3 (lost by default) %zu, max %.2f\n",
-              sure.size(), percentile(sure, 0.95), percentile(sure, 1.0), unsure.size(), percentile(unsure, 1.0), sliver.size(),
-              percentile(sliver, 1.0));
+    std::printf("  marker %-9s mean %.2f  p95 %.2f  max %.2f  lost %d\n", names[id], mean(err[id]),
+                percentile(err[id], 0.95), percentile(err[id], 1.0), lost[id]);
+  std::printf(
+      "  by confidence: >= 0.6 %zu, p95 %.2f max %.2f; 0.3-0.6 (partly hidden) %zu, max %.2f; "
+      "below 0.3 (lost by default) %zu, max %.2f\n",
+      sure.size(), percentile(sure, 0.95), percentile(sure, 1.0), unsure.size(),
+      percentile(unsure, 1.0), sliver.size(), percentile(sliver, 1.0));
 }
 
 void calibration(EndoscopeRenderer& r, const StereoCalibration& truth) {
@@ -203,15 +213,17 @@ void calibration(EndoscopeRenderer& r, const StereoCalibration& truth) {
   std::vector<StereoView> views = render_chessboard_views(r, 20, o);
   const auto res = calibrate_stereo(views, o);
   const auto& c = res.calibration;
-  std::printf("stereo calibration from %zu of 20 rendered chessboard views (9x6, 5 mm):\n", res.used.size());
+  std::printf("stereo calibration from %zu of 20 rendered chessboard views (9x6, 5 mm):\n",
+              res.used.size());
   std::printf("  reprojection RMS %.3f px\n", c.rms);
-  std::printf("  fx left %.2f (true %.2f, %.2f %%), right %.2f (true %.2f, %.2f %%)\n", c.left.K(0, 0), truth.left.K(0, 0),
-              100 * (c.left.K(0, 0) / truth.left.K(0, 0) - 1), c.right.K(0, 0), truth.right.K(0, 0),
+  std::printf("  fx left %.2f (true %.2f, %.2f %%), right %.2f (true %.2f, %.2f %%)\n",
+              c.left.K(0, 0), truth.left.K(0, 0), 100 * (c.left.K(0, 0) / truth.left.K(0, 0) - 1),
+              c.right.K(0, 0), truth.right.K(0, 0),
               100 * (c.right.K(0, 0) / truth.right.K(0, 0) - 1));
-  std::printf("  principal point left (%.2f, %.2f) true (%.2f, %.2f)\n", c.left.K(0, 2), c.left.K(1, 2), truth.left.K(0, 2),
-              truth.left.K(1, 2));
-  std::printf("  baseline %.4f mm (true %.4f mm, %.2f %%)\n", c.baseline() * 1000, truth.baseline() * 1000,
-              100 * (c.baseline() / truth.baseline() - 1));
+  std::printf("  principal point left (%.2f, %.2f) true (%.2f, %.2f)\n", c.left.K(0, 2),
+              c.left.K(1, 2), truth.left.K(0, 2), truth.left.K(1, 2));
+  std::printf("  baseline %.4f mm (true %.4f mm, %.2f %%)\n", c.baseline() * 1000,
+              truth.baseline() * 1000, 100 * (c.baseline() / truth.baseline() - 1));
   // The markers tracked with the recovered calibration instead of the true one.
   EndoscopeRenderer r2(truth, 77);
   const auto s = scenes(60, 5, r2);
@@ -229,20 +241,29 @@ void hand_eye(EndoscopeRenderer& r, const StereoCalibration& c) {
     Eigen::Vector3d tool[2] = {{x(rng), y(rng), z(rng)}, {x(rng), y(rng), z(rng)}};
     if ((tool[0] - tool[1]).norm() < 0.02) continue;
     std::vector<Sphere> spheres;
-    for (int a = 0; a < 2; ++a) spheres.push_back({truth.camera_to_arm[a].inverse() * tool[a], kSimulatedMarkerRadius, marker_paint(a)});
+    for (int a = 0; a < 2; ++a)
+      spheres.push_back(
+          {truth.camera_to_arm[a].inverse() * tool[a], kSimulatedMarkerRadius, marker_paint(a)});
     cv::Mat L, R;
     r.render(spheres, {}, L, R);
     const auto& out = tracker.track(L, R, f);
     for (int a = 0; a < 2; ++a)
-      if (out[static_cast<std::size_t>(a)].confidence > 0) pairs[a].push_back({tool[a], out[static_cast<std::size_t>(a)].camera});
+      if (out[static_cast<std::size_t>(a)].confidence > 0)
+        pairs[a].push_back({tool[a], out[static_cast<std::size_t>(a)].camera});
   }
   std::printf("hand-eye from tracked tool markers (robot tips at random in the workspace):\n");
   for (int a = 0; a < 2; ++a) {
     const RigidFit f = fit_rigid(pairs[a]);
-    const double dt = (f.camera_to_robot.translation() - truth.camera_to_arm[a].translation()).norm();
-    const double dr = Eigen::AngleAxisd(f.camera_to_robot.linear().transpose() * truth.camera_to_arm[a].linear()).angle();
-    std::printf("  %s arm: %d of %zu pairs kept, residual RMS %.2f mm, translation error %.2f mm, rotation error %.3f deg\n",
-                a == 0 ? "left " : "right", f.inliers, pairs[a].size(), f.rms * 1000, dt * 1000, dr * 180 / M_PI);
+    const double dt =
+        (f.camera_to_robot.translation() - truth.camera_to_arm[a].translation()).norm();
+    const double dr =
+        Eigen::AngleAxisd(f.camera_to_robot.linear().transpose() * truth.camera_to_arm[a].linear())
+            .angle();
+    std::printf(
+        "  %s arm: %d of %zu pairs kept, residual RMS %.2f mm, translation error %.2f mm, rotation "
+        "error %.3f deg\n",
+        a == 0 ? "left " : "right", f.inliers, pairs[a].size(), f.rms * 1000, dt * 1000,
+        dr * 180 / M_PI);
   }
 }
 
@@ -252,8 +273,10 @@ int main(int argc, char** argv) {
   int frames = 200;
   std::uint64_t seed = 1;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) frames = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
+    if (!std::strcmp(argv[i], "--frames") && i + 1 < argc)
+      frames = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc)
+      seed = std::strtoull(argv[++i], nullptr, 10);
     else {
       std::fprintf(stderr, "usage: hubot_vision_bench [--frames N] [--seed S]\n");
       return 2;

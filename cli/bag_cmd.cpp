@@ -1,26 +1,26 @@
 // hubot bag: record (a recorder component on the wall clock), info, recover.
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <regex>
 #include <sstream>
 
 #include "commands.hpp"
-#include "progress.hpp"
-#include "hubot/files.hpp"
-#include "hubot/output_folder.hpp"
 #include "hubot/bag/mcap.hpp"
-#include "hubot/cdr.hpp"
-#include "hubot/idl.hpp"
-#include "hubot/recorded_types.hpp"
-#include "hubot/types.hpp"
+#include "hubot/core/files.hpp"
+#include "hubot/core/output_folder.hpp"
+#include "hubot/idl/cdr.hpp"
+#include "hubot/idl/parser.hpp"
+#include "hubot/idl/recorded_types.hpp"
+#include "hubot/idl/types.hpp"
 #include "hubot/runtime/catalog.hpp"
 #include "hubot/runtime/process.hpp"
+#include "progress.hpp"
 
 namespace hubot::cli {
 
@@ -37,8 +37,9 @@ YAML::Node sequence(const std::vector<std::string>& v) {
 /// Runs one component (`type`, with `params`) as a graph of its own on the wall clock, until
 /// `duration`, a shutdown it asks for, or Ctrl-C. Exit status: 0, 1 (a failure), 2 (it could
 /// not start: bad parameters or files).
-int run_alone(const std::string& command, const std::string& type, const YAML::Node& params, int domain,
-              std::optional<double> duration_s, const std::string& what, const ToolSecurity& security) {
+int run_alone(const std::string& command, const std::string& type, const YAML::Node& params,
+              int domain, std::optional<double> duration_s, const std::string& what,
+              const ToolSecurity& security) {
   const auto secured = tool_security(security.keys, security.identity, domain);
   if (!secured) return 2;
   YAML::Node graph;
@@ -54,17 +55,21 @@ int run_alone(const std::string& command, const std::string& type, const YAML::N
   YAML::Emitter text;
   text << graph;
   const Catalog catalog = Catalog::load();
-  const CheckedGraph checked = check_graph_text(text.c_str(), "<hubot " + command + ">", {}, catalog);
+  const CheckedGraph checked =
+      check_graph_text(text.c_str(), "<hubot " + command + ">", {}, catalog);
   if (!checked.ok()) {
-    for (const auto& p : checked.problems) std::cerr << "hubot " << command << ": " << p.message << "\n";
+    for (const auto& p : checked.problems)
+      std::cerr << "hubot " << command << ": " << p.message << "\n";
     return 2;
   }
   install_stop_signals();
   try {
     ProcessOptions po{domain, ClockKind::kWall, "hubot-" + name, {}, "", "", ""};
-    po.network = NetworkOptions::from_environment();  // ROS_DISCOVERY_SERVER: a server-discovered graph
+    po.network =
+        NetworkOptions::from_environment();  // ROS_DISCOVERY_SERVER: a server-discovered graph
     po.security = *secured;
-    po.graph_processes = 1;  // a tool is a graph of one process (`hubot node list` need not wait for more)
+    po.graph_processes =
+        1;  // a tool is a graph of one process (`hubot node list` need not wait for more)
     Process p(po);
     p.add(checked.components.front());
     p.start();
@@ -91,12 +96,14 @@ int bag_record(const BagRecordOptions& o) {
     try {
       std::regex check(*r);
     } catch (const std::regex_error& e) {
-      std::cerr << "hubot bag record: '" << *r << "' is not a regular expression (" << e.what() << ")\n";
+      std::cerr << "hubot bag record: '" << *r << "' is not a regular expression (" << e.what()
+                << ")\n";
       return 2;
     }
   }
   if (!bag::parse_compression(o.compression)) {
-    std::cerr << "hubot bag record: unknown compression '" << o.compression << "' (zstd, lz4 or none)\n";
+    std::cerr << "hubot bag record: unknown compression '" << o.compression
+              << "' (zstd, lz4 or none)\n";
     return 2;
   }
   if (const std::string why = files::refuse_output(o.output, {}, o.overwrite); !why.empty()) {
@@ -113,7 +120,8 @@ int bag_record(const BagRecordOptions& o) {
   params["compression"] = o.compression;
   params["split_size"] = o.split_size_mb;
   params["split_duration"] = o.split_duration_s;
-  return run_alone("bag record", "recorder", params, o.domain, o.duration_s, "recording into " + o.output, o.security);
+  return run_alone("bag record", "recorder", params, o.domain, o.duration_s,
+                   "recording into " + o.output, o.security);
 }
 
 int bag_play(const BagPlayOptions& o) {
@@ -125,7 +133,8 @@ int bag_play(const BagPlayOptions& o) {
   params["loop"] = o.loop;
   params["topics"] = sequence(o.topics);
   params["remap"] = sequence(o.remap);
-  return run_alone("bag play", "player", params, o.domain, std::nullopt, "replaying " + o.file, o.security);
+  return run_alone("bag play", "player", params, o.domain, std::nullopt, "replaying " + o.file,
+                   o.security);
 }
 
 namespace {
@@ -196,8 +205,9 @@ int bag_info(const std::string& file) {
   if (r.complete)
     std::cout << "status:    complete\n";
   else
-    std::cout << "status:    DAMAGED: " << r.problem << "\n           readable up to byte " << r.end_offset
-              << "; `hubot bag recover " << file << " -o FILE` rebuilds a complete file from it\n";
+    std::cout << "status:    DAMAGED: " << r.problem << "\n           readable up to byte "
+              << r.end_offset << "; `hubot bag recover " << file
+              << " -o FILE` rebuilds a complete file from it\n";
   std::cout << "messages:  " << total << "\n";
   std::cout << "start:     " << date_of(start) << " (" << start << " ns)\n";
   std::cout << "duration:  " << seconds(end - start) << " s\n";
@@ -209,14 +219,16 @@ int bag_info(const std::string& file) {
     const double rate = t.count > 1 && span > 0 ? static_cast<double>(t.count - 1) / span : 0.0;
     std::ostringstream rs;
     rs << std::fixed << std::setprecision(1) << rate;
-    std::cout << "  " << t.topic << " | " << t.type << " | " << t.count << " | " << rs.str() << " | "
-              << seconds(t.first - start) << " | " << seconds(t.last - start) << " | "
+    std::cout << "  " << t.topic << " | " << t.type << " | " << t.count << " | " << rs.str()
+              << " | " << seconds(t.first - start) << " | " << seconds(t.last - start) << " | "
               << (losses.count(t.topic) ? losses.at(t.topic) : "-") << "\n";
   }
   for (const auto& [name, kv] : r.metadata) {
     if (name == "hubot.recording") continue;
     std::cout << "metadata '" << name << "':";
-    for (const auto& [k, v] : kv) std::cout << " " << k << (v.size() > 60 ? " (" + std::to_string(v.size()) + " bytes)" : "=" + v);
+    for (const auto& [k, v] : kv)
+      std::cout << " " << k
+                << (v.size() > 60 ? " (" + std::to_string(v.size()) + " bytes)" : "=" + v);
     std::cout << "\n";
   }
   return r.complete ? 0 : 1;
@@ -245,7 +257,8 @@ int bag_recover(const std::string& in, const std::string& out, bool overwrite) {
   }
   try {
     std::uint64_t messages = 0;
-    const bag::ScanResult probe = bag::scan(in, {nullptr, nullptr, [&](const bag::Message&) { ++messages; }}, false);
+    const bag::ScanResult probe =
+        bag::scan(in, {nullptr, nullptr, [&](const bag::Message&) { ++messages; }}, false);
     if (!probe.complete && probe.end_offset <= 8) {
       std::cerr << "hubot bag recover: " << in << ": " << probe.problem << "\n";
       return 2;  // bad input: nothing of an MCAP file in it
@@ -269,9 +282,11 @@ int bag_recover(const std::string& in, const std::string& out, bool overwrite) {
     }
     std::uint64_t kept = 0;
     bag::scan(out, {nullptr, nullptr, [&](const bag::Message&) { ++kept; }});
-    if (r.skipped.empty()) r.skipped.push_back({probe.end_offset, std::filesystem::file_size(in), probe.problem, {}, false});
-    std::cout << "recovered " << kept << " messages into " << out << "; " << in << " (" << std::filesystem::file_size(in)
-              << " bytes) is damaged:\n";
+    if (r.skipped.empty())
+      r.skipped.push_back(
+          {probe.end_offset, std::filesystem::file_size(in), probe.problem, {}, false});
+    std::cout << "recovered " << kept << " messages into " << out << "; " << in << " ("
+              << std::filesystem::file_size(in) << " bytes) is damaged:\n";
     for (const auto& d : r.skipped) {
       std::cout << "  skipped bytes " << d.begin << " to " << d.end << " (" << d.problem << ")";
       if (d.counted) {
@@ -281,7 +296,8 @@ int bag_recover(const std::string& in, const std::string& out, bool overwrite) {
           lost += n;
           per_topic += (per_topic.empty() ? "" : ", ") + topic + " " + std::to_string(n);
         }
-        std::cout << ": " << lost << " messages lost" << (per_topic.empty() ? "" : " (" + per_topic + ")");
+        std::cout << ": " << lost << " messages lost"
+                  << (per_topic.empty() ? "" : " (" + per_topic + ")");
       } else {
         std::cout << ": the messages lost there are not known (no intact index)";
       }
@@ -308,8 +324,8 @@ int bag_migrate(const std::string& in, const std::string& out, bool overwrite) {
     const auto& lib = type_library();
     RecordedTypes types(lib);
     std::map<std::uint16_t, std::uint16_t> schema_out, channel_out;  // recorded id -> written id
-    std::map<std::uint16_t, std::uint16_t> schema_of;                // recorded channel -> its schema
-    std::map<std::string, std::uint64_t> migrated;                   // per type: samples rewritten
+    std::map<std::uint16_t, std::uint16_t> schema_of;  // recorded channel -> its schema
+    std::map<std::string, std::uint64_t> migrated;     // per type: samples rewritten
     std::uint64_t messages = 0;
     bag::ScanResult r;
     {
@@ -319,13 +335,15 @@ int bag_migrate(const std::string& in, const std::string& out, bool overwrite) {
         if (schema_out.count(sc.id)) return;
         types.add(sc.id, sc.name, sc.encoding, sc.data);
         // An outdated type is written with this build's definition, the rest as recorded.
-        schema_out[sc.id] = types.outdated(sc.id) ? w.add_schema(sc.name, "omgidl", lib.self_contained_idl(sc.name))
-                                                  : w.add_schema(sc.name, sc.encoding, sc.data);
+        schema_out[sc.id] = types.outdated(sc.id)
+                                ? w.add_schema(sc.name, "omgidl", lib.self_contained_idl(sc.name))
+                                : w.add_schema(sc.name, sc.encoding, sc.data);
       };
       h.channel = [&](const bag::Channel& c) {
         if (channel_out.count(c.id)) return;
         schema_of[c.id] = c.schema_id;
-        channel_out[c.id] = w.add_channel(c.schema_id ? schema_out.at(c.schema_id) : 0, c.topic, c.message_encoding, c.metadata);
+        channel_out[c.id] = w.add_channel(c.schema_id ? schema_out.at(c.schema_id) : 0, c.topic,
+                                          c.message_encoding, c.metadata);
       };
       h.message = [&](const bag::Message& m) {
         ++messages;
@@ -353,7 +371,8 @@ int bag_migrate(const std::string& in, const std::string& out, bool overwrite) {
     }
     std::uint64_t rewritten = 0;
     for (const auto& [type, n] : migrated) rewritten += n;
-    std::cout << out << ": " << messages << " messages, " << rewritten << " brought to this build's definitions";
+    std::cout << out << ": " << messages << " messages, " << rewritten
+              << " brought to this build's definitions";
     for (const auto& [type, n] : migrated) std::cout << "\n  " << type << ": " << n;
     std::cout << "\n";
     return 0;
@@ -372,13 +391,16 @@ constexpr cdr::DecodeOptions kTable{.longest_sequence = 16};
 
 /// A column's name with its unit from the IDL ("arms[0].tip.position.x_m"), unless the field's
 /// name already ends with it (an older recording's "header.stamp_ns").
-std::string column_name(const idl::Library& lib, const std::string& type, const std::string& field) {
+std::string column_name(const idl::Library& lib, const std::string& type,
+                        const std::string& field) {
   const std::string unit = lib.unit_of(type, field);
   if (unit.empty()) return field;
   std::string u;
   for (char c : unit) {
-    if (c == '/') u += "_per_";
-    else if (c != '^') u += c;
+    if (c == '/')
+      u += "_per_";
+    else if (c != '^')
+      u += c;
   }
   if (field.size() > u.size() && field.ends_with("_" + u)) return field;
   return field + "_" + u;
@@ -394,7 +416,8 @@ std::string csv_field(const std::string& s) {
 }  // namespace
 
 int bag_export_csv(const std::string& file, const std::string& dir, bool overwrite) {
-  if (const std::string why = files::refuse_overwrite_in(dir, "hubot bag export", overwrite); !why.empty()) {
+  if (const std::string why = files::refuse_overwrite_in(dir, "hubot bag export", overwrite);
+      !why.empty()) {
     std::cerr << "hubot bag export: " << why << "\n";
     return 2;
   }
@@ -425,12 +448,14 @@ int bag_export_csv(const std::string& file, const std::string& dir, bool overwri
   auto decode = [&](const bag::Message& m, Table& t) {
     fields.clear();
     try {
-      cdr::decode_fields(*types.library(t.schema_id), t.type, m.data.data(), m.data.size(), fields, kTable);
+      cdr::decode_fields(*types.library(t.schema_id), t.type, m.data.data(), m.data.size(), fields,
+                         kTable);
       return true;
     } catch (const std::exception& e) {
       if (second_pass) {
         ++skipped;
-        std::cerr << "hubot bag export: " << t.topic << " at log time " << m.log_time << " ns: " << e.what() << ": skipped\n";
+        std::cerr << "hubot bag export: " << t.topic << " at log time " << m.log_time
+                  << " ns: " << e.what() << ": skipped\n";
       }
       return false;
     }
@@ -448,7 +473,8 @@ int bag_export_csv(const std::string& file, const std::string& dir, bool overwri
   std::uint64_t messages = 0;
   try {
     // First pass: the columns of every topic (sequences may grow from message to message).
-    std::fprintf(stderr, "hubot bag export: %s: reading the recording for its columns\n", file.c_str());
+    std::fprintf(stderr, "hubot bag export: %s: reading the recording for its columns\n",
+                 file.c_str());
     h.message = [&](const bag::Message& m) {
       ++messages;
       Table& t = tables[m.channel_id];
@@ -459,7 +485,8 @@ int bag_export_csv(const std::string& file, const std::string& dir, bool overwri
     bag::scan(file, h);
     for (auto& [id, t] : tables) {
       if (!types.library(t.schema_id)) {
-        std::cerr << "hubot bag export: '" << t.topic << "' has type '" << t.type << "': " << types.problem(t.schema_id) << ": skipped\n";
+        std::cerr << "hubot bag export: '" << t.topic << "' has type '" << t.type
+                  << "': " << types.problem(t.schema_id) << ": skipped\n";
         continue;
       }
       std::string name = t.topic;
@@ -475,7 +502,8 @@ int bag_export_csv(const std::string& file, const std::string& dir, bool overwri
         return 1;
       }
       t.out->stream() << "log_time_ns,publish_time_ns,sequence";
-      for (const auto& c : t.columns) t.out->stream() << "," << csv_field(column_name(*types.library(t.schema_id), t.type, c));
+      for (const auto& c : t.columns)
+        t.out->stream() << "," << csv_field(column_name(*types.library(t.schema_id), t.type, c));
       t.out->stream() << "\n";
     }
     // Second pass: one row per message, empty cells for fields a message does not have.
@@ -509,14 +537,15 @@ int bag_export_csv(const std::string& file, const std::string& dir, bool overwri
     std::cout << t.topic << ": " << t.rows << " rows, " << t.columns.size() + 3 << " columns\n";
   }
   if (skipped > 0) {
-    std::cerr << "hubot bag export: " << skipped << " message(s) could not be decoded and were skipped\n";
+    std::cerr << "hubot bag export: " << skipped
+              << " message(s) could not be decoded and were skipped\n";
     return 1;
   }
   return 0;
 }
 
-int bag_export_demo(const std::string& file, const DemoTopics& topics, double rate, const std::string& out,
-                    bool overwrite, const Rig& rig) {
+int bag_export_demo(const std::string& file, const DemoTopics& topics, double rate,
+                    const std::string& out, bool overwrite, const Rig& rig) {
   if (const std::string why = files::refuse_output(out, {file}, overwrite); !why.empty()) {
     std::cerr << "hubot bag export: " << why << "\n";
     return 2;
@@ -524,7 +553,8 @@ int bag_export_demo(const std::string& file, const DemoTopics& topics, double ra
   try {
     const learning::Demonstration d = demonstration_from_recording(file, topics, rate, rig);
     learning::write_csv(d, out);
-    std::cout << out << ": " << d.size() << " samples at " << rate << " Hz (" << d.t(d.size() - 1) << " s)\n";
+    std::cout << out << ": " << d.size() << " samples at " << rate << " Hz (" << d.t(d.size() - 1)
+              << " s)\n";
     return 0;
   } catch (const learning::DataError& e) {
     std::cerr << "hubot bag export: " << e.what() << "\n";

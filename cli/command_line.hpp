@@ -3,15 +3,14 @@
 // callbacks set `status`. Built by main(); one function per command group.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <cstdint>
 #include <iostream>
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
 #include "commands.hpp"
-#include "hubot/rig_file.hpp"
+#include "hubot/core/rig_file.hpp"
 #include "options.hpp"
 
 namespace hubot::cli {
@@ -47,12 +46,15 @@ class CommandLine {
   }
   /// --domain and --wait, for the node and param commands.
   void add_node_domain(CLI::App* cmd) {
-    cmd->add_option("--domain", no.domain, "DDS domain id (default $HUBOT_DOMAIN or 0)")->check(CLI::Range(0, 232));
-    cmd->add_option("--wait", no.wait_s, "how long to wait for the running graphs to answer [s]")->check(kSeconds);
+    cmd->add_option("--domain", no.domain, "DDS domain id (default $HUBOT_DOMAIN or 0)")
+        ->check(CLI::Range(0, 232));
+    cmd->add_option("--wait", no.wait_s, "how long to wait for the running graphs to answer [s]")
+        ->check(kSeconds);
   }
   /// --rig: the rig the files are of (its task frame and each arm's reach).
   void rig_option(CLI::App* c) {
-    c->add_option("--rig", rig_file, "the rig file (launch_configs/rigs/*.yaml; default: the simulated Raven)");
+    c->add_option("--rig", rig_file,
+                  "the rig file (launch_configs/rigs/*.yaml; default: the simulated Raven)");
   }
   /// Runs `run(rig)` on the --rig given, or says why the rig file is refused.
   template <class F>

@@ -34,8 +34,10 @@ namespace hubot::cli {
 int component_list();
 int component_describe(const std::string& type);
 
-int graph_check(const std::string& file, const GraphArgs& args, const std::map<std::string, std::string>& host_addresses = {});
-int graph_show(const std::string& file, const GraphArgs& args, const std::string& out, bool overwrite);
+int graph_check(const std::string& file, const GraphArgs& args,
+                const std::map<std::string, std::string>& host_addresses = {});
+int graph_show(const std::string& file, const GraphArgs& args, const std::string& out,
+               bool overwrite);
 
 struct LaunchOptions {
   std::string file;
@@ -47,8 +49,8 @@ struct LaunchOptions {
   std::vector<std::string> only;
   std::vector<std::string> except;
   std::optional<double> duration_s;
-  std::string process;  // run only this process group, HOST/PROCESS (set for child processes)
-  std::string security;  // the keys folder (DDS Security); empty: the graph's
+  std::string process;     // run only this process group, HOST/PROCESS (set for child processes)
+  std::string security;    // the keys folder (DDS Security); empty: the graph's
   bool show_args = false;  // list the graph's arguments, run nothing
   std::string clock_origin = "now";  // the simulated clock's start (parse_clock_origin)
 };
@@ -57,7 +59,8 @@ int launch(const LaunchOptions& options);
 /// ("2026-12-20T09:30:00Z", a fraction of a second allowed); nullopt, and `why`, otherwise.
 std::optional<std::int64_t> parse_clock_origin(const std::string& text, std::string* why);
 /// NAME=ADDR pairs of --host-address; nullopt (and a message) when one is malformed.
-std::optional<std::map<std::string, std::string>> parse_host_addresses(const std::vector<std::string>& raw);
+std::optional<std::map<std::string, std::string>> parse_host_addresses(
+    const std::vector<std::string>& raw);
 
 struct DiscoveryServerOptions {
   std::string address;
@@ -87,14 +90,15 @@ int topic_list(const TopicOptions& o, bool show_types, bool verbose);
 /// writers each reader matches or why not.
 int topic_info(const TopicOptions& o, const std::string& topic, bool verbose);
 /// The bandwidth a topic takes, over the last `window` samples, printed each second.
-int topic_bw(const TopicOptions& o, const std::string& topic, int window, std::optional<double> duration_s);
+int topic_bw(const TopicOptions& o, const std::string& topic, int window,
+             std::optional<double> duration_s);
 // A running graph, as its processes tell it (node_cmd.cpp, docs/introspection.md).
 int node_list(const TopicOptions& o, bool verbose);
 int node_info(const TopicOptions& o, const std::string& name);
 int param_list(const TopicOptions& o, const std::string& node);
 int param_get(const TopicOptions& o, const std::string& node, const std::string& name);
-int param_set(const TopicOptions& o, const std::string& node, const std::string& name, const std::string& value,
-              double timeout_s);
+int param_set(const TopicOptions& o, const std::string& node, const std::string& name,
+              const std::string& value, double timeout_s);
 /// The running graphs as Graphviz dot, by host; the topics that cross between hosts in red.
 int graph_show_live(const TopicOptions& o);
 /// The topics discovery finds once it settles, within o.wait_s at most (for completion).
@@ -119,7 +123,8 @@ int topic_pub(const TopicOptions& o, const std::string& topic, const std::string
 struct PedalsTestOptions {
   std::vector<std::string> devices;
   bool pipe = false;  ///< named pipes of input_event records (the pedals component's kind: pipe)
-  std::array<int, 4> keys{30, 48, 46, 32};  ///< takeover, collaborate, step back, engage (the component's defaults)
+  std::array<int, 4> keys{
+      30, 48, 46, 32};  ///< takeover, collaborate, step back, engage (the component's defaults)
   double debounce_s = 0.02;
   std::optional<double> duration_s;
 };
@@ -133,20 +138,22 @@ const TypeInfo* named_type(const std::string& name);
 int type_show(const std::string& type);
 
 /// Outputs are refused when they are an input, or exist without `overwrite` (exit 2), and are
-/// written under a temporary name and renamed into place (hubot/files.hpp).
-/// `rig`: the rig the demonstrations and models are of (--rig FILE; hubot/rig.hpp).
+/// written under a temporary name and renamed into place (hubot/core/files.hpp).
+/// `rig`: the rig the demonstrations and models are of (--rig FILE; hubot/core/rig.hpp).
 int learn(const std::vector<std::string>& demos, const std::string& out, double safety_mm,
           double hysteresis_mm, const std::string& states, bool overwrite, const Rig& rig);
-int path_export(const std::string& model_file, const std::string& landmarks_file, const std::string& out, bool overwrite,
-                const Rig& rig);
+int path_export(const std::string& model_file, const std::string& landmarks_file,
+                const std::string& out, bool overwrite, const Rig& rig);
 /// `fixed_board`: every demonstration on the same board (no spread of the sites).
 /// `duration_scale`: every phase stretched (1: a peg transfer of ~17 s).
-int demo_generate(int count, std::uint64_t seed, const std::string& dir, bool overwrite, bool fixed_board = false,
-                  const std::string& task = "peg_transfer", double duration_scale = 1.0);
+int demo_generate(int count, std::uint64_t seed, const std::string& dir, bool overwrite,
+                  bool fixed_board = false, const std::string& task = "peg_transfer",
+                  double duration_scale = 1.0);
 /// The measures of simulated trials side by side; 1 if one was not completed.
 int trial_compare(const std::vector<std::string>& reports);
 /// Both estimators of task progress on recorded fully manual trials (exit 2 for bad input).
-int trial_progress(const std::string& model, const std::vector<std::string>& recordings, const Rig& rig);
+int trial_progress(const std::string& model, const std::vector<std::string>& recordings,
+                   const Rig& rig);
 
 struct BagRecordOptions {
   std::vector<std::string> topics;
@@ -184,22 +191,23 @@ struct DemoTopics {
 };
 /// The demonstration in a recording, sampled at `rate` [Hz] by the learner's rule; throws
 /// learning::DataError naming the file and the message.
-learning::Demonstration demonstration_from_recording(const std::string& file, const DemoTopics& topics, double rate,
+learning::Demonstration demonstration_from_recording(const std::string& file,
+                                                     const DemoTopics& topics, double rate,
                                                      const Rig& rig);
-int bag_export_demo(const std::string& file, const DemoTopics& topics, double rate, const std::string& out,
-                    bool overwrite, const Rig& rig);
+int bag_export_demo(const std::string& file, const DemoTopics& topics, double rate,
+                    const std::string& out, bool overwrite, const Rig& rig);
 
 /// Vision on files (exit 2 for bad input, naming the file and what is wrong).
-int vision_detect(const std::string& stereo, const std::string& left, const std::string& right, const std::string& hand_eye,
-                  bool json, const Rig& rig);
+int vision_detect(const std::string& stereo, const std::string& left, const std::string& right,
+                  const std::string& hand_eye, bool json, const Rig& rig);
 int vision_simulated_endoscope(const std::string& dir, bool overwrite);
-int calibrate_stereo_cmd(const std::string& board, double square_mm, const std::string& left_dir, const std::string& right_dir,
-                         const std::string& out, bool overwrite);
+int calibrate_stereo_cmd(const std::string& board, double square_mm, const std::string& left_dir,
+                         const std::string& right_dir, const std::string& out, bool overwrite);
 /// From a CSV of pairs (`pairs_csv`) or a recording (`recording`), one of them.
 /// The tools' positions (task frame) go into each arm's frame through `rig`; it prints where the
 /// two fits place the camera and the green base they measure; exit 1 when they disagree.
-int calibrate_hand_eye_cmd(const std::string& pairs_csv, const std::string& recording, const std::string& out, bool overwrite,
-                           const Rig& rig);
+int calibrate_hand_eye_cmd(const std::string& pairs_csv, const std::string& recording,
+                           const std::string& out, bool overwrite, const Rig& rig);
 
 /// DDS Security (docs/security.md): the identity of a graph's process, the identities of a
 /// graph and what each may do (`problems`: components whose topics cannot be named), the
@@ -208,11 +216,14 @@ std::string identity_of(const std::string& host, const std::string& process);
 security::Plan security_plan(const CheckedGraph& g, std::vector<std::string>& problems);
 SecurityOptions security_options(const std::string& keys, const std::string& identity);
 bool verify_security(const std::string& keys, const std::string& identity, int domain);
-int security_init(const std::string& file, const GraphArgs& args, const std::string& keys, const std::string& ca, int days);
+int security_init(const std::string& file, const GraphArgs& args, const std::string& keys,
+                  const std::string& ca, int days);
 /// A tool's identity `identity` in `keys` ($HUBOT_SECURITY_KEYS when empty): not enabled
 /// without keys; nullopt (and a message) when its files fail the check.
-std::optional<SecurityOptions> tool_security(const std::string& keys, const std::string& identity, int domain);
-int security_check(const std::string& file, const GraphArgs& args, const std::string& keys, int warn_days);
+std::optional<SecurityOptions> tool_security(const std::string& keys, const std::string& identity,
+                                             int domain);
+int security_check(const std::string& file, const GraphArgs& args, const std::string& keys,
+                   int warn_days);
 
 /// This executable's path, to start more of itself.
 std::string self_path();
@@ -222,7 +233,8 @@ std::string self_path();
 /// (signal_ready, through the environment variable kReadyFdVariable).
 /// `notice`: also a pipe whose non-blocking write end it sets; the child's runtime reads the
 /// launch's notices of the other processes from its read end (kLaunchNoticeFd, LaunchNotice).
-pid_t spawn(std::vector<std::string> argv, const std::string& log = {}, int* ready = nullptr, int* notice = nullptr);
+pid_t spawn(std::vector<std::string> argv, const std::string& log = {}, int* ready = nullptr,
+            int* notice = nullptr);
 inline constexpr const char* kReadyFdVariable = "HUBOT_READY_FD";
 /// A process spawned with a ready pipe says it has started (nothing otherwise).
 void signal_ready();
@@ -233,9 +245,12 @@ struct StudyOptions {
   std::uint64_t seed = 1;
   int jobs = 0;  ///< 0: one per core
   std::string design = "within";
-  double automated_speed = 1.0;  ///< the arbiter's automated_speed in every Hubot trial (1: the paper's)
-  std::string progress = "forward";  ///< the arbiter's estimator of task progress in every Hubot trial
-  std::string graph;  ///< the trial graph (default: the source tree's launch_configs/sim_study.yaml)
+  double automated_speed =
+      1.0;  ///< the arbiter's automated_speed in every Hubot trial (1: the paper's)
+  std::string progress =
+      "forward";  ///< the arbiter's estimator of task progress in every Hubot trial
+  std::string
+      graph;  ///< the trial graph (default: the source tree's launch_configs/sim_study.yaml)
   std::string out;
   bool overwrite = false;
   bool figures = true;
@@ -249,8 +264,9 @@ int complete(const CLI::App& app, const std::vector<std::string>& words, int dom
 /// Runs one component (`type`, with `params`) as a graph of its own on the wall clock, until
 /// `duration`, a shutdown it asks for, or Ctrl-C: a tool on the domain (bag record, bag play,
 /// view). Exit status: 0, 1 (a failure), 2 (it could not start: bad parameters or files).
-int run_alone(const std::string& command, const std::string& type, const YAML::Node& params, int domain,
-              std::optional<double> duration_s, const std::string& what, const ToolSecurity& security);
+int run_alone(const std::string& command, const std::string& type, const YAML::Node& params,
+              int domain, std::optional<double> duration_s, const std::string& what,
+              const ToolSecurity& security);
 
 /// `hubot view`: the domain's topics, live, over the Foxglove WebSocket protocol (docs/live.md).
 struct ViewOptions {

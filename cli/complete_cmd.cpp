@@ -1,21 +1,22 @@
 // `hubot __complete WORD...`: the candidates for the last word, for the bash completion of
 // scripts/hubot-completion.bash: commands and flags from the command line's own definition,
 // type names from the registry, topic names from a running graph (discovery on the domain).
+#include <CLI/CLI.hpp>
 #include <cstdlib>
 #include <iostream>
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
 #include "commands.hpp"
-#include "hubot/types.hpp"
+#include "hubot/idl/types.hpp"
 
 namespace hubot::cli {
 
 namespace {
 
-bool starts_with(const std::string& s, const std::string& prefix) { return s.compare(0, prefix.size(), prefix) == 0; }
+bool starts_with(const std::string& s, const std::string& prefix) {
+  return s.compare(0, prefix.size(), prefix) == 0;
+}
 
 /// The short name of a registered type ("RobotState"), or the full name if another type shares it.
 std::vector<std::string> type_names() {
@@ -56,12 +57,14 @@ int complete(const CLI::App& app, const std::vector<std::string>& words, int dom
   } else if (previous == "--type") {
     candidates = type_names();
   } else {
-    for (const CLI::App* s : at->get_subcommands([](const CLI::App*) { return true; })) candidates.push_back(s->get_name());
+    for (const CLI::App* s : at->get_subcommands([](const CLI::App*) { return true; }))
+      candidates.push_back(s->get_name());
     if (candidates.empty() || positionals > 0) {
       candidates.clear();
       if (path == "type show" || (path == "topic pub" && positionals == 1)) {
         candidates = type_names();
-      } else if ((path == "topic echo" || path == "topic hz" || path == "topic pub") && positionals == 0) {
+      } else if ((path == "topic echo" || path == "topic hz" || path == "topic pub") &&
+                 positionals == 0) {
         TopicOptions o;
         o.domain = domain;
         o.wait_s = 4.0;  // at most, when nothing answers

@@ -21,11 +21,13 @@ struct Inbox {
     }
     cv.notify_all();
   }
-  /// Waits until data may be there or `until` (100 ms at most, to look at signals); false on timeout.
+  /// Waits until data may be there or `until` (100 ms at most, to look at signals); false on
+  /// timeout.
   bool wait(Clock::time_point until) {
     std::unique_lock<std::mutex> lock(mutex);
-    const bool ok = cv.wait_until(lock, std::min(until, Clock::now() + std::chrono::milliseconds(100)),
-                                  [&] { return ready; });
+    const bool ok =
+        cv.wait_until(lock, std::min(until, Clock::now() + std::chrono::milliseconds(100)),
+                      [&] { return ready; });
     ready = false;
     return ok;
   }

@@ -1,31 +1,30 @@
 // hubot launch: check, select this host's part, run process groups, summarize.
+#include <arpa/inet.h>
+#include <fcntl.h>
 #include <ifaddrs.h>
 #include <netinet/in.h>
-#include <arpa/inet.h>
+#include <poll.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <filesystem>
-#include <csignal>
-#include <cstring>
 #include <algorithm>
-#include <iostream>
-#include <set>
 #include <atomic>
 #include <cmath>
+#include <csignal>
+#include <cstdlib>
+#include <cstring>
 #include <ctime>
+#include <filesystem>
+#include <iostream>
+#include <set>
 #include <thread>
 
-#include <fcntl.h>
-#include <poll.h>
-#include <cstdlib>
-
 #include "commands.hpp"
-#include "progress.hpp"
 #include "hubot/runtime/catalog.hpp"
 #include "hubot/runtime/dds.hpp"
 #include "hubot/runtime/process.hpp"
+#include "progress.hpp"
 
 namespace hubot::cli {
 
@@ -54,8 +53,11 @@ pid_t spawn(std::vector<std::string> argv, const std::string& log, int* ready, i
     }
     if (notice) {
       close(notice_fds[0]);
-      if (pid < 0) close(notice_fds[1]);
-      else fcntl(notice_fds[1], F_SETFL, O_NONBLOCK);  // a child that does not read never stalls the launch
+      if (pid < 0)
+        close(notice_fds[1]);
+      else
+        fcntl(notice_fds[1], F_SETFL,
+              O_NONBLOCK);  // a child that does not read never stalls the launch
       *notice = pid < 0 ? -1 : notice_fds[1];
     }
     return pid;
@@ -98,7 +100,8 @@ void signal_ready() {
   if (fd <= 2) return;
   const char byte = 'R';
   // The launch may be gone: a write to a pipe without a reader is an error here, not a SIGPIPE.
-  struct sigaction ignore {}, before {};
+  struct sigaction ignore {
+  }, before{};
   ignore.sa_handler = SIG_IGN;
   sigaction(SIGPIPE, &ignore, &before);
   (void)!write(fd, &byte, 1);
@@ -124,7 +127,9 @@ bool read_ready(int& fd) {
 /// "exit 3" or "killed by signal 9 (Killed)".
 std::string status_text(int st) {
   if (WIFEXITED(st)) return "exit " + std::to_string(WEXITSTATUS(st));
-  if (WIFSIGNALED(st)) return "killed by signal " + std::to_string(WTERMSIG(st)) + " (" + strsignal(WTERMSIG(st)) + ")";
+  if (WIFSIGNALED(st))
+    return "killed by signal " + std::to_string(WTERMSIG(st)) + " (" + strsignal(WTERMSIG(st)) +
+           ")";
   return "status " + std::to_string(st);
 }
 
@@ -153,13 +158,14 @@ std::string join(const std::set<std::string>& s) {
 bool restarts_any(const Graph& graph, const std::set<std::string>& groups) {
   for (const auto& g : groups) {
     const auto slash = g.find('/');
-    if (graph.policy_of(g.substr(0, slash), g.substr(slash + 1)).on_exit == OnExit::kRestart) return true;
+    if (graph.policy_of(g.substr(0, slash), g.substr(slash + 1)).on_exit == OnExit::kRestart)
+      return true;
   }
   return false;
 }
 
-int run_children(const LaunchOptions& o, const Graph& graph, const std::set<std::string>& groups, const std::string& keys,
-                 std::int64_t clock_origin_ns) {
+int run_children(const LaunchOptions& o, const Graph& graph, const std::set<std::string>& groups,
+                 const std::string& keys, std::int64_t clock_origin_ns) {
   struct Child {
     std::string group;  // HOST/PROCESS
     std::vector<std::string> argv;
@@ -198,7 +204,13 @@ int run_children(const LaunchOptions& o, const Graph& graph, const std::set<std:
     Child c;
     c.group = g;
     // One origin for every process of the graph: the one this launch chose.
-    c.argv = {self_path(), "launch", o.file, "--process", g, "--clock-origin", std::to_string(clock_origin_ns)};
+    c.argv = {self_path(),
+              "launch",
+              o.file,
+              "--process",
+              g,
+              "--clock-origin",
+              std::to_string(clock_origin_ns)};
     if (!keys.empty()) c.argv.insert(c.argv.end(), {"--security", keys});
     for (const auto& a : o.raw_args) {
       c.argv.push_back("--arg");
@@ -215,7 +227,8 @@ int run_children(const LaunchOptions& o, const Graph& graph, const std::set<std:
   }
   for (Child& c : children)
     if (!start(c)) {
-      std::cerr << "hubot: cannot start process group '" << c.group << "': " << std::strerror(errno) << "\n";
+      std::cerr << "hubot: cannot start process group '" << c.group << "': " << std::strerror(errno)
+                << "\n";
       stop_all();
       return 1;
     }
@@ -237,8 +250,10 @@ int run_children(const LaunchOptions& o, const Graph& graph, const std::set<std:
       if (!c.ready && read_ready(c.ready_fd)) {
         c.ready = true;
         if (c.restarts > 0) {
-          const std::string back = "back " + c.group + " " + c.group + " runs again (restart " + std::to_string(c.restarts) + " of " +
-                                   std::to_string(c.policy.max_restarts) + ", after it died: " + c.last_death + ")";
+          const std::string back = "back " + c.group + " " + c.group + " runs again (restart " +
+                                   std::to_string(c.restarts) + " of " +
+                                   std::to_string(c.policy.max_restarts) +
+                                   ", after it died: " + c.last_death + ")";
           tell_others(c, back);
           tell(c, back);
         }
@@ -266,7 +281,8 @@ int run_children(const LaunchOptions& o, const Graph& graph, const std::set<std:
     }
     if (!c.ready) {
       // It never started: the graph is not what was asked for.
-      std::cerr << "hubot: process '" << c.group << "' ended before it started (" << status_text(st) << "): launch stopped\n";
+      std::cerr << "hubot: process '" << c.group << "' ended before it started (" << status_text(st)
+                << "): launch stopped\n";
       worst = std::max(worst, std::max(code, 1));
       stop_all();
       stopping = true;
@@ -282,29 +298,39 @@ int run_children(const LaunchOptions& o, const Graph& graph, const std::set<std:
     c.last_death = status_text(st);
     worst = std::max(worst, code);
     if (c.policy.on_exit == OnExit::kStopGraph) {
-      std::cerr << "hubot: ALARM: process '" << c.group << "' died (" << status_text(st) << "); on_exit: stop_graph stops the graph\n";
+      std::cerr << "hubot: ALARM: process '" << c.group << "' died (" << status_text(st)
+                << "); on_exit: stop_graph stops the graph\n";
       stop_all();
       stopping = true;
     } else if (c.policy.on_exit == OnExit::kRestart && c.restarts < c.policy.max_restarts) {
       ++c.restarts;
-      std::cerr << "hubot: ALARM: process '" << c.group << "' died (" << status_text(st) << "); restarting it (restart " << c.restarts
-                << " of " << c.policy.max_restarts << "); the rest of the graph runs on\n";
-      tell_others(c, "died " + c.group + " " + c.group + " died (" + status_text(st) + "): restarting it (restart " +
-                         std::to_string(c.restarts) + " of " + std::to_string(c.policy.max_restarts) + ")");
-      if (!start(c)) std::cerr << "hubot: ALARM: process '" << c.group << "' cannot be restarted: " << std::strerror(errno) << "\n";
+      std::cerr << "hubot: ALARM: process '" << c.group << "' died (" << status_text(st)
+                << "); restarting it (restart " << c.restarts << " of " << c.policy.max_restarts
+                << "); the rest of the graph runs on\n";
+      tell_others(c, "died " + c.group + " " + c.group + " died (" + status_text(st) +
+                         "): restarting it (restart " + std::to_string(c.restarts) + " of " +
+                         std::to_string(c.policy.max_restarts) + ")");
+      if (!start(c))
+        std::cerr << "hubot: ALARM: process '" << c.group
+                  << "' cannot be restarted: " << std::strerror(errno) << "\n";
     } else {
       std::cerr << "hubot: ALARM: process '" << c.group << "' died (" << status_text(st) << ")"
-                << (c.policy.on_exit == OnExit::kRestart ? " after " + std::to_string(c.restarts) + " restarts" : std::string())
+                << (c.policy.on_exit == OnExit::kRestart
+                        ? " after " + std::to_string(c.restarts) + " restarts"
+                        : std::string())
                 << "; the rest of the graph runs on without it\n";
       down[c.group] = "down " + c.group + " " + c.group + " died (" + status_text(st) + ")" +
-                      (c.policy.on_exit == OnExit::kRestart ? " after " + std::to_string(c.restarts) + " restarts" : std::string()) +
+                      (c.policy.on_exit == OnExit::kRestart
+                           ? " after " + std::to_string(c.restarts) + " restarts"
+                           : std::string()) +
                       ": not restarted, the rest runs on without it";
       tell_others(c, down[c.group]);
     }
   }
   for (const Child& c : children)
     if (c.deaths > 0)
-      std::cout << "launch processes: '" << c.group << "' died " << c.deaths << " time(s), restarted " << c.restarts
+      std::cout << "launch processes: '" << c.group << "' died " << c.deaths
+                << " time(s), restarted " << c.restarts
                 << " (on_exit: " << on_exit_name(c.policy.on_exit) << ")\n";
   return worst;
 }
@@ -327,13 +353,15 @@ int discovery_server(const DiscoveryServerOptions& o) {
   }
   install_stop_signals();
   try {
-    DdsSession server(o.domain, "hubot discovery server " + std::to_string(o.id), false, n, security);
-    std::cerr << "hubot: discovery server " << o.id << " listening on " << o.address << ":" << o.port
-              << " (domain " << o.domain << ")\n";
+    DdsSession server(o.domain, "hubot discovery server " + std::to_string(o.id), false, n,
+                      security);
+    std::cerr << "hubot: discovery server " << o.id << " listening on " << o.address << ":"
+              << o.port << " (domain " << o.domain << ")\n";
     signal_ready();
     while (!stop_signal().load()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   } catch (const std::exception& e) {
-    std::cerr << "hubot: discovery server on " << o.address << ":" << o.port << ": " << e.what() << "\n";
+    std::cerr << "hubot: discovery server on " << o.address << ":" << o.port << ": " << e.what()
+              << "\n";
     return 1;
   }
   return 0;
@@ -342,16 +370,19 @@ int discovery_server(const DiscoveryServerOptions& o) {
 namespace {
 
 /// Runs this launch's one process group here.
-int run_here(const LaunchOptions& o, const CheckedGraph& g, const std::vector<const ResolvedComponent*>& selected,
-             const NetworkOptions& network, const std::string& keys, std::int64_t clock_origin_ns) {
+int run_here(const LaunchOptions& o, const CheckedGraph& g,
+             const std::vector<const ResolvedComponent*>& selected, const NetworkOptions& network,
+             const std::string& keys, std::int64_t clock_origin_ns) {
   std::optional<std::chrono::nanoseconds> duration = g.graph.duration;
-  if (o.duration_s) duration = std::chrono::nanoseconds(static_cast<std::int64_t>(*o.duration_s * 1e9));
+  if (o.duration_s)
+    duration = std::chrono::nanoseconds(static_cast<std::int64_t>(*o.duration_s * 1e9));
   const bool sim = g.graph.clock == ClockKind::kSimulated;
   const std::string group = selected.front()->entry->process;
   install_stop_signals();
   const auto wall0 = std::chrono::steady_clock::now();
   try {
-    ProcessOptions po{g.graph.domain, g.graph.clock, g.graph.name + "/" + group, graph_topics(g), o.file, g.graph.text,
+    ProcessOptions po{g.graph.domain,  g.graph.clock, g.graph.name + "/" + group,
+                      graph_topics(g), o.file,        g.graph.text,
                       g.graph.name};
     po.network = network;
     po.parameters = graph_parameters(g);
@@ -359,11 +390,13 @@ int run_here(const LaunchOptions& o, const CheckedGraph& g, const std::vector<co
     for (const auto& rc : g.components) processes.insert(rc.entry->host + "/" + rc.entry->process);
     po.graph_processes = static_cast<int>(processes.size());
     po.clock_origin_ns = clock_origin_ns;
-    if (!keys.empty()) po.security = security_options(keys, identity_of(selected.front()->entry->host, group));
+    if (!keys.empty())
+      po.security = security_options(keys, identity_of(selected.front()->entry->host, group));
     Process p(po);
     for (const auto* rc : selected) p.add(*rc);
     p.start();
-    signal_ready();  // to the launch that started this process, if one did (before it says so below)
+    signal_ready();  // to the launch that started this process, if one did (before it says so
+                     // below)
     const std::string& host = selected.front()->entry->host;
     const std::string where = g.graph.hosts.empty() ? std::string() : " on host '" + host + "'";
     std::cerr << "hubot: graph '" << g.graph.name << "' process '" << group << "'" << where << ": "
@@ -381,16 +414,21 @@ int run_here(const LaunchOptions& o, const CheckedGraph& g, const std::vector<co
       ~Watcher() { stop(); }
     } watcher;
     if (sim && duration && o.process.empty()) {
-      watcher.thread = std::thread([&p, &watcher, t0, total = std::chrono::duration<double>(*duration).count()] {
-        Progress progress("hubot launch", "s of graph time", static_cast<std::size_t>(std::ceil(total)));
-        const auto graph_s = [&] { return static_cast<std::size_t>(std::chrono::duration<double>(p.now() - t0).count() + 1e-6); };
-        while (watcher.running.load()) {
-          progress.update(graph_s());
-          std::this_thread::sleep_for(std::chrono::milliseconds(200));
-        }
-        progress.update(graph_s());  // where it ended
-        progress.finish();
-      });
+      watcher.thread =
+          std::thread([&p, &watcher, t0, total = std::chrono::duration<double>(*duration).count()] {
+            Progress progress("hubot launch", "s of graph time",
+                              static_cast<std::size_t>(std::ceil(total)));
+            const auto graph_s = [&] {
+              return static_cast<std::size_t>(std::chrono::duration<double>(p.now() - t0).count() +
+                                              1e-6);
+            };
+            while (watcher.running.load()) {
+              progress.update(graph_s());
+              std::this_thread::sleep_for(std::chrono::milliseconds(200));
+            }
+            progress.update(graph_s());  // where it ended
+            progress.finish();
+          });
     }
     p.run(duration);
     watcher.stop();
@@ -398,9 +436,9 @@ int run_here(const LaunchOptions& o, const CheckedGraph& g, const std::vector<co
     const double graph_s = std::chrono::duration<double>(p.now() - t0).count();
     const double wall_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-    std::cout << "launch summary: graph '" << g.graph.name << "', process '" << group << "'" << where << ", "
-              << (sim ? "simulated" : "wall") << " clock, " << graph_s << " s graph time, "
-              << wall_s << " s wall time"
+    std::cout << "launch summary: graph '" << g.graph.name << "', process '" << group << "'"
+              << where << ", " << (sim ? "simulated" : "wall") << " clock, " << graph_s
+              << " s graph time, " << wall_s << " s wall time"
               << (p.stop_reason().empty() ? std::string() : "; stopped by " + p.stop_reason())
               << "\n"
               << p.summary();
@@ -433,7 +471,8 @@ int launch_show_args(const std::string& file, const GraphArgs& args) {
     std::cout << "\n    '" << a.name << "':\n";
     if (!a.description.empty()) std::cout << "        " << a.description << "\n";
     std::cout << "        (default: '" << a.default_value << "'";
-    if (std::filesystem::weakly_canonical(a.file) != top) std::cout << ", from " << std::filesystem::path(a.file).filename().string();
+    if (std::filesystem::weakly_canonical(a.file) != top)
+      std::cout << ", from " << std::filesystem::path(a.file).filename().string();
     std::cout << ")\n";
   }
   return 0;
@@ -452,10 +491,11 @@ std::optional<std::int64_t> parse_clock_origin(const std::string& text, std::str
     std::tm tm{};
     int used = 0;
     double seconds = 0;
-    if (std::sscanf(text.c_str(), "%4d-%2d-%2dT%2d:%2d:%lf%n", &tm.tm_year, &tm.tm_mon, &tm.tm_mday, &tm.tm_hour,
-                    &tm.tm_min, &seconds, &used) == 6 &&
-        text.substr(static_cast<std::size_t>(used)) == "Z" && seconds >= 0 && seconds < 60 && tm.tm_mon >= 1 &&
-        tm.tm_mon <= 12 && tm.tm_mday >= 1 && tm.tm_mday <= 31 && tm.tm_hour < 24 && tm.tm_min < 60 && tm.tm_year >= 1970) {
+    if (std::sscanf(text.c_str(), "%4d-%2d-%2dT%2d:%2d:%lf%n", &tm.tm_year, &tm.tm_mon, &tm.tm_mday,
+                    &tm.tm_hour, &tm.tm_min, &seconds, &used) == 6 &&
+        text.substr(static_cast<std::size_t>(used)) == "Z" && seconds >= 0 && seconds < 60 &&
+        tm.tm_mon >= 1 && tm.tm_mon <= 12 && tm.tm_mday >= 1 && tm.tm_mday <= 31 &&
+        tm.tm_hour < 24 && tm.tm_min < 60 && tm.tm_year >= 1970) {
       tm.tm_year -= 1900;
       tm.tm_mon -= 1;
       tm.tm_sec = static_cast<int>(seconds);
@@ -465,7 +505,8 @@ std::optional<std::int64_t> parse_clock_origin(const std::string& text, std::str
   }
   if (ns < 0 || ns > kLast * kSecond) {
     if (why)
-      *why = "--clock-origin '" + text + "' is not 'now', nanoseconds since 1970 or a UTC date such as 2026-12-20T09:30:00Z"
+      *why = "--clock-origin '" + text +
+             "' is not 'now', nanoseconds since 1970 or a UTC date such as 2026-12-20T09:30:00Z"
              " (up to 2106-02-07T06:28:15Z)";
     return std::nullopt;
   }
@@ -516,7 +557,8 @@ int launch(const LaunchOptions& o) {
   }
   for (const auto& h : g.graph.hosts) hosts.insert(h.name);
   if (!o.host.empty() && !hosts.count(o.host)) {
-    std::cerr << "hubot: no component is placed on host '" << o.host << "' (hosts: " << join(hosts) << ")\n";
+    std::cerr << "hubot: no component is placed on host '" << o.host << "' (hosts: " << join(hosts)
+              << ")\n";
     return 2;
   }
   const bool sim = g.graph.clock == ClockKind::kSimulated;
@@ -533,15 +575,16 @@ int launch(const LaunchOptions& o) {
     network.address = host_address(g.graph, o.host);
     if (!network.address.empty() && !local_addresses().count(network.address)) {
       std::cerr << "hubot: host '" << o.host << "' is at " << network.address << " in " << o.file
-                << ", but this machine has no such address (its addresses: " << join(local_addresses())
-                << "): give --host-address " << o.host << "=ADDR\n";
+                << ", but this machine has no such address (its addresses: "
+                << join(local_addresses()) << "): give --host-address " << o.host << "=ADDR\n";
       return 2;
     }
   }
   if (const auto& d = g.graph.discovery; !d.server_host.empty() && !sim) {
     // The whole graph on this machine (no --host): a server of its own on the loopback.
     const bool here = o.host.empty() && !d.external;
-    network.discovery_server = NetworkOptions::Server{here ? "127.0.0.1" : host_address(g.graph, d.server_host), d.port, d.id};
+    network.discovery_server = NetworkOptions::Server{
+        here ? "127.0.0.1" : host_address(g.graph, d.server_host), d.port, d.id};
     run_server = !d.external && o.process.empty() && (here || o.host == d.server_host);
   }
   if (selected.empty() && !run_server) {
@@ -554,23 +597,26 @@ int launch(const LaunchOptions& o) {
   const std::string keys = o.security.empty() ? g.graph.security.keys : o.security;
   if (!keys.empty()) {
     if (sim) {
-      std::cerr << o.file << ": a graph on the simulated clock is one closed process that no other participant reaches; "
+      std::cerr << o.file
+                << ": a graph on the simulated clock is one closed process that no other "
+                   "participant reaches; "
                 << "DDS Security is for graphs on the wall clock\n";
       return 2;
     }
     if (network.discovery_server)
       if (const auto why = secure_discovery_server_unsupported(); !why.empty()) {
-        std::cerr << o.file << ": " << why << "; this graph's discovery server is host '" << g.graph.discovery.server_host
-                  << "'\n";
+        std::cerr << o.file << ": " << why << "; this graph's discovery server is host '"
+                  << g.graph.discovery.server_host << "'\n";
         return 2;
       }
     std::set<std::string> identities;
-    for (const auto* rc : selected) identities.insert(identity_of(rc->entry->host, rc->entry->process));
+    for (const auto* rc : selected)
+      identities.insert(identity_of(rc->entry->host, rc->entry->process));
     if (run_server) identities.insert("discovery");
     for (const auto& id : identities)
       if (!verify_security(keys, id, g.graph.domain)) {
-        std::cerr << "hubot: launch stopped before anything started; 'hubot security check " << o.file << " " << keys
-                  << "' checks the whole folder\n";
+        std::cerr << "hubot: launch stopped before anything started; 'hubot security check "
+                  << o.file << " " << keys << "' checks the whole folder\n";
         return 2;
       }
   }
@@ -578,8 +624,17 @@ int launch(const LaunchOptions& o) {
   pid_t server = -1;
   if (run_server) {
     const auto& s = *network.discovery_server;
-    std::vector<std::string> argv = {self_path(), "discovery", "server", "--address", s.address, "--port", std::to_string(s.port),
-                                     "--id", std::to_string(s.id), "--domain", std::to_string(g.graph.domain)};
+    std::vector<std::string> argv = {self_path(),
+                                     "discovery",
+                                     "server",
+                                     "--address",
+                                     s.address,
+                                     "--port",
+                                     std::to_string(s.port),
+                                     "--id",
+                                     std::to_string(s.id),
+                                     "--domain",
+                                     std::to_string(g.graph.domain)};
     if (!keys.empty()) argv.insert(argv.end(), {"--security", keys});
     int ready_fd = -1;
     server = spawn(argv, {}, &ready_fd);
@@ -593,7 +648,8 @@ int launch(const LaunchOptions& o) {
     bool up = false;
     int st = 0;
     bool ended = false;
-    while (!up && !(ended = waitpid(server, &st, WNOHANG) == server) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20)) {
+    while (!up && !(ended = waitpid(server, &st, WNOHANG) == server) &&
+           std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20)) {
       up = read_ready(ready_fd);
       if (!up) std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
@@ -604,8 +660,9 @@ int launch(const LaunchOptions& o) {
         kill(server, SIGTERM);
         waitpid(server, &st, 0);
       }
-      std::cerr << "hubot: the discovery server on host '" << g.graph.discovery.server_host << "' (" << s.address << ":" << s.port
-                << ") did not start (" << (ended ? status_text(st) : std::string("not listening after 20 s"))
+      std::cerr << "hubot: the discovery server on host '" << g.graph.discovery.server_host << "' ("
+                << s.address << ":" << s.port << ") did not start ("
+                << (ended ? status_text(st) : std::string("not listening after 20 s"))
                 << "): launch stopped before any component; its message is above\n";
       return 1;
     }
@@ -614,9 +671,11 @@ int launch(const LaunchOptions& o) {
   if (selected.empty()) {  // a host with only the discovery server
     install_stop_signals();
     std::optional<std::chrono::nanoseconds> duration;
-    if (o.duration_s) duration = std::chrono::nanoseconds(static_cast<std::int64_t>(*o.duration_s * 1e9));
+    if (o.duration_s)
+      duration = std::chrono::nanoseconds(static_cast<std::int64_t>(*o.duration_s * 1e9));
     const auto t0 = std::chrono::steady_clock::now();
-    while (!stop_signal().load() && (!duration || std::chrono::steady_clock::now() - t0 < *duration) &&
+    while (!stop_signal().load() &&
+           (!duration || std::chrono::steady_clock::now() - t0 < *duration) &&
            waitpid(server, nullptr, WNOHANG) == 0)
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
   } else if (o.process.empty() && (groups.size() > 1 || (!sim && restarts_any(g.graph, groups)))) {

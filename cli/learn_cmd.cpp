@@ -1,4 +1,6 @@
 // hubot learn, hubot path export, hubot demo generate: the learning library on the command line.
+#include <yaml-cpp/yaml.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -6,15 +8,13 @@
 #include <iostream>
 #include <optional>
 
-#include <yaml-cpp/yaml.h>
-
 #include "commands.hpp"
-#include "progress.hpp"
-#include "hubot/files.hpp"
-#include "hubot/output_folder.hpp"
-#include "hubot/yaml_check.hpp"
+#include "hubot/core/files.hpp"
+#include "hubot/core/output_folder.hpp"
+#include "hubot/core/yaml_check.hpp"
 #include "hubot/learning/generator.hpp"
 #include "hubot/learning/task_model.hpp"
+#include "progress.hpp"
 
 namespace hubot::cli {
 
@@ -37,8 +37,8 @@ int learn(const std::vector<std::string>& demos, const std::string& out, double 
     std::cerr << "hubot: " << why << "\n";
     return 2;
   }
-  if (!std::isfinite(safety_mm) || !(safety_mm > 0) || !std::isfinite(hysteresis_mm) || hysteresis_mm < 0 ||
-      !(hysteresis_mm < safety_mm)) {
+  if (!std::isfinite(safety_mm) || !(safety_mm > 0) || !std::isfinite(hysteresis_mm) ||
+      hysteresis_mm < 0 || !(hysteresis_mm < safety_mm)) {
     std::cerr << "hubot: --safety-mm " << safety_mm << " --hysteresis-mm " << hysteresis_mm
               << ": need 0 < safety and 0 <= hysteresis < safety (finite, in mm)\n";
     return 2;
@@ -79,8 +79,8 @@ int learn(const std::vector<std::string>& demos, const std::string& out, double 
     for (std::size_t k = 0; k < m.surgemes.size(); ++k) {
       const auto& s = m.surgemes[k];
       std::printf("%-8zu %-10s %-12s %-7d %16.1f %9.3f\n", k, label_name(s.label),
-                  (target_name(s.target[0]) + "," + target_name(s.target[1])).c_str(), s.hmm.states(),
-                  s.log_likelihood, s.seconds);
+                  (target_name(s.target[0]) + "," + target_name(s.target[1])).c_str(),
+                  s.hmm.states(), s.log_likelihood, s.seconds);
     }
     std::printf("%zu demonstrations -> %s\n", data.size(), out.c_str());
     return 0;
@@ -99,7 +99,8 @@ Eigen::Vector3d landmark(const YAML::Node& root, const char* key, const std::str
                                       : std::string());
   };
   if (!n) throw DataError(where(root) + ": missing '" + key + ": [x, y, z]' (metres)");
-  if (!n.IsSequence() || n.size() != 3) throw DataError(where(n) + ": " + key + " must be [x, y, z] in metres");
+  if (!n.IsSequence() || n.size() != 3)
+    throw DataError(where(n) + ": " + key + " must be [x, y, z] in metres");
   Eigen::Vector3d v;
   for (std::size_t i = 0; i < 3; ++i) {
     try {
@@ -114,8 +115,8 @@ Eigen::Vector3d landmark(const YAML::Node& root, const char* key, const std::str
 }
 }  // namespace
 
-int path_export(const std::string& model_file, const std::string& landmarks_file, const std::string& out, bool overwrite,
-                const Rig& rig) {
+int path_export(const std::string& model_file, const std::string& landmarks_file,
+                const std::string& out, bool overwrite, const Rig& rig) {
   std::vector<std::string> inputs = {model_file};
   if (!landmarks_file.empty()) inputs.push_back(landmarks_file);
   if (const std::string why = files::refuse_output(out, inputs, overwrite); !why.empty()) {
@@ -135,8 +136,8 @@ int path_export(const std::string& model_file, const std::string& landmarks_file
           throw DataError(e.what());
         }
         if (const auto issue = load_checked_yaml(text, root))
-          throw DataError(landmarks_file + ":" + std::to_string(issue->line) + ":" + std::to_string(issue->column) + ": " +
-                          issue->message);
+          throw DataError(landmarks_file + ":" + std::to_string(issue->line) + ":" +
+                          std::to_string(issue->column) + ": " + issue->message);
       } catch (const YAML::ParserException& e) {
         throw DataError(landmarks_file + ":" + std::to_string(e.mark.line + 1) + ":" +
                         std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
@@ -151,7 +152,8 @@ int path_export(const std::string& model_file, const std::string& landmarks_file
     std::ofstream& f = file.stream();
     if (!file.is_open()) throw WriteError(out + ": cannot write the file");
     f.precision(10);
-    f << "i,surgeme,label,t,l_x,l_y,l_z,l_qx,l_qy,l_qz,l_qw,l_grasp,r_x,r_y,r_z,r_qx,r_qy,r_qz,r_qw,r_grasp";
+    f << "i,surgeme,label,t,l_x,l_y,l_z,l_qx,l_qy,l_qz,l_qw,l_grasp,r_x,r_y,r_z,r_qx,r_qy,r_qz,r_"
+         "qw,r_grasp";
     for (const char* arm : {"l", "r"})
       for (const char* c : {"xx", "xy", "xz", "yy", "yz", "zz"}) f << "," << arm << "_cov_" << c;
     f << "\n";
@@ -161,11 +163,13 @@ int path_export(const std::string& model_file, const std::string& landmarks_file
       for (int c = 0; c < 16; ++c) f << "," << p.x(c);
       for (int arm = 0; arm < 2; ++arm) {
         const auto& c = p.position_covariance[arm];
-        f << "," << c(0, 0) << "," << c(0, 1) << "," << c(0, 2) << "," << c(1, 1) << "," << c(1, 2) << "," << c(2, 2);
+        f << "," << c(0, 0) << "," << c(0, 1) << "," << c(0, 2) << "," << c(1, 1) << "," << c(1, 2)
+          << "," << c(2, 2);
       }
       f << "\n";
     }
-    if (std::string why; !f || !file.commit(&why)) throw WriteError(why.empty() ? out + ": cannot write the file" : why);
+    if (std::string why; !f || !file.commit(&why))
+      throw WriteError(why.empty() ? out + ": cannot write the file" : why);
     std::printf("%zu path points -> %s\n", path.size(), out.c_str());
     return 0;
   } catch (const WriteError& e) {
@@ -177,13 +181,14 @@ int path_export(const std::string& model_file, const std::string& landmarks_file
   }
 }
 
-int demo_generate(int count, std::uint64_t seed, const std::string& dir, bool overwrite, bool fixed_board,
-                  const std::string& task, double duration_scale) {
+int demo_generate(int count, std::uint64_t seed, const std::string& dir, bool overwrite,
+                  bool fixed_board, const std::string& task, double duration_scale) {
   if (task != "peg_transfer" && task != "myomectomy") {
     std::cerr << "hubot demo generate: --task: peg_transfer or myomectomy, not '" << task << "'\n";
     return 2;
   }
-  if (const std::string why = files::refuse_overwrite_in(dir, "hubot demo generate", overwrite); !why.empty()) {
+  if (const std::string why = files::refuse_overwrite_in(dir, "hubot demo generate", overwrite);
+      !why.empty()) {
     std::cerr << "hubot demo generate: " << why << "\n";
     return 2;
   }
@@ -191,7 +196,9 @@ int demo_generate(int count, std::uint64_t seed, const std::string& dir, bool ov
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ours) files::mark_output_folder(dir, "hubot demo generate");
-  auto file_of = [&](int i) { return dir + "/" + task + "_" + std::to_string(seed + static_cast<std::uint64_t>(i)) + ".csv"; };
+  auto file_of = [&](int i) {
+    return dir + "/" + task + "_" + std::to_string(seed + static_cast<std::uint64_t>(i)) + ".csv";
+  };
   for (int i = 0; i < count; ++i)
     if (const std::string why = files::refuse_output(file_of(i), {}, overwrite); !why.empty()) {
       std::cerr << "hubot: " << why << "\n";

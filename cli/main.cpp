@@ -1,9 +1,8 @@
 // hubot: the command line of the Hubot framework. The commands and their options are wired in
 // command_line.hpp; each one's work is a function of commands.hpp.
+#include <CLI/CLI.hpp>
 #include <iostream>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "command_line.hpp"
 
@@ -32,7 +31,8 @@ bool explain_missing_subcommand(const CLI::App& app) {
   for (const auto* s : subs) valid += (valid.empty() ? "" : ", ") + s->get_name();
   const auto rest = at->remaining();
   if (!rest.empty() && rest.front().rfind('-', 0) != 0)
-    std::cerr << path << ": unknown command '" << rest.front() << "' (the commands: " << valid << ")\n";
+    std::cerr << path << ": unknown command '" << rest.front() << "' (the commands: " << valid
+              << ")\n";
   else
     std::cerr << path << ": give a command: " << valid << "\n";
   std::cerr << "Run '" << path << " --help' for more information.\n";
@@ -49,7 +49,8 @@ int main(int argc, char** argv) {
   CommandLine commands(app);
 
   // The shell's completion (scripts/hubot-completion.bash): not a command of its own.
-  if (argc > 1 && std::string(argv[1]) == "__complete") return complete(app, {argv + 2, argv + argc}, default_domain());
+  if (argc > 1 && std::string(argv[1]) == "__complete")
+    return complete(app, {argv + 2, argv + argc}, default_domain());
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -15,9 +15,9 @@
 #include <tuple>
 
 #include "commands.hpp"
-#include "inbox.hpp"
+#include "hubot/idl/topics.hpp"
 #include "hubot/runtime/process.hpp"
-#include "hubot/topics.hpp"
+#include "inbox.hpp"
 
 namespace hubot::cli {
 
@@ -34,7 +34,8 @@ QosProfile latched_reader() {
 /// What the running graphs on the domain tell: each process's latest state, by graph and process.
 struct RunningGraphs {
   std::unique_ptr<DdsSession> session;
-  std::map<std::tuple<std::string, std::string, std::string>, msg::ProcessState> processes;  // by graph, host, process
+  std::map<std::tuple<std::string, std::string, std::string>, msg::ProcessState>
+      processes;  // by graph, host, process
   std::vector<ClosedWorld> closed;
 
   struct Found {
@@ -64,8 +65,8 @@ std::optional<RunningGraphs> listen(const TopicOptions& o) {
   if (!g.session) return std::nullopt;
   auto wake = std::make_shared<Inbox>();
   auto reader = g.session->create_reader(std::string(topics::graph_nodes.name),
-                                         std::string(type_name_of<msg::ProcessState>), latched_reader(),
-                                         [wake] { wake->notify(); });
+                                         std::string(type_name_of<msg::ProcessState>),
+                                         latched_reader(), [wake] { wake->notify(); });
   const auto start = Clock::now();
   const auto until = start + std::chrono::nanoseconds(static_cast<std::int64_t>(o.wait_s * 1e9));
   auto last_new = start;
@@ -86,7 +87,8 @@ std::optional<RunningGraphs> listen(const TopicOptions& o) {
     // Each process's latest state arrives as soon as discovery matches it (latched); a process
     // whose first announcement this tool missed is heard at its next (3 s later), so stop early
     // only once every graph seen has told of all its processes.
-    std::map<std::string, std::pair<std::size_t, std::size_t>> told;  // graph: processes heard, of how many
+    std::map<std::string, std::pair<std::size_t, std::size_t>>
+        told;  // graph: processes heard, of how many
     for (const auto& [key, p] : g.processes) {
       auto& t = told[std::get<0>(key)];
       ++t.first;
@@ -102,22 +104,28 @@ std::optional<RunningGraphs> listen(const TopicOptions& o) {
 
 /// Why no running graph answered, for the user.
 void say_none(const TopicOptions& o, const RunningGraphs& g) {
-  std::cerr << "hubot: no running graph answered on domain " << o.domain << " within " << o.wait_s << " s";
+  std::cerr << "hubot: no running graph answered on domain " << o.domain << " within " << o.wait_s
+            << " s";
   if (!g.closed.empty()) {
     std::cerr << "; ";
-    for (std::size_t i = 0; i < g.closed.size(); ++i) std::cerr << (i ? ", " : "") << "'" << g.closed[i].graph << "'";
+    for (std::size_t i = 0; i < g.closed.size(); ++i)
+      std::cerr << (i ? ", " : "") << "'" << g.closed[i].graph << "'";
     std::cerr << (g.closed.size() == 1 ? " runs" : " run")
               << " on the simulated clock: a closed world that tells nothing outside its process";
   }
-  std::cerr << " (graphs on the wall clock tell what they run, unless launched with HUBOT_INTROSPECTION=0; a secured graph"
+  std::cerr << " (graphs on the wall clock tell what they run, unless launched with "
+               "HUBOT_INTROSPECTION=0; a secured graph"
                " does not)\n";
 }
 
-std::string full_name(const RunningGraphs::Found& f) { return f.process->graph() + "/" + f.node->name(); }
+std::string full_name(const RunningGraphs::Found& f) {
+  return f.process->graph() + "/" + f.node->name();
+}
 
 /// The node `name` ("arbiter", or "graph/arbiter" when several graphs have one); null and a
 /// message otherwise.
-std::optional<RunningGraphs::Found> find_node(const TopicOptions& o, const RunningGraphs& g, const std::string& name) {
+std::optional<RunningGraphs::Found> find_node(const TopicOptions& o, const RunningGraphs& g,
+                                              const std::string& name) {
   if (g.processes.empty()) {
     say_none(o, g);
     return std::nullopt;
@@ -145,8 +153,8 @@ const msg::NodeParameter* find_param(const msg::NodeState& n, const std::string&
 }
 
 std::string where(const msg::ProcessState& p) {
-  return "process '" + p.process() + "' (pid " + std::to_string(p.pid()) + ") on host '" + p.host() + "' (machine '" +
-         p.machine() + "')";
+  return "process '" + p.process() + "' (pid " + std::to_string(p.pid()) + ") on host '" +
+         p.host() + "' (machine '" + p.machine() + "')";
 }
 
 }  // namespace
@@ -175,17 +183,18 @@ int node_info(const TopicOptions& o, const std::string& name) {
   std::cout << full_name(*f) << "\n"
             << "  type: " << n.type() << "\n"
             << "  " << where(*f->process) << "\n"
-            << "  state: " << n.state() << "; callbacks " << n.callbacks() << ", errors " << n.errors()
-            << ", published " << n.published() << "\n";
+            << "  state: " << n.state() << "; callbacks " << n.callbacks() << ", errors "
+            << n.errors() << ", published " << n.published() << "\n";
   for (const bool out : {false, true}) {
     std::cout << (out ? "  publishers:\n" : "  subscribers:\n");
     for (const auto& p : n.ports())
-      if (p.output() == out) std::cout << "    " << p.topic() << ": " << p.type() << "  [" << p.qos() << "]\n";
+      if (p.output() == out)
+        std::cout << "    " << p.topic() << ": " << p.type() << "  [" << p.qos() << "]\n";
   }
   std::cout << "  parameters:\n";
   for (const auto& p : n.parameters())
-    std::cout << "    " << p.name() << ": " << p.value() << (p.unit().empty() ? "" : " " + p.unit()) << "  ("
-              << p.type() << (p.changeable() ? ", changeable" : "") << ")\n";
+    std::cout << "    " << p.name() << ": " << p.value() << (p.unit().empty() ? "" : " " + p.unit())
+              << "  (" << p.type() << (p.changeable() ? ", changeable" : "") << ")\n";
   if (!n.counters().empty()) {
     std::cout << "  counters:\n";
     for (const auto& c : n.counters()) std::cout << "    " << c.name() << ": " << c.value() << "\n";
@@ -210,16 +219,16 @@ int param_get(const TopicOptions& o, const std::string& node, const std::string&
   if (!f) return 1;
   const auto* p = find_param(*f->node, name);
   if (!p) {
-    std::cerr << "hubot: node '" << full_name(*f) << "' has no parameter '" << name << "' (see 'hubot param list "
-              << node << "')\n";
+    std::cerr << "hubot: node '" << full_name(*f) << "' has no parameter '" << name
+              << "' (see 'hubot param list " << node << "')\n";
     return 1;
   }
   std::cout << p->value() << "\n";
   return 0;
 }
 
-int param_set(const TopicOptions& o, const std::string& node, const std::string& name, const std::string& value,
-              double timeout_s) {
+int param_set(const TopicOptions& o, const std::string& node, const std::string& name,
+              const std::string& value, double timeout_s) {
   const auto g = listen(o);
   if (!g) return 2;
   const auto f = find_node(o, *g, node);
@@ -228,17 +237,21 @@ int param_set(const TopicOptions& o, const std::string& node, const std::string&
   auto wake = std::make_shared<Inbox>();
   const QosProfile q = builtin_qos_profiles().at("default");
   auto replies = dds.create_reader(std::string(topics::parameter_replies.name),
-                                   std::string(type_name_of<msg::ParameterReply>), q, [wake] { wake->notify(); });
+                                   std::string(type_name_of<msg::ParameterReply>), q,
+                                   [wake] { wake->notify(); });
   auto requests = dds.create_writer(std::string(topics::parameter_requests.name),
                                     std::string(type_name_of<msg::ParameterRequest>), q,
                                     "hubot param set (pid " + std::to_string(getpid()) + ")");
   // Every process that runs the graph must hear the request, and its answer must reach us.
   const int processes = static_cast<int>(g->processes.size());
-  const auto until = Clock::now() + std::chrono::nanoseconds(static_cast<std::int64_t>(timeout_s * 1e9));
-  while (Clock::now() < until && (requests->matched_readers() < processes || replies->matched_writers() < processes))
+  const auto until =
+      Clock::now() + std::chrono::nanoseconds(static_cast<std::int64_t>(timeout_s * 1e9));
+  while (Clock::now() < until &&
+         (requests->matched_readers() < processes || replies->matched_writers() < processes))
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   msg::ParameterRequest r;
-  set_stamp(r.header(), std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()));
+  set_stamp(r.header(), std::chrono::duration_cast<std::chrono::nanoseconds>(
+                            std::chrono::system_clock::now().time_since_epoch()));
   r.header().seq(1);
   r.request_id(std::to_string(getpid()) + "-" + std::to_string(stamp_ns(r.header())));
   r.graph(f->process->graph());
@@ -263,7 +276,8 @@ int param_set(const TopicOptions& o, const std::string& node, const std::string&
       return 1;
     }
   }
-  std::cerr << "hubot: node '" << full_name(*f) << "' did not answer within " << timeout_s << " s\n";
+  std::cerr << "hubot: node '" << full_name(*f) << "' did not answer within " << timeout_s
+            << " s\n";
   return 1;
 }
 
@@ -296,12 +310,14 @@ int graph_show_live(const TopicOptions& o) {
     out << "  subgraph cluster_" << cluster++ << " {\n    label=" << id("host: " + host) << ";\n";
     for (const auto& f : nodes)
       out << "    " << id("c:" + full_name(f)) << " [shape=box, label="
-          << id(full_name(f) + "\\n(" + f.node->type() + ", process " + f.process->process() + ")") << "];\n";
+          << id(full_name(f) + "\\n(" + f.node->type() + ", process " + f.process->process() + ")")
+          << "];\n";
     out << "  }\n";
   }
   for (const auto& [topic, hosts] : hosts_of) {
     const bool crosses = hosts.size() > 1;
-    out << "  " << id("t:" + topic) << " [shape=ellipse, label=" << id(topic + "\\n" + type_of[topic])
+    out << "  " << id("t:" + topic)
+        << " [shape=ellipse, label=" << id(topic + "\\n" + type_of[topic])
         << (crosses ? ", color=red, fontcolor=red" : "") << "];\n";
   }
   for (const auto& f : g->nodes())

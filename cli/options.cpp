@@ -11,9 +11,11 @@ CLI::Validator finite(double min, double max, const std::string& what, bool clos
       [=](std::string& text) -> std::string {
         char* end = nullptr;
         const double v = std::strtod(text.c_str(), &end);
-        if (end == text.c_str() || *end != 0 || !std::isfinite(v) || v < min || (!closed && v == min) || v > max) {
+        if (end == text.c_str() || *end != 0 || !std::isfinite(v) || v < min ||
+            (!closed && v == min) || v > max) {
           std::ostringstream o;
-          o << what << ": a number " << (closed ? "from " : "above ") << min << " to " << max << ", not '" << text << "'";
+          o << what << ": a number " << (closed ? "from " : "above ") << min << " to " << max
+            << ", not '" << text << "'";
           return o.str();
         }
         return {};
@@ -27,7 +29,8 @@ const CLI::Validator kHertz = finite(0, 1e6, "Hz");
 
 const CLI::Validator kDigits(
     [](std::string& text) -> std::string {
-      if (text.empty() || text.size() > 18 || text.find_first_not_of("0123456789") != std::string::npos)
+      if (text.empty() || text.size() > 18 ||
+          text.find_first_not_of("0123456789") != std::string::npos)
         return "a whole number from 0 to 999999999999999999, not '" + text + "'";
       return {};
     },
@@ -36,9 +39,13 @@ const CLI::Validator kDigits(
 void add_security(CLI::App* cmd, ToolSecurity& s, const std::string& default_identity) {
   s.identity = default_identity;
   if (const char* id = std::getenv("HUBOT_SECURITY_IDENTITY")) s.identity = id;
-  cmd->add_option("--security", s.keys, "DDS Security: the keys folder of 'hubot security init' (default $HUBOT_SECURITY_KEYS)");
-  cmd->add_option("--identity", s.identity, "the identity in the keys folder to join as (default $HUBOT_SECURITY_IDENTITY or " +
-                                                default_identity + ")");
+  cmd->add_option(
+      "--security", s.keys,
+      "DDS Security: the keys folder of 'hubot security init' (default $HUBOT_SECURITY_KEYS)");
+  cmd->add_option(
+      "--identity", s.identity,
+      "the identity in the keys folder to join as (default $HUBOT_SECURITY_IDENTITY or " +
+          default_identity + ")");
 }
 
 int default_domain() {

@@ -2,9 +2,8 @@
 // tool's DDS Security options, the default domain.
 #pragma once
 
-#include <string>
-
 #include <CLI/CLI.hpp>
+#include <string>
 
 #include "commands.hpp"
 
@@ -14,7 +13,7 @@ namespace hubot::cli {
 /// NaN through, and prints the largest double in full as its bound.
 CLI::Validator finite(double min, double max, const std::string& what, bool closed = false);
 
-extern const CLI::Validator kSeconds;        // up to about 116 days
+extern const CLI::Validator kSeconds;  // up to about 116 days
 extern const CLI::Validator kSecondsOrZero;
 extern const CLI::Validator kHertz;
 /// A whole number written as digits only (a seed of -1 must not wrap to 2^64 - 1).

@@ -19,7 +19,8 @@ int pedals_test(const PedalsTestOptions& o) {
   using Clock = std::chrono::steady_clock;
   std::unique_ptr<pedals::PedalBoard> board;
   try {
-    board = std::make_unique<pedals::PedalBoard>(o.keys, o.devices.size(), static_cast<std::int64_t>(o.debounce_s * 1e9));
+    board = std::make_unique<pedals::PedalBoard>(o.keys, o.devices.size(),
+                                                 static_cast<std::int64_t>(o.debounce_s * 1e9));
   } catch (const std::invalid_argument& e) {
     std::cerr << "hubot: pedals test: " << e.what() << "\n";
     return 2;
@@ -40,9 +41,12 @@ int pedals_test(const PedalsTestOptions& o) {
   std::cout << "down: " << board->describe() << "   (press each pedal; Ctrl-C ends)" << std::endl;
   install_stop_signals();
   const auto start = Clock::now();
-  const auto until = o.duration_s ? start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(*o.duration_s))
+  const auto until = o.duration_s ? start + std::chrono::duration_cast<Clock::duration>(
+                                                std::chrono::duration<double>(*o.duration_s))
                                   : Clock::time_point::max();
-  auto now_ns = [&] { return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count(); };
+  auto now_ns = [&] {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count();
+  };
   int status = 0;
   while (!stop_signal().load() && Clock::now() < until) {
     poll(fds.data(), fds.size(), 5);
@@ -53,8 +57,11 @@ int pedals_test(const PedalsTestOptions& o) {
         if (ev.type != EV_KEY || ev.value == 2) continue;
         const auto p = board->pedal_of(ev.code);
         board->key(d, ev.code, ev.value, now_ns());
-        std::cout << "key " << ev.code << (ev.value ? " down" : " up") << " on " << o.devices[d] << ": "
-                  << (p < pedals::kPedalCount ? pedals::pedal_name(p) : "no pedal (give it with --takeover-key, ...)") << "\n";
+        std::cout << "key " << ev.code << (ev.value ? " down" : " up") << " on " << o.devices[d]
+                  << ": "
+                  << (p < pedals::kPedalCount ? pedals::pedal_name(p)
+                                              : "no pedal (give it with --takeover-key, ...)")
+                  << "\n";
       }
       if (r.gone) {
         std::cout << o.devices[d] << " lost: " << r.why << "\n";
@@ -66,7 +73,8 @@ int pedals_test(const PedalsTestOptions& o) {
     }
     if (board->settle(now_ns()) || status) {
       const auto s = board->state();
-      std::cout << "down: " << (s.present ? board->describe() : "(a device is gone: takeover)") << std::endl;
+      std::cout << "down: " << (s.present ? board->describe() : "(a device is gone: takeover)")
+                << std::endl;
       if (status) break;
     }
   }

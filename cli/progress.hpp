@@ -14,11 +14,16 @@ class Progress {
  public:
   /// `what` begins each line ("hubot bag export"), `unit` names what is counted ("messages").
   Progress(std::string what, std::string unit, std::size_t total)
-      : what_(std::move(what)), unit_(std::move(unit)), total_(total), tty_(isatty(2) == 1),
+      : what_(std::move(what)),
+        unit_(std::move(unit)),
+        total_(total),
+        tty_(isatty(2) == 1),
         start_(std::chrono::steady_clock::now()) {}
 
   bool on_terminal() const { return tty_; }
-  double elapsed_s() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+  double elapsed_s() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
 
   /// `done` of the total; `note` follows the count (", 2 failed").
   void update(std::size_t done, const std::string& note = {}) {
@@ -27,10 +32,11 @@ class Progress {
     if (tty_) {
       const std::size_t width = 30, filled = width * done / total_;
       const double t = elapsed_s();
-      const double left = done ? t / static_cast<double>(done) * static_cast<double>(total_ - done) : 0;
+      const double left =
+          done ? t / static_cast<double>(done) * static_cast<double>(total_ - done) : 0;
       std::fprintf(stderr, "\r%s [%s%s] %zu/%zu %s%s, %.0f s, about %.0f s left ", what_.c_str(),
-                   std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(), done, total_, unit_.c_str(),
-                   note.c_str(), t, left);
+                   std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(), done,
+                   total_, unit_.c_str(), note.c_str(), t, left);
       drawn_ = done != total_;
       if (done == total_) std::fprintf(stderr, "\n");
     } else {
@@ -39,7 +45,8 @@ class Progress {
       if (done == total_ && printed_all_) return;
       tenth_ = tenth;
       printed_all_ = done == total_;
-      std::fprintf(stderr, "%s: %zu/%zu %s%s (%.1f s)\n", what_.c_str(), done, total_, unit_.c_str(), note.c_str(), elapsed_s());
+      std::fprintf(stderr, "%s: %zu/%zu %s%s (%.1f s)\n", what_.c_str(), done, total_,
+                   unit_.c_str(), note.c_str(), elapsed_s());
     }
     std::fflush(stderr);
   }

@@ -5,16 +5,17 @@
 
 #include "commands.hpp"
 #include "hubot/bag/mcap.hpp"
-#include "hubot/cdr.hpp"
-#include "hubot/pose.hpp"
-#include "hubot/recorded_types.hpp"
-#include "hubot/types.hpp"
+#include "hubot/core/pose.hpp"
+#include "hubot/idl/cdr.hpp"
+#include "hubot/idl/recorded_types.hpp"
+#include "hubot/idl/types.hpp"
 
 namespace hubot::cli {
 
 using namespace hubot::learning;
 
-Demonstration demonstration_from_recording(const std::string& file, const DemoTopics& topics, double rate, const Rig& rig) {
+Demonstration demonstration_from_recording(const std::string& file, const DemoTopics& topics,
+                                           double rate, const Rig& rig) {
   RecordedTypes types(type_library());  // an older recording decodes by its own definitions
   std::map<std::uint16_t, std::pair<std::string, std::uint16_t>> channels;  // topic, schema
   DemonstrationBuilder b;
@@ -24,7 +25,8 @@ Demonstration demonstration_from_recording(const std::string& file, const DemoTo
   std::uint64_t t0 = 0, next_tick = 0;
   bool started = false, clock_ended = false;  // ended: no tick fits before the clock's end
   auto where = [&](const bag::Message& m) {
-    return file + ": message at log time " + std::to_string(m.log_time) + " on '" + channels[m.channel_id].first + "'";
+    return file + ": message at log time " + std::to_string(m.log_time) + " on '" +
+           channels[m.channel_id].first + "'";
   };
   bag::ScanHandlers h;
   h.schema = [&](const bag::Schema& s) { types.add(s.id, s.name, s.encoding, s.data); };
@@ -35,7 +37,8 @@ Demonstration demonstration_from_recording(const std::string& file, const DemoTo
   };
   h.message = [&](const bag::Message& m) {
     const auto& [topic, schema] = channels[m.channel_id];
-    const bool robot = topic == topics.robot, marks = topic == topics.landmarks, arbiter = topic == topics.arbiter;
+    const bool robot = topic == topics.robot, marks = topic == topics.landmarks,
+               arbiter = topic == topics.arbiter;
     if (!robot && !marks && !arbiter) return;
     if (!started) {
       started = true;
@@ -46,7 +49,8 @@ Demonstration demonstration_from_recording(const std::string& file, const DemoTo
     for (; !clock_ended && next_tick <= m.log_time; next_tick += period) {
       if (manual) b.sample(static_cast<double>(next_tick - t0) * 1e-9);
       if (b.full())
-        throw DataError(where(m) + ": the demonstration is longer than " + std::to_string(kMaxDemonstrationSamples) +
+        throw DataError(where(m) + ": the demonstration is longer than " +
+                        std::to_string(kMaxDemonstrationSamples) +
                         " samples (two hours at 50 Hz); a demonstration is one task");
       if (next_tick > std::numeric_limits<std::uint64_t>::max() - period) clock_ended = true;
     }
@@ -58,26 +62,32 @@ Demonstration demonstration_from_recording(const std::string& file, const DemoTo
       v = cdr::decode(*lib, type, m.data.data(), m.data.size());
       if (robot) {
         // Each arm in its own base frame was never a demonstration: only the task frame is.
-        if (const std::string frame = v["header"]["frame_id"].as<std::string>(); !in_task_frame(frame))
-          throw DataError(where(m) + ": robot states in the frame '" + frame + "', not the task frame ('" + std::string(kTaskFrame) +
-                          "'): recorded before each arm had its own frame, or not from a Raven bridge");
+        if (const std::string frame = v["header"]["frame_id"].as<std::string>();
+            !in_task_frame(frame))
+          throw DataError(
+              where(m) + ": robot states in the frame '" + frame + "', not the task frame ('" +
+              std::string(kTaskFrame) +
+              "'): recorded before each arm had its own frame, or not from a Raven bridge");
         DemonstrationBuilder::RobotRow x;
         for (std::size_t arm = 0; arm < 2; ++arm) {
-          const YAML::Node a = v["arms"][arm], p = a["tip"]["position"], q = a["tip"]["orientation"];
-          x.segment<8>(static_cast<Eigen::Index>(arm) * kArmDims) << p["x"].as<double>(), p["y"].as<double>(),
-              p["z"].as<double>(), q["x"].as<double>(), q["y"].as<double>(), q["z"].as<double>(), q["w"].as<double>(),
-              a["grasp"].as<double>();
+          const YAML::Node a = v["arms"][arm], p = a["tip"]["position"],
+                           q = a["tip"]["orientation"];
+          x.segment<8>(static_cast<Eigen::Index>(arm) * kArmDims) << p["x"].as<double>(),
+              p["y"].as<double>(), p["z"].as<double>(), q["x"].as<double>(), q["y"].as<double>(),
+              q["z"].as<double>(), q["w"].as<double>(), a["grasp"].as<double>();
         }
         b.robot(x, v["valid"].as<bool>());
       } else if (marks) {
         const std::string frame = v["header"]["frame_id"].as<std::string>();
         if (!in_task_frame(frame))
-          throw DataError(where(m) + ": landmarks in frame '" + frame + "', not the task frame ('" + std::string(kTaskFrame) +
+          throw DataError(where(m) + ": landmarks in frame '" + frame + "', not the task frame ('" +
+                          std::string(kTaskFrame) +
                           "'): record them from a vision component with a hand_eye file");
         for (const auto& item : v["items"]) {
           if (!(item["confidence"].as<double>() > 0.0)) continue;
           const YAML::Node p = item["position"];
-          b.marker(item["id"].as<int>(), {p["x"].as<double>(), p["y"].as<double>(), p["z"].as<double>()});
+          b.marker(item["id"].as<int>(),
+                   {p["x"].as<double>(), p["y"].as<double>(), p["z"].as<double>()});
         }
       } else {
         manual = v["mode"].as<std::string>() == "MODE_FULLY_MANUAL";
@@ -85,7 +95,8 @@ Demonstration demonstration_from_recording(const std::string& file, const DemoTo
     } catch (const cdr::CodecError& e) {
       throw DataError(where(m) + ": " + e.what());
     } catch (const YAML::Exception& e) {
-      throw DataError(where(m) + ": not a " + type + " with the expected fields (" + e.what() + ")");
+      throw DataError(where(m) + ": not a " + type + " with the expected fields (" + e.what() +
+                      ")");
     }
   };
   try {
@@ -93,11 +104,13 @@ Demonstration demonstration_from_recording(const std::string& file, const DemoTo
   } catch (const bag::McapError& e) {
     throw DataError(e.what());
   }
-  for (const auto& [present, name] : {std::pair{have_robot, topics.robot}, std::pair{have_landmarks, topics.landmarks}})
+  for (const auto& [present, name] :
+       {std::pair{have_robot, topics.robot}, std::pair{have_landmarks, topics.landmarks}})
     if (!present) {
       std::string all;
       for (const auto& [id, c] : channels) all += (all.empty() ? "" : ", ") + c.first;
-      throw DataError(file + ": no topic '" + name + "' in the recording (topics: " + (all.empty() ? "none" : all) + ")");
+      throw DataError(file + ": no topic '" + name +
+                      "' in the recording (topics: " + (all.empty() ? "none" : all) + ")");
     }
   return b.finish(file, rig);
 }

@@ -7,15 +7,17 @@
 #include <map>
 
 #include "commands.hpp"
-#include "hubot/files.hpp"
-#include "hubot/output_folder.hpp"
+#include "hubot/core/files.hpp"
+#include "hubot/core/output_folder.hpp"
 #include "hubot/runtime/catalog.hpp"
 #include "hubot/runtime/process.hpp"
 #include "hubot/security/keystore.hpp"
 
 namespace hubot::cli {
 
-std::string identity_of(const std::string& host, const std::string& process) { return host + "." + process; }
+std::string identity_of(const std::string& host, const std::string& process) {
+  return host + "." + process;
+}
 
 security::Plan security_plan(const CheckedGraph& g, std::vector<std::string>& problems) {
   std::map<std::string, security::Grant> grants;
@@ -25,7 +27,8 @@ security::Plan security_plan(const CheckedGraph& g, std::vector<std::string>& pr
     auto& grant = grants[name];
     grant.name = name;
     for (const auto& p : rc.ports)
-      (p.spec.direction == PortDirection::kOutput ? grant.publish : grant.subscribe).insert(p.topic);
+      (p.spec.direction == PortDirection::kOutput ? grant.publish : grant.subscribe)
+          .insert(p.topic);
     if (!rc.plugin) continue;
     const auto& spec = rc.plugin->spec;
     if (spec.reads_topics)
@@ -35,9 +38,10 @@ security::Plan security_plan(const CheckedGraph& g, std::vector<std::string>& pr
       if (const auto written = spec.writes_topics(rc.params))
         grant.publish.insert(written->begin(), written->end());
       else
-        problems.push_back(rc.entry->mark.str() + ": component '" + rc.entry->full_name() +
-                           "' publishes topics known only when it runs; list them (its 'topics' parameter) so its "
-                           "permissions can name them");
+        problems.push_back(
+            rc.entry->mark.str() + ": component '" + rc.entry->full_name() +
+            "' publishes topics known only when it runs; list them (its 'topics' parameter) so its "
+            "permissions can name them");
     }
   }
   security::Plan plan;
@@ -52,12 +56,14 @@ security::Plan security_plan(const CheckedGraph& g, std::vector<std::string>& pr
 
 SecurityOptions security_options(const std::string& keys, const std::string& identity) {
   const auto f = security::identity_files(keys, identity);
-  return {identity, f.ca_certificate, f.certificate, f.private_key, f.governance, f.permissions, ""};
+  return {identity, f.ca_certificate, f.certificate, f.private_key, f.governance, f.permissions,
+          ""};
 }
 
 bool verify_security(const std::string& keys, const std::string& identity, int domain) {
   try {
-    security::verify_identity(security::identity_files(keys, identity), domain, std::chrono::system_clock::now());
+    security::verify_identity(security::identity_files(keys, identity), domain,
+                              std::chrono::system_clock::now());
     return true;
   } catch (const security::Error& e) {
     std::cerr << "hubot: security: " << e.what() << "\n";
@@ -65,7 +71,8 @@ bool verify_security(const std::string& keys, const std::string& identity, int d
   }
 }
 
-std::optional<SecurityOptions> tool_security(const std::string& keys, const std::string& identity, int domain) {
+std::optional<SecurityOptions> tool_security(const std::string& keys, const std::string& identity,
+                                             int domain) {
   std::string k = keys;
   if (k.empty())
     if (const char* e = std::getenv("HUBOT_SECURITY_KEYS")) k = e;
@@ -83,18 +90,21 @@ std::optional<CheckedGraph> wall_clock_graph(const std::string& file, const Grap
   if (!g.ok()) return std::nullopt;
   if (!g.graph.discovery.server_host.empty())
     if (const auto why = secure_discovery_server_unsupported(); !why.empty())
-      std::cerr << file << ": warning: " << why << "; this graph names discovery server '" << g.graph.discovery.server_host
-                << "', so its secured launch will be refused\n";
+      std::cerr << file << ": warning: " << why << "; this graph names discovery server '"
+                << g.graph.discovery.server_host << "', so its secured launch will be refused\n";
   if (g.graph.clock == ClockKind::kSimulated) {
-    std::cerr << file << ": the graph is on the simulated clock, a closed process no other participant reaches; "
-              << "secure the wall-clock graph (e.g. --arg CLOCK=wall)\n";
+    std::cerr
+        << file
+        << ": the graph is on the simulated clock, a closed process no other participant reaches; "
+        << "secure the wall-clock graph (e.g. --arg CLOCK=wall)\n";
     return std::nullopt;
   }
   return g;
 }
 
 /// The graph's plan, or nullopt (and why) when the graph is not one to secure.
-std::optional<std::pair<CheckedGraph, security::Plan>> graph_plan(const std::string& file, const GraphArgs& args) {
+std::optional<std::pair<CheckedGraph, security::Plan>> graph_plan(const std::string& file,
+                                                                  const GraphArgs& args) {
   auto g = wall_clock_graph(file, args);
   if (!g) return std::nullopt;
   std::vector<std::string> problems;
@@ -112,12 +122,14 @@ void print_plan(const security::Plan& plan) {
     return out.empty() ? std::string("nothing") : out;
   };
   for (const auto& g : plan.grants)
-    std::cout << "  " << g.name << ": publishes " << list(g.publish) << "; subscribes to " << list(g.subscribe) << "\n";
+    std::cout << "  " << g.name << ": publishes " << list(g.publish) << "; subscribes to "
+              << list(g.subscribe) << "\n";
 }
 
 }  // namespace
 
-int security_init(const std::string& file, const GraphArgs& args, const std::string& keys, const std::string& ca, int days) {
+int security_init(const std::string& file, const GraphArgs& args, const std::string& keys,
+                  const std::string& ca, int days) {
   const auto gp = graph_plan(file, args);
   if (!gp) return 2;
   const auto& plan = gp->second;
@@ -128,24 +140,30 @@ int security_init(const std::string& file, const GraphArgs& args, const std::str
   // is there already (its ca.cert.pem: one made before folders were marked): never into a folder
   // of someone else's files, where an existing governance or permissions file would be replaced.
   if (const std::string why = files::refuse_overwrite_in(keys, "hubot security init", true);
-      !why.empty() && !files::regular_file((std::filesystem::path(keys) / "ca.cert.pem").string())) {
-    std::cerr << "hubot: security init: " << keys << ": is not a keystore (no ca.cert.pem) and was not made by hubot "
+      !why.empty() &&
+      !files::regular_file((std::filesystem::path(keys) / "ca.cert.pem").string())) {
+    std::cerr << "hubot: security init: " << keys
+              << ": is not a keystore (no ca.cert.pem) and was not made by hubot "
               << "security init; give a new or empty folder\n";
     return 2;
   }
   try {
     const auto r = security::init(keys, plan, o);
-    if (const std::string why = files::mark_output_folder(keys, "hubot security init"); !why.empty())
+    if (const std::string why = files::mark_output_folder(keys, "hubot security init");
+        !why.empty())
       std::cerr << "hubot: security init: " << why << "\n";
-    std::cout << keys << ": " << r.created.size() << " files created, " << r.updated.size() << " updated, "
-              << r.kept.size() << " unchanged\n";
+    std::cout << keys << ": " << r.created.size() << " files created, " << r.updated.size()
+              << " updated, " << r.kept.size() << " unchanged\n";
     for (const auto& f : r.created) std::cout << "  created " << f << "\n";
     for (const auto& f : r.updated) std::cout << "  updated " << f << "\n";
     for (const auto& f : r.stale)
-      std::cout << "  warning: " << f << " is not in the graph: delete it (its certificate stays valid until it expires)\n";
+      std::cout
+          << "  warning: " << f
+          << " is not in the graph: delete it (its certificate stays valid until it expires)\n";
     print_plan(plan);
     if (ca.empty())
-      std::cout << "The authority's key is " << keys << "/ca.key.pem: move it off the rig (docs/security.md), and give "
+      std::cout << "The authority's key is " << keys
+                << "/ca.key.pem: move it off the rig (docs/security.md), and give "
                 << "--ca FOLDER to run init again.\n";
   } catch (const security::Error& e) {
     std::cerr << "hubot: security init: " << e.what() << "\n";
@@ -154,7 +172,8 @@ int security_init(const std::string& file, const GraphArgs& args, const std::str
   return 0;
 }
 
-int security_check(const std::string& file, const GraphArgs& args, const std::string& keys, int warn_days) {
+int security_check(const std::string& file, const GraphArgs& args, const std::string& keys,
+                   int warn_days) {
   const auto gp = graph_plan(file, args);
   if (!gp) return 2;
   const auto& [g, plan] = *gp;
@@ -164,8 +183,9 @@ int security_check(const std::string& file, const GraphArgs& args, const std::st
     std::cout << f.str() << "\n";
     ++(f.error ? errors : warnings);
   }
-  std::cout << keys << ": " << (errors ? "NOT ready" : "ready") << " for graph '" << g.graph.name << "' ("
-            << plan.grants.size() << " identities): " << errors << " errors, " << warnings << " warnings\n";
+  std::cout << keys << ": " << (errors ? "NOT ready" : "ready") << " for graph '" << g.graph.name
+            << "' (" << plan.grants.size() << " identities): " << errors << " errors, " << warnings
+            << " warnings\n";
   return errors ? 1 : 0;
 }
 

@@ -2,8 +2,10 @@
 // from generated demonstrations, draws the population, runs every trial of the protocol as a
 // simulated-clock launch of launch_configs/sim_study.yaml (in parallel processes), and writes
 // trials.csv, summary.json and report.md with the figures (scripts/study_figures.py).
+#include <fmt/format.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <chrono>
@@ -13,20 +15,18 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
 
-#include <fmt/format.h>
-#include <nlohmann/json.hpp>
-#include <yaml-cpp/yaml.h>
-
 #include "commands.hpp"
-#include "progress.hpp"
-#include "hubot/files.hpp"
-#include "hubot/output_folder.hpp"
+#include "hubot/core/files.hpp"
+#include "hubot/core/output_folder.hpp"
 #include "hubot/learning/generator.hpp"
 #include "hubot/study/population.hpp"
 #include "hubot/study/statistics.hpp"
+#include "progress.hpp"
+#include "study_results.hpp"
 
 namespace hubot::cli {
 namespace {
@@ -37,23 +37,17 @@ using study::Task;
 using study::Trial;
 
 /// The measures of a trial, in the order of trials.csv.
-const std::vector<std::string> kMeasures = {"time_s",          "master_left_m",    "master_right_m", "robot_left_m",
-                                            "robot_right_m",   "efficiency_left",  "efficiency_right", "clutches",
-                                            "corrections",     "missed_grasps",    "takeovers"};
+const std::vector<std::string> kMeasures = {"time_s",           "master_left_m", "master_right_m",
+                                            "robot_left_m",     "robot_right_m", "efficiency_left",
+                                            "efficiency_right", "clutches",      "corrections",
+                                            "missed_grasps",    "takeovers"};
 
-struct Result {
-  Trial trial;
-  bool experienced = false;
-  bool completed = false;
-  std::string failure;  ///< why not completed
-  std::map<std::string, std::optional<double>> measures;
-  std::string name;  ///< s01_peg_transfer_1
-};
-
-std::string trial_name(const Trial& t) { return fmt::format("s{:02d}_{}_{}", t.subject, study::task_name(t.task), t.number); }
+std::string trial_name(const Trial& t) {
+  return fmt::format("s{:02d}_{}_{}", t.subject, study::task_name(t.task), t.number);
+}
 
 /// Reads a trial's report (sim_operator's YAML) into `r`; false with r.failure set if it cannot.
-bool read_report(const std::string& file, Result& r) {
+bool read_report(const std::string& file, TrialResult& r) {
   try {
     const YAML::Node y = YAML::LoadFile(file);
     auto num = [](const YAML::Node& n) -> std::optional<double> {
@@ -68,7 +62,8 @@ bool read_report(const std::string& file, Result& r) {
     r.measures["robot_right_m"] = num(y["robot_distance_m"][1]);
     r.measures["efficiency_left"] = num(y["efficiency"][0]);
     r.measures["efficiency_right"] = num(y["efficiency"][1]);
-    for (const char* k : {"clutches", "corrections", "missed_grasps", "takeovers"}) r.measures[k] = num(y[k]);
+    for (const char* k : {"clutches", "corrections", "missed_grasps", "takeovers"})
+      r.measures[k] = num(y[k]);
     if (!r.completed) r.failure = "the task was not completed";
     return true;
   } catch (const std::exception& e) {
@@ -91,15 +86,17 @@ int run_to_end(const std::vector<std::string>& argv, const std::string& log) {
 class TrialProgress {
  public:
   explicit TrialProgress(std::size_t total) : total_(total), bar_("hubot study", "trials", total) {}
-  void finished(const Result& r) {
+  void finished(const TrialResult& r) {
     ++done_;
     failed_ += !r.completed;
     if (bar_.on_terminal())
       bar_.update(done_, ", " + std::to_string(failed_) + " failed");
     else
-      std::fprintf(stderr, "trial %zu/%zu %s (%s): %s\n", done_, total_, r.name.c_str(), r.trial.hubot ? "Hubot" : "manual",
-                   r.completed ? fmt::format("completed in {:.1f} s", *r.measures.at("time_s")).c_str()
-                               : ("FAILED: " + r.failure).c_str());
+      std::fprintf(stderr, "trial %zu/%zu %s (%s): %s\n", done_, total_, r.name.c_str(),
+                   r.trial.hubot ? "Hubot" : "manual",
+                   r.completed
+                       ? fmt::format("completed in {:.1f} s", *r.measures.at("time_s")).c_str()
+                       : ("FAILED: " + r.failure).c_str());
   }
 
  private:
@@ -107,27 +104,33 @@ class TrialProgress {
   Progress bar_;
 };
 
-std::vector<double> values(const std::vector<Result>& rs, Task task, int number, const std::string& m) {
+std::vector<double> values(const std::vector<TrialResult>& rs, Task task, int number,
+                           const std::string& m) {
   std::vector<double> out;
-  for (const Result& r : rs)
-    if (r.trial.task == task && r.trial.number == number && r.completed && r.measures.at(m)) out.push_back(*r.measures.at(m));
-  return out;
-}
-
-/// The values of measure m in trial `number` of a task, of the subjects with Hubot on (or off).
-std::vector<double> group_values(const std::vector<Result>& rs, Task task, int number, bool hubot, const std::string& m) {
-  std::vector<double> out;
-  for (const Result& r : rs)
-    if (r.trial.task == task && r.trial.number == number && r.trial.hubot == hubot && r.completed && r.measures.at(m))
+  for (const TrialResult& r : rs)
+    if (r.trial.task == task && r.trial.number == number && r.completed && r.measures.at(m))
       out.push_back(*r.measures.at(m));
   return out;
 }
 
-/// The paired values of measure m between trials a and b of a task, over the subjects who completed both.
-std::pair<std::vector<double>, std::vector<double>> paired(const std::vector<Result>& rs, Task task, int a, int b,
+/// The values of measure m in trial `number` of a task, of the subjects with Hubot on (or off).
+std::vector<double> group_values(const std::vector<TrialResult>& rs, Task task, int number,
+                                 bool hubot, const std::string& m) {
+  std::vector<double> out;
+  for (const TrialResult& r : rs)
+    if (r.trial.task == task && r.trial.number == number && r.trial.hubot == hubot && r.completed &&
+        r.measures.at(m))
+      out.push_back(*r.measures.at(m));
+  return out;
+}
+
+/// The paired values of measure m between trials a and b of a task, over the subjects who completed
+/// both.
+std::pair<std::vector<double>, std::vector<double>> paired(const std::vector<TrialResult>& rs,
+                                                           Task task, int a, int b,
                                                            const std::string& m) {
   std::map<int, std::pair<std::optional<double>, std::optional<double>>> by;
-  for (const Result& r : rs) {
+  for (const TrialResult& r : rs) {
     if (r.trial.task != task || !r.completed) continue;
     if (r.trial.number == a) by[r.trial.subject].first = r.measures.at(m);
     if (r.trial.number == b) by[r.trial.subject].second = r.measures.at(m);
@@ -144,7 +147,8 @@ std::pair<std::vector<double>, std::vector<double>> paired(const std::vector<Res
 nlohmann::json summary_json(const std::vector<double>& v) {
   if (v.empty()) return nullptr;
   const study::Summary s = study::summarize(v);
-  return {{"n", s.n}, {"mean", s.mean}, {"sd", s.sd}, {"median", s.median}, {"q1", s.q1}, {"q3", s.q3}, {"min", s.min}, {"max", s.max}};
+  return {{"n", s.n},   {"mean", s.mean}, {"sd", s.sd},   {"median", s.median},
+          {"q1", s.q1}, {"q3", s.q3},     {"min", s.min}, {"max", s.max}};
 }
 
 struct Comparison {
@@ -153,9 +157,8 @@ struct Comparison {
   std::string what;
 };
 
-const std::vector<std::string> kCompared = {"time_s", "master_left_m", "master_right_m", "efficiency_left", "efficiency_right"};
-
-nlohmann::json compare(const std::vector<Result>& rs, const Comparison& c, const std::string& m, std::uint64_t seed) {
+nlohmann::json compare(const std::vector<TrialResult>& rs, const Comparison& c,
+                       const std::string& m, std::uint64_t seed) {
   const auto [x, y] = paired(rs, c.task, c.a, c.b, m);
   nlohmann::json j = {{"n", x.size()}};
   if (x.size() < 2) return j;
@@ -165,7 +168,11 @@ nlohmann::json compare(const std::vector<Result>& rs, const Comparison& c, const
   j["change_percent"] = sx.mean != 0 ? 100.0 * (sy.mean - sx.mean) / sx.mean : 0.0;
   try {
     const study::SignedRankTest w = study::wilcoxon_signed_rank(y, x);
-    j["wilcoxon"] = {{"n", w.n}, {"statistic", w.statistic}, {"p", w.p}, {"exact", w.exact}, {"rank_biserial", w.rank_biserial}};
+    j["wilcoxon"] = {{"n", w.n},
+                     {"statistic", w.statistic},
+                     {"p", w.p},
+                     {"exact", w.exact},
+                     {"rank_biserial", w.rank_biserial}};
   } catch (const std::invalid_argument&) {
     j["wilcoxon"] = nullptr;  // every difference zero
   }
@@ -199,7 +206,8 @@ struct PaperFigure {
   std::string measure;
   int trial;      ///< the trial whose mean it is
   int reference;  ///< 0: a level; else the trial it is compared with (the direction is checked)
-  double paper;   ///< the paper's value (a mean, in the measure's unit), or a change in % when `change`
+  double
+      paper;  ///< the paper's value (a mean, in the measure's unit), or a change in % when `change`
   bool change = false;
   bool sign_only = false;  ///< the paper states only the change's sign ("higher")
 };
@@ -219,23 +227,37 @@ const std::vector<PaperFigure>& paper_figures() {
       {"master distance right, trial 2 [m]", Task::kPegTransfer, "master_right_m", 2, 1, 0.146},
       {"master distance right, trial 3 [m]", Task::kPegTransfer, "master_right_m", 3, 1, 0.432},
       {"master distance right, trial 4 [m]", Task::kPegTransfer, "master_right_m", 4, 3, 0.128},
-      {"master distance left, trial 2 vs 1 [%]", Task::kPegTransfer, "master_left_m", 2, 1, -65.0, true},
-      {"master distance right, trial 2 vs 1 [%]", Task::kPegTransfer, "master_right_m", 2, 1, -70.0, true},
-      {"master distance left, trial 4 vs 1 [%]", Task::kPegTransfer, "master_left_m", 4, 1, -70.0, true},
-      {"master distance right, trial 4 vs 1 [%]", Task::kPegTransfer, "master_right_m", 4, 1, -74.0, true},
-      {"efficiency left higher with Hubot (trial 2 vs 1)", Task::kPegTransfer, "efficiency_left", 2, 1, +1, true, true},
-      {"efficiency right higher with Hubot (trial 2 vs 1)", Task::kPegTransfer, "efficiency_right", 2, 1, +1, true, true},
-      {"efficiency left higher with Hubot (trial 4 vs 3)", Task::kPegTransfer, "efficiency_left", 4, 3, +1, true, true},
-      {"efficiency right higher with Hubot (trial 4 vs 3)", Task::kPegTransfer, "efficiency_right", 4, 3, +1, true, true},
+      {"master distance left, trial 2 vs 1 [%]", Task::kPegTransfer, "master_left_m", 2, 1, -65.0,
+       true},
+      {"master distance right, trial 2 vs 1 [%]", Task::kPegTransfer, "master_right_m", 2, 1, -70.0,
+       true},
+      {"master distance left, trial 4 vs 1 [%]", Task::kPegTransfer, "master_left_m", 4, 1, -70.0,
+       true},
+      {"master distance right, trial 4 vs 1 [%]", Task::kPegTransfer, "master_right_m", 4, 1, -74.0,
+       true},
+      {"efficiency left higher with Hubot (trial 2 vs 1)", Task::kPegTransfer, "efficiency_left", 2,
+       1, +1, true, true},
+      {"efficiency right higher with Hubot (trial 2 vs 1)", Task::kPegTransfer, "efficiency_right",
+       2, 1, +1, true, true},
+      {"efficiency left higher with Hubot (trial 4 vs 3)", Task::kPegTransfer, "efficiency_left", 4,
+       3, +1, true, true},
+      {"efficiency right higher with Hubot (trial 4 vs 3)", Task::kPegTransfer, "efficiency_right",
+       4, 3, +1, true, true},
       {"myomectomy time, manual [s]", Task::kMyomectomy, "time_s", 1, 0, 240.6},
       {"myomectomy time, Hubot [s]", Task::kMyomectomy, "time_s", 2, 1, 186.2},
       {"myomectomy time, Hubot vs manual [%]", Task::kMyomectomy, "time_s", 2, 1, -22.6, true},
-      {"myomectomy master distance left, manual [m]", Task::kMyomectomy, "master_left_m", 1, 0, 1.164},
-      {"myomectomy master distance left, Hubot [m]", Task::kMyomectomy, "master_left_m", 2, 1, 0.555},
-      {"myomectomy master distance right, manual [m]", Task::kMyomectomy, "master_right_m", 1, 0, 1.362},
-      {"myomectomy master distance right, Hubot [m]", Task::kMyomectomy, "master_right_m", 2, 1, 0.623},
-      {"myomectomy efficiency left higher with Hubot", Task::kMyomectomy, "efficiency_left", 2, 1, +1, true, true},
-      {"myomectomy efficiency right higher with Hubot", Task::kMyomectomy, "efficiency_right", 2, 1, +1, true, true},
+      {"myomectomy master distance left, manual [m]", Task::kMyomectomy, "master_left_m", 1, 0,
+       1.164},
+      {"myomectomy master distance left, Hubot [m]", Task::kMyomectomy, "master_left_m", 2, 1,
+       0.555},
+      {"myomectomy master distance right, manual [m]", Task::kMyomectomy, "master_right_m", 1, 0,
+       1.362},
+      {"myomectomy master distance right, Hubot [m]", Task::kMyomectomy, "master_right_m", 2, 1,
+       0.623},
+      {"myomectomy efficiency left higher with Hubot", Task::kMyomectomy, "efficiency_left", 2, 1,
+       +1, true, true},
+      {"myomectomy efficiency right higher with Hubot", Task::kMyomectomy, "efficiency_right", 2, 1,
+       +1, true, true},
   };
   return f;
 }
@@ -244,11 +266,6 @@ double mean_of(const std::vector<double>& v) {
   double s = 0;
   for (double x : v) s += x;
   return v.empty() ? std::nan("") : s / static_cast<double>(v.size());
-}
-
-std::string number(double v) {
-  if (!std::isfinite(v)) return "n/a";
-  return std::abs(v) >= 10 ? fmt::format("{:.1f}", v) : fmt::format("{:.3g}", v);
 }
 
 }  // namespace
@@ -267,7 +284,8 @@ int study_run(const StudyOptions& o) {
     std::cerr << "hubot study run: --subjects: from 1 to 1000, not " << o.subjects << "\n";
     return 2;
   }
-  const std::string graph = o.graph.empty() ? std::string(HUBOT_SOURCE_DIR) + "/launch_configs/sim_study.yaml" : o.graph;
+  const std::string graph =
+      o.graph.empty() ? std::string(HUBOT_SOURCE_DIR) + "/launch_configs/sim_study.yaml" : o.graph;
   if (!fs::is_regular_file(graph)) {
     std::cerr << "hubot study run: the trial graph " << graph << " does not exist (--graph)\n";
     return 2;
@@ -276,12 +294,14 @@ int study_run(const StudyOptions& o) {
   std::error_code ec;
   if (fs::exists(out) && !fs::is_empty(out, ec)) {
     if (!o.overwrite) {
-      std::cerr << "hubot study run: " << o.out << " exists and is not empty (--overwrite replaces it)\n";
+      std::cerr << "hubot study run: " << o.out
+                << " exists and is not empty (--overwrite replaces it)\n";
       return 2;
     }
     // Only a study folder this command made, and never /, a home folder, the source tree or a
     // folder holding the trial graph.
-    if (const std::string why = files::replace_output_folder(o.out, "hubot study run", {graph}, {HUBOT_SOURCE_DIR});
+    if (const std::string why =
+            files::replace_output_folder(o.out, "hubot study run", {graph}, {HUBOT_SOURCE_DIR});
         !why.empty()) {
       std::cerr << "hubot study run: " << why << "\n";
       return 2;
@@ -290,7 +310,8 @@ int study_run(const StudyOptions& o) {
   for (const char* d : {"", "logs", "trials", "paths", "figures"}) {
     fs::create_directories(out / d, ec);
     if (ec) {
-      std::cerr << "hubot study run: cannot create " << (out / d).string() << ": " << ec.message() << "\n";
+      std::cerr << "hubot study run: cannot create " << (out / d).string() << ": " << ec.message()
+                << "\n";
       return 2;
     }
   }
@@ -298,11 +319,13 @@ int study_run(const StudyOptions& o) {
     std::cerr << "hubot study run: " << why << "\n";
     return 2;
   }
-  const int jobs = o.jobs > 0 ? o.jobs : std::max(1, static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN)));
+  const int jobs =
+      o.jobs > 0 ? o.jobs : std::max(1, static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN)));
   const auto started = std::chrono::steady_clock::now();
 
   // The models: learned from the demonstrator's generated demonstrations of each task, as
-  // scripts/demo.sh does; as in the paper's study the board is fixed, the model absolute (no camera).
+  // scripts/demo.sh does; as in the paper's study the board is fixed, the model absolute (no
+  // camera).
   const std::string self = self_path();
   std::map<Task, std::string> model;
   for (Task task : {Task::kPegTransfer, Task::kMyomectomy}) {
@@ -310,10 +333,11 @@ int study_run(const StudyOptions& o) {
     model[task] = (out / (tn + "_model.yaml")).string();
     std::cerr << "hubot study: learning the " << tn << " model from 6 generated demonstrations\n";
     const fs::path demos_dir = out / "demos" / tn;
-    if (run_to_end({self, "demo", "generate", "--task", tn, "--count", "6", "--seed", std::to_string(o.seed), "--fixed-board", "-o",
-                    demos_dir.string()},
+    if (run_to_end({self, "demo", "generate", "--task", tn, "--count", "6", "--seed",
+                    std::to_string(o.seed), "--fixed-board", "-o", demos_dir.string()},
                    (out / "logs" / (tn + "_demos.log")).string()) != 0) {
-      std::cerr << "hubot study run: generating the " << tn << " demonstrations failed (logs/" << tn << "_demos.log)\n";
+      std::cerr << "hubot study run: generating the " << tn << " demonstrations failed (logs/" << tn
+                << "_demos.log)\n";
       return 1;
     }
     std::vector<std::string> learn = {self, "learn"};
@@ -324,38 +348,46 @@ int study_run(const StudyOptions& o) {
     learn.insert(learn.end(), demos.begin(), demos.end());
     learn.insert(learn.end(), {"-o", model[task]});
     if (run_to_end(learn, (out / "logs" / (tn + "_learn.log")).string()) != 0) {
-      std::cerr << "hubot study run: learning the " << tn << " model failed (logs/" << tn << "_learn.log)\n";
+      std::cerr << "hubot study run: learning the " << tn << " model failed (logs/" << tn
+                << "_learn.log)\n";
       return 1;
     }
   }
 
   const study::Population population = study::Population::calibrated();
-  const int experienced = study::experienced_of(o.subjects), second = study::myomectomy_of(o.subjects);
-  const std::vector<study::Subject> subjects = study::draw_subjects(population, o.seed, o.subjects, experienced, second);
+  const int experienced = study::experienced_of(o.subjects),
+            second = study::myomectomy_of(o.subjects);
+  const std::vector<study::Subject> subjects =
+      study::draw_subjects(population, o.seed, o.subjects, experienced, second);
   const std::vector<Trial> trials = study::protocol(subjects, design);
-  std::vector<Result> results(trials.size());
-  std::cerr << "hubot study: " << subjects.size() << " subjects (" << experienced << " experienced), " << trials.size()
-            << " trials, " << jobs << " at a time\n";
+  std::vector<TrialResult> results(trials.size());
+  std::cerr << "hubot study: " << subjects.size() << " subjects (" << experienced
+            << " experienced), " << trials.size() << " trials, " << jobs << " at a time\n";
 
   TrialProgress progress(trials.size());
   std::map<pid_t, std::size_t> running;
   std::size_t next = 0;
   auto start_trial = [&](std::size_t i) {
-    Result& r = results[i];
+    TrialResult& r = results[i];
     r.trial = trials[i];
     r.name = trial_name(r.trial);
     r.experienced = subjects[static_cast<std::size_t>(r.trial.subject - 1)].experienced;
-    const std::uint64_t trial_seed = o.seed * 100000 + static_cast<std::uint64_t>(r.trial.subject) * 100 +
-                                     (r.trial.task == Task::kMyomectomy ? 50 : 0) + static_cast<std::uint64_t>(r.trial.number);
+    const std::uint64_t trial_seed =
+        o.seed * 100000 + static_cast<std::uint64_t>(r.trial.subject) * 100 +
+        (r.trial.task == Task::kMyomectomy ? 50 : 0) + static_cast<std::uint64_t>(r.trial.number);
     // Every trial's simulated clock starts at 1970-01-01 whenever it runs, so that the same seed
     // gives the same numbers to the last bit (a date's larger seconds round time differently).
     std::vector<std::string> argv = {self, "launch", graph, "--clock-origin", "0"};
-    auto arg = [&](const std::string& k, const std::string& v) { argv.insert(argv.end(), {"--arg", k + "=" + v}); };
+    auto arg = [&](const std::string& k, const std::string& v) {
+      argv.insert(argv.end(), {"--arg", k + "=" + v});
+    };
     arg("model", model[r.trial.task]);
     arg("task", study::task_name(r.trial.task));
     if (r.trial.task == Task::kMyomectomy) {
       // The myomectomy's sites: the organ and the uterus.
-      auto site = [](const Eigen::Vector3d& v) { return fmt::format("[{}, {}, {}]", v.x(), v.y(), v.z()); };
+      auto site = [](const Eigen::Vector3d& v) {
+        return fmt::format("[{}, {}, {}]", v.x(), v.y(), v.z());
+      };
       arg("site2", site(learning::kOrganSite));
       arg("site3", site(learning::kUterusSite));
     }
@@ -388,12 +420,13 @@ int study_run(const StudyOptions& o) {
     }
     auto it = running.find(pid);
     if (it == running.end()) continue;
-    Result& r = results[it->second];
+    TrialResult& r = results[it->second];
     running.erase(it);
     const int code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
     const std::string report = (out / "trials" / (r.name + ".yaml")).string();
     const bool read = read_report(report, r);
-    if (code != 0 && r.failure.empty()) r.failure = fmt::format("the launch exited with {} (logs/{}.log)", code, r.name);
+    if (code != 0 && r.failure.empty())
+      r.failure = fmt::format("the launch exited with {} (logs/{}.log)", code, r.name);
     if (!read || code != 0) r.completed = false;
     progress.finished(r);
   }
@@ -405,13 +438,15 @@ int study_run(const StudyOptions& o) {
     f << "subject,experienced,task,trial,hubot,completed";
     for (const auto& m : kMeasures) f << "," << m;
     f << ",failure\n";
-    for (const Result& r : results) {
-      f << r.trial.subject << "," << (r.experienced ? 1 : 0) << "," << study::task_name(r.trial.task) << "," << r.trial.number << ","
-        << (r.trial.hubot ? 1 : 0) << "," << (r.completed ? 1 : 0);
+    for (const TrialResult& r : results) {
+      f << r.trial.subject << "," << (r.experienced ? 1 : 0) << ","
+        << study::task_name(r.trial.task) << "," << r.trial.number << "," << (r.trial.hubot ? 1 : 0)
+        << "," << (r.completed ? 1 : 0);
       for (const auto& m : kMeasures) {
         f << ",";
         const auto it = r.measures.find(m);
-        if (r.completed && it != r.measures.end() && it->second) f << fmt::format("{}", *it->second);
+        if (r.completed && it != r.measures.end() && it->second)
+          f << fmt::format("{}", *it->second);
       }
       std::string why = r.failure;
       std::replace(why.begin(), why.end(), ',', ';');
@@ -444,7 +479,7 @@ int study_run(const StudyOptions& o) {
                              {"clutch_at", s.params.clutch_at},
                              {"practice", s.params.practice}});
   std::size_t failed = 0;
-  for (const Result& r : results) failed += !r.completed;
+  for (const TrialResult& r : results) failed += !r.completed;
   j["trials"] = {{"run", results.size()}, {"failed", failed}};
   std::vector<Task> tasks = {Task::kPegTransfer};
   for (const Trial& t : trials)
@@ -458,7 +493,7 @@ int study_run(const StudyOptions& o) {
     for (int n = 1; n <= count; ++n) {
       nlohmann::json t;
       std::size_t run = 0, done = 0;
-      for (const Result& r : results)
+      for (const TrialResult& r : results)
         if (r.trial.task == task && r.trial.number == n) ++run, done += r.completed;
       t["run"] = run;
       t["completed"] = done;
@@ -470,7 +505,8 @@ int study_run(const StudyOptions& o) {
       for (int n = 1; n <= count; ++n) {
         nlohmann::json g = {{"trial", n}};
         for (const auto& m : kCompared) {
-          const auto manual = group_values(results, task, n, false, m), hubot = group_values(results, task, n, true, m);
+          const auto manual = group_values(results, task, n, false, m),
+                     hubot = group_values(results, task, n, true, m);
           nlohmann::json x = {{"n_manual", manual.size()}, {"n_hubot", hubot.size()}};
           if (!manual.empty() && !hubot.empty()) {
             const double a = mean_of(manual), b = mean_of(hubot);
@@ -478,7 +514,8 @@ int study_run(const StudyOptions& o) {
             x["mean_manual"] = a;
             x["mean_hubot"] = b;
             x["change_percent"] = a != 0 ? 100.0 * (b - a) / a : 0.0;
-            x["mann_whitney"] = {{"u", t.u}, {"p", t.p}, {"exact", t.exact}, {"rank_biserial", t.rank_biserial}};
+            x["mann_whitney"] = {
+                {"u", t.u}, {"p", t.p}, {"exact", t.exact}, {"rank_biserial", t.rank_biserial}};
           }
           g[m] = x;
         }
@@ -486,13 +523,14 @@ int study_run(const StudyOptions& o) {
       }
     }
     if (design == Design::kWithin) {
-      std::vector<Comparison> cs = task == Task::kPegTransfer
-                                       ? std::vector<Comparison>{{task, 1, 2, "manual 1 vs Hubot 2"},
-                                                                 {task, 3, 4, "manual 3 vs Hubot 4"},
-                                                                 {task, 1, 3, "manual 1 vs manual 3 (practice)"},
-                                                                 {task, 2, 4, "Hubot 2 vs Hubot 4 (practice)"},
-                                                                 {task, 1, 4, "manual 1 vs Hubot 4"}}
-                                       : std::vector<Comparison>{{task, 1, 2, "manual vs Hubot"}};
+      std::vector<Comparison> cs =
+          task == Task::kPegTransfer
+              ? std::vector<Comparison>{{task, 1, 2, "manual 1 vs Hubot 2"},
+                                        {task, 3, 4, "manual 3 vs Hubot 4"},
+                                        {task, 1, 3, "manual 1 vs manual 3 (practice)"},
+                                        {task, 2, 4, "Hubot 2 vs Hubot 4 (practice)"},
+                                        {task, 1, 4, "manual 1 vs Hubot 4"}}
+              : std::vector<Comparison>{{task, 1, 2, "manual vs Hubot"}};
       for (const auto& c : cs) {
         nlohmann::json cj = {{"a", c.a}, {"b", c.b}, {"what", c.what}};
         for (const auto& m : kCompared) cj[m] = compare(results, c, m, o.seed);
@@ -505,7 +543,8 @@ int study_run(const StudyOptions& o) {
   // (p < 0.05); the same sign without that is said so.
   nlohmann::json paper = nlohmann::json::array();
   for (const PaperFigure& p : paper_figures()) {
-    // The paper's figures come from its within-subject design: a between-groups study is not compared.
+    // The paper's figures come from its within-subject design: a between-groups study is not
+    // compared.
     if (design != Design::kWithin) break;
     if (std::find(tasks.begin(), tasks.end(), p.task) == tasks.end()) continue;
     const double sim = mean_of(values(results, p.task, p.trial, p.measure));
@@ -521,7 +560,8 @@ int study_run(const StudyOptions& o) {
       double paper_sign = p.paper;
       if (!p.change)
         for (const auto& f : paper_figures())
-          if (f.task == p.task && f.measure == p.measure && f.trial == p.reference && !f.change) paper_sign = p.paper - f.paper;
+          if (f.task == p.task && f.measure == p.measure && f.trial == p.reference && !f.change)
+            paper_sign = p.paper - f.paper;
       const auto [x, y] = paired(results, p.task, p.reference, p.trial, p.measure);
       const double sim_sign = sim - ref;
       if (!std::isfinite(sim_sign) || x.size() < 2) {
@@ -534,15 +574,18 @@ int study_run(const StudyOptions& o) {
           pv = study::wilcoxon_signed_rank(y, x).p;
         } catch (const std::invalid_argument&) {
         }
-        direction = pv < 0.05 ? fmt::format("yes (p = {:.2g})", pv) : fmt::format("no: the same sign, not significant (p = {:.2g})", pv);
+        direction = pv < 0.05 ? fmt::format("yes (p = {:.2g})", pv)
+                              : fmt::format("no: the same sign, not significant (p = {:.2g})", pv);
       }
     }
-    row["simulated"] = std::isfinite(simulated) ? nlohmann::json(simulated) : nlohmann::json(nullptr);
+    row["simulated"] =
+        std::isfinite(simulated) ? nlohmann::json(simulated) : nlohmann::json(nullptr);
     row["direction_reproduced"] = direction;
     paper.push_back(row);
   }
   j["paper"] = paper;
-  j["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  j["wall_time_s"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   {
     files::AtomicFile f((out / "summary.json").string());
     f.stream() << j.dump(2) << "\n";
@@ -557,122 +600,27 @@ int study_run(const StudyOptions& o) {
   bool figures = false;
   if (o.figures) {
     const std::string script = std::string(HUBOT_SOURCE_DIR) + "/scripts/study_figures.py";
-    const int rc = run_to_end({"/usr/bin/python3", script, out.string()}, (out / "logs" / "figures.log").string());
+    const int rc = run_to_end({"/usr/bin/python3", script, out.string()},
+                              (out / "logs" / "figures.log").string());
     figures = rc == 0;
     if (!figures)
-      std::cerr << "hubot study run: the figures were not drawn (" << (out / "logs" / "figures.log").string()
-                << "; they need python3-matplotlib)\n";
+      std::cerr << "hubot study run: the figures were not drawn ("
+                << (out / "logs" / "figures.log").string() << "; they need python3-matplotlib)\n";
   }
 
   // report.md
   {
     files::AtomicFile f((out / "report.md").string());
-    auto& r = f.stream();
-    r << "# The simulated user study\n\n";
-    r << fmt::format("Seed {}, {} subjects ({} experienced), design {}, {} trials of which {} failed; wall time {:.0f} s; task "
-                     "progress by the {} estimator.{}\n\n",
-                     o.seed, subjects.size(), experienced, o.design, results.size(), failed, j["wall_time_s"].get<double>(),
-                     o.progress == "forward" ? "forward (CHMM)" : "windowed",
-                     o.automated_speed == 1.0 ? std::string()
-                                              : fmt::format(" Automated surgemes at {}× the demonstrations' speed.", o.automated_speed));
-    r << "The population was fitted to the paper's first manual peg transfer only (time and master distances); every "
-         "other figure is the simulation's prediction (docs/study.md).\n\n";
-    for (Task task : tasks) {
-      const std::string tn = study::task_name(task);
-      const int count = task == Task::kPegTransfer ? 4 : 2;
-      r << "## " << (task == Task::kPegTransfer ? "Peg transfer" : "Myomectomy") << "\n\n";
-      r << "| trial | condition | completed | time [s] | master left [m] | master right [m] | efficiency left | efficiency right |\n";
-      r << "|---|---|---|---|---|---|---|---|\n";
-      for (int n = 1; n <= count; ++n) {
-        const auto& t = j["tasks"][tn]["trial"][std::to_string(n)];
-        bool on = false;
-        for (const Result& x : results)
-          if (x.trial.task == task && x.trial.number == n) on = x.trial.hubot;
-        r << "| " << n << " | " << (design == Design::kBetween ? "both groups" : (on ? "Hubot" : "manual")) << " | "
-          << t["completed"].get<std::size_t>() << "/" << t["run"].get<std::size_t>();
-        for (const char* m : {"time_s", "master_left_m", "master_right_m", "efficiency_left", "efficiency_right"}) {
-          const auto& s = t[m];
-          r << " | " << (s.is_null() ? std::string("n/a")
-                                     : number(s["mean"].get<double>()) + " ± " + number(s["sd"].get<double>()) + " (median " +
-                                           number(s["median"].get<double>()) + ")");
-        }
-        r << " |\n";
-      }
-      r << "\n";
-      if (j["tasks"][tn].contains("group_comparisons")) {
-        r << "Between the groups at each trial (Hubot against manual): change of the means, the two-sided Mann-Whitney U "
-             "test and the rank-biserial correlation r (positive: higher with Hubot).\n\n";
-        r << "| trial | measure | n manual / Hubot | manual | Hubot | change | p | r |\n|---|---|---|---|---|---|---|---|\n";
-        for (const auto& g : j["tasks"][tn]["group_comparisons"])
-          for (const auto& m : kCompared) {
-            const auto& x = g[m];
-            if (!x.contains("mann_whitney")) continue;
-            r << "| " << g["trial"].get<int>() << " | " << m << " | " << x["n_manual"].get<std::size_t>() << " / "
-              << x["n_hubot"].get<std::size_t>() << " | " << number(x["mean_manual"].get<double>()) << " | "
-              << number(x["mean_hubot"].get<double>()) << " | " << fmt::format("{:+.0f} %", x["change_percent"].get<double>()) << " | "
-              << fmt::format("{:.3g}", x["mann_whitney"]["p"].get<double>()) << " | "
-              << fmt::format("{:+.2f}", x["mann_whitney"]["rank_biserial"].get<double>()) << " |\n";
-          }
-        r << "\n";
-      }
-      if (j["tasks"][tn].contains("comparisons")) {
-        r << "Paired comparisons (subjects who completed both trials): change of the means, the two-sided Wilcoxon "
-             "signed-rank test, the rank-biserial correlation and Cohen's d_z with its bootstrap 95 % interval.\n\n";
-        r << "| comparison | measure | n | change | p | r | d_z [95 % CI] |\n|---|---|---|---|---|---|---|\n";
-        for (const auto& c : j["tasks"][tn]["comparisons"])
-          for (const auto& m : kCompared) {
-            const auto& x = c[m];
-            if (!x.contains("mean_a")) continue;
-            r << "| " << c["what"].get<std::string>() << " | " << m << " | " << x["n"].get<std::size_t>() << " | "
-              << fmt::format("{:+.0f} %", x["change_percent"].get<double>()) << " | "
-              << (x["wilcoxon"].is_null() ? std::string("n/a") : fmt::format("{:.3g}", x["wilcoxon"]["p"].get<double>())) << " | "
-              << (x["wilcoxon"].is_null() ? std::string("n/a") : fmt::format("{:+.2f}", x["wilcoxon"]["rank_biserial"].get<double>()))
-              << " | "
-              << (x.contains("cohens_dz") ? fmt::format("{:+.2f} [{:+.2f}, {:+.2f}]", x["cohens_dz"]["value"].get<double>(),
-                                                        x["cohens_dz"]["ci95"][0].get<double>(), x["cohens_dz"]["ci95"][1].get<double>())
-                                          : std::string("n/a"))
-              << " |\n";
-          }
-        r << "\n";
-      }
-    }
-    r << "## Beside the paper\n\n";
-    if (design != Design::kWithin)
-      r << "The paper's figures come from its within-subject design; run `hubot study run --design within` to set them "
-           "beside the simulation's.\n\n";
-    else
-      r << "Every figure the paper states, the simulated one, and whether the simulation reproduces "
-           "its direction: the change from the trial it is compared with (trial 1 for trials 2 and 3, trial 3 for trial 4) "
-           "has the paper's sign and the paired Wilcoxon signed-rank test finds it (p < 0.05). \"fitted\": what the "
-           "population was fitted to (the first manual peg transfer only).\n\n"
-           "| figure | paper | simulated | direction reproduced |\n|---|---|---|---|\n";
-    for (const auto& p : paper)
-      r << "| " << p["what"].get<std::string>() << " | "
-        << (p["sign_only"].get<bool>() ? std::string("higher") : number(p["paper"].get<double>())) << " | "
-        << (p["simulated"].is_null() ? std::string("n/a")
-                                     : p["sign_only"].get<bool>() ? fmt::format("{:+.0f} %", p["simulated"].get<double>())
-                                                                  : number(p["simulated"].get<double>()))
-        << " | "
-        << p["direction_reproduced"].get<std::string>() << " |\n";
-    r << "\n";
-    if (figures) {
-      r << "## Figures\n\n![Tool paths, first manual and fourth Hubot peg transfer](figures/tool_paths.png)\n\n"
-           "![Peg transfer](figures/peg_transfer.png)\n\n";
-      if (tasks.size() > 1) r << "![Myomectomy](figures/myomectomy.png)\n\n";
-    }
-    if (failed) {
-      r << "## Failed trials\n\n";
-      for (const Result& x : results)
-        if (!x.completed) r << "- " << x.name << ": " << x.failure << "\n";
-      r << "\n";
-    }
+    StudyFacts facts{o, design, tasks, subjects.size(), experienced, failed, figures};
+    f.stream() << report_markdown(facts, results, j, paper);
     std::string why;
     if (!f.commit(&why)) {
       std::cerr << "hubot study run: " << why << "\n";
       return 1;
     }
   }
-  std::cerr << "hubot study: " << results.size() << " trials (" << failed << " failed) -> " << (out / "report.md").string() << "\n";
+  std::cerr << "hubot study: " << results.size() << " trials (" << failed << " failed) -> "
+            << (out / "report.md").string() << "\n";
   return failed ? 1 : 0;
 }
 

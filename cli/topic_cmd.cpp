@@ -1,9 +1,10 @@
 // hubot topic list | echo | hz | pub: any registered type, through the type-driven codec.
 #include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <condition_variable>
+#include <cstdio>
 #include <deque>
 #include <functional>
 #include <iostream>
@@ -13,12 +14,12 @@
 #include <thread>
 
 #include "commands.hpp"
-#include "inbox.hpp"
-#include "hubot/cdr.hpp"
+#include "hubot/idl/cdr.hpp"
+#include "hubot/idl/stamp.hpp"
+#include "hubot/idl/types.hpp"
 #include "hubot/runtime/dds.hpp"
 #include "hubot/runtime/process.hpp"
-#include "hubot/stamp.hpp"
-#include "hubot/types.hpp"
+#include "inbox.hpp"
 
 namespace hubot::cli {
 
@@ -29,7 +30,6 @@ using Clock = std::chrono::steady_clock;
 std::chrono::nanoseconds seconds(double s) {
   return std::chrono::nanoseconds(static_cast<std::int64_t>(s * 1e9));
 }
-
 
 /// Reader QoS that matches every discovered writer of the topic and gets latched samples;
 /// with no writer known yet, the weakest request, which every writer serves.
@@ -54,13 +54,13 @@ QosProfile reader_qos_for(const DdsSession& s, const std::string& topic) {
   return q;
 }
 
-
 }  // namespace
 
 std::unique_ptr<DdsSession> tool_session(const TopicOptions& o) {
   const auto security = tool_security(o.security.keys, o.security.identity, o.domain);
   if (!security) return nullptr;
-  return std::make_unique<DdsSession>(o.domain, "hubot-cli", false, NetworkOptions::from_environment(), *security);
+  return std::make_unique<DdsSession>(o.domain, "hubot-cli", false,
+                                      NetworkOptions::from_environment(), *security);
 }
 
 namespace {
@@ -83,17 +83,21 @@ std::optional<Subscribed> subscribe(const TopicOptions& o, const std::string& to
   // say so rather than time out.
   const auto closed_world = [&]() -> std::optional<std::string> {
     for (const auto& world : s.session->closed_worlds())
-      if (std::find(world.topics.begin(), world.topics.end(), topic) != world.topics.end()) return world.graph;
+      if (std::find(world.topics.begin(), world.topics.end(), topic) != world.topics.end())
+        return world.graph;
     return std::nullopt;
   };
   const auto give_up = Clock::now() + seconds(discovery_s);
   std::optional<DiscoveredEndpoint> w;
   for (int slice = 0; !w && Clock::now() < give_up; ++slice) {
-    w = s.session->wait_for_writer(topic, std::min<Clock::duration>(std::chrono::milliseconds(500), give_up - Clock::now()));
+    w = s.session->wait_for_writer(
+        topic, std::min<Clock::duration>(std::chrono::milliseconds(500), give_up - Clock::now()));
     if (const auto graph = w || slice < 1 ? std::nullopt : closed_world()) {
-      std::cerr << "hubot: topic '" << topic << "' belongs to graph '" << *graph << "' on domain " << o.domain
-                << ", which runs on the simulated clock: a closed world that other processes cannot hear "
-                   "(launch it with CLOCK=wall, or record it with the graph's recorder)\n";
+      std::cerr
+          << "hubot: topic '" << topic << "' belongs to graph '" << *graph << "' on domain "
+          << o.domain
+          << ", which runs on the simulated clock: a closed world that other processes cannot hear "
+             "(launch it with CLOCK=wall, or record it with the graph's recorder)\n";
       return std::nullopt;
     }
   }
@@ -121,7 +125,8 @@ std::optional<Subscribed> subscribe(const TopicOptions& o, const std::string& to
 void stamp_now(YAML::Node node) {
   if (node.IsMap()) {
     for (auto kv : node) {
-      if (kv.first.as<std::string>() == "stamp" && kv.second.IsScalar() && kv.second.Scalar() == "now") {
+      if (kv.first.as<std::string>() == "stamp" && kv.second.IsScalar() &&
+          kv.second.Scalar() == "now") {
         const msg::Time t = to_time(std::chrono::duration_cast<std::chrono::nanoseconds>(
                                         std::chrono::system_clock::now().time_since_epoch())
                                         .count());
@@ -145,7 +150,8 @@ void stamp_now(YAML::Node node) {
 /// default), and its endpoints come after it; a loaded machine takes longer still. After
 /// `first_s`, waits while the picture changes (unchanged for `quiet_s`: done), and while it is
 /// empty if `until_something`, for `at_most_s` more at most.
-void settle_discovery(DdsSession& session, double first_s, double quiet_s, double at_most_s, bool until_something) {
+void settle_discovery(DdsSession& session, double first_s, double quiet_s, double at_most_s,
+                      bool until_something) {
   std::this_thread::sleep_for(seconds(first_s));
   std::size_t seen = session.discovered().size();
   const auto settle_until = Clock::now() + seconds(at_most_s);
@@ -231,7 +237,8 @@ int topic_echo(const TopicOptions& o, const std::string& topic, const std::strin
     }
   }
   if (count && received < *count) {
-    std::cerr << "hubot: received " << received << " of " << *count << " samples on '" << topic << "'\n";
+    std::cerr << "hubot: received " << received << " of " << *count << " samples on '" << topic
+              << "'\n";
     return 1;
   }
   if (received == 0) {
@@ -245,20 +252,43 @@ namespace {
 
 /// Takes each sample of `s` as it comes, until `until` or a signal, handing it to `sample`;
 /// calls `print` once a second. 1 (and says so) if no sample came.
-int measure(Subscribed& s, const std::string& topic, Clock::time_point until,
-            const std::function<void(const std::vector<std::uint8_t>&)>& sample, const std::function<void()>& print) {
+/// One sample's arrival: seconds since measuring began, and its size.
+struct Arrival {
+  double t;
+  std::size_t bytes;
+};
+
+/// Subscribes to `topic`, then for `duration_s` (or until stopped) keeps its last `window`
+/// arrivals and once a second prints what `print` makes of them ("no new samples" with fewer
+/// than two). Discovery comes first (up to 10 s; it ends as soon as the writer is seen), so a
+/// short duration is not eaten by a slow discovery. 1 if nothing came.
+int measure(const TopicOptions& o, const std::string& topic, int window,
+            std::optional<double> duration_s,
+            const std::function<void(const std::deque<Arrival>&)>& print) {
+  install_stop_signals();
+  auto s = subscribe(o, topic, "", 10.0);
+  if (!s) return 1;
+  const auto start = Clock::now();
+  const auto until = duration_s ? start + seconds(*duration_s) : Clock::time_point::max();
+  std::deque<Arrival> arrivals;
   std::vector<std::uint8_t> payload;
   SampleInfo info;
   auto next_print = Clock::now() + std::chrono::seconds(1);
   std::uint64_t total = 0;
   while (!stop_signal().load() && Clock::now() < until) {
-    s.inbox->wait(std::min(until, next_print));
-    while (s.reader->take_raw(payload, info)) {
-      sample(payload);
+    s->inbox->wait(std::min(until, next_print));
+    while (s->reader->take_raw(payload, info)) {
+      arrivals.push_back(
+          {std::chrono::duration<double>(Clock::now() - start).count(), payload.size()});
+      if (arrivals.size() > static_cast<std::size_t>(window)) arrivals.pop_front();
       ++total;
     }
     if (Clock::now() >= next_print) {
-      print();
+      if (arrivals.size() < 2)
+        std::cout << "no new samples\n" << std::flush;
+      else
+        print(arrivals);
+      std::fflush(stdout);
       next_print += std::chrono::seconds(1);
     }
   }
@@ -273,21 +303,10 @@ int measure(Subscribed& s, const std::string& topic, Clock::time_point until,
 
 int topic_hz(const TopicOptions& o, const std::string& topic, int window,
              std::optional<double> duration_s) {
-  install_stop_signals();
-  // Discovery first (up to 10 s; it ends as soon as the writer is seen), then `duration` of
-  // measuring: a short --duration is not eaten by a slow discovery.
-  auto s = subscribe(o, topic, "", 10.0);
-  if (!s) return 1;
-  const auto start = Clock::now();
-  const auto until = duration_s ? start + seconds(*duration_s) : Clock::time_point::max();
-  std::deque<double> arrivals;  // seconds since start, last `window`
-  auto print = [&] {
-    if (arrivals.size() < 2) {
-      std::cout << "no new samples\n" << std::flush;
-      return;
-    }
+  return measure(o, topic, window, duration_s, [](const std::deque<Arrival>& arrivals) {
     std::vector<double> d;
-    for (std::size_t i = 1; i < arrivals.size(); ++i) d.push_back(arrivals[i] - arrivals[i - 1]);
+    for (std::size_t i = 1; i < arrivals.size(); ++i)
+      d.push_back(arrivals[i].t - arrivals[i - 1].t);
     double mean = 0;
     for (double x : d) mean += x;
     mean /= static_cast<double>(d.size());
@@ -297,12 +316,7 @@ int topic_hz(const TopicOptions& o, const std::string& topic, int window,
     std::printf("average rate: %.3f\n\tmin: %.6fs max: %.6fs std dev: %.6fs window: %zu\n",
                 1.0 / mean, *std::min_element(d.begin(), d.end()),
                 *std::max_element(d.begin(), d.end()), std::sqrt(var), arrivals.size());
-    std::fflush(stdout);
-  };
-  return measure(*s, topic, until, [&](const std::vector<std::uint8_t>&) {
-    arrivals.push_back(std::chrono::duration<double>(Clock::now() - start).count());
-    if (arrivals.size() > static_cast<std::size_t>(window)) arrivals.pop_front();
-  }, print);
+  });
 }
 
 namespace {
@@ -311,14 +325,16 @@ namespace {
 std::string announced_qos(const QosProfile& q) {
   std::string s = q.reliability == QosProfile::Reliability::kReliable ? "reliable" : "best_effort";
   s += q.durability == QosProfile::Durability::kTransientLocal ? ", transient_local" : ", volatile";
-  if (q.deadline.count() > 0) s += ", deadline " + std::to_string(q.deadline.count() / 1000000) + " ms";
+  if (q.deadline.count() > 0)
+    s += ", deadline " + std::to_string(q.deadline.count() / 1000000) + " ms";
   return s;
 }
 
 std::string participant_text(const DiscoveredEndpoint& e) {
   char id[32];
   std::snprintf(id, sizeof id, "%016llx", static_cast<unsigned long long>(e.participant));
-  return (e.participant_name.empty() ? std::string("(unnamed)") : "'" + e.participant_name + "'") + " " + id;
+  return (e.participant_name.empty() ? std::string("(unnamed)") : "'" + e.participant_name + "'") +
+         " " + id;
 }
 
 }  // namespace
@@ -329,15 +345,18 @@ int topic_info(const TopicOptions& o, const std::string& topic, bool verbose) {
   settle_discovery(*tool, o.wait_s, 1.0, 4.0, false);
   std::vector<DiscoveredEndpoint> writers, readers;
   for (auto& e : tool->discovered())
-    if (e.topic == topic && e.participant != tool->participant_id()) (e.writer ? writers : readers).push_back(e);
+    if (e.topic == topic && e.participant != tool->participant_id())
+      (e.writer ? writers : readers).push_back(e);
   if (writers.empty() && readers.empty()) {
     for (const auto& world : tool->closed_worlds())
       if (std::find(world.topics.begin(), world.topics.end(), topic) != world.topics.end()) {
         std::cerr << "hubot: topic '" << topic << "' belongs to graph '" << world.graph
-                  << "', which runs on the simulated clock: a closed world that other processes cannot hear\n";
+                  << "', which runs on the simulated clock: a closed world that other processes "
+                     "cannot hear\n";
         return 1;
       }
-    std::cerr << "hubot: no publisher or subscriber of topic '" << topic << "' on domain " << o.domain << "\n";
+    std::cerr << "hubot: no publisher or subscriber of topic '" << topic << "' on domain "
+              << o.domain << "\n";
     return 1;
   }
   std::set<std::string> types;
@@ -345,48 +364,41 @@ int topic_info(const TopicOptions& o, const std::string& topic, bool verbose) {
     for (const auto& e : *v) types.insert(e.type);
   std::string t;
   for (const auto& x : types) t += (t.empty() ? "" : ", ") + x;
-  std::cout << "Type: " << t << "\nPublisher count: " << writers.size() << "\nSubscription count: " << readers.size()
-            << "\n";
+  std::cout << "Type: " << t << "\nPublisher count: " << writers.size()
+            << "\nSubscription count: " << readers.size() << "\n";
   if (!verbose) return 0;
   for (const auto& w : writers)
-    std::cout << "\nPublisher: " << w.identity << "\n  participant: " << participant_text(w) << "\n  type: " << w.type
-              << "\n  QoS: " << announced_qos(w.qos) << "\n";
+    std::cout << "\nPublisher: " << w.identity << "\n  participant: " << participant_text(w)
+              << "\n  type: " << w.type << "\n  QoS: " << announced_qos(w.qos) << "\n";
   for (const auto& r : readers) {
     std::cout << "\nSubscriber:\n  participant: " << participant_text(r) << "\n  type: " << r.type
               << "\n  QoS: " << announced_qos(r.qos) << "\n";
     for (const auto& w : writers) {
       std::optional<std::string> why;
-      if (w.type != r.type) why = "type " + w.type + " is not " + r.type;
-      else why = qos_incompatibility(w.qos, r.qos);
-      std::cout << "  " << (why ? "incompatible with " : "matched with ") << w.identity << (why ? ": " + *why : "") << "\n";
+      if (w.type != r.type)
+        why = "type " + w.type + " is not " + r.type;
+      else
+        why = qos_incompatibility(w.qos, r.qos);
+      std::cout << "  " << (why ? "incompatible with " : "matched with ") << w.identity
+                << (why ? ": " + *why : "") << "\n";
     }
   }
   return 0;
 }
 
-int topic_bw(const TopicOptions& o, const std::string& topic, int window, std::optional<double> duration_s) {
-  install_stop_signals();
-  auto s = subscribe(o, topic, "", 10.0);
-  if (!s) return 1;
-  const auto start = Clock::now();
-  const auto until = duration_s ? start + seconds(*duration_s) : Clock::time_point::max();
-  struct Arrival {
-    double t;
-    std::size_t bytes;
-  };
-  std::deque<Arrival> arrivals;  // the last `window`
+int topic_bw(const TopicOptions& o, const std::string& topic, int window,
+             std::optional<double> duration_s) {
   auto text = [](double b) {
     char buf[32];
-    if (b >= 1e6) std::snprintf(buf, sizeof buf, "%.2f MB", b / 1e6);
-    else if (b >= 1e3) std::snprintf(buf, sizeof buf, "%.2f KB", b / 1e3);
-    else std::snprintf(buf, sizeof buf, "%.0f B", b);
+    if (b >= 1e6)
+      std::snprintf(buf, sizeof buf, "%.2f MB", b / 1e6);
+    else if (b >= 1e3)
+      std::snprintf(buf, sizeof buf, "%.2f KB", b / 1e3);
+    else
+      std::snprintf(buf, sizeof buf, "%.0f B", b);
     return std::string(buf);
   };
-  auto print = [&] {
-    if (arrivals.size() < 2) {
-      std::cout << "no new samples\n" << std::flush;
-      return;
-    }
+  return measure(o, topic, window, duration_s, [&](const std::deque<Arrival>& arrivals) {
     double sum = 0, low = 1e300, high = 0;
     for (const auto& a : arrivals) {
       sum += static_cast<double>(a.bytes);
@@ -396,14 +408,11 @@ int topic_bw(const TopicOptions& o, const std::string& topic, int window, std::o
     // The bytes after the first arrival, over the time they took.
     const double span = arrivals.back().t - arrivals.front().t;
     const double rate = span > 0 ? (sum - static_cast<double>(arrivals.front().bytes)) / span : 0;
-    std::printf("%s/s from %zu messages\n\tMessage size mean: %s min: %s max: %s\n", text(rate).c_str(), arrivals.size(),
-                text(sum / static_cast<double>(arrivals.size())).c_str(), text(low).c_str(), text(high).c_str());
-    std::fflush(stdout);
-  };
-  return measure(*s, topic, until, [&](const std::vector<std::uint8_t>& payload) {
-    arrivals.push_back({std::chrono::duration<double>(Clock::now() - start).count(), payload.size()});
-    if (arrivals.size() > static_cast<std::size_t>(window)) arrivals.pop_front();
-  }, print);
+    std::printf("%s/s from %zu messages\n\tMessage size mean: %s min: %s max: %s\n",
+                text(rate).c_str(), arrivals.size(),
+                text(sum / static_cast<double>(arrivals.size())).c_str(), text(low).c_str(),
+                text(high).c_str());
+  });
 }
 
 int topic_pub(const TopicOptions& o, const std::string& topic, const std::string& type_name,
@@ -456,16 +465,20 @@ int topic_pub(const TopicOptions& o, const std::string& topic, const std::string
     }
     qos = it->second;
   }
-  auto writer = session.create_writer(topic, type, qos, "hubot topic pub (pid " + std::to_string(getpid()) + ")");
+  auto writer = session.create_writer(topic, type, qos,
+                                      "hubot topic pub (pid " + std::to_string(getpid()) + ")");
   install_stop_signals();
   const int wanted = plan.wait_matching.value_or(1);
-  const int wait_s = plan.wait_matching ? 10 : 2;  // -w fails after 10 s; without it, 2 s for the first
+  const int wait_s =
+      plan.wait_matching ? 10 : 2;  // -w fails after 10 s; without it, 2 s for the first
   const auto match_until = Clock::now() + std::chrono::seconds(wait_s);
   while (writer->matched_readers() < wanted && Clock::now() < match_until && !stop_signal().load())
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   if (plan.wait_matching && writer->matched_readers() < wanted) {
     std::cerr << "hubot: '" << topic << "': " << writer->matched_readers() << " of the " << wanted
-              << " subscribers asked for (-w) matched" << (stop_signal().load() ? " before the stop" : " within " + std::to_string(wait_s) + " s")
+              << " subscribers asked for (-w) matched"
+              << (stop_signal().load() ? " before the stop"
+                                       : " within " + std::to_string(wait_s) + " s")
               << "; nothing published\n";
     return 1;
   }

@@ -12,7 +12,8 @@ int view(const ViewOptions& o) {
   params["port"] = o.port;
   params["max_buffered_mb"] = o.max_buffered_mb;
   return run_alone("view", "foxglove_bridge", params, o.domain, o.duration_s,
-                   "serving the domain's topics on ws://" + o.address + ":" + std::to_string(o.port) +
+                   "serving the domain's topics on ws://" + o.address + ":" +
+                       std::to_string(o.port) +
                        " (Foxglove or Lichtblick: open a connection, Foxglove WebSocket)",
                    o.security);
 }

@@ -22,6 +22,10 @@ target_include_directories(hubot_testing_allocations PUBLIC testing/include)
 target_link_libraries(hubot_testing_allocations PUBLIC hubot_realtime PRIVATE hubot_warnings ${CMAKE_DL_LIBS})
 target_compile_options(hubot_testing_allocations PRIVATE -Wno-mismatched-new-delete)
 
+# A test program's own scratch folder (hubot/core/testing/scratch.hpp): every test links it.
+add_library(hubot_testing_scratch INTERFACE)
+target_include_directories(hubot_testing_scratch INTERFACE testing/include)
+
 add_library(hubot_rig_file SHARED src/rig_file.cpp)
 target_link_libraries(hubot_rig_file PUBLIC hubot_core PRIVATE yaml-cpp hubot_warnings)
 

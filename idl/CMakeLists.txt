@@ -29,7 +29,7 @@ add_executable(hubot_idl_registry_gen tools/idl_registry_gen.cpp)
 target_link_libraries(hubot_idl_registry_gen PRIVATE hubot_idl hubot_warnings)
 
 add_custom_command(
-  OUTPUT ${gen_dir}/hubot_type_table.cpp ${gen_dir}/hubot/msgs.hpp
+  OUTPUT ${gen_dir}/hubot_type_table.cpp ${gen_dir}/hubot/idl/msgs.hpp
   COMMAND hubot_idl_registry_gen ${gen_dir} ${idl_paths}
   DEPENDS ${idl_paths} hubot_idl_registry_gen
   COMMENT "Writing the Hubot type registry"

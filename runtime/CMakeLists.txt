@@ -23,8 +23,7 @@ add_library(hubot_runtime SHARED
   src/summary.cpp
   src/parameters.cpp
   src/launch_notices.cpp
-  src/introspection.cpp
-  src/driver.cpp)
+  src/introspection.cpp)
 add_library(hubot::runtime ALIAS hubot_runtime)
 target_include_directories(hubot_runtime PUBLIC include)
 target_link_libraries(hubot_runtime

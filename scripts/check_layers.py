@@ -14,7 +14,7 @@ Between the pure libraries the order is explicit (LIBRARY_USES): a library uses 
 named for it, so one that holds shared pure code is used where it is, not copied.
 
 A header belongs to the folder whose include/ directory holds it; the generated message
-headers (hubot/msgs.hpp, fastddsgen's *.h) belong to idl/. An include of a hubot/ header that
+headers (hubot/idl/msgs.hpp, fastddsgen's *.h) belong to idl/. An include of a hubot/ header that
 no folder holds is an error too.
 
 And one naming rule for the components: components/NAME/ holds the component's source
@@ -36,6 +36,7 @@ APPLICATIONS = ("cli", "tests", "bench")
 # Which pure libraries each may use (none if not named): the dependency order between them.
 LIBRARY_USES = {
     "study": ("learning",),  # the study's scripts run over the places demonstrations are generated on
+    "execution": ("haptics",),  # teleoperation and the arbiter read the masters as the haptics library does
 }
 
 
@@ -69,7 +70,7 @@ def allowed(layer, is_test):
 
 def header_owners(root):
     """Maps 'hubot/…' include names to the layer of the include/ directory holding them."""
-    owners = {"hubot/msgs.hpp": "idl"}
+    owners = {"hubot/idl/msgs.hpp": "idl"}
     for top in ("core", "idl", "runtime", "libs", "components"):
         for folder, dirs, files in os.walk(os.path.join(root, top)):
             dirs[:] = [d for d in dirs if d != "node_modules"]
@@ -83,6 +84,24 @@ def header_owners(root):
                 if f.endswith(SOURCE_SUFFIXES):
                     owners[os.path.normpath(os.path.join(inside, f))] = layer_of(base + "/x")
     return owners
+
+
+def include_prefix(layer):
+    """The include path a header of `layer` lives under."""
+    if layer in ("core", "idl", "runtime"):
+        return "hubot/" + layer + "/"
+    return "hubot/" + layer.split(":", 1)[1] + "/"
+
+
+def check_header_paths(root):
+    """Each header's include path names the layer that holds it."""
+    problems = []
+    for name, owner in sorted(header_owners(root).items()):
+        if name == "hubot/idl/msgs.hpp":
+            continue
+        if not name.startswith(include_prefix(owner)):
+            problems.append(f"{name}: a header of {owner} is included as {include_prefix(owner)}..., not {name}")
+    return problems
 
 
 def generated(name, idl_stems):
@@ -157,34 +176,36 @@ def self_test():
             os.makedirs(os.path.dirname(os.path.join(root, rel)), exist_ok=True)
             with open(os.path.join(root, rel), "w", encoding="utf-8") as f:
                 f.write(text)
-        write("core/include/hubot/files.hpp", "#pragma once\n")
-        write("runtime/include/hubot/runtime/process.hpp", '#include "hubot/files.hpp"\n')
-        write("libs/raven/include/hubot/raven/itp.hpp", '#include "hubot/files.hpp"\n')
+        write("core/include/hubot/core/files.hpp", "#pragma once\n")
+        write("runtime/include/hubot/runtime/process.hpp", '#include "hubot/core/files.hpp"\n')
+        write("libs/raven/include/hubot/raven/itp.hpp", '#include "hubot/core/files.hpp"\n')
         write("libs/raven/src/itp.cpp", '#include "hubot/raven/itp.hpp"\n#include <vector>\n')
         write("components/arbiter/arbiter_component.cpp", '#include "hubot/runtime/process.hpp"\n')
         write("components/arbiter/CMakeLists.txt", "")
         write("components/arbiter/test/arbiter_component_test.cpp", "")
-        write("libs/learning/include/hubot/learning/generator.hpp", '#include "hubot/files.hpp"\n')
+        write("libs/learning/include/hubot/learning/generator.hpp", '#include "hubot/core/files.hpp"\n')
         write("libs/study/src/scripts.cpp", '#include "hubot/learning/generator.hpp"\n')  # named in LIBRARY_USES
-        if check(root) or check_names(root):
-            print("self-test: a clean tree was reported:", check(root) + check_names(root))
+        if check(root) or check_names(root) or check_header_paths(root):
+            print("self-test: a clean tree was reported:", check(root) + check_names(root) + check_header_paths(root))
             return 1
         write("libs/raven/src/bridge.cpp", '#include <cmath>\n#include "hubot/runtime/process.hpp"\n')
         write("runtime/src/graph.cpp", '#include "hubot/raven/itp.hpp"\n')
-        write("core/include/hubot/rig.hpp", '#include "hubot/nowhere.hpp"\n')
+        write("core/include/hubot/core/rig.hpp", '#include "hubot/nowhere.hpp"\n')
+        write("runtime/include/hubot/qos.hpp", "#pragma once\n")  # a runtime header not under hubot/runtime/
         write("libs/raven/src/sim.cpp", '#include "hubot/learning/generator.hpp"\n')  # a library not named for it
         write("components/arbiter/test/progress_test.cpp", "")  # not named by the rule
         write("components/scene/CMakeLists.txt", "")
         write("components/scene/scene.cpp", "")  # not NAME_component.cpp
-        found = check(root) + check_names(root)
+        found = check(root) + check_names(root) + check_header_paths(root)
         expected = ["libs/raven/src/bridge.cpp:2:", "runtime/src/graph.cpp:1:",
-                    "core/include/hubot/rig.hpp:1:", "libs/raven/src/sim.cpp:1:",
-                    "components/arbiter/test/progress_test.cpp:", "components/scene: no scene_component.cpp"]
+                    "core/include/hubot/core/rig.hpp:1:", "libs/raven/src/sim.cpp:1:",
+                    "components/arbiter/test/progress_test.cpp:", "components/scene: no scene_component.cpp",
+                    "hubot/qos.hpp: a header of runtime"]
         missing = [e for e in expected if not any(p.startswith(e) for p in found)]
         if missing or len(found) != len(expected):
             print("self-test: expected violations at", expected, "found", found)
             return 1
-        print("self-test: the six planted violations were each reported")
+        print("self-test: the seven planted violations were each reported")
         return 0
 
 
@@ -194,13 +215,13 @@ def main(argv):
     if len(argv) != 2:
         print(__doc__.strip().splitlines()[-2], file=sys.stderr)
         return 2
-    problems = check(argv[1]) + check_names(argv[1])
+    problems = check(argv[1]) + check_names(argv[1]) + check_header_paths(argv[1])
     for p in problems:
         print(p)
     if problems:
-        print(f"{len(problems)} include(s) or name(s) against the layer order or the naming rule", file=sys.stderr)
+        print(f"{len(problems)} include(s) or name(s) against the layer order or the naming rules", file=sys.stderr)
         return 1
-    print("every include follows the layer order, every component the naming rule")
+    print("every include follows the layer order and names its layer, every component the naming rule")
     return 0
 
 

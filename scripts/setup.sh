@@ -8,7 +8,7 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen
   libyaml-cpp-dev libspdlog-dev libfmt-dev libcli11-dev libeigen3-dev
   libzstd-dev liblz4-dev zlib1g-dev libssl-dev
-  libgtest-dev libgmock-dev clang libclang-rt-14-dev
+  libgtest-dev libgmock-dev clang libclang-rt-14-dev clang-format-14
   graphviz python3
   libopencv-dev
   cyclonedds-dev cyclonedds-tools fastdds-tools iproute2 faketime

@@ -21,6 +21,14 @@ add_test(NAME LayerOrder.PlantedViolationsAreReported
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_layers.py --self-test)
 set_tests_properties(LayerOrder.NoIncludeRunsUpALayer LayerOrder.PlantedViolationsAreReported PROPERTIES TIMEOUT 60)
 
+# Every C++ source as clang-format leaves it (.clang-format); the self-test plants a
+# misformatted file in a scratch tree and requires it to be named.
+add_test(NAME Format.EverySourceIsAsClangFormatLeavesIt
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_format.py ${PROJECT_SOURCE_DIR})
+add_test(NAME Format.AMisformattedFileIsNamed
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_format.py --self-test)
+set_tests_properties(Format.EverySourceIsAsClangFormatLeavesIt Format.AMisformattedFileIsNamed PROPERTIES TIMEOUT 120)
+
 # Vision and calibration through the hubot application, end to end in simulation.
 hubot_test(vision_cli_test SOURCES vision_cli_test.cpp LIBS hubot_test_main hubot_vision hubot_rig_file opencv_imgcodecs opencv_imgproc
            DEPENDS hubot_test_fixtures hubot_component_sim_camera hubot_component_vision)

@@ -1,7 +1,8 @@
 // The hubot command line on recordings: bag record, info, recover, export, migrate and play, run
 // as a user runs them, and every refusal named.
 #include <fcntl.h>
-#include <functional>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <linux/input.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -12,28 +13,24 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <map>
-#include <set>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <thread>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
-#include "hubot/bag/mcap.hpp"
-#include "hubot/testing/harness.hpp"
 #include "cli_support.hpp"
-#include "hubot/cdr.hpp"
+#include "hubot/bag/mcap.hpp"
+#include "hubot/idl/cdr.hpp"
+#include "hubot/idl/types.hpp"
 #include "hubot/learning/generator.hpp"
-#include "hubot/types.hpp"
+#include "hubot/runtime/testing/harness.hpp"
 
-
-using ::testing::HasSubstr;
 using ::testing::ContainsRegex;
+using ::testing::HasSubstr;
 using ::testing::MatchesRegex;
 using ::testing::Not;
 
@@ -42,21 +39,28 @@ namespace {
 /// Sequence numbers of every message in a recording (the file must be complete).
 std::vector<std::uint32_t> sequences(const std::string& file) {
   std::vector<std::uint32_t> seq;
-  hubot::bag::scan(file, {nullptr, nullptr, [&](const hubot::bag::Message& m) { seq.push_back(m.sequence); }});
+  hubot::bag::scan(
+      file, {nullptr, nullptr, [&](const hubot::bag::Message& m) { seq.push_back(m.sequence); }});
   return seq;
 }
 
 TEST(CliBag, RecordFromAnotherProcessThenInfo) {
   const std::string d = domain(), out = temp_path(".mcap");
-  Background graph("launch " + kGraphs + "/two_processes.yaml --only talker --duration 20 --arg TEST_DOMAIN=" + d);
+  Background graph("launch " + kGraphs +
+                   "/two_processes.yaml --only talker --duration 20 --arg TEST_DOMAIN=" + d);
   const auto rec = run("bag record chatter -o " + out + " --duration 2 --domain " + d);
   EXPECT_EQ(rec.status, 0) << rec.out;
-  EXPECT_THAT(rec.out, MatchesRegex("(.|\n)*chatter \\| hubot::msg::PoseStamped \\| [0-9]+ \\| [0-9]+ \\| 0\n(.|\n)*"));
+  EXPECT_THAT(
+      rec.out,
+      MatchesRegex(
+          "(.|\n)*chatter \\| hubot::msg::PoseStamped \\| [0-9]+ \\| [0-9]+ \\| 0\n(.|\n)*"));
   const auto info = run("bag info " + out);
   EXPECT_EQ(info.status, 0) << info.out;
   EXPECT_THAT(info.out, HasSubstr("status:    complete"));
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(info.out, m, std::regex("chatter \\| hubot::msg::PoseStamped \\| ([0-9]+) \\| ([0-9.]+)"))) << info.out;
+  ASSERT_TRUE(std::regex_search(
+      info.out, m, std::regex("chatter \\| hubot::msg::PoseStamped \\| ([0-9]+) \\| ([0-9.]+)")))
+      << info.out;
   EXPECT_GT(std::stoi(m[1]), 100);
   EXPECT_NEAR(std::stod(m[2]), 200.0, 40.0);
   // What the talker sent while the recorder listened, every one of them.
@@ -67,7 +71,8 @@ TEST(CliBag, RecordFromAnotherProcessThenInfo) {
 
 TEST(CliBag, KilledRecorderLeavesAFileThatRecoverCompletes) {
   const std::string d = domain(), out = temp_path(".mcap"), fixed = temp_path(".mcap");
-  Background graph("launch " + kGraphs + "/two_processes.yaml --only talker --duration 20 --arg TEST_DOMAIN=" + d);
+  Background graph("launch " + kGraphs +
+                   "/two_processes.yaml --only talker --duration 20 --arg TEST_DOMAIN=" + d);
   Background rec("bag record -a -o " + out + " --domain " + d);
   std::this_thread::sleep_for(std::chrono::milliseconds(3500));  // flushes a chunk every second
   rec.kill_hard();
@@ -75,7 +80,8 @@ TEST(CliBag, KilledRecorderLeavesAFileThatRecoverCompletes) {
   EXPECT_EQ(info.status, 1) << info.out;
   EXPECT_THAT(info.out, HasSubstr("status:    DAMAGED: offset "));
   std::uint64_t readable = 0;
-  const auto scan = hubot::bag::scan(out, {nullptr, nullptr, [&](const hubot::bag::Message&) { ++readable; }}, false);
+  const auto scan = hubot::bag::scan(
+      out, {nullptr, nullptr, [&](const hubot::bag::Message&) { ++readable; }}, false);
   EXPECT_FALSE(scan.complete);
   EXPECT_GT(readable, 200u);  // at least two seconds of 200 Hz in complete chunks
 
@@ -115,7 +121,8 @@ TEST(CliBag, BadInputIsNamed) {
   for (const std::string command : {"recover", "migrate"}) {
     r = run("bag " + command + " /nonexistent.mcap -o " + temp_path(".mcap"));
     EXPECT_EQ(r.status, 2) << command;
-    EXPECT_THAT(r.out, HasSubstr("/nonexistent.mcap: cannot read: No such file or directory")) << command;
+    EXPECT_THAT(r.out, HasSubstr("/nonexistent.mcap: cannot read: No such file or directory"))
+        << command;
     r = run("bag " + command + " " + kGraphs + " -o " + temp_path(".mcap"));
     EXPECT_EQ(r.status, 2) << command;
     EXPECT_THAT(r.out, HasSubstr(kGraphs + ": is a folder, not a file")) << command;
@@ -124,7 +131,8 @@ TEST(CliBag, BadInputIsNamed) {
     EXPECT_THAT(r.out, HasSubstr("not an MCAP file (no MCAP magic at the start)")) << command;
   }
   // A topic nobody publishes: recorded as nothing, and said.
-  r = run("bag record nobody_publishes -o " + temp_path(".mcap") + " --duration 0.5 --domain " + domain());
+  r = run("bag record nobody_publishes -o " + temp_path(".mcap") + " --duration 0.5 --domain " +
+          domain());
   EXPECT_EQ(r.status, 1);
   EXPECT_THAT(r.out, HasSubstr("topic 'nobody_publishes' was never seen"));
 }
@@ -146,8 +154,10 @@ hubot::learning::Demonstration write_demo_recording(
   bag::WriterOptions wo;
   bag::McapWriter w(path, wo);
   const char* types[2] = {"hubot::msg::RobotState", "hubot::msg::Landmarks"};
-  const std::uint16_t robot = w.add_channel(w.add_schema(types[0], "omgidl", find_type(types[0])->idl), "robot/measured_cp", "cdr");
-  const std::uint16_t marks = w.add_channel(w.add_schema(types[1], "omgidl", find_type(types[1])->idl), "vision/landmarks", "cdr");
+  const std::uint16_t robot = w.add_channel(
+      w.add_schema(types[0], "omgidl", find_type(types[0])->idl), "robot/measured_cp", "cdr");
+  const std::uint16_t marks = w.add_channel(
+      w.add_schema(types[1], "omgidl", find_type(types[1])->idl), "vision/landmarks", "cdr");
   for (Eigen::Index i = 0; i < d.size(); ++i) {
     YAML::Node r;
     for (int arm = 0; arm < 2; ++arm) {
@@ -176,7 +186,8 @@ hubot::learning::Demonstration write_demo_recording(
     }
     auto t = static_cast<std::uint64_t>(std::llround(d.t(i) * 1e9)) + 1'000'000'000u;
     if (retime) t = retime(i, t);
-    const auto rb = cdr::encode(type_library(), types[0], r), lb = cdr::encode(type_library(), types[1], l);
+    const auto rb = cdr::encode(type_library(), types[0], r),
+               lb = cdr::encode(type_library(), types[1], l);
     w.write({robot, static_cast<std::uint32_t>(i + 1), t, t, rb});
     w.write({marks, static_cast<std::uint32_t>(i + 1), t, t, lb});
   }
@@ -217,23 +228,33 @@ TEST(CliBag, ExportsTheDemonstrationOfARecordingAndLearnsFromRecordings) {
   std::ifstream f(dir + "/robot.measured_cp.csv");
   std::string header;
   std::getline(f, header);
-  EXPECT_THAT(header, HasSubstr("log_time_ns,publish_time_ns,sequence,header.stamp.sec_s,header.stamp.nsec_ns,header.seq"));
+  EXPECT_THAT(header, HasSubstr("log_time_ns,publish_time_ns,sequence,header.stamp.sec_s,header."
+                                "stamp.nsec_ns,header.seq"));
   EXPECT_THAT(header, HasSubstr("arms[1].tip.orientation.w,arms[1].grasp_rad,run_level,valid"));
   // Bad input: a recording without the topics.
-  const auto bad = run("bag export " + rec + " --demo " + temp_path(".csv") + " --robot-topic nope");
+  const auto bad =
+      run("bag export " + rec + " --demo " + temp_path(".csv") + " --robot-topic nope");
   EXPECT_EQ(bad.status, 2) << "bad input";
-  EXPECT_THAT(bad.out, HasSubstr("no topic 'nope' in the recording (topics: robot/measured_cp, vision/landmarks)"));
+  EXPECT_THAT(
+      bad.out,
+      HasSubstr("no topic 'nope' in the recording (topics: robot/measured_cp, vision/landmarks)"));
 }
 
 TEST(CliBag, EveryReaderOfARecordingRefusesALogTimeThatJumpsAndNoneSpins) {
   // One message at log time 0 among 2026's: learn and the demo export once sampled through 56
   // years at 50 Hz, as bag play refused to.
   const std::string rec = temp_path(".mcap");
-  write_demo_recording(rec, 3, [](Eigen::Index i, std::uint64_t t) { return i == 0 ? 0 : t + 1'798'000'000'000'000'000u; });
-  for (const std::string& command : {"bag export " + rec + " --demo " + temp_path(".csv"), "learn " + rec + " -o " + temp_path(".yaml")}) {
+  write_demo_recording(rec, 3, [](Eigen::Index i, std::uint64_t t) {
+    return i == 0 ? 0 : t + 1'798'000'000'000'000'000u;
+  });
+  for (const std::string& command : {"bag export " + rec + " --demo " + temp_path(".csv"),
+                                     "learn " + rec + " -o " + temp_path(".yaml")}) {
     const auto r = run(command);
     EXPECT_EQ(r.status, 2) << command << "\n" << r.out;
-    EXPECT_THAT(r.out, HasSubstr(rec + ": message 3 on 'robot/measured_cp': log time jumps forward from 0 to ")) << command;
+    EXPECT_THAT(
+        r.out,
+        HasSubstr(rec + ": message 3 on 'robot/measured_cp': log time jumps forward from 0 to "))
+        << command;
   }
   // Log times that end at the clock's last nanosecond: the 50 Hz ticks once wrapped to 0 and
   // went round again for ever. Now the demonstration ends there.
@@ -241,8 +262,10 @@ TEST(CliBag, EveryReaderOfARecordingRefusesALogTimeThatJumpsAndNoneSpins) {
   hubot::learning::PegTransferOptions o;
   o.seed = 3;
   const auto same = hubot::learning::generate_peg_transfer(o).measured;
-  const auto last = static_cast<std::uint64_t>(std::llround(same.t(same.size() - 1) * 1e9)) + 1'000'000'000u;
-  const auto d = write_demo_recording(late, 3, [&](Eigen::Index, std::uint64_t t) { return ~std::uint64_t{0} - (last - t); });
+  const auto last =
+      static_cast<std::uint64_t>(std::llround(same.t(same.size() - 1) * 1e9)) + 1'000'000'000u;
+  const auto d = write_demo_recording(
+      late, 3, [&](Eigen::Index, std::uint64_t t) { return ~std::uint64_t{0} - (last - t); });
   const auto r = run("bag export " + late + " --demo " + csv);
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_GT(hubot::learning::read_csv(csv, hubot::default_rig()).size(), d.size() / 2);
@@ -275,12 +298,14 @@ TEST(CliBag, ARecordingOfAnOlderHubotDecodesByItsOwnSchemasAndMigrates) {
   // Recorded before the header stamp became {sec, nsec} (tests/data/README.md): its schemas say
   // uint64 stamp_ns. Read by this build's definitions, the same 8 bytes would be a wrong stamp.
   const std::string old = std::string(HUBOT_TEST_DATA) + "/recorded_before_time_stamps.mcap";
-  const std::string before = temp_path("_csv"), after = temp_path("_csv"), migrated = temp_path(".mcap");
+  const std::string before = temp_path("_csv"), after = temp_path("_csv"),
+                    migrated = temp_path(".mcap");
   ASSERT_EQ(run("bag export " + old + " --csv " + before).status, 0);
   const auto a = read_csv(before + "/robot.measured_cp.csv");
   ASSERT_GT(a.size(), 200u);
   const std::size_t stamp = column(a[0], "header.stamp_ns"), log = column(a[0], "log_time_ns");
-  for (std::size_t i = 1; i < a.size(); ++i) ASSERT_EQ(a[i][stamp], a[i][log]) << i;  // the simulated rig stamps at once
+  for (std::size_t i = 1; i < a.size(); ++i)
+    ASSERT_EQ(a[i][stamp], a[i][log]) << i;  // the simulated rig stamps at once
 
   // The player refuses it, naming the remedy: its bytes would reach readers as wrong stamps.
   const auto play = run("bag play " + old + " --domain " + domain());
@@ -296,11 +321,14 @@ TEST(CliBag, ARecordingOfAnOlderHubotDecodesByItsOwnSchemasAndMigrates) {
   ASSERT_EQ(run("bag export " + migrated + " --csv " + after).status, 0);
   const auto b = read_csv(after + "/robot.measured_cp.csv");
   ASSERT_EQ(b.size(), a.size());
-  const std::size_t sec = column(b[0], "header.stamp.sec_s"), nsec = column(b[0], "header.stamp.nsec_ns");
+  const std::size_t sec = column(b[0], "header.stamp.sec_s"),
+                    nsec = column(b[0], "header.stamp.nsec_ns");
   std::vector<std::size_t> same(a[0].size());  // each old column's place among the new ones
   for (std::size_t c = 0; c < a[0].size(); ++c) same[c] = c == stamp ? 0 : column(b[0], a[0][c]);
   for (std::size_t i = 1; i < b.size(); ++i) {
-    ASSERT_EQ(std::stoull(b[i][sec]) * 1000000000ULL + std::stoull(b[i][nsec]), std::stoull(a[i][stamp])) << i;
+    ASSERT_EQ(std::stoull(b[i][sec]) * 1000000000ULL + std::stoull(b[i][nsec]),
+              std::stoull(a[i][stamp]))
+        << i;
     for (std::size_t c = 0; c < a[0].size(); ++c) {
       if (c == stamp) continue;
       ASSERT_EQ(b[i][same[c]], a[i][c]) << a[0][c] << " row " << i;
@@ -310,7 +338,8 @@ TEST(CliBag, ARecordingOfAnOlderHubotDecodesByItsOwnSchemasAndMigrates) {
   EXPECT_THAT(info.out, HasSubstr("metadata 'hubot.graph'")) << "the recording's metadata is kept";
   // What is already current is copied as it is.
   const auto again = run("bag migrate " + migrated + " -o " + temp_path(".mcap"));
-  EXPECT_THAT(again.out, HasSubstr("1529 messages, 0 brought to this build's definitions")) << again.out;
+  EXPECT_THAT(again.out, HasSubstr("1529 messages, 0 brought to this build's definitions"))
+      << again.out;
   // And the migrated recording plays.
   const auto replay = run("bag play " + migrated + " --domain " + domain());
   EXPECT_EQ(replay.status, 0) << replay.out;
@@ -319,10 +348,12 @@ TEST(CliBag, ARecordingOfAnOlderHubotDecodesByItsOwnSchemasAndMigrates) {
 TEST(CliBag, PlayReplaysARecordingOntoTheDomain) {
   const std::string d = domain(), rec = temp_path(".mcap");
   {
-    Background graph("launch " + kGraphs + "/two_processes.yaml --only talker --duration 20 --arg TEST_DOMAIN=" + d);
+    Background graph("launch " + kGraphs +
+                     "/two_processes.yaml --only talker --duration 20 --arg TEST_DOMAIN=" + d);
     ASSERT_EQ(run("bag record chatter -o " + rec + " --duration 1.5 --domain " + d).status, 0);
   }
-  Background echo("topic echo replayed --type hubot::msg::PoseStamped --count 20 --timeout 20 --domain " + d);
+  Background echo(
+      "topic echo replayed --type hubot::msg::PoseStamped --count 20 --timeout 20 --domain " + d);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   // Looping, so that the echo hears it whatever discovery takes; stopped by the test.
   Background play("bag play " + rec + " --loop --remap chatter:=replayed --domain " + d);
@@ -346,17 +377,22 @@ TEST(CliBag, ExportSkipsAndNamesMessagesThatDoNotDecodeAndExportsTheRest) {
     hubot::bag::McapWriter w(file);
     const auto* pedals = hubot::find_type("hubot::msg::Pedals");
     const auto* state = hubot::find_type("hubot::msg::RobotState");
-    const auto cp = w.add_channel(w.add_schema(pedals->name, "omgidl", pedals->idl), "console/pedals", "cdr");
-    const auto cs = w.add_channel(w.add_schema(state->name, "omgidl", state->idl), "robot/measured_cp", "cdr");
+    const auto cp =
+        w.add_channel(w.add_schema(pedals->name, "omgidl", pedals->idl), "console/pedals", "cdr");
+    const auto cs =
+        w.add_channel(w.add_schema(state->name, "omgidl", state->idl), "robot/measured_cp", "cdr");
     YAML::Node p = hubot::cdr::zero_value(hubot::type_library(), pedals->name);
     p["engage"] = true;
     const auto good = hubot::cdr::encode(hubot::type_library(), pedals->name, p);
     auto bad_bool = good;
     bad_bool[good.size() - 4] = 7;  // the engage byte: neither 0 nor 1
     const std::vector<std::uint8_t> truncated(good.begin(), good.begin() + 6);
-    const auto robot = hubot::cdr::encode(hubot::type_library(), state->name, hubot::cdr::zero_value(hubot::type_library(), state->name));
+    const auto robot =
+        hubot::cdr::encode(hubot::type_library(), state->name,
+                           hubot::cdr::zero_value(hubot::type_library(), state->name));
     std::uint32_t seq = 0;
-    const std::vector<const std::vector<std::uint8_t>*> payloads = {&good, &bad_bool, &truncated, &good};
+    const std::vector<const std::vector<std::uint8_t>*> payloads = {&good, &bad_bool, &truncated,
+                                                                    &good};
     for (const auto* payload : payloads) {
       hubot::bag::Message m;
       m.channel_id = cp;
@@ -387,7 +423,8 @@ TEST(CliBag, ExportGivesAnImageAsItsSize) {
   const auto* type = hubot::find_type("hubot::msg::CompressedImage");
   {
     hubot::bag::McapWriter w(file);
-    const auto ch = w.add_channel(w.add_schema(type->name, "omgidl", type->idl), "vision/overlay/compressed", "cdr");
+    const auto ch = w.add_channel(w.add_schema(type->name, "omgidl", type->idl),
+                                  "vision/overlay/compressed", "cdr");
     YAML::Node image = hubot::cdr::zero_value(hubot::type_library(), type->name);
     image["format"] = "jpeg";
     image["header"]["frame_id"] = "camera_left";
@@ -408,7 +445,8 @@ TEST(CliBag, ExportGivesAnImageAsItsSize) {
   const auto rows = read_csv(dir + "/vision.overlay.compressed.csv");
   ASSERT_EQ(rows.size(), 21u);
   const std::size_t size = column(rows[0], "data.size"), format = column(rows[0], "format");
-  EXPECT_EQ(rows[0].size(), 3u + 4u + 1u + 1u) << "times, sequence; header (stamp.sec, stamp.nsec, seq, frame_id); format; data.size";
+  EXPECT_EQ(rows[0].size(), 3u + 4u + 1u + 1u)
+      << "times, sequence; header (stamp.sec, stamp.nsec, seq, frame_id); format; data.size";
   for (std::size_t i = 1; i < rows.size(); ++i) {
     EXPECT_EQ(rows[i][size], std::to_string(5000 + i));
     EXPECT_EQ(rows[i][format], "jpeg");

@@ -2,7 +2,8 @@
 // file destroyed, bounded regular inputs, plain YAML, models and demonstrations that make no
 // physical sense refused.
 #include <fcntl.h>
-#include <functional>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <linux/input.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -13,32 +14,28 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <map>
-#include <set>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <thread>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
-#include "hubot/bag/mcap.hpp"
-#include "hubot/testing/harness.hpp"
 #include "cli_support.hpp"
-#include "hubot/cdr.hpp"
+#include "hubot/bag/mcap.hpp"
+#include "hubot/idl/cdr.hpp"
+#include "hubot/idl/types.hpp"
 #include "hubot/learning/generator.hpp"
-#include "hubot/types.hpp"
+#include "hubot/runtime/testing/harness.hpp"
 
-using ::testing::HasSubstr;
 using ::testing::ContainsRegex;
+using ::testing::HasSubstr;
 using ::testing::MatchesRegex;
 using ::testing::Not;
 
 namespace {
-
 
 TEST(CliFiles, OverwriteReplacesFilesOnlyInAFolderTheCommandMade) {
   // A command that names the files it writes into a folder (demo generate, bag export --csv,
@@ -55,7 +52,8 @@ TEST(CliFiles, OverwriteReplacesFilesOnlyInAFolderTheCommandMade) {
   EXPECT_THAT(r.out, HasSubstr("was not made by hubot demo generate"));
   EXPECT_EQ(file_text(theirs + "/peg_transfer_1.csv"), "someone else's");
   ASSERT_EQ(run("demo generate --count 1 --seed 1 -o " + dir + "/demos").status, 0);
-  EXPECT_EQ(run("demo generate --count 1 --seed 1 --overwrite -o " + dir + "/demos").status, 0) << "its own folder";
+  EXPECT_EQ(run("demo generate --count 1 --seed 1 --overwrite -o " + dir + "/demos").status, 0)
+      << "its own folder";
   // vision simulated-endoscope: the same.
   r = run("vision simulated-endoscope --overwrite -o " + theirs);
   EXPECT_EQ(r.status, 2) << r.out;
@@ -65,8 +63,10 @@ TEST(CliFiles, OverwriteReplacesFilesOnlyInAFolderTheCommandMade) {
   // bag export --csv: the same, on a recording of one second of the rig.
   ASSERT_EQ(run("learn " + dir + "/demos/peg_transfer_1.csv -o " + dir + "/task.yaml").status, 0);
   const std::string bag = dir + "/rig.mcap";
-  run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg model=" + dir + "/task.yaml --arg record=" + bag +
-      " --arg camera=false --arg scene=false --duration 1");  // cut at 1 s: "did not complete", and recorded
+  run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg model=" + dir +
+      "/task.yaml --arg record=" + bag +
+      " --arg camera=false --arg scene=false --duration 1");  // cut at 1 s: "did not complete", and
+                                                              // recorded
   ASSERT_TRUE(std::filesystem::exists(bag));
   r = run("bag export " + bag + " --csv " + theirs + " --overwrite");
   EXPECT_EQ(r.status, 2) << r.out;
@@ -110,9 +110,7 @@ TEST(CliFiles, NoCommandDestroysAFile) {
 
   // A recording: refused, recover into itself refused, export into an existing file refused.
   const std::string bag = dir + "/existing.mcap";
-  {
-    std::ofstream(bag) << "not empty";
-  }
+  { std::ofstream(bag) << "not empty"; }
   r = run("bag record -a -o " + bag + " --duration 1 --domain " + domain());
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_THAT(r.out, HasSubstr(bag + ": exists; give --overwrite to replace it"));
@@ -124,8 +122,8 @@ TEST(CliFiles, NoCommandDestroysAFile) {
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_EQ(file_text(demo), demo_text);
   // The recorder of a launched graph refuses an existing output the same way.
-  r = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg model=" + model +
-          " --arg record=" + bag + " --duration 1");
+  r = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) +
+          "/sim_peg_transfer.yaml --arg model=" + model + " --arg record=" + bag + " --duration 1");
   EXPECT_NE(r.status, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr(bag + ": exists; give overwrite: true"));
   EXPECT_EQ(file_text(bag), "not empty");
@@ -143,8 +141,12 @@ TEST(CliFiles, InputsAreRegularFilesOfBoundedSizeAndYamlIsPlain) {
   // `include: /dev/zero`, `graph check /dev/zero` and `learn /dev/zero` read without limit.
   const std::string dir = temp_path("_inputs");
   std::filesystem::create_directories(dir);
-  auto write = [&](const std::string& name, const std::string& text) { return write_text(dir, name, text); };
-  std::string bomb = "graph: bomb\ncomponents:\n  - name: m\n    type: motion_generator\n    params:\n      a0: &a0 [1, 1, 1, 1, 1, 1, 1, 1, 1]\n";
+  auto write = [&](const std::string& name, const std::string& text) {
+    return write_text(dir, name, text);
+  };
+  std::string bomb =
+      "graph: bomb\ncomponents:\n  - name: m\n    type: motion_generator\n    params:\n      a0: "
+      "&a0 [1, 1, 1, 1, 1, 1, 1, 1, 1]\n";
   for (int i = 1; i < 9; ++i) {
     bomb += "      a" + std::to_string(i) + ": &a" + std::to_string(i) + " [";
     for (int k = 0; k < 9; ++k) bomb += std::string(k ? ", " : "") + "*a" + std::to_string(i - 1);
@@ -157,8 +159,10 @@ TEST(CliFiles, InputsAreRegularFilesOfBoundedSizeAndYamlIsPlain) {
   r = run("graph check " + write("zero.yaml", "graph: z\ncomponents:\n  - include: /dev/zero\n"));
   EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_THAT(r.out, HasSubstr("zero.yaml:3:14: cannot include: /dev/zero: is not a regular file"));
-  r = run("graph check " + write("folder.yaml", "graph: z\ncomponents:\n  - include: " + dir + "\n"));
-  EXPECT_THAT(r.out, HasSubstr("folder.yaml:3:14: cannot include: " + dir + ": is a folder")) << r.out;
+  r = run("graph check " +
+          write("folder.yaml", "graph: z\ncomponents:\n  - include: " + dir + "\n"));
+  EXPECT_THAT(r.out, HasSubstr("folder.yaml:3:14: cannot include: " + dir + ": is a folder"))
+      << r.out;
   r = run("graph check /dev/zero");
   EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_THAT(r.out, HasSubstr("/dev/zero: cannot read the graph file: is not a regular file"));
@@ -172,7 +176,8 @@ TEST(CliFiles, InputsAreRegularFilesOfBoundedSizeAndYamlIsPlain) {
   // Includes nested deeper than 16.
   for (int i = 0; i < 20; ++i)
     write("deep" + std::to_string(i) + ".yaml",
-          i == 19 ? "components: []\n" : "components:\n  - include: deep" + std::to_string(i + 1) + ".yaml\n");
+          i == 19 ? "components: []\n"
+                  : "components:\n  - include: deep" + std::to_string(i + 1) + ".yaml\n");
   write("deep.yaml", "graph: deep\ncomponents:\n  - include: deep0.yaml\n");
   r = run("graph check " + dir + "/deep.yaml");
   EXPECT_EQ(r.status, 1) << r.out;
@@ -181,14 +186,18 @@ TEST(CliFiles, InputsAreRegularFilesOfBoundedSizeAndYamlIsPlain) {
   // Plain YAML only: a key twice, a second document, a tag.
   const std::string base = "graph: g\ncomponents:\n  - name: m\n    type: motion_generator\n";
   // Deep nesting: said so, not "bad file".
-  r = run("graph check " + write("deep.yaml", "graph: g\ncomponents: " + std::string(5000, '[') + std::string(5000, ']') + "\n"));
+  r = run("graph check " + write("deep.yaml", "graph: g\ncomponents: " + std::string(5000, '[') +
+                                                  std::string(5000, ']') + "\n"));
   EXPECT_THAT(r.out, HasSubstr("deep.yaml:2:77: YAML nested deeper than 64 levels")) << r.out;
   r = run("graph check " + write("twice.yaml", base + "    params: {rate: 10, rate: 20}\n"));
   EXPECT_THAT(r.out, HasSubstr("twice.yaml:5:24: key 'rate' is given twice")) << r.out;
   r = run("graph check " + write("docs.yaml", base + "---\ngraph: other\n"));
   EXPECT_THAT(r.out, HasSubstr("docs.yaml:5:1: a second YAML document")) << r.out;
-  r = run("graph check " + write("tag.yaml", base + "    params: {rate: !!python/object:os.system 10}\n"));
-  EXPECT_THAT(r.out, HasSubstr("YAML tag 'tag:yaml.org,2002:python/object:os.system' is not allowed")) << r.out;
+  r = run("graph check " +
+          write("tag.yaml", base + "    params: {rate: !!python/object:os.system 10}\n"));
+  EXPECT_THAT(r.out,
+              HasSubstr("YAML tag 'tag:yaml.org,2002:python/object:os.system' is not allowed"))
+      << r.out;
   r = run("graph check " + write("binary.yaml", base + "    params: {rate: !!binary aGVsbG8=}\n"));
   EXPECT_THAT(r.out, HasSubstr("is not allowed")) << r.out;
 }
@@ -198,7 +207,8 @@ TEST(CliFiles, InputsAreRegularFilesOfBoundedSizeAndYamlIsPlain) {
 namespace {
 
 /// `text` with its `line`-th line (1-based) passed through `edit`.
-std::string with_line(const std::string& text, int line, const std::function<std::string(std::string)>& edit) {
+std::string with_line(const std::string& text, int line,
+                      const std::function<std::string(std::string)>& edit) {
   std::istringstream in(text);
   std::string out, l;
   for (int i = 1; std::getline(in, l); ++i) out += (i == line ? edit(l) : l) + "\n";
@@ -229,14 +239,19 @@ TEST(CliLearn, ModelsAndDemonstrationsThatMakeNoPhysicalSenseAreRefused) {
     int line;
   };
   const std::vector<Case> cases = {
-      {"a 1e6 s gap", "s after the previous sample (at most 1.000000 s)", [](std::string l) { return field(l, 0, "1000001"); }, 0},
+      {"a 1e6 s gap", "s after the previous sample (at most 1.000000 s)",
+       [](std::string l) { return field(l, 0, "1000001"); }, 0},
       {"qw = 5", "not a unit quaternion", [](std::string l) { return field(l, 7, "5"); }, 30},
       {"all-zero quaternion", "not a unit quaternion",
-       [](std::string l) { return field(field(field(field(l, 4, "0"), 5, "0"), 6, "0"), 7, "0"); }, 30},
-      {"grasp 1e30", "the jaw angle is out of range (-0.175000 to 1.571000 rad) (column 'l_grasp')", [](std::string l) { return field(l, 8, "1e30"); }, 30},
-      {"a tool at 1e30 m", "outside the green arm's workspace (rig 'sim_raven') (column 'r_x')", [](std::string l) { return field(l, 9, "1e30"); }, 30},
+       [](std::string l) { return field(field(field(field(l, 4, "0"), 5, "0"), 6, "0"), 7, "0"); },
+       30},
+      {"grasp 1e30", "the jaw angle is out of range (-0.175000 to 1.571000 rad) (column 'l_grasp')",
+       [](std::string l) { return field(l, 8, "1e30"); }, 30},
+      {"a tool at 1e30 m", "outside the green arm's workspace (rig 'sim_raven') (column 'r_x')",
+       [](std::string l) { return field(l, 9, "1e30"); }, 30},
       // The column that is out, not its arm's first (l_x was named for a bad l_z).
-      {"l_z at 1 m", "outside the gold arm's workspace (rig 'sim_raven') (column 'l_z')", [](std::string l) { return field(l, 3, "1"); }, 30},
+      {"l_z at 1 m", "outside the gold arm's workspace (rig 'sim_raven') (column 'l_z')",
+       [](std::string l) { return field(l, 3, "1"); }, 30},
   };
   const int lines = static_cast<int>(std::count(demo.begin(), demo.end(), '\n'));
   for (const auto& c : cases) {
@@ -248,8 +263,10 @@ TEST(CliLearn, ModelsAndDemonstrationsThatMakeNoPhysicalSenseAreRefused) {
   }
   // A byte-order mark is not part of the header.
   EXPECT_EQ(learn_from("\xEF\xBB\xBF" + demo).status, 0);
-  for (const char* bad : {"--safety-mm nan", "--hysteresis-mm nan", "--safety-mm 5 --hysteresis-mm 7"}) {
-    const auto r = run("learn " + dir + "/peg_transfer_1.csv " + dir + "/peg_transfer_2.csv -o " + temp_path(".yaml") + " " + bad);
+  for (const char* bad :
+       {"--safety-mm nan", "--hysteresis-mm nan", "--safety-mm 5 --hysteresis-mm 7"}) {
+    const auto r = run("learn " + dir + "/peg_transfer_1.csv " + dir + "/peg_transfer_2.csv -o " +
+                       temp_path(".yaml") + " " + bad);
     EXPECT_EQ(r.status, 2) << bad << ": " << r.out;
   }
 
@@ -261,22 +278,30 @@ TEST(CliLearn, ModelsAndDemonstrationsThatMakeNoPhysicalSenseAreRefused) {
     std::function<void(YAML::Node&)> edit;
   };
   const std::vector<ModelCase> models = {
-      {"safety_mm: -20", "segmentation.safety_mm: must be positive", [](YAML::Node& m) { m["segmentation"]["safety_mm"] = -20; }},
+      {"safety_mm: -20", "segmentation.safety_mm: must be positive",
+       [](YAML::Node& m) { m["segmentation"]["safety_mm"] = -20; }},
       {"times going back", "surgemes[0].path.time[3]: times must be at least 0 and increasing",
        [](YAML::Node& m) { m["surgemes"][0]["path"]["time"][3] = -1.0; }},
       {"a negative grasp variance", "surgemes[1].path.grasp_variance[2]: a variance is negative",
        [](YAML::Node& m) { m["surgemes"][1]["path"]["grasp_variance"][2][0] = -0.1; }},
-      {"a zero quaternion", "surgemes[0].path.mean[4]: the orientation is not a unit quaternion", [](YAML::Node& m) {
+      {"a zero quaternion", "surgemes[0].path.mean[4]: the orientation is not a unit quaternion",
+       [](YAML::Node& m) {
          for (int k = 3; k < 7; ++k) m["surgemes"][0]["path"]["mean"][4][k] = 0.0;
        }},
-      {"a 50 cm jump", "surgemes[2].path.mean[5]: a position is further than", [](YAML::Node& m) {
-         m["surgemes"][2]["path"]["mean"][5][1] = m["surgemes"][2]["path"]["mean"][5][1].as<double>() + 0.5;
+      {"a 50 cm jump", "surgemes[2].path.mean[5]: a position is further than",
+       [](YAML::Node& m) {
+         m["surgemes"][2]["path"]["mean"][5][1] =
+             m["surgemes"][2]["path"]["mean"][5][1].as<double>() + 0.5;
        }},
-      {"a 5 cm jump", "surgemes[2].path.mean[5]: a step of", [](YAML::Node& m) {
-         m["surgemes"][2]["path"]["mean"][5][1] = m["surgemes"][2]["path"]["mean"][5][1].as<double>() + 0.05;
+      {"a 5 cm jump", "surgemes[2].path.mean[5]: a step of",
+       [](YAML::Node& m) {
+         m["surgemes"][2]["path"]["mean"][5][1] =
+             m["surgemes"][2]["path"]["mean"][5][1].as<double>() + 0.05;
        }},
-      {"a coordinate of 1e300", "is further than", [](YAML::Node& m) { m["surgemes"][0]["path"]["mean"][0][0] = 1e300; }},
-      {"a demonstrated landmark at 1e6 m", "demonstrated_landmarks.lm2: is where no tool of the rig 'sim_raven' can reach",
+      {"a coordinate of 1e300", "is further than",
+       [](YAML::Node& m) { m["surgemes"][0]["path"]["mean"][0][0] = 1e300; }},
+      {"a demonstrated landmark at 1e6 m",
+       "demonstrated_landmarks.lm2: is where no tool of the rig 'sim_raven' can reach",
        [](YAML::Node& m) { m["demonstrated_landmarks"]["lm2"][0] = 1e6; }},
   };
   for (const auto& c : models) {
@@ -297,7 +322,9 @@ TEST(CliLearn, ModelsAndDemonstrationsThatMakeNoPhysicalSenseAreRefused) {
   std::ofstream(lm) << "lm2: [1e6, 0, -0.1]\nlm3: [0.05, 0.0, -0.1]\n";
   const auto r = run("path export " + model + " --landmarks " + lm + " -o " + temp_path(".csv"));
   EXPECT_EQ(r.status, 2) << r.out;
-  EXPECT_THAT(r.out, HasSubstr(lm + ": lm2 (1000000.000000, 0.000000, -0.100000) m is where no tool can reach"));
+  EXPECT_THAT(
+      r.out,
+      HasSubstr(lm + ": lm2 (1000000.000000, 0.000000, -0.100000) m is where no tool can reach"));
 }
 
 }  // namespace

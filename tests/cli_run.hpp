@@ -18,7 +18,6 @@ namespace {
 
 const std::string kHubot = HUBOT_BIN;
 
-
 /// This test run's own temporary folder (made once).
 inline const std::string& scratch_dir() {
   static const std::string dir = [] {
@@ -63,18 +62,21 @@ inline Result shell(const std::string& cmd) {
 /// `hubot ARGS`, its exit status and everything it printed (stdout and stderr); `prefix` runs
 /// it through another command (`ip netns exec NS`).
 inline Result run(const std::string& args, const std::string& prefix = "") {
-  return shell("timeout 120 " + prefix + (prefix.empty() ? "" : " ") + kHubot + " " + args + " 2>&1");
+  return shell("timeout 120 " + prefix + (prefix.empty() ? "" : " ") + kHubot + " " + args +
+               " 2>&1");
 }
 
 /// `hubot ARGS` running in the background, its output in a file; stopped with SIGINT.
 class Background {
  public:
   /// `prefix` runs it through another command (`ip netns exec NS`).
-  explicit Background(const std::string& args, const std::string& prefix = "") : file_(temp_path(".log")) {
+  explicit Background(const std::string& args, const std::string& prefix = "")
+      : file_(temp_path(".log")) {
     pid_ = fork();
     if (pid_ == 0) {
       setpgid(0, 0);
-      const std::string cmd = "exec " + prefix + (prefix.empty() ? "" : " ") + kHubot + " " + args + " > " + file_ + " 2>&1";
+      const std::string cmd = "exec " + prefix + (prefix.empty() ? "" : " ") + kHubot + " " + args +
+                              " > " + file_ + " 2>&1";
       execl("/bin/sh", "sh", "-c", cmd.c_str(), nullptr);
       _exit(127);
     }
@@ -139,7 +141,8 @@ inline pid_t child_running(pid_t parent, const std::string& group) {
     if (ppid != parent) continue;
     std::ifstream cmd(e.path() / "cmdline");
     const std::string args((std::istreambuf_iterator<char>(cmd)), std::istreambuf_iterator<char>());
-    if (args.find(std::string("--process") + '\0' + group + '\0') != std::string::npos) return std::stoi(name);
+    if (args.find(std::string("--process") + '\0' + group + '\0') != std::string::npos)
+      return std::stoi(name);
   }
   return -1;
 }

@@ -6,16 +6,16 @@
 #include <sstream>
 #include <string>
 
-#include "hubot/testing/harness.hpp"
-
 #include "cli_run.hpp"
+#include "hubot/runtime/testing/harness.hpp"
 
 namespace {
 
 const std::string kGraphs = HUBOT_TEST_GRAPHS;
 
 /// Writes `text` to `dir/name` and returns the path.
-inline std::string write_text(const std::string& dir, const std::string& name, const std::string& text) {
+inline std::string write_text(const std::string& dir, const std::string& name,
+                              const std::string& text) {
   std::ofstream(dir + "/" + name) << text;
   return dir + "/" + name;
 }

@@ -4,7 +4,8 @@
 // cli_rig_test.cpp (the simulated rig and trials), cli_files_test.cpp (what a command may read,
 // replace or refuse), cli_launch_test.cpp (process groups, graphs, hosts, pedals).
 #include <fcntl.h>
-#include <functional>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <linux/input.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -15,34 +16,33 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <map>
-#include <set>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <thread>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
-#include "hubot/bag/mcap.hpp"
-#include "hubot/testing/harness.hpp"
 #include "cli_support.hpp"
+#include "hubot/bag/mcap.hpp"
+#include "hubot/runtime/testing/harness.hpp"
 
-using ::testing::HasSubstr;
 using ::testing::ContainsRegex;
+using ::testing::HasSubstr;
 using ::testing::MatchesRegex;
 using ::testing::Not;
 
 namespace {
 
 TEST(Cli, HelpOnEveryCommand) {
-  for (const char* c :
-       {"", "component", "component list", "component describe", "graph", "graph check",
-        "graph show", "launch", "topic", "topic list", "topic echo", "topic hz", "topic pub",
-        "type", "type list", "type show", "security", "security init", "security check", "study", "study run"}) {
+  for (const char* c : {"",          "component",     "component list", "component describe",
+                        "graph",     "graph check",   "graph show",     "launch",
+                        "topic",     "topic list",    "topic echo",     "topic hz",
+                        "topic pub", "type",          "type list",      "type show",
+                        "security",  "security init", "security check", "study",
+                        "study run"}) {
     const auto r = run(std::string(c) + " --help");
     EXPECT_EQ(r.status, 0) << c;
     EXPECT_THAT(r.out, HasSubstr("Usage")) << c;
@@ -67,7 +67,8 @@ TEST(Cli, ComponentListAndDescribe) {
   EXPECT_THAT(d.out, HasSubstr("[Hz] [0.1, 1000]"));
   // Which parameters are the graph's own: set once, under its section.
   const auto arbiter = run("component describe arbiter");
-  EXPECT_THAT(arbiter.out, HasSubstr("robot motion per master motion (the graph's 'teleoperation:' section)"));
+  EXPECT_THAT(arbiter.out,
+              HasSubstr("robot motion per master motion (the graph's 'teleoperation:' section)"));
   EXPECT_THAT(arbiter.out, HasSubstr("(the graph's 'rig: FILE')"));
   const auto bad = run("component describe motion_monitr");
   EXPECT_EQ(bad.status, 1);
@@ -98,23 +99,29 @@ TEST(Cli, GraphShowIsValidDot) {
 }
 
 TEST(Cli, LaunchRunsTheDemoOnTheSimulatedClock) {
-  const auto r = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/demo_motion.yaml --duration 10");
+  const auto r =
+      run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/demo_motion.yaml --duration 10");
   EXPECT_EQ(r.status, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("simulated clock, 10 s graph time"));
-  EXPECT_THAT(r.out, MatchesRegex("(.|\n)*monitor +motion_monitor +callbacks 10100 +errors 0 +published 100 (.|\n)*"));
+  EXPECT_THAT(
+      r.out,
+      MatchesRegex(
+          "(.|\n)*monitor +motion_monitor +callbacks 10100 +errors 0 +published 100 (.|\n)*"));
 }
 
 TEST(Cli, LaunchStopsAllOrNothingAndNamesTheFailure) {
   const auto dir = temp_path("");
-  std::ofstream(dir + ".yaml") << "graph: f\nclock: sim\nduration: 1\ncomponents:\n"
-                                  "  - {name: ok, type: test_talker}\n"
-                                  "  - {name: broken, type: test_faulty, params: {fail_in: constructor}}\n";
+  std::ofstream(dir + ".yaml")
+      << "graph: f\nclock: sim\nduration: 1\ncomponents:\n"
+         "  - {name: ok, type: test_talker}\n"
+         "  - {name: broken, type: test_faulty, params: {fail_in: constructor}}\n";
   const auto r = run("launch " + dir + ".yaml");
   EXPECT_EQ(r.status, 1);
   EXPECT_THAT(r.out, HasSubstr("launch stopped: component 'broken' failed to start: the "
                                "constructor was told to fail"));
-  std::ofstream(dir + "2.yaml") << "graph: f\nclock: sim\nduration: 1\ncomponents:\n"
-                                   "  - {name: thrower, type: test_faulty, params: {fail_in: timer}}\n";
+  std::ofstream(dir + "2.yaml")
+      << "graph: f\nclock: sim\nduration: 1\ncomponents:\n"
+         "  - {name: thrower, type: test_faulty, params: {fail_in: timer}}\n";
   const auto t = run("launch " + dir + "2.yaml");
   EXPECT_EQ(t.status, 1);
   EXPECT_THAT(t.out, HasSubstr("FAILED: component 'thrower' threw in timer tick"));
@@ -123,17 +130,21 @@ TEST(Cli, LaunchStopsAllOrNothingAndNamesTheFailure) {
 }
 
 TEST(Cli, TwoProcessGroupsExchangeSamplesOverDds) {
-  const auto r = run("launch " + kGraphs + "/two_processes.yaml --duration 3 --arg TEST_DOMAIN=" +
-                     domain());
+  const auto r =
+      run("launch " + kGraphs + "/two_processes.yaml --duration 3 --arg TEST_DOMAIN=" + domain());
   EXPECT_EQ(r.status, 0) << r.out;
   // Each process prints its summary; the listener got the talker's samples from the other process.
   EXPECT_THAT(r.out, HasSubstr("process 'talker_proc'"));
   EXPECT_THAT(r.out, HasSubstr("process 'listener_proc'"));
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("listener +test_listener +callbacks [0-9]+ +errors 0 +published ([0-9]+)")))
+  ASSERT_TRUE(std::regex_search(
+      r.out, m,
+      std::regex("listener +test_listener +callbacks [0-9]+ +errors 0 +published ([0-9]+)")))
       << r.out;
   EXPECT_GT(std::stoi(m[1]), 100) << r.out;  // 200 Hz for ~3 s, minus discovery
-  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("monitor +test_listener +callbacks [0-9]+ +errors 0 +published ([0-9]+)")));
+  ASSERT_TRUE(std::regex_search(
+      r.out, m,
+      std::regex("monitor +test_listener +callbacks [0-9]+ +errors 0 +published ([0-9]+)")));
   EXPECT_GT(std::stoi(m[1]), 100) << r.out;
 }
 
@@ -145,13 +156,18 @@ TEST(Cli, TwoLaunchesOfOneGraphSplitByOnly) {
   EXPECT_EQ(listener.wait(), 0);
   std::smatch m;
   const auto out = listener.output();
-  ASSERT_TRUE(std::regex_search(out, m, std::regex("listener +test_listener +callbacks [0-9]+ +errors 0 +published ([0-9]+)"))) << out;
+  ASSERT_TRUE(std::regex_search(
+      out, m,
+      std::regex("listener +test_listener +callbacks [0-9]+ +errors 0 +published ([0-9]+)")))
+      << out;
   EXPECT_GT(std::stoi(m[1]), 50) << out;
 }
 
 TEST(Cli, TopicEchoHzListOnALiveGraph) {
   const std::string d = domain();
-  Background graph("launch " + kGraphs + "/two_processes.yaml --only talker,listener --duration 20 --arg TEST_DOMAIN=" + d);
+  Background graph(
+      "launch " + kGraphs +
+      "/two_processes.yaml --only talker,listener --duration 20 --arg TEST_DOMAIN=" + d);
   const auto echo = run("topic echo chatter --count 3 --timeout 10 --domain " + d);
   EXPECT_EQ(echo.status, 0) << echo.out;
   EXPECT_THAT(echo.out, HasSubstr("seq: "));
@@ -183,16 +199,21 @@ TEST(Cli, TopicCompletionWaitsForASlowGraphToAnswer) {
   const std::string d = domain();
   Background completion("__complete topic echo --domain " + d + " ch");
   std::this_thread::sleep_for(std::chrono::milliseconds(1200));
-  Background graph("launch " + kGraphs + "/two_processes.yaml --only listener --duration 10 --arg TEST_DOMAIN=" + d);
+  Background graph("launch " + kGraphs +
+                   "/two_processes.yaml --only listener --duration 10 --arg TEST_DOMAIN=" + d);
   EXPECT_EQ(completion.wait(), 0);
   EXPECT_EQ(completion.output(), "chatter\nchatter2\n");
 }
 
 TEST(Cli, TopicPubReachesTopicEcho) {
   const std::string d = domain();
-  Background echo("topic echo cli/pedals --type hubot::msg::Pedals --count 1 --timeout 20 --domain " + d);
+  Background echo(
+      "topic echo cli/pedals --type hubot::msg::Pedals --count 1 --timeout 20 --domain " + d);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  const auto pub = run("topic pub cli/pedals hubot::msg::Pedals '{takeover: true, header: {seq: 42, stamp: now}}' --domain " + d);
+  const auto pub =
+      run("topic pub cli/pedals hubot::msg::Pedals '{takeover: true, header: {seq: 42, stamp: "
+          "now}}' --domain " +
+          d);
   EXPECT_EQ(pub.status, 0) << pub.out;
   EXPECT_EQ(echo.wait(), 0);
   const auto out = echo.output();
@@ -200,7 +221,8 @@ TEST(Cli, TopicPubReachesTopicEcho) {
   EXPECT_THAT(out, HasSubstr("seq: 42"));
   EXPECT_THAT(out, HasSubstr("collaborate: false"));
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(out, m, std::regex("stamp:\\s+sec: ([0-9]+)\\s+nsec: [0-9]+"))) << out;
+  ASSERT_TRUE(std::regex_search(out, m, std::regex("stamp:\\s+sec: ([0-9]+)\\s+nsec: [0-9]+")))
+      << out;
   EXPECT_GT(std::stoull(m[1]), 1700000000ULL);  // a real time, not 0
 }
 
@@ -209,10 +231,15 @@ TEST(Cli, TopicPubWaitsForAsManySubscribersAsItIsTold) {
   // -w 2 the second subscriber, which comes 2 s after the first, hears them too. A burst of
   // 0.4 s, not one sample: a subscriber matches the writer a moment after the writer matches it.
   const std::string d = domain();
-  Background early("topic echo cli/pedals --type hubot::msg::Pedals --count 1 --timeout 20 --domain " + d);
-  Background pub("topic pub cli/pedals hubot::msg::Pedals '{takeover: true}' --qos sensor -w 2 --rate 50 --count 20 --domain " + d);
+  Background early(
+      "topic echo cli/pedals --type hubot::msg::Pedals --count 1 --timeout 20 --domain " + d);
+  Background pub(
+      "topic pub cli/pedals hubot::msg::Pedals '{takeover: true}' --qos sensor -w 2 --rate 50 "
+      "--count 20 --domain " +
+      d);
   std::this_thread::sleep_for(std::chrono::seconds(2));
-  Background late("topic echo cli/pedals --type hubot::msg::Pedals --count 1 --timeout 20 --domain " + d);
+  Background late(
+      "topic echo cli/pedals --type hubot::msg::Pedals --count 1 --timeout 20 --domain " + d);
   EXPECT_EQ(pub.wait(), 0) << pub.output();
   EXPECT_THAT(pub.output(), HasSubstr("published 20 samples on 'cli/pedals'"));
   EXPECT_EQ(early.wait(), 0) << early.output();
@@ -221,7 +248,8 @@ TEST(Cli, TopicPubWaitsForAsManySubscribersAsItIsTold) {
   // Told of more than there are, it publishes nothing and says so.
   const auto alone = run("topic pub cli/nobody hubot::msg::Pedals '{}' -w 1 --domain " + d);
   EXPECT_EQ(alone.status, 1);
-  EXPECT_THAT(alone.out, HasSubstr("'cli/nobody': 0 of the 1 subscribers asked for (-w) matched within 10 s; nothing published"));
+  EXPECT_THAT(alone.out, HasSubstr("'cli/nobody': 0 of the 1 subscribers asked for (-w) matched "
+                                   "within 10 s; nothing published"));
 }
 
 TEST(Cli, TopicPubRejectsBadValues) {
@@ -253,11 +281,12 @@ TEST(CliLearn, GenerateLearnExport) {
   const auto gen = run("demo generate --count 4 --seed 3 -o " + dir);
   ASSERT_EQ(gen.status, 0) << gen.out;
   const std::string model = temp_path("_task.yaml");
-  const auto learned = run("learn " + dir + "/peg_transfer_3.csv " + dir + "/peg_transfer_4.csv " +
-                           dir + "/peg_transfer_5.csv " + dir + "/peg_transfer_6.csv -o " + model +
-                           " --states 2..5");
+  const auto learned =
+      run("learn " + dir + "/peg_transfer_3.csv " + dir + "/peg_transfer_4.csv " + dir +
+          "/peg_transfer_5.csv " + dir + "/peg_transfer_6.csv -o " + model + " --states 2..5");
   ASSERT_EQ(learned.status, 0) << learned.out;
-  EXPECT_THAT(learned.out, HasSubstr("surgeme  label      targets      states    log-likelihood  time [s]"));
+  EXPECT_THAT(learned.out,
+              HasSubstr("surgeme  label      targets      states    log-likelihood  time [s]"));
   EXPECT_THAT(learned.out, HasSubstr("MANUAL     lm2,-"));
   EXPECT_THAT(learned.out, HasSubstr("4 demonstrations -> " + model));
   const std::string lm = temp_path("_lm.yaml");
@@ -268,8 +297,9 @@ TEST(CliLearn, GenerateLearnExport) {
   std::ifstream in(csv);
   std::string header, line;
   std::getline(in, header);
-  EXPECT_THAT(header, ::testing::StartsWith("i,surgeme,label,t,l_x,l_y,l_z,l_qx,l_qy,l_qz,l_qw,l_grasp,"
-                                            "r_x,r_y,r_z,r_qx,r_qy,r_qz,r_qw,r_grasp"));
+  EXPECT_THAT(header,
+              ::testing::StartsWith("i,surgeme,label,t,l_x,l_y,l_z,l_qx,l_qy,l_qz,l_qw,l_grasp,"
+                                    "r_x,r_y,r_z,r_qx,r_qy,r_qz,r_qw,r_grasp"));
   int rows = 0, manual = 0;
   while (std::getline(in, line)) {
     ++rows;
@@ -287,8 +317,8 @@ TEST(CliLearn, WhatLearnWritesTheRigLoadsEvenFromLongDemonstrations) {
   ASSERT_EQ(gen.status, 0) << gen.out;
   EXPECT_THAT(gen.out, HasSubstr("108.0 s"));
   const std::string model = temp_path("_long.yaml");
-  const auto learned = run("learn " + dir + "/peg_transfer_2.csv " + dir + "/peg_transfer_3.csv " + dir +
-                           "/peg_transfer_4.csv -o " + model);
+  const auto learned = run("learn " + dir + "/peg_transfer_2.csv " + dir + "/peg_transfer_3.csv " +
+                           dir + "/peg_transfer_4.csv -o " + model);
   ASSERT_EQ(learned.status, 0) << learned.out;
   EXPECT_GT(std::filesystem::file_size(model), 4'000'000u);
   const auto exported = run("path export " + model + " -o " + temp_path("_long.csv"));
@@ -321,7 +351,11 @@ TEST(Cli, SimulatedGraphsOnOneDomainDoNotHearEachOther) {
   const auto r = run("launch " + std::string(HUBOT_LAUNCH_CONFIGS) + "/demo_motion.yaml " + d);
   EXPECT_EQ(other.wait(), 0);
   for (const auto& out : {r.out, other.output()})
-    EXPECT_THAT(out, MatchesRegex("(.|\n)*monitor +motion_monitor +callbacks 101000 +errors 0 +published 1000 (.|\n)*")) << out;
+    EXPECT_THAT(
+        out,
+        MatchesRegex(
+            "(.|\n)*monitor +motion_monitor +callbacks 101000 +errors 0 +published 1000 (.|\n)*"))
+        << out;
 }
 
 }  // namespace

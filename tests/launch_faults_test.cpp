@@ -4,6 +4,8 @@
 // recorder naming each session (and each restart) by its start. Processes killed with SIGKILL,
 // as a crash or `kill -9` does.
 #include <arpa/inet.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 
@@ -11,18 +13,14 @@
 #include <regex>
 #include <thread>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
-#include "hubot/testing/harness.hpp"
 #include "cli_support.hpp"
+#include "hubot/runtime/testing/harness.hpp"
 
 namespace {
 
 using ::testing::HasSubstr;
 using ::testing::Not;
 using namespace std::chrono_literals;
-
 
 std::string write_graph(const std::string& text) {
   const std::string f = temp_path(".yaml");
@@ -32,10 +30,11 @@ std::string write_graph(const std::string& text) {
 
 /// A talker in `control` and a listener in `helper`, with the given `processes:` section.
 std::string helper_graph(const std::string& processes) {
-  return write_graph("graph: faults\ndomain: " + domain() + "\n" + processes +
-                     "components:\n"
-                     "  - {name: talker, type: test_talker, process: control, params: {rate: 100}}\n"
-                     "  - {name: listener, type: test_listener, process: helper}\n");
+  return write_graph(
+      "graph: faults\ndomain: " + domain() + "\n" + processes +
+      "components:\n"
+      "  - {name: talker, type: test_talker, process: control, params: {rate: 100}}\n"
+      "  - {name: listener, type: test_listener, process: helper}\n");
 }
 
 /// Waits (up to 20 s) until the launch's output says `what`.
@@ -75,8 +74,10 @@ TEST(LaunchFaults, AHelperKilledHardIsAnAlarmAndTheRestOfTheGraphRunsOn) {
   ASSERT_GT(helper, 0) << launch.output();
   std::this_thread::sleep_for(1s);
   ::kill(helper, SIGKILL);
-  ASSERT_TRUE(wait_for(launch, "ALARM: process 'local/helper' died (killed by signal 9 (Killed)); the rest of the graph runs "
-                               "on without it"))
+  ASSERT_TRUE(wait_for(launch,
+                       "ALARM: process 'local/helper' died (killed by signal 9 (Killed)); the rest "
+                       "of the graph runs "
+                       "on without it"))
       << launch.output();
   EXPECT_GT(child_running(launch.pid(), "local/control"), 0) << "the control process runs on";
   const int status = launch.wait();
@@ -84,18 +85,26 @@ TEST(LaunchFaults, AHelperKilledHardIsAnAlarmAndTheRestOfTheGraphRunsOn) {
   EXPECT_EQ(status, 137) << "the launch says something died: " << out;
   // The control process ran its whole duration, and ended by it.
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(out, m, std::regex("process 'control', wall clock, ([0-9.]+) s graph time"))) << out;
+  ASSERT_TRUE(std::regex_search(
+      out, m, std::regex("process 'control', wall clock, ([0-9.]+) s graph time")))
+      << out;
   EXPECT_GT(std::stod(m[1]), 5.5) << out;
-  EXPECT_THAT(out, HasSubstr("launch processes: 'local/helper' died 1 time(s), restarted 0 (on_exit: alarm)"));
+  EXPECT_THAT(
+      out,
+      HasSubstr("launch processes: 'local/helper' died 1 time(s), restarted 0 (on_exit: alarm)"));
 }
 
 TEST(LaunchFaults, AHelperThatRestartsIsStartedAgainUpToItsLimit) {
-  Background launch("launch " + helper_graph("processes:\n  helper: {on_exit: restart, max_restarts: 1}\n") + " --duration 20");
+  Background launch("launch " +
+                    helper_graph("processes:\n  helper: {on_exit: restart, max_restarts: 1}\n") +
+                    " --duration 20");
   ASSERT_TRUE(wait_for(launch, "process 'helper': 1 components running")) << launch.output();
   const pid_t first = wait_child(launch, "local/helper");
   ASSERT_GT(first, 0);
   ::kill(first, SIGKILL);
-  ASSERT_TRUE(wait_for(launch, "died (killed by signal 9 (Killed)); restarting it (restart 1 of 1); the rest of the graph runs on"))
+  ASSERT_TRUE(wait_for(launch,
+                       "died (killed by signal 9 (Killed)); restarting it (restart 1 of 1); the "
+                       "rest of the graph runs on"))
       << launch.output();
   // Started again: a new process, running.
   pid_t second = -1;
@@ -106,47 +115,68 @@ TEST(LaunchFaults, AHelperThatRestartsIsStartedAgainUpToItsLimit) {
   ASSERT_GT(second, 0);
   ASSERT_NE(second, first);
   // Once it runs again (it said so after its handshake), kill it again: no restart is left.
-  ASSERT_TRUE(wait_for_count(launch, "process 'helper': 1 components running", 2)) << launch.output();
+  ASSERT_TRUE(wait_for_count(launch, "process 'helper': 1 components running", 2))
+      << launch.output();
   ::kill(second, SIGKILL);
-  ASSERT_TRUE(wait_for(launch, "died (killed by signal 9 (Killed)) after 1 restarts; the rest of the graph runs on without it"))
+  ASSERT_TRUE(wait_for(launch,
+                       "died (killed by signal 9 (Killed)) after 1 restarts; the rest of the graph "
+                       "runs on without it"))
       << launch.output();
   EXPECT_GT(child_running(launch.pid(), "local/control"), 0);
   launch.stop();
-  EXPECT_THAT(launch.output(), HasSubstr("launch processes: 'local/helper' died 2 time(s), restarted 1 (on_exit: restart)"));
+  EXPECT_THAT(
+      launch.output(),
+      HasSubstr("launch processes: 'local/helper' died 2 time(s), restarted 1 (on_exit: restart)"));
 }
 
 TEST(LaunchFaults, AProcessWhosePolicyIsStopGraphStopsTheGraph) {
-  Background launch("launch " + helper_graph("processes:\n  local/control: {on_exit: stop_graph}\n") + " --duration 30");
+  Background launch("launch " +
+                    helper_graph("processes:\n  local/control: {on_exit: stop_graph}\n") +
+                    " --duration 30");
   ASSERT_TRUE(wait_for(launch, "process 'control': 1 components running")) << launch.output();
-  ASSERT_TRUE(wait_for(launch, "process 'helper': 1 components running")) << "both run before one is killed: " << launch.output();
+  ASSERT_TRUE(wait_for(launch, "process 'helper': 1 components running"))
+      << "both run before one is killed: " << launch.output();
   const pid_t control = wait_child(launch, "local/control");
   ASSERT_GT(control, 0);
   const auto t0 = std::chrono::steady_clock::now();
   ::kill(control, SIGKILL);
   EXPECT_EQ(launch.wait(), 137);
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, 10s) << "the helper was stopped, not left for the duration";
-  EXPECT_THAT(launch.output(), HasSubstr("ALARM: process 'local/control' died (killed by signal 9 (Killed)); on_exit: stop_graph stops the graph"));
-  EXPECT_THAT(launch.output(), HasSubstr("process 'helper', wall clock")) << "the helper stopped cleanly, with its summary";
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 10s)
+      << "the helper was stopped, not left for the duration";
+  EXPECT_THAT(launch.output(), HasSubstr("ALARM: process 'local/control' died (killed by signal 9 "
+                                         "(Killed)); on_exit: stop_graph stops the graph"));
+  EXPECT_THAT(launch.output(), HasSubstr("process 'helper', wall clock"))
+      << "the helper stopped cleanly, with its summary";
 }
 
 TEST(LaunchFaults, AProcessThatNeverStartsStopsTheLaunchWhateverItsPolicy) {
-  const std::string g = write_graph("graph: faults\ndomain: " + domain() +
-                                    "\nprocesses:\n  slow: {on_exit: restart}\n"
-                                    "components:\n"
-                                    "  - {name: talker, type: test_talker, process: control, params: {rate: 100}}\n"
-                                    "  - {name: rec, type: recorder, process: slow, params: {output: " +
-                                    scratch_dir() + "/no/such/folder/r.mcap, all: true}}\n");
+  const std::string g =
+      write_graph("graph: faults\ndomain: " + domain() +
+                  "\nprocesses:\n  slow: {on_exit: restart}\n"
+                  "components:\n"
+                  "  - {name: talker, type: test_talker, process: control, params: {rate: 100}}\n"
+                  "  - {name: rec, type: recorder, process: slow, params: {output: " +
+                  scratch_dir() + "/no/such/folder/r.mcap, all: true}}\n");
   const auto r = run("launch " + g + " --duration 20");
   EXPECT_NE(r.status, 0) << r.out;
-  EXPECT_THAT(r.out, HasSubstr("process 'local/slow' ended before it started (exit 1): launch stopped"));
+  EXPECT_THAT(r.out,
+              HasSubstr("process 'local/slow' ended before it started (exit 1): launch stopped"));
   EXPECT_THAT(r.out, Not(HasSubstr("restarting it")));
 }
 
 TEST(LaunchFaults, AGraphNamesAProcessPolicyOnlyForAProcessItHas) {
-  const auto r = run("graph check " + helper_graph("processes:\n  slwo: {on_exit: restart}\n  helper: {on_exit: reboot}\n"));
+  const auto r =
+      run("graph check " +
+          helper_graph("processes:\n  slwo: {on_exit: restart}\n  helper: {on_exit: reboot}\n"));
   EXPECT_EQ(r.status, 1) << r.out;
-  EXPECT_THAT(r.out, HasSubstr(":5:21: process 'helper': on_exit must be restart, alarm or stop_graph, got 'reboot'"));
-  EXPECT_THAT(r.out, HasSubstr(":4:3: processes: no process 'slwo' in the graph (its processes: control, helper)"));
+  EXPECT_THAT(
+      r.out,
+      HasSubstr(
+          ":5:21: process 'helper': on_exit must be restart, alarm or stop_graph, got 'reboot'"));
+  EXPECT_THAT(
+      r.out,
+      HasSubstr(
+          ":4:3: processes: no process 'slwo' in the graph (its processes: control, helper)"));
 }
 
 TEST(LaunchFaults, ADiscoveryServerThatCannotStartStopsTheLaunchByNameBeforeAnyComponent) {
@@ -161,27 +191,34 @@ TEST(LaunchFaults, ADiscoveryServerThatCannotStartStopsTheLaunchByNameBeforeAnyC
   socklen_t len = sizeof a;
   ASSERT_EQ(::getsockname(taken, reinterpret_cast<sockaddr*>(&a), &len), 0);
   const int port = ntohs(a.sin_port);
-  const std::string g = write_graph("graph: faults\ndomain: " + domain() +
-                                    "\nhosts:\n  console: {address: 127.0.0.1}\n"
-                                    "discovery: {server: console, port: " + std::to_string(port) + "}\n"
-                                    "components:\n"
-                                    "  - {name: talker, type: test_talker, host: console, process: control, params: {rate: 100}}\n"
-                                    "  - {name: listener, type: test_listener, host: console, process: helper}\n");
+  const std::string g =
+      write_graph("graph: faults\ndomain: " + domain() +
+                  "\nhosts:\n  console: {address: 127.0.0.1}\n"
+                  "discovery: {server: console, port: " +
+                  std::to_string(port) +
+                  "}\n"
+                  "components:\n"
+                  "  - {name: talker, type: test_talker, host: console, process: control, params: "
+                  "{rate: 100}}\n"
+                  "  - {name: listener, type: test_listener, host: console, process: helper}\n");
   const auto r = run("launch " + g + " --duration 10");
   ::close(taken);
   EXPECT_EQ(r.status, 1) << r.out;
-  EXPECT_THAT(r.out, HasSubstr("the discovery server on host 'console' (127.0.0.1:" + std::to_string(port) +
-                               ") did not start (exit 1): launch stopped before any component"));
+  EXPECT_THAT(
+      r.out, HasSubstr("the discovery server on host 'console' (127.0.0.1:" + std::to_string(port) +
+                       ") did not start (exit 1): launch stopped before any component"));
   EXPECT_THAT(r.out, Not(HasSubstr("components running")));
 }
 
 TEST(LaunchFaults, TheRecorderNamesEachSessionAndEachRestartByItsStart) {
   const std::string dir = scratch_dir() + "/sessions";
   std::filesystem::create_directories(dir);
-  const std::string g = write_graph("graph: faults\ndomain: " + domain() + "\nclock: sim\n" +
-                                    "components:\n"
-                                    "  - {name: talker, type: test_talker, params: {rate: 100, count: 20}}\n"
-                                    "  - {name: rec, type: recorder, params: {output: \"" + dir + "/rig_{stamp}.mcap\", all: true}}\n");
+  const std::string g =
+      write_graph("graph: faults\ndomain: " + domain() + "\nclock: sim\n" +
+                  "components:\n"
+                  "  - {name: talker, type: test_talker, params: {rate: 100, count: 20}}\n"
+                  "  - {name: rec, type: recorder, params: {output: \"" +
+                  dir + "/rig_{stamp}.mcap\", all: true}}\n");
   // Two sessions that start in the same second of the graph's clock: two files, neither refused.
   for (int i = 0; i < 2; ++i) {
     const auto r = run("launch " + g + " --duration 1 --clock-origin 2026-12-24T19:30:05Z");

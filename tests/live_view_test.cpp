@@ -12,17 +12,18 @@
 #include <thread>
 
 #include "cli_run.hpp"
-#include "hubot/testing/harness.hpp"
+#include "hubot/runtime/testing/harness.hpp"
 
 namespace {
 
-using ::testing::HasSubstr;
 using nlohmann::json;
+using ::testing::HasSubstr;
 
 /// The official client: connects, subscribes to `topic` ("*": all), prints what it decoded.
 json watch(int port, const std::string& topic, int count, const std::string& extra = "") {
-  const std::string cmd = "timeout 60 node " HUBOT_FOXGLOVE_CLIENT " ws://127.0.0.1:" + std::to_string(port) + " '" + topic +
-                          "' " + std::to_string(count) + " " + extra + " 2>&1";
+  const std::string cmd =
+      "timeout 60 node " HUBOT_FOXGLOVE_CLIENT " ws://127.0.0.1:" + std::to_string(port) + " '" +
+      topic + "' " + std::to_string(count) + " " + extra + " 2>&1";
   const std::string out = shell(cmd).out;
   const json j = json::parse(out, nullptr, false);
   EXPECT_FALSE(j.is_discarded()) << out;
@@ -36,7 +37,9 @@ const json* channel(const json& got, const std::string& topic) {
 }
 
 std::int64_t wall_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 
 TEST(LiveView, TheOfficialClientDecodesWhatAPublisherSends) {
@@ -44,9 +47,13 @@ TEST(LiveView, TheOfficialClientDecodesWhatAPublisherSends) {
   const int port = 21000 + domain;
   const std::string d = std::to_string(domain);
   Background view("view --domain " + d + " --port " + std::to_string(port) + " --duration 40");
-  Background pub("topic pub robot/measured_cp RobotState '{header: {frame_id: task}, arms: [{tip: {position: {x: 0.01, "
-                 "y: 0.02, z: -0.03}, orientation: {w: 1}}, grasp: 0.5}, {tip: {position: {x: 0.04, y: -0.05, z: -0.06}, "
-                 "orientation: {w: 1}}, grasp: 0.25}], valid: true}' --rate 50 --count 1500 --domain " + d);
+  Background pub(
+      "topic pub robot/measured_cp RobotState '{header: {frame_id: task}, arms: [{tip: {position: "
+      "{x: 0.01, "
+      "y: 0.02, z: -0.03}, orientation: {w: 1}}, grasp: 0.5}, {tip: {position: {x: 0.04, y: -0.05, "
+      "z: -0.06}, "
+      "orientation: {w: 1}}, grasp: 0.25}], valid: true}' --rate 50 --count 1500 --domain " +
+      d);
   std::this_thread::sleep_for(std::chrono::seconds(3));  // the view discovers the topic
   const json got = watch(port, "robot/measured_cp", 5);
   ASSERT_TRUE(got.contains("server")) << got.dump();
@@ -77,22 +84,28 @@ TEST(LiveView, AGraphWithTheViewServesEveryTopicItsClockAndItsParameters) {
   const int domain = hubot::testing::isolated_domain();
   const int port = 21000 + domain;
   const std::string record = temp_path(".mcap");
-  Background rig("launch " HUBOT_LAUNCH_CONFIGS "/sim_peg_transfer.yaml --arg CLOCK=wall --arg HUBOT_DOMAIN=" +
-                 std::to_string(domain) + " --arg camera=false --arg model= --arg hubot=false --arg stop_when_done=false"
-                 " --arg view=true --arg view_port=" + std::to_string(port) + " --arg record=" + record +
-                 " --arg raven_port=" + std::to_string(30000 + 2 * domain) + " --arg state_port=" +
-                 std::to_string(30001 + 2 * domain) + " --duration 30");
+  Background rig("launch " HUBOT_LAUNCH_CONFIGS
+                 "/sim_peg_transfer.yaml --arg CLOCK=wall --arg HUBOT_DOMAIN=" +
+                 std::to_string(domain) +
+                 " --arg camera=false --arg model= --arg hubot=false --arg stop_when_done=false"
+                 " --arg view=true --arg view_port=" +
+                 std::to_string(port) + " --arg record=" + record +
+                 " --arg raven_port=" + std::to_string(30000 + 2 * domain) +
+                 " --arg state_port=" + std::to_string(30001 + 2 * domain) + " --duration 30");
   std::this_thread::sleep_for(std::chrono::seconds(4));
   const std::int64_t before = wall_ns();
   const json got = watch(port, "robot/measured_cp", 50);
   const std::int64_t after = wall_ns();
   ASSERT_TRUE(got.contains("server")) << rig.output();
-  EXPECT_THAT(got["server"]["metadata"]["graph_file"].get<std::string>(), HasSubstr("sim_peg_transfer.yaml"));
-  for (const char* t : {"robot/measured_cp", "robot/servo_cp", "masters/measured_cp", "arbiter/state", "masters/servo_cf"})
+  EXPECT_THAT(got["server"]["metadata"]["graph_file"].get<std::string>(),
+              HasSubstr("sim_peg_transfer.yaml"));
+  for (const char* t : {"robot/measured_cp", "robot/servo_cp", "masters/measured_cp",
+                        "arbiter/state", "masters/servo_cf"})
     EXPECT_NE(channel(got, t), nullptr) << t << " not advertised: " << got["channels"].dump();
   // The scene, under the names Foxglove's 3-D panel knows (docs/scene.md).
-  for (const auto& [t, schema] : std::map<std::string, std::string>{{"scene/transforms", "foxglove::FrameTransforms"},
-                                                                    {"scene/entities", "foxglove::SceneUpdate"}}) {
+  for (const auto& [t, schema] :
+       std::map<std::string, std::string>{{"scene/transforms", "foxglove::FrameTransforms"},
+                                          {"scene/entities", "foxglove::SceneUpdate"}}) {
     const json* c = channel(got, t);
     ASSERT_NE(c, nullptr) << t << " not advertised: " << got["channels"].dump();
     EXPECT_EQ((*c)["schemaName"], schema);
@@ -126,15 +139,20 @@ TEST(LiveView, ASlowClientLosesSamplesCountedWhileAnotherReadsOn) {
   const int port = 21000 + domain;
   const std::string d = std::to_string(domain);
   const std::string record = temp_path(".mcap");
-  Background rig("launch " HUBOT_LAUNCH_CONFIGS "/sim_peg_transfer.yaml --arg CLOCK=wall --arg HUBOT_DOMAIN=" + d +
-                 " --arg camera=false --arg model= --arg hubot=false --arg stop_when_done=false --arg record=" + record +
-                 " --arg raven_port=" + std::to_string(30000 + 2 * domain) + " --arg state_port=" +
-                 std::to_string(30001 + 2 * domain) + " --duration 40");
+  Background rig("launch " HUBOT_LAUNCH_CONFIGS
+                 "/sim_peg_transfer.yaml --arg CLOCK=wall --arg HUBOT_DOMAIN=" +
+                 d +
+                 " --arg camera=false --arg model= --arg hubot=false --arg stop_when_done=false "
+                 "--arg record=" +
+                 record + " --arg raven_port=" + std::to_string(30000 + 2 * domain) +
+                 " --arg state_port=" + std::to_string(30001 + 2 * domain) + " --duration 40");
   // The tests run with HUBOT_LOG_LEVEL=warn; the view's closing count is an info line.
-  Background view("view --domain " + d + " --port " + std::to_string(port) + " --max-buffered-mb 0.2 --duration 30",
+  Background view("view --domain " + d + " --port " + std::to_string(port) +
+                      " --max-buffered-mb 0.2 --duration 30",
                   "env HUBOT_LOG_LEVEL=info");
   std::this_thread::sleep_for(std::chrono::seconds(4));
-  auto slow = std::async(std::launch::async, [&] { return watch(port, "*", 0, "--stall 6 --for 12"); });
+  auto slow =
+      std::async(std::launch::async, [&] { return watch(port, "*", 0, "--stall 6 --for 12"); });
   auto fast = std::async(std::launch::async, [&] { return watch(port, "*", 0, "--for 12"); });
   const json s = slow.get(), f = fast.get();
   view.stop();
@@ -146,10 +164,13 @@ TEST(LiveView, ASlowClientLosesSamplesCountedWhileAnotherReadsOn) {
   // The one that stopped reading for 6 s lost samples, and every message it got is whole.
   ASSERT_TRUE(s.contains("decoded")) << s.dump();
   EXPECT_GT(s["decoded"].value("robot/measured_cp", 0), 0) << s.dump();
-  EXPECT_LT(s["decoded"].value("robot/measured_cp", 0), f["decoded"].value("robot/measured_cp", 0)) << s.dump();
+  EXPECT_LT(s["decoded"].value("robot/measured_cp", 0), f["decoded"].value("robot/measured_cp", 0))
+      << s.dump();
   EXPECT_EQ(s["undecodable"], 0);
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(out, m, std::regex("served 2 clients: ([0-9]+) samples sent, ([0-9]+) dropped"))) << out;
+  ASSERT_TRUE(std::regex_search(
+      out, m, std::regex("served 2 clients: ([0-9]+) samples sent, ([0-9]+) dropped")))
+      << out;
   EXPECT_GT(std::stoull(m[2]), 0u) << out;
   rig.stop();
 }

@@ -1,18 +1,18 @@
 // What a recording holds, for system tests: each topic's samples decoded, with their times.
 #pragma once
 
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Core>
 #include <array>
 #include <map>
 #include <set>
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
-#include <yaml-cpp/yaml.h>
-
 #include "hubot/bag/mcap.hpp"
-#include "hubot/cdr.hpp"
-#include "hubot/types.hpp"
+#include "hubot/idl/cdr.hpp"
+#include "hubot/idl/types.hpp"
 
 namespace {
 
@@ -24,19 +24,23 @@ struct RecordedSample {
 
 /// The samples of `topics` in a recording, in file order; with `decode` false, their times only
 /// (images decoded to YAML take a hundred times their size).
-inline std::map<std::string, std::vector<RecordedSample>> recorded(const std::string& file, const std::set<std::string>& topics,
-                                                                   bool decode = true) {
+inline std::map<std::string, std::vector<RecordedSample>> recorded(
+    const std::string& file, const std::set<std::string>& topics, bool decode = true) {
   std::map<std::uint16_t, std::string> schemas;
   std::map<std::uint16_t, std::pair<std::string, std::string>> channels;
   std::map<std::string, std::vector<RecordedSample>> out;
   hubot::bag::ScanHandlers h;
   h.schema = [&](const hubot::bag::Schema& s) { schemas[s.id] = s.name; };
-  h.channel = [&](const hubot::bag::Channel& c) { channels[c.id] = {c.topic, schemas[c.schema_id]}; };
+  h.channel = [&](const hubot::bag::Channel& c) {
+    channels[c.id] = {c.topic, schemas[c.schema_id]};
+  };
   h.message = [&](const hubot::bag::Message& m) {
     const auto& [topic, type] = channels[m.channel_id];
     if (!topics.count(topic)) return;
-    out[topic].push_back({m.log_time, m.publish_time,
-                          decode ? hubot::cdr::decode(hubot::type_library(), type, m.data.data(), m.data.size()) : YAML::Node()});
+    out[topic].push_back(
+        {m.log_time, m.publish_time,
+         decode ? hubot::cdr::decode(hubot::type_library(), type, m.data.data(), m.data.size())
+                : YAML::Node()});
   };
   hubot::bag::scan(file, h);
   return out;
@@ -50,7 +54,8 @@ inline std::array<std::vector<Eigen::Vector3d>, 2> recorded_path(const std::stri
   const YAML::Node& v = samples.at("learner/guiding_path").back().value;
   for (std::size_t a = 0; a < 2; ++a)
     for (const auto& p : v["arms"][a]["points"])
-      path[a].emplace_back(p["position"]["x"].as<double>(), p["position"]["y"].as<double>(), p["position"]["z"].as<double>());
+      path[a].emplace_back(p["position"]["x"].as<double>(), p["position"]["y"].as<double>(),
+                           p["position"]["z"].as<double>());
   return path;
 }
 

@@ -11,12 +11,13 @@
 
 namespace {
 
+using nlohmann::json;
 using ::testing::Contains;
 using ::testing::HasSubstr;
-using nlohmann::json;
 
 json read_scene(const std::string& mcap) {
-  // Its own limit well inside the test's (300 s): a reader that hangs fails here, with what it wrote.
+  // Its own limit well inside the test's (300 s): a reader that hangs fails here, with what it
+  // wrote.
   const std::string cmd = "timeout 120 node " HUBOT_READ_SCENE " " + mcap + " 2>&1";
   const std::string out = shell(cmd).out;
   const json j = json::parse(out, nullptr, false);
@@ -30,27 +31,31 @@ TEST(Scene, ARecordedTrialDrawsIn3DWithFoxglovesOwnDefinitions) {
   const auto learned = run("learn " + dir + "/demos/*.csv -o " + dir + "/task.yaml");
   ASSERT_EQ(learned.status, 0) << learned.out;
   const std::string rec = dir + "/trial.mcap";
-  const auto r = run("launch " HUBOT_LAUNCH_CONFIGS "/sim_peg_transfer.yaml --arg model=" + dir + "/task.yaml --arg record=" + rec);
+  const auto r = run("launch " HUBOT_LAUNCH_CONFIGS "/sim_peg_transfer.yaml --arg model=" + dir +
+                     "/task.yaml --arg record=" + rec);
   ASSERT_EQ(r.status, 0) << r.out;
   ASSERT_THAT(r.out, HasSubstr("the simulated surgeon completed the task"));
 
   const json s = read_scene(rec);
   ASSERT_TRUE(s.contains("channels")) << s.dump().substr(0, 2000);
   // Foxglove's panels know a schema by its name.
-  const std::map<std::string, std::string> schema = {{"scene/transforms", "foxglove::FrameTransforms"},
-                                                     {"scene/entities", "foxglove::SceneUpdate"},
-                                                     {"scene/path", "foxglove::SceneUpdate"},
-                                                     {"scene/camera", "foxglove::CompressedImage"},
-                                                     {"scene/overlay", "foxglove::CompressedImage"}};
+  const std::map<std::string, std::string> schema = {
+      {"scene/transforms", "foxglove::FrameTransforms"},
+      {"scene/entities", "foxglove::SceneUpdate"},
+      {"scene/path", "foxglove::SceneUpdate"},
+      {"scene/camera", "foxglove::CompressedImage"},
+      {"scene/overlay", "foxglove::CompressedImage"}};
   for (const auto& [topic, name] : schema) {
-    ASSERT_TRUE(s["channels"].contains(topic)) << topic << " not recorded: " << s["channels"].dump();
+    ASSERT_TRUE(s["channels"].contains(topic))
+        << topic << " not recorded: " << s["channels"].dump();
     EXPECT_EQ(s["channels"][topic]["schema"], name) << topic;
     EXPECT_GT(s["channels"][topic]["count"].get<int>(), 0) << topic;
   }
   // Every scene message reads the same with Foxglove's definitions as with the recorded schema.
   EXPECT_TRUE(s["mismatches"].empty()) << s["mismatches"].dump();
   int scene_messages = 0;
-  for (const auto& [topic, name] : schema) scene_messages += s["channels"][topic]["count"].get<int>();
+  for (const auto& [topic, name] : schema)
+    scene_messages += s["channels"][topic]["count"].get<int>();
   EXPECT_EQ(s["foxglove_decoded"].get<int>(), scene_messages);
 
   // The frames: the tools and the camera on the robot, the styluses on their masters.
@@ -80,7 +85,8 @@ TEST(Scene, ARecordedTrialDrawsIn3DWithFoxglovesOwnDefinitions) {
     EXPECT_EQ(e["force/" + a]["frame_id"], "touch_" + a);
   }
   // The guidance was drawn as a force on at least one master.
-  EXPECT_GT(e["force/left"]["arrows"].get<int>() + e["force/right"]["arrows"].get<int>(), 0) << e.dump();
+  EXPECT_GT(e["force/left"]["arrows"].get<int>() + e["force/right"]["arrows"].get<int>(), 0)
+      << e.dump();
   // The four markers vision tracks, and the modes the trial went through.
   EXPECT_EQ(e["landmarks"]["spheres"], 4) << e["landmarks"].dump();
   EXPECT_THAT(e["mode"]["texts_seen"], Contains("HAPTIC GUIDANCE")) << e["mode"].dump();

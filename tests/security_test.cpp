@@ -4,6 +4,8 @@
 // with a stolen identity and permissions it forged, the tools with their own identities, and
 // keys tampered with. Every refusal is Fast DDS Security's own (authentication, access control),
 // not the project's code.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -15,15 +17,12 @@
 #include <sstream>
 #include <thread>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
 #include "cli_run.hpp"
-#include "hubot/cdr.hpp"
+#include "hubot/idl/cdr.hpp"
+#include "hubot/idl/types.hpp"
 #include "hubot/runtime/dds.hpp"
+#include "hubot/runtime/testing/harness.hpp"
 #include "hubot/security/keystore.hpp"
-#include "hubot/testing/harness.hpp"
-#include "hubot/types.hpp"
 
 using ::testing::ContainsRegex;
 using ::testing::HasSubstr;
@@ -45,7 +44,8 @@ std::string slurp(const std::string& path) {
 
 hubot::SecurityOptions options(const std::string& keys, const std::string& identity) {
   const auto f = sec::identity_files(keys, identity);
-  return {identity, f.ca_certificate, f.certificate, f.private_key, f.governance, f.permissions, ""};
+  return {identity, f.ca_certificate, f.certificate, f.private_key, f.governance, f.permissions,
+          ""};
 }
 
 /// A participant of the test's own on the rig's domain: what it discovers, what it receives of
@@ -54,7 +54,8 @@ struct Outsider {
   Outsider(int domain, const hubot::SecurityOptions& security)
       : session(domain, "outsider", false, {}, security),
         reader(session.create_reader("robot/measured_cp", "hubot::msg::RobotState",
-                                     hubot::builtin_qos_profiles().at("sensor"), [this] { drain(); })) {}
+                                     hubot::builtin_qos_profiles().at("sensor"),
+                                     [this] { drain(); })) {}
   void drain() {
     std::vector<std::uint8_t> payload;
     hubot::SampleInfo info;
@@ -65,13 +66,16 @@ struct Outsider {
   int command(std::chrono::milliseconds how_long) {
     auto writer = session.create_writer("robot/servo_cp", "hubot::msg::RobotCommand",
                                         hubot::builtin_qos_profiles().at("command"), "outsider");
-    const auto payload = hubot::cdr::encode(
-        hubot::type_library(), "hubot::msg::RobotCommand",
-        YAML::Load("{kind: COMMAND_ABSOLUTE, arms: [{active: true, target: {position: {x: 0.12, y: -0.09, z: -0.19}, "
-                   "orientation: {w: 1}}}, {active: true, target: {position: {x: 0.12, y: -0.09, z: -0.19}, "
-                   "orientation: {w: 1}}}]}"));
+    const auto payload =
+        hubot::cdr::encode(hubot::type_library(), "hubot::msg::RobotCommand",
+                           YAML::Load("{kind: COMMAND_ABSOLUTE, arms: [{active: true, target: "
+                                      "{position: {x: 0.12, y: -0.09, z: -0.19}, "
+                                      "orientation: {w: 1}}}, {active: true, target: {position: "
+                                      "{x: 0.12, y: -0.09, z: -0.19}, "
+                                      "orientation: {w: 1}}}]}"));
     int matched = 0;
-    for (auto until = std::chrono::steady_clock::now() + how_long; std::chrono::steady_clock::now() < until;) {
+    for (auto until = std::chrono::steady_clock::now() + how_long;
+         std::chrono::steady_clock::now() < until;) {
       writer->write_raw(payload);
       matched = std::max(matched, writer->matched_readers());
       std::this_thread::sleep_for(1ms);
@@ -94,7 +98,8 @@ class SecuredRig : public ::testing::Test {
   /// Its own domain, and Raven ports of its own: the CLI's live-rig test may run a wall-clock
   /// rig on this machine (ports 36000/36001) at the same time.
   std::string domain_arg() const {
-    return " --arg HUBOT_DOMAIN=" + std::to_string(domain_) + " --arg raven_port=36130 --arg state_port=36131";
+    return " --arg HUBOT_DOMAIN=" + std::to_string(domain_) +
+           " --arg raven_port=36130 --arg state_port=36131";
   }
   /// `hubot security init` of the two-host rig into `keys`.
   void init(const std::string& keys) const {
@@ -103,8 +108,9 @@ class SecuredRig : public ::testing::Test {
   }
   /// The two-host rig (console and vision as two processes of this machine), secured.
   std::unique_ptr<Background> rig(const std::string& keys, const std::string& extra) const {
-    return std::make_unique<Background>("launch " + kTwoHosts + domain_arg() + " --arg model=" + *dir_ + "/task.yaml" +
-                                        " --arg record=" + temp_path(".mcap") + " --security " + keys + extra);
+    return std::make_unique<Background>(
+        "launch " + kTwoHosts + domain_arg() + " --arg model=" + *dir_ + "/task.yaml" +
+        " --arg record=" + temp_path(".mcap") + " --security " + keys + extra);
   }
   static std::string* dir_;
   int domain_ = hubot::testing::isolated_domain();
@@ -129,22 +135,31 @@ TEST_F(SecuredRig, TheSecuredRigCompletesATrialAndEachToolMayDoOnlyWhatItsIdenti
   // What is checked is access, not throughput: on a loaded machine a best-effort reader of the
   // encrypted 1 kHz state loses samples, which the recorder reports (exit 1, "sent but not
   // recorded"); refused, it would record none.
-  EXPECT_TRUE(rec.status == 0 || (rec.status == 1 && rec.out.find("samples were sent but not recorded") != std::string::npos))
+  EXPECT_TRUE(
+      rec.status == 0 ||
+      (rec.status == 1 && rec.out.find("samples were sent but not recorded") != std::string::npos))
       << rec.out;
-  EXPECT_THAT(rec.out, ContainsRegex("robot/measured_cp \\| hubot::msg::RobotState \\| [1-9][0-9]+ \\|")) << rec.out;
+  EXPECT_THAT(rec.out,
+              ContainsRegex("robot/measured_cp \\| hubot::msg::RobotState \\| [1-9][0-9]+ \\|"))
+      << rec.out;
   EXPECT_THAT(rec.out, Not(HasSubstr("not found in allow rule"))) << rec.out;
   // But may not command: Fast DDS's access control refuses the writer.
-  const std::string command = " robot/servo_cp hubot::msg::RobotCommand '{kind: COMMAND_ABSOLUTE}' --count 100 --rate 1000";
+  const std::string command =
+      " robot/servo_cp hubot::msg::RobotCommand '{kind: COMMAND_ABSOLUTE}' --count 100 --rate 1000";
   const Result monitor_pub = run("topic pub" + command + tool);
   EXPECT_EQ(monitor_pub.status, 1) << monitor_pub.out;
-  EXPECT_THAT(monitor_pub.out, HasSubstr("robot/servo_cp topic not found in allow rule"));  // Fast DDS's own words
-  EXPECT_THAT(monitor_pub.out, HasSubstr("access control refused a writer of topic 'robot/servo_cp': identity 'monitor' may not publish it"));
+  EXPECT_THAT(monitor_pub.out,
+              HasSubstr("robot/servo_cp topic not found in allow rule"));  // Fast DDS's own words
+  EXPECT_THAT(monitor_pub.out,
+              HasSubstr("access control refused a writer of topic 'robot/servo_cp': identity "
+                        "'monitor' may not publish it"));
   // Nor may the vision process's identity, which publishes landmarks and images only.
   const Result vision_pub = run("topic pub" + command + tool + " --identity vision.main");
   EXPECT_EQ(vision_pub.status, 1) << vision_pub.out;
   EXPECT_THAT(vision_pub.out, HasSubstr("identity 'vision.main' may not publish it"));
   // The operator may press the pedals (a takeover, which the surgeon releases at once).
-  const Result pedals = run("topic pub console/pedals hubot::msg::Pedals '{}' --count 1" + tool + " --identity operator");
+  const Result pedals = run("topic pub console/pedals hubot::msg::Pedals '{}' --count 1" + tool +
+                            " --identity operator");
   EXPECT_EQ(pedals.status, 0) << pedals.out;
 
   ASSERT_EQ(r->wait(), 0) << r->output();
@@ -152,7 +167,8 @@ TEST_F(SecuredRig, TheSecuredRigCompletesATrialAndEachToolMayDoOnlyWhatItsIdenti
   // The vision process ends with the trial, not at the graph's duration (120 s): one process
   // group ending ends the launch.
   EXPECT_LT(std::chrono::steady_clock::now() - start, 100s) << r->output();
-  EXPECT_THAT(r->output(), Not(HasSubstr("another writer"))) << "no command but the arbiter's reached the bridge";
+  EXPECT_THAT(r->output(), Not(HasSubstr("another writer")))
+      << "no command but the arbiter's reached the bridge";
   EXPECT_THAT(r->output(), HasSubstr("robot/servo_cp refused (not its writer) 0\n"));
 }
 
@@ -160,7 +176,8 @@ TEST_F(SecuredRig, OutsidersDiscoverNothingReceiveNothingAndCommandNoOne) {
   const std::string keys = temp_path("_keys"), other = temp_path("_other_keys");
   init(keys);
   init(other);  // the same graph's keys, made by another authority
-  // The demonstrator's trial with Hubot: about 30 s, more on a loaded machine; the launch ends with it.
+  // The demonstrator's trial with Hubot: about 30 s, more on a loaded machine; the launch ends with
+  // it.
   auto r = rig(keys, " --duration 90");
   std::this_thread::sleep_for(4s);
 
@@ -174,10 +191,12 @@ TEST_F(SecuredRig, OutsidersDiscoverNothingReceiveNothingAndCommandNoOne) {
   const auto stolen = options(keys, "vision.main");
   const sec::KeyPair thief_ca{slurp(other + "/ca.key.pem"), slurp(other + "/ca.cert.pem")};
   const auto cert = sec::read_certificate(slurp(stolen.certificate));
-  sec::Grant forged = sec::read_permissions(slurp(keys + "/identities/vision.main/permissions.xml"));
+  sec::Grant forged =
+      sec::read_permissions(slurp(keys + "/identities/vision.main/permissions.xml"));
   forged.publish.insert("robot/servo_cp");
   const std::string forged_file = temp_path("_forged.p7s");
-  std::ofstream(forged_file) << sec::sign(sec::permissions_xml(forged, domain_, cert.not_before, cert.not_after), thief_ca);
+  std::ofstream(forged_file) << sec::sign(
+      sec::permissions_xml(forged, domain_, cert.not_before, cert.not_after), thief_ca);
   auto thief_options = stolen;
   thief_options.permissions = forged_file;
   thief_options.governance = other + "/governance.p7s";
@@ -186,7 +205,8 @@ TEST_F(SecuredRig, OutsidersDiscoverNothingReceiveNothingAndCommandNoOne) {
 
   // (They are in one process and may discover each other's endpoints; none of the rig's.)
   auto is_outsider = [&](std::uint64_t id) {
-    return id == plain.session.participant_id() || id == foreign.session.participant_id() || id == thief.session.participant_id();
+    return id == plain.session.participant_id() || id == foreign.session.participant_id() ||
+           id == thief.session.participant_id();
   };
   EXPECT_EQ(plain.command(2s), 0) << "no credentials: no reader of the bridge's matched";
   EXPECT_EQ(foreign.command(1s), 0) << "another authority: refused";
@@ -195,12 +215,14 @@ TEST_F(SecuredRig, OutsidersDiscoverNothingReceiveNothingAndCommandNoOne) {
     EXPECT_EQ(o->received.load(), 0) << "no robot state reached an outsider";
     for (const auto& e : o->session.discovered())
       if (e.participant != o->session.participant_id() && !is_outsider(e.participant))
-        ADD_FAILURE() << "an outsider discovered " << e.topic << (e.writer ? " (a writer)" : " (a reader)");
+        ADD_FAILURE() << "an outsider discovered " << e.topic
+                      << (e.writer ? " (a writer)" : " (a reader)");
   }
   // The graph itself runs on, talking to itself: a monitor with the rig's keys hears it.
   Outsider insider(domain_, options(keys, "monitor"));
   for (int i = 0; i < 50 && insider.received.load() == 0; ++i) std::this_thread::sleep_for(100ms);
-  EXPECT_GT(insider.received.load(), 0) << "the rig's own monitor identity receives the robot's state";
+  EXPECT_GT(insider.received.load(), 0)
+      << "the rig's own monitor identity receives the robot's state";
   EXPECT_FALSE(insider.session.discovered().empty());
 
   r->wait();
@@ -211,7 +233,9 @@ TEST_F(SecuredRig, OutsidersDiscoverNothingReceiveNothingAndCommandNoOne) {
   std::istringstream lines(r->output());
   for (std::string line; std::getline(lines, line);)
     if (line.starts_with("FAILED: ")) {
-      EXPECT_EQ(line, "FAILED: component 'surgeon': the simulated surgeon did not complete the task") << r->output();
+      EXPECT_EQ(line,
+                "FAILED: component 'surgeon': the simulated surgeon did not complete the task")
+          << r->output();
     }
 }
 
@@ -225,7 +249,8 @@ TEST_F(SecuredRig, TamperedOrMissingKeysStopTheLaunchBeforeAnythingStarts) {
   text[at] = 'R';  // one byte of the signed document
   std::ofstream(perm, std::ios::binary) << text;
 
-  const Result tampered = run("launch " + kTwoHosts + domain_arg() + " --security " + keys + " --duration 5");
+  const Result tampered =
+      run("launch " + kTwoHosts + domain_arg() + " --security " + keys + " --duration 5");
   EXPECT_EQ(tampered.status, 2) << tampered.out;
   EXPECT_THAT(tampered.out, HasSubstr(perm + ": its signature does not verify"));
   EXPECT_THAT(tampered.out, HasSubstr("launch stopped before anything started"));
@@ -243,25 +268,36 @@ TEST_F(SecuredRig, TamperedOrMissingKeysStopTheLaunchBeforeAnythingStarts) {
     EXPECT_THAT(e.what(), HasSubstr("cannot create a secured DDS participant"));
   }
 
-  const Result missing = run("launch " + kTwoHosts + domain_arg() + " --security " + keys + "-nowhere --duration 5");
+  const Result missing =
+      run("launch " + kTwoHosts + domain_arg() + " --security " + keys + "-nowhere --duration 5");
   EXPECT_EQ(missing.status, 2) << missing.out;
-  EXPECT_THAT(missing.out, HasSubstr(keys + "-nowhere/ca.cert.pem: the authority's certificate cannot be read"));
+  EXPECT_THAT(missing.out,
+              HasSubstr(keys + "-nowhere/ca.cert.pem: the authority's certificate cannot be read"));
   // The graph's own `security: {keys:}` is as binding as --security.
   const std::string graph = temp_path("_graph.yaml");
   std::ofstream(graph) << "graph: g\ndomain: " << domain_ << "\nsecurity: {keys: " << keys
                        << "-elsewhere}\ncomponents:\n  - {name: gen, type: motion_generator}\n";
   const Result from_graph = run("launch " + graph + " --duration 2");
   EXPECT_EQ(from_graph.status, 2) << from_graph.out;
-  EXPECT_THAT(from_graph.out, HasSubstr(keys + "-elsewhere/ca.cert.pem: the authority's certificate cannot be read"));
-  const Result tool = run("topic list --domain " + std::to_string(domain_) + " --security " + keys + " --identity nobody");
+  EXPECT_THAT(
+      from_graph.out,
+      HasSubstr(keys + "-elsewhere/ca.cert.pem: the authority's certificate cannot be read"));
+  const Result tool = run("topic list --domain " + std::to_string(domain_) + " --security " + keys +
+                          " --identity nobody");
   EXPECT_EQ(tool.status, 2) << tool.out;
-  EXPECT_THAT(tool.out, HasSubstr("identities/nobody/cert.pem: the certificate of identity 'nobody' cannot be read"));
+  EXPECT_THAT(
+      tool.out,
+      HasSubstr("identities/nobody/cert.pem: the certificate of identity 'nobody' cannot be read"));
   // Debian's Fast DDS (2.9) cannot secure discovery through a discovery server: refused, said why.
   if (!hubot::secure_discovery_server_unsupported().empty()) {
-    const Result server = run("launch " + kTwoHosts + domain_arg() + " --arg discovery_server=console --security " + keys +
-                              " --duration 5");
+    const Result server =
+        run("launch " + kTwoHosts + domain_arg() + " --arg discovery_server=console --security " +
+            keys + " --duration 5");
     EXPECT_EQ(server.status, 2) << server.out;
-    EXPECT_THAT(server.out, HasSubstr("cannot secure discovery through a discovery server (that came with Fast DDS 2.10)"));
+    EXPECT_THAT(
+        server.out,
+        HasSubstr(
+            "cannot secure discovery through a discovery server (that came with Fast DDS 2.10)"));
   }
   const Result sim = run("launch " + kPegTransfer + " --security " + keys + " --duration 5");
   EXPECT_EQ(sim.status, 2) << sim.out;
@@ -276,7 +312,8 @@ TEST(SecurityCli, InitFromTheGraphIsIdempotentAndCheckNamesWhatNoLongerMatches) 
   // Least privilege from the graph: the one process of the simulated rig publishes what its
   // components write (the bridge's state, the arbiter's commands, the simulated surgeon's
   // replay requests, ...), nothing else.
-  EXPECT_THAT(r.out, HasSubstr("local.main: publishes arbiter/request, arbiter/state, camera/stereo, console/pedals, learner/guiding_path"));
+  EXPECT_THAT(r.out, HasSubstr("local.main: publishes arbiter/request, arbiter/state, "
+                               "camera/stereo, console/pedals, learner/guiding_path"));
   EXPECT_THAT(r.out, HasSubstr("monitor: publishes nothing; subscribes to *"));
   EXPECT_THAT(r.out, HasSubstr("operator: publishes console/pedals; subscribes to nothing"));
   struct stat s {};
@@ -289,23 +326,30 @@ TEST(SecurityCli, InitFromTheGraphIsIdempotentAndCheckNamesWhatNoLongerMatches) 
   EXPECT_THAT(r.out, HasSubstr("0 files created, 0 updated"));
   r = run("security check " + graph + " " + keys);
   EXPECT_EQ(r.status, 0) << r.out;
-  EXPECT_THAT(r.out, HasSubstr("ready for graph 'sim_peg_transfer' (3 identities): 0 errors, 1 warnings"));
+  EXPECT_THAT(r.out,
+              HasSubstr("ready for graph 'sim_peg_transfer' (3 identities): 0 errors, 1 warnings"));
 
   // Without the camera the graph has no endoscope and no vision: its permissions no longer match.
   r = run("security check " + graph + " --arg camera=false " + keys);
   EXPECT_EQ(r.status, 1) << r.out;
-  EXPECT_THAT(r.out, HasSubstr("permissions.p7s: error: does not match the graph: it may publish 'camera/stereo', "));
+  EXPECT_THAT(
+      r.out,
+      HasSubstr(
+          "permissions.p7s: error: does not match the graph: it may publish 'camera/stereo', "));
   r = run("security init " + graph + " --arg camera=false -o " + keys);
   EXPECT_EQ(r.status, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("0 files created, 1 updated"));
   EXPECT_THAT(r.out, HasSubstr("updated identities/local.main/permissions.p7s"));
-  EXPECT_EQ(slurp(keys + "/identities/local.main/cert.pem"), before) << "only the permissions changed";
+  EXPECT_EQ(slurp(keys + "/identities/local.main/cert.pem"), before)
+      << "only the permissions changed";
   EXPECT_EQ(run("security check " + graph + " --arg camera=false " + keys).status, 0);
 
   ::chmod((keys + "/identities/monitor/key.pem").c_str(), 0640);
   r = run("security check " + graph + " --arg camera=false " + keys);
   EXPECT_EQ(r.status, 1);
-  EXPECT_THAT(r.out, HasSubstr("identities/monitor/key.pem: error: a private key readable by others (mode 0640)"));
+  EXPECT_THAT(
+      r.out,
+      HasSubstr("identities/monitor/key.pem: error: a private key readable by others (mode 0640)"));
 
   r = run("security init " + kPegTransfer + " -o " + temp_path("_keys"));
   EXPECT_EQ(r.status, 2) << r.out;

@@ -1,14 +1,14 @@
 // The simulated user study through the hubot application: a small study, reproducible from its
 // seed, every trial in its tables, the figures drawn, and a failed trial counted, not dropped.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
 #include "cli_run.hpp"
 
@@ -38,13 +38,16 @@ TEST(CliStudy, ASmallStudyIsReproducibleFromItsSeedAndWritesItsTablesFiguresAndR
   std::istringstream lines(csv);
   std::string header, line;
   std::getline(lines, header);
-  EXPECT_EQ(header,
-            "subject,experienced,task,trial,hubot,completed,time_s,master_left_m,master_right_m,robot_left_m,robot_right_m,"
-            "efficiency_left,efficiency_right,clutches,corrections,missed_grasps,takeovers,failure");
+  EXPECT_EQ(
+      header,
+      "subject,experienced,task,trial,hubot,completed,time_s,master_left_m,master_right_m,robot_"
+      "left_m,robot_right_m,"
+      "efficiency_left,efficiency_right,clutches,corrections,missed_grasps,takeovers,failure");
   int rows = 0, myomectomies = 0;
   while (std::getline(lines, line)) {
     ++rows;
-    EXPECT_THAT(line, ::testing::MatchesRegex("1,0,(peg_transfer,[1-4]|myomectomy,[12]),[01],1,[0-9.]+,.*"));
+    EXPECT_THAT(line, ::testing::MatchesRegex(
+                          "1,0,(peg_transfer,[1-4]|myomectomy,[12]),[01],1,[0-9.]+,.*"));
     myomectomies += line.find(",myomectomy,") != std::string::npos;
   }
   // Four peg transfers, then (13 of 20, rounded: the one subject) the myomectomy twice.
@@ -64,7 +67,8 @@ TEST(CliStudy, ASmallStudyIsReproducibleFromItsSeedAndWritesItsTablesFiguresAndR
   EXPECT_THAT(report, HasSubstr("| peg transfer time, trial 1 (manual) [s] | 100.0 |"));
   EXPECT_THAT(report, HasSubstr("figures/peg_transfer.png"));
   EXPECT_THAT(report, HasSubstr("## Myomectomy"));
-  for (const char* f : {"/figures/tool_paths.png", "/figures/peg_transfer.png", "/figures/myomectomy.png", "/paths/s01_peg_transfer_1.csv"})
+  for (const char* f : {"/figures/tool_paths.png", "/figures/peg_transfer.png",
+                        "/figures/myomectomy.png", "/paths/s01_peg_transfer_1.csv"})
     EXPECT_GT(std::filesystem::file_size(a + f), 1000u) << f;
   EXPECT_FALSE(std::filesystem::exists(b + "/figures/peg_transfer.png"));
   // An existing study is not overwritten unless asked.
@@ -79,8 +83,10 @@ TEST(CliStudy, AFailedTrialIsCountedAndReportedNeverDropped) {
   const auto r = run("study run --subjects 1 --no-figures -o " + dir, "env DURATION=20");
   EXPECT_EQ(r.status, 1) << r.out;
   // Trials are reported as they end, two at a time: the order of the lines is not fixed.
-  for (const char* trial : {"s01_peg_transfer_1 \\(manual\\)", "s01_peg_transfer_4 \\(Hubot\\)", "s01_myomectomy_2 \\(Hubot\\)"})
-    EXPECT_THAT(r.out, ::testing::ContainsRegex(std::string("trial [1-6]/6 ") + trial + ": FAILED: the task was not completed"));
+  for (const char* trial : {"s01_peg_transfer_1 \\(manual\\)", "s01_peg_transfer_4 \\(Hubot\\)",
+                            "s01_myomectomy_2 \\(Hubot\\)"})
+    EXPECT_THAT(r.out, ::testing::ContainsRegex(std::string("trial [1-6]/6 ") + trial +
+                                                ": FAILED: the task was not completed"));
   EXPECT_THAT(r.out, HasSubstr("6 trials (6 failed)"));
   std::istringstream lines(read(dir + "/trials.csv"));
   std::string line;
@@ -88,7 +94,9 @@ TEST(CliStudy, AFailedTrialIsCountedAndReportedNeverDropped) {
   int rows = 0;
   while (std::getline(lines, line)) {
     ++rows;
-    EXPECT_THAT(line, ::testing::MatchesRegex("1,0,(peg_transfer,[1-4]|myomectomy,[12]),[01],0,,,,,,,,,,,,.+")) << line;
+    EXPECT_THAT(line, ::testing::MatchesRegex(
+                          "1,0,(peg_transfer,[1-4]|myomectomy,[12]),[01],0,,,,,,,,,,,,.+"))
+        << line;
   }
   EXPECT_EQ(rows, 6);
   EXPECT_EQ(YAML::LoadFile(dir + "/summary.json")["trials"]["failed"].as<int>(), 6);
@@ -98,7 +106,8 @@ TEST(CliStudy, AFailedTrialIsCountedAndReportedNeverDropped) {
 TEST(CliStudy, BetweenGroupsEachSubjectKeepsOneConditionAndThePaperIsNotSetBeside) {
   // Launches cut at 20 s of graph time: quick, and enough to see who did what.
   const std::string dir = temp_path("_study_between");
-  const auto r = run("study run --subjects 2 --design between --no-figures -o " + dir, "env DURATION=20");
+  const auto r =
+      run("study run --subjects 2 --design between --no-figures -o " + dir, "env DURATION=20");
   EXPECT_EQ(r.status, 1) << r.out;  // every trial cut short
   std::istringstream lines(read(dir + "/trials.csv"));
   std::string line;
@@ -110,7 +119,8 @@ TEST(CliStudy, BetweenGroupsEachSubjectKeepsOneConditionAndThePaperIsNotSetBesid
   }
   EXPECT_EQ(condition['1'], std::set<char>{'0'}) << "subject 1: manual throughout";
   EXPECT_EQ(condition['2'], std::set<char>{'1'}) << "subject 2: Hubot throughout";
-  EXPECT_THAT(read(dir + "/report.md"), HasSubstr("The paper's figures come from its within-subject design"));
+  EXPECT_THAT(read(dir + "/report.md"),
+              HasSubstr("The paper's figures come from its within-subject design"));
   EXPECT_EQ(YAML::LoadFile(dir + "/summary.json")["design"].as<std::string>(), "between");
 }
 
@@ -141,8 +151,10 @@ TEST(CliStudy, OverwriteReplacesOnlyAStudyFolderItMade) {
   const std::string mine = temp_path("_study_mine");
   std::filesystem::create_directories(mine);
   { std::ofstream(mine + "/.hubot-output") << "hubot study run\n"; }
-  std::filesystem::copy_file(std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_study.yaml", mine + "/graph.yaml");
-  const auto g = run("study run --subjects 1 --overwrite --graph " + mine + "/graph.yaml -o " + mine);
+  std::filesystem::copy_file(std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_study.yaml",
+                             mine + "/graph.yaml");
+  const auto g =
+      run("study run --subjects 1 --overwrite --graph " + mine + "/graph.yaml -o " + mine);
   EXPECT_EQ(g.status, 2) << g.out;
   EXPECT_THAT(g.out, HasSubstr("holds the input"));
   EXPECT_TRUE(std::filesystem::exists(mine + "/graph.yaml"));

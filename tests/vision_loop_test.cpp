@@ -2,12 +2,12 @@
 // rig with the simulated endoscope and vision tracking the markers, recorded, exported and
 // learned; then a trial with both sites moved 2 cm: the guiding path follows the tracked sites,
 // and the surgeon completes the task with Hubot.
-#include <fstream>
-#include <map>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <map>
 
 #include "cli_run.hpp"
 #include "trial_checks.hpp"
@@ -18,7 +18,8 @@ namespace {
 
 // Without the 3-D scene, which is not what this test is about: four trials with the endoscope
 // on the simulated clock are long enough on two cores beside the real-time tests.
-const std::string kGraph = std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg scene=false";
+const std::string kGraph =
+    std::string(HUBOT_LAUNCH_CONFIGS) + "/sim_peg_transfer.yaml --arg scene=false";
 
 TEST(VisionLoop, DemonstrationsSeenByTheEndoscopeTeachAPathThatFollowsMovedSites) {
   // Demonstrations: the simulated surgeon alone (Hubot off), three ways, the camera on.
@@ -39,7 +40,8 @@ TEST(VisionLoop, DemonstrationsSeenByTheEndoscopeTeachAPathThatFollowsMovedSites
   // The trial: both sites 2 cm further along y than where they were demonstrated.
   const Eigen::Vector3d site2(0.05, 0.08, -0.12), site3(0.05, -0.02, -0.12);
   const std::string rec = temp_path(".mcap"), report = temp_path("_report.yaml");
-  r = run("launch " + kGraph + " --arg model=" + model + " --arg 'site2=[0.05, 0.08, -0.12]' --arg 'site3=[0.05, -0.02, -0.12]'" +
+  r = run("launch " + kGraph + " --arg model=" + model +
+          " --arg 'site2=[0.05, 0.08, -0.12]' --arg 'site3=[0.05, -0.02, -0.12]'" +
           " --arg record=" + rec + " --arg report=" + report);
   ASSERT_EQ(r.status, 0) << r.out;
   const YAML::Node trial = YAML::LoadFile(report);
@@ -48,8 +50,10 @@ TEST(VisionLoop, DemonstrationsSeenByTheEndoscopeTeachAPathThatFollowsMovedSites
   // The path published is the model's path on the true sites, within the tracking error.
   const PathError e = path_error(rec, model, site2, site3);
   ASSERT_GT(e.points, 0u) << "a path of the model's length";
-  std::printf("path on the tracked sites vs on the true sites: mean %.2f mm, max %.2f mm (%zu points per arm)\n", e.mean * 1000,
-              e.worst * 1000, e.points);
+  std::printf(
+      "path on the tracked sites vs on the true sites: mean %.2f mm, max %.2f mm (%zu points per "
+      "arm)\n",
+      e.mean * 1000, e.worst * 1000, e.points);
   EXPECT_LT(e.worst, 0.003);
 }
 

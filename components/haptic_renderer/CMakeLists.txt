@@ -1,8 +1,8 @@
 # The haptic renderer and its device drivers. A driver is a MODULE library
-# libhubot_haptic_<name>.so next to the components (see include/hubot/haptics/device.hpp).
+# libhubot_haptic_<name>.so next to the components (the ABI: include/hubot/haptic_renderer/driver.hpp; the devices: libs/haptics).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
-hubot_add_component(haptic_renderer SOURCES haptic_renderer_component.cpp device_loader.cpp LIBS hubot_execution ${CMAKE_DL_LIBS})
+hubot_add_component(haptic_renderer SOURCES haptic_renderer_component.cpp device_loader.cpp LIBS hubot_execution hubot_haptics)
 target_include_directories(hubot_component_haptic_renderer PRIVATE include)
 
 # A haptic driver: a MODULE library libhubot_haptic_<name>.so in `dir`.
@@ -10,13 +10,13 @@ function(hubot_haptic_driver target name dir)
   cmake_parse_arguments(D "" "" "SOURCES;LIBS;INCLUDES" ${ARGN})
   add_library(${target} MODULE ${D_SOURCES})
   target_include_directories(${target} PRIVATE include ${D_INCLUDES})
-  target_link_libraries(${target} PRIVATE hubot::runtime Eigen3::Eigen hubot_warnings ${D_LIBS})
+  target_link_libraries(${target} PRIVATE hubot::runtime hubot_haptics hubot_warnings ${D_LIBS})
   set_target_properties(${target} PROPERTIES
     OUTPUT_NAME hubot_haptic_${name} LIBRARY_OUTPUT_DIRECTORY ${dir}
     CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 endfunction()
 
-hubot_haptic_driver(hubot_haptic_sim_touch sim_touch ${HUBOT_COMPONENT_DIR} SOURCES sim_touch.cpp)
+hubot_haptic_driver(hubot_haptic_sim_touch sim_touch ${HUBOT_COMPONENT_DIR} SOURCES sim_touch_driver.cpp)
 add_dependencies(hubot_component_haptic_renderer hubot_haptic_sim_touch)
 
 # The Geomagic Touch driver, against the vendor's OpenHaptics SDK (not in Debian): on the rig,
@@ -51,11 +51,11 @@ if(HUBOT_BUILD_TESTS)
              DEPENDS hubot_component_haptic_renderer hubot_haptic_sim_touch LABELS allocations
              REAL_TIME)
   hubot_test(haptic_renderer_sim_touch_test SOURCES test/haptic_renderer_sim_touch_test.cpp device_loader.cpp
-             LIBS hubot::runtime GTest::gtest_main GTest::gmock Eigen3::Eigen ${CMAKE_DL_LIBS}
+             LIBS hubot::runtime hubot_haptics GTest::gtest_main GTest::gmock
              DEFINES HUBOT_DRIVER_DIR="${HUBOT_COMPONENT_DIR}" DEPENDS hubot_haptic_sim_touch LABELS unit)
   target_include_directories(haptic_renderer_sim_touch_test PRIVATE include)
   hubot_test(haptic_renderer_openhaptics_test SOURCES test/haptic_renderer_openhaptics_test.cpp device_loader.cpp
-             LIBS hubot::runtime hubot_hd_shim GTest::gtest_main GTest::gmock Eigen3::Eigen ${CMAKE_DL_LIBS}
+             LIBS hubot::runtime hubot_haptics hubot_hd_shim GTest::gtest_main GTest::gmock
              DEFINES HUBOT_TEST_DRIVER_DIR="${HUBOT_TEST_DRIVER_DIR}" DEPENDS hubot_haptic_openhaptics_shim LABELS threads)
   target_include_directories(haptic_renderer_openhaptics_test PRIVATE include)
 endif()

@@ -1,20 +1,22 @@
-// Loads a haptic device driver (libhubot_haptic_<name>.so, a driver of kind "haptic") from the
-// component search path, with its settings checked against the driver's own declaration.
+// Loads a haptic device driver (libhubot_haptic_<name>.so, a driver of kind "haptic" in the
+// plugin catalog) from a search path, with its settings checked against the driver's own
+// declaration.
 #pragma once
 
 #include <string>
 #include <vector>
 
-#include "hubot/haptics/device.hpp"
+#include "hubot/haptic_renderer/driver.hpp"
 
 namespace hubot::haptics {
 
-/// The device and the library it came from, closed in the right order.
+/// The device, destroyed by the library that made it.
 class LoadedDevice {
  public:
   /// `settings`: "key=value" (the renderer's device_params). Throws std::runtime_error naming
   /// the driver, the folders searched, the setting or what else went wrong.
-  LoadedDevice(const std::string& name, const std::vector<std::string>& settings, const std::vector<std::string>& dirs);
+  LoadedDevice(const std::string& name, const std::vector<std::string>& settings,
+               const std::vector<std::string>& dirs);
   ~LoadedDevice();
   LoadedDevice(const LoadedDevice&) = delete;
   LoadedDevice& operator=(const LoadedDevice&) = delete;
@@ -23,7 +25,6 @@ class LoadedDevice {
   const std::string& path() const { return path_; }
 
  private:
-  void* handle_ = nullptr;
   HapticDevice* device_ = nullptr;
   void (*destroy_)(HapticDevice*) = nullptr;
   std::string path_;

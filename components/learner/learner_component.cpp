@@ -1,18 +1,17 @@
 // learner: records demonstrations in-situ from the robot and landmark topics, learns the task
 // on request, writes the model file and publishes the guiding path (latched, so a late joiner
 // gets it). A thin adapter around libhubot_learning; learning runs on the component's own thread.
-#include <array>
-#include <filesystem>
-#include <optional>
-
 #include <spdlog/spdlog.h>
 
-#include <hubot/component.hpp>
-#include <hubot/rig_file.hpp>
-#include <hubot/msg_eigen.hpp>
-#include <hubot/msgs.hpp>
-#include <hubot/pose.hpp>
-#include <hubot/topics.hpp>
+#include <array>
+#include <filesystem>
+#include <hubot/core/pose.hpp>
+#include <hubot/core/rig_file.hpp>
+#include <hubot/idl/msg_eigen.hpp>
+#include <hubot/idl/msgs.hpp>
+#include <hubot/idl/topics.hpp>
+#include <hubot/runtime/component.hpp>
+#include <optional>
 
 #include "hubot/learning/task_model.hpp"
 
@@ -23,27 +22,36 @@ using namespace hubot::learning;
 class Learner : public Component {
  public:
   static ComponentSpec spec() {
-    return ComponentSpec("learner", "Records demonstrations, learns the task, publishes the guiding path")
+    return ComponentSpec("learner",
+                         "Records demonstrations, learns the task, publishes the guiding path")
         .input(topics::robot_measured_cp, "sensor", "both arms, for demonstrations")
         .input(topics::vision_landmarks, "sensor", "markers 0-3 in the task frame")
         .optional_input(topics::learner_command, "default",
-                                             "start/stop/discard a demonstration, learn")
+                        "start/stop/discard a demonstration, learn")
         .optional_input(topics::arbiter_state, "sensor",
-                                           "demonstrations are recorded only while fully manual")
+                        "demonstrations are recorded only while fully manual")
         .output(topics::learner_guiding_path, "latched", "the learned path, anchored")
         .sole_writer(topics::learner_guiding_path)
-        .rate(topics::learner_guiding_path, [](const ParamMap&) { return PortRate{0, {}, 0}; })  // when anchored anew
+        .rate(topics::learner_guiding_path,
+              [](const ParamMap&) {
+                return PortRate{0, {}, 0};
+              })  // when anchored anew
         .param_string("model", "", "task model file: loaded at start, written after learning")
-        .param_bool("learn_new_model", false, "the model file may not exist yet: it is written by in-situ learning (otherwise a "
-                                              "model file that does not exist stops the launch)")
+        .param_bool(
+            "learn_new_model", false,
+            "the model file may not exist yet: it is written by in-situ learning (otherwise a "
+            "model file that does not exist stops the launch)")
         .param_double("sample_rate", 50.0, "Hz", {1.0, 1000.0}, "demonstration sampling rate")
         .param_double("safety_mm", 20.0, "mm", {0.1, 1000.0}, "segmentation safety distance")
         .param_double("hysteresis_mm", 5.0, "mm", {0.0, 1000.0}, "segmentation hysteresis")
         .param_int("min_states", 2, "", {1, 50}, "fewest CHMM states per surgeme")
         .param_int("max_states", 8, "", {1, 50}, "most CHMM states per surgeme")
-        .param_bool("wait_for_sites", false, "publish the path only once both site landmarks are seen whole (confidence >= 0.6), and "
-                                             "again, re-anchored, when one moves by more than 2 mm while the arbiter is fully manual, "
-                                             "at most once a second (vision in the graph)")
+        .param_bool("wait_for_sites", false,
+                    "publish the path only once both site landmarks are seen whole (confidence >= "
+                    "0.6), and "
+                    "again, re-anchored, when one moves by more than 2 mm while the arbiter is "
+                    "fully manual, "
+                    "at most once a second (vision in the graph)")
         .rig()
         .run_on_own_thread();
   }
@@ -60,18 +68,21 @@ class Learner : public Component {
     options_.max_states = static_cast<int>(ctx.param<std::int64_t>("max_states"));
     if (options_.max_states < options_.min_states)
       throw std::invalid_argument("max_states is below min_states");
-    if (!model_file_.empty() && !std::filesystem::exists(model_file_) && !ctx.param<bool>("learn_new_model"))
-      throw std::invalid_argument("model: no file '" + model_file_ +
-                                  "' (learn one with 'hubot learn', or set learn_new_model: true to learn it in situ)");
+    if (!model_file_.empty() && !std::filesystem::exists(model_file_) &&
+        !ctx.param<bool>("learn_new_model"))
+      throw std::invalid_argument(
+          "model: no file '" + model_file_ +
+          "' (learn one with 'hubot learn', or set learn_new_model: true to learn it in situ)");
     ctx.subscribe(topics::robot_measured_cp, [this](const msg::RobotState& s) { on_robot(s); });
     ctx.subscribe(topics::vision_landmarks, [this](const msg::Landmarks& l) { on_landmarks(l); });
     ctx.subscribe(topics::arbiter_state, [this](const msg::ArbiterState& a) {
       fully_manual_ = a.mode() == msg::MODE_FULLY_MANUAL;
       if (wait_for_sites_ && fully_manual_) anchor_on_sites();
     });
-    ctx.subscribe(topics::learner_command,
-                                       [this](const msg::LearnerCommand& c) { on_command(c); });
-    ctx.timer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / rate_)), [this] { sample(); }, "sample");
+    ctx.subscribe(topics::learner_command, [this](const msg::LearnerCommand& c) { on_command(c); });
+    ctx.timer(
+        std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / rate_)), [this] { sample(); },
+        "sample");
   }
 
   void on_start() override {
@@ -89,7 +100,8 @@ class Learner : public Component {
     // Landmarks in another frame (a camera's, before hand-eye calibration) are not robot positions.
     if (!in_task_frame(l.header().frame_id())) {
       if (refused_frame_.value() == 0)
-        ctx_.log().error("landmarks in frame '{}' refused: demonstrations are in '{}'", l.header().frame_id(), kTaskFrame);
+        ctx_.log().error("landmarks in frame '{}' refused: demonstrations are in '{}'",
+                         l.header().frame_id(), kTaskFrame);
       refused_frame_.add();
       return;
     }
@@ -97,7 +109,8 @@ class Learner : public Component {
       if (!(m.confidence() > 0.0f)) continue;
       builder_.marker(static_cast<int>(m.id()), from_msg(m.position()));
       // A site is anchored on only when seen whole (a partly hidden one is less certain).
-      if ((m.id() == 2 || m.id() == 3) && m.confidence() >= kAnchorConfidence) whole_site_[m.id() - 2] = from_msg(m.position());
+      if ((m.id() == 2 || m.id() == 3) && m.confidence() >= kAnchorConfidence)
+        whole_site_[m.id() - 2] = from_msg(m.position());
     }
     if (wait_for_sites_ && (!anchored_ || fully_manual_)) anchor_on_sites();
   }
@@ -109,13 +122,16 @@ class Learner : public Component {
     if (!model_ || !whole_site_[0] || !whole_site_[1]) return;
     const Eigen::Vector3d s2 = *whole_site_[0], s3 = *whole_site_[1];
     const double now = static_cast<double>(ctx_.now().count()) * 1e-9;
-    if (anchored_ && ((s2 - anchored_on_[0]).norm() <= 0.002 && (s3 - anchored_on_[1]).norm() <= 0.002)) return;
+    if (anchored_ &&
+        ((s2 - anchored_on_[0]).norm() <= 0.002 && (s3 - anchored_on_[1]).norm() <= 0.002))
+      return;
     if (anchored_ && now - anchored_at_ < 1.0) return;
     anchored_ = true;
     anchored_at_ = now;
     anchored_on_ = {s2, s3};
-    ctx_.log().info("path anchored on the sites seen: [{:.4f}, {:.4f}, {:.4f}] and [{:.4f}, {:.4f}, {:.4f}]", s2.x(), s2.y(),
-                    s2.z(), s3.x(), s3.y(), s3.z());
+    ctx_.log().info(
+        "path anchored on the sites seen: [{:.4f}, {:.4f}, {:.4f}] and [{:.4f}, {:.4f}, {:.4f}]",
+        s2.x(), s2.y(), s2.z(), s3.x(), s3.y(), s3.z());
     publish();
   }
 
@@ -150,7 +166,8 @@ class Learner : public Component {
 
   void sample() {
     // A demonstration is the surgeon's motion: nothing is recorded while Hubot guides or moves.
-    if (recording_ && fully_manual_) builder_.sample(static_cast<double>(ctx_.now().count()) * 1e-9);
+    if (recording_ && fully_manual_)
+      builder_.sample(static_cast<double>(ctx_.now().count()) * 1e-9);
   }
   void keep() {
     const std::string name = "in-situ demonstration " + std::to_string(demos_.size() + 1);
@@ -184,7 +201,8 @@ class Learner : public Component {
         ctx_.log().error("{}", e.what());
       }
     }
-    ctx_.log().info("learned {} surgemes from {} demonstrations", model_->surgemes.size(), demos_.size());
+    ctx_.log().info("learned {} surgemes from {} demonstrations", model_->surgemes.size(),
+                    demos_.size());
     publish();
   }
 
@@ -205,7 +223,8 @@ class Learner : public Component {
       check_guiding_path(points, rig_);
       states = guiding_states(*model_, points);
     } catch (const DataError& e) {
-      ctx_.log().error("no guiding path published: {}", e.what());  // the arbiter stays fully manual
+      ctx_.log().error("no guiding path published: {}",
+                       e.what());  // the arbiter stays fully manual
       return;
     }
     msg::GuidingPath path;
@@ -215,16 +234,17 @@ class Learner : public Component {
     to_msg(sites.lm3, path.sites()[1]);
     for (const auto& p : points) {
       for (int arm = 0; arm < 2; ++arm) {
-        msg::PathPoint q;
-        q.t(p.t);
         const ArmPose pose = arm_pose(p.x, arm);
-        to_msg(pose.position, q.position());
-        to_msg(pose.orientation, q.orientation());
-        q.grasp(pose.grasp);
-        q.surgeme(static_cast<std::uint32_t>(p.surgeme));
-        q.label(p.label == Label::kManual ? msg::LABEL_MANUAL : msg::LABEL_AUTOMATED);
-        for (int i = 0; i < 3; ++i)
-          for (int j = 0; j < 3; ++j) q.position_covariance()[static_cast<std::size_t>(3 * i + j)] = p.position_covariance[arm](i, j);
+        PathPoint point;
+        point.t = p.t;
+        point.position = pose.position;
+        point.orientation = pose.orientation;
+        point.grasp = pose.grasp;
+        point.surgeme = static_cast<unsigned>(p.surgeme);
+        point.automated = p.label != Label::kManual;
+        point.covariance = p.position_covariance[arm];
+        msg::PathPoint q;
+        to_msg(point, q);
         q.grasp_variance(p.grasp_variance[arm]);
         path.arms()[static_cast<std::size_t>(arm)].points().push_back(q);
       }
@@ -240,7 +260,9 @@ class Learner : public Component {
       for (std::size_t arm = 0; arm < 2; ++arm)
         for (int r = 0; r < 4; ++r) {
           q.arms()[arm].mean()[static_cast<std::size_t>(r)] = g.mean[arm](r);
-          for (int c = 0; c < 4; ++c) q.arms()[arm].covariance()[static_cast<std::size_t>(4 * r + c)] = g.covariance[arm](r, c);
+          for (int c = 0; c < 4; ++c)
+            q.arms()[arm].covariance()[static_cast<std::size_t>(4 * r + c)] =
+                g.covariance[arm](r, c);
         }
       path.states().push_back(q);
     }
@@ -254,7 +276,7 @@ class Learner : public Component {
   double rate_;
   bool wait_for_sites_;
   static constexpr float kAnchorConfidence = 0.6f;
-  bool anchored_ = false;                   // wait_for_sites: published on sites seen
+  bool anchored_ = false;  // wait_for_sites: published on sites seen
   double anchored_at_ = 0;
   std::array<Eigen::Vector3d, 2> anchored_on_;
   std::array<std::optional<Eigen::Vector3d>, 2> whole_site_;

@@ -3,11 +3,10 @@
 // Stands in for a robot when exercising a graph; every sample is valid and pedal-down.
 #include <chrono>
 #include <cmath>
+#include <hubot/idl/msgs.hpp>
+#include <hubot/idl/topics.hpp>
+#include <hubot/runtime/component.hpp>
 #include <numbers>
-
-#include <hubot/component.hpp>
-#include <hubot/msgs.hpp>
-#include <hubot/topics.hpp>
 
 namespace hubot::components {
 
@@ -19,11 +18,16 @@ class MotionGenerator : public Component {
         .output(topics::robot_measured_cp, "sensor", "state of both arms")
         .sole_writer(topics::robot_measured_cp)
         .param_double("rate", 1000.0, "Hz", {1.0, 10000.0}, "publication rate")
-        .rate(topics::robot_measured_cp, [](const ParamMap& p) { return PortRate{std::get<double>(p.at("rate")), {}, 0}; })
+        .rate(topics::robot_measured_cp,
+              [](const ParamMap& p) {
+                return PortRate{std::get<double>(p.at("rate")), {}, 0};
+              })
         .param_double("amplitude", 0.02, "m", {0.0, 0.1}, "half-width of the figure-eight")
         .param_double("cycle", 4.0, "s", {0.1, 600.0}, "time for one figure-eight")
-        .param_doubles("left_home", {0.05, 0.02, -0.10}, "m", {-1.0, 1.0}, "left tip centre [x, y, z]", 3)
-        .param_doubles("right_home", {0.05, -0.02, -0.10}, "m", {-1.0, 1.0}, "right tip centre [x, y, z]", 3)
+        .param_doubles("left_home", {0.05, 0.02, -0.10}, "m", {-1.0, 1.0},
+                       "left tip centre [x, y, z]", 3)
+        .param_doubles("right_home", {0.05, -0.02, -0.10}, "m", {-1.0, 1.0},
+                       "right tip centre [x, y, z]", 3)
         .param_string("frame", "task", "frame id of the published poses");
   }
 
@@ -37,9 +41,10 @@ class MotionGenerator : public Component {
     for (const auto& h : homes_)
       if (h.size() != 3) throw std::invalid_argument("home points need 3 coordinates [x, y, z]");
     state_.header().frame_id(ctx.param<std::string>("frame"));
-    const auto period = std::chrono::nanoseconds(
-        static_cast<std::int64_t>(1e9 / ctx.param<double>("rate")));
-    ctx.timer(period, [this] { tick(); }, "publish");
+    const auto period =
+        std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / ctx.param<double>("rate")));
+    ctx.timer(
+        period, [this] { tick(); }, "publish");
   }
 
  private:

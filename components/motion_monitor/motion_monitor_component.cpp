@@ -1,13 +1,12 @@
 // motion_monitor: watches the robot state and measures what a surgeon's study measures
 // of the slave side: the path length of each tool tip. Rejects invalid and non-finite
 // samples (counted, never used) and tracks the longest gap between samples.
-#include <cmath>
-
 #include <spdlog/spdlog.h>
 
-#include <hubot/component.hpp>
-#include <hubot/msgs.hpp>
-#include <hubot/topics.hpp>
+#include <cmath>
+#include <hubot/idl/msgs.hpp>
+#include <hubot/idl/topics.hpp>
+#include <hubot/runtime/component.hpp>
 
 namespace hubot::components {
 
@@ -18,7 +17,10 @@ class MotionMonitor : public Component {
         .input(topics::robot_measured_cp, "sensor", "state of both arms")
         .output(topics::monitor_motion_stats, "sensor", "path lengths and sample counts")
         .param_double("report_rate", 10.0, "Hz", {0.1, 1000.0}, "rate of the statistics topic")
-        .rate(topics::monitor_motion_stats, [](const ParamMap& p) { return PortRate{std::get<double>(p.at("report_rate")), {}, 0}; })
+        .rate(topics::monitor_motion_stats,
+              [](const ParamMap& p) {
+                return PortRate{std::get<double>(p.at("report_rate")), {}, 0};
+              })
         .param_double("max_step", 0.05, "m", {1e-6, 1.0},
                       "a tip step longer than this is treated as a glitch and not added");
   }
@@ -27,17 +29,18 @@ class MotionMonitor : public Component {
       : ctx_(ctx),
         out_(ctx.publisher(topics::monitor_motion_stats)),
         max_step_(ctx.param<double>("max_step")) {
-    ctx.subscribe(topics::robot_measured_cp,
-                                   [this](const msg::RobotState& s) { on_state(s); });
-    const auto period = std::chrono::nanoseconds(
-        static_cast<std::int64_t>(1e9 / ctx.param<double>("report_rate")));
-    ctx.timer(period, [this] { report(); }, "report");
+    ctx.subscribe(topics::robot_measured_cp, [this](const msg::RobotState& s) { on_state(s); });
+    const auto period =
+        std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / ctx.param<double>("report_rate")));
+    ctx.timer(
+        period, [this] { report(); }, "report");
   }
 
   void on_stop() override {
-    ctx_.log().info("travelled left {:.4f} m, right {:.4f} m; {} samples, {} rejected, max gap {:.4f} s",
-                    stats_.travelled()[0], stats_.travelled()[1], stats_.samples(),
-                    stats_.rejected(), stats_.max_gap_s());
+    ctx_.log().info(
+        "travelled left {:.4f} m, right {:.4f} m; {} samples, {} rejected, max gap {:.4f} s",
+        stats_.travelled()[0], stats_.travelled()[1], stats_.samples(), stats_.rejected(),
+        stats_.max_gap_s());
   }
 
  private:
@@ -56,8 +59,8 @@ class MotionMonitor : public Component {
       return;
     }
     if (have_last_) {
-      stats_.max_gap_s(std::max(stats_.max_gap_s(),
-                                std::chrono::duration<double>(now - last_time_).count()));
+      stats_.max_gap_s(
+          std::max(stats_.max_gap_s(), std::chrono::duration<double>(now - last_time_).count()));
       for (std::size_t arm = 0; arm < 2; ++arm) {
         const auto& a = s.arms()[arm].tip().position();
         const auto& b = last_.arms()[arm].tip().position();

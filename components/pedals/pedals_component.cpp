@@ -11,17 +11,15 @@
 // `kind: pipe`, a named pipe of the same input_event records (a bridge from another input),
 // which counts as present only once a record has come through it: a pipe no one writes into
 // is no pedal. Anything else is refused by name and reads as takeover (evdev.hpp, board.hpp).
+#include <spdlog/spdlog.h>
 #include <sys/epoll.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
-
-#include <spdlog/spdlog.h>
-
-#include <hubot/component.hpp>
-#include <hubot/msgs.hpp>
-#include <hubot/topics.hpp>
+#include <hubot/idl/msgs.hpp>
+#include <hubot/idl/topics.hpp>
+#include <hubot/runtime/component.hpp>
 
 #include "hubot/pedals/board.hpp"
 #include "hubot/pedals/evdev.hpp"
@@ -36,17 +34,29 @@ class Pedals : public Component {
   static ComponentSpec spec() {
     return ComponentSpec("pedals", "The console's foot pedals from Linux input devices (evdev)")
         .output(topics::console_pedals, "default", "takeover, collaborate, step back, engage")
-        .rate(topics::console_pedals, [](const ParamMap& p) { return PortRate{std::get<double>(p.at("rate")), {}, 0}; })
-        .param_strings("devices", {}, "the input devices the pedals are on: /dev/input/by-id/...-event-kbd (see 'hubot pedals test')")
-        .param_string("kind", "evdev", "evdev: input devices; pipe: named pipes of input_event records",
+        .rate(topics::console_pedals,
+              [](const ParamMap& p) {
+                return PortRate{std::get<double>(p.at("rate")), {}, 0};
+              })
+        .param_strings("devices", {},
+                       "the input devices the pedals are on: /dev/input/by-id/...-event-kbd (see "
+                       "'hubot pedals test')")
+        .param_string("kind", "evdev",
+                      "evdev: input devices; pipe: named pipes of input_event records",
                       {"evdev", "pipe"})
         // Key codes of linux/input-event-codes.h; a USB pedal's default keys are often a, b, c.
-        .param_int("takeover_key", KEY_A, "", {0, KEY_MAX}, "key code of the takeover pedal (KEY_A = 30)")
-        .param_int("collaborate_key", KEY_B, "", {0, KEY_MAX}, "key code of the collaborate pedal (KEY_B = 48)")
-        .param_int("step_back_key", KEY_C, "", {0, KEY_MAX}, "key code of the step-back pedal (KEY_C = 46)")
-        .param_int("engage_key", KEY_D, "", {0, KEY_MAX}, "key code of the engage pedal (the Raven follows while down; KEY_D = 32)")
-        .param_double("debounce", 0.02, "s", {0.0, 1.0}, "a pedal's new state counts once it has held this long")
-        .param_double("rate", 20.0, "Hz", {1.0, 1000.0}, "the state repeated at this rate (and sent at once on a change)")
+        .param_int("takeover_key", KEY_A, "", {0, KEY_MAX},
+                   "key code of the takeover pedal (KEY_A = 30)")
+        .param_int("collaborate_key", KEY_B, "", {0, KEY_MAX},
+                   "key code of the collaborate pedal (KEY_B = 48)")
+        .param_int("step_back_key", KEY_C, "", {0, KEY_MAX},
+                   "key code of the step-back pedal (KEY_C = 46)")
+        .param_int("engage_key", KEY_D, "", {0, KEY_MAX},
+                   "key code of the engage pedal (the Raven follows while down; KEY_D = 32)")
+        .param_double("debounce", 0.02, "s", {0.0, 1.0},
+                      "a pedal's new state counts once it has held this long")
+        .param_double("rate", 20.0, "Hz", {1.0, 1000.0},
+                      "the state repeated at this rate (and sent at once on a change)")
         .run_on_own_thread();
   }
 
@@ -55,21 +65,32 @@ class Pedals : public Component {
         out_(ctx.publisher(topics::console_pedals)),
         paths_(ctx.param<std::vector<std::string>>("devices")),
         pipe_(ctx.param<std::string>("kind") == "pipe"),
-        board_(keys(ctx, paths_), paths_.size(), static_cast<std::int64_t>(ctx.param<double>("debounce") * 1e9)),
+        board_(keys(ctx, paths_), paths_.size(),
+               static_cast<std::int64_t>(ctx.param<double>("debounce") * 1e9)),
         devices_(paths_.size()) {
-    if (ctx.simulated_clock()) throw std::invalid_argument("pedals reads a device: it runs on the wall clock");
+    if (ctx.simulated_clock())
+      throw std::invalid_argument("pedals reads a device: it runs on the wall clock");
     // One descriptor watched for the component's life; the devices come and go inside it.
     epoll_ = epoll_create1(EPOLL_CLOEXEC);
     if (epoll_ < 0) throw std::runtime_error(std::string("epoll: ") + std::strerror(errno));
-    ctx.on_readable(epoll_, [this] { read_events(); }, "device");
-    ctx.timer(nanoseconds(static_cast<std::int64_t>(1e9 / ctx.param<double>("rate"))), [this] { publish(); }, "repeat");
-    ctx.timer(milliseconds(5), [this] {
-      if (board_.settle(ctx_.steady_now().count())) publish();
-    }, "debounce");
-    ctx.timer(seconds(1), [this] {
-      for (std::size_t d = 0; d < devices_.size(); ++d)
-        if (devices_[d].fd < 0) open_device(d);
-    }, "reconnect");
+    ctx.on_readable(
+        epoll_, [this] { read_events(); }, "device");
+    ctx.timer(
+        nanoseconds(static_cast<std::int64_t>(1e9 / ctx.param<double>("rate"))),
+        [this] { publish(); }, "repeat");
+    ctx.timer(
+        milliseconds(5),
+        [this] {
+          if (board_.settle(ctx_.steady_now().count())) publish();
+        },
+        "debounce");
+    ctx.timer(
+        seconds(1),
+        [this] {
+          for (std::size_t d = 0; d < devices_.size(); ++d)
+            if (devices_[d].fd < 0) open_device(d);
+        },
+        "reconnect");
   }
   ~Pedals() override {
     for (const auto& d : devices_)
@@ -90,13 +111,19 @@ class Pedals : public Component {
     bool reported = false;
   };
 
-  static std::array<int, pedals::kPedalCount> keys(Context& ctx, const std::vector<std::string>& paths) {
-    if (paths.empty()) throw std::invalid_argument("parameter 'devices' is empty: give the pedals' /dev/input/by-id/... device(s)");
+  static std::array<int, pedals::kPedalCount> keys(Context& ctx,
+                                                   const std::vector<std::string>& paths) {
+    if (paths.empty())
+      throw std::invalid_argument(
+          "parameter 'devices' is empty: give the pedals' /dev/input/by-id/... device(s)");
     for (std::size_t i = 0; i < paths.size(); ++i)
       for (std::size_t j = i + 1; j < paths.size(); ++j)
-        if (paths[i] == paths[j]) throw std::invalid_argument("parameter 'devices': " + paths[i] + " is given twice");
-    return {static_cast<int>(ctx.param<std::int64_t>("takeover_key")), static_cast<int>(ctx.param<std::int64_t>("collaborate_key")),
-            static_cast<int>(ctx.param<std::int64_t>("step_back_key")), static_cast<int>(ctx.param<std::int64_t>("engage_key"))};
+        if (paths[i] == paths[j])
+          throw std::invalid_argument("parameter 'devices': " + paths[i] + " is given twice");
+    return {static_cast<int>(ctx.param<std::int64_t>("takeover_key")),
+            static_cast<int>(ctx.param<std::int64_t>("collaborate_key")),
+            static_cast<int>(ctx.param<std::int64_t>("step_back_key")),
+            static_cast<int>(ctx.param<std::int64_t>("engage_key"))};
   }
 
   void open_device(std::size_t d) {
@@ -104,7 +131,9 @@ class Pedals : public Component {
     auto opened = pedals::open_device(paths_[d], pipe_);
     if (opened.fd < 0) {
       if (!dev.reported)
-        ctx_.log().error("pedals device '{}' {} (the arbiter stays fully manual; looking again every second)", paths_[d], opened.why);
+        ctx_.log().error(
+            "pedals device '{}' {} (the arbiter stays fully manual; looking again every second)",
+            paths_[d], opened.why);
       dev.reported = true;
       return;
     }
@@ -122,7 +151,8 @@ class Pedals : public Component {
     dev.reported = false;
     if (dev.heard) board_.opened(d, opened.held);
     if (!pipe_)
-      ctx_.log().info("pedals device '{}' ({}) grabbed; down as it opened: {}", paths_[d], opened.name, board_.describe());
+      ctx_.log().info("pedals device '{}' ({}) grabbed; down as it opened: {}", paths_[d],
+                      opened.name, board_.describe());
     publish();
   }
 

@@ -2,20 +2,19 @@
 // start offset, optionally looping, with a topic filter and remapping. Under the simulated
 // clock a replay is deterministic, so a component re-run on a recording gives the same outputs
 // every time. Reads one chunk at a time (a recording of any size).
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <cstdint>
+#include <hubot/runtime/component.hpp>
 #include <map>
 #include <optional>
 #include <set>
 
-#include <spdlog/spdlog.h>
-
-#include <hubot/component.hpp>
-
 #include "hubot/bag/mcap.hpp"
-#include "hubot/cdr.hpp"
-#include "hubot/recorded_types.hpp"
-#include "hubot/types.hpp"
+#include "hubot/idl/cdr.hpp"
+#include "hubot/idl/recorded_types.hpp"
+#include "hubot/idl/types.hpp"
 
 namespace hubot::components {
 
@@ -25,13 +24,15 @@ class Player : public Component {
     return ComponentSpec("player", "Replays an MCAP recording into the graph")
         .param_string("input", "", "the MCAP file to replay")
         .param_double("rate", 1.0, "", {0.001, 1000.0}, "playback speed: 2 replays twice as fast")
-        .param_double("start_offset", 0.0, "s", {0.0, 1e9}, "skip this much of the recording's start")
+        .param_double("start_offset", 0.0, "s", {0.0, 1e9},
+                      "skip this much of the recording's start")
         .param_bool("loop", false, "start again at the end")
         .param_strings("topics", {}, "replay only these topics (empty: all)")
         .param_strings("remap", {}, "publish a topic under another name: 'recorded:=new'")
         .param_double("tick", 0.001, "s", {1e-5, 1.0}, "how often due messages are published")
         .param_double("max_gap", bag::kMaxLogTimeJumpS, "s", {0.001, 1e7},
-                      "refuse a recording whose log time jumps (forward or back) by more than this between messages")
+                      "refuse a recording whose log time jumps (forward or back) by more than this "
+                      "between messages")
         .param_bool("stop_at_end", true, "end the launch when the replay is over")
         // For the permissions of a secured graph: the topics it publishes, when listed.
         .writes_chosen_topics([](const ParamMap& p) -> std::optional<std::vector<std::string>> {
@@ -41,7 +42,8 @@ class Player : public Component {
           for (const auto& t : topics) {
             std::string name = t;
             for (const auto& r : std::get<std::vector<std::string>>(p.at("remap")))
-              if (const auto at = r.find(":="); at != std::string::npos && r.substr(0, at) == t) name = r.substr(at + 2);
+              if (const auto at = r.find(":="); at != std::string::npos && r.substr(0, at) == t)
+                name = r.substr(at + 2);
             out.push_back(name);
           }
           return out;
@@ -50,7 +52,8 @@ class Player : public Component {
 
   explicit Player(Context& ctx) : ctx_(ctx) {
     input_ = ctx.param<std::string>("input");
-    if (input_.empty()) throw std::invalid_argument("parameter 'input' is empty: give the MCAP file to replay");
+    if (input_.empty())
+      throw std::invalid_argument("parameter 'input' is empty: give the MCAP file to replay");
     rate_ = ctx.param<double>("rate");
     offset_ns_ = static_cast<std::uint64_t>(ctx.param<double>("start_offset") * 1e9);
     loop_ = ctx.param<bool>("loop");
@@ -62,15 +65,18 @@ class Player : public Component {
         throw std::invalid_argument("parameter 'remap': '" + r + "' is not 'recorded:=new'");
       remap_[r.substr(0, at)] = r.substr(at + 2);
     }
-    check(ctx.param<double>("max_gap"));  // a missing, damaged or implausible file stops the launch here, with its place
+    check(ctx.param<double>("max_gap"));  // a missing, damaged or implausible file stops the launch
+                                          // here, with its place
     open();
-    ctx.timer(std::chrono::nanoseconds(static_cast<std::int64_t>(ctx.param<double>("tick") * 1e9)), [this] { tick(); },
-              "replay");
+    ctx.timer(
+        std::chrono::nanoseconds(static_cast<std::int64_t>(ctx.param<double>("tick") * 1e9)),
+        [this] { tick(); }, "replay");
   }
 
   void on_stop() override {
-    ctx_.log().info("replayed {} messages from {} ({} pass(es)); {} not replayed, for they do not decode", published_, input_,
-                    passes_, undecodable_.value());
+    ctx_.log().info(
+        "replayed {} messages from {} ({} pass(es)); {} not replayed, for they do not decode",
+        published_, input_, passes_, undecodable_.value());
   }
 
  private:
@@ -88,7 +94,8 @@ class Player : public Component {
     std::uint64_t index = 0;
     cdr::Fields fields;
     cdr::DecodeOptions shallow;
-    shallow.longest_sequence = 16;  // an image's bytes are counted against the payload, not spelled out
+    shallow.longest_sequence =
+        16;  // an image's bytes are counted against the payload, not spelled out
     bag::ScanHandlers h;
     h.schema = [&](const bag::Schema& sc) {
       if (types_.name(sc.id).empty()) types_.add(sc.id, sc.name, sc.encoding, sc.data);
@@ -107,19 +114,23 @@ class Player : public Component {
       const idl::Library* lib = types_.library(schema);
       if (!lib) return;  // no schema: refused by name when its topic is opened
       try {
-        cdr::decode_fields(*lib, types_.name(schema), m.data.data(), m.data.size(), fields, shallow);
+        cdr::decode_fields(*lib, types_.name(schema), m.data.data(), m.data.size(), fields,
+                           shallow);
       } catch (const cdr::CodecError& e) {
         bad_.insert(i);
         if (bad_per_topic[topic]++ == 0)
-          ctx_.log().warn("{}: message {} on '{}' (log time {} ns) does not decode as {} ({}): not replayed (the first of its topic; all are counted)",
-                          input_, i + 1, topic, m.log_time, types_.name(schema), e.what());
+          ctx_.log().warn(
+              "{}: message {} on '{}' (log time {} ns) does not decode as {} ({}): not replayed "
+              "(the first of its topic; all are counted)",
+              input_, i + 1, topic, m.log_time, types_.name(schema), e.what());
       }
     };
     h.max_log_time_jump_s = max_gap_s;
     try {
       bag::scan(input_, h);
     } catch (const bag::McapError& e) {
-      throw std::invalid_argument(std::string(e.what()) + " (nothing replayed; `hubot bag recover` keeps what is intact)");
+      throw std::invalid_argument(std::string(e.what()) +
+                                  " (nothing replayed; `hubot bag recover` keeps what is intact)");
     }
     for (const auto& [t, on] : only_) {
       bool found = false;
@@ -127,7 +138,8 @@ class Player : public Component {
       if (!found) {
         std::string all;
         for (const auto& [id, name] : topics) all += (all.empty() ? "" : ", ") + name;
-        throw std::invalid_argument("topic '" + t + "' is not in " + input_ + " (topics: " + (all.empty() ? "none" : all) + ")");
+        throw std::invalid_argument("topic '" + t + "' is not in " + input_ +
+                                    " (topics: " + (all.empty() ? "none" : all) + ")");
       }
     }
   }
@@ -138,7 +150,8 @@ class Player : public Component {
     index_ = 0;
     // Skip to the start offset (times relative to the first message).
     if (pending_) first_log_ = pending_->log_time;
-    const std::uint64_t from = first_log_ + std::min(offset_ns_, UINT64_MAX - first_log_);  // no wrap
+    const std::uint64_t from =
+        first_log_ + std::min(offset_ns_, UINT64_MAX - first_log_);  // no wrap
     while (pending_ && pending_->log_time < from) {
       pending_ = reader_->next();
       ++index_;
@@ -154,14 +167,22 @@ class Player : public Component {
     Output o;
     if (only_.empty() || only_.count(c.topic)) {
       const auto r = remap_.find(c.topic);
-      TopicInfo t{r == remap_.end() ? c.topic : r->second, c.schema_id ? reader_->schemas().at(c.schema_id).name : "", {}, {}};
-      if (t.type.empty()) throw std::runtime_error(input_ + ": topic '" + c.topic + "' has no schema: its type is unknown");
+      TopicInfo t{r == remap_.end() ? c.topic : r->second,
+                  c.schema_id ? reader_->schemas().at(c.schema_id).name : "",
+                  {},
+                  {}};
+      if (t.type.empty())
+        throw std::runtime_error(input_ + ": topic '" + c.topic +
+                                 "' has no schema: its type is unknown");
       // Bytes of an older definition would reach this build's readers as wrong values.
       const auto& schema = reader_->schemas().at(c.schema_id);
-      if (types_.name(schema.id).empty()) types_.add(schema.id, schema.name, schema.encoding, schema.data);
+      if (types_.name(schema.id).empty())
+        types_.add(schema.id, schema.name, schema.encoding, schema.data);
       if (types_.outdated(schema.id))
-        throw std::runtime_error(input_ + ": topic '" + c.topic + "' was recorded with an older definition of " + schema.name +
-                                 ": `hubot bag migrate " + input_ + " -o NEW.mcap` rewrites it with this build's");
+        throw std::runtime_error(input_ + ": topic '" + c.topic +
+                                 "' was recorded with an older definition of " + schema.name +
+                                 ": `hubot bag migrate " + input_ +
+                                 " -o NEW.mcap` rewrites it with this build's");
       // Publish with the QoS the graph uses for the topic, so that its readers match.
       for (const auto& g : ctx_.topics())
         if (g.topic == t.topic) t.qos = g.qos;
@@ -181,7 +202,8 @@ class Player : public Component {
     // A message is due when the graph has advanced as far as the recording, scaled by rate.
     while (pending_) {
       // A message logged before the first is due at once (no unsigned wrap into years).
-      const std::uint64_t since = pending_->log_time > start_log_ ? pending_->log_time - start_log_ : 0;
+      const std::uint64_t since =
+          pending_->log_time > start_log_ ? pending_->log_time - start_log_ : 0;
       const double due = static_cast<double>(start_graph_) + static_cast<double>(since) / rate_;
       if (due > static_cast<double>(now)) break;
       Output& o = output(pending_->channel_id);

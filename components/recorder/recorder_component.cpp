@@ -4,20 +4,19 @@
 // time = receive time, publish time = source time. Counts per topic what arrived, what was
 // written and what the publishers sent that never arrived (sequence gaps, DDS sample-lost),
 // prints it at stop, stores it in the file, and fails the launch when anything was lost.
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <ctime>
 #include <filesystem>
+#include <hubot/runtime/component.hpp>
 #include <map>
 #include <regex>
 #include <set>
 #include <sstream>
 
-#include <spdlog/spdlog.h>
-
-#include "hubot/files.hpp"
-#include <hubot/component.hpp>
-
 #include "hubot/bag/mcap.hpp"
+#include "hubot/core/files.hpp"
 
 #ifndef HUBOT_VERSION
 #define HUBOT_VERSION "unknown"
@@ -29,28 +28,37 @@ class Recorder : public Component {
  public:
   static ComponentSpec spec() {
     return ComponentSpec("recorder", "Records topics of any type into an MCAP file")
-        .param_string("output", "", "MCAP file to write (with splits: NAME_0.mcap, NAME_1.mcap, ...); {stamp}: the session's start, UTC, "
-                                    "so that each session and each restart writes its own")
+        .param_string("output", "",
+                      "MCAP file to write (with splits: NAME_0.mcap, NAME_1.mcap, ...); {stamp}: "
+                      "the session's start, UTC, "
+                      "so that each session and each restart writes its own")
         .param_bool("overwrite", false,
-                    "replace an existing output (written beside it, renamed over it once complete); false: refuse it")
+                    "replace an existing output (written beside it, renamed over it once "
+                    "complete); false: refuse it")
         .param_strings("topics", {}, "topics to record, by name")
-        .param_string("regex", "", "record the topics whose whole name matches this regular expression")
+        .param_string("regex", "",
+                      "record the topics whose whole name matches this regular expression")
         .param_string("exclude", "", "never record the topics whose whole name matches this")
         .param_bool("all", false, "record every topic")
         .param_string("compression", "zstd", "chunk compression", {"zstd", "lz4", "none"})
-        .param_int("chunk_size", 1024, "KiB", {1, 1 << 20}, "a chunk is written once it holds this much")
+        .param_int("chunk_size", 1024, "KiB", {1, 1 << 20},
+                   "a chunk is written once it holds this much")
         .param_double("flush_period", 1.0, "s", {0.001, 3600.0},
                       "an open chunk is written at least this often (bounds what a crash loses)")
-        .param_double("split_size", 0.0, "MB", {0.0, 1e9}, "start a new file after this many MB (0: never)")
-        .param_double("split_duration", 0.0, "s", {0.0, 1e9}, "start a new file after this long (0: never)")
+        .param_double("split_size", 0.0, "MB", {0.0, 1e9},
+                      "start a new file after this many MB (0: never)")
+        .param_double("split_duration", 0.0, "s", {0.0, 1e9},
+                      "start a new file after this long (0: never)")
         .param_int("queue_depth", 1000, "samples", {1, 1000000}, "reader history per topic")
         .param_double("discovery_period", 0.2, "s", {0.01, 60.0},
                       "how often to look for new topics on the domain (wall clock)")
         // For the bandwidth across hosts (`hubot graph check`): the graph's topics it records.
         .reads_chosen_topics([](const ParamMap& p, const std::string& topic) {
           try {
-            return Selection(std::get<bool>(p.at("all")), std::get<std::vector<std::string>>(p.at("topics")),
-                             std::get<std::string>(p.at("regex")), std::get<std::string>(p.at("exclude")))
+            return Selection(std::get<bool>(p.at("all")),
+                             std::get<std::vector<std::string>>(p.at("topics")),
+                             std::get<std::string>(p.at("regex")),
+                             std::get<std::string>(p.at("exclude")))
                 .wanted(topic);
           } catch (const std::invalid_argument&) {
             return false;  // a bad regex: the launch refuses it with the reason
@@ -64,7 +72,8 @@ class Recorder : public Component {
         selection_(ctx.param<bool>("all"), ctx.param<std::vector<std::string>>("topics"),
                    ctx.param<std::string>("regex"), ctx.param<std::string>("exclude")) {
     output_ = ctx.param<std::string>("output");
-    if (output_.empty()) throw std::invalid_argument("parameter 'output' is empty: give the MCAP file to write");
+    if (output_.empty())
+      throw std::invalid_argument("parameter 'output' is empty: give the MCAP file to write");
     overwrite_ = ctx.param<bool>("overwrite");
     if (selection_.listed.empty() && !selection_.regex && !selection_.all)
       throw std::invalid_argument("nothing to record: give 'topics', 'regex' or 'all: true'");
@@ -78,25 +87,31 @@ class Recorder : public Component {
     refuse_existing_splits();
     open_file();
     subscribe_new_topics();
-    ctx.timer(seconds(ctx.param<double>("flush_period")), [this] { flush(); }, "flush");
+    ctx.timer(
+        seconds(ctx.param<double>("flush_period")), [this] { flush(); }, "flush");
     if (!ctx.simulated_clock())
-      ctx.timer(seconds(ctx.param<double>("discovery_period")), [this] { subscribe_new_topics(); }, "discovery");
+      ctx.timer(
+          seconds(ctx.param<double>("discovery_period")), [this] { subscribe_new_topics(); },
+          "discovery");
   }
 
   void on_stop() override {
     std::ostringstream table;
-    table << "recorder '" << ctx_.name() << "': " << file_count_ << " file(s), last " << current_path_ << "\n";
+    table << "recorder '" << ctx_.name() << "': " << file_count_ << " file(s), last "
+          << current_path_ << "\n";
     table << "  topic | type | received | written | lost\n";
     bag::KeyValues stats;
     std::uint64_t lost_total = 0;
     for (auto& [name, t] : topics_) {
       // A best-effort gap is seen twice, as a sequence gap and as DDS's sample-lost status:
       // count it once (DDS may also know of losses after the last sample received).
-      const std::uint64_t lost = std::max(t.gaps, t.subscription ? t.subscription->lost_samples() : 0);
+      const std::uint64_t lost =
+          std::max(t.gaps, t.subscription ? t.subscription->lost_samples() : 0);
       lost_total += lost + (t.received - t.written);
-      table << "  " << name << " | " << t.type << " | " << t.received << " | " << t.written << " | " << lost << "\n";
-      stats[name] = "received=" + std::to_string(t.received) + " written=" + std::to_string(t.written) +
-                    " lost=" + std::to_string(lost);
+      table << "  " << name << " | " << t.type << " | " << t.received << " | " << t.written << " | "
+            << lost << "\n";
+      stats[name] = "received=" + std::to_string(t.received) +
+                    " written=" + std::to_string(t.written) + " lost=" + std::to_string(lost);
     }
     std::vector<std::string> missing;
     for (const auto& l : selection_.listed)
@@ -115,8 +130,10 @@ class Recorder : public Component {
       writer_.reset();
     }
     if (lost_total > 0)
-      ctx_.report_failure(std::to_string(lost_total) + " samples were sent but not recorded (see the table)");
-    for (const auto& m : missing) ctx_.report_failure("topic '" + m + "' was never seen: nothing recorded from it");
+      ctx_.report_failure(std::to_string(lost_total) +
+                          " samples were sent but not recorded (see the table)");
+    for (const auto& m : missing)
+      ctx_.report_failure("topic '" + m + "' was never seen: nothing recorded from it");
   }
 
  private:
@@ -141,7 +158,9 @@ class Recorder : public Component {
     std::optional<std::regex> regex, exclude;
     Selection(bool all_topics, std::vector<std::string> topics, const std::string& regex_text,
               const std::string& exclude_text)
-        : all(all_topics), listed(std::move(topics)), regex(compile("regex", regex_text)),
+        : all(all_topics),
+          listed(std::move(topics)),
+          regex(compile("regex", regex_text)),
           exclude(compile("exclude", exclude_text)) {}
 
     static std::optional<std::regex> compile(const char* param, const std::string& text) {
@@ -180,9 +199,10 @@ class Recorder : public Component {
       Topic* entry = &t;
       const std::string name = info.topic;
       try {
-        t.subscription = ctx_.subscribe_raw(mine, [this, entry, name](std::span<const std::uint8_t> p, const SampleInfo& i) {
-          on_sample(name, *entry, p, i);
-        });
+        t.subscription = ctx_.subscribe_raw(
+            mine, [this, entry, name](std::span<const std::uint8_t> p, const SampleInfo& i) {
+              on_sample(name, *entry, p, i);
+            });
       } catch (const std::runtime_error& e) {
         // A reader DDS refuses (in a secured graph, a topic outside the recorder's permissions,
         // seen by discovery): said once with the reason, and the rest recorded.
@@ -200,15 +220,19 @@ class Recorder : public Component {
     auto s = schemas_.find(t.type);
     if (s == schemas_.end()) {
       const TypeInfo* type = find_type(t.type);
-      if (!type) ctx_.log().warn("type {} of '{}' is not in the IDL registry: recorded without a schema", t.type, name);
+      if (!type)
+        ctx_.log().warn("type {} of '{}' is not in the IDL registry: recorded without a schema",
+                        t.type, name);
       const std::uint16_t id = type ? writer_->add_schema(t.type, "omgidl", type->idl) : 0;
       s = schemas_.emplace(t.type, id).first;
     }
-    t.channel = writer_->add_channel(s->second, name, "cdr", {{"type", t.type}, {"qos", describe(t.qos)}});
+    t.channel =
+        writer_->add_channel(s->second, name, "cdr", {{"type", t.type}, {"qos", describe(t.qos)}});
     t.has_channel = true;
   }
 
-  void on_sample(const std::string& name, Topic& t, std::span<const std::uint8_t> payload, const SampleInfo& info) {
+  void on_sample(const std::string& name, Topic& t, std::span<const std::uint8_t> payload,
+                 const SampleInfo& info) {
     ++t.received;
     auto [last, first] = t.last_sequence.try_emplace(info.writer_id, info.sequence);
     if (!first) {
@@ -271,7 +295,9 @@ class Recorder : public Component {
   /// File `index` of a recording named `output` (itself without splits).
   std::string path_of(const std::string& output, int index) const {
     if (split_bytes_ == 0 && split_ns_ == 0) return output;
-    return (std::filesystem::path(output).parent_path() / (split_stem(output) + "_" + std::to_string(index) + ".mcap")).string();
+    return (std::filesystem::path(output).parent_path() /
+            (split_stem(output) + "_" + std::to_string(index) + ".mcap"))
+        .string();
   }
 
   /// With splits, every file of the recording's name is looked for at the start: a split met
@@ -287,8 +313,10 @@ class Recorder : public Component {
       if (name.size() > stem.size() + 6 && name.compare(0, stem.size() + 1, stem + "_") == 0 &&
           name.compare(name.size() - 5, 5, ".mcap") == 0 &&
           name.find_first_not_of("0123456789", stem.size() + 1) == name.size() - 5)
-        throw std::invalid_argument(e.path().string() + ": a split of this recording's name exists; give overwrite: true "
-                                    "(bag record --overwrite) to replace the splits, or another output");
+        throw std::invalid_argument(
+            e.path().string() +
+            ": a split of this recording's name exists; give overwrite: true "
+            "(bag record --overwrite) to replace the splits, or another output");
     }
   }
 
@@ -296,10 +324,12 @@ class Recorder : public Component {
     current_path_ = path_of(file_count_);
     // An existing recording is never destroyed: refused, or (overwrite) replaced only once the
     // new one is complete; until then the new one is written beside it.
-    if (const std::string why = files::refuse_output(current_path_, {}, overwrite_, "overwrite: true (bag record --overwrite)");
+    if (const std::string why = files::refuse_output(current_path_, {}, overwrite_,
+                                                     "overwrite: true (bag record --overwrite)");
         !why.empty())
       throw std::invalid_argument(why);
-    writing_path_ = files::regular_file(current_path_) ? files::temporary_beside(current_path_) : current_path_;
+    writing_path_ =
+        files::regular_file(current_path_) ? files::temporary_beside(current_path_) : current_path_;
     writer_ = std::make_unique<bag::McapWriter>(writing_path_, options_);
     ++file_count_;
     file_start_ = -1;
@@ -307,13 +337,15 @@ class Recorder : public Component {
     for (auto& [name, t] : topics_) t.has_channel = false;
     writer_->add_metadata("hubot", {{"version", HUBOT_VERSION}, {"recorder", ctx_.name()}});
     if (!ctx_.graph_file().empty() || !ctx_.graph_text().empty())
-      writer_->add_metadata("hubot.graph", {{"file", ctx_.graph_file()}, {"text", ctx_.graph_text()}});
+      writer_->add_metadata("hubot.graph",
+                            {{"file", ctx_.graph_file()}, {"text", ctx_.graph_text()}});
   }
 
   void close_file() {
     writer_->close();
     std::string why;
-    if (writing_path_ != current_path_ && !files::put_in_place(writing_path_, current_path_, &why)) ctx_.report_failure(why);
+    if (writing_path_ != current_path_ && !files::put_in_place(writing_path_, current_path_, &why))
+      ctx_.report_failure(why);
   }
 
   void rotate() {

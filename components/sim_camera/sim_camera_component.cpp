@@ -10,16 +10,14 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <hubot/core/rig_file.hpp>
+#include <hubot/idl/msg_eigen.hpp>
+#include <hubot/idl/msgs.hpp>
+#include <hubot/idl/topics.hpp>
+#include <hubot/runtime/component.hpp>
 #include <numbers>
-#include <optional>
-
 #include <opencv2/imgcodecs.hpp>
-
-#include <hubot/component.hpp>
-#include <hubot/rig_file.hpp>
-#include <hubot/msg_eigen.hpp>
-#include <hubot/msgs.hpp>
-#include <hubot/topics.hpp>
+#include <optional>
 
 #include "hubot/vision/image_codec.hpp"
 #include "hubot/vision/render.hpp"
@@ -33,29 +31,43 @@ class SimCamera : public Component {
  public:
   static ComponentSpec spec() {
     return ComponentSpec("sim_camera", "A simulated stereo endoscope looking at the simulated rig")
-        .optional_input(topics::robot_measured_cp, "sensor", "where the tools (and their markers) are")
+        .optional_input(topics::robot_measured_cp, "sensor",
+                        "where the tools (and their markers) are")
         .output(topics::camera_stereo, "sensor", "the stereo pair, stamped at capture")
         .param_double("rate", 30.0, "Hz", {1.0, 120.0}, "frames per second")
-        .param_string("calibration", "", "the true stereo calibration file (empty: the simulator's own)")
+        .param_string("calibration", "",
+                      "the true stereo calibration file (empty: the simulator's own)")
         .param_string("hand_eye", "", "the true hand-eye file (empty: the simulator's own)")
         .rig()
-        .param_doubles("site2", {0.05, 0.06, -0.12}, "m", {-1.0, 1.0}, "site landmark 2 (red), task frame", 3)
-        .param_doubles("site3", {0.05, -0.04, -0.12}, "m", {-1.0, 1.0}, "site landmark 3 (blue), task frame", 3)
-        .param_double("marker_radius", kSimulatedMarkerRadius, "m", {0.0005, 0.02}, "radius of the marker spheres")
-        .param_double("noise", 2.0, "", {0.0, 50.0}, "sensor noise, standard deviation [grey levels]")
-        .param_double("light_variation", 0.1, "", {0.0, 0.5}, "relative swing of the light (slow, plus flicker)")
+        .param_doubles("site2", {0.05, 0.06, -0.12}, "m", {-1.0, 1.0},
+                       "site landmark 2 (red), task frame", 3)
+        .param_doubles("site3", {0.05, -0.04, -0.12}, "m", {-1.0, 1.0},
+                       "site landmark 3 (blue), task frame", 3)
+        .param_double("marker_radius", kSimulatedMarkerRadius, "m", {0.0005, 0.02},
+                      "radius of the marker spheres")
+        .param_double("noise", 2.0, "", {0.0, 50.0},
+                      "sensor noise, standard deviation [grey levels]")
+        .param_double("light_variation", 0.1, "", {0.0, 0.5},
+                      "relative swing of the light (slow, plus flicker)")
         .param_int("jpeg_quality", 0, "", {0, 100}, "0: raw bgr8 images; else JPEG of this quality")
-        .rate(topics::camera_stereo, [](const ParamMap& p) {
-          return PortRate{std::get<double>(p.at("rate")), {},
-                          2 * vision::image_bytes(vision::kSimulatedWidth, vision::kSimulatedHeight,
-                                                  static_cast<int>(std::get<std::int64_t>(p.at("jpeg_quality"))))};
-        })
+        .rate(topics::camera_stereo,
+              [](const ParamMap& p) {
+                return PortRate{
+                    std::get<double>(p.at("rate")),
+                    {},
+                    2 * vision::image_bytes(
+                            vision::kSimulatedWidth, vision::kSimulatedHeight,
+                            static_cast<int>(std::get<std::int64_t>(p.at("jpeg_quality"))))};
+              })
         .param_int("seed", 1, "", {0, 1000000}, "background texture and noise")
-        .param_int("chessboard_cols", 0, "", {0, 40}, "chessboard mode: inner corners across (0: the rig)")
+        .param_int("chessboard_cols", 0, "", {0, 40},
+                   "chessboard mode: inner corners across (0: the rig)")
         .param_int("chessboard_rows", 6, "", {2, 40}, "chessboard mode: inner corners down")
         .param_double("square_mm", 5.0, "mm", {0.5, 100.0}, "chessboard mode: square size")
-        .param_int("views", 20, "", {1, 1000}, "chessboard mode: poses shown, one per frame, then the launch ends")
-        .param_string("write_images", "", "also write each frame as DIR/left/NNN.png and DIR/right/NNN.png")
+        .param_int("views", 20, "", {1, 1000},
+                   "chessboard mode: poses shown, one per frame, then the launch ends")
+        .param_string("write_images", "",
+                      "also write each frame as DIR/left/NNN.png and DIR/right/NNN.png")
         .run_on_own_thread();
   }
 
@@ -63,8 +75,9 @@ class SimCamera : public Component {
       : ctx_(ctx),
         out_(ctx.publisher(topics::camera_stereo)),
         truth_(calibration(ctx)),
-        task_to_camera_(camera_to_task(ctx.param<std::string>("hand_eye").empty() ? simulated_hand_eye()
-                                                                                  : load_hand_eye(ctx.param<std::string>("hand_eye")),
+        task_to_camera_(camera_to_task(ctx.param<std::string>("hand_eye").empty()
+                                           ? simulated_hand_eye()
+                                           : load_hand_eye(ctx.param<std::string>("hand_eye")),
                                        rig_of(ctx.param<std::string>("rig")), "the true hand-eye")
                             .inverse()),
         renderer_(truth_, static_cast<std::uint64_t>(ctx.param<std::int64_t>("seed"))),
@@ -83,8 +96,11 @@ class SimCamera : public Component {
       sites_[s] = Eigen::Vector3d(v[0], v[1], v[2]);
     }
     if (cols_ > 0) {
-      if (cols_ == rows_) throw std::invalid_argument("chessboard_cols and chessboard_rows must differ (the board's turn must be seen)");
-      views_ = chessboard_views(static_cast<int>(ctx.param<std::int64_t>("views")), cols_, rows_, square_);
+      if (cols_ == rows_)
+        throw std::invalid_argument(
+            "chessboard_cols and chessboard_rows must differ (the board's turn must be seen)");
+      views_ = chessboard_views(static_cast<int>(ctx.param<std::int64_t>("views")), cols_, rows_,
+                                square_);
     }
     if (!write_.empty()) {
       std::filesystem::create_directories(std::filesystem::path(write_) / "left");
@@ -93,10 +109,13 @@ class SimCamera : public Component {
     frame_.header().frame_id(kCameraFrame);
     ctx.subscribe(topics::robot_measured_cp, [this](const msg::RobotState& s) {
       if (!s.valid()) return;
-      for (std::size_t a = 0; a < 2; ++a) tools_[a] = from_msg(s.arms()[a].tip().position());
+      const auto tools = tools_of(s);
+      for (std::size_t a = 0; a < 2; ++a) tools_[a] = tools[a].position;
     });
-    const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / ctx.param<double>("rate")));
-    ctx.timer(period, [this] { capture(); }, "frame");
+    const auto period =
+        std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / ctx.param<double>("rate")));
+    ctx.timer(
+        period, [this] { capture(); }, "frame");
   }
 
  private:
@@ -113,11 +132,14 @@ class SimCamera : public Component {
     const double t = std::chrono::duration<double>(ctx_.now() - start_).count();
     // The light: a slow swing and a little flicker.
     std::uniform_real_distribution<double> flicker(-0.25, 0.25);
-    options_.light = 1.0 + light_variation_ * (std::sin(2 * std::numbers::pi * t / 7.0) + flicker(rng_));
+    options_.light =
+        1.0 + light_variation_ * (std::sin(2 * std::numbers::pi * t / 7.0) + flicker(rng_));
     if (cols_ > 0) {
       if (next_view_ >= views_.size()) return;
-      renderer_.render_chessboard(views_[next_view_], cols_, rows_, square_, options_, left_, right_);
-      if (++next_view_ == views_.size()) ctx_.request_shutdown(std::to_string(views_.size()) + " chessboard views shown");
+      renderer_.render_chessboard(views_[next_view_], cols_, rows_, square_, options_, left_,
+                                  right_);
+      if (++next_view_ == views_.size())
+        ctx_.request_shutdown(std::to_string(views_.size()) + " chessboard views shown");
     } else {
       spheres_.clear();
       for (int s = 0; s < 2; ++s)
@@ -131,7 +153,8 @@ class SimCamera : public Component {
       char name[32];
       std::snprintf(name, sizeof name, "%03u.png", seq_);
       const auto dir = std::filesystem::path(write_);
-      if (!cv::imwrite((dir / "left" / name).string(), left_) || !cv::imwrite((dir / "right" / name).string(), right_))
+      if (!cv::imwrite((dir / "left" / name).string(), left_) ||
+          !cv::imwrite((dir / "right" / name).string(), right_))
         ctx_.report_failure("cannot write the images into " + write_);
     }
     set_stamp(frame_.header(), stamp);

@@ -5,17 +5,16 @@
 // rendered forces on the left image). A thin adapter on hubot::vision::LandmarkTracker and
 // OverlayPainter; a frame that cannot be used (wrong size, bad encoding) is refused, counted and
 // reported as every marker lost — never the last landmarks again.
-#include <chrono>
-#include <cmath>
-#include <limits>
-
 #include <spdlog/spdlog.h>
 
-#include <hubot/component.hpp>
-#include <hubot/rig_file.hpp>
-#include <hubot/msg_eigen.hpp>
-#include <hubot/msgs.hpp>
-#include <hubot/topics.hpp>
+#include <chrono>
+#include <cmath>
+#include <hubot/core/rig_file.hpp>
+#include <hubot/idl/msg_eigen.hpp>
+#include <hubot/idl/msgs.hpp>
+#include <hubot/idl/topics.hpp>
+#include <hubot/runtime/component.hpp>
+#include <limits>
 
 #include "hubot/vision/image_codec.hpp"
 #include "hubot/vision/overlay.hpp"
@@ -27,7 +26,8 @@ using namespace hubot::vision;
 
 namespace {
 std::vector<double> as_params(const HsvRange& r) {
-  return {double(r.h_min), double(r.h_max), double(r.s_min), double(r.s_max), double(r.v_min), double(r.v_max)};
+  return {double(r.h_min), double(r.h_max), double(r.s_min),
+          double(r.s_max), double(r.v_min), double(r.v_max)};
 }
 const char* kMarkerParams[4] = {"marker_0", "marker_1", "marker_2", "marker_3"};
 }  // namespace
@@ -35,38 +35,61 @@ const char* kMarkerParams[4] = {"marker_0", "marker_1", "marker_2", "marker_3"};
 class Vision : public Component {
  public:
   static ComponentSpec spec() {
-    auto s = ComponentSpec("vision", "Coloured markers tracked in 3-D by the stereo endoscope; the overlay")
-                 .input(topics::camera_stereo, "sensor", "the stereo pair")
-                 .optional_input(topics::arbiter_state, "sensor", "the mode and path points, for the overlay")
-                 .optional_input(topics::learner_guiding_path, "latched", "the path, for the overlay")
-                 .optional_input(topics::masters_servo_cf, "sensor", "the rendered forces, for the overlay")
-                 .output(topics::vision_landmarks, "sensor", "markers 0-3 (confidence 0: lost)")
-                 .output(topics::vision_overlay, "sensor", "the left image with the visual cues, JPEG")
-                 .param_string("calibration", "", "the stereo calibration file (OpenCV FileStorage: K1 D1 K2 D2 R T)")
-                 .param_string("hand_eye", "", "the hand-eye file (T_left_camera, T_right_camera); empty: landmarks in the left camera frame")
-                 .rig();
+    auto s =
+        ComponentSpec("vision",
+                      "Coloured markers tracked in 3-D by the stereo endoscope; the overlay")
+            .input(topics::camera_stereo, "sensor", "the stereo pair")
+            .optional_input(topics::arbiter_state, "sensor",
+                            "the mode and path points, for the overlay")
+            .optional_input(topics::learner_guiding_path, "latched", "the path, for the overlay")
+            .optional_input(topics::masters_servo_cf, "sensor",
+                            "the rendered forces, for the overlay")
+            .output(topics::vision_landmarks, "sensor", "markers 0-3 (confidence 0: lost)")
+            .output(topics::vision_overlay, "sensor", "the left image with the visual cues, JPEG")
+            .param_string("calibration", "",
+                          "the stereo calibration file (OpenCV FileStorage: K1 D1 K2 D2 R T)")
+            .param_string("hand_eye", "",
+                          "the hand-eye file (T_left_camera, T_right_camera); empty: landmarks in "
+                          "the left camera frame")
+            .rig();
     const auto colours = default_marker_colours();
     for (const auto& c : colours)
       s.param_doubles(kMarkerParams[c.id], as_params(c.ranges[0]), "", {0.0, 255.0},
-                      "marker " + std::to_string(c.id) + " (" + c.name + ") HSV range [h_min, h_max, s_min, s_max, v_min, v_max], OpenCV's H 0-179 (h_min > h_max wraps)", 6);
-    return s.param_doubles("smoothing", {0, 0, 0, 0}, "s", {0.0, 10.0}, "per id: smoothing time constant (lag of a steady motion; 0 none)", 4)
-        .param_double("max_epipolar_px", 3.0, "px", {0.1, 50.0}, "two blobs more rows apart (rectified) do not match")
+                      "marker " + std::to_string(c.id) + " (" + c.name +
+                          ") HSV range [h_min, h_max, s_min, s_max, v_min, v_max], OpenCV's H "
+                          "0-179 (h_min > h_max wraps)",
+                      6);
+    return s
+        .param_doubles("smoothing", {0, 0, 0, 0}, "s", {0.0, 10.0},
+                       "per id: smoothing time constant (lag of a steady motion; 0 none)", 4)
+        .param_double("max_epipolar_px", 3.0, "px", {0.1, 50.0},
+                      "two blobs more rows apart (rectified) do not match")
         .param_double("min_depth", 0.02, "m", {0.001, 10.0}, "nearest a marker can be")
         .param_double("max_depth", 0.30, "m", {0.002, 10.0}, "farthest a marker can be")
-        .param_double("min_confidence", 0.3, "", {0.0, 1.0}, "below it a marker is lost (a sliver of a hidden marker)")
+        .param_double("min_confidence", 0.3, "", {0.0, 1.0},
+                      "below it a marker is lost (a sliver of a hidden marker)")
         .param_bool("overlay", true, "publish the overlay")
         .param_double("overlay_rate", 15.0, "Hz", {0.1, 120.0}, "overlay images per second at most")
         .param_int("overlay_jpeg_quality", 80, "", {1, 100}, "JPEG quality of the overlay")
         // One per stereo pair; four markers take 200 bytes.
-        .rate(topics::vision_landmarks, [](const ParamMap&) { return PortRate{0, std::string(topics::camera_stereo.name), 200}; })
+        .rate(topics::vision_landmarks,
+              [](const ParamMap&) {
+                return PortRate{0, std::string(topics::camera_stereo.name), 200};
+              })
         // The overlay at its rate, of a 640 x 480 left image (a camera's size for planning).
-        .rate(topics::vision_overlay, [](const ParamMap& p) {
-          return PortRate{std::get<bool>(p.at("overlay")) ? std::get<double>(p.at("overlay_rate")) : 0.0, {},
-                          vision::image_bytes(640, 480, static_cast<int>(std::get<std::int64_t>(p.at("overlay_jpeg_quality"))))};
-        })
+        .rate(topics::vision_overlay,
+              [](const ParamMap& p) {
+                return PortRate{
+                    std::get<bool>(p.at("overlay")) ? std::get<double>(p.at("overlay_rate")) : 0.0,
+                    {},
+                    vision::image_bytes(
+                        640, 480,
+                        static_cast<int>(std::get<std::int64_t>(p.at("overlay_jpeg_quality"))))};
+              })
         .param_double("max_force", 3.0, "N", {0.1, 100.0}, "the force a full bar shows")
         .param_double("console_timeout", 0.25, "s", {0.01, 10.0},
-                      "no arbiter state (or no force) for this long: the overlay shows NO ARBITER (no force), never the last mode")
+                      "no arbiter state (or no force) for this long: the overlay shows NO ARBITER "
+                      "(no force), never the last mode")
         .run_on_own_thread();
   }
 
@@ -89,16 +112,22 @@ class Vision : public Component {
       for (std::size_t a = 0; a < 2; ++a) state_.force[a] = from_msg(f.force()[a]).norm();
       force_heard_ns_ = steady_ns();
     });
-    if (!tracker_.camera_to_task()) ctx.log().info("no hand-eye file: landmarks in the left camera frame, no path on the overlay");
+    if (!tracker_.camera_to_task())
+      ctx.log().info(
+          "no hand-eye file: landmarks in the left camera frame, no path on the overlay");
   }
 
  private:
   static StereoCalibration calibration(Context& ctx) {
     const std::string file = ctx.param<std::string>("calibration");
-    if (file.empty()) throw std::invalid_argument("parameter 'calibration': the stereo calibration file is needed (hubot calibrate stereo writes one)");
+    if (file.empty())
+      throw std::invalid_argument(
+          "parameter 'calibration': the stereo calibration file is needed (hubot calibrate stereo "
+          "writes one)");
     return load_stereo_calibration(file);
   }
-  /// The camera in the task frame: the hand-eye file through the rig's arm frames, which must agree.
+  /// The camera in the task frame: the hand-eye file through the rig's arm frames, which must
+  /// agree.
   static std::optional<Eigen::Isometry3d> camera_in_task(Context& ctx) {
     const std::string file = ctx.param<std::string>("hand_eye");
     if (file.empty()) return std::nullopt;
@@ -109,7 +138,9 @@ class Vision : public Component {
     for (auto& m : c) {
       const auto v = ctx.param<std::vector<double>>(kMarkerParams[m.id]);
       for (double x : v)
-        if (x != std::floor(x)) throw std::invalid_argument(std::string("parameter '") + kMarkerParams[m.id] + "': whole numbers (OpenCV's HSV)");
+        if (x != std::floor(x))
+          throw std::invalid_argument(std::string("parameter '") + kMarkerParams[m.id] +
+                                      "': whole numbers (OpenCV's HSV)");
       m.ranges = {{int(v[0]), int(v[1]), int(v[2]), int(v[3]), int(v[4]), int(v[5])}};
     }
     check_marker_colours(c, "the vision component's marker parameters");
@@ -135,7 +166,8 @@ class Vision : public Component {
     try {
       from_image_msg(s.left(), "the left image", left_);
       from_image_msg(s.right(), "the right image", right_);
-      const auto& found = tracker_.track(left_, right_, static_cast<double>(stamp_ns(s.header())) * 1e-9);
+      const auto& found =
+          tracker_.track(left_, right_, static_cast<double>(stamp_ns(s.header())) * 1e-9);
       tracked = true;
       landmarks_.items().resize(found.size());
       for (std::size_t i = 0; i < found.size(); ++i) {
@@ -147,16 +179,20 @@ class Vision : public Component {
       }
     } catch (const VisionError& e) {
       refused_.add();
-      if (refused_.value() == 1 || refused_.value() % 100 == 0) ctx_.log().error("frame {} refused: {} ({} so far)", s.header().seq(), e.what(), refused_.value());
+      if (refused_.value() == 1 || refused_.value() % 100 == 0)
+        ctx_.log().error("frame {} refused: {} ({} so far)", s.header().seq(), e.what(),
+                         refused_.value());
       for (std::size_t i = 0; i < landmarks_.items().size(); ++i) {
         auto& item = landmarks_.items()[i];
         item.id(static_cast<std::uint32_t>(i));
-        to_msg(Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()), item.position());
+        to_msg(Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()),
+               item.position());
         item.confidence(0);
       }
     }
     landmarks_out_.publish(landmarks_);
-    track_time_.add(std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - start));
+    track_time_.add(std::chrono::duration_cast<std::chrono::microseconds>(
+        std::chrono::steady_clock::now() - start));
     if (overlay_ && tracked && stamp_ns(s.header()) - last_overlay_ns_ >= overlay_period_ns_) {
       last_overlay_ns_ = stamp_ns(s.header());
       // What the console says, only while it says it: its silence (the console, its process or
@@ -189,16 +225,7 @@ class Vision : public Component {
     }
   }
 
-  void on_path(const msg::GuidingPath& g) {
-    std::array<std::vector<Eigen::Vector3d>, 2> points;
-    std::array<std::vector<bool>, 2> automated;
-    for (std::size_t a = 0; a < 2; ++a)
-      for (const auto& p : g.arms()[a].points()) {
-        points[a].push_back(from_msg(p.position()));
-        automated[a].push_back(p.label() == msg::LABEL_AUTOMATED);
-      }
-    painter_.set_path(points, automated);
-  }
+  void on_path(const msg::GuidingPath& g) { painter_.set_path(paths_of(g)); }
 
   Context& ctx_;
   Publisher<msg::Landmarks> landmarks_out_;
@@ -211,7 +238,8 @@ class Vision : public Component {
   OverlayState state_;
   std::int64_t steady_ns() const { return ctx_.steady_now().count(); }
   std::int64_t console_timeout_ns_ = 0;
-  std::int64_t arbiter_heard_ns_ = std::numeric_limits<std::int64_t>::min() / 2;  // never: NO ARBITER
+  std::int64_t arbiter_heard_ns_ =
+      std::numeric_limits<std::int64_t>::min() / 2;  // never: NO ARBITER
   std::int64_t force_heard_ns_ = std::numeric_limits<std::int64_t>::min() / 2;
   msg::Landmarks landmarks_;
   msg::CompressedImage overlay_msg_;
@@ -219,8 +247,9 @@ class Vision : public Component {
   std::uint32_t seq_ = 0, overlay_seq_ = 0;
   std::int64_t last_overlay_ns_ = std::numeric_limits<std::int64_t>::min() / 2;
   Counter refused_ = ctx_.counter("frames refused (size, encoding)");
-  Counter lost_[4] = {ctx_.counter("marker 0 lost (frames)"), ctx_.counter("marker 1 lost (frames)"),
-                      ctx_.counter("marker 2 lost (frames)"), ctx_.counter("marker 3 lost (frames)")};
+  Counter lost_[4] = {
+      ctx_.counter("marker 0 lost (frames)"), ctx_.counter("marker 1 lost (frames)"),
+      ctx_.counter("marker 2 lost (frames)"), ctx_.counter("marker 3 lost (frames)")};
   Histogram& track_time_ = ctx_.histogram("decode + track", std::chrono::milliseconds(50));
 };
 

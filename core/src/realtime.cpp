@@ -1,4 +1,4 @@
-#include "hubot/realtime.hpp"
+#include "hubot/core/realtime.hpp"
 
 namespace hubot {
 namespace {

@@ -1,15 +1,15 @@
 // Rig files: read, checked, written.
-#include "hubot/rig_file.hpp"
+#include "hubot/core/rig_file.hpp"
+
+#include <yaml-cpp/yaml.h>
 
 #include <charconv>
 #include <cmath>
 #include <set>
 #include <sstream>
 
-#include <yaml-cpp/yaml.h>
-
-#include "hubot/files.hpp"
-#include "hubot/yaml_check.hpp"
+#include "hubot/core/files.hpp"
+#include "hubot/core/yaml_check.hpp"
 
 namespace hubot {
 
@@ -19,9 +19,11 @@ class Reader {
  public:
   explicit Reader(std::string name) : name_(std::move(name)) {}
 
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& key, const std::string& why) const {
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& key,
+                         const std::string& why) const {
     const auto m = at.Mark();
-    const std::string where = m.line >= 0 ? ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1) : "";
+    const std::string where =
+        m.line >= 0 ? ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1) : "";
     throw RigFileError(name_ + where + ": " + key + ": " + why);
   }
   void only(const YAML::Node& map, const std::string& key, std::set<std::string> known) const {
@@ -30,7 +32,8 @@ class Reader {
       if (!known.count(kv.first.Scalar())) {
         std::string list;
         for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-        fail(kv.first, (key.empty() ? "" : key + ".") + kv.first.Scalar(), "unknown key (known: " + list + ")");
+        fail(kv.first, (key.empty() ? "" : key + ".") + kv.first.Scalar(),
+             "unknown key (known: " + list + ")");
       }
   }
   YAML::Node need(const YAML::Node& map, const std::string& key, const std::string& path) const {
@@ -49,10 +52,13 @@ class Reader {
     if (!std::isfinite(v)) fail(n, key, "not finite");
     return v;
   }
-  std::vector<double> numbers(const YAML::Node& n, const std::string& key, std::size_t count) const {
-    if (!n.IsSequence() || n.size() != count) fail(n, key, "expected a list of " + std::to_string(count) + " numbers");
+  std::vector<double> numbers(const YAML::Node& n, const std::string& key,
+                              std::size_t count) const {
+    if (!n.IsSequence() || n.size() != count)
+      fail(n, key, "expected a list of " + std::to_string(count) + " numbers");
     std::vector<double> v;
-    for (std::size_t i = 0; i < count; ++i) v.push_back(number(n[i], key + "[" + std::to_string(i) + "]"));
+    for (std::size_t i = 0; i < count; ++i)
+      v.push_back(number(n[i], key + "[" + std::to_string(i) + "]"));
     return v;
   }
   std::string text(const YAML::Node& n, const std::string& key) const {
@@ -83,17 +89,22 @@ void arm(const Reader& r, const YAML::Node& n, const std::string& key, ArmLimits
   a.frame = r.text(r.need(n, "frame", key + ".frame"), key + ".frame");
   const YAML::Node base = r.need(n, "base", key + ".base");
   r.only(base, key + ".base", {"rotation", "translation"});
-  const auto rot = r.numbers(r.need(base, "rotation", key + ".base.rotation"), key + ".base.rotation", 9);
-  const auto t = r.numbers(r.need(base, "translation", key + ".base.translation"), key + ".base.translation", 3);
+  const auto rot =
+      r.numbers(r.need(base, "rotation", key + ".base.rotation"), key + ".base.rotation", 9);
+  const auto t = r.numbers(r.need(base, "translation", key + ".base.translation"),
+                           key + ".base.translation", 3);
   Eigen::Matrix3d m;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) m(i, j) = rot[static_cast<std::size_t>(3 * i + j)];
   if ((m * m.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-6)
     r.fail(base["rotation"], key + ".base.rotation", "not orthonormal (a rotation, row-major)");
   if (m.determinant() < 0)
-    r.fail(base["rotation"], key + ".base.rotation", "a reflection (determinant −1), not a rotation: a frame's handedness never changes");
+    r.fail(base["rotation"], key + ".base.rotation",
+           "a reflection (determinant −1), not a rotation: a frame's handedness never changes");
   const Eigen::Vector3d tv(t[0], t[1], t[2]);
-  if (tv.norm() > 2.0) r.fail(base["translation"], key + ".base.translation", "more than 2 m from the task frame's origin");
+  if (tv.norm() > 2.0)
+    r.fail(base["translation"], key + ".base.translation",
+           "more than 2 m from the task frame's origin");
   a.base.linear() = m;
   a.base.translation() = tv;
   a.workspace = r.box(r.need(n, "workspace", key + ".workspace"), key + ".workspace", 1.0);
@@ -110,12 +121,15 @@ Rig parse_rig(const std::string& text, const std::string& name) {
   YAML::Node root;
   try {
     if (const auto issue = load_checked_yaml(text, root))
-      throw RigFileError(name + ":" + std::to_string(issue->line) + ":" + std::to_string(issue->column) + ": " + issue->message);
+      throw RigFileError(name + ":" + std::to_string(issue->line) + ":" +
+                         std::to_string(issue->column) + ": " + issue->message);
   } catch (const YAML::Exception& e) {
-    throw RigFileError(name + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) + ": " + e.msg);
+    throw RigFileError(name + ":" + std::to_string(e.mark.line + 1) + ":" +
+                       std::to_string(e.mark.column + 1) + ": " + e.msg);
   }
   const Reader r(name);
-  if (!root.IsMap()) r.fail(root, "the file", "a rig file is a map (rig:, arms:, tool_speed:, ...)");
+  if (!root.IsMap())
+    r.fail(root, "the file", "a rig file is a map (rig:, arms:, tool_speed:, ...)");
   r.only(root, "", {"rig", "arms", "tool_speed", "tool_jitter", "master_reach", "path_step"});
   Rig rig;
   rig.name = r.text(r.need(root, "rig", "rig"), "rig");
@@ -124,14 +138,18 @@ Rig parse_rig(const std::string& text, const std::string& name) {
   const char* names[2] = {"gold", "green"};
   for (std::size_t a = 0; a < 2; ++a) {
     rig.arms[a].name = names[a];
-    arm(r, r.need(arms, names[a], std::string("arms.") + names[a]), std::string("arms.") + names[a], rig.arms[a]);
+    arm(r, r.need(arms, names[a], std::string("arms.") + names[a]), std::string("arms.") + names[a],
+        rig.arms[a]);
   }
-  if (rig.arms[0].frame == rig.arms[1].frame) r.fail(arms, "arms", "the two arms' frames need two names");
+  if (rig.arms[0].frame == rig.arms[1].frame)
+    r.fail(arms, "arms", "the two arms' frames need two names");
   rig.tool_speed = r.number(r.need(root, "tool_speed", "tool_speed"), "tool_speed");
-  if (!(rig.tool_speed > 0 && rig.tool_speed <= 5)) r.fail(root["tool_speed"], "tool_speed", "between 0 and 5 m/s");
+  if (!(rig.tool_speed > 0 && rig.tool_speed <= 5))
+    r.fail(root["tool_speed"], "tool_speed", "between 0 and 5 m/s");
   if (const auto n = root["tool_jitter"]) {
     rig.tool_jitter = r.number(n, "tool_jitter");
-    if (!(rig.tool_jitter >= 0 && rig.tool_jitter <= 0.05)) r.fail(n, "tool_jitter", "between 0 and 0.05 m");
+    if (!(rig.tool_jitter >= 0 && rig.tool_jitter <= 0.05))
+      r.fail(n, "tool_jitter", "between 0 and 0.05 m");
   }
   if (const auto n = root["master_reach"]) rig.master = r.box(n, "master_reach", 1.0);
   if (const auto n = root["path_step"]) {
@@ -186,7 +204,8 @@ std::string rig_text(const Rig& rig) {
     box(a.workspace);
     o << "\n    jaw: [" << num(a.jaw_min) << ", " << num(a.jaw_max) << "]\n";
   }
-  o << "tool_speed: " << num(rig.tool_speed) << "\ntool_jitter: " << num(rig.tool_jitter) << "\nmaster_reach: ";
+  o << "tool_speed: " << num(rig.tool_speed) << "\ntool_jitter: " << num(rig.tool_jitter)
+    << "\nmaster_reach: ";
   box(rig.master);
   o << "\npath_step: " << num(rig.path_step) << "\n";
   return o.str();

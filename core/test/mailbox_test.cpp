@@ -1,11 +1,11 @@
 // The mailbox that hands slow work to a control loop: the newest value wins, nothing is lost
 // or freed twice, and values go back to be freed by the producer — with both sides at once.
-#include <atomic>
-#include <thread>
+#include "hubot/core/mailbox.hpp"
 
 #include <gtest/gtest.h>
 
-#include "hubot/mailbox.hpp"
+#include <atomic>
+#include <thread>
 
 namespace {
 

@@ -1,15 +1,16 @@
 // Output folders: a command replaces only a folder it made, never /, a home folder, the source
 // tree or a folder holding an input. The refusals of / and a home folder are tested on the
 // decision alone: nothing outside this test's scratch folder is ever removed.
+#include "hubot/core/output_folder.hpp"
+
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <string>
 
-#include <gtest/gtest.h>
-
-#include "hubot/output_folder.hpp"
+#include "hubot/core/testing/scratch.hpp"
 
 namespace {
 
@@ -17,7 +18,8 @@ namespace fs = std::filesystem;
 using namespace hubot::files;
 
 struct Scratch {
-  fs::path dir = fs::temp_directory_path() / ("hubot_output_folder_" + std::to_string(::getpid()));
+  fs::path dir =
+      hubot::testing::scratch_dir() / ("hubot_output_folder_" + std::to_string(::getpid()));
   Scratch() { fs::create_directories(dir); }
   ~Scratch() {  // this test's own folder only; a failure to remove it is a failure of the test
     std::error_code ec;
@@ -29,19 +31,26 @@ struct Scratch {
 void touch(const fs::path& p) { std::ofstream(p) << "x"; }
 
 TEST(OutputFolder, NeverTheRootAHomeFolderOrTheSourceTree) {
-  EXPECT_NE(refuse_folder_replacement("/", "hubot study run", {}, {}).find("root folder"), std::string::npos);
-  EXPECT_NE(refuse_folder_replacement("/./", "hubot study run", {}, {}).find("root folder"), std::string::npos);
+  EXPECT_NE(refuse_folder_replacement("/", "hubot study run", {}, {}).find("root folder"),
+            std::string::npos);
+  EXPECT_NE(refuse_folder_replacement("/./", "hubot study run", {}, {}).find("root folder"),
+            std::string::npos);
   if (const char* home = std::getenv("HOME"); home && *home && fs::path(home) != "/") {
-    EXPECT_NE(refuse_folder_replacement(home, "hubot study run", {}, {}).find("home folder"), std::string::npos);
+    EXPECT_NE(refuse_folder_replacement(home, "hubot study run", {}, {}).find("home folder"),
+              std::string::npos);
   }
-  EXPECT_NE(refuse_folder_replacement("/root", "hubot study run", {}, {}).find("home folder"), std::string::npos);
+  EXPECT_NE(refuse_folder_replacement("/root", "hubot study run", {}, {}).find("home folder"),
+            std::string::npos);
   // A folder holding the source tree (its parent), and the tree itself.
   Scratch s;
   fs::create_directories(s.dir / "src" / "libs");
   std::ofstream(s.dir / kOutputMarker) << "hubot study run\n";
   const std::string src = (s.dir / "src").string();
-  EXPECT_NE(refuse_folder_replacement(s.dir.string(), "hubot study run", {}, {src}).find("holds " + src), std::string::npos);
-  EXPECT_NE(refuse_folder_replacement(src, "hubot study run", {}, {src}).find("holds"), std::string::npos);
+  EXPECT_NE(
+      refuse_folder_replacement(s.dir.string(), "hubot study run", {}, {src}).find("holds " + src),
+      std::string::npos);
+  EXPECT_NE(refuse_folder_replacement(src, "hubot study run", {}, {src}).find("holds"),
+            std::string::npos);
 }
 
 TEST(OutputFolder, OnlyAFolderTheCommandMadeItself) {
@@ -52,9 +61,12 @@ TEST(OutputFolder, OnlyAFolderTheCommandMadeItself) {
   ASSERT_EQ(mark_output_folder(mine.string(), "hubot study run"), "");
   ASSERT_EQ(mark_output_folder(other.string(), "hubot bag record"), "");
   EXPECT_EQ(refuse_folder_replacement(mine.string(), "hubot study run", {}, {}), "");
-  EXPECT_NE(refuse_folder_replacement(theirs.string(), "hubot study run", {}, {}).find("was not made by hubot study run"),
+  EXPECT_NE(refuse_folder_replacement(theirs.string(), "hubot study run", {}, {})
+                .find("was not made by hubot study run"),
             std::string::npos);
-  EXPECT_NE(refuse_folder_replacement(other.string(), "hubot study run", {}, {}).find("was not made by"), std::string::npos)
+  EXPECT_NE(
+      refuse_folder_replacement(other.string(), "hubot study run", {}, {}).find("was not made by"),
+      std::string::npos)
       << "another command's marker is not this one's";
   // Refused: nothing removed.
   EXPECT_NE(replace_output_folder(theirs.string(), "hubot study run", {}, {}), "");
@@ -71,9 +83,12 @@ TEST(OutputFolder, NeverAFolderHoldingAnInputMarkerOrNot) {
   fs::create_directories(mine / "deep");
   ASSERT_EQ(mark_output_folder(mine.string(), "hubot study run"), "");
   touch(mine / "deep" / "graph.yaml");
-  const std::string why = refuse_folder_replacement(mine.string(), "hubot study run", {(mine / "deep" / "graph.yaml").string()}, {});
+  const std::string why = refuse_folder_replacement(mine.string(), "hubot study run",
+                                                    {(mine / "deep" / "graph.yaml").string()}, {});
   EXPECT_NE(why.find("holds the input"), std::string::npos) << why;
-  EXPECT_EQ(refuse_folder_replacement(mine.string(), "hubot study run", {(s.dir / "elsewhere.yaml").string()}, {}), "");
+  EXPECT_EQ(refuse_folder_replacement(mine.string(), "hubot study run",
+                                      {(s.dir / "elsewhere.yaml").string()}, {}),
+            "");
 }
 
 }  // namespace

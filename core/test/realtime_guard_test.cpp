@@ -1,13 +1,13 @@
 // The real-time guard itself: it sees an allocation, a free and a lock inside a real-time
 // section, on any thread, the first time they happen, and nothing outside one.
+#include <gtest/gtest.h>
+
 #include <memory>
 #include <mutex>
 #include <thread>
 
-#include <gtest/gtest.h>
-
-#include "hubot/realtime.hpp"
-#include "hubot/testing/allocations.hpp"
+#include "hubot/core/realtime.hpp"
+#include "hubot/core/testing/allocations.hpp"
 
 namespace {
 
@@ -23,7 +23,8 @@ TEST(RealtimeGuard, SeesAnAllocationInASectionTheFirstTimeItHappens) {
   }  // freed inside the section too, on the way out of the block
   EXPECT_EQ(guard.allocations(), 1);
   EXPECT_EQ(guard.frees(), 1);
-  EXPECT_NE(guard.report().find("operator new in the real-time section 'test loop'"), std::string::npos)
+  EXPECT_NE(guard.report().find("operator new in the real-time section 'test loop'"),
+            std::string::npos)
       << guard.report();
   EXPECT_NE(guard.report().find("(4 bytes)"), std::string::npos) << guard.report();
 }
@@ -70,7 +71,8 @@ TEST(RealtimeGuard, SeesSectionsOnAnyThreadAndNamesTheOutermost) {
   loop.join();
   EXPECT_EQ(guard.allocations(), 1);
   EXPECT_EQ(guard.frees(), 0);
-  EXPECT_NE(guard.report().find("'outer cycle' on thread 'test rt'"), std::string::npos) << guard.report();
+  EXPECT_NE(guard.report().find("'outer cycle' on thread 'test rt'"), std::string::npos)
+      << guard.report();
   EXPECT_EQ(hubot::current_realtime_section(), nullptr);
 }
 

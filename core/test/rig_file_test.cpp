@@ -1,5 +1,5 @@
 // The rig: per-arm frames, the envelope in each arm's own frame, and the rig file.
-#include "hubot/rig_file.hpp"
+#include "hubot/core/rig_file.hpp"
 
 #include <gtest/gtest.h>
 
@@ -28,7 +28,9 @@ void expect_same(const Rig& a, const Rig& b) {
   EXPECT_EQ(a.master.min, b.master.min);
 }
 
-TEST(Rig, TheSimulatedRigFileIsTheCompiledInRig) { expect_same(load_rig_file(sim_file()), simulated_rig()); }
+TEST(Rig, TheSimulatedRigFileIsTheCompiledInRig) {
+  expect_same(load_rig_file(sim_file()), simulated_rig());
+}
 
 TEST(Rig, TheRavenRigFileLoadsWithTheRavensItpMatricesInverted) {
   const Rig r = load_rig_file(std::string(HUBOT_RIGS) + "/raven_ii.yaml");
@@ -87,7 +89,9 @@ TEST(Rig, PosesAndStepsGoIntoAnArmsFrameAndBack) {
   }
 }
 
-TEST(Rig, TheRigTextReadsBackToTheSameRig) { expect_same(parse_rig(rig_text(simulated_rig()), "text"), simulated_rig()); }
+TEST(Rig, TheRigTextReadsBackToTheSameRig) {
+  expect_same(parse_rig(rig_text(simulated_rig()), "text"), simulated_rig());
+}
 
 TEST(Rig, EachArmHasItsOwnJawRange) {
   std::string text = rig_text(simulated_rig());
@@ -113,22 +117,28 @@ std::string refusal(const std::string& from, const std::string& to) {
 }
 
 TEST(Rig, ABadRigFileIsRefusedByLineAndKey) {
-  EXPECT_EQ(refusal("rotation: [0, -1, 0, 0, 0, -1, 1, 0, 0]", "rotation: [0, 1, 0, 0, 0, -1, 1, 0, 0]"),
-            "r.yaml:6:17: arms.gold.base.rotation: a reflection (determinant −1), not a rotation: a frame's handedness never changes");
-  EXPECT_EQ(refusal("rotation: [0, -1, 0, 0, 0, -1, 1, 0, 0]", "rotation: [0, -1, 0, 0, 0, -1, 1, 0, 0.5]"),
+  EXPECT_EQ(
+      refusal("rotation: [0, -1, 0, 0, 0, -1, 1, 0, 0]", "rotation: [0, 1, 0, 0, 0, -1, 1, 0, 0]"),
+      "r.yaml:6:17: arms.gold.base.rotation: a reflection (determinant −1), not a rotation: a "
+      "frame's handedness never changes");
+  EXPECT_EQ(refusal("rotation: [0, -1, 0, 0, 0, -1, 1, 0, 0]",
+                    "rotation: [0, -1, 0, 0, 0, -1, 1, 0, 0.5]"),
             "r.yaml:6:17: arms.gold.base.rotation: not orthonormal (a rotation, row-major)");
   EXPECT_EQ(refusal("tool_speed: 1", "tool_sped: 1"),
-            "r.yaml:17:1: tool_sped: unknown key (known: arms, master_reach, path_step, rig, tool_jitter, tool_speed)");
+            "r.yaml:17:1: tool_sped: unknown key (known: arms, master_reach, path_step, rig, "
+            "tool_jitter, tool_speed)");
   EXPECT_EQ(refusal("translation: [0.05, -0.12, -0.23]", "translation: [0.05, -0.12, .nan]"),
             "r.yaml:7:34: arms.gold.base.translation[2]: not finite");
   EXPECT_EQ(refusal("translation: [0.05, -0.12, -0.23]", "translation: [3, 0, 0]"),
             "r.yaml:7:20: arms.gold.base.translation: more than 2 m from the task frame's origin");
   EXPECT_EQ(refusal("jaw: [-0.175, 1.571]", "jaw: [1.571, -0.175]"),
             "r.yaml:9:10: arms.gold.jaw: [min, max] in rad, min below max, both within ±π");
-  EXPECT_EQ(refusal("frame: raven_green", "frame: raven_gold"), "r.yaml:3:3: arms: the two arms' frames need two names");
+  EXPECT_EQ(refusal("frame: raven_green", "frame: raven_gold"),
+            "r.yaml:3:3: arms: the two arms' frames need two names");
   EXPECT_EQ(refusal("workspace: {min: [0.03", "workspace: {min: [0.3"),
             "r.yaml:8:16: arms.gold.workspace: min must be below max on every axis");
-  EXPECT_EQ(refusal("tool_speed: 1", "tool_speed: -1"), "r.yaml:17:13: tool_speed: between 0 and 5 m/s");
+  EXPECT_EQ(refusal("tool_speed: 1", "tool_speed: -1"),
+            "r.yaml:17:13: tool_speed: between 0 and 5 m/s");
   EXPECT_EQ(refusal("rig: sim_raven\n", ""), "r.yaml:1:1: rig: missing");
 }
 
@@ -137,7 +147,8 @@ TEST(Rig, ARigFileThatIsNotThereIsNamed) {
     (void)load_rig_file("/nonexistent/rig.yaml");
     FAIL() << "loaded";
   } catch (const RigFileError& e) {
-    EXPECT_EQ(std::string(e.what()), "rig file /nonexistent/rig.yaml: cannot read: No such file or directory");
+    EXPECT_EQ(std::string(e.what()),
+              "rig file /nonexistent/rig.yaml: cannot read: No such file or directory");
   }
   EXPECT_EQ(rig_of("").name, "sim_raven");
 }

@@ -1,11 +1,11 @@
 // The triple buffer between a device's servo thread and a control loop: the newest value, never
 // a torn one, both sides without waiting.
+#include "hubot/core/triple_buffer.hpp"
+
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <thread>
-
-#include "hubot/triple_buffer.hpp"
 
 namespace {
 

@@ -1,7 +1,7 @@
 // Replaces operator new and delete for the program that links it (hubot::testing_allocations),
 // and the pthread locks outside ThreadSanitizer, to count allocations by thread name and what
-// happens inside the real-time sections (hubot/testing/allocations.hpp).
-#include "hubot/testing/allocations.hpp"
+// happens inside the real-time sections (hubot/core/testing/allocations.hpp).
+#include "hubot/core/testing/allocations.hpp"
 
 #include <dlfcn.h>
 #include <execinfo.h>
@@ -13,7 +13,7 @@
 #include <cstring>
 #include <new>
 
-#include "hubot/realtime.hpp"
+#include "hubot/core/realtime.hpp"
 
 namespace {
 
@@ -38,8 +38,8 @@ void describe_first(const char* section, const char* what, std::size_t bytes) {
   if (g_first_taken.exchange(true)) return;
   char thread[16] = {};
   pthread_getname_np(pthread_self(), thread, sizeof thread);
-  std::snprintf(g_first_what, sizeof g_first_what, "%s in the real-time section '%s' on thread '%s'",
-                what, section, thread);
+  std::snprintf(g_first_what, sizeof g_first_what,
+                "%s in the real-time section '%s' on thread '%s'", what, section, thread);
   if (bytes > 0) {
     const std::size_t n = std::strlen(g_first_what);
     std::snprintf(g_first_what + n, sizeof g_first_what - n, " (%zu bytes)", bytes);
@@ -215,7 +215,8 @@ std::string RealtimeGuard::report() const {
   if (!g_first_taken.load()) return {};
   std::string r = std::string("first: ") + g_first_what + "\n";
   char** symbols = ::backtrace_symbols(g_first_frames, g_first_depth);
-  for (int i = 0; i < g_first_depth; ++i) r += std::string("  ") + (symbols ? symbols[i] : "?") + "\n";
+  for (int i = 0; i < g_first_depth; ++i)
+    r += std::string("  ") + (symbols ? symbols[i] : "?") + "\n";
   std::free(symbols);
   return r;
 }

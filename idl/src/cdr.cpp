@@ -1,6 +1,6 @@
 // Type-driven CDR codec. Alignment follows XCDR1 as written by Fast CDR: each primitive is
 // aligned to its size (at most 8) counted from the end of the encapsulation header.
-#include "hubot/cdr.hpp"
+#include "hubot/idl/cdr.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -85,8 +85,10 @@ class Reader {
 
   YAML::Node read_type(const TypeRef& t, std::string& path) {
     switch (t.kind) {
-      case TypeRef::Kind::kPrimitive: return read_primitive(t.primitive, path);
-      case TypeRef::Kind::kNamed: return read_named(t.name, path);
+      case TypeRef::Kind::kPrimitive:
+        return read_primitive(t.primitive, path);
+      case TypeRef::Kind::kNamed:
+        return read_named(t.name, path);
       case TypeRef::Kind::kSequence: {
         const auto n = read_uint<std::uint32_t>(path);
         if (n > kMaxElements || n > size_ - pos_)
@@ -171,10 +173,14 @@ class Reader {
     return v;
   }
 
-  YAML::Node read_primitive(Primitive p, const std::string& path) { return scalar(path, primitive_text(p, path)); }
+  YAML::Node read_primitive(Primitive p, const std::string& path) {
+    return scalar(path, primitive_text(p, path));
+  }
 
   /// A tree's map or sequence; nothing for the flat form (a node of any type allocates).
-  YAML::Node container(YAML::NodeType::value type) const { return flat_ ? YAML::Node() : YAML::Node(type); }
+  YAML::Node container(YAML::NodeType::value type) const {
+    return flat_ ? YAML::Node() : YAML::Node(type);
+  }
 
   /// A value read: a tree's scalar, or a field of the flat form.
   YAML::Node scalar(const std::string& path, std::string text) {
@@ -200,15 +206,24 @@ class Reader {
         return v == 1 ? "true" : "false";
       }
       case Primitive::kOctet:
-      case Primitive::kUInt8: return std::to_string(read_uint<std::uint8_t>(path));
-      case Primitive::kInt8: return std::to_string(static_cast<std::int8_t>(read_uint<std::uint8_t>(path)));
-      case Primitive::kChar: return std::string(1, static_cast<char>(read_uint<std::uint8_t>(path)));
-      case Primitive::kInt16: return std::to_string(static_cast<std::int16_t>(read_uint<std::uint16_t>(path)));
-      case Primitive::kUInt16: return std::to_string(read_uint<std::uint16_t>(path));
-      case Primitive::kInt32: return std::to_string(static_cast<std::int32_t>(read_uint<std::uint32_t>(path)));
-      case Primitive::kUInt32: return std::to_string(read_uint<std::uint32_t>(path));
-      case Primitive::kInt64: return std::to_string(static_cast<std::int64_t>(read_uint<std::uint64_t>(path)));
-      case Primitive::kUInt64: return std::to_string(read_uint<std::uint64_t>(path));
+      case Primitive::kUInt8:
+        return std::to_string(read_uint<std::uint8_t>(path));
+      case Primitive::kInt8:
+        return std::to_string(static_cast<std::int8_t>(read_uint<std::uint8_t>(path)));
+      case Primitive::kChar:
+        return std::string(1, static_cast<char>(read_uint<std::uint8_t>(path)));
+      case Primitive::kInt16:
+        return std::to_string(static_cast<std::int16_t>(read_uint<std::uint16_t>(path)));
+      case Primitive::kUInt16:
+        return std::to_string(read_uint<std::uint16_t>(path));
+      case Primitive::kInt32:
+        return std::to_string(static_cast<std::int32_t>(read_uint<std::uint32_t>(path)));
+      case Primitive::kUInt32:
+        return std::to_string(read_uint<std::uint32_t>(path));
+      case Primitive::kInt64:
+        return std::to_string(static_cast<std::int64_t>(read_uint<std::uint64_t>(path)));
+      case Primitive::kUInt64:
+        return std::to_string(read_uint<std::uint64_t>(path));
       case Primitive::kFloat: {
         const auto bits = read_uint<std::uint32_t>(path);
         float f;
@@ -328,8 +343,12 @@ class Writer {
 
   void write_type(const TypeRef& t, const YAML::Node& v, std::string& path) {
     switch (t.kind) {
-      case TypeRef::Kind::kPrimitive: write_primitive(t.primitive, t.bound, v, path); return;
-      case TypeRef::Kind::kNamed: write_named(t.name, v, path); return;
+      case TypeRef::Kind::kPrimitive:
+        write_primitive(t.primitive, t.bound, v, path);
+        return;
+      case TypeRef::Kind::kNamed:
+        write_named(t.name, v, path);
+        return;
       case TypeRef::Kind::kSequence: {
         const bool given = v && !v.IsNull();
         if (given && !v.IsSequence()) fail(path, "expected a list");
@@ -383,7 +402,8 @@ class Writer {
       return std::numeric_limits<double>::quiet_NaN();
     if (s == ".inf" || s == "+.inf" || s == "inf" || s == ".Inf")
       return std::numeric_limits<double>::infinity();
-    if (s == "-.inf" || s == "-inf" || s == "-.Inf") return -std::numeric_limits<double>::infinity();
+    if (s == "-.inf" || s == "-inf" || s == "-.Inf")
+      return -std::numeric_limits<double>::infinity();
     double out = 0;
     const char* begin = s.data() + (s.size() > 1 && s[0] == '+' ? 1 : 0);
     const auto r = std::from_chars(begin, s.data() + s.size(), out);
@@ -399,15 +419,20 @@ class Writer {
         bool b = false;
         if (v && !v.IsNull()) {
           const std::string s = v.IsScalar() ? v.Scalar() : "";
-          if (s == "true" || s == "True" || s == "TRUE") b = true;
-          else if (s == "false" || s == "False" || s == "FALSE") b = false;
-          else fail(path, "'" + s + "' is not a boolean (true or false)");
+          if (s == "true" || s == "True" || s == "TRUE")
+            b = true;
+          else if (s == "false" || s == "False" || s == "FALSE")
+            b = false;
+          else
+            fail(path, "'" + s + "' is not a boolean (true or false)");
         }
         put_uint<std::uint8_t>(b ? 1 : 0);
         return;
       }
       case Primitive::kOctet:
-      case Primitive::kUInt8: put_uint<std::uint8_t>(integer<std::uint8_t>(v, path)); return;
+      case Primitive::kUInt8:
+        put_uint<std::uint8_t>(integer<std::uint8_t>(v, path));
+        return;
       case Primitive::kInt8:
         put_uint<std::uint8_t>(static_cast<std::uint8_t>(integer<std::int8_t>(v, path)));
         return;
@@ -420,20 +445,28 @@ class Writer {
       case Primitive::kInt16:
         put_uint<std::uint16_t>(static_cast<std::uint16_t>(integer<std::int16_t>(v, path)));
         return;
-      case Primitive::kUInt16: put_uint<std::uint16_t>(integer<std::uint16_t>(v, path)); return;
+      case Primitive::kUInt16:
+        put_uint<std::uint16_t>(integer<std::uint16_t>(v, path));
+        return;
       case Primitive::kInt32:
         put_uint<std::uint32_t>(static_cast<std::uint32_t>(integer<std::int32_t>(v, path)));
         return;
-      case Primitive::kUInt32: put_uint<std::uint32_t>(integer<std::uint32_t>(v, path)); return;
+      case Primitive::kUInt32:
+        put_uint<std::uint32_t>(integer<std::uint32_t>(v, path));
+        return;
       case Primitive::kInt64:
         put_uint<std::uint64_t>(static_cast<std::uint64_t>(integer<std::int64_t>(v, path)));
         return;
-      case Primitive::kUInt64: put_uint<std::uint64_t>(integer<std::uint64_t>(v, path)); return;
+      case Primitive::kUInt64:
+        put_uint<std::uint64_t>(integer<std::uint64_t>(v, path));
+        return;
       case Primitive::kFloat: {
         const double d = real(v, path);
-        // A finite value a float32 cannot hold is an error, not infinity (NaN and inf given as such stay).
+        // A finite value a float32 cannot hold is an error, not infinity (NaN and inf given as such
+        // stay).
         if (std::isfinite(d) && std::abs(d) > std::numeric_limits<float>::max())
-          fail(path, v.Scalar() + " does not fit a float32 (at most " + format_double(std::numeric_limits<float>::max()) + ")");
+          fail(path, v.Scalar() + " does not fit a float32 (at most " +
+                         format_double(std::numeric_limits<float>::max()) + ")");
         const float f = static_cast<float>(d);
         std::uint32_t bits;
         std::memcpy(&bits, &f, sizeof bits);
@@ -490,8 +523,8 @@ YAML::Node decode(const idl::Library& lib, std::string_view type, const std::uin
   return r.read_named(std::string(type), path);
 }
 
-void decode_fields(const idl::Library& lib, std::string_view type, const std::uint8_t* data, std::size_t size,
-                   Fields& fields, const DecodeOptions& options) {
+void decode_fields(const idl::Library& lib, std::string_view type, const std::uint8_t* data,
+                   std::size_t size, Fields& fields, const DecodeOptions& options) {
   if (!lib.find(type)) throw CodecError("unknown type '" + std::string(type) + "'");
   fields.clear();
   Reader r(lib, type, data, size, options, &fields);

@@ -1,12 +1,12 @@
 // IDL subset parser: modules, structs, enums, typedefs, arrays, sequences, strings,
 // primitive types, comments, annotations (skipped) and #include.
-#include "hubot/idl.hpp"
-
 #include <algorithm>
 #include <cctype>
 #include <map>
 #include <set>
 #include <sstream>
+
+#include "hubot/idl/parser.hpp"
 
 namespace hubot::idl {
 
@@ -19,20 +19,34 @@ ParseError::ParseError(std::string file, int line, int column, const std::string
 
 std::string_view primitive_name(Primitive p) {
   switch (p) {
-    case Primitive::kBool: return "boolean";
-    case Primitive::kOctet: return "octet";
-    case Primitive::kChar: return "char";
-    case Primitive::kInt8: return "int8";
-    case Primitive::kUInt8: return "uint8";
-    case Primitive::kInt16: return "int16";
-    case Primitive::kUInt16: return "uint16";
-    case Primitive::kInt32: return "int32";
-    case Primitive::kUInt32: return "uint32";
-    case Primitive::kInt64: return "int64";
-    case Primitive::kUInt64: return "uint64";
-    case Primitive::kFloat: return "float";
-    case Primitive::kDouble: return "double";
-    case Primitive::kString: return "string";
+    case Primitive::kBool:
+      return "boolean";
+    case Primitive::kOctet:
+      return "octet";
+    case Primitive::kChar:
+      return "char";
+    case Primitive::kInt8:
+      return "int8";
+    case Primitive::kUInt8:
+      return "uint8";
+    case Primitive::kInt16:
+      return "int16";
+    case Primitive::kUInt16:
+      return "uint16";
+    case Primitive::kInt32:
+      return "int32";
+    case Primitive::kUInt32:
+      return "uint32";
+    case Primitive::kInt64:
+      return "int64";
+    case Primitive::kUInt64:
+      return "uint64";
+    case Primitive::kFloat:
+      return "float";
+    case Primitive::kDouble:
+      return "double";
+    case Primitive::kString:
+      return "string";
   }
   return "?";
 }
@@ -43,16 +57,21 @@ std::size_t primitive_size(Primitive p) {
     case Primitive::kOctet:
     case Primitive::kChar:
     case Primitive::kInt8:
-    case Primitive::kUInt8: return 1;
+    case Primitive::kUInt8:
+      return 1;
     case Primitive::kInt16:
-    case Primitive::kUInt16: return 2;
+    case Primitive::kUInt16:
+      return 2;
     case Primitive::kInt32:
     case Primitive::kUInt32:
-    case Primitive::kFloat: return 4;
+    case Primitive::kFloat:
+      return 4;
     case Primitive::kInt64:
     case Primitive::kUInt64:
-    case Primitive::kDouble: return 8;
-    case Primitive::kString: return 0;
+    case Primitive::kDouble:
+      return 8;
+    case Primitive::kString:
+      return 0;
   }
   return 0;
 }
@@ -95,8 +114,8 @@ class Lexer {
           const auto close = directive.find_first_of("\">", open + 1);
           if (open == std::string::npos || close == std::string::npos)
             throw ParseError(file_, line, col, "malformed #include");
-          out.push_back({Token::Kind::kInclude, directive.substr(open + 1, close - open - 1), line,
-                         col});
+          out.push_back(
+              {Token::Kind::kInclude, directive.substr(open + 1, close - open - 1), line, col});
         }
         continue;  // other directives (#pragma, include guards) carry no types
       }
@@ -108,8 +127,8 @@ class Lexer {
         out.push_back({Token::Kind::kIdent, id, line, col});
       } else if (std::isdigit(static_cast<unsigned char>(c))) {
         std::string num;
-        while (pos_ < text_.size() && (std::isalnum(static_cast<unsigned char>(text_[pos_])) ||
-                                       text_[pos_] == '.'))
+        while (pos_ < text_.size() &&
+               (std::isalnum(static_cast<unsigned char>(text_[pos_])) || text_[pos_] == '.'))
           num += advance();
         out.push_back({Token::Kind::kNumber, num, line, col});
       } else if (c == '"') {
@@ -161,7 +180,8 @@ class Lexer {
         const int col = col_;
         advance();
         advance();
-        while (pos_ + 1 < text_.size() && !(text_[pos_] == '*' && text_[pos_ + 1] == '/')) advance();
+        while (pos_ + 1 < text_.size() && !(text_[pos_] == '*' && text_[pos_ + 1] == '/'))
+          advance();
         if (pos_ + 1 >= text_.size()) throw ParseError(file_, line, col, "unterminated comment");
         advance();
         advance();
@@ -182,13 +202,16 @@ class Lexer {
 /// The first bracketed unit of a comment ("tool tip [m], robot frame" → "m"): letters, digits,
 /// '/', '^' and '²' only, so that "arms[i]" or "[0, 1]" are not taken for units.
 std::string unit_of(const std::string& comment) {
-  for (std::size_t open = comment.find('['); open != std::string::npos; open = comment.find('[', open + 1)) {
+  for (std::size_t open = comment.find('['); open != std::string::npos;
+       open = comment.find('[', open + 1)) {
     const auto close = comment.find(']', open);
     if (close == std::string::npos) return {};
     const std::string u = comment.substr(open + 1, close - open - 1);
-    const bool unit_like = u.size() > 1 || (u.size() == 1 && std::string_view("mNsV").find(u[0]) != std::string_view::npos);
+    const bool unit_like = u.size() > 1 || (u.size() == 1 && std::string_view("mNsV").find(u[0]) !=
+                                                                 std::string_view::npos);
     if (unit_like && std::all_of(u.begin(), u.end(), [](char c) {
-          return std::isalnum(static_cast<unsigned char>(c)) || c == '/' || c == '^' || static_cast<unsigned char>(c) >= 0x80;
+          return std::isalnum(static_cast<unsigned char>(c)) || c == '/' || c == '^' ||
+                 static_cast<unsigned char>(c) >= 0x80;
         }))
       return u;
   }
@@ -350,7 +373,8 @@ class Parser {
       m.array_dims = array_dims();
       const int end_line = peek().line;
       expect(";");
-      if (const auto c = comments_.find(end_line); c != comments_.end()) m.unit = unit_of(c->second);
+      if (const auto c = comments_.find(end_line); c != comments_.end())
+        m.unit = unit_of(c->second);
       // IDL identifiers collide regardless of case, also with the type they name.
       if (!names.insert(lower(m.name)).second)
         fail(member_at, "member '" + m.name + "' of '" + def.local_name + "' is declared twice");
@@ -534,11 +558,14 @@ std::string Library::unit_of(std::string_view type, std::string_view path) const
     const auto dot = path.find('.');
     std::string_view name = path.substr(0, dot);
     path = dot == std::string_view::npos ? std::string_view() : path.substr(dot + 1);
-    if (const auto bracket = name.find('['); bracket != std::string_view::npos) name = name.substr(0, bracket);
+    if (const auto bracket = name.find('['); bracket != std::string_view::npos)
+      name = name.substr(0, bracket);
     const Definition* d = find(current);
-    while (d && d->kind == Definition::Kind::kTypedef && d->aliased.kind == TypeRef::Kind::kNamed) d = find(d->aliased.name);
+    while (d && d->kind == Definition::Kind::kTypedef && d->aliased.kind == TypeRef::Kind::kNamed)
+      d = find(d->aliased.name);
     if (!d || d->kind != Definition::Kind::kStruct) return {};
-    const auto m = std::find_if(d->members.begin(), d->members.end(), [&](const Member& x) { return x.name == name; });
+    const auto m = std::find_if(d->members.begin(), d->members.end(),
+                                [&](const Member& x) { return x.name == name; });
     if (m == d->members.end()) return {};
     if (!m->unit.empty()) unit = m->unit;
     const TypeRef* t = &m->type;
@@ -612,8 +639,7 @@ std::string Library::self_contained_idl(const std::vector<std::string>& roots) c
   std::vector<std::string> open;  // currently open modules
   auto reopen = [&](const std::vector<std::string>& scope) {
     std::size_t common = 0;
-    while (common < open.size() && common < scope.size() && open[common] == scope[common])
-      ++common;
+    while (common < open.size() && common < scope.size() && open[common] == scope[common]) ++common;
     while (open.size() > common) {
       open.pop_back();
       out << "};\n";
@@ -629,8 +655,8 @@ std::string Library::self_contained_idl(const std::vector<std::string>& roots) c
       case Definition::Kind::kStruct:
         out << "struct " << d->local_name << " {\n";
         for (const auto& m : d->members)
-          out << "    " << type_text(m.type, d->scope) << " " << m.name << dims_text(m.array_dims) << ";"
-              << (m.unit.empty() ? "" : "  // [" + m.unit + "]") << "\n";
+          out << "    " << type_text(m.type, d->scope) << " " << m.name << dims_text(m.array_dims)
+              << ";" << (m.unit.empty() ? "" : "  // [" + m.unit + "]") << "\n";
         out << "};\n";
         break;
       case Definition::Kind::kEnum:

@@ -1,4 +1,4 @@
-#include "hubot/recorded_types.hpp"
+#include "hubot/idl/recorded_types.hpp"
 
 #include <sstream>
 
@@ -20,7 +20,8 @@ std::string layout(const idl::Library& lib, const std::string& name) {
 
 }  // namespace
 
-void RecordedTypes::add(std::uint16_t id, const std::string& name, const std::string& encoding, const std::string& text) {
+void RecordedTypes::add(std::uint16_t id, const std::string& name, const std::string& encoding,
+                        const std::string& text) {
   Entry e;
   e.name = name;
   const bool known = current_.find(name) != nullptr;
@@ -77,7 +78,8 @@ using Migration = bool (*)(YAML::Node& map);
 bool stamp_ns_to_time(YAML::Node& map) {
   const YAML::Node& read = map;  // looks up without adding keys
   const YAML::Node stamp = read["stamp_ns"];
-  if (!stamp || !stamp.IsScalar() || !read["frame_id"] || read["stamp"]) return false;  // not an old header
+  if (!stamp || !stamp.IsScalar() || !read["frame_id"] || read["stamp"])
+    return false;  // not an old header
   const auto ns = stamp.as<std::uint64_t>();
   YAML::Node t;
   t["sec"] = ns / 1'000'000'000;

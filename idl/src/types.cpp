@@ -1,9 +1,9 @@
 // Lookup over the generated type table.
-#include "hubot/types.hpp"
+#include "hubot/idl/types.hpp"
 
 #include <mutex>
 
-#include "hubot/idl.hpp"
+#include "hubot/idl/parser.hpp"
 
 namespace hubot {
 namespace generated {
@@ -12,9 +12,7 @@ extern const std::size_t kTypeCount;
 extern const char* const kAllIdl;
 }  // namespace generated
 
-std::span<const TypeInfo> registered_types() {
-  return {generated::kTypes, generated::kTypeCount};
-}
+std::span<const TypeInfo> registered_types() { return {generated::kTypes, generated::kTypeCount}; }
 
 const TypeInfo* find_type(std::string_view name) {
   if (name.substr(0, 2) == "::") name.remove_prefix(2);

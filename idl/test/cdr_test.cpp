@@ -1,18 +1,18 @@
 // The type-driven CDR codec against the code fastddsgen generates: same bytes both ways.
-#include <algorithm>
-#include <cmath>
-#include <cstring>
-#include <limits>
-#include <memory>
+#include "hubot/idl/cdr.hpp"
 
+#include <fastdds/rtps/common/SerializedPayload.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstring>
 #include <fastdds/dds/topic/TopicDataType.hpp>
-#include <fastdds/rtps/common/SerializedPayload.h>
+#include <limits>
+#include <memory>
 
-#include "hubot/cdr.hpp"
-#include "hubot/msgs.hpp"
+#include "hubot/idl/msgs.hpp"
 
 using namespace hubot;
 using ::testing::HasSubstr;
@@ -132,8 +132,8 @@ TEST(Cdr, NonFiniteDoublesSurvive) {
   const auto v = decode<msg::RobotState>(generated_bytes(s));
   EXPECT_EQ(v["arms"][0]["tip"]["position"]["z"].as<std::string>(), ".nan");
   EXPECT_EQ(v["arms"][1]["tip"]["position"]["z"].as<std::string>(), "-.inf");
-  const auto back = generated_from<msg::RobotState>(
-      cdr::encode(type_library(), "hubot::msg::RobotState", v));
+  const auto back =
+      generated_from<msg::RobotState>(cdr::encode(type_library(), "hubot::msg::RobotState", v));
   EXPECT_TRUE(std::isnan(back.arms()[0].tip().position().z()));
   EXPECT_TRUE(std::isinf(back.arms()[1].tip().position().z()));
 }
@@ -164,11 +164,27 @@ TEST(Cdr, GarbageIsRejected) {
   b[b.size() - 3] = 0xff;
   b[b.size() - 2] = 0xff;
   b[b.size() - 1] = 0x7f;
-  EXPECT_THAT([&] { try { decode<msg::Landmarks>(b); } catch (const cdr::CodecError& e) { return std::string(e.what()); } return std::string(); }(),
-              HasSubstr("exceeds the"));
+  EXPECT_THAT(
+      [&] {
+        try {
+          decode<msg::Landmarks>(b);
+        } catch (const cdr::CodecError& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      }(),
+      HasSubstr("exceeds the"));
   std::vector<std::uint8_t> pl = {0x00, 0x03, 0x00, 0x00};
-  EXPECT_THAT([&] { try { decode<msg::Pedals>(pl); } catch (const cdr::CodecError& e) { return std::string(e.what()); } return std::string(); }(),
-              HasSubstr("unsupported encapsulation 0x0003 at offset 0"));
+  EXPECT_THAT(
+      [&] {
+        try {
+          decode<msg::Pedals>(pl);
+        } catch (const cdr::CodecError& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      }(),
+      HasSubstr("unsupported encapsulation 0x0003 at offset 0"));
 }
 
 TEST(Cdr, EncodingErrorsNameTheField) {
@@ -191,7 +207,8 @@ TEST(Cdr, EncodingErrorsNameTheField) {
   EXPECT_THAT(err("hubot::msg::MessageHeader", "{seq: -1}"), HasSubstr("out of range"));
   EXPECT_THAT(err("hubot::msg::HapticForce", "{force: [{x: 1}]}"),
               HasSubstr("expected a list of exactly 2 elements (field 'force')"));
-  EXPECT_THAT(err("hubot::msg::Vector3", "{x: one}"), HasSubstr("'one' is not a number (field 'x')"));
+  EXPECT_THAT(err("hubot::msg::Vector3", "{x: one}"),
+              HasSubstr("'one' is not a number (field 'x')"));
 }
 
 TEST(Cdr, ZeroValueListsEveryField) {
@@ -249,7 +266,8 @@ TEST(Cdr, LongSequencesOfPrimitivesCanBeSkippedAsTheirSize) {
   const auto bytes = cdr::encode(lib, "t::Blobs", blobs(1000));
   const auto full = cdr::decode(lib, "t::Blobs", bytes.data(), bytes.size());
   ASSERT_EQ(full["jpeg"].size(), 1000u);
-  const auto summary = cdr::decode(lib, "t::Blobs", bytes.data(), bytes.size(), {.longest_sequence = 16});
+  const auto summary =
+      cdr::decode(lib, "t::Blobs", bytes.data(), bytes.size(), {.longest_sequence = 16});
   for (const char* field : {"samples", "names", "jpeg", "sides"}) {
     ASSERT_TRUE(summary[field].IsMap()) << field;
     EXPECT_EQ(summary[field]["size"].as<std::size_t>(), 1000u) << field;
@@ -261,7 +279,9 @@ TEST(Cdr, LongSequencesOfPrimitivesCanBeSkippedAsTheirSize) {
   // A short payload is still an error, named as before, at every cut.
   for (std::size_t n = 4; n < bytes.size(); n += 97) {
     std::vector<std::uint8_t> cut(bytes.begin(), bytes.begin() + static_cast<long>(n));
-    EXPECT_THROW(cdr::decode(lib, "t::Blobs", cut.data(), cut.size(), {.longest_sequence = 16}), cdr::CodecError) << n;
+    EXPECT_THROW(cdr::decode(lib, "t::Blobs", cut.data(), cut.size(), {.longest_sequence = 16}),
+                 cdr::CodecError)
+        << n;
   }
 }
 
@@ -270,21 +290,27 @@ namespace {
 /// The tree's leaves in order, named by their paths: what decode_fields() must give.
 void leaves(const YAML::Node& v, const std::string& name, cdr::Fields& out) {
   if (v.IsMap()) {
-    for (const auto& kv : v) leaves(kv.second, name.empty() ? kv.first.as<std::string>() : name + "." + kv.first.as<std::string>(), out);
+    for (const auto& kv : v)
+      leaves(kv.second,
+             name.empty() ? kv.first.as<std::string>() : name + "." + kv.first.as<std::string>(),
+             out);
   } else if (v.IsSequence()) {
-    for (std::size_t i = 0; i < v.size(); ++i) leaves(v[i], name + "[" + std::to_string(i) + "]", out);
+    for (std::size_t i = 0; i < v.size(); ++i)
+      leaves(v[i], name + "[" + std::to_string(i) + "]", out);
   } else {
     out.emplace_back(name, v.as<std::string>());
   }
 }
 
-void expect_fields_as_tree(const idl::Library& lib, const std::string& type, const std::vector<std::uint8_t>& bytes,
+void expect_fields_as_tree(const idl::Library& lib, const std::string& type,
+                           const std::vector<std::uint8_t>& bytes,
                            const cdr::DecodeOptions& options = {}) {
   cdr::Fields tree, flat = {{"left", "over"}};
   leaves(cdr::decode(lib, type, bytes.data(), bytes.size(), options), "", tree);
   cdr::decode_fields(lib, type, bytes.data(), bytes.size(), flat, options);
   EXPECT_EQ(flat, tree) << type;
-  for (std::size_t n = 0; n < bytes.size(); n += 1 + bytes.size() / 50) {  // the same errors, word for word
+  for (std::size_t n = 0; n < bytes.size();
+       n += 1 + bytes.size() / 50) {  // the same errors, word for word
     std::string by_tree, by_fields;
     try {
       cdr::decode(lib, type, bytes.data(), n, options);
@@ -320,6 +346,7 @@ TEST(Cdr, FieldsAreTheTreesLeavesWithoutTheTree) {
   cdr::Fields fields;
   cdr::decode_fields(lib, "t::Blobs", bytes.data(), bytes.size(), fields, {.longest_sequence = 16});
   const cdr::Fields::value_type jpeg{"jpeg.size", "40"};
-  EXPECT_EQ(std::count(fields.begin(), fields.end(), jpeg), 1) << "a skipped sequence is one field, its size";
+  EXPECT_EQ(std::count(fields.begin(), fields.end(), jpeg), 1)
+      << "a skipped sequence is one field, its size";
   expect_fields_as_tree(lib, "t::Blobs", bytes, {.longest_sequence = 16});
 }

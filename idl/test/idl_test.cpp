@@ -4,8 +4,8 @@
 
 #include <fastdds/dds/topic/TopicDataType.hpp>
 
-#include "hubot/idl.hpp"
-#include "hubot/types.hpp"
+#include "hubot/idl/parser.hpp"
+#include "hubot/idl/types.hpp"
 
 using hubot::idl::Library;
 using hubot::idl::ParseError;
@@ -41,7 +41,8 @@ TEST(Idl, ParsesModulesStructsEnumsArraysSequences) {
         string<8> name;
         long grid[2][3];
       };
-    }; };)", "t.idl");
+    }; };)",
+            "t.idl");
   const auto& outer = lib.get("a::b::Outer");
   ASSERT_EQ(outer.members.size(), 6u);
   EXPECT_EQ(outer.members[0].type.name, "a::b::Inner");
@@ -66,7 +67,8 @@ TEST(Idl, UnitsComeFromTheCommentOnTheMembersLineAndSurviveTheSelfContainedText)
         double stamp_ns;   // [ns]
       };
       struct State { Arm arms[2]; sequence<Arm> more; double t; };
-    };)", "t.idl");
+    };)",
+            "t.idl");
   EXPECT_EQ(lib.unit_of("m::State", "arms[0].position.x"), "m");
   EXPECT_EQ(lib.unit_of("m::State", "more[3].velocity.y"), "m/s");
   EXPECT_EQ(lib.unit_of("m::State", "arms[1].angle"), "rad");
@@ -81,7 +83,8 @@ TEST(Idl, UnitsComeFromTheCommentOnTheMembersLineAndSurviveTheSelfContainedText)
   EXPECT_EQ(again.unit_of("m::State", "arms[0].position.x"), "m");
   EXPECT_EQ(again.unit_of("m::State", "arms[0].stamp_ns"), "ns");
   EXPECT_EQ(hubot::type_library().unit_of("hubot::msg::RobotState", "arms[0].tip.position.z"), "m");
-  EXPECT_EQ(hubot::type_library().unit_of("hubot::msg::RobotState", "arms[0].tip.orientation.w"), "");
+  EXPECT_EQ(hubot::type_library().unit_of("hubot::msg::RobotState", "arms[0].tip.orientation.w"),
+            "");
   EXPECT_EQ(hubot::type_library().unit_of("hubot::msg::HapticForce", "force[1].x"), "N");
 }
 
@@ -102,16 +105,19 @@ TEST(Idl, IdentifiersAreCaseInsensitive) {
             "identifiers are case-insensitive");
   EXPECT_EQ(parse_error("struct S { double x; double X; };"),
             "t.idl:1:22: member 'X' of 'S' is declared twice");
-  EXPECT_EQ(parse_error("module m {\n  struct Pose { double x; };\n  struct S { m::Pose pose; };\n};"),
-            "t.idl:3:14: member 'pose' differs from its type 'Pose' only in case; IDL "
-            "identifiers are case-insensitive");
+  EXPECT_EQ(
+      parse_error("module m {\n  struct Pose { double x; };\n  struct S { m::Pose pose; };\n};"),
+      "t.idl:3:14: member 'pose' differs from its type 'Pose' only in case; IDL "
+      "identifiers are case-insensitive");
 }
 
 TEST(Idl, AMemberMayShareTheNameOfATypeInAnotherModule) {
   // As fastddsgen 2.3 allows: Foxglove's `Pose pose;` compiles with Pose in a module below.
   Library lib;
-  lib.parse("module m {\n  module base { struct Pose { double x; }; };\n  struct Arrow { base::Pose pose; };\n};",
-            "t.idl");
+  lib.parse(
+      "module m {\n  module base { struct Pose { double x; }; };\n  struct Arrow { base::Pose "
+      "pose; };\n};",
+      "t.idl");
   EXPECT_EQ(lib.get("m::Arrow").members.at(0).type.name, "m::base::Pose");
 }
 
@@ -119,9 +125,10 @@ TEST(Idl, NamesOfOtherModulesAreWrittenAsFoxglovesParserReadsThem) {
   // Foxglove's OMG IDL parser takes no leading `::`: a name inside the current module is
   // written relative to it, any other in full.
   Library lib;
-  lib.parse("module m {\n  struct V { double x; };\n  module base { struct P { m::V v; }; };\n"
-            "  struct A { base::P p; };\n};",
-            "t.idl");
+  lib.parse(
+      "module m {\n  struct V { double x; };\n  module base { struct P { m::V v; }; };\n"
+      "  struct A { base::P p; };\n};",
+      "t.idl");
   const std::string text = lib.self_contained_idl("m::A");
   EXPECT_THAT(text, HasSubstr("m::V v;"));
   EXPECT_THAT(text, HasSubstr("base::P p;"));
@@ -145,7 +152,8 @@ TEST(Idl, IncludesAreResolvedOnce) {
             "top.idl", resolver);
   EXPECT_EQ(lib.get("m::D").members[0].type.name, "m::Base");
   EXPECT_EQ(reads, 2);
-  EXPECT_EQ(parse_error("#include \"nope.idl\"\n"), "t.idl:1:1: #include \"nope.idl\" but no include path is set");
+  EXPECT_EQ(parse_error("#include \"nope.idl\"\n"),
+            "t.idl:1:1: #include \"nope.idl\" but no include path is set");
 }
 
 TEST(Idl, SelfContainedTextHasEveryDependencyAndNoInclude) {

@@ -6,7 +6,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 add_library(hubot_execution SHARED src/guidance.cpp src/progress.cpp src/progress_forward.cpp src/modes.cpp src/teleop.cpp src/arbiter.cpp src/process_alarms.cpp)
 add_library(hubot::execution ALIAS hubot_execution)
 target_include_directories(hubot_execution PUBLIC include)
-target_link_libraries(hubot_execution PUBLIC Eigen3::Eigen hubot_core PRIVATE hubot_warnings)
+target_link_libraries(hubot_execution PUBLIC Eigen3::Eigen hubot_core hubot_haptics PRIVATE hubot_warnings)
 
 if(HUBOT_BUILD_TESTS)
   foreach(name guidance progress modes teleop arbiter process_alarms)

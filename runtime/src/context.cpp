@@ -1,7 +1,6 @@
 // The Context: a component's one handle on the runtime (ports, timers, triggers, counters,
 // parameters), and the sources of callbacks it creates.
 #include <algorithm>
-
 #include <fastdds/dds/topic/TopicDataType.hpp>
 
 #include "clock_skew.hpp"
@@ -13,16 +12,19 @@ namespace {
 
 /// Another host's clock, from the samples of a wall-clock graph (clock_skew.hpp): one warning per
 /// process, naming the topic, the size and the remedy.
-void check_clock(detail::ClockSkewProbe& probe, Process::Impl& proc, ComponentHost* host, const std::string& topic,
-                 const SampleInfo& info) {
+void check_clock(detail::ClockSkewProbe& probe, Process::Impl& proc, ComponentHost* host,
+                 const std::string& topic, const SampleInfo& info) {
   if (proc.options.clock != ClockKind::kWall) return;
   const auto skew = probe.add(info.writer_id, (info.receive_time - info.source_time).count());
   if (!skew || proc.clock_skew_said.exchange(true) || !host) return;
   const double ms = static_cast<double>(*skew) * 1e-6;
   host->logger().warn(
-      "clock: the samples of '{}' arrive {:.0f} ms {} their writer stamped them: its host's clock is {} this one's by {} that "
-      "(stamps, freshness across hosts and hand-eye pairing need the clocks within 20 ms: synchronise them, docs/deployment.md, \"Clocks\")",
-      topic, std::abs(ms), ms < 0 ? "before" : "after", ms < 0 ? "ahead of" : "behind", ms < 0 ? "at least" : "up to");
+      "clock: the samples of '{}' arrive {:.0f} ms {} their writer stamped them: its host's clock "
+      "is {} this one's by {} that "
+      "(stamps, freshness across hosts and hand-eye pairing need the clocks within 20 ms: "
+      "synchronise them, docs/deployment.md, \"Clocks\")",
+      topic, std::abs(ms), ms < 0 ? "before" : "after", ms < 0 ? "ahead of" : "behind",
+      ms < 0 ? "at least" : "up to");
 }
 
 struct SubscriptionSource : Source {
@@ -68,7 +70,10 @@ struct SubscriptionSource : Source {
 
 struct RawSubscriptionSource : Source, RawSubscription {
   RawSubscriptionSource(TopicInfo t, RawDelivery d, Process::Impl& proc)
-      : Source("subscription " + t.topic), info_(std::move(t)), delivery(std::move(d)), process_(proc) {}
+      : Source("subscription " + t.topic),
+        info_(std::move(t)),
+        delivery(std::move(d)),
+        process_(proc) {}
   ~RawSubscriptionSource() override { reader.reset(); }
 
   void process() override {
@@ -108,7 +113,8 @@ spdlog::logger& Context::log() const { return host_.logger(); }
 nanoseconds Context::now() const { return nanoseconds(host_.proc().now_ns()); }
 nanoseconds Context::steady_now() const {
   if (simulated_clock()) return now();
-  return std::chrono::duration_cast<nanoseconds>(std::chrono::steady_clock::now().time_since_epoch());
+  return std::chrono::duration_cast<nanoseconds>(
+      std::chrono::steady_clock::now().time_since_epoch());
 }
 bool Context::simulated_clock() const {
   return host_.proc().options.clock == ClockKind::kSimulated;
@@ -119,7 +125,8 @@ std::shared_ptr<detail::Writer> Context::make_writer(std::string_view port_topic
   const ResolvedPort& p = host_.port(port_topic, PortDirection::kOutput, type);
   auto& proc = host_.proc();
   if (p.qos.single_writer) proc.guard(p.topic, host_);  // then the writer's creation updates it
-  auto w = proc.session->create_writer(p.topic, p.spec.type, p.qos, writer_identity(proc.graph_name(), host_.name()));
+  auto w = proc.session->create_writer(p.topic, p.spec.type, p.qos,
+                                       writer_identity(proc.graph_name(), host_.name()));
   auto counting = std::make_shared<ComponentHost::CountingWriter>(std::move(w), p.topic);
   {
     std::lock_guard<std::mutex> lock(host_.counters_mutex);
@@ -134,10 +141,13 @@ void Context::make_reader(std::string_view port_topic, std::string_view type,
   const TypeInfo* info = find_type(p.spec.type);
   if (!info) throw std::logic_error("type " + p.spec.type + " is not registered");
   if (slow && host_.proc().started)
-    throw std::logic_error("component '" + host_.name() + "': slow subscriptions are made in the constructor or on_start");
+    throw std::logic_error("component '" + host_.name() +
+                           "': slow subscriptions are made in the constructor or on_start");
   Strand* strand = slow ? &host_.slow_strand() : &host_.strand();
   SubscriptionSource* s = host_.adopt(std::make_unique<SubscriptionSource>(
-      (slow ? "slow subscription " : "subscription ") + p.topic, std::move(delivery), info, host_.proc()), *strand);
+                                          (slow ? "slow subscription " : "subscription ") + p.topic,
+                                          std::move(delivery), info, host_.proc()),
+                                      *strand);
   s->topic = p.topic;
   if (p.qos.single_writer) {
     s->guard = &host_.proc().guard(p.topic, host_);
@@ -149,9 +159,12 @@ void Context::make_reader(std::string_view port_topic, std::string_view type,
 
 void Context::on_writer_alarm(std::function<void(const WriterAlarm&)> callback) {
   if (host_.proc().started)
-    throw std::logic_error("component '" + host_.name() + "': on_writer_alarm is set in the constructor or on_start");
+    throw std::logic_error("component '" + host_.name() +
+                           "': on_writer_alarm is set in the constructor or on_start");
   if (!host_.alarms)
-    throw std::logic_error("component '" + host_.name() + "' asks for writer alarms but reads or writes no single-writer topic (create its port first)");
+    throw std::logic_error("component '" + host_.name() +
+                           "' asks for writer alarms but reads or writes no single-writer topic "
+                           "(create its port first)");
   host_.alarms->callback = std::move(callback);
 }
 
@@ -167,18 +180,25 @@ void Context::timer(nanoseconds period, std::function<void()> callback, std::str
 }
 
 Trigger Context::trigger(std::function<void()> callback, std::string name) {
-  return Trigger(host_.adopt(std::make_unique<detail::TriggerTarget>("trigger " + name, std::move(callback))));
+  return Trigger(
+      host_.adopt(std::make_unique<detail::TriggerTarget>("trigger " + name, std::move(callback))));
 }
 
 void Context::on_readable(int fd, std::function<void()> callback, std::string name) {
   if (host_.proc().started)
-    throw std::logic_error("component '" + host_.name() + "': descriptors are watched from the constructor or on_start");
-  if (fd < 0) throw std::invalid_argument("component '" + host_.name() + "': '" + name + "' watches no descriptor");
+    throw std::logic_error("component '" + host_.name() +
+                           "': descriptors are watched from the constructor or on_start");
+  if (fd < 0)
+    throw std::invalid_argument("component '" + host_.name() + "': '" + name +
+                                "' watches no descriptor");
   if (!host_.strand().own_thread())
-    throw std::logic_error("component '" + host_.name() + "' watches a file descriptor ('" + name + "'), which needs " +
-                           (simulated_clock() ? "the wall clock (under the simulated clock use an in-process link)"
-                                              : "its own thread (own_thread: true)"));
-  host_.fd_sources.push_back(host_.adopt(std::make_unique<FdSource>("readable " + name, fd, std::move(callback))));
+    throw std::logic_error(
+        "component '" + host_.name() + "' watches a file descriptor ('" + name +
+        "'), which needs " +
+        (simulated_clock() ? "the wall clock (under the simulated clock use an in-process link)"
+                           : "its own thread (own_thread: true)"));
+  host_.fd_sources.push_back(
+      host_.adopt(std::make_unique<FdSource>("readable " + name, fd, std::move(callback))));
 }
 
 Counter Context::counter(const std::string& name) {
@@ -203,7 +223,8 @@ detail::DeferredWake& Context::deferred_wake() { return host_.proc().deferred_wa
 
 void Context::add_deferred(std::shared_ptr<detail::Deferred> queue) {
   if (host_.proc().started)
-    throw std::logic_error("component '" + host_.name() + "': real-time publishers are created in the constructor or on_start");
+    throw std::logic_error("component '" + host_.name() +
+                           "': real-time publishers are created in the constructor or on_start");
   std::lock_guard<std::mutex> lock(host_.proc().deferred_mutex);
   host_.proc().deferred.push_back(std::move(queue));
 }
@@ -233,7 +254,8 @@ std::vector<TopicInfo> Context::topics() const {
       // The runtime's own topics (hubot/nodes, parameter requests) are the graphs' business,
       // not a recording's or a viewer's.
       if (!e.writer || e.topic.rfind("hubot/", 0) == 0) continue;
-      const bool known = std::any_of(out.begin(), out.end(), [&](const TopicInfo& t) { return t.topic == e.topic; });
+      const bool known = std::any_of(out.begin(), out.end(),
+                                     [&](const TopicInfo& t) { return t.topic == e.topic; });
       if (!known) out.push_back({e.topic, e.type, e.qos, {}});
     }
   }
@@ -246,12 +268,14 @@ const std::vector<std::pair<std::string, ParamValue>>& Context::graph_parameters
   return host_.proc().options.parameters;
 }
 
-std::shared_ptr<const RawSubscription> Context::subscribe_raw(const TopicInfo& topic, RawDelivery callback) {
+std::shared_ptr<const RawSubscription> Context::subscribe_raw(const TopicInfo& topic,
+                                                              RawDelivery callback) {
   {
     std::lock_guard<std::mutex> lock(host_.counters_mutex);
     host_.raw_ports.emplace_back(topic, false);
   }
-  RawSubscriptionSource* s = host_.adopt(std::make_unique<RawSubscriptionSource>(topic, std::move(callback), host_.proc()));
+  RawSubscriptionSource* s = host_.adopt(
+      std::make_unique<RawSubscriptionSource>(topic, std::move(callback), host_.proc()));
   Strand* strand = &host_.strand();
   s->reader = host_.proc().session->create_reader(topic.topic, topic.type, topic.qos,
                                                   [strand, s] { strand->notify(s); });
@@ -265,8 +289,8 @@ std::shared_ptr<RawPublisher> Context::publisher_raw(const TopicInfo& topic) {
     std::lock_guard<std::mutex> lock(host_.counters_mutex);
     host_.raw_ports.emplace_back(topic, true);
   }
-  return std::make_shared<RawWriter>(
-      proc.session->create_writer(topic.topic, topic.type, topic.qos, writer_identity(proc.graph_name(), host_.name())));
+  return std::make_shared<RawWriter>(proc.session->create_writer(
+      topic.topic, topic.type, topic.qos, writer_identity(proc.graph_name(), host_.name())));
 }
 
 }  // namespace hubot

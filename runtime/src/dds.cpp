@@ -3,21 +3,20 @@
 // dds_qos.hpp; discovery and security: dds_network.cpp.
 #include "hubot/runtime/dds.hpp"
 
+#include <arpa/inet.h>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/common/SerializedPayload.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/config.h>
+#include <fastrtps/utils/IPLocator.h>
+
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <cstdlib>
 #include <cstring>
-#include <map>
-#include <set>
-#include <span>
-#include <sstream>
-#include <stdexcept>
-#include <thread>
-
 #include <fastdds/dds/domain/DomainParticipant.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -29,17 +28,17 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TopicDataType.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/attributes/ServerAttributes.h>
-#include <fastdds/rtps/common/SerializedPayload.h>
-#include <fastrtps/config.h>
-#include <fastrtps/utils/IPLocator.h>
-
-#include <arpa/inet.h>
+#include <map>
+#include <set>
+#include <span>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
 
 #include "dds_network.hpp"
 #include "dds_qos.hpp"
 #include "dds_type.hpp"
-#include "hubot/types.hpp"
+#include "hubot/idl/types.hpp"
 #include "local_bus.hpp"
 
 namespace fdds = eprosima::fastdds::dds;
@@ -91,7 +90,8 @@ struct DdsSession::Impl : public fdds::DomainParticipantListener {
   std::mutex changed_mutex;  // held while the callback runs, so removing it waits for it
   std::function<void(const std::string&)> writers_changed;
 
-  void writer_seen(std::uint64_t id, const std::string& topic, std::string identity, bool local, bool alive) {
+  void writer_seen(std::uint64_t id, const std::string& topic, std::string identity, bool local,
+                   bool alive) {
     {
       std::lock_guard<std::mutex> lock(discovery_mutex);
       auto it = writers.find(id);
@@ -109,10 +109,11 @@ struct DdsSession::Impl : public fdds::DomainParticipantListener {
     if (writers_changed) writers_changed(topic);
   }
 
-  std::map<std::uint64_t, ClosedWorld> closed_worlds;  // by participant, under discovery_mutex
+  std::map<std::uint64_t, ClosedWorld> closed_worlds;      // by participant, under discovery_mutex
   std::map<std::uint64_t, std::string> participant_names;  // by participant, under discovery_mutex
 
-  void on_participant_discovery(fdds::DomainParticipant*, frtps::ParticipantDiscoveryInfo&& info) override {
+  void on_participant_discovery(fdds::DomainParticipant*,
+                                frtps::ParticipantDiscoveryInfo&& info) override {
     const std::uint64_t id = hash_prefix(info.info.m_guid.guidPrefix);
     const auto& data = info.info.m_userData.data_vec();
     const std::string text(data.begin(), data.end());
@@ -135,22 +136,26 @@ struct DdsSession::Impl : public fdds::DomainParticipantListener {
     closed_worlds[id] = std::move(w);
   }
 
-  void on_publisher_discovery(fdds::DomainParticipant*, frtps::WriterDiscoveryInfo&& info) override {
+  void on_publisher_discovery(fdds::DomainParticipant*,
+                              frtps::WriterDiscoveryInfo&& info) override {
     const bool alive = info.status == frtps::WriterDiscoveryInfo::DISCOVERED_WRITER ||
                        info.status == frtps::WriterDiscoveryInfo::CHANGED_QOS_WRITER;
     // Only writers that can reach this participant's readers: none for a closed world (a
     // simulated graph), those in the default partition otherwise (not another simulated graph's).
     const auto parts = info.info.m_qos.m_partition.names();
-    const bool reaches = !local_only && (parts.empty() || std::find(parts.begin(), parts.end(), "") != parts.end());
+    const bool reaches =
+        !local_only && (parts.empty() || std::find(parts.begin(), parts.end(), "") != parts.end());
     if (reaches)
       writer_seen(hash_guid(info.info.guid()), info.info.topicName().to_string(),
-                  announced_identity(info.info.m_qos.m_userData.data_vec(), info.info.guid()), false, alive);
+                  announced_identity(info.info.m_qos.m_userData.data_vec(), info.info.guid()),
+                  false, alive);
     update(alive, hash_guid(info.info.guid()), info.info.topicName().to_string(),
            info.info.typeName().to_string(), true, profile_from(info.info.m_qos),
            hash_prefix(info.info.guid().guidPrefix),
            announced_identity(info.info.m_qos.m_userData.data_vec(), info.info.guid()));
   }
-  void on_subscriber_discovery(fdds::DomainParticipant*, frtps::ReaderDiscoveryInfo&& info) override {
+  void on_subscriber_discovery(fdds::DomainParticipant*,
+                               frtps::ReaderDiscoveryInfo&& info) override {
     update(info.status == frtps::ReaderDiscoveryInfo::DISCOVERED_READER ||
                info.status == frtps::ReaderDiscoveryInfo::CHANGED_QOS_READER,
            hash_guid(info.info.guid()), info.info.topicName().to_string(),
@@ -162,8 +167,9 @@ struct DdsSession::Impl : public fdds::DomainParticipantListener {
     {
       std::lock_guard<std::mutex> lock(discovery_mutex);
       if (alive)
-        endpoints[id] = DiscoveredEndpoint{std::move(topic), std::move(type), writer, qos,
-                                           participant_id, {}, std::move(identity)};
+        endpoints[id] =
+            DiscoveredEndpoint{std::move(topic),   std::move(type), writer, qos, participant_id, {},
+                               std::move(identity)};
       else
         endpoints.erase(id);
     }
@@ -181,7 +187,8 @@ struct DdsSession::Impl : public fdds::DomainParticipantListener {
     }
     if (!types.count(type_name)) {
       const TypeInfo* info = find_type(type_name);
-      fdds::TypeSupport support(new EnvelopeType(type_name, info ? info->create_support() : nullptr));
+      fdds::TypeSupport support(
+          new EnvelopeType(type_name, info ? info->create_support() : nullptr));
       if (support.register_type(participant) != ReturnCode_t::RETCODE_OK)
         throw std::runtime_error("cannot register type " + type_name);
       types.emplace(type_name, support);
@@ -197,7 +204,8 @@ namespace {
 
 class WriterImpl : public DdsWriter {
  public:
-  WriterImpl(fdds::Publisher* pub, fdds::DataWriter* w, DdsSession::Impl& session, std::string topic)
+  WriterImpl(fdds::Publisher* pub, fdds::DataWriter* w, DdsSession::Impl& session,
+             std::string topic)
       : pub_(pub), writer_(w), session_(session), topic_(std::move(topic)) {}
   ~WriterImpl() override {
     const std::uint64_t id = hash_guid(writer_->guid());
@@ -320,16 +328,18 @@ DdsSession::DdsSession(int domain, const std::string& participant_name, bool loc
   if (!network.address.empty()) udp->interfaceWhiteList.push_back(network.address);
   pqos.transport().user_transports.push_back(udp);
   if (local_only && security.enabled())
-    throw std::invalid_argument("a closed world (a graph on the simulated clock) is one process and is not secured");
+    throw std::invalid_argument(
+        "a closed world (a graph on the simulated clock) is one process and is not secured");
   if (security.enabled() && network.discovery_server)
-    if (const auto why = secure_discovery_server_unsupported(); !why.empty()) throw std::runtime_error(why);
+    if (const auto why = secure_discovery_server_unsupported(); !why.empty())
+      throw std::runtime_error(why);
   apply_discovery(pqos, network);
   apply_security(pqos, security);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   impl_->local_only = local_only;
   if (security.enabled()) impl_->secured_as = security.identity;
-  impl_->participant = factory->create_participant(static_cast<fdds::DomainId_t>(domain), pqos, impl_.get(),
-                                                   fdds::StatusMask::none());
+  impl_->participant = factory->create_participant(static_cast<fdds::DomainId_t>(domain), pqos,
+                                                   impl_.get(), fdds::StatusMask::none());
   if (!impl_->participant) {
     // A small /dev/shm (containers) cannot hold the segment: Fast DDS's own transports then.
     fdds::DomainParticipantQos fallback;
@@ -342,13 +352,14 @@ DdsSession::DdsSession(int domain, const std::string& participant_name, bool loc
     }
     apply_discovery(fallback, network);
     apply_security(fallback, security);
-    impl_->participant = factory->create_participant(static_cast<fdds::DomainId_t>(domain), fallback, impl_.get(),
-                                                     fdds::StatusMask::none());
+    impl_->participant = factory->create_participant(
+        static_cast<fdds::DomainId_t>(domain), fallback, impl_.get(), fdds::StatusMask::none());
   }
   if (!impl_->participant && security.enabled())
-    throw std::runtime_error("cannot create a secured DDS participant on domain " + std::to_string(domain) +
-                             ": DDS Security refused the files of identity '" + security.identity + "' (" +
-                             security.permissions + " and its neighbours); 'hubot security check' says why");
+    throw std::runtime_error(
+        "cannot create a secured DDS participant on domain " + std::to_string(domain) +
+        ": DDS Security refused the files of identity '" + security.identity + "' (" +
+        security.permissions + " and its neighbours); 'hubot security check' says why");
   if (!impl_->participant)
     throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(domain));
   impl_->domain = domain;
@@ -389,7 +400,8 @@ DdsSession::~DdsSession() {
   }
 }
 
-void DdsSession::announce_closed_world(const std::string& graph, const std::vector<std::string>& topics) {
+void DdsSession::announce_closed_world(const std::string& graph,
+                                       const std::vector<std::string>& topics) {
   std::string text = std::string(kClosedWorld) + graph + "\n";
   for (const auto& t : topics) text += t + "\n";
   fdds::DomainParticipantQos q;
@@ -405,7 +417,9 @@ std::vector<ClosedWorld> DdsSession::closed_worlds() const {
   return out;
 }
 
-std::uint64_t DdsSession::participant_id() const { return hash_prefix(impl_->participant->guid().guidPrefix); }
+std::uint64_t DdsSession::participant_id() const {
+  return hash_prefix(impl_->participant->guid().guidPrefix);
+}
 
 int DdsSession::domain() const { return impl_->domain; }
 
@@ -414,8 +428,7 @@ void DdsSession::use_clock(std::function<std::int64_t()> now_ns) {
 }
 
 std::shared_ptr<DdsWriter> DdsSession::create_writer(const std::string& topic,
-                                                     const std::string& type,
-                                                     const QosProfile& qos,
+                                                     const std::string& type, const QosProfile& qos,
                                                      const std::string& identity) {
   if (impl_->bus) {
     Impl* impl = impl_.get();
@@ -423,7 +436,8 @@ std::shared_ptr<DdsWriter> DdsSession::create_writer(const std::string& topic,
       std::lock_guard<std::mutex> lock(impl->changed_mutex);
       if (impl->writers_changed) impl->writers_changed(t);
     };
-    const std::string who = identity.empty() ? impl_->participant->get_qos().name().to_string() : identity;
+    const std::string who =
+        identity.empty() ? impl_->participant->get_qos().name().to_string() : identity;
     auto w = impl_->bus->create_writer(topic, type, qos, who, changed);
     changed(topic);
     return w;
@@ -431,13 +445,15 @@ std::shared_ptr<DdsWriter> DdsSession::create_writer(const std::string& topic,
   fdds::Topic* t = impl_->topic(topic, type);
   fdds::DataWriterQos wqos = impl_->publisher->get_default_datawriter_qos();
   apply(wqos, qos);
-  const std::string who = identity.empty() ? impl_->participant->get_qos().name().to_string() : identity;
+  const std::string who =
+      identity.empty() ? impl_->participant->get_qos().name().to_string() : identity;
   const std::string announced = std::string(kIdentityTag) + who;
   wqos.user_data().data_vec(std::vector<frtps::octet>(announced.begin(), announced.end()));
   fdds::DataWriter* w = impl_->publisher->create_datawriter(t, wqos, nullptr);
   if (!w && !impl_->secured_as.empty())
-    throw std::runtime_error("access control refused a writer of topic '" + topic + "': identity '" +
-                             impl_->secured_as + "' may not publish it (its permissions.xml)");
+    throw std::runtime_error("access control refused a writer of topic '" + topic +
+                             "': identity '" + impl_->secured_as +
+                             "' may not publish it (its permissions.xml)");
   if (!w) throw std::runtime_error("cannot create a writer on topic '" + topic + "'");
   auto writer = std::make_shared<WriterImpl>(impl_->publisher, w, *impl_, topic);
   impl_->writer_seen(hash_guid(w->guid()), topic, who, true, true);
@@ -452,7 +468,8 @@ std::vector<WriterIdentity> DdsSession::writers_of(const std::string& topic) con
     for (const auto& [id, w] : impl_->writers)
       if (w.topic == topic) found.push_back({w.order, WriterIdentity{id, w.identity}});
   }
-  std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::sort(found.begin(), found.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<WriterIdentity> out;
   for (auto& [order, w] : found) out.push_back(std::move(w));
   return out;
@@ -464,8 +481,7 @@ void DdsSession::on_writers_changed(std::function<void(const std::string&)> call
 }
 
 std::unique_ptr<DdsReader> DdsSession::create_reader(const std::string& topic,
-                                                     const std::string& type,
-                                                     const QosProfile& qos,
+                                                     const std::string& type, const QosProfile& qos,
                                                      std::function<void()> on_data) {
   if (impl_->bus) return impl_->bus->create_reader(topic, type, qos, std::move(on_data));
   fdds::Topic* t = impl_->topic(topic, type);
@@ -475,8 +491,9 @@ std::unique_ptr<DdsReader> DdsSession::create_reader(const std::string& topic,
   fdds::DataReader* r = impl_->subscriber->create_datareader(t, rqos, reader.get(),
                                                              fdds::StatusMask::data_available());
   if (!r && !impl_->secured_as.empty())
-    throw std::runtime_error("access control refused a reader of topic '" + topic + "': identity '" +
-                             impl_->secured_as + "' may not subscribe to it (its permissions.xml)");
+    throw std::runtime_error("access control refused a reader of topic '" + topic +
+                             "': identity '" + impl_->secured_as +
+                             "' may not subscribe to it (its permissions.xml)");
   if (!r) throw std::runtime_error("cannot create a reader on topic '" + topic + "'");
   reader->attach(r);
   return reader;
@@ -494,8 +511,8 @@ std::vector<DiscoveredEndpoint> DdsSession::discovered() const {
   return out;
 }
 
-std::optional<DiscoveredEndpoint> DdsSession::wait_for_writer(const std::string& topic,
-                                                              std::chrono::nanoseconds timeout) const {
+std::optional<DiscoveredEndpoint> DdsSession::wait_for_writer(
+    const std::string& topic, std::chrono::nanoseconds timeout) const {
   if (impl_->bus) return impl_->bus->wait_for_writer(topic, timeout);
   std::unique_lock<std::mutex> lock(impl_->discovery_mutex);
   std::optional<DiscoveredEndpoint> found;

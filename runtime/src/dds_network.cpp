@@ -3,14 +3,13 @@
 #include "dds_network.hpp"
 
 #include <arpa/inet.h>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastrtps/config.h>
+#include <fastrtps/utils/IPLocator.h>
 
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
-
-#include <fastdds/rtps/attributes/ServerAttributes.h>
-#include <fastrtps/config.h>
-#include <fastrtps/utils/IPLocator.h>
 
 namespace hubot {
 
@@ -30,7 +29,8 @@ frtps::Locator_t udp_locator(const std::string& address, int port) {
 frtps::GuidPrefix_t server_prefix(int id) {
   frtps::GuidPrefix_t p;
   if (!eprosima::fastdds::rtps::get_server_client_default_guidPrefix(id, p))
-    throw std::invalid_argument("discovery server id " + std::to_string(id) + " has no default GUID prefix");
+    throw std::invalid_argument("discovery server id " + std::to_string(id) +
+                                " has no default GUID prefix");
   return p;
 }
 
@@ -46,10 +46,12 @@ void apply_discovery(fdds::DomainParticipantQos& pqos, const NetworkOptions& n) 
   if (n.serve) {
     d.discoveryProtocol = frtps::DiscoveryProtocol_t::SERVER;
     pqos.wire_protocol().prefix = server_prefix(s.id);
-    pqos.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(udp_locator(s.address, s.port));
+    pqos.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(
+        udp_locator(s.address, s.port));
     return;
   }
-  d.discoveryProtocol = n.observer ? frtps::DiscoveryProtocol_t::SUPER_CLIENT : frtps::DiscoveryProtocol_t::CLIENT;
+  d.discoveryProtocol =
+      n.observer ? frtps::DiscoveryProtocol_t::SUPER_CLIENT : frtps::DiscoveryProtocol_t::CLIENT;
   frtps::RemoteServerAttributes server;
   server.guidPrefix = server_prefix(s.id);
   server.metatrafficUnicastLocatorList.push_back(udp_locator(s.address, s.port));
@@ -76,9 +78,12 @@ void apply_security(fdds::DomainParticipantQos& pqos, const SecurityOptions& s) 
 }  // namespace dds_detail
 
 std::string secure_discovery_server_unsupported() {
-  if (FASTRTPS_VERSION_MAJOR > 2 || (FASTRTPS_VERSION_MAJOR == 2 && FASTRTPS_VERSION_MINOR >= 10)) return {};
-  return "Fast DDS " + std::to_string(FASTRTPS_VERSION_MAJOR) + "." + std::to_string(FASTRTPS_VERSION_MINOR) +
-         " cannot secure discovery through a discovery server (that came with Fast DDS 2.10): a secured graph "
+  if (FASTRTPS_VERSION_MAJOR > 2 || (FASTRTPS_VERSION_MAJOR == 2 && FASTRTPS_VERSION_MINOR >= 10))
+    return {};
+  return "Fast DDS " + std::to_string(FASTRTPS_VERSION_MAJOR) + "." +
+         std::to_string(FASTRTPS_VERSION_MINOR) +
+         " cannot secure discovery through a discovery server (that came with Fast DDS 2.10): a "
+         "secured graph "
          "discovers by multicast (no discovery server)";
 }
 
@@ -105,12 +110,14 @@ NetworkOptions NetworkOptions::from_environment() {
     char* end = nullptr;
     const long p = std::strtol(port.c_str(), &end, 10);
     if (port.empty() || *end || p < 1 || p > 65535)
-      throw std::invalid_argument("ROS_DISCOVERY_SERVER='" + v + "': port '" + port + "' is not in [1, 65535]");
+      throw std::invalid_argument("ROS_DISCOVERY_SERVER='" + v + "': port '" + port +
+                                  "' is not in [1, 65535]");
     s.port = static_cast<int>(p);
   }
   in_addr a{};
   if (inet_pton(AF_INET, s.address.c_str(), &a) != 1)
-    throw std::invalid_argument("ROS_DISCOVERY_SERVER='" + v + "': '" + s.address + "' is not an IPv4 address (ADDRESS[:PORT])");
+    throw std::invalid_argument("ROS_DISCOVERY_SERVER='" + v + "': '" + s.address +
+                                "' is not an IPv4 address (ADDRESS[:PORT])");
   n.discovery_server = s;
   n.observer = true;
   return n;

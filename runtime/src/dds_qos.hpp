@@ -2,19 +2,19 @@
 // writer announce. Internal to the runtime (dds.cpp).
 #pragma once
 
+#include <fastdds/rtps/common/Guid.h>
+
 #include <chrono>
 #include <cstdint>
+#include <fastdds/dds/core/policy/QosPolicies.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include <fastdds/dds/core/policy/QosPolicies.hpp>
-#include <fastdds/dds/subscriber/SampleInfo.hpp>
-#include <fastdds/rtps/common/Guid.h>
-
-#include "hubot/qos.hpp"
 #include "hubot/runtime/dds.hpp"
+#include "hubot/runtime/qos.hpp"
 
 namespace hubot::dds_detail {
 
@@ -70,9 +70,11 @@ constexpr std::string_view kIdentityTag = "hubot-writer:";
 
 /// The identity a writer announced in its user data, or its participant for a writer that
 /// announces none (another DDS application).
-inline std::string announced_identity(const std::vector<frtps::octet>& data, const frtps::GUID_t& guid) {
+inline std::string announced_identity(const std::vector<frtps::octet>& data,
+                                      const frtps::GUID_t& guid) {
   const std::string s(data.begin(), data.end());
-  if (s.rfind(kIdentityTag, 0) == 0 && s.size() > kIdentityTag.size()) return s.substr(kIdentityTag.size());
+  if (s.rfind(kIdentityTag, 0) == 0 && s.size() > kIdentityTag.size())
+    return s.substr(kIdentityTag.size());
   std::ostringstream o;
   o << "a writer of participant " << guid.guidPrefix << " (no Hubot identity)";
   return o.str();
@@ -89,8 +91,8 @@ QosProfile profile_from(const QosT& q) {
                      : QosProfile::Durability::kTransientLocal;
   const auto& d = q.m_deadline.period;
   if (d != eprosima::fastrtps::c_TimeInfinite)
-    p.deadline = std::chrono::nanoseconds(static_cast<std::int64_t>(d.seconds) * 1000000000 +
-                                          d.nanosec);
+    p.deadline =
+        std::chrono::nanoseconds(static_cast<std::int64_t>(d.seconds) * 1000000000 + d.nanosec);
   return p;
 }
 

@@ -3,14 +3,14 @@
 // share the participant. Internal to the runtime (dds.cpp).
 #pragma once
 
+#include <fastdds/rtps/common/SerializedPayload.h>
+
 #include <cstring>
+#include <fastdds/dds/topic/TopicDataType.hpp>
 #include <functional>
 #include <span>
 #include <string>
 #include <vector>
-
-#include <fastdds/dds/topic/TopicDataType.hpp>
-#include <fastdds/rtps/common/SerializedPayload.h>
 
 namespace hubot::dds_detail {
 
@@ -75,7 +75,6 @@ class EnvelopeType : public fdds::TopicDataType {
   void* createData() override { return new Envelope(); }
   void deleteData(void* data) override { delete static_cast<Envelope*>(data); }
   bool getKey(void*, frtps::InstanceHandle_t*, bool) override { return false; }
-
 
  private:
   fdds::TopicDataType* generated_;

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "graph_steps.hpp"
-#include "hubot/files.hpp"
+#include "hubot/core/files.hpp"
 
 namespace hubot {
 
@@ -53,17 +53,32 @@ std::optional<QosProfile> parse_qos(const YAML::Node& node,
     const auto v = kv.second.IsScalar() ? kv.second.Scalar() : std::string();
     if (key == "base") continue;
     if (key == "reliability") {
-      if (v == "reliable") q.reliability = QosProfile::Reliability::kReliable;
-      else if (v == "best_effort") q.reliability = QosProfile::Reliability::kBestEffort;
-      else { error = "reliability must be reliable or best_effort, got '" + v + "'"; return std::nullopt; }
+      if (v == "reliable")
+        q.reliability = QosProfile::Reliability::kReliable;
+      else if (v == "best_effort")
+        q.reliability = QosProfile::Reliability::kBestEffort;
+      else {
+        error = "reliability must be reliable or best_effort, got '" + v + "'";
+        return std::nullopt;
+      }
     } else if (key == "durability") {
-      if (v == "volatile") q.durability = QosProfile::Durability::kVolatile;
-      else if (v == "transient_local") q.durability = QosProfile::Durability::kTransientLocal;
-      else { error = "durability must be volatile or transient_local, got '" + v + "'"; return std::nullopt; }
+      if (v == "volatile")
+        q.durability = QosProfile::Durability::kVolatile;
+      else if (v == "transient_local")
+        q.durability = QosProfile::Durability::kTransientLocal;
+      else {
+        error = "durability must be volatile or transient_local, got '" + v + "'";
+        return std::nullopt;
+      }
     } else if (key == "history") {
-      if (v == "keep_last") q.history = QosProfile::History::kKeepLast;
-      else if (v == "keep_all") q.history = QosProfile::History::kKeepAll;
-      else { error = "history must be keep_last or keep_all, got '" + v + "'"; return std::nullopt; }
+      if (v == "keep_last")
+        q.history = QosProfile::History::kKeepLast;
+      else if (v == "keep_all")
+        q.history = QosProfile::History::kKeepAll;
+      else {
+        error = "history must be keep_last or keep_all, got '" + v + "'";
+        return std::nullopt;
+      }
     } else if (key == "depth") {
       const auto n = to_number(v);
       if (!n || *n < 1 || *n > 100000 || *n != std::floor(*n)) {
@@ -85,8 +100,9 @@ std::optional<QosProfile> parse_qos(const YAML::Node& node,
       }
       q.single_writer = v == "true";
     } else {
-      error = "unknown QoS field '" + key +
-              "' (expected base, reliability, durability, history, depth, deadline_ms, single_writer)";
+      error =
+          "unknown QoS field '" + key +
+          "' (expected base, reliability, durability, history, depth, deadline_ms, single_writer)";
       return std::nullopt;
     }
   }
@@ -123,9 +139,15 @@ std::optional<ParamValue> parse_param(const ParamSpec& spec, const YAML::Node& v
     if ((spec.min && v < *spec.min) || (spec.max && v > *spec.max)) {
       std::ostringstream s;
       s << "is " << shown << ", outside the allowed range [";
-      if (spec.min) s << *spec.min; else s << "-inf";
+      if (spec.min)
+        s << *spec.min;
+      else
+        s << "-inf";
       s << ", ";
-      if (spec.max) s << *spec.max; else s << "inf";
+      if (spec.max)
+        s << *spec.max;
+      else
+        s << "inf";
       s << "]" << (spec.unit.empty() ? "" : " " + spec.unit);
       error = s.str();
       return false;
@@ -213,7 +235,8 @@ std::optional<ParamValue> parse_param(const ParamSpec& spec, const YAML::Node& v
         out.push_back(v);
       }
       if (spec.size != 0 && out.size() != spec.size) {
-        error = "must hold " + std::to_string(spec.size) + " numbers, not " + std::to_string(out.size());
+        error = "must hold " + std::to_string(spec.size) + " numbers, not " +
+                std::to_string(out.size());
         return std::nullopt;
       }
       return ParamValue(out);
@@ -269,7 +292,8 @@ CheckedGraph check_graph_file(const std::string& file, const GraphArgs& args,
     CheckedGraph cg;
     cg.graph.file = file;
     const std::string why = e.what();
-    cg.problems.push_back({Mark{file, 0, 0}, "cannot read the graph file: " + why.substr(why.find(": ") + 2)});
+    cg.problems.push_back(
+        {Mark{file, 0, 0}, "cannot read the graph file: " + why.substr(why.find(": ") + 2)});
     return cg;
   }
   return check_impl(text, file, args, catalog);
@@ -290,16 +314,17 @@ std::string to_dot(const CheckedGraph& cg) {
   for (const auto& [host, comps] : by_host) {
     out << "  subgraph cluster_" << cluster++ << " {\n    label=" << id("host: " + host) << ";\n";
     for (const auto* rc : comps)
-      out << "    " << id("c:" + rc->entry->full_name()) << " [shape=box, label="
-          << id(rc->entry->full_name() + "\\n(" + rc->entry->type + ")") << "];\n";
+      out << "    " << id("c:" + rc->entry->full_name())
+          << " [shape=box, label=" << id(rc->entry->full_name() + "\\n(" + rc->entry->type + ")")
+          << "];\n";
     out << "  }\n";
   }
   std::set<std::string> topics;
   for (const auto& rc : cg.components)
     for (const auto& p : rc.ports) {
       if (topics.insert(p.topic).second)
-        out << "  " << id("t:" + p.topic) << " [shape=ellipse, label="
-            << id(p.topic + "\\n" + p.spec.type) << "];\n";
+        out << "  " << id("t:" + p.topic)
+            << " [shape=ellipse, label=" << id(p.topic + "\\n" + p.spec.type) << "];\n";
       if (p.spec.direction == PortDirection::kOutput)
         out << "  " << id("c:" + rc.entry->full_name()) << " -> " << id("t:" + p.topic) << ";\n";
       else

@@ -24,7 +24,8 @@ void check(CheckedGraph& cg) {
   if (g.clock == ClockKind::kSimulated && processes.size() > 1)
     problem(Mark{g.file, 0, 0},
             "a graph on the simulated clock runs in one process, but its components are placed "
-            "in " + std::to_string(processes.size()) + " (host/process): " + join_names(processes));
+            "in " +
+                std::to_string(processes.size()) + " (host/process): " + join_names(processes));
 
   // Hosts: where a graph names its machines, every component is on one of them, and the
   // discovery server is on one with an address.
@@ -36,39 +37,52 @@ void check(CheckedGraph& cg) {
     for (const auto& e : g.components)
       if (!host_names.count(e.host))
         problem(e.mark, "component '" + e.full_name() + "' is placed on host '" + e.host +
-                            "', which 'hosts:' does not name (hosts: " + join_names(host_names) + ")");
+                            "', which 'hosts:' does not name (hosts: " + join_names(host_names) +
+                            ")");
   if (const auto& d = g.discovery; !d.server_host.empty()) {
-    const auto h = std::find_if(g.hosts.begin(), g.hosts.end(), [&](const HostEntry& x) { return x.name == d.server_host; });
+    const auto h = std::find_if(g.hosts.begin(), g.hosts.end(),
+                                [&](const HostEntry& x) { return x.name == d.server_host; });
     if (h == g.hosts.end())
-      problem(d.mark, "discovery: the server's host '" + d.server_host + "' is not named under 'hosts:'" +
-                          (host_names.empty() ? std::string() : " (hosts: " + join_names(host_names) + ")"));
+      problem(
+          d.mark,
+          "discovery: the server's host '" + d.server_host + "' is not named under 'hosts:'" +
+              (host_names.empty() ? std::string() : " (hosts: " + join_names(host_names) + ")"));
     else if (h->address.empty())
-      problem(d.mark, "discovery: the server's host '" + d.server_host + "' has no address (every participant must reach it)");
+      problem(d.mark, "discovery: the server's host '" + d.server_host +
+                          "' has no address (every participant must reach it)");
     if (g.clock == ClockKind::kSimulated)
-      problem(d.mark, "discovery: a graph on the simulated clock is one closed process: it has no discovery server");
+      problem(d.mark,
+              "discovery: a graph on the simulated clock is one closed process: it has no "
+              "discovery server");
   }
   if (!g.security.keys.empty() && !g.discovery.server_host.empty())
     if (const auto why = secure_discovery_server_unsupported(); !why.empty())
-      problem(g.security.mark, "security: " + why + "; this graph names discovery server '" + g.discovery.server_host + "'");
+      problem(g.security.mark, "security: " + why + "; this graph names discovery server '" +
+                                   g.discovery.server_host + "'");
   if (!g.security.keys.empty() && g.clock == ClockKind::kSimulated)
-    problem(g.security.mark, "security: a graph on the simulated clock is one closed process that no other participant "
-                             "reaches; DDS Security is for graphs on the wall clock");
+    problem(
+        g.security.mark,
+        "security: a graph on the simulated clock is one closed process that no other participant "
+        "reaches; DDS Security is for graphs on the wall clock");
 
   // Topics: writers and readers.
   std::map<std::string, std::vector<Endpoint>> writers, readers;
   for (const auto& rc : cg.components)
     for (const auto& p : rc.ports)
-      (p.spec.direction == PortDirection::kOutput ? writers : readers)[p.topic].push_back({&rc, &p});
+      (p.spec.direction == PortDirection::kOutput ? writers : readers)[p.topic].push_back(
+          {&rc, &p});
   std::set<std::string> external;
   for (const auto& x : g.external) {
     external.insert(x.key);
     if (auto w = writers.find(x.key); w != writers.end())
-      problem(x.mark, "'" + x.key + "' is declared external, but '" + w->second.front().component->entry->full_name() +
+      problem(x.mark, "'" + x.key + "' is declared external, but '" +
+                          w->second.front().component->entry->full_name() +
                           "' of the graph publishes it");
   }
   for (const auto& o : g.qos_overrides)
     if (!writers.count(o.key) && !readers.count(o.key))
-      problem(o.mark, "qos override of '" + o.key + "': no component of the graph reads or writes it");
+      problem(o.mark,
+              "qos override of '" + o.key + "': no component of the graph reads or writes it");
 
   auto who = [](const Endpoint& e) { return "'" + e.component->entry->full_name() + "'"; };
   for (const auto& [topic, rs] : readers) {
@@ -107,9 +121,10 @@ void check(CheckedGraph& cg) {
     if (single && ws.size() > 1) {
       std::string names;
       for (const auto& w : ws) names += (names.empty() ? "" : ", ") + who(w);
-      problem(ws[1].port->mark, "topic '" + topic +
-                                    "' takes a single writer (its QoS, or its writer's declaration) but has " +
-                                    std::to_string(ws.size()) + " writers: " + names);
+      problem(ws[1].port->mark,
+              "topic '" + topic +
+                  "' takes a single writer (its QoS, or its writer's declaration) but has " +
+                  std::to_string(ws.size()) + " writers: " + names);
     }
   }
 }

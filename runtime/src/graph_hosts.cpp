@@ -5,9 +5,9 @@
 #include <set>
 
 #include "graph_steps.hpp"
-#include "hubot/cdr.hpp"
+#include "hubot/idl/cdr.hpp"
+#include "hubot/idl/types.hpp"
 #include "hubot/runtime/catalog.hpp"
-#include "hubot/types.hpp"
 
 namespace hubot {
 
@@ -19,19 +19,25 @@ std::string host_address(const Graph& g, const std::string& host) {
   return "";
 }
 
-std::vector<Problem> set_host_addresses(CheckedGraph& cg, const std::map<std::string, std::string>& addresses) {
+std::vector<Problem> set_host_addresses(CheckedGraph& cg,
+                                        const std::map<std::string, std::string>& addresses) {
   std::vector<Problem> problems;
   std::set<std::string> names;
   for (const auto& h : cg.graph.hosts) names.insert(h.name);
   for (const auto& [name, address] : addresses) {
-    auto h = std::find_if(cg.graph.hosts.begin(), cg.graph.hosts.end(), [&](const HostEntry& x) { return x.name == name; });
+    auto h = std::find_if(cg.graph.hosts.begin(), cg.graph.hosts.end(),
+                          [&](const HostEntry& x) { return x.name == name; });
     if (h == cg.graph.hosts.end()) {
-      problems.push_back({Mark{cg.graph.file, 0, 0}, "--host-address " + name + "=" + address + ": the graph names no host '" + name +
-                                                       "' (hosts: " + (names.empty() ? std::string("none") : join_names(names)) + ")"});
+      problems.push_back(
+          {Mark{cg.graph.file, 0, 0},
+           "--host-address " + name + "=" + address + ": the graph names no host '" + name +
+               "' (hosts: " + (names.empty() ? std::string("none") : join_names(names)) + ")"});
       continue;
     }
     if (!valid_ipv4(address)) {
-      problems.push_back({Mark{cg.graph.file, 0, 0}, "--host-address " + name + "=" + address + ": '" + address + "' is not an IPv4 address (a.b.c.d)"});
+      problems.push_back({Mark{cg.graph.file, 0, 0}, "--host-address " + name + "=" + address +
+                                                         ": '" + address +
+                                                         "' is not an IPv4 address (a.b.c.d)"});
       continue;
     }
     h->address = address;
@@ -58,7 +64,8 @@ namespace {
 double fixed_size(const std::string& type) {
   if (!find_type(type)) return 0;
   try {
-    return static_cast<double>(cdr::encode(type_library(), type, cdr::zero_value(type_library(), type)).size());
+    return static_cast<double>(
+        cdr::encode(type_library(), type, cdr::zero_value(type_library(), type)).size());
   } catch (const std::exception&) {
     return 0;
   }
@@ -74,7 +81,8 @@ std::vector<Crossing> crossings(const CheckedGraph& cg) {
   std::map<std::string, std::vector<End>> writers, readers;
   for (const auto& rc : cg.components)
     for (const auto& p : rc.ports)
-      (p.spec.direction == PortDirection::kOutput ? writers : readers)[p.topic].push_back({&rc, &p});
+      (p.spec.direction == PortDirection::kOutput ? writers : readers)[p.topic].push_back(
+          {&rc, &p});
 
   // A writer's rate: its own, or that of the topic its `per_input` port reads (depth-limited:
   // a loop of per-input declarations has no rate).
@@ -98,8 +106,10 @@ std::vector<Crossing> crossings(const CheckedGraph& cg) {
     for (const auto& w : ws) from.insert(w.rc->entry->host);
     if (auto rit = readers.find(topic); rit != readers.end())
       for (const auto& r : rit->second) reader_hosts.insert(r.rc->entry->host);
-    for (const auto& rc : cg.components)  // readers of topics their parameters choose (the recorder)
-      if (rc.plugin && rc.plugin->spec.reads_topics && rc.plugin->spec.reads_topics(rc.params, topic))
+    for (const auto& rc :
+         cg.components)  // readers of topics their parameters choose (the recorder)
+      if (rc.plugin && rc.plugin->spec.reads_topics &&
+          rc.plugin->spec.reads_topics(rc.params, topic))
         reader_hosts.insert(rc.entry->host);
     std::set<std::string> elsewhere;  // hosts of readers on another host than some writer
     for (const auto& h : reader_hosts)

@@ -7,8 +7,8 @@
 #include <sstream>
 
 #include "graph_steps.hpp"
-#include "hubot/files.hpp"
-#include "hubot/yaml_check.hpp"
+#include "hubot/core/files.hpp"
+#include "hubot/core/yaml_check.hpp"
 
 namespace hubot::graph_steps {
 
@@ -20,10 +20,10 @@ namespace {
 struct Scope {
   std::string file;
   std::string ns;
-  Vars args;          ///< given by the including entry (the top file: none)
-  std::string host;   ///< empty: the graph's default_host
+  Vars args;            ///< given by the including entry (the top file: none)
+  std::string host;     ///< empty: the graph's default_host
   std::string process;  ///< empty: "main"
-  bool top = false;   ///< the graph file itself, not an include
+  bool top = false;     ///< the graph file itself, not an include
 };
 
 constexpr std::size_t kMaxIncludeDepth = 16;
@@ -57,8 +57,9 @@ class Loader {
       return;
     }
     static const std::set<std::string> keys = {
-        "graph", "description", "domain", "clock", "duration", "default_host", "hosts",
-        "discovery", "security", "args", "qos_profiles", "qos_overrides", "external", "rig", "processes", "components"};
+        "graph",    "description", "domain",    "clock",     "duration",     "default_host",
+        "hosts",    "discovery",   "security",  "args",      "qos_profiles", "qos_overrides",
+        "external", "rig",         "processes", "components"};
     // Any other key holding a map is a parameter section the components may declare
     // (ComponentSpec::graph_section): which are declared, the resolve step knows.
     std::vector<std::pair<std::string, YAML::Node>> sections;
@@ -68,7 +69,8 @@ class Loader {
       if (kv.second.IsMap())
         sections.emplace_back(key, kv.first);
       else
-        problem(mark_of(kv.first, file), "unknown key '" + key + "' (expected one of: " + join_names(keys) +
+        problem(mark_of(kv.first, file), "unknown key '" + key +
+                                             "' (expected one of: " + join_names(keys) +
                                              ", or a parameter section of the components, a map)");
     }
 
@@ -87,11 +89,15 @@ class Loader {
           const YAML::Node def = kv.second.IsMap() ? kv.second["default"] : kv.second;
           // A default is read as any value is (${NAME} of an argument before it or of the
           // environment), only when no one gave the argument: one left unset is an error.
-          if (def && def.IsScalar() && !vars.count(name)) vars.emplace(name, subst_text(def.Scalar(), mark_of(def, file)));
-          const bool listed = std::any_of(graph_.args.begin(), graph_.args.end(), [&](const GraphArg& a) { return a.name == name; });
+          if (def && def.IsScalar() && !vars.count(name))
+            vars.emplace(name, subst_text(def.Scalar(), mark_of(def, file)));
+          const bool listed = std::any_of(graph_.args.begin(), graph_.args.end(),
+                                          [&](const GraphArg& a) { return a.name == name; });
           if (!scope.args.count(name) && !listed) {
             const YAML::Node about = kv.second.IsMap() ? kv.second["description"] : YAML::Node();
-            graph_.args.push_back({name, def && def.IsScalar() ? with_file_dir(def.Scalar(), file) : "", about && about.IsScalar() ? about.Scalar() : "", file});
+            graph_.args.push_back({name,
+                                   def && def.IsScalar() ? with_file_dir(def.Scalar(), file) : "",
+                                   about && about.IsScalar() ? about.Scalar() : "", file});
           }
         }
       }
@@ -99,8 +105,7 @@ class Loader {
 
     if (top) {
       graph_.name = scalar(root["graph"], "");
-      if (graph_.name.empty())
-        problem(Mark{file, 1, 1}, "missing 'graph:' (the graph's name)");
+      if (graph_.name.empty()) problem(Mark{file, 1, 1}, "missing 'graph:' (the graph's name)");
       if (const auto d = root["domain"]) {
         const auto s = scalar(d, "0");
         const auto v = to_number(s);
@@ -123,7 +128,8 @@ class Loader {
         const auto v = to_number(s);
         if (!v || !(*v > 0) || !(*v <= kMaxDurationS))
           problem(mark_of(d, file), "duration must be a positive number of seconds, at most " +
-                                        std::to_string(static_cast<long long>(kMaxDurationS)) + " (the clock's range), got '" + s + "'");
+                                        std::to_string(static_cast<long long>(kMaxDurationS)) +
+                                        " (the clock's range), got '" + s + "'");
         else
           graph_.duration = std::chrono::nanoseconds(static_cast<std::int64_t>(*v * 1e9));
       }
@@ -131,7 +137,9 @@ class Loader {
     }
     for (const char* key : {"hosts", "discovery", "security"})
       if (root[key] && !top)
-        problem(mark_of(root[key], file), std::string("'") + key + "' is the whole rig's: it goes in the graph file itself, not in an include");
+        problem(mark_of(root[key], file),
+                std::string("'") + key +
+                    "' is the whole rig's: it goes in the graph file itself, not in an include");
     if (top) {
       hosts(root["hosts"]);
       discovery(root["discovery"]);
@@ -151,7 +159,8 @@ class Loader {
             if (here.count(base) && !graph_.profiles.count(base)) {
               problem(mark_of(kv.second["base"], file),
                       "QoS profile '" + name + "': its base '" + base + "' is " +
-                          (base == name ? "itself" : "defined after it") + " (a cycle?): a base is defined before the profiles built on it");
+                          (base == name ? "itself" : "defined after it") +
+                          " (a cycle?): a base is defined before the profiles built on it");
               continue;
             }
           }
@@ -175,17 +184,21 @@ class Loader {
     }
     for (const auto& [section, key_node] : sections) {
       if (!top) {
-        problem(mark_of(key_node, file), "'" + section + "' is the whole graph's: it goes in the graph file itself, not in an include");
+        problem(mark_of(key_node, file),
+                "'" + section +
+                    "' is the whole graph's: it goes in the graph file itself, not in an include");
         continue;
       }
       graph_.section_marks[section] = mark_of(key_node, file);
       auto& settings = graph_.sections[section];
       for (const auto& kv : root[section])
-        settings.push_back({kv.first.as<std::string>(), substituted(kv.second), mark_of(kv.first, file)});
+        settings.push_back(
+            {kv.first.as<std::string>(), substituted(kv.second), mark_of(kv.first, file)});
     }
     if (const auto rig = root["rig"]) {
       if (!top)
-        problem(mark_of(rig, file), "'rig' is the whole graph's: it goes in the graph file itself, not in an include");
+        problem(mark_of(rig, file),
+                "'rig' is the whole graph's: it goes in the graph file itself, not in an include");
       else if (!rig.IsScalar())
         problem(mark_of(rig, file), "'rig' names the rig file (launch_configs/rigs/*.yaml)");
       else
@@ -194,7 +207,8 @@ class Loader {
     if (const auto procs = root["processes"]) processes(procs, top);
     if (const auto ext = root["external"]) {
       if (!ext.IsSequence()) {
-        problem(mark_of(ext, file), "'external' is a list of topics that come from outside the graph");
+        problem(mark_of(ext, file),
+                "'external' is a list of topics that come from outside the graph");
       } else {
         for (const auto& t : ext)
           graph_.external.push_back({resolve_topic(subst(t), ns), YAML::Node(), mark_of(t, file)});
@@ -239,11 +253,13 @@ class Loader {
     static const std::set<std::string> keys = {"include", "namespace", "args", "host", "process"};
     check_keys(c, keys, "an include entry");
     const auto rel = subst(c["include"]);
-    fs::path path = fs::path(rel).is_absolute() ? fs::path(rel) : fs::path(file).parent_path() / rel;
+    fs::path path =
+        fs::path(rel).is_absolute() ? fs::path(rel) : fs::path(file).parent_path() / rel;
     const Mark m = mark_of(c["include"], file);
     std::string text;
     try {
-      text = files::read_text(path.string(), files::kMaxYamlBytes);  // regular files of graph size only
+      text = files::read_text(path.string(),
+                              files::kMaxYamlBytes);  // regular files of graph size only
     } catch (const std::exception& e) {
       problem(m, std::string("cannot include: ") + e.what());
       return;
@@ -283,9 +299,9 @@ class Loader {
     const std::string& file = scope.file;
     const std::string& host = scope.host;
     const std::string& process = scope.process;
-    static const std::set<std::string> keys = {"name", "type", "host", "process", "namespace",
-                                               "params", "remap", "qos", "own_thread",
-                                               "description"};
+    static const std::set<std::string> keys = {"name",       "type",       "host",  "process",
+                                               "namespace",  "params",     "remap", "qos",
+                                               "own_thread", "description"};
     check_keys(c, keys, "a component entry");
     ComponentEntry e;
     e.mark = mark_of(c, file);
@@ -293,8 +309,8 @@ class Loader {
     if (!c["name"])
       problem(e.mark, "component entry without 'name:'");
     else if (!valid_identifier(e.name))
-      problem(mark_of(c["name"], file), "component name '" + e.name +
-                                            "' may hold only letters, digits, '_' and '-'");
+      problem(mark_of(c["name"], file),
+              "component name '" + e.name + "' may hold only letters, digits, '_' and '-'");
     e.type = subst(c["type"]);
     e.type_mark = c["type"] ? mark_of(c["type"], file) : e.mark;
     if (!c["type"])
@@ -315,11 +331,13 @@ class Loader {
       const auto n = c[key];
       if (!n) return;
       if (!n.IsMap()) {
-        problem(mark_of(n, file), std::string("'") + key + "' of component '" + e.name + "' is a map");
+        problem(mark_of(n, file),
+                std::string("'") + key + "' of component '" + e.name + "' is a map");
         return;
       }
       for (const auto& kv : n)
-        out.push_back({kv.first.as<std::string>(), substituted(kv.second), mark_of(kv.first, file)});
+        out.push_back(
+            {kv.first.as<std::string>(), substituted(kv.second), mark_of(kv.first, file)});
     };
     settings("params", e.params);
     settings("remap", e.remaps);
@@ -331,7 +349,8 @@ class Loader {
   void hosts(const YAML::Node& n) {
     if (!n) return;
     if (!n.IsMap()) {
-      problem(mark_of(n, file_), "'hosts' is a map of host names to their addresses (console: 10.0.0.1)");
+      problem(mark_of(n, file_),
+              "'hosts' is a map of host names to their addresses (console: 10.0.0.1)");
       return;
     }
     for (const auto& kv : n) {
@@ -347,7 +366,8 @@ class Loader {
       }
       h.address = address && !address.IsNull() ? subst(address) : "";
       if (!h.address.empty() && !valid_ipv4(h.address))
-        problem(mark_of(address, file_), "host '" + h.name + "': address '" + h.address + "' is not an IPv4 address (a.b.c.d)");
+        problem(mark_of(address, file_), "host '" + h.name + "': address '" + h.address +
+                                             "' is not an IPv4 address (a.b.c.d)");
       graph_.hosts.push_back(std::move(h));
     }
   }
@@ -356,7 +376,8 @@ class Loader {
   void discovery(const YAML::Node& n) {
     if (!n) return;
     if (!n.IsMap()) {
-      problem(mark_of(n, file_), "'discovery' is a map: server (a host of 'hosts:'), port, id, external");
+      problem(mark_of(n, file_),
+              "'discovery' is a map: server (a host of 'hosts:'), port, id, external");
       return;
     }
     check_keys(n, {"server", "port", "id", "external"}, "'discovery'");
@@ -368,8 +389,9 @@ class Loader {
       const auto s = scalar(n[key], "");
       const auto v = to_number(s);
       if (!v || *v != std::floor(*v) || *v < lo || *v > hi)
-        problem(mark_of(n[key], file_), std::string("discovery: '") + key + "' must be an integer in [" +
-                                            std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + s + "'");
+        problem(mark_of(n[key], file_), std::string("discovery: '") + key +
+                                            "' must be an integer in [" + std::to_string(lo) +
+                                            ", " + std::to_string(hi) + "], got '" + s + "'");
       else
         out = static_cast<int>(*v);
     };
@@ -378,37 +400,53 @@ class Loader {
     if (n["external"]) {
       const auto s = scalar(n["external"], "false");
       if (s != "true" && s != "false")
-        problem(mark_of(n["external"], file_), "discovery: 'external' must be true or false, got '" + s + "'");
+        problem(mark_of(n["external"], file_),
+                "discovery: 'external' must be true or false, got '" + s + "'");
       d.external = s == "true";
     }
   }
 
   void processes(const YAML::Node& n, bool top) {
-    if (!top) return problem(mark_of(n, file_), "'processes' is the whole graph's: it goes in the graph file itself, not in an include");
+    if (!top)
+      return problem(
+          mark_of(n, file_),
+          "'processes' is the whole graph's: it goes in the graph file itself, not in an include");
     if (!n.IsMap())
-      return problem(mark_of(n, file_), "'processes' is a map of process names to {on_exit: restart | alarm | stop_graph, max_restarts: N}");
+      return problem(mark_of(n, file_),
+                     "'processes' is a map of process names to {on_exit: restart | alarm | "
+                     "stop_graph, max_restarts: N}");
     for (const auto& kv : n) {
       ProcessPolicy p;
       p.name = subst(kv.first);
       p.mark = mark_of(kv.first, file_);
       const YAML::Node& v = kv.second;
       if (!v.IsMap()) {
-        problem(mark_of(v, file_), "process '" + p.name + "': a map {on_exit: restart | alarm | stop_graph, max_restarts: N}");
+        problem(mark_of(v, file_),
+                "process '" + p.name +
+                    "': a map {on_exit: restart | alarm | stop_graph, max_restarts: N}");
         continue;
       }
       check_keys(v, {"on_exit", "max_restarts"}, "process '" + p.name + "'");
       if (v["on_exit"]) {
         const std::string e = scalar(v["on_exit"], "");
-        if (e == "alarm") p.on_exit = OnExit::kAlarm;
-        else if (e == "restart") p.on_exit = OnExit::kRestart;
-        else if (e == "stop_graph") p.on_exit = OnExit::kStopGraph;
-        else problem(mark_of(v["on_exit"], file_), "process '" + p.name + "': on_exit must be restart, alarm or stop_graph, got '" + e + "'");
+        if (e == "alarm")
+          p.on_exit = OnExit::kAlarm;
+        else if (e == "restart")
+          p.on_exit = OnExit::kRestart;
+        else if (e == "stop_graph")
+          p.on_exit = OnExit::kStopGraph;
+        else
+          problem(mark_of(v["on_exit"], file_),
+                  "process '" + p.name + "': on_exit must be restart, alarm or stop_graph, got '" +
+                      e + "'");
       }
       if (v["max_restarts"]) {
         const std::string s = scalar(v["max_restarts"], "");
         const auto x = to_number(s);
         if (!x || *x != std::floor(*x) || *x < 0 || *x > 100)
-          problem(mark_of(v["max_restarts"], file_), "process '" + p.name + "': max_restarts must be an integer in [0, 100], got '" + s + "'");
+          problem(mark_of(v["max_restarts"], file_),
+                  "process '" + p.name + "': max_restarts must be an integer in [0, 100], got '" +
+                      s + "'");
         else
           p.max_restarts = static_cast<int>(*x);
       }
@@ -419,7 +457,8 @@ class Loader {
   void security(const YAML::Node& n) {
     if (!n) return;
     if (!n.IsMap()) {
-      problem(mark_of(n, file_), "'security' is a map: keys (the folder 'hubot security init' wrote)");
+      problem(mark_of(n, file_),
+              "'security' is a map: keys (the folder 'hubot security init' wrote)");
       return;
     }
     check_keys(n, {"keys"}, "'security'");
@@ -456,8 +495,10 @@ class Loader {
 
   /// `${FILE_DIR}` in an argument's default is the folder of the file that declares it.
   static std::string with_file_dir(std::string text, const std::string& file) {
-    const std::string key = "${FILE_DIR}", dir = fs::absolute(fs::path(file)).parent_path().string();
-    for (auto at = text.find(key); at != std::string::npos; at = text.find(key, at + dir.size())) text.replace(at, key.size(), dir);
+    const std::string key = "${FILE_DIR}",
+                      dir = fs::absolute(fs::path(file)).parent_path().string();
+    for (auto at = text.find(key); at != std::string::npos; at = text.find(key, at + dir.size()))
+      text.replace(at, key.size(), dir);
     return text;
   }
 
@@ -482,7 +523,9 @@ class Loader {
       const auto sep = body.find(":-");
       const std::string name = body.substr(0, sep);
       if (!valid_identifier(name) || name.find('-') != std::string::npos) {
-        problem(m, "'${" + body + "}' names no argument: write ${NAME} or ${NAME:-default}, NAME of letters, digits and '_'");
+        problem(m, "'${" + body +
+                       "}' names no argument: write ${NAME} or ${NAME:-default}, NAME of letters, "
+                       "digits and '_'");
         i = end + 1;
         continue;
       }
@@ -501,7 +544,8 @@ class Loader {
       } else {
         problem(m, "'${" + name + "}' is not set: give --arg " + name +
                        "=VALUE, declare it under 'args:', set the environment variable, or write "
-                       "${" + name + ":-default}");
+                       "${" +
+                       name + ":-default}");
       }
       i = end + 1;
     }
@@ -539,7 +583,8 @@ class Loader {
 
 }  // namespace
 
-void load(const std::string& text, const GraphArgs& args, Graph& graph, std::vector<Problem>& problems) {
+void load(const std::string& text, const GraphArgs& args, Graph& graph,
+          std::vector<Problem>& problems) {
   Loader loader(args, graph, problems);
   Scope top;
   top.file = graph.file;

@@ -1,12 +1,11 @@
 // Step 2, resolve: each component of the graph model against the catalog — its plugin, its
 // parameters checked against their specs, its remaps, each port's topic and QoS profile with
 // the graph's overrides (graph_steps.hpp).
-#include "graph_steps.hpp"
-
 #include <set>
 
-#include "hubot/rig_file.hpp"
-#include "hubot/runtime/driver.hpp"
+#include "graph_steps.hpp"
+#include "hubot/core/rig_file.hpp"
+#include "hubot/runtime/catalog.hpp"
 
 namespace hubot::graph_steps {
 
@@ -30,10 +29,13 @@ void resolve(CheckedGraph& cg, const Catalog& catalog) {
         if (by != plugin.spec.type) {
           if (!of_graph) continue;  // declared by a type of this graph already
           const auto d = declared[p.section].find(p.name);
-          if (d == declared[p.section].end() || d->second->type != p.type || d->second->default_value != p.default_value ||
-              d->second->min != p.min || d->second->max != p.max || d->second->size != p.size)
-            problem(g.section_marks.count(p.section) ? g.section_marks.at(p.section) : Mark{g.file, 1, 1},
-                    "component type '" + plugin.spec.type + "' declares '" + p.section + "." + p.name + "' unlike '" + by +
+          if (d == declared[p.section].end() || d->second->type != p.type ||
+              d->second->default_value != p.default_value || d->second->min != p.min ||
+              d->second->max != p.max || d->second->size != p.size)
+            problem(g.section_marks.count(p.section) ? g.section_marks.at(p.section)
+                                                     : Mark{g.file, 1, 1},
+                    "component type '" + plugin.spec.type + "' declares '" + p.section + "." +
+                        p.name + "' unlike '" + by +
                         "': a section has one declaration for every component");
           continue;
         }
@@ -46,8 +48,11 @@ void resolve(CheckedGraph& cg, const Catalog& catalog) {
     if (found == declared.end()) {
       std::set<std::string> known;
       for (const auto& [s, params] : declared) known.insert(s);
-      problem(g.section_marks.at(section), "unknown key '" + section + "': no component declares a section of that name (" +
-                                               (known.empty() ? std::string("none does") : "the sections: " + join_names(known)) + ")");
+      problem(
+          g.section_marks.at(section),
+          "unknown key '" + section + "': no component declares a section of that name (" +
+              (known.empty() ? std::string("none does") : "the sections: " + join_names(known)) +
+              ")");
       continue;
     }
     for (const auto& s : settings) {
@@ -55,7 +60,8 @@ void resolve(CheckedGraph& cg, const Catalog& catalog) {
       if (p == found->second.end()) {
         std::set<std::string> names;
         for (const auto& [n, spec] : found->second) names.insert(n);
-        problem(s.mark, "'" + section + "' has no parameter '" + s.key + "' (it holds: " + join_names(names) + ")");
+        problem(s.mark, "'" + section + "' has no parameter '" + s.key +
+                            "' (it holds: " + join_names(names) + ")");
         continue;
       }
       std::string err;
@@ -92,7 +98,8 @@ void resolve(CheckedGraph& cg, const Catalog& catalog) {
       if (!known.count(p.name)) {
         std::set<std::string> names;
         for (const auto& e : g.components) names.insert(e.process);
-        problem(p.mark, "processes: no process '" + p.name + "' in the graph (its processes: " + join_names(names) + ")");
+        problem(p.mark, "processes: no process '" + p.name +
+                            "' in the graph (its processes: " + join_names(names) + ")");
       }
   }
 
@@ -107,8 +114,8 @@ void resolve(CheckedGraph& cg, const Catalog& catalog) {
     if (e.type.empty()) continue;
     const PluginInfo* plugin = catalog.find(e.type);
     if (!plugin) {
-      problem(e.type_mark, "unknown component type '" + e.type + "' (available: " +
-                               catalog.type_list() + ")");
+      problem(e.type_mark,
+              "unknown component type '" + e.type + "' (available: " + catalog.type_list() + ")");
       continue;
     }
     const ComponentSpec& spec = plugin->spec;
@@ -119,7 +126,8 @@ void resolve(CheckedGraph& cg, const Catalog& catalog) {
     rc.own_thread = e.own_thread.value_or(spec.own_thread);
     for (const auto& p : spec.params) {
       rc.params[p.name] = p.default_value;
-      if (auto it = shared.find(p.name); !p.section.empty() && it != shared.end()) rc.params[p.name] = it->second;
+      if (auto it = shared.find(p.name); !p.section.empty() && it != shared.end())
+        rc.params[p.name] = it->second;
     }
     for (const auto& s : e.params) {
       const ParamSpec* ps = spec.find_param(s.key);
@@ -131,12 +139,16 @@ void resolve(CheckedGraph& cg, const Catalog& catalog) {
         continue;
       }
       if (ps->section == kRigSection) {
-        problem(s.mark, "parameter 'rig' of " + who + " is the graph's rig file, one for every component: name it once as 'rig: FILE'");
+        problem(
+            s.mark,
+            "parameter 'rig' of " + who +
+                " is the graph's rig file, one for every component: name it once as 'rig: FILE'");
         continue;
       }
       if (!ps->section.empty()) {
         problem(s.mark, "parameter '" + s.key + "' of " + who + " is the graph's '" + ps->section +
-                            "' section's, one for every component: set it once under '" + ps->section + ":'");
+                            "' section's, one for every component: set it once under '" +
+                            ps->section + ":'");
         continue;
       }
       std::string err;
@@ -157,14 +169,16 @@ void resolve(CheckedGraph& cg, const Catalog& catalog) {
       for (const auto& s : e.params)
         if (s.key == p.name + "_params") at = s.mark;
       std::string why;
-      const std::string path = find_driver(p.driver_kind, *name, catalog.dirs(), why);
+      const std::string path = Catalog::find_driver(p.driver_kind, *name, catalog.dirs(), why);
       if (path.empty()) {
-        cg.warnings.push_back({at, who + ": " + p.name + " '" + *name + "': " + why + ": its parameters are not checked here"});
+        cg.warnings.push_back({at, who + ": " + p.name + " '" + *name + "': " + why +
+                                       ": its parameters are not checked here"});
         continue;
       }
-      const auto driver = describe_driver(p.driver_kind, path, why);
+      const auto driver = Catalog::describe_driver(p.driver_kind, path, why);
       if (!driver) {
-        cg.warnings.push_back({at, who + ": " + p.name + " '" + *name + "' (" + path + "): " + why + ": its parameters are not checked here"});
+        cg.warnings.push_back({at, who + ": " + p.name + " '" + *name + "' (" + path + "): " + why +
+                                       ": its parameters are not checked here"});
         continue;
       }
       std::vector<std::string> faults;
@@ -211,7 +225,8 @@ void resolve(CheckedGraph& cg, const Catalog& catalog) {
       rp.qos_name = p.qos;
       auto profile_it = g.profiles.find(p.qos);
       if (profile_it == g.profiles.end()) {
-        problem(e.type_mark, who + " port '" + p.topic + "' uses unknown QoS profile '" + p.qos + "'");
+        problem(e.type_mark,
+                who + " port '" + p.topic + "' uses unknown QoS profile '" + p.qos + "'");
         continue;
       }
       rp.qos = profile_it->second;
@@ -230,7 +245,8 @@ void resolve(CheckedGraph& cg, const Catalog& catalog) {
         rp.qos = q->second;
         rp.qos_name = "component override";
       }
-      if (p.sole_writer) rp.qos.single_writer = true;  // a declared rule, which no QoS override lifts
+      if (p.sole_writer)
+        rp.qos.single_writer = true;  // a declared rule, which no QoS override lifts
       rc.ports.push_back(std::move(rp));
     }
     cg.components.push_back(std::move(rc));
@@ -248,7 +264,8 @@ void resolve(CheckedGraph& cg, const Catalog& catalog) {
       if (p.direction == PortDirection::kOutput && p.sole_writer) sole_ports.insert(p.topic);
   for (auto& c : cg.components)
     for (auto& rp : c.ports)
-      if (rp.spec.direction == PortDirection::kInput && (sole.count(rp.topic) || sole_ports.count(rp.spec.topic)))
+      if (rp.spec.direction == PortDirection::kInput &&
+          (sole.count(rp.topic) || sole_ports.count(rp.spec.topic)))
         rp.qos.single_writer = true;
 }
 
@@ -258,9 +275,12 @@ namespace hubot {
 
 const char* on_exit_name(OnExit e) {
   switch (e) {
-    case OnExit::kAlarm: return "alarm";
-    case OnExit::kRestart: return "restart";
-    case OnExit::kStopGraph: return "stop_graph";
+    case OnExit::kAlarm:
+      return "alarm";
+    case OnExit::kRestart:
+      return "restart";
+    case OnExit::kStopGraph:
+      return "stop_graph";
   }
   return "alarm";
 }

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <arpa/inet.h>
+#include <yaml-cpp/yaml.h>
 
 #include <charconv>
 #include <map>
@@ -17,14 +18,13 @@
 #include <string>
 #include <vector>
 
-#include <yaml-cpp/yaml.h>
-
 #include "hubot/runtime/catalog.hpp"
 #include "hubot/runtime/graph.hpp"
 
 namespace hubot::graph_steps {
 
-void load(const std::string& text, const GraphArgs& args, Graph& graph, std::vector<Problem>& problems);
+void load(const std::string& text, const GraphArgs& args, Graph& graph,
+          std::vector<Problem>& problems);
 void resolve(CheckedGraph& cg, const Catalog& catalog);
 void check(CheckedGraph& cg);
 

@@ -1,13 +1,12 @@
 #include "host.hpp"
 
-#include <algorithm>
-#include <cstdlib>
-
 #include <poll.h>
 #include <pthread.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <sys/prctl.h>
 
-#include <spdlog/sinks/stdout_color_sinks.h>
+#include <algorithm>
+#include <cstdlib>
 
 namespace hubot {
 
@@ -43,7 +42,8 @@ void ComponentHost::run(Source& source, CallbackRef callback) {
 }
 
 Strand& ComponentHost::slow_strand() {
-  if (!slow_strand_) slow_strand_ = std::make_unique<Strand>(proc_.options.clock == ClockKind::kWall);
+  if (!slow_strand_)
+    slow_strand_ = std::make_unique<Strand>(proc_.options.clock == ClockKind::kWall);
   return *slow_strand_;
 }
 
@@ -65,7 +65,8 @@ void ComponentHost::own_thread_loop() {
   name_this_thread(name_);
   strand_.run();  // releases the hold taken at construction
   std::vector<pollfd> fds(1 + fd_sources.size());
-  for (std::size_t i = 0; i < fd_sources.size(); ++i) fds[i + 1] = pollfd{fd_sources[i]->fd, POLLIN, 0};
+  for (std::size_t i = 0; i < fd_sources.size(); ++i)
+    fds[i + 1] = pollfd{fd_sources[i]->fd, POLLIN, 0};
   std::vector<Source*> watched(fd_sources.begin(), fd_sources.end());
   while (!strand_.stopping()) {
     const std::int64_t deadline = own_timers.empty() ? 0 : own_timers.next_due();
@@ -137,11 +138,13 @@ WriterGuard& Process::Impl::guard(const std::string& topic, ComponentHost& watch
     if (!slot) {
       std::string expected;
       for (const auto& t : options.topics)
-        if (t.topic == topic && !t.writer.empty()) expected = writer_identity(graph_name(), t.writer);
+        if (t.topic == topic && !t.writer.empty())
+          expected = writer_identity(graph_name(), t.writer);
       slot = std::make_unique<WriterGuard>(topic, expected, *session);
     }
     g = slot.get();
-    if (std::find(g->watchers.begin(), g->watchers.end(), &watcher) == g->watchers.end()) g->watchers.push_back(&watcher);
+    if (std::find(g->watchers.begin(), g->watchers.end(), &watcher) == g->watchers.end())
+      g->watchers.push_back(&watcher);
   }
   writers_changed(topic);  // the writers already there (refresh posts only when the state changes)
   return *g;
@@ -164,7 +167,9 @@ void Process::Impl::writers_changed(const std::string& topic) {
   for (ComponentHost* h : watchers) h->alarms->post(topic);
 }
 
-std::string writer_identity(const std::string& graph, const std::string& component) { return graph + "/" + component; }
+std::string writer_identity(const std::string& graph, const std::string& component) {
+  return graph + "/" + component;
+}
 
 void Process::Impl::wall_timer_loop() {
   prctl(PR_SET_TIMERSLACK, 1UL);  // wake on time, not up to 50 us late

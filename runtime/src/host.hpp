@@ -3,6 +3,8 @@
 // Internal to the runtime.
 #pragma once
 
+#include <spdlog/spdlog.h>
+
 #include <atomic>
 #include <condition_variable>
 #include <map>
@@ -13,12 +15,10 @@
 #include <thread>
 #include <vector>
 
-#include <spdlog/spdlog.h>
-
-#include "hubot/histogram.hpp"
-#include "hubot/loop_log.hpp"
+#include "hubot/core/histogram.hpp"
 #include "hubot/runtime/catalog.hpp"
 #include "hubot/runtime/dds.hpp"
+#include "hubot/runtime/loop_log.hpp"
 #include "hubot/runtime/process.hpp"
 #include "introspection.hpp"
 #include "strand.hpp"
@@ -49,7 +49,9 @@ struct Process::Impl {
   WriterGuard& guard(const std::string& topic, ComponentHost& watcher);
   void unwatch(ComponentHost& watcher);
   void writers_changed(const std::string& topic);
-  const std::string& graph_name() const { return options.graph_name.empty() ? options.name : options.graph_name; }
+  const std::string& graph_name() const {
+    return options.graph_name.empty() ? options.name : options.graph_name;
+  }
   std::vector<std::unique_ptr<ComponentHost>> hosts;
   bool started = false;
   bool stopped = false;
@@ -71,7 +73,7 @@ struct Process::Impl {
   std::condition_variable timer_cv;
   TimerQueue<TimerSource> wall_timers;
   bool timers_stop = false;
-  bool timers_realtime_wanted = false;    // a control loop's timer is on this thread
+  bool timers_realtime_wanted = false;       // a control loop's timer is on this thread
   std::atomic<bool> timers_realtime{false};  // and it got SCHED_FIFO
   // Simulated clock: every timer and scheduled action.
   TimerQueue<TimerSource> sim_queue;
@@ -143,7 +145,8 @@ struct Process::Impl {
 
 /// A file descriptor the own thread polls; its callback runs when it is readable.
 struct FdSource : Source {
-  FdSource(std::string n, int f, std::function<void()> cb) : Source(std::move(n)), fd(f), callback(std::move(cb)) {}
+  FdSource(std::string n, int f, std::function<void()> cb)
+      : Source(std::move(n)), fd(f), callback(std::move(cb)) {}
   void process() override;
   int fd;
   std::function<void()> callback;
@@ -153,7 +156,8 @@ struct FdSource : Source {
 namespace detail {
 /// A callback that anything may set off (Trigger).
 struct TriggerTarget : Source {
-  TriggerTarget(std::string n, std::function<void()> cb) : Source(std::move(n)), callback(std::move(cb)) {}
+  TriggerTarget(std::string n, std::function<void()> cb)
+      : Source(std::move(n)), callback(std::move(cb)) {}
   void process() override;
   std::function<void()> callback;
   Strand* strand = nullptr;
@@ -180,44 +184,50 @@ struct AlarmSource : Source {
   ComponentHost* host = nullptr;
 };
 
-/// Hands the launch's notices of the other processes (LaunchNotice) to a component, on its strand.
-struct NoticeSource : Source {
-  NoticeSource() : Source("launch notice") {}
-  void process() override;
-  void post(LaunchNotice n) {
+/// A source fed from other threads: what they post is queued, and taken whole on the strand.
+/// For rare events (a launch notice, a parameter change), not for a loop's samples.
+template <class T>
+struct QueueSource : Source {
+  using Source::Source;
+  void post(T item) {
     {
       std::lock_guard<std::mutex> lock(mutex);
-      notices.push_back(std::move(n));
+      items.push_back(std::move(item));
     }
     strand->notify(this);
   }
+  /// Everything posted since the last take (on the strand).
+  std::vector<T> take() {
+    pending.store(0, std::memory_order_release);
+    std::vector<T> out;
+    std::lock_guard<std::mutex> lock(mutex);
+    out.swap(items);
+    return out;
+  }
   std::mutex mutex;
-  std::vector<LaunchNotice> notices;
-  std::function<void(const LaunchNotice&)> callback;
+  std::vector<T> items;
   Strand* strand = nullptr;
+};
+
+/// Hands the launch's notices of the other processes (LaunchNotice) to a component, on its strand.
+struct NoticeSource : QueueSource<LaunchNotice> {
+  NoticeSource() : QueueSource("launch notice") {}
+  void process() override;
+  std::function<void(const LaunchNotice&)> callback;
 };
 
 /// Hands parameter changes (`hubot param set`) to a component's on_parameter_change, on its
 /// strand; each change's outcome goes to its `done`.
-struct ParamChangeSource : Source {
-  ParamChangeSource() : Source("parameter change") {}
-  struct Change {
-    std::string name;
-    ParamValue value;
-    std::function<void(const ParameterChange&)> done;
-  };
+struct ParameterChangeRequest {
+  std::string name;
+  ParamValue value;
+  std::function<void(const ParameterChange&)> done;
+};
+struct ParamChangeSource : QueueSource<ParameterChangeRequest> {
+  using Change = ParameterChangeRequest;
+  ParamChangeSource() : QueueSource("parameter change") {}
   void process() override;
-  void post(Change c) {
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      changes.push_back(std::move(c));
-    }
-    strand->notify(this);
-  }
-  std::mutex mutex;
-  std::vector<Change> changes;
   std::function<std::string(const std::string&, const ParamValue&)> callback;
-  Strand* strand = nullptr;
   ComponentHost* host = nullptr;
 };
 
@@ -264,8 +274,8 @@ class ComponentHost final : public CallbackRunner {
     }
     throw std::logic_error("component '" + name_ + "' has no " +
                            (dir == PortDirection::kInput ? "input" : "output") + " port '" +
-                           std::string(topic) + "' (declared: " +
-                           (declared.empty() ? "none" : declared) + ")");
+                           std::string(topic) +
+                           "' (declared: " + (declared.empty() ? "none" : declared) + ")");
   }
 
   Process::Impl& proc() { return proc_; }
@@ -319,13 +329,15 @@ class ComponentHost final : public CallbackRunner {
   std::vector<std::unique_ptr<Source>> sources;
   std::vector<std::shared_ptr<CountingWriter>> writers;
   std::vector<TimerSource*> timers;
-  std::vector<FdSource*> fd_sources;  // own thread only
+  std::vector<FdSource*> fd_sources;   // own thread only
   AlarmSource* alarms = nullptr;       // when it reads or writes a single-writer topic
   TimerQueue<TimerSource> own_timers;  // own thread only
   std::vector<std::pair<std::string, std::shared_ptr<std::atomic<std::uint64_t>>>> counters;
   std::vector<std::pair<std::string, std::unique_ptr<Histogram>>> histograms;
-  std::shared_ptr<LoopLog> loop_log;  // made by Context::loop_log(), drained with the deferred writes
-  mutable std::mutex counters_mutex;  // sources, writers, counters and histograms may be created while they are read
+  std::shared_ptr<LoopLog>
+      loop_log;  // made by Context::loop_log(), drained with the deferred writes
+  mutable std::mutex counters_mutex;  // sources, writers, counters and histograms may be created
+                                      // while they are read
 
   /// Runs a callback of one of this component's sources: counts, errors, failure policy.
   void run(Source& source, CallbackRef callback) override;
@@ -335,7 +347,9 @@ class ComponentHost final : public CallbackRunner {
 
   /// Takes a new source of callbacks: runs on this component's strand, under its policy.
   template <class S>
-  S* adopt(std::unique_ptr<S> source) { return adopt(std::move(source), strand_); }
+  S* adopt(std::unique_ptr<S> source) {
+    return adopt(std::move(source), strand_);
+  }
   template <class S>
   S* adopt(std::unique_ptr<S> source, Strand& strand) {
     S* s = source.get();
@@ -343,7 +357,8 @@ class ComponentHost final : public CallbackRunner {
     if constexpr (requires { s->host; }) s->host = this;
     if constexpr (requires { s->strand; }) s->strand = &strand;
     strand.add(s);
-    std::lock_guard<std::mutex> lock(counters_mutex);  // a recorder subscribes while the process tells its counts
+    std::lock_guard<std::mutex> lock(
+        counters_mutex);  // a recorder subscribes while the process tells its counts
     sources.push_back(std::move(source));
     return s;
   }

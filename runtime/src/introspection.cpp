@@ -1,12 +1,12 @@
 // What a process of a wall-clock graph tells about itself: see introspection.hpp.
 #include "introspection.hpp"
 
-#include <algorithm>
-
 #include <unistd.h>
 
+#include <algorithm>
+
 #include "host.hpp"
-#include "hubot/topics.hpp"
+#include "hubot/idl/topics.hpp"
 
 namespace hubot {
 
@@ -24,21 +24,24 @@ std::string host_name() {
 
 }  // namespace
 
-Introspection::Introspection(Process& process, Process::Impl& impl) : process_(process), impl_(impl) {
+Introspection::Introspection(Process& process, Process::Impl& impl)
+    : process_(process), impl_(impl) {
   DdsSession& dds = *impl_.session;
   const std::string who = impl_.graph_name() + " (runtime of process " + impl_.options.name + ")";
-  state_ = dds.create_writer(std::string(topics::graph_nodes.name), std::string(type_name_of<msg::ProcessState>),
-                             node_state_qos(), who);
-  replies_ = dds.create_writer(std::string(topics::parameter_replies.name),
-                               std::string(type_name_of<msg::ParameterReply>), parameter_qos(), who);
-  requests_ = dds.create_reader(std::string(topics::parameter_requests.name),
-                                std::string(type_name_of<msg::ParameterRequest>), parameter_qos(), [this] {
-                                  {
-                                    std::lock_guard<std::mutex> lock(mutex_);
-                                    requests_pending_ = true;
-                                  }
-                                  cv_.notify_all();
-                                });
+  state_ = dds.create_writer(std::string(topics::graph_nodes.name),
+                             std::string(type_name_of<msg::ProcessState>), node_state_qos(), who);
+  replies_ =
+      dds.create_writer(std::string(topics::parameter_replies.name),
+                        std::string(type_name_of<msg::ParameterReply>), parameter_qos(), who);
+  requests_ =
+      dds.create_reader(std::string(topics::parameter_requests.name),
+                        std::string(type_name_of<msg::ParameterRequest>), parameter_qos(), [this] {
+                          {
+                            std::lock_guard<std::mutex> lock(mutex_);
+                            requests_pending_ = true;
+                          }
+                          cv_.notify_all();
+                        });
   thread_ = std::thread([this] { loop(); });
 }
 
@@ -163,25 +166,26 @@ void Introspection::on_requests() {
     auto replies = replies_;
     const std::string graph = impl_.graph_name();
     // Runs on the component's strand; this object outlives every strand (Process::stop).
-    process_.change_parameter(r.node(), r.name(), r.value(), [this, replies, r, graph](const ParameterChange& c) {
-      msg::ParameterReply out;
-      set_stamp(out.header(), stamp_ns(r.header()));
-      out.request_id(r.request_id());
-      out.graph(graph);
-      out.node(r.node());
-      out.name(r.name());
-      out.accepted(c.accepted);
-      out.reason(c.reason);
-      out.value(c.value);
-      replies->write(&out);
-      if (c.accepted) {
-        {
-          std::lock_guard<std::mutex> lock(mutex_);
-          state_due_ = true;
-        }
-        cv_.notify_all();
-      }
-    });
+    process_.change_parameter(r.node(), r.name(), r.value(),
+                              [this, replies, r, graph](const ParameterChange& c) {
+                                msg::ParameterReply out;
+                                set_stamp(out.header(), stamp_ns(r.header()));
+                                out.request_id(r.request_id());
+                                out.graph(graph);
+                                out.node(r.node());
+                                out.name(r.name());
+                                out.accepted(c.accepted);
+                                out.reason(c.reason);
+                                out.value(c.value);
+                                replies->write(&out);
+                                if (c.accepted) {
+                                  {
+                                    std::lock_guard<std::mutex> lock(mutex_);
+                                    state_due_ = true;
+                                  }
+                                  cv_.notify_all();
+                                }
+                              });
   }
 }
 

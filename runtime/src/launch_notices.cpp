@@ -14,19 +14,14 @@
 namespace hubot {
 
 void NoticeSource::process() {
-  pending.store(0, std::memory_order_release);
-  std::vector<LaunchNotice> todo;
-  {
-    std::lock_guard<std::mutex> lock(mutex);
-    todo.swap(notices);
-  }
-  for (const auto& n : todo)
+  for (const auto& n : take())
     if (callback) run_callback([&] { callback(n); });
 }
 
 void Context::on_launch_notice(std::function<void(const LaunchNotice&)> callback) {
   if (host_.proc().started)
-    throw std::logic_error("component '" + host_.name() + "': on_launch_notice is set in the constructor or on_start");
+    throw std::logic_error("component '" + host_.name() +
+                           "': on_launch_notice is set in the constructor or on_start");
   if (!host_.notices) host_.notices = host_.adopt(std::make_unique<NoticeSource>());
   host_.notices->callback = std::move(callback);
 }
@@ -37,10 +32,14 @@ std::optional<LaunchNotice> parse_launch_notice(const std::string& line) {
   if (b == std::string::npos) return std::nullopt;
   const std::string kind = line.substr(0, a);
   LaunchNotice n;
-  if (kind == "died") n.kind = LaunchNotice::Kind::kDied;
-  else if (kind == "back") n.kind = LaunchNotice::Kind::kBack;
-  else if (kind == "down") n.kind = LaunchNotice::Kind::kDown;
-  else return std::nullopt;
+  if (kind == "died")
+    n.kind = LaunchNotice::Kind::kDied;
+  else if (kind == "back")
+    n.kind = LaunchNotice::Kind::kBack;
+  else if (kind == "down")
+    n.kind = LaunchNotice::Kind::kDown;
+  else
+    return std::nullopt;
   n.process = line.substr(a + 1, b - a - 1);
   n.text = line.substr(b + 1);
   return n;

@@ -1,13 +1,13 @@
 #include "local_bus.hpp"
 
+#include <fastdds/rtps/common/SerializedPayload.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstring>
-
 #include <fastdds/dds/topic/TopicDataType.hpp>
-#include <fastdds/rtps/common/SerializedPayload.h>
 
-#include "hubot/types.hpp"
+#include "hubot/idl/types.hpp"
 
 namespace fdds = eprosima::fastdds::dds;
 namespace frtps = eprosima::fastrtps::rtps;
@@ -18,8 +18,8 @@ struct WriterState {
   std::uint64_t id = 0;
   std::string topic, type, identity;
   QosProfile qos;
-  std::uint64_t sequence = 0;   // under the bus lock
-  std::deque<Sample> history;   // transient local: the last `depth` samples, for late readers
+  std::uint64_t sequence = 0;  // under the bus lock
+  std::deque<Sample> history;  // transient local: the last `depth` samples, for late readers
   std::vector<std::weak_ptr<ReaderState>> matched;  // under the bus lock
 };
 
@@ -67,17 +67,25 @@ class Writer final : public DdsWriter {
     if (payload_.max_size < n) payload_.reserve(n);
     payload_.length = 0;
     if (!support_->serialize(data, &payload_)) return false;
-    return bus_.publish(*state_, std::make_shared<const std::vector<std::uint8_t>>(payload_.data, payload_.data + payload_.length),
+    return bus_.publish(*state_,
+                        std::make_shared<const std::vector<std::uint8_t>>(
+                            payload_.data, payload_.data + payload_.length),
                         false);
   }
   bool write_raw(std::span<const std::uint8_t> payload) override {
-    return bus_.publish(*state_, std::make_shared<const std::vector<std::uint8_t>>(payload.begin(), payload.end()), false);
+    return bus_.publish(
+        *state_, std::make_shared<const std::vector<std::uint8_t>>(payload.begin(), payload.end()),
+        false);
   }
   bool write_raw_lost(std::span<const std::uint8_t> payload) override {
-    return bus_.publish(*state_, std::make_shared<const std::vector<std::uint8_t>>(payload.begin(), payload.end()), true);
+    return bus_.publish(
+        *state_, std::make_shared<const std::vector<std::uint8_t>>(payload.begin(), payload.end()),
+        true);
   }
   int matched_readers() const override;
-  bool wait_for_acknowledgments(std::chrono::nanoseconds) override { return true; }  // delivered inside write()
+  bool wait_for_acknowledgments(std::chrono::nanoseconds) override {
+    return true;
+  }  // delivered inside write()
 
  private:
   Bus& bus_;
@@ -155,7 +163,10 @@ fdds::TopicDataType* Bus::support(const std::string& type) {
   auto it = supports_.find(type);
   if (it == supports_.end()) {
     const TypeInfo* info = find_type(type);
-    it = supports_.emplace(type, std::unique_ptr<fdds::TopicDataType>(info ? info->create_support() : nullptr)).first;
+    it = supports_
+             .emplace(type,
+                      std::unique_ptr<fdds::TopicDataType>(info ? info->create_support() : nullptr))
+             .first;
   }
   return it->second.get();
 }
@@ -164,15 +175,16 @@ bool Bus::matches(const WriterState& w, const ReaderState& r) {
   return w.topic == r.topic && w.type == r.type && !qos_incompatibility(w.qos, r.qos);
 }
 
-std::shared_ptr<DdsWriter> Bus::create_writer(const std::string& topic, const std::string& type, const QosProfile& qos,
-                                              const std::string& identity,
-                                              std::function<void(const std::string&)> writers_changed) {
+std::shared_ptr<DdsWriter> Bus::create_writer(
+    const std::string& topic, const std::string& type, const QosProfile& qos,
+    const std::string& identity, std::function<void(const std::string&)> writers_changed) {
   auto* w = new WriterState;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     for (const WriterState* o : writers_)
       if (o->topic == topic && o->type != type)
-        throw std::runtime_error("topic '" + topic + "' is already used with type " + o->type + ", not " + type);
+        throw std::runtime_error("topic '" + topic + "' is already used with type " + o->type +
+                                 ", not " + type);
     w->id = (participant_ << 16) ^ next_id_++;
     w->topic = topic;
     w->type = type;
@@ -197,7 +209,8 @@ std::shared_ptr<DdsWriter> Bus::create_writer(const std::string& topic, const st
   return writer;
 }
 
-std::unique_ptr<DdsReader> Bus::create_reader(const std::string& topic, const std::string& type, const QosProfile& qos,
+std::unique_ptr<DdsReader> Bus::create_reader(const std::string& topic, const std::string& type,
+                                              const QosProfile& qos,
                                               std::function<void()> on_data) {
   auto r = std::make_shared<ReaderState>();
   bool history = false;
@@ -250,7 +263,8 @@ void Bus::remove_reader(ReaderState* r) {
   });
 }
 
-bool Bus::publish(WriterState& w, std::shared_ptr<const std::vector<std::uint8_t>> bytes, bool lost) {
+bool Bus::publish(WriterState& w, std::shared_ptr<const std::vector<std::uint8_t>> bytes,
+                  bool lost) {
   Sample s;
   s.bytes = std::move(bytes);
   std::vector<std::shared_ptr<ReaderState>> to;
@@ -266,7 +280,9 @@ bool Bus::publish(WriterState& w, std::shared_ptr<const std::vector<std::uint8_t
     s.info.writer_id = w.id;
     if (w.qos.durability == QosProfile::Durability::kTransientLocal) {
       w.history.push_back(s);
-      const std::size_t keep = w.qos.history == QosProfile::History::kKeepLast ? static_cast<std::size_t>(std::max(1, w.qos.depth)) : 1000;
+      const std::size_t keep = w.qos.history == QosProfile::History::kKeepLast
+                                   ? static_cast<std::size_t>(std::max(1, w.qos.depth))
+                                   : 1000;
       while (w.history.size() > keep) w.history.pop_front();
     }
     to.reserve(w.matched.size());
@@ -280,7 +296,8 @@ bool Bus::publish(WriterState& w, std::shared_ptr<const std::vector<std::uint8_t
 
 int Bus::matched_readers(const WriterState& w) const {
   std::lock_guard<std::mutex> lock(mutex_);
-  return static_cast<int>(std::count_if(w.matched.begin(), w.matched.end(), [](const auto& r) { return !r.expired(); }));
+  return static_cast<int>(std::count_if(w.matched.begin(), w.matched.end(),
+                                        [](const auto& r) { return !r.expired(); }));
 }
 
 int Bus::matched_writers(const ReaderState& r) const {
@@ -291,9 +308,11 @@ int Bus::matched_writers(const ReaderState& r) const {
 std::vector<DiscoveredEndpoint> Bus::endpoints() const {
   std::lock_guard<std::mutex> lock(mutex_);
   std::vector<DiscoveredEndpoint> out;
-  for (const WriterState* w : writers_) out.push_back({w->topic, w->type, true, w->qos, participant_, {}, w->identity});
+  for (const WriterState* w : writers_)
+    out.push_back({w->topic, w->type, true, w->qos, participant_, {}, w->identity});
   for (const auto& weak : readers_)
-    if (auto r = weak.lock()) out.push_back({r->topic, r->type, false, r->qos, participant_, {}, {}});
+    if (auto r = weak.lock())
+      out.push_back({r->topic, r->type, false, r->qos, participant_, {}, {}});
   return out;
 }
 
@@ -305,7 +324,8 @@ std::vector<WriterIdentity> Bus::writers_of(const std::string& topic) const {
   return out;
 }
 
-std::optional<DiscoveredEndpoint> Bus::wait_for_writer(const std::string& topic, std::chrono::nanoseconds timeout) const {
+std::optional<DiscoveredEndpoint> Bus::wait_for_writer(const std::string& topic,
+                                                       std::chrono::nanoseconds timeout) const {
   std::unique_lock<std::mutex> lock(mutex_);
   std::optional<DiscoveredEndpoint> found;
   changed_.wait_for(lock, timeout, [&] {

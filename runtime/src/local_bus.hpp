@@ -42,16 +42,17 @@ class Bus {
   void use_clock(std::function<std::int64_t()> now_ns) { now_ns_ = std::move(now_ns); }
 
   /// `writers_changed(topic)` is called when a writer appears or goes (outside the bus lock).
-  std::shared_ptr<DdsWriter> create_writer(const std::string& topic, const std::string& type, const QosProfile& qos,
-                                           const std::string& identity,
+  std::shared_ptr<DdsWriter> create_writer(const std::string& topic, const std::string& type,
+                                           const QosProfile& qos, const std::string& identity,
                                            std::function<void(const std::string&)> writers_changed);
-  std::unique_ptr<DdsReader> create_reader(const std::string& topic, const std::string& type, const QosProfile& qos,
-                                           std::function<void()> on_data);
+  std::unique_ptr<DdsReader> create_reader(const std::string& topic, const std::string& type,
+                                           const QosProfile& qos, std::function<void()> on_data);
 
   std::vector<DiscoveredEndpoint> endpoints() const;
   std::vector<WriterIdentity> writers_of(const std::string& topic) const;
   /// Waits up to `timeout` for a writer on `topic`.
-  std::optional<DiscoveredEndpoint> wait_for_writer(const std::string& topic, std::chrono::nanoseconds timeout) const;
+  std::optional<DiscoveredEndpoint> wait_for_writer(const std::string& topic,
+                                                    std::chrono::nanoseconds timeout) const;
 
   // For the writers and readers.
   void remove_writer(WriterState* w);

@@ -1,4 +1,4 @@
-#include "hubot/loop_log.hpp"
+#include "hubot/runtime/loop_log.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -7,7 +7,10 @@
 namespace hubot {
 
 LoopLog::LoopLog(spdlog::logger& logger, Counter dropped, detail::DeferredWake* wake)
-    : logger_(logger), dropped_(std::move(dropped)), wake_(wake), lines_(std::make_unique<std::array<Line, kLines>>()) {}
+    : logger_(logger),
+      dropped_(std::move(dropped)),
+      wake_(wake),
+      lines_(std::make_unique<std::array<Line, kLines>>()) {}
 
 void LoopLog::drain() {
   std::size_t h = head_.load(std::memory_order_relaxed);
@@ -33,7 +36,8 @@ LoopLog& Context::loop_log() {
   auto& host = host_;
   if (!host.loop_log) {
     const bool deferred = !simulated_clock();
-    host.loop_log = std::make_shared<LoopLog>(log(), counter("log lines dropped"), deferred ? &deferred_wake() : nullptr);
+    host.loop_log = std::make_shared<LoopLog>(log(), counter("log lines dropped"),
+                                              deferred ? &deferred_wake() : nullptr);
     if (deferred) add_deferred(host.loop_log);
   }
   return *host.loop_log;

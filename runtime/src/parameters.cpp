@@ -7,13 +7,7 @@
 namespace hubot {
 
 void ParamChangeSource::process() {
-  pending.store(0, std::memory_order_release);
-  std::vector<Change> todo;
-  {
-    std::lock_guard<std::mutex> lock(mutex);
-    todo.swap(changes);
-  }
-  for (auto& c : todo) {
+  for (auto& c : take()) {
     ParameterChange out;
     run_callback([&] {
       try {
@@ -35,14 +29,18 @@ void ParamChangeSource::process() {
   }
 }
 
-void Context::on_parameter_change(std::function<std::string(const std::string& name, const ParamValue& value)> callback) {
+void Context::on_parameter_change(
+    std::function<std::string(const std::string& name, const ParamValue& value)> callback) {
   if (host_.proc().started)
-    throw std::logic_error("component '" + host_.name() + "': on_parameter_change is set in the constructor or on_start");
-  if (!host_.param_changes) host_.param_changes = host_.adopt(std::make_unique<ParamChangeSource>());
+    throw std::logic_error("component '" + host_.name() +
+                           "': on_parameter_change is set in the constructor or on_start");
+  if (!host_.param_changes)
+    host_.param_changes = host_.adopt(std::make_unique<ParamChangeSource>());
   host_.param_changes->callback = std::move(callback);
 }
 
-void Process::change_parameter(const std::string& component, const std::string& name, const std::string& yaml_value,
+void Process::change_parameter(const std::string& component, const std::string& name,
+                               const std::string& yaml_value,
                                std::function<void(const ParameterChange&)> done) {
   ComponentHost* host = nullptr;
   auto refuse = [&](const std::string& why) {
@@ -59,8 +57,8 @@ void Process::change_parameter(const std::string& component, const std::string& 
   if (!host) return refuse("no component '" + component + "' in this process");
   const ParamSpec* spec = host->spec().find_param(name);
   if (spec && !spec->section.empty())
-    return refuse("parameter '" + name + "' of '" + component + "' is the graph's own (its '" + spec->section +
-                  ":' section), set at launch only");
+    return refuse("parameter '" + name + "' of '" + component + "' is the graph's own (its '" +
+                  spec->section + ":' section), set at launch only");
   if (!spec) {
     std::string known;
     for (const auto& p : host->spec().params)
@@ -72,7 +70,8 @@ void Process::change_parameter(const std::string& component, const std::string& 
     std::string changeable;
     for (const auto& p : host->spec().params)
       if (p.changeable) changeable += (changeable.empty() ? "" : ", ") + p.name;
-    return refuse("parameter '" + name + "' of '" + component + "' is set at launch only (changeable while running: " +
+    return refuse("parameter '" + name + "' of '" + component +
+                  "' is set at launch only (changeable while running: " +
                   (changeable.empty() ? "none" : changeable) + ")");
   }
   YAML::Node node;

@@ -11,7 +11,8 @@ namespace hubot::detail {
 
 /// The files in `dir` named `prefix`...`suffix` (with something between), sorted; none if
 /// `dir` is not a folder.
-inline std::vector<std::string> plugin_files(const std::string& dir, const std::string& prefix, const std::string& suffix) {
+inline std::vector<std::string> plugin_files(const std::string& dir, const std::string& prefix,
+                                             const std::string& suffix) {
   std::vector<std::string> files;
   std::error_code ec;
   if (!std::filesystem::is_directory(dir, ec)) return files;

@@ -4,13 +4,13 @@
 // deterministic function of the graph. The executor's core is strand.hpp and timers.hpp.
 #include "hubot/runtime/process.hpp"
 
-#include <cstdlib>
-#include <algorithm>
-#include <csignal>
-#include <limits>
-
 #include <pthread.h>
 #include <sched.h>
+
+#include <algorithm>
+#include <csignal>
+#include <cstdlib>
+#include <limits>
 
 #include "host.hpp"
 
@@ -19,7 +19,8 @@ namespace hubot {
 std::vector<std::pair<std::string, ParamValue>> graph_parameters(const CheckedGraph& g) {
   std::vector<std::pair<std::string, ParamValue>> out;
   for (const auto& rc : g.components)
-    for (const auto& [name, value] : rc.params) out.emplace_back(rc.entry->full_name() + "." + name, value);
+    for (const auto& [name, value] : rc.params)
+      out.emplace_back(rc.entry->full_name() + "." + name, value);
   return out;
 }
 
@@ -29,7 +30,8 @@ std::vector<TopicInfo> graph_topics(const CheckedGraph& g) {
     for (const auto& rc : g.components)
       for (const auto& p : rc.ports) {
         if ((p.spec.direction == PortDirection::kOutput) != outputs || out.count(p.topic)) continue;
-        out[p.topic] = TopicInfo{p.topic, p.spec.type, p.qos, outputs ? rc.entry->full_name() : std::string()};
+        out[p.topic] =
+            TopicInfo{p.topic, p.spec.type, p.qos, outputs ? rc.entry->full_name() : std::string()};
       }
   std::vector<TopicInfo> v;
   for (auto& [k, t] : out) v.push_back(std::move(t));
@@ -40,10 +42,11 @@ Process::Process(const ProcessOptions& options) : impl_(std::make_unique<Impl>()
   impl_->options = options;
   impl_->sim_now.store(options.clock == ClockKind::kSimulated ? options.clock_origin_ns : 0);
   impl_->session = std::make_unique<DdsSession>(options.domain, options.name,
-                                                options.clock == ClockKind::kSimulated, options.network,
-                                                options.security);
+                                                options.clock == ClockKind::kSimulated,
+                                                options.network, options.security);
   Impl* impl = impl_.get();
-  impl_->session->on_writers_changed([impl](const std::string& topic) { impl->writers_changed(topic); });
+  impl_->session->on_writers_changed(
+      [impl](const std::string& topic) { impl->writers_changed(topic); });
   impl_->session->use_clock([impl] { return impl->now_ns(); });
   if (options.clock == ClockKind::kSimulated) {
     std::vector<std::string> topics;
@@ -88,14 +91,17 @@ void Process::start() {
         h->own_timers.push(first, t);
       else {
         impl_->wall_timers.push(first, t);
-        impl_->timers_realtime_wanted = impl_->timers_realtime_wanted || h->priority() == ThreadPriority::kRealtime;
+        impl_->timers_realtime_wanted =
+            impl_->timers_realtime_wanted || h->priority() == ThreadPriority::kRealtime;
       }
     }
   }
   if (!sim) impl_->timer_thread = std::thread([this] { impl_->wall_timer_loop(); });
   for (auto& h : impl_->hosts)
-    impl_->deferred_realtime_wanted = impl_->deferred_realtime_wanted || h->priority() == ThreadPriority::kRealtime;
-  if (!impl_->deferred.empty()) impl_->deferred_thread = std::thread([this] { impl_->deferred_loop(); });
+    impl_->deferred_realtime_wanted =
+        impl_->deferred_realtime_wanted || h->priority() == ThreadPriority::kRealtime;
+  if (!impl_->deferred.empty())
+    impl_->deferred_thread = std::thread([this] { impl_->deferred_loop(); });
   for (auto& h : impl_->hosts) {
     ComponentHost* hp = h.get();
     h->strand().enable([hp] { hp->own_thread_loop(); });

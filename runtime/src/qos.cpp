@@ -1,5 +1,5 @@
 // Built-in QoS profiles and the request-offered compatibility rules.
-#include "hubot/qos.hpp"
+#include "hubot/runtime/qos.hpp"
 
 #include <sstream>
 

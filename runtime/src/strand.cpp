@@ -1,13 +1,13 @@
 #include "strand.hpp"
 
+#include <poll.h>
+#include <sys/eventfd.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
-
-#include <poll.h>
-#include <sys/eventfd.h>
-#include <unistd.h>
 
 namespace hubot {
 
@@ -88,7 +88,8 @@ void Strand::stop_thread() {
   wake();
 }
 
-bool Strand::wait(std::int64_t deadline, std::vector<pollfd>& fds, const std::vector<Source*>& fd_sources) {
+bool Strand::wait(std::int64_t deadline, std::vector<pollfd>& fds,
+                  const std::vector<Source*>& fd_sources) {
   fds[0] = pollfd{event_fd_, POLLIN, 0};
   timespec ts{};
   timespec* timeout = nullptr;

@@ -27,7 +27,8 @@ inline std::int64_t steady_ns() {
 class CallbackRef {
  public:
   template <class F>
-  CallbackRef(F& f) noexcept : object_(&f), call_([](void* o) { (*static_cast<F*>(o))(); }) {}  // NOLINT
+  CallbackRef(F& f) noexcept
+      : object_(&f), call_([](void* o) { (*static_cast<F*>(o))(); }) {}  // NOLINT
   void operator()() const { call_(object_); }
 
  private:
@@ -98,7 +99,8 @@ class Strand {
   // Own thread only.
   /// Waits until woken, a watched descriptor is readable, stopped or `deadline` (steady ns,
   /// 0 = none); posts the sources whose descriptors are readable; false when stopping.
-  bool wait(std::int64_t deadline, std::vector<pollfd>& fds, const std::vector<Source*>& fd_sources);
+  bool wait(std::int64_t deadline, std::vector<pollfd>& fds,
+            const std::vector<Source*>& fd_sources);
   /// Marks `s` pending without waking (the caller is the strand's thread).
   void post_local(Source* s);
   bool stopping() const { return stop_thread_.load(); }

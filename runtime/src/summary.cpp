@@ -26,13 +26,16 @@ std::string Process::summary() const {
                   h->name().c_str(), h->type().c_str(), callbacks, errors, written, failed,
                   h->strand().own_thread()
                       ? (h->realtime ? "  [own thread, SCHED_FIFO]" : "  [own thread]")
-                      : (!h->timers.empty() && impl_->timers_realtime ? "  [timers on the process timer thread, SCHED_FIFO]" : ""));
+                      : (!h->timers.empty() && impl_->timers_realtime
+                             ? "  [timers on the process timer thread, SCHED_FIFO]"
+                             : ""));
     out << line;
     for (const TimerSource* t : h->timers) {
       if (impl_->options.clock == ClockKind::kWall) {
         std::snprintf(line, sizeof line,
                       "    %-20s period %.3f ms  ticks %" PRIu64 "  missed %" PRIu64
-                      "  overruns %" PRIu64 "  lateness p50 %.0f us  p99 %.0f us  max %.0f us  "
+                      "  overruns %" PRIu64
+                      "  lateness p50 %.0f us  p99 %.0f us  max %.0f us  "
                       "busy max %.0f us\n",
                       t->name.c_str(), static_cast<double>(t->period) / 1e6, t->callbacks.load(),
                       t->missed.load(), t->overruns.load(), t->lateness.quantile_us(0.5),
@@ -48,13 +51,15 @@ std::string Process::summary() const {
     }
     std::lock_guard<std::mutex> lock(h->counters_mutex);
     for (const auto& [n, hist] : h->histograms) {
-      std::snprintf(line, sizeof line, "    %-20s n %" PRIu64 "  p50 %.0f us  p99 %.0f us  max %.0f us\n",
-                    n.c_str(), hist->count(), hist->quantile_us(0.5), hist->quantile_us(0.99), hist->max_us());
+      std::snprintf(line, sizeof line,
+                    "    %-20s n %" PRIu64 "  p50 %.0f us  p99 %.0f us  max %.0f us\n", n.c_str(),
+                    hist->count(), hist->quantile_us(0.5), hist->quantile_us(0.99), hist->max_us());
       out << line;
     }
     if (!h->counters.empty()) {
       std::string counts = "    counters:";
-      for (const auto& [n, v] : h->counters) counts += " " + n + " " + std::to_string(v->load()) + ",";
+      for (const auto& [n, v] : h->counters)
+        counts += " " + n + " " + std::to_string(v->load()) + ",";
       counts.back() = '\n';
       out << counts;
     }
@@ -76,7 +81,8 @@ std::vector<ComponentHistogram> Process::histograms() const {
   for (const auto& h : impl_->hosts) {
     std::lock_guard<std::mutex> lock(h->counters_mutex);
     for (const auto& [n, hist] : h->histograms)
-      out.push_back({h->name(), n, hist->count(), hist->quantile_us(0.5), hist->quantile_us(0.99), hist->max_us()});
+      out.push_back({h->name(), n, hist->count(), hist->quantile_us(0.5), hist->quantile_us(0.99),
+                     hist->max_us()});
   }
   return out;
 }

@@ -10,8 +10,12 @@ NextTick next_tick(std::int64_t due, std::int64_t period, std::int64_t now) {
   return {due + static_cast<std::int64_t>(skipped + 1) * period, skipped};
 }
 
-TimerSource::TimerSource(std::string n, std::int64_t p, std::function<void()> cb, bool measure_lateness)
-    : Source(std::move(n)), period(p), callback(std::move(cb)), measure_lateness_(measure_lateness) {}
+TimerSource::TimerSource(std::string n, std::int64_t p, std::function<void()> cb,
+                         bool measure_lateness)
+    : Source(std::move(n)),
+      period(p),
+      callback(std::move(cb)),
+      measure_lateness_(measure_lateness) {}
 
 std::int64_t TimerSource::serve(std::int64_t due, std::int64_t now) {
   scheduled.store(due, std::memory_order_release);
@@ -29,7 +33,8 @@ void TimerSource::process() {
   const std::int64_t t0 = steady_ns();
   run_callback(callback);
   const std::int64_t busy = steady_ns() - t0;
-  if (busy > busy_max_ns.load(std::memory_order_relaxed)) busy_max_ns.store(busy, std::memory_order_relaxed);
+  if (busy > busy_max_ns.load(std::memory_order_relaxed))
+    busy_max_ns.store(busy, std::memory_order_relaxed);
   if (busy > period) overruns.fetch_add(1, std::memory_order_relaxed);
 }
 

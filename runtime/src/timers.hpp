@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "hubot/histogram.hpp"
+#include "hubot/core/histogram.hpp"
 #include "strand.hpp"
 
 namespace hubot {
@@ -53,7 +53,8 @@ NextTick next_tick(std::int64_t due, std::int64_t period, std::int64_t now);
 class TimerSource : public Source {
  public:
   /// `measure_lateness`: the wall clock (under the simulated clock a tick is never late).
-  TimerSource(std::string name, std::int64_t period, std::function<void()> callback, bool measure_lateness);
+  TimerSource(std::string name, std::int64_t period, std::function<void()> callback,
+              bool measure_lateness);
 
   /// The thread that keeps the schedule: the tick due at `due` is served at `now`; returns
   /// when the next is due, counting the ticks already past as missed.
@@ -69,8 +70,8 @@ class TimerSource : public Source {
   std::atomic<std::int64_t> scheduled{0};  // steady ns of the tick being served (wall)
   std::atomic<std::uint64_t> missed{0};    // the timer thread and the strand both count
   // Written by the strand, read by summary() while it runs.
-  std::atomic<std::uint64_t> overruns{0};   // callbacks longer than the period
-  std::atomic<std::int64_t> busy_max_ns{0}; // longest callback
+  std::atomic<std::uint64_t> overruns{0};    // callbacks longer than the period
+  std::atomic<std::int64_t> busy_max_ns{0};  // longest callback
   Histogram lateness{std::chrono::milliseconds(5)};
 
  private:

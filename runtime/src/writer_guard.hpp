@@ -1,6 +1,8 @@
 // The one-writer rule of a single-writer topic (commands to the robot) in one process.
 #pragma once
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -9,8 +11,6 @@
 #include <set>
 #include <string>
 #include <vector>
-
-#include <spdlog/spdlog.h>
 
 #include "hubot/runtime/dds.hpp"
 
@@ -29,7 +29,9 @@ class WriterGuard {
       : topic_(std::move(topic)), expected_(std::move(expected)), session_(session) {}
 
   /// Reader's fast path: one relaxed load, no lock.
-  bool accepts(std::uint64_t writer) const { return writer != 0 && owner_.load(std::memory_order_acquire) == writer; }
+  bool accepts(std::uint64_t writer) const {
+    return writer != 0 && owner_.load(std::memory_order_acquire) == writer;
+  }
 
   /// Recomputes the owner from the writers alive now; true if the alarm state changed.
   bool refresh() {
@@ -45,7 +47,8 @@ class WriterGuard {
       if (candidates != 1) owner = 0;  // none yet, or a contest
     } else {
       const std::uint64_t current = owner_.load();
-      const bool alive = std::any_of(writers.begin(), writers.end(), [&](const auto& w) { return w.id == current; });
+      const bool alive = std::any_of(writers.begin(), writers.end(),
+                                     [&](const auto& w) { return w.id == current; });
       owner = alive ? current : (writers.size() == 1 ? writers.front().id : 0);
     }
     WriterAlarm a;
@@ -81,7 +84,10 @@ class WriterGuard {
     if (!logged_.insert(writer).second) return;
     log.warn("{}: refused a sample from {}: {}", topic_, who,
              state_.owner.empty() ? std::string("no writer is obeyed (") +
-                                        (expected_.empty() ? "more than one writer" : "the graph's writer '" + expected_ + "' is not there alone") + ")"
+                                        (expected_.empty() ? "more than one writer"
+                                                           : "the graph's writer '" + expected_ +
+                                                                 "' is not there alone") +
+                                        ")"
                                   : "only '" + state_.owner + "' is obeyed");
   }
 
@@ -95,7 +101,8 @@ class WriterGuard {
   mutable std::mutex mutex_;
   WriterAlarm state_;
   std::set<std::uint64_t> logged_;
-  std::array<std::atomic<std::uint64_t>, 8> recent_{};  // the last writers logged, read without the lock
+  std::array<std::atomic<std::uint64_t>, 8>
+      recent_{};  // the last writers logged, read without the lock
   std::size_t next_recent_ = 0;
 };
 

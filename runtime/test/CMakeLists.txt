@@ -9,17 +9,33 @@ hubot_add_component_variants(SOURCE broken/broken_plugins.cpp DEFINE BROKEN_KIND
   DIR ${HUBOT_BROKEN_COMPONENT_DIR} OUT broken_targets
   VARIANTS 1:broken_nosymbol 2:broken_misnamed 3:broken_abi 4:broken_undefined)
 
+# Drivers of a test kind for the catalog's driver loading: libhubot_testkind_<name>.so.
+set(HUBOT_TEST_DRIVER_KIND_DIR ${CMAKE_CURRENT_BINARY_DIR}/testkind_drivers)
+set(test_driver_targets "")
+foreach(entry 1:good 2:other 3:nospec)
+  string(REPLACE ":" ";" parts ${entry})
+  list(GET parts 0 n)
+  list(GET parts 1 name)
+  add_library(hubot_testkind_${name} MODULE broken/test_drivers.cpp)
+  target_compile_definitions(hubot_testkind_${name} PRIVATE DRIVER_KIND=${n})
+  target_link_libraries(hubot_testkind_${name} PRIVATE hubot::runtime hubot_warnings)
+  set_target_properties(hubot_testkind_${name} PROPERTIES OUTPUT_NAME hubot_testkind_${name}
+    LIBRARY_OUTPUT_DIRECTORY ${HUBOT_TEST_DRIVER_KIND_DIR} CXX_VISIBILITY_PRESET hidden)
+  list(APPEND test_driver_targets hubot_testkind_${name})
+endforeach()
+
 # hubot_test_main: link it (instead of gtest_main) and depend on hubot_test_fixtures.
 add_library(hubot_test_main STATIC test_main.cpp)
 target_link_libraries(hubot_test_main PUBLIC GTest::gtest GTest::gmock hubot::testing)
 target_compile_definitions(hubot_test_main PUBLIC
   HUBOT_TEST_COMPONENT_DIR="${HUBOT_TEST_COMPONENT_DIR}"
   HUBOT_BROKEN_COMPONENT_DIR="${HUBOT_BROKEN_COMPONENT_DIR}"
+  HUBOT_TEST_DRIVER_KIND_DIR="${HUBOT_TEST_DRIVER_KIND_DIR}"
   HUBOT_TEST_GRAPHS="${CMAKE_CURRENT_SOURCE_DIR}/graphs"
   HUBOT_LAUNCH_CONFIGS="${PROJECT_SOURCE_DIR}/launch_configs"
   HUBOT_BIN="$<TARGET_FILE:hubot>")
 add_custom_target(hubot_test_fixtures)
-add_dependencies(hubot_test_fixtures hubot ${good_targets} ${broken_targets} hubot_component_motion_generator
+add_dependencies(hubot_test_fixtures hubot ${good_targets} ${broken_targets} ${test_driver_targets} hubot_component_motion_generator
                  hubot_component_motion_monitor hubot_component_recorder hubot_component_player)
 
 foreach(name graph plugin runtime harness local_bus)

@@ -1,16 +1,15 @@
 // The executor's core alone, no DDS: the strand (held until enabled, order, no lost wake-up,
 // never two callbacks at once, coalescing, stop while busy, own thread) and the timers (queue
 // order, the fixed schedule, missed-tick counting from both threads that count).
+#include <gtest/gtest.h>
+#include <poll.h>
+
 #include <atomic>
 #include <chrono>
 #include <latch>
 #include <optional>
 #include <thread>
 #include <vector>
-
-#include <poll.h>
-
-#include <gtest/gtest.h>
 
 #include "../src/clock_skew.hpp"
 #include "../src/strand.hpp"
@@ -121,7 +120,8 @@ TEST(Strand, NotificationsWhileBusyAreLeftToTheRunningThreadAndCoalesced) {
     entered.count_down();
     release.wait();
   };
-  TimerSource timer("timer tick", 1'000'000, [] {}, false);
+  TimerSource timer(
+      "timer tick", 1'000'000, [] {}, false);
   strand.add(&blocker);
   strand.add(&timer);
   strand.enable({});
@@ -167,7 +167,8 @@ TEST(Strand, OwnThreadRunsEveryCallbackThereAndStops) {
   strand.enable([&] { run_own_thread(strand); });
   for (int i = 0; i < 1000; ++i) strand.notify(&s);
   const auto deadline = std::chrono::steady_clock::now() + 5s;
-  while (s.taken < 1000 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(1ms);
+  while (s.taken < 1000 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(1ms);
   EXPECT_EQ(s.taken, 1000u);
   EXPECT_NE(ran_on.load(), std::this_thread::get_id());
   own = ran_on.load();
@@ -220,7 +221,8 @@ TEST(Timer, KeepsTheFixedScheduleAndCountsLateTicksAsMissed) {
   EXPECT_EQ(next_tick(1000, 100, 1300).due, 1400);
   EXPECT_EQ(next_tick(1000, 100, 1300).skipped, 3u);
 
-  TimerSource t("timer t", 100, [] {}, true);
+  TimerSource t(
+      "timer t", 100, [] {}, true);
   EXPECT_EQ(t.serve(1000, 1250), 1300);
   EXPECT_EQ(t.missed, 2u);
   EXPECT_EQ(t.scheduled, 1000);
@@ -228,7 +230,8 @@ TEST(Timer, KeepsTheFixedScheduleAndCountsLateTicksAsMissed) {
 
 TEST(Timer, CountsOverrunsAndTheLongestCallback) {
   Strand strand(false);
-  TimerSource t("timer slow", 1'000'000, [] { std::this_thread::sleep_for(3ms); }, true);
+  TimerSource t(
+      "timer slow", 1'000'000, [] { std::this_thread::sleep_for(3ms); }, true);
   strand.add(&t);
   strand.enable({});
   t.serve(steady_ns(), steady_ns());
@@ -243,7 +246,8 @@ TEST(Timer, CountsOverrunsAndTheLongestCallback) {
 // same time (a data race when the count was a plain integer; ThreadSanitizer runs this).
 TEST(Timer, MissedTicksAreCountedFromTheTimerThreadAndTheStrandAtOnce) {
   Strand strand(false);
-  TimerSource t("timer both", 10, [] {}, true);
+  TimerSource t(
+      "timer both", 10, [] {}, true);
   strand.add(&t);
   strand.enable({});
   constexpr int kRounds = 20000;

@@ -1,13 +1,14 @@
 // Graph files: every validation error class (a faulty graph each, asserting the message
 // and its FILE:LINE:COL), and the features: includes, arguments, namespaces, QoS.
-#include <cstdlib>
+#include "hubot/runtime/graph.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include "hubot/runtime/catalog.hpp"
 #include "hubot/runtime/dds.hpp"
-#include "hubot/runtime/graph.hpp"
 
 using namespace hubot;
 using ::testing::Contains;
@@ -45,7 +46,9 @@ TEST(GraphCheck, YamlSyntax) {
 TEST(GraphCheck, UnknownComponentTypeListsTheAvailableOnes) {
   const auto p = problems("unknown_type.yaml");
   ASSERT_EQ(p.size(), 1u);
-  EXPECT_THAT(p[0], StartsWith("unknown_type.yaml:4:11: unknown component type 'ravn_bridge' (available: "));
+  EXPECT_THAT(
+      p[0],
+      StartsWith("unknown_type.yaml:4:11: unknown component type 'ravn_bridge' (available: "));
   EXPECT_THAT(p[0], HasSubstr("motion_generator"));
   EXPECT_THAT(p[0], HasSubstr("test_talker"));
 }
@@ -53,7 +56,8 @@ TEST(GraphCheck, UnknownComponentTypeListsTheAvailableOnes) {
 TEST(GraphCheck, UnknownParameter) {
   EXPECT_THAT(problems("unknown_param.yaml"),
               ElementsAre("unknown_param.yaml:5:24: component 'talker' (test_talker) has no "
-                          "parameter 'sped' (parameters: burst, count, log_directly, log_every, own_thread_hint, queue, rate, realtime)"));
+                          "parameter 'sped' (parameters: burst, count, log_directly, log_every, "
+                          "own_thread_hint, queue, rate, realtime)"));
 }
 
 TEST(GraphCheck, MistypedParameters) {
@@ -75,7 +79,8 @@ TEST(GraphCheck, OutOfRangeParameter) {
 TEST(GraphCheck, DuplicateInstanceNames) {
   EXPECT_THAT(problems("duplicate_names.yaml"),
               ElementsAre("duplicate_names.yaml:5:5: duplicate component name 'talker' (first "
-                          "defined at " + kDir + "/duplicate_names.yaml:3:5)"));
+                          "defined at " +
+                          kDir + "/duplicate_names.yaml:3:5)"));
 }
 
 TEST(GraphCheck, SubscriptionWithoutPublisher) {
@@ -103,7 +108,8 @@ TEST(GraphCheck, IncompatibleQos) {
 TEST(GraphCheck, MoreThanOneWriterOfACommandTopic) {
   EXPECT_THAT(problems("two_command_writers.yaml"),
               ElementsAre("two_command_writers.yaml:6:5: topic 'robot/command' "
-                          "takes a single writer (its QoS, or its writer's declaration) but has 2 writers: 'left_hand', 'right_hand'"));
+                          "takes a single writer (its QoS, or its writer's declaration) but has 2 "
+                          "writers: 'left_hand', 'right_hand'"));
 }
 
 TEST(GraphCheck, UnknownKeysAreTypos) {
@@ -126,7 +132,8 @@ TEST(GraphCheck, UnresolvedSubstitution) {
   unsetenv("TALK_RATE_NOT_SET_ANYWHERE");
   const auto p = problems("unresolved_arg.yaml");
   ASSERT_GE(p.size(), 1u);
-  EXPECT_THAT(p[0], StartsWith("unresolved_arg.yaml:5:20: '${TALK_RATE_NOT_SET_ANYWHERE}' is not set"));
+  EXPECT_THAT(p[0],
+              StartsWith("unresolved_arg.yaml:5:20: '${TALK_RATE_NOT_SET_ANYWHERE}' is not set"));
   // Given on the command line, it resolves.
   EXPECT_TRUE(problems("unresolved_arg.yaml", {{"TALK_RATE_NOT_SET_ANYWHERE", "20"}}).empty());
   // And from the environment.
@@ -227,7 +234,9 @@ TEST(GraphLoad, ShippedLaunchConfigsAreValid) {
 CheckedGraph commanders(const std::string& extra, const std::string& first_params = "{}") {
   return check_graph_text("graph: g\n" + extra +
                               "components:\n"
-                              "  - {name: a, type: test_commander, params: " + first_params + "}\n"
+                              "  - {name: a, type: test_commander, params: " +
+                              first_params +
+                              "}\n"
                               "  - {name: b, type: test_commander, namespace: other}\n",
                           "g.yaml", {}, catalog());
 }
@@ -238,7 +247,8 @@ TEST(GraphCheck, AGraphSectionIsSetOnceForEveryComponentThatDeclaresIt) {
   ASSERT_EQ(g.components.size(), 2u);
   for (const auto& c : g.components) {
     EXPECT_EQ(std::get<double>(c.params.at("gain")), 0.5);
-    EXPECT_EQ(std::get<std::vector<double>>(c.params.at("frame")), (std::vector<double>{1, 0, 0, 0, 1, 0, 0, 0, 1}))
+    EXPECT_EQ(std::get<std::vector<double>>(c.params.at("frame")),
+              (std::vector<double>{1, 0, 0, 0, 1, 0, 0, 0, 1}))
         << "the declaration's default";
   }
 }
@@ -249,13 +259,15 @@ TEST(GraphCheck, TheRigFileIsNamedOnceCheckedAndGivenToEveryComponentThatDeclare
   ASSERT_TRUE(g.ok()) << g.problems[0].str();
   for (const auto& c : g.components) EXPECT_EQ(std::get<std::string>(c.params.at("rig")), rig);
   // None named: empty, the simulated Raven's.
-  for (const auto& c : commanders("").components) EXPECT_EQ(std::get<std::string>(c.params.at("rig")), "");
+  for (const auto& c : commanders("").components)
+    EXPECT_EQ(std::get<std::string>(c.params.at("rig")), "");
 }
 
 TEST(GraphCheck, ABadRigFileOrARigSetByAComponentIsRefusedWhereItIsNamed) {
   auto g = commanders("rig: /nonexistent/rig.yaml\n");
   ASSERT_EQ(g.problems.size(), 1u);
-  EXPECT_EQ(g.problems[0].str(), "g.yaml:2:6: rig file /nonexistent/rig.yaml: cannot read: No such file or directory");
+  EXPECT_EQ(g.problems[0].str(),
+            "g.yaml:2:6: rig file /nonexistent/rig.yaml: cannot read: No such file or directory");
   const std::string bad = std::string(HUBOT_TEST_GRAPHS) + "/bad_rig.yaml";
   g = commanders("rig: " + bad + "\n");
   ASSERT_EQ(g.problems.size(), 1u);
@@ -263,21 +275,26 @@ TEST(GraphCheck, ABadRigFileOrARigSetByAComponentIsRefusedWhereItIsNamed) {
   EXPECT_THAT(g.problems[0].str(), HasSubstr(": arms.gold.frame: missing"));
   g = commanders("", "{rig: x.yaml}");
   ASSERT_EQ(g.problems.size(), 1u);
-  EXPECT_EQ(g.problems[0].str(), "g.yaml:3:46: parameter 'rig' of component 'a' (test_commander) is the graph's rig file, one for "
-                                 "every component: name it once as 'rig: FILE'");
+  EXPECT_EQ(g.problems[0].str(),
+            "g.yaml:3:46: parameter 'rig' of component 'a' (test_commander) is the graph's rig "
+            "file, one for "
+            "every component: name it once as 'rig: FILE'");
 }
 
 TEST(GraphCheck, AComponentThatSetsAGraphSectionsParameterItselfIsRefused) {
   const auto g = commanders("", "{gain: 0.4}");
   ASSERT_EQ(g.problems.size(), 1u);
-  EXPECT_EQ(g.problems[0].str(), "g.yaml:3:46: parameter 'gain' of component 'a' (test_commander) is the graph's "
-                                 "'geometry' section's, one for every component: set it once under 'geometry:'");
+  EXPECT_EQ(g.problems[0].str(),
+            "g.yaml:3:46: parameter 'gain' of component 'a' (test_commander) is the graph's "
+            "'geometry' section's, one for every component: set it once under 'geometry:'");
 }
 
 TEST(GraphCheck, AGraphSectionHoldsOnlyItsParametersWithinTheirRanges) {
   const auto g = commanders("geometry:\n  gains: 0.5\n  gain: 50\n  frame: [1, 0, 0]\n");
   ASSERT_EQ(g.problems.size(), 3u);
-  EXPECT_THAT(g.problems[0].str(), StartsWith("g.yaml:3:3: 'geometry' has no parameter 'gains' (it holds: frame, gain)"));
+  EXPECT_THAT(
+      g.problems[0].str(),
+      StartsWith("g.yaml:3:3: 'geometry' has no parameter 'gains' (it holds: frame, gain)"));
   EXPECT_THAT(g.problems[1].str(), StartsWith("g.yaml:4:3: geometry parameter 'gain' "));
   EXPECT_THAT(g.problems[2].str(), StartsWith("g.yaml:5:3: geometry parameter 'frame' "));
 }
@@ -285,11 +302,14 @@ TEST(GraphCheck, AGraphSectionHoldsOnlyItsParametersWithinTheirRanges) {
 TEST(GraphCheck, ASectionNoComponentDeclaresOrAScalarUnknownKeyIsRefused) {
   auto g = commanders("geometri:\n  gain: 0.5\n");
   ASSERT_EQ(g.problems.size(), 1u);
-  EXPECT_THAT(g.problems[0].str(), StartsWith("g.yaml:2:1: unknown key 'geometri': no component declares a section of that "
-                                              "name (the sections: geometry"));
+  EXPECT_THAT(
+      g.problems[0].str(),
+      StartsWith("g.yaml:2:1: unknown key 'geometri': no component declares a section of that "
+                 "name (the sections: geometry"));
   g = commanders("geometri: 0.5\n");
   ASSERT_EQ(g.problems.size(), 1u);
-  EXPECT_THAT(g.problems[0].str(), StartsWith("g.yaml:2:1: unknown key 'geometri' (expected one of: "));
+  EXPECT_THAT(g.problems[0].str(),
+              StartsWith("g.yaml:2:1: unknown key 'geometri' (expected one of: "));
 }
 
 // Graphs across machines: hosts with addresses, discovery, and what crosses between hosts.
@@ -309,46 +329,67 @@ const std::string kTwoHosts =
     "  - {name: monitor, type: motion_monitor, host: lab}\n";
 
 TEST(GraphHosts, HostsAndTheirAddressesAreChecked) {
-  EXPECT_THAT(text_problems("graph: g\nhosts: {rig: 10.0.0.300}\ncomponents:\n  - {name: gen, type: motion_generator, host: rig}\n"),
-              ElementsAre("g.yaml:2:14: host 'rig': address '10.0.0.300' is not an IPv4 address (a.b.c.d)"));
-  EXPECT_THAT(text_problems("graph: g\nhosts: {rig: 10.0.0.1}\ncomponents:\n  - {name: gen, type: motion_generator, host: rgi}\n"),
-              ElementsAre("g.yaml:4:5: component 'gen' is placed on host 'rgi', which 'hosts:' does not name (hosts: rig)"));
-  EXPECT_THAT(text_problems("graph: g\nhosts: {rig: {address: 10.0.0.1, adress: x}}\ncomponents: []\n"),
-              ElementsAre("g.yaml:2:34: unknown key 'adress' in host 'rig' (expected one of: address, description)"));
+  EXPECT_THAT(
+      text_problems("graph: g\nhosts: {rig: 10.0.0.300}\ncomponents:\n  - {name: gen, type: "
+                    "motion_generator, host: rig}\n"),
+      ElementsAre(
+          "g.yaml:2:14: host 'rig': address '10.0.0.300' is not an IPv4 address (a.b.c.d)"));
+  EXPECT_THAT(text_problems("graph: g\nhosts: {rig: 10.0.0.1}\ncomponents:\n  - {name: gen, type: "
+                            "motion_generator, host: rgi}\n"),
+              ElementsAre("g.yaml:4:5: component 'gen' is placed on host 'rgi', which 'hosts:' "
+                          "does not name (hosts: rig)"));
+  EXPECT_THAT(
+      text_problems("graph: g\nhosts: {rig: {address: 10.0.0.1, adress: x}}\ncomponents: []\n"),
+      ElementsAre("g.yaml:2:34: unknown key 'adress' in host 'rig' (expected one of: address, "
+                  "description)"));
 }
 
 TEST(GraphHosts, TheDiscoveryServerIsOnANamedHostWithAnAddress) {
   EXPECT_THAT(text_problems(kTwoHosts + "discovery: {server: console}\n"),
-              ElementsAre(HasSubstr("g.yaml:8:12: discovery: the server's host 'console' is not named under 'hosts:' (hosts: lab, rig)")));
-  EXPECT_THAT(text_problems("graph: g\nhosts: {rig: ~}\ndiscovery: {server: rig}\ncomponents:\n  - {name: gen, type: motion_generator, host: rig}\n"),
-              ElementsAre("g.yaml:3:12: discovery: the server's host 'rig' has no address (every participant must reach it)"));
-  EXPECT_THAT(text_problems(kTwoHosts + "discovery: {server: rig, port: 0}\n"),
-              ElementsAre("g.yaml:8:32: discovery: 'port' must be an integer in [1, 65535], got '0'"));
+              ElementsAre(HasSubstr("g.yaml:8:12: discovery: the server's host 'console' is not "
+                                    "named under 'hosts:' (hosts: lab, rig)")));
+  EXPECT_THAT(text_problems("graph: g\nhosts: {rig: ~}\ndiscovery: {server: rig}\ncomponents:\n  - "
+                            "{name: gen, type: motion_generator, host: rig}\n"),
+              ElementsAre("g.yaml:3:12: discovery: the server's host 'rig' has no address (every "
+                          "participant must reach it)"));
+  EXPECT_THAT(
+      text_problems(kTwoHosts + "discovery: {server: rig, port: 0}\n"),
+      ElementsAre("g.yaml:8:32: discovery: 'port' must be an integer in [1, 65535], got '0'"));
   CheckedGraph g;
-  EXPECT_TRUE(text_problems(kTwoHosts + "discovery: {server: rig, port: 11812, id: 2, external: true}\n", &g).empty());
+  EXPECT_TRUE(text_problems(
+                  kTwoHosts + "discovery: {server: rig, port: 11812, id: 2, external: true}\n", &g)
+                  .empty());
   EXPECT_EQ(g.graph.discovery.server_host, "rig");
   EXPECT_EQ(g.graph.discovery.port, 11812);
   EXPECT_EQ(g.graph.discovery.id, 2);
   EXPECT_TRUE(g.graph.discovery.external);
-  EXPECT_TRUE(text_problems(kTwoHosts + "discovery: {server: ''}\n", &g).empty()) << "empty: multicast";
+  EXPECT_TRUE(text_problems(kTwoHosts + "discovery: {server: ''}\n", &g).empty())
+      << "empty: multicast";
   EXPECT_TRUE(g.graph.discovery.server_host.empty());
 }
 
 TEST(GraphSecurity, TheKeysFolderIsReadAndRefusedWhereItCannotApply) {
   CheckedGraph g;
-  EXPECT_TRUE(text_problems("graph: g\nsecurity: {keys: /etc/hubot/keys}\ncomponents:\n  - {name: gen, type: motion_generator}\n", &g).empty());
+  EXPECT_TRUE(text_problems("graph: g\nsecurity: {keys: /etc/hubot/keys}\ncomponents:\n  - {name: "
+                            "gen, type: motion_generator}\n",
+                            &g)
+                  .empty());
   EXPECT_EQ(g.graph.security.keys, "/etc/hubot/keys");
-  EXPECT_TRUE(text_problems("graph: g\nsecurity: {keys: ''}\ncomponents: []\n", &g).empty()) << "empty: not secured";
+  EXPECT_TRUE(text_problems("graph: g\nsecurity: {keys: ''}\ncomponents: []\n", &g).empty())
+      << "empty: not secured";
   EXPECT_TRUE(g.graph.security.keys.empty());
   EXPECT_THAT(text_problems("graph: g\nsecurity: {key: k}\ncomponents: []\n"),
               ElementsAre("g.yaml:2:12: unknown key 'key' in 'security' (expected one of: keys)"));
   EXPECT_THAT(text_problems("graph: g\nsecurity: k\ncomponents: []\n"),
               ElementsAre(HasSubstr("g.yaml:2:11: 'security' is a map: keys")));
-  EXPECT_THAT(text_problems("graph: g\nclock: sim\nduration: 1\nsecurity: {keys: k}\ncomponents: []\n"),
-              ElementsAre(HasSubstr("g.yaml:4:11: security: a graph on the simulated clock is one closed process")));
+  EXPECT_THAT(
+      text_problems("graph: g\nclock: sim\nduration: 1\nsecurity: {keys: k}\ncomponents: []\n"),
+      ElementsAre(HasSubstr(
+          "g.yaml:4:11: security: a graph on the simulated clock is one closed process")));
   if (!secure_discovery_server_unsupported().empty()) {
     EXPECT_THAT(text_problems(kTwoHosts + "discovery: {server: rig}\nsecurity: {keys: k}\n"),
-                ElementsAre(HasSubstr("security: Fast DDS 2.9 cannot secure discovery through a discovery server")));
+                ElementsAre(HasSubstr(
+                    "security: Fast DDS 2.9 cannot secure discovery through a discovery server")));
   }
 }
 
@@ -360,8 +401,10 @@ TEST(GraphHosts, HostAddressesGivenAtLaunchReplaceTheGraphs) {
   EXPECT_EQ(host_address(g.graph, "rig"), "10.0.0.1");
   auto p = set_host_addresses(g, {{"labb", "192.168.7.2"}, {"rig", "localhost"}});
   ASSERT_EQ(p.size(), 2u);
-  EXPECT_EQ(p[0].message, "--host-address labb=192.168.7.2: the graph names no host 'labb' (hosts: lab, rig)");
-  EXPECT_EQ(p[1].message, "--host-address rig=localhost: 'localhost' is not an IPv4 address (a.b.c.d)");
+  EXPECT_EQ(p[0].message,
+            "--host-address labb=192.168.7.2: the graph names no host 'labb' (hosts: lab, rig)");
+  EXPECT_EQ(p[1].message,
+            "--host-address rig=localhost: 'localhost' is not an IPv4 address (a.b.c.d)");
 }
 
 TEST(GraphHosts, TopicsThatCrossBetweenHostsAndTheirDeclaredBandwidth) {
@@ -377,21 +420,29 @@ TEST(GraphHosts, TopicsThatCrossBetweenHostsAndTheirDeclaredBandwidth) {
   EXPECT_DOUBLE_EQ(c[0].bytes_per_second(), 500.0 * c[0].bytes);
   EXPECT_GT(c[0].wire_bytes_per_second(), c[0].bytes_per_second()) << "headers on the wire";
   // The same host: nothing crosses.
-  ASSERT_TRUE(text_problems("graph: g\ncomponents:\n  - {name: gen, type: motion_generator}\n  - {name: monitor, type: motion_monitor}\n", &g).empty());
+  ASSERT_TRUE(text_problems("graph: g\ncomponents:\n  - {name: gen, type: motion_generator}\n  - "
+                            "{name: monitor, type: motion_monitor}\n",
+                            &g)
+                  .empty());
   EXPECT_TRUE(crossings(g).empty());
 }
 
 TEST(GraphHosts, ARecorderOnAnotherHostReadsWhatItsParametersChoose) {
   CheckedGraph g;
-  ASSERT_TRUE(text_problems("graph: g\nhosts: {rig: 10.0.0.1, lab: 10.0.0.2}\ncomponents:\n"
-                            "  - {name: gen, type: motion_generator, host: rig}\n"
-                            "  - {name: rec, type: recorder, host: lab, params: {output: x.mcap, all: true}}\n", &g)
-                  .empty());
+  ASSERT_TRUE(
+      text_problems(
+          "graph: g\nhosts: {rig: 10.0.0.1, lab: 10.0.0.2}\ncomponents:\n"
+          "  - {name: gen, type: motion_generator, host: rig}\n"
+          "  - {name: rec, type: recorder, host: lab, params: {output: x.mcap, all: true}}\n",
+          &g)
+          .empty());
   ASSERT_EQ(crossings(g).size(), 1u);
   EXPECT_EQ(crossings(g)[0].topic, "robot/measured_cp");
   ASSERT_TRUE(text_problems("graph: g\nhosts: {rig: 10.0.0.1, lab: 10.0.0.2}\ncomponents:\n"
                             "  - {name: gen, type: motion_generator, host: rig}\n"
-                            "  - {name: rec, type: recorder, host: lab, params: {output: x.mcap, all: true, exclude: 'robot/.*'}}\n", &g)
+                            "  - {name: rec, type: recorder, host: lab, params: {output: x.mcap, "
+                            "all: true, exclude: 'robot/.*'}}\n",
+                            &g)
                   .empty());
   EXPECT_TRUE(crossings(g).empty()) << "excluded";
 }
@@ -400,8 +451,10 @@ TEST(GraphHosts, ARecorderOnAnotherHostReadsWhatItsParametersChoose) {
 TEST(GraphCheck, ADurationBeyondTheClocksRangeIsRefused) {
   // 1e308 s once became a run of 0 s that exited 0 (the nanosecond count overflowed).
   for (const std::string d : {"1e308", "1e10", ".inf", "nan", "-1", "0"})
-    EXPECT_THAT(text_problems("graph: g\nclock: sim\nduration: " + d + "\ncomponents: []\n"),
-                ElementsAre(HasSubstr("g.yaml:3:11: duration must be a positive number of seconds, at most 1000000000")))
+    EXPECT_THAT(
+        text_problems("graph: g\nclock: sim\nduration: " + d + "\ncomponents: []\n"),
+        ElementsAre(HasSubstr(
+            "g.yaml:3:11: duration must be a positive number of seconds, at most 1000000000")))
         << d;
   CheckedGraph g;
   ASSERT_TRUE(text_problems("graph: g\nclock: sim\nduration: 1e9\ncomponents: []\n", &g).empty());
@@ -414,7 +467,8 @@ TEST(GraphCheck, AnArgumentsDefaultIsSubstitutedAndOneUnsetIsAnError) {
   const std::string text =
       "graph: g\nargs:\n  out: {default: 'rec_${HUBOT_TEST_NOPE_UNSET}.mcap'}\n"
       "components:\n  - {name: gen, type: motion_generator, params: {frame: '${out}'}}\n";
-  EXPECT_THAT(text_problems(text), ElementsAre(StartsWith("g.yaml:3:18: '${HUBOT_TEST_NOPE_UNSET}' is not set")));
+  EXPECT_THAT(text_problems(text),
+              ElementsAre(StartsWith("g.yaml:3:18: '${HUBOT_TEST_NOPE_UNSET}' is not set")));
   setenv("HUBOT_TEST_NOPE_UNSET", "7", 1);
   CheckedGraph g;
   EXPECT_TRUE(text_problems(text, &g).empty());
@@ -423,9 +477,12 @@ TEST(GraphCheck, AnArgumentsDefaultIsSubstitutedAndOneUnsetIsAnError) {
   EXPECT_EQ(g.graph.components[0].params.at(0).value.Scalar(), "rec_7.mcap");
   // An argument before it, and a default of its own, resolve it; given on the command line, the
   // default is not read at all.
-  EXPECT_TRUE(text_problems("graph: g\nargs:\n  n: 7\n  out: {default: 'rec_${n}_${m:-x}.mcap'}\n"
-                            "components:\n  - {name: gen, type: motion_generator, params: {frame: '${out}'}}\n", &g)
-                  .empty());
+  EXPECT_TRUE(
+      text_problems(
+          "graph: g\nargs:\n  n: 7\n  out: {default: 'rec_${n}_${m:-x}.mcap'}\n"
+          "components:\n  - {name: gen, type: motion_generator, params: {frame: '${out}'}}\n",
+          &g)
+          .empty());
   EXPECT_EQ(g.graph.components.at(0).params.at(0).value.Scalar(), "rec_7_x.mcap");
   auto given = check_graph_text(text, "g.yaml", {{"out", "r.mcap"}}, catalog());
   EXPECT_TRUE(given.problems.empty());
@@ -436,11 +493,15 @@ TEST(GraphCheck, ASoleWriterDeclaredInItsSpecGuardsEveryReaderAndRefusesASecondW
   // arbiter/state: the arbiter declares itself its one writer. A second writer in the graph is
   // refused; every reader of it, in the graph or not, guards it.
   const std::string two =
-      "graph: g\ncomponents:\n  - {name: arbiter, type: arbiter}\n  - {name: other, type: arbiter}\n";
-  EXPECT_THAT(text_problems(two), Contains(HasSubstr("topic 'arbiter/state' takes a single writer (its QoS, or its "
-                                                     "writer's declaration) but has 2 writers: 'arbiter', 'other'")));
+      "graph: g\ncomponents:\n  - {name: arbiter, type: arbiter}\n  - {name: other, type: "
+      "arbiter}\n";
+  EXPECT_THAT(text_problems(two),
+              Contains(HasSubstr("topic 'arbiter/state' takes a single writer (its QoS, or its "
+                                 "writer's declaration) but has 2 writers: 'arbiter', 'other'")));
   CheckedGraph g;
-  EXPECT_THAT(text_problems("graph: g\nexternal: [arbiter/state, robot/measured_cp]\ncomponents:\n  - {name: renderer, type: haptic_renderer}\n", &g),
+  EXPECT_THAT(text_problems("graph: g\nexternal: [arbiter/state, robot/measured_cp]\ncomponents:\n "
+                            " - {name: renderer, type: haptic_renderer}\n",
+                            &g),
               ElementsAre());
   bool guarded = false, servo_guarded = false;
   for (const auto& c : g.components)

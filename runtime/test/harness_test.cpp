@@ -1,11 +1,12 @@
 // The fake-publisher harness: faults reach the component as promised.
-#include <cmath>
+#include "hubot/runtime/testing/harness.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "hubot/msgs.hpp"
-#include "hubot/testing/harness.hpp"
+#include <cmath>
+
+#include "hubot/idl/msgs.hpp"
 
 using namespace hubot;
 using namespace std::chrono_literals;
@@ -25,8 +26,10 @@ msg::RobotState state_at(double x) {
 
 struct MonitorTest : ::testing::Test {
   hubot::testing::Harness h{"motion_monitor", "{report_rate: 1000, max_step: 0.05}"};
-  hubot::testing::FakePublisher<msg::RobotState> robot = h.publisher<msg::RobotState>("robot/measured_cp");
-  hubot::testing::Probe<msg::MotionStats>& stats = h.probe<msg::MotionStats>("monitor/motion_stats");
+  hubot::testing::FakePublisher<msg::RobotState> robot =
+      h.publisher<msg::RobotState>("robot/measured_cp");
+  hubot::testing::Probe<msg::MotionStats>& stats =
+      h.probe<msg::MotionStats>("monitor/motion_stats");
 
   void feed(int n, double step) {
     for (int i = 0; i < n; ++i) {

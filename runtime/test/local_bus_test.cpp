@@ -4,7 +4,7 @@
 // of a topic, and source times on the graph's clock.
 #include <gtest/gtest.h>
 
-#include "hubot/msgs.hpp"
+#include "hubot/idl/msgs.hpp"
 #include "hubot/runtime/dds.hpp"
 
 using namespace hubot;
@@ -28,7 +28,8 @@ struct Local : ::testing::Test {
 
 TEST_F(Local, ASampleReachesTheMatchingReaderInsideWriteWithItsSequenceAndTheGraphsTime) {
   int notified = 0;
-  auto reader = session.create_reader("a", kType, builtin_qos_profiles().at("sensor"), [&] { ++notified; });
+  auto reader =
+      session.create_reader("a", kType, builtin_qos_profiles().at("sensor"), [&] { ++notified; });
   auto writer = session.create_writer("a", kType, builtin_qos_profiles().at("sensor"), "g/w");
   EXPECT_EQ(reader->matched_writers(), 1);
   EXPECT_EQ(writer->matched_readers(), 1);
@@ -46,8 +47,11 @@ TEST_F(Local, ASampleReachesTheMatchingReaderInsideWriteWithItsSequenceAndTheGra
   auto other_topic = session.create_reader("b", kType, builtin_qos_profiles().at("sensor"), [] {});
   auto reliable = session.create_reader("a", kType, builtin_qos_profiles().at("default"), [] {});
   EXPECT_EQ(other_topic->matched_writers(), 0);
-  EXPECT_EQ(reliable->matched_writers(), 0) << "a best-effort writer cannot serve a reliable reader";
-  EXPECT_THROW(session.create_writer("a", "hubot::msg::RobotState", builtin_qos_profiles().at("sensor")), std::runtime_error);
+  EXPECT_EQ(reliable->matched_writers(), 0)
+      << "a best-effort writer cannot serve a reliable reader";
+  EXPECT_THROW(
+      session.create_writer("a", "hubot::msg::RobotState", builtin_qos_profiles().at("sensor")),
+      std::runtime_error);
   // The writers of the topic, with their identity.
   const auto writers = session.writers_of("a");
   ASSERT_EQ(writers.size(), 1u);
@@ -83,7 +87,8 @@ TEST_F(Local, KeepLastDepthLostSamplesAndTheLatchedHistory) {
   const auto path = pose(7);
   latched->write(&path);
   int notified = 0;
-  auto late = session.create_reader("path", kType, builtin_qos_profiles().at("latched"), [&] { ++notified; });
+  auto late = session.create_reader("path", kType, builtin_qos_profiles().at("latched"),
+                                    [&] { ++notified; });
   EXPECT_EQ(notified, 1);
   ASSERT_TRUE(late->take(&got, info));
   EXPECT_EQ(got.value().position().x(), 7.0);
@@ -97,7 +102,8 @@ TEST_F(Local, AReaderGoneIsNotCalledAndAWriterGoneIsNoLongerAWriterOfTheTopic) {
   int notified = 0;
   auto writer = session.create_writer("a", kType, builtin_qos_profiles().at("sensor"));
   {
-    auto reader = session.create_reader("a", kType, builtin_qos_profiles().at("sensor"), [&] { ++notified; });
+    auto reader =
+        session.create_reader("a", kType, builtin_qos_profiles().at("sensor"), [&] { ++notified; });
   }
   const auto p = pose(1);
   EXPECT_TRUE(writer->write(&p));

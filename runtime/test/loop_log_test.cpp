@@ -1,4 +1,4 @@
-// A control loop's log (hubot/loop_log.hpp): its lines come out whole and in order, written
+// A control loop's log (hubot/runtime/loop_log.hpp): its lines come out whole and in order, written
 // off the loop by the publishing thread under the wall clock and at once under the simulated
 // one, and the loop's real-time section neither allocates nor locks to log — which the
 // component's own logger would (the guard sees it). And the timers' statistics are read by
@@ -10,12 +10,12 @@
 #include <regex>
 #include <string>
 
+#include "hubot/core/testing/allocations.hpp"
 #include "hubot/runtime/catalog.hpp"
 #include "hubot/runtime/graph.hpp"
 #include "hubot/runtime/process.hpp"
-#include "hubot/testing/allocations.hpp"
-#include "hubot/testing/harness.hpp"
-#include "hubot/testing/wall_clock.hpp"
+#include "hubot/runtime/testing/harness.hpp"
+#include "hubot/runtime/testing/wall_clock.hpp"
 
 namespace {
 
@@ -38,14 +38,16 @@ struct TalkerRun {
   std::uint64_t dropped = 0;
 };
 TalkerRun run_rt_talker(const std::string& params, std::chrono::milliseconds d,
-                                                  hubot::testing::RealtimeGuard* guard = nullptr) {
-  const auto g = check_graph_text("graph: rt\ncomponents:\n  - {name: talker, type: test_rt_talker, params: " + params + "}\n",
-                                  "rt.yaml", {}, catalog());
+                        hubot::testing::RealtimeGuard* guard = nullptr) {
+  const auto g = check_graph_text(
+      "graph: rt\ncomponents:\n  - {name: talker, type: test_rt_talker, params: " + params + "}\n",
+      "rt.yaml", {}, catalog());
   EXPECT_TRUE(g.ok()) << (g.ok() ? "" : g.problems[0].str());
   ::testing::internal::CaptureStderr();
   TalkerRun run;
   {
-    Process p(ProcessOptions{hubot::testing::isolated_domain(), ClockKind::kWall, "loop-log-test", {}, {}, {}, {}});
+    Process p(ProcessOptions{
+        hubot::testing::isolated_domain(), ClockKind::kWall, "loop-log-test", {}, {}, {}, {}});
     for (const auto& c : g.components) p.add(c);
     p.start();
     if (guard == nullptr) {
@@ -69,7 +71,8 @@ TalkerRun run_rt_talker(const std::string& params, std::chrono::milliseconds d,
 std::vector<int> logged_samples(const std::string& log) {
   std::vector<int> seen;
   const std::regex line(R"(\[talker\] \[info\] sample (\d+) of 200\n)");
-  for (auto it = std::sregex_iterator(log.begin(), log.end(), line); it != std::sregex_iterator(); ++it)
+  for (auto it = std::sregex_iterator(log.begin(), log.end(), line); it != std::sregex_iterator();
+       ++it)
     seen.push_back(std::stoi((*it)[1]));
   return seen;
 }
@@ -89,7 +92,8 @@ TEST(LoopLog, TheLoopLogsWithoutAllocatingOrLockingAndEveryLineComesOutInOrder) 
 
 TEST(LoopLog, TheGuardSeesALoopThatLogsThroughTheComponentsLogger) {
   hubot::testing::RealtimeGuard guard;
-  const TalkerRun r = run_rt_talker("{rate: 1000, count: 20, log_every: 1, log_directly: true}", 200ms, &guard);
+  const TalkerRun r =
+      run_rt_talker("{rate: 1000, count: 20, log_every: 1, log_directly: true}", 200ms, &guard);
   EXPECT_THAT(r.log, HasSubstr("sample 20 of 20 (directly)"));
   // A line longer than spdlog's stack buffer: it grows onto the heap (and, where the guard
   // counts locks, its sink locks).

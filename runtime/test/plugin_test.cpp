@@ -1,10 +1,11 @@
 // Plugin loading: every way a plugin can be broken gives an error naming the file and why.
-#include <filesystem>
-#include <fstream>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
+#include "hubot/core/testing/scratch.hpp"
 #include "hubot/runtime/catalog.hpp"
 
 using namespace hubot;
@@ -15,7 +16,8 @@ namespace {
 std::string why(const std::string& file) {
   PluginInfo info;
   std::string reason;
-  EXPECT_FALSE(Catalog::load_file(std::string(HUBOT_BROKEN_COMPONENT_DIR) + "/" + file, info, reason));
+  EXPECT_FALSE(
+      Catalog::load_file(std::string(HUBOT_BROKEN_COMPONENT_DIR) + "/" + file, info, reason));
   return reason;
 }
 
@@ -42,7 +44,7 @@ TEST(Plugins, UnresolvedSymbol) {
 
 TEST(Plugins, MissingFileAndNotAnElf) {
   EXPECT_THAT(why("libhubot_component_not_there.so"), HasSubstr("cannot open shared object file"));
-  const auto dir = std::filesystem::temp_directory_path() / "hubot_plugin_test";
+  const auto dir = hubot::testing::scratch_dir() / "hubot_plugin_test";
   std::filesystem::create_directories(dir);
   const auto junk = dir / "libhubot_component_junk.so";
   std::ofstream(junk) << "this is not a shared library\n";
@@ -88,6 +90,51 @@ TEST(Plugins, SearchPathPutsTheEnvironmentFirst) {
   ASSERT_EQ(dirs.size(), 3u);
   EXPECT_EQ(dirs[0], "/a");
   EXPECT_EQ(dirs[1], "/b");
+}
+
+// Drivers are found, opened and checked by the same catalog, on the same search path.
+TEST(Drivers, AreFoundByKindAndNameAndDeclareTheirParameters) {
+  std::string why;
+  const auto d =
+      Catalog::driver("testkind", "good", {"/nonexistent", HUBOT_TEST_DRIVER_KIND_DIR}, why);
+  ASSERT_TRUE(d) << why;
+  EXPECT_EQ(d->spec.type, "good");
+  EXPECT_EQ(d->path, std::string(HUBOT_TEST_DRIVER_KIND_DIR) + "/libhubot_testkind_good.so");
+  ASSERT_TRUE(d->library);
+  EXPECT_NE(d->library->function<void(ComponentSpec*)>("hubot_driver_spec"), nullptr);
+  std::vector<std::string> problems;
+  const ParamMap p = driver_params(d->spec, {"gain=2.5"}, problems);
+  EXPECT_TRUE(problems.empty());
+  EXPECT_EQ(std::get<double>(p.at("gain")), 2.5);
+  (void)driver_params(d->spec, {"gain=20"}, problems);
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_THAT(problems[0], HasSubstr("good parameter 'gain'"));
+}
+
+TEST(Drivers, EveryWayOneIsWrongIsNamedWithItsFile) {
+  const std::string dir = HUBOT_TEST_DRIVER_KIND_DIR;
+  std::string why;
+  EXPECT_FALSE(Catalog::driver("testkind", "absent", {dir}, why));
+  EXPECT_EQ(why, "no libhubot_testkind_absent.so in " + dir);
+  EXPECT_FALSE(Catalog::driver("testkind", "other", {dir}, why));
+  EXPECT_EQ(why, dir +
+                     "/libhubot_testkind_other.so: declares the driver 'good' but its file name "
+                     "says 'other'");
+  EXPECT_FALSE(Catalog::driver("testkind", "nospec", {dir}, why));
+  EXPECT_EQ(why, dir +
+                     "/libhubot_testkind_nospec.so: not a Hubot driver: it does not export "
+                     "hubot_driver_spec");
+  const auto junk_dir = hubot::testing::scratch_dir() / "drivers";
+  std::filesystem::create_directories(junk_dir);
+  std::ofstream(junk_dir / "libhubot_testkind_junk.so") << "not a library\n";
+  EXPECT_FALSE(Catalog::driver("testkind", "junk", {junk_dir.string()}, why));
+  EXPECT_THAT(why, HasSubstr("libhubot_testkind_junk.so: cannot load: "));
+  // The list: the good one, and each broken one as an error naming its file.
+  std::vector<std::string> errors;
+  const auto all = Catalog::drivers("testkind", {dir, junk_dir.string()}, errors);
+  ASSERT_EQ(all.size(), 1u);
+  EXPECT_EQ(all[0].spec.type, "good");
+  EXPECT_EQ(errors.size(), 3u);  // other, nospec, junk
 }
 
 }  // namespace

@@ -1,18 +1,18 @@
 // The component runtime: both clocks, delivery, determinism, serialized callbacks,
 // failures reported by name, the component API's checks.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
 #include <mutex>
 #include <thread>
 #include <vector>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
-#include "hubot/msgs.hpp"
+#include "hubot/idl/msgs.hpp"
 #include "hubot/runtime/catalog.hpp"
 #include "hubot/runtime/dds.hpp"
 #include "hubot/runtime/process.hpp"
-#include "hubot/testing/harness.hpp"
-#include "hubot/testing/wall_clock.hpp"
+#include "hubot/runtime/testing/harness.hpp"
+#include "hubot/runtime/testing/wall_clock.hpp"
 
 using namespace hubot;
 using namespace std::chrono_literals;
@@ -62,7 +62,8 @@ TEST(Network, RosDiscoveryServerNamesTheServerForTools) {
       NetworkOptions::from_environment();
       ADD_FAILURE() << bad;
     } catch (const std::invalid_argument& e) {
-      EXPECT_THAT(e.what(), ::testing::HasSubstr(std::string("ROS_DISCOVERY_SERVER='") + bad + "'"));
+      EXPECT_THAT(e.what(),
+                  ::testing::HasSubstr(std::string("ROS_DISCOVERY_SERVER='") + bad + "'"));
     }
   }
   unsetenv("ROS_DISCOVERY_SERVER");
@@ -129,7 +130,8 @@ TEST(SimulatedClock, AnotherProcessOnTheSameDomainNeitherReachesNorHearsTheGraph
     ASSERT_EQ(e.header().seq(), i + 1);
     ASSERT_EQ(receive_time(e), stamp_ns(e.header())) << i;
   }
-  EXPECT_EQ(writer->matched_readers(), 0) << "the graph's readers are not matched by another participant's writers";
+  EXPECT_EQ(writer->matched_readers(), 0)
+      << "the graph's readers are not matched by another participant's writers";
   std::this_thread::sleep_for(100ms);
   EXPECT_EQ(heard.load(), 0) << "the graph's echoes reached another participant";
   ready = nullptr;
@@ -161,8 +163,10 @@ components:
   auto& stats = h->probe<msg::MotionStats>("monitor/motion_stats");
   h->advance(2s);
   std::vector<std::vector<std::uint8_t>> out;
-  for (const auto& s : state.samples()) out.push_back(hubot::testing::detail::serialize("hubot::msg::RobotState", &s));
-  for (const auto& s : stats.samples()) out.push_back(hubot::testing::detail::serialize("hubot::msg::MotionStats", &s));
+  for (const auto& s : state.samples())
+    out.push_back(hubot::testing::detail::serialize("hubot::msg::RobotState", &s));
+  for (const auto& s : stats.samples())
+    out.push_back(hubot::testing::detail::serialize("hubot::msg::MotionStats", &s));
   return out;
 }
 
@@ -183,8 +187,8 @@ std::unique_ptr<WallRun> start_wall(const std::string& yaml) {
   const auto g = check_graph_text(yaml, "wall.yaml", {}, catalog());
   EXPECT_TRUE(g.ok()) << (g.ok() ? "" : g.problems[0].str());
   auto run = std::make_unique<WallRun>();
-  run->process = std::make_unique<Process>(
-      ProcessOptions{hubot::testing::isolated_domain(), ClockKind::kWall, "wall-test", {}, {}, {}, {}});
+  run->process = std::make_unique<Process>(ProcessOptions{
+      hubot::testing::isolated_domain(), ClockKind::kWall, "wall-test", {}, {}, {}, {}});
   WallRun* r = run.get();
   QosProfile q;
   q.depth = 10000;
@@ -208,7 +212,8 @@ components:
 )");
   run->process->run(500ms);
   run->process->stop();
-  const double ran_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - before_start).count();
+  const double ran_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - before_start).count();
   // 200 Hz for 0.5 s: about 100; a loaded machine may lose a few ticks, never gain. The timer
   // runs from start() to stop(), which is longer than run()'s 0.5 s when start() is slow
   // (103 heard once, loaded): at most one tick per period of that time, and the first.
@@ -263,25 +268,26 @@ struct Heard {
 
 /// Runs a talker with `params` on its own thread for `d`, stopped, its samples heard.
 /// The reader goes before the process whose participant made it.
-std::unique_ptr<Process> run_talker(const std::string& params, std::chrono::milliseconds d, Heard& heard,
-                                    const std::string& type = "test_talker") {
-  const auto g = check_graph_text("graph: rt\ncomponents:\n  - {name: talker, type: " + type + ", own_thread: true, params: " +
-                                      params + "}\n",
+std::unique_ptr<Process> run_talker(const std::string& params, std::chrono::milliseconds d,
+                                    Heard& heard, const std::string& type = "test_talker") {
+  const auto g = check_graph_text("graph: rt\ncomponents:\n  - {name: talker, type: " + type +
+                                      ", own_thread: true, params: " + params + "}\n",
                                   "rt.yaml", {}, catalog());
   EXPECT_TRUE(g.ok()) << (g.ok() ? "" : g.problems[0].str());
-  auto p = std::make_unique<Process>(
-      ProcessOptions{hubot::testing::isolated_domain(), ClockKind::kWall, "rt-test", {}, {}, {}, {}});
+  auto p = std::make_unique<Process>(ProcessOptions{
+      hubot::testing::isolated_domain(), ClockKind::kWall, "rt-test", {}, {}, {}, {}});
   QosProfile q;
   q.depth = 100000;
-  std::unique_ptr<DdsReader> reader = p->dds().create_reader("chatter", "hubot::msg::PoseStamped", q, [&heard] {
-    msg::PoseStamped s;
-    SampleInfo i;
-    if (DdsReader* r = heard.ready.load())
-      while (r->take(&s, i)) {
-        std::lock_guard<std::mutex> lock(heard.mutex);
-        heard.seqs.push_back(s.header().seq());
-      }
-  });
+  std::unique_ptr<DdsReader> reader =
+      p->dds().create_reader("chatter", "hubot::msg::PoseStamped", q, [&heard] {
+        msg::PoseStamped s;
+        SampleInfo i;
+        if (DdsReader* r = heard.ready.load())
+          while (r->take(&s, i)) {
+            std::lock_guard<std::mutex> lock(heard.mutex);
+            heard.seqs.push_back(s.header().seq());
+          }
+      });
   heard.ready.store(reader.get());
   for (const auto& c : g.components) p->add(c);
   p->start();
@@ -317,7 +323,8 @@ TEST(WallClock, ARealtimeComponentsOutputsAreRingBackedByDefault) {
   std::lock_guard<std::mutex> lock(heard.mutex);
   EXPECT_EQ(heard.seqs.size() + dropped, 200u) << p->summary();
   ASSERT_FALSE(heard.seqs.empty()) << p->summary();
-  for (std::size_t i = 1; i < heard.seqs.size(); ++i) ASSERT_LT(heard.seqs[i - 1], heard.seqs[i]) << p->summary();
+  for (std::size_t i = 1; i < heard.seqs.size(); ++i)
+    ASSERT_LT(heard.seqs[i - 1], heard.seqs[i]) << p->summary();
 }
 
 TEST(WallClock, AComponentNotDeclaredRealtimeWritesAtOnce) {
@@ -336,7 +343,8 @@ TEST(WallClock, AFullRealtimeRingDropsTheSampleAndCountsIt) {
   EXPECT_GT(dropped, 0u) << p->summary();
   EXPECT_THAT(p->summary(), HasSubstr("chatter dropped"));
   std::lock_guard<std::mutex> lock(heard.mutex);
-  EXPECT_EQ(heard.seqs.size() + dropped, 400u) << "every sample is either written or counted as dropped";
+  EXPECT_EQ(heard.seqs.size() + dropped, 400u)
+      << "every sample is either written or counted as dropped";
 }
 
 TEST(SimulatedClock, ARealtimePublisherWritesAtOnce) {
@@ -350,7 +358,8 @@ components:
   h->advance(10ms);
   ASSERT_EQ(echoes.count(), 10u);
   for (std::size_t i = 0; i < 10; ++i)
-    EXPECT_EQ(receive_time(echoes.samples()[i]), static_cast<std::int64_t>(i + 1) * 1000000) << "heard at the tick";
+    EXPECT_EQ(receive_time(echoes.samples()[i]), static_cast<std::int64_t>(i + 1) * 1000000)
+        << "heard at the tick";
 }
 
 TEST(Histogram, NoQuantileIsAboveTheMaximum) {
@@ -372,7 +381,7 @@ TEST(Histogram, QuantilesAreUpperBinEdgesAndTheOverflowBinHoldsTheRest) {
   EXPECT_EQ(h.quantile_us(0.5), 0);
   for (int us = 0; us < 100; ++us) h.add(std::chrono::microseconds(us) + 500ns);
   EXPECT_EQ(h.count(), 100u);
-  EXPECT_EQ(h.quantile_us(0.5), 50);   // the 50th value (49.5 us) lies in bin [49, 50)
+  EXPECT_EQ(h.quantile_us(0.5), 50);  // the 50th value (49.5 us) lies in bin [49, 50)
   EXPECT_EQ(h.quantile_us(0.99), 99);
   EXPECT_NEAR(h.max_us(), 99.5, 1e-9);
   h.add(std::chrono::milliseconds(5));
@@ -407,7 +416,9 @@ components:
     const std::string s = loop->process->summary();
     const auto at = s.find("masters ");
     ASSERT_NE(at, std::string::npos) << s;
-    EXPECT_THAT(s.substr(at, s.find('\n', at) - at), HasSubstr("[timers on the process timer thread, SCHED_FIFO]")) << s;
+    EXPECT_THAT(s.substr(at, s.find('\n', at) - at),
+                HasSubstr("[timers on the process timer thread, SCHED_FIFO]"))
+        << s;
   }
 }
 
@@ -472,13 +483,16 @@ TEST(Startup, NothingIsDeliveredBeforeStart) {
 
 // A launch's notice line: its kind, its process and its text; anything else is none.
 TEST(LaunchNotice, ALineSaysItsKindItsProcessAndItsText) {
-  const auto died = hubot::parse_launch_notice("died console/slow console/slow died (exit 3): restarting it (restart 1 of 5)");
+  const auto died = hubot::parse_launch_notice(
+      "died console/slow console/slow died (exit 3): restarting it (restart 1 of 5)");
   ASSERT_TRUE(died);
   EXPECT_EQ(died->kind, hubot::LaunchNotice::Kind::kDied);
   EXPECT_EQ(died->process, "console/slow");
   EXPECT_EQ(died->text, "console/slow died (exit 3): restarting it (restart 1 of 5)");
-  EXPECT_EQ(hubot::parse_launch_notice("back vision/main x")->kind, hubot::LaunchNotice::Kind::kBack);
-  EXPECT_EQ(hubot::parse_launch_notice("down console/slow y")->kind, hubot::LaunchNotice::Kind::kDown);
+  EXPECT_EQ(hubot::parse_launch_notice("back vision/main x")->kind,
+            hubot::LaunchNotice::Kind::kBack);
+  EXPECT_EQ(hubot::parse_launch_notice("down console/slow y")->kind,
+            hubot::LaunchNotice::Kind::kDown);
   EXPECT_FALSE(hubot::parse_launch_notice("gone console/slow z"));
   EXPECT_FALSE(hubot::parse_launch_notice("died console/slow"));
   EXPECT_FALSE(hubot::parse_launch_notice(""));

@@ -1,7 +1,7 @@
 // Test entry point: the test components are on the search path before anything loads.
-#include <cstdlib>
-
 #include <gtest/gtest.h>
+
+#include <cstdlib>
 
 int main(int argc, char** argv) {
   setenv("HUBOT_COMPONENT_PATH", HUBOT_TEST_COMPONENT_DIR, 0);

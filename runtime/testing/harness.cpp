@@ -1,21 +1,20 @@
 // The component test harness.
-#include <optional>
-#include "hubot/testing/harness.hpp"
+#include "hubot/runtime/testing/harness.hpp"
 
+#include <fastdds/rtps/common/SerializedPayload.h>
 #include <fcntl.h>
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <fastdds/dds/topic/TopicDataType.hpp>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
 
-#include <fastdds/dds/topic/TopicDataType.hpp>
-#include <fastdds/rtps/common/SerializedPayload.h>
-
-#include "hubot/cdr.hpp"
+#include "hubot/idl/cdr.hpp"
+#include "hubot/idl/types.hpp"
 #include "hubot/runtime/catalog.hpp"
-#include "hubot/types.hpp"
 
 namespace hubot::testing {
 
@@ -67,7 +66,8 @@ std::vector<std::uint8_t> with_field(const std::string& type, const std::vector<
       continue;
     }
     const auto end = path.find_first_of(".[", i);
-    steps.emplace_back(false, path.substr(i, end == std::string::npos ? std::string::npos : end - i));
+    steps.emplace_back(false,
+                       path.substr(i, end == std::string::npos ? std::string::npos : end - i));
     i = end == std::string::npos ? path.size() : end;
   }
   if (steps.empty()) throw std::invalid_argument("empty field path");
@@ -80,13 +80,17 @@ std::vector<std::uint8_t> with_field(const std::string& type, const std::vector<
       const auto idx = std::stoul(key);
       if (!cur.IsSequence() || idx >= cur.size())
         throw std::invalid_argument("field path '" + path + "': no element [" + key + "]");
-      if (last) cur[idx] = yaml_scalar;
-      else cur.reset(cur[idx]);
+      if (last)
+        cur[idx] = yaml_scalar;
+      else
+        cur.reset(cur[idx]);
     } else {
       if (!cur.IsMap() || !cur[key])
         throw std::invalid_argument("field path '" + path + "': no field '" + key + "' in " + type);
-      if (last) cur[key] = yaml_scalar;
-      else cur.reset(cur[key]);
+      if (last)
+        cur[key] = yaml_scalar;
+      else
+        cur.reset(cur[key]);
     }
   }
   return cdr::encode(lib, type, root);
@@ -95,11 +99,12 @@ std::vector<std::uint8_t> with_field(const std::string& type, const std::vector<
 }  // namespace detail
 
 std::string Harness::single_component_graph(const Catalog& catalog, const std::string& type,
-                                            const std::string& params_yaml, const std::string& name) {
+                                            const std::string& params_yaml,
+                                            const std::string& name) {
   const PluginInfo* plugin = catalog.find(type);
   if (!plugin)
-    throw std::invalid_argument("unknown component type '" + type + "' (available: " +
-                                catalog.type_list() + ")");
+    throw std::invalid_argument("unknown component type '" + type +
+                                "' (available: " + catalog.type_list() + ")");
   // The component's own parameters, and those of a graph-level section (the teleoperation
   // geometry), which go there.
   const YAML::Node given = YAML::Load(params_yaml);
@@ -116,7 +121,8 @@ std::string Harness::single_component_graph(const Catalog& catalog, const std::s
     }
   YAML::Emitter out;
   out << YAML::BeginMap << YAML::Key << "graph" << YAML::Value << "harness";
-  for (const auto& [section, values] : sections) out << YAML::Key << section << YAML::Value << values;
+  for (const auto& [section, values] : sections)
+    out << YAML::Key << section << YAML::Value << values;
   out << YAML::Key << "external" << YAML::Value << YAML::BeginSeq;
   for (const auto& p : plugin->spec.ports)
     if (p.direction == PortDirection::kInput) out << p.topic;
@@ -140,7 +146,8 @@ Harness::Harness(const std::string& type, const std::string& params_yaml, const 
   load(single_component_graph(*catalog_, type, params_yaml, name));
 }
 
-std::unique_ptr<Harness> Harness::on_wall_clock(const std::string& type, const std::string& params_yaml,
+std::unique_ptr<Harness> Harness::on_wall_clock(const std::string& type,
+                                                const std::string& params_yaml,
                                                 const std::string& name) {
   std::unique_ptr<Harness> h(new Harness());
   h->catalog_ = std::make_unique<Catalog>(Catalog::load());
@@ -167,8 +174,8 @@ void Harness::load(const std::string& graph_yaml, ClockKind clock) {
     for (const auto& p : graph_.problems) all += p.str() + "\n";
     throw std::invalid_argument(all);
   }
-  ProcessOptions o{isolated_domain(), clock, "hubot-harness", graph_topics(graph_), "<harness graph>",
-                   graph_yaml, "hubot-harness"};
+  ProcessOptions o{isolated_domain(), clock,      "hubot-harness", graph_topics(graph_),
+                   "<harness graph>", graph_yaml, "hubot-harness"};
   process_ = std::make_unique<Process>(o);
   for (const auto& rc : graph_.components) process_->add(rc);
 }
@@ -184,19 +191,22 @@ std::shared_ptr<DdsWriter> Harness::make_writer(const std::string& topic, const 
   const ResolvedPort* port = find_port(topic, PortDirection::kInput);
   if (!port) throw std::invalid_argument("no component subscribes to '" + topic + "'");
   if (port->spec.type != type)
-    throw std::invalid_argument("topic '" + topic + "' carries " + port->spec.type + ", not " + type);
+    throw std::invalid_argument("topic '" + topic + "' carries " + port->spec.type + ", not " +
+                                type);
   QosProfile q = port->qos;
   q.single_writer = false;
   return process_->dds().create_writer(topic, type, q);
 }
 
-std::shared_ptr<DdsWriter> Harness::make_foreign_writer(const std::string& topic, const std::string& type,
-                                                      const std::string& identity) {
+std::shared_ptr<DdsWriter> Harness::make_foreign_writer(const std::string& topic,
+                                                        const std::string& type,
+                                                        const std::string& identity) {
   const ResolvedPort* port = find_port(topic, PortDirection::kInput);
   if (!port) port = find_port(topic, PortDirection::kOutput);
   if (!port) throw std::invalid_argument("no component reads or writes '" + topic + "'");
   if (port->spec.type != type)
-    throw std::invalid_argument("topic '" + topic + "' carries " + port->spec.type + ", not " + type);
+    throw std::invalid_argument("topic '" + topic + "' carries " + port->spec.type + ", not " +
+                                type);
   return process_->dds().create_writer(topic, type, port->qos, identity);
 }
 
@@ -205,7 +215,8 @@ std::unique_ptr<DdsReader> Harness::make_reader(const std::string& topic, const 
   const ResolvedPort* port = find_port(topic, PortDirection::kOutput);
   if (!port) throw std::invalid_argument("no component publishes '" + topic + "'");
   if (port->spec.type != type)
-    throw std::invalid_argument("topic '" + topic + "' carries " + port->spec.type + ", not " + type);
+    throw std::invalid_argument("topic '" + topic + "' carries " + port->spec.type + ", not " +
+                                type);
   QosProfile q = port->qos;
   q.depth = 100000;  // a probe keeps everything
   q.deadline = std::chrono::nanoseconds(0);
@@ -222,11 +233,14 @@ std::chrono::nanoseconds Harness::now() const { return process_->now(); }
 
 ParameterChange Harness::set_parameter(const std::string& name, const std::string& yaml_value,
                                        const std::string& component) {
-  if (!process_->simulated()) throw std::logic_error("Harness::set_parameter needs the simulated clock");
+  if (!process_->simulated())
+    throw std::logic_error("Harness::set_parameter needs the simulated clock");
   advance(std::chrono::nanoseconds(0));  // started: the component's strand takes work
   std::optional<ParameterChange> out;
-  process_->change_parameter(component, name, yaml_value, [&out](const ParameterChange& c) { out = c; });
-  if (!out) throw std::logic_error("Harness::set_parameter: the component's strand did not run the change");
+  process_->change_parameter(component, name, yaml_value,
+                             [&out](const ParameterChange& c) { out = c; });
+  if (!out)
+    throw std::logic_error("Harness::set_parameter: the component's strand did not run the change");
   return *out;
 }
 

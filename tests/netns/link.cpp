@@ -41,7 +41,8 @@ int open_tap(const std::string& name) {
   ifr.ifr_flags = IFF_TAP | IFF_NO_PI;
   std::strncpy(ifr.ifr_name, name.c_str(), IFNAMSIZ - 1);
   if (ioctl(fd, TUNSETIFF, &ifr) < 0) {
-    std::fprintf(stderr, "hubot_test_link: cannot create TAP device %s: %s\n", name.c_str(), std::strerror(errno));
+    std::fprintf(stderr, "hubot_test_link: cannot create TAP device %s: %s\n", name.c_str(),
+                 std::strerror(errno));
     close(fd);
     return -1;
   }
@@ -85,7 +86,9 @@ int main(int argc, char** argv) {
     int timeout_ms = -1;
     for (const auto* d : {&ab, &ba})
       if (!d->queue.empty()) {
-        const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(d->queue.front().due - Clock::now()).count();
+        const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(
+                              d->queue.front().due - Clock::now())
+                              .count();
         const int w = static_cast<int>(std::max<long long>(0, wait));
         timeout_ms = timeout_ms < 0 ? w : std::min(timeout_ms, w);
       }
@@ -140,8 +143,9 @@ int main(int argc, char** argv) {
         } else if (what == "restore") {
           cut = false;
         } else if (what == "stats") {
-          std::printf("a>b %llu %llu %llu b>a %llu %llu %llu\n", (unsigned long long)ab.frames, (unsigned long long)ab.bytes,
-                      (unsigned long long)ab.dropped, (unsigned long long)ba.frames, (unsigned long long)ba.bytes,
+          std::printf("a>b %llu %llu %llu b>a %llu %llu %llu\n", (unsigned long long)ab.frames,
+                      (unsigned long long)ab.bytes, (unsigned long long)ab.dropped,
+                      (unsigned long long)ba.frames, (unsigned long long)ba.bytes,
                       (unsigned long long)ba.dropped);
         } else if (!what.empty()) {
           std::printf("error: unknown command '%s'\n", what.c_str());

@@ -20,7 +20,8 @@
 namespace hubot::testing {
 
 struct LinkStats {
-  unsigned long long frames[2] = {0, 0}, bytes[2] = {0, 0}, dropped[2] = {0, 0};  ///< [0]: a → b, [1]: b → a
+  unsigned long long frames[2] = {0, 0}, bytes[2] = {0, 0},
+                     dropped[2] = {0, 0};  ///< [0]: a → b, [1]: b → a
 };
 
 class TwoHosts {
@@ -28,8 +29,10 @@ class TwoHosts {
   /// Why namespaces cannot be made here (not root, no `ip`, no TAP device); empty if they can.
   static std::string unavailable() {
     if (geteuid() != 0) return "network namespaces need root (CI runs as root)";
-    if (std::system("command -v ip >/dev/null 2>&1") != 0) return "no 'ip' command (Debian package iproute2)";
-    if (!std::filesystem::exists("/dev/net/tun")) return "no /dev/net/tun (TAP devices for the link)";
+    if (std::system("command -v ip >/dev/null 2>&1") != 0)
+      return "no 'ip' command (Debian package iproute2)";
+    if (!std::filesystem::exists("/dev/net/tun"))
+      return "no /dev/net/tun (TAP devices for the link)";
     const std::string probe = "hubot_probe_" + std::to_string(getpid());
     if (std::system(("ip netns add " + probe + " >/dev/null 2>&1").c_str()) != 0)
       return "'ip netns add' fails here (a container without CAP_SYS_ADMIN?)";
@@ -91,8 +94,8 @@ class TwoHosts {
     std::fprintf(link_in_, "stats\n");
     std::fflush(link_in_);
     LinkStats s;
-    if (std::fscanf(link_out_, " a>b %llu %llu %llu b>a %llu %llu %llu", &s.frames[0], &s.bytes[0], &s.dropped[0],
-                    &s.frames[1], &s.bytes[1], &s.dropped[1]) != 6)
+    if (std::fscanf(link_out_, " a>b %llu %llu %llu b>a %llu %llu %llu", &s.frames[0], &s.bytes[0],
+                    &s.dropped[0], &s.frames[1], &s.bytes[1], &s.dropped[1]) != 6)
       throw std::runtime_error("the test link's statistics do not read");
     return s;
   }
@@ -114,8 +117,10 @@ class TwoHosts {
     while (std::fgets(line, sizeof line, p)) {
       int pid = 0;
       char side = 0;
-      if (std::sscanf(line, "hubot_%d_%c", &pid, &side) == 2 && pid > 0 && kill(pid, 0) != 0 && errno == ESRCH)
-        std::system(("ip netns del hubot_" + std::to_string(pid) + "_" + side + " >/dev/null 2>&1").c_str());
+      if (std::sscanf(line, "hubot_%d_%c", &pid, &side) == 2 && pid > 0 && kill(pid, 0) != 0 &&
+          errno == ESRCH)
+        std::system(("ip netns del hubot_" + std::to_string(pid) + "_" + side + " >/dev/null 2>&1")
+                        .c_str());
     }
     pclose(p);
   }

@@ -5,23 +5,24 @@
 // And its rare events: the real-time guard counts inside the arbiter's real-time sections
 // while a script presses the pedals, records and replays, sends a request it does not know,
 // lets the robot go stale and a master fail — each logged from the cycle, through the loop log.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <filesystem>
 #include <mutex>
 #include <set>
 #include <thread>
 
-#include <gtest/gtest.h>
-
+#include "hubot/core/testing/allocations.hpp"
+#include "hubot/core/testing/scratch.hpp"
+#include "hubot/idl/msgs.hpp"
+#include "hubot/idl/topics.hpp"
 #include "hubot/learning/generator.hpp"
 #include "hubot/learning/task_model.hpp"
-#include "hubot/msgs.hpp"
-#include "hubot/testing/allocations.hpp"
-#include "hubot/testing/harness.hpp"
-#include "hubot/testing/messages.hpp"
-#include "hubot/testing/wall_clock.hpp"
 #include "hubot/runtime/dds.hpp"
-#include "hubot/topics.hpp"
+#include "hubot/runtime/testing/harness.hpp"
+#include "hubot/runtime/testing/messages.hpp"
+#include "hubot/runtime/testing/wall_clock.hpp"
 
 namespace {
 
@@ -46,18 +47,30 @@ msg::MasterState masters_at_rest() {
 }
 
 std::string model_file() {
-  const auto path = std::filesystem::temp_directory_path() / ("hubot_arbiter_alloc_" + std::to_string(::getpid()) + ".yaml");
-  learning::save_task_model(learning::learn(learning::generate_peg_transfers(4)), path.string(), hubot::default_rig());
+  const auto path = hubot::testing::scratch_dir() /
+                    ("hubot_arbiter_alloc_" + std::to_string(::getpid()) + ".yaml");
+  learning::save_task_model(learning::learn(learning::generate_peg_transfers(4)), path.string(),
+                            hubot::default_rig());
   return path.string();
+}
+
+/// The arbiter on the wall clock, on `model`, with `params` besides and the masters' frames
+/// the identity.
+std::unique_ptr<hubot::testing::Harness> arbiter_on_wall_clock(const std::string& model,
+                                                               const std::string& params) {
+  return hubot::testing::Harness::on_wall_clock(
+      "arbiter",
+      "{model: '" + model + "', " + params +
+          ", left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1]}",
+      "arbiter");
 }
 
 /// The arbiter with `progress` (the estimator of task progress) on the model, re-anchored.
 void cycle_allocates_nothing(const std::string& progress) {
   const std::string model = model_file();
-  // stale: 0.5 s: a stall of this loaded machine is no stale robot (a mode change, whose log allocates).
-  auto h = hubot::testing::Harness::on_wall_clock(
-      "arbiter", "{model: '" + model + "', progress: " + progress + ", stale: 0.5, left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1]}",
-      "arbiter");
+  // stale: 0.5 s: a stall of this loaded machine is no stale robot (a mode change, whose log
+  // allocates).
+  auto h = arbiter_on_wall_clock(model, "progress: " + progress + ", stale: 0.5");
   auto robot = h->publisher<msg::RobotState>("robot/measured_cp");
   auto masters = h->publisher<msg::MasterState>("masters/measured_cp");
   auto pedals = h->publisher<msg::Pedals>("console/pedals");
@@ -95,7 +108,8 @@ void cycle_allocates_nothing(const std::string& progress) {
         set_stamp(l.header(), stamp);
         landmarks.publish(l);
       }
-      if (k % 100 == 0) {  // the pedals (none pressed: the model re-anchors only while fully manual)
+      if (k % 100 ==
+          0) {  // the pedals (none pressed: the model re-anchors only while fully manual)
         msg::Pedals p;
         set_stamp(p.header(), stamp);
         pedals.publish(p);
@@ -108,14 +122,16 @@ void cycle_allocates_nothing(const std::string& progress) {
   for (int i = 0; i < 100 && !(commands.count() > 0); ++i) feed(100ms);
   feed(1000ms);
   const int commands_before = commands.count();
-  const std::uint64_t paths_before = hubot::testing::counter_value(h->process(), "guiding paths taken");
+  const std::uint64_t paths_before =
+      hubot::testing::counter_value(h->process(), "guiding paths taken");
   hubot::testing::AllocationCounter allocations("arbiter");
   allocations.start();
   feed(1000ms);
   const long on_cycle = allocations.stop();
   const long anywhere = allocations.anywhere();
   const int commands_seen = commands.count() - commands_before;
-  const std::uint64_t paths_taken = hubot::testing::counter_value(h->process(), "guiding paths taken") - paths_before;
+  const std::uint64_t paths_taken =
+      hubot::testing::counter_value(h->process(), "guiding paths taken") - paths_before;
   const std::string summary = h->process().summary();
   h->process().stop();
   std::filesystem::remove(model);
@@ -123,16 +139,20 @@ void cycle_allocates_nothing(const std::string& progress) {
   EXPECT_GT(commands_seen, 500) << summary;
   EXPECT_GE(paths_taken, 20u) << "landmarks re-anchored the path while counting\n" << summary;
   EXPECT_GT(anywhere, 0) << "counting works: the slow side's re-anchoring allocates";
-  EXPECT_EQ(on_cycle, 0) << "operator new on the arbiter's thread during 1 s of cycles\n" << summary;
+  EXPECT_EQ(on_cycle, 0) << "operator new on the arbiter's thread during 1 s of cycles\n"
+                         << summary;
 }
 
-TEST(Arbiter, ItsCycleDoesNotAllocateWhileLandmarksReAnchorThePath) { cycle_allocates_nothing("windowed"); }
+TEST(Arbiter, ItsCycleDoesNotAllocateWhileLandmarksReAnchorThePath) {
+  cycle_allocates_nothing("windowed");
+}
 
 /// The arbiter's published states, as another process hears them: the modes and reasons seen.
 class StateWatch {
  public:
   explicit StateWatch(int domain) : session_(domain, "state watch") {
-    reader_ = session_.create_reader(std::string(topics::arbiter_state.name), std::string(type_name_of<msg::ArbiterState>),
+    reader_ = session_.create_reader(std::string(topics::arbiter_state.name),
+                                     std::string(type_name_of<msg::ArbiterState>),
                                      builtin_qos_profiles().at("sensor"), [this] {
                                        msg::ArbiterState s;
                                        SampleInfo i;
@@ -177,9 +197,7 @@ class StateWatch {
 
 TEST(Arbiter, NoEventAllocatesFreesOrLocksOnItsCycle) {
   const std::string model = model_file();
-  auto h = hubot::testing::Harness::on_wall_clock(
-      "arbiter", "{model: '" + model + "', stale: 0.05, left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1]}",
-      "arbiter");
+  auto h = arbiter_on_wall_clock(model, "stale: 0.05");
   auto robot = h->publisher<msg::RobotState>("robot/measured_cp");
   auto masters = h->publisher<msg::MasterState>("masters/measured_cp");
   auto pedals = h->publisher<msg::Pedals>("console/pedals");
@@ -240,7 +258,8 @@ TEST(Arbiter, NoEventAllocatesFreesOrLocksOnItsCycle) {
   h->process().stop();
   std::filesystem::remove(model);
 
-  EXPECT_TRUE(states.saw_mode(msg::MODE_HAPTIC_GUIDANCE) || states.saw_mode(msg::MODE_AUTOMATED)) << states.reasons();
+  EXPECT_TRUE(states.saw_mode(msg::MODE_HAPTIC_GUIDANCE) || states.saw_mode(msg::MODE_AUTOMATED))
+      << states.reasons();
   EXPECT_TRUE(states.saw_reason_with("takeover pedal")) << states.reasons();
   EXPECT_TRUE(states.saw_reason_with("robot state")) << states.reasons();
   EXPECT_TRUE(states.saw_reason_with("left master: not calibrated")) << states.reasons();

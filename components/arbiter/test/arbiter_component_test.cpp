@@ -4,9 +4,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "hubot/msgs.hpp"
-#include "hubot/testing/harness.hpp"
-#include "hubot/testing/wall_clock.hpp"
+#include "hubot/idl/msgs.hpp"
+#include "hubot/runtime/testing/harness.hpp"
+#include "hubot/runtime/testing/wall_clock.hpp"
 
 using namespace hubot;
 using namespace std::chrono_literals;
@@ -14,7 +14,9 @@ using namespace std::chrono_literals;
 namespace {
 
 struct Bench {
-  explicit Bench(const std::string& params = "{left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1]}")
+  explicit Bench(
+      const std::string& params =
+          "{left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1]}")
       : h("arbiter", params, "arbiter"),
         robot(h.publisher<msg::RobotState>("robot/measured_cp")),
         masters(h.publisher<msg::MasterState>("masters/measured_cp")),
@@ -46,7 +48,8 @@ struct Bench {
     p.collaborate(collaborate);
     pedals.publish(p);
   }
-  /// The path sent, the collaborate pedal pressed: true once in HAPTIC_GUIDANCE (the first surgeme).
+  /// The path sent, the collaborate pedal pressed: true once in HAPTIC_GUIDANCE (the first
+  /// surgeme).
   bool guided() {
     send_path();
     tick();
@@ -71,7 +74,8 @@ struct Bench {
           q.arms()[a].mean()[1] = a == 0 ? 0.0 : 0.05;
           q.arms()[a].mean()[2] = -0.1;
           q.arms()[a].mean()[3] = 0.3;
-          for (int d = 0; d < 4; ++d) q.arms()[a].covariance()[static_cast<std::size_t>(5 * d)] = 1e-4;
+          for (int d = 0; d < 4; ++d)
+            q.arms()[a].covariance()[static_cast<std::size_t>(5 * d)] = 1e-4;
         }
         g.states().push_back(q);
       }
@@ -150,7 +154,10 @@ TEST(ArbiterComponent, CollaborationFollowsTheLabelsAndTakeoverIsImmediate) {
 // next cycle on; a window outside its range, or the graph's teleoperation geometry, is refused.
 TEST(ArbiterComponent, ThePathsChmmStatesAreFollowedAndStatesThatDoNotFitAreRefusedAlone) {
   Bench b;
-  const auto forward = [&] { return hubot::testing::counter_value(b.h.process(), "of them followed by the forward algorithm"); };
+  const auto forward = [&] {
+    return hubot::testing::counter_value(b.h.process(),
+                                         "of them followed by the forward algorithm");
+  };
   b.send_path(true);
   for (int k = 0; k < 3; ++k) b.tick();  // the slow side takes it, the next cycle swaps it in
   EXPECT_EQ(hubot::testing::counter_value(b.h.process(), "guiding paths taken"), 1u);
@@ -176,7 +183,8 @@ TEST(ArbiterComponent, ItsSearchWindowChangesWhileRunning) {
   ASSERT_TRUE(b.guided());
   const auto narrow = b.h.set_parameter("window", "5", "arbiter");
   ASSERT_TRUE(narrow.accepted) << narrow.reason;
-  for (auto& arm : b.r.arms()) arm.tip().position().x(0.02);  // at point 40, 2 cm on (not lost to the window)
+  for (auto& arm : b.r.arms())
+    arm.tip().position().x(0.02);  // at point 40, 2 cm on (not lost to the window)
   b.tick();
   // 5 points ahead, then through the next 1 cm (still_m, 20 points here) and one.
   EXPECT_GE(b.states.last().arms()[0].path_index(), 25u);
@@ -193,7 +201,8 @@ TEST(ArbiterComponent, ItsSearchWindowChangesWhileRunning) {
   const auto scale = b.h.set_parameter("scale", "0.5", "arbiter");
   EXPECT_FALSE(scale.accepted);
   EXPECT_THAT(scale.reason, ::testing::HasSubstr("the graph's own (its 'teleoperation:' section)"));
-  EXPECT_EQ(b.h.set_parameter("window", "7", "nobody").reason, "no component 'nobody' in this process");
+  EXPECT_EQ(b.h.set_parameter("window", "7", "nobody").reason,
+            "no component 'nobody' in this process");
 }
 
 /// Both sites as vision publishes them, stamped at capture (`stamp`).
@@ -213,7 +222,9 @@ msg::Landmarks sites(float confidence, std::chrono::nanoseconds stamp) {
 }
 
 TEST(ArbiterComponent, ASiteLostLongerThanItsTimeoutMakesItFullyManual) {
-  Bench b("{left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], site_timeout: 0.5}");
+  Bench b(
+      "{left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], "
+      "site_timeout: 0.5}");
   auto landmarks = b.h.publisher<msg::Landmarks>("vision/landmarks");
   landmarks.publish(sites(0.9f, b.h.now()));
   ASSERT_TRUE(b.guided()) << b.states.last().reason();
@@ -225,7 +236,8 @@ TEST(ArbiterComponent, ASiteLostLongerThanItsTimeoutMakesItFullyManual) {
   EXPECT_EQ(b.states.last().mode(), msg::MODE_HAPTIC_GUIDANCE) << b.states.last().reason();
   for (int i = 0; i < 150; ++i) b.tick();
   EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL);
-  EXPECT_EQ(b.states.last().reason(), "site landmark 2 not seen for 0.5 s (the path is anchored on it)");
+  EXPECT_EQ(b.states.last().reason(),
+            "site landmark 2 not seen for 0.5 s (the path is anchored on it)");
   // Seen again: still fully manual until the surgeon collaborates again.
   landmarks.publish(sites(0.9f, b.h.now()));
   for (int i = 0; i < 10; ++i) b.tick();
@@ -257,17 +269,21 @@ TEST(ArbiterComponent, AutomatedMotionStopsWithinHalfASecondOfVisionFallingSilen
   ASSERT_EQ(b.states.last().mode(), msg::MODE_AUTOMATED) << b.states.last().reason();
   // Vision goes silent: automated for at most half a second more, then fully manual.
   int automated_ms = 0;
-  for (int i = 0; i < 3000 && b.states.last().mode() == msg::MODE_AUTOMATED; ++i, ++automated_ms) b.tick();
+  for (int i = 0; i < 3000 && b.states.last().mode() == msg::MODE_AUTOMATED; ++i, ++automated_ms)
+    b.tick();
   EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL);
   EXPECT_LE(automated_ms, 502);
   EXPECT_GE(automated_ms, 450) << "a few frames missing is no dead vision";
-  EXPECT_EQ(b.states.last().reason(), "no landmarks for 0.5 s (vision gone?): no automated motion without them");
+  EXPECT_EQ(b.states.last().reason(),
+            "no landmarks for 0.5 s (vision gone?): no automated motion without them");
   EXPECT_EQ(b.commands.last().kind(), msg::COMMAND_INCREMENT) << "the surgeon's again";
 }
 
 TEST(ArbiterComponent, LandmarksThatArriveLateAreStaleAndRefused) {
   // The vision host's clock 20 minutes ahead of the console's: only delays matter, not stamps.
-  Bench b("{left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], site_timeout: 0.5}");
+  Bench b(
+      "{left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], "
+      "site_timeout: 0.5}");
   auto landmarks = b.h.publisher<msg::Landmarks>("vision/landmarks");
   const auto ahead = 1200s;
   landmarks.publish(sites(0.9f, b.h.now() + ahead));
@@ -276,21 +292,26 @@ TEST(ArbiterComponent, LandmarksThatArriveLateAreStaleAndRefused) {
     if (i % 33 == 0) landmarks.publish(sites(0.9f, b.h.now() + ahead - (i == 99 ? 50ms : 0ms)));
     b.tick();
   }
-  EXPECT_EQ(b.states.last().mode(), msg::MODE_HAPTIC_GUIDANCE) << "fresh, one 50 ms late: " << b.states.last().reason();
+  EXPECT_EQ(b.states.last().mode(), msg::MODE_HAPTIC_GUIDANCE)
+      << "fresh, one 50 ms late: " << b.states.last().reason();
   // A backlog: samples captured a second before they arrive, as a stalled link delivers them.
   for (int i = 0; i < 700; ++i) {
     if (i % 33 == 0) landmarks.publish(sites(0.9f, b.h.now() + ahead - 1s));
     b.tick();
   }
   EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL) << "stale landmarks are not sites seen";
-  EXPECT_EQ(b.states.last().reason(), "no landmarks for 0.5 s (vision gone?): no automated motion without them")
+  EXPECT_EQ(b.states.last().reason(),
+            "no landmarks for 0.5 s (vision gone?): no automated motion without them")
       << "stale landmarks are not landmarks heard either";
   b.h.process().stop();
-  EXPECT_THAT(b.h.process().summary(), ::testing::HasSubstr("landmarks refused (stale: arrived late) 22"));
+  EXPECT_THAT(b.h.process().summary(),
+              ::testing::HasSubstr("landmarks refused (stale: arrived late) 22"));
 }
 
 TEST(ArbiterComponent, LandmarksInTheCamerasFrameAreRefused) {
-  Bench b("{left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], site_timeout: 0.5}");
+  Bench b(
+      "{left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], "
+      "site_timeout: 0.5}");
   auto landmarks = b.h.publisher<msg::Landmarks>("vision/landmarks");
   msg::Landmarks l = sites(0.9f, b.h.now());
   l.header().frame_id("left_camera");
@@ -300,7 +321,8 @@ TEST(ArbiterComponent, LandmarksInTheCamerasFrameAreRefused) {
   for (int i = 0; i < 700; ++i) b.tick();
   EXPECT_EQ(b.states.last().mode(), msg::MODE_HAPTIC_GUIDANCE) << b.states.last().reason();
   b.h.process().stop();
-  EXPECT_THAT(b.h.process().summary(), ::testing::HasSubstr("landmarks refused (not in the task frame) 1"));
+  EXPECT_THAT(b.h.process().summary(),
+              ::testing::HasSubstr("landmarks refused (not in the task frame) 1"));
 }
 
 TEST(ArbiterComponent, StaleOrNanRobotStateHoldsTheRobotFullyManual) {
@@ -328,7 +350,8 @@ TEST(ArbiterComponent, AMasterThatSaysWhatIsWrongWithItHoldsTheRobotAndTheSurgeo
   b.m.masters()[1].fault(msg::MASTER_NOT_CALIBRATED);
   b.tick();
   EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL);
-  EXPECT_EQ(b.states.last().reason(), "right master: not calibrated (put its stylus in the inkwell): robot held");
+  EXPECT_EQ(b.states.last().reason(),
+            "right master: not calibrated (put its stylus in the inkwell): robot held");
   EXPECT_FALSE(b.commands.last().arms()[0].active());
   // A master state that says nothing of why: the general reason.
   b.m.masters()[1].fault(msg::MASTER_OK);
@@ -342,7 +365,9 @@ TEST(ArbiterComponent, AFrameThatIsNotARotationIsAClearStartError) {
     h.advance(1ms);
     FAIL() << "no error";
   } catch (const StartError& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("component 'arbiter' failed to start: left_itp_to_robot is not a rotation"));
+    EXPECT_THAT(e.what(),
+                ::testing::HasSubstr(
+                    "component 'arbiter' failed to start: left_itp_to_robot is not a rotation"));
   }
 }
 
@@ -385,11 +410,13 @@ TEST(ArbiterComponent, ASecondWriterOfTheRobotsCommandsIsAnAlarmThatHoldsFullyMa
   Bench b;
   ASSERT_TRUE(b.guided());
   {
-    auto intruder = b.h.foreign_publisher<msg::RobotCommand>("robot/servo_cp", "hubot topic pub (pid 1)");
+    auto intruder =
+        b.h.foreign_publisher<msg::RobotCommand>("robot/servo_cp", "hubot topic pub (pid 1)");
     b.tick();
     EXPECT_EQ(b.states.last().mode(), msg::MODE_FULLY_MANUAL);
-    EXPECT_EQ(b.states.last().reason(),
-              "second writer of robot/servo_cp: 'hubot topic pub (pid 1)' (its commands are refused)");
+    EXPECT_EQ(
+        b.states.last().reason(),
+        "second writer of robot/servo_cp: 'hubot topic pub (pid 1)' (its commands are refused)");
     // The surgeon keeps the robot (teleoperation goes on) but cannot hand it to Hubot.
     EXPECT_EQ(b.commands.last().kind(), msg::COMMAND_INCREMENT);
     b.press(false, false);

@@ -1,14 +1,14 @@
 // Progress as inference: the CHMM states on the guiding path (learning::guiding_states through
 // learned_path), the forward algorithm over them (ForwardProgress), and the properties of task
 // progress on scripted and randomised surgeons, as the windowed search has them (progress_test).
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <memory>
 #include <random>
 
-#include <gtest/gtest.h>
-
-#include "hubot/arbiter/learned_path.hpp"
 #include "chmm_model.hpp"
+#include "hubot/arbiter/learned_path.hpp"
 #include "progress_properties.hpp"
 
 namespace {
@@ -33,10 +33,12 @@ LearnedPath prepared() {
 TEST(GuidingStates, TileThePathInOrderWithEachSurgemesStates) {
   const LearnedPath l = prepared();
   ASSERT_EQ(l.paths[0].size(), learned()[0].size());
-  EXPECT_LT((l.paths[1][300].position - learned()[1][300].position).norm(), 1e-12) << "the guiding path is the learned one";
+  EXPECT_LT((l.paths[1][300].position - learned()[1][300].position).norm(), 1e-12)
+      << "the guiding path is the learned one";
   const auto& states = l.states.arms[0];
   std::size_t count = 0;
-  for (const auto& sm : peg_like_model().surgemes) count += static_cast<std::size_t>(sm.hmm.states());
+  for (const auto& sm : peg_like_model().surgemes)
+    count += static_cast<std::size_t>(sm.hmm.states());
   ASSERT_EQ(states.size(), count);
   EXPECT_EQ(states.front().first, 0u);
   EXPECT_EQ(states.back().last, l.paths[0].size() - 1);
@@ -45,7 +47,8 @@ TEST(GuidingStates, TileThePathInOrderWithEachSurgemesStates) {
       EXPECT_EQ(states[j].first, states[j - 1].last + 1);
     }
     // Each state's points are of one surgeme, and its mean is where the path is at them.
-    EXPECT_EQ(l.paths[0][states[j].first].surgeme, l.paths[0][states[j].last].surgeme) << "state " << j;
+    EXPECT_EQ(l.paths[0][states[j].first].surgeme, l.paths[0][states[j].last].surgeme)
+        << "state " << j;
     double nearest = 1e9;
     for (std::size_t i = states[j].first; i <= states[j].last; ++i)
       nearest = std::min(nearest, (l.paths[0][i].position - states[j].mean.head<3>()).norm());
@@ -64,7 +67,8 @@ TEST(ForwardProgress, PrepareNamesTheStateThatDoesNotFitThePath) {
         try {
           prepare_progress_model(gap, l.paths[0].size());
         } catch (const std::invalid_argument& e) {
-          EXPECT_NE(std::string(e.what()).find("right arm, state 3"), std::string::npos) << e.what();
+          EXPECT_NE(std::string(e.what()).find("right arm, state 3"), std::string::npos)
+              << e.what();
           throw;
         }
       },
@@ -75,7 +79,8 @@ TEST(ForwardProgress, PrepareNamesTheStateThatDoesNotFitThePath) {
   ProgressModel never_leaves = l.states;
   never_leaves.arms[0][1].stay = 1.0;
   EXPECT_THROW(prepare_progress_model(never_leaves, l.paths[0].size()), std::invalid_argument);
-  EXPECT_THROW(prepare_progress_model(l.states, l.paths[0].size() + 1), std::invalid_argument) << "a longer path";
+  EXPECT_THROW(prepare_progress_model(l.states, l.paths[0].size() + 1), std::invalid_argument)
+      << "a longer path";
 }
 
 TEST(ForwardProgress, BeliefMovesAtMostOneStatePerModelStep) {
@@ -85,7 +90,8 @@ TEST(ForwardProgress, BeliefMovesAtMostOneStatePerModelStep) {
   const std::array<ArmPath, 2>& p = l.paths;
   // Both tools at the task's end at once: 1000 cycles in 0.1 s are 3 model steps (0.04 s).
   const std::size_t n = p[0].size() - 1;
-  for (int k = 0; k < 100; ++k) f.update(p, {p[0][n].position, p[1][n].position}, {p[0][n].grasp, p[1][n].grasp}, 0.001 * k);
+  for (int k = 0; k < 100; ++k)
+    f.update(p, {p[0][n].position, p[1][n].position}, {p[0][n].grasp, p[1][n].grasp}, 0.001 * k);
   EXPECT_LE(f.state(0), 3u);
   EXPECT_LE(f.state(1), 3u);
   EXPECT_LE(f.arm(0), f.model().arms[0][3].last) << "the index within the most likely state";
@@ -112,7 +118,8 @@ TEST(ForwardProgress, ANonFiniteToolMovesNothing) {
   ForwardProgress f;
   f.adopt(l.states);
   const double nan = std::nan("");
-  for (int k = 0; k < 200; ++k) f.update(l.paths, {Eigen::Vector3d(nan, 0, 0), Eigen::Vector3d(0, nan, 0)}, {0, 0}, 0.001 * k);
+  for (int k = 0; k < 200; ++k)
+    f.update(l.paths, {Eigen::Vector3d(nan, 0, 0), Eigen::Vector3d(0, nan, 0)}, {0, 0}, 0.001 * k);
   EXPECT_EQ(f.arm(0), 0u);
   EXPECT_EQ(f.arm(1), 0u);
 }
@@ -121,18 +128,21 @@ Tracker forward_tracker() {
   auto l = std::make_shared<LearnedPath>(prepared());
   auto f = std::make_shared<ForwardProgress>();
   f->adopt(l->states);
-  return [l, f](const std::array<Eigen::Vector3d, 2>& tools, const std::array<double, 2>& jaws, double t) {
+  return [l, f](const std::array<Eigen::Vector3d, 2>& tools, const std::array<double, 2>& jaws,
+                double t) {
     f->update(l->paths, tools, jaws, t);
     return std::array<std::size_t, 2>{f->arm(0), f->arm(1)};
   };
 }
 
 TEST(ForwardProgressProperties, NeverFrozenNeverBackAndToTheEndOnScriptedSurgeons) {
-  for (const Behaviour& b : behaviours(done())) EXPECT_EQ(check_properties(b, forward_tracker(), 7), "");
+  for (const Behaviour& b : behaviours(done()))
+    EXPECT_EQ(check_properties(b, forward_tracker(), 7), "");
 }
 
 TEST(ForwardProgressProperties, NeverFrozenNeverBackAndToTheEndOnRandomisedSurgeons) {
-  for (const Behaviour& b : random_behaviours(done(), 12, 2026)) EXPECT_EQ(check_properties(b, forward_tracker(), 11), "");
+  for (const Behaviour& b : random_behaviours(done(), 12, 2026))
+    EXPECT_EQ(check_properties(b, forward_tracker(), 11), "");
 }
 
 }  // namespace
@@ -153,13 +163,15 @@ TEST(ForwardProgressProperties, WithoutTheCarryAnArmAtRestFallsBehind) {
     f->adopt(copy.states);
     const std::string why = check_properties(
         b,
-        [l, f](const std::array<Eigen::Vector3d, 2>& tools, const std::array<double, 2>& jaws, double t) {
+        [l, f](const std::array<Eigen::Vector3d, 2>& tools, const std::array<double, 2>& jaws,
+               double t) {
           f->update(l->paths, tools, jaws, t);
           return std::array<std::size_t, 2>{f->arm(0), f->arm(1)};
         },
         7);
     if (!why.empty()) ++failed;
-    std::printf("forward, no carry: %s\n", why.empty() ? (b.name + ": passes").c_str() : why.c_str());
+    std::printf("forward, no carry: %s\n",
+                why.empty() ? (b.name + ": passes").c_str() : why.c_str());
   }
   EXPECT_GE(failed, 1);
 }
@@ -209,7 +221,11 @@ double missed_grasp(const ForwardOptions& o) {
   double farthest = 0;
   for (double t = 0; t < 8; t += 0.001) {
     // Open at P for 1 s, closing over 0.5 s, closed 0.5 s, opening again over 0.5 s, open.
-    const double jaw = t < 1 ? 0.8 : t < 1.5 ? 0.8 - 1.4 * (t - 1) : t < 2 ? 0.1 : t < 2.5 ? 0.1 + 1.4 * (t - 2) : 0.8;
+    const double jaw = t < 1     ? 0.8
+                       : t < 1.5 ? 0.8 - 1.4 * (t - 1)
+                       : t < 2   ? 0.1
+                       : t < 2.5 ? 0.1 + 1.4 * (t - 2)
+                                 : 0.8;
     f.update(path, {at, rest}, {jaw, 0.8}, t);
     farthest = std::max(farthest, (path[0][f.arm(0)].position - at).norm());
   }
@@ -219,7 +235,8 @@ double missed_grasp(const ForwardOptions& o) {
 TEST(ForwardProgress, AMissedGraspDoesNotTakeTheIndexPastIt) {
   // A jaw that opens again where the path closes it is explained only by a state after the
   // release (the chain cannot go back): the belief runs on, the index stays where the tool is.
-  EXPECT_LE(missed_grasp(ForwardOptions{}), 0.02) << "the index's point stays within lost_m of the tool";
+  EXPECT_LE(missed_grasp(ForwardOptions{}), 0.02)
+      << "the index's point stays within lost_m of the tool";
   // Without that rule (lost_m unbounded: the index goes wherever the belief is) it runs on.
   ForwardOptions unbounded;
   unbounded.lost_m = 1e9;

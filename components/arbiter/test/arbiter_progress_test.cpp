@@ -2,6 +2,8 @@
 // whatever the surgeon's order and pace, every automated surgeme of the task runs (the last
 // one too), no automated motion takes a tool backward along its path by more than 1 mm, and
 // the tools reach the end of the task.
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -9,25 +11,24 @@
 #include <set>
 #include <string>
 
-#include <gtest/gtest.h>
-
 #include "chmm_model.hpp"
-#include "hubot/execution/arbiter.hpp"
 #include "hubot/arbiter/learned_path.hpp"
+#include "hubot/execution/arbiter.hpp"
 #include "peg_like_task.hpp"
 
 namespace {
 
 using namespace hubot::execution;
+using hubot::execution::testing::chmm_model;
 using hubot::execution::testing::peg_like_task;
 using hubot::execution::testing::task_site;
-using hubot::execution::testing::chmm_model;
 namespace learning = hubot::learning;
 
 /// Arc length along an arm's path at each point [m].
 std::vector<double> arc_length(const ArmPath& p) {
   std::vector<double> s(p.size(), 0.0);
-  for (std::size_t i = 1; i < p.size(); ++i) s[i] = s[i - 1] + (p[i].position - p[i - 1].position).norm();
+  for (std::size_t i = 1; i < p.size(); ++i)
+    s[i] = s[i - 1] + (p[i].position - p[i - 1].position).norm();
   return s;
 }
 
@@ -39,7 +40,8 @@ std::vector<double> arc_length(const ArmPath& p) {
 std::size_t place_on(const ArmPath& p, const ArmPose& tool, std::size_t was) {
   const std::size_t from = was > 200 ? was - 200 : 0, to = std::min(p.size(), was + 200);
   double best = 1e9;
-  for (std::size_t i = from; i < to; ++i) best = std::min(best, search_distance(p[i], tool.position, tool.grasp, 2.0));
+  for (std::size_t i = from; i < to; ++i)
+    best = std::min(best, search_distance(p[i], tool.position, tool.grasp, 2.0));
   std::size_t at = was;
   bool found = false;
   for (std::size_t i = from; i < to; ++i) {
@@ -65,7 +67,7 @@ struct Result {
   double worst_backward_m = 0;            ///< the most a tool went back along its path in AUTOMATED
   std::array<std::size_t, 2> end{0, 0};   ///< where the tools ended on the done path
   double time = 0;
-  std::string trace;                      ///< the mode changes
+  std::string trace;  ///< the mode changes
 };
 
 /// With `forward`, the arbiter finds where the task is by the forward algorithm over CHMMs
@@ -91,7 +93,7 @@ Result run(const Way& way, bool forward, double limit = 90) {
   EXPECT_EQ(arbiter.estimate(), forward ? ProgressEstimate::kForward : ProgressEstimate::kWindowed);
   const ArmFrames frames;  // the options' (ITP = robot)
   std::array<ArmPose, 2> robot;
-  std::array<Stylus, 2> masters;
+  std::array<MasterReading, 2> masters;
   std::array<double, 2> at{0, 0};  // each arm's place on the task as done (fractional index)
   for (std::size_t a = 0; a < 2; ++a) {
     robot[a] = {done[a][0].position, Eigen::Quaterniond::Identity(), done[a][0].grasp};
@@ -112,7 +114,8 @@ Result run(const Way& way, bool forward, double limit = 90) {
     if (was == Mode::kAutomated && !automated)
       for (std::size_t a = 0; a < 2; ++a) {
         const auto from = static_cast<std::size_t>(at[a]);
-        at[a] = static_cast<double>(windowed_nearest(done[a], from, done[a].size() - 1, robot[a].position, robot[a].grasp, 2.0));
+        at[a] = static_cast<double>(windowed_nearest(done[a], from, done[a].size() - 1,
+                                                     robot[a].position, robot[a].grasp, 2.0));
       }
     for (std::size_t a = 0; a < 2 && !automated; ++a) {
       // A bimanual task: an arm does not go past the start of the surgeme after the one the
@@ -120,15 +123,17 @@ Result run(const Way& way, bool forward, double limit = 90) {
       const auto other = static_cast<std::size_t>(at[1 - a]);
       std::size_t end = other;
       while (end + 1 < done[a].size() && done[a][end + 1].surgeme == done[a][other].surgeme) ++end;
-      if (!way.wait(a, t)) at[a] = std::min({last, static_cast<double>(end + 1), at[a] + 0.05 * way.pace[a]});
+      if (!way.wait(a, t))
+        at[a] = std::min({last, static_cast<double>(end + 1), at[a] + 0.05 * way.pace[a]});
       const std::size_t i = static_cast<std::size_t>(at[a]);
       const Eigen::Vector3d goal = done[a][i].position;
       masters[a].position += frames.robot_to_touch(goal - robot[a].position) / o.scale;
       masters[a].grasp += done[a][i].grasp - robot[a].grasp;
     }
     if (arbiter.mode() != was) {
-      r.trace += std::to_string(t).substr(0, 6) + " s " + mode_name(arbiter.mode()) + " (" + arbiter.reason() + ") @" +
-                 std::to_string(arbiter.index(0)) + "/" + std::to_string(arbiter.index(1)) + "; ";
+      r.trace += std::to_string(t).substr(0, 6) + " s " + mode_name(arbiter.mode()) + " (" +
+                 arbiter.reason() + ") @" + std::to_string(arbiter.index(0)) + "/" +
+                 std::to_string(arbiter.index(1)) + "; ";
       was = arbiter.mode();
     }
     arbiter.robot(robot, true, t);
@@ -148,7 +153,8 @@ Result run(const Way& way, bool forward, double limit = 90) {
         r.automated_surgemes.insert(learned[a][arbiter.index(static_cast<int>(a))].surgeme);
         r.worst_backward_m = std::max(r.worst_backward_m, furthest_s[a] - s[a][near[a]]);
       }
-      furthest_s[a] = arbiter.mode() == Mode::kAutomated ? std::max(furthest_s[a], s[a][near[a]]) : s[a][near[a]];
+      furthest_s[a] = arbiter.mode() == Mode::kAutomated ? std::max(furthest_s[a], s[a][near[a]])
+                                                         : s[a][near[a]];
     }
     if (at[0] >= last && at[1] >= last && arbiter.mode() != Mode::kAutomated) break;
   }
@@ -162,7 +168,8 @@ void expect_the_task_runs(const Way& way) {
   for (const bool forward : {false, true}) {
     const Result r = run(way, forward);
     SCOPED_TRACE(way.name + (forward ? " (forward)" : " (windowed)") + ": " + r.trace);
-    EXPECT_EQ(r.automated_surgemes, (std::set<unsigned>{0, 2, 4, 6})) << "every automated surgeme runs, the last one too";
+    EXPECT_EQ(r.automated_surgemes, (std::set<unsigned>{0, 2, 4, 6}))
+        << "every automated surgeme runs, the last one too";
     EXPECT_LE(r.worst_backward_m, 0.001) << "no tool driven back along its path";
     EXPECT_LT(r.time, 90.0) << "the task ends";
   }
@@ -176,20 +183,28 @@ TEST(ArbiterOnATask, EveryAutomatedSurgemeRunsAndNoneDrivesAToolBack) {
 
 TEST(ArbiterOnATask, OneToolAtATimeAParkedArmAndTheToolsInReverseOrder) {
   // One tool at a time: the right waits until the left has done its manual part each time.
-  expect_the_task_runs({"the right parked for 12 s", {1, 1}, [](std::size_t a, double t) { return a == 1 && t < 12; }});
-  expect_the_task_runs({"the left parked for 12 s", {1, 1}, [](std::size_t a, double t) { return a == 0 && t < 12; }});
-  expect_the_task_runs({"alternating hands", {1.5, 1.5}, [](std::size_t a, double t) { return (static_cast<int>(t) % 2 == 0) == (a == 0); }});
+  expect_the_task_runs({"the right parked for 12 s", {1, 1}, [](std::size_t a, double t) {
+                          return a == 1 && t < 12;
+                        }});
+  expect_the_task_runs({"the left parked for 12 s", {1, 1}, [](std::size_t a, double t) {
+                          return a == 0 && t < 12;
+                        }});
+  expect_the_task_runs({"alternating hands", {1.5, 1.5}, [](std::size_t a, double t) {
+                          return (static_cast<int>(t) % 2 == 0) == (a == 0);
+                        }});
 }
 
 TEST(ArbiterOnATask, PausesLongerThanTheWindowAndRandomPaces) {
-  expect_the_task_runs({"long pauses", {1, 1}, [](std::size_t, double t) { return std::fmod(t, 4.0) < 1.5; }});
+  expect_the_task_runs(
+      {"long pauses", {1, 1}, [](std::size_t, double t) { return std::fmod(t, 4.0) < 1.5; }});
   std::mt19937_64 rng(28);
   std::uniform_real_distribution<double> pace(0.4, 2.0), every(1.0, 5.0);
   for (int k = 0; k < 6; ++k) {
     const double e0 = every(rng), e1 = every(rng);
-    expect_the_task_runs({"random " + std::to_string(k), {pace(rng), pace(rng)}, [=](std::size_t a, double t) {
-                            return std::fmod(t, a == 0 ? e0 : e1) < 0.8;
-                          }});
+    expect_the_task_runs(
+        {"random " + std::to_string(k), {pace(rng), pace(rng)}, [=](std::size_t a, double t) {
+           return std::fmod(t, a == 0 ? e0 : e1) < 0.8;
+         }});
   }
 }
 

@@ -56,13 +56,13 @@ inline learning::TaskModel chmm_model(const std::array<ArmPath, 2>& path) {
       demos.push_back(s);
     }
     sm.hmm = learning::select_states(demos, 2, 8).fit.model;
-    sm.position_covariance.assign(static_cast<std::size_t>(rows), {Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Zero()});
+    sm.position_covariance.assign(static_cast<std::size_t>(rows),
+                                  {Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Zero()});
     sm.grasp_variance = Eigen::MatrixXd::Zero(rows, 2);
     m.surgemes.push_back(sm);
     begin = end;
   }
   return m;
 }
-
 
 }  // namespace hubot::execution::testing

@@ -2,20 +2,20 @@
 // same cv::VideoCapture path as a device —, feeding the vision component: the frames arrive in
 // order and are tracked; a file that ends ends the launch; a missing device, a source missing,
 // and frames of the wrong size are refused with their reason.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "hubot/msgs.hpp"
+#include "hubot/core/testing/scratch.hpp"
+#include "hubot/idl/msgs.hpp"
 #include "hubot/runtime/process.hpp"
-#include "hubot/testing/harness.hpp"
+#include "hubot/runtime/testing/harness.hpp"
 #include "hubot/vision/calibration.hpp"
 #include "hubot/vision/render.hpp"
 #include "hubot/vision/simulated_endoscope.hpp"
@@ -28,22 +28,28 @@ namespace {
 
 std::string dir() {
   static const std::string d = [] {
-    const auto p = std::filesystem::temp_directory_path() / ("hubot_camera_test_" + std::to_string(::getpid()));
+    const auto p =
+        hubot::testing::scratch_dir() / ("hubot_camera_test_" + std::to_string(::getpid()));
     std::filesystem::create_directories(p);
     return p.string();
   }();
   return d;
 }
 
-const Eigen::Vector3d kTruth[4] = {{0.03, 0.04, -0.08}, {0.02, -0.03, -0.09}, {0.05, 0.06, -0.12}, {0.05, -0.04, -0.12}};
+const Eigen::Vector3d kTruth[4] = {
+    {0.03, 0.04, -0.08}, {0.02, -0.03, -0.09}, {0.05, 0.06, -0.12}, {0.05, -0.04, -0.12}};
 
 /// `n` stereo pairs of the simulated endoscope showing the four markers at kTruth.
 std::vector<std::pair<cv::Mat, cv::Mat>> pairs(int n) {
   vision::EndoscopeRenderer r(vision::simulated_stereo_calibration(), 2);
   const Eigen::Isometry3d task_to_camera =
-      vision::camera_to_task(vision::simulated_hand_eye(), hubot::simulated_rig(), "the simulated endoscope").inverse();
+      vision::camera_to_task(vision::simulated_hand_eye(), hubot::simulated_rig(),
+                             "the simulated endoscope")
+          .inverse();
   std::vector<vision::Sphere> s;
-  for (int id = 0; id < 4; ++id) s.push_back({task_to_camera * kTruth[id], vision::kSimulatedMarkerRadius, vision::marker_paint(id)});
+  for (int id = 0; id < 4; ++id)
+    s.push_back(
+        {task_to_camera * kTruth[id], vision::kSimulatedMarkerRadius, vision::marker_paint(id)});
   std::vector<std::pair<cv::Mat, cv::Mat>> out;
   for (int i = 0; i < n; ++i) {
     cv::Mat l, rr;
@@ -61,14 +67,16 @@ void write_video(const std::string& path, const std::vector<cv::Mat>& frames) {
 
 std::string calibration_files() {
   const std::string s = dir() + "/stereo.yaml", h = dir() + "/hand_eye.yaml";
-  if (!std::filesystem::exists(s)) vision::save_stereo_calibration(vision::simulated_stereo_calibration(), s);
+  if (!std::filesystem::exists(s))
+    vision::save_stereo_calibration(vision::simulated_stereo_calibration(), s);
   if (!std::filesystem::exists(h)) vision::save_hand_eye(vision::simulated_hand_eye(), h);
   return "calibration: " + s + ", hand_eye: " + h;
 }
 
 std::unique_ptr<hubot::testing::Harness> camera_graph(const std::string& camera_params) {
-  return hubot::testing::Harness::from_graph("graph: cam\ncomponents:\n  - {name: camera, type: camera, params: " + camera_params +
-                                             "}\n  - {name: vision, type: vision, params: {" + calibration_files() + "}}\n");
+  return hubot::testing::Harness::from_graph(
+      "graph: cam\ncomponents:\n  - {name: camera, type: camera, params: " + camera_params +
+      "}\n  - {name: vision, type: vision, params: {" + calibration_files() + "}}\n");
 }
 
 void expect_tracked(const msg::Landmarks& l) {
@@ -108,7 +116,8 @@ TEST(Camera, ASideBySideVideoIsSplitInHalves) {
     joined.push_back(j);
   }
   write_video(dir() + "/sbs.avi", joined);
-  auto h = camera_graph("{left: " + dir() + "/sbs.avi, side_by_side: true, width: 640, height: 480, jpeg_quality: 90}");
+  auto h = camera_graph("{left: " + dir() +
+                        "/sbs.avi, side_by_side: true, width: 640, height: 480, jpeg_quality: 90}");
   auto& landmarks = h->probe<msg::Landmarks>("vision/landmarks");
   auto& frames = h->probe<msg::StereoImage>("camera/stereo");
   h->advance(500ms);
@@ -133,7 +142,8 @@ TEST(Camera, TwoFoldersOfImagesAreReadInNameOrder) {
   ASSERT_EQ(landmarks.count(), 3u);
   expect_tracked(landmarks.last());
   // With loop, the end starts it again without losing a frame's time.
-  auto looped = camera_graph("{left: " + dir() + "/l, right: " + dir() + "/r, loop: true, rate: 30}");
+  auto looped =
+      camera_graph("{left: " + dir() + "/l, right: " + dir() + "/r, loop: true, rate: 30}");
   auto& frames = looped->probe<msg::StereoImage>("camera/stereo");
   looped->advance(1s);
   EXPECT_EQ(frames.count(), 30u);
@@ -155,7 +165,8 @@ TEST(Camera, FramesOfTheWrongSizeEndTheLaunchWithTheReason) {
   h->advance(300ms);
   EXPECT_TRUE(frames.empty()) << "a mismatched pair is never published";
   EXPECT_TRUE(h->process().failed());
-  EXPECT_THAT(h->process().stop_reason(), HasSubstr("right frame 1 is 320x240 px, expected 640x480"));
+  EXPECT_THAT(h->process().stop_reason(),
+              HasSubstr("right frame 1 is 320x240 px, expected 640x480"));
 }
 
 TEST(Camera, AMissingDeviceOrFileStopsItBeforeAnythingRuns) {
@@ -167,16 +178,21 @@ TEST(Camera, AMissingDeviceOrFileStopsItBeforeAnythingRuns) {
     }
     return std::string("started");
   };
-  EXPECT_THAT(error("{left: /dev/video97, right: /dev/video98}"), HasSubstr("cannot open the V4L2 device /dev/video97"));
+  EXPECT_THAT(error("{left: /dev/video97, right: /dev/video98}"),
+              HasSubstr("cannot open the V4L2 device /dev/video97"));
   // A device by any path to it (as /dev/v4l/by-id/... names are): a character device that is
   // no camera is one that cannot be opened, not a video file.
-  EXPECT_THAT(error("{left: /dev/null, right: /dev/null}"), HasSubstr("left: cannot open the V4L2 device /dev/null"));
-  EXPECT_THAT(error("{left: " + dir() + "/left.avi, right: " + dir() + "/right.avi, fourcc: MJPEG}"),
-              HasSubstr("parameter 'fourcc': 'MJPEG' is not four characters"));
-  EXPECT_THAT(error("{left: " + dir() + "/nothere.avi, right: x.avi}"), HasSubstr("nothere.avi does not exist"));
+  EXPECT_THAT(error("{left: /dev/null, right: /dev/null}"),
+              HasSubstr("left: cannot open the V4L2 device /dev/null"));
+  EXPECT_THAT(
+      error("{left: " + dir() + "/left.avi, right: " + dir() + "/right.avi, fourcc: MJPEG}"),
+      HasSubstr("parameter 'fourcc': 'MJPEG' is not four characters"));
+  EXPECT_THAT(error("{left: " + dir() + "/nothere.avi, right: x.avi}"),
+              HasSubstr("nothere.avi does not exist"));
   EXPECT_THAT(error("{left: " + dir() + "/left.avi}"), HasSubstr("parameter 'right'"));
   std::ofstream(dir() + "/notes.txt") << "not a video\n";
-  EXPECT_THAT(error("{left: " + dir() + "/notes.txt, right: " + dir() + "/notes.txt}"), HasSubstr("cannot be opened as a video"));
+  EXPECT_THAT(error("{left: " + dir() + "/notes.txt, right: " + dir() + "/notes.txt}"),
+              HasSubstr("cannot be opened as a video"));
 }
 
 }  // namespace

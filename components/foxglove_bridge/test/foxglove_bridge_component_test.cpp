@@ -4,26 +4,25 @@
 // graph's parameters are offered read-only. The client here speaks the protocol over a plain
 // socket (RFC 6455 framing, the foxglove.websocket.v1 subprotocol), as a viewer does.
 #include <arpa/inet.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstring>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-
-#include "hubot/msgs.hpp"
-#include "hubot/qos.hpp"
+#include "hubot/idl/msgs.hpp"
+#include "hubot/idl/types.hpp"
 #include "hubot/runtime/dds.hpp"
-#include "hubot/testing/harness.hpp"
-#include "hubot/types.hpp"
+#include "hubot/runtime/qos.hpp"
+#include "hubot/runtime/testing/harness.hpp"
 
 namespace {
 
@@ -64,9 +63,10 @@ class Viewer {
     if (fd_ < 0) return;
     timeval tv{5, 0};
     ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-    const std::string hello = "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
-                              "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
-                              "Sec-WebSocket-Protocol: foxglove.websocket.v1\r\n\r\n";
+    const std::string hello =
+        "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+        "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
+        "Sec-WebSocket-Protocol: foxglove.websocket.v1\r\n\r\n";
     ::send(fd_, hello.data(), hello.size(), 0);
     while (response_.find("\r\n\r\n") == std::string::npos) {
       char c;
@@ -140,16 +140,18 @@ class Viewer {
 
 TEST(FoxgloveBridge, AViewerIsAdvertisedAnotherParticipantsTopicAndGetsItsPayloadsByteForByte) {
   const std::uint16_t port = free_port();
-  auto h = hubot::testing::Harness::on_wall_clock("foxglove_bridge", "{port: " + std::to_string(port) + ", discovery_period: 0.1}",
-                                                  "bridge");
+  auto h = hubot::testing::Harness::on_wall_clock(
+      "foxglove_bridge", "{port: " + std::to_string(port) + ", discovery_period: 0.1}", "bridge");
   // The pedals, written by another participant on the domain (the console's process).
   hubot::DdsSession console(h->process().dds().domain(), "console");
-  auto writer = console.create_writer("console/pedals", std::string(hubot::type_name_of<hubot::msg::Pedals>),
-                                      hubot::builtin_qos_profiles().at("default"));
+  auto writer =
+      console.create_writer("console/pedals", std::string(hubot::type_name_of<hubot::msg::Pedals>),
+                            hubot::builtin_qos_profiles().at("default"));
   hubot::msg::Pedals pedals;
   pedals.takeover(true);
   pedals.header().seq(7);
-  const std::vector<std::uint8_t> bytes = hubot::testing::detail::serialize("hubot::msg::Pedals", &pedals);
+  const std::vector<std::uint8_t> bytes =
+      hubot::testing::detail::serialize("hubot::msg::Pedals", &pedals);
   h->process().start();
 
   Viewer viewer(port);
@@ -177,12 +179,15 @@ TEST(FoxgloveBridge, AViewerIsAdvertisedAnotherParticipantsTopicAndGetsItsPayloa
   }
   ASSERT_TRUE(channel) << "console/pedals advertised";
   EXPECT_THAT(schema, HasSubstr("struct Pedals"));
-  viewer.send_text(json{{"op", "subscribe"}, {"subscriptions", json::array({{{"id", 42}, {"channelId", *channel}}})}}.dump());
+  viewer.send_text(json{{"op", "subscribe"},
+                        {"subscriptions", json::array({{{"id", 42}, {"channelId", *channel}}})}}
+                       .dump());
   // Binary frames are message data (opcode 1) and the graph's time (opcode 2, 20 Hz).
   std::optional<std::string> data;
   for (int i = 0; i < 200 && !data; ++i) {
     if (i % 10 == 0) writer->write_raw(bytes);
-    if (auto f = viewer.next(); f && f->opcode == 2 && !f->payload.empty() && f->payload[0] == 1) data = f->payload;
+    if (auto f = viewer.next(); f && f->opcode == 2 && !f->payload.empty() && f->payload[0] == 1)
+      data = f->payload;
   }
   h->process().stop();
   ASSERT_TRUE(data) << "a message data frame";

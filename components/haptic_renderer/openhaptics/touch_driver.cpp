@@ -20,8 +20,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "hubot/haptics/device.hpp"
-#include "hubot/triple_buffer.hpp"
+#include "hubot/core/triple_buffer.hpp"
+#include "hubot/haptic_renderer/driver.hpp"
 
 namespace {
 
@@ -33,7 +33,7 @@ double steady_s() {
 
 /// One servo tick's reading of one master, as plain values (the exchange copies them).
 struct RawMaster {
-  double position[3] = {0, 0, 0};  // [m], touch frame
+  double position[3] = {0, 0, 0};                    // [m], touch frame
   double rotation[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};  // row-major, touch frame
   int buttons = 0;
   bool valid = false;
@@ -49,11 +49,11 @@ struct ForceCommand {
 
 /// What the servo loop knows of one master across ticks: its faults, and when each clears.
 struct MasterHealth {
-  bool comm_error = false;        // this tick
-  double comm_until = -1;         // not answering until then (no error for `recover` s)
-  double cutout_until = -1;       // force cut by the device until then
-  bool hot = false;               // hysteresis: hot above `overheat`, cool again 0.1 below
-  double warm_until = -1;         // the device warned of warm motors: hot until then
+  bool comm_error = false;   // this tick
+  double comm_until = -1;    // not answering until then (no error for `recover` s)
+  double cutout_until = -1;  // force cut by the device until then
+  bool hot = false;          // hysteresis: hot above `overheat`, cool again 0.1 below
+  double warm_until = -1;    // the device warned of warm motors: hot until then
   bool calibrated = false;
   bool finite = true;
 };
@@ -66,13 +66,16 @@ class TouchPair final : public HapticDevice {
         recover_(std::get<double>(p.at("recover_after"))),
         stale_(std::get<double>(p.at("stale"))) {
     names_ = {std::get<std::string>(p.at("left")), std::get<std::string>(p.at("right"))};
-    if (names_[0] == names_[1]) throw std::invalid_argument("openhaptics: left and right name the same device '" + names_[0] + "'");
+    if (names_[0] == names_[1])
+      throw std::invalid_argument("openhaptics: left and right name the same device '" + names_[0] +
+                                  "'");
     const char* keys[2] = {"left_rotation", "right_rotation"};
     for (std::size_t a = 0; a < 2; ++a) {
       const auto& r = std::get<std::vector<double>>(p.at(keys[a]));
       Eigen::Matrix3d m;
       for (int i = 0; i < 9; ++i) m(i / 3, i % 3) = r.at(static_cast<std::size_t>(i));
-      if (!(m * m.transpose()).isApprox(Eigen::Matrix3d::Identity(), 1e-6) || std::abs(m.determinant() - 1.0) > 1e-6)
+      if (!(m * m.transpose()).isApprox(Eigen::Matrix3d::Identity(), 1e-6) ||
+          std::abs(m.determinant() - 1.0) > 1e-6)
         throw std::invalid_argument(std::string("openhaptics: ") + keys[a] + " is not a rotation");
       mount_[a] = m;
     }
@@ -81,8 +84,10 @@ class TouchPair final : public HapticDevice {
       const HDErrorInfo e = hdGetError();
       if (HD_DEVICE_ERROR(e) || handle_[a] == HD_INVALID_HANDLE) {
         close_devices();
-        throw std::runtime_error("openhaptics: cannot open the " + std::string(a == 0 ? "left" : "right") + " Touch '" + names_[a] +
-                                 "': " + hdGetErrorString(e.errorCode) + " (is it plugged in, and named so in Touch Setup?)");
+        throw std::runtime_error("openhaptics: cannot open the " +
+                                 std::string(a == 0 ? "left" : "right") + " Touch '" + names_[a] +
+                                 "': " + hdGetErrorString(e.errorCode) +
+                                 " (is it plugged in, and named so in Touch Setup?)");
       }
       hdMakeCurrentDevice(handle_[a]);
       hdEnable(HD_FORCE_OUTPUT);
@@ -97,7 +102,8 @@ class TouchPair final : public HapticDevice {
     if (HD_DEVICE_ERROR(e)) {
       hdUnschedule(servo_);
       close_devices();
-      throw std::runtime_error(std::string("openhaptics: the servo loop does not start: ") + hdGetErrorString(e.errorCode));
+      throw std::runtime_error(std::string("openhaptics: the servo loop does not start: ") +
+                               hdGetErrorString(e.errorCode));
     }
   }
 
@@ -133,7 +139,8 @@ class TouchPair final : public HapticDevice {
     for (std::size_t a = 0; a < 2; ++a) {
       Eigen::Vector3d v = f[a].allFinite() ? f[a] : Eigen::Vector3d::Zero();
       if (v.norm() > clamp_[a]) v *= clamp_[a] / v.norm();
-      const Eigen::Vector3d device = mount_[a].transpose() * v;  // the touch frame into the device's
+      const Eigen::Vector3d device =
+          mount_[a].transpose() * v;  // the touch frame into the device's
       for (int i = 0; i < 3; ++i) c.force[a][i] = device[i];
     }
     forces_.write(c);
@@ -248,24 +255,36 @@ class TouchPair final : public HapticDevice {
   std::array<double, 2> clamp_{0, 0};
   std::array<HHD, 2> handle_{HD_INVALID_HANDLE, HD_INVALID_HANDLE};
   HDSchedulerHandle servo_ = 0;
-  std::array<MasterHealth, 2> health_{};                // the servo thread's
-  hubot::TripleBuffer<RawReading> readings_;            // servo -> renderer
-  hubot::TripleBuffer<ForceCommand> forces_;            // renderer -> servo
+  std::array<MasterHealth, 2> health_{};      // the servo thread's
+  hubot::TripleBuffer<RawReading> readings_;  // servo -> renderer
+  hubot::TripleBuffer<ForceCommand> forces_;  // renderer -> servo
 };
 
-
 hubot::ComponentSpec driver_spec() {
-  return hubot::ComponentSpec("openhaptics", "two Geomagic Touch masters through the OpenHaptics HD API")
+  return hubot::ComponentSpec("openhaptics",
+                              "two Geomagic Touch masters through the OpenHaptics HD API")
       .param_string("left", "Left Device", "the left Touch's name in Touch Setup")
       .param_string("right", "Right Device", "the right Touch's name in Touch Setup")
-      .param_double("max_force", 3.3, "N", {0, 3.3}, "the driver's clamp on each force (and never above the device's nominal peak)")
-      .param_double("overheat", 0.9, "", {0.1, 1.0}, "a motor temperature (0 cool, 1 the device's limit) this high: no force until 0.1 below")
-      .param_double("recover_after", 0.5, "s", {0.01, 10.0}, "a master that failed (link, safety cut-out) is valid again after this long without a fault")
-      .param_double("stale", 0.01, "s", {0.002, 1.0}, "no servo tick for this long: both masters not answering")
+      .param_double("max_force", 3.3, "N", {0, 3.3},
+                    "the driver's clamp on each force (and never above the device's nominal peak)")
+      .param_double(
+          "overheat", 0.9, "", {0.1, 1.0},
+          "a motor temperature (0 cool, 1 the device's limit) this high: no force until 0.1 below")
+      .param_double("recover_after", 0.5, "s", {0.01, 10.0},
+                    "a master that failed (link, safety cut-out) is valid again after this long "
+                    "without a fault")
+      .param_double("stale", 0.01, "s", {0.002, 1.0},
+                    "no servo tick for this long: both masters not answering")
       .param_doubles("left_rotation", {1, 0, 0, 0, 1, 0, 0, 0, 1}, "", {-1, 1},
-                     "how the left Touch is mounted: its frame into the touch frame (row-major; identity: upright, facing the surgeon)", 9)
-      .param_doubles("right_rotation", {1, 0, 0, 0, 1, 0, 0, 0, 1}, "", {-1, 1}, "the same for the right Touch", 9);
+                     "how the left Touch is mounted: its frame into the touch frame (row-major; "
+                     "identity: upright, facing the surgeon)",
+                     9)
+      .param_doubles("right_rotation", {1, 0, 0, 0, 1, 0, 0, 0, 1}, "", {-1, 1},
+                     "the same for the right Touch", 9);
 }
+
+HapticDevice* make(const hubot::ParamMap& p) { return new TouchPair(p); }
+
 }  // namespace
 
-HUBOT_REGISTER_HAPTIC_DEVICE(TouchPair, driver_spec)
+HUBOT_REGISTER_HAPTIC_DEVICE(make, driver_spec)

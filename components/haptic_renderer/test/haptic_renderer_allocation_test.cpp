@@ -5,18 +5,18 @@
 // guard (allocations, frees and locks inside the renderer's real-time sections): the mode
 // changing, the arbiter and the robot going stale, the surgeon leaving the console, a stylus
 // out of reach, the buttons, a new path.
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <cmath>
 #include <functional>
 #include <thread>
 
-#include <gtest/gtest.h>
-
-#include "hubot/msgs.hpp"
-#include "hubot/testing/allocations.hpp"
-#include "hubot/testing/harness.hpp"
-#include "hubot/testing/wall_clock.hpp"
-#include "hubot/topics.hpp"
+#include "hubot/core/testing/allocations.hpp"
+#include "hubot/idl/msgs.hpp"
+#include "hubot/idl/topics.hpp"
+#include "hubot/runtime/testing/harness.hpp"
+#include "hubot/runtime/testing/wall_clock.hpp"
 
 namespace {
 
@@ -30,14 +30,18 @@ using namespace std::chrono_literals;
 struct Guided {
   explicit Guided(const std::string& more_params = "")
       : h(hubot::testing::Harness::on_wall_clock(
-            "haptic_renderer", "{left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1]" + more_params + "}",
+            "haptic_renderer",
+            "{left_itp_to_robot: [1,0,0, 0,1,0, 0,0,1], right_itp_to_robot: [1,0,0, 0,1,0, 0,0,1]" +
+                more_params + "}",
             "renderer")),
         arbiter(h->publisher<msg::ArbiterState>("arbiter/state")),
         robot(h->publisher<msg::RobotState>("robot/measured_cp")),
         hands(h->publisher<msg::SimulatedHands>("sim/hands")),
         pedals(h->publisher<msg::Pedals>("console/pedals")),
-        masters(h->process().dds().domain(), topics::masters_measured_cp, builtin_qos_profiles().at("sensor")),
-        forces(h->process().dds().domain(), topics::masters_servo_cf, builtin_qos_profiles().at("command")) {
+        masters(h->process().dds().domain(), topics::masters_measured_cp,
+                builtin_qos_profiles().at("sensor")),
+        forces(h->process().dds().domain(), topics::masters_servo_cf,
+               builtin_qos_profiles().at("command")) {
     engaged.engage(true);  // the surgeon at the console: forces are rendered
     a.mode(msg::MODE_HAPTIC_GUIDANCE);
     a.arms()[0].target().y(0.015);  // 15 mm off the path: a force on the left master
@@ -88,12 +92,14 @@ TEST(HapticRenderer, ItsLoopDoesNotAllocateAfterStartUp) {
   for (int i = 0; i < 100 && !(masters.count() > 0 && forces.count() > 0); ++i) g.feed(100ms);
   g.feed(1000ms);
   const int masters_before = masters.count(), forces_before = forces.count();
-  hubot::testing::AllocationCounter counter("renderer");  // own threads carry their component's name
+  hubot::testing::AllocationCounter counter(
+      "renderer");  // own threads carry their component's name
   counter.start();
   g.feed(1000ms);
   const long allocations = counter.stop();
   EXPECT_GT(counter.anywhere(), 0) << "counting works: the DDS writes of this thread allocate";
-  const int masters_seen = masters.count() - masters_before, forces_seen = forces.count() - forces_before;
+  const int masters_seen = masters.count() - masters_before,
+            forces_seen = forces.count() - forces_before;
   const std::string summary = h->process().summary();
   h->process().stop();
   const auto& left = forces.last().force()[0];
@@ -103,7 +109,8 @@ TEST(HapticRenderer, ItsLoopDoesNotAllocateAfterStartUp) {
   EXPECT_GT(masters_seen, 500) << summary;
   EXPECT_GT(forces_seen, 500) << summary;
   EXPECT_GT(std::hypot(left.x(), left.y(), left.z()), 1.0) << "the left master was guided";
-  EXPECT_EQ(allocations, 0) << "operator new on the renderer's thread during 1 s of guidance\n" << summary;
+  EXPECT_EQ(allocations, 0) << "operator new on the renderer's thread during 1 s of guidance\n"
+                            << summary;
   // A control loop: its thread is real-time whenever this process may have one.
   if (hubot::testing::realtime_scheduling_allowed()) {
     EXPECT_NE(summary.find("[own thread, SCHED_FIFO]"), std::string::npos) << summary;
@@ -118,7 +125,8 @@ TEST(HapticRenderer, ANewPathWhileItGuidesIsNotMadeOnItsLoop) {
   auto& h = g.h;
   auto& forces = g.forces;
   auto paths = h->publisher<msg::GuidingPath>("learner/guiding_path");
-  msg::GuidingPath path;  // each new path longer than the last (a surgeme added), each point with its covariance
+  msg::GuidingPath
+      path;  // each new path longer than the last (a surgeme added), each point with its covariance
   int tick = 0;
   auto new_paths = [&] {
     if (++tick % 100 != 0) return;  // ten new paths a second
@@ -140,7 +148,9 @@ TEST(HapticRenderer, ANewPathWhileItGuidesIsNotMadeOnItsLoop) {
   h->process().stop();
   EXPECT_GT(counter.anywhere(), 0) << "counting works";
   EXPECT_GT(forces.count(), 500) << summary;
-  EXPECT_EQ(allocations, 0) << "operator new on the renderer's thread during 1 s of guidance with ten new paths\n" << summary;
+  EXPECT_EQ(allocations, 0)
+      << "operator new on the renderer's thread during 1 s of guidance with ten new paths\n"
+      << summary;
 }
 
 TEST(HapticRenderer, NoEventAllocatesFreesOrLocksOnItsLoop) {
@@ -159,13 +169,15 @@ TEST(HapticRenderer, NoEventAllocatesFreesOrLocksOnItsLoop) {
   // The script, by the millisecond.
   auto script = [&] {
     ++k;
-    g.a.mode(at(100, 200) ? msg::MODE_FULLY_MANUAL : at(200, 300) ? msg::MODE_AUTOMATED : msg::MODE_HAPTIC_GUIDANCE);
-    g.engaged.engage(!at(400, 450));                                         // the surgeon looks up
-    g.r.valid(!at(500, 550));                                                 // the robot's state invalid
-    g.hd.hands()[1].stylus().position().x(at(600, 650) ? 0.4 : 0.0);          // a stylus out of reach
-    g.hd.hands()[0].button1(at(700, 750));                                    // clutch
-    g.hd.hands()[0].button2(at(800, 900));                                    // the jaw
-    if (k == 950) paths.publish(path);                                        // a new path
+    g.a.mode(at(100, 200)   ? msg::MODE_FULLY_MANUAL
+             : at(200, 300) ? msg::MODE_AUTOMATED
+                            : msg::MODE_HAPTIC_GUIDANCE);
+    g.engaged.engage(!at(400, 450));                                  // the surgeon looks up
+    g.r.valid(!at(500, 550));                                         // the robot's state invalid
+    g.hd.hands()[1].stylus().position().x(at(600, 650) ? 0.4 : 0.0);  // a stylus out of reach
+    g.hd.hands()[0].button1(at(700, 750));                            // clutch
+    g.hd.hands()[0].button2(at(800, 900));                            // the jaw
+    if (k == 950) paths.publish(path);                                // a new path
   };
   const int forces_before = g.forces.count();
   hubot::testing::RealtimeGuard guard;
@@ -180,7 +192,10 @@ TEST(HapticRenderer, NoEventAllocatesFreesOrLocksOnItsLoop) {
   const std::string report = guard.report();
   const std::string summary = h->process().summary();
   h->process().stop();
-  EXPECT_GT(hubot::testing::counter_value(h->process(), "device readings refused (outside the reach)"), 0u) << summary;
+  EXPECT_GT(
+      hubot::testing::counter_value(h->process(), "device readings refused (outside the reach)"),
+      0u)
+      << summary;
   EXPECT_GT(hubot::testing::counter_value(h->process(), "right master faults"), 0u) << summary;
   EXPECT_GT(g.forces.count() - forces_before, 500) << "it rendered through the events\n" << summary;
   EXPECT_EQ(allocations, 0) << report << summary;

@@ -1,18 +1,17 @@
 // The haptic renderer with the fake-publisher harness and the sim_touch driver: master state
 // at 1 kHz, guidance forces only in HAPTIC_GUIDANCE with fresh inputs, the simulated hand
 // yielding to them, bounded forces under random input, clear errors for bad drivers.
-#include <cmath>
-#include <random>
-
-#include <Eigen/Core>
+#include <HD/hd.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <HD/hd.h>
+#include <Eigen/Core>
+#include <cmath>
+#include <random>
 
 #include "hd_shim.hpp"
-#include "hubot/msgs.hpp"
-#include "hubot/testing/harness.hpp"
+#include "hubot/idl/msgs.hpp"
+#include "hubot/runtime/testing/harness.hpp"
 
 using namespace hubot;
 using namespace std::chrono_literals;
@@ -116,13 +115,15 @@ TEST(HapticRenderer, AForceOnlyWhileTheSurgeonHoldsTheEngagePedal) {
   ASSERT_GT(b.force(0).norm(), 0.1) << "guided, engaged";
   b.engaged = false;
   for (int i = 0; i < 100; ++i) b.tick();
-  EXPECT_EQ(b.force(0).norm(), 0.0) << "released: down to zero within 0.1 s (max_force_rate, as any fault)";
+  EXPECT_EQ(b.force(0).norm(), 0.0)
+      << "released: down to zero within 0.1 s (max_force_rate, as any fault)";
   b.engaged = true;
   for (int i = 0; i < 200; ++i) b.tick();
   ASSERT_GT(b.force(0).norm(), 0.1);
   b.send_pedals = false;
   for (int i = 0; i < 240; ++i) b.tick();
-  EXPECT_GT(b.force(0).norm(), 0.1) << "within presence_timeout (0.25 s) the last pedal state holds";
+  EXPECT_GT(b.force(0).norm(), 0.1)
+      << "within presence_timeout (0.25 s) the last pedal state holds";
   for (int i = 0; i < 120; ++i) b.tick();
   EXPECT_EQ(b.force(0).norm(), 0.0) << "the pedals silent: nobody there";
   // A bench without pedals says so.
@@ -140,7 +141,8 @@ TEST(HapticRenderer, StaleOrInvalidInputsGiveZeroForce) {
     for (int i = 0; i < 200; ++i) b.tick();
     ASSERT_GT(b.force(0).norm(), 1.0);
     if (fault == 2) b.r.valid(false);
-    for (int i = 0; i < 100; ++i) b.tick(fault != 0, fault != 1);  // arbiter stale, robot stale, robot invalid
+    for (int i = 0; i < 100; ++i)
+      b.tick(fault != 0, fault != 1);  // arbiter stale, robot stale, robot invalid
     EXPECT_EQ(b.force(0), Eigen::Vector3d::Zero()) << "fault " << fault;
   }
   Bench n;
@@ -175,7 +177,8 @@ TEST(HapticRenderer, ItsMaximumForceChangesWhileRunningWithinItsRange) {
   EXPECT_FALSE(nan.accepted);
   const auto k = b.h.set_parameter("k", "10", "renderer");
   EXPECT_FALSE(k.accepted);
-  EXPECT_THAT(k.reason, ::testing::HasSubstr("set at launch only (changeable while running: max_force)"));
+  EXPECT_THAT(k.reason,
+              ::testing::HasSubstr("set at launch only (changeable while running: max_force)"));
   const auto none = b.h.set_parameter("max_forse", "1", "renderer");
   EXPECT_THAT(none.reason, ::testing::HasSubstr("has no parameter 'max_forse'"));
   for (int i = 0; i < 100; ++i) {
@@ -197,7 +200,8 @@ TEST(HapticRenderer, ForcesStayFiniteAndBoundedUnderRandomInput) {
       b.r.arms()[arm].tip().position().z(u(rng));
       b.hd.hands()[arm].stylus().position().x(u(rng));
     }
-    if (pick(rng) == 0) b.arbiter.set_field_next("arms[1].target.z", pick(rng) % 2 ? ".inf" : ".nan");
+    if (pick(rng) == 0)
+      b.arbiter.set_field_next("arms[1].target.z", pick(rng) % 2 ? ".inf" : ".nan");
     b.tick();
     for (std::size_t arm = 0; arm < 2; ++arm) {
       ASSERT_TRUE(b.force(arm).allFinite()) << i;
@@ -211,19 +215,25 @@ TEST(HapticRenderer, AMissingOrRefusingDriverIsAClearStartError) {
     hubot::testing::Harness h("haptic_renderer", "{device: phantom}", "renderer");
     FAIL() << "no error";
   } catch (const StartError& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("haptic device 'phantom': no libhubot_haptic_phantom.so in "));
+    EXPECT_THAT(e.what(),
+                ::testing::HasSubstr("haptic device 'phantom': no libhubot_haptic_phantom.so in "));
   }
   try {  // refused by the graph's check, before anything starts
     hubot::testing::Harness h("haptic_renderer", "{device_params: [grip=3]}", "renderer");
     FAIL() << "no error";
   } catch (const std::exception& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("device_params: sim_touch has no parameter 'grip' (parameters: hand_stiffness, lag, max_force, workspace)"));
+    EXPECT_THAT(e.what(),
+                ::testing::HasSubstr("device_params: sim_touch has no parameter 'grip' "
+                                     "(parameters: hand_stiffness, lag, max_force, workspace)"));
   }
   try {
     hubot::testing::Harness h("haptic_renderer", "{jaw: button1, clutch_button: 1}", "renderer");
     FAIL() << "no error";
   } catch (const StartError& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("jaw 'button1' is also the clutch_button: one button cannot clutch and close the jaw"));
+    EXPECT_THAT(
+        e.what(),
+        ::testing::HasSubstr(
+            "jaw 'button1' is also the clutch_button: one button cannot clutch and close the jaw"));
   }
 }
 
@@ -236,9 +246,11 @@ TEST(HapticRenderer, WithTouchMastersEachSaysWhatIsWrongWithItAndAButtonWorksThe
   hd_shim::plug("Left Device");
   hd_shim::plug("Right Device");
   {
-    hubot::testing::Harness h("haptic_renderer",
-                              std::string(kIdentity) + ", device: openhaptics, device_params: [stale=1], jaw: button2, clutch_button: 1}",
-                              "renderer");
+    hubot::testing::Harness h(
+        "haptic_renderer",
+        std::string(kIdentity) +
+            ", device: openhaptics, device_params: [stale=1], jaw: button2, clutch_button: 1}",
+        "renderer");
     auto& masters = h.probe<msg::MasterState>("masters/measured_cp");
     hd_shim::set_calibration("Left Device", HD_CALIBRATION_NEEDS_MANUAL_INPUT);
     hd_shim::set_buttons("Right Device", HD_DEVICE_BUTTON_1 | HD_DEVICE_BUTTON_2);
@@ -254,7 +266,8 @@ TEST(HapticRenderer, WithTouchMastersEachSaysWhatIsWrongWithItAndAButtonWorksThe
     EXPECT_TRUE(m.masters()[1].valid());
     EXPECT_EQ(m.masters()[1].fault(), msg::MASTER_OK);
     EXPECT_TRUE(m.masters()[1].clutch());
-    EXPECT_NEAR(m.masters()[1].grasp(), 0.8 - 2.0 * 0.2, 0.01) << "held 0.2 s: closing at 2 rad/s from 0.8";
+    EXPECT_NEAR(m.masters()[1].grasp(), 0.8 - 2.0 * 0.2, 0.01)
+        << "held 0.2 s: closing at 2 rad/s from 0.8";
     EXPECT_NEAR(m.masters()[0].grasp(), 0.8, 1e-9) << "released: open";
   }
   hd_shim::reset();
@@ -302,7 +315,8 @@ TEST(HapticRenderer, ASecondWriterOfTheArbitersStateIsRefusedForItIsDeclaredItsS
   // 0.21 N of guidance. The arbiter declares itself arbiter/state's one writer; every reader
   // of it in the graph refuses another writer's samples.
   Bench b;
-  auto intruder = b.h.foreign_publisher<msg::ArbiterState>("arbiter/state", "hubot topic pub (pid 7)");
+  auto intruder =
+      b.h.foreign_publisher<msg::ArbiterState>("arbiter/state", "hubot topic pub (pid 7)");
   b.a.mode(msg::MODE_FULLY_MANUAL);
   msg::ArbiterState forged = b.a;
   forged.mode(msg::MODE_HAPTIC_GUIDANCE);
@@ -310,7 +324,8 @@ TEST(HapticRenderer, ASecondWriterOfTheArbitersStateIsRefusedForItIsDeclaredItsS
   for (int i = 0; i < 500; ++i) {
     intruder.publish(forged);
     b.tick();
-    ASSERT_EQ(b.force(0), Eigen::Vector3d::Zero()) << "the intruder's guidance rendered, cycle " << i;
+    ASSERT_EQ(b.force(0), Eigen::Vector3d::Zero())
+        << "the intruder's guidance rendered, cycle " << i;
   }
   b.h.process().stop();
   std::uint64_t refused = 0;

@@ -4,10 +4,9 @@
 // overheated, a safety cut-out, a servo loop that stopped), the force clamp, the mounting
 // rotation, and the lock-free exchange with a real servo thread. It is not a test against the
 // vendor's library.
+#include <HD/hd.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-
-#include <HD/hd.h>
 
 #include <chrono>
 #include <thread>
@@ -30,21 +29,27 @@ struct OpenHaptics : ::testing::Test {
     hd_shim::plug("Right Device");
   }
   void TearDown() override { hd_shim::reset(); }
-  static std::unique_ptr<LoadedDevice> touch(const std::vector<std::string>& p = {"recover_after=0.05", "stale=1"}) {
-    return std::make_unique<LoadedDevice>("openhaptics", p, std::vector<std::string>{HUBOT_TEST_DRIVER_DIR});
+  static std::unique_ptr<LoadedDevice> touch(const std::vector<std::string>& p = {
+                                                 "recover_after=0.05", "stale=1"}) {
+    return std::make_unique<LoadedDevice>("openhaptics", p,
+                                          std::vector<std::string>{HUBOT_TEST_DRIVER_DIR});
   }
-  static double norm(const std::array<double, 3>& f) { return std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]); }
+  static double norm(const std::array<double, 3>& f) {
+    return std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+  }
 };
 
 TEST_F(OpenHaptics, OpensEachMasterByNameAndReadsItInTheTouchFrame) {
-  auto d = touch({"left_rotation=[0, -1, 0, 1, 0, 0, 0, 0, 1]"});  // the left Touch turned a quarter
+  auto d =
+      touch({"left_rotation=[0, -1, 0, 1, 0, 0, 0, 0, 1]"});  // the left Touch turned a quarter
   hd_shim::set_pose("Left Device", {10, 20, -30}, kIdentity);
   hd_shim::set_pose("Right Device", {-5, 0, 40}, kIdentity);
   hd_shim::set_buttons("Right Device", HD_DEVICE_BUTTON_2);
   hd_shim::tick();
   const DeviceReading r = (*d)->read();
   ASSERT_TRUE(r.valid());
-  EXPECT_TRUE(r.masters[0].position.isApprox(Eigen::Vector3d(-0.020, 0.010, -0.030), 1e-12)) << "mm into m, turned by the mount";
+  EXPECT_TRUE(r.masters[0].position.isApprox(Eigen::Vector3d(-0.020, 0.010, -0.030), 1e-12))
+      << "mm into m, turned by the mount";
   EXPECT_TRUE(r.masters[1].position.isApprox(Eigen::Vector3d(-0.005, 0, 0.040), 1e-12));
   EXPECT_FALSE(r.masters[1].button1);
   EXPECT_TRUE(r.masters[1].button2);
@@ -56,13 +61,16 @@ TEST_F(OpenHaptics, AMissingMasterOrABadSettingStopsItByName) {
   hd_shim::reset();
   hd_shim::plug("Left Device");
   EXPECT_THAT([] { touch(); }, ThrowsMessage<std::runtime_error>(HasSubstr(
-                                   "cannot open the right Touch 'Right Device': device not found (is it plugged in, and named so in Touch Setup?)")));
+                                   "cannot open the right Touch 'Right Device': device not found "
+                                   "(is it plugged in, and named so in Touch Setup?)")));
   EXPECT_FALSE(hd_shim::scheduler_running());
   EXPECT_TRUE(hd_shim::disabled("Left Device")) << "the one it had opened is closed again";
   EXPECT_THAT([] { touch({"right=Left Device"}); },
-              ThrowsMessage<std::runtime_error>(HasSubstr("left and right name the same device 'Left Device'")));
+              ThrowsMessage<std::runtime_error>(
+                  HasSubstr("left and right name the same device 'Left Device'")));
   EXPECT_THAT([] { touch({"max_force=5"}); },
-              ThrowsMessage<std::runtime_error>(HasSubstr("openhaptics parameter 'max_force' is 5, outside the allowed range [0, 3.3] N")));
+              ThrowsMessage<std::runtime_error>(HasSubstr(
+                  "openhaptics parameter 'max_force' is 5, outside the allowed range [0, 3.3] N")));
   EXPECT_THAT([] { touch({"left_rotation=[1, 0, 0, 0, 1, 0, 0, 0, -1]"}); },
               ThrowsMessage<std::runtime_error>(HasSubstr("left_rotation is not a rotation")));
 }
@@ -148,8 +156,11 @@ TEST_F(OpenHaptics, ClampsEachForceToItsLimitAndTheDevicesPeak) {
   (*d)->write_forces({Eigen::Vector3d(30, 40, 0), Eigen::Vector3d(0, 0, -9)});
   hd_shim::tick();
   EXPECT_NEAR(norm(hd_shim::last_force("Left Device")), 2.0, 1e-12);
-  EXPECT_NEAR(hd_shim::last_force("Left Device")[0] / hd_shim::last_force("Left Device")[1], 0.75, 1e-12) << "its direction kept";
-  EXPECT_NEAR(hd_shim::last_force("Right Device")[2], -1.5, 1e-12) << "never above what the device can do";
+  EXPECT_NEAR(hd_shim::last_force("Left Device")[0] / hd_shim::last_force("Left Device")[1], 0.75,
+              1e-12)
+      << "its direction kept";
+  EXPECT_NEAR(hd_shim::last_force("Right Device")[2], -1.5, 1e-12)
+      << "never above what the device can do";
   (*d)->write_forces({Eigen::Vector3d(std::nan(""), 0, 0), Eigen::Vector3d(INFINITY, 0, 0)});
   hd_shim::tick();
   EXPECT_EQ(norm(hd_shim::last_force("Left Device")), 0.0);

@@ -1,5 +1,6 @@
-// The sim_touch driver loaded as the renderer loads it: the hand's aim, yielding to the force
-// by force / stiffness, the workspace, force saturation, buttons, and bad parameters.
+// The sim_touch driver loaded as the renderer loads it (through the plugin catalog): its
+// settings reach the device, it says it is a simulation, bad parameters and missing drivers
+// are named. The physics itself is the haptics library's (libs/haptics/test/sim_touch_test.cpp).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -9,13 +10,15 @@ namespace {
 
 using namespace hubot::haptics;
 
-LoadedDevice touch(const std::vector<std::string>& p = {}) { return LoadedDevice("sim_touch", p, {HUBOT_DRIVER_DIR}); }
+LoadedDevice touch(const std::vector<std::string>& p = {}) {
+  return LoadedDevice("sim_touch", p, {HUBOT_DRIVER_DIR});
+}
 
 void settle(HapticDevice& d, int ms = 300) {
   for (int i = 0; i < ms; ++i) d.simulation()->step(0.001);
 }
 
-TEST(SimTouch, TheStylusFollowsTheHandAndYieldsToTheForce) {
+TEST(SimTouchDriver, ItsSettingsReachTheDevice) {
   LoadedDevice d = touch({"hand_stiffness=200"});
   HandInput h;
   h.hands[0].position = Eigen::Vector3d(0.01, 0.02, -0.01);
@@ -34,35 +37,27 @@ TEST(SimTouch, TheStylusFollowsTheHandAndYieldsToTheForce) {
   EXPECT_NEAR(r.masters[0].position.x(), 0.01 + 1.0 / 200.0, 1e-6);  // 5 mm toward the force
 }
 
-TEST(SimTouch, SaturatesTheForceAndStaysInItsWorkspace) {
-  LoadedDevice d = touch({"max_force=3.3", "hand_stiffness=100", "workspace=[0.08, 0.06, 0.035]"});
-  d->write_forces({Eigen::Vector3d(50, 0, 0), Eigen::Vector3d(std::nan(""), 0, 0)});
-  settle(*d);
-  const DeviceReading r = d->read();
-  EXPECT_NEAR(r.masters[0].position.x(), 0.033, 1e-6) << "3.3 N at most: 33 mm at 100 N/m";
-  EXPECT_EQ(r.masters[1].position, Eigen::Vector3d::Zero()) << "a NaN force is no force";
-  HandInput h;
-  h.hands[0].position = Eigen::Vector3d(0.5, -0.5, 0.5);
-  d->write_forces({Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
-  d->simulation()->hands(h);
-  settle(*d);
-  EXPECT_TRUE(d->read().masters[0].position.isApprox(Eigen::Vector3d(0.08, -0.06, 0.035), 1e-9));
-}
-
-TEST(SimTouch, BadParametersAndMissingDriversAreNamed) {
+TEST(SimTouchDriver, BadParametersAndMissingDriversAreNamed) {
   using ::testing::HasSubstr;
   using ::testing::ThrowsMessage;
   EXPECT_THAT([] { touch({"lag=fast"}); },
-              ThrowsMessage<std::runtime_error>(HasSubstr("haptic device 'sim_touch': device_params: sim_touch parameter 'lag' must be a number, got 'fast'")));
-  EXPECT_THAT([] { touch({"workspace=[1, 2]"}); }, ThrowsMessage<std::runtime_error>(HasSubstr("'workspace'")));
+              ThrowsMessage<std::runtime_error>(
+                  HasSubstr("haptic device 'sim_touch': device_params: sim_touch parameter 'lag' "
+                            "must be a number, got 'fast'")));
+  EXPECT_THAT([] { touch({"workspace=[1, 2]"}); },
+              ThrowsMessage<std::runtime_error>(HasSubstr("'workspace'")));
   EXPECT_THAT([] { touch({"stiffness=3"}); },
-              ThrowsMessage<std::runtime_error>(HasSubstr("sim_touch has no parameter 'stiffness' (parameters: hand_stiffness, lag, max_force, workspace)")));
-  EXPECT_THAT([] { touch({"lag"}); }, ThrowsMessage<std::runtime_error>(HasSubstr("'lag' is not key=value")));
+              ThrowsMessage<std::runtime_error>(
+                  HasSubstr("sim_touch has no parameter 'stiffness' (parameters: hand_stiffness, "
+                            "lag, max_force, workspace)")));
+  EXPECT_THAT([] { touch({"lag"}); },
+              ThrowsMessage<std::runtime_error>(HasSubstr("'lag' is not key=value")));
   EXPECT_THAT([] { LoadedDevice("nosuch", {}, {HUBOT_DRIVER_DIR}); },
-              ThrowsMessage<std::runtime_error>(HasSubstr("no libhubot_haptic_nosuch.so in " HUBOT_DRIVER_DIR)));
+              ThrowsMessage<std::runtime_error>(
+                  HasSubstr("no libhubot_haptic_nosuch.so in " HUBOT_DRIVER_DIR)));
 }
 
-TEST(SimTouch, ItIsASimulationAndSaysSo) {
+TEST(SimTouchDriver, ItIsASimulationAndSaysSo) {
   LoadedDevice d = touch();
   EXPECT_NE(d->simulation(), nullptr) << "simulated hands move it";
 }

@@ -1,16 +1,17 @@
 // The learner component with the fake-publisher harness: in-situ demonstrations, learning on
 // request, the latched guiding path, loading a model at start.
-#include <filesystem>
-#include <fstream>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
+#include "hubot/core/testing/scratch.hpp"
+#include "hubot/idl/msg_eigen.hpp"
+#include "hubot/idl/msgs.hpp"
 #include "hubot/learning/generator.hpp"
 #include "hubot/learning/task_model.hpp"
-#include "hubot/msg_eigen.hpp"
-#include "hubot/msgs.hpp"
-#include "hubot/testing/harness.hpp"
+#include "hubot/runtime/testing/harness.hpp"
 
 using namespace hubot;
 using namespace hubot::learning;
@@ -52,7 +53,8 @@ msg::LearnerCommand command(msg::LearnerAction a) {
 }
 
 /// One demonstration at 50 Hz between START and STOP.
-void demonstrate(hubot::testing::Harness& h, hubot::testing::FakePublisher<msg::LearnerCommand>& cmd,
+void demonstrate(hubot::testing::Harness& h,
+                 hubot::testing::FakePublisher<msg::LearnerCommand>& cmd,
                  hubot::testing::FakePublisher<msg::RobotState>& robot,
                  hubot::testing::FakePublisher<msg::Landmarks>& vision, const Demonstration& d) {
   cmd.publish(command(msg::LEARNER_START_DEMONSTRATION));
@@ -65,10 +67,12 @@ void demonstrate(hubot::testing::Harness& h, hubot::testing::FakePublisher<msg::
 }
 
 TEST(LearnerComponent, LearnsFromInSituDemonstrationsAndPublishesThePath) {
-  const std::string model = (std::filesystem::temp_directory_path() /
-                             ("hubot_learner_" + std::to_string(getpid()) + ".yaml")).string();
+  const std::string model =
+      (hubot::testing::scratch_dir() / ("hubot_learner_" + std::to_string(getpid()) + ".yaml"))
+          .string();
   std::filesystem::remove(model);
-  hubot::testing::Harness h("learner", "{model: " + model + ", learn_new_model: true, max_states: 5}");
+  hubot::testing::Harness h("learner",
+                            "{model: " + model + ", learn_new_model: true, max_states: 5}");
   auto robot = h.publisher<msg::RobotState>("robot/measured_cp");
   auto vision = h.publisher<msg::Landmarks>("vision/landmarks");
   auto cmd = h.publisher<msg::LearnerCommand>("learner/command");
@@ -112,7 +116,8 @@ TEST(LearnerComponent, LearnsFromInSituDemonstrationsAndPublishesThePath) {
   EXPECT_NEAR(loaded.last().state_step(), 0.04, 1e-9) << "every second sample of 50 Hz";
   EXPECT_EQ(states.front().first(), 0u);
   EXPECT_EQ(states.back().last() + 1, p.arms()[0].points().size());
-  for (std::size_t j = 1; j < states.size(); ++j) EXPECT_EQ(states[j].first(), states[j - 1].last() + 1);
+  for (std::size_t j = 1; j < states.size(); ++j)
+    EXPECT_EQ(states[j].first(), states[j - 1].last() + 1);
   std::filesystem::remove(model);
 }
 
@@ -148,14 +153,15 @@ TEST(LearnerComponent, RecordsOnlyWhileFullyManual) {
     h.advance(1ms);
   };
   demonstrate_in(msg::MODE_AUTOMATED);
-  EXPECT_TRUE(path.empty());  // the whole demonstration ran under automation: not kept
+  EXPECT_TRUE(path.empty());               // the whole demonstration ran under automation: not kept
   demonstrate_in(msg::MODE_FULLY_MANUAL);  // the same motion while fully manual is learned
   EXPECT_EQ(path.count(), 1u);
 }
 
 TEST(LearnerComponent, AnUnwritableModelFileDoesNotStopTheRig) {
   // Writing the model once threw out of the callback and ended the launch.
-  hubot::testing::Harness h("learner", "{model: /proc/no/such/dir/task.yaml, learn_new_model: true, max_states: 3}");
+  hubot::testing::Harness h(
+      "learner", "{model: /proc/no/such/dir/task.yaml, learn_new_model: true, max_states: 3}");
   auto robot = h.publisher<msg::RobotState>("robot/measured_cp");
   auto vision = h.publisher<msg::Landmarks>("vision/landmarks");
   auto cmd = h.publisher<msg::LearnerCommand>("learner/command");
@@ -169,14 +175,16 @@ TEST(LearnerComponent, AnUnwritableModelFileDoesNotStopTheRig) {
 
 TEST(LearnerComponent, AModelFileThatDoesNotExistStopsTheStartUnlessANewModelIsToBeLearned) {
   // A mistyped model file made a Hubot trial quietly fully manual: the learner waited to learn.
-  const std::string model = (std::filesystem::temp_directory_path() /
-                             ("hubot_no_model_" + std::to_string(getpid()) + ".yaml")).string();
+  const std::string model =
+      (hubot::testing::scratch_dir() / ("hubot_no_model_" + std::to_string(getpid()) + ".yaml"))
+          .string();
   std::filesystem::remove(model);
   try {
     hubot::testing::Harness h("learner", "{model: " + model + "}", "learner");
     FAIL() << "no error";
   } catch (const StartError& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("model: no file '" + model + "' (learn one with 'hubot learn', or set "
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("model: no file '" + model +
+                                               "' (learn one with 'hubot learn', or set "
                                                "learn_new_model: true to learn it in situ)"));
   }
   hubot::testing::Harness h("learner", "{model: " + model + ", learn_new_model: true}", "learner");
@@ -186,16 +194,18 @@ TEST(LearnerComponent, AModelFileThatDoesNotExistStopsTheStartUnlessANewModelIsT
 }
 
 TEST(LearnerComponent, ABadModelFileStopsTheStartWithItsPlace) {
-  const std::string model = (std::filesystem::temp_directory_path() /
-                             ("hubot_bad_model_" + std::to_string(getpid()) + ".yaml")).string();
+  const std::string model =
+      (hubot::testing::scratch_dir() / ("hubot_bad_model_" + std::to_string(getpid()) + ".yaml"))
+          .string();
   std::ofstream(model) << "hubot_task_model: 9\n";
   try {
     hubot::testing::Harness h("learner", "{model: " + model + "}", "learner");
     h.advance(1ms);
     FAIL() << "no error";
   } catch (const StartError& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("component 'learner' failed to start: " + model +
-                                               ":1:19: hubot_task_model: version 9 is not supported"));
+    EXPECT_THAT(e.what(),
+                ::testing::HasSubstr("component 'learner' failed to start: " + model +
+                                     ":1:19: hubot_task_model: version 9 is not supported"));
   }
   std::filesystem::remove(model);
 }
@@ -218,7 +228,9 @@ TEST(LearnerComponent, WithVisionThePathWaitsForTheSitesSeenWholeAndIsReAnchored
   const std::vector<Demonstration> demos = generate_peg_transfers(3);
   LearnOptions lo;
   lo.max_states = 4;
-  const std::string model = (std::filesystem::temp_directory_path() / ("hubot_wait_model_" + std::to_string(getpid()) + ".yaml")).string();
+  const std::string model =
+      (hubot::testing::scratch_dir() / ("hubot_wait_model_" + std::to_string(getpid()) + ".yaml"))
+          .string();
   std::filesystem::remove(model);
   save_task_model(learn(demos, lo), model, hubot::default_rig());
   hubot::testing::Harness h("learner", "{model: " + model + ", wait_for_sites: true}", "learner");
@@ -241,7 +253,8 @@ TEST(LearnerComponent, WithVisionThePathWaitsForTheSitesSeenWholeAndIsReAnchored
   // Anchored on them: the path is the model's on these sites.
   const auto expected = guiding_path(load_task_model(model, hubot::default_rig()), {s2, s3});
   const auto& first = paths.last().arms()[0].points()[0].position();
-  EXPECT_LT((Eigen::Vector3d(first.x(), first.y(), first.z()) - expected[0].x.head<3>()).norm(), 1e-9);
+  EXPECT_LT((Eigen::Vector3d(first.x(), first.y(), first.z()) - expected[0].x.head<3>()).norm(),
+            1e-9);
   // A site flickering by 3 mm at 30 Hz for 2 s while fully manual: at most once a second.
   for (int i = 0; i < 60; ++i) {
     arbiter.publish(manual);

@@ -3,8 +3,8 @@
 // longer than max_step not added, the longest gap between states, reported at its rate.
 #include <gtest/gtest.h>
 
-#include "hubot/msgs.hpp"
-#include "hubot/testing/harness.hpp"
+#include "hubot/idl/msgs.hpp"
+#include "hubot/runtime/testing/harness.hpp"
 
 using namespace std::chrono_literals;
 namespace msg = hubot::msg;
@@ -26,7 +26,7 @@ TEST(MotionMonitor, PathLengthsFromValidStepsOnlyAndTheLongestGap) {
   send(0.5, 10ms);  // invalid: counted, not used
   s.valid(true);
   robot.nan_next("arms[1].tip.position.y");
-  send(0.11, 10ms);  // non-finite on the right: counted, not used
+  send(0.11, 10ms);   // non-finite on the right: counted, not used
   send(0.11, 250ms);  // 1 cm more, then a gap of 0.25 s
   send(0.31, 10ms);   // a 0.2 m glitch: not added
   send(0.32, 200ms);  // 1 cm

@@ -2,6 +2,8 @@
 // USB foot pedal's evdev device gives them: debounced pedals, autorepeat ignored, the device
 // closed (unplugged) → takeover until it is back, a missing device reported.
 #include <fcntl.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <linux/input.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -13,13 +15,10 @@
 #include <thread>
 #include <vector>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
-#include "hubot/msgs.hpp"
+#include "hubot/idl/msgs.hpp"
+#include "hubot/idl/topics.hpp"
 #include "hubot/runtime/dds.hpp"
-#include "hubot/testing/harness.hpp"
-#include "hubot/topics.hpp"
+#include "hubot/runtime/testing/harness.hpp"
 
 using namespace std::chrono_literals;
 namespace msg = hubot::msg;
@@ -30,13 +29,14 @@ namespace {
 class PedalsHeard {
  public:
   explicit PedalsHeard(int domain) : session_(domain, "arbiter side") {
-    reader_ = session_.create_reader("console/pedals", "hubot::msg::Pedals", hubot::builtin_qos_profiles().at("default"), [this] {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (!ready_) return;
-      msg::Pedals p;
-      hubot::SampleInfo info;
-      while (reader_->take(&p, info)) samples_.push_back(p);
-    });
+    reader_ = session_.create_reader("console/pedals", "hubot::msg::Pedals",
+                                     hubot::builtin_qos_profiles().at("default"), [this] {
+                                       std::lock_guard<std::mutex> lock(mutex_);
+                                       if (!ready_) return;
+                                       msg::Pedals p;
+                                       hubot::SampleInfo info;
+                                       while (reader_->take(&p, info)) samples_.push_back(p);
+                                     });
     std::lock_guard<std::mutex> lock(mutex_);
     ready_ = true;
   }
@@ -121,7 +121,8 @@ std::uint64_t counter(hubot::Process& p, const std::string& name) {
 
 TEST(Pedals, KeysBecomeDebouncedPedalsAndAnUnpluggedDeviceReadsAsTakeoverUntilItIsBack) {
   const std::string dev = fifo_path();
-  auto h = hubot::testing::Harness::on_wall_clock("pedals", "{devices: [" + dev + "], kind: pipe, debounce: 0.02, rate: 20}", "pedals");
+  auto h = hubot::testing::Harness::on_wall_clock(
+      "pedals", "{devices: [" + dev + "], kind: pipe, debounce: 0.02, rate: 20}", "pedals");
   PedalsHeard heard(h->process().dds().domain());
   std::thread run([&] { h->advance(5s); });
   {
@@ -130,7 +131,8 @@ TEST(Pedals, KeysBecomeDebouncedPedalsAndAnUnpluggedDeviceReadsAsTakeoverUntilIt
     std::this_thread::sleep_for(300ms);
     // The collaborate pedal pressed (KEY_B), and held.
     pedal.key(KEY_B, 1);
-    EXPECT_TRUE(heard.wait_for([](const msg::Pedals& p) { return p.collaborate() && !p.takeover(); }));
+    EXPECT_TRUE(
+        heard.wait_for([](const msg::Pedals& p) { return p.collaborate() && !p.takeover(); }));
     // A bounce of the takeover pedal: down and up again within 5 ms, never a takeover.
     heard.clear();
     pedal.key(KEY_A, 1);
@@ -148,15 +150,17 @@ TEST(Pedals, KeysBecomeDebouncedPedalsAndAnUnpluggedDeviceReadsAsTakeoverUntilIt
     EXPECT_TRUE(heard.wait_for([](const msg::Pedals& p) { return p.engage(); }));
     heard.clear();
   }  // unplugged
-  EXPECT_TRUE(heard.wait_for([](const msg::Pedals& p) { return p.takeover() && !p.engage() && !p.collaborate(); }))
-      << "a lost device reads as takeover, the Raven disengaged";
+  EXPECT_TRUE(heard.wait_for([](const msg::Pedals& p) {
+    return p.takeover() && !p.engage() && !p.collaborate();
+  })) << "a lost device reads as takeover, the Raven disengaged";
   // Plugged in again: found within a second, the pedals up.
   std::this_thread::sleep_for(1200ms);
   {
     Device pedal(dev);
     ASSERT_TRUE(pedal.open_ok());
     heard.clear();
-    EXPECT_TRUE(heard.wait_for([](const msg::Pedals& p) { return !p.takeover(); })) << "back: no takeover";
+    EXPECT_TRUE(heard.wait_for([](const msg::Pedals& p) { return !p.takeover(); }))
+        << "back: no takeover";
     pedal.key(KEY_C, 1);
     EXPECT_TRUE(heard.wait_for([](const msg::Pedals& p) { return p.step_back(); }));
   }
@@ -170,8 +174,8 @@ TEST(Pedals, KeysBecomeDebouncedPedalsAndAnUnpluggedDeviceReadsAsTakeoverUntilIt
 // together, and either gone is the safe state.
 TEST(Pedals, PedalsOnTwoDevicesAreOneBoardAndEitherGoneIsTakeover) {
   const std::string unit = fifo_path(), engage = fifo_path();
-  auto h = hubot::testing::Harness::on_wall_clock("pedals", "{devices: [" + unit + ", " + engage + "], kind: pipe, debounce: 0.01}",
-                                                  "pedals");
+  auto h = hubot::testing::Harness::on_wall_clock(
+      "pedals", "{devices: [" + unit + ", " + engage + "], kind: pipe, debounce: 0.01}", "pedals");
   PedalsHeard heard(h->process().dds().domain());
   std::thread run([&] { h->advance(4s); });
   Device a(unit);
@@ -179,16 +183,19 @@ TEST(Pedals, PedalsOnTwoDevicesAreOneBoardAndEitherGoneIsTakeover) {
   std::this_thread::sleep_for(300ms);
   a.key(KEY_B, 1);
   std::this_thread::sleep_for(200ms);
-  for (const auto& p : heard.samples()) EXPECT_TRUE(p.takeover() && !p.collaborate()) << "the engage pedal's device is not there yet";
+  for (const auto& p : heard.samples())
+    EXPECT_TRUE(p.takeover() && !p.collaborate()) << "the engage pedal's device is not there yet";
   {
     Device b(engage);
     ASSERT_TRUE(b.open_ok());
-    EXPECT_TRUE(heard.wait_for([](const msg::Pedals& p) { return !p.takeover() && p.collaborate() && !p.engage(); }));
+    EXPECT_TRUE(heard.wait_for(
+        [](const msg::Pedals& p) { return !p.takeover() && p.collaborate() && !p.engage(); }));
     b.key(KEY_D, 1);
     EXPECT_TRUE(heard.wait_for([](const msg::Pedals& p) { return p.collaborate() && p.engage(); }));
     heard.clear();
   }  // the engage pedal unplugged
-  EXPECT_TRUE(heard.wait_for([](const msg::Pedals& p) { return p.takeover() && !p.engage() && !p.collaborate(); }));
+  EXPECT_TRUE(heard.wait_for(
+      [](const msg::Pedals& p) { return p.takeover() && !p.engage() && !p.collaborate(); }));
   run.join();
   h->process().stop();
   EXPECT_EQ(counter(h->process(), "device lost"), 1u) << h->process().summary();
@@ -196,7 +203,8 @@ TEST(Pedals, PedalsOnTwoDevicesAreOneBoardAndEitherGoneIsTakeover) {
 
 TEST(Pedals, TwiceTheSameDeviceOrNoneIsAClearStartError) {
   for (const auto& [params, says] : std::vector<std::pair<std::string, std::string>>{
-           {"{devices: [/dev/input/event3, /dev/input/event3]}", "parameter 'devices': /dev/input/event3 is given twice"},
+           {"{devices: [/dev/input/event3, /dev/input/event3]}",
+            "parameter 'devices': /dev/input/event3 is given twice"},
            {"{devices: []}", "parameter 'devices' is empty"}}) {
     try {
       auto h = hubot::testing::Harness::on_wall_clock("pedals", params, "pedals");
@@ -209,7 +217,8 @@ TEST(Pedals, TwiceTheSameDeviceOrNoneIsAClearStartError) {
 }
 
 TEST(Pedals, AMissingDeviceIsReportedAndReadsAsTakeover) {
-  auto h = hubot::testing::Harness::on_wall_clock("pedals", "{devices: [/nonexistent/event9]}", "pedals");
+  auto h = hubot::testing::Harness::on_wall_clock("pedals", "{devices: [/nonexistent/event9]}",
+                                                  "pedals");
   PedalsHeard heard(h->process().dds().domain());
   h->advance(600ms);
   const auto s = heard.samples();
@@ -230,7 +239,8 @@ TEST(Pedals, WhatIsNoInputDeviceReadsAsTakeoverAndIsNamed) {
            {"{devices: [" + pipe + "]}", "is a named pipe that is not an evdev input device"},
            {"{devices: [" + file + "]}", "is a regular file that is not an evdev input device"},
            {"{devices: [/dev/zero]}", "is a character device that is not an evdev input device"},
-           {"{devices: [" + file + "], kind: pipe}", "is a regular file, not the named pipe 'kind: pipe' reads"},
+           {"{devices: [" + file + "], kind: pipe}",
+            "is a regular file, not the named pipe 'kind: pipe' reads"},
            {"{devices: [" + pipe + "], kind: pipe}", ""}}) {  // a pipe no one writes into: no pedal
     ::testing::internal::CaptureStderr();
     auto h = hubot::testing::Harness::on_wall_clock("pedals", c.params, "pedals");
@@ -240,7 +250,8 @@ TEST(Pedals, WhatIsNoInputDeviceReadsAsTakeoverAndIsNamed) {
     const std::string log = ::testing::internal::GetCapturedStderr();
     const auto s = heard.samples();
     ASSERT_GE(s.size(), 5u) << c.params;
-    for (const auto& p : s) EXPECT_TRUE(p.takeover() && !p.engage() && !p.collaborate()) << c.params;
+    for (const auto& p : s)
+      EXPECT_TRUE(p.takeover() && !p.engage() && !p.collaborate()) << c.params;
     if (!c.says.empty()) {
       EXPECT_THAT(log, ::testing::HasSubstr(c.says)) << c.params;
     }
@@ -249,7 +260,8 @@ TEST(Pedals, WhatIsNoInputDeviceReadsAsTakeoverAndIsNamed) {
 
 TEST(Pedals, TwoPedalsOnOneKeyAreAClearStartError) {
   try {
-    auto h = hubot::testing::Harness::on_wall_clock("pedals", "{devices: [/dev/null], takeover_key: 48}", "pedals");
+    auto h = hubot::testing::Harness::on_wall_clock(
+        "pedals", "{devices: [/dev/null], takeover_key: 48}", "pedals");
     h->advance(10ms);
     FAIL() << "started";
   } catch (const std::exception& e) {

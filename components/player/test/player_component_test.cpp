@@ -1,19 +1,17 @@
 // The player component in the harness: a recording replayed into a graph gives the same
 // samples, at the recorded pace times the rate, the same way every time; filters, remaps,
 // offsets, loops and bad parameters.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <hubot/idl/msgs.hpp>
+#include <hubot/runtime/testing/harness.hpp>
 #include <map>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
-#include <hubot/msgs.hpp>
-#include <hubot/testing/harness.hpp>
 
 namespace {
 
@@ -26,7 +24,9 @@ using ::testing::HasSubstr;
 const std::string& scratch() {
   static const std::string dir = [] {
     std::string t = (std::filesystem::temp_directory_path() / "hubot_player_test.XXXXXX").string();
-    if (!mkdtemp(t.data())) throw std::runtime_error("cannot make a scratch folder in " + std::filesystem::temp_directory_path().string());
+    if (!mkdtemp(t.data()))
+      throw std::runtime_error("cannot make a scratch folder in " +
+                               std::filesystem::temp_directory_path().string());
     return t;
   }();
   return dir;
@@ -39,7 +39,8 @@ std::string recording() {
     auto h = hubot::testing::Harness::from_graph(
         "graph: rec\nclock: simulated\ncomponents:\n"
         "  - {name: talker, type: test_talker, params: {rate: 100, count: 100}}\n"
-        "  - {name: rec, type: recorder, params: {output: " + p + ", topics: [chatter]}}\n");
+        "  - {name: rec, type: recorder, params: {output: " +
+        p + ", topics: [chatter]}}\n");
     h->advance(2s);
     h->process().stop();
     return p;
@@ -53,12 +54,16 @@ struct Replay {
   std::string stop_reason;
 };
 
-Replay replay(const std::string& params, const std::string& listen = "chatter", const std::string& input = recording(),
-              std::uint64_t* not_replayed = nullptr) {
+Replay replay(const std::string& params, const std::string& listen = "chatter",
+              const std::string& input = recording(), std::uint64_t* not_replayed = nullptr) {
   auto h = hubot::testing::Harness::from_graph(
-      "graph: play\nclock: simulated\nexternal: [" + listen + "]\ncomponents:\n"
-      "  - {name: player, type: player, params: {input: " + input + (params.empty() ? "" : ", " + params) + "}}\n"
-      "  - {name: listener, type: test_listener, remap: {chatter: " + listen + "}}\n");
+      "graph: play\nclock: simulated\nexternal: [" + listen +
+      "]\ncomponents:\n"
+      "  - {name: player, type: player, params: {input: " +
+      input + (params.empty() ? "" : ", " + params) +
+      "}}\n"
+      "  - {name: listener, type: test_listener, remap: {chatter: " +
+      listen + "}}\n");
   auto& echo = h->probe<msg::PoseStamped>("echo");
   for (int i = 0; i < 400 && !h->process().stop_requested(); ++i) h->advance(10ms);
   Replay r;
@@ -78,8 +83,10 @@ Replay replay(const std::string& params, const std::string& listen = "chatter", 
 TEST(Player, ReplaysEverySampleAtTheRecordedPaceTheSameWayEveryTime) {
   const Replay a = replay("");
   ASSERT_EQ(a.x.size(), 100u);
-  for (std::size_t i = 0; i < a.x.size(); ++i) EXPECT_DOUBLE_EQ(a.x[i], 0.001 * static_cast<double>(i + 1)) << i;
-  for (std::size_t i = 1; i < a.t.size(); ++i) EXPECT_NEAR(a.t[i] - a.t[i - 1], 10'000'000, 1'000'000) << i;
+  for (std::size_t i = 0; i < a.x.size(); ++i)
+    EXPECT_DOUBLE_EQ(a.x[i], 0.001 * static_cast<double>(i + 1)) << i;
+  for (std::size_t i = 1; i < a.t.size(); ++i)
+    EXPECT_NEAR(a.t[i] - a.t[i - 1], 10'000'000, 1'000'000) << i;
   EXPECT_THAT(a.stop_reason, HasSubstr("replay of " + recording() + " finished"));
   const Replay b = replay("");
   EXPECT_EQ(a.x, b.x);
@@ -113,7 +120,8 @@ std::string start_error(const std::string& params) {
 
 TEST(Player, BadParametersAndFilesAreNamed) {
   EXPECT_THAT(start_error("{}"), HasSubstr("parameter 'input' is empty"));
-  EXPECT_THAT(start_error("{input: /nonexistent.mcap}"), HasSubstr("cannot open /nonexistent.mcap"));
+  EXPECT_THAT(start_error("{input: /nonexistent.mcap}"),
+              HasSubstr("cannot open /nonexistent.mcap"));
   EXPECT_THAT(start_error("{input: " + recording() + ", remap: [nonsense]}"),
               HasSubstr("parameter 'remap': 'nonsense' is not 'recorded:=new'"));
 }
@@ -127,15 +135,19 @@ namespace {
 /// A copy of the test recording (as `name`), each message passed to `edit` with its place in
 /// the file and its bytes; false from it leaves the message out.
 std::string edited_copy(const std::string& name,
-                        const std::function<bool(std::size_t, hubot::bag::Message&, std::vector<std::uint8_t>&)>& edit) {
+                        const std::function<bool(std::size_t, hubot::bag::Message&,
+                                                 std::vector<std::uint8_t>&)>& edit) {
   const std::string p = scratch() + "/" + name + ".mcap";
   std::filesystem::remove(p);  // inside this run's scratch folder
   hubot::bag::McapWriter w(p);
   std::map<std::uint16_t, std::uint16_t> schemas, channels;
   std::size_t i = 0;
-  hubot::bag::scan(recording(), {[&](const hubot::bag::Schema& s) { schemas[s.id] = w.add_schema(s.name, s.encoding, s.data); },
+  hubot::bag::scan(recording(), {[&](const hubot::bag::Schema& s) {
+                                   schemas[s.id] = w.add_schema(s.name, s.encoding, s.data);
+                                 },
                                  [&](const hubot::bag::Channel& c) {
-                                   channels[c.id] = w.add_channel(schemas[c.schema_id], c.topic, c.message_encoding);
+                                   channels[c.id] = w.add_channel(schemas[c.schema_id], c.topic,
+                                                                  c.message_encoding);
                                  },
                                  [&](const hubot::bag::Message& m) {
                                    hubot::bag::Message copy = m;
@@ -151,24 +163,29 @@ std::string edited_copy(const std::string& name,
 
 /// A copy of the test recording with every message's log time taken from `times` in turn.
 std::string retimed(const std::vector<std::uint64_t>& times) {
-  return edited_copy("retimed", [&](std::size_t i, hubot::bag::Message& m, std::vector<std::uint8_t>&) {
-    if (i >= times.size()) return false;
-    m.log_time = times[i];
-    return true;
-  });
+  return edited_copy("retimed",
+                     [&](std::size_t i, hubot::bag::Message& m, std::vector<std::uint8_t>&) {
+                       if (i >= times.size()) return false;
+                       m.log_time = times[i];
+                       return true;
+                     });
 }
 
 TEST(Player, ARecordingThatIsDamagedOrImplausibleIsRefusedBeforeAnythingIsPublished) {
   // Log times 1, 2^63, 2^64 - 1: once a replay that waited forever.
-  EXPECT_THAT(start_error("{input: " + retimed({1, std::uint64_t{1} << 63, ~std::uint64_t{0}}) + "}"),
-              HasSubstr("message 2 on 'chatter': log time jumps forward from 1 to 9223372036854775808 ns, more than 3600"));
-  EXPECT_THAT(start_error("{input: " + retimed({~std::uint64_t{0}, 1}) + "}"), HasSubstr("log time jumps back"));
+  EXPECT_THAT(
+      start_error("{input: " + retimed({1, std::uint64_t{1} << 63, ~std::uint64_t{0}}) + "}"),
+      HasSubstr("message 2 on 'chatter': log time jumps forward from 1 to 9223372036854775808 ns, "
+                "more than 3600"));
+  EXPECT_THAT(start_error("{input: " + retimed({~std::uint64_t{0}, 1}) + "}"),
+              HasSubstr("log time jumps back"));
   // A topic filter that matches nothing: an error, not 18 s of nothing.
   EXPECT_THAT(start_error("{input: " + recording() + ", topics: [nosuch]}"),
               HasSubstr("topic 'nosuch' is not in " + recording() + " (topics: chatter)"));
   // One flipped byte inside a chunk: nothing is published, and the error says where.
   const std::string damaged = recording() + ".damaged.mcap";
-  std::filesystem::copy_file(recording(), damaged, std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::copy_file(recording(), damaged,
+                             std::filesystem::copy_options::overwrite_existing);
   {
     std::fstream f(damaged, std::ios::in | std::ios::out | std::ios::binary);
     f.seekp(static_cast<std::streamoff>(std::filesystem::file_size(damaged) / 3));
@@ -188,11 +205,13 @@ TEST(Player, ARecordingThatIsDamagedOrImplausibleIsRefusedBeforeAnythingIsPublis
 namespace {
 
 /// A copy of the test recording with the payloads of some messages (by their place) edited.
-std::string with_payloads(const std::map<std::size_t, std::function<void(std::vector<std::uint8_t>&)>>& edits) {
-  return edited_copy("payloads", [&](std::size_t i, hubot::bag::Message&, std::vector<std::uint8_t>& data) {
-    if (const auto e = edits.find(i); e != edits.end()) e->second(data);
-    return true;
-  });
+std::string with_payloads(
+    const std::map<std::size_t, std::function<void(std::vector<std::uint8_t>&)>>& edits) {
+  return edited_copy("payloads",
+                     [&](std::size_t i, hubot::bag::Message&, std::vector<std::uint8_t>& data) {
+                       if (const auto e = edits.find(i); e != edits.end()) e->second(data);
+                       return true;
+                     });
 }
 
 TEST(Player, APayloadThatDoesNotDecodeIsNeitherPublishedNorSilentlyDropped) {

@@ -5,18 +5,18 @@
 // thread for a second. Then its rare events under the real-time guard (allocations, frees and
 // locks inside the bridge's real-time sections, each event logged from the loop): the link
 // lost and back, increments instead of targets, the commands timing out.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <thread>
 
-#include <gtest/gtest.h>
-
-#include "hubot/msgs.hpp"
+#include "hubot/core/testing/allocations.hpp"
+#include "hubot/idl/msgs.hpp"
+#include "hubot/idl/topics.hpp"
 #include "hubot/raven/sim.hpp"
 #include "hubot/raven/udp.hpp"
-#include "hubot/testing/allocations.hpp"
-#include "hubot/testing/harness.hpp"
-#include "hubot/testing/wall_clock.hpp"
-#include "hubot/topics.hpp"
+#include "hubot/runtime/testing/harness.hpp"
+#include "hubot/runtime/testing/wall_clock.hpp"
 
 namespace {
 
@@ -35,7 +35,8 @@ TEST(RavenBridge, ItsLoopNeitherAllocatesNorLocksThroughRefusalsALinkLossAndATim
       "raven_bridge",
       "{raven_host: 127.0.0.1, raven_port: " + std::to_string(raven_socket.port()) +
           ", state_port: " + std::to_string(state_port) +
-          ", state_source_port: " + std::to_string(raven_socket.port()) + ", use_pedal: false, link_timeout: 0.5, command_timeout: 0.5}",
+          ", state_source_port: " + std::to_string(raven_socket.port()) +
+          ", use_pedal: false, link_timeout: 0.5, command_timeout: 0.5}",
       "bridge");
   auto commands = h->publisher<msg::RobotCommand>("robot/servo_cp");
   // The arbiter and the recorder read the robot state from other processes on the rig.
@@ -52,7 +53,9 @@ TEST(RavenBridge, ItsLoopNeitherAllocatesNorLocksThroughRefusalsALinkLossAndATim
       ++k;
       const double t = 0.001 * k;
       for (long n; (n = raven_socket.receive(buffer)) >= 0;)
-        raven.receive(std::span(buffer).first(std::min<std::size_t>(static_cast<std::size_t>(n), buffer.size())), t);
+        raven.receive(std::span(buffer).first(
+                          std::min<std::size_t>(static_cast<std::size_t>(n), buffer.size())),
+                      t);
       raven.step(0.001, t);
       if (raven_silent) return;  // the link cut
       const Packet state = raven.state_packet();
@@ -71,7 +74,9 @@ TEST(RavenBridge, ItsLoopNeitherAllocatesNorLocksThroughRefusalsALinkLossAndATim
       for (std::size_t a = 0; a < 2; ++a) {
         auto& arm = c.arms()[a];
         arm.active(true);
-        const Eigen::Vector3d p = home.home[a].position + (a == 0 ? 0.01 : 0.0) * Eigen::Vector3d(std::cos(t), std::sin(t), 0);
+        const Eigen::Vector3d p =
+            home.home[a].position +
+            (a == 0 ? 0.01 : 0.0) * Eigen::Vector3d(std::cos(t), std::sin(t), 0);
         arm.target().position().x(p.x());
         arm.target().position().y(p.y());
         arm.target().position().z(p.z());
@@ -107,18 +112,21 @@ TEST(RavenBridge, ItsLoopNeitherAllocatesNorLocksThroughRefusalsALinkLossAndATim
   feed(700ms);  // the commands time out: held
   commanding = true;
   feed(100ms);
-  const long allocations_in = guard.allocations(), frees_in = guard.frees(), locks_in = guard.locks();
+  const long allocations_in = guard.allocations(), frees_in = guard.frees(),
+             locks_in = guard.locks();
   const std::string report = guard.report();
   h->process().stop();
   const std::string summary = h->process().summary();
 
-  EXPECT_GT(raven.counters().applied, 1000u) << "the Raven applied the bridge's packets\n" << summary;
+  EXPECT_GT(raven.counters().applied, 1000u) << "the Raven applied the bridge's packets\n"
+                                             << summary;
   EXPECT_GT(counter_value(h->process(), "states") - states_before, 500u) << summary;
   EXPECT_GT(heard, 500) << "the robot state reached the other process\n" << summary;
   EXPECT_GT(counter_value(h->process(), "rejected wrong size"), 100u) << summary;
   EXPECT_GT(counter_value(h->process(), "rejected not from the Raven"), 100u) << summary;
   EXPECT_GT(counter_value(h->process(), "rejected not a unit quaternion"), 100u) << summary;
-  EXPECT_EQ(on_loop, 0) << "operator new on the bridge's thread during 1 s of the link\n" << summary;
+  EXPECT_EQ(on_loop, 0) << "operator new on the bridge's thread during 1 s of the link\n"
+                        << summary;
   EXPECT_GT(counter_value(h->process(), "link losses"), losses_before) << summary;
   EXPECT_EQ(allocations_in, 0) << report << summary;
   EXPECT_EQ(frees_in, 0) << report;

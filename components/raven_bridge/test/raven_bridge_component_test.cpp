@@ -1,15 +1,14 @@
 // raven_bridge with sim_raven as real components: over UDP on loopback under the wall clock
 // (separate Processes, as on the rig), and through the in-process link under the simulated
 // clock with the fake-publisher harness (deterministic, bit for bit).
-#include <algorithm>
-#include <cmath>
-#include <cstring>
-#include <thread>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <hubot/msgs.hpp>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <hubot/idl/msgs.hpp>
+#include <thread>
 
 #include "hubot/raven/itp.hpp"
 #include "hubot/raven/sim.hpp"
@@ -17,7 +16,7 @@
 #include "hubot/runtime/catalog.hpp"
 #include "hubot/runtime/dds.hpp"
 #include "hubot/runtime/process.hpp"
-#include "hubot/testing/harness.hpp"
+#include "hubot/runtime/testing/harness.hpp"
 
 namespace {
 
@@ -36,7 +35,8 @@ msg::RobotCommand circle(double t) {
   const SimOptions home;
   for (std::size_t a = 0; a < 2; ++a) {
     Eigen::Vector3d p = home.home[a].position;
-    if (a == 0) p += 0.02 * Eigen::Vector3d(std::sin(2 * M_PI * t / 4), 1 - std::cos(2 * M_PI * t / 4), 0);
+    if (a == 0)
+      p += 0.02 * Eigen::Vector3d(std::sin(2 * M_PI * t / 4), 1 - std::cos(2 * M_PI * t / 4), 0);
     auto& arm = c.arms()[a];
     arm.active(true);
     arm.target().position().x(p.x());
@@ -61,9 +61,12 @@ Eigen::Vector3d tip(const msg::RobotCommand& c, std::size_t a) {
 // Simulated clock: the in-process link.
 
 /// The simulated Raven and the bridge on the in-process link, no pedal.
-std::unique_ptr<hubot::testing::Harness> raven_loop(const std::string& bridge_params = "use_pedal: false") {
-  return hubot::testing::Harness::from_graph("graph: raven_loop\ncomponents:\n  - {name: raven, type: sim_raven}\n"
-                                             "  - {name: bridge, type: raven_bridge, params: {" + bridge_params + "}}\n");
+std::unique_ptr<hubot::testing::Harness> raven_loop(
+    const std::string& bridge_params = "use_pedal: false") {
+  return hubot::testing::Harness::from_graph(
+      "graph: raven_loop\ncomponents:\n  - {name: raven, type: sim_raven}\n"
+      "  - {name: bridge, type: raven_bridge, params: {" +
+      bridge_params + "}}\n");
 }
 
 struct SimRun {
@@ -113,7 +116,8 @@ TEST(RavenLink, OnTheSimulatedClockTheRavenFollowsAPathBitForBitTwice) {
 }
 
 TEST(RavenLink, InProcessBadDatagramsAreCountedByBothSidesInTheSummary) {
-  auto h = raven_loop("use_pedal: false, state_source_port: -1");  // states from the Raven's own port alone
+  auto h = raven_loop(
+      "use_pedal: false, state_source_port: -1");  // states from the Raven's own port alone
   h->advance(10ms);
   LocalSocket intruder(40000);
   const std::vector<std::uint8_t> junk(60, 0xAB);
@@ -136,7 +140,8 @@ TEST(RavenLink, OnlyOneWriterCommandsTheRobotAndEveryOtherIsRefusedAndCounted) {
   auto h = raven_loop();
   // The graph names no writer of robot/servo_cp: the one there is, is obeyed; a second is not.
   auto console = h->publisher<msg::RobotCommand>("robot/servo_cp");
-  auto intruder = h->foreign_publisher<msg::RobotCommand>("robot/servo_cp", "hubot topic pub (pid 7)");
+  auto intruder =
+      h->foreign_publisher<msg::RobotCommand>("robot/servo_cp", "hubot topic pub (pid 7)");
   auto& states = h->probe<msg::RobotState>("robot/measured_cp");
   h->advance(20ms);
   for (int i = 0; i < 1000; ++i) {
@@ -145,11 +150,13 @@ TEST(RavenLink, OnlyOneWriterCommandsTheRobotAndEveryOtherIsRefusedAndCounted) {
     h->advance(1ms);
   }
   ASSERT_FALSE(states.empty());
-  EXPECT_LT((tip(states.last(), 0) - tip(circle(0), 0)).norm(), 1e-4) << "the robot obeyed the second writer";
+  EXPECT_LT((tip(states.last(), 0) - tip(circle(0), 0)).norm(), 1e-4)
+      << "the robot obeyed the second writer";
   h->process().stop();
   std::uint64_t refused = 0;
   for (const auto& c : h->process().counters())
-    if (c.component == "bridge" && c.name == "robot/servo_cp refused (not its writer)") refused = c.value;
+    if (c.component == "bridge" && c.name == "robot/servo_cp refused (not its writer)")
+      refused = c.value;
   EXPECT_EQ(refused, 1000u) << h->process().summary();
 }
 
@@ -164,31 +171,36 @@ std::unique_ptr<Process> launch(const std::string& yaml, const std::string& name
   static const Catalog catalog = Catalog::load();
   const auto g = check_graph_text(yaml, name + ".yaml", {}, catalog);
   if (!g.ok()) throw std::runtime_error(g.problems[0].str());
-  auto p = std::make_unique<Process>(ProcessOptions{hubot::testing::isolated_domain(), ClockKind::kWall, name, {}, {}, {}, {}});
+  auto p = std::make_unique<Process>(
+      ProcessOptions{hubot::testing::isolated_domain(), ClockKind::kWall, name, {}, {}, {}, {}});
   for (const auto& c : g.components) p->add(c);
   p->start();
   return p;
 }
 
 std::unique_ptr<Process> launch_raven(const Ports& ports) {
-  return launch("graph: raven\ncomponents:\n  - {name: raven, type: sim_raven, params: {command_port: " +
-                    std::to_string(ports.command) + ", state_port: " + std::to_string(ports.state) + "}}\n",
-                "raven");
+  return launch(
+      "graph: raven\ncomponents:\n  - {name: raven, type: sim_raven, params: {command_port: " +
+          std::to_string(ports.command) + ", state_port: " + std::to_string(ports.state) + "}}\n",
+      "raven");
 }
 
-std::unique_ptr<Process> launch_bridge(const Ports& ports, const std::string& extra = "use_pedal: false") {
-  return launch("graph: bridge\ncomponents:\n  - {name: bridge, type: raven_bridge, params: {raven_port: " +
-                    std::to_string(ports.command) + ", state_port: " + std::to_string(ports.state) + ", " + extra +
-                    "}}\n",
-                "bridge");
+std::unique_ptr<Process> launch_bridge(const Ports& ports,
+                                       const std::string& extra = "use_pedal: false") {
+  return launch(
+      "graph: bridge\ncomponents:\n  - {name: bridge, type: raven_bridge, params: {raven_port: " +
+          std::to_string(ports.command) + ", state_port: " + std::to_string(ports.state) + ", " +
+          extra + "}}\n",
+      "bridge");
 }
 
 /// The test's own DDS ends: commands in, states out, on the bridge's domain.
 struct Console {
   explicit Console(Process& p)
-      : writer(p.dds().create_writer("robot/servo_cp", "hubot::msg::RobotCommand", builtin_qos_profiles().at("command"))),
-        reader(p.dds().create_reader("robot/measured_cp", "hubot::msg::RobotState", builtin_qos_profiles().at("sensor"),
-                                     [] {})) {}
+      : writer(p.dds().create_writer("robot/servo_cp", "hubot::msg::RobotCommand",
+                                     builtin_qos_profiles().at("command"))),
+        reader(p.dds().create_reader("robot/measured_cp", "hubot::msg::RobotState",
+                                     builtin_qos_profiles().at("sensor"), [] {})) {}
   /// Takes what arrived; returns the newest.
   std::optional<msg::RobotState> take(std::vector<msg::RobotState>* all = nullptr) {
     std::optional<msg::RobotState> last;
@@ -207,14 +219,16 @@ struct Console {
 TEST(RavenLink, ABridgeAloneSendsKeepAlivesAtOneKilohertzAndHoldsStill) {
   UdpSocket raven(0);  // stands where the Raven's command port would be
   const std::uint16_t state = free_port();
-  auto bridge = launch("graph: bridge\ncomponents:\n  - {name: bridge, type: raven_bridge, params: {raven_port: " +
-                           std::to_string(raven.port()) + ", state_port: " + std::to_string(state) + "}}\n",
-                       "bridge");
+  auto bridge = launch(
+      "graph: bridge\ncomponents:\n  - {name: bridge, type: raven_bridge, params: {raven_port: " +
+          std::to_string(raven.port()) + ", state_port: " + std::to_string(state) + "}}\n",
+      "bridge");
   Console console(*bridge);
   std::vector<std::uint8_t> buf(2048);
   std::vector<Packet> got;
   const auto until = std::chrono::steady_clock::now() + 300ms;
-  while (std::chrono::steady_clock::now() < until) {  // read as they come: a socket buffer holds ~200
+  while (std::chrono::steady_clock::now() <
+         until) {  // read as they come: a socket buffer holds ~200
     for (long n; (n = raven.receive(buf)) >= 0;) {
       ASSERT_EQ(n, 124);
       got.push_back(*decode(std::span(buf).first(124)).packet);
@@ -229,7 +243,9 @@ TEST(RavenLink, ABridgeAloneSendsKeepAlivesAtOneKilohertzAndHoldsStill) {
     EXPECT_EQ(got[i].sequence, i + 1);
     EXPECT_EQ(got[i].surgeon_mode, 0);
     EXPECT_EQ(got[i].checksum, checksum(got[i]));
-    EXPECT_EQ(got[i].delx[0] | got[i].dely[0] | got[i].delz[0] | got[i].delx[1] | got[i].dely[1] | got[i].delz[1], 0);
+    EXPECT_EQ(got[i].delx[0] | got[i].dely[0] | got[i].delz[0] | got[i].delx[1] | got[i].dely[1] |
+                  got[i].delz[1],
+              0);
     EXPECT_EQ(got[i].qw[0], 1.0);
   }
   ASSERT_FALSE(states.empty()) << "no robot state published";
@@ -249,7 +265,8 @@ TEST(RavenLink, OverUdpTheRavenFollowsAPath) {
   std::vector<double> behind;
   const auto start = std::chrono::steady_clock::now();
   for (int i = 0; i < 3000; ++i) {
-    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double t =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const auto c = circle(t);
     console.writer->write(&c);
     std::this_thread::sleep_for(1ms);
@@ -260,7 +277,8 @@ TEST(RavenLink, OverUdpTheRavenFollowsAPath) {
       last_angle = std::atan2(d.x(), -d.y());  // 0 at home, as the circle's phase
     }
   }
-  const double ran = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double ran =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   bridge->stop();
   raven->stop();
   ASSERT_GT(behind.size(), 1000u);
@@ -269,7 +287,8 @@ TEST(RavenLink, OverUdpTheRavenFollowsAPath) {
   EXPECT_LT(behind[behind.size() / 2], 1e-3) << "the arm lags the commands at the median";
   // And it went round with them: its last place is where the circle was at the end.
   const double phase = std::remainder(2 * M_PI * ran / 4, 2 * M_PI);
-  EXPECT_LT(std::abs(std::remainder(last_angle - phase, 2 * M_PI)), 0.3) << "at " << last_angle << " rad, not " << phase;
+  EXPECT_LT(std::abs(std::remainder(last_angle - phase, 2 * M_PI)), 0.3)
+      << "at " << last_angle << " rad, not " << phase;
 }
 
 TEST(RavenLink, LinkLossTurnsTheStateInvalidWithinTheTimeoutAndARestartResumesCleanly) {
@@ -298,7 +317,8 @@ TEST(RavenLink, LinkLossTurnsTheStateInvalidWithinTheTimeoutAndARestartResumesCl
   std::optional<double> invalid_after;
   while (!invalid_after && std::chrono::steady_clock::now() - stopped < 2s) {
     if (auto s = console.take(); s && !s->valid())
-      invalid_after = std::chrono::duration<double>(std::chrono::steady_clock::now() - stopped).count();
+      invalid_after =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - stopped).count();
     std::this_thread::sleep_for(200us);
   }
   ASSERT_TRUE(invalid_after) << "the state never turned invalid";
@@ -315,8 +335,10 @@ TEST(RavenLink, LinkLossTurnsTheStateInvalidWithinTheTimeoutAndARestartResumesCl
   for (const auto& s : after)
     if (s.valid()) tips.push_back(tip(s, 0));
   ASSERT_GT(tips.size(), 100u);
-  EXPECT_LT((tips.front() - SimOptions().home[0].position).norm(), 1e-5) << "it did not start from the restarted arm";
-  for (std::size_t i = 1; i < tips.size(); ++i) EXPECT_LE((tips[i] - tips[i - 1]).norm(), 3e-3 + 1e-6);
+  EXPECT_LT((tips.front() - SimOptions().home[0].position).norm(), 1e-5)
+      << "it did not start from the restarted arm";
+  for (std::size_t i = 1; i < tips.size(); ++i)
+    EXPECT_LE((tips[i] - tips[i - 1]).norm(), 3e-3 + 1e-6);
   EXPECT_LT((tips.back() - tip(circle(0.5), 0)).norm(), 1e-5);
   bool counted = false;
   for (const auto& c : bridge->counters())
@@ -349,7 +371,8 @@ TEST(RavenLink, ByDefaultAStateSenderBesideTheRavenOnAnotherPortIsTaken) {
 TEST(RavenLink, MalformedDatagramsAreCountedByBothSides) {
   const Ports ports;
   auto raven = launch_raven(ports);
-  auto bridge = launch_bridge(ports, "use_pedal: false, state_source_port: -1");  // the Raven's own port alone
+  auto bridge = launch_bridge(
+      ports, "use_pedal: false, state_source_port: -1");  // the Raven's own port alone
   UdpSocket intruder(0);
   std::vector<std::uint8_t> junk(124, 0xFF);  // right size, the doubles NaN
   const std::vector<std::uint8_t> small(7, 1);

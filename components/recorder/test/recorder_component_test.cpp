@@ -1,20 +1,18 @@
 // The recorder component in the harness: what it writes (schemas, channels, times, the
 // graph), what it counts (received, written, lost on the way), and its errors.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
-#include <yaml-cpp/yaml.h>
-
-#include <hubot/msgs.hpp>
-#include <hubot/testing/harness.hpp>
+#include <hubot/idl/msgs.hpp>
+#include <hubot/runtime/testing/harness.hpp>
 
 #include "hubot/bag/mcap.hpp"
+#include "hubot/core/testing/scratch.hpp"
 
 namespace {
 
@@ -23,7 +21,9 @@ using namespace std::chrono_literals;
 using ::testing::HasSubstr;
 
 std::string temp_mcap(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("hubot_rec_" + std::to_string(getpid()) + "_" + name + ".mcap")).string();
+  return (hubot::testing::scratch_dir() /
+          ("hubot_rec_" + std::to_string(getpid()) + "_" + name + ".mcap"))
+      .string();
 }
 
 struct Read {
@@ -52,15 +52,38 @@ Read read(const std::string& path) {
   return r;
 }
 
-TEST(Recorder, RecordsATopicWithItsSchemaTimesAndTheGraph) {
-  const std::string out = temp_mcap("talker");
-  const std::string graph = "graph: rec\nclock: simulated\ncomponents:\n"
-                            "  - {name: talker, type: test_talker, params: {rate: 100, count: 50}}\n"
-                            "  - {name: rec, type: recorder, params: {output: " + out + ", topics: [chatter], compression: lz4}}\n";
+/// A graph of a talker (with `talker` as its parameters) and a recorder writing `out` (with
+/// `rec` besides).
+std::string talker_graph(const std::string& talker, const std::string& out,
+                         const std::string& rec) {
+  return "graph: rec\nclock: simulated\ncomponents:\n"
+         "  - {name: talker, type: test_talker, params: {" +
+         talker + "}}\n  - {name: rec, type: recorder, params: {output: " + out + ", " + rec +
+         "}}\n";
+}
+
+/// That graph run for `d` on its simulated clock and stopped, without a failure.
+void run(const std::string& graph, std::chrono::milliseconds d) {
   auto h = hubot::testing::Harness::from_graph(graph);
-  h->advance(1s);
+  h->advance(d);
   h->process().stop();
   EXPECT_THAT(h->failures(), ::testing::IsEmpty());
+}
+
+/// The numbered files a split recording `out` (NAME.mcap) made: NAME_0.mcap, NAME_1.mcap, ...
+std::vector<std::string> splits_of(const std::string& out) {
+  const std::string stem = out.substr(0, out.size() - 5);
+  std::vector<std::string> files;
+  for (int i = 0; std::filesystem::exists(stem + "_" + std::to_string(i) + ".mcap"); ++i)
+    files.push_back(stem + "_" + std::to_string(i) + ".mcap");
+  return files;
+}
+
+TEST(Recorder, RecordsATopicWithItsSchemaTimesAndTheGraph) {
+  const std::string out = temp_mcap("talker");
+  const std::string graph =
+      talker_graph("rate: 100, count: 50", out, "topics: [chatter], compression: lz4");
+  run(graph, 1s);
   const Read r = read(out);
   EXPECT_TRUE(r.result.complete) << r.result.problem;
   ASSERT_EQ(r.messages.size(), 50u);
@@ -89,9 +112,11 @@ TEST(Recorder, RecordsATopicWithItsSchemaTimesAndTheGraph) {
 
 TEST(Recorder, SamplesLostOnTheWayAreCountedAndFailTheLaunch) {
   const std::string out = temp_mcap("lost");
-  const std::string graph = "graph: rec\nclock: simulated\nexternal: [chatter]\ncomponents:\n"
-                            "  - {name: listener, type: test_listener}\n"
-                            "  - {name: rec, type: recorder, params: {output: " + out + ", regex: 'chat.*'}}\n";
+  const std::string graph =
+      "graph: rec\nclock: simulated\nexternal: [chatter]\ncomponents:\n"
+      "  - {name: listener, type: test_listener}\n"
+      "  - {name: rec, type: recorder, params: {output: " +
+      out + ", regex: 'chat.*'}}\n";
   auto h = hubot::testing::Harness::from_graph(graph);
   auto pub = h->publisher<msg::PoseStamped>("chatter");
   msg::PoseStamped p;
@@ -114,8 +139,10 @@ TEST(Recorder, SamplesLostOnTheWayAreCountedAndFailTheLaunch) {
 
 TEST(Recorder, ATopicNeverSeenFailsTheLaunch) {
   const std::string out = temp_mcap("never");
-  auto h = hubot::testing::Harness::from_graph("graph: rec\nclock: simulated\ncomponents:\n"
-                                        "  - {name: rec, type: recorder, params: {output: " + out + ", topics: [nope]}}\n");
+  auto h = hubot::testing::Harness::from_graph(
+      "graph: rec\nclock: simulated\ncomponents:\n"
+      "  - {name: rec, type: recorder, params: {output: " +
+      out + ", topics: [nope]}}\n");
   h->advance(100ms);
   h->process().stop();
   ASSERT_EQ(h->failures().size(), 1u);
@@ -135,39 +162,32 @@ std::string start_error(const std::string& params) {
 }
 
 TEST(Recorder, BadParametersAndPathsAreNamed) {
-  EXPECT_THAT(start_error("{output: /tmp/x.mcap}"), HasSubstr("nothing to record: give 'topics', 'regex' or 'all: true'"));
+  EXPECT_THAT(start_error("{output: " + hubot::testing::scratch_path("x.mcap") + "}"),
+              HasSubstr("nothing to record: give 'topics', 'regex' or 'all: true'"));
   EXPECT_THAT(start_error("{}"), HasSubstr("parameter 'output' is empty"));
-  EXPECT_THAT(start_error("{output: /tmp/x.mcap, regex: '(unclosed'}"),
-              HasSubstr("parameter 'regex': '(unclosed' is not a regular expression"));
+  EXPECT_THAT(
+      start_error("{output: " + hubot::testing::scratch_path("x.mcap") + ", regex: '(unclosed'}"),
+      HasSubstr("parameter 'regex': '(unclosed' is not a regular expression"));
   EXPECT_THAT(start_error("{output: /nonexistent/dir/x.mcap, all: true}"),
               HasSubstr("cannot create /nonexistent/dir/x.mcap: No such file or directory"));
   EXPECT_THAT(start_error("{output: /dev/full, all: true}"), HasSubstr("No space left on device"));
-  std::remove("/tmp/x.mcap");
 }
 
 TEST(Recorder, SplitsBySizeIntoNumberedFiles) {
   const std::string out = temp_mcap("split");
-  const std::string graph = "graph: rec\nclock: simulated\ncomponents:\n"
-                            "  - {name: talker, type: test_talker, params: {rate: 1000, count: 3000}}\n"
-                            "  - {name: rec, type: recorder, params: {output: " + out +
-                            ", all: true, compression: none, chunk_size: 16, split_size: 0.05}}\n";
-  auto h = hubot::testing::Harness::from_graph(graph);
-  h->advance(4s);
-  h->process().stop();
-  EXPECT_THAT(h->failures(), ::testing::IsEmpty());
-  const std::string stem = out.substr(0, out.size() - 5);
-  std::size_t total = 0, files = 0;
-  for (int i = 0; std::filesystem::exists(stem + "_" + std::to_string(i) + ".mcap"); ++i) {
-    const std::string f = stem + "_" + std::to_string(i) + ".mcap";
+  run(talker_graph("rate: 1000, count: 3000", out,
+                   "all: true, compression: none, chunk_size: 16, split_size: 0.05"),
+      4s);
+  std::size_t total = 0;
+  const auto files = splits_of(out);
+  for (const auto& f : files) {
     const Read r = read(f);
     EXPECT_TRUE(r.result.complete) << f;
     EXPECT_EQ(r.channels.size(), 1u) << f;  // every file stands alone
     total += r.messages.size();
-    ++files;
-    std::remove(f.c_str());
   }
   EXPECT_EQ(total, 3000u);
-  EXPECT_GE(files, 3u);
+  EXPECT_GE(files.size(), 3u);
 }
 
 TEST(Recorder, AnExistingSplitOfTheNameIsRefusedAtTheStartNotMidway) {
@@ -176,15 +196,15 @@ TEST(Recorder, AnExistingSplitOfTheNameIsRefusedAtTheStartNotMidway) {
   const std::string out = temp_mcap("split_again");
   const std::string stem = out.substr(0, out.size() - 5);
   { std::ofstream(stem + "_2.mcap") << "an earlier session's"; }
-  const std::string graph = "graph: rec\nclock: simulated\ncomponents:\n"
-                            "  - {name: talker, type: test_talker, params: {rate: 1000, count: 3000}}\n"
-                            "  - {name: rec, type: recorder, params: {output: " + out +
-                            ", all: true, compression: none, chunk_size: 16, split_size: 0.05}}\n";
+  const std::string graph =
+      talker_graph("rate: 1000, count: 3000", out,
+                   "all: true, compression: none, chunk_size: 16, split_size: 0.05");
   try {
     auto h = hubot::testing::Harness::from_graph(graph);
     ADD_FAILURE() << "started over an existing split";
   } catch (const std::exception& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr(stem + "_2.mcap: a split of this recording's name exists"));
+    EXPECT_THAT(e.what(),
+                ::testing::HasSubstr(stem + "_2.mcap: a split of this recording's name exists"));
   }
   std::ifstream left(stem + "_2.mcap");
   EXPECT_EQ(std::string((std::istreambuf_iterator<char>(left)), {}), "an earlier session's");
@@ -224,7 +244,8 @@ TEST(Recorder, ADiskThatFillsUpStopsTheRecordingCleanlyAndKeepsWhatWasWritten) {
   auto h = hubot::testing::Harness::from_graph(
       "graph: rec\nclock: simulated\ncomponents:\n"
       "  - {name: talker, type: test_talker, params: {rate: 1000}}\n"
-      "  - {name: rec, type: recorder, params: {output: " + out + ", all: true, compression: none, chunk_size: 16}}\n");
+      "  - {name: rec, type: recorder, params: {output: " +
+      out + ", all: true, compression: none, chunk_size: 16}}\n");
   for (int i = 0; i < 600 && !h->process().stop_requested(); ++i) h->advance(100ms);
   ASSERT_TRUE(h->process().stop_requested()) << "the disk never filled up";
   EXPECT_THAT(h->process().stop_reason(), HasSubstr("the recording failed"));
@@ -235,7 +256,8 @@ TEST(Recorder, ADiskThatFillsUpStopsTheRecordingCleanlyAndKeepsWhatWasWritten) {
   EXPECT_THAT(failures[0], HasSubstr("No space left on device"));
   // What reached the disk reads up to its last complete chunk.
   std::size_t n = 0;
-  const auto r = bag::scan(out, {nullptr, nullptr, [&](const bag::Message& m) { EXPECT_EQ(m.sequence, ++n); }}, false);
+  const auto r = bag::scan(
+      out, {nullptr, nullptr, [&](const bag::Message& m) { EXPECT_EQ(m.sequence, ++n); }}, false);
   EXPECT_FALSE(r.complete);
   EXPECT_GT(n, 1000u);
 }
@@ -246,20 +268,9 @@ namespace {
 
 TEST(Recorder, SplitsByDurationIntoNumberedFiles) {
   const std::string out = temp_mcap("splitd");
-  auto h = hubot::testing::Harness::from_graph(
-      "graph: rec\nclock: simulated\ncomponents:\n"
-      "  - {name: talker, type: test_talker, params: {rate: 100, count: 350}}\n"
-      "  - {name: rec, type: recorder, params: {output: " + out + ", topics: [chatter], split_duration: 1.0}}\n");
-  h->advance(4s);
-  h->process().stop();
-  EXPECT_THAT(h->failures(), ::testing::IsEmpty());
-  const std::string stem = out.substr(0, out.size() - 5);
+  run(talker_graph("rate: 100, count: 350", out, "topics: [chatter], split_duration: 1.0"), 4s);
   std::vector<std::size_t> counts;
-  for (int i = 0; std::filesystem::exists(stem + "_" + std::to_string(i) + ".mcap"); ++i) {
-    const std::string f = stem + "_" + std::to_string(i) + ".mcap";
-    counts.push_back(read(f).messages.size());
-    std::remove(f.c_str());
-  }
+  for (const auto& f : splits_of(out)) counts.push_back(read(f).messages.size());
   // 3.5 s of samples: three full seconds and a half.
   EXPECT_EQ(counts, (std::vector<std::size_t>{100, 100, 100, 50}));
 }
@@ -269,7 +280,8 @@ TEST(Recorder, WhatItRecordsOpensInTheOfficialReaderWithThePublishedValues) {
   auto h = hubot::testing::Harness::from_graph(
       "graph: rec\nclock: simulated\nexternal: [chatter]\ncomponents:\n"
       "  - {name: listener, type: test_listener}\n"
-      "  - {name: rec, type: recorder, params: {output: " + out + ", all: true, compression: zstd}}\n");
+      "  - {name: rec, type: recorder, params: {output: " +
+      out + ", all: true, compression: zstd}}\n");
   auto pub = h->publisher<msg::PoseStamped>("chatter");
   h->advance(1ms);
   for (int i = 0; i < 50; ++i) {

@@ -1,18 +1,18 @@
 // The scene with the fake-publisher harness: the frames where the robot, the camera and the
 // masters are; the region drawn as the force law shapes it; the force along the force; the path
 // sent again for late viewers; the images passed on or encoded; nonsense drawn as nothing.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
+#include "hubot/core/testing/scratch.hpp"
 #include "hubot/execution/guidance.hpp"
-#include "hubot/msgs.hpp"
-#include "hubot/testing/harness.hpp"
-#include "hubot/testing/messages.hpp"
+#include "hubot/idl/msgs.hpp"
+#include "hubot/runtime/testing/harness.hpp"
+#include "hubot/runtime/testing/messages.hpp"
 #include "hubot/vision/calibration.hpp"
 #include "hubot/vision/simulated_endoscope.hpp"
 
@@ -21,7 +21,8 @@ using namespace std::chrono_literals;
 
 namespace {
 
-const foxglove::FrameTransform* find_frame(const foxglove::FrameTransforms& t, const std::string& child) {
+const foxglove::FrameTransform* find_frame(const foxglove::FrameTransforms& t,
+                                           const std::string& child) {
   for (const auto& f : t.transforms())
     if (f.child_frame_id() == child) return &f;
   return nullptr;
@@ -35,7 +36,6 @@ const foxglove::SceneEntity* find_entity(const foxglove::SceneUpdate& u, const s
 
 Eigen::Vector3d vec(const foxglove::Vector3& v) { return {v.x(), v.y(), v.z()}; }
 Eigen::Quaterniond quat(const foxglove::Quaternion& q) { return {q.w(), q.x(), q.y(), q.z()}; }
-
 
 msg::MasterState masters_at(const Eigen::Vector3d& p) {
   msg::MasterState m;
@@ -71,7 +71,8 @@ msg::GuidingPath straight_path() {
 }
 
 std::string hand_eye_file() {
-  const auto f = std::filesystem::temp_directory_path() / ("hubot_scene_hand_eye_" + std::to_string(::getpid()) + ".yaml");
+  const auto f = hubot::testing::scratch_dir() /
+                 ("hubot_scene_hand_eye_" + std::to_string(::getpid()) + ".yaml");
   std::filesystem::remove(f);
   vision::save_hand_eye(vision::simulated_hand_eye(), f.string());
   return f.string();
@@ -96,7 +97,8 @@ TEST(SceneComponent, TheFramesAreWhereTheToolsTheCameraAndTheStylusesAre) {
   EXPECT_TRUE(vec(tool->translation()).isApprox(Eigen::Vector3d(0.03, -0.02, -0.11)));
   const auto* camera = find_frame(t, "left_camera");
   ASSERT_NE(camera, nullptr);
-  const Eigen::Isometry3d truth = vision::camera_to_task(vision::simulated_hand_eye(), hubot::simulated_rig(), "he");
+  const Eigen::Isometry3d truth =
+      vision::camera_to_task(vision::simulated_hand_eye(), hubot::simulated_rig(), "he");
   EXPECT_TRUE(vec(camera->translation()).isApprox(truth.translation(), 1e-9));
   EXPECT_TRUE(quat(camera->rotation()).toRotationMatrix().isApprox(truth.rotation(), 1e-9));
   // Each arm's base frame, mirrored, where the rig puts it.
@@ -115,7 +117,8 @@ TEST(SceneComponent, TheFramesAreWhereTheToolsTheCameraAndTheStylusesAre) {
   ASSERT_NE(touch, nullptr);
   EXPECT_EQ(touch->parent_frame_id(), "task");
   // The stamp is the graph's time, as Foxglove's Time.
-  const auto stamp = static_cast<std::uint64_t>(tool->timestamp().sec()) * 1000000000ull + tool->timestamp().nsec();
+  const auto stamp = static_cast<std::uint64_t>(tool->timestamp().sec()) * 1000000000ull +
+                     tool->timestamp().nsec();
   EXPECT_GT(stamp, 0u);
   EXPECT_LE(stamp, static_cast<std::uint64_t>(h.now().count()));
   std::filesystem::remove(file);
@@ -157,8 +160,9 @@ TEST(SceneComponent, TheRegionIsDrawnAsTheForceLawShapesIt) {
   size.maxCoeff(&longest);
   EXPECT_NEAR(size[longest], 0.04, 1e-9);
   EXPECT_NEAR(std::abs(drawn.col(longest).x()), 1.0, 1e-9);
-  EXPECT_LT(ellipsoid.color().a(), 1.0);   // see-through
-  EXPECT_GT(ellipsoid.color().r(), 0.9);   // orange: haptic guidance, as the overlay draws it (hubot/mode.hpp)
+  EXPECT_LT(ellipsoid.color().a(), 1.0);  // see-through
+  EXPECT_GT(ellipsoid.color().r(),
+            0.9);  // orange: haptic guidance, as the overlay draws it (hubot/core/mode.hpp)
   EXPECT_LT(ellipsoid.color().b(), 0.1);
   // Fully manual: grey.
   a.mode(msg::MODE_FULLY_MANUAL);
@@ -216,7 +220,7 @@ TEST(SceneComponent, ThePathIsSentAgainForLateViewersColouredByWhoMoves) {
   ASSERT_EQ(line.points().size(), 10u);
   ASSERT_EQ(line.colors().size(), 10u);
   EXPECT_NEAR(line.points()[9].x(), 0.09, 1e-12);
-  // Coloured by who will move there, as the mode (hubot/mode.hpp): the surgeon guided, orange;
+  // Coloured by who will move there, as the mode (hubot/core/mode.hpp): the surgeon guided, orange;
   // the robot, green.
   EXPECT_GT(line.colors()[0].r(), 0.9);
   EXPECT_LT(line.colors()[0].b(), 0.1);

@@ -1,13 +1,13 @@
 // The simulated surgeon with the fake-publisher harness: its trial report under injected input.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
-#include "hubot/msgs.hpp"
-#include "hubot/testing/harness.hpp"
+#include "hubot/idl/msgs.hpp"
+#include "hubot/runtime/testing/harness.hpp"
 
 using namespace hubot;
 using namespace std::chrono_literals;
@@ -20,7 +20,8 @@ TEST(SimOperator, ATrialReportNeverSaysNanOrInfUnderInjectedInput) {
   char dir[] = "/tmp/hubot_sim_operator_test.XXXXXX";
   ASSERT_NE(mkdtemp(dir), nullptr);
   const std::string report = std::string(dir) + "/trial.yaml";
-  hubot::testing::Harness h("sim_operator", "{stop_when_done: false, report: " + report + "}", "surgeon");
+  hubot::testing::Harness h("sim_operator", "{stop_when_done: false, report: " + report + "}",
+                            "surgeon");
   auto robot = h.publisher<msg::RobotState>("robot/measured_cp");
   auto masters = h.publisher<msg::MasterState>("masters/measured_cp");
   msg::RobotState r;

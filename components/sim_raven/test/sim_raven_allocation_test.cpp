@@ -2,16 +2,16 @@
 // own thread, over real UDP to a bridge played by this test (the bridge's library on the test's
 // thread), with refused datagrams among the commands — too short, a sequence gone back —
 // operator new counted on the simulated Raven's thread for a second.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <thread>
 
-#include <gtest/gtest.h>
-
+#include "hubot/core/testing/allocations.hpp"
 #include "hubot/raven/bridge.hpp"
 #include "hubot/raven/udp.hpp"
-#include "hubot/testing/allocations.hpp"
-#include "hubot/testing/harness.hpp"
-#include "hubot/testing/wall_clock.hpp"
+#include "hubot/runtime/testing/harness.hpp"
+#include "hubot/runtime/testing/wall_clock.hpp"
 
 namespace {
 
@@ -26,7 +26,8 @@ TEST(SimulatedRaven, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
   const std::uint16_t command_port = UdpSocket(0).port();
   auto h = hubot::testing::Harness::on_wall_clock(
       "sim_raven",
-      "{command_port: " + std::to_string(command_port) + ", state_port: " + std::to_string(bridge_socket.port()) + "}",
+      "{command_port: " + std::to_string(command_port) +
+          ", state_port: " + std::to_string(bridge_socket.port()) + "}",
       "raven");
   RavenCommander bridge;
   bridge.set_pedal(true);
@@ -37,7 +38,9 @@ TEST(SimulatedRaven, ItsLoopDoesNotAllocateWhileRefusingDatagrams) {
       ++k;
       const double t = 0.001 * k;
       for (long n; (n = bridge_socket.receive(buffer)) >= 0;)
-        bridge.receive_state(std::span(buffer).first(std::min<std::size_t>(static_cast<std::size_t>(n), buffer.size())), t);
+        bridge.receive_state(std::span(buffer).first(
+                                 std::min<std::size_t>(static_cast<std::size_t>(n), buffer.size())),
+                             t);
       std::array<std::optional<ArmPose>, 2> targets;
       if (bridge.link_up(t)) {
         for (std::size_t a = 0; a < 2; ++a) targets[a] = bridge.measured().arms[a];

@@ -1,14 +1,14 @@
 // sim_raven over real UDP on loopback under the wall clock: packets in on the command port,
 // absolute state out on the state port.
-#include <thread>
-
 #include <gtest/gtest.h>
+
+#include <thread>
 
 #include "hubot/raven/itp.hpp"
 #include "hubot/raven/udp.hpp"
 #include "hubot/runtime/catalog.hpp"
 #include "hubot/runtime/process.hpp"
-#include "hubot/testing/harness.hpp"
+#include "hubot/runtime/testing/harness.hpp"
 
 namespace {
 
@@ -21,19 +21,22 @@ std::uint16_t free_port() { return UdpSocket(0).port(); }
 TEST(SimRavenComponent, FollowsPacketsOverUdpAndSendsItsState) {
   const std::uint16_t command = free_port();
   UdpSocket master(0);  // the bridge's side: sends commands, receives the state
-  const std::string yaml = "graph: raven\ncomponents:\n  - {name: raven, type: sim_raven, params: {command_port: " +
-                           std::to_string(command) + ", state_port: " + std::to_string(master.port()) + "}}\n";
+  const std::string yaml =
+      "graph: raven\ncomponents:\n  - {name: raven, type: sim_raven, params: {command_port: " +
+      std::to_string(command) + ", state_port: " + std::to_string(master.port()) + "}}\n";
   const Catalog catalog = Catalog::load();
   const auto g = check_graph_text(yaml, "raven.yaml", {}, catalog);
   ASSERT_TRUE(g.ok()) << g.problems[0].str();
-  Process p(ProcessOptions{hubot::testing::isolated_domain(), ClockKind::kWall, "raven-test", {}, {}, {}, {}});
+  Process p(ProcessOptions{
+      hubot::testing::isolated_domain(), ClockKind::kWall, "raven-test", {}, {}, {}, {}});
   p.add(g.components.front());
   p.start();
   std::vector<std::uint8_t> buf(2048);
   auto latest = [&] {
     std::optional<Packet> s;
     for (long n; (n = master.receive(buf)) >= 0;)
-      if (auto d = decode(std::span(buf).first(static_cast<std::size_t>(n))); d.packet) s = d.packet;
+      if (auto d = decode(std::span(buf).first(static_cast<std::size_t>(n))); d.packet)
+        s = d.packet;
     return s;
   };
   std::this_thread::sleep_for(50ms);
@@ -59,23 +62,27 @@ TEST(SimRavenComponent, FollowsPacketsOverUdpAndSendsItsState) {
   ASSERT_TRUE(after);
   EXPECT_EQ(after->surgeon_mode, static_cast<int>(RunLevel::kPedalDown));
   EXPECT_GT(after->sequence, first->sequence + 50);  // about 1 kHz
-  EXPECT_NEAR(after->dely[kGold] - y0, -20000, 50);   // ITP X is −Y of the gold arm [µm]
+  EXPECT_NEAR(after->dely[kGold] - y0, -20000, 50);  // ITP X is −Y of the gold arm [µm]
 }
 
 TEST(SimRavenComponent, ABusyPortIsAClearStartError) {
   UdpSocket taken(0);
-  const std::string yaml = "graph: raven\ncomponents:\n  - {name: raven, type: sim_raven, params: {command_port: " +
-                           std::to_string(taken.port()) + "}}\n";
+  const std::string yaml =
+      "graph: raven\ncomponents:\n  - {name: raven, type: sim_raven, params: {command_port: " +
+      std::to_string(taken.port()) + "}}\n";
   const Catalog catalog = Catalog::load();
   const auto g = check_graph_text(yaml, "raven.yaml", {}, catalog);
   ASSERT_TRUE(g.ok());
-  Process p(ProcessOptions{hubot::testing::isolated_domain(), ClockKind::kWall, "raven-test", {}, {}, {}, {}});
+  Process p(ProcessOptions{
+      hubot::testing::isolated_domain(), ClockKind::kWall, "raven-test", {}, {}, {}, {}});
   try {
     p.add(g.components.front());
     FAIL() << "a taken port was bound again";
   } catch (const StartError& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot bind UDP port " + std::to_string(taken.port()) + ": Address already in use"),
-              std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("cannot bind UDP port " + std::to_string(taken.port()) +
+                                         ": Address already in use"),
+              std::string::npos)
+        << e.what();
   }
 }
 

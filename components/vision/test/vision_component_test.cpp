@@ -1,18 +1,18 @@
 // The vision component with the fake-publisher harness: fed by the simulated endoscope, it
 // tracks the markers where they truly are; a bad frame or file is refused by name; the overlay
 // shows the arbiter's mode.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "hubot/msgs.hpp"
-#include "hubot/testing/harness.hpp"
-#include "hubot/testing/messages.hpp"
+#include "hubot/core/testing/scratch.hpp"
+#include "hubot/idl/msgs.hpp"
+#include "hubot/runtime/testing/harness.hpp"
+#include "hubot/runtime/testing/messages.hpp"
 #include "hubot/vision/calibration.hpp"
 #include "hubot/vision/simulated_endoscope.hpp"
 
@@ -23,7 +23,8 @@ using ::testing::HasSubstr;
 namespace {
 
 std::string scratch_dir() {
-  const auto d = std::filesystem::temp_directory_path() / ("hubot_vision_component_" + std::to_string(::getpid()));
+  const auto d =
+      hubot::testing::scratch_dir() / ("hubot_vision_component_" + std::to_string(::getpid()));
   std::filesystem::create_directories(d);
   return d.string();
 }
@@ -44,14 +45,18 @@ const Files& files() {
 }
 
 std::unique_ptr<hubot::testing::Harness> camera_and_vision(const std::string& camera_params) {
-  return hubot::testing::Harness::from_graph("graph: eyes\ncomponents:\n"
-                                      "  - {name: camera, type: sim_camera, params: " + camera_params + "}\n"
-                                      "  - {name: vision, type: vision, params: {calibration: " + files().stereo +
-                                      ", hand_eye: " + files().hand_eye + "}}\n");
+  return hubot::testing::Harness::from_graph(
+      "graph: eyes\ncomponents:\n"
+      "  - {name: camera, type: sim_camera, params: " +
+      camera_params +
+      "}\n"
+      "  - {name: vision, type: vision, params: {calibration: " +
+      files().stereo + ", hand_eye: " + files().hand_eye + "}}\n");
 }
 
-
-Eigen::Vector3d position(const msg::Landmark& l) { return {l.position().x(), l.position().y(), l.position().z()}; }
+Eigen::Vector3d position(const msg::Landmark& l) {
+  return {l.position().x(), l.position().y(), l.position().z()};
+}
 
 void expect_tracked(const msg::Landmarks& l, const Eigen::Vector3d truth[4], double tolerance) {
   ASSERT_EQ(l.items().size(), 4u);
@@ -68,7 +73,8 @@ TEST(Vision, TheSimulatedEndoscopesMarkersAreTrackedWhereTheyAre) {
   auto robot = h->publisher<msg::RobotState>("robot/measured_cp");
   auto& landmarks = h->probe<msg::Landmarks>("vision/landmarks");
   auto& frames = h->probe<msg::StereoImage>("camera/stereo");
-  const Eigen::Vector3d truth[4] = {{0.03, 0.04, -0.08}, {0.02, -0.03, -0.09}, {0.05, 0.05, -0.12}, {0.06, -0.03, -0.115}};
+  const Eigen::Vector3d truth[4] = {
+      {0.03, 0.04, -0.08}, {0.02, -0.03, -0.09}, {0.05, 0.05, -0.12}, {0.06, -0.03, -0.115}};
   for (int i = 0; i < 1000; ++i) {
     robot.publish(hubot::testing::robot_at(truth[0], truth[1]));
     h->advance(1ms);
@@ -86,15 +92,18 @@ TEST(Vision, JpegPairsFitTheLinkAndAreTrackedAsWell) {
   auto robot = h->publisher<msg::RobotState>("robot/measured_cp");
   auto& landmarks = h->probe<msg::Landmarks>("vision/landmarks");
   auto& frames = h->probe<msg::StereoImage>("camera/stereo");
-  const Eigen::Vector3d truth[4] = {{0.03, 0.04, -0.08}, {0.02, -0.03, -0.09}, {0.05, 0.06, -0.12}, {0.05, -0.04, -0.12}};
+  const Eigen::Vector3d truth[4] = {
+      {0.03, 0.04, -0.08}, {0.02, -0.03, -0.09}, {0.05, 0.06, -0.12}, {0.05, -0.04, -0.12}};
   for (int i = 0; i < 300; ++i) {
     robot.publish(hubot::testing::robot_at(truth[0], truth[1]));
     h->advance(1ms);
   }
   ASSERT_FALSE(frames.empty());
   EXPECT_EQ(frames.last().left().encoding(), "jpeg");
-  const std::size_t bytes = frames.last().left().data().size() + frames.last().right().data().size();
-  EXPECT_LT(bytes * 8 * 30, 100e6 * 0.8) << "a pair at 30 Hz within 80 % of a 100 Mbit/s link: " << bytes << " bytes";
+  const std::size_t bytes =
+      frames.last().left().data().size() + frames.last().right().data().size();
+  EXPECT_LT(bytes * 8 * 30, 100e6 * 0.8)
+      << "a pair at 30 Hz within 80 % of a 100 Mbit/s link: " << bytes << " bytes";
   ASSERT_FALSE(landmarks.empty());
   expect_tracked(landmarks.last(), truth, 0.003);
 }

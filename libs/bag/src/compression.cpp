@@ -10,9 +10,12 @@ namespace hubot::bag {
 
 std::string_view compression_name(Compression c) {
   switch (c) {
-    case Compression::kZstd: return "zstd";
-    case Compression::kLz4: return "lz4";
-    case Compression::kNone: break;
+    case Compression::kZstd:
+      return "zstd";
+    case Compression::kLz4:
+      return "lz4";
+    case Compression::kNone:
+      break;
   }
   return "";
 }
@@ -41,7 +44,8 @@ std::uint32_t crc32_combine(std::uint32_t a, std::uint32_t b, std::size_t b_leng
   return static_cast<std::uint32_t>(::crc32_combine(a, b, static_cast<z_off_t>(b_length)));
 }
 
-void compress(Compression c, int zstd_level, std::span<const std::uint8_t> in, std::vector<std::uint8_t>& out) {
+void compress(Compression c, int zstd_level, std::span<const std::uint8_t> in,
+              std::vector<std::uint8_t>& out) {
   switch (c) {
     case Compression::kNone:
       out.assign(in.begin(), in.end());
@@ -57,7 +61,8 @@ void compress(Compression c, int zstd_level, std::span<const std::uint8_t> in, s
       LZ4F_preferences_t prefs{};
       prefs.frameInfo.contentSize = in.size();
       out.resize(LZ4F_compressFrameBound(in.size(), &prefs));
-      const std::size_t n = LZ4F_compressFrame(out.data(), out.size(), in.data(), in.size(), &prefs);
+      const std::size_t n =
+          LZ4F_compressFrame(out.data(), out.size(), in.data(), in.size(), &prefs);
       if (LZ4F_isError(n)) throw McapError(std::string("lz4: ") + LZ4F_getErrorName(n));
       out.resize(n);
       return;
@@ -79,8 +84,8 @@ void decompress(std::string_view compression, std::span<const std::uint8_t> in,
     const std::size_t n = ZSTD_decompress(out.data(), out.size(), in.data(), in.size());
     if (ZSTD_isError(n)) throw std::runtime_error(std::string("zstd: ") + ZSTD_getErrorName(n));
     if (n != uncompressed_size)
-      throw std::runtime_error("zstd chunk decompresses to " + std::to_string(n) + " bytes, its header says " +
-                               std::to_string(uncompressed_size));
+      throw std::runtime_error("zstd chunk decompresses to " + std::to_string(n) +
+                               " bytes, its header says " + std::to_string(uncompressed_size));
     return;
   }
   if (compression == "lz4") {
@@ -102,8 +107,8 @@ void decompress(std::string_view compression, std::span<const std::uint8_t> in,
     }
     LZ4F_freeDecompressionContext(ctx);
     if (hint != 0 || out_pos != uncompressed_size)
-      throw std::runtime_error("lz4 chunk decompresses to " + std::to_string(out_pos) + " bytes, its header says " +
-                               std::to_string(uncompressed_size));
+      throw std::runtime_error("lz4 chunk decompresses to " + std::to_string(out_pos) +
+                               " bytes, its header says " + std::to_string(uncompressed_size));
     return;
   }
   throw std::runtime_error("unknown compression '" + std::string(compression) + "'");

@@ -76,7 +76,8 @@ std::uint32_t crc32(std::uint32_t crc, const std::uint8_t* p, std::size_t n);
 std::uint32_t crc32_combine(std::uint32_t a, std::uint32_t b, std::size_t b_length);
 
 /// Compresses `in` into `out` (replacing its contents) with MCAP's framing for `c`.
-void compress(Compression c, int zstd_level, std::span<const std::uint8_t> in, std::vector<std::uint8_t>& out);
+void compress(Compression c, int zstd_level, std::span<const std::uint8_t> in,
+              std::vector<std::uint8_t>& out);
 /// Decompresses a chunk's records; throws std::runtime_error with the codec's message.
 void decompress(std::string_view compression, std::span<const std::uint8_t> in,
                 std::uint64_t uncompressed_size, std::vector<std::uint8_t>& out);

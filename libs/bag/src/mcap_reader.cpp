@@ -6,8 +6,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <cerrno>
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <optional>
 #include <set>
@@ -67,10 +67,13 @@ struct Cursor {
   std::size_t pos = 0;
   std::string_view record;  // what is being read, for errors
 
-  [[noreturn]] void fail(const std::string& what) const { throw FormatError{base + pos, std::string(record) + ": " + what}; }
+  [[noreturn]] void fail(const std::string& what) const {
+    throw FormatError{base + pos, std::string(record) + ": " + what};
+  }
   void need(std::size_t n, const char* field) const {
     if (b.size() - pos < n)
-      fail(std::string(field) + " needs " + std::to_string(n) + " bytes, " + std::to_string(b.size() - pos) + " left");
+      fail(std::string(field) + " needs " + std::to_string(n) + " bytes, " +
+           std::to_string(b.size() - pos) + " left");
   }
   template <class T>
   T get(const char* field) {
@@ -107,22 +110,38 @@ struct Cursor {
 
 const char* record_name(std::uint8_t op) {
   switch (op) {
-    case format::kHeader: return "Header";
-    case format::kFooter: return "Footer";
-    case format::kSchema: return "Schema";
-    case format::kChannel: return "Channel";
-    case format::kMessage: return "Message";
-    case format::kChunk: return "Chunk";
-    case format::kMessageIndex: return "MessageIndex";
-    case format::kChunkIndex: return "ChunkIndex";
-    case format::kAttachment: return "Attachment";
-    case format::kAttachmentIndex: return "AttachmentIndex";
-    case format::kStatistics: return "Statistics";
-    case format::kMetadata: return "Metadata";
-    case format::kMetadataIndex: return "MetadataIndex";
-    case format::kSummaryOffset: return "SummaryOffset";
-    case format::kDataEnd: return "DataEnd";
-    default: return "record";
+    case format::kHeader:
+      return "Header";
+    case format::kFooter:
+      return "Footer";
+    case format::kSchema:
+      return "Schema";
+    case format::kChannel:
+      return "Channel";
+    case format::kMessage:
+      return "Message";
+    case format::kChunk:
+      return "Chunk";
+    case format::kMessageIndex:
+      return "MessageIndex";
+    case format::kChunkIndex:
+      return "ChunkIndex";
+    case format::kAttachment:
+      return "Attachment";
+    case format::kAttachmentIndex:
+      return "AttachmentIndex";
+    case format::kStatistics:
+      return "Statistics";
+    case format::kMetadata:
+      return "Metadata";
+    case format::kMetadataIndex:
+      return "MetadataIndex";
+    case format::kSummaryOffset:
+      return "SummaryOffset";
+    case format::kDataEnd:
+      return "DataEnd";
+    default:
+      return "record";
   }
 }
 
@@ -135,14 +154,18 @@ struct Record {
 /// The record at `pos` of `b` (whose first byte is at file offset `base`).
 Record next_record(std::span<const std::uint8_t> b, std::size_t pos, std::uint64_t base) {
   if (b.size() - pos < 9)
-    throw FormatError{base + pos, "truncated record header (" + std::to_string(b.size() - pos) + " of 9 bytes)"};
+    throw FormatError{
+        base + pos, "truncated record header (" + std::to_string(b.size() - pos) + " of 9 bytes)"};
   const std::uint8_t op = b[pos];
   std::uint64_t len;
   std::memcpy(&len, b.data() + pos + 1, 8);
   if (len > b.size() - pos - 9)
-    throw FormatError{base + pos, std::string(record_name(op)) + " record of " + std::to_string(len) +
-                                      " bytes runs past the end (" + std::to_string(b.size() - pos - 9) + " left)"};
-  return {op, base + pos, Cursor{b.subspan(pos + 9, static_cast<std::size_t>(len)), base + pos + 9, 0, record_name(op)}};
+    throw FormatError{base + pos, std::string(record_name(op)) + " record of " +
+                                      std::to_string(len) + " bytes runs past the end (" +
+                                      std::to_string(b.size() - pos - 9) + " left)"};
+  return {op, base + pos,
+          Cursor{b.subspan(pos + 9, static_cast<std::size_t>(len)), base + pos + 9, 0,
+                 record_name(op)}};
 }
 
 Schema parse_schema(Cursor c) {
@@ -251,10 +274,14 @@ class Scanner {
       r.end_offset = pos_;
     }
     const std::size_t pos = pos_;
-    if (pos == file_.size()) throw FormatError{pos, "file ends without a DataEnd record and footer (writer did not close it)"};
+    if (pos == file_.size())
+      throw FormatError{pos,
+                        "file ends without a DataEnd record and footer (writer did not close it)"};
     Record rec = next_record(file_, pos, 0);
     const std::size_t end = pos + 9 + rec.body.b.size();
-    if (!header_ && rec.op != format::kHeader) throw FormatError{pos, "first record is " + std::string(record_name(rec.op)) + ", not a Header"};
+    if (!header_ && rec.op != format::kHeader)
+      throw FormatError{pos,
+                        "first record is " + std::string(record_name(rec.op)) + ", not a Header"};
     switch (rec.op) {
       case format::kHeader:
         if (header_) throw FormatError{pos, "second Header record"};
@@ -262,15 +289,21 @@ class Scanner {
         rec.body.str("profile");
         rec.body.str("library");
         break;
-      case format::kSchema: schema(parse_schema(rec.body)); break;
-      case format::kChannel: channel(parse_channel(rec.body), rec.offset); break;
+      case format::kSchema:
+        schema(parse_schema(rec.body));
+        break;
+      case format::kChannel:
+        channel(parse_channel(rec.body), rec.offset);
+        break;
       case format::kMessage: {
         const Message m = parse_message(rec.body);
         check_channel(m, rec.offset);
         if (h_.message) h_.message(m);
         break;
       }
-      case format::kChunk: chunk(rec); break;
+      case format::kChunk:
+        chunk(rec);
+        break;
       case format::kMetadata: {
         std::string name = rec.body.str("name");
         r.metadata.emplace_back(std::move(name), rec.body.map("metadata"));
@@ -281,15 +314,18 @@ class Scanner {
         if (crc != 0) {
           const std::uint32_t actual = format::crc32(0, file_.data(), pos);
           if (actual != crc)
-            throw FormatError{pos, "data section CRC is " + std::to_string(actual) + ", DataEnd says " + std::to_string(crc)};
+            throw FormatError{pos, "data section CRC is " + std::to_string(actual) +
+                                       ", DataEnd says " + std::to_string(crc)};
         }
         r.end_offset = end;
         summary(end, r);
         done_ = true;
         return false;
       }
-      case format::kFooter: throw FormatError{pos, "Footer before DataEnd"};
-      default: break;  // indexes in the data section, attachments, unknown opcodes: skipped
+      case format::kFooter:
+        throw FormatError{pos, "Footer before DataEnd"};
+      default:
+        break;  // indexes in the data section, attachments, unknown opcodes: skipped
     }
     pos_ = end;
     r.end_offset = end;
@@ -302,13 +338,15 @@ class Scanner {
   }
   void channel(const Channel& c, std::uint64_t offset) {
     if (c.schema_id != 0 && !seen_schemas_.count(c.schema_id))
-      throw FormatError{offset, "channel " + std::to_string(c.id) + " ('" + c.topic + "') names schema " +
-                               std::to_string(c.schema_id) + " before any Schema record of that id"};
+      throw FormatError{offset, "channel " + std::to_string(c.id) + " ('" + c.topic +
+                                    "') names schema " + std::to_string(c.schema_id) +
+                                    " before any Schema record of that id"};
     if (channels_.insert(c.id).second && h_.channel) h_.channel(c);
   }
   void check_channel(const Message& m, std::uint64_t offset) const {
     if (!channels_.count(m.channel_id))
-      throw FormatError{offset, "message on channel " + std::to_string(m.channel_id) + " before its Channel record"};
+      throw FormatError{offset, "message on channel " + std::to_string(m.channel_id) +
+                                    " before its Channel record"};
   }
 
   void chunk(Record& rec) {
@@ -322,7 +360,8 @@ class Scanner {
     const std::uint64_t records_at = c.base + c.pos;
     const auto records = c.take(n, "records");
     if (uncompressed_size > (std::uint64_t{1} << 36))
-      throw FormatError{rec.offset, "chunk claims " + std::to_string(uncompressed_size) + " uncompressed bytes"};
+      throw FormatError{
+          rec.offset, "chunk claims " + std::to_string(uncompressed_size) + " uncompressed bytes"};
     std::span<const std::uint8_t> plain = records;
     if (!compression.empty()) {
       try {
@@ -332,13 +371,15 @@ class Scanner {
       }
       plain = buffer_;
     } else if (records.size() != uncompressed_size) {
-      throw FormatError{rec.offset, "chunk holds " + std::to_string(records.size()) + " bytes, its header says " +
+      throw FormatError{rec.offset, "chunk holds " + std::to_string(records.size()) +
+                                        " bytes, its header says " +
                                         std::to_string(uncompressed_size)};
     }
     if (crc != 0) {
       const std::uint32_t actual = format::crc32(0, plain.data(), plain.size());
       if (actual != crc)
-        throw FormatError{rec.offset, "chunk CRC is " + std::to_string(actual) + ", its header says " + std::to_string(crc)};
+        throw FormatError{rec.offset, "chunk CRC is " + std::to_string(actual) +
+                                          ", its header says " + std::to_string(crc)};
     }
     // First check every record of the chunk, then hand them over: a chunk counts whole or not
     // at all. In a compressed chunk, offsets are of the uncompressed records.
@@ -364,25 +405,31 @@ class Scanner {
           channels.push_back(parse_channel(r.body));
           const auto& added = channels.back();
           if (added.schema_id != 0 && !known_schemas.count(added.schema_id))
-            throw FormatError{r.offset, "channel '" + added.topic + "' names schema " + std::to_string(added.schema_id) +
+            throw FormatError{r.offset, "channel '" + added.topic + "' names schema " +
+                                            std::to_string(added.schema_id) +
                                             " before its Schema record"};
           known_channels.insert(added.id);
         } else {
           messages.push_back(parse_message(r.body));
           if (!known_channels.count(messages.back().channel_id))
-            throw FormatError{r.offset, "message on channel " + std::to_string(messages.back().channel_id) +
+            throw FormatError{r.offset, "message on channel " +
+                                            std::to_string(messages.back().channel_id) +
                                             " before its Channel record"};
         }
       }
     } catch (const FormatError& e) {
       if (compression.empty()) throw;
-      throw FormatError{rec.offset, "in the " + compression + " chunk, at uncompressed byte " + std::to_string(e.offset) + ": " + e.what};
+      throw FormatError{rec.offset, "in the " + compression + " chunk, at uncompressed byte " +
+                                        std::to_string(e.offset) + ": " + e.what};
     }
     std::size_t s = 0, ch = 0, m = 0;
     for (const auto& r : inner) {
-      if (r.op == format::kSchema) schema(schemas[s++]);
-      else if (r.op == format::kChannel) channel(channels[ch++], rec.offset);
-      else if (h_.message) h_.message(messages[m++]);
+      if (r.op == format::kSchema)
+        schema(schemas[s++]);
+      else if (r.op == format::kChannel)
+        channel(channels[ch++], rec.offset);
+      else if (h_.message)
+        h_.message(messages[m++]);
     }
   }
 
@@ -394,17 +441,22 @@ class Scanner {
       throw FormatError{size - 8, "no MCAP magic at the end"};
     const std::size_t footer_at = size - 8 - 29;
     Record footer = next_record(file_.first(size - 8), footer_at, 0);
-    if (footer.op != format::kFooter || footer.body.b.size() != 20) throw FormatError{footer_at, "no Footer record before the closing magic"};
+    if (footer.op != format::kFooter || footer.body.b.size() != 20)
+      throw FormatError{footer_at, "no Footer record before the closing magic"};
     const auto summary_start = footer.body.get<std::uint64_t>("summary_start");
     footer.body.get<std::uint64_t>("summary_offset_start");
     const auto crc = footer.body.get<std::uint32_t>("summary_crc");
     if (summary_start != 0) {
-      if (summary_start != pos) throw FormatError{footer_at, "footer puts the summary at " + std::to_string(summary_start) + ", the data section ends at " + std::to_string(pos)};
+      if (summary_start != pos)
+        throw FormatError{footer_at, "footer puts the summary at " + std::to_string(summary_start) +
+                                         ", the data section ends at " + std::to_string(pos)};
       r.has_summary = true;
       if (crc != 0) {
-        const std::uint32_t actual = format::crc32(0, file_.data() + summary_start, footer_at + 9 + 16 - summary_start);
+        const std::uint32_t actual =
+            format::crc32(0, file_.data() + summary_start, footer_at + 9 + 16 - summary_start);
         if (actual != crc)
-          throw FormatError{footer_at, "summary CRC is " + std::to_string(actual) + ", the footer says " + std::to_string(crc)};
+          throw FormatError{footer_at, "summary CRC is " + std::to_string(actual) +
+                                           ", the footer says " + std::to_string(crc)};
       }
       for (std::size_t p = summary_start; p < footer_at;) {
         Record rec = next_record(file_.first(footer_at), p, 0);
@@ -412,7 +464,8 @@ class Scanner {
         p += 9 + rec.body.b.size();
       }
     } else if (pos != footer_at) {
-      throw FormatError{pos, std::to_string(footer_at - pos) + " bytes between DataEnd and the footer, which names no summary"};
+      throw FormatError{pos, std::to_string(footer_at - pos) +
+                                 " bytes between DataEnd and the footer, which names no summary"};
     }
     r.complete = true;
     r.end_offset = size;
@@ -443,12 +496,14 @@ ScanResult scan(const std::string& path, const ScanHandlers& handlers, bool stri
     };
     h.message = [&](const Message& m) {
       if (index++ > 0) {
-        const std::uint64_t jump = m.log_time > previous ? m.log_time - previous : previous - m.log_time;
+        const std::uint64_t jump =
+            m.log_time > previous ? m.log_time - previous : previous - m.log_time;
         if (static_cast<double>(jump) > max_jump_ns)
-          throw McapError(path + ": message " + std::to_string(index) + " on '" + topics[m.channel_id] + "': log time jumps " +
-                          (m.log_time > previous ? "forward" : "back") + " from " + std::to_string(previous) + " to " +
-                          std::to_string(m.log_time) + " ns, more than " + std::to_string(handlers.max_log_time_jump_s) +
-                          " s: not one session's recording");
+          throw McapError(
+              path + ": message " + std::to_string(index) + " on '" + topics[m.channel_id] +
+              "': log time jumps " + (m.log_time > previous ? "forward" : "back") + " from " +
+              std::to_string(previous) + " to " + std::to_string(m.log_time) + " ns, more than " +
+              std::to_string(handlers.max_log_time_jump_s) + " s: not one session's recording");
       }
       previous = m.log_time;
       if (handlers.message) handlers.message(m);
@@ -519,7 +574,8 @@ struct SummaryIndex {
 std::optional<SummaryIndex> read_summary(std::span<const std::uint8_t> file) {
   try {
     const std::size_t size = file.size();
-    if (size < 8 + 8 + 29 || std::memcmp(file.data() + size - 8, format::kMagic, 8) != 0) return std::nullopt;
+    if (size < 8 + 8 + 29 || std::memcmp(file.data() + size - 8, format::kMagic, 8) != 0)
+      return std::nullopt;
     const std::size_t footer_at = size - 8 - 29;
     Record footer = next_record(file.first(size - 8), footer_at, 0);
     if (footer.op != format::kFooter) return std::nullopt;
@@ -561,7 +617,8 @@ void count_lost(std::span<const std::uint8_t> file, const SummaryIndex& s, Damag
         if (rec.op != format::kMessageIndex) throw FormatError{offset, "not a MessageIndex"};
         rec.body.get<std::uint16_t>("channel_id");
         const auto n = rec.body.get<std::uint32_t>("records");
-        d.messages[topics.count(channel) ? topics[channel] : "channel " + std::to_string(channel)] += n / 16;
+        d.messages[topics.count(channel) ? topics[channel]
+                                         : "channel " + std::to_string(channel)] += n / 16;
       } catch (const FormatError&) {
         d.counted = false;  // that chunk's index is damaged too
       }
@@ -608,7 +665,9 @@ ScanResult recover(const std::string& in, const std::string& out, const WriterOp
         preloaded = true;
       }
       // The DataEnd after skipped damage cannot check the data section's CRC: that is no news.
-      if (!r.skipped.empty() && e.offset < file.bytes().size() && file.bytes()[e.offset] == format::kDataEnd) break;
+      if (!r.skipped.empty() && e.offset < file.bytes().size() &&
+          file.bytes()[e.offset] == format::kDataEnd)
+        break;
       Damage d;
       d.begin = e.offset;
       d.problem = e.what;
@@ -638,7 +697,8 @@ bool starts_as_mcap(const std::string& path) {
   if (fd < 0) return false;
   const ssize_t n = ::read(fd, head, sizeof head);
   ::close(fd);
-  return n == static_cast<ssize_t>(sizeof head) && std::memcmp(head, format::kMagic, sizeof head) == 0;
+  return n == static_cast<ssize_t>(sizeof head) &&
+         std::memcmp(head, format::kMagic, sizeof head) == 0;
 }
 
 }  // namespace hubot::bag

@@ -56,7 +56,8 @@ struct McapWriter::Impl {
 
   /// Writes all of `parts` at the end of the file; on failure the file keeps what was
   /// written before, and the writer refuses to go on.
-  void write_all(std::initializer_list<std::span<const std::uint8_t>> parts, bool data_section = true) {
+  void write_all(std::initializer_list<std::span<const std::uint8_t>> parts,
+                 bool data_section = true) {
     // One system call for all the parts (a chunk's header, records and indexes).
     std::vector<iovec> iov;
     for (const auto& part : parts) {
@@ -111,7 +112,8 @@ struct McapWriter::Impl {
     const std::uint32_t crc = format::crc32(0, chunk.data(), chunk.size());
     const bool raw = options.compression == Compression::kNone;
     if (!raw) format::compress(options.compression, options.zstd_level, chunk, compressed);
-    const std::span<const std::uint8_t> records = raw ? std::span<const std::uint8_t>(chunk) : compressed;
+    const std::span<const std::uint8_t> records =
+        raw ? std::span<const std::uint8_t>(chunk) : compressed;
     const std::string_view compression = compression_name(options.compression);
 
     ChunkIndexEntry e;
@@ -167,7 +169,8 @@ struct McapWriter::Impl {
   }
 };
 
-McapWriter::McapWriter(const std::string& path, const WriterOptions& options) : impl_(std::make_unique<Impl>()) {
+McapWriter::McapWriter(const std::string& path, const WriterOptions& options)
+    : impl_(std::make_unique<Impl>()) {
   auto& m = *impl_;
   m.path = path;
   m.options = options;
@@ -200,11 +203,13 @@ McapWriter::~McapWriter() {
   if (impl_->fd >= 0) ::close(impl_->fd);
 }
 
-std::uint16_t McapWriter::add_schema(const std::string& name, const std::string& encoding, const std::string& data) {
+std::uint16_t McapWriter::add_schema(const std::string& name, const std::string& encoding,
+                                     const std::string& data) {
   auto& m = *impl_;
   m.check_usable();
   if (m.schemas.size() >= 0xFFFF) throw McapError(m.path + ": too many schemas");
-  Schema s{static_cast<std::uint16_t>(m.schemas.size() + 1), name, encoding, data};  // 0 = no schema
+  Schema s{static_cast<std::uint16_t>(m.schemas.size() + 1), name, encoding,
+           data};  // 0 = no schema
   m.write_schema_record(Out{m.chunk}, s);
   m.schemas.push_back(s);
   ++m.stats.schema_count;
@@ -212,12 +217,16 @@ std::uint16_t McapWriter::add_schema(const std::string& name, const std::string&
 }
 
 std::uint16_t McapWriter::add_channel(std::uint16_t schema_id, const std::string& topic,
-                                      const std::string& message_encoding, const KeyValues& metadata) {
+                                      const std::string& message_encoding,
+                                      const KeyValues& metadata) {
   auto& m = *impl_;
   m.check_usable();
-  if (schema_id > m.schemas.size()) throw McapError(m.path + ": channel '" + topic + "' names unknown schema " + std::to_string(schema_id));
+  if (schema_id > m.schemas.size())
+    throw McapError(m.path + ": channel '" + topic + "' names unknown schema " +
+                    std::to_string(schema_id));
   if (m.channels.size() >= 0xFFFF) throw McapError(m.path + ": too many channels");
-  Channel c{static_cast<std::uint16_t>(m.channels.size()), schema_id, topic, message_encoding, metadata};
+  Channel c{static_cast<std::uint16_t>(m.channels.size()), schema_id, topic, message_encoding,
+            metadata};
   m.write_channel_record(Out{m.chunk}, c);
   m.channels.push_back(c);
   ++m.stats.channel_count;

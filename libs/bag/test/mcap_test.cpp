@@ -1,7 +1,11 @@
 // The MCAP writer and reader: round trips with every compression, every truncation and every
 // single-byte corruption of a file detected with its offset, recovery after the writer is
 // killed, and write errors (unwritable path, full disk).
+#include "hubot/bag/mcap.hpp"
+
 #include <fcntl.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -12,10 +16,7 @@
 #include <fstream>
 #include <random>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
-#include "hubot/bag/mcap.hpp"
+#include "hubot/core/testing/scratch.hpp"
 
 namespace {
 
@@ -36,7 +37,8 @@ struct Got {
 };
 
 std::string temp_path(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("hubot_mcap_" + std::to_string(getpid()) + "_" + name)).string();
+  return (hubot::testing::scratch_dir() / ("hubot_mcap_" + std::to_string(getpid()) + "_" + name))
+      .string();
 }
 
 std::vector<std::uint8_t> read_file(const std::string& path) {
@@ -50,10 +52,13 @@ void write_file(const std::string& path, std::span<const std::uint8_t> b) {
 }
 
 /// Writes `n` messages on two topics (sizes 0..300 bytes), flushing a chunk every `per_chunk`.
-std::vector<Sent> write_recording(const std::string& path, const WriterOptions& o, int n, int per_chunk) {
+std::vector<Sent> write_recording(const std::string& path, const WriterOptions& o, int n,
+                                  int per_chunk) {
   McapWriter w(path, o);
-  const auto s1 = w.add_schema("hubot::msg::RobotState", "omgidl", "module hubot { struct RobotState { long x; }; };");
-  const auto s2 = w.add_schema("hubot::msg::Pedals", "omgidl", "struct Pedals { boolean engage; };");
+  const auto s1 = w.add_schema("hubot::msg::RobotState", "omgidl",
+                               "module hubot { struct RobotState { long x; }; };");
+  const auto s2 =
+      w.add_schema("hubot::msg::Pedals", "omgidl", "struct Pedals { boolean engage; };");
   const std::uint16_t c[2] = {w.add_channel(s1, "robot/measured_cp", "cdr", {{"qos", "sensor"}}),
                               w.add_channel(s2, "master/pedals", "cdr", {})};
   const std::string names[2] = {"robot/measured_cp", "master/pedals"};
@@ -61,8 +66,9 @@ std::vector<Sent> write_recording(const std::string& path, const WriterOptions& 
   std::mt19937 rng(3);
   std::vector<Sent> sent;
   for (int i = 0; i < n; ++i) {
-    Sent s{names[i % 2], static_cast<std::uint32_t>(i / 2 + 1), 1000u + 10u * static_cast<std::uint64_t>(i),
-           990u + 10u * static_cast<std::uint64_t>(i), std::vector<std::uint8_t>(static_cast<std::size_t>(rng() % 300))};
+    Sent s{names[i % 2], static_cast<std::uint32_t>(i / 2 + 1),
+           1000u + 10u * static_cast<std::uint64_t>(i), 990u + 10u * static_cast<std::uint64_t>(i),
+           std::vector<std::uint8_t>(static_cast<std::size_t>(rng() % 300))};
     for (auto& b : s.data) b = static_cast<std::uint8_t>(rng());
     w.write({c[i % 2], s.sequence, s.log_time, s.publish_time, s.data});
     sent.push_back(std::move(s));
@@ -127,7 +133,8 @@ TEST_P(McapRoundTrip, EveryMessageComesBackWithItsSummary) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Compressions, McapRoundTrip,
-                         ::testing::Values(Compression::kNone, Compression::kZstd, Compression::kLz4),
+                         ::testing::Values(Compression::kNone, Compression::kZstd,
+                                           Compression::kLz4),
                          [](const auto& p) {
                            const auto n = compression_name(p.param);
                            return n.empty() ? std::string("none") : std::string(n);
@@ -230,7 +237,8 @@ TEST(Mcap, NotAnMcapFileAndMissingFilesAreNamed) {
     EXPECT_THAT(e.what(), HasSubstr("offset 0: not an MCAP file"));
   }
   std::remove(path.c_str());
-  EXPECT_THAT([] { scan("/nonexistent/x.mcap", {}); }, ::testing::ThrowsMessage<McapError>(HasSubstr("cannot open /nonexistent/x.mcap")));
+  EXPECT_THAT([] { scan("/nonexistent/x.mcap", {}); },
+              ::testing::ThrowsMessage<McapError>(HasSubstr("cannot open /nonexistent/x.mcap")));
 }
 
 TEST(Mcap, RecoverAfterTheWriterIsKilledKeepsEveryFlushedChunk) {
@@ -292,13 +300,15 @@ TEST(Mcap, RecoverAfterTheWriterIsKilledKeepsEveryFlushedChunk) {
 
 TEST(Mcap, WriteErrorsNameTheFileAndTheReason) {
   EXPECT_THAT([] { McapWriter w("/nonexistent/dir/x.mcap"); },
-              ::testing::ThrowsMessage<McapError>(HasSubstr("cannot create /nonexistent/dir/x.mcap: No such file or directory")));
+              ::testing::ThrowsMessage<McapError>(
+                  HasSubstr("cannot create /nonexistent/dir/x.mcap: No such file or directory")));
   // /dev/full accepts the open and fails every write with ENOSPC.
   try {
     McapWriter w("/dev/full");
     FAIL() << "the header write should fail";
   } catch (const McapError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("/dev/full: cannot write at offset 0: No space left on device"));
+    EXPECT_THAT(e.what(),
+                HasSubstr("/dev/full: cannot write at offset 0: No space left on device"));
   }
 }
 
@@ -341,9 +351,13 @@ TEST(Mcap, RecoverGoesPastDamageAndKeepsEveryIntactChunkSayingWhatWasLost) {
     const std::size_t first = with_summary ? 20 : 0;  // chunk 0 lost, or kept
     ASSERT_EQ(got.messages.size(), 180u - first) << with_summary;
     expect_same(std::vector<Sent>(sent.begin() + static_cast<long>(first), sent.begin() + 80),
-                std::vector<Sent>(got.messages.begin(), got.messages.begin() + static_cast<long>(80 - first)), 80 - first);
-    expect_same(std::vector<Sent>(sent.begin() + 100, sent.end()),
-                std::vector<Sent>(got.messages.begin() + static_cast<long>(80 - first), got.messages.end()), 100);
+                std::vector<Sent>(got.messages.begin(),
+                                  got.messages.begin() + static_cast<long>(80 - first)),
+                80 - first);
+    expect_same(
+        std::vector<Sent>(sent.begin() + 100, sent.end()),
+        std::vector<Sent>(got.messages.begin() + static_cast<long>(80 - first), got.messages.end()),
+        100);
     std::size_t k = 0;
     if (with_summary) {
       EXPECT_EQ(r.skipped[k].begin, chunks[0]);
@@ -354,7 +368,8 @@ TEST(Mcap, RecoverGoesPastDamageAndKeepsEveryIntactChunkSayingWhatWasLost) {
     EXPECT_GE(r.skipped[k].begin, chunks[4]);
     EXPECT_LE(r.skipped[k].begin, chunks[4] + 60);
     EXPECT_EQ(r.skipped[k].end, chunks[5]);
-    EXPECT_EQ(r.skipped.size(), with_summary ? 2u : 2u) << "without a summary the unfinished end is the last";
+    EXPECT_EQ(r.skipped.size(), with_summary ? 2u : 2u)
+        << "without a summary the unfinished end is the last";
     for (std::size_t i = 0; i < (with_summary ? 2u : 1u); ++i) {
       EXPECT_EQ(r.skipped[i].counted, with_summary);
       if (with_summary) {
@@ -375,11 +390,13 @@ TEST(Mcap, AStrictScanRefusesALogTimeThatJumpsAndALenientOneJudgesOnlyTheBytes) 
   const std::string path = temp_path("jump.mcap");
   {
     McapWriter w(path);
-    const auto ch = w.add_channel(w.add_schema("T", "omgidl", "struct T { long a; };"), "robot/measured_cp", "cdr");
+    const auto ch = w.add_channel(w.add_schema("T", "omgidl", "struct T { long a; };"),
+                                  "robot/measured_cp", "cdr");
     const std::vector<std::uint8_t> data = {0, 1, 0, 0, 1, 0, 0, 0};
     // Two messages of 2026, then one 3601 s later, then one back at 0.
-    for (const std::uint64_t t : std::vector<std::uint64_t>{1'798'000'000'000'000'000u, 1'798'000'000'020'000'000u,
-                                                            1'798'003'601'020'000'000u, 0u})
+    for (const std::uint64_t t :
+         std::vector<std::uint64_t>{1'798'000'000'000'000'000u, 1'798'000'000'020'000'000u,
+                                    1'798'003'601'020'000'000u, 0u})
       w.write({ch, 1, t, t, data});
     w.close();
   }
@@ -389,8 +406,9 @@ TEST(Mcap, AStrictScanRefusesALogTimeThatJumpsAndALenientOneJudgesOnlyTheBytes) 
     scan(path, h);
     ADD_FAILURE() << "a jump of 3601 s was read";
   } catch (const McapError& e) {
-    EXPECT_THAT(e.what(), HasSubstr(path + ": message 3 on 'robot/measured_cp': log time jumps forward from "
-                                           "1798000000020000000 to 1798003601020000000 ns, more than 3600"));
+    EXPECT_THAT(e.what(),
+                HasSubstr(path + ": message 3 on 'robot/measured_cp': log time jumps forward from "
+                                 "1798000000020000000 to 1798003601020000000 ns, more than 3600"));
   }
   EXPECT_EQ(seen, 2u) << "nothing after the jump is handed over";
   // A longer jump allowed, the one back to 0 is refused.
@@ -416,7 +434,8 @@ TEST(Mcap, RecoverJudgesDamageAsTheScanDoesForEverySingleByteCorruption) {
   // A chunk with a wrong CRC, an unknown compression, an undefined channel: recover once said
   // "is complete" and copied 0 of 100 messages, while info and play called the file damaged.
   for (const Compression c : {Compression::kNone, Compression::kLz4}) {
-    const std::string path = temp_path("whole.mcap"), bad = temp_path("hurt.mcap"), out = temp_path("back.mcap");
+    const std::string path = temp_path("whole.mcap"), bad = temp_path("hurt.mcap"),
+                      out = temp_path("back.mcap");
     WriterOptions o;
     o.compression = c;
     const auto sent = write_recording(path, o, 6, 2);
@@ -435,7 +454,8 @@ TEST(Mcap, RecoverJudgesDamageAsTheScanDoesForEverySingleByteCorruption) {
         ADD_FAILURE() << "byte " << i << ": " << e.what();
         continue;
       }
-      EXPECT_EQ(r.complete, judged.complete) << "byte " << i << " of " << bytes.size() << ": " << judged.problem;
+      EXPECT_EQ(r.complete, judged.complete)
+          << "byte " << i << " of " << bytes.size() << ": " << judged.problem;
       if (r.complete) {
         std::uint64_t kept = 0;
         scan(out, {nullptr, nullptr, [&](const Message&) { ++kept; }});
@@ -455,7 +475,8 @@ struct Raw {
   std::vector<std::uint8_t> b;
   template <class T>
   Raw& put(T v) {
-    for (std::size_t i = 0; i < sizeof(T); ++i) b.push_back(static_cast<std::uint8_t>(static_cast<std::uint64_t>(v) >> (8 * i)));
+    for (std::size_t i = 0; i < sizeof(T); ++i)
+      b.push_back(static_cast<std::uint8_t>(static_cast<std::uint64_t>(v) >> (8 * i)));
     return *this;
   }
   Raw& text(const std::string& s) {
@@ -496,16 +517,23 @@ std::vector<std::uint8_t> messages_records(int n) {
   std::vector<std::uint8_t> out;
   for (int i = 0; i < n; ++i) {
     Raw r;
-    r.put(std::uint16_t{1}).put(static_cast<std::uint32_t>(i + 1)).put(std::uint64_t(1000 + i)).put(std::uint64_t(1000 + i));
+    r.put(std::uint16_t{1})
+        .put(static_cast<std::uint32_t>(i + 1))
+        .put(std::uint64_t(1000 + i))
+        .put(std::uint64_t(1000 + i));
     r.bytes({0, 1, 0, 0, 1, 0, 0, 0});
     const auto m = record(0x05, r);
     out.insert(out.end(), m.begin(), m.end());
   }
   return out;
 }
-std::vector<std::uint8_t> chunk_record(const std::vector<std::uint8_t>& records, const std::string& compression, std::uint32_t crc) {
+std::vector<std::uint8_t> chunk_record(const std::vector<std::uint8_t>& records,
+                                       const std::string& compression, std::uint32_t crc) {
   Raw r;
-  r.put(std::uint64_t{1000}).put(std::uint64_t{1100}).put(static_cast<std::uint64_t>(records.size())).put(crc);
+  r.put(std::uint64_t{1000})
+      .put(std::uint64_t{1100})
+      .put(static_cast<std::uint64_t>(records.size()))
+      .put(crc);
   r.text(compression).put(static_cast<std::uint64_t>(records.size())).bytes(records);
   return record(0x06, r);
 }
@@ -538,11 +566,15 @@ TEST(Mcap, RecoverCallsEveryDamagedChunkDamageAsInfoAndPlayDo) {
     std::vector<std::vector<std::uint8_t>> records;
   };
   const std::vector<Case> cases = {
-      {"a chunk with a wrong CRC", {schema_record(1), channel_record(1, 1), chunk_record(msgs, "", 12345)}},
-      {"an unknown compression", {schema_record(1), channel_record(1, 1), chunk_record(msgs, "brotli", crc_of(msgs))}},
+      {"a chunk with a wrong CRC",
+       {schema_record(1), channel_record(1, 1), chunk_record(msgs, "", 12345)}},
+      {"an unknown compression",
+       {schema_record(1), channel_record(1, 1), chunk_record(msgs, "brotli", crc_of(msgs))}},
       {"an undefined channel", {schema_record(1), chunk_record(msgs, "", crc_of(msgs))}},
       {"an undefined schema", {channel_record(1, 7), chunk_record(msgs, "", crc_of(msgs))}},
-      {"a nested chunk", {schema_record(1), channel_record(1, 1), chunk_record(chunk_record(msgs, "", crc_of(msgs)), "", 0)}},
+      {"a nested chunk",
+       {schema_record(1), channel_record(1, 1),
+        chunk_record(chunk_record(msgs, "", crc_of(msgs)), "", 0)}},
   };
   const std::string path = temp_path("crafted.mcap"), out = temp_path("crafted_out.mcap");
   for (const auto& c : cases) {

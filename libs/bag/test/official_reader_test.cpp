@@ -1,18 +1,18 @@
 // Hubot's MCAP files in the official TypeScript reader (@mcap/core, with CRC checks) and
 // decoder (@foxglove/omgidl-serialization, from the file's own omgidl schemas): every message
 // decodes to the values Hubot encoded, with every compression.
+#include <gtest/gtest.h>
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 
-#include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
-
 #include "hubot/bag/mcap.hpp"
-#include "hubot/cdr.hpp"
-#include "hubot/types.hpp"
+#include "hubot/core/testing/scratch.hpp"
+#include "hubot/idl/cdr.hpp"
+#include "hubot/idl/types.hpp"
 
 namespace {
 
@@ -47,8 +47,10 @@ void expect_subset(const YAML::Node& expected, const YAML::Node& actual, const s
   } else {
     const std::string e = expected.as<std::string>(), a = actual.as<std::string>();
     double x = 0, y = 0;
-    if (YAML::convert<double>::decode(expected, x) && YAML::convert<double>::decode(actual, y) && e != "true" && e != "false")
-      EXPECT_LE(std::abs(x - y), 1e-6 * std::max(1.0, std::abs(x))) << path << ": " << e << " vs " << a;
+    if (YAML::convert<double>::decode(expected, x) && YAML::convert<double>::decode(actual, y) &&
+        e != "true" && e != "false")
+      EXPECT_LE(std::abs(x - y), 1e-6 * std::max(1.0, std::abs(x)))
+          << path << ": " << e << " vs " << a;
     else
       EXPECT_EQ(e, a) << path;
   }
@@ -62,17 +64,22 @@ const std::vector<Sample>& samples() {
   static const std::vector<Sample> s = {
       {"robot/measured_cp", "hubot::msg::RobotState",
        "{header: {stamp: {sec: 1765700000, nsec: 123456789}, seq: 7, frame_id: raven}, arms: ["
-       "{tip: {position: {x: 0.01, y: -0.02, z: 0.3}, orientation: {x: 0, y: 0, z: 0.7071067811865476, w: 0.7071067811865476}}, grasp: 0.25},"
-       "{tip: {position: {x: -0.05, y: 0.02, z: 0.31}, orientation: {x: 1, y: 0, z: 0, w: 0}}, grasp: -0.1}],"
+       "{tip: {position: {x: 0.01, y: -0.02, z: 0.3}, orientation: {x: 0, y: 0, z: "
+       "0.7071067811865476, w: 0.7071067811865476}}, grasp: 0.25},"
+       "{tip: {position: {x: -0.05, y: 0.02, z: 0.31}, orientation: {x: 1, y: 0, z: 0, w: 0}}, "
+       "grasp: -0.1}],"
        " run_level: RUN_LEVEL_PEDAL_DOWN, valid: true}"},
       {"vision/landmarks", "hubot::msg::Landmarks",
        "{header: {stamp: {sec: 0, nsec: 42}, seq: 1, frame_id: camera}, items: ["
        "{id: 0, position: {x: 0.1, y: 0.2, z: 0.3}, confidence: 0.5},"
        "{id: 3, position: {x: -1.5e-3, y: 2.25, z: 1e-9}, confidence: 1}]}"},
-      {"master/pedals", "hubot::msg::Pedals", "{engage: true, takeover: false, collaborate: true, step_back: false}"},
+      {"master/pedals", "hubot::msg::Pedals",
+       "{engage: true, takeover: false, collaborate: true, step_back: false}"},
       {"vision/stereo", "hubot::msg::StereoImage",
-       "{header: {stamp: {sec: 5, nsec: 0}, seq: 2, frame_id: endoscope}, left: {width: 2, height: 1, encoding: bgr8, step: 6,"
-       " data: [1, 2, 3, 250, 251, 252]}, right: {width: 1, height: 1, encoding: mono8, step: 1, data: [9]}}"},
+       "{header: {stamp: {sec: 5, nsec: 0}, seq: 2, frame_id: endoscope}, left: {width: 2, height: "
+       "1, encoding: bgr8, step: 6,"
+       " data: [1, 2, 3, 250, 251, 252]}, right: {width: 1, height: 1, encoding: mono8, step: 1, "
+       "data: [9]}}"},
   };
   return s;
 }
@@ -80,8 +87,9 @@ const std::vector<Sample>& samples() {
 class OfficialReader : public ::testing::TestWithParam<bag::Compression> {};
 
 TEST_P(OfficialReader, DecodesEveryMessageHubotWrote) {
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("hubot_official_" + std::to_string(getpid()) + ".mcap")).string();
+  const std::string path =
+      (hubot::testing::scratch_dir() / ("hubot_official_" + std::to_string(getpid()) + ".mcap"))
+          .string();
   const auto& lib = type_library();
   std::vector<YAML::Node> sent;
   {
@@ -92,7 +100,8 @@ TEST_P(OfficialReader, DecodesEveryMessageHubotWrote) {
     std::map<std::string, std::uint16_t> schema;
     std::vector<std::uint16_t> channel;
     for (const auto& s : samples()) {
-      if (!schema.count(s.type)) schema[s.type] = w.add_schema(s.type, "omgidl", find_type(s.type)->idl);
+      if (!schema.count(s.type))
+        schema[s.type] = w.add_schema(s.type, "omgidl", find_type(s.type)->idl);
       channel.push_back(w.add_channel(schema[s.type], s.topic, "cdr", {{"qos_profile", "sensor"}}));
     }
     w.add_metadata("hubot", {{"version", "test"}});
@@ -122,7 +131,8 @@ TEST_P(OfficialReader, DecodesEveryMessageHubotWrote) {
     EXPECT_EQ(m["topic"].as<std::string>(), s.topic);
     EXPECT_EQ(m["schema"].as<std::string>(), s.type);
     EXPECT_EQ(m["sequence"].as<std::uint32_t>(), i / samples().size() + 1);
-    EXPECT_EQ(m["log_time"].as<std::uint64_t>(), 1000u * (i / samples().size()) + i % samples().size());
+    EXPECT_EQ(m["log_time"].as<std::uint64_t>(),
+              1000u * (i / samples().size()) + i % samples().size());
     YAML::Node expected = YAML::Clone(sent[i]);
     if (s.type == "hubot::msg::RobotState") {
       // Enumerators decode to their values.
@@ -135,14 +145,16 @@ TEST_P(OfficialReader, DecodesEveryMessageHubotWrote) {
       const YAML::Node stamp = m["value"]["header"]["stamp"];
       EXPECT_TRUE(stamp["sec"] && stamp["nsec"]) << YAML::Dump(m["value"]["header"]);
       EXPECT_EQ(stamp["sec"].as<std::uint64_t>() * 1000000000u + stamp["nsec"].as<std::uint64_t>(),
-                sent[i]["header"]["stamp"]["sec"].as<std::uint64_t>() * 1000000000u + sent[i]["header"]["stamp"]["nsec"].as<std::uint64_t>());
+                sent[i]["header"]["stamp"]["sec"].as<std::uint64_t>() * 1000000000u +
+                    sent[i]["header"]["stamp"]["nsec"].as<std::uint64_t>());
     }
   }
   std::remove(path.c_str());
 }
 
 INSTANTIATE_TEST_SUITE_P(Compressions, OfficialReader,
-                         ::testing::Values(bag::Compression::kNone, bag::Compression::kZstd, bag::Compression::kLz4),
+                         ::testing::Values(bag::Compression::kNone, bag::Compression::kZstd,
+                                           bag::Compression::kLz4),
                          [](const auto& p) {
                            const auto n = bag::compression_name(p.param);
                            return n.empty() ? std::string("none") : std::string(n);

@@ -5,14 +5,11 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "hubot/realtime.hpp"
+#include "hubot/core/realtime.hpp"
 
 namespace hubot::execution {
 
 namespace {
-
-/// As a pose (hubot/pose.hpp): every number finite, an orientation of about unit length.
-bool finite(const Stylus& s) { return finite(ArmPose{s.position, s.orientation, s.grasp}); }
 
 ArmPose pose_of(const PathPoint& p) { return {p.position, p.orientation, p.grasp}; }
 
@@ -28,11 +25,13 @@ ArmPose toward(const ArmPose& from, const ArmPose& to, double dp, double dr, dou
 }
 
 /// How far `t` is between `t0` and `t1`, in [0, 1].
-double fraction(double t, double t0, double t1) { return t1 > t0 ? std::clamp((t - t0) / (t1 - t0), 0.0, 1.0) : 1.0; }
+double fraction(double t, double t0, double t1) {
+  return t1 > t0 ? std::clamp((t - t0) / (t1 - t0), 0.0, 1.0) : 1.0;
+}
 
 bool reached(const ArmPose& a, const ArmPose& b) {
-  return (a.position - b.position).norm() < 1e-6 && a.orientation.angularDistance(b.orientation) < 1e-5 &&
-         std::abs(a.grasp - b.grasp) < 1e-5;
+  return (a.position - b.position).norm() < 1e-6 &&
+         a.orientation.angularDistance(b.orientation) < 1e-5 && std::abs(a.grasp - b.grasp) < 1e-5;
 }
 
 }  // namespace
@@ -44,30 +43,39 @@ Arbiter::Arbiter(const ArbiterOptions& o)
       teleop_{Teleoperation(o.frames[0], o.scale), Teleoperation(o.frames[1], o.scale)} {
   for (int k = 0; k < 2; ++k) {
     char why[120];
-    std::snprintf(why, sizeof why, "site landmark %d not seen for %.1f s (the path is anchored on it)", k + 2, o.site_timeout_s);
+    std::snprintf(why, sizeof why,
+                  "site landmark %d not seen for %.1f s (the path is anchored on it)", k + 2,
+                  o.site_timeout_s);
     site_lost_reason_[static_cast<std::size_t>(k)] = why;
   }
   // An in-situ recording's room, made once here (untouched pages cost no memory until used):
   // `max_recording_s` at the cycle's 1 kHz, and a tenth more for cycles run between states.
-  recording_.reserve(static_cast<std::size_t>(std::clamp(o.max_recording_s, 0.0, 3600.0) * 1100.0) + 16);
+  recording_.reserve(static_cast<std::size_t>(std::clamp(o.max_recording_s, 0.0, 3600.0) * 1100.0) +
+                     16);
   char why[120];
-  std::snprintf(why, sizeof why, "the pedals not heard for %.1f s (their device unplugged?)", o.pedals_timeout_s);
+  std::snprintf(why, sizeof why, "the pedals not heard for %.1f s (their device unplugged?)",
+                o.pedals_timeout_s);
   pedals_lost_reason_ = why;
-  std::snprintf(why, sizeof why, "no landmarks for %.1f s (vision gone?): no automated motion without them", o.landmarks_timeout_s);
+  std::snprintf(why, sizeof why,
+                "no landmarks for %.1f s (vision gone?): no automated motion without them",
+                o.landmarks_timeout_s);
   landmarks_lost_reason_ = why;
 }
 
 std::string_view Arbiter::pedals_lost(double now_s) const {
-  if (!(o_.pedals_timeout_s > 0) || pedals_time_ < 0 || now_s - pedals_time_ <= o_.pedals_timeout_s) return {};
+  if (!(o_.pedals_timeout_s > 0) || pedals_time_ < 0 || now_s - pedals_time_ <= o_.pedals_timeout_s)
+    return {};
   return pedals_lost_reason_;
 }
 
 std::string_view Arbiter::site_lost(double now_s) const {
-  if (o_.landmarks_timeout_s > 0 && sites_.heard_s >= 0 && now_s - sites_.heard_s > o_.landmarks_timeout_s)
+  if (o_.landmarks_timeout_s > 0 && sites_.heard_s >= 0 &&
+      now_s - sites_.heard_s > o_.landmarks_timeout_s)
     return landmarks_lost_reason_;
   if (!(o_.site_timeout_s > 0)) return {};
   for (std::size_t k = 0; k < 2; ++k)
-    if (sites_.place[k] && now_s - sites_.seen_s[k] > o_.site_timeout_s) return site_lost_reason_[k];
+    if (sites_.place[k] && now_s - sites_.seen_s[k] > o_.site_timeout_s)
+      return site_lost_reason_[k];
   return {};
 }
 
@@ -80,26 +88,32 @@ bool Arbiter::plausible_site(const Eigen::Vector3d& p) const { return o_.rig.rea
 
 void Arbiter::check_path(const std::array<ArmPath, 2>& path) const {
   if (path[0].size() != path[1].size())
-    throw std::invalid_argument("guiding path: the arms have " + std::to_string(path[0].size()) + " and " +
-                                std::to_string(path[1].size()) + " points");
+    throw std::invalid_argument("guiding path: the arms have " + std::to_string(path[0].size()) +
+                                " and " + std::to_string(path[1].size()) + " points");
   for (std::size_t a = 0; a < 2; ++a) {
     const ArmPath& arm = path[a];
     const std::string where = std::string(a == 0 ? "left" : "right") + " arm, point ";
     for (std::size_t i = 0; i < arm.size(); ++i) {
       const PathPoint& p = arm[i];
-      if (!p.position.allFinite() || !p.orientation.coeffs().allFinite() || !std::isfinite(p.grasp) || !std::isfinite(p.t))
-        throw std::invalid_argument("guiding path: " + where + std::to_string(i) + " is not finite");
+      if (!p.position.allFinite() || !p.orientation.coeffs().allFinite() ||
+          !std::isfinite(p.grasp) || !std::isfinite(p.t))
+        throw std::invalid_argument("guiding path: " + where + std::to_string(i) +
+                                    " is not finite");
       if (!inside(a, pose_of(p)))
-        throw std::invalid_argument("guiding path: " + where + std::to_string(i) + " is outside the rig's envelope");
+        throw std::invalid_argument("guiding path: " + where + std::to_string(i) +
+                                    " is outside the rig's envelope");
       if (std::abs(p.orientation.norm() - 1.0) > 1e-3)
-        throw std::invalid_argument("guiding path: " + where + std::to_string(i) + " has no unit orientation");
+        throw std::invalid_argument("guiding path: " + where + std::to_string(i) +
+                                    " has no unit orientation");
       if (i == 0) continue;
       const PathPoint& q = arm[i - 1];
       if (p.surgeme == q.surgeme && p.t < q.t)
-        throw std::invalid_argument("guiding path: " + where + std::to_string(i) + " goes back in time");
+        throw std::invalid_argument("guiding path: " + where + std::to_string(i) +
+                                    " goes back in time");
       if ((p.position - q.position).norm() > o_.rig.path_step)
         throw std::invalid_argument("guiding path: " + where + std::to_string(i) + " is " +
-                                    std::to_string((p.position - q.position).norm() * 1e3) + " mm from the point before (most " +
+                                    std::to_string((p.position - q.position).norm() * 1e3) +
+                                    " mm from the point before (most " +
                                     std::to_string(o_.rig.path_step * 1e3) + " mm)");
     }
   }
@@ -121,7 +135,8 @@ void Arbiter::adopt_progress_model(ProgressModel& model) noexcept {
   const RealtimeSection section("arbiter");
   forward_.adopt(model);
   // The forward algorithm only with states for this path.
-  const bool fits = forward_.has_model() && forward_.model().arms[0].back().last + 1 == path_[0].size();
+  const bool fits =
+      forward_.has_model() && forward_.model().arms[0].back().last + 1 == path_[0].size();
   use_forward_ = o_.estimate == ProgressEstimate::kForward && fits;
   windowed_.reset(0);
 }
@@ -138,9 +153,11 @@ void Arbiter::adopt_path(std::array<ArmPath, 2>& path) noexcept {
   for (const ArmPath& arm : path_)
     for (std::size_t i = 1; i < arm.size(); ++i)
       if (arm[i].surgeme == arm[i - 1].surgeme && arm[i].t > arm[i - 1].t)
-        fastest = std::max(fastest, (arm[i].position - arm[i - 1].position).norm() / (arm[i].t - arm[i - 1].t));
+        fastest = std::max(
+            fastest, (arm[i].position - arm[i - 1].position).norm() / (arm[i].t - arm[i - 1].t));
   automated_rate_ = std::isfinite(o_.automated_speed) ? std::max(1.0, o_.automated_speed) : 1.0;
-  if (fastest > 0) automated_rate_ = std::min(automated_rate_, std::max(1.0, o_.rig.tool_speed / fastest));
+  if (fastest > 0)
+    automated_rate_ = std::min(automated_rate_, std::max(1.0, o_.rig.tool_speed / fastest));
 }
 
 void Arbiter::set_sites(const Sites& sites) noexcept {
@@ -151,7 +168,8 @@ void Arbiter::set_sites(const Sites& sites) noexcept {
 void Arbiter::set_path_sites(const std::array<Eigen::Vector3d, 2>& sites) noexcept {
   const RealtimeSection section("arbiter");
   for (std::size_t k = 0; k < 2; ++k)
-    path_sites_[k] = plausible_site(sites[k]) ? std::optional<Eigen::Vector3d>(sites[k]) : std::nullopt;
+    path_sites_[k] =
+        plausible_site(sites[k]) ? std::optional<Eigen::Vector3d>(sites[k]) : std::nullopt;
 }
 
 std::size_t Arbiter::index(int arm) const {
@@ -178,7 +196,8 @@ bool Arbiter::robot(const std::array<ArmPose, 2>& arms, bool valid, double time_
   return true;
 }
 
-bool Arbiter::masters(const std::array<Stylus, 2>& styluses, bool valid, double time_s, std::string_view why) {
+bool Arbiter::masters(const std::array<MasterReading, 2>& styluses, bool valid, double time_s,
+                      std::string_view why) {
   const RealtimeSection section("arbiter");
   masters_why_ = valid ? std::string_view() : why;
   if (!valid || !finite(styluses[0]) || !finite(styluses[1])) {
@@ -258,8 +277,9 @@ void Arbiter::start_automated(double) {
     o.rotation = (robot_[a].orientation * p.orientation.conjugate()).normalized();
     o.grasp = robot_[a].grasp - p.grasp;
     const double angle = Eigen::AngleAxisd(o.rotation).angle();
-    blend_s_ = std::max({blend_s_, o.position.norm() / o_.approach_speed, std::abs(angle) / o_.approach_rotation,
-                         std::abs(o.grasp) / o_.approach_grasp});
+    blend_s_ =
+        std::max({blend_s_, o.position.norm() / o_.approach_speed,
+                  std::abs(angle) / o_.approach_rotation, std::abs(o.grasp) / o_.approach_grasp});
   }
   segment_done_ = false;
 }
@@ -267,7 +287,8 @@ void Arbiter::start_automated(double) {
 bool Arbiter::approach(const std::array<ArmPose, 2>& goals, double dt, ArbiterCommand& c) {
   bool all = true;
   for (std::size_t a = 0; a < 2; ++a) {
-    approach_[a] = toward(approach_[a], goals[a], o_.approach_speed * dt, o_.approach_rotation * dt, o_.approach_grasp * dt);
+    approach_[a] = toward(approach_[a], goals[a], o_.approach_speed * dt, o_.approach_rotation * dt,
+                          o_.approach_grasp * dt);
     all = all && reached(approach_[a], goals[a]);
     c.targets[a] = approach_[a];
   }
@@ -297,7 +318,8 @@ ArbiterCommand Arbiter::automated(double now_s) {
     // The offset from the path it started with, fading: position, rotation and jaw together.
     const Offset& o = offset_[a];
     x.position += fade * o.position;
-    x.orientation = (Eigen::Quaterniond::Identity().slerp(fade, o.rotation) * x.orientation).normalized();
+    x.orientation =
+        (Eigen::Quaterniond::Identity().slerp(fade, o.rotation) * x.orientation).normalized();
     x.grasp += fade * o.grasp;
     c.targets[a] = x;
     done = done && i == segment_end_;
@@ -379,8 +401,9 @@ ArbiterCommand Arbiter::replay(double now_s) {
     return c;
   }
   const double t = now_s - replay_start_;
-  const auto after = std::upper_bound(recording_.begin(), recording_.end(), t,
-                                      [](double v, const auto& sample) { return v < sample.first; });
+  const auto after =
+      std::upper_bound(recording_.begin(), recording_.end(), t,
+                       [](double v, const auto& sample) { return v < sample.first; });
   if (after == recording_.end()) {
     for (std::size_t a = 0; a < 2; ++a) c.targets[a] = recording_.back().second[a];
     replaying_ = false;  // done: the surgeon's motion counts again from the next cycle
@@ -389,7 +412,8 @@ ArbiterCommand Arbiter::replay(double now_s) {
   }
   const auto& q = *after;
   const auto& p = after == recording_.begin() ? q : *(after - 1);
-  for (std::size_t a = 0; a < 2; ++a) c.targets[a] = interpolate(p.second[a], q.second[a], fraction(t, p.first, q.first));
+  for (std::size_t a = 0; a < 2; ++a)
+    c.targets[a] = interpolate(p.second[a], q.second[a], fraction(t, p.first, q.first));
   return c;
 }
 
@@ -399,7 +423,8 @@ ArbiterCommand Arbiter::cycle(double now_s) noexcept {
   const bool rok = robot_ok(now_s), mok = masters_ok(now_s);
   const Mode before = machine_.mode();
   if (rok && has_path() && before != Mode::kAutomated)
-    progress().update(path_, {robot_[0].position, robot_[1].position}, {robot_[0].grasp, robot_[1].grasp}, now_s);
+    progress().update(path_, {robot_[0].position, robot_[1].position},
+                      {robot_[0].grasp, robot_[1].grasp}, now_s);
   const bool collaborate_edge = collaborate_ && !collaborate_was_;
   const bool step_back_edge = step_back_ && !step_back_was_;
   collaborate_was_ = collaborate_;
@@ -416,14 +441,18 @@ ArbiterCommand Arbiter::cycle(double now_s) noexcept {
   in.takeover = takeover_;
   in.collaborate = collaborate_edge;
   // The task's surgeme is where the arm behind is (an arm at rest is carried along).
-  if (has_path()) in.automated = path_[0][std::min(progress().task(), path_[0].size() - 1)].automated;
+  if (has_path())
+    in.automated = path_[0][std::min(progress().task(), path_[0].size() - 1)].automated;
   in.segment_end = segment_done_;
   in.tool_near = rok && tool_near();
   const std::string_view pedals_gone = pedals_lost(now_s);
-  in.alarm = !alarm_.empty() ? std::string_view(alarm_) : !pedals_gone.empty() ? pedals_gone : site_lost(now_s);
+  in.alarm = !alarm_.empty()        ? std::string_view(alarm_)
+             : !pedals_gone.empty() ? pedals_gone
+                                    : site_lost(now_s);
   machine_.update(in);
   const Mode now_mode = machine_.mode();
-  if (now_mode == Mode::kAutomated && (before != Mode::kAutomated || step_back_edge)) start_automated(now_s);
+  if (now_mode == Mode::kAutomated && (before != Mode::kAutomated || step_back_edge))
+    start_automated(now_s);
   if (now_mode != Mode::kAutomated && before == Mode::kAutomated) {
     for (auto& t : teleop_) t.reset();  // the master's position now is the new reference
     // Where the robot drove each arm (a takeover mid-segment too) is where the task is.

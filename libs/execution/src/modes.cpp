@@ -31,13 +31,17 @@ bool ModeMachine::hold(Hold cause, std::string_view why) {
 bool ModeMachine::update(const ModeInputs& in) {
   // Safety first: these win over everything, in this order, every cycle; the reason is the
   // cause as it is now.
-  if (!in.robot_ok) return hold(Hold::kRobot, "robot state stale, invalid or link lost: robot held");
+  if (!in.robot_ok)
+    return hold(Hold::kRobot, "robot state stale, invalid or link lost: robot held");
   if (!in.masters_ok)
-    return hold(Hold::kMasters, !in.masters_why.empty() ? in.masters_why : "master state stale or invalid: robot held");
+    return hold(Hold::kMasters, !in.masters_why.empty()
+                                    ? in.masters_why
+                                    : "master state stale or invalid: robot held");
   if (!in.alarm.empty()) return hold(Hold::kAlarm, in.alarm);
   if (hold_ != Hold::kNone) {  // what held it is over: it says so, and stays fully manual
     hold_ = Hold::kNone;
-    if (mode_ == Mode::kFullyManual) say("what held the robot is over: fully manual until the collaborate pedal");
+    if (mode_ == Mode::kFullyManual)
+      say("what held the robot is over: fully manual until the collaborate pedal");
   }
   if (in.takeover) {
     collaborating_ = false;
@@ -50,7 +54,8 @@ bool ModeMachine::update(const ModeInputs& in) {
       return false;
     }
     collaborating_ = true;
-    if (in.automated && !in.segment_end && !in.tool_near) return set(Mode::kAutomated, "collaborate pedal: automated surgeme");
+    if (in.automated && !in.segment_end && !in.tool_near)
+      return set(Mode::kAutomated, "collaborate pedal: automated surgeme");
     const bool changed = set(Mode::kHapticGuidance, "collaborate pedal: manual surgeme");
     if (!changed) say("collaborate pedal");
     return changed;
@@ -65,7 +70,8 @@ bool ModeMachine::update(const ModeInputs& in) {
     return false;
   }
   // HAPTIC_GUIDANCE: an automated surgeme starts only while no tool is near anything.
-  if (in.automated && !in.segment_end && !in.tool_near) return set(Mode::kAutomated, "automated surgeme");
+  if (in.automated && !in.segment_end && !in.tool_near)
+    return set(Mode::kAutomated, "automated surgeme");
   return false;
 }
 

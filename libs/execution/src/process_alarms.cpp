@@ -2,14 +2,16 @@
 
 namespace hubot::execution {
 
-void ProcessAlarms::note(Kind kind, const std::string& process, const std::string& text, double now_s) {
+void ProcessAlarms::note(Kind kind, const std::string& process, const std::string& text,
+                         double now_s) {
   entries_[process] = Entry{kind, text, now_s};
   noted_ = true;
 }
 
 bool ProcessAlarms::update(double now_s) {
-  const auto gone =
-      std::erase_if(entries_, [&](const auto& e) { return e.second.kind == Kind::kBack && now_s - e.second.since_s > back_hold_s_; });
+  const auto gone = std::erase_if(entries_, [&](const auto& e) {
+    return e.second.kind == Kind::kBack && now_s - e.second.since_s > back_hold_s_;
+  });
   if (gone == 0 && !noted_) return false;
   noted_ = false;
   std::string text;

@@ -9,7 +9,9 @@ namespace hubot::execution {
 namespace {
 
 /// Weighted distance between two path points, on (x, y, z, grasp).
-double between(const PathPoint& a, const PathPoint& b, double w) { return search_distance(a, b.position, b.grasp, w); }
+double between(const PathPoint& a, const PathPoint& b, double w) {
+  return search_distance(a, b.position, b.grasp, w);
+}
 
 }  // namespace
 
@@ -24,8 +26,8 @@ std::size_t window_end(const ArmPath& path, std::size_t from, const ProgressOpti
   return std::min(n - 1, last + 1);
 }
 
-std::size_t windowed_nearest(const ArmPath& path, std::size_t from, std::size_t last, const Eigen::Vector3d& tool,
-                             double grasp, double w) {
+std::size_t windowed_nearest(const ArmPath& path, std::size_t from, std::size_t last,
+                             const Eigen::Vector3d& tool, double grasp, double w) {
   if (path.empty()) return 0;
   from = std::min(from, path.size() - 1);
   last = std::min(last, path.size() - 1);
@@ -42,8 +44,8 @@ std::size_t windowed_nearest(const ArmPath& path, std::size_t from, std::size_t 
   return best;
 }
 
-std::size_t found_further(const ArmPath& p, std::size_t i, const Eigen::Vector3d& tool, double grasp, double lost_m,
-                          double grasp_weight) noexcept {
+std::size_t found_further(const ArmPath& p, std::size_t i, const Eigen::Vector3d& tool,
+                          double grasp, double lost_m, double grasp_weight) noexcept {
   if (p.empty() || !tool.allFinite() || !std::isfinite(grasp)) return i;
   i = std::min(i, p.size() - 1);
   if (search_distance(p[i], tool, grasp, grasp_weight) <= lost_m) return i;
@@ -54,7 +56,8 @@ std::size_t found_further(const ArmPath& p, std::size_t i, const Eigen::Vector3d
   return search_distance(p[j], tool, grasp, grasp_weight) <= lost_m ? j : i;
 }
 
-void TaskProgress::update(const std::array<ArmPath, 2>& paths, const std::array<Eigen::Vector3d, 2>& tools,
+void TaskProgress::update(const std::array<ArmPath, 2>& paths,
+                          const std::array<Eigen::Vector3d, 2>& tools,
                           const std::array<double, 2>& grasps, double) noexcept {
   for (std::size_t a = 0; a < 2; ++a) {
     const ArmPath& p = paths[a];
@@ -63,7 +66,8 @@ void TaskProgress::update(const std::array<ArmPath, 2>& paths, const std::array<
       continue;
     }
     index_[a] = std::min(index_[a], p.size() - 1);
-    std::size_t i = windowed_nearest(p, index_[a], window_end(p, index_[a], o_), tools[a], grasps[a], o_.grasp_weight);
+    std::size_t i = windowed_nearest(p, index_[a], window_end(p, index_[a], o_), tools[a],
+                                     grasps[a], o_.grasp_weight);
     // A tool far from every point of its window (it went on where the window cannot see: after a
     // step back, past a stretch that goes away and comes back) is looked for further on, to the
     // end of the next surgeme, and taken where it is found (within lost_m).
@@ -72,15 +76,18 @@ void TaskProgress::update(const std::array<ArmPath, 2>& paths, const std::array<
   carry_behind(paths, tools, grasps, index_, o_.carry_m, o_.grasp_weight);
 }
 
-std::size_t carry_behind(const std::array<ArmPath, 2>& paths, const std::array<Eigen::Vector3d, 2>& tools,
-                         const std::array<double, 2>& grasps, std::array<std::size_t, 2>& index, double carry_m,
-                         double grasp_weight) noexcept {
+std::size_t carry_behind(const std::array<ArmPath, 2>& paths,
+                         const std::array<Eigen::Vector3d, 2>& tools,
+                         const std::array<double, 2>& grasps, std::array<std::size_t, 2>& index,
+                         double carry_m, double grasp_weight) noexcept {
   const std::size_t behind = index[0] <= index[1] ? 0 : 1;
   const ArmPath& p = paths[behind];
   if (p.empty() || !tools[behind].allFinite() || !std::isfinite(grasps[behind])) return behind;
   const std::size_t goal = std::min(index[1 - behind], p.size() - 1);
   std::size_t i = std::min(index[behind], p.size() - 1);
-  while (i < goal && search_distance(p[i + 1], tools[behind], grasps[behind], grasp_weight) <= carry_m) ++i;
+  while (i < goal &&
+         search_distance(p[i + 1], tools[behind], grasps[behind], grasp_weight) <= carry_m)
+    ++i;
   index[behind] = i;
   return behind;
 }

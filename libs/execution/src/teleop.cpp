@@ -1,21 +1,10 @@
-#include <algorithm>
 #include "hubot/execution/teleop.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 namespace hubot::execution {
-
-std::string_view master_fault_text(int fault) {
-  switch (fault) {
-    case 1: return "not answering (unplugged?)";
-    case 2: return "not calibrated (put its stylus in the inkwell)";
-    case 3: return "overheated (no force until it cools)";
-    case 4: return "force cut by the device (too fast or too strong)";
-    case 5: return "a reading out of its reach";
-    default: return "";
-  }
-}
 
 double ButtonJaw::update(bool held, double dt) noexcept {
   const double step = speed_ * std::clamp(dt, 0.0, 0.1);
@@ -30,10 +19,12 @@ const Eigen::Matrix3d& touch_to_itp() {
 }
 
 Eigen::Matrix3d rotation_from_row_major(const std::vector<double>& v, const std::string& what) {
-  if (v.size() != 9) throw std::invalid_argument(what + " needs 9 numbers (a 3×3 rotation, row-major)");
+  if (v.size() != 9)
+    throw std::invalid_argument(what + " needs 9 numbers (a 3×3 rotation, row-major)");
   Eigen::Matrix3d m;
   for (int i = 0; i < 9; ++i) m(i / 3, i % 3) = v[static_cast<std::size_t>(i)];
-  if (!m.allFinite() || (m * m.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 || m.determinant() < 0)
+  if (!m.allFinite() || (m * m.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
+      m.determinant() < 0)
     throw std::invalid_argument(what + " is not a rotation");
   return m;
 }
@@ -42,12 +33,12 @@ Eigen::Vector3d ArmFrames::robot_to_touch(const Eigen::Vector3d& v) const {
   return touch_to_itp().transpose() * (itp_to_robot.transpose() * v);
 }
 
-Eigen::Vector3d ArmFrames::touch_to_robot(const Eigen::Vector3d& v) const { return itp_to_robot * (touch_to_itp() * v); }
+Eigen::Vector3d ArmFrames::touch_to_robot(const Eigen::Vector3d& v) const {
+  return itp_to_robot * (touch_to_itp() * v);
+}
 
-std::optional<ArmStep> Teleoperation::step(const Stylus& s) {
-  const bool finite = s.position.allFinite() && s.orientation.coeffs().allFinite() && std::isfinite(s.grasp) &&
-                      s.orientation.coeffs().norm() > 0.5;
-  if (!finite) {
+std::optional<ArmStep> Teleoperation::step(const MasterReading& s) {
+  if (!haptics::finite(s)) {
     last_.reset();
     return std::nullopt;
   }
@@ -63,7 +54,8 @@ std::optional<ArmStep> Teleoperation::step(const Stylus& s) {
   ArmStep out;
   out.dp = scale_ * frames_.touch_to_robot(s.position - last_->position);
   // The stylus rotation since the last reading, expressed in the task frame.
-  const Eigen::Quaterniond d_touch = (s.orientation.normalized() * last_->orientation.normalized().conjugate()).normalized();
+  const Eigen::Quaterniond d_touch =
+      (s.orientation.normalized() * last_->orientation.normalized().conjugate()).normalized();
   const Eigen::Matrix3d m = frames_.itp_to_robot * touch_to_itp();
   out.dq = Eigen::Quaterniond(m * d_touch.toRotationMatrix() * m.transpose()).normalized();
   out.dgrasp = s.grasp - last_->grasp;

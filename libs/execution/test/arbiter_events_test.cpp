@@ -1,20 +1,19 @@
 // The arbiter's rare events allocate, free and lock nothing on its cycle: the real-time guard
-// (hubot/testing/allocations.hpp) counts inside the arbiter's real-time sections while a
+// (hubot/core/testing/allocations.hpp) counts inside the arbiter's real-time sections while a
 // script drives it through every event kind — each mode change, a takeover, a step back, an
 // in-situ recording and its replay, a new path and its CHMM states swapped in, and each
 // alarm (robot stale, masters stale, a master's fault, a second writer, the pedals, the
 // landmarks and a site lost). Deterministic: each event runs once, and is caught the first
 // time if it allocates. Before, a mode change built its reason as a new string, and a record
 // start reserved 300 s of samples there.
+#include <gtest/gtest.h>
+
 #include <array>
 #include <string>
 
-#include <gtest/gtest.h>
-
-#include "hubot/execution/arbiter.hpp"
-#include "hubot/testing/allocations.hpp"
-
 #include "arbiter_rig.hpp"
+#include "hubot/core/testing/allocations.hpp"
+#include "hubot/execution/arbiter.hpp"
 
 namespace {
 
@@ -125,7 +124,9 @@ TEST(ArbiterEvents, NoEventAllocatesFreesOrLocksOnTheCycle) {
   ASSERT_EQ(s.reason(), "left master: not calibrated: robot held");
   s.r.masters_fresh = true;
   guided();
-  s.r.arbiter.alarm("second writer of robot/servo_cp: 'rogue' (its commands are refused)");  // the strand's, not the cycle's
+  s.r.arbiter.alarm(
+      "second writer of robot/servo_cp: 'rogue' (its commands are refused)");  // the strand's, not
+                                                                               // the cycle's
   s.run(5);
   ASSERT_EQ(s.mode(), Mode::kFullyManual);
   ASSERT_NE(s.reason().find("second writer"), std::string::npos) << s.reason();

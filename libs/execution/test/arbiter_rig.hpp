@@ -37,7 +37,7 @@ inline ArbiterOptions roomy() {
 struct Rig {
   Arbiter arbiter;
   std::array<ArmPose, 2> robot;
-  std::array<Stylus, 2> masters;
+  std::array<MasterReading, 2> masters;
   double t = 0;
   bool robot_fresh = true, masters_fresh = true, pedals_heard = true;
   ArbiterCommand last;
@@ -55,7 +55,8 @@ struct Rig {
     if (pedals_heard) arbiter.pedals(takeover, collaborate, step_back, t);
     last = arbiter.cycle(t);
     for (std::size_t a = 0; a < 2; ++a) {  // an ideal robot
-      if (last.kind == ArbiterCommand::Kind::kAbsolute && last.targets[a]) robot[a] = *last.targets[a];
+      if (last.kind == ArbiterCommand::Kind::kAbsolute && last.targets[a])
+        robot[a] = *last.targets[a];
       if (last.kind == ArbiterCommand::Kind::kIncrement && last.steps[a]) {
         robot[a].position += last.steps[a]->dp;
         robot[a].grasp += last.steps[a]->dgrasp;

@@ -1,14 +1,14 @@
 // The arbiter's cycle with an ideal robot (it is where it is commanded): manual teleoperation,
 // entering AUTOMATED from off the path without a jump, the end of the automated segment,
 // takeover within one cycle, stale input, stepping back.
-#include <cmath>
+#include "hubot/execution/arbiter.hpp"
 
 #include <gtest/gtest.h>
 
-#include "hubot/execution/arbiter.hpp"
-#include "hubot/execution/arrival.hpp"
+#include <cmath>
 
 #include "arbiter_rig.hpp"
+#include "hubot/execution/arrival.hpp"
 
 namespace {
 
@@ -49,7 +49,8 @@ TEST(Arbiter, EntersAutomatedFromOffThePathWithoutAJumpAndEndsTheSegment) {
     r.cycle();
     ++cycles;
     if (r.last.kind == ArbiterCommand::Kind::kAbsolute)
-      for (std::size_t a = 0; a < 2; ++a) worst = std::max(worst, (r.last.targets[a]->position - before[a].position).norm());
+      for (std::size_t a = 0; a < 2; ++a)
+        worst = std::max(worst, (r.last.targets[a]->position - before[a].position).norm());
   }
   EXPECT_EQ(r.arbiter.mode(), Mode::kHapticGuidance);
   EXPECT_EQ(r.arbiter.reason(), "end of the automated segment");
@@ -82,7 +83,8 @@ TEST(Arbiter, TakeoverFromEachModeWithinOneCycle) {
   for (int i = 0; i < 100; ++i) a.cycle();
   a.cycle(true);
   EXPECT_EQ(a.arbiter.mode(), Mode::kFullyManual);
-  EXPECT_EQ(a.last.kind, ArbiterCommand::Kind::kIncrement) << "the same cycle already sends the surgeon's motion";
+  EXPECT_EQ(a.last.kind, ArbiterCommand::Kind::kIncrement)
+      << "the same cycle already sends the surgeon's motion";
   EXPECT_EQ(a.arbiter.reason(), "takeover pedal");
 }
 
@@ -94,7 +96,8 @@ TEST(Arbiter, AWiderSearchWindowReachesFurtherFromTheNextCycle) {
   wide.arbiter.set_search_window(100);
   narrow.cycle(false, true);
   wide.cycle(false, true);
-  EXPECT_EQ(narrow.arbiter.index(0), 40u) << "30 points ahead, then through the next 1 cm (still_m) to the point after";
+  EXPECT_EQ(narrow.arbiter.index(0), 40u)
+      << "30 points ahead, then through the next 1 cm (still_m) to the point after";
   EXPECT_EQ(wide.arbiter.index(0), 60u) << "the robot's point, in one step";
 }
 
@@ -126,7 +129,7 @@ TEST(Arbiter, StaleInputHoldsTheRobotFullyManual) {
   EXPECT_EQ(n.last.kind, ArbiterCommand::Kind::kHold);
 }
 
-// One rule of a finite pose for the arbiter and the Raven link (hubot/pose.hpp): a quaternion
+// One rule of a finite pose for the arbiter and the Raven link (hubot/core/pose.hpp): a quaternion
 // near zero is no orientation. Before, the arbiter took a robot state or a stylus with one.
 TEST(Arbiter, AZeroQuaternionFromTheRobotOrAMasterIsInvalid) {
   Rig r;
@@ -159,14 +162,16 @@ TEST(Arbiter, ATakeoverMidSegmentKeepsTheTaskWhereTheRobotTookIt) {
   Rig r;
   for (auto& p : r.robot) p.position.x() = 0.05;  // at the automated surgeme's start
   r.cycle(false, true);
-  for (int i = 0; i < 3 && r.arbiter.mode() != Mode::kAutomated; ++i) r.cycle();  // the search reaches it
+  for (int i = 0; i < 3 && r.arbiter.mode() != Mode::kAutomated; ++i)
+    r.cycle();  // the search reaches it
   ASSERT_EQ(r.arbiter.mode(), Mode::kAutomated);
   for (int i = 0; i < 1000; ++i) r.cycle();  // 1 s along the segment: 50 points
   const std::size_t driven = r.arbiter.index(0);
   ASSERT_GT(driven, 90u);
   r.cycle(true);
   EXPECT_EQ(r.arbiter.mode(), Mode::kFullyManual);
-  EXPECT_GE(r.arbiter.index(0), driven) << "the task is where the robot took the tool, not where automation began";
+  EXPECT_GE(r.arbiter.index(0), driven)
+      << "the task is where the robot took the tool, not where automation began";
   EXPECT_GE(r.arbiter.index(1), driven);
 }
 
@@ -179,7 +184,8 @@ TEST(Arbiter, WithNoCameraTheSitesThePathIsAnchoredOnKeepTheToolsClear) {
   for (auto& p : r.robot) p.position.x() = 0.055;  // the left tool 5 mm from site 2
   r.cycle(false, true);
   for (int i = 0; i < 5; ++i) r.cycle();
-  EXPECT_EQ(r.arbiter.mode(), Mode::kHapticGuidance) << "the tool-site check is active without a camera";
+  EXPECT_EQ(r.arbiter.mode(), Mode::kHapticGuidance)
+      << "the tool-site check is active without a camera";
   // Where vision sees the site, its place wins: seen 10 cm away, nothing is near.
   r.arbiter.set_sites({{Eigen::Vector3d(0.16, 0.0, -0.1)}, {}});
   for (int i = 0; i < 5; ++i) r.cycle();
@@ -216,8 +222,9 @@ TEST(Arbiter, RecordsTheSurgeonsMotionInSituAndReplaysIt) {
   std::string_view why;
   ASSERT_TRUE(r.arbiter.request(Request::kRecordStart, r.t, why)) << why;
   const ArmPose start = r.robot[0];
-  r.move_masters(Eigen::Vector3d(0.0005, 0, 0), 400);  // a 6 cm pass along robot Y (0.15 mm a cycle)
-  r.cycle();  // the robot state after the last step is recorded too
+  r.move_masters(Eigen::Vector3d(0.0005, 0, 0),
+                 400);  // a 6 cm pass along robot Y (0.15 mm a cycle)
+  r.cycle();            // the robot state after the last step is recorded too
   ASSERT_TRUE(r.arbiter.request(Request::kRecordStop, r.t, why));
   const ArmPose end = r.robot[0];
   EXPECT_GT(r.arbiter.recorded(), 390u);
@@ -235,7 +242,8 @@ TEST(Arbiter, RecordsTheSurgeonsMotionInSituAndReplaysIt) {
     EXPECT_EQ(r.arbiter.mode(), Mode::kFullyManual);
   }
   EXPECT_FALSE(r.arbiter.replaying());
-  EXPECT_LT((r.robot[0].position - end.position).norm(), 1e-9) << "it ends where the recording ended";
+  EXPECT_LT((r.robot[0].position - end.position).norm(), 1e-9)
+      << "it ends where the recording ended";
   // No jump: the approach at 20 mm/s, the pass at the surgeon's 0.15 mm per cycle.
   EXPECT_LE(worst, 0.15e-3 + 1e-9);
   EXPECT_GT((end.position - start.position).norm(), 0.05);
@@ -259,7 +267,8 @@ TEST(Arbiter, TakeoverStopsAReplayAndRequestsNeedFullyManual) {
   ASSERT_TRUE(r.arbiter.replaying());
   r.cycle(true);  // takeover
   EXPECT_FALSE(r.arbiter.replaying());
-  EXPECT_EQ(r.last.kind, ArbiterCommand::Kind::kIncrement) << "the surgeon's motion from this very cycle";
+  EXPECT_EQ(r.last.kind, ArbiterCommand::Kind::kIncrement)
+      << "the surgeon's motion from this very cycle";
   // In collaboration, refused.
   r.cycle(false, true);
   ASSERT_NE(r.arbiter.mode(), Mode::kFullyManual);
@@ -290,7 +299,7 @@ TEST(Arbiter, AFiniteButImplausibleRobotStateIsRefusedAndGoesStale) {
     robot[k].position = a.path(static_cast<int>(k))[10].position;
     robot[k].grasp = 0.3;
   }
-  std::array<Stylus, 2> masters;
+  std::array<MasterReading, 2> masters;
   double t = 0;
   auto cycle = [&](const std::array<ArmPose, 2>& r, bool collaborate = false) {
     const bool taken = a.robot(r, true, t);
@@ -344,12 +353,15 @@ TEST(Arbiter, APathThatLeavesTheEnvelopeJumpsOrGoesBackInTimeIsRefused) {
       EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
     }
   };
-  expect_refused("left arm, point 7 is outside the rig's envelope", [](auto& p) { p[0][7].position.y() = 1e300; });
-  expect_refused("right arm, point 3 is outside the rig's envelope", [](auto& p) { p[1][3].grasp = 9; });
+  expect_refused("left arm, point 7 is outside the rig's envelope",
+                 [](auto& p) { p[0][7].position.y() = 1e300; });
+  expect_refused("right arm, point 3 is outside the rig's envelope",
+                 [](auto& p) { p[1][3].grasp = 9; });
   expect_refused("left arm, point 20 goes back in time", [](auto& p) { p[0][20].t = -1; });
-  expect_refused("left arm, point 30 is 50.0", [](auto& p) {  // a 5 cm step, all of it inside the workspace
-    for (std::size_t i = 30; i < p[0].size(); ++i) p[0][i].position.y() += 0.05;
-  });
+  expect_refused("left arm, point 30 is 50.0",
+                 [](auto& p) {  // a 5 cm step, all of it inside the workspace
+                   for (std::size_t i = 30; i < p[0].size(); ++i) p[0][i].position.y() += 0.05;
+                 });
   expect_refused("has no unit orientation", [](auto& p) { p[0][5].orientation.coeffs() *= 5; });
   EXPECT_FALSE(a.has_path()) << "a refused path is not loaded";
   a.set_path(short_path());
@@ -384,7 +396,8 @@ TEST(ArrivalCheck, ALateSampleIsRefusedWhateverTheClockOffset) {
   for (double offset : {0.0, -3600.0, 12.5}) {  // the vision host's clock behind, ahead
     hubot::execution::ArrivalCheck check(0.5);
     double t = 100.0;
-    for (int i = 0; i < 30; ++i, t += 1.0 / 30) EXPECT_TRUE(check.fresh(t + offset - 0.002, t)) << offset;  // 2 ms link
+    for (int i = 0; i < 30; ++i, t += 1.0 / 30)
+      EXPECT_TRUE(check.fresh(t + offset - 0.002, t)) << offset;  // 2 ms link
     EXPECT_TRUE(check.fresh(t + offset - 0.052, t)) << "50 ms more: still fresh";
     EXPECT_NEAR(check.lateness_s(), 0.050, 1e-4) << "less the floor's creep (1 ms per s)";
     EXPECT_FALSE(check.fresh(t + offset - 1.002, t)) << "a second late: a backlog, not fresh";
@@ -395,10 +408,12 @@ TEST(ArrivalCheck, ALateSampleIsRefusedWhateverTheClockOffset) {
 TEST(ArrivalCheck, ClocksDriftingApartNeverMakeEverySampleLate) {
   hubot::execution::ArrivalCheck check(0.5);
   // The vision clock loses 100 ppm against this one: over 4 h the delay grows by 1.44 s.
-  for (double t = 0; t < 4 * 3600; t += 0.5) ASSERT_TRUE(check.fresh(t * (1 - 100e-6) - 0.002, t)) << t;
+  for (double t = 0; t < 4 * 3600; t += 0.5)
+    ASSERT_TRUE(check.fresh(t * (1 - 100e-6) - 0.002, t)) << t;
   // Gaining 100 ppm: the delay falls, the floor follows at once.
   hubot::execution::ArrivalCheck gaining(0.5);
-  for (double t = 0; t < 4 * 3600; t += 0.5) ASSERT_TRUE(gaining.fresh(t * (1 + 100e-6) - 0.002, t)) << t;
+  for (double t = 0; t < 4 * 3600; t += 0.5)
+    ASSERT_TRUE(gaining.fresh(t * (1 + 100e-6) - 0.002, t)) << t;
 }
 
 TEST(ArrivalCheck, NotFiniteIsNeverFresh) {

@@ -1,12 +1,12 @@
 // The renderer's per-cycle guide: direction and size of the force, the ramp, and that a cycle
 // allocates, frees and locks nothing (the real-time guard).
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <vector>
 
-#include <gtest/gtest.h>
-
+#include "hubot/core/testing/allocations.hpp"
 #include "hubot/execution/guidance.hpp"
-#include "hubot/testing/allocations.hpp"
 
 namespace {
 
@@ -21,7 +21,8 @@ HapticGuide guide(double rate = 1e9) {
 TEST(HapticGuide, PushesTheStylusTowardThePathInTheTouchFrame) {
   HapticGuide g = guide();
   std::array<HapticGuide::ArmInput, 2> in;
-  in[0].target = Eigen::Vector3d(0, 0.010, 0);  // the path 10 mm along ITP +Y (= robot Y here): the user's right
+  in[0].target = Eigen::Vector3d(
+      0, 0.010, 0);  // the path 10 mm along ITP +Y (= robot Y here): the user's right
   const auto& f = g.cycle(true, in, 0.001);
   // (10 − 5) / (60 · 5) · (10 mm / 0.3) along touch +X.
   EXPECT_NEAR(f[0].x(), 5.0 / 300.0 * 10.0 / 0.3, 1e-9);
@@ -45,7 +46,8 @@ TEST(HapticGuide, NoKickWhenGuidanceStartsAndNeverAboveTheMaximum) {
   }
   EXPECT_NEAR(previous, 2.0, 1e-9);
   in[0].tool.x() = std::nan("");
-  EXPECT_NEAR(g.cycle(true, in, 0.001)[0].norm(), 1.96, 1e-9) << "a NaN input ramps down, never jumps";
+  EXPECT_NEAR(g.cycle(true, in, 0.001)[0].norm(), 1.96, 1e-9)
+      << "a NaN input ramps down, never jumps";
 }
 
 // `hubot param set haptic_renderer max_force` while guiding: the new bound holds from the
@@ -69,7 +71,8 @@ TEST(HapticGuide, TheCycleAllocatesNothing) {
   in[1].covariance = Eigen::Vector3d(1e-4, 1e-5, 1e-6).asDiagonal();
   hubot::testing::RealtimeGuard guard;
   double sum = 0;
-  for (int i = 0; i < 10000; ++i) sum += g.cycle(i % 3 != 0, in, 0.001)[0].norm();  // from the first
+  for (int i = 0; i < 10000; ++i)
+    sum += g.cycle(i % 3 != 0, in, 0.001)[0].norm();  // from the first
   EXPECT_EQ(guard.allocations() + guard.frees() + guard.locks(), 0) << guard.report();
   EXPECT_GT(sum, 0);
 }

@@ -1,8 +1,8 @@
 // Every transition of the mode machine, the takeover within one cycle from each mode, and
 // stale or invalid input sending it to FULLY_MANUAL.
-#include <gtest/gtest.h>
-
 #include "hubot/execution/modes.hpp"
+
+#include <gtest/gtest.h>
 
 namespace {
 
@@ -138,7 +138,8 @@ TEST(Modes, TheReasonFollowsTheCauseAsItIsNow) {
   EXPECT_EQ(s.reason(), "the pedals not heard for 0.5 s");
   EXPECT_FALSE(s.update(ok()));
   EXPECT_EQ(s.mode(), Mode::kFullyManual);
-  EXPECT_NE(s.reason().find("is over: fully manual until the collaborate pedal"), std::string::npos) << s.reason();
+  EXPECT_NE(s.reason().find("is over: fully manual until the collaborate pedal"), std::string::npos)
+      << s.reason();
   // The takeover pedal's reason is not a cause that goes by itself: it stays.
   ModeMachine t = in_mode(Mode::kHapticGuidance);
   ModeInputs take = ok();

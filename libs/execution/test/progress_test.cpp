@@ -2,6 +2,10 @@
 // rest carried along by the other; then its properties on scripted and randomised behaviour of
 // the surgeon (one tool at a time, an arm parked, tools in reverse order, pauses longer than the
 // window), run on this tracker and on the one-index tracker it replaced (which fails them).
+#include "hubot/execution/progress.hpp"
+
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -9,9 +13,6 @@
 #include <string>
 #include <vector>
 
-#include <gtest/gtest.h>
-
-#include "hubot/execution/progress.hpp"
 #include "peg_like_task.hpp"
 #include "progress_properties.hpp"
 
@@ -24,7 +25,8 @@ using namespace hubot::execution::testing;
 /// Points along x every millimetre, jaw at 0.
 ArmPath line(int n) {
   ArmPath p(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) p[static_cast<std::size_t>(i)].position = Eigen::Vector3d(0.001 * i, 0, 0);
+  for (int i = 0; i < n; ++i)
+    p[static_cast<std::size_t>(i)].position = Eigen::Vector3d(0.001 * i, 0, 0);
   return p;
 }
 
@@ -50,7 +52,8 @@ TEST(WindowedSearch, NeverLooksBeyondTheWindowOfAMovingPath) {
   EXPECT_EQ(nearest(path, 66, Eigen::Vector3d(0.080, 0, 0)), 80u);
   EXPECT_EQ(nearest(path, 80, Eigen::Vector3d(0.5, 0, 0)), 99u) << "and stops at the end";
   EXPECT_EQ(nearest(path, 99, Eigen::Vector3d(0.5, 0, 0)), 99u);
-  EXPECT_EQ(nearest(path, 20, Eigen::Vector3d(std::nan(""), 0, 0)), 20u) << "a NaN tool moves nothing";
+  EXPECT_EQ(nearest(path, 20, Eigen::Vector3d(std::nan(""), 0, 0)), 20u)
+      << "a NaN tool moves nothing";
 }
 
 TEST(WindowedSearch, WeighsTheGraspTwice) {
@@ -64,7 +67,8 @@ TEST(WindowedSearch, WeighsTheGraspTwice) {
   path[2].grasp = 0.502;
   EXPECT_EQ(windowed_nearest(path, 0, 2, Eigen::Vector3d::Zero(), 0.5, 2.0), 1u);
   EXPECT_EQ(windowed_nearest(path, 0, 2, Eigen::Vector3d::Zero(), 0.5, 1.0), 2u);
-  EXPECT_NEAR(search_distance(path[2], Eigen::Vector3d::Zero(), 0.5, 2.0), std::sqrt(1e-6 + 16e-6), 1e-12);
+  EXPECT_NEAR(search_distance(path[2], Eigen::Vector3d::Zero(), 0.5, 2.0), std::sqrt(1e-6 + 16e-6),
+              1e-12);
 }
 
 TEST(WindowedSearch, AWindowEndingInAPauseReachesThroughItToThePointAfter) {
@@ -91,22 +95,26 @@ TEST(TaskProgress, AnArmAtRestIsCarriedAlongAndNeverHoldsTheOtherBack) {
   for (int i = 0; i < 100; ++i) {
     PathPoint l, r;
     l.position = Eigen::Vector3d(0.001 * i, 0, 0);
-    r.position = Eigen::Vector3d(0.003 * std::sin(i / 20.0), 0.05 + (i < 60 ? 0.0 : 0.001 * (i - 60)), 0);
+    r.position =
+        Eigen::Vector3d(0.003 * std::sin(i / 20.0), 0.05 + (i < 60 ? 0.0 : 0.001 * (i - 60)), 0);
     p[0].push_back(l);
     p[1].push_back(r);
   }
   TaskProgress t;
-  for (int i = 0; i <= 55; ++i) t.update(p, {Eigen::Vector3d(0.001 * i, 0, 0), Eigen::Vector3d(0.0, 0.05, 0)}, {0, 0});
+  for (int i = 0; i <= 55; ++i)
+    t.update(p, {Eigen::Vector3d(0.001 * i, 0, 0), Eigen::Vector3d(0.0, 0.05, 0)}, {0, 0});
   EXPECT_GE(t.arm(0), 55u);
   EXPECT_LE(t.arm(0), 60u) << "no more than carry_m (5 mm) ahead of its tool";
   EXPECT_GE(t.arm(1), 50u) << "carried while its path stays within carry_m of its tool";
   // The right's path leaves its tool at 60: a tool that stays there is not carried past.
-  for (int i = 56; i <= 99; ++i) t.update(p, {Eigen::Vector3d(0.001 * i, 0, 0), Eigen::Vector3d(0.0, 0.05, 0)}, {0, 0});
+  for (int i = 56; i <= 99; ++i)
+    t.update(p, {Eigen::Vector3d(0.001 * i, 0, 0), Eigen::Vector3d(0.0, 0.05, 0)}, {0, 0});
   EXPECT_EQ(t.arm(0), 99u);
   EXPECT_LE(t.arm(1), 65u);
   EXPECT_EQ(t.task(), t.arm(1)) << "the task waits for the arm that has its part to do";
   // It does its part: its own search follows it.
-  for (int i = 60; i <= 99; ++i) t.update(p, {Eigen::Vector3d(0.099, 0, 0), p[1][static_cast<std::size_t>(i)].position}, {0, 0});
+  for (int i = 60; i <= 99; ++i)
+    t.update(p, {Eigen::Vector3d(0.099, 0, 0), p[1][static_cast<std::size_t>(i)].position}, {0, 0});
   EXPECT_EQ(t.task(), 99u);
 }
 
@@ -122,10 +130,12 @@ TEST(TaskProgress, AJawThatHasNotActedIsNotCarriedPastTheAction) {
     p[1].push_back(r);
   }
   TaskProgress t;
-  for (int i = 0; i < 100; ++i) t.update(p, {Eigen::Vector3d(0.001 * i, 0, 0), Eigen::Vector3d(0, 0.05, 0)}, {0, 0.8});
+  for (int i = 0; i < 100; ++i)
+    t.update(p, {Eigen::Vector3d(0.001 * i, 0, 0), Eigen::Vector3d(0, 0.05, 0)}, {0, 0.8});
   EXPECT_EQ(t.arm(0), 99u);
   EXPECT_EQ(t.arm(1), 49u) << "the jaw still open holds it before the grasp";
-  for (int k = 0; k < 5; ++k) t.update(p, {Eigen::Vector3d(0.099, 0, 0), Eigen::Vector3d(0, 0.05, 0)}, {0, 0.2});
+  for (int k = 0; k < 5; ++k)
+    t.update(p, {Eigen::Vector3d(0.099, 0, 0), Eigen::Vector3d(0, 0.05, 0)}, {0, 0.2});
   EXPECT_GE(t.arm(1), 50u);
 }
 
@@ -152,16 +162,19 @@ TEST(TaskProgress, AToolLostToItsWindowIsFoundFurtherOn) {
   ProgressOptions never_lost;
   never_lost.lost_m = 1e9;
   TaskProgress windowed(never_lost);
-  for (int k = 0; k < 10; ++k) windowed.update(p, {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0.05, 0)}, {0.2, 0});
+  for (int k = 0; k < 10; ++k)
+    windowed.update(p, {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0.05, 0)}, {0.2, 0});
   EXPECT_LT(windowed.arm(0), 60u) << "the window alone stays where the jaw still differs";
 }
 
 // ---------------------------------------------------------------------------------------------
-// Properties on a bimanual task and a simulated surgeon's ways of doing it (progress_properties.hpp).
+// Properties on a bimanual task and a simulated surgeon's ways of doing it
+// (progress_properties.hpp).
 
 Tracker this_tracker(const std::array<ArmPath, 2>& path) {
   auto t = std::make_shared<TaskProgress>();
-  return [t, &path](const std::array<Eigen::Vector3d, 2>& tools, const std::array<double, 2>& jaws, double) {
+  return [t, &path](const std::array<Eigen::Vector3d, 2>& tools, const std::array<double, 2>& jaws,
+                    double) {
     t->update(path, tools, jaws);
     return std::array<std::size_t, 2>{t->arm(0), t->arm(1)};
   };
@@ -171,7 +184,8 @@ Tracker this_tracker(const std::array<ArmPath, 2>& path) {
 /// kept here to show that the properties catch what it did.
 Tracker one_index_tracker(const std::array<ArmPath, 2>& path) {
   auto here = std::make_shared<std::size_t>(0);
-  return [here, &path](const std::array<Eigen::Vector3d, 2>& tools, const std::array<double, 2>& jaws, double) {
+  return [here, &path](const std::array<Eigen::Vector3d, 2>& tools,
+                       const std::array<double, 2>& jaws, double) {
     const std::size_t w = 30;
     std::array<std::size_t, 2> proposed{}, end{};
     std::array<bool, 2> moving{}, left{};
@@ -180,24 +194,31 @@ Tracker one_index_tracker(const std::array<ArmPath, 2>& path) {
       end[a] = std::min(p.size() - 1, *here + w);
       proposed[a] = windowed_nearest(p, *here, end[a], tools[a], jaws[a], 2.0);
       double span = 0;
-      for (std::size_t i = *here; i <= end[a]; ++i) span = std::max(span, (p[i].position - p[*here].position).norm());
+      for (std::size_t i = *here; i <= end[a]; ++i)
+        span = std::max(span, (p[i].position - p[*here].position).norm());
       moving[a] = span > 0.002 && (p[proposed[a]].position - tools[a]).norm() < 0.02;
       left[a] = (tools[a] - p[*here].position).norm() > 0.01;
     }
-    if (moving[0] && moving[1]) *here = std::min(proposed[0], proposed[1]);
-    else if (moving[0]) *here = proposed[0];
-    else if (moving[1]) *here = proposed[1];
-    else if (left[0] && left[1]) *here = std::min(end[0], end[1]);
+    if (moving[0] && moving[1])
+      *here = std::min(proposed[0], proposed[1]);
+    else if (moving[0])
+      *here = proposed[0];
+    else if (moving[1])
+      *here = proposed[1];
+    else if (left[0] && left[1])
+      *here = std::min(end[0], end[1]);
     return std::array<std::size_t, 2>{*here, *here};
   };
 }
 
 TEST(TaskProgressProperties, NeverFrozenNeverBackAndToTheEndOnScriptedSurgeons) {
-  for (const Behaviour& b : behaviours(done())) EXPECT_EQ(check_properties(b, this_tracker(learned()), 7), "");
+  for (const Behaviour& b : behaviours(done()))
+    EXPECT_EQ(check_properties(b, this_tracker(learned()), 7), "");
 }
 
 TEST(TaskProgressProperties, NeverFrozenNeverBackAndToTheEndOnRandomisedSurgeons) {
-  for (const Behaviour& b : random_behaviours(done(), 12, 2026)) EXPECT_EQ(check_properties(b, this_tracker(learned()), 11), "");
+  for (const Behaviour& b : random_behaviours(done(), 12, 2026))
+    EXPECT_EQ(check_properties(b, this_tracker(learned()), 11), "");
 }
 
 TEST(TaskProgressProperties, TheOneIndexTrackerItReplacedFailsThem) {

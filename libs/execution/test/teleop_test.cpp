@@ -1,9 +1,9 @@
 // Frames and clutch: known transforms give known robot steps.
-#include <cmath>
+#include "hubot/execution/teleop.hpp"
 
 #include <gtest/gtest.h>
 
-#include "hubot/execution/teleop.hpp"
+#include <cmath>
 
 namespace {
 
@@ -27,7 +27,7 @@ TEST(Frames, RoundTripThroughEachArmsFrames) {
 TEST(Teleoperation, StylusMotionBecomesScaledRobotSteps) {
   ArmFrames f;  // ITP = task frame
   Teleoperation t(f, 0.25);
-  Stylus s;
+  MasterReading s;
   EXPECT_FALSE(t.step(s)) << "the first reading is the reference";
   s.position = Eigen::Vector3d(0.04, 0, 0);  // 4 cm to the user's right
   s.grasp = 0.3;
@@ -39,7 +39,7 @@ TEST(Teleoperation, StylusMotionBecomesScaledRobotSteps) {
   ArmFrames g;
   g.itp_to_robot << 0, 0, -1, -1, 0, 0, 0, 1, 0;  // the Raven's ITP → gold
   Teleoperation u(g, 0.25);
-  Stylus a;
+  MasterReading a;
   u.step(a);
   a.position = Eigen::Vector3d(0, 0, -0.04);  // 4 cm away from the user: ITP +X
   EXPECT_TRUE(u.step(a)->dp.isApprox(Eigen::Vector3d(0, -0.01, 0), 1e-12));
@@ -48,19 +48,21 @@ TEST(Teleoperation, StylusMotionBecomesScaledRobotSteps) {
 TEST(Teleoperation, RotationsMapThroughTheSameFrames) {
   ArmFrames f;
   Teleoperation t(f, 0.5);
-  Stylus s;
+  MasterReading s;
   t.step(s);
   // A turn about the touch Y axis (up) is a turn about ITP −Z, one to one.
   s.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY()));
   const auto step = t.step(s);
   ASSERT_TRUE(step);
-  EXPECT_LT(step->dq.angularDistance(Eigen::Quaterniond(Eigen::AngleAxisd(0.2, -Eigen::Vector3d::UnitZ()))), 1e-12);
+  EXPECT_LT(step->dq.angularDistance(
+                Eigen::Quaterniond(Eigen::AngleAxisd(0.2, -Eigen::Vector3d::UnitZ()))),
+            1e-12);
 }
 
 TEST(Teleoperation, TheClutchLetsTheMasterMoveAlone) {
   ArmFrames f;
   Teleoperation t(f, 1.0);
-  Stylus s;
+  MasterReading s;
   t.step(s);
   s.position.x() = 0.01;
   EXPECT_TRUE(t.step(s)->dp.isApprox(Eigen::Vector3d(0, 0.01, 0)));
@@ -78,7 +80,7 @@ TEST(Teleoperation, TheClutchLetsTheMasterMoveAlone) {
 
 TEST(Teleoperation, ANonFiniteReadingMovesNothingAndRestarts) {
   Teleoperation t(ArmFrames{}, 1.0);
-  Stylus s;
+  MasterReading s;
   t.step(s);
   s.position.x() = std::nan("");
   EXPECT_FALSE(t.step(s));
@@ -94,10 +96,12 @@ namespace {
 
 TEST(Frames, RotationParametersAreChecked) {
   using hubot::execution::rotation_from_row_major;
-  EXPECT_TRUE(rotation_from_row_major({1, 0, 0, 0, -1, 0, 0, 0, -1}, "f").isApprox(Eigen::Vector3d(1, -1, -1).asDiagonal().toDenseMatrix()));
+  EXPECT_TRUE(rotation_from_row_major({1, 0, 0, 0, -1, 0, 0, 0, -1}, "f")
+                  .isApprox(Eigen::Vector3d(1, -1, -1).asDiagonal().toDenseMatrix()));
   EXPECT_THROW(rotation_from_row_major({1, 0, 0}, "f"), std::invalid_argument);
   EXPECT_THROW(rotation_from_row_major({1, 0, 0, 0, 1, 0, 0, 0, 0.5}, "f"), std::invalid_argument);
-  EXPECT_THROW(rotation_from_row_major({1, 0, 0, 0, 1, 0, 0, 0, -1}, "f"), std::invalid_argument) << "a reflection";
+  EXPECT_THROW(rotation_from_row_major({1, 0, 0, 0, 1, 0, 0, 0, -1}, "f"), std::invalid_argument)
+      << "a reflection";
   try {
     rotation_from_row_major({1, 0, 0, 0, 1, 0, 0, 0, -1}, "left_itp_to_robot");
   } catch (const std::invalid_argument& e) {

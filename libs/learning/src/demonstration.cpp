@@ -4,21 +4,20 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
-
-#include "hubot/rig.hpp"
-#include "hubot/files.hpp"
 #include <map>
 #include <sstream>
 #include <vector>
+
+#include "hubot/core/files.hpp"
+#include "hubot/core/rig.hpp"
 
 namespace hubot::learning {
 
 const std::array<std::string_view, 1 + kRobotDims + kVisionDims>& csv_columns() {
   static const std::array<std::string_view, 1 + kRobotDims + kVisionDims> cols = {
-      "t",      "l_x",    "l_y",    "l_z",    "l_qx",   "l_qy",   "l_qz",   "l_qw",
-      "l_grasp", "r_x",   "r_y",    "r_z",    "r_qx",   "r_qy",   "r_qz",   "r_qw",
-      "r_grasp", "lm0_x", "lm0_y",  "lm0_z",  "lm1_x",  "lm1_y",  "lm1_z",  "lm2_x",
-      "lm2_y",  "lm2_z",  "lm3_x",  "lm3_y",  "lm3_z"};
+      "t",     "l_x",   "l_y",   "l_z",   "l_qx",  "l_qy",  "l_qz",    "l_qw",  "l_grasp", "r_x",
+      "r_y",   "r_z",   "r_qx",  "r_qy",  "r_qz",  "r_qw",  "r_grasp", "lm0_x", "lm0_y",   "lm0_z",
+      "lm1_x", "lm1_y", "lm1_z", "lm2_x", "lm2_y", "lm2_z", "lm3_x",   "lm3_y", "lm3_z"};
   return cols;
 }
 
@@ -44,7 +43,6 @@ std::vector<std::string> split(const std::string& line) {
   return out;
 }
 
-
 /// A demonstration from rows of t, robot data and vision data (the CSV's column order).
 using Row = std::array<double, 1 + kRobotDims + kVisionDims>;
 Demonstration from_rows(const std::string& name, const std::vector<Row>& rows) {
@@ -58,7 +56,8 @@ Demonstration from_rows(const std::string& name, const std::vector<Row>& rows) {
     const auto& r = rows[static_cast<std::size_t>(i)];
     d.t(i) = r[0];
     for (int c = 0; c < kRobotDims; ++c) d.robot(i, c) = r[static_cast<std::size_t>(1 + c)];
-    for (int c = 0; c < kVisionDims; ++c) d.vision(i, c) = r[static_cast<std::size_t>(1 + kRobotDims + c)];
+    for (int c = 0; c < kVisionDims; ++c)
+      d.vision(i, c) = r[static_cast<std::size_t>(1 + kRobotDims + c)];
   }
   return d;
 }
@@ -69,30 +68,36 @@ namespace {
 
 /// What is physically wrong with a sample, as a message and the index (in csv_columns()) of
 /// the column at fault; empty if nothing. Quaternions within the tolerance are normalised.
-std::string implausible(std::array<double, 1 + kRobotDims + kVisionDims>& row, const double* previous_t, std::size_t& column,
-                        const Rig& rig) {
+std::string implausible(std::array<double, 1 + kRobotDims + kVisionDims>& row,
+                        const double* previous_t, std::size_t& column, const Rig& rig) {
   if (previous_t && row[0] - *previous_t > kMaxSampleGap) {
     column = 0;
-    return "a gap of " + std::to_string(row[0] - *previous_t) + " s after the previous sample (at most " +
-           std::to_string(kMaxSampleGap) + " s)";
+    return "a gap of " + std::to_string(row[0] - *previous_t) +
+           " s after the previous sample (at most " + std::to_string(kMaxSampleGap) + " s)";
   }
   for (std::size_t a = 0; a < 2; ++a) {
     const auto c = static_cast<std::size_t>(1 + arm_column(static_cast<int>(a)));  // after t
-    if (const int axis = rig.outside_axis(static_cast<int>(a), Eigen::Vector3d(row[c], row[c + 1], row[c + 2])); axis >= 0) {
-      column = c + static_cast<std::size_t>(axis);  // the coordinate that is out, not the arm's first
-      return std::string("the tool is outside the ") + rig.arms[a].name + " arm's workspace (rig '" + rig.name + "')";
+    if (const int axis =
+            rig.outside_axis(static_cast<int>(a), Eigen::Vector3d(row[c], row[c + 1], row[c + 2]));
+        axis >= 0) {
+      column =
+          c + static_cast<std::size_t>(axis);  // the coordinate that is out, not the arm's first
+      return std::string("the tool is outside the ") + rig.arms[a].name +
+             " arm's workspace (rig '" + rig.name + "')";
     }
     const std::size_t q = c + ArmColumns::kOrientation;
-    const double norm = std::sqrt(row[q] * row[q] + row[q + 1] * row[q + 1] + row[q + 2] * row[q + 2] + row[q + 3] * row[q + 3]);
+    const double norm = std::sqrt(row[q] * row[q] + row[q + 1] * row[q + 1] +
+                                  row[q + 2] * row[q + 2] + row[q + 3] * row[q + 3]);
     if (std::abs(norm - 1.0) > kQuaternionTolerance) {
       column = c + ArmColumns::kQw;
-      return "the orientation is not a unit quaternion (norm " + std::to_string(norm) + ", tolerance " +
-             std::to_string(kQuaternionTolerance) + ")";
+      return "the orientation is not a unit quaternion (norm " + std::to_string(norm) +
+             ", tolerance " + std::to_string(kQuaternionTolerance) + ")";
     }
     for (std::size_t k = 0; k < 4; ++k) row[q + k] /= norm;
     if (!rig.jaw_inside(static_cast<int>(a), row[c + ArmColumns::kGrasp])) {
       column = c + ArmColumns::kGrasp;
-      return "the jaw angle is out of range (" + std::to_string(rig.arms[a].jaw_min) + " to " + std::to_string(rig.arms[a].jaw_max) + " rad)";
+      return "the jaw angle is out of range (" + std::to_string(rig.arms[a].jaw_min) + " to " +
+             std::to_string(rig.arms[a].jaw_max) + " rad)";
     }
   }
   for (std::size_t k = 1 + kRobotDims; k < row.size(); ++k)
@@ -126,9 +131,12 @@ Demonstration parse_csv(const std::string& text_in, const std::string& name, con
       if (const auto at = line.find("rig: "); at != std::string::npos)
         recorded_rig = line.substr(at + 5, line.find_first_of(", \t\r", at + 5) - (at + 5));
       if (const auto at = line.find("frame: "); at != std::string::npos) {
-        const std::string frame = line.substr(at + 7, line.find_first_of(", \t\r", at + 7) - (at + 7));
+        const std::string frame =
+            line.substr(at + 7, line.find_first_of(", \t\r", at + 7) - (at + 7));
         if (frame != kTaskFrame)
-          throw fail(line_no, 0, "in the frame '" + frame + "', not the task frame '" + std::string(kTaskFrame) + "'");
+          throw fail(
+              line_no, 0,
+              "in the frame '" + frame + "', not the task frame '" + std::string(kTaskFrame) + "'");
       }
       continue;
     }
@@ -136,9 +144,11 @@ Demonstration parse_csv(const std::string& text_in, const std::string& name, con
     break;
   }
   if (!recorded_rig.empty() && recorded_rig != rig.name)
-    throw fail(line_no, 0, "demonstrated on the rig '" + recorded_rig + "', and this is '" + rig.name +
-                               "': its task frame is another's (give that rig's file, or demonstrate again)");
-  if (header.empty()) throw DataError(name + ": empty file; expected a header row starting with 't'");
+    throw fail(line_no, 0,
+               "demonstrated on the rig '" + recorded_rig + "', and this is '" + rig.name +
+                   "': its task frame is another's (give that rig's file, or demonstrate again)");
+  if (header.empty())
+    throw DataError(name + ": empty file; expected a header row starting with 't'");
   std::map<std::string, int> index;
   for (std::size_t i = 0; i < header.size(); ++i) index.emplace(header[i], static_cast<int>(i));
   std::array<int, 1 + kRobotDims + kVisionDims> col_of{};
@@ -157,12 +167,14 @@ Demonstration parse_csv(const std::string& text_in, const std::string& name, con
     ++line_no;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     if (rows.size() >= kMaxDemonstrationSamples)
-      throw fail(line_no, 0, "more than " + std::to_string(kMaxDemonstrationSamples) +
-                                 " samples (two hours at 50 Hz): a demonstration is one task");
+      throw fail(line_no, 0,
+                 "more than " + std::to_string(kMaxDemonstrationSamples) +
+                     " samples (two hours at 50 Hz): a demonstration is one task");
     const auto fields = split(line);
     if (fields.size() != header.size())
-      throw fail(line_no, 0, std::to_string(fields.size()) + " fields, but the header has " +
-                                 std::to_string(header.size()));
+      throw fail(line_no, 0,
+                 std::to_string(fields.size()) + " fields, but the header has " +
+                     std::to_string(header.size()));
     std::array<double, 1 + kRobotDims + kVisionDims> row{};
     for (std::size_t c = 0; c < col_of.size(); ++c) {
       const std::string& f = fields[static_cast<std::size_t>(col_of[c])];
@@ -184,8 +196,11 @@ Demonstration parse_csv(const std::string& text_in, const std::string& name, con
                  "time " + fields[static_cast<std::size_t>(col_of[0])] +
                      " s is not after the previous sample's");
     std::size_t bad = 0;
-    if (const std::string why = implausible(row, rows.empty() ? nullptr : &rows.back()[0], bad, rig); !why.empty())
-      throw fail(line_no, col_of[bad] + 1, why + " (column '" + std::string(csv_columns()[bad]) + "')");
+    if (const std::string why =
+            implausible(row, rows.empty() ? nullptr : &rows.back()[0], bad, rig);
+        !why.empty())
+      throw fail(line_no, col_of[bad] + 1,
+                 why + " (column '" + std::string(csv_columns()[bad]) + "')");
     rows.push_back(row);
   }
   if (static_cast<Eigen::Index>(rows.size()) < kMinSamples)
@@ -198,7 +213,8 @@ Demonstration parse_csv(const std::string& text_in, const std::string& name, con
 
 std::string read_input(const std::string& path, std::size_t max_bytes, const std::string& what) {
   if (const std::string why = files::refuse_input(path, max_bytes); !why.empty()) {
-    if (why.find("cannot read") != std::string::npos) throw DataError(path + ": cannot read the " + what);
+    if (why.find("cannot read") != std::string::npos)
+      throw DataError(path + ": cannot read the " + what);
     throw DataError(why);
   }
   try {
@@ -216,8 +232,7 @@ std::string to_csv(const Demonstration& d) {
   std::ostringstream out;
   out.precision(17);
   if (!d.rig.empty()) out << "# rig: " << d.rig << ", frame: " << kTaskFrame << "\n";
-  for (std::size_t c = 0; c < csv_columns().size(); ++c)
-    out << (c ? "," : "") << csv_columns()[c];
+  for (std::size_t c = 0; c < csv_columns().size(); ++c) out << (c ? "," : "") << csv_columns()[c];
   out << "\n";
   for (Eigen::Index i = 0; i < d.size(); ++i) {
     out << d.t(i);
@@ -231,7 +246,8 @@ std::string to_csv(const Demonstration& d) {
 void write_csv(const Demonstration& d, const std::string& path) {
   files::AtomicFile out(path);  // never half a file where a good one was
   std::string why;
-  if (!(out.stream() << to_csv(d)) || !out.commit(&why)) throw DataError(why.empty() ? path + ": cannot write the file" : why);
+  if (!(out.stream() << to_csv(d)) || !out.commit(&why))
+    throw DataError(why.empty() ? path + ": cannot write the file" : why);
 }
 
 void validate(const Demonstration& d) {
@@ -248,7 +264,6 @@ void validate(const Demonstration& d) {
       throw DataError(d.name + ": sample " + std::to_string(i) + " has a non-finite value");
     if (i > 0 && !(d.t(i) > d.t(i - 1)))
       throw DataError(d.name + ": sample " + std::to_string(i) + ": time does not increase");
-
   }
 }
 
@@ -272,7 +287,8 @@ bool DemonstrationBuilder::sample(double t) {
   for (int c = 0; c < kRobotDims; ++c) row[static_cast<std::size_t>(1 + c)] = robot_(c);
   for (int m = 0; m < kMarkers; ++m)
     for (int c = 0; c < 3; ++c)
-      row[static_cast<std::size_t>(1 + kRobotDims + 3 * m + c)] = markers_[static_cast<std::size_t>(m)](c);
+      row[static_cast<std::size_t>(1 + kRobotDims + 3 * m + c)] =
+          markers_[static_cast<std::size_t>(m)](c);
   for (double v : row)
     if (!std::isfinite(v)) return false;
   rows_.push_back(row);
@@ -283,19 +299,24 @@ void check_physics(const Demonstration& d, const Rig& rig) {
   for (Eigen::Index i = 0; i < d.size(); ++i) {
     std::array<double, 1 + kRobotDims + kVisionDims> row{};
     row[0] = d.t(i);
-    for (Eigen::Index c = 0; c < kRobotDims; ++c) row[static_cast<std::size_t>(1 + c)] = d.robot(i, c);
-    for (Eigen::Index c = 0; c < kVisionDims; ++c) row[static_cast<std::size_t>(1 + kRobotDims + c)] = d.vision(i, c);
+    for (Eigen::Index c = 0; c < kRobotDims; ++c)
+      row[static_cast<std::size_t>(1 + c)] = d.robot(i, c);
+    for (Eigen::Index c = 0; c < kVisionDims; ++c)
+      row[static_cast<std::size_t>(1 + kRobotDims + c)] = d.vision(i, c);
     const double previous = i > 0 ? d.t(i - 1) : 0;
     std::size_t bad = 0;
-    if (const std::string why = implausible(row, i > 0 ? &previous : nullptr, bad, rig); !why.empty())
-      throw DataError(d.name + ": sample " + std::to_string(i) + ": " + why + " (" + std::string(csv_columns()[bad]) + ")");
+    if (const std::string why = implausible(row, i > 0 ? &previous : nullptr, bad, rig);
+        !why.empty())
+      throw DataError(d.name + ": sample " + std::to_string(i) + ": " + why + " (" +
+                      std::string(csv_columns()[bad]) + ")");
   }
 }
 
 Demonstration DemonstrationBuilder::finish(const std::string& name, const Rig& rig) const {
   if (full())
     throw DataError(name + ": longer than " + std::to_string(kMaxDemonstrationSamples) +
-                    " samples (two hours at 50 Hz): samples after it were not kept; a demonstration is one task");
+                    " samples (two hours at 50 Hz): samples after it were not kept; a "
+                    "demonstration is one task");
   Demonstration d = from_rows(name, rows_);
   d.rig = rig.name;
   validate(d);

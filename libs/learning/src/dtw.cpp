@@ -23,7 +23,8 @@ DtwResult solve(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const Window
   for (Index i = 0; i < n; ++i)
     offset[static_cast<std::size_t>(i) + 1] =
         offset[static_cast<std::size_t>(i)] +
-        static_cast<std::size_t>(w.hi[static_cast<std::size_t>(i)] - w.lo[static_cast<std::size_t>(i)] + 1);
+        static_cast<std::size_t>(w.hi[static_cast<std::size_t>(i)] -
+                                 w.lo[static_cast<std::size_t>(i)] + 1);
   std::vector<double> acc(offset.back(), kInf);
   auto at = [&](Index i, Index j) -> double {
     if (i < 0 || j < 0) return kInf;
@@ -110,9 +111,12 @@ DtwResult dtw(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, Index band) {
       w.hi[r] = m - 1;
       continue;
     }
-    const double centre = n == 1 ? 0.0 : static_cast<double>(i) * static_cast<double>(m - 1) / static_cast<double>(n - 1);
+    const double centre =
+        n == 1 ? 0.0
+               : static_cast<double>(i) * static_cast<double>(m - 1) / static_cast<double>(n - 1);
     // The band is at least as wide as one diagonal step, so the corners stay connected.
-    const double half = std::max<double>(static_cast<double>(band), static_cast<double>(m) / static_cast<double>(n));
+    const double half = std::max<double>(static_cast<double>(band),
+                                         static_cast<double>(m) / static_cast<double>(n));
     w.lo[r] = std::max<Index>(0, static_cast<Index>(std::floor(centre - half)));
     w.hi[r] = std::min<Index>(m - 1, static_cast<Index>(std::ceil(centre + half)));
   }

@@ -1,19 +1,18 @@
 // Peg-transfer generator: keyframes per arm joined by minimum-jerk segments.
 #include "hubot/learning/generator.hpp"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <random>
-
-#include <Eigen/Geometry>
 
 namespace hubot::learning {
 namespace {
 
 struct Key {
-  double t;              // [s]
-  Eigen::Vector3d p;     // [m]
-  double grasp;          // [rad]
-  double yaw;            // tool roll about z [rad]
+  double t;           // [s]
+  Eigen::Vector3d p;  // [m]
+  double grasp;       // [rad]
+  double yaw;         // tool roll about z [rad]
 };
 
 constexpr double kOpen = kJawOpen;
@@ -30,7 +29,8 @@ Key sample(const std::vector<Key>& keys, double t) {
   const Key& a = keys[k - 1];
   const Key& b = keys[k];
   const double s = min_jerk((t - a.t) / (b.t - a.t));
-  return Key{t, a.p + s * (b.p - a.p), a.grasp + s * (b.grasp - a.grasp), a.yaw + s * (b.yaw - a.yaw)};
+  return Key{t, a.p + s * (b.p - a.p), a.grasp + s * (b.grasp - a.grasp),
+             a.yaw + s * (b.yaw - a.yaw)};
 }
 
 struct Tracks {
@@ -142,7 +142,8 @@ Demonstration render(const Tracks& tr, const Eigen::Vector3d& s2, const Eigen::V
 /// One demonstration of a task: the sites with their spread, each phase's duration scaled by
 /// its own factor, four via points, rendered with and without noise (the draws in this order).
 template <class Build>
-GeneratedDemonstration generate(const PegTransferOptions& o, std::vector<double> durations, const std::string& name_of_task, Build build) {
+GeneratedDemonstration generate(const PegTransferOptions& o, std::vector<double> durations,
+                                const std::string& name_of_task, Build build) {
   std::mt19937_64 rng(o.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
   auto vec = [&](double sigma) {
@@ -151,7 +152,8 @@ GeneratedDemonstration generate(const PegTransferOptions& o, std::vector<double>
   GeneratedDemonstration g;
   g.site2 = o.site2 + vec(o.landmark_spread);
   g.site3 = o.site3 + vec(o.landmark_spread);
-  for (auto& d : durations) d *= o.duration_scale * std::max(0.3, 1.0 + o.speed_spread * gauss(rng));
+  for (auto& d : durations)
+    d *= o.duration_scale * std::max(0.3, 1.0 + o.speed_spread * gauss(rng));
   std::vector<Eigen::Vector3d> via;
   for (int i = 0; i < 4; ++i) via.push_back(vec(o.via_spread));
   const Tracks tr = build(g.site2, g.site3, durations, via);
@@ -163,7 +165,9 @@ GeneratedDemonstration generate(const PegTransferOptions& o, std::vector<double>
 
 }  // namespace
 
-GeneratedDemonstration generate_peg_transfer(const PegTransferOptions& o) { return generate(o, kDurations, "peg_transfer", task); }
+GeneratedDemonstration generate_peg_transfer(const PegTransferOptions& o) {
+  return generate(o, kDurations, "peg_transfer", task);
+}
 
 std::vector<Demonstration> generate_peg_transfers(int count, PegTransferOptions o) {
   std::vector<Demonstration> out;
@@ -184,7 +188,8 @@ MyomectomyPlaces myomectomy_places(const Eigen::Vector3d& s2, const Eigen::Vecto
   p.incision_start = s3 - along + above;
   p.incision_end = s3 + along + above;
   p.above_incision_end = s3 + along + up;
-  p.fibre_rest = s3 + Eigen::Vector3d(-0.03, -0.03, 0.025);  // nearer the uterus than the left tool then is
+  p.fibre_rest =
+      s3 + Eigen::Vector3d(-0.03, -0.03, 0.025);  // nearer the uterus than the left tool then is
   p.over_uterus = s3 + Eigen::Vector3d(0, 0.03, 0.06);
   p.above_flap = s3 + Eigen::Vector3d(0, 0.03, 0.03);  // from the left side, away from the fibre
   p.flap = s3 + Eigen::Vector3d(0, 0.008, 0.003);
@@ -217,7 +222,9 @@ class Choreography {
     tr_.left.push_back(l);
     tr_.right.push_back(r);
   }
-  void jaws(int arm, double jaw, double duration) { move(arm, (arm == 0 ? tr_.left : tr_.right).back().p, jaw, duration); }
+  void jaws(int arm, double jaw, double duration) {
+    move(arm, (arm == 0 ? tr_.left : tr_.right).back().p, jaw, duration);
+  }
   void set_pace(std::vector<double> pace) { pace_ = std::move(pace); }
   Tracks done() {
     tr_.end = t_ + 0.5;
@@ -235,8 +242,8 @@ class Choreography {
   std::vector<double> pace_{1.0};
 };
 
-Tracks myomectomy(const Eigen::Vector3d& s2, const Eigen::Vector3d& s3, const std::vector<double>& pace,
-                  const std::vector<Eigen::Vector3d>& via) {
+Tracks myomectomy(const Eigen::Vector3d& s2, const Eigen::Vector3d& s3,
+                  const std::vector<double>& pace, const std::vector<Eigen::Vector3d>& via) {
   const MyomectomyPlaces at = myomectomy_places(s2, s3);
   constexpr int L = 0, R = 1;
   // The right tool holds the laser fibre from the start (its jaws closed on the holder).
@@ -285,12 +292,15 @@ Tracks myomectomy(const Eigen::Vector3d& s2, const Eigen::Vector3d& s3, const st
 }  // namespace
 
 GeneratedDemonstration generate_myomectomy(const PegTransferOptions& o) {
-  return generate(o, std::vector<double>(64, 1.0), "myomectomy", myomectomy);  // one pace factor per move
+  return generate(o, std::vector<double>(64, 1.0), "myomectomy",
+                  myomectomy);  // one pace factor per move
 }
 
-Demonstration nominal_myomectomy(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3, double rate) {
+Demonstration nominal_myomectomy(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3,
+                                 double rate) {
   const std::vector<Eigen::Vector3d> via(4, Eigen::Vector3d::Zero());
-  return render(myomectomy(site2, site3, {1.0}, via), site2, site3, rate, nullptr, 0, 0, "nominal_myomectomy");
+  return render(myomectomy(site2, site3, {1.0}, via), site2, site3, rate, nullptr, 0, 0,
+                "nominal_myomectomy");
 }
 
 Demonstration nominal_peg_transfer(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3,

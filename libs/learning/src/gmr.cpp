@@ -21,7 +21,8 @@ Regression gmr(const GaussianMixture& g, const Eigen::VectorXd& inputs) {
   for (int k = 0; k < K; ++k) {
     const auto uk = static_cast<std::size_t>(k);
     const double stt = g.covariance[uk](0, 0);
-    if (!(stt > 0)) throw std::invalid_argument("component " + std::to_string(k) + " has no spread in time");
+    if (!(stt > 0))
+      throw std::invalid_argument("component " + std::to_string(k) + " has no spread in time");
     const Eigen::VectorXd sxt = g.covariance[uk].block(1, 0, D, 1);
     slope[uk] = sxt / stt;
     cond[uk] = g.covariance[uk].block(1, 1, D, D) - sxt * sxt.transpose() / stt;

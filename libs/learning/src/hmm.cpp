@@ -1,13 +1,12 @@
 // Gaussian HMM in log space.
 #include "hubot/learning/hmm.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
-
-#include <Eigen/Cholesky>
 
 namespace hubot::learning {
 namespace {
@@ -34,7 +33,8 @@ struct Emissions {
       const auto uk = static_cast<std::size_t>(k);
       const Eigen::LLT<Eigen::MatrixXd> llt(h.covariance[uk]);
       if (llt.info() != Eigen::Success)
-        throw std::runtime_error("covariance of state " + std::to_string(k) + " is not positive definite");
+        throw std::runtime_error("covariance of state " + std::to_string(k) +
+                                 " is not positive definite");
       Eigen::MatrixXd Linv = Eigen::MatrixXd::Identity(D, D);
       llt.matrixL().solveInPlace(Linv);
       whiten.block(k * D, 0, D, D) = Linv;
@@ -60,8 +60,8 @@ struct Emissions {
 };
 
 struct Expectations {
-  Eigen::MatrixXd gamma;     // K x T posterior of the states
-  Eigen::MatrixXd xi_sum;    // K x K expected transitions
+  Eigen::MatrixXd gamma;   // K x T posterior of the states
+  Eigen::MatrixXd xi_sum;  // K x K expected transitions
   double log_likelihood = 0;
 };
 
@@ -102,7 +102,8 @@ Expectations forward_backward(const GaussianHmm& h, const Emissions& emissions, 
     } else {
       const double* prev = alpha.col(t - 1).data();
       for (Eigen::Index j = 0; j < K; ++j) at[j] = 0;
-      for (const Arc& r : arcs) at[r.to] += prev[r.from] * r.p;  // α_t(j) = b_t(j) Σ_i α_{t−1}(i) A(i, j)
+      for (const Arc& r : arcs)
+        at[r.to] += prev[r.from] * r.p;  // α_t(j) = b_t(j) Σ_i α_{t−1}(i) A(i, j)
       for (Eigen::Index j = 0; j < K; ++j) total += (at[j] *= bt[j]);
     }
     if (!(total > 0)) {
@@ -139,16 +140,20 @@ Expectations forward_backward(const GaussianHmm& h, const Emissions& emissions, 
   }
   e.gamma = alpha.cwiseProduct(beta);
   e.xi_sum = Eigen::MatrixXd::Zero(K, K);
-  for (std::size_t n = 0; n < arcs.size(); ++n) e.xi_sum(arcs[n].from, arcs[n].to) = arcs[n].p * outer_arc[n];
+  for (std::size_t n = 0; n < arcs.size(); ++n)
+    e.xi_sum(arcs[n].from, arcs[n].to) = arcs[n].p * outer_arc[n];
   return e;
 }
 
 void check_sequences(const std::vector<Sequence>& s) {
   if (s.empty()) throw std::invalid_argument("no sequences to model");
   for (std::size_t i = 0; i < s.size(); ++i) {
-    if (s[i].rows() < 2) throw std::invalid_argument("sequence " + std::to_string(i) + " has fewer than 2 samples");
-    if (s[i].cols() != s[0].cols()) throw std::invalid_argument("sequences have different dimensions");
-    if (!s[i].allFinite()) throw std::invalid_argument("sequence " + std::to_string(i) + " has a non-finite value");
+    if (s[i].rows() < 2)
+      throw std::invalid_argument("sequence " + std::to_string(i) + " has fewer than 2 samples");
+    if (s[i].cols() != s[0].cols())
+      throw std::invalid_argument("sequences have different dimensions");
+    if (!s[i].allFinite())
+      throw std::invalid_argument("sequence " + std::to_string(i) + " has a non-finite value");
   }
 }
 
@@ -158,7 +163,8 @@ double log_likelihood(const GaussianHmm& model, const Sequence& x) {
   return forward_backward(model, Emissions(model), x).log_likelihood;
 }
 
-GaussianHmm initialize_left_to_right(const std::vector<Sequence>& seqs, int K, const HmmOptions& o) {
+GaussianHmm initialize_left_to_right(const std::vector<Sequence>& seqs, int K,
+                                     const HmmOptions& o) {
   check_sequences(seqs);
   if (K < 1) throw std::invalid_argument("an HMM needs at least one state");
   const auto D = seqs[0].cols();
@@ -260,7 +266,8 @@ GaussianHmm em_step(const GaussianHmm& h, const std::vector<Sequence>& seqs, con
   return next;
 }
 
-HmmFit baum_welch(const GaussianHmm& start, const std::vector<Sequence>& seqs, const HmmOptions& o) {
+HmmFit baum_welch(const GaussianHmm& start, const std::vector<Sequence>& seqs,
+                  const HmmOptions& o) {
   check_sequences(seqs);
   HmmFit fit;
   fit.model = start;
@@ -276,7 +283,8 @@ HmmFit baum_welch(const GaussianHmm& start, const std::vector<Sequence>& seqs, c
   }
   fit.log_likelihood = 0;
   const Emissions emissions(fit.model);
-  for (const auto& x : seqs) fit.log_likelihood += forward_backward(fit.model, emissions, x).log_likelihood;
+  for (const auto& x : seqs)
+    fit.log_likelihood += forward_backward(fit.model, emissions, x).log_likelihood;
   fit.history.push_back(fit.log_likelihood);
   return fit;
 }
@@ -310,8 +318,9 @@ HmmSelection select_states(const std::vector<Sequence>& seqs, int min_states, in
   int worse = 0;  // consecutive counts whose BIC did not beat the best
   for (int K = min_states; K <= max_states && worse < 2; ++K) {
     HmmFit fit = baum_welch(initialize_left_to_right(seqs, K, screening), seqs, screening);
-    const double bic = -2.0 * fit.log_likelihood +
-                       free_parameters(K, static_cast<int>(seqs[0].cols()), o.left_to_right) * std::log(n);
+    const double bic =
+        -2.0 * fit.log_likelihood +
+        free_parameters(K, static_cast<int>(seqs[0].cols()), o.left_to_right) * std::log(n);
     sel.candidates.push_back({K, fit.log_likelihood, bic});
     sel.iterations += fit.iterations;
     if (bic < best) {

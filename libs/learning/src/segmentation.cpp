@@ -99,7 +99,9 @@ std::vector<Segment> segment(const Demonstration& d, const SegmentationOptions& 
 
 std::string describe(const std::vector<Segment>& segments) {
   std::string s;
-  auto target = [](int t) { return t == kNoLandmark ? std::string("-") : "lm" + std::to_string(t); };
+  auto target = [](int t) {
+    return t == kNoLandmark ? std::string("-") : "lm" + std::to_string(t);
+  };
   for (const auto& g : segments)
     s += (s.empty() ? "" : " ") + std::string(label_name(g.label)) + "(" + target(g.target[0]) +
          "," + target(g.target[1]) + ")";
@@ -124,8 +126,8 @@ std::vector<std::vector<Segment>> segment_all(const std::vector<Demonstration>& 
       char when[64] = "at its end";
       if (j < s.size()) std::snprintf(when, sizeof when, "at t = %.2f s", demos[k].t(s[j].begin));
       throw DataError(demos[k].name + ": its surgemes differ from those of " + demos[0].name +
-                      " from surgeme " + std::to_string(j + 1) + " (" + when + "): " +
-                      describe(s) + " vs " + describe(ref) +
+                      " from surgeme " + std::to_string(j + 1) + " (" + when + "): " + describe(s) +
+                      " vs " + describe(ref) +
                       "; check the safety distance and hysteresis, or the demonstration");
     }
   }

@@ -1,5 +1,4 @@
 // The learning pipeline.
-#include "hubot/rig.hpp"
 #include "hubot/learning/task_model.hpp"
 
 #include <algorithm>
@@ -7,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "hubot/core/rig.hpp"
 #include "hubot/learning/dtw.hpp"
 #include "hubot/learning/gmr.hpp"
 
@@ -14,11 +14,15 @@ namespace hubot::learning {
 
 Eigen::Vector3d anchor(int target, const SiteLandmarks& s) {
   switch (target) {
-    case 2: return s.lm2;
-    case 3: return s.lm3;
+    case 2:
+      return s.lm2;
+    case 3:
+      return s.lm3;
     case 0:
-    case 1: return 0.5 * (s.lm2 + s.lm3);
-    default: return Eigen::Vector3d::Zero();
+    case 1:
+      return 0.5 * (s.lm2 + s.lm3);
+    default:
+      return Eigen::Vector3d::Zero();
   }
 }
 
@@ -88,8 +92,8 @@ TaskModel learn(const std::vector<Demonstration>& input, const LearnOptions& o) 
     make_quaternions_continuous(d);
     // One task frame: demonstrations of two rigs are in two.
     if (!d.rig.empty() && !demos[0].rig.empty() && d.rig != demos[0].rig)
-      throw DataError(d.name + ": demonstrated on the rig '" + d.rig + "', and " + demos[0].name + " on '" + demos[0].rig +
-                      "': their task frames differ");
+      throw DataError(d.name + ": demonstrated on the rig '" + d.rig + "', and " + demos[0].name +
+                      " on '" + demos[0].rig + "': their task frames differ");
   }
   // One sign for all demonstrations: the first sample of each arm near the first demo's.
   for (auto& d : demos)
@@ -109,7 +113,8 @@ TaskModel learn(const std::vector<Demonstration>& input, const LearnOptions& o) 
     model.demonstrated.lm2 += s.lm2 / static_cast<double>(sites.size());
     model.demonstrated.lm3 += s.lm3 / static_cast<double>(sites.size());
   }
-  const double rate = static_cast<double>(demos[0].size() - 1) / (demos[0].t(demos[0].size() - 1) - demos[0].t(0));
+  const double rate =
+      static_cast<double>(demos[0].size() - 1) / (demos[0].t(demos[0].size() - 1) - demos[0].t(0));
   for (std::size_t k = 0; k < segments[0].size(); ++k) {
     if (o.progress) o.progress(k, segments[0].size());
     const auto t0 = Clock::now();
@@ -138,9 +143,11 @@ TaskModel learn(const std::vector<Demonstration>& input, const LearnOptions& o) 
       s.col(0) = sm.time;
       s.rightCols(kRobotDims) = warp_to(r, xs[d], T);
       for (int arm = 0; arm < 2; ++arm) {
-        const Eigen::Vector3d shift = anchor(sm.target[arm], sites[d]) - anchor(sm.start_target[arm], sites[d]);
+        const Eigen::Vector3d shift =
+            anchor(sm.target[arm], sites[d]) - anchor(sm.start_target[arm], sites[d]);
         sm.start_path.middleCols(3 * arm, 3) +=
-            (s.middleCols(1 + arm * kArmDims, 3).rowwise() + shift.transpose()) / static_cast<double>(xs.size());
+            (s.middleCols(1 + arm * kArmDims, 3).rowwise() + shift.transpose()) /
+            static_cast<double>(xs.size());
       }
       if (o.model_stride > 1) {
         const Eigen::Index rows = (T + o.model_stride - 1) / o.model_stride;
@@ -170,7 +177,8 @@ TaskModel learn(const std::vector<Demonstration>& input, const LearnOptions& o) 
       const auto& c = reg.covariance[static_cast<std::size_t>(i)];
       std::array<Eigen::Matrix3d, 2> pc;
       for (int arm = 0; arm < 2; ++arm) {
-        const int at = arm_column(arm) + ArmColumns::kPosition, grasp = arm_column(arm) + ArmColumns::kGrasp;
+        const int at = arm_column(arm) + ArmColumns::kPosition,
+                  grasp = arm_column(arm) + ArmColumns::kGrasp;
         const Eigen::Matrix3d b = c.block<3, 3>(at, at);
         pc[static_cast<std::size_t>(arm)] = 0.5 * (b + b.transpose());
         sm.grasp_variance(i, arm) = c(grasp, grasp);
@@ -188,23 +196,26 @@ void check_guiding_path(const std::vector<GuidingPoint>& path, const Rig& rig) {
   for (std::size_t i = 0; i < path.size(); ++i)
     for (int arm = 0; arm < 2; ++arm) {
       const ArmPose p = arm_pose(path[i].x, arm);
-      const std::string where = "the guiding path, surgeme " + std::to_string(path[i].surgeme) + ", point " + std::to_string(i) +
-                                ", " + (arm == 0 ? "left" : "right") + " arm";
+      const std::string where = "the guiding path, surgeme " + std::to_string(path[i].surgeme) +
+                                ", point " + std::to_string(i) + ", " +
+                                (arm == 0 ? "left" : "right") + " arm";
       const Eigen::Vector3d& x = p.position;
       if (!rig.tool_inside(arm, x))
-        throw DataError(where + ": (" + std::to_string(x.x()) + ", " + std::to_string(x.y()) + ", " + std::to_string(x.z()) +
-                        ") m is outside that arm's workspace");
+        throw DataError(where + ": (" + std::to_string(x.x()) + ", " + std::to_string(x.y()) +
+                        ", " + std::to_string(x.z()) + ") m is outside that arm's workspace");
       if (!rig.jaw_inside(arm, p.grasp)) throw DataError(where + ": the jaw angle is out of range");
       if (i > 0 && (x - arm_pose(path[i - 1].x, arm).position).norm() > rig.path_step)
-        throw DataError(where + ": a step of more than " + std::to_string(rig.path_step * 1e3) + " mm from the point before");
+        throw DataError(where + ": a step of more than " + std::to_string(rig.path_step * 1e3) +
+                        " mm from the point before");
     }
 }
 
 void check_site_landmarks(const SiteLandmarks& sites, const std::string& what, const Rig& rig) {
   for (const auto& [name, p] : {std::pair{"lm2", sites.lm2}, std::pair{"lm3", sites.lm3}})
     if (!rig.reachable(p))
-      throw DataError(what + ": " + name + " (" + std::to_string(p.x()) + ", " + std::to_string(p.y()) + ", " +
-                      std::to_string(p.z()) + ") m is where no tool can reach");
+      throw DataError(what + ": " + name + " (" + std::to_string(p.x()) + ", " +
+                      std::to_string(p.y()) + ", " + std::to_string(p.z()) +
+                      ") m is where no tool can reach");
 }
 
 std::vector<GuidingPoint> guiding_path(const TaskModel& model, const SiteLandmarks& sites,
@@ -221,9 +232,10 @@ std::vector<GuidingPoint> guiding_path(const TaskModel& model, const SiteLandmar
       for (int arm = 0; arm < 2; ++arm) {
         // Blend from the frame the arm leaves to the frame it approaches.
         const double w = blend ? progress(sm.path, i, arm) : 1.0;
-        const Eigen::Vector3d to_end = p.x.segment<3>(arm * kArmDims) + anchor(sm.target[arm], sites);
-        const Eigen::Vector3d from_start =
-            sm.start_path.row(i).segment<3>(3 * arm).transpose() + anchor(sm.start_target[arm], sites);
+        const Eigen::Vector3d to_end =
+            p.x.segment<3>(arm * kArmDims) + anchor(sm.target[arm], sites);
+        const Eigen::Vector3d from_start = sm.start_path.row(i).segment<3>(3 * arm).transpose() +
+                                           anchor(sm.start_target[arm], sites);
         p.x.segment<3>(arm * kArmDims) = (1.0 - w) * from_start + w * to_end;
         p.x.segment<4>(arm * kArmDims + 3).normalize();
         p.position_covariance[arm] =
@@ -243,7 +255,8 @@ GuidingStates guiding_states(const TaskModel& model, const std::vector<GuidingPo
     const SurgemeModel& sm = model.surgemes[k];
     const Eigen::Index rows = sm.path.rows();
     if (rows < 2 || base + static_cast<std::size_t>(rows) > path.size() || sm.hmm.states() == 0)
-      throw DataError("surgeme " + std::to_string(k + 1) + ": its path or CHMM does not match the guiding path");
+      throw DataError("surgeme " + std::to_string(k + 1) +
+                      ": its path or CHMM does not match the guiding path");
     const double dt = sm.time(1) - sm.time(0);
     const int stride = std::max(1, model.options.model_stride);
     if (k == 0) out.step_s = stride * dt;
@@ -251,8 +264,10 @@ GuidingStates guiding_states(const TaskModel& model, const std::vector<GuidingPo
     // Each state's point on the surgeme's path: its mean time (in order, as left to right).
     std::vector<Eigen::Index> at(static_cast<std::size_t>(states));
     for (int j = 0; j < states; ++j) {
-      const Eigen::Index i = std::clamp<Eigen::Index>(std::lround(sm.hmm.mean[static_cast<std::size_t>(j)](0) / dt), 0, rows - 1);
-      at[static_cast<std::size_t>(j)] = j == 0 ? i : std::max(i, at[static_cast<std::size_t>(j) - 1]);
+      const Eigen::Index i = std::clamp<Eigen::Index>(
+          std::lround(sm.hmm.mean[static_cast<std::size_t>(j)](0) / dt), 0, rows - 1);
+      at[static_cast<std::size_t>(j)] =
+          j == 0 ? i : std::max(i, at[static_cast<std::size_t>(j) - 1]);
     }
     // Expected steps in the surgeme's states but the last; the last stays for the rest.
     const double steps = std::ceil(static_cast<double>(rows) / stride);
@@ -265,7 +280,9 @@ GuidingStates guiding_states(const TaskModel& model, const std::vector<GuidingPo
       const bool last_state = j + 1 == states;
       // At least one point each, from halfway after the previous state's point.
       Eigen::Index last = rows - 1;
-      if (!last_state) last = std::clamp<Eigen::Index>((at[u] + at[u + 1]) / 2, first, std::max(first, rows - 1 - (states - 1 - j)));
+      if (!last_state)
+        last = std::clamp<Eigen::Index>((at[u] + at[u + 1]) / 2, first,
+                                        std::max(first, rows - 1 - (states - 1 - j)));
       g.first = base + static_cast<std::size_t>(first);
       g.last = base + static_cast<std::size_t>(last);
       if (last_state) {
@@ -279,8 +296,8 @@ GuidingStates guiding_states(const TaskModel& model, const std::vector<GuidingPo
       const GuidingPoint& here = path[base + static_cast<std::size_t>(at[u])];
       for (int arm = 0; arm < 2; ++arm) {
         const int c = arm_column(arm);
-        const int cols[4] = {c + ArmColumns::kPosition, c + ArmColumns::kPosition + 1, c + ArmColumns::kPosition + 2,
-                             c + ArmColumns::kGrasp};
+        const int cols[4] = {c + ArmColumns::kPosition, c + ArmColumns::kPosition + 1,
+                             c + ArmColumns::kPosition + 2, c + ArmColumns::kGrasp};
         auto& m = g.mean[static_cast<std::size_t>(arm)];
         auto& cov = g.covariance[static_cast<std::size_t>(arm)];
         for (int r = 0; r < 4; ++r) {
@@ -296,7 +313,9 @@ GuidingStates guiding_states(const TaskModel& model, const std::vector<GuidingPo
     }
     base += static_cast<std::size_t>(rows);
   }
-  if (base != path.size()) throw DataError("the guiding path has " + std::to_string(path.size()) + " points, the model " + std::to_string(base));
+  if (base != path.size())
+    throw DataError("the guiding path has " + std::to_string(path.size()) + " points, the model " +
+                    std::to_string(base));
   return out;
 }
 

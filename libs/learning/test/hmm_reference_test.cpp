@@ -1,16 +1,16 @@
 // Cross-check against an independent implementation: one Baum-Welch step of pomegranate
 // (Debian's python3-pomegranate, installed by the test fixture) from the same initial model.
+#include <gtest/gtest.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <random>
 #include <sstream>
 
-#include <unistd.h>
-
-#include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
-
+#include "hubot/core/testing/scratch.hpp"
 #include "hubot/learning/hmm.hpp"
 #include "reference/json_io.hpp"
 
@@ -51,8 +51,8 @@ TEST(HmmReference, OneEmStepMatchesPomegranate) {
   const std::string out = in + ".out";
   {
     std::ofstream f(in);
-    f << "{\"initial\": " << json_vector(start.initial) << ", \"transition\": "
-      << json_matrix(start.transition) << ", \"means\": [";
+    f << "{\"initial\": " << json_vector(start.initial)
+      << ", \"transition\": " << json_matrix(start.transition) << ", \"means\": [";
     for (int k = 0; k < 3; ++k) f << (k ? "," : "") << json_vector(start.mean[k]);
     f << "], \"covariances\": [";
     for (int k = 0; k < 3; ++k) f << (k ? "," : "") << json_matrix(start.covariance[k]);
@@ -60,7 +60,8 @@ TEST(HmmReference, OneEmStepMatchesPomegranate) {
     for (std::size_t s = 0; s < seqs.size(); ++s) f << (s ? "," : "") << json_matrix(seqs[s]);
     f << "]}";
   }
-  const std::string cmd = std::string("/usr/bin/python3 ") + HUBOT_POMEGRANATE_SCRIPT + " " + in + " " + out;
+  const std::string cmd =
+      std::string("/usr/bin/python3 ") + HUBOT_POMEGRANATE_SCRIPT + " " + in + " " + out;
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   const YAML::Node ref = YAML::LoadFile(out);
 
@@ -73,10 +74,12 @@ TEST(HmmReference, OneEmStepMatchesPomegranate) {
     const Eigen::MatrixXd a = read_matrix(r["transition"]);
     EXPECT_LT((ours.transition - a).cwiseAbs().maxCoeff(), tol) << ours.transition << "\nvs\n" << a;
     for (std::size_t k = 0; k < 3; ++k) {
-      const Eigen::VectorXd mu = read_matrix(r["means"]).row(static_cast<Eigen::Index>(k)).transpose();
+      const Eigen::VectorXd mu =
+          read_matrix(r["means"]).row(static_cast<Eigen::Index>(k)).transpose();
       const Eigen::MatrixXd cov = read_matrix(r["covariances"][k]);
       EXPECT_LT((ours.mean[k] - mu).cwiseAbs().maxCoeff() / mu.cwiseAbs().maxCoeff(), tol) << k;
-      EXPECT_LT((ours.covariance[k] - cov).cwiseAbs().maxCoeff() / cov.cwiseAbs().maxCoeff(), tol) << k;
+      EXPECT_LT((ours.covariance[k] - cov).cwiseAbs().maxCoeff() / cov.cwiseAbs().maxCoeff(), tol)
+          << k;
     }
   };
   // The same step written out in float64 numpy/scipy: agreement to rounding.
@@ -109,14 +112,17 @@ TEST(GmrReference, MatchesRegressionOnAScikitLearnMixture) {
   data << "[";
   for (int i = 0; i < 400; ++i) {
     const double t = 0.01 * i;
-    data << (i ? "," : "") << "[" << t << "," << std::sin(t) + g(rng) << "," << 0.5 * t * t + g(rng) << "]";
+    data << (i ? "," : "") << "[" << t << "," << std::sin(t) + g(rng) << "," << 0.5 * t * t + g(rng)
+         << "]";
   }
   data << "]";
-  const std::string in = "/tmp/hubot_sklearn_in_" + std::to_string(getpid()) + ".json";
+  const std::string in =
+      hubot::testing::scratch_path("hubot_sklearn_in_") + std::to_string(getpid()) + ".json";
   const std::string out = in + ".out";
   std::ofstream(in) << "{\"components\": 4, \"queries\": [0.0, 0.5, 1.3, 2.2, 3.9, 5.0], \"data\": "
                     << data.str() << "}";
-  const std::string cmd = std::string("/usr/bin/python3 ") + HUBOT_SKLEARN_SCRIPT + " " + in + " " + out;
+  const std::string cmd =
+      std::string("/usr/bin/python3 ") + HUBOT_SKLEARN_SCRIPT + " " + in + " " + out;
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   const YAML::Node ref = YAML::LoadFile(out);
   GaussianMixture mix;
@@ -132,7 +138,9 @@ TEST(GmrReference, MatchesRegressionOnAScikitLearnMixture) {
   EXPECT_LT((r.mean - mean).cwiseAbs().maxCoeff(), 1e-9) << r.mean << "\nvs\n" << mean;
   for (std::size_t q = 0; q < 6; ++q) {
     const Eigen::MatrixXd cov = read_matrix(ref["covariance"][q]);
-    EXPECT_LT((r.covariance[q] - cov).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + cov.cwiseAbs().maxCoeff())) << q;
+    EXPECT_LT((r.covariance[q] - cov).cwiseAbs().maxCoeff(),
+              1e-9 * (1.0 + cov.cwiseAbs().maxCoeff()))
+        << q;
   }
   // The regression follows the curve it was fitted on.
   EXPECT_NEAR(r.mean(2, 0), std::sin(1.3), 0.1);  // four linear pieces of a sine

@@ -1,14 +1,14 @@
 // The Gaussian HMM: closed forms, brute force, EM monotonicity, state-count choice, and
 // degenerate data.
-#include <cmath>
-#include <numbers>
-#include <random>
+#include "hubot/learning/hmm.hpp"
+
+#include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
-#include <gtest/gtest.h>
-
-#include "hubot/learning/hmm.hpp"
+#include <cmath>
+#include <numbers>
+#include <random>
 
 using namespace hubot::learning;
 
@@ -46,7 +46,8 @@ TEST(Hmm, OneStateGivesTheSampleMeanAndCovariance) {
   all << seqs[0], seqs[1];
   const Eigen::VectorXd mu = all.colwise().mean();
   const Eigen::MatrixXd c = all.rowwise() - mu.transpose();
-  const Eigen::MatrixXd cov = c.transpose() * c / 120.0 + o.covariance_floor * Eigen::MatrixXd::Identity(2, 2);
+  const Eigen::MatrixXd cov =
+      c.transpose() * c / 120.0 + o.covariance_floor * Eigen::MatrixXd::Identity(2, 2);
   EXPECT_TRUE(fit.model.mean[0].isApprox(mu, 1e-12));
   EXPECT_TRUE(fit.model.covariance[0].isApprox(cov, 1e-10));
   double ll = 0;
@@ -71,7 +72,8 @@ TEST(Hmm, ForwardEqualsBruteForceOverStatePaths) {
   for (int path = 0; path < 243; ++path) {
     int s[5];
     for (int t = 0, p = path; t < 5; ++t, p /= 3) s[t] = p % 3;
-    double l = std::log(h.initial(s[0])) + log_normal(x.row(0).transpose(), h.mean[s[0]], h.covariance[s[0]]);
+    double l = std::log(h.initial(s[0])) +
+               log_normal(x.row(0).transpose(), h.mean[s[0]], h.covariance[s[0]]);
     for (int t = 1; t < 5; ++t)
       l += std::log(h.transition(s[t - 1], s[t])) +
            log_normal(x.row(t).transpose(), h.mean[s[t]], h.covariance[s[t]]);
@@ -149,7 +151,8 @@ TEST(Gmr, OneComponentIsTheGaussianConditional) {
   const Eigen::VectorXd t = Eigen::Vector3d(0.0, 2.0, 5.0);
   const auto r = gmr(g, t);
   for (int q = 0; q < 3; ++q) {
-    const Eigen::Vector2d expected_mean = mu.tail(2) + c.block(1, 0, 2, 1) / c(0, 0) * (t(q) - mu(0));
+    const Eigen::Vector2d expected_mean =
+        mu.tail(2) + c.block(1, 0, 2, 1) / c(0, 0) * (t(q) - mu(0));
     const Eigen::Matrix2d expected_cov =
         c.block(1, 1, 2, 2) - c.block(1, 0, 2, 1) * c.block(0, 1, 1, 2) / c(0, 0);
     EXPECT_TRUE(r.mean.row(q).transpose().isApprox(expected_mean, 1e-12));
@@ -168,10 +171,10 @@ TEST(Gmr, MixesComponentsByTheirResponsibility) {
     g.covariance.push_back(c);
   }
   const auto r = gmr(g, Eigen::Vector3d(0.0, 5.0, 1e6));
-  EXPECT_NEAR(r.mean(0, 0), 0.0, 1e-9);   // at the first component
-  EXPECT_NEAR(r.mean(1, 0), 1.5, 1e-9);   // half way: the average, with the spread between
+  EXPECT_NEAR(r.mean(0, 0), 0.0, 1e-9);  // at the first component
+  EXPECT_NEAR(r.mean(1, 0), 1.5, 1e-9);  // half way: the average, with the spread between
   EXPECT_NEAR(r.covariance[1](0, 0), 0.01 + 2.25, 1e-9);
-  EXPECT_NEAR(r.mean(2, 0), 3.0, 1e-9);   // far away: the nearest component, no NaN
+  EXPECT_NEAR(r.mean(2, 0), 3.0, 1e-9);  // far away: the nearest component, no NaN
   EXPECT_TRUE(r.mean.allFinite());
 }
 

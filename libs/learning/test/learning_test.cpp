@@ -1,10 +1,10 @@
 // The learning library: demonstration files, the generator, segmentation, DTW.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <functional>
 #include <random>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 #include "hubot/learning/demonstration.hpp"
 #include "hubot/learning/dtw.hpp"
@@ -38,7 +38,12 @@ std::string rows(int n, int bad_row = -1, const std::string& bad = "") {
     s += std::to_string(0.02 * i);
     for (int c = 1; c < 29; ++c) {
       const int k = (c - 1) % 8;  // within an arm: x y z qx qy qz qw grasp
-      const std::string v = c > 16 ? "0.01" : k == 2 ? "-0.1" : k == 6 ? "1" : k == 7 ? "0.3" : k >= 3 ? "0" : "0.01";
+      const std::string v = c > 16   ? "0.01"
+                            : k == 2 ? "-0.1"
+                            : k == 6 ? "1"
+                            : k == 7 ? "0.3"
+                            : k >= 3 ? "0"
+                                     : "0.01";
       s += "," + (i == bad_row && c == 3 ? bad : v);
     }
     s += "\n";
@@ -67,26 +72,32 @@ TEST(DemonstrationCsv, ADemonstrationSaysItsRigAndAnotherRigRefusesIt) {
     (void)parse_csv(text, "x.csv", other);
     FAIL() << "taken on another rig";
   } catch (const DataError& e) {
-    EXPECT_EQ(std::string(e.what()), "x.csv:2: demonstrated on the rig 'sim_raven', and this is 'raven_ii': its task frame is "
-                                     "another's (give that rig's file, or demonstrate again)");
+    EXPECT_EQ(
+        std::string(e.what()),
+        "x.csv:2: demonstrated on the rig 'sim_raven', and this is 'raven_ii': its task frame is "
+        "another's (give that rig's file, or demonstrate again)");
   }
   // Each arm against its own reach: the gold tool where only the green one reaches is refused.
   hubot::Rig narrow = hubot::simulated_rig();
-  narrow.arms[0].workspace.max[0] = 0.10;  // the gold arm reaches less far along its own x: task z below −0.13 m
+  narrow.arms[0].workspace.max[0] =
+      0.10;  // the gold arm reaches less far along its own x: task z below −0.13 m
   try {
     (void)parse_csv(to_csv(generate_peg_transfer({}).measured), "x.csv", narrow);
     FAIL() << "taken outside the gold arm's reach";
   } catch (const DataError& e) {
-    EXPECT_THAT(std::string(e.what()), HasSubstr("the tool is outside the gold arm's workspace (rig 'sim_raven') (column 'l_z')"));
+    EXPECT_THAT(
+        std::string(e.what()),
+        HasSubstr("the tool is outside the gold arm's workspace (rig 'sim_raven') (column 'l_z')"));
   }
 }
 
 TEST(DemonstrationCsv, ErrorsNameFileLineAndColumn) {
   EXPECT_EQ(csv_error(""), "demo.csv: empty file; expected a header row starting with 't'");
-  EXPECT_EQ(csv_error("t,l_x\n0,1\n"), "demo.csv:1: missing column(s): l_y, l_z, l_qx, l_qy, "
-                                       "l_qz, l_qw, l_grasp, r_x, r_y, r_z, r_qx, r_qy, r_qz, "
-                                       "r_qw, r_grasp, lm0_x, lm0_y, lm0_z, lm1_x, lm1_y, lm1_z, "
-                                       "lm2_x, lm2_y, lm2_z, lm3_x, lm3_y, lm3_z");
+  EXPECT_EQ(csv_error("t,l_x\n0,1\n"),
+            "demo.csv:1: missing column(s): l_y, l_z, l_qx, l_qy, "
+            "l_qz, l_qw, l_grasp, r_x, r_y, r_z, r_qx, r_qy, r_qz, "
+            "r_qw, r_grasp, lm0_x, lm0_y, lm0_z, lm1_x, lm1_y, lm1_z, "
+            "lm2_x, lm2_y, lm2_z, lm3_x, lm3_y, lm3_z");
   EXPECT_EQ(csv_error(header() + rows(12, 4, "abc")),
             "demo.csv:6:4: 'abc' is not a number (column 'l_z')");
   EXPECT_EQ(csv_error(header() + rows(12, 4, "nan")),
@@ -95,11 +106,20 @@ TEST(DemonstrationCsv, ErrorsNameFileLineAndColumn) {
             "demo.csv:6:4: non-finite value 'inf' (column 'l_z')");
   EXPECT_EQ(csv_error(header() + rows(3)),
             "demo.csv: only 3 samples; a demonstration needs at least 10");
-  EXPECT_EQ(csv_error(header() + rows(12) + "0.5,1,2\n"), "demo.csv:14: 3 fields, but the header has 29");
+  EXPECT_EQ(csv_error(header() + rows(12) + "0.5,1,2\n"),
+            "demo.csv:14: 3 fields, but the header has 29");
   EXPECT_EQ(csv_error(header() + rows(12) + rows(1)),
             "demo.csv:14:1: time 0.000000 s is not after the previous sample's");
-  EXPECT_THAT([] { try { read_csv("/no/such.csv", hubot::default_rig()); } catch (const DataError& e) { return std::string(e.what()); } return std::string(); }(),
-              HasSubstr("/no/such.csv: cannot read the file"));
+  EXPECT_THAT(
+      [] {
+        try {
+          read_csv("/no/such.csv", hubot::default_rig());
+        } catch (const DataError& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      }(),
+      HasSubstr("/no/such.csv: cannot read the file"));
 }
 
 TEST(Generator, IsDeterministicFromItsSeed) {
@@ -140,7 +160,8 @@ TEST(Segmentation, FindsThePegTransferSurgemes) {
 
 /// A demonstration of `n` samples at 50 Hz in which only site 2 comes near: the left tool at
 /// the origin, the right tool and site 3 a metre away; site 2 where `site2_x(i)` puts it along x.
-Demonstration site2_only(const std::string& name, int n, const std::function<double(int)>& site2_x) {
+Demonstration site2_only(const std::string& name, int n,
+                         const std::function<double(int)>& site2_x) {
   Demonstration d;
   d.name = name;
   d.t = Eigen::VectorXd::LinSpaced(n, 0, (n - 1) * 0.02);
@@ -276,7 +297,8 @@ TEST(Dtw, WarpingAlignsATimeStretchedCopy) {
 
 TEST(Dtw, BadInputIsAnError) {
   EXPECT_THROW(dtw(Eigen::MatrixXd(0, 3), Eigen::MatrixXd(4, 3)), std::invalid_argument);
-  EXPECT_THROW(dtw(Eigen::MatrixXd::Zero(4, 2), Eigen::MatrixXd::Zero(4, 3)), std::invalid_argument);
+  EXPECT_THROW(dtw(Eigen::MatrixXd::Zero(4, 2), Eigen::MatrixXd::Zero(4, 3)),
+               std::invalid_argument);
 }
 
 }  // namespace
@@ -289,14 +311,16 @@ TEST(DemonstrationBuilder, HoldsAtMostTwoHoursAndRefusesToFinishBeyond) {
   b.robot(x, true);
   for (int m = 0; m < kMarkers; ++m) b.marker(m, Eigen::Vector3d::Zero());
   std::size_t kept = 0;
-  for (std::size_t i = 0; i < kMaxDemonstrationSamples + 10; ++i) kept += b.sample(0.02 * static_cast<double>(i));
+  for (std::size_t i = 0; i < kMaxDemonstrationSamples + 10; ++i)
+    kept += b.sample(0.02 * static_cast<double>(i));
   EXPECT_EQ(kept, kMaxDemonstrationSamples);
   EXPECT_TRUE(b.full());
   try {
     (void)b.finish("long", hubot::default_rig());
     ADD_FAILURE() << "a demonstration beyond the bound finished";
   } catch (const DataError& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("long: longer than 360000 samples (two hours at 50 Hz)"));
+    EXPECT_THAT(e.what(),
+                ::testing::HasSubstr("long: longer than 360000 samples (two hours at 50 Hz)"));
   }
 }
 
@@ -306,7 +330,8 @@ TEST(DemonstrationCsv, MoreSamplesThanTwoHoursAreRefusedAtTheFirstBeyond) {
   PegTransferOptions o;
   const std::string one = to_csv(generate_peg_transfer(o).measured);
   const auto header_end = one.find('\n');
-  const auto first_row = one.substr(header_end + 1, one.find('\n', header_end + 1) - header_end);  // with its newline
+  const auto first_row =
+      one.substr(header_end + 1, one.find('\n', header_end + 1) - header_end);  // with its newline
   const auto comma = first_row.find(',');
   std::string text = one.substr(0, header_end + 1);
   text.reserve(text.size() + (kMaxDemonstrationSamples + 2) * first_row.size());
@@ -316,7 +341,8 @@ TEST(DemonstrationCsv, MoreSamplesThanTwoHoursAreRefusedAtTheFirstBeyond) {
     (void)parse_csv(text, "long.csv", hubot::default_rig());
     ADD_FAILURE() << "a demonstration of more than two hours was read";
   } catch (const DataError& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("long.csv:" + std::to_string(kMaxDemonstrationSamples + 2) +
-                                               ": more than 360000 samples (two hours at 50 Hz)"));
+    EXPECT_THAT(e.what(),
+                ::testing::HasSubstr("long.csv:" + std::to_string(kMaxDemonstrationSamples + 2) +
+                                     ": more than 360000 samples (two hours at 50 Hz)"));
   }
 }

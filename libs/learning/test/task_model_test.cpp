@@ -1,12 +1,13 @@
 // The whole learning pipeline on generated demonstrations.
-#include <algorithm>
-#include <chrono>
+#include "hubot/learning/task_model.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <chrono>
+
 #include "hubot/learning/generator.hpp"
-#include "hubot/learning/task_model.hpp"
 
 using namespace hubot::learning;
 
@@ -19,12 +20,14 @@ std::vector<Demonstration> demos(int n, std::uint64_t first_seed = 1) {
 }
 
 /// Per arm: distance of each path point to the nearest point of the reference motion [m].
-std::vector<double> distances(const std::vector<GuidingPoint>& path, const Demonstration& ref, int arm) {
+std::vector<double> distances(const std::vector<GuidingPoint>& path, const Demonstration& ref,
+                              int arm) {
   std::vector<double> out;
   for (const auto& p : path) {
     const Eigen::Vector3d x = p.x.segment<3>(arm * kArmDims);
     double best = 1e9;
-    for (Eigen::Index i = 0; i < ref.size(); ++i) best = std::min(best, (ref.tool(i, arm) - x).norm());
+    for (Eigen::Index i = 0; i < ref.size(); ++i)
+      best = std::min(best, (ref.tool(i, arm) - x).norm());
     out.push_back(best);
   }
   return out;
@@ -63,7 +66,8 @@ TEST(TaskModel, LearnsThePegTransferAndFollowsMovedLandmarks) {
     // lags behind a moved landmark by much.
     EXPECT_LT(quantile(d, 1.0), 0.007) << "arm " << arm;
   }
-  std::printf("learned %zu surgemes from 6 demonstrations in %.2f s\n", model.surgemes.size(), secs);
+  std::printf("learned %zu surgemes from 6 demonstrations in %.2f s\n", model.surgemes.size(),
+              secs);
 }
 
 TEST(TaskModel, LearnsTheMyomectomyWithItsThreeLaserPassesAndFollowsMovedLandmarks) {
@@ -88,14 +92,15 @@ TEST(TaskModel, LearnsTheMyomectomyWithItsThreeLaserPassesAndFollowsMovedLandmar
     EXPECT_EQ(model.surgemes[pass].target[1], 3) << "the right tool's laser pass over the uterus";
   }
   EXPECT_EQ(model.surgemes[9].target[0], 3);
-  EXPECT_EQ(model.surgemes[9].target[1], 3) << "both tools at the uterus: the tissue lifted, the fibroid taken";
+  EXPECT_EQ(model.surgemes[9].target[1], 3)
+      << "both tools at the uterus: the tissue lifted, the fibroid taken";
   // On the demonstrated sites the path is the task's.
   const auto path = guiding_path(model, model.demonstrated);
   const auto truth = nominal_myomectomy(model.demonstrated.lm2, model.demonstrated.lm3);
   for (int arm = 0; arm < 2; ++arm) {
     const auto d = distances(path, truth, arm);
-    std::printf("myomectomy arm %d: distance to the noiseless path p50 %.2f mm, p95 %.2f mm\n", arm, quantile(d, 0.5) * 1e3,
-                quantile(d, 0.95) * 1e3);
+    std::printf("myomectomy arm %d: distance to the noiseless path p50 %.2f mm, p95 %.2f mm\n", arm,
+                quantile(d, 0.5) * 1e3, quantile(d, 0.95) * 1e3);
     EXPECT_LT(quantile(d, 0.5), 0.002) << "arm " << arm;
     EXPECT_LT(quantile(d, 0.95), 0.005) << "arm " << arm;
   }
@@ -171,7 +176,9 @@ TEST(ModelFile, AModelSaysItsRigAndAnotherRigRefusesIt) {
     (void)parse_task_model(text, "task.yaml", other);
     FAIL() << "taken on another rig";
   } catch (const DataError& e) {
-    EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("rig: learned on the rig 'sim_raven', and this is 'raven_ii'"));
+    EXPECT_THAT(
+        std::string(e.what()),
+        ::testing::HasSubstr("rig: learned on the rig 'sim_raven', and this is 'raven_ii'"));
   }
 }
 
@@ -180,12 +187,14 @@ TEST(ModelFile, LoadingNamesTheOffendingEntry) {
   EXPECT_THAT(load_error(text, "hubot_task_model: 1", "hubot_task_model: 7"),
               ::testing::HasSubstr("hubot_task_model: version 7 is not supported"));
   EXPECT_THAT(load_error(text, "label: MANUAL", "label: SOMETIMES"),
-              ::testing::MatchesRegex("task.yaml:[0-9]+:[0-9]+: surgemes\\[1\\]\\.label: must be MANUAL or AUTOMATED, not 'SOMETIMES'"));
+              ::testing::MatchesRegex("task.yaml:[0-9]+:[0-9]+: surgemes\\[1\\]\\.label: must be "
+                                      "MANUAL or AUTOMATED, not 'SOMETIMES'"));
   EXPECT_THAT(load_error(text, "target: [lm2, none]", "target: [lm9, none]"),
               ::testing::HasSubstr("surgemes[0].target: 'lm9' is not a landmark"));
   EXPECT_THAT(load_error(text, "initial: [1,", "initial: [.nan,"),
               ::testing::HasSubstr("surgemes[0].hmm.initial: is not finite"));
-  EXPECT_THAT(load_error("hubot_task_model: 1\n", "", ""), ::testing::HasSubstr("task.yaml:1:1: segmentation: missing 'segmentation'"));
+  EXPECT_THAT(load_error("hubot_task_model: 1\n", "", ""),
+              ::testing::HasSubstr("task.yaml:1:1: segmentation: missing 'segmentation'"));
   EXPECT_THAT(load_error("a: [", "", ""), ::testing::HasSubstr("YAML syntax error"));
 }
 
@@ -196,7 +205,8 @@ TEST(ModelFile, NonPositiveDefiniteCovarianceIsRejected) {
     parse_task_model(task_model_yaml(m), "task.yaml", hubot::default_rig());
     FAIL() << "no error";
   } catch (const DataError& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("surgemes[2].hmm.states[0].covariance: is not positive definite"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr(
+                              "surgemes[2].hmm.states[0].covariance: is not positive definite"));
   }
 }
 

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cstring>
-
 #include <nlohmann/json.hpp>
 
 namespace hubot::live {
@@ -18,12 +17,14 @@ json value_json(const ParameterValue& v) {
 
 template <class T>
 void put_le(std::string& out, std::size_t at, T v) {
-  for (std::size_t i = 0; i < sizeof(T); ++i) out[at + i] = static_cast<char>((static_cast<std::uint64_t>(v) >> (8 * i)) & 0xff);
+  for (std::size_t i = 0; i < sizeof(T); ++i)
+    out[at + i] = static_cast<char>((static_cast<std::uint64_t>(v) >> (8 * i)) & 0xff);
 }
 
 /// A request's numbers: unsigned 32-bit integers only.
 std::optional<std::uint32_t> id_of(const json& j, const char* key) {
-  if (!j.is_object() || !j.contains(key) || !j[key].is_number_unsigned() || j[key].get<std::uint64_t>() > 0xffffffffu)
+  if (!j.is_object() || !j.contains(key) || !j[key].is_number_unsigned() ||
+      j[key].get<std::uint64_t>() > 0xffffffffu)
     return std::nullopt;
   return j[key].get<std::uint32_t>();
 }
@@ -31,13 +32,11 @@ std::optional<std::uint32_t> id_of(const json& j, const char* key) {
 }  // namespace
 
 std::string server_info(const std::string& name, const std::vector<std::string>& capabilities,
-                        const std::map<std::string, std::string>& metadata, const std::string& session_id) {
-  return json{{"op", "serverInfo"},
-              {"name", name},
-              {"capabilities", capabilities},
-              {"supportedEncodings", json::array()},
-              {"metadata", metadata},
-              {"sessionId", session_id}}
+                        const std::map<std::string, std::string>& metadata,
+                        const std::string& session_id) {
+  return json{{"op", "serverInfo"},           {"name", name},
+              {"capabilities", capabilities}, {"supportedEncodings", json::array()},
+              {"metadata", metadata},         {"sessionId", session_id}}
       .dump();
 }
 
@@ -61,7 +60,8 @@ std::string status(StatusLevel level, const std::string& message) {
   return json{{"op", "status"}, {"level", static_cast<int>(level)}, {"message", message}}.dump();
 }
 
-std::string parameter_values(const std::vector<Parameter>& parameters, const std::optional<std::string>& request_id) {
+std::string parameter_values(const std::vector<Parameter>& parameters,
+                             const std::optional<std::string>& request_id) {
   json list = json::array();
   for (const auto& p : parameters) {
     json e = {{"name", p.name}, {"value", value_json(p.value)}};
@@ -74,8 +74,8 @@ std::string parameter_values(const std::vector<Parameter>& parameters, const std
   return j.dump();
 }
 
-void message_data(std::uint32_t subscription_id, std::uint64_t receive_time_ns, const std::uint8_t* payload,
-                  std::size_t size, std::string& out) {
+void message_data(std::uint32_t subscription_id, std::uint64_t receive_time_ns,
+                  const std::uint8_t* payload, std::size_t size, std::string& out) {
   out.resize(1 + 4 + 8 + size);
   out[0] = 0x01;
   put_le(out, 1, subscription_id);
@@ -92,27 +92,37 @@ void time_data(std::uint64_t time_ns, std::string& out) {
 std::vector<std::string> Session::handle(std::string_view text) {
   const json j = json::parse(text, nullptr, false);
   if (j.is_discarded() || !j.is_object())
-    return {status(StatusLevel::kError, "a text message must be a JSON object, not '" + std::string(text.substr(0, 80)) + "'")};
-  if (!j.contains("op") || !j["op"].is_string()) return {status(StatusLevel::kError, "a text message needs a string 'op'")};
+    return {status(StatusLevel::kError, "a text message must be a JSON object, not '" +
+                                            std::string(text.substr(0, 80)) + "'")};
+  if (!j.contains("op") || !j["op"].is_string())
+    return {status(StatusLevel::kError, "a text message needs a string 'op'")};
   const std::string op = j["op"];
   std::vector<std::string> out;
   if (op == "subscribe") {
     if (!j.contains("subscriptions") || !j["subscriptions"].is_array())
-      return {status(StatusLevel::kError, "subscribe: 'subscriptions' must be an array of {id, channelId}")};
+      return {status(StatusLevel::kError,
+                     "subscribe: 'subscriptions' must be an array of {id, channelId}")};
     for (const auto& s : j["subscriptions"]) {
       const auto id = id_of(s, "id");
       const auto channel = id_of(s, "channelId");
       if (!id || !channel) {
-        out.push_back(status(StatusLevel::kError, "subscribe: each subscription needs an unsigned 'id' and 'channelId', not " + s.dump()));
+        out.push_back(
+            status(StatusLevel::kError,
+                   "subscribe: each subscription needs an unsigned 'id' and 'channelId', not " +
+                       s.dump()));
         continue;
       }
-      const bool offered = std::any_of(channels_->begin(), channels_->end(), [&](const Channel& c) { return c.id == *channel; });
+      const bool offered = std::any_of(channels_->begin(), channels_->end(),
+                                       [&](const Channel& c) { return c.id == *channel; });
       if (!offered) {
-        out.push_back(status(StatusLevel::kError, "subscribe: no channel " + std::to_string(*channel)));
+        out.push_back(
+            status(StatusLevel::kError, "subscribe: no channel " + std::to_string(*channel)));
       } else if (by_subscription_.count(*id)) {
-        out.push_back(status(StatusLevel::kError, "subscribe: subscription id " + std::to_string(*id) + " is in use"));
+        out.push_back(status(StatusLevel::kError,
+                             "subscribe: subscription id " + std::to_string(*id) + " is in use"));
       } else if (by_channel_.count(*channel)) {
-        out.push_back(status(StatusLevel::kError, "subscribe: channel " + std::to_string(*channel) + " is already subscribed"));
+        out.push_back(status(StatusLevel::kError, "subscribe: channel " + std::to_string(*channel) +
+                                                      " is already subscribed"));
       } else {
         by_subscription_[*id] = *channel;
         by_channel_[*channel] = *id;
@@ -120,7 +130,8 @@ std::vector<std::string> Session::handle(std::string_view text) {
     }
   } else if (op == "unsubscribe") {
     if (!j.contains("subscriptionIds") || !j["subscriptionIds"].is_array())
-      return {status(StatusLevel::kError, "unsubscribe: 'subscriptionIds' must be an array of numbers")};
+      return {status(StatusLevel::kError,
+                     "unsubscribe: 'subscriptionIds' must be an array of numbers")};
     for (const auto& s : j["subscriptionIds"]) {
       if (!s.is_number_unsigned() || !by_subscription_.count(s.get<std::uint32_t>())) {
         out.push_back(status(StatusLevel::kWarning, "unsubscribe: no subscription " + s.dump()));
@@ -139,12 +150,14 @@ std::vector<std::string> Session::handle(std::string_view text) {
         if (n.is_string()) names.push_back(n);
     std::vector<Parameter> found;
     for (const auto& p : *parameters_)
-      if (names.empty() || std::find(names.begin(), names.end(), p.name) != names.end()) found.push_back(p);
+      if (names.empty() || std::find(names.begin(), names.end(), p.name) != names.end())
+        found.push_back(p);
     out.push_back(parameter_values(found, id));
   } else if (op == "setParameters") {
-    out.push_back(status(StatusLevel::kError,
-                         "setParameters: the live view shows the graph's parameters read-only; they are set in the "
-                         "graph file or with --arg at launch"));
+    out.push_back(status(
+        StatusLevel::kError,
+        "setParameters: the live view shows the graph's parameters read-only; they are set in the "
+        "graph file or with --arg at launch"));
   } else {
     out.push_back(status(StatusLevel::kWarning, "'" + op + "' is not supported by this server"));
   }

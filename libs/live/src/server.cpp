@@ -42,7 +42,8 @@ struct Server::Impl {
   std::uint64_t sent_gone = 0, dropped_gone = 0;  // of clients that have left
   std::size_t served = 0, refused = 0;
 
-  static void send_now(const WsServer::connection_ptr& c, const std::string& data, websocketpp::frame::opcode::value op) {
+  static void send_now(const WsServer::connection_ptr& c, const std::string& data,
+                       websocketpp::frame::opcode::value op) {
     c->send(data, op);  // returns an error for a connection closing meanwhile: nothing to do
   }
 
@@ -82,10 +83,11 @@ struct Server::Impl {
     websocketpp::lib::error_code ec;
     const auto c = ws.get_con_from_hdl(h, ec);
     if (ec) return;
-    send_now(c,
-             server_info(options.name, {"time", "parameters"}, options.metadata,
-                         std::to_string(std::chrono::system_clock::now().time_since_epoch().count())),
-             websocketpp::frame::opcode::text);
+    send_now(
+        c,
+        server_info(options.name, {"time", "parameters"}, options.metadata,
+                    std::to_string(std::chrono::system_clock::now().time_since_epoch().count())),
+        websocketpp::frame::opcode::text);
     std::lock_guard<std::mutex> lock(mutex);
     send_now(c, advertise(channels), websocketpp::frame::opcode::text);
     clients.emplace(h, Client{c, Session(&channels, &parameters), {}, 0, 0});
@@ -112,7 +114,8 @@ struct Server::Impl {
       const std::string& data = m->get_payload();
       replies = m->get_opcode() == websocketpp::frame::opcode::text
                     ? it->second.session.handle(data)
-                    : it->second.session.handle_binary(reinterpret_cast<const std::uint8_t*>(data.data()), data.size());
+                    : it->second.session.handle_binary(
+                          reinterpret_cast<const std::uint8_t*>(data.data()), data.size());
     }
     for (const auto& r : replies) send_now(c, r, websocketpp::frame::opcode::text);
   }
@@ -139,7 +142,8 @@ struct Server::Impl {
   }
 };
 
-Server::Server(const ServerOptions& options, std::vector<Channel> channels, std::vector<Parameter> parameters)
+Server::Server(const ServerOptions& options, std::vector<Channel> channels,
+               std::vector<Parameter> parameters)
     : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   s.options = options;
@@ -163,8 +167,8 @@ Server::Server(const ServerOptions& options, std::vector<Channel> channels, std:
   if (aec) throw std::runtime_error("live view: '" + options.address + "' is not an IP address");
   s.ws.listen(asio::ip::tcp::endpoint(address, options.port), ec);
   if (ec)
-    throw std::runtime_error("live view: cannot listen on " + options.address + ":" + std::to_string(options.port) + ": " +
-                             ec.message());
+    throw std::runtime_error("live view: cannot listen on " + options.address + ":" +
+                             std::to_string(options.port) + ": " + ec.message());
   s.ws.start_accept(ec);
   if (ec) throw std::runtime_error("live view: " + ec.message());
   asio::error_code lec;
@@ -182,12 +186,14 @@ Server::~Server() {
     websocketpp::lib::error_code ec;
     s.ws.stop_listening(ec);
     std::lock_guard<std::mutex> lock(s.mutex);
-    for (auto& [h, c] : s.clients) c.connection->close(websocketpp::close::status::going_away, "the graph stops", ec);
+    for (auto& [h, c] : s.clients)
+      c.connection->close(websocketpp::close::status::going_away, "the graph stops", ec);
   });
   // The thread ends when the last connection has closed; a client that does not answer the
   // close is not waited for beyond a second.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(1);
-  while (!s.stopped && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  while (!s.stopped && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   s.ws.stop();
   if (s.thread.joinable()) s.thread.join();
 }
@@ -202,12 +208,14 @@ void Server::add_channel(Channel channel) {
   for (auto& [h, c] : s.clients) s.queue(c, text, websocketpp::frame::opcode::text);
 }
 
-void Server::publish(std::uint32_t channel_id, std::uint64_t receive_time_ns, const std::uint8_t* payload, std::size_t size) {
+void Server::publish(std::uint32_t channel_id, std::uint64_t receive_time_ns,
+                     const std::uint8_t* payload, std::size_t size) {
   Impl& s = *impl_;
   std::lock_guard<std::mutex> lock(s.mutex);
   for (auto& [h, c] : s.clients) {
     const auto sub = c.session.subscription_of(channel_id);
-    if (!sub || !c.session.admit(c.pending_bytes + c.buffered, s.options.max_buffered_bytes)) continue;
+    if (!sub || !c.session.admit(c.pending_bytes + c.buffered, s.options.max_buffered_bytes))
+      continue;
     std::string frame;
     message_data(*sub, receive_time_ns, payload, size, frame);
     s.queue(c, std::move(frame), websocketpp::frame::opcode::binary);
@@ -223,7 +231,8 @@ void Server::publish_time(std::uint64_t time_ns) {
     asio::post(s.ws.get_io_service(), [&s] { s.drain(); });
   }
   for (auto& [h, c] : s.clients) {
-    if (c.pending_bytes + c.buffered > s.options.max_buffered_bytes) continue;  // a slow client: the next one
+    if (c.pending_bytes + c.buffered > s.options.max_buffered_bytes)
+      continue;  // a slow client: the next one
     std::string frame;
     time_data(time_ns, frame);
     s.queue(c, std::move(frame), websocketpp::frame::opcode::binary);

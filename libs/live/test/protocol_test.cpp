@@ -1,10 +1,10 @@
 // The Foxglove WebSocket protocol's messages and one client's session, without a socket.
+#include "hubot/live/protocol.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
-
-#include "hubot/live/protocol.hpp"
 
 namespace {
 
@@ -16,17 +16,20 @@ using ::testing::HasSubstr;
 
 std::uint64_t le(const std::string& s, std::size_t at, std::size_t n) {
   std::uint64_t v = 0;
-  for (std::size_t i = 0; i < n; ++i) v |= static_cast<std::uint64_t>(static_cast<unsigned char>(s[at + i])) << (8 * i);
+  for (std::size_t i = 0; i < n; ++i)
+    v |= static_cast<std::uint64_t>(static_cast<unsigned char>(s[at + i])) << (8 * i);
   return v;
 }
 
 TEST(LiveProtocol, TheServersMessagesAreThoseOfTheSpecification) {
-  const json info = json::parse(hubot::live::server_info("hubot rig", {"time", "parameters"}, {{"graph", "rig"}}, "42"));
+  const json info = json::parse(
+      hubot::live::server_info("hubot rig", {"time", "parameters"}, {{"graph", "rig"}}, "42"));
   EXPECT_EQ(info["op"], "serverInfo");
   EXPECT_EQ(info["capabilities"], json({"time", "parameters"}));
   EXPECT_EQ(info["metadata"]["graph"], "rig");
   EXPECT_EQ(info["sessionId"], "42");
-  const json ad = json::parse(hubot::live::advertise({{3, "robot/measured_cp", "cdr", "hubot::msg::RobotState", "struct X {};", "omgidl"}}));
+  const json ad = json::parse(hubot::live::advertise(
+      {{3, "robot/measured_cp", "cdr", "hubot::msg::RobotState", "struct X {};", "omgidl"}}));
   EXPECT_EQ(ad["op"], "advertise");
   ASSERT_EQ(ad["channels"].size(), 1u);
   EXPECT_EQ(ad["channels"][0]["id"], 3);
@@ -38,7 +41,8 @@ TEST(LiveProtocol, TheServersMessagesAreThoseOfTheSpecification) {
   const json st = json::parse(hubot::live::status(hubot::live::StatusLevel::kWarning, "slow"));
   EXPECT_EQ(st["level"], 1);
   EXPECT_EQ(st["message"], "slow");
-  const json pv = json::parse(hubot::live::parameter_values({{"arbiter.window", 0.05}, {"arbiter.mode", std::string("x")}}, "r1"));
+  const json pv = json::parse(hubot::live::parameter_values(
+      {{"arbiter.window", 0.05}, {"arbiter.mode", std::string("x")}}, "r1"));
   EXPECT_EQ(pv["id"], "r1");
   EXPECT_EQ(pv["parameters"][0]["name"], "arbiter.window");
   EXPECT_EQ(pv["parameters"][0]["value"], 0.05);
@@ -62,32 +66,39 @@ TEST(LiveProtocol, BinaryFramesAreLittleEndianWithTheirOpcode) {
 }
 
 TEST(LiveProtocol, ASessionSubscribesUnsubscribesAndNamesWhatItRefuses) {
-  const std::vector<Channel> channels = {{1, "a", "cdr", "T", "", "omgidl"}, {2, "b", "cdr", "T", "", "omgidl"}};
+  const std::vector<Channel> channels = {{1, "a", "cdr", "T", "", "omgidl"},
+                                         {2, "b", "cdr", "T", "", "omgidl"}};
   const std::vector<Parameter> params = {{"arbiter.window", 0.05}, {"masters.max_force", 3.0}};
   Session s(&channels, &params);
   EXPECT_TRUE(s.handle(R"({"op":"subscribe","subscriptions":[{"id":7,"channelId":1}]})").empty());
   EXPECT_EQ(s.subscription_of(1), 7u);
   EXPECT_FALSE(s.subscription_of(2));
-  auto replies = s.handle(R"({"op":"subscribe","subscriptions":[{"id":7,"channelId":2},{"id":8,"channelId":9},{"id":-1}]})");
+  auto replies = s.handle(
+      R"({"op":"subscribe","subscriptions":[{"id":7,"channelId":2},{"id":8,"channelId":9},{"id":-1}]})");
   ASSERT_EQ(replies.size(), 3u);
   EXPECT_THAT(replies[0], HasSubstr("subscription id 7 is in use"));
   EXPECT_THAT(replies[1], HasSubstr("no channel 9"));
   EXPECT_THAT(replies[2], HasSubstr("needs an unsigned 'id' and 'channelId'"));
   EXPECT_TRUE(s.handle(R"({"op":"unsubscribe","subscriptionIds":[7]})").empty());
   EXPECT_FALSE(s.subscription_of(1));
-  EXPECT_THAT(s.handle(R"({"op":"unsubscribe","subscriptionIds":[7]})").front(), HasSubstr("no subscription 7"));
+  EXPECT_THAT(s.handle(R"({"op":"unsubscribe","subscriptionIds":[7]})").front(),
+              HasSubstr("no subscription 7"));
   // Parameters: read out, all or by name; a set is refused with the reason.
-  const json all = json::parse(s.handle(R"({"op":"getParameters","parameterNames":[],"id":"q"})").front());
+  const json all =
+      json::parse(s.handle(R"({"op":"getParameters","parameterNames":[],"id":"q"})").front());
   EXPECT_EQ(all["parameters"].size(), 2u);
   EXPECT_EQ(all["id"], "q");
-  const json one = json::parse(s.handle(R"({"op":"getParameters","parameterNames":["masters.max_force"]})").front());
+  const json one = json::parse(
+      s.handle(R"({"op":"getParameters","parameterNames":["masters.max_force"]})").front());
   ASSERT_EQ(one["parameters"].size(), 1u);
   EXPECT_EQ(one["parameters"][0]["value"], 3.0);
-  EXPECT_THAT(s.handle(R"({"op":"setParameters","parameters":[{"name":"masters.max_force","value":30}]})").front(),
-              HasSubstr("read-only"));
+  EXPECT_THAT(
+      s.handle(R"({"op":"setParameters","parameters":[{"name":"masters.max_force","value":30}]})")
+          .front(),
+      HasSubstr("read-only"));
   // Garbage never throws: each gets a status naming what is wrong.
-  for (const char* bad : {"not json", "[1,2]", R"({"op":3})", R"({"op":"subscribe"})", R"({"op":"unsubscribe","subscriptionIds":5})",
-                          R"({"op":"fly"})"}) {
+  for (const char* bad : {"not json", "[1,2]", R"({"op":3})", R"({"op":"subscribe"})",
+                          R"({"op":"unsubscribe","subscriptionIds":5})", R"({"op":"fly"})"}) {
     const auto r = s.handle(bad);
     ASSERT_EQ(r.size(), 1u) << bad;
     EXPECT_EQ(json::parse(r.front())["op"], "status") << bad;

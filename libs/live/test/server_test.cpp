@@ -1,23 +1,22 @@
 // The live view's server on a real socket (loopback), with a websocketpp client: the handshake,
 // what a new client is sent, a subscription's samples byte for byte, and a client that does not
 // read losing samples, counted, while publish() goes on.
+#include "hubot/live/server.hpp"
+
+#include <arpa/inet.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <condition_variable>
 #include <fstream>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <thread>
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
-#include <nlohmann/json.hpp>
-
-#include "hubot/live/server.hpp"
 #include "test_client.hpp"
 
 namespace {
@@ -33,7 +32,8 @@ hubot::live::ServerOptions any_port() {
 }
 
 TEST(LiveServer, ANewClientIsToldTheServerAndItsChannelsAndGetsTheSamplesItSubscribedTo) {
-  hubot::live::Server server(any_port(), {{1, "robot/measured_cp", "cdr", "T", "struct T { double x; };", "omgidl"}}, {});
+  hubot::live::Server server(
+      any_port(), {{1, "robot/measured_cp", "cdr", "T", "struct T { double x; };", "omgidl"}}, {});
   ASSERT_GT(server.port(), 0);
   TestClient client(server.port());
   ASSERT_TRUE(client.wait_open());
@@ -62,7 +62,8 @@ TEST(LiveServer, ANewClientIsToldTheServerAndItsChannelsAndGetsTheSamplesItSubsc
   EXPECT_EQ(f.substr(13), std::string(reinterpret_cast<const char*>(payload), sizeof payload));
   server.publish_time(99);
   bool time_seen = false;
-  for (const auto& b : client.binaries(frames.size() + 1)) time_seen |= b.size() == 9 && b[0] == 0x02;
+  for (const auto& b : client.binaries(frames.size() + 1))
+    time_seen |= b.size() == 9 && b[0] == 0x02;
   EXPECT_TRUE(time_seen);
 }
 
@@ -106,7 +107,8 @@ int connect_loopback(std::uint16_t port, int receive_buffer = 0) {
   a.sin_family = AF_INET;
   a.sin_port = htons(port);
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (receive_buffer > 0) setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &receive_buffer, sizeof receive_buffer);
+  if (receive_buffer > 0)
+    setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &receive_buffer, sizeof receive_buffer);
   if (connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
     close(fd);
     return -1;
@@ -125,7 +127,8 @@ int stalled_client(std::uint16_t port) {
   while (reply.find("\r\n\r\n") == std::string::npos && read(fd, &c, 1) == 1) reply += c;
   // A masked text frame (clients must mask): subscribe to channel 1 as subscription 0.
   const std::string text = R"({"op":"subscribe","subscriptions":[{"id":0,"channelId":1}]})";
-  std::string frame = {static_cast<char>(0x81), static_cast<char>(0x80 | text.size()), 0, 0, 0, 0};  // mask key 0
+  std::string frame = {
+      static_cast<char>(0x81), static_cast<char>(0x80 | text.size()), 0, 0, 0, 0};  // mask key 0
   frame += text;
   if (write(fd, frame.data(), frame.size()) != static_cast<ssize_t>(frame.size())) return -1;
   return fd;
@@ -134,13 +137,15 @@ int stalled_client(std::uint16_t port) {
 TEST(LiveServer, AClientThatDoesNotReadLosesSamplesCountedAndPublishGoesOn) {
   hubot::live::ServerOptions o = any_port();
   o.max_buffered_bytes = 1 << 20;
-  hubot::live::Server server(o, {{1, "camera/stereo", "cdr", "T", "struct T { double x; };", "omgidl"}}, {});
+  hubot::live::Server server(
+      o, {{1, "camera/stereo", "cdr", "T", "struct T { double x; };", "omgidl"}}, {});
   const int fd = stalled_client(server.port());
   ASSERT_GE(fd, 0);
   const std::vector<std::uint8_t> image(100000, 7);
   const auto start = std::chrono::steady_clock::now();
   std::uint64_t published = 0;
-  while (server.counts().dropped == 0 && std::chrono::steady_clock::now() - start < std::chrono::seconds(20)) {
+  while (server.counts().dropped == 0 &&
+         std::chrono::steady_clock::now() - start < std::chrono::seconds(20)) {
     server.publish(1, published, image.data(), image.size());
     ++published;
     if (published % 10 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -153,7 +158,6 @@ TEST(LiveServer, AClientThatDoesNotReadLosesSamplesCountedAndPublishGoesOn) {
   EXPECT_LT(n.sent * image.size(), 64u << 20);
   close(fd);
 }
-
 
 #if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__)
 constexpr std::uint64_t kShadowFactor = 4;
@@ -174,7 +178,8 @@ TEST(LiveServer, ManyClientsThatNeverReadHoldABoundedTotalAndTheRestAreTurnedAwa
   hubot::live::ServerOptions o = any_port();
   o.max_buffered_bytes = 1 << 20;
   o.max_clients = 4;
-  hubot::live::Server server(o, {{1, "camera/stereo", "cdr", "T", "struct T { double x; };", "omgidl"}}, {});
+  hubot::live::Server server(
+      o, {{1, "camera/stereo", "cdr", "T", "struct T { double x; };", "omgidl"}}, {});
   std::vector<int> fds;
   for (int i = 0; i < 4; ++i) {
     fds.push_back(stalled_client(server.port()));
@@ -211,7 +216,8 @@ TEST(LiveServer, ManyClientsThatNeverReadHoldABoundedTotalAndTheRestAreTurnedAwa
   EXPECT_LE(n.buffered, 4u * 2u * (o.max_buffered_bytes + image.size())) << "what waits, counted";
   // Each client's queue here, websocketpp's, and one write in flight: at most three bounds each
   // (a sanitizer's shadow memory grows with them, up to four times: 400 MB were published).
-  EXPECT_LT(grown, kShadowFactor * (4u * 3u * o.max_buffered_bytes + (16u << 20))) << grown << " bytes more resident";
+  EXPECT_LT(grown, kShadowFactor * (4u * 3u * o.max_buffered_bytes + (16u << 20)))
+      << grown << " bytes more resident";
   for (const int fd : fds) close(fd);
 }
 
@@ -229,7 +235,8 @@ TEST(LiveServer, AConnectionThatNeverFinishesItsHandshakeIsClosed) {
   char buffer[512];
   while (read(fd, buffer, sizeof buffer) > 0) {
   }
-  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double waited =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_LT(waited, 4.0) << "the server never closed a half-made handshake";
   close(fd);
   // And a whole client still connects.

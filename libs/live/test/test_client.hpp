@@ -23,7 +23,8 @@ using Client = websocketpp::client<websocketpp::config::asio_client>;
 /// A client on its own thread that keeps what it receives.
 class TestClient {
  public:
-  explicit TestClient(std::uint16_t port, const std::string& subprotocol = hubot::live::kSubprotocol) {
+  explicit TestClient(std::uint16_t port,
+                      const std::string& subprotocol = hubot::live::kSubprotocol) {
     c_.clear_access_channels(websocketpp::log::alevel::all);
     c_.clear_error_channels(websocketpp::log::elevel::all);
     c_.init_asio();
@@ -40,7 +41,8 @@ class TestClient {
     });
     c_.set_message_handler([this](websocketpp::connection_hdl, Client::message_ptr msg) {
       std::lock_guard<std::mutex> l(m_);
-      (msg->get_opcode() == websocketpp::frame::opcode::text ? texts_ : binaries_).push_back(msg->get_payload());
+      (msg->get_opcode() == websocketpp::frame::opcode::text ? texts_ : binaries_)
+          .push_back(msg->get_payload());
       cv_.notify_all();
     });
     websocketpp::lib::error_code ec;

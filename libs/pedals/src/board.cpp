@@ -10,13 +10,15 @@ constexpr const char* kNames[kPedalCount] = {"takeover", "collaborate", "step_ba
 
 const char* pedal_name(std::size_t pedal) { return pedal < kPedalCount ? kNames[pedal] : "none"; }
 
-PedalBoard::PedalBoard(std::array<int, kPedalCount> keys, std::size_t devices, std::int64_t debounce_ns)
+PedalBoard::PedalBoard(std::array<int, kPedalCount> keys, std::size_t devices,
+                       std::int64_t debounce_ns)
     : keys_(keys), debounce_ns_(debounce_ns), raw_(devices), present_(devices, false) {
   if (devices == 0) throw std::invalid_argument("no pedal device given");
   for (std::size_t i = 0; i < kPedalCount; ++i)
     for (std::size_t j = i + 1; j < kPedalCount; ++j)
       if (keys_[i] == keys_[j])
-        throw std::invalid_argument("two pedals on key " + std::to_string(keys_[i]) + ": " + kNames[i] + " and " + kNames[j]);
+        throw std::invalid_argument("two pedals on key " + std::to_string(keys_[i]) + ": " +
+                                    kNames[i] + " and " + kNames[j]);
 }
 
 std::size_t PedalBoard::pedal_of(int code) const {

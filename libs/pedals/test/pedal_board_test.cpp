@@ -1,7 +1,6 @@
 // The pedal board: debounce, autorepeat, the keys held as a device opens, pedals on more than
 // one device, and the safe state while any device is missing.
 #include <gtest/gtest.h>
-
 #include <linux/input.h>
 
 #include "hubot/pedals/board.hpp"

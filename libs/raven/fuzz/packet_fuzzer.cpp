@@ -49,7 +49,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const Packet p = bridge.next_packet(t);
   const Caps caps;
   for (std::size_t a = 0; a < 2; ++a) {
-    const double um = std::sqrt(double(p.delx[a]) * p.delx[a] + double(p.dely[a]) * p.dely[a] + double(p.delz[a]) * p.delz[a]);
+    const double um = std::sqrt(double(p.delx[a]) * p.delx[a] + double(p.dely[a]) * p.dely[a] +
+                                double(p.delz[a]) * p.delz[a]);
     check(um <= caps.position_m * 1e6);
     check(std::abs(p.grasp[a]) <= caps.grasp_rad * 1e3);
     const Eigen::Quaterniond q(p.qw[a], p.qx[a], p.qy[a], p.qz[a]);

@@ -1,18 +1,18 @@
 // The master side of the ITP link: state packets in, one capped increment packet per cycle out.
 #include "hubot/raven/bridge.hpp"
 
-#include "hubot/realtime.hpp"
-
 #include <algorithm>
 #include <cmath>
+
+#include "hubot/core/realtime.hpp"
 
 namespace hubot::raven {
 
 namespace {
 
 bool differs(const ArmPose& a, const ArmPose& b) {
-  return (a.position - b.position).norm() > 1e-6 || a.orientation.angularDistance(b.orientation) > 1e-5 ||
-         std::abs(a.grasp - b.grasp) > 1e-5;
+  return (a.position - b.position).norm() > 1e-6 ||
+         a.orientation.angularDistance(b.orientation) > 1e-5 || std::abs(a.grasp - b.grasp) > 1e-5;
 }
 
 }  // namespace
@@ -84,7 +84,8 @@ bool RavenCommander::receive_state(std::span<const std::uint8_t> datagram, doubl
       return false;
     }
     // No faster than a tool can move since the last state taken.
-    if (up && (x - measured_.arms[a].position).norm() > rig.tool_speed * (now_s - measured_.time_s) + rig.tool_jitter) {
+    if (up && (x - measured_.arms[a].position).norm() >
+                  rig.tool_speed * (now_s - measured_.time_s) + rig.tool_jitter) {
       reject(Refusal::kTooFast);
       return false;
     }
@@ -92,28 +93,35 @@ bool RavenCommander::receive_state(std::span<const std::uint8_t> datagram, doubl
   m.level = static_cast<RunLevel>(p.surgeon_mode);
   m.time_s = now_s;
   m.echoed = p.version;
-  if (up) states_missed_ += p.sequence - last_state_sequence_ - 1;  // at most sequence_jump - 1: never wraps
+  if (up)
+    states_missed_ +=
+        p.sequence - last_state_sequence_ - 1;  // at most sequence_jump - 1: never wraps
   measured_ = m;
   last_state_sequence_ = p.sequence;
   ++states_;
   watch_held(now_s);
   watch_following(now_s);
   // Hubot's state packets echo the Raven's last command sequence in `version`.
-  if (p.version != last_echo_ && p.version != 0 && p.version <= sequence_ && sequence_ - p.version < sent_at_.size())
+  if (p.version != last_echo_ && p.version != 0 && p.version <= sequence_ &&
+      sequence_ - p.version < sent_at_.size())
     round_trips_.add_seconds(now_s - sent_at_[p.version % sent_at_.size()]);
   last_echo_ = p.version;
   return true;
 }
 
 bool RavenCommander::link_up(double now_s) const {
-  return measured_.time_s >= 0 && now_s - measured_.time_s <= o_.link_timeout_s && distrust(now_s) == Distrust::kNone;
+  return measured_.time_s >= 0 && now_s - measured_.time_s <= o_.link_timeout_s &&
+         distrust(now_s) == Distrust::kNone;
 }
 
 std::string_view distrust_name(Distrust d) {
   switch (d) {
-    case Distrust::kNone: return "trusted";
-    case Distrust::kTwoSenders: return "two senders of states from the Raven's address (two interleaved sequences)";
-    case Distrust::kMovedWhileHeld: return "a tool reported moving while every packet held it still";
+    case Distrust::kNone:
+      return "trusted";
+    case Distrust::kTwoSenders:
+      return "two senders of states from the Raven's address (two interleaved sequences)";
+    case Distrust::kMovedWhileHeld:
+      return "a tool reported moving while every packet held it still";
   }
   return "trusted";
 }
@@ -132,7 +140,8 @@ void RavenCommander::behind(std::uint32_t sequence, double now_s) {
   // last, three running: a second sequence interleaved with the one taken, so two senders.
   constexpr int kRising = 3;
   constexpr double kWithin_s = 0.005;
-  const bool rising = behind_s_ >= 0 && now_s - behind_s_ <= kWithin_s && sequence > behind_sequence_;
+  const bool rising =
+      behind_s_ >= 0 && now_s - behind_s_ <= kWithin_s && sequence > behind_sequence_;
   behind_rising_ = rising ? behind_rising_ + 1 : 1;
   behind_sequence_ = sequence;
   behind_s_ = now_s;
@@ -142,7 +151,9 @@ void RavenCommander::behind(std::uint32_t sequence, double now_s) {
 void RavenCommander::watch_following(double now_s) {
   int apart = -1;
   for (std::size_t a = 0; a < 2; ++a) {
-    const bool beyond = engaged_ && estimate_valid_ && (estimate_[a].position - measured_.arms[a].position).norm() > o_.follow_bound_m;
+    const bool beyond =
+        engaged_ && estimate_valid_ &&
+        (estimate_[a].position - measured_.arms[a].position).norm() > o_.follow_bound_m;
     if (!beyond) {
       apart_since_s_[a] = -1;
       continue;
@@ -157,7 +168,8 @@ void RavenCommander::watch_following(double now_s) {
 void RavenCommander::watch_held(double now_s) {
   // Held: the last packet moved nothing, and the Raven runs (pedal up or down: during its
   // homing it moves itself). Settled a while, its tools stay where they came to rest.
-  const bool running = measured_.level == RunLevel::kPedalUp || measured_.level == RunLevel::kPedalDown;
+  const bool running =
+      measured_.level == RunLevel::kPedalUp || measured_.level == RunLevel::kPedalDown;
   if (engaged_ || !running || last_packet_s_ < 0) {
     held_since_s_ = anchor_s_ = -1;
     return;
@@ -170,7 +182,8 @@ void RavenCommander::watch_held(double now_s) {
     return;
   }
   for (std::size_t a = 0; a < 2; ++a)
-    if ((measured_.arms[a].position - anchor_[a]).norm() > o_.held_drift_m) return distrust_from(now_s, Distrust::kMovedWhileHeld);
+    if ((measured_.arms[a].position - anchor_[a]).norm() > o_.held_drift_m)
+      return distrust_from(now_s, Distrust::kMovedWhileHeld);
 }
 
 void RavenCommander::hold_all() {
@@ -198,18 +211,20 @@ void RavenCommander::resync() {
 ArmPose RavenCommander::goal_at(int arm, double now_s) const {
   const ArmGoal& g = goal_[static_cast<std::size_t>(arm)];
   if (incremental_) return g.to;
-  const double f = g.duration_s > 0 ? std::clamp((now_s - g.start_s) / g.duration_s, 0.0, 1.0) : 1.0;
+  const double f =
+      g.duration_s > 0 ? std::clamp((now_s - g.start_s) / g.duration_s, 0.0, 1.0) : 1.0;
   return interpolate(g.from, g.to, f);
 }
 
-void RavenCommander::command_absolute(const std::array<std::optional<ArmPose>, 2>& targets, double now_s) noexcept {
+void RavenCommander::command_absolute(const std::array<std::optional<ArmPose>, 2>& targets,
+                                      double now_s) noexcept {
   if (incremental_) {
     incremental_ = false;
     hold_all();
   }
   const double gap = last_command_s_ >= 0 ? now_s - last_command_s_ : 0;
-  command_period_s_ = std::clamp(command_period_s_ == 0 ? gap : 0.8 * command_period_s_ + 0.2 * gap, 0.0,
-                                 o_.command_timeout_s);
+  command_period_s_ = std::clamp(command_period_s_ == 0 ? gap : 0.8 * command_period_s_ + 0.2 * gap,
+                                 0.0, o_.command_timeout_s);
   last_command_s_ = now_s;
   for (int arm = 0; arm < 2; ++arm) {
     auto& g = goal_[static_cast<std::size_t>(arm)];
@@ -232,7 +247,8 @@ void RavenCommander::command_absolute(const std::array<std::optional<ArmPose>, 2
   }
 }
 
-void RavenCommander::command_increment(const std::array<std::optional<ArmStep>, 2>& steps, double now_s) noexcept {
+void RavenCommander::command_increment(const std::array<std::optional<ArmStep>, 2>& steps,
+                                       double now_s) noexcept {
   if (!incremental_) {
     incremental_ = true;
     hold_all();
@@ -261,7 +277,8 @@ void RavenCommander::command_increment(const std::array<std::optional<ArmStep>, 
     // motion is not stored up to be played out later.
     const double lead_max = 5 * o_.caps.position_m;
     const Eigen::Vector3d lead = g.to.position - estimate_[a].position;
-    if (lead.norm() > lead_max) g.to.position = estimate_[a].position + lead * (lead_max / lead.norm());
+    if (lead.norm() > lead_max)
+      g.to.position = estimate_[a].position + lead * (lead_max / lead.norm());
     if (differs(before, g.to)) g.moved_s = now_s;
   }
 }
@@ -289,7 +306,8 @@ Packet RavenCommander::next_packet(double now_s) noexcept {
   const bool fresh = last_command_s_ >= 0 && now_s - last_command_s_ <= o_.command_timeout_s;
   if (!fresh) hold_all();
   const RunLevel level = measured_.level;
-  const bool want = fresh && pedal_down_ && (level == RunLevel::kPedalUp || level == RunLevel::kPedalDown);
+  const bool want =
+      fresh && pedal_down_ && (level == RunLevel::kPedalUp || level == RunLevel::kPedalDown);
   p.surgeon_mode = want ? 1 : 0;
   if (!want || level != RunLevel::kPedalDown) {
     // Not moving: the Raven's desired pose is where the arm is (pedal-up is a clutch).
@@ -304,7 +322,8 @@ Packet RavenCommander::next_packet(double now_s) noexcept {
     if (!g.active) continue;
     ArmPose& e = estimate_[a];
     const ArmPose goal = goal_at(arm, now_s);
-    if (g.moved_s >= 0 && now_s - g.moved_s > o_.settle_s && g.reached_s >= 0 && now_s - g.reached_s > o_.settle_s) {
+    if (g.moved_s >= 0 && now_s - g.moved_s > o_.settle_s && g.reached_s >= 0 &&
+        now_s - g.reached_s > o_.settle_s) {
       // At rest (the target still, the estimate on it for a while, so the arm has caught up
       // with its desired pose): what is left between the estimate and the measurement is a
       // packet the Raven did not apply, or a clamp, and the estimate follows the measurement.
@@ -328,7 +347,8 @@ Packet RavenCommander::next_packet(double now_s) noexcept {
     sent.dgrasp = p.grasp[a] * 1e-3;
     e = apply(e, sent);
     ArmGoal& gm = goal_[a];
-    const bool on_goal = (e.position - goal.position).norm() < 2e-6 && e.orientation.angularDistance(goal.orientation) < 1e-4 &&
+    const bool on_goal = (e.position - goal.position).norm() < 2e-6 &&
+                         e.orientation.angularDistance(goal.orientation) < 1e-4 &&
                          std::abs(e.grasp - goal.grasp) < 1e-3;
     if (!on_goal)
       gm.reached_s = -1;

@@ -34,8 +34,10 @@ std::int32_t checksum(const Packet& p) {
   // Unsigned arithmetic: the sum wraps like the masters' int32 sum, without overflow UB.
   std::uint32_t s = static_cast<std::uint32_t>(p.surgeon_mode) + p.sequence;
   for (int a = 0; a < 2; ++a)
-    s += static_cast<std::uint32_t>(p.delx[static_cast<std::size_t>(a)]) + static_cast<std::uint32_t>(p.dely[static_cast<std::size_t>(a)]) +
-         static_cast<std::uint32_t>(p.delz[static_cast<std::size_t>(a)]) + static_cast<std::uint32_t>(p.buttonstate[static_cast<std::size_t>(a)]);
+    s += static_cast<std::uint32_t>(p.delx[static_cast<std::size_t>(a)]) +
+         static_cast<std::uint32_t>(p.dely[static_cast<std::size_t>(a)]) +
+         static_cast<std::uint32_t>(p.delz[static_cast<std::size_t>(a)]) +
+         static_cast<std::uint32_t>(p.buttonstate[static_cast<std::size_t>(a)]);
   return static_cast<std::int32_t>(s);
 }
 
@@ -114,12 +116,15 @@ Verdict SequenceFilter::accept(std::uint32_t s) {
 
 const Eigen::Matrix3d& itp_to_arm(int arm) {
   static const Eigen::Matrix3d gold = (Eigen::Matrix3d() << 0, 0, -1, -1, 0, 0, 0, 1, 0).finished();
-  static const Eigen::Matrix3d green = (Eigen::Matrix3d() << 0, 0, -1, 1, 0, 0, 0, -1, 0).finished();
+  static const Eigen::Matrix3d green =
+      (Eigen::Matrix3d() << 0, 0, -1, 1, 0, 0, 0, -1, 0).finished();
   return arm == kGold ? gold : green;
 }
 
 Eigen::Vector3d to_arm(int arm, const Eigen::Vector3d& v) { return itp_to_arm(arm) * v; }
-Eigen::Vector3d to_itp(int arm, const Eigen::Vector3d& v) { return itp_to_arm(arm).transpose() * v; }
+Eigen::Vector3d to_itp(int arm, const Eigen::Vector3d& v) {
+  return itp_to_arm(arm).transpose() * v;
+}
 Eigen::Quaterniond to_arm(int arm, const Eigen::Quaterniond& q) {
   const Eigen::Matrix3d& m = itp_to_arm(arm);
   return Eigen::Quaterniond(m * q.toRotationMatrix() * m.transpose()).normalized();
@@ -139,7 +144,8 @@ ArmStep step_toward(const ArmPose& from, const ArmPose& to, const Caps& caps) {
   if (rest.w() < 0) rest.coeffs() *= -1.0;
   const Eigen::AngleAxisd aa(rest.normalized());
   const double angle = std::min(aa.angle(), caps.rotation_rad);
-  s.dq = angle > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, aa.axis())) : Eigen::Quaterniond::Identity();
+  s.dq = angle > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, aa.axis()))
+                   : Eigen::Quaterniond::Identity();
   s.dgrasp = std::clamp(to.grasp - from.grasp, -caps.grasp_rad, caps.grasp_rad);
   return s;
 }

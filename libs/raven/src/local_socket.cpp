@@ -26,7 +26,8 @@ std::map<std::uint16_t, LocalSocket::Impl*>& registry() {
 LocalSocket::LocalSocket(std::uint16_t port) : port_(port), impl_(nullptr) {
   if (port == 0) throw LinkError("an in-process link needs a port number, not 0");
   std::lock_guard<std::mutex> lock(registry_mutex());
-  if (registry().count(port)) throw LinkError("in-process port " + std::to_string(port) + " is already bound");
+  if (registry().count(port))
+    throw LinkError("in-process port " + std::to_string(port) + " is already bound");
   impl_ = new Impl;
   registry()[port] = impl_;
 }

@@ -23,7 +23,8 @@ SimulatedRaven::SimulatedRaven(const SimOptions& o) : o_(o) {
 
 void SimulatedRaven::clamp(int arm, ArmPose& p) const {
   const ArmLimits& l = o_.rig.arms[static_cast<std::size_t>(arm)];
-  p.position = p.position.cwiseMax(Eigen::Vector3d::Map(l.workspace.min.data())).cwiseMin(Eigen::Vector3d::Map(l.workspace.max.data()));
+  p.position = p.position.cwiseMax(Eigen::Vector3d::Map(l.workspace.min.data()))
+                   .cwiseMin(Eigen::Vector3d::Map(l.workspace.max.data()));
   p.grasp = std::clamp(p.grasp, l.jaw_min, l.jaw_max);
 }
 
@@ -62,7 +63,8 @@ void SimulatedRaven::receive(std::span<const std::uint8_t> datagram, double now_
 }
 
 void SimulatedRaven::step(double dt, double now_s) noexcept {
-  if (level_ == RunLevel::kPedalDown && last_packet_s_ >= 0 && now_s - last_packet_s_ > o_.disengage_after_s) {
+  if (level_ == RunLevel::kPedalDown && last_packet_s_ >= 0 &&
+      now_s - last_packet_s_ > o_.disengage_after_s) {
     desired_ = pose_;
     level_ = RunLevel::kPedalUp;
   }

@@ -37,7 +37,8 @@ bool UdpSocket::send_to(const Sender& to, std::span<const std::uint8_t> data) no
   a.sin_family = AF_INET;
   a.sin_addr.s_addr = htonl(to.address);
   a.sin_port = htons(to.port);
-  const ssize_t n = ::sendto(fd_, data.data(), data.size(), 0, reinterpret_cast<const sockaddr*>(&a), sizeof a);
+  const ssize_t n =
+      ::sendto(fd_, data.data(), data.size(), 0, reinterpret_cast<const sockaddr*>(&a), sizeof a);
   return n == static_cast<ssize_t>(data.size());
 }
 
@@ -45,7 +46,8 @@ long UdpSocket::receive(std::vector<std::uint8_t>& buffer, Sender* from) {
   // MSG_TRUNC: the datagram's real size, so that an oversized one is seen as such.
   sockaddr_in a{};
   socklen_t len = sizeof a;
-  const ssize_t n = ::recvfrom(fd_, buffer.data(), buffer.size(), MSG_TRUNC, reinterpret_cast<sockaddr*>(&a), &len);
+  const ssize_t n = ::recvfrom(fd_, buffer.data(), buffer.size(), MSG_TRUNC,
+                               reinterpret_cast<sockaddr*>(&a), &len);
   if (n < 0) return -1;
   if (from) *from = Sender{ntohl(a.sin_addr.s_addr), ntohs(a.sin_port)};
   return static_cast<long>(n);
@@ -68,7 +70,8 @@ std::uint32_t resolve_ipv4(const std::string& host) {
   addrinfo hints{}, *res = nullptr;
   hints.ai_family = AF_INET;
   hints.ai_socktype = SOCK_DGRAM;
-  if (::getaddrinfo(host.c_str(), nullptr, &hints, &res) != 0 || !res) throw LinkError("cannot resolve host '" + host + "'");
+  if (::getaddrinfo(host.c_str(), nullptr, &hints, &res) != 0 || !res)
+    throw LinkError("cannot resolve host '" + host + "'");
   const std::uint32_t a = ntohl(reinterpret_cast<sockaddr_in*>(res->ai_addr)->sin_addr.s_addr);
   ::freeaddrinfo(res);
   return a;
@@ -76,7 +79,8 @@ std::uint32_t resolve_ipv4(const std::string& host) {
 
 std::string to_string(const Sender& s) {
   return std::to_string(s.address >> 24) + "." + std::to_string((s.address >> 16) & 255) + "." +
-         std::to_string((s.address >> 8) & 255) + "." + std::to_string(s.address & 255) + ":" + std::to_string(s.port);
+         std::to_string((s.address >> 8) & 255) + "." + std::to_string(s.address & 255) + ":" +
+         std::to_string(s.port);
 }
 
 }  // namespace hubot::raven

@@ -2,13 +2,14 @@
 // packet by packet, no sockets: sequence numbers, caps under large jumps, interpolation,
 // teleoperation increments, link loss and return, pedal-up and E-STOP, bad state packets,
 // a packet the Raven did not apply.
+#include "hubot/raven/bridge.hpp"
+
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstring>
 #include <random>
 
-#include <gtest/gtest.h>
-
-#include "hubot/raven/bridge.hpp"
 #include "hubot/raven/sim.hpp"
 
 namespace {
@@ -49,10 +50,12 @@ struct Loop {
 };
 
 double step_um(const Packet& p, std::size_t a) {
-  return std::sqrt(double(p.delx[a]) * p.delx[a] + double(p.dely[a]) * p.dely[a] + double(p.delz[a]) * p.delz[a]);
+  return std::sqrt(double(p.delx[a]) * p.delx[a] + double(p.dely[a]) * p.dely[a] +
+                   double(p.delz[a]) * p.delz[a]);
 }
 double step_angle(const Packet& p, std::size_t a) {
-  return Eigen::Quaterniond(p.qw[a], p.qx[a], p.qy[a], p.qz[a]).angularDistance(Eigen::Quaterniond::Identity());
+  return Eigen::Quaterniond(p.qw[a], p.qx[a], p.qy[a], p.qz[a])
+      .angularDistance(Eigen::Quaterniond::Identity());
 }
 bool moves(const Packet& p) {
   for (std::size_t a = 0; a < 2; ++a)
@@ -87,7 +90,8 @@ TEST(RavenBridge, LargeJumpsNeverExceedTheCapsAndArrive) {
   l.run(0.01);
   std::array<ArmPose, 2> target = l.raven.poses_in_task();
   target[kGold].position += Eigen::Vector3d(0.06, -0.08, 0.05);  // 11 cm away
-  target[kGold].orientation = Eigen::Quaterniond(Eigen::AngleAxisd(150 * kDegree, Eigen::Vector3d(1, 2, 3).normalized()));
+  target[kGold].orientation =
+      Eigen::Quaterniond(Eigen::AngleAxisd(150 * kDegree, Eigen::Vector3d(1, 2, 3).normalized()));
   target[kGold].grasp = 1.4;
   target[kGreen].position += Eigen::Vector3d(-0.07, 0.0, 0.06);
   target[kGreen].grasp = -0.1;
@@ -104,8 +108,10 @@ TEST(RavenBridge, LargeJumpsNeverExceedTheCapsAndArrive) {
   EXPECT_GT(moving, 30u) << "it should move at the cap while far";
   for (int a = 0; a < 2; ++a) {
     const ArmPose got = l.raven.pose_in_task(a);
-    EXPECT_LT((got.position - target[static_cast<std::size_t>(a)].position).norm(), 1e-5) << "arm " << a;
-    EXPECT_LT(got.orientation.angularDistance(target[static_cast<std::size_t>(a)].orientation), 1e-4);
+    EXPECT_LT((got.position - target[static_cast<std::size_t>(a)].position).norm(), 1e-5)
+        << "arm " << a;
+    EXPECT_LT(got.orientation.angularDistance(target[static_cast<std::size_t>(a)].orientation),
+              1e-4);
     EXPECT_NEAR(got.grasp, target[static_cast<std::size_t>(a)].grasp, 1e-3);
   }
 }
@@ -149,13 +155,15 @@ TEST(RavenBridge, AMovingPathWithOrientationAndGraspIsFollowed) {
     target = o.home;
     for (auto& p : target) {
       p.position += 0.02 * Eigen::Vector3d(std::cos(M_PI * s) - 1, std::sin(M_PI * s), 0);
-      p.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.3 * std::sin(M_PI * s), Eigen::Vector3d::UnitZ()));
+      p.orientation =
+          Eigen::Quaterniond(Eigen::AngleAxisd(0.3 * std::sin(M_PI * s), Eigen::Vector3d::UnitZ()));
       p.grasp = 0.2 + 0.2 * std::sin(M_PI * s);
     }
     l.bridge.command_absolute({target[0], target[1]}, l.t);
     l.cycle();
     if (i > 100)
-      for (std::size_t a = 0; a < 2; ++a) worst = std::max(worst, (l.raven.poses_in_task()[a].position - target[a].position).norm());
+      for (std::size_t a = 0; a < 2; ++a)
+        worst = std::max(worst, (l.raven.poses_in_task()[a].position - target[a].position).norm());
   }
   EXPECT_EQ(l.raven.counters().rejected.total(), 0u);
   // The lag (5 ms) at the circle's speed (63 mm/s) and a cycle of interpolation: under 1 mm.
@@ -187,7 +195,8 @@ TEST(RavenBridge, TeleoperationIncrementsAddUpAndPedalUpIsAClutch) {
     l.bridge.command_increment({std::nullopt, std::nullopt}, l.t);
     l.cycle();
   }
-  EXPECT_LT((l.raven.poses_in_task()[kGreen].position - (p0 + Eigen::Vector3d(0, 0, 0.01))).norm(), 2e-6);
+  EXPECT_LT((l.raven.poses_in_task()[kGreen].position - (p0 + Eigen::Vector3d(0, 0, 0.01))).norm(),
+            2e-6);
   // Pedal up: increments are not applied, and nothing is stored up for later.
   l.bridge.set_pedal(false);
   for (int i = 0; i < 200; ++i) {
@@ -201,7 +210,8 @@ TEST(RavenBridge, TeleoperationIncrementsAddUpAndPedalUpIsAClutch) {
     l.bridge.command_increment({std::nullopt, ArmStep{}}, l.t);
     l.cycle();
   }
-  EXPECT_LT((l.raven.poses_in_task()[kGreen].position - (p0 + Eigen::Vector3d(0, 0, 0.01))).norm(), 2e-6);
+  EXPECT_LT((l.raven.poses_in_task()[kGreen].position - (p0 + Eigen::Vector3d(0, 0, 0.01))).norm(),
+            2e-6);
 }
 
 TEST(RavenBridge, LinkLossStopsMotionWithinTheTimeoutAndResumesWithoutAJump) {
@@ -229,7 +239,8 @@ TEST(RavenBridge, LinkLossStopsMotionWithinTheTimeoutAndResumesWithoutAJump) {
   for (std::size_t i = before; i < l.sent.size(); ++i) {
     const double t = lost_at + 0.001 * static_cast<double>(i - before);
     if (t > lost_at + 0.05 + 0.0011) {
-      EXPECT_FALSE(moves(l.sent[i])) << "motion sent " << (t - lost_at) * 1e3 << " ms after the last state";
+      EXPECT_FALSE(moves(l.sent[i]))
+          << "motion sent " << (t - lost_at) * 1e3 << " ms after the last state";
       EXPECT_EQ(l.sent[i].surgeon_mode, 0);
       stopped = true;
     }
@@ -353,7 +364,8 @@ TEST(RavenBridge, RandomStateDatagramsNeverCrashAndAreAllAccountedFor) {
     if (i % 3 == 0) {  // a real packet with a few bytes flipped
       const Bytes good = encode(r.state_packet());
       d.assign(good.begin(), good.end());
-      for (int k = 0; k < 3; ++k) d[static_cast<std::size_t>(byte(rng)) % d.size()] = static_cast<std::uint8_t>(byte(rng));
+      for (int k = 0; k < 3; ++k)
+        d[static_cast<std::size_t>(byte(rng)) % d.size()] = static_cast<std::uint8_t>(byte(rng));
     } else {
       d.resize(static_cast<std::size_t>(i % 2 ? 124 : size(rng)));
       for (auto& c : d) c = static_cast<std::uint8_t>(byte(rng));
@@ -398,24 +410,39 @@ TEST(RavenBridge, ASpoofedStateOutsideTheEnvelopeIsRefusedAndTheRealStatesGoOn) 
     return encode(p);
   };
   EXPECT_FALSE(l.bridge.receive_state(spoof([](Packet& p) {
-    p.sequence += 1000000;
-    p.delx[0] = 2147000000;
-    p.grasp[0] = 2147483647;
-  }), l.t));
-  EXPECT_FALSE(l.bridge.receive_state(spoof([](Packet& p) { p.sequence += 1; p.delx[0] = 2147000000; }), l.t));
-  EXPECT_FALSE(l.bridge.receive_state(spoof([](Packet& p) { p.sequence += 1; p.grasp[1] = 3000; }), l.t));
+                                        p.sequence += 1000000;
+                                        p.delx[0] = 2147000000;
+                                        p.grasp[0] = 2147483647;
+                                      }),
+                                      l.t));
+  EXPECT_FALSE(l.bridge.receive_state(spoof([](Packet& p) {
+                                        p.sequence += 1;
+                                        p.delx[0] = 2147000000;
+                                      }),
+                                      l.t));
+  EXPECT_FALSE(l.bridge.receive_state(spoof([](Packet& p) {
+                                        p.sequence += 1;
+                                        p.grasp[1] = 3000;
+                                      }),
+                                      l.t));
   // Inside the box, but 5 cm from where the tool was a millisecond ago.
-  EXPECT_FALSE(l.bridge.receive_state(spoof([](Packet& p) { p.sequence += 1; p.dely[0] += 50000; }), l.t));
+  EXPECT_FALSE(l.bridge.receive_state(spoof([](Packet& p) {
+                                        p.sequence += 1;
+                                        p.dely[0] += 50000;
+                                      }),
+                                      l.t));
   l.run(0.1);
   EXPECT_EQ(l.bridge.states(), taken + 100) << "the real states were refused after the spoof";
   EXPECT_EQ(l.bridge.link_losses(), 0u);
-  EXPECT_EQ(l.bridge.states_missed(), 4u) << "the four numbers the spoofs took from the Raven's count";
+  EXPECT_EQ(l.bridge.states_missed(), 4u)
+      << "the four numbers the spoofs took from the Raven's count";
   const auto& why = l.bridge.rejected();
   EXPECT_EQ(why.at("sequence jump"), 1u);
   EXPECT_EQ(why.at("outside the workspace"), 1u);
   EXPECT_EQ(why.at("jaw out of range"), 1u);
   EXPECT_EQ(why.at("faster than a tool moves"), 1u);
-  EXPECT_LT((l.bridge.measured_in_task(0).position - l.raven.poses_in_task()[0].position).norm(), 1e-5);
+  EXPECT_LT((l.bridge.measured_in_task(0).position - l.raven.poses_in_task()[0].position).norm(),
+            1e-5);
 }
 
 }  // namespace
@@ -449,7 +476,8 @@ TEST(RavenBridge, TwoInterleavedSequencesFromTheRavensAddressDropTheLinkAtOnce) 
   EXPECT_LT(worst, 1e-4) << "what the forger said was taken for at most a few packets";
   EXPECT_GT(l.bridge.rejected().at("link distrusted"), 900u);
   EXPECT_EQ(l.bridge.distrust_findings(), 1u);
-  for (const Packet& p : std::vector<Packet>(l.sent.end() - 990, l.sent.end())) EXPECT_FALSE(moves(p));
+  for (const Packet& p : std::vector<Packet>(l.sent.end() - 990, l.sent.end()))
+    EXPECT_FALSE(moves(p));
   // The forger gone: the link is trusted again once the distrust time has passed.
   l.run(2.1);
   EXPECT_TRUE(l.bridge.link_up(l.t));
@@ -486,7 +514,8 @@ TEST(RavenBridge, ALateOrRepeatedStateNowAndThenIsNoSecondSender) {
   Loop l;
   l.run(0.2);
   for (int i = 0; i < 50; ++i) {
-    Packet again = l.raven.state_packet();  // taken next cycle? no: sent now, then the real one repeats it
+    Packet again =
+        l.raven.state_packet();  // taken next cycle? no: sent now, then the real one repeats it
     l.run(0.01);
     l.bridge.receive_state(encode(again), l.t);  // 10 ms late, every 10 ms
   }
@@ -543,7 +572,8 @@ namespace {
 std::array<Eigen::Vector3d, 2> itp_sum(const std::vector<Packet>& packets) {
   std::array<Eigen::Vector3d, 2> sum{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   for (const Packet& p : packets)
-    for (std::size_t a = 0; a < 2; ++a) sum[a] += Eigen::Vector3d(p.delx[a], p.dely[a], p.delz[a]) * 1e-6;
+    for (std::size_t a = 0; a < 2; ++a)
+      sum[a] += Eigen::Vector3d(p.delx[a], p.dely[a], p.delz[a]) * 1e-6;
   return sum;
 }
 
@@ -562,10 +592,13 @@ TEST(RavenBridge, EachArmIsDrivenThroughItsOwnMirroredFrame) {
     const auto i = static_cast<std::size_t>(a);
     EXPECT_LT((l.raven.pose_in_task(a).position - target[i].position).norm(), 2e-6) << "arm " << a;
     // The same task motion in mirrored frames: opposite along each arm's own y.
-    EXPECT_NEAR(l.raven.pose()[i].position.y() - start_arm[i].position.y(), a == 0 ? -0.01 : 0.01, 2e-6) << "arm " << a;
+    EXPECT_NEAR(l.raven.pose()[i].position.y() - start_arm[i].position.y(), a == 0 ? -0.01 : 0.01,
+                2e-6)
+        << "arm " << a;
   }
   // The Raven's ITP matrices mirror the arms back: one ITP motion for both.
-  const auto sum = itp_sum(std::vector<Packet>(l.sent.begin() + static_cast<long>(from), l.sent.end()));
+  const auto sum =
+      itp_sum(std::vector<Packet>(l.sent.begin() + static_cast<long>(from), l.sent.end()));
   EXPECT_LT((sum[0] - sum[1]).norm(), 2e-6);
   EXPECT_NEAR(sum[0].norm(), 0.01, 2e-6);
 }

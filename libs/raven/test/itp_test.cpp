@@ -1,13 +1,13 @@
 // The ITP link library: the packet byte for byte, the Raven's sequence rules case by case,
 // the frame mapping, capped steps, quantization, and a randomized decoder fuzz.
+#include "hubot/raven/itp.hpp"
+
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
-
-#include <gtest/gtest.h>
-
-#include "hubot/raven/itp.hpp"
 
 namespace {
 
@@ -68,7 +68,8 @@ TEST(ItpPacket, EveryFieldAtItsOffsetLittleEndian) {
   EXPECT_EQ(at<std::int32_t>(b, 116), 1);
   EXPECT_EQ(at<std::int32_t>(b, 120), p.checksum);
   // The checksum as the masters compute it.
-  EXPECT_EQ(p.checksum, static_cast<std::int32_t>(1 + 0x01020304 - 1500 + 2500 + 11 - 22 + 333 - 444 + 1 + 2));
+  EXPECT_EQ(p.checksum,
+            static_cast<std::int32_t>(1 + 0x01020304 - 1500 + 2500 + 11 - 22 + 333 - 444 + 1 + 2));
   const Decoded d = decode(b);
   ASSERT_TRUE(d.packet);
   EXPECT_EQ(*d.packet, p);
@@ -103,7 +104,8 @@ TEST(ItpPacket, RandomDatagramsNeverCrashTheDecoder) {
       ++taken;
       EXPECT_EQ(g.size(), kPacketSize);
       for (double q : d.packet->qw) EXPECT_TRUE(std::isfinite(q));
-      EXPECT_EQ(encode(*d.packet), *reinterpret_cast<const Bytes*>(g.data()));  // decode-encode is the identity
+      EXPECT_EQ(encode(*d.packet),
+                *reinterpret_cast<const Bytes*>(g.data()));  // decode-encode is the identity
     }
   }
   EXPECT_GT(taken, 1000u);
@@ -140,7 +142,8 @@ TEST(ItpFrames, TheRavenMatricesAreRotationsAndTheMappingRoundTrips) {
       const Eigen::Quaterniond q = Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized();
       EXPECT_LT(to_itp(arm, to_arm(arm, q)).angularDistance(q), 1e-12);
       // A rotation increment maps like the vectors it rotates: (M R Mᵀ)(M v) = M (R v).
-      EXPECT_LT((to_arm(arm, q) * to_arm(arm, v) - to_arm(arm, Eigen::Vector3d(q * v))).norm(), 1e-12);
+      EXPECT_LT((to_arm(arm, q) * to_arm(arm, v) - to_arm(arm, Eigen::Vector3d(q * v))).norm(),
+                1e-12);
     }
   }
   // ITP X (away from the surgeon) is −Y of the gold arm and +Y of the green arm.
@@ -152,12 +155,14 @@ TEST(ItpSteps, LargeJumpsAreCappedAndTheTargetIsReachedContinuously) {
   const Caps caps;
   ArmPose from, to;
   to.position = Eigen::Vector3d(0.05, -0.02, 0.01);  // 5.5 cm away
-  to.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(1.2, Eigen::Vector3d(1, 2, 3).normalized()));
+  to.orientation =
+      Eigen::Quaterniond(Eigen::AngleAxisd(1.2, Eigen::Vector3d(1, 2, 3).normalized()));
   to.grasp = 1.0;
   ArmPose p = from;
   int packets = 0;
   double previous_distance = 1e9;
-  while ((p.position - to.position).norm() > 1e-12 || p.orientation.angularDistance(to.orientation) > 1e-9 ||
+  while ((p.position - to.position).norm() > 1e-12 ||
+         p.orientation.angularDistance(to.orientation) > 1e-9 ||
          std::abs(p.grasp - to.grasp) > 1e-12) {
     const ArmStep s = step_toward(p, to, caps);
     ASSERT_LE(s.dp.norm(), caps.position_m * (1 + 1e-12));
@@ -170,7 +175,8 @@ TEST(ItpSteps, LargeJumpsAreCappedAndTheTargetIsReachedContinuously) {
     ASSERT_LT(++packets, 1000);
   }
   // As many packets as the slowest part needs: here the grasp, 1 rad at 0.05 rad a packet.
-  const double needed = std::max({to.position.norm() / caps.position_m, 1.2 / caps.rotation_rad, 1.0 / caps.grasp_rad});
+  const double needed = std::max(
+      {to.position.norm() / caps.position_m, 1.2 / caps.rotation_rad, 1.0 / caps.grasp_rad});
   EXPECT_EQ(packets, static_cast<int>(std::ceil(needed - 1e-9)));
   // Within the caps the step lands exactly.
   ArmPose near = from;

@@ -1,11 +1,11 @@
 // The simulated Raven: receive rules counted by reason, the pedal as a clutch, clamps, the
 // lag, the 5 s disengage, the state packet. (The closed loop with the bridge: bridge_test.)
-#include <cmath>
-#include <cstring>
+#include "hubot/raven/sim.hpp"
 
 #include <gtest/gtest.h>
 
-#include "hubot/raven/sim.hpp"
+#include <cmath>
+#include <cstring>
 
 namespace {
 
@@ -58,11 +58,13 @@ TEST(SimRaven, IncrementsMoveOnlyWhilePedalDownInTheArmFrames) {
   // The home is given in the task frame; each arm holds it in its own base frame.
   const Eigen::Vector3d gold_home = o.rig.to_arm(kGold, o.home[kGold].position);
   const Eigen::Vector3d green_home = o.rig.to_arm(kGreen, o.home[kGreen].position);
-  EXPECT_GT((gold_home - o.home[kGold].position).norm(), 0.05) << "the simulated arms' frames are not the task frame";
+  EXPECT_GT((gold_home - o.home[kGold].position).norm(), 0.05)
+      << "the simulated arms' frames are not the task frame";
   EXPECT_TRUE(r.pose()[kGold].position.isApprox(gold_home));
   EXPECT_TRUE(r.pose_in_task(kGold).position.isApprox(o.home[kGold].position));
   EXPECT_EQ(r.run_level(), RunLevel::kPedalUp);
-  for (std::uint32_t s = 2; s < 12; ++s) r.receive(move(s, 1, 1000, 10), t);  // 10 × 1 mm along ITP X
+  for (std::uint32_t s = 2; s < 12; ++s)
+    r.receive(move(s, 1, 1000, 10), t);  // 10 × 1 mm along ITP X
   settle(r, t, 0.1);
   EXPECT_EQ(r.run_level(), RunLevel::kPedalDown);
   // ITP X is −Y for the gold arm and +Y for the green arm.
@@ -91,8 +93,12 @@ TEST(SimRaven, PedalUpIsAClutchAndClampsHold) {
   const hubot::ArmLimits& gold = o.rig.arms[kGold];
   EXPECT_NEAR(r.pose()[kGold].grasp, gold.jaw_max, 1e-6);
   // Clamped to the gold arm's own box, in its own frame.
-  EXPECT_TRUE((r.desired()[kGold].position.array() <= Eigen::Vector3d::Map(gold.workspace.max.data()).array() + 1e-12).all());
-  EXPECT_TRUE((r.desired()[kGold].position.array() >= Eigen::Vector3d::Map(gold.workspace.min.data()).array() - 1e-12).all());
+  EXPECT_TRUE((r.desired()[kGold].position.array() <=
+               Eigen::Vector3d::Map(gold.workspace.max.data()).array() + 1e-12)
+                  .all());
+  EXPECT_TRUE((r.desired()[kGold].position.array() >=
+               Eigen::Vector3d::Map(gold.workspace.min.data()).array() - 1e-12)
+                  .all());
   EXPECT_TRUE(o.rig.tool_inside(kGold, r.pose_in_task(kGold).position));
 }
 
@@ -119,8 +125,8 @@ TEST(SimRaven, TheStatePacketCarriesTheAbsolutePoseAndRunLevel) {
   EXPECT_EQ(a.delz[kGold], -120000);
   EXPECT_EQ(a.delx[kGreen], 130000);
   EXPECT_EQ(a.delz[kGreen], -120000);
-  EXPECT_EQ(a.grasp[kGold], 200);    // 0.2 rad in mrad
-  EXPECT_GT(a.qw[kGold], 0.0);       // a valid state
+  EXPECT_EQ(a.grasp[kGold], 200);  // 0.2 rad in mrad
+  EXPECT_GT(a.qw[kGold], 0.0);     // a valid state
   EXPECT_EQ(a.surgeon_mode, static_cast<int>(RunLevel::kPedalUp));
   EXPECT_EQ(a.checksum, checksum(a));
   r.set_estop(true);

@@ -67,7 +67,8 @@ Key parse_key(const std::string& pem) {
 
 std::string pem_of(X509* c) {
   Bio out(BIO_new(BIO_s_mem()));
-  if (!PEM_write_bio_X509(out.get(), c)) throw Error("cannot write a certificate: " + openssl_error());
+  if (!PEM_write_bio_X509(out.get(), c))
+    throw Error("cannot write a certificate: " + openssl_error());
   return text_of(out.get());
 }
 
@@ -103,9 +104,10 @@ void add_extension(X509* cert, X509* issuer, int nid, const char* value) {
 }
 
 /// A certificate "CN=name" for `key`, signed by `issuer_key` (self-signed without `issuer`).
-Cert make_certificate(const std::string& name, EVP_PKEY* key, X509* issuer, EVP_PKEY* issuer_key, int days,
-                      bool authority) {
-  if (days < 1) throw Error("a certificate must be valid for at least a day, not " + std::to_string(days));
+Cert make_certificate(const std::string& name, EVP_PKEY* key, X509* issuer, EVP_PKEY* issuer_key,
+                      int days, bool authority) {
+  if (days < 1)
+    throw Error("a certificate must be valid for at least a day, not " + std::to_string(days));
   Cert c(X509_new());
   X509_set_version(c.get(), 2);
   // A random 63-bit serial number: unique without a register of issued ones.
@@ -118,14 +120,17 @@ Cert make_certificate(const std::string& name, EVP_PKEY* key, X509* issuer, EVP_
   X509_time_adj_ex(X509_getm_notAfter(c.get()), days, 0, nullptr);
   X509_set_pubkey(c.get(), key);
   X509_NAME* subject = X509_get_subject_name(c.get());
-  X509_NAME_add_entry_by_txt(subject, "CN", MBSTRING_UTF8, reinterpret_cast<const unsigned char*>(name.c_str()), -1,
-                             -1, 0);
+  X509_NAME_add_entry_by_txt(subject, "CN", MBSTRING_UTF8,
+                             reinterpret_cast<const unsigned char*>(name.c_str()), -1, -1, 0);
   X509_set_issuer_name(c.get(), issuer ? X509_get_subject_name(issuer) : subject);
   X509* signer = issuer ? issuer : c.get();
-  add_extension(c.get(), signer, NID_basic_constraints, authority ? "critical,CA:TRUE" : "critical,CA:FALSE");
+  add_extension(c.get(), signer, NID_basic_constraints,
+                authority ? "critical,CA:TRUE" : "critical,CA:FALSE");
   add_extension(c.get(), signer, NID_subject_key_identifier, "hash");
-  if (!authority) add_extension(c.get(), signer, NID_key_usage, "critical,digitalSignature,keyAgreement");
-  if (!X509_sign(c.get(), issuer_key, EVP_sha256())) throw Error("cannot sign a certificate: " + openssl_error());
+  if (!authority)
+    add_extension(c.get(), signer, NID_key_usage, "critical,digitalSignature,keyAgreement");
+  if (!X509_sign(c.get(), issuer_key, EVP_sha256()))
+    throw Error("cannot sign a certificate: " + openssl_error());
   return c;
 }
 
@@ -193,11 +198,13 @@ std::string sign(const std::string& text, const KeyPair& ca) {
   Pkcs7 p7(PKCS7_sign(cert.get(), key.get(), nullptr, in.get(), flags));
   if (!p7) throw Error("cannot sign: " + openssl_error());
   Bio out(BIO_new(BIO_s_mem()));
-  if (!SMIME_write_PKCS7(out.get(), p7.get(), in.get(), flags)) throw Error("cannot write a signature: " + openssl_error());
+  if (!SMIME_write_PKCS7(out.get(), p7.get(), in.get(), flags))
+    throw Error("cannot write a signature: " + openssl_error());
   return text_of(out.get());
 }
 
-std::optional<std::string> verify(const std::string& signed_document, const std::string& ca_pem, std::string& why) {
+std::optional<std::string> verify(const std::string& signed_document, const std::string& ca_pem,
+                                  std::string& why) {
   Cert ca;
   try {
     ca = parse_certificate(ca_pem);
@@ -217,8 +224,10 @@ std::optional<std::string> verify(const std::string& signed_document, const std:
   X509_STORE_add_cert(store.get(), ca.get());
   Bio out(BIO_new(BIO_s_mem()));
   if (PKCS7_verify(p7.get(), nullptr, store.get(), content, out.get(), PKCS7_TEXT) != 1) {
-    why = "its signature does not verify: changed since it was signed, or not signed by this authority (" +
-          openssl_error() + ")";
+    why =
+        "its signature does not verify: changed since it was signed, or not signed by this "
+        "authority (" +
+        openssl_error() + ")";
     return std::nullopt;
   }
   return text_of(out.get());

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "hubot/core/testing/scratch.hpp"
+
 namespace hubot::security {
 namespace {
 
@@ -20,7 +22,9 @@ std::string slurp(const std::string& path) {
   return o.str();
 }
 
-void spill(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
+void spill(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
 
 unsigned mode_of(const std::string& path) {
   struct stat s {};
@@ -28,9 +32,12 @@ unsigned mode_of(const std::string& path) {
   return s.st_mode & 0777;
 }
 
-bool any_error(const std::vector<Finding>& f, const std::string& file_part, const std::string& text) {
+bool any_error(const std::vector<Finding>& f, const std::string& file_part,
+               const std::string& text) {
   for (const auto& x : f)
-    if (x.error && x.file.find(file_part) != std::string::npos && x.message.find(text) != std::string::npos) return true;
+    if (x.error && x.file.find(file_part) != std::string::npos &&
+        x.message.find(text) != std::string::npos)
+      return true;
   return false;
 }
 
@@ -44,7 +51,9 @@ std::string errors_of(const std::vector<Finding>& f) {
 Plan rig_plan() {
   Plan p;
   p.domain = 7;
-  p.grants = {{"console.control", {"robot/servo_cp", "arbiter/state"}, {"robot/measured_cp", "console/pedals"}},
+  p.grants = {{"console.control",
+               {"robot/servo_cp", "arbiter/state"},
+               {"robot/measured_cp", "console/pedals"}},
               {"monitor", {}, {"*"}},
               {"operator", {"console/pedals"}, {}}};
   return p;
@@ -53,8 +62,9 @@ Plan rig_plan() {
 class Keystore : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir = (fs::temp_directory_path() / ("hubot-keys-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name()))
+    dir = (hubot::testing::scratch_dir() /
+           ("hubot-keys-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name()))
               .string();
     fs::remove_all(dir);
   }
@@ -65,8 +75,9 @@ class Keystore : public ::testing::Test {
 
 TEST(Signature, AChangedByteOrAnotherAuthorityIsRefused) {
   const KeyPair ca = make_authority("test authority", 10);
-  const std::string text = permissions_xml({"vision.main", {"vision/landmarks"}, {"camera/stereo"}}, 0,
-                                           std::chrono::system_clock::now(), std::chrono::system_clock::now() + hours(24));
+  const std::string text = permissions_xml({"vision.main", {"vision/landmarks"}, {"camera/stereo"}},
+                                           0, std::chrono::system_clock::now(),
+                                           std::chrono::system_clock::now() + hours(24));
   const std::string signed_text = sign(text, ca);
   std::string why;
   const auto back = verify(signed_text, ca.certificate_pem, why);
@@ -121,7 +132,8 @@ TEST(Documents, TheGovernanceRefusesTheUnauthenticatedAndEncrypts) {
 
 TEST(Documents, PermissionsListExactlyTheTopicsAndDenyTheRest) {
   const Grant g{"a&b", {"robot/servo_cp", "x<y"}, {}};
-  const std::string x = permissions_xml(g, 5, std::chrono::system_clock::now(), std::chrono::system_clock::now());
+  const std::string x =
+      permissions_xml(g, 5, std::chrono::system_clock::now(), std::chrono::system_clock::now());
   EXPECT_NE(x.find("<subject_name>CN=a&amp;b</subject_name>"), std::string::npos);
   EXPECT_EQ(x.find("<subscribe>"), std::string::npos);  // nothing to read: no rule at all
   EXPECT_NE(x.find("<default>DENY</default>"), std::string::npos);
@@ -163,7 +175,8 @@ TEST_F(Keystore, InitAgainChangesNothingAndAChangedGraphOnlyThePermissions) {
   Plan changed = rig_plan();
   changed.grants[0].publish.insert("arbiter/mode_cue");
   changed.grants.pop_back();  // the operator left the graph
-  EXPECT_TRUE(any_error(check(dir, changed, now), "console.control/permissions.p7s", "may not publish 'arbiter/mode_cue'"));
+  EXPECT_TRUE(any_error(check(dir, changed, now), "console.control/permissions.p7s",
+                        "may not publish 'arbiter/mode_cue'"));
   const auto third = init(dir, changed);
   EXPECT_EQ(third.updated, std::vector<std::string>{"identities/console.control/permissions.p7s"});
   EXPECT_EQ(third.stale, std::vector<std::string>{"identities/operator"});
@@ -180,10 +193,12 @@ TEST_F(Keystore, CheckNamesExpiryLooseKeysTamperingAndAnOpenGovernance) {
   init(dir, rig_plan(), o);
   const auto soon = check(dir, rig_plan(), now + hours(24 * 40));
   bool warned = false;
-  for (const auto& f : soon) warned = warned || (!f.error && f.message.find("expires on") != std::string::npos);
+  for (const auto& f : soon)
+    warned = warned || (!f.error && f.message.find("expires on") != std::string::npos);
   EXPECT_TRUE(warned);
   EXPECT_EQ(errors_of(soon), "");
-  EXPECT_TRUE(any_error(check(dir, rig_plan(), now + hours(24 * 61)), "monitor/cert.pem", "expired on"));
+  EXPECT_TRUE(
+      any_error(check(dir, rig_plan(), now + hours(24 * 61)), "monitor/cert.pem", "expired on"));
 
   const auto f = identity_files(dir, "monitor");
   ::chmod(f.private_key.c_str(), 0644);
@@ -199,21 +214,27 @@ TEST_F(Keystore, CheckNamesExpiryLooseKeysTamperingAndAnOpenGovernance) {
     verify_identity(f, 7, now);
     ADD_FAILURE() << "tampered permissions accepted";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(f.permissions + ": its signature does not verify"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(f.permissions + ": its signature does not verify"),
+              std::string::npos)
+        << e.what();
   }
 
   // A governance that lets anyone in, properly signed: still refused by the check.
   KeyPair ca{slurp(dir + "/ca.key.pem"), slurp(dir + "/ca.cert.pem")};
   std::string open = governance_xml(7);
-  open.replace(open.find("<allow_unauthenticated_participants>false"), 41, "<allow_unauthenticated_participants>true");
+  open.replace(open.find("<allow_unauthenticated_participants>false"), 41,
+               "<allow_unauthenticated_participants>true");
   spill(dir + "/governance.p7s", sign(open, ca));
-  EXPECT_TRUE(any_error(check(dir, rig_plan(), now), "governance.p7s", "allows unauthenticated participants"));
+  EXPECT_TRUE(any_error(check(dir, rig_plan(), now), "governance.p7s",
+                        "allows unauthenticated participants"));
   // One whose samples go in clear: a warning that says so.
   std::string clear = governance_xml(7);
-  clear.replace(clear.find("<metadata_protection_kind>ENCRYPT"), 33, "<metadata_protection_kind>NONE");
+  clear.replace(clear.find("<metadata_protection_kind>ENCRYPT"), 33,
+                "<metadata_protection_kind>NONE");
   spill(dir + "/governance.p7s", sign(clear, ca));
   bool said = false;
-  for (const auto& x : check(dir, rig_plan(), now)) said = said || x.message.find("their samples go in clear") != std::string::npos;
+  for (const auto& x : check(dir, rig_plan(), now))
+    said = said || x.message.find("their samples go in clear") != std::string::npos;
   EXPECT_TRUE(said);
 }
 
@@ -235,7 +256,8 @@ TEST_F(Keystore, VerifyRefusesAnotherDomainAnotherIdentitysPermissionsAndMissing
     verify_identity(missing, 7, now);
     ADD_FAILURE();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(missing.certificate + ": the certificate of identity 'operator' cannot be read"),
+    EXPECT_NE(std::string(e.what()).find(missing.certificate +
+                                         ": the certificate of identity 'operator' cannot be read"),
               std::string::npos)
         << e.what();
   }
@@ -282,17 +304,21 @@ TEST_F(Keystore, AKeyFileThatIsNoRegularFileOrTooLargeIsRefusedNotRead) {
   fs::remove(f.private_key);
   fs::create_symlink("/dev/zero", f.private_key);
   const auto findings = check(dir, rig_plan(), now);
-  EXPECT_TRUE(any_error(findings, "monitor/key.pem", "is not a regular file")) << errors_of(findings);
+  EXPECT_TRUE(any_error(findings, "monitor/key.pem", "is not a regular file"))
+      << errors_of(findings);
   try {
     verify_identity(f, 7, now);
     ADD_FAILURE() << "a key that is /dev/zero was read";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(f.private_key + ": is not a regular file"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(f.private_key + ": is not a regular file"),
+              std::string::npos)
+        << e.what();
   }
   fs::remove(f.private_key);
   spill(f.private_key, std::string(2u << 20, 'k'));
   ::chmod(f.private_key.c_str(), 0600);
-  EXPECT_TRUE(any_error(check(dir, rig_plan(), now), "monitor/key.pem", "at most 1048576 are read"));
+  EXPECT_TRUE(
+      any_error(check(dir, rig_plan(), now), "monitor/key.pem", "at most 1048576 are read"));
   EXPECT_THROW(verify_identity(f, 7, now), Error);
 }
 
@@ -304,7 +330,9 @@ TEST_F(Keystore, TheLaunchRefusesAKeysFolderOthersMayWriteIntoAsTheCheckDoes) {
     verify_identity(identity_files(dir, "monitor"), 7, now);
     ADD_FAILURE() << "a keys folder of mode 0777 was used";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("a keys folder others may write into (mode 0777)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("a keys folder others may write into (mode 0777)"),
+              std::string::npos)
+        << e.what();
   }
   ::chmod(dir.c_str(), 0700);
   EXPECT_NO_THROW(verify_identity(identity_files(dir, "monitor"), 7, now));
@@ -317,14 +345,15 @@ TEST_F(Keystore, AnEditedPermissionsOrGovernanceXmlIsNamedForItChangesNothing) {
   std::string p = slurp(xml);
   p.replace(p.find("<default>DENY</default>"), 23, "<default>ALLOW</default>");
   spill(xml, p);
-  EXPECT_TRUE(any_error(check(dir, rig_plan(), now), "monitor/permissions.xml", "differs from what"));
+  EXPECT_TRUE(
+      any_error(check(dir, rig_plan(), now), "monitor/permissions.xml", "differs from what"));
   const std::string gov = dir + "/governance.xml";
   spill(gov, slurp(gov) + "<!-- edited -->");
-  EXPECT_TRUE(any_error(check(dir, rig_plan(), now), "governance.xml", "an edit here changes nothing"));
+  EXPECT_TRUE(
+      any_error(check(dir, rig_plan(), now), "governance.xml", "an edit here changes nothing"));
   init(dir, rig_plan());  // writes them again from the graph
   EXPECT_EQ(errors_of(check(dir, rig_plan(), now)), "");
 }
-
 
 }  // namespace
 }  // namespace hubot::security

@@ -15,11 +15,18 @@ double min_jerk(double tau) {
   return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
 }
 
-double practice_factor(int trial, double rate) { return std::pow(static_cast<double>(std::max(1, trial)), -rate); }
+double practice_factor(int trial, double rate) {
+  return std::pow(static_cast<double>(std::max(1, trial)), -rate);
+}
 
-Operator::Operator(std::vector<Step> script, const OperatorParams& params, std::array<Eigen::Matrix3d, 2> robot_to_hand,
-                   const Eigen::Vector3d& workspace, const Eigen::Vector3d& view_axis, int trial, std::uint64_t seed)
-    : script_(std::move(script)), p_(params), to_hand_(robot_to_hand), half_(workspace), rng_(seed) {
+Operator::Operator(std::vector<Step> script, const OperatorParams& params,
+                   std::array<Eigen::Matrix3d, 2> robot_to_hand, const Eigen::Vector3d& workspace,
+                   const Eigen::Vector3d& view_axis, int trial, std::uint64_t seed)
+    : script_(std::move(script)),
+      p_(params),
+      to_hand_(robot_to_hand),
+      half_(workspace),
+      rng_(seed) {
   view_ = view_axis.norm() > 0 ? view_axis.normalized() : Eigen::Vector3d::UnitZ();
   const double f = practice_factor(trial, p_.practice);
   p_.fitts_b *= f;
@@ -35,8 +42,9 @@ double Operator::lognormal_pause(double mean) {
   return mean * std::exp(-0.5 * s2 + std::sqrt(s2) * normal_(rng_));
 }
 
-Eigen::Vector3d endpoint_error(const Eigen::Vector3d& displacement, double duration, const OperatorParams& p,
-                               bool left_hand, const Eigen::Vector3d& view_axis, std::mt19937_64& rng) {
+Eigen::Vector3d endpoint_error(const Eigen::Vector3d& displacement, double duration,
+                               const OperatorParams& p, bool left_hand,
+                               const Eigen::Vector3d& view_axis, std::mt19937_64& rng) {
   // Signal-dependent noise: the sd grows with the movement's mean speed (Schmidt's law).
   double sd = p.noise_floor + p.motor_noise * displacement.norm() / std::max(duration, 1e-3);
   if (left_hand) sd *= p.nondominant;
@@ -48,7 +56,8 @@ Eigen::Vector3d endpoint_error(const Eigen::Vector3d& displacement, double durat
   return n + (p.depth_factor - 1.0) * n.dot(v) * v;
 }
 
-void Operator::plan_submovement(const Perception& p, const Eigen::Vector3d& aim, double width, bool correction) {
+void Operator::plan_submovement(const Perception& p, const Eigen::Vector3d& aim, double width,
+                                bool correction) {
   // Aimed by the eye-hand loop that guides the movement on the screen: its endpoint errs by
   // the motor noise; the depth misjudged at a glance enters where the surgeon judges arrival.
   const Eigen::Vector3d d = aim - p.tool[arm_];
@@ -56,8 +65,9 @@ void Operator::plan_submovement(const Perception& p, const Eigen::Vector3d& aim,
   // Fitts' intercept is the time to initiate and home in on an aimed movement: a correction
   // follows its feedback pause within the same movement and pays only the slope's share, and
   // no correction is shorter than kShortestSubmovement.
-  double mt = correction ? std::max(kShortestSubmovement, fitts_time(d.norm(), width, 0.0, p_.fitts_b))
-                         : fitts_time(d.norm(), width, p_.fitts_a, p_.fitts_b);
+  double mt = correction
+                  ? std::max(kShortestSubmovement, fitts_time(d.norm(), width, 0.0, p_.fitts_b))
+                  : fitts_time(d.norm(), width, p_.fitts_a, p_.fitts_b);
   // A minimum-jerk movement peaks at 1.875 times its mean speed: no faster than the hand can.
   mt = std::max(mt, 1.875 * hand_d.norm() / p_.hand_speed);
   const Eigen::Vector3d endpoint = aim + endpoint_error(d, mt, p_, arm_ == 0, view_, rng_);
@@ -78,7 +88,8 @@ Eigen::Vector3d Operator::seen_offset(const Perception& p, const Step& s) {
   // Judged by eye: the depth of tool against target is seen poorly, and the same way for as
   // long as one looks at the same scene.
   const std::size_t step = static_cast<std::size_t>(&s - script_.data());
-  if (step != fixation_step_ || (p.tool[s.arm] - fixation_tool_).norm() > kSameScene || fixation_look_ != looks_) {
+  if (step != fixation_step_ || (p.tool[s.arm] - fixation_tool_).norm() > kSameScene ||
+      fixation_look_ != looks_) {
     fixation_look_ = looks_;
     fixation_step_ = step;
     fixation_tool_ = p.tool[s.arm];
@@ -132,7 +143,8 @@ void Operator::begin_step(const Perception& p) {
   arm_ = s.arm;
   phase_ = Phase::kPlan;
   timer_ = lognormal_pause(p_.plan_pause) + (s.search ? lognormal_pause(p_.search_pause) : 0.0);
-  if (s.kind == Step::Kind::kRecordStart || s.kind == Step::Kind::kRecordStop || s.kind == Step::Kind::kReplay)
+  if (s.kind == Step::Kind::kRecordStart || s.kind == Step::Kind::kRecordStop ||
+      s.kind == Step::Kind::kReplay)
     timer_ = kButtonTime;  // a press on the console, no planning
 }
 
@@ -157,7 +169,8 @@ const Action& Operator::step(double dt, const Perception& p) {
   if (done()) return action_;
   const Step& s = script_[next_];
   if (p.robot_moves_itself) {
-    // The robot moves on its own: hands at rest (the clutch let go), the jaws as the robot holds them.
+    // The robot moves on its own: hands at rest (the clutch let go), the jaws as the robot holds
+    // them.
     if (phase_ != Phase::kWatch) {
       action_.clutch = {false, false};
       phase_ = Phase::kWatch;
@@ -173,7 +186,8 @@ const Action& Operator::step(double dt, const Perception& p) {
     case Phase::kPlan:
       if ((timer_ -= dt) > 0) break;
       if (s.kind == Step::Kind::kRecordStart || s.kind == Step::Kind::kRecordStop) {
-        action_.request = s.kind == Step::Kind::kRecordStart ? Action::Request::kRecordStart : Action::Request::kRecordStop;
+        action_.request = s.kind == Step::Kind::kRecordStart ? Action::Request::kRecordStart
+                                                             : Action::Request::kRecordStop;
         ++next_;
         begin_step(p);
       } else if (s.kind == Step::Kind::kReplay) {
@@ -236,8 +250,9 @@ const Action& Operator::step(double dt, const Perception& p) {
       if (s.kind == Step::Kind::kGrasp && !arrived(p)) {
         // The jaws closed beside the object: open, look again, aim again.
         ++counts_.missed_grasps;
-        fixation_step_ = static_cast<std::size_t>(-1);  // it knows now it was not there: it looks again
-        missed_ = true;                                  // ... and aims again
+        fixation_step_ =
+            static_cast<std::size_t>(-1);  // it knows now it was not there: it looks again
+        missed_ = true;                    // ... and aims again
         action_.jaw[arm_] = s.reopen;
         phase_ = Phase::kPlan;
         timer_ = p_.jaw_time + lognormal_pause(p_.search_pause);
@@ -261,7 +276,8 @@ const Action& Operator::step(double dt, const Perception& p) {
     case Phase::kReplay: {
       // The robot replays the recording: hands at rest until it has moved and come back to rest.
       watched_for_ += dt;
-      for (int a = 0; a < 2; ++a) replay_moved_ = replay_moved_ || (p.tool[a] - replay_from_[a]).norm() > 0.005;
+      for (int a = 0; a < 2; ++a)
+        replay_moved_ = replay_moved_ || (p.tool[a] - replay_from_[a]).norm() > 0.005;
       // Looked at every 0.1 s: less than 0.5 mm since the last look is at rest.
       if ((glance_ += dt) >= 0.1) {
         glance_ = 0;

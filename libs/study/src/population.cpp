@@ -26,7 +26,8 @@ std::vector<bool> choose(std::uint64_t seed, int n, int k) {
   std::mt19937_64 rng(seed);
   std::shuffle(order.begin(), order.end(), rng);
   std::vector<bool> chosen(static_cast<std::size_t>(n), false);
-  for (int i = 0; i < std::min(k, n); ++i) chosen[static_cast<std::size_t>(order[static_cast<std::size_t>(i)])] = true;
+  for (int i = 0; i < std::min(k, n); ++i)
+    chosen[static_cast<std::size_t>(order[static_cast<std::size_t>(i)])] = true;
   return chosen;
 }
 
@@ -96,11 +97,12 @@ OperatorParams Population::demonstrator() {
   return d;
 }
 
-std::vector<Subject> draw_subjects(const Population& population, std::uint64_t seed, int count, int experienced,
-                                   int myomectomy) {
+std::vector<Subject> draw_subjects(const Population& population, std::uint64_t seed, int count,
+                                   int experienced, int myomectomy) {
   if (count < 1) throw std::invalid_argument("a study needs at least one subject");
   if (experienced < 0 || experienced > count || myomectomy < 0 || myomectomy > count)
-    throw std::invalid_argument("experienced and myomectomy subjects must be between 0 and the number of subjects");
+    throw std::invalid_argument(
+        "experienced and myomectomy subjects must be between 0 and the number of subjects");
   // Who is a surgeon and who goes on to the myomectomy: seeded, independent of the parameters.
   const std::vector<bool> surgeon = choose(seed ^ 0x5eedULL, count, experienced);
   const std::vector<bool> second = choose(seed ^ 0x3a7aULL, count, myomectomy);
@@ -144,10 +146,12 @@ std::vector<Trial> protocol(const std::vector<Subject>& subjects, Design design)
     // Between groups: subjects alternate between the groups in the order they come.
     const bool hubot_group = i % 2 == 1;
     for (int n = 1; n <= 4; ++n)
-      out.push_back({s.id, Task::kPegTransfer, n, design == Design::kWithin ? n % 2 == 0 : hubot_group});
+      out.push_back(
+          {s.id, Task::kPegTransfer, n, design == Design::kWithin ? n % 2 == 0 : hubot_group});
     if (s.myomectomy)
       for (int n = 1; n <= 2; ++n)
-        out.push_back({s.id, Task::kMyomectomy, n, design == Design::kWithin ? n == 2 : hubot_group});
+        out.push_back(
+            {s.id, Task::kMyomectomy, n, design == Design::kWithin ? n == 2 : hubot_group});
   }
   return out;
 }

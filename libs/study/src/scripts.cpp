@@ -4,8 +4,6 @@
 
 namespace hubot::study {
 
-
-
 namespace {
 
 using learning::kJawClosed;
@@ -25,7 +23,8 @@ Step move(int arm, const Eigen::Vector3d& p, double w, const char* name) {
   return s;
 }
 
-Step jaws(Step::Kind k, int arm, const Eigen::Vector3d& p, double jaw, const char* name, bool search = true) {
+Step jaws(Step::Kind k, int arm, const Eigen::Vector3d& p, double jaw, const char* name,
+          bool search = true) {
   Step s;
   s.kind = k;
   s.arm = arm;
@@ -70,7 +69,8 @@ std::vector<Step> peg_transfer_script(const Eigen::Vector3d& site2, const Eigen:
   };
 }
 
-std::vector<Step> myomectomy_script(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3, bool replay) {
+std::vector<Step> myomectomy_script(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3,
+                                    bool replay) {
   const learning::MyomectomyPlaces at = learning::myomectomy_places(site2, site3);
   std::vector<Step> s = {
       jaws(Step::Kind::kGrasp, R, at.home_right, kJawClosed, "right takes the laser fibre", false),
@@ -92,19 +92,22 @@ std::vector<Step> myomectomy_script(const Eigen::Vector3d& site2, const Eigen::V
     s.push_back(move(R, at.above_incision, coarse, "right back over the start"));
     s.push_back(move(R, at.incision_start, fine, "right to the start of the incision"));
     s.push_back(console(Step::Kind::kRecordStop, "keeps the recording"));
-    for (int pass = 1; pass < learning::kLaserPasses; ++pass) s.push_back(console(Step::Kind::kReplay, "replays the pass"));
+    for (int pass = 1; pass < learning::kLaserPasses; ++pass)
+      s.push_back(console(Step::Kind::kReplay, "replays the pass"));
     s.push_back(move(R, at.above_incision, clear, "right lifts the fibre off"));
   } else {
     for (int pass = 0; pass < learning::kLaserPasses; ++pass) {
       s.push_back(move(R, at.incision_start, fine, "right to the start of the incision"));
       s.push_back(move(R, at.incision_end, fine, "right draws the laser along the incision"));
       s.push_back(move(R, at.above_incision_end, clear, "right lifts the fibre off"));
-      if (pass + 1 < learning::kLaserPasses) s.push_back(move(R, at.above_incision, coarse, "right back over the start"));
+      if (pass + 1 < learning::kLaserPasses)
+        s.push_back(move(R, at.above_incision, coarse, "right back over the start"));
     }
   }
   for (const Step& x : {
            move(R, at.fibre_rest, coarse, "right takes the fibre to its rest"),
-           jaws(Step::Kind::kRelease, R, at.fibre_rest, kJawOpen, "right sets the fibre down", false),
+           jaws(Step::Kind::kRelease, R, at.fibre_rest, kJawOpen, "right sets the fibre down",
+                false),
            move(L, at.over_uterus, coarse, "left over the uterus"),
            move(L, at.above_flap, coarse, "left above the cut tissue"),
            move(L, at.flap, fine, "left onto the cut tissue"),

@@ -11,10 +11,14 @@ namespace {
 
 void check_finite(const std::vector<double>& x, const char* what) {
   for (std::size_t i = 0; i < x.size(); ++i)
-    if (!std::isfinite(x[i])) throw std::invalid_argument(std::string(what) + ": value " + std::to_string(i) + " is not finite");
+    if (!std::isfinite(x[i]))
+      throw std::invalid_argument(std::string(what) + ": value " + std::to_string(i) +
+                                  " is not finite");
 }
 
-double mean_of(const std::vector<double>& x) { return std::accumulate(x.begin(), x.end(), 0.0) / static_cast<double>(x.size()); }
+double mean_of(const std::vector<double>& x) {
+  return std::accumulate(x.begin(), x.end(), 0.0) / static_cast<double>(x.size());
+}
 
 double sd_of(const std::vector<double>& x) {
   if (x.size() < 2) return 0;
@@ -81,14 +85,15 @@ Summary summarize(const std::vector<double>& x) {
 
 SignedRankTest wilcoxon_signed_rank(const std::vector<double>& x, const std::vector<double>& y) {
   if (x.size() != y.size())
-    throw std::invalid_argument("paired samples of different lengths: " + std::to_string(x.size()) + " and " +
-                                std::to_string(y.size()));
+    throw std::invalid_argument("paired samples of different lengths: " + std::to_string(x.size()) +
+                                " and " + std::to_string(y.size()));
   check_finite(x, "first sample");
   check_finite(y, "second sample");
   std::vector<double> d;
   for (std::size_t i = 0; i < x.size(); ++i)
     if (x[i] != y[i]) d.push_back(x[i] - y[i]);
-  if (d.empty()) throw std::invalid_argument("every paired difference is zero: the test is undefined");
+  if (d.empty())
+    throw std::invalid_argument("every paired difference is zero: the test is undefined");
   std::vector<double> magnitude(d.size());
   for (std::size_t i = 0; i < d.size(); ++i) magnitude[i] = std::abs(d[i]);
   std::vector<std::size_t> ties;
@@ -125,7 +130,8 @@ SignedRankTest wilcoxon_signed_rank(const std::vector<double>& x, const std::vec
 }
 
 double cohens_dz(const std::vector<double>& x, const std::vector<double>& y) {
-  if (x.size() != y.size() || x.size() < 2) throw std::invalid_argument("Cohen's d_z needs two paired samples of 2 or more");
+  if (x.size() != y.size() || x.size() < 2)
+    throw std::invalid_argument("Cohen's d_z needs two paired samples of 2 or more");
   std::vector<double> d(x.size());
   for (std::size_t i = 0; i < x.size(); ++i) d[i] = x[i] - y[i];
   const double sd = sd_of(d);
@@ -149,7 +155,8 @@ RankSumTest mann_whitney_u(const std::vector<double>& x, const std::vector<doubl
     std::size_t j = i;
     while (j + 1 < n && all[j + 1].first == all[i].first) ++j;
     const double t = static_cast<double>(j - i + 1);
-    for (std::size_t k = i; k <= j; ++k) rank[all[k].second] = 0.5 * static_cast<double>(i + j) + 1.0;
+    for (std::size_t k = i; k <= j; ++k)
+      rank[all[k].second] = 0.5 * static_cast<double>(i + j) + 1.0;
     ties += t * t * t - t;
     i = j + 1;
   }
@@ -164,15 +171,18 @@ RankSumTest mann_whitney_u(const std::vector<double>& x, const std::vector<doubl
   const double big = std::max(t.u, m1 * m2 - t.u);
   t.exact = n1 <= 8 && n2 <= 8 && ties == 0;
   if (t.exact) {
-    // The null distribution of U: counts of the arrangements, c(u; a, b) = c(u − b; a − 1, b) + c(u; a, b − 1).
+    // The null distribution of U: counts of the arrangements, c(u; a, b) = c(u − b; a − 1, b) +
+    // c(u; a, b − 1).
     const std::size_t umax = n1 * n2;
-    std::vector<std::vector<double>> c(n2 + 1, std::vector<double>(umax + 1, 0));  // c[b][u] for the current a
+    std::vector<std::vector<double>> c(
+        n2 + 1, std::vector<double>(umax + 1, 0));      // c[b][u] for the current a
     for (std::size_t b = 0; b <= n2; ++b) c[b][0] = 1;  // a = 0
     for (std::size_t a = 1; a <= n1; ++a) {
       std::vector<std::vector<double>> next(n2 + 1, std::vector<double>(umax + 1, 0));
       next[0][0] = 1;
       for (std::size_t b = 1; b <= n2; ++b)
-        for (std::size_t u = 0; u <= umax; ++u) next[b][u] = (u >= b ? c[b][u - b] : 0) + next[b - 1][u];
+        for (std::size_t u = 0; u <= umax; ++u)
+          next[b][u] = (u >= b ? c[b][u - b] : 0) + next[b - 1][u];
       c.swap(next);
     }
     double total = 0, at_least = 0;
@@ -183,18 +193,23 @@ RankSumTest mann_whitney_u(const std::vector<double>& x, const std::vector<doubl
     t.p = std::min(1.0, 2 * at_least / total);
   } else {
     const double mu = m1 * m2 / 2;
-    const double sd = std::sqrt(m1 * m2 / 12 * ((static_cast<double>(n) + 1) - ties / (static_cast<double>(n) * (static_cast<double>(n) - 1))));
+    const double sd = std::sqrt(m1 * m2 / 12 *
+                                ((static_cast<double>(n) + 1) -
+                                 ties / (static_cast<double>(n) * (static_cast<double>(n) - 1))));
     const double z = (big - mu - 0.5) / sd;
     t.p = sd > 0 ? std::clamp(std::erfc(z / std::sqrt(2.0)), 0.0, 1.0) : 1.0;
   }
   return t;
 }
 
-Interval bootstrap_interval(const std::vector<double>& x, const std::vector<double>& y,
-                            const std::function<double(const std::vector<double>&, const std::vector<double>&)>& statistic,
-                            double level, int resamples, std::uint64_t seed) {
-  if (x.size() != y.size() || x.empty()) throw std::invalid_argument("bootstrap: two paired samples of the same length");
-  if (!(level > 0 && level < 1) || resamples < 10) throw std::invalid_argument("bootstrap: level in (0, 1), 10 or more resamples");
+Interval bootstrap_interval(
+    const std::vector<double>& x, const std::vector<double>& y,
+    const std::function<double(const std::vector<double>&, const std::vector<double>&)>& statistic,
+    double level, int resamples, std::uint64_t seed) {
+  if (x.size() != y.size() || x.empty())
+    throw std::invalid_argument("bootstrap: two paired samples of the same length");
+  if (!(level > 0 && level < 1) || resamples < 10)
+    throw std::invalid_argument("bootstrap: level in (0, 1), 10 or more resamples");
   std::mt19937_64 rng(seed);
   std::uniform_int_distribution<std::size_t> pick(0, x.size() - 1);
   std::vector<double> values, bx(x.size()), by(y.size());

@@ -1,13 +1,14 @@
 // The simulated surgeon's mechanisms, each alone, on a plain teleoperation plant (the tool
 // moves as the hand, scaled; the jaws as the handles ask), then its population and protocol,
 // and the study's path measure.
-#include <cmath>
-#include <random>
+#include "hubot/study/operator.hpp"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <random>
+
 #include "hubot/study/measures.hpp"
-#include "hubot/study/operator.hpp"
 #include "hubot/study/population.hpp"
 
 namespace hubot::study {
@@ -44,9 +45,9 @@ struct Outcome {
 
 /// Runs a script to its end (or `limit` s) on the plain plant; `automated(t)` says when the
 /// robot moves the tools itself (toward `robot_goal`).
-Outcome run(const std::vector<Step>& script, const OperatorParams& p, std::uint64_t seed = 1, int trial = 1,
-        double limit = 300, std::function<bool(double)> automated = nullptr,
-        std::array<Eigen::Vector3d, 2> robot_goal = {}) {
+Outcome run(const std::vector<Step>& script, const OperatorParams& p, std::uint64_t seed = 1,
+            int trial = 1, double limit = 300, std::function<bool(double)> automated = nullptr,
+            std::array<Eigen::Vector3d, 2> robot_goal = {}) {
   Operator op(script, p, to_hand(), kWorkspace, kView, trial, seed);
   Perception seen;
   seen.jaw = {0.8, 0.8};
@@ -66,7 +67,8 @@ Outcome run(const std::vector<Step>& script, const OperatorParams& p, std::uint6
       }
       last_hand[i] = a.hand[i];
       seen.jaw[i] += std::clamp(a.jaw[i] - seen.jaw[i], -2.0 * dt, 2.0 * dt);
-      r.max_hand_out = std::max(r.max_hand_out, a.hand[i].cwiseAbs().cwiseQuotient(kWorkspace).maxCoeff());
+      r.max_hand_out =
+          std::max(r.max_hand_out, a.hand[i].cwiseAbs().cwiseQuotient(kWorkspace).maxCoeff());
     }
   }
   r.time = t;
@@ -120,7 +122,8 @@ std::vector<Step> task() {
 TEST(Operator, FittsLawMovementTimeGrowsWithTheIndexOfDifficulty) {
   EXPECT_DOUBLE_EQ(fitts_time(0.0, 0.01, 0.3, 0.2), 0.3);
   EXPECT_NEAR(fitts_time(0.03, 0.01, 0.3, 0.2), 0.3 + 0.2 * 2.0, 1e-12);  // ID = log2(4) = 2 bits
-  // On the plant: the same distance to a smaller target, and a longer distance to the same one, take longer.
+  // On the plant: the same distance to a smaller target, and a longer distance to the same one,
+  // take longer.
   const OperatorParams p = quiet();
   const double wide = run({move({0.01, 0, 0}, 0.01)}, p).time;
   const double narrow = run({move({0.01, 0, 0}, 0.001)}, p).time;
@@ -162,10 +165,12 @@ TEST(Operator, CorrectiveSubmovementsBringANoisyMovementWithinItsTarget) {
     ASSERT_TRUE(r.done);
     EXPECT_LE((r.tool[1] - Eigen::Vector3d(0.03, 0.01, -0.01)).norm(), 0.002 + 1e-9);
     corrections += r.counts.corrections;
-    EXPECT_EQ(r.counts.submovements, 1 + r.counts.corrections + r.counts.clutches);  // a clutch re-plans the rest
+    EXPECT_EQ(r.counts.submovements,
+              1 + r.counts.corrections + r.counts.clutches);  // a clutch re-plans the rest
   }
   EXPECT_GT(corrections, 10);
-  EXPECT_EQ(run({move({0.03, 0.01, -0.01}, 0.004)}, quiet()).counts.corrections, 0);  // no noise: one movement
+  EXPECT_EQ(run({move({0.03, 0.01, -0.01}, 0.004)}, quiet()).counts.corrections,
+            0);  // no noise: one movement
 }
 
 TEST(Operator, PoorDepthPerceptionMissesGrasps) {
@@ -218,7 +223,8 @@ TEST(Operator, AfterAMissedGraspItAimsAgainBeforeClosing) {
     ASSERT_TRUE(op.done());
     missed += op.counts().missed_grasps;
     for (std::size_t k = 1; k < closed_at.size(); ++k)
-      EXPECT_GT((closed_at[k] - closed_at[k - 1]).norm(), 1e-5) << "seed " << seed << ": closed again where it had missed";
+      EXPECT_GT((closed_at[k] - closed_at[k - 1]).norm(), 1e-5)
+          << "seed " << seed << ": closed again where it had missed";
   }
   EXPECT_GT(missed, 3);
 }
@@ -253,7 +259,8 @@ TEST(Operator, PracticeShortensPausesAndTheFittsSlopeByAPowerLaw) {
   OperatorParams p = quiet();
   p.practice = 0.3;
   p.plan_pause = 1.0;
-  const Operator first({}, p, to_hand(), kWorkspace, kView, 1, 1), fourth({}, p, to_hand(), kWorkspace, kView, 4, 1);
+  const Operator first({}, p, to_hand(), kWorkspace, kView, 1, 1),
+      fourth({}, p, to_hand(), kWorkspace, kView, 4, 1);
   EXPECT_NEAR(fourth.params().plan_pause, std::pow(4.0, -0.3), 1e-12);
   EXPECT_LT(fourth.params().fitts_b, first.params().fitts_b);
   const std::vector<Step> script = task();
@@ -283,8 +290,10 @@ TEST(Operator, WhileTheRobotMovesItselfTheHandsRestAndWhatItDidIsNotDoneAgain) {
 TEST(Operator, AfterTheRobotItGoesOnFromTheFurthestMovementMadeNotPastAJawActionNotDone) {
   // Four moves of the right tool, then a grasp at the fourth's target and a last move; the
   // robot takes the tool from the start to the third target on its own.
-  const Eigen::Vector3d a(0.01, 0, 0), b(0.02, 0, 0), c(0.03, 0, 0), d(0.03, 0.01, 0), e(0.0, 0.01, 0);
-  const std::vector<Step> script = {move(a, 0.004), move(b, 0.004), move(c, 0.004), move(d, 0.004), grasp_at(d), move(e, 0.004)};
+  const Eigen::Vector3d a(0.01, 0, 0), b(0.02, 0, 0), c(0.03, 0, 0), d(0.03, 0.01, 0),
+      e(0.0, 0.01, 0);
+  const std::vector<Step> script = {move(a, 0.004), move(b, 0.004), move(c, 0.004),
+                                    move(d, 0.004), grasp_at(d),    move(e, 0.004)};
   auto after_robot = [&](const Eigen::Vector3d& to, double jaw) {
     Operator op(script, quiet(), to_hand(), kWorkspace, kView, 1, 1);
     Perception seen;
@@ -335,7 +344,8 @@ TEST(Operator, ACorrectionPaysNoSecondFittsIntercept) {
   for (std::uint64_t seed = 1; seed <= 60; ++seed) {
     const Outcome r = run({move(target, 0.004)}, p, seed);
     ASSERT_TRUE(r.done);
-    if (r.counts.corrections == 0 || r.counts.clutches > 0) continue;  // a clutch re-plans a whole movement
+    if (r.counts.corrections == 0 || r.counts.clutches > 0)
+      continue;  // a clutch re-plans a whole movement
     ++checked;
     const double primary = fitts_time(target.norm(), 0.004, p.fitts_a, p.fitts_b);
     const double corrections = r.time - primary - p.feedback * (1 + r.counts.corrections);
@@ -353,7 +363,8 @@ TEST(Operator, ItRecordsAMotionInSituHasItReplayedAndWatchesUntilTheRobotIsBack)
   start.kind = Step::Kind::kRecordStart;
   stop.kind = Step::Kind::kRecordStop;
   replay.kind = Step::Kind::kReplay;
-  const std::vector<Step> script = {move(a, 0.004), start, move(b, 0.004), move(a, 0.004), stop, replay, move(c, 0.004)};
+  const std::vector<Step> script = {move(a, 0.004), start,  move(b, 0.004), move(a, 0.004),
+                                    stop,           replay, move(c, 0.004)};
   Operator op(script, quiet(), to_hand(), kWorkspace, kView, 1, 1);
   Perception seen;
   seen.jaw = {0.8, 0.8};
@@ -375,21 +386,26 @@ TEST(Operator, ItRecordsAMotionInSituHasItReplayedAndWatchesUntilTheRobotIsBack)
       }
     }
     if (replay_at >= 0 && moved_on_at < 0) {
-      if (op.step_index() > 5) moved_on_at = t;
-      else EXPECT_EQ(act.hand[1], hand_at_replay) << "hands at rest while the robot replays";
+      if (op.step_index() > 5)
+        moved_on_at = t;
+      else
+        EXPECT_EQ(act.hand[1], hand_at_replay) << "hands at rest while the robot replays";
     }
     if (!replaying && !act.clutch[1]) seen.tool[1] += kScale * (act.hand[1] - last_hand);
     last_hand = act.hand[1];
   }
   EXPECT_TRUE(op.done());
-  EXPECT_EQ(asked, (std::vector<Action::Request>{Action::Request::kRecordStart, Action::Request::kRecordStop, Action::Request::kReplay}));
+  EXPECT_EQ(asked,
+            (std::vector<Action::Request>{Action::Request::kRecordStart,
+                                          Action::Request::kRecordStop, Action::Request::kReplay}));
   ASSERT_GE(replay_at, 0);
   EXPECT_GT(moved_on_at, replay_at + 2.0) << "it waited for the replay to end";
   EXPECT_LT(moved_on_at, replay_at + 2.6);
 }
 
 TEST(Population, DrawsTheStudysSubjectsReproducibly) {
-  const auto a = draw_subjects(Population::calibrated(), 42), b = draw_subjects(Population::calibrated(), 42);
+  const auto a = draw_subjects(Population::calibrated(), 42),
+             b = draw_subjects(Population::calibrated(), 42);
   ASSERT_EQ(a.size(), 20u);
   int surgeons = 0, second = 0;
   for (std::size_t i = 0; i < a.size(); ++i) {
@@ -401,7 +417,8 @@ TEST(Population, DrawsTheStudysSubjectsReproducibly) {
   }
   EXPECT_EQ(surgeons, 3);
   EXPECT_EQ(second, 13);
-  EXPECT_NE(draw_subjects(Population::calibrated(), 43)[0].params.plan_pause, a[0].params.plan_pause);
+  EXPECT_NE(draw_subjects(Population::calibrated(), 43)[0].params.plan_pause,
+            a[0].params.plan_pause);
   // Subjects differ from one another.
   EXPECT_NE(a[0].params.search_pause, a[1].params.search_pause);
   EXPECT_THROW(draw_subjects(Population::calibrated(), 1, 0), std::invalid_argument);
@@ -463,7 +480,8 @@ TEST(PathMeter, MeasuresTheMotionNotTheJitter) {
   // at 1 kHz the noise would read 0.4 m.
   PathMeter still;
   std::normal_distribution<double> sensor(0.0, 0.00005);
-  for (int i = 0; i <= 5000; ++i) still.add(i * 0.001, Eigen::Vector3d(sensor(rng), sensor(rng), sensor(rng)));
+  for (int i = 0; i <= 5000; ++i)
+    still.add(i * 0.001, Eigen::Vector3d(sensor(rng), sensor(rng), sensor(rng)));
   EXPECT_LT(still.length(), 0.006);
 }
 

@@ -9,6 +9,8 @@
 #include <random>
 #include <sstream>
 
+#include "hubot/core/testing/scratch.hpp"
+
 namespace hubot::study {
 namespace {
 
@@ -26,7 +28,8 @@ TEST(Summary, MeanSdMedianAndQuartilesOfAKnownSample) {
 
 TEST(SignedRank, TheExactDistributionOfTheTextbookCase) {
   // All ten differences positive: W− = 0, the exact two-sided p is 2 / 2^10.
-  const std::vector<double> x = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10.5}, y = {0, 1, 2, 3.5, 4, 5, 6, 7, 8, 9};
+  const std::vector<double> x = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10.5},
+                            y = {0, 1, 2, 3.5, 4, 5, 6, 7, 8, 9};
   const auto t = wilcoxon_signed_rank(x, y);
   EXPECT_TRUE(t.exact == false) << "ties among |d| (nine of them are 1): the normal approximation";
   const std::vector<double> a = {1.1, 2.3, 3.6, 4.0, 5.5, 6.1, 7.7, 8.2, 9.9, 11.0};
@@ -66,7 +69,8 @@ TEST(Bootstrap, TheSameSeedGivesTheSameIntervalAndIt95PercentCoversTheTruth) {
       EXPECT_GT(ci.high, mean_difference(x, y));
     }
   }
-  // A percentile interval at n = 20 covers a little under its level; within binomial spread of 95 %.
+  // A percentile interval at n = 20 covers a little under its level; within binomial spread of 95
+  // %.
   EXPECT_GE(covered, 170) << covered << " of " << datasets;
   EXPECT_LE(covered, 199) << covered << " of " << datasets;
 }
@@ -92,15 +96,21 @@ std::vector<Case> reference_cases() {
     cases.push_back(c);
   }
   // Ties among |d| and zero differences: SciPy's approximation with its tie correction.
-  cases.push_back({{10, 12, 15, 11, 14, 13, 9, 20, 18, 17, 16, 12}, {9, 10, 16, 11, 12, 10, 10, 18, 16, 14, 13, 12}, "approx"});
-  cases.push_back({{56, 75, 42.5, 100, 60, 88, 71, 50, 47, 66, 59, 90, 81}, {100, 56, 75, 42.5, 61, 80, 70, 49, 60, 65, 58, 91, 70}, "approx"});
+  cases.push_back({{10, 12, 15, 11, 14, 13, 9, 20, 18, 17, 16, 12},
+                   {9, 10, 16, 11, 12, 10, 10, 18, 16, 14, 13, 12},
+                   "approx"});
+  cases.push_back({{56, 75, 42.5, 100, 60, 88, 71, 50, 47, 66, 59, 90, 81},
+                   {100, 56, 75, 42.5, 61, 80, 70, 49, 60, 65, 58, 91, 70},
+                   "approx"});
   return cases;
 }
 
 TEST(StatisticsReference, EveryFigureMatchesSciPy) {
   const auto cases = reference_cases();
-  const std::string in = "/tmp/hubot_stats_in_" + std::to_string(::getpid()) + ".txt";
-  const std::string out = "/tmp/hubot_stats_out_" + std::to_string(::getpid()) + ".txt";
+  const std::string in =
+      hubot::testing::scratch_path("hubot_stats_in_") + std::to_string(::getpid()) + ".txt";
+  const std::string out =
+      hubot::testing::scratch_path("hubot_stats_out_") + std::to_string(::getpid()) + ".txt";
   {
     std::ofstream f(in);
     f.precision(17);
@@ -111,12 +121,14 @@ TEST(StatisticsReference, EveryFigureMatchesSciPy) {
       f << " ; " << c.mode << "\n";
     }
   }
-  const std::string cmd = std::string("/usr/bin/python3 ") + HUBOT_SCIPY_SCRIPT + " " + in + " " + out;
+  const std::string cmd =
+      std::string("/usr/bin/python3 ") + HUBOT_SCIPY_SCRIPT + " " + in + " " + out;
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   std::ifstream f(out);
   for (const auto& c : cases) {
     double w, p, mean, sd, median, q1, q3, rb, dz, u, pu;
-    ASSERT_TRUE(f >> w >> p >> mean >> sd >> median >> q1 >> q3 >> rb >> dz >> u >> pu) << "SciPy gave fewer lines";
+    ASSERT_TRUE(f >> w >> p >> mean >> sd >> median >> q1 >> q3 >> rb >> dz >> u >> pu)
+        << "SciPy gave fewer lines";
     const auto t = wilcoxon_signed_rank(c.x, c.y);
     const auto s = summarize(c.x);
     SCOPED_TRACE("n = " + std::to_string(c.x.size()) + (t.exact ? ", exact" : ", approximation"));

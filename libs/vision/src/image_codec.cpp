@@ -3,10 +3,9 @@
 #include <algorithm>
 #include <cctype>
 #include <cstring>
-
 #include <opencv2/imgcodecs.hpp>
 
-#include "hubot/files.hpp"
+#include "hubot/core/files.hpp"
 #include "hubot/vision/calibration.hpp"
 
 namespace hubot::vision {
@@ -15,7 +14,8 @@ bool is_image_file(const std::string& path) {
   const auto dot = path.rfind('.');
   if (dot == std::string::npos || path.find('/', dot) != std::string::npos) return false;
   const std::string e = path.substr(dot);
-  return e == ".png" || e == ".jpg" || e == ".jpeg" || e == ".bmp" || e == ".tif" || e == ".tiff" || e == ".ppm";
+  return e == ".png" || e == ".jpg" || e == ".jpeg" || e == ".bmp" || e == ".tif" || e == ".tiff" ||
+         e == ".ppm";
 }
 
 double image_bytes(int width, int height, int jpeg_quality) {
@@ -62,12 +62,14 @@ std::optional<ImageSize> jpeg_size(std::span<const std::uint8_t> b) {
     }
     const std::uint32_t length = big_endian(&b[at + 2], 2);
     if (length < 2) return std::nullopt;
-    const bool frame = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
+    const bool frame =
+        marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
     if (frame) {
       if (at + 9 > b.size() || length < 7) return std::nullopt;
       return ImageSize{big_endian(&b[at + 7], 2), big_endian(&b[at + 5], 2)};
     }
-    if (marker == 0xDA || marker == 0xD9) return std::nullopt;  // scan data or the end before any frame
+    if (marker == 0xDA || marker == 0xD9)
+      return std::nullopt;  // scan data or the end before any frame
     at += 2 + length;
   }
   return std::nullopt;
@@ -107,7 +109,8 @@ std::optional<ImageSize> netpbm_size(std::span<const std::uint8_t> b) {
         ++at;
     }
     if (at >= b.size() || !std::isdigit(b[at])) return std::nullopt;
-    for (; at < b.size() && std::isdigit(b[at]); ++at) x = std::min<std::uint64_t>(x * 10 + (b[at] - '0'), ~std::uint32_t{0});
+    for (; at < b.size() && std::isdigit(b[at]); ++at)
+      x = std::min<std::uint64_t>(x * 10 + (b[at] - '0'), ~std::uint32_t{0});
   }
   return ImageSize{static_cast<std::uint32_t>(v[0]), static_cast<std::uint32_t>(v[1])};
 }
@@ -120,11 +123,14 @@ std::optional<ImageSize> declared_image_size(std::span<const std::uint8_t> b) {
     return ImageSize{big_endian(&b[16], 4), big_endian(&b[20], 4)};
   if (b.size() >= 4 && b[0] == 0xFF && b[1] == 0xD8) return jpeg_size(b);
   if (b.size() >= 26 && b[0] == 'B' && b[1] == 'M') {
-    const auto w = static_cast<std::int32_t>(little_endian(&b[18], 4)), h = static_cast<std::int32_t>(little_endian(&b[22], 4));
+    const auto w = static_cast<std::int32_t>(little_endian(&b[18], 4)),
+               h = static_cast<std::int32_t>(little_endian(&b[22], 4));
     if (w <= 0 || h == 0 || h == INT32_MIN) return std::nullopt;
-    return ImageSize{static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h < 0 ? -h : h)};  // negative: top-down rows
+    return ImageSize{static_cast<std::uint32_t>(w),
+                     static_cast<std::uint32_t>(h < 0 ? -h : h)};  // negative: top-down rows
   }
-  if (b.size() >= 8 && ((b[0] == 'I' && b[1] == 'I' && b[2] == 42 && b[3] == 0) || (b[0] == 'M' && b[1] == 'M' && b[2] == 0 && b[3] == 42)))
+  if (b.size() >= 8 && ((b[0] == 'I' && b[1] == 'I' && b[2] == 42 && b[3] == 0) ||
+                        (b[0] == 'M' && b[1] == 'M' && b[2] == 0 && b[3] == 42)))
     return tiff_size(b);
   if (b.size() >= 3 && b[0] == 'P' && b[1] >= '1' && b[1] <= '6') return netpbm_size(b);
   return std::nullopt;
@@ -147,13 +153,19 @@ cv::Mat read_image_file(const std::string& path) {
   } catch (const std::runtime_error& e) {
     throw VisionError(e.what());
   }
-  const std::span<const std::uint8_t> b(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
+  const std::span<const std::uint8_t> b(reinterpret_cast<const std::uint8_t*>(bytes.data()),
+                                        bytes.size());
   const auto size = declared_image_size(b);
-  if (!size) throw VisionError(path + ": not a PNG, JPEG, BMP, PPM or TIFF image whose header gives its size");
-  if (const std::string why = refuse_image_size(*size); !why.empty()) throw VisionError(path + ": " + why + ", not decoded");
+  if (!size)
+    throw VisionError(path +
+                      ": not a PNG, JPEG, BMP, PPM or TIFF image whose header gives its size");
+  if (const std::string why = refuse_image_size(*size); !why.empty())
+    throw VisionError(path + ": " + why + ", not decoded");
   cv::Mat out;
   try {
-    out = cv::imdecode(cv::Mat(1, static_cast<int>(b.size()), CV_8U, const_cast<std::uint8_t*>(b.data())), cv::IMREAD_COLOR);
+    out = cv::imdecode(
+        cv::Mat(1, static_cast<int>(b.size()), CV_8U, const_cast<std::uint8_t*>(b.data())),
+        cv::IMREAD_COLOR);
   } catch (const cv::Exception& e) {
     throw VisionError(path + ": the image does not decode (" + e.msg + ")");
   }
@@ -164,31 +176,40 @@ cv::Mat read_image_file(const std::string& path) {
 void encode_jpeg(const cv::Mat& bgr, int quality, std::vector<std::uint8_t>& out) {
   if (bgr.type() != CV_8UC3) throw VisionError("JPEG: the image is not 8-bit BGR");
   std::vector<int> params{cv::IMWRITE_JPEG_QUALITY, std::clamp(quality, 1, 100)};
-  if (!cv::imencode(".jpg", bgr, out, params)) throw VisionError("JPEG: the image could not be encoded");
+  if (!cv::imencode(".jpg", bgr, out, params))
+    throw VisionError("JPEG: the image could not be encoded");
 }
 
-void decode_image(const std::string& encoding, std::uint32_t width, std::uint32_t height, std::uint32_t step,
-                  std::span<const std::uint8_t> data, const std::string& what, cv::Mat& out) {
-  if (const std::string why = refuse_image_size({width, height}); !why.empty()) throw VisionError(what + ": " + why);
+void decode_image(const std::string& encoding, std::uint32_t width, std::uint32_t height,
+                  std::uint32_t step, std::span<const std::uint8_t> data, const std::string& what,
+                  cv::Mat& out) {
+  if (const std::string why = refuse_image_size({width, height}); !why.empty())
+    throw VisionError(what + ": " + why);
   if (encoding == "bgr8") {
     const std::size_t row = static_cast<std::size_t>(width) * 3;
     if (step < row || data.size() < static_cast<std::size_t>(step) * (height - 1) + row)
-      throw VisionError(what + ": bgr8 " + std::to_string(width) + "x" + std::to_string(height) + " with step " +
-                        std::to_string(step) + " needs more than the " + std::to_string(data.size()) + " bytes it holds");
+      throw VisionError(what + ": bgr8 " + std::to_string(width) + "x" + std::to_string(height) +
+                        " with step " + std::to_string(step) + " needs more than the " +
+                        std::to_string(data.size()) + " bytes it holds");
     out.create(static_cast<int>(height), static_cast<int>(width), CV_8UC3);
     for (std::uint32_t y = 0; y < height; ++y)
-      std::copy_n(data.data() + static_cast<std::size_t>(step) * y, row, out.ptr<std::uint8_t>(static_cast<int>(y)));
+      std::copy_n(data.data() + static_cast<std::size_t>(step) * y, row,
+                  out.ptr<std::uint8_t>(static_cast<int>(y)));
     return;
   }
   if (encoding == "jpeg") {
     // The JPEG's own header is read first: a few bytes may declare 20000x20000 px.
     const auto size = declared_image_size(data);
-    if (!size || data.size() < 2 || data[0] != 0xFF || data[1] != 0xD8) throw VisionError(what + ": the JPEG data has no frame header");
+    if (!size || data.size() < 2 || data[0] != 0xFF || data[1] != 0xD8)
+      throw VisionError(what + ": the JPEG data has no frame header");
     if (size->width != width || size->height != height)
-      throw VisionError(what + ": the JPEG is " + std::to_string(size->width) + "x" + std::to_string(size->height) +
-                        " px, the message says " + std::to_string(width) + "x" + std::to_string(height));
-    if (const std::string why = refuse_image_size(*size); !why.empty()) throw VisionError(what + ": " + why);
-    const cv::Mat buffer(1, static_cast<int>(data.size()), CV_8U, const_cast<std::uint8_t*>(data.data()));
+      throw VisionError(what + ": the JPEG is " + std::to_string(size->width) + "x" +
+                        std::to_string(size->height) + " px, the message says " +
+                        std::to_string(width) + "x" + std::to_string(height));
+    if (const std::string why = refuse_image_size(*size); !why.empty())
+      throw VisionError(what + ": " + why);
+    const cv::Mat buffer(1, static_cast<int>(data.size()), CV_8U,
+                         const_cast<std::uint8_t*>(data.data()));
     try {
       cv::imdecode(buffer, cv::IMREAD_COLOR, &out);
     } catch (const cv::Exception& e) {
@@ -196,8 +217,9 @@ void decode_image(const std::string& encoding, std::uint32_t width, std::uint32_
     }
     if (out.empty()) throw VisionError(what + ": the JPEG data does not decode");
     if (out.cols != static_cast<int>(width) || out.rows != static_cast<int>(height))
-      throw VisionError(what + ": the JPEG is " + std::to_string(out.cols) + "x" + std::to_string(out.rows) +
-                        " px, the message says " + std::to_string(width) + "x" + std::to_string(height));
+      throw VisionError(what + ": the JPEG is " + std::to_string(out.cols) + "x" +
+                        std::to_string(out.rows) + " px, the message says " +
+                        std::to_string(width) + "x" + std::to_string(height));
     return;
   }
   throw VisionError(what + ": encoding '" + encoding + "' (Hubot's images are bgr8 or jpeg)");

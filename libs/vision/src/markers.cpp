@@ -1,12 +1,11 @@
 #include "hubot/vision/markers.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <set>
-
-#include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
+#include <set>
 
 #include "hubot/vision/calibration.hpp"
 
@@ -25,15 +24,18 @@ void check_marker_colours(const std::vector<MarkerColour>& colours, const std::s
   if (colours.empty()) throw VisionError(what + ": no marker colour");
   std::set<int> ids;
   for (const auto& c : colours) {
-    const std::string me = what + ": marker " + std::to_string(c.id) + (c.name.empty() ? "" : " (" + c.name + ")");
-    if (c.id < 0 || c.id > 3) throw VisionError(me + ": the id must be 0-3 (0 left tool, 1 right tool, 2 and 3 sites)");
+    const std::string me =
+        what + ": marker " + std::to_string(c.id) + (c.name.empty() ? "" : " (" + c.name + ")");
+    if (c.id < 0 || c.id > 3)
+      throw VisionError(me + ": the id must be 0-3 (0 left tool, 1 right tool, 2 and 3 sites)");
     if (!ids.insert(c.id).second) throw VisionError(me + ": the id is given twice");
     if (c.ranges.empty()) throw VisionError(me + ": no HSV range");
     for (const auto& r : c.ranges) {
-      const bool in = r.h_min >= 0 && r.h_min <= 179 && r.h_max >= 0 && r.h_max <= 179 && r.s_min >= 0 && r.s_max <= 255 &&
-                      r.v_min >= 0 && r.v_max <= 255;
+      const bool in = r.h_min >= 0 && r.h_min <= 179 && r.h_max >= 0 && r.h_max <= 179 &&
+                      r.s_min >= 0 && r.s_max <= 255 && r.v_min >= 0 && r.v_max <= 255;
       if (!in) throw VisionError(me + ": an HSV range outside OpenCV's H 0-179, S 0-255, V 0-255");
-      if (r.s_min > r.s_max || r.v_min > r.v_max) throw VisionError(me + ": an HSV range with a minimum above its maximum");
+      if (r.s_min > r.s_max || r.v_min > r.v_max)
+        throw VisionError(me + ": an HSV range with a minimum above its maximum");
     }
   }
 }
@@ -86,7 +88,8 @@ bool row_span(const std::uint8_t* l, std::uint8_t label, int x0, int x1, int& fi
 }  // namespace
 
 const std::vector<std::vector<Blob>>& MarkerDetector::detect(const cv::Mat& bgr) {
-  if (bgr.type() != CV_8UC3 || bgr.empty()) throw VisionError("the marker detector takes 8-bit BGR images");
+  if (bgr.type() != CV_8UC3 || bgr.empty())
+    throw VisionError("the marker detector takes 8-bit BGR images");
   if (bgr.cols != width_ || bgr.rows != height_) {
     width_ = bgr.cols;
     height_ = bgr.rows;
@@ -99,7 +102,7 @@ const std::vector<std::vector<Blob>>& MarkerDetector::detect(const cv::Mat& bgr)
   const std::uint8_t* lut = lut_.data();
   for (int y = 0; y < height_; ++y) {
     const std::uint8_t* p = bgr.ptr<std::uint8_t>(y);
-    std::uint8_t* l = labels_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(width_);
+    std::uint8_t* l = labels_row(y);
     const int row_cells = (y / o_.cell) * cells_x_;
     for (int x = 0; x < width_; ++x, p += 3) {
       const std::uint8_t k = lut[((p[0] >> 3) << 10) | ((p[1] >> 3) << 5) | (p[2] >> 3)];
@@ -122,7 +125,9 @@ void MarkerDetector::blobs_of(int colour, const cv::Mat& bgr) {
   };
   std::vector<Component> comps;
   for (int start = 0; start < cells_x_ * cells_y_; ++start) {
-    if (counts[static_cast<std::size_t>(start)] < o_.cell_pixels || component_[static_cast<std::size_t>(start)] >= 0) continue;
+    if (counts[static_cast<std::size_t>(start)] < o_.cell_pixels ||
+        component_[static_cast<std::size_t>(start)] >= 0)
+      continue;
     Component k{start % cells_x_, start / cells_x_, start % cells_x_, start / cells_x_, 0};
     const int n = static_cast<int>(comps.size());
     stack_.clear();
@@ -133,39 +138,46 @@ void MarkerDetector::blobs_of(int colour, const cv::Mat& bgr) {
       stack_.pop_back();
       const int cx = cell % cells_x_, cy = cell / cells_x_;
       k.pixels += counts[static_cast<std::size_t>(cell)];
-      k.x0 = std::min(k.x0, cx), k.x1 = std::max(k.x1, cx), k.y0 = std::min(k.y0, cy), k.y1 = std::max(k.y1, cy);
+      k.x0 = std::min(k.x0, cx), k.x1 = std::max(k.x1, cx), k.y0 = std::min(k.y0, cy),
+      k.y1 = std::max(k.y1, cy);
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           const int nx = cx + dx, ny = cy + dy;
           if (nx < 0 || ny < 0 || nx >= cells_x_ || ny >= cells_y_) continue;
           const int q = ny * cells_x_ + nx;
-          if (counts[static_cast<std::size_t>(q)] < o_.cell_pixels || component_[static_cast<std::size_t>(q)] >= 0) continue;
+          if (counts[static_cast<std::size_t>(q)] < o_.cell_pixels ||
+              component_[static_cast<std::size_t>(q)] >= 0)
+            continue;
           component_[static_cast<std::size_t>(q)] = n;
           stack_.push_back(q);
         }
     }
     comps.push_back(k);
   }
-  std::sort(comps.begin(), comps.end(), [](const Component& a, const Component& b) { return a.pixels > b.pixels; });
+  std::sort(comps.begin(), comps.end(),
+            [](const Component& a, const Component& b) { return a.pixels > b.pixels; });
   const auto label = static_cast<std::uint8_t>(colour + 1);
   for (const Component& k : comps) {
     if (static_cast<int>(out.size()) >= o_.max_candidates || k.pixels < o_.min_area / 2) break;
     // The blob's pixels: the row spans of its colour over its cells and one cell around them.
     // A span starts and ends on two neighbouring pixels of the colour (a lone noisy pixel
     // neither starts nor ends one); what lies between — a highlight — is filled.
-    const int x0 = std::max(0, (k.x0 - 1) * o_.cell), x1 = std::min(width_ - 1, (k.x1 + 2) * o_.cell - 1);
-    const int y0 = std::max(0, (k.y0 - 1) * o_.cell), y1 = std::min(height_ - 1, (k.y1 + 2) * o_.cell - 1);
+    const int x0 = std::max(0, (k.x0 - 1) * o_.cell),
+              x1 = std::min(width_ - 1, (k.x1 + 2) * o_.cell - 1);
+    const int y0 = std::max(0, (k.y0 - 1) * o_.cell),
+              y1 = std::min(height_ - 1, (k.y1 + 2) * o_.cell - 1);
     double area = 0, sx = 0, sy = 0;
     int min_x = width_, max_x = -1, min_y = height_, max_y = -1;
     for (int y = y0; y <= y1; ++y) {
-      const std::uint8_t* l = labels_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(width_);
+      const std::uint8_t* l = labels_row(y);
       int first = 0, last = 0;
       if (!row_span(l, label, x0, x1, first, last)) continue;
       const double len = last - first + 1;
       area += len;
       sx += 0.5 * (first + last) * len;
       sy += y * len;
-      min_x = std::min(min_x, first), max_x = std::max(max_x, last), min_y = std::min(min_y, y), max_y = std::max(max_y, y);
+      min_x = std::min(min_x, first), max_x = std::max(max_x, last), min_y = std::min(min_y, y),
+      max_y = std::max(max_y, y);
     }
     if (area < o_.min_area) continue;
     Blob b;
@@ -192,16 +204,19 @@ float median(std::vector<float>& v) {
 }
 }  // namespace
 
-void MarkerDetector::refine(std::uint8_t label, const cv::Mat& bgr, int min_x, int max_x, int min_y, int max_y, Blob& b) {
+void MarkerDetector::refine(std::uint8_t label, const cv::Mat& bgr, int min_x, int max_x, int min_y,
+                            int max_y, Blob& b) {
   // The blob's filled mask, and around it: its inner part (weight 1), the band across its
   // edge, and a ring of background outside. Each band pixel weighs the part of it the marker
   // covers, read from its saturation between the background's and the marker's: sub-pixel edges.
   const int m = 3;
-  const cv::Rect box = cv::Rect(min_x - m, min_y - m, max_x - min_x + 1 + 2 * m, max_y - min_y + 1 + 2 * m) & cv::Rect(0, 0, width_, height_);
+  const cv::Rect box =
+      cv::Rect(min_x - m, min_y - m, max_x - min_x + 1 + 2 * m, max_y - min_y + 1 + 2 * m) &
+      cv::Rect(0, 0, width_, height_);
   filled_.create(box.size(), CV_8U);
   filled_.setTo(0);
   for (int y = box.y; y < box.y + box.height; ++y) {
-    const std::uint8_t* l = labels_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(width_);
+    const std::uint8_t* l = labels_row(y);
     int first = 0, last = 0;
     if (!row_span(l, label, box.x, box.x + box.width - 1, first, last)) continue;
     std::uint8_t* f = filled_.ptr<std::uint8_t>(y - box.y);
@@ -214,23 +229,27 @@ void MarkerDetector::refine(std::uint8_t label, const cv::Mat& bgr, int min_x, i
   std::vector<float> in, bg;
   for (int y = 0; y < box.height; ++y) {
     const std::uint8_t* p = bgr.ptr<std::uint8_t>(y + box.y) + 3 * box.x;
-    const std::uint8_t* l = labels_.data() + static_cast<std::size_t>(y + box.y) * static_cast<std::size_t>(width_) + box.x;
+    const std::uint8_t* l = labels_row(y + box.y) + box.x;
     for (int x = 0; x < box.width; ++x) {
-      if (inner_.at<std::uint8_t>(y, x) && l[x] == label) in.push_back(saturation(p + 3 * x));
-      else if (ring_.at<std::uint8_t>(y, x) && !outer_.at<std::uint8_t>(y, x)) bg.push_back(saturation(p + 3 * x));
+      if (inner_.at<std::uint8_t>(y, x) && l[x] == label)
+        in.push_back(saturation(p + 3 * x));
+      else if (ring_.at<std::uint8_t>(y, x) && !outer_.at<std::uint8_t>(y, x))
+        bg.push_back(saturation(p + 3 * x));
     }
   }
   const float s_in = median(in), s_bg = median(bg);
-  if (!(s_in - s_bg > 0.15f)) return;  // too little contrast to weigh the edge: the filled spans stand
+  if (!(s_in - s_bg > 0.15f))
+    return;  // too little contrast to weigh the edge: the filled spans stand
   double w_sum = 0, sx = 0, sy = 0;
   for (int y = 0; y < box.height; ++y) {
     const std::uint8_t* p = bgr.ptr<std::uint8_t>(y + box.y) + 3 * box.x;
-    const std::uint8_t* l = labels_.data() + static_cast<std::size_t>(y + box.y) * static_cast<std::size_t>(width_) + box.x;
+    const std::uint8_t* l = labels_row(y + box.y) + box.x;
     for (int x = 0; x < box.width; ++x) {
       double w = 0;
       if (inner_.at<std::uint8_t>(y, x))
         w = 1;
-      else if (outer_.at<std::uint8_t>(y, x) && (l[x] == 0 || l[x] == label))  // not another marker's
+      else if (outer_.at<std::uint8_t>(y, x) &&
+               (l[x] == 0 || l[x] == label))  // not another marker's
         w = std::clamp((saturation(p + 3 * x) - s_bg) / (s_in - s_bg), 0.0f, 1.0f);
       w_sum += w;
       sx += w * (x + box.x);
@@ -261,7 +280,8 @@ void MarkerDetector::fit_visible_edge(std::uint8_t label, const cv::Rect& box, B
           continue;
         }
         const int lx = x + dx[k], ly = y + dy[k];
-        const bool inside = lx >= 0 && ly >= 0 && lx < box.width && ly < box.height && filled_.at<std::uint8_t>(ly, lx);
+        const bool inside = lx >= 0 && ly >= 0 && lx < box.width && ly < box.height &&
+                            filled_.at<std::uint8_t>(ly, lx);
         if (inside) continue;
         edge = true;
       }
@@ -269,7 +289,9 @@ void MarkerDetector::fit_visible_edge(std::uint8_t label, const cv::Rect& box, B
       if (edge)
         for (int qy = std::max(0, gy - 2); qy <= std::min(height_ - 1, gy + 2) && !hidden; ++qy)
           for (int qx = std::max(0, gx - 2); qx <= std::min(width_ - 1, gx + 2); ++qx) {
-            const std::uint8_t other = labels_[static_cast<std::size_t>(qy) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(qx)];
+            const std::uint8_t other =
+                labels_[static_cast<std::size_t>(qy) * static_cast<std::size_t>(width_) +
+                        static_cast<std::size_t>(qx)];
             if (other != 0 && other != label) {
               hidden = true;
               break;
@@ -278,7 +300,8 @@ void MarkerDetector::fit_visible_edge(std::uint8_t label, const cv::Rect& box, B
       if (hidden) ++hidden_edge;
       if (!edge || hidden) continue;
       const double X = gx, Y = gy, Z = X * X + Y * Y;
-      sx += X, sy += Y, sxx += X * X, syy += Y * Y, sxy += X * Y, sxz += X * Z, syz += Y * Z, sz += Z;
+      sx += X, sy += Y, sxx += X * X, syy += Y * Y, sxy += X * Y, sxz += X * Z, syz += Y * Z,
+          sz += Z;
       ++n;
     }
   b.visible_edge = n + hidden_edge > 0 ? static_cast<double>(n) / (n + hidden_edge) : 0.0;

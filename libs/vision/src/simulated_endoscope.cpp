@@ -16,7 +16,8 @@ StereoCalibration simulated_stereo_calibration() {
   c.right.D.resize(5);
   c.right.D << -0.155, 0.032, -0.0002, 0.0003, 0.0;
   const double deg = std::numbers::pi / 180;
-  c.R = (Eigen::AngleAxisd(0.4 * deg, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(-0.3 * deg, Eigen::Vector3d::UnitX()) *
+  c.R = (Eigen::AngleAxisd(0.4 * deg, Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(-0.3 * deg, Eigen::Vector3d::UnitX()) *
          Eigen::AngleAxisd(0.2 * deg, Eigen::Vector3d::UnitZ()))
             .toRotationMatrix();
   c.T = Eigen::Vector3d(-0.006, 0.00005, 0.0001);
@@ -30,7 +31,8 @@ HandEye simulated_hand_eye() {
   axes.col(0) = Eigen::Vector3d(0, 1, 0);
   axes.col(1) = Eigen::Vector3d(1, 0, 0);
   axes.col(2) = Eigen::Vector3d(0, 0, -1);
-  const Eigen::Matrix3d tilt = Eigen::AngleAxisd(8 * std::numbers::pi / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const Eigen::Matrix3d tilt =
+      Eigen::AngleAxisd(8 * std::numbers::pi / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.linear() = axes * tilt;
   t.translation() = Eigen::Vector3d(0.035, 0.01, 0.024);

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <limits>
-
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
@@ -30,8 +29,8 @@ StereoGeometry::StereoGeometry(const StereoCalibration& c) : impl_(std::make_uni
   cv::eigen2cv(c.T, T);
   // alpha 0: the rectified images show only valid pixels; flags keep the principal points
   // apart (CALIB_ZERO_DISPARITY would move them to one column; either works with cx1, cx2).
-  cv::stereoRectify(m.K[0], m.D[0], m.K[1], m.D[1], cv::Size(c.width, c.height), R, T, m.R1, m.R2, m.P1, m.P2, Q,
-                    cv::CALIB_ZERO_DISPARITY, 0);
+  cv::stereoRectify(m.K[0], m.D[0], m.K[1], m.D[1], cv::Size(c.width, c.height), R, T, m.R1, m.R2,
+                    m.P1, m.P2, Q, cv::CALIB_ZERO_DISPARITY, 0);
   cv::cv2eigen(m.R1, m.R1_eigen);
   m.f = m.P1.at<double>(0, 0);
   m.cx1 = m.P1.at<double>(0, 2);
@@ -40,9 +39,10 @@ StereoGeometry::StereoGeometry(const StereoCalibration& c) : impl_(std::make_uni
   m.baseline = -m.P2.at<double>(0, 3) / m.f;  // P2(0,3) = -f·b for a right camera at +b
   if (!(m.baseline > 0)) {
     // A right camera to the left of the left one (T.x > 0): the pair is swapped.
-    throw VisionError("the stereo calibration: the right camera is not to the right of the left one (T = [" +
-                      std::to_string(c.T.x()) + ", " + std::to_string(c.T.y()) + ", " + std::to_string(c.T.z()) +
-                      "]: x_right = R x_left + T has T.x < 0 for a right camera on the right)");
+    throw VisionError(
+        "the stereo calibration: the right camera is not to the right of the left one (T = [" +
+        std::to_string(c.T.x()) + ", " + std::to_string(c.T.y()) + ", " + std::to_string(c.T.z()) +
+        "]: x_right = R x_left + T has T.x < 0 for a right camera on the right)");
   }
   cv::Rodrigues(R, m.rvec_right);
   m.tvec_right = T.clone();
@@ -62,7 +62,8 @@ Eigen::Vector2d StereoGeometry::rectify(Side side, const Eigen::Vector2d& raw) c
   return {out[0].x, out[0].y};
 }
 
-std::optional<StereoPoint> StereoGeometry::triangulate(const Eigen::Vector2d& left, const Eigen::Vector2d& right) const {
+std::optional<StereoPoint> StereoGeometry::triangulate(const Eigen::Vector2d& left,
+                                                       const Eigen::Vector2d& right) const {
   const Impl& m = *impl_;
   const Eigen::Vector2d l = rectify(Side::kLeft, left), r = rectify(Side::kRight, right);
   const double d = (l.x() - m.cx1) - (r.x() - m.cx2);
@@ -73,7 +74,8 @@ std::optional<StereoPoint> StereoGeometry::triangulate(const Eigen::Vector2d& le
   return StereoPoint{m.R1_eigen.transpose() * rectified, std::abs(l.y() - r.y()), d};
 }
 
-std::vector<Eigen::Vector2d> StereoGeometry::project(Side side, const std::vector<Eigen::Vector3d>& p_left) const {
+std::vector<Eigen::Vector2d> StereoGeometry::project(
+    Side side, const std::vector<Eigen::Vector3d>& p_left) const {
   const Impl& m = *impl_;
   const int s = static_cast<int>(side);
   std::vector<cv::Point3d> in;
@@ -85,17 +87,20 @@ std::vector<Eigen::Vector2d> StereoGeometry::project(Side side, const std::vecto
     in_front[i] = q.z() > 1e-6 && q.allFinite();
     in.emplace_back(p_left[i].x(), p_left[i].y(), p_left[i].z());
   }
-  std::vector<Eigen::Vector2d> result(p_left.size(), Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN()));
+  std::vector<Eigen::Vector2d> result(
+      p_left.size(), Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN()));
   if (in.empty()) return result;
   std::vector<cv::Point2d> out;
   const cv::Mat zero = cv::Mat::zeros(3, 1, CV_64F);
-  cv::projectPoints(in, s == 0 ? zero : m.rvec_right, s == 0 ? zero : m.tvec_right, m.K[s], m.D[s], out);
+  cv::projectPoints(in, s == 0 ? zero : m.rvec_right, s == 0 ? zero : m.tvec_right, m.K[s], m.D[s],
+                    out);
   for (std::size_t i = 0; i < out.size(); ++i)
     if (in_front[i]) result[i] = {out[i].x, out[i].y};
   return result;
 }
 
-std::optional<Eigen::Vector2d> StereoGeometry::project(Side side, const Eigen::Vector3d& p_left) const {
+std::optional<Eigen::Vector2d> StereoGeometry::project(Side side,
+                                                       const Eigen::Vector3d& p_left) const {
   const Eigen::Vector2d p = project(side, std::vector<Eigen::Vector3d>{p_left})[0];
   if (!p.allFinite()) return std::nullopt;
   return p;

@@ -10,7 +10,8 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::vector<MarkerColour> by_id(std::vector<MarkerColour> c) {
-  std::sort(c.begin(), c.end(), [](const MarkerColour& a, const MarkerColour& b) { return a.id < b.id; });
+  std::sort(c.begin(), c.end(),
+            [](const MarkerColour& a, const MarkerColour& b) { return a.id < b.id; });
   return c;
 }
 }  // namespace
@@ -20,30 +21,37 @@ void check_image(const cv::Mat& image, const StereoCalibration& c, const std::st
   if (image.type() != CV_8UC3) throw VisionError(what + ": not an 8-bit, 3-channel (BGR) image");
   if (image.cols != c.width || image.rows != c.height)
     throw VisionError(what + ": " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
-                      " px, the stereo calibration is for " + std::to_string(c.width) + "x" + std::to_string(c.height));
+                      " px, the stereo calibration is for " + std::to_string(c.width) + "x" +
+                      std::to_string(c.height));
 }
 
-LandmarkTracker::LandmarkTracker(const StereoCalibration& calibration, std::vector<MarkerColour> colours,
-                                 TrackerOptions options, std::optional<Eigen::Isometry3d> camera_to_task)
+LandmarkTracker::LandmarkTracker(const StereoCalibration& calibration,
+                                 std::vector<MarkerColour> colours, TrackerOptions options,
+                                 std::optional<Eigen::Isometry3d> camera_to_task)
     : geometry_(calibration),
-      detectors_{MarkerDetector(by_id(colours), options.detect), MarkerDetector(by_id(colours), options.detect)},
+      detectors_{MarkerDetector(by_id(colours), options.detect),
+                 MarkerDetector(by_id(colours), options.detect)},
       o_(options),
       camera_to_task_(std::move(camera_to_task)) {
-  if (!(o_.min_depth > 0) || !(o_.max_depth > o_.min_depth)) throw VisionError("the tracker's depth range must be 0 < min < max");
+  if (!(o_.min_depth > 0) || !(o_.max_depth > o_.min_depth))
+    throw VisionError("the tracker's depth range must be 0 < min < max");
   if (!(o_.max_epipolar_px > 0)) throw VisionError("the tracker's max_epipolar_px must be above 0");
   for (double s : o_.smoothing_s)
-    if (!(s >= 0) || !std::isfinite(s)) throw VisionError("a smoothing time constant must be finite and >= 0");
+    if (!(s >= 0) || !std::isfinite(s))
+      throw VisionError("a smoothing time constant must be finite and >= 0");
   out_.resize(detectors_[0].colours().size());
   last_t_.assign(out_.size(), kNaN);
 }
 
-const std::vector<Landmark>& LandmarkTracker::track(const cv::Mat& left, const cv::Mat& right, double t) {
+const std::vector<Landmark>& LandmarkTracker::track(const cv::Mat& left, const cv::Mat& right,
+                                                    double t) {
   const StereoCalibration& c = geometry_.calibration();
   check_image(left, c, "the left image");
   check_image(right, c, "the right image");
   const auto& lb = detectors_[0].detect(left);
   const auto& rb = detectors_[1].detect(right);
-  const double d_min = geometry_.disparity_at(o_.max_depth), d_max = geometry_.disparity_at(o_.min_depth);
+  const double d_min = geometry_.disparity_at(o_.max_depth),
+               d_max = geometry_.disparity_at(o_.min_depth);
   const auto& colours = detectors_[0].colours();
   for (std::size_t k = 0; k < colours.size(); ++k) {
     Landmark& out = out_[k];
@@ -56,7 +64,9 @@ const std::vector<Landmark>& LandmarkTracker::track(const cv::Mat& left, const c
     for (const Blob& a : lb[k])
       for (const Blob& b : rb[k]) {
         const auto p = geometry_.triangulate(a.centre, b.centre);
-        if (!p || p->epipolar_px > o_.max_epipolar_px || p->disparity_px < d_min || p->disparity_px > d_max) continue;
+        if (!p || p->epipolar_px > o_.max_epipolar_px || p->disparity_px < d_min ||
+            p->disparity_px > d_max)
+          continue;
         const double size = std::min(a.radius, b.radius) / std::max(a.radius, b.radius);
         const double score = p->epipolar_px / o_.max_epipolar_px + (1 - size);
         if (score < best_score) best_score = score, best = p, bl = &a, br = &b;
@@ -64,7 +74,8 @@ const std::vector<Landmark>& LandmarkTracker::track(const cv::Mat& left, const c
     double confidence = 0;
     if (best) {
       const double size = std::min(bl->radius, br->radius) / std::max(bl->radius, br->radius);
-      confidence = std::min(bl->roundness, br->roundness) * std::min(bl->visible_edge, br->visible_edge) * size *
+      confidence = std::min(bl->roundness, br->roundness) *
+                   std::min(bl->visible_edge, br->visible_edge) * size *
                    (1 - 0.5 * best->epipolar_px / o_.max_epipolar_px);
       confidence = std::clamp(confidence, 0.0, 1.0);
     }

@@ -1,17 +1,18 @@
 // The vision library on the simulated endoscope: calibration files, stereo geometry, marker
 // detection and tracking against the renderer's ground truth, hand–eye and stereo calibration
 // recovered against the simulator's true ones, the overlay.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <random>
-#include <unistd.h>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 #include <opencv2/core.hpp>
+#include <random>
 
+#include "hubot/core/testing/scratch.hpp"
 #include "hubot/vision/calibration.hpp"
 #include "hubot/vision/capture.hpp"
 #include "hubot/vision/hand_eye_fit.hpp"
@@ -29,7 +30,8 @@ namespace {
 using ::testing::HasSubstr;
 
 std::string scratch(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("hubot_vision_test_" + std::to_string(::getpid()));
+  const auto dir =
+      hubot::testing::scratch_dir() / ("hubot_vision_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   return (dir / name).string();
 }
@@ -90,18 +92,25 @@ TEST(Calibration, AMissingNodeAWrongShapeAndMillimetresAreRefusedByName) {
   const auto d2 = missing.find("D2:");
   missing.erase(k2, d2 - k2);
   write_text(scratch("missing.yaml"), missing);
-  EXPECT_THAT(error_of([&] { load_stereo_calibration(scratch("missing.yaml")); }), HasSubstr("node 'K2' is missing"));
+  EXPECT_THAT(error_of([&] { load_stereo_calibration(scratch("missing.yaml")); }),
+              HasSubstr("node 'K2' is missing"));
   // K1 as 3x2.
-  write_text(scratch("shape.yaml"), "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n"
-                                    "K1: !!opencv-matrix\n   rows: 3\n   cols: 2\n   dt: d\n   data: [1, 0, 0, 1, 0, 0]\n");
-  EXPECT_THAT(error_of([&] { load_stereo_calibration(scratch("shape.yaml")); }), HasSubstr("node 'K1' is 3x2, must be 3x3"));
+  write_text(
+      scratch("shape.yaml"),
+      "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n"
+      "K1: !!opencv-matrix\n   rows: 3\n   cols: 2\n   dt: d\n   data: [1, 0, 0, 1, 0, 0]\n");
+  EXPECT_THAT(error_of([&] { load_stereo_calibration(scratch("shape.yaml")); }),
+              HasSubstr("node 'K1' is 3x2, must be 3x3"));
   // T in millimetres.
   StereoCalibration mm = simulated_stereo_calibration();
   mm.T *= 1000;
-  EXPECT_THAT(error_of([&] { save_stereo_calibration(mm, scratch("mm.yaml")); }), HasSubstr("must be 0.5 mm to 1 m"));
-  EXPECT_THAT(error_of([&] { load_stereo_calibration(scratch("nothere.yaml")); }), HasSubstr("nothere.yaml"));
+  EXPECT_THAT(error_of([&] { save_stereo_calibration(mm, scratch("mm.yaml")); }),
+              HasSubstr("must be 0.5 mm to 1 m"));
+  EXPECT_THAT(error_of([&] { load_stereo_calibration(scratch("nothere.yaml")); }),
+              HasSubstr("nothere.yaml"));
   write_text(scratch("garbage.yaml"), "this: [is not\n");
-  EXPECT_THAT(error_of([&] { load_stereo_calibration(scratch("garbage.yaml")); }), HasSubstr("garbage.yaml"));
+  EXPECT_THAT(error_of([&] { load_stereo_calibration(scratch("garbage.yaml")); }),
+              HasSubstr("garbage.yaml"));
   EXPECT_THAT(error_of([&] { load_stereo_calibration("/dev/zero"); }), HasSubstr("/dev/zero"));
   // K1 of dt u: once read as 8-bit, fx 320 truncated to 255, silently.
   std::string bytes = text;
@@ -117,12 +126,14 @@ TEST(Calibration, SwappedOrIdenticalViewsAreRefusedAsTheTrackerWould) {
   StereoCalibration swapped = simulated_stereo_calibration();
   swapped.T = -swapped.T;
   EXPECT_THAT(error_of([&] { save_stereo_calibration(swapped, scratch("swapped.yaml")); }),
-              HasSubstr("the right camera is not to the right of the left one (its centre is at x = -0.006000 m in the "
+              HasSubstr("the right camera is not to the right of the left one (its centre is at x "
+                        "= -0.006000 m in the "
                         "left camera's frame): are the left and right views swapped?"));
   EXPECT_FALSE(std::filesystem::exists(scratch("swapped.yaml")));
   StereoCalibration same = simulated_stereo_calibration();
   same.T.setZero();
-  EXPECT_THAT(error_of([&] { save_stereo_calibration(same, scratch("same.yaml")); }), HasSubstr("the same views on both sides?"));
+  EXPECT_THAT(error_of([&] { save_stereo_calibration(same, scratch("same.yaml")); }),
+              HasSubstr("the same views on both sides?"));
   // What is saved, the tracker takes.
   EXPECT_NO_THROW(StereoGeometry{simulated_stereo_calibration()});
 }
@@ -134,14 +145,18 @@ TEST(Calibration, HandEyeRoundTripsAndABadTransformIsRefused) {
   save_hand_eye(h, path);
   const HandEye back = load_hand_eye(path);
   EXPECT_TRUE(back.camera_to_arm[1].matrix().isApprox(h.camera_to_arm[1].matrix()));
-  write_text(scratch("he_bad.yaml"), "%YAML:1.0\n---\nT_left_camera: !!opencv-matrix\n   rows: 4\n   cols: 4\n   dt: d\n"
-                                     "   data: [2, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\n");
-  EXPECT_THAT(error_of([&] { load_hand_eye(scratch("he_bad.yaml")); }), HasSubstr("'T_left_camera' has a top-left 3x3 that is not a rotation"));
+  write_text(scratch("he_bad.yaml"),
+             "%YAML:1.0\n---\nT_left_camera: !!opencv-matrix\n   rows: 4\n   cols: 4\n   dt: d\n"
+             "   data: [2, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\n");
+  EXPECT_THAT(error_of([&] { load_hand_eye(scratch("he_bad.yaml")); }),
+              HasSubstr("'T_left_camera' has a top-left 3x3 that is not a rotation"));
 }
 
 TEST(Stereo, ATriangulatedPairIsThePointProjected) {
   const StereoGeometry g(simulated_stereo_calibration());
-  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.01, -0.02, 0.06), Eigen::Vector3d(-0.04, 0.03, 0.14), Eigen::Vector3d(0, 0, 0.1)}) {
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(0.01, -0.02, 0.06), Eigen::Vector3d(-0.04, 0.03, 0.14),
+        Eigen::Vector3d(0, 0, 0.1)}) {
     const auto l = g.project(Side::kLeft, p), r = g.project(Side::kRight, p);
     ASSERT_TRUE(l && r);
     const auto t = g.triangulate(*l, *r);
@@ -162,7 +177,8 @@ TEST(Markers, ARenderedSphereIsFoundAtItsProjectedCentreWithinAFractionOfAPixel)
   r.render(markers({{2, p}}), {}, left, right);
   const auto& blobs = d.detect(left);
   ASSERT_EQ(blobs[2].size(), 1u);
-  EXPECT_TRUE(blobs[0].empty() && blobs[1].empty() && blobs[3].empty()) << "the background is no marker";
+  EXPECT_TRUE(blobs[0].empty() && blobs[1].empty() && blobs[3].empty())
+      << "the background is no marker";
   const Eigen::Vector2d truth = *g.project(Side::kLeft, p);
   EXPECT_LT((blobs[2][0].centre - truth).norm(), 0.5);
   EXPECT_GT(blobs[2][0].roundness, 0.8);
@@ -259,9 +275,11 @@ TEST(Tracker, ImagesOfTheWrongSizeAreRefused) {
   const StereoCalibration c = simulated_stereo_calibration();
   LandmarkTracker t(c, default_marker_colours());
   cv::Mat small(240, 320, CV_8UC3, cv::Scalar(0, 0, 0)), ok(480, 640, CV_8UC3, cv::Scalar(0, 0, 0));
-  EXPECT_THAT(error_of([&] { t.track(small, ok, 0); }), HasSubstr("the left image: 320x240 px, the stereo calibration is for 640x480"));
+  EXPECT_THAT(error_of([&] { t.track(small, ok, 0); }),
+              HasSubstr("the left image: 320x240 px, the stereo calibration is for 640x480"));
   cv::Mat grey(480, 640, CV_8UC1);
-  EXPECT_THAT(error_of([&] { t.track(ok, grey, 0); }), HasSubstr("the right image: not an 8-bit, 3-channel"));
+  EXPECT_THAT(error_of([&] { t.track(ok, grey, 0); }),
+              HasSubstr("the right image: not an 8-bit, 3-channel"));
 }
 
 TEST(Tracker, SmoothingLagsASteadyMotionByItsTimeConstant) {
@@ -296,7 +314,8 @@ TEST(Tracker, WithHandEyeTheLandmarksAreInTheTaskFrame) {
   // A site and the gold tool, seen where they are in the task frame; the tool placed through
   // its own arm's frame.
   const Eigen::Vector3d site_task(0.05, 0.06, -0.12), tool_task(0.06, 0.0, -0.10);
-  const Eigen::Vector3d site_camera = (rig.arms[1].base * he.camera_to_arm[1]).inverse() * site_task;
+  const Eigen::Vector3d site_camera =
+      (rig.arms[1].base * he.camera_to_arm[1]).inverse() * site_task;
   const Eigen::Vector3d tool_camera = he.camera_to_arm[0].inverse() * rig.to_arm(0, tool_task);
   cv::Mat left, right;
   r.render(markers({{2, site_camera}, {0, tool_camera}}), {}, left, right);
@@ -308,7 +327,10 @@ TEST(Tracker, WithHandEyeTheLandmarksAreInTheTaskFrame) {
 TEST(Calibration, TheSimulatedArmsHandEyeTransformsDifferAndPlaceTheCameraInOnePlace) {
   const HandEye he = simulated_hand_eye();
   const hubot::Rig rig = hubot::simulated_rig();
-  EXPECT_GT(Eigen::AngleAxisd(he.camera_to_arm[0].linear().transpose() * he.camera_to_arm[1].linear()).angle(), 3.0);  // a half turn
+  EXPECT_GT(
+      Eigen::AngleAxisd(he.camera_to_arm[0].linear().transpose() * he.camera_to_arm[1].linear())
+          .angle(),
+      3.0);  // a half turn
   const CameraPlacement c = place_camera(he, rig);
   EXPECT_LT(c.apart_m, 1e-9);
   EXPECT_LT(c.apart_rad, 1e-9);
@@ -328,7 +350,8 @@ TEST(Calibration, AHandEyeFileOfAnotherRigIsRefusedByName) {
   hubot::Rig moved = hubot::simulated_rig();
   moved.arms[1].base.translation() += Eigen::Vector3d(0.01, 0, 0);  // the green arm 1 cm off
   EXPECT_THAT(error_of([&] { (void)camera_to_task(he, moved, "he.yaml"); }),
-              HasSubstr("he.yaml: the gold and green arms place the camera 10.0 mm and 0.0° apart (at most 5 mm, 3°) on the rig 'sim_raven'"));
+              HasSubstr("he.yaml: the gold and green arms place the camera 10.0 mm and 0.0° apart "
+                        "(at most 5 mm, 3°) on the rig 'sim_raven'"));
 }
 
 TEST(HandEyeFit, RecoversTheTransformPastNoiseAndOutliers) {
@@ -339,15 +362,18 @@ TEST(HandEyeFit, RecoversTheTransformPastNoiseAndOutliers) {
   std::vector<PointPair> pairs;
   for (int i = 0; i < 60; ++i) {
     const Eigen::Vector3d cam(u(rng), u(rng), 0.1 + u(rng));
-    Eigen::Vector3d rob = truth.camera_to_arm[0] * cam + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    Eigen::Vector3d rob =
+        truth.camera_to_arm[0] * cam + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
     if (i % 6 == 0) rob += Eigen::Vector3d(0.02, -0.01, 0.015);  // a mismatched pair
     pairs.push_back({rob, cam});
   }
   const RigidFit f = fit_rigid(pairs);
   EXPECT_EQ(f.inliers, 50);
   EXPECT_LT(f.rms, 0.0007);
-  EXPECT_LT((f.camera_to_robot.translation() - truth.camera_to_arm[0].translation()).norm(), 0.0005);
-  const Eigen::AngleAxisd err(f.camera_to_robot.linear().transpose() * truth.camera_to_arm[0].linear());
+  EXPECT_LT((f.camera_to_robot.translation() - truth.camera_to_arm[0].translation()).norm(),
+            0.0005);
+  const Eigen::AngleAxisd err(f.camera_to_robot.linear().transpose() *
+                              truth.camera_to_arm[0].linear());
   EXPECT_LT(err.angle(), 0.01);
   for (int i = 0; i < 60; ++i) EXPECT_EQ(f.inlier[static_cast<std::size_t>(i)], i % 6 != 0) << i;
 }
@@ -356,7 +382,8 @@ TEST(HandEyeFit, TooFewPairsAndALineOfPointsAreRefused) {
   std::vector<PointPair> three(3, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
   EXPECT_THAT(error_of([&] { fit_rigid(three); }), HasSubstr("at least 4 are needed"));
   std::vector<PointPair> line;
-  for (int i = 0; i < 10; ++i) line.push_back({Eigen::Vector3d(i * 0.01, 0, 0), Eigen::Vector3d(i * 0.01, 0, 0.1)});
+  for (int i = 0; i < 10; ++i)
+    line.push_back({Eigen::Vector3d(i * 0.01, 0, 0), Eigen::Vector3d(i * 0.01, 0, 0.1)});
   EXPECT_THAT(error_of([&] { fit_rigid(line); }), HasSubstr("lie on one line"));
 }
 
@@ -372,7 +399,8 @@ TEST(StereoCalibrate, RecoversTheSimulatorsCalibrationFromRenderedBoards) {
   const StereoCalibrationResult res = calibrate_stereo(views, o);
   EXPECT_LT(res.calibration.rms, 0.5);
   bool named = false;
-  for (const auto& [name, why] : res.left_out) named = named || (name == "no_board" && why.find("no 9x6 chessboard") != std::string::npos);
+  for (const auto& [name, why] : res.left_out)
+    named = named || (name == "no_board" && why.find("no 9x6 chessboard") != std::string::npos);
   EXPECT_TRUE(named);
   EXPECT_GE(res.used.size(), 12u);
   EXPECT_NEAR(res.calibration.left.K(0, 0), truth.left.K(0, 0), 0.01 * truth.left.K(0, 0));
@@ -386,21 +414,23 @@ TEST(Overlay, ThePathIsDrawnWhereItIsSeenAndTheModeSaysItself) {
   const StereoGeometry g(c);
   const Eigen::Isometry3d camera = camera_to_task(he, hubot::simulated_rig(), "he");
   OverlayPainter p(g, camera);
-  std::array<std::vector<Eigen::Vector3d>, 2> path;
-  std::array<std::vector<bool>, 2> automated;
+  std::array<hubot::ArmPath, 2> path;
   for (int i = 0; i <= 20; ++i) {
-    path[0].push_back(Eigen::Vector3d(0.03 + 0.001 * i, 0.03, -0.09));
-    automated[0].push_back(true);
+    hubot::PathPoint q;
+    q.position = Eigen::Vector3d(0.03 + 0.001 * i, 0.03, -0.09);
+    q.automated = true;
+    path[0].push_back(q);
   }
-  p.set_path(path, automated);
+  p.set_path(path);
   cv::Mat image(480, 640, CV_8UC3, cv::Scalar(0, 0, 0));
   OverlayState s;
   s.mode = Mode::kAutomated;
   s.force = {1.5, 0};
   p.draw(image, s);
-  const Eigen::Vector3d mid_camera = camera.inverse() * path[0][10];
+  const Eigen::Vector3d mid_camera = camera.inverse() * path[0][10].position;
   const Eigen::Vector2d mid = *g.project(Side::kLeft, mid_camera);
-  const cv::Vec3b at = image.at<cv::Vec3b>(static_cast<int>(std::lround(mid.y())), static_cast<int>(std::lround(mid.x())));
+  const cv::Vec3b at = image.at<cv::Vec3b>(static_cast<int>(std::lround(mid.y())),
+                                           static_cast<int>(std::lround(mid.x())));
   EXPECT_GT(at[1], 150) << "the left arm's automated path is green";
   EXPECT_EQ(image.at<cv::Vec3b>(2, 2), cv::Vec3b(60, 180, 0)) << "the automated band";
   // The left force bar: half full.
@@ -420,7 +450,9 @@ TEST(Overlay, AnAlarmIsARedBandUnderTheMode) {
   p.draw(quiet, s);
   const int band = 480 / 16;
   EXPECT_EQ(quiet.at<cv::Vec3b>(band + 2, 2), cv::Vec3b(0, 0, 0));
-  s.alarm = "ALARM: console/slow died (killed by signal 9 (Killed)): restarting it (restart 1 of 5); and a second, longer one beside it";
+  s.alarm =
+      "ALARM: console/slow died (killed by signal 9 (Killed)): restarting it (restart 1 of 5); and "
+      "a second, longer one beside it";
   cv::Mat shown(480, 640, CV_8UC3, cv::Scalar(0, 0, 0));
   p.draw(shown, s);
   EXPECT_EQ(shown.at<cv::Vec3b>(band + 2, 2), cv::Vec3b(0, 0, 200)) << "red";
@@ -449,7 +481,8 @@ std::vector<std::uint8_t> encoded(const std::string& ext, int w, int h) {
 }
 
 void write_bytes(const std::string& path, const std::vector<std::uint8_t>& b) {
-  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+  std::ofstream(path, std::ios::binary)
+      .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
 }
 
 /// A JPEG whose frame header is made to say w x h (its pixels are still 64 x 48).
@@ -479,7 +512,8 @@ TEST(ImageCodec, TheHeaderGivesTheSizeOfEveryImageKindWithoutDecoding) {
   cut.resize(20);  // before its frame header
   EXPECT_FALSE(declared_image_size(cut));
   EXPECT_EQ(refuse_image_size({640, 480}), "");
-  EXPECT_EQ(refuse_image_size({20000, 20000}), "an image of 20000x20000 px, more than 16384 px a side");
+  EXPECT_EQ(refuse_image_size({20000, 20000}),
+            "an image of 20000x20000 px, more than 16384 px a side");
   EXPECT_EQ(refuse_image_size({16384, 16384}), "an image of 16384x16384 px, more than 32 Mpx");
   EXPECT_EQ(refuse_image_size({0, 480}), "an image of 0x480 px");
 }
@@ -487,17 +521,22 @@ TEST(ImageCodec, TheHeaderGivesTheSizeOfEveryImageKindWithoutDecoding) {
 TEST(ImageCodec, AnImageBombIsRefusedBeforeItIsDecoded) {
   // A 5 KB JPEG that says 20000 x 20000 was decoded to 1.24 GB before any check; a PNG of
   // 65535 x 65535 gave OpenCV's own assertion.
-  const std::string jpeg = scratch("bomb.jpg"), png = scratch("bomb.png"), good = scratch("good.png"), junk = scratch("junk.png");
+  const std::string jpeg = scratch("bomb.jpg"), png = scratch("bomb.png"),
+                    good = scratch("good.png"), junk = scratch("junk.png");
   write_bytes(jpeg, jpeg_saying(20000, 20000));
   auto p = encoded(".png", 64, 48);
   for (int i : {16, 20}) p[i] = 0, p[i + 1] = 0, p[i + 2] = 0xFF, p[i + 3] = 0xFF;
   write_bytes(png, p);
   write_bytes(good, encoded(".png", 64, 48));
   write_text(junk, "not an image");
-  EXPECT_EQ(error_of([&] { read_image_file(jpeg); }), jpeg + ": an image of 20000x20000 px, more than 16384 px a side, not decoded");
-  EXPECT_EQ(error_of([&] { read_image_file(png); }), png + ": an image of 65535x65535 px, more than 16384 px a side, not decoded");
-  EXPECT_EQ(error_of([&] { read_image_file(junk); }), junk + ": not a PNG, JPEG, BMP, PPM or TIFF image whose header gives its size");
-  EXPECT_THAT(error_of([&] { read_image_file(scratch("absent.png")); }), HasSubstr("absent.png: cannot read"));
+  EXPECT_EQ(error_of([&] { read_image_file(jpeg); }),
+            jpeg + ": an image of 20000x20000 px, more than 16384 px a side, not decoded");
+  EXPECT_EQ(error_of([&] { read_image_file(png); }),
+            png + ": an image of 65535x65535 px, more than 16384 px a side, not decoded");
+  EXPECT_EQ(error_of([&] { read_image_file(junk); }),
+            junk + ": not a PNG, JPEG, BMP, PPM or TIFF image whose header gives its size");
+  EXPECT_THAT(error_of([&] { read_image_file(scratch("absent.png")); }),
+              HasSubstr("absent.png: cannot read"));
   EXPECT_EQ(read_image_file(good).size(), cv::Size(64, 48));
   // A JPEG message: its header is read before the pixels, and must agree with the message.
   cv::Mat out;
@@ -528,7 +567,8 @@ TEST(CaptureTime, ABuffersTimeOnTheWallClockAndAPairsSkew) {
   EXPECT_EQ(*left, wall_now - 40 * ms) << "captured 40 ms before it was read";
   EXPECT_FALSE(hubot::vision::wall_of_buffer(0, mono_now, wall_now)) << "no time";
   EXPECT_FALSE(hubot::vision::wall_of_buffer(mono_now + ms, mono_now, wall_now)) << "in the future";
-  EXPECT_FALSE(hubot::vision::wall_of_buffer(mono_now - 2'000 * ms, mono_now, wall_now)) << "two seconds old: another clock";
+  EXPECT_FALSE(hubot::vision::wall_of_buffer(mono_now - 2'000 * ms, mono_now, wall_now))
+      << "two seconds old: another clock";
   const auto in_step = hubot::vision::pair_time(*left, *left + 6 * ms, 15 * ms);
   EXPECT_TRUE(in_step.in_step);
   EXPECT_EQ(in_step.skew_ns, 6 * ms);

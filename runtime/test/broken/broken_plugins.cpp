@@ -1,6 +1,6 @@
 // Plugins that are broken on purpose, for the loader's error messages.
-#include <hubot/component.hpp>
-#include <hubot/msgs.hpp>
+#include <hubot/idl/msgs.hpp>
+#include <hubot/runtime/component.hpp>
 
 #if BROKEN_KIND == 1
 // A shared library without the registration symbol.

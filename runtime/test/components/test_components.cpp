@@ -1,15 +1,14 @@
 // Components used only by the tests: a talker, a listener that echoes with its receive
 // time, a commander (single-writer topic), and one that fails where it is told to.
-#include <atomic>
-#include <stdexcept>
-#include <thread>
-
 #include <spdlog/spdlog.h>
 
-#include <hubot/component.hpp>
-#include <hubot/loop_log.hpp>
-#include <hubot/msgs.hpp>
-#include <hubot/realtime.hpp>
+#include <atomic>
+#include <hubot/core/realtime.hpp>
+#include <hubot/idl/msgs.hpp>
+#include <hubot/runtime/component.hpp>
+#include <hubot/runtime/loop_log.hpp>
+#include <stdexcept>
+#include <thread>
 
 namespace hubot::test_components {
 
@@ -31,18 +30,19 @@ constexpr Topic<msg::PoseStamped> nowhere{"nowhere"};  // declared by no spec: u
 class Talker : public Component {
  public:
   static ComponentSpec spec() {
-    ComponentSpec s = HUBOT_TEST_COMPONENT == 5 ? ComponentSpec("test_rt_talker", "A talker declared real-time")
-                                                : ComponentSpec("test_talker", "Publishes a numbered pose at a rate");
+    ComponentSpec s = HUBOT_TEST_COMPONENT == 5
+                          ? ComponentSpec("test_rt_talker", "A talker declared real-time")
+                          : ComponentSpec("test_talker", "Publishes a numbered pose at a rate");
     if (HUBOT_TEST_COMPONENT == 5) s.run_on_own_thread(ThreadPriority::kRealtime);
-    return s
-        .output(port::chatter, "default", "numbered poses")
+    return s.output(port::chatter, "default", "numbered poses")
         .param_double("rate", 100.0, "Hz", {0.1, 100000.0}, "publication rate")
         .param_int("count", 0, "", {0, 1e9}, "stop publishing after this many (0 = never)")
         .param_bool("own_thread_hint", false, "unused; a bool parameter for tests")
         .param_bool("realtime", false, "publish through a ring (its depth: queue)")
         .param_int("queue", 16, "", {1, 100000}, "the ring's depth with realtime: true")
         .param_int("burst", 1, "", {1, 100000}, "samples published per tick")
-        .param_int("log_every", 0, "", {0, 1000000}, "log every n-th sample from the loop (0: never)")
+        .param_int("log_every", 0, "", {0, 1000000},
+                   "log every n-th sample from the loop (0: never)")
         .param_bool("log_directly", false, "log through the component's logger, not the loop log");
   }
   explicit Talker(Context& ctx)
@@ -52,10 +52,13 @@ class Talker : public Component {
         log_every_(ctx.param<std::int64_t>("log_every")),
         log_directly_(ctx.param<bool>("log_directly")),
         loop_log_(log_every_ > 0 ? &ctx.loop_log() : nullptr) {
-    out_ = ctx.publisher(
-        port::chatter, ctx.param<bool>("realtime") ? static_cast<std::size_t>(ctx.param<std::int64_t>("queue")) : 0);
-    ctx.timer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / ctx.param<double>("rate"))),
-              [this] { tick(); }, "talk");
+    out_ = ctx.publisher(port::chatter,
+                         ctx.param<bool>("realtime")
+                             ? static_cast<std::size_t>(ctx.param<std::int64_t>("queue"))
+                             : 0);
+    ctx.timer(
+        std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / ctx.param<double>("rate"))),
+        [this] { tick(); }, "talk");
   }
 
  private:
@@ -70,7 +73,8 @@ class Talker : public Component {
       out_.publish(p);
       if (log_every_ > 0 && seq_ % log_every_ == 0) {
         if (log_directly_)
-          ctx_.log().info("sample {} of {} (directly){:>300}", seq_, count_, "");  // longer than spdlog's stack buffer
+          ctx_.log().info("sample {} of {} (directly){:>300}", seq_, count_,
+                          "");  // longer than spdlog's stack buffer
         else
           loop_log_->info("sample {} of {}", seq_, count_);
       }
@@ -101,7 +105,13 @@ class Listener : public Component {
       : ctx_(ctx), out_(ctx.publisher(port::echo)), work_ms_(ctx.param<double>("work")) {
     ctx.subscribe(port::chatter, [this](const msg::PoseStamped& p) { on(p); });
     ctx.subscribe(port::chatter2, [this](const msg::PoseStamped& p) { on(p); });
-    ctx.timer(std::chrono::milliseconds(1), [this] { enter(); leave(); }, "check");
+    ctx.timer(
+        std::chrono::milliseconds(1),
+        [this] {
+          enter();
+          leave();
+        },
+        "check");
   }
 
  private:
@@ -133,12 +143,14 @@ class Commander : public Component {
         .output(port::robot_command, "command", "absolute targets")
         // A graph-level section, as the components that map masters to the robot share theirs.
         .param_double("gain", 0.3, "", {0.01, 10.0}, "a gain every commander shares")
-        .param_doubles("frame", {1, 0, 0, 0, 1, 0, 0, 0, 1}, "", {-1.0, 1.0}, "a rotation every commander shares", 9)
+        .param_doubles("frame", {1, 0, 0, 0, 1, 0, 0, 0, 1}, "", {-1.0, 1.0},
+                       "a rotation every commander shares", 9)
         .graph_section("geometry", 2)
         .rig();
   }
   explicit Commander(Context& ctx) : out_(ctx.publisher(port::robot_command)) {
-    ctx.timer(std::chrono::milliseconds(10), [this] { out_.publish(msg::RobotCommand()); }, "send");
+    ctx.timer(
+        std::chrono::milliseconds(10), [this] { out_.publish(msg::RobotCommand()); }, "send");
   }
 
  private:
@@ -161,9 +173,12 @@ class Faulty : public Component {
     ctx.subscribe(port::chatter, [this](const msg::PoseStamped&) {
       if (where_ == "callback") throw std::runtime_error("the callback was told to fail");
     });
-    ctx.timer(std::chrono::milliseconds(5), [this] {
-      if (where_ == "timer") throw std::runtime_error("the timer was told to fail");
-    }, "tick");
+    ctx.timer(
+        std::chrono::milliseconds(5),
+        [this] {
+          if (where_ == "timer") throw std::runtime_error("the timer was told to fail");
+        },
+        "tick");
   }
   void on_start() override {
     if (where_ == "start") throw std::runtime_error("on_start was told to fail");

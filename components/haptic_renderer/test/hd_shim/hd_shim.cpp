@@ -94,7 +94,8 @@ void replug(const std::string& name) {
   std::lock_guard<std::recursive_mutex> lock(shim().mutex);
   by_name(name)->plugged = true;
 }
-void set_pose(const std::string& name, const std::array<double, 3>& mm, const std::array<double, 9>& r) {
+void set_pose(const std::string& name, const std::array<double, 3>& mm,
+              const std::array<double, 9>& r) {
   std::lock_guard<std::recursive_mutex> lock(shim().mutex);
   double* t = by_name(name)->transform;  // column-major 4x4, as the HD API gives it
   for (int row = 0; row < 3; ++row)
@@ -217,8 +218,8 @@ void hdEndFrame(HHD h) {
   for (unsigned code : d->raised) {
     error(code, h);
     // The device's own safety: a force or velocity fault cuts its force output.
-    if (code == HD_EXCEEDED_MAX_FORCE || code == HD_EXCEEDED_MAX_FORCE_IMPULSE || code == HD_EXCEEDED_MAX_VELOCITY ||
-        code == HD_FORCE_ERROR)
+    if (code == HD_EXCEEDED_MAX_FORCE || code == HD_EXCEEDED_MAX_FORCE_IMPULSE ||
+        code == HD_EXCEEDED_MAX_VELOCITY || code == HD_FORCE_ERROR)
       d->force_output = false;
   }
   d->raised.clear();
@@ -235,20 +236,29 @@ HDErrorInfo hdGetError(void) {
 
 HDstring hdGetErrorString(HDerror code) {
   switch (code) {
-    case HD_SUCCESS: return "no error";
-    case HD_DEVICE_NOT_FOUND_SHIM: return "device not found";
-    case HD_COMM_ERROR: return "communication error";
-    case HD_DEVICE_ALREADY_INITIATED: return "device already initiated";
-    case HD_EXCEEDED_MAX_VELOCITY: return "exceeded max velocity";
-    case HD_EXCEEDED_MAX_FORCE: return "exceeded max force";
-    case HD_WARM_MOTORS: return "warm motors";
-    default: return "stand-in error";
+    case HD_SUCCESS:
+      return "no error";
+    case HD_DEVICE_NOT_FOUND_SHIM:
+      return "device not found";
+    case HD_COMM_ERROR:
+      return "communication error";
+    case HD_DEVICE_ALREADY_INITIATED:
+      return "device already initiated";
+    case HD_EXCEEDED_MAX_VELOCITY:
+      return "exceeded max velocity";
+    case HD_EXCEEDED_MAX_FORCE:
+      return "exceeded max force";
+    case HD_WARM_MOTORS:
+      return "warm motors";
+    default:
+      return "stand-in error";
   }
 }
 
 void hdEnable(HDenum capability) {
   std::lock_guard<std::recursive_mutex> lock(shim().mutex);
-  if (Device* d = by_handle(shim().current); d && capability == HD_FORCE_OUTPUT) d->force_output = true;
+  if (Device* d = by_handle(shim().current); d && capability == HD_FORCE_OUTPUT)
+    d->force_output = true;
 }
 
 void hdGetIntegerv(HDenum name, HDint* v) {

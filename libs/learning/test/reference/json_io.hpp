@@ -1,10 +1,9 @@
 // Writing Eigen matrices as JSON for the Python reference implementations (tests, benchmarks).
 #pragma once
 
+#include <Eigen/Core>
 #include <sstream>
 #include <string>
-
-#include <Eigen/Core>
 
 namespace hubot::learning::reference {
 

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "hubot/component.hpp"
-#include "hubot/qos.hpp"
+#include "hubot/runtime/component.hpp"
+#include "hubot/runtime/qos.hpp"
 
 namespace hubot {
 
@@ -24,8 +24,9 @@ struct DiscoveredEndpoint {
   bool writer = false;
   QosProfile qos;
   std::uint64_t participant = 0;
-  std::string participant_name;  ///< as its participant announces it (a Hubot process: its process name); may be empty
-  std::string identity;          ///< a writer's announced identity (WriterIdentity); empty for readers
+  std::string participant_name;  ///< as its participant announces it (a Hubot process: its process
+                                 ///< name); may be empty
+  std::string identity;  ///< a writer's announced identity (WriterIdentity); empty for readers
 };
 
 /// A writer of a topic and who it says it is: the identity a Hubot writer announces in its
@@ -68,7 +69,8 @@ class DdsWriter : public detail::Writer {
 /// Where a participant's traffic goes and how it finds the others. The default: every
 /// interface, multicast discovery. Shared memory between processes of one host either way.
 struct NetworkOptions {
-  /// This host's IPv4 address: UDP only through its interface (the rig's network); empty: every interface.
+  /// This host's IPv4 address: UDP only through its interface (the rig's network); empty: every
+  /// interface.
   std::string address;
   struct Server {
     std::string address;

@@ -2,16 +2,16 @@
 // against the component catalog, with every problem placed at FILE:LINE:COL.
 #pragma once
 
+#include <yaml-cpp/yaml.h>
+
 #include <chrono>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <yaml-cpp/yaml.h>
-
-#include "hubot/component.hpp"
-#include "hubot/qos.hpp"
+#include "hubot/runtime/component.hpp"
+#include "hubot/runtime/qos.hpp"
 
 namespace hubot {
 
@@ -35,11 +35,11 @@ struct Problem {
 enum class ClockKind { kWall, kSimulated };
 
 struct ComponentEntry {
-  std::string name;       ///< as written
-  std::string ns;         ///< namespace, from includes and the entry ("left_rig")
+  std::string name;  ///< as written
+  std::string ns;    ///< namespace, from includes and the entry ("left_rig")
   std::string type;
-  std::string host;       ///< placement label
-  std::string process;    ///< process group
+  std::string host;     ///< placement label
+  std::string process;  ///< process group
   std::optional<bool> own_thread;
   Mark mark, type_mark;
   struct Setting {
@@ -48,8 +48,8 @@ struct ComponentEntry {
     Mark mark;
   };
   std::vector<Setting> params;
-  std::vector<Setting> remaps;  ///< key: port topic, value: new topic
-  std::vector<Setting> qos;     ///< key: port topic, value: profile name or inline profile
+  std::vector<Setting> remaps;    ///< key: port topic, value: new topic
+  std::vector<Setting> qos;       ///< key: port topic, value: profile name or inline profile
   std::string full_name() const;  ///< "ns/name" or "name"
 };
 
@@ -66,8 +66,8 @@ struct HostEntry {
 struct DiscoverySpec {
   std::string server_host;  ///< empty: multicast
   int port = 11811;
-  int id = 0;               ///< the server's id (`fastdds discovery -i ID`): its GUID prefix
-  bool external = false;    ///< run by `fastdds discovery`, not by `hubot launch --host SERVER_HOST`
+  int id = 0;             ///< the server's id (`fastdds discovery -i ID`): its GUID prefix
+  bool external = false;  ///< run by `fastdds discovery`, not by `hubot launch --host SERVER_HOST`
   Mark mark;
 };
 
@@ -112,7 +112,7 @@ struct Graph {
   std::vector<HostEntry> hosts;  ///< empty: the graph names no machines
   DiscoverySpec discovery;
   SecuritySpec security;
-  std::map<std::string, QosProfile> profiles;  ///< built-in and graph-defined
+  std::map<std::string, QosProfile> profiles;          ///< built-in and graph-defined
   std::vector<ComponentEntry::Setting> qos_overrides;  ///< key: topic
   std::vector<ComponentEntry::Setting> external;       ///< key: topic
   /// The graph's parameter sections (a top-level map the components declare with
@@ -187,14 +187,16 @@ struct Crossing {
   bool reliable = false;
   double bytes_per_second() const { return hz * bytes; }
   /// On the wire, per reading host: each sample's RTPS, UDP, IP and Ethernet headers, and a
-  /// reliable writer's heartbeat per sample (read from tcpdump on the two-host link, docs/deployment.md).
+  /// reliable writer's heartbeat per sample (read from tcpdump on the two-host link,
+  /// docs/deployment.md).
   double wire_bytes_per_second() const;
 };
 /// Topics that cross between hosts, with the bandwidth the ports' declared rates imply.
 std::vector<Crossing> crossings(const CheckedGraph& g);
 
 /// Applies `--host-address NAME=ADDR` to a checked graph; problems name the host.
-std::vector<Problem> set_host_addresses(CheckedGraph& g, const std::map<std::string, std::string>& addresses);
+std::vector<Problem> set_host_addresses(CheckedGraph& g,
+                                        const std::map<std::string, std::string>& addresses);
 
 /// The address of a host of the graph ("" if it has none or is not named).
 std::string host_address(const Graph& g, const std::string& host);

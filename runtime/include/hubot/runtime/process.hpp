@@ -39,7 +39,8 @@ struct ProcessOptions {
   /// The graph's parameters, every component's, "<component>.<parameter>" to its value as
   /// the graph resolved it (graph_parameters()), for components that show them (the live view).
   std::vector<std::pair<std::string, ParamValue>> parameters{};
-  /// How many processes the whole graph has, on every host, for the tools that inspect it (0: not known).
+  /// How many processes the whole graph has, on every host, for the tools that inspect it (0: not
+  /// known).
   int graph_processes = 0;
   /// The simulated clock's reading at start, in nanoseconds since the Unix epoch: `hubot launch`
   /// gives the launch's wall time, so that the stamps and recordings of a simulated trial carry
@@ -126,7 +127,8 @@ class Process {
   /// on its strand, which takes it or says why not. `done` is called once with the outcome:
   /// here when refused at once, else on the component's strand (under the simulated clock,
   /// before this returns when the component is idle).
-  void change_parameter(const std::string& component, const std::string& name, const std::string& yaml_value,
+  void change_parameter(const std::string& component, const std::string& name,
+                        const std::string& yaml_value,
                         std::function<void(const ParameterChange&)> done);
   /// A component's parameters now in force (empty if there is no such component).
   ParamMap parameters(const std::string& component) const;

@@ -83,7 +83,8 @@ HDenum hdCheckCalibration(void);
 void hdUpdateCalibration(HDenum style);
 void hdStartScheduler(void);
 void hdStopScheduler(void);
-HDSchedulerHandle hdScheduleAsynchronous(HDSchedulerCallback callback, void* data, HDushort priority);
+HDSchedulerHandle hdScheduleAsynchronous(HDSchedulerCallback callback, void* data,
+                                         HDushort priority);
 void hdUnschedule(HDSchedulerHandle handle);
 
 #ifdef __cplusplus

@@ -88,7 +88,8 @@ class McapWriter {
   McapWriter(const McapWriter&) = delete;
   McapWriter& operator=(const McapWriter&) = delete;
 
-  std::uint16_t add_schema(const std::string& name, const std::string& encoding, const std::string& data);
+  std::uint16_t add_schema(const std::string& name, const std::string& encoding,
+                           const std::string& data);
   std::uint16_t add_channel(std::uint16_t schema_id, const std::string& topic,
                             const std::string& message_encoding, const KeyValues& metadata = {});
   void write(const Message& message);
@@ -184,6 +185,7 @@ class McapReader {
 /// indexes when the summary is intact, else by searching), and the summary's schemas and
 /// channels stand in for those lost. Returns the scan of `in`: where it ended, why, and every
 /// range it skipped with the messages lost there per topic.
-ScanResult recover(const std::string& in, const std::string& out, const WriterOptions& options = {});
+ScanResult recover(const std::string& in, const std::string& out,
+                   const WriterOptions& options = {});
 
 }  // namespace hubot::bag

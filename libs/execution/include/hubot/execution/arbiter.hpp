@@ -11,7 +11,7 @@
 #include <utility>
 #include <vector>
 
-#include "hubot/rig.hpp"
+#include "hubot/core/rig.hpp"
 #include "hubot/execution/guidance.hpp"
 #include "hubot/execution/modes.hpp"
 #include "hubot/execution/progress.hpp"
@@ -22,27 +22,28 @@ namespace hubot::execution {
 /// How the arbiter finds where the task is (docs/execution.md, "Task progress").
 enum class ProgressEstimate {
   kWindowed,  ///< TaskProgress: the paper's windowed search per arm
-  kForward,   ///< ForwardProgress: the forward algorithm over the CHMM states (with a model; else windowed)
+  kForward,   ///< ForwardProgress: the forward algorithm over the CHMM states (with a model; else
+              ///< windowed)
 };
 
 struct ArbiterOptions {
   ProgressEstimate estimate = ProgressEstimate::kForward;  ///< with CHMM states; else windowed
-  ProgressOptions progress;            ///< the per-arm windowed search (task progress)
-  ForwardOptions forward;              ///< the forward algorithm's
-  double scale = 0.3;                  ///< robot motion per master motion
-  std::array<ArmFrames, 2> frames;     ///< per arm, ITP → task frame
-  double stale_s = 0.02;               ///< robot or master state older than this: stale
-  double safety_m = 0.02;              ///< no automated start with a tool this close to the other or a site
+  ProgressOptions progress;         ///< the per-arm windowed search (task progress)
+  ForwardOptions forward;           ///< the forward algorithm's
+  double scale = 0.3;               ///< robot motion per master motion
+  std::array<ArmFrames, 2> frames;  ///< per arm, ITP → task frame
+  double stale_s = 0.02;            ///< robot or master state older than this: stale
+  double safety_m = 0.02;  ///< no automated start with a tool this close to the other or a site
   /// Entering AUTOMATED the robot follows the path at once, and where it is off the path the
   /// offset fades at these rates, position, rotation and jaw together (the slowest sets the
   /// time); a replay's approach onto its first pose moves at them.
-  double approach_speed = 0.02;        ///< [m/s]
-  double approach_rotation = 0.5;      ///< [rad/s]
-  double approach_grasp = 0.5;         ///< [rad/s]
+  double approach_speed = 0.02;    ///< [m/s]
+  double approach_rotation = 0.5;  ///< [rad/s]
+  double approach_grasp = 0.5;     ///< [rad/s]
   /// Beyond the paper: automated surgemes run this many times faster than the demonstrations
   /// (≥ 1), never faster than the envelope's tool speed allows along the path. 1: as demonstrated.
   double automated_speed = 1.0;
-  double max_recording_s = 300;        ///< an in-situ recording stops by itself after this long
+  double max_recording_s = 300;  ///< an in-situ recording stops by itself after this long
   /// A site seen once and then not for this long [s]: fully manual (the path is anchored on a
   /// site no longer seen). Long enough for a tool resting on a site, hiding it from the camera;
   /// 0: never.
@@ -123,7 +124,8 @@ class Arbiter {
   /// A master state; outside the masters' reach it is refused like a robot state. True if taken.
   /// `why`: what is wrong with an invalid one ("left master: not calibrated ..."), the reason
   /// the surgeon is shown while it holds the robot; it must outlive the state (a constant).
-  bool masters(const std::array<Stylus, 2>& styluses, bool valid, double time_s, std::string_view why = {});
+  bool masters(const std::array<MasterReading, 2>& styluses, bool valid, double time_s,
+               std::string_view why = {});
   /// A site landmark (task frame) a tool can reach: inside either arm's workspace.
   bool plausible_site(const Eigen::Vector3d& p) const;
   const Refusals& refusals() const { return refusals_; }
@@ -171,7 +173,8 @@ class Arbiter {
   ArbiterCommand automated(double now_s);
   void step_back();
   ArbiterCommand replay(double now_s);
-  /// One step of `approach_` toward `goals` at the approach speeds, into `c`; true once both arrive.
+  /// One step of `approach_` toward `goals` at the approach speeds, into `c`; true once both
+  /// arrive.
   bool approach(const std::array<ArmPose, 2>& goals, double dt, ArbiterCommand& c);
 
   ArbiterOptions o_;
@@ -180,7 +183,9 @@ class Arbiter {
   TaskProgress windowed_;
   ForwardProgress forward_;
   bool use_forward_ = false;
-  ProgressEstimator& progress() { return use_forward_ ? static_cast<ProgressEstimator&>(forward_) : windowed_; }
+  ProgressEstimator& progress() {
+    return use_forward_ ? static_cast<ProgressEstimator&>(forward_) : windowed_;
+  }
   const ProgressEstimator& progress() const {
     return use_forward_ ? static_cast<const ProgressEstimator&>(forward_) : windowed_;
   }
@@ -191,7 +196,7 @@ class Arbiter {
   std::array<ArmPose, 2> robot_;
   bool robot_valid_ = false;
   double robot_time_ = -1;
-  std::array<Stylus, 2> styluses_;
+  std::array<MasterReading, 2> styluses_;
   bool masters_valid_ = false;
   std::string_view masters_why_;
   double masters_time_ = -1;

@@ -13,10 +13,12 @@ namespace hubot::execution {
 
 class ArrivalCheck {
  public:
-  explicit ArrivalCheck(double max_lateness_s, double drift = 1e-3) : max_(max_lateness_s), drift_(drift) {}
+  explicit ArrivalCheck(double max_lateness_s, double drift = 1e-3)
+      : max_(max_lateness_s), drift_(drift) {}
 
   /// True if the sample stamped `stamp_s` (writer's clock) and arriving at `arrival_s` (this
-  /// clock) is fresh; false if late or not finite. A `max_lateness_s` of 0 or less takes every sample.
+  /// clock) is fresh; false if late or not finite. A `max_lateness_s` of 0 or less takes every
+  /// sample.
   bool fresh(double stamp_s, double arrival_s) noexcept {
     if (!std::isfinite(stamp_s) || !std::isfinite(arrival_s)) return false;
     const double delay = arrival_s - stamp_s;

@@ -1,31 +1,25 @@
 // The execution phase's geometry as plain C++/Eigen (no DDS): the guiding path of one arm,
 // the search distance along it (the search itself: progress.hpp), and the forbidden-region
-// force law with its safety limits. The arbiter and haptic_renderer components are thin adapters on it.
+// force law with its safety limits. The arbiter and haptic_renderer components are thin adapters on
+// it.
 #pragma once
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <cstddef>
 #include <vector>
 
-#include <Eigen/Core>
-#include <Eigen/Geometry>
+#include "hubot/core/pose.hpp"
 
 namespace hubot::execution {
 
-/// One point of one arm's guiding path, task frame.
-struct PathPoint {
-  double t = 0;                                  ///< time from the start of its surgeme [s]
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< [m]
-  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
-  double grasp = 0;                              ///< [rad]
-  unsigned surgeme = 0;
-  bool automated = false;                        ///< AUTOMATED surgeme (else MANUAL)
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  ///< of the position [m²]
-};
-using ArmPath = std::vector<PathPoint>;
+using hubot::ArmPath;  // hubot/core/pose.hpp: one guiding path point for every layer
+using hubot::PathPoint;
 
 /// Weighted distance of the search, on (x, y, z, grasp).
-double search_distance(const PathPoint& p, const Eigen::Vector3d& tool, double grasp, double grasp_weight);
+double search_distance(const PathPoint& p, const Eigen::Vector3d& tool, double grasp,
+                       double grasp_weight);
 
 struct ForceLaw {
   double radius_m = 0.005;   ///< S_rd: free motion within this distance of the path point
@@ -52,7 +46,8 @@ struct ForceLaw {
 /// Zero inside the region; outside, (‖Δ‖ − S_rd) / (k · S_rd) · to_target_mm, with the
 /// normalized distance in place of ‖Δ‖ / S_rd for the ellipsoid; then limited to the maximum,
 /// and faded from fade_from_m to zero at fade_to_m. Always finite: any non-finite input gives zero.
-Eigen::Vector3d region_force(const Eigen::Vector3d& delta, const Eigen::Vector3d& to_target_mm, const ForceLaw& law,
+Eigen::Vector3d region_force(const Eigen::Vector3d& delta, const Eigen::Vector3d& to_target_mm,
+                             const ForceLaw& law,
                              const Eigen::Matrix3d& covariance = Eigen::Matrix3d::Zero());
 
 /// The forbidden region's boundary around its path point: its principal axes (the columns of
@@ -67,13 +62,15 @@ RegionShape region_shape(const ForceLaw& law, const Eigen::Matrix3d& covariance)
 
 /// How far outside the region `delta` is, as (‖Δ‖ − S_rd) / S_rd for the sphere, or the
 /// matching normalized distance for the ellipsoid; ≤ 0 inside.
-double region_excess(const Eigen::Vector3d& delta, const ForceLaw& law, const Eigen::Matrix3d& covariance);
+double region_excess(const Eigen::Vector3d& delta, const ForceLaw& law,
+                     const Eigen::Matrix3d& covariance);
 
 /// Limits how fast a force may change (no kick when guidance starts or stops) and clamps its
 /// magnitude; a non-finite request counts as zero.
 class ForceRamp {
  public:
-  ForceRamp(double max_force_n, double max_rate_n_per_s) : max_(max_force_n), rate_(max_rate_n_per_s) {}
+  ForceRamp(double max_force_n, double max_rate_n_per_s)
+      : max_(max_force_n), rate_(max_rate_n_per_s) {}
   Eigen::Vector3d next(const Eigen::Vector3d& wanted, double dt);
   void reset() { last_.setZero(); }
   const Eigen::Vector3d& last() const { return last_; }
@@ -109,7 +106,8 @@ class HapticGuide {
     Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   };
   /// `guide`: in HAPTIC_GUIDANCE with every input fresh and valid. Returns the forces [N].
-  const std::array<Eigen::Vector3d, 2>& cycle(bool guide, const std::array<ArmInput, 2>& in, double dt);
+  const std::array<Eigen::Vector3d, 2>& cycle(bool guide, const std::array<ArmInput, 2>& in,
+                                              double dt);
   const std::array<Eigen::Vector3d, 2>& forces() const { return out_; }
   /// The bound on each force from the next cycle on [N]; a lower bound takes effect at once.
   void set_max_force(double n) {

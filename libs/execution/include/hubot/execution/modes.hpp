@@ -8,24 +8,24 @@
 #include <string>
 #include <string_view>
 
-#include "hubot/mode.hpp"
+#include "hubot/core/mode.hpp"
 
 namespace hubot::execution {
 
-using hubot::Mode;  // hubot/mode.hpp: one vocabulary for every layer
+using hubot::Mode;  // hubot/core/mode.hpp: one vocabulary for every layer
 using hubot::mode_name;
 
 /// What one cycle knows.
 struct ModeInputs {
-  bool robot_ok = false;      ///< robot state fresh and valid, link up, finite
-  bool masters_ok = false;    ///< master state fresh and valid, finite
+  bool robot_ok = false;         ///< robot state fresh and valid, link up, finite
+  bool masters_ok = false;       ///< master state fresh and valid, finite
   std::string_view masters_why;  ///< not ok: what the master state says is wrong, if it says
-  bool path_ok = false;       ///< a guiding path is loaded
-  bool takeover = false;      ///< takeover pedal pressed (this cycle or held)
-  bool collaborate = false;   ///< collaborate pedal pressed
-  bool automated = false;     ///< the current path point belongs to an AUTOMATED surgeme
-  bool segment_end = false;   ///< the automated segment is finished (its last point reached)
-  bool tool_near = false;     ///< a tool is within the safety distance (of the other or a site)
+  bool path_ok = false;          ///< a guiding path is loaded
+  bool takeover = false;         ///< takeover pedal pressed (this cycle or held)
+  bool collaborate = false;      ///< collaborate pedal pressed
+  bool automated = false;        ///< the current path point belongs to an AUTOMATED surgeme
+  bool segment_end = false;      ///< the automated segment is finished (its last point reached)
+  bool tool_near = false;        ///< a tool is within the safety distance (of the other or a site)
   /// Not empty: something is wrong that is not the robot's or the masters' state (a second
   /// writer of the robot's commands): fully manual, saying this, until it is over.
   std::string_view alarm;

@@ -8,19 +8,19 @@
 //    of their states, and the nearest point of the most likely state.
 #pragma once
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <array>
 #include <cstddef>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "hubot/execution/guidance.hpp"
 
 namespace hubot::execution {
 
 struct ProgressOptions {
-  std::size_t window = 30;    ///< w: points searched ahead of an arm's current one, pauses not counted
+  std::size_t window =
+      30;  ///< w: points searched ahead of an arm's current one, pauses not counted
   double grasp_weight = 2.0;  ///< weight of the grasp in the distance (x, y, z, grasp)
   /// A pause or rest of the path: its points stay within this (weighted distance) of one point
   /// [m]. A window that ends inside one reaches through it to the first point after. A learned
@@ -46,22 +46,23 @@ std::size_t window_end(const ArmPath& path, std::size_t from, const ProgressOpti
 
 /// The point closest to the tool among `from`..`last` (the first of equals), by the search
 /// distance. `from` for a non-finite tool.
-std::size_t windowed_nearest(const ArmPath& path, std::size_t from, std::size_t last, const Eigen::Vector3d& tool,
-                             double grasp, double grasp_weight);
+std::size_t windowed_nearest(const ArmPath& path, std::size_t from, std::size_t last,
+                             const Eigen::Vector3d& tool, double grasp, double grasp_weight);
 
 /// A rule both estimators share: a tool farther than `lost_m` from point `i` of its path (it
 /// went on where the estimator cannot see: after a step back, past a stretch that goes away
 /// and comes back) is looked for on to the end of the next surgeme; the point it is found at
 /// within lost_m, else `i`.
-std::size_t found_further(const ArmPath& path, std::size_t i, const Eigen::Vector3d& tool, double grasp, double lost_m,
-                          double grasp_weight) noexcept;
+std::size_t found_further(const ArmPath& path, std::size_t i, const Eigen::Vector3d& tool,
+                          double grasp, double lost_m, double grasp_weight) noexcept;
 
 /// The rule both estimators share: the arm behind the other is carried on toward the other's
 /// index through the points of its own path its tool is within `carry_m` of (search distance):
 /// an arm at rest never holds the other back. Returns the arm behind.
-std::size_t carry_behind(const std::array<ArmPath, 2>& paths, const std::array<Eigen::Vector3d, 2>& tools,
-                         const std::array<double, 2>& grasps, std::array<std::size_t, 2>& index, double carry_m,
-                         double grasp_weight) noexcept;
+std::size_t carry_behind(const std::array<ArmPath, 2>& paths,
+                         const std::array<Eigen::Vector3d, 2>& tools,
+                         const std::array<double, 2>& grasps, std::array<std::size_t, 2>& index,
+                         double carry_m, double grasp_weight) noexcept;
 
 /// An estimate of where each arm is along its path (both paths the same length: the surgemes and
 /// their labels belong to the task, index by index). No index ever moves backward but by
@@ -72,7 +73,8 @@ class ProgressEstimator {
   /// Both arms at `index` (a new path, a step back).
   virtual void reset(std::size_t index = 0) noexcept = 0;
   /// One update from the tools (task frame) and jaws at `now_s` [s]; indices clamped to the path.
-  virtual void update(const std::array<ArmPath, 2>& paths, const std::array<Eigen::Vector3d, 2>& tools,
+  virtual void update(const std::array<ArmPath, 2>& paths,
+                      const std::array<Eigen::Vector3d, 2>& tools,
                       const std::array<double, 2>& grasps, double now_s) noexcept = 0;
   /// One arm at least at `index` (the robot drove it there).
   virtual void advance_arm(std::size_t arm, std::size_t index) noexcept = 0;
@@ -88,8 +90,8 @@ class ProgressEstimator {
   std::size_t task() const noexcept { return std::min(arm(0), arm(1)); }
 };
 
-/// The task's progress along both arms' paths by the windowed search (the same length: the surgemes and their labels
-/// belong to the task, index by index).
+/// The task's progress along both arms' paths by the windowed search (the same length: the surgemes
+/// and their labels belong to the task, index by index).
 ///  - Each arm moves on by its own windowed search from its own index: never backward; a tool
 ///    lost to its window (lost_m) is looked for on to the end of the next surgeme.
 ///  - An arm behind the other is carried toward the other's index through the points of its
@@ -103,7 +105,9 @@ class TaskProgress final : public ProgressEstimator {
   void reset(std::size_t index = 0) noexcept override { index_ = {index, index}; }
   void update(const std::array<ArmPath, 2>& paths, const std::array<Eigen::Vector3d, 2>& tools,
               const std::array<double, 2>& grasps, double now_s = 0) noexcept override;
-  void advance_arm(std::size_t arm, std::size_t index) noexcept override { index_[arm] = std::max(index_[arm], index); }
+  void advance_arm(std::size_t arm, std::size_t index) noexcept override {
+    index_[arm] = std::max(index_[arm], index);
+  }
   std::size_t arm(std::size_t a) const noexcept override { return index_[a]; }
 
   void set_window(std::size_t window) { o_.window = window; }
@@ -122,7 +126,7 @@ class TaskProgress final : public ProgressEstimator {
 struct ProgressState {
   Eigen::Vector4d mean = Eigen::Vector4d::Zero();
   Eigen::Matrix4d covariance = Eigen::Matrix4d::Identity();
-  double stay = 0;             ///< probability of staying in it for one model step, [0, 1)
+  double stay = 0;                  ///< probability of staying in it for one model step, [0, 1)
   std::size_t first = 0, last = 0;  ///< the path's points it spans (the surgeme's own, in order)
   // Made by prepare_progress_model (slow side): the whitening of the emission's covariance
   // and its log normalizer, log stay and log leave.
@@ -146,7 +150,7 @@ struct ForwardOptions {
   double position_noise_m = 0.005;
   double grasp_noise_rad = 0.1;
   double grasp_weight = 2.0;  ///< of the grasp in the search distance within a state
-  double carry_m = 0.005;     ///< the arm behind is carried (carry_behind), as by the windowed search
+  double carry_m = 0.005;  ///< the arm behind is carried (carry_behind), as by the windowed search
   /// The index moves only to a point within this of the tool [m, position]; a tool this far
   /// from its point (jaw weighted in) is looked for further on (found_further).
   double lost_m = 0.02;
@@ -155,7 +159,8 @@ struct ForwardOptions {
 /// Throws std::invalid_argument naming the state if the model does not fit a path of
 /// `points` points (spans out of order or past the path, a stay outside [0, 1), a covariance
 /// not finite or not positive definite); then fills the derived fields. Slow side (allocates).
-void prepare_progress_model(ProgressModel& model, std::size_t points, const ForwardOptions& options = {});
+void prepare_progress_model(ProgressModel& model, std::size_t points,
+                            const ForwardOptions& options = {});
 
 /// Where each arm is by the forward algorithm over its chain of states: every model step the
 /// belief over the states moves on by their transitions and is weighed by how likely the tool

@@ -4,20 +4,20 @@
 // renderer needs for the way back (a robot-side error into the touch frame).
 #pragma once
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include <Eigen/Core>
-#include <Eigen/Geometry>
-
-#include "hubot/pose.hpp"
+#include "hubot/core/pose.hpp"
+#include "hubot/haptics/device.hpp"
 
 namespace hubot::execution {
 
-using hubot::ArmPose;  // hubot/pose.hpp: one pose and one step for every library
+using hubot::ArmPose;  // hubot/core/pose.hpp: one pose and one step for every library
 using hubot::ArmStep;
 
 /// Touch frame (Geomagic Touch): X to the user's right, Y up, Z toward the user.
@@ -37,18 +37,8 @@ struct ArmFrames {
 /// `what` unless it is a proper rotation.
 Eigen::Matrix3d rotation_from_row_major(const std::vector<double>& v, const std::string& what);
 
-/// What is wrong with a master, by its fault (hubot::msg::MasterFault's values: 1 not
-/// answering, 2 not calibrated, 3 overheated, 4 force cut by the device, 5 out of reach), as
-/// the surgeon is told; "" for 0 or a value not known.
-std::string_view master_fault_text(int fault);
-
-/// One master's stylus as the device reports it.
-struct Stylus {
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< [m], touch frame
-  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
-  double grasp = 0;       ///< handle opening [rad]
-  bool clutch = false;    ///< held: the master moves without the robot
-};
+/// One master's stylus (hubot/haptics/device.hpp): position, orientation, handle, clutch.
+using haptics::MasterReading;
 
 /// The handle opening of a master that has no handle (the Geomagic Touch), from a stylus
 /// button: held, the handle closes toward 0 at `speed`; released, it opens back to `open`. So a
@@ -56,7 +46,8 @@ struct Stylus {
 /// motion (Teleoperation), never jumping.
 class ButtonJaw {
  public:
-  ButtonJaw(double open_rad, double speed_rad_per_s) : open_(open_rad), speed_(speed_rad_per_s), grasp_(open_rad) {}
+  ButtonJaw(double open_rad, double speed_rad_per_s)
+      : open_(open_rad), speed_(speed_rad_per_s), grasp_(open_rad) {}
   /// The handle opening after `dt` [s] with the button `held`.
   double update(bool held, double dt) noexcept;
 
@@ -70,7 +61,7 @@ class ButtonJaw {
 class Teleoperation {
  public:
   Teleoperation(const ArmFrames& frames, double scale) : frames_(frames), scale_(scale) {}
-  std::optional<ArmStep> step(const Stylus& s);
+  std::optional<ArmStep> step(const MasterReading& s);
   void reset() { last_.reset(); }
   /// Where the stylus was when the clutch was last released (the haptic target's origin).
   const Eigen::Vector3d& clutch_origin() const { return clutch_origin_; }
@@ -80,7 +71,7 @@ class Teleoperation {
  private:
   ArmFrames frames_;
   double scale_;
-  std::optional<Stylus> last_;
+  std::optional<MasterReading> last_;
   Eigen::Vector3d clutch_origin_ = Eigen::Vector3d::Zero();
 };
 

@@ -1,18 +1,17 @@
 // A surgeon's demonstration: 16-D robot data (per arm: position [m], orientation quaternion,
 // grasp [rad]) and 12-D vision (4 markers, 3-D [m]) sampled at 50 Hz in the task frame of one
-// rig (hubot/rig.hpp): each arm's tool is checked against that arm's reach.
+// rig (hubot/core/rig.hpp): each arm's tool is checked against that arm's reach.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include <Eigen/Core>
-
-#include "hubot/pose.hpp"
-#include "hubot/rig.hpp"
+#include "hubot/core/pose.hpp"
+#include "hubot/core/rig.hpp"
 
 namespace hubot::learning {
 
@@ -31,7 +30,8 @@ struct ArmColumns {
   static constexpr int kQw = 6;
   static constexpr int kGrasp = 7;
 };
-static_assert(ArmColumns::kGrasp + 1 == kArmDims && 2 * kArmDims == kRobotDims, "the 16-D robot row");
+static_assert(ArmColumns::kGrasp + 1 == kArmDims && 2 * kArmDims == kRobotDims,
+              "the 16-D robot row");
 
 /// The first column of `arm` (kLeft or kRight) in a robot row.
 constexpr int arm_column(int arm) { return arm * kArmDims; }
@@ -45,7 +45,8 @@ ArmPose arm_pose(const Row& row, int arm) {
   p.position = Eigen::Vector3d(row(c + ArmColumns::kPosition), row(c + ArmColumns::kPosition + 1),
                                row(c + ArmColumns::kPosition + 2));
   p.orientation = Eigen::Quaterniond(row(c + ArmColumns::kQw), row(c + ArmColumns::kOrientation),
-                                     row(c + ArmColumns::kOrientation + 1), row(c + ArmColumns::kOrientation + 2));
+                                     row(c + ArmColumns::kOrientation + 1),
+                                     row(c + ArmColumns::kOrientation + 2));
   p.grasp = row(c + ArmColumns::kGrasp);
   return p;
 }
@@ -68,11 +69,11 @@ inline constexpr int kMarkers = 4;
 const std::array<std::string_view, 1 + kRobotDims + kVisionDims>& csv_columns();
 
 struct Demonstration {
-  std::string name;       ///< where it came from (file name)
-  std::string rig;        ///< the rig it was demonstrated on (its task frame); empty: not known
-  Eigen::VectorXd t;      ///< time [s], strictly increasing
-  Eigen::MatrixXd robot;  ///< rows: samples; columns: l_x..l_grasp, r_x..r_grasp
-  Eigen::MatrixXd vision; ///< rows: samples; columns: lm0_x..lm3_z
+  std::string name;        ///< where it came from (file name)
+  std::string rig;         ///< the rig it was demonstrated on (its task frame); empty: not known
+  Eigen::VectorXd t;       ///< time [s], strictly increasing
+  Eigen::MatrixXd robot;   ///< rows: samples; columns: l_x..l_grasp, r_x..r_grasp
+  Eigen::MatrixXd vision;  ///< rows: samples; columns: lm0_x..lm3_z
 
   Eigen::Index size() const { return t.size(); }
   /// Tool tip position of `arm` at sample i [m] (robot data).
@@ -136,8 +137,12 @@ class DemonstrationBuilder {
   void robot(const RobotRow& x, bool valid);
   /// Marker `id` (0..3) seen at `p` [m]; other ids are ignored.
   void marker(int id, const Eigen::Vector3d& p);
-  bool marker_seen(int id) const { return id >= 0 && id < kMarkers && seen_[static_cast<std::size_t>(id)]; }
-  const Eigen::Vector3d& marker_position(int id) const { return markers_[static_cast<std::size_t>(id)]; }
+  bool marker_seen(int id) const {
+    return id >= 0 && id < kMarkers && seen_[static_cast<std::size_t>(id)];
+  }
+  const Eigen::Vector3d& marker_position(int id) const {
+    return markers_[static_cast<std::size_t>(id)];
+  }
   /// A tick at time t [s]: appends a sample if the rule allows; returns whether it did.
   /// Once it holds kMaxDemonstrationSamples it appends no more, and finish() refuses it.
   bool sample(double t);

@@ -2,10 +2,9 @@
 // Euclidean local cost. Exact, with a Sakoe-Chiba band, and multiscale (coarse-to-fine) for speed.
 #pragma once
 
+#include <Eigen/Core>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace hubot::learning {
 

@@ -3,10 +3,9 @@
 // which places it at site landmark 3. For tests, benchmarks and the demo.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "hubot/learning/demonstration.hpp"
 
@@ -34,17 +33,17 @@ inline constexpr double kJawClosed = 0.1;
 /// simulated surgeon's script are made from these.
 struct PegTransferPlaces {
   Eigen::Vector3d home_left, home_right;
-  Eigen::Vector3d above_pick, pick;          ///< above site 2, and where the left jaws take the object
+  Eigen::Vector3d above_pick, pick;  ///< above site 2, and where the left jaws take the object
   Eigen::Vector3d handover_left, handover_right;  ///< where the tools meet (10 mm apart)
   Eigen::Vector3d retreat_left, retreat_right;    ///< where each goes after the hand-over
-  Eigen::Vector3d above_place, place;        ///< above site 3, and where the right jaws leave it
+  Eigen::Vector3d above_place, place;  ///< above site 3, and where the right jaws leave it
 };
 PegTransferPlaces peg_transfer_places(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3);
 
 /// The generator's truth about one demonstration.
 struct GeneratedDemonstration {
-  Demonstration measured;  ///< with noise: what a recording would hold
-  Demonstration noiseless; ///< the same motion without measurement noise
+  Demonstration measured;        ///< with noise: what a recording would hold
+  Demonstration noiseless;       ///< the same motion without measurement noise
   Eigen::Vector3d site2, site3;  ///< the landmarks of this demonstration [m]
 };
 
@@ -67,13 +66,17 @@ Demonstration nominal_peg_transfer(const Eigen::Vector3d& site2, const Eigen::Ve
 /// tray; the right goes home, the left withdraws. Its places, task frame [m]:
 struct MyomectomyPlaces {
   Eigen::Vector3d home_left, home_right;
-  Eigen::Vector3d above_organ, organ, organ_aside, above_aside;  ///< the organ grasped at site 2, moved 3 cm aside
-  Eigen::Vector3d above_incision, incision_start, incision_end, above_incision_end;  ///< 3 cm along x over site 3, 4 mm above
-  Eigen::Vector3d fibre_rest;                 ///< where the right tool sets the fibre down
-  Eigen::Vector3d over_uterus;                ///< high above site 3: the left tool's way to and from the flap, clear of the organ
-  Eigen::Vector3d above_flap, flap, flap_lifted;  ///< the cut tissue's edge, beside site 3, lifted 15 mm
+  Eigen::Vector3d above_organ, organ, organ_aside,
+      above_aside;  ///< the organ grasped at site 2, moved 3 cm aside
+  Eigen::Vector3d above_incision, incision_start, incision_end,
+      above_incision_end;       ///< 3 cm along x over site 3, 4 mm above
+  Eigen::Vector3d fibre_rest;   ///< where the right tool sets the fibre down
+  Eigen::Vector3d over_uterus;  ///< high above site 3: the left tool's way to and from the flap,
+                                ///< clear of the organ
+  Eigen::Vector3d above_flap, flap,
+      flap_lifted;  ///< the cut tissue's edge, beside site 3, lifted 15 mm
   Eigen::Vector3d above_fibroid, fibroid, fibroid_out, tray;
-  Eigen::Vector3d withdrawn_left;             ///< where the left tool ends, withdrawn above the uterus
+  Eigen::Vector3d withdrawn_left;  ///< where the left tool ends, withdrawn above the uterus
 };
 MyomectomyPlaces myomectomy_places(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3);
 
@@ -89,6 +92,7 @@ inline constexpr int kLaserPasses = 3;
 /// options.site2 and options.site3: set them to kOrganSite and kUterusSite).
 GeneratedDemonstration generate_myomectomy(const PegTransferOptions& options);
 /// The noiseless myomectomy for given sites, at nominal pace and via points.
-Demonstration nominal_myomectomy(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3, double rate = 50.0);
+Demonstration nominal_myomectomy(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3,
+                                 double rate = 50.0);
 
 }  // namespace hubot::learning

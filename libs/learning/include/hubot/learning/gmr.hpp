@@ -2,9 +2,8 @@
 // given the input dimension (time), from a mixture of joint Gaussians (the CHMM's states).
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 namespace hubot::learning {
 

@@ -3,17 +3,16 @@
 // choice of the number of states by BIC.
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 namespace hubot::learning {
 
 struct GaussianHmm {
-  Eigen::VectorXd initial;                 ///< π, K
-  Eigen::MatrixXd transition;              ///< A, K × K, rows sum to 1
-  std::vector<Eigen::VectorXd> mean;       ///< μ_k, D each
-  std::vector<Eigen::MatrixXd> covariance; ///< Σ_k, D × D each, positive definite
+  Eigen::VectorXd initial;                  ///< π, K
+  Eigen::MatrixXd transition;               ///< A, K × K, rows sum to 1
+  std::vector<Eigen::VectorXd> mean;        ///< μ_k, D each
+  std::vector<Eigen::MatrixXd> covariance;  ///< Σ_k, D × D each, positive definite
 
   int states() const { return static_cast<int>(mean.size()); }
   int dims() const { return mean.empty() ? 0 : static_cast<int>(mean[0].size()); }
@@ -47,9 +46,9 @@ GaussianHmm initialize_left_to_right(const std::vector<Sequence>& sequences, int
 
 struct HmmFit {
   GaussianHmm model;
-  double log_likelihood = 0;     ///< total over the sequences, after the last M-step
+  double log_likelihood = 0;  ///< total over the sequences, after the last M-step
   int iterations = 0;
-  std::vector<double> history;   ///< log-likelihood before each M-step, then the final one
+  std::vector<double> history;  ///< log-likelihood before each M-step, then the final one
 };
 
 /// Baum-Welch from `start` over all sequences.

@@ -26,8 +26,8 @@ inline constexpr int kNoLandmark = -1;
 
 struct Segment {
   Label label = Label::kAutomated;
-  Eigen::Index begin = 0;  ///< first sample
-  Eigen::Index end = 0;    ///< one past the last sample
+  Eigen::Index begin = 0;                      ///< first sample
+  Eigen::Index end = 0;                        ///< one past the last sample
   int target[2] = {kNoLandmark, kNoLandmark};  ///< per arm: the landmark it moves toward or acts at
 };
 

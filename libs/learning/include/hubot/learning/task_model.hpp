@@ -2,12 +2,11 @@
 // one CHMM per surgeme (state count by BIC) -> GMR guiding path with covariances.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "hubot/learning/demonstration.hpp"
 #include "hubot/learning/hmm.hpp"
@@ -32,12 +31,12 @@ struct LearnOptions {
 struct SurgemeModel {
   Label label = Label::kAutomated;
   int target[2] = {kNoLandmark, kNoLandmark};
-  GaussianHmm hmm;             ///< over [time [s], 16-D relative robot data]
-  double log_likelihood = 0;   ///< of the aligned demonstrations under the CHMM
-  double seconds = 0;          ///< time spent learning it [s]
-  int em_iterations = 0;       ///< EM iterations of the state-count search
-  Eigen::VectorXd time;        ///< regression times [s] from the surgeme's start
-  Eigen::MatrixXd path;        ///< T × 16 relative path (positions relative to each arm's anchor)
+  GaussianHmm hmm;            ///< over [time [s], 16-D relative robot data]
+  double log_likelihood = 0;  ///< of the aligned demonstrations under the CHMM
+  double seconds = 0;         ///< time spent learning it [s]
+  int em_iterations = 0;      ///< EM iterations of the state-count search
+  Eigen::VectorXd time;       ///< regression times [s] from the surgeme's start
+  Eigen::MatrixXd path;       ///< T × 16 relative path (positions relative to each arm's anchor)
   /// Per point and arm: the GMR covariance of the position [m²] (it shapes the guidance tube).
   std::vector<std::array<Eigen::Matrix3d, 2>> position_covariance;
   Eigen::MatrixXd grasp_variance;  ///< T × 2 [rad²]
@@ -73,7 +72,7 @@ TaskModel learn(const std::vector<Demonstration>& demos, const LearnOptions& opt
 struct GuidingPoint {
   int surgeme = 0;
   Label label = Label::kAutomated;
-  double t = 0;  ///< time from the start of the surgeme [s]
+  double t = 0;                    ///< time from the start of the surgeme [s]
   Eigen::Matrix<double, 16, 1> x;  ///< l_x..l_grasp, r_x..r_grasp
   Eigen::Matrix3d position_covariance[2];
   double grasp_variance[2] = {0, 0};  ///< [rad²]
@@ -91,13 +90,13 @@ std::vector<GuidingPoint> guiding_path(const TaskModel& model, const SiteLandmar
 struct GuidingState {
   int surgeme = 0;
   double stay = 0;
-  std::size_t first = 0, last = 0;  ///< indices into the guiding path
-  std::array<Eigen::Vector4d, 2> mean;       ///< per arm: x, y, z [m] task frame, grasp [rad]
+  std::size_t first = 0, last = 0;      ///< indices into the guiding path
+  std::array<Eigen::Vector4d, 2> mean;  ///< per arm: x, y, z [m] task frame, grasp [rad]
   std::array<Eigen::Matrix4d, 2> covariance;
 };
 
 struct GuidingStates {
-  double step_s = 0;  ///< time between the samples the CHMMs were fitted on [s]
+  double step_s = 0;                 ///< time between the samples the CHMMs were fitted on [s]
   std::vector<GuidingState> states;  ///< every surgeme's, left to right: they tile the path
 };
 

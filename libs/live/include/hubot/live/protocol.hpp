@@ -23,13 +23,14 @@ struct Channel {
   std::uint32_t id = 0;
   std::string topic;
   std::string encoding = "cdr";
-  std::string schema_name;              ///< the DDS type name, "hubot::msg::RobotState"
-  std::string schema;                   ///< its self-contained IDL text
+  std::string schema_name;  ///< the DDS type name, "hubot::msg::RobotState"
+  std::string schema;       ///< its self-contained IDL text
   std::string schema_encoding = "omgidl";
 };
 
 /// A parameter's value as the protocol carries it.
-using ParameterValue = std::variant<bool, std::int64_t, double, std::string, std::vector<double>, std::vector<std::string>>;
+using ParameterValue = std::variant<bool, std::int64_t, double, std::string, std::vector<double>,
+                                    std::vector<std::string>>;
 struct Parameter {
   std::string name;  ///< "<component>.<parameter>"
   ParameterValue value;
@@ -39,16 +40,18 @@ enum class StatusLevel { kInfo = 0, kWarning = 1, kError = 2 };
 
 /// Text messages of the server.
 std::string server_info(const std::string& name, const std::vector<std::string>& capabilities,
-                        const std::map<std::string, std::string>& metadata, const std::string& session_id);
+                        const std::map<std::string, std::string>& metadata,
+                        const std::string& session_id);
 std::string advertise(const std::vector<Channel>& channels);
 std::string unadvertise(const std::vector<std::uint32_t>& channel_ids);
 std::string status(StatusLevel level, const std::string& message);
-std::string parameter_values(const std::vector<Parameter>& parameters, const std::optional<std::string>& request_id);
+std::string parameter_values(const std::vector<Parameter>& parameters,
+                             const std::optional<std::string>& request_id);
 
 /// Binary messages of the server, written into `out` (reused: no allocation once it is large
 /// enough). Integers little-endian, as the protocol says.
-void message_data(std::uint32_t subscription_id, std::uint64_t receive_time_ns, const std::uint8_t* payload,
-                  std::size_t size, std::string& out);
+void message_data(std::uint32_t subscription_id, std::uint64_t receive_time_ns,
+                  const std::uint8_t* payload, std::size_t size, std::string& out);
 void time_data(std::uint64_t time_ns, std::string& out);
 
 /// What one client asked, and what the server answers it.

@@ -10,10 +10,10 @@
 namespace hubot::pedals {
 
 struct OpenedDevice {
-  int fd = -1;             ///< -1: not opened, `why` says why
+  int fd = -1;  ///< -1: not opened, `why` says why
   std::string why;
-  std::string name;        ///< the device's own name (EVIOCGNAME); empty for a pipe
-  std::vector<int> held;   ///< the key codes down as it opened (EVIOCGKEY)
+  std::string name;       ///< the device's own name (EVIOCGNAME); empty for a pipe
+  std::vector<int> held;  ///< the key codes down as it opened (EVIOCGKEY)
 };
 
 /// Opens `path` non-blocking. An evdev device must answer EVIOCGVERSION; it is grabbed

@@ -14,8 +14,8 @@
 #include <string>
 #include <string_view>
 
-#include "hubot/rig.hpp"
-#include "hubot/histogram.hpp"
+#include "hubot/core/histogram.hpp"
+#include "hubot/core/rig.hpp"
 #include "hubot/raven/itp.hpp"
 #include "hubot/raven/refusal.hpp"
 
@@ -26,7 +26,8 @@ struct BridgeOptions {
   double link_timeout_s = 0.05;    ///< no state for longer: the link is lost
   double command_timeout_s = 0.1;  ///< no command for longer: hold, surgeon disengaged
   double settle_s = 0.05;          ///< target still and reached this long: the arm is at rest
-  double drift_time_s = 0.2;       ///< at rest, the estimate follows the measured pose with this time constant
+  double drift_time_s =
+      0.2;  ///< at rest, the estimate follows the measured pose with this time constant
   /// Each arm's base frame in the task frame, and the envelope: a state outside it is refused.
   Rig rig = default_rig();
   /// Held (no packet moved it) and settled, a tool reported further than this from where it
@@ -53,10 +54,9 @@ std::string_view distrust_name(Distrust d);
 struct Measured {
   std::array<ArmPose, 2> arms;
   RunLevel level = RunLevel::kEStop;
-  double time_s = -1;          ///< when it arrived (bridge clock); < 0: never
-  std::uint32_t echoed = 0;    ///< the Raven's last command sequence, if it reports it (else 0)
+  double time_s = -1;        ///< when it arrived (bridge clock); < 0: never
+  std::uint32_t echoed = 0;  ///< the Raven's last command sequence, if it reports it (else 0)
 };
-
 
 class RavenCommander {
  public:
@@ -67,7 +67,8 @@ class RavenCommander {
   bool receive_state(std::span<const std::uint8_t> datagram, double now_s) noexcept;
 
   /// Absolute targets per arm in the task frame (nullopt: hold that arm), at `now_s`.
-  void command_absolute(const std::array<std::optional<ArmPose>, 2>& targets, double now_s) noexcept;
+  void command_absolute(const std::array<std::optional<ArmPose>, 2>& targets,
+                        double now_s) noexcept;
   /// Teleoperation increments per arm in the task frame (nullopt: hold that arm).
   void command_increment(const std::array<std::optional<ArmStep>, 2>& steps, double now_s) noexcept;
   /// A datagram on the state port that did not come from the Raven's address and port.
@@ -82,7 +83,9 @@ class RavenCommander {
   bool link_up(double now_s) const;
   /// Why the link is distrusted at `now_s` (kNone: it is not). While it is, no state is taken
   /// and the link is down: the robot held, the arbiter fully manual.
-  Distrust distrust(double now_s) const { return now_s < distrust_until_s_ ? distrust_ : Distrust::kNone; }
+  Distrust distrust(double now_s) const {
+    return now_s < distrust_until_s_ ? distrust_ : Distrust::kNone;
+  }
   /// How often the link was found distrusted (each finding, not each refused state).
   std::uint64_t distrust_findings() const { return distrust_findings_; }
   /// An arm that does not follow what was sent to it now (0 gold, 1 green; -1: both follow),
@@ -92,7 +95,9 @@ class RavenCommander {
   /// The last state taken, each arm in its own base frame, as the Raven sent it.
   const Measured& measured() const { return measured_; }
   /// The same arms in the task frame.
-  ArmPose measured_in_task(int arm) const { return o_.rig.to_task(arm, measured_.arms[static_cast<std::size_t>(arm & 1)]); }
+  ArmPose measured_in_task(int arm) const {
+    return o_.rig.to_task(arm, measured_.arms[static_cast<std::size_t>(arm & 1)]);
+  }
   /// The pose the Raven is commanded to, as the bridge tracks it (arm frames).
   const std::array<ArmPose, 2>& estimate() const { return estimate_; }
   /// The last packet moved the robot (engaged, non-zero increments allowed).

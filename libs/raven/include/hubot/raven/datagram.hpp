@@ -61,7 +61,7 @@ class LocalSocket final : public DatagramSocket {
   void on_arrival(std::function<void()> callback);
 
   static constexpr std::size_t kQueueLimit = 4096;  ///< datagrams held before new ones are dropped
-  struct Impl;  ///< the queue (opaque)
+  struct Impl;                                      ///< the queue (opaque)
 
  private:
   std::uint16_t port_;

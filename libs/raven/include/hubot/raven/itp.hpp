@@ -2,30 +2,30 @@
 // `u_struct` byte for byte, the Raven's sequence rules, the ITP ↔ arm frame mapping, and the
 // step from a pose toward an absolute target under per-packet caps. The raven_bridge and
 // sim_raven components are thin adapters on it. It follows the Raven II control software's own
-// receive code (its network layer; not part of this repository): docs/architecture.md, "The Raven link".
+// receive code (its network layer; not part of this repository): docs/architecture.md, "The Raven
+// link".
 #pragma once
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
 #include <optional>
 #include <span>
 #include <string>
 
-#include <Eigen/Core>
-#include <Eigen/Geometry>
-
-#include "hubot/pose.hpp"
+#include "hubot/core/pose.hpp"
 
 namespace hubot::raven {
 
-using hubot::ArmPose;  // hubot/pose.hpp: one pose and one step for every library
+using hubot::ArmPose;  // hubot/core/pose.hpp: one pose and one step for every library
 using hubot::ArmStep;
 
 inline constexpr std::size_t kPacketSize = 124;
 inline constexpr std::uint16_t kCommandPort = 36000;  ///< master → Raven
 inline constexpr std::uint16_t kStatePort = 36001;    ///< Raven → master (absolute state)
-inline constexpr int kGold = 0;   ///< left arm
-inline constexpr int kGreen = 1;  ///< right arm
+inline constexpr int kGold = 0;                       ///< left arm
+inline constexpr int kGreen = 1;                      ///< right arm
 
 /// Run levels of the Raven control software (carried in surgeon_mode of the state packet).
 enum class RunLevel : std::int32_t { kEStop = 0, kInit = 1, kPedalUp = 2, kPedalDown = 3 };
@@ -46,9 +46,9 @@ struct Packet {
 
 /// Byte offsets of the fields in the packed struct (what the tests check against the layout).
 namespace offset {
-inline constexpr std::size_t sequence = 0, pactyp = 4, version = 8, delx = 12, dely = 20, delz = 28, qx = 36,
-                             qy = 52, qz = 68, qw = 84, buttonstate = 100, grasp = 108, surgeon_mode = 116,
-                             checksum = 120;
+inline constexpr std::size_t sequence = 0, pactyp = 4, version = 8, delx = 12, dely = 20, delz = 28,
+                             qx = 36, qy = 52, qz = 68, qw = 84, buttonstate = 100, grasp = 108,
+                             surgeon_mode = 116, checksum = 120;
 }
 
 /// The masters' checksum: surgeon_mode + every position increment + buttonstate + sequence,
@@ -64,18 +64,25 @@ Bytes encode(const Packet& p);
 enum class Reject { kSize, kNotFinite };  // named in refusal.hpp
 
 struct Decoded {
-  std::optional<Packet> packet;  ///< set if the datagram is a packet
+  std::optional<Packet> packet;   ///< set if the datagram is a packet
   Reject reason = Reject::kSize;  ///< otherwise why not
 };
 /// Decodes a datagram: exactly 124 bytes, every double finite.
 Decoded decode(std::span<const std::uint8_t> datagram);
 
 /// What the Raven does with a packet's sequence number.
-enum class Verdict { kApply, kZero, kGap, kDuplicate, kReset, kOutOfOrder };  // named in refusal.hpp
+enum class Verdict {
+  kApply,
+  kZero,
+  kGap,
+  kDuplicate,
+  kReset,
+  kOutOfOrder
+};  // named in refusal.hpp
 
-/// The Raven's sequence rules (the Raven II network layer's receive code): 0 is never applied; last + 1 is applied;
-/// a jump ahead advances `last` without applying; a repeat is ignored; far behind a large `last`
-/// is a reset (`last` = it, not applied); anything else is out of order.
+/// The Raven's sequence rules (the Raven II network layer's receive code): 0 is never applied; last
+/// + 1 is applied; a jump ahead advances `last` without applying; a repeat is ignored; far behind a
+/// large `last` is a reset (`last` = it, not applied); anything else is out of order.
 class SequenceFilter {
  public:
   Verdict accept(std::uint32_t sequence);
@@ -95,7 +102,7 @@ Eigen::Quaterniond to_itp(int arm, const Eigen::Quaterniond& in_arm);
 
 /// Most one packet may move an arm.
 struct Caps {
-  double position_m = 0.003;                  ///< 3 mm
+  double position_m = 0.003;                                   ///< 3 mm
   double rotation_rad = 5.0 * 3.14159265358979323846 / 180.0;  ///< 5°
   double grasp_rad = 0.05;
 };

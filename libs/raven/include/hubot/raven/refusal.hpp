@@ -40,19 +40,37 @@ inline constexpr std::size_t kRefusals = static_cast<std::size_t>(Refusal::kLast
 
 /// The names the counters carry ("rejected <name>"), in the order of the enum.
 inline constexpr std::array<std::string_view, kRefusals> kRefusalNames = {
-    "wrong size", "non-finite quaternion",
-    "sequence 0", "sequence gap", "duplicate", "sequence reset", "out of order", "e-stop",
-    "stale sequence", "bad run level", "sequence jump", "no state yet", "not a unit quaternion",
-    "outside the workspace", "jaw out of range", "faster than a tool moves", "not from the Raven",
-    "non-finite command", "link distrusted"};
+    "wrong size",
+    "non-finite quaternion",
+    "sequence 0",
+    "sequence gap",
+    "duplicate",
+    "sequence reset",
+    "out of order",
+    "e-stop",
+    "stale sequence",
+    "bad run level",
+    "sequence jump",
+    "no state yet",
+    "not a unit quaternion",
+    "outside the workspace",
+    "jaw out of range",
+    "faster than a tool moves",
+    "not from the Raven",
+    "non-finite command",
+    "link distrusted"};
 static_assert(kRefusalNames.back() == "link distrusted", "one name per refusal, in order");
 
-constexpr std::string_view refusal_name(Refusal r) { return kRefusalNames[static_cast<std::size_t>(r)]; }
+constexpr std::string_view refusal_name(Refusal r) {
+  return kRefusalNames[static_cast<std::size_t>(r)];
+}
 
 constexpr Refusal refusal_of(Reject r) {
   switch (r) {
-    case Reject::kSize: return Refusal::kWrongSize;
-    case Reject::kNotFinite: return Refusal::kNonFiniteQuaternion;
+    case Reject::kSize:
+      return Refusal::kWrongSize;
+    case Reject::kNotFinite:
+      return Refusal::kNonFiniteQuaternion;
   }
   return Refusal::kWrongSize;
 }
@@ -60,12 +78,18 @@ constexpr Refusal refusal_of(Reject r) {
 /// A verdict other than kApply.
 constexpr Refusal refusal_of(Verdict v) {
   switch (v) {
-    case Verdict::kZero: return Refusal::kSequence0;
-    case Verdict::kGap: return Refusal::kSequenceGap;
-    case Verdict::kDuplicate: return Refusal::kDuplicate;
-    case Verdict::kReset: return Refusal::kSequenceReset;
-    case Verdict::kOutOfOrder: return Refusal::kOutOfOrder;
-    case Verdict::kApply: break;
+    case Verdict::kZero:
+      return Refusal::kSequence0;
+    case Verdict::kGap:
+      return Refusal::kSequenceGap;
+    case Verdict::kDuplicate:
+      return Refusal::kDuplicate;
+    case Verdict::kReset:
+      return Refusal::kSequenceReset;
+    case Verdict::kOutOfOrder:
+      return Refusal::kOutOfOrder;
+    case Verdict::kApply:
+      break;
   }
   return Refusal::kOutOfOrder;
 }
@@ -74,12 +98,15 @@ static_assert(refusal_name(refusal_of(Reject::kNotFinite)) == "non-finite quater
 
 /// What each side can refuse (the counters its component shows).
 inline constexpr std::array kRavenRefusals = {
-    Refusal::kWrongSize, Refusal::kNonFiniteQuaternion, Refusal::kSequence0, Refusal::kSequenceGap,
-    Refusal::kDuplicate, Refusal::kSequenceReset, Refusal::kOutOfOrder, Refusal::kEStop};
+    Refusal::kWrongSize, Refusal::kNonFiniteQuaternion, Refusal::kSequence0,  Refusal::kSequenceGap,
+    Refusal::kDuplicate, Refusal::kSequenceReset,       Refusal::kOutOfOrder, Refusal::kEStop};
 inline constexpr std::array kBridgeRefusals = {
-    Refusal::kWrongSize, Refusal::kNonFiniteQuaternion, Refusal::kSequence0, Refusal::kStaleSequence,
-    Refusal::kBadRunLevel, Refusal::kSequenceJump, Refusal::kNoStateYet, Refusal::kNotUnitQuaternion,
-    Refusal::kOutsideWorkspace, Refusal::kJawOutOfRange, Refusal::kTooFast, Refusal::kNotFromRaven,
+    Refusal::kWrongSize,        Refusal::kNonFiniteQuaternion,
+    Refusal::kSequence0,        Refusal::kStaleSequence,
+    Refusal::kBadRunLevel,      Refusal::kSequenceJump,
+    Refusal::kNoStateYet,       Refusal::kNotUnitQuaternion,
+    Refusal::kOutsideWorkspace, Refusal::kJawOutOfRange,
+    Refusal::kTooFast,          Refusal::kNotFromRaven,
     Refusal::kNonFiniteCommand, Refusal::kLinkDistrusted};
 
 /// Counts by reason.

@@ -4,25 +4,24 @@
 // component puts it behind UDP or an in-process link.
 #pragma once
 
-#include "hubot/rig.hpp"
-
 #include <array>
 #include <cstdint>
 #include <span>
 #include <string>
 
+#include "hubot/core/rig.hpp"
 #include "hubot/raven/itp.hpp"
 #include "hubot/raven/refusal.hpp"
 
 namespace hubot::raven {
 
 struct SimOptions {
-  double lag_s = 0.005;                ///< time constant of the arms following their desired pose
-  double disengage_after_s = 5.0;      ///< no packet for this long: surgeon forced disengaged
+  double lag_s = 0.005;            ///< time constant of the arms following their desired pose
+  double disengage_after_s = 5.0;  ///< no packet for this long: surgeon forced disengaged
   /// The robot itself: each arm's base frame in the task frame, its workspace box in its own
   /// frame, which it clamps to, and its jaw range. The bridge checks the same rig.
   Rig rig = default_rig();
-  std::array<ArmPose, 2> home;         ///< where the arms start, in the task frame (INIT ends there)
+  std::array<ArmPose, 2> home;  ///< where the arms start, in the task frame (INIT ends there)
   SimOptions();
 };
 
@@ -48,7 +47,9 @@ class SimulatedRaven {
   RunLevel run_level() const { return level_; }
   /// Each arm's pose in its own base frame (what its state packets carry), and in the task frame.
   const std::array<ArmPose, 2>& pose() const { return pose_; }
-  ArmPose pose_in_task(int arm) const { return o_.rig.to_task(arm, pose_[static_cast<std::size_t>(arm & 1)]); }
+  ArmPose pose_in_task(int arm) const {
+    return o_.rig.to_task(arm, pose_[static_cast<std::size_t>(arm & 1)]);
+  }
   std::array<ArmPose, 2> poses_in_task() const { return {pose_in_task(0), pose_in_task(1)}; }
   const std::array<ArmPose, 2>& desired() const { return desired_; }
   const SimCounters& counters() const { return counters_; }

@@ -18,7 +18,7 @@ namespace hubot::security {
 
 /// What one identity may do on the domain.
 struct Grant {
-  std::string name;  ///< "console.control", "monitor"
+  std::string name;                          ///< "console.control", "monitor"
   std::set<std::string> publish, subscribe;  ///< topic names; "*" is every topic
 };
 
@@ -43,14 +43,15 @@ IdentityFiles identity_files(const std::string& keys, const std::string& name);
 std::string governance_xml(int domain);
 /// The permissions of `grant` for the certificate subject "CN=name", valid between the dates;
 /// everything not allowed is denied.
-std::string permissions_xml(const Grant& grant, int domain, TimePoint not_before, TimePoint not_after);
+std::string permissions_xml(const Grant& grant, int domain, TimePoint not_before,
+                            TimePoint not_after);
 /// The topics a permissions document (in the form permissions_xml writes) allows.
 Grant read_permissions(const std::string& xml);
 
 struct InitOptions {
-  int days = 365;           ///< validity of new certificates (the authority's: 10 years)
-  int renew_days = 30;      ///< identities expiring sooner are issued again
-  std::string ca;           ///< an existing authority's folder (ca.cert.pem, ca.key.pem); empty: KEYS's own
+  int days = 365;       ///< validity of new certificates (the authority's: 10 years)
+  int renew_days = 30;  ///< identities expiring sooner are issued again
+  std::string ca;  ///< an existing authority's folder (ca.cert.pem, ca.key.pem); empty: KEYS's own
 };
 
 /// What init did, file by file (paths relative to KEYS).
@@ -76,7 +77,8 @@ struct Finding {
 /// not issued by the authority, expired or expiring within `warn_days`, keys others may read,
 /// documents changed since signed, a governance that lets unauthenticated participants in or
 /// leaves traffic unprotected, permissions that do not match the plan, identities not in it.
-std::vector<Finding> check(const std::string& keys, const Plan& plan, TimePoint now, int warn_days = 30);
+std::vector<Finding> check(const std::string& keys, const Plan& plan, TimePoint now,
+                           int warn_days = 30);
 
 /// Verifies what a participant of `files.name` would use on `domain`, as DDS Security will:
 /// every file there and readable, the key the certificate's, the certificate issued by the

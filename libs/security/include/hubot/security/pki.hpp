@@ -39,7 +39,8 @@ struct CertificateInfo {
 };
 CertificateInfo read_certificate(const std::string& pem);
 /// Whether `certificate_pem` was issued by `ca_pem` (signature and chain; not the dates).
-bool issued_by(const std::string& certificate_pem, const std::string& ca_pem, std::string* why = nullptr);
+bool issued_by(const std::string& certificate_pem, const std::string& ca_pem,
+               std::string* why = nullptr);
 /// Whether `key_pem` is the private key of `certificate_pem`.
 bool key_matches(const std::string& key_pem, const std::string& certificate_pem);
 
@@ -48,7 +49,8 @@ bool key_matches(const std::string& key_pem, const std::string& certificate_pem)
 std::string sign(const std::string& text, const KeyPair& ca);
 /// The text of a signed document if `ca_pem` signed it and it is unchanged since; nullopt and
 /// `why` otherwise.
-std::optional<std::string> verify(const std::string& signed_document, const std::string& ca_pem, std::string& why);
+std::optional<std::string> verify(const std::string& signed_document, const std::string& ca_pem,
+                                  std::string& why);
 
 /// "2026-12-17T03:15:08" (UTC), the date form of the permissions document.
 std::string utc_date_time(TimePoint t);

@@ -4,9 +4,8 @@
 // and the path length summed over the filtered samples. Plain C++/Eigen.
 #pragma once
 
-#include <array>
-
 #include <Eigen/Core>
+#include <array>
 
 namespace hubot::study {
 

@@ -16,13 +16,12 @@
 // sim_operator component is its adapter on the simulated rig.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace hubot::study {
 
@@ -40,8 +39,9 @@ struct OperatorParams;
 /// The endpoint error of an aimed movement of `displacement` made in `duration` s: motor noise
 /// whose sd grows with the mean speed (sd = floor + k · D / MT), `depth_factor` times larger
 /// along the view axis, `nondominant` times larger for the left hand.
-Eigen::Vector3d endpoint_error(const Eigen::Vector3d& displacement, double duration, const OperatorParams& p,
-                               bool left_hand, const Eigen::Vector3d& view_axis, std::mt19937_64& rng);
+Eigen::Vector3d endpoint_error(const Eigen::Vector3d& displacement, double duration,
+                               const OperatorParams& p, bool left_hand,
+                               const Eigen::Vector3d& view_axis, std::mt19937_64& rng);
 
 /// One subject's way of working (drawn from a Population).
 struct OperatorParams {
@@ -51,15 +51,15 @@ struct OperatorParams {
   double noise_floor = 0.0004;      ///< [m] endpoint sd of a movement, however slow
   double depth_factor = 2.5;        ///< errors along the view axis, this times the lateral ones
   double depth_perception = 0.004;  ///< [m] sd of the judged depth of tool against target
-  double nondominant = 1.3;         ///< the left (non-dominant) hand's noise, this times the right's
-  double feedback = 0.25;           ///< [s] seeing where a sub-movement landed before correcting
-  double plan_pause = 0.8;          ///< [s] mean pause to plan each step
-  double search_pause = 2.0;        ///< [s] mean search before a grasp, hand-over or release
-  double jaw_time = 0.4;            ///< [s] to close or open the handle
-  double clutch_at = 0.75;          ///< clutches when a hand is this far out in its workspace (0..1)
-  double clutch_pause = 0.3;        ///< [s] pressing and releasing the clutch
-  double hand_speed = 0.25;         ///< [m/s] fastest hand motion
-  double practice = 0.2;            ///< power-law rate of practice
+  double nondominant = 1.3;   ///< the left (non-dominant) hand's noise, this times the right's
+  double feedback = 0.25;     ///< [s] seeing where a sub-movement landed before correcting
+  double plan_pause = 0.8;    ///< [s] mean pause to plan each step
+  double search_pause = 2.0;  ///< [s] mean search before a grasp, hand-over or release
+  double jaw_time = 0.4;      ///< [s] to close or open the handle
+  double clutch_at = 0.75;    ///< clutches when a hand is this far out in its workspace (0..1)
+  double clutch_pause = 0.3;  ///< [s] pressing and releasing the clutch
+  double hand_speed = 0.25;   ///< [m/s] fastest hand motion
+  double practice = 0.2;      ///< power-law rate of practice
   bool experienced = false;
 };
 
@@ -70,25 +70,28 @@ struct Step {
   /// come back to rest where it was (the recording is a loop).
   enum class Kind { kMove, kGrasp, kRelease, kRecordStart, kRecordStop, kReplay };
   Kind kind = Kind::kMove;
-  int arm = 0;                      ///< 0 left, 1 right
-  Eigen::Vector3d target = Eigen::Vector3d::Zero();  ///< [m], task frame (kMove; where the jaws act otherwise)
-  double width = 0.01;              ///< [m] the target's size: done within width / 2
-  double jaw = 0.8;                 ///< [rad] the jaw angle the step leaves (kGrasp closed, kRelease open)
-  double reopen = 0.8;              ///< [rad] kGrasp: the jaws opened again after a miss
-  bool search = false;              ///< a search pause first (aligning the jaws on an object)
+  int arm = 0;  ///< 0 left, 1 right
+  Eigen::Vector3d target =
+      Eigen::Vector3d::Zero();  ///< [m], task frame (kMove; where the jaws act otherwise)
+  double width = 0.01;          ///< [m] the target's size: done within width / 2
+  double jaw = 0.8;     ///< [rad] the jaw angle the step leaves (kGrasp closed, kRelease open)
+  double reopen = 0.8;  ///< [rad] kGrasp: the jaws opened again after a miss
+  bool search = false;  ///< a search pause first (aligning the jaws on an object)
   std::string name;
 };
 
 /// What the operator perceives each cycle.
 struct Perception {
-  std::array<Eigen::Vector3d, 2> tool{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  ///< task frame [m]
-  std::array<double, 2> jaw{0, 0};  ///< [rad]
+  std::array<Eigen::Vector3d, 2> tool{Eigen::Vector3d::Zero(),
+                                      Eigen::Vector3d::Zero()};  ///< task frame [m]
+  std::array<double, 2> jaw{0, 0};                               ///< [rad]
   bool robot_moves_itself = false;  ///< the screen's mode cue: AUTOMATED
 };
 
 /// What the operator does each cycle.
 struct Action {
-  std::array<Eigen::Vector3d, 2> hand{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  ///< master frame [m]
+  std::array<Eigen::Vector3d, 2> hand{Eigen::Vector3d::Zero(),
+                                      Eigen::Vector3d::Zero()};  ///< master frame [m]
   std::array<double, 2> jaw{0.8, 0.8};  ///< [rad] the jaw angle its handles ask for
   std::array<bool, 2> clutch{false, false};
   /// Asked of the arbiter this cycle: none, or the recording or replay request of the step.
@@ -106,8 +109,9 @@ class Operator {
   /// it (master frame: the teleoperation's rotation over its scale). `workspace`: the master's
   /// half-extents [m]. `view_axis`: the endoscope's viewing direction, task frame. `trial`:
   /// 1, 2, ... for practice.
-  Operator(std::vector<Step> script, const OperatorParams& params, std::array<Eigen::Matrix3d, 2> robot_to_hand,
-           const Eigen::Vector3d& workspace, const Eigen::Vector3d& view_axis, int trial, std::uint64_t seed);
+  Operator(std::vector<Step> script, const OperatorParams& params,
+           std::array<Eigen::Matrix3d, 2> robot_to_hand, const Eigen::Vector3d& workspace,
+           const Eigen::Vector3d& view_axis, int trial, std::uint64_t seed);
 
   /// One cycle of `dt` seconds.
   const Action& step(double dt, const Perception& p);
@@ -122,16 +126,20 @@ class Operator {
 
  private:
   enum class Phase { kPlan, kMove, kFeedback, kJaw, kClutch, kWatch, kReplay };
-  static constexpr double kButtonTime = 0.3;      // [s] a press on the console
-  static constexpr double kShortestSubmovement = 0.2;  // [s] a corrective sub-movement (Meyer et al. 1988: 150–250 ms)
-  static constexpr double kSameScene = 0.0005;    // [m] a tool that moved less is seen as before (one fixation)
-  static constexpr double kNearEnough = 0.01;     // [m] after automation: a target this near is where it goes on from
-  static constexpr double kReplayPatience = 60;   // [s] it stops watching a replay that never ends
+  static constexpr double kButtonTime = 0.3;  // [s] a press on the console
+  static constexpr double kShortestSubmovement =
+      0.2;  // [s] a corrective sub-movement (Meyer et al. 1988: 150–250 ms)
+  static constexpr double kSameScene =
+      0.0005;  // [m] a tool that moved less is seen as before (one fixation)
+  static constexpr double kNearEnough =
+      0.01;  // [m] after automation: a target this near is where it goes on from
+  static constexpr double kReplayPatience = 60;  // [s] it stops watching a replay that never ends
   void begin_step(const Perception& p);
   /// Back from watching the robot: on from the furthest movement it has already made.
   void resume(const Perception& p);
   /// `correction`: a corrective sub-movement, whose initiation Fitts' intercept already paid for.
-  void plan_submovement(const Perception& p, const Eigen::Vector3d& aim, double width, bool correction = false);
+  void plan_submovement(const Perception& p, const Eigen::Vector3d& aim, double width,
+                        bool correction = false);
   /// The tool within the step's target, in truth (a grasp takes the object) and as judged by eye.
   bool arrived(const Perception& p) const;
   bool judged_there(const Perception& p);
@@ -158,8 +166,10 @@ class Operator {
   Eigen::Vector3d hand_from_ = Eigen::Vector3d::Zero(), hand_to_ = Eigen::Vector3d::Zero();
   double elapsed_ = 0, duration_ = 0;
   Eigen::Vector3d clutch_to_ = Eigen::Vector3d::Zero();
-  // Watching a replay: where the tools were when it was asked, whether they have moved, how long still.
-  std::array<Eigen::Vector3d, 2> replay_from_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}, last_tool_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  // Watching a replay: where the tools were when it was asked, whether they have moved, how long
+  // still.
+  std::array<Eigen::Vector3d, 2> replay_from_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()},
+      last_tool_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   bool replay_moved_ = false;
   double still_for_ = 0, watched_for_ = 0, glance_ = 0;
   // The current fixation: the step and tool position it was taken at, and its depth error [m].
@@ -167,7 +177,7 @@ class Operator {
   Eigen::Vector3d fixation_tool_ = Eigen::Vector3d::Zero();
   double fixation_depth_ = 0;
   int looks_ = 0, fixation_look_ = -1;  // a new look after each sub-movement
-  bool missed_ = false;                  // the jaws just closed beside the object
+  bool missed_ = false;                 // the jaws just closed beside the object
   Action action_;
   OperatorCounts counts_;
 };

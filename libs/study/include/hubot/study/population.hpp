@@ -21,7 +21,8 @@ struct Population {
   /// on top, each parameter on its own; coefficients of variation of log-normal draws.
   double pace_spread = 0.35;
   double parameter_spread = 0.15;
-  /// The calibrated population (novices as the paper's volunteers, surgeons with console experience).
+  /// The calibrated population (novices as the paper's volunteers, surgeons with console
+  /// experience).
   static Population calibrated();
   /// The practised surgeon who gave the demonstrations: brief pauses, steady hands. The
   /// simulated rig's default surgeon (sim_operator subject 0).
@@ -52,12 +53,13 @@ std::string task_name(Task t);
 struct Trial {
   int subject = 0;
   Task task = Task::kPegTransfer;
-  int number = 1;      ///< 1, 2, ... within the task: the practice it has had
+  int number = 1;  ///< 1, 2, ... within the task: the practice it has had
   bool hubot = false;
 };
 
 enum class Design {
-  kWithin,   ///< the paper's: peg transfer manual, Hubot, manual, Hubot; then (13) myomectomy manual, Hubot
+  kWithin,   ///< the paper's: peg transfer manual, Hubot, manual, Hubot; then (13) myomectomy
+             ///< manual, Hubot
   kBetween,  ///< its discussion's: half the subjects manual throughout, half with Hubot throughout
 };
 

@@ -1,10 +1,9 @@
-// The simulated surgeon's scripts of the study's tasks (Operator): the steps a person takes, one tool at a
-// time, over the same places the demonstrations are generated on.
+// The simulated surgeon's scripts of the study's tasks (Operator): the steps a person takes, one
+// tool at a time, over the same places the demonstrations are generated on.
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 #include "hubot/study/operator.hpp"
 
@@ -20,6 +19,7 @@ std::vector<Step> peg_transfer_script(const Eigen::Vector3d& site2, const Eigen:
 /// tissue back and withdraws, the right goes home. With `replay` (fully manual, where the
 /// protocol allows it) the first pass and the return to its start are recorded in situ, and the
 /// arbiter replays them for the second and third passes.
-std::vector<Step> myomectomy_script(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3, bool replay);
+std::vector<Step> myomectomy_script(const Eigen::Vector3d& site2, const Eigen::Vector3d& site3,
+                                    bool replay);
 
 }  // namespace hubot::study

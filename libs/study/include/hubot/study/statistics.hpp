@@ -30,10 +30,10 @@ double quantile(std::vector<double> x, double q);
 /// `wilcoxon` default, except that SciPy 1.10 keeps its exact branch with ties (truncating W+),
 /// where this takes the approximation, as R's `wilcox.test` does.
 struct SignedRankTest {
-  std::size_t n = 0;            ///< non-zero differences
+  std::size_t n = 0;  ///< non-zero differences
   double w_plus = 0, w_minus = 0;
-  double statistic = 0;         ///< min(W+, W−), SciPy's
-  double z = 0;                 ///< the normal approximation's z (also given when exact)
+  double statistic = 0;  ///< min(W+, W−), SciPy's
+  double z = 0;          ///< the normal approximation's z (also given when exact)
   double p = 1;
   bool exact = false;
   /// The matched-pairs rank-biserial correlation (W+ − W−) / (W+ + W−), in [−1, 1]: positive
@@ -68,8 +68,9 @@ struct Interval {
 /// The percentile bootstrap interval at `level` (0.95) of `statistic` over the paired samples,
 /// resampling the pairs `resamples` times with a generator seeded by `seed`: the same inputs
 /// and seed give the same interval.
-Interval bootstrap_interval(const std::vector<double>& x, const std::vector<double>& y,
-                            const std::function<double(const std::vector<double>&, const std::vector<double>&)>& statistic,
-                            double level, int resamples, std::uint64_t seed);
+Interval bootstrap_interval(
+    const std::vector<double>& x, const std::vector<double>& y,
+    const std::function<double(const std::vector<double>&, const std::vector<double>&)>& statistic,
+    double level, int resamples, std::uint64_t seed);
 
 }  // namespace hubot::study

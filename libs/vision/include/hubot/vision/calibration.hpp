@@ -10,17 +10,16 @@
 // Hand–eye file nodes: T_left_camera and T_right_camera, 4×4 rigid transforms that map a point
 // in the left camera frame into that arm's own base frame [m] (gold, green: mirrored on the
 // Raven, so the two differ), and residual_rms_left/right [m], pairs_left/right (the pairs the
-// fit kept) for the record. Through the rig's arm frames (hubot/rig.hpp) both place the camera
+// fit kept) for the record. Through the rig's arm frames (hubot/core/rig.hpp) both place the camera
 // in the task frame; camera_in_task checks that they agree.
 #pragma once
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <stdexcept>
 #include <string>
 
-#include <Eigen/Core>
-#include <Eigen/Geometry>
-
-#include "hubot/rig.hpp"
+#include "hubot/core/rig.hpp"
 
 namespace hubot::vision {
 
@@ -45,7 +44,7 @@ struct StereoCalibration {
   Camera left, right;
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  ///< x_right = R·x_left + T
   Eigen::Vector3d T = Eigen::Vector3d::Zero();      ///< [m]
-  double rms = -1;                                   ///< reprojection RMS of the calibration [px]; < 0 unknown
+  double rms = -1;  ///< reprojection RMS of the calibration [px]; < 0 unknown
 
   double baseline() const { return T.norm(); }
 };
@@ -63,7 +62,8 @@ void save_stereo_calibration(const StereoCalibration& c, const std::string& path
 /// The camera → arm transforms of both arms (index 0 gold/left, 1 green/right), each into the
 /// arm's own base frame.
 struct HandEye {
-  Eigen::Isometry3d camera_to_arm[2] = {Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity()};
+  Eigen::Isometry3d camera_to_arm[2] = {Eigen::Isometry3d::Identity(),
+                                        Eigen::Isometry3d::Identity()};
   double residual_rms[2] = {-1, -1};  ///< [m]; < 0 unknown
   int pairs[2] = {0, 0};              ///< pairs the fit kept
 };

@@ -13,7 +13,9 @@ namespace hubot::vision {
 /// A buffer's time `buffer_mono_ns` on the wall clock, from the two clocks read together now;
 /// nullopt if it is no capture time (zero, in the future, or more than a second ago: a driver
 /// that stamps otherwise), and the caller stamps the frame on arrival.
-inline std::optional<std::int64_t> wall_of_buffer(std::int64_t buffer_mono_ns, std::int64_t mono_now_ns, std::int64_t wall_now_ns) {
+inline std::optional<std::int64_t> wall_of_buffer(std::int64_t buffer_mono_ns,
+                                                  std::int64_t mono_now_ns,
+                                                  std::int64_t wall_now_ns) {
   const std::int64_t age = mono_now_ns - buffer_mono_ns;
   if (buffer_mono_ns <= 0 || age < 0 || age > 1'000'000'000) return std::nullopt;
   return wall_now_ns - age;

@@ -4,11 +4,10 @@
 // finds them, then the fit is repeated on the inliers until they settle. Plain Eigen.
 #pragma once
 
-#include <cstdint>
-#include <vector>
-
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
+#include <vector>
 
 namespace hubot::vision {
 
@@ -25,8 +24,8 @@ struct RigidFitOptions {
 
 struct RigidFit {
   Eigen::Isometry3d camera_to_robot = Eigen::Isometry3d::Identity();
-  double rms = 0;              ///< over the inliers [m]
-  std::vector<bool> inlier;    ///< per pair
+  double rms = 0;            ///< over the inliers [m]
+  std::vector<bool> inlier;  ///< per pair
   int inliers = 0;
 };
 

@@ -5,12 +5,11 @@
 #pragma once
 
 #include <cstdint>
+#include <opencv2/core/mat.hpp>
 #include <optional>
 #include <span>
 #include <string>
 #include <vector>
-
-#include <opencv2/core/mat.hpp>
 
 namespace hubot::vision {
 
@@ -52,8 +51,9 @@ void encode_jpeg(const cv::Mat& bgr, int quality, std::vector<std::uint8_t>& out
 /// Decodes an image of `encoding` into `out` (8-bit BGR; its memory reused when it has the
 /// size); throws VisionError naming `what` for an unknown encoding, a size that disagrees with
 /// the bytes, or a JPEG that does not decode.
-void decode_image(const std::string& encoding, std::uint32_t width, std::uint32_t height, std::uint32_t step,
-                  std::span<const std::uint8_t> data, const std::string& what, cv::Mat& out);
+void decode_image(const std::string& encoding, std::uint32_t width, std::uint32_t height,
+                  std::uint32_t step, std::span<const std::uint8_t> data, const std::string& what,
+                  cv::Mat& out);
 
 /// Fills an image message from `bgr`: raw when `jpeg_quality` is 0, else JPEG.
 template <class ImageMsg>
@@ -70,7 +70,8 @@ void to_image_msg(const cv::Mat& bgr, int jpeg_quality, ImageMsg& m) {
   const std::size_t row = static_cast<std::size_t>(bgr.cols) * 3;
   m.step(static_cast<std::uint32_t>(row));
   m.data().resize(row * static_cast<std::size_t>(bgr.rows));
-  for (int y = 0; y < bgr.rows; ++y) std::copy_n(bgr.ptr<std::uint8_t>(y), row, m.data().data() + row * static_cast<std::size_t>(y));
+  for (int y = 0; y < bgr.rows; ++y)
+    std::copy_n(bgr.ptr<std::uint8_t>(y), row, m.data().data() + row * static_cast<std::size_t>(y));
 }
 
 template <class ImageMsg>

@@ -7,12 +7,11 @@
 // centre is that of a circle fitted to the part of their outline that meets the background.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
+#include <opencv2/core/mat.hpp>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <opencv2/core/mat.hpp>
 
 namespace hubot::vision {
 
@@ -41,10 +40,10 @@ std::vector<MarkerColour> default_marker_colours();
 void check_marker_colours(const std::vector<MarkerColour>& colours, const std::string& what);
 
 struct DetectOptions {
-  int cell = 8;             ///< grid cell [px]
-  int cell_pixels = 6;      ///< a cell with fewer of a colour's pixels is not part of a blob
-  double min_area = 20;     ///< smallest blob [px²]
-  int max_candidates = 3;   ///< blobs kept per colour, largest first
+  int cell = 8;            ///< grid cell [px]
+  int cell_pixels = 6;     ///< a cell with fewer of a colour's pixels is not part of a blob
+  double min_area = 20;    ///< smallest blob [px²]
+  int max_candidates = 3;  ///< blobs kept per colour, largest first
 };
 
 /// One blob of a marker's colour.
@@ -53,7 +52,8 @@ struct Blob {
   double area = 0;         ///< filled area [px²]
   double radius = 0;       ///< half the larger extent [px]
   double roundness = 0;    ///< area over the disc of that radius: 1 whole, lower when partly hidden
-  double visible_edge = 1; ///< part of its outline that meets the background (not another marker, not the image's edge)
+  double visible_edge = 1;  ///< part of its outline that meets the background (not another marker,
+                            ///< not the image's edge)
 };
 
 class MarkerDetector {
@@ -68,8 +68,13 @@ class MarkerDetector {
 
  private:
   void blobs_of(int colour, const cv::Mat& bgr);
-  void refine(std::uint8_t label, const cv::Mat& bgr, int min_x, int max_x, int min_y, int max_y, Blob& b);
+  void refine(std::uint8_t label, const cv::Mat& bgr, int min_x, int max_x, int min_y, int max_y,
+              Blob& b);
   void fit_visible_edge(std::uint8_t label, const cv::Rect& box, Blob& b);
+  /// Row `y` of the colour labels (one per pixel).
+  std::uint8_t* labels_row(int y) {
+    return labels_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(width_);
+  }
 
   std::vector<MarkerColour> colours_;
   DetectOptions o_;

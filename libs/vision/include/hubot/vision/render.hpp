@@ -6,13 +6,12 @@
 // the calibration predicts; edges are antialiased. Plain C++ over cv::Mat.
 #pragma once
 
-#include <cstdint>
-#include <random>
-#include <vector>
-
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <opencv2/core/mat.hpp>
+#include <random>
+#include <vector>
 
 #include "hubot/vision/calibration.hpp"
 #include "hubot/vision/stereo_calibrate.hpp"
@@ -20,8 +19,8 @@
 namespace hubot::vision {
 
 struct Sphere {
-  Eigen::Vector3d centre;      ///< [m], left camera frame
-  double radius = 0.003;       ///< [m]
+  Eigen::Vector3d centre;       ///< [m], left camera frame
+  double radius = 0.003;        ///< [m]
   cv::Vec3b colour{0, 200, 0};  ///< BGR at full light
 };
 
@@ -29,15 +28,16 @@ struct Sphere {
 cv::Vec3b marker_paint(int id);
 
 struct RenderOptions {
-  double noise = 2.0;        ///< sensor noise, standard deviation [grey levels]
-  double light = 1.0;        ///< light gain this frame (lighting variation: vary it)
-  double shininess = 40;     ///< specular exponent of the markers
-  double specular = 0.8;     ///< strength of the highlight
+  double noise = 2.0;     ///< sensor noise, standard deviation [grey levels]
+  double light = 1.0;     ///< light gain this frame (lighting variation: vary it)
+  double shininess = 40;  ///< specular exponent of the markers
+  double specular = 0.8;  ///< strength of the highlight
 };
 
 /// `n` chessboard poses (left camera frame) for calibrating: the board tilted up to ±29° both
 /// ways and turned a little, its centre anywhere in the middle half of the view at 70–120 mm.
-std::vector<Eigen::Isometry3d> chessboard_views(int n, int cols, int rows, double square, std::uint64_t seed = 9);
+std::vector<Eigen::Isometry3d> chessboard_views(int n, int cols, int rows, double square,
+                                                std::uint64_t seed = 9);
 
 class EndoscopeRenderer {
  public:
@@ -47,13 +47,14 @@ class EndoscopeRenderer {
   const StereoCalibration& calibration() const { return c_; }
 
   /// Renders both images (8-bit BGR, the calibration's size) of the spheres over the background.
-  void render(const std::vector<Sphere>& spheres, const RenderOptions& o, cv::Mat& left, cv::Mat& right);
+  void render(const std::vector<Sphere>& spheres, const RenderOptions& o, cv::Mat& left,
+              cv::Mat& right);
 
   /// Renders a chessboard of `cols`×`rows` inner corners and `square` [m] squares (with a white
   /// margin one square wide) whose first inner corner is at `board`'s origin, its squares along
   /// its x and y axes (left camera frame), over the background.
-  void render_chessboard(const Eigen::Isometry3d& board, int cols, int rows, double square, const RenderOptions& o,
-                         cv::Mat& left, cv::Mat& right);
+  void render_chessboard(const Eigen::Isometry3d& board, int cols, int rows, double square,
+                         const RenderOptions& o, cv::Mat& left, cv::Mat& right);
 
  private:
   struct View {
@@ -72,6 +73,7 @@ class EndoscopeRenderer {
 };
 
 /// The renderer's views of a chessboard at chessboard_views(n, ...), named "view1", "view2", ...
-std::vector<StereoView> render_chessboard_views(EndoscopeRenderer& r, int n, const ChessboardOptions& board);
+std::vector<StereoView> render_chessboard_views(EndoscopeRenderer& r, int n,
+                                                const ChessboardOptions& board);
 
 }  // namespace hubot::vision

@@ -5,11 +5,10 @@
 // cv::undistortPoints, cv::projectPoints) inside.
 #pragma once
 
+#include <Eigen/Core>
 #include <memory>
 #include <optional>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "hubot/vision/calibration.hpp"
 
@@ -38,7 +37,8 @@ class StereoGeometry {
 
   /// The point seen at `left` and `right` (raw pixels); nullopt when the rectified disparity is
   /// not positive (the point would lie behind the cameras or at infinity).
-  std::optional<StereoPoint> triangulate(const Eigen::Vector2d& left, const Eigen::Vector2d& right) const;
+  std::optional<StereoPoint> triangulate(const Eigen::Vector2d& left,
+                                         const Eigen::Vector2d& right) const;
 
   /// The raw pixel of `side` at which a point of the left camera frame is seen (lens distortion
   /// included); nullopt for a point not in front of that camera.

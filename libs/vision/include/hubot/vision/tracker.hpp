@@ -8,15 +8,14 @@
 // agree, is lost: confidence 0 and a NaN position — never its last place presented as fresh.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
+#include <opencv2/core/mat.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
-#include <opencv2/core/mat.hpp>
-
-#include "hubot/pose.hpp"
+#include "hubot/core/pose.hpp"
 #include "hubot/vision/calibration.hpp"
 #include "hubot/vision/markers.hpp"
 #include "hubot/vision/stereo.hpp"
@@ -42,16 +41,20 @@ struct TrackerOptions {
 
 class LandmarkTracker {
  public:
-  LandmarkTracker(const StereoCalibration& calibration, std::vector<MarkerColour> colours, TrackerOptions options = {},
+  LandmarkTracker(const StereoCalibration& calibration, std::vector<MarkerColour> colours,
+                  TrackerOptions options = {},
                   std::optional<Eigen::Isometry3d> camera_to_task = std::nullopt);
 
   /// The landmarks of one pair taken at `t` [s], one per marker colour, ordered by id. Throws
   /// VisionError for images that are not 8-bit BGR of the calibration's size.
   const std::vector<Landmark>& track(const cv::Mat& left, const cv::Mat& right, double t);
 
-  std::string_view frame() const { return camera_to_task_ ? kTaskFrame : std::string_view(kCameraFrame); }
+  std::string_view frame() const {
+    return camera_to_task_ ? kTaskFrame : std::string_view(kCameraFrame);
+  }
   const StereoGeometry& geometry() const { return geometry_; }
-  /// The camera in the task frame (camera_to_task of a hand-eye file); none: landmarks in the camera's.
+  /// The camera in the task frame (camera_to_task of a hand-eye file); none: landmarks in the
+  /// camera's.
   const std::optional<Eigen::Isometry3d>& camera_to_task() const { return camera_to_task_; }
 
  private:
@@ -63,7 +66,8 @@ class LandmarkTracker {
   std::vector<double> last_t_;  // per colour: when last seen (smoothing), NaN when lost
 };
 
-/// Throws VisionError naming `what` and `side` unless `image` is 8-bit BGR of the calibration's size.
+/// Throws VisionError naming `what` and `side` unless `image` is 8-bit BGR of the calibration's
+/// size.
 void check_image(const cv::Mat& image, const StereoCalibration& c, const std::string& what);
 
 }  // namespace hubot::vision
