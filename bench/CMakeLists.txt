@@ -46,7 +46,7 @@ target_link_libraries(hubot_vision_bench PRIVATE hubot_vision opencv_imgproc ope
 if(HUBOT_BUILD_TESTS)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 add_executable(hubot_two_hosts_bench two_hosts_bench.cpp)
-target_link_libraries(hubot_two_hosts_bench PRIVATE hubot_bag hubot_idl hubot_msgs yaml-cpp Eigen3::Eigen hubot_warnings)
+target_link_libraries(hubot_two_hosts_bench PRIVATE hubot_bag hubot_idl hubot_msgs yaml-cpp Eigen3::Eigen hubot_testing_scratch hubot_warnings)
 target_compile_definitions(hubot_two_hosts_bench PRIVATE HUBOT_BIN="$<TARGET_FILE:hubot>" HUBOT_TEST_LINK="$<TARGET_FILE:hubot_test_link>"
   HUBOT_LAUNCH_CONFIGS="${PROJECT_SOURCE_DIR}/launch_configs" HUBOT_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 add_dependencies(hubot_two_hosts_bench hubot hubot_test_link hubot_component_sim_camera hubot_component_vision

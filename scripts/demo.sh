@@ -6,13 +6,25 @@
 # (e.g. CLOCK=wall bash scripts/demo.sh for real time).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+work=${HUBOT_DEMO_DIR:-build/demo}
+seeds=${HUBOT_DEMO_SEEDS:-"100 101"}
+# The work folder is replaced only when this script made it (its marker names the script), and
+# never when it is / or a home folder: checked before anything is set up or built.
+marker="$work/.hubot-output"
+if [ -d "$work" ] && [ -n "$(ls -A "$work")" ]; then
+  real=$(realpath "$work")
+  if [ "$real" = / ] || [ "$real" = "$(realpath ~)" ] || [ "$(cat "$marker" 2>/dev/null)" != scripts/demo.sh ]; then
+    echo "demo: $work holds files this script did not make (no $marker naming scripts/demo.sh);" \
+      "move them, or give HUBOT_DEMO_DIR a new folder" >&2
+    exit 2
+  fi
+fi
 bash scripts/setup.sh
 bash scripts/build.sh
 hubot=./build/bin/hubot
-work=${HUBOT_DEMO_DIR:-build/demo}
-seeds=${HUBOT_DEMO_SEEDS:-"100 101"}
-rm -rf "$work"
+if [ -f "$marker" ]; then rm -rf -- "$work"; fi  # one this script made (checked above)
 mkdir -p "$work"
+echo scripts/demo.sh > "$marker"
 echo "== learning: 6 generated demonstrations"
 $hubot demo generate --count 6 --seed 1 -o "$work/demos" >/dev/null
 $hubot learn "$work"/demos/*.csv -o "$work/task.yaml"

@@ -81,6 +81,25 @@ TEST(CliFiles, OverwriteReplacesFilesOnlyInAFolderTheCommandMade) {
   remove_scratch(dir);
 }
 
+TEST(CliFiles, TheDemoScriptLeavesAFolderItDidNotMake) {
+  // Once: scripts/demo.sh began with `rm -rf "$HUBOT_DEMO_DIR"`: a folder given it was deleted
+  // with whatever it held. Now it refuses, before anything is set up or built.
+  const std::string dir = temp_path("_demo_dir");
+  std::filesystem::create_directories(dir);
+  write_text(dir, "notes.txt", "the surgeon's notes");
+  const std::string demo =
+      "HUBOT_DEMO_DIR=" + dir + " bash " HUBOT_LAUNCH_CONFIGS "/../scripts/demo.sh 2>&1";
+  Result r = shell(demo);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr(dir + " holds files this script did not make"));
+  EXPECT_EQ(file_text(dir + "/notes.txt"), "the surgeon's notes");
+  // Another command's marker is not the script's.
+  write_text(dir, ".hubot-output", "hubot study run\n");
+  r = shell(demo);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_EQ(file_text(dir + "/notes.txt"), "the surgeon's notes");
+}
+
 TEST(CliFiles, NoCommandDestroysAFile) {
   // Once: `learn demo1.csv -o demo1.csv` replaced the demonstration with the model, `path export
   // t.yaml -o t.yaml` replaced the model, `bag record -a -o existing.mcap` replaced a recording

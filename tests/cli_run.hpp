@@ -14,16 +14,16 @@
 #include <stdexcept>
 #include <string>
 
+#include "hubot/core/testing/scratch.hpp"
+
 namespace {
 
 const std::string kHubot = HUBOT_BIN;
 
-/// This test run's own temporary folder (made once).
+/// This test run's own temporary folder (hubot/core/testing/scratch.hpp: made once by mkdtemp,
+/// removed at exit).
 inline const std::string& scratch_dir() {
-  static const std::string dir = [] {
-    char tmpl[] = "/tmp/hubot_cli_test.XXXXXX";
-    return std::string(mkdtemp(tmpl));
-  }();
+  static const std::string dir = hubot::testing::scratch_dir().string();
   return dir;
 }
 
