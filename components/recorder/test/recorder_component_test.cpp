@@ -10,6 +10,7 @@
 #include <fstream>
 #include <hubot/idl/msgs.hpp>
 #include <hubot/runtime/testing/harness.hpp>
+#include <regex>
 
 #include "hubot/bag/mcap.hpp"
 #include "hubot/core/testing/scratch.hpp"
@@ -249,7 +250,9 @@ TEST(Recorder, ADiskThatFillsUpStopsTheRecordingCleanlyAndKeepsWhatWasWritten) {
   for (int i = 0; i < 600 && !h->process().stop_requested(); ++i) h->advance(100ms);
   ASSERT_TRUE(h->process().stop_requested()) << "the disk never filled up";
   EXPECT_THAT(h->process().stop_reason(), HasSubstr("the recording failed"));
+  ::testing::internal::CaptureStdout();
   h->process().stop();
+  const std::string table = ::testing::internal::GetCapturedStdout();
   const auto failures = h->failures();
   ASSERT_GE(failures.size(), 1u);
   EXPECT_THAT(failures[0], HasSubstr("recording stopped: " + out + ": cannot write at offset "));
@@ -260,6 +263,12 @@ TEST(Recorder, ADiskThatFillsUpStopsTheRecordingCleanlyAndKeepsWhatWasWritten) {
       out, {nullptr, nullptr, [&](const bag::Message& m) { EXPECT_EQ(m.sequence, ++n); }}, false);
   EXPECT_FALSE(r.complete);
   EXPECT_GT(n, 1000u);
+  // Its table counts written what the file holds.
+  std::smatch m;
+  ASSERT_TRUE(
+      std::regex_search(table, m, std::regex("chatter \\| [^|]+ \\| (\\d+) \\| (\\d+) \\|")))
+      << table;
+  EXPECT_EQ(std::stoul(m[2]), n) << table;
 }
 
 }  // namespace

@@ -40,14 +40,23 @@ struct McapWriter::Impl {
   std::vector<std::uint8_t> chunk;  // uncompressed records of the open chunk
   bool chunk_has_messages = false;
   std::uint64_t chunk_start = 0, chunk_end = 0;
-  std::map<std::uint16_t, std::vector<std::pair<std::uint64_t, std::uint64_t>>> chunk_index;
+  /// Per channel id: each message's log time and offset in the chunk (a vector: a map lookup
+  /// per message costs).
+  std::vector<std::vector<std::pair<std::uint64_t, std::uint64_t>>> chunk_index;
   std::vector<std::uint8_t> compressed, scratch;
 
   std::vector<Schema> schemas;
   std::vector<Channel> channels;
   std::vector<ChunkIndexEntry> chunk_indexes;
   std::vector<MetadataIndexEntry> metadata_indexes;
-  Statistics stats;
+  Statistics stats;  // its channel_message_counts from channel_counts when read (counted())
+  std::vector<std::uint64_t> channel_counts;  // per channel id
+
+  const Statistics& counted() {
+    for (std::size_t id = 0; id < channel_counts.size(); ++id)
+      stats.channel_message_counts[static_cast<std::uint16_t>(id)] = channel_counts[id];
+    return stats;
+  }
 
   void check_usable() const {
     if (!failure.empty()) throw McapError(failure);
@@ -139,7 +148,10 @@ struct McapWriter::Impl {
     e.length = header_size + records.size();
     // The message indexes follow the chunk.
     std::uint64_t at = offset + e.length;
-    for (const auto& [channel, entries] : chunk_index) {
+    for (std::size_t id = 0; id < chunk_index.size(); ++id) {
+      const auto& entries = chunk_index[id];
+      if (entries.empty()) continue;
+      const auto channel = static_cast<std::uint16_t>(id);
       const std::size_t before = scratch.size();
       const auto r = h.begin_record(format::kMessageIndex);
       h.put(channel);
@@ -164,7 +176,7 @@ struct McapWriter::Impl {
     chunk_indexes.push_back(std::move(e));
     ++stats.chunk_count;
     chunk.clear();
-    chunk_index.clear();
+    for (auto& entries : chunk_index) entries.clear();
     chunk_has_messages = false;
   }
 };
@@ -231,6 +243,7 @@ std::uint16_t McapWriter::add_channel(std::uint16_t schema_id, const std::string
   m.channels.push_back(c);
   ++m.stats.channel_count;
   m.stats.channel_message_counts[c.id] = 0;
+  m.channel_counts.push_back(0);
   return c.id;
 }
 
@@ -240,14 +253,19 @@ void McapWriter::write(const Message& msg) {
   if (msg.channel_id >= m.channels.size())
     throw McapError(m.path + ": message on unknown channel " + std::to_string(msg.channel_id));
   const std::uint64_t where = m.chunk.size();
-  Out o{m.chunk};
-  o.put<std::uint8_t>(format::kMessage);
-  o.put<std::uint64_t>(2 + 4 + 8 + 8 + msg.data.size());
-  o.put(msg.channel_id);
-  o.put(msg.sequence);
-  o.put(msg.log_time);
-  o.put(msg.publish_time);
-  o.bytes(msg.data.data(), msg.data.size());
+  // The record's 31-byte header in one copy, then the payload (a copy per field cost a fifth of
+  // the small messages' throughput).
+  std::uint8_t header[1 + 8 + 2 + 4 + 8 + 8];
+  const std::uint64_t length = 2 + 4 + 8 + 8 + msg.data.size();
+  header[0] = format::kMessage;
+  std::memcpy(header + 1, &length, 8);  // little-endian, as Out writes
+  std::memcpy(header + 9, &msg.channel_id, 2);
+  std::memcpy(header + 11, &msg.sequence, 4);
+  std::memcpy(header + 15, &msg.log_time, 8);
+  std::memcpy(header + 23, &msg.publish_time, 8);
+  m.chunk.insert(m.chunk.end(), header, header + sizeof header);
+  m.chunk.insert(m.chunk.end(), msg.data.begin(), msg.data.end());
+  if (msg.channel_id >= m.chunk_index.size()) m.chunk_index.resize(msg.channel_id + 1u);
   m.chunk_index[msg.channel_id].emplace_back(msg.log_time, where);
   if (!m.chunk_has_messages) {
     m.chunk_start = m.chunk_end = msg.log_time;
@@ -260,7 +278,7 @@ void McapWriter::write(const Message& msg) {
   s.message_start_time = std::min(s.message_start_time, msg.log_time);
   s.message_end_time = std::max(s.message_end_time, msg.log_time);
   ++s.message_count;
-  ++s.channel_message_counts[msg.channel_id];
+  ++m.channel_counts[msg.channel_id];
   if (m.chunk.size() >= m.options.chunk_size) m.flush_chunk();
 }
 
@@ -312,7 +330,7 @@ void McapWriter::close() {
     for (const auto& c : m.channels) m.write_channel_record(o, c);
   });
   group(format::kStatistics, [&] {
-    const auto& s = m.stats;
+    const auto& s = m.counted();
     const auto at = o.begin_record(format::kStatistics);
     o.put(s.message_count);
     o.put(s.schema_count);
@@ -385,6 +403,6 @@ void McapWriter::close() {
 
 const std::string& McapWriter::path() const { return impl_->path; }
 std::uint64_t McapWriter::bytes_written() const { return impl_->offset; }
-const Statistics& McapWriter::statistics() const { return impl_->stats; }
+const Statistics& McapWriter::statistics() const { return impl_->counted(); }
 
 }  // namespace hubot::bag
