@@ -18,8 +18,9 @@ target_compile_definitions(hubot_learning_bench PRIVATE
 add_executable(hubot_generalization_bench generalization_bench.cpp)
 target_link_libraries(hubot_generalization_bench PRIVATE hubot_learning hubot_warnings)
 
+find_package(ZLIB REQUIRED)
 add_executable(hubot_bag_bench bag_bench.cpp)
-target_link_libraries(hubot_bag_bench PRIVATE hubot_bag hubot_warnings)
+target_link_libraries(hubot_bag_bench PRIVATE hubot_bag ZLIB::ZLIB hubot_warnings)
 
 add_executable(hubot_rig_load_bench rig_load_bench.cpp)
 target_link_libraries(hubot_rig_load_bench PRIVATE hubot::runtime hubot_bag hubot_warnings)

@@ -6,6 +6,7 @@
 //   hubot_bag_bench [--dir DIR] [--repeat N] [--small-count N] [--large-count N]
 #include <fcntl.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <chrono>
@@ -16,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "../libs/bag/src/mcap_format.hpp"  // the writer's CRC-32, beside zlib's
 #include "hubot/bag/mcap.hpp"
 
 using Clock = std::chrono::steady_clock;
@@ -80,6 +82,20 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+/// GB/s of a CRC-32 over `rounds` passes of `buf`, the median of `repeat` runs.
+template <class Crc>
+double crc_speed(const std::vector<std::uint8_t>& buf, int rounds, int repeat, Crc crc) {
+  std::vector<double> t;
+  std::uint32_t c = 0;
+  for (int r = 0; r < repeat; ++r) {
+    const auto t0 = Clock::now();
+    for (int i = 0; i < rounds; ++i) c = crc(c, buf.data(), buf.size());
+    t.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  if (c == 0x12345678) std::printf(" ");  // the result is used
+  return static_cast<double>(buf.size()) * rounds / median(t) / 1e9;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -103,6 +119,23 @@ int main(int argc, char** argv) {
   std::printf(
       "MCAP write throughput, %s, median of %d runs each, fsync at the end of every run\n\n",
       dir.c_str(), repeat);
+  {
+    // The chunk CRC alone, in memory: the writer's (folded with PCLMULQDQ where the processor
+    // has it) beside zlib's, over 1 MiB, alternating.
+    std::vector<std::uint8_t> buf(1 << 20);
+    std::mt19937 rng(2);
+    for (auto& b : buf) b = static_cast<std::uint8_t>(rng());
+    auto zlib = [](std::uint32_t c, const std::uint8_t* p, std::size_t n) {
+      return static_cast<std::uint32_t>(::crc32(c, p, static_cast<uInt>(n)));
+    };
+    std::vector<double> ours, theirs;
+    for (int r = 0; r < repeat; ++r) {
+      ours.push_back(crc_speed(buf, 100, 1, hubot::bag::format::crc32));
+      theirs.push_back(crc_speed(buf, 100, 1, zlib));
+    }
+    std::printf("CRC-32 of 1 MiB in memory: the writer's %.1f GB/s, zlib's %.1f GB/s (%.2fx)\n\n",
+                median(ours), median(theirs), median(ours) / median(theirs));
+  }
   std::printf(
       "| messages | writer | payload MB/s | messages/s | vs raw |\n|---|---|---|---|---|\n");
   struct Case {

@@ -6,6 +6,7 @@ find_package(ZLIB REQUIRED)
 
 add_library(hubot_bag SHARED
   src/compression.cpp
+  src/crc32.cpp
   src/mcap_writer.cpp
   src/mcap_reader.cpp)
 add_library(hubot::bag ALIAS hubot_bag)
@@ -14,6 +15,7 @@ target_link_libraries(hubot_bag PRIVATE PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLI
 
 if(HUBOT_BUILD_TESTS)
   hubot_test(mcap_test LIBS hubot_bag GTest::gtest_main GTest::gmock LABELS unit)
+  hubot_test(crc32_test LIBS hubot_bag ZLIB::ZLIB GTest::gtest_main LABELS unit)
   # The official TypeScript MCAP reader and omgidl decoder from npm (the npm_clients fixture).
   hubot_test(official_reader_test LIBS hubot_bag hubot_msgs GTest::gtest_main FIXTURES npm_clients
              DEFINES HUBOT_MCAP_READER_SCRIPT="${HUBOT_NPM_DIR}/read_mcap.mjs")

@@ -1,5 +1,5 @@
-// CRC-32 (zlib's, the polynomial MCAP uses) and chunk compression: zstd frames and LZ4 frames,
-// the two codecs MCAP readers know.
+// Chunk compression: zstd frames and LZ4 frames, the two codecs MCAP readers know (the CRC-32:
+// crc32.cpp).
 #include <lz4frame.h>
 #include <zlib.h>
 #include <zstd.h>
@@ -28,21 +28,6 @@ std::optional<Compression> parse_compression(std::string_view name) {
 }
 
 namespace format {
-
-std::uint32_t crc32(std::uint32_t crc, const std::uint8_t* p, std::size_t n) {
-  // zlib takes at most 4 GiB per call.
-  while (n > 0) {
-    const auto step = static_cast<uInt>(std::min<std::size_t>(n, 1u << 30));
-    crc = static_cast<std::uint32_t>(::crc32(crc, p, step));
-    p += step;
-    n -= step;
-  }
-  return crc;
-}
-
-std::uint32_t crc32_combine(std::uint32_t a, std::uint32_t b, std::size_t b_length) {
-  return static_cast<std::uint32_t>(::crc32_combine(a, b, static_cast<z_off_t>(b_length)));
-}
 
 void compress(Compression c, int zstd_level, std::span<const std::uint8_t> in,
               std::vector<std::uint8_t>& out) {
