@@ -145,6 +145,17 @@ bool has_pclmul() {
 
 #endif
 
+std::uint32_t by_zlib(std::uint32_t crc, const std::uint8_t* p, std::size_t n) {
+  // zlib takes at most 4 GiB per call.
+  while (n > 0) {
+    const auto step = static_cast<uInt>(std::min<std::size_t>(n, 1u << 30));
+    crc = static_cast<std::uint32_t>(::crc32(crc, p, step));
+    p += step;
+    n -= step;
+  }
+  return crc;
+}
+
 }  // namespace
 
 std::uint32_t crc32(std::uint32_t crc, const std::uint8_t* p, std::size_t n) {
@@ -161,14 +172,19 @@ std::uint32_t crc32(std::uint32_t crc, const std::uint8_t* p, std::size_t n) {
     n -= bulk;
   }
 #endif
-  // zlib takes at most 4 GiB per call.
-  while (n > 0) {
-    const auto step = static_cast<uInt>(std::min<std::size_t>(n, 1u << 30));
-    crc = static_cast<std::uint32_t>(::crc32(crc, p, step));
-    p += step;
-    n -= step;
+  return by_zlib(crc, p, n);
+}
+
+std::uint32_t crc32_narrow(std::uint32_t crc, const std::uint8_t* p, std::size_t n) {
+#if defined(__x86_64__)
+  if (n >= 64 && has_pclmul()) {
+    const std::size_t bulk = n & ~std::size_t{15};
+    crc = ~folded(~crc, p, bulk);
+    p += bulk;
+    n -= bulk;
   }
-  return crc;
+#endif
+  return by_zlib(crc, p, n);
 }
 
 std::uint32_t crc32_combine(std::uint32_t a, std::uint32_t b, std::size_t b_length) {

@@ -72,6 +72,9 @@ struct Out {
 };
 
 std::uint32_t crc32(std::uint32_t crc, const std::uint8_t* p, std::size_t n);
+/// The same through the 128-bit fold alone (zlib's where the processor lacks PCLMULQDQ): what
+/// processors without AVX-512 run, for the tests.
+std::uint32_t crc32_narrow(std::uint32_t crc, const std::uint8_t* p, std::size_t n);
 /// The CRC of A followed by B, from CRC(A), CRC(B) and B's length.
 std::uint32_t crc32_combine(std::uint32_t a, std::uint32_t b, std::size_t b_length);
 

@@ -1,6 +1,6 @@
 // The CRC-32 of the recordings, folded with carry-less multiplication where the processor has
-// it, against zlib's: the check value, every length from 0 to 300 bytes at every alignment,
-// large buffers, and a CRC continued across calls.
+// it (512-bit and 128-bit lanes, each), against zlib's: the check value, every length from 0 to 300
+// bytes at every alignment, large buffers, and a CRC continued across calls.
 #include <gtest/gtest.h>
 #include <zlib.h>
 
@@ -13,6 +13,7 @@
 namespace {
 
 using hubot::bag::format::crc32;
+using hubot::bag::format::crc32_narrow;
 
 std::uint32_t zlib_crc(std::uint32_t crc, const std::uint8_t* p, std::size_t n) {
   return static_cast<std::uint32_t>(::crc32(crc, p, static_cast<uInt>(n)));
@@ -40,12 +41,14 @@ TEST(Crc32, EveryLengthAndAlignmentAgreesWithZlib) {
       const std::uint8_t* p = bytes.data() + offset;
       ASSERT_EQ(crc32(0, p, n), zlib_crc(0, p, n)) << "offset " << offset << ", " << n << " bytes";
       ASSERT_EQ(crc32(0x12345678, p, n), zlib_crc(0x12345678, p, n)) << "from a running CRC";
+      ASSERT_EQ(crc32_narrow(0x12345678, p, n), zlib_crc(0x12345678, p, n)) << "128-bit fold";
     }
 }
 
 TEST(Crc32, LargeBuffersAndACrcContinuedAcrossCallsAgreeWithZlib) {
   const auto bytes = random_bytes((1 << 20) + 77, 2);
   EXPECT_EQ(crc32(0, bytes.data(), bytes.size()), zlib_crc(0, bytes.data(), bytes.size()));
+  EXPECT_EQ(crc32_narrow(0, bytes.data(), bytes.size()), zlib_crc(0, bytes.data(), bytes.size()));
   std::uint32_t c = 0;
   for (std::size_t at = 0, step = 1; at < bytes.size(); at += step, step = step * 3 + 1)
     c = crc32(c, bytes.data() + at, std::min(step, bytes.size() - at));
