@@ -165,14 +165,9 @@ std::uint32_t crc32(std::uint32_t crc, const std::uint8_t* p, std::size_t n) {
     crc = ~folded_wide(~crc, p, bulk);
     p += bulk;
     n -= bulk;
-  } else if (n >= 64 && has_pclmul()) {
-    const std::size_t bulk = n & ~std::size_t{15};
-    crc = ~folded(~crc, p, bulk);
-    p += bulk;
-    n -= bulk;
   }
 #endif
-  return by_zlib(crc, p, n);
+  return crc32_narrow(crc, p, n);  // under 16 bytes left after the wide fold: zlib's
 }
 
 std::uint32_t crc32_narrow(std::uint32_t crc, const std::uint8_t* p, std::size_t n) {
