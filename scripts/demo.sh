@@ -9,11 +9,15 @@ cd "$(dirname "$0")/.."
 work=${HUBOT_DEMO_DIR:-build/demo}
 seeds=${HUBOT_DEMO_SEEDS:-"100 101"}
 # The work folder is replaced only when this script made it (its marker names the script), and
-# never when it is / or a home folder: checked before anything is set up or built.
+# never when it is /, a home folder, or the source tree or a folder holding it: checked before
+# anything is set up or built.
 marker="$work/.hubot-output"
+source_tree=$(pwd -P)
 if [ -d "$work" ] && [ -n "$(ls -A "$work")" ]; then
   real=$(realpath "$work")
-  if [ "$real" = / ] || [ "$real" = "$(realpath ~)" ] || [ "$(cat "$marker" 2>/dev/null)" != scripts/demo.sh ]; then
+  case "$source_tree/" in "$real"/*) holds_source=yes ;; *) holds_source=no ;; esac
+  if [ "$real" = / ] || [ "$real" = "$(realpath ~)" ] || [ "$holds_source" = yes ] ||
+    [ "$(cat "$marker" 2>/dev/null)" != scripts/demo.sh ]; then
     echo "demo: $work holds files this script did not make (no $marker naming scripts/demo.sh);" \
       "move them, or give HUBOT_DEMO_DIR a new folder" >&2
     exit 2
@@ -22,7 +26,8 @@ fi
 bash scripts/setup.sh
 bash scripts/build.sh
 hubot=./build/bin/hubot
-if [ -f "$marker" ]; then rm -rf -- "$work"; fi  # one this script made (checked above)
+# One this script made (checked above); a removal that fails stops the demo (set -e).
+if [ -f "$marker" ]; then rm -rf -- "$work" || { echo "demo: cannot remove $work" >&2; exit 2; }; fi
 mkdir -p "$work"
 echo scripts/demo.sh > "$marker"
 echo "== learning: 6 generated demonstrations"

@@ -7,6 +7,8 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -21,9 +23,17 @@ class ScratchFolder {
     if (!::mkdtemp(t.data())) throw std::runtime_error("cannot make a scratch folder " + t);
     path_ = t;
   }
+  /// Removes what mkdtemp made, and only that; a removal that fails ends the program with
+  /// status 1, so the test run fails instead of leaving the folder behind unsaid.
   ~ScratchFolder() {
+    if (::getpid() != owner_ || path_.empty()) return;
     std::error_code ec;
-    if (::getpid() == owner_) std::filesystem::remove_all(path_, ec);  // what mkdtemp made, only
+    std::filesystem::remove_all(path_, ec);
+    if (ec) {
+      std::fprintf(stderr, "scratch folder %s: cannot remove it: %s\n", path_.c_str(),
+                   ec.message().c_str());
+      std::_Exit(1);
+    }
   }
   ScratchFolder(const ScratchFolder&) = delete;
   ScratchFolder& operator=(const ScratchFolder&) = delete;
