@@ -45,21 +45,26 @@ args:
   hand_eye: {default: calibration/hand_eye.yaml, description: "the hand-eye calibration (hubot calibrate hand-eye)"}
   record: {default: "rig_{stamp}.mcap", description: "the session's recording, on the console ({stamp}: its start, UTC: each session and each restart writes its own)"}
 components:
-  # The console: the 1 kHz loop in one process, the slow work (disk, learning) in another.
+  # The console: the 1 kHz loop in one process, the slow work (disk, learning) in another. The
+  # bridge, the arbiter and the masters share one SCHED_FIFO thread: the robot state, the
+  # arbiter's command and the force, each made as its input arrives, with no hand-off.
   - name: bridge
     type: raven_bridge
     host: console
     process: control
+    thread: control
     params: {raven_host: "${raven_address}", use_pedal: true}
   - name: arbiter
     type: arbiter
     host: console
     process: control
+    thread: control
     params: {pedals_timeout: 0.5}   # the pedals repeat at 20 Hz: silent for 0.5 s, fully manual
   - name: masters
     type: haptic_renderer
     host: console
     process: control
+    thread: control
     # A Touch has no handle: its rear button (2) held closes the jaw, its front one (1) clutches.
     params: {device: "${haptic_device}", device_params: ["left=${left_master}", "right=${right_master}"], clutch_button: 1, jaw: button2}
   - name: pedals

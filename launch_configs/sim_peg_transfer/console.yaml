@@ -38,6 +38,9 @@ components:
   - name: bridge
     type: raven_bridge
     process: "${control_process}"
+    # The 1 kHz chain: the bridge, the arbiter and the masters on one SCHED_FIFO thread, each
+    # called as its input arrives, with no hand-off (docs/architecture.md, "Dataflow threads").
+    thread: control
     params: {raven_port: "${raven_port}", state_port: "${state_port}"}
   - name: learner
     type: learner
@@ -46,12 +49,12 @@ components:
   - name: arbiter
     type: arbiter
     process: "${control_process}"
-    own_thread: false   # runs on the thread that delivers the robot state: no hand-off (docs/performance.md)
+    thread: control   # called on the bridge's thread as the robot state arrives
     params: {site_timeout: "${site_timeout}", automated_speed: "${automated_speed}", progress: "${progress}"}
   - name: masters
     type: haptic_renderer
     process: "${control_process}"
-    own_thread: false   # the force is made on the thread that delivers the arbiter state
+    thread: control   # the force made on the same thread as the arbiter state arrives
     params:
       device: sim_touch
   - name: surgeon

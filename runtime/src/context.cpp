@@ -27,6 +27,8 @@ void check_clock(detail::ClockSkewProbe& probe, Process::Impl& proc, ComponentHo
       ms < 0 ? "at least" : "up to");
 }
 
+}  // namespace
+
 struct SubscriptionSource : Source {
   SubscriptionSource(std::string n, detail::Delivery d, const TypeInfo* t, Process::Impl& proc)
       : Source(std::move(n)),
@@ -36,26 +38,33 @@ struct SubscriptionSource : Source {
         process_(proc) {}
   ~SubscriptionSource() override {
     reader.reset();  // no more listener calls
+    inbox.reset();
     support->deleteData(sample);
   }
 
   void process() override {
     pending.store(0, std::memory_order_release);
+    if (!ready.load(std::memory_order_acquire)) return;  // its reader is being made
     SampleInfo info;
-    while (reader->take(sample, info)) {
-      if (guard && !guard->accepts(info.writer_id)) {
-        refused.add();
-        guard->refused(info.writer_id, host->logger());
-        continue;
-      }
-      info.receive_time = nanoseconds(process_.now_ns());
-      check_clock(clock_, process_, host, topic, info);
-      run_callback([&] { delivery(sample, info); });
+    if (inbox)
+      while (const void* s = inbox->next(info)) deliver(s, info, false);
+    while (reader->take(sample, info)) deliver(sample, info, true);
+  }
+  void deliver(const void* s, SampleInfo& info, bool from_afar) {
+    if (guard && !guard->accepts(info.writer_id)) {
+      refused.add();
+      guard->refused(info.writer_id, host->logger());
+      return;
     }
+    info.receive_time = nanoseconds(process_.now_ns());
+    if (from_afar) check_clock(clock_, process_, host, topic, info);
+    run_callback([&] { delivery(s, info); });
   }
 
   detail::ClockSkewProbe clock_;
-  std::string topic;
+  std::string topic, type;
+  QosProfile qos;
+  const detail::MessageOps* ops = nullptr;  // the type's copy (a dataflow inbox)
 
   detail::Delivery delivery;
   std::unique_ptr<eprosima::fastdds::dds::TopicDataType> support;
@@ -63,10 +72,105 @@ struct SubscriptionSource : Source {
   WriterGuard* guard = nullptr;  // a single-writer topic: samples of other writers are refused
   Counter refused;
   std::unique_ptr<DdsReader> reader;
+  std::atomic<bool> ready{false};  // `reader` is set
+  std::unique_ptr<Inbox> inbox;    // fed by writers on its dataflow thread
   Strand* strand = nullptr;
   ComponentHost* host = nullptr;
   Process::Impl& process_;
 };
+
+Inbox::Inbox(eprosima::fastdds::dds::TopicDataType& support, const detail::MessageOps& ops,
+             std::size_t depth, ThreadLoop& loop, Strand& strand, Source& source)
+    : support_(support),
+      ops_(ops),
+      depth_(depth),
+      loop_(loop),
+      strand_(strand),
+      source_(source),
+      slots_(depth),
+      delivered_(support.createData()),
+      infos_(depth) {
+  for (auto& s : slots_) s = support_.createData();
+}
+
+Inbox::~Inbox() {
+  for (void* s : slots_) support_.deleteData(s);
+  support_.deleteData(delivered_);
+  for (auto& [s, info] : foreign_) support_.deleteData(s);
+  if (foreign_taken_) support_.deleteData(foreign_taken_);
+}
+
+void Inbox::put(const void* sample, const SampleInfo& info) {
+  if (!loop_.on_this_thread()) {
+    void* copy = support_.createData();
+    ops_.copy(copy, sample);
+    {
+      std::lock_guard<std::mutex> lock(foreign_mutex_);
+      foreign_.emplace_back(copy, info);
+      if (foreign_.size() > depth_) {
+        support_.deleteData(foreign_.front().first);
+        foreign_.pop_front();
+      }
+    }
+    foreign_pending_.store(true, std::memory_order_release);
+    strand_.notify(&source_);
+    return;
+  }
+  if (tail_ - head_ == depth_) ++head_;  // keep last: the oldest goes
+  const std::size_t i = tail_ % depth_;
+  ops_.copy(slots_[i], sample);
+  infos_[i] = info;
+  ++tail_;
+  strand_.notify(&source_);
+}
+
+const void* Inbox::next(SampleInfo& info) {
+  if (head_ != tail_) {
+    const std::size_t i = head_++ % depth_;
+    ops_.swap(delivered_, slots_[i]);  // the slot keeps the old sample's memory
+    info = infos_[i];
+    return delivered_;
+  }
+  if (!foreign_pending_.load(std::memory_order_acquire)) return nullptr;
+  std::lock_guard<std::mutex> lock(foreign_mutex_);
+  if (foreign_taken_) support_.deleteData(foreign_taken_);
+  foreign_taken_ = nullptr;
+  if (foreign_.empty()) {
+    foreign_pending_.store(false, std::memory_order_release);
+    return nullptr;
+  }
+  std::tie(foreign_taken_, info) = foreign_.front();
+  foreign_.pop_front();
+  return foreign_taken_;
+}
+
+void wire_dataflow(Process::Impl& proc) {
+  for (const auto& writing : proc.hosts) {
+    ThreadLoop* loop = writing->strand().loop();
+    if (!loop) continue;
+    for (const auto& w : writing->writers)
+      for (const auto& reading : proc.hosts) {
+        if (reading->strand().loop() != loop) continue;
+        for (SubscriptionSource* s : reading->subscriptions) {
+          if (s->topic != w->topic || s->type != w->type || !s->ops ||
+              qos_incompatibility(w->qos, s->qos))
+            continue;
+          if (!proc.session->bypass(*w->writer, *s->reader)) return;  // no in-process bus
+          if (!s->inbox) {
+            const std::size_t depth = s->qos.history == QosProfile::History::kKeepLast
+                                          ? static_cast<std::size_t>(std::max(1, s->qos.depth))
+                                          : Context::kRealtimeRingDepth;
+            s->inbox =
+                std::make_unique<Inbox>(*s->support, *s->ops, depth, *loop, reading->strand(), *s);
+          }
+          w->dataflow.push_back(s->inbox.get());
+          w->dataflow_id = w->writer->id();
+        }
+      }
+  }
+}
+
+namespace {
 
 struct RawSubscriptionSource : Source, RawSubscription {
   RawSubscriptionSource(TopicInfo t, RawDelivery d, Process::Impl& proc)
@@ -78,6 +182,7 @@ struct RawSubscriptionSource : Source, RawSubscription {
 
   void process() override {
     pending.store(0, std::memory_order_release);
+    if (!ready.load(std::memory_order_acquire)) return;  // its reader is being made
     SampleInfo info;
     while (reader->take_raw(payload, info)) {
       info.receive_time = nanoseconds(process_.now_ns());
@@ -94,6 +199,7 @@ struct RawSubscriptionSource : Source, RawSubscription {
   RawDelivery delivery;
   std::vector<std::uint8_t> payload;
   std::unique_ptr<DdsReader> reader;
+  std::atomic<bool> ready{false};  // `reader` is set
   Strand* strand = nullptr;
   ComponentHost* host = nullptr;
   Process::Impl& process_;
@@ -127,7 +233,7 @@ std::shared_ptr<detail::Writer> Context::make_writer(std::string_view port_topic
   if (p.qos.single_writer) proc.guard(p.topic, host_);  // then the writer's creation updates it
   auto w = proc.session->create_writer(p.topic, p.spec.type, p.qos,
                                        writer_identity(proc.graph_name(), host_.name()));
-  auto counting = std::make_shared<ComponentHost::CountingWriter>(std::move(w), p.topic);
+  auto counting = std::make_shared<ComponentHost::CountingWriter>(std::move(w), p);
   {
     std::lock_guard<std::mutex> lock(host_.counters_mutex);
     host_.writers.push_back(counting);
@@ -136,7 +242,7 @@ std::shared_ptr<detail::Writer> Context::make_writer(std::string_view port_topic
 }
 
 void Context::make_reader(std::string_view port_topic, std::string_view type,
-                          detail::Delivery delivery, bool slow) {
+                          detail::Delivery delivery, bool slow, const detail::MessageOps* ops) {
   const ResolvedPort& p = host_.port(port_topic, PortDirection::kInput, type);
   const TypeInfo* info = find_type(p.spec.type);
   if (!info) throw std::logic_error("type " + p.spec.type + " is not registered");
@@ -149,12 +255,22 @@ void Context::make_reader(std::string_view port_topic, std::string_view type,
                                           std::move(delivery), info, host_.proc()),
                                       *strand);
   s->topic = p.topic;
+  s->type = p.spec.type;
+  s->qos = p.qos;
+  if (!slow) {
+    s->ops = ops;
+    std::lock_guard<std::mutex> lock(host_.counters_mutex);
+    host_.subscriptions.push_back(s);
+  }
   if (p.qos.single_writer) {
     s->guard = &host_.proc().guard(p.topic, host_);
     s->refused = counter(p.topic + " refused (not its writer)");
   }
   s->reader = host_.proc().session->create_reader(p.topic, p.spec.type, p.qos,
                                                   [strand, s] { strand->notify(s); });
+  // What arrived while the reader was made (a latched sample) is taken now.
+  s->ready.store(true, std::memory_order_release);
+  strand->notify(s);
 }
 
 void Context::on_writer_alarm(std::function<void(const WriterAlarm&)> callback) {
@@ -279,6 +395,8 @@ std::shared_ptr<const RawSubscription> Context::subscribe_raw(const TopicInfo& t
   Strand* strand = &host_.strand();
   s->reader = host_.proc().session->create_reader(topic.topic, topic.type, topic.qos,
                                                   [strand, s] { strand->notify(s); });
+  s->ready.store(true, std::memory_order_release);
+  strand->notify(s);  // what arrived while the reader was made
   // The source lives as long as the host; the handle does not own it.
   return std::shared_ptr<const RawSubscription>(std::shared_ptr<void>(), s);
 }

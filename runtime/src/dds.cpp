@@ -83,7 +83,11 @@ struct DdsSession::Impl : public fdds::DomainParticipantListener {
   };
   std::map<std::uint64_t, KnownWriter> writers;  // under discovery_mutex
   bool local_only = false;
-  std::unique_ptr<local::Bus> bus;  // a closed world's endpoints (local_only)
+  // The in-process bus: a closed world's only one (local_only); on the wall clock, the bus of the
+  // process's own readers and writers, each also a DDS endpoint for the other processes.
+  std::unique_ptr<local::Bus> bus;
+  bool closed() const { return local_only && bus; }
+  frtps::GuidPrefix_t prefix;  // this participant's
   int domain = 0;
   std::string secured_as;  // the identity, when secured
   std::uint64_t writer_order = 0;
@@ -232,6 +236,7 @@ class WriterImpl : public DdsWriter {
     writer_->get_publication_matched_status(s);
     return s.current_count;
   }
+  std::uint64_t id() const override { return hash_guid(writer_->guid()); }
   bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) override {
     return writer_->wait_for_acknowledgments(duration(timeout)) == ReturnCode_t::RETCODE_OK;
   }
@@ -250,8 +255,15 @@ class WriterImpl : public DdsWriter {
 
 class ReaderImpl : public DdsReader, public fdds::DataReaderListener {
  public:
-  ReaderImpl(fdds::Subscriber* sub, std::function<void()> on_data, DdsSession::Impl& session)
-      : sub_(sub), on_data_(std::move(on_data)), session_(session) {}
+  /// Samples of the other processes, serialized, for the in-process bus (a reader on the wall
+  /// clock): then this reader takes every sample itself as it arrives and hands on those of
+  /// other participants; those of this participant's own writers (they come through the bus)
+  /// are dropped.
+  using Forward =
+      std::function<void(std::shared_ptr<const std::vector<std::uint8_t>>, const SampleInfo&)>;
+  ReaderImpl(fdds::Subscriber* sub, std::function<void()> on_data, DdsSession::Impl& session,
+             Forward forward = nullptr)
+      : sub_(sub), on_data_(std::move(on_data)), session_(session), forward_(std::move(forward)) {}
   ~ReaderImpl() override {
     if (reader_) {
       reader_->set_listener(nullptr);
@@ -271,6 +283,7 @@ class ReaderImpl : public DdsReader, public fdds::DataReaderListener {
     return take_into(&e, info);
   }
   int matched_writers() const override {
+    if (forward_) return remote_writers_.load();
     fdds::SubscriptionMatchedStatus s;
     reader_->get_subscription_matched_status(s);
     return s.current_count;
@@ -283,8 +296,33 @@ class ReaderImpl : public DdsReader, public fdds::DataReaderListener {
     return lost_;
   }
 
-  void on_data_available(fdds::DataReader*) override {
-    if (on_data_) on_data_();
+  // Fast DDS may call it inside create_datareader(), before attach(): from `r`, not reader_.
+  // It holds the reader's lock meanwhile, so the forwarding takes no lock of its own into
+  // Fast DDS (one that a taking thread could hold the other way round).
+  void on_data_available(fdds::DataReader* r) override {
+    if (!forward_) {
+      if (on_data_) on_data_();
+      return;
+    }
+    fdds::SampleInfo si;
+    for (;;) {
+      auto bytes = std::make_shared<std::vector<std::uint8_t>>();
+      Envelope e;
+      e.raw_out = bytes.get();
+      if (r->take_next_sample(&e, &si) != ReturnCode_t::RETCODE_OK) return;
+      if (!si.valid_data || si.sample_identity.writer_guid().guidPrefix == session_.prefix)
+        continue;  // a change of instance state, or this process's own sample
+      SampleInfo info;
+      fill_info(si, info);
+      if (session_.is_lost(info.writer_id, info.sequence)) continue;
+      forward_(std::move(bytes), info);
+    }
+  }
+  void on_subscription_matched(fdds::DataReader*,
+                               const fdds::SubscriptionMatchedStatus& s) override {
+    frtps::GUID_t writer;
+    frtps::iHandle2GUID(writer, s.last_publication_handle);
+    if (writer.guidPrefix != session_.prefix) remote_writers_ += s.current_count_change;
   }
 
  private:
@@ -304,6 +342,87 @@ class ReaderImpl : public DdsReader, public fdds::DataReaderListener {
   std::function<void()> on_data_;
   DdsSession::Impl& session_;
   mutable std::uint64_t lost_ = 0;
+  const Forward forward_;
+  std::atomic<int> remote_writers_{0};
+};
+
+/// A writer on the wall clock: the readers of this process through the in-process bus, those of
+/// the other processes through DDS. A sample goes to DDS only when a reader of another process
+/// is matched, or when the writer keeps a history for late readers (transient local).
+class HybridWriter : public DdsWriter, public fdds::DataWriterListener {
+ public:
+  HybridWriter(DdsSession::Impl& session, bool keeps_history)
+      : session_(session), keeps_history_(keeps_history) {}
+  ~HybridWriter() override {
+    dds_.reset();  // its listener calls end first
+    local_.reset();
+  }
+  void attach(std::unique_ptr<DdsWriter> dds, std::shared_ptr<local::Writer> local) {
+    dds_ = std::move(dds);
+    local_ = std::move(local);
+  }
+  bool write(const void* sample) override {
+    auto bytes = local_->write_serialized(sample);
+    if (!bytes) return false;
+    return !to_dds() || dds_->write_raw(*bytes);
+  }
+  bool write_raw(std::span<const std::uint8_t> payload) override {
+    const bool ok = local_->write_raw(payload);
+    return (!to_dds() || dds_->write_raw(payload)) && ok;
+  }
+  bool write_raw_lost(std::span<const std::uint8_t> payload) override {
+    local_->write_raw_lost(payload);
+    return !to_dds() || dds_->write_raw_lost(payload);
+  }
+  int matched_readers() const override {
+    return local_->matched_readers() + remote_readers_.load(std::memory_order_relaxed);
+  }
+  bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) override {
+    return !to_dds() || dds_->wait_for_acknowledgments(timeout);
+  }
+  std::uint64_t id() const override { return dds_->id(); }
+  void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
+    frtps::GUID_t reader;
+    frtps::iHandle2GUID(reader, s.last_subscription_handle);
+    if (reader.guidPrefix != session_.prefix)
+      remote_readers_.fetch_add(s.current_count_change, std::memory_order_acq_rel);
+  }
+
+ private:
+  bool to_dds() const {
+    return keeps_history_ || remote_readers_.load(std::memory_order_acquire) > 0;
+  }
+  DdsSession::Impl& session_;
+  const bool keeps_history_;
+  std::unique_ptr<DdsWriter> dds_;
+  std::shared_ptr<local::Writer> local_;
+  std::atomic<int> remote_readers_{0};
+};
+
+/// A reader on the wall clock: one queue, the in-process bus reader's, which this process's
+/// writers fill inside their write() and the DDS reader fills with the other processes' samples
+/// as they arrive.
+class HybridReader : public DdsReader {
+ public:
+  explicit HybridReader(std::unique_ptr<DdsReader> local) : local_(std::move(local)) {}
+  ~HybridReader() override {
+    dds_.reset();  // nothing more forwarded
+    local_.reset();
+  }
+  void attach(std::unique_ptr<ReaderImpl> dds) { dds_ = std::move(dds); }
+  bool take(void* sample, SampleInfo& info) override { return local_->take(sample, info); }
+  bool take_raw(std::vector<std::uint8_t>& payload, SampleInfo& info) override {
+    return local_->take_raw(payload, info);
+  }
+  int matched_writers() const override {
+    return local_->matched_writers() + dds_->matched_writers();
+  }
+  std::uint64_t lost_samples() const override { return dds_->lost_samples(); }
+  DdsReader& local() { return *local_; }
+
+ private:
+  std::unique_ptr<DdsReader> local_;
+  std::unique_ptr<ReaderImpl> dds_;
 };
 
 }  // namespace
@@ -371,11 +490,18 @@ DdsSession::DdsSession(int domain, const std::string& participant_name, bool loc
   // HUBOT_SIM_THROUGH_DDS=1: the closed world through Fast DDS instead, its endpoints in a
   // partition named after this participant, which no other participant's endpoints are in —
   // the reference the benchmark measures the bus against (docs/performance.md).
+  impl_->prefix = impl_->participant->guid().guidPrefix;
   const char* through_dds = std::getenv("HUBOT_SIM_THROUGH_DDS");
   if (local_only && !(through_dds && std::string(through_dds) == "1")) {
     impl_->bus = std::make_unique<local::Bus>(participant_id());
     return;
   }
+  // The wall clock: the readers and writers of this process meet on the in-process bus, and
+  // DDS carries only what another process reads or writes. HUBOT_IN_PROCESS_BUS=0: everything
+  // through Fast DDS, as before the bus (the reference docs/performance.md measures it against).
+  const char* bus = std::getenv("HUBOT_IN_PROCESS_BUS");
+  if (!local_only && !(bus && std::string(bus) == "0"))
+    impl_->bus = std::make_unique<local::Bus>(participant_id());
   fdds::PublisherQos pub_qos = fdds::PUBLISHER_QOS_DEFAULT;
   fdds::SubscriberQos sub_qos = fdds::SUBSCRIBER_QOS_DEFAULT;
   if (local_only) {
@@ -424,13 +550,13 @@ std::uint64_t DdsSession::participant_id() const {
 int DdsSession::domain() const { return impl_->domain; }
 
 void DdsSession::use_clock(std::function<std::int64_t()> now_ns) {
-  if (impl_->bus) impl_->bus->use_clock(std::move(now_ns));
+  if (impl_->closed()) impl_->bus->use_clock(std::move(now_ns));
 }
 
 std::shared_ptr<DdsWriter> DdsSession::create_writer(const std::string& topic,
                                                      const std::string& type, const QosProfile& qos,
                                                      const std::string& identity) {
-  if (impl_->bus) {
+  if (impl_->closed()) {
     Impl* impl = impl_.get();
     auto changed = [impl](const std::string& t) {
       std::lock_guard<std::mutex> lock(impl->changed_mutex);
@@ -449,19 +575,30 @@ std::shared_ptr<DdsWriter> DdsSession::create_writer(const std::string& topic,
       identity.empty() ? impl_->participant->get_qos().name().to_string() : identity;
   const std::string announced = std::string(kIdentityTag) + who;
   wqos.user_data().data_vec(std::vector<frtps::octet>(announced.begin(), announced.end()));
-  fdds::DataWriter* w = impl_->publisher->create_datawriter(t, wqos, nullptr);
+  std::shared_ptr<HybridWriter> hybrid;
+  if (impl_->bus)
+    hybrid = std::make_shared<HybridWriter>(
+        *impl_, qos.durability == QosProfile::Durability::kTransientLocal);
+  fdds::DataWriter* w = impl_->publisher->create_datawriter(
+      t, wqos, hybrid.get(),
+      hybrid ? fdds::StatusMask::publication_matched() : fdds::StatusMask::none());
   if (!w && !impl_->secured_as.empty())
     throw std::runtime_error("access control refused a writer of topic '" + topic +
                              "': identity '" + impl_->secured_as +
                              "' may not publish it (its permissions.xml)");
   if (!w) throw std::runtime_error("cannot create a writer on topic '" + topic + "'");
-  auto writer = std::make_shared<WriterImpl>(impl_->publisher, w, *impl_, topic);
+  auto writer = std::make_unique<WriterImpl>(impl_->publisher, w, *impl_, topic);
   impl_->writer_seen(hash_guid(w->guid()), topic, who, true, true);
-  return writer;
+  if (!hybrid) return writer;
+  // The bus writer carries the DDS writer's id, the one writers_of() and the single-writer
+  // rule know it by.
+  auto local = impl_->bus->create_writer(topic, type, qos, who, nullptr, hash_guid(w->guid()));
+  hybrid->attach(std::move(writer), std::move(local));
+  return hybrid;
 }
 
 std::vector<WriterIdentity> DdsSession::writers_of(const std::string& topic) const {
-  if (impl_->bus) return impl_->bus->writers_of(topic);
+  if (impl_->closed()) return impl_->bus->writers_of(topic);
   std::vector<std::pair<std::uint64_t, WriterIdentity>> found;
   {
     std::lock_guard<std::mutex> lock(impl_->discovery_mutex);
@@ -483,24 +620,44 @@ void DdsSession::on_writers_changed(std::function<void(const std::string&)> call
 std::unique_ptr<DdsReader> DdsSession::create_reader(const std::string& topic,
                                                      const std::string& type, const QosProfile& qos,
                                                      std::function<void()> on_data) {
-  if (impl_->bus) return impl_->bus->create_reader(topic, type, qos, std::move(on_data));
+  if (impl_->closed()) return impl_->bus->create_reader(topic, type, qos, std::move(on_data));
   fdds::Topic* t = impl_->topic(topic, type);
   fdds::DataReaderQos rqos = impl_->subscriber->get_default_datareader_qos();
   apply(rqos, qos);
-  auto reader = std::make_unique<ReaderImpl>(impl_->subscriber, std::move(on_data), *impl_);
-  fdds::DataReader* r = impl_->subscriber->create_datareader(t, rqos, reader.get(),
-                                                             fdds::StatusMask::data_available());
+  const bool hybrid = impl_->bus != nullptr;
+  // On the wall clock the bus reader first: the DDS reader forwards into it from its creation.
+  std::unique_ptr<HybridReader> both;
+  ReaderImpl::Forward forward;
+  if (hybrid) {
+    both = std::make_unique<HybridReader>(
+        impl_->bus->create_reader(topic, type, qos, std::move(on_data)));
+    forward = impl_->bus->inlet(both->local());
+  }
+  auto reader = std::make_unique<ReaderImpl>(impl_->subscriber, hybrid ? nullptr : on_data, *impl_,
+                                             std::move(forward));
+  fdds::DataReader* r = impl_->subscriber->create_datareader(
+      t, rqos, reader.get(),
+      hybrid ? fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched()
+             : fdds::StatusMask::data_available());
   if (!r && !impl_->secured_as.empty())
     throw std::runtime_error("access control refused a reader of topic '" + topic +
                              "': identity '" + impl_->secured_as +
                              "' may not subscribe to it (its permissions.xml)");
   if (!r) throw std::runtime_error("cannot create a reader on topic '" + topic + "'");
   reader->attach(r);
-  return reader;
+  if (!hybrid) return reader;
+  both->attach(std::move(reader));
+  return both;
+}
+
+bool DdsSession::bypass(DdsWriter& writer, DdsReader& reader) {
+  auto* w = dynamic_cast<HybridWriter*>(&writer);
+  auto* r = dynamic_cast<HybridReader*>(&reader);
+  return w && r && impl_->bus->bypass(w->id(), r->local());
 }
 
 std::vector<DiscoveredEndpoint> DdsSession::discovered() const {
-  if (impl_->bus) return impl_->bus->endpoints();
+  if (impl_->closed()) return impl_->bus->endpoints();
   std::lock_guard<std::mutex> lock(impl_->discovery_mutex);
   std::vector<DiscoveredEndpoint> out;
   for (const auto& [id, e] : impl_->endpoints) {
@@ -513,7 +670,7 @@ std::vector<DiscoveredEndpoint> DdsSession::discovered() const {
 
 std::optional<DiscoveredEndpoint> DdsSession::wait_for_writer(
     const std::string& topic, std::chrono::nanoseconds timeout) const {
-  if (impl_->bus) return impl_->bus->wait_for_writer(topic, timeout);
+  if (impl_->closed()) return impl_->bus->wait_for_writer(topic, timeout);
   std::unique_lock<std::mutex> lock(impl_->discovery_mutex);
   std::optional<DiscoveredEndpoint> found;
   impl_->discovery_cv.wait_for(lock, timeout, [&] {

@@ -299,9 +299,9 @@ class Loader {
     const std::string& file = scope.file;
     const std::string& host = scope.host;
     const std::string& process = scope.process;
-    static const std::set<std::string> keys = {"name",       "type",       "host",  "process",
-                                               "namespace",  "params",     "remap", "qos",
-                                               "own_thread", "description"};
+    static const std::set<std::string> keys = {"name",       "type",   "host",       "process",
+                                               "namespace",  "params", "remap",      "qos",
+                                               "own_thread", "thread", "description"};
     check_keys(c, keys, "a component entry");
     ComponentEntry e;
     e.mark = mark_of(c, file);
@@ -326,6 +326,17 @@ class Loader {
         e.own_thread = s == "true";
       else
         problem(mark_of(t, file), "own_thread must be true or false, got '" + s + "'");
+    }
+    if (const auto t = c["thread"]) {
+      e.thread = subst(t);
+      if (!valid_identifier(e.thread))
+        problem(mark_of(t, file), "thread '" + e.thread + "' of component '" + e.name +
+                                      "': a thread name of letters, digits, '_' and '-'");
+      else if (e.own_thread == false)
+        problem(mark_of(t, file),
+                "component '" + e.name + "' has 'thread: " + e.thread +
+                    "' and 'own_thread: false': a thread of the runtime's, or the "
+                    "delivering thread (remove one)");
     }
     auto settings = [&](const char* key, std::vector<ComponentEntry::Setting>& out) {
       const auto n = c[key];

@@ -123,7 +123,8 @@ void resolve(CheckedGraph& cg, const Catalog& catalog) {
     ResolvedComponent rc;
     rc.entry = &e;
     rc.plugin = plugin;
-    rc.own_thread = e.own_thread.value_or(spec.own_thread);
+    rc.own_thread = !e.thread.empty() || e.own_thread.value_or(spec.own_thread);
+    rc.thread = e.thread;
     for (const auto& p : spec.params) {
       rc.params[p.name] = p.default_value;
       if (auto it = shared.find(p.name); !p.section.empty() && it != shared.end())

@@ -53,33 +53,62 @@ void ComponentHost::slow_thread_loop() {
   strand.run();  // releases the hold taken at construction
   std::vector<pollfd> fds(1);
   while (!strand.stopping()) {
-    if (!strand.has_requests() && !strand.wait(0, fds, {})) break;
+    if (!strand.has_requests() && !strand.loop()->wait(0, fds)) break;
     if (strand.has_requests()) strand.run();
   }
 }
 
-void ComponentHost::own_thread_loop() {
+void ComponentHost::thread_loop(const std::vector<ComponentHost*>& members) {
+  ThreadLoop& loop = *members.front()->strand_.loop();
   // A control loop deserves the CPU when it is due.
-  realtime = priority_ == ThreadPriority::kRealtime && become_realtime();
+  const bool wants_realtime = std::any_of(members.begin(), members.end(), [](ComponentHost* h) {
+    return h->priority_ == ThreadPriority::kRealtime;
+  });
+  const bool realtime = wants_realtime && become_realtime();
   prctl(PR_SET_TIMERSLACK, 1UL);
-  name_this_thread(name_);
-  strand_.run();  // releases the hold taken at construction
-  std::vector<pollfd> fds(1 + fd_sources.size());
-  for (std::size_t i = 0; i < fd_sources.size(); ++i)
-    fds[i + 1] = pollfd{fd_sources[i]->fd, POLLIN, 0};
-  std::vector<Source*> watched(fd_sources.begin(), fd_sources.end());
-  while (!strand_.stopping()) {
-    const std::int64_t deadline = own_timers.empty() ? 0 : own_timers.next_due();
-    if (!strand_.has_requests() && (deadline == 0 || deadline > steady_ns())) {
-      if (!strand_.wait(deadline, fds, watched)) break;
+  name_this_thread(loop.name());
+  std::vector<pollfd> fds(1);
+  std::vector<FdSource*> watched;
+  for (ComponentHost* h : members) {
+    h->realtime = realtime;
+    h->strand_.run();  // releases the hold taken at construction
+    for (FdSource* f : h->fd_sources) {
+      fds.push_back(pollfd{f->fd, POLLIN, 0});
+      watched.push_back(f);
+    }
+  }
+  auto any_requests = [&] {
+    return std::any_of(members.begin(), members.end(),
+                       [](ComponentHost* h) { return h->strand_.has_requests(); });
+  };
+  while (!loop.stopping()) {
+    std::int64_t deadline = 0;
+    for (ComponentHost* h : members)
+      if (!h->own_timers.empty() && (deadline == 0 || h->own_timers.next_due() < deadline))
+        deadline = h->own_timers.next_due();
+    if (!any_requests() && (deadline == 0 || deadline > steady_ns())) {
+      if (!loop.wait(deadline, fds)) break;
+      for (std::size_t i = 1; i < fds.size(); ++i)
+        if (fds[i].revents & (POLLIN | POLLERR | POLLHUP))
+          watched[i - 1]->strand->post_local(watched[i - 1]);
     }
     const std::int64_t now = steady_ns();
-    while (!own_timers.empty() && own_timers.next_due() <= now) {
-      auto e = own_timers.pop();
-      own_timers.push(e.timer->serve(e.due, now), e.timer);
-      strand_.post_local(e.timer);
+    for (ComponentHost* h : members)
+      while (!h->own_timers.empty() && h->own_timers.next_due() <= now) {
+        auto e = h->own_timers.pop();
+        h->own_timers.push(e.timer->serve(e.due, now), e.timer);
+        h->strand_.post_local(e.timer);
+      }
+    // Until every member is idle: what one publishes to another on this thread is that one's
+    // input, and runs now, with no hand-off.
+    for (bool ran = true; ran && !loop.stopping();) {
+      ran = false;
+      for (ComponentHost* h : members)
+        if (h->strand_.has_requests()) {
+          h->strand_.run();
+          ran = true;
+        }
     }
-    if (strand_.has_requests()) strand_.run();
   }
 }
 

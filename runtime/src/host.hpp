@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -24,6 +25,10 @@
 #include "strand.hpp"
 #include "timers.hpp"
 #include "writer_guard.hpp"
+
+namespace eprosima::fastdds::dds {
+class TopicDataType;
+}
 
 namespace hubot {
 
@@ -53,6 +58,16 @@ struct Process::Impl {
     return options.graph_name.empty() ? options.name : options.graph_name;
   }
   std::vector<std::unique_ptr<ComponentHost>> hosts;
+  // Wall clock: the dataflow threads (`thread: NAME`), by name; a component with a thread of its
+  // own has one made for it.
+  std::map<std::string, std::shared_ptr<ThreadLoop>> thread_loops;
+  std::shared_ptr<ThreadLoop> loop_for(const ResolvedComponent& rc) {
+    if (options.clock != ClockKind::kWall || !rc.own_thread) return nullptr;
+    if (rc.thread.empty()) return std::make_shared<ThreadLoop>(rc.entry->full_name());
+    auto& loop = thread_loops[rc.thread];
+    if (!loop) loop = std::make_shared<ThreadLoop>(rc.thread);
+    return loop;
+  }
   bool started = false;
   bool stopped = false;
   std::atomic<std::int64_t> sim_now{0};
@@ -231,6 +246,48 @@ struct ParamChangeSource : QueueSource<ParameterChangeRequest> {
   ComponentHost* host = nullptr;
 };
 
+/// The inbox of a reader that its writer feeds on the dataflow thread they share (wire_dataflow):
+/// the writer copies each sample into a slot and notifies the reader's strand, which runs when
+/// the running callback returns, on the same thread — no lock, no allocation once the slots have
+/// grown to the samples, no hand-off. The reader swaps a slot's sample out to deliver it, so
+/// what its callback reads is never written meanwhile, however much arrives. Keep last `depth`,
+/// as the reader's QoS asks. A sample published from another thread (a component's slow side)
+/// is queued under a lock instead, and wakes the thread.
+class Inbox {
+ public:
+  Inbox(eprosima::fastdds::dds::TopicDataType& support, const detail::MessageOps& ops,
+        std::size_t depth, ThreadLoop& loop, Strand& strand, Source& source);
+  ~Inbox();
+  Inbox(const Inbox&) = delete;
+  Inbox& operator=(const Inbox&) = delete;
+  void put(const void* sample, const SampleInfo& info);
+  /// The next sample (valid until the next call), or null.
+  const void* next(SampleInfo& info);
+
+ private:
+  eprosima::fastdds::dds::TopicDataType& support_;
+  const detail::MessageOps& ops_;
+  std::size_t depth_;
+  ThreadLoop& loop_;
+  Strand& strand_;
+  Source& source_;
+  std::vector<void*> slots_;
+  void* delivered_;  // the sample being delivered, swapped out of its slot
+  std::vector<SampleInfo> infos_;
+  std::size_t head_ = 0, tail_ = 0;
+  // From other threads.
+  std::atomic<bool> foreign_pending_{false};
+  std::mutex foreign_mutex_;
+  std::deque<std::pair<void*, SampleInfo>> foreign_;
+  void* foreign_taken_ = nullptr;
+};
+
+/// Wires the dataflow threads at start: each writer of a component on one feeds the readers of
+/// the same topic on that thread through their inboxes, and the DDS session no longer does.
+void wire_dataflow(Process::Impl& proc);
+
+struct SubscriptionSource;
+
 class ComponentHost final : public CallbackRunner {
  public:
   ComponentHost(Process::Impl& proc, const ResolvedComponent& rc)
@@ -244,7 +301,7 @@ class ComponentHost final : public CallbackRunner {
         graph_host_(rc.entry->host),
         current_params_(rc.params),
         logger_(make_logger(name_)),
-        strand_(rc.own_thread && proc.options.clock == ClockKind::kWall),
+        strand_(proc.loop_for(rc)),
         context_(*this) {}
 
   ~ComponentHost() override {
@@ -312,21 +369,35 @@ class ComponentHost final : public CallbackRunner {
   NoticeSource* notices = nullptr;             // when the component hears the launch's notices
 
   struct CountingWriter : detail::Writer {
-    explicit CountingWriter(std::shared_ptr<DdsWriter> w, std::string t)
-        : writer(std::move(w)), topic(std::move(t)) {}
+    CountingWriter(std::shared_ptr<DdsWriter> w, const ResolvedPort& p)
+        : writer(std::move(w)), topic(p.topic), type(p.spec.type), qos(p.qos) {}
     bool write(const void* sample) override {
       const bool ok = writer->write(sample);
       (ok ? written : failed).fetch_add(1, std::memory_order_relaxed);
       return ok;
     }
     int matched_readers() const override { return writer->matched_readers(); }
+    void feed_dataflow(const void* sample) override {
+      if (dataflow.empty()) return;
+      SampleInfo info;
+      info.writer_id = dataflow_id;
+      info.sequence = ++dataflow_sequence;
+      info.source_time = std::chrono::duration_cast<nanoseconds>(
+          std::chrono::system_clock::now().time_since_epoch());
+      for (Inbox* inbox : dataflow) inbox->put(sample, info);
+    }
     std::shared_ptr<DdsWriter> writer;
-    std::string topic;
+    std::string topic, type;
+    QosProfile qos;
     std::atomic<std::uint64_t> written{0};
     std::atomic<std::uint64_t> failed{0};
+    std::vector<Inbox*> dataflow;   // readers on its dataflow thread (wire_dataflow)
+    std::uint64_t dataflow_id = 0;  // its writer's id, for their SampleInfo
+    std::atomic<std::uint64_t> dataflow_sequence{0};
   };
 
   std::vector<std::unique_ptr<Source>> sources;
+  std::vector<SubscriptionSource*> subscriptions;  // typed ones on its strand
   std::vector<std::shared_ptr<CountingWriter>> writers;
   std::vector<TimerSource*> timers;
   std::vector<FdSource*> fd_sources;   // own thread only
@@ -342,8 +413,10 @@ class ComponentHost final : public CallbackRunner {
   /// Runs a callback of one of this component's sources: counts, errors, failure policy.
   void run(Source& source, CallbackRef callback) override;
 
-  /// The own thread's loop: timers, watched descriptors and deliveries, until stopped.
-  void own_thread_loop();
+  /// The loop of a thread of the runtime's that runs `members` (a component's own thread, or a
+  /// dataflow thread they share): their timers, watched descriptors and deliveries, each
+  /// member's callbacks as their inputs arrive, until stopped.
+  static void thread_loop(const std::vector<ComponentHost*>& members);
 
   /// Takes a new source of callbacks: runs on this component's strand, under its policy.
   template <class S>

@@ -33,7 +33,8 @@ struct ReaderState {
   // a callback may publish to a topic its own component reads.
   std::recursive_mutex callback_mutex;
   std::function<void()> on_data;
-  int matched_writers = 0;  // under the bus lock
+  int matched_writers = 0;              // under the bus lock
+  std::vector<std::uint64_t> bypassed;  // writers it takes from elsewhere; under the bus lock
 
   void push(const Sample& s) {
     std::lock_guard<std::mutex> lock(queue_mutex);
@@ -48,52 +49,6 @@ struct ReaderState {
 };
 
 namespace {
-
-class Writer final : public DdsWriter {
- public:
-  Writer(Bus& bus, WriterState* state, std::function<void(const std::string&)> changed)
-      : bus_(bus), state_(state), changed_(std::move(changed)) {
-    support_ = bus_.support(state_->type);
-  }
-  ~Writer() override {
-    const std::string topic = state_->topic;
-    bus_.remove_writer(state_);
-    if (changed_) changed_(topic);
-  }
-  bool write(const void* sample) override {
-    if (!support_) return false;
-    auto* data = const_cast<void*>(sample);
-    const std::uint32_t n = support_->getSerializedSizeProvider(data)();
-    if (payload_.max_size < n) payload_.reserve(n);
-    payload_.length = 0;
-    if (!support_->serialize(data, &payload_)) return false;
-    return bus_.publish(*state_,
-                        std::make_shared<const std::vector<std::uint8_t>>(
-                            payload_.data, payload_.data + payload_.length),
-                        false);
-  }
-  bool write_raw(std::span<const std::uint8_t> payload) override {
-    return bus_.publish(
-        *state_, std::make_shared<const std::vector<std::uint8_t>>(payload.begin(), payload.end()),
-        false);
-  }
-  bool write_raw_lost(std::span<const std::uint8_t> payload) override {
-    return bus_.publish(
-        *state_, std::make_shared<const std::vector<std::uint8_t>>(payload.begin(), payload.end()),
-        true);
-  }
-  int matched_readers() const override;
-  bool wait_for_acknowledgments(std::chrono::nanoseconds) override {
-    return true;
-  }  // delivered inside write()
-
- private:
-  Bus& bus_;
-  WriterState* state_;
-  std::function<void(const std::string&)> changed_;
-  fdds::TopicDataType* support_ = nullptr;
-  frtps::SerializedPayload_t payload_;
-};
 
 class Reader final : public DdsReader {
  public:
@@ -137,6 +92,8 @@ class Reader final : public DdsReader {
   }
   int matched_writers() const override;
   std::uint64_t lost_samples() const override { return 0; }  // nothing is lost in a process
+  ReaderState& state() { return *state_; }
+  std::shared_ptr<ReaderState> shared_state() const { return state_; }
 
  private:
   bool next(Sample& s) {
@@ -151,10 +108,73 @@ class Reader final : public DdsReader {
   fdds::TopicDataType* support_ = nullptr;
 };
 
-int Writer::matched_readers() const { return bus_.matched_readers(*state_); }
 int Reader::matched_writers() const { return bus_.matched_writers(*state_); }
 
 }  // namespace
+
+Writer::Writer(Bus& bus, WriterState* state, std::function<void(const std::string&)> changed)
+    : bus_(bus), state_(state), changed_(std::move(changed)) {
+  support_ = bus_.support(state_->type);
+}
+
+Writer::~Writer() {
+  const std::string topic = state_->topic;
+  bus_.remove_writer(state_);
+  if (changed_) changed_(topic);
+}
+
+std::shared_ptr<const std::vector<std::uint8_t>> Writer::write_serialized(const void* sample) {
+  if (!support_) return nullptr;
+  auto* data = const_cast<void*>(sample);
+  const std::uint32_t n = support_->getSerializedSizeProvider(data)();
+  // Serialized straight into the bytes the readers share: one copy of the sample.
+  auto bytes = std::make_shared<std::vector<std::uint8_t>>(n);
+  frtps::SerializedPayload_t view;
+  view.data = bytes->data();
+  view.max_size = n;
+  const bool ok = support_->serialize(data, &view);
+  const std::uint32_t length = view.length;
+  view.data = nullptr;  // not the payload's to free
+  if (!ok) return nullptr;
+  bytes->resize(length);
+  bus_.publish(*state_, bytes, false);
+  return bytes;
+}
+
+bool Writer::write_raw(std::span<const std::uint8_t> payload) {
+  return bus_.publish(
+      *state_, std::make_shared<const std::vector<std::uint8_t>>(payload.begin(), payload.end()),
+      false);
+}
+
+bool Writer::write_raw_lost(std::span<const std::uint8_t> payload) {
+  return bus_.publish(
+      *state_, std::make_shared<const std::vector<std::uint8_t>>(payload.begin(), payload.end()),
+      true);
+}
+
+int Writer::matched_readers() const { return bus_.matched_readers(*state_); }
+
+std::uint64_t Writer::id() const { return state_->id; }
+
+std::function<void(std::shared_ptr<const std::vector<std::uint8_t>>, const SampleInfo&)> Bus::inlet(
+    DdsReader& reader) {
+  std::weak_ptr<ReaderState> state = dynamic_cast<Reader&>(reader).shared_state();
+  return [state](std::shared_ptr<const std::vector<std::uint8_t>> bytes, const SampleInfo& info) {
+    auto r = state.lock();
+    if (!r) return;
+    r->push(Sample{std::move(bytes), info});
+    r->notify();
+  };
+}
+
+bool Bus::bypass(std::uint64_t writer_id, DdsReader& reader) {
+  auto* r = dynamic_cast<Reader*>(&reader);
+  if (!r) return false;
+  std::lock_guard<std::mutex> lock(mutex_);
+  r->state().bypassed.push_back(writer_id);
+  return true;
+}
 
 Bus::~Bus() = default;
 
@@ -175,9 +195,10 @@ bool Bus::matches(const WriterState& w, const ReaderState& r) {
   return w.topic == r.topic && w.type == r.type && !qos_incompatibility(w.qos, r.qos);
 }
 
-std::shared_ptr<DdsWriter> Bus::create_writer(
-    const std::string& topic, const std::string& type, const QosProfile& qos,
-    const std::string& identity, std::function<void(const std::string&)> writers_changed) {
+std::shared_ptr<Writer> Bus::create_writer(const std::string& topic, const std::string& type,
+                                           const QosProfile& qos, const std::string& identity,
+                                           std::function<void(const std::string&)> writers_changed,
+                                           std::uint64_t id) {
   auto* w = new WriterState;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -185,7 +206,7 @@ std::shared_ptr<DdsWriter> Bus::create_writer(
       if (o->topic == topic && o->type != type)
         throw std::runtime_error("topic '" + topic + "' is already used with type " + o->type +
                                  ", not " + type);
-    w->id = (participant_ << 16) ^ next_id_++;
+    w->id = id != 0 ? id : (participant_ << 16) ^ next_id_++;
     w->topic = topic;
     w->type = type;
     w->identity = identity;
@@ -287,7 +308,9 @@ bool Bus::publish(WriterState& w, std::shared_ptr<const std::vector<std::uint8_t
     }
     to.reserve(w.matched.size());
     for (const auto& weak : w.matched)
-      if (auto r = weak.lock()) to.push_back(std::move(r));
+      if (auto r = weak.lock())
+        if (std::find(r->bypassed.begin(), r->bypassed.end(), w.id) == r->bypassed.end())
+          to.push_back(std::move(r));
   }
   for (const auto& r : to) r->push(s);
   for (const auto& r : to) r->notify();

@@ -102,9 +102,20 @@ void Process::start() {
         impl_->deferred_realtime_wanted || h->priority() == ThreadPriority::kRealtime;
   if (!impl_->deferred.empty())
     impl_->deferred_thread = std::thread([this] { impl_->deferred_loop(); });
+  // The components of one dataflow thread feed each other on it (context.cpp).
+  if (!sim) wire_dataflow(*impl_);
+  std::map<ThreadLoop*, std::vector<ComponentHost*>> threads;
+  for (auto& h : impl_->hosts)
+    if (ThreadLoop* loop = h->strand().loop()) threads[loop].push_back(h.get());
   for (auto& h : impl_->hosts) {
     ComponentHost* hp = h.get();
-    h->strand().enable([hp] { hp->own_thread_loop(); });
+    ThreadLoop* loop = h->strand().loop();
+    if (loop && !loop->started()) {
+      const auto members = threads[loop];
+      h->strand().enable([members] { ComponentHost::thread_loop(members); });
+    } else {
+      h->strand().enable({});
+    }
     if (Strand* slow = h->slow_strand_if_any()) slow->enable([hp] { hp->slow_thread_loop(); });
   }
   // A secured graph's permissions name only its own topics (docs/introspection.md);

@@ -11,32 +11,82 @@
 
 namespace hubot {
 
-Strand::Strand(bool own_thread) : own_thread_(own_thread) {
-  if (own_thread_) {
-    event_fd_ = ::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
-    if (event_fd_ < 0) throw std::runtime_error(std::string("eventfd: ") + std::strerror(errno));
+ThreadLoop::ThreadLoop(std::string name) : name_(std::move(name)) {
+  event_fd_ = ::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
+  if (event_fd_ < 0) throw std::runtime_error(std::string("eventfd: ") + std::strerror(errno));
+}
+
+ThreadLoop::~ThreadLoop() {
+  stop();
+  ::close(event_fd_);
+}
+
+const ThreadLoop*& ThreadLoop::current() {
+  thread_local const ThreadLoop* loop = nullptr;
+  return loop;
+}
+
+void ThreadLoop::start(std::function<void()> body) {
+  if (thread_.joinable() || stop_.load()) return;
+  thread_ = std::thread([this, body = std::move(body)] {
+    current() = this;
+    body();
+  });
+}
+
+void ThreadLoop::stop() {
+  stop_.store(true);
+  wake();
+  if (thread_.joinable() && !on_this_thread()) thread_.join();
+}
+
+void ThreadLoop::wake() {
+  const std::uint64_t one = 1;
+  while (::write(event_fd_, &one, sizeof one) < 0 && errno == EINTR) {
   }
 }
 
-Strand::~Strand() {
-  disable();
-  if (event_fd_ >= 0) ::close(event_fd_);
+bool ThreadLoop::wait(std::int64_t deadline, std::vector<pollfd>& fds) {
+  fds[0] = pollfd{event_fd_, POLLIN, 0};
+  timespec ts{};
+  timespec* timeout = nullptr;
+  if (deadline > 0) {
+    const std::int64_t left = std::max<std::int64_t>(0, deadline - steady_ns());
+    ts.tv_sec = static_cast<time_t>(left / 1'000'000'000);
+    ts.tv_nsec = static_cast<long>(left % 1'000'000'000);
+    timeout = &ts;
+  }
+  for (auto& f : fds) f.revents = 0;
+  const int n = ::ppoll(fds.data(), fds.size(), timeout, nullptr);
+  if (n > 0 && (fds[0].revents & POLLIN)) {
+    std::uint64_t count;
+    (void)!::read(event_fd_, &count, sizeof count);
+  }
+  return !stop_.load();
 }
+
+Strand::Strand(bool own_thread)
+    : Strand(own_thread ? std::make_shared<ThreadLoop>("strand") : nullptr) {}
+
+Strand::Strand(std::shared_ptr<ThreadLoop> loop) : loop_(std::move(loop)) {}
+
+Strand::~Strand() { disable(); }
 
 void Strand::notify(Source* s) {
   s->pending.fetch_add(1, std::memory_order_acq_rel);
   if (requests_.fetch_add(1, std::memory_order_acq_rel) == 0) {
-    if (own_thread_)
-      wake();
-    else
+    if (!loop_)
       run();
+    else if (!loop_->on_this_thread())
+      loop_->wake();
+    // else: the loop's own thread runs it when the running callback returns
   }
 }
 
 void Strand::enable(std::function<void()> thread_body) {
   enabled_ = true;
-  if (own_thread_) {
-    thread_ = std::thread(std::move(thread_body));
+  if (loop_) {
+    if (thread_body) loop_->start(std::move(thread_body));
   } else {
     run();  // releases the hold taken at construction
   }
@@ -45,9 +95,8 @@ void Strand::enable(std::function<void()> thread_body) {
 void Strand::disable() {
   if (disabled_.exchange(true)) return;
   if (!enabled_) return;  // never released its initial hold: nothing can run
-  if (own_thread_) {
-    stop_thread();
-    if (thread_.joinable()) thread_.join();
+  if (loop_) {
+    loop_->stop();
     return;
   }
   // Take the strand as a runner would; a callback running on another thread finishes first.
@@ -75,40 +124,12 @@ void Strand::run() {
   } while (requests_.fetch_sub(seen, std::memory_order_acq_rel) != seen);
 }
 
-// Own-thread waiting: notifications write an eventfd that the thread polls together with
-// the file descriptors its component watches.
-void Strand::wake() {
-  const std::uint64_t one = 1;
-  while (::write(event_fd_, &one, sizeof one) < 0 && errno == EINTR) {
-  }
-}
-
-void Strand::stop_thread() {
-  stop_thread_.store(true);
-  wake();
-}
-
 bool Strand::wait(std::int64_t deadline, std::vector<pollfd>& fds,
                   const std::vector<Source*>& fd_sources) {
-  fds[0] = pollfd{event_fd_, POLLIN, 0};
-  timespec ts{};
-  timespec* timeout = nullptr;
-  if (deadline > 0) {
-    const std::int64_t left = std::max<std::int64_t>(0, deadline - steady_ns());
-    ts.tv_sec = static_cast<time_t>(left / 1'000'000'000);
-    ts.tv_nsec = static_cast<long>(left % 1'000'000'000);
-    timeout = &ts;
-  }
-  const int n = ::ppoll(fds.data(), fds.size(), timeout, nullptr);
-  if (n > 0) {
-    if (fds[0].revents & POLLIN) {
-      std::uint64_t count;
-      (void)!::read(event_fd_, &count, sizeof count);
-    }
-    for (std::size_t i = 1; i < fds.size(); ++i)
-      if (fds[i].revents & (POLLIN | POLLERR | POLLHUP)) post_local(fd_sources[i - 1]);
-  }
-  return !stop_thread_.load();
+  const bool going = loop_->wait(deadline, fds);
+  for (std::size_t i = 1; i < fds.size(); ++i)
+    if (fds[i].revents & (POLLIN | POLLERR | POLLHUP)) post_local(fd_sources[i - 1]);
+  return going;
 }
 
 void Strand::post_local(Source* s) {

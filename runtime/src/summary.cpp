@@ -7,6 +7,15 @@
 
 namespace hubot {
 
+namespace {
+/// "  [own thread]", "  [thread control, SCHED_FIFO]" (a dataflow thread it shares).
+std::string thread_text(ComponentHost& h) {
+  const std::string& thread = h.strand().loop()->name();
+  return std::string("  [") + (thread == h.name() ? "own thread" : "thread " + thread) +
+         (h.realtime ? ", SCHED_FIFO]" : "]");
+}
+}  // namespace
+
 std::string Process::summary() const {
   std::ostringstream out;
   char line[512];
@@ -25,7 +34,7 @@ std::string Process::summary() const {
                   " publish failures %" PRIu64 "%s\n",
                   h->name().c_str(), h->type().c_str(), callbacks, errors, written, failed,
                   h->strand().own_thread()
-                      ? (h->realtime ? "  [own thread, SCHED_FIFO]" : "  [own thread]")
+                      ? thread_text(*h).c_str()
                       : (!h->timers.empty() && impl_->timers_realtime
                              ? "  [timers on the process timer thread, SCHED_FIFO]"
                              : ""));

@@ -34,7 +34,8 @@ TEST(Plugins, TypeNameMustMatchFileName) {
 
 TEST(Plugins, AbiMismatch) {
   EXPECT_EQ(why("libhubot_component_broken_abi.so"),
-            "built for component ABI 42, this runtime is ABI 1; rebuild it");
+            "built for component ABI " + std::to_string(kComponentAbiVersion + 41) +
+                ", this runtime is ABI " + std::to_string(kComponentAbiVersion) + "; rebuild it");
 }
 
 TEST(Plugins, UnresolvedSymbol) {

@@ -1,8 +1,10 @@
 // Components used only by the tests: a talker, a listener that echoes with its receive
 // time, a commander (single-writer topic), and one that fails where it is told to.
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <atomic>
+#include <cstdio>
 #include <hubot/core/realtime.hpp>
 #include <hubot/idl/msgs.hpp>
 #include <hubot/runtime/component.hpp>
@@ -63,6 +65,8 @@ class Talker : public Component {
 
  private:
   void tick() {
+    if (thread_[0] == 0)
+      std::snprintf(thread_, sizeof thread_, "tid=%ld", static_cast<long>(::gettid()));
     const RealtimeSection section("talker tick");
     for (std::int64_t i = 0; i < burst_; ++i) {
       if (count_ > 0 && seq_ >= count_) return;
@@ -70,6 +74,7 @@ class Talker : public Component {
       p.header().seq(static_cast<std::uint32_t>(++seq_));
       set_stamp(p.header(), ctx_.now());
       p.value().position().x(static_cast<double>(seq_) * 0.001);
+      p.header().frame_id(thread_);  // which thread wrote it (short: no allocation)
       out_.publish(p);
       if (log_every_ > 0 && seq_ % log_every_ == 0) {
         if (log_directly_)
@@ -86,11 +91,12 @@ class Talker : public Component {
   bool log_directly_;
   LoopLog* loop_log_;  // made only for a talker that logs
   std::int64_t seq_ = 0;
+  char thread_[16] = {};
 };
 HUBOT_REGISTER_COMPONENT(Talker)
 
 #elif HUBOT_TEST_COMPONENT == 2
-// Echoes each sample on `echo` with header.frame_id = "t=<receive time ns>", and checks
+// Echoes each sample on `echo` with header.frame_id = "t=<receive time ns> ...", and checks
 // that its callbacks never overlap (two inputs, a timer, possibly its own thread).
 class Listener : public Component {
  public:
@@ -124,7 +130,9 @@ class Listener : public Component {
   void on(const msg::PoseStamped& p) {
     enter();
     msg::PoseStamped e = p;
-    e.header().frame_id("t=" + std::to_string(ctx_.now().count()));
+    // "t=<receive time> tid=<this thread> from=<the sample's frame>"
+    e.header().frame_id("t=" + std::to_string(ctx_.now().count()) +
+                        " tid=" + std::to_string(::gettid()) + " from=" + p.header().frame_id());
     out_.publish(e);
     leave();
   }

@@ -317,7 +317,23 @@ class Writer {
   /// `sample` points to the message class of the port's type.
   virtual bool write(const void* sample) = 0;
   virtual int matched_readers() const = 0;
+  /// Hands the sample to the readers on the publisher's own dataflow thread, at once and
+  /// before any other reader has it (Publisher::publish): no lock, no allocation.
+  virtual void feed_dataflow(const void* /*sample*/) {}
 };
+/// A message type's copy and swap, type-erased (the inbox of a typed reader on a dataflow
+/// thread: the writer copies into a slot, the reader swaps it out to deliver it).
+struct MessageOps {
+  void (*copy)(void* to, const void* from);
+  void (*swap)(void* a, void* b);
+};
+template <class T>
+inline constexpr MessageOps message_ops{
+    [](void* to, const void* from) { *static_cast<T*>(to) = *static_cast<const T*>(from); },
+    [](void* a, void* b) {
+      using std::swap;
+      swap(*static_cast<T*>(a), *static_cast<T*>(b));
+    }};
 using Delivery = std::function<void(const void* sample, const SampleInfo&)>;
 }  // namespace detail
 
@@ -382,8 +398,10 @@ class Publisher {
  public:
   Publisher() = default;
   bool publish(const T& sample) const {
+    if (!writer_) return false;
+    writer_->feed_dataflow(&sample);
     if (ring_) return ring_->push(sample);
-    return writer_ && writer_->write(&sample);
+    return writer_->write(&sample);
   }
   int subscribers() const { return writer_ ? writer_->matched_readers() : 0; }
   explicit operator bool() const { return static_cast<bool>(writer_); }
@@ -453,17 +471,21 @@ class Context {
   template <class T, class F>
   void subscribe(Topic<T> port, F&& callback) {
     if constexpr (std::is_invocable_v<F&, const T&, const SampleInfo&>) {
-      make_reader(port.name, type_name_of<T>,
-                  [cb = std::forward<F>(callback)](const void* s, const SampleInfo& i) mutable {
-                    cb(*static_cast<const T*>(s), i);
-                  });
+      make_reader(
+          port.name, type_name_of<T>,
+          [cb = std::forward<F>(callback)](const void* s, const SampleInfo& i) mutable {
+            cb(*static_cast<const T*>(s), i);
+          },
+          false, &detail::message_ops<T>);
     } else {
       static_assert(std::is_invocable_v<F&, const T&>,
                     "callback must take (const T&) or (const T&, const SampleInfo&)");
-      make_reader(port.name, type_name_of<T>,
-                  [cb = std::forward<F>(callback)](const void* s, const SampleInfo&) mutable {
-                    cb(*static_cast<const T*>(s));
-                  });
+      make_reader(
+          port.name, type_name_of<T>,
+          [cb = std::forward<F>(callback)](const void* s, const SampleInfo&) mutable {
+            cb(*static_cast<const T*>(s));
+          },
+          false, &detail::message_ops<T>);
     }
   }
 
@@ -562,8 +584,10 @@ class Context {
   std::shared_ptr<detail::Writer> make_writer(std::string_view port, std::string_view type);
   detail::DeferredWake& deferred_wake();
   void add_deferred(std::shared_ptr<detail::Deferred> queue);
+  /// `ops`: the type's copy and swap, for the inbox of a reader its writer feeds on their
+  /// shared dataflow thread (null: slow subscriptions, which are never on it).
   void make_reader(std::string_view port, std::string_view type, detail::Delivery delivery,
-                   bool slow = false);
+                   bool slow = false, const detail::MessageOps* ops = nullptr);
   const ParamValue& param_value(std::string_view name) const;
 
   ComponentHost& host_;
@@ -583,7 +607,7 @@ class Component {
 // ---------------------------------------------------------------------------------------
 // Registration: one macro per plugin library.
 
-inline constexpr int kComponentAbiVersion = 1;
+inline constexpr int kComponentAbiVersion = 2;  // 2: dataflow threads (Writer::feed_dataflow)
 
 struct ComponentFactory {
   int abi_version;

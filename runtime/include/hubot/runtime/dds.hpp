@@ -64,6 +64,8 @@ class DdsWriter : public detail::Writer {
   virtual bool write_raw_lost(std::span<const std::uint8_t> payload) = 0;
   /// Waits until reliable readers have every sample; false on timeout.
   virtual bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) = 0;
+  /// SampleInfo::writer_id of its samples.
+  virtual std::uint64_t id() const = 0;
 };
 
 /// Where a participant's traffic goes and how it finds the others. The default: every
@@ -144,6 +146,12 @@ class DdsSession {
   /// Waits up to `timeout` for a writer on `topic`; returns its endpoint.
   std::optional<DiscoveredEndpoint> wait_for_writer(const std::string& topic,
                                                     std::chrono::nanoseconds timeout) const;
+
+  /// `reader` takes the samples of `writer` (both of this session) from elsewhere — the
+  /// runtime's dataflow thread hands them over itself: the session no longer delivers them to it,
+  /// while the two still count each other as matched. False, and nothing changes, if the session
+  /// has no in-process bus on the wall clock (HUBOT_IN_PROCESS_BUS=0, or a closed world).
+  bool bypass(DdsWriter& writer, DdsReader& reader);
 
   /// The writers of `topic` now alive, this participant's and others', in the order they appeared.
   std::vector<WriterIdentity> writers_of(const std::string& topic) const;

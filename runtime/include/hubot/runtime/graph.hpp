@@ -41,6 +41,9 @@ struct ComponentEntry {
   std::string host;     ///< placement label
   std::string process;  ///< process group
   std::optional<bool> own_thread;
+  /// `thread: NAME`: the dataflow thread it shares with the other components of its process
+  /// given the same name; empty: none.
+  std::string thread;
   Mark mark, type_mark;
   struct Setting {
     std::string key;
@@ -146,6 +149,7 @@ struct ResolvedComponent {
   std::map<std::string, ParamValue, std::less<>> params;
   std::vector<ResolvedPort> ports;
   bool own_thread = false;
+  std::string thread;  ///< the shared dataflow thread (own_thread then true); empty: none
 };
 
 struct CheckedGraph {
