@@ -144,6 +144,7 @@ class Recorder : public Component {
     bool has_channel = false;
     QosProfile qos;
     std::uint64_t received = 0, written = 0, gaps = 0;
+    std::uint64_t written_before = 0;                      // into the files before the one open
     std::map<std::uint64_t, std::uint64_t> last_sequence;  // per writer
   };
 
@@ -334,7 +335,10 @@ class Recorder : public Component {
     ++file_count_;
     file_start_ = -1;
     schemas_.clear();
-    for (auto& [name, t] : topics_) t.has_channel = false;
+    for (auto& [name, t] : topics_) {
+      t.has_channel = false;
+      t.written_before = t.written;
+    }
     writer_->add_metadata("hubot", {{"version", HUBOT_VERSION}, {"recorder", ctx_.name()}});
     if (!ctx_.graph_file().empty() || !ctx_.graph_text().empty())
       writer_->add_metadata("hubot.graph",
@@ -364,8 +368,11 @@ class Recorder : public Component {
   }
 
   void disk_failed(const bag::McapError& e) {
-    // What is on disk stays readable up to its last complete chunk (`hubot bag recover`).
+    // What is on disk stays readable up to its last complete chunk (`hubot bag recover`): the
+    // table counts written what is there, not what the open or the failed chunk held.
     ctx_.report_failure(std::string("recording stopped: ") + e.what());
+    for (auto& [name, t] : topics_)
+      if (t.has_channel) t.written = t.written_before + writer_->messages_on_disk(t.channel);
     writer_.reset();
     ctx_.request_shutdown("the recording failed");
   }

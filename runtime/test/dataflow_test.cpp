@@ -53,7 +53,8 @@ long number_after(const std::string& text, const std::string& key) {
 PairRun run_pair(const std::string& placement) {
   const std::string yaml =
       "graph: chain\ncomponents:\n"
-      "  - {name: talker, type: test_rt_talker, params: {rate: 1000, count: 200, queue: 300}" +
+      "  - {name: talker, type: test_rt_talker, params: {rate: 1000, count: 200, queue: 300, "
+      "tag_thread: true}" +
       placement + "}\n  - {name: listener, type: test_listener" + placement + "}\n";
   const auto g = check_graph_text(yaml, "chain.yaml", {}, catalog());
   EXPECT_TRUE(g.ok()) << (g.ok() ? "" : g.problems[0].str());
@@ -90,7 +91,15 @@ PairRun run_pair(const std::string& placement) {
     chatter_reader.store(chatter.get());
     for (const auto& c : g.components) p.add(c);
     p.start();
-    p.run(600ms);
+    // Until every echo and every sample is in (a sanitizer build is many times slower), and a
+    // little longer: a sample delivered twice would be here by then.
+    const auto deadline = std::chrono::steady_clock::now() + 30s;
+    auto all_in = [&] {
+      std::lock_guard<std::mutex> lock(mutex);
+      return run.echo_count >= 200 && run.chatter_heard >= 200;
+    };
+    while (!all_in() && std::chrono::steady_clock::now() < deadline) p.run(10ms);
+    p.run(100ms);
     p.stop();
     EXPECT_TRUE(p.failures().empty()) << (p.failures().empty() ? "" : p.failures()[0]);
     run.summary = p.summary();

@@ -57,7 +57,7 @@ TEST(GraphCheck, UnknownParameter) {
   EXPECT_THAT(problems("unknown_param.yaml"),
               ElementsAre("unknown_param.yaml:5:24: component 'talker' (test_talker) has no "
                           "parameter 'sped' (parameters: burst, count, log_directly, log_every, "
-                          "own_thread_hint, queue, rate, realtime)"));
+                          "own_thread_hint, queue, rate, realtime, tag_thread)"));
 }
 
 TEST(GraphCheck, MistypedParameters) {

@@ -238,8 +238,14 @@ class SmallDisk {
   bool mounted_ = false;
 };
 
-TEST(Recorder, ADiskThatFillsUpStopsTheRecordingCleanlyAndKeepsWhatWasWritten) {
-  SmallDisk disk("256k");
+class DiskFull : public ::testing::TestWithParam<const char*> {};
+
+// Disks of several sizes: the last chunk's write is cut off at different places (in its
+// records, or only in its message indexes), and the table counts written what a reader gets back.
+INSTANTIATE_TEST_SUITE_P(Sizes, DiskFull, ::testing::Values("256k", "200k", "180k", "150k"));
+
+TEST_P(DiskFull, ADiskThatFillsUpStopsTheRecordingCleanlyAndKeepsWhatWasWritten) {
+  SmallDisk disk(GetParam());
   ASSERT_TRUE(disk.mounted()) << "this test mounts a tmpfs and must run as root (CI does)";
   const std::string out = disk.dir() + "/full.mcap";
   auto h = hubot::testing::Harness::from_graph(

@@ -43,6 +43,7 @@ struct McapWriter::Impl {
   /// Per channel id: each message's log time and offset in the chunk (a vector: a map lookup
   /// per message costs).
   std::vector<std::vector<std::pair<std::uint64_t, std::uint64_t>>> chunk_index;
+  std::vector<std::uint64_t> on_disk;  // messages per channel in chunks whose records are written
   std::vector<std::uint8_t> compressed, scratch;
 
   std::vector<Schema> schemas;
@@ -172,7 +173,21 @@ struct McapWriter::Impl {
     data_crc = raw ? format::crc32_combine(data_crc, crc, records.size())
                    : format::crc32(data_crc, records.data(), records.size());
     data_crc = format::crc32(data_crc, scratch.data() + header_size, scratch.size() - header_size);
-    write_all({all.first(header_size), records, all.subspan(header_size)}, false);
+    // Its messages are on disk once its records are: a reader takes a chunk whose message
+    // indexes are cut off, not one whose records are.
+    const std::uint64_t start = offset;
+    auto count_on_disk = [&] {
+      if (offset - start < header_size + records.size()) return;
+      if (on_disk.size() < chunk_index.size()) on_disk.resize(chunk_index.size());
+      for (std::size_t id = 0; id < chunk_index.size(); ++id) on_disk[id] += chunk_index[id].size();
+    };
+    try {
+      write_all({all.first(header_size), records, all.subspan(header_size)}, false);
+    } catch (const McapError&) {
+      count_on_disk();
+      throw;
+    }
+    count_on_disk();
     chunk_indexes.push_back(std::move(e));
     ++stats.chunk_count;
     chunk.clear();
@@ -403,6 +418,10 @@ void McapWriter::close() {
 
 const std::string& McapWriter::path() const { return impl_->path; }
 std::uint64_t McapWriter::bytes_written() const { return impl_->offset; }
+
+std::uint64_t McapWriter::messages_on_disk(std::uint16_t channel_id) const {
+  return channel_id < impl_->on_disk.size() ? impl_->on_disk[channel_id] : 0;
+}
 const Statistics& McapWriter::statistics() const { return impl_->counted(); }
 
 }  // namespace hubot::bag

@@ -45,7 +45,8 @@ class Talker : public Component {
         .param_int("burst", 1, "", {1, 100000}, "samples published per tick")
         .param_int("log_every", 0, "", {0, 1000000},
                    "log every n-th sample from the loop (0: never)")
-        .param_bool("log_directly", false, "log through the component's logger, not the loop log");
+        .param_bool("log_directly", false, "log through the component's logger, not the loop log")
+        .param_bool("tag_thread", false, "header.frame_id: tid=<the publishing thread>");
   }
   explicit Talker(Context& ctx)
       : ctx_(ctx),
@@ -53,6 +54,7 @@ class Talker : public Component {
         burst_(ctx.param<std::int64_t>("burst")),
         log_every_(ctx.param<std::int64_t>("log_every")),
         log_directly_(ctx.param<bool>("log_directly")),
+        tag_thread_(ctx.param<bool>("tag_thread")),
         loop_log_(log_every_ > 0 ? &ctx.loop_log() : nullptr) {
     out_ = ctx.publisher(port::chatter,
                          ctx.param<bool>("realtime")
@@ -65,7 +67,7 @@ class Talker : public Component {
 
  private:
   void tick() {
-    if (thread_[0] == 0)
+    if (tag_thread_ && thread_[0] == 0)
       std::snprintf(thread_, sizeof thread_, "tid=%ld", static_cast<long>(::gettid()));
     const RealtimeSection section("talker tick");
     for (std::int64_t i = 0; i < burst_; ++i) {
@@ -74,7 +76,7 @@ class Talker : public Component {
       p.header().seq(static_cast<std::uint32_t>(++seq_));
       set_stamp(p.header(), ctx_.now());
       p.value().position().x(static_cast<double>(seq_) * 0.001);
-      p.header().frame_id(thread_);  // which thread wrote it (short: no allocation)
+      if (tag_thread_) p.header().frame_id(thread_);  // short: no allocation
       out_.publish(p);
       if (log_every_ > 0 && seq_ % log_every_ == 0) {
         if (log_directly_)
@@ -88,7 +90,7 @@ class Talker : public Component {
   Context& ctx_;
   Publisher<msg::PoseStamped> out_;
   std::int64_t count_, burst_, log_every_;
-  bool log_directly_;
+  bool log_directly_, tag_thread_;
   LoopLog* loop_log_;  // made only for a talker that logs
   std::int64_t seq_ = 0;
   char thread_[16] = {};

@@ -103,6 +103,10 @@ class McapWriter {
   const std::string& path() const;
   /// Bytes in the file so far (chunks not yet flushed not counted).
   std::uint64_t bytes_written() const;
+  /// Messages of `channel_id` in the file, as a reader gets them back: those of the chunks whose
+  /// records were written (not those of the open chunk, nor of a chunk whose records a failed
+  /// write cut off).
+  std::uint64_t messages_on_disk(std::uint16_t channel_id) const;
   const Statistics& statistics() const;
 
   struct Impl;
