@@ -299,6 +299,7 @@ class ComponentHost final : public CallbackRunner {
         params_(rc.params),
         spec_(&rc.plugin->spec),
         graph_host_(rc.entry->host),
+        dataflow_thread_(proc.options.clock == ClockKind::kWall ? rc.thread : std::string()),
         current_params_(rc.params),
         logger_(make_logger(name_)),
         strand_(proc.loop_for(rc)),
@@ -353,6 +354,8 @@ class ComponentHost final : public CallbackRunner {
   const std::vector<ResolvedPort>& ports() const { return ports_; }
   /// The graph's host it is placed on.
   const std::string& graph_host() const { return graph_host_; }
+  /// The dataflow thread it shares (`thread: NAME`); empty if none.
+  const std::string& dataflow_thread() const { return dataflow_thread_; }
   /// Topics beyond its ports that it reads or writes serialized (the recorder, the player, the
   /// live view), as it subscribes or publishes them; under counters_mutex.
   std::vector<std::pair<TopicInfo, bool /*output*/>> raw_ports;
@@ -447,6 +450,7 @@ class ComponentHost final : public CallbackRunner {
   std::map<std::string, ParamValue, std::less<>> params_;
   const ComponentSpec* spec_;
   std::string graph_host_;
+  std::string dataflow_thread_;
   mutable std::mutex params_mutex_;
   ParamMap current_params_;
   std::shared_ptr<spdlog::logger> logger_;

@@ -97,9 +97,14 @@ void Process::start() {
     }
   }
   if (!sim) impl_->timer_thread = std::thread([this] { impl_->wall_timer_loop(); });
+  // The publishing thread asks for SCHED_FIFO when it carries the outputs of a control loop
+  // with a thread of its own to the other components. A loop on a dataflow thread hands its
+  // outputs to its stages there itself; what it leaves to the publishing thread is for the
+  // others (the recorder, the view, other processes), which must not take a core from the loop.
   for (auto& h : impl_->hosts)
     impl_->deferred_realtime_wanted =
-        impl_->deferred_realtime_wanted || h->priority() == ThreadPriority::kRealtime;
+        impl_->deferred_realtime_wanted || (h->priority() == ThreadPriority::kRealtime &&
+                                            h->dataflow_thread().empty() && !h->writers.empty());
   if (!impl_->deferred.empty())
     impl_->deferred_thread = std::thread([this] { impl_->deferred_loop(); });
   // The components of one dataflow thread feed each other on it (context.cpp).

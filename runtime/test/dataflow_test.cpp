@@ -6,8 +6,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <poll.h>
+#include <sched.h>
 
 #include <fastdds/dds/topic/TopicDataType.hpp>
+#include <filesystem>
+#include <fstream>
 #include <latch>
 #include <map>
 #include <regex>
@@ -50,7 +53,18 @@ long number_after(const std::string& text, const std::string& key) {
 
 /// The talker (test_rt_talker: its outputs ring-backed, its tick a real-time section) publishes
 /// 200 samples at 1 kHz; the listener echoes each. `placement` follows each one's entry.
-PairRun run_pair(const std::string& placement) {
+/// The scheduling policy of this process's thread called `name`, or -1 if there is none.
+int policy_of_thread(const std::string& name) {
+  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task")) {
+    std::ifstream comm(task.path() / "comm");
+    std::string n;
+    std::getline(comm, n);
+    if (n == name) return sched_getscheduler(std::stoi(task.path().filename().string()));
+  }
+  return -1;
+}
+
+PairRun run_pair(const std::string& placement, const std::function<void()>& during = {}) {
   const std::string yaml =
       "graph: chain\ncomponents:\n"
       "  - {name: talker, type: test_rt_talker, params: {rate: 1000, count: 200, queue: 300, "
@@ -91,6 +105,7 @@ PairRun run_pair(const std::string& placement) {
     chatter_reader.store(chatter.get());
     for (const auto& c : g.components) p.add(c);
     p.start();
+    if (during) during();
     // Until every echo and every sample is in (a sanitizer build is many times slower), and a
     // little longer: a sample delivered twice would be here by then.
     const auto deadline = std::chrono::steady_clock::now() + 30s;
@@ -138,6 +153,28 @@ TEST(Dataflow, TheWritersSectionNeitherAllocatesNorLocksToFeedTheThread) {
   EXPECT_EQ(guard.allocations(), 0) << guard.report();
   EXPECT_EQ(guard.frees(), 0) << guard.report();
   EXPECT_EQ(guard.locks(), 0) << guard.report();
+}
+
+TEST(Dataflow, ThePublishingThreadLeavesTheCoresToALoopOnADataflowThread) {
+  // A real-time talker on its own thread: its outputs reach the listener through the publishing
+  // thread, which has the loop's priority.
+  int own_loop = -1, own_publish = -1, chain_loop = -1, chain_publish = -1;
+  run_pair(", own_thread: true", [&] {
+    std::this_thread::sleep_for(100ms);
+    own_loop = policy_of_thread("talker");
+    own_publish = policy_of_thread("hubot publish");
+  });
+  EXPECT_NE(own_loop, -1);
+  EXPECT_EQ(own_publish, own_loop) << "SCHED_FIFO is " << SCHED_FIFO;
+  // On a dataflow thread the loop feeds the listener itself: what the publishing thread writes
+  // is for the others, at normal priority.
+  run_pair(", thread: chain", [&] {
+    std::this_thread::sleep_for(100ms);
+    chain_loop = policy_of_thread("chain");
+    chain_publish = policy_of_thread("hubot publish");
+  });
+  EXPECT_EQ(chain_loop, own_loop);
+  EXPECT_EQ(chain_publish, SCHED_OTHER);
 }
 
 TEST(Dataflow, AThreadNamedBesideOwnThreadFalseIsAGraphError) {
