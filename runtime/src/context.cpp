@@ -80,7 +80,7 @@ struct SubscriptionSource : Source {
 };
 
 Inbox::Inbox(eprosima::fastdds::dds::TopicDataType& support, const detail::MessageOps& ops,
-             std::size_t depth, ThreadLoop& loop, Strand& strand, Source& source)
+             std::size_t depth, ThreadLoop* loop, Strand& strand, Source& source)
     : support_(support),
       ops_(ops),
       depth_(depth),
@@ -101,7 +101,7 @@ Inbox::~Inbox() {
 }
 
 void Inbox::put(const void* sample, const SampleInfo& info) {
-  if (!loop_.on_this_thread()) {
+  if (loop_ && !loop_->on_this_thread()) {
     void* copy = support_.createData();
     ops_.copy(copy, sample);
     {
@@ -145,26 +145,27 @@ const void* Inbox::next(SampleInfo& info) {
 }
 
 void wire_dataflow(Process::Impl& proc) {
+  const bool sim = proc.options.clock == ClockKind::kSimulated;
   for (const auto& writing : proc.hosts) {
     ThreadLoop* loop = writing->strand().loop();
-    if (!loop) continue;
+    if (!loop && !sim) continue;
     for (const auto& w : writing->writers)
       for (const auto& reading : proc.hosts) {
         if (reading->strand().loop() != loop) continue;
         for (SubscriptionSource* s : reading->subscriptions) {
+          // Keep-last readers only: a keep-all one keeps every sample the bus's way.
           if (s->topic != w->topic || s->type != w->type || !s->ops ||
+              s->qos.history != QosProfile::History::kKeepLast ||
               qos_incompatibility(w->qos, s->qos))
             continue;
           if (!proc.session->bypass(*w->writer, *s->reader)) return;  // no in-process bus
-          if (!s->inbox) {
-            const std::size_t depth = s->qos.history == QosProfile::History::kKeepLast
-                                          ? static_cast<std::size_t>(std::max(1, s->qos.depth))
-                                          : Context::kRealtimeRingDepth;
-            s->inbox =
-                std::make_unique<Inbox>(*s->support, *s->ops, depth, *loop, reading->strand(), *s);
-          }
+          if (!s->inbox)
+            s->inbox = std::make_unique<Inbox>(*s->support, *s->ops,
+                                               static_cast<std::size_t>(std::max(1, s->qos.depth)),
+                                               loop, reading->strand(), *s);
           w->dataflow.push_back(s->inbox.get());
           w->dataflow_id = w->writer->id();
+          w->proc = &proc;
         }
       }
   }

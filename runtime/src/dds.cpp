@@ -651,6 +651,7 @@ std::unique_ptr<DdsReader> DdsSession::create_reader(const std::string& topic,
 }
 
 bool DdsSession::bypass(DdsWriter& writer, DdsReader& reader) {
+  if (impl_->closed()) return impl_->bus->bypass(writer.id(), reader);
   auto* w = dynamic_cast<HybridWriter*>(&writer);
   auto* r = dynamic_cast<HybridReader*>(&reader);
   return w && r && impl_->bus->bypass(w->id(), r->local());

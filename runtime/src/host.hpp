@@ -256,7 +256,7 @@ struct ParamChangeSource : QueueSource<ParameterChangeRequest> {
 class Inbox {
  public:
   Inbox(eprosima::fastdds::dds::TopicDataType& support, const detail::MessageOps& ops,
-        std::size_t depth, ThreadLoop& loop, Strand& strand, Source& source);
+        std::size_t depth, ThreadLoop* loop, Strand& strand, Source& source);
   ~Inbox();
   Inbox(const Inbox&) = delete;
   Inbox& operator=(const Inbox&) = delete;
@@ -268,7 +268,7 @@ class Inbox {
   eprosima::fastdds::dds::TopicDataType& support_;
   const detail::MessageOps& ops_;
   std::size_t depth_;
-  ThreadLoop& loop_;
+  ThreadLoop* loop_;  // null: the simulated clock's one thread
   Strand& strand_;
   Source& source_;
   std::vector<void*> slots_;
@@ -284,6 +284,8 @@ class Inbox {
 
 /// Wires the dataflow threads at start: each writer of a component on one feeds the readers of
 /// the same topic on that thread through their inboxes, and the DDS session no longer does.
+/// Under the simulated clock every component is on its one thread: every typed writer feeds its
+/// typed readers so.
 void wire_dataflow(Process::Impl& proc);
 
 struct SubscriptionSource;
@@ -385,8 +387,7 @@ class ComponentHost final : public CallbackRunner {
       SampleInfo info;
       info.writer_id = dataflow_id;
       info.sequence = ++dataflow_sequence;
-      info.source_time = std::chrono::duration_cast<nanoseconds>(
-          std::chrono::system_clock::now().time_since_epoch());
+      info.source_time = nanoseconds(proc->now_ns());
       for (Inbox* inbox : dataflow) inbox->put(sample, info);
     }
     std::shared_ptr<DdsWriter> writer;
@@ -394,8 +395,9 @@ class ComponentHost final : public CallbackRunner {
     QosProfile qos;
     std::atomic<std::uint64_t> written{0};
     std::atomic<std::uint64_t> failed{0};
-    std::vector<Inbox*> dataflow;   // readers on its dataflow thread (wire_dataflow)
-    std::uint64_t dataflow_id = 0;  // its writer's id, for their SampleInfo
+    std::vector<Inbox*> dataflow;         // readers on its dataflow thread (wire_dataflow)
+    std::uint64_t dataflow_id = 0;        // its writer's id, for their SampleInfo
+    const Process::Impl* proc = nullptr;  // the clock of their source_time
     std::atomic<std::uint64_t> dataflow_sequence{0};
   };
 

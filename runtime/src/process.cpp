@@ -107,8 +107,9 @@ void Process::start() {
                                             h->dataflow_thread().empty() && !h->writers.empty());
   if (!impl_->deferred.empty())
     impl_->deferred_thread = std::thread([this] { impl_->deferred_loop(); });
-  // The components of one dataflow thread feed each other on it (context.cpp).
-  if (!sim) wire_dataflow(*impl_);
+  // The components of one dataflow thread feed each other on it (context.cpp); under the
+  // simulated clock, all of them.
+  wire_dataflow(*impl_);
   std::map<ThreadLoop*, std::vector<ComponentHost*>> threads;
   for (auto& h : impl_->hosts)
     if (ThreadLoop* loop = h->strand().loop()) threads[loop].push_back(h.get());

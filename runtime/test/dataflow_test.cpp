@@ -223,7 +223,7 @@ struct InboxOnALoop : ::testing::Test {
 
 TEST_F(InboxOnALoop, KeepsTheLastDepthSamplesAndNeverWritesTheOneBeingDelivered) {
   strand.add(&probe);
-  Inbox inbox(*support, detail::message_ops<msg::PoseStamped>, 2, *loop, strand, probe);
+  Inbox inbox(*support, detail::message_ops<msg::PoseStamped>, 2, loop.get(), strand, probe);
   on_the_loop([&] {
     for (int i = 1; i <= 3; ++i) {
       const auto p = pose(i);
@@ -255,7 +255,7 @@ TEST_F(InboxOnALoop, KeepsTheLastDepthSamplesAndNeverWritesTheOneBeingDelivered)
 
 TEST_F(InboxOnALoop, ASampleFromAnotherThreadIsQueuedAndWakesTheLoop) {
   strand.add(&probe);
-  Inbox inbox(*support, detail::message_ops<msg::PoseStamped>, 4, *loop, strand, probe);
+  Inbox inbox(*support, detail::message_ops<msg::PoseStamped>, 4, loop.get(), strand, probe);
   strand.enable({});
   std::atomic<bool> woken{false};
   std::latch started(1), done(1);

@@ -150,7 +150,7 @@ class DdsSession {
   /// `reader` takes the samples of `writer` (both of this session) from elsewhere — the
   /// runtime's dataflow thread hands them over itself: the session no longer delivers them to it,
   /// while the two still count each other as matched. False, and nothing changes, if the session
-  /// has no in-process bus on the wall clock (HUBOT_IN_PROCESS_BUS=0, or a closed world).
+  /// has no in-process bus (HUBOT_IN_PROCESS_BUS=0, HUBOT_SIM_THROUGH_DDS=1).
   bool bypass(DdsWriter& writer, DdsReader& reader);
 
   /// The writers of `topic` now alive, this participant's and others', in the order they appeared.
