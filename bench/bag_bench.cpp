@@ -59,10 +59,11 @@ double raw_write(const std::string& path, const std::vector<std::uint8_t>& paylo
 }
 
 double mcap_write(const std::string& path, const std::vector<std::uint8_t>& payload,
-                  std::size_t count, hubot::bag::Compression c) {
+                  std::size_t count, hubot::bag::Compression c, bool background = true) {
   const auto t0 = Clock::now();
   hubot::bag::WriterOptions o;
   o.compression = c;
+  o.background = background;
   o.chunk_size = std::max<std::size_t>(1 << 20, payload.size() + 64);
   hubot::bag::McapWriter w(path, o);
   const auto s =
@@ -147,17 +148,23 @@ int main(int argc, char** argv) {
     // Random bytes: compression gets no help a real image would not give.
     std::mt19937 rng(1);
     for (auto& b : payload) b = static_cast<std::uint8_t>(rng());
-    std::vector<double> raw, none, zstd;
+    std::vector<double> raw, none, zstd, none_inline, zstd_inline;
+    using hubot::bag::Compression;
     for (int r = 0; r < repeat; ++r) {
       raw.push_back(raw_write(raw_path, payload, c.count));
-      none.push_back(mcap_write(mcap_path, payload, c.count, hubot::bag::Compression::kNone));
-      zstd.push_back(mcap_write(mcap_path, payload, c.count, hubot::bag::Compression::kZstd));
+      none.push_back(mcap_write(mcap_path, payload, c.count, Compression::kNone));
+      zstd.push_back(mcap_write(mcap_path, payload, c.count, Compression::kZstd));
+      none_inline.push_back(mcap_write(mcap_path, payload, c.count, Compression::kNone, false));
+      zstd_inline.push_back(mcap_write(mcap_path, payload, c.count, Compression::kZstd, false));
     }
     const double bytes = static_cast<double>(c.size) * static_cast<double>(c.count);
     const double t_raw = median(raw);
-    for (const auto& [name, t] : {std::pair<const char*, double>{"raw write", t_raw},
-                                  {"MCAP, no compression", median(none)},
-                                  {"MCAP, zstd level 1", median(zstd)}})
+    for (const auto& [name, t] :
+         {std::pair<const char*, double>{"raw write", t_raw},
+          {"MCAP, no compression (chunks by the writer's thread)", median(none)},
+          {"MCAP, no compression (chunks by the caller's thread)", median(none_inline)},
+          {"MCAP, zstd level 1 (chunks by the writer's thread)", median(zstd)},
+          {"MCAP, zstd level 1 (chunks by the caller's thread)", median(zstd_inline)}})
       std::printf("| %zu x %s | %s | %.0f | %.0f | %.2f |\n", c.count, c.name, name,
                   bytes / t / 1e6, static_cast<double>(c.count) / t, t_raw / t);
   }

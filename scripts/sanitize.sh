@@ -12,7 +12,7 @@ cd "$(dirname "$0")/.."
 jobs=${HUBOT_JOBS:-2}
 which=${1:-both}
 
-tsan_tests=(mailbox_test triple_buffer_test realtime_guard_test executor_test graph_test loop_log_test plugin_test runtime_test harness_test local_bus_test dataflow_test
+tsan_tests=(mailbox_test triple_buffer_test realtime_guard_test executor_test graph_test loop_log_test plugin_test runtime_test harness_test local_bus_test dataflow_test mcap_test
             arbiter_component_test raven_bridge_component_test sim_raven_component_test haptic_renderer_component_test
             live_server_test haptic_renderer_openhaptics_test)
 asan_tests=(mailbox_test triple_buffer_test realtime_guard_test output_folder_test rig_file_test executor_test idl_test cdr_test mcap_test guidance_test progress_test arbiter_progress_forward_test modes_test teleop_test arbiter_test arbiter_progress_test haptic_guide_test

@@ -14,7 +14,7 @@ target_include_directories(hubot_bag PUBLIC include)
 target_link_libraries(hubot_bag PRIVATE PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB hubot_warnings)
 
 if(HUBOT_BUILD_TESTS)
-  hubot_test(mcap_test LIBS hubot_bag GTest::gtest_main GTest::gmock LABELS unit)
+  hubot_test(mcap_test LIBS hubot_bag GTest::gtest_main GTest::gmock LABELS unit threads)
   hubot_test(crc32_test LIBS hubot_bag ZLIB::ZLIB GTest::gtest_main LABELS unit)
   # The official TypeScript MCAP reader and omgidl decoder from npm (the npm_clients fixture).
   hubot_test(official_reader_test LIBS hubot_bag hubot_msgs GTest::gtest_main FIXTURES npm_clients

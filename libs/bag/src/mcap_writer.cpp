@@ -1,12 +1,17 @@
 // The MCAP writer: records accumulate in the current chunk; a closed chunk is compressed and
-// written at once with its message indexes, so the file on disk always ends at a record
-// boundary that a reader can use (up to the chunk being written when a crash comes).
+// written with its message indexes (by the writer's thread while the next one fills, unless
+// WriterOptions::background is false), so the file on disk always ends at a record boundary
+// that a reader can use (up to the chunk being written when a crash comes).
 #include <fcntl.h>
 #include <sys/uio.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
+#include <condition_variable>
 #include <cstring>
+#include <mutex>
+#include <thread>
 
 #include "hubot/bag/mcap.hpp"
 #include "mcap_format.hpp"
@@ -29,11 +34,63 @@ struct MetadataIndexEntry {
 };
 
 struct McapWriter::Impl {
+  ~Impl() { stop_worker(); }
   std::string path;
   WriterOptions options;
   int fd = -1;
   bool closed = false;
   std::string failure;  // set once a write failed: every later call reports it
+  std::atomic<bool> failed{false};
+
+  // The chunk in flight (background): handed over whole, written by the worker; the file's
+  // state below (offset, data_crc, chunk_indexes, on_disk, stats.chunk_count) is the worker's
+  // while a chunk is in flight, the caller's once idle() returned.
+  std::thread worker;
+  std::mutex job_mutex;
+  std::condition_variable job_cv;
+  bool job_pending = false, job_stop = false;
+  std::vector<std::uint8_t> job_chunk;
+  std::vector<std::vector<std::pair<std::uint64_t, std::uint64_t>>> job_index;
+  std::uint64_t job_start = 0, job_end = 0;
+
+  void start_worker() {
+    worker = std::thread([this] {
+      std::unique_lock<std::mutex> lock(job_mutex);
+      while (true) {
+        job_cv.wait(lock, [this] { return job_pending || job_stop; });
+        if (!job_pending) return;
+        lock.unlock();
+        write_job();
+        lock.lock();
+        job_pending = false;
+        job_cv.notify_all();
+      }
+    });
+  }
+  void stop_worker() {
+    if (!worker.joinable()) return;
+    {
+      std::lock_guard<std::mutex> lock(job_mutex);
+      job_stop = true;
+    }
+    job_cv.notify_all();
+    worker.join();
+  }
+  /// Waits until no chunk is in flight.
+  void idle() {
+    if (!worker.joinable()) return;
+    std::unique_lock<std::mutex> lock(job_mutex);
+    job_cv.wait(lock, [this] { return !job_pending; });
+  }
+  /// The job's chunk, written: compressed, checksummed, with its message indexes; a failure is
+  /// kept for the caller's next call.
+  void write_job() {
+    try {
+      write_chunk();
+    } catch (const McapError&) {
+      failed.store(true, std::memory_order_release);  // `failure` says why
+    }
+  }
   std::uint64_t offset = 0;
   std::uint32_t data_crc = 0;
 
@@ -59,7 +116,11 @@ struct McapWriter::Impl {
     return stats;
   }
 
-  void check_usable() const {
+  void check_usable() {
+    if (failed.load(std::memory_order_acquire)) {
+      idle();
+      throw McapError(failure);
+    }
     if (!failure.empty()) throw McapError(failure);
     if (closed) throw McapError(path + ": the recording is already closed");
   }
@@ -117,31 +178,52 @@ struct McapWriter::Impl {
     o.end_record(at);
   }
 
+  /// Closes the open chunk and hands it over (background) or writes it (not).
   void flush_chunk() {
     if (chunk.empty()) return;
-    const std::uint32_t crc = format::crc32(0, chunk.data(), chunk.size());
+    idle();  // one chunk in flight at most
+    if (failed.load(std::memory_order_acquire)) throw McapError(failure);
+    job_chunk.swap(chunk);
+    job_index.swap(chunk_index);
+    if (chunk_index.size() < job_index.size()) chunk_index.resize(job_index.size());
+    job_start = chunk_start;
+    job_end = chunk_end;
+    chunk_has_messages = false;
+    if (!worker.joinable()) {
+      write_chunk();
+      return;
+    }
+    {
+      std::lock_guard<std::mutex> lock(job_mutex);
+      job_pending = true;
+    }
+    job_cv.notify_all();
+  }
+
+  void write_chunk() {
+    const std::uint32_t crc = format::crc32(0, job_chunk.data(), job_chunk.size());
     const bool raw = options.compression == Compression::kNone;
-    if (!raw) format::compress(options.compression, options.zstd_level, chunk, compressed);
+    if (!raw) format::compress(options.compression, options.zstd_level, job_chunk, compressed);
     const std::span<const std::uint8_t> records =
-        raw ? std::span<const std::uint8_t>(chunk) : compressed;
+        raw ? std::span<const std::uint8_t>(job_chunk) : compressed;
     const std::string_view compression = compression_name(options.compression);
 
     ChunkIndexEntry e;
-    e.start_time = chunk_start;
-    e.end_time = chunk_end;
+    e.start_time = job_start;
+    e.end_time = job_end;
     e.offset = offset;
     e.compression = compression;
     e.compressed_size = records.size();
-    e.uncompressed_size = chunk.size();
+    e.uncompressed_size = job_chunk.size();
 
     scratch.clear();
     Out h{scratch};
     const std::uint64_t body = 8 + 8 + 8 + 4 + 4 + compression.size() + 8 + records.size();
     h.put<std::uint8_t>(format::kChunk);
     h.put(body);
-    h.put(chunk_start);
-    h.put(chunk_end);
-    h.put<std::uint64_t>(chunk.size());
+    h.put(job_start);
+    h.put(job_end);
+    h.put<std::uint64_t>(job_chunk.size());
     h.put(crc);
     h.str(compression);
     h.put<std::uint64_t>(records.size());
@@ -149,8 +231,8 @@ struct McapWriter::Impl {
     e.length = header_size + records.size();
     // The message indexes follow the chunk.
     std::uint64_t at = offset + e.length;
-    for (std::size_t id = 0; id < chunk_index.size(); ++id) {
-      const auto& entries = chunk_index[id];
+    for (std::size_t id = 0; id < job_index.size(); ++id) {
+      const auto& entries = job_index[id];
       if (entries.empty()) continue;
       const auto channel = static_cast<std::uint16_t>(id);
       const std::size_t before = scratch.size();
@@ -178,8 +260,8 @@ struct McapWriter::Impl {
     const std::uint64_t start = offset;
     auto count_on_disk = [&] {
       if (offset - start < header_size + records.size()) return;
-      if (on_disk.size() < chunk_index.size()) on_disk.resize(chunk_index.size());
-      for (std::size_t id = 0; id < chunk_index.size(); ++id) on_disk[id] += chunk_index[id].size();
+      if (on_disk.size() < job_index.size()) on_disk.resize(job_index.size());
+      for (std::size_t id = 0; id < job_index.size(); ++id) on_disk[id] += job_index[id].size();
     };
     try {
       write_all({all.first(header_size), records, all.subspan(header_size)}, false);
@@ -190,9 +272,8 @@ struct McapWriter::Impl {
     count_on_disk();
     chunk_indexes.push_back(std::move(e));
     ++stats.chunk_count;
-    chunk.clear();
-    for (auto& entries : chunk_index) entries.clear();
-    chunk_has_messages = false;
+    job_chunk.clear();
+    for (auto& entries : job_index) entries.clear();
   }
 };
 
@@ -205,6 +286,7 @@ McapWriter::McapWriter(const std::string& path, const WriterOptions& options)
   m.fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (m.fd < 0) throw McapError("cannot create " + path + ": " + std::strerror(errno));
   m.chunk.reserve(options.chunk_size + (options.chunk_size >> 3));
+  m.job_chunk.reserve(options.chunk_size + (options.chunk_size >> 3));
   std::vector<std::uint8_t> b;
   Out o{b};
   o.bytes(format::kMagic, sizeof(format::kMagic));
@@ -218,15 +300,18 @@ McapWriter::McapWriter(const std::string& path, const WriterOptions& options)
     ::close(m.fd);
     throw;
   }
+  if (options.background) m.start_worker();
 }
 
 McapWriter::~McapWriter() {
   if (!impl_) return;
   try {
+    impl_->idle();
     if (!impl_->closed && impl_->failure.empty()) close();
   } catch (...) {
     // A destructor cannot report; close() explicitly to see errors.
   }
+  impl_->stop_worker();
   if (impl_->fd >= 0) ::close(impl_->fd);
 }
 
@@ -306,6 +391,8 @@ void McapWriter::add_metadata(const std::string& name, const KeyValues& values) 
   o.str(name);
   o.map(values);
   o.end_record(at);
+  m.idle();  // after the chunk in flight, in the file's order
+  m.check_usable();
   m.metadata_indexes.push_back({m.offset, b.size(), name});
   m.write_all({b});
   ++m.stats.metadata_count;
@@ -320,6 +407,8 @@ void McapWriter::close() {
   auto& m = *impl_;
   m.check_usable();
   m.flush_chunk();
+  m.idle();
+  m.check_usable();
   std::vector<std::uint8_t> b;
   Out o{b};
   {
@@ -417,11 +506,18 @@ void McapWriter::close() {
 }
 
 const std::string& McapWriter::path() const { return impl_->path; }
-std::uint64_t McapWriter::bytes_written() const { return impl_->offset; }
+std::uint64_t McapWriter::bytes_written() const {
+  impl_->idle();
+  return impl_->offset;
+}
 
 std::uint64_t McapWriter::messages_on_disk(std::uint16_t channel_id) const {
+  impl_->idle();
   return channel_id < impl_->on_disk.size() ? impl_->on_disk[channel_id] : 0;
 }
-const Statistics& McapWriter::statistics() const { return impl_->counted(); }
+const Statistics& McapWriter::statistics() const {
+  impl_->idle();
+  return impl_->counted();
+}
 
 }  // namespace hubot::bag

@@ -7,6 +7,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -296,6 +297,68 @@ TEST(Mcap, RecoverAfterTheWriterIsKilledKeepsEveryFlushedChunk) {
   }
   std::remove(path.c_str());
   std::remove(out.c_str());
+}
+
+TEST(Mcap, TheWritersThreadWritesByteForByteTheFileTheCallersThreadWrites) {
+  const std::string a = temp_path("background.mcap"), b = temp_path("inline.mcap");
+  for (const auto& [path, background] : {std::pair{a, true}, std::pair{b, false}}) {
+    WriterOptions o;
+    o.chunk_size = 4096;  // many chunks, each handed over while the next fills
+    o.background = background;
+    McapWriter w(path, o);
+    const auto s = w.add_schema("s", "omgidl", "struct S { long x; };");
+    const auto c = w.add_channel(s, "t", "cdr");
+    std::vector<std::uint8_t> payload(100);
+    for (std::uint32_t i = 0; i < 5000; ++i) {
+      payload[i % payload.size()] = static_cast<std::uint8_t>(i);
+      w.write({c, i, i * 1000ull, i * 1000ull, payload});
+      if (i == 2500) w.add_metadata("middle", {{"i", "2500"}});
+    }
+    w.close();
+  }
+  std::ifstream fa(a, std::ios::binary), fb(b, std::ios::binary);
+  const std::string da((std::istreambuf_iterator<char>(fa)), {}),
+      db((std::istreambuf_iterator<char>(fb)), {});
+  EXPECT_GT(da.size(), 100'000u);  // many chunks, even compressed
+  EXPECT_TRUE(da == db) << "the two files differ (" << da.size() << " and " << db.size()
+                        << " bytes)";
+  std::remove(a.c_str());
+  std::remove(b.c_str());
+}
+
+TEST(Mcap, AChunkTheWritersThreadFailsToWriteIsReportedByTheNextWrite) {
+  // In a child: a file size limit of 64 KiB makes a chunk's write fail (EFBIG) on the writer's
+  // thread; the caller learns it from its next write(), named with the file and the reason.
+  const std::string path = temp_path("limited.mcap");
+  const pid_t child = fork();
+  if (child == 0) {
+    signal(SIGXFSZ, SIG_IGN);
+    rlimit limit{64 * 1024, 64 * 1024};
+    setrlimit(RLIMIT_FSIZE, &limit);
+    WriterOptions o;
+    o.chunk_size = 4096;
+    o.compression = Compression::kNone;
+    McapWriter w(path, o);
+    const auto c = w.add_channel(w.add_schema("s", "omgidl", "struct S { long x; };"), "t", "cdr");
+    std::vector<std::uint8_t> payload(100);
+    for (std::uint32_t i = 0; i < 100000; ++i) {
+      try {
+        w.write({c, i, i * 1000ull, i * 1000ull, payload});
+      } catch (const McapError& e) {
+        const std::string what = e.what();
+        _exit(what.find(path) != std::string::npos &&
+                      what.find("File too large") != std::string::npos && i > 100
+                  ? 0
+                  : 3);
+      }
+    }
+    _exit(2);  // never reported
+  }
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "2: the failure never reported; 3: reported wrongly";
+  std::remove(path.c_str());
 }
 
 TEST(Mcap, WriteErrorsNameTheFileAndTheReason) {

@@ -73,13 +73,19 @@ struct WriterOptions {
   int zstd_level = 1;
   std::string profile;  ///< MCAP profile ("" for none: Hubot's topics are not ROS messages)
   std::string library = "hubot";
+  /// A closed chunk is compressed, checksummed and written by a thread of the writer's, while
+  /// the caller fills the next one (at most one chunk in flight: write() waits for it before
+  /// handing over another). false: on the caller's thread, inside write().
+  bool background = true;
 };
 
 /// Writes one MCAP file. Schema and Channel records go into the chunk where they are added,
 /// before any message that uses them, and again into the summary; each chunk is written with
 /// its message indexes as soon as it is closed, so a killed process leaves a file that reads up
 /// to its last complete chunk (and `recover` completes). Errors (a full disk...) throw
-/// McapError naming the file and the reason; the bytes already written stay.
+/// McapError naming the file and the reason; the bytes already written stay. A chunk written in
+/// the background that fails is reported by the next call (write, flush, close, or one that
+/// asks what is on disk).
 class McapWriter {
  public:
   McapWriter(const std::string& path, const WriterOptions& options = {});
