@@ -116,12 +116,12 @@ struct McapWriter::Impl {
     return stats;
   }
 
+  /// `failure` is read only once `failed` says it is set (the writer's thread may be setting it).
   void check_usable() {
     if (failed.load(std::memory_order_acquire)) {
       idle();
       throw McapError(failure);
     }
-    if (!failure.empty()) throw McapError(failure);
     if (closed) throw McapError(path + ": the recording is already closed");
   }
 
@@ -142,6 +142,7 @@ struct McapWriter::Impl {
       if (n <= 0) {
         failure = path + ": cannot write at offset " + std::to_string(offset) + ": " +
                   (n < 0 ? std::strerror(errno) : "no progress");
+        failed.store(true, std::memory_order_release);
         throw McapError(failure);
       }
       offset += static_cast<std::uint64_t>(n);
@@ -307,7 +308,7 @@ McapWriter::~McapWriter() {
   if (!impl_) return;
   try {
     impl_->idle();
-    if (!impl_->closed && impl_->failure.empty()) close();
+    if (!impl_->closed && !impl_->failed.load()) close();
   } catch (...) {
     // A destructor cannot report; close() explicitly to see errors.
   }
@@ -500,6 +501,7 @@ void McapWriter::close() {
   if (::close(m.fd) != 0) {
     m.fd = -1;
     m.failure = m.path + ": cannot close: " + std::strerror(errno);
+    m.failed.store(true, std::memory_order_release);
     throw McapError(m.failure);
   }
   m.fd = -1;
