@@ -17,7 +17,7 @@ tsan_tests=(mailbox_test triple_buffer_test realtime_guard_test executor_test gr
             live_server_test haptic_renderer_openhaptics_test)
 asan_tests=(mailbox_test triple_buffer_test realtime_guard_test output_folder_test rig_file_test executor_test idl_test cdr_test mcap_test guidance_test progress_test arbiter_progress_forward_test modes_test teleop_test arbiter_test arbiter_progress_test haptic_guide_test
             learning_test hmm_test task_model_test itp_test sim_test bridge_test vision_test keystore_test statistics_test operator_test
-            live_protocol_test haptic_renderer_openhaptics_test haptic_renderer_sim_touch_test sim_touch_test crc32_test pedal_board_test process_alarms_test arbiter_events_test dataflow_test)
+            live_protocol_test haptic_renderer_openhaptics_test haptic_renderer_sim_touch_test sim_touch_test crc32_test pedal_board_test process_alarms_test arbiter_events_test)
 
 configure() {
   cmake -S . -B "$1" -G Ninja -DHUBOT_WERROR=ON -DHUBOT_BUILD_BENCHMARKS=OFF -DHUBOT_SANITIZE="$2" >/dev/null

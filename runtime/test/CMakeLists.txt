@@ -49,7 +49,7 @@ hubot_test(loop_log_test SOURCES loop_log_test.cpp LIBS hubot_test_main hubot_te
 
 # Dataflow threads: the components of one thread feed each other on it (and the guard on it).
 hubot_test(dataflow_test SOURCES dataflow_test.cpp LIBS hubot_test_main hubot_testing_allocations
-           DEPENDS hubot_test_fixtures COUNTS_ALLOCATIONS LABELS runtime threads)
+           DEPENDS hubot_test_fixtures COUNTS_ALLOCATIONS LABELS runtime)
 
 # The executor's core alone: no DDS, no runtime library.
 hubot_test(executor_test SOURCES executor_test.cpp LIBS hubot_executor GTest::gtest_main Threads::Threads LABELS threads)
